@@ -1,0 +1,131 @@
+#include <cmath>
+
+#include "common.hpp"
+#include "urbanflight/core/rotation.hpp"
+
+namespace urbanflight::bindings {
+namespace {
+
+PyObject* g_error = nullptr;
+PyObject* g_invalid = nullptr;
+PyObject* g_infeasible = nullptr;
+PyObject* g_not_converged = nullptr;
+PyObject* g_numerical = nullptr;
+
+PyObject* class_of(StatusCode code) {
+  switch (code) {
+    case StatusCode::kInvalidInput: return g_invalid;
+    case StatusCode::kInfeasible: return g_infeasible;
+    case StatusCode::kNotConverged: return g_not_converged;
+    case StatusCode::kNumerical: return g_numerical;
+    case StatusCode::kOk: break;
+  }
+  return g_error;
+}
+
+}  // namespace
+
+void raise_status(const Status& s) {
+  PyErr_SetString(class_of(s.code()), s.message());
+  throw py::error_already_set();
+}
+
+void raise_invalid(const std::string& message) {
+  PyErr_SetString(g_invalid, message.c_str());
+  throw py::error_already_set();
+}
+
+Vec3 to_vec3(const py::handle& obj, const char* field, bool require_finite) {
+  if (obj.is_none()) raise_invalid(std::string(field) + ": must be a 3-vector, got None");
+  py::array_t<double, py::array::c_style | py::array::forcecast> a;
+  try {
+    a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+  } catch (const py::error_already_set&) {
+    a = {};
+  }
+  if (!a || a.size() != 3 || (a.ndim() != 1 && !(a.ndim() == 2 && a.shape(0) == 1)))
+    raise_invalid(std::string(field) + ": must be a 3-vector");
+  const double* d = a.data();
+  Vec3 v(d[0], d[1], d[2]);
+  if (require_finite && !v.allFinite())
+    raise_invalid(std::string(field) + ": must be finite, got [" + std::to_string(v.x()) + ", " +
+                  std::to_string(v.y()) + ", " + std::to_string(v.z()) + "]");
+  return v;
+}
+
+py::array_t<double> to_points(const py::handle& obj, const char* field, bool* was_single) {
+  py::array_t<double, py::array::c_style | py::array::forcecast> a;
+  try {
+    a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+  } catch (const py::error_already_set&) {
+    a = {};
+  }
+  if (!a) raise_invalid(std::string(field) + ": must be an array of shape (3,) or (N, 3)");
+  if (a.ndim() == 1 && a.shape(0) == 3) {
+    *was_single = true;
+    return a.reshape({py::ssize_t(1), py::ssize_t(3)});
+  }
+  if (a.ndim() == 2 && a.shape(1) == 3) {
+    *was_single = false;
+    return a;
+  }
+  raise_invalid(std::string(field) + ": must be an array of shape (3,) or (N, 3)");
+}
+
+py::array_t<double> new_points(py::ssize_t n) {
+  return py::array_t<double>({n, py::ssize_t(3)});
+}
+
+void init_core(py::module_& m) {
+  // Created with type() so that InvalidInputError can derive from both Error and ValueError.
+  py::object type = py::module_::import("builtins").attr("type");
+  auto make = [&](const char* name, py::tuple bases, const char* doc) {
+    py::dict ns;
+    ns["__module__"] = "urbanflight";
+    ns["__doc__"] = doc;
+    return type(name, bases, ns).release().ptr();  // lives as long as the interpreter
+  };
+  g_error = make("Error", py::make_tuple(py::handle(PyExc_Exception)),
+                 "Base class of every urbanflight error.");
+  g_invalid = make("InvalidInputError", py::make_tuple(py::handle(g_error), py::handle(PyExc_ValueError)),
+                   "An input is outside its domain; the message names the field and the value.");
+  g_infeasible = make("InfeasibleError", py::make_tuple(py::handle(g_error)),
+                      "The request cannot be met within the limits.");
+  g_not_converged = make("NotConvergedError", py::make_tuple(py::handle(g_error)),
+                         "An iteration hit its bound.");
+  g_numerical = make("NumericalError", py::make_tuple(py::handle(g_error)),
+                     "A numerical failure inside urbanflight.");
+  m.attr("Error") = py::handle(g_error);
+  m.attr("InvalidInputError") = py::handle(g_invalid);
+  m.attr("InfeasibleError") = py::handle(g_infeasible);
+  m.attr("NotConvergedError") = py::handle(g_not_converged);
+  m.attr("NumericalError") = py::handle(g_numerical);
+
+  m.attr("GRAVITY") = kGravity;
+  m.attr("MAX_ROTORS") = 12;
+
+  auto rot = m.def_submodule("rotation", "Attitude conversions (ENU world, FLU body, ZYX Euler)");
+  rot.def("rotation_from_euler", [](py::handle e) { return rotation_from_euler(to_vec3(e, "euler")); },
+          py::arg("euler"), "world_R_body = Rz(yaw) Ry(pitch) Rx(roll)");
+  rot.def("euler_from_rotation",
+          [](const Mat3& r) { return euler_from_rotation(r); }, py::arg("world_R_body"));
+  rot.def("quaternion_from_euler",
+          [](py::handle e) {
+            Quat q = quaternion_from_euler(to_vec3(e, "euler"));
+            return Vec4(q.w(), q.x(), q.y(), q.z());
+          },
+          py::arg("euler"), "unit quaternion [w x y z]");
+  rot.def("euler_from_quaternion",
+          [](const Vec4& q) {
+            if (!q.allFinite() || q.norm() < 1e-12) raise_invalid("quaternion: must be finite and non-zero");
+            return euler_from_quaternion(Quat(q(0), q(1), q(2), q(3)));
+          },
+          py::arg("quaternion"));
+  rot.def("euler_rate_matrix", [](py::handle e) { return euler_rate_matrix(to_vec3(e, "euler")); },
+          py::arg("euler"), "H(E) of eq. (34): dE/dt = H omega");
+  rot.def("euler_rate_matrix_inverse",
+          [](py::handle e) { return euler_rate_matrix_inverse(to_vec3(e, "euler")); },
+          py::arg("euler"), "H^-1(E) of eq. (35)");
+}
+
+}  // namespace urbanflight::bindings

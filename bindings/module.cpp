@@ -1,0 +1,9 @@
+#include "common.hpp"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "urbanflight C++ core (Eigen) exposed to Python";
+  urbanflight::bindings::init_core(m);
+  urbanflight::bindings::init_vehicle(m);
+  urbanflight::bindings::init_wind(m);
+  urbanflight::bindings::init_dynamics(m);
+}

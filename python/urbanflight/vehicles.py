@@ -1,0 +1,22 @@
+"""Vehicle presets (sources and estimates: docs/vehicles.md)."""
+from ._core import VehicleParams
+from ._core import presets as _presets
+
+__all__ = ["VehicleParams", "s1000", "hexacopter", "quadrotor"]
+
+
+def s1000(takeoff_mass_kg: float = 9.5) -> VehicleParams:
+    """DJI S1000 octocopter (the paper's vehicle) at the given takeoff mass."""
+    p = _presets.s1000(float(takeoff_mass_kg))
+    p.validate()
+    return p
+
+
+def hexacopter() -> VehicleParams:
+    """A generic 550-class hexacopter."""
+    return _presets.hexacopter()
+
+
+def quadrotor() -> VehicleParams:
+    """Crazyflie 2.0 with RotorPy 3.0's parameters (for cross-checks against RotorPy)."""
+    return _presets.quadrotor()

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Installs what urbanflight needs on a Debian machine, then the package itself
+# into ./.venv. Idempotent: a second run only rebuilds what changed.
+#   scripts/setup.sh            runtime (package + CLI)
+#   scripts/setup.sh --test     also the test dependencies (GoogleTest, pytest, scipy)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+want_test=0
+[ "${1:-}" = "--test" ] && want_test=1
+
+debs=(g++ make libeigen3-dev)
+[ "$want_test" = 1 ] && debs+=(libgtest-dev libgmock-dev)
+python3 -c 'import venv, ensurepip' >/dev/null 2>&1 || debs+=(python3-venv)
+python3 -c 'import sysconfig, os; assert os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h"))' \
+  >/dev/null 2>&1 || debs+=(python3-dev)
+missing=()
+for d in "${debs[@]}"; do
+  dpkg-query -W -f='${Status}' "$d" 2>/dev/null | grep -q "install ok installed" || missing+=("$d")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  if [ "$(id -u)" = 0 ]; then
+    SUDO=""
+  elif command -v sudo >/dev/null 2>&1; then
+    SUDO="sudo"
+  else
+    echo "urbanflight setup: please install these Debian packages as root, then rerun:" >&2
+    echo "  apt-get install ${missing[*]}" >&2
+    exit 1
+  fi
+  echo "urbanflight setup: installing Debian packages: ${missing[*]}"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+
+if [ ! -x .venv/bin/python ]; then
+  python3 -m venv .venv
+fi
+PY=.venv/bin/python
+# Build tools live in the venv, so the build needs no isolation (and no re-download).
+$PY -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.18" ninja numpy matplotlib
+if [ "$want_test" = 1 ]; then
+  $PY -m pip install -q pytest scipy
+fi
+$PY -m pip install -q --no-build-isolation --no-deps .

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Every test: GoogleTest units and the install/consume check (ctest), the same
+# units under AddressSanitizer + UndefinedBehaviorSanitizer (ctest), and the
+# Python tests (pytest). Installs what it needs first (scripts/setup.sh --test).
+#   UF_SKIP_SANITIZE=1 scripts/test.sh   skips the sanitizer build (for quick local loops)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh --test
+export PATH="$PWD/.venv/bin:$PATH"
+jobs=$(nproc 2>/dev/null || echo 2)
+
+echo "== C++ units (Release, -Wall -Wextra -Wpedantic) =="
+cmake -S . -B build/cpp -G Ninja -DCMAKE_BUILD_TYPE=Release -DURBANFLIGHT_BUILD_TESTS=ON \
+  -DURBANFLIGHT_WERROR=ON >/dev/null
+cmake --build build/cpp -j "$jobs"
+ctest --test-dir build/cpp --output-on-failure -j "$jobs"
+
+if [ "${UF_SKIP_SANITIZE:-0}" != 1 ]; then
+  echo "== C++ units under ASan + UBSan =="
+  cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DURBANFLIGHT_BUILD_TESTS=ON \
+    -DURBANFLIGHT_SANITIZE=ON >/dev/null
+  cmake --build build/asan -j "$jobs"
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir build/asan --output-on-failure -j "$jobs"
+fi
+
+echo "== Python tests =="
+MPLBACKEND=Agg .venv/bin/python -m pytest -q tests/python

@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB URBANFLIGHT_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
+add_executable(urbanflight_tests ${URBANFLIGHT_TEST_SOURCES})
+target_link_libraries(urbanflight_tests PRIVATE urbanflight GTest::gtest GTest::gtest_main)
+target_compile_options(urbanflight_tests PRIVATE ${URBANFLIGHT_WARNINGS})
+gtest_discover_tests(urbanflight_tests DISCOVERY_TIMEOUT 60)
+
+# Install the library into a scratch prefix, then configure, build and run
+# examples/cpp_consumer against it with find_package(urbanflight).
+if(NOT URBANFLIGHT_SANITIZE)
+  add_test(NAME InstallAndConsume
+    COMMAND ${CMAKE_COMMAND}
+      -DBUILD_DIR=${CMAKE_BINARY_DIR}
+      -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+      -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer_check
+      -DGENERATOR=${CMAKE_GENERATOR}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/install_and_consume.cmake)
+  set_tests_properties(InstallAndConsume PROPERTIES TIMEOUT 600)
+endif()
