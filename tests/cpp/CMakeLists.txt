@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 file(GLOB URBANFLIGHT_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
+list(APPEND URBANFLIGHT_TEST_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/alloc_counter.cpp")
 add_executable(urbanflight_tests ${URBANFLIGHT_TEST_SOURCES})
 target_link_libraries(urbanflight_tests PRIVATE urbanflight GTest::gtest GTest::gtest_main)
 target_compile_options(urbanflight_tests PRIVATE ${URBANFLIGHT_WARNINGS})
