@@ -36,7 +36,8 @@ Status VehicleParams::validate() const noexcept {
                           "inertia_kgm2: must be positive definite (smallest eigenvalue %.6g)",
                           ev.minCoeff());
     // Triangle inequality of principal moments: a rigid body satisfies I1 + I2 >= I3.
-    if (ev(0) + ev(1) < ev(2) * (1.0 - 1e-9))
+    // 2 % slack admits measured data (RotorPy's Crazyflie is 1 % short of it).
+    if (ev(0) + ev(1) < ev(2) * (1.0 - 0.02))
       return Status::make(StatusCode::kInvalidInput,
                           "inertia_kgm2: principal moments %.6g, %.6g, %.6g violate the triangle "
                           "inequality of a rigid body",
