@@ -1,0 +1,148 @@
+#include "urbanflight/allocation/control_allocator.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace urbanflight {
+
+Status ControlAllocator::configure(const VehicleParams& vehicle) noexcept {
+  configured_ = false;
+  URBANFLIGHT_RETURN_IF_ERROR(vehicle.validate());
+  vehicle_ = vehicle;
+  b_ = allocation_matrix(vehicle);
+  failed_.fill(false);
+  rebuild();
+  last_ = AllocationResult{};
+  last_.rotor_thrust_n = RotorVector::Zero(vehicle.rotor_count);
+  configured_ = true;
+  return Status::ok();
+}
+
+int ControlAllocator::active_rotor_count() const noexcept {
+  int n = 0;
+  for (int i = 0; i < vehicle_.rotor_count; ++i) n += failed_[i] ? 0 : 1;
+  return n;
+}
+
+void ControlAllocator::rebuild() noexcept {
+  const int n = vehicle_.rotor_count;
+  AllocationMatrix ba = b_;
+  for (int i = 0; i < n; ++i)
+    if (failed_[i]) ba.col(i).setZero();
+  // Rank check on the active columns: drop yaw first if four axes are not available.
+  Eigen::JacobiSVD<AllocationMatrix> svd(ba);
+  const auto sv = svd.singularValues();
+  yaw_controllable_ = sv(3) > 1e-9 * sv(0);
+  pinv_.setZero(n, 4);
+  if (yaw_controllable_) {
+    const Eigen::Matrix4d g = ba * ba.transpose();
+    pinv_ = ba.transpose() * g.inverse();
+  } else {
+    const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRotors> b3 = ba.topRows<3>();
+    const Eigen::Matrix3d g = b3 * b3.transpose();
+    pinv_.leftCols<3>() = b3.transpose() * g.inverse();
+  }
+}
+
+Status ControlAllocator::set_rotor_failed(int rotor, bool failed) noexcept {
+  if (!configured_) return Status::make(StatusCode::kInvalidInput, "allocator: not configured");
+  if (rotor < 0 || rotor >= vehicle_.rotor_count)
+    return Status::make(StatusCode::kInvalidInput, "rotor = %d: must be in [0, %d)", rotor,
+                        vehicle_.rotor_count);
+  failed_[rotor] = failed;
+  rebuild();
+  if (!yaw_controllable_)
+    return Status::make(StatusCode::kInfeasible,
+                        "rotor %d failed: the %d remaining rotors cannot produce yaw torque; yaw is "
+                        "given up",
+                        rotor, active_rotor_count());
+  return Status::ok();
+}
+
+Status ControlAllocator::allocate(double thrust_n, const Vec3& torque_nm,
+                                  AllocationResult* out) noexcept {
+  if (!configured_) return Status::make(StatusCode::kInvalidInput, "allocator: not configured");
+  if (!std::isfinite(thrust_n) || !torque_nm.allFinite()) {
+    if (out != nullptr) *out = last_;
+    return Status::make(StatusCode::kInvalidInput,
+                        "allocation input: thrust_n = %g, torque_nm = [%g %g %g] must be finite; "
+                        "holding the last output",
+                        thrust_n, torque_nm.x(), torque_nm.y(), torque_nm.z());
+  }
+  const int n = vehicle_.rotor_count;
+  const double lo = vehicle_.rotor_thrust_min_n, hi = vehicle_.rotor_thrust_max_n;
+  const Vec4 w(thrust_n, torque_nm.x(), torque_nm.y(), torque_nm.z());
+  AllocationResult r;
+  r.yaw_controllable = yaw_controllable_;
+
+  // Unit-thrust, roll/pitch and yaw directions over the active rotors.
+  const RotorVector u = pinv_.col(0);
+  const RotorVector a = pinv_.col(1) * w(1) + pinv_.col(2) * w(2);
+  const RotorVector y = pinv_.col(3) * w(3);
+
+  RotorVector f = u * w(0) + a + y;
+  bool inside = true;
+  for (int i = 0; i < n; ++i)
+    if (!failed_[i] && (f(i) < lo - 1e-12 || f(i) > hi + 1e-12)) inside = false;
+
+  if (!inside) {
+    r.saturated = true;
+    // Step 1: largest s with a collective c such that lo <= c u_i + s a_i <= hi
+    // for all active i. Each pair (i, j) gives (lo - s a_i)/u_i <= (hi - s a_j)/u_j,
+    // linear in s. Rotors with u_i <= 0 cannot be helped by the collective.
+    double s_max = 1.0;
+    for (int i = 0; i < n; ++i) {
+      if (failed_[i]) continue;
+      if (u(i) <= 1e-12) {
+        // lo <= s a_i <= hi must hold on its own
+        if (a(i) > 0) s_max = std::min(s_max, hi / a(i));
+        if (a(i) < 0) s_max = std::min(s_max, lo / a(i));
+        continue;
+      }
+      for (int j = 0; j < n; ++j) {
+        if (failed_[j] || u(j) <= 1e-12) continue;
+        // lo/u_i - hi/u_j <= s (a_i/u_i - a_j/u_j)
+        const double lhs = lo / u(i) - hi / u(j);
+        const double coef = a(i) / u(i) - a(j) / u(j);
+        if (coef < -1e-15) s_max = std::min(s_max, lhs / coef);
+        // coef >= 0: lhs <= 0 always holds since lo < hi and u > 0
+      }
+    }
+    s_max = std::clamp(s_max, 0.0, 1.0);
+    // Step 2: collective closest to the command within the interval left.
+    double c_lo = -std::numeric_limits<double>::infinity();
+    double c_hi = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < n; ++i) {
+      if (failed_[i] || u(i) <= 1e-12) continue;
+      c_lo = std::max(c_lo, (lo - s_max * a(i)) / u(i));
+      c_hi = std::min(c_hi, (hi - s_max * a(i)) / u(i));
+    }
+    const double c = c_lo <= c_hi ? std::clamp(w(0), c_lo, c_hi) : 0.5 * (c_lo + c_hi);
+    const RotorVector f0 = u * c + a * s_max;
+    // Step 3: yaw with what range is left.
+    double k = 1.0;
+    for (int i = 0; i < n; ++i) {
+      if (failed_[i]) continue;
+      if (y(i) > 1e-15) k = std::min(k, (hi - f0(i)) / y(i));
+      if (y(i) < -1e-15) k = std::min(k, (lo - f0(i)) / y(i));
+    }
+    k = std::clamp(k, 0.0, 1.0);
+    f = f0 + k * y;
+    r.roll_pitch_scale = s_max;
+    r.yaw_scale = k;
+  }
+  for (int i = 0; i < n; ++i) f(i) = failed_[i] ? 0.0 : std::clamp(f(i), lo, hi);
+  r.rotor_thrust_n = f;
+  r.allocated = b_ * f;
+  r.unallocated = w - r.allocated;
+  if (!yaw_controllable_) r.yaw_scale = 0.0;
+  last_ = r;
+  if (out != nullptr) *out = r;
+  return Status::ok();
+}
+
+}  // namespace urbanflight
