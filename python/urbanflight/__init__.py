@@ -6,6 +6,8 @@ user-facing layer: presets, wind fields, the simulator, scenarios and plots.
 """
 from . import _core
 from ._core import (
+    AllocationResult,
+    ControlAllocator,
     Error,
     InfeasibleError,
     InvalidInputError,
@@ -27,6 +29,8 @@ __all__ = [
     "NotConvergedError",
     "NumericalError",
     "VehicleParams",
+    "ControlAllocator",
+    "AllocationResult",
     "Multirotor",
     "MultirotorState",
     "MultirotorOutputs",

@@ -121,3 +121,19 @@ def test_bad_vehicles_raise_naming_the_field():
     m.mass_kg = float("nan")
     with pytest.raises(ValueError, match="mass_kg"):
         m.validate()
+
+
+def test_allocator_reproduces_wrench_and_survives_a_failed_rotor():
+    v = uf.vehicles.s1000()
+    alloc = uf.ControlAllocator(v)
+    r = alloc.step(v.mass_kg * 9.80665, [0.5, -0.2, 0.1])
+    assert not r.saturated
+    assert np.allclose(r.unallocated, 0.0, atol=1e-9)
+    assert alloc.set_rotor_failed(2)
+    r = alloc.step(v.mass_kg * 9.80665, [0.0, 0.0, 0.0])
+    assert r.rotor_thrust_n[2] == 0.0
+    assert np.allclose(r.unallocated, 0.0, atol=1e-9)
+    with pytest.raises(uf.InvalidInputError):
+        alloc.set_rotor_failed(11)
+    with pytest.raises(uf.InvalidInputError, match="finite"):
+        alloc.step(float("nan"), [0, 0, 0])

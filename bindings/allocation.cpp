@@ -1,0 +1,46 @@
+#include "common.hpp"
+#include "urbanflight/allocation/control_allocator.hpp"
+
+namespace urbanflight::bindings {
+
+void init_allocation(py::module_& m) {
+  py::class_<AllocationResult>(m, "AllocationResult", "Rotor thrusts and what part of the wrench they make")
+      .def_property_readonly("rotor_thrust_n", [](const AllocationResult& r) { return Eigen::VectorXd(r.rotor_thrust_n); })
+      .def_property_readonly("allocated", [](const AllocationResult& r) { return Vec4(r.allocated); },
+                             "[f_T, tau_x, tau_y, tau_z] produced")
+      .def_property_readonly("unallocated", [](const AllocationResult& r) { return Vec4(r.unallocated); },
+                             "commanded minus produced")
+      .def_readonly("saturated", &AllocationResult::saturated)
+      .def_readonly("roll_pitch_scale", &AllocationResult::roll_pitch_scale)
+      .def_readonly("yaw_scale", &AllocationResult::yaw_scale)
+      .def_readonly("yaw_controllable", &AllocationResult::yaw_controllable);
+
+  py::class_<ControlAllocator>(m, "ControlAllocator",
+                               "Wrench to rotor thrusts; roll/pitch > thrust > yaw under saturation")
+      .def(py::init([](const VehicleParams& v) {
+             ControlAllocator a;
+             check(a.configure(v));
+             return a;
+           }),
+           py::arg("vehicle"))
+      .def(
+          "step",
+          [](ControlAllocator& a, double thrust_n, py::handle torque_nm) {
+            AllocationResult r;
+            check(a.allocate(thrust_n, to_vec3(torque_nm, "torque_nm", false), &r));
+            return r;
+          },
+          py::arg("thrust_n"), py::arg("torque_nm"))
+      .def(
+          "set_rotor_failed",
+          [](ControlAllocator& a, int rotor, bool failed) {
+            const Status s = a.set_rotor_failed(rotor, failed);
+            if (s.code() == StatusCode::kInvalidInput) raise_status(s);
+            return s.is_ok();
+          },
+          py::arg("rotor"), py::arg("failed") = true,
+          "Returns False when the remaining rotors cannot produce yaw torque (yaw is given up)")
+      .def_property_readonly("active_rotor_count", &ControlAllocator::active_rotor_count);
+}
+
+}  // namespace urbanflight::bindings
