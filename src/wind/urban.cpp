@@ -96,7 +96,7 @@ void UrbanWind::add_features(const Building& b) {
   if (h >= p.vortex_min_height_m && p.vortex_circulation_m2ps > 0.0) {
     for (int s = -1; s <= 1; s += 2) {
       const Vec2 centre = c + (e_d + 8.0) * d_ + s * (e_n + 2.0) * n_;
-      vortices_.push_back({centre, s > 0 ? -1.0 : 1.0, s > 0 ? 0.0 : kPi, 0.5 * h, 1.0 / (0.36 * h * h)});
+      vortices_.push_back({centre, s > 0 ? -1.0 : 1.0, s > 0 ? 1.0 : -1.0, 0.0, 0.5 * h, 1.0 / (0.36 * h * h)});
     }
   }
 }
@@ -186,6 +186,10 @@ WindSample UrbanWind::sample(double t_s, const Vec3& p) const noexcept {
     const Vec2 pxy(p.x(), p.y());
     const std::size_t nl = lobes_.size();
     const double w_vortex = 2.0 * kPi / prm.vortex_period_s;
+    double sin_wt = 0.0, cos_wt = 0.0;
+    bool have_trig = false;  // computed at the first vortex in the cell only
+    const double inv_r2 = 1.0 / (prm.vortex_radius_m * prm.vortex_radius_m);
+    const double rc2 = prm.vortex_core_radius_m * prm.vortex_core_radius_m;
     for (std::uint32_t it = cell_start_[cell]; it < cell_start_[cell + 1]; ++it) {
       const std::uint32_t id = cell_items_[it];
       if (id < nl) {
@@ -211,7 +215,6 @@ WindSample UrbanWind::sample(double t_s, const Vec3& p) const noexcept {
         const Vortex& v = vortices_[id - nl];
         const double dx = p.x() - v.centre_xy.x(), dy = p.y() - v.centre_xy.y();
         const double rho = dx * dx + dy * dy;
-        const double inv_r2 = 1.0 / (prm.vortex_radius_m * prm.vortex_radius_m);
         const double u = rho * inv_r2;
         const double sz = p.z() - v.zc;
         const double ue = sz * sz * v.inv_hz2;
@@ -223,14 +226,19 @@ WindSample UrbanWind::sample(double t_s, const Vec3& p) const noexcept {
         // q per unit circulation and dq/drho.
         const double om = 1.0 - u;
         const double b = om * om * om, db = -3.0 * om * om;
-        const double den = 1.0 / (rho + prm.vortex_core_radius_m * prm.vortex_core_radius_m);
+        const double den = 1.0 / (rho + rc2);
         const double q1 = kInv2Pi * den * b;
         const double dq1 = kInv2Pi * (db * inv_r2 * den - b * den * den);
-        const double phase = w_vortex * t_s + v.phase_rad;
-        const double gamma =
-            v.gamma_sign * prm.vortex_circulation_m2ps * (1.0 + prm.circulation_modulation * std::sin(phase));
-        const double dgamma_dt =
-            v.gamma_sign * prm.vortex_circulation_m2ps * prm.circulation_modulation * w_vortex * std::cos(phase);
+        if (!have_trig) {
+          sin_wt = std::sin(w_vortex * t_s);
+          cos_wt = std::cos(w_vortex * t_s);
+          have_trig = true;
+        }
+        // Gamma(t) = sign Gamma_0 (1 + m sin(w t + phase)), expanded with the per-sample sin/cos.
+        const double sin_ph = sin_wt * v.cos_phase + cos_wt * v.sin_phase;
+        const double cos_ph = cos_wt * v.cos_phase - sin_wt * v.sin_phase;
+        const double gamma = v.gamma_sign * prm.vortex_circulation_m2ps * (1.0 + prm.circulation_modulation * sin_ph);
+        const double dgamma_dt = v.gamma_sign * prm.vortex_circulation_m2ps * prm.circulation_modulation * w_vortex * cos_ph;
         const Vec3 swirl(-dy, dx, 0.0);
         const double q = gamma * q1;
         vortex_v += (e * q) * swirl;
