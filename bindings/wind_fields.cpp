@@ -1,8 +1,231 @@
+// Bindings of the City and the Dryden, Urban, Grid and Sum wind fields. Thin:
+// argument conversion and validation messages only.
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
 #include "common.hpp"
+#include "urbanflight/environment/city.hpp"
+#include "urbanflight/wind/dryden.hpp"
+#include "urbanflight/wind/grid.hpp"
+#include "urbanflight/wind/sum.hpp"
+#include "urbanflight/wind/urban.hpp"
 
 namespace urbanflight::bindings {
+namespace {
 
-// Dryden, Urban, Grid and Sum fields are bound here.
-void bind_wind_fields(py::module_& w) { (void)w; }
+// Keeps the Python field objects alive for as long as the sum exists.
+struct PySumWind final : SumWind {
+  std::vector<py::object> refs;
+};
+
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+DoubleArray as_array(py::handle obj, const char* field) {
+  DoubleArray a;
+  try {
+    a = DoubleArray::ensure(obj);
+  } catch (const py::error_already_set&) {
+    a = {};
+  }
+  if (!a) raise_invalid(std::string(field) + ": must be a numeric array");
+  return a;
+}
+
+std::vector<double> axis_vector(py::handle obj, const char* field) {
+  DoubleArray a = as_array(obj, field);
+  if (a.ndim() != 1) raise_invalid(std::string(field) + ": must be a 1-D array, got ndim " + std::to_string(a.ndim()));
+  return std::vector<double>(a.data(), a.data() + a.size());
+}
+
+std::vector<double> grid_values(py::handle obj, const char* field, std::size_t nx, std::size_t ny, std::size_t nz) {
+  DoubleArray a = as_array(obj, field);
+  const bool ok = a.ndim() == 3 && static_cast<std::size_t>(a.shape(0)) == nx &&
+                  static_cast<std::size_t>(a.shape(1)) == ny && static_cast<std::size_t>(a.shape(2)) == nz;
+  if (!ok) {
+    std::string shape = "(";
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(a.shape(i));
+    shape += a.ndim() == 1 ? ",)" : ")";
+    raise_invalid(std::string(field) + ": has shape " + shape + ", must be (len(x), len(y), len(z)) = (" +
+                  std::to_string(nx) + ", " + std::to_string(ny) + ", " + std::to_string(nz) + ")");
+  }
+  return std::vector<double>(a.data(), a.data() + a.size());
+}
+
+py::array_t<double> buildings_array(const City& c) {
+  py::array_t<double> out({static_cast<py::ssize_t>(c.size()), py::ssize_t(5)});
+  double* d = out.mutable_data();
+  for (const Building& b : c.buildings()) {
+    *d++ = b.centre_xy_m.x();
+    *d++ = b.centre_xy_m.y();
+    *d++ = b.half_size_xy_m.x();
+    *d++ = b.half_size_xy_m.y();
+    *d++ = b.height_m;
+  }
+  return out;
+}
+
+City city_from_array(py::handle obj) {
+  DoubleArray a = as_array(obj, "buildings");
+  if (a.ndim() != 2 || a.shape(1) != 5) raise_invalid("buildings: must have shape (M, 5) [cx, cy, hx, hy, height]");
+  std::vector<Building> b;
+  const double* d = a.data();
+  for (py::ssize_t i = 0; i < a.shape(0); ++i, d += 5) b.push_back({Vec2(d[0], d[1]), Vec2(d[2], d[3]), d[4]});
+  City c;
+  check(City::create(std::move(b), &c));
+  return c;
+}
+
+// UrbanWindParams fields settable by keyword.
+const std::pair<const char*, double UrbanWindParams::*> kUrbanFields[] = {
+    {"wind_direction_rad", &UrbanWindParams::wind_direction_rad},
+    {"reference_speed_mps", &UrbanWindParams::reference_speed_mps},
+    {"reference_height_m", &UrbanWindParams::reference_height_m},
+    {"roughness_length_m", &UrbanWindParams::roughness_length_m},
+    {"speed_modulation", &UrbanWindParams::speed_modulation},
+    {"speed_period_s", &UrbanWindParams::speed_period_s},
+    {"wake_deficit", &UrbanWindParams::wake_deficit},
+    {"wake_length_per_height", &UrbanWindParams::wake_length_per_height},
+    {"channel_speedup", &UrbanWindParams::channel_speedup},
+    {"channel_width_m", &UrbanWindParams::channel_width_m},
+    {"updraft_fraction", &UrbanWindParams::updraft_fraction},
+    {"vortex_min_height_m", &UrbanWindParams::vortex_min_height_m},
+    {"vortex_circulation_m2ps", &UrbanWindParams::vortex_circulation_m2ps},
+    {"vortex_core_radius_m", &UrbanWindParams::vortex_core_radius_m},
+    {"vortex_radius_m", &UrbanWindParams::vortex_radius_m},
+    {"circulation_modulation", &UrbanWindParams::circulation_modulation},
+    {"vortex_period_s", &UrbanWindParams::vortex_period_s},
+    {"cell_size_m", &UrbanWindParams::cell_size_m},
+};
+
+}  // namespace
+
+void bind_wind_fields(py::module_& w) {
+  py::class_<City, std::shared_ptr<City>>(w, "City", "Axis-aligned box buildings on flat ground (z = 0), ENU")
+      .def(py::init([](py::object buildings) {
+             return std::make_shared<City>(buildings.is_none() ? City() : city_from_array(buildings));
+           }),
+           py::arg("buildings") = py::none(), "buildings: (M, 5) array [cx, cy, hx, hy, height] in m")
+      .def_property_readonly("buildings", &buildings_array, "(M, 5) array [cx, cy, hx, hy, height] in m")
+      .def_property_readonly("bounds",
+                             [](const City& c) {
+                               const CityBounds& b = c.bounds();
+                               return py::make_tuple(Vec2(b.min_xy_m), Vec2(b.max_xy_m), b.max_height_m);
+                             },
+                             "(min_xy_m, max_xy_m, max_height_m)")
+      .def(
+          "contains",
+          [](const City& c, py::handle points, double margin_m) -> py::object {
+            bool single = false;
+            py::array_t<double> pts = to_points(points, "points", &single);
+            const py::ssize_t n = pts.shape(0);
+            py::array_t<bool> out(n);
+            const double* p = pts.data();
+            for (py::ssize_t i = 0; i < n; ++i) out.mutable_data()[i] = c.contains(Vec3(p[3 * i], p[3 * i + 1], p[3 * i + 2]), margin_m);
+            if (single) return py::bool_(out.data()[0]);
+            return std::move(out);
+          },
+          py::arg("points"), py::arg("margin_m") = 0.0, "inside a building grown by margin_m; bool or (N,) bools")
+      .def("height_at", &City::height_at, py::arg("x_m"), py::arg("y_m"))
+      .def("distance_to_nearest_building", &City::distance_to_nearest_building, py::arg("position_m"))
+      .def("__len__", &City::size);
+  w.def("default_city", []() { return std::make_shared<City>(City::default_city()); },
+        "The deterministic ~400 m x 400 m test city (docs/wind.md)");
+
+  py::class_<DrydenWind, WindField, std::shared_ptr<DrydenWind>>(w, "Dryden",
+                                                                 "MIL-F-8785C Dryden gusts (gust only, no mean)")
+      .def(py::init([](double altitude_m, double wind_speed_20ft_mps, py::object mean_wind_mps, py::object sigma_mps,
+                       py::object length_scale_m, double airspeed_floor_mps, std::uint64_t seed, double dt_s) {
+             DrydenParams p;
+             p.altitude_m = altitude_m;
+             p.wind_speed_20ft_mps = wind_speed_20ft_mps;
+             if (!mean_wind_mps.is_none()) p.mean_wind_mps = to_vec3(mean_wind_mps, "mean_wind_mps");
+             if (!sigma_mps.is_none()) p.sigma_mps = to_vec3(sigma_mps, "sigma_mps");
+             if (!length_scale_m.is_none()) p.length_scale_m = to_vec3(length_scale_m, "length_scale_m");
+             p.airspeed_floor_mps = airspeed_floor_mps;
+             p.seed = seed;
+             p.dt_s = dt_s;
+             auto d = std::make_shared<DrydenWind>();
+             check(d->configure(p));
+             return d;
+           }),
+           py::arg("altitude_m") = 30.0, py::arg("wind_speed_20ft_mps") = 7.7167, py::arg("mean_wind_mps") = py::none(),
+           py::arg("sigma_mps") = py::none(), py::arg("length_scale_m") = py::none(),
+           py::arg("airspeed_floor_mps") = 1.0, py::arg("seed") = 0, py::arg("dt_s") = 0.001)
+      .def(
+          "advance",
+          [](DrydenWind& d, double t, py::handle position, py::handle observer_velocity) {
+            d.advance(t, to_vec3(position, "position"), to_vec3(observer_velocity, "observer_velocity"));
+          },
+          py::arg("t"), py::arg("position"), py::arg("observer_velocity"),
+          "generate the gust grid up to t for an observer with this inertial velocity")
+      .def_property_readonly("sigma_mps", [](const DrydenWind& d) { return Vec3(d.sigma_mps()); })
+      .def_property_readonly("length_scale_m", [](const DrydenWind& d) { return Vec3(d.length_scale_m()); })
+      .def_property_readonly("airspeed_mps", &DrydenWind::airspeed_mps)
+      .def_property_readonly("dt_s", [](const DrydenWind& d) { return d.params().dt_s; });
+
+  py::class_<UrbanWind, WindField, std::shared_ptr<UrbanWind>>(
+      w, "Urban", "Analytic urban wind over a City; no arguments: the calibrated default city field")
+      .def(py::init([](py::object city, py::kwargs kwargs) {
+             UrbanWindParams p;
+             for (auto item : kwargs) {
+               const std::string key = py::str(item.first);
+               bool found = false;
+               for (const auto& f : kUrbanFields)
+                 if (key == f.first) {
+                   p.*(f.second) = item.second.cast<double>();
+                   found = true;
+                 }
+               if (!found) raise_invalid(key + ": not a parameter of urbanflight.wind.Urban");
+             }
+             auto u = std::make_shared<UrbanWind>();
+             const City c = city.is_none() ? City::default_city() : city.cast<City>();
+             check(u->configure(c, p));
+             return u;
+           }),
+           py::arg("city") = py::none())
+      .def_property_readonly("city", [](const UrbanWind& u) { return std::make_shared<City>(u.city()); })
+      .def_property_readonly("params", [](const UrbanWind& u) {
+        py::dict d;
+        for (const auto& f : kUrbanFields) d[f.first] = u.params().*(f.second);
+        return d;
+      });
+
+  py::class_<GridWind, WindField, std::shared_ptr<GridWind>>(
+      w, "Grid", "Steady wind on a rectilinear grid; u, v, w shaped (len(x), len(y), len(z))")
+      .def(py::init([](py::handle x, py::handle y, py::handle z, py::handle u, py::handle v, py::handle wv) {
+             std::vector<double> xs = axis_vector(x, "x"), ys = axis_vector(y, "y"), zs = axis_vector(z, "z");
+             const std::size_t nx = xs.size(), ny = ys.size(), nz = zs.size();
+             std::vector<double> us = grid_values(u, "u", nx, ny, nz), vs = grid_values(v, "v", nx, ny, nz),
+                                 ws = grid_values(wv, "w", nx, ny, nz);
+             auto g = std::make_shared<GridWind>();
+             check(GridWind::create(std::move(xs), std::move(ys), std::move(zs), std::move(us), std::move(vs),
+                                    std::move(ws), g.get()));
+             return g;
+           }),
+           py::arg("x"), py::arg("y"), py::arg("z"), py::arg("u"), py::arg("v"), py::arg("w"))
+      .def_property_readonly("shape", [](const GridWind& g) { return py::make_tuple(g.nx(), g.ny(), g.nz()); });
+
+  py::class_<PySumWind, WindField, std::shared_ptr<PySumWind>>(w, "Sum", "Sum of up to 8 wind fields")
+      .def(py::init([](py::args fields) {
+        auto s = std::make_shared<PySumWind>();
+        for (std::size_t i = 0; i < fields.size(); ++i) {
+          py::object f = fields[i];
+          WindField* ptr = nullptr;
+          try {
+            ptr = f.cast<WindField*>();
+          } catch (const py::cast_error&) {
+            raise_invalid("fields[" + std::to_string(i) + "]: must be an urbanflight.wind field");
+          }
+          check(s->add(ptr));
+          s->refs.push_back(f);
+        }
+        return s;
+      }))
+      .def_property_readonly("fields", [](const PySumWind& s) { return py::tuple(py::cast(s.refs)); });
+}
 
 }  // namespace urbanflight::bindings

@@ -17,6 +17,7 @@ from ._core import (
     VehicleParams,
 )
 from . import rotation, vehicles, wind
+from .wind import City
 
 __version__ = "0.1.0"
 
@@ -30,6 +31,7 @@ __all__ = [
     "Multirotor",
     "MultirotorState",
     "MultirotorOutputs",
+    "City",
     "rotation",
     "vehicles",
     "wind",

@@ -1,5 +1,41 @@
-"""Wind fields. Each has ``velocity(t, position)``, ``velocity_rate(t, position)`` and
-``angular_velocity(t, position)`` (half the curl), for a point (3,) or many (N, 3)."""
-from ._core.wind import Constant, WindField
+"""Wind fields (derivations: docs/wind.md). Each has ``velocity(t, position)``,
+``velocity_rate(t, position)`` and ``angular_velocity(t, position)`` (half the
+curl), for a point (3,) or many (N, 3); t a float or (N,).
 
-__all__ = ["WindField", "Constant"]
+- ``Constant(velocity, angular_velocity)``: uniform and steady.
+- ``Dryden(...)``: MIL-F-8785C gusts (gust only; add the mean with ``Sum``).
+- ``Urban(city=None, **params)``: analytic urban wind; no arguments gives the
+  calibrated default city field (about 6 m/s and 1.7 rad/s along a route).
+- ``Grid(x, y, z, u, v, w)`` / ``Grid.from_npz(path)``: tabulated steady wind.
+- ``Sum(*fields)``: superposition.
+"""
+import os
+
+import numpy as np
+
+from ._core import InvalidInputError
+from ._core.wind import City, Constant, Dryden, Grid, Sum, Urban, WindField, default_city
+
+__all__ = ["WindField", "Constant", "Dryden", "Urban", "Grid", "Sum", "City", "default_city"]
+
+_GRID_KEYS = ("x", "y", "z", "u", "v", "w")
+
+
+def _grid_from_npz(path):
+    """Grid from an .npz holding arrays x, y, z (1-D) and u, v, w shaped (nx, ny, nz)."""
+    path = os.fspath(path)
+    if not os.path.exists(path):
+        raise FileNotFoundError(path)
+    try:
+        data = np.load(path, allow_pickle=False)
+    except Exception as exc:  # not an npz at all
+        raise InvalidInputError(f"{path}: not a readable .npz file ({exc})") from None
+    with data:
+        missing = [k for k in _GRID_KEYS if k not in data.files]
+        if missing:
+            raise InvalidInputError(f"{missing[0]}: missing from {path} (has {sorted(data.files)})")
+        arrays = {k: np.asarray(data[k], dtype=float) for k in _GRID_KEYS}
+    return Grid(**arrays)
+
+
+Grid.from_npz = staticmethod(_grid_from_npz)

@@ -11,7 +11,8 @@
 
 namespace urbanflight {
 
-class SumWind final : public WindField {
+// Not final: the Python binding extends it to keep the fields alive.
+class SumWind : public WindField {
  public:
   static constexpr std::size_t kCapacity = 8;
 
