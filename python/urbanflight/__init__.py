@@ -19,6 +19,7 @@ from ._core import (
     VehicleParams,
 )
 from . import rotation, vehicles, wind
+from .wind import City
 
 __version__ = "0.1.0"
 
@@ -34,6 +35,7 @@ __all__ = [
     "Multirotor",
     "MultirotorState",
     "MultirotorOutputs",
+    "City",
     "rotation",
     "vehicles",
     "wind",
