@@ -105,6 +105,7 @@ void DrydenWind::reset() noexcept {
   z_w_[0] = rng_.normal();
   z_w_[1] = rng_.normal();
   latest_ = 0;
+  disc_airspeed_ = -1.0;  // recompute on the first step, as after configure()
   history_[0] = gust_from_state();
 }
 
@@ -127,7 +128,10 @@ Vec3 DrydenWind::gust_from_state() const noexcept {
 }
 
 void DrydenWind::step() noexcept {
-  if (airspeed_ != disc_airspeed_) update_discretisation();
+  // The coefficients depend smoothly on V; refreshing them only when V moved
+  // by more than 0.5 % keeps the time constants within 0.5 % and saves eight
+  // exponentials per step of a vehicle whose airspeed changes continuously.
+  if (std::abs(airspeed_ - disc_airspeed_) > 5e-3 * disc_airspeed_) update_discretisation();
   const double nu = rng_.normal();
   const double nv1 = rng_.normal(), nv2 = rng_.normal();
   const double nw1 = rng_.normal(), nw2 = rng_.normal();
