@@ -19,7 +19,7 @@ def main(argv: list[str] | None = None) -> int:
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="S1000 released at hover thrust into the urban wind with Dryden gusts")
     demo.add_argument("--out", default="out/demo", help="output folder (summary.json, drift.png)")
-    demo.add_argument("--duration", type=float, default=20.0, help="simulated seconds")
+    demo.add_argument("--duration", type=float, default=10.0, help="simulated seconds")
     demo.add_argument("--seed", type=int, default=0)
     demo.set_defaults(func=_cmd_demo)
     args = parser.parse_args(argv)
