@@ -1,0 +1,187 @@
+#include "urbanflight/power/induced_velocity.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace urbanflight {
+namespace power {
+namespace {
+
+// Leishman, Principles of Helicopter Aerodynamics (2nd ed., 2006), eq. (3.94):
+// v_i / v_h = kappa + k1 x + k2 x^2 + k3 x^3 + k4 x^4, x = V_c / v_h in [-2, 0],
+// a fit to measured axial-descent inflow that includes the induced power factor
+// kappa = 1.15. It gives 1.15 at x = 0 and 1.176 at x = -2 where momentum theory
+// gives 1, so it is divided by kappa (our figure of merit carries the non-ideal
+// losses) and a linear term removes the remaining 2.3 % mismatch at x = -2.
+constexpr double kKappa = 1.15;
+constexpr double kK1 = -1.125;
+constexpr double kK2 = -1.372;
+constexpr double kK3 = -1.718;
+constexpr double kK4 = -0.655;
+
+constexpr double leishman_fit(double x) noexcept {
+  return kKappa + x * (kK1 + x * (kK2 + x * (kK3 + x * kK4)));
+}
+constexpr double kFitEndCorrection = 1.0 - leishman_fit(-2.0) / kKappa;  // ~ -0.0226
+
+// Momentum equation (26) in normalised form, f(lambda) = 0, and its derivative.
+inline double quartic(double lam, double mx2, double mz) noexcept {
+  const double u = mz + lam;
+  return lam * lam * (mx2 + u * u) - 1.0;
+}
+inline double quartic_slope(double lam, double mx2, double mz) noexcept {
+  const double u = mz + lam;
+  return 2.0 * lam * (mx2 + u * u) + 2.0 * lam * lam * u;
+}
+
+// C1 smoothstep on [0, 1].
+inline double smoothstep(double s) noexcept {
+  s = std::clamp(s, 0.0, 1.0);
+  return s * s * (3.0 - 2.0 * s);
+}
+
+// Hover inflow reduction by edgewise flow, lambda_G(mu_x, 0) = sqrt(2 / (mu_x^2 + sqrt(mu_x^4 + 4))).
+inline double edgewise_factor(double mu_x) noexcept {
+  if (mu_x > 1e6) return 1.0 / mu_x;
+  const double m2 = mu_x * mu_x;
+  return std::sqrt(2.0 / (m2 + std::sqrt(m2 * m2 + 4.0)));
+}
+
+// Bracketed Newton on [lo, hi] where f(lo) < 0 <= f(hi) and f increases: bounded loop,
+// falls back to bisection whenever Newton leaves the bracket.
+double bracketed_root(double lo, double hi, double start, double mx2, double mz) noexcept {
+  double lam = start;
+  for (int it = 0; it < 200; ++it) {
+    const double f = quartic(lam, mx2, mz);
+    if (f == 0.0) return lam;
+    if (f < 0.0) lo = lam; else hi = lam;
+    const double df = quartic_slope(lam, mx2, mz);
+    double next = (df > 0.0) ? lam - f / df : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (std::abs(next - lam) <= 1e-15 * lam || hi - lo <= 1e-15 * hi) return next;
+    lam = next;
+  }
+  return lam;
+}
+
+}  // namespace
+
+const char* to_string(RotorRegime r) noexcept {
+  switch (r) {
+    case RotorRegime::kNormal: return "normal";
+    case RotorRegime::kVortexRing: return "vortex_ring";
+    case RotorRegime::kWindmillBrake: return "windmill_brake";
+  }
+  return "unknown";
+}
+
+double momentum_root(double mu_x, double mu_z) noexcept {
+  const double m = std::hypot(mu_x, mu_z);
+  // Far from hover the root is 1/|mu| to relative order |mu|^-3.
+  if (m > 1e6) return 1.0 / m;
+  const double mx2 = mu_x * mu_x;
+  if (mu_z >= 0.0) {
+    // f is increasing and convex on lambda > 0: Newton from an upper bound
+    // (f(1) >= 0 and f(1/|mu|) >= 0) converges monotonically.
+    double lam = (m > 1.0) ? 1.0 / m : 1.0;
+    for (int it = 0; it < 100; ++it) {
+      const double step = quartic(lam, mx2, mu_z) / quartic_slope(lam, mx2, mu_z);
+      const double next = lam - step;
+      if (!(next > 0.0)) { lam *= 0.5; continue; }
+      lam = next;
+      if (std::abs(step) <= 4e-16 * lam) break;
+    }
+    return lam;
+  }
+  // Descent: the smallest positive root. f' = 0 where u = mu_z + lambda solves
+  // 2 u^2 - mu_z u + mu_x^2 = 0 (a local maximum then a minimum of f when D > 0).
+  double hi = 1.0 - mu_z;  // f(1 + |mu_z|) >= 0
+  if (mu_x > 0.0) hi = std::min(hi, 1.0 / mu_x);  // f(1/mu_x) >= 0
+  double lo = 0.0;
+  const double disc = mu_z * mu_z - 8.0 * mx2;
+  if (disc > 0.0) {
+    const double sq = std::sqrt(disc);
+    const double lam_max = (mu_z - sq) * 0.25 - mu_z;  // local maximum of f
+    if (quartic(lam_max, mx2, mu_z) >= 0.0) {
+      hi = std::min(hi, lam_max);  // the smallest root lies on the first rising branch
+    } else {
+      lo = (mu_z + sq) * 0.25 - mu_z;  // only root: beyond the local minimum
+    }
+  }
+  if (lo >= hi) return hi;
+  return bracketed_root(lo, hi, hi, mx2, mu_z);
+}
+
+double axial_empirical(double mu_z) noexcept {
+  if (mu_z >= 0.0) {
+    // Axial climb: -mu_z/2 + sqrt(mu_z^2/4 + 1), written without cancellation.
+    const double h = 0.5 * mu_z;
+    return 1.0 / (h + std::hypot(h, 1.0));
+  }
+  if (mu_z <= -2.0) {
+    // Windmill brake: -mu_z/2 - sqrt(mu_z^2/4 - 1) = 1 / (-mu_z/2 + sqrt(mu_z^2/4 - 1)).
+    const double h = -0.5 * mu_z;
+    return 1.0 / (h + std::sqrt((h - 1.0) * (h + 1.0)));
+  }
+  return leishman_fit(mu_z) / kKappa + kFitEndCorrection * (-0.5 * mu_z);
+}
+
+InducedVelocityResult induced_velocity_normalized(double mu_x, double mu_z) noexcept {
+  InducedVelocityResult r;
+  if (mu_z >= 0.0) {
+    r.regime = RotorRegime::kNormal;
+  } else if (mu_z <= -2.0) {
+    r.regime = RotorRegime::kWindmillBrake;
+  } else {
+    r.regime = (mu_x < kVrsEdgewiseEnd) ? RotorRegime::kVortexRing : RotorRegime::kNormal;
+  }
+  if (mu_z >= 0.0 || mu_z <= kWindmillBlendEnd || mu_x >= kVrsEdgewiseEnd) {
+    r.lambda = momentum_root(mu_x, mu_z);
+    return r;
+  }
+  const double w_edge =
+      mu_x <= kVrsEdgewiseFull
+          ? 1.0
+          : smoothstep((kVrsEdgewiseEnd - mu_x) / (kVrsEdgewiseEnd - kVrsEdgewiseFull));
+  const double w_axial =
+      mu_z >= -2.0 ? 1.0 : smoothstep((mu_z - kWindmillBlendEnd) / (-2.0 - kWindmillBlendEnd));
+  const double w = w_edge * w_axial;
+  const double empirical = axial_empirical(mu_z) * edgewise_factor(mu_x);
+  r.lambda = (w >= 1.0) ? empirical : (1.0 - w) * momentum_root(mu_x, mu_z) + w * empirical;
+  return r;
+}
+
+InducedVelocity induced_velocity_unchecked(double thrust_n, double airspeed_mps, double sin_alpha,
+                                           double rho_kgm3, double disc_area_m2) noexcept {
+  InducedVelocity out;
+  if (!(thrust_n > 0.0)) return out;  // no thrust, no induced flow
+  const double vh = std::sqrt(thrust_n) / std::sqrt(2.0 * rho_kgm3 * disc_area_m2);
+  if (!(vh > 0.0)) return out;  // thrust underflowed
+  const double s = std::clamp(sin_alpha, -1.0, 1.0);
+  const double c = std::sqrt(std::max(0.0, (1.0 - s) * (1.0 + s)));
+  const InducedVelocityResult n =
+      induced_velocity_normalized(airspeed_mps * c / vh, airspeed_mps * s / vh);
+  out.hover_induced_velocity_mps = vh;
+  out.induced_velocity_mps = n.lambda * vh;
+  out.regime = n.regime;
+  return out;
+}
+
+Status induced_velocity(double thrust_n, double airspeed_mps, double sin_alpha, double rho_kgm3,
+                        double disc_area_m2, InducedVelocity* out) noexcept {
+  if (!std::isfinite(thrust_n) || thrust_n < 0.0)
+    return Status::invalid("thrust_n", thrust_n, "must be finite and >= 0");
+  if (!std::isfinite(airspeed_mps) || airspeed_mps < 0.0)
+    return Status::invalid("airspeed_mps", airspeed_mps, "must be finite and >= 0");
+  if (!std::isfinite(sin_alpha) || sin_alpha < -1.0 || sin_alpha > 1.0)
+    return Status::invalid("sin_alpha", sin_alpha, "must be in [-1, 1]");
+  if (!std::isfinite(rho_kgm3) || rho_kgm3 <= 0.0)
+    return Status::invalid("rho_kgm3", rho_kgm3, "must be finite and > 0");
+  if (!std::isfinite(disc_area_m2) || disc_area_m2 <= 0.0)
+    return Status::invalid("disc_area_m2", disc_area_m2, "must be finite and > 0");
+  *out = induced_velocity_unchecked(thrust_n, airspeed_mps, sin_alpha, rho_kgm3, disc_area_m2);
+  return Status::ok();
+}
+
+}  // namespace power
+}  // namespace urbanflight

@@ -1,0 +1,175 @@
+#include "urbanflight/power/power_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace urbanflight {
+namespace power {
+namespace {
+
+Status in_unit_interval(const char* field, double v) noexcept {
+  if (!std::isfinite(v) || v <= 0.0 || v > 1.0) return Status::invalid(field, v, "must be in (0, 1]");
+  return Status::ok();
+}
+
+// Per-call constants, computed once per profile.
+struct Context {
+  double mass_kg;
+  double inv_rotor_count;
+  double rho_kgm3;
+  double disc_area_m2;  // mean over the rotors
+  double inv_fm;
+  double inv_eta;
+  double profile_power_w;
+  double avionics_power_w;
+};
+
+double mean_disc_area_m2(const VehicleParams& v) noexcept {
+  double sum = 0.0;
+  for (int i = 0; i < v.rotor_count; ++i) sum += v.disc_area_m2(i);
+  return v.rotor_count > 0 ? sum / v.rotor_count : 0.0;
+}
+
+Context make_context(const VehicleParams& v, const PowerModel& m) noexcept {
+  return Context{v.mass_kg,           1.0 / v.rotor_count,     m.air_density_kgm3,
+                 mean_disc_area_m2(v), 1.0 / m.figure_of_merit, 1.0 / m.motor_efficiency,
+                 m.profile_power_w,   m.avionics_power_w};
+}
+
+inline PowerSample sample(const Context& c, const DisturbanceEstimate& d, double tau_s,
+                          const Vec3& v, const Vec3& a) noexcept {
+  PowerSample s;
+  // Eq. (23) corrected (ERRATA 10): s_v_hat is an acceleration, so it is scaled by m.
+  const Vec3 thrust = c.mass_kg * (a - gravity_enu() - d.drag_accel_at(tau_s));
+  const Vec3 va = v - d.wind_at(tau_s);
+  const double t_norm = thrust.norm();
+  const double v_norm = va.norm();
+  // Eq. (27): the thrust direction at the same forward time tau.
+  double sin_alpha = 0.0;
+  if (t_norm > 0.0 && v_norm > 0.0)
+    sin_alpha = std::clamp((thrust / t_norm).dot(va / v_norm), -1.0, 1.0);
+  const InducedVelocity iv = induced_velocity_unchecked(t_norm * c.inv_rotor_count, v_norm,
+                                                        sin_alpha, c.rho_kgm3, c.disc_area_m2);
+  // Eq. (28): climb/parasitic power plus induced power, summed over the rotors.
+  const double ideal = thrust.dot(va) + t_norm * iv.induced_velocity_mps;
+  s.ideal_power_w = ideal;
+  // ERRATA 12: battery power. No regeneration: negative ideal power (windmilling) draws nothing.
+  s.electrical_power_w =
+      (std::max(ideal, 0.0) * c.inv_fm + c.profile_power_w) * c.inv_eta + c.avionics_power_w;
+  s.thrust_n = t_norm;
+  s.induced_velocity_mps = iv.induced_velocity_mps;
+  s.airspeed_mps = v_norm;
+  s.sin_alpha = sin_alpha;
+  s.regime = iv.regime;
+  return s;
+}
+
+}  // namespace
+
+Status PowerModel::validate() const noexcept {
+  if (!std::isfinite(air_density_kgm3) || air_density_kgm3 <= 0.0)
+    return Status::invalid("air_density_kgm3", air_density_kgm3, "must be finite and > 0");
+  URBANFLIGHT_RETURN_IF_ERROR(in_unit_interval("figure_of_merit", figure_of_merit));
+  URBANFLIGHT_RETURN_IF_ERROR(in_unit_interval("motor_efficiency", motor_efficiency));
+  if (!std::isfinite(profile_power_w) || profile_power_w < 0.0)
+    return Status::invalid("profile_power_w", profile_power_w, "must be finite and >= 0");
+  if (!std::isfinite(avionics_power_w) || avionics_power_w < 0.0)
+    return Status::invalid("avionics_power_w", avionics_power_w, "must be finite and >= 0");
+  return Status::ok();
+}
+
+double ideal_hover_power_w(const VehicleParams& vehicle, double rho_kgm3, double mass_kg) noexcept {
+  if (vehicle.rotor_count <= 0) return 0.0;
+  const double t = mass_kg * kGravity / vehicle.rotor_count;
+  double p = 0.0;
+  for (int i = 0; i < vehicle.rotor_count; ++i)
+    p += t * std::sqrt(t / (2.0 * rho_kgm3 * vehicle.disc_area_m2(i)));
+  return p;
+}
+
+PowerModel s1000_power_model(double hover_power_target_w, double calibration_mass_kg,
+                             double figure_of_merit) noexcept {
+  // Declared out of line to avoid a power -> presets header cycle; the geometry is the
+  // S1000's: 8 discs of 0.381 m diameter.
+  VehicleParams v;
+  v.rotor_count = 8;
+  for (int i = 0; i < 8; ++i) v.rotors[i].radius_m = 0.5 * 0.381;
+  PowerModel m;
+  m.air_density_kgm3 = kAirDensitySeaLevel;
+  m.figure_of_merit = figure_of_merit;
+  const double ideal = ideal_hover_power_w(v, m.air_density_kgm3, calibration_mass_kg);
+  // About 601.5 W ideal against 1500 W quoted: FM * eta = 0.401, eta = 0.729 with FM = 0.55.
+  m.motor_efficiency = ideal / (figure_of_merit * hover_power_target_w);
+  return m;
+}
+
+PowerSample required_power_at(const VehicleParams& vehicle, const PowerModel& model,
+                              const DisturbanceEstimate& disturbance, double tau_s,
+                              const Vec3& velocity_mps, const Vec3& acceleration_mps2) noexcept {
+  return sample(make_context(vehicle, model), disturbance, tau_s, velocity_mps, acceleration_mps2);
+}
+
+double trapezoid_energy_wh(const double* time_s, const double* power_w, int n) noexcept {
+  double e = 0.0;
+  for (int k = 1; k < n; ++k) e += 0.5 * (power_w[k] + power_w[k - 1]) * (time_s[k] - time_s[k - 1]);
+  return e / 3600.0;
+}
+
+Status power_profile(const VehicleParams& vehicle, const PowerModel& model,
+                     const DisturbanceEstimate& disturbance, const double* tau_s,
+                     const Vec3* velocity_mps, const Vec3* acceleration_mps2, int n,
+                     PowerProfileView out, PowerSummary* summary) noexcept {
+  if (n < 1)
+    return Status::make(StatusCode::kInvalidInput,
+                        "trajectory: n = %d samples, needs at least one (empty trajectory)", n);
+  if (tau_s == nullptr || velocity_mps == nullptr || acceleration_mps2 == nullptr)
+    return Status::make(StatusCode::kInvalidInput, "trajectory: null input array");
+  if (vehicle.rotor_count < 1 || vehicle.rotor_count > kMaxRotors)
+    return Status::make(StatusCode::kInvalidInput, "rotor_count = %d: must be in [1, %d]",
+                        vehicle.rotor_count, kMaxRotors);
+  URBANFLIGHT_RETURN_IF_ERROR(vehicle.validate());
+  URBANFLIGHT_RETURN_IF_ERROR(model.validate());
+  URBANFLIGHT_RETURN_IF_ERROR(disturbance.validate());
+  for (int k = 0; k < n; ++k) {
+    if (!std::isfinite(tau_s[k]))
+      return Status::make(StatusCode::kInvalidInput, "time_s[%d] = %g: must be finite", k, tau_s[k]);
+    if (k > 0 && tau_s[k] < tau_s[k - 1])
+      return Status::make(StatusCode::kInvalidInput,
+                          "time_s[%d] = %g: must be non-decreasing (previous %g)", k, tau_s[k],
+                          tau_s[k - 1]);
+    if (!velocity_mps[k].allFinite())
+      return Status::make(StatusCode::kInvalidInput, "velocity_mps[%d]: must be finite", k);
+    if (!acceleration_mps2[k].allFinite())
+      return Status::make(StatusCode::kInvalidInput, "acceleration_mps2[%d]: must be finite", k);
+  }
+  const Context c = make_context(vehicle, model);
+  PowerSummary sum;
+  double prev_p = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const PowerSample s = sample(c, disturbance, tau_s[k], velocity_mps[k], acceleration_mps2[k]);
+    if (out.electrical_power_w) out.electrical_power_w[k] = s.electrical_power_w;
+    if (out.ideal_power_w) out.ideal_power_w[k] = s.ideal_power_w;
+    if (out.thrust_n) out.thrust_n[k] = s.thrust_n;
+    if (out.induced_velocity_mps) out.induced_velocity_mps[k] = s.induced_velocity_mps;
+    if (out.airspeed_mps) out.airspeed_mps[k] = s.airspeed_mps;
+    if (out.sin_alpha) out.sin_alpha[k] = s.sin_alpha;
+    if (out.regime) out.regime[k] = static_cast<std::int8_t>(s.regime);
+    if (k == 0) {
+      sum.initial_power_w = s.electrical_power_w;
+      sum.peak_power_w = s.electrical_power_w;
+    } else {
+      sum.energy_wh += 0.5 * (s.electrical_power_w + prev_p) * (tau_s[k] - tau_s[k - 1]);
+      sum.peak_power_w = std::max(sum.peak_power_w, s.electrical_power_w);
+    }
+    if (s.regime == RotorRegime::kVortexRing) ++sum.vortex_ring_samples;
+    if (s.regime == RotorRegime::kWindmillBrake) ++sum.windmill_brake_samples;
+    prev_p = s.electrical_power_w;
+  }
+  sum.energy_wh /= 3600.0;
+  sum.duration_s = tau_s[n - 1] - tau_s[0];
+  if (summary) *summary = sum;
+  return Status::ok();
+}
+
+}  // namespace power
+}  // namespace urbanflight
