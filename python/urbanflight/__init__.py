@@ -17,6 +17,8 @@ from ._core import (
     VehicleParams,
 )
 from . import rotation, vehicles, wind
+from . import power
+from .power import required_power
 
 __version__ = "0.1.0"
 
@@ -33,4 +35,6 @@ __all__ = [
     "rotation",
     "vehicles",
     "wind",
+    "power",
+    "required_power",
 ]

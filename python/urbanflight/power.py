@@ -1,0 +1,259 @@
+"""Required power, induced velocity and battery energy (paper Section V; docs/power.md).
+
+The numerics are C++ (``urbanflight._core.power``); this module adapts Python
+inputs: any trajectory object with ``duration`` and ``sample(t)`` (returning
+arrays ``velocity`` (N, 3) and ``acceleration`` (N, 3)), disturbance estimates
+given as objects or dicts, numpy broadcasting.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Optional
+
+import numpy as np
+
+from . import _core, vehicles
+from ._core import InvalidInputError
+from ._core.power import REGIME_NAMES, Battery, BatteryVerdict, HoverEndurance, PowerModel
+
+__all__ = [
+    "PowerModel",
+    "Battery",
+    "BatteryVerdict",
+    "HoverEndurance",
+    "PowerProfile",
+    "REGIME_NAMES",
+    "REGIME_NORMAL",
+    "REGIME_VORTEX_RING",
+    "REGIME_WINDMILL_BRAKE",
+    "required_power",
+    "induced_velocity",
+    "battery_check",
+    "hover_endurance",
+    "as_disturbance",
+    "DEFAULT_SAMPLE_PERIOD_S",
+]
+
+REGIME_NORMAL, REGIME_VORTEX_RING, REGIME_WINDMILL_BRAKE = 0, 1, 2
+# Default sampling of [0, duration] when t is None: 100 Hz, at least 201 samples.
+DEFAULT_SAMPLE_PERIOD_S = 0.01
+_DISTURBANCE_FIELDS = ("time_s", "drag_accel_mps2", "drag_accel_rate_mps3", "wind_mps",
+                       "wind_rate_mps2")
+
+
+@dataclass(frozen=True)
+class PowerProfile:
+    """Power along a trajectory. Arrays have one entry per sample time.
+
+    ``power_w`` is electrical (battery) power, ``ideal_power_w`` eq. (28),
+    ``thrust_n`` the total thrust |T_c|, ``induced_velocity_mps`` of the mean
+    rotor, ``regime`` the rotor working state code (``REGIME_NAMES[code]``).
+    ``energy_wh`` is the trapezoidal integral of ``power_w`` over the samples:
+    the energy to go when the trajectory is the plan just made, and
+    ``initial_power_w`` the power needed now to start it.
+    """
+
+    time: np.ndarray
+    power_w: np.ndarray
+    ideal_power_w: np.ndarray
+    thrust_n: np.ndarray
+    induced_velocity_mps: np.ndarray
+    airspeed_mps: np.ndarray
+    sin_alpha: np.ndarray
+    regime: np.ndarray
+    energy_wh: float
+    peak_power_w: float
+    initial_power_w: float
+    time_to_go_s: float
+
+    @property
+    def energy_to_go_wh(self) -> float:
+        return self.energy_wh
+
+    @property
+    def current_power_w(self) -> float:
+        return self.initial_power_w
+
+    @property
+    def regime_names(self) -> list:
+        return [REGIME_NAMES[int(r)] for r in self.regime]
+
+    @property
+    def in_vortex_ring(self) -> np.ndarray:
+        return self.regime == REGIME_VORTEX_RING
+
+
+def as_disturbance(disturbance: Any = None) -> "_core.DisturbanceEstimate":
+    """None, a DisturbanceEstimate, a dict or any object with the fields
+    time_s, drag_accel_mps2, drag_accel_rate_mps3, wind_mps, wind_rate_mps2
+    (missing ones are zero)."""
+    cls = _core.DisturbanceEstimate
+    if disturbance is None:
+        return cls()
+    if isinstance(disturbance, cls):
+        return disturbance
+    if isinstance(disturbance, dict):
+        unknown = set(disturbance) - set(_DISTURBANCE_FIELDS)
+        if unknown:
+            raise InvalidInputError(
+                f"disturbance: unknown field(s) {sorted(unknown)}; expected {_DISTURBANCE_FIELDS}")
+        get = disturbance.get
+    else:
+        def get(name, default=None):
+            return getattr(disturbance, name, default)
+    kwargs = {}
+    for name in _DISTURBANCE_FIELDS:
+        value = get(name, None)
+        if value is None:
+            continue
+        if name == "time_s":
+            kwargs[name] = _finite_scalar(value, "disturbance.time_s")
+        else:
+            kwargs[name] = _vec3(value, "disturbance." + name)
+    return cls(**kwargs)
+
+
+def _finite_scalar(value, field):
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"{field}: must be a number, got {value!r}") from None
+    if not math.isfinite(x):
+        raise InvalidInputError(f"{field} = {x}: must be finite")
+    return x
+
+
+def _vec3(value, field):
+    try:
+        a = np.asarray(value, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"{field}: must be a 3-vector, got {value!r}") from None
+    if a.shape != (3,):
+        raise InvalidInputError(f"{field}: must be a 3-vector, got shape {np.shape(value)}")
+    if not np.all(np.isfinite(a)):
+        raise InvalidInputError(f"{field}: must be finite, got {a.tolist()}")
+    return a
+
+
+def _points(value, field, n):
+    try:
+        a = np.ascontiguousarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"trajectory.sample(t).{field}: must be a float array") from None
+    if a.shape != (n, 3):
+        raise InvalidInputError(
+            f"trajectory.sample(t).{field}: must have shape ({n}, 3), got {a.shape}")
+    return a
+
+
+def required_power(trajectory, vehicle=None, disturbance=None, t=None, *,
+                   model: Optional[PowerModel] = None,
+                   start_time_s: Optional[float] = None) -> PowerProfile:
+    """Electrical and ideal power needed to fly ``trajectory`` (paper eqs. 23-28, corrected).
+
+    trajectory: any object with ``duration`` [s] and ``sample(t)`` returning arrays
+        ``velocity`` (N, 3) and ``acceleration`` (N, 3) in ENU (the planner's Trajectory).
+    vehicle: VehicleParams (mass, rotor count and radii); default ``vehicles.s1000()``.
+    disturbance: None (still air), a DisturbanceEstimate, a dict or an object with
+        drag_accel_mps2, drag_accel_rate_mps3, wind_mps, wind_rate_mps2, time_s.
+        They are extrapolated linearly to each forward time (Remark IV.1).
+    t: sample times in [0, duration] on the trajectory's clock; default a dense grid
+        (100 Hz, at least 201 samples).
+    model: PowerModel; default ``PowerModel.s1000()`` (FM 0.55, motor/ESC efficiency
+        calibrated to 1500 W hover at 9.5 kg).
+    start_time_s: the disturbance clock's time at trajectory t = 0; default the
+        estimate's own time_s (a plan made from the latest estimate).
+    """
+    if trajectory is None:
+        raise InvalidInputError("trajectory: must not be None")
+    if not hasattr(trajectory, "sample") or not hasattr(trajectory, "duration"):
+        raise InvalidInputError("trajectory: needs a duration and a sample(t) method")
+    duration = _finite_scalar(trajectory.duration, "trajectory.duration")
+    if vehicle is None:
+        vehicle = vehicles.s1000()
+    if model is None:
+        model = PowerModel.s1000()
+    dist = as_disturbance(disturbance)
+    if t is None:
+        if not duration > 0.0:
+            raise InvalidInputError(
+                f"trajectory.duration = {duration}: must be > 0 (empty trajectory)")
+        n = max(201, int(math.ceil(duration / DEFAULT_SAMPLE_PERIOD_S)) + 1)
+        t = np.linspace(0.0, duration, n)
+    else:
+        try:
+            t = np.ascontiguousarray(t, dtype=np.float64).reshape(-1)
+        except (TypeError, ValueError):
+            raise InvalidInputError("t: must be an array of sample times") from None
+        if t.size == 0:
+            raise InvalidInputError("t: must have at least one sample (empty trajectory)")
+        if duration < 0.0:
+            raise InvalidInputError(f"trajectory.duration = {duration}: must be >= 0")
+    n = t.size
+    s = trajectory.sample(t)
+    vel = _points(s.velocity, "velocity", n)
+    acc = _points(s.acceleration, "acceleration", n)
+    t0 = dist.time_s if start_time_s is None else _finite_scalar(start_time_s, "start_time_s")
+    tau = t + t0 if t0 != 0.0 else t
+    r = _core.power._power_profile(vehicle, model, dist, tau, vel, acc)
+    return PowerProfile(
+        time=t, power_w=r["power_w"], ideal_power_w=r["ideal_power_w"], thrust_n=r["thrust_n"],
+        induced_velocity_mps=r["induced_velocity_mps"], airspeed_mps=r["airspeed_mps"],
+        sin_alpha=r["sin_alpha"], regime=r["regime"], energy_wh=r["energy_wh"],
+        peak_power_w=r["peak_power_w"], initial_power_w=r["initial_power_w"],
+        time_to_go_s=r["duration_s"])
+
+
+def induced_velocity(thrust_n, airspeed_mps, sin_alpha, rho_kgm3, disc_area_m2, *,
+                     return_regime: bool = False):
+    """Induced velocity [m/s] of one rotor (eqs. 25-26, physical root in every regime).
+
+    Vectorised with numpy broadcasting. thrust_n >= 0, airspeed_mps >= 0, sin_alpha
+    in [-1, 1] (+1 axial climb, -1 axial descent), rho_kgm3 > 0, disc_area_m2 > 0.
+    With ``return_regime`` also the regime codes (REGIME_NAMES).
+    """
+    names = ("thrust_n", "airspeed_mps", "sin_alpha", "rho_kgm3", "disc_area_m2")
+    arrays = []
+    for name, value in zip(names, (thrust_n, airspeed_mps, sin_alpha, rho_kgm3, disc_area_m2)):
+        try:
+            arrays.append(np.asarray(value, dtype=np.float64))
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"{name}: must be numeric, got {value!r}") from None
+    try:
+        b = np.broadcast_arrays(*arrays)
+    except ValueError as exc:
+        raise InvalidInputError(f"induced_velocity: shapes do not broadcast: {exc}") from None
+    shape = b[0].shape
+    flat = [np.ascontiguousarray(x).reshape(-1) for x in b]
+    vi, regime = _core.power._induced_velocity(*flat)
+    vi = vi.reshape(shape)
+    regime = regime.reshape(shape)
+    if shape == ():
+        vi, regime = float(vi), int(regime)
+    return (vi, regime) if return_regime else vi
+
+
+def battery_check(profile, battery: Optional[Battery] = None) -> BatteryVerdict:
+    """Energy needed (a PowerProfile's energy_wh, or a number in Wh) against the
+    battery's available energy: needed, available, margin, ok."""
+    if battery is None:
+        battery = Battery()
+    energy = profile.energy_wh if hasattr(profile, "energy_wh") else profile
+    return _core.power._battery_check(_finite_scalar(energy, "energy_needed_wh"), battery)
+
+
+def hover_endurance(vehicle=None, battery: Optional[Battery] = None,
+                    model: Optional[PowerModel] = None,
+                    takeoff_mass_kg: Optional[float] = None) -> HoverEndurance:
+    """Hover power and time until the battery's available energy is spent, in still
+    air at takeoff_mass_kg (default the vehicle's mass)."""
+    if vehicle is None:
+        vehicle = vehicles.s1000()
+    if battery is None:
+        battery = Battery()
+    if model is None:
+        model = PowerModel.s1000()
+    mass = vehicle.mass_kg if takeoff_mass_kg is None else takeoff_mass_kg
+    return _core.power._hover_endurance(vehicle, model, battery,
+                                        _finite_scalar(mass, "takeoff_mass_kg"))
