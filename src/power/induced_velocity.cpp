@@ -57,8 +57,11 @@ double bracketed_root(double lo, double hi, double start, double mx2, double mz)
     if (f < 0.0) lo = lam; else hi = lam;
     const double df = quartic_slope(lam, mx2, mz);
     double next = (df > 0.0) ? lam - f / df : 0.5 * (lo + hi);
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    if (std::abs(next - lam) <= 1e-15 * lam || hi - lo <= 1e-15 * hi) return next;
+    const bool newton = next > lo && next < hi;
+    if (!newton) next = 0.5 * (lo + hi);
+    // A Newton step of 1e-9 relative leaves ~1e-18 in the quadratic regime (and ~1e-9
+    // only at an exact double root, where the root itself is ill-conditioned).
+    if ((newton && std::abs(next - lam) <= 1e-9 * lam) || hi - lo <= 1e-15 * hi) return next;
     lam = next;
   }
   return lam;
@@ -76,22 +79,37 @@ const char* to_string(RotorRegime r) noexcept {
 }
 
 double momentum_root(double mu_x, double mu_z) noexcept {
-  const double m = std::hypot(mu_x, mu_z);
-  // Far from hover the root is 1/|mu| to relative order |mu|^-3.
+  // Far from hover the root is 1/|mu| to relative order |mu|^-3. (sqrt, not hypot: it
+  // is several times faster, and an overflow to inf still gives the right limit 0.)
+  const double m = std::sqrt(mu_x * mu_x + mu_z * mu_z);
   if (m > 1e6) return 1.0 / m;
   const double mx2 = mu_x * mu_x;
   if (mu_z >= 0.0) {
-    // f is increasing and convex on lambda > 0: Newton from an upper bound
-    // (f(1) >= 0 and f(1/|mu|) >= 0) converges monotonically.
-    double lam = (m > 1.0) ? 1.0 / m : 1.0;
+    // f is increasing and convex on lambda > 0. Bounds: the axial root lambda_a (edgewise
+    // flow only lowers inflow, f(lambda_a) = lambda_a^2 mu_x^2 >= 0) and 1/|mu|
+    // (f(1/|mu|) >= 0) from above; the Glauert step 1/U(upper) from below. Newton from the
+    // upper bound then decreases monotonically; the loop stops once the step is 1e-8
+    // relative, leaving an error of order 1e-16 (quadratic convergence).
+    const double h = 0.5 * mu_z;
+    const double lam_axial = h > 1e150 ? 1.0 / mu_z : 1.0 / (h + std::sqrt(h * h + 1.0));
+    if (mu_x == 0.0) return lam_axial;
+    double lam = (m > 1.0) ? std::min(lam_axial, 1.0 / m) : lam_axial;
     for (int it = 0; it < 100; ++it) {
       const double step = quartic(lam, mx2, mu_z) / quartic_slope(lam, mx2, mu_z);
       const double next = lam - step;
       if (!(next > 0.0)) { lam *= 0.5; continue; }
       lam = next;
-      if (std::abs(step) <= 4e-16 * lam) break;
+      if (std::abs(step) <= 1e-8 * lam) break;
     }
     return lam;
+  }
+  if (mu_x == 0.0) {
+    // Axial descent: the smallest positive root of lambda (lambda + mu_z) = +-1.
+    if (mu_z <= -2.0) {
+      const double hh = -0.5 * mu_z;
+      return 1.0 / (hh + std::sqrt((hh - 1.0) * (hh + 1.0)));
+    }
+    return 0.5 * (-mu_z + std::sqrt(mu_z * mu_z + 4.0));
   }
   // Descent: the smallest positive root. f' = 0 where u = mu_z + lambda solves
   // 2 u^2 - mu_z u + mu_x^2 = 0 (a local maximum then a minimum of f when D > 0).
@@ -109,14 +127,17 @@ double momentum_root(double mu_x, double mu_z) noexcept {
     }
   }
   if (lo >= hi) return hi;
-  return bracketed_root(lo, hi, hi, mx2, mu_z);
+  // Start from the hover inflow reduced by edgewise flow, good at small |mu_z|.
+  const double guess = edgewise_factor(mu_x);
+  return bracketed_root(lo, hi, (guess > lo && guess < hi) ? guess : hi, mx2, mu_z);
 }
 
 double axial_empirical(double mu_z) noexcept {
   if (mu_z >= 0.0) {
     // Axial climb: -mu_z/2 + sqrt(mu_z^2/4 + 1), written without cancellation.
     const double h = 0.5 * mu_z;
-    return 1.0 / (h + std::hypot(h, 1.0));
+    if (h > 1e150) return 1.0 / mu_z;
+    return 1.0 / (h + std::sqrt(h * h + 1.0));
   }
   if (mu_z <= -2.0) {
     // Windmill brake: -mu_z/2 - sqrt(mu_z^2/4 - 1) = 1 / (-mu_z/2 + sqrt(mu_z^2/4 - 1)).

@@ -1,0 +1,51 @@
+// Power profile of 10 000 samples along a rest-to-rest move in wind (issue 4 target:
+// median <= 0.5 ms). Prints the median over repeated runs.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <vector>
+
+#include "urbanflight/power/power_model.hpp"
+#include "urbanflight/vehicle/presets.hpp"
+
+using namespace urbanflight;
+
+int main(int argc, char** argv) {
+  const int n = 10000;
+  const int reps = argc > 1 ? std::atoi(argv[1]) : 300;
+  // Same fixture as benchmarks/bench_power.py: quintic move of 80 m in 16 s along x.
+  const double len = 80.0, dur = 16.0;
+  std::vector<double> t(n), p(n), pi(n), th(n), vi(n), va(n), sa(n);
+  std::vector<std::int8_t> reg(n);
+  std::vector<Vec3> vel(n), acc(n);
+  for (int k = 0; k < n; ++k) {
+    t[k] = dur * k / (n - 1);
+    const double u = t[k] / dur;
+    vel[k] = Vec3(len / dur * (30 * u * u - 60 * u * u * u + 30 * u * u * u * u), 0, 0);
+    acc[k] = Vec3(len / (dur * dur) * (60 * u - 180 * u * u + 120 * u * u * u), 0, 0);
+  }
+  const VehicleParams v = presets::s1000(9.5);
+  const power::PowerModel m = power::s1000_power_model();
+  DisturbanceEstimate d;
+  d.wind_mps = Vec3(-2.0, 1.0, 0.0);
+  d.drag_accel_mps2 = Vec3(0.3, -0.1, 0.0);
+  power::PowerProfileView out{p.data(), pi.data(), th.data(), vi.data(), va.data(), sa.data(),
+                              reg.data()};
+  power::PowerSummary sum;
+  std::vector<double> ms(reps);
+  for (int r = 0; r < reps; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Status s = power::power_profile(v, m, d, t.data(), vel.data(), acc.data(), n, out, &sum);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (!s) {
+      std::fprintf(stderr, "%s\n", s.message());
+      return 1;
+    }
+    ms[r] = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  }
+  std::sort(ms.begin(), ms.end());
+  std::printf("bench_power: power_profile n=%d  median %.4f ms  (min %.4f, p90 %.4f)  "
+              "energy %.4f Wh\n",
+              n, ms[reps / 2], ms[0], ms[reps * 9 / 10], sum.energy_wh);
+  return 0;
+}
