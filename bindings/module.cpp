@@ -7,4 +7,5 @@ PYBIND11_MODULE(_core, m) {
   urbanflight::bindings::init_wind(m);
   urbanflight::bindings::init_dynamics(m);
   urbanflight::bindings::init_allocation(m);
+  urbanflight::bindings::init_power(m);
 }

@@ -20,6 +20,8 @@ from ._core import (
 )
 from . import rotation, vehicles, wind
 from .wind import City
+from . import power
+from .power import required_power
 
 __version__ = "0.1.0"
 
@@ -39,4 +41,6 @@ __all__ = [
     "rotation",
     "vehicles",
     "wind",
+    "power",
+    "required_power",
 ]
