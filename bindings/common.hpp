@@ -37,6 +37,7 @@ void init_vehicle(py::module_& m);
 void init_wind(py::module_& m);
 void init_dynamics(py::module_& m);
 void init_allocation(py::module_& m);
+void init_environment(py::module_& m);
 void init_power(py::module_& m);
 
 }  // namespace urbanflight::bindings

@@ -7,5 +7,6 @@ PYBIND11_MODULE(_core, m) {
   urbanflight::bindings::init_wind(m);
   urbanflight::bindings::init_dynamics(m);
   urbanflight::bindings::init_allocation(m);
+  urbanflight::bindings::init_environment(m);
   urbanflight::bindings::init_power(m);
 }

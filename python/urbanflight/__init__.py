@@ -6,6 +6,9 @@ user-facing layer: presets, wind fields, the simulator, scenarios and plots.
 """
 from . import _core
 from ._core import (
+    OccupancyMap,
+    RouteSearchResult,
+    find_route,
     AllocationResult,
     ControlAllocator,
     Error,
@@ -38,6 +41,9 @@ __all__ = [
     "MultirotorState",
     "MultirotorOutputs",
     "City",
+    "OccupancyMap",
+    "RouteSearchResult",
+    "find_route",
     "rotation",
     "vehicles",
     "wind",
