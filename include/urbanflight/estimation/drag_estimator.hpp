@@ -36,9 +36,9 @@ namespace urbanflight {
 
 struct DragEstimatorParams {
   // Error dynamics s^2 + 2 zeta w_n s + w_n^2 of each filter.
-  double translational_natural_freq_radps = 8.0;
+  double translational_natural_freq_radps = 12.0;
   double translational_damping = 0.9;
-  double rotational_natural_freq_radps = 12.0;
+  double rotational_natural_freq_radps = 15.0;
   double rotational_damping = 0.9;
   // Projection bounds |s_i| <= bound on the adapted drag accelerations.
   double drag_accel_bound_mps2 = 25.0;
