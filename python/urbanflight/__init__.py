@@ -16,7 +16,8 @@ from ._core import (
     NumericalError,
     VehicleParams,
 )
-from . import rotation, vehicles, wind
+from . import control, rotation, vehicles, wind
+from .control import TrackingResult, track
 
 __version__ = "0.1.0"
 
@@ -33,4 +34,7 @@ __all__ = [
     "rotation",
     "vehicles",
     "wind",
+    "control",
+    "track",
+    "TrackingResult",
 ]

@@ -1,0 +1,114 @@
+"""Tracking control in closed loop: ``track(trajectory, ...)`` flies any
+trajectory-like object (``.duration`` and ``.sample(t_array)`` returning
+``position``, ``velocity``, ``acceleration``, ``jerk`` as (N, 3) arrays, and
+optionally ``euler``) through the 1 kHz C++ loop: multirotor, drag estimator,
+position loop, baseline PID (+ adaptive augmentation) and control allocation.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._core import InvalidInputError
+from ._core import control as _control
+from ._core.control import AdaptiveAugmentation, BaselineController, DragEstimator
+
+__all__ = ["track", "TrackingResult", "DragEstimator", "BaselineController", "AdaptiveAugmentation"]
+
+
+@dataclass
+class TrackingResult:
+    """Time series (numpy arrays, one row per 1 kHz sample) and metrics of a run."""
+
+    time: np.ndarray
+    position: np.ndarray
+    reference_position: np.ndarray
+    velocity: np.ndarray
+    euler: np.ndarray
+    euler_command: np.ndarray
+    thrust_n: np.ndarray
+    rotor_thrust_n: np.ndarray
+    drag_force_true_n: np.ndarray
+    drag_force_hat_n: np.ndarray
+    drag_torque_true_nm: np.ndarray
+    drag_torque_hat_nm: np.ndarray
+    wind_true: np.ndarray
+    wind_hat: np.ndarray
+    air_angular_velocity_true: np.ndarray
+    air_angular_velocity_hat: np.ndarray
+    altitude_gains: np.ndarray
+    attitude_kp: np.ndarray
+    attitude_ki: np.ndarray
+    attitude_kd: np.ndarray
+    rms_position_error_m: float
+    max_position_error_m: float
+    max_tilt_rad: float
+    rms_euler_error_rad: float
+    saturated_fraction: float
+    controller: str = field(default="adaptive")
+
+
+def _yaw_from(samples, velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    euler = _get(samples, "euler")
+    if euler is not None:
+        yaw = np.unwrap(np.asarray(euler, dtype=float).reshape(-1, 3)[:, 2])
+    else:
+        # Yaw along the horizontal velocity (no side-slip); held where the vehicle is slow.
+        yaw = np.zeros(len(velocity))
+        last = 0.0
+        for i, v in enumerate(velocity):
+            if np.hypot(v[0], v[1]) > 0.2:
+                last = float(np.arctan2(v[1], v[0]))
+            yaw[i] = last
+        yaw = np.unwrap(yaw)
+    yaw_rate = np.gradient(yaw, edge_order=1) if len(yaw) > 1 else np.zeros_like(yaw)
+    return yaw, yaw_rate
+
+
+def _get(samples, name):
+    if isinstance(samples, dict):
+        return samples.get(name)
+    return getattr(samples, name, None)
+
+
+def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", baseline_gain_scale: float = 1.0,
+          seed: int = 0, dt_s: float = 0.001, failed_rotor: int | None = None) -> TrackingResult:
+    """Fly ``trajectory`` in closed loop and return a :class:`TrackingResult`.
+
+    vehicle: a VehicleParams (default: the S1000 octocopter). wind: any
+    urbanflight wind field or None. controller: "adaptive" (baseline +
+    augmentation + drag estimate) or "baseline" (the autopilot PID alone).
+    baseline_gain_scale: the autopilot's true gains as a multiple of nominal.
+    """
+    from . import vehicles
+
+    if vehicle is None:
+        vehicle = vehicles.s1000()
+    duration = float(trajectory.duration)
+    if not np.isfinite(duration) or duration <= 0.0:
+        raise InvalidInputError(f"trajectory.duration = {duration}: must be finite and > 0")
+    if not np.isfinite(dt_s) or dt_s <= 0.0:
+        raise InvalidInputError(f"dt_s = {dt_s}: must be > 0")
+    n = int(np.floor(duration / dt_s + 1e-9)) + 1
+    t = np.minimum(np.arange(n) * dt_s, duration)
+    s = trajectory.sample(t)
+    arrays = {}
+    for name in ("position", "velocity", "acceleration", "jerk"):
+        a = _get(s, name)
+        if a is None:
+            if name == "jerk":
+                a = np.zeros((n, 3))
+            else:
+                raise InvalidInputError(f"trajectory.sample(t).{name}: missing")
+        a = np.ascontiguousarray(np.asarray(a, dtype=float).reshape(n, 3))
+        if not np.all(np.isfinite(a)):
+            raise InvalidInputError(f"trajectory.sample(t).{name}: must be finite")
+        arrays[name] = a
+    yaw, yaw_rate = _yaw_from(s, arrays["velocity"])
+    yaw_rate = yaw_rate / dt_s
+    d = _control.run_tracking(vehicle, wind, controller, float(baseline_gain_scale), int(seed), float(dt_s),
+                              float(dt_s), arrays["position"], arrays["velocity"], arrays["acceleration"],
+                              arrays["jerk"], np.ascontiguousarray(yaw), np.ascontiguousarray(yaw_rate),
+                              -1 if failed_rotor is None else int(failed_rotor))
+    return TrackingResult(controller=controller, **d)
