@@ -39,5 +39,6 @@ void init_dynamics(py::module_& m);
 void init_allocation(py::module_& m);
 void init_environment(py::module_& m);
 void init_power(py::module_& m);
+void init_control(py::module_& m);
 
 }  // namespace urbanflight::bindings

@@ -9,4 +9,5 @@ PYBIND11_MODULE(_core, m) {
   urbanflight::bindings::init_allocation(m);
   urbanflight::bindings::init_environment(m);
   urbanflight::bindings::init_power(m);
+  urbanflight::bindings::init_control(m);
 }

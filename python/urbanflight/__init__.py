@@ -21,10 +21,10 @@ from ._core import (
     NumericalError,
     VehicleParams,
 )
-from . import rotation, vehicles, wind
-from .wind import City
-from . import power
+from . import control, io, power, rotation, vehicles, wind
+from .control import TrackingResult, track
 from .power import required_power
+from .wind import City
 
 __version__ = "0.1.0"
 
@@ -47,6 +47,10 @@ __all__ = [
     "rotation",
     "vehicles",
     "wind",
+    "io",
     "power",
     "required_power",
+    "control",
+    "track",
+    "TrackingResult",
 ]
