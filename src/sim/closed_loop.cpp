@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 
 #include "urbanflight/core/rotation.hpp"
 
@@ -69,129 +68,195 @@ Status ControlStack::step(const EstimatorMeasurement& meas, const Vec3& position
   return s;
 }
 
+Status ClosedLoop::configure(const ClosedLoopConfig& config, WindField* wind) noexcept {
+  configured_ = false;
+  if (!(config.log_every >= 1)) return Status::invalid("log_every", config.log_every, "must be >= 1");
+  if (!(config.velocity_noise_std_mps >= 0.0) || !(config.gyro_noise_std_radps >= 0.0))
+    return Status::make(StatusCode::kInvalidInput, "noise std: must be >= 0");
+  URBANFLIGHT_RETURN_IF_ERROR(sim_.configure(config.vehicle, config.dt_s, wind));
+  URBANFLIGHT_RETURN_IF_ERROR(stack_.configure(config));
+  config_ = config;
+  b_ = allocation_matrix(config.vehicle);
+  configured_ = true;
+  return reset(Vec3::Zero(), Vec3::Zero(), 0.0);
+}
+
+Status ClosedLoop::reset(const Vec3& position_m, const Vec3& velocity_mps, double yaw_rad) noexcept {
+  if (!configured_) return Status::make(StatusCode::kInvalidInput, "closed loop: not configured");
+  if (!std::isfinite(yaw_rad)) return Status::invalid("yaw_rad", yaw_rad, "must be finite");
+  URBANFLIGHT_RETURN_IF_ERROR(sim_.reset(position_m, velocity_mps, Vec3(0.0, 0.0, yaw_rad)));
+  URBANFLIGHT_RETURN_IF_ERROR(stack_.configure(config_));
+  stack_.estimator.reset(velocity_mps, Vec3::Zero());
+  rng_.reseed(config_.seed);
+  step_count_ = 0;
+  sum_e2_ = max_e_ = max_tilt_ = sum_eE2_ = 0.0;
+  n_metric_ = n_sat_ = 0;
+  return Status::ok();
+}
+
+void ClosedLoop::set_reference(const ReferenceTrajectory* reference, double reference_t0_s) noexcept {
+  reference_ = reference;
+  reference_t0_ = reference_t0_s;
+}
+
+Status ClosedLoop::set_rotor_failed(int rotor, bool failed) noexcept {
+  if (!configured_) return Status::make(StatusCode::kInvalidInput, "closed loop: not configured");
+  return stack_.allocator.set_rotor_failed(rotor, failed);
+}
+
+const MultirotorState& ClosedLoop::state() const noexcept { return sim_.state(); }
+const EstimatorOutput& ClosedLoop::estimate() const noexcept { return stack_.estimate; }
+const ControllerOutput& ClosedLoop::command() const noexcept { return stack_.command; }
+const AllocationResult& ClosedLoop::allocation() const noexcept { return stack_.allocation; }
+double ClosedLoop::time_s() const noexcept { return sim_.state().time_s; }
+
+ClosedLoopMetrics ClosedLoop::metrics() const noexcept {
+  ClosedLoopMetrics m;
+  const int n = std::max(n_metric_, 1);
+  m.rms_position_error_m = std::sqrt(sum_e2_ / n);
+  m.max_position_error_m = max_e_;
+  m.max_tilt_rad = max_tilt_;
+  m.rms_euler_error_rad = std::sqrt(sum_eE2_ / (2.0 * n));
+  m.saturated_fraction = double(n_sat_) / n;
+  m.final_time_s = sim_.state().time_s;
+  return m;
+}
+
+Status ClosedLoop::control_step(ReferenceSample* ref) noexcept {
+  const MultirotorState& x = sim_.state();
+  const VehicleParams& veh = config_.vehicle;
+  if (reference_ != nullptr) {
+    reference_->sample(x.time_s - reference_t0_, ref);
+  } else {
+    *ref = ReferenceSample{};
+    ref->position_m = x.position_m;  // no reference: hold where we are
+  }
+  // Measurements: state (+ noise) and the wrench the rotors produce now.
+  EstimatorMeasurement meas;
+  meas.velocity_mps = x.velocity_mps;
+  meas.attitude = x.attitude;
+  meas.body_rate_radps = x.body_rate_radps;
+  if (config_.velocity_noise_std_mps > 0.0 || config_.gyro_noise_std_radps > 0.0) {
+    for (int i = 0; i < 3; ++i) {
+      meas.velocity_mps(i) += config_.velocity_noise_std_mps * rng_.normal();
+      meas.body_rate_radps(i) += config_.gyro_noise_std_radps * rng_.normal();
+    }
+  }
+  const Vec4 wrench = b_ * x.rotor_thrust_n;
+  meas.thrust_n = wrench(0);
+  meas.torque_nm = wrench.tail<3>();
+  double omega_m = 0.0;
+  for (int i = 0; i < veh.rotor_count; ++i)
+    omega_m += veh.rotors[i].spin *
+               std::sqrt(std::max(x.rotor_thrust_n(i), 0.0) / veh.thrust_coeff_n_per_radps2);
+  meas.rotor_speed_sum_radps = omega_m;
+  if (config_.identify_drag_in_still_air) {
+    meas.air_velocity_known = true;
+    meas.air_velocity_body_mps = x.world_R_body().transpose() * x.velocity_mps;
+    meas.air_rate_known = true;
+    meas.air_rate_body_radps = x.body_rate_radps;
+  }
+  const Status s = stack_.step(meas, x.position_m, *ref);
+
+  // Metrics on the state at t (before the step).
+  const double en = (x.position_m - ref->position_m).norm();
+  sum_e2_ += en * en;
+  max_e_ = std::max(max_e_, en);
+  max_tilt_ = std::max(max_tilt_, tilt_angle(x.world_R_body()));
+  const Vec3 eE = stack_.command.euler_rad - stack_.command.euler_com_rad;
+  sum_eE2_ += eE.x() * eE.x() + eE.y() * eE.y();
+  ++n_metric_;
+  if (stack_.allocation.saturated) ++n_sat_;
+  return s;
+}
+
+void ClosedLoop::log_sample(double t, const ReferenceSample& ref, ClosedLoopLog* log) noexcept {
+  if (log == nullptr || step_count_ % config_.log_every != 0) return;
+  const int k = log->samples;
+  if (k >= static_cast<int>(log->time_s.size())) return;  // capacity reached
+  const MultirotorState& x = sim_.state();
+  const MultirotorOutputs& o = sim_.outputs();
+  const VehicleParams& veh = config_.vehicle;
+  log->time_s[static_cast<std::size_t>(k)] = t;
+  put3(log->position_m, k, x.position_m);
+  put3(log->reference_position_m, k, ref.position_m);
+  put3(log->velocity_mps, k, x.velocity_mps);
+  put3(log->euler_rad, k, stack_.command.euler_rad);
+  put3(log->euler_com_rad, k, stack_.command.euler_com_rad);
+  log->thrust_n[static_cast<std::size_t>(k)] = stack_.command.thrust_n;
+  for (int i = 0; i < veh.rotor_count; ++i)
+    log->rotor_thrust_n[static_cast<std::size_t>(k * veh.rotor_count + i)] = x.rotor_thrust_n(i);
+  // Truth is that of the previous step (outputs() at its start): close enough at 1 kHz.
+  put3(log->drag_force_true_n, k, o.drag_force_n);
+  put3(log->drag_force_hat_n, k, stack_.estimate.drag_force_n);
+  put3(log->drag_torque_true_nm, k, o.drag_torque_nm);
+  put3(log->drag_torque_hat_nm, k, stack_.estimate.drag_torque_nm);
+  put3(log->wind_true_mps, k, o.wind.velocity_mps);
+  put3(log->wind_hat_mps, k, stack_.estimate.disturbance.wind_mps);
+  put3(log->air_angular_velocity_true_radps, k, o.wind.angular_velocity_radps);
+  put3(log->air_angular_velocity_hat_radps, k, stack_.estimate.disturbance.air_angular_velocity_radps);
+  const AugmentationOutput& ao = stack_.command.augmentation;
+  put3(log->altitude_gains, k, ao.altitude_gains);
+  put3(log->attitude_kp, k, ao.attitude_kp);
+  put3(log->attitude_ki, k, ao.attitude_ki);
+  put3(log->attitude_kd, k, ao.attitude_kd);
+  log->saturated[static_cast<std::size_t>(k)] = stack_.allocation.saturated ? 1 : 0;
+  for (int i = 0; i < 3; ++i)
+    log->wind_observable[3 * static_cast<std::size_t>(k) + static_cast<std::size_t>(i)] =
+        stack_.estimate.wind_observable[static_cast<std::size_t>(i)] ? 1 : 0;
+  log->samples = k + 1;
+}
+
+Status ClosedLoop::run_until(double t_end_s, ClosedLoopLog* log) noexcept {
+  if (!configured_) return Status::make(StatusCode::kInvalidInput, "closed loop: not configured");
+  if (!std::isfinite(t_end_s)) return Status::invalid("t_end_s", t_end_s, "must be finite");
+  const double steps_f = std::floor((t_end_s - sim_.state().time_s) / config_.dt_s + 0.5);
+  if (steps_f > 3.6e9) return Status::invalid("t_end_s", t_end_s, "more than 1e9 steps ahead");
+  const long steps = static_cast<long>(std::max(steps_f, 0.0));
+  Status status = Status::ok();
+  const int rotors = config_.vehicle.rotor_count;
+  for (long k = 0; k < steps; ++k) {
+    ReferenceSample ref;
+    const double t = sim_.state().time_s;
+    const Status s = control_step(&ref);
+    if (!s.is_ok() && status.is_ok()) status = s;
+    log_sample(t, ref, log);
+    ++step_count_;
+    const Status ss = sim_.step(stack_.allocation.rotor_thrust_n.data(), rotors);
+    if (!ss.is_ok()) return ss;
+  }
+  return status;
+}
+
+Status ClosedLoop::finish(ClosedLoopLog* log) noexcept {
+  if (!configured_) return Status::make(StatusCode::kInvalidInput, "closed loop: not configured");
+  ReferenceSample ref;
+  const double t = sim_.state().time_s;
+  const Status s = control_step(&ref);
+  log_sample(t, ref, log);
+  return s;
+}
+
 Status run_closed_loop(const ClosedLoopConfig& config, const ReferenceTrajectory& reference,
                        WindField* wind, ClosedLoopLog* log, ClosedLoopMetrics* metrics) noexcept {
-  if (!(config.log_every >= 1)) return Status::invalid("log_every", config.log_every, "must be >= 1");
   const double duration = reference.duration();
   if (!std::isfinite(duration) || duration < 0.0 || duration > 3600.0)
     return Status::invalid("reference.duration", duration, "must be in [0, 3600] s");
-  if (!(config.velocity_noise_std_mps >= 0.0) || !(config.gyro_noise_std_radps >= 0.0))
-    return Status::make(StatusCode::kInvalidInput, "noise std: must be >= 0");
-  Multirotor sim;
-  URBANFLIGHT_RETURN_IF_ERROR(sim.configure(config.vehicle, config.dt_s, wind));
-  ControlStack stack;
-  URBANFLIGHT_RETURN_IF_ERROR(stack.configure(config));
-
+  ClosedLoop loop;
+  URBANFLIGHT_RETURN_IF_ERROR(loop.configure(config, wind));
   ReferenceSample ref0;
   reference.sample(0.0, &ref0);
-  const Vec3 start = ref0.position_m + config.initial_position_offset_m;
-  URBANFLIGHT_RETURN_IF_ERROR(sim.reset(start, ref0.velocity_mps, Vec3(0.0, 0.0, ref0.yaw_rad)));
-  stack.estimator.reset(ref0.velocity_mps, Vec3::Zero());
-
-  const VehicleParams& veh = config.vehicle;
-  const int steps = static_cast<int>(std::floor(duration / config.dt_s + 1e-9));
-  const int n_log = steps / config.log_every + 1;
-  if (log != nullptr) log->reserve(n_log, veh.rotor_count);
-  const AllocationMatrix b = allocation_matrix(veh);
-  std::mt19937_64 rng(config.seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  const bool noisy = config.velocity_noise_std_mps > 0.0 || config.gyro_noise_std_radps > 0.0;
-
-  double sum_e2 = 0.0, max_e = 0.0, max_tilt = 0.0, sum_eE2 = 0.0;
-  int n_metric = 0, n_sat = 0, logged = 0;
-  Status status = Status::ok();
-  for (int k = 0; k <= steps; ++k) {
-    const MultirotorState& x = sim.state();
-    const double t = x.time_s;
-    ReferenceSample ref;
-    reference.sample(t, &ref);
-
-    // Measurements: state (+ noise) and the wrench the rotors produce now.
-    EstimatorMeasurement meas;
-    meas.velocity_mps = x.velocity_mps;
-    meas.attitude = x.attitude;
-    meas.body_rate_radps = x.body_rate_radps;
-    if (noisy) {
-      for (int i = 0; i < 3; ++i) {
-        meas.velocity_mps(i) += config.velocity_noise_std_mps * normal(rng);
-        meas.body_rate_radps(i) += config.gyro_noise_std_radps * normal(rng);
-      }
-    }
-    const Vec4 wrench = b * x.rotor_thrust_n;
-    meas.thrust_n = wrench(0);
-    meas.torque_nm = wrench.tail<3>();
-    double omega_m = 0.0;
-    for (int i = 0; i < veh.rotor_count; ++i)
-      omega_m += veh.rotors[i].spin * std::sqrt(std::max(x.rotor_thrust_n(i), 0.0) / veh.thrust_coeff_n_per_radps2);
-    meas.rotor_speed_sum_radps = omega_m;
-    if (config.identify_drag_in_still_air) {
-      meas.air_velocity_known = true;
-      meas.air_velocity_body_mps = x.world_R_body().transpose() * x.velocity_mps;
-      meas.air_rate_known = true;
-      meas.air_rate_body_radps = x.body_rate_radps;
-    }
-    const Status s = stack.step(meas, x.position_m, ref);
-    if (!s.is_ok() && status.is_ok()) status = s;
-
-    // Metrics on the state at t (before the step).
-    const Vec3 e = x.position_m - ref.position_m;
-    const double en = e.norm();
-    sum_e2 += en * en;
-    max_e = std::max(max_e, en);
-    const Mat3 rot = x.world_R_body();
-    max_tilt = std::max(max_tilt, tilt_angle(rot));
-    const Vec3 eE = stack.command.euler_rad - stack.command.euler_com_rad;
-    sum_eE2 += eE.x() * eE.x() + eE.y() * eE.y();
-    ++n_metric;
-    if (stack.allocation.saturated) ++n_sat;
-
-    if (log != nullptr && k % config.log_every == 0 && logged < n_log) {
-      const MultirotorOutputs& o = sim.outputs();
-      log->time_s[static_cast<std::size_t>(logged)] = t;
-      put3(log->position_m, logged, x.position_m);
-      put3(log->reference_position_m, logged, ref.position_m);
-      put3(log->velocity_mps, logged, x.velocity_mps);
-      put3(log->euler_rad, logged, stack.command.euler_rad);
-      put3(log->euler_com_rad, logged, stack.command.euler_com_rad);
-      log->thrust_n[static_cast<std::size_t>(logged)] = stack.command.thrust_n;
-      for (int i = 0; i < veh.rotor_count; ++i)
-        log->rotor_thrust_n[static_cast<std::size_t>(logged * veh.rotor_count + i)] = x.rotor_thrust_n(i);
-      // Truth is that of the previous step (outputs() at its start): close enough at 1 kHz.
-      put3(log->drag_force_true_n, logged, o.drag_force_n);
-      put3(log->drag_force_hat_n, logged, stack.estimate.drag_force_n);
-      put3(log->drag_torque_true_nm, logged, o.drag_torque_nm);
-      put3(log->drag_torque_hat_nm, logged, stack.estimate.drag_torque_nm);
-      put3(log->wind_true_mps, logged, o.wind.velocity_mps);
-      put3(log->wind_hat_mps, logged, stack.estimate.disturbance.wind_mps);
-      put3(log->air_angular_velocity_true_radps, logged, o.wind.angular_velocity_radps);
-      put3(log->air_angular_velocity_hat_radps, logged, stack.estimate.disturbance.air_angular_velocity_radps);
-      const AugmentationOutput& ao = stack.command.augmentation;
-      put3(log->altitude_gains, logged, ao.altitude_gains);
-      put3(log->attitude_kp, logged, ao.attitude_kp);
-      put3(log->attitude_ki, logged, ao.attitude_ki);
-      put3(log->attitude_kd, logged, ao.attitude_kd);
-      log->saturated[static_cast<std::size_t>(logged)] = stack.allocation.saturated ? 1 : 0;
-      for (int i = 0; i < 3; ++i)
-        log->wind_observable[3 * static_cast<std::size_t>(logged) + static_cast<std::size_t>(i)] =
-            stack.estimate.wind_observable[static_cast<std::size_t>(i)] ? 1 : 0;
-      ++logged;
-      log->samples = logged;
-    }
-    if (k == steps) break;
-    const Status ss = sim.step(stack.allocation.rotor_thrust_n.data(), veh.rotor_count);
-    if (!ss.is_ok()) {
-      status = ss;
-      break;
-    }
+  URBANFLIGHT_RETURN_IF_ERROR(
+      loop.reset(ref0.position_m + config.initial_position_offset_m, ref0.velocity_mps, ref0.yaw_rad));
+  loop.set_reference(&reference, 0.0);
+  if (log != nullptr) {
+    const long steps = static_cast<long>(std::floor(duration / config.dt_s + 1e-9));
+    log->reserve(static_cast<int>(steps / config.log_every + 1), config.vehicle.rotor_count);
   }
-  if (metrics != nullptr) {
-    metrics->rms_position_error_m = std::sqrt(sum_e2 / std::max(n_metric, 1));
-    metrics->max_position_error_m = max_e;
-    metrics->max_tilt_rad = max_tilt;
-    metrics->rms_euler_error_rad = std::sqrt(sum_eE2 / (2.0 * std::max(n_metric, 1)));
-    metrics->saturated_fraction = double(n_sat) / std::max(n_metric, 1);
-    metrics->final_time_s = sim.state().time_s;
-  }
+  Status status = loop.run_until(duration, log);
+  const Status sf = loop.finish(log);
+  if (status.is_ok()) status = sf;
+  if (metrics != nullptr) *metrics = loop.metrics();
   return status;
 }
 

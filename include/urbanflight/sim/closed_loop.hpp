@@ -11,6 +11,7 @@
 #include "urbanflight/allocation/control_allocator.hpp"
 #include "urbanflight/control/reference.hpp"
 #include "urbanflight/control/tracking_controller.hpp"
+#include "urbanflight/core/random.hpp"
 #include "urbanflight/core/status.hpp"
 #include "urbanflight/dynamics/multirotor.hpp"
 #include "urbanflight/estimation/drag_estimator.hpp"
@@ -62,7 +63,8 @@ struct ClosedLoopMetrics {
   double final_time_s = 0.0;
 };
 
-// Runs from t = 0 to reference.duration(). wind may be null. log may be null.
+// Runs from t = 0 to reference.duration(), starting on the reference (plus
+// config.initial_position_offset_m). wind may be null. log may be null.
 Status run_closed_loop(const ClosedLoopConfig& config, const ReferenceTrajectory& reference,
                        WindField* wind, ClosedLoopLog* log, ClosedLoopMetrics* metrics) noexcept;
 
@@ -78,6 +80,57 @@ struct ControlStack {
   // Estimator -> position loop, baseline, augmentation -> allocation.
   Status step(const EstimatorMeasurement& meas, const Vec3& position_m,
               const ReferenceSample& reference) noexcept;
+};
+
+// A running closed loop that keeps its state (vehicle, estimator, controller,
+// gain estimates) across reference changes: the mission replans by handing it
+// a new reference every few seconds. Reference time is t - reference_t0.
+class ClosedLoop {
+ public:
+  ClosedLoop() = default;
+  ClosedLoop(const ClosedLoop&) = delete;
+  ClosedLoop& operator=(const ClosedLoop&) = delete;
+
+  // wind may be null; it is not owned.
+  Status configure(const ClosedLoopConfig& config, WindField* wind) noexcept;
+  // Places the vehicle at rest-relative state and resets estimator and controller.
+  Status reset(const Vec3& position_m, const Vec3& velocity_mps, double yaw_rad) noexcept;
+  // The reference to follow from now on; not owned, must outlive its use.
+  void set_reference(const ReferenceTrajectory* reference, double reference_t0_s) noexcept;
+  // Marks a rotor failed (or healthy) from now on.
+  Status set_rotor_failed(int rotor, bool failed) noexcept;
+  // Control and step until the simulation time reaches t_end_s (to the
+  // nearest step), logging every config.log_every steps into log (if not
+  // null, within its capacity). Allocation-free. Each step: measure, control
+  // at t, integrate to t + dt.
+  Status run_until(double t_end_s, ClosedLoopLog* log) noexcept;
+  // One last control evaluation and log sample at the current time, without
+  // stepping (closes a run so its log and metrics include the final state).
+  Status finish(ClosedLoopLog* log) noexcept;
+
+  const MultirotorState& state() const noexcept;
+  const EstimatorOutput& estimate() const noexcept;
+  const ControllerOutput& command() const noexcept;
+  const AllocationResult& allocation() const noexcept;
+  // Metrics accumulated since reset().
+  ClosedLoopMetrics metrics() const noexcept;
+  double time_s() const noexcept;
+
+ private:
+  Status control_step(ReferenceSample* ref) noexcept;
+  void log_sample(double t, const ReferenceSample& ref, ClosedLoopLog* log) noexcept;
+
+  ClosedLoopConfig config_{};
+  Multirotor sim_;
+  ControlStack stack_;
+  AllocationMatrix b_;
+  const ReferenceTrajectory* reference_ = nullptr;
+  double reference_t0_ = 0.0;
+  Rng rng_{0};
+  bool configured_ = false;
+  int step_count_ = 0;
+  double sum_e2_ = 0.0, max_e_ = 0.0, max_tilt_ = 0.0, sum_eE2_ = 0.0;
+  int n_metric_ = 0, n_sat_ = 0;
 };
 
 }  // namespace urbanflight

@@ -1,0 +1,54 @@
+// ClosedLoop keeps its state across reference changes (the mission's replanning)
+// and steps without allocating.
+#include <gtest/gtest.h>
+
+#include "alloc_counter.hpp"
+#include "urbanflight/control/tracking_controller.hpp"
+#include "urbanflight/sim/closed_loop.hpp"
+#include "urbanflight/vehicle/presets.hpp"
+
+namespace urbanflight {
+
+TEST(ClosedLoop, SwitchesReferenceWithoutResettingTheVehicle) {
+  ClosedLoopConfig c;
+  c.vehicle = presets::s1000();
+  c.controller = default_tracking_params(c.vehicle, ControlMode::kAdaptive, 1.0);
+  ConstantWind wind(Vec3(3.0, -2.0, 0.0));
+  ClosedLoop loop;
+  ASSERT_TRUE(loop.configure(c, &wind).is_ok());
+  ASSERT_TRUE(loop.reset(Vec3(0, 0, 20), Vec3::Zero(), 0.0).is_ok());
+  HoverReference a(Vec3(0, 0, 20), 0.0, 100.0), b(Vec3(2, 1, 21), 0.0, 100.0);
+  loop.set_reference(&a, 0.0);
+  ASSERT_TRUE(loop.run_until(5.0, nullptr).is_ok());
+  EXPECT_NEAR(loop.time_s(), 5.0, 1e-9);
+  EXPECT_LT((loop.state().position_m - Vec3(0, 0, 20)).norm(), 0.3);
+  // The estimator has converged on the wind's drag; switching keeps it.
+  const Vec3 drag_before = loop.estimate().disturbance.drag_accel_mps2;
+  EXPECT_GT(drag_before.norm(), 0.05);
+  loop.set_reference(&b, 5.0);
+  ASSERT_TRUE(loop.run_until(5.001, nullptr).is_ok());
+  EXPECT_LT((loop.estimate().disturbance.drag_accel_mps2 - drag_before).norm(), 0.02);
+  ASSERT_TRUE(loop.run_until(15.0, nullptr).is_ok());
+  EXPECT_LT((loop.state().position_m - Vec3(2, 1, 21)).norm(), 0.3);
+}
+
+TEST(ClosedLoop, RunUntilAllocatesNothingAndLogsWithinCapacity) {
+  ClosedLoopConfig c;
+  c.vehicle = presets::s1000();
+  c.controller = default_tracking_params(c.vehicle, ControlMode::kAdaptive, 1.0);
+  c.log_every = 10;
+  ClosedLoop loop;
+  ASSERT_TRUE(loop.configure(c, nullptr).is_ok());
+  ASSERT_TRUE(loop.reset(Vec3(0, 0, 20), Vec3::Zero(), 0.0).is_ok());
+  HoverReference a(Vec3(0, 0, 20), 0.0, 100.0);
+  loop.set_reference(&a, 0.0);
+  ClosedLoopLog log;
+  log.reserve(50, c.vehicle.rotor_count);
+  testing::AllocationScope scope;
+  ASSERT_TRUE(loop.run_until(1.0, &log).is_ok());  // 100 samples wanted, 50 kept
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_EQ(log.samples, 50);
+  EXPECT_NEAR(log.time_s[49], 0.49, 1e-9);
+}
+
+}  // namespace urbanflight
