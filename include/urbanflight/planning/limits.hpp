@@ -1,0 +1,61 @@
+// Planner inputs: the limits the trajectory respects, the start state and the
+// obstacle query (docs/planner.md).
+#pragma once
+
+#include <limits>
+
+#include "urbanflight/core/status.hpp"
+#include "urbanflight/core/types.hpp"
+#include "urbanflight/vehicle/vehicle_params.hpp"
+
+namespace urbanflight::planning {
+
+// Limits of the simplified model (eqs. 3-4) with f_bar and omega as inputs.
+struct PlannerLimits {
+  double min_thrust_mps2 = 0.0;          // f_min of eq. (10), mass-normalised
+  double max_thrust_mps2 = 2.0 * kGravity;  // f_max of eq. (10)
+  double max_tilt_rad = 0.7853981633974483;  // 45 deg, angle of e3 from the vertical
+  double max_body_rate_radps = 3.0;      // eq. (11), Euclidean norm of omega and of omega_a
+  double max_roll_accel_radps2 = 6.0;    // tau_max of eq. (12) (torque limit / roll inertia)
+  double max_yaw_rate_radps = 1.0;
+  double max_yaw_accel_radps2 = 2.0;
+  // Optional caps; infinity means none.
+  double max_speed_mps = 15.0;  // cruise speed cap (S1000: 16 m/s, docs/planner.md)
+  double max_accel_mps2 = std::numeric_limits<double>::infinity();  // along a straight leg
+  double max_jerk_mps3 = std::numeric_limits<double>::infinity();   // along a straight leg
+
+  // Thrust range from the rotors, tilt/rate limits from the vehicle.
+  static PlannerLimits from_vehicle(const VehicleParams& p) noexcept;
+  // Names the first wrong field: max thrust below g cannot hover, tilt in (0, 90) deg, rates > 0.
+  Status validate() const noexcept;
+};
+
+// The state the trajectory starts from (ENU). It may be moving and off the
+// line to the next waypoint; the trajectory starts exactly at it.
+struct StartState {
+  Vec3 position_m = Vec3::Zero();
+  Vec3 velocity_mps = Vec3::Zero();
+  Vec3 acceleration_mps2 = Vec3::Zero();
+  double yaw_rad = 0.0;  // honoured when starting at rest (yaw in place first)
+
+  static StartState at_rest(const Vec3& p, double yaw_rad) noexcept {
+    StartState s;
+    s.position_m = p;
+    s.yaw_rad = yaw_rad;
+    return s;
+  }
+  Status validate() const noexcept;
+};
+
+// Obstacle query used to keep corner triangles free. Implementations must be
+// real-time safe (the planner calls them from plan(), which is noexcept).
+class ObstacleQuery {
+ public:
+  virtual ~ObstacleQuery() = default;
+  // True when the closed triangle (a, b, c) contains no obstacle.
+  virtual bool triangle_free(const Vec3& a, const Vec3& b, const Vec3& c) const noexcept = 0;
+  // True when p is outside every obstacle.
+  virtual bool point_free(const Vec3& p) const noexcept = 0;
+};
+
+}  // namespace urbanflight::planning

@@ -1,0 +1,69 @@
+// Closed-form 1-D motion pieces of the planner: the minimum-jerk quintic
+// (eqs. 6-7), jerk-limited velocity changes (S-curves) and the minimum-time
+// bang-coast-bang angle profile (eqs. 12-14 as corrected in ERRATA 2-3).
+#pragma once
+
+#include "urbanflight/core/types.hpp"
+
+namespace urbanflight::planning {
+
+// s(tau) = sum_k c[k] tau^k on tau in [0, duration_s].
+struct PolyPiece {
+  double duration_s = 0.0;
+  double c[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  // out = {s, s', s'', s'''} at local time tau.
+  void eval(double tau, double out[4]) const noexcept;
+};
+
+// Minimum-jerk quintic (eqs. 6-7): the unique quintic with s(0) = s0,
+// s'(0) = v0, s''(0) = a0, s(T) = sf, s'(T) = vf, s''(T) = af.
+PolyPiece quintic_min_jerk(double T, double s0, double v0, double a0, double sf, double vf,
+                           double af) noexcept;
+
+// Constant-jerk piece from (s, v, a) with jerk j over duration.
+PolyPiece cubic_piece(double duration, double s, double v, double a, double j) noexcept;
+
+constexpr int kMaxProfilePieces = 7;
+
+// A piecewise-polynomial motion s(t) on [0, duration()].
+struct Profile1D {
+  int count = 0;
+  PolyPiece pieces[kMaxProfilePieces];
+
+  double duration() const noexcept;
+  // out = {s, s', s'', s'''}; t is clamped to [0, duration()].
+  void eval(double t, double out[4]) const noexcept;
+  // Appends a piece; false (and nothing appended) when full. Zero-length pieces are dropped.
+  bool append(const PolyPiece& p) noexcept;
+};
+
+// Jerk-limited change of speed from v_a to v_b at zero start and end
+// acceleration: jerk +-j for t_j, constant acceleration for t_a, -+j for t_j.
+// The velocity curve is point-symmetric, so the distance is (v_a + v_b)/2 * duration.
+struct VelocityChange {
+  double t_j = 0.0, t_a = 0.0, jerk = 0.0;  // signed jerk of the first phase
+  double duration() const noexcept { return 2.0 * t_j + t_a; }
+};
+VelocityChange velocity_change(double v_a, double v_b, double a_max, double j_max) noexcept;
+double velocity_change_distance(double v_a, double v_b, double a_max, double j_max) noexcept;
+// Appends the pieces of c starting from (s, v_a); returns false when the profile is full.
+bool append_velocity_change(Profile1D* p, const VelocityChange& c, double s, double v_a) noexcept;
+
+// Minimum-time rest-to-rest angle change (ERRATA 2-3): x(0) = 0, x'(0) = 0,
+// x(t3) = target, x'(t3) = 0, |x'| <= max_rate, |x''| <= max_accel.
+// omega_p = min(max_rate, sqrt(max_accel |target|)), t1 = omega_p / max_accel,
+// t2 = |target| / omega_p, t3 = t1 + t2: accelerate on [0, t1], coast on
+// [t1, t2], decelerate on [t2, t3]. With omega_p = sqrt(...) t1 = t2 (eq. 13).
+struct BangCoastBang {
+  double target = 0.0;   // signed final angle [rad]
+  double accel = 0.0;    // magnitude of x'' in the bang phases
+  double omega_p = 0.0;  // peak |x'|
+  double t1 = 0.0, t2 = 0.0, t3 = 0.0;
+
+  static BangCoastBang make(double target, double max_rate, double max_accel) noexcept;
+  double duration() const noexcept { return t3; }
+  // out = {x, x', x''}; t clamped to [0, t3].
+  void eval(double t, double out[3]) const noexcept;
+};
+
+}  // namespace urbanflight::planning

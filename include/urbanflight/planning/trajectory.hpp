@@ -1,0 +1,138 @@
+// The planned trajectory: fixed-capacity segments, the waypoints it passes and
+// sampling by differential flatness (eqs. 17-22, ERRATA 9). Sampling is
+// noexcept, allocation free and bounded work per call.
+#pragma once
+
+#include <array>
+
+#include "urbanflight/core/disturbance.hpp"
+#include "urbanflight/core/types.hpp"
+#include "urbanflight/planning/profiles.hpp"
+
+namespace urbanflight::planning {
+
+enum class SegmentKind : int {
+  kStraight = 0,           // p(t) = start + s(t) dir, quintic or S-curve s(t)
+  kTurn = 1,               // coordinated turn P- -> P+ at constant speed
+  kHoverYaw = 2,           // at rest, yaw (and heading reference) in place
+  kLateralCorrection = 3,  // 3-axis min-jerk primitive from an off-track start
+};
+const char* to_string(SegmentKind k) noexcept;
+
+// How the body x axis is chosen (the e_v of eq. 20 in e2 = e3 x e_v / |...|).
+enum class HeadingMode : int {
+  kLegDirection = 0,  // e_v = dir: zero side-slip on a straight leg, defined at rest
+  kVelocity = 1,      // e_v = v / |v| (turns)
+  kBlended = 2,       // e_v = (v + beta(|v|) dir) / |...|, beta = 0 for |v| >= 0.1 m/s
+  kYawProfile = 3,    // e_v from a bang-coast-bang yaw (and elevation) profile (hover, vertical legs)
+};
+
+constexpr int kTurnKnots = 8;  // sub-intervals of the bank-in phase
+
+// Turn geometry in the plane of (P-, P, P+): u = h_in, w the in-plane normal
+// towards h_out; heading theta measured from u towards w.
+struct TurnShape {
+  Vec3 u = Vec3::UnitX(), w = Vec3::UnitY();
+  double speed_mps = 0.0;
+  double turn_angle_rad = 0.0;  // Delta, heading change
+  double corner_distance_m = 0.0;  // L = |P- P| = |P P+|
+  double bank_rad = 0.0;        // phi* reached at the end of the bank-in
+  BangCoastBang bank;           // bank-in profile
+  double hold_s = 0.0;          // half of the circular-arc time
+  double half_s = 0.0;          // bank.t3 + hold_s
+  double arc_rate_radps = 0.0;  // heading rate on the arc, a_n / v
+  PolyPiece theta[kTurnKnots];  // heading on each bank-in knot interval (C2 Hermite quintic)
+  double knot_x[kTurnKnots + 1] = {}, knot_y[kTurnKnots + 1] = {};  // in-plane position from P-
+  double theta_end_bank = 0.0;
+};
+
+struct Segment {
+  SegmentKind kind = SegmentKind::kStraight;
+  HeadingMode heading = HeadingMode::kLegDirection;
+  double t0_s = 0.0, t1_s = 0.0;
+  Vec3 start_m = Vec3::Zero(), end_m = Vec3::Zero();
+  Vec3 dir = Vec3::UnitX();  // straight: leg direction; blended: fallback heading
+  Profile1D profile;         // straight: s(t)
+  PolyPiece axis[3];         // lateral correction: per-axis quintic of the offset from start_m
+  TurnShape turn;            // turn
+  // kYawProfile: e_v = cos(el) [cos psi, sin psi, 0] + sin(el) z, (psi, el) = (psi0, el0) + sigma (dpsi, del)
+  double yaw0_rad = 0.0, dyaw_rad = 0.0, el0_rad = 0.0, del_rad = 0.0;
+  BangCoastBang yaw_profile;  // of the angle max(|dpsi|, |del|); sigma = x / that angle
+
+  double duration() const noexcept { return t1_s - t0_s; }
+};
+
+// Kinds of passed points.
+enum class WaypointKind : int { kOriginal = 0, kTurnEntry = 1, kTurnExit = 2, kStart = 3, kJoin = 4 };
+
+struct PassedWaypoint {
+  Vec3 position_m = Vec3::Zero();
+  double time_s = 0.0;
+  int source_index = -1;  // index in the input waypoints (the corner for P-/P+), -1 for none
+  WaypointKind kind = WaypointKind::kOriginal;
+};
+
+struct TrajectorySample {
+  Vec3 position_m = Vec3::Zero();
+  Vec3 velocity_mps = Vec3::Zero();
+  Vec3 acceleration_mps2 = Vec3::Zero();
+  Vec3 jerk_mps3 = Vec3::Zero();
+  Quat attitude = Quat::Identity();  // world_q_body
+  Vec3 euler_rad = Vec3::Zero();     // roll, pitch, yaw (ZYX)
+  Vec3 body_rate_radps = Vec3::Zero();      // omega in FLU body axes
+  Vec3 air_body_rate_radps = Vec3::Zero();  // omega_a = omega - R^T omega_c_hat (eq. 11)
+  double thrust_mps2 = 0.0;                 // f_bar, eq. (18)
+  double tilt_rad = 0.0;
+  double heading_conditioning = 1.0;  // |e3 x e_v|: attitude well defined when away from 0
+  int segment_index = 0;
+};
+
+class Trajectory {
+ public:
+  static constexpr int kMaxSegments = 512;
+  static constexpr int kMaxPassed = 512;
+  static constexpr int kMaxSkipped = 128;
+
+  double duration() const noexcept { return duration_s_; }
+  int segment_count() const noexcept { return segment_count_; }
+  const Segment& segment(int i) const noexcept { return segments_[i]; }
+  int passed_count() const noexcept { return passed_count_; }
+  const PassedWaypoint& passed(int i) const noexcept { return passed_[i]; }
+  int skipped_count() const noexcept { return skipped_count_; }
+  // Corner points the turns cut (and an original start point the vehicle is not at).
+  const PassedWaypoint& skipped(int i) const noexcept { return skipped_[i]; }
+  const DisturbanceEstimate& disturbance() const noexcept { return disturbance_; }
+
+  // t in [0, duration()] (clamped outside). Never NaN for a planned trajectory.
+  void sample(double t, TrajectorySample* out) const noexcept;
+  void sample(const double* t, int n, TrajectorySample* out) const noexcept;
+
+  void clear() noexcept;
+  // Builders used by the planner; false when full.
+  bool push_segment(const Segment& s) noexcept;
+  bool push_passed(const PassedWaypoint& w) noexcept;
+  bool push_skipped(const PassedWaypoint& w) noexcept;
+  void set_disturbance(const DisturbanceEstimate& d) noexcept { disturbance_ = d; }
+  Segment& back() noexcept { return segments_[segment_count_ - 1]; }
+
+ private:
+  double duration_s_ = 0.0;
+  int segment_count_ = 0, passed_count_ = 0, skipped_count_ = 0;
+  std::array<Segment, kMaxSegments> segments_{};
+  std::array<PassedWaypoint, kMaxPassed> passed_{};
+  std::array<PassedWaypoint, kMaxSkipped> skipped_{};
+  DisturbanceEstimate disturbance_{};
+};
+
+// Kinematics of one segment at local time t (position to jerk, and the heading
+// reference e_v with its rate). Used by sampling and by the planner's checks.
+struct Kinematics {
+  Vec3 p, v, a, j, ev, ev_dot;
+};
+void segment_kinematics(const Segment& s, double t_local, Kinematics* k) noexcept;
+// Attitude, rates and thrust by flatness (eqs. 17-22) at absolute time tau of
+// the disturbance clock.
+void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau,
+              TrajectorySample* out) noexcept;
+
+}  // namespace urbanflight::planning

@@ -1,0 +1,964 @@
+#include "urbanflight/planning/planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "urbanflight/core/rotation.hpp"
+
+namespace urbanflight::planning {
+
+Status PlannerOptions::validate() const noexcept {
+  if (!(limit_margin >= 0.0 && limit_margin < 0.5))
+    return Status::invalid("options.limit_margin", limit_margin, "must be in [0, 0.5)");
+  if (!(time_tolerance > 0.0 && time_tolerance < 0.1))
+    return Status::invalid("options.time_tolerance", time_tolerance, "must be in (0, 0.1)");
+  if (!(max_turn_angle_rad > 0.0 && max_turn_angle_rad < kPi))
+    return Status::invalid("options.max_turn_angle_rad", max_turn_angle_rad, "must be in (0, pi)");
+  if (!(vertical_cone_rad >= 0.0 && vertical_cone_rad < 0.5 * kPi))
+    return Status::invalid("options.vertical_cone_rad", vertical_cone_rad, "must be in [0, pi/2)");
+  if (!(corner_fraction > 0.0 && corner_fraction <= 0.5))
+    return Status::invalid("options.corner_fraction", corner_fraction, "must be in (0, 0.5]");
+  return Status::ok();
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kGlX[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217924281,
+                            0.9305681557970263};
+constexpr double kGlW[4] = {0.1739274225687269, 0.3260725774312731, 0.3260725774312731,
+                            0.1739274225687269};
+// Attitude is rejected where |e3 x e_v| falls below this (e_v nearly along the thrust).
+constexpr double kMinConditioning = 0.05;
+
+// The limits the sampled checks use: shrunk by the margin (docs/planner.md).
+struct Checks {
+  double f_min, f_max, cos_tilt, rate;
+};
+
+Checks make_checks(const PlannerLimits& l, double m) noexcept {
+  Checks c;
+  c.f_min = std::max(l.min_thrust_mps2 * (1.0 + m), 0.05 * kGravity);
+  c.f_max = l.max_thrust_mps2 * (1.0 - m);
+  c.cos_tilt = std::cos(l.max_tilt_rad * (1.0 - m));
+  c.rate = l.max_body_rate_radps * (1.0 - m);
+  return c;
+}
+
+bool sample_ok(const TrajectorySample& s, const Checks& c) noexcept {
+  if (!(s.thrust_mps2 >= c.f_min && s.thrust_mps2 <= c.f_max)) return false;
+  if (!(std::cos(s.tilt_rad) >= c.cos_tilt)) return false;
+  if (!(s.body_rate_radps.norm() <= c.rate)) return false;
+  if (!(s.air_body_rate_radps.norm() <= c.rate)) return false;
+  if (!(s.heading_conditioning >= kMinConditioning)) return false;
+  return s.position_m.allFinite() && s.attitude.coeffs().allFinite();
+}
+
+// Thrust vector admissible: |f| in [f_min, f_max] and within the tilt cone.
+bool thrust_ok(const Vec3& f, const Checks& c) noexcept {
+  const double n = f.norm();
+  return n >= c.f_min && n <= c.f_max && f.z() >= n * c.cos_tilt;
+}
+
+Vec3 thrust_offset(const DisturbanceEstimate& d, double tau) noexcept {
+  return -gravity_enu() - d.drag_accel_at(tau);  // q = -g - s_v: f = a + q
+}
+
+// Largest a >= 0 with a h + sign q admissible for both signs (bisection).
+double accel_limit(const Vec3& h, const Vec3& q, const Checks& c) noexcept {
+  double best = kInf;
+  for (double sign : {1.0, -1.0}) {
+    double lo = 0.0, hi = c.f_max + q.norm();
+    if (!thrust_ok(q, c)) return 0.0;
+    for (int i = 0; i < 40; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      if (thrust_ok(sign * mid * h + q, c))
+        lo = mid;
+      else
+        hi = mid;
+    }
+    best = std::min(best, lo);
+  }
+  return best;
+}
+
+double yaw_of(const Vec3& v) noexcept { return std::atan2(v.y(), v.x()); }
+
+Vec3 horizontal_heading(double yaw) noexcept { return Vec3(std::cos(yaw), std::sin(yaw), 0.0); }
+
+// ---- turns -----------------------------------------------------------------
+
+struct TurnLimits {
+  double bank_cap;      // phi_max for this corner [rad]
+  double rate_budget;   // body-rate budget [rad/s]
+  double roll_accel;    // tau_max [rad/s^2]
+  double yaw_rate;      // heading-rate cap [rad/s]
+  double yaw_accel;     // heading-acceleration cap [rad/s^2]
+};
+
+// Roll-rate peak for bank phi at speed v: the roll rate and the heading rate
+// a_n / v (ERRATA 19) share the body-rate budget, and the heading acceleration
+// g sec^2(phi) phi' / v stays within the yaw-acceleration limit.
+double roll_rate_for(double phi, double v, const TurnLimits& tl) noexcept {
+  const double psi_dot = kGravity * std::tan(phi) / v;
+  double w = std::sqrt(std::max(0.0, tl.rate_budget * tl.rate_budget - psi_dot * psi_dot));
+  const double c = std::cos(phi);
+  w = std::min(w, tl.yaw_accel * v * c * c / kGravity);
+  return w;
+}
+
+// int_0^t3 tan(phi(t)) dt for the bank-in profile (quadrature on the bang
+// phases, closed form on the coast).
+double bank_tan_integral(const BangCoastBang& b) noexcept {
+  double sum = 0.0, x[3];
+  auto gl = [&](double a, double len) {
+    double s = 0.0;
+    for (int i = 0; i < 4; ++i) {
+      b.eval(a + kGlX[i] * len, x);
+      s += kGlW[i] * std::tan(x[0]);
+    }
+    return s * len;
+  };
+  sum += gl(0.0, b.t1);
+  if (b.t2 > b.t1) {
+    double p1[3], p2[3];
+    b.eval(b.t1, p1);
+    b.eval(b.t2, p2);
+    sum += (std::log(std::cos(p1[0])) - std::log(std::cos(p2[0]))) / b.omega_p;
+  }
+  sum += gl(b.t2, b.t3 - b.t2);
+  return sum;
+}
+
+// Turn at speed v for turning angle delta (ERRATA 3-5): bank in to phi* with
+// zero final rate, arc at constant phi*, symmetric bank out; a_n = g tan(phi)
+// (ERRATA 4 option a). Fills the shape including L = |P- P|.
+bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noexcept {
+  if (!(v > 0.0) || !(delta > 0.0)) return false;
+  const double half = 0.5 * delta;
+  const double psi_cap = std::min(tl.yaw_rate, 0.7 * tl.rate_budget);
+  double phi = std::atan(std::min(std::tan(tl.bank_cap), v * psi_cap / kGravity));
+  auto profile = [&](double ph) {
+    return BangCoastBang::make(ph, roll_rate_for(ph, v, tl), tl.roll_accel);
+  };
+  auto bank_heading = [&](double ph) {
+    const BangCoastBang b = profile(ph);
+    if (b.t3 <= 0.0) return kInf;
+    return kGravity * bank_tan_integral(b) / v;
+  };
+  if (roll_rate_for(phi, v, tl) < 1e-3) return false;
+  bool hold = true;
+  if (bank_heading(phi) > half) {  // a gentle turn: bank in only as far as the half angle needs
+    double lo = 0.0, hi = phi;
+    for (int i = 0; i < 40; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      if (bank_heading(mid) > half)
+        hi = mid;
+      else
+        lo = mid;
+    }
+    phi = hi;
+    hold = false;
+  }
+  const BangCoastBang b = profile(phi);
+  if (!(b.t3 > 0.0)) return false;
+  s->speed_mps = v;
+  s->turn_angle_rad = delta;
+  s->bank_rad = phi;
+  s->bank = b;
+  // Heading at the knots: theta = g/v int tan(phi) (eq. 16 with a_n = g tan phi).
+  const double dk = b.t3 / kTurnKnots;
+  double th[kTurnKnots + 1][3];
+  double integral = 0.0, x[3];
+  for (int k = 0; k <= kTurnKnots; ++k) {
+    if (k > 0) {
+      for (int i = 0; i < 4; ++i) {
+        b.eval((k - 1 + kGlX[i]) * dk, x);
+        integral += kGlW[i] * std::tan(x[0]) * dk;
+      }
+    }
+    b.eval(k * dk, x);
+    const double c = std::cos(x[0]);
+    th[k][0] = kGravity * integral / v;
+    th[k][1] = kGravity * std::tan(x[0]) / v;
+    th[k][2] = kGravity * x[1] / (c * c * v);
+  }
+  // Without an arc the bank-in must end exactly on the bisector heading: scale
+  // a_n by the quadrature's tiny residual so that theta(t3) = delta / 2.
+  const double scale = hold ? 1.0 : half / th[kTurnKnots][0];
+  for (auto& r : th)
+    for (double& q : r) q *= scale;
+  s->knot_x[0] = s->knot_y[0] = 0.0;
+  for (int k = 0; k < kTurnKnots; ++k) {
+    s->theta[k] = quintic_min_jerk(dk, th[k][0], th[k][1], th[k][2], th[k + 1][0], th[k + 1][1],
+                                   th[k + 1][2]);
+    double sx = 0.0, sy = 0.0, q[4];
+    for (int i = 0; i < 4; ++i) {
+      s->theta[k].eval(kGlX[i] * dk, q);
+      sx += kGlW[i] * std::cos(q[0]);
+      sy += kGlW[i] * std::sin(q[0]);
+    }
+    s->knot_x[k + 1] = s->knot_x[k] + v * dk * sx;
+    s->knot_y[k + 1] = s->knot_y[k] + v * dk * sy;
+  }
+  s->theta_end_bank = th[kTurnKnots][0];
+  s->arc_rate_radps = th[kTurnKnots][1];
+  s->hold_s = 0.0;
+  if (hold && s->arc_rate_radps > 0.0)
+    s->hold_s = std::max(0.0, (half - s->theta_end_bank) / s->arc_rate_radps);
+  s->half_s = b.t3 + s->hold_s;
+  // End of the first half, on the bisector by construction of L (ERRATA 5).
+  double ex = s->knot_x[kTurnKnots], ey = s->knot_y[kTurnKnots];
+  if (s->hold_s > 0.0) {
+    const double r = v / s->arc_rate_radps;
+    const double th_end = s->theta_end_bank + s->arc_rate_radps * s->hold_s;
+    ex += r * (std::sin(th_end) - std::sin(s->theta_end_bank));
+    ey -= r * (std::cos(th_end) - std::cos(s->theta_end_bank));
+  }
+  s->corner_distance_m = ex + ey * std::tan(half);
+  return std::isfinite(s->corner_distance_m) && s->corner_distance_m > 0.0;
+}
+
+// Largest speed in [v_lo, v_hi] whose turn fits within l_max (bisection; the
+// footprint grows with speed).
+double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits& tl) noexcept {
+  TurnShape s;
+  if (design_turn(delta, v_hi, tl, &s) && s.corner_distance_m <= l_max) return v_hi;
+  double lo = 0.0, hi = v_hi;
+  for (int i = 0; i < 30; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (design_turn(delta, mid, tl, &s) && s.corner_distance_m <= l_max)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return lo;
+}
+
+// ---- straight legs ------------------------------------------------------------
+
+// Largest v' >= v reachable from v (or that can still slow to v) within distance d.
+double reach_speed(double v, double d, double a, double j) noexcept {
+  if (d <= 0.0) return v;
+  double lo = v, hi = v + std::sqrt(2.0 * a * d) + a * a / j + 1.0;
+  for (int i = 0; i < 50; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (velocity_change_distance(v, mid, a, j) <= d)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return lo;
+}
+
+// Accelerate / cruise / decelerate with jerk-limited pieces: v0 -> vc -> vf,
+// vc as high as the cap and the distance allow. False when even vc = max(v0, vf)
+// needs more than d.
+bool scurve_profile(double d, double v0, double vf, double v_cap, double a, double j,
+                    Profile1D* p) noexcept {
+  const double v_lo = std::max(v0, vf);
+  const double v_hi = std::max(v_cap, v_lo);
+  auto dist = [&](double vc) {
+    return velocity_change_distance(v0, vc, a, j) + velocity_change_distance(vc, vf, a, j);
+  };
+  if (dist(v_lo) > d * (1.0 + 1e-12) + 1e-12) return false;
+  double vc = v_hi;
+  if (dist(v_hi) > d) {
+    double lo = v_lo, hi = v_hi;
+    for (int i = 0; i < 60; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      if (dist(mid) <= d)
+        lo = mid;
+      else
+        hi = mid;
+    }
+    vc = lo;
+  }
+  p->count = 0;
+  const VelocityChange up = velocity_change(v0, vc, a, j);
+  const VelocityChange down = velocity_change(vc, vf, a, j);
+  const double d_up = 0.5 * (v0 + vc) * up.duration();
+  const double d_down = 0.5 * (vc + vf) * down.duration();
+  const double cruise = std::max(0.0, d - d_up - d_down);
+  if (!append_velocity_change(p, up, 0.0, v0)) return false;
+  if (vc > 0.0 && cruise > 0.0 && !p->append(cubic_piece(cruise / vc, d_up, vc, 0.0, 0.0)))
+    return false;
+  if (!append_velocity_change(p, down, d_up + cruise, vc)) return false;
+  if (p->count == 0) return false;
+  // Close the tiny rounding gap so the leg ends exactly at distance d.
+  double x[4];
+  p->eval(p->duration(), x);
+  p->pieces[p->count - 1].c[0] += d - x[0];
+  return true;
+}
+
+struct StraightCheck {
+  const DisturbanceEstimate* dist;
+  Checks checks;
+  double v_max;          // speed cap (with the start/end speeds allowed)
+  bool require_forward;  // no velocity reversal (ERRATA 7)
+};
+
+// Checks a straight (or any profile) segment at fixed points of each piece.
+bool verify_straight(const Segment& seg, const StraightCheck& c, int points_per_piece) noexcept {
+  double t_piece = 0.0;
+  TrajectorySample s;
+  Kinematics k;
+  for (int i = 0; i < seg.profile.count; ++i) {
+    const PolyPiece& pc = seg.profile.pieces[i];
+    for (int n = 0; n < points_per_piece; ++n) {
+      const double tau = pc.duration_s * n / (points_per_piece - 1);
+      double x[4];
+      pc.eval(tau, x);
+      if (c.require_forward && x[1] < -1e-9) return false;
+      if (std::abs(x[1]) > c.v_max * (1.0 + 1e-9) + 1e-9) return false;
+      k.p = seg.start_m + x[0] * seg.dir;
+      k.v = x[1] * seg.dir;
+      k.a = x[2] * seg.dir;
+      k.j = x[3] * seg.dir;
+      if (seg.heading == HeadingMode::kLegDirection) {
+        k.ev = seg.dir;
+        k.ev_dot.setZero();
+      } else {
+        Kinematics kk;
+        segment_kinematics(seg, t_piece + tau, &kk);
+        k.ev = kk.ev;
+        k.ev_dot = kk.ev_dot;
+      }
+      flatness(k, *c.dist, c.dist->time_s + seg.t0_s + t_piece + tau, &s);
+      if (!sample_ok(s, c.checks)) return false;
+    }
+    t_piece += pc.duration_s;
+  }
+  return true;
+}
+
+// Any segment at uniform points.
+bool verify_uniform(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
+                    int points) noexcept {
+  const double T = seg.duration();
+  TrajectorySample s;
+  Kinematics k;
+  for (int n = 0; n < points; ++n) {
+    const double t = T * n / (points - 1);
+    segment_kinematics(seg, t, &k);
+    flatness(k, d, d.time_s + seg.t0_s + t, &s);
+    if (!sample_ok(s, c)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+// ---- Planner::plan_straight -------------------------------------------------
+
+namespace {
+
+// Acceleration and jerk limits along dir over the time window [t0, t1] of the
+// disturbance clock: a from thrust and tilt (eq. 8, 10), j <= omega f_bar with
+// the vorticity and the drag rate taken out of the rate budget (eq. 9, 11, ERRATA 1).
+void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceEstimate& disturbance,
+                const Vec3& dir, double t0, double t1, double* a_out, double* j_out) noexcept {
+  const Vec3 q0 = thrust_offset(disturbance, disturbance.time_s + t0);
+  const Vec3 q1 = thrust_offset(disturbance, disturbance.time_s + t1);
+  const double a_lim = std::min(accel_limit(dir, q0, c), accel_limit(dir, q1, c));
+  const double vort = std::max(disturbance.air_angular_velocity_at(disturbance.time_s + t0).norm(),
+                               disturbance.air_angular_velocity_at(disturbance.time_s + t1).norm());
+  const double budget = c.rate - vort;
+  const double f_low = std::max(c.f_min, std::min({(q0 + a_lim * dir).norm(), (q0 - a_lim * dir).norm(),
+                                                   (q1 + a_lim * dir).norm(), (q1 - a_lim * dir).norm()}));
+  *a_out = std::min(0.95 * a_lim, limits.max_accel_mps2);
+  *j_out = std::min(0.8 * budget * f_low - disturbance.drag_accel_rate_mps3.norm(), limits.max_jerk_mps3);
+}
+
+Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& options_, const Vec3& start,
+                      const Vec3& dir, double d, double v0, double a0, double vf, double t0,
+                      const DisturbanceEstimate& disturbance, double a_cap, double j_cap,
+                      Segment* out) noexcept {
+  if (!(d > 0.0) || !std::isfinite(d)) return Status::invalid("d", d, "must be finite and > 0");
+  const Checks c = make_checks(limits_, options_.limit_margin);
+  out->kind = SegmentKind::kStraight;
+  out->start_m = start;
+  out->dir = dir;
+  out->end_m = start + d * dir;
+  out->t0_s = t0;
+  if (out->heading != HeadingMode::kYawProfile) out->heading = HeadingMode::kLegDirection;
+
+  StraightCheck sc{&disturbance, c, std::max({limits_.max_speed_mps, std::abs(v0), vf}),
+                   v0 >= 0.0};
+  const double t_est = t0 + d / std::max({0.5 * limits_.max_speed_mps, std::abs(v0), vf, 1.0}) + 2.0;
+  double a_lim, j_lim;
+  leg_limits(limits_, c, disturbance, dir, t0, t_est, &a_lim, &j_lim);
+  a_lim = std::min(a_lim, a_cap);
+  j_lim = std::min(j_lim, j_cap);
+  if (!(a_lim > 1e-3) || !(j_lim > 1e-3))
+    return Status::make(StatusCode::kInfeasible,
+                        "straight leg: no acceleration or jerk authority left (a_lim = %g m/s^2, "
+                        "j_lim = %g m/s^3) under the thrust, tilt, rate limits and disturbance",
+                        a_lim, j_lim);
+
+  double best_T = kInf;
+  Segment cand = *out;
+  // Candidate 1: jerk-limited accelerate / cruise / decelerate (beyond the paper).
+  if (std::abs(a0) < 1e-9 && v0 >= 0.0 && vf >= 0.0) {
+    double a = a_lim, j = j_lim;
+    for (int attempt = 0; attempt < 4; ++attempt, a *= 0.7, j *= 0.7) {
+      if (!scurve_profile(d, v0, vf, limits_.max_speed_mps, a, j, &cand.profile)) break;
+      cand.t1_s = t0 + cand.profile.duration();
+      if (verify_straight(cand, sc, 6)) {
+        best_T = cand.profile.duration();
+        *out = cand;
+        break;
+      }
+    }
+  }
+  // Candidate 2: the min-jerk quintic (eqs. 6-7) with the smallest feasible T.
+  auto quintic_ok = [&](double T) {
+    cand.profile.count = 0;
+    cand.profile.append(quintic_min_jerk(T, 0.0, v0, a0, d, vf, 0.0));
+    cand.t1_s = t0 + T;
+    return verify_straight(cand, sc, 24);
+  };
+  double T_feas = kInf;
+  const double vsum = v0 + vf;
+  const double T_nat = vsum > 1e-6 ? 2.0 * d / vsum : kInf;
+  const double T_guess = std::max({std::sqrt(5.7735 * d / a_lim), std::cbrt(60.0 * d / j_lim),
+                                   std::abs(v0) / a_lim + std::abs(a0) / j_lim});
+  if (std::isfinite(T_nat) && quintic_ok(T_nat)) T_feas = T_nat;
+  double T_try = std::isfinite(T_nat) ? std::min(T_nat, T_guess) : T_guess;
+  for (int i = 0; i < 16 && !std::isfinite(T_feas); ++i, T_try *= 1.5)
+    if (quintic_ok(T_try)) T_feas = T_try;
+  if (std::isfinite(T_feas) && T_feas < best_T) {
+    double hi = T_feas, lo = 0.25 * T_feas;
+    for (int i = 0; i < 3 && quintic_ok(lo); ++i) {
+      hi = lo;
+      lo *= 0.25;
+    }
+    for (int i = 0; i < 40 && (hi - lo) > options_.time_tolerance * hi; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      if (quintic_ok(mid))
+        hi = mid;
+      else
+        lo = mid;
+    }
+    if (hi < best_T) {
+      quintic_ok(hi);
+      best_T = hi;
+      *out = cand;
+    }
+  }
+  if (!std::isfinite(best_T))
+    return Status::make(StatusCode::kInfeasible,
+                        "straight leg of %.3f m from %.3f m/s to %.3f m/s: no feasible profile "
+                        "within the limits",
+                        d, v0, vf);
+  out->t1_s = t0 + best_T;
+  return Status::ok();
+}
+
+}  // namespace
+
+Status Planner::plan_straight(const Vec3& start, const Vec3& dir, double d, double v0, double a0,
+                              double vf, double t0, const DisturbanceEstimate& disturbance,
+                              Segment* out) noexcept {
+  URBANFLIGHT_RETURN_IF_ERROR(limits_.validate());
+  out->heading = HeadingMode::kLegDirection;
+  return solve_straight(limits_, options_, start, dir, d, v0, a0, vf, t0, disturbance, kInf, kInf, out);
+}
+
+// ---- Planner::plan -------------------------------------------------------------
+
+namespace {
+
+Segment hover_segment(const Vec3& p, const Vec3& ev_from, const Vec3& ev_to, double t0,
+                      const PlannerLimits& l, double margin) noexcept {
+  Segment s;
+  s.kind = SegmentKind::kHoverYaw;
+  s.heading = HeadingMode::kYawProfile;
+  s.start_m = s.end_m = p;
+  s.dir = ev_to;
+  s.yaw0_rad = yaw_of(ev_from);
+  s.el0_rad = std::asin(std::clamp(ev_from.z(), -1.0, 1.0));
+  s.dyaw_rad = wrap_angle(yaw_of(ev_to) - s.yaw0_rad);
+  s.del_rad = std::asin(std::clamp(ev_to.z(), -1.0, 1.0)) - s.el0_rad;
+  // Minimum-time yaw (eq. 12-14 with the yaw limits, ERRATA 3); the elevation of
+  // the heading reference follows the same normalised profile.
+  const double span = std::max(std::abs(s.dyaw_rad), std::abs(s.del_rad));
+  s.yaw_profile = BangCoastBang::make(span, l.max_yaw_rate_radps * (1.0 - margin),
+                                      l.max_yaw_accel_radps2 * (1.0 - margin));
+  s.t0_s = t0;
+  s.t1_s = t0 + s.yaw_profile.duration();
+  return s;
+}
+
+// The 3-axis min-jerk primitive from the full start state (ERRATA 8) to
+// (target, v_target, 0) over T.
+void lateral_primitive(const StartState& st, const Vec3& target, const Vec3& v_target, double T,
+                       Segment* s) noexcept {
+  s->kind = SegmentKind::kLateralCorrection;
+  s->heading = HeadingMode::kBlended;
+  s->start_m = st.position_m;
+  s->end_m = target;
+  s->t0_s = 0.0;
+  s->t1_s = T;
+  for (int i = 0; i < 3; ++i)
+    s->axis[i] = quintic_min_jerk(T, 0.0, st.velocity_mps[i], st.acceleration_mps2[i],
+                                  target[i] - st.position_m[i], v_target[i], 0.0);
+}
+
+}  // namespace
+
+Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
+                     const DisturbanceEstimate& disturbance, const ObstacleQuery* obstacles,
+                     Trajectory* out) noexcept {
+  if (out == nullptr) return Status::make(StatusCode::kInvalidInput, "out: must not be null");
+  out->clear();
+  URBANFLIGHT_RETURN_IF_ERROR(limits_.validate());
+  URBANFLIGHT_RETURN_IF_ERROR(options_.validate());
+  URBANFLIGHT_RETURN_IF_ERROR(disturbance.validate());
+  URBANFLIGHT_RETURN_IF_ERROR(start.validate());
+  if (waypoints == nullptr || n < 2)
+    return Status::invalid("waypoints.count", n, "at least 2 waypoints are needed");
+  if (n > kMaxWaypoints)
+    return Status::invalid("waypoints.count", n, "at most Planner::kMaxWaypoints = 100");
+  for (int i = 0; i < n; ++i)
+    if (!waypoints[i].allFinite())
+      return Status::make(StatusCode::kInvalidInput, "waypoints[%d]: must be finite", i);
+  for (int i = 1; i < n; ++i)
+    if ((waypoints[i] - waypoints[i - 1]).norm() < 1e-6)
+      return Status::make(StatusCode::kInvalidInput,
+                          "waypoints[%d] repeats waypoints[%d] (closer than 1e-6 m)", i, i - 1);
+  if (obstacles != nullptr) {
+    for (int i = 0; i < n; ++i)
+      if (!obstacles->point_free(waypoints[i]))
+        return Status::make(StatusCode::kInvalidInput,
+                            "waypoints[%d] = (%g, %g, %g) is inside an obstacle", i, waypoints[i].x(),
+                            waypoints[i].y(), waypoints[i].z());
+    if (!obstacles->point_free(start.position_m))
+      return Status::make(StatusCode::kInvalidInput, "start.position_m is inside an obstacle");
+  }
+  const Checks c = make_checks(limits_, options_.limit_margin);
+  if (!thrust_ok(thrust_offset(disturbance, disturbance.time_s), c))
+    return Status::make(StatusCode::kInfeasible,
+                        "hover is infeasible: the drag estimate needs thrust or tilt beyond the limits");
+  if (disturbance.air_angular_velocity_radps.norm() >= 0.9 * c.rate)
+    return Status::invalid("disturbance.air_angular_velocity_radps",
+                           disturbance.air_angular_velocity_radps.norm(),
+                           "must stay below the body-rate limit (eq. 11)");
+
+  dist_ = &disturbance;
+  obstacles_ = obstacles;
+  start_ = start;
+  out->set_disturbance(disturbance);
+  has_lateral_ = false;
+  first_src_skipped_ = -1;
+  start_accel_ = 0.0;
+  start_yaw_ = start.yaw_rad;
+  start_moving_ = start.velocity_mps.norm() > 1e-6 || start.acceleration_mps2.norm() > 1e-6;
+
+  // Route points: the first node is where the straight-leg planning starts.
+  Vec3 first = start.position_m;
+  int first_src = -1;
+  int next = 1;  // first input waypoint after the first node
+  double first_speed = 0.0;
+  const Vec3 h01 = (waypoints[1] - waypoints[0]).normalized();
+  const double d01 = (waypoints[1] - waypoints[0]).norm();
+  if (!start_moving_) {
+    if ((start.position_m - waypoints[0]).norm() < 1e-9) {
+      first_src = 0;
+    } else {
+      first_src_skipped_ = 0;
+      skipped_start_ = waypoints[0];
+      if ((start.position_m - waypoints[1]).norm() < 1e-6) {
+        first_src = 1;
+        next = 2;
+      }
+    }
+  } else {
+    const Vec3 rel = start.position_m - waypoints[0];
+    const double s_p = h01.dot(rel);
+    const double lat = (rel - s_p * h01).norm();
+    const double v_perp = (start.velocity_mps - h01.dot(start.velocity_mps) * h01).norm();
+    const double a_perp = (start.acceleration_mps2 - h01.dot(start.acceleration_mps2) * h01).norm();
+    const double remaining = d01 - s_p;
+    skipped_start_ = waypoints[0];
+    if (s_p > 1e-9 || lat > 1e-9) first_src_skipped_ = 0;
+    if (lat < 1e-6 && v_perp < 1e-6 && a_perp < 1e-6 && remaining > 1e-3) {
+      // On the line: straight leg with signed projections (ERRATA 8).
+      first_speed = h01.dot(start.velocity_mps);
+      start_accel_ = h01.dot(start.acceleration_mps2);
+      if (first_src_skipped_ < 0) first_src = 0;
+    } else {
+      // Off the line: a 3-axis primitive absorbs the lateral error and joins the
+      // line at J with speed v_j along it and zero acceleration.
+      Vec3 target;
+      double v_j = 0.0;
+      if (remaining > 2.0) {
+        const double ahead = std::min(0.5 * remaining,
+                                      std::max(1.0, 2.0 * lat + 1.5 * start.velocity_mps.norm()));
+        target = waypoints[0] + (s_p + ahead) * h01;
+        v_j = std::clamp(h01.dot(start.velocity_mps), 0.0, 0.8 * limits_.max_speed_mps);
+      } else {
+        target = waypoints[1];
+        first_src = 1;
+        next = 2;
+      }
+      const Vec3 v_t = v_j * h01;
+      auto ok = [&](double T) {
+        lateral_primitive(start, target, v_t, T, &lateral_);
+        lateral_.dir = h01;
+        return verify_uniform(lateral_, disturbance, c, 48);
+      };
+      double hi = -1.0, T = 1.0;
+      for (int i = 0; i < 12; ++i, T *= 2.0)
+        if (ok(T)) {
+          hi = T;
+          break;
+        }
+      if (hi < 0.0)
+        return Status::make(StatusCode::kInfeasible,
+                            "replanning: no feasible primitive from the start state to the route");
+      double lo = 0.5 * hi;
+      for (int i = 0; i < 40 && (hi - lo) > options_.time_tolerance * hi; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        if (ok(mid))
+          hi = mid;
+        else
+          lo = mid;
+      }
+      ok(hi);
+      has_lateral_ = true;
+      first = target;
+      first_speed = v_j;
+    }
+  }
+
+  // Nodes and legs; collinear interior waypoints merge into one straight leg.
+  node_count_ = 0;
+  merged_count_ = 0;
+  nodes_[0] = Node{};
+  nodes_[0].p = first;
+  nodes_[0].source = first_src;
+  node_count_ = 1;
+  for (int i = next; i < n; ++i) {
+    const Vec3& prev = nodes_[node_count_ - 1].p;
+    if ((waypoints[i] - prev).norm() < 1e-6) continue;  // the start coincides with it
+    if (i + 1 < n) {
+      const Vec3 a = waypoints[i] - prev, b = waypoints[i + 1] - waypoints[i];
+      const Vec3 line = (waypoints[i + 1] - prev).normalized();
+      const double off = (a - a.dot(line) * line).norm();
+      if (off < 1e-7 && a.dot(b) > 0.0 && node_count_ >= 1) {
+        merged_src_[merged_count_] = i;
+        merged_leg_[merged_count_] = node_count_ - 1;
+        merged_s_[merged_count_] = a.norm();
+        ++merged_count_;
+        continue;
+      }
+    }
+    Node nd;
+    nd.p = waypoints[i];
+    nd.source = i;
+    nodes_[node_count_++] = nd;
+  }
+  for (int k = 0; k + 1 < node_count_; ++k) {
+    Leg& lg = legs_[k];
+    lg = Leg{};
+    const Vec3 dvec = nodes_[k + 1].p - nodes_[k].p;
+    lg.d = dvec.norm();
+    lg.h = dvec / lg.d;
+    lg.vertical = std::abs(lg.h.z()) > std::cos(options_.vertical_cone_rad);
+  }
+  speed_[0] = first_speed;
+
+  Status status;
+  for (int attempt = 0; attempt < 10; ++attempt) {
+    int which = -1;
+    const Outcome o = build(out, &status, &which);
+    if (o == Outcome::kOk) return Status::ok();
+    if (o == Outcome::kFail) return status;
+    if (o == Outcome::kRetryTurn) {
+      Node& nd = nodes_[which];
+      if (nd.bank_scale > 0.3)
+        nd.bank_scale *= 0.7;
+      else
+        nd.forced_stop = true;
+    } else {
+      Leg& lg = legs_[which];
+      lg.accel_scale *= 0.6;
+      if (lg.accel_scale < 0.05) return status;
+    }
+    out->clear();
+    out->set_disturbance(disturbance);
+  }
+  return status.is_ok() ? Status::make(StatusCode::kNotConverged, "plan: retries exhausted") : status;
+}
+
+Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noexcept {
+  const DisturbanceEstimate& dist = *dist_;
+  const double m = options_.limit_margin;
+  const Checks c = make_checks(limits_, m);
+  const int K = node_count_;
+  const Vec3 q0 = thrust_offset(dist, dist.time_s);
+  const double vort0 = dist.air_angular_velocity_radps.norm();
+  const double v_cap = limits_.max_speed_mps;
+
+  auto corner_limits = [&](const Node& nd) {
+    TurnLimits tl;
+    // Normal acceleration that keeps thrust and tilt admissible for any normal direction.
+    const double qh = std::hypot(q0.x(), q0.y());
+    const double an_tilt = q0.z() * std::tan(limits_.max_tilt_rad * (1.0 - m)) - qh;
+    const double an_thrust = std::min(c.f_max - q0.norm(), q0.norm() - c.f_min);
+    const double an = std::max(0.0, 0.9 * std::min(an_tilt, an_thrust));
+    tl.bank_cap = std::atan(an / kGravity) * nd.bank_scale;
+    tl.rate_budget = 0.9 * c.rate - vort0 - dist.drag_accel_rate_mps3.norm() / c.f_min;
+    tl.roll_accel = limits_.max_roll_accel_radps2 * (1.0 - m);
+    tl.yaw_rate = limits_.max_yaw_rate_radps * (1.0 - m);
+    tl.yaw_accel = limits_.max_yaw_accel_radps2 * (1.0 - m);
+    return tl;
+  };
+
+  // Corners: coordinated turn or stop (reversals, vertical legs, no room).
+  for (int k = 1; k + 1 < K; ++k) {
+    Node& nd = nodes_[k];
+    const Vec3& u = legs_[k - 1].h;
+    const Vec3& hn = legs_[k].h;
+    const double cosd = std::clamp(u.dot(hn), -1.0, 1.0);
+    nd.turn_angle = std::acos(cosd);
+    nd.stop = nd.forced_stop || nd.turn_angle > options_.max_turn_angle_rad ||
+              legs_[k - 1].vertical || legs_[k].vertical;
+    const Vec3 wv = hn - cosd * u;
+    if (wv.norm() < 1e-12) nd.stop = true;
+    if (nd.stop) continue;
+    nd.w = wv.normalized();
+    // The heading sweeps the arc u -> hn; keep it out of the vertical cone.
+    const double th_star = std::atan2(nd.w.z(), u.z());
+    const double amp = std::hypot(u.z(), nd.w.z());
+    double zmax = std::max(u.z(), hn.z()), zmin = std::min(u.z(), hn.z());
+    if (th_star >= 0.0 && th_star <= nd.turn_angle) zmax = amp;
+    const double th_neg = std::atan2(-nd.w.z(), -u.z());
+    if (th_neg >= 0.0 && th_neg <= nd.turn_angle) zmin = -amp;
+    if (std::max(zmax, -zmin) > std::cos(options_.vertical_cone_rad)) {
+      nd.stop = true;
+      continue;
+    }
+    double l_max = options_.corner_fraction * std::min(legs_[k - 1].d, legs_[k].d);
+    if (obstacles_ != nullptr) {
+      int shrinks = 0;
+      while (!obstacles_->triangle_free(nd.p - l_max * u, nd.p, nd.p + l_max * hn) && shrinks < 10) {
+        l_max *= 0.5;
+        ++shrinks;
+      }
+      if (shrinks == 10) {
+        nd.stop = true;
+        continue;
+      }
+    }
+    nd.l_max = l_max;
+    const TurnLimits tl = corner_limits(nd);
+    if (!(tl.bank_cap > 1e-3) || !(tl.rate_budget > 0.05 * c.rate)) {
+      nd.stop = true;
+      continue;
+    }
+    nd.v_turn_max = max_turn_speed(nd.turn_angle, l_max, v_cap * (1.0 - m), tl);
+    if (nd.v_turn_max < 0.1) nd.stop = true;
+  }
+
+  // Corner speeds: forward and backward passes so that no straight part needs a
+  // velocity reversal (ERRATA 7, with the jerk-limited stopping distance).
+  for (int k = 0; k + 1 < K; ++k) {
+    Leg& lg = legs_[k];
+    leg_limits(limits_, c, dist, lg.h, 0.0, 0.0, &lg.a_lim, &lg.j_lim);
+    lg.a_lim *= lg.accel_scale;
+    lg.j_lim *= lg.accel_scale;
+    if (!(lg.a_lim > 1e-3) || !(lg.j_lim > 1e-3)) {
+      *status = Status::make(StatusCode::kInfeasible,
+                             "leg %d: no acceleration authority left under the limits and disturbance", k);
+      return Outcome::kFail;
+    }
+  }
+  auto turn_at = [&](int k) { return k > 0 && k + 1 < K && !nodes_[k].stop; };
+  auto straight_len = [&](int k) {
+    double len = legs_[k].d;
+    if (turn_at(k)) len -= nodes_[k].l_max;
+    if (turn_at(k + 1)) len -= nodes_[k + 1].l_max;
+    return std::max(0.0, len);
+  };
+  const double start_speed = speed_[0];
+  for (int k = 1; k < K; ++k) speed_[k] = turn_at(k) ? std::min(nodes_[k].v_turn_max, v_cap) : 0.0;
+  for (int k = K - 2; k >= 1; --k)
+    speed_[k] = std::min(speed_[k], reach_speed(speed_[k + 1], straight_len(k), legs_[k].a_lim, legs_[k].j_lim));
+  for (int k = 0; k + 1 < K; ++k) {
+    const double v_from = k == 0 ? std::max(0.0, start_speed) : speed_[k];
+    speed_[k + 1] = std::min(speed_[k + 1], reach_speed(v_from, straight_len(k), legs_[k].a_lim, legs_[k].j_lim));
+  }
+  speed_[0] = start_speed;
+
+  // Segments in time order.
+  double t = 0.0;
+  PassedWaypoint pw;
+  pw.position_m = start_.position_m;
+  pw.kind = WaypointKind::kStart;
+  pw.source_index = first_src_skipped_ < 0 && nodes_[0].source == 0 ? 0 : -1;
+  pw.time_s = 0.0;
+  out->push_passed(pw);
+  if (first_src_skipped_ >= 0) {
+    PassedWaypoint sk;
+    sk.position_m = skipped_start_;
+    sk.source_index = first_src_skipped_;
+    out->push_skipped(sk);
+  }
+  Vec3 prev_ev = horizontal_heading(start_yaw_);
+  if (has_lateral_) {
+    out->push_segment(lateral_);
+    t = lateral_.t1_s;
+    prev_ev = lateral_.dir;
+    PassedWaypoint j;
+    j.position_m = lateral_.end_m;
+    j.time_s = t;
+    j.kind = nodes_[0].source >= 0 ? WaypointKind::kOriginal : WaypointKind::kJoin;
+    j.source_index = nodes_[0].source;
+    out->push_passed(j);
+  } else if (start_moving_) {
+    prev_ev = legs_[0].h;
+  }
+  Vec3 entry = nodes_[0].p;
+  double v_entry = speed_[0];
+  double a_entry = start_accel_;
+  double entry_offset = 0.0;  // distance of the entry from node k along the leg
+  for (int k = 0; k + 1 < K; ++k) {
+    const Leg& lg = legs_[k];
+    const Vec3 ev_leg = lg.vertical ? horizontal_heading(yaw_of(prev_ev)) : lg.h;
+    if (v_entry == 0.0 && a_entry == 0.0 && (prev_ev - ev_leg).norm() > 1e-9) {
+      // Stop, yaw in place, go.
+      Segment hs = hover_segment(entry, prev_ev, ev_leg, t, limits_, m);
+      if (!verify_uniform(hs, dist, c, 16)) {
+        *status = Status::make(StatusCode::kInfeasible, "hover-yaw at node %d is infeasible", k);
+        return Outcome::kFail;
+      }
+      if (!out->push_segment(hs)) goto full;
+      t = hs.t1_s;
+    }
+    {
+      const bool turn_next = turn_at(k + 1);
+      Vec3 exit = nodes_[k + 1].p;
+      const double v_exit = turn_next ? speed_[k + 1] : 0.0;
+      TurnShape shape;
+      if (turn_next) {
+        const Node& nd = nodes_[k + 1];
+        if (!design_turn(nd.turn_angle, v_exit, corner_limits(nd), &shape) ||
+            shape.corner_distance_m > nd.l_max * (1.0 + 1e-9)) {
+          *which = k + 1;
+          return Outcome::kRetryTurn;
+        }
+        shape.u = lg.h;
+        shape.w = nd.w;
+        exit = nd.p - shape.corner_distance_m * lg.h;
+      }
+      const double len = (exit - entry).norm();
+      if (len > 1e-9) {
+        Segment seg;
+        seg.heading = lg.vertical ? HeadingMode::kYawProfile : HeadingMode::kLegDirection;
+        seg.yaw0_rad = yaw_of(ev_leg);
+        const Vec3 dir = (exit - entry) / len;
+        *status = solve_straight(limits_, options_, entry, dir, len, v_entry, a_entry, v_exit, t, dist,
+                                 lg.a_lim, lg.j_lim, &seg);
+        if (!status->is_ok()) {
+          *which = k;
+          return Outcome::kRetryLeg;
+        }
+        seg.end_m = exit;
+        if (!out->push_segment(seg)) goto full;
+        // Collinear waypoints merged into this leg: passed at s(t) = their distance.
+        for (int i = 0; i < merged_count_; ++i) {
+          if (merged_leg_[i] != k) continue;
+          PassedWaypoint mw;
+          mw.position_m = nodes_[k].p + merged_s_[i] * lg.h;
+          mw.source_index = merged_src_[i];
+          const double s_local = merged_s_[i] - entry_offset;
+          if (s_local < 0.0 || s_local > len) {
+            out->push_skipped(mw);
+            continue;
+          }
+          double lo = 0.0, hi = seg.duration(), x[4];
+          for (int it = 0; it < 60; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            seg.profile.eval(mid, x);
+            if (x[0] < s_local)
+              lo = mid;
+            else
+              hi = mid;
+          }
+          mw.time_s = seg.t0_s + hi;
+          out->push_passed(mw);
+        }
+        t = seg.t1_s;
+      } else if (v_entry != v_exit) {
+        *which = k;
+        *status = Status::make(StatusCode::kInfeasible, "leg %d: no room for the speed change", k);
+        return Outcome::kRetryLeg;
+      }
+      if (!turn_next) {
+        PassedWaypoint w;
+        w.position_m = nodes_[k + 1].p;
+        w.time_s = t;
+        w.source_index = nodes_[k + 1].source;
+        out->push_passed(w);
+        v_entry = 0.0;
+        entry = nodes_[k + 1].p;
+        entry_offset = 0.0;
+        if (!lg.vertical) prev_ev = lg.h;
+        else prev_ev = ev_leg;
+      } else {
+        const Node& nd = nodes_[k + 1];
+        Segment ts;
+        ts.kind = SegmentKind::kTurn;
+        ts.heading = HeadingMode::kVelocity;
+        ts.turn = shape;
+        ts.dir = lg.h;
+        ts.start_m = exit;
+        ts.end_m = nd.p + shape.corner_distance_m * legs_[k + 1].h;
+        ts.t0_s = t;
+        ts.t1_s = t + 2.0 * shape.half_s;
+        if (!verify_uniform(ts, dist, c, 48)) {
+          *which = k + 1;
+          return Outcome::kRetryTurn;
+        }
+        if (!out->push_segment(ts)) goto full;
+        PassedWaypoint w;
+        w.source_index = nd.source;
+        w.position_m = ts.start_m;
+        w.time_s = ts.t0_s;
+        w.kind = WaypointKind::kTurnEntry;
+        out->push_passed(w);
+        w.position_m = ts.end_m;
+        w.time_s = ts.t1_s;
+        w.kind = WaypointKind::kTurnExit;
+        out->push_passed(w);
+        PassedWaypoint corner;
+        corner.position_m = nd.p;
+        corner.source_index = nd.source;
+        corner.time_s = 0.5 * (ts.t0_s + ts.t1_s);
+        out->push_skipped(corner);
+        t = ts.t1_s;
+        entry = ts.end_m;
+        entry_offset = shape.corner_distance_m;
+        v_entry = v_exit;
+        prev_ev = legs_[k + 1].h;
+      }
+      a_entry = 0.0;
+    }
+  }
+  if (out->segment_count() == 0) {
+    // Already at the only remaining waypoint: a zero-length hold.
+    Segment hs = hover_segment(entry, prev_ev, prev_ev, t, limits_, m);
+    if (!out->push_segment(hs)) goto full;
+  }
+  *status = Status::ok();
+  return Outcome::kOk;
+full:
+  *status = Status::make(StatusCode::kInvalidInput, "trajectory capacity exceeded");
+  return Outcome::kFail;
+}
+
+}  // namespace urbanflight::planning

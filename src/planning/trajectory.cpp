@@ -1,0 +1,276 @@
+#include "urbanflight/planning/trajectory.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "urbanflight/core/rotation.hpp"
+
+namespace urbanflight::planning {
+
+const char* to_string(SegmentKind k) noexcept {
+  switch (k) {
+    case SegmentKind::kStraight: return "straight";
+    case SegmentKind::kTurn: return "turn";
+    case SegmentKind::kHoverYaw: return "hover_yaw";
+    case SegmentKind::kLateralCorrection: return "lateral_correction";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// 4-point Gauss-Legendre on [0, 1].
+constexpr double kGlX[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217924281,
+                            0.9305681557970263};
+constexpr double kGlW[4] = {0.1739274225687269, 0.3260725774312731, 0.3260725774312731,
+                            0.1739274225687269};
+
+// First half of a turn (P- to the bisector) at local time t: in-plane
+// position and heading derivatives th = {theta, theta', theta'', theta'''}.
+void turn_half(const TurnShape& s, double t, double* x, double* y, double th[4]) noexcept {
+  const double t3 = s.bank.t3;
+  if (t3 > 0.0 && t <= t3) {
+    const double dk = t3 / kTurnKnots;
+    int k = static_cast<int>(t / dk);
+    k = std::clamp(k, 0, kTurnKnots - 1);
+    const double tau = std::max(0.0, t - k * dk);
+    // Position by fixed-order quadrature of v (cos theta, sin theta) from knot k.
+    double sx = 0.0, sy = 0.0, q[4];
+    for (int i = 0; i < 4; ++i) {
+      s.theta[k].eval(kGlX[i] * tau, q);
+      sx += kGlW[i] * std::cos(q[0]);
+      sy += kGlW[i] * std::sin(q[0]);
+    }
+    *x = s.knot_x[k] + s.speed_mps * tau * sx;
+    *y = s.knot_y[k] + s.speed_mps * tau * sy;
+    s.theta[k].eval(tau, th);
+    return;
+  }
+  // Circular arc at constant bank: radius R = v^2 / a_n = v / theta' (ERRATA 5).
+  const double w = s.arc_rate_radps;
+  const double th3 = s.theta_end_bank;
+  const double dt = std::max(0.0, t - t3);
+  th[0] = th3 + w * dt;
+  th[1] = w;
+  th[2] = 0.0;
+  th[3] = 0.0;
+  if (w > 0.0) {
+    const double r = s.speed_mps / w;
+    *x = s.knot_x[kTurnKnots] + r * (std::sin(th[0]) - std::sin(th3));
+    *y = s.knot_y[kTurnKnots] - r * (std::cos(th[0]) - std::cos(th3));
+  } else {
+    *x = s.knot_x[kTurnKnots] + s.speed_mps * dt * std::cos(th3);
+    *y = s.knot_y[kTurnKnots] + s.speed_mps * dt * std::sin(th3);
+  }
+}
+
+void turn_kinematics(const Segment& seg, double t, Kinematics* k) noexcept {
+  const TurnShape& s = seg.turn;
+  const double total = 2.0 * s.half_s;
+  const bool second = t > s.half_s;
+  double x, y, th[4];
+  turn_half(s, second ? std::max(0.0, total - t) : t, &x, &y, th);
+  const double v = s.speed_mps;
+  const double c = std::cos(th[0]), sn = std::sin(th[0]);
+  Eigen::Vector2d p(x, y), vel(v * c, v * sn);
+  Eigen::Vector2d acc = v * th[1] * Eigen::Vector2d(-sn, c);
+  Eigen::Vector2d jerk = v * th[2] * Eigen::Vector2d(-sn, c) - v * th[1] * th[1] * Eigen::Vector2d(c, sn);
+  if (second) {
+    // Mirror about the bisector through the corner C = (L, 0) with direction b.
+    const double h = 0.5 * s.turn_angle_rad;
+    const Eigen::Vector2d b(-std::sin(h), std::cos(h));
+    const Eigen::Vector2d cc(s.corner_distance_m, 0.0);
+    auto m = [&b](const Eigen::Vector2d& q) -> Eigen::Vector2d { return 2.0 * b.dot(q) * b - q; };
+    p = cc + m(p - cc);
+    vel = -m(vel);
+    acc = m(acc);
+    jerk = -m(jerk);
+  }
+  k->p = seg.start_m + p.x() * s.u + p.y() * s.w;
+  k->v = vel.x() * s.u + vel.y() * s.w;
+  k->a = acc.x() * s.u + acc.y() * s.w;
+  k->j = jerk.x() * s.u + jerk.y() * s.w;
+}
+
+void yaw_profile_heading(const Segment& s, double t, Vec3* ev, Vec3* ev_dot) noexcept {
+  double x[3];
+  s.yaw_profile.eval(t, x);
+  const double span = std::abs(s.yaw_profile.target);
+  const double sigma = span > 0.0 ? x[0] / s.yaw_profile.target : 0.0;
+  const double sigma_dot = span > 0.0 ? x[1] / s.yaw_profile.target : 0.0;
+  const double psi = s.yaw0_rad + sigma * s.dyaw_rad;
+  const double el = s.el0_rad + sigma * s.del_rad;
+  const double cp = std::cos(psi), sp = std::sin(psi), ce = std::cos(el), se = std::sin(el);
+  *ev = Vec3(ce * cp, ce * sp, se);
+  *ev_dot = sigma_dot * (s.dyaw_rad * ce * Vec3(-sp, cp, 0.0) + s.del_rad * Vec3(-se * cp, -se * sp, ce));
+}
+
+}  // namespace
+
+void segment_kinematics(const Segment& s, double t, Kinematics* k) noexcept {
+  t = std::clamp(t, 0.0, std::max(0.0, s.duration()));
+  switch (s.kind) {
+    case SegmentKind::kStraight: {
+      double x[4];
+      s.profile.eval(t, x);
+      k->p = s.start_m + x[0] * s.dir;
+      k->v = x[1] * s.dir;
+      k->a = x[2] * s.dir;
+      k->j = x[3] * s.dir;
+      break;
+    }
+    case SegmentKind::kTurn: turn_kinematics(s, t, k); break;
+    case SegmentKind::kHoverYaw:
+      k->p = s.start_m;
+      k->v.setZero();
+      k->a.setZero();
+      k->j.setZero();
+      break;
+    case SegmentKind::kLateralCorrection: {
+      double x[4];
+      for (int i = 0; i < 3; ++i) {
+        s.axis[i].eval(t, x);
+        k->p[i] = s.start_m[i] + x[0];
+        k->v[i] = x[1];
+        k->a[i] = x[2];
+        k->j[i] = x[3];
+      }
+      break;
+    }
+  }
+  switch (s.heading) {
+    case HeadingMode::kLegDirection:
+      k->ev = s.dir;
+      k->ev_dot.setZero();
+      break;
+    case HeadingMode::kVelocity: {
+      const double sp = k->v.norm();
+      if (sp > 1e-12) {
+        k->ev = k->v / sp;
+        k->ev_dot = (k->a - k->ev * k->ev.dot(k->a)) / sp;
+      } else {
+        k->ev = s.dir;
+        k->ev_dot.setZero();
+      }
+      break;
+    }
+    case HeadingMode::kBlended: {
+      // beta(|v|) = max(0, 0.1 - |v|): a continuous blend towards dir below 0.1 m/s
+      // so that e_v is defined at rest; exact zero side-slip above 0.1 m/s.
+      constexpr double kBlend = 0.1;
+      const double sp = k->v.norm();
+      const double beta = std::max(0.0, kBlend - sp);
+      const double dsp = sp > 1e-12 ? k->v.dot(k->a) / sp : 0.0;
+      const double beta_dot = beta > 0.0 ? -dsp : 0.0;
+      const Vec3 w = k->v + beta * s.dir;
+      const Vec3 w_dot = k->a + beta_dot * s.dir;
+      const double wn = w.norm();
+      if (wn > 1e-12) {
+        k->ev = w / wn;
+        k->ev_dot = (w_dot - k->ev * k->ev.dot(w_dot)) / wn;
+      } else {
+        k->ev = s.dir;
+        k->ev_dot.setZero();
+      }
+      break;
+    }
+    case HeadingMode::kYawProfile: yaw_profile_heading(s, t, &k->ev, &k->ev_dot); break;
+  }
+}
+
+// Eqs. (17)-(22) with ERRATA 9: e3 = f/|f|, e2 = e3 x e_v / |e3 x e_v|, e1 = e2 x e3.
+// Body rates from the derivatives of the axes: omega = (e2'.e3, e3'.e1, e1'.e2).
+void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau,
+              TrajectorySample* out) noexcept {
+  const Vec3 f = k.a - gravity_enu() - d.drag_accel_at(tau);  // eq. (17)
+  const Vec3 f_dot = k.j - d.drag_accel_rate_mps3;
+  double fn = f.norm();  // eq. (18)
+  Vec3 e3 = Vec3::UnitZ(), e3_dot = Vec3::Zero();
+  if (fn > 1e-9) {
+    e3 = f / fn;  // eq. (19)
+    e3_dot = (f_dot - e3 * e3.dot(f_dot)) / fn;
+  } else {
+    fn = 0.0;
+  }
+  Vec3 c = e3.cross(k.ev);
+  double cn = c.norm();
+  Vec3 c_dot = e3_dot.cross(k.ev) + e3.cross(k.ev_dot);
+  if (cn < 1e-12) {  // e_v parallel to e3: any horizontal-ish axis keeps the attitude finite
+    const Vec3 alt = std::abs(e3.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+    c = e3.cross(alt);
+    cn = c.norm();
+    c_dot.setZero();
+  }
+  const Vec3 e2 = c / cn;  // eq. (21), ERRATA 9
+  const Vec3 e2_dot = (c_dot - e2 * e2.dot(c_dot)) / cn;
+  const Vec3 e1 = e2.cross(e3);  // eq. (22)
+  const Vec3 e1_dot = e2_dot.cross(e3) + e2.cross(e3_dot);
+  Mat3 r;
+  r.col(0) = e1;
+  r.col(1) = e2;
+  r.col(2) = e3;
+  out->position_m = k.p;
+  out->velocity_mps = k.v;
+  out->acceleration_mps2 = k.a;
+  out->jerk_mps3 = k.j;
+  out->body_rate_radps = Vec3(e2_dot.dot(e3), e3_dot.dot(e1), e1_dot.dot(e2));
+  out->air_body_rate_radps = out->body_rate_radps - r.transpose() * d.air_angular_velocity_at(tau);
+  out->attitude = quaternion_from_rotation(r);
+  out->euler_rad = euler_from_rotation(r);
+  out->thrust_mps2 = fn;
+  out->tilt_rad = std::acos(std::clamp(e3.z(), -1.0, 1.0));
+  out->heading_conditioning = cn;
+}
+
+void Trajectory::clear() noexcept {
+  duration_s_ = 0.0;
+  segment_count_ = passed_count_ = skipped_count_ = 0;
+}
+
+bool Trajectory::push_segment(const Segment& s) noexcept {
+  if (segment_count_ >= kMaxSegments) return false;
+  segments_[segment_count_++] = s;
+  duration_s_ = std::max(duration_s_, s.t1_s);
+  return true;
+}
+
+bool Trajectory::push_passed(const PassedWaypoint& w) noexcept {
+  if (passed_count_ >= kMaxPassed) return false;
+  passed_[passed_count_++] = w;
+  return true;
+}
+
+bool Trajectory::push_skipped(const PassedWaypoint& w) noexcept {
+  if (skipped_count_ >= kMaxSkipped) return false;
+  skipped_[skipped_count_++] = w;
+  return true;
+}
+
+void Trajectory::sample(double t, TrajectorySample* out) const noexcept {
+  if (segment_count_ == 0) {
+    *out = TrajectorySample{};
+    return;
+  }
+  if (!(t >= 0.0)) t = 0.0;  // also maps NaN to the start
+  if (t > duration_s_) t = duration_s_;
+  // Last segment with t0 <= t (binary search over start times).
+  int lo = 0, hi = segment_count_ - 1;
+  while (lo < hi) {
+    const int mid = (lo + hi + 1) / 2;
+    if (segments_[mid].t0_s <= t)
+      lo = mid;
+    else
+      hi = mid - 1;
+  }
+  const Segment& s = segments_[lo];
+  Kinematics k;
+  segment_kinematics(s, t - s.t0_s, &k);
+  flatness(k, disturbance_, disturbance_.time_s + t, out);
+  out->segment_index = lo;
+}
+
+void Trajectory::sample(const double* t, int n, TrajectorySample* out) const noexcept {
+  for (int i = 0; i < n; ++i) sample(t[i], out + i);
+}
+
+}  // namespace urbanflight::planning
