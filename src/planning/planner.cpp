@@ -401,16 +401,36 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
   double best_T = kInf;
   Segment cand = *out;
   // Candidate 1: jerk-limited accelerate / cruise / decelerate (beyond the paper).
-  if (std::abs(a0) < 1e-9 && v0 >= 0.0 && vf >= 0.0) {
-    double a = a_lim, j = j_lim;
-    for (int attempt = 0; attempt < 4; ++attempt, a *= 0.7, j *= 0.7) {
-      if (!scurve_profile(d, v0, vf, limits_.max_speed_mps, a, j, &cand.profile)) break;
+  if (options_.use_scurve && std::abs(a0) < 1e-9 && v0 >= 0.0 && vf >= 0.0) {
+    auto scurve_ok = [&](double k) {
+      if (!scurve_profile(d, v0, vf, limits_.max_speed_mps, k * a_lim, k * j_lim, &cand.profile))
+        return false;
       cand.t1_s = t0 + cand.profile.duration();
-      if (verify_straight(cand, sc, 6)) {
-        best_T = cand.profile.duration();
-        *out = cand;
+      return verify_straight(cand, sc, 6);
+    };
+    double k_ok = 0.0;
+    for (double k = 1.0; k > 0.2; k *= 0.7)
+      if (scurve_ok(k)) {
+        k_ok = k;
         break;
       }
+    if (k_ok > 0.0) {
+      // The limits above are conservative bounds; widen them while the checks
+      // hold (user caps are never exceeded).
+      const double k_max = std::min(
+          1.3, std::min(limits_.max_accel_mps2 / a_lim, limits_.max_jerk_mps3 / j_lim));
+      double lo = k_ok, hi = std::max(k_ok, k_max);
+      if (hi > lo && scurve_ok(hi)) lo = hi;
+      for (int i = 0; i < 4 && hi > lo; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        if (scurve_ok(mid))
+          lo = mid;
+        else
+          hi = mid;
+      }
+      scurve_ok(lo);
+      best_T = cand.profile.duration();
+      *out = cand;
     }
   }
   // Candidate 2: the min-jerk quintic (eqs. 6-7) with the smallest feasible T.
@@ -517,7 +537,6 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
   URBANFLIGHT_RETURN_IF_ERROR(limits_.validate());
   URBANFLIGHT_RETURN_IF_ERROR(options_.validate());
   URBANFLIGHT_RETURN_IF_ERROR(disturbance.validate());
-  URBANFLIGHT_RETURN_IF_ERROR(start.validate());
   if (waypoints == nullptr || n < 2)
     return Status::invalid("waypoints.count", n, "at least 2 waypoints are needed");
   if (n > kMaxWaypoints)
@@ -529,6 +548,7 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
     if ((waypoints[i] - waypoints[i - 1]).norm() < 1e-6)
       return Status::make(StatusCode::kInvalidInput,
                           "waypoints[%d] repeats waypoints[%d] (closer than 1e-6 m)", i, i - 1);
+  URBANFLIGHT_RETURN_IF_ERROR(start.validate());
   if (obstacles != nullptr) {
     for (int i = 0; i < n; ++i)
       if (!obstacles->point_free(waypoints[i]))

@@ -24,6 +24,9 @@ struct PlannerOptions {
   double vertical_cone_rad = 30.0 * kPi / 180.0;
   // A turn may use at most this fraction of each adjacent leg.
   double corner_fraction = 0.5;
+  // Long legs accelerate / cruise / decelerate with jerk-limited pieces (beyond
+  // the paper); false: the paper's single quintic per leg.
+  bool use_scurve = true;
   Status validate() const noexcept;
 };
 

@@ -1,0 +1,342 @@
+// Planner behaviour on hand-made routes: turn closed forms (ERRATA 3-5), the
+// straight-leg minimum-time margin, reversals, vertical legs, replanning from
+// an off-track start, obstacles, bad input and the no-allocation guarantee.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "alloc_counter.hpp"
+#include "urbanflight/core/rotation.hpp"
+#include "urbanflight/planning/planner.hpp"
+#include "urbanflight/vehicle/presets.hpp"
+
+using namespace urbanflight;
+using namespace urbanflight::planning;
+
+namespace {
+
+struct Fixture {
+  PlannerLimits limits = PlannerLimits::from_vehicle(presets::s1000(9.5));
+  std::unique_ptr<Trajectory> traj = std::make_unique<Trajectory>();
+  DisturbanceEstimate dist;
+  Status plan(const std::vector<Vec3>& w, const StartState* st = nullptr,
+              const ObstacleQuery* obs = nullptr, PlannerOptions opt = PlannerOptions{}) {
+    Planner p(limits, opt);
+    const StartState s = st ? *st : StartState::at_rest(w[0], std::atan2(w[1].y() - w[0].y(), w[1].x() - w[0].x()));
+    return p.plan(w.data(), static_cast<int>(w.size()), s, dist, obs, traj.get());
+  }
+  TrajectorySample at(double t) const {
+    TrajectorySample s;
+    traj->sample(t, &s);
+    return s;
+  }
+};
+
+int find_kind(const Trajectory& t, SegmentKind k) {
+  for (int i = 0; i < t.segment_count(); ++i)
+    if (t.segment(i).kind == k) return i;
+  return -1;
+}
+
+}  // namespace
+
+// On the circular arc the radius equals v^2 / a_n (ERRATA 5), and the centre of
+// curvature lies on the bisector.
+TEST(Turn, ArcRadiusEqualsSpeedSquaredOverNormalAccel) {
+  Fixture f;
+  ASSERT_TRUE(f.plan({{0, 0, 10}, {80, 0, 10}, {80, 80, 10}}).is_ok());
+  const int i = find_kind(*f.traj, SegmentKind::kTurn);
+  ASSERT_GE(i, 0);
+  const Segment& s = f.traj->segment(i);
+  ASSERT_GT(s.turn.hold_s, 0.0);
+  const double tm = 0.5 * (s.t0_s + s.t1_s);
+  const TrajectorySample m = f.at(tm);
+  const double v = m.velocity_mps.norm();
+  const double an = m.acceleration_mps2.norm();
+  const double r = v * v / an;
+  const Vec3 centre = m.position_m + r * m.acceleration_mps2 / an;
+  // Centre on the bisector of the corner (80, 0): direction (-1, 1)/sqrt2.
+  const Vec3 rel = centre - Vec3(80, 0, 10);
+  EXPECT_NEAR(rel.x() + rel.y(), 0.0, 1e-6);
+  for (double dt : {-0.4, -0.2, 0.2, 0.4}) {
+    const double t = tm + dt * s.turn.hold_s;
+    const TrajectorySample q = f.at(t);
+    EXPECT_NEAR((q.position_m - centre).norm(), r, 1e-6);
+    EXPECT_NEAR(q.velocity_mps.norm(), v, 1e-9);  // constant speed
+    EXPECT_NEAR(q.acceleration_mps2.norm(), an, 1e-6);
+  }
+  EXPECT_NEAR(an, kGravity * std::tan(s.turn.bank_rad), 1e-6);  // a_n = g tan(phi*) (ERRATA 4a)
+}
+
+// The turn is mirror symmetric about the bisector, enters along h_in and
+// leaves along h_out with zero acceleration.
+TEST(Turn, SymmetricAboutBisectorAndLeavesAlongNextLeg) {
+  Fixture f;
+  const Vec3 P(40, 0, 5);
+  const Vec3 h_in = Vec3(1, 0, 0);
+  const Vec3 h_out = Vec3(std::cos(1.0), std::sin(1.0), 0.3).normalized();  // non-horizontal plane
+  ASSERT_TRUE(f.plan({{0, 0, 5}, P, P + 50 * h_out}).is_ok());
+  const int i = find_kind(*f.traj, SegmentKind::kTurn);
+  ASSERT_GE(i, 0);
+  const Segment& s = f.traj->segment(i);
+  const Vec3 b = (h_out - h_in).normalized();  // bisector direction from P
+  const Vec3 nrm = (h_out + h_in).normalized();  // normal of the mirror plane within the turn plane
+  for (int k = 0; k <= 20; ++k) {
+    const double tau = 0.5 * s.duration() * k / 20.0;
+    const Vec3 a = f.at(s.t0_s + tau).position_m - P;
+    const Vec3 c = f.at(s.t1_s - tau).position_m - P;
+    EXPECT_NEAR(a.dot(b), c.dot(b), 1e-6);
+    EXPECT_NEAR(a.dot(nrm), -c.dot(nrm), 1e-6);
+  }
+  const TrajectorySample e0 = f.at(s.t0_s), e1 = f.at(s.t1_s);
+  EXPECT_LT((e0.velocity_mps.normalized() - h_in).norm(), 1e-9);
+  EXPECT_LT((e1.velocity_mps.normalized() - h_out).norm(), 1e-9);
+  EXPECT_LT(e0.acceleration_mps2.norm(), 1e-9);
+  EXPECT_LT(e1.acceleration_mps2.norm(), 1e-9);
+  EXPECT_NEAR((s.start_m - P).norm(), (s.end_m - P).norm(), 1e-9);  // P-, P+ equidistant
+}
+
+// Bank profile inside a planned turn never exceeds the roll-rate and roll
+// acceleration limits (ERRATA 2-3), and the bank reaches phi* with zero rate.
+TEST(Turn, BankProfileWithinLimits) {
+  Fixture f;
+  ASSERT_TRUE(f.plan({{0, 0, 10}, {60, 0, 10}, {60, 60, 10}}).is_ok());
+  const Segment& s = f.traj->segment(find_kind(*f.traj, SegmentKind::kTurn));
+  const BangCoastBang& b = s.turn.bank;
+  EXPECT_LE(b.omega_p, f.limits.max_body_rate_radps);
+  EXPECT_LE(b.accel, f.limits.max_roll_accel_radps2);
+  double x[3];
+  b.eval(b.t3, x);
+  EXPECT_NEAR(x[0], s.turn.bank_rad, 1e-12);
+  EXPECT_NEAR(x[1], 0.0, 1e-12);
+}
+
+// Straight leg: the searched T is within the stated margin of the true minimum:
+// T(1 - tol) is infeasible for the quintic at the checked points. Rest-to-rest
+// short moves use the quintic; the result is feasible.
+TEST(StraightLeg, MinimumTimeWithinMargin) {
+  PlannerLimits l = PlannerLimits::from_vehicle(presets::s1000(9.5));
+  PlannerOptions o;
+  o.use_scurve = false;  // the paper's quintic alone
+  Planner p(l, o);
+  DisturbanceEstimate d;
+  Segment seg;
+  ASSERT_TRUE(p.plan_straight(Vec3::Zero(), Vec3::UnitX(), 2.0, 0.0, 0.0, 0.0, 0.0, d, &seg).is_ok());
+  const double T = seg.duration();
+  // Maximum body rate or tilt at T is close to the (shrunk) limit: the search is tight.
+  Trajectory* tr = new Trajectory();
+  tr->push_segment(seg);
+  double rate = 0, tilt = 0;
+  for (int i = 0; i <= 2000; ++i) {
+    TrajectorySample s;
+    tr->sample(T * i / 2000.0, &s);
+    rate = std::max(rate, s.body_rate_radps.norm() / l.max_body_rate_radps);
+    tilt = std::max(tilt, s.tilt_rad / l.max_tilt_rad);
+  }
+  delete tr;
+  const double active = std::max(rate, tilt);
+  EXPECT_LE(active, 1.0);
+  EXPECT_GT(active, 0.975);  // within the margin (2 %) and the bisection tolerance (0.1 %)
+}
+
+// Long legs cruise: the 50 m rest-to-rest move with v 10, a 5, j 20 is within
+// 15 % of the time-optimal 7.25 s (ruckig); the single quintic needs 9.375 s.
+TEST(StraightLeg, LongLegCruisesNearTimeOptimal) {
+  PlannerLimits l;
+  l.max_thrust_mps2 = 40.0;
+  l.max_tilt_rad = deg_to_rad(80.0);
+  l.max_body_rate_radps = 20.0;
+  l.max_speed_mps = 10.0;
+  l.max_accel_mps2 = 5.0;
+  l.max_jerk_mps3 = 20.0;
+  Planner p(l);
+  Segment seg;
+  ASSERT_TRUE(p.plan_straight(Vec3::Zero(), Vec3::UnitX(), 50.0, 0, 0, 0, 0, DisturbanceEstimate{}, &seg).is_ok());
+  EXPECT_LT(seg.duration(), 1.15 * 7.25);
+  EXPECT_GE(seg.duration(), 7.25 - 1e-9);
+}
+
+// A reversal stops, yaws in place by pi and goes back; attitude is defined throughout.
+TEST(Planner, ReversalStopsYawsAndGoes) {
+  Fixture f;
+  ASSERT_TRUE(f.plan({{0, 0, 10}, {20, 0, 10}, {5, 0.01, 10}}).is_ok());
+  const int h = find_kind(*f.traj, SegmentKind::kHoverYaw);
+  ASSERT_GE(h, 0);
+  const Segment& s = f.traj->segment(h);
+  EXPECT_NEAR(std::abs(s.dyaw_rad), kPi, 1e-2);
+  for (int i = 0; i <= 100; ++i) {
+    const TrajectorySample q = f.at(s.t0_s + s.duration() * i / 100.0);
+    EXPECT_TRUE(q.attitude.coeffs().allFinite());
+    EXPECT_LT(q.velocity_mps.norm(), 1e-12);
+    EXPECT_LE(q.body_rate_radps.norm(), f.limits.max_body_rate_radps);
+  }
+}
+
+// Vertical flight: roll = pitch = 0 in still air; the yaw is held, then turns
+// to the next leg's heading in place.
+TEST(Planner, VerticalLegLevelAttitude) {
+  Fixture f;
+  ASSERT_TRUE(f.plan({{0, 0, 10}, {10, 0, 10}, {10, 0, 30}, {10, 10, 30}}).is_ok());
+  for (int i = 0; i < f.traj->segment_count(); ++i) {
+    const Segment& s = f.traj->segment(i);
+    if (s.kind != SegmentKind::kStraight || s.heading != HeadingMode::kYawProfile) continue;
+    for (int k = 0; k <= 50; ++k) {
+      const TrajectorySample q = f.at(s.t0_s + s.duration() * k / 50.0);
+      EXPECT_NEAR(q.euler_rad.x(), 0.0, 1e-9);
+      EXPECT_NEAR(q.euler_rad.y(), 0.0, 1e-9);
+      EXPECT_NEAR(q.euler_rad.z(), 0.0, 1e-9);  // heading of the first leg (east)
+    }
+  }
+  const TrajectorySample e = f.at(f.traj->duration());
+  EXPECT_NEAR(e.euler_rad.z(), 0.5 * kPi, 1e-6);
+}
+
+// Replanning from a moving, off-track state: the trajectory starts exactly at it.
+TEST(Planner, ReplanFromMovingOffTrackStartsAtState) {
+  Fixture f;
+  StartState st;
+  st.position_m = Vec3(3.0, 2.5, 11.0);
+  st.velocity_mps = Vec3(4.0, -1.0, 0.5);
+  st.acceleration_mps2 = Vec3(0.5, 0.8, -0.2);
+  ASSERT_TRUE(f.plan({{0, 0, 10}, {60, 0, 10}, {60, 40, 10}}, &st).is_ok());
+  const TrajectorySample s = f.at(0.0);
+  EXPECT_LT((s.position_m - st.position_m).norm(), 1e-12);
+  EXPECT_LT((s.velocity_mps - st.velocity_mps).norm(), 1e-12);
+  EXPECT_LT((s.acceleration_mps2 - st.acceleration_mps2).norm(), 1e-12);
+  EXPECT_EQ(f.traj->segment(0).kind, SegmentKind::kLateralCorrection);
+  const Segment& lat = f.traj->segment(0);
+  // Joins the line y = 0, z = 10 along +x with zero acceleration.
+  const TrajectorySample j = f.at(lat.t1_s);
+  EXPECT_NEAR(j.position_m.y(), 0.0, 1e-9);
+  EXPECT_NEAR(j.position_m.z(), 10.0, 1e-9);
+  EXPECT_LT(j.acceleration_mps2.norm(), 1e-9);
+  EXPECT_LT((j.velocity_mps - j.velocity_mps.dot(Vec3::UnitX()) * Vec3::UnitX()).norm(), 1e-9);
+}
+
+// Moving along the line: a straight leg from the signed projections (ERRATA 8).
+TEST(Planner, ReplanOnTrackUsesSignedProjection) {
+  Fixture f;
+  StartState st;
+  st.position_m = Vec3(5, 0, 10);
+  st.velocity_mps = Vec3(-1.0, 0, 0);  // moving backwards along the leg
+  st.acceleration_mps2 = Vec3(0.3, 0, 0);
+  ASSERT_TRUE(f.plan({{0, 0, 10}, {40, 0, 10}}, &st).is_ok());
+  EXPECT_EQ(f.traj->segment(0).kind, SegmentKind::kStraight);
+  const TrajectorySample s = f.at(0.0);
+  EXPECT_LT((s.velocity_mps - st.velocity_mps).norm(), 1e-12);
+  EXPECT_LT((s.acceleration_mps2 - st.acceleration_mps2).norm(), 1e-12);
+}
+
+namespace {
+// Obstacle: an axis-aligned box; triangles tested conservatively by their bounding box.
+struct Box final : ObstacleQuery {
+  Vec3 lo, hi;
+  Box(Vec3 a, Vec3 b) : lo(a), hi(b) {}
+  bool point_free(const Vec3& p) const noexcept override {
+    return !((p.array() >= lo.array()).all() && (p.array() <= hi.array()).all());
+  }
+  bool triangle_free(const Vec3& a, const Vec3& b, const Vec3& c) const noexcept override {
+    const Vec3 mn = a.cwiseMin(b).cwiseMin(c), mx = a.cwiseMax(b).cwiseMax(c);
+    return (mx.array() < lo.array()).any() || (mn.array() > hi.array()).any();
+  }
+};
+}  // namespace
+
+// An obstacle inside the corner shrinks the turn's triangle so it stays free.
+TEST(Planner, ObstacleShrinksCornerTriangle) {
+  Fixture f;
+  const Box box(Vec3(42, 2, 0), Vec3(48, 8, 20));
+  ASSERT_TRUE(f.plan({{0, 0, 10}, {50, 0, 10}, {50, 50, 10}}, nullptr, &box).is_ok());
+  const Segment& s = f.traj->segment(find_kind(*f.traj, SegmentKind::kTurn));
+  EXPECT_TRUE(box.triangle_free(s.start_m, Vec3(50, 0, 10), s.end_m));
+  for (int k = 0; k <= 100; ++k)
+    EXPECT_TRUE(box.point_free(f.at(s.t0_s + s.duration() * k / 100.0).position_m));
+}
+
+TEST(BadInput, WaypointInsideObstacle) {
+  Fixture f;
+  const Box box(Vec3(45, -5, 0), Vec3(55, 5, 20));
+  const Status s = f.plan({{0, 0, 10}, {50, 0, 10}, {50, 50, 10}}, nullptr, &box);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
+  EXPECT_NE(std::string(s.message()).find("waypoints[1]"), std::string::npos);
+  EXPECT_NE(std::string(s.message()).find("obstacle"), std::string::npos);
+}
+
+TEST(BadInput, FewerThanTwoWaypoints) {
+  Fixture f;
+  Planner p(f.limits);
+  Vec3 w(0, 0, 0);
+  const Status s = p.plan(&w, 1, StartState{}, f.dist, nullptr, f.traj.get());
+  EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
+  EXPECT_NE(std::string(s.message()).find("waypoints.count"), std::string::npos);
+}
+
+TEST(BadInput, NonFiniteWaypoint) {
+  Fixture f;
+  StartState st;
+  const Status s = f.plan({{0, 0, 0}, {1, NAN, 0}}, &st);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
+  EXPECT_NE(std::string(s.message()).find("waypoints[1]"), std::string::npos);
+}
+
+TEST(BadInput, RepeatedWaypoint) {
+  Fixture f;
+  const Status s = f.plan({{0, 0, 0}, {5, 0, 0}, {5, 0, 0}});
+  EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
+  EXPECT_NE(std::string(s.message()).find("repeats"), std::string::npos);
+}
+
+TEST(BadInput, CannotHover) {
+  Fixture f;
+  f.limits.max_thrust_mps2 = 9.0;
+  const Status s = f.plan({{0, 0, 0}, {5, 0, 0}});
+  EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
+  EXPECT_NE(std::string(s.message()).find("max_thrust_mps2"), std::string::npos);
+}
+
+TEST(BadInput, TiltOutOfRange) {
+  for (double tilt : {0.0, -0.1, deg_to_rad(90.0), 2.0}) {
+    Fixture f;
+    f.limits.max_tilt_rad = tilt;
+    const Status s = f.plan({{0, 0, 0}, {5, 0, 0}});
+    EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
+    EXPECT_NE(std::string(s.message()).find("max_tilt_rad"), std::string::npos);
+  }
+}
+
+TEST(BadInput, NonPositiveRates) {
+  for (int which = 0; which < 4; ++which) {
+    Fixture f;
+    double* fields[4] = {&f.limits.max_body_rate_radps, &f.limits.max_roll_accel_radps2,
+                         &f.limits.max_yaw_rate_radps, &f.limits.max_yaw_accel_radps2};
+    *fields[which] = which % 2 ? 0.0 : -1.0;
+    const Status s = f.plan({{0, 0, 0}, {5, 0, 0}});
+    EXPECT_EQ(s.code(), StatusCode::kInvalidInput) << which;
+  }
+}
+
+TEST(BadInput, NonFiniteStartAndDisturbance) {
+  Fixture f;
+  StartState st;
+  st.velocity_mps.x() = INFINITY;
+  EXPECT_EQ(f.plan({{0, 0, 0}, {5, 0, 0}}, &st).code(), StatusCode::kInvalidInput);
+  f.dist.wind_mps.y() = NAN;
+  EXPECT_EQ(f.plan({{0, 0, 0}, {5, 0, 0}}).code(), StatusCode::kInvalidInput);
+}
+
+// plan() and sample() allocate nothing (counting allocator).
+TEST(Planner, PlanAndSampleAllocateNothing) {
+  Fixture f;
+  Planner p(f.limits);
+  const Vec3 w[6] = {{0, 0, 10}, {40, 0, 10}, {40, 30, 12}, {0, 30, 12}, {0, 30, 25}, {20, 50, 25}};
+  f.dist.drag_accel_mps2 = Vec3(0.5, -0.3, 0.0);
+  f.dist.air_angular_velocity_radps = Vec3(0.2, 0.1, 0.4);
+  StartState st = StartState::at_rest(w[0], 0.3);
+  urbanflight::testing::AllocationScope scope;
+  const Status s = p.plan(w, 6, st, f.dist, nullptr, f.traj.get());
+  TrajectorySample out;
+  for (int i = 0; i < 1000; ++i) f.traj->sample(f.traj->duration() * i / 999.0, &out);
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_TRUE(s.is_ok()) << s.message();
+}
