@@ -349,6 +349,28 @@ bool verify_uniform(const Segment& seg, const DisturbanceEstimate& d, const Chec
   return true;
 }
 
+// A turn at uniform points plus its bank switch times and knots, mirrored.
+bool verify_turn(const Segment& seg, const DisturbanceEstimate& d, const Checks& c) noexcept {
+  if (!verify_uniform(seg, d, c, 48)) return false;
+  const TurnShape& s = seg.turn;
+  const double T = seg.duration();
+  double pts[3 + 2 * kTurnKnots + 1];
+  int n = 0;
+  pts[n++] = s.bank.t1;
+  pts[n++] = s.bank.t2;
+  pts[n++] = s.half_s;
+  for (int k = 0; k <= 2 * kTurnKnots; ++k) pts[n++] = s.bank.t3 * k / (2.0 * kTurnKnots);
+  TrajectorySample q;
+  Kinematics k;
+  for (int i = 0; i < n; ++i)
+    for (double t : {pts[i], T - pts[i]}) {
+      segment_kinematics(seg, t, &k);
+      flatness(k, d, d.time_s + seg.t0_s + t, &q);
+      if (!sample_ok(q, c)) return false;
+    }
+  return true;
+}
+
 }  // namespace
 
 // ---- Planner::plan_straight -------------------------------------------------
@@ -940,7 +962,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
         ts.end_m = nd.p + shape.corner_distance_m * legs_[k + 1].h;
         ts.t0_s = t;
         ts.t1_s = t + 2.0 * shape.half_s;
-        if (!verify_uniform(ts, dist, c, 48)) {
+        if (!verify_turn(ts, dist, c)) {
           *which = k + 1;
           return Outcome::kRetryTurn;
         }

@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "urbanflight/planning/planner.hpp"
@@ -107,6 +108,7 @@ TEST(PlannerProperty, RandomRoutesHoldAllInvariants) {
   double worst_thrust = 0, worst_tilt = 0, worst_rate = 0, worst_pass = 0, worst_slip = 0;
   double worst_dp = 0, worst_dv = 0, worst_da = 0, worst_datt = 0;
   double plan_time = 0.0;
+  std::string worst_rate_where = "none";
   for (int r = 0; r < routes; ++r) {
     const Route route = random_route(rng);
     Planner planner(route.limits);
@@ -143,9 +145,15 @@ TEST(PlannerProperty, RandomRoutesHoldAllInvariants) {
       worst_thrust = std::max({worst_thrust, q.thrust_mps2 / l.max_thrust_mps2 - 1.0,
                                l.min_thrust_mps2 - q.thrust_mps2});
       worst_tilt = std::max(worst_tilt, q.tilt_rad / l.max_tilt_rad - 1.0);
-      worst_rate = std::max({worst_rate, q.body_rate_radps.norm() / l.max_body_rate_radps - 1.0,
-                             q.air_body_rate_radps.norm() / l.max_body_rate_radps - 1.0});
       const Segment& g = tr.segment(q.segment_index);
+      const double rate_excess = std::max(q.body_rate_radps.norm(), q.air_body_rate_radps.norm()) /
+                                     l.max_body_rate_radps - 1.0;
+      if (rate_excess > worst_rate) {
+        worst_rate = rate_excess;
+        worst_rate_where = "route " + std::to_string(r) + " segment " +
+                           std::to_string(q.segment_index) + " (" + to_string(g.kind) + ") t " +
+                           std::to_string(t - g.t0_s) + " of " + std::to_string(g.duration());
+      }
       const double speed = q.velocity_mps.norm();
       if (speed > 0.1 && g.heading != HeadingMode::kYawProfile) {
         const Vec3 e2 = q.attitude.toRotationMatrix().col(1);
@@ -190,7 +198,7 @@ TEST(PlannerProperty, RandomRoutesHoldAllInvariants) {
               worst_da, worst_datt);
   EXPECT_LE(worst_thrust, 1e-6);
   EXPECT_LE(worst_tilt, 1e-6);
-  EXPECT_LE(worst_rate, 1e-6);
+  EXPECT_LE(worst_rate, 1e-6) << worst_rate_where;
   EXPECT_LE(worst_pass, 1e-6);
   EXPECT_LE(worst_slip, 1e-6);
   EXPECT_LE(worst_dp, 1e-6);
