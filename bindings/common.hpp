@@ -36,5 +36,6 @@ void init_core(py::module_& m);
 void init_vehicle(py::module_& m);
 void init_wind(py::module_& m);
 void init_dynamics(py::module_& m);
+void init_planning(py::module_& m);
 
 }  // namespace urbanflight::bindings

@@ -6,4 +6,5 @@ PYBIND11_MODULE(_core, m) {
   urbanflight::bindings::init_vehicle(m);
   urbanflight::bindings::init_wind(m);
   urbanflight::bindings::init_dynamics(m);
+  urbanflight::bindings::init_planning(m);
 }

@@ -17,6 +17,8 @@ from ._core import (
     VehicleParams,
 )
 from . import rotation, vehicles, wind
+from . import planning
+from .planning import DisturbanceEstimate, PlannerLimits, StartState, Trajectory, plan
 
 __version__ = "0.1.0"
 
@@ -33,4 +35,10 @@ __all__ = [
     "rotation",
     "vehicles",
     "wind",
+    "planning",
+    "plan",
+    "Trajectory",
+    "PlannerLimits",
+    "StartState",
+    "DisturbanceEstimate",
 ]

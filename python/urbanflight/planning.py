@@ -1,0 +1,162 @@
+"""Minimum-time coordinated-turn trajectories (paper Section IV; docs/planner.md).
+
+    traj = urbanflight.plan([[0, 0, 10], [50, 0, 10], [50, 40, 10]])
+    s = traj.sample(np.linspace(0, traj.duration, 500))
+    s.position, s.euler, s.thrust ...
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Callable, Optional
+
+import numpy as np
+
+from . import _core
+from ._core import DisturbanceEstimate
+from ._core.planning import PlannerLimits, PlannerOptions, StartState
+
+__all__ = [
+    "plan",
+    "Trajectory",
+    "Samples",
+    "PlannerLimits",
+    "PlannerOptions",
+    "StartState",
+    "DisturbanceEstimate",
+]
+
+_InvalidInputError = _core.InvalidInputError
+
+
+def _from_mapping(cls, value, name):
+    """A class instance from an instance, a dict of its fields, or None."""
+    if value is None or isinstance(value, cls):
+        return value
+    if isinstance(value, dict):
+        obj = cls()
+        for k, v in value.items():
+            if not hasattr(obj, k):
+                raise _InvalidInputError(f"{name}: unknown field {k!r}")
+            setattr(obj, k, v)
+        return obj
+    raise _InvalidInputError(f"{name}: must be a {cls.__name__} or a dict of its fields")
+
+
+@dataclass(frozen=True)
+class Samples:
+    """Trajectory samples: arrays with one row per time."""
+
+    time: np.ndarray
+    position: np.ndarray  # (N, 3) m, ENU
+    velocity: np.ndarray  # (N, 3) m/s
+    acceleration: np.ndarray  # (N, 3) m/s^2
+    jerk: np.ndarray  # (N, 3) m/s^3
+    euler: np.ndarray  # (N, 3) roll, pitch, yaw [rad], ZYX
+    body_rate: np.ndarray  # (N, 3) rad/s, FLU
+    air_body_rate: np.ndarray  # (N, 3) rad/s, relative to the air's rotation (eq. 11)
+    quaternion: np.ndarray  # (N, 4) w, x, y, z (world_q_body)
+    thrust: np.ndarray  # (N,) mass-normalised thrust, m/s^2
+    segment: np.ndarray  # (N,) segment index
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        return getattr(self, key)
+
+
+class Trajectory:
+    """A planned trajectory (wraps the C++ storage)."""
+
+    __slots__ = ("_core",)
+
+    def __init__(self, core: Any):
+        self._core = core
+
+    @property
+    def duration(self) -> float:
+        return self._core.duration
+
+    @property
+    def segments(self) -> list:
+        """Segments: dicts with kind ('straight', 'turn', 'hover_yaw', 'lateral_correction'),
+        t0, t1 [s] and start, end [m]."""
+        return self._core.segments
+
+    @property
+    def waypoints(self) -> list:
+        """Points passed, in time order: dicts with position, time, source_index and kind
+        ('start', 'original', 'turn_entry' P-, 'turn_exit' P+, 'join')."""
+        return self._core.waypoints
+
+    @property
+    def skipped(self) -> list:
+        """Corner points the turns cut (and an original start the vehicle was not at)."""
+        return self._core.skipped
+
+    def sample(self, t) -> Samples:
+        """Samples at a float or an array of times [s] (clamped to [0, duration])."""
+        return Samples(**self._core.sample(np.atleast_1d(np.asarray(t, dtype=float))))
+
+    def __repr__(self) -> str:
+        return f"Trajectory(duration={self.duration:.3f} s, segments={len(self.segments)})"
+
+
+def _start_state(start) -> Optional[StartState]:
+    if start is None or isinstance(start, StartState):
+        return start
+    if isinstance(start, dict):
+        s = StartState()
+        names = {"position": "position_m", "velocity": "velocity_mps",
+                 "acceleration": "acceleration_mps2", "yaw": "yaw_rad"}
+        for k, v in start.items():
+            field = names.get(k, k)
+            if not hasattr(s, field):
+                raise _InvalidInputError(f"start: unknown field {k!r}")
+            try:
+                setattr(s, field, np.asarray(v, dtype=float) if field != "yaw_rad" else float(v))
+            except (TypeError, ValueError, RuntimeError) as e:
+                raise _InvalidInputError(f"start.{field}: {e}") from None
+        return s
+    raise _InvalidInputError("start: must be a StartState or a dict with position/velocity/acceleration/yaw")
+
+
+def _obstacle_callables(obstacles):
+    if obstacles is None:
+        return None, None
+    if callable(obstacles) and not hasattr(obstacles, "triangle_free"):
+        return obstacles, None
+    tri = getattr(obstacles, "triangle_free", None)
+    pt = getattr(obstacles, "point_free", None)
+    if tri is None and pt is None:
+        raise _InvalidInputError(
+            "obstacles: must be a callable triangle_free(a, b, c) -> bool or an object with "
+            "triangle_free(a, b, c) and/or point_free(p)")
+    return tri, pt
+
+
+def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
+         obstacles: Optional[Callable] = None, options=None) -> Trajectory:
+    """Plan a minimum-time trajectory with coordinated turns through `waypoints` (N x 3, ENU).
+
+    vehicle: VehicleParams (default: the S1000, ``urbanflight.vehicles.s1000()``), used for
+    the limits unless `limits` (a PlannerLimits or a dict of its fields) is given.
+    start: StartState or dict (position, velocity, acceleration, yaw); default: at rest at
+    the first waypoint facing the first leg. disturbance: DisturbanceEstimate or dict.
+    obstacles: callable triangle_free(a, b, c) -> bool, or an object with triangle_free
+    and/or point_free(p). Raises InvalidInputError or InfeasibleError.
+    """
+    if limits is None:
+        if vehicle is None:
+            from .vehicles import s1000
+            vehicle = s1000()
+        limits = PlannerLimits.from_vehicle(vehicle)
+    else:
+        limits = _from_mapping(PlannerLimits, limits, "limits")
+    options = _from_mapping(PlannerOptions, options, "options") or _DEFAULT_OPTIONS
+    disturbance = _from_mapping(DisturbanceEstimate, disturbance, "disturbance") or _NO_DISTURBANCE
+    tri, pt = _obstacle_callables(obstacles)
+    core = _core.planning.plan(waypoints, limits, options, _start_state(start), disturbance, tri, pt)
+    return Trajectory(core)
+
+
+_DEFAULT_OPTIONS = PlannerOptions()
+_NO_DISTURBANCE = DisturbanceEstimate()
