@@ -39,20 +39,32 @@ struct Checks {
 
 Checks make_checks(const PlannerLimits& l, double m) noexcept {
   Checks c;
-  c.f_min = std::max(l.min_thrust_mps2 * (1.0 + m), 0.05 * kGravity);
+  // A thrust floor of a quarter of hover keeps attitude authority: near zero
+  // thrust the body rate |j_perp| / f_bar spikes between any fixed check points.
+  c.f_min = std::max(l.min_thrust_mps2 * (1.0 + m), 0.25 * kGravity);
   c.f_max = l.max_thrust_mps2 * (1.0 - m);
   c.cos_tilt = std::cos(l.max_tilt_rad * (1.0 - m));
   c.rate = l.max_body_rate_radps * (1.0 - m);
   return c;
 }
 
-bool sample_ok(const TrajectorySample& s, const Checks& c) noexcept {
+bool state_ok(const Kinematics& k, const FlatState& s, const Checks& c) noexcept {
   if (!(s.thrust_mps2 >= c.f_min && s.thrust_mps2 <= c.f_max)) return false;
-  if (!(std::cos(s.tilt_rad) >= c.cos_tilt)) return false;
-  if (!(s.body_rate_radps.norm() <= c.rate)) return false;
-  if (!(s.air_body_rate_radps.norm() <= c.rate)) return false;
+  if (!(s.cos_tilt >= c.cos_tilt)) return false;
+  const double r2 = c.rate * c.rate;
+  if (!(s.body_rate_radps.squaredNorm() <= r2)) return false;
+  if (!(s.air_body_rate_radps.squaredNorm() <= r2)) return false;
   if (!(s.heading_conditioning >= kMinConditioning)) return false;
-  return s.position_m.allFinite() && s.attitude.coeffs().allFinite();
+  return k.p.allFinite() && k.v.allFinite();
+}
+
+// Checks one point of a segment at local time t.
+bool point_ok(const Segment& seg, double t, const DisturbanceEstimate& d, const Checks& c) noexcept {
+  Kinematics k;
+  FlatState fs;
+  segment_kinematics(seg, t, &k);
+  flatness_core(k, d, d.time_s + seg.t0_s + t, &fs);
+  return state_ok(k, fs, c);
 }
 
 // Thrust vector admissible: |f| in [f_min, f_max] and within the tilt cone.
@@ -65,22 +77,37 @@ Vec3 thrust_offset(const DisturbanceEstimate& d, double tau) noexcept {
   return -gravity_enu() - d.drag_accel_at(tau);  // q = -g - s_v: f = a + q
 }
 
-// Largest a >= 0 with a h + sign q admissible for both signs (bisection).
+// Smallest positive root of A a^2 + B a + C where the quadratic (positive at 0)
+// turns negative; infinity when it never does.
+double first_exit(double A, double B, double C) noexcept {
+  if (std::abs(A) < 1e-14) return B < 0.0 ? -C / B : kInf;
+  const double disc = B * B - 4.0 * A * C;
+  if (disc < 0.0) return kInf;
+  const double sq = std::sqrt(disc);
+  const double r1 = (-B - sq) / (2.0 * A), r2 = (-B + sq) / (2.0 * A);
+  const double lo = std::min(r1, r2), hi = std::max(r1, r2);
+  if (lo > 0.0) return lo;
+  if (hi > 0.0) return hi;
+  return kInf;
+}
+
+// Largest a >= 0 such that f = +-a h + q stays admissible (thrust range, tilt
+// cone): closed-form exits of the sphere |f| = f_max, the ball |f| = f_min and
+// the cone f_z = |f| cos(tilt) along the line.
 double accel_limit(const Vec3& h, const Vec3& q, const Checks& c) noexcept {
+  if (!thrust_ok(q, c)) return 0.0;
   double best = kInf;
+  const double c2 = c.cos_tilt * c.cos_tilt;
   for (double sign : {1.0, -1.0}) {
-    double lo = 0.0, hi = c.f_max + q.norm();
-    if (!thrust_ok(q, c)) return 0.0;
-    for (int i = 0; i < 40; ++i) {
-      const double mid = 0.5 * (lo + hi);
-      if (thrust_ok(sign * mid * h + q, c))
-        lo = mid;
-      else
-        hi = mid;
-    }
-    best = std::min(best, lo);
+    const Vec3 g = sign * h;
+    const double hq = g.dot(q), qq = q.squaredNorm();
+    double a = first_exit(-1.0, -2.0 * hq, c.f_max * c.f_max - qq);  // inside the f_max sphere
+    a = std::min(a, first_exit(1.0, 2.0 * hq, qq - c.f_min * c.f_min));  // outside the f_min ball
+    a = std::min(a, first_exit(g.z() * g.z() - c2, 2.0 * (g.z() * q.z() - c2 * hq),
+                               q.z() * q.z() - c2 * qq));  // inside the tilt cone
+    best = std::min(best, a);
   }
-  return best;
+  return std::max(0.0, best * (1.0 - 1e-9));
 }
 
 double yaw_of(const Vec3& v) noexcept { return std::atan2(v.y(), v.x()); }
@@ -151,7 +178,7 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
   bool hold = true;
   if (bank_heading(phi) > half) {  // a gentle turn: bank in only as far as the half angle needs
     double lo = 0.0, hi = phi;
-    for (int i = 0; i < 40; ++i) {
+    for (int i = 0; i < 26; ++i) {
       const double mid = 0.5 * (lo + hi);
       if (bank_heading(mid) > half)
         hi = mid;
@@ -225,8 +252,12 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
 double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits& tl) noexcept {
   TurnShape s;
   if (design_turn(delta, v_hi, tl, &s) && s.corner_distance_m <= l_max) return v_hi;
-  double lo = 0.0, hi = v_hi;
-  for (int i = 0; i < 30; ++i) {
+  // Bracket from the pure circle at the bank cap, L = v^2 tan(delta/2) / (g tan phi):
+  // the bank-in phases only lengthen the footprint, so the answer lies below it.
+  const double v_circle =
+      std::sqrt(l_max * kGravity * std::tan(tl.bank_cap) / std::tan(0.5 * delta));
+  double lo = 0.0, hi = std::min(v_hi, 1.01 * v_circle);
+  for (int i = 0; i < 16; ++i) {
     const double mid = 0.5 * (lo + hi);
     if (design_turn(delta, mid, tl, &s) && s.corner_distance_m <= l_max)
       lo = mid;
@@ -301,52 +332,114 @@ struct StraightCheck {
 };
 
 // Checks a straight (or any profile) segment at fixed points of each piece.
+// Largest normalised use of a limit at one point (<= 1: admissible); 2 when
+// the attitude is ill defined or a value is not finite.
+double limit_use(const Kinematics& k, const FlatState& s, const Checks& c) noexcept {
+  if (!state_ok(k, s, c) && !(s.heading_conditioning >= kMinConditioning)) return 2.0;
+  if (!k.p.allFinite() || !std::isfinite(s.thrust_mps2)) return 2.0;
+  const double r2 = c.rate * c.rate;
+  double u = std::max(s.body_rate_radps.squaredNorm(), s.air_body_rate_radps.squaredNorm()) / r2;
+  u = std::sqrt(u);
+  u = std::max(u, s.thrust_mps2 / c.f_max);
+  u = std::max(u, c.f_min / std::max(s.thrust_mps2, 1e-12));
+  u = std::max(u, (1.0 - s.cos_tilt) / (1.0 - c.cos_tilt));
+  return u;
+}
+
+// Golden-section search for the largest limit use on [a, b]; the fixed check
+// points can straddle a sharp peak (low thrust makes |j_perp| / f_bar spike).
+template <class F>
+double refine_peak(F&& use_at, double a, double b, int iterations) noexcept {
+  constexpr double kR = 0.6180339887498949;
+  double x1 = b - kR * (b - a), x2 = a + kR * (b - a);
+  double f1 = use_at(x1), f2 = use_at(x2);
+  double best = std::max(f1, f2);
+  for (int i = 0; i < iterations; ++i) {
+    if (f1 > f2) {
+      b = x2, x2 = x1, f2 = f1;
+      x1 = b - kR * (b - a);
+      f1 = use_at(x1);
+    } else {
+      a = x1, x1 = x2, f1 = f2;
+      x2 = a + kR * (b - a);
+      f2 = use_at(x2);
+    }
+    best = std::max({best, f1, f2});
+  }
+  return best;
+}
+
+// Checks a straight segment at fixed points of each piece (both sides of every
+// jerk switch), then refines around the most used point.
 bool verify_straight(const Segment& seg, const StraightCheck& c, int points_per_piece) noexcept {
   double t_piece = 0.0;
-  TrajectorySample s;
+  FlatState s;
   Kinematics k;
+  bool bad_motion = false;
+  auto use = [&](const PolyPiece& pc, double t_start, double tau) {
+    double x[4];
+    pc.eval(tau, x);
+    if (c.require_forward && x[1] < -1e-9) bad_motion = true;
+    if (std::abs(x[1]) > c.v_max * (1.0 + 1e-9) + 1e-9) bad_motion = true;
+    k.p = seg.start_m + x[0] * seg.dir;
+    k.v = x[1] * seg.dir;
+    k.a = x[2] * seg.dir;
+    k.j = x[3] * seg.dir;
+    if (seg.heading == HeadingMode::kLegDirection) {
+      k.ev = seg.dir;
+      k.ev_dot.setZero();
+    } else {
+      Kinematics kk;
+      segment_kinematics(seg, t_start + tau, &kk);
+      k.ev = kk.ev;
+      k.ev_dot = kk.ev_dot;
+    }
+    flatness_core(k, *c.dist, c.dist->time_s + seg.t0_s + t_start + tau, &s);
+    return limit_use(k, s, c.checks);
+  };
+  double worst = -1.0, worst_t0 = 0.0, worst_a = 0.0, worst_b = 0.0;
+  int worst_piece = 0;
   for (int i = 0; i < seg.profile.count; ++i) {
     const PolyPiece& pc = seg.profile.pieces[i];
+    const double step = pc.duration_s / (points_per_piece - 1);
     for (int n = 0; n < points_per_piece; ++n) {
-      const double tau = pc.duration_s * n / (points_per_piece - 1);
-      double x[4];
-      pc.eval(tau, x);
-      if (c.require_forward && x[1] < -1e-9) return false;
-      if (std::abs(x[1]) > c.v_max * (1.0 + 1e-9) + 1e-9) return false;
-      k.p = seg.start_m + x[0] * seg.dir;
-      k.v = x[1] * seg.dir;
-      k.a = x[2] * seg.dir;
-      k.j = x[3] * seg.dir;
-      if (seg.heading == HeadingMode::kLegDirection) {
-        k.ev = seg.dir;
-        k.ev_dot.setZero();
-      } else {
-        Kinematics kk;
-        segment_kinematics(seg, t_piece + tau, &kk);
-        k.ev = kk.ev;
-        k.ev_dot = kk.ev_dot;
+      const double tau = step * n;
+      const double u = use(pc, t_piece, tau);
+      if (bad_motion || u > 1.0) return false;
+      if (u > worst) {
+        worst = u, worst_piece = i, worst_t0 = t_piece;
+        worst_a = std::max(0.0, tau - step), worst_b = std::min(pc.duration_s, tau + step);
       }
-      flatness(k, *c.dist, c.dist->time_s + seg.t0_s + t_piece + tau, &s);
-      if (!sample_ok(s, c.checks)) return false;
     }
     t_piece += pc.duration_s;
   }
-  return true;
+  if (seg.profile.count == 0) return false;
+  const PolyPiece& pc = seg.profile.pieces[worst_piece];
+  const double peak =
+      refine_peak([&](double tau) { return use(pc, worst_t0, tau); }, worst_a, worst_b, 12);
+  return !bad_motion && peak <= 1.0;
 }
 
-// Any segment at uniform points.
+// Any segment at uniform points, refined around the most used one.
 bool verify_uniform(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
                     int points) noexcept {
   const double T = seg.duration();
-  TrajectorySample s;
-  Kinematics k;
-  for (int n = 0; n < points; ++n) {
-    const double t = T * n / (points - 1);
+  auto use = [&](double t) {
+    Kinematics k;
+    FlatState fs;
     segment_kinematics(seg, t, &k);
-    flatness(k, d, d.time_s + seg.t0_s + t, &s);
-    if (!sample_ok(s, c)) return false;
+    flatness_core(k, d, d.time_s + seg.t0_s + t, &fs);
+    return limit_use(k, fs, c);
+  };
+  double worst = -1.0, worst_t = 0.0;
+  const double step = T / (points - 1);
+  for (int n = 0; n < points; ++n) {
+    const double u = use(step * n);
+    if (u > 1.0) return false;
+    if (u > worst) worst = u, worst_t = step * n;
   }
-  return true;
+  if (!(T > 0.0)) return true;
+  return refine_peak(use, std::max(0.0, worst_t - step), std::min(T, worst_t + step), 12) <= 1.0;
 }
 
 // A turn at uniform points plus its bank switch times and knots, mirrored.
@@ -360,14 +453,8 @@ bool verify_turn(const Segment& seg, const DisturbanceEstimate& d, const Checks&
   pts[n++] = s.bank.t2;
   pts[n++] = s.half_s;
   for (int k = 0; k <= 2 * kTurnKnots; ++k) pts[n++] = s.bank.t3 * k / (2.0 * kTurnKnots);
-  TrajectorySample q;
-  Kinematics k;
   for (int i = 0; i < n; ++i)
-    for (double t : {pts[i], T - pts[i]}) {
-      segment_kinematics(seg, t, &k);
-      flatness(k, d, d.time_s + seg.t0_s + t, &q);
-      if (!sample_ok(q, c)) return false;
-    }
+    if (!point_ok(seg, pts[i], d, c) || !point_ok(seg, T - pts[i], d, c)) return false;
   return true;
 }
 
@@ -437,19 +524,12 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
         break;
       }
     if (k_ok > 0.0) {
-      // The limits above are conservative bounds; widen them while the checks
-      // hold (user caps are never exceeded).
+      // The limits above are conservative bounds; widen them once by 20 % when
+      // the checks still hold (user caps are never exceeded).
       const double k_max = std::min(
-          1.3, std::min(limits_.max_accel_mps2 / a_lim, limits_.max_jerk_mps3 / j_lim));
-      double lo = k_ok, hi = std::max(k_ok, k_max);
-      if (hi > lo && scurve_ok(hi)) lo = hi;
-      for (int i = 0; i < 4 && hi > lo; ++i) {
-        const double mid = 0.5 * (lo + hi);
-        if (scurve_ok(mid))
-          lo = mid;
-        else
-          hi = mid;
-      }
+          1.2, std::min(limits_.max_accel_mps2 / a_lim, limits_.max_jerk_mps3 / j_lim));
+      double lo = k_ok;
+      if (k_ok == 1.0 && k_max > 1.0 && scurve_ok(k_max)) lo = k_max;
       scurve_ok(lo);
       best_T = cand.profile.duration();
       *out = cand;
@@ -460,18 +540,24 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
     cand.profile.count = 0;
     cand.profile.append(quintic_min_jerk(T, 0.0, v0, a0, d, vf, 0.0));
     cand.t1_s = t0 + T;
-    return verify_straight(cand, sc, 24);
+    return verify_straight(cand, sc, 32);
   };
   double T_feas = kInf;
   const double vsum = v0 + vf;
   const double T_nat = vsum > 1e-6 ? 2.0 * d / vsum : kInf;
-  const double T_guess = std::max({std::sqrt(5.7735 * d / a_lim), std::cbrt(60.0 * d / j_lim),
-                                   std::abs(v0) / a_lim + std::abs(a0) / j_lim});
-  if (std::isfinite(T_nat) && quintic_ok(T_nat)) T_feas = T_nat;
-  double T_try = std::isfinite(T_nat) ? std::min(T_nat, T_guess) : T_guess;
-  for (int i = 0; i < 16 && !std::isfinite(T_feas); ++i, T_try *= 1.5)
-    if (quintic_ok(T_try)) T_feas = T_try;
-  if (std::isfinite(T_feas) && T_feas < best_T) {
+  if (std::isfinite(best_T)) {
+    // Feasibility is monotone in T below T_nat: the quintic can only beat the
+    // S-curve if it is feasible at the S-curve's duration.
+    if (quintic_ok(best_T)) T_feas = best_T;
+  } else {
+    const double T_guess = std::max({std::sqrt(5.7735 * d / a_lim), std::cbrt(60.0 * d / j_lim),
+                                     std::abs(v0) / a_lim + std::abs(a0) / j_lim});
+    if (std::isfinite(T_nat) && quintic_ok(T_nat)) T_feas = T_nat;
+    double T_try = std::isfinite(T_nat) ? std::min(T_nat, T_guess) : T_guess;
+    for (int i = 0; i < 16 && !std::isfinite(T_feas); ++i, T_try *= 1.5)
+      if (quintic_ok(T_try)) T_feas = T_try;
+  }
+  if (std::isfinite(T_feas) && T_feas <= best_T) {
     double hi = T_feas, lo = 0.25 * T_feas;
     for (int i = 0; i < 3 && quintic_ok(lo); ++i) {
       hi = lo;

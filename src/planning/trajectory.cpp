@@ -180,8 +180,8 @@ void segment_kinematics(const Segment& s, double t, Kinematics* k) noexcept {
 
 // Eqs. (17)-(22) with ERRATA 9: e3 = f/|f|, e2 = e3 x e_v / |e3 x e_v|, e1 = e2 x e3.
 // Body rates from the derivatives of the axes: omega = (e2'.e3, e3'.e1, e1'.e2).
-void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau,
-              TrajectorySample* out) noexcept {
+void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau,
+                   FlatState* out) noexcept {
   const Vec3 f = k.a - gravity_enu() - d.drag_accel_at(tau);  // eq. (17)
   const Vec3 f_dot = k.j - d.drag_accel_rate_mps3;
   double fn = f.norm();  // eq. (18)
@@ -205,21 +205,34 @@ void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau,
   const Vec3 e2_dot = (c_dot - e2 * e2.dot(c_dot)) / cn;
   const Vec3 e1 = e2.cross(e3);  // eq. (22)
   const Vec3 e1_dot = e2_dot.cross(e3) + e2.cross(e3_dot);
-  Mat3 r;
-  r.col(0) = e1;
-  r.col(1) = e2;
-  r.col(2) = e3;
+  out->world_R_body.col(0) = e1;
+  out->world_R_body.col(1) = e2;
+  out->world_R_body.col(2) = e3;
+  out->body_rate_radps = Vec3(e2_dot.dot(e3), e3_dot.dot(e1), e1_dot.dot(e2));
+  out->air_body_rate_radps =
+      out->body_rate_radps - out->world_R_body.transpose() * d.air_angular_velocity_at(tau);
+  out->thrust_mps2 = fn;
+  out->cos_tilt = e3.z();
+  out->heading_conditioning = cn;
+}
+
+// Eqs. (17)-(22) with ERRATA 9: e3 = f/|f|, e2 = e3 x e_v / |e3 x e_v|, e1 = e2 x e3.
+// Body rates from the derivatives of the axes: omega = (e2'.e3, e3'.e1, e1'.e2).
+void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau,
+              TrajectorySample* out) noexcept {
+  FlatState fs;
+  flatness_core(k, d, tau, &fs);
   out->position_m = k.p;
   out->velocity_mps = k.v;
   out->acceleration_mps2 = k.a;
   out->jerk_mps3 = k.j;
-  out->body_rate_radps = Vec3(e2_dot.dot(e3), e3_dot.dot(e1), e1_dot.dot(e2));
-  out->air_body_rate_radps = out->body_rate_radps - r.transpose() * d.air_angular_velocity_at(tau);
-  out->attitude = quaternion_from_rotation(r);
-  out->euler_rad = euler_from_rotation(r);
-  out->thrust_mps2 = fn;
-  out->tilt_rad = std::acos(std::clamp(e3.z(), -1.0, 1.0));
-  out->heading_conditioning = cn;
+  out->body_rate_radps = fs.body_rate_radps;
+  out->air_body_rate_radps = fs.air_body_rate_radps;
+  out->attitude = quaternion_from_rotation(fs.world_R_body);
+  out->euler_rad = euler_from_rotation(fs.world_R_body);
+  out->thrust_mps2 = fs.thrust_mps2;
+  out->tilt_rad = std::acos(std::clamp(fs.cos_tilt, -1.0, 1.0));
+  out->heading_conditioning = fs.heading_conditioning;
 }
 
 void Trajectory::clear() noexcept {

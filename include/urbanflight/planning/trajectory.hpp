@@ -130,6 +130,14 @@ struct Kinematics {
   Vec3 p, v, a, j, ev, ev_dot;
 };
 void segment_kinematics(const Segment& s, double t_local, Kinematics* k) noexcept;
+// The part of flatness the planner's checks need (no Euler angles or quaternion).
+struct FlatState {
+  Mat3 world_R_body = Mat3::Identity();
+  Vec3 body_rate_radps = Vec3::Zero(), air_body_rate_radps = Vec3::Zero();
+  double thrust_mps2 = 0.0, cos_tilt = 1.0, heading_conditioning = 1.0;
+};
+void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau,
+                   FlatState* out) noexcept;
 // Attitude, rates and thrust by flatness (eqs. 17-22) at absolute time tau of
 // the disturbance clock.
 void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau,
