@@ -49,7 +49,29 @@ class PyObstacles final : public ObstacleQuery {
   mutable std::string error_;
 };
 
-py::dict samples_to_dict(const Trajectory& tr, const std::vector<double>& t) {
+// What Python holds: only the used segments and points (a Trajectory has fixed
+// capacity, hundreds of kB); planning itself runs in a per-thread scratch Trajectory.
+struct PyTrajectory {
+  std::vector<Segment> segments;
+  std::vector<PassedWaypoint> passed, skipped;
+  DisturbanceEstimate disturbance;
+  double duration = 0.0;
+  void sample(double t, TrajectorySample* out) const noexcept {
+    sample_segments(segments.data(), static_cast<int>(segments.size()), duration, disturbance, t, out);
+  }
+};
+
+PyTrajectory compact(const Trajectory& t) {
+  PyTrajectory p;
+  p.segments.assign(&t.segment(0), &t.segment(0) + t.segment_count());
+  for (int i = 0; i < t.passed_count(); ++i) p.passed.push_back(t.passed(i));
+  for (int i = 0; i < t.skipped_count(); ++i) p.skipped.push_back(t.skipped(i));
+  p.disturbance = t.disturbance();
+  p.duration = t.duration();
+  return p;
+}
+
+py::dict samples_to_dict(const PyTrajectory& tr, const std::vector<double>& t) {
   const py::ssize_t n = static_cast<py::ssize_t>(t.size());
   py::array_t<double> pos({n, py::ssize_t(3)}), vel({n, py::ssize_t(3)}), acc({n, py::ssize_t(3)}),
       jerk({n, py::ssize_t(3)}), eul({n, py::ssize_t(3)}), rate({n, py::ssize_t(3)}),
@@ -98,12 +120,10 @@ py::dict samples_to_dict(const Trajectory& tr, const std::vector<double>& t) {
   return d;
 }
 
-py::list waypoints_list(const Trajectory& tr, bool skipped) {
+py::list waypoints_list(const PyTrajectory& tr, bool skipped) {
   static const char* kinds[] = {"original", "turn_entry", "turn_exit", "start", "join"};
   py::list out;
-  const int n = skipped ? tr.skipped_count() : tr.passed_count();
-  for (int i = 0; i < n; ++i) {
-    const PassedWaypoint& w = skipped ? tr.skipped(i) : tr.passed(i);
+  for (const PassedWaypoint& w : skipped ? tr.skipped : tr.passed) {
     py::dict d;
     d["position"] = Vec3(w.position_m);
     d["time"] = w.time_s;
@@ -163,14 +183,12 @@ void init_planning(py::module_& m) {
       .def_readwrite("acceleration_mps2", &StartState::acceleration_mps2)
       .def_readwrite("yaw_rad", &StartState::yaw_rad);
 
-  py::class_<Trajectory, std::unique_ptr<Trajectory>>(pl, "CoreTrajectory",
-                                                      "Planned trajectory (C++ storage)")
-      .def_property_readonly("duration", &Trajectory::duration)
+  py::class_<PyTrajectory>(pl, "CoreTrajectory", "Planned trajectory (C++ storage)")
+      .def_readonly("duration", &PyTrajectory::duration)
       .def_property_readonly("segments",
-                             [](const Trajectory& t) {
+                             [](const PyTrajectory& t) {
                                py::list out;
-                               for (int i = 0; i < t.segment_count(); ++i) {
-                                 const Segment& s = t.segment(i);
+                               for (const Segment& s : t.segments) {
                                  py::dict d;
                                  d["kind"] = to_string(s.kind);
                                  d["t0"] = s.t0_s;
@@ -181,9 +199,9 @@ void init_planning(py::module_& m) {
                                }
                                return out;
                              })
-      .def_property_readonly("waypoints", [](const Trajectory& t) { return waypoints_list(t, false); })
-      .def_property_readonly("skipped", [](const Trajectory& t) { return waypoints_list(t, true); })
-      .def("sample", [](const Trajectory& tr, const py::handle& times) {
+      .def_property_readonly("waypoints", [](const PyTrajectory& t) { return waypoints_list(t, false); })
+      .def_property_readonly("skipped", [](const PyTrajectory& t) { return waypoints_list(t, true); })
+      .def("sample", [](const PyTrajectory& tr, const py::handle& times) {
         py::array_t<double, py::array::c_style | py::array::forcecast> a =
             py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(times);
         if (!a) raise_invalid("t: must be a float or an array of floats");
@@ -215,22 +233,25 @@ void init_planning(py::module_& m) {
         } else {
           st = start.cast<StartState>();
         }
-        auto traj = std::make_unique<Trajectory>();
-        Planner planner(limits, options);
+        thread_local std::unique_ptr<Trajectory> scratch = std::make_unique<Trajectory>();
+        Trajectory* traj = scratch.get();
+        thread_local std::unique_ptr<Planner> planner_store = std::make_unique<Planner>();
+        Planner& planner = *planner_store;
+        planner.configure(limits, options);
         Status s;
         if (triangle_free.is_none() && point_free.is_none()) {
           py::gil_scoped_release release;
-          s = planner.plan(pts.data(), static_cast<int>(pts.size()), st, disturbance, nullptr, traj.get());
+          s = planner.plan(pts.data(), static_cast<int>(pts.size()), st, disturbance, nullptr, traj);
         } else {
           PyObstacles obs(std::move(triangle_free), std::move(point_free));
           {
             py::gil_scoped_release release;
-            s = planner.plan(pts.data(), static_cast<int>(pts.size()), st, disturbance, &obs, traj.get());
+            s = planner.plan(pts.data(), static_cast<int>(pts.size()), st, disturbance, &obs, traj);
           }
           if (obs.failed()) raise_invalid("obstacles: the query raised: " + obs.error());
         }
         check(s);
-        return traj;
+        return compact(*traj);
       },
       py::arg("waypoints"), py::arg("limits"), py::arg("options"), py::arg("start"),
       py::arg("disturbance"), py::arg("triangle_free") = py::none(), py::arg("point_free") = py::none(),

@@ -536,11 +536,13 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
     }
   }
   // Candidate 2: the min-jerk quintic (eqs. 6-7) with the smallest feasible T.
+  // The bisection screens with 16 points; the chosen T is then confirmed with 32.
+  int quintic_points = 16;
   auto quintic_ok = [&](double T) {
     cand.profile.count = 0;
     cand.profile.append(quintic_min_jerk(T, 0.0, v0, a0, d, vf, 0.0));
     cand.t1_s = t0 + T;
-    return verify_straight(cand, sc, 32);
+    return verify_straight(cand, sc, quintic_points);
   };
   double T_feas = kInf;
   const double vsum = v0 + vf;
@@ -570,8 +572,13 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
       else
         lo = mid;
     }
-    if (hi < best_T) {
-      quintic_ok(hi);
+    quintic_points = 32;
+    bool confirmed = false;
+    for (int i = 0; i < 8 && !confirmed && hi < best_T; ++i) {
+      confirmed = quintic_ok(hi);
+      if (!confirmed) hi *= 1.0 + options_.time_tolerance;
+    }
+    if (confirmed && hi < best_T) {
       best_T = hi;
       *out = cand;
     }

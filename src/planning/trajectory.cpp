@@ -259,27 +259,32 @@ bool Trajectory::push_skipped(const PassedWaypoint& w) noexcept {
   return true;
 }
 
-void Trajectory::sample(double t, TrajectorySample* out) const noexcept {
-  if (segment_count_ == 0) {
+void sample_segments(const Segment* segments, int count, double duration_s,
+                     const DisturbanceEstimate& d, double t, TrajectorySample* out) noexcept {
+  if (count == 0) {
     *out = TrajectorySample{};
     return;
   }
   if (!(t >= 0.0)) t = 0.0;  // also maps NaN to the start
-  if (t > duration_s_) t = duration_s_;
+  if (t > duration_s) t = duration_s;
   // Last segment with t0 <= t (binary search over start times).
-  int lo = 0, hi = segment_count_ - 1;
+  int lo = 0, hi = count - 1;
   while (lo < hi) {
     const int mid = (lo + hi + 1) / 2;
-    if (segments_[mid].t0_s <= t)
+    if (segments[mid].t0_s <= t)
       lo = mid;
     else
       hi = mid - 1;
   }
-  const Segment& s = segments_[lo];
+  const Segment& s = segments[lo];
   Kinematics k;
   segment_kinematics(s, t - s.t0_s, &k);
-  flatness(k, disturbance_, disturbance_.time_s + t, out);
+  flatness(k, d, d.time_s + t, out);
   out->segment_index = lo;
+}
+
+void Trajectory::sample(double t, TrajectorySample* out) const noexcept {
+  sample_segments(segments_.data(), segment_count_, duration_s_, disturbance_, t, out);
 }
 
 void Trajectory::sample(const double* t, int n, TrajectorySample* out) const noexcept {

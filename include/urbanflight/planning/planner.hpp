@@ -38,6 +38,11 @@ class Planner {
                    const PlannerOptions& options = PlannerOptions{}) noexcept
       : limits_(limits), options_(options) {}
 
+  // Replace the limits and options (keeps the scratch storage).
+  void configure(const PlannerLimits& limits, const PlannerOptions& options) noexcept {
+    limits_ = limits;
+    options_ = options;
+  }
   const PlannerLimits& limits() const noexcept { return limits_; }
   const PlannerOptions& options() const noexcept { return options_; }
 

@@ -124,6 +124,11 @@ class Trajectory {
   DisturbanceEstimate disturbance_{};
 };
 
+// Samples a segment sequence sorted by t0_s (what Trajectory::sample does; also
+// used by holders that keep only the used segments, e.g. the Python binding).
+void sample_segments(const Segment* segments, int count, double duration_s,
+                     const DisturbanceEstimate& d, double t, TrajectorySample* out) noexcept;
+
 // Kinematics of one segment at local time t (position to jerk, and the heading
 // reference e_v with its rate). Used by sampling and by the planner's checks.
 struct Kinematics {
