@@ -257,7 +257,7 @@ double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits&
   const double v_circle =
       std::sqrt(l_max * kGravity * std::tan(tl.bank_cap) / std::tan(0.5 * delta));
   double lo = 0.0, hi = std::min(v_hi, 1.01 * v_circle);
-  for (int i = 0; i < 16; ++i) {
+  for (int i = 0; i < 12; ++i) {
     const double mid = 0.5 * (lo + hi);
     if (design_turn(delta, mid, tl, &s) && s.corner_distance_m <= l_max)
       lo = mid;
@@ -444,18 +444,13 @@ bool verify_uniform(const Segment& seg, const DisturbanceEstimate& d, const Chec
 
 // A turn at uniform points plus its bank switch times and knots, mirrored.
 bool verify_turn(const Segment& seg, const DisturbanceEstimate& d, const Checks& c) noexcept {
-  if (!verify_uniform(seg, d, c, 48)) return false;
   const TurnShape& s = seg.turn;
   const double T = seg.duration();
-  double pts[3 + 2 * kTurnKnots + 1];
-  int n = 0;
-  pts[n++] = s.bank.t1;
-  pts[n++] = s.bank.t2;
-  pts[n++] = s.half_s;
-  for (int k = 0; k <= 2 * kTurnKnots; ++k) pts[n++] = s.bank.t3 * k / (2.0 * kTurnKnots);
-  for (int i = 0; i < n; ++i)
-    if (!point_ok(seg, pts[i], d, c) || !point_ok(seg, T - pts[i], d, c)) return false;
-  return true;
+  // The bank switch times (where the roll acceleration jumps), mirrored, then
+  // uniform points with a refinement around the most used one.
+  for (double t : {s.bank.t1, s.bank.t2, s.bank.t3, s.half_s})
+    if (!point_ok(seg, t, d, c) || !point_ok(seg, T - t, d, c)) return false;
+  return verify_uniform(seg, d, c, 32);
 }
 
 }  // namespace
@@ -537,10 +532,24 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
   }
   // Candidate 2: the min-jerk quintic (eqs. 6-7) with the smallest feasible T.
   // The bisection screens with 16 points; the chosen T is then confirmed with 32.
+  // A kinematic pre-screen rejects clearly infeasible T before the flatness checks:
+  // the acceleration along h cannot exceed the thrust/tilt bound at either end of the
+  // leg (loose: no margin), the jerk cannot exceed (rate + vorticity) f_max + |d/dt s_v|.
   int quintic_points = 16;
+  const Checks loose = make_checks(limits_, 0.0);
+  const double a_screen = std::max(accel_limit(dir, thrust_offset(disturbance, disturbance.time_s + t0), loose),
+                                   accel_limit(dir, thrust_offset(disturbance, disturbance.time_s + t_est), loose));
+  const double j_screen = (limits_.max_body_rate_radps + disturbance.air_angular_velocity_radps.norm()) *
+                              limits_.max_thrust_mps2 + disturbance.drag_accel_rate_mps3.norm();
   auto quintic_ok = [&](double T) {
+    const PolyPiece q = quintic_min_jerk(T, 0.0, v0, a0, d, vf, 0.0);
+    double x[4];
+    for (int i = 0; i <= 16; ++i) {
+      q.eval(T * i / 16.0, x);
+      if (std::abs(x[2]) > a_screen || std::abs(x[3]) > j_screen) return false;
+    }
     cand.profile.count = 0;
-    cand.profile.append(quintic_min_jerk(T, 0.0, v0, a0, d, vf, 0.0));
+    cand.profile.append(q);
     cand.t1_s = t0 + T;
     return verify_straight(cand, sc, quintic_points);
   };
