@@ -252,12 +252,23 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
 double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits& tl) noexcept {
   TurnShape s;
   if (design_turn(delta, v_hi, tl, &s) && s.corner_distance_m <= l_max) return v_hi;
-  // Bracket from the pure circle at the bank cap, L = v^2 tan(delta/2) / (g tan phi):
-  // the bank-in phases only lengthen the footprint, so the answer lies below it.
+  // Start from the pure circle at the bank cap, L = v^2 tan(delta/2) / (g tan phi),
+  // and iterate v <- v sqrt(l_max / L) (the footprint grows about as v^2); keep the
+  // best fitting speed. Bisection below the circle speed if that does not settle.
   const double v_circle =
       std::sqrt(l_max * kGravity * std::tan(tl.bank_cap) / std::tan(0.5 * delta));
-  double lo = 0.0, hi = std::min(v_hi, 1.01 * v_circle);
-  for (int i = 0; i < 12; ++i) {
+  double best = 0.0, v = std::min(v_hi, v_circle);
+  for (int i = 0; i < 6; ++i) {
+    if (!design_turn(delta, v, tl, &s)) break;
+    const double L = s.corner_distance_m;
+    if (L <= l_max) {
+      best = std::max(best, v);
+      if (L >= l_max * (1.0 - 2e-3)) return best;
+    }
+    v = std::min(v_hi, v * std::sqrt(l_max / L) * (1.0 - 5e-4));
+  }
+  double lo = best, hi = std::min(v_hi, 1.01 * v_circle);
+  for (int i = 0; i < 12 && hi > lo * (1.0 + 2e-3); ++i) {
     const double mid = 0.5 * (lo + hi);
     if (design_turn(delta, mid, tl, &s) && s.corner_distance_m <= l_max)
       lo = mid;
@@ -512,20 +523,13 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
       cand.t1_s = t0 + cand.profile.duration();
       return verify_straight(cand, sc, 6);
     };
-    double k_ok = 0.0;
-    for (double k = 1.0; k > 0.2; k *= 0.7)
-      if (scurve_ok(k)) {
-        k_ok = k;
-        break;
-      }
-    if (k_ok > 0.0) {
-      // The limits above are conservative bounds; widen them once by 20 % when
-      // the checks still hold (user caps are never exceeded).
-      const double k_max = std::min(
-          1.2, std::min(limits_.max_accel_mps2 / a_lim, limits_.max_jerk_mps3 / j_lim));
-      double lo = k_ok;
-      if (k_ok == 1.0 && k_max > 1.0 && scurve_ok(k_max)) lo = k_max;
-      scurve_ok(lo);
+    // The limits above are conservative bounds: try them widened by 20 % first
+    // (never beyond the user caps), then as computed, then lower.
+    const double k_max = std::min(
+        1.2, std::min(limits_.max_accel_mps2 / a_lim, limits_.max_jerk_mps3 / j_lim));
+    bool found = k_max > 1.0 && scurve_ok(k_max);
+    for (double k = 1.0; !found && k > 0.2; k *= 0.7) found = scurve_ok(k);
+    if (found) {
       best_T = cand.profile.duration();
       *out = cand;
     }
