@@ -280,18 +280,22 @@ double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits&
 
 // ---- straight legs ------------------------------------------------------------
 
-// Largest v' >= v reachable from v (or that can still slow to v) within distance d.
+// Largest v' >= v reachable from v (or that can still slow to v) within distance d:
+// solves velocity_change_distance(v, v', a, j) = d in closed form.
 double reach_speed(double v, double d, double a, double j) noexcept {
   if (d <= 0.0) return v;
-  double lo = v, hi = v + std::sqrt(2.0 * a * d) + a * a / j + 1.0;
-  for (int i = 0; i < 50; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    if (velocity_change_distance(v, mid, a, j) <= d)
-      lo = mid;
-    else
-      hi = mid;
+  // Acceleration limit reached (dv >= a^2/j): (2v + dv)/2 (dv/a + a/j) = d, a quadratic in dv.
+  const double b = v / a + 0.5 * a / j;
+  const double disc = b * b - (2.0 / a) * (v * a / j - d);
+  if (disc >= 0.0) {
+    const double dv = a * (-b + std::sqrt(disc));
+    if (dv >= a * a / j) return v + dv;
   }
-  return lo;
+  // Otherwise (2v + x^2) x = d sqrt(j) with x = sqrt(dv): a depressed cubic with one real root.
+  const double p = 2.0 * v, q = d * std::sqrt(j);
+  const double r = std::sqrt(0.25 * q * q + p * p * p / 27.0);
+  const double x = std::cbrt(0.5 * q + r) + std::cbrt(0.5 * q - r);
+  return v + std::max(0.0, x * x);
 }
 
 // Accelerate / cruise / decelerate with jerk-limited pieces: v0 -> vc -> vf,
@@ -308,7 +312,7 @@ bool scurve_profile(double d, double v0, double vf, double v_cap, double a, doub
   double vc = v_hi;
   if (dist(v_hi) > d) {
     double lo = v_lo, hi = v_hi;
-    for (int i = 0; i < 60; ++i) {
+    for (int i = 0; i < 60 && hi - lo > 1e-10 * hi; ++i) {
       const double mid = 0.5 * (lo + hi);
       if (dist(mid) <= d)
         lo = mid;
@@ -465,6 +469,10 @@ bool verify_turn(const Segment& seg, const DisturbanceEstimate& d, const Checks&
 }
 
 }  // namespace
+
+double reach_speed_for_test(double v, double d, double a, double j) noexcept {
+  return reach_speed(v, d, a, j);
+}
 
 // ---- Planner::plan_straight -------------------------------------------------
 

@@ -97,3 +97,17 @@ TEST(SCurve, RestToRestTimeOptimalCase) {
   const double d_acc = velocity_change_distance(0.0, 10.0, 5.0, 20.0);
   EXPECT_NEAR(2.0 * up.duration() + (50.0 - 2.0 * d_acc) / 10.0, 7.25, 1e-12);
 }
+
+namespace urbanflight::planning {
+double reach_speed_for_test(double v, double d, double a, double j) noexcept;
+}
+
+// The closed-form reachable speed inverts the S-curve distance in both cases
+// (acceleration limit reached or not).
+TEST(SCurve, ReachSpeedInvertsDistance) {
+  for (double v : {0.0, 0.5, 4.0})
+    for (double d : {0.01, 0.5, 3.0, 40.0}) {
+      const double vr = reach_speed_for_test(v, d, 5.0, 20.0);
+      EXPECT_NEAR(velocity_change_distance(v, vr, 5.0, 20.0), d, 1e-9 * (1 + d)) << v << " " << d;
+    }
+}
