@@ -105,6 +105,29 @@ void yaw_profile_heading(const Segment& s, double t, Vec3* ev, Vec3* ev_dot) noe
   *ev_dot = sigma_dot * (s.dyaw_rad * ce * Vec3(-sp, cp, 0.0) + s.del_rad * Vec3(-se * cp, -se * sp, ce));
 }
 
+// Shepperd's method on an orthonormal matrix, w >= 0 (as quaternion_from_rotation,
+// inlined for the sampling loop).
+Quat quaternion_of(const Mat3& r) noexcept {
+  const double tr = r(0, 0) + r(1, 1) + r(2, 2);
+  double w, x, y, z;
+  if (tr > 0.0) {
+    const double s = 2.0 * std::sqrt(1.0 + tr);
+    w = 0.25 * s, x = (r(2, 1) - r(1, 2)) / s, y = (r(0, 2) - r(2, 0)) / s, z = (r(1, 0) - r(0, 1)) / s;
+  } else if (r(0, 0) > r(1, 1) && r(0, 0) > r(2, 2)) {
+    const double s = 2.0 * std::sqrt(1.0 + r(0, 0) - r(1, 1) - r(2, 2));
+    w = (r(2, 1) - r(1, 2)) / s, x = 0.25 * s, y = (r(0, 1) + r(1, 0)) / s, z = (r(0, 2) + r(2, 0)) / s;
+  } else if (r(1, 1) > r(2, 2)) {
+    const double s = 2.0 * std::sqrt(1.0 + r(1, 1) - r(0, 0) - r(2, 2));
+    w = (r(0, 2) - r(2, 0)) / s, x = (r(0, 1) + r(1, 0)) / s, y = 0.25 * s, z = (r(1, 2) + r(2, 1)) / s;
+  } else {
+    const double s = 2.0 * std::sqrt(1.0 + r(2, 2) - r(0, 0) - r(1, 1));
+    w = (r(1, 0) - r(0, 1)) / s, x = (r(0, 2) + r(2, 0)) / s, y = (r(1, 2) + r(2, 1)) / s, z = 0.25 * s;
+  }
+  const double sign = w < 0.0 ? -1.0 : 1.0;
+  const double n = sign / std::sqrt(w * w + x * x + y * y + z * z);
+  return Quat(w * n, x * n, y * n, z * n);
+}
+
 }  // namespace
 
 void segment_kinematics(const Segment& s, double t, Kinematics* k) noexcept {
@@ -228,7 +251,7 @@ void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau,
   out->jerk_mps3 = k.j;
   out->body_rate_radps = fs.body_rate_radps;
   out->air_body_rate_radps = fs.air_body_rate_radps;
-  out->attitude = quaternion_from_rotation(fs.world_R_body);
+  out->attitude = quaternion_of(fs.world_R_body);
   out->euler_rad = euler_from_rotation(fs.world_R_body);
   out->thrust_mps2 = fs.thrust_mps2;
   out->tilt_rad = std::acos(std::clamp(fs.cos_tilt, -1.0, 1.0));
