@@ -663,6 +663,72 @@ void lateral_primitive(const StartState& st, const Vec3& target, const Vec3& v_t
                                   target[i] - st.position_m[i], v_target[i], 0.0);
 }
 
+// The replanning primitive: dense points (its heading e_v = (v + beta h)/|...| must
+// stay away from zero, where the yaw would flip), refined at the most used point.
+bool verify_primitive(const Segment& seg, const DisturbanceEstimate& d, const Checks& c) noexcept {
+  constexpr int kPoints = 160, kDense = 2000;
+  const double T = seg.duration();
+  const double dense = T / (kDense - 1);
+  // Cheap dense pass on v and a only: w = v + beta dir must stay clear of zero by
+  // more than it can change between two points (|w'| <= 2 |a|), else the heading
+  // could flip between them; the heading turns fastest where 2|a| / |w| peaks.
+  double proxy_max = -1.0, proxy_t = 0.0;
+  for (int n = 0; n < kDense; ++n) {
+    double x[4];
+    Vec3 v, a;
+    for (int i = 0; i < 3; ++i) {
+      seg.axis[i].eval(dense * n, x);
+      v[i] = x[1];
+      a[i] = x[2];
+    }
+    const double w = (v + std::max(0.0, 0.1 - v.norm()) * seg.dir).norm();
+    if (w < 0.01 + 2.0 * a.norm() * dense) return false;
+    const double proxy = 2.0 * a.norm() / w;
+    if (proxy > proxy_max) proxy_max = proxy, proxy_t = dense * n;
+  }
+  auto use = [&](double t) {
+    Kinematics k;
+    FlatState fs;
+    segment_kinematics(seg, t, &k);
+    flatness_core(k, d, d.time_s + seg.t0_s + t, &fs);
+    return limit_use(k, fs, c);
+  };
+  double worst = -1.0, worst_t = 0.0;
+  const double step = T / (kPoints - 1);
+  for (int n = 0; n < kPoints; ++n) {
+    const double u = use(step * n);
+    if (u > 1.0) return false;
+    if (u > worst) worst = u, worst_t = step * n;
+  }
+  if (use(proxy_t) > 1.0) return false;
+  if (refine_peak(use, std::max(0.0, worst_t - step), std::min(T, worst_t + step), 12) > 1.0)
+    return false;
+  return refine_peak(use, std::max(0.0, proxy_t - 4 * dense), std::min(T, proxy_t + 4 * dense), 10) <= 1.0;
+}
+
+// Smallest T in (0, 16 s] with ok(T) (doubling from 1 s, then bisection to the
+// relative tolerance); leaves ok() last called with the result. False if none: a
+// primitive needing longer is not a sensible way back to the route.
+template <class F>
+bool min_time(F&& ok, double tolerance) noexcept {
+  double hi = -1.0, T = 1.0;
+  for (int i = 0; i < 5; ++i, T *= 2.0)
+    if (ok(T)) {
+      hi = T;
+      break;
+    }
+  if (hi < 0.0) return false;
+  double lo = hi == 1.0 ? 0.05 : 0.5 * hi;
+  for (int i = 0; i < 40 && (hi - lo) > tolerance * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (ok(mid))
+      hi = mid;
+    else
+      lo = mid;
+  }
+  return ok(hi);
+}
+
 }  // namespace
 
 Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
@@ -747,9 +813,13 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
       if (first_src_skipped_ < 0) first_src = 0;
     } else {
       // Off the line: a 3-axis primitive absorbs the lateral error and joins the
-      // line at J with speed v_j along it and zero acceleration.
+      // line at J with speed v_j along it and zero acceleration. If no duration
+      // works (typically the start moves away from the line, so the velocity would
+      // reverse and the zero-side-slip heading flip), stop first with a primitive
+      // to rest along the start velocity, then yaw in place and fly to waypoints[1].
       Vec3 target;
       double v_j = 0.0;
+      bool to_w1 = false;
       if (remaining > 2.0) {
         const double ahead = std::min(0.5 * remaining,
                                       std::max(1.0, 2.0 * lat + 1.5 * start.velocity_mps.norm()));
@@ -757,36 +827,64 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
         v_j = std::clamp(h01.dot(start.velocity_mps), 0.0, 0.8 * limits_.max_speed_mps);
       } else {
         target = waypoints[1];
-        first_src = 1;
-        next = 2;
+        to_w1 = true;
       }
       const Vec3 v_t = v_j * h01;
-      auto ok = [&](double T) {
+      auto join_ok = [&](double T) {
         lateral_primitive(start, target, v_t, T, &lateral_);
         lateral_.dir = h01;
-        return verify_uniform(lateral_, disturbance, c, 48);
+        return verify_primitive(lateral_, disturbance, c);
       };
-      double hi = -1.0, T = 1.0;
-      for (int i = 0; i < 12; ++i, T *= 2.0)
-        if (ok(T)) {
-          hi = T;
-          break;
+      const Vec3 v0 = start.velocity_mps, a0 = start.acceleration_mps2;
+      // Heading reference of the stop: the start velocity's horizontal direction.
+      // A steep start velocity (zero side-slip would put e_v along the thrust) stops
+      // in vertical-flight mode instead: roll/pitch from the thrust, yaw held.
+      const double cos_cone = std::cos(options_.vertical_cone_rad);
+      const Vec3 v0h(v0.x(), v0.y(), 0.0);
+      const bool steep_v0 = v0.norm() > 1e-3 && std::abs(v0.z()) > cos_cone * v0.norm();
+      const bool steep_leg = std::abs(h01.z()) > cos_cone;
+      // Slower than 0.5 m/s the stop holds the start yaw as well: turning the heading
+      // round with a velocity that reverses near rest would need an unbounded yaw rate.
+      const bool hold_yaw = steep_v0 || v0.norm() < 0.5;
+      const Vec3 stop_dir = !hold_yaw && v0h.norm() > 1e-3 ? Vec3(v0h.normalized())
+                                                          : horizontal_heading(start.yaw_rad);
+      auto stop_ok = [&](double T) {
+        // The quintic to rest with free end position has velocity
+        // (1 - tau)^3 (v0 (1 + 3 tau) + a0 T tau): single-signed along v0 + tau (3 v0 + a0 T),
+        // ending along 4 v0 + a0 T, which is the heading reference near rest.
+        const Vec3 p_stop = start.position_m + T * (0.4 * v0 + (T / 20.0) * a0);
+        lateral_primitive(start, p_stop, Vec3::Zero(), T, &lateral_);
+        Vec3 end_dir = 4.0 * v0 + T * a0;
+        end_dir.z() = 0.0;
+        lateral_.dir = end_dir.norm() > 1e-6 ? Vec3(end_dir.normalized()) : stop_dir;
+        if (hold_yaw) {
+          lateral_.dir = stop_dir;
+          lateral_.heading = HeadingMode::kYawProfile;
+          lateral_.yaw0_rad = yaw_of(stop_dir);
+          return verify_uniform(lateral_, disturbance, c, 160);
         }
-      if (hi < 0.0)
+        return verify_primitive(lateral_, disturbance, c);
+      };
+      const bool joined = !steep_v0 && !steep_leg && min_time(join_ok, options_.time_tolerance);
+      if (joined) {
+        first = target;
+        first_speed = v_j;
+        if (to_w1) {
+          first_src = 1;
+          next = 2;
+        }
+      } else if (min_time(stop_ok, options_.time_tolerance)) {
+        first = lateral_.end_m;
+        first_speed = 0.0;
+        if ((first - waypoints[1]).norm() < 1e-6) {
+          first_src = 1;
+          next = 2;
+        }
+      } else {
         return Status::make(StatusCode::kInfeasible,
                             "replanning: no feasible primitive from the start state to the route");
-      double lo = 0.5 * hi;
-      for (int i = 0; i < 40 && (hi - lo) > options_.time_tolerance * hi; ++i) {
-        const double mid = 0.5 * (lo + hi);
-        if (ok(mid))
-          hi = mid;
-        else
-          lo = mid;
       }
-      ok(hi);
       has_lateral_ = true;
-      first = target;
-      first_speed = v_j;
     }
   }
 
@@ -975,8 +1073,8 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
     j.kind = nodes_[0].source >= 0 ? WaypointKind::kOriginal : WaypointKind::kJoin;
     j.source_index = nodes_[0].source;
     out->push_passed(j);
-  } else if (start_moving_) {
-    prev_ev = legs_[0].h;
+  } else if (start_moving_ && K > 1) {
+    prev_ev = legs_[0].vertical ? horizontal_heading(start_yaw_) : legs_[0].h;
   }
   Vec3 entry = nodes_[0].p;
   double v_entry = speed_[0];

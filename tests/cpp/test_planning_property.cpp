@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <memory>
 #include <random>
@@ -98,33 +99,48 @@ Route random_route(std::mt19937_64& rng) {
 
 double rotation_distance(const Quat& a, const Quat& b) { return a.angularDistance(b); }
 
-}  // namespace
-
-TEST(PlannerProperty, RandomRoutesHoldAllInvariants) {
-  const int routes = route_count();
-  std::mt19937_64 rng(20240611);
+// moving: the start is a random moving, off-track state near the first waypoint
+// (replanning); the trajectory must start exactly at it.
+void run_property(bool moving, int routes, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unif(0.0, 1.0);
   auto traj = std::make_unique<Trajectory>();
   int planned = 0, infeasible = 0;
   double worst_thrust = 0, worst_tilt = 0, worst_rate = 0, worst_pass = 0, worst_slip = 0;
   double worst_dp = 0, worst_dv = 0, worst_da = 0, worst_datt = 0;
-  double plan_time = 0.0;
+  double plan_time = 0.0, worst_start = 0.0;
   std::string worst_rate_where = "none";
   for (int r = 0; r < routes; ++r) {
     const Route route = random_route(rng);
     Planner planner(route.limits);
-    const StartState st = StartState::at_rest(route.w[0], 0.0);
+    StartState st = StartState::at_rest(route.w[0], 0.0);
+    if (moving) {
+      st.position_m += 3.0 * unif(rng) * random_unit(rng);
+      st.velocity_mps = 5.0 * unif(rng) * random_unit(rng);
+      st.acceleration_mps2 = 2.0 * unif(rng) * random_unit(rng);
+      st.velocity_mps.z() *= 0.3;
+      st.acceleration_mps2.z() *= 0.3;
+    }
     const auto t0 = std::chrono::steady_clock::now();
     const Status s = planner.plan(route.w.data(), static_cast<int>(route.w.size()), st, route.d,
                                   nullptr, traj.get());
     plan_time += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!s.is_ok()) {
       ASSERT_EQ(s.code(), StatusCode::kInfeasible) << "route " << r << ": " << s.message();
+      if (infeasible < 5 && std::getenv("UF_DEBUG")) std::printf("infeasible %d: %s\n", r, s.message());
       ++infeasible;
       continue;
     }
     ++planned;
     const PlannerLimits& l = route.limits;
     const Trajectory& tr = *traj;
+    {
+      TrajectorySample q0;
+      tr.sample(0.0, &q0);
+      worst_start = std::max({worst_start, (q0.position_m - st.position_m).norm(),
+                              (q0.velocity_mps - st.velocity_mps).norm(),
+                              (q0.acceleration_mps2 - st.acceleration_mps2).norm()});
+    }
     ASSERT_TRUE(std::isfinite(tr.duration()));
     // Dense samples: uniform plus points inside every segment.
     std::vector<double> times;
@@ -190,8 +206,9 @@ TEST(PlannerProperty, RandomRoutesHoldAllInvariants) {
       worst_datt = std::max(worst_datt, rotation_distance(sa.attitude, sb.attitude));
     }
   }
-  std::printf("[property] routes %d planned %d infeasible %d, mean plan %.1f us\n", routes, planned,
-              infeasible, 1e6 * plan_time / routes);
+  std::printf("[property%s] routes %d planned %d infeasible %d, mean plan %.1f us, start error %.1e\n",
+              moving ? " moving start" : "", routes, planned, infeasible, 1e6 * plan_time / routes,
+              worst_start);
   std::printf("[property] worst: thrust %.2e tilt %.2e rate %.2e (relative excess), pass %.2e m, "
               "slip %.2e, junction dp %.2e dv %.2e da %.2e datt %.2e\n",
               worst_thrust, worst_tilt, worst_rate, worst_pass, worst_slip, worst_dp, worst_dv,
@@ -205,5 +222,15 @@ TEST(PlannerProperty, RandomRoutesHoldAllInvariants) {
   EXPECT_LE(worst_dv, 1e-6);
   EXPECT_LE(worst_da, 1e-6);
   EXPECT_LE(worst_datt, 1e-6);
+  EXPECT_LE(worst_start, 1e-6);
   EXPECT_LE(infeasible, routes / 50) << "more than 2 % of the random routes were infeasible";
+}
+
+}  // namespace
+
+TEST(PlannerProperty, RandomRoutesHoldAllInvariants) { run_property(false, route_count(), 20240611); }
+
+// Replanning: a tenth as many routes, each from a random moving, off-track start.
+TEST(PlannerProperty, RandomReplanningStartsHoldAllInvariants) {
+  run_property(true, std::max(1, route_count() / 10), 777);
 }
