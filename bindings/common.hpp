@@ -40,5 +40,6 @@ void init_allocation(py::module_& m);
 void init_environment(py::module_& m);
 void init_power(py::module_& m);
 void init_control(py::module_& m);
+void init_planning(py::module_& m);
 
 }  // namespace urbanflight::bindings

@@ -21,8 +21,9 @@ from ._core import (
     NumericalError,
     VehicleParams,
 )
-from . import control, io, power, rotation, vehicles, wind
+from . import control, io, planning, power, rotation, vehicles, wind
 from .control import TrackingResult, track
+from .planning import DisturbanceEstimate, PlannerLimits, StartState, Trajectory, plan
 from .power import required_power
 from .wind import City
 
@@ -53,4 +54,10 @@ __all__ = [
     "control",
     "track",
     "TrackingResult",
+    "planning",
+    "plan",
+    "Trajectory",
+    "PlannerLimits",
+    "StartState",
+    "DisturbanceEstimate",
 ]
