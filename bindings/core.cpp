@@ -1,6 +1,7 @@
 #include <cmath>
 
 #include "common.hpp"
+#include "urbanflight/core/disturbance.hpp"
 #include "urbanflight/core/rotation.hpp"
 
 namespace urbanflight::bindings {
@@ -103,6 +104,43 @@ void init_core(py::module_& m) {
 
   m.attr("GRAVITY") = kGravity;
   m.attr("MAX_ROTORS") = 12;
+
+  // The estimate that the estimator produces and the planner and power model consume.
+  py::class_<DisturbanceEstimate>(m, "DisturbanceEstimate",
+                                  "Drag/wind estimate with first derivatives, extrapolated linearly "
+                                  "in forward time (Remark IV.1); ENU, mass-normalised drag")
+      .def(py::init([](double time_s, py::object drag, py::object drag_rate, py::object wind,
+                       py::object wind_rate, py::object omega, py::object omega_rate) {
+             auto v = [](const py::object& o, const char* f) {
+               return o.is_none() ? Vec3(Vec3::Zero()) : to_vec3(o, f);
+             };
+             DisturbanceEstimate d;
+             d.time_s = time_s;
+             d.drag_accel_mps2 = v(drag, "drag_accel_mps2");
+             d.drag_accel_rate_mps3 = v(drag_rate, "drag_accel_rate_mps3");
+             d.wind_mps = v(wind, "wind_mps");
+             d.wind_rate_mps2 = v(wind_rate, "wind_rate_mps2");
+             d.air_angular_velocity_radps = v(omega, "air_angular_velocity_radps");
+             d.air_angular_velocity_rate_radps2 = v(omega_rate, "air_angular_velocity_rate_radps2");
+             check(d.validate());
+             return d;
+           }),
+           py::arg("time_s") = 0.0, py::arg("drag_accel_mps2") = py::none(),
+           py::arg("drag_accel_rate_mps3") = py::none(), py::arg("wind_mps") = py::none(),
+           py::arg("wind_rate_mps2") = py::none(), py::arg("air_angular_velocity_radps") = py::none(),
+           py::arg("air_angular_velocity_rate_radps2") = py::none())
+      .def_readwrite("time_s", &DisturbanceEstimate::time_s)
+      .def_readwrite("drag_accel_mps2", &DisturbanceEstimate::drag_accel_mps2)
+      .def_readwrite("drag_accel_rate_mps3", &DisturbanceEstimate::drag_accel_rate_mps3)
+      .def_readwrite("wind_mps", &DisturbanceEstimate::wind_mps)
+      .def_readwrite("wind_rate_mps2", &DisturbanceEstimate::wind_rate_mps2)
+      .def_readwrite("air_angular_velocity_radps", &DisturbanceEstimate::air_angular_velocity_radps)
+      .def_readwrite("air_angular_velocity_rate_radps2",
+                     &DisturbanceEstimate::air_angular_velocity_rate_radps2)
+      .def("drag_accel_at", &DisturbanceEstimate::drag_accel_at, py::arg("tau_s"))
+      .def("wind_at", &DisturbanceEstimate::wind_at, py::arg("tau_s"))
+      .def("air_angular_velocity_at", &DisturbanceEstimate::air_angular_velocity_at, py::arg("tau_s"))
+      .def("validate", [](const DisturbanceEstimate& d) { check(d.validate()); });
 
   auto rot = m.def_submodule("rotation", "Attitude conversions (ENU world, FLU body, ZYX Euler)");
   rot.def("rotation_from_euler", [](py::handle e) { return rotation_from_euler(to_vec3(e, "euler")); },

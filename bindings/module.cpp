@@ -8,7 +8,7 @@ PYBIND11_MODULE(_core, m) {
   urbanflight::bindings::init_dynamics(m);
   urbanflight::bindings::init_allocation(m);
   urbanflight::bindings::init_environment(m);
-  urbanflight::bindings::init_planning(m);  // binds DisturbanceEstimate; before power
+  urbanflight::bindings::init_planning(m);
   urbanflight::bindings::init_power(m);
   urbanflight::bindings::init_control(m);
 }

@@ -137,20 +137,6 @@ py::list waypoints_list(const PyTrajectory& tr, bool skipped) {
 }  // namespace
 
 void init_planning(py::module_& m) {
-  py::class_<DisturbanceEstimate>(m, "DisturbanceEstimate",
-                                  "Drag/wind estimate with first derivatives, extrapolated linearly "
-                                  "in forward time (Remark IV.1); ENU, mass-normalised drag")
-      .def(py::init<>())
-      .def_readwrite("time_s", &DisturbanceEstimate::time_s)
-      .def_readwrite("drag_accel_mps2", &DisturbanceEstimate::drag_accel_mps2)
-      .def_readwrite("drag_accel_rate_mps3", &DisturbanceEstimate::drag_accel_rate_mps3)
-      .def_readwrite("wind_mps", &DisturbanceEstimate::wind_mps)
-      .def_readwrite("wind_rate_mps2", &DisturbanceEstimate::wind_rate_mps2)
-      .def_readwrite("air_angular_velocity_radps", &DisturbanceEstimate::air_angular_velocity_radps)
-      .def_readwrite("air_angular_velocity_rate_radps2",
-                     &DisturbanceEstimate::air_angular_velocity_rate_radps2)
-      .def("validate", [](const DisturbanceEstimate& d) { check(d.validate()); });
-
   auto pl = m.def_submodule("planning", "Trajectory planner (docs/planner.md)");
   py::class_<PlannerLimits>(pl, "PlannerLimits", "Planner limits (units in the names)")
       .def(py::init<>())

@@ -20,46 +20,11 @@ static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed dou
 
 using CArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
-// The planner may bind DisturbanceEstimate too; whoever comes first owns it.
-void bind_disturbance_if_absent(py::module_& m) {
-  if (py::hasattr(m, "DisturbanceEstimate")) return;
-  if (py::detail::get_type_info(typeid(DisturbanceEstimate)) != nullptr) return;
-  py::class_<DisturbanceEstimate>(
-      m, "DisturbanceEstimate",
-      "Drag/wind estimate with rates, extrapolated linearly in forward time (Remark IV.1)")
-      .def(py::init([](double time_s, const Vec3& drag, const Vec3& drag_rate, const Vec3& wind,
-                       const Vec3& wind_rate) {
-             DisturbanceEstimate d;
-             d.time_s = time_s;
-             d.drag_accel_mps2 = drag;
-             d.drag_accel_rate_mps3 = drag_rate;
-             d.wind_mps = wind;
-             d.wind_rate_mps2 = wind_rate;
-             check(d.validate());
-             return d;
-           }),
-           py::arg("time_s") = 0.0, py::arg("drag_accel_mps2") = Vec3::Zero(),
-           py::arg("drag_accel_rate_mps3") = Vec3::Zero(), py::arg("wind_mps") = Vec3::Zero(),
-           py::arg("wind_rate_mps2") = Vec3::Zero())
-      .def_readwrite("time_s", &DisturbanceEstimate::time_s)
-      .def_readwrite("drag_accel_mps2", &DisturbanceEstimate::drag_accel_mps2)
-      .def_readwrite("drag_accel_rate_mps3", &DisturbanceEstimate::drag_accel_rate_mps3)
-      .def_readwrite("wind_mps", &DisturbanceEstimate::wind_mps)
-      .def_readwrite("wind_rate_mps2", &DisturbanceEstimate::wind_rate_mps2)
-      .def_readwrite("air_angular_velocity_radps", &DisturbanceEstimate::air_angular_velocity_radps)
-      .def_readwrite("air_angular_velocity_rate_radps2",
-                     &DisturbanceEstimate::air_angular_velocity_rate_radps2)
-      .def("drag_accel_at", &DisturbanceEstimate::drag_accel_at, py::arg("tau_s"))
-      .def("wind_at", &DisturbanceEstimate::wind_at, py::arg("tau_s"))
-      .def("validate", [](const DisturbanceEstimate& d) { check(d.validate()); });
-}
-
 const Vec3* as_vec3(const CArray& a) { return reinterpret_cast<const Vec3*>(a.data()); }
 
 }  // namespace
 
 void init_power(py::module_& m) {
-  bind_disturbance_if_absent(m);
   auto p = m.def_submodule("power", "Required power, induced velocity and battery (docs/power.md)");
 
   py::list names;
