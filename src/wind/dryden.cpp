@@ -159,6 +159,19 @@ void DrydenWind::advance(double t_s, const Vec3& position_m, const Vec3& observe
   const std::int64_t k_hi = k_lo + 1;
   const std::int64_t oldest = std::max<std::int64_t>(0, latest_ - static_cast<std::int64_t>(kHistory) + 1);
   if (k_lo < oldest) reset();  // replay: same seed, deterministic in t
+  if (k_hi - latest_ > kMaxCatchUpSteps) {
+    // Far ahead (a query minutes or hours later): the state has long forgotten
+    // its past (correlation times are seconds), so restart from a fresh
+    // stationary draw just before t instead of stepping through every sample.
+    // Still deterministic for a given query history; bounds the work per call.
+    z_u_ = rng_.normal();
+    z_v_[0] = rng_.normal();
+    z_v_[1] = rng_.normal();
+    z_w_[0] = rng_.normal();
+    z_w_[1] = rng_.normal();
+    latest_ = k_hi - static_cast<std::int64_t>(kHistory);
+    history_[static_cast<std::size_t>(latest_) % kHistory] = gust_from_state();
+  }
   while (latest_ < k_hi) step();
 }
 

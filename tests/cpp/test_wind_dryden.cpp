@@ -139,3 +139,28 @@ TEST(Dryden, InvalidParamsNameTheField) {
 }
 
 }  // namespace urbanflight
+
+namespace urbanflight {
+
+TEST(DrydenWind, FarFutureQueryIsBoundedAndStationary) {
+  // A query hours ahead must not step through every 1 ms sample (it would take
+  // minutes); it restarts stationary just before t. Its statistics stay right.
+  DrydenWind d;
+  DrydenParams p;
+  p.mean_wind_mps = Vec3(5.0, 0.0, 0.0);
+  ASSERT_TRUE(d.configure(p).is_ok());
+  double sum2 = 0.0;
+  const int n = 400;
+  for (int k = 1; k <= n; ++k) {
+    const double t = 1.0e5 * k;  // 28 h apart: independent draws
+    d.advance(t, Vec3::Zero(), Vec3::Zero());
+    const Vec3 g = d.sample(t, Vec3::Zero()).velocity_mps;
+    ASSERT_TRUE(g.allFinite());
+    sum2 += g.x() * g.x();
+    EXPECT_LE(d.latest_index(), static_cast<std::int64_t>(std::floor(t / p.dt_s)) + 1);
+  }
+  // sigma_u within 15 % from 400 independent samples (chi-square, 3 sigma).
+  EXPECT_NEAR(std::sqrt(sum2 / n), d.sigma_mps().x(), 0.15 * d.sigma_mps().x());
+}
+
+}  // namespace urbanflight

@@ -43,6 +43,9 @@ class DrydenWind final : public WindField {
  public:
   // Samples kept for interpolation; a query older than this replays from t = 0.
   static constexpr std::size_t kHistory = 2048;
+  // advance() steps at most this many samples per call; beyond it restarts
+  // stationary just before the query time (the process has forgotten its past).
+  static constexpr std::int64_t kMaxCatchUpSteps = std::int64_t(1) << 20;
 
   DrydenWind();  // default params
   Status configure(const DrydenParams& params);
