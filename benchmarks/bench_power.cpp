@@ -1,10 +1,13 @@
 // Power profile of 10 000 samples along a rest-to-rest move in wind (issue 4 target:
-// median <= 0.5 ms). Prints the median over repeated runs.
+// median <= 0.5 ms). Prints one JSON line (bench_common.hpp) with the median over
+// repeated runs; the human-readable summary goes to stderr.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
 
+#include "bench_common.hpp"
 #include "urbanflight/power/power_model.hpp"
 #include "urbanflight/vehicle/presets.hpp"
 
@@ -44,8 +47,13 @@ int main(int argc, char** argv) {
     ms[r] = std::chrono::duration<double, std::milli>(t1 - t0).count();
   }
   std::sort(ms.begin(), ms.end());
-  std::printf("bench_power: power_profile n=%d  median %.4f ms  (min %.4f, p90 %.4f)  "
-              "energy %.4f Wh\n",
-              n, ms[reps / 2], ms[0], ms[reps * 9 / 10], sum.energy_wh);
+  std::fprintf(stderr,
+               "bench_power: power_profile n=%d  median %.4f ms  (min %.4f, p90 %.4f)  "
+               "energy %.4f Wh\n",
+               n, ms[reps / 2], ms[0], ms[reps * 9 / 10], sum.energy_wh);
+  char note[160];
+  std::snprintf(note, sizeof note, "10 000 samples of an 80 m quintic move in wind; energy %.4f Wh",
+                sum.energy_wh);
+  bench::report("power.profile_10k_samples", ms[reps / 2] * 1e6, 0.5e6, note);
   return 0;
 }

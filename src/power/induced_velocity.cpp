@@ -67,6 +67,18 @@ double bracketed_root(double lo, double hi, double start, double mx2, double mz)
   return lam;
 }
 
+// Start of the Newton iterations near hover inflow: the exact root at mu_z = 0,
+// lambda_0^2 = 2 / (mu_x^2 + sqrt(mu_x^4 + 4)) (Glauert with purely edgewise flow), moved
+// to first order in mu_z by implicit differentiation of (26) at mu_z = 0:
+// d lambda / d mu_z = -lambda_0^2 / (mu_x^2 + 2 lambda_0^2). Its error is O(mu_z^2), so
+// two or three Newton steps reach the 1e-8 step criterion where ~5-8 were needed from
+// the upper bound.
+inline double glauert_guess(double mx2, double mu_z) noexcept {
+  const double l2 = 2.0 / (mx2 + std::sqrt(mx2 * mx2 + 4.0));
+  const double l0 = std::sqrt(l2);
+  return l0 - mu_z * l2 / (mx2 + 2.0 * l2);
+}
+
 }  // namespace
 
 const char* to_string(RotorRegime r) noexcept {
@@ -80,10 +92,11 @@ const char* to_string(RotorRegime r) noexcept {
 
 double momentum_root(double mu_x, double mu_z) noexcept {
   // Far from hover the root is 1/|mu| to relative order |mu|^-3. (sqrt, not hypot: it
-  // is several times faster, and an overflow to inf still gives the right limit 0.)
-  const double m = std::sqrt(mu_x * mu_x + mu_z * mu_z);
-  if (m > 1e6) return 1.0 / m;
+  // is several times faster, and an overflow to inf still gives the right limit 0.
+  // |mu| itself is only needed there and for the climb bound 1/|mu| when |mu| > 1.)
   const double mx2 = mu_x * mu_x;
+  const double m2 = mx2 + mu_z * mu_z;
+  if (m2 > 1e12) return 1.0 / std::sqrt(m2);
   if (mu_z >= 0.0) {
     // f is increasing and convex on lambda > 0. Bounds: the axial root lambda_a (edgewise
     // flow only lowers inflow, f(lambda_a) = lambda_a^2 mu_x^2 >= 0) and 1/|mu|
@@ -93,11 +106,17 @@ double momentum_root(double mu_x, double mu_z) noexcept {
     const double h = 0.5 * mu_z;
     const double lam_axial = h > 1e150 ? 1.0 / mu_z : 1.0 / (h + std::sqrt(h * h + 1.0));
     if (mu_x == 0.0) return lam_axial;
-    double lam = (m > 1.0) ? std::min(lam_axial, 1.0 / m) : lam_axial;
+    const double upper = (m2 > 1.0) ? std::min(lam_axial, 1.0 / std::sqrt(m2)) : lam_axial;
+    // Near hover the first-order Glauert start is within O(mu_z^2) of the root; a start
+    // below the root is fine too (the first Newton step of a convex increasing f lands
+    // above it), and no iterate is allowed above the upper bound.
+    const double guess = glauert_guess(mx2, mu_z);
+    double lam = (guess > 0.0 && guess < upper) ? guess : upper;
     for (int it = 0; it < 100; ++it) {
       const double step = quartic(lam, mx2, mu_z) / quartic_slope(lam, mx2, mu_z);
-      const double next = lam - step;
+      double next = lam - step;
       if (!(next > 0.0)) { lam *= 0.5; continue; }
+      if (next > upper) next = upper;
       lam = next;
       if (std::abs(step) <= 1e-8 * lam) break;
     }
@@ -127,8 +146,10 @@ double momentum_root(double mu_x, double mu_z) noexcept {
     }
   }
   if (lo >= hi) return hi;
-  // Start from the hover inflow reduced by edgewise flow, good at small |mu_z|.
-  const double guess = edgewise_factor(mu_x);
+  // Start from the hover inflow reduced by edgewise flow and moved to first order in
+  // mu_z (glauert_guess), good at small |mu_z|; else from the plain edgewise value.
+  double guess = glauert_guess(mx2, mu_z);
+  if (!(guess > lo && guess < hi)) guess = edgewise_factor(mu_x);
   return bracketed_root(lo, hi, (guess > lo && guess < hi) ? guess : hi, mx2, mu_z);
 }
 

@@ -16,8 +16,7 @@ Status in_unit_interval(const char* field, double v) noexcept {
 struct Context {
   double mass_kg;
   double inv_rotor_count;
-  double rho_kgm3;
-  double disc_area_m2;  // mean over the rotors
+  double inv_sqrt_2_rho_area;  // v_h = sqrt(T) / sqrt(2 rho A), A the mean disc area
   double inv_fm;
   double inv_eta;
   double profile_power_w;
@@ -31,36 +30,57 @@ double mean_disc_area_m2(const VehicleParams& v) noexcept {
 }
 
 Context make_context(const VehicleParams& v, const PowerModel& m) noexcept {
-  return Context{v.mass_kg,           1.0 / v.rotor_count,     m.air_density_kgm3,
-                 mean_disc_area_m2(v), 1.0 / m.figure_of_merit, 1.0 / m.motor_efficiency,
-                 m.profile_power_w,   m.avionics_power_w};
+  const double area = mean_disc_area_m2(v);
+  return Context{v.mass_kg,
+                 1.0 / v.rotor_count,
+                 1.0 / std::sqrt(2.0 * m.air_density_kgm3 * area),
+                 1.0 / m.figure_of_merit,
+                 1.0 / m.motor_efficiency,
+                 m.profile_power_w,
+                 m.avionics_power_w};
 }
 
 inline PowerSample sample(const Context& c, const DisturbanceEstimate& d, double tau_s,
                           const Vec3& v, const Vec3& a) noexcept {
   PowerSample s;
   // Eq. (23) corrected (ERRATA 10): s_v_hat is an acceleration, so it is scaled by m.
-  const Vec3 thrust = c.mass_kg * (a - gravity_enu() - d.drag_accel_at(tau_s));
-  const Vec3 va = v - d.wind_at(tau_s);
+  const double dt = tau_s - d.time_s;
+  const Vec3 thrust =
+      c.mass_kg * (a - gravity_enu() - d.drag_accel_mps2 - dt * d.drag_accel_rate_mps3);
+  const Vec3 va = v - d.wind_mps - dt * d.wind_rate_mps2;
   const double t_norm = thrust.norm();
   const double v_norm = va.norm();
   // Eq. (27): the thrust direction at the same forward time tau.
   double sin_alpha = 0.0;
-  if (t_norm > 0.0 && v_norm > 0.0)
-    sin_alpha = std::clamp((thrust / t_norm).dot(va / v_norm), -1.0, 1.0);
-  const InducedVelocity iv = induced_velocity_unchecked(t_norm * c.inv_rotor_count, v_norm,
-                                                        sin_alpha, c.rho_kgm3, c.disc_area_m2);
+  const double tv = thrust.dot(va);
+  if (t_norm > 0.0 && v_norm > 0.0) sin_alpha = std::clamp(tv / (t_norm * v_norm), -1.0, 1.0);
+  // Induced velocity of the mean rotor (induced_velocity_unchecked with v_h's constant
+  // factor hoisted into the context).
+  double vi = 0.0;
+  RotorRegime regime = RotorRegime::kNormal;
+  const double t_rotor = t_norm * c.inv_rotor_count;
+  if (t_rotor > 0.0) {
+    const double vh = std::sqrt(t_rotor) * c.inv_sqrt_2_rho_area;
+    if (vh > 0.0) {
+      const double cos_alpha = std::sqrt(std::max(0.0, (1.0 - sin_alpha) * (1.0 + sin_alpha)));
+      const double inv_vh = 1.0 / vh;
+      const InducedVelocityResult n =
+          induced_velocity_normalized(v_norm * cos_alpha * inv_vh, v_norm * sin_alpha * inv_vh);
+      vi = n.lambda * vh;
+      regime = n.regime;
+    }
+  }
   // Eq. (28): climb/parasitic power plus induced power, summed over the rotors.
-  const double ideal = thrust.dot(va) + t_norm * iv.induced_velocity_mps;
+  const double ideal = tv + t_norm * vi;
   s.ideal_power_w = ideal;
   // ERRATA 12: battery power. No regeneration: negative ideal power (windmilling) draws nothing.
   s.electrical_power_w =
       (std::max(ideal, 0.0) * c.inv_fm + c.profile_power_w) * c.inv_eta + c.avionics_power_w;
   s.thrust_n = t_norm;
-  s.induced_velocity_mps = iv.induced_velocity_mps;
+  s.induced_velocity_mps = vi;
   s.airspeed_mps = v_norm;
   s.sin_alpha = sin_alpha;
-  s.regime = iv.regime;
+  s.regime = regime;
   return s;
 }
 
@@ -130,7 +150,17 @@ Status power_profile(const VehicleParams& vehicle, const PowerModel& model,
   URBANFLIGHT_RETURN_IF_ERROR(vehicle.validate());
   URBANFLIGHT_RETURN_IF_ERROR(model.validate());
   URBANFLIGHT_RETURN_IF_ERROR(disturbance.validate());
+  // Fast screen: x - x is 0 for finite x and NaN otherwise, so one comparison per sample
+  // covers its seven inputs; the field-by-field loop below runs only to name a bad one.
+  bool all_ok = true;
   for (int k = 0; k < n; ++k) {
+    const Vec3& v = velocity_mps[k];
+    const Vec3& a = acceleration_mps2[k];
+    const double z = (tau_s[k] - tau_s[k]) + (v.x() - v.x()) + (v.y() - v.y()) + (v.z() - v.z()) +
+                     (a.x() - a.x()) + (a.y() - a.y()) + (a.z() - a.z());
+    all_ok &= (z == 0.0) & (k == 0 || tau_s[k] >= tau_s[k - 1]);
+  }
+  for (int k = 0; !all_ok && k < n; ++k) {
     if (!std::isfinite(tau_s[k]))
       return Status::make(StatusCode::kInvalidInput, "time_s[%d] = %g: must be finite", k, tau_s[k]);
     if (k > 0 && tau_s[k] < tau_s[k - 1])
