@@ -30,6 +30,12 @@ inline void report(const char* name, double median_ns_value, double goal_ns, con
               median_ns_value, goal_ns, note);
 }
 
+// A row without a goal (shown as a reference value).
+inline void report_reference(const char* name, double median_ns_value, const char* note = "") {
+  std::printf("{\"name\": \"%s\", \"median_ns\": %.2f, \"note\": \"%s\"}\n", name, median_ns_value,
+              note);
+}
+
 // Keeps the optimiser from discarding a value.
 template <class T>
 inline void do_not_optimize(const T& value) {

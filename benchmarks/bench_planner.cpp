@@ -1,5 +1,6 @@
-// Planner benchmarks: medians of simple chrono loops, printed to stdout.
-//   bench_planner [--json]
+// Planner benchmarks: medians of simple chrono loops, one bench_common JSON line per
+// benchmark on stdout (collected by benchmarks/run.py), a readable summary on stderr.
+//   bench_planner
 // 1. one straight segment with its minimum-time search and feasibility checks
 // 2. a 10-waypoint urban route with turns planned from scratch
 // 3. sampling 10 000 points
@@ -7,10 +8,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <memory>
 #include <vector>
 
+#include "bench_common.hpp"
 #include "urbanflight/planning/planner.hpp"
 #include "urbanflight/vehicle/presets.hpp"
 
@@ -36,8 +37,7 @@ volatile double g_sink = 0.0;
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  const bool json = argc > 1 && std::strcmp(argv[1], "--json") == 0;
+int main() {
   const PlannerLimits lim = PlannerLimits::from_vehicle(presets::s1000(9.5));
   DisturbanceEstimate dist;
   dist.drag_accel_mps2 = Vec3(0.4, -0.2, 0.0);
@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
   const StartState st = StartState::at_rest(route[0], 0.0);
   Status s = planner.plan(route, 10, st, dist, nullptr, traj.get());
   if (!s.is_ok()) {
-    std::printf("route failed: %s\n", s.message());
+    std::fprintf(stderr, "route failed: %s\n", s.message());
     return 1;
   }
   int turns = 0;
@@ -100,18 +100,26 @@ int main(int argc, char** argv) {
   p50q.plan_straight(Vec3::Zero(), Vec3::UnitX(), 50.0, 0, 0, 0, 0, DisturbanceEstimate{}, &seg);
   const double t50q = seg.duration();
 
-  if (json) {
-    std::printf(
-        "{\"straight_us\": %.4f, \"straight_quintic_us\": %.4f, \"route10_us\": %.3f, "
-        "\"route10_turns\": %d, \"route10_duration_s\": %.4f, \"sample10k_us\": %.2f, "
-        "\"move50_s\": %.5f, \"move50_quintic_s\": %.5f}\n",
-        straight_us, straight_q_us, route_us, turns, traj->duration(), sample_us, t50, t50q);
-  } else {
-    std::printf("straight segment (S-curve + quintic candidates): median %.3f us\n", straight_us);
-    std::printf("straight segment (quintic only, the paper):       median %.3f us\n", straight_q_us);
-    std::printf("10-waypoint route (%d turns, %.2f s): median %.2f us\n", turns, traj->duration(), route_us);
-    std::printf("sampling 10 000 points: median %.1f us\n", sample_us);
-    std::printf("50 m rest-to-rest v10 a5 j20: %.4f s (quintic only %.4f s; ruckig 7.25 s)\n", t50, t50q);
-  }
+  using bench::report;
+  using bench::report_reference;
+  char note[200];
+  report("planner.straight_segment_20m", straight_us * 1e3, 1e3,
+         "20 m rest to rest, S1000, drag + vorticity: min-time search (S-curve + quintic candidates) and checks");
+  report_reference("planner.straight_segment_20m_quintic_only", straight_q_us * 1e3,
+                   "the paper's single quintic: bisection on T with sampled checks");
+  std::snprintf(note, sizeof note, "10 waypoints, %d turns, %.2f s trajectory, from scratch", turns,
+                traj->duration());
+  report("planner.route10_from_scratch", route_us * 1e3, 50e3, note);
+  report("planner.sample_10k_points", sample_us * 1e3, 1e6, "Trajectory::sample over 10 000 sorted times");
+  std::snprintf(note, sizeof note,
+                "50 m rest to rest v10 a5 j20: %.4f s (single quintic %.4f s; ruckig 7.25 s); value is the duration",
+                t50, t50q);
+  report_reference("planner.move50_duration", t50 * 1e9, note);
+  std::fprintf(stderr, "straight segment (S-curve + quintic candidates): median %.3f us\n", straight_us);
+  std::fprintf(stderr, "straight segment (quintic only, the paper):       median %.3f us\n", straight_q_us);
+  std::fprintf(stderr, "10-waypoint route (%d turns, %.2f s): median %.2f us\n", turns, traj->duration(),
+               route_us);
+  std::fprintf(stderr, "sampling 10 000 points: median %.1f us\n", sample_us);
+  std::fprintf(stderr, "50 m rest-to-rest v10 a5 j20: %.4f s (quintic only %.4f s; ruckig 7.25 s)\n", t50, t50q);
   return static_cast<int>(g_sink * 0.0);
 }

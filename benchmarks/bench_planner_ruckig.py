@@ -3,7 +3,8 @@
     .venv/bin/pip install ruckig
     .venv/bin/python benchmarks/bench_planner_ruckig.py [path/to/bench_planner]
 
-Prints ruckig's solve time (1-DoF and 3-DoF, from Python), the 50 m rest-to-rest
+Prints JSON lines on stdout (name, median_ns, goal_ns or goal_ratio, peer, peer_ns, ratio)
+for benchmarks/run.py, and a readable summary on stderr: ruckig's solve time (1-DoF and 3-DoF, from Python), the 50 m rest-to-rest
 durations (ruckig vs ours vs the paper's single quintic) and their ratio, the
 Python overhead of urbanflight.plan() against the C++ median (when the C++
 benchmark binary is given or found in build/bench), and sampling cost.
@@ -18,6 +19,16 @@ import time
 import numpy as np
 
 import urbanflight as uf
+
+
+def log(*args):
+    print(*args, file=sys.stderr)
+
+
+def row(name, median_ns, note="", **extra):
+    r = {"name": name, "median_ns": median_ns, "note": note}
+    r.update(extra)
+    print(json.dumps(r))
 
 
 def median_time(fn, reps=2001, inner=1):
@@ -59,7 +70,7 @@ def main():
         have_ruckig = True
     except ImportError:
         have_ruckig = False
-        print("ruckig not installed (.venv/bin/pip install ruckig): ruckig columns skipped")
+        log("ruckig not installed (.venv/bin/pip install ruckig): ruckig columns skipped")
 
     # Our planner on the 50 m move with equivalent limits (generous vehicle, kinematic caps).
     limits = {"max_thrust_mps2": 40.0, "max_tilt_rad": np.radians(80.0), "max_body_rate_radps": 20.0,
@@ -72,11 +83,11 @@ def main():
         dur1, solve1 = ruckig_case(1, [50.0])
         dur3, solve3 = ruckig_case(3, [30.0, -20.0, 5.0])
         out.update(move50_ruckig_s=dur1, ruckig_1dof_us=solve1 * 1e6, ruckig_3dof_us=solve3 * 1e6)
-        print(f"ruckig 1-DoF solve (Python): {solve1 * 1e6:.2f} us, 3-DoF: {solve3 * 1e6:.2f} us")
-        print(f"50 m rest-to-rest v10 a5 j20: ruckig {dur1:.4f} s, ours {ours:.4f} s "
+        log(f"ruckig 1-DoF solve (Python): {solve1 * 1e6:.2f} us, 3-DoF: {solve3 * 1e6:.2f} us")
+        log(f"50 m rest-to-rest v10 a5 j20: ruckig {dur1:.4f} s, ours {ours:.4f} s "
               f"(ratio {ours / dur1:.4f}), single quintic {quintic:.4f} s (ratio {quintic / dur1:.4f})")
     else:
-        print(f"50 m rest-to-rest v10 a5 j20: ours {ours:.4f} s, single quintic {quintic:.4f} s")
+        log(f"50 m rest-to-rest v10 a5 j20: ours {ours:.4f} s, single quintic {quintic:.4f} s")
 
     # Python overhead of plan() on the 10-waypoint route of the C++ benchmark.
     route = np.array([[0, 0, 20], [60, 0, 20], [60, 45, 20], [120, 45, 25], [120, 110, 25],
@@ -93,21 +104,40 @@ def main():
     traj = uf.plan(route, limits=lim, start=start, disturbance=d)
     t = np.linspace(0, traj.duration, 10000)
     out["sample10k_python_us"] = median_time(lambda: traj.sample(t), reps=51) * 1e6
-    print(f"10-waypoint route from Python: median {py_route * 1e6:.1f} us; "
+    log(f"10-waypoint route from Python: median {py_route * 1e6:.1f} us; "
           f"sampling 10 000 points from Python: {out['sample10k_python_us']:.0f} us")
 
     exe = sys.argv[1] if len(sys.argv) > 1 else os.path.join("build", "bench", "benchmarks", "bench_planner")
     if os.path.exists(exe):
-        cpp = json.loads(subprocess.run([exe, "--json"], check=True, capture_output=True, text=True).stdout)
+        lines = subprocess.run([exe], check=True, capture_output=True, text=True).stdout.splitlines()
+        rows = {r["name"]: r for r in (json.loads(x) for x in lines if x.startswith("{"))}
+        cpp = {"straight_us": rows["planner.straight_segment_20m"]["median_ns"] / 1e3,
+               "route10_us": rows["planner.route10_from_scratch"]["median_ns"] / 1e3,
+               "sample10k_us": rows["planner.sample_10k_points"]["median_ns"] / 1e3}
         out["cpp"] = cpp
-        print(f"C++ (same run): straight segment {cpp['straight_us']:.2f} us, route {cpp['route10_us']:.1f} us, "
-              f"sampling 10k {cpp['sample10k_us']:.0f} us")
-        print(f"Python overhead of plan() on the route: {py_route * 1e6 - cpp['route10_us']:.1f} us")
+        log(f"C++ (same run): straight segment {cpp['straight_us']:.2f} us, route {cpp['route10_us']:.1f} us, "
+            f"sampling 10k {cpp['sample10k_us']:.0f} us")
+        log(f"Python overhead of plan() on the route: {py_route * 1e6 - cpp['route10_us']:.1f} us")
+        row("planner.python_overhead_route10", (py_route * 1e6 - cpp["route10_us"]) * 1e3,
+            "urbanflight.plan() from Python minus the C++ median, same run", goal_ns=5000.0)
         if have_ruckig:
-            print(f"straight segment vs ruckig 1-DoF: {cpp['straight_us'] / out['ruckig_1dof_us']:.1f}x")
+            log(f"straight segment vs ruckig 1-DoF: {cpp['straight_us'] / out['ruckig_1dof_us']:.1f}x")
+            for dofs in (1, 3):
+                peer_us = out[f"ruckig_{dofs}dof_us"]
+                row(f"planner.straight_segment_vs_ruckig_{dofs}dof", cpp["straight_us"] * 1e3,
+                    "ours: C++ straight segment with checks; ruckig: calculate() from Python",
+                    goal_ns=1000.0, peer=f"ruckig {dofs}-DoF (Python)", peer_ns=peer_us * 1e3,
+                    ratio=peer_us / cpp["straight_us"])
     else:
-        print(f"(C++ benchmark binary not found at {exe}; build with -DURBANFLIGHT_BUILD_BENCHMARKS=ON)")
-    print(json.dumps(out))
+        log(f"(C++ benchmark binary not found at {exe}; build with -DURBANFLIGHT_BUILD_BENCHMARKS=ON)")
+    if have_ruckig:
+        row("planner.move50_duration_vs_ruckig", ours * 1e9,
+            f"50 m rest to rest v10 a5 j20; value is our duration, ratio = ruckig / ours "
+            f"(single quintic {quintic:.4f} s)",
+            peer="ruckig (time-optimal)", peer_ns=out["move50_ruckig_s"] * 1e9,
+            ratio=out["move50_ruckig_s"] / ours, goal_ratio=1.0 / 1.15)
+    row("planner.sample_10k_python", out["sample10k_python_us"] * 1e3, "traj.sample(t) from Python, 10 000 times")
+    log(json.dumps(out))
 
 
 if __name__ == "__main__":
