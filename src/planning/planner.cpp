@@ -62,7 +62,7 @@ bool state_ok(const Kinematics& k, const FlatState& s, const Checks& c) noexcept
 bool point_ok(const Segment& seg, double t, const DisturbanceEstimate& d, const Checks& c) noexcept {
   Kinematics k;
   FlatState fs;
-  segment_kinematics(seg, t, &k);
+  segment_kinematics_no_position(seg, t, &k);
   flatness_core(k, d, d.time_s + seg.t0_s + t, &fs);
   return state_ok(k, fs, c);
 }
@@ -230,6 +230,10 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
     s->knot_y[k + 1] = s->knot_y[k] + v * dk * sy;
   }
   s->theta_end_bank = th[kTurnKnots][0];
+  s->cos_end_bank = std::cos(s->theta_end_bank);
+  s->sin_end_bank = std::sin(s->theta_end_bank);
+  s->bisector_u = -std::sin(half);
+  s->bisector_w = std::cos(half);
   s->arc_rate_radps = th[kTurnKnots][1];
   s->hold_s = 0.0;
   if (hold && s->arc_rate_radps > 0.0)
@@ -240,8 +244,8 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
   if (s->hold_s > 0.0) {
     const double r = v / s->arc_rate_radps;
     const double th_end = s->theta_end_bank + s->arc_rate_radps * s->hold_s;
-    ex += r * (std::sin(th_end) - std::sin(s->theta_end_bank));
-    ey -= r * (std::cos(th_end) - std::cos(s->theta_end_bank));
+    ex += r * (std::sin(th_end) - s->sin_end_bank);
+    ey -= r * (std::cos(th_end) - s->cos_end_bank);
   }
   s->corner_distance_m = ex + ey * std::tan(half);
   return std::isfinite(s->corner_distance_m) && s->corner_distance_m > 0.0;
@@ -249,9 +253,15 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
 
 // Largest speed in [v_lo, v_hi] whose turn fits within l_max (bisection; the
 // footprint grows with speed).
-double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits& tl) noexcept {
+// *best_shape receives the turn at the returned speed (when that speed is > 0), so the
+// build need not design it again.
+double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits& tl,
+                      TurnShape* best_shape) noexcept {
   TurnShape s;
-  if (design_turn(delta, v_hi, tl, &s) && s.corner_distance_m <= l_max) return v_hi;
+  if (design_turn(delta, v_hi, tl, &s) && s.corner_distance_m <= l_max) {
+    *best_shape = s;
+    return v_hi;
+  }
   // Start from the pure circle at the bank cap, L = v^2 tan(delta/2) / (g tan phi),
   // and iterate v <- v sqrt(l_max / L) (the footprint grows about as v^2); keep the
   // best fitting speed. Bisection below the circle speed if that does not settle.
@@ -262,7 +272,10 @@ double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits&
     if (!design_turn(delta, v, tl, &s)) break;
     const double L = s.corner_distance_m;
     if (L <= l_max) {
-      best = std::max(best, v);
+      if (v > best) {
+        best = v;
+        *best_shape = s;
+      }
       if (L >= l_max * (1.0 - 2e-3)) return best;
     }
     v = std::min(v_hi, v * std::sqrt(l_max / L) * (1.0 - 5e-4));
@@ -270,9 +283,10 @@ double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits&
   double lo = best, hi = std::min(v_hi, 1.01 * v_circle);
   for (int i = 0; i < 12 && hi > lo * (1.0 + 2e-3); ++i) {
     const double mid = 0.5 * (lo + hi);
-    if (design_turn(delta, mid, tl, &s) && s.corner_distance_m <= l_max)
+    if (design_turn(delta, mid, tl, &s) && s.corner_distance_m <= l_max) {
       lo = mid;
-    else
+      *best_shape = s;
+    } else
       hi = mid;
   }
   return lo;
@@ -442,7 +456,7 @@ bool verify_uniform(const Segment& seg, const DisturbanceEstimate& d, const Chec
   auto use = [&](double t) {
     Kinematics k;
     FlatState fs;
-    segment_kinematics(seg, t, &k);
+    segment_kinematics_no_position(seg, t, &k);
     flatness_core(k, d, d.time_s + seg.t0_s + t, &fs);
     return limit_use(k, fs, c);
   };
@@ -689,7 +703,7 @@ bool verify_primitive(const Segment& seg, const DisturbanceEstimate& d, const Ch
   auto use = [&](double t) {
     Kinematics k;
     FlatState fs;
-    segment_kinematics(seg, t, &k);
+    segment_kinematics_no_position(seg, t, &k);
     flatness_core(k, d, d.time_s + seg.t0_s + t, &fs);
     return limit_use(k, fs, c);
   };
@@ -1014,7 +1028,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
       nd.stop = true;
       continue;
     }
-    nd.v_turn_max = max_turn_speed(nd.turn_angle, l_max, v_cap * (1.0 - m), tl);
+    nd.v_turn_max = max_turn_speed(nd.turn_angle, l_max, v_cap * (1.0 - m), tl, &nd.shape);
     if (nd.v_turn_max < 0.1) nd.stop = true;
   }
 
@@ -1100,7 +1114,10 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
       TurnShape shape;
       if (turn_next) {
         const Node& nd = nodes_[k + 1];
-        if (!design_turn(nd.turn_angle, v_exit, corner_limits(nd), &shape) ||
+        // The turn at the largest fitting speed was designed by max_turn_speed already.
+        const bool cached = v_exit == nd.v_turn_max && nd.shape.speed_mps == v_exit;
+        if (cached) shape = nd.shape;
+        if ((!cached && !design_turn(nd.turn_angle, v_exit, corner_limits(nd), &shape)) ||
             shape.corner_distance_m > nd.l_max * (1.0 + 1e-9)) {
           *which = k + 1;
           return Outcome::kRetryTurn;

@@ -25,25 +25,31 @@ constexpr double kGlX[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217
 constexpr double kGlW[4] = {0.1739274225687269, 0.3260725774312731, 0.3260725774312731,
                             0.1739274225687269};
 
-// First half of a turn (P- to the bisector) at local time t: in-plane
-// position and heading derivatives th = {theta, theta', theta'', theta'''}.
-void turn_half(const TurnShape& s, double t, double* x, double* y, double th[4]) noexcept {
+// First half of a turn (P- to the bisector) at local time t: heading derivatives
+// th = {theta, theta', theta'', theta'''}, cs = {cos theta, sin theta} and, when x is
+// not null, the in-plane position (*x, *y).
+void turn_half(const TurnShape& s, double t, double* x, double* y, double th[4],
+               double cs[2]) noexcept {
   const double t3 = s.bank.t3;
   if (t3 > 0.0 && t <= t3) {
     const double dk = t3 / kTurnKnots;
     int k = static_cast<int>(t / dk);
     k = std::clamp(k, 0, kTurnKnots - 1);
     const double tau = std::max(0.0, t - k * dk);
-    // Position by fixed-order quadrature of v (cos theta, sin theta) from knot k.
-    double sx = 0.0, sy = 0.0, q[4];
-    for (int i = 0; i < 4; ++i) {
-      s.theta[k].eval(kGlX[i] * tau, q);
-      sx += kGlW[i] * std::cos(q[0]);
-      sy += kGlW[i] * std::sin(q[0]);
+    if (x != nullptr) {
+      // Position by fixed-order quadrature of v (cos theta, sin theta) from knot k.
+      double sx = 0.0, sy = 0.0, q[4];
+      for (int i = 0; i < 4; ++i) {
+        s.theta[k].eval(kGlX[i] * tau, q);
+        sx += kGlW[i] * std::cos(q[0]);
+        sy += kGlW[i] * std::sin(q[0]);
+      }
+      *x = s.knot_x[k] + s.speed_mps * tau * sx;
+      *y = s.knot_y[k] + s.speed_mps * tau * sy;
     }
-    *x = s.knot_x[k] + s.speed_mps * tau * sx;
-    *y = s.knot_y[k] + s.speed_mps * tau * sy;
     s.theta[k].eval(tau, th);
+    cs[0] = std::cos(th[0]);
+    cs[1] = std::sin(th[0]);
     return;
   }
   // Circular arc at constant bank: radius R = v^2 / a_n = v / theta' (ERRATA 5).
@@ -54,42 +60,58 @@ void turn_half(const TurnShape& s, double t, double* x, double* y, double th[4])
   th[1] = w;
   th[2] = 0.0;
   th[3] = 0.0;
+  cs[0] = std::cos(th[0]);
+  cs[1] = std::sin(th[0]);
+  if (x == nullptr) return;
   if (w > 0.0) {
     const double r = s.speed_mps / w;
-    *x = s.knot_x[kTurnKnots] + r * (std::sin(th[0]) - std::sin(th3));
-    *y = s.knot_y[kTurnKnots] - r * (std::cos(th[0]) - std::cos(th3));
+    *x = s.knot_x[kTurnKnots] + r * (cs[1] - s.sin_end_bank);
+    *y = s.knot_y[kTurnKnots] - r * (cs[0] - s.cos_end_bank);
   } else {
-    *x = s.knot_x[kTurnKnots] + s.speed_mps * dt * std::cos(th3);
-    *y = s.knot_y[kTurnKnots] + s.speed_mps * dt * std::sin(th3);
+    *x = s.knot_x[kTurnKnots] + s.speed_mps * dt * s.cos_end_bank;
+    *y = s.knot_y[kTurnKnots] + s.speed_mps * dt * s.sin_end_bank;
   }
 }
 
-void turn_kinematics(const Segment& seg, double t, Kinematics* k) noexcept {
+// Turn kinematics from the first half, mirrored about the bisector through the
+// corner C = (L, 0) in the second half (m(q) = 2 (b . q) b - q; velocity and jerk
+// also reverse with time). Scalar in-plane arithmetic, one sincos of the heading.
+void turn_kinematics(const Segment& seg, double t, Kinematics* k, bool with_position) noexcept {
   const TurnShape& s = seg.turn;
   const double total = 2.0 * s.half_s;
   const bool second = t > s.half_s;
-  double x, y, th[4];
-  turn_half(s, second ? std::max(0.0, total - t) : t, &x, &y, th);
+  double x = 0.0, y = 0.0, th[4], cs[2];
+  turn_half(s, second ? std::max(0.0, total - t) : t, with_position ? &x : nullptr, &y, th, cs);
   const double v = s.speed_mps;
-  const double c = std::cos(th[0]), sn = std::sin(th[0]);
-  Eigen::Vector2d p(x, y), vel(v * c, v * sn);
-  Eigen::Vector2d acc = v * th[1] * Eigen::Vector2d(-sn, c);
-  Eigen::Vector2d jerk = v * th[2] * Eigen::Vector2d(-sn, c) - v * th[1] * th[1] * Eigen::Vector2d(c, sn);
+  const double c = cs[0], sn = cs[1];
+  double px = x, py = y;
+  double vx = v * c, vy = v * sn;
+  double ax = -v * th[1] * sn, ay = v * th[1] * c;
+  const double w2 = v * th[1] * th[1];
+  double jx = -v * th[2] * sn - w2 * c, jy = v * th[2] * c - w2 * sn;
   if (second) {
-    // Mirror about the bisector through the corner C = (L, 0) with direction b.
-    const double h = 0.5 * s.turn_angle_rad;
-    const Eigen::Vector2d b(-std::sin(h), std::cos(h));
-    const Eigen::Vector2d cc(s.corner_distance_m, 0.0);
-    auto m = [&b](const Eigen::Vector2d& q) -> Eigen::Vector2d { return 2.0 * b.dot(q) * b - q; };
-    p = cc + m(p - cc);
-    vel = -m(vel);
-    acc = m(acc);
-    jerk = -m(jerk);
+    const double bx = s.bisector_u, by = s.bisector_w;
+    auto mirror = [bx, by](double* qx, double* qy) {
+      const double d = 2.0 * (bx * *qx + by * *qy);
+      *qx = d * bx - *qx;
+      *qy = d * by - *qy;
+    };
+    px -= s.corner_distance_m;
+    mirror(&px, &py);
+    px += s.corner_distance_m;
+    mirror(&vx, &vy);
+    vx = -vx, vy = -vy;
+    mirror(&ax, &ay);
+    mirror(&jx, &jy);
+    jx = -jx, jy = -jy;
   }
-  k->p = seg.start_m + p.x() * s.u + p.y() * s.w;
-  k->v = vel.x() * s.u + vel.y() * s.w;
-  k->a = acc.x() * s.u + acc.y() * s.w;
-  k->j = jerk.x() * s.u + jerk.y() * s.w;
+  if (with_position)
+    k->p = seg.start_m + px * s.u + py * s.w;
+  else
+    k->p = seg.start_m;
+  k->v = vx * s.u + vy * s.w;
+  k->a = ax * s.u + ay * s.w;
+  k->j = jx * s.u + jy * s.w;
 }
 
 void yaw_profile_heading(const Segment& s, double t, Vec3* ev, Vec3* ev_dot) noexcept {
@@ -130,7 +152,9 @@ Quat quaternion_of(const Mat3& r) noexcept {
 
 }  // namespace
 
-void segment_kinematics(const Segment& s, double t, Kinematics* k) noexcept {
+namespace {
+
+void kinematics_impl(const Segment& s, double t, Kinematics* k, bool with_position) noexcept {
   t = std::clamp(t, 0.0, std::max(0.0, s.duration()));
   switch (s.kind) {
     case SegmentKind::kStraight: {
@@ -142,7 +166,7 @@ void segment_kinematics(const Segment& s, double t, Kinematics* k) noexcept {
       k->j = x[3] * s.dir;
       break;
     }
-    case SegmentKind::kTurn: turn_kinematics(s, t, k); break;
+    case SegmentKind::kTurn: turn_kinematics(s, t, k, with_position); break;
     case SegmentKind::kHoverYaw:
       k->p = s.start_m;
       k->v.setZero();
@@ -199,6 +223,16 @@ void segment_kinematics(const Segment& s, double t, Kinematics* k) noexcept {
     }
     case HeadingMode::kYawProfile: yaw_profile_heading(s, t, &k->ev, &k->ev_dot); break;
   }
+}
+
+}  // namespace
+
+void segment_kinematics(const Segment& s, double t, Kinematics* k) noexcept {
+  kinematics_impl(s, t, k, true);
+}
+
+void segment_kinematics_no_position(const Segment& s, double t, Kinematics* k) noexcept {
+  kinematics_impl(s, t, k, false);
 }
 
 // Eqs. (17)-(22) with ERRATA 9: e3 = f/|f|, e2 = e3 x e_v / |e3 x e_v|, e1 = e2 x e3.
@@ -282,28 +316,48 @@ bool Trajectory::push_skipped(const PassedWaypoint& w) noexcept {
   return true;
 }
 
+namespace {
+
+// Clamps t to [0, duration] (NaN to 0) and returns the index of the last segment
+// with t0 <= t, trying the hint first (sorted batches advance it by one or zero).
+int locate(const Segment* segments, int count, double duration_s, double* t, int hint) noexcept {
+  double tc = *t;
+  if (!(tc >= 0.0)) tc = 0.0;  // also maps NaN to the start
+  if (tc > duration_s) tc = duration_s;
+  *t = tc;
+  for (int c = hint; c <= hint + 1 && c < count; ++c) {
+    if (c >= 0 && segments[c].t0_s <= tc && (c + 1 == count || segments[c + 1].t0_s > tc)) return c;
+  }
+  int lo = 0, hi = count - 1;  // binary search over start times
+  while (lo < hi) {
+    const int mid = (lo + hi + 1) / 2;
+    if (segments[mid].t0_s <= tc)
+      lo = mid;
+    else
+      hi = mid - 1;
+  }
+  return lo;
+}
+
+void sample_at(const Segment* segments, int index, const DisturbanceEstimate& d, double t,
+               TrajectorySample* out) noexcept {
+  const Segment& s = segments[index];
+  Kinematics k;
+  segment_kinematics(s, t - s.t0_s, &k);
+  flatness(k, d, d.time_s + t, out);
+  out->segment_index = index;
+}
+
+}  // namespace
+
 void sample_segments(const Segment* segments, int count, double duration_s,
                      const DisturbanceEstimate& d, double t, TrajectorySample* out) noexcept {
   if (count == 0) {
     *out = TrajectorySample{};
     return;
   }
-  if (!(t >= 0.0)) t = 0.0;  // also maps NaN to the start
-  if (t > duration_s) t = duration_s;
-  // Last segment with t0 <= t (binary search over start times).
-  int lo = 0, hi = count - 1;
-  while (lo < hi) {
-    const int mid = (lo + hi + 1) / 2;
-    if (segments[mid].t0_s <= t)
-      lo = mid;
-    else
-      hi = mid - 1;
-  }
-  const Segment& s = segments[lo];
-  Kinematics k;
-  segment_kinematics(s, t - s.t0_s, &k);
-  flatness(k, d, d.time_s + t, out);
-  out->segment_index = lo;
+  const int index = locate(segments, count, duration_s, &t, -1);
+  sample_at(segments, index, d, t, out);
 }
 
 void Trajectory::sample(double t, TrajectorySample* out) const noexcept {
@@ -311,7 +365,16 @@ void Trajectory::sample(double t, TrajectorySample* out) const noexcept {
 }
 
 void Trajectory::sample(const double* t, int n, TrajectorySample* out) const noexcept {
-  for (int i = 0; i < n; ++i) sample(t[i], out + i);
+  if (segment_count_ == 0) {
+    for (int i = 0; i < n; ++i) out[i] = TrajectorySample{};
+    return;
+  }
+  int cursor = 0;  // sorted times move it forward by at most a step; any order stays correct
+  for (int i = 0; i < n; ++i) {
+    double ti = t[i];
+    cursor = locate(segments_.data(), segment_count_, duration_s_, &ti, cursor);
+    sample_at(segments_.data(), cursor, disturbance_, ti, out + i);
+  }
 }
 
 }  // namespace urbanflight::planning

@@ -67,6 +67,7 @@ class Planner {
     Vec3 w = Vec3::UnitY();
     double l_max = 0.0;
     double v_turn_max = 0.0;
+    TurnShape shape{};  // the turn at v_turn_max (max_turn_speed designs it)
     double bank_scale = 1.0;
     bool forced_stop = false;
   };

@@ -44,6 +44,10 @@ struct TurnShape {
   PolyPiece theta[kTurnKnots];  // heading on each bank-in knot interval (C2 Hermite quintic)
   double knot_x[kTurnKnots + 1] = {}, knot_y[kTurnKnots + 1] = {};  // in-plane position from P-
   double theta_end_bank = 0.0;
+  // Cached trig of the shape (sampling cost): cos/sin of theta_end_bank and the
+  // bisector direction (-sin(Delta/2), cos(Delta/2)) the second half is mirrored about.
+  double cos_end_bank = 1.0, sin_end_bank = 0.0;
+  double bisector_u = 0.0, bisector_w = 1.0;
 };
 
 struct Segment {
@@ -135,6 +139,9 @@ struct Kinematics {
   Vec3 p, v, a, j, ev, ev_dot;
 };
 void segment_kinematics(const Segment& s, double t_local, Kinematics* k) noexcept;
+// The same, but a turn skips its position quadrature (k->p = s.start_m): all the
+// planner's feasibility checks need.
+void segment_kinematics_no_position(const Segment& s, double t_local, Kinematics* k) noexcept;
 // The part of flatness the planner's checks need (no Euler angles or quaternion).
 struct FlatState {
   Mat3 world_R_body = Mat3::Identity();
