@@ -105,6 +105,7 @@ Status ClosedLoop::set_rotor_failed(int rotor, bool failed) noexcept {
 }
 
 const MultirotorState& ClosedLoop::state() const noexcept { return sim_.state(); }
+const MultirotorOutputs& ClosedLoop::outputs() const noexcept { return sim_.outputs(); }
 const EstimatorOutput& ClosedLoop::estimate() const noexcept { return stack_.estimate; }
 const ControllerOutput& ClosedLoop::command() const noexcept { return stack_.command; }
 const AllocationResult& ClosedLoop::allocation() const noexcept { return stack_.allocation; }

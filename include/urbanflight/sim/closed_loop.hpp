@@ -109,6 +109,8 @@ class ClosedLoop {
   Status finish(ClosedLoopLog* log) noexcept;
 
   const MultirotorState& state() const noexcept;
+  // Truth at the start of the last step (wind at the vehicle, acceleration, drag).
+  const MultirotorOutputs& outputs() const noexcept;
   const EstimatorOutput& estimate() const noexcept;
   const ControllerOutput& command() const noexcept;
   const AllocationResult& allocation() const noexcept;
