@@ -41,5 +41,6 @@ void init_environment(py::module_& m);
 void init_power(py::module_& m);
 void init_control(py::module_& m);
 void init_planning(py::module_& m);
+void init_mission(py::module_& m);
 
 }  // namespace urbanflight::bindings

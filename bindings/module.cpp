@@ -11,4 +11,5 @@ PYBIND11_MODULE(_core, m) {
   urbanflight::bindings::init_planning(m);
   urbanflight::bindings::init_power(m);
   urbanflight::bindings::init_control(m);
+  urbanflight::bindings::init_mission(m);
 }

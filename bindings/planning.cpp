@@ -6,6 +6,8 @@
 #include "common.hpp"
 #include "urbanflight/core/disturbance.hpp"
 #include "urbanflight/planning/planner.hpp"
+#include "urbanflight/sim/occupancy_obstacles.hpp"
+#include "trajectory_holder.hpp"
 
 namespace urbanflight::bindings {
 
@@ -47,18 +49,6 @@ class PyObstacles final : public ObstacleQuery {
   py::object triangle_, point_;
   mutable bool failed_ = false;
   mutable std::string error_;
-};
-
-// What Python holds: only the used segments and points (a Trajectory has fixed
-// capacity, hundreds of kB); planning itself runs in a per-thread scratch Trajectory.
-struct PyTrajectory {
-  std::vector<Segment> segments;
-  std::vector<PassedWaypoint> passed, skipped;
-  DisturbanceEstimate disturbance;
-  double duration = 0.0;
-  void sample(double t, TrajectorySample* out) const noexcept {
-    sample_segments(segments.data(), static_cast<int>(segments.size()), duration, disturbance, t, out);
-  }
 };
 
 PyTrajectory compact(const Trajectory& t) {
@@ -201,7 +191,7 @@ void init_planning(py::module_& m) {
       "plan",
       [](const py::handle& waypoints, const PlannerLimits& limits, const PlannerOptions& options,
          const py::object& start, const DisturbanceEstimate& disturbance, py::object triangle_free,
-         py::object point_free) {
+         py::object point_free, const py::object& occupancy) {
         bool single = false;
         py::array_t<double> w = to_points(waypoints, "waypoints", &single);
         if (single || w.shape(0) < 2)
@@ -225,7 +215,17 @@ void init_planning(py::module_& m) {
         Planner& planner = *planner_store;
         planner.configure(limits, options);
         Status s;
-        if (triangle_free.is_none() && point_free.is_none()) {
+        if (!occupancy.is_none()) {
+          const OccupancyMap* map = nullptr;
+          try {
+            map = occupancy.cast<const OccupancyMap*>();
+          } catch (const py::cast_error&) {
+            raise_invalid("occupancy: must be an urbanflight.OccupancyMap or None");
+          }
+          const OccupancyObstacles obs(map);
+          py::gil_scoped_release release;
+          s = planner.plan(pts.data(), static_cast<int>(pts.size()), st, disturbance, &obs, traj);
+        } else if (triangle_free.is_none() && point_free.is_none()) {
           py::gil_scoped_release release;
           s = planner.plan(pts.data(), static_cast<int>(pts.size()), st, disturbance, nullptr, traj);
         } else {
@@ -241,6 +241,7 @@ void init_planning(py::module_& m) {
       },
       py::arg("waypoints"), py::arg("limits"), py::arg("options"), py::arg("start"),
       py::arg("disturbance"), py::arg("triangle_free") = py::none(), py::arg("point_free") = py::none(),
+      py::arg("occupancy") = py::none(),
       "Plan through waypoints (N x 3, ENU); raises InvalidInputError / InfeasibleError");
 }
 

@@ -141,8 +141,9 @@ def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
     the limits unless `limits` (a PlannerLimits or a dict of its fields) is given.
     start: StartState or dict (position, velocity, acceleration, yaw); default: at rest at
     the first waypoint facing the first leg. disturbance: DisturbanceEstimate or dict.
-    obstacles: callable triangle_free(a, b, c) -> bool, or an object with triangle_free
-    and/or point_free(p). Raises InvalidInputError or InfeasibleError.
+    obstacles: an OccupancyMap (queried in C++: corner triangles and points must be free of
+    the inflated buildings), a callable triangle_free(a, b, c) -> bool, or an object with
+    triangle_free and/or point_free(p). Raises InvalidInputError or InfeasibleError.
     """
     if limits is None:
         if vehicle is None:
@@ -153,6 +154,11 @@ def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
         limits = _from_mapping(PlannerLimits, limits, "limits")
     options = _from_mapping(PlannerOptions, options, "options") or _DEFAULT_OPTIONS
     disturbance = _from_mapping(DisturbanceEstimate, disturbance, "disturbance") or _NO_DISTURBANCE
+    if isinstance(obstacles, _core.OccupancyMap):
+        # Queried in C++ directly (no Python call per corner triangle).
+        core = _core.planning.plan(waypoints, limits, options, _start_state(start), disturbance,
+                                   None, None, obstacles)
+        return Trajectory(core)
     tri, pt = _obstacle_callables(obstacles)
     core = _core.planning.plan(waypoints, limits, options, _start_state(start), disturbance, tri, pt)
     return Trajectory(core)

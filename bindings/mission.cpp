@@ -1,0 +1,185 @@
+// Mission bindings: the stateful closed loop the Python mission drives, following
+// the planner's C++ trajectory directly (PlannedReference), with one log buffer
+// sized up front for the whole mission. The GIL is released while it flies.
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "common.hpp"
+#include "trajectory_holder.hpp"
+#include "urbanflight/core/rotation.hpp"
+#include "urbanflight/sim/closed_loop.hpp"
+#include "urbanflight/sim/planned_reference.hpp"
+
+namespace urbanflight::bindings {
+namespace {
+
+py::array_t<double> rows(const std::vector<double>& v, int n, int cols) {
+  py::array_t<double> a(cols == 1 ? std::vector<py::ssize_t>{n} : std::vector<py::ssize_t>{n, cols});
+  if (n > 0) std::copy(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n) * cols, a.mutable_data());
+  return a;
+}
+
+py::array_t<bool> flags(const std::vector<unsigned char>& v, int n, int cols) {
+  py::array_t<bool> a(cols == 1 ? std::vector<py::ssize_t>{n} : std::vector<py::ssize_t>{n, cols});
+  bool* d = a.mutable_data();
+  for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n) * cols; ++i) d[i] = v[static_cast<size_t>(i)] != 0;
+  return a;
+}
+
+// ClosedLoop + its log + the objects it points to (kept alive here).
+struct MissionLoop {
+  ClosedLoop loop;
+  ClosedLoopLog log;
+  py::object wind;  // keeps the wind field alive
+  std::unique_ptr<PlannedReference> reference;
+  double dt_s = 0.001;
+  int log_every = 1;
+  int capacity = 0;
+  bool log_full() const { return log.samples >= capacity; }
+};
+
+}  // namespace
+
+void init_mission(py::module_& m) {
+  auto mi = m.def_submodule("mission", "Closed loop for the urban mission (docs/mission.md)");
+
+  py::class_<MissionLoop>(mi, "ClosedLoop",
+                          "Vehicle + estimator + tracking controller + allocation at 1 kHz, keeping its "
+                          "state across references (replanning)")
+      .def(py::init([](const VehicleParams& vehicle, py::object wind, const std::string& controller,
+                       double baseline_gain_scale, std::uint64_t seed, double dt_s, int log_every,
+                       double capacity_s) {
+             ControlMode mode;
+             if (controller == "adaptive") mode = ControlMode::kAdaptive;
+             else if (controller == "baseline") mode = ControlMode::kBaseline;
+             else raise_invalid("controller = '" + controller + "': must be 'adaptive' or 'baseline'");
+             if (!std::isfinite(baseline_gain_scale) || baseline_gain_scale <= 0.0)
+               raise_invalid("baseline_gain_scale = " + std::to_string(baseline_gain_scale) + ": must be > 0");
+             if (!std::isfinite(capacity_s) || capacity_s <= 0.0 || capacity_s > 7200.0)
+               raise_invalid("capacity_s = " + std::to_string(capacity_s) + ": must be in (0, 7200] s");
+             if (log_every < 1) raise_invalid("log_every = " + std::to_string(log_every) + ": must be >= 1");
+             if (!std::isfinite(dt_s) || dt_s <= 0.0) raise_invalid("dt_s = " + std::to_string(dt_s) + ": must be > 0");
+             WindField* w = nullptr;
+             if (!wind.is_none()) {
+               try {
+                 w = wind.cast<WindField*>();
+               } catch (const py::cast_error&) {
+                 raise_invalid("wind: must be an urbanflight.wind field or None");
+               }
+             }
+             auto ml = std::make_unique<MissionLoop>();
+             ClosedLoopConfig cfg;
+             cfg.vehicle = vehicle;
+             cfg.dt_s = dt_s;
+             cfg.controller = default_tracking_params(vehicle, mode, baseline_gain_scale);
+             cfg.seed = seed;
+             cfg.log_every = log_every;
+             check(ml->loop.configure(cfg, w));
+             ml->wind = std::move(wind);
+             ml->dt_s = dt_s;
+             ml->log_every = log_every;
+             ml->capacity = static_cast<int>(std::ceil(capacity_s / (dt_s * log_every))) + 2;
+             ml->log.reserve(ml->capacity, vehicle.rotor_count);
+             return ml;
+           }),
+           py::arg("vehicle"), py::arg("wind") = py::none(), py::arg("controller") = "adaptive",
+           py::arg("baseline_gain_scale") = 1.0, py::arg("seed") = 0, py::arg("dt_s") = 0.001,
+           py::arg("log_every") = 10, py::arg("capacity_s") = 600.0)
+      .def(
+          "reset",
+          [](MissionLoop& ml, py::handle position, py::handle velocity, double yaw_rad) {
+            check(ml.loop.reset(to_vec3(position, "position"), to_vec3(velocity, "velocity"), yaw_rad));
+            ml.log.samples = 0;
+          },
+          py::arg("position"), py::arg("velocity"), py::arg("yaw_rad") = 0.0,
+          "Place the vehicle (at t = 0) and reset estimator, controller and log")
+      .def(
+          "set_reference",
+          [](MissionLoop& ml, const PyTrajectory& trajectory, double t0_s) {
+            if (!std::isfinite(t0_s)) raise_invalid("t0_s: must be finite");
+            auto ref = std::make_unique<PlannedReference>();
+            check(ref->assign(trajectory.segments.data(), static_cast<int>(trajectory.segments.size()),
+                              trajectory.duration, trajectory.disturbance));
+            ml.loop.set_reference(ref.get(), t0_s);
+            ml.reference = std::move(ref);  // the old one is no longer referenced
+          },
+          py::arg("trajectory"), py::arg("t0_s"),
+          "Follow a planned trajectory (a CoreTrajectory) from now on; its t = 0 is loop time t0_s")
+      .def(
+          "run_until",
+          [](MissionLoop& ml, double t_end_s) {
+            Status s;
+            {
+              py::gil_scoped_release release;
+              s = ml.loop.run_until(t_end_s, &ml.log);
+            }
+            check(s);
+          },
+          py::arg("t_end_s"), "Fly until loop time t_end_s (logging every log_every steps)")
+      .def("finish", [](MissionLoop& ml) { check(ml.loop.finish(&ml.log)); },
+           "Log the final state (one control evaluation, no step)")
+      .def_property_readonly("time_s", [](const MissionLoop& ml) { return ml.loop.time_s(); })
+      .def_property_readonly("log_full", &MissionLoop::log_full)
+      .def_property_readonly("state",
+                             [](const MissionLoop& ml) {
+                               const MultirotorState& x = ml.loop.state();
+                               py::dict d;
+                               d["time_s"] = x.time_s;
+                               d["position"] = Vec3(x.position_m);
+                               d["velocity"] = Vec3(x.velocity_mps);
+                               d["acceleration"] = Vec3(ml.loop.outputs().acceleration_mps2);
+                               d["euler"] = x.euler();
+                               d["tilt_rad"] = tilt_angle(x.world_R_body());
+                               return d;
+                             })
+      .def_property_readonly(
+          "estimate", [](const MissionLoop& ml) { return ml.loop.estimate().disturbance; },
+          "The estimator's latest DisturbanceEstimate (what the planner takes)")
+      .def_property_readonly("metrics",
+                             [](const MissionLoop& ml) {
+                               const ClosedLoopMetrics met = ml.loop.metrics();
+                               py::dict d;
+                               d["rms_position_error_m"] = met.rms_position_error_m;
+                               d["max_position_error_m"] = met.max_position_error_m;
+                               d["max_tilt_rad"] = met.max_tilt_rad;
+                               d["rms_euler_error_rad"] = met.rms_euler_error_rad;
+                               d["saturated_fraction"] = met.saturated_fraction;
+                               d["final_time_s"] = met.final_time_s;
+                               return d;
+                             })
+      .def(
+          "log",
+          [](const MissionLoop& ml) {
+            const ClosedLoopLog& log = ml.log;
+            const int k = log.samples;
+            py::dict d;
+            d["time"] = rows(log.time_s, k, 1);
+            d["position"] = rows(log.position_m, k, 3);
+            d["reference_position"] = rows(log.reference_position_m, k, 3);
+            d["velocity"] = rows(log.velocity_mps, k, 3);
+            d["euler"] = rows(log.euler_rad, k, 3);
+            d["euler_command"] = rows(log.euler_com_rad, k, 3);
+            d["thrust_n"] = rows(log.thrust_n, k, 1);
+            d["rotor_thrust_n"] = rows(log.rotor_thrust_n, k, log.rotor_count);
+            d["drag_force_true_n"] = rows(log.drag_force_true_n, k, 3);
+            d["drag_force_hat_n"] = rows(log.drag_force_hat_n, k, 3);
+            d["drag_torque_true_nm"] = rows(log.drag_torque_true_nm, k, 3);
+            d["drag_torque_hat_nm"] = rows(log.drag_torque_hat_nm, k, 3);
+            d["wind_true"] = rows(log.wind_true_mps, k, 3);
+            d["wind_hat"] = rows(log.wind_hat_mps, k, 3);
+            d["air_angular_velocity_true"] = rows(log.air_angular_velocity_true_radps, k, 3);
+            d["air_angular_velocity_hat"] = rows(log.air_angular_velocity_hat_radps, k, 3);
+            d["altitude_gains"] = rows(log.altitude_gains, k, 3);
+            d["attitude_kp"] = rows(log.attitude_kp, k, 3);
+            d["attitude_ki"] = rows(log.attitude_ki, k, 3);
+            d["attitude_kd"] = rows(log.attitude_kd, k, 3);
+            d["saturated"] = flags(log.saturated, k, 1);
+            d["wind_observable"] = flags(log.wind_observable, k, 3);
+            return d;
+          },
+          "The logged time series (numpy arrays, one row per logged step)");
+}
+
+}  // namespace urbanflight::bindings

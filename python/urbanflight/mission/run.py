@@ -1,0 +1,305 @@
+"""The urban mission loop (docs/mission.md):
+
+    city -> occupancy -> A* waypoints -> plan (obstacle query = occupancy)
+         -> closed loop at 1 kHz (vehicle, drag estimator, tracking controller, allocation)
+         -> every replan_period_s: replan from the vehicle's state through the remaining
+            waypoints with the latest disturbance estimate -> ... -> goal
+    then: required power of the flown references, battery check, summary.
+
+The closed loop runs in C++ (``_core.mission.ClosedLoop``) following the planner's C++
+trajectory directly; Python only decides when to replan.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from .. import _core, power, vehicles, wind
+from .._core import Error, InvalidInputError, OccupancyMap, find_route
+from ..planning import DisturbanceEstimate, PlannerLimits, StartState, Trajectory, plan
+from .scenario import Scenario, default_scenario
+
+__all__ = ["MissionResult", "PlanRecord", "run_mission", "build_city", "build_wind", "planner_limits"]
+
+# Passed-point kinds that mean the vehicle has reached (or is turning at) a corner.
+_CORNER_KINDS = ("original", "turn_entry", "turn_exit")
+
+
+@dataclass
+class PlanRecord:
+    """One plan of the mission: made at loop time t0_s through the global waypoints
+    ``waypoint_indices`` (the first one is the line the vehicle joins)."""
+
+    t0_s: float
+    trajectory: Trajectory
+    waypoint_indices: list
+    disturbance: DisturbanceEstimate
+    replan_time_us: float
+    energy_to_go_wh: float = math.nan
+    t_end_flown_s: float = math.nan  # when the next plan replaced it (or the mission ended)
+
+
+@dataclass
+class MissionResult:
+    scenario: Scenario
+    summary: dict
+    log: dict                 # time series at mission.log_rate_hz (numpy arrays)
+    waypoints: np.ndarray     # the A* (or given) waypoints, (N, 3)
+    raw_path: Optional[np.ndarray]
+    plans: list               # PlanRecord, in time order
+    power: dict               # time, power_w, energy_wh (cumulative), over the log time grid
+    city: object
+    occupancy: OccupancyMap
+    failed_replans: list = field(default_factory=list)  # (t_s, message)
+
+
+def build_vehicle(s: Scenario):
+    if s.vehicle.preset == "s1000":
+        return vehicles.s1000(s.vehicle.takeoff_mass_kg)
+    return getattr(vehicles, s.vehicle.preset)()
+
+
+def build_city(s: Scenario):
+    """(City, origin_lla or None)."""
+    if s.city.source == "default":
+        return wind.default_city(), None
+    import os
+
+    from ..io import city_from_geojson
+
+    path = s.city.source if os.path.isabs(s.city.source) else os.path.join(s.base_dir, s.city.source)
+    city, origin = city_from_geojson(path, origin_lla=s.city.origin_lla, level_height_m=s.city.level_height_m,
+                                     default_height_m=s.city.default_height_m)
+    return city, origin
+
+
+def build_wind(s: Scenario, city, default_city: bool):
+    """The wind field of the scenario (None for still air): urban + Dryden gusts (mean
+    from the urban field at the start, seeded) + constant."""
+    fields = []
+    start = np.asarray(s.route.start_m, dtype=float)
+    mean = np.asarray(s.wind.constant_mps, dtype=float).copy()
+    if s.wind.urban:
+        urban = wind.Urban() if default_city else wind.Urban(city)
+        fields.append(urban)
+        mean = mean + np.asarray(urban.velocity(0.0, start), dtype=float)
+    if np.any(np.asarray(s.wind.constant_mps) != 0.0):
+        fields.append(wind.Constant(np.asarray(s.wind.constant_mps, dtype=float)))
+    if s.wind.gusts and s.wind.gust_wind_speed_20ft_mps > 0.0:
+        fields.append(wind.Dryden(altitude_m=max(float(start[2]), 1.0),
+                                  wind_speed_20ft_mps=s.wind.gust_wind_speed_20ft_mps,
+                                  mean_wind_mps=mean, seed=s.seed, dt_s=s.mission.dt_s))
+    if not fields:
+        return None
+    return fields[0] if len(fields) == 1 else wind.Sum(*fields)
+
+
+def planner_limits(s: Scenario, vehicle) -> PlannerLimits:
+    """The vehicle's limits with the scenario's planning margins."""
+    lim = PlannerLimits.from_vehicle(vehicle)
+    lim.max_tilt_rad = min(lim.max_tilt_rad, math.radians(s.planner.max_tilt_deg))
+    lim.max_speed_mps = min(lim.max_speed_mps, s.planner.max_speed_mps)
+    lim.max_thrust_mps2 = lim.max_thrust_mps2 * s.planner.thrust_fraction
+    return lim
+
+
+def _planning_disturbance(est, t_s: float, use: bool) -> DisturbanceEstimate:
+    """The latest estimate for the planner, held constant over the plan: the estimator's
+    rates (gust-driven, several m/s^3) extrapolated linearly over a 30 s plan would make
+    up drag that never comes; replanning every few seconds refreshes the value instead."""
+    if not use:
+        return DisturbanceEstimate(time_s=t_s)
+    return DisturbanceEstimate(time_s=t_s, drag_accel_mps2=np.asarray(est.drag_accel_mps2),
+                               wind_mps=np.asarray(est.wind_mps),
+                               air_angular_velocity_radps=np.asarray(est.air_angular_velocity_radps))
+
+
+def _passed_local_index(traj: Trajectory, t_local: float) -> int:
+    """Largest input index of a corner the vehicle has reached by t_local (0 at the start)."""
+    j = 0
+    for w in traj.waypoints:
+        if w["time"] <= t_local and w["kind"] in _CORNER_KINDS and w["source_index"] > j:
+            j = int(w["source_index"])
+    return j
+
+
+def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = None,
+                controller: Optional[str] = None, progress: bool = False) -> MissionResult:
+    """Fly a scenario (default: the embedded default mission) and return a MissionResult.
+
+    seed / controller override the scenario's. Raises InvalidInputError for a bad
+    scenario or a goal inside a building, InfeasibleError when no route or no first plan
+    exists. A failed replan keeps the previous trajectory and is counted.
+    """
+    import copy
+
+    s = copy.deepcopy(scenario) if scenario is not None else default_scenario()
+    if seed is not None:
+        s.seed = int(seed)
+    if controller is not None:
+        s.controller.type = controller
+    s.validate()
+    m = s.mission
+    vehicle = build_vehicle(s)
+    city, origin = build_city(s)
+    if origin is not None:
+        s.city.origin_lla = [float(x) for x in origin]
+    occ = OccupancyMap(city, resolution_m=s.occupancy.resolution_m, inflation_m=s.occupancy.inflation_m,
+                       ground_clearance_m=s.occupancy.ground_clearance_m, ceiling_m=s.occupancy.ceiling_m,
+                       map_margin_m=s.occupancy.map_margin_m)
+    start = np.asarray(s.route.start_m, dtype=float)
+    if s.route.waypoints_m is not None:
+        waypoints = np.asarray(s.route.waypoints_m, dtype=float)
+        raw_path = None
+        start = waypoints[0]
+    else:
+        route = find_route(occ, start, s.route.goal_m, resolution_m=s.route.search_resolution_m,
+                           vertical_resolution_m=s.route.vertical_resolution_m,
+                           clearance_weight=s.route.clearance_weight,
+                           clearance_radius_m=s.route.clearance_radius_m)
+        waypoints = np.asarray(route.waypoints, dtype=float)
+        raw_path = np.asarray(route.raw_path, dtype=float)
+    goal = waypoints[-1]
+    field_ = build_wind(s, city, s.city.source == "default")
+    limits = planner_limits(s, vehicle)
+
+    log_every = max(1, int(round(1.0 / (m.log_rate_hz * m.dt_s))))
+    capacity_s = m.duration_limit_s + 1.0
+    loop = _core.mission.ClosedLoop(vehicle, field_, s.controller.type, s.controller.baseline_gain_scale,
+                                    s.seed, m.dt_s, log_every, capacity_s)
+    h = waypoints[1] - waypoints[0]
+    yaw0 = math.atan2(h[1], h[0]) if math.hypot(h[0], h[1]) > 1e-9 else 0.0
+    loop.reset(waypoints[0], np.zeros(3), yaw0)
+
+    t0_wall = time.perf_counter_ns()
+    traj = plan(waypoints, limits=limits, obstacles=occ, disturbance=DisturbanceEstimate())
+    first_us = (time.perf_counter_ns() - t0_wall) / 1e3
+    plans = [PlanRecord(0.0, traj, list(range(len(waypoints))), DisturbanceEstimate(), first_us)]
+    loop.set_reference(traj._core, 0.0)
+
+    failed: list = []
+    period = m.replan_period_s
+    next_replan = period if period > 0 else math.inf
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=round(m.duration_limit_s), unit="sim s", disable=None, leave=False,
+                   desc=f"mission ({s.controller.type})")
+    t = 0.0
+    settle_step = 0.25
+    tol = 0.51 * m.dt_s  # run_until stops at the nearest step
+    while True:
+        cur = plans[-1]
+        t_plan_end = cur.t0_s + cur.trajectory.duration
+        if t >= t_plan_end - tol:
+            # The last plan is over: settle at the goal.
+            st = loop.state
+            done = (np.linalg.norm(st["velocity"]) < m.settle_speed_mps
+                    and np.linalg.norm(st["position"] - goal) < m.goal_radius_m)
+            if done or t >= t_plan_end + m.settle_timeout_s - tol or t >= m.duration_limit_s - tol:
+                break
+            t_next = min(t + settle_step, t_plan_end + m.settle_timeout_s, m.duration_limit_s)
+        else:
+            if t >= m.duration_limit_s - tol:
+                break
+            t_next = min(next_replan, t_plan_end, m.duration_limit_s)
+        loop.run_until(t_next)
+        if bar is not None:
+            bar.update(round(t_next) - round(t))
+        t = loop.time_s
+        if t >= next_replan - tol:
+            next_replan += period
+            t_local = t - cur.t0_s
+            if cur.trajectory.duration - t_local > m.min_replan_horizon_s:
+                j = _passed_local_index(cur.trajectory, t_local)
+                idx = cur.waypoint_indices[j:]
+                if len(idx) >= 2:
+                    st = loop.state
+                    ref = cur.trajectory.sample(t_local)
+                    acc = np.asarray(ref.acceleration[0], dtype=float)
+                    start_state = StartState()
+                    start_state.position_m = st["position"]
+                    start_state.velocity_mps = st["velocity"]
+                    start_state.acceleration_mps2 = acc
+                    start_state.yaw_rad = float(st["euler"][2])
+                    dist = _planning_disturbance(loop.estimate, t, s.planner.use_disturbance)
+                    w0 = time.perf_counter_ns()
+                    try:
+                        new = plan(waypoints[idx], limits=limits, obstacles=occ, start=start_state,
+                                   disturbance=dist)
+                        ok = True
+                    except Error as exc:  # infeasible from this state: keep the previous plan
+                        ok = False
+                        failed.append((t, str(exc)))
+                    us = (time.perf_counter_ns() - w0) / 1e3
+                    if ok:
+                        cur.t_end_flown_s = t
+                        plans.append(PlanRecord(t, new, list(idx), dist, us))
+                        loop.set_reference(new._core, t)
+    loop.finish()
+    if bar is not None:
+        bar.close()
+    plans[-1].t_end_flown_s = loop.time_s
+    log = loop.log()
+    metrics = loop.metrics
+
+    return _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, log, metrics)
+
+
+def _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, log, metrics) -> MissionResult:
+    t_log = log["time"]
+    # Required power of the flown reference: each plan over the interval it was flown.
+    p_w = np.zeros_like(t_log)
+    for k, rec in enumerate(plans):
+        prof_full = power.required_power(rec.trajectory, vehicle, disturbance=rec.disturbance)
+        rec.energy_to_go_wh = float(prof_full.energy_wh)
+        lo = rec.t0_s
+        hi = plans[k + 1].t0_s if k + 1 < len(plans) else math.inf
+        mask = (t_log >= lo - 1e-9) & (t_log < hi - 1e-9)
+        if np.any(mask):
+            tl = np.clip(t_log[mask] - lo, 0.0, rec.trajectory.duration)
+            p_w[mask] = power.required_power(rec.trajectory, vehicle, disturbance=rec.disturbance, t=tl).power_w
+    energy_wh = np.concatenate([[0.0], np.cumsum(0.5 * (p_w[1:] + p_w[:-1]) * np.diff(t_log))]) / 3600.0
+    b = s.battery
+    battery = power.Battery(cells=b.cells, capacity_mah=b.capacity_mah, cell_voltage_v=b.cell_voltage_v,
+                            usable_fraction=b.usable_fraction, reserve_fraction=b.reserve_fraction)
+    verdict = power.battery_check(float(energy_wh[-1]), battery)
+
+    pos = log["position"]
+    clearance = np.array([city.distance_to_nearest_building(p) for p in pos]) if len(city) else \
+        np.full(len(pos), np.inf)
+    tilt = np.arccos(np.clip(np.cos(log["euler"][:, 0]) * np.cos(log["euler"][:, 1]), -1.0, 1.0))
+    final_error = float(np.linalg.norm(pos[-1] - goal))
+    replan_us = [r.replan_time_us for r in plans[1:]]
+    summary = {
+        "reached_goal": bool(final_error <= s.mission.goal_radius_m),
+        "final_distance_to_goal_m": final_error,
+        "mission_time_s": float(t_log[-1]),
+        "rms_position_error_m": float(metrics["rms_position_error_m"]),
+        "max_position_error_m": float(metrics["max_position_error_m"]),
+        "max_tilt_deg": float(math.degrees(max(metrics["max_tilt_rad"], float(np.max(tilt))))),
+        "min_clearance_m": float(np.min(clearance)),
+        "inflation_m": float(s.occupancy.inflation_m),
+        "energy_wh": float(energy_wh[-1]),
+        "battery_available_wh": float(verdict.energy_available_wh),
+        "battery_margin_wh": float(verdict.margin_wh),
+        "replans": len(plans) - 1,
+        "failed_replans": len(failed),
+        "max_replan_time_us": float(max(replan_us)) if replan_us else 0.0,
+        "first_plan_time_us": float(plans[0].replan_time_us),
+        "max_wind_mps": float(np.max(np.linalg.norm(log["wind_true"], axis=1))),
+        "max_vorticity_radps": float(np.max(np.linalg.norm(log["air_angular_velocity_true"], axis=1))),
+        "saturated_fraction": float(metrics["saturated_fraction"]),
+        "waypoints": int(len(waypoints)),
+        "route_length_m": float(np.sum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1))),
+        "controller": s.controller.type,
+        "seed": int(s.seed),
+    }
+    return MissionResult(scenario=s, summary=summary, log=log, waypoints=waypoints, raw_path=raw_path,
+                         plans=plans, power={"time": t_log, "power_w": p_w, "energy_wh": energy_wh},
+                         city=city, occupancy=occ, failed_replans=failed)

@@ -1,0 +1,313 @@
+"""Mission scenarios: dataclasses with units in the names, TOML loading with
+every field validated (errors name the field, e.g. ``wind.gust_intensity_mps``),
+and the resolved scenario written back as TOML beside the results.
+
+Every field is optional; the defaults are the embedded default mission (the
+S1000 crossing the default city from its south-west to its north-east corner
+in urban wind with Dryden gusts). docs/mission.md lists the fields.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+try:
+    import tomllib
+except ImportError:  # Python < 3.11
+    tomllib = None
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+from .._core import InvalidInputError
+
+__all__ = [
+    "Scenario", "VehicleSpec", "CitySpec", "OccupancySpec", "RouteSpec", "WindSpec",
+    "PlannerSpec", "ControllerSpec", "MissionSpec", "BatterySpec",
+    "default_scenario", "load_scenario", "scenario_from_dict", "scenario_to_toml",
+]
+
+VEHICLE_PRESETS = ("s1000", "hexacopter", "quadrotor")
+CONTROLLERS = ("adaptive", "baseline")
+
+
+@dataclass
+class VehicleSpec:
+    preset: str = "s1000"            # s1000 | hexacopter | quadrotor
+    takeoff_mass_kg: float = 9.5     # S1000 only (the paper's vehicle at 9.5 kg)
+
+
+@dataclass
+class CitySpec:
+    source: str = "default"          # "default" (embedded city) or a GeoJSON path
+    origin_lla: Optional[list] = None  # [lat_deg, lon_deg, alt_m] ENU origin (GeoJSON); default: its centre
+    level_height_m: float = 3.0      # per building:levels when no height is given
+    default_height_m: float = 10.0   # when a footprint has no height information
+
+
+@dataclass
+class OccupancySpec:
+    resolution_m: float = 2.0        # height-map cell
+    inflation_m: float = 3.0         # vehicle radius (~1 m for the S1000) + 2 m margin
+    ground_clearance_m: float = 3.0
+    ceiling_m: float = 40.0          # flight ceiling: keeps the route among the buildings (streets)
+    map_margin_m: float = 30.0
+
+
+@dataclass
+class RouteSpec:
+    start_m: list = field(default_factory=lambda: [-190.0, -125.0, 25.0])  # ENU, in a street
+    goal_m: list = field(default_factory=lambda: [190.0, 120.0, 35.0])
+    waypoints_m: Optional[list] = None  # explicit waypoints instead of A* (N x 3)
+    search_resolution_m: float = 4.0     # A* lattice, horizontal
+    vertical_resolution_m: float = 4.0   # A* lattice, vertical
+    clearance_weight: float = 2.0        # A* cost per metre near buildings
+    clearance_radius_m: float = 12.0     # beyond this distance no clearance cost
+
+
+@dataclass
+class WindSpec:
+    urban: bool = True                  # the analytic urban field over the city
+    gusts: bool = True                  # Dryden gusts on top (mean = urban field at the start)
+    gust_wind_speed_20ft_mps: float = 7.7167  # MIL-F-8785C intensity input (light-moderate: 15 kt)
+    constant_mps: list = field(default_factory=lambda: [0.0, 0.0, 0.0])  # extra uniform wind
+
+
+@dataclass
+class PlannerSpec:
+    # Planning margins below the vehicle's limits: the planner plans at the limits it is
+    # given and the tracking controller needs headroom (docs/mission.md).
+    max_tilt_deg: float = 35.0          # vehicle limit 45 deg
+    max_speed_mps: float = 10.0         # cruise speed cap (S1000 ~16 m/s)
+    thrust_fraction: float = 0.7        # of the rotors' total thrust
+    use_disturbance: bool = True        # replan with the latest estimate (rates held at zero)
+
+
+@dataclass
+class ControllerSpec:
+    type: str = "adaptive"              # adaptive | baseline
+    baseline_gain_scale: float = 1.0    # the autopilot's true gains / nominal
+
+
+@dataclass
+class MissionSpec:
+    replan_period_s: float = 5.0
+    duration_limit_s: float = 240.0
+    goal_radius_m: float = 2.0          # reached: within this of the goal at the end
+    settle_speed_mps: float = 0.3       # done when the last plan is over and slower than this
+    settle_timeout_s: float = 5.0       # extra time allowed to settle after the last plan
+    min_replan_horizon_s: float = 3.0   # no replan when less than this remains of the plan
+    dt_s: float = 0.001                 # closed loop (1 kHz)
+    log_rate_hz: float = 100.0          # logged samples per second
+
+
+@dataclass
+class BatterySpec:
+    cells: int = 6
+    capacity_mah: float = 15000.0
+    cell_voltage_v: float = 3.7
+    usable_fraction: float = 0.85
+    reserve_fraction: float = 0.2
+
+
+@dataclass
+class Scenario:
+    name: str = "default city crossing"
+    seed: int = 0
+    vehicle: VehicleSpec = field(default_factory=VehicleSpec)
+    city: CitySpec = field(default_factory=CitySpec)
+    occupancy: OccupancySpec = field(default_factory=OccupancySpec)
+    route: RouteSpec = field(default_factory=RouteSpec)
+    wind: WindSpec = field(default_factory=WindSpec)
+    planner: PlannerSpec = field(default_factory=PlannerSpec)
+    controller: ControllerSpec = field(default_factory=ControllerSpec)
+    mission: MissionSpec = field(default_factory=MissionSpec)
+    battery: BatterySpec = field(default_factory=BatterySpec)
+    base_dir: str = field(default=".", repr=False)  # relative paths resolve against this
+
+    def validate(self) -> "Scenario":
+        _validate(self)
+        return self
+
+
+_SECTIONS = {f.name: f.type for f in dataclasses.fields(Scenario)}
+_SECTION_CLASSES = {
+    "vehicle": VehicleSpec, "city": CitySpec, "occupancy": OccupancySpec, "route": RouteSpec,
+    "wind": WindSpec, "planner": PlannerSpec, "controller": ControllerSpec,
+    "mission": MissionSpec, "battery": BatterySpec,
+}
+
+
+def _fail(name: str, msg: str):
+    raise InvalidInputError(f"{name}: {msg}")
+
+
+def _number(name, v, lo=-math.inf, hi=math.inf, lo_open=False, integer=False):
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        _fail(name, f"must be a number, got {v!r}")
+    if integer and not (isinstance(v, int) or float(v).is_integer()):
+        _fail(name, f"must be an integer, got {v!r}")
+    x = float(v)
+    if not math.isfinite(x):
+        _fail(name, f"must be finite, got {v!r}")
+    if x < lo or (lo_open and x <= lo) or x > hi:
+        lo_s = ("> " if lo_open else ">= ") + f"{lo:g}"
+        rng = lo_s if hi == math.inf else f"in [{lo:g}, {hi:g}]" if not lo_open else f"{lo_s} and <= {hi:g}"
+        _fail(name, f"= {v!r}: must be {rng}")
+    return int(x) if integer else x
+
+
+def _vec(name, v, n=3):
+    if not isinstance(v, (list, tuple)) or len(v) != n:
+        _fail(name, f"must be a list of {n} numbers, got {v!r}")
+    return [_number(f"{name}[{i}]", x) for i, x in enumerate(v)]
+
+
+def _bool(name, v):
+    if not isinstance(v, bool):
+        _fail(name, f"must be true or false, got {v!r}")
+    return v
+
+
+def _choice(name, v, choices):
+    if v not in choices:
+        _fail(name, f"= {v!r}: must be one of {', '.join(choices)}")
+    return v
+
+
+def _validate(s: Scenario) -> None:
+    if not isinstance(s.name, str):
+        _fail("name", "must be a string")
+    s.seed = _number("seed", s.seed, 0, 2**63 - 1, integer=True)
+    v = s.vehicle
+    v.preset = _choice("vehicle.preset", v.preset, VEHICLE_PRESETS)
+    v.takeoff_mass_kg = _number("vehicle.takeoff_mass_kg", v.takeoff_mass_kg, 4.0, 11.0)
+    c = s.city
+    if not isinstance(c.source, str) or not c.source:
+        _fail("city.source", "must be \"default\" or a GeoJSON path")
+    if c.source != "default":
+        path = c.source if os.path.isabs(c.source) else os.path.join(s.base_dir, c.source)
+        if not os.path.exists(path):
+            _fail("city.source", f"GeoJSON file {c.source!r} not found")
+    if c.origin_lla is not None:
+        c.origin_lla = _vec("city.origin_lla", c.origin_lla)
+        if abs(c.origin_lla[0]) > 90 or abs(c.origin_lla[1]) > 180:
+            _fail("city.origin_lla", "latitude must be in [-90, 90] and longitude in [-180, 180] deg")
+    c.level_height_m = _number("city.level_height_m", c.level_height_m, 0.0, 20.0, lo_open=True)
+    c.default_height_m = _number("city.default_height_m", c.default_height_m, 0.0, 500.0, lo_open=True)
+    o = s.occupancy
+    o.resolution_m = _number("occupancy.resolution_m", o.resolution_m, 0.1, 50.0)
+    o.inflation_m = _number("occupancy.inflation_m", o.inflation_m, 0.0, 50.0)
+    o.ground_clearance_m = _number("occupancy.ground_clearance_m", o.ground_clearance_m, 0.0, 100.0)
+    o.ceiling_m = _number("occupancy.ceiling_m", o.ceiling_m, 1.0, 1000.0)
+    if o.ceiling_m <= o.ground_clearance_m:
+        _fail("occupancy.ceiling_m", "must be above occupancy.ground_clearance_m")
+    o.map_margin_m = _number("occupancy.map_margin_m", o.map_margin_m, 0.0, 1000.0)
+    r = s.route
+    r.start_m = _vec("route.start_m", r.start_m)
+    r.goal_m = _vec("route.goal_m", r.goal_m)
+    if r.waypoints_m is not None:
+        if not isinstance(r.waypoints_m, (list, tuple)) or len(r.waypoints_m) < 2:
+            _fail("route.waypoints_m", "must be a list of at least 2 [x, y, z] points")
+        r.waypoints_m = [_vec(f"route.waypoints_m[{i}]", p) for i, p in enumerate(r.waypoints_m)]
+    r.search_resolution_m = _number("route.search_resolution_m", r.search_resolution_m, 0.5, 50.0)
+    r.vertical_resolution_m = _number("route.vertical_resolution_m", r.vertical_resolution_m, 0.5, 50.0)
+    r.clearance_weight = _number("route.clearance_weight", r.clearance_weight, 0.0, 100.0)
+    r.clearance_radius_m = _number("route.clearance_radius_m", r.clearance_radius_m, 0.0, 200.0)
+    w = s.wind
+    w.urban = _bool("wind.urban", w.urban)
+    w.gusts = _bool("wind.gusts", w.gusts)
+    w.gust_wind_speed_20ft_mps = _number("wind.gust_wind_speed_20ft_mps", w.gust_wind_speed_20ft_mps, 0.0, 30.0)
+    w.constant_mps = _vec("wind.constant_mps", w.constant_mps)
+    p = s.planner
+    p.max_tilt_deg = _number("planner.max_tilt_deg", p.max_tilt_deg, 5.0, 60.0)
+    p.max_speed_mps = _number("planner.max_speed_mps", p.max_speed_mps, 0.5, 30.0)
+    p.thrust_fraction = _number("planner.thrust_fraction", p.thrust_fraction, 0.3, 1.0)
+    p.use_disturbance = _bool("planner.use_disturbance", p.use_disturbance)
+    k = s.controller
+    k.type = _choice("controller.type", k.type, CONTROLLERS)
+    k.baseline_gain_scale = _number("controller.baseline_gain_scale", k.baseline_gain_scale, 0.1, 10.0)
+    m = s.mission
+    m.replan_period_s = _number("mission.replan_period_s", m.replan_period_s, 0.0, 600.0)
+    m.duration_limit_s = _number("mission.duration_limit_s", m.duration_limit_s, 1.0, 3600.0)
+    m.goal_radius_m = _number("mission.goal_radius_m", m.goal_radius_m, 0.0, 100.0, lo_open=True)
+    m.settle_speed_mps = _number("mission.settle_speed_mps", m.settle_speed_mps, 0.0, 10.0, lo_open=True)
+    m.settle_timeout_s = _number("mission.settle_timeout_s", m.settle_timeout_s, 0.0, 600.0)
+    m.min_replan_horizon_s = _number("mission.min_replan_horizon_s", m.min_replan_horizon_s, 0.0, 600.0)
+    m.dt_s = _number("mission.dt_s", m.dt_s, 1e-4, 0.01)
+    m.log_rate_hz = _number("mission.log_rate_hz", m.log_rate_hz, 1.0, 1.0 / m.dt_s)
+    b = s.battery
+    b.cells = _number("battery.cells", b.cells, 1, 24, integer=True)
+    b.capacity_mah = _number("battery.capacity_mah", b.capacity_mah, 0.0, 1e6, lo_open=True)
+    b.cell_voltage_v = _number("battery.cell_voltage_v", b.cell_voltage_v, 1.0, 5.0)
+    b.usable_fraction = _number("battery.usable_fraction", b.usable_fraction, 0.0, 1.0, lo_open=True)
+    b.reserve_fraction = _number("battery.reserve_fraction", b.reserve_fraction, 0.0, 1.0)
+
+
+def default_scenario() -> Scenario:
+    """The embedded default mission (no files needed)."""
+    return Scenario().validate()
+
+
+def scenario_from_dict(data: dict, base_dir: str = ".") -> Scenario:
+    """A validated Scenario from a dict shaped like the TOML file; unknown names are errors."""
+    if not isinstance(data, dict):
+        _fail("scenario", "must be a table")
+    s = Scenario(base_dir=base_dir)
+    for key, value in data.items():
+        if key in _SECTION_CLASSES:
+            if not isinstance(value, dict):
+                _fail(key, "must be a table ([" + key + "])")
+            spec = getattr(s, key)
+            names = {f.name for f in dataclasses.fields(spec)}
+            for k, v in value.items():
+                if k not in names:
+                    _fail(f"{key}.{k}", f"unknown field (known: {', '.join(sorted(names))})")
+                setattr(spec, k, v)
+        elif key in ("name", "seed"):
+            setattr(s, key, value)
+        else:
+            _fail(key, "unknown field or section (known: name, seed, " + ", ".join(_SECTION_CLASSES) + ")")
+    return s.validate()
+
+
+def load_scenario(path) -> Scenario:
+    """Read and validate a TOML scenario file."""
+    path = os.fspath(path)
+    if tomllib is None:
+        raise InvalidInputError(f"{path}: reading TOML scenarios needs Python >= 3.11 (tomllib)")
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except FileNotFoundError:
+        raise
+    except tomllib.TOMLDecodeError as exc:  # type: ignore[union-attr]
+        raise InvalidInputError(f"{path}: not valid TOML ({exc})") from None
+    return scenario_from_dict(data, base_dir=os.path.dirname(os.path.abspath(path)))
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {v!r} as TOML")
+
+
+def scenario_to_toml(s: Scenario) -> str:
+    """The resolved scenario as TOML (loads back to the same Scenario)."""
+    lines = [f"name = {_toml_value(s.name)}", f"seed = {s.seed}", ""]
+    for section in _SECTION_CLASSES:
+        lines.append(f"[{section}]")
+        for f in dataclasses.fields(getattr(s, section)):
+            v = getattr(getattr(s, section), f.name)
+            if v is None:
+                continue
+            lines.append(f"{f.name} = {_toml_value(v)}")
+        lines.append("")
+    return "\n".join(lines)
