@@ -1,8 +1,23 @@
-"""The ``urbanflight`` command line."""
+"""The ``urbanflight`` command line.
+
+    urbanflight fly [SCENARIO.toml] --out DIR [--seed N] [--controller adaptive|baseline]
+    urbanflight plan WAYPOINTS(.csv|.plan) --out DIR [--origin LAT,LON,ALT] [--city default|GEOJSON]
+    urbanflight demo --out DIR
+"""
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import sys
+
+# Printed after a fly run, in this order.
+_FLY_KEYS = ("reached_goal", "mission_time_s", "rms_position_error_m", "max_position_error_m", "max_tilt_deg",
+             "min_clearance_m", "energy_wh", "battery_margin_wh", "replans", "failed_replans",
+             "max_replan_time_us", "max_wind_mps", "max_vorticity_radps")
+
+# The default origin for ENU <-> geodetic when neither the file nor --origin gives one.
+DEFAULT_ORIGIN_LLA = (47.3769, 8.5417, 408.0)
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
@@ -14,16 +29,118 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_fly(args: argparse.Namespace) -> int:
+    from .mission import default_scenario, load_scenario, run_mission, write_outputs
+
+    scenario = load_scenario(args.scenario) if args.scenario else default_scenario()
+    result = run_mission(scenario, seed=args.seed, controller=args.controller, progress=not args.quiet)
+    paths = write_outputs(result, args.out, figures=not args.no_figures)
+    if not args.quiet:
+        print(f"{scenario.name} -> {args.out}")
+        for key in _FLY_KEYS:
+            print(f"  {key:24s} {result.summary[key]}")
+        print(f"  wrote {os.path.basename(paths['summary'])}, log.csv, log.npz, scenario.toml"
+              + (f" and {len(paths.get('figures', []))} figures" if "figures" in paths else ""))
+    return 0 if result.summary["reached_goal"] else 3
+
+
+def _parse_origin(text):
+    from ._core import InvalidInputError
+
+    try:
+        lat, lon, alt = (float(x) for x in text.split(","))
+    except ValueError:
+        raise InvalidInputError(f"--origin {text!r}: must be LAT,LON,ALT (degrees, degrees, metres)") from None
+    return lat, lon, alt
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from . import io, vehicles
+    from ._core import OccupancyMap
+    from .mission import default_scenario, figures, planner_limits
+    from .planning import plan
+
+    origin = _parse_origin(args.origin) if args.origin else None
+    waypoints, file_origin = io.read_waypoints(args.waypoints, origin)
+    origin = origin or file_origin or DEFAULT_ORIGIN_LLA
+    scenario = default_scenario()
+    vehicle = vehicles.s1000()
+    limits = planner_limits(scenario, vehicle)
+    obstacles = None
+    city = None
+    if args.city:
+        from .mission.run import build_city
+
+        scenario.city.source = args.city
+        scenario.validate()
+        city, _ = build_city(scenario)
+        o = scenario.occupancy
+        obstacles = OccupancyMap(city, resolution_m=o.resolution_m, inflation_m=o.inflation_m,
+                                 ground_clearance_m=o.ground_clearance_m, ceiling_m=o.ceiling_m,
+                                 map_margin_m=o.map_margin_m)
+    traj = plan(waypoints, vehicle=vehicle, limits=limits, obstacles=obstacles)
+    os.makedirs(args.out, exist_ok=True)
+    t = np.arange(0.0, traj.duration, 0.05)
+    t = np.append(t, traj.duration)
+    s = traj.sample(t)
+    cols = [t[:, None], s.position, s.velocity, s.acceleration, np.degrees(s.euler), s.thrust[:, None]]
+    header = "t_s,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,ax_mps2,ay_mps2,az_mps2,roll_deg,pitch_deg,yaw_deg,thrust_mps2"
+    np.savetxt(os.path.join(args.out, "trajectory.csv"), np.hstack(cols), delimiter=",", header=header,
+               comments="", fmt="%.6f")
+    passed = [w for w in traj.waypoints]
+    with open(os.path.join(args.out, "trajectory.json"), "w", encoding="utf-8") as fh:
+        json.dump({"duration_s": traj.duration, "origin_lla": list(origin),
+                   "passed": [{"kind": w["kind"], "time_s": w["time"], "position_m": list(map(float, w["position"]))}
+                              for w in passed],
+                   "skipped": [{"position_m": list(map(float, w["position"]))} for w in traj.skipped],
+                   "segments": [{"kind": g["kind"], "t0_s": g["t0"], "t1_s": g["t1"]} for g in traj.segments]},
+                  fh, indent=1)
+    # The planned route back to QGroundControl: original waypoints with the inserted turn points.
+    route = np.array([w["position"] for w in passed])
+    keep = np.concatenate([[True], np.linalg.norm(np.diff(route, axis=0), axis=1) > 1e-3])
+    io.write_plan(os.path.join(args.out, "planned.plan"), route[keep], origin,
+                  cruise_speed_mps=float(limits.max_speed_mps))
+    fig = figures.planned_trajectory(traj, waypoints, city=city)
+    fig.savefig(os.path.join(args.out, "trajectory.png"), dpi=110)
+    print(f"planned {len(waypoints)} waypoints: {traj.duration:.2f} s, {len(traj.segments)} segments -> {args.out} "
+          f"(trajectory.csv, trajectory.json, planned.plan, trajectory.png)")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="urbanflight", description=__doc__)
+    from ._core import Error
+
+    parser = argparse.ArgumentParser(prog="urbanflight", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
+    fly = sub.add_parser("fly", help="fly a mission scenario (no argument: the embedded default city crossing)")
+    fly.add_argument("scenario", nargs="?", help="scenario TOML (see examples/mission.toml)")
+    fly.add_argument("--out", default="out/mission", help="output folder")
+    fly.add_argument("--seed", type=int, default=None, help="overrides the scenario's seed")
+    fly.add_argument("--controller", choices=("adaptive", "baseline"), default=None,
+                     help="overrides the scenario's controller")
+    fly.add_argument("--no-figures", action="store_true", help="skip the figures")
+    fly.add_argument("--quiet", action="store_true", help="no progress bar, no summary print")
+    fly.set_defaults(func=_cmd_fly)
+    pl = sub.add_parser("plan", help="plan a trajectory through waypoints (CSV x,y,z in ENU m, or a .plan)")
+    pl.add_argument("waypoints", help="waypoints file: .csv or QGroundControl .plan")
+    pl.add_argument("--out", default="out/plan", help="output folder")
+    pl.add_argument("--origin", default=None, help="LAT,LON,ALT of the ENU origin (default: the .plan's home)")
+    pl.add_argument("--city", default=None, help="'default' or a GeoJSON path: keep turns clear of its buildings")
+    pl.set_defaults(func=_cmd_plan)
     demo = sub.add_parser("demo", help="S1000 released at hover thrust into the urban wind with Dryden gusts")
     demo.add_argument("--out", default="out/demo", help="output folder (summary.json, drift.png)")
     demo.add_argument("--duration", type=float, default=10.0, help="simulated seconds")
     demo.add_argument("--seed", type=int, default=0)
     demo.set_defaults(func=_cmd_demo)
     args = parser.parse_args(argv)
-    return args.func(args)
+    try:
+        return args.func(args)
+    except (Error, FileNotFoundError) as exc:
+        print(f"urbanflight {args.command}: error: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -1,0 +1,195 @@
+"""The urban mission: the default mission flown once (module fixtures, adaptive and
+baseline on the same seed) meets its outcomes; figures are real Figures holding the
+run's data; scenarios validate every field; the CLI flies and plans."""
+import json
+import os
+
+import numpy as np
+import pytest
+
+import urbanflight as uf
+from urbanflight import mission
+from urbanflight.mission import figures
+
+# RMS position error bound of the default mission (docs/mission.md, "RMS bound"): the
+# measured adaptive value is ~0.3 m; the bound keeps the vehicle an order of magnitude
+# inside the 3 m inflation margin (3-sigma of a 0.5 m RMS error is 1.5 m < 3 m).
+RMS_BOUND_M = 0.5
+
+
+@pytest.fixture(scope="module")
+def adaptive():
+    return mission.run_mission()
+
+
+@pytest.fixture(scope="module")
+def baseline():
+    return mission.run_mission(controller="baseline")
+
+
+def short_scenario(**mission_fields):
+    s = mission.default_scenario()
+    s.route.waypoints_m = [[-190.0, -125.0, 25.0], [-120.0, -120.0, 25.0], [-120.0, -80.0, 28.0]]
+    s.mission.duration_limit_s = 12.0
+    for k, v in mission_fields.items():
+        setattr(s.mission, k, v)
+    return s.validate()
+
+
+def test_default_mission_meets_its_outcomes(adaptive):
+    s = adaptive.summary
+    assert s["reached_goal"], s
+    assert s["min_clearance_m"] >= adaptive.scenario.occupancy.inflation_m, s
+    assert s["max_tilt_deg"] <= 45.0, s
+    assert s["rms_position_error_m"] < RMS_BOUND_M, s
+    assert s["replans"] >= 3 and s["failed_replans"] <= s["replans"], s
+    # The urban field's strength along the flown path (docs/wind.md calibration: ~6 m/s, ~1.7 rad/s).
+    assert 4.0 < s["max_wind_mps"] < 12.0, s
+    assert 0.8 < s["max_vorticity_radps"] < 4.0, s
+    assert 0.0 < s["energy_wh"] < s["battery_available_wh"] and s["battery_margin_wh"] > 0.0
+    for key in ("mission_time_s", "max_position_error_m", "max_replan_time_us"):
+        assert np.isfinite(s[key]) and s[key] > 0.0
+
+
+def test_adaptive_beats_baseline_on_the_same_seed(adaptive, baseline):
+    assert adaptive.summary["seed"] == baseline.summary["seed"]
+    assert adaptive.summary["rms_position_error_m"] < baseline.summary["rms_position_error_m"]
+
+
+def test_replans_start_at_the_vehicle_and_use_the_estimate(adaptive):
+    log = adaptive.log
+    for rec in adaptive.plans[1:]:
+        k = int(np.searchsorted(log["time"], rec.t0_s - 1e-9))
+        p0 = rec.trajectory.sample(0.0).position[0]
+        assert np.linalg.norm(p0 - log["position"][k]) < 0.2
+        assert rec.disturbance.time_s == pytest.approx(rec.t0_s)
+        assert np.linalg.norm(rec.disturbance.drag_accel_mps2) > 0.0
+    times = [r.t0_s for r in adaptive.plans]
+    assert np.all(np.diff(times) > 0)
+
+
+def test_figures_hold_the_run(adaptive):
+    import matplotlib.figure
+
+    figs = figures.all_figures(adaptive)
+    assert set(figs) == set(figures.FIGURES)
+    for name, fig in figs.items():
+        assert isinstance(fig, matplotlib.figure.Figure), name
+    log = adaptive.log
+    ax3d = figs["fig04_trajectory_3d"].axes[0]
+    assert ax3d.name == "3d"
+    labels = [t.get_text() for t in ax3d.get_legend().get_texts()]
+    assert "original waypoints (A*)" in labels and "inserted P-/P+" in labels and "left out (cut corners)" in labels
+    for name, true_key, hat_key in (("fig05_drag_force", "drag_force_true_n", "drag_force_hat_n"),
+                                    ("fig06_drag_torque", "drag_torque_true_nm", "drag_torque_hat_nm"),
+                                    ("fig07_wind_velocity", "wind_true", "wind_hat"),
+                                    ("fig08_air_angular_velocity", "air_angular_velocity_true",
+                                     "air_angular_velocity_hat")):
+        axes = figs[name].axes
+        assert len(axes) == 3, name
+        for k, ax in enumerate(axes):
+            lines = ax.get_lines()
+            np.testing.assert_array_equal(lines[0].get_ydata(), log[true_key][:, k])
+            np.testing.assert_array_equal(lines[1].get_ydata(), log[hat_key][:, k])
+    pos = figs["fig09_position"].axes
+    assert len(pos) == 4
+    np.testing.assert_array_equal(pos[0].get_lines()[1].get_ydata(), log["position"][:, 0])
+    eul = figs["fig10_euler"].axes
+    assert len(eul) == 3
+    limits = [ln.get_ydata()[0] for ln in eul[0].get_lines()[2:]]
+    assert sorted(limits) == [-45.0, 45.0]
+    np.testing.assert_array_equal(figs["fig11_thrust"].axes[0].get_lines()[0].get_ydata(), log["thrust_n"])
+    pw = figs["fig12_power_energy"].axes
+    np.testing.assert_array_equal(pw[0].get_lines()[0].get_ydata(), adaptive.power["power_w"])
+    assert pw[1].get_lines()[0].get_ydata()[-1] == pytest.approx(adaptive.summary["energy_wh"])
+    import matplotlib.pyplot as plt
+
+    for fig in figs.values():
+        plt.close(fig)
+
+
+def test_write_outputs(adaptive, tmp_path):
+    paths = mission.write_outputs(adaptive, tmp_path, figures=False)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    for key in ("reached_goal", "mission_time_s", "rms_position_error_m", "max_position_error_m", "max_tilt_deg",
+                "min_clearance_m", "energy_wh", "battery_margin_wh", "replans", "max_replan_time_us",
+                "max_wind_mps", "max_vorticity_radps"):
+        assert key in summary
+    npz = np.load(paths["npz"])
+    np.testing.assert_array_equal(npz["position"], adaptive.log["position"])
+    header = (tmp_path / "log.csv").read_text().splitlines()[0].split(",")
+    assert header[0] == "time" and "position_x" in header and "wind_hat_z" in header
+    again = mission.load_scenario(tmp_path / "scenario.toml")
+    assert mission.scenario_to_toml(again) == mission.scenario_to_toml(adaptive.scenario)
+
+
+def test_same_seed_same_results():
+    a = mission.run_mission(short_scenario())
+    b = mission.run_mission(short_scenario())
+    np.testing.assert_array_equal(a.log["position"], b.log["position"])
+    c = mission.run_mission(short_scenario(), seed=7)
+    assert not np.array_equal(a.log["position"], c.log["position"])
+
+
+@pytest.mark.parametrize("text, field", [
+    ("[planner]\nmax_tilt_deg = 80\n", "planner.max_tilt_deg"),
+    ("[mission]\nreplan_period_s = 'often'\n", "mission.replan_period_s"),
+    ("[route]\nstart_m = [1.0, 2.0]\n", "route.start_m"),
+    ("[controller]\ntype = 'pid'\n", "controller.type"),
+    ("[wind]\ngustz = true\n", "wind.gustz"),
+    ("[city]\nsource = 'missing.geojson'\n", "city.source"),
+    ("seed = -1\n", "seed"),
+    ("[vehicle]\npreset = 'x8'\n", "vehicle.preset"),
+    ("[weather]\n", "weather"),
+])
+def test_bad_scenario_names_the_field(tmp_path, text, field):
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    with pytest.raises(uf.InvalidInputError, match=field.replace(".", r"\.")):
+        mission.load_scenario(p)
+
+
+def test_example_scenario_is_the_default():
+    here = os.path.dirname(__file__)
+    s = mission.load_scenario(os.path.join(here, "..", "..", "examples", "mission.toml"))
+    d = mission.default_scenario()
+    assert mission.scenario_to_toml(s) == mission.scenario_to_toml(d)
+
+
+def test_cli_fly_short_scenario(tmp_path):
+    from urbanflight.cli import main
+
+    p = tmp_path / "short.toml"
+    p.write_text(mission.scenario_to_toml(short_scenario(duration_limit_s=6.0)))
+    rc = main(["fly", str(p), "--out", str(tmp_path / "out"), "--seed", "3", "--controller", "baseline",
+               "--quiet", "--no-figures"])
+    assert rc in (0, 3)
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["seed"] == 3 and summary["controller"] == "baseline"
+    assert (tmp_path / "out" / "scenario.toml").exists() and (tmp_path / "out" / "log.npz").exists()
+
+
+def test_cli_plan_csv_writes_trajectory_plot_and_plan(tmp_path):
+    from urbanflight.cli import main
+
+    csv = tmp_path / "w.csv"
+    csv.write_text("x,y,z\n0,0,20\n60,0,20\n60,50,25\n")
+    out = tmp_path / "plan"
+    assert main(["plan", str(csv), "--out", str(out)]) == 0
+    for name in ("trajectory.csv", "trajectory.json", "planned.plan", "trajectory.png"):
+        assert (out / name).exists(), name
+    w, origin = uf.io.read_plan(out / "planned.plan")
+    assert np.linalg.norm(w[0] - [0, 0, 20]) < 1e-3 and np.linalg.norm(w[-1] - [60, 50, 25]) < 1e-3
+    assert len(w) > 3  # the inserted turn points are exported too
+
+
+def test_cli_plan_rejects_complex_items(tmp_path, capsys):
+    from urbanflight.cli import main
+
+    plan = {"fileType": "Plan", "mission": {"plannedHomePosition": [47.0, 8.0, 400.0], "items": [
+        {"type": "ComplexItem", "complexItemType": "survey"}]}}
+    p = tmp_path / "survey.plan"
+    p.write_text(json.dumps(plan))
+    assert main(["plan", str(p), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "mission.items[0]" in err and "complex item" in err
