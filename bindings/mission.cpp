@@ -33,7 +33,7 @@ struct MissionLoop {
   ClosedLoop loop;
   ClosedLoopLog log;
   py::object wind;  // keeps the wind field alive
-  std::unique_ptr<PlannedReference> reference;
+  std::unique_ptr<ReferenceTrajectory> reference;
   double dt_s = 0.001;
   int log_every = 1;
   int capacity = 0;
@@ -107,6 +107,15 @@ void init_mission(py::module_& m) {
           },
           py::arg("trajectory"), py::arg("t0_s"),
           "Follow a planned trajectory (a CoreTrajectory) from now on; its t = 0 is loop time t0_s")
+      .def(
+          "hold",
+          [](MissionLoop& ml, py::handle position, double yaw_rad) {
+            if (!std::isfinite(yaw_rad)) raise_invalid("yaw_rad: must be finite");
+            auto ref = std::make_unique<HoverReference>(to_vec3(position, "position"), yaw_rad, 0.0);
+            ml.loop.set_reference(ref.get(), ml.loop.time_s());
+            ml.reference = std::move(ref);
+          },
+          py::arg("position"), py::arg("yaw_rad"), "Hover at a point with a yaw from now on")
       .def(
           "run_until",
           [](MissionLoop& ml, double t_end_s) {

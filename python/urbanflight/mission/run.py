@@ -175,22 +175,36 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
     yaw0 = math.atan2(h[1], h[0]) if math.hypot(h[0], h[1]) > 1e-9 else 0.0
     loop.reset(waypoints[0], np.zeros(3), yaw0)
 
+    t_first = 0.0
+    start_state = None
+    dist0 = DisturbanceEstimate()
+    if m.initial_hover_s > 0.0:
+        # Hover first so that the first plan already knows the wind (drag) at the start.
+        loop.hold(waypoints[0], yaw0)
+        loop.run_until(m.initial_hover_s)
+        t_first = loop.time_s
+        st = loop.state
+        start_state = StartState()
+        start_state.position_m = st["position"]
+        start_state.velocity_mps = st["velocity"]
+        start_state.yaw_rad = float(st["euler"][2])
+        dist0 = _planning_disturbance(loop.estimate, t_first, s.planner.use_disturbance)
     t0_wall = time.perf_counter_ns()
-    traj = plan(waypoints, limits=limits, obstacles=occ, disturbance=DisturbanceEstimate())
+    traj = plan(waypoints, limits=limits, obstacles=occ, start=start_state, disturbance=dist0)
     first_us = (time.perf_counter_ns() - t0_wall) / 1e3
-    plans = [PlanRecord(0.0, traj, list(range(len(waypoints))), DisturbanceEstimate(), first_us)]
-    loop.set_reference(traj._core, 0.0)
+    plans = [PlanRecord(t_first, traj, list(range(len(waypoints))), dist0, first_us)]
+    loop.set_reference(traj._core, t_first)
 
     failed: list = []
     period = m.replan_period_s
-    next_replan = period if period > 0 else math.inf
+    next_replan = t_first + period if period > 0 else math.inf
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=round(m.duration_limit_s), unit="sim s", disable=None, leave=False,
                    desc=f"mission ({s.controller.type})")
-    t = 0.0
+    t = t_first
     settle_step = 0.25
     tol = 0.51 * m.dt_s  # run_until stops at the nearest step
     while True:
@@ -258,11 +272,11 @@ def _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, l
     for k, rec in enumerate(plans):
         prof_full = power.required_power(rec.trajectory, vehicle, disturbance=rec.disturbance)
         rec.energy_to_go_wh = float(prof_full.energy_wh)
-        lo = rec.t0_s
+        lo = rec.t0_s if k > 0 else -math.inf  # the initial hover: the first plan at its start (at rest)
         hi = plans[k + 1].t0_s if k + 1 < len(plans) else math.inf
         mask = (t_log >= lo - 1e-9) & (t_log < hi - 1e-9)
         if np.any(mask):
-            tl = np.clip(t_log[mask] - lo, 0.0, rec.trajectory.duration)
+            tl = np.clip(t_log[mask] - rec.t0_s, 0.0, rec.trajectory.duration)
             p_w[mask] = power.required_power(rec.trajectory, vehicle, disturbance=rec.disturbance, t=tl).power_w
     energy_wh = np.concatenate([[0.0], np.cumsum(0.5 * (p_w[1:] + p_w[:-1]) * np.diff(t_log))]) / 3600.0
     b = s.battery

@@ -91,6 +91,7 @@ class ControllerSpec:
 @dataclass
 class MissionSpec:
     replan_period_s: float = 5.0
+    initial_hover_s: float = 2.0        # hover at the start first: the estimator converges on the wind
     duration_limit_s: float = 240.0
     goal_radius_m: float = 2.0          # reached: within this of the goal at the end
     settle_speed_mps: float = 0.3       # done when the last plan is over and slower than this
@@ -228,6 +229,7 @@ def _validate(s: Scenario) -> None:
     k.baseline_gain_scale = _number("controller.baseline_gain_scale", k.baseline_gain_scale, 0.1, 10.0)
     m = s.mission
     m.replan_period_s = _number("mission.replan_period_s", m.replan_period_s, 0.0, 600.0)
+    m.initial_hover_s = _number("mission.initial_hover_s", m.initial_hover_s, 0.0, 60.0)
     m.duration_limit_s = _number("mission.duration_limit_s", m.duration_limit_s, 1.0, 3600.0)
     m.goal_radius_m = _number("mission.goal_radius_m", m.goal_radius_m, 0.0, 100.0, lo_open=True)
     m.settle_speed_mps = _number("mission.settle_speed_mps", m.settle_speed_mps, 0.0, 10.0, lo_open=True)
