@@ -193,3 +193,19 @@ def test_cli_plan_rejects_complex_items(tmp_path, capsys):
     assert main(["plan", str(p), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert "mission.items[0]" in err and "complex item" in err
+
+
+def test_geojson_city_mission(tmp_path):
+    """A scenario over imported footprints: relative GeoJSON path, explicit origin, A* around them."""
+    import shutil
+
+    shutil.copy(os.path.join(os.path.dirname(__file__), "data", "buildings.geojson"), tmp_path / "b.geojson")
+    (tmp_path / "city.toml").write_text(
+        'name = "geojson"\n[city]\nsource = "b.geojson"\norigin_lla = [47.37, 8.54, 0.0]\n'
+        '[route]\nstart_m = [-20.0, -20.0, 12.0]\ngoal_m = [100.0, 130.0, 15.0]\n'
+        '[mission]\nduration_limit_s = 90.0\n')
+    s = mission.load_scenario(tmp_path / "city.toml")
+    r = mission.run_mission(s)
+    assert len(r.city) == 3
+    assert r.summary["reached_goal"], r.summary
+    assert r.summary["min_clearance_m"] >= s.occupancy.inflation_m

@@ -71,7 +71,9 @@ def _skipped_points(result):
     out = []
     for rec in result.plans:
         for w in rec.trajectory.skipped:
-            if rec.t0_s + w["time"] <= rec.t_end_flown_s + 1e-9:
+            # source_index 0 is the start of the line a replan joins (the vehicle was not on it),
+            # not a corner a turn cut.
+            if w["source_index"] > 0 and rec.t0_s + w["time"] <= rec.t_end_flown_s + 1e-9:
                 out.append(np.asarray(w["position"], dtype=float))
     if not out:
         return np.zeros((0, 3))
