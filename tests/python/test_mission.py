@@ -56,12 +56,19 @@ def test_adaptive_beats_baseline_on_the_same_seed(adaptive, baseline):
     assert adaptive.summary["rms_position_error_m"] < baseline.summary["rms_position_error_m"]
 
 
-def test_replans_start_at_the_vehicle_and_use_the_estimate(adaptive):
+def test_replans_continue_the_reference_near_the_vehicle_and_use_the_estimate(adaptive):
+    # On track (within mission.replan_from_reference_within_m of the reference), a replan
+    # starts from the previous plan's state at that time, so the commanded trajectory is
+    # continuous in position and velocity across replans; it starts near the vehicle.
     log = adaptive.log
-    for rec in adaptive.plans[1:]:
+    within = adaptive.scenario.mission.replan_from_reference_within_m
+    for prev, rec in zip(adaptive.plans[:-1], adaptive.plans[1:]):
         k = int(np.searchsorted(log["time"], rec.t0_s - 1e-9))
-        p0 = rec.trajectory.sample(0.0).position[0]
-        assert np.linalg.norm(p0 - log["position"][k]) < 0.2
+        new0 = rec.trajectory.sample(0.0)
+        old = prev.trajectory.sample(rec.t0_s - prev.t0_s)
+        assert np.linalg.norm(new0.position[0] - log["position"][k]) < within + 0.05
+        assert np.linalg.norm(new0.position[0] - old.position[0]) < 1e-6
+        assert np.linalg.norm(new0.velocity[0] - old.velocity[0]) < 1e-6
         assert rec.disturbance.time_s == pytest.approx(rec.t0_s)
         assert np.linalg.norm(rec.disturbance.drag_accel_mps2) > 0.0
     times = [r.t0_s for r in adaptive.plans]

@@ -40,7 +40,7 @@ struct UrbanWindParams {
   double channel_width_m = 14.0;                   // lateral half-width of a channelling lobe
   double updraft_fraction = 0.3;                   // A of the updraft lobes (vertical)
   double vortex_min_height_m = 30.0;               // buildings at least this tall shed vortices
-  double vortex_circulation_m2ps = 100.0;          // Gamma_0
+  double vortex_circulation_m2ps = 130.0;          // Gamma_0
   double vortex_core_radius_m = 3.0;               // rc
   double vortex_radius_m = 20.0;                   // R: support radius
   double circulation_modulation = 0.3;             // Gamma(t) = Gamma_0 (1 + m sin(2 pi t / T + phase))

@@ -118,6 +118,14 @@ def _planning_disturbance(est, t_s: float, use: bool) -> DisturbanceEstimate:
                                air_angular_velocity_radps=np.asarray(est.air_angular_velocity_radps))
 
 
+def _turn_in_progress(traj: Trajectory, t_local: float) -> Optional[float]:
+    """End time (local) of the turn segment containing t_local, or None on a straight leg."""
+    for seg in traj.segments:
+        if seg["t0"] <= t_local < seg["t1"]:
+            return float(seg["t1"]) if seg["kind"] == "turn" else None
+    return None
+
+
 def _passed_local_index(traj: Trajectory, t_local: float) -> int:
     """Largest input index of a corner the vehicle has reached by t_local (0 at the start)."""
     j = 0
@@ -229,18 +237,32 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
         if t >= next_replan - tol:
             next_replan += period
             t_local = t - cur.t0_s
+            turn = _turn_in_progress(cur.trajectory, t_local)
+            if turn is not None:
+                # Replanning inside a coordinated turn would restart it from a curving,
+                # banked state; wait for the straight leg after it (the period resumes there).
+                next_replan = cur.t0_s + turn + m.dt_s
+                continue
             if cur.trajectory.duration - t_local > m.min_replan_horizon_s:
                 j = _passed_local_index(cur.trajectory, t_local)
                 idx = cur.waypoint_indices[j:]
                 if len(idx) >= 2:
                     st = loop.state
                     ref = cur.trajectory.sample(t_local)
-                    acc = np.asarray(ref.acceleration[0], dtype=float)
                     start_state = StartState()
-                    start_state.position_m = st["position"]
-                    start_state.velocity_mps = st["velocity"]
-                    start_state.acceleration_mps2 = acc
-                    start_state.yaw_rad = float(st["euler"][2])
+                    start_state.acceleration_mps2 = np.asarray(ref.acceleration[0], dtype=float)
+                    off = np.linalg.norm(np.asarray(st["position"]) - ref.position[0])
+                    if off <= m.replan_from_reference_within_m:
+                        # On track: continue from the commanded state, so the new plan joins
+                        # the old one C2 and the controller keeps absorbing the small error.
+                        start_state.position_m = ref.position[0]
+                        start_state.velocity_mps = ref.velocity[0]
+                        start_state.yaw_rad = float(ref.euler[0][2])
+                    else:
+                        # Off track (gust, fault): restart from where the vehicle really is.
+                        start_state.position_m = st["position"]
+                        start_state.velocity_mps = st["velocity"]
+                        start_state.yaw_rad = float(st["euler"][2])
                     dist = _planning_disturbance(loop.estimate, t, s.planner.use_disturbance)
                     w0 = time.perf_counter_ns()
                     try:

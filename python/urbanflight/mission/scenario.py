@@ -97,6 +97,7 @@ class MissionSpec:
     settle_speed_mps: float = 0.3       # done when the last plan is over and slower than this
     settle_timeout_s: float = 5.0       # extra time allowed to settle after the last plan
     min_replan_horizon_s: float = 3.0   # no replan when less than this remains of the plan
+    replan_from_reference_within_m: float = 1.0  # replan from the reference state while tracking is this close
     dt_s: float = 0.001                 # closed loop (1 kHz)
     log_rate_hz: float = 100.0          # logged samples per second
 
@@ -235,6 +236,8 @@ def _validate(s: Scenario) -> None:
     m.settle_speed_mps = _number("mission.settle_speed_mps", m.settle_speed_mps, 0.0, 10.0, lo_open=True)
     m.settle_timeout_s = _number("mission.settle_timeout_s", m.settle_timeout_s, 0.0, 600.0)
     m.min_replan_horizon_s = _number("mission.min_replan_horizon_s", m.min_replan_horizon_s, 0.0, 600.0)
+    m.replan_from_reference_within_m = _number("mission.replan_from_reference_within_m",
+                                               m.replan_from_reference_within_m, 0.0, 100.0)
     m.dt_s = _number("mission.dt_s", m.dt_s, 1e-4, 0.01)
     m.log_rate_hz = _number("mission.log_rate_hz", m.log_rate_hz, 1.0, 1.0 / m.dt_s)
     b = s.battery
