@@ -398,9 +398,122 @@ double refine_peak(F&& use_at, double a, double b, int iterations) noexcept {
   return best;
 }
 
+// Exact screen of a straight segment with e_v = dir whose pieces all have
+// constant jerk (S-curves): on such a piece the thrust vector
+// f(t) = s''(t) h - g - s_v(tau) is affine in t (s_v is linear in tau), with
+// the constant derivative f' = s''' h - d/dt s_v. Hence, over the piece:
+//  - max |f| and the tilt cone (a convex set) hold iff they hold at the ends;
+//  - min |f| and min |h x f| are closed-form distances of a line to the origin;
+//  - the body rate (e_v = h) is |omega|^2 = ((e1.f')^2 + (e2.f')^2 / c^2) / |f|^2
+//    with c = h.e1 = |h x f| / |f|, e1.f' = s''' c - e1.(d/dt s_v) and
+//    e2.f' = -e2.(d/dt s_v), so |omega| <= sqrt((|j| A / Fmin^2 + |r| / Fmin)^2 + (|r| / B)^2)
+//    (A, B the max and min of |h x f|, r = d/dt s_v; exact when r = 0), and the
+//    air-relative rate is at most that plus max |omega_c|.
+// kAccept: every point of the segment passes the sampled checks (the bounds hold
+// with a relative slack of 1e-9, far above rounding), so verify_straight would
+// return true. kReject: a piece end (always a sample point) clearly fails thrust,
+// tilt or motion, so verify_straight would return false. kUnknown: sample.
+enum class Screen { kAccept, kReject, kUnknown };
+
+Screen screen_straight(const Segment& seg, const StraightCheck& c) noexcept {
+  if (seg.heading != HeadingMode::kLegDirection || seg.profile.count == 0) return Screen::kUnknown;
+  constexpr double kSlack = 1e-9;
+  const DisturbanceEstimate& d = *c.dist;
+  const Checks& ck = c.checks;
+  const Vec3 h = seg.dir;
+  const Vec3 r = d.drag_accel_rate_mps3;
+  const double rn = r.norm();
+  const double cos_req = ck.cos_tilt + kSlack * (1.0 - ck.cos_tilt);
+  const double cos_bad = ck.cos_tilt - kSlack * (1.0 - ck.cos_tilt);
+  const double v_lim = c.v_max * (1.0 + 1e-9) + 1e-9;
+  bool accept = true;
+  double t_piece = 0.0;
+  for (int i = 0; i < seg.profile.count; ++i) {
+    const PolyPiece& pc = seg.profile.pieces[i];
+    if (pc.c[4] != 0.0 || pc.c[5] != 0.0) return Screen::kUnknown;
+    const double D = pc.duration_s;
+    const double tau0 = d.time_s + seg.t0_s + t_piece;
+    const double jerk = 6.0 * pc.c[3];
+    const Vec3 F0 = (2.0 * pc.c[2]) * h - gravity_enu() - d.drag_accel_at(tau0);
+    const Vec3 Fd = jerk * h - r;
+    const Vec3 F1 = F0 + D * Fd;
+    const double n0 = F0.norm(), n1 = F1.norm();
+    // Clear failures at the piece ends (sample points of verify_straight).
+    if (n0 > ck.f_max * (1.0 + kSlack) || n1 > ck.f_max * (1.0 + kSlack)) return Screen::kReject;
+    if (n0 < ck.f_min * (1.0 - kSlack) || n1 < ck.f_min * (1.0 - kSlack)) return Screen::kReject;
+    if (F0.z() < n0 * cos_bad || F1.z() < n1 * cos_bad) return Screen::kReject;
+    // Motion: v(t) = c1 + 2 c2 t + 3 c3 t^2, extremes at the ends or at v' = 0.
+    const double v0 = pc.c[1], v1 = pc.c[1] + D * (2.0 * pc.c[2] + 3.0 * D * pc.c[3]);
+    // (absolute slack 1e-12 + relative 1e-12: far above the rounding of v).
+    const double v_bad = v_lim * (1.0 + 1e-12) + 1e-12;
+    if (c.require_forward && (v0 < -1e-9 - 1e-12 || v1 < -1e-9 - 1e-12)) return Screen::kReject;
+    if (std::abs(v0) > v_bad || std::abs(v1) > v_bad) return Screen::kReject;
+    if (!accept) {
+      t_piece += D;
+      continue;
+    }
+    double v_min = std::min(v0, v1), v_max = std::max(v0, v1);
+    if (pc.c[3] != 0.0) {
+      const double ts = -pc.c[2] / (3.0 * pc.c[3]);
+      if (ts > 0.0 && ts < D) {
+        const double vs = pc.c[1] + ts * (2.0 * pc.c[2] + 3.0 * ts * pc.c[3]);
+        v_min = std::min(v_min, vs), v_max = std::max(v_max, vs);
+      }
+    }
+    const double fwd = c.require_forward ? -0.5e-9 : -(v_lim - 1e-10);
+    if (!(v_min >= fwd && std::abs(v_min) <= v_lim - 1e-10 && std::abs(v_max) <= v_lim - 1e-10))
+      accept = false;
+    // Thrust and tilt over the piece.
+    const double fdd = Fd.squaredNorm();
+    const double ts = fdd > 0.0 ? std::clamp(-F0.dot(Fd) / fdd, 0.0, D) : 0.0;
+    const double f_lo = std::min({n0, n1, (F0 + ts * Fd).norm()});
+    const double f_hi = std::max(n0, n1);
+    if (!(f_hi <= ck.f_max * (1.0 - kSlack) && f_lo >= ck.f_min * (1.0 + kSlack))) accept = false;
+    if (!(F0.z() >= n0 * cos_req && F1.z() >= n1 * cos_req)) accept = false;
+    // |h x f| over the piece (conditioning and body rate).
+    const Vec3 G0 = h.cross(F0), Gd = h.cross(Fd);
+    const double gdd = Gd.squaredNorm();
+    const double tg = gdd > 0.0 ? std::clamp(-G0.dot(Gd) / gdd, 0.0, D) : 0.0;
+    const double g0 = G0.norm(), g1 = (G0 + D * Gd).norm();
+    const double g_lo = std::min({g0, g1, (G0 + tg * Gd).norm()});
+    const double g_hi = std::max(g0, g1);
+    if (!(g_lo >= kMinConditioning * (1.0 + kSlack) * f_hi)) accept = false;
+    if (accept) {
+      // omega = Omega_y y + delta (body axes): Omega_y = e1.f' / |f| = (j c - e1.r) / |f|,
+      // |delta| = |e2.f'| / (|f| c) <= |r| / B. The air-relative rate is
+      // omega - R^T omega_c with (R^T omega_c)_y = p = e2.omega_c, so
+      // |Omega_y y - R^T omega_c|^2 = (Omega_y - p)^2 + |omega_c|^2 - p^2.
+      const double ja = std::abs(jerk);
+      const double om_abs_hi = ja * g_hi / (f_lo * f_lo) + rn / f_lo;
+      const double om_abs_lo = ja * g_lo / (f_hi * f_hi) - rn / f_lo;
+      const double om_hi = jerk >= 0.0 ? om_abs_hi : -om_abs_lo;
+      const double om_lo = jerk >= 0.0 ? om_abs_lo : -om_abs_hi;
+      const double delta = rn / g_lo;
+      const double omega = std::sqrt(om_abs_hi * om_abs_hi + delta * delta);
+      // e2 = (f x h) / |f x h|; f x h = -(h x F0) - t (h x Fd) moves by at most D |r|.
+      const Vec3 e2 = -G0 / g0;
+      const Vec3 wc0 = d.air_angular_velocity_at(tau0), wc1 = d.air_angular_velocity_at(tau0 + D);
+      const double wc = std::max(wc0.norm(), wc1.norm());
+      const double pw = 2.0 * D * rn / g_lo * wc;
+      const double p_lo = std::min(e2.dot(wc0), e2.dot(wc1)) - pw;
+      const double p_hi = std::max(e2.dot(wc0), e2.dot(wc1)) + pw;
+      const double p_min2 = p_lo <= 0.0 && p_hi >= 0.0 ? 0.0 : std::min(p_lo * p_lo, p_hi * p_hi);
+      const double dmax = std::max(std::abs(om_hi - p_lo), std::abs(om_lo - p_hi));
+      const double air = std::sqrt(dmax * dmax + std::max(0.0, wc * wc - p_min2)) + delta;
+      const double lim = ck.rate * (1.0 - kSlack);
+      if (!(omega <= lim && air <= lim)) accept = false;
+    }
+    t_piece += D;
+  }
+  return accept ? Screen::kAccept : Screen::kUnknown;
+}
+
 // Checks a straight segment at fixed points of each piece (both sides of every
 // jerk switch), then refines around the most used point.
 bool verify_straight(const Segment& seg, const StraightCheck& c, int points_per_piece) noexcept {
+  const Screen screen = screen_straight(seg, c);
+  if (screen == Screen::kAccept) return true;
+  if (screen == Screen::kReject) return false;
   double t_piece = 0.0;
   FlatState s;
   Kinematics k;
