@@ -325,10 +325,35 @@ bool scurve_profile(double d, double v0, double vf, double v_cap, double a, doub
   if (dist(v_lo) > d * (1.0 + 1e-12) + 1e-12) return false;
   double vc = v_hi;
   if (dist(v_hi) > d) {
+    // The root r of dist(vc) = d by safeguarded Newton; the bisection below then
+    // decides every midpoint clearly away from r (relative 1e-9, far above the
+    // rounding of dist) without evaluating dist, so its result is unchanged.
+    // The slope of (v_x + vc)/2 T(vc - v_x): T/2 + (v_x + vc)/2 T'.
+    auto slope = [&](double vx, double vc_) {
+      const double x = vc_ - vx;
+      if (x * j >= a * a) return 0.5 * (x / a + a / j) + 0.5 * (vx + vc_) / a;
+      if (!(x > 0.0)) return kInf;
+      return std::sqrt(x / j) + 0.5 * (vx + vc_) / std::sqrt(x * j);
+    };
+    double nlo = v_lo, nhi = v_hi, x = v_hi;
+    for (int i = 0; i < 30; ++i) {
+      const double F = dist(x) - d;
+      if (F > 0.0)
+        nhi = x;
+      else
+        nlo = x;
+      const double step = F / (slope(v0, x) + slope(vf, x));
+      if (std::abs(step) <= 1e-13 * v_hi) break;
+      x -= step;
+      if (!(x > nlo && x < nhi)) x = 0.5 * (nlo + nhi);
+    }
+    const double r_lo = x * (1.0 - 1e-9), r_hi = x * (1.0 + 1e-9);
+    const bool fast = dist(r_lo) <= d && dist(r_hi) > d;
     double lo = v_lo, hi = v_hi;
     for (int i = 0; i < 60 && hi - lo > 1e-10 * hi; ++i) {
       const double mid = 0.5 * (lo + hi);
-      if (dist(mid) <= d)
+      const bool fits = fast && mid <= r_lo ? true : fast && mid >= r_hi ? false : dist(mid) <= d;
+      if (fits)
         lo = mid;
       else
         hi = mid;
