@@ -154,7 +154,7 @@ def _number(name, v, lo=-math.inf, hi=math.inf, lo_open=False, integer=False):
     if x < lo or (lo_open and x <= lo) or x > hi:
         lo_s = ("> " if lo_open else ">= ") + f"{lo:g}"
         rng = lo_s if hi == math.inf else f"in [{lo:g}, {hi:g}]" if not lo_open else f"{lo_s} and <= {hi:g}"
-        _fail(name, f"= {v!r}: must be {rng}")
+        raise InvalidInputError(f"{name} = {v!r}: must be {rng}")
     return int(x) if integer else x
 
 
