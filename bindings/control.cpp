@@ -2,6 +2,7 @@
 // closed-loop runner behind urbanflight.track (GIL released during the loop).
 #include <memory>
 
+#include "closed_loop_log.hpp"
 #include "common.hpp"
 #include "urbanflight/core/rotation.hpp"
 #include "urbanflight/sim/closed_loop.hpp"
@@ -24,12 +25,6 @@ Quat quat_from(const py::handle& q) {
   const double* d = a.data();
   Quat r(d[0], d[1], d[2], d[3]);
   return r;
-}
-
-py::array_t<double> to_array(const std::vector<double>& v, int n, int cols) {
-  py::array_t<double> a(cols == 1 ? std::vector<py::ssize_t>{n} : std::vector<py::ssize_t>{n, cols});
-  std::copy(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n) * cols, a.mutable_data());
-  return a;
 }
 
 py::dict estimate_dict(const EstimatorOutput& o) {
@@ -205,28 +200,7 @@ void init_control(py::module_& m) {
           s = run_closed_loop(cfg, ref, w, &log, &met);
         }
         check(s);
-        const int k = log.samples;
-        py::dict d;
-        d["time"] = to_array(log.time_s, k, 1);
-        d["position"] = to_array(log.position_m, k, 3);
-        d["reference_position"] = to_array(log.reference_position_m, k, 3);
-        d["velocity"] = to_array(log.velocity_mps, k, 3);
-        d["euler"] = to_array(log.euler_rad, k, 3);
-        d["euler_command"] = to_array(log.euler_com_rad, k, 3);
-        d["thrust_n"] = to_array(log.thrust_n, k, 1);
-        d["rotor_thrust_n"] = to_array(log.rotor_thrust_n, k, log.rotor_count);
-        d["drag_force_true_n"] = to_array(log.drag_force_true_n, k, 3);
-        d["drag_force_hat_n"] = to_array(log.drag_force_hat_n, k, 3);
-        d["drag_torque_true_nm"] = to_array(log.drag_torque_true_nm, k, 3);
-        d["drag_torque_hat_nm"] = to_array(log.drag_torque_hat_nm, k, 3);
-        d["wind_true"] = to_array(log.wind_true_mps, k, 3);
-        d["wind_hat"] = to_array(log.wind_hat_mps, k, 3);
-        d["air_angular_velocity_true"] = to_array(log.air_angular_velocity_true_radps, k, 3);
-        d["air_angular_velocity_hat"] = to_array(log.air_angular_velocity_hat_radps, k, 3);
-        d["altitude_gains"] = to_array(log.altitude_gains, k, 3);
-        d["attitude_kp"] = to_array(log.attitude_kp, k, 3);
-        d["attitude_ki"] = to_array(log.attitude_ki, k, 3);
-        d["attitude_kd"] = to_array(log.attitude_kd, k, 3);
+        py::dict d = closed_loop_log_dict(log);
         d["rms_position_error_m"] = met.rms_position_error_m;
         d["max_position_error_m"] = met.max_position_error_m;
         d["max_tilt_rad"] = met.max_tilt_rad;

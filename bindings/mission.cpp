@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "closed_loop_log.hpp"
 #include "common.hpp"
 #include "trajectory_holder.hpp"
 #include "urbanflight/core/rotation.hpp"
@@ -14,19 +15,6 @@
 
 namespace urbanflight::bindings {
 namespace {
-
-py::array_t<double> rows(const std::vector<double>& v, int n, int cols) {
-  py::array_t<double> a(cols == 1 ? std::vector<py::ssize_t>{n} : std::vector<py::ssize_t>{n, cols});
-  if (n > 0) std::copy(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n) * cols, a.mutable_data());
-  return a;
-}
-
-py::array_t<bool> flags(const std::vector<unsigned char>& v, int n, int cols) {
-  py::array_t<bool> a(cols == 1 ? std::vector<py::ssize_t>{n} : std::vector<py::ssize_t>{n, cols});
-  bool* d = a.mutable_data();
-  for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n) * cols; ++i) d[i] = v[static_cast<size_t>(i)] != 0;
-  return a;
-}
 
 // ClosedLoop + its log + the objects it points to (kept alive here).
 struct MissionLoop {
@@ -160,34 +148,7 @@ void init_mission(py::module_& m) {
                              })
       .def(
           "log",
-          [](const MissionLoop& ml) {
-            const ClosedLoopLog& log = ml.log;
-            const int k = log.samples;
-            py::dict d;
-            d["time"] = rows(log.time_s, k, 1);
-            d["position"] = rows(log.position_m, k, 3);
-            d["reference_position"] = rows(log.reference_position_m, k, 3);
-            d["velocity"] = rows(log.velocity_mps, k, 3);
-            d["euler"] = rows(log.euler_rad, k, 3);
-            d["euler_command"] = rows(log.euler_com_rad, k, 3);
-            d["thrust_n"] = rows(log.thrust_n, k, 1);
-            d["rotor_thrust_n"] = rows(log.rotor_thrust_n, k, log.rotor_count);
-            d["drag_force_true_n"] = rows(log.drag_force_true_n, k, 3);
-            d["drag_force_hat_n"] = rows(log.drag_force_hat_n, k, 3);
-            d["drag_torque_true_nm"] = rows(log.drag_torque_true_nm, k, 3);
-            d["drag_torque_hat_nm"] = rows(log.drag_torque_hat_nm, k, 3);
-            d["wind_true"] = rows(log.wind_true_mps, k, 3);
-            d["wind_hat"] = rows(log.wind_hat_mps, k, 3);
-            d["air_angular_velocity_true"] = rows(log.air_angular_velocity_true_radps, k, 3);
-            d["air_angular_velocity_hat"] = rows(log.air_angular_velocity_hat_radps, k, 3);
-            d["altitude_gains"] = rows(log.altitude_gains, k, 3);
-            d["attitude_kp"] = rows(log.attitude_kp, k, 3);
-            d["attitude_ki"] = rows(log.attitude_ki, k, 3);
-            d["attitude_kd"] = rows(log.attitude_kd, k, 3);
-            d["saturated"] = flags(log.saturated, k, 1);
-            d["wind_observable"] = flags(log.wind_observable, k, 3);
-            return d;
-          },
+          [](const MissionLoop& ml) { return closed_loop_log_dict(ml.log); },
           "The logged time series (numpy arrays, one row per logged step)");
 }
 

@@ -41,6 +41,8 @@ class TrackingResult:
     attitude_kp: np.ndarray
     attitude_ki: np.ndarray
     attitude_kd: np.ndarray
+    saturated: np.ndarray          # allocation saturated at that step
+    wind_observable: np.ndarray    # (N, 3): wind observable on each body axis
     rms_position_error_m: float
     max_position_error_m: float
     max_tilt_rad: float
