@@ -26,26 +26,23 @@ Mat3 euler_rate_matrix_inverse_dot(const Vec3& e, const Vec3& e_dot) noexcept {
 }  // namespace
 
 Status AugmentationParams::validate() const noexcept {
-  auto positive = [](const char* f, double x) {
-    return (std::isfinite(x) && x > 0.0) ? Status::ok() : Status::invalid(f, x, "must be finite and > 0");
-  };
-  URBANFLIGHT_RETURN_IF_ERROR(positive("desired_kp_per_s2", desired_kp_per_s2));
-  URBANFLIGHT_RETURN_IF_ERROR(positive("desired_ki_per_s3", desired_ki_per_s3));
-  URBANFLIGHT_RETURN_IF_ERROR(positive("desired_kd_per_s", desired_kd_per_s));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("desired_kp_per_s2", desired_kp_per_s2));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("desired_ki_per_s3", desired_ki_per_s3));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("desired_kd_per_s", desired_kd_per_s));
   // Routh-Hurwitz for s^3 + k_d s^2 + k_p s + k_i.
   if (desired_kd_per_s * desired_kp_per_s2 <= desired_ki_per_s3)
     return Status::invalid("desired_ki_per_s3", desired_ki_per_s3,
                            "must be < desired_kd_per_s * desired_kp_per_s2 (Hurwitz)");
-  URBANFLIGHT_RETURN_IF_ERROR(positive("altitude_lambda_per_s", altitude_lambda_per_s));
-  URBANFLIGHT_RETURN_IF_ERROR(positive("altitude_gamma", altitude_gamma));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("altitude_lambda_per_s", altitude_lambda_per_s));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("altitude_gamma", altitude_gamma));
   for (int i = 0; i < 3; ++i) {
-    URBANFLIGHT_RETURN_IF_ERROR(positive("c1_per_s2", c1_per_s2(i)));
-    URBANFLIGHT_RETURN_IF_ERROR(positive("c2_per_s", c2_per_s(i)));
-    URBANFLIGHT_RETURN_IF_ERROR(positive("c_omega_per_s", c_omega_per_s(i)));
+    URBANFLIGHT_RETURN_IF_ERROR(require_positive("c1_per_s2", c1_per_s2(i)));
+    URBANFLIGHT_RETURN_IF_ERROR(require_positive("c2_per_s", c2_per_s(i)));
+    URBANFLIGHT_RETURN_IF_ERROR(require_positive("c_omega_per_s", c_omega_per_s(i)));
   }
-  URBANFLIGHT_RETURN_IF_ERROR(positive("attitude_lambda_per_s", attitude_lambda_per_s));
-  URBANFLIGHT_RETURN_IF_ERROR(positive("attitude_gamma", attitude_gamma));
-  URBANFLIGHT_RETURN_IF_ERROR(positive("gain_min_scale", gain_min_scale));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("attitude_lambda_per_s", attitude_lambda_per_s));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("attitude_gamma", attitude_gamma));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("gain_min_scale", gain_min_scale));
   if (!(std::isfinite(gain_max_scale) && gain_max_scale > gain_min_scale))
     return Status::invalid("gain_max_scale", gain_max_scale, "must be > gain_min_scale");
   if (!std::isfinite(actuator_time_constant_s))

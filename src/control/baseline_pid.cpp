@@ -5,18 +5,15 @@
 namespace urbanflight {
 
 Status BaselineGains::validate() const noexcept {
-  auto nonneg = [](const char* f, double x) {
-    return (std::isfinite(x) && x >= 0.0) ? Status::ok() : Status::invalid(f, x, "must be finite and >= 0");
-  };
-  URBANFLIGHT_RETURN_IF_ERROR(nonneg("altitude_kp_per_s2", altitude_kp_per_s2));
-  URBANFLIGHT_RETURN_IF_ERROR(nonneg("altitude_ki_per_s3", altitude_ki_per_s3));
-  URBANFLIGHT_RETURN_IF_ERROR(nonneg("altitude_kd_per_s", altitude_kd_per_s));
-  URBANFLIGHT_RETURN_IF_ERROR(nonneg("altitude_integral_limit_m_s", altitude_integral_limit_m_s));
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("altitude_kp_per_s2", altitude_kp_per_s2));
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("altitude_ki_per_s3", altitude_ki_per_s3));
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("altitude_kd_per_s", altitude_kd_per_s));
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("altitude_integral_limit_m_s", altitude_integral_limit_m_s));
   for (int i = 0; i < 3; ++i) {
-    URBANFLIGHT_RETURN_IF_ERROR(nonneg("attitude_kp_nm_per_rad", attitude_kp_nm_per_rad(i)));
-    URBANFLIGHT_RETURN_IF_ERROR(nonneg("attitude_ki_nm_per_rad_s", attitude_ki_nm_per_rad_s(i)));
-    URBANFLIGHT_RETURN_IF_ERROR(nonneg("attitude_kd_nm_s_per_rad", attitude_kd_nm_s_per_rad(i)));
-    URBANFLIGHT_RETURN_IF_ERROR(nonneg("attitude_integral_limit_rad_s", attitude_integral_limit_rad_s(i)));
+    URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("attitude_kp_nm_per_rad", attitude_kp_nm_per_rad(i)));
+    URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("attitude_ki_nm_per_rad_s", attitude_ki_nm_per_rad_s(i)));
+    URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("attitude_kd_nm_s_per_rad", attitude_kd_nm_s_per_rad(i)));
+    URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("attitude_integral_limit_rad_s", attitude_integral_limit_rad_s(i)));
   }
   return Status::ok();
 }

@@ -8,19 +8,16 @@
 namespace urbanflight {
 
 Status PositionLoopParams::validate() const noexcept {
-  auto positive = [](const char* f, double x) {
-    return (std::isfinite(x) && x > 0.0) ? Status::ok() : Status::invalid(f, x, "must be finite and > 0");
-  };
-  URBANFLIGHT_RETURN_IF_ERROR(positive("position.kp_per_s2", kp_per_s2));
-  URBANFLIGHT_RETURN_IF_ERROR(positive("position.kd_per_s", kd_per_s));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("position.kp_per_s2", kp_per_s2));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("position.kd_per_s", kd_per_s));
   if (!(std::isfinite(ki_per_s3) && ki_per_s3 >= 0.0))
     return Status::invalid("position.ki_per_s3", ki_per_s3, "must be finite and >= 0");
-  URBANFLIGHT_RETURN_IF_ERROR(positive("position.integral_limit_m_s", integral_limit_m_s));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("position.integral_limit_m_s", integral_limit_m_s));
   if (!(max_tilt_rad > 0.0 && max_tilt_rad < 1.4))
     return Status::invalid("position.max_tilt_rad", max_tilt_rad, "must be in (0, 1.4) rad");
-  URBANFLIGHT_RETURN_IF_ERROR(positive("position.command_filter_natural_freq_radps",
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("position.command_filter_natural_freq_radps",
                                        command_filter_natural_freq_radps));
-  URBANFLIGHT_RETURN_IF_ERROR(positive("position.command_filter_damping", command_filter_damping));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("position.command_filter_damping", command_filter_damping));
   return Status::ok();
 }
 

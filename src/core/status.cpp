@@ -1,5 +1,6 @@
 #include "urbanflight/core/status.hpp"
 
+#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 
@@ -28,6 +29,16 @@ Status Status::make(StatusCode code, const char* fmt, ...) noexcept {
 
 Status Status::invalid(const char* field, double value, const char* requirement) noexcept {
   return make(StatusCode::kInvalidInput, "%s = %.9g: %s", field, value, requirement);
+}
+
+Status require_positive(const char* field, double value) noexcept {
+  if (std::isfinite(value) && value > 0.0) return Status::ok();
+  return Status::invalid(field, value, "must be finite and > 0");
+}
+
+Status require_nonnegative(const char* field, double value) noexcept {
+  if (std::isfinite(value) && value >= 0.0) return Status::ok();
+  return Status::invalid(field, value, "must be finite and >= 0");
 }
 
 }  // namespace urbanflight

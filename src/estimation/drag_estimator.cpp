@@ -31,27 +31,24 @@ inline double inverse_quadratic_drag(double s, double k, double eps, double* dv_
 }  // namespace
 
 Status DragEstimatorParams::validate() const noexcept {
-  auto positive = [](const char* f, double x) {
-    return (std::isfinite(x) && x > 0.0) ? Status::ok() : Status::invalid(f, x, "must be finite and > 0");
-  };
-  URBANFLIGHT_RETURN_IF_ERROR(positive("translational_natural_freq_radps", translational_natural_freq_radps));
-  URBANFLIGHT_RETURN_IF_ERROR(positive("translational_damping", translational_damping));
-  URBANFLIGHT_RETURN_IF_ERROR(positive("rotational_natural_freq_radps", rotational_natural_freq_radps));
-  URBANFLIGHT_RETURN_IF_ERROR(positive("rotational_damping", rotational_damping));
-  URBANFLIGHT_RETURN_IF_ERROR(positive("drag_accel_bound_mps2", drag_accel_bound_mps2));
-  URBANFLIGHT_RETURN_IF_ERROR(positive("drag_angular_accel_bound_radps2", drag_angular_accel_bound_radps2));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("translational_natural_freq_radps", translational_natural_freq_radps));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("translational_damping", translational_damping));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("rotational_natural_freq_radps", rotational_natural_freq_radps));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("rotational_damping", rotational_damping));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("drag_accel_bound_mps2", drag_accel_bound_mps2));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("drag_angular_accel_bound_radps2", drag_angular_accel_bound_radps2));
   if (!(rls_forgetting > 0.0 && rls_forgetting <= 1.0))
     return Status::invalid("rls_forgetting", rls_forgetting, "must be in (0, 1]");
-  URBANFLIGHT_RETURN_IF_ERROR(positive("rls_initial_covariance", rls_initial_covariance));
-  URBANFLIGHT_RETURN_IF_ERROR(positive("rls_min_airspeed_mps", rls_min_airspeed_mps));
-  URBANFLIGHT_RETURN_IF_ERROR(positive("rls_min_air_rate_radps", rls_min_air_rate_radps));
-  URBANFLIGHT_RETURN_IF_ERROR(positive("drag_coeff_min", drag_coeff_min));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("rls_initial_covariance", rls_initial_covariance));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("rls_min_airspeed_mps", rls_min_airspeed_mps));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("rls_min_air_rate_radps", rls_min_air_rate_radps));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("drag_coeff_min", drag_coeff_min));
   if (!(std::isfinite(drag_coeff_max) && drag_coeff_max > drag_coeff_min))
     return Status::invalid("drag_coeff_max", drag_coeff_max, "must be finite and > drag_coeff_min");
-  URBANFLIGHT_RETURN_IF_ERROR(positive("regularisation_airspeed_mps", regularisation_airspeed_mps));
-  URBANFLIGHT_RETURN_IF_ERROR(positive("observable_airspeed_mps", observable_airspeed_mps));
-  URBANFLIGHT_RETURN_IF_ERROR(positive("regularisation_air_rate_radps", regularisation_air_rate_radps));
-  URBANFLIGHT_RETURN_IF_ERROR(positive("observable_air_rate_radps", observable_air_rate_radps));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("regularisation_airspeed_mps", regularisation_airspeed_mps));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("observable_airspeed_mps", observable_airspeed_mps));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("regularisation_air_rate_radps", regularisation_air_rate_radps));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("observable_air_rate_radps", observable_air_rate_radps));
   return Status::ok();
 }
 

@@ -7,22 +7,9 @@
 #include <cstdio>
 
 namespace urbanflight {
-namespace {
-
-Status positive_finite(const char* field, double v) noexcept {
-  if (!std::isfinite(v) || v <= 0.0) return Status::invalid(field, v, "must be finite and > 0");
-  return Status::ok();
-}
-
-Status nonnegative_finite(const char* field, double v) noexcept {
-  if (!std::isfinite(v) || v < 0.0) return Status::invalid(field, v, "must be finite and >= 0");
-  return Status::ok();
-}
-
-}  // namespace
 
 Status VehicleParams::validate() const noexcept {
-  URBANFLIGHT_RETURN_IF_ERROR(positive_finite("mass_kg", mass_kg));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("mass_kg", mass_kg));
   if (!inertia_kgm2.allFinite())
     return Status::make(StatusCode::kInvalidInput, "inertia_kgm2: must be finite");
   if ((inertia_kgm2 - inertia_kgm2.transpose()).cwiseAbs().maxCoeff() >
@@ -64,30 +51,30 @@ Status VehicleParams::validate() const noexcept {
                             j, d);
     }
   }
-  URBANFLIGHT_RETURN_IF_ERROR(positive_finite("thrust_coeff_n_per_radps2", thrust_coeff_n_per_radps2));
-  URBANFLIGHT_RETURN_IF_ERROR(positive_finite("torque_coeff_nm_per_radps2", torque_coeff_nm_per_radps2));
-  URBANFLIGHT_RETURN_IF_ERROR(positive_finite("motor_time_constant_s", motor_time_constant_s));
-  URBANFLIGHT_RETURN_IF_ERROR(nonnegative_finite("rotor_thrust_min_n", rotor_thrust_min_n));
-  URBANFLIGHT_RETURN_IF_ERROR(positive_finite("rotor_thrust_max_n", rotor_thrust_max_n));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("thrust_coeff_n_per_radps2", thrust_coeff_n_per_radps2));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("torque_coeff_nm_per_radps2", torque_coeff_nm_per_radps2));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("motor_time_constant_s", motor_time_constant_s));
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("rotor_thrust_min_n", rotor_thrust_min_n));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("rotor_thrust_max_n", rotor_thrust_max_n));
   if (rotor_thrust_max_n <= rotor_thrust_min_n)
     return Status::invalid("rotor_thrust_max_n", rotor_thrust_max_n,
                            "must exceed rotor_thrust_min_n");
-  URBANFLIGHT_RETURN_IF_ERROR(nonnegative_finite("rotor_inertia_kgm2", rotor_inertia_kgm2));
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("rotor_inertia_kgm2", rotor_inertia_kgm2));
   for (int k = 0; k < 3; ++k) {
     static const char* kDrag[3] = {"drag_coeff_n_per_mps2[0]", "drag_coeff_n_per_mps2[1]",
                                    "drag_coeff_n_per_mps2[2]"};
     static const char* kRot[3] = {"rot_drag_coeff_nm_per_radps2[0]",
                                   "rot_drag_coeff_nm_per_radps2[1]",
                                   "rot_drag_coeff_nm_per_radps2[2]"};
-    URBANFLIGHT_RETURN_IF_ERROR(nonnegative_finite(kDrag[k], drag_coeff_n_per_mps2(k)));
-    URBANFLIGHT_RETURN_IF_ERROR(nonnegative_finite(kRot[k], rot_drag_coeff_nm_per_radps2(k)));
+    URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative(kDrag[k], drag_coeff_n_per_mps2(k)));
+    URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative(kRot[k], rot_drag_coeff_nm_per_radps2(k)));
   }
   if (!std::isfinite(max_tilt_rad) || max_tilt_rad <= 0.0 || max_tilt_rad >= 0.5 * kPi)
     return Status::invalid("max_tilt_rad", max_tilt_rad, "must be in (0, pi/2)");
-  URBANFLIGHT_RETURN_IF_ERROR(positive_finite("max_body_rate_radps", max_body_rate_radps));
-  URBANFLIGHT_RETURN_IF_ERROR(positive_finite("max_angular_accel_radps2", max_angular_accel_radps2));
-  URBANFLIGHT_RETURN_IF_ERROR(positive_finite("max_yaw_rate_radps", max_yaw_rate_radps));
-  URBANFLIGHT_RETURN_IF_ERROR(positive_finite("max_yaw_accel_radps2", max_yaw_accel_radps2));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("max_body_rate_radps", max_body_rate_radps));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("max_angular_accel_radps2", max_angular_accel_radps2));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("max_yaw_rate_radps", max_yaw_rate_radps));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("max_yaw_accel_radps2", max_yaw_accel_radps2));
 
   // The layout must command thrust, roll, pitch and yaw independently.
   const AllocationMatrix b = allocation_matrix(*this);

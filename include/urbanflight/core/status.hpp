@@ -46,6 +46,10 @@ class Status {
   std::array<char, kMessageCapacity> message_;
 };
 
+// The two field checks every validate() needs: "<field> = <value>: must be finite and > 0 (>= 0)".
+Status require_positive(const char* field, double value) noexcept;
+Status require_nonnegative(const char* field, double value) noexcept;
+
 // Early return of a non-ok Status from a function that returns Status.
 #define URBANFLIGHT_RETURN_IF_ERROR(expr)        \
   do {                                           \
