@@ -50,7 +50,7 @@ void init_mission(py::module_& m) {
                           "state across references (replanning)")
       .def(py::init([](const VehicleParams& vehicle, py::object wind, const std::string& controller,
                        double baseline_gain_scale, std::uint64_t seed, double dt_s, int log_every,
-                       double capacity_s) {
+                       double capacity_s, py::object truth_vehicle) {
              ControlMode mode;
              if (controller == "adaptive") mode = ControlMode::kAdaptive;
              else if (controller == "baseline") mode = ControlMode::kBaseline;
@@ -72,6 +72,14 @@ void init_mission(py::module_& m) {
              auto ml = std::make_unique<MissionLoop>();
              ClosedLoopConfig cfg;
              cfg.vehicle = vehicle;
+             if (!truth_vehicle.is_none()) {
+               try {
+                 cfg.truth_vehicle = truth_vehicle.cast<VehicleParams>();
+               } catch (const py::cast_error&) {
+                 raise_invalid("truth_vehicle: must be a VehicleParams or None");
+               }
+               cfg.use_truth_vehicle = true;
+             }
              cfg.dt_s = dt_s;
              cfg.controller = default_tracking_params(vehicle, mode, baseline_gain_scale);
              cfg.seed = seed;
@@ -86,7 +94,8 @@ void init_mission(py::module_& m) {
            }),
            py::arg("vehicle"), py::arg("wind") = py::none(), py::arg("controller") = "adaptive",
            py::arg("baseline_gain_scale") = 1.0, py::arg("seed") = 0, py::arg("dt_s") = 0.001,
-           py::arg("log_every") = 10, py::arg("capacity_s") = 600.0)
+           py::arg("log_every") = 10, py::arg("capacity_s") = 600.0,
+           py::arg("truth_vehicle") = py::none())
       .def(
           "reset",
           [](MissionLoop& ml, py::handle position, py::handle velocity, double yaw_rad) {
@@ -129,6 +138,25 @@ void init_mission(py::module_& m) {
           py::arg("t_end_s"), "Fly until loop time t_end_s (logging every log_every steps)")
       .def("finish", [](MissionLoop& ml) { check(ml.loop.finish(&ml.log)); },
            "Log the final state (one control evaluation, no step)")
+      .def(
+          "set_rotor_failed",
+          [](MissionLoop& ml, int rotor, bool failed) { check(ml.loop.set_rotor_failed(rotor, failed)); },
+          py::arg("rotor"), py::arg("failed") = true,
+          "Fail (or restore) a rotor from now on: the allocator redistributes over the others")
+      .def(
+          "set_sensor_fault",
+          [](MissionLoop& ml, double velocity_noise_std_mps, double gyro_noise_std_radps, py::handle velocity_bias_mps,
+             py::handle gyro_bias_radps) {
+            const Vec3 bv = velocity_bias_mps.is_none() ? Vec3(Vec3::Zero()) : to_vec3(velocity_bias_mps, "velocity_bias_mps");
+            const Vec3 bg = gyro_bias_radps.is_none() ? Vec3(Vec3::Zero()) : to_vec3(gyro_bias_radps, "gyro_bias_radps");
+            check(ml.loop.set_sensor_fault(velocity_noise_std_mps, gyro_noise_std_radps, bv, bg));
+          },
+          py::arg("velocity_noise_std_mps") = 0.0, py::arg("gyro_noise_std_radps") = 0.0,
+          py::arg("velocity_bias_mps") = py::none(), py::arg("gyro_bias_radps") = py::none(),
+          "Measurement noise (std per step) and constant bias on velocity and body rates from now on")
+      .def(
+          "set_estimator_dropout", [](MissionLoop& ml, bool dropout) { ml.loop.set_estimator_dropout(dropout); },
+          py::arg("dropout") = true, "Hold the disturbance estimate (no estimator updates) from now on, or resume")
       .def_property_readonly("time_s", [](const MissionLoop& ml) { return ml.loop.time_s(); })
       .def_property_readonly("log_full", &MissionLoop::log_full)
       .def_property_readonly("state",

@@ -3,6 +3,7 @@
     urbanflight fly [SCENARIO.toml] --out DIR [--seed N] [--controller adaptive|baseline]
     urbanflight plan WAYPOINTS(.csv|.plan) --out DIR [--origin LAT,LON,ALT] [--city default|GEOJSON]
     urbanflight demo --out DIR
+    urbanflight montecarlo [SCENARIO.toml] --runs N --workers K --out DIR [--seed S] [--scheduler ADDR]
 """
 from __future__ import annotations
 
@@ -42,6 +43,27 @@ def _cmd_fly(args: argparse.Namespace) -> int:
         print(f"  wrote {os.path.basename(paths['summary'])}, log.csv, log.npz, scenario.toml"
               + (f" and {len(paths.get('figures', []))} figures" if "figures" in paths else ""))
     return 0 if result.summary["reached_goal"] else 3
+
+
+def _cmd_montecarlo(args: argparse.Namespace) -> int:
+    from .montecarlo import run_campaign
+
+    summary = run_campaign(args.scenario, runs=args.runs, workers=args.workers, out_dir=args.out, seed=args.seed,
+                           scheduler=args.scheduler, progress=not args.quiet, figure=not args.no_figures)
+    if not args.quiet:
+        print(f"{summary['runs']} runs ({summary['skipped_finished']} already done): {summary['passed']} passed, "
+              f"{summary['failed']} failed, {summary['crashed']} crashed -> {args.out}/montecarlo.json")
+        fails = ", ".join(f"{k} {v}" for k, v in summary["criterion_failures"].items() if v)
+        if fails:
+            print(f"  criterion failures: {fails}")
+        for m in ("rms_position_error_m", "max_tilt_deg", "min_clearance_m", "mission_time_s"):
+            p = summary["metrics"][m]
+            if p.get("n"):
+                print(f"  {m:24s} p5 {p['p5']:.3f}  p50 {p['p50']:.3f}  p95 {p['p95']:.3f}  max {p['max']:.3f}")
+        if summary.get("failing_seeds"):
+            print(f"  failing runs (replay: montecarlo.replay({summary['campaign_seed']}, i)): "
+                  f"{summary['failing_seeds']}")
+    return 0
 
 
 def _parse_origin(text):
@@ -135,6 +157,17 @@ def main(argv: list[str] | None = None) -> int:
     demo.add_argument("--duration", type=float, default=10.0, help="simulated seconds")
     demo.add_argument("--seed", type=int, default=0)
     demo.set_defaults(func=_cmd_demo)
+    mc = sub.add_parser("montecarlo", help="Monte Carlo campaign: dispersed runs of a scenario (docs/montecarlo.md)")
+    mc.add_argument("scenario", nargs="?", help="scenario TOML (default: the embedded default mission)")
+    mc.add_argument("--runs", type=int, default=100, help="number of runs")
+    mc.add_argument("--workers", type=int, default=None, help="local processes (default: all cores; 1: in-process)")
+    mc.add_argument("--out", default="out/montecarlo", help="output folder (runs/, montecarlo.json, montecarlo.png)")
+    mc.add_argument("--seed", type=int, default=0, help="campaign seed (run i: child i of SeedSequence(seed))")
+    mc.add_argument("--scheduler", default=None, help="Dask scheduler address (e.g. tcp://host:8786) instead of "
+                    "the local pool (needs the 'montecarlo' extra: dask[distributed])")
+    mc.add_argument("--no-figures", action="store_true", help="skip montecarlo.png")
+    mc.add_argument("--quiet", action="store_true", help="no progress bar, no summary print")
+    mc.set_defaults(func=_cmd_montecarlo)
     args = parser.parse_args(argv)
     try:
         return args.func(args)

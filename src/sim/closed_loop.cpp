@@ -50,7 +50,7 @@ Status ControlStack::configure(const ClosedLoopConfig& config) noexcept {
 
 Status ControlStack::step(const EstimatorMeasurement& meas, const Vec3& position_m,
                           const ReferenceSample& reference) noexcept {
-  Status s = estimator.update(meas, &estimate);
+  Status s = estimator_dropout ? Status::ok() : estimator.update(meas, &estimate);
   ControllerInput ci;
   ci.position_m = position_m;
   ci.velocity_mps = meas.velocity_mps;
@@ -73,7 +73,10 @@ Status ClosedLoop::configure(const ClosedLoopConfig& config, WindField* wind) no
   if (!(config.log_every >= 1)) return Status::invalid("log_every", config.log_every, "must be >= 1");
   if (!(config.velocity_noise_std_mps >= 0.0) || !(config.gyro_noise_std_radps >= 0.0))
     return Status::make(StatusCode::kInvalidInput, "noise std: must be >= 0");
-  URBANFLIGHT_RETURN_IF_ERROR(sim_.configure(config.vehicle, config.dt_s, wind));
+  if (config.use_truth_vehicle && config.truth_vehicle.rotor_count != config.vehicle.rotor_count)
+    return Status::make(StatusCode::kInvalidInput, "truth_vehicle: must have the same rotor count as vehicle");
+  URBANFLIGHT_RETURN_IF_ERROR(
+      sim_.configure(config.use_truth_vehicle ? config.truth_vehicle : config.vehicle, config.dt_s, wind));
   URBANFLIGHT_RETURN_IF_ERROR(stack_.configure(config));
   config_ = config;
   b_ = allocation_matrix(config.vehicle);
@@ -87,6 +90,9 @@ Status ClosedLoop::reset(const Vec3& position_m, const Vec3& velocity_mps, doubl
   URBANFLIGHT_RETURN_IF_ERROR(sim_.reset(position_m, velocity_mps, Vec3(0.0, 0.0, yaw_rad)));
   URBANFLIGHT_RETURN_IF_ERROR(stack_.configure(config_));
   stack_.estimator.reset(velocity_mps, Vec3::Zero());
+  stack_.estimator_dropout = false;
+  velocity_bias_.setZero();
+  gyro_bias_.setZero();
   rng_.reseed(config_.seed);
   step_count_ = 0;
   sum_e2_ = max_e_ = max_tilt_ = sum_eE2_ = 0.0;
@@ -103,6 +109,23 @@ Status ClosedLoop::set_rotor_failed(int rotor, bool failed) noexcept {
   if (!configured_) return Status::make(StatusCode::kInvalidInput, "closed loop: not configured");
   return stack_.allocator.set_rotor_failed(rotor, failed);
 }
+
+Status ClosedLoop::set_sensor_fault(double velocity_noise_std_mps, double gyro_noise_std_radps,
+                                    const Vec3& velocity_bias_mps, const Vec3& gyro_bias_radps) noexcept {
+  if (!configured_) return Status::make(StatusCode::kInvalidInput, "closed loop: not configured");
+  if (!(velocity_noise_std_mps >= 0.0) || !(gyro_noise_std_radps >= 0.0) || !std::isfinite(velocity_noise_std_mps) ||
+      !std::isfinite(gyro_noise_std_radps))
+    return Status::make(StatusCode::kInvalidInput, "sensor fault: noise std must be finite and >= 0");
+  if (!velocity_bias_mps.allFinite() || !gyro_bias_radps.allFinite())
+    return Status::make(StatusCode::kInvalidInput, "sensor fault: bias must be finite");
+  config_.velocity_noise_std_mps = velocity_noise_std_mps;
+  config_.gyro_noise_std_radps = gyro_noise_std_radps;
+  velocity_bias_ = velocity_bias_mps;
+  gyro_bias_ = gyro_bias_radps;
+  return Status::ok();
+}
+
+void ClosedLoop::set_estimator_dropout(bool dropout) noexcept { stack_.estimator_dropout = dropout; }
 
 const MultirotorState& ClosedLoop::state() const noexcept { return sim_.state(); }
 const MultirotorOutputs& ClosedLoop::outputs() const noexcept { return sim_.outputs(); }
@@ -143,6 +166,8 @@ Status ClosedLoop::control_step(ReferenceSample* ref) noexcept {
       meas.body_rate_radps(i) += config_.gyro_noise_std_radps * rng_.normal();
     }
   }
+  meas.velocity_mps += velocity_bias_;
+  meas.body_rate_radps += gyro_bias_;
   const Vec4 wrench = b_ * x.rotor_thrust_n;
   meas.thrust_n = wrench(0);
   meas.torque_nm = wrench.tail<3>();

@@ -21,7 +21,11 @@
 namespace urbanflight {
 
 struct ClosedLoopConfig {
-  VehicleParams vehicle{};
+  VehicleParams vehicle{};               // what estimator, controller and allocation know
+  // The simulated (true) vehicle when it differs from `vehicle` (Monte Carlo
+  // dispersions of mass, inertia, drag); ClosedLoop only. Same rotor layout.
+  bool use_truth_vehicle = false;
+  VehicleParams truth_vehicle{};
   double dt_s = 0.001;
   TrackingControllerParams controller{};
   DragEstimatorParams estimator{};
@@ -76,6 +80,9 @@ struct ControlStack {
   EstimatorOutput estimate;
   ControllerOutput command;
   AllocationResult allocation;
+  // Estimator dropout (fault injection): while true the estimator is not updated and
+  // the controller keeps using its last estimate.
+  bool estimator_dropout = false;
   Status configure(const ClosedLoopConfig& config) noexcept;
   // Estimator -> position loop, baseline, augmentation -> allocation.
   Status step(const EstimatorMeasurement& meas, const Vec3& position_m,
@@ -99,6 +106,12 @@ class ClosedLoop {
   void set_reference(const ReferenceTrajectory* reference, double reference_t0_s) noexcept;
   // Marks a rotor failed (or healthy) from now on.
   Status set_rotor_failed(int rotor, bool failed) noexcept;
+  // Sensor fault from now on: white noise (std, per step) and a constant bias on the
+  // measured velocity (world) and body rates. All zero: the configured noise, no bias.
+  Status set_sensor_fault(double velocity_noise_std_mps, double gyro_noise_std_radps,
+                          const Vec3& velocity_bias_mps, const Vec3& gyro_bias_radps) noexcept;
+  // Estimator dropout from now on (true) or recovered (false): the estimate is held.
+  void set_estimator_dropout(bool dropout) noexcept;
   // Control and step until the simulation time reaches t_end_s (to the
   // nearest step), logging every config.log_every steps into log (if not
   // null, within its capacity). Allocation-free. Each step: measure, control
@@ -129,6 +142,7 @@ class ClosedLoop {
   const ReferenceTrajectory* reference_ = nullptr;
   double reference_t0_ = 0.0;
   Rng rng_{0};
+  Vec3 velocity_bias_ = Vec3::Zero(), gyro_bias_ = Vec3::Zero();
   bool configured_ = false;
   int step_count_ = 0;
   double sum_e2_ = 0.0, max_e_ = 0.0, max_tilt_ = 0.0, sum_eE2_ = 0.0;

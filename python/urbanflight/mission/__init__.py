@@ -9,7 +9,7 @@ adaptive controller in the loop, the paper's figures from the run.
 """
 from . import figures
 from .outputs import write_outputs
-from .run import MissionResult, PlanRecord, build_city, build_wind, planner_limits, run_mission
+from .run import Fault, MissionResult, PlanRecord, build_city, build_wind, planner_limits, run_mission
 from .scenario import (
     Scenario,
     default_scenario,
@@ -21,6 +21,7 @@ from .scenario import (
 __all__ = [
     "figures",
     "run_mission",
+    "Fault",
     "MissionResult",
     "PlanRecord",
     "write_outputs",

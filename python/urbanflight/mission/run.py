@@ -23,7 +23,7 @@ from .._core import Error, InvalidInputError, OccupancyMap, find_route
 from ..planning import DisturbanceEstimate, PlannerLimits, StartState, Trajectory, plan
 from .scenario import Scenario, default_scenario
 
-__all__ = ["MissionResult", "PlanRecord", "run_mission", "build_city", "build_wind", "planner_limits"]
+__all__ = ["MissionResult", "PlanRecord", "Fault", "run_mission", "build_city", "build_wind", "planner_limits"]
 
 # Passed-point kinds that mean the vehicle has reached (or is turning at) a corner.
 _CORNER_KINDS = ("original", "turn_entry", "turn_exit")
@@ -55,6 +55,67 @@ class MissionResult:
     city: object
     occupancy: OccupancyMap
     failed_replans: list = field(default_factory=list)  # (t_s, message)
+
+
+FAULT_KINDS = ("rotor_failure", "sensor", "estimator_dropout")
+
+
+@dataclass
+class Fault:
+    """A fault injected at loop time ``time_s`` (docs/montecarlo.md):
+
+    * ``rotor_failure``: rotor ``rotor`` fails (the allocator redistributes over the
+      others) for ``duration_s`` (default: to the end);
+    * ``sensor``: white noise (std per 1 kHz step) and a constant bias on the measured
+      velocity and body rates, for ``duration_s``;
+    * ``estimator_dropout``: the disturbance estimator stops updating (the controller
+      and the planner keep its last estimate) for ``duration_s``.
+    """
+
+    time_s: float
+    kind: str
+    duration_s: float = math.inf
+    rotor: int = 0
+    velocity_noise_std_mps: float = 0.0
+    gyro_noise_std_radps: float = 0.0
+    velocity_bias_mps: list = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    gyro_bias_radps: list = field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+    def events(self):
+        """[(time_s, apply(loop))]: the start and, for a finite duration, the end."""
+        if self.kind not in FAULT_KINDS:
+            raise InvalidInputError(f"fault kind = {self.kind!r}: must be one of {', '.join(FAULT_KINDS)}")
+        if not (math.isfinite(self.time_s) and self.time_s >= 0.0) or not self.duration_s > 0.0:
+            raise InvalidInputError(f"fault {self.kind}: time_s must be finite >= 0 and duration_s > 0")
+        if self.kind == "rotor_failure":
+            on = lambda loop: loop.set_rotor_failed(int(self.rotor), True)  # noqa: E731
+            off = lambda loop: loop.set_rotor_failed(int(self.rotor), False)  # noqa: E731
+        elif self.kind == "sensor":
+            on = lambda loop: loop.set_sensor_fault(self.velocity_noise_std_mps, self.gyro_noise_std_radps,  # noqa: E731
+                                                    np.asarray(self.velocity_bias_mps, dtype=float),
+                                                    np.asarray(self.gyro_bias_radps, dtype=float))
+            off = lambda loop: loop.set_sensor_fault()  # noqa: E731
+        else:
+            on = lambda loop: loop.set_estimator_dropout(True)  # noqa: E731
+            off = lambda loop: loop.set_estimator_dropout(False)  # noqa: E731
+        ev = [(float(self.time_s), on)]
+        if math.isfinite(self.duration_s):
+            ev.append((float(self.time_s + self.duration_s), off))
+        return ev
+
+
+def _advance(loop, t_end_s: float, pending: list) -> int:
+    """loop.run_until(t_end_s), stopping at each pending fault event on the way to
+    apply it; returns how many were applied (pending is consumed in time order)."""
+    n = 0
+    while pending and pending[0][0] <= t_end_s:
+        t_ev, apply = pending.pop(0)
+        if t_ev > loop.time_s:
+            loop.run_until(t_ev)
+        apply(loop)
+        n += 1
+    loop.run_until(t_end_s)
+    return n
 
 
 def build_vehicle(s: Scenario):
@@ -136,10 +197,14 @@ def _passed_local_index(traj: Trajectory, t_local: float) -> int:
 
 
 def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = None,
-                controller: Optional[str] = None, progress: bool = False) -> MissionResult:
+                controller: Optional[str] = None, progress: bool = False, faults: Optional[list] = None,
+                truth_vehicle=None) -> MissionResult:
     """Fly a scenario (default: the embedded default mission) and return a MissionResult.
 
-    seed / controller override the scenario's. Raises InvalidInputError for a bad
+    seed / controller override the scenario's. faults: a list of Fault injected at their
+    times. truth_vehicle: the simulated vehicle (VehicleParams, same rotor layout) when
+    it differs from the scenario's, which the planner, estimator and controller keep
+    (Monte Carlo dispersions). Raises InvalidInputError for a bad
     scenario or a goal inside a building, InfeasibleError when no route or no first plan
     exists. A failed replan keeps the previous trajectory and is counted.
     """
@@ -178,7 +243,9 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
     log_every = max(1, int(round(1.0 / (m.log_rate_hz * m.dt_s))))
     capacity_s = m.duration_limit_s + 1.0
     loop = _core.mission.ClosedLoop(vehicle, field_, s.controller.type, s.controller.baseline_gain_scale,
-                                    s.seed, m.dt_s, log_every, capacity_s)
+                                    s.seed, m.dt_s, log_every, capacity_s, truth_vehicle)
+    pending = sorted((ev for f in (faults or []) for ev in f.events()), key=lambda e: e[0])
+    n_fault_events = 0
     h = waypoints[1] - waypoints[0]
     yaw0 = math.atan2(h[1], h[0]) if math.hypot(h[0], h[1]) > 1e-9 else 0.0
     loop.reset(waypoints[0], np.zeros(3), yaw0)
@@ -189,7 +256,7 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
     if m.initial_hover_s > 0.0:
         # Hover first so that the first plan already knows the wind (drag) at the start.
         loop.hold(waypoints[0], yaw0)
-        loop.run_until(m.initial_hover_s)
+        n_fault_events += _advance(loop, m.initial_hover_s, pending)
         t_first = loop.time_s
         st = loop.state
         start_state = StartState()
@@ -230,7 +297,7 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
             if t >= m.duration_limit_s - tol:
                 break
             t_next = min(next_replan, t_plan_end, m.duration_limit_s)
-        loop.run_until(t_next)
+        n_fault_events += _advance(loop, t_next, pending)
         if bar is not None:
             bar.update(round(t_next) - round(t))
         t = loop.time_s
@@ -284,7 +351,9 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
     log = loop.log()
     metrics = loop.metrics
 
-    return _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, log, metrics)
+    result = _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, log, metrics)
+    result.summary["fault_events"] = n_fault_events
+    return result
 
 
 def _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, log, metrics) -> MissionResult:

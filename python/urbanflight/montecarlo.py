@@ -1,0 +1,495 @@
+"""Monte Carlo campaigns over a mission scenario (docs/montecarlo.md).
+
+Each run i of a campaign with seed S draws its dispersions and faults from child i
+of ``numpy.random.SeedSequence(S)`` (``SeedSequence(S).spawn(n)[i]``, which is
+``SeedSequence(S, spawn_key=(i,))``), so any run can be replayed alone with
+``replay(S, i)``. The simulated vehicle is dispersed (mass, inertia, drag) while the
+planner, estimator and controller keep the nominal parameters.
+
+    from urbanflight import montecarlo
+    summary = montecarlo.run_campaign(runs=100, workers=2, out_dir="out/mc", seed=1)
+    spec = montecarlo.replay(1, 17)              # run 17 alone
+    record = montecarlo.run_one(spec)
+
+Finished runs are written one JSON file each to ``out_dir/runs/`` as they complete:
+an interrupted campaign keeps them and a rerun with the same seed and scenario
+skips them. Backends: in-process (workers=1), a local process pool (spawn), or a
+Dask distributed scheduler (``scheduler=ADDRESS`` or a ``distributed.Client``).
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import os
+import time
+import traceback
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+__all__ = ["Dispersion", "Criteria", "RunSpec", "sample_run", "replay", "run_one", "run_campaign",
+           "summarize", "histograms", "MAIN_METRICS"]
+
+# The metrics whose distributions the summary and the figure report.
+MAIN_METRICS = ("mission_time_s", "rms_position_error_m", "max_position_error_m", "max_tilt_deg",
+                "min_clearance_m", "energy_wh", "battery_margin_wh", "max_wind_mps")
+
+
+@dataclass
+class Dispersion:
+    """What varies from run to run (uniform unless said otherwise).
+
+    Vehicle (the simulated one; the controller and planner keep the nominal values):
+      mass_scale, inertia_scale (each principal axis drawn independently; the largest
+      moment capped at the sum of the other two, the rigid-body limit) in [0.8, 1.2];
+      drag_scale (translational and rotational drag coefficients, drawn independently)
+      in [0.5, 1.5].
+    Controller: baseline_gain_scale (the autopilot's true gains / nominal; both the
+      baseline and the adaptive controller sit on it) log-uniform in [0.5, 2].
+    Wind: a uniform horizontal wind of speed in [0, 10] m/s in a uniform random
+      direction, added to the scenario's ``wind.constant_mps`` (the urban field and
+      the Dryden gusts of the scenario stay; the gust mean follows the added wind).
+    Seed: the mission seed (Dryden gusts, measurement noise) from the run's child seed.
+    Faults, each present with its probability, starting at a uniform time in
+      fault_window_s (loop time; default: from the end of the initial hover to 80 % of
+      the nominal mission time):
+      rotor failure (a uniform rotor, permanent);
+      sensor fault (velocity noise std up to 0.1 m/s, gyro noise std up to 0.01 rad/s
+      per 1 kHz step, bias uniform in a ball of 0.2 m/s and 0.01 rad/s), for the rest
+      of the flight;
+      estimator dropout (the disturbance estimate is held) for 1 to 5 s.
+    """
+
+    mass_scale: tuple = (0.8, 1.2)
+    inertia_scale: tuple = (0.8, 1.2)
+    drag_scale: tuple = (0.5, 1.5)
+    baseline_gain_scale: tuple = (0.5, 2.0)   # log-uniform
+    wind_speed_mps: tuple = (0.0, 10.0)
+    p_rotor_failure: float = 0.25
+    p_sensor_fault: float = 0.25
+    p_estimator_dropout: float = 0.25
+    max_velocity_noise_std_mps: float = 0.1
+    max_gyro_noise_std_radps: float = 0.01
+    max_velocity_bias_mps: float = 0.2
+    max_gyro_bias_radps: float = 0.01
+    dropout_duration_s: tuple = (1.0, 5.0)
+    fault_window_s: Optional[tuple] = None    # None: resolved from a nominal run
+
+    @classmethod
+    def none(cls) -> "Dispersion":
+        """No dispersion and no faults (only the seed varies)."""
+        return cls(mass_scale=(1.0, 1.0), inertia_scale=(1.0, 1.0), drag_scale=(1.0, 1.0),
+                   baseline_gain_scale=(1.0, 1.0), wind_speed_mps=(0.0, 0.0), p_rotor_failure=0.0,
+                   p_sensor_fault=0.0, p_estimator_dropout=0.0)
+
+
+@dataclass
+class Criteria:
+    """Pass/fail per run: every criterion must hold (a crashed run fails them all).
+
+    goal_reached: within mission.goal_radius_m of the goal at the end;
+    no_collision: min_clearance_m (distance to the nearest building along the flown
+      path) >= min_clearance_m, default (None) the scenario's occupancy.inflation_m
+      (the vehicle radius + margin the planner keeps);
+    tilt: max_tilt_deg <= max_tilt_deg (the vehicle's 45 deg limit);
+    tracking: rms_position_error_m <= max_rms_position_error_m;
+    finite: every number of the mission summary is finite.
+    """
+
+    min_clearance_m: Optional[float] = None
+    max_tilt_deg: float = 45.0
+    max_rms_position_error_m: float = 0.5
+
+    def evaluate(self, summary: dict) -> dict:
+        clearance = summary["inflation_m"] if self.min_clearance_m is None else self.min_clearance_m
+        finite = all(math.isfinite(v) for v in summary.values()
+                     if isinstance(v, (int, float)) and not isinstance(v, bool))
+        return {
+            "goal_reached": bool(summary["reached_goal"]),
+            "no_collision": bool(summary["min_clearance_m"] >= clearance),
+            "tilt": bool(summary["max_tilt_deg"] <= self.max_tilt_deg),
+            "tracking": bool(summary["rms_position_error_m"] <= self.max_rms_position_error_m),
+            "finite": bool(finite),
+        }
+
+
+CRITERIA = ("goal_reached", "no_collision", "tilt", "tracking", "finite")
+
+
+@dataclass
+class RunSpec:
+    """Everything one run needs (picklable; ``to_dict`` for the JSON record)."""
+
+    index: int
+    campaign_seed: int
+    mission_seed: int
+    mass_scale: float
+    inertia_scale: list
+    drag_scale: float
+    rot_drag_scale: float
+    baseline_gain_scale: float
+    wind_mps: list
+    faults: list = field(default_factory=list)   # dicts of mission.Fault fields
+    scenario: object = None                      # mission.Scenario (None: the default)
+    criteria: Criteria = field(default_factory=Criteria)
+
+    def to_dict(self) -> dict:
+        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name not in ("scenario", "criteria")}
+        return json.loads(json.dumps(d, default=float))
+
+
+def _scenario(scenario):
+    from .mission import default_scenario, load_scenario
+
+    if scenario is None:
+        return default_scenario()
+    if isinstance(scenario, (str, os.PathLike)):
+        return load_scenario(scenario)
+    return scenario
+
+
+def _resolve_window(scenario, dispersion: Dispersion) -> tuple:
+    if dispersion.fault_window_s is not None:
+        return tuple(float(x) for x in dispersion.fault_window_s)
+    from .mission import run_mission
+
+    nominal = run_mission(scenario).summary["mission_time_s"]
+    t0 = scenario.mission.initial_hover_s
+    return (t0, max(t0, 0.8 * nominal))
+
+
+def sample_run(child: np.random.SeedSequence, scenario=None, dispersion: Optional[Dispersion] = None,
+               index: Optional[int] = None, campaign_seed: Optional[int] = None,
+               criteria: Optional[Criteria] = None) -> RunSpec:
+    """The dispersions and faults of one run from its child seed sequence.
+
+    dispersion.fault_window_s must be set (run_campaign and replay resolve it)."""
+    from .mission.run import build_vehicle
+
+    s = _scenario(scenario)
+    d = dispersion or Dispersion()
+    if d.fault_window_s is None:
+        d = dataclasses.replace(d, fault_window_s=_resolve_window(s, d))
+    rng = np.random.default_rng(child)
+    mission_seed = int(child.generate_state(1, np.uint64)[0] & np.uint64(2**63 - 1))
+
+    def u(lo_hi):
+        lo, hi = lo_hi
+        return float(rng.uniform(lo, hi))
+
+    mass = u(d.mass_scale)
+    inertia = [u(d.inertia_scale) for _ in range(3)]
+    drag = u(d.drag_scale)
+    rot_drag = u(d.drag_scale)
+    lo, hi = d.baseline_gain_scale
+    gain = float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
+    speed = u(d.wind_speed_mps)
+    heading = float(rng.uniform(0.0, 2.0 * math.pi))
+    wind_mps = [speed * math.cos(heading), speed * math.sin(heading), 0.0]
+
+    faults = []
+    t_lo, t_hi = d.fault_window_s
+    # Always draw every fault's numbers so that one probability change keeps the others.
+    draws = {k: (float(rng.uniform()), float(rng.uniform(t_lo, t_hi))) for k in ("rotor", "sensor", "dropout")}
+    rotor = int(rng.integers(0, build_vehicle(s).rotor_count))
+    vn, gn = u((0.0, d.max_velocity_noise_std_mps)), u((0.0, d.max_gyro_noise_std_radps))
+    vb, gb = _ball(rng, d.max_velocity_bias_mps), _ball(rng, d.max_gyro_bias_radps)
+    dropout_s = u(d.dropout_duration_s)
+    if draws["rotor"][0] < d.p_rotor_failure:
+        faults.append({"kind": "rotor_failure", "time_s": draws["rotor"][1], "rotor": rotor})
+    if draws["sensor"][0] < d.p_sensor_fault:
+        faults.append({"kind": "sensor", "time_s": draws["sensor"][1], "velocity_noise_std_mps": vn,
+                       "gyro_noise_std_radps": gn, "velocity_bias_mps": vb, "gyro_bias_radps": gb})
+    if draws["dropout"][0] < d.p_estimator_dropout:
+        faults.append({"kind": "estimator_dropout", "time_s": draws["dropout"][1], "duration_s": dropout_s})
+    return RunSpec(index=-1 if index is None else int(index),
+                   campaign_seed=-1 if campaign_seed is None else int(campaign_seed),
+                   mission_seed=mission_seed, mass_scale=mass, inertia_scale=inertia, drag_scale=drag,
+                   rot_drag_scale=rot_drag, baseline_gain_scale=gain, wind_mps=wind_mps, faults=faults,
+                   scenario=s, criteria=criteria or Criteria())
+
+
+def _ball(rng, radius: float) -> list:
+    v = rng.normal(size=3)
+    n = np.linalg.norm(v)
+    r = radius * rng.uniform() ** (1.0 / 3.0)
+    return [float(x) for x in (v / n * r if n > 0 else np.zeros(3))]
+
+
+def _specs(seed: int, runs: int, scenario, dispersion: Dispersion, criteria) -> list:
+    children = np.random.SeedSequence(seed).spawn(runs)
+    return [sample_run(c, scenario, dispersion, index=i, campaign_seed=seed, criteria=criteria)
+            for i, c in enumerate(children)]
+
+
+def replay(seed: int, index: int, scenario=None, dispersion: Optional[Dispersion] = None,
+           criteria: Optional[Criteria] = None) -> RunSpec:
+    """The RunSpec of run ``index`` of the campaign with ``seed`` (without the others)."""
+    s = _scenario(scenario)
+    d = dispersion or Dispersion()
+    if d.fault_window_s is None:
+        d = dataclasses.replace(d, fault_window_s=_resolve_window(s, d))
+    child = np.random.SeedSequence(seed, spawn_key=(int(index),))
+    return sample_run(child, s, d, index=index, campaign_seed=seed, criteria=criteria)
+
+
+def run_one(spec: RunSpec) -> dict:
+    """Fly one run; never raises. The record: index, spec, status (passed | failed |
+    crashed), criteria (name -> bool), summary (the mission's), error, wall_s."""
+    from .mission import Fault, run_mission
+    from .mission.run import build_vehicle
+
+    t0 = time.perf_counter()
+    rec = {"index": spec.index, "campaign_seed": spec.campaign_seed, "spec": spec.to_dict()}
+    try:
+        import copy
+
+        s = copy.deepcopy(_scenario(spec.scenario))  # the edits below stay local to this run
+        s.controller.baseline_gain_scale = spec.baseline_gain_scale
+        s.wind.constant_mps = [a + b for a, b in zip(s.wind.constant_mps, spec.wind_mps)]
+        truth = build_vehicle(s)
+        truth.mass_kg = truth.mass_kg * spec.mass_scale
+        truth.inertia_kgm2 = _scaled_inertia(np.asarray(truth.inertia_kgm2), spec.inertia_scale)
+        truth.drag_coeff_n_per_mps2 = np.asarray(truth.drag_coeff_n_per_mps2) * spec.drag_scale
+        truth.rot_drag_coeff_nm_per_radps2 = np.asarray(truth.rot_drag_coeff_nm_per_radps2) * spec.rot_drag_scale
+        faults = [Fault(**f) for f in spec.faults]
+        result = run_mission(s, seed=spec.mission_seed, faults=faults, truth_vehicle=truth)
+        summary = result.summary
+        crit = spec.criteria.evaluate(summary)
+        rec.update(status="passed" if all(crit.values()) else "failed", criteria=crit,
+                   summary=json.loads(json.dumps(summary, default=_json_default)), error=None)
+    except Exception as exc:  # noqa: BLE001 - a crashed run is a result, not a campaign failure
+        rec.update(status="crashed", criteria={k: False for k in CRITERIA}, summary=None,
+                   error=f"{type(exc).__name__}: {exc}", traceback=traceback.format_exc(limit=6))
+    rec["wall_s"] = time.perf_counter() - t0
+    return rec
+
+
+def _scaled_inertia(j: np.ndarray, scale) -> np.ndarray:
+    """Principal moments scaled one by one (in the principal frame, sorted by axis
+    order of the eigenvectors), the largest capped at the sum of the other two: a flat
+    vehicle (Izz ~ Ixx + Iyy) sits at the rigid-body triangle limit."""
+    w, v = np.linalg.eigh(0.5 * (j + j.T))
+    order = np.argmax(np.abs(v), axis=0)  # the body axis each principal axis is closest to
+    w = w * np.asarray(scale, dtype=float)[order]
+    k = int(np.argmax(w))
+    others = w.sum() - w[k]
+    w[k] = min(w[k], others * (1.0 - 1e-9))
+    return (v * w) @ v.T
+
+
+def _json_default(v):
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, (np.floating,)):
+        return float(v)
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    return str(v)
+
+
+def _campaign_key(seed: int, scenario, dispersion: Dispersion, criteria: Criteria) -> str:
+    from .mission import scenario_to_toml
+
+    text = json.dumps({"seed": seed, "scenario": scenario_to_toml(scenario),
+                       "dispersion": dataclasses.asdict(dispersion), "criteria": dataclasses.asdict(criteria)},
+                      sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _run_path(out_dir: str, index: int) -> str:
+    return os.path.join(out_dir, "runs", f"run_{index:05d}.json")
+
+
+def _write_json(path: str, data) -> None:
+    tmp = path + ".tmp"
+    with open(tmp, "w", encoding="utf-8") as fh:
+        json.dump(data, fh, indent=1, default=_json_default, allow_nan=True)
+    os.replace(tmp, path)  # atomic: a file in runs/ is always a complete run
+
+
+def _load_finished(out_dir: str, specs: list, key: str) -> dict:
+    done = {}
+    for spec in specs:
+        p = _run_path(out_dir, spec.index)
+        if not os.path.exists(p):
+            continue
+        try:
+            with open(p, encoding="utf-8") as fh:
+                rec = json.load(fh)
+        except (OSError, ValueError):
+            continue
+        if rec.get("campaign_key") == key:
+            done[spec.index] = rec
+    return done
+
+
+def _percentiles(values) -> dict:
+    a = np.asarray([v for v in values if v is not None and math.isfinite(v)], dtype=float)
+    if a.size == 0:
+        return {"n": 0}
+    p5, p50, p95 = np.percentile(a, [5, 50, 95])
+    return {"n": int(a.size), "min": float(a.min()), "p5": float(p5), "p50": float(p50), "p95": float(p95),
+            "max": float(a.max()), "mean": float(a.mean())}
+
+
+def summarize(records: list, runs: Optional[int] = None) -> dict:
+    """The campaign summary (what montecarlo.json holds) from run records."""
+    records = sorted(records, key=lambda r: r["index"])
+    flown = [r for r in records if r["status"] != "crashed"]
+    out = {
+        "runs": len(records) if runs is None else int(runs),
+        "finished": len(records),
+        "complete": runs is None or len(records) == runs,
+        "passed": sum(r["status"] == "passed" for r in records),
+        "failed": sum(r["status"] == "failed" for r in records),
+        "crashed": sum(r["status"] == "crashed" for r in records),
+        "criterion_failures": {k: sum(not r["criteria"][k] for r in flown) for k in CRITERIA},
+        "metrics": {m: _percentiles(r["summary"].get(m) for r in flown) for m in MAIN_METRICS},
+        "failing_runs": [{"index": r["index"], "status": r["status"],
+                          "failed_criteria": [k for k, ok in r["criteria"].items() if not ok],
+                          "mission_seed": r["spec"]["mission_seed"], "error": r.get("error")}
+                         for r in records if r["status"] != "passed"],
+        "with_faults": {k: sum(any(f["kind"] == k for f in r["spec"]["faults"]) for r in records)
+                        for k in ("rotor_failure", "sensor", "estimator_dropout")},
+        "wall_s_total": float(sum(r.get("wall_s", 0.0) for r in records)),
+    }
+    if records:
+        out["campaign_seed"] = records[0]["campaign_seed"]
+        out["failing_seeds"] = [r["index"] for r in records if r["status"] != "passed"]
+    return out
+
+
+def histograms(records: list, criteria: Optional[Criteria] = None):
+    """Histograms of the main metrics over the flown runs (passed / failed stacked),
+    with the criteria's limits; returns the matplotlib Figure (Agg)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from matplotlib.figure import Figure
+
+    c = criteria or Criteria()
+    flown = [r for r in records if r["status"] != "crashed"]
+    fig = Figure(figsize=(12, 6.5), layout="constrained")
+    axes = fig.subplots(2, 4).ravel()
+    limits = {"rms_position_error_m": c.max_rms_position_error_m, "max_tilt_deg": c.max_tilt_deg}
+    if flown:
+        limits["min_clearance_m"] = (flown[0]["summary"]["inflation_m"] if c.min_clearance_m is None
+                                     else c.min_clearance_m)
+    for ax, m in zip(axes, MAIN_METRICS):
+        groups = [[r["summary"][m] for r in flown if r["status"] == st and math.isfinite(r["summary"][m])]
+                  for st in ("passed", "failed")]
+        if any(groups):
+            ax.hist(groups, bins=20, stacked=True, color=["tab:green", "tab:red"], label=["passed", "failed"])
+        if m in limits:
+            ax.axvline(limits[m], color="k", ls="--", lw=1)
+        ax.set_xlabel(m)
+    axes[0].set_ylabel("runs")
+    axes[0].legend(fontsize=8)
+    n_crash = len(records) - len(flown)
+    fig.suptitle(f"Monte Carlo: {len(records)} runs, {sum(r['status'] == 'passed' for r in records)} passed, "
+                 f"{sum(r['status'] == 'failed' for r in records)} failed, {n_crash} crashed")
+    return fig
+
+
+def _iter_local(specs, workers):
+    if workers <= 1:
+        for spec in specs:
+            yield run_one(spec)
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    ex = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+    try:
+        futures = [ex.submit(run_one, spec) for spec in specs]
+        for fut in as_completed(futures):
+            yield fut.result()
+    finally:
+        ex.shutdown(wait=True, cancel_futures=True)
+
+
+def _iter_dask(specs, scheduler):
+    from distributed import Client, as_completed
+
+    own = not isinstance(scheduler, Client)
+    client = Client(scheduler) if own else scheduler
+    try:
+        futures = client.map(run_one, specs, pure=False)
+        try:
+            for fut in as_completed(futures):
+                yield fut.result()
+        finally:
+            client.cancel(futures)
+    finally:
+        if own:
+            client.close()
+
+
+def run_campaign(scenario=None, runs: int = 100, workers: Optional[int] = None, out_dir: str = "out/montecarlo",
+                 seed: int = 0, scheduler=None, progress: bool = False, dispersion: Optional[Dispersion] = None,
+                 criteria: Optional[Criteria] = None, figure: bool = True) -> dict:
+    """Fly ``runs`` dispersed runs of a scenario (default: the embedded default mission;
+    a Scenario or a TOML path) and return the summary (also ``out_dir/montecarlo.json``).
+
+    workers: local processes (default: os.cpu_count(); 1 runs in this process).
+    scheduler: a Dask scheduler address (or a distributed.Client) instead of the local pool.
+    Each finished run is written to ``out_dir/runs/run_NNNNN.json`` as it completes;
+    runs already there from the same campaign (seed, scenario, dispersion, criteria)
+    are not flown again. On an interrupt (KeyboardInterrupt) the summary of the
+    finished runs is written (``complete: false``) before re-raising.
+    """
+    s = _scenario(scenario)
+    d = dispersion or Dispersion()
+    c = criteria or Criteria()
+    if runs < 1:
+        from ._core import InvalidInputError
+
+        raise InvalidInputError(f"runs = {runs}: must be >= 1")
+    if d.fault_window_s is None:
+        d = dataclasses.replace(d, fault_window_s=_resolve_window(s, d))
+    os.makedirs(os.path.join(out_dir, "runs"), exist_ok=True)
+    key = _campaign_key(seed, s, d, c)
+    specs = _specs(seed, runs, s, d, c)
+    done = _load_finished(out_dir, specs, key)
+    todo = [sp for sp in specs if sp.index not in done]
+    records = dict(done)
+    _write_json(os.path.join(out_dir, "campaign.json"),
+                {"seed": seed, "runs": runs, "campaign_key": key, "dispersion": dataclasses.asdict(d),
+                 "criteria": dataclasses.asdict(c), "scenario_name": s.name})
+    from .mission import scenario_to_toml
+
+    with open(os.path.join(out_dir, "scenario.toml"), "w", encoding="utf-8") as fh:
+        fh.write(scenario_to_toml(s))
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=runs, initial=len(done), unit="run", disable=None, desc="montecarlo")
+    workers = (os.cpu_count() or 1) if workers is None else int(workers)
+    it = _iter_dask(todo, scheduler) if scheduler is not None else _iter_local(todo, workers)
+    complete = False
+    try:
+        for rec in it:
+            rec["campaign_key"] = key
+            _write_json(_run_path(out_dir, rec["index"]), rec)
+            records[rec["index"]] = rec
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix(passed=sum(r["status"] == "passed" for r in records.values()),
+                                failed=sum(r["status"] != "passed" for r in records.values()))
+        complete = True
+    finally:
+        if bar is not None:
+            bar.close()
+        summary = summarize(list(records.values()), runs=runs)
+        summary["skipped_finished"] = len(done)
+        summary["out_dir"] = os.path.abspath(out_dir)
+        _write_json(os.path.join(out_dir, "montecarlo.json"), summary)
+        if complete and figure and records:
+            fig = histograms(list(records.values()), c)
+            fig.savefig(os.path.join(out_dir, "montecarlo.png"), dpi=100)
+    return summary
