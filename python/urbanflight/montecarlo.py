@@ -388,7 +388,8 @@ def histograms(records: list, criteria: Optional[Criteria] = None):
             ax.axvline(limits[m], color="k", ls="--", lw=1)
         ax.set_xlabel(m)
     axes[0].set_ylabel("runs")
-    axes[0].legend(fontsize=8)
+    if flown:
+        axes[0].legend(fontsize=8)
     n_crash = len(records) - len(flown)
     fig.suptitle(f"Monte Carlo: {len(records)} runs, {sum(r['status'] == 'passed' for r in records)} passed, "
                  f"{sum(r['status'] == 'failed' for r in records)} failed, {n_crash} crashed")

@@ -1,0 +1,195 @@
+"""Monte Carlo campaigns: run i replays alone, a campaign writes one file per run and a
+consistent summary, an interrupted campaign resumes without flying finished runs
+again, the Dask backend gives the local pool's results, dispersions stay in range,
+faults reach the closed loop."""
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+
+from urbanflight import InvalidInputError, mission, montecarlo as mc
+from urbanflight.mission import Fault
+
+# A short mission (two legs, ~15 s): the campaign machinery, not the mission, is under test.
+WINDOW = (2.0, 10.0)
+
+
+def short_scenario():
+    s = mission.default_scenario()
+    s.route.waypoints_m = [[-190.0, -125.0, 25.0], [-120.0, -120.0, 25.0], [-120.0, -80.0, 28.0]]
+    s.mission.duration_limit_s = 30.0
+    return s.validate()
+
+
+def dispersion(**kw):
+    # Every fault drawn often, so that a few runs exercise them.
+    base = dict(fault_window_s=WINDOW, p_rotor_failure=0.5, p_sensor_fault=0.5, p_estimator_dropout=0.5)
+    base.update(kw)
+    return mc.Dispersion(**base)
+
+
+def strip(rec):
+    """The deterministic part of a run record (no wall times)."""
+    out = {k: rec[k] for k in ("index", "campaign_seed", "spec", "status", "criteria", "summary", "error")}
+    if out["summary"] is not None:
+        out["summary"] = {k: v for k, v in out["summary"].items() if not k.endswith("_time_us")}
+    return out
+
+
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory):
+    out = tmp_path_factory.mktemp("mc")
+    summary = mc.run_campaign(short_scenario(), runs=4, workers=2, out_dir=str(out), seed=7,
+                              dispersion=dispersion())
+    return out, summary
+
+
+def test_campaign_writes_runs_and_a_consistent_summary(campaign):
+    out, summary = campaign
+    files = sorted(os.listdir(out / "runs"))
+    assert files == [f"run_{i:05d}.json" for i in range(4)]
+    on_disk = json.loads((out / "montecarlo.json").read_text())
+    for key in ("runs", "passed", "failed", "crashed", "criterion_failures", "metrics", "failing_seeds"):
+        assert key in on_disk, key
+    assert on_disk["runs"] == 4 and on_disk["complete"]
+    assert on_disk["passed"] + on_disk["failed"] + on_disk["crashed"] == 4
+    assert on_disk["crashed"] == 0, on_disk["failing_runs"]
+    assert len(on_disk["failing_seeds"]) == on_disk["failed"] + on_disk["crashed"]
+    for m in mc.MAIN_METRICS:
+        p = on_disk["metrics"][m]
+        assert p["n"] == 4 and p["min"] <= p["p5"] <= p["p50"] <= p["p95"] <= p["max"], (m, p)
+    recs = [json.loads((out / "runs" / f).read_text()) for f in files]
+    for r in recs:
+        assert r["status"] == ("passed" if all(r["criteria"].values()) else "failed")
+        assert set(r["criteria"]) == set(mc.CRITERIA)
+        for k, n in on_disk["criterion_failures"].items():
+            assert n == sum(not x["criteria"][k] for x in recs)
+    assert (out / "montecarlo.png").stat().st_size > 0
+    assert summary["passed"] == on_disk["passed"]
+
+
+def test_run_replays_alone(campaign):
+    out, _ = campaign
+    spec = mc.replay(7, 2, short_scenario(), dispersion())
+    alone = mc.run_one(spec)
+    in_campaign = json.loads((out / "runs" / "run_00002.json").read_text())
+    assert strip(json.loads(json.dumps(alone))) == strip(in_campaign)
+    # Children of one seed sequence: different runs draw differently.
+    other = mc.replay(7, 3, short_scenario(), dispersion())
+    assert other.mission_seed != spec.mission_seed and other.mass_scale != spec.mass_scale
+
+
+def test_interrupted_campaign_resumes_without_flying_finished_runs(campaign, tmp_path, monkeypatch):
+    out, _ = campaign
+    # An interrupted campaign: 2 of its 6 runs finished (copied from the 4-run campaign with the same seed:
+    # run i does not depend on the number of runs) and the others never written.
+    import shutil
+
+    key = json.loads((out / "runs" / "run_00000.json").read_text())["campaign_key"]
+    (tmp_path / "runs").mkdir()
+    for i in (0, 3):
+        shutil.copy(out / "runs" / f"run_{i:05d}.json", tmp_path / "runs")
+    flown = []
+    real = mc.run_one
+
+    def counting(spec):
+        flown.append(spec.index)
+        return real(spec)
+
+    monkeypatch.setattr(mc, "run_one", counting)
+    s = mc.run_campaign(short_scenario(), runs=6, workers=1, out_dir=str(tmp_path), seed=7, dispersion=dispersion(),
+                        figure=False)
+    assert sorted(flown) == [1, 2, 4, 5]
+    assert s["skipped_finished"] == 2 and s["runs"] == 6 and s["complete"]
+    assert json.loads((tmp_path / "runs" / "run_00003.json").read_text())["campaign_key"] == key
+    # Same seed, same results as the uninterrupted campaign for the runs they share.
+    for i in (1, 2):
+        assert strip(json.loads((tmp_path / "runs" / f"run_{i:05d}.json").read_text())) == \
+            strip(json.loads((out / "runs" / f"run_{i:05d}.json").read_text()))
+
+    # An interrupt mid-campaign keeps the finished runs and a partial summary.
+    def interrupting(spec):
+        if spec.index == 1:
+            raise KeyboardInterrupt
+        return real(spec)
+
+    part = tmp_path / "part"
+    monkeypatch.setattr(mc, "run_one", interrupting)
+    with pytest.raises(KeyboardInterrupt):
+        mc.run_campaign(short_scenario(), runs=3, workers=1, out_dir=str(part), seed=7, dispersion=dispersion())
+    assert os.listdir(part / "runs") == ["run_00000.json"]
+    partial = json.loads((part / "montecarlo.json").read_text())
+    assert partial["finished"] == 1 and not partial["complete"]
+
+
+def test_dask_local_cluster_matches_the_local_pool(campaign, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    out, _ = campaign
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as lc, \
+            distributed.Client(lc) as client:
+        s = mc.run_campaign(short_scenario(), runs=4, out_dir=str(tmp_path), seed=7, dispersion=dispersion(),
+                            scheduler=client, figure=False)
+    assert s["runs"] == 4 and s["finished"] == 4
+    for i in range(4):
+        assert strip(json.loads((tmp_path / "runs" / f"run_{i:05d}.json").read_text())) == \
+            strip(json.loads((out / "runs" / f"run_{i:05d}.json").read_text()))
+
+
+def test_dispersion_ranges_are_respected():
+    d = mc.Dispersion(fault_window_s=WINDOW)
+    s = short_scenario()
+    kinds = set()
+    for child in np.random.SeedSequence(3).spawn(200):
+        sp = mc.sample_run(child, s, d)
+        assert 0.8 <= sp.mass_scale <= 1.2
+        assert all(0.8 <= x <= 1.2 for x in sp.inertia_scale)
+        assert 0.5 <= sp.drag_scale <= 1.5 and 0.5 <= sp.rot_drag_scale <= 1.5
+        assert 0.5 <= sp.baseline_gain_scale <= 2.0
+        assert math.hypot(*sp.wind_mps) <= 10.0 + 1e-12 and sp.wind_mps[2] == 0.0
+        for f in sp.faults:
+            kinds.add(f["kind"])
+            assert WINDOW[0] <= f["time_s"] <= WINDOW[1]
+            if f["kind"] == "rotor_failure":
+                assert 0 <= f["rotor"] < 8
+            if f["kind"] == "estimator_dropout":
+                assert 1.0 <= f["duration_s"] <= 5.0
+            if f["kind"] == "sensor":
+                assert np.linalg.norm(f["velocity_bias_mps"]) <= 0.2 and np.linalg.norm(f["gyro_bias_radps"]) <= 0.01
+    assert kinds == {"rotor_failure", "sensor", "estimator_dropout"}
+    # The inertia dispersion keeps a rigid body (the flat S1000 sits at the triangle limit).
+    j = mc._scaled_inertia(np.diag([1.0, 1.0, 2.0]), [0.8, 0.8, 1.2])
+    w = np.linalg.eigvalsh(j)
+    assert w[2] <= w[0] + w[1]
+
+
+def test_faults_reach_the_closed_loop():
+    s = short_scenario()
+    clean = mission.run_mission(s)
+    faulty = mission.run_mission(s, faults=[Fault(time_s=4.0, kind="estimator_dropout", duration_s=3.0),
+                                            Fault(time_s=5.0, kind="sensor", velocity_bias_mps=[0.3, 0.0, 0.0]),
+                                            Fault(time_s=6.0, kind="rotor_failure", rotor=2)])
+    assert clean.summary["fault_events"] == 0 and faulty.summary["fault_events"] == 4
+    assert faulty.summary["rms_position_error_m"] != clean.summary["rms_position_error_m"]
+    with pytest.raises(InvalidInputError, match="meteor"):
+        mission.run_mission(s, faults=[Fault(time_s=1.0, kind="meteor")])
+
+
+def test_crashed_run_is_recorded_not_raised():
+    spec = mc.replay(7, 0, short_scenario(), dispersion())
+    spec.faults = [{"kind": "rotor_failure", "time_s": 3.0, "rotor": 99}]
+    rec = mc.run_one(spec)
+    assert rec["status"] == "crashed" and "rotor" in rec["error"] and rec["summary"] is None
+
+
+def test_cli_montecarlo(tmp_path):
+    from urbanflight.cli import main
+
+    p = tmp_path / "short.toml"
+    p.write_text(mission.scenario_to_toml(short_scenario()))
+    rc = main(["montecarlo", str(p), "--runs", "2", "--workers", "1", "--out", str(tmp_path / "out"), "--seed", "5",
+               "--quiet", "--no-figures"])
+    assert rc == 0
+    s = json.loads((tmp_path / "out" / "montecarlo.json").read_text())
+    assert s["runs"] == 2 and s["campaign_seed"] == 5
