@@ -51,4 +51,37 @@ TEST(ClosedLoop, RunUntilAllocatesNothingAndLogsWithinCapacity) {
   EXPECT_NEAR(log.time_s[49], 0.49, 1e-9);
 }
 
+// Monte Carlo hooks: the simulated vehicle may differ from the one the controller
+// knows; estimator dropout holds the estimate; a sensor bias moves the estimate.
+TEST(ClosedLoop, TruthVehicleDropoutAndSensorFault) {
+  ClosedLoopConfig c;
+  c.vehicle = presets::s1000();
+  c.controller = default_tracking_params(c.vehicle, ControlMode::kAdaptive, 1.0);
+  c.use_truth_vehicle = true;
+  c.truth_vehicle = c.vehicle;
+  c.truth_vehicle.mass_kg *= 1.2;  // heavier than the controller thinks
+  ConstantWind wind(Vec3(3.0, -2.0, 0.0));
+  ClosedLoop loop;
+  ASSERT_TRUE(loop.configure(c, &wind).is_ok());
+  ASSERT_TRUE(loop.reset(Vec3(0, 0, 20), Vec3::Zero(), 0.0).is_ok());
+  HoverReference a(Vec3(0, 0, 20), 0.0, 100.0);
+  loop.set_reference(&a, 0.0);
+  ASSERT_TRUE(loop.run_until(5.0, nullptr).is_ok());
+  EXPECT_LT((loop.state().position_m - Vec3(0, 0, 20)).norm(), 0.5);  // the loop absorbs the extra mass
+  loop.set_estimator_dropout(true);
+  const Vec3 held = loop.estimate().disturbance.drag_accel_mps2;
+  ASSERT_TRUE(loop.run_until(6.0, nullptr).is_ok());
+  EXPECT_EQ(loop.estimate().disturbance.drag_accel_mps2, held);
+  loop.set_estimator_dropout(false);
+  ASSERT_TRUE(loop.set_sensor_fault(0.0, 0.0, Vec3(1.0, 0.0, 0.0), Vec3::Zero()).is_ok());
+  ASSERT_TRUE(loop.run_until(8.0, nullptr).is_ok());
+  EXPECT_GT((loop.estimate().disturbance.drag_accel_mps2 - held).norm(), 1e-3);
+  EXPECT_FALSE(loop.set_sensor_fault(-1.0, 0.0, Vec3::Zero(), Vec3::Zero()).is_ok());
+
+  ClosedLoopConfig bad = c;
+  bad.truth_vehicle = presets::quadrotor();
+  ClosedLoop other;
+  EXPECT_FALSE(other.configure(bad, nullptr).is_ok());
+}
+
 }  // namespace urbanflight
