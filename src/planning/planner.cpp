@@ -258,15 +258,19 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
 double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits& tl,
                       TurnShape* best_shape) noexcept {
   TurnShape s;
-  if (design_turn(delta, v_hi, tl, &s) && s.corner_distance_m <= l_max) {
-    *best_shape = s;
-    return v_hi;
-  }
   // Start from the pure circle at the bank cap, L = v^2 tan(delta/2) / (g tan phi),
   // and iterate v <- v sqrt(l_max / L) (the footprint grows about as v^2); keep the
   // best fitting speed. Bisection below the circle speed if that does not settle.
   const double v_circle =
       std::sqrt(l_max * kGravity * std::tan(tl.bank_cap) / std::tan(0.5 * delta));
+  // The curvature of a turn is at most g tan(bank_cap) / v^2 (the circle's), so its
+  // footprint is at least the circle's: above the circle speed (with a margin far
+  // beyond the quadrature error) the turn at v_hi cannot fit and is not designed.
+  const bool hi_may_fit = v_hi <= v_circle * (1.0 + 1e-3);
+  if (hi_may_fit && design_turn(delta, v_hi, tl, &s) && s.corner_distance_m <= l_max) {
+    *best_shape = s;
+    return v_hi;
+  }
   double best = 0.0, v = std::min(v_hi, v_circle);
   for (int i = 0; i < 6; ++i) {
     if (!design_turn(delta, v, tl, &s)) break;
