@@ -122,7 +122,18 @@ struct TurnLimits {
   double roll_accel;    // tau_max [rad/s^2]
   double yaw_rate;      // heading-rate cap [rad/s]
   double yaw_accel;     // heading-acceleration cap [rad/s^2]
+  // Trig that does not depend on the trial speed (set with the corner's turn angle).
+  double tan_bank_cap;  // tan(bank_cap)
+  double tan_half, sin_half, cos_half;  // of delta / 2
 };
+
+void set_turn_trig(double delta, TurnLimits* tl) noexcept {
+  const double half = 0.5 * delta;
+  tl->tan_bank_cap = std::tan(tl->bank_cap);
+  tl->tan_half = std::tan(half);
+  tl->sin_half = std::sin(half);
+  tl->cos_half = std::cos(half);
+}
 
 // Roll-rate peak for bank phi at speed v: the roll rate and the heading rate
 // a_n / v (ERRATA 19) share the body-rate budget, and the heading acceleration
@@ -160,12 +171,14 @@ double bank_tan_integral(const BangCoastBang& b) noexcept {
 
 // Turn at speed v for turning angle delta (ERRATA 3-5): bank in to phi* with
 // zero final rate, arc at constant phi*, symmetric bank out; a_n = g tan(phi)
-// (ERRATA 4 option a). Fills the shape including L = |P- P|.
+// (ERRATA 4 option a). Fills the shape including L = |P- P|. tl carries the trig of
+// delta (set_turn_trig).
 bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noexcept {
   if (!(v > 0.0) || !(delta > 0.0)) return false;
   const double half = 0.5 * delta;
   const double psi_cap = std::min(tl.yaw_rate, 0.7 * tl.rate_budget);
-  double phi = std::atan(std::min(std::tan(tl.bank_cap), v * psi_cap / kGravity));
+  const double tan_phi = std::min(tl.tan_bank_cap, v * psi_cap / kGravity);
+  double phi = std::atan(tan_phi);
   auto profile = [&](double ph) {
     return BangCoastBang::make(ph, roll_rate_for(ph, v, tl), tl.roll_accel);
   };
@@ -174,9 +187,16 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
     if (b.t3 <= 0.0) return kInf;
     return kGravity * bank_tan_integral(b) / v;
   };
-  if (roll_rate_for(phi, v, tl) < 1e-3) return false;
+  const double w_phi = roll_rate_for(phi, v, tl);
+  if (w_phi < 1e-3) return false;
   bool hold = true;
-  if (bank_heading(phi) > half) {  // a gentle turn: bank in only as far as the half angle needs
+  BangCoastBang b = BangCoastBang::make(phi, w_phi, tl.roll_accel);  // == profile(phi)
+  // bank_heading(phi) <= g tan(phi) t3 / v (tan(phi(t)) <= tan(phi) on the bank-in, and
+  // the quadrature's weights sum to one; tan(phi) = tan_phi to an ulp): when that bound
+  // is clearly below the half angle the integral need not be evaluated (same decision).
+  const bool surely_hold =
+      b.t3 > 0.0 && kGravity * tan_phi * b.t3 / v <= half * (1.0 - 1e-6);
+  if (!surely_hold && bank_heading(phi) > half) {  // a gentle turn: bank in only as far as the half angle needs
     double lo = 0.0, hi = phi;
     for (int i = 0; i < 26; ++i) {
       const double mid = 0.5 * (lo + hi);
@@ -187,8 +207,8 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
     }
     phi = hi;
     hold = false;
+    b = profile(phi);
   }
-  const BangCoastBang b = profile(phi);
   if (!(b.t3 > 0.0)) return false;
   s->speed_mps = v;
   s->turn_angle_rad = delta;
@@ -232,8 +252,8 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
   s->theta_end_bank = th[kTurnKnots][0];
   s->cos_end_bank = std::cos(s->theta_end_bank);
   s->sin_end_bank = std::sin(s->theta_end_bank);
-  s->bisector_u = -std::sin(half);
-  s->bisector_w = std::cos(half);
+  s->bisector_u = -tl.sin_half;
+  s->bisector_w = tl.cos_half;
   s->arc_rate_radps = th[kTurnKnots][1];
   s->hold_s = 0.0;
   if (hold && s->arc_rate_radps > 0.0)
@@ -247,7 +267,7 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
     ex += r * (std::sin(th_end) - s->sin_end_bank);
     ey -= r * (std::cos(th_end) - s->cos_end_bank);
   }
-  s->corner_distance_m = ex + ey * std::tan(half);
+  s->corner_distance_m = ex + ey * tl.tan_half;
   return std::isfinite(s->corner_distance_m) && s->corner_distance_m > 0.0;
 }
 
@@ -262,7 +282,7 @@ double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits&
   // and iterate v <- v sqrt(l_max / L) (the footprint grows about as v^2); keep the
   // best fitting speed. Bisection below the circle speed if that does not settle.
   const double v_circle =
-      std::sqrt(l_max * kGravity * std::tan(tl.bank_cap) / std::tan(0.5 * delta));
+      std::sqrt(l_max * kGravity * tl.tan_bank_cap / tl.tan_half);
   // The curvature of a turn is at most g tan(bank_cap) / v^2 (the circle's), so its
   // footprint is at least the circle's: above the circle speed (with a margin far
   // beyond the quadrature error) the turn at v_hi cannot fit and is not designed.
@@ -1125,6 +1145,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
     tl.roll_accel = limits_.max_roll_accel_radps2 * (1.0 - m);
     tl.yaw_rate = limits_.max_yaw_rate_radps * (1.0 - m);
     tl.yaw_accel = limits_.max_yaw_accel_radps2 * (1.0 - m);
+    set_turn_trig(nd.turn_angle, &tl);
     return tl;
   };
 
