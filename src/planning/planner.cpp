@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "fast_math.hpp"
 #include "urbanflight/core/rotation.hpp"
 
 namespace urbanflight::planning {
@@ -139,9 +140,10 @@ void set_turn_trig(double delta, TurnLimits* tl) noexcept {
 // a_n / v (ERRATA 19) share the body-rate budget, and the heading acceleration
 // g sec^2(phi) phi' / v stays within the yaw-acceleration limit.
 double roll_rate_for(double phi, double v, const TurnLimits& tl) noexcept {
-  const double psi_dot = kGravity * std::tan(phi) / v;
+  double sn, c;
+  fast::sincos(phi, &sn, &c);
+  const double psi_dot = kGravity * (sn / c) / v;
   double w = std::sqrt(std::max(0.0, tl.rate_budget * tl.rate_budget - psi_dot * psi_dot));
-  const double c = std::cos(phi);
   w = std::min(w, tl.yaw_accel * v * c * c / kGravity);
   return w;
 }
@@ -154,7 +156,7 @@ double bank_tan_integral(const BangCoastBang& b) noexcept {
     double s = 0.0;
     for (int i = 0; i < 4; ++i) {
       b.eval(a + kGlX[i] * len, x);
-      s += kGlW[i] * std::tan(x[0]);
+      s += kGlW[i] * fast::tan(x[0]);
     }
     return s * len;
   };
@@ -222,13 +224,14 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
     if (k > 0) {
       for (int i = 0; i < 4; ++i) {
         b.eval((k - 1 + kGlX[i]) * dk, x);
-        integral += kGlW[i] * std::tan(x[0]) * dk;
+        integral += kGlW[i] * fast::tan(x[0]) * dk;
       }
     }
     b.eval(k * dk, x);
-    const double c = std::cos(x[0]);
+    double sn, c;
+    fast::sincos(x[0], &sn, &c);
     th[k][0] = kGravity * integral / v;
-    th[k][1] = kGravity * std::tan(x[0]) / v;
+    th[k][1] = kGravity * (sn / c) / v;
     th[k][2] = kGravity * x[1] / (c * c * v);
   }
   // Without an arc the bank-in must end exactly on the bisector heading: scale
@@ -243,15 +246,16 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
     double sx = 0.0, sy = 0.0, q[4];
     for (int i = 0; i < 4; ++i) {
       s->theta[k].eval(kGlX[i] * dk, q);
-      sx += kGlW[i] * std::cos(q[0]);
-      sy += kGlW[i] * std::sin(q[0]);
+      double sn, cn;
+      fast::sincos(q[0], &sn, &cn);
+      sx += kGlW[i] * cn;
+      sy += kGlW[i] * sn;
     }
     s->knot_x[k + 1] = s->knot_x[k] + v * dk * sx;
     s->knot_y[k + 1] = s->knot_y[k] + v * dk * sy;
   }
   s->theta_end_bank = th[kTurnKnots][0];
-  s->cos_end_bank = std::cos(s->theta_end_bank);
-  s->sin_end_bank = std::sin(s->theta_end_bank);
+  fast::sincos(s->theta_end_bank, &s->sin_end_bank, &s->cos_end_bank);
   s->bisector_u = -tl.sin_half;
   s->bisector_w = tl.cos_half;
   s->arc_rate_radps = th[kTurnKnots][1];
@@ -264,8 +268,10 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
   if (s->hold_s > 0.0) {
     const double r = v / s->arc_rate_radps;
     const double th_end = s->theta_end_bank + s->arc_rate_radps * s->hold_s;
-    ex += r * (std::sin(th_end) - s->sin_end_bank);
-    ey -= r * (std::cos(th_end) - s->cos_end_bank);
+    double se, ce;
+    fast::sincos(th_end, &se, &ce);
+    ex += r * (se - s->sin_end_bank);
+    ey -= r * (ce - s->cos_end_bank);
   }
   s->corner_distance_m = ex + ey * tl.tan_half;
   return std::isfinite(s->corner_distance_m) && s->corner_distance_m > 0.0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fast_math.hpp"
 #include "urbanflight/core/rotation.hpp"
 
 namespace urbanflight::planning {
@@ -41,15 +42,16 @@ void turn_half(const TurnShape& s, double t, double* x, double* y, double th[4],
       double sx = 0.0, sy = 0.0, q[4];
       for (int i = 0; i < 4; ++i) {
         s.theta[k].eval(kGlX[i] * tau, q);
-        sx += kGlW[i] * std::cos(q[0]);
-        sy += kGlW[i] * std::sin(q[0]);
+        double sn, cn;
+        fast::sincos(q[0], &sn, &cn);
+        sx += kGlW[i] * cn;
+        sy += kGlW[i] * sn;
       }
       *x = s.knot_x[k] + s.speed_mps * tau * sx;
       *y = s.knot_y[k] + s.speed_mps * tau * sy;
     }
     s.theta[k].eval(tau, th);
-    cs[0] = std::cos(th[0]);
-    cs[1] = std::sin(th[0]);
+    fast::sincos(th[0], &cs[1], &cs[0]);
     return;
   }
   // Circular arc at constant bank: radius R = v^2 / a_n = v / theta' (ERRATA 5).
@@ -60,8 +62,7 @@ void turn_half(const TurnShape& s, double t, double* x, double* y, double th[4],
   th[1] = w;
   th[2] = 0.0;
   th[3] = 0.0;
-  cs[0] = std::cos(th[0]);
-  cs[1] = std::sin(th[0]);
+  fast::sincos(th[0], &cs[1], &cs[0]);
   if (x == nullptr) return;
   if (w > 0.0) {
     const double r = s.speed_mps / w;
@@ -127,75 +128,12 @@ void yaw_profile_heading(const Segment& s, double t, Vec3* ev, Vec3* ev_dot) noe
   *ev_dot = sigma_dot * (s.dyaw_rad * ce * Vec3(-sp, cp, 0.0) + s.del_rad * Vec3(-se * cp, -se * sp, ce));
 }
 
-// atan2 for the sampled Euler angles, after fdlibm's e_atan2.c / s_atan.c (Sun
-// Microsystems, freely redistributable): range reduction of |y/x| to below 7/16 around
-// atan(0.5), atan(1), atan(1.5), atan(inf) and an odd polynomial of degree 23. Within
-// 2 ulp of libm's correctly rounded atan2 (20 M random arguments), a third of its cost;
-// same results at +-0, +-pi, NaN; infinities go to libm.
-double atan_pos(double x) noexcept {  // x >= 0 or NaN
-  constexpr double atanhi[4] = {4.63647609000806093515e-01, 7.85398163397448278999e-01,
-                                9.82793723247329054082e-01, 1.57079632679489655800e+00};
-  constexpr double atanlo[4] = {2.26987774529616870924e-17, 3.06161699786838301793e-17,
-                                1.39033110312309984516e-17, 6.12323399573676603587e-17};
-  constexpr double aT[11] = {3.33333333333329318027e-01,  -1.99999999998764832476e-01,
-                             1.42857142725034663711e-01,  -1.11111104054623557880e-01,
-                             9.09088713343650656196e-02,  -7.69187620504482999495e-02,
-                             6.66107313738753120669e-02,  -5.83357013379057348645e-02,
-                             4.97687799461593236017e-02,  -3.65315727442169155270e-02,
-                             1.62858201153657823623e-02};
-  int id;
-  if (x < 0.4375) {
-    if (x < 0x1p-27) return x;
-    id = -1;
-  } else if (x < 1.1875) {
-    if (x < 0.6875) {
-      id = 0;
-      x = (2.0 * x - 1.0) / (2.0 + x);
-    } else {
-      id = 1;
-      x = (x - 1.0) / (x + 1.0);
-    }
-  } else if (x < 2.4375) {
-    id = 2;
-    x = (x - 1.5) / (1.0 + 1.5 * x);
-  } else if (x < 0x1p66) {
-    id = 3;
-    x = -1.0 / x;
-  } else if (x == x) {
-    return atanhi[3] + atanlo[3];
-  } else {
-    return x;
-  }
-  const double z = x * x, w = z * z;
-  const double s1 = z * (aT[0] + w * (aT[2] + w * (aT[4] + w * (aT[6] + w * (aT[8] + w * aT[10])))));
-  const double s2 = w * (aT[1] + w * (aT[3] + w * (aT[5] + w * (aT[7] + w * aT[9]))));
-  if (id < 0) return x - x * (s1 + s2);
-  return atanhi[id] - ((x * (s1 + s2) - atanlo[id]) - x);
-}
-double fast_atan2(double y, double x) noexcept {
-  constexpr double pi = 3.1415926535897931160e+00, pi_lo = 1.2246467991473531772e-16;
-  constexpr double pi_o_2 = 1.5707963267948965580e+00;
-  if (!(x == x) || !(y == y)) return x + y;
-  const bool yneg = std::signbit(y);
-  const double ax = std::abs(x), ay = std::abs(y);
-  if (ay == 0.0) {
-    if (std::signbit(x)) return yneg ? -pi : pi;
-    return y;  // +-0
-  }
-  if (ax == 0.0) return yneg ? -pi_o_2 : pi_o_2;
-  if (std::isinf(ax) || std::isinf(ay)) return std::atan2(y, x);  // rare: the library
-  double z = atan_pos(ay / ax);
-  if (!std::signbit(x)) return yneg ? -z : z;
-  z = pi - (z - pi_lo);
-  return yneg ? -z : z;
-}
-
 // ZYX roll, pitch, yaw as euler_from_rotation (core/rotation), with fast_atan2.
 Vec3 euler_of(const Mat3& r) noexcept {
   const double sp = std::clamp(-r(2, 0), -1.0, 1.0);
   const double pitch = std::asin(sp);
-  if (std::abs(sp) > 1.0 - 1e-12) return Vec3(0.0, pitch, fast_atan2(-r(0, 1), r(1, 1)));
-  return Vec3(fast_atan2(r(2, 1), r(2, 2)), pitch, fast_atan2(r(1, 0), r(0, 0)));
+  if (std::abs(sp) > 1.0 - 1e-12) return Vec3(0.0, pitch, fast::atan2(-r(0, 1), r(1, 1)));
+  return Vec3(fast::atan2(r(2, 1), r(2, 2)), pitch, fast::atan2(r(1, 0), r(0, 0)));
 }
 
 // Shepperd's method on an orthonormal matrix, w >= 0 (as quaternion_from_rotation,
