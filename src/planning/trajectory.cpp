@@ -142,17 +142,17 @@ Quat quaternion_of(const Mat3& r) noexcept {
   const double tr = r(0, 0) + r(1, 1) + r(2, 2);
   double w, x, y, z;
   if (tr > 0.0) {
-    const double s = 2.0 * std::sqrt(1.0 + tr);
-    w = 0.25 * s, x = (r(2, 1) - r(1, 2)) / s, y = (r(0, 2) - r(2, 0)) / s, z = (r(1, 0) - r(0, 1)) / s;
+    const double s = 2.0 * std::sqrt(1.0 + tr), is = 1.0 / s;
+    w = 0.25 * s, x = (r(2, 1) - r(1, 2)) * is, y = (r(0, 2) - r(2, 0)) * is, z = (r(1, 0) - r(0, 1)) * is;
   } else if (r(0, 0) > r(1, 1) && r(0, 0) > r(2, 2)) {
-    const double s = 2.0 * std::sqrt(1.0 + r(0, 0) - r(1, 1) - r(2, 2));
-    w = (r(2, 1) - r(1, 2)) / s, x = 0.25 * s, y = (r(0, 1) + r(1, 0)) / s, z = (r(0, 2) + r(2, 0)) / s;
+    const double s = 2.0 * std::sqrt(1.0 + r(0, 0) - r(1, 1) - r(2, 2)), is = 1.0 / s;
+    w = (r(2, 1) - r(1, 2)) * is, x = 0.25 * s, y = (r(0, 1) + r(1, 0)) * is, z = (r(0, 2) + r(2, 0)) * is;
   } else if (r(1, 1) > r(2, 2)) {
-    const double s = 2.0 * std::sqrt(1.0 + r(1, 1) - r(0, 0) - r(2, 2));
-    w = (r(0, 2) - r(2, 0)) / s, x = (r(0, 1) + r(1, 0)) / s, y = 0.25 * s, z = (r(1, 2) + r(2, 1)) / s;
+    const double s = 2.0 * std::sqrt(1.0 + r(1, 1) - r(0, 0) - r(2, 2)), is = 1.0 / s;
+    w = (r(0, 2) - r(2, 0)) * is, x = (r(0, 1) + r(1, 0)) * is, y = 0.25 * s, z = (r(1, 2) + r(2, 1)) * is;
   } else {
-    const double s = 2.0 * std::sqrt(1.0 + r(2, 2) - r(0, 0) - r(1, 1));
-    w = (r(1, 0) - r(0, 1)) / s, x = (r(0, 2) + r(2, 0)) / s, y = (r(1, 2) + r(2, 1)) / s, z = 0.25 * s;
+    const double s = 2.0 * std::sqrt(1.0 + r(2, 2) - r(0, 0) - r(1, 1)), is = 1.0 / s;
+    w = (r(1, 0) - r(0, 1)) * is, x = (r(0, 2) + r(2, 0)) * is, y = (r(1, 2) + r(2, 1)) * is, z = 0.25 * s;
   }
   const double sign = w < 0.0 ? -1.0 : 1.0;
   const double n = sign / std::sqrt(w * w + x * x + y * y + z * z);
@@ -202,8 +202,9 @@ void kinematics_impl(const Segment& s, double t, Kinematics* k, bool with_positi
     case HeadingMode::kVelocity: {
       const double sp = k->v.norm();
       if (sp > 1e-12) {
-        k->ev = k->v / sp;
-        k->ev_dot = (k->a - k->ev * k->ev.dot(k->a)) / sp;
+        const double inv = 1.0 / sp;
+        k->ev = k->v * inv;
+        k->ev_dot = (k->a - k->ev * k->ev.dot(k->a)) * inv;
       } else {
         k->ev = s.dir;
         k->ev_dot.setZero();
@@ -222,8 +223,9 @@ void kinematics_impl(const Segment& s, double t, Kinematics* k, bool with_positi
       const Vec3 w_dot = k->a + beta_dot * s.dir;
       const double wn = w.norm();
       if (wn > 1e-12) {
-        k->ev = w / wn;
-        k->ev_dot = (w_dot - k->ev * k->ev.dot(w_dot)) / wn;
+        const double inv = 1.0 / wn;
+        k->ev = w * inv;
+        k->ev_dot = (w_dot - k->ev * k->ev.dot(w_dot)) * inv;
       } else {
         k->ev = s.dir;
         k->ev_dot.setZero();
@@ -252,9 +254,10 @@ void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau
   const Vec3 f_dot = k.j - d.drag_accel_rate_mps3;
   double fn = f.norm();  // eq. (18)
   Vec3 e3 = Vec3::UnitZ(), e3_dot = Vec3::Zero();
-  if (fn > 1e-9) {
-    e3 = f / fn;  // eq. (19)
-    e3_dot = (f_dot - e3 * e3.dot(f_dot)) / fn;
+  if (fn > 1e-9) {  // one division per normalisation (multiplies by the reciprocal)
+    const double inv = 1.0 / fn;
+    e3 = f * inv;  // eq. (19)
+    e3_dot = (f_dot - e3 * e3.dot(f_dot)) * inv;
   } else {
     fn = 0.0;
   }
@@ -267,8 +270,9 @@ void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau
     cn = c.norm();
     c_dot.setZero();
   }
-  const Vec3 e2 = c / cn;  // eq. (21), ERRATA 9
-  const Vec3 e2_dot = (c_dot - e2 * e2.dot(c_dot)) / cn;
+  const double inv_cn = 1.0 / cn;
+  const Vec3 e2 = c * inv_cn;  // eq. (21), ERRATA 9
+  const Vec3 e2_dot = (c_dot - e2 * e2.dot(c_dot)) * inv_cn;
   const Vec3 e1 = e2.cross(e3);  // eq. (22)
   const Vec3 e1_dot = e2_dot.cross(e3) + e2.cross(e3_dot);
   out->world_R_body.col(0) = e1;
