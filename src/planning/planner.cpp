@@ -243,11 +243,10 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
   for (int k = 0; k < kTurnKnots; ++k) {
     s->theta[k] = quintic_min_jerk(dk, th[k][0], th[k][1], th[k][2], th[k + 1][0], th[k + 1][1],
                                    th[k + 1][2]);
-    double sx = 0.0, sy = 0.0, q[4];
+    double sx = 0.0, sy = 0.0;
     for (int i = 0; i < 4; ++i) {
-      s->theta[k].eval(kGlX[i] * dk, q);
       double sn, cn;
-      fast::sincos(q[0], &sn, &cn);
+      fast::sincos(s->theta[k].value(kGlX[i] * dk), &sn, &cn);
       sx += kGlW[i] * cn;
       sy += kGlW[i] * sn;
     }

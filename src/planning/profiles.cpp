@@ -5,14 +5,6 @@
 
 namespace urbanflight::planning {
 
-void PolyPiece::eval(double tau, double out[4]) const noexcept {
-  const double* k = c;
-  out[0] = k[0] + tau * (k[1] + tau * (k[2] + tau * (k[3] + tau * (k[4] + tau * k[5]))));
-  out[1] = k[1] + tau * (2.0 * k[2] + tau * (3.0 * k[3] + tau * (4.0 * k[4] + tau * 5.0 * k[5])));
-  out[2] = 2.0 * k[2] + tau * (6.0 * k[3] + tau * (12.0 * k[4] + tau * 20.0 * k[5]));
-  out[3] = 6.0 * k[3] + tau * (24.0 * k[4] + tau * 60.0 * k[5]);
-}
-
 // Eqs. (6)-(7): the minimiser of int u^2 with s''' = u is a quintic; its last three
 // coefficients follow from the end conditions (Mueller, Hehn, D'Andrea 2015).
 PolyPiece quintic_min_jerk(double T, double s0, double v0, double a0, double sf, double vf,
@@ -48,45 +40,11 @@ double Profile1D::duration() const noexcept {
   return t;
 }
 
-void Profile1D::eval(double t, double out[4]) const noexcept {
-  if (count == 0) {
-    out[0] = out[1] = out[2] = out[3] = 0.0;
-    return;
-  }
-  if (t < 0.0) t = 0.0;
-  int i = 0;
-  while (i < count - 1 && t > pieces[i].duration_s) {
-    t -= pieces[i].duration_s;
-    ++i;
-  }
-  pieces[i].eval(std::min(t, pieces[i].duration_s), out);
-}
-
 bool Profile1D::append(const PolyPiece& p) noexcept {
   if (!(p.duration_s > 0.0)) return true;
   if (count >= kMaxProfilePieces) return false;
   pieces[count++] = p;
   return true;
-}
-
-VelocityChange velocity_change(double v_a, double v_b, double a_max, double j_max) noexcept {
-  VelocityChange c;
-  const double dv = std::abs(v_b - v_a);
-  if (dv <= 0.0) return c;
-  const double sign = v_b > v_a ? 1.0 : -1.0;
-  if (dv * j_max >= a_max * a_max) {  // the acceleration limit is reached
-    c.t_j = a_max / j_max;
-    c.t_a = dv / a_max - c.t_j;
-  } else {
-    c.t_j = std::sqrt(dv / j_max);
-    c.t_a = 0.0;
-  }
-  c.jerk = sign * j_max;
-  return c;
-}
-
-double velocity_change_distance(double v_a, double v_b, double a_max, double j_max) noexcept {
-  return 0.5 * (v_a + v_b) * velocity_change(v_a, v_b, a_max, j_max).duration();
 }
 
 bool append_velocity_change(Profile1D* p, const VelocityChange& c, double s, double v_a) noexcept {
@@ -111,27 +69,6 @@ BangCoastBang BangCoastBang::make(double target, double max_rate, double max_acc
   b.t2 = x / b.omega_p;
   b.t3 = b.t1 + b.t2;
   return b;
-}
-
-void BangCoastBang::eval(double t, double out[3]) const noexcept {
-  const double sign = target < 0.0 ? -1.0 : 1.0;
-  const double x = std::abs(target);
-  double p, r, a;
-  if (t3 <= 0.0 || t >= t3) {
-    p = x, r = 0.0, a = 0.0;
-  } else if (t <= 0.0) {
-    p = r = a = 0.0;
-  } else if (t < t1) {
-    p = 0.5 * accel * t * t, r = accel * t, a = accel;
-  } else if (t < t2) {
-    p = 0.5 * accel * t1 * t1 + omega_p * (t - t1), r = omega_p, a = 0.0;
-  } else {
-    const double u = t3 - t;
-    p = x - 0.5 * accel * u * u, r = accel * u, a = -accel;
-  }
-  out[0] = sign * p;
-  out[1] = sign * r;
-  out[2] = sign * a;
 }
 
 }  // namespace urbanflight::planning

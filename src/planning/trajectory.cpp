@@ -39,11 +39,10 @@ void turn_half(const TurnShape& s, double t, double* x, double* y, double th[4],
     const double tau = std::max(0.0, t - k * dk);
     if (x != nullptr) {
       // Position by fixed-order quadrature of v (cos theta, sin theta) from knot k.
-      double sx = 0.0, sy = 0.0, q[4];
+      double sx = 0.0, sy = 0.0;
       for (int i = 0; i < 4; ++i) {
-        s.theta[k].eval(kGlX[i] * tau, q);
         double sn, cn;
-        fast::sincos(q[0], &sn, &cn);
+        fast::sincos(s.theta[k].value(kGlX[i] * tau), &sn, &cn);
         sx += kGlW[i] * cn;
         sy += kGlW[i] * sn;
       }

@@ -3,6 +3,9 @@
 // bang-coast-bang angle profile (eqs. 12-14 as corrected in ERRATA 2-3).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+
 #include "urbanflight/core/types.hpp"
 
 namespace urbanflight::planning {
@@ -13,6 +16,11 @@ struct PolyPiece {
   double c[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   // out = {s, s', s'', s'''} at local time tau.
   void eval(double tau, double out[4]) const noexcept;
+  // s(tau) alone (the same arithmetic as out[0] of eval).
+  double value(double tau) const noexcept {
+    const double* k = c;
+    return k[0] + tau * (k[1] + tau * (k[2] + tau * (k[3] + tau * (k[4] + tau * k[5]))));
+  }
 };
 
 // Minimum-jerk quintic (eqs. 6-7): the unique quintic with s(0) = s0,
@@ -36,6 +44,29 @@ struct Profile1D {
   // Appends a piece; false (and nothing appended) when full. Zero-length pieces are dropped.
   bool append(const PolyPiece& p) noexcept;
 };
+
+// Inline: the hot loops of the checks and of sampling evaluate these per point.
+inline void PolyPiece::eval(double tau, double out[4]) const noexcept {
+  const double* k = c;
+  out[0] = k[0] + tau * (k[1] + tau * (k[2] + tau * (k[3] + tau * (k[4] + tau * k[5]))));
+  out[1] = k[1] + tau * (2.0 * k[2] + tau * (3.0 * k[3] + tau * (4.0 * k[4] + tau * 5.0 * k[5])));
+  out[2] = 2.0 * k[2] + tau * (6.0 * k[3] + tau * (12.0 * k[4] + tau * 20.0 * k[5]));
+  out[3] = 6.0 * k[3] + tau * (24.0 * k[4] + tau * 60.0 * k[5]);
+}
+
+inline void Profile1D::eval(double t, double out[4]) const noexcept {
+  if (count == 0) {
+    out[0] = out[1] = out[2] = out[3] = 0.0;
+    return;
+  }
+  if (t < 0.0) t = 0.0;
+  int i = 0;
+  while (i < count - 1 && t > pieces[i].duration_s) {
+    t -= pieces[i].duration_s;
+    ++i;
+  }
+  pieces[i].eval(std::min(t, pieces[i].duration_s), out);
+}
 
 // Jerk-limited change of speed from v_a to v_b at zero start and end
 // acceleration: jerk +-j for t_j, constant acceleration for t_a, -+j for t_j.
@@ -65,5 +96,47 @@ struct BangCoastBang {
   // out = {x, x', x''}; t clamped to [0, t3].
   void eval(double t, double out[3]) const noexcept;
 };
+
+// Inline (evaluated in the planner's searches).
+inline VelocityChange velocity_change(double v_a, double v_b, double a_max, double j_max) noexcept {
+  VelocityChange c;
+  const double dv = std::abs(v_b - v_a);
+  if (dv <= 0.0) return c;
+  const double sign = v_b > v_a ? 1.0 : -1.0;
+  if (dv * j_max >= a_max * a_max) {  // the acceleration limit is reached
+    c.t_j = a_max / j_max;
+    c.t_a = dv / a_max - c.t_j;
+  } else {
+    c.t_j = std::sqrt(dv / j_max);
+    c.t_a = 0.0;
+  }
+  c.jerk = sign * j_max;
+  return c;
+}
+
+inline double velocity_change_distance(double v_a, double v_b, double a_max, double j_max) noexcept {
+  return 0.5 * (v_a + v_b) * velocity_change(v_a, v_b, a_max, j_max).duration();
+}
+
+inline void BangCoastBang::eval(double t, double out[3]) const noexcept {
+  const double sign = target < 0.0 ? -1.0 : 1.0;
+  const double x = std::abs(target);
+  double p, r, a;
+  if (t3 <= 0.0 || t >= t3) {
+    p = x, r = 0.0, a = 0.0;
+  } else if (t <= 0.0) {
+    p = r = a = 0.0;
+  } else if (t < t1) {
+    p = 0.5 * accel * t * t, r = accel * t, a = accel;
+  } else if (t < t2) {
+    p = 0.5 * accel * t1 * t1 + omega_p * (t - t1), r = omega_p, a = 0.0;
+  } else {
+    const double u = t3 - t;
+    p = x - 0.5 * accel * u * u, r = accel * u, a = -accel;
+  }
+  out[0] = sign * p;
+  out[1] = sign * r;
+  out[2] = sign * a;
+}
 
 }  // namespace urbanflight::planning
