@@ -2,11 +2,14 @@
 // angles): fdlibm's polynomial kernels (Sun Microsystems, freely redistributable)
 // inlined, without the checks and the slow paths of glibc's correctly rounded
 // functions. sincos: within 1 ulp for |x| <= pi/4 and 1.2e-16 absolute up to |x| = 8
-// (libm beyond); tan(x) = sin/cos within 3 ulp for |x| < 1.5; atan2 within 2 ulp
+// (libm beyond); tan(x) = sin/cos within 3 ulp for |x| < 1.5; atan2 within 2 ulp;
+// acos (the sampled tilt) within 1 ulp
 // (checked offline on 20 M random arguments each; tests/cpp/test_planning_fast_math.cpp).
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace urbanflight::planning::fast {
 
@@ -121,6 +124,48 @@ inline double atan2(double y, double x) noexcept {
   if (!std::signbit(x)) return yneg ? -z : z;
   z = pi - (z - pi_lo);
   return yneg ? -z : z;
+}
+
+// acos after fdlibm's e_acos.c: rational approximation of asin on [0, 0.5] and the
+// half-angle identities beyond.
+inline double acos(double x) noexcept {
+  constexpr double pio2_hi = 1.57079632679489655800e+00, pio2_lo = 6.12323399573676603587e-17,
+                   pi = 3.14159265358979311600e+00;
+  constexpr double pS0 = 1.66666666666666657415e-01, pS1 = -3.25565818622400915405e-01,
+                   pS2 = 2.01212532134862925881e-01, pS3 = -4.00555345006794114027e-02,
+                   pS4 = 7.91534994289814532176e-04, pS5 = 3.47933107596021167570e-05,
+                   qS1 = -2.40339491173441421878e+00, qS2 = 2.02094576023350569471e+00,
+                   qS3 = -6.88283971605453293030e-01, qS4 = 7.70381505559019352791e-02;
+  auto rational = [&](double z) {
+    const double p = z * (pS0 + z * (pS1 + z * (pS2 + z * (pS3 + z * (pS4 + z * pS5)))));
+    const double q = 1.0 + z * (qS1 + z * (qS2 + z * (qS3 + z * qS4)));
+    return p / q;
+  };
+  const double ax = std::abs(x);
+  if (!(ax < 1.0)) {
+    if (x == 1.0) return 0.0;
+    if (x == -1.0) return pi + 2.0 * pio2_lo;
+    return std::acos(x);  // NaN or |x| > 1: libm
+  }
+  if (ax < 0.5) {
+    if (ax <= 0x1p-57) return pio2_hi + pio2_lo;
+    const double r = rational(x * x);
+    return pio2_hi - (x - (pio2_lo - x * r));
+  }
+  if (x < 0.0) {
+    const double z = (1.0 + x) * 0.5, s = std::sqrt(z);
+    const double w = rational(z) * s - pio2_lo;
+    return pi - 2.0 * (s + w);
+  }
+  const double z = (1.0 - x) * 0.5, s = std::sqrt(z);
+  std::uint64_t bits;
+  std::memcpy(&bits, &s, sizeof bits);
+  bits &= 0xffffffff00000000ULL;
+  double df;
+  std::memcpy(&df, &bits, sizeof df);
+  const double c = (z - df * df) / (s + df);
+  const double w = rational(z) * s + c;
+  return 2.0 * (df + w);
 }
 
 }  // namespace urbanflight::planning::fast

@@ -300,7 +300,7 @@ void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau,
   out->attitude = quaternion_of(fs.world_R_body);
   out->euler_rad = euler_of(fs.world_R_body);
   out->thrust_mps2 = fs.thrust_mps2;
-  out->tilt_rad = std::acos(std::clamp(fs.cos_tilt, -1.0, 1.0));
+  out->tilt_rad = fast::acos(std::clamp(fs.cos_tilt, -1.0, 1.0));
   out->heading_conditioning = fs.heading_conditioning;
 }
 

@@ -68,3 +68,17 @@ TEST(FastMath, Atan2MatchesLibm) {
   EXPECT_TRUE(std::isnan(fast::atan2(std::nan(""), 1.0)));
   EXPECT_TRUE(std::isnan(fast::atan2(1.0, std::nan(""))));
 }
+
+TEST(FastMath, AcosMatchesLibm) {
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 400000; ++i) {
+    double x = i % 3 == 0 ? u(rng) : i % 3 == 1 ? 1.0 - std::pow(10.0, -16.0 * std::abs(u(rng)))
+                                                : u(rng) * std::pow(10.0, -20.0 * std::abs(u(rng)));
+    if (i % 2) x = -x;
+    EXPECT_LE(ulps(fast::acos(x), std::acos(x)), 1) << x;
+  }
+  for (double x : {1.0, -1.0, 0.0, -0.0, 0.5, -0.5}) EXPECT_EQ(fast::acos(x), std::acos(x)) << x;
+  EXPECT_TRUE(std::isnan(fast::acos(1.5)));
+  EXPECT_TRUE(std::isnan(fast::acos(std::nan(""))));
+}
