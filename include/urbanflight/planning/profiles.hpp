@@ -139,4 +139,23 @@ inline void BangCoastBang::eval(double t, double out[3]) const noexcept {
   out[2] = sign * a;
 }
 
+// Eqs. (6)-(7): the minimiser of int u^2 with s''' = u is a quintic; its last three
+// coefficients follow from the end conditions (Mueller, Hehn, D'Andrea 2015).
+inline PolyPiece quintic_min_jerk(double T, double s0, double v0, double a0, double sf, double vf,
+                           double af) noexcept {
+  PolyPiece p;
+  p.duration_s = T;
+  p.c[0] = s0;
+  p.c[1] = v0;
+  p.c[2] = 0.5 * a0;
+  const double ds = sf - s0 - v0 * T - 0.5 * a0 * T * T;
+  const double dv = vf - v0 - a0 * T;
+  const double da = af - a0;
+  const double T2 = T * T, T3 = T2 * T;
+  p.c[3] = (10.0 * ds - 4.0 * dv * T + 0.5 * da * T2) / T3;
+  p.c[4] = (-15.0 * ds + 7.0 * dv * T - da * T2) / (T3 * T);
+  p.c[5] = (6.0 * ds - 3.0 * dv * T + 0.5 * da * T2) / (T3 * T2);
+  return p;
+}
+
 }  // namespace urbanflight::planning
