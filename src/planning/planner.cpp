@@ -1363,6 +1363,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
           *which = k + 1;
           return Outcome::kRetryTurn;
         }
+        finalize_turn_positions(&ts.turn);  // sampling only (the checks skip positions)
         if (!out->push_segment(ts)) goto full;
         PassedWaypoint w;
         w.source_index = nd.source;

@@ -37,7 +37,10 @@ void turn_half(const TurnShape& s, double t, double* x, double* y, double th[4],
     int k = static_cast<int>(t / dk);
     k = std::clamp(k, 0, kTurnKnots - 1);
     const double tau = std::max(0.0, t - k * dk);
-    if (x != nullptr) {
+    if (x != nullptr && s.position_piece[k]) {
+      *x = s.knot_x[k] + s.pos_x[k].value(tau);
+      *y = s.knot_y[k] + s.pos_y[k].value(tau);
+    } else if (x != nullptr) {
       // Position by fixed-order quadrature of v (cos theta, sin theta) from knot k.
       double sx = 0.0, sy = 0.0;
       for (int i = 0; i < 4; ++i) {
@@ -72,6 +75,41 @@ void turn_half(const TurnShape& s, double t, double* x, double* y, double th[4],
     *y = s.knot_y[kTurnKnots] + s.speed_mps * dt * s.sin_end_bank;
   }
 }
+
+}  // namespace
+
+void finalize_turn_positions(TurnShape* s) noexcept {
+  const double t3 = s->bank.t3;
+  for (bool& b : s->position_piece) b = false;
+  if (!(t3 > 0.0)) return;
+  const double dk = t3 / kTurnKnots, v = s->speed_mps;
+  // Velocity and acceleration components at the start (tau = 0) or end (tau = dk) of piece k.
+  auto state = [&](int k, double tau, double out[4]) {
+    double th[4], sn, cn;
+    s->theta[k].eval(tau, th);
+    fast::sincos(th[0], &sn, &cn);
+    out[0] = v * cn, out[1] = -v * th[1] * sn;  // x', x''
+    out[2] = v * sn, out[3] = v * th[1] * cn;   // y', y''
+  };
+  double a[4], b[4];
+  state(0, 0.0, a);
+  for (int k = 0; k < kTurnKnots; ++k) {
+    if (k + 1 < kTurnKnots)
+      state(k + 1, 0.0, b);
+    else
+      state(k, dk, b);
+    s->pos_x[k] = quintic_min_jerk(dk, 0.0, a[0], a[1], s->knot_x[k + 1] - s->knot_x[k], b[0], b[1]);
+    s->pos_y[k] = quintic_min_jerk(dk, 0.0, a[2], a[3], s->knot_y[k + 1] - s->knot_y[k], b[2], b[3]);
+    for (int i = 0; i < 4; ++i) a[i] = b[i];
+    // A bank switch inside the interval (the roll acceleration jumps) makes the heading
+    // piece stiff there; the quintic position would be off by ~1e-7 m: keep the quadrature.
+    const double lo = k * dk, hi = (k + 1) * dk;
+    const bool has_switch = (s->bank.t1 > lo && s->bank.t1 < hi) || (s->bank.t2 > lo && s->bank.t2 < hi);
+    s->position_piece[k] = !has_switch;
+  }
+}
+
+namespace {
 
 // Turn kinematics from the first half, mirrored about the bisector through the
 // corner C = (L, 0) in the second half (m(q) = 2 (b . q) b - q; velocity and jerk

@@ -48,7 +48,19 @@ struct TurnShape {
   // bisector direction (-sin(Delta/2), cos(Delta/2)) the second half is mirrored about.
   double cos_end_bank = 1.0, sin_end_bank = 0.0;
   double bisector_u = 0.0, bisector_w = 1.0;
+  // In-plane position on bank-in knot interval k relative to knot k: quintic Hermite
+  // pieces matching the position, v (cos, sin)(theta) and its rate at both knots
+  // (finalize_turn_positions; sampling cost), on the intervals without a bank switch
+  // (position_piece[k]). Elsewhere sampling integrates v (cos, sin)(theta) by
+  // quadrature from the knot.
+  bool position_piece[kTurnKnots] = {};
+  PolyPiece pos_x[kTurnKnots], pos_y[kTurnKnots];
 };
+
+// Fills the position pieces of a designed turn (the planner calls it for the turns it
+// keeps). They interpolate the quadrature positions at the knots; in between they are
+// within about 1e-8 m of the quadrature (benchmark route).
+void finalize_turn_positions(TurnShape* s) noexcept;
 
 struct Segment {
   SegmentKind kind = SegmentKind::kStraight;
