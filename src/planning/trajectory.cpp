@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fast_math.hpp"
 #include "urbanflight/core/rotation.hpp"
 
 namespace urbanflight::planning {
@@ -36,20 +37,23 @@ void turn_half(const TurnShape& s, double t, double* x, double* y, double th[4],
     int k = static_cast<int>(t / dk);
     k = std::clamp(k, 0, kTurnKnots - 1);
     const double tau = std::max(0.0, t - k * dk);
-    if (x != nullptr) {
+    if (x != nullptr && s.position_piece[k]) {
+      *x = s.knot_x[k] + s.pos_x[k].value(tau);
+      *y = s.knot_y[k] + s.pos_y[k].value(tau);
+    } else if (x != nullptr) {
       // Position by fixed-order quadrature of v (cos theta, sin theta) from knot k.
-      double sx = 0.0, sy = 0.0, q[4];
+      double sx = 0.0, sy = 0.0;
       for (int i = 0; i < 4; ++i) {
-        s.theta[k].eval(kGlX[i] * tau, q);
-        sx += kGlW[i] * std::cos(q[0]);
-        sy += kGlW[i] * std::sin(q[0]);
+        double sn, cn;
+        fast::sincos(s.theta[k].value(kGlX[i] * tau), &sn, &cn);
+        sx += kGlW[i] * cn;
+        sy += kGlW[i] * sn;
       }
       *x = s.knot_x[k] + s.speed_mps * tau * sx;
       *y = s.knot_y[k] + s.speed_mps * tau * sy;
     }
     s.theta[k].eval(tau, th);
-    cs[0] = std::cos(th[0]);
-    cs[1] = std::sin(th[0]);
+    fast::sincos(th[0], &cs[1], &cs[0]);
     return;
   }
   // Circular arc at constant bank: radius R = v^2 / a_n = v / theta' (ERRATA 5).
@@ -60,8 +64,7 @@ void turn_half(const TurnShape& s, double t, double* x, double* y, double th[4],
   th[1] = w;
   th[2] = 0.0;
   th[3] = 0.0;
-  cs[0] = std::cos(th[0]);
-  cs[1] = std::sin(th[0]);
+  fast::sincos(th[0], &cs[1], &cs[0]);
   if (x == nullptr) return;
   if (w > 0.0) {
     const double r = s.speed_mps / w;
@@ -72,6 +75,41 @@ void turn_half(const TurnShape& s, double t, double* x, double* y, double th[4],
     *y = s.knot_y[kTurnKnots] + s.speed_mps * dt * s.sin_end_bank;
   }
 }
+
+}  // namespace
+
+void finalize_turn_positions(TurnShape* s) noexcept {
+  const double t3 = s->bank.t3;
+  for (bool& b : s->position_piece) b = false;
+  if (!(t3 > 0.0)) return;
+  const double dk = t3 / kTurnKnots, v = s->speed_mps;
+  // Velocity and acceleration components at the start (tau = 0) or end (tau = dk) of piece k.
+  auto state = [&](int k, double tau, double out[4]) {
+    double th[4], sn, cn;
+    s->theta[k].eval(tau, th);
+    fast::sincos(th[0], &sn, &cn);
+    out[0] = v * cn, out[1] = -v * th[1] * sn;  // x', x''
+    out[2] = v * sn, out[3] = v * th[1] * cn;   // y', y''
+  };
+  double a[4], b[4];
+  state(0, 0.0, a);
+  for (int k = 0; k < kTurnKnots; ++k) {
+    if (k + 1 < kTurnKnots)
+      state(k + 1, 0.0, b);
+    else
+      state(k, dk, b);
+    s->pos_x[k] = quintic_min_jerk(dk, 0.0, a[0], a[1], s->knot_x[k + 1] - s->knot_x[k], b[0], b[1]);
+    s->pos_y[k] = quintic_min_jerk(dk, 0.0, a[2], a[3], s->knot_y[k + 1] - s->knot_y[k], b[2], b[3]);
+    for (int i = 0; i < 4; ++i) a[i] = b[i];
+    // A bank switch inside the interval (the roll acceleration jumps) makes the heading
+    // piece stiff there; the quintic position would be off by ~1e-7 m: keep the quadrature.
+    const double lo = k * dk, hi = (k + 1) * dk;
+    const bool has_switch = (s->bank.t1 > lo && s->bank.t1 < hi) || (s->bank.t2 > lo && s->bank.t2 < hi);
+    s->position_piece[k] = !has_switch;
+  }
+}
+
+namespace {
 
 // Turn kinematics from the first half, mirrored about the bisector through the
 // corner C = (L, 0) in the second half (m(q) = 2 (b . q) b - q; velocity and jerk
@@ -127,23 +165,31 @@ void yaw_profile_heading(const Segment& s, double t, Vec3* ev, Vec3* ev_dot) noe
   *ev_dot = sigma_dot * (s.dyaw_rad * ce * Vec3(-sp, cp, 0.0) + s.del_rad * Vec3(-se * cp, -se * sp, ce));
 }
 
+// ZYX roll, pitch, yaw as euler_from_rotation (core/rotation), with fast_atan2.
+Vec3 euler_of(const Mat3& r) noexcept {
+  const double sp = std::clamp(-r(2, 0), -1.0, 1.0);
+  const double pitch = std::asin(sp);
+  if (std::abs(sp) > 1.0 - 1e-12) return Vec3(0.0, pitch, fast::atan2(-r(0, 1), r(1, 1)));
+  return Vec3(fast::atan2(r(2, 1), r(2, 2)), pitch, fast::atan2(r(1, 0), r(0, 0)));
+}
+
 // Shepperd's method on an orthonormal matrix, w >= 0 (as quaternion_from_rotation,
 // inlined for the sampling loop).
 Quat quaternion_of(const Mat3& r) noexcept {
   const double tr = r(0, 0) + r(1, 1) + r(2, 2);
   double w, x, y, z;
   if (tr > 0.0) {
-    const double s = 2.0 * std::sqrt(1.0 + tr);
-    w = 0.25 * s, x = (r(2, 1) - r(1, 2)) / s, y = (r(0, 2) - r(2, 0)) / s, z = (r(1, 0) - r(0, 1)) / s;
+    const double s = 2.0 * std::sqrt(1.0 + tr), is = 1.0 / s;
+    w = 0.25 * s, x = (r(2, 1) - r(1, 2)) * is, y = (r(0, 2) - r(2, 0)) * is, z = (r(1, 0) - r(0, 1)) * is;
   } else if (r(0, 0) > r(1, 1) && r(0, 0) > r(2, 2)) {
-    const double s = 2.0 * std::sqrt(1.0 + r(0, 0) - r(1, 1) - r(2, 2));
-    w = (r(2, 1) - r(1, 2)) / s, x = 0.25 * s, y = (r(0, 1) + r(1, 0)) / s, z = (r(0, 2) + r(2, 0)) / s;
+    const double s = 2.0 * std::sqrt(1.0 + r(0, 0) - r(1, 1) - r(2, 2)), is = 1.0 / s;
+    w = (r(2, 1) - r(1, 2)) * is, x = 0.25 * s, y = (r(0, 1) + r(1, 0)) * is, z = (r(0, 2) + r(2, 0)) * is;
   } else if (r(1, 1) > r(2, 2)) {
-    const double s = 2.0 * std::sqrt(1.0 + r(1, 1) - r(0, 0) - r(2, 2));
-    w = (r(0, 2) - r(2, 0)) / s, x = (r(0, 1) + r(1, 0)) / s, y = 0.25 * s, z = (r(1, 2) + r(2, 1)) / s;
+    const double s = 2.0 * std::sqrt(1.0 + r(1, 1) - r(0, 0) - r(2, 2)), is = 1.0 / s;
+    w = (r(0, 2) - r(2, 0)) * is, x = (r(0, 1) + r(1, 0)) * is, y = 0.25 * s, z = (r(1, 2) + r(2, 1)) * is;
   } else {
-    const double s = 2.0 * std::sqrt(1.0 + r(2, 2) - r(0, 0) - r(1, 1));
-    w = (r(1, 0) - r(0, 1)) / s, x = (r(0, 2) + r(2, 0)) / s, y = (r(1, 2) + r(2, 1)) / s, z = 0.25 * s;
+    const double s = 2.0 * std::sqrt(1.0 + r(2, 2) - r(0, 0) - r(1, 1)), is = 1.0 / s;
+    w = (r(1, 0) - r(0, 1)) * is, x = (r(0, 2) + r(2, 0)) * is, y = (r(1, 2) + r(2, 1)) * is, z = 0.25 * s;
   }
   const double sign = w < 0.0 ? -1.0 : 1.0;
   const double n = sign / std::sqrt(w * w + x * x + y * y + z * z);
@@ -193,8 +239,9 @@ void kinematics_impl(const Segment& s, double t, Kinematics* k, bool with_positi
     case HeadingMode::kVelocity: {
       const double sp = k->v.norm();
       if (sp > 1e-12) {
-        k->ev = k->v / sp;
-        k->ev_dot = (k->a - k->ev * k->ev.dot(k->a)) / sp;
+        const double inv = 1.0 / sp;
+        k->ev = k->v * inv;
+        k->ev_dot = (k->a - k->ev * k->ev.dot(k->a)) * inv;
       } else {
         k->ev = s.dir;
         k->ev_dot.setZero();
@@ -213,8 +260,9 @@ void kinematics_impl(const Segment& s, double t, Kinematics* k, bool with_positi
       const Vec3 w_dot = k->a + beta_dot * s.dir;
       const double wn = w.norm();
       if (wn > 1e-12) {
-        k->ev = w / wn;
-        k->ev_dot = (w_dot - k->ev * k->ev.dot(w_dot)) / wn;
+        const double inv = 1.0 / wn;
+        k->ev = w * inv;
+        k->ev_dot = (w_dot - k->ev * k->ev.dot(w_dot)) * inv;
       } else {
         k->ev = s.dir;
         k->ev_dot.setZero();
@@ -243,9 +291,10 @@ void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau
   const Vec3 f_dot = k.j - d.drag_accel_rate_mps3;
   double fn = f.norm();  // eq. (18)
   Vec3 e3 = Vec3::UnitZ(), e3_dot = Vec3::Zero();
-  if (fn > 1e-9) {
-    e3 = f / fn;  // eq. (19)
-    e3_dot = (f_dot - e3 * e3.dot(f_dot)) / fn;
+  if (fn > 1e-9) {  // one division per normalisation (multiplies by the reciprocal)
+    const double inv = 1.0 / fn;
+    e3 = f * inv;  // eq. (19)
+    e3_dot = (f_dot - e3 * e3.dot(f_dot)) * inv;
   } else {
     fn = 0.0;
   }
@@ -258,8 +307,9 @@ void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau
     cn = c.norm();
     c_dot.setZero();
   }
-  const Vec3 e2 = c / cn;  // eq. (21), ERRATA 9
-  const Vec3 e2_dot = (c_dot - e2 * e2.dot(c_dot)) / cn;
+  const double inv_cn = 1.0 / cn;
+  const Vec3 e2 = c * inv_cn;  // eq. (21), ERRATA 9
+  const Vec3 e2_dot = (c_dot - e2 * e2.dot(c_dot)) * inv_cn;
   const Vec3 e1 = e2.cross(e3);  // eq. (22)
   const Vec3 e1_dot = e2_dot.cross(e3) + e2.cross(e3_dot);
   out->world_R_body.col(0) = e1;
@@ -286,9 +336,9 @@ void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau,
   out->body_rate_radps = fs.body_rate_radps;
   out->air_body_rate_radps = fs.air_body_rate_radps;
   out->attitude = quaternion_of(fs.world_R_body);
-  out->euler_rad = euler_from_rotation(fs.world_R_body);
+  out->euler_rad = euler_of(fs.world_R_body);
   out->thrust_mps2 = fs.thrust_mps2;
-  out->tilt_rad = std::acos(std::clamp(fs.cos_tilt, -1.0, 1.0));
+  out->tilt_rad = fast::acos(std::clamp(fs.cos_tilt, -1.0, 1.0));
   out->heading_conditioning = fs.heading_conditioning;
 }
 
