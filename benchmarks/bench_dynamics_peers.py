@@ -5,21 +5,11 @@ Multirotor.step at its usual 100 Hz, ours at 1 kHz (ten times more steps).
 Prints JSON lines for benchmarks/run.py.
 """
 import json
-import statistics
-import time
 
 import numpy as np
 
 import urbanflight as uf
-
-
-def median_time(fn, repeats=7):
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+from timing import median_time
 
 
 def ours_per_simulated_second():

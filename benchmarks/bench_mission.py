@@ -11,24 +11,14 @@
 Prints JSON lines for benchmarks/run.py.
 """
 import json
-import statistics
-import time
 
 import numpy as np
 
 import urbanflight as uf
 from urbanflight import _core, mission
+from timing import median_time
 
 WIND = np.array([2.0, 1.0, 0.0])
-
-
-def median_time(fn, repeats=5):
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 def bench_default_mission():

@@ -11,14 +11,13 @@ benchmark binary is given or found in build/bench), and sampling cost.
 """
 import json
 import os
-import statistics
 import subprocess
 import sys
-import time
 
 import numpy as np
 
 import urbanflight as uf
+from timing import median_time
 
 
 def log(*args):
@@ -29,16 +28,6 @@ def row(name, median_ns, note="", **extra):
     r = {"name": name, "median_ns": median_ns, "note": note}
     r.update(extra)
     print(json.dumps(r))
-
-
-def median_time(fn, reps=2001, inner=1):
-    ts = []
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        for _ in range(inner):
-            fn()
-        ts.append((time.perf_counter() - t0) / inner)
-    return statistics.median(ts)
 
 
 def ruckig_case(dofs, target):
@@ -58,7 +47,7 @@ def ruckig_case(dofs, target):
     traj = Trajectory(dofs)
     res = otg.calculate(inp, traj)
     assert res in (Result.Working, Result.Finished), res
-    solve_s = median_time(lambda: otg.calculate(inp, traj), reps=2001, inner=5)
+    solve_s = median_time(lambda: otg.calculate(inp, traj), repeats=2001, inner=5)
     return traj.duration, solve_s
 
 
@@ -99,11 +88,11 @@ def main():
     start = uf.StartState()
     start.position_m = route[0]
     start.yaw_rad = 0.0
-    py_route = median_time(lambda: uf.plan(route, limits=lim, start=start, disturbance=d), reps=301)
+    py_route = median_time(lambda: uf.plan(route, limits=lim, start=start, disturbance=d), repeats=301)
     out["route10_python_us"] = py_route * 1e6
     traj = uf.plan(route, limits=lim, start=start, disturbance=d)
     t = np.linspace(0, traj.duration, 10000)
-    out["sample10k_python_us"] = median_time(lambda: traj.sample(t), reps=51) * 1e6
+    out["sample10k_python_us"] = median_time(lambda: traj.sample(t), repeats=51) * 1e6
     log(f"10-waypoint route from Python: median {py_route * 1e6:.1f} us; "
           f"sampling 10 000 points from Python: {out['sample10k_python_us']:.0f} us")
 

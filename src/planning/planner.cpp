@@ -616,17 +616,21 @@ bool verify_straight(const Segment& seg, const StraightCheck& c, int points_per_
   return !bad_motion && peak <= 1.0;
 }
 
+// Largest fraction of any limit used at time t of the segment.
+double segment_limit_use(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
+                         double t) noexcept {
+  Kinematics k;
+  FlatState fs;
+  segment_kinematics_no_position(seg, t, &k);
+  flatness_core(k, d, d.time_s + seg.t0_s + t, &fs);
+  return limit_use(k, fs, c);
+}
+
 // Any segment at uniform points, refined around the most used one.
 bool verify_uniform(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
                     int points) noexcept {
   const double T = seg.duration();
-  auto use = [&](double t) {
-    Kinematics k;
-    FlatState fs;
-    segment_kinematics_no_position(seg, t, &k);
-    flatness_core(k, d, d.time_s + seg.t0_s + t, &fs);
-    return limit_use(k, fs, c);
-  };
+  auto use = [&](double t) { return segment_limit_use(seg, d, c, t); };
   double worst = -1.0, worst_t = 0.0;
   const double step = T / (points - 1);
   for (int n = 0; n < points; ++n) {
@@ -867,23 +871,11 @@ bool verify_primitive(const Segment& seg, const DisturbanceEstimate& d, const Ch
     const double proxy = 2.0 * a.norm() / w;
     if (proxy > proxy_max) proxy_max = proxy, proxy_t = dense * n;
   }
-  auto use = [&](double t) {
-    Kinematics k;
-    FlatState fs;
-    segment_kinematics_no_position(seg, t, &k);
-    flatness_core(k, d, d.time_s + seg.t0_s + t, &fs);
-    return limit_use(k, fs, c);
-  };
-  double worst = -1.0, worst_t = 0.0;
-  const double step = T / (kPoints - 1);
-  for (int n = 0; n < kPoints; ++n) {
-    const double u = use(step * n);
-    if (u > 1.0) return false;
-    if (u > worst) worst = u, worst_t = step * n;
-  }
+  // The uniform points and the refinement around the most used one, then the
+  // point where the heading turns fastest and its neighbourhood.
+  if (!verify_uniform(seg, d, c, kPoints)) return false;
+  auto use = [&](double t) { return segment_limit_use(seg, d, c, t); };
   if (use(proxy_t) > 1.0) return false;
-  if (refine_peak(use, std::max(0.0, worst_t - step), std::min(T, worst_t + step), 12) > 1.0)
-    return false;
   return refine_peak(use, std::max(0.0, proxy_t - 4 * dense), std::min(T, proxy_t + 4 * dense), 10) <= 1.0;
 }
 
