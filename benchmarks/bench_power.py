@@ -7,7 +7,7 @@ With the C++ benchmark binary (build with -DURBANFLIGHT_BUILD_BENCHMARKS=ON) it 
 too and the ratio printed.
 """
 import os
-import re
+import json
 import subprocess
 import sys
 import time
@@ -41,18 +41,24 @@ def main():
                                     "drag_accel_mps2": [0.3, -0.1, 0.0]})
     core = median_ms(lambda: _core.power._power_profile(vehicle, model, dist, t, vel, acc), reps)
     full = median_ms(lambda: uf.required_power(traj, vehicle, dist, t, model=model), reps)
-    print(f"python: _core.power._power_profile n={n}  median {core:.4f} ms (numpy output)")
+    print(f"python: _core.power._power_profile n={n}  median {core:.4f} ms (numpy output)", file=sys.stderr)
     print(f"python: required_power(trajectory) n={n}  median {full:.4f} ms "
-          "(includes the fixture's numpy sample(t))")
+          "(includes the fixture's numpy sample(t))", file=sys.stderr)
     exe = sys.argv[1] if len(sys.argv) > 1 else os.path.join(
         os.path.dirname(__file__), "..", "build", "bench", "benchmarks", "bench_power")
-    if os.path.exists(exe):
-        out = subprocess.run([exe, str(reps)], capture_output=True, text=True).stdout.strip()
-        print(out)
-        m = re.search(r"median ([0-9.]+) ms", out)
-        if m:
-            cpp = float(m.group(1))
-            print(f"ratio python/C++: binding {core / cpp:.3f}, required_power {full / cpp:.3f}")
+    if not os.path.exists(exe):
+        print(json.dumps({"name": "power.python_profile_vs_cpp", "skipped": "bench_power not built"}))
+        return
+    out = subprocess.run([exe, str(reps)], capture_output=True, text=True).stdout
+    rows = [json.loads(line) for line in out.splitlines() if line.startswith("{")]
+    cpp_ns = rows[0]["median_ns"]
+    # Goal: the Python call with numpy output at most 20 % slower than C++ (ratio C++/Python >= 1/1.2).
+    print(json.dumps({"name": "power.python_profile_10k_numpy", "median_ns": core * 1e6, "goal_ns": None,
+                      "peer": "our C++ power_profile (same run)", "peer_ns": cpp_ns,
+                      "ratio": cpp_ns / (core * 1e6), "goal_ratio": 1 / 1.2,
+                      "note": "ratio = C++ / Python; the goal is Python at most 20 % slower"}))
+    print(json.dumps({"name": "power.required_power_10k_python", "median_ns": full * 1e6, "goal_ns": None,
+                      "note": "urbanflight.required_power(trajectory), including the fixture's numpy sample(t)"}))
 
 
 if __name__ == "__main__":
