@@ -8,11 +8,9 @@ namespace urbanflight {
 
 Status Building::validate() const noexcept {
   if (!centre_xy_m.allFinite()) return Status::invalid("centre_xy_m", centre_xy_m.x() + centre_xy_m.y(), "must be finite");
-  if (!(half_size_xy_m.x() > 0.0) || !std::isfinite(half_size_xy_m.x()))
-    return Status::invalid("half_size_xy_m.x", half_size_xy_m.x(), "must be finite and > 0");
-  if (!(half_size_xy_m.y() > 0.0) || !std::isfinite(half_size_xy_m.y()))
-    return Status::invalid("half_size_xy_m.y", half_size_xy_m.y(), "must be finite and > 0");
-  if (!(height_m > 0.0) || !std::isfinite(height_m)) return Status::invalid("height_m", height_m, "must be finite and > 0");
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("half_size_xy_m.x", half_size_xy_m.x()));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("half_size_xy_m.y", half_size_xy_m.y()));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("height_m", height_m));
   return Status::ok();
 }
 

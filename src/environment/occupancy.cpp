@@ -9,14 +9,11 @@ namespace urbanflight {
 Status OccupancyParams::validate() const noexcept {
   if (!std::isfinite(resolution_m) || resolution_m <= 0.05 || resolution_m > 50.0)
     return Status::invalid("occupancy.resolution_m", resolution_m, "must be in (0.05, 50] m");
-  if (!std::isfinite(inflation_m) || inflation_m < 0.0)
-    return Status::invalid("occupancy.inflation_m", inflation_m, "must be finite and >= 0");
-  if (!std::isfinite(ground_clearance_m) || ground_clearance_m < 0.0)
-    return Status::invalid("occupancy.ground_clearance_m", ground_clearance_m, "must be finite and >= 0");
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("occupancy.inflation_m", inflation_m));
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("occupancy.ground_clearance_m", ground_clearance_m));
   if (!std::isfinite(ceiling_m) || ceiling_m <= ground_clearance_m)
     return Status::invalid("occupancy.ceiling_m", ceiling_m, "must be finite and above ground_clearance_m");
-  if (!std::isfinite(map_margin_m) || map_margin_m < 0.0)
-    return Status::invalid("occupancy.map_margin_m", map_margin_m, "must be finite and >= 0");
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("occupancy.map_margin_m", map_margin_m));
   return Status::ok();
 }
 

@@ -69,10 +69,8 @@ Status RouteSearchParams::validate() const noexcept {
     return Status::invalid("route.resolution_m", resolution_m, "must be finite and > 0.1 m");
   if (!std::isfinite(vertical_resolution_m) || vertical_resolution_m <= 0.1)
     return Status::invalid("route.vertical_resolution_m", vertical_resolution_m, "must be finite and > 0.1 m");
-  if (!std::isfinite(clearance_weight) || clearance_weight < 0.0)
-    return Status::invalid("route.clearance_weight", clearance_weight, "must be finite and >= 0");
-  if (!std::isfinite(clearance_radius_m) || clearance_radius_m <= 0.0)
-    return Status::invalid("route.clearance_radius_m", clearance_radius_m, "must be finite and > 0");
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("route.clearance_weight", clearance_weight));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("route.clearance_radius_m", clearance_radius_m));
   if (max_expansions < 1)
     return Status::invalid("route.max_expansions", double(max_expansions), "must be >= 1");
   return Status::ok();

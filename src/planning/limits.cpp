@@ -19,8 +19,7 @@ PlannerLimits PlannerLimits::from_vehicle(const VehicleParams& p) noexcept {
 static bool positive_or_inf(double x) noexcept { return x > 0.0 && !std::isnan(x); }
 
 Status PlannerLimits::validate() const noexcept {
-  if (!std::isfinite(min_thrust_mps2) || min_thrust_mps2 < 0.0)
-    return Status::invalid("limits.min_thrust_mps2", min_thrust_mps2, "must be finite and >= 0");
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("limits.min_thrust_mps2", min_thrust_mps2));
   if (!std::isfinite(max_thrust_mps2) || max_thrust_mps2 <= kGravity)
     return Status::invalid("limits.max_thrust_mps2", max_thrust_mps2,
                            "must be finite and above g = 9.80665 (the vehicle must hover)");
@@ -29,14 +28,10 @@ Status PlannerLimits::validate() const noexcept {
                            "must be below g = 9.80665 (the vehicle must hover)");
   if (!(max_tilt_rad > 0.0 && max_tilt_rad < 0.5 * kPi))
     return Status::invalid("limits.max_tilt_rad", max_tilt_rad, "must be in (0, pi/2), i.e. (0, 90) deg");
-  if (!std::isfinite(max_body_rate_radps) || !(max_body_rate_radps > 0.0))
-    return Status::invalid("limits.max_body_rate_radps", max_body_rate_radps, "must be finite and > 0");
-  if (!std::isfinite(max_roll_accel_radps2) || !(max_roll_accel_radps2 > 0.0))
-    return Status::invalid("limits.max_roll_accel_radps2", max_roll_accel_radps2, "must be finite and > 0");
-  if (!std::isfinite(max_yaw_rate_radps) || !(max_yaw_rate_radps > 0.0))
-    return Status::invalid("limits.max_yaw_rate_radps", max_yaw_rate_radps, "must be finite and > 0");
-  if (!std::isfinite(max_yaw_accel_radps2) || !(max_yaw_accel_radps2 > 0.0))
-    return Status::invalid("limits.max_yaw_accel_radps2", max_yaw_accel_radps2, "must be finite and > 0");
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("limits.max_body_rate_radps", max_body_rate_radps));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("limits.max_roll_accel_radps2", max_roll_accel_radps2));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("limits.max_yaw_rate_radps", max_yaw_rate_radps));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("limits.max_yaw_accel_radps2", max_yaw_accel_radps2));
   if (!positive_or_inf(max_speed_mps))
     return Status::invalid("limits.max_speed_mps", max_speed_mps, "must be > 0 (infinity: no cap)");
   if (!positive_or_inf(max_accel_mps2))

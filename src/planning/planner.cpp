@@ -684,7 +684,7 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
                       const Vec3& dir, double d, double v0, double a0, double vf, double t0,
                       const DisturbanceEstimate& disturbance, double a_cap, double j_cap,
                       Segment* out) noexcept {
-  if (!(d > 0.0) || !std::isfinite(d)) return Status::invalid("d", d, "must be finite and > 0");
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("d", d));
   const Checks c = make_checks(limits_, options_.limit_margin);
   out->kind = SegmentKind::kStraight;
   out->start_m = start;

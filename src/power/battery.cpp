@@ -8,10 +8,8 @@ namespace power {
 Status Battery::validate() const noexcept {
   if (cells < 1 || cells > 100)
     return Status::make(StatusCode::kInvalidInput, "cells = %d: must be in [1, 100]", cells);
-  if (!std::isfinite(capacity_mah) || capacity_mah <= 0.0)
-    return Status::invalid("capacity_mah", capacity_mah, "must be finite and > 0");
-  if (!std::isfinite(cell_voltage_v) || cell_voltage_v <= 0.0)
-    return Status::invalid("cell_voltage_v", cell_voltage_v, "must be finite and > 0");
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("capacity_mah", capacity_mah));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("cell_voltage_v", cell_voltage_v));
   if (!std::isfinite(usable_fraction) || usable_fraction <= 0.0 || usable_fraction > 1.0)
     return Status::invalid("usable_fraction", usable_fraction, "must be in (0, 1]");
   if (!std::isfinite(reserve_fraction) || reserve_fraction < 0.0 || reserve_fraction >= 1.0)
@@ -22,8 +20,7 @@ Status Battery::validate() const noexcept {
 }
 
 Status battery_check(double energy_needed_wh, const Battery& battery, BatteryVerdict* out) noexcept {
-  if (!std::isfinite(energy_needed_wh) || energy_needed_wh < 0.0)
-    return Status::invalid("energy_needed_wh", energy_needed_wh, "must be finite and >= 0");
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("energy_needed_wh", energy_needed_wh));
   URBANFLIGHT_RETURN_IF_ERROR(battery.validate());
   BatteryVerdict v;
   v.energy_needed_wh = energy_needed_wh;
@@ -38,8 +35,7 @@ Status battery_check(double energy_needed_wh, const Battery& battery, BatteryVer
 
 Status hover_endurance(const VehicleParams& vehicle, const PowerModel& model, const Battery& battery,
                        double takeoff_mass_kg, HoverEndurance* out) noexcept {
-  if (!std::isfinite(takeoff_mass_kg) || takeoff_mass_kg <= 0.0)
-    return Status::invalid("takeoff_mass_kg", takeoff_mass_kg, "must be finite and > 0");
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("takeoff_mass_kg", takeoff_mass_kg));
   URBANFLIGHT_RETURN_IF_ERROR(battery.validate());
   VehicleParams v = vehicle;
   v.mass_kg = takeoff_mass_kg;

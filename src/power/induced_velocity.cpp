@@ -211,16 +211,12 @@ InducedVelocity induced_velocity_unchecked(double thrust_n, double airspeed_mps,
 
 Status induced_velocity(double thrust_n, double airspeed_mps, double sin_alpha, double rho_kgm3,
                         double disc_area_m2, InducedVelocity* out) noexcept {
-  if (!std::isfinite(thrust_n) || thrust_n < 0.0)
-    return Status::invalid("thrust_n", thrust_n, "must be finite and >= 0");
-  if (!std::isfinite(airspeed_mps) || airspeed_mps < 0.0)
-    return Status::invalid("airspeed_mps", airspeed_mps, "must be finite and >= 0");
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("thrust_n", thrust_n));
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("airspeed_mps", airspeed_mps));
   if (!std::isfinite(sin_alpha) || sin_alpha < -1.0 || sin_alpha > 1.0)
     return Status::invalid("sin_alpha", sin_alpha, "must be in [-1, 1]");
-  if (!std::isfinite(rho_kgm3) || rho_kgm3 <= 0.0)
-    return Status::invalid("rho_kgm3", rho_kgm3, "must be finite and > 0");
-  if (!std::isfinite(disc_area_m2) || disc_area_m2 <= 0.0)
-    return Status::invalid("disc_area_m2", disc_area_m2, "must be finite and > 0");
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("rho_kgm3", rho_kgm3));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("disc_area_m2", disc_area_m2));
   *out = induced_velocity_unchecked(thrust_n, airspeed_mps, sin_alpha, rho_kgm3, disc_area_m2);
   return Status::ok();
 }

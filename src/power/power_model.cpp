@@ -87,14 +87,11 @@ inline PowerSample sample(const Context& c, const DisturbanceEstimate& d, double
 }  // namespace
 
 Status PowerModel::validate() const noexcept {
-  if (!std::isfinite(air_density_kgm3) || air_density_kgm3 <= 0.0)
-    return Status::invalid("air_density_kgm3", air_density_kgm3, "must be finite and > 0");
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("air_density_kgm3", air_density_kgm3));
   URBANFLIGHT_RETURN_IF_ERROR(in_unit_interval("figure_of_merit", figure_of_merit));
   URBANFLIGHT_RETURN_IF_ERROR(in_unit_interval("motor_efficiency", motor_efficiency));
-  if (!std::isfinite(profile_power_w) || profile_power_w < 0.0)
-    return Status::invalid("profile_power_w", profile_power_w, "must be finite and >= 0");
-  if (!std::isfinite(avionics_power_w) || avionics_power_w < 0.0)
-    return Status::invalid("avionics_power_w", avionics_power_w, "must be finite and >= 0");
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("profile_power_w", profile_power_w));
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("avionics_power_w", avionics_power_w));
   return Status::ok();
 }
 

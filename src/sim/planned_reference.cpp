@@ -8,8 +8,7 @@ Status PlannedReference::assign(const planning::Segment* segments, int count, do
                                 const DisturbanceEstimate& disturbance) {
   if (segments == nullptr || count <= 0)
     return Status::make(StatusCode::kInvalidInput, "trajectory: has no segments");
-  if (!std::isfinite(duration_s) || duration_s < 0.0)
-    return Status::invalid("trajectory.duration", duration_s, "must be finite and >= 0");
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("trajectory.duration", duration_s));
   URBANFLIGHT_RETURN_IF_ERROR(disturbance.validate());
   segments_.assign(segments, segments + count);
   duration_s_ = duration_s;

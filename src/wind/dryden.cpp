@@ -59,7 +59,7 @@ Vec3 dryden_length_scale_m(double altitude_m) noexcept {
 }
 
 Status DrydenParams::validate() const noexcept {
-  if (!(altitude_m > 0.0) || !std::isfinite(altitude_m)) return Status::invalid("altitude_m", altitude_m, "must be finite and > 0");
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("altitude_m", altitude_m));
   if (!(wind_speed_20ft_mps >= 0.0) || !std::isfinite(wind_speed_20ft_mps))
     return Status::invalid("wind_speed_20ft_mps", wind_speed_20ft_mps, "must be finite and >= 0");
   if (sigma_mps) {
@@ -73,8 +73,7 @@ Status DrydenParams::validate() const noexcept {
         return Status::invalid("length_scale_m", (*length_scale_m)[i], "every component must be finite and > 0");
   }
   if (!mean_wind_mps.allFinite()) return Status::invalid("mean_wind_mps", mean_wind_mps.norm(), "must be finite");
-  if (!(airspeed_floor_mps > 0.0) || !std::isfinite(airspeed_floor_mps))
-    return Status::invalid("airspeed_floor_mps", airspeed_floor_mps, "must be finite and > 0");
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("airspeed_floor_mps", airspeed_floor_mps));
   if (!(dt_s >= 1e-6) || !(dt_s <= 10.0)) return Status::invalid("dt_s", dt_s, "must be in [1e-6, 10] s");
   return Status::ok();
 }
