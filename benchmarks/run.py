@@ -30,7 +30,7 @@ def machine() -> list[str]:
     except OSError:
         pass
     versions = []
-    for pkg in ("numpy", "ruckig", "rotorpy", "pybind11"):
+    for pkg in ("numpy", "ruckig", "rotorpy", "toppra", "pybind11"):
         try:
             from importlib.metadata import version
 
