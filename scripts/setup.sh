@@ -3,7 +3,7 @@
 # into ./.venv. Idempotent: a second run only rebuilds what changed.
 #   scripts/setup.sh            runtime (package + CLI)
 #   scripts/setup.sh --test     also the test dependencies (GoogleTest, pytest, scipy, and
-#                               dask[distributed] for the Monte Carlo cluster backend)
+#                               dask[distributed] for the Monte Carlo cluster backend, mypy for the stub check)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 want_test=0
@@ -40,6 +40,6 @@ PY=.venv/bin/python
 # Build tools live in the venv, so the build needs no isolation (and no re-download).
 $PY -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.18" ninja numpy matplotlib pymap3d tqdm
 if [ "$want_test" = 1 ]; then
-  $PY -m pip install -q pytest scipy "dask[distributed]"
+  $PY -m pip install -q pytest scipy "dask[distributed]" mypy
 fi
 $PY -m pip install -q --no-build-isolation --no-deps .

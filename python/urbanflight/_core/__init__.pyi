@@ -1,0 +1,404 @@
+"""
+urbanflight C++ core (Eigen) exposed to Python
+"""
+from __future__ import annotations
+import numpy
+import numpy.typing
+import typing
+from urbanflight import Error
+from urbanflight import InfeasibleError
+from urbanflight import InvalidInputError
+from urbanflight import NotConvergedError
+from urbanflight import NumericalError
+from . import rotation
+from . import presets
+from . import wind
+from . import planning
+from . import power
+from . import control
+from . import mission
+__all__: list[str] = ['AllocationResult', 'ControlAllocator', 'DisturbanceEstimate', 'Error', 'GRAVITY', 'InfeasibleError', 'InvalidInputError', 'MAX_ROTORS', 'Multirotor', 'MultirotorOutputs', 'MultirotorState', 'NotConvergedError', 'NumericalError', 'OccupancyMap', 'RouteSearchResult', 'VehicleParams', 'control', 'find_route', 'mission', 'planning', 'power', 'presets', 'rotation', 'wind']
+class DisturbanceEstimate:
+    """
+    Drag/wind estimate with first derivatives, extrapolated linearly in forward time (Remark IV.1); ENU, mass-normalised drag
+    """
+    def __init__(self, time_s: typing.SupportsFloat | typing.SupportsIndex = 0.0, drag_accel_mps2: typing.Any = None, drag_accel_rate_mps3: typing.Any = None, wind_mps: typing.Any = None, wind_rate_mps2: typing.Any = None, air_angular_velocity_radps: typing.Any = None, air_angular_velocity_rate_radps2: typing.Any = None) -> None:
+        ...
+    def air_angular_velocity_at(self, tau_s: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    def drag_accel_at(self, tau_s: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    def validate(self) -> None:
+        ...
+    def wind_at(self, tau_s: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def air_angular_velocity_radps(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @air_angular_velocity_radps.setter
+    def air_angular_velocity_radps(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def air_angular_velocity_rate_radps2(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @air_angular_velocity_rate_radps2.setter
+    def air_angular_velocity_rate_radps2(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def drag_accel_mps2(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @drag_accel_mps2.setter
+    def drag_accel_mps2(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def drag_accel_rate_mps3(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @drag_accel_rate_mps3.setter
+    def drag_accel_rate_mps3(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def time_s(self) -> float:
+        ...
+    @time_s.setter
+    def time_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def wind_mps(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @wind_mps.setter
+    def wind_mps(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def wind_rate_mps2(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @wind_rate_mps2.setter
+    def wind_rate_mps2(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+class VehicleParams:
+    """
+    Vehicle model parameters (units in the names; docs/vehicles.md)
+    """
+    def __copy__(self) -> VehicleParams:
+        ...
+    def __deepcopy__(self, arg0: dict) -> VehicleParams:
+        ...
+    def __init__(self) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def allocation_matrix(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        B with [f_T, tau_x, tau_y, tau_z] = B f
+        """
+    def copy(self) -> VehicleParams:
+        ...
+    def hover_rotor_thrust_n(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    def set_rotors(self, positions_m: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], spin: typing.Annotated[numpy.typing.ArrayLike, numpy.int32, "[m, 1]"], radius_m: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        """
+        Replace the rotor layout: positions (n, 3) in FLU, spin +1/-1, disc radius
+        """
+    def validate(self) -> None:
+        """
+        Raise InvalidInputError naming the first wrong field
+        """
+    @property
+    def drag_coeff_n_per_mps2(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @drag_coeff_n_per_mps2.setter
+    def drag_coeff_n_per_mps2(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def inertia_kgm2(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        ...
+    @inertia_kgm2.setter
+    def inertia_kgm2(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> None:
+        ...
+    @property
+    def mass_kg(self) -> float:
+        ...
+    @mass_kg.setter
+    def mass_kg(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_angular_accel_radps2(self) -> float:
+        ...
+    @max_angular_accel_radps2.setter
+    def max_angular_accel_radps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_body_rate_radps(self) -> float:
+        ...
+    @max_body_rate_radps.setter
+    def max_body_rate_radps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_tilt_rad(self) -> float:
+        ...
+    @max_tilt_rad.setter
+    def max_tilt_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_yaw_accel_radps2(self) -> float:
+        ...
+    @max_yaw_accel_radps2.setter
+    def max_yaw_accel_radps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_yaw_rate_radps(self) -> float:
+        ...
+    @max_yaw_rate_radps.setter
+    def max_yaw_rate_radps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def motor_time_constant_s(self) -> float:
+        ...
+    @motor_time_constant_s.setter
+    def motor_time_constant_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rot_drag_coeff_nm_per_radps2(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @rot_drag_coeff_nm_per_radps2.setter
+    def rot_drag_coeff_nm_per_radps2(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def rotor_count(self) -> int:
+        ...
+    @property
+    def rotor_inertia_kgm2(self) -> float:
+        ...
+    @rotor_inertia_kgm2.setter
+    def rotor_inertia_kgm2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rotor_positions_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        ...
+    @property
+    def rotor_radius_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def rotor_spin(self) -> typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]:
+        ...
+    @property
+    def rotor_thrust_max_n(self) -> float:
+        ...
+    @rotor_thrust_max_n.setter
+    def rotor_thrust_max_n(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rotor_thrust_min_n(self) -> float:
+        ...
+    @rotor_thrust_min_n.setter
+    def rotor_thrust_min_n(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def thrust_coeff_n_per_radps2(self) -> float:
+        ...
+    @thrust_coeff_n_per_radps2.setter
+    def thrust_coeff_n_per_radps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def torque_coeff_nm_per_radps2(self) -> float:
+        ...
+    @torque_coeff_nm_per_radps2.setter
+    def torque_coeff_nm_per_radps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class MultirotorState:
+    """
+    Snapshot of the rigid-body state
+    """
+    @property
+    def body_rate(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        FLU, rad/s
+        """
+    @property
+    def euler(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        [roll pitch yaw], rad (ZYX)
+        """
+    @property
+    def position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        ENU, m
+        """
+    @property
+    def quaternion(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]:
+        """
+        world_q_body [w x y z]
+        """
+    @property
+    def rotation(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        """
+        world_R_body
+        """
+    @property
+    def rotor_thrust_n(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def time(self) -> float:
+        """
+        s
+        """
+    @property
+    def velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        ENU, m/s
+        """
+class MultirotorOutputs:
+    """
+    Truth at the start of the last step
+    """
+    @property
+    def acceleration(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def drag_force_n(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def drag_torque_nm(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def gyro_torque_nm(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def rotor_torque_nm(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def total_thrust_n(self) -> float:
+        ...
+    @property
+    def wind_angular_velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def wind_velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+class Multirotor:
+    """
+    6-DOF multirotor simulator (RK4, eqs. (1)-(2))
+    """
+    def __init__(self, vehicle: VehicleParams, wind: typing.Any = None, dt_s: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> None:
+        ...
+    def reset(self, position: typing.Any, velocity: typing.Any = None, euler: typing.Any = None, body_rate: typing.Any = None, rotor_thrust_n: typing.Any = None) -> None:
+        ...
+    def step(self, rotor_thrust_cmd_n: typing.Any, steps: typing.SupportsInt | typing.SupportsIndex = 1) -> None:
+        ...
+    @property
+    def dt_s(self) -> float:
+        ...
+    @property
+    def hover_thrust_n(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def outputs(self) -> MultirotorOutputs:
+        ...
+    @property
+    def state(self) -> MultirotorState:
+        ...
+    @property
+    def vehicle(self) -> VehicleParams:
+        ...
+    @property
+    def wind(self) -> typing.Any:
+        ...
+class AllocationResult:
+    """
+    Rotor thrusts and what part of the wrench they make
+    """
+    @property
+    def allocated(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]:
+        """
+        [f_T, tau_x, tau_y, tau_z] produced
+        """
+    @property
+    def roll_pitch_scale(self) -> float:
+        ...
+    @property
+    def rotor_thrust_n(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def saturated(self) -> bool:
+        ...
+    @property
+    def unallocated(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]:
+        """
+        commanded minus produced
+        """
+    @property
+    def yaw_controllable(self) -> bool:
+        ...
+    @property
+    def yaw_scale(self) -> float:
+        ...
+class ControlAllocator:
+    """
+    Wrench to rotor thrusts; roll/pitch > thrust > yaw under saturation
+    """
+    def __init__(self, vehicle: VehicleParams) -> None:
+        ...
+    def set_rotor_failed(self, rotor: typing.SupportsInt | typing.SupportsIndex, failed: bool = True) -> bool:
+        """
+        Returns False when the remaining rotors cannot produce yaw torque (yaw is given up)
+        """
+    def step(self, thrust_n: typing.SupportsFloat | typing.SupportsIndex, torque_nm: typing.Any) -> AllocationResult:
+        ...
+    @property
+    def active_rotor_count(self) -> int:
+        ...
+class OccupancyMap:
+    """
+    2.5-D inflated height map of a City for route search and obstacle queries
+    """
+    def __init__(self, city: wind.City, resolution_m: typing.SupportsFloat | typing.SupportsIndex = 2.0, inflation_m: typing.SupportsFloat | typing.SupportsIndex = 3.0, ground_clearance_m: typing.SupportsFloat | typing.SupportsIndex = 3.0, ceiling_m: typing.SupportsFloat | typing.SupportsIndex = 120.0, map_margin_m: typing.SupportsFloat | typing.SupportsIndex = 30.0) -> None:
+        ...
+    def occupied(self, points: typing.Any) -> typing.Any:
+        """
+        True where blocked; a bool for (3,), an (N,) array for (N, 3)
+        """
+    def segment_free(self, a: typing.Any, b: typing.Any) -> bool:
+        ...
+    def triangle_free(self, a: typing.Any, b: typing.Any, c: typing.Any) -> bool:
+        ...
+    @property
+    def heights_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        inflated obstacle tops, indexed [ix, iy]
+        """
+    @property
+    def inflation_m(self) -> float:
+        ...
+    @property
+    def max_xy_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @property
+    def min_xy_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @property
+    def resolution_m(self) -> float:
+        ...
+class RouteSearchResult:
+    """
+    A* lattice path and its pruned waypoints
+    """
+    @property
+    def expansions(self) -> int:
+        ...
+    @property
+    def pruned_length_m(self) -> float:
+        ...
+    @property
+    def raw_length_m(self) -> float:
+        ...
+    @property
+    def raw_path(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        ...
+    @property
+    def waypoints(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        ...
+def find_route(map: OccupancyMap, start: typing.Any, goal: typing.Any, resolution_m: typing.SupportsFloat | typing.SupportsIndex = 4.0, vertical_resolution_m: typing.SupportsFloat | typing.SupportsIndex = 4.0, clearance_weight: typing.SupportsFloat | typing.SupportsIndex = 2.0, clearance_radius_m: typing.SupportsFloat | typing.SupportsIndex = 12.0) -> RouteSearchResult:
+    """
+    A* with a clearance cost from start to goal, then line-of-sight pruning
+    """
+GRAVITY: float = 9.80665
+MAX_ROTORS: int = 12

@@ -1,0 +1,67 @@
+"""
+Closed loop for the urban mission (docs/mission.md)
+"""
+from __future__ import annotations
+import typing
+import urbanflight._core
+import urbanflight._core.planning
+__all__: list[str] = ['ClosedLoop']
+class ClosedLoop:
+    """
+    Vehicle + estimator + tracking controller + allocation at 1 kHz, keeping its state across references (replanning)
+    """
+    def __init__(self, vehicle: urbanflight._core.VehicleParams, wind: typing.Any = None, controller: str = 'adaptive', baseline_gain_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, dt_s: typing.SupportsFloat | typing.SupportsIndex = 0.001, log_every: typing.SupportsInt | typing.SupportsIndex = 10, capacity_s: typing.SupportsFloat | typing.SupportsIndex = 600.0, truth_vehicle: typing.Any = None) -> None:
+        ...
+    def finish(self) -> None:
+        """
+        Log the final state (one control evaluation, no step)
+        """
+    def hold(self, position: typing.Any, yaw_rad: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        Hover at a point with a yaw from now on
+        """
+    def log(self) -> dict:
+        """
+        The logged time series (numpy arrays, one row per logged step)
+        """
+    def reset(self, position: typing.Any, velocity: typing.Any, yaw_rad: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        """
+        Place the vehicle (at t = 0) and reset estimator, controller and log
+        """
+    def run_until(self, t_end_s: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        Fly until loop time t_end_s (logging every log_every steps)
+        """
+    def set_estimator_dropout(self, dropout: bool = True) -> None:
+        """
+        Hold the disturbance estimate (no estimator updates) from now on, or resume
+        """
+    def set_reference(self, trajectory: urbanflight._core.planning.CoreTrajectory, t0_s: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        Follow a planned trajectory (a CoreTrajectory) from now on; its t = 0 is loop time t0_s
+        """
+    def set_rotor_failed(self, rotor: typing.SupportsInt | typing.SupportsIndex, failed: bool = True) -> None:
+        """
+        Fail (or restore) a rotor from now on: the allocator redistributes over the others
+        """
+    def set_sensor_fault(self, velocity_noise_std_mps: typing.SupportsFloat | typing.SupportsIndex = 0.0, gyro_noise_std_radps: typing.SupportsFloat | typing.SupportsIndex = 0.0, velocity_bias_mps: typing.Any = None, gyro_bias_radps: typing.Any = None) -> None:
+        """
+        Measurement noise (std per step) and constant bias on velocity and body rates from now on
+        """
+    @property
+    def estimate(self) -> urbanflight._core.DisturbanceEstimate:
+        """
+        The estimator's latest DisturbanceEstimate (what the planner takes)
+        """
+    @property
+    def log_full(self) -> bool:
+        ...
+    @property
+    def metrics(self) -> dict:
+        ...
+    @property
+    def state(self) -> dict:
+        ...
+    @property
+    def time_s(self) -> float:
+        ...

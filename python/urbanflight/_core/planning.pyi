@@ -1,0 +1,169 @@
+"""
+Trajectory planner (docs/planner.md)
+"""
+from __future__ import annotations
+import numpy
+import numpy.typing
+import typing
+import urbanflight._core
+__all__: list[str] = ['CoreTrajectory', 'PlannerLimits', 'PlannerOptions', 'StartState', 'plan']
+class PlannerLimits:
+    """
+    Planner limits (units in the names)
+    """
+    @staticmethod
+    def from_vehicle(vehicle: urbanflight._core.VehicleParams) -> PlannerLimits:
+        ...
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def max_accel_mps2(self) -> float:
+        ...
+    @max_accel_mps2.setter
+    def max_accel_mps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_body_rate_radps(self) -> float:
+        ...
+    @max_body_rate_radps.setter
+    def max_body_rate_radps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_jerk_mps3(self) -> float:
+        ...
+    @max_jerk_mps3.setter
+    def max_jerk_mps3(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_roll_accel_radps2(self) -> float:
+        ...
+    @max_roll_accel_radps2.setter
+    def max_roll_accel_radps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_speed_mps(self) -> float:
+        ...
+    @max_speed_mps.setter
+    def max_speed_mps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_thrust_mps2(self) -> float:
+        ...
+    @max_thrust_mps2.setter
+    def max_thrust_mps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_tilt_rad(self) -> float:
+        ...
+    @max_tilt_rad.setter
+    def max_tilt_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_yaw_accel_radps2(self) -> float:
+        ...
+    @max_yaw_accel_radps2.setter
+    def max_yaw_accel_radps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_yaw_rate_radps(self) -> float:
+        ...
+    @max_yaw_rate_radps.setter
+    def max_yaw_rate_radps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_thrust_mps2(self) -> float:
+        ...
+    @min_thrust_mps2.setter
+    def min_thrust_mps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class PlannerOptions:
+    """
+    Planner tuning (margins, thresholds)
+    """
+    use_scurve: bool
+    def __init__(self) -> None:
+        ...
+    @property
+    def corner_fraction(self) -> float:
+        ...
+    @corner_fraction.setter
+    def corner_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def limit_margin(self) -> float:
+        ...
+    @limit_margin.setter
+    def limit_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_turn_angle_rad(self) -> float:
+        ...
+    @max_turn_angle_rad.setter
+    def max_turn_angle_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def time_tolerance(self) -> float:
+        ...
+    @time_tolerance.setter
+    def time_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def vertical_cone_rad(self) -> float:
+        ...
+    @vertical_cone_rad.setter
+    def vertical_cone_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class StartState:
+    """
+    Start state (ENU); may be moving and off-track
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def acceleration_mps2(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @acceleration_mps2.setter
+    def acceleration_mps2(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def position_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @position_m.setter
+    def position_m(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def velocity_mps(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @velocity_mps.setter
+    def velocity_mps(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def yaw_rad(self) -> float:
+        ...
+    @yaw_rad.setter
+    def yaw_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class CoreTrajectory:
+    """
+    Planned trajectory (C++ storage)
+    """
+    def sample(self, arg0: typing.Any) -> dict:
+        ...
+    @property
+    def duration(self) -> float:
+        ...
+    @property
+    def segments(self) -> list:
+        ...
+    @property
+    def skipped(self) -> list:
+        ...
+    @property
+    def waypoints(self) -> list:
+        ...
+def plan(waypoints: typing.Any, limits: PlannerLimits, options: PlannerOptions, start: typing.Any, disturbance: urbanflight._core.DisturbanceEstimate, triangle_free: typing.Any = None, point_free: typing.Any = None, occupancy: typing.Any = None) -> CoreTrajectory:
+    """
+    Plan through waypoints (N x 3, ENU); raises InvalidInputError / InfeasibleError
+    """

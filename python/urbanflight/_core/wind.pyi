@@ -1,0 +1,123 @@
+"""
+Wind fields: velocity, its time derivative, air angular velocity
+"""
+from __future__ import annotations
+import numpy
+import numpy.typing
+import typing
+__all__: list[str] = ['City', 'Constant', 'Dryden', 'Grid', 'Sum', 'Urban', 'WindField', 'default_city']
+class WindField:
+    """
+    Base of every wind field
+    """
+    def angular_velocity(self, t: typing.Any, position: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        air angular velocity curl(w)/2 [rad/s], ENU
+        """
+    def reset(self) -> None:
+        """
+        Back to the state at t = 0
+        """
+    def velocity(self, t: typing.Any, position: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        wind velocity [m/s], ENU; (3,) or (N, 3)
+        """
+    def velocity_rate(self, t: typing.Any, position: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        local time derivative of the wind [m/s^2], ENU
+        """
+class Constant(WindField):
+    """
+    Uniform steady wind
+    """
+    def __init__(self, velocity: typing.Any = None, angular_velocity: typing.Any = None) -> None:
+        ...
+class City:
+    """
+    Axis-aligned box buildings on flat ground (z = 0), ENU
+    """
+    def __init__(self, buildings: typing.Any = None) -> None:
+        """
+        buildings: (M, 5) array [cx, cy, hx, hy, height] in m
+        """
+    def __len__(self) -> int:
+        ...
+    def contains(self, points: typing.Any, margin_m: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Any:
+        """
+        inside a building grown by margin_m; bool or (N,) bools
+        """
+    def distance_to_nearest_building(self, position_m: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> float:
+        ...
+    def height_at(self, x_m: typing.SupportsFloat | typing.SupportsIndex, y_m: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        ...
+    @property
+    def bounds(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"], float]:
+        """
+        (min_xy_m, max_xy_m, max_height_m)
+        """
+    @property
+    def buildings(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (M, 5) array [cx, cy, hx, hy, height] in m
+        """
+class Dryden(WindField):
+    """
+    MIL-F-8785C Dryden gusts (gust only, no mean)
+    """
+    def __init__(self, altitude_m: typing.SupportsFloat | typing.SupportsIndex = 30.0, wind_speed_20ft_mps: typing.SupportsFloat | typing.SupportsIndex = 7.7167, mean_wind_mps: typing.Any = None, sigma_mps: typing.Any = None, length_scale_m: typing.Any = None, airspeed_floor_mps: typing.SupportsFloat | typing.SupportsIndex = 1.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, dt_s: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> None:
+        ...
+    def advance(self, t: typing.SupportsFloat | typing.SupportsIndex, position: typing.Any, observer_velocity: typing.Any) -> None:
+        """
+        generate the gust grid up to t for an observer with this inertial velocity
+        """
+    @property
+    def airspeed_mps(self) -> float:
+        ...
+    @property
+    def dt_s(self) -> float:
+        ...
+    @property
+    def length_scale_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def sigma_mps(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+class Urban(WindField):
+    """
+    Analytic urban wind over a City; no arguments: the calibrated default city field
+    """
+    def __init__(self, city: typing.Any = None, **kwargs) -> None:
+        ...
+    @property
+    def city(self) -> City:
+        ...
+    @property
+    def params(self) -> dict:
+        ...
+class Grid(WindField):
+    """
+    Steady wind on a rectilinear grid; u, v, w shaped (len(x), len(y), len(z))
+    """
+    @staticmethod
+    def from_npz(path):
+        """
+        Grid from an .npz holding arrays x, y, z (1-D) and u, v, w shaped (nx, ny, nz).
+        """
+    def __init__(self, x: typing.Any, y: typing.Any, z: typing.Any, u: typing.Any, v: typing.Any, w: typing.Any) -> None:
+        ...
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        ...
+class Sum(WindField):
+    """
+    Sum of up to 8 wind fields
+    """
+    def __init__(self, *args) -> None:
+        ...
+    @property
+    def fields(self) -> tuple:
+        ...
+def default_city() -> City:
+    """
+    The deterministic ~400 m x 400 m test city (docs/wind.md)
+    """
