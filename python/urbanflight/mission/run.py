@@ -21,6 +21,7 @@ import numpy as np
 from .. import _core, power, vehicles, wind
 from .._core import Error, InvalidInputError, OccupancyMap, find_route
 from ..planning import DisturbanceEstimate, PlannerLimits, StartState, Trajectory, plan
+from .adapt import DragModel, plan_adapted
 from .scenario import Scenario, default_scenario
 
 __all__ = ["MissionResult", "PlanRecord", "Fault", "run_mission", "build_city", "build_wind", "planner_limits"]
@@ -179,6 +180,20 @@ def _planning_disturbance(est, t_s: float, use: bool) -> DisturbanceEstimate:
                                air_angular_velocity_radps=np.asarray(est.air_angular_velocity_radps))
 
 
+def _plan(s: Scenario, vehicle, waypoints, limits, occ, start, dist, est):
+    """One plan: with the scenario's limits, adapted to the estimated wind and drag when
+    planner.adapt_to_wind (mission/adapt.py). Returns (Trajectory, AdaptedPlan or None)."""
+    p = s.planner
+    if not p.adapt_to_wind:
+        return plan(waypoints, limits=limits, obstacles=occ, start=start, disturbance=dist), None
+    wind_hat = np.asarray(est.wind_mps, dtype=float) if p.use_disturbance else np.zeros(3)
+    res = plan_adapted(waypoints, limits, occ, start, dist, DragModel.from_vehicle(vehicle, wind_hat),
+                       max_tilt_with_drag_rad=math.radians(p.max_tilt_with_drag_deg),
+                       min_tilt_rad=min(math.radians(p.min_tilt_deg), limits.max_tilt_rad),
+                       min_speed_mps=min(p.min_speed_mps, limits.max_speed_mps))
+    return res.trajectory, res
+
+
 def _turn_in_progress(traj: Trajectory, t_local: float) -> Optional[float]:
     """End time (local) of the turn segment containing t_local, or None on a straight leg."""
     for seg in traj.segments:
@@ -221,7 +236,10 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
     city, origin = build_city(s)
     if origin is not None:
         s.city.origin_lla = [float(x) for x in origin]
-    occ = OccupancyMap(city, resolution_m=s.occupancy.resolution_m, inflation_m=s.occupancy.inflation_m,
+    # The route and the planner keep inflation_m + tracking_margin_m from the buildings; the
+    # clearance criterion (and summary["inflation_m"]) is inflation_m.
+    occ = OccupancyMap(city, resolution_m=s.occupancy.resolution_m,
+                       inflation_m=s.occupancy.inflation_m + s.occupancy.tracking_margin_m,
                        ground_clearance_m=s.occupancy.ground_clearance_m, ceiling_m=s.occupancy.ceiling_m,
                        map_margin_m=s.occupancy.map_margin_m)
     start = np.asarray(s.route.start_m, dtype=float)
@@ -265,7 +283,7 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
         start_state.yaw_rad = float(st["euler"][2])
         dist0 = _planning_disturbance(loop.estimate, t_first, s.planner.use_disturbance)
     t0_wall = time.perf_counter_ns()
-    traj = plan(waypoints, limits=limits, obstacles=occ, start=start_state, disturbance=dist0)
+    traj, _ = _plan(s, vehicle, waypoints, limits, occ, start_state, dist0, loop.estimate)
     first_us = (time.perf_counter_ns() - t0_wall) / 1e3
     plans = [PlanRecord(t_first, traj, list(range(len(waypoints))), dist0, first_us)]
     loop.set_reference(traj._core, t_first)
@@ -333,8 +351,8 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
                     dist = _planning_disturbance(loop.estimate, t, s.planner.use_disturbance)
                     w0 = time.perf_counter_ns()
                     try:
-                        new = plan(waypoints[idx], limits=limits, obstacles=occ, start=start_state,
-                                   disturbance=dist)
+                        new, _ = _plan(s, vehicle, waypoints[idx], limits, occ, start_state, dist,
+                                       loop.estimate)
                         ok = True
                     except Error as exc:  # infeasible from this state: keep the previous plan
                         ok = False

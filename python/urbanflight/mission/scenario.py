@@ -48,6 +48,10 @@ class CitySpec:
 class OccupancySpec:
     resolution_m: float = 2.0        # height-map cell
     inflation_m: float = 3.0         # vehicle radius (~1 m for the S1000) + 2 m margin
+    # Extra inflation of the map the route and the planner use (not of the clearance
+    # criterion): the planned path keeps inflation_m + this from the buildings so that
+    # the tracking error (RMS bound 0.5 m) does not eat into inflation_m.
+    tracking_margin_m: float = 0.5
     ground_clearance_m: float = 3.0
     ceiling_m: float = 40.0          # flight ceiling: keeps the route among the buildings (streets)
     map_margin_m: float = 30.0
@@ -80,6 +84,13 @@ class PlannerSpec:
     max_speed_mps: float = 10.0         # cruise speed cap (S1000 ~16 m/s)
     thrust_fraction: float = 0.7        # of the rotors' total thrust
     use_disturbance: bool = True        # replan with the latest estimate (rates held at zero)
+    # Limits adapted to the estimated wind (docs/mission.md): each plan is checked with the
+    # drag at its own velocities and made again with lower tilt / cruise speed until the
+    # tilt it needs stays within max_tilt_with_drag_deg (floors min_tilt_deg, min_speed_mps).
+    adapt_to_wind: bool = True
+    max_tilt_with_drag_deg: float = 40.0
+    min_tilt_deg: float = 15.0
+    min_speed_mps: float = 2.0
 
 
 @dataclass
@@ -204,6 +215,7 @@ def _validate(s: Scenario) -> None:
     if o.ceiling_m <= o.ground_clearance_m:
         _fail("occupancy.ceiling_m", "must be above occupancy.ground_clearance_m")
     o.map_margin_m = _number("occupancy.map_margin_m", o.map_margin_m, 0.0, 1000.0)
+    o.tracking_margin_m = _number("occupancy.tracking_margin_m", o.tracking_margin_m, 0.0, 10.0)
     r = s.route
     r.start_m = _vec("route.start_m", r.start_m)
     r.goal_m = _vec("route.goal_m", r.goal_m)
@@ -225,6 +237,15 @@ def _validate(s: Scenario) -> None:
     p.max_speed_mps = _number("planner.max_speed_mps", p.max_speed_mps, 0.5, 30.0)
     p.thrust_fraction = _number("planner.thrust_fraction", p.thrust_fraction, 0.3, 1.0)
     p.use_disturbance = _bool("planner.use_disturbance", p.use_disturbance)
+    p.adapt_to_wind = _bool("planner.adapt_to_wind", p.adapt_to_wind)
+    p.max_tilt_with_drag_deg = _number("planner.max_tilt_with_drag_deg", p.max_tilt_with_drag_deg, 5.0, 60.0)
+    p.min_tilt_deg = _number("planner.min_tilt_deg", p.min_tilt_deg, 1.0, 60.0)
+    if p.min_tilt_deg > p.max_tilt_deg:
+        _fail("planner.min_tilt_deg", f"= {p.min_tilt_deg!r}: must be <= planner.max_tilt_deg ({p.max_tilt_deg!r})")
+    p.min_speed_mps = _number("planner.min_speed_mps", p.min_speed_mps, 0.1, 30.0)
+    if p.min_speed_mps > p.max_speed_mps:
+        _fail("planner.min_speed_mps",
+              f"= {p.min_speed_mps!r}: must be <= planner.max_speed_mps ({p.max_speed_mps!r})")
     k = s.controller
     k.type = _choice("controller.type", k.type, CONTROLLERS)
     k.baseline_gain_scale = _number("controller.baseline_gain_scale", k.baseline_gain_scale, 0.1, 10.0)

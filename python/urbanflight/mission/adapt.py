@@ -1,0 +1,140 @@
+"""Planning limits adapted to the estimated wind and drag at each (re)plan
+(docs/mission.md, "Limits adapted to the wind").
+
+The planner holds the disturbance estimate constant over a plan (the drag at the
+vehicle's *current* air velocity). Drag grows with the square of the air speed, so
+a plan made at hover in a 10 m/s wind, accelerating into it to 10 m/s, meets 4x
+the drag it planned for and needs far more tilt than its limit: the Monte Carlo
+runs that exceeded 45 deg did exactly that. Each plan is therefore checked against
+the drag *at its own velocities* before it is flown:
+
+    v_a^B(t) = R(t)^T (v(t) - w_hat)                       air velocity, body frame
+    s(t)     = R(t) (-(c / m) o v_a^B |v_a^B|)             drag acceleration (Section III.B)
+    f(t)     = a(t) - g - s(t)                              specific thrust the vehicle needs
+    tilt(t)  = atan2(|f_xy|, f_z)
+
+with R(t) the planned attitude, w_hat the estimator's wind and c, m the vehicle's
+(nominal) drag coefficients and mass, the same model the estimator recovers the
+wind with (so at the current air velocity the prediction equals the estimate). When
+the predicted tilt exceeds ``max_tilt_with_drag_rad`` the plan is made again with a
+lower tilt limit (by the excess of tan(tilt)) and, when the worst point is
+drag-dominated (cruise), a lower cruise speed, up to ``max_iterations`` times.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._core import Error
+from ..planning import PlannerLimits, plan
+
+__all__ = ["AdaptedPlan", "DragModel", "predicted_tilt", "plan_adapted"]
+
+_G = np.array([0.0, 0.0, -9.80665])
+
+
+@dataclass
+class DragModel:
+    """Drag per unit mass (c / m per body axis, 1/m) and the estimated wind (ENU)."""
+
+    coeff_over_mass: np.ndarray
+    wind_mps: np.ndarray
+
+    @classmethod
+    def from_vehicle(cls, vehicle, wind_mps) -> "DragModel":
+        c = np.asarray(vehicle.drag_coeff_n_per_mps2, dtype=float) / float(vehicle.mass_kg)
+        return cls(coeff_over_mass=c, wind_mps=np.asarray(wind_mps, dtype=float))
+
+
+@dataclass
+class AdaptedPlan:
+    trajectory: object
+    limits: object
+    predicted_tilt_rad: float   # of the returned trajectory, with the drag at its velocities
+    iterations: int             # plans made (1: the nominal limits were fine)
+    adapted: bool               # the limits were lowered
+
+
+_LIMIT_FIELDS = ("min_thrust_mps2", "max_thrust_mps2", "max_tilt_rad", "max_body_rate_radps",
+                 "max_roll_accel_radps2", "max_yaw_rate_radps", "max_yaw_accel_radps2", "max_speed_mps",
+                 "max_accel_mps2", "max_jerk_mps3")
+
+
+def copy_limits(limits) -> PlannerLimits:
+    out = PlannerLimits()
+    for name in _LIMIT_FIELDS:
+        setattr(out, name, getattr(limits, name))
+    return out
+
+
+def _rotations(q: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) world_R_body from (N, 4) w, x, y, z quaternions."""
+    w, x, y, z = (q[:, i] for i in range(4))
+    r = np.empty((len(q), 3, 3))
+    r[:, 0, 0] = 1 - 2 * (y * y + z * z)
+    r[:, 0, 1] = 2 * (x * y - w * z)
+    r[:, 0, 2] = 2 * (x * z + w * y)
+    r[:, 1, 0] = 2 * (x * y + w * z)
+    r[:, 1, 1] = 1 - 2 * (x * x + z * z)
+    r[:, 1, 2] = 2 * (y * z - w * x)
+    r[:, 2, 0] = 2 * (x * z - w * y)
+    r[:, 2, 1] = 2 * (y * z + w * x)
+    r[:, 2, 2] = 1 - 2 * (x * x + y * y)
+    return r
+
+
+def predicted_tilt(trajectory, drag: DragModel, dt_s: float = 0.05):
+    """(max tilt [rad], tilt per sample, drag-only tilt per sample, speed per sample):
+    the tilt the vehicle needs to fly `trajectory` with the drag at its velocities."""
+    n = max(2, int(math.ceil(trajectory.duration / dt_s)) + 1)
+    smp = trajectory.sample(np.linspace(0.0, trajectory.duration, n))
+    r = _rotations(np.asarray(smp.quaternion, dtype=float))
+    va_world = np.asarray(smp.velocity, dtype=float) - drag.wind_mps
+    va_body = np.einsum("nji,nj->ni", r, va_world)  # R^T v_a
+    s_body = -drag.coeff_over_mass * va_body * np.abs(va_body)
+    s = np.einsum("nij,nj->ni", r, s_body)
+    f = np.asarray(smp.acceleration, dtype=float) - _G - s
+    tilt = np.arctan2(np.linalg.norm(f[:, :2], axis=1), f[:, 2])
+    f_drag = -_G - s
+    tilt_drag = np.arctan2(np.linalg.norm(f_drag[:, :2], axis=1), f_drag[:, 2])
+    return float(np.max(tilt)), tilt, tilt_drag, np.linalg.norm(np.asarray(smp.velocity), axis=1)
+
+
+def plan_adapted(waypoints, limits, obstacles, start, disturbance, drag: DragModel, *,
+                 max_tilt_with_drag_rad: float, min_tilt_rad: float, min_speed_mps: float,
+                 max_iterations: int = 5) -> AdaptedPlan:
+    """Plan with `limits`, lowering the tilt limit and the cruise speed until the tilt
+    predicted with the drag at the plan's velocities is within max_tilt_with_drag_rad
+    (or the floors min_tilt_rad, min_speed_mps are reached). Raises what plan() raises
+    when the first plan fails; a later (lower-limit) plan that fails returns the last
+    feasible one."""
+    lim = copy_limits(limits)
+    traj = plan(waypoints, limits=lim, obstacles=obstacles, start=start, disturbance=disturbance)
+    need, tilt, tilt_drag, speed = predicted_tilt(traj, drag)
+    best = AdaptedPlan(traj, copy_limits(lim), need, 1, False)
+    tan_target = math.tan(max_tilt_with_drag_rad)
+    for it in range(2, max_iterations + 1):
+        if need <= max_tilt_with_drag_rad:
+            break
+        at_floor_tilt = lim.max_tilt_rad <= min_tilt_rad + 1e-9
+        at_floor_speed = lim.max_speed_mps <= min_speed_mps + 1e-9
+        if at_floor_tilt and at_floor_speed:
+            break
+        k = int(np.argmax(tilt))
+        excess = math.tan(need) - tan_target
+        lim.max_tilt_rad = max(min_tilt_rad, math.atan(max(math.tan(lim.max_tilt_rad) - excess, 0.0)))
+        if tilt_drag[k] > 0.5 * max_tilt_with_drag_rad or at_floor_tilt:
+            # The drag itself (cruise) takes most of the tilt: fly slower, air speed ~ v + |w|.
+            lim.max_speed_mps = max(min_speed_mps, min(lim.max_speed_mps, float(speed[k])) * 0.85)
+        try:
+            traj = plan(waypoints, limits=lim, obstacles=obstacles, start=start, disturbance=disturbance)
+        except Error:
+            break
+        need, tilt, tilt_drag, speed = predicted_tilt(traj, drag)
+        if need < best.predicted_tilt_rad:
+            best = AdaptedPlan(traj, copy_limits(lim), need, it, True)
+        else:
+            best.iterations = it
+    return best
