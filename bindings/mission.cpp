@@ -147,6 +147,15 @@ void init_mission(py::module_& m) {
           py::arg("dropout") = true, "Hold the disturbance estimate (no estimator updates) from now on, or resume")
       .def_property_readonly("time_s", [](const MissionLoop& ml) { return ml.loop.time_s(); })
       .def_property_readonly("log_full", &MissionLoop::log_full)
+      .def_property_readonly(
+          "failed_rotors",
+          [](const MissionLoop& ml) {
+            py::list out;
+            for (int i = 0; i < kMaxRotors; ++i)
+              if (ml.loop.rotor_failed(i)) out.append(i);
+            return out;
+          },
+          "Indices of the rotors the allocator has flagged failed (the mission's failure detection)")
       .def_property_readonly("state",
                              [](const MissionLoop& ml) {
                                const MultirotorState& x = ml.loop.state();

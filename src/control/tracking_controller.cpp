@@ -27,7 +27,7 @@ TrackingControllerParams default_tracking_params(const VehicleParams& vehicle, C
   p.mode = mode;
   p.baseline_nominal = nominal_baseline_gains(vehicle);
   p.baseline_true = p.baseline_nominal.scaled(baseline_gain_scale);
-  p.position.max_tilt_rad = vehicle.max_tilt_rad;
+  p.position.max_tilt_rad = std::max(vehicle.max_tilt_rad - kTiltCommandMargin, 0.5 * vehicle.max_tilt_rad);
   return p;
 }
 

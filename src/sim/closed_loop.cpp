@@ -132,6 +132,10 @@ const MultirotorOutputs& ClosedLoop::outputs() const noexcept { return sim_.outp
 const EstimatorOutput& ClosedLoop::estimate() const noexcept { return stack_.estimate; }
 const ControllerOutput& ClosedLoop::command() const noexcept { return stack_.command; }
 const AllocationResult& ClosedLoop::allocation() const noexcept { return stack_.allocation; }
+bool ClosedLoop::rotor_failed(int rotor) const noexcept {
+  if (!configured_ || rotor < 0 || rotor >= config_.vehicle.rotor_count) return false;
+  return stack_.allocator.rotor_failed(rotor);
+}
 double ClosedLoop::time_s() const noexcept { return sim_.state().time_s; }
 
 ClosedLoopMetrics ClosedLoop::metrics() const noexcept {

@@ -28,6 +28,12 @@ struct PositionLoopParams {
   double kd_per_s = 1.8;    // horizontal velocity gain (zeta 0.9)
   double ki_per_s3 = 0.15;  // horizontal integral (both modes, like a typical autopilot)
   double integral_limit_m_s = 5.0;
+  // Limit of the tilt *command* (the angle of f_des from the vertical). The vehicle's
+  // attitude overshoots a saturated command by a few degrees (slow baseline gains,
+  // allocator saturation scaling the roll/pitch torque), so default_tracking_params sets
+  // it kTiltCommandMargin below the vehicle's max_tilt_rad: the flown tilt stays within
+  // the vehicle's limit. When the limit binds, the horizontal part of f_des is scaled
+  // down and the vertical part kept (altitude first).
   double max_tilt_rad = 0.7853981633974483;  // 45 deg
   double command_filter_natural_freq_radps = 20.0;
   double command_filter_damping = 1.0;
@@ -42,7 +48,13 @@ struct TrackingControllerParams {
   AugmentationParams augmentation{};
 };
 
-// The default set for a vehicle: nominal baseline gains, true = scale x nominal.
+// Margin of the tilt command below the vehicle's tilt limit (docs/control.md): the
+// overshoot of the attitude loop at a saturated command measured in the Monte Carlo
+// campaigns (up to ~3 deg at 0.5x baseline gains with allocator saturation) plus 1 deg.
+inline constexpr double kTiltCommandMargin = 4.0 * kPi / 180.0;
+
+// The default set for a vehicle: nominal baseline gains, true = scale x nominal, tilt
+// command limited to vehicle.max_tilt_rad - kTiltCommandMargin (at least half the limit).
 TrackingControllerParams default_tracking_params(const VehicleParams& vehicle, ControlMode mode,
                                                  double baseline_gain_scale = 1.0) noexcept;
 

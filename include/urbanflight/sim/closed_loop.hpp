@@ -127,6 +127,9 @@ class ClosedLoop {
   const EstimatorOutput& estimate() const noexcept;
   const ControllerOutput& command() const noexcept;
   const AllocationResult& allocation() const noexcept;
+  // The allocator's failure flag of a rotor (false for an index out of range): what a
+  // mission reads to detect a failure (ESC telemetry sets the flag on a real vehicle).
+  bool rotor_failed(int rotor) const noexcept;
   // Metrics accumulated since reset().
   ClosedLoopMetrics metrics() const noexcept;
   double time_s() const noexcept;

@@ -105,9 +105,11 @@ class Fault:
         return ev
 
 
-def _advance(loop, t_end_s: float, pending: list) -> int:
+def _advance(loop, t_end_s: float, pending: list, stop_at_event: bool = False) -> int:
     """loop.run_until(t_end_s), stopping at each pending fault event on the way to
-    apply it; returns how many were applied (pending is consumed in time order)."""
+    apply it; returns how many were applied (pending is consumed in time order).
+    stop_at_event: return right after the first event applied (before t_end_s), so
+    that the mission reacts to it at once."""
     n = 0
     while pending and pending[0][0] <= t_end_s:
         t_ev, apply = pending.pop(0)
@@ -115,6 +117,8 @@ def _advance(loop, t_end_s: float, pending: list) -> int:
             loop.run_until(t_ev)
         apply(loop)
         n += 1
+        if stop_at_event:
+            return n
     loop.run_until(t_end_s)
     return n
 
@@ -169,15 +173,21 @@ def planner_limits(s: Scenario, vehicle) -> PlannerLimits:
     return lim
 
 
-def _planning_disturbance(est, t_s: float, use: bool) -> DisturbanceEstimate:
+def _planning_disturbance(est, t_s: float, use: bool, max_air_rate_radps: float = math.inf) -> DisturbanceEstimate:
     """The latest estimate for the planner, held constant over the plan: the estimator's
     rates (gust-driven, several m/s^3) extrapolated linearly over a 30 s plan would make
-    up drag that never comes; replanning every few seconds refreshes the value instead."""
+    up drag that never comes; replanning every few seconds refreshes the value instead.
+    The air angular velocity is capped at max_air_rate_radps: a transient (a rotor
+    failure's torque step read as drag torque) can exceed the body-rate budget of eq. (11),
+    which the planner rejects, and the air's rotation is not held for a whole plan anyway."""
     if not use:
         return DisturbanceEstimate(time_s=t_s)
+    w = np.asarray(est.air_angular_velocity_radps, dtype=float)
+    n = float(np.linalg.norm(w))
+    if n > max_air_rate_radps:
+        w = w * (max_air_rate_radps / n)
     return DisturbanceEstimate(time_s=t_s, drag_accel_mps2=np.asarray(est.drag_accel_mps2),
-                               wind_mps=np.asarray(est.wind_mps),
-                               air_angular_velocity_radps=np.asarray(est.air_angular_velocity_radps))
+                               wind_mps=np.asarray(est.wind_mps), air_angular_velocity_radps=w)
 
 
 def _plan(s: Scenario, vehicle, waypoints, limits, occ, start, dist, est):
@@ -256,7 +266,8 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
         raw_path = np.asarray(route.raw_path, dtype=float)
     goal = waypoints[-1]
     field_ = build_wind(s, city, s.city.source == "default")
-    limits = planner_limits(s, vehicle)
+    base_limits = planner_limits(s, vehicle)
+    limits = base_limits
 
     log_every = max(1, int(round(1.0 / (m.log_rate_hz * m.dt_s))))
     capacity_s = m.duration_limit_s + 1.0
@@ -281,7 +292,8 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
         start_state.position_m = st["position"]
         start_state.velocity_mps = st["velocity"]
         start_state.yaw_rad = float(st["euler"][2])
-        dist0 = _planning_disturbance(loop.estimate, t_first, s.planner.use_disturbance)
+        dist0 = _planning_disturbance(loop.estimate, t_first, s.planner.use_disturbance,
+                                      0.5 * base_limits.max_body_rate_radps)
     t0_wall = time.perf_counter_ns()
     traj, _ = _plan(s, vehicle, waypoints, limits, occ, start_state, dist0, loop.estimate)
     first_us = (time.perf_counter_ns() - t0_wall) / 1e3
@@ -289,6 +301,10 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
     loop.set_reference(traj._core, t_first)
 
     failed: list = []
+    known_failed: list = []   # rotors the allocator flags failed, as detected
+    t_rotor_failure = None
+    hold = None               # (t_s, reason) once a safe hold is commanded
+    tries_after_failure = 0
     period = m.replan_period_s
     next_replan = t_first + period if period > 0 else math.inf
     bar = None
@@ -315,10 +331,22 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
             if t >= m.duration_limit_s - tol:
                 break
             t_next = min(next_replan, t_plan_end, m.duration_limit_s)
-        n_fault_events += _advance(loop, t_next, pending)
+        n_fault_events += _advance(loop, t_next, pending, stop_at_event=True)
         if bar is not None:
             bar.update(round(t_next) - round(t))
         t = loop.time_s
+        now_failed = list(loop.failed_rotors)
+        if now_failed != known_failed and any(r not in known_failed for r in now_failed):
+            # A rotor failure detected (the allocator's flag): derate the limits and replan
+            # at once, or hold when the remaining rotors cannot carry on (docs/mission.md).
+            known_failed = now_failed
+            if t_rotor_failure is None:
+                t_rotor_failure = t
+            limits, reason = _limits_after_failure(s, vehicle, base_limits, known_failed, loop.estimate)
+            if reason is not None:
+                hold = (t, reason)
+                break
+            next_replan = t
         if t >= next_replan - tol:
             next_replan += period
             t_local = t - cur.t0_s
@@ -348,7 +376,8 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
                         start_state.position_m = st["position"]
                         start_state.velocity_mps = st["velocity"]
                         start_state.yaw_rad = float(st["euler"][2])
-                    dist = _planning_disturbance(loop.estimate, t, s.planner.use_disturbance)
+                    dist = _planning_disturbance(loop.estimate, t, s.planner.use_disturbance,
+                                                0.5 * base_limits.max_body_rate_radps)
                     w0 = time.perf_counter_ns()
                     try:
                         new, _ = _plan(s, vehicle, waypoints[idx], limits, occ, start_state, dist,
@@ -357,11 +386,29 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
                     except Error as exc:  # infeasible from this state: keep the previous plan
                         ok = False
                         failed.append((t, str(exc)))
+                        if t_rotor_failure is not None and plans[-1].t0_s < t_rotor_failure:
+                            # No plan within the derated limits yet: retry in 1 s (estimates
+                            # settle after the failure transient), hold after three tries.
+                            tries_after_failure += 1
+                            if tries_after_failure >= 3:
+                                hold = (t, f"no feasible plan after the rotor failure: {exc}")
+                                break
+                            next_replan = t + 1.0
                     us = (time.perf_counter_ns() - w0) / 1e3
                     if ok:
                         cur.t_end_flown_s = t
                         plans.append(PlanRecord(t, new, list(idx), dist, us))
                         loop.set_reference(new._core, t)
+    if hold is not None:
+        # Safe hold: hover where the vehicle is, at the altitude of its reference (no height
+        # given away), for hold_duration_s; the summary reports it.
+        st = loop.state
+        ref_z = float(plans[-1].trajectory.sample(min(t - plans[-1].t0_s, plans[-1].trajectory.duration))
+                      .position[0][2])
+        p_hold = np.asarray(st["position"], dtype=float).copy()
+        p_hold[2] = max(p_hold[2], ref_z)
+        loop.hold(p_hold, float(st["euler"][2]))
+        n_fault_events += _advance(loop, min(loop.time_s + m.hold_duration_s, m.duration_limit_s), pending)
     loop.finish()
     if bar is not None:
         bar.close()
@@ -371,7 +418,65 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
 
     result = _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, log, metrics)
     result.summary["fault_events"] = n_fault_events
+    result.summary.update(_failure_summary(log, t_rotor_failure, known_failed, hold))
     return result
+
+
+def balanced_thrust_n(vehicle, failed) -> tuple:
+    """(largest total thrust with zero torque, yaw controllable) of the allocator's
+    collective direction (the first column of the pseudo-inverse of the allocation
+    matrix with the failed rotors' columns removed, as ControlAllocator::rebuild)."""
+    b = np.asarray(vehicle.allocation_matrix(), dtype=float).copy()
+    failed = [int(r) for r in failed]
+    b[:, failed] = 0.0
+    sv = np.linalg.svd(b, compute_uv=False)
+    yaw_ok = bool(sv[3] > 1e-9 * sv[0])
+    if yaw_ok:
+        u = (b.T @ np.linalg.inv(b @ b.T))[:, 0]
+    else:
+        b3 = b[:3]
+        u = (b3.T @ np.linalg.inv(b3 @ b3.T))[:, 0]
+    active = [j for j in range(b.shape[1]) if j not in failed and u[j] > 1e-12]
+    if not active:
+        return 0.0, yaw_ok
+    return float(min(vehicle.rotor_thrust_max_n / u[j] for j in active)), yaw_ok
+
+
+def _limits_after_failure(s: Scenario, vehicle, base: PlannerLimits, failed, est):
+    """(derated limits, None) or (base, reason to hold) after rotor failures."""
+    from .adapt import copy_limits
+
+    m = s.mission
+    t_bal, yaw_ok = balanced_thrust_n(vehicle, failed)
+    # The weight the rotors carry, from the estimate: the vertical drag estimate absorbs a
+    # mass error (hover: T/m + s_z = g).
+    g = 9.80665
+    need = vehicle.mass_kg * max(g - float(np.asarray(est.drag_accel_mps2)[2]), 0.5 * g)
+    ratio = t_bal / need
+    if not yaw_ok:
+        return base, f"rotors {failed} failed: yaw is not controllable"
+    if ratio < m.min_thrust_to_weight_after_failure:
+        return base, (f"rotors {failed} failed: torque-balanced thrust {t_bal:.0f} N is {ratio:.2f} x the "
+                      f"estimated weight (< {m.min_thrust_to_weight_after_failure:g})")
+    lim = copy_limits(base)
+    lim.max_thrust_mps2 = min(base.max_thrust_mps2, m.thrust_fraction_after_failure * t_bal / vehicle.mass_kg)
+    lim.max_yaw_rate_radps = 0.5 * base.max_yaw_rate_radps
+    lim.max_yaw_accel_radps2 = 0.5 * base.max_yaw_accel_radps2
+    return lim, None
+
+
+def _failure_summary(log, t_fail, failed, hold) -> dict:
+    """Rotor-failure fields of the summary: when it was detected, which rotors, the
+    largest altitude loss after it (reference z - z, >= 0) and the safe hold."""
+    out = {"rotor_failure_time_s": t_fail, "failed_rotors": list(failed), "safe_hold": hold is not None,
+           "hold_reason": hold[1] if hold is not None else "", "hold_time_s": hold[0] if hold is not None else None,
+           "altitude_loss_after_failure_m": 0.0}
+    if t_fail is not None:
+        k = log["time"] >= t_fail - 1e-9
+        if np.any(k):
+            loss = log["reference_position"][k, 2] - log["position"][k, 2]
+            out["altitude_loss_after_failure_m"] = float(max(0.0, np.max(loss)))
+    return out
 
 
 def _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, log, metrics) -> MissionResult:

@@ -111,6 +111,15 @@ class MissionSpec:
     replan_from_reference_within_m: float = 1.0  # replan from the reference state while tracking is this close
     dt_s: float = 0.001                 # closed loop (1 kHz)
     log_rate_hz: float = 100.0          # logged samples per second
+    # Rotor failure response (docs/mission.md): on the allocator's failure flag the mission
+    # replans at once with the thrust limit derated to thrust_fraction_after_failure of the
+    # torque-balanced thrust the remaining rotors give (and half the yaw rate/acceleration),
+    # or, when that thrust is below min_thrust_to_weight_after_failure x the estimated
+    # weight (or yaw is lost, or the replan fails), holds position for hold_duration_s
+    # (a safe hold, reported in the summary).
+    thrust_fraction_after_failure: float = 0.9
+    min_thrust_to_weight_after_failure: float = 1.15
+    hold_duration_s: float = 10.0
 
 
 @dataclass
@@ -261,6 +270,11 @@ def _validate(s: Scenario) -> None:
                                                m.replan_from_reference_within_m, 0.0, 100.0)
     m.dt_s = _number("mission.dt_s", m.dt_s, 1e-4, 0.01)
     m.log_rate_hz = _number("mission.log_rate_hz", m.log_rate_hz, 1.0, 1.0 / m.dt_s)
+    m.thrust_fraction_after_failure = _number("mission.thrust_fraction_after_failure",
+                                              m.thrust_fraction_after_failure, 0.3, 1.0)
+    m.min_thrust_to_weight_after_failure = _number("mission.min_thrust_to_weight_after_failure",
+                                                   m.min_thrust_to_weight_after_failure, 1.0, 5.0)
+    m.hold_duration_s = _number("mission.hold_duration_s", m.hold_duration_s, 0.0, 600.0)
     b = s.battery
     b.cells = _number("battery.cells", b.cells, 1, 24, integer=True)
     b.capacity_mah = _number("battery.capacity_mah", b.capacity_mah, 0.0, 1e6, lo_open=True)
