@@ -105,6 +105,11 @@ void DragEstimator::reset(const Vec3& velocity_mps, const Vec3& body_rate_radps,
   out_.rot_drag_coeff_hat = c_tau_hat_;
 }
 
+void DragEstimator::resync(const Vec3& velocity_mps, const Vec3& body_rate_radps) noexcept {
+  if (velocity_mps.allFinite()) v_hat_ = velocity_mps;
+  if (body_rate_radps.allFinite()) w_hat_ = body_rate_radps;
+}
+
 void DragEstimator::identify(const EstimatorMeasurement& m, const Vec3& s_body, const Vec3& sw) noexcept {
   const double lam = params_.rls_forgetting;
   const double pmax = params_.rls_initial_covariance;

@@ -125,7 +125,14 @@ Status ClosedLoop::set_sensor_fault(double velocity_noise_std_mps, double gyro_n
   return Status::ok();
 }
 
-void ClosedLoop::set_estimator_dropout(bool dropout) noexcept { stack_.estimator_dropout = dropout; }
+void ClosedLoop::set_estimator_dropout(bool dropout) noexcept {
+  if (stack_.estimator_dropout && !dropout) {
+    // Recovery: restart the predictors at the measured state, keep the held drag estimate.
+    const MultirotorState& x = sim_.state();
+    stack_.estimator.resync(x.velocity_mps + velocity_bias_, x.body_rate_radps + gyro_bias_);
+  }
+  stack_.estimator_dropout = dropout;
+}
 
 const MultirotorState& ClosedLoop::state() const noexcept { return sim_.state(); }
 const MultirotorOutputs& ClosedLoop::outputs() const noexcept { return sim_.outputs(); }

@@ -97,6 +97,10 @@ class DragEstimator {
                    double dt_s) noexcept;
   // Starts the predictors at the measured state, estimates at zero (coefficients kept).
   void reset(const Vec3& velocity_mps, const Vec3& body_rate_radps, double time_s = 0.0) noexcept;
+  // Restarts the predictors at the measured state, keeping the drag estimates: after an
+  // outage (estimator dropout) the frozen predictor is off by the motion since, and the
+  // adaptive law would turn that error into a drag spike (a tilt overshoot).
+  void resync(const Vec3& velocity_mps, const Vec3& body_rate_radps) noexcept;
   void set_drag_coefficients(const Vec3& drag_coeff, const Vec3& rot_drag_coeff) noexcept;
 
   // One step of dt_s from the measurement at the start of the step.

@@ -110,7 +110,8 @@ class ClosedLoop {
   // measured velocity (world) and body rates. All zero: the configured noise, no bias.
   Status set_sensor_fault(double velocity_noise_std_mps, double gyro_noise_std_radps,
                           const Vec3& velocity_bias_mps, const Vec3& gyro_bias_radps) noexcept;
-  // Estimator dropout from now on (true) or recovered (false): the estimate is held.
+  // Estimator dropout from now on (true) or recovered (false): the estimate is held;
+  // on recovery the predictors restart at the measured state (DragEstimator::resync).
   void set_estimator_dropout(bool dropout) noexcept;
   // Control and step until the simulation time reaches t_end_s (to the
   // nearest step), logging every config.log_every steps into log (if not
