@@ -4,6 +4,7 @@
     urbanflight plan WAYPOINTS(.csv|.plan) --out DIR [--origin LAT,LON,ALT] [--city default|GEOJSON]
     urbanflight demo --out DIR
     urbanflight montecarlo [SCENARIO.toml] --runs N --workers K --out DIR [--seed S] [--scheduler ADDR]
+    urbanflight rotor-failures [SCENARIO.toml] --out DIR [--leg M] [--workers K]
 """
 from __future__ import annotations
 
@@ -64,6 +65,24 @@ def _cmd_montecarlo(args: argparse.Namespace) -> int:
             print(f"  failing runs (replay: montecarlo.replay({summary['campaign_seed']}, i)): "
                   f"{summary['failing_seeds']}")
     return 0
+
+
+def _cmd_rotor_failures(args: argparse.Namespace) -> int:
+    from .montecarlo import rotor_failure_matrix, rotor_failure_table
+
+    result = rotor_failure_matrix(args.scenario, leg_m=args.leg, workers=args.workers)
+    os.makedirs(args.out, exist_ok=True)
+    with open(os.path.join(args.out, "rotor_failures.json"), "w", encoding="utf-8") as fh:
+        json.dump(result, fh, indent=1)
+    table = rotor_failure_table(result)
+    with open(os.path.join(args.out, "rotor_failures.md"), "w", encoding="utf-8") as fh:
+        fh.write(table + "\n")
+    s = result["summary"]
+    print(table)
+    print(f"{s['cases']} cases: {s['ok']} ok ({s['goal']} reached the goal, {s['hold']} safe hold, "
+          f"{s['neither']} neither, {s['crashed']} crashed); worst altitude loss {s['worst_altitude_loss_m']:.2f} m, "
+          f"max tilt {s['max_tilt_deg']:.1f} deg, min clearance {s['min_clearance_m']:.1f} m -> {args.out}")
+    return 0 if s["ok"] == s["cases"] else 1
 
 
 def _parse_origin(text):
@@ -168,6 +187,13 @@ def main(argv: list[str] | None = None) -> int:
     mc.add_argument("--no-figures", action="store_true", help="skip montecarlo.png")
     mc.add_argument("--quiet", action="store_true", help="no progress bar, no summary print")
     mc.set_defaults(func=_cmd_montecarlo)
+
+    rf = sub.add_parser("rotor-failures", help="every rotor failed mid-flight x 4 headings (docs/montecarlo.md)")
+    rf.add_argument("scenario", nargs="?", help="scenario TOML for the vehicle and wind (default: the default mission)")
+    rf.add_argument("--out", default="out/rotor_failures", help="output folder (rotor_failures.json, .md)")
+    rf.add_argument("--leg", type=float, default=60.0, help="length of the straight leg per heading [m]")
+    rf.add_argument("--workers", type=int, default=1, help="local processes")
+    rf.set_defaults(func=_cmd_rotor_failures)
     args = parser.parse_args(argv)
     try:
         return args.func(args)
