@@ -530,13 +530,14 @@ def rotor_failure_case(scenario, heading: str, rotor: int, failure_time_s: float
     `rotor` at loop time failure_time_s (permanent). The record: outcome ("goal" |
     "hold" | "neither"), altitude loss after the failure (reference z - z), max tilt,
     min clearance, and ok = no crash (clearance >= inflation, finite), altitude loss
-    < max_altitude_loss_m and goal reached or safe hold reported."""
+    < max_altitude_loss_m and goal reached or safe hold reported. A bad heading, leg or
+    scenario raises InvalidInputError; a run that raises is recorded as "crashed"."""
     from .mission import Fault, run_mission
 
     t0 = time.perf_counter()
     rec = {"heading": heading, "rotor": int(rotor), "failure_time_s": float(failure_time_s)}
+    s = _heading_scenario(scenario, heading, center_m, leg_m, duration_limit_s)  # bad input raises
     try:
-        s = _heading_scenario(scenario, heading, center_m, leg_m, duration_limit_s)
         res = run_mission(s, faults=[Fault(time_s=failure_time_s, kind="rotor_failure", rotor=int(rotor))])
         sm = res.summary
         outcome = "goal" if sm["reached_goal"] else ("hold" if sm["safe_hold"] else "neither")

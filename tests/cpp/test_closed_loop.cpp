@@ -2,6 +2,8 @@
 // and steps without allocating.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "alloc_counter.hpp"
 #include "urbanflight/control/tracking_controller.hpp"
 #include "urbanflight/sim/closed_loop.hpp"
@@ -82,6 +84,59 @@ TEST(ClosedLoop, TruthVehicleDropoutAndSensorFault) {
   bad.truth_vehicle = presets::quadrotor();
   ClosedLoop other;
   EXPECT_FALSE(other.configure(bad, nullptr).is_ok());
+}
+
+// The failure flag the mission reads follows set_rotor_failed; out-of-range indices
+// read as healthy.
+TEST(ClosedLoop, RotorFailedFlagFollowsTheAllocator) {
+  ClosedLoopConfig c;
+  c.vehicle = presets::s1000();
+  c.controller = default_tracking_params(c.vehicle, ControlMode::kAdaptive, 1.0);
+  ClosedLoop loop;
+  ASSERT_TRUE(loop.configure(c, nullptr).is_ok());
+  for (int i = 0; i < c.vehicle.rotor_count; ++i) EXPECT_FALSE(loop.rotor_failed(i));
+  ASSERT_TRUE(loop.set_rotor_failed(5, true).is_ok());
+  for (int i = 0; i < c.vehicle.rotor_count; ++i) EXPECT_EQ(loop.rotor_failed(i), i == 5);
+  EXPECT_FALSE(loop.rotor_failed(-1));
+  EXPECT_FALSE(loop.rotor_failed(c.vehicle.rotor_count));
+  ASSERT_TRUE(loop.set_rotor_failed(5, false).is_ok());
+  EXPECT_FALSE(loop.rotor_failed(5));
+}
+
+// Dropout recovery restarts the predictor at the measured state: the held drag estimate
+// does not jump when the estimator resumes after the vehicle has moved on.
+TEST(ClosedLoop, DropoutRecoveryDoesNotSpikeTheEstimate) {
+  ClosedLoopConfig c;
+  c.vehicle = presets::s1000();
+  c.controller = default_tracking_params(c.vehicle, ControlMode::kAdaptive, 1.0);
+  ConstantWind wind(Vec3(4.0, 0.0, 0.0));
+  ClosedLoop loop;
+  ASSERT_TRUE(loop.configure(c, &wind).is_ok());
+  ASSERT_TRUE(loop.reset(Vec3(0, 0, 20), Vec3::Zero(), 0.0).is_ok());
+  HoverReference a(Vec3(0, 0, 20), 0.0, 100.0), b(Vec3(6, 0, 20), 0.0, 100.0);
+  loop.set_reference(&a, 0.0);
+  ASSERT_TRUE(loop.run_until(4.0, nullptr).is_ok());
+  loop.set_estimator_dropout(true);
+  loop.set_reference(&b, 4.0);  // move while the estimator is out: the frozen predictor lags
+  ASSERT_TRUE(loop.run_until(6.0, nullptr).is_ok());
+  const Vec3 held = loop.estimate().disturbance.drag_accel_mps2;
+  loop.set_estimator_dropout(false);
+  double max_jump = 0.0;
+  for (int k = 1; k <= 50; ++k) {  // the first 50 ms after recovery
+    ASSERT_TRUE(loop.run_until(6.0 + 0.001 * k, nullptr).is_ok());
+    max_jump = std::max(max_jump, (loop.estimate().disturbance.drag_accel_mps2 - held).norm());
+  }
+  // The drag itself changes little in 50 ms (the vehicle moves slowly); a predictor
+  // restarted off by the 2 s of motion would swing the estimate by several m/s^2.
+  EXPECT_LT(max_jump, 1.0);
+}
+
+// The tilt command stays kTiltCommandMargin inside the vehicle's limit.
+TEST(TrackingParams, TiltCommandLimitHasAMarginBelowTheVehicleLimit) {
+  const VehicleParams v = presets::s1000();
+  const TrackingControllerParams p = default_tracking_params(v, ControlMode::kAdaptive, 1.0);
+  EXPECT_NEAR(p.position.max_tilt_rad, v.max_tilt_rad - kTiltCommandMargin, 1e-12);
+  EXPECT_TRUE(p.position.validate().is_ok());
 }
 
 }  // namespace urbanflight

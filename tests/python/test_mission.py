@@ -216,3 +216,67 @@ def test_geojson_city_mission(tmp_path):
     assert len(r.city) == 3
     assert r.summary["reached_goal"], r.summary
     assert r.summary["min_clearance_m"] >= s.occupancy.inflation_m
+
+
+# ---- limits adapted to the wind (mission/adapt.py) -------------------------------------
+
+def _straight_north():
+    return np.array([[0.0, 0.0, 30.0], [0.0, 150.0, 30.0]])
+
+
+def test_predicted_tilt_without_drag_is_the_planned_tilt():
+    from urbanflight import vehicles
+    from urbanflight.mission.adapt import DragModel, predicted_tilt
+    from urbanflight.planning import plan
+
+    traj = plan(_straight_north(), limits=mission.planner_limits(mission.default_scenario(), vehicles.s1000()))
+    no_drag = DragModel(coeff_over_mass=np.zeros(3), wind_mps=np.zeros(3))
+    need, tilt, tilt_drag, _ = predicted_tilt(traj, no_drag)
+    smp = traj.sample(np.linspace(0.0, traj.duration, len(tilt)))
+    planned = np.arctan2(np.linalg.norm(smp.acceleration[:, :2], axis=1), smp.acceleration[:, 2] + 9.80665)
+    np.testing.assert_allclose(tilt, planned, atol=1e-9)
+    np.testing.assert_allclose(tilt_drag, 0.0, atol=1e-12)
+    assert need == pytest.approx(float(np.max(planned)))
+
+
+def test_plan_adapted_slows_down_into_a_strong_headwind():
+    from urbanflight import vehicles
+    from urbanflight.mission.adapt import DragModel, plan_adapted, predicted_tilt
+    from urbanflight.planning import plan
+
+    v = vehicles.s1000()
+    lim = mission.planner_limits(mission.default_scenario(), v)
+    drag = DragModel.from_vehicle(v, [0.0, -10.0, 0.0])  # 10 m/s from the north: a headwind
+    target = np.radians(40.0)
+    nominal = plan(_straight_north(), limits=lim)
+    assert predicted_tilt(nominal, drag)[0] > target  # the nominal plan would need too much tilt
+    res = plan_adapted(_straight_north(), lim, None, None, None, drag, max_tilt_with_drag_rad=target,
+                       min_tilt_rad=np.radians(15.0), min_speed_mps=2.0)
+    assert res.adapted and res.iterations >= 2
+    # At most max_iterations (5) plans: within 1 deg of the target (the iteration's step is
+    # the excess of tan(tilt), which converges from above), far below the nominal plan's need.
+    assert res.predicted_tilt_rad <= target + np.radians(1.0)
+    assert res.predicted_tilt_rad < predicted_tilt(nominal, drag)[0] - np.radians(5.0)
+    assert res.predicted_tilt_rad == pytest.approx(predicted_tilt(res.trajectory, drag)[0])
+    assert res.limits.max_speed_mps < lim.max_speed_mps
+    assert res.trajectory.duration > nominal.duration
+    # In still air the same call keeps the nominal limits and plan.
+    calm = plan_adapted(_straight_north(), lim, None, None, None, DragModel.from_vehicle(v, np.zeros(3)),
+                        max_tilt_with_drag_rad=target, min_tilt_rad=np.radians(15.0), min_speed_mps=2.0)
+    assert not calm.adapted and calm.iterations == 1
+    assert calm.trajectory.duration == pytest.approx(nominal.duration)
+
+
+@pytest.mark.parametrize("section, field, value", [
+    ("planner", "min_speed_mps", 20.0),
+    ("planner", "min_tilt_deg", 50.0),
+    ("planner", "max_tilt_with_drag_deg", 80.0),
+    ("occupancy", "tracking_margin_m", -1.0),
+    ("mission", "min_thrust_to_weight_after_failure", 0.5),
+    ("mission", "thrust_fraction_after_failure", 1.5),
+])
+def test_robustness_fields_are_validated(section, field, value):
+    s = mission.default_scenario()
+    setattr(getattr(s, section), field, value)
+    with pytest.raises(uf.InvalidInputError, match=f"{section}.{field}"):
+        s.validate()

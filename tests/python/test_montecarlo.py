@@ -193,3 +193,68 @@ def test_cli_montecarlo(tmp_path):
     assert rc == 0
     s = json.loads((tmp_path / "out" / "montecarlo.json").read_text())
     assert s["runs"] == 2 and s["campaign_seed"] == 5
+
+
+# ---- rotor-failure matrix (docs/montecarlo.md, "Rotor-failure matrix") ----------------
+
+@pytest.fixture(scope="module")
+def matrix():
+    # The full matrix: 8 rotors x 4 headings, 60 m legs (~13 s missions, ~2 s in all).
+    return mc.rotor_failure_matrix(workers=2)
+
+
+def test_rotor_failure_matrix_every_case_keeps_flying(matrix):
+    cases, summary = matrix["cases"], matrix["summary"]
+    assert len(cases) == 32 and summary["cases"] == 32
+    assert {(c["rotor"], c["heading"]) for c in cases} == {(r, h) for r in range(8) for h in "NESW"}
+    for c in cases:
+        assert c["outcome"] in ("goal", "hold"), c
+        assert c["altitude_loss_m"] < 5.0, c
+        assert c["min_clearance_m"] >= c["inflation_m"], c
+        assert c["max_tilt_deg"] <= 45.0, c
+        # The failure happened mid-flight and the mission detected it when it happened.
+        assert c["detected_s"] == pytest.approx(c["failure_time_s"], abs=2e-3), c
+        assert 2.0 < c["failure_time_s"] < c["mission_time_s"], c
+        assert c["ok"], c
+    assert summary["ok"] == 32 and summary["goal"] + summary["hold"] == 32
+    assert summary["worst_altitude_loss_m"] == max(c["altitude_loss_m"] for c in cases)
+    table = mc.rotor_failure_table(matrix)
+    assert table.count("\n") == 33  # header, rule, one row per case
+
+
+def test_rotor_failure_changes_the_flight():
+    # The failure really reaches the vehicle: the remaining rotors carry more thrust, and a
+    # failure of a different rotor flies differently.
+    a = mc.rotor_failure_case(None, "E", 0, 6.0)
+    b = mc.rotor_failure_case(None, "E", 4, 6.0)
+    assert a["outcome"] == b["outcome"] == "goal"
+    assert a["rms_position_error_m"] != b["rms_position_error_m"]
+
+
+def test_safe_hold_when_the_remaining_thrust_is_too_small():
+    # Demand more thrust-to-weight after the failure than seven S1000 rotors give (~1.4):
+    # the mission must hold where it is instead of continuing, and say so.
+    s = mission.default_scenario()
+    s.mission.min_thrust_to_weight_after_failure = 3.0
+    c = mc.rotor_failure_case(s, "N", 2, 6.0)
+    assert c["outcome"] == "hold" and c["safe_hold"] and not c["reached_goal"], c
+    assert "thrust" in c["hold_reason"] and "weight" in c["hold_reason"], c
+    assert c["altitude_loss_m"] < 5.0 and c["ok"], c
+
+
+def test_rotor_failure_matrix_rejects_bad_input():
+    with pytest.raises(InvalidInputError, match="heading"):
+        mc.rotor_failure_case(None, "NE", 0, 5.0)
+    with pytest.raises(InvalidInputError, match="rotor"):
+        mc.rotor_failure_matrix(rotors=[8])
+    with pytest.raises(InvalidInputError, match="failure_fraction"):
+        mc.rotor_failure_matrix(failure_fraction=1.5)
+
+
+def test_cli_rotor_failures(tmp_path):
+    from urbanflight.cli import main
+
+    assert main(["rotor-failures", "--out", str(tmp_path), "--workers", "1"]) == 0
+    data = json.loads((tmp_path / "rotor_failures.json").read_text())
+    assert data["summary"]["cases"] == 32 and data["summary"]["ok"] == 32
+    assert (tmp_path / "rotor_failures.md").read_text().startswith("| rotor |")
