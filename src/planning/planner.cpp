@@ -59,15 +59,6 @@ bool state_ok(const Kinematics& k, const FlatState& s, const Checks& c) noexcept
   return k.p.allFinite() && k.v.allFinite();
 }
 
-// Checks one point of a segment at local time t.
-bool point_ok(const Segment& seg, double t, const DisturbanceEstimate& d, const Checks& c) noexcept {
-  Kinematics k;
-  FlatState fs;
-  segment_kinematics_no_position(seg, t, &k);
-  flatness_core(k, d, d.time_s + seg.t0_s + t, &fs);
-  return state_ok(k, fs, c);
-}
-
 // Thrust vector admissible: |f| in [f_min, f_max] and within the tilt cone.
 bool thrust_ok(const Vec3& f, const Checks& c) noexcept {
   const double n = f.norm();
@@ -296,7 +287,12 @@ double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits&
     *best_shape = s;
     return v_hi;
   }
+  // The footprint grows about as v^p: p = 2 for the first step (the circle), then the
+  // exponent measured by the last two designs (a secant step on log L(log v)); it is
+  // smaller than 2 because the bank-in takes about the same time at every speed. This
+  // reaches the accepted band [1 - 2e-3, 1] l_max in fewer designs than p = 2 throughout.
   double best = 0.0, v = std::min(v_hi, v_circle);
+  double p = 2.0, v_prev = 0.0, l_prev = 0.0;
   for (int i = 0; i < 6; ++i) {
     if (!design_turn(delta, v, tl, &s)) break;
     const double L = s.corner_distance_m;
@@ -307,7 +303,12 @@ double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits&
       }
       if (L >= l_max * (1.0 - 2e-3)) return best;
     }
-    v = std::min(v_hi, v * std::sqrt(l_max / L) * (1.0 - 5e-4));
+    if (v_prev > 0.0 && v != v_prev && L != l_prev) {
+      const double measured = std::log(L / l_prev) / std::log(v / v_prev);
+      if (measured > 0.5 && measured < 3.0) p = measured;  // safeguard: keep the last good one
+    }
+    v_prev = v, l_prev = L;
+    v = std::min(v_hi, v * std::pow(l_max / L, 1.0 / p) * (1.0 - 5e-4));
   }
   double lo = best, hi = std::min(v_hi, 1.01 * v_circle);
   for (int i = 0; i < 12 && hi > lo * (1.0 + 2e-3); ++i) {
@@ -642,15 +643,52 @@ bool verify_uniform(const Segment& seg, const DisturbanceEstimate& d, const Chec
   return refine_peak(use, std::max(0.0, worst_t - step), std::min(T, worst_t + step), 12) <= 1.0;
 }
 
+// The checks of state_ok and limit_use on a turn's CheckState (turn_check_state: the
+// same equations without the intermediate structures).
+bool turn_state_ok(const CheckState& s, const Checks& c) noexcept {
+  const double r2 = c.rate * c.rate;
+  return s.thrust_mps2 >= c.f_min && s.thrust_mps2 <= c.f_max && s.cos_tilt >= c.cos_tilt &&
+         s.rate_sq <= r2 && s.air_rate_sq <= r2 && s.heading_conditioning >= kMinConditioning &&
+         s.finite;
+}
+
+double turn_limit_use(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
+                      double t) noexcept {
+  CheckState s;
+  turn_check_state(seg, t, d, &s);
+  if (!(s.heading_conditioning >= kMinConditioning) || !s.finite || !std::isfinite(s.thrust_mps2))
+    return 2.0;
+  double u = std::sqrt(std::max(s.rate_sq, s.air_rate_sq) / (c.rate * c.rate));
+  u = std::max(u, s.thrust_mps2 / c.f_max);
+  u = std::max(u, c.f_min / std::max(s.thrust_mps2, 1e-12));
+  u = std::max(u, (1.0 - s.cos_tilt) / (1.0 - c.cos_tilt));
+  return u;
+}
+
 // A turn at uniform points plus its bank switch times and knots, mirrored.
 bool verify_turn(const Segment& seg, const DisturbanceEstimate& d, const Checks& c) noexcept {
   const TurnShape& s = seg.turn;
   const double T = seg.duration();
   // The bank switch times (where the roll acceleration jumps), mirrored, then
-  // uniform points with a refinement around the most used one.
-  for (double t : {s.bank.t1, s.bank.t2, s.bank.t3, s.half_s})
-    if (!point_ok(seg, t, d, c) || !point_ok(seg, T - t, d, c)) return false;
-  return verify_uniform(seg, d, c, 32);
+  // uniform points with a refinement around the most used one (as verify_uniform).
+  CheckState cs;
+  for (double t : {s.bank.t1, s.bank.t2, s.bank.t3, s.half_s}) {
+    for (double tt : {t, T - t}) {
+      turn_check_state(seg, tt, d, &cs);
+      if (!turn_state_ok(cs, c)) return false;
+    }
+  }
+  constexpr int kPoints = 32;
+  auto use = [&](double t) { return turn_limit_use(seg, d, c, t); };
+  double worst = -1.0, worst_t = 0.0;
+  const double step = T / (kPoints - 1);
+  for (int n = 0; n < kPoints; ++n) {
+    const double u = use(step * n);
+    if (u > 1.0) return false;
+    if (u > worst) worst = u, worst_t = step * n;
+  }
+  if (!(T > 0.0)) return true;
+  return refine_peak(use, std::max(0.0, worst_t - step), std::min(T, worst_t + step), 12) <= 1.0;
 }
 
 }  // namespace
@@ -1188,7 +1226,20 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
       nd.stop = true;
       continue;
     }
-    nd.v_turn_max = max_turn_speed(nd.turn_angle, l_max, v_cap * (1.0 - m), tl, &nd.shape);
+    // Street grids repeat corners: a previous corner with the same turn angle, room and
+    // bank scale (hence the same turn limits) has the same fastest fitting turn.
+    int same = -1;
+    for (int j = 1; j < k && same < 0; ++j) {
+      const Node& o = nodes_[j];
+      if (!o.stop && o.turn_angle == nd.turn_angle && o.l_max == l_max && o.bank_scale == nd.bank_scale)
+        same = j;
+    }
+    if (same > 0) {
+      nd.v_turn_max = nodes_[same].v_turn_max;
+      nd.shape = nodes_[same].shape;
+    } else {
+      nd.v_turn_max = max_turn_speed(nd.turn_angle, l_max, v_cap * (1.0 - m), tl, &nd.shape);
+    }
     if (nd.v_turn_max < 0.1) nd.stop = true;
   }
 

@@ -111,11 +111,15 @@ void finalize_turn_positions(TurnShape* s) noexcept {
 
 namespace {
 
+// In-plane turn kinematics (u, w coordinates; position from P-).
+struct TurnPlane {
+  double px, py, vx, vy, ax, ay, jx, jy;
+};
+
 // Turn kinematics from the first half, mirrored about the bisector through the
 // corner C = (L, 0) in the second half (m(q) = 2 (b . q) b - q; velocity and jerk
 // also reverse with time). Scalar in-plane arithmetic, one sincos of the heading.
-void turn_kinematics(const Segment& seg, double t, Kinematics* k, bool with_position) noexcept {
-  const TurnShape& s = seg.turn;
+inline void turn_plane(const TurnShape& s, double t, bool with_position, TurnPlane* o) noexcept {
   const double total = 2.0 * s.half_s;
   const bool second = t > s.half_s;
   double x = 0.0, y = 0.0, th[4], cs[2];
@@ -143,13 +147,36 @@ void turn_kinematics(const Segment& seg, double t, Kinematics* k, bool with_posi
     mirror(&jx, &jy);
     jx = -jx, jy = -jy;
   }
+  *o = TurnPlane{px, py, vx, vy, ax, ay, jx, jy};
+}
+
+// Heading reference e_v = v / |v| of a turn at its constant speed v, and its rate
+// (a - e_v (e_v . a)) / v = a / v (the acceleration is normal to the velocity).
+inline void turn_heading(const Segment& seg, const TurnPlane& q, Vec3* ev, Vec3* ev_dot) noexcept {
+  const TurnShape& s = seg.turn;
+  const double v = s.speed_mps;
+  if (v > 1e-12) {
+    const double inv_v = 1.0 / v;
+    *ev = (q.vx * inv_v) * s.u + (q.vy * inv_v) * s.w;
+    *ev_dot = (q.ax * inv_v) * s.u + (q.ay * inv_v) * s.w;
+  } else {
+    *ev = seg.dir;
+    ev_dot->setZero();
+  }
+}
+
+void turn_kinematics(const Segment& seg, double t, Kinematics* k, bool with_position) noexcept {
+  const TurnShape& s = seg.turn;
+  TurnPlane q;
+  turn_plane(s, t, with_position, &q);
   if (with_position)
-    k->p = seg.start_m + px * s.u + py * s.w;
+    k->p = seg.start_m + q.px * s.u + q.py * s.w;
   else
     k->p = seg.start_m;
-  k->v = vx * s.u + vy * s.w;
-  k->a = ax * s.u + ay * s.w;
-  k->j = jx * s.u + jy * s.w;
+  k->v = q.vx * s.u + q.vy * s.w;
+  k->a = q.ax * s.u + q.ay * s.w;
+  k->j = q.jx * s.u + q.jy * s.w;
+  turn_heading(seg, q, &k->ev, &k->ev_dot);
 }
 
 void yaw_profile_heading(const Segment& s, double t, Vec3* ev, Vec3* ev_dot) noexcept {
@@ -231,6 +258,8 @@ void kinematics_impl(const Segment& s, double t, Kinematics* k, bool with_positi
       break;
     }
   }
+  // A turn sets its velocity heading itself (turn_kinematics).
+  if (s.kind == SegmentKind::kTurn && s.heading == HeadingMode::kVelocity) return;
   switch (s.heading) {
     case HeadingMode::kLegDirection:
       k->ev = s.dir;
@@ -283,44 +312,99 @@ void segment_kinematics_no_position(const Segment& s, double t, Kinematics* k) n
   kinematics_impl(s, t, k, false);
 }
 
+namespace {
+
+struct FlatAxes {
+  Vec3 e1, e2, e3;
+  double fn, cn;     // |f| (0 for a zero thrust vector), |e3 x e_v|
+  double wx, wy, wz;  // body rate
+};
+
 // Eqs. (17)-(22) with ERRATA 9: e3 = f/|f|, e2 = e3 x e_v / |e3 x e_v|, e1 = e2 x e3.
-// Body rates from the derivatives of the axes: omega = (e2'.e3, e3'.e1, e1'.e2).
-void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau,
-                   FlatState* out) noexcept {
-  const Vec3 f = k.a - gravity_enu() - d.drag_accel_at(tau);  // eq. (17)
-  const Vec3 f_dot = k.j - d.drag_accel_rate_mps3;
+// Body rates from the derivatives of the axes, omega = (e2'.e3, e3'.e1, e1'.e2)
+// (ERRATA 1: the full rate), without forming the derivatives of the axes:
+//  - e3' = (f' - e3 (e3 . f')) / |f|, so omega_x = e2'.e3 = -e2.e3' = -e2.f' / |f| and
+//    omega_y = e3'.e1 = e1.f' / |f|;
+//  - e2 . e_v = 0 with e_v = cn e1 + (e_v.e3) e3 (cn = |e3 x e_v|, e_v a unit vector) gives
+//    e2'.e_v = -cn omega_z + (e_v.e3) omega_x = -e2.e_v', so
+//    omega_z = ((e_v.e3) omega_x + e2.e_v') / cn.
+// Degenerate cases: a zero thrust vector maps to e3 = z with e3' = 0, an e_v parallel
+// to e3 to a fixed axis with e2' = 0 (omega_x = omega_z = 0).
+inline void flat_axes(const Vec3& f, const Vec3& f_dot, const Vec3& ev, const Vec3& ev_dot,
+                      FlatAxes* o) noexcept {
   double fn = f.norm();  // eq. (18)
-  Vec3 e3 = Vec3::UnitZ(), e3_dot = Vec3::Zero();
-  if (fn > 1e-9) {  // one division per normalisation (multiplies by the reciprocal)
-    const double inv = 1.0 / fn;
-    e3 = f * inv;  // eq. (19)
-    e3_dot = (f_dot - e3 * e3.dot(f_dot)) * inv;
+  Vec3 e3 = Vec3::UnitZ();
+  double inv_fn = 0.0;  // e3' = 0 for a zero thrust vector
+  if (fn > 1e-9) {      // one division per normalisation (multiplies by the reciprocal)
+    inv_fn = 1.0 / fn;
+    e3 = f * inv_fn;  // eq. (19)
   } else {
     fn = 0.0;
   }
-  Vec3 c = e3.cross(k.ev);
+  Vec3 c = e3.cross(ev);
   double cn = c.norm();
-  Vec3 c_dot = e3_dot.cross(k.ev) + e3.cross(k.ev_dot);
-  if (cn < 1e-12) {  // e_v parallel to e3: any horizontal-ish axis keeps the attitude finite
+  const bool parallel = cn < 1e-12;
+  if (parallel) {  // e_v parallel to e3: any horizontal-ish axis keeps the attitude finite
     const Vec3 alt = std::abs(e3.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
     c = e3.cross(alt);
     cn = c.norm();
-    c_dot.setZero();
   }
   const double inv_cn = 1.0 / cn;
-  const Vec3 e2 = c * inv_cn;  // eq. (21), ERRATA 9
-  const Vec3 e2_dot = (c_dot - e2 * e2.dot(c_dot)) * inv_cn;
-  const Vec3 e1 = e2.cross(e3);  // eq. (22)
-  const Vec3 e1_dot = e2_dot.cross(e3) + e2.cross(e3_dot);
-  out->world_R_body.col(0) = e1;
-  out->world_R_body.col(1) = e2;
-  out->world_R_body.col(2) = e3;
-  out->body_rate_radps = Vec3(e2_dot.dot(e3), e3_dot.dot(e1), e1_dot.dot(e2));
-  out->air_body_rate_radps =
-      out->body_rate_radps - out->world_R_body.transpose() * d.air_angular_velocity_at(tau);
-  out->thrust_mps2 = fn;
-  out->cos_tilt = e3.z();
-  out->heading_conditioning = cn;
+  o->e3 = e3;
+  o->e2 = c * inv_cn;           // eq. (21), ERRATA 9
+  o->e1 = o->e2.cross(e3);      // eq. (22)
+  o->fn = fn;
+  o->cn = cn;
+  o->wy = o->e1.dot(f_dot) * inv_fn;
+  o->wx = 0.0, o->wz = 0.0;
+  if (!parallel) {
+    o->wx = -o->e2.dot(f_dot) * inv_fn;
+    o->wz = (ev.dot(e3) * o->wx + o->e2.dot(ev_dot)) * inv_cn;
+  }
+}
+
+}  // namespace
+
+void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau,
+                   FlatState* out) noexcept {
+  const Vec3 f = k.a - gravity_enu() - d.drag_accel_at(tau);  // eq. (17)
+  FlatAxes x;
+  flat_axes(f, k.j - d.drag_accel_rate_mps3, k.ev, k.ev_dot, &x);
+  out->world_R_body.col(0) = x.e1;
+  out->world_R_body.col(1) = x.e2;
+  out->world_R_body.col(2) = x.e3;
+  out->body_rate_radps = Vec3(x.wx, x.wy, x.wz);
+  // eq. (11): omega_a = omega - R^T omega_c
+  const Vec3 wc = d.air_angular_velocity_at(tau);
+  out->air_body_rate_radps = Vec3(x.wx - x.e1.dot(wc), x.wy - x.e2.dot(wc), x.wz - x.e3.dot(wc));
+  out->thrust_mps2 = x.fn;
+  out->cos_tilt = x.e3.z();
+  out->heading_conditioning = x.cn;
+}
+
+void turn_check_state(const Segment& seg, double t, const DisturbanceEstimate& d,
+                      CheckState* out) noexcept {
+  t = std::clamp(t, 0.0, std::max(0.0, seg.duration()));
+  const TurnShape& s = seg.turn;
+  TurnPlane q;
+  turn_plane(s, t, false, &q);
+  Vec3 ev, ev_dot;
+  turn_heading(seg, q, &ev, &ev_dot);
+  const double tau = d.time_s + seg.t0_s + t;
+  const Vec3 a = q.ax * s.u + q.ay * s.w;
+  const Vec3 j = q.jx * s.u + q.jy * s.w;
+  const Vec3 f = a - gravity_enu() - d.drag_accel_at(tau);  // eq. (17)
+  FlatAxes x;
+  flat_axes(f, j - d.drag_accel_rate_mps3, ev, ev_dot, &x);
+  const Vec3 wc = d.air_angular_velocity_at(tau);  // eq. (11)
+  const double ax = x.wx - x.e1.dot(wc), ay = x.wy - x.e2.dot(wc), az = x.wz - x.e3.dot(wc);
+  out->thrust_mps2 = x.fn;
+  out->cos_tilt = x.e3.z();
+  out->heading_conditioning = x.cn;
+  out->rate_sq = x.wx * x.wx + x.wy * x.wy + x.wz * x.wz;
+  out->air_rate_sq = ax * ax + ay * ay + az * az;
+  out->finite = std::isfinite(q.vx) && std::isfinite(q.vy) && std::isfinite(out->rate_sq) &&
+                std::isfinite(out->air_rate_sq);
 }
 
 // Eqs. (17)-(22) with ERRATA 9: e3 = f/|f|, e2 = e3 x e_v / |e3 x e_v|, e1 = e2 x e3.

@@ -162,6 +162,16 @@ struct FlatState {
 };
 void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau,
                    FlatState* out) noexcept;
+// What the planner's turn checks use of flatness at one point (rates squared).
+struct CheckState {
+  double thrust_mps2 = 0.0, cos_tilt = 1.0, heading_conditioning = 1.0;
+  double rate_sq = 0.0, air_rate_sq = 0.0;  // |omega|^2, |omega - R^T omega_c|^2 (eq. 11)
+  bool finite = true;                       // velocity and rates finite
+};
+// A turn segment at local time t: the equations of segment_kinematics_no_position and
+// flatness_core without the intermediate structures (the planner's turn checks).
+void turn_check_state(const Segment& s, double t_local, const DisturbanceEstimate& d,
+                      CheckState* out) noexcept;
 // Attitude, rates and thrust by flatness (eqs. 17-22) at absolute time tau of
 // the disturbance clock.
 void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau,
