@@ -69,11 +69,11 @@ inline double tan(double x) noexcept {
 // 2 ulp of libm's correctly rounded atan2 (20 M random arguments), a third of its cost;
 // same results at +-0, +-pi, NaN; infinities go to libm.
 inline double atan_pos(double x) noexcept {  // x >= 0 or NaN
-  constexpr double atanhi[4] = {4.63647609000806093515e-01, 7.85398163397448278999e-01,
+  static constexpr double atanhi[4] = {4.63647609000806093515e-01, 7.85398163397448278999e-01,
                                 9.82793723247329054082e-01, 1.57079632679489655800e+00};
-  constexpr double atanlo[4] = {2.26987774529616870924e-17, 3.06161699786838301793e-17,
+  static constexpr double atanlo[4] = {2.26987774529616870924e-17, 3.06161699786838301793e-17,
                                 1.39033110312309984516e-17, 6.12323399573676603587e-17};
-  constexpr double aT[11] = {3.33333333333329318027e-01,  -1.99999999998764832476e-01,
+  static constexpr double aT[11] = {3.33333333333329318027e-01,  -1.99999999998764832476e-01,
                              1.42857142725034663711e-01,  -1.11111104054623557880e-01,
                              9.09088713343650656196e-02,  -7.69187620504482999495e-02,
                              6.66107313738753120669e-02,  -5.83357013379057348645e-02,

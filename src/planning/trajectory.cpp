@@ -111,72 +111,46 @@ void finalize_turn_positions(TurnShape* s) noexcept {
 
 namespace {
 
-// In-plane turn kinematics (u, w coordinates; position from P-).
-struct TurnPlane {
-  double px, py, vx, vy, ax, ay, jx, jy;
-};
-
 // Turn kinematics from the first half, mirrored about the bisector through the
-// corner C = (L, 0) in the second half (m(q) = 2 (b . q) b - q; velocity and jerk
-// also reverse with time). Scalar in-plane arithmetic, one sincos of the heading.
-inline void turn_plane(const TurnShape& s, double t, bool with_position, TurnPlane* o) noexcept {
-  const double total = 2.0 * s.half_s;
-  const bool second = t > s.half_s;
-  double x = 0.0, y = 0.0, th[4], cs[2];
-  turn_half(s, second ? std::max(0.0, total - t) : t, with_position ? &x : nullptr, &y, th, cs);
-  const double v = s.speed_mps;
-  const double c = cs[0], sn = cs[1];
-  double px = x, py = y;
-  double vx = v * c, vy = v * sn;
-  double ax = -v * th[1] * sn, ay = v * th[1] * c;
-  const double w2 = v * th[1] * th[1];
-  double jx = -v * th[2] * sn - w2 * c, jy = v * th[2] * c - w2 * sn;
-  if (second) {
-    const double bx = s.bisector_u, by = s.bisector_w;
-    auto mirror = [bx, by](double* qx, double* qy) {
-      const double d = 2.0 * (bx * *qx + by * *qy);
-      *qx = d * bx - *qx;
-      *qy = d * by - *qy;
-    };
-    px -= s.corner_distance_m;
-    mirror(&px, &py);
-    px += s.corner_distance_m;
-    mirror(&vx, &vy);
-    vx = -vx, vy = -vy;
-    mirror(&ax, &ay);
-    mirror(&jx, &jy);
-    jx = -jx, jy = -jy;
-  }
-  *o = TurnPlane{px, py, vx, vy, ax, ay, jx, jy};
-}
-
-// Heading reference e_v = v / |v| of a turn at its constant speed v, and its rate
-// (a - e_v (e_v . a)) / v = a / v (the acceleration is normal to the velocity).
-inline void turn_heading(const Segment& seg, const TurnPlane& q, Vec3* ev, Vec3* ev_dot) noexcept {
-  const TurnShape& s = seg.turn;
-  const double v = s.speed_mps;
-  if (v > 1e-12) {
-    const double inv_v = 1.0 / v;
-    *ev = (q.vx * inv_v) * s.u + (q.vy * inv_v) * s.w;
-    *ev_dot = (q.ax * inv_v) * s.u + (q.ay * inv_v) * s.w;
-  } else {
-    *ev = seg.dir;
-    ev_dot->setZero();
-  }
-}
-
+// corner C = (L, 0) in the second half. The mirror m(q) = 2 (b . q) b - q is linear, so
+// the second half maps the first half's in-plane coordinates with the world images of
+// the mirrored axes, m(e_u) and m(e_w), about C (velocity and jerk also reverse with
+// time). One sincos of the heading; e_v = v / |v| at the constant speed v, and its
+// rate (a - e_v (e_v . a)) / v = a / v (the acceleration is normal to the velocity).
 void turn_kinematics(const Segment& seg, double t, Kinematics* k, bool with_position) noexcept {
   const TurnShape& s = seg.turn;
-  TurnPlane q;
-  turn_plane(s, t, with_position, &q);
-  if (with_position)
-    k->p = seg.start_m + q.px * s.u + q.py * s.w;
-  else
+  const bool second = t > s.half_s;
+  double x = 0.0, y = 0.0, th[4], cs[2];
+  turn_half(s, second ? std::max(0.0, 2.0 * s.half_s - t) : t, with_position ? &x : nullptr, &y, th,
+            cs);
+  Vec3 bu = s.u, bw = s.w;
+  if (second) {
+    const Vec3 b = s.bisector_u * s.u + s.bisector_w * s.w;
+    bu = (2.0 * s.bisector_u) * b - s.u;
+    bw = (2.0 * s.bisector_w) * b - s.w;
+  }
+  const double v = s.speed_mps, c = cs[0], sn = cs[1];
+  const double rev = second ? -1.0 : 1.0;
+  const Vec3 tangent = c * bu + sn * bw;  // velocity direction of the first half
+  const Vec3 normal = c * bw - sn * bu;
+  if (with_position) {
+    if (second)
+      k->p = seg.start_m + s.corner_distance_m * s.u + (x - s.corner_distance_m) * bu + y * bw;
+    else
+      k->p = seg.start_m + x * bu + y * bw;
+  } else {
     k->p = seg.start_m;
-  k->v = q.vx * s.u + q.vy * s.w;
-  k->a = q.ax * s.u + q.ay * s.w;
-  k->j = q.jx * s.u + q.jy * s.w;
-  turn_heading(seg, q, &k->ev, &k->ev_dot);
+  }
+  k->v = (rev * v) * tangent;
+  k->a = (v * th[1]) * normal;
+  k->j = (rev * v * th[2]) * normal - (rev * v * th[1] * th[1]) * tangent;
+  if (v > 1e-12) {
+    k->ev = rev * tangent;
+    k->ev_dot = th[1] * normal;
+  } else {
+    k->ev = seg.dir;
+    k->ev_dot.setZero();
+  }
 }
 
 void yaw_profile_heading(const Segment& s, double t, Vec3* ev, Vec3* ev_dot) noexcept {
@@ -201,7 +175,7 @@ Vec3 euler_of(const Mat3& r) noexcept {
 }
 
 // Shepperd's method on an orthonormal matrix, w >= 0 (as quaternion_from_rotation,
-// inlined for the sampling loop).
+// inlined for the sampling loop, without its final normalisation).
 Quat quaternion_of(const Mat3& r) noexcept {
   const double tr = r(0, 0) + r(1, 1) + r(2, 2);
   double w, x, y, z;
@@ -218,9 +192,10 @@ Quat quaternion_of(const Mat3& r) noexcept {
     const double s = 2.0 * std::sqrt(1.0 + r(2, 2) - r(0, 0) - r(1, 1)), is = 1.0 / s;
     w = (r(1, 0) - r(0, 1)) * is, x = (r(0, 2) + r(2, 0)) * is, y = (r(1, 2) + r(2, 1)) * is, z = 0.25 * s;
   }
-  const double sign = w < 0.0 ? -1.0 : 1.0;
-  const double n = sign / std::sqrt(w * w + x * x + y * y + z * z);
-  return Quat(w * n, x * n, y * n, z * n);
+  // R is orthonormal to rounding (unit e3, e2 and their cross product), so the
+  // quaternion is unit to rounding as well: only the sign is fixed (w >= 0).
+  if (w < 0.0) return Quat(-w, -x, -y, -z);
+  return Quat(w, x, y, z);
 }
 
 }  // namespace
@@ -385,17 +360,12 @@ void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau
 void turn_check_state(const Segment& seg, double t, const DisturbanceEstimate& d,
                       CheckState* out) noexcept {
   t = std::clamp(t, 0.0, std::max(0.0, seg.duration()));
-  const TurnShape& s = seg.turn;
-  TurnPlane q;
-  turn_plane(s, t, false, &q);
-  Vec3 ev, ev_dot;
-  turn_heading(seg, q, &ev, &ev_dot);
+  Kinematics k;
+  turn_kinematics(seg, t, &k, false);
   const double tau = d.time_s + seg.t0_s + t;
-  const Vec3 a = q.ax * s.u + q.ay * s.w;
-  const Vec3 j = q.jx * s.u + q.jy * s.w;
-  const Vec3 f = a - gravity_enu() - d.drag_accel_at(tau);  // eq. (17)
+  const Vec3 f = k.a - gravity_enu() - d.drag_accel_at(tau);  // eq. (17)
   FlatAxes x;
-  flat_axes(f, j - d.drag_accel_rate_mps3, ev, ev_dot, &x);
+  flat_axes(f, k.j - d.drag_accel_rate_mps3, k.ev, k.ev_dot, &x);
   const Vec3 wc = d.air_angular_velocity_at(tau);  // eq. (11)
   const double ax = x.wx - x.e1.dot(wc), ay = x.wy - x.e2.dot(wc), az = x.wz - x.e3.dot(wc);
   out->thrust_mps2 = x.fn;
@@ -403,8 +373,7 @@ void turn_check_state(const Segment& seg, double t, const DisturbanceEstimate& d
   out->heading_conditioning = x.cn;
   out->rate_sq = x.wx * x.wx + x.wy * x.wy + x.wz * x.wz;
   out->air_rate_sq = ax * ax + ay * ay + az * az;
-  out->finite = std::isfinite(q.vx) && std::isfinite(q.vy) && std::isfinite(out->rate_sq) &&
-                std::isfinite(out->air_rate_sq);
+  out->finite = k.v.allFinite() && std::isfinite(out->rate_sq) && std::isfinite(out->air_rate_sq);
 }
 
 // Eqs. (17)-(22) with ERRATA 9: e3 = f/|f|, e2 = e3 x e_v / |e3 x e_v|, e1 = e2 x e3.
