@@ -287,12 +287,13 @@ double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits&
     *best_shape = s;
     return v_hi;
   }
-  // The footprint grows about as v^p: p = 2 for the first step (the circle), then the
-  // exponent measured by the last two designs (a secant step on log L(log v)); it is
-  // smaller than 2 because the bank-in takes about the same time at every speed. This
+  // The footprint grows about as v^p with p a little below 2 (the circle's exponent):
+  // the bank-in takes about the same time at every speed. The first step assumes
+  // p = 1.8 (1.81-1.86 measured on the benchmark's right-angle corners), later steps the
+  // exponent measured by the last two designs (a secant step on log L(log v)). This
   // reaches the accepted band [1 - 2e-3, 1] l_max in fewer designs than p = 2 throughout.
   double best = 0.0, v = std::min(v_hi, v_circle);
-  double p = 2.0, v_prev = 0.0, l_prev = 0.0;
+  double p = 1.8, v_prev = 0.0, l_prev = 0.0;
   for (int i = 0; i < 6; ++i) {
     if (!design_turn(delta, v, tl, &s)) break;
     const double L = s.corner_distance_m;
@@ -652,10 +653,7 @@ bool turn_state_ok(const CheckState& s, const Checks& c) noexcept {
          s.finite;
 }
 
-double turn_limit_use(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
-                      double t) noexcept {
-  CheckState s;
-  turn_check_state(seg, t, d, &s);
+double limit_use_of(const CheckState& s, const Checks& c) noexcept {
   if (!(s.heading_conditioning >= kMinConditioning) || !s.finite || !std::isfinite(s.thrust_mps2))
     return 2.0;
   double u = std::sqrt(std::max(s.rate_sq, s.air_rate_sq) / (c.rate * c.rate));
@@ -665,29 +663,36 @@ double turn_limit_use(const Segment& seg, const DisturbanceEstimate& d, const Ch
   return u;
 }
 
-// A turn at uniform points plus its bank switch times and knots, mirrored.
+// A turn at its bank switch times and uniform points (each with its mirror image in the
+// second half, from one evaluation of the first half), then a refinement around the
+// most used point (as verify_uniform).
 bool verify_turn(const Segment& seg, const DisturbanceEstimate& d, const Checks& c) noexcept {
   const TurnShape& s = seg.turn;
   const double T = seg.duration();
-  // The bank switch times (where the roll acceleration jumps), mirrored, then
-  // uniform points with a refinement around the most used one (as verify_uniform).
-  CheckState cs;
+  const TurnFrame fr = turn_frame(seg, d);
+  CheckState a, b;
+  // The bank switch times (where the roll acceleration jumps), mirrored.
   for (double t : {s.bank.t1, s.bank.t2, s.bank.t3, s.half_s}) {
-    for (double tt : {t, T - t}) {
-      turn_check_state(seg, tt, d, &cs);
-      if (!turn_state_ok(cs, c)) return false;
-    }
+    turn_check_pair(seg, fr, d, t, &a, &b);
+    if (!turn_state_ok(a, c) || !turn_state_ok(b, c)) return false;
   }
+  // Uniform points t_n = n T / 31, n = 0..31: t_n and its mirror T - t_n = t_{31 - n}.
   constexpr int kPoints = 32;
-  auto use = [&](double t) { return turn_limit_use(seg, d, c, t); };
   double worst = -1.0, worst_t = 0.0;
   const double step = T / (kPoints - 1);
-  for (int n = 0; n < kPoints; ++n) {
-    const double u = use(step * n);
-    if (u > 1.0) return false;
-    if (u > worst) worst = u, worst_t = step * n;
+  for (int n = 0; n < kPoints / 2; ++n) {
+    const double t = step * n;
+    turn_check_pair(seg, fr, d, t, &a, &b);
+    const double ua = limit_use_of(a, c), ub = limit_use_of(b, c);
+    if (ua > 1.0 || ub > 1.0) return false;
+    if (ua > worst) worst = ua, worst_t = t;
+    if (ub > worst) worst = ub, worst_t = T - t;
   }
   if (!(T > 0.0)) return true;
+  auto use = [&](double t) {
+    turn_check_state(seg, fr, d, t, &a);
+    return limit_use_of(a, c);
+  };
   return refine_peak(use, std::max(0.0, worst_t - step), std::min(T, worst_t + step), 12) <= 1.0;
 }
 

@@ -357,23 +357,94 @@ void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau
   out->heading_conditioning = x.cn;
 }
 
-void turn_check_state(const Segment& seg, double t, const DisturbanceEstimate& d,
-                      CheckState* out) noexcept {
-  t = std::clamp(t, 0.0, std::max(0.0, seg.duration()));
-  Kinematics k;
-  turn_kinematics(seg, t, &k, false);
-  const double tau = d.time_s + seg.t0_s + t;
-  const Vec3 f = k.a - gravity_enu() - d.drag_accel_at(tau);  // eq. (17)
+TurnFrame turn_frame(const Segment& seg, const DisturbanceEstimate& d) noexcept {
+  const TurnShape& s = seg.turn;
+  const Vec3 b = s.u.cross(s.w);
+  auto in_frame = [&](const Vec3& x) { return Vec3(s.u.dot(x), s.w.dot(x), b.dot(x)); };
+  TurnFrame f;
+  // q(t) = -g - s_v(tau), tau - d.time_s = seg.t0_s + t (eq. 17); omega_c likewise (eq. 11).
+  f.q0 = in_frame(-gravity_enu() - d.drag_accel_mps2 - seg.t0_s * d.drag_accel_rate_mps3);
+  f.q_rate = in_frame(-d.drag_accel_rate_mps3);
+  f.wc0 = in_frame(d.air_angular_velocity_radps + seg.t0_s * d.air_angular_velocity_rate_radps2);
+  f.wc_rate = in_frame(d.air_angular_velocity_rate_radps2);
+  f.up = in_frame(Vec3::UnitZ());
+  return f;
+}
+
+namespace {
+
+// The turn in its own frame at local time t from the first half's heading state
+// (th, cs) at the time that t maps to: velocity, acceleration, jerk and the heading
+// reference in the plane (mirrored about the bisector in the second half, where
+// velocity and jerk also reverse with time), then flatness (flat_axes) on frame
+// coordinates. Flatness only uses norms, dot and cross products, which a rotation of
+// the frame leaves unchanged; the tilt is e3 . z with z in frame coordinates.
+void turn_check_at(const Segment& seg, const TurnFrame& fr, const DisturbanceEstimate& d, double t,
+                   bool second, const double th[4], const double cs[2], CheckState* out) noexcept {
+  const TurnShape& s = seg.turn;
+  const double v = s.speed_mps, c = cs[0], sn = cs[1];
+  if (!(v > 1e-12)) {  // not a planned turn: the world-frame equations
+    Kinematics k;
+    turn_kinematics(seg, t, &k, false);
+    FlatState fs;
+    flatness_core(k, d, d.time_s + seg.t0_s + t, &fs);
+    out->thrust_mps2 = fs.thrust_mps2;
+    out->cos_tilt = fs.cos_tilt;
+    out->heading_conditioning = fs.heading_conditioning;
+    out->rate_sq = fs.body_rate_radps.squaredNorm();
+    out->air_rate_sq = fs.air_body_rate_radps.squaredNorm();
+    out->finite = k.v.allFinite() && std::isfinite(out->rate_sq) && std::isfinite(out->air_rate_sq);
+    return;
+  }
+  // Unit tangent and normal of the first half, acceleration and jerk in the plane.
+  double tx = c, ty = sn, nx = -sn, ny = c;
+  const double a_n = v * th[1], j_n = v * th[2], j_t = -v * th[1] * th[1];
+  if (second) {  // mirror m(q) = 2 (b . q) b - q; the tangent also reverses
+    const double bx = s.bisector_u, by = s.bisector_w;
+    const double dt = 2.0 * (bx * tx + by * ty), dn = 2.0 * (bx * nx + by * ny);
+    tx = -(dt * bx - tx), ty = -(dt * by - ty);
+    nx = dn * bx - nx, ny = dn * by - ny;
+  }
+  // The second half's jerk: -m(j_n n + j_t t) = -j_n m(n) + j_t (-m(t)).
+  const double sj = second ? -1.0 : 1.0;
+  const Vec3 q = fr.q0 + t * fr.q_rate;
+  const Vec3 f(a_n * nx + q.x(), a_n * ny + q.y(), q.z());  // eq. (17)
+  // f' = j - d/dt s_v (q_rate = -d/dt s_v in frame coordinates).
+  const Vec3 f_dot(sj * j_n * nx + j_t * tx + fr.q_rate.x(), sj * j_n * ny + j_t * ty + fr.q_rate.y(),
+                   fr.q_rate.z());
+  const Vec3 ev(tx, ty, 0.0), ev_dot(th[1] * nx, th[1] * ny, 0.0);
   FlatAxes x;
-  flat_axes(f, k.j - d.drag_accel_rate_mps3, k.ev, k.ev_dot, &x);
-  const Vec3 wc = d.air_angular_velocity_at(tau);  // eq. (11)
+  flat_axes(f, f_dot, ev, ev_dot, &x);
+  const Vec3 wc = fr.wc0 + t * fr.wc_rate;  // eq. (11)
   const double ax = x.wx - x.e1.dot(wc), ay = x.wy - x.e2.dot(wc), az = x.wz - x.e3.dot(wc);
   out->thrust_mps2 = x.fn;
-  out->cos_tilt = x.e3.z();
+  out->cos_tilt = x.e3.dot(fr.up);
   out->heading_conditioning = x.cn;
   out->rate_sq = x.wx * x.wx + x.wy * x.wy + x.wz * x.wz;
   out->air_rate_sq = ax * ax + ay * ay + az * az;
-  out->finite = k.v.allFinite() && std::isfinite(out->rate_sq) && std::isfinite(out->air_rate_sq);
+  out->finite = std::isfinite(out->rate_sq) && std::isfinite(out->air_rate_sq);
+}
+
+}  // namespace
+
+void turn_check_state(const Segment& seg, const TurnFrame& fr, const DisturbanceEstimate& d,
+                      double t, CheckState* out) noexcept {
+  t = std::clamp(t, 0.0, std::max(0.0, seg.duration()));
+  const TurnShape& s = seg.turn;
+  const bool second = t > s.half_s;
+  double th[4], cs[2];
+  turn_half(s, second ? std::max(0.0, 2.0 * s.half_s - t) : t, nullptr, nullptr, th, cs);
+  turn_check_at(seg, fr, d, t, second, th, cs, out);
+}
+
+void turn_check_pair(const Segment& seg, const TurnFrame& fr, const DisturbanceEstimate& d,
+                     double t, CheckState* first, CheckState* mirrored) noexcept {
+  const TurnShape& s = seg.turn;
+  t = std::clamp(t, 0.0, std::max(0.0, s.half_s));
+  double th[4], cs[2];
+  turn_half(s, t, nullptr, nullptr, th, cs);
+  turn_check_at(seg, fr, d, t, false, th, cs, first);
+  turn_check_at(seg, fr, d, std::max(0.0, seg.duration() - t), true, th, cs, mirrored);
 }
 
 // Eqs. (17)-(22) with ERRATA 9: e3 = f/|f|, e2 = e3 x e_v / |e3 x e_v|, e1 = e2 x e3.

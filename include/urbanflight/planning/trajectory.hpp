@@ -168,10 +168,21 @@ struct CheckState {
   double rate_sq = 0.0, air_rate_sq = 0.0;  // |omega|^2, |omega - R^T omega_c|^2 (eq. 11)
   bool finite = true;                       // velocity and rates finite
 };
+// A turn's frame (u, w, b = u x w) with the disturbance and the vertical in its
+// coordinates: q = -g - s_v (eq. 17) and omega_c (eq. 11) at the turn's start and their rates.
+struct TurnFrame {
+  Vec3 q0 = Vec3::Zero(), q_rate = Vec3::Zero(), wc0 = Vec3::Zero(), wc_rate = Vec3::Zero();
+  Vec3 up = Vec3::UnitZ();
+};
+TurnFrame turn_frame(const Segment& turn, const DisturbanceEstimate& d) noexcept;
 // A turn segment at local time t: the equations of segment_kinematics_no_position and
-// flatness_core without the intermediate structures (the planner's turn checks).
-void turn_check_state(const Segment& s, double t_local, const DisturbanceEstimate& d,
-                      CheckState* out) noexcept;
+// flatness_core, evaluated in the turn's frame (the planner's turn checks).
+void turn_check_state(const Segment& turn, const TurnFrame& frame, const DisturbanceEstimate& d,
+                      double t_local, CheckState* out) noexcept;
+// The states at t_local in [0, half_s] and at its mirror image duration() - t_local, from
+// one evaluation of the first half's heading.
+void turn_check_pair(const Segment& turn, const TurnFrame& frame, const DisturbanceEstimate& d,
+                     double t_local, CheckState* first, CheckState* mirrored) noexcept;
 // Attitude, rates and thrust by flatness (eqs. 17-22) at absolute time tau of
 // the disturbance clock.
 void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau,
