@@ -111,19 +111,22 @@ inline double atan_pos(double x) noexcept {  // x >= 0 or NaN
 inline double atan2(double y, double x) noexcept {
   constexpr double pi = 3.1415926535897931160e+00, pi_lo = 1.2246467991473531772e-16;
   constexpr double pi_o_2 = 1.5707963267948965580e+00;
-  if (!(x == x) || !(y == y)) return x + y;
   const bool yneg = std::signbit(y);
   const double ax = std::abs(x), ay = std::abs(y);
+  constexpr double kMax = 1.7976931348623157e308;
+  if (ax > 0.0 && ay > 0.0 && ax <= kMax && ay <= kMax) {  // finite, non-zero: the common case
+    double z = atan_pos(ay / ax);
+    if (!std::signbit(x)) return yneg ? -z : z;
+    z = pi - (z - pi_lo);
+    return yneg ? -z : z;
+  }
+  if (!(x == x) || !(y == y)) return x + y;
   if (ay == 0.0) {
     if (std::signbit(x)) return yneg ? -pi : pi;
     return y;  // +-0
   }
   if (ax == 0.0) return yneg ? -pi_o_2 : pi_o_2;
-  if (std::isinf(ax) || std::isinf(ay)) return std::atan2(y, x);  // rare: libm
-  double z = atan_pos(ay / ax);
-  if (!std::signbit(x)) return yneg ? -z : z;
-  z = pi - (z - pi_lo);
-  return yneg ? -z : z;
+  return std::atan2(y, x);  // an infinity (rare): libm
 }
 
 // acos after fdlibm's e_acos.c: rational approximation of asin on [0, 0.5] and the

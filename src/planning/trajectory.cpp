@@ -293,6 +293,7 @@ struct FlatAxes {
   Vec3 e1, e2, e3;
   double fn, cn;     // |f| (0 for a zero thrust vector), |e3 x e_v|
   double wx, wy, wz;  // body rate
+  bool parallel;      // e_v parallel to e3 (a fixed axis replaced it)
 };
 
 // Eqs. (17)-(22) with ERRATA 9: e3 = f/|f|, e2 = e3 x e_v / |e3 x e_v|, e1 = e2 x e3.
@@ -318,8 +319,8 @@ inline void flat_axes(const Vec3& f, const Vec3& f_dot, const Vec3& ev, const Ve
   }
   Vec3 c = e3.cross(ev);
   double cn = c.norm();
-  const bool parallel = cn < 1e-12;
-  if (parallel) {  // e_v parallel to e3: any horizontal-ish axis keeps the attitude finite
+  o->parallel = cn < 1e-12;
+  if (o->parallel) {  // e_v parallel to e3: any horizontal-ish axis keeps the attitude finite
     const Vec3 alt = std::abs(e3.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
     c = e3.cross(alt);
     cn = c.norm();
@@ -332,7 +333,7 @@ inline void flat_axes(const Vec3& f, const Vec3& f_dot, const Vec3& ev, const Ve
   o->cn = cn;
   o->wy = o->e1.dot(f_dot) * inv_fn;
   o->wx = 0.0, o->wz = 0.0;
-  if (!parallel) {
+  if (!o->parallel) {
     o->wx = -o->e2.dot(f_dot) * inv_fn;
     o->wz = (ev.dot(e3) * o->wx + o->e2.dot(ev_dot)) * inv_cn;
   }
@@ -380,10 +381,11 @@ namespace {
 // coordinates. Flatness only uses norms, dot and cross products, which a rotation of
 // the frame leaves unchanged; the tilt is e3 . z with z in frame coordinates.
 void turn_check_at(const Segment& seg, const TurnFrame& fr, const DisturbanceEstimate& d, double t,
-                   bool second, const double th[4], const double cs[2], CheckState* out) noexcept {
+                   bool second, const double th[4], const double cs[2], CheckState* out,
+                   bool world = false) noexcept {
   const TurnShape& s = seg.turn;
   const double v = s.speed_mps, c = cs[0], sn = cs[1];
-  if (!(v > 1e-12)) {  // not a planned turn: the world-frame equations
+  if (world || !(v > 1e-12)) {  // not a planned turn (or degenerate): the world-frame equations
     Kinematics k;
     turn_kinematics(seg, t, &k, false);
     FlatState fs;
@@ -415,6 +417,10 @@ void turn_check_at(const Segment& seg, const TurnFrame& fr, const DisturbanceEst
   const Vec3 ev(tx, ty, 0.0), ev_dot(th[1] * nx, th[1] * ny, 0.0);
   FlatAxes x;
   flat_axes(f, f_dot, ev, ev_dot, &x);
+  if (x.parallel) {  // the replacement axis is a world axis: the world-frame equations
+    turn_check_at(seg, fr, d, t, second, th, cs, out, true);
+    return;
+  }
   const Vec3 wc = fr.wc0 + t * fr.wc_rate;  // eq. (11)
   const double ax = x.wx - x.e1.dot(wc), ay = x.wy - x.e2.dot(wc), az = x.wz - x.e3.dot(wc);
   out->thrust_mps2 = x.fn;
@@ -451,19 +457,26 @@ void turn_check_pair(const Segment& seg, const TurnFrame& fr, const DisturbanceE
 // Body rates from the derivatives of the axes: omega = (e2'.e3, e3'.e1, e1'.e2).
 void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau,
               TrajectorySample* out) noexcept {
-  FlatState fs;
-  flatness_core(k, d, tau, &fs);
+  // flatness_core's equations, with the axes used directly (no FlatState).
+  const Vec3 f = k.a - gravity_enu() - d.drag_accel_at(tau);  // eq. (17)
+  FlatAxes x;
+  flat_axes(f, k.j - d.drag_accel_rate_mps3, k.ev, k.ev_dot, &x);
+  Mat3 r;
+  r.col(0) = x.e1;
+  r.col(1) = x.e2;
+  r.col(2) = x.e3;
+  const Vec3 wc = d.air_angular_velocity_at(tau);  // eq. (11)
   out->position_m = k.p;
   out->velocity_mps = k.v;
   out->acceleration_mps2 = k.a;
   out->jerk_mps3 = k.j;
-  out->body_rate_radps = fs.body_rate_radps;
-  out->air_body_rate_radps = fs.air_body_rate_radps;
-  out->attitude = quaternion_of(fs.world_R_body);
-  out->euler_rad = euler_of(fs.world_R_body);
-  out->thrust_mps2 = fs.thrust_mps2;
-  out->tilt_rad = fast::acos(std::clamp(fs.cos_tilt, -1.0, 1.0));
-  out->heading_conditioning = fs.heading_conditioning;
+  out->body_rate_radps = Vec3(x.wx, x.wy, x.wz);
+  out->air_body_rate_radps = Vec3(x.wx - x.e1.dot(wc), x.wy - x.e2.dot(wc), x.wz - x.e3.dot(wc));
+  out->attitude = quaternion_of(r);
+  out->euler_rad = euler_of(r);
+  out->thrust_mps2 = x.fn;
+  out->tilt_rad = fast::acos(std::clamp(x.e3.z(), -1.0, 1.0));
+  out->heading_conditioning = x.cn;
 }
 
 void Trajectory::clear() noexcept {
