@@ -120,11 +120,9 @@ struct TurnLimits {
 };
 
 void set_turn_trig(double delta, TurnLimits* tl) noexcept {
-  const double half = 0.5 * delta;
-  tl->tan_bank_cap = std::tan(tl->bank_cap);
-  tl->tan_half = std::tan(half);
-  tl->sin_half = std::sin(half);
-  tl->cos_half = std::cos(half);
+  tl->tan_bank_cap = fast::tan(tl->bank_cap);
+  fast::sincos(0.5 * delta, &tl->sin_half, &tl->cos_half);
+  tl->tan_half = tl->sin_half / tl->cos_half;
 }
 
 // Roll-rate peak for bank phi at speed v: the roll rate and the heading rate
@@ -356,9 +354,9 @@ bool scurve_profile(double d, double v0, double vf, double v_cap, double a, doub
   if (dist(v_lo) > d * (1.0 + 1e-12) + 1e-12) return false;
   double vc = v_hi;
   if (dist(v_hi) > d) {
-    // The root r of dist(vc) = d by safeguarded Newton; the bisection below then
-    // decides every midpoint clearly away from r (relative 1e-9, far above the
-    // rounding of dist) without evaluating dist, so its result is unchanged.
+    // The largest vc with dist(vc) <= d: the root r of dist(vc) = d by safeguarded Newton,
+    // started where both speed changes reach the acceleration limit (there
+    // dist = vc^2 / a + vc a / j + C is a quadratic, so Newton then needs a step or two).
     // The slope of (v_x + vc)/2 T(vc - v_x): T/2 + (v_x + vc)/2 T'.
     auto slope = [&](double vx, double vc_) {
       const double x = vc_ - vx;
@@ -366,7 +364,13 @@ bool scurve_profile(double d, double v0, double vf, double v_cap, double a, doub
       if (!(x > 0.0)) return kInf;
       return std::sqrt(x / j) + 0.5 * (vx + vc_) / std::sqrt(x * j);
     };
+    const double C = -(v0 * v0 + vf * vf) / (2.0 * a) + (v0 + vf) * a / (2.0 * j) - d;
+    const double disc = a * a / (j * j) - 4.0 * C / a;
     double nlo = v_lo, nhi = v_hi, x = v_hi;
+    if (disc >= 0.0) {
+      const double guess = 0.5 * a * (-a / j + std::sqrt(disc));
+      if (guess > v_lo && guess < v_hi) x = guess;
+    }
     for (int i = 0; i < 30; ++i) {
       const double F = dist(x) - d;
       if (F > 0.0)
@@ -378,18 +382,27 @@ bool scurve_profile(double d, double v0, double vf, double v_cap, double a, doub
       x -= step;
       if (!(x > nlo && x < nhi)) x = 0.5 * (nlo + nhi);
     }
-    const double r_lo = x * (1.0 - 1e-9), r_hi = x * (1.0 + 1e-9);
-    const bool fast = dist(r_lo) <= d && dist(r_hi) > d;
-    double lo = v_lo, hi = v_hi;
-    for (int i = 0; i < 60 && hi - lo > 1e-10 * hi; ++i) {
-      const double mid = 0.5 * (lo + hi);
-      const bool fits = fast && mid <= r_lo ? true : fast && mid >= r_hi ? false : dist(mid) <= d;
-      if (fits)
-        lo = mid;
-      else
-        hi = mid;
+    // Newton's end point or just below it (within 1e-9 relative, the bisection's
+    // tolerance below is 1e-10): the first that fits.
+    bool found = false;
+    for (double cand : {x, x * (1.0 - 1e-12), x * (1.0 - 1e-9)}) {
+      if (cand >= v_lo && cand <= v_hi && dist(cand) <= d) {
+        vc = cand;
+        found = true;
+        break;
+      }
     }
-    vc = lo;
+    if (!found) {  // Newton did not settle: bisection
+      double lo = v_lo, hi = v_hi;
+      for (int i = 0; i < 60 && hi - lo > 1e-10 * hi; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        if (dist(mid) <= d)
+          lo = mid;
+        else
+          hi = mid;
+      }
+      vc = lo;
+    }
   }
   p->count = 0;
   const VelocityChange up = velocity_change(v0, vc, a, j);
@@ -767,7 +780,7 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
     for (double k = 1.0; !found && k > 0.2; k *= 0.7) found = scurve_ok(k);
     if (found) {
       best_T = cand.profile.duration();
-      *out = cand;
+      out->profile = cand.profile;  // the only field a candidate changes (with t1_s, set below)
     }
   }
   // Candidate 2: the min-jerk quintic (eqs. 6-7) with the smallest feasible T.
@@ -829,7 +842,7 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
     }
     if (confirmed && hi < best_T) {
       best_T = hi;
-      *out = cand;
+      out->profile = cand.profile;  // the only field a candidate changes (with t1_s, set below)
     }
   }
   if (!std::isfinite(best_T))
@@ -1173,14 +1186,16 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
   const double vort0 = dist.air_angular_velocity_radps.norm();
   const double v_cap = limits_.max_speed_mps;
 
+  // Normal acceleration that keeps thrust and tilt admissible for any normal direction
+  // (the same for every corner; each corner scales the bank by its bank_scale).
+  const double qh = std::hypot(q0.x(), q0.y());
+  const double an_tilt = q0.z() * std::tan(limits_.max_tilt_rad * (1.0 - m)) - qh;
+  const double an_thrust = std::min(c.f_max - q0.norm(), q0.norm() - c.f_min);
+  const double an = std::max(0.0, 0.9 * std::min(an_tilt, an_thrust));
+  const double bank_cap = std::atan(an / kGravity);
   auto corner_limits = [&](const Node& nd) {
     TurnLimits tl;
-    // Normal acceleration that keeps thrust and tilt admissible for any normal direction.
-    const double qh = std::hypot(q0.x(), q0.y());
-    const double an_tilt = q0.z() * std::tan(limits_.max_tilt_rad * (1.0 - m)) - qh;
-    const double an_thrust = std::min(c.f_max - q0.norm(), q0.norm() - c.f_min);
-    const double an = std::max(0.0, 0.9 * std::min(an_tilt, an_thrust));
-    tl.bank_cap = std::atan(an / kGravity) * nd.bank_scale;
+    tl.bank_cap = bank_cap * nd.bank_scale;
     tl.rate_budget = 0.9 * c.rate - vort0 - dist.drag_accel_rate_mps3.norm() / c.f_min;
     tl.roll_accel = limits_.max_roll_accel_radps2 * (1.0 - m);
     tl.yaw_rate = limits_.max_yaw_rate_radps * (1.0 - m);
@@ -1327,7 +1342,11 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
       const bool turn_next = turn_at(k + 1);
       Vec3 exit = nodes_[k + 1].p;
       const double v_exit = turn_next ? speed_[k + 1] : 0.0;
-      TurnShape shape;
+      // The turn after this leg is built in the planner's scratch segment (no per-leg
+      // construction and copies of the large turn shape); only its turn fields and the
+      // ones set below are ever written, the rest keep their defaults.
+      Segment& ts = turn_seg_;
+      TurnShape& shape = ts.turn;
       if (turn_next) {
         const Node& nd = nodes_[k + 1];
         // The turn at the largest fitting speed was designed by max_turn_speed already.
@@ -1344,7 +1363,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
       }
       const double len = (exit - entry).norm();
       if (len > 1e-9) {
-        Segment seg;
+        Segment& seg = leg_seg_;  // scratch as turn_seg_: solve_straight sets the leg's fields
         seg.heading = lg.vertical ? HeadingMode::kYawProfile : HeadingMode::kLegDirection;
         seg.yaw0_rad = yaw_of(ev_leg);
         const Vec3 dir = (exit - entry) / len;
@@ -1398,10 +1417,8 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
         else prev_ev = ev_leg;
       } else {
         const Node& nd = nodes_[k + 1];
-        Segment ts;
         ts.kind = SegmentKind::kTurn;
         ts.heading = HeadingMode::kVelocity;
-        ts.turn = shape;
         ts.dir = lg.h;
         ts.start_m = exit;
         ts.end_m = nd.p + shape.corner_distance_m * legs_[k + 1].h;
