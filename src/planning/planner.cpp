@@ -205,23 +205,42 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
   s->turn_angle_rad = delta;
   s->bank_rad = phi;
   s->bank = b;
-  // Heading at the knots: theta = g/v int tan(phi) (eq. 16 with a_n = g tan phi).
+  // Heading at the knots: theta = g/v int tan(phi) (eq. 16 with a_n = g tan phi), its
+  // rate g tan(phi) / v and acceleration g phi' (1 + tan^2 phi) / v. The bank-in is
+  // point-symmetric, phi(t3 - t) = phi* - phi(t) with the same rate, and so are the
+  // knots and the Gauss-Legendre nodes: tan(phi) on the second half follows from the
+  // first half by tan(phi* - x) = (T* - T) / (1 + T* T), a division instead of a tan.
   const double dk = b.t3 / kTurnKnots;
-  double th[kTurnKnots + 1][3];
-  double integral = 0.0, x[3];
-  for (int k = 0; k <= kTurnKnots; ++k) {
-    if (k > 0) {
-      for (int i = 0; i < 4; ++i) {
-        b.eval((k - 1 + kGlX[i]) * dk, x);
-        integral += kGlW[i] * fast::tan(x[0]) * dk;
-      }
+  static_assert(kTurnKnots % 2 == 0, "the knots are mirrored about t3 / 2");
+  constexpr int kHalf = kTurnKnots / 2;
+  const double tan_star = fast::tan(phi);
+  auto mirror_tan = [tan_star](double tn) { return (tan_star - tn) / (1.0 + tan_star * tn); };
+  double tan_node[kTurnKnots][4], tan_knot[kTurnKnots + 1], rate_knot[kTurnKnots + 1], x[3];
+  for (int k = 0; k < kHalf; ++k) {
+    for (int i = 0; i < 4; ++i) {
+      b.eval((k + kGlX[i]) * dk, x);
+      tan_node[k][i] = fast::tan(x[0]);
+      tan_node[kTurnKnots - 1 - k][3 - i] = mirror_tan(tan_node[k][i]);  // kGlX symmetric
     }
+  }
+  for (int k = 0; k <= kHalf; ++k) {
     b.eval(k * dk, x);
-    double sn, c;
-    fast::sincos(x[0], &sn, &c);
+    tan_knot[k] = fast::tan(x[0]);
+    rate_knot[k] = x[1];
+    if (k < kHalf) {
+      tan_knot[kTurnKnots - k] = mirror_tan(tan_knot[k]);
+      rate_knot[kTurnKnots - k] = x[1];
+    }
+  }
+  double th[kTurnKnots + 1][3];
+  double integral = 0.0;
+  for (int k = 0; k <= kTurnKnots; ++k) {
+    if (k > 0)
+      for (int i = 0; i < 4; ++i) integral += kGlW[i] * tan_node[k - 1][i] * dk;
+    const double tn = tan_knot[k];
     th[k][0] = kGravity * integral / v;
-    th[k][1] = kGravity * (sn / c) / v;
-    th[k][2] = kGravity * x[1] / (c * c * v);
+    th[k][1] = kGravity * tn / v;
+    th[k][2] = kGravity * rate_knot[k] * (1.0 + tn * tn) / v;
   }
   // Without an arc the bank-in must end exactly on the bisector heading: scale
   // a_n by the quadrature's tiny residual so that theta(t3) = delta / 2.
