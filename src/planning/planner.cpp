@@ -503,6 +503,9 @@ double refine_peak(F&& use_at, double a, double b, int iterations) noexcept {
 // tilt or motion, so verify_straight would return false. kUnknown: sample.
 enum class Screen { kAccept, kReject, kUnknown };
 
+double segment_limit_use(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
+                         double t) noexcept;
+
 Screen screen_straight(const Segment& seg, const StraightCheck& c) noexcept {
   if (seg.heading != HeadingMode::kLegDirection || seg.profile.count == 0) return Screen::kUnknown;
   constexpr double kSlack = 1e-9;
@@ -591,6 +594,10 @@ Screen screen_straight(const Segment& seg, const StraightCheck& c) noexcept {
       const double lim = ck.rate * (1.0 - kSlack);
       if (!(omega <= lim && air <= lim)) accept = false;
     }
+    // The first sample point of verify_straight (the start of piece 0, where an S-curve
+    // too sharp for the rate limit fails first): once the bounds cannot accept, a failure
+    // there rejects as the sampled checks would (the same evaluation).
+    if (i == 0 && !accept && segment_limit_use(seg, d, ck, 0.0) > 1.0) return Screen::kReject;
     t_piece += D;
   }
   return accept ? Screen::kAccept : Screen::kUnknown;
