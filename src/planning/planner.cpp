@@ -710,8 +710,18 @@ bool verify_turn(const Segment& seg, const DisturbanceEstimate& d, const Checks&
   const double T = seg.duration();
   const TurnFrame fr = turn_frame(seg, d);
   CheckState a, b;
-  // The bank switch times (where the roll acceleration jumps), mirrored.
+  // The bank switch times (where the roll acceleration jumps), mirrored; a time equal to
+  // the previous one (no coast: t1 = t2; no arc: t3 = half_s) is the same point, and so
+  // is the bisector's mirror image.
+  double prev = -1.0;
   for (double t : {s.bank.t1, s.bank.t2, s.bank.t3, s.half_s}) {
+    if (t == prev) continue;
+    prev = t;
+    if (t == s.half_s) {
+      turn_check_state(seg, fr, d, t, &a);
+      if (!turn_state_ok(a, c)) return false;
+      continue;
+    }
     turn_check_pair(seg, fr, d, t, &a, &b);
     if (!turn_state_ok(a, c) || !turn_state_ok(b, c)) return false;
   }
