@@ -69,11 +69,11 @@ inline double tan(double x) noexcept {
 // 2 ulp of libm's correctly rounded atan2 (20 M random arguments), a third of its cost;
 // same results at +-0, +-pi, NaN; infinities go to libm.
 inline double atan_pos(double x) noexcept {  // x >= 0 or NaN
-  constexpr double atanhi[4] = {4.63647609000806093515e-01, 7.85398163397448278999e-01,
+  static constexpr double atanhi[4] = {4.63647609000806093515e-01, 7.85398163397448278999e-01,
                                 9.82793723247329054082e-01, 1.57079632679489655800e+00};
-  constexpr double atanlo[4] = {2.26987774529616870924e-17, 3.06161699786838301793e-17,
+  static constexpr double atanlo[4] = {2.26987774529616870924e-17, 3.06161699786838301793e-17,
                                 1.39033110312309984516e-17, 6.12323399573676603587e-17};
-  constexpr double aT[11] = {3.33333333333329318027e-01,  -1.99999999998764832476e-01,
+  static constexpr double aT[11] = {3.33333333333329318027e-01,  -1.99999999998764832476e-01,
                              1.42857142725034663711e-01,  -1.11111104054623557880e-01,
                              9.09088713343650656196e-02,  -7.69187620504482999495e-02,
                              6.66107313738753120669e-02,  -5.83357013379057348645e-02,
@@ -111,19 +111,22 @@ inline double atan_pos(double x) noexcept {  // x >= 0 or NaN
 inline double atan2(double y, double x) noexcept {
   constexpr double pi = 3.1415926535897931160e+00, pi_lo = 1.2246467991473531772e-16;
   constexpr double pi_o_2 = 1.5707963267948965580e+00;
-  if (!(x == x) || !(y == y)) return x + y;
   const bool yneg = std::signbit(y);
   const double ax = std::abs(x), ay = std::abs(y);
+  constexpr double kMax = 1.7976931348623157e308;
+  if (ax > 0.0 && ay > 0.0 && ax <= kMax && ay <= kMax) {  // finite, non-zero: the common case
+    double z = atan_pos(ay / ax);
+    if (!std::signbit(x)) return yneg ? -z : z;
+    z = pi - (z - pi_lo);
+    return yneg ? -z : z;
+  }
+  if (!(x == x) || !(y == y)) return x + y;
   if (ay == 0.0) {
     if (std::signbit(x)) return yneg ? -pi : pi;
     return y;  // +-0
   }
   if (ax == 0.0) return yneg ? -pi_o_2 : pi_o_2;
-  if (std::isinf(ax) || std::isinf(ay)) return std::atan2(y, x);  // rare: libm
-  double z = atan_pos(ay / ax);
-  if (!std::signbit(x)) return yneg ? -z : z;
-  z = pi - (z - pi_lo);
-  return yneg ? -z : z;
+  return std::atan2(y, x);  // an infinity (rare): libm
 }
 
 // acos after fdlibm's e_acos.c: rational approximation of asin on [0, 0.5] and the

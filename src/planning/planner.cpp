@@ -59,15 +59,6 @@ bool state_ok(const Kinematics& k, const FlatState& s, const Checks& c) noexcept
   return k.p.allFinite() && k.v.allFinite();
 }
 
-// Checks one point of a segment at local time t.
-bool point_ok(const Segment& seg, double t, const DisturbanceEstimate& d, const Checks& c) noexcept {
-  Kinematics k;
-  FlatState fs;
-  segment_kinematics_no_position(seg, t, &k);
-  flatness_core(k, d, d.time_s + seg.t0_s + t, &fs);
-  return state_ok(k, fs, c);
-}
-
 // Thrust vector admissible: |f| in [f_min, f_max] and within the tilt cone.
 bool thrust_ok(const Vec3& f, const Checks& c) noexcept {
   const double n = f.norm();
@@ -129,11 +120,9 @@ struct TurnLimits {
 };
 
 void set_turn_trig(double delta, TurnLimits* tl) noexcept {
-  const double half = 0.5 * delta;
-  tl->tan_bank_cap = std::tan(tl->bank_cap);
-  tl->tan_half = std::tan(half);
-  tl->sin_half = std::sin(half);
-  tl->cos_half = std::cos(half);
+  tl->tan_bank_cap = fast::tan(tl->bank_cap);
+  fast::sincos(0.5 * delta, &tl->sin_half, &tl->cos_half);
+  tl->tan_half = tl->sin_half / tl->cos_half;
 }
 
 // Roll-rate peak for bank phi at speed v: the roll rate and the heading rate
@@ -216,23 +205,42 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
   s->turn_angle_rad = delta;
   s->bank_rad = phi;
   s->bank = b;
-  // Heading at the knots: theta = g/v int tan(phi) (eq. 16 with a_n = g tan phi).
+  // Heading at the knots: theta = g/v int tan(phi) (eq. 16 with a_n = g tan phi), its
+  // rate g tan(phi) / v and acceleration g phi' (1 + tan^2 phi) / v. The bank-in is
+  // point-symmetric, phi(t3 - t) = phi* - phi(t) with the same rate, and so are the
+  // knots and the Gauss-Legendre nodes: tan(phi) on the second half follows from the
+  // first half by tan(phi* - x) = (T* - T) / (1 + T* T), a division instead of a tan.
   const double dk = b.t3 / kTurnKnots;
-  double th[kTurnKnots + 1][3];
-  double integral = 0.0, x[3];
-  for (int k = 0; k <= kTurnKnots; ++k) {
-    if (k > 0) {
-      for (int i = 0; i < 4; ++i) {
-        b.eval((k - 1 + kGlX[i]) * dk, x);
-        integral += kGlW[i] * fast::tan(x[0]) * dk;
-      }
+  static_assert(kTurnKnots % 2 == 0, "the knots are mirrored about t3 / 2");
+  constexpr int kHalf = kTurnKnots / 2;
+  const double tan_star = fast::tan(phi);
+  auto mirror_tan = [tan_star](double tn) { return (tan_star - tn) / (1.0 + tan_star * tn); };
+  double tan_node[kTurnKnots][4], tan_knot[kTurnKnots + 1], rate_knot[kTurnKnots + 1], x[3];
+  for (int k = 0; k < kHalf; ++k) {
+    for (int i = 0; i < 4; ++i) {
+      b.eval((k + kGlX[i]) * dk, x);
+      tan_node[k][i] = fast::tan(x[0]);
+      tan_node[kTurnKnots - 1 - k][3 - i] = mirror_tan(tan_node[k][i]);  // kGlX symmetric
     }
+  }
+  for (int k = 0; k <= kHalf; ++k) {
     b.eval(k * dk, x);
-    double sn, c;
-    fast::sincos(x[0], &sn, &c);
+    tan_knot[k] = fast::tan(x[0]);
+    rate_knot[k] = x[1];
+    if (k < kHalf) {
+      tan_knot[kTurnKnots - k] = mirror_tan(tan_knot[k]);
+      rate_knot[kTurnKnots - k] = x[1];
+    }
+  }
+  double th[kTurnKnots + 1][3];
+  double integral = 0.0;
+  for (int k = 0; k <= kTurnKnots; ++k) {
+    if (k > 0)
+      for (int i = 0; i < 4; ++i) integral += kGlW[i] * tan_node[k - 1][i] * dk;
+    const double tn = tan_knot[k];
     th[k][0] = kGravity * integral / v;
-    th[k][1] = kGravity * (sn / c) / v;
-    th[k][2] = kGravity * x[1] / (c * c * v);
+    th[k][1] = kGravity * tn / v;
+    th[k][2] = kGravity * rate_knot[k] * (1.0 + tn * tn) / v;
   }
   // Without an arc the bank-in must end exactly on the bisector heading: scale
   // a_n by the quadrature's tiny residual so that theta(t3) = delta / 2.
@@ -296,7 +304,13 @@ double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits&
     *best_shape = s;
     return v_hi;
   }
+  // The footprint grows about as v^p with p a little below 2 (the circle's exponent):
+  // the bank-in takes about the same time at every speed. The first step assumes
+  // p = 1.8 (1.81-1.86 measured on the benchmark's right-angle corners), later steps the
+  // exponent measured by the last two designs (a secant step on log L(log v)). This
+  // reaches the accepted band [1 - 2e-3, 1] l_max in fewer designs than p = 2 throughout.
   double best = 0.0, v = std::min(v_hi, v_circle);
+  double p = 1.8, v_prev = 0.0, l_prev = 0.0;
   for (int i = 0; i < 6; ++i) {
     if (!design_turn(delta, v, tl, &s)) break;
     const double L = s.corner_distance_m;
@@ -307,7 +321,12 @@ double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits&
       }
       if (L >= l_max * (1.0 - 2e-3)) return best;
     }
-    v = std::min(v_hi, v * std::sqrt(l_max / L) * (1.0 - 5e-4));
+    if (v_prev > 0.0 && v != v_prev && L != l_prev) {
+      const double measured = std::log(L / l_prev) / std::log(v / v_prev);
+      if (measured > 0.5 && measured < 3.0) p = measured;  // safeguard: keep the last good one
+    }
+    v_prev = v, l_prev = L;
+    v = std::min(v_hi, v * std::pow(l_max / L, 1.0 / p) * (1.0 - 5e-4));
   }
   double lo = best, hi = std::min(v_hi, 1.01 * v_circle);
   for (int i = 0; i < 12 && hi > lo * (1.0 + 2e-3); ++i) {
@@ -354,9 +373,9 @@ bool scurve_profile(double d, double v0, double vf, double v_cap, double a, doub
   if (dist(v_lo) > d * (1.0 + 1e-12) + 1e-12) return false;
   double vc = v_hi;
   if (dist(v_hi) > d) {
-    // The root r of dist(vc) = d by safeguarded Newton; the bisection below then
-    // decides every midpoint clearly away from r (relative 1e-9, far above the
-    // rounding of dist) without evaluating dist, so its result is unchanged.
+    // The largest vc with dist(vc) <= d: the root r of dist(vc) = d by safeguarded Newton,
+    // started where both speed changes reach the acceleration limit (there
+    // dist = vc^2 / a + vc a / j + C is a quadratic, so Newton then needs a step or two).
     // The slope of (v_x + vc)/2 T(vc - v_x): T/2 + (v_x + vc)/2 T'.
     auto slope = [&](double vx, double vc_) {
       const double x = vc_ - vx;
@@ -364,7 +383,13 @@ bool scurve_profile(double d, double v0, double vf, double v_cap, double a, doub
       if (!(x > 0.0)) return kInf;
       return std::sqrt(x / j) + 0.5 * (vx + vc_) / std::sqrt(x * j);
     };
+    const double C = -(v0 * v0 + vf * vf) / (2.0 * a) + (v0 + vf) * a / (2.0 * j) - d;
+    const double disc = a * a / (j * j) - 4.0 * C / a;
     double nlo = v_lo, nhi = v_hi, x = v_hi;
+    if (disc >= 0.0) {
+      const double guess = 0.5 * a * (-a / j + std::sqrt(disc));
+      if (guess > v_lo && guess < v_hi) x = guess;
+    }
     for (int i = 0; i < 30; ++i) {
       const double F = dist(x) - d;
       if (F > 0.0)
@@ -376,18 +401,27 @@ bool scurve_profile(double d, double v0, double vf, double v_cap, double a, doub
       x -= step;
       if (!(x > nlo && x < nhi)) x = 0.5 * (nlo + nhi);
     }
-    const double r_lo = x * (1.0 - 1e-9), r_hi = x * (1.0 + 1e-9);
-    const bool fast = dist(r_lo) <= d && dist(r_hi) > d;
-    double lo = v_lo, hi = v_hi;
-    for (int i = 0; i < 60 && hi - lo > 1e-10 * hi; ++i) {
-      const double mid = 0.5 * (lo + hi);
-      const bool fits = fast && mid <= r_lo ? true : fast && mid >= r_hi ? false : dist(mid) <= d;
-      if (fits)
-        lo = mid;
-      else
-        hi = mid;
+    // Newton's end point or just below it (within 1e-9 relative, the bisection's
+    // tolerance below is 1e-10): the first that fits.
+    bool found = false;
+    for (double cand : {x, x * (1.0 - 1e-12), x * (1.0 - 1e-9)}) {
+      if (cand >= v_lo && cand <= v_hi && dist(cand) <= d) {
+        vc = cand;
+        found = true;
+        break;
+      }
     }
-    vc = lo;
+    if (!found) {  // Newton did not settle: bisection
+      double lo = v_lo, hi = v_hi;
+      for (int i = 0; i < 60 && hi - lo > 1e-10 * hi; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        if (dist(mid) <= d)
+          lo = mid;
+        else
+          hi = mid;
+      }
+      vc = lo;
+    }
   }
   p->count = 0;
   const VelocityChange up = velocity_change(v0, vc, a, j);
@@ -468,6 +502,9 @@ double refine_peak(F&& use_at, double a, double b, int iterations) noexcept {
 // return true. kReject: a piece end (always a sample point) clearly fails thrust,
 // tilt or motion, so verify_straight would return false. kUnknown: sample.
 enum class Screen { kAccept, kReject, kUnknown };
+
+double segment_limit_use(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
+                         double t) noexcept;
 
 Screen screen_straight(const Segment& seg, const StraightCheck& c) noexcept {
   if (seg.heading != HeadingMode::kLegDirection || seg.profile.count == 0) return Screen::kUnknown;
@@ -557,6 +594,10 @@ Screen screen_straight(const Segment& seg, const StraightCheck& c) noexcept {
       const double lim = ck.rate * (1.0 - kSlack);
       if (!(omega <= lim && air <= lim)) accept = false;
     }
+    // The first sample point of verify_straight (the start of piece 0, where an S-curve
+    // too sharp for the rate limit fails first): once the bounds cannot accept, a failure
+    // there rejects as the sampled checks would (the same evaluation).
+    if (i == 0 && !accept && segment_limit_use(seg, d, ck, 0.0) > 1.0) return Screen::kReject;
     t_piece += D;
   }
   return accept ? Screen::kAccept : Screen::kUnknown;
@@ -642,15 +683,66 @@ bool verify_uniform(const Segment& seg, const DisturbanceEstimate& d, const Chec
   return refine_peak(use, std::max(0.0, worst_t - step), std::min(T, worst_t + step), 12) <= 1.0;
 }
 
-// A turn at uniform points plus its bank switch times and knots, mirrored.
+// The checks of state_ok and limit_use on a turn's CheckState (turn_check_state: the
+// same equations without the intermediate structures).
+bool turn_state_ok(const CheckState& s, const Checks& c) noexcept {
+  const double r2 = c.rate * c.rate;
+  return s.thrust_mps2 >= c.f_min && s.thrust_mps2 <= c.f_max && s.cos_tilt >= c.cos_tilt &&
+         s.rate_sq <= r2 && s.air_rate_sq <= r2 && s.heading_conditioning >= kMinConditioning &&
+         s.finite;
+}
+
+double limit_use_of(const CheckState& s, const Checks& c) noexcept {
+  if (!(s.heading_conditioning >= kMinConditioning) || !s.finite || !std::isfinite(s.thrust_mps2))
+    return 2.0;
+  double u = std::sqrt(std::max(s.rate_sq, s.air_rate_sq) / (c.rate * c.rate));
+  u = std::max(u, s.thrust_mps2 / c.f_max);
+  u = std::max(u, c.f_min / std::max(s.thrust_mps2, 1e-12));
+  u = std::max(u, (1.0 - s.cos_tilt) / (1.0 - c.cos_tilt));
+  return u;
+}
+
+// A turn at its bank switch times and uniform points (each with its mirror image in the
+// second half, from one evaluation of the first half), then a refinement around the
+// most used point (as verify_uniform).
 bool verify_turn(const Segment& seg, const DisturbanceEstimate& d, const Checks& c) noexcept {
   const TurnShape& s = seg.turn;
   const double T = seg.duration();
-  // The bank switch times (where the roll acceleration jumps), mirrored, then
-  // uniform points with a refinement around the most used one.
-  for (double t : {s.bank.t1, s.bank.t2, s.bank.t3, s.half_s})
-    if (!point_ok(seg, t, d, c) || !point_ok(seg, T - t, d, c)) return false;
-  return verify_uniform(seg, d, c, 32);
+  const TurnFrame fr = turn_frame(seg, d);
+  CheckState a, b;
+  // The bank switch times (where the roll acceleration jumps), mirrored; a time equal to
+  // the previous one (no coast: t1 = t2; no arc: t3 = half_s) is the same point, and so
+  // is the bisector's mirror image.
+  double prev = -1.0;
+  for (double t : {s.bank.t1, s.bank.t2, s.bank.t3, s.half_s}) {
+    if (t == prev) continue;
+    prev = t;
+    if (t == s.half_s) {
+      turn_check_state(seg, fr, d, t, &a);
+      if (!turn_state_ok(a, c)) return false;
+      continue;
+    }
+    turn_check_pair(seg, fr, d, t, &a, &b);
+    if (!turn_state_ok(a, c) || !turn_state_ok(b, c)) return false;
+  }
+  // Uniform points t_n = n T / 31, n = 0..31: t_n and its mirror T - t_n = t_{31 - n}.
+  constexpr int kPoints = 32;
+  double worst = -1.0, worst_t = 0.0;
+  const double step = T / (kPoints - 1);
+  for (int n = 0; n < kPoints / 2; ++n) {
+    const double t = step * n;
+    turn_check_pair(seg, fr, d, t, &a, &b);
+    const double ua = limit_use_of(a, c), ub = limit_use_of(b, c);
+    if (ua > 1.0 || ub > 1.0) return false;
+    if (ua > worst) worst = ua, worst_t = t;
+    if (ub > worst) worst = ub, worst_t = T - t;
+  }
+  if (!(T > 0.0)) return true;
+  auto use = [&](double t) {
+    turn_check_state(seg, fr, d, t, &a);
+    return limit_use_of(a, c);
+  };
+  return refine_peak(use, std::max(0.0, worst_t - step), std::min(T, worst_t + step), 12) <= 1.0;
 }
 
 }  // namespace
@@ -724,7 +816,7 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
     for (double k = 1.0; !found && k > 0.2; k *= 0.7) found = scurve_ok(k);
     if (found) {
       best_T = cand.profile.duration();
-      *out = cand;
+      out->profile = cand.profile;  // the only field a candidate changes (with t1_s, set below)
     }
   }
   // Candidate 2: the min-jerk quintic (eqs. 6-7) with the smallest feasible T.
@@ -786,7 +878,7 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
     }
     if (confirmed && hi < best_T) {
       best_T = hi;
-      *out = cand;
+      out->profile = cand.profile;  // the only field a candidate changes (with t1_s, set below)
     }
   }
   if (!std::isfinite(best_T))
@@ -1130,14 +1222,16 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
   const double vort0 = dist.air_angular_velocity_radps.norm();
   const double v_cap = limits_.max_speed_mps;
 
+  // Normal acceleration that keeps thrust and tilt admissible for any normal direction
+  // (the same for every corner; each corner scales the bank by its bank_scale).
+  const double qh = std::hypot(q0.x(), q0.y());
+  const double an_tilt = q0.z() * std::tan(limits_.max_tilt_rad * (1.0 - m)) - qh;
+  const double an_thrust = std::min(c.f_max - q0.norm(), q0.norm() - c.f_min);
+  const double an = std::max(0.0, 0.9 * std::min(an_tilt, an_thrust));
+  const double bank_cap = std::atan(an / kGravity);
   auto corner_limits = [&](const Node& nd) {
     TurnLimits tl;
-    // Normal acceleration that keeps thrust and tilt admissible for any normal direction.
-    const double qh = std::hypot(q0.x(), q0.y());
-    const double an_tilt = q0.z() * std::tan(limits_.max_tilt_rad * (1.0 - m)) - qh;
-    const double an_thrust = std::min(c.f_max - q0.norm(), q0.norm() - c.f_min);
-    const double an = std::max(0.0, 0.9 * std::min(an_tilt, an_thrust));
-    tl.bank_cap = std::atan(an / kGravity) * nd.bank_scale;
+    tl.bank_cap = bank_cap * nd.bank_scale;
     tl.rate_budget = 0.9 * c.rate - vort0 - dist.drag_accel_rate_mps3.norm() / c.f_min;
     tl.roll_accel = limits_.max_roll_accel_radps2 * (1.0 - m);
     tl.yaw_rate = limits_.max_yaw_rate_radps * (1.0 - m);
@@ -1188,7 +1282,20 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
       nd.stop = true;
       continue;
     }
-    nd.v_turn_max = max_turn_speed(nd.turn_angle, l_max, v_cap * (1.0 - m), tl, &nd.shape);
+    // Street grids repeat corners: a previous corner with the same turn angle, room and
+    // bank scale (hence the same turn limits) has the same fastest fitting turn.
+    int same = -1;
+    for (int j = 1; j < k && same < 0; ++j) {
+      const Node& o = nodes_[j];
+      if (!o.stop && o.turn_angle == nd.turn_angle && o.l_max == l_max && o.bank_scale == nd.bank_scale)
+        same = j;
+    }
+    if (same > 0) {
+      nd.v_turn_max = nodes_[same].v_turn_max;
+      nd.shape = nodes_[same].shape;
+    } else {
+      nd.v_turn_max = max_turn_speed(nd.turn_angle, l_max, v_cap * (1.0 - m), tl, &nd.shape);
+    }
     if (nd.v_turn_max < 0.1) nd.stop = true;
   }
 
@@ -1271,7 +1378,11 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
       const bool turn_next = turn_at(k + 1);
       Vec3 exit = nodes_[k + 1].p;
       const double v_exit = turn_next ? speed_[k + 1] : 0.0;
-      TurnShape shape;
+      // The turn after this leg is built in the planner's scratch segment (no per-leg
+      // construction and copies of the large turn shape); only its turn fields and the
+      // ones set below are ever written, the rest keep their defaults.
+      Segment& ts = turn_seg_;
+      TurnShape& shape = ts.turn;
       if (turn_next) {
         const Node& nd = nodes_[k + 1];
         // The turn at the largest fitting speed was designed by max_turn_speed already.
@@ -1288,7 +1399,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
       }
       const double len = (exit - entry).norm();
       if (len > 1e-9) {
-        Segment seg;
+        Segment& seg = leg_seg_;  // scratch as turn_seg_: solve_straight sets the leg's fields
         seg.heading = lg.vertical ? HeadingMode::kYawProfile : HeadingMode::kLegDirection;
         seg.yaw0_rad = yaw_of(ev_leg);
         const Vec3 dir = (exit - entry) / len;
@@ -1342,10 +1453,8 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
         else prev_ev = ev_leg;
       } else {
         const Node& nd = nodes_[k + 1];
-        Segment ts;
         ts.kind = SegmentKind::kTurn;
         ts.heading = HeadingMode::kVelocity;
-        ts.turn = shape;
         ts.dir = lg.h;
         ts.start_m = exit;
         ts.end_m = nd.p + shape.corner_distance_m * legs_[k + 1].h;

@@ -112,44 +112,45 @@ void finalize_turn_positions(TurnShape* s) noexcept {
 namespace {
 
 // Turn kinematics from the first half, mirrored about the bisector through the
-// corner C = (L, 0) in the second half (m(q) = 2 (b . q) b - q; velocity and jerk
-// also reverse with time). Scalar in-plane arithmetic, one sincos of the heading.
+// corner C = (L, 0) in the second half. The mirror m(q) = 2 (b . q) b - q is linear, so
+// the second half maps the first half's in-plane coordinates with the world images of
+// the mirrored axes, m(e_u) and m(e_w), about C (velocity and jerk also reverse with
+// time). One sincos of the heading; e_v = v / |v| at the constant speed v, and its
+// rate (a - e_v (e_v . a)) / v = a / v (the acceleration is normal to the velocity).
 void turn_kinematics(const Segment& seg, double t, Kinematics* k, bool with_position) noexcept {
   const TurnShape& s = seg.turn;
-  const double total = 2.0 * s.half_s;
   const bool second = t > s.half_s;
   double x = 0.0, y = 0.0, th[4], cs[2];
-  turn_half(s, second ? std::max(0.0, total - t) : t, with_position ? &x : nullptr, &y, th, cs);
-  const double v = s.speed_mps;
-  const double c = cs[0], sn = cs[1];
-  double px = x, py = y;
-  double vx = v * c, vy = v * sn;
-  double ax = -v * th[1] * sn, ay = v * th[1] * c;
-  const double w2 = v * th[1] * th[1];
-  double jx = -v * th[2] * sn - w2 * c, jy = v * th[2] * c - w2 * sn;
+  turn_half(s, second ? std::max(0.0, 2.0 * s.half_s - t) : t, with_position ? &x : nullptr, &y, th,
+            cs);
+  Vec3 bu = s.u, bw = s.w;
   if (second) {
-    const double bx = s.bisector_u, by = s.bisector_w;
-    auto mirror = [bx, by](double* qx, double* qy) {
-      const double d = 2.0 * (bx * *qx + by * *qy);
-      *qx = d * bx - *qx;
-      *qy = d * by - *qy;
-    };
-    px -= s.corner_distance_m;
-    mirror(&px, &py);
-    px += s.corner_distance_m;
-    mirror(&vx, &vy);
-    vx = -vx, vy = -vy;
-    mirror(&ax, &ay);
-    mirror(&jx, &jy);
-    jx = -jx, jy = -jy;
+    const Vec3 b = s.bisector_u * s.u + s.bisector_w * s.w;
+    bu = (2.0 * s.bisector_u) * b - s.u;
+    bw = (2.0 * s.bisector_w) * b - s.w;
   }
-  if (with_position)
-    k->p = seg.start_m + px * s.u + py * s.w;
-  else
+  const double v = s.speed_mps, c = cs[0], sn = cs[1];
+  const double rev = second ? -1.0 : 1.0;
+  const Vec3 tangent = c * bu + sn * bw;  // velocity direction of the first half
+  const Vec3 normal = c * bw - sn * bu;
+  if (with_position) {
+    if (second)
+      k->p = seg.start_m + s.corner_distance_m * s.u + (x - s.corner_distance_m) * bu + y * bw;
+    else
+      k->p = seg.start_m + x * bu + y * bw;
+  } else {
     k->p = seg.start_m;
-  k->v = vx * s.u + vy * s.w;
-  k->a = ax * s.u + ay * s.w;
-  k->j = jx * s.u + jy * s.w;
+  }
+  k->v = (rev * v) * tangent;
+  k->a = (v * th[1]) * normal;
+  k->j = (rev * v * th[2]) * normal - (rev * v * th[1] * th[1]) * tangent;
+  if (v > 1e-12) {
+    k->ev = rev * tangent;
+    k->ev_dot = th[1] * normal;
+  } else {
+    k->ev = seg.dir;
+    k->ev_dot.setZero();
+  }
 }
 
 void yaw_profile_heading(const Segment& s, double t, Vec3* ev, Vec3* ev_dot) noexcept {
@@ -174,7 +175,7 @@ Vec3 euler_of(const Mat3& r) noexcept {
 }
 
 // Shepperd's method on an orthonormal matrix, w >= 0 (as quaternion_from_rotation,
-// inlined for the sampling loop).
+// inlined for the sampling loop, without its final normalisation).
 Quat quaternion_of(const Mat3& r) noexcept {
   const double tr = r(0, 0) + r(1, 1) + r(2, 2);
   double w, x, y, z;
@@ -191,9 +192,10 @@ Quat quaternion_of(const Mat3& r) noexcept {
     const double s = 2.0 * std::sqrt(1.0 + r(2, 2) - r(0, 0) - r(1, 1)), is = 1.0 / s;
     w = (r(1, 0) - r(0, 1)) * is, x = (r(0, 2) + r(2, 0)) * is, y = (r(1, 2) + r(2, 1)) * is, z = 0.25 * s;
   }
-  const double sign = w < 0.0 ? -1.0 : 1.0;
-  const double n = sign / std::sqrt(w * w + x * x + y * y + z * z);
-  return Quat(w * n, x * n, y * n, z * n);
+  // R is orthonormal to rounding (unit e3, e2 and their cross product), so the
+  // quaternion is unit to rounding as well: only the sign is fixed (w >= 0).
+  if (w < 0.0) return Quat(-w, -x, -y, -z);
+  return Quat(w, x, y, z);
 }
 
 }  // namespace
@@ -231,6 +233,8 @@ void kinematics_impl(const Segment& s, double t, Kinematics* k, bool with_positi
       break;
     }
   }
+  // A turn sets its velocity heading itself (turn_kinematics).
+  if (s.kind == SegmentKind::kTurn && s.heading == HeadingMode::kVelocity) return;
   switch (s.heading) {
     case HeadingMode::kLegDirection:
       k->ev = s.dir;
@@ -283,63 +287,196 @@ void segment_kinematics_no_position(const Segment& s, double t, Kinematics* k) n
   kinematics_impl(s, t, k, false);
 }
 
+namespace {
+
+struct FlatAxes {
+  Vec3 e1, e2, e3;
+  double fn, cn;     // |f| (0 for a zero thrust vector), |e3 x e_v|
+  double wx, wy, wz;  // body rate
+  bool parallel;      // e_v parallel to e3 (a fixed axis replaced it)
+};
+
 // Eqs. (17)-(22) with ERRATA 9: e3 = f/|f|, e2 = e3 x e_v / |e3 x e_v|, e1 = e2 x e3.
-// Body rates from the derivatives of the axes: omega = (e2'.e3, e3'.e1, e1'.e2).
-void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau,
-                   FlatState* out) noexcept {
-  const Vec3 f = k.a - gravity_enu() - d.drag_accel_at(tau);  // eq. (17)
-  const Vec3 f_dot = k.j - d.drag_accel_rate_mps3;
+// Body rates from the derivatives of the axes, omega = (e2'.e3, e3'.e1, e1'.e2)
+// (ERRATA 1: the full rate), without forming the derivatives of the axes:
+//  - e3' = (f' - e3 (e3 . f')) / |f|, so omega_x = e2'.e3 = -e2.e3' = -e2.f' / |f| and
+//    omega_y = e3'.e1 = e1.f' / |f|;
+//  - e2 . e_v = 0 with e_v = cn e1 + (e_v.e3) e3 (cn = |e3 x e_v|, e_v a unit vector) gives
+//    e2'.e_v = -cn omega_z + (e_v.e3) omega_x = -e2.e_v', so
+//    omega_z = ((e_v.e3) omega_x + e2.e_v') / cn.
+// Degenerate cases: a zero thrust vector maps to e3 = z with e3' = 0, an e_v parallel
+// to e3 to a fixed axis with e2' = 0 (omega_x = omega_z = 0).
+inline void flat_axes(const Vec3& f, const Vec3& f_dot, const Vec3& ev, const Vec3& ev_dot,
+                      FlatAxes* o) noexcept {
   double fn = f.norm();  // eq. (18)
-  Vec3 e3 = Vec3::UnitZ(), e3_dot = Vec3::Zero();
-  if (fn > 1e-9) {  // one division per normalisation (multiplies by the reciprocal)
-    const double inv = 1.0 / fn;
-    e3 = f * inv;  // eq. (19)
-    e3_dot = (f_dot - e3 * e3.dot(f_dot)) * inv;
+  Vec3 e3 = Vec3::UnitZ();
+  double inv_fn = 0.0;  // e3' = 0 for a zero thrust vector
+  if (fn > 1e-9) {      // one division per normalisation (multiplies by the reciprocal)
+    inv_fn = 1.0 / fn;
+    e3 = f * inv_fn;  // eq. (19)
   } else {
     fn = 0.0;
   }
-  Vec3 c = e3.cross(k.ev);
+  Vec3 c = e3.cross(ev);
   double cn = c.norm();
-  Vec3 c_dot = e3_dot.cross(k.ev) + e3.cross(k.ev_dot);
-  if (cn < 1e-12) {  // e_v parallel to e3: any horizontal-ish axis keeps the attitude finite
+  o->parallel = cn < 1e-12;
+  if (o->parallel) {  // e_v parallel to e3: any horizontal-ish axis keeps the attitude finite
     const Vec3 alt = std::abs(e3.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
     c = e3.cross(alt);
     cn = c.norm();
-    c_dot.setZero();
   }
   const double inv_cn = 1.0 / cn;
-  const Vec3 e2 = c * inv_cn;  // eq. (21), ERRATA 9
-  const Vec3 e2_dot = (c_dot - e2 * e2.dot(c_dot)) * inv_cn;
-  const Vec3 e1 = e2.cross(e3);  // eq. (22)
-  const Vec3 e1_dot = e2_dot.cross(e3) + e2.cross(e3_dot);
-  out->world_R_body.col(0) = e1;
-  out->world_R_body.col(1) = e2;
-  out->world_R_body.col(2) = e3;
-  out->body_rate_radps = Vec3(e2_dot.dot(e3), e3_dot.dot(e1), e1_dot.dot(e2));
-  out->air_body_rate_radps =
-      out->body_rate_radps - out->world_R_body.transpose() * d.air_angular_velocity_at(tau);
-  out->thrust_mps2 = fn;
-  out->cos_tilt = e3.z();
-  out->heading_conditioning = cn;
+  o->e3 = e3;
+  o->e2 = c * inv_cn;           // eq. (21), ERRATA 9
+  o->e1 = o->e2.cross(e3);      // eq. (22)
+  o->fn = fn;
+  o->cn = cn;
+  o->wy = o->e1.dot(f_dot) * inv_fn;
+  o->wx = 0.0, o->wz = 0.0;
+  if (!o->parallel) {
+    o->wx = -o->e2.dot(f_dot) * inv_fn;
+    o->wz = (ev.dot(e3) * o->wx + o->e2.dot(ev_dot)) * inv_cn;
+  }
+}
+
+}  // namespace
+
+void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau,
+                   FlatState* out) noexcept {
+  const Vec3 f = k.a - gravity_enu() - d.drag_accel_at(tau);  // eq. (17)
+  FlatAxes x;
+  flat_axes(f, k.j - d.drag_accel_rate_mps3, k.ev, k.ev_dot, &x);
+  out->world_R_body.col(0) = x.e1;
+  out->world_R_body.col(1) = x.e2;
+  out->world_R_body.col(2) = x.e3;
+  out->body_rate_radps = Vec3(x.wx, x.wy, x.wz);
+  // eq. (11): omega_a = omega - R^T omega_c
+  const Vec3 wc = d.air_angular_velocity_at(tau);
+  out->air_body_rate_radps = Vec3(x.wx - x.e1.dot(wc), x.wy - x.e2.dot(wc), x.wz - x.e3.dot(wc));
+  out->thrust_mps2 = x.fn;
+  out->cos_tilt = x.e3.z();
+  out->heading_conditioning = x.cn;
+}
+
+TurnFrame turn_frame(const Segment& seg, const DisturbanceEstimate& d) noexcept {
+  const TurnShape& s = seg.turn;
+  const Vec3 b = s.u.cross(s.w);
+  auto in_frame = [&](const Vec3& x) { return Vec3(s.u.dot(x), s.w.dot(x), b.dot(x)); };
+  TurnFrame f;
+  // q(t) = -g - s_v(tau), tau - d.time_s = seg.t0_s + t (eq. 17); omega_c likewise (eq. 11).
+  f.q0 = in_frame(-gravity_enu() - d.drag_accel_mps2 - seg.t0_s * d.drag_accel_rate_mps3);
+  f.q_rate = in_frame(-d.drag_accel_rate_mps3);
+  f.wc0 = in_frame(d.air_angular_velocity_radps + seg.t0_s * d.air_angular_velocity_rate_radps2);
+  f.wc_rate = in_frame(d.air_angular_velocity_rate_radps2);
+  f.up = in_frame(Vec3::UnitZ());
+  return f;
+}
+
+namespace {
+
+// The turn in its own frame at local time t from the first half's heading state
+// (th, cs) at the time that t maps to: velocity, acceleration, jerk and the heading
+// reference in the plane (mirrored about the bisector in the second half, where
+// velocity and jerk also reverse with time), then flatness (flat_axes) on frame
+// coordinates. Flatness only uses norms, dot and cross products, which a rotation of
+// the frame leaves unchanged; the tilt is e3 . z with z in frame coordinates.
+void turn_check_at(const Segment& seg, const TurnFrame& fr, const DisturbanceEstimate& d, double t,
+                   bool second, const double th[4], const double cs[2], CheckState* out,
+                   bool world = false) noexcept {
+  const TurnShape& s = seg.turn;
+  const double v = s.speed_mps, c = cs[0], sn = cs[1];
+  if (world || !(v > 1e-12)) {  // not a planned turn (or degenerate): the world-frame equations
+    Kinematics k;
+    turn_kinematics(seg, t, &k, false);
+    FlatState fs;
+    flatness_core(k, d, d.time_s + seg.t0_s + t, &fs);
+    out->thrust_mps2 = fs.thrust_mps2;
+    out->cos_tilt = fs.cos_tilt;
+    out->heading_conditioning = fs.heading_conditioning;
+    out->rate_sq = fs.body_rate_radps.squaredNorm();
+    out->air_rate_sq = fs.air_body_rate_radps.squaredNorm();
+    out->finite = k.v.allFinite() && std::isfinite(out->rate_sq) && std::isfinite(out->air_rate_sq);
+    return;
+  }
+  // Unit tangent and normal of the first half, acceleration and jerk in the plane.
+  double tx = c, ty = sn, nx = -sn, ny = c;
+  const double a_n = v * th[1], j_n = v * th[2], j_t = -v * th[1] * th[1];
+  if (second) {  // mirror m(q) = 2 (b . q) b - q; the tangent also reverses
+    const double bx = s.bisector_u, by = s.bisector_w;
+    const double dt = 2.0 * (bx * tx + by * ty), dn = 2.0 * (bx * nx + by * ny);
+    tx = -(dt * bx - tx), ty = -(dt * by - ty);
+    nx = dn * bx - nx, ny = dn * by - ny;
+  }
+  // The second half's jerk: -m(j_n n + j_t t) = -j_n m(n) + j_t (-m(t)).
+  const double sj = second ? -1.0 : 1.0;
+  const Vec3 q = fr.q0 + t * fr.q_rate;
+  const Vec3 f(a_n * nx + q.x(), a_n * ny + q.y(), q.z());  // eq. (17)
+  // f' = j - d/dt s_v (q_rate = -d/dt s_v in frame coordinates).
+  const Vec3 f_dot(sj * j_n * nx + j_t * tx + fr.q_rate.x(), sj * j_n * ny + j_t * ty + fr.q_rate.y(),
+                   fr.q_rate.z());
+  const Vec3 ev(tx, ty, 0.0), ev_dot(th[1] * nx, th[1] * ny, 0.0);
+  FlatAxes x;
+  flat_axes(f, f_dot, ev, ev_dot, &x);
+  if (x.parallel) {  // the replacement axis is a world axis: the world-frame equations
+    turn_check_at(seg, fr, d, t, second, th, cs, out, true);
+    return;
+  }
+  const Vec3 wc = fr.wc0 + t * fr.wc_rate;  // eq. (11)
+  const double ax = x.wx - x.e1.dot(wc), ay = x.wy - x.e2.dot(wc), az = x.wz - x.e3.dot(wc);
+  out->thrust_mps2 = x.fn;
+  out->cos_tilt = x.e3.dot(fr.up);
+  out->heading_conditioning = x.cn;
+  out->rate_sq = x.wx * x.wx + x.wy * x.wy + x.wz * x.wz;
+  out->air_rate_sq = ax * ax + ay * ay + az * az;
+  out->finite = std::isfinite(out->rate_sq) && std::isfinite(out->air_rate_sq);
+}
+
+}  // namespace
+
+void turn_check_state(const Segment& seg, const TurnFrame& fr, const DisturbanceEstimate& d,
+                      double t, CheckState* out) noexcept {
+  t = std::clamp(t, 0.0, std::max(0.0, seg.duration()));
+  const TurnShape& s = seg.turn;
+  const bool second = t > s.half_s;
+  double th[4], cs[2];
+  turn_half(s, second ? std::max(0.0, 2.0 * s.half_s - t) : t, nullptr, nullptr, th, cs);
+  turn_check_at(seg, fr, d, t, second, th, cs, out);
+}
+
+void turn_check_pair(const Segment& seg, const TurnFrame& fr, const DisturbanceEstimate& d,
+                     double t, CheckState* first, CheckState* mirrored) noexcept {
+  const TurnShape& s = seg.turn;
+  t = std::clamp(t, 0.0, std::max(0.0, s.half_s));
+  double th[4], cs[2];
+  turn_half(s, t, nullptr, nullptr, th, cs);
+  turn_check_at(seg, fr, d, t, false, th, cs, first);
+  turn_check_at(seg, fr, d, std::max(0.0, seg.duration() - t), true, th, cs, mirrored);
 }
 
 // Eqs. (17)-(22) with ERRATA 9: e3 = f/|f|, e2 = e3 x e_v / |e3 x e_v|, e1 = e2 x e3.
 // Body rates from the derivatives of the axes: omega = (e2'.e3, e3'.e1, e1'.e2).
 void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau,
               TrajectorySample* out) noexcept {
-  FlatState fs;
-  flatness_core(k, d, tau, &fs);
+  // flatness_core's equations, with the axes used directly (no FlatState).
+  const Vec3 f = k.a - gravity_enu() - d.drag_accel_at(tau);  // eq. (17)
+  FlatAxes x;
+  flat_axes(f, k.j - d.drag_accel_rate_mps3, k.ev, k.ev_dot, &x);
+  Mat3 r;
+  r.col(0) = x.e1;
+  r.col(1) = x.e2;
+  r.col(2) = x.e3;
+  const Vec3 wc = d.air_angular_velocity_at(tau);  // eq. (11)
   out->position_m = k.p;
   out->velocity_mps = k.v;
   out->acceleration_mps2 = k.a;
   out->jerk_mps3 = k.j;
-  out->body_rate_radps = fs.body_rate_radps;
-  out->air_body_rate_radps = fs.air_body_rate_radps;
-  out->attitude = quaternion_of(fs.world_R_body);
-  out->euler_rad = euler_of(fs.world_R_body);
-  out->thrust_mps2 = fs.thrust_mps2;
-  out->tilt_rad = fast::acos(std::clamp(fs.cos_tilt, -1.0, 1.0));
-  out->heading_conditioning = fs.heading_conditioning;
+  out->body_rate_radps = Vec3(x.wx, x.wy, x.wz);
+  out->air_body_rate_radps = Vec3(x.wx - x.e1.dot(wc), x.wy - x.e2.dot(wc), x.wz - x.e3.dot(wc));
+  out->attitude = quaternion_of(r);
+  out->euler_rad = euler_of(r);
+  out->thrust_mps2 = x.fn;
+  out->tilt_rad = fast::acos(std::clamp(x.e3.z(), -1.0, 1.0));
+  out->heading_conditioning = x.cn;
 }
 
 void Trajectory::clear() noexcept {
