@@ -267,10 +267,45 @@ def test_plan_adapted_slows_down_into_a_strong_headwind():
     assert calm.trajectory.duration == pytest.approx(nominal.duration)
 
 
+def test_drag_coeff_margin_keeps_the_measured_drag_and_covers_a_larger_true_coefficient():
+    """DragModel.with_coeff_margin: at the velocity the drag was measured at, the margin
+    model predicts the same drag; at a faster headwind it predicts at least what a vehicle
+    with k x the nominal coefficient meets (the wind estimate derived with the nominal c)."""
+    from urbanflight import vehicles
+    from urbanflight.mission.adapt import DragModel
+
+    v = vehicles.s1000()
+    c = np.asarray(v.drag_coeff_n_per_mps2, dtype=float) / v.mass_kg
+
+    def drag(model, vel):
+        va = np.asarray(vel, dtype=float) - model.wind_mps  # level attitude: body = world axes
+        return -model.coeff_over_mass * va * np.abs(va)
+
+    k, w_true, v0 = 1.5, np.array([0.0, -8.0, 0.0]), np.zeros(3)  # hover in an 8 m/s north wind
+    s0 = -k * c * (v0 - w_true) * np.abs(v0 - w_true)             # what the estimator measures
+    w_hat = v0 + np.sign(s0) * np.sqrt(np.abs(s0) / c)            # its wind, with the nominal c
+    nominal = DragModel(coeff_over_mass=c, wind_mps=w_hat)
+    margin = nominal.with_coeff_margin(k, v0)
+    assert drag(margin, v0) == pytest.approx(drag(nominal, v0))      # the measured drag is kept
+    assert margin.wind_mps == pytest.approx(w_true)                  # k = true ratio: the true wind
+    v_cruise = [0.0, 10.0, 0.0]                                      # north into the wind
+    true_drag = -k * c * (np.asarray(v_cruise) - w_true) * np.abs(np.asarray(v_cruise) - w_true)
+    assert abs(drag(nominal, v_cruise)[1]) < 0.85 * abs(true_drag[1])  # nominal c under-predicts
+    assert drag(margin, v_cruise) == pytest.approx(true_drag)
+    assert nominal.with_coeff_margin(1.0, v0).wind_mps == pytest.approx(w_hat)
+    with pytest.raises(ValueError):
+        nominal.with_coeff_margin(0.0, v0)
+
+
+def test_default_scenario_plans_with_the_drag_coeff_margin():
+    assert mission.default_scenario().planner.drag_coeff_margin == 1.5
+
+
 @pytest.mark.parametrize("section, field, value", [
     ("planner", "min_speed_mps", 20.0),
     ("planner", "min_tilt_deg", 50.0),
     ("planner", "max_tilt_with_drag_deg", 80.0),
+    ("planner", "drag_coeff_margin", 0.0),
     ("occupancy", "tracking_margin_m", -1.0),
     ("mission", "min_thrust_to_weight_after_failure", 0.5),
     ("mission", "thrust_fraction_after_failure", 1.5),

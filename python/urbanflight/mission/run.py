@@ -190,14 +190,20 @@ def _planning_disturbance(est, t_s: float, use: bool, max_air_rate_radps: float 
                                wind_mps=np.asarray(est.wind_mps), air_angular_velocity_radps=w)
 
 
-def _plan(s: Scenario, vehicle, waypoints, limits, occ, start, dist, est):
+def _plan(s: Scenario, vehicle, waypoints, limits, occ, start, dist, est, velocity_mps=None):
     """One plan: with the scenario's limits, adapted to the estimated wind and drag when
-    planner.adapt_to_wind (mission/adapt.py). Returns (Trajectory, AdaptedPlan or None)."""
+    planner.adapt_to_wind (mission/adapt.py), the drag predicted with the coefficient
+    margin planner.drag_coeff_margin around the measured drag at velocity_mps (the
+    vehicle's measured velocity when the estimate was taken; None: at rest).
+    Returns (Trajectory, AdaptedPlan or None)."""
     p = s.planner
     if not p.adapt_to_wind:
         return plan(waypoints, limits=limits, obstacles=occ, start=start, disturbance=dist), None
     wind_hat = np.asarray(est.wind_mps, dtype=float) if p.use_disturbance else np.zeros(3)
-    res = plan_adapted(waypoints, limits, occ, start, dist, DragModel.from_vehicle(vehicle, wind_hat),
+    drag = DragModel.from_vehicle(vehicle, wind_hat)
+    if p.use_disturbance and p.drag_coeff_margin != 1.0:
+        drag = drag.with_coeff_margin(p.drag_coeff_margin, np.zeros(3) if velocity_mps is None else velocity_mps)
+    res = plan_adapted(waypoints, limits, occ, start, dist, drag,
                        max_tilt_with_drag_rad=math.radians(p.max_tilt_with_drag_deg),
                        min_tilt_rad=min(math.radians(p.min_tilt_deg), limits.max_tilt_rad),
                        min_speed_mps=min(p.min_speed_mps, limits.max_speed_mps))
@@ -295,7 +301,8 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
         dist0 = _planning_disturbance(loop.estimate, t_first, s.planner.use_disturbance,
                                       0.5 * base_limits.max_body_rate_radps)
     t0_wall = time.perf_counter_ns()
-    traj, _ = _plan(s, vehicle, waypoints, limits, occ, start_state, dist0, loop.estimate)
+    traj, _ = _plan(s, vehicle, waypoints, limits, occ, start_state, dist0, loop.estimate,
+                    loop.state["velocity"])
     first_us = (time.perf_counter_ns() - t0_wall) / 1e3
     plans = [PlanRecord(t_first, traj, list(range(len(waypoints))), dist0, first_us)]
     loop.set_reference(traj._core, t_first)
@@ -381,7 +388,7 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
                     w0 = time.perf_counter_ns()
                     try:
                         new, _ = _plan(s, vehicle, waypoints[idx], limits, occ, start_state, dist,
-                                       loop.estimate)
+                                       loop.estimate, st["velocity"])
                         ok = True
                     except Error as exc:  # infeasible from this state: keep the previous plan
                         ok = False

@@ -91,6 +91,10 @@ class PlannerSpec:
     max_tilt_with_drag_deg: float = 40.0
     min_tilt_deg: float = 15.0
     min_speed_mps: float = 2.0
+    # The drag predicted with k x the nominal coefficient around the measured drag (the
+    # wind re-derived so that the drag at the current velocity is the measured one): the
+    # estimator identifies c only in still air, the true c can be 1.5x nominal.
+    drag_coeff_margin: float = 1.5
 
 
 @dataclass
@@ -252,6 +256,7 @@ def _validate(s: Scenario) -> None:
     if p.min_tilt_deg > p.max_tilt_deg:
         _fail("planner.min_tilt_deg", f"= {p.min_tilt_deg!r}: must be <= planner.max_tilt_deg ({p.max_tilt_deg!r})")
     p.min_speed_mps = _number("planner.min_speed_mps", p.min_speed_mps, 0.1, 30.0)
+    p.drag_coeff_margin = _number("planner.drag_coeff_margin", p.drag_coeff_margin, 0.25, 4.0)
     if p.min_speed_mps > p.max_speed_mps:
         _fail("planner.min_speed_mps",
               f"= {p.min_speed_mps!r}: must be <= planner.max_speed_mps ({p.max_speed_mps!r})")
