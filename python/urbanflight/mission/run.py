@@ -295,9 +295,19 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
         t_first = loop.time_s
         st = loop.state
         start_state = StartState()
-        start_state.position_m = st["position"]
-        start_state.velocity_mps = st["velocity"]
-        start_state.yaw_rad = float(st["euler"][2])
+        if np.linalg.norm(np.asarray(st["position"]) - waypoints[0]) <= m.replan_from_reference_within_m:
+            # Holding: start from the commanded hover (the start, at rest, yaw0) as a replan on
+            # track does, and let the controller absorb the hover error. From the measured
+            # state, a few decimetres of drift in a strong wind made the first plan begin with a
+            # lateral correction whose yaw swung by up to 180 deg, and the yaw transient at the
+            # allocator's limit overshot the tilt past 45 deg (Monte Carlo runs 513, 930).
+            start_state.position_m = waypoints[0]
+            start_state.velocity_mps = np.zeros(3)
+            start_state.yaw_rad = yaw0
+        else:
+            start_state.position_m = st["position"]
+            start_state.velocity_mps = st["velocity"]
+            start_state.yaw_rad = float(st["euler"][2])
         dist0 = _planning_disturbance(loop.estimate, t_first, s.planner.use_disturbance,
                                       0.5 * base_limits.max_body_rate_radps)
     t0_wall = time.perf_counter_ns()
