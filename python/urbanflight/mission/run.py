@@ -203,11 +203,31 @@ def _plan(s: Scenario, vehicle, waypoints, limits, occ, start, dist, est, veloci
     drag = DragModel.from_vehicle(vehicle, wind_hat)
     if p.use_disturbance and p.drag_coeff_margin != 1.0:
         drag = drag.with_coeff_margin(p.drag_coeff_margin, np.zeros(3) if velocity_mps is None else velocity_mps)
-    res = plan_adapted(waypoints, limits, occ, start, dist, drag,
-                       max_tilt_with_drag_rad=math.radians(p.max_tilt_with_drag_deg),
-                       min_tilt_rad=min(math.radians(p.min_tilt_deg), limits.max_tilt_rad),
-                       min_speed_mps=min(p.min_speed_mps, limits.max_speed_mps))
+    kw = dict(max_tilt_with_drag_rad=math.radians(p.max_tilt_with_drag_deg),
+              min_tilt_rad=min(math.radians(p.min_tilt_deg), limits.max_tilt_rad),
+              min_speed_mps=min(p.min_speed_mps, limits.max_speed_mps))
+    try:
+        res = plan_adapted(waypoints, limits, occ, start, dist, drag, **kw)
+    except Error:
+        if not p.use_disturbance:
+            raise
+        # The held drag is the drag at the vehicle's current (fast) air velocity; a plan that
+        # slows down meets less (after a rotor failure the derated thrust cannot hold the drag
+        # at cruise: "hover is infeasible"). Plan once more holding the drag the vehicle meets
+        # at rest in the estimated wind (the model above, vertical part as estimated); the
+        # tilt check keeps predicting the drag at the plan's own velocities.
+        res = plan_adapted(waypoints, limits, occ, start, disturbance_at_rest(dist, drag), drag, **kw)
     return res.trajectory, res
+
+
+def disturbance_at_rest(dist: DisturbanceEstimate, drag: DragModel) -> DisturbanceEstimate:
+    """dist with its horizontal drag replaced by the drag model's at zero velocity (level
+    attitude: -c/m o (-w) |w| per axis), the vertical drag (which holds a mass error) kept."""
+    s = np.asarray(dist.drag_accel_mps2, dtype=float).copy()
+    w = np.asarray(drag.wind_mps, dtype=float)
+    s[:2] = drag.coeff_over_mass[:2] * w[:2] * np.abs(w[:2])
+    return DisturbanceEstimate(time_s=dist.time_s, drag_accel_mps2=s, wind_mps=np.asarray(dist.wind_mps),
+                               air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps))
 
 
 def _turn_in_progress(traj: Trajectory, t_local: float) -> Optional[float]:
