@@ -45,7 +45,29 @@ Status ControlStack::configure(const ClosedLoopConfig& config) noexcept {
     if (!s.is_ok() && s.code() != StatusCode::kInfeasible) return s;
   }
   allocation = AllocationResult{};
+  mass_kg_ = config.vehicle.mass_kg;
+  drag_accel_bound_mps2_ = config.estimator.drag_accel_bound_mps2;
+  dropout_model0_mps2_ = Vec3::Zero();
   return Status::ok();
+}
+
+Vec3 ControlStack::drag_model_accel(const Vec3& velocity_mps, const Quat& attitude) const noexcept {
+  const Mat3 r = attitude.normalized().toRotationMatrix();
+  const Vec3 va = r.transpose() * (velocity_mps - estimate.disturbance.wind_mps);
+  const Vec3 s_body = -(estimate.drag_coeff_hat.array() * va.array() * va.array().abs()).matrix() / mass_kg_;
+  return r * s_body;
+}
+
+void ControlStack::begin_dropout(const Vec3& velocity_mps, const Quat& attitude) noexcept {
+  dropout_model0_mps2_ = drag_model_accel(velocity_mps, attitude);
+  estimator_dropout = true;
+}
+
+Vec3 ControlStack::held_drag_accel(const Vec3& velocity_mps, const Quat& attitude) const noexcept {
+  Vec3 s = estimate.disturbance.drag_accel_mps2 + drag_model_accel(velocity_mps, attitude) - dropout_model0_mps2_;
+  if (!s.allFinite()) return estimate.disturbance.drag_accel_mps2;
+  const double b = drag_accel_bound_mps2_;
+  return s.cwiseMax(Vec3::Constant(-b)).cwiseMin(Vec3::Constant(b));
 }
 
 Status ControlStack::step(const EstimatorMeasurement& meas, const Vec3& position_m,
@@ -57,7 +79,8 @@ Status ControlStack::step(const EstimatorMeasurement& meas, const Vec3& position
   ci.attitude = meas.attitude;
   ci.body_rate_radps = meas.body_rate_radps;
   ci.rotor_speed_sum_radps = meas.rotor_speed_sum_radps;
-  ci.drag_accel_mps2 = estimate.disturbance.drag_accel_mps2;
+  ci.drag_accel_mps2 = estimator_dropout ? held_drag_accel(meas.velocity_mps, meas.attitude)
+                                         : estimate.disturbance.drag_accel_mps2;
   ci.drag_angular_accel_radps2 = estimate.drag_angular_accel_radps2;
   ci.reference = reference;
   ci.saturated = allocation.saturated;
@@ -130,6 +153,10 @@ void ClosedLoop::set_estimator_dropout(bool dropout) noexcept {
     // Recovery: restart the predictors at the measured state, keep the held drag estimate.
     const MultirotorState& x = sim_.state();
     stack_.estimator.resync(x.velocity_mps + velocity_bias_, x.body_rate_radps + gyro_bias_);
+  }
+  if (dropout && !stack_.estimator_dropout) {
+    const MultirotorState& x = sim_.state();
+    stack_.begin_dropout(x.velocity_mps + velocity_bias_, x.attitude);
   }
   stack_.estimator_dropout = dropout;
 }

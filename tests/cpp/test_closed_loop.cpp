@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 
 #include "alloc_counter.hpp"
 #include "urbanflight/control/tracking_controller.hpp"
@@ -129,6 +130,40 @@ TEST(ClosedLoop, DropoutRecoveryDoesNotSpikeTheEstimate) {
   // The drag itself changes little in 50 ms (the vehicle moves slowly); a predictor
   // restarted off by the 2 s of motion would swing the estimate by several m/s^2.
   EXPECT_LT(max_jump, 1.0);
+}
+
+// During an estimator dropout the controller's drag follows the drag model from the held
+// wind at the vehicle's current velocity (the held drag at the dropout's start, plus the
+// model's change since), instead of the drag of the air velocity at the start.
+TEST(ControlStack, DropoutDragFollowsTheHeldWindAtTheCurrentVelocity) {
+  ClosedLoopConfig c;
+  c.vehicle = presets::s1000();
+  c.controller = default_tracking_params(c.vehicle, ControlMode::kAdaptive, 1.0);
+  ControlStack stack;
+  ASSERT_TRUE(stack.configure(c).is_ok());
+  const Vec3 wind(4.0, 0.0, 0.0);
+  stack.estimate.disturbance.wind_mps = wind;
+  stack.estimate.drag_coeff_hat = c.vehicle.drag_coeff_n_per_mps2;
+  const Quat level = Quat::Identity();
+  const Vec3 s0 = stack.drag_model_accel(Vec3::Zero(), level);
+  EXPECT_GT(s0.x(), 0.0);  // the wind pushes east
+  EXPECT_NEAR(s0.x(), c.vehicle.drag_coeff_n_per_mps2.x() * 16.0 / c.vehicle.mass_kg, 1e-12);
+  stack.estimate.disturbance.drag_accel_mps2 = s0 + Vec3(0.0, 0.0, -1.5);  // + a mass error
+  stack.begin_dropout(Vec3::Zero(), level);
+  EXPECT_TRUE(stack.estimator_dropout);
+  // At the start: the held estimate, unchanged.
+  EXPECT_LT((stack.held_drag_accel(Vec3::Zero(), level) - stack.estimate.disturbance.drag_accel_mps2).norm(), 1e-12);
+  // Drifting with the wind: no horizontal drag left; the vertical part (mass error) kept.
+  const Vec3 with_wind = stack.held_drag_accel(wind, level);
+  EXPECT_NEAR(with_wind.x(), 0.0, 1e-9);
+  EXPECT_NEAR(with_wind.z(), -1.5, 1e-9);
+  // 4 m/s into the wind: air speed 8 m/s, four times the drag at rest.
+  EXPECT_NEAR(stack.held_drag_accel(Vec3(-4.0, 0.0, 0.0), level).x(), 4.0 * s0.x(), 1e-9);
+  // Bounded by the estimator's projection bound, finite for any input.
+  const Vec3 fast = stack.held_drag_accel(Vec3(-200.0, 0.0, 0.0), level);
+  EXPECT_LE(fast.x(), c.estimator.drag_accel_bound_mps2 + 1e-12);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(stack.held_drag_accel(Vec3(nan, 0.0, 0.0), level).allFinite());
 }
 
 // The tilt command stays kTiltCommandMargin inside the vehicle's limit.

@@ -80,13 +80,29 @@ struct ControlStack {
   EstimatorOutput estimate;
   ControllerOutput command;
   AllocationResult allocation;
-  // Estimator dropout (fault injection): while true the estimator is not updated and
-  // the controller keeps using its last estimate.
+  // Estimator dropout (fault injection): while true the estimator is not updated (its
+  // estimate is held). The controller's drag is the held drag plus how the drag model
+  // changes from the state at the start of the dropout: held_drag_accel(). The wind
+  // changes slowly, the drag with the vehicle's own air velocity: a drag held from a fast
+  // headwind leg pushed a vehicle that had slowed down 3 m off its reference.
   bool estimator_dropout = false;
   Status configure(const ClosedLoopConfig& config) noexcept;
   // Estimator -> position loop, baseline, augmentation -> allocation.
   Status step(const EstimatorMeasurement& meas, const Vec3& position_m,
               const ReferenceSample& reference) noexcept;
+  // The drag acceleration (ENU) the estimate's wind and coefficients give at this velocity
+  // and attitude: R (-(c_hat/m) o v_a^B |v_a^B|), v_a^B = R^T (v - w_hat).
+  Vec3 drag_model_accel(const Vec3& velocity_mps, const Quat& attitude) const noexcept;
+  // Starts a dropout at the measured velocity and attitude (records the model there).
+  void begin_dropout(const Vec3& velocity_mps, const Quat& attitude) noexcept;
+  // During a dropout: held drag + drag_model_accel(v, q) - the model at the start, each
+  // axis within the estimator's projection bound.
+  Vec3 held_drag_accel(const Vec3& velocity_mps, const Quat& attitude) const noexcept;
+
+ private:
+  double mass_kg_ = 1.0;
+  double drag_accel_bound_mps2_ = 25.0;
+  Vec3 dropout_model0_mps2_ = Vec3::Zero();
 };
 
 // A running closed loop that keeps its state (vehicle, estimator, controller,
