@@ -2,6 +2,7 @@
 baseline on the same seed) meets its outcomes; figures are real Figures holding the
 run's data; scenarios validate every field; the CLI flies and plans."""
 import json
+import math
 import os
 
 import numpy as np
@@ -315,3 +316,62 @@ def test_robustness_fields_are_validated(section, field, value):
     setattr(getattr(s, section), field, value)
     with pytest.raises(uf.InvalidInputError, match=f"{section}.{field}"):
         s.validate()
+
+
+def test_plan_adapted_retries_a_first_plan_the_held_drag_makes_infeasible():
+    """A held drag that needs 37 deg at rest is beyond the 35 deg planning limit (the
+    planner rejects it) but within max_tilt_with_drag (40): plan_adapted plans once more
+    at that tilt and 70 % of the speed instead of failing."""
+    from urbanflight import Error, vehicles
+    from urbanflight.mission.adapt import DragModel, hover_tilt, plan_adapted
+    from urbanflight.planning import DisturbanceEstimate, plan
+
+    v = vehicles.s1000()
+    lim = mission.planner_limits(mission.default_scenario(), v)
+    dist = DisturbanceEstimate(drag_accel_mps2=[9.80665 * math.tan(math.radians(37.0)), 0.0, 0.0])
+    assert math.degrees(hover_tilt(dist)) == pytest.approx(37.0)
+    with pytest.raises(Error):
+        plan(_straight_north(), limits=lim, disturbance=dist)
+    res = plan_adapted(_straight_north(), lim, None, None, dist, DragModel.from_vehicle(v, np.zeros(3)),
+                       max_tilt_with_drag_rad=math.radians(40.0), min_tilt_rad=math.radians(15.0),
+                       min_speed_mps=2.0)
+    assert res.limits.max_tilt_rad == pytest.approx(math.radians(40.0))
+    assert res.limits.max_speed_mps == pytest.approx(0.7 * lim.max_speed_mps)
+    # Beyond max_tilt_with_drag the planner's error comes through.
+    too_much = DisturbanceEstimate(drag_accel_mps2=[9.80665 * math.tan(math.radians(44.0)), 0.0, 0.0])
+    with pytest.raises(Error):
+        plan_adapted(_straight_north(), lim, None, None, too_much, DragModel.from_vehicle(v, np.zeros(3)),
+                     max_tilt_with_drag_rad=math.radians(40.0), min_tilt_rad=math.radians(15.0), min_speed_mps=2.0)
+
+
+def test_plan_adapted_never_lowers_the_tilt_below_what_the_held_drag_needs():
+    """A strong headwind model with a held drag of 25 deg at rest: the lowered tilt limits
+    stay >= 25 + 3 deg (lower ones are infeasible), and the plan slows down instead."""
+    from urbanflight import vehicles
+    from urbanflight.mission.adapt import DragModel, plan_adapted
+    from urbanflight.planning import DisturbanceEstimate
+
+    v = vehicles.s1000()
+    lim = mission.planner_limits(mission.default_scenario(), v)
+    dist = DisturbanceEstimate(drag_accel_mps2=[0.0, -9.80665 * math.tan(math.radians(25.0)), 0.0])
+    drag = DragModel.from_vehicle(v, [0.0, -12.0, 0.0])
+    res = plan_adapted(_straight_north(), lim, None, None, dist, drag, max_tilt_with_drag_rad=math.radians(40.0),
+                       min_tilt_rad=math.radians(15.0), min_speed_mps=2.0)
+    assert res.adapted
+    assert res.limits.max_tilt_rad >= math.radians(28.0) - 1e-9
+    assert res.limits.max_speed_mps < lim.max_speed_mps
+
+
+def test_disturbance_at_rest_keeps_the_vertical_drag_and_uses_the_wind_model():
+    from urbanflight import vehicles
+    from urbanflight.mission.adapt import DragModel
+    from urbanflight.mission.run import disturbance_at_rest
+    from urbanflight.planning import DisturbanceEstimate
+
+    v = vehicles.s1000()
+    drag = DragModel.from_vehicle(v, [5.0, 0.0, 0.0])
+    dist = DisturbanceEstimate(drag_accel_mps2=[-6.0, 1.0, -1.5], wind_mps=[5.0, 0.0, 0.0])
+    rest = disturbance_at_rest(dist, drag)
+    s = np.asarray(rest.drag_accel_mps2)
+    assert s[0] == pytest.approx(drag.coeff_over_mass[0] * 25.0)  # the wind pushes east at rest
+    assert s[1] == pytest.approx(0.0) and s[2] == pytest.approx(-1.5)

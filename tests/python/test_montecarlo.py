@@ -258,3 +258,23 @@ def test_cli_rotor_failures(tmp_path):
     data = json.loads((tmp_path / "rotor_failures.json").read_text())
     assert data["summary"]["cases"] == 32 and data["summary"]["ok"] == 32
     assert (tmp_path / "rotor_failures.md").read_text().startswith("| rotor |")
+
+
+@pytest.fixture(scope="module")
+def default_window():
+    return mc._resolve_window(mission.default_scenario(), mc.Dispersion())
+
+
+# Runs of the 1000-run campaign (seed 1) that failed before the robustness changes of
+# docs/montecarlo.md "1000 runs", each replayed alone: why it failed, what fixed it.
+@pytest.mark.parametrize("index, why", [
+    (431, "tracking: drag x1.48 in 8.9 m/s; the adapted plan fell back to the nominal one"),
+    (444, "tracking: drag x1.28, sensor fault; failed replans at the held drag"),
+    (930, "tilt 46.3 deg: the first plan began with a lateral correction and a 180 deg yaw swing"),
+    (519, "tracking: rotor failure + 7.7 m/s wind + drag x1.46"),
+    (816, "tracking: estimator dropout held the drag of a fast headwind leg"),
+])
+def test_formerly_failing_runs_now_pass(default_window, index, why):
+    spec = mc.replay(1, index, dispersion=mc.Dispersion(fault_window_s=default_window))
+    rec = mc.run_one(spec)
+    assert rec["status"] == "passed", (why, rec["criteria"], rec.get("error"))
