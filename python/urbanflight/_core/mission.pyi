@@ -54,6 +54,11 @@ class ClosedLoop:
         The estimator's latest DisturbanceEstimate (what the planner takes)
         """
     @property
+    def failed_rotors(self) -> list:
+        """
+        Indices of the rotors the allocator has flagged failed (the mission's failure detection)
+        """
+    @property
     def log_full(self) -> bool:
         ...
     @property
