@@ -190,18 +190,44 @@ def _planning_disturbance(est, t_s: float, use: bool, max_air_rate_radps: float 
                                wind_mps=np.asarray(est.wind_mps), air_angular_velocity_radps=w)
 
 
-def _plan(s: Scenario, vehicle, waypoints, limits, occ, start, dist, est):
+def _plan(s: Scenario, vehicle, waypoints, limits, occ, start, dist, est, velocity_mps=None):
     """One plan: with the scenario's limits, adapted to the estimated wind and drag when
-    planner.adapt_to_wind (mission/adapt.py). Returns (Trajectory, AdaptedPlan or None)."""
+    planner.adapt_to_wind (mission/adapt.py), the drag predicted with the coefficient
+    margin planner.drag_coeff_margin around the measured drag at velocity_mps (the
+    vehicle's measured velocity when the estimate was taken; None: at rest).
+    Returns (Trajectory, AdaptedPlan or None)."""
     p = s.planner
     if not p.adapt_to_wind:
         return plan(waypoints, limits=limits, obstacles=occ, start=start, disturbance=dist), None
     wind_hat = np.asarray(est.wind_mps, dtype=float) if p.use_disturbance else np.zeros(3)
-    res = plan_adapted(waypoints, limits, occ, start, dist, DragModel.from_vehicle(vehicle, wind_hat),
-                       max_tilt_with_drag_rad=math.radians(p.max_tilt_with_drag_deg),
-                       min_tilt_rad=min(math.radians(p.min_tilt_deg), limits.max_tilt_rad),
-                       min_speed_mps=min(p.min_speed_mps, limits.max_speed_mps))
+    drag = DragModel.from_vehicle(vehicle, wind_hat)
+    if p.use_disturbance and p.drag_coeff_margin != 1.0:
+        drag = drag.with_coeff_margin(p.drag_coeff_margin, np.zeros(3) if velocity_mps is None else velocity_mps)
+    kw = dict(max_tilt_with_drag_rad=math.radians(p.max_tilt_with_drag_deg),
+              min_tilt_rad=min(math.radians(p.min_tilt_deg), limits.max_tilt_rad),
+              min_speed_mps=min(p.min_speed_mps, limits.max_speed_mps))
+    try:
+        res = plan_adapted(waypoints, limits, occ, start, dist, drag, **kw)
+    except Error:
+        if not p.use_disturbance:
+            raise
+        # The held drag is the drag at the vehicle's current (fast) air velocity; a plan that
+        # slows down meets less (after a rotor failure the derated thrust cannot hold the drag
+        # at cruise: "hover is infeasible"). Plan once more holding the drag the vehicle meets
+        # at rest in the estimated wind (the model above, vertical part as estimated); the
+        # tilt check keeps predicting the drag at the plan's own velocities.
+        res = plan_adapted(waypoints, limits, occ, start, disturbance_at_rest(dist, drag), drag, **kw)
     return res.trajectory, res
+
+
+def disturbance_at_rest(dist: DisturbanceEstimate, drag: DragModel) -> DisturbanceEstimate:
+    """dist with its horizontal drag replaced by the drag model's at zero velocity (level
+    attitude: -c/m o (-w) |w| per axis), the vertical drag (which holds a mass error) kept."""
+    s = np.asarray(dist.drag_accel_mps2, dtype=float).copy()
+    w = np.asarray(drag.wind_mps, dtype=float)
+    s[:2] = drag.coeff_over_mass[:2] * w[:2] * np.abs(w[:2])
+    return DisturbanceEstimate(time_s=dist.time_s, drag_accel_mps2=s, wind_mps=np.asarray(dist.wind_mps),
+                               air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps))
 
 
 def _turn_in_progress(traj: Trajectory, t_local: float) -> Optional[float]:
@@ -289,13 +315,24 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
         t_first = loop.time_s
         st = loop.state
         start_state = StartState()
-        start_state.position_m = st["position"]
-        start_state.velocity_mps = st["velocity"]
-        start_state.yaw_rad = float(st["euler"][2])
+        if np.linalg.norm(np.asarray(st["position"]) - waypoints[0]) <= m.replan_from_reference_within_m:
+            # Holding: start from the commanded hover (the start, at rest, yaw0) as a replan on
+            # track does, and let the controller absorb the hover error. From the measured
+            # state, a few decimetres of drift in a strong wind made the first plan begin with a
+            # lateral correction whose yaw swung by up to 180 deg, and the yaw transient at the
+            # allocator's limit overshot the tilt past 45 deg (Monte Carlo runs 513, 930).
+            start_state.position_m = waypoints[0]
+            start_state.velocity_mps = np.zeros(3)
+            start_state.yaw_rad = yaw0
+        else:
+            start_state.position_m = st["position"]
+            start_state.velocity_mps = st["velocity"]
+            start_state.yaw_rad = float(st["euler"][2])
         dist0 = _planning_disturbance(loop.estimate, t_first, s.planner.use_disturbance,
                                       0.5 * base_limits.max_body_rate_radps)
     t0_wall = time.perf_counter_ns()
-    traj, _ = _plan(s, vehicle, waypoints, limits, occ, start_state, dist0, loop.estimate)
+    traj, _ = _plan(s, vehicle, waypoints, limits, occ, start_state, dist0, loop.estimate,
+                    loop.state["velocity"])
     first_us = (time.perf_counter_ns() - t0_wall) / 1e3
     plans = [PlanRecord(t_first, traj, list(range(len(waypoints))), dist0, first_us)]
     loop.set_reference(traj._core, t_first)
@@ -381,7 +418,7 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
                     w0 = time.perf_counter_ns()
                     try:
                         new, _ = _plan(s, vehicle, waypoints[idx], limits, occ, start_state, dist,
-                                       loop.estimate)
+                                       loop.estimate, st["velocity"])
                         ok = True
                     except Error as exc:  # infeasible from this state: keep the previous plan
                         ok = False
