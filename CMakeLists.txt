@@ -13,6 +13,7 @@ option(URBANFLIGHT_BUILD_PYTHON "Build the pybind11 extension urbanflight._core"
 option(URBANFLIGHT_BUILD_BENCHMARKS "Build the C++ benchmarks" OFF)
 option(URBANFLIGHT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(URBANFLIGHT_WERROR "Treat warnings as errors" OFF)
+option(URBANFLIGHT_BUILD_FUZZERS "Build the libFuzzer harnesses (clang; docs/fuzzing.md)" OFF)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -39,6 +40,18 @@ target_compile_options(urbanflight PRIVATE ${URBANFLIGHT_WARNINGS})
 if(URBANFLIGHT_SANITIZE)
   set(URBANFLIGHT_SAN_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_compile_options(urbanflight PUBLIC ${URBANFLIGHT_SAN_FLAGS})
+  target_link_options(urbanflight PUBLIC -fsanitize=address,undefined)
+endif()
+
+if(URBANFLIGHT_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "URBANFLIGHT_BUILD_FUZZERS needs clang (CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  # Coverage instrumentation for the library and the harnesses; the fuzz targets
+  # add -fsanitize=fuzzer (libFuzzer's main) at link time (tests/fuzz/CMakeLists.txt).
+  set(URBANFLIGHT_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+      -fno-omit-frame-pointer -g)
+  target_compile_options(urbanflight PUBLIC ${URBANFLIGHT_FUZZ_FLAGS})
   target_link_options(urbanflight PUBLIC -fsanitize=address,undefined)
 endif()
 
@@ -74,6 +87,9 @@ endif()
 if(URBANFLIGHT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
+endif()
+if(URBANFLIGHT_BUILD_TESTS OR URBANFLIGHT_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 if(URBANFLIGHT_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

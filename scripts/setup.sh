@@ -4,10 +4,13 @@
 #   scripts/setup.sh            runtime (package + CLI)
 #   scripts/setup.sh --test     also the test dependencies (GoogleTest, pytest, scipy, and
 #                               dask[distributed] for the Monte Carlo cluster backend)
+#   scripts/setup.sh --fuzz     the test dependencies and atheris (scripts/fuzz.sh)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 want_test=0
+want_fuzz=0
 [ "${1:-}" = "--test" ] && want_test=1
+[ "${1:-}" = "--fuzz" ] && want_test=1 && want_fuzz=1
 
 debs=(g++ make libeigen3-dev)
 [ "$want_test" = 1 ] && debs+=(libgtest-dev libgmock-dev)
@@ -41,5 +44,8 @@ PY=.venv/bin/python
 $PY -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.18" ninja numpy matplotlib pymap3d tqdm
 if [ "$want_test" = 1 ]; then
   $PY -m pip install -q pytest scipy "dask[distributed]"
+fi
+if [ "$want_fuzz" = 1 ]; then
+  $PY -m pip install -q "atheris>=2.3"
 fi
 $PY -m pip install -q --no-build-isolation --no-deps .
