@@ -14,6 +14,17 @@ Status ControlAllocator::configure(const VehicleParams& vehicle) noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(vehicle.validate());
   vehicle_ = vehicle;
   b_ = allocation_matrix(vehicle);
+  {
+    // What the rotors can produce at most, per priority group (see allocate()).
+    const double total = vehicle.rotor_count * vehicle.rotor_thrust_max_n;
+    double arm = 0.0;
+    for (int i = 0; i < vehicle.rotor_count; ++i)
+      arm = std::max(arm, vehicle.rotors[i].position_m.head<2>().norm());
+    auto cap = [](double x) { return std::isfinite(x) ? std::clamp(x, 1e-300, 1e150) : 1e150; };
+    command_bound_[0] = cap(1e3 * total);
+    command_bound_[1] = cap(1e3 * total * arm);
+    command_bound_[2] = cap(1e3 * total * std::abs(vehicle.torque_to_thrust_ratio_m()));
+  }
   failed_.fill(false);
   rebuild();
   last_ = AllocationResult{};
@@ -37,14 +48,22 @@ void ControlAllocator::rebuild() noexcept {
   Eigen::JacobiSVD<AllocationMatrix> svd(ba);
   const auto sv = svd.singularValues();
   yaw_controllable_ = sv(3) > 1e-9 * sv(0);
+  roll_pitch_controllable_ = true;
   pinv_.setZero(n, 4);
   if (yaw_controllable_) {
     const Eigen::Matrix4d g = ba * ba.transpose();
     pinv_ = ba.transpose() * g.inverse();
   } else {
+    // Thrust, roll and pitch only. With too few active rotors even these three are not
+    // independent (e.g. two rotors left): the Gram matrix is singular and its inverse
+    // gave NaN thrusts. The SVD's minimum-norm least-squares solve is the pseudo-inverse
+    // for any rank (0 when no rotor is left).
     const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRotors> b3 = ba.topRows<3>();
-    const Eigen::Matrix3d g = b3 * b3.transpose();
-    pinv_.leftCols<3>() = b3.transpose() * g.inverse();
+    Eigen::JacobiSVD<Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRotors>> svd3(
+        b3, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    svd3.setThreshold(1e-9);
+    roll_pitch_controllable_ = svd3.rank() == 3;
+    pinv_.leftCols<3>() = svd3.solve(Eigen::Matrix3d::Identity());
   }
 }
 
@@ -55,6 +74,11 @@ Status ControlAllocator::set_rotor_failed(int rotor, bool failed) noexcept {
                         vehicle_.rotor_count);
   failed_[rotor] = failed;
   rebuild();
+  if (!roll_pitch_controllable_)
+    return Status::make(StatusCode::kInfeasible,
+                        "rotor %d failed: the %d remaining rotors cannot produce thrust, roll and "
+                        "pitch torque independently; allocating the least-squares part",
+                        rotor, active_rotor_count());
   if (!yaw_controllable_)
     return Status::make(StatusCode::kInfeasible,
                         "rotor %d failed: the %d remaining rotors cannot produce yaw torque; yaw is "
@@ -66,7 +90,7 @@ Status ControlAllocator::set_rotor_failed(int rotor, bool failed) noexcept {
 Status ControlAllocator::allocate(double thrust_n, const Vec3& torque_nm,
                                   AllocationResult* out) noexcept {
   if (!configured_) return Status::make(StatusCode::kInvalidInput, "allocator: not configured");
-  if (!std::isfinite(thrust_n) || !torque_nm.allFinite()) {
+  if (!std::isfinite(thrust_n) || !all_finite(torque_nm)) {
     if (out != nullptr) *out = last_;
     return Status::make(StatusCode::kInvalidInput,
                         "allocation input: thrust_n = %g, torque_nm = [%g %g %g] must be finite; "
@@ -76,15 +100,24 @@ Status ControlAllocator::allocate(double thrust_n, const Vec3& torque_nm,
   const int n = vehicle_.rotor_count;
   const double lo = vehicle_.rotor_thrust_min_n, hi = vehicle_.rotor_thrust_max_n;
   const Vec4 w(thrust_n, torque_nm.x(), torque_nm.y(), torque_nm.z());
+  // The command the allocation works on: each priority group limited to 1e3 times what
+  // the rotors can produce (the result saturates the same way), so that a huge but finite
+  // command (e.g. 1e307 N m) cannot overflow pinv * w into inf - inf = NaN thrusts.
+  // The report (unallocated) is against the real command w.
+  Vec4 wc = w;
+  if (std::abs(wc(0)) > command_bound_[0]) wc(0) = std::copysign(command_bound_[0], wc(0));
+  const double rp = std::hypot(wc(1), wc(2));
+  if (rp > command_bound_[1]) wc.segment<2>(1) *= command_bound_[1] / rp;
+  if (std::abs(wc(3)) > command_bound_[2]) wc(3) = std::copysign(command_bound_[2], wc(3));
   AllocationResult r;
   r.yaw_controllable = yaw_controllable_;
 
   // Unit-thrust, roll/pitch and yaw directions over the active rotors.
   const RotorVector u = pinv_.col(0);
-  const RotorVector a = pinv_.col(1) * w(1) + pinv_.col(2) * w(2);
-  const RotorVector y = pinv_.col(3) * w(3);
+  const RotorVector a = pinv_.col(1) * wc(1) + pinv_.col(2) * wc(2);
+  const RotorVector y = pinv_.col(3) * wc(3);
 
-  RotorVector f = u * w(0) + a + y;
+  RotorVector f = u * wc(0) + a + y;
   bool inside = true;
   for (int i = 0; i < n; ++i)
     if (!failed_[i] && (f(i) < lo - 1e-12 || f(i) > hi + 1e-12)) inside = false;
@@ -121,7 +154,7 @@ Status ControlAllocator::allocate(double thrust_n, const Vec3& torque_nm,
       c_lo = std::max(c_lo, (lo - s_max * a(i)) / u(i));
       c_hi = std::min(c_hi, (hi - s_max * a(i)) / u(i));
     }
-    const double c = c_lo <= c_hi ? std::clamp(w(0), c_lo, c_hi) : 0.5 * (c_lo + c_hi);
+    const double c = c_lo <= c_hi ? std::clamp(wc(0), c_lo, c_hi) : 0.5 * (c_lo + c_hi);
     const RotorVector f0 = u * c + a * s_max;
     // Step 3: yaw with what range is left.
     double k = 1.0;

@@ -7,8 +7,13 @@ namespace urbanflight {
 namespace power {
 namespace {
 
-Status in_unit_interval(const char* field, double v) noexcept {
-  if (!std::isfinite(v) || v <= 0.0 || v > 1.0) return Status::invalid(field, v, "must be in (0, 1]");
+// Figure of merit and motor efficiency: a ratio to the ideal power. Below 1 % it is no
+// rotor or motor (a typo or a unit slip), and a tiny (e.g. subnormal) value made the
+// electrical power infinite from finite inputs.
+constexpr double kMinEfficiency = 0.01;
+Status efficiency(const char* field, double v) noexcept {
+  if (!std::isfinite(v) || v < kMinEfficiency || v > 1.0)
+    return Status::invalid(field, v, "must be in [0.01, 1]");
   return Status::ok();
 }
 
@@ -88,8 +93,8 @@ inline PowerSample sample(const Context& c, const DisturbanceEstimate& d, double
 
 Status PowerModel::validate() const noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("air_density_kgm3", air_density_kgm3));
-  URBANFLIGHT_RETURN_IF_ERROR(in_unit_interval("figure_of_merit", figure_of_merit));
-  URBANFLIGHT_RETURN_IF_ERROR(in_unit_interval("motor_efficiency", motor_efficiency));
+  URBANFLIGHT_RETURN_IF_ERROR(efficiency("figure_of_merit", figure_of_merit));
+  URBANFLIGHT_RETURN_IF_ERROR(efficiency("motor_efficiency", motor_efficiency));
   URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("profile_power_w", profile_power_w));
   URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("avionics_power_w", avionics_power_w));
   return Status::ok();
@@ -147,16 +152,19 @@ Status power_profile(const VehicleParams& vehicle, const PowerModel& model,
   URBANFLIGHT_RETURN_IF_ERROR(vehicle.validate());
   URBANFLIGHT_RETURN_IF_ERROR(model.validate());
   URBANFLIGHT_RETURN_IF_ERROR(disturbance.validate());
-  // Fast screen: x - x is 0 for finite x and NaN otherwise, so one comparison per sample
-  // covers its seven inputs; the field-by-field loop below runs only to name a bad one.
+  // Fast screen: one branch-free pass over the seven inputs of each sample (std::isfinite,
+  // not x - x: inf - inf raises FE_INVALID under FP traps); the field-by-field loop below
+  // runs only to name a bad one.
   bool all_ok = true;
   for (int k = 0; k < n; ++k) {
     const Vec3& v = velocity_mps[k];
     const Vec3& a = acceleration_mps2[k];
-    const double z = (tau_s[k] - tau_s[k]) + (v.x() - v.x()) + (v.y() - v.y()) + (v.z() - v.z()) +
-                     (a.x() - a.x()) + (a.y() - a.y()) + (a.z() - a.z());
-    all_ok &= (z == 0.0) & (k == 0 || tau_s[k] >= tau_s[k - 1]);
+    all_ok &= std::isfinite(tau_s[k]) & std::isfinite(v.x()) & std::isfinite(v.y()) &
+              std::isfinite(v.z()) & std::isfinite(a.x()) & std::isfinite(a.y()) &
+              std::isfinite(a.z());
   }
+  // Then the order (a comparison with NaN would raise FE_INVALID: only on finite times).
+  for (int k = 1; all_ok && k < n; ++k) all_ok &= tau_s[k] >= tau_s[k - 1];
   for (int k = 0; !all_ok && k < n; ++k) {
     if (!std::isfinite(tau_s[k]))
       return Status::make(StatusCode::kInvalidInput, "time_s[%d] = %g: must be finite", k, tau_s[k]);
@@ -164,16 +172,20 @@ Status power_profile(const VehicleParams& vehicle, const PowerModel& model,
       return Status::make(StatusCode::kInvalidInput,
                           "time_s[%d] = %g: must be non-decreasing (previous %g)", k, tau_s[k],
                           tau_s[k - 1]);
-    if (!velocity_mps[k].allFinite())
+    if (!all_finite(velocity_mps[k]))
       return Status::make(StatusCode::kInvalidInput, "velocity_mps[%d]: must be finite", k);
-    if (!acceleration_mps2[k].allFinite())
+    if (!all_finite(acceleration_mps2[k]))
       return Status::make(StatusCode::kInvalidInput, "acceleration_mps2[%d]: must be finite", k);
   }
   const Context c = make_context(vehicle, model);
   PowerSummary sum;
   double prev_p = 0.0;
+  bool outputs_finite = true;
   for (int k = 0; k < n; ++k) {
     const PowerSample s = sample(c, disturbance, tau_s[k], velocity_mps[k], acceleration_mps2[k]);
+    outputs_finite &= std::isfinite(s.electrical_power_w) & std::isfinite(s.ideal_power_w) &
+                      std::isfinite(s.thrust_n) & std::isfinite(s.induced_velocity_mps) &
+                      std::isfinite(s.airspeed_mps);
     if (out.electrical_power_w) out.electrical_power_w[k] = s.electrical_power_w;
     if (out.ideal_power_w) out.ideal_power_w[k] = s.ideal_power_w;
     if (out.thrust_n) out.thrust_n[k] = s.thrust_n;
@@ -194,6 +206,23 @@ Status power_profile(const VehicleParams& vehicle, const PowerModel& model,
   }
   sum.energy_wh /= 3600.0;
   sum.duration_s = tau_s[n - 1] - tau_s[0];
+  // Finite inputs can still overflow (e.g. |v| ~ 1e160 m/s: |v|^2 is infinite): an error,
+  // never an infinite or NaN power. `out` may already hold partial values.
+  if (!outputs_finite || !std::isfinite(sum.energy_wh) || !std::isfinite(sum.duration_s)) {
+    for (int k = 0; k < n; ++k) {
+      const PowerSample s = sample(c, disturbance, tau_s[k], velocity_mps[k], acceleration_mps2[k]);
+      if (!std::isfinite(s.electrical_power_w) || !std::isfinite(s.ideal_power_w) ||
+          !std::isfinite(s.thrust_n) || !std::isfinite(s.induced_velocity_mps) ||
+          !std::isfinite(s.airspeed_mps))
+        return Status::make(StatusCode::kNumerical,
+                            "sample %d: power not finite (electrical %g W, thrust %g N, airspeed %g "
+                            "m/s): velocity_mps[%d] / acceleration_mps2[%d] too large for the model",
+                            k, s.electrical_power_w, s.thrust_n, s.airspeed_mps, k, k);
+    }
+    return Status::make(StatusCode::kNumerical,
+                        "energy / duration not finite (time_s span %g s): inputs too large",
+                        tau_s[n - 1] - tau_s[0]);
+  }
   if (summary) *summary = sum;
   return Status::ok();
 }

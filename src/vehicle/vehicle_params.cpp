@@ -5,12 +5,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace urbanflight {
 
 Status VehicleParams::validate() const noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("mass_kg", mass_kg));
-  if (!inertia_kgm2.allFinite())
+  if (!all_finite(inertia_kgm2))
     return Status::make(StatusCode::kInvalidInput, "inertia_kgm2: must be finite");
   if ((inertia_kgm2 - inertia_kgm2.transpose()).cwiseAbs().maxCoeff() >
       1e-9 * inertia_kgm2.cwiseAbs().maxCoeff())
@@ -35,7 +36,7 @@ Status VehicleParams::validate() const noexcept {
                         rotor_count, kMaxRotors);
   for (int i = 0; i < rotor_count; ++i) {
     const Rotor& r = rotors[i];
-    if (!r.position_m.allFinite())
+    if (!all_finite(r.position_m))
       return Status::make(StatusCode::kInvalidInput, "rotors[%d].position_m: must be finite", i);
     if (r.spin != 1 && r.spin != -1)
       return Status::make(StatusCode::kInvalidInput, "rotors[%d].spin = %d: must be +1 or -1", i,
@@ -53,6 +54,15 @@ Status VehicleParams::validate() const noexcept {
   }
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("thrust_coeff_n_per_radps2", thrust_coeff_n_per_radps2));
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("torque_coeff_nm_per_radps2", torque_coeff_nm_per_radps2));
+  // Both coefficients may be finite and positive while their ratio (the yaw row of the
+  // allocation matrix) overflows, e.g. a subnormal thrust coefficient.
+  // (Tested without dividing: the overflow itself would raise FE_OVERFLOW under FP traps.)
+  if (thrust_coeff_n_per_radps2 < 1.0 &&
+      torque_coeff_nm_per_radps2 > thrust_coeff_n_per_radps2 * std::numeric_limits<double>::max())
+    return Status::make(StatusCode::kInvalidInput,
+                        "torque_coeff_nm_per_radps2 / thrust_coeff_n_per_radps2 = %.6g / %.6g: the "
+                        "ratio must be finite",
+                        torque_coeff_nm_per_radps2, thrust_coeff_n_per_radps2);
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("motor_time_constant_s", motor_time_constant_s));
   URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("rotor_thrust_min_n", rotor_thrust_min_n));
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("rotor_thrust_max_n", rotor_thrust_max_n));

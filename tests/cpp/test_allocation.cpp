@@ -151,4 +151,75 @@ TEST(ControlAllocator, AllocateAllocatesNothing) {
   EXPECT_EQ(scope.allocations(), 0u);
 }
 
+// Fuzz finding (tests/fuzz/corpus/vehicle_allocator/repro-two-rotors-left-nan): with two
+// of four rotors failed, thrust, roll and pitch are not independent either; the 3 x 3
+// Gram matrix was singular and allocate() returned NaN rotor thrusts.
+TEST(ControlAllocator, TooFewRotorsLeftGiveFiniteLeastSquaresThrusts) {
+  const VehicleParams p = presets::quadrotor();
+  for (int a = 0; a < 4; ++a) {
+    for (int b = a + 1; b <= 4; ++b) {  // b == 4: fail every rotor after a as well
+      ControlAllocator alloc;
+      ASSERT_TRUE(alloc.configure(p).is_ok());
+      EXPECT_EQ(alloc.set_rotor_failed(a, true).code(), StatusCode::kInfeasible);
+      if (b < 4) {
+        EXPECT_EQ(alloc.set_rotor_failed(b, true).code(), StatusCode::kInfeasible);
+      } else {
+        for (int k = a + 1; k < 4; ++k) alloc.set_rotor_failed(k, true);
+      }
+      for (const Vec4& w : {Vec4(0.8 * p.weight_n(), 0.0, 0.0, 0.0), Vec4(p.weight_n(), 1e-3, -1e-3, 1e-4),
+                            Vec4(3.0 * p.weight_n(), -0.1, 0.1, 0.0)}) {
+        AllocationResult r;
+        ASSERT_TRUE(alloc.allocate(w(0), w.tail<3>(), &r).is_ok());
+        ASSERT_TRUE(r.rotor_thrust_n.allFinite()) << "rotors " << a << ", " << b << ": "
+                                                  << r.rotor_thrust_n.transpose();
+        ASSERT_TRUE(r.allocated.allFinite() && r.unallocated.allFinite());
+        expect_in_range(p, r);
+        for (int i = 0; i < 4; ++i) {
+          if (alloc.rotor_failed(i)) {
+            EXPECT_EQ(r.rotor_thrust_n(i), 0.0);
+          }
+        }
+        EXPECT_LT((r.allocated + r.unallocated - w).norm(), 1e-12);
+        if (alloc.active_rotor_count() > 0) {
+          EXPECT_GT(r.allocated(0), 0.0);  // some thrust
+        }
+      }
+    }
+  }
+}
+
+// Fuzz finding (tests/fuzz/corpus/vehicle_allocator/repro-huge-torque-nan): a finite but
+// huge torque command (-1.7e307 N m) overflowed pinv * w and gave NaN rotor thrusts.
+// Now it saturates like any command beyond the rotors' reach: same thrusts as a command
+// in the same direction 1e3 times the producible torque.
+TEST(ControlAllocator, HugeFiniteCommandSaturatesInsteadOfNaN) {
+  const VehicleParams p = presets::quadrotor();
+  ControlAllocator alloc;
+  ASSERT_TRUE(alloc.configure(p).is_ok());
+  EXPECT_EQ(alloc.set_rotor_failed(3, true).code(), StatusCode::kInfeasible);
+  for (int healthy = 0; healthy < 2; ++healthy) {
+    if (healthy) {
+      ASSERT_TRUE(alloc.set_rotor_failed(3, false).is_ok());
+    }
+    for (const Vec3& torque : {Vec3(-1.67965e307, -0.2875, -0.2875), Vec3(1e300, 1e300, -1e300),
+                               Vec3(0.0, 0.0, std::numeric_limits<double>::max())}) {
+      AllocationResult huge, big;
+      ASSERT_TRUE(alloc.allocate(0.590333, torque, &huge).is_ok());
+      ASSERT_TRUE(huge.rotor_thrust_n.allFinite()) << huge.rotor_thrust_n.transpose();
+      ASSERT_TRUE(huge.allocated.allFinite() && huge.unallocated.allFinite());
+      expect_in_range(p, huge);
+      EXPECT_TRUE(huge.saturated);
+      // The same direction, scaled down to 1e6 N m per axis: the same saturated thrusts.
+      const Vec3 scaled = torque / torque.cwiseAbs().maxCoeff() * 1e6;
+      ASSERT_TRUE(alloc.allocate(0.590333, scaled, &big).is_ok());
+      EXPECT_LT((huge.rotor_thrust_n - big.rotor_thrust_n).cwiseAbs().maxCoeff(), 1e-9)
+          << huge.rotor_thrust_n.transpose() << " vs " << big.rotor_thrust_n.transpose();
+    }
+  }
+  AllocationResult r;
+  ASSERT_TRUE(alloc.allocate(-std::numeric_limits<double>::max(), Vec3::Zero(), &r).is_ok());
+  EXPECT_TRUE(r.rotor_thrust_n.allFinite());
+  expect_in_range(p, r);
+}
+
 }  // namespace urbanflight

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "alloc_counter.hpp"
@@ -227,6 +228,56 @@ TEST(PowerModel, BadInputNamesTheField) {
   EXPECT_NE(msg(v, good, t, z, infa, 2).find("acceleration_mps2[0]"), std::string::npos);
   const double back[2] = {1.0, 0.0};
   EXPECT_NE(msg(v, good, back, z, z, 2).find("time_s[1]"), std::string::npos);
+}
+
+// Fuzz findings (tests/fuzz/corpus/power/repro-*): finite, validated inputs gave an
+// infinite electrical power: a subnormal figure of merit (1 / FM overflows) and a huge
+// velocity (|v|^2 overflows). Now the first is a named invalid field and the second a
+// kNumerical error naming the sample; neither returns a non-finite power.
+TEST(PowerProfile, TinyEfficienciesAreRejectedByName) {
+  const VehicleParams v = presets::s1000(9.5);
+  const double t[2] = {0.0, 1.0};
+  const Vec3 z[2] = {Vec3::Zero(), Vec3::Zero()};
+  for (double bad : {std::numeric_limits<double>::denorm_min(), 1e-300, 0.009}) {
+    PowerModel m = s1000_power_model();
+    m.figure_of_merit = bad;
+    Status s = power_profile(v, m, {}, t, z, z, 2, PowerProfileView{}, nullptr);
+    EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
+    EXPECT_NE(std::string(s.message()).find("figure_of_merit"), std::string::npos) << s.message();
+    m = s1000_power_model();
+    m.motor_efficiency = bad;
+    s = power_profile(v, m, {}, t, z, z, 2, PowerProfileView{}, nullptr);
+    EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
+    EXPECT_NE(std::string(s.message()).find("motor_efficiency"), std::string::npos) << s.message();
+  }
+  PowerModel m = s1000_power_model();
+  m.figure_of_merit = 0.01;  // the bound itself is valid
+  m.motor_efficiency = 0.01;
+  double p[2];
+  PowerProfileView out;
+  out.electrical_power_w = p;
+  ASSERT_TRUE(power_profile(v, m, {}, t, z, z, 2, out, nullptr).is_ok());
+  EXPECT_TRUE(std::isfinite(p[0]) && p[0] > 0.0);
+}
+
+TEST(PowerProfile, OverflowingKinematicsAreANumericalErrorNotInfinity) {
+  const VehicleParams v = presets::s1000(9.5);
+  const PowerModel m = s1000_power_model();
+  const double t[3] = {0.0, 1.0, 2.0};
+  const Vec3 vel[3] = {Vec3::Zero(), Vec3(1e160, 0.0, 0.0), Vec3::Zero()};
+  const Vec3 acc[3] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  double p[3];
+  PowerProfileView out;
+  out.electrical_power_w = p;
+  PowerSummary sum;
+  const Status s = power_profile(v, m, {}, t, vel, acc, 3, out, &sum);
+  EXPECT_EQ(s.code(), StatusCode::kNumerical);
+  EXPECT_NE(std::string(s.message()).find("sample 1"), std::string::npos) << s.message();
+  EXPECT_NE(std::string(s.message()).find("velocity_mps[1]"), std::string::npos) << s.message();
+  // Large but representable inputs still work and stay finite.
+  const Vec3 fast[3] = {Vec3::Zero(), Vec3(1e3, 0.0, 0.0), Vec3::Zero()};
+  ASSERT_TRUE(power_profile(v, m, {}, t, fast, acc, 3, out, &sum).is_ok());
+  EXPECT_TRUE(std::isfinite(sum.energy_wh) && std::isfinite(p[1]));
 }
 
 }  // namespace

@@ -148,3 +148,27 @@ TEST(VehicleValidate, RejectsTiltLimitOutsideOpenQuarterTurn) {
 }
 
 }  // namespace urbanflight
+
+namespace urbanflight {
+
+// Fuzz finding (tests/fuzz/corpus/vehicle_allocator/repro-subnormal-thrust-coeff): a
+// subnormal thrust coefficient passed validate() while k_q / k_t overflowed to
+// infinity, so allocation_matrix() had an infinite yaw row (and the allocator NaN thrusts).
+TEST(VehicleValidate, RejectsTorqueToThrustRatioThatOverflows) {
+  VehicleParams p = presets::s1000();
+  p.thrust_coeff_n_per_radps2 = std::numeric_limits<double>::denorm_min();
+  expect_invalid(p, "torque_coeff_nm_per_radps2 / thrust_coeff_n_per_radps2");
+  p = presets::s1000();
+  p.torque_coeff_nm_per_radps2 = 1e300;
+  p.thrust_coeff_n_per_radps2 = 1e-10;
+  expect_invalid(p, "torque_coeff_nm_per_radps2 / thrust_coeff_n_per_radps2");
+  // A large but finite ratio passes this check (the rank check then rejects the layout,
+  // whose yaw row dwarfs the others) and its matrix is finite.
+  p = presets::s1000();
+  p.thrust_coeff_n_per_radps2 = 1e-300;
+  EXPECT_EQ(std::string(p.validate().message()).find("torque_coeff_nm_per_radps2 /"), std::string::npos)
+      << p.validate().message();
+  EXPECT_TRUE(allocation_matrix(p).allFinite());
+}
+
+}  // namespace urbanflight

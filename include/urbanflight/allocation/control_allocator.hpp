@@ -36,7 +36,9 @@ class ControlAllocator {
 
   // Marks rotor i failed (its thrust forced to 0) or healthy again. Returns
   // kInfeasible (and keeps the change) when the remaining rotors cannot give
-  // four independent axes; yaw is then given up first.
+  // four independent axes; yaw is then given up first. With fewer still (thrust,
+  // roll and pitch not independent) the allocation is the minimum-norm least-squares
+  // one: finite, in range, the rest reported as unallocated.
   Status set_rotor_failed(int rotor, bool failed) noexcept;
   bool rotor_failed(int rotor) const noexcept { return failed_[rotor]; }
   int active_rotor_count() const noexcept;
@@ -56,6 +58,10 @@ class ControlAllocator {
   Eigen::Matrix<double, Eigen::Dynamic, 4, 0, kMaxRotors, 4> pinv_;  // n x 4, zero rows for failed rotors
   std::array<bool, kMaxRotors> failed_{};
   bool yaw_controllable_ = true;
+  bool roll_pitch_controllable_ = true;
+  // Thrust, roll/pitch (norm) and yaw magnitudes beyond which a command is limited
+  // before the allocation (1e3 times what the rotors can produce).
+  double command_bound_[3] = {1e150, 1e150, 1e150};
   bool configured_ = false;
   AllocationResult last_{};
 };

@@ -20,7 +20,16 @@ constexpr double kPi = 3.14159265358979323846;
 inline double deg_to_rad(double deg) noexcept { return deg * kPi / 180.0; }
 inline double rad_to_deg(double rad) noexcept { return rad * 180.0 / kPi; }
 
-inline bool all_finite(const Vec3& v) noexcept { return v.allFinite(); }
+// True when every coefficient is finite. Use this, not Eigen's allFinite(): that computes
+// x - x, and inf - inf raises FE_INVALID, so a validation that rejects an infinite input
+// would itself trap under floating-point traps (tests/cpp/test_main.cpp). No arithmetic here.
+template <typename Derived>
+inline bool all_finite(const Eigen::DenseBase<Derived>& m) noexcept {
+  bool ok = true;
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i) ok &= std::isfinite(m.coeff(i, j));
+  return ok;
+}
 inline bool is_finite(double x) noexcept { return std::isfinite(x); }
 
 // Gravity acceleration in the ENU world frame, g = [0 0 -g] (paper Section III.A).

@@ -23,8 +23,8 @@ namespace power {
 
 struct PowerModel {
   double air_density_kgm3 = kAirDensitySeaLevel;
-  double figure_of_merit = 0.55;     // ideal hover power / rotor shaft power, in (0, 1]
-  double motor_efficiency = 0.75;    // shaft power / electrical power (motor and ESC), in (0, 1]
+  double figure_of_merit = 0.55;     // ideal hover power / rotor shaft power, in [0.01, 1]
+  double motor_efficiency = 0.75;    // shaft power / electrical power (motor and ESC), in [0.01, 1]
   double profile_power_w = 0.0;      // extra shaft power not in FM (e.g. blade profile in cruise), >= 0
   double avionics_power_w = 0.0;     // electrical power drawn besides the motors, >= 0
 
