@@ -16,7 +16,17 @@ PlannerLimits PlannerLimits::from_vehicle(const VehicleParams& p) noexcept {
   return l;
 }
 
-static bool positive_or_inf(double x) noexcept { return x > 0.0 && !std::isnan(x); }
+// Rate, acceleration, jerk and speed limits below this (in their SI units) are no
+// vehicle: a subnormal yaw acceleration limit planned a 1e162 s yaw-in-place whose times
+// had lost all precision (fuzz reproducer tests/fuzz/corpus/planner/repro-subnormal-yaw-accel).
+constexpr double kMinLimit = 1e-3;
+
+// isnan first: an ordered comparison with NaN raises FE_INVALID (FP-trap tests).
+static bool at_least_or_inf(double x, double lo) noexcept { return !std::isnan(x) && x >= lo; }
+static Status require_limit(const char* field, double x) noexcept {
+  if (std::isfinite(x) && x >= kMinLimit) return Status::ok();
+  return Status::invalid(field, x, "must be finite and >= 0.001");
+}
 
 Status PlannerLimits::validate() const noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("limits.min_thrust_mps2", min_thrust_mps2));
@@ -26,27 +36,28 @@ Status PlannerLimits::validate() const noexcept {
   if (min_thrust_mps2 >= kGravity)
     return Status::invalid("limits.min_thrust_mps2", min_thrust_mps2,
                            "must be below g = 9.80665 (the vehicle must hover)");
-  if (!(max_tilt_rad > 0.0 && max_tilt_rad < 0.5 * kPi))
-    return Status::invalid("limits.max_tilt_rad", max_tilt_rad, "must be in (0, pi/2), i.e. (0, 90) deg");
-  URBANFLIGHT_RETURN_IF_ERROR(require_positive("limits.max_body_rate_radps", max_body_rate_radps));
-  URBANFLIGHT_RETURN_IF_ERROR(require_positive("limits.max_roll_accel_radps2", max_roll_accel_radps2));
-  URBANFLIGHT_RETURN_IF_ERROR(require_positive("limits.max_yaw_rate_radps", max_yaw_rate_radps));
-  URBANFLIGHT_RETURN_IF_ERROR(require_positive("limits.max_yaw_accel_radps2", max_yaw_accel_radps2));
-  if (!positive_or_inf(max_speed_mps))
-    return Status::invalid("limits.max_speed_mps", max_speed_mps, "must be > 0 (infinity: no cap)");
-  if (!positive_or_inf(max_accel_mps2))
-    return Status::invalid("limits.max_accel_mps2", max_accel_mps2, "must be > 0 (infinity: no cap)");
-  if (!positive_or_inf(max_jerk_mps3))
-    return Status::invalid("limits.max_jerk_mps3", max_jerk_mps3, "must be > 0 (infinity: no cap)");
+  if (!std::isfinite(max_tilt_rad) || max_tilt_rad < kMinLimit || max_tilt_rad >= 0.5 * kPi)
+    return Status::invalid("limits.max_tilt_rad", max_tilt_rad,
+                           "must be in [0.001, pi/2), i.e. up to 90 deg");
+  URBANFLIGHT_RETURN_IF_ERROR(require_limit("limits.max_body_rate_radps", max_body_rate_radps));
+  URBANFLIGHT_RETURN_IF_ERROR(require_limit("limits.max_roll_accel_radps2", max_roll_accel_radps2));
+  URBANFLIGHT_RETURN_IF_ERROR(require_limit("limits.max_yaw_rate_radps", max_yaw_rate_radps));
+  URBANFLIGHT_RETURN_IF_ERROR(require_limit("limits.max_yaw_accel_radps2", max_yaw_accel_radps2));
+  if (!at_least_or_inf(max_speed_mps, kMinLimit))
+    return Status::invalid("limits.max_speed_mps", max_speed_mps, "must be >= 0.001 (infinity: no cap)");
+  if (!at_least_or_inf(max_accel_mps2, kMinLimit))
+    return Status::invalid("limits.max_accel_mps2", max_accel_mps2, "must be >= 0.001 (infinity: no cap)");
+  if (!at_least_or_inf(max_jerk_mps3, kMinLimit))
+    return Status::invalid("limits.max_jerk_mps3", max_jerk_mps3, "must be >= 0.001 (infinity: no cap)");
   return Status::ok();
 }
 
 Status StartState::validate() const noexcept {
-  if (!position_m.allFinite())
+  if (!all_finite(position_m))
     return Status::make(StatusCode::kInvalidInput, "start.position_m: must be finite");
-  if (!velocity_mps.allFinite())
+  if (!all_finite(velocity_mps))
     return Status::make(StatusCode::kInvalidInput, "start.velocity_mps: must be finite");
-  if (!acceleration_mps2.allFinite())
+  if (!all_finite(acceleration_mps2))
     return Status::make(StatusCode::kInvalidInput, "start.acceleration_mps2: must be finite");
   if (!std::isfinite(yaw_rad)) return Status::invalid("start.yaw_rad", yaw_rad, "must be finite");
   return Status::ok();

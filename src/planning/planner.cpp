@@ -10,6 +10,16 @@
 namespace urbanflight::planning {
 
 Status PlannerOptions::validate() const noexcept {
+  // isnan first: an ordered comparison with NaN raises FE_INVALID (FP-trap tests).
+  if (std::isnan(limit_margin) || std::isnan(time_tolerance) || std::isnan(max_turn_angle_rad) ||
+      std::isnan(vertical_cone_rad) || std::isnan(corner_fraction)) {
+    const char* f = std::isnan(limit_margin)         ? "options.limit_margin"
+                    : std::isnan(time_tolerance)     ? "options.time_tolerance"
+                    : std::isnan(max_turn_angle_rad) ? "options.max_turn_angle_rad"
+                    : std::isnan(vertical_cone_rad)  ? "options.vertical_cone_rad"
+                                                     : "options.corner_fraction";
+    return Status::invalid(f, std::numeric_limits<double>::quiet_NaN(), "must not be NaN");
+  }
   if (!(limit_margin >= 0.0 && limit_margin < 0.5))
     return Status::invalid("options.limit_margin", limit_margin, "must be in [0, 0.5)");
   if (!(time_tolerance > 0.0 && time_tolerance < 0.1))
@@ -56,7 +66,7 @@ bool state_ok(const Kinematics& k, const FlatState& s, const Checks& c) noexcept
   if (!(s.body_rate_radps.squaredNorm() <= r2)) return false;
   if (!(s.air_body_rate_radps.squaredNorm() <= r2)) return false;
   if (!(s.heading_conditioning >= kMinConditioning)) return false;
-  return k.p.allFinite() && k.v.allFinite();
+  return all_finite(k.p) && all_finite(k.v);
 }
 
 // Checks one point of a segment at local time t.
@@ -419,7 +429,7 @@ struct StraightCheck {
 // the attitude is ill defined or a value is not finite.
 double limit_use(const Kinematics& k, const FlatState& s, const Checks& c) noexcept {
   if (!state_ok(k, s, c) && !(s.heading_conditioning >= kMinConditioning)) return 2.0;
-  if (!k.p.allFinite() || !std::isfinite(s.thrust_mps2)) return 2.0;
+  if (!all_finite(k.p) || !std::isfinite(s.thrust_mps2)) return 2.0;
   const double r2 = c.rate * c.rate;
   double u = std::max(s.body_rate_radps.squaredNorm(), s.air_body_rate_radps.squaredNorm()) / r2;
   u = std::sqrt(u);
@@ -917,7 +927,7 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
   if (n > kMaxWaypoints)
     return Status::invalid("waypoints.count", n, "at most Planner::kMaxWaypoints = 100");
   for (int i = 0; i < n; ++i)
-    if (!waypoints[i].allFinite())
+    if (!all_finite(waypoints[i]))
       return Status::make(StatusCode::kInvalidInput, "waypoints[%d]: must be finite", i);
   for (int i = 1; i < n; ++i)
     if ((waypoints[i] - waypoints[i - 1]).norm() < 1e-6)
@@ -978,7 +988,10 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
     const double a_perp = (start.acceleration_mps2 - h01.dot(start.acceleration_mps2) * h01).norm();
     const double remaining = d01 - s_p;
     skipped_start_ = waypoints[0];
-    if (s_p > 1e-9 || lat > 1e-9) first_src_skipped_ = 0;
+    // Not at waypoints[0]: ahead of it, off the line, or behind it on the line (s_p < 0;
+    // before the fuzz reproducer tests/fuzz/corpus/planner/repro-moving-start-behind-w0
+    // that case listed waypoints[0] neither as passed nor as skipped).
+    if (std::abs(s_p) > 1e-9 || lat > 1e-9) first_src_skipped_ = 0;
     if (lat < 1e-6 && v_perp < 1e-6 && a_perp < 1e-6 && remaining > 1e-3) {
       // On the line: straight leg with signed projections (ERRATA 8).
       first_speed = h01.dot(start.velocity_mps);

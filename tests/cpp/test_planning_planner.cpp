@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
+#include <string>
 
 #include "alloc_counter.hpp"
 #include "urbanflight/core/rotation.hpp"
@@ -339,4 +341,83 @@ TEST(Planner, PlanAndSampleAllocateNothing) {
   for (int i = 0; i < 1000; ++i) f.traj->sample(f.traj->duration() * i / 999.0, &out);
   EXPECT_EQ(scope.allocations(), 0u);
   EXPECT_TRUE(s.is_ok()) << s.message();
+}
+
+// Fuzz finding (tests/fuzz/corpus/planner/repro-subnormal-yaw-accel): a subnormal yaw
+// acceleration limit (4.9e-324 rad/s^2) passed validate(); the planned yaw in place took
+// ~1e162 s, so the trajectory's times had lost all precision and it missed a passed
+// waypoint by 1 mm. Limits below 0.001 (SI units) are now rejected by name, and NaN
+// limits / options are rejected without an ordered comparison on NaN (FP-trap tests).
+TEST(PlannerValidation, TinyLimitsAreRejectedByName) {
+  const Vec3 w[3] = {Vec3(200, 200, 200), Vec3(151.3, 140, 140), Vec3(151.3, 140, 139.999)};
+  auto traj = std::make_unique<Trajectory>();
+  const double tiny[] = {std::numeric_limits<double>::denorm_min(), 1e-300, 9.9e-4};
+  for (double x : tiny) {
+    for (int field = 0; field < 8; ++field) {
+      PlannerLimits l;
+      const char* name = nullptr;
+      switch (field) {
+        case 0: l.max_tilt_rad = x; name = "limits.max_tilt_rad"; break;
+        case 1: l.max_body_rate_radps = x; name = "limits.max_body_rate_radps"; break;
+        case 2: l.max_roll_accel_radps2 = x; name = "limits.max_roll_accel_radps2"; break;
+        case 3: l.max_yaw_rate_radps = x; name = "limits.max_yaw_rate_radps"; break;
+        case 4: l.max_yaw_accel_radps2 = x; name = "limits.max_yaw_accel_radps2"; break;
+        case 5: l.max_speed_mps = x; name = "limits.max_speed_mps"; break;
+        case 6: l.max_accel_mps2 = x; name = "limits.max_accel_mps2"; break;
+        default: l.max_jerk_mps3 = x; name = "limits.max_jerk_mps3"; break;
+      }
+      Planner planner(l);
+      const Status s = planner.plan(w, 3, StartState::at_rest(w[0], -4.0), {}, nullptr, traj.get());
+      EXPECT_EQ(s.code(), StatusCode::kInvalidInput) << name << " = " << x;
+      EXPECT_NE(std::string(s.message()).find(name), std::string::npos) << s.message();
+    }
+  }
+  // The bound itself is a (slow) valid limit.
+  PlannerLimits l;
+  l.max_yaw_accel_radps2 = 1e-3;
+  EXPECT_TRUE(l.validate().is_ok()) << l.validate().message();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  l = PlannerLimits{};
+  l.max_speed_mps = nan;
+  EXPECT_NE(std::string(l.validate().message()).find("limits.max_speed_mps"), std::string::npos);
+  PlannerOptions o;
+  o.corner_fraction = nan;
+  EXPECT_NE(std::string(o.validate().message()).find("options.corner_fraction"), std::string::npos);
+  o = PlannerOptions{};
+  o.limit_margin = nan;
+  EXPECT_NE(std::string(o.validate().message()).find("options.limit_margin"), std::string::npos);
+}
+
+// Fuzz finding (tests/fuzz/corpus/planner/repro-moving-start-behind-w0): a moving start
+// on the extension of the first leg behind waypoints[0] (signed projection s_p < 0) left
+// waypoints[0] out of both passed() and skipped(). Every input waypoint is accounted for.
+TEST(Planner, MovingStartBehindFirstWaypointReportsItSkipped) {
+  const Vec3 w[2] = {Vec3(0.0, -98.480224585738085, 200.0), Vec3(0.0, -98.480224585738085, 199.99906250000001)};
+  auto traj = std::make_unique<Trajectory>();
+  struct Case { Vec3 p, v, a; };
+  const Case cases[] = {
+      {Vec3(0.0, -98.480224585738085, 202.08227539180831), Vec3(-8, -8, -8), Vec3(-3, -3, -3)},  // the reproducer
+      {Vec3(-5.0, 0.0, 10.0), Vec3(2.0, 0.0, 0.0), Vec3::Zero()},  // on the line, behind, moving along
+  };
+  const Vec3 w2[2] = {Vec3(0.0, 0.0, 10.0), Vec3(60.0, 0.0, 10.0)};
+  for (int k = 0; k < 2; ++k) {
+    const Vec3* wp = k == 0 ? w : w2;
+    StartState st;
+    st.position_m = cases[k].p;
+    st.velocity_mps = cases[k].v;
+    st.acceleration_mps2 = cases[k].a;
+    st.yaw_rad = -3.9999541249126089;
+    Planner planner;
+    const Status s = planner.plan(wp, 2, st, {}, nullptr, traj.get());
+    if (!s.is_ok()) {
+      EXPECT_EQ(s.code(), StatusCode::kInfeasible) << s.message();
+      continue;
+    }
+    for (int i = 0; i < 2; ++i) {
+      bool found = false;
+      for (int j = 0; j < traj->passed_count(); ++j) found |= traj->passed(j).source_index == i;
+      for (int j = 0; j < traj->skipped_count(); ++j) found |= traj->skipped(j).source_index == i;
+      EXPECT_TRUE(found) << "case " << k << ": waypoint " << i << " neither passed nor skipped";
+    }
+  }
 }

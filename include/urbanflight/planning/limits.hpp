@@ -26,7 +26,8 @@ struct PlannerLimits {
 
   // Thrust range from the rotors, tilt/rate limits from the vehicle.
   static PlannerLimits from_vehicle(const VehicleParams& p) noexcept;
-  // Names the first wrong field: max thrust below g cannot hover, tilt in (0, 90) deg, rates > 0.
+  // Names the first wrong field: max thrust below g cannot hover, tilt in [0.001 rad, 90 deg),
+  // rate, acceleration, speed and jerk limits >= 0.001 (SI units; smaller is no vehicle).
   Status validate() const noexcept;
 };
 
