@@ -48,7 +48,7 @@ Vec3 to_vec3(const py::handle& obj, const char* field, bool require_finite) {
     raise_invalid(std::string(field) + ": must be a 3-vector");
   const double* d = a.data();
   Vec3 v(d[0], d[1], d[2]);
-  if (require_finite && !v.allFinite())
+  if (require_finite && !all_finite(v))
     raise_invalid(std::string(field) + ": must be finite, got [" + std::to_string(v.x()) + ", " +
                   std::to_string(v.y()) + ", " + std::to_string(v.z()) + "]");
   return v;
@@ -155,7 +155,7 @@ void init_core(py::module_& m) {
           py::arg("euler"), "unit quaternion [w x y z]");
   rot.def("euler_from_quaternion",
           [](const Vec4& q) {
-            if (!q.allFinite() || q.norm() < 1e-12) raise_invalid("quaternion: must be finite and non-zero");
+            if (!all_finite(q) || q.norm() < 1e-12) raise_invalid("quaternion: must be finite and non-zero");
             return euler_from_quaternion(Quat(q(0), q(1), q(2), q(3)));
           },
           py::arg("quaternion"));

@@ -205,7 +205,7 @@ void init_planning(py::module_& m) {
           st.position_m = pts[0];
           const Vec3 h = pts[1] - pts[0];
           st.yaw_rad = (std::abs(h.x()) + std::abs(h.y()) > 1e-9) ? std::atan2(h.y(), h.x()) : 0.0;
-          if (!st.position_m.allFinite() || !std::isfinite(st.yaw_rad)) st.yaw_rad = 0.0;
+          if (!all_finite(st.position_m) || !std::isfinite(st.yaw_rad)) st.yaw_rad = 0.0;
         } else {
           st = start.cast<StartState>();
         }

@@ -101,10 +101,10 @@ void AdaptiveAugmentation::reset() noexcept {
 Status AdaptiveAugmentation::step(const AugmentationInput& in, AugmentationOutput* out) noexcept {
   const bool finite = std::isfinite(in.altitude_error_m) && std::isfinite(in.vertical_speed_error_mps) &&
                       std::isfinite(in.vertical_accel_com_mps2) && std::isfinite(in.baseline_feedforward_mps2) &&
-                      std::isfinite(in.drag_accel_z_mps2) && in.euler_rad.allFinite() &&
-                      in.euler_error_rad.allFinite() && in.euler_com_rate_radps.allFinite() &&
-                      in.euler_com_accel_radps2.allFinite() && in.body_rate_radps.allFinite() &&
-                      in.drag_angular_accel_radps2.allFinite() && std::isfinite(in.rotor_speed_sum_radps);
+                      std::isfinite(in.drag_accel_z_mps2) && all_finite(in.euler_rad) &&
+                      all_finite(in.euler_error_rad) && all_finite(in.euler_com_rate_radps) &&
+                      all_finite(in.euler_com_accel_radps2) && all_finite(in.body_rate_radps) &&
+                      all_finite(in.drag_angular_accel_radps2) && std::isfinite(in.rotor_speed_sum_radps);
   if (!configured_ || !finite) {
     if (out != nullptr) *out = out_;
     return Status::make(StatusCode::kInvalidInput,

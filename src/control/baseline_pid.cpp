@@ -57,7 +57,7 @@ void BaselineController::reset() noexcept {
 
 Status BaselineController::step(const BaselineInput& in, BaselineOutput* out) noexcept {
   if (!std::isfinite(in.altitude_error_m) || !std::isfinite(in.vertical_speed_error_mps) ||
-      !in.euler_error_rad.allFinite() || !in.euler_rate_error_radps.allFinite()) {
+      !all_finite(in.euler_error_rad) || !all_finite(in.euler_rate_error_radps)) {
     if (out != nullptr) *out = out_;
     return Status::make(StatusCode::kInvalidInput, "baseline: input must be finite");
   }

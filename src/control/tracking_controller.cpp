@@ -62,12 +62,12 @@ void TrackingController::reset() noexcept {
 
 Status TrackingController::step(const ControllerInput& in, ControllerOutput* out) noexcept {
   const ReferenceSample& ref = in.reference;
-  const bool finite = in.position_m.allFinite() && in.velocity_mps.allFinite() &&
-                      in.attitude.coeffs().allFinite() && in.attitude.squaredNorm() > 0.25 &&
-                      in.body_rate_radps.allFinite() && std::isfinite(in.rotor_speed_sum_radps) &&
-                      in.drag_accel_mps2.allFinite() && in.drag_angular_accel_radps2.allFinite() &&
-                      ref.position_m.allFinite() && ref.velocity_mps.allFinite() &&
-                      ref.acceleration_mps2.allFinite() && std::isfinite(ref.yaw_rad) &&
+  const bool finite = all_finite(in.position_m) && all_finite(in.velocity_mps) &&
+                      all_finite(in.attitude.coeffs()) && in.attitude.squaredNorm() > 0.25 &&
+                      all_finite(in.body_rate_radps) && std::isfinite(in.rotor_speed_sum_radps) &&
+                      all_finite(in.drag_accel_mps2) && all_finite(in.drag_angular_accel_radps2) &&
+                      all_finite(ref.position_m) && all_finite(ref.velocity_mps) &&
+                      all_finite(ref.acceleration_mps2) && std::isfinite(ref.yaw_rad) &&
                       std::isfinite(ref.yaw_rate_radps);
   if (!configured_ || !finite) {
     out_.input_rejected = true;

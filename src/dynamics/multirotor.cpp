@@ -40,10 +40,10 @@ Status Multirotor::configure(const VehicleParams& vehicle, double dt_s, WindFiel
 Status Multirotor::reset(const Vec3& position_m, const Vec3& velocity_mps, const Vec3& euler_rad,
                          const Vec3& body_rate_radps, const RotorVector* rotor_thrust_n) noexcept {
   if (!configured_) return Status::make(StatusCode::kInvalidInput, "multirotor: not configured");
-  if (!position_m.allFinite()) return Status::make(StatusCode::kInvalidInput, "position: must be finite");
-  if (!velocity_mps.allFinite()) return Status::make(StatusCode::kInvalidInput, "velocity: must be finite");
-  if (!euler_rad.allFinite()) return Status::make(StatusCode::kInvalidInput, "euler: must be finite");
-  if (!body_rate_radps.allFinite())
+  if (!all_finite(position_m)) return Status::make(StatusCode::kInvalidInput, "position: must be finite");
+  if (!all_finite(velocity_mps)) return Status::make(StatusCode::kInvalidInput, "velocity: must be finite");
+  if (!all_finite(euler_rad)) return Status::make(StatusCode::kInvalidInput, "euler: must be finite");
+  if (!all_finite(body_rate_radps))
     return Status::make(StatusCode::kInvalidInput, "body_rate: must be finite");
   RotorVector thrust = hover_thrust_;
   if (rotor_thrust_n != nullptr) {
@@ -173,8 +173,8 @@ Status Multirotor::step(const double* rotor_thrust_cmd_n, int count, int steps) 
     cmd(i) = std::clamp(f, vehicle_.rotor_thrust_min_n, vehicle_.rotor_thrust_max_n);
   }
   for (int k = 0; k < steps; ++k) single_step(cmd);
-  if (!state_.position_m.allFinite() || !state_.velocity_mps.allFinite() ||
-      !state_.body_rate_radps.allFinite())
+  if (!all_finite(state_.position_m) || !all_finite(state_.velocity_mps) ||
+      !all_finite(state_.body_rate_radps))
     return Status::make(StatusCode::kNumerical, "multirotor: state became non-finite at t = %.6g s",
                         state_.time_s);
   return Status::ok();

@@ -7,7 +7,7 @@
 namespace urbanflight {
 
 Status Building::validate() const noexcept {
-  if (!centre_xy_m.allFinite()) return Status::invalid("centre_xy_m", centre_xy_m.x() + centre_xy_m.y(), "must be finite");
+  if (!all_finite(centre_xy_m)) return Status::invalid("centre_xy_m", centre_xy_m.x() + centre_xy_m.y(), "must be finite");
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("half_size_xy_m.x", half_size_xy_m.x()));
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("half_size_xy_m.y", half_size_xy_m.y()));
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("height_m", height_m));

@@ -72,14 +72,14 @@ double OccupancyMap::blocked_height_m(double x, double y) const noexcept {
 }
 
 bool OccupancyMap::occupied(const Vec3& p) const noexcept {
-  if (!p.allFinite() || nx_ == 0) return true;
+  if (!all_finite(p) || nx_ == 0) return true;
   if (p.z() < params_.ground_clearance_m || p.z() > params_.ceiling_m) return true;
   const int k = cell_index(p.x(), p.y());
   return k < 0 || p.z() < heights_[std::size_t(k)];
 }
 
 bool OccupancyMap::segment_free(const Vec3& a, const Vec3& b) const noexcept {
-  if (!a.allFinite() || !b.allFinite()) return false;
+  if (!all_finite(a) || !all_finite(b)) return false;
   const double len = (b - a).norm();
   const int n = std::max(1, int(std::ceil(len / (0.25 * params_.resolution_m))));
   if (n > 10'000'000) return false;
@@ -89,7 +89,7 @@ bool OccupancyMap::segment_free(const Vec3& a, const Vec3& b) const noexcept {
 }
 
 bool OccupancyMap::triangle_free(const Vec3& a, const Vec3& b, const Vec3& c) const noexcept {
-  if (!a.allFinite() || !b.allFinite() || !c.allFinite()) return false;
+  if (!all_finite(a) || !all_finite(b) || !all_finite(c)) return false;
   const double span = std::max({(b - a).norm(), (c - a).norm(), (c - b).norm()});
   const int n = std::max(1, int(std::ceil(span / (0.25 * params_.resolution_m))));
   if (n > 20'000) return false;

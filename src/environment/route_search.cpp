@@ -94,8 +94,8 @@ Status find_route(const OccupancyMap& map, const Vec3& start, const Vec3& goal,
                   const RouteSearchParams& params, RouteSearchResult* out) {
   URBANFLIGHT_RETURN_IF_ERROR(params.validate());
   if (!map.built()) return Status::make(StatusCode::kInvalidInput, "map: not built");
-  if (!start.allFinite()) return Status::make(StatusCode::kInvalidInput, "start: must be finite");
-  if (!goal.allFinite()) return Status::make(StatusCode::kInvalidInput, "goal: must be finite");
+  if (!all_finite(start)) return Status::make(StatusCode::kInvalidInput, "start: must be finite");
+  if (!all_finite(goal)) return Status::make(StatusCode::kInvalidInput, "goal: must be finite");
   const OccupancyParams& mp = map.params();
   if (map.occupied(start))
     return Status::make(StatusCode::kInvalidInput,

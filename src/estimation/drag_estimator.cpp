@@ -84,7 +84,7 @@ Status DragEstimator::configure(const VehicleParams& vehicle, const DragEstimato
 }
 
 void DragEstimator::set_drag_coefficients(const Vec3& drag_coeff, const Vec3& rot_drag_coeff) noexcept {
-  if (!drag_coeff.allFinite() || !rot_drag_coeff.allFinite()) return;
+  if (!all_finite(drag_coeff) || !all_finite(rot_drag_coeff)) return;
   c_hat_ = drag_coeff.cwiseMax(params_.drag_coeff_min).cwiseMin(params_.drag_coeff_max);
   c_tau_hat_ = rot_drag_coeff.cwiseMax(params_.drag_coeff_min).cwiseMin(params_.drag_coeff_max);
   p_c_.setConstant(params_.rls_initial_covariance);
@@ -93,8 +93,8 @@ void DragEstimator::set_drag_coefficients(const Vec3& drag_coeff, const Vec3& ro
 
 void DragEstimator::reset(const Vec3& velocity_mps, const Vec3& body_rate_radps, double time_s) noexcept {
   time_s_ = time_s;
-  v_hat_ = velocity_mps.allFinite() ? velocity_mps : Vec3::Zero();
-  w_hat_ = body_rate_radps.allFinite() ? body_rate_radps : Vec3::Zero();
+  v_hat_ = all_finite(velocity_mps) ? velocity_mps : Vec3::Zero();
+  w_hat_ = all_finite(body_rate_radps) ? body_rate_radps : Vec3::Zero();
   s_v_hat_.setZero();
   s_w_hat_.setZero();
   p_c_.setConstant(params_.rls_initial_covariance);
@@ -136,11 +136,11 @@ Status DragEstimator::update(const EstimatorMeasurement& m, EstimatorOutput* out
     if (out != nullptr) *out = out_;
     return Status::make(StatusCode::kInvalidInput, "drag estimator: not configured");
   }
-  const bool finite = m.velocity_mps.allFinite() && m.body_rate_radps.allFinite() &&
-                      m.attitude.coeffs().allFinite() && std::isfinite(m.thrust_n) &&
-                      m.torque_nm.allFinite() && std::isfinite(m.rotor_speed_sum_radps) &&
-                      (!m.air_velocity_known || m.air_velocity_body_mps.allFinite()) &&
-                      (!m.air_rate_known || m.air_rate_body_radps.allFinite()) &&
+  const bool finite = all_finite(m.velocity_mps) && all_finite(m.body_rate_radps) &&
+                      all_finite(m.attitude.coeffs()) && std::isfinite(m.thrust_n) &&
+                      all_finite(m.torque_nm) && std::isfinite(m.rotor_speed_sum_radps) &&
+                      (!m.air_velocity_known || all_finite(m.air_velocity_body_mps)) &&
+                      (!m.air_rate_known || all_finite(m.air_rate_body_radps)) &&
                       m.attitude.squaredNorm() > 0.25;
   if (!finite) {
     out_.input_rejected = true;

@@ -116,7 +116,7 @@ Status ClosedLoop::set_sensor_fault(double velocity_noise_std_mps, double gyro_n
   if (!(velocity_noise_std_mps >= 0.0) || !(gyro_noise_std_radps >= 0.0) || !std::isfinite(velocity_noise_std_mps) ||
       !std::isfinite(gyro_noise_std_radps))
     return Status::make(StatusCode::kInvalidInput, "sensor fault: noise std must be finite and >= 0");
-  if (!velocity_bias_mps.allFinite() || !gyro_bias_radps.allFinite())
+  if (!all_finite(velocity_bias_mps) || !all_finite(gyro_bias_radps))
     return Status::make(StatusCode::kInvalidInput, "sensor fault: bias must be finite");
   config_.velocity_noise_std_mps = velocity_noise_std_mps;
   config_.gyro_noise_std_radps = gyro_noise_std_radps;

@@ -72,7 +72,7 @@ Status DrydenParams::validate() const noexcept {
       if (!((*length_scale_m)[i] > 0.0) || !std::isfinite((*length_scale_m)[i]))
         return Status::invalid("length_scale_m", (*length_scale_m)[i], "every component must be finite and > 0");
   }
-  if (!mean_wind_mps.allFinite()) return Status::invalid("mean_wind_mps", mean_wind_mps.norm(), "must be finite");
+  if (!all_finite(mean_wind_mps)) return Status::invalid("mean_wind_mps", mean_wind_mps.norm(), "must be finite");
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("airspeed_floor_mps", airspeed_floor_mps));
   if (!(dt_s >= 1e-6) || !(dt_s <= 10.0)) return Status::invalid("dt_s", dt_s, "must be in [1e-6, 10] s");
   return Status::ok();

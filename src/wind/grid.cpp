@@ -92,7 +92,7 @@ Status GridWind::create(std::vector<double> x, std::vector<double> y, std::vecto
 
 WindSample GridWind::sample(double, const Vec3& p) const noexcept {
   WindSample s;
-  if (x_.empty() || !p.allFinite()) return s;
+  if (x_.empty() || !all_finite(p)) return s;
   std::size_t i, j, k;
   double fx, fy, fz;
   locate(x_, p.x(), &i, &fx);

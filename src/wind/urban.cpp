@@ -165,7 +165,7 @@ std::size_t UrbanWind::max_features_per_cell() const noexcept {
 
 WindSample UrbanWind::sample(double t_s, const Vec3& p) const noexcept {
   WindSample s;
-  if (!std::isfinite(t_s) || !p.allFinite()) return s;
+  if (!std::isfinite(t_s) || !all_finite(p)) return s;
   const UrbanWindParams& prm = params_;
   // Boundary layer U(z, t) and its z and t derivatives (z clamped at the ground).
   const double w_speed = 2.0 * kPi / prm.speed_period_s;

@@ -2,11 +2,19 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 file(GLOB URBANFLIGHT_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
+# test_main.cpp (in the glob) is the main: FP traps on request.
 list(APPEND URBANFLIGHT_TEST_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/alloc_counter.cpp")
 add_executable(urbanflight_tests ${URBANFLIGHT_TEST_SOURCES})
-target_link_libraries(urbanflight_tests PRIVATE urbanflight GTest::gtest GTest::gtest_main)
+target_link_libraries(urbanflight_tests PRIVATE urbanflight GTest::gtest)
 target_compile_options(urbanflight_tests PRIVATE ${URBANFLIGHT_WARNINGS})
 gtest_discover_tests(urbanflight_tests DISCOVERY_TIMEOUT 60)
+# Every test again with floating-point traps (test_main.cpp): invalid, divide-by-zero and
+# overflow raise SIGFPE. Not in the sanitizer build (the traps find the same with either
+# runtime, and that build is the slow one).
+if(NOT URBANFLIGHT_SANITIZE)
+  gtest_discover_tests(urbanflight_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "fptraps."
+    PROPERTIES ENVIRONMENT "URBANFLIGHT_FP_TRAPS=1")
+endif()
 
 # Install the library into a scratch prefix, then configure, build and run
 # examples/cpp_consumer against it with find_package(urbanflight).

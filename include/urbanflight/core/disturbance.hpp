@@ -29,11 +29,11 @@ struct DisturbanceEstimate {
 
   Status validate() const noexcept {
     if (!std::isfinite(time_s)) return Status::invalid("disturbance.time_s", time_s, "must be finite");
-    if (!drag_accel_mps2.allFinite() || !drag_accel_rate_mps3.allFinite())
+    if (!all_finite(drag_accel_mps2) || !all_finite(drag_accel_rate_mps3))
       return Status::make(StatusCode::kInvalidInput, "disturbance.drag_accel: must be finite");
-    if (!wind_mps.allFinite() || !wind_rate_mps2.allFinite())
+    if (!all_finite(wind_mps) || !all_finite(wind_rate_mps2))
       return Status::make(StatusCode::kInvalidInput, "disturbance.wind: must be finite");
-    if (!air_angular_velocity_radps.allFinite() || !air_angular_velocity_rate_radps2.allFinite())
+    if (!all_finite(air_angular_velocity_radps) || !all_finite(air_angular_velocity_rate_radps2))
       return Status::make(StatusCode::kInvalidInput,
                           "disturbance.air_angular_velocity: must be finite");
     return Status::ok();
