@@ -216,3 +216,36 @@ def test_geojson_city_mission(tmp_path):
     assert len(r.city) == 3
     assert r.summary["reached_goal"], r.summary
     assert r.summary["min_clearance_m"] >= s.occupancy.inflation_m
+
+
+# ---- fuzz findings (tests/fuzz/corpus/scenario/, docs/fuzzing.md) -------------------------
+
+def test_scenario_file_not_utf8_or_nested_too_deeply_is_invalid_input(tmp_path):
+    p = tmp_path / "bad.toml"
+    p.write_bytes(b"name = \"\xd8\"\n")  # used to leak UnicodeDecodeError
+    with pytest.raises(uf.InvalidInputError, match="not valid TOML"):
+        mission.load_scenario(p)
+    p.write_text("x = " + "[" * 5000 + "]" * 5000 + "\n")
+    with pytest.raises(uf.InvalidInputError, match="not valid TOML"):
+        mission.load_scenario(p)
+
+
+@pytest.mark.parametrize("data, field", [
+    ({"seed": 2**63}, "seed"),                          # float(2**63) == float(2**63 - 1)
+    ({"seed": 10**400}, "seed"),                        # used to leak OverflowError
+    ({"battery": {"cells": 10**400}}, "battery.cells"),
+    ({"planner": {"max_speed_mps": 10**400}}, "planner.max_speed_mps"),
+    ({"vehicle": {"preset": ["s1000"]}}, "vehicle.preset"),
+    ({"name": "\ud800"}, "name"),                       # not writable as TOML (UTF-8)
+    ({"city": {"source": "."}}, "city.source"),         # a directory is no GeoJSON file
+])
+def test_bad_scenario_dict_names_the_field(tmp_path, data, field):
+    with pytest.raises(uf.InvalidInputError, match=field.replace(".", r"\.")):
+        mission.scenario_from_dict(data, base_dir=str(tmp_path))
+
+
+def test_scenario_round_trips_names_with_control_characters():
+    import tomllib
+    s = mission.scenario_from_dict({"name": 'a "quoted" \\ name\nline\ttab\x01\x7f é', "seed": 2**63 - 1})
+    back = mission.scenario_from_dict(tomllib.loads(mission.scenario_to_toml(s)))
+    assert back == s and back.name == s.name and back.seed == 2**63 - 1

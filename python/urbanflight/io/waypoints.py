@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import os
 
 import numpy as np
@@ -22,6 +23,33 @@ from .._core import InvalidInputError
 MAV_CMD_NAV_WAYPOINT = 16
 MAV_CMD_NAV_TAKEOFF = 22
 _POSITION_COMMANDS = {MAV_CMD_NAV_WAYPOINT, MAV_CMD_NAV_TAKEOFF}
+
+
+def _finite(value, name: str) -> float:
+    """A JSON number as a finite float (bools, strings, containers and overflow are errors)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InvalidInputError(f"{name} = {value!r:.80}: must be a number")
+    try:
+        x = float(value)
+    except OverflowError:
+        x = math.inf
+    if not math.isfinite(x):
+        raise InvalidInputError(f"{name} = {value!r:.80}: must be finite")
+    return x
+
+
+def check_origin_lla(origin, name: str = "origin_lla") -> tuple[float, float, float]:
+    """(lat_deg, lon_deg, alt_m) as finite floats with |lat| <= 90, |lon| <= 180, |alt| <= 1e6 m."""
+    if isinstance(origin, (str, bytes, dict)) or not hasattr(origin, "__len__") or len(origin) != 3:
+        raise InvalidInputError(f"{name} = {origin!r:.80}: must be [lat_deg, lon_deg, alt_m]")
+    lat, lon, alt = (_finite(x, f"{name}[{i}]") for i, x in enumerate(origin))
+    if abs(lat) > 90.0:
+        raise InvalidInputError(f"{name}[0] = {lat!r}: latitude must be in [-90, 90] deg")
+    if abs(lon) > 180.0:
+        raise InvalidInputError(f"{name}[1] = {lon!r}: longitude must be in [-180, 180] deg")
+    if abs(alt) > 1e6:
+        raise InvalidInputError(f"{name}[2] = {alt!r}: altitude must be in [-1e6, 1e6] m")
+    return lat, lon, alt
 
 
 def _check_waypoints(w: np.ndarray, source: str) -> np.ndarray:
@@ -35,21 +63,31 @@ def _check_waypoints(w: np.ndarray, source: str) -> np.ndarray:
 
 def read_csv_waypoints(path) -> np.ndarray:
     """(N, 3) ENU waypoints from a CSV with columns x, y, z (a header row is optional)."""
-    rows = []
-    with open(path, newline="", encoding="utf-8") as fh:
-        for lineno, row in enumerate(csv.reader(fh), start=1):
-            if not row or row[0].lstrip().startswith("#"):
-                continue
-            try:
-                vals = [float(v) for v in row[:3]]
-            except ValueError:
-                if not rows and lineno == 1:
-                    continue  # header
-                raise InvalidInputError(f"{os.fspath(path)}:{lineno}: not three numbers: {row}") from None
-            if len(vals) != 3:
-                raise InvalidInputError(f"{os.fspath(path)}:{lineno}: need x, y, z")
-            rows.append(vals)
+    try:
+        with open(path, newline="", encoding="utf-8") as fh:
+            rows = _read_csv_rows(path, fh)
+    except UnicodeDecodeError as exc:
+        raise InvalidInputError(f"{os.fspath(path)}: not UTF-8 text ({exc})") from None
+    except csv.Error as exc:
+        raise InvalidInputError(f"{os.fspath(path)}: not CSV ({exc})") from None
     return _check_waypoints(np.asarray(rows, dtype=float).reshape(-1, 3), os.fspath(path))
+
+
+def _read_csv_rows(path, fh) -> list:
+    rows = []
+    for lineno, row in enumerate(csv.reader(fh), start=1):
+        if not row or row[0].lstrip().startswith("#"):
+            continue
+        try:
+            vals = [float(v) for v in row[:3]]
+        except ValueError:
+            if not rows and lineno == 1:
+                continue  # header
+            raise InvalidInputError(f"{os.fspath(path)}:{lineno}: not three numbers: {row}") from None
+        if len(vals) != 3:
+            raise InvalidInputError(f"{os.fspath(path)}:{lineno}: need x, y, z")
+        rows.append(vals)
+    return rows
 
 
 def write_csv_waypoints(path, waypoints) -> None:
@@ -62,41 +100,58 @@ def write_csv_waypoints(path, waypoints) -> None:
 
 def read_plan(path, origin_lla=None) -> tuple[np.ndarray, tuple[float, float, float]]:
     """ENU waypoints (N, 3) from a QGroundControl .plan, and the origin used (home by default)."""
+    src = os.fspath(path)
     try:
         with open(path, encoding="utf-8") as fh:
             plan = json.load(fh)
-    except json.JSONDecodeError as exc:
-        raise InvalidInputError(f"{os.fspath(path)}: not valid JSON ({exc})") from None
-    if plan.get("fileType") != "Plan" or "mission" not in plan:
-        raise InvalidInputError(f"{os.fspath(path)}: fileType must be 'Plan' with a mission")
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InvalidInputError(f"{src}: not valid JSON ({exc})") from None
+    except RecursionError:
+        raise InvalidInputError(f"{src}: not valid JSON (nested too deeply)") from None
+    if not isinstance(plan, dict) or plan.get("fileType") != "Plan" or not isinstance(plan.get("mission"), dict):
+        raise InvalidInputError(f"{src}: fileType must be 'Plan' with a mission object")
     mission = plan["mission"]
-    home = mission.get("plannedHomePosition")
     if origin_lla is None:
-        if not home or len(home) < 3:
-            raise InvalidInputError("mission.plannedHomePosition: missing (needed as the ENU origin)")
-        origin_lla = tuple(float(x) for x in home[:3])
+        home = mission.get("plannedHomePosition")
+        if not isinstance(home, list) or len(home) < 3:
+            raise InvalidInputError(
+                f"mission.plannedHomePosition = {home!r:.80}: missing or not [lat, lon, alt] (needed as the ENU origin)")
+        origin_lla = check_origin_lla(home[:3], "mission.plannedHomePosition")
+    else:
+        origin_lla = check_origin_lla(origin_lla)
     lat0, lon0, alt0 = origin_lla
+    items = mission.get("items", [])
+    if not isinstance(items, list):
+        raise InvalidInputError(f"mission.items = {items!r:.80}: must be a list")
     lla = []
-    for i, item in enumerate(mission.get("items", [])):
+    for i, item in enumerate(items):
+        if not isinstance(item, dict):
+            raise InvalidInputError(f"mission.items[{i}] = {item!r:.80}: must be an object")
         kind = item.get("type")
         if kind == "ComplexItem":
             raise InvalidInputError(
-                f"mission.items[{i}]: complex item ({item.get('complexItemType', 'unknown')}) is not "
+                f"mission.items[{i}]: complex item ({item.get('complexItemType', 'unknown')!r:.40}) is not "
                 "supported; convert it to simple waypoints in QGroundControl")
         if kind != "SimpleItem":
-            raise InvalidInputError(f"mission.items[{i}].type = {kind!r}: expected SimpleItem")
-        if item.get("command") not in _POSITION_COMMANDS:
+            raise InvalidInputError(f"mission.items[{i}].type = {kind!r:.80}: expected SimpleItem")
+        command = item.get("command")
+        if isinstance(command, bool) or not isinstance(command, int) or command not in _POSITION_COMMANDS:
             continue  # speed changes, camera triggers, ...: no position
         params = item.get("params", [])
-        if len(params) < 7 or any(p is None for p in params[4:7]):
+        if not isinstance(params, list) or len(params) < 7 or any(p is None for p in params[4:7]):
             raise InvalidInputError(f"mission.items[{i}].params: need latitude, longitude, altitude")
-        lla.append([float(params[4]), float(params[5]), float(params[6])])
+        lat, lon, alt = (_finite(params[k], f"mission.items[{i}].params[{k}]") for k in (4, 5, 6))
+        if abs(lat) > 90.0 or abs(lon) > 180.0:
+            raise InvalidInputError(f"mission.items[{i}].params: latitude {lat!r} / longitude {lon!r} out of range")
+        if abs(alt) > 1e6:
+            raise InvalidInputError(f"mission.items[{i}].params[6] = {alt!r}: altitude must be in [-1e6, 1e6] m")
+        lla.append([lat, lon, alt])
     if len(lla) < 2:
         raise InvalidInputError(f"mission.items: {len(lla)} waypoint(s), need at least 2")
     lla = np.asarray(lla)
     e, n, _ = pymap3d.geodetic2enu(lla[:, 0], lla[:, 1], np.full(len(lla), alt0), lat0, lon0, alt0)
     w = np.column_stack([e, n, lla[:, 2]])
-    return _check_waypoints(w, os.fspath(path)), (lat0, lon0, alt0)
+    return _check_waypoints(w, src), (lat0, lon0, alt0)
 
 
 def write_plan(path, waypoints, origin_lla, cruise_speed_mps: float = 10.0) -> None:

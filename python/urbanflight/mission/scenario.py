@@ -145,40 +145,60 @@ def _fail(name: str, msg: str):
 
 def _number(name, v, lo=-math.inf, hi=math.inf, lo_open=False, integer=False):
     if isinstance(v, bool) or not isinstance(v, (int, float)):
-        _fail(name, f"must be a number, got {v!r}")
-    if integer and not (isinstance(v, int) or float(v).is_integer()):
-        _fail(name, f"must be an integer, got {v!r}")
-    x = float(v)
+        _fail(name, f"must be a number, got {v!r:.80}")
+    try:
+        x = float(v)
+    except OverflowError:  # an int beyond the float range
+        x = math.inf
     if not math.isfinite(x):
-        _fail(name, f"must be finite, got {v!r}")
+        _fail(name, f"must be finite, got {v!r:.80}")
+    if integer and not (isinstance(v, int) or x.is_integer()):
+        _fail(name, f"must be an integer, got {v!r}")
+    if integer and isinstance(v, int):
+        # Compare the int itself: float(2**63) == float(2**63 - 1) would let 2**63 through.
+        if v < lo or v > hi:
+            raise InvalidInputError(f"{name} = {v!r}: must be in [{lo:g}, {hi:g}]")
+        return v
     if x < lo or (lo_open and x <= lo) or x > hi:
         lo_s = ("> " if lo_open else ">= ") + f"{lo:g}"
         rng = lo_s if hi == math.inf else f"in [{lo:g}, {hi:g}]" if not lo_open else f"{lo_s} and <= {hi:g}"
         raise InvalidInputError(f"{name} = {v!r}: must be {rng}")
+    if integer and not (lo <= int(x) <= hi):  # an integral float rounded past the bound
+        raise InvalidInputError(f"{name} = {v!r}: must be in [{lo:g}, {hi:g}]")
     return int(x) if integer else x
 
 
 def _vec(name, v, n=3):
     if not isinstance(v, (list, tuple)) or len(v) != n:
-        _fail(name, f"must be a list of {n} numbers, got {v!r}")
+        _fail(name, f"must be a list of {n} numbers, got {v!r:.80}")
     return [_number(f"{name}[{i}]", x) for i, x in enumerate(v)]
 
 
 def _bool(name, v):
     if not isinstance(v, bool):
-        _fail(name, f"must be true or false, got {v!r}")
+        _fail(name, f"must be true or false, got {v!r:.80}")
     return v
 
 
 def _choice(name, v, choices):
-    if v not in choices:
-        _fail(name, f"= {v!r}: must be one of {', '.join(choices)}")
+    if not isinstance(v, str) or v not in choices:
+        _fail(name, f"= {v!r:.80}: must be one of {', '.join(choices)}")
+    return v
+
+
+def _text(name, v):
+    """A string that TOML can hold (UTF-8 encodable: no lone surrogates)."""
+    if not isinstance(v, str):
+        _fail(name, f"must be a string, got {v!r:.80}")
+    try:
+        v.encode("utf-8")
+    except UnicodeEncodeError:
+        _fail(name, f"= {v!r:.80}: must be valid Unicode text")
     return v
 
 
 def _validate(s: Scenario) -> None:
-    if not isinstance(s.name, str):
-        _fail("name", "must be a string")
+    s.name = _text("name", s.name)
     s.seed = _number("seed", s.seed, 0, 2**63 - 1, integer=True)
     v = s.vehicle
     v.preset = _choice("vehicle.preset", v.preset, VEHICLE_PRESETS)
@@ -186,9 +206,10 @@ def _validate(s: Scenario) -> None:
     c = s.city
     if not isinstance(c.source, str) or not c.source:
         _fail("city.source", "must be \"default\" or a GeoJSON path")
+    c.source = _text("city.source", c.source)
     if c.source != "default":
         path = c.source if os.path.isabs(c.source) else os.path.join(s.base_dir, c.source)
-        if not os.path.exists(path):
+        if not os.path.isfile(path):  # a directory "exists" too
             _fail("city.source", f"GeoJSON file {c.source!r} not found")
     if c.origin_lla is not None:
         c.origin_lla = _vec("city.origin_lla", c.origin_lla)
@@ -285,9 +306,14 @@ def load_scenario(path) -> Scenario:
             data = tomllib.load(fh)
     except FileNotFoundError:
         raise
-    except tomllib.TOMLDecodeError as exc:  # type: ignore[union-attr]
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:  # type: ignore[union-attr]
         raise InvalidInputError(f"{path}: not valid TOML ({exc})") from None
+    except RecursionError:
+        raise InvalidInputError(f"{path}: not valid TOML (nested too deeply)") from None
     return scenario_from_dict(data, base_dir=os.path.dirname(os.path.abspath(path)))
+
+
+_TOML_ESCAPES = {'"': '\\"', "\\": "\\\\", "\n": "\\n", "\t": "\\t", "\r": "\\r"}
 
 
 def _toml_value(v: Any) -> str:
@@ -298,7 +324,9 @@ def _toml_value(v: Any) -> str:
     if isinstance(v, float):
         return repr(v)
     if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        # TOML basic string: escape the quote, the backslash and every control character.
+        return '"' + "".join(_TOML_ESCAPES.get(ch) or (f"\\u{ord(ch):04x}" if ord(ch) < 0x20 or ord(ch) == 0x7F
+                                                        else ch) for ch in v) + '"'
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     raise TypeError(f"cannot write {v!r} as TOML")

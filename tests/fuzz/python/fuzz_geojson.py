@@ -1,0 +1,92 @@
+#!/usr/bin/env python3
+"""Fuzz harness: GeoJSON building footprints through urbanflight.io.city_from_geojson
+(as JSON text and as an already-parsed dict, with fuzzed heights and origins).
+
+Every input must either raise urbanflight.InvalidInputError or return a City
+with at least one finite box (positive half sizes and height) and a finite origin
+with latitude in [-90, 90] and longitude in [-180, 180]. Any other exception is a bug.
+
+    python tests/fuzz/python/fuzz_geojson.py [libFuzzer flags] CORPUS_DIR...   (needs atheris)
+"""
+from __future__ import annotations
+
+import json
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import _fuzzgen as fg  # noqa: E402
+
+SEED = {
+    "type": "FeatureCollection",
+    "features": [
+        {"type": "Feature", "properties": {"building": "yes", "height": "24"},
+         "geometry": {"type": "Polygon", "coordinates": [[[8.5400, 47.3700], [8.5404, 47.3700],
+                                                          [8.5404, 47.3702], [8.5400, 47.3700]]]}},
+        {"type": "Feature", "properties": {"building:levels": 5, "min_height": 3},
+         "geometry": {"type": "MultiPolygon", "coordinates": [[[[8.5410, 47.3705], [8.5412, 47.3705],
+                                                                [8.5412, 47.3708], [8.5410, 47.3705]]]]}},
+        {"type": "Feature", "properties": {"height": "30 ft"},
+         "geometry": {"type": "Polygon", "coordinates": [[[8.5395, 47.3710], [8.5397, 47.3710],
+                                                          [8.5397, 47.3711]]]}},
+        {"type": "Feature", "properties": {"amenity": "bench"},
+         "geometry": {"type": "Point", "coordinates": [8.5401, 47.3701]}},
+    ],
+}
+KEYS = ["type", "features", "geometry", "properties", "coordinates", "height", "building:levels",
+        "min_height"]
+
+urbanflight = None
+
+
+def load():
+    global urbanflight
+    import urbanflight as uf
+    import urbanflight.io  # noqa: F401
+    urbanflight = uf
+
+
+def one_input(data: bytes) -> bool:
+    """False: a clean InvalidInputError; True: a result that passed the checks."""
+    if urbanflight is None:
+        load()
+    r = fg.Reader(data)
+    mode = r.byte()
+    kwargs = {}
+    if mode & 4:
+        kwargs["origin_lla"] = (r.choice(fg.EDGE_NUMBERS), r.choice(fg.EDGE_NUMBERS), r.choice(fg.EDGE_NUMBERS))
+    if mode & 8:
+        kwargs["level_height_m"] = r.choice(fg.EDGE_NUMBERS)
+    if mode & 16:
+        kwargs["default_height_m"] = r.choice(fg.EDGE_NUMBERS)
+    if mode & 3 == 0:
+        source = r.rest().decode("utf-8", "replace")
+    else:
+        source = fg.mutate(SEED, r, KEYS)
+        if mode & 3 == 1:
+            try:
+                source = json.dumps(source)
+            except (ValueError, RecursionError):  # the harness's own serialisation
+                source = "{}"
+    try:
+        city, origin = urbanflight.io.city_from_geojson(source, **kwargs)
+    except urbanflight.InvalidInputError:
+        return False
+    b = city.buildings
+    assert fg.finite_array(b, (5,)) and b.shape[0] >= 1, f"bad buildings {b!r}"
+    assert (b[:, 2] > 0).all() and (b[:, 3] > 0).all() and (b[:, 4] > 0).all(), f"bad boxes {b!r}"
+    assert len(origin) == 3 and fg.finite_array([float(x) for x in origin]), f"bad origin {origin!r}"
+    assert abs(origin[0]) <= 90 and abs(origin[1]) <= 180, f"origin out of range {origin!r}"
+
+    return True
+
+def main():
+    import atheris
+    with atheris.instrument_imports(include=["urbanflight", "json", "_fuzzgen"]):
+        load()
+    atheris.Setup(sys.argv, one_input)
+    atheris.Fuzz()
+
+
+if __name__ == "__main__":
+    main()
