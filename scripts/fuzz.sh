@@ -7,6 +7,7 @@
 # kept). Crash inputs land in build/fuzz/artifacts/; the command fails if there are any.
 #   scripts/fuzz.sh [seconds]        seconds per harness, default 600
 #   UF_FUZZ_ONLY="planner geojson"   run only these harnesses
+#   UF_FUZZ_SKIP_SETUP=1             skip scripts/setup.sh --fuzz (the package is installed)
 # Per-harness statistics: build/fuzz/summary.tsv (and the logs beside it).
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -159,9 +159,10 @@ Status power_profile(const VehicleParams& vehicle, const PowerModel& model,
   for (int k = 0; k < n; ++k) {
     const Vec3& v = velocity_mps[k];
     const Vec3& a = acceleration_mps2[k];
-    all_ok &= std::isfinite(tau_s[k]) & std::isfinite(v.x()) & std::isfinite(v.y()) &
-              std::isfinite(v.z()) & std::isfinite(a.x()) & std::isfinite(a.y()) &
-              std::isfinite(a.z());
+    const int finite = std::isfinite(tau_s[k]) + std::isfinite(v.x()) + std::isfinite(v.y()) +
+                       std::isfinite(v.z()) + std::isfinite(a.x()) + std::isfinite(a.y()) +
+                       std::isfinite(a.z());
+    all_ok &= finite == 7;
   }
   // Then the order (a comparison with NaN would raise FE_INVALID: only on finite times).
   for (int k = 1; all_ok && k < n; ++k) all_ok &= tau_s[k] >= tau_s[k - 1];
@@ -183,9 +184,10 @@ Status power_profile(const VehicleParams& vehicle, const PowerModel& model,
   bool outputs_finite = true;
   for (int k = 0; k < n; ++k) {
     const PowerSample s = sample(c, disturbance, tau_s[k], velocity_mps[k], acceleration_mps2[k]);
-    outputs_finite &= std::isfinite(s.electrical_power_w) & std::isfinite(s.ideal_power_w) &
-                      std::isfinite(s.thrust_n) & std::isfinite(s.induced_velocity_mps) &
-                      std::isfinite(s.airspeed_mps);
+    outputs_finite &= std::isfinite(s.electrical_power_w) + std::isfinite(s.ideal_power_w) +
+                          std::isfinite(s.thrust_n) + std::isfinite(s.induced_velocity_mps) +
+                          std::isfinite(s.airspeed_mps) ==
+                      5;
     if (out.electrical_power_w) out.electrical_power_w[k] = s.electrical_power_w;
     if (out.ideal_power_w) out.ideal_power_w[k] = s.ideal_power_w;
     if (out.thrust_n) out.thrust_n[k] = s.thrust_n;
