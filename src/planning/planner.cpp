@@ -1240,7 +1240,9 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
   PassedWaypoint pw;
   pw.position_m = start_.position_m;
   pw.kind = WaypointKind::kStart;
-  pw.source_index = first_src_skipped_ < 0 && nodes_[0].source == 0 ? 0 : -1;
+  // Not skipped means the start is at waypoints[0] (also when a moving start joins the
+  // line from there: fuzz reproducer tests/fuzz/corpus/planner/repro-moving-start-at-w0).
+  pw.source_index = first_src_skipped_ < 0 ? 0 : -1;
   pw.time_s = 0.0;
   out->push_passed(pw);
   if (first_src_skipped_ >= 0) {

@@ -390,7 +390,9 @@ TEST(PlannerValidation, TinyLimitsAreRejectedByName) {
 
 // Fuzz finding (tests/fuzz/corpus/planner/repro-moving-start-behind-w0): a moving start
 // on the extension of the first leg behind waypoints[0] (signed projection s_p < 0) left
-// waypoints[0] out of both passed() and skipped(). Every input waypoint is accounted for.
+// waypoints[0] out of both passed() and skipped(), and so did a moving start exactly at
+// waypoints[0] joining the line further on (repro-moving-start-at-w0: now passed at t = 0).
+// Every input waypoint is accounted for.
 TEST(Planner, MovingStartBehindFirstWaypointReportsItSkipped) {
   const Vec3 w[2] = {Vec3(0.0, -98.480224585738085, 200.0), Vec3(0.0, -98.480224585738085, 199.99906250000001)};
   auto traj = std::make_unique<Trajectory>();
@@ -398,10 +400,15 @@ TEST(Planner, MovingStartBehindFirstWaypointReportsItSkipped) {
   const Case cases[] = {
       {Vec3(0.0, -98.480224585738085, 202.08227539180831), Vec3(-8, -8, -8), Vec3(-3, -3, -3)},  // the reproducer
       {Vec3(-5.0, 0.0, 10.0), Vec3(2.0, 0.0, 0.0), Vec3::Zero()},  // on the line, behind, moving along
+      // repro-moving-start-at-w0: at waypoints[0], moving off the line (joins it ahead).
+      {Vec3(5.490196078431353, 5.490196078431353, 5.490196078431353),
+       Vec3(4.9406564584124654e-324, 6.2429547343037459, -8), Vec3(-3, -3, -3)},
   };
   const Vec3 w2[2] = {Vec3(0.0, 0.0, 10.0), Vec3(60.0, 0.0, 10.0)};
-  for (int k = 0; k < 2; ++k) {
-    const Vec3* wp = k == 0 ? w : w2;
+  const Vec3 w3[2] = {Vec3(5.490196078431353, 5.490196078431353, 5.490196078431353),
+                      Vec3(7.137254901960759, 7.137254901960759, 7.137254901960759)};
+  for (int k = 0; k < 3; ++k) {
+    const Vec3* wp = k == 0 ? w : k == 1 ? w2 : w3;
     StartState st;
     st.position_m = cases[k].p;
     st.velocity_mps = cases[k].v;
