@@ -65,7 +65,8 @@ run_one() {
   new=$(find "$work" -type f | wc -l)
   # Minimise: keep the inputs of the old corpus + the new ones that add coverage.
   rm -rf "$merged"; mkdir -p "$merged"
-  nice -n 10 "$@" -merge=1 -max_len="$max_len" "$merged" "$kept" "$work" >"$log.merge" 2>&1 || true
+  # -use_counters=0: edge coverage only (hit counts would keep ~4x the files).
+  nice -n 10 "$@" -merge=1 -use_counters=0 -max_len="$max_len" "$merged" "$kept" "$work" >"$log.merge" 2>&1 || true
   if [ "$(find "$merged" -type f | wc -l)" -gt 0 ]; then
     find "$kept" -type f ! -name 'repro-*' ! -name 'seed-*' -delete
     cp -n "$merged"/* "$kept"/ 2>/dev/null || true

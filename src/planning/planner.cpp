@@ -36,6 +36,7 @@ Status PlannerOptions::validate() const noexcept {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kMaxCoordinateM = 1e7;  // waypoints and start: a local ENU frame
 constexpr double kGlX[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217924281,
                             0.9305681557970263};
 constexpr double kGlW[4] = {0.1739274225687269, 0.3260725774312731, 0.3260725774312731,
@@ -926,14 +927,29 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
     return Status::invalid("waypoints.count", n, "at least 2 waypoints are needed");
   if (n > kMaxWaypoints)
     return Status::invalid("waypoints.count", n, "at most Planner::kMaxWaypoints = 100");
-  for (int i = 0; i < n; ++i)
+  // Coordinates of a local ENU frame: beyond 1e7 m (the Earth's radius is 6.4e6 m) the
+  // leg times and positions lose all precision (fuzz reproducer
+  // tests/fuzz/corpus/planner/repro-waypoint-1e119: a waypoint at 9e119 m was "passed"
+  // 9e119 m away from it).
+  for (int i = 0; i < n; ++i) {
     if (!all_finite(waypoints[i]))
       return Status::make(StatusCode::kInvalidInput, "waypoints[%d]: must be finite", i);
+    if (waypoints[i].cwiseAbs().maxCoeff() > kMaxCoordinateM)
+      return Status::make(StatusCode::kInvalidInput,
+                          "waypoints[%d] = (%g, %g, %g): coordinates must be within 1e7 m of the "
+                          "origin (local ENU)",
+                          i, waypoints[i].x(), waypoints[i].y(), waypoints[i].z());
+  }
   for (int i = 1; i < n; ++i)
     if ((waypoints[i] - waypoints[i - 1]).norm() < 1e-6)
       return Status::make(StatusCode::kInvalidInput,
                           "waypoints[%d] repeats waypoints[%d] (closer than 1e-6 m)", i, i - 1);
   URBANFLIGHT_RETURN_IF_ERROR(start.validate());
+  if (start.position_m.cwiseAbs().maxCoeff() > kMaxCoordinateM)
+    return Status::make(StatusCode::kInvalidInput,
+                        "start.position_m = (%g, %g, %g): coordinates must be within 1e7 m of the "
+                        "origin (local ENU)",
+                        start.position_m.x(), start.position_m.y(), start.position_m.z());
   if (obstacles != nullptr) {
     for (int i = 0; i < n; ++i)
       if (!obstacles->point_free(waypoints[i]))

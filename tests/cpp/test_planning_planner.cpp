@@ -428,3 +428,27 @@ TEST(Planner, MovingStartBehindFirstWaypointReportsItSkipped) {
     }
   }
 }
+
+// Fuzz finding (tests/fuzz/corpus/planner/repro-waypoint-1e119): a waypoint at 9e119 m
+// was accepted and "passed" 9e119 m away from it (the leg's times had lost all
+// precision). Waypoints and the start must lie within 1e7 m of the ENU origin.
+TEST(PlannerValidation, FarAwayCoordinatesAreRejectedByName) {
+  auto traj = std::make_unique<Trajectory>();
+  Planner planner;
+  const Vec3 w[2] = {Vec3(-199.9998331069946, -199.73237887018649, 200.0),
+                     Vec3(8.9552879683165372e+119, -259.73237887018649, 140.0)};
+  Status s = planner.plan(w, 2, StartState::at_rest(w[0], -4.0), {}, nullptr, traj.get());
+  EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
+  EXPECT_NE(std::string(s.message()).find("waypoints[1]"), std::string::npos) << s.message();
+  const Vec3 near[2] = {Vec3(0.0, 0.0, 10.0), Vec3(50.0, 0.0, 10.0)};
+  s = planner.plan(near, 2, StartState::at_rest(Vec3(2e7, 0.0, 10.0), 0.0), {}, nullptr, traj.get());
+  EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
+  EXPECT_NE(std::string(s.message()).find("start.position_m"), std::string::npos) << s.message();
+  // Within the bound, far from the origin: planned and passed.
+  const Vec3 far[2] = {Vec3(9e6, -9e6, 10.0), Vec3(9e6 + 50.0, -9e6, 10.0)};
+  s = planner.plan(far, 2, StartState::at_rest(far[0], 0.0), {}, nullptr, traj.get());
+  ASSERT_TRUE(s.is_ok()) << s.message();
+  TrajectorySample q;
+  traj->sample(traj->duration(), &q);
+  EXPECT_LT((q.position_m - far[1]).norm(), 1e-6);
+}
