@@ -26,8 +26,11 @@ Status PlannerOptions::validate() const noexcept {
     return Status::invalid("options.time_tolerance", time_tolerance, "must be in (0, 0.1)");
   if (!(max_turn_angle_rad > 0.0 && max_turn_angle_rad < kPi))
     return Status::invalid("options.max_turn_angle_rad", max_turn_angle_rad, "must be in (0, pi)");
-  if (!(vertical_cone_rad >= 0.0 && vertical_cone_rad < 0.5 * kPi))
-    return Status::invalid("options.vertical_cone_rad", vertical_cone_rad, "must be in [0, pi/2)");
+  // A zero cone flew an exactly vertical leg with its heading reference along the thrust:
+  // 81 rad/s body rate passed the checks (fuzz reproducer
+  // tests/fuzz/corpus/planner/repro-zero-vertical-cone).
+  if (!(vertical_cone_rad >= 1e-3 && vertical_cone_rad < 0.5 * kPi))
+    return Status::invalid("options.vertical_cone_rad", vertical_cone_rad, "must be in [0.001, pi/2)");
   if (!(corner_fraction > 0.0 && corner_fraction <= 0.5))
     return Status::invalid("options.corner_fraction", corner_fraction, "must be in (0, 0.5]");
   return Status::ok();

@@ -3,6 +3,7 @@
 // an off-track start, obstacles, bad input and the no-allocation guarantee.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -451,4 +452,37 @@ TEST(PlannerValidation, FarAwayCoordinatesAreRejectedByName) {
   TrajectorySample q;
   traj->sample(traj->duration(), &q);
   EXPECT_LT((q.position_m - far[1]).norm(), 1e-6);
+}
+
+// Fuzz finding (tests/fuzz/corpus/planner/repro-zero-vertical-cone): with
+// vertical_cone_rad = 0 (or subnormal) an exactly vertical leg was not flown in vertical
+// mode; its heading reference lay along the thrust and the plan (accepted) needed 81 rad/s
+// of body rate against a 3 rad/s limit. The cone must now be >= 0.001 rad; with 0.001 the
+// same route keeps the limit.
+TEST(PlannerValidation, ZeroVerticalConeIsRejected) {
+  Vec3 w[13];
+  for (int i = 0; i < 13; ++i) w[i] = Vec3(-124.99981287983242, 0.0, -200.0 - 0.001 * i);
+  DisturbanceEstimate d;
+  d.drag_accel_mps2 = Vec3(3.0, 3.0, 3.0);
+  d.air_angular_velocity_radps = Vec3(0.0, 1.5, 1.5);
+  auto traj = std::make_unique<Trajectory>();
+  for (double cone : {0.0, std::numeric_limits<double>::denorm_min(), 9e-4}) {
+    PlannerOptions o;
+    o.vertical_cone_rad = cone;
+    Planner planner(PlannerLimits{}, o);
+    const Status s = planner.plan(w, 13, StartState::at_rest(w[0], -4.0), d, nullptr, traj.get());
+    EXPECT_EQ(s.code(), StatusCode::kInvalidInput) << cone;
+    EXPECT_NE(std::string(s.message()).find("options.vertical_cone_rad"), std::string::npos);
+  }
+  PlannerOptions o;
+  o.vertical_cone_rad = 1e-3;
+  Planner planner(PlannerLimits{}, o);
+  ASSERT_TRUE(planner.plan(w, 13, StartState::at_rest(w[0], -4.0), d, nullptr, traj.get()).is_ok());
+  double worst = 0.0;
+  for (int i = 0; i <= 4000; ++i) {
+    TrajectorySample q;
+    traj->sample(traj->duration() * i / 4000, &q);
+    worst = std::max({worst, q.body_rate_radps.norm(), q.air_body_rate_radps.norm()});
+  }
+  EXPECT_LE(worst, PlannerLimits{}.max_body_rate_radps * (1.0 + 1e-6));
 }
