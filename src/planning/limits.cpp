@@ -41,6 +41,12 @@ Status PlannerLimits::validate() const noexcept {
                            "must be in [0.001, pi/2), i.e. up to 90 deg");
   URBANFLIGHT_RETURN_IF_ERROR(require_limit("limits.max_body_rate_radps", max_body_rate_radps));
   URBANFLIGHT_RETURN_IF_ERROR(require_limit("limits.max_roll_accel_radps2", max_roll_accel_radps2));
+  // Above 1e3 rad/s^2 (the S1000 has ~6, racing quadrotors a few hundred) the bank-in is
+  // so short that the body rate peaked above its limit between the planner's check points
+  // (fuzz reproducer tests/fuzz/corpus/planner/repro-huge-roll-accel: 4.4e11 rad/s^2).
+  if (max_roll_accel_radps2 > 1e3)
+    return Status::invalid("limits.max_roll_accel_radps2", max_roll_accel_radps2,
+                           "must be <= 1000 rad/s^2");
   URBANFLIGHT_RETURN_IF_ERROR(require_limit("limits.max_yaw_rate_radps", max_yaw_rate_radps));
   URBANFLIGHT_RETURN_IF_ERROR(require_limit("limits.max_yaw_accel_radps2", max_yaw_accel_radps2));
   if (!at_least_or_inf(max_speed_mps, kMinLimit))

@@ -486,3 +486,16 @@ TEST(PlannerValidation, ZeroVerticalConeIsRejected) {
   }
   EXPECT_LE(worst, PlannerLimits{}.max_body_rate_radps * (1.0 + 1e-6));
 }
+
+// Fuzz finding (tests/fuzz/corpus/planner/repro-huge-roll-accel): a roll acceleration
+// limit of 4.4e11 rad/s^2 made the bank-in so short that the body rate exceeded its limit
+// between the check points. The limit must now be <= 1e3 rad/s^2.
+TEST(PlannerValidation, HugeRollAccelerationLimitIsRejected) {
+  PlannerLimits l;
+  l.max_roll_accel_radps2 = 441176433800.99359;
+  Status s = l.validate();
+  EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
+  EXPECT_NE(std::string(s.message()).find("limits.max_roll_accel_radps2"), std::string::npos);
+  l.max_roll_accel_radps2 = 1e3;
+  EXPECT_TRUE(l.validate().is_ok());
+}
