@@ -499,3 +499,42 @@ TEST(PlannerValidation, HugeRollAccelerationLimitIsRejected) {
   l.max_roll_accel_radps2 = 1e3;
   EXPECT_TRUE(l.validate().is_ok());
 }
+
+// OPEN fuzz finding, not fixed (planning work; docs/fuzzing.md "Open"): reproducer
+// tests/fuzz/open/planner/repro-moving-start-body-rate. A fast moving start (13.9 m/s,
+// 5.2 m/s^2, off the line) before a short 2.4 m leg with a 0.11 m/s^3 jerk cap: the plan is
+// accepted but its body rate exceeds the 3 rad/s limit around t = 5.45 s. Disabled until
+// the planner's checks catch it; run with --gtest_also_run_disabled_tests.
+TEST(PlannerOpen, DISABLED_MovingStartWithLowJerkCapKeepsTheBodyRateLimit) {
+  PlannerLimits l;
+  l.min_thrust_mps2 = 4.6235294117647054;
+  l.max_thrust_mps2 = 25.363137254901961;
+  l.max_speed_mps = 20.597647058823529;
+  l.max_accel_mps2 = 10.323137254901958;
+  l.max_jerk_mps3 = 0.11219482422158933;
+  const Vec3 w[2] = {Vec3(5.490196078431353, 5.490196078431353, 5.9252450722095489),
+                     Vec3(7.137254901960759, 7.137254901960759, 6.1660538954115367)};
+  StartState st;
+  st.position_m = Vec3(5.5814644602549688, 5.490196078431353, 8.2663530975734538);
+  st.velocity_mps = Vec3(-8, -8, -8);
+  st.acceleration_mps2 = Vec3(-3, -3, -3);
+  st.yaw_rad = 3.121477367151873;
+  auto traj = std::make_unique<Trajectory>();
+  Planner planner(l);
+  const Status s = planner.plan(w, 2, st, {}, nullptr, traj.get());
+  if (!s.is_ok()) {
+    EXPECT_EQ(s.code(), StatusCode::kInfeasible) << s.message();
+    return;
+  }
+  double worst = 0.0, at = 0.0;
+  for (int i = 0; i <= 20000; ++i) {
+    TrajectorySample q;
+    const double t = traj->duration() * i / 20000;
+    traj->sample(t, &q);
+    if (q.body_rate_radps.norm() > worst) {
+      worst = q.body_rate_radps.norm();
+      at = t;
+    }
+  }
+  EXPECT_LE(worst, l.max_body_rate_radps * (1.0 + 1e-6)) << "at t = " << at;
+}
