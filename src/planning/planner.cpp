@@ -10,14 +10,27 @@
 namespace urbanflight::planning {
 
 Status PlannerOptions::validate() const noexcept {
+  // isnan first: an ordered comparison with NaN raises FE_INVALID (FP-trap tests).
+  if (std::isnan(limit_margin) || std::isnan(time_tolerance) || std::isnan(max_turn_angle_rad) ||
+      std::isnan(vertical_cone_rad) || std::isnan(corner_fraction)) {
+    const char* f = std::isnan(limit_margin)         ? "options.limit_margin"
+                    : std::isnan(time_tolerance)     ? "options.time_tolerance"
+                    : std::isnan(max_turn_angle_rad) ? "options.max_turn_angle_rad"
+                    : std::isnan(vertical_cone_rad)  ? "options.vertical_cone_rad"
+                                                     : "options.corner_fraction";
+    return Status::invalid(f, std::numeric_limits<double>::quiet_NaN(), "must not be NaN");
+  }
   if (!(limit_margin >= 0.0 && limit_margin < 0.5))
     return Status::invalid("options.limit_margin", limit_margin, "must be in [0, 0.5)");
   if (!(time_tolerance > 0.0 && time_tolerance < 0.1))
     return Status::invalid("options.time_tolerance", time_tolerance, "must be in (0, 0.1)");
   if (!(max_turn_angle_rad > 0.0 && max_turn_angle_rad < kPi))
     return Status::invalid("options.max_turn_angle_rad", max_turn_angle_rad, "must be in (0, pi)");
-  if (!(vertical_cone_rad >= 0.0 && vertical_cone_rad < 0.5 * kPi))
-    return Status::invalid("options.vertical_cone_rad", vertical_cone_rad, "must be in [0, pi/2)");
+  // A zero cone flew an exactly vertical leg with its heading reference along the thrust:
+  // 81 rad/s body rate passed the checks (fuzz reproducer
+  // tests/fuzz/corpus/planner/repro-zero-vertical-cone).
+  if (!(vertical_cone_rad >= 1e-3 && vertical_cone_rad < 0.5 * kPi))
+    return Status::invalid("options.vertical_cone_rad", vertical_cone_rad, "must be in [0.001, pi/2)");
   if (!(corner_fraction > 0.0 && corner_fraction <= 0.5))
     return Status::invalid("options.corner_fraction", corner_fraction, "must be in (0, 0.5]");
   return Status::ok();
@@ -26,6 +39,7 @@ Status PlannerOptions::validate() const noexcept {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kMaxCoordinateM = 1e7;  // waypoints and start: a local ENU frame
 constexpr double kGlX[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217924281,
                             0.9305681557970263};
 constexpr double kGlW[4] = {0.1739274225687269, 0.3260725774312731, 0.3260725774312731,
@@ -56,7 +70,7 @@ bool state_ok(const Kinematics& k, const FlatState& s, const Checks& c) noexcept
   if (!(s.body_rate_radps.squaredNorm() <= r2)) return false;
   if (!(s.air_body_rate_radps.squaredNorm() <= r2)) return false;
   if (!(s.heading_conditioning >= kMinConditioning)) return false;
-  return k.p.allFinite() && k.v.allFinite();
+  return all_finite(k.p) && all_finite(k.v);
 }
 
 // Thrust vector admissible: |f| in [f_min, f_max] and within the tilt cone.
@@ -453,7 +467,7 @@ struct StraightCheck {
 // the attitude is ill defined or a value is not finite.
 double limit_use(const Kinematics& k, const FlatState& s, const Checks& c) noexcept {
   if (!state_ok(k, s, c) && !(s.heading_conditioning >= kMinConditioning)) return 2.0;
-  if (!k.p.allFinite() || !std::isfinite(s.thrust_mps2)) return 2.0;
+  if (!all_finite(k.p) || !std::isfinite(s.thrust_mps2)) return 2.0;
   const double r2 = c.rate * c.rate;
   double u = std::max(s.body_rate_radps.squaredNorm(), s.air_body_rate_radps.squaredNorm()) / r2;
   u = std::sqrt(u);
@@ -1008,14 +1022,29 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
     return Status::invalid("waypoints.count", n, "at least 2 waypoints are needed");
   if (n > kMaxWaypoints)
     return Status::invalid("waypoints.count", n, "at most Planner::kMaxWaypoints = 100");
-  for (int i = 0; i < n; ++i)
-    if (!waypoints[i].allFinite())
+  // Coordinates of a local ENU frame: beyond 1e7 m (the Earth's radius is 6.4e6 m) the
+  // leg times and positions lose all precision (fuzz reproducer
+  // tests/fuzz/corpus/planner/repro-waypoint-1e119: a waypoint at 9e119 m was "passed"
+  // 9e119 m away from it).
+  for (int i = 0; i < n; ++i) {
+    if (!all_finite(waypoints[i]))
       return Status::make(StatusCode::kInvalidInput, "waypoints[%d]: must be finite", i);
+    if (waypoints[i].cwiseAbs().maxCoeff() > kMaxCoordinateM)
+      return Status::make(StatusCode::kInvalidInput,
+                          "waypoints[%d] = (%g, %g, %g): coordinates must be within 1e7 m of the "
+                          "origin (local ENU)",
+                          i, waypoints[i].x(), waypoints[i].y(), waypoints[i].z());
+  }
   for (int i = 1; i < n; ++i)
     if ((waypoints[i] - waypoints[i - 1]).norm() < 1e-6)
       return Status::make(StatusCode::kInvalidInput,
                           "waypoints[%d] repeats waypoints[%d] (closer than 1e-6 m)", i, i - 1);
   URBANFLIGHT_RETURN_IF_ERROR(start.validate());
+  if (start.position_m.cwiseAbs().maxCoeff() > kMaxCoordinateM)
+    return Status::make(StatusCode::kInvalidInput,
+                        "start.position_m = (%g, %g, %g): coordinates must be within 1e7 m of the "
+                        "origin (local ENU)",
+                        start.position_m.x(), start.position_m.y(), start.position_m.z());
   if (obstacles != nullptr) {
     for (int i = 0; i < n; ++i)
       if (!obstacles->point_free(waypoints[i]))
@@ -1070,7 +1099,10 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
     const double a_perp = (start.acceleration_mps2 - h01.dot(start.acceleration_mps2) * h01).norm();
     const double remaining = d01 - s_p;
     skipped_start_ = waypoints[0];
-    if (s_p > 1e-9 || lat > 1e-9) first_src_skipped_ = 0;
+    // Not at waypoints[0]: ahead of it, off the line, or behind it on the line (s_p < 0;
+    // before the fuzz reproducer tests/fuzz/corpus/planner/repro-moving-start-behind-w0
+    // that case listed waypoints[0] neither as passed nor as skipped).
+    if (std::abs(s_p) > 1e-9 || lat > 1e-9) first_src_skipped_ = 0;
     if (lat < 1e-6 && v_perp < 1e-6 && a_perp < 1e-6 && remaining > 1e-3) {
       // On the line: straight leg with signed projections (ERRATA 8).
       first_speed = h01.dot(start.velocity_mps);
@@ -1334,7 +1366,9 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
   PassedWaypoint pw;
   pw.position_m = start_.position_m;
   pw.kind = WaypointKind::kStart;
-  pw.source_index = first_src_skipped_ < 0 && nodes_[0].source == 0 ? 0 : -1;
+  // Not skipped means the start is at waypoints[0] (also when a moving start joins the
+  // line from there: fuzz reproducer tests/fuzz/corpus/planner/repro-moving-start-at-w0).
+  pw.source_index = first_src_skipped_ < 0 ? 0 : -1;
   pw.time_s = 0.0;
   out->push_passed(pw);
   if (first_src_skipped_ >= 0) {

@@ -3,8 +3,11 @@
 // an off-track start, obstacles, bad input and the no-allocation guarantee.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
+#include <string>
 
 #include "alloc_counter.hpp"
 #include "urbanflight/core/rotation.hpp"
@@ -339,4 +342,199 @@ TEST(Planner, PlanAndSampleAllocateNothing) {
   for (int i = 0; i < 1000; ++i) f.traj->sample(f.traj->duration() * i / 999.0, &out);
   EXPECT_EQ(scope.allocations(), 0u);
   EXPECT_TRUE(s.is_ok()) << s.message();
+}
+
+// Fuzz finding (tests/fuzz/corpus/planner/repro-subnormal-yaw-accel): a subnormal yaw
+// acceleration limit (4.9e-324 rad/s^2) passed validate(); the planned yaw in place took
+// ~1e162 s, so the trajectory's times had lost all precision and it missed a passed
+// waypoint by 1 mm. Limits below 0.001 (SI units) are now rejected by name, and NaN
+// limits / options are rejected without an ordered comparison on NaN (FP-trap tests).
+TEST(PlannerValidation, TinyLimitsAreRejectedByName) {
+  const Vec3 w[3] = {Vec3(200, 200, 200), Vec3(151.3, 140, 140), Vec3(151.3, 140, 139.999)};
+  auto traj = std::make_unique<Trajectory>();
+  const double tiny[] = {std::numeric_limits<double>::denorm_min(), 1e-300, 9.9e-4};
+  for (double x : tiny) {
+    for (int field = 0; field < 8; ++field) {
+      PlannerLimits l;
+      const char* name = nullptr;
+      switch (field) {
+        case 0: l.max_tilt_rad = x; name = "limits.max_tilt_rad"; break;
+        case 1: l.max_body_rate_radps = x; name = "limits.max_body_rate_radps"; break;
+        case 2: l.max_roll_accel_radps2 = x; name = "limits.max_roll_accel_radps2"; break;
+        case 3: l.max_yaw_rate_radps = x; name = "limits.max_yaw_rate_radps"; break;
+        case 4: l.max_yaw_accel_radps2 = x; name = "limits.max_yaw_accel_radps2"; break;
+        case 5: l.max_speed_mps = x; name = "limits.max_speed_mps"; break;
+        case 6: l.max_accel_mps2 = x; name = "limits.max_accel_mps2"; break;
+        default: l.max_jerk_mps3 = x; name = "limits.max_jerk_mps3"; break;
+      }
+      Planner planner(l);
+      const Status s = planner.plan(w, 3, StartState::at_rest(w[0], -4.0), {}, nullptr, traj.get());
+      EXPECT_EQ(s.code(), StatusCode::kInvalidInput) << name << " = " << x;
+      EXPECT_NE(std::string(s.message()).find(name), std::string::npos) << s.message();
+    }
+  }
+  // The bound itself is a (slow) valid limit.
+  PlannerLimits l;
+  l.max_yaw_accel_radps2 = 1e-3;
+  EXPECT_TRUE(l.validate().is_ok()) << l.validate().message();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  l = PlannerLimits{};
+  l.max_speed_mps = nan;
+  EXPECT_NE(std::string(l.validate().message()).find("limits.max_speed_mps"), std::string::npos);
+  PlannerOptions o;
+  o.corner_fraction = nan;
+  EXPECT_NE(std::string(o.validate().message()).find("options.corner_fraction"), std::string::npos);
+  o = PlannerOptions{};
+  o.limit_margin = nan;
+  EXPECT_NE(std::string(o.validate().message()).find("options.limit_margin"), std::string::npos);
+}
+
+// Fuzz finding (tests/fuzz/corpus/planner/repro-moving-start-behind-w0): a moving start
+// on the extension of the first leg behind waypoints[0] (signed projection s_p < 0) left
+// waypoints[0] out of both passed() and skipped(), and so did a moving start exactly at
+// waypoints[0] joining the line further on (repro-moving-start-at-w0: now passed at t = 0).
+// Every input waypoint is accounted for.
+TEST(Planner, MovingStartBehindFirstWaypointReportsItSkipped) {
+  const Vec3 w[2] = {Vec3(0.0, -98.480224585738085, 200.0), Vec3(0.0, -98.480224585738085, 199.99906250000001)};
+  auto traj = std::make_unique<Trajectory>();
+  struct Case { Vec3 p, v, a; };
+  const Case cases[] = {
+      {Vec3(0.0, -98.480224585738085, 202.08227539180831), Vec3(-8, -8, -8), Vec3(-3, -3, -3)},  // the reproducer
+      {Vec3(-5.0, 0.0, 10.0), Vec3(2.0, 0.0, 0.0), Vec3::Zero()},  // on the line, behind, moving along
+      // repro-moving-start-at-w0: at waypoints[0], moving off the line (joins it ahead).
+      {Vec3(5.490196078431353, 5.490196078431353, 5.490196078431353),
+       Vec3(4.9406564584124654e-324, 6.2429547343037459, -8), Vec3(-3, -3, -3)},
+  };
+  const Vec3 w2[2] = {Vec3(0.0, 0.0, 10.0), Vec3(60.0, 0.0, 10.0)};
+  const Vec3 w3[2] = {Vec3(5.490196078431353, 5.490196078431353, 5.490196078431353),
+                      Vec3(7.137254901960759, 7.137254901960759, 7.137254901960759)};
+  for (int k = 0; k < 3; ++k) {
+    const Vec3* wp = k == 0 ? w : k == 1 ? w2 : w3;
+    StartState st;
+    st.position_m = cases[k].p;
+    st.velocity_mps = cases[k].v;
+    st.acceleration_mps2 = cases[k].a;
+    st.yaw_rad = -3.9999541249126089;
+    Planner planner;
+    const Status s = planner.plan(wp, 2, st, {}, nullptr, traj.get());
+    if (!s.is_ok()) {
+      EXPECT_EQ(s.code(), StatusCode::kInfeasible) << s.message();
+      continue;
+    }
+    for (int i = 0; i < 2; ++i) {
+      bool found = false;
+      for (int j = 0; j < traj->passed_count(); ++j) found |= traj->passed(j).source_index == i;
+      for (int j = 0; j < traj->skipped_count(); ++j) found |= traj->skipped(j).source_index == i;
+      EXPECT_TRUE(found) << "case " << k << ": waypoint " << i << " neither passed nor skipped";
+    }
+  }
+}
+
+// Fuzz finding (tests/fuzz/corpus/planner/repro-waypoint-1e119): a waypoint at 9e119 m
+// was accepted and "passed" 9e119 m away from it (the leg's times had lost all
+// precision). Waypoints and the start must lie within 1e7 m of the ENU origin.
+TEST(PlannerValidation, FarAwayCoordinatesAreRejectedByName) {
+  auto traj = std::make_unique<Trajectory>();
+  Planner planner;
+  const Vec3 w[2] = {Vec3(-199.9998331069946, -199.73237887018649, 200.0),
+                     Vec3(8.9552879683165372e+119, -259.73237887018649, 140.0)};
+  Status s = planner.plan(w, 2, StartState::at_rest(w[0], -4.0), {}, nullptr, traj.get());
+  EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
+  EXPECT_NE(std::string(s.message()).find("waypoints[1]"), std::string::npos) << s.message();
+  const Vec3 near[2] = {Vec3(0.0, 0.0, 10.0), Vec3(50.0, 0.0, 10.0)};
+  s = planner.plan(near, 2, StartState::at_rest(Vec3(2e7, 0.0, 10.0), 0.0), {}, nullptr, traj.get());
+  EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
+  EXPECT_NE(std::string(s.message()).find("start.position_m"), std::string::npos) << s.message();
+  // Within the bound, far from the origin: planned and passed.
+  const Vec3 far[2] = {Vec3(9e6, -9e6, 10.0), Vec3(9e6 + 50.0, -9e6, 10.0)};
+  s = planner.plan(far, 2, StartState::at_rest(far[0], 0.0), {}, nullptr, traj.get());
+  ASSERT_TRUE(s.is_ok()) << s.message();
+  TrajectorySample q;
+  traj->sample(traj->duration(), &q);
+  EXPECT_LT((q.position_m - far[1]).norm(), 1e-6);
+}
+
+// Fuzz finding (tests/fuzz/corpus/planner/repro-zero-vertical-cone): with
+// vertical_cone_rad = 0 (or subnormal) an exactly vertical leg was not flown in vertical
+// mode; its heading reference lay along the thrust and the plan (accepted) needed 81 rad/s
+// of body rate against a 3 rad/s limit. The cone must now be >= 0.001 rad; with 0.001 the
+// same route keeps the limit.
+TEST(PlannerValidation, ZeroVerticalConeIsRejected) {
+  Vec3 w[13];
+  for (int i = 0; i < 13; ++i) w[i] = Vec3(-124.99981287983242, 0.0, -200.0 - 0.001 * i);
+  DisturbanceEstimate d;
+  d.drag_accel_mps2 = Vec3(3.0, 3.0, 3.0);
+  d.air_angular_velocity_radps = Vec3(0.0, 1.5, 1.5);
+  auto traj = std::make_unique<Trajectory>();
+  for (double cone : {0.0, std::numeric_limits<double>::denorm_min(), 9e-4}) {
+    PlannerOptions o;
+    o.vertical_cone_rad = cone;
+    Planner planner(PlannerLimits{}, o);
+    const Status s = planner.plan(w, 13, StartState::at_rest(w[0], -4.0), d, nullptr, traj.get());
+    EXPECT_EQ(s.code(), StatusCode::kInvalidInput) << cone;
+    EXPECT_NE(std::string(s.message()).find("options.vertical_cone_rad"), std::string::npos);
+  }
+  PlannerOptions o;
+  o.vertical_cone_rad = 1e-3;
+  Planner planner(PlannerLimits{}, o);
+  ASSERT_TRUE(planner.plan(w, 13, StartState::at_rest(w[0], -4.0), d, nullptr, traj.get()).is_ok());
+  double worst = 0.0;
+  for (int i = 0; i <= 4000; ++i) {
+    TrajectorySample q;
+    traj->sample(traj->duration() * i / 4000, &q);
+    worst = std::max({worst, q.body_rate_radps.norm(), q.air_body_rate_radps.norm()});
+  }
+  EXPECT_LE(worst, PlannerLimits{}.max_body_rate_radps * (1.0 + 1e-6));
+}
+
+// Fuzz finding (tests/fuzz/corpus/planner/repro-huge-roll-accel): a roll acceleration
+// limit of 4.4e11 rad/s^2 made the bank-in so short that the body rate exceeded its limit
+// between the check points. The limit must now be <= 1e3 rad/s^2.
+TEST(PlannerValidation, HugeRollAccelerationLimitIsRejected) {
+  PlannerLimits l;
+  l.max_roll_accel_radps2 = 441176433800.99359;
+  Status s = l.validate();
+  EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
+  EXPECT_NE(std::string(s.message()).find("limits.max_roll_accel_radps2"), std::string::npos);
+  l.max_roll_accel_radps2 = 1e3;
+  EXPECT_TRUE(l.validate().is_ok());
+}
+
+// OPEN fuzz finding, not fixed (planning work; docs/fuzzing.md "Open"): reproducer
+// tests/fuzz/open/planner/repro-moving-start-body-rate. A fast moving start (13.9 m/s,
+// 5.2 m/s^2, off the line) before a short 2.4 m leg with a 0.11 m/s^3 jerk cap: the plan is
+// accepted but its body rate exceeds the 3 rad/s limit around t = 5.45 s. Disabled until
+// the planner's checks catch it; run with --gtest_also_run_disabled_tests.
+TEST(PlannerOpen, DISABLED_MovingStartWithLowJerkCapKeepsTheBodyRateLimit) {
+  PlannerLimits l;
+  l.min_thrust_mps2 = 4.6235294117647054;
+  l.max_thrust_mps2 = 25.363137254901961;
+  l.max_speed_mps = 20.597647058823529;
+  l.max_accel_mps2 = 10.323137254901958;
+  l.max_jerk_mps3 = 0.11219482422158933;
+  const Vec3 w[2] = {Vec3(5.490196078431353, 5.490196078431353, 5.9252450722095489),
+                     Vec3(7.137254901960759, 7.137254901960759, 6.1660538954115367)};
+  StartState st;
+  st.position_m = Vec3(5.5814644602549688, 5.490196078431353, 8.2663530975734538);
+  st.velocity_mps = Vec3(-8, -8, -8);
+  st.acceleration_mps2 = Vec3(-3, -3, -3);
+  st.yaw_rad = 3.121477367151873;
+  auto traj = std::make_unique<Trajectory>();
+  Planner planner(l);
+  const Status s = planner.plan(w, 2, st, {}, nullptr, traj.get());
+  if (!s.is_ok()) {
+    EXPECT_EQ(s.code(), StatusCode::kInfeasible) << s.message();
+    return;
+  }
+  double worst = 0.0, at = 0.0;
+  for (int i = 0; i <= 20000; ++i) {
+    TrajectorySample q;
+    const double t = traj->duration() * i / 20000;
+    traj->sample(t, &q);
+    if (q.body_rate_radps.norm() > worst) {
+      worst = q.body_rate_radps.norm();
+      at = t;
+    }
+  }
+  EXPECT_LE(worst, l.max_body_rate_radps * (1.0 + 1e-6)) << "at t = " << at;
 }
