@@ -375,6 +375,8 @@ def test_disturbance_at_rest_keeps_the_vertical_drag_and_uses_the_wind_model():
     s = np.asarray(rest.drag_accel_mps2)
     assert s[0] == pytest.approx(drag.coeff_over_mass[0] * 25.0)  # the wind pushes east at rest
     assert s[1] == pytest.approx(0.0) and s[2] == pytest.approx(-1.5)
+
+
 # ---- fuzz findings (tests/fuzz/corpus/scenario/, docs/fuzzing.md) -------------------------
 
 def test_scenario_file_not_utf8_or_nested_too_deeply_is_invalid_input(tmp_path):
