@@ -960,22 +960,34 @@ bool verify_primitive(const Segment& seg, const DisturbanceEstimate& d, const Ch
   constexpr int kPoints = 160, kDense = 2000;
   const double T = seg.duration();
   const double dense = T / (kDense - 1);
-  // Cheap dense pass on v and a only: w = v + beta dir must stay clear of zero by
-  // more than it can change between two points (|w'| <= 2 |a|), else the heading
-  // could flip between them; the heading turns fastest where 2|a| / |w| peaks.
+  // Cheap dense pass on v, a and j only. e2 = e3 x e_v (eq. 20) is defined by the part
+  // of w = v + beta dir perpendicular to the thrust f = a + q (eq. 17, q = -g - s_v):
+  // that part must stay clear of zero by more than it can change between two points,
+  // else the heading could flip between them (a velocity turning towards the thrust
+  // axis, e.g. a fast climb or descent braking, spins the yaw). Its rate is bounded by
+  // |w'| <= 2 |a| plus |w| times the thrust direction's rate (<= |j + q'| / |f|); the
+  // heading turns fastest where that bound over the perpendicular part peaks.
   double proxy_max = -1.0, proxy_t = 0.0;
+  const Vec3 q_rate = -d.drag_accel_rate_mps3;
   for (int n = 0; n < kDense; ++n) {
     double x[4];
-    Vec3 v, a;
+    Vec3 v, a, j;
+    const double t = dense * n;
     for (int i = 0; i < 3; ++i) {
-      seg.axis[i].eval(dense * n, x);
+      seg.axis[i].eval(t, x);
       v[i] = x[1];
       a[i] = x[2];
+      j[i] = x[3];
     }
-    const double w = (v + std::max(0.0, 0.1 - v.norm()) * seg.dir).norm();
-    if (w < 0.01 + 2.0 * a.norm() * dense) return false;
-    const double proxy = 2.0 * a.norm() / w;
-    if (proxy > proxy_max) proxy_max = proxy, proxy_t = dense * n;
+    const Vec3 w = v + std::max(0.0, 0.1 - v.norm()) * seg.dir;
+    const Vec3 f = a + thrust_offset(d, d.time_s + seg.t0_s + t);
+    const double f_norm = f.norm();
+    if (!(f_norm > 1e-9)) return false;
+    const double w_perp = w.cross(f).norm() / f_norm;
+    const double w_rate = 2.0 * a.norm() + w.norm() * (j + q_rate).norm() / f_norm;
+    if (!(w_perp >= 0.01 + w_rate * dense)) return false;
+    const double proxy = w_rate / w_perp;
+    if (proxy > proxy_max) proxy_max = proxy, proxy_t = t;
   }
   // The uniform points and the refinement around the most used one, then the
   // point where the heading turns fastest and its neighbourhood.

@@ -500,12 +500,13 @@ TEST(PlannerValidation, HugeRollAccelerationLimitIsRejected) {
   EXPECT_TRUE(l.validate().is_ok());
 }
 
-// OPEN fuzz finding, not fixed (planning work; docs/fuzzing.md "Open"): reproducer
-// tests/fuzz/open/planner/repro-moving-start-body-rate. A fast moving start (13.9 m/s,
-// 5.2 m/s^2, off the line) before a short 2.4 m leg with a 0.11 m/s^3 jerk cap: the plan is
-// accepted but its body rate exceeds the 3 rad/s limit around t = 5.45 s. Disabled until
-// the planner's checks catch it; run with --gtest_also_run_disabled_tests.
-TEST(PlannerOpen, DISABLED_MovingStartWithLowJerkCapKeepsTheBodyRateLimit) {
+// Fuzz finding (tests/fuzz/corpus/planner/repro-moving-start-body-rate): a fast moving
+// start (13.9 m/s, 5.2 m/s^2, off the line) before a short 2.4 m leg with a 0.11 m/s^3 jerk
+// cap: the replanning primitive's velocity turned towards the thrust axis while braking,
+// e2 = e3 x e_v (eq. 20) lost its conditioning between the check points and the accepted
+// plan spun at 451 rad/s. verify_primitive now keeps the part of the heading reference
+// perpendicular to the thrust clear of zero on its dense pass.
+TEST(PlannerReplanning, MovingStartWithLowJerkCapKeepsTheBodyRateLimit) {
   PlannerLimits l;
   l.min_thrust_mps2 = 4.6235294117647054;
   l.max_thrust_mps2 = 25.363137254901961;
