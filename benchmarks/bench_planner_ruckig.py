@@ -17,17 +17,7 @@ import sys
 import numpy as np
 
 import urbanflight as uf
-from timing import median_time
-
-
-def log(*args):
-    print(*args, file=sys.stderr)
-
-
-def row(name, median_ns, note="", **extra):
-    r = {"name": name, "median_ns": median_ns, "note": note}
-    r.update(extra)
-    print(json.dumps(r))
+from timing import log, median_time, row
 
 
 def ruckig_case(dofs, target):

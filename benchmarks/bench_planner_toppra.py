@@ -22,30 +22,19 @@ C++ route benchmark, both called from Python:
 Prints JSON lines (name, median_ns, peer, peer_ns, ratio, note) for benchmarks/run.py
 and a readable summary on stderr. No goal is set by the issues for these rows.
 """
-import json
 import math
 import sys
 
 import numpy as np
 
 import urbanflight as uf
-from timing import median_time
+from timing import log, median_time, row
 
 ROUTE = np.array([[0, 0, 20], [60, 0, 20], [60, 45, 20], [120, 45, 25], [120, 110, 25],
                   [70, 140, 25], [20, 140, 30], [20, 90, 30], [-30, 90, 30], [-30, 20, 20]], float)
 V_MAX = 10.0
 A_MAX = 5.0
 J_MAX = 20.0
-
-
-def log(*args):
-    print(*args, file=sys.stderr)
-
-
-def row(name, median_ns, note="", **extra):
-    r = {"name": name, "median_ns": median_ns, "note": note}
-    r.update(extra)
-    print(json.dumps(r))
 
 
 def toppra_time(path, gridpoints=None):

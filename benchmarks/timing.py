@@ -1,5 +1,7 @@
 """Shared timing helper of the Python benchmarks (run as scripts from benchmarks/)."""
+import json
 import statistics
+import sys
 import time
 
 
@@ -12,3 +14,15 @@ def median_time(fn, repeats=7, inner=1):
             fn()
         times.append((time.perf_counter() - t0) / inner)
     return statistics.median(times)
+
+
+def log(*args):
+    """A readable line on stderr (stdout carries the JSON rows)."""
+    print(*args, file=sys.stderr)
+
+
+def row(name, median_ns, note="", **extra):
+    """One JSON result row on stdout for benchmarks/run.py."""
+    r = {"name": name, "median_ns": median_ns, "note": note}
+    r.update(extra)
+    print(json.dumps(r))

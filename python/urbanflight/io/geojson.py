@@ -20,7 +20,7 @@ import pymap3d
 
 from .._core import InvalidInputError
 from ..wind import City
-from .waypoints import check_origin_lla
+from .waypoints import check_origin_lla, finite_number
 
 _NUMBER = re.compile(r"^\s*([-+]?\d+(?:\.\d+)?)\s*(m|ft|')?\s*$")
 
@@ -62,13 +62,8 @@ def _rings(geometry: dict, index: int):
 
 
 def _positive(value, name: str, hi: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InvalidInputError(f"{name} = {value!r:.80}: must be a number")
-    try:
-        x = float(value)
-    except OverflowError:
-        x = math.inf
-    if not (math.isfinite(x) and 0.0 < x <= hi):
+    x = finite_number(value, name)
+    if not (0.0 < x <= hi):
         raise InvalidInputError(f"{name} = {value!r:.80}: must be finite, > 0 and <= {hi:g}")
     return x
 

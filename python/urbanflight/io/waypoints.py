@@ -25,7 +25,7 @@ MAV_CMD_NAV_TAKEOFF = 22
 _POSITION_COMMANDS = {MAV_CMD_NAV_WAYPOINT, MAV_CMD_NAV_TAKEOFF}
 
 
-def _finite(value, name: str) -> float:
+def finite_number(value, name: str) -> float:
     """A JSON number as a finite float (bools, strings, containers and overflow are errors)."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise InvalidInputError(f"{name} = {value!r:.80}: must be a number")
@@ -42,7 +42,7 @@ def check_origin_lla(origin, name: str = "origin_lla") -> tuple[float, float, fl
     """(lat_deg, lon_deg, alt_m) as finite floats with |lat| <= 90, |lon| <= 180, |alt| <= 1e6 m."""
     if isinstance(origin, (str, bytes, dict)) or not hasattr(origin, "__len__") or len(origin) != 3:
         raise InvalidInputError(f"{name} = {origin!r:.80}: must be [lat_deg, lon_deg, alt_m]")
-    lat, lon, alt = (_finite(x, f"{name}[{i}]") for i, x in enumerate(origin))
+    lat, lon, alt = (finite_number(x, f"{name}[{i}]") for i, x in enumerate(origin))
     if abs(lat) > 90.0:
         raise InvalidInputError(f"{name}[0] = {lat!r}: latitude must be in [-90, 90] deg")
     if abs(lon) > 180.0:
@@ -140,7 +140,7 @@ def read_plan(path, origin_lla=None) -> tuple[np.ndarray, tuple[float, float, fl
         params = item.get("params", [])
         if not isinstance(params, list) or len(params) < 7 or any(p is None for p in params[4:7]):
             raise InvalidInputError(f"mission.items[{i}].params: need latitude, longitude, altitude")
-        lat, lon, alt = (_finite(params[k], f"mission.items[{i}].params[{k}]") for k in (4, 5, 6))
+        lat, lon, alt = (finite_number(params[k], f"mission.items[{i}].params[{k}]") for k in (4, 5, 6))
         if abs(lat) > 90.0 or abs(lon) > 180.0:
             raise InvalidInputError(f"mission.items[{i}].params: latitude {lat!r} / longitude {lon!r} out of range")
         if abs(alt) > 1e6:
