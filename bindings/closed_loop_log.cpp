@@ -53,4 +53,12 @@ py::dict closed_loop_log_dict(const ClosedLoopLog& log) {
   return d;
 }
 
+void add_tracking_metrics(const ClosedLoopMetrics& met, py::dict& d) {
+  d["rms_position_error_m"] = met.rms_position_error_m;
+  d["max_position_error_m"] = met.max_position_error_m;
+  d["max_tilt_rad"] = met.max_tilt_rad;
+  d["rms_euler_error_rad"] = met.rms_euler_error_rad;
+  d["saturated_fraction"] = met.saturated_fraction;
+}
+
 }  // namespace urbanflight::bindings

@@ -201,11 +201,7 @@ void init_control(py::module_& m) {
         }
         check(s);
         py::dict d = closed_loop_log_dict(log);
-        d["rms_position_error_m"] = met.rms_position_error_m;
-        d["max_position_error_m"] = met.max_position_error_m;
-        d["max_tilt_rad"] = met.max_tilt_rad;
-        d["rms_euler_error_rad"] = met.rms_euler_error_rad;
-        d["saturated_fraction"] = met.saturated_fraction;
+        add_tracking_metrics(met, d);
         return d;
       },
       py::arg("vehicle"), py::arg("wind"), py::arg("controller"), py::arg("baseline_gain_scale"), py::arg("seed"),

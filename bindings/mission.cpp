@@ -175,11 +175,7 @@ void init_mission(py::module_& m) {
                              [](const MissionLoop& ml) {
                                const ClosedLoopMetrics met = ml.loop.metrics();
                                py::dict d;
-                               d["rms_position_error_m"] = met.rms_position_error_m;
-                               d["max_position_error_m"] = met.max_position_error_m;
-                               d["max_tilt_rad"] = met.max_tilt_rad;
-                               d["rms_euler_error_rad"] = met.rms_euler_error_rad;
-                               d["saturated_fraction"] = met.saturated_fraction;
+                               add_tracking_metrics(met, d);
                                d["final_time_s"] = met.final_time_s;
                                return d;
                              })
