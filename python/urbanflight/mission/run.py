@@ -190,6 +190,15 @@ def _planning_disturbance(est, t_s: float, use: bool, max_air_rate_radps: float 
                                wind_mps=np.asarray(est.wind_mps), air_angular_velocity_radps=w)
 
 
+def _start_state(position, velocity, yaw_rad) -> StartState:
+    """The planner's start state at a position, velocity and yaw (acceleration zero)."""
+    start = StartState()
+    start.position_m = position
+    start.velocity_mps = velocity
+    start.yaw_rad = float(yaw_rad)
+    return start
+
+
 def _plan(s: Scenario, vehicle, waypoints, limits, occ, start, dist, est, velocity_mps=None):
     """One plan: with the scenario's limits, adapted to the estimated wind and drag when
     planner.adapt_to_wind (mission/adapt.py), the drag predicted with the coefficient
@@ -314,20 +323,15 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
         n_fault_events += _advance(loop, m.initial_hover_s, pending)
         t_first = loop.time_s
         st = loop.state
-        start_state = StartState()
         if np.linalg.norm(np.asarray(st["position"]) - waypoints[0]) <= m.replan_from_reference_within_m:
             # Holding: start from the commanded hover (the start, at rest, yaw0) as a replan on
             # track does, and let the controller absorb the hover error. From the measured
             # state, a few decimetres of drift in a strong wind made the first plan begin with a
             # lateral correction whose yaw swung by up to 180 deg, and the yaw transient at the
             # allocator's limit overshot the tilt past 45 deg (Monte Carlo runs 513, 930).
-            start_state.position_m = waypoints[0]
-            start_state.velocity_mps = np.zeros(3)
-            start_state.yaw_rad = yaw0
+            start_state = _start_state(waypoints[0], np.zeros(3), yaw0)
         else:
-            start_state.position_m = st["position"]
-            start_state.velocity_mps = st["velocity"]
-            start_state.yaw_rad = float(st["euler"][2])
+            start_state = _start_state(st["position"], st["velocity"], st["euler"][2])
         dist0 = _planning_disturbance(loop.estimate, t_first, s.planner.use_disturbance,
                                       0.5 * base_limits.max_body_rate_radps)
     t0_wall = time.perf_counter_ns()
@@ -399,20 +403,15 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
                 if len(idx) >= 2:
                     st = loop.state
                     ref = cur.trajectory.sample(t_local)
-                    start_state = StartState()
-                    start_state.acceleration_mps2 = np.asarray(ref.acceleration[0], dtype=float)
                     off = np.linalg.norm(np.asarray(st["position"]) - ref.position[0])
                     if off <= m.replan_from_reference_within_m:
                         # On track: continue from the commanded state, so the new plan joins
                         # the old one C2 and the controller keeps absorbing the small error.
-                        start_state.position_m = ref.position[0]
-                        start_state.velocity_mps = ref.velocity[0]
-                        start_state.yaw_rad = float(ref.euler[0][2])
+                        start_state = _start_state(ref.position[0], ref.velocity[0], ref.euler[0][2])
                     else:
                         # Off track (gust, fault): restart from where the vehicle really is.
-                        start_state.position_m = st["position"]
-                        start_state.velocity_mps = st["velocity"]
-                        start_state.yaw_rad = float(st["euler"][2])
+                        start_state = _start_state(st["position"], st["velocity"], st["euler"][2])
+                    start_state.acceleration_mps2 = np.asarray(ref.acceleration[0], dtype=float)
                     dist = _planning_disturbance(loop.estimate, t, s.planner.use_disturbance,
                                                 0.5 * base_limits.max_body_rate_radps)
                     w0 = time.perf_counter_ns()
