@@ -1,4 +1,5 @@
 // Bindings of the power module (include/urbanflight/power). Thin: no algorithm here.
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -22,6 +23,34 @@ using CArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 const Vec3* as_vec3(const CArray& a) { return reinterpret_cast<const Vec3*>(a.data()); }
 
+power::DragSource parse_drag_source(const std::string& d) {
+  if (d == "airframe") return power::DragSource::kAirframe;
+  if (d == "estimate") return power::DragSource::kEstimate;
+  raise_invalid("drag_source = '" + d + "': must be 'airframe' or 'estimate'");
+  return power::DragSource::kAirframe;
+}
+
+using Table = std::array<double, power::kMaxOcvPoints>;
+py::array_t<double> table_of(const Table& t, int n) {
+  py::array_t<double> a(n);
+  for (int i = 0; i < n; ++i) a.mutable_data()[i] = t[static_cast<std::size_t>(i)];
+  return a;
+}
+void set_ocv(Battery& b, const CArray& soc, const CArray& v) {
+  if (soc.ndim() != 1 || v.ndim() != 1 || soc.size() != v.size())
+    raise_invalid("ocv_soc, ocv_v: must be 1-D arrays of the same length");
+  if (soc.size() < 2 || soc.size() > power::kMaxOcvPoints)
+    raise_invalid("ocv_soc: " + std::to_string(soc.size()) + " points, must be in [2, " +
+                  std::to_string(power::kMaxOcvPoints) + "]");
+  b.ocv_points = static_cast<int>(soc.size());
+  b.ocv_soc.fill(0.0);
+  b.ocv_v.fill(0.0);
+  for (py::ssize_t i = 0; i < soc.size(); ++i) {
+    b.ocv_soc[static_cast<std::size_t>(i)] = soc.data()[i];
+    b.ocv_v[static_cast<std::size_t>(i)] = v.data()[i];
+  }
+}
+
 }  // namespace
 
 void init_power(py::module_& m) {
@@ -34,26 +63,40 @@ void init_power(py::module_& m) {
   p.attr("REGIME_NAMES") = py::tuple(names);
 
   py::class_<PowerModel>(p, "PowerModel",
-                         "Electrical power model: P_elec = (max(P_ideal, 0) / FM + P_profile) / "
-                         "eta_motor + P_avionics")
-      .def(py::init([](double rho, double fm, double eta, double profile, double avionics) {
+                         "Electrical power model (docs/power.md, section 4): per rotor "
+                         "P_elec = (max(T (e3.v_a) + kappa T v_i, 0) + P_0 (1 + k mu^2)) / eta, "
+                         "P_0 = (1/FM - kappa) T v_h; drag from the airframe or the estimate")
+      .def(py::init([](double rho, double fm, double eta, double profile, double avionics,
+                       double kappa, double k, double regen, const std::string& drag) {
              PowerModel pm;
              pm.air_density_kgm3 = rho;
              pm.figure_of_merit = fm;
              pm.motor_efficiency = eta;
              pm.profile_power_w = profile;
              pm.avionics_power_w = avionics;
+             pm.induced_power_factor = kappa;
+             pm.profile_advance_factor = k;
+             pm.regeneration_efficiency = regen;
+             pm.drag_source = parse_drag_source(drag);
              check(pm.validate());
              return pm;
            }),
            py::arg("air_density_kgm3") = kAirDensitySeaLevel, py::arg("figure_of_merit") = 0.55,
            py::arg("motor_efficiency") = 0.75, py::arg("profile_power_w") = 0.0,
-           py::arg("avionics_power_w") = 0.0)
+           py::arg("avionics_power_w") = 0.0, py::arg("induced_power_factor") = 1.15,
+           py::arg("profile_advance_factor") = 4.65, py::arg("regeneration_efficiency") = 0.0,
+           py::arg("drag_source") = "airframe")
       .def_readwrite("air_density_kgm3", &PowerModel::air_density_kgm3)
       .def_readwrite("figure_of_merit", &PowerModel::figure_of_merit)
       .def_readwrite("motor_efficiency", &PowerModel::motor_efficiency)
       .def_readwrite("profile_power_w", &PowerModel::profile_power_w)
       .def_readwrite("avionics_power_w", &PowerModel::avionics_power_w)
+      .def_readwrite("induced_power_factor", &PowerModel::induced_power_factor)
+      .def_readwrite("profile_advance_factor", &PowerModel::profile_advance_factor)
+      .def_readwrite("regeneration_efficiency", &PowerModel::regeneration_efficiency)
+      .def_property(
+          "drag_source", [](const PowerModel& pm) { return std::string(power::to_string(pm.drag_source)); },
+          [](PowerModel& pm, const std::string& d) { pm.drag_source = parse_drag_source(d); })
       .def("validate", [](const PowerModel& pm) { check(pm.validate()); })
       .def_static(
           "s1000",
@@ -70,13 +113,18 @@ void init_power(py::module_& m) {
         return "PowerModel(air_density_kgm3=" + std::to_string(pm.air_density_kgm3) +
                ", figure_of_merit=" + std::to_string(pm.figure_of_merit) +
                ", motor_efficiency=" + std::to_string(pm.motor_efficiency) +
+               ", induced_power_factor=" + std::to_string(pm.induced_power_factor) +
+               ", profile_advance_factor=" + std::to_string(pm.profile_advance_factor) +
                ", profile_power_w=" + std::to_string(pm.profile_power_w) +
-               ", avionics_power_w=" + std::to_string(pm.avionics_power_w) + ")";
+               ", avionics_power_w=" + std::to_string(pm.avionics_power_w) +
+               ", regeneration_efficiency=" + std::to_string(pm.regeneration_efficiency) +
+               ", drag_source='" + power::to_string(pm.drag_source) + "')";
       });
 
   py::class_<Battery>(p, "Battery", "Battery energy budget (docs/power.md, Battery)")
       .def(py::init([](int cells, double cap, double vcell, double usable, double reserve,
-                       double soc) {
+                       double soc, double r0, double r1, double c1, double cutoff,
+                       py::object ocv_soc, py::object ocv_v) {
              Battery b;
              b.cells = cells;
              b.capacity_mah = cap;
@@ -84,18 +132,36 @@ void init_power(py::module_& m) {
              b.usable_fraction = usable;
              b.reserve_fraction = reserve;
              b.state_of_charge = soc;
+             b.internal_resistance_ohm = r0;
+             b.rc_resistance_ohm = r1;
+             b.rc_capacitance_f = c1;
+             b.cutoff_voltage_v = cutoff;
+             if (ocv_soc.is_none() != ocv_v.is_none())
+               raise_invalid("ocv_soc, ocv_v: give both or neither");
+             if (!ocv_soc.is_none()) set_ocv(b, ocv_soc.cast<CArray>(), ocv_v.cast<CArray>());
              check(b.validate());
              return b;
            }),
            py::arg("cells") = 6, py::arg("capacity_mah") = 15000.0,
            py::arg("cell_voltage_v") = 3.7, py::arg("usable_fraction") = 0.85,
-           py::arg("reserve_fraction") = 0.2, py::arg("state_of_charge") = 1.0)
+           py::arg("reserve_fraction") = 0.2, py::arg("state_of_charge") = 1.0,
+           py::arg("internal_resistance_ohm") = 0.003, py::arg("rc_resistance_ohm") = 0.0015,
+           py::arg("rc_capacitance_f") = 20000.0, py::arg("cutoff_voltage_v") = 3.3,
+           py::arg("ocv_soc") = py::none(), py::arg("ocv_v") = py::none())
       .def_readwrite("cells", &Battery::cells)
       .def_readwrite("capacity_mah", &Battery::capacity_mah)
       .def_readwrite("cell_voltage_v", &Battery::cell_voltage_v)
       .def_readwrite("usable_fraction", &Battery::usable_fraction)
       .def_readwrite("reserve_fraction", &Battery::reserve_fraction)
       .def_readwrite("state_of_charge", &Battery::state_of_charge)
+      .def_readwrite("internal_resistance_ohm", &Battery::internal_resistance_ohm)
+      .def_readwrite("rc_resistance_ohm", &Battery::rc_resistance_ohm)
+      .def_readwrite("rc_capacitance_f", &Battery::rc_capacitance_f)
+      .def_readwrite("cutoff_voltage_v", &Battery::cutoff_voltage_v)
+      .def_property_readonly("ocv_soc", [](const Battery& b) { return table_of(b.ocv_soc, b.ocv_points); })
+      .def_property_readonly("ocv_v", [](const Battery& b) { return table_of(b.ocv_v, b.ocv_points); })
+      .def("open_circuit_voltage_v", &Battery::open_circuit_voltage_v, py::arg("soc"),
+           "OCV of one cell at soc (linear in the table, clamped)")
       .def_property_readonly("nominal_energy_wh", &Battery::nominal_energy_wh)
       .def_property_readonly("available_energy_wh", &Battery::available_energy_wh)
       .def("validate", [](const Battery& b) { check(b.validate()); })
@@ -111,6 +177,13 @@ void init_power(py::module_& m) {
       .def_readonly("margin_wh", &BatteryVerdict::margin_wh)
       .def_readonly("margin_fraction", &BatteryVerdict::margin_fraction)
       .def_readonly("ok", &BatteryVerdict::ok)
+      .def_readonly("has_voltage", &BatteryVerdict::has_voltage)
+      .def_readonly("voltage_at_goal_v", &BatteryVerdict::voltage_at_goal_v)
+      .def_readonly("min_voltage_v", &BatteryVerdict::min_voltage_v)
+      .def_readonly("soc_at_goal", &BatteryVerdict::soc_at_goal)
+      .def_readonly("time_to_cutoff_s", &BatteryVerdict::time_to_cutoff_s)
+      .def_readonly("cutoff_margin_s", &BatteryVerdict::cutoff_margin_s)
+      .def_readonly("cutoff_before_goal", &BatteryVerdict::cutoff_before_goal)
       .def("__bool__", [](const BatteryVerdict& v) { return v.ok; })
       .def("__repr__", [](const BatteryVerdict& v) {
         return "BatteryVerdict(ok=" + std::string(v.ok ? "True" : "False") +
@@ -138,6 +211,94 @@ void init_power(py::module_& m) {
         return v;
       },
       py::arg("energy_needed_wh"), py::arg("battery"));
+
+  // time (N,), load (N,) as power [W] or current [A] -> dict of arrays and summary scalars.
+  p.def(
+      "_discharge",
+      [](const Battery& b, const CArray& t, const CArray& load, const std::string& kind,
+         double max_step_s) {
+        if (t.ndim() != 1 || load.ndim() != 1 || t.size() != load.size())
+          raise_invalid("time_s, load: must be 1-D arrays of the same length");
+        if (t.size() > py::ssize_t(1) << 30) raise_invalid("time_s: too many samples");
+        power::LoadKind k = power::LoadKind::kPower;
+        if (kind == "current")
+          k = power::LoadKind::kCurrent;
+        else if (kind != "power")
+          raise_invalid("kind = '" + kind + "': must be 'power' or 'current'");
+        const py::ssize_t n = t.size();
+        py::array_t<double> v(n), i(n), soc(n);
+        power::DischargeSummary sum;
+        Status st;
+        {
+          py::gil_scoped_release release;
+          st = power::discharge(b, k, t.data(), load.data(), static_cast<int>(n), v.mutable_data(),
+                                i.mutable_data(), soc.mutable_data(), &sum, max_step_s);
+        }
+        check(st);
+        py::dict r;
+        r["voltage_v"] = v;
+        r["current_a"] = i;
+        r["soc"] = soc;
+        r["cutoff_reached"] = sum.cutoff_reached;
+        r["cutoff_time_s"] = sum.cutoff_time_s;
+        r["final_voltage_v"] = sum.final_voltage_v;
+        r["min_voltage_v"] = sum.min_voltage_v;
+        r["final_soc"] = sum.final_soc;
+        r["energy_wh"] = sum.energy_wh;
+        r["power_limited"] = sum.power_limited;
+        return r;
+      },
+      py::arg("battery"), py::arg("time_s"), py::arg("load"), py::arg("kind"),
+      py::arg("max_step_s"));
+
+  p.def(
+      "_battery_check_profile",
+      [](const Battery& b, const CArray& t, const CArray& pw, double hold_limit_s) {
+        if (t.ndim() != 1 || pw.ndim() != 1 || t.size() != pw.size())
+          raise_invalid("time_s, power_w: must be 1-D arrays of the same length");
+        if (t.size() > py::ssize_t(1) << 30) raise_invalid("time_s: too many samples");
+        BatteryVerdict v;
+        Status st;
+        {
+          py::gil_scoped_release release;
+          st = power::battery_check_profile(b, t.data(), pw.data(), static_cast<int>(t.size()), &v,
+                                            hold_limit_s);
+        }
+        check(st);
+        return v;
+      },
+      py::arg("battery"), py::arg("time_s"), py::arg("power_w"), py::arg("hold_limit_s"));
+
+  // time (N,), rotor thrusts (N, n_rotors), disc normal (N, 3), free stream (N, 3).
+  p.def(
+      "_drawn_power",
+      [](const VehicleParams& vehicle, const PowerModel& pm, const CArray& t, const CArray& thrust,
+         const CArray& normal, const CArray& va) {
+        const py::ssize_t n = t.size();
+        if (t.ndim() != 1) raise_invalid("time_s: must be a 1-D array");
+        if (thrust.ndim() != 2 || thrust.shape(0) != n || thrust.shape(1) != vehicle.rotor_count)
+          raise_invalid("rotor_thrust_n: must have shape (N, rotor_count) with N = len(time)");
+        if (normal.ndim() != 2 || normal.shape(1) != 3 || normal.shape(0) != n)
+          raise_invalid("disc_normal: must have shape (N, 3) with N = len(time)");
+        if (va.ndim() != 2 || va.shape(1) != 3 || va.shape(0) != n)
+          raise_invalid("air_velocity_mps: must have shape (N, 3) with N = len(time)");
+        if (n > py::ssize_t(1) << 30) raise_invalid("time_s: too many samples");
+        py::array_t<double> pe(n);
+        double e = 0.0;
+        Status st;
+        {
+          py::gil_scoped_release release;
+          st = power::drawn_power_profile(vehicle, pm, t.data(), thrust.data(), as_vec3(normal),
+                                          as_vec3(va), static_cast<int>(n), pe.mutable_data(), &e);
+        }
+        check(st);
+        py::dict r;
+        r["power_w"] = pe;
+        r["energy_wh"] = e;
+        return r;
+      },
+      py::arg("vehicle"), py::arg("model"), py::arg("time_s"), py::arg("rotor_thrust_n"),
+      py::arg("disc_normal"), py::arg("air_velocity_mps"));
 
   p.def(
       "_hover_endurance",
@@ -194,11 +355,12 @@ void init_power(py::module_& m) {
         if (acc.ndim() != 2 || acc.shape(1) != 3 || acc.shape(0) != n)
           raise_invalid("acceleration_mps2: must have shape (N, 3) with N = len(time)");
         if (n > py::ssize_t(1) << 30) raise_invalid("time_s: too many samples");
-        py::array_t<double> pe(n), pi(n), th(n), vi(n), va(n), sa(n);
+        py::array_t<double> pe(n), pi(n), pp(n), th(n), vi(n), va(n), sa(n);
         py::array_t<std::int8_t> reg(n);
         power::PowerProfileView out;
         out.electrical_power_w = pe.mutable_data();
         out.ideal_power_w = pi.mutable_data();
+        out.profile_power_w = pp.mutable_data();
         out.thrust_n = th.mutable_data();
         out.induced_velocity_mps = vi.mutable_data();
         out.airspeed_mps = va.mutable_data();
@@ -215,6 +377,7 @@ void init_power(py::module_& m) {
         py::dict r;
         r["power_w"] = pe;
         r["ideal_power_w"] = pi;
+        r["profile_power_w"] = pp;
         r["thrust_n"] = th;
         r["induced_velocity_mps"] = vi;
         r["airspeed_mps"] = va;

@@ -36,7 +36,10 @@ __all__ = ["Dispersion", "Criteria", "RunSpec", "sample_run", "replay", "run_one
 
 # The metrics whose distributions the summary and the figure report.
 MAIN_METRICS = ("mission_time_s", "rms_position_error_m", "max_position_error_m", "max_tilt_deg",
-                "min_clearance_m", "energy_wh", "battery_margin_wh", "max_wind_mps")
+                "min_clearance_m", "energy_wh", "battery_margin_wh", "max_wind_mps",
+                "energy_drawn_wh", "energy_error_fraction", "battery_cutoff_margin_s")
+# Predicted against drawn energy: |energy_wh / energy_drawn_wh - 1| within this (issue 15).
+ENERGY_TOLERANCE = 0.10
 
 
 @dataclass
@@ -350,6 +353,9 @@ def summarize(records: list, runs: Optional[int] = None) -> dict:
         "crashed": sum(r["status"] == "crashed" for r in records),
         "criterion_failures": {k: sum(not r["criteria"][k] for r in flown) for k in CRITERIA},
         "metrics": {m: _percentiles(r["summary"].get(m) for r in flown) for m in MAIN_METRICS},
+        # Runs whose predicted energy is within ENERGY_TOLERANCE of what the vehicle drew.
+        "energy_within_tolerance": sum(abs(r["summary"].get("energy_error_fraction", math.inf)) <= ENERGY_TOLERANCE
+                                       for r in flown),
         "failing_runs": [{"index": r["index"], "status": r["status"],
                           "failed_criteria": [k for k, ok in r["criteria"].items() if not ok],
                           "mission_seed": r["spec"]["mission_seed"], "error": r.get("error")}
@@ -374,19 +380,24 @@ def histograms(records: list, criteria: Optional[Criteria] = None):
 
     c = criteria or Criteria()
     flown = [r for r in records if r["status"] != "crashed"]
-    fig = Figure(figsize=(12, 6.5), layout="constrained")
-    axes = fig.subplots(2, 4).ravel()
-    limits = {"rms_position_error_m": c.max_rms_position_error_m, "max_tilt_deg": c.max_tilt_deg}
+    cols = 4
+    rows = -(-len(MAIN_METRICS) // cols)
+    fig = Figure(figsize=(12, 3.25 * rows), layout="constrained")
+    axes = fig.subplots(rows, cols).ravel()
+    for ax in axes[len(MAIN_METRICS):]:
+        ax.set_visible(False)
+    limits = {"rms_position_error_m": c.max_rms_position_error_m, "max_tilt_deg": c.max_tilt_deg,
+              "energy_error_fraction": (-ENERGY_TOLERANCE, ENERGY_TOLERANCE)}
     if flown:
         limits["min_clearance_m"] = (flown[0]["summary"]["inflation_m"] if c.min_clearance_m is None
                                      else c.min_clearance_m)
     for ax, m in zip(axes, MAIN_METRICS):
-        groups = [[r["summary"][m] for r in flown if r["status"] == st and math.isfinite(r["summary"][m])]
+        groups = [[r["summary"][m] for r in flown if r["status"] == st and math.isfinite(r["summary"].get(m, math.nan))]
                   for st in ("passed", "failed")]
         if any(groups):
             ax.hist(groups, bins=20, stacked=True, color=["tab:green", "tab:red"], label=["passed", "failed"])
-        if m in limits:
-            ax.axvline(limits[m], color="k", ls="--", lw=1)
+        for lim in np.atleast_1d(limits.get(m, [])):
+            ax.axvline(lim, color="k", ls="--", lw=1)
         ax.set_xlabel(m)
     axes[0].set_ylabel("runs")
     if flown:

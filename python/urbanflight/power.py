@@ -30,6 +30,10 @@ __all__ = [
     "required_power",
     "induced_velocity",
     "battery_check",
+    "Discharge",
+    "discharge",
+    "drawn_power",
+    "DrawnPower",
     "hover_endurance",
     "as_disturbance",
     "DEFAULT_SAMPLE_PERIOD_S",
@@ -47,6 +51,7 @@ class PowerProfile:
     """Power along a trajectory. Arrays have one entry per sample time.
 
     ``power_w`` is electrical (battery) power, ``ideal_power_w`` eq. (28),
+    ``profile_power_w`` the blade profile (shaft) power summed over the rotors,
     ``thrust_n`` the total thrust |T_c|, ``induced_velocity_mps`` of the mean
     rotor, ``regime`` the rotor working state code (``REGIME_NAMES[code]``).
     ``energy_wh`` is the trapezoidal integral of ``power_w`` over the samples:
@@ -57,6 +62,7 @@ class PowerProfile:
     time: np.ndarray
     power_w: np.ndarray
     ideal_power_w: np.ndarray
+    profile_power_w: np.ndarray
     thrust_n: np.ndarray
     induced_velocity_mps: np.ndarray
     airspeed_mps: np.ndarray
@@ -157,11 +163,15 @@ def required_power(trajectory, vehicle=None, disturbance=None, t=None, *,
     vehicle: VehicleParams (mass, rotor count and radii); default ``vehicles.s1000()``.
     disturbance: None (still air), a DisturbanceEstimate, a dict or an object with
         drag_accel_mps2, drag_accel_rate_mps3, wind_mps, wind_rate_mps2, time_s.
-        They are extrapolated linearly to each forward time (Remark IV.1).
+        They are extrapolated linearly to each forward time (Remark IV.1). With the
+        default ``model.drag_source == "airframe"`` the thrust balances the vehicle's
+        own drag at the free stream v - w_hat (only the wind of the estimate is used);
+        with ``"estimate"`` it balances the drag estimate (the paper's eq. 23).
     t: sample times in [0, duration] on the trajectory's clock; default a dense grid
         (100 Hz, at least 201 samples).
-    model: PowerModel; default ``PowerModel.s1000()`` (FM 0.55, motor/ESC efficiency
-        calibrated to 1500 W hover at 9.5 kg).
+    model: PowerModel; default ``PowerModel.s1000()`` (hover FM 0.55, induced power
+        factor 1.15, profile power P_0 (1 + 4.65 mu^2), motor/ESC efficiency calibrated
+        to 1500 W hover at 9.5 kg, airframe drag).
     start_time_s: the disturbance clock's time at trajectory t = 0; default the
         estimate's own time_s (a plan made from the latest estimate).
     """
@@ -198,7 +208,8 @@ def required_power(trajectory, vehicle=None, disturbance=None, t=None, *,
     tau = t + t0 if t0 != 0.0 else t
     r = _core.power._power_profile(vehicle, model, dist, tau, vel, acc)
     return PowerProfile(
-        time=t, power_w=r["power_w"], ideal_power_w=r["ideal_power_w"], thrust_n=r["thrust_n"],
+        time=t, power_w=r["power_w"], ideal_power_w=r["ideal_power_w"],
+        profile_power_w=r["profile_power_w"], thrust_n=r["thrust_n"],
         induced_velocity_mps=r["induced_velocity_mps"], airspeed_mps=r["airspeed_mps"],
         sin_alpha=r["sin_alpha"], regime=r["regime"], energy_wh=r["energy_wh"],
         peak_power_w=r["peak_power_w"], initial_power_w=r["initial_power_w"],
@@ -234,13 +245,107 @@ def induced_velocity(thrust_n, airspeed_mps, sin_alpha, rho_kgm3, disc_area_m2, 
     return (vi, regime) if return_regime else vi
 
 
-def battery_check(profile, battery: Optional[Battery] = None) -> BatteryVerdict:
-    """Energy needed (a PowerProfile's energy_wh, or a number in Wh) against the
-    battery's available energy: needed, available, margin, ok."""
+def battery_check(profile, battery: Optional[Battery] = None, *,
+                  hold_limit_s: float = 7200.0) -> BatteryVerdict:
+    """Energy needed against the battery's available energy (needed, available, margin,
+    ok) and, when ``profile`` has a time and a power series (a PowerProfile, or a dict
+    or object with ``time`` and ``power_w``), the equivalent circuit's prediction:
+    voltage_at_goal_v, min_voltage_v, soc_at_goal, time_to_cutoff_s (from the start,
+    holding the last power after the goal, at most hold_limit_s more), cutoff_margin_s
+    and cutoff_before_goal (then ok is False). A plain number is energy in Wh."""
     if battery is None:
         battery = Battery()
+    series = _series(profile)
+    if series is not None:
+        t, p = series
+        return _core.power._battery_check_profile(battery, t, p,
+                                                  _finite_scalar(hold_limit_s, "hold_limit_s"))
     energy = profile.energy_wh if hasattr(profile, "energy_wh") else profile
     return _core.power._battery_check(_finite_scalar(energy, "energy_needed_wh"), battery)
+
+
+def _series(profile):
+    if isinstance(profile, dict):
+        t, p = profile.get("time"), profile.get("power_w")
+    else:
+        t, p = getattr(profile, "time", None), getattr(profile, "power_w", None)
+    if t is None or p is None:
+        return None
+    return _array1(t, "time"), _array1(p, "power_w")
+
+
+def _array1(value, field):
+    try:
+        a = np.ascontiguousarray(value, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"{field}: must be a float array") from None
+    if a.size == 0:
+        raise InvalidInputError(f"{field}: must have at least one sample")
+    return a
+
+
+@dataclass(frozen=True)
+class Discharge:
+    """The pack along a load (equivalent circuit, docs/power.md section 5): pack voltage,
+    current and state of charge at each sample; the first cut-off crossing."""
+
+    time: np.ndarray
+    voltage_v: np.ndarray
+    current_a: np.ndarray
+    soc: np.ndarray
+    cutoff_reached: bool
+    cutoff_time_s: float
+    final_voltage_v: float
+    min_voltage_v: float
+    final_soc: float
+    energy_wh: float
+    power_limited: bool
+
+
+def discharge(time_s, load, battery: Optional[Battery] = None, *, kind: str = "power",
+              max_step_s: float = 0.5) -> Discharge:
+    """Pack voltage along a load given at time_s (piecewise linear): electrical power [W]
+    (``kind="power"``, e.g. a PowerProfile's power_w) or current [A] (``"current"``)."""
+    if battery is None:
+        battery = Battery()
+    t = _array1(time_s, "time_s")
+    load_a = _array1(load, "load")
+    r = _core.power._discharge(battery, t, load_a, str(kind), _finite_scalar(max_step_s, "max_step_s"))
+    return Discharge(time=t, voltage_v=r["voltage_v"], current_a=r["current_a"], soc=r["soc"],
+                     cutoff_reached=bool(r["cutoff_reached"]), cutoff_time_s=float(r["cutoff_time_s"]),
+                     final_voltage_v=float(r["final_voltage_v"]), min_voltage_v=float(r["min_voltage_v"]),
+                     final_soc=float(r["final_soc"]), energy_wh=float(r["energy_wh"]),
+                     power_limited=bool(r["power_limited"]))
+
+
+@dataclass(frozen=True)
+class DrawnPower:
+    """Electrical power of a flown (simulated or logged) flight from its rotor thrusts."""
+
+    time: np.ndarray
+    power_w: np.ndarray
+    energy_wh: float
+
+
+def drawn_power(time_s, rotor_thrust_n, disc_normal, air_velocity_mps, vehicle=None, *,
+                model: Optional[PowerModel] = None) -> DrawnPower:
+    """The power the rotors actually draw: the per-rotor model of ``required_power``
+    with each rotor's thrust (N, rotor_count), the disc normal (body z in ENU, (N, 3))
+    and the free stream at the vehicle (v - w, ENU, (N, 3)). Energy by trapezoid."""
+    if vehicle is None:
+        vehicle = vehicles.s1000()
+    if model is None:
+        model = PowerModel.s1000()
+    t = _array1(time_s, "time_s")
+    arrays = []
+    for name, value in (("rotor_thrust_n", rotor_thrust_n), ("disc_normal", disc_normal),
+                        ("air_velocity_mps", air_velocity_mps)):
+        try:
+            arrays.append(np.ascontiguousarray(value, dtype=np.float64))
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"{name}: must be a float array") from None
+    r = _core.power._drawn_power(vehicle, model, t, *arrays)
+    return DrawnPower(time=t, power_w=r["power_w"], energy_wh=float(r["energy_wh"]))
 
 
 def hover_endurance(vehicle=None, battery: Optional[Battery] = None,

@@ -49,6 +49,10 @@ Status DragEstimatorParams::validate() const noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("observable_airspeed_mps", observable_airspeed_mps));
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("regularisation_air_rate_radps", regularisation_air_rate_radps));
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("observable_air_rate_radps", observable_air_rate_radps));
+  URBANFLIGHT_RETURN_IF_ERROR(
+      require_nonnegative("weight_error_time_constant_s", weight_error_time_constant_s));
+  if (!std::isfinite(weight_error_bound) || weight_error_bound < 0.0 || weight_error_bound > 0.9)
+    return Status::invalid("weight_error_bound", weight_error_bound, "must be in [0, 0.9]");
   return Status::ok();
 }
 
@@ -97,6 +101,9 @@ void DragEstimator::reset(const Vec3& velocity_mps, const Vec3& body_rate_radps,
   w_hat_ = all_finite(body_rate_radps) ? body_rate_radps : Vec3::Zero();
   s_v_hat_.setZero();
   s_w_hat_.setZero();
+  eps_hat_ = 0.0;
+  eps_time_s_ = 0.0;
+  since_reset_s_ = 0.0;
   p_c_.setConstant(params_.rls_initial_covariance);
   p_tau_.setConstant(params_.rls_initial_covariance);
   out_ = EstimatorOutput{};
@@ -182,12 +189,35 @@ Status DragEstimator::update(const EstimatorMeasurement& m, EstimatorOutput* out
   const Vec3 s_body_rate = r.transpose() * s_v_rate - w.cross(s_body);
   identify(m, s_body, s_w_hat_);
 
+  // Weight error (header): the body-z drag the model does not explain at the last wind
+  // estimate without its vertical part, over the thrust acceleration, averaged.
+  const double f_accel = m.thrust_n / mass;
+  const double tau_eps = params_.weight_error_time_constant_s;
+  // Averaged only once the predictor has settled after a reset (5 / (zeta w_n)): the
+  // transient of s_v_hat from zero would bias the mean.
+  since_reset_s_ += dt_s_;
+  const double settle = 5.0 / (params_.translational_damping * params_.translational_natural_freq_radps);
+  if (tau_eps > 0.0 && f_accel > 0.5 * kGravity && since_reset_s_ > settle) {
+    Vec3 w_h = out_.disturbance.wind_mps;
+    w_h.z() = 0.0;
+    const double va_z = r.col(2).dot(m.velocity_mps - w_h);
+    const double s_model_z = -(c_hat_(2) * (1.0 + eps_hat_) / mass) * va_z * std::abs(va_z);
+    const double y = (s_body.z() - s_model_z) / f_accel;
+    eps_time_s_ = std::min(eps_time_s_ + dt_s_, tau_eps);
+    eps_hat_ += (dt_s_ / eps_time_s_) * (y - eps_hat_);
+    eps_hat_ = std::clamp(eps_hat_, -params_.weight_error_bound, params_.weight_error_bound);
+  }
+  Vec3 s_air = s_body;
+  s_air.z() -= eps_hat_ * f_accel;
+  // The drag acceleration is the force over the true mass m / (1 + eps).
+  const double mass_air = mass / (1.0 + eps_hat_);
+
   // Wind from the drag (ERRATA 18), per body axis; w = v - R v_a^B.
   Vec3 va, dva_ds;
   for (int i = 0; i < 3; ++i) {
     const double c = c_hat_(i);
-    const double eps = c * params_.regularisation_airspeed_mps * params_.regularisation_airspeed_mps / mass;
-    va(i) = inverse_quadratic_drag(s_body(i), std::sqrt(mass / c), eps, &dva_ds(i));
+    const double eps = c * params_.regularisation_airspeed_mps * params_.regularisation_airspeed_mps / mass_air;
+    va(i) = inverse_quadratic_drag(s_air(i), std::sqrt(mass_air / c), eps, &dva_ds(i));
     out_.wind_observable[static_cast<std::size_t>(i)] = std::abs(va(i)) >= params_.observable_airspeed_mps;
   }
   const Vec3 va_rate = dva_ds.cwiseProduct(s_body_rate);
@@ -229,6 +259,7 @@ Status DragEstimator::update(const EstimatorMeasurement& m, EstimatorOutput* out
   out_.air_angular_velocity_body_radps = wc_body;
   out_.drag_coeff_hat = c_hat_;
   out_.rot_drag_coeff_hat = c_tau_hat_;
+  out_.weight_error_ratio = eps_hat_;
   out_.input_rejected = false;
   if (out != nullptr) *out = out_;
   return Status::ok();

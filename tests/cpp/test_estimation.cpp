@@ -248,3 +248,50 @@ TEST(DragEstimator, UpdateAllocatesNothing) {
 }
 
 }  // namespace urbanflight
+
+namespace urbanflight {
+namespace {
+
+// Hover of a vehicle 0.83x as heavy as the estimator's model in a steady horizontal wind;
+// returns the mean estimated wind over the last 3 s of 10 s and the weight-error ratio.
+void light_vehicle_hover(double weight_error_time_constant_s, Vec3* wind_hat, double* eps) {
+  ClosedLoopConfig c = s1000_config();
+  c.estimator.weight_error_time_constant_s = weight_error_time_constant_s;
+  c.use_truth_vehicle = true;
+  c.truth_vehicle = c.vehicle;
+  c.truth_vehicle.mass_kg *= 0.83;
+  ConstantWind wind(Vec3(6.0, 0.0, 0.0));
+  ClosedLoop loop;
+  ASSERT_TRUE(loop.configure(c, &wind).is_ok());
+  ASSERT_TRUE(loop.reset(Vec3(0, 0, 20), Vec3::Zero(), 0.0).is_ok());
+  HoverReference ref(Vec3(0, 0, 20), 0.0, 100.0);
+  loop.set_reference(&ref, 0.0);
+  ASSERT_TRUE(loop.run_until(7.0, nullptr).is_ok());
+  Vec3 sum = Vec3::Zero();
+  int n = 0;
+  for (int k = 0; k < 30; ++k, ++n) {
+    ASSERT_TRUE(loop.run_until(7.0 + 0.1 * (k + 1), nullptr).is_ok());
+    sum += loop.estimate().disturbance.wind_mps;
+  }
+  *wind_hat = sum / n;
+  *eps = loop.estimate().weight_error_ratio;
+}
+
+}  // namespace
+
+// The chain of issue 15: a mass error read as body-z drag inverts to a strong vertical
+// wind (the old estimator, window 0); with the weight-error estimate the vertical wind
+// stays near zero, the horizontal wind is right and eps = m_model / m_true - 1.
+TEST(DragEstimator, KeepsAWeightErrorOutOfTheWindEstimate) {
+  Vec3 w_old, w_new;
+  double eps_old = 0.0, eps_new = 0.0;
+  light_vehicle_hover(0.0, &w_old, &eps_old);
+  light_vehicle_hover(10.0, &w_new, &eps_new);
+  EXPECT_GT(std::abs(w_old.z()), 3.0) << "without the weight estimate: a false vertical wind";
+  EXPECT_EQ(eps_old, 0.0);
+  EXPECT_LT(std::abs(w_new.z()), 0.5) << w_new.transpose();
+  EXPECT_LT(std::hypot(w_new.x() - 6.0, w_new.y()), 0.5) << w_new.transpose();
+  EXPECT_NEAR(eps_new, 1.0 / 0.83 - 1.0, 0.02);
+}
+
+}  // namespace urbanflight

@@ -15,11 +15,13 @@
 namespace urbanflight::power {
 namespace {
 
-// Ideal-power model: FM = eta = 1, so electrical = ideal for non-negative ideal power.
+// Ideal-power model: FM = eta = 1 (so kappa = 1 and no profile power), the drag of the
+// estimate (the paper's eq. 23): electrical = ideal for non-negative ideal power.
 PowerModel ideal_model() {
   PowerModel m;
   m.figure_of_merit = 1.0;
   m.motor_efficiency = 1.0;
+  m.drag_source = DragSource::kEstimate;
   return m;
 }
 
@@ -92,15 +94,124 @@ TEST(PowerModel, S1000PresetHitsItsHoverCalibrationTarget) {
               1300.0, 1e-6);
 }
 
-TEST(PowerModel, ElectricalPowerDividesByFigureOfMeritAndEfficiencyPlusProfile) {
+TEST(PowerModel, HoverIsIdealOverFmEtaAndConstantLoadsAddExactly) {
+  // In hover kappa T v_i + (1/FM - kappa) T v_i = T v_i / FM, whatever kappa.
   const VehicleParams v = presets::s1000(9.5);
-  PowerModel m;
-  m.figure_of_merit = 0.6;
-  m.motor_efficiency = 0.8;
-  m.profile_power_w = 40.0;
-  m.avionics_power_w = 15.0;
-  const PowerSample s = required_power_at(v, m, {}, 0, Vec3(5, 0, 0.5), Vec3(0.2, 0, 0));
-  EXPECT_NEAR(s.electrical_power_w, (s.ideal_power_w / 0.6 + 40.0) / 0.8 + 15.0, 1e-9);
+  const double ideal = ideal_hover_power_w(v, kAirDensitySeaLevel, 9.5);
+  for (double kappa : {1.0, 1.15, 1.5}) {
+    PowerModel m;
+    m.figure_of_merit = 0.6;
+    m.motor_efficiency = 0.8;
+    m.induced_power_factor = kappa;
+    const PowerSample s = required_power_at(v, m, {}, 0, Vec3::Zero(), Vec3::Zero());
+    EXPECT_NEAR(s.electrical_power_w, ideal / (0.6 * 0.8), 1e-9) << kappa;
+    EXPECT_NEAR(s.profile_power_w, ideal * (1 / 0.6 - kappa), 1e-9) << kappa;
+    m.profile_power_w = 40.0;
+    m.avionics_power_w = 15.0;
+    EXPECT_NEAR(required_power_at(v, m, {}, 0, Vec3::Zero(), Vec3::Zero()).electrical_power_w,
+                ideal / (0.6 * 0.8) + 40.0 / 0.8 + 15.0, 1e-9);
+  }
+}
+
+// Level cruise along x at speed (the airframe's own drag, still air).
+PowerSample cruise(double speed) {
+  return required_power_at(presets::s1000(9.5), s1000_power_model(), {}, 0, Vec3(speed, 0, 0),
+                           Vec3::Zero());
+}
+
+TEST(PowerModel, LevelFlightPowerIsABucket) {
+  // Issue 15: a multirotor's power curve falls from hover (induced power drops with
+  // edgewise flow) and rises again (parasite c V^3 and profile (1 + k mu^2)).
+  const double hover = cruise(0.0).electrical_power_w, vmax = 16.0;  // REFERENCE_DATA max speed
+  double p_min = hover, v_min = 0.0;
+  for (double s = 0.25; s <= vmax; s += 0.25) {
+    const double p = cruise(s).electrical_power_w;
+    if (p < p_min) p_min = p, v_min = s;
+  }
+  EXPECT_GT(v_min, 0.0);
+  EXPECT_LT(v_min, vmax);
+  EXPECT_LT(p_min, 0.95 * hover);
+  EXPECT_GT(cruise(vmax).electrical_power_w, p_min * 1.05);
+  EXPECT_GT(cruise(15.0).electrical_power_w, cruise(10.0).electrical_power_w);
+  // The parasite power is in T . v_a = -D . v_a: per body axis c_i |v_i|^3, with the free
+  // stream split along the disc normal (V sin alpha) and in its plane (V cos alpha).
+  const PowerSample s10 = cruise(10.0);
+  const VehicleParams v = presets::s1000(9.5);
+  const double sa = s10.sin_alpha, ca = std::sqrt(1 - sa * sa);
+  const double parasite = v.drag_coeff_n_per_mps2.x() * std::pow(10.0 * ca, 3) +
+                          v.drag_coeff_n_per_mps2.z() * std::pow(10.0 * std::abs(sa), 3);
+  EXPECT_NEAR(s10.thrust_n * sa * s10.airspeed_mps, parasite, 1e-6 * parasite);
+  EXPECT_GT(parasite, 200.0);
+}
+
+TEST(PowerModel, DeceleratingRotorsStillPayProfilePower) {
+  // Decelerating from 15 m/s the thrust tilts back against the free stream: eq. (28) is
+  // negative (the air drives the discs), yet the ESCs draw the profile power.
+  const VehicleParams v = presets::s1000(9.5);
+  const PowerModel m = s1000_power_model();
+  const PowerSample s = required_power_at(v, m, {}, 0, Vec3(15, 0, 0), Vec3(-9, 0, 0));
+  ASSERT_LT(s.ideal_power_w, 0.0);
+  EXPECT_GT(s.thrust_n, 90.0);
+  // Closed form of P_0 (1 + k mu^2) per rotor, mu = V cos(alpha) / (Omega R), Omega = sqrt(T / k_t).
+  const double t = s.thrust_n / 8, a = v.disc_area_m2(0), r = v.rotors[0].radius_m;
+  const double p0 = (1 / m.figure_of_merit - m.induced_power_factor) * std::pow(t, 1.5) /
+                    std::sqrt(2 * m.air_density_kgm3 * a);
+  const double mu = s.airspeed_mps * std::sqrt(1 - s.sin_alpha * s.sin_alpha) /
+                    (std::sqrt(t / v.thrust_coeff_n_per_radps2) * r);
+  const double profile = 8 * p0 * (1 + m.profile_advance_factor * mu * mu);
+  EXPECT_NEAR(s.profile_power_w, profile, 1e-9 * profile);
+  EXPECT_NEAR(s.electrical_power_w, profile / m.motor_efficiency, 1e-9 * profile);
+  // Regeneration only when configured: then the draw falls below the profile power.
+  PowerModel regen = m;
+  regen.regeneration_efficiency = 0.5;
+  EXPECT_LT(required_power_at(v, regen, {}, 0, Vec3(15, 0, 0), Vec3(-9, 0, 0)).electrical_power_w,
+            profile / m.motor_efficiency);
+}
+
+TEST(PowerModel, NeverBelowProfilePowerWhileThrustCarriesTheVehicle) {
+  // Random states (speeds to 20 m/s, accelerations to 8 m/s^2, winds to 10 m/s).
+  const VehicleParams v = presets::s1000(9.5);
+  const PowerModel m = s1000_power_model();
+  std::uint64_t x = 12345;
+  auto uni = [&x](double lo, double hi) {
+    x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+    return lo + (hi - lo) * static_cast<double>(x >> 11) / 9007199254740992.0;
+  };
+  int negative_ideal = 0;
+  for (int i = 0; i < 20000; ++i) {
+    DisturbanceEstimate d;
+    d.wind_mps = Vec3(uni(-10, 10), uni(-10, 10), uni(-2, 2));
+    const Vec3 vel(uni(-20, 20), uni(-20, 20), uni(-5, 5)), acc(uni(-8, 8), uni(-8, 8), uni(-5, 5));
+    const PowerSample s = required_power_at(v, m, d, 0, vel, acc);
+    ASSERT_GT(s.thrust_n, 0.0);
+    ASSERT_GT(s.profile_power_w, 0.0);
+    ASSERT_GE(s.electrical_power_w, s.profile_power_w / m.motor_efficiency * (1 - 1e-12));
+    negative_ideal += s.ideal_power_w < 0.0;
+  }
+  EXPECT_GT(negative_ideal, 100) << "the sweep must reach windmilling states";
+}
+
+TEST(PowerModel, DrawnPowerOfEqualRotorsInHoverIsTheCalibratedHover) {
+  const VehicleParams v = presets::s1000(9.5);
+  const PowerModel m = s1000_power_model();
+  const int n = 3;
+  const double t[n] = {0.0, 1.0, 2.0};
+  std::vector<double> thrust(n * 8, v.weight_n() / 8);
+  const Vec3 up[n] = {Vec3::UnitZ(), Vec3::UnitZ(), Vec3::UnitZ()};
+  const Vec3 still[n] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  double p[n], e = 0.0;
+  ASSERT_TRUE(drawn_power_profile(v, m, t, thrust.data(), up, still, n, p, &e));
+  for (double pk : p) EXPECT_NEAR(pk, 1500.0, 1e-6);
+  EXPECT_NEAR(e, 1500.0 * 2.0 / 3600.0, 1e-9);
+  // Unequal thrusts of the same total draw more (P ~ T^1.5 is convex).
+  for (int j = 0; j < 8; ++j) thrust[j] *= (j % 2 ? 1.2 : 0.8);
+  ASSERT_TRUE(drawn_power_profile(v, m, t, thrust.data(), up, still, n, p, nullptr));
+  EXPECT_GT(p[0], 1500.0 * 1.001);
+  EXPECT_NEAR(p[1], 1500.0, 1e-6);
+  // A negative thrust names the element.
+  thrust[9] = -1.0;
+  const Status st = drawn_power_profile(v, m, t, thrust.data(), up, still, n, p, nullptr);
+  EXPECT_NE(std::string(st.message()).find("rotor_thrust_n[1, 1]"), std::string::npos) << st.message();
 }
 
 // A smooth rest-to-rest move along x: s(t) = L (10 u^3 - 15 u^4 + 6 u^5), u = t / T.
@@ -134,7 +245,7 @@ TEST(PowerModel, EnergyIntegrationConvergesWithSampling) {
   // (here ~16: the power has equal end slopes at rest-to-rest, so the h^2 term cancels).
   EXPECT_LT(std::abs(e3 - e_fine), std::abs(e2 - e_fine));
   EXPECT_LT(std::abs(e2 - e_fine), std::abs(e1 - e_fine));
-  EXPECT_GT((e1 - e_fine) / (e2 - e_fine), 3.5);
+  EXPECT_GT(std::abs(e1 - e_fine) / std::abs(e2 - e_fine), 3.5);
   EXPECT_NEAR(e3, e_fine, 1e-4 * e_fine);
   // No drag estimate: forward speed (peak 9.4 m/s) lowers induced power (translational
   // lift), so the move costs less than 20 s of hover (8.33 Wh) but more than half of it.
@@ -144,7 +255,9 @@ TEST(PowerModel, EnergyIntegrationConvergesWithSampling) {
 
 TEST(PowerModel, ProfileSummaryReportsInitialPeakAndRegimes) {
   const VehicleParams v = presets::s1000(9.5);
-  const PowerModel m = s1000_power_model();
+  // The estimate's drag (none): at 20 m/s the airframe's own drag would exceed the weight.
+  PowerModel m = s1000_power_model();
+  m.drag_source = DragSource::kEstimate;
   // Hover, then a slow axial descent (vortex ring), then a fast one (windmill brake).
   const double t[3] = {0.0, 1.0, 2.0};
   const Vec3 vel[3] = {Vec3::Zero(), Vec3(0, 0, -3.0), Vec3(0, 0, -20.0)};

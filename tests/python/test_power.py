@@ -19,7 +19,7 @@ A_S1000 = math.pi * 0.1905**2
 
 
 def ideal_model():
-    return power.PowerModel(figure_of_merit=1.0, motor_efficiency=1.0)
+    return power.PowerModel(figure_of_merit=1.0, motor_efficiency=1.0, drag_source="estimate")
 
 
 def vh_of(thrust_per_rotor, rho=RHO, area=A_S1000):

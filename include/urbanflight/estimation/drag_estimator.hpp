@@ -21,6 +21,16 @@
 // derivative is finite at s_i = 0; axes with |v_a,i| below a threshold are
 // flagged weakly observable. Air angular velocity likewise from J s_w and c_tau.
 //
+// Weight error (docs/power.md, section 6): a mass or thrust-coefficient error enters
+// the predictor as s_m = eps (f_T/m) R e3 with eps = m_model / m_true - 1, along the
+// thrust axis, where in hover it is indistinguishable from a body-z drag: inverted as
+// drag it reads as a strong vertical wind. eps_hat is a running average (window
+// weight_error_time_constant_s) of the body-z drag not explained by the drag model at
+// the last wind estimate with its vertical part removed, i.e. a vertical wind that
+// persists longer than the window is taken for a weight error (the observability
+// limit). The wind inversion uses s_body - eps_hat (f_T/m) e3; s_v_hat itself (what the
+// controller and the planner's thrust use) keeps the whole drag.
+//
 // update() is noexcept, allocates nothing and rejects non-finite input by
 // holding the last good output (flag input_rejected) and returning kInvalidInput.
 #pragma once
@@ -55,6 +65,10 @@ struct DragEstimatorParams {
   double observable_airspeed_mps = 1.0;
   double regularisation_air_rate_radps = 0.05;
   double observable_air_rate_radps = 0.2;
+  // Weight-error estimate: averaging window (0: off) and bound on |eps|; updated only while
+  // the thrust acceleration is above half of g (the rotors carry the vehicle).
+  double weight_error_time_constant_s = 10.0;
+  double weight_error_bound = 0.5;
 
   Status validate() const noexcept;
 };
@@ -85,6 +99,7 @@ struct EstimatorOutput {
   Vec3 rot_drag_coeff_hat = Vec3::Zero();                // c_tau_hat
   std::array<bool, 3> wind_observable{};                 // per body axis
   std::array<bool, 3> air_rate_observable{};
+  double weight_error_ratio = 0.0;                       // eps_hat = m_model / m_true - 1
   bool input_rejected = false;
 };
 
@@ -128,6 +143,9 @@ class DragEstimator {
   Vec3 c_tau_hat_ = Vec3::Zero();
   Vec3 p_c_ = Vec3::Zero();      // RLS covariances
   Vec3 p_tau_ = Vec3::Zero();
+  double eps_hat_ = 0.0;          // weight error ratio
+  double eps_time_s_ = 0.0;       // time averaged so far (the running average's weight)
+  double since_reset_s_ = 0.0;
   EstimatorOutput out_{};
 };
 

@@ -52,7 +52,8 @@ class MissionResult:
     waypoints: np.ndarray     # the A* (or given) waypoints, (N, 3)
     raw_path: Optional[np.ndarray]
     plans: list               # PlanRecord, in time order
-    power: dict               # time, power_w, energy_wh (cumulative), over the log time grid
+    power: dict               # time, power_w, energy_wh (cumulative), drawn_power_w, drawn_energy_wh,
+                              # voltage_v (pack, predicted), over the log time grid
     city: object
     occupancy: OccupancyMap
     failed_replans: list = field(default_factory=list)  # (t_s, message)
@@ -515,24 +516,50 @@ def _failure_summary(log, t_fail, failed, hold) -> dict:
     return out
 
 
+def disc_normal_enu(euler) -> np.ndarray:
+    """Body z (the rotor disc normal) in ENU from ZYX Euler angles (N, 3) [roll, pitch, yaw]."""
+    e = np.asarray(euler, dtype=float)
+    cr, sr, cp, sp = np.cos(e[:, 0]), np.sin(e[:, 0]), np.cos(e[:, 1]), np.sin(e[:, 1])
+    cy, sy = np.cos(e[:, 2]), np.sin(e[:, 2])
+    return np.stack([cr * sp * cy + sr * sy, cr * sp * sy - sr * cy, cr * cp], axis=1)
+
+
+def mission_power_model(s: Scenario) -> "power.PowerModel":
+    """The power model of the mission's prediction: the S1000 calibration with the drag
+    the estimate measures (the paper's eq. 23) when the planner uses the estimate, else
+    the airframe's own drag (docs/power.md, section 6)."""
+    model = power.PowerModel.s1000()
+    model.drag_source = "estimate" if s.planner.use_disturbance else "airframe"
+    return model
+
+
 def _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, log, metrics) -> MissionResult:
     t_log = log["time"]
+    model = mission_power_model(s)
     # Required power of the flown reference: each plan over the interval it was flown.
     p_w = np.zeros_like(t_log)
     for k, rec in enumerate(plans):
-        prof_full = power.required_power(rec.trajectory, vehicle, disturbance=rec.disturbance)
+        prof_full = power.required_power(rec.trajectory, vehicle, disturbance=rec.disturbance, model=model)
         rec.energy_to_go_wh = float(prof_full.energy_wh)
         lo = rec.t0_s if k > 0 else -math.inf  # the initial hover: the first plan at its start (at rest)
         hi = plans[k + 1].t0_s if k + 1 < len(plans) else math.inf
         mask = (t_log >= lo - 1e-9) & (t_log < hi - 1e-9)
         if np.any(mask):
             tl = np.clip(t_log[mask] - rec.t0_s, 0.0, rec.trajectory.duration)
-            p_w[mask] = power.required_power(rec.trajectory, vehicle, disturbance=rec.disturbance, t=tl).power_w
+            p_w[mask] = power.required_power(rec.trajectory, vehicle, disturbance=rec.disturbance, t=tl,
+                                             model=model).power_w
     energy_wh = np.concatenate([[0.0], np.cumsum(0.5 * (p_w[1:] + p_w[:-1]) * np.diff(t_log))]) / 3600.0
+    # What the simulated vehicle draws: the same per-rotor model on its logged rotor thrusts,
+    # disc normal and true free stream (docs/power.md, section 6).
+    drawn = power.drawn_power(t_log, log["rotor_thrust_n"], disc_normal_enu(log["euler"]),
+                              log["velocity"] - log["wind_true"], vehicle, model=model)
+    drawn_wh = np.concatenate([[0.0], np.cumsum(0.5 * (drawn.power_w[1:] + drawn.power_w[:-1])
+                                                * np.diff(t_log))]) / 3600.0
     b = s.battery
     battery = power.Battery(cells=b.cells, capacity_mah=b.capacity_mah, cell_voltage_v=b.cell_voltage_v,
                             usable_fraction=b.usable_fraction, reserve_fraction=b.reserve_fraction)
-    verdict = power.battery_check(float(energy_wh[-1]), battery)
+    verdict = power.battery_check({"time": t_log, "power_w": p_w}, battery)
+    voltage = power.discharge(t_log, p_w, battery).voltage_v
 
     pos = log["position"]
     clearance = np.array([city.distance_to_nearest_building(p) for p in pos]) if len(city) else \
@@ -552,6 +579,12 @@ def _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, l
         "energy_wh": float(energy_wh[-1]),
         "battery_available_wh": float(verdict.energy_available_wh),
         "battery_margin_wh": float(verdict.margin_wh),
+        "energy_drawn_wh": float(drawn.energy_wh),
+        "energy_error_fraction": float(energy_wh[-1] / drawn.energy_wh - 1.0) if drawn.energy_wh > 0 else 0.0,
+        "battery_voltage_at_goal_v": float(verdict.voltage_at_goal_v),
+        "battery_min_voltage_v": float(verdict.min_voltage_v),
+        "battery_time_to_cutoff_s": float(verdict.time_to_cutoff_s),
+        "battery_cutoff_margin_s": float(verdict.cutoff_margin_s),
         "replans": len(plans) - 1,
         "failed_replans": len(failed),
         "max_replan_time_us": float(max(replan_us)) if replan_us else 0.0,
@@ -565,5 +598,7 @@ def _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, l
         "seed": int(s.seed),
     }
     return MissionResult(scenario=s, summary=summary, log=log, waypoints=waypoints, raw_path=raw_path,
-                         plans=plans, power={"time": t_log, "power_w": p_w, "energy_wh": energy_wh},
+                         plans=plans, power={"time": t_log, "power_w": p_w, "energy_wh": energy_wh,
+                                             "drawn_power_w": drawn.power_w, "drawn_energy_wh": drawn_wh,
+                                             "voltage_v": voltage},
                          city=city, occupancy=occ, failed_replans=failed)
