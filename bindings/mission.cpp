@@ -171,6 +171,9 @@ void init_mission(py::module_& m) {
       .def_property_readonly(
           "estimate", [](const MissionLoop& ml) { return ml.loop.estimate().disturbance; },
           "The estimator's latest DisturbanceEstimate (what the planner takes)")
+      .def_property_readonly(
+          "weight_error_ratio", [](const MissionLoop& ml) { return ml.loop.estimate().weight_error_ratio; },
+          "The estimator's weight error m_model / m_true - 1 (docs/power.md, section 6)")
       .def_property_readonly("metrics",
                              [](const MissionLoop& ml) {
                                const ClosedLoopMetrics met = ml.loop.metrics();

@@ -124,7 +124,7 @@ def test_accelerate_decelerate_move_assembles_eq28_and_energy_converges():
                                rtol=1e-10)
     # Energy converges with sampling (trapezoid, at least second order). Beyond ~80 samples
     # the error (< 1e-6 relative) is set by the slope kinks at regime blends, not by h^2.
-    e = [uf.required_power(traj, disturbance=wind, t=np.linspace(0, 16, n)).energy_wh
+    e = [uf.required_power(traj, disturbance=wind, t=np.linspace(0, 16, n), model=ideal_model()).energy_wh
          for n in (6, 11, 21, 41, 40001)]
     err = [abs(x - e[-1]) for x in e[:-1]]
     assert err[0] > err[1] > err[2] > err[3]

@@ -52,34 +52,35 @@ def test_level_flight_power_is_a_bucket():
 
 
 def test_cruise_at_10mps_counts_the_airframe_drag():
-    # Issue 15: 903 W without the airframe's drag; with c_x = 0.25 N/(m/s)^2 the parasite
-    # power c_x V^3 (shaft) is in T . v_a.
-    v = uf.vehicles.s1000()
+    # Issue 15: 903 W without the airframe's drag. With it, T . v_a = -D . v_a is the
+    # parasite power, per body axis c_i |v_i|^3 with the free stream split along the disc
+    # normal (V sin alpha) and in its plane (V cos alpha).
+    c = np.asarray(uf.vehicles.s1000().drag_coeff_n_per_mps2)
     prof = uf.required_power(ConstantVelocity((10.0, 0, 0)), t=[0.0])
-    parasite = prof.thrust_n[0] * prof.sin_alpha[0] * prof.airspeed_mps[0]
-    assert parasite == pytest.approx(np.asarray(v.drag_coeff_n_per_mps2)[0] * 1000.0, rel=1e-9)
+    sa = prof.sin_alpha[0]
+    parasite = prof.thrust_n[0] * sa * prof.airspeed_mps[0]
+    assert parasite == pytest.approx(c[0] * (10 * math.sqrt(1 - sa**2))**3 + c[2] * (10 * abs(sa))**3, rel=1e-6)
     assert prof.power_w[0] > 1200.0
 
 
-def test_decelerating_from_15mps_draws_at_least_the_profile_power():
-    traj = Decelerate()
+@pytest.mark.parametrize("duration", [11.5, 2.0])
+def test_decelerating_from_15mps_draws_at_least_the_profile_power(duration):
+    # 11.5 s: the issue's plan length (the airframe's drag does much of the braking);
+    # 2 s: the thrust tilts back hard and eq. (28) goes negative (windmilling discs).
+    traj = Decelerate(duration=duration)
     m = power.PowerModel.s1000()
     prof = uf.required_power(traj, model=m)
-    assert np.min(prof.thrust_n) > 90.0
-    assert np.any(prof.ideal_power_w < 0.0), "the free stream drives the discs somewhere"
+    assert np.min(prof.thrust_n) > 85.0
     assert np.all(prof.profile_power_w > 0.0)
     assert np.all(prof.power_w >= prof.profile_power_w / m.motor_efficiency * (1 - 1e-12))
-    # The old model (FM on everything, clipped) drew nothing for seconds of that plan.
-    old = power.PowerModel.s1000()
-    old.drag_source = "estimate"
-    old.induced_power_factor = 1 / old.figure_of_merit
-    p_old = uf.required_power(traj, model=old)
-    dt = np.diff(p_old.time)[0]
-    assert np.sum(p_old.power_w == 0.0) * dt > 2.0
-    # Regeneration only when asked for.
-    regen = power.PowerModel.s1000()
-    regen.regeneration_efficiency = 0.6
-    assert np.min(uf.required_power(traj, model=regen).power_w) < np.min(prof.power_w)
+    assert np.min(prof.power_w) > 400.0
+    if duration < 5:
+        assert np.any(prof.ideal_power_w < 0.0), "the free stream drives the discs"
+        # Regeneration only when asked for.
+        regen = power.PowerModel.s1000()
+        regen.regeneration_efficiency = 0.6
+        p_regen = uf.required_power(traj, model=regen).power_w
+        assert np.all(p_regen <= prof.power_w + 1e-9) and np.any(p_regen < prof.power_w - 1.0)
 
 
 def test_drawn_power_of_level_hover_thrusts_is_the_calibrated_hover():
@@ -108,7 +109,7 @@ def linear_cell(**kw):
 def test_constant_current_discharge_matches_the_closed_form():
     b = linear_cell()
     current, q, tau = 10.0, 5.0, 10.0
-    t = np.linspace(0.0, 2000.0, 401)
+    t = np.linspace(0.0, 1500.0, 301)  # to SoC 1/6, inside the table
     d = power.discharge(t, np.full_like(t, current), b, kind="current")
     closed = 3.0 + 1.2 * (1 - current * t / (3600 * q)) - 0.01 * current - 0.005 * current * (1 - np.exp(-t / tau))
     np.testing.assert_allclose(d.voltage_v, closed, atol=1e-9)
@@ -117,7 +118,7 @@ def test_constant_current_discharge_matches_the_closed_form():
     from scipy.optimize import brentq
 
     t_cut = brentq(lambda x: 3.0 + 1.2 * (1 - current * x / (3600 * q)) - 0.1 - 0.05 * (1 - math.exp(-x / tau)) - 3.3,
-                   0.0, 2000.0)
+                   0.0, 1500.0)
     assert d.cutoff_reached and d.cutoff_time_s == pytest.approx(t_cut, abs=1e-3)
 
 

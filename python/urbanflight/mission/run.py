@@ -42,6 +42,8 @@ class PlanRecord:
     replan_time_us: float
     energy_to_go_wh: float = math.nan
     t_end_flown_s: float = math.nan  # when the next plan replaced it (or the mission ended)
+    weight_error_ratio: float = 0.0  # the estimator's m_model / m_true - 1 when it was made
+    failed_rotors: list = field(default_factory=list)  # rotors known failed when it was made
 
 
 @dataclass
@@ -339,7 +341,8 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
     traj, _ = _plan(s, vehicle, waypoints, limits, occ, start_state, dist0, loop.estimate,
                     loop.state["velocity"])
     first_us = (time.perf_counter_ns() - t0_wall) / 1e3
-    plans = [PlanRecord(t_first, traj, list(range(len(waypoints))), dist0, first_us)]
+    plans = [PlanRecord(t_first, traj, list(range(len(waypoints))), dist0, first_us,
+                        weight_error_ratio=float(loop.weight_error_ratio))]
     loop.set_reference(traj._core, t_first)
 
     failed: list = []
@@ -434,7 +437,9 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
                     us = (time.perf_counter_ns() - w0) / 1e3
                     if ok:
                         cur.t_end_flown_s = t
-                        plans.append(PlanRecord(t, new, list(idx), dist, us))
+                        plans.append(PlanRecord(t, new, list(idx), dist, us,
+                                                weight_error_ratio=float(loop.weight_error_ratio),
+                                                failed_rotors=list(known_failed)))
                         loop.set_reference(new._core, t)
     if hold is not None:
         # Safe hold: hover where the vehicle is, at the altitude of its reference (no height
@@ -525,12 +530,25 @@ def disc_normal_enu(euler) -> np.ndarray:
 
 
 def mission_power_model(s: Scenario) -> "power.PowerModel":
-    """The power model of the mission's prediction: the S1000 calibration with the drag
-    the estimate measures (the paper's eq. 23) when the planner uses the estimate, else
-    the airframe's own drag (docs/power.md, section 6)."""
-    model = power.PowerModel.s1000()
-    model.drag_source = "estimate" if s.planner.use_disturbance else "airframe"
-    return model
+    """The power model of the mission's prediction: the S1000 calibration with the
+    airframe's own drag at the estimated free stream (docs/power.md, section 6)."""
+    return power.PowerModel.s1000()
+
+
+def _prediction_vehicle(vehicle, rec: PlanRecord, use_estimate: bool):
+    """The vehicle a plan's power is predicted for: the estimated true mass
+    m / (1 + eps_hat) when the planner uses the estimate, and only the rotors not known
+    failed (the mean rotor of eq. 26 over the working ones)."""
+    import copy
+
+    v = copy.deepcopy(vehicle)
+    if use_estimate:
+        v.mass_kg = vehicle.mass_kg / (1.0 + rec.weight_error_ratio)
+    keep = [i for i in range(vehicle.rotor_count) if i not in rec.failed_rotors]
+    if rec.failed_rotors and keep:
+        v.set_rotors(np.asarray(vehicle.rotor_positions_m)[keep], np.asarray(vehicle.rotor_spin)[keep],
+                     np.asarray(vehicle.rotor_radius_m)[keep])
+    return v
 
 
 def _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, log, metrics) -> MissionResult:
@@ -539,14 +557,15 @@ def _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, l
     # Required power of the flown reference: each plan over the interval it was flown.
     p_w = np.zeros_like(t_log)
     for k, rec in enumerate(plans):
-        prof_full = power.required_power(rec.trajectory, vehicle, disturbance=rec.disturbance, model=model)
+        v_pred = _prediction_vehicle(vehicle, rec, s.planner.use_disturbance)
+        prof_full = power.required_power(rec.trajectory, v_pred, disturbance=rec.disturbance, model=model)
         rec.energy_to_go_wh = float(prof_full.energy_wh)
         lo = rec.t0_s if k > 0 else -math.inf  # the initial hover: the first plan at its start (at rest)
         hi = plans[k + 1].t0_s if k + 1 < len(plans) else math.inf
         mask = (t_log >= lo - 1e-9) & (t_log < hi - 1e-9)
         if np.any(mask):
             tl = np.clip(t_log[mask] - rec.t0_s, 0.0, rec.trajectory.duration)
-            p_w[mask] = power.required_power(rec.trajectory, vehicle, disturbance=rec.disturbance, t=tl,
+            p_w[mask] = power.required_power(rec.trajectory, v_pred, disturbance=rec.disturbance, t=tl,
                                              model=model).power_w
     energy_wh = np.concatenate([[0.0], np.cumsum(0.5 * (p_w[1:] + p_w[:-1]) * np.diff(t_log))]) / 3600.0
     # What the simulated vehicle draws: the same per-rotor model on its logged rotor thrusts,

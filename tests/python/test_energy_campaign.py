@@ -1,0 +1,62 @@
+"""Predicted against drawn energy (issue 15) over a small seeded dispersed campaign: mass
+and inertia +-20 %, drag +-50 %, added wind, faults. The mission's predicted energy
+(each plan's required power with the estimate it was made with) is within 10 % of the
+energy the simulated vehicle draws, computed from its logged rotor thrusts and the true
+free stream with the same per-rotor model."""
+import math
+
+import numpy as np
+import pytest
+
+from urbanflight import mission, montecarlo as mc
+
+WINDOW = (2.0, 10.0)
+
+
+def short_scenario():
+    s = mission.default_scenario()
+    s.route.waypoints_m = [[-190.0, -125.0, 25.0], [-120.0, -120.0, 25.0], [-120.0, -80.0, 28.0]]
+    s.mission.duration_limit_s = 30.0
+    return s.validate()
+
+
+@pytest.fixture(scope="module")
+def records(tmp_path_factory):
+    out = tmp_path_factory.mktemp("energy")
+    d = mc.Dispersion(fault_window_s=WINDOW)
+    mc.run_campaign(short_scenario(), runs=12, workers=1, out_dir=str(out), seed=3, dispersion=d,
+                    figure=False)
+    import json
+    import os
+
+    runs = os.path.join(out, "runs")
+    return [json.load(open(os.path.join(runs, f))) for f in sorted(os.listdir(runs))]
+
+
+def test_predicted_energy_within_10_percent_of_drawn_on_every_run(records):
+    assert len(records) == 12
+    flown = [r for r in records if r["status"] != "crashed"]
+    assert len(flown) == 12, [r.get("error") for r in records]
+    # The campaign really is dispersed (a light and a heavy vehicle at least).
+    masses = [r["spec"]["mass_scale"] for r in flown]
+    assert min(masses) < 0.95 and max(masses) > 1.05
+    for r in flown:
+        s = r["summary"]
+        assert s["energy_drawn_wh"] > 0.0
+        err = s["energy_wh"] / s["energy_drawn_wh"] - 1.0
+        assert err == pytest.approx(s["energy_error_fraction"], abs=1e-12)
+        assert abs(err) <= mc.ENERGY_TOLERANCE, (r["index"], r["spec"], s["energy_wh"], s["energy_drawn_wh"])
+        # The drawn energy is at least the profile floor: never near zero for a flight.
+        assert s["energy_drawn_wh"] > 0.5 * 1500.0 * s["mission_time_s"] / 3600.0 * 0.5
+
+
+def test_battery_voltage_fields_are_reported_per_run(records):
+    for r in records:
+        s = r["summary"]
+        assert 6 * 3.3 < s["battery_voltage_at_goal_v"] < 6 * 4.2
+        assert s["battery_min_voltage_v"] <= s["battery_voltage_at_goal_v"] + 1e-9
+        assert s["battery_cutoff_margin_s"] > 0.0
+        assert math.isfinite(s["battery_time_to_cutoff_s"])
+    summary = mc.summarize(records)
+    assert summary["energy_within_tolerance"] == len(records)
+    assert summary["metrics"]["energy_error_fraction"]["n"] == len(records)
