@@ -161,10 +161,15 @@ Status discharge(const Battery& battery, LoadKind kind, const double* time_s, co
       const CellLoad after = cell_load(battery, x, kind, l);
       s.power_limited |= mid.limited;
       e_wh += battery.cells * 0.5 * (v_before + after.voltage_v) * mid.current_a * h / 3600.0;
-      if (!s.cutoff_reached && after.voltage_v <= cutoff) {
+      // The cut-off: the terminal voltage at the threshold, or the charge used up (an OCV
+      // table ending above the threshold), whichever comes first (interpolated in the step).
+      const bool empty = x.soc <= 0.0;
+      if (!s.cutoff_reached && (after.voltage_v <= cutoff || empty)) {
         s.cutoff_reached = true;
         const double dv = v_before - after.voltage_v;
-        const double f = dv > 0.0 ? std::clamp((v_before - cutoff) / dv, 0.0, 1.0) : 1.0;
+        double f = after.voltage_v <= cutoff && dv > 0.0 ? std::clamp((v_before - cutoff) / dv, 0.0, 1.0) : 1.0;
+        const double dsoc = mid.current_a * h / (3.6 * battery.capacity_mah);
+        if (empty && dsoc > 0.0) f = std::min(f, std::clamp((x.soc + dsoc) / dsoc, 0.0, 1.0));
         s.cutoff_time_s = ta + f * h;
       }
       s.min_voltage_v = std::min(s.min_voltage_v, after.voltage_v);

@@ -70,3 +70,8 @@ class ClosedLoop:
     @property
     def time_s(self) -> float:
         ...
+    @property
+    def weight_error_ratio(self) -> float:
+        """
+        The estimator's weight error m_model / m_true - 1 (docs/power.md, section 6)
+        """

@@ -9,14 +9,15 @@ import urbanflight._core
 __all__: list[str] = ['Battery', 'BatteryVerdict', 'HoverEndurance', 'PowerModel', 'REGIME_NAMES']
 class PowerModel:
     """
-    Electrical power model: P_elec = (max(P_ideal, 0) / FM + P_profile) / eta_motor + P_avionics
+    Electrical power model (docs/power.md, section 4): per rotor P_elec = (max(T (e3.v_a) + kappa T v_i, 0) + P_0 (1 + k mu^2)) / eta, P_0 = (1/FM - kappa) T v_h; drag from the airframe or the estimate
     """
+    drag_source: str
     @staticmethod
     def s1000(hover_power_target_w: typing.SupportsFloat | typing.SupportsIndex = 1500.0, calibration_mass_kg: typing.SupportsFloat | typing.SupportsIndex = 9.5, figure_of_merit: typing.SupportsFloat | typing.SupportsIndex = 0.55) -> PowerModel:
         """
         S1000 preset: motor efficiency calibrated so hover at calibration_mass_kg draws hover_power_target_w (DJI's ~1500 W at 9.5 kg, uncertain)
         """
-    def __init__(self, air_density_kgm3: typing.SupportsFloat | typing.SupportsIndex = 1.225, figure_of_merit: typing.SupportsFloat | typing.SupportsIndex = 0.55, motor_efficiency: typing.SupportsFloat | typing.SupportsIndex = 0.75, profile_power_w: typing.SupportsFloat | typing.SupportsIndex = 0.0, avionics_power_w: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    def __init__(self, air_density_kgm3: typing.SupportsFloat | typing.SupportsIndex = 1.225, figure_of_merit: typing.SupportsFloat | typing.SupportsIndex = 0.55, motor_efficiency: typing.SupportsFloat | typing.SupportsIndex = 0.75, profile_power_w: typing.SupportsFloat | typing.SupportsIndex = 0.0, avionics_power_w: typing.SupportsFloat | typing.SupportsIndex = 0.0, induced_power_factor: typing.SupportsFloat | typing.SupportsIndex = 1.15, profile_advance_factor: typing.SupportsFloat | typing.SupportsIndex = 4.65, regeneration_efficiency: typing.SupportsFloat | typing.SupportsIndex = 0.0, drag_source: str = 'airframe') -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -41,10 +42,22 @@ class PowerModel:
     def figure_of_merit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def induced_power_factor(self) -> float:
+        ...
+    @induced_power_factor.setter
+    def induced_power_factor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def motor_efficiency(self) -> float:
         ...
     @motor_efficiency.setter
     def motor_efficiency(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def profile_advance_factor(self) -> float:
+        ...
+    @profile_advance_factor.setter
+    def profile_advance_factor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def profile_power_w(self) -> float:
@@ -52,14 +65,24 @@ class PowerModel:
     @profile_power_w.setter
     def profile_power_w(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+    @property
+    def regeneration_efficiency(self) -> float:
+        ...
+    @regeneration_efficiency.setter
+    def regeneration_efficiency(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class Battery:
     """
     Battery energy budget (docs/power.md, Battery)
     """
-    def __init__(self, cells: typing.SupportsInt | typing.SupportsIndex = 6, capacity_mah: typing.SupportsFloat | typing.SupportsIndex = 15000.0, cell_voltage_v: typing.SupportsFloat | typing.SupportsIndex = 3.7, usable_fraction: typing.SupportsFloat | typing.SupportsIndex = 0.85, reserve_fraction: typing.SupportsFloat | typing.SupportsIndex = 0.2, state_of_charge: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
+    def __init__(self, cells: typing.SupportsInt | typing.SupportsIndex = 6, capacity_mah: typing.SupportsFloat | typing.SupportsIndex = 15000.0, cell_voltage_v: typing.SupportsFloat | typing.SupportsIndex = 3.7, usable_fraction: typing.SupportsFloat | typing.SupportsIndex = 0.85, reserve_fraction: typing.SupportsFloat | typing.SupportsIndex = 0.2, state_of_charge: typing.SupportsFloat | typing.SupportsIndex = 1.0, internal_resistance_ohm: typing.SupportsFloat | typing.SupportsIndex = 0.003, rc_resistance_ohm: typing.SupportsFloat | typing.SupportsIndex = 0.0015, rc_capacitance_f: typing.SupportsFloat | typing.SupportsIndex = 20000.0, cutoff_voltage_v: typing.SupportsFloat | typing.SupportsIndex = 3.3, ocv_soc: typing.Any = None, ocv_v: typing.Any = None) -> None:
         ...
     def __repr__(self) -> str:
         ...
+    def open_circuit_voltage_v(self, soc: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        OCV of one cell at soc (linear in the table, clamped)
+        """
     def validate(self) -> None:
         ...
     @property
@@ -84,7 +107,37 @@ class Battery:
     def cells(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
+    def cutoff_voltage_v(self) -> float:
+        ...
+    @cutoff_voltage_v.setter
+    def cutoff_voltage_v(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def internal_resistance_ohm(self) -> float:
+        ...
+    @internal_resistance_ohm.setter
+    def internal_resistance_ohm(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def nominal_energy_wh(self) -> float:
+        ...
+    @property
+    def ocv_soc(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def ocv_v(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def rc_capacitance_f(self) -> float:
+        ...
+    @rc_capacitance_f.setter
+    def rc_capacitance_f(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rc_resistance_ohm(self) -> float:
+        ...
+    @rc_resistance_ohm.setter
+    def rc_resistance_ohm(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def reserve_fraction(self) -> float:
@@ -113,10 +166,19 @@ class BatteryVerdict:
     def __repr__(self) -> str:
         ...
     @property
+    def cutoff_before_goal(self) -> bool:
+        ...
+    @property
+    def cutoff_margin_s(self) -> float:
+        ...
+    @property
     def energy_available_wh(self) -> float:
         ...
     @property
     def energy_needed_wh(self) -> float:
+        ...
+    @property
+    def has_voltage(self) -> bool:
         ...
     @property
     def margin_fraction(self) -> float:
@@ -125,7 +187,19 @@ class BatteryVerdict:
     def margin_wh(self) -> float:
         ...
     @property
+    def min_voltage_v(self) -> float:
+        ...
+    @property
     def ok(self) -> bool:
+        ...
+    @property
+    def soc_at_goal(self) -> float:
+        ...
+    @property
+    def time_to_cutoff_s(self) -> float:
+        ...
+    @property
+    def voltage_at_goal_v(self) -> float:
         ...
 class HoverEndurance:
     """
@@ -146,6 +220,12 @@ class HoverEndurance:
     def hover_power_w(self) -> float:
         ...
 def _battery_check(energy_needed_wh: typing.SupportsFloat | typing.SupportsIndex, battery: Battery) -> BatteryVerdict:
+    ...
+def _battery_check_profile(battery: Battery, time_s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], power_w: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], hold_limit_s: typing.SupportsFloat | typing.SupportsIndex) -> BatteryVerdict:
+    ...
+def _discharge(battery: Battery, time_s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], load: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], kind: str, max_step_s: typing.SupportsFloat | typing.SupportsIndex) -> dict:
+    ...
+def _drawn_power(vehicle: urbanflight._core.VehicleParams, model: PowerModel, time_s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], rotor_thrust_n: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], disc_normal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], air_velocity_mps: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> dict:
     ...
 def _hover_endurance(vehicle: urbanflight._core.VehicleParams, model: PowerModel, battery: Battery, takeoff_mass_kg: typing.SupportsFloat | typing.SupportsIndex) -> HoverEndurance:
     ...
