@@ -78,16 +78,6 @@ bool OccupancyMap::occupied(const Vec3& p) const noexcept {
   return k < 0 || p.z() < heights_[std::size_t(k)];
 }
 
-bool OccupancyMap::segment_free(const Vec3& a, const Vec3& b) const noexcept {
-  if (!all_finite(a) || !all_finite(b)) return false;
-  const double len = (b - a).norm();
-  const int n = std::max(1, int(std::ceil(len / (0.25 * params_.resolution_m))));
-  if (n > 10'000'000) return false;
-  for (int k = 0; k <= n; ++k)
-    if (occupied(a + (b - a) * (double(k) / n))) return false;
-  return true;
-}
-
 bool OccupancyMap::triangle_free(const Vec3& a, const Vec3& b, const Vec3& c) const noexcept {
   if (!all_finite(a) || !all_finite(b) || !all_finite(c)) return false;
   const double span = std::max({(b - a).norm(), (c - a).norm(), (c - b).norm()});

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "fast_math.hpp"
+#include "urbanflight/planning/clearance.hpp"
 #include "urbanflight/core/rotation.hpp"
 
 namespace urbanflight::planning {
@@ -1238,7 +1239,23 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
   for (int attempt = 0; attempt < 10; ++attempt) {
     int which = -1;
     const Outcome o = build(out, &status, &which);
-    if (o == Outcome::kOk) return Status::ok();
+    if (o == Outcome::kOk) {
+      // ---- Whole-trajectory clearance hook (planning/clearance.hpp) ----
+      // Every segment proven outside the obstacles by the query's swept tests; a blocked
+      // turn is retried as a stop at its corner, anything else blocked is infeasible.
+      ClearanceReport blocked;
+      status = check_clearance(*out, obstacles, &blocked);
+      if (status.is_ok()) return status;
+      int corner = -1;
+      for (int k = 1; k + 1 < node_count_ && blocked.kind == SegmentKind::kTurn; ++k)
+        if (nodes_[k].source == blocked.from_waypoint && !nodes_[k].forced_stop) corner = k;
+      if (corner < 0) return status;
+      nodes_[corner].forced_stop = true;
+      out->clear();
+      out->set_disturbance(disturbance);
+      continue;
+      // ---- end of the clearance hook ----
+    }
     if (o == Outcome::kFail) return status;
     if (o == Outcome::kRetryTurn) {
       Node& nd = nodes_[which];

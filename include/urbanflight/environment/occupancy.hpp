@@ -33,8 +33,18 @@ class OccupancyMap {
   // Blocked: inside an inflated building, below the ground clearance, above
   // the ceiling, non-finite, or outside the map.
   bool occupied(const Vec3& p) const noexcept;
-  // Free along the straight segment (sampled at a quarter cell).
+  // Free along the closed straight segment: swept_segment_free without the location.
   bool segment_free(const Vec3& a, const Vec3& b) const noexcept;
+  // Exact swept test of the closed segment [a, b] (occupancy_swept.cpp): every cell whose
+  // closed footprint the segment's ground projection touches is checked at the segment's
+  // lowest altitude over that cell, and the segment stays within the floor, the ceiling
+  // and the map. A degenerate segment is a point. On false, *obstacle_m (if not null) is
+  // the blocking cell's centre at its inflated top (or the point below the floor, above
+  // the ceiling or outside the map).
+  bool swept_segment_free(const Vec3& a, const Vec3& b, Vec3* obstacle_m = nullptr) const noexcept;
+  // The closed axis-aligned box [lo, hi] is free: every cell it overlaps is topped below
+  // lo.z, lo.z >= the floor, hi.z <= the ceiling, inside the map. *obstacle_m as above.
+  bool box_free(const Vec3& lo, const Vec3& hi, Vec3* obstacle_m = nullptr) const noexcept;
   // Free over the whole triangle (a, b, c), interior included (the planner's
   // corner triangles).
   bool triangle_free(const Vec3& a, const Vec3& b, const Vec3& c) const noexcept;

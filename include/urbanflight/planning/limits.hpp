@@ -48,7 +48,7 @@ struct StartState {
   Status validate() const noexcept;
 };
 
-// Obstacle query used to keep corner triangles free. Implementations must be
+// Obstacle query used to keep corner triangles and the whole trajectory free. Implementations must be
 // real-time safe (the planner calls them from plan(), which is noexcept).
 class ObstacleQuery {
  public:
@@ -57,6 +57,27 @@ class ObstacleQuery {
   virtual bool triangle_free(const Vec3& a, const Vec3& b, const Vec3& c) const noexcept = 0;
   // True when p is outside every obstacle.
   virtual bool point_free(const Vec3& p) const noexcept = 0;
+
+  // Swept tests for the whole-trajectory clearance (planning/clearance.hpp,
+  // docs/planner.md "Obstacle clearance"). A query that answers them says so with
+  // supports_swept(); the planner then proves every segment clear with them. The
+  // defaults (callback queries) answer nothing, and only the corner triangles and
+  // points are checked. On false, *obstacle_m (if not null) receives a point of the
+  // obstacle that blocks.
+  virtual bool supports_swept() const noexcept { return false; }
+  // Exact: true when the closed segment [a, b] meets no obstacle.
+  virtual bool swept_segment_free(const Vec3& a, const Vec3& b, Vec3* obstacle_m) const noexcept {
+    (void)a, (void)b, (void)obstacle_m;
+    return true;
+  }
+  // Conservative: true only when the closed axis-aligned box [lo, hi] holds no obstacle.
+  virtual bool box_free(const Vec3& lo, const Vec3& hi, Vec3* obstacle_m) const noexcept {
+    (void)lo, (void)hi, (void)obstacle_m;
+    return true;
+  }
+  // Largest extent along the path of one box on a curved segment [m] (the check's
+  // resolution; a fraction of the query's cell size).
+  virtual double swept_piece_m() const noexcept { return 0.5; }
 };
 
 }  // namespace urbanflight::planning
