@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "urbanflight/core/rotation.hpp"
 
@@ -45,6 +46,10 @@ Status Multirotor::reset(const Vec3& position_m, const Vec3& velocity_mps, const
   if (!all_finite(euler_rad)) return Status::make(StatusCode::kInvalidInput, "euler: must be finite");
   if (!all_finite(body_rate_radps))
     return Status::make(StatusCode::kInvalidInput, "body_rate: must be finite");
+  if (position_m.z() < ground_z_m_)
+    return Status::make(StatusCode::kInvalidInput,
+                        "position.z = %g: must not be below the ground height %g m", position_m.z(),
+                        ground_z_m_);
   RotorVector thrust = hover_thrust_;
   if (rotor_thrust_n != nullptr) {
     if (rotor_thrust_n->size() != vehicle_.rotor_count)
@@ -65,6 +70,7 @@ Status Multirotor::reset(const Vec3& position_m, const Vec3& velocity_mps, const
   state_.attitude = quaternion_from_euler(euler_rad);
   state_.body_rate_radps = body_rate_radps;
   state_.rotor_thrust_n = thrust;
+  state_.on_ground = position_m.z() <= ground_z_m_;
   outputs_ = MultirotorOutputs{};
   if (wind_ != nullptr) wind_->reset();
   return Status::ok();
@@ -154,6 +160,42 @@ void Multirotor::single_step(const RotorVector& cmd) noexcept {
   state_.rotor_thrust_n +=
       c * (k1.rotor_thrust + 2.0 * k2.rotor_thrust + 2.0 * k3.rotor_thrust + k4.rotor_thrust);
   state_.time_s += h;
+  ground_contact(x0.position.z());
+}
+
+Status Multirotor::set_ground_height_m(double z_m) noexcept {
+  if (std::isnan(z_m) || z_m == std::numeric_limits<double>::infinity())
+    return Status::make(StatusCode::kInvalidInput, "ground_height_m = %g: must be finite or -inf", z_m);
+  ground_z_m_ = z_m;
+  return Status::ok();
+}
+
+void Multirotor::ground_contact(double z_before_m) noexcept {
+  MultirotorState& s = state_;
+  const double g0 = ground_z_m_;
+  if (!(s.position_m.z() < g0)) {
+    if (s.position_m.z() > g0) s.on_ground = false;
+    return;
+  }
+  if (!s.on_ground) {
+    // Arrival: the time by linear interpolation of the altitude over the step, the speed
+    // at the end of the step (within g dt of the crossing's).
+    const double dz = z_before_m - s.position_m.z();
+    const double frac = dz > 0.0 ? std::clamp((z_before_m - g0) / dz, 0.0, 1.0) : 1.0;
+    ++s.touchdowns;
+    if (s.touchdowns == 1) s.first_touchdown_time_s = s.time_s - (1.0 - frac) * dt_s_;
+    s.impact_speed_mps = std::max(s.impact_speed_mps, s.velocity_mps.norm());
+  }
+  s.on_ground = true;
+  s.position_m.z() = g0;
+  s.velocity_mps.z() = std::max(0.0, s.velocity_mps.z());
+  // Coulomb friction on the horizontal velocity, at most stopping it in this step.
+  const double vh = std::hypot(s.velocity_mps.x(), s.velocity_mps.y());
+  if (vh > 0.0) {
+    const double keep = std::max(0.0, 1.0 - kGroundFriction * kGravity * dt_s_ / vh);
+    s.velocity_mps.x() *= keep;
+    s.velocity_mps.y() *= keep;
+  }
 }
 
 Status Multirotor::step(const double* rotor_thrust_cmd_n, int count, int steps) noexcept {

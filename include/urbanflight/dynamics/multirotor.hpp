@@ -15,6 +15,14 @@
 // simulator's environment update). The quaternion is renormalised after every
 // step, which keeps the attitude matrix orthonormal. step() allocates nothing
 // and never throws.
+//
+// Ground contact: flat ground (terrain) at ground_height_m(), z = 0 by default (the
+// City's ground; roofs are not modelled as contact surfaces: flying into a building is
+// the planner's clearance and the mission's min_clearance_m). After a step that ends
+// below it the vehicle is put back on it with the downward velocity removed (a plastic
+// impact: the arrival speed is recorded in the state), and while it stays there Coulomb
+// friction (kGroundFriction times the weight) slows its horizontal velocity. Thrust can
+// lift it off again.
 #pragma once
 
 #include "urbanflight/core/status.hpp"
@@ -31,6 +39,11 @@ struct MultirotorState {
   Quat attitude = Quat::Identity();  // world_q_body
   Vec3 body_rate_radps = Vec3::Zero();  // omega in FLU
   RotorVector rotor_thrust_n;        // actual (lagged) rotor thrusts
+  // Ground contact (Multirotor::ground_height_m(); docs/dynamics.md "Ground contact").
+  bool on_ground = false;             // at the ground at the end of the last step
+  int touchdowns = 0;                 // arrivals at the ground since reset (a start on it is none)
+  double first_touchdown_time_s = 0.0;  // when the first arrival happened (touchdowns > 0)
+  double impact_speed_mps = 0.0;      // largest speed at an arrival (0 without one)
 
   Mat3 world_R_body() const noexcept { return attitude.toRotationMatrix(); }
   Vec3 euler() const noexcept;  // [roll pitch yaw], rad
@@ -80,6 +93,12 @@ class Multirotor {
   // Rotor thrusts that hold hover for this vehicle.
   const RotorVector& hover_thrust_n() const noexcept { return hover_thrust_; }
 
+  // Coulomb friction coefficient of the ground (deceleration kGroundFriction g while on it).
+  static constexpr double kGroundFriction = 0.5;
+  // The ground height [m], finite or -infinity (no ground); kept across configure/reset.
+  Status set_ground_height_m(double z_m) noexcept;
+  double ground_height_m() const noexcept { return ground_z_m_; }
+
  private:
   struct Derivative {
     Vec3 position;
@@ -99,6 +118,7 @@ class Multirotor {
   void derivative(const Integrand& x, const RotorVector& cmd, const WindSample& wind,
                   Derivative* dx, MultirotorOutputs* out) const noexcept;
   void single_step(const RotorVector& cmd) noexcept;
+  void ground_contact(double z_before_m) noexcept;
 
   VehicleParams vehicle_{};
   Mat3 inertia_inv_ = Mat3::Identity();
@@ -106,6 +126,7 @@ class Multirotor {
   RotorVector hover_thrust_;
   double dt_s_ = 0.001;
   WindField* wind_ = nullptr;
+  double ground_z_m_ = 0.0;
   bool configured_ = false;
   MultirotorState state_{};
   MultirotorOutputs outputs_{};
