@@ -166,6 +166,10 @@ void init_mission(py::module_& m) {
                                d["acceleration"] = Vec3(ml.loop.outputs().acceleration_mps2);
                                d["euler"] = x.euler();
                                d["tilt_rad"] = tilt_angle(x.world_R_body());
+                               d["on_ground"] = x.on_ground;
+                               d["touchdowns"] = x.touchdowns;
+                               d["first_touchdown_time_s"] = x.first_touchdown_time_s;
+                               d["impact_speed_mps"] = x.impact_speed_mps;
                                return d;
                              })
       .def_property_readonly(

@@ -97,6 +97,8 @@ class Criteria:
       (the vehicle radius + margin the planner keeps);
     tilt: max_tilt_deg <= max_tilt_deg (the vehicle's 45 deg limit);
     tracking: rms_position_error_m <= max_rms_position_error_m;
+    no_ground_impact: the vehicle never touched the ground outside a landing
+      (summary ground_impact, docs/mission.md "Ground contact");
     finite: every number of the mission summary is finite.
     """
 
@@ -113,11 +115,12 @@ class Criteria:
             "no_collision": bool(summary["min_clearance_m"] >= clearance),
             "tilt": bool(summary["max_tilt_deg"] <= self.max_tilt_deg),
             "tracking": bool(summary["rms_position_error_m"] <= self.max_rms_position_error_m),
+            "no_ground_impact": not bool(summary.get("ground_impact", False)),
             "finite": bool(finite),
         }
 
 
-CRITERIA = ("goal_reached", "no_collision", "tilt", "tracking", "finite")
+CRITERIA = ("goal_reached", "no_collision", "tilt", "tracking", "no_ground_impact", "finite")
 
 
 @dataclass
@@ -528,7 +531,7 @@ def rotor_failure_case(scenario, heading: str, rotor: int, failure_time_s: float
                        max_altitude_loss_m: float = 5.0) -> dict:
     """Fly a straight leg of leg_m from center_m towards `heading` (N/E/S/W) and fail
     `rotor` at loop time failure_time_s (permanent). The record: outcome ("goal" |
-    "hold" | "neither"), altitude loss after the failure (reference z - z), max tilt,
+    "hold" | "impact" | "neither"), altitude loss after the failure (reference z - z), max tilt,
     min clearance, and ok = no crash (clearance >= inflation, finite), altitude loss
     < max_altitude_loss_m and goal reached or safe hold reported. A bad heading, leg or
     scenario raises InvalidInputError; a run that raises is recorded as "crashed"."""
@@ -540,15 +543,17 @@ def rotor_failure_case(scenario, heading: str, rotor: int, failure_time_s: float
     try:
         res = run_mission(s, faults=[Fault(time_s=failure_time_s, kind="rotor_failure", rotor=int(rotor))])
         sm = res.summary
-        outcome = "goal" if sm["reached_goal"] else ("hold" if sm["safe_hold"] else "neither")
+        outcome = ("impact" if sm["ground_impact"] else "goal" if sm["reached_goal"]
+                   else "hold" if sm["safe_hold"] else "neither")
         finite = all(math.isfinite(v) for v in sm.values() if isinstance(v, (int, float)) and not isinstance(v, bool))
         rec.update(outcome=outcome, reached_goal=bool(sm["reached_goal"]), safe_hold=bool(sm["safe_hold"]),
                    hold_reason=sm["hold_reason"], detected_s=sm["rotor_failure_time_s"],
                    altitude_loss_m=float(sm["altitude_loss_after_failure_m"]),
                    max_tilt_deg=float(sm["max_tilt_deg"]), min_clearance_m=float(sm["min_clearance_m"]),
                    inflation_m=float(sm["inflation_m"]), rms_position_error_m=float(sm["rms_position_error_m"]),
-                   mission_time_s=float(sm["mission_time_s"]), error=None)
-        rec["ok"] = bool(finite and outcome != "neither" and rec["altitude_loss_m"] < max_altitude_loss_m
+                   mission_time_s=float(sm["mission_time_s"]), ground_impact=bool(sm["ground_impact"]),
+                   impact_speed_mps=float(sm["impact_speed_mps"]), error=None)
+        rec["ok"] = bool(finite and outcome in ("goal", "hold") and rec["altitude_loss_m"] < max_altitude_loss_m
                          and rec["min_clearance_m"] >= rec["inflation_m"])
     except Exception as exc:  # noqa: BLE001 - a crashed case is a result
         rec.update(outcome="crashed", ok=False, error=f"{type(exc).__name__}: {exc}")
@@ -604,6 +609,7 @@ def rotor_failure_matrix(scenario=None, *, rotors=None, headings=("N", "E", "S",
         "cases": len(cases), "ok": sum(c["ok"] for c in cases),
         "goal": sum(c["outcome"] == "goal" for c in cases), "hold": sum(c["outcome"] == "hold" for c in cases),
         "neither": sum(c["outcome"] == "neither" for c in cases),
+        "impact": sum(c["outcome"] == "impact" for c in cases),
         "crashed": sum(c["outcome"] == "crashed" for c in cases),
         "worst_altitude_loss_m": max((c["altitude_loss_m"] for c in flown), default=math.nan),
         "max_tilt_deg": max((c["max_tilt_deg"] for c in flown), default=math.nan),

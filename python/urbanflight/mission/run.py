@@ -28,6 +28,34 @@ __all__ = ["MissionResult", "PlanRecord", "Fault", "run_mission", "build_city", 
 
 # Passed-point kinds that mean the vehicle has reached (or is turning at) a corner.
 _CORNER_KINDS = ("original", "turn_entry", "turn_exit")
+# A touchdown within mission.goal_radius_m of the goal no faster than this is a landing,
+# not a ground impact (docs/mission.md "Ground contact").
+LANDING_SPEED_MPS = 1.0
+
+
+def _blocked(exc: Exception) -> bool:
+    """The planner refused a leg because the whole-trajectory clearance test found it
+    blocked (docs/planner.md "Obstacle clearance"): its message starts with "clearance:"."""
+    return "clearance: " in str(exc)
+
+
+def _reroute(s: Scenario, occ, start, goal) -> np.ndarray:
+    """A* waypoints from `start` to `goal` (the scenario's search parameters)."""
+    route = find_route(occ, np.asarray(start, dtype=float), np.asarray(goal, dtype=float),
+                       resolution_m=s.route.search_resolution_m,
+                       vertical_resolution_m=s.route.vertical_resolution_m,
+                       clearance_weight=s.route.clearance_weight,
+                       clearance_radius_m=s.route.clearance_radius_m)
+    return np.asarray(route.waypoints, dtype=float)
+
+
+def _ground_impact(state: dict, goal, goal_radius_m: float) -> bool:
+    """The vehicle has touched the ground other than by a landing at the goal."""
+    if state["touchdowns"] == 0:
+        return False
+    landed = (np.linalg.norm(np.asarray(state["position"]) - goal) <= goal_radius_m
+              and state["impact_speed_mps"] <= LANDING_SPEED_MPS)
+    return not landed
 
 
 @dataclass
@@ -56,6 +84,7 @@ class MissionResult:
     city: object
     occupancy: OccupancyMap
     failed_replans: list = field(default_factory=list)  # (t_s, message)
+    reroutes: list = field(default_factory=list)  # (t_s, message of the blocked plan): A* reroutes
 
 
 FAULT_KINDS = ("rotor_failure", "sensor", "estimator_dropout")
@@ -300,6 +329,8 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
         waypoints = np.asarray(route.waypoints, dtype=float)
         raw_path = np.asarray(route.raw_path, dtype=float)
     goal = waypoints[-1]
+    route_length_m = float(np.sum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1)))
+    reroutes: list = []  # (t_s, reason): A* reroutes around a blocked leg
     field_ = build_wind(s, city, s.city.source == "default")
     base_limits = planner_limits(s, vehicle)
     limits = base_limits
@@ -335,10 +366,23 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
         dist0 = _planning_disturbance(loop.estimate, t_first, s.planner.use_disturbance,
                                       0.5 * base_limits.max_body_rate_radps)
     t0_wall = time.perf_counter_ns()
-    traj, _ = _plan(s, vehicle, waypoints, limits, occ, start_state, dist0, loop.estimate,
-                    loop.state["velocity"])
+    first_idx = list(range(len(waypoints)))
+    try:
+        traj, _ = _plan(s, vehicle, waypoints, limits, occ, start_state, dist0, loop.estimate,
+                        loop.state["velocity"])
+    except Error as exc:
+        if not _blocked(exc):
+            raise
+        # A leg through the inflated occupancy (explicit waypoints): A* from the start.
+        reroutes.append((t_first, str(exc)))
+        p0 = waypoints[0] if start_state is None else np.asarray(start_state.position_m, dtype=float)
+        new_wp = _reroute(s, occ, p0, goal)
+        first_idx = list(range(len(waypoints), len(waypoints) + len(new_wp)))
+        waypoints = np.vstack([waypoints, new_wp])
+        traj, _ = _plan(s, vehicle, waypoints[first_idx], limits, occ, start_state, dist0, loop.estimate,
+                        loop.state["velocity"])
     first_us = (time.perf_counter_ns() - t0_wall) / 1e3
-    plans = [PlanRecord(t_first, traj, list(range(len(waypoints))), dist0, first_us)]
+    plans = [PlanRecord(t_first, traj, first_idx, dist0, first_us)]
     loop.set_reference(traj._core, t_first)
 
     failed: list = []
@@ -376,6 +420,8 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
         if bar is not None:
             bar.update(round(t_next) - round(t))
         t = loop.time_s
+        if _ground_impact(loop.state, goal, m.goal_radius_m):
+            break  # crashed: the mission ends at the impact (summary ground_impact)
         now_failed = list(loop.failed_rotors)
         if now_failed != known_failed and any(r not in known_failed for r in now_failed):
             # A rotor failure detected (the allocator's flag): derate the limits and replan
@@ -421,13 +467,27 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
                         ok = True
                     except Error as exc:  # infeasible from this state: keep the previous plan
                         ok = False
-                        failed.append((t, str(exc)))
+                        err = exc
+                        if _blocked(exc):
+                            # The remaining route is blocked from here: A* from the current state.
+                            try:
+                                new_wp = _reroute(s, occ, start_state.position_m, goal)
+                                idx = list(range(len(waypoints), len(waypoints) + len(new_wp)))
+                                waypoints = np.vstack([waypoints, new_wp])
+                                new, _ = _plan(s, vehicle, waypoints[idx], limits, occ, start_state, dist,
+                                               loop.estimate, st["velocity"])
+                                reroutes.append((t, str(exc)))
+                                ok = True
+                            except Error as exc2:
+                                err = exc2
+                    if not ok:
+                        failed.append((t, str(err)))
                         if t_rotor_failure is not None and plans[-1].t0_s < t_rotor_failure:
                             # No plan within the derated limits yet: retry in 1 s (estimates
                             # settle after the failure transient), hold after three tries.
                             tries_after_failure += 1
                             if tries_after_failure >= 3:
-                                hold = (t, f"no feasible plan after the rotor failure: {exc}")
+                                hold = (t, f"no feasible plan after the rotor failure: {err}")
                                 break
                             next_replan = t + 1.0
                     us = (time.perf_counter_ns() - w0) / 1e3
@@ -435,7 +495,7 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
                         cur.t_end_flown_s = t
                         plans.append(PlanRecord(t, new, list(idx), dist, us))
                         loop.set_reference(new._core, t)
-    if hold is not None:
+    if hold is not None and not _ground_impact(loop.state, goal, m.goal_radius_m):
         # Safe hold: hover where the vehicle is, at the altitude of its reference (no height
         # given away), for hold_duration_s; the summary reports it.
         st = loop.state
@@ -453,8 +513,24 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
     metrics = loop.metrics
 
     result = _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, log, metrics)
-    result.summary["fault_events"] = n_fault_events
-    result.summary.update(_failure_summary(log, t_rotor_failure, known_failed, hold))
+    sm = result.summary
+    sm["route_length_m"] = route_length_m
+    sm["reroutes"] = len(reroutes)
+    sm["fault_events"] = n_fault_events
+    sm.update(_failure_summary(log, t_rotor_failure, known_failed, hold))
+    # Ground contact (docs/mission.md "Ground contact") and the flown clearance: success
+    # needs the goal, no impact and the inflation kept along the flown path.
+    st = loop.state
+    impact = _ground_impact(st, goal, m.goal_radius_m)
+    sm["ground_impact"] = bool(impact)
+    sm["impact_speed_mps"] = float(st["impact_speed_mps"]) if st["touchdowns"] else 0.0
+    sm["impact_time_s"] = float(st["first_touchdown_time_s"]) if st["touchdowns"] else None
+    sm["min_altitude_m"] = float(np.min(log["position"][:, 2]))
+    sm["clearance_ok"] = bool(sm["min_clearance_m"] >= sm["inflation_m"])
+    sm["reached_goal"] = bool(sm["reached_goal"] and not impact and sm["clearance_ok"])
+    if impact:
+        sm["safe_hold"] = False
+    result.reroutes = reroutes
     return result
 
 
