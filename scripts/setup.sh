@@ -3,7 +3,9 @@
 # into ./.venv. Idempotent: a second run only rebuilds what changed.
 #   scripts/setup.sh            runtime (package + CLI)
 #   scripts/setup.sh --test     also the test dependencies (GoogleTest, pytest, scipy, and
-#                               dask[distributed] for the Monte Carlo cluster backend, mypy for the stub check)
+#                               dask[distributed] for the Monte Carlo cluster backend, mypy for the stub check,
+#                               chromium for the flight.html test, mcap-protobuf-support to read flight.mcap
+#                               back, tomli for the Python < 3.11 TOML path)
 #   scripts/setup.sh --fuzz     the test dependencies and atheris (scripts/fuzz.sh)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,7 +15,7 @@ want_fuzz=0
 [ "${1:-}" = "--fuzz" ] && want_test=1 && want_fuzz=1
 
 debs=(g++ make libeigen3-dev)
-[ "$want_test" = 1 ] && debs+=(libgtest-dev libgmock-dev)
+[ "$want_test" = 1 ] && debs+=(libgtest-dev libgmock-dev chromium)
 python3 -c 'import venv, ensurepip' >/dev/null 2>&1 || debs+=(python3-venv)
 python3 -c 'import sysconfig, os; assert os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h"))' \
   >/dev/null 2>&1 || debs+=(python3-dev)
@@ -41,9 +43,10 @@ if [ ! -x .venv/bin/python ]; then
 fi
 PY=.venv/bin/python
 # Build tools live in the venv, so the build needs no isolation (and no re-download).
-$PY -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.18" ninja numpy matplotlib pymap3d tqdm
+$PY -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.18" ninja numpy matplotlib pymap3d tqdm \
+  "tomli>=1.1; python_version < '3.11'" "mcap>=1.1" "foxglove-schemas-protobuf>=0.2" "protobuf>=4.21" "plotly>=5.15"
 if [ "$want_test" = 1 ]; then
-  $PY -m pip install -q pytest scipy "dask[distributed]" mypy
+  $PY -m pip install -q pytest scipy "dask[distributed]" mypy "mcap-protobuf-support>=0.5" "tomli>=1.1"
 fi
 if [ "$want_fuzz" = 1 ]; then
   $PY -m pip install -q "atheris>=2.3"

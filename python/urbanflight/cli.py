@@ -1,6 +1,7 @@
 """The ``urbanflight`` command line.
 
     urbanflight fly [SCENARIO.toml] --out DIR [--seed N] [--controller adaptive|baseline]
+                    [--figure-format png|svg|pdf] [--dpi N] [--no-mcap] [--no-html]
     urbanflight plan WAYPOINTS(.csv|.plan) --out DIR [--origin LAT,LON,ALT] [--city default|GEOJSON]
     urbanflight demo --out DIR
     urbanflight montecarlo [SCENARIO.toml] --runs N --workers K --out DIR [--seed S] [--scheduler ADDR]
@@ -18,6 +19,23 @@ _FLY_KEYS = ("reached_goal", "mission_time_s", "rms_position_error_m", "max_posi
              "min_clearance_m", "energy_wh", "battery_margin_wh", "replans", "failed_replans",
              "max_replan_time_us", "max_wind_mps", "max_vorticity_radps")
 
+# Printed digits after the point, by the unit suffix of a summary key (the JSON keeps every digit).
+_SUMMARY_DECIMALS = (("_us", 0), ("_deg", 1), ("_wh", 2), ("_s", 2), ("_m", 3), ("_mps", 2), ("_radps", 2))
+
+
+def format_summary_value(key: str, value) -> str:
+    """A summary value as printed: floats rounded by their unit (``mission_time_s`` 59.22,
+    ``rms_position_error_m`` 0.101, ``max_replan_time_us`` 1234), anything else as is."""
+    if isinstance(value, float) and not isinstance(value, bool):
+        if value != value or value in (float("inf"), float("-inf")):
+            return str(value)
+        for suffix, decimals in _SUMMARY_DECIMALS:
+            if key.endswith(suffix):
+                return f"{value:.{decimals}f}"
+        return f"{value:.4g}"
+    return str(value)
+
+
 # The default origin for ENU <-> geodetic when neither the file nor --origin gives one.
 DEFAULT_ORIGIN_LLA = (47.3769, 8.5417, 408.0)
 
@@ -32,17 +50,21 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 
 def _cmd_fly(args: argparse.Namespace) -> int:
-    from .mission import default_scenario, load_scenario, run_mission, write_outputs
+    from .mission import default_scenario, figures, load_scenario, run_mission, write_outputs
 
+    figures.check_dpi(args.dpi)
     scenario = load_scenario(args.scenario) if args.scenario else default_scenario()
     result = run_mission(scenario, seed=args.seed, controller=args.controller, progress=not args.quiet)
-    paths = write_outputs(result, args.out, figures=not args.no_figures)
+    paths = write_outputs(result, args.out, figures=not args.no_figures, figure_format=args.figure_format,
+                          dpi=args.dpi, mcap=not args.no_mcap, html=not args.no_html)
     if not args.quiet:
         print(f"{scenario.name} -> {args.out}")
         for key in _FLY_KEYS:
-            print(f"  {key:24s} {result.summary[key]}")
-        print(f"  wrote {os.path.basename(paths['summary'])}, log.csv, log.npz, scenario.toml"
-              + (f" and {len(paths.get('figures', []))} figures" if "figures" in paths else ""))
+            print(f"  {key:24s} {format_summary_value(key, result.summary[key])}")
+        written = [os.path.basename(p) for k, p in paths.items() if k != "figures"]
+        print(f"  wrote {', '.join(written)}"
+              + (f" and {len(paths.get('figures', []))} {args.figure_format.upper()} figures"
+                 if "figures" in paths else ""))
     return 0 if result.summary["reached_goal"] else 3
 
 
@@ -103,6 +125,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from .mission import default_scenario, figures, planner_limits
     from .planning import plan
 
+    figures.check_dpi(args.dpi)
     origin = _parse_origin(args.origin) if args.origin else None
     waypoints, file_origin = io.read_waypoints(args.waypoints, origin)
     origin = origin or file_origin or DEFAULT_ORIGIN_LLA
@@ -144,9 +167,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     io.write_plan(os.path.join(args.out, "planned.plan"), route[keep], origin,
                   cruise_speed_mps=float(limits.max_speed_mps))
     fig = figures.planned_trajectory(traj, waypoints, city=city)
-    fig.savefig(os.path.join(args.out, "trajectory.png"), dpi=110)
+    figures.save_figure(fig, os.path.join(args.out, f"trajectory.{args.figure_format}"), dpi=args.dpi)
     print(f"planned {len(waypoints)} waypoints: {traj.duration:.2f} s, {len(traj.segments)} segments -> {args.out} "
-          f"(trajectory.csv, trajectory.json, planned.plan, trajectory.png)")
+          f"(trajectory.csv, trajectory.json, planned.plan, trajectory.{args.figure_format})")
     return 0
 
 
@@ -163,6 +186,10 @@ def main(argv: list[str] | None = None) -> int:
     fly.add_argument("--controller", choices=("adaptive", "baseline"), default=None,
                      help="overrides the scenario's controller")
     fly.add_argument("--no-figures", action="store_true", help="skip the figures")
+    fly.add_argument("--figure-format", choices=("png", "svg", "pdf"), default="png", help="figure file format")
+    fly.add_argument("--dpi", type=int, default=150, help="figure resolution (PNG, and raster parts of SVG/PDF)")
+    fly.add_argument("--no-mcap", action="store_true", help="skip flight.mcap (Foxglove, PlotJuggler)")
+    fly.add_argument("--no-html", action="store_true", help="skip flight.html (3-D view in the browser)")
     fly.add_argument("--quiet", action="store_true", help="no progress bar, no summary print")
     fly.set_defaults(func=_cmd_fly)
     pl = sub.add_parser("plan", help="plan a trajectory through waypoints (CSV x,y,z in ENU m, or a .plan)")
@@ -170,6 +197,8 @@ def main(argv: list[str] | None = None) -> int:
     pl.add_argument("--out", default="out/plan", help="output folder")
     pl.add_argument("--origin", default=None, help="LAT,LON,ALT of the ENU origin (default: the .plan's home)")
     pl.add_argument("--city", default=None, help="'default' or a GeoJSON path: keep turns clear of its buildings")
+    pl.add_argument("--figure-format", choices=("png", "svg", "pdf"), default="png", help="trajectory plot format")
+    pl.add_argument("--dpi", type=int, default=150, help="plot resolution")
     pl.set_defaults(func=_cmd_plan)
     demo = sub.add_parser("demo", help="S1000 released at hover thrust into the urban wind with Dryden gusts")
     demo.add_argument("--out", default="out/demo", help="output folder (summary.json, drift.png)")

@@ -107,9 +107,21 @@ def test_figures_hold_the_run(adaptive):
     limits = [ln.get_ydata()[0] for ln in eul[0].get_lines()[2:]]
     assert sorted(limits) == [-45.0, 45.0]
     np.testing.assert_array_equal(figs["fig11_thrust"].axes[0].get_lines()[0].get_ydata(), log["thrust_n"])
+    # Fig. 11: the rotor band spans min..max over the rotors at every sample.
+    band = figs["fig11_thrust"].axes[1].collections[0].get_paths()[0].vertices
+    rt = log["rotor_thrust_n"]
+    assert band[:, 1].max() == pytest.approx(rt.max()) and band[:, 1].min() == pytest.approx(rt.min())
+    # Fig. 12: the power flown first, then each plan's prediction over the interval it was flown
+    # (together: the whole predicted series), and the energies.
+    from urbanflight.mission.flown import flown_power
+
     pw = figs["fig12_power_energy"].axes
-    np.testing.assert_array_equal(pw[0].get_lines()[0].get_ydata(), adaptive.power["power_w"])
-    assert pw[1].get_lines()[0].get_ydata()[-1] == pytest.approx(adaptive.summary["energy_wh"])
+    fl = flown_power(adaptive)
+    np.testing.assert_array_equal(pw[0].get_lines()[0].get_ydata(), fl["power_w"])
+    predicted = np.concatenate([ln.get_ydata() for ln in pw[0].get_lines()[1:]])
+    np.testing.assert_array_equal(predicted, adaptive.power["power_w"])
+    assert pw[1].get_lines()[0].get_ydata()[-1] == pytest.approx(fl["energy_wh"][-1])
+    assert pw[1].get_lines()[1].get_ydata()[-1] == pytest.approx(adaptive.summary["energy_wh"])
     import matplotlib.pyplot as plt
 
     for fig in figs.values():
@@ -124,9 +136,11 @@ def test_write_outputs(adaptive, tmp_path):
                 "max_wind_mps", "max_vorticity_radps"):
         assert key in summary
     npz = np.load(paths["npz"])
-    np.testing.assert_array_equal(npz["position"], adaptive.log["position"])
+    np.testing.assert_array_equal(npz["position_m"], adaptive.log["position"])
+    np.testing.assert_array_equal(npz["t_s"], adaptive.log["time"])
     header = (tmp_path / "log.csv").read_text().splitlines()[0].split(",")
-    assert header[0] == "time" and "position_x" in header and "wind_hat_z" in header
+    assert header[0] == "t_s" and "position_x_m" in header and "wind_hat_z_mps" in header
+    assert "roll_rad" in header and "power_w" in header
     again = mission.load_scenario(tmp_path / "scenario.toml")
     assert mission.scenario_to_toml(again) == mission.scenario_to_toml(adaptive.scenario)
 

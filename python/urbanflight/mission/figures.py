@@ -1,6 +1,6 @@
 """The paper's figures from a mission run (matplotlib, headless-safe). Each function
 takes a MissionResult and returns its Figure (use it in a notebook or save it);
-``all_figures`` returns them all by file stem, ``save_figures`` writes PNGs.
+``all_figures`` returns them all by file stem, ``save_figures`` writes PNG, SVG or PDF.
 
     trajectory_3d     Fig. 4   flown path over the city; original, inserted (P-, P+) and
                                left-out (cut corner) waypoints
@@ -10,8 +10,9 @@ takes a MissionResult and returns its Figure (use it in a notebook or save it);
     air_angular_velocity Fig. 8 air angular velocity estimate vs truth
     position_tracking Fig. 9   position vs reference, and the error norm
     euler_tracking    Fig. 10  roll, pitch, yaw vs command with the 45 deg limit
-    total_thrust      Fig. 11  total thrust (and per rotor)
-    power_energy      Fig. 12  required power of the flown reference and energy used
+    total_thrust      Fig. 11  total thrust, rotor thrust spread (min-max band)
+    power_energy      Fig. 12  power flown (simulated thrust, airspeed) beside each plan's
+                               predicted power; energy used
 """
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ import numpy as np
 __all__ = [
     "trajectory_3d", "drag_force", "drag_torque", "wind_velocity", "air_angular_velocity",
     "position_tracking", "euler_tracking", "total_thrust", "power_energy", "all_figures",
-    "save_figures", "planned_trajectory", "FIGURES",
+    "save_figures", "save_figure", "planned_trajectory", "FIGURES", "FIGURE_FORMATS",
 ]
 
 _AXES = ("x (east)", "y (north)", "z (up)")
@@ -82,10 +83,12 @@ def _skipped_points(result):
 
 
 def trajectory_3d(result, show_buildings: bool = True):
-    """Fig. 4: the 3-D trajectory over the city with original, inserted and left-out waypoints."""
+    """Fig. 4: the 3-D trajectory over the city with original, inserted and left-out waypoints.
+    Drawn in a fixed order (mplot3d's depth sort off): buildings, flown path, the reference
+    dashed on top of it, then the markers, so no box hides the path or a marker."""
     plt = _plt()
     fig = plt.figure(figsize=(9, 7.5))
-    ax = fig.add_subplot(111, projection="3d")
+    ax = fig.add_subplot(111, projection="3d", computed_zorder=False)
     pos = result.log["position"]
     ref = result.log["reference_position"]
     lo = np.minimum(pos.min(axis=0), result.waypoints.min(axis=0)) - 30.0
@@ -96,28 +99,31 @@ def trajectory_3d(result, show_buildings: bool = True):
                 (b[:, 1] + b[:, 3] > lo[1]) & (b[:, 1] - b[:, 3] < hi[1]))
         b = b[keep]
         if len(b):
-            ax.bar3d(b[:, 0] - b[:, 2], b[:, 1] - b[:, 3], np.zeros(len(b)), 2 * b[:, 2], 2 * b[:, 3], b[:, 4],
-                     color="0.75", alpha=0.35, shade=True, edgecolor="0.55", linewidth=0.2)
-    ax.plot(ref[:, 0], ref[:, 1], ref[:, 2], color="tab:blue", lw=1.0, ls="--", label="reference (replanned)")
-    ax.plot(pos[:, 0], pos[:, 1], pos[:, 2], color="k", lw=1.4, label="flown")
+            bars = ax.bar3d(b[:, 0] - b[:, 2], b[:, 1] - b[:, 3], np.zeros(len(b)), 2 * b[:, 2], 2 * b[:, 3],
+                            b[:, 4], color="0.8", alpha=0.25, shade=True, edgecolor="0.6", linewidth=0.2,
+                            zorder=1)
+            bars.set_label("buildings")
+    ax.plot(pos[:, 0], pos[:, 1], pos[:, 2], color="k", lw=1.3, label="flown", zorder=3)
+    ax.plot(ref[:, 0], ref[:, 1], ref[:, 2], color="tab:cyan", lw=1.6, ls=(0, (4, 3)),
+            label="reference (replanned)", zorder=4)
     w = result.waypoints
-    ax.scatter(w[:, 0], w[:, 1], w[:, 2], color="tab:green", s=36, marker="o", depthshade=False,
-               label="original waypoints (A*)")
+    ax.scatter(w[:, 0], w[:, 1], w[:, 2], color="tab:green", edgecolors="k", linewidths=0.6, s=110, marker="o",
+               depthshade=False, label="original waypoints (A*)", zorder=5)
     ins = _flown_points(result, ("turn_entry", "turn_exit"))
     if len(ins):
-        ax.scatter(ins[:, 0], ins[:, 1], ins[:, 2], color="tab:orange", s=14, marker="^", depthshade=False,
-                   label="inserted P-/P+")
+        ax.scatter(ins[:, 0], ins[:, 1], ins[:, 2], color="tab:orange", edgecolors="k", linewidths=0.4, s=28,
+                   marker="^", depthshade=False, label="inserted P-/P+", zorder=6)
     sk = _skipped_points(result)
     if len(sk):
-        ax.scatter(sk[:, 0], sk[:, 1], sk[:, 2], color="tab:red", s=40, marker="x", depthshade=False,
-                   label="left out (cut corners)")
+        ax.scatter(sk[:, 0], sk[:, 1], sk[:, 2], color="tab:red", s=55, marker="X", edgecolors="k",
+                   linewidths=0.6, depthshade=False, label="left out (cut corners)", zorder=7)
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_zlim(0.0, max(hi[2], 40.0))
     ax.set_xlabel("east [m]")
     ax.set_ylabel("north [m]")
     ax.set_zlabel("up [m]")
-    ax.legend(loc="upper left", fontsize=8)
+    ax.legend(loc="upper left", fontsize=9, framealpha=0.9)
     ax.set_title(f"Mission over the city ({result.summary['controller']}, {result.summary['replans']} replans)")
     fig.tight_layout()
     return fig
@@ -200,47 +206,74 @@ def euler_tracking(result, limit_deg: float = 45.0):
 
 
 def total_thrust(result):
-    """Fig. 11: total thrust command and the rotors' thrusts."""
+    """Fig. 11: total thrust, and the spread of the rotors' thrusts (min to max over the rotors
+    as a band, the mean, the rotor limit)."""
     plt = _plt()
     log = result.log
     t = log["time"]
     fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     axes[0].plot(t, log["thrust_n"], color="k", lw=1.0, label="total thrust")
-    axes[0].set_ylabel("thrust [N]")
+    axes[0].set_ylabel("total thrust [N]")
     axes[0].grid(alpha=0.3)
     axes[0].legend(loc="upper right")
-    rt = log["rotor_thrust_n"]
-    for i in range(rt.shape[1]):
-        axes[1].plot(t, rt[:, i], lw=0.7, label=f"rotor {i + 1}")
+    rt = np.asarray(log["rotor_thrust_n"], dtype=float)
+    axes[1].fill_between(t, rt.min(axis=1), rt.max(axis=1), color="tab:blue", alpha=0.35, lw=0,
+                         label=f"min to max over the {rt.shape[1]} rotors")
+    axes[1].plot(t, rt.mean(axis=1), color="tab:blue", lw=1.0, label="mean rotor thrust")
+    try:
+        from .run import build_vehicle
+
+        t_max = float(build_vehicle(result.scenario).rotor_thrust_max_n)
+        axes[1].axhline(t_max, color="tab:red", lw=0.9, ls=":", label=f"rotor limit {t_max:.0f} N")
+        axes[1].set_ylim(0.0, 1.1 * max(t_max, float(rt.max())))
+    except Exception:  # noqa: BLE001 - the limit line is optional decoration
+        pass
     axes[1].set_ylabel("rotor thrust [N]")
     axes[1].set_xlabel("time [s]")
     axes[1].grid(alpha=0.3)
-    axes[1].legend(loc="upper right", fontsize=7, ncol=4)
-    fig.suptitle("Total thrust")
+    axes[1].legend(loc="upper right", fontsize=9)
+    fig.suptitle("Total thrust and rotor thrusts")
     fig.tight_layout()
     return fig
 
 
 def power_energy(result):
-    """Fig. 12: required (battery) power of the flown reference and the energy used."""
+    """Fig. 12: the battery power flown (the power model evaluated on the simulated thrust
+    and airspeed, mission/flown.py) with each plan's predicted power over the interval it was
+    flown beside it, and the energy used (flown, and predicted for the flown references)."""
+    from .flown import flown_power
+
     plt = _plt()
     p = result.power
+    fl = flown_power(result)
     fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    axes[0].plot(p["time"], p["power_w"], color="tab:purple", lw=1.0, label="required power")
-    axes[0].set_ylabel("power [W]")
+    axes[0].plot(fl["time"], fl["power_w"], color="k", lw=1.0, label="flown (simulated thrust, airspeed)")
+    t = np.asarray(p["time"])
+    for k, rec in enumerate(result.plans):
+        lo = rec.t0_s if k > 0 else -math.inf
+        hi = result.plans[k + 1].t0_s if k + 1 < len(result.plans) else math.inf
+        m = (t >= lo - 1e-9) & (t < hi - 1e-9)
+        if np.any(m):
+            axes[0].plot(t[m], np.asarray(p["power_w"])[m], color="tab:orange" if k % 2 == 0 else "tab:purple",
+                         lw=1.2, ls="--", label="predicted by each plan (alternating colours)" if k == 0 else None)
+    axes[0].set_ylabel("battery power [W]")
     axes[0].grid(alpha=0.3)
-    axes[0].legend(loc="upper right")
-    axes[1].plot(p["time"], p["energy_wh"], color="k", lw=1.2, label="energy used")
+    lo_w, hi_w = axes[0].get_ylim()
+    axes[0].set_ylim(lo_w, hi_w + 0.3 * (hi_w - lo_w))  # room for the legend above the curves
+    axes[0].legend(loc="upper center", fontsize=9, ncol=2)
+    axes[1].plot(fl["time"], fl["energy_wh"], color="k", lw=1.2, label="energy used (flown)")
+    axes[1].plot(t, p["energy_wh"], color="tab:orange", lw=1.0, ls="--", label="predicted for the flown references")
     for rec in result.plans:
-        e0 = float(np.interp(rec.t0_s, p["time"], p["energy_wh"]))
-        axes[1].plot([rec.t0_s], [e0 + rec.energy_to_go_wh], marker=".", color="tab:orange", ls="none")
-    axes[1].plot([], [], marker=".", color="tab:orange", ls="none", label="used + plan's energy to go")
+        e0 = float(np.interp(rec.t0_s, fl["time"], fl["energy_wh"]))
+        axes[1].plot([rec.t0_s], [e0 + rec.energy_to_go_wh], marker=".", color="tab:red", ls="none")
+    axes[1].plot([], [], marker=".", color="tab:red", ls="none", label="used + plan's energy to go")
     axes[1].set_ylabel("energy [Wh]")
     axes[1].set_xlabel("time [s]")
     axes[1].grid(alpha=0.3)
-    axes[1].legend(loc="upper left")
+    axes[1].legend(loc="upper left", fontsize=9)
     s = result.summary
-    fig.suptitle(f"Required power and energy: {s['energy_wh']:.1f} Wh used, margin {s['battery_margin_wh']:.0f} Wh")
+    fig.suptitle(f"Power and energy: {fl['energy_wh'][-1]:.1f} Wh flown, {s['energy_wh']:.1f} Wh predicted, "
+                 f"margin {s['battery_margin_wh']:.0f} Wh")
     fig.tight_layout()
     return fig
 
@@ -263,17 +296,48 @@ def all_figures(result) -> dict:
     return {name: f(result) for name, f in FIGURES.items()}
 
 
-def save_figures(result, out_dir, dpi: int = 110) -> list:
-    """Write every figure as PNG into out_dir; returns the paths. Closes the figures."""
+FIGURE_FORMATS = ("png", "svg", "pdf")
+
+
+def check_dpi(dpi) -> None:
+    """InvalidInputError unless dpi is a number in [10, 1200]."""
+    if isinstance(dpi, bool) or not (isinstance(dpi, (int, float)) and 10 <= dpi <= 1200):
+        from .._core import InvalidInputError
+
+        raise InvalidInputError(f"dpi = {dpi!r}: must be a number in [10, 1200]")
+
+
+def save_figure(fig, path, dpi: int = 150):
+    """Write one figure (format from the path's suffix: .png, .svg or .pdf) to a temporary
+    name beside it, then move it into place (a reader never sees half a file)."""
+    fmt = os.path.splitext(os.fspath(path))[1].lstrip(".").lower()
+    if fmt not in FIGURE_FORMATS:
+        from .._core import InvalidInputError
+
+        raise InvalidInputError(f"figure format = {fmt!r}: must be one of {', '.join(FIGURE_FORMATS)}")
+    check_dpi(dpi)
+    tmp = f"{os.fspath(path)}.tmp-{os.getpid()}"
+    try:
+        fig.savefig(tmp, dpi=dpi, format=fmt, metadata={"Date": None} if fmt == "pdf" else None)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    return path
+
+
+def save_figures(result, out_dir, dpi: int = 150, fmt: str = "png") -> list:
+    """Write every figure as ``fmt`` (png, svg or pdf; dpi for PNG and the raster parts)
+    into out_dir; returns the paths. Closes the figures."""
     plt = _plt()
     os.makedirs(out_dir, exist_ok=True)
     paths = []
     for name, f in FIGURES.items():
         fig = f(result)
-        path = os.path.join(out_dir, name + ".png")
-        fig.savefig(path, dpi=dpi)
-        plt.close(fig)
-        paths.append(path)
+        try:
+            paths.append(save_figure(fig, os.path.join(out_dir, f"{name}.{fmt}"), dpi=dpi))
+        finally:
+            plt.close(fig)
     return paths
 
 

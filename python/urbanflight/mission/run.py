@@ -105,6 +105,37 @@ class Fault:
         return ev
 
 
+class _MissionProgress:
+    """The tqdm bar of a mission in simulated seconds: its total is the planned end time
+    (updated at each replan, at most the duration limit, raised to the time flown while
+    settling), and it ends at 100 % with the time flown. Not thread-safe (one per run)."""
+
+    def __init__(self, planned_end_s: float, limit_s: float, desc: str):
+        from tqdm import tqdm
+
+        self.limit_s = limit_s
+        self.bar = tqdm(total=round(min(planned_end_s, limit_s), 1), unit="sim s", disable=None, leave=True, desc=desc,
+                        bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} sim s "
+                                   "[{elapsed}<{remaining}]")
+
+    def advance(self, t_s: float) -> None:
+        t = round(t_s, 1)
+        if t > self.bar.total:
+            self.bar.total = t
+        if t > self.bar.n:
+            self.bar.update(t - self.bar.n)
+
+    def replanned(self, planned_end_s: float) -> None:
+        self.bar.total = max(round(min(planned_end_s, self.limit_s), 1), self.bar.n)
+        self.bar.refresh()
+
+    def finish(self, t_s: float) -> None:
+        self.bar.total = round(t_s, 1)
+        self.bar.n = round(t_s, 1)
+        self.bar.refresh()
+        self.bar.close()
+
+
 def _advance(loop, t_end_s: float, pending: list, stop_at_event: bool = False) -> int:
     """loop.run_until(t_end_s), stopping at each pending fault event on the way to
     apply it; returns how many were applied (pending is consumed in time order).
@@ -350,10 +381,9 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
     next_replan = t_first + period if period > 0 else math.inf
     bar = None
     if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=round(m.duration_limit_s), unit="sim s", disable=None, leave=False,
-                   desc=f"mission ({s.controller.type})")
+        # Total: the planned mission time (the plan in force ends at t0 + duration), updated at
+        # each replan; completed at the end with the time flown.
+        bar = _MissionProgress(t_first + traj.duration, m.duration_limit_s, f"mission ({s.controller.type})")
     t = t_first
     settle_step = 0.25
     tol = 0.51 * m.dt_s  # run_until stops at the nearest step
@@ -373,9 +403,9 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
                 break
             t_next = min(next_replan, t_plan_end, m.duration_limit_s)
         n_fault_events += _advance(loop, t_next, pending, stop_at_event=True)
-        if bar is not None:
-            bar.update(round(t_next) - round(t))
         t = loop.time_s
+        if bar is not None:
+            bar.advance(t)
         now_failed = list(loop.failed_rotors)
         if now_failed != known_failed and any(r not in known_failed for r in now_failed):
             # A rotor failure detected (the allocator's flag): derate the limits and replan
@@ -435,6 +465,8 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
                         cur.t_end_flown_s = t
                         plans.append(PlanRecord(t, new, list(idx), dist, us))
                         loop.set_reference(new._core, t)
+                        if bar is not None:
+                            bar.replanned(t + new.duration)
     if hold is not None:
         # Safe hold: hover where the vehicle is, at the altitude of its reference (no height
         # given away), for hold_duration_s; the summary reports it.
@@ -447,7 +479,7 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
         n_fault_events += _advance(loop, min(loop.time_s + m.hold_duration_s, m.duration_limit_s), pending)
     loop.finish()
     if bar is not None:
-        bar.close()
+        bar.finish(loop.time_s)
     plans[-1].t_end_flown_s = loop.time_s
     log = loop.log()
     metrics = loop.metrics

@@ -13,8 +13,11 @@ import math
 import os
 try:
     import tomllib
-except ImportError:  # Python < 3.11
-    tomllib = None
+except ImportError:  # Python < 3.11: the tomli backport (a dependency there), same API
+    try:
+        import tomli as tomllib  # type: ignore[no-redef]
+    except ImportError:
+        tomllib = None
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
@@ -340,7 +343,8 @@ def load_scenario(path) -> Scenario:
     """Read and validate a TOML scenario file."""
     path = os.fspath(path)
     if tomllib is None:
-        raise InvalidInputError(f"{path}: reading TOML scenarios needs Python >= 3.11 (tomllib)")
+        raise InvalidInputError(f"{path}: reading TOML scenarios needs Python >= 3.11 (tomllib) "
+                                f"or the tomli package (pip install tomli)")
     try:
         with open(path, "rb") as fh:
             data = tomllib.load(fh)
