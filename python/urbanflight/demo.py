@@ -91,5 +91,8 @@ def run_demo(out_dir: str = "out/demo", duration_s: float = 10.0, seed: int = 0)
     fig.savefig(os.path.join(out_dir, "drift.png"), dpi=110)
     with open(os.path.join(out_dir, "summary.json"), "w") as fh:
         json.dump(summary, fh, indent=2)
-    np.savez(os.path.join(out_dir, "log.npz"), **log)
+    # The file's keys carry their units (as the mission's log.npz, docs/mission.md "Log columns").
+    units = {"time": "t_s", "position": "position_m", "velocity": "velocity_mps", "euler": "euler_rad",
+             "wind": "wind_mps", "air_angular_velocity": "air_angular_velocity_radps"}
+    np.savez(os.path.join(out_dir, "log.npz"), **{units.get(k, k): v for k, v in log.items()})
     return summary

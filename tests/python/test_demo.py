@@ -11,7 +11,9 @@ def test_demo_drifts_downwind_and_writes_outputs(tmp_path):
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert (tmp_path / "drift.png").stat().st_size > 10_000
     log = np.load(tmp_path / "log.npz")
-    assert np.all(np.isfinite(log["position"]))
+    assert np.all(np.isfinite(log["position_m"]))
+    assert set(log.files) == {"t_s", "position_m", "velocity_mps", "euler_rad", "wind_mps",
+                              "air_angular_velocity_radps"}
     # Released at hover thrust, the vehicle is carried by the wind: the drift
     # points along the mean wind at the start and grows with time.
     mean = wind.Urban().velocity(0.0, demo.START_ENU_M)

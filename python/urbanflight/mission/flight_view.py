@@ -16,7 +16,7 @@ __all__ = ["flight_figure", "flight_html", "FRAME_PERIOD_S"]
 # Animation frames: one per FRAME_PERIOD_S of flight (at most MAX_FRAMES).
 FRAME_PERIOD_S = 0.5
 MAX_FRAMES = 400
-_AXIS_LEN_M = 6.0
+_AXIS_LEN_M = 12.0
 
 
 def _boxes_mesh(b):
@@ -130,7 +130,7 @@ def flight_figure(result):
         scene=dict(xaxis_title="east [m]", yaxis_title="north [m]", zaxis_title="up [m]", aspectmode="data",
                    xaxis=dict(range=[lo[0], hi[0]]), yaxis=dict(range=[lo[1], hi[1]]),
                    zaxis=dict(range=[0.0, max(hi[2], 40.0)]),
-                   camera=dict(eye=dict(x=-0.9, y=-1.5, z=0.8))),
+                   camera=dict(eye=dict(x=-1.3, y=-2.1, z=1.3))),
         legend=dict(x=0.0, y=1.0, bgcolor="rgba(255,255,255,0.7)"),
         margin=dict(l=0, r=0, t=40, b=0),
         updatemenus=[dict(type="buttons", x=0.05, y=0.05, xanchor="left", yanchor="bottom", buttons=[
