@@ -80,10 +80,6 @@ def _json_schema(title, example: dict) -> dict:
     return out
 
 
-def _v(a, names=_XYZ):
-    return {n: float(x) for n, x in zip(names, a)}
-
-
 def write_mcap(result, fh) -> dict:
     """Write the run into the binary file object fh; returns {topic: message count}."""
     from foxglove_schemas_protobuf.Color_pb2 import Color
@@ -180,27 +176,38 @@ def write_mcap(result, fh) -> dict:
     err = np.linalg.norm(pos - np.asarray(log["reference_position"], dtype=float), axis=1)
     speed = np.linalg.norm(np.asarray(log["velocity"], dtype=float), axis=1)
 
+    # Python lists once (numpy scalars per element cost more than the messages).
+    L = {k: np.asarray(log[k]).tolist() for k in (
+        "wind_true", "wind_hat", "air_angular_velocity_true", "air_angular_velocity_hat", "drag_force_true_n",
+        "drag_force_hat_n", "drag_torque_true_nm", "drag_torque_hat_nm", "thrust_n", "altitude_gains",
+        "attitude_kp", "attitude_ki", "attitude_kd", "euler", "euler_command", "saturated")}
+    rt_l, rt_min, rt_max = rt.tolist(), rt.min(axis=1).tolist(), rt.max(axis=1).tolist()
+    err_l, speed_l = err.tolist(), speed.tolist()
+    fl_p, fl_e = fl["power_w"].tolist(), fl["energy_wh"].tolist()
+    pr_p, pr_e = np.asarray(result.power["power_w"]).tolist(), np.asarray(result.power["energy_wh"]).tolist()
+
+    def xyz(a, names=_XYZ):
+        return dict(zip(names, a))
+
     def json_messages(k):
         return {
-            "/wind": {"truth_mps": _v(log["wind_true"][k]), "estimate_mps": _v(log["wind_hat"][k]),
-                      "air_angular_velocity_truth_radps": _v(log["air_angular_velocity_true"][k]),
-                      "air_angular_velocity_estimate_radps": _v(log["air_angular_velocity_hat"][k])},
-            "/drag": {"force_true_n": _v(log["drag_force_true_n"][k]), "force_hat_n": _v(log["drag_force_hat_n"][k]),
-                      "torque_true_nm": _v(log["drag_torque_true_nm"][k]),
-                      "torque_hat_nm": _v(log["drag_torque_hat_nm"][k])},
-            "/thrust": {"total_n": float(log["thrust_n"][k]), "rotor_min_n": float(rt[k].min()),
-                        "rotor_max_n": float(rt[k].max())},
-            "/rotors": {"thrust_n": {f"r{i}": float(x) for i, x in enumerate(rt[k])}},
-            "/power": {"flown_w": float(fl["power_w"][k]), "predicted_w": float(result.power["power_w"][k]),
-                       "flown_energy_wh": float(fl["energy_wh"][k]),
-                       "predicted_energy_wh": float(result.power["energy_wh"][k])},
-            "/gains": {"altitude": _v(log["altitude_gains"][k], ("kp_ps2", "ki_ps3", "kd_ps")),
-                       "attitude_kp_nm_per_rad": _v(log["attitude_kp"][k], _RPY),
-                       "attitude_ki_nm_per_rad_s": _v(log["attitude_ki"][k], _RPY),
-                       "attitude_kd_nms_per_rad": _v(log["attitude_kd"][k], _RPY)},
-            "/tracking": {"position_error_m": float(err[k]), "speed_mps": float(speed[k]),
-                          "euler_rad": _v(log["euler"][k], _RPY), "euler_command_rad": _v(log["euler_command"][k], _RPY),
-                          "saturated": bool(log["saturated"][k])},
+            "/wind": {"truth_mps": xyz(L["wind_true"][k]), "estimate_mps": xyz(L["wind_hat"][k]),
+                      "air_angular_velocity_truth_radps": xyz(L["air_angular_velocity_true"][k]),
+                      "air_angular_velocity_estimate_radps": xyz(L["air_angular_velocity_hat"][k])},
+            "/drag": {"force_true_n": xyz(L["drag_force_true_n"][k]), "force_hat_n": xyz(L["drag_force_hat_n"][k]),
+                      "torque_true_nm": xyz(L["drag_torque_true_nm"][k]),
+                      "torque_hat_nm": xyz(L["drag_torque_hat_nm"][k])},
+            "/thrust": {"total_n": L["thrust_n"][k], "rotor_min_n": rt_min[k], "rotor_max_n": rt_max[k]},
+            "/rotors": {"thrust_n": {f"r{i}": x for i, x in enumerate(rt_l[k])}},
+            "/power": {"flown_w": fl_p[k], "predicted_w": pr_p[k], "flown_energy_wh": fl_e[k],
+                       "predicted_energy_wh": pr_e[k]},
+            "/gains": {"altitude": xyz(L["altitude_gains"][k], ("kp_ps2", "ki_ps3", "kd_ps")),
+                       "attitude_kp_nm_per_rad": xyz(L["attitude_kp"][k], _RPY),
+                       "attitude_ki_nm_per_rad_s": xyz(L["attitude_ki"][k], _RPY),
+                       "attitude_kd_nms_per_rad": xyz(L["attitude_kd"][k], _RPY)},
+            "/tracking": {"position_error_m": err_l[k], "speed_mps": speed_l[k],
+                          "euler_rad": xyz(L["euler"][k], _RPY), "euler_command_rad": xyz(L["euler_command"][k], _RPY),
+                          "saturated": bool(L["saturated"][k])},
         }
 
     if len(t):
