@@ -24,7 +24,8 @@ _G = 9.80665  # gravity_enu() = [0, 0, -g] in the power model
 class _Samples:
     """A trajectory-like view of logged samples for ``power.required_power``: the power model
     takes thrust = m (a - g - s) and airspeed = v - w; with s = 0, w = 0 and
-    a = T_vec / m + g, v = v_flown - w_true it evaluates the simulated thrust and airspeed."""
+    a = T_vec / m + g, v = v_flown - w_true it evaluates the simulated thrust and airspeed.
+    Read-only after construction: safe to share across threads."""
 
     def __init__(self, t, velocity, acceleration):
         self.duration = float(t[-1])
