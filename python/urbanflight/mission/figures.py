@@ -348,23 +348,23 @@ def planned_trajectory(trajectory, waypoints, city=None):
     t = np.linspace(0.0, trajectory.duration, 1000)
     s = trajectory.sample(t)
     fig = plt.figure(figsize=(10, 5))
-    ax = fig.add_subplot(121, projection="3d")
+    ax = fig.add_subplot(121, projection="3d", computed_zorder=False)  # drawn in call order, as Fig. 4
     if city is not None and len(city):
         b = np.asarray(city.buildings).reshape(-1, 5)
         ax.bar3d(b[:, 0] - b[:, 2], b[:, 1] - b[:, 3], np.zeros(len(b)), 2 * b[:, 2], 2 * b[:, 3], b[:, 4],
-                 color="0.75", alpha=0.3, edgecolor="0.55", linewidth=0.2)
+                 color="0.8", alpha=0.25, edgecolor="0.6", linewidth=0.2, zorder=1)
     p = s.position
-    ax.plot(p[:, 0], p[:, 1], p[:, 2], color="k", lw=1.2, label="planned")
+    ax.plot(p[:, 0], p[:, 1], p[:, 2], color="k", lw=1.2, label="planned", zorder=3)
     w = np.asarray(waypoints, dtype=float)
-    ax.scatter(w[:, 0], w[:, 1], w[:, 2], color="tab:green", s=30, depthshade=False, label="original")
+    ax.scatter(w[:, 0], w[:, 1], w[:, 2], color="tab:green", s=30, depthshade=False, label="original", zorder=5)
     ins = np.array([x["position"] for x in trajectory.waypoints if x["kind"] in ("turn_entry", "turn_exit")])
     if len(ins):
         ax.scatter(ins[:, 0], ins[:, 1], ins[:, 2], color="tab:orange", s=14, marker="^", depthshade=False,
-                   label="inserted P-/P+")
+                   label="inserted P-/P+", zorder=6)
     sk = np.array([x["position"] for x in trajectory.skipped]).reshape(-1, 3)
     if len(sk):
         ax.scatter(sk[:, 0], sk[:, 1], sk[:, 2], color="tab:red", marker="x", s=36, depthshade=False,
-                   label="left out")
+                   label="left out", zorder=7)
     ax.set_xlabel("east [m]")
     ax.set_ylabel("north [m]")
     ax.set_zlabel("up [m]")
