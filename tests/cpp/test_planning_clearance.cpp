@@ -2,7 +2,7 @@
 // clearance"): the swept map queries never call a blocked set free, and in the default
 // city every blocked leg, turn or replanning primitive is refused while every accepted
 // trajectory is clear when sampled every centimetre of path (the independent oracle:
-// OccupancyMap::occupied at points), without allocating.
+// OccupancyMap::occupied at points), without allocating; a blocked turn becomes a stop.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -267,6 +267,67 @@ TEST(Clearance, ReportNamesTheLegAndTheObstacleAndAllocatesNothing) {
     bool point_free(const Vec3&) const noexcept override { return true; }
   } points;
   EXPECT_TRUE(planning::check_clearance(*traj, &points, &r).is_ok());
+}
+
+// A turn whose swept boxes are blocked (here by a query whose triangle test misses a
+// block inside the corner) is retried as a stop at its corner: the plan flies the legs
+// to and from the corner, which stay clear, and no turn.
+TEST(Clearance, BlockedTurnIsRetriedAsAStopAtItsCorner) {
+  struct InnerCornerBlock final : planning::ObstacleQuery {
+    Vec3 lo{40.0, 4.0, 0.0}, hi{45.0, 9.0, 100.0};
+    bool inside(const Vec3& p) const {
+      return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
+    }
+    bool triangle_free(const Vec3&, const Vec3&, const Vec3&) const noexcept override { return true; }
+    bool point_free(const Vec3& p) const noexcept override { return !inside(p); }
+    bool supports_swept() const noexcept override { return true; }
+    bool swept_segment_free(const Vec3& a, const Vec3& b, Vec3* o) const noexcept override {
+      for (int k = 0; k <= 2000; ++k)  // the test's legs are far from the block or cross it widely
+        if (inside(a + (b - a) * (k / 2000.0))) {
+          if (o != nullptr) *o = a + (b - a) * (k / 2000.0);
+          return false;
+        }
+      return true;
+    }
+    bool box_free(const Vec3& bl, const Vec3& bh, Vec3* o) const noexcept override {
+      const bool overlap = (bl.array() <= hi.array()).all() && (bh.array() >= lo.array()).all();
+      if (overlap && o != nullptr) *o = 0.5 * (lo + hi);
+      return !overlap;
+    }
+  } block;
+  Planner planner(limits());
+  auto traj = std::make_unique<Trajectory>();
+  const Vec3 w[3] = {Vec3(0, 0, 10), Vec3(50, 0, 10), Vec3(50, 50, 10)};
+  // Without the block the corner is a coordinated turn that cuts through it.
+  ASSERT_TRUE(planner.plan(w, 3, StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, nullptr, traj.get()).is_ok());
+  bool turn_cuts = false;
+  for (int i = 0; i <= 4000; ++i) {
+    TrajectorySample s;
+    traj->sample(traj->duration() * i / 4000.0, &s);
+    turn_cuts = turn_cuts || block.inside(s.position_m);
+  }
+  ASSERT_TRUE(turn_cuts);
+  const Status st = planner.plan(w, 3, StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, &block, traj.get());
+  ASSERT_TRUE(st.is_ok()) << st.message();
+  int turns = 0, hovers_at_corner = 0;
+  for (int i = 0; i < traj->segment_count(); ++i) {
+    const planning::Segment& seg = traj->segment(i);
+    turns += seg.kind == planning::SegmentKind::kTurn ? 1 : 0;
+    hovers_at_corner += seg.kind == planning::SegmentKind::kHoverYaw && (seg.start_m - w[1]).norm() < 1e-9 ? 1 : 0;
+  }
+  EXPECT_EQ(turns, 0);
+  EXPECT_EQ(hovers_at_corner, 1);
+  for (int i = 0; i <= 4000; ++i) {
+    TrajectorySample s;
+    traj->sample(traj->duration() * i / 4000.0, &s);
+    ASSERT_FALSE(block.inside(s.position_m)) << s.position_m.transpose();
+  }
+  // A block on the first leg itself: no retry helps, the leg is named.
+  block.lo = Vec3(20, -1, 0);
+  block.hi = Vec3(22, 1, 100);
+  const Status bad = planner.plan(w, 3, StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, &block, traj.get());
+  ASSERT_FALSE(bad.is_ok());
+  EXPECT_NE(std::strstr(bad.message(), "clearance: leg waypoints[0] -> "), nullptr) << bad.message();
 }
 
 }  // namespace urbanflight
