@@ -141,8 +141,9 @@ def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
     the limits unless `limits` (a PlannerLimits or a dict of its fields) is given.
     start: StartState or dict (position, velocity, acceleration, yaw); default: at rest at
     the first waypoint facing the first leg. disturbance: DisturbanceEstimate or dict.
-    obstacles: an OccupancyMap (queried in C++: corner triangles and points must be free of
-    the inflated buildings), a callable triangle_free(a, b, c) -> bool, or an object with
+    obstacles: an OccupancyMap (queried in C++: the points, the corner triangles and the whole
+    trajectory, by swept tests, must be free of the inflated buildings; a blocked leg raises
+    InfeasibleError "clearance: ..." naming it, docs/planner.md), a callable triangle_free(a, b, c) -> bool, or an object with
     triangle_free and/or point_free(p). Raises InvalidInputError or InfeasibleError.
     """
     if limits is None:
