@@ -177,8 +177,13 @@ TEST(Clearance, RoutesWithTurnsAcceptedOnlyWhenClear) {
     if (!find_route(map, a, b, RouteSearchParams{}, &route).is_ok()) continue;
     const std::vector<Vec3>& w = route.waypoints_m;
     if (w.size() < 2 || w.size() > std::size_t(Planner::kMaxWaypoints)) continue;
-    const Status s = planner.plan(w.data(), int(w.size()), StartState::at_rest(w[0], 0.0),
-                                  DisturbanceEstimate{}, &obs, traj.get());
+    Status s;
+    {
+      testing::AllocationScope scope;  // accepted plans with turns: no allocation either
+      s = planner.plan(w.data(), int(w.size()), StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, &obs,
+                       traj.get());
+      EXPECT_EQ(scope.allocations(), 0u);
+    }
     if (!s.is_ok()) {
       EXPECT_NE(std::strstr(s.message(), "clearance: "), nullptr) << s.message();
       continue;
