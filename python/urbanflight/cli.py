@@ -21,22 +21,34 @@ _FLY_KEYS = ("reached_goal", "mission_time_s", "rms_position_error_m", "max_posi
 # The default origin for ENU <-> geodetic when neither the file nor --origin gives one.
 DEFAULT_ORIGIN_LLA = (47.3769, 8.5417, 408.0)
 
+# plan's trajectory.csv: one row per PLAN_CSV_DT_S, at most PLAN_CSV_ROW_BYTES per row (14 columns
+# of "%.6f" up to 1e6 m); a plan whose CSV would exceed _atomic.MAX_OUTPUT_BYTES is refused.
+PLAN_CSV_DT_S = 0.05
+PLAN_CSV_ROW_BYTES = 14 * 16
+
+# Exit codes (docs/limits.md): 0 done, 1 runtime failure (infeasible, a failed write, an
+# unreachable scheduler), 2 bad input (InvalidInputError, a missing or wrong file, bad
+# arguments), 3 fly: the goal was not reached, 130 interrupted (Ctrl-C).
+EXIT_RUNTIME, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 1, 2, 130
+
 
 def _cmd_demo(args: argparse.Namespace) -> int:
     from .demo import run_demo
 
-    summary = run_demo(out_dir=args.out, duration_s=args.duration, seed=args.seed)
+    summary = run_demo(out_dir=args.out, duration_s=args.duration, seed=args.seed, overwrite=args.overwrite)
     for key, value in summary.items():
         print(f"{key:28s} {value}")
     return 0
 
 
 def _cmd_fly(args: argparse.Namespace) -> int:
+    from ._atomic import check_out_dir
     from .mission import default_scenario, load_scenario, run_mission, write_outputs
 
+    check_out_dir(args.out, "fly", args.overwrite, "--out")  # refused before flying, not after
     scenario = load_scenario(args.scenario) if args.scenario else default_scenario()
     result = run_mission(scenario, seed=args.seed, controller=args.controller, progress=not args.quiet)
-    paths = write_outputs(result, args.out, figures=not args.no_figures)
+    paths = write_outputs(result, args.out, figures=not args.no_figures, overwrite=args.overwrite)
     if not args.quiet:
         print(f"{scenario.name} -> {args.out}")
         for key in _FLY_KEYS:
@@ -50,7 +62,8 @@ def _cmd_montecarlo(args: argparse.Namespace) -> int:
     from .montecarlo import run_campaign
 
     summary = run_campaign(args.scenario, runs=args.runs, workers=args.workers, out_dir=args.out, seed=args.seed,
-                           scheduler=args.scheduler, progress=not args.quiet, figure=not args.no_figures)
+                           scheduler=args.scheduler, progress=not args.quiet, figure=not args.no_figures,
+                           overwrite=args.overwrite)
     if not args.quiet:
         print(f"{summary['runs']} runs ({summary['skipped_finished']} already done): {summary['passed']} passed, "
               f"{summary['failed']} failed, {summary['crashed']} crashed -> {args.out}/montecarlo.json")
@@ -70,13 +83,17 @@ def _cmd_montecarlo(args: argparse.Namespace) -> int:
 def _cmd_rotor_failures(args: argparse.Namespace) -> int:
     from .montecarlo import rotor_failure_matrix, rotor_failure_table
 
+    from ._atomic import OutputDir, check_out_dir
+
+    check_out_dir(args.out, "rotor-failures", args.overwrite, "--out")
     result = rotor_failure_matrix(args.scenario, leg_m=args.leg, workers=args.workers)
-    os.makedirs(args.out, exist_ok=True)
-    with open(os.path.join(args.out, "rotor_failures.json"), "w", encoding="utf-8") as fh:
-        json.dump(result, fh, indent=1)
     table = rotor_failure_table(result)
-    with open(os.path.join(args.out, "rotor_failures.md"), "w", encoding="utf-8") as fh:
-        fh.write(table + "\n")
+    with OutputDir(args.out, "rotor-failures", args.overwrite, summary="rotor_failures.json", field="--out") as d:
+        with d.open("rotor_failures.md") as fh:
+            fh.write(table + "\n")
+        with d.open("rotor_failures.json") as fh:
+            json.dump(result, fh, indent=1)
+        d.commit()
     s = result["summary"]
     print(table)
     print(f"{s['cases']} cases: {s['ok']} ok ({s['goal']} reached the goal, {s['hold']} safe hold, "
@@ -99,10 +116,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     import numpy as np
 
     from . import io, vehicles
-    from ._core import OccupancyMap
-    from .mission import default_scenario, figures, planner_limits
+    from ._atomic import MAX_OUTPUT_BYTES, OutputDir, check_out_dir
+    from ._core import InvalidInputError, OccupancyMap
+    from .mission import default_scenario, planner_limits
     from .planning import plan
 
+    check_out_dir(args.out, "plan", args.overwrite, "--out")
     origin = _parse_origin(args.origin) if args.origin else None
     waypoints, file_origin = io.read_waypoints(args.waypoints, origin)
     origin = origin or file_origin or DEFAULT_ORIGIN_LLA
@@ -122,16 +141,36 @@ def _cmd_plan(args: argparse.Namespace) -> int:
                                  ground_clearance_m=o.ground_clearance_m, ceiling_m=o.ceiling_m,
                                  map_margin_m=o.map_margin_m)
     traj = plan(waypoints, vehicle=vehicle, limits=limits, obstacles=obstacles)
-    os.makedirs(args.out, exist_ok=True)
-    t = np.arange(0.0, traj.duration, 0.05)
+    if not np.isfinite(traj.duration) or traj.duration / PLAN_CSV_DT_S * PLAN_CSV_ROW_BYTES > MAX_OUTPUT_BYTES:
+        # Refused before sampling or writing anything (an antipode waypoint plans for days).
+        raise InvalidInputError(
+            f"waypoints = {args.waypoints!r}: the plan lasts {traj.duration:.0f} s, its trajectory.csv would take "
+            f"about {traj.duration / PLAN_CSV_DT_S * PLAN_CSV_ROW_BYTES / 2**20:.0f} MiB (> the {MAX_OUTPUT_BYTES // 2**20} MiB output limit; "
+            f"at most {MAX_OUTPUT_BYTES // PLAN_CSV_ROW_BYTES * PLAN_CSV_DT_S:.0f} s of plan)")
+    t = np.arange(0.0, traj.duration, PLAN_CSV_DT_S)
     t = np.append(t, traj.duration)
     s = traj.sample(t)
     cols = [t[:, None], s.position, s.velocity, s.acceleration, np.degrees(s.euler), s.thrust[:, None]]
     header = "t_s,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,ax_mps2,ay_mps2,az_mps2,roll_deg,pitch_deg,yaw_deg,thrust_mps2"
-    np.savetxt(os.path.join(args.out, "trajectory.csv"), np.hstack(cols), delimiter=",", header=header,
-               comments="", fmt="%.6f")
+    d = OutputDir(args.out, "plan", args.overwrite, summary="trajectory.json", field="--out")
+    with d:
+        _plan_outputs(d, traj, waypoints, origin, limits, city, np.hstack(cols), header)
+        d.commit()
+    print(f"planned {len(waypoints)} waypoints: {traj.duration:.2f} s, {len(traj.segments)} segments -> {args.out} "
+          f"(trajectory.csv, trajectory.json, planned.plan, trajectory.png)")
+    return 0
+
+
+def _plan_outputs(d, traj, waypoints, origin, limits, city, table, header) -> None:
+    import numpy as np
+
+    from . import io
+    from .mission import figures
+
+    with d.writing("trajectory.csv") as p:
+        np.savetxt(p, table, delimiter=",", header=header, comments="", fmt="%.6f")
     passed = [w for w in traj.waypoints]
-    with open(os.path.join(args.out, "trajectory.json"), "w", encoding="utf-8") as fh:
+    with d.open("trajectory.json") as fh:
         json.dump({"duration_s": traj.duration, "origin_lla": list(origin),
                    "passed": [{"kind": w["kind"], "time_s": w["time"], "position_m": list(map(float, w["position"]))}
                               for w in passed],
@@ -141,18 +180,14 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     # The planned route back to QGroundControl: original waypoints with the inserted turn points.
     route = np.array([w["position"] for w in passed])
     keep = np.concatenate([[True], np.linalg.norm(np.diff(route, axis=0), axis=1) > 1e-3])
-    io.write_plan(os.path.join(args.out, "planned.plan"), route[keep], origin,
-                  cruise_speed_mps=float(limits.max_speed_mps))
+    with d.writing("planned.plan") as p:
+        io.write_plan(p, route[keep], origin, cruise_speed_mps=float(limits.max_speed_mps))
     fig = figures.planned_trajectory(traj, waypoints, city=city)
-    fig.savefig(os.path.join(args.out, "trajectory.png"), dpi=110)
-    print(f"planned {len(waypoints)} waypoints: {traj.duration:.2f} s, {len(traj.segments)} segments -> {args.out} "
-          f"(trajectory.csv, trajectory.json, planned.plan, trajectory.png)")
-    return 0
+    with d.writing("trajectory.png") as p:
+        fig.savefig(p, dpi=110)
 
 
 def main(argv: list[str] | None = None) -> int:
-    from ._core import Error
-
     parser = argparse.ArgumentParser(prog="urbanflight", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -194,12 +229,46 @@ def main(argv: list[str] | None = None) -> int:
     rf.add_argument("--leg", type=float, default=60.0, help="length of the straight leg per heading [m]")
     rf.add_argument("--workers", type=int, default=1, help="local processes")
     rf.set_defaults(func=_cmd_rotor_failures)
+    for p in (fly, pl, demo, mc, rf):
+        p.add_argument("--overwrite", action="store_true",
+                       help="write into a non-empty folder that is not the output of this command (docs/limits.md)")
     args = parser.parse_args(argv)
+    return _run(args)
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= 600 else text[:597] + "..."
+
+
+def _run(args: argparse.Namespace) -> int:
+    """One subcommand under one error policy: a one-line message on stderr, no traceback
+    (URBANFLIGHT_DEBUG=1 shows it), and the exit codes above."""
+    from ._atomic import OutputError
+    from ._core import Error, InvalidInputError
+
+    code = None
     try:
         return args.func(args)
-    except (Error, FileNotFoundError) as exc:
-        print(f"urbanflight {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+    except KeyboardInterrupt:
+        print(f"urbanflight {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except InvalidInputError as exc:
+        msg, code = _one_line(exc), EXIT_BAD_INPUT
+    except OutputError as exc:  # before OSError: a failed write is a runtime failure
+        msg, code = _one_line(exc), EXIT_RUNTIME
+    except (FileNotFoundError, IsADirectoryError, NotADirectoryError, PermissionError) as exc:
+        msg, code = _one_line(exc), EXIT_BAD_INPUT   # an input path that cannot be read
+    except Error as exc:  # InfeasibleError, NotConvergedError, NumericalError
+        msg, code = f"{type(exc).__name__}: {_one_line(exc)}", EXIT_RUNTIME
+    except (OSError, MemoryError) as exc:  # a connection, the disk, the machine
+        msg, code = f"{type(exc).__name__}: {_one_line(exc)}", EXIT_RUNTIME
+    except Exception as exc:  # noqa: BLE001 - a bug: still one line, the traceback on request
+        msg, code = f"internal error, {type(exc).__name__}: {_one_line(exc)}", EXIT_RUNTIME
+        if os.environ.get("URBANFLIGHT_DEBUG"):
+            raise
+    print(f"urbanflight {args.command}: error: {msg}", file=sys.stderr)
+    return code
 
 
 if __name__ == "__main__":

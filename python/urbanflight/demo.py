@@ -4,7 +4,6 @@ drift shows what the wind alone does to the vehicle."""
 from __future__ import annotations
 
 import json
-import os
 
 import numpy as np
 
@@ -73,9 +72,23 @@ def plot(log: dict):
     return fig
 
 
-def run_demo(out_dir: str = "out/demo", duration_s: float = 10.0, seed: int = 0) -> dict:
-    log = simulate(duration_s=duration_s, seed=seed)
-    os.makedirs(out_dir, exist_ok=True)
+# The longest demo flight (simulated seconds; docs/limits.md).
+MAX_DEMO_DURATION_S = 3600.0
+
+
+def run_demo(out_dir: str = "out/demo", duration_s: float = 10.0, seed: int = 0, overwrite: bool = False) -> dict:
+    """Fly the demo and write summary.json (last), drift.png and log.npz atomically into
+    out_dir (urbanflight._atomic.OutputDir); returns the summary."""
+    from ._atomic import OutputDir, check_out_dir
+    from ._core import InvalidInputError
+
+    if isinstance(duration_s, bool) or not isinstance(duration_s, (int, float)) or \
+            not (0.0 < float(duration_s) <= MAX_DEMO_DURATION_S):
+        raise InvalidInputError(f"duration_s = {duration_s!r}: must be a number in (0, {MAX_DEMO_DURATION_S:g}] s")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+        raise InvalidInputError(f"seed = {seed!r}: must be an integer in [0, 2**63)")
+    check_out_dir(out_dir, "demo", overwrite)
+    log = simulate(duration_s=float(duration_s), seed=seed)
     drift = log["position"][-1] - log["position"][0]
     summary = {
         "duration_s": float(log["time"][-1]),
@@ -88,8 +101,15 @@ def run_demo(out_dir: str = "out/demo", duration_s: float = 10.0, seed: int = 0)
         "seed": seed,
     }
     fig = plot(log)
-    fig.savefig(os.path.join(out_dir, "drift.png"), dpi=110)
-    with open(os.path.join(out_dir, "summary.json"), "w") as fh:
-        json.dump(summary, fh, indent=2)
-    np.savez(os.path.join(out_dir, "log.npz"), **log)
+    with OutputDir(out_dir, "demo", overwrite) as d:
+        with d.writing("drift.png") as p:
+            fig.savefig(p, dpi=110)
+        with d.writing("log.npz") as p:
+            np.savez(p, **log)
+        with d.open("summary.json") as fh:
+            json.dump(summary, fh, indent=2)
+        d.commit()
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
     return summary

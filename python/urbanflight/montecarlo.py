@@ -23,6 +23,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -220,21 +221,46 @@ def _ball(rng, radius: float) -> list:
     return [float(x) for x in (v / n * r if n > 0 else np.zeros(3))]
 
 
-def _specs(seed: int, runs: int, scenario, dispersion: Dispersion, criteria) -> list:
-    children = np.random.SeedSequence(seed).spawn(runs)
-    return [sample_run(c, scenario, dispersion, index=i, campaign_seed=seed, criteria=criteria)
-            for i, c in enumerate(children)]
+# Campaign bounds (docs/limits.md): runs per campaign, local worker processes, the seconds a
+# Dask scheduler has to answer, the size of one run record on disk.
+MAX_RUNS = 100_000
+MAX_WORKERS = 256
+SCHEDULER_TIMEOUT_S = 10.0
+MAX_RECORD_BYTES = 1024 * 1024
+
+
+def _spec(seed: int, index: int, scenario, dispersion: Dispersion, criteria) -> RunSpec:
+    # Child `index` of SeedSequence(seed), i.e. SeedSequence(seed).spawn(n)[index], built alone.
+    child = np.random.SeedSequence(seed, spawn_key=(int(index),))
+    return sample_run(child, scenario, dispersion, index=index, campaign_seed=seed, criteria=criteria)
+
+
+def _specs(seed: int, runs: int, scenario, dispersion: Dispersion, criteria, skip=()):
+    """The specs of runs 0..runs-1 not in `skip`, generated one at a time (a campaign of
+    MAX_RUNS never holds them all)."""
+    for i in range(runs):
+        if i not in skip:
+            yield _spec(seed, i, scenario, dispersion, criteria)
+
+
+def _check_int(name: str, value, lo: int, hi: int) -> int:
+    from ._core import InvalidInputError
+
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not lo <= int(value) <= hi:
+        raise InvalidInputError(f"{name} = {value!r:.80}: must be an integer in [{lo}, {hi}]")
+    return int(value)
 
 
 def replay(seed: int, index: int, scenario=None, dispersion: Optional[Dispersion] = None,
            criteria: Optional[Criteria] = None) -> RunSpec:
     """The RunSpec of run ``index`` of the campaign with ``seed`` (without the others)."""
+    seed = _check_int("seed", seed, 0, 2**63 - 1)
+    index = _check_int("index", index, 0, MAX_RUNS - 1)
     s = _scenario(scenario)
     d = dispersion or Dispersion()
     if d.fault_window_s is None:
         d = dataclasses.replace(d, fault_window_s=_resolve_window(s, d))
-    child = np.random.SeedSequence(seed, spawn_key=(int(index),))
-    return sample_run(child, s, d, index=index, campaign_seed=seed, criteria=criteria)
+    return _spec(seed, index, s, d, criteria)
 
 
 def run_one(spec: RunSpec) -> dict:
@@ -306,26 +332,104 @@ def _run_path(out_dir: str, index: int) -> str:
 
 
 def _write_json(path: str, data) -> None:
-    tmp = path + ".tmp"
-    with open(tmp, "w", encoding="utf-8") as fh:
+    from ._atomic import atomic_write
+
+    with atomic_write(path) as fh:  # a file in runs/ is always a complete run
         json.dump(data, fh, indent=1, default=_json_default, allow_nan=True)
-    os.replace(tmp, path)  # atomic: a file in runs/ is always a complete run
 
 
-def _load_finished(out_dir: str, specs: list, key: str) -> dict:
-    done = {}
-    for spec in specs:
-        p = _run_path(out_dir, spec.index)
-        if not os.path.exists(p):
+_RUN_NAME = re.compile(r"^run_(\d{5,})\.json$")
+
+
+def _verify(rec, index: int, seed: int, key: str, spec: RunSpec, criteria: Criteria) -> Optional[str]:
+    """None for a record that is run `index` of this campaign and says what its own
+    numbers say, else why not."""
+    if not isinstance(rec, dict):
+        return f"not a JSON object ({type(rec).__name__})"
+    for k in ("index", "campaign_seed", "campaign_key", "spec", "status", "criteria", "summary"):
+        if k not in rec:
+            return f"no {k!r}"
+    if rec["index"] != index or isinstance(rec["index"], bool):
+        return f"index {rec['index']!r:.40} in the file of run {index}"
+    if rec["campaign_seed"] != seed or rec["campaign_key"] != key:
+        return "from another campaign (seed or spec hash differ)"
+    if rec["spec"] != json.loads(json.dumps(spec.to_dict())):
+        return f"its spec is not run {index}'s (dispersions or faults differ)"
+    status, crit, summary = rec["status"], rec["criteria"], rec["summary"]
+    if status == "crashed":
+        if summary is not None or crit != {k: False for k in CRITERIA} or not isinstance(rec.get("error"), str):
+            return "a crashed record with a summary, criteria or no error"
+        return None
+    if not isinstance(summary, dict):
+        return "no summary"
+    try:
+        again = criteria.evaluate(summary)
+    except (KeyError, TypeError, ValueError) as exc:
+        return f"its summary cannot be evaluated ({type(exc).__name__}: {exc})"
+    if crit != again:
+        return "its criteria are not those its summary gives"
+    if status != ("passed" if all(again.values()) else "failed"):
+        return f"status {status!r:.20} is not what its criteria give"
+    return None
+
+
+def _set_aside(path: str) -> str:
+    """Rename a record that failed verification out of the way (kept for inspection)."""
+    for k in range(1000):
+        dst = f"{path}.invalid" + (f".{k}" if k else "")
+        if not os.path.lexists(dst):
+            os.replace(path, dst)
+            return dst
+    raise OSError(f"{path}: too many set-aside copies")
+
+
+def _load_finished(out_dir: str, seed: int, runs: int, scenario, dispersion, criteria, key: str):
+    """(records {index: slim record}, invalid [{index, reason, moved_to}]) of the runs of this
+    campaign already in out_dir/runs/, each verified (_verify); what fails verification is
+    set aside as run_NNNNN.json.invalid and flown again."""
+    done, invalid = {}, []
+    runs_dir = os.path.join(out_dir, "runs")
+    try:
+        entries = list(os.scandir(runs_dir))
+    except FileNotFoundError:
+        return done, invalid
+    for e in sorted(entries, key=lambda e: e.name):
+        m = _RUN_NAME.match(e.name)
+        if not m:
             continue
-        try:
-            with open(p, encoding="utf-8") as fh:
-                rec = json.load(fh)
-        except (OSError, ValueError):
-            continue
-        if rec.get("campaign_key") == key:
-            done[spec.index] = rec
-    return done
+        index = int(m.group(1))
+        if index >= runs:
+            continue  # a longer campaign's run: kept, not counted
+        reason = None
+        rec = None
+        if e.is_symlink() or not e.is_file(follow_symlinks=False):
+            reason = "not a regular file"
+        else:
+            try:
+                if e.stat().st_size > MAX_RECORD_BYTES:
+                    reason = f"larger than {MAX_RECORD_BYTES} bytes"
+                else:
+                    with open(e.path, encoding="utf-8") as fh:
+                        rec = json.load(fh)
+            except (OSError, ValueError, RecursionError) as exc:
+                reason = f"unreadable ({type(exc).__name__})"
+        if reason is None:
+            reason = _verify(rec, index, seed, key, _spec(seed, index, scenario, dispersion, criteria), criteria)
+        if reason is None:
+            done[index] = _slim(rec)
+        else:
+            invalid.append({"index": index, "reason": reason, "moved_to": os.path.basename(_set_aside(e.path))})
+    return done, invalid
+
+
+def _slim(rec: dict) -> dict:
+    """What summarize and histograms read of a record (a campaign of MAX_RUNS keeps these only)."""
+    out = {k: rec.get(k) for k in ("index", "campaign_seed", "status", "criteria", "error", "wall_s")}
+    out["spec"] = {"mission_seed": rec["spec"]["mission_seed"],
+                   "faults": [{"kind": f.get("kind")} for f in rec["spec"].get("faults", [])]}
+    sm = rec.get("summary")
+    out["summary"] = None if sm is None else {k: sm[k] for k in (*MAIN_METRICS, "inflation_m") if k in sm}
+    return out
 
 
 def _percentiles(values) -> dict:
@@ -397,103 +501,247 @@ def histograms(records: list, criteria: Optional[Criteria] = None):
     return fig
 
 
+def _worker_init(parent_pid: int) -> None:
+    """A pool worker dies with the campaign: the kernel sends it SIGKILL when its parent
+    exits (Linux PR_SET_PDEATHSIG), and a worker whose parent is already gone exits at once.
+    With every worker gone, the multiprocessing resource tracker (whose pipe they held)
+    sees end-of-file and exits too."""
+    import signal
+    import sys
+
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent_pid:
+        os._exit(1)
+
+
 def _iter_local(specs, workers):
     if workers <= 1:
         for spec in specs:
             yield run_one(spec)
         return
     import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-    ex = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+    ex = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                             initializer=_worker_init, initargs=(os.getpid(),))
     try:
-        futures = [ex.submit(run_one, spec) for spec in specs]
-        for fut in as_completed(futures):
-            yield fut.result()
+        # At most 2 x workers runs in flight: the specs are drawn as the pool frees up.
+        pending = set()
+        specs = iter(specs)
+        exhausted = False
+        while True:
+            while not exhausted and len(pending) < 2 * workers:
+                spec = next(specs, None)
+                if spec is None:
+                    exhausted = True
+                else:
+                    pending.add(ex.submit(run_one, spec))
+            if not pending:
+                return
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                yield fut.result()
     finally:
         ex.shutdown(wait=True, cancel_futures=True)
 
 
-def _iter_dask(specs, scheduler):
-    from distributed import Client, as_completed
+def _connect(scheduler):
+    """A distributed.Client for an address (bounded by SCHEDULER_TIMEOUT_S) or the given Client."""
+    from ._core import InvalidInputError
 
-    own = not isinstance(scheduler, Client)
-    client = Client(scheduler) if own else scheduler
     try:
-        futures = client.map(run_one, specs, pure=False)
+        from distributed import Client
+    except ImportError:
+        raise InvalidInputError(f"scheduler = {scheduler!r:.80}: needs the 'montecarlo' extra "
+                                "(pip install 'urbanflight[montecarlo]', i.e. dask[distributed])") from None
+    if isinstance(scheduler, Client):
+        return scheduler, False
+    if not isinstance(scheduler, str) or not scheduler:
+        raise InvalidInputError(f"scheduler = {scheduler!r:.80}: must be an address such as tcp://host:8786")
+    try:
+        return Client(scheduler, timeout=SCHEDULER_TIMEOUT_S), True
+    except ValueError as exc:  # a malformed address
+        raise InvalidInputError(f"scheduler = {scheduler!r:.80}: {' '.join(str(exc).split())[:200]}") from None
+    except Exception as exc:  # noqa: BLE001 - refused, timed out, or not a Dask scheduler answering
+        raise ConnectionError(f"scheduler = {scheduler!r:.80}: no Dask scheduler answered within "
+                              f"{SCHEDULER_TIMEOUT_S:g} s ({type(exc).__name__}: "
+                              f"{' '.join(str(exc).split())[:200]})") from None
+
+
+def _iter_dask(specs, client, own: bool, in_flight: int = 256):
+    from distributed import as_completed
+
+    try:
+        specs = iter(specs)
+        futures = []
+        for spec in specs:
+            futures.append(client.submit(run_one, spec, pure=False))
+            if len(futures) >= in_flight:
+                break
+        ac = as_completed(futures)
         try:
-            for fut in as_completed(futures):
+            for fut in ac:
                 yield fut.result()
+                spec = next(specs, None)
+                if spec is not None:
+                    ac.add(client.submit(run_one, spec, pure=False))
         finally:
-            client.cancel(futures)
+            client.cancel(list(ac.futures) if hasattr(ac, "futures") else futures)
     finally:
         if own:
             client.close()
 
 
+def _campaign_dir(out_dir: str, key: str, seed: int, overwrite: bool) -> None:
+    """Refuse an out_dir that is not this campaign's: a file, a non-empty folder that is
+    not a campaign, or another campaign (other seed, scenario, dispersion or criteria),
+    unless overwrite (then the other campaign's files are removed). InvalidInputError."""
+    from ._atomic import check_out_dir, read_manifest
+
+    from ._core import InvalidInputError
+
+    if os.path.lexists(out_dir) and not os.path.isdir(out_dir):
+        raise InvalidInputError(f"out_dir = {out_dir!r}: exists and is not a directory")
+    if not os.path.isdir(out_dir) or not os.listdir(out_dir):
+        check_out_dir(out_dir, "montecarlo", overwrite)  # writability of the parent
+        return
+    prev = None
+    p = os.path.join(out_dir, "campaign.json")
+    try:
+        if os.path.isfile(p) and os.path.getsize(p) <= MAX_RECORD_BYTES:
+            with open(p, encoding="utf-8") as fh:
+                prev = json.load(fh)
+    except (OSError, ValueError, RecursionError):
+        prev = None
+    manifest = read_manifest(out_dir)
+    ours = isinstance(prev, dict) and "campaign_key" in prev and \
+        (manifest is None or manifest.get("command") == "montecarlo")
+    if not ours:
+        if not overwrite:
+            raise InvalidInputError(
+                f"out_dir = {out_dir!r}: not empty and not a Monte Carlo campaign (no campaign.json); "
+                "pass --overwrite (overwrite=True) to write into it anyway")
+    elif prev["campaign_key"] != key:
+        if not overwrite:
+            raise InvalidInputError(
+                f"out_dir = {out_dir!r}: holds another campaign (seed {prev.get('seed')!r:.40}, spec hash "
+                f"{prev.get('campaign_key')!r:.40}; this one: seed {seed}, spec hash {key}); resume only the same "
+                "campaign, or pass --overwrite (overwrite=True) to replace it")
+    else:
+        check_out_dir(out_dir, "montecarlo", True)
+        return
+    # overwrite: the other campaign's records and summary go; other files stay.
+    for name in ("montecarlo.json", "montecarlo.png", "campaign.json"):
+        f = os.path.join(out_dir, name)
+        if os.path.isfile(f):
+            os.unlink(f)
+    runs_dir = os.path.join(out_dir, "runs")
+    if os.path.isdir(runs_dir):
+        for e in os.scandir(runs_dir):
+            if (_RUN_NAME.match(e.name) or e.name.endswith(".invalid")) and e.is_file(follow_symlinks=False):
+                os.unlink(e.path)
+    check_out_dir(out_dir, "montecarlo", True)
+
+
 def run_campaign(scenario=None, runs: int = 100, workers: Optional[int] = None, out_dir: str = "out/montecarlo",
                  seed: int = 0, scheduler=None, progress: bool = False, dispersion: Optional[Dispersion] = None,
-                 criteria: Optional[Criteria] = None, figure: bool = True) -> dict:
+                 criteria: Optional[Criteria] = None, figure: bool = True, overwrite: bool = False) -> dict:
     """Fly ``runs`` dispersed runs of a scenario (default: the embedded default mission;
     a Scenario or a TOML path) and return the summary (also ``out_dir/montecarlo.json``).
 
     workers: local processes (default: os.cpu_count(); 1 runs in this process).
-    scheduler: a Dask scheduler address (or a distributed.Client) instead of the local pool.
+    scheduler: a Dask scheduler address (or a distributed.Client) instead of the local pool;
+    an address that does not answer within SCHEDULER_TIMEOUT_S raises ConnectionError.
     Each finished run is written to ``out_dir/runs/run_NNNNN.json`` as it completes;
     runs already there from the same campaign (seed, scenario, dispersion, criteria)
-    are not flown again. On an interrupt (KeyboardInterrupt) the summary of the
-    finished runs is written (``complete: false``) before re-raising.
+    are verified (index, seed, spec hash, the run's spec, status recomputed from its
+    summary) and not flown again; a record that fails verification is set aside
+    (``run_NNNNN.json.invalid``), flown again and listed in ``summary["reflown_invalid"]``.
+    out_dir holding anything else (not a campaign, or another campaign) is refused
+    unless ``overwrite``. Specs are generated lazily; runs <= MAX_RUNS. On an interrupt
+    (KeyboardInterrupt) the summary of the finished runs is written (``complete: false``)
+    before re-raising. Pool workers die with this process (_worker_init).
     """
+    runs = _check_int("runs", runs, 1, MAX_RUNS)
+    seed = _check_int("seed", seed, 0, 2**63 - 1)
+    if workers is not None:
+        workers = _check_int("workers", workers, 1, MAX_WORKERS)
+    out_dir = os.fspath(out_dir)
     s = _scenario(scenario)
     d = dispersion or Dispersion()
     c = criteria or Criteria()
-    if runs < 1:
-        from ._core import InvalidInputError
+    client, own = _connect(scheduler) if scheduler is not None else (None, False)  # fail fast
+    try:
+        if d.fault_window_s is None:
+            d = dataclasses.replace(d, fault_window_s=_resolve_window(s, d))
+        key = _campaign_key(seed, s, d, c)
+        _campaign_dir(out_dir, key, seed, overwrite)
+    except BaseException:
+        if own:
+            client.close()
+        raise
+    from ._atomic import OutputError, atomic_write, write_manifest
 
-        raise InvalidInputError(f"runs = {runs}: must be >= 1")
-    if d.fault_window_s is None:
-        d = dataclasses.replace(d, fault_window_s=_resolve_window(s, d))
-    os.makedirs(os.path.join(out_dir, "runs"), exist_ok=True)
-    key = _campaign_key(seed, s, d, c)
-    specs = _specs(seed, runs, s, d, c)
-    done = _load_finished(out_dir, specs, key)
-    todo = [sp for sp in specs if sp.index not in done]
+    try:
+        os.makedirs(os.path.join(out_dir, "runs"), exist_ok=True)
+        if os.path.isfile(os.path.join(out_dir, "montecarlo.json")):
+            os.unlink(os.path.join(out_dir, "montecarlo.json"))  # no stale summary beside a running campaign
+    except OSError as exc:
+        raise OutputError(os.path.join(out_dir, "runs"), exc) from None
+    done, invalid = _load_finished(out_dir, seed, runs, s, d, c, key)
     records = dict(done)
+    write_manifest(out_dir, "montecarlo", "running", ["campaign.json", "scenario.toml", "runs/"],
+                   summary="montecarlo.json")
     _write_json(os.path.join(out_dir, "campaign.json"),
                 {"seed": seed, "runs": runs, "campaign_key": key, "dispersion": dataclasses.asdict(d),
                  "criteria": dataclasses.asdict(c), "scenario_name": s.name})
     from .mission import scenario_to_toml
 
-    with open(os.path.join(out_dir, "scenario.toml"), "w", encoding="utf-8") as fh:
+    with atomic_write(os.path.join(out_dir, "scenario.toml")) as fh:
         fh.write(scenario_to_toml(s))
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=runs, initial=len(done), unit="run", disable=None, desc="montecarlo")
-    workers = (os.cpu_count() or 1) if workers is None else int(workers)
-    it = _iter_dask(todo, scheduler) if scheduler is not None else _iter_local(todo, workers)
+    workers = (os.cpu_count() or 1) if workers is None else workers
+    todo = _specs(seed, runs, s, d, c, skip=done)
+    it = _iter_dask(todo, client, own) if client is not None else _iter_local(todo, workers)
     complete = False
+    n_pass = sum(r["status"] == "passed" for r in records.values())
     try:
         for rec in it:
             rec["campaign_key"] = key
             _write_json(_run_path(out_dir, rec["index"]), rec)
-            records[rec["index"]] = rec
+            records[rec["index"]] = _slim(rec)
+            n_pass += rec["status"] == "passed"
             if bar is not None:
                 bar.update(1)
-                bar.set_postfix(passed=sum(r["status"] == "passed" for r in records.values()),
-                                failed=sum(r["status"] != "passed" for r in records.values()))
+                bar.set_postfix(passed=n_pass, failed=len(records) - n_pass)
         complete = True
     finally:
         if bar is not None:
             bar.close()
         summary = summarize(list(records.values()), runs=runs)
         summary["skipped_finished"] = len(done)
+        summary["reflown_invalid"] = invalid
         summary["out_dir"] = os.path.abspath(out_dir)
-        _write_json(os.path.join(out_dir, "montecarlo.json"), summary)
+        files = ["campaign.json", "scenario.toml", "runs/", "montecarlo.json"]
         if complete and figure and records:
             fig = histograms(list(records.values()), c)
-            fig.savefig(os.path.join(out_dir, "montecarlo.png"), dpi=100)
+            with atomic_write(os.path.join(out_dir, "montecarlo.png"), "wb") as fh:
+                fig.savefig(fh, dpi=100, format="png")
+            files.append("montecarlo.png")
+        write_manifest(out_dir, "montecarlo", "complete" if complete else "interrupted", files,
+                       summary="montecarlo.json")
+        _write_json(os.path.join(out_dir, "montecarlo.json"), summary)  # the summary last
     return summary
 
 

@@ -14,6 +14,7 @@ import os
 import numpy as np
 
 from ._core import InvalidInputError
+from ._limits import check_npz
 from ._core.wind import City, Constant, Dryden, Grid, Sum, Urban, WindField, default_city
 
 __all__ = ["WindField", "Constant", "Dryden", "Urban", "Grid", "Sum", "City", "default_city"]
@@ -26,6 +27,7 @@ def _grid_from_npz(path):
     path = os.fspath(path)
     if not os.path.exists(path):
         raise FileNotFoundError(path)
+    check_npz(path, "Grid.from_npz", _GRID_KEYS)  # headers: numeric dtypes, bounded sizes
     try:
         data = np.load(path, allow_pickle=False)
     except Exception as exc:  # not an npz at all

@@ -89,6 +89,7 @@ def test_interrupted_campaign_resumes_without_flying_finished_runs(campaign, tmp
 
     key = json.loads((out / "runs" / "run_00000.json").read_text())["campaign_key"]
     (tmp_path / "runs").mkdir()
+    shutil.copy(out / "campaign.json", tmp_path)  # the campaign's marker (a resume needs the same campaign)
     for i in (0, 3):
         shutil.copy(out / "runs" / f"run_{i:05d}.json", tmp_path / "runs")
     flown = []

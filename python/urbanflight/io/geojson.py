@@ -19,6 +19,7 @@ import numpy as np
 import pymap3d
 
 from .._core import InvalidInputError
+from .._limits import read_input
 from ..wind import City
 from .waypoints import check_origin_lla, finite_number
 
@@ -85,11 +86,7 @@ def city_from_geojson(source, origin_lla=None, level_height_m: float = 3.0,
     else:
         text = source
         if isinstance(source, (str, os.PathLike)) and os.path.isfile(source):
-            try:
-                with open(source, encoding="utf-8") as fh:
-                    text = fh.read()
-            except UnicodeDecodeError as exc:
-                raise InvalidInputError(f"geojson {os.fspath(source)!r}: not UTF-8 text ({exc})") from None
+            text = read_input(source, "geojson", "geojson")  # within its size cap
         try:
             data = json.loads(text)
         except (TypeError, ValueError) as exc:  # JSONDecodeError, or bytes that are not UTF-8

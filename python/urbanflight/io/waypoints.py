@@ -11,6 +11,7 @@ ENU conversions use pymap3d around the home position (or a given origin).
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import os
@@ -19,6 +20,7 @@ import numpy as np
 import pymap3d
 
 from .._core import InvalidInputError
+from .._limits import read_input
 
 MAV_CMD_NAV_WAYPOINT = 16
 MAV_CMD_NAV_TAKEOFF = 22
@@ -63,11 +65,9 @@ def _check_waypoints(w: np.ndarray, source: str) -> np.ndarray:
 
 def read_csv_waypoints(path) -> np.ndarray:
     """(N, 3) ENU waypoints from a CSV with columns x, y, z (a header row is optional)."""
+    text = read_input(path, "waypoints", "waypoints")  # a regular file within its size cap
     try:
-        with open(path, newline="", encoding="utf-8") as fh:
-            rows = _read_csv_rows(path, fh)
-    except UnicodeDecodeError as exc:
-        raise InvalidInputError(f"{os.fspath(path)}: not UTF-8 text ({exc})") from None
+        rows = _read_csv_rows(path, io.StringIO(text, newline=""))
     except csv.Error as exc:
         raise InvalidInputError(f"{os.fspath(path)}: not CSV ({exc})") from None
     return _check_waypoints(np.asarray(rows, dtype=float).reshape(-1, 3), os.fspath(path))
@@ -101,9 +101,9 @@ def write_csv_waypoints(path, waypoints) -> None:
 def read_plan(path, origin_lla=None) -> tuple[np.ndarray, tuple[float, float, float]]:
     """ENU waypoints (N, 3) from a QGroundControl .plan, and the origin used (home by default)."""
     src = os.fspath(path)
+    data = read_input(path, "waypoints", "waypoints", binary=True)  # a regular file within its size cap
     try:
-        with open(path, encoding="utf-8") as fh:
-            plan = json.load(fh)
+        plan = json.loads(data.decode("utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise InvalidInputError(f"{src}: not valid JSON ({exc})") from None
     except RecursionError:

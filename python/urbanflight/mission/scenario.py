@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from typing import Any, Optional
 
 from .._core import InvalidInputError
+from .._limits import read_input
 
 __all__ = [
     "Scenario", "VehicleSpec", "CitySpec", "OccupancySpec", "RouteSpec", "WindSpec",
@@ -163,6 +164,10 @@ _SECTION_CLASSES = {
 }
 
 
+# The most samples a mission log holds (duration_limit_s x log_rate_hz; docs/limits.md).
+MAX_LOG_SAMPLES = 1_000_000
+
+
 def _fail(name: str, msg: str):
     raise InvalidInputError(f"{name}: {msg}")
 
@@ -296,6 +301,10 @@ def _validate(s: Scenario) -> None:
                                                m.replan_from_reference_within_m, 0.0, 100.0)
     m.dt_s = _number("mission.dt_s", m.dt_s, 1e-4, 0.01)
     m.log_rate_hz = _number("mission.log_rate_hz", m.log_rate_hz, 1.0, 1.0 / m.dt_s)
+    if m.duration_limit_s * m.log_rate_hz > MAX_LOG_SAMPLES:
+        # The log is preallocated for the whole duration limit: its memory is bounded here.
+        _fail("mission.log_rate_hz", f"{m.log_rate_hz:g} Hz x mission.duration_limit_s {m.duration_limit_s:g} s = "
+              f"{m.duration_limit_s * m.log_rate_hz:.0f} logged samples, more than the limit of {MAX_LOG_SAMPLES}")
     m.thrust_fraction_after_failure = _number("mission.thrust_fraction_after_failure",
                                               m.thrust_fraction_after_failure, 0.3, 1.0)
     m.min_thrust_to_weight_after_failure = _number("mission.min_thrust_to_weight_after_failure",
@@ -342,8 +351,7 @@ def load_scenario(path) -> Scenario:
     if tomllib is None:
         raise InvalidInputError(f"{path}: reading TOML scenarios needs Python >= 3.11 (tomllib)")
     try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
+        data = tomllib.loads(read_input(path, "scenario", "scenario", binary=True).decode("utf-8"))  # within its cap
     except FileNotFoundError:
         raise
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:  # type: ignore[union-attr]

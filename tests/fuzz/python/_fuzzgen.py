@@ -141,3 +141,30 @@ def finite_array(a, shape_tail=None) -> bool:
     if a.dtype.kind != "f" or not np.all(np.isfinite(a)):
         return False
     return shape_tail is None or a.shape[1:] == shape_tail
+
+
+class OracleError(Exception):
+    """A harness oracle failed: the parser returned a wrong result without an error."""
+
+
+def check(condition, message) -> None:
+    """The harnesses' assertion: an explicit raise, so `python -O` (which strips `assert`)
+    keeps every oracle. `message` may be a callable, evaluated only on failure."""
+    if not condition:
+        raise OracleError(message() if callable(message) else message)
+
+
+EARTH_RADIUS_M = 6371008.8  # mean radius (IUGG), for the spherical oracles
+
+
+def great_circle(lat0_deg, lon0_deg, lat_deg, lon_deg):
+    """(distance_m, initial bearing_rad from north, clockwise) on the sphere (haversine):
+    an oracle independent of pymap3d's ellipsoid/ECEF chain."""
+    import math
+
+    p0, p1 = math.radians(lat0_deg), math.radians(lat_deg)
+    dl = math.radians(lon_deg - lon0_deg)
+    a = math.sin((p1 - p0) / 2) ** 2 + math.cos(p0) * math.cos(p1) * math.sin(dl / 2) ** 2
+    d = 2 * EARTH_RADIUS_M * math.asin(min(1.0, math.sqrt(a)))
+    b = math.atan2(math.sin(dl) * math.cos(p1), math.cos(p0) * math.sin(p1) - math.sin(p0) * math.cos(p1) * math.cos(dl))
+    return d, b

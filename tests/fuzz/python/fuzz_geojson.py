@@ -16,6 +16,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import _fuzzgen as fg  # noqa: E402
+from _fuzzgen import check  # noqa: E402
 
 SEED = {
     "type": "FeatureCollection",
@@ -73,12 +74,57 @@ def one_input(data: bytes) -> bool:
     except urbanflight.InvalidInputError:
         return False
     b = city.buildings
-    assert fg.finite_array(b, (5,)) and b.shape[0] >= 1, f"bad buildings {b!r}"
-    assert (b[:, 2] > 0).all() and (b[:, 3] > 0).all() and (b[:, 4] > 0).all(), f"bad boxes {b!r}"
-    assert len(origin) == 3 and fg.finite_array([float(x) for x in origin]), f"bad origin {origin!r}"
-    assert abs(origin[0]) <= 90 and abs(origin[1]) <= 180, f"origin out of range {origin!r}"
-
+    check(fg.finite_array(b, (5,)) and b.shape[0] >= 1, lambda: f"bad buildings {b!r}")
+    check((b[:, 2] > 0).all() and (b[:, 3] > 0).all() and (b[:, 4] > 0).all(), lambda: f"bad boxes {b!r}")
+    check(len(origin) == 3 and fg.finite_array([float(x) for x in origin]), lambda: f"bad origin {origin!r}")
+    check(abs(origin[0]) <= 90 and abs(origin[1]) <= 180, lambda: f"origin out of range {origin!r}")
+    if "origin_lla" in kwargs:
+        check(all(float(a) == float(b) for a, b in zip(origin, kwargs["origin_lla"])),
+              lambda: f"origin {origin!r} is not the one given, {kwargs['origin_lla']!r}")
+    else:
+        _default_origin_oracle(source, origin)
     return True
+
+
+def _lonlat_points(doc):
+    """Every [lon, lat] pair of the Polygon/MultiPolygon outer rings, read from the document
+    itself (independently of the reader)."""
+    out = []
+    for f in doc.get("features", []) if isinstance(doc, dict) else []:
+        g = f.get("geometry") if isinstance(f, dict) else None
+        if not isinstance(g, dict):
+            continue
+        rings = []
+        if g.get("type") == "Polygon" and isinstance(g.get("coordinates"), list) and g["coordinates"]:
+            rings = [g["coordinates"][0]]
+        elif g.get("type") == "MultiPolygon" and isinstance(g.get("coordinates"), list):
+            rings = [p[0] for p in g["coordinates"] if isinstance(p, list) and p]
+        for ring in rings:
+            for pt in ring if isinstance(ring, list) else []:
+                if isinstance(pt, list) and len(pt) >= 2 and all(isinstance(x, (int, float)) for x in pt[:2]):
+                    out.append((float(pt[0]), float(pt[1])))
+    return out
+
+
+def _default_origin_oracle(source, origin) -> None:
+    """Frames: the default origin is the centre of the footprints' bounding box, altitude 0:
+    it lies inside the box of the document's own vertices."""
+    doc = source
+    if isinstance(source, str):
+        try:
+            doc = json.loads(source)
+        except (ValueError, RecursionError):
+            return
+    pts = _lonlat_points(doc)
+    if not pts:
+        return
+    lons, lats = [p[0] for p in pts], [p[1] for p in pts]
+    tol = 1e-9
+    check(min(lats) - tol <= origin[0] <= max(lats) + tol and min(lons) - tol <= origin[1] <= max(lons) + tol,
+          lambda: f"default origin {origin!r} outside the footprints' box lat [{min(lats)}, {max(lats)}], "
+                  f"lon [{min(lons)}, {max(lons)}]")
+    check(float(origin[2]) == 0.0, lambda: f"default origin altitude {origin[2]!r}, expected 0")
+
 
 def main():
     import atheris

@@ -21,6 +21,7 @@ import tomllib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import _fuzzgen as fg  # noqa: E402
+from _fuzzgen import check  # noqa: E402
 
 _tmp = tempfile.mkdtemp(prefix="uf_fuzz_scenario_")
 scenario = None
@@ -68,12 +69,12 @@ def one_input(data: bytes) -> bool:
             s = scenario.scenario_from_dict(fg.mutate(SEED, r, KEYS), base_dir=_tmp)
     except InvalidInputError:
         return False
-    assert isinstance(s, scenario.Scenario)
+    check(isinstance(s, scenario.Scenario), "failed: isinstance(s, scenario.Scenario)")
     bad = [x for x in _numbers(s) if not math.isfinite(x)]
-    assert not bad, f"non-finite numbers {bad} in {s!r}"
+    check(not bad, lambda: f"non-finite numbers {bad} in {s!r}")
     text = scenario.scenario_to_toml(s)
     back = scenario.scenario_from_dict(tomllib.loads(text), base_dir=s.base_dir)
-    assert back == s, f"round trip changed the scenario:\n{s!r}\n{back!r}"
+    check(back == s, lambda: f"round trip changed the scenario:\n{s!r}\n{back!r}")
 
     return True
 

@@ -5,19 +5,31 @@ urbanflight.io.read_waypoints (read_plan / read_csv_waypoints).
 Every input must either raise urbanflight.InvalidInputError or return an (N, 3)
 float array of finite ENU waypoints with N >= 2 (and, for a .plan, a finite
 origin with latitude in [-90, 90] and longitude in [-180, 180]). Any other
-exception (KeyError, TypeError, AttributeError, ...) is a bug.
+exception (KeyError, TypeError, AttributeError, ...) is a bug, and so is a
+result the semantic oracles reject:
+- round trip: what was read, written back (write_csv_waypoints / write_plan with
+  the origin used) and read again, is the same waypoints (CSV: exactly; .plan,
+  within 100 km of the origin: to 1 mm + d^3 / R^2, the tangent-plane error);
+- frames (.plan read from a JSON document): the position items of the document
+  (NAV_WAYPOINT / NAV_TAKEOFF, in order) are the waypoints; each one's horizontal
+  distance and bearing from the origin agree with the great circle (haversine, a
+  sphere: within 1 % + 1 m and 1 deg) up to 1000 km, and a frame-3 item
+  (MAV_FRAME_GLOBAL_RELATIVE_ALT) keeps its altitude as z.
+The oracles raise _fuzzgen.OracleError (no `assert`: `python -O` keeps them).
 
     python tests/fuzz/python/fuzz_waypoints.py [libFuzzer flags] CORPUS_DIR...   (needs atheris)
 """
 from __future__ import annotations
 
 import json
+import math
 import os
 import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import _fuzzgen as fg  # noqa: E402
+from _fuzzgen import check  # noqa: E402
 
 SEED_PLAN = {
     "fileType": "Plan", "groundStation": "QGroundControl", "version": 1,
@@ -82,13 +94,74 @@ def one_input(data: bytes) -> bool:
         w, used = urbanflight.io.read_waypoints(path, origin)
     except urbanflight.InvalidInputError:
         return False
-    assert fg.finite_array(w, (3,)) and w.ndim == 2 and w.shape[0] >= 2, f"bad waypoints {w!r}"
+    check(fg.finite_array(w, (3,)) and w.ndim == 2 and w.shape[0] >= 2, lambda: f"bad waypoints {w!r}")
     if ext == ".plan":
-        assert len(used) == 3 and all(isinstance(x, float) and x == x and abs(x) != float("inf")
-                                      for x in used), f"bad origin {used!r}"
-        assert abs(used[0]) <= 90 and abs(used[1]) <= 180, f"origin out of range {used!r}"
-
+        check(len(used) == 3 and all(isinstance(x, float) and math.isfinite(x) for x in used),
+              lambda: f"bad origin {used!r}")
+        check(abs(used[0]) <= 90 and abs(used[1]) <= 180, lambda: f"origin out of range {used!r}")
+        _plan_oracles(body, w, used)
+    else:
+        _csv_round_trip(w)
     return True
+
+
+def _csv_round_trip(w) -> None:
+    p = os.path.join(_tmp, "back.csv")
+    urbanflight.io.write_csv_waypoints(p, w)
+    back = urbanflight.io.read_csv_waypoints(p)
+    check(back.shape == w.shape and (back == w).all(), lambda: f"CSV round trip changed {w!r} into {back!r}")
+
+
+def _position_items(doc) -> list:
+    items = doc["mission"].get("items", [])
+    return [it for it in items if isinstance(it.get("command"), int) and not isinstance(it.get("command"), bool)
+            and it["command"] in (16, 22)]
+
+
+def _plan_oracles(body: bytes, w, used) -> None:
+    import numpy as np
+
+    # Round trip through write_plan with the origin the reader used. The ENU coordinates
+    # are on the tangent plane (the reader drops the up component of a far point, the
+    # writer puts it back at up = 0): a point d from the origin moves by about
+    # d^3 / (2 R^2) (12 mm at 10 km), so the tolerance is 1 mm + d^3 / R^2, up to 100 km.
+    d = float(np.max(np.hypot(w[:, 0], w[:, 1])))
+    if d <= 1.0e5:
+        p = os.path.join(_tmp, "back.plan")
+        urbanflight.io.write_plan(p, w, used)
+        back, origin2 = urbanflight.io.read_plan(p)
+        tol = 1e-3 + d ** 3 / fg.EARTH_RADIUS_M ** 2
+        check(np.allclose(back, w, rtol=0.0, atol=tol),
+              lambda: f".plan round trip moved waypoints by {np.max(np.abs(back - w)):.3g} m (> {tol:.3g} m): "
+                      f"{w!r} -> {back!r}")
+        check(np.allclose(origin2, used, rtol=0.0, atol=1e-9), lambda: f".plan round trip moved the origin {used!r}")
+    # Frames: the document's own position items against the waypoints.
+    try:
+        doc = json.loads(body)
+    except (ValueError, RecursionError):
+        return  # parsed by the reader but not by json (impossible today): nothing to compare
+    items = _position_items(doc)
+    check(len(items) == len(w), lambda: f"{len(items)} position items in the document, {len(w)} waypoints read")
+    lat0, lon0, _ = used
+    for k, (it, wk) in enumerate(zip(items, w)):
+        lat, lon, alt = (float(it["params"][j]) for j in (4, 5, 6))
+        dist, bearing = fg.great_circle(lat0, lon0, lat, lon)
+        if dist > 1.0e6:
+            continue  # beyond the tangent-plane range of the oracle
+        horiz = math.hypot(wk[0], wk[1])
+        # On a sphere the tangent-plane distance of an arc d is R sin(d / R).
+        expect = fg.EARTH_RADIUS_M * math.sin(dist / fg.EARTH_RADIUS_M)
+        check(abs(horiz - expect) <= 0.01 * expect + 1.0,
+              lambda: f"waypoint {k}: {horiz:.3f} m from the origin in ENU, {expect:.3f} m on the great circle")
+        if dist > 10.0 and abs(lat0) < 89.0:
+            got = math.atan2(wk[0], wk[1])  # east over north: bearing from north
+            diff = abs((got - bearing + math.pi) % (2 * math.pi) - math.pi)
+            check(diff <= math.radians(1.0),
+                  lambda: f"waypoint {k}: bearing {math.degrees(got):.3f} deg in ENU, "
+                          f"{math.degrees(bearing):.3f} deg on the great circle")
+        if it.get("frame") == 3:
+            check(abs(wk[2] - alt) <= 1e-9 * max(1.0, abs(alt)),
+                  lambda: f"waypoint {k}: frame 3 (relative) altitude {alt} read as z = {wk[2]}")
 
 def main():
     import atheris
