@@ -566,13 +566,36 @@ def _connect(scheduler):
     if not isinstance(scheduler, str) or not scheduler:
         raise InvalidInputError(f"scheduler = {scheduler!r:.80}: must be an address such as tcp://host:8786")
     try:
-        return Client(scheduler, timeout=SCHEDULER_TIMEOUT_S), True
+        return _bounded(lambda: Client(scheduler, timeout=SCHEDULER_TIMEOUT_S), SCHEDULER_TIMEOUT_S + 1.0), True
     except ValueError as exc:  # a malformed address
         raise InvalidInputError(f"scheduler = {scheduler!r:.80}: {' '.join(str(exc).split())[:200]}") from None
     except Exception as exc:  # noqa: BLE001 - refused, timed out, or not a Dask scheduler answering
         raise ConnectionError(f"scheduler = {scheduler!r:.80}: no Dask scheduler answered within "
                               f"{SCHEDULER_TIMEOUT_S:g} s ({type(exc).__name__}: "
                               f"{' '.join(str(exc).split())[:200]})") from None
+
+
+def _bounded(make, timeout_s: float):
+    """make() in a daemon thread, given up after timeout_s (distributed.Client's own timeout
+    does not cover a peer that accepts the connection and never answers the handshake)."""
+    import threading
+
+    box = {}
+
+    def target():
+        try:
+            box["value"] = make()
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller
+            box["error"] = exc
+
+    t = threading.Thread(target=target, name="urbanflight-dask-connect", daemon=True)
+    t.start()
+    t.join(timeout_s)
+    if t.is_alive():
+        raise TimeoutError(f"no handshake within {timeout_s:g} s")
+    if "error" in box:
+        raise box["error"]
+    return box["value"]
 
 
 def _iter_dask(specs, client, own: bool, in_flight: int = 256):
