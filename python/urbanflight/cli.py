@@ -64,6 +64,11 @@ def _cmd_montecarlo(args: argparse.Namespace) -> int:
     summary = run_campaign(args.scenario, runs=args.runs, workers=args.workers, out_dir=args.out, seed=args.seed,
                            scheduler=args.scheduler, progress=not args.quiet, figure=not args.no_figures,
                            overwrite=args.overwrite)
+    bad = summary.get("reflown_invalid") or []
+    if bad:  # said even with --quiet: records were found wrong
+        print(f"urbanflight montecarlo: {len(bad)} record(s) failed verification and were flown again: "
+              + "; ".join(f"run {b['index']} ({b['reason']}; kept as runs/{b['moved_to']})" for b in bad[:20])
+              + (" ..." if len(bad) > 20 else ""), file=sys.stderr)
     if not args.quiet:
         print(f"{summary['runs']} runs ({summary['skipped_finished']} already done): {summary['passed']} passed, "
               f"{summary['failed']} failed, {summary['crashed']} crashed -> {args.out}/montecarlo.json")
