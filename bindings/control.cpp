@@ -171,7 +171,7 @@ void init_control(py::module_& m) {
          py::array_t<double, py::array::c_style | py::array::forcecast> acc,
          py::array_t<double, py::array::c_style | py::array::forcecast> jerk,
          py::array_t<double, py::array::c_style | py::array::forcecast> yaw,
-         py::array_t<double, py::array::c_style | py::array::forcecast> yaw_rate, int failed_rotor) {
+         py::array_t<double, py::array::c_style | py::array::forcecast> yaw_rate, int failed_rotor, int log_every) {
         ControlMode mode;
         if (controller == "adaptive") mode = ControlMode::kAdaptive;
         else if (controller == "baseline") mode = ControlMode::kBaseline;
@@ -191,6 +191,7 @@ void init_control(py::module_& m) {
         cfg.controller = default_tracking_params(vehicle, mode, scale);
         cfg.seed = static_cast<std::uint64_t>(seed);
         cfg.failed_rotor = failed_rotor;
+        cfg.log_every = log_every;  // validated by run_closed_loop (>= 1)
         WindField* w = wind_ptr(wind);
         ClosedLoopLog log;
         ClosedLoopMetrics met;
@@ -206,7 +207,7 @@ void init_control(py::module_& m) {
       },
       py::arg("vehicle"), py::arg("wind"), py::arg("controller"), py::arg("baseline_gain_scale"), py::arg("seed"),
       py::arg("dt_s"), py::arg("reference_dt_s"), py::arg("position"), py::arg("velocity"), py::arg("acceleration"),
-      py::arg("jerk"), py::arg("yaw"), py::arg("yaw_rate"), py::arg("failed_rotor") = -1);
+      py::arg("jerk"), py::arg("yaw"), py::arg("yaw_rate"), py::arg("failed_rotor") = -1, py::arg("log_every") = 1);
 }
 
 }  // namespace urbanflight::bindings

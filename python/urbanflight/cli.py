@@ -146,11 +146,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
                                  ground_clearance_m=o.ground_clearance_m, ceiling_m=o.ceiling_m,
                                  map_margin_m=o.map_margin_m)
     traj = plan(waypoints, vehicle=vehicle, limits=limits, obstacles=obstacles)
-    if not np.isfinite(traj.duration) or traj.duration / PLAN_CSV_DT_S * PLAN_CSV_ROW_BYTES > MAX_OUTPUT_BYTES:
+    csv_bytes = traj.duration / PLAN_CSV_DT_S * PLAN_CSV_ROW_BYTES
+    if not csv_bytes <= MAX_OUTPUT_BYTES:  # NaN too
         # Refused before sampling or writing anything (an antipode waypoint plans for days).
         raise InvalidInputError(
             f"waypoints = {args.waypoints!r}: the plan lasts {traj.duration:.0f} s, its trajectory.csv would take "
-            f"about {traj.duration / PLAN_CSV_DT_S * PLAN_CSV_ROW_BYTES / 2**20:.0f} MiB (> the {MAX_OUTPUT_BYTES // 2**20} MiB output limit; "
+            f"about {csv_bytes / 2**20:.0f} MiB (> the {MAX_OUTPUT_BYTES // 2**20} MiB output limit; "
             f"at most {MAX_OUTPUT_BYTES // PLAN_CSV_ROW_BYTES * PLAN_CSV_DT_S:.0f} s of plan)")
     t = np.arange(0.0, traj.duration, PLAN_CSV_DT_S)
     t = np.append(t, traj.duration)

@@ -74,14 +74,26 @@ def _get(samples, name):
     return getattr(samples, name, None)
 
 
+# Resource bounds of track() (docs/limits.md): control steps per run (1 h at 1 kHz) and
+# logged samples; a longer run logs every k-th step (k = ceil(steps / MAX_TRACK_LOG_SAMPLES)),
+# so the log's memory stays under MAX_TRACK_LOG_SAMPLES rows whatever the duration.
+MAX_TRACK_STEPS = 3_600_000
+MAX_TRACK_LOG_SAMPLES = 600_000
+_SAMPLE_CHUNK = 65_536  # reference samples per trajectory.sample call (bounds the temporaries)
+
+
 def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", baseline_gain_scale: float = 1.0,
-          seed: int = 0, dt_s: float = 0.001, failed_rotor: int | None = None) -> TrackingResult:
+          seed: int = 0, dt_s: float = 0.001, failed_rotor: int | None = None,
+          log_every: int | None = None) -> TrackingResult:
     """Fly ``trajectory`` in closed loop and return a :class:`TrackingResult`.
 
     vehicle: a VehicleParams (default: the S1000 octocopter). wind: any
     urbanflight wind field or None. controller: "adaptive" (baseline +
     augmentation + drag estimate) or "baseline" (the autopilot PID alone).
     baseline_gain_scale: the autopilot's true gains as a multiple of nominal.
+    log_every: log one sample per log_every steps (default: every step, or as few
+    as keep the log within MAX_TRACK_LOG_SAMPLES rows); the metrics always use every
+    step. At most MAX_TRACK_STEPS steps (duration / dt_s).
     """
     from . import vehicles
 
@@ -92,25 +104,46 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
         raise InvalidInputError(f"trajectory.duration = {duration}: must be finite and > 0")
     if not np.isfinite(dt_s) or dt_s <= 0.0:
         raise InvalidInputError(f"dt_s = {dt_s}: must be > 0")
-    n = int(np.floor(duration / dt_s + 1e-9)) + 1
-    t = np.minimum(np.arange(n) * dt_s, duration)
-    s = trajectory.sample(t)
-    arrays = {}
-    for name in ("position", "velocity", "acceleration", "jerk"):
-        a = _get(s, name)
-        if a is None:
-            if name == "jerk":
-                a = np.zeros((n, 3))
+    steps = duration / dt_s
+    if not steps <= MAX_TRACK_STEPS:  # checked before anything is allocated
+        raise InvalidInputError(f"dt_s = {dt_s}: trajectory.duration {duration:g} s / dt_s = {steps:.3g} steps, "
+                                f"more than the limit of {MAX_TRACK_STEPS}")
+    n = int(np.floor(steps + 1e-9)) + 1
+    if log_every is None:
+        log_every = max(1, -(-n // MAX_TRACK_LOG_SAMPLES))
+    elif isinstance(log_every, bool) or not isinstance(log_every, (int, np.integer)) or not 1 <= log_every <= n:
+        raise InvalidInputError(f"log_every = {log_every!r:.40}: must be an integer in [1, {n}]")
+    elif -(-n // int(log_every)) > MAX_TRACK_LOG_SAMPLES:
+        raise InvalidInputError(f"log_every = {log_every}: {-(-n // int(log_every))} logged samples, more than "
+                                f"the limit of {MAX_TRACK_LOG_SAMPLES}")
+    arrays = {name: np.empty((n, 3)) for name in ("position", "velocity", "acceleration", "jerk")}
+    euler_yaw = None
+    # Sampled in chunks into the preallocated tables: no second copy of the reference.
+    for i0 in range(0, n, _SAMPLE_CHUNK):
+        i1 = min(n, i0 + _SAMPLE_CHUNK)
+        t = np.minimum(np.arange(i0, i1) * dt_s, duration)
+        s = trajectory.sample(t)
+        for name, a in arrays.items():
+            v = _get(s, name)
+            if v is not None:
+                a[i0:i1] = np.asarray(v, dtype=float).reshape(i1 - i0, 3)
+            elif name == "jerk":
+                a[i0:i1] = 0.0
             else:
                 raise InvalidInputError(f"trajectory.sample(t).{name}: missing")
-        a = np.ascontiguousarray(np.asarray(a, dtype=float).reshape(n, 3))
+        e = _get(s, "euler")
+        if e is not None:
+            if euler_yaw is None:
+                euler_yaw = np.empty(n)
+            euler_yaw[i0:i1] = np.asarray(e, dtype=float).reshape(-1, 3)[:, 2]
+    for name, a in arrays.items():
         if not np.all(np.isfinite(a)):
             raise InvalidInputError(f"trajectory.sample(t).{name}: must be finite")
-        arrays[name] = a
-    yaw, yaw_rate = _yaw_from(s, arrays["velocity"])
+    yaw, yaw_rate = _yaw_from({"euler": None if euler_yaw is None else np.column_stack(
+        [np.zeros(n), np.zeros(n), euler_yaw])}, arrays["velocity"])
     yaw_rate = yaw_rate / dt_s
     d = _control.run_tracking(vehicle, wind, controller, float(baseline_gain_scale), int(seed), float(dt_s),
                               float(dt_s), arrays["position"], arrays["velocity"], arrays["acceleration"],
                               arrays["jerk"], np.ascontiguousarray(yaw), np.ascontiguousarray(yaw_rate),
-                              -1 if failed_rotor is None else int(failed_rotor))
+                              -1 if failed_rotor is None else int(failed_rotor), int(log_every))
     return TrackingResult(controller=controller, **d)

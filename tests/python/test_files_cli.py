@@ -416,3 +416,96 @@ def test_fuzz_harnesses_use_no_assert():
         tree = ast.parse(src)
         asserts = [n.lineno for n in ast.walk(tree) if isinstance(n, ast.Assert)]
         assert not asserts, (name, asserts)
+
+
+def test_limits_doc_states_the_limits_the_code_enforces():
+    from urbanflight import cli, control, montecarlo
+
+    with open(os.path.join(HERE, "..", "..", "docs", "limits.md"), encoding="utf-8") as fh:
+        doc = fh.read()
+    mib = 1024 * 1024
+    stated = {
+        "at most 16 MiB": _limits.MAX_INPUT_BYTES["waypoints"] == 16 * mib,
+        "at most 1 MiB |": _limits.MAX_INPUT_BYTES["scenario"] == mib,
+        "at most 256 MiB": _limits.MAX_INPUT_BYTES["geojson"] == 256 * mib,
+        "at most 1 GiB": _limits.MAX_INPUT_BYTES["npz"] == 1024 * mib,
+        "at most 64 Mi elements": _limits.MAX_NPZ_ELEMENTS == 64 * mib,
+        "| 512 MiB": _atomic.MAX_OUTPUT_BYTES == 512 * mib,
+        "one row per 0.05 s, at most 224 bytes": cli.PLAN_CSV_DT_S == 0.05 and cli.PLAN_CSV_ROW_BYTES == 224,
+        "<= 1 000 000 samples": mission.scenario.MAX_LOG_SAMPLES == 1_000_000,
+        "up to 600 000 rows": control.MAX_TRACK_LOG_SAMPLES == 600_000,
+        "<= 3 600 000": control.MAX_TRACK_STEPS == 3_600_000,
+        "chunks of 65 536": control._SAMPLE_CHUNK == 65_536,
+        "(0, 3600] s": demo.MAX_DEMO_DURATION_S == 3600.0,
+        "[1, 100 000]": montecarlo.MAX_RUNS == 100_000,
+        "[1, 256]": montecarlo.MAX_WORKERS == 256,
+        "within 10 s": montecarlo.SCHEDULER_TIMEOUT_S == 10.0,
+        "at most 1 MiB (`montecarlo.MAX_RECORD_BYTES`)": montecarlo.MAX_RECORD_BYTES == mib,
+        "| 130 |": cli.EXIT_INTERRUPTED == 130,
+    }
+    for text, holds in stated.items():
+        assert text in doc, text
+        assert holds, text
+
+
+class _Samples:
+    def __init__(self, **kw):
+        self.__dict__.update(kw)
+
+
+class _FigureEight:
+    """x = A sin(w t), y = (B/2) sin(2 w t) at 20 m, closed-form derivatives."""
+
+    def __init__(self, duration):
+        self.duration = duration
+
+    def sample(self, t):
+        t = np.atleast_1d(t)
+        a, hb, w = 12.0, 4.0, 0.35
+        w2 = 2 * w
+        p = np.stack([a * np.sin(w * t), hb * np.sin(w2 * t), np.full_like(t, 20.0)], axis=1)
+        v = np.stack([a * w * np.cos(w * t), hb * w2 * np.cos(w2 * t), 0 * t], axis=1)
+        acc = np.stack([-a * w**2 * np.sin(w * t), -hb * w2**2 * np.sin(w2 * t), 0 * t], axis=1)
+        j = np.stack([-a * w**3 * np.cos(w * t), -hb * w2**3 * np.cos(w2 * t), 0 * t], axis=1)
+        yaw = np.unwrap(np.arctan2(v[:, 1], v[:, 0]))
+        return _Samples(position=p, velocity=v, acceleration=acc, jerk=j,
+                        euler=np.stack([0 * t, 0 * t, yaw], axis=1))
+
+
+def test_track_log_is_decimated_beyond_its_limit_and_the_flight_is_unchanged(monkeypatch):
+    from urbanflight import control
+
+    wind = uf.wind.Constant([3.0, -1.0, 0.0])
+    ref = _FigureEight(duration=6.0)  # 6001 steps; chunked sampling spans several chunks below
+    monkeypatch.setattr(control, "_SAMPLE_CHUNK", 1000)
+    full = uf.track(ref, wind=wind, log_every=1)
+    assert len(full.time) == 6001
+    monkeypatch.setattr(control, "MAX_TRACK_LOG_SAMPLES", 1000)
+    dec = uf.track(ref, wind=wind)            # 6001 steps > 1000 rows: every 7th step logged
+    assert len(dec.time) <= 1000
+    np.testing.assert_allclose(np.diff(dec.time), 0.007, atol=1e-9)
+    # The same flight: the logged rows are the full log's rows at those steps, the metrics
+    # (over every step) identical.
+    k = np.rint(dec.time / 0.001).astype(int)
+    np.testing.assert_array_equal(dec.position, full.position[k])
+    for m in ("rms_position_error_m", "max_position_error_m", "max_tilt_rad", "saturated_fraction"):
+        assert getattr(dec, m) == getattr(full, m), m
+    every10 = uf.track(ref, wind=wind, log_every=10)
+    np.testing.assert_array_equal(every10.position, full.position[::10][:len(every10.time)])
+    for bad in (0, -1, 2.5, True, 10**9):
+        with pytest.raises(uf.InvalidInputError, match="log_every"):
+            uf.track(ref, log_every=bad)
+    with pytest.raises(uf.InvalidInputError, match="log_every = 2: 3001 logged samples"):
+        uf.track(ref, log_every=2)            # within [1, n] but over the row limit
+
+
+def test_track_steps_are_capped_before_anything_is_allocated():
+    from urbanflight import control
+
+    t0 = time.perf_counter()
+    with pytest.raises(uf.InvalidInputError, match="more than the limit of 3600000"):
+        uf.track(_FigureEight(duration=2501.0), dt_s=1e-4)     # 25 M steps
+    with pytest.raises(uf.InvalidInputError, match="steps"):
+        uf.track(_FigureEight(duration=10.0), dt_s=1e-9)       # the 56 GiB request of issue 13
+    assert time.perf_counter() - t0 < 1.0
+    assert control.MAX_TRACK_STEPS == 3_600_000

@@ -166,5 +166,6 @@ def great_circle(lat0_deg, lon0_deg, lat_deg, lon_deg):
     dl = math.radians(lon_deg - lon0_deg)
     a = math.sin((p1 - p0) / 2) ** 2 + math.cos(p0) * math.cos(p1) * math.sin(dl / 2) ** 2
     d = 2 * EARTH_RADIUS_M * math.asin(min(1.0, math.sqrt(a)))
-    b = math.atan2(math.sin(dl) * math.cos(p1), math.cos(p0) * math.sin(p1) - math.sin(p0) * math.cos(p1) * math.cos(dl))
+    b = math.atan2(math.sin(dl) * math.cos(p1),
+                   math.cos(p0) * math.sin(p1) - math.sin(p0) * math.cos(p1) * math.cos(dl))
     return d, b
