@@ -79,6 +79,10 @@ def _get(samples, name):
 # so the log's memory stays under MAX_TRACK_LOG_SAMPLES rows whatever the duration.
 MAX_TRACK_STEPS = 3_600_000
 MAX_TRACK_LOG_SAMPLES = 600_000
+# Reference table rows: a run of more steps tabulates the reference every k-th step
+# (k = ceil(steps / MAX_TRACK_REFERENCE_SAMPLES)) and the closed loop interpolates it
+# linearly in between (TabulatedReference), so its memory is bounded too.
+MAX_TRACK_REFERENCE_SAMPLES = 600_000
 _SAMPLE_CHUNK = 65_536  # reference samples per trajectory.sample call (bounds the temporaries)
 
 
@@ -93,7 +97,9 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
     baseline_gain_scale: the autopilot's true gains as a multiple of nominal.
     log_every: log one sample per log_every steps (default: every step, or as few
     as keep the log within MAX_TRACK_LOG_SAMPLES rows); the metrics always use every
-    step. At most MAX_TRACK_STEPS steps (duration / dt_s).
+    step. At most MAX_TRACK_STEPS steps (duration / dt_s); beyond
+    MAX_TRACK_REFERENCE_SAMPLES steps the reference is tabulated every k-th step and
+    interpolated linearly (docs/limits.md).
     """
     from . import vehicles
 
@@ -116,12 +122,15 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
     elif -(-n // int(log_every)) > MAX_TRACK_LOG_SAMPLES:
         raise InvalidInputError(f"log_every = {log_every}: {-(-n // int(log_every))} logged samples, more than "
                                 f"the limit of {MAX_TRACK_LOG_SAMPLES}")
-    arrays = {name: np.empty((n, 3)) for name in ("position", "velocity", "acceleration", "jerk")}
+    ref_every = max(1, -(-(n - 1) // MAX_TRACK_REFERENCE_SAMPLES))
+    ref_dt = ref_every * dt_s
+    m = -(-(n - 1) // ref_every) + 1  # rows: the table covers the whole duration
+    arrays = {name: np.empty((m, 3)) for name in ("position", "velocity", "acceleration", "jerk")}
     euler_yaw = None
     # Sampled in chunks into the preallocated tables: no second copy of the reference.
-    for i0 in range(0, n, _SAMPLE_CHUNK):
-        i1 = min(n, i0 + _SAMPLE_CHUNK)
-        t = np.minimum(np.arange(i0, i1) * dt_s, duration)
+    for i0 in range(0, m, _SAMPLE_CHUNK):
+        i1 = min(m, i0 + _SAMPLE_CHUNK)
+        t = np.minimum(np.arange(i0, i1) * ref_dt, duration)
         s = trajectory.sample(t)
         for name, a in arrays.items():
             v = _get(s, name)
@@ -134,16 +143,16 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
         e = _get(s, "euler")
         if e is not None:
             if euler_yaw is None:
-                euler_yaw = np.empty(n)
+                euler_yaw = np.empty(m)
             euler_yaw[i0:i1] = np.asarray(e, dtype=float).reshape(-1, 3)[:, 2]
     for name, a in arrays.items():
         if not np.all(np.isfinite(a)):
             raise InvalidInputError(f"trajectory.sample(t).{name}: must be finite")
     yaw, yaw_rate = _yaw_from({"euler": None if euler_yaw is None else np.column_stack(
-        [np.zeros(n), np.zeros(n), euler_yaw])}, arrays["velocity"])
-    yaw_rate = yaw_rate / dt_s
+        [np.zeros(m), np.zeros(m), euler_yaw])}, arrays["velocity"])
+    yaw_rate = yaw_rate / ref_dt
     d = _control.run_tracking(vehicle, wind, controller, float(baseline_gain_scale), int(seed), float(dt_s),
-                              float(dt_s), arrays["position"], arrays["velocity"], arrays["acceleration"],
+                              float(ref_dt), arrays["position"], arrays["velocity"], arrays["acceleration"],
                               arrays["jerk"], np.ascontiguousarray(yaw), np.ascontiguousarray(yaw_rate),
                               -1 if failed_rotor is None else int(failed_rotor), int(log_every))
     return TrackingResult(controller=controller, **d)

@@ -436,6 +436,7 @@ def test_limits_doc_states_the_limits_the_code_enforces():
         "up to 600 000 rows": control.MAX_TRACK_LOG_SAMPLES == 600_000,
         "<= 3 600 000": control.MAX_TRACK_STEPS == 3_600_000,
         "chunks of 65 536": control._SAMPLE_CHUNK == 65_536,
+        "up to 600 000 rows, one per step": control.MAX_TRACK_REFERENCE_SAMPLES == 600_000,
         "(0, 3600] s": demo.MAX_DEMO_DURATION_S == 3600.0,
         "[1, 100 000]": montecarlo.MAX_RUNS == 100_000,
         "[1, 256]": montecarlo.MAX_WORKERS == 256,
@@ -492,6 +493,16 @@ def test_track_log_is_decimated_beyond_its_limit_and_the_flight_is_unchanged(mon
         assert getattr(dec, m) == getattr(full, m), m
     every10 = uf.track(ref, wind=wind, log_every=10)
     np.testing.assert_array_equal(every10.position, full.position[::10][:len(every10.time)])
+    # Beyond MAX_TRACK_REFERENCE_SAMPLES the reference is tabulated every k-th step and
+    # interpolated linearly: the flight stays the full-table one to within the interpolation
+    # error (a * (k dt)^2 / 8 ~ 2e-5 m here), far below the tracking error.
+    monkeypatch.setattr(control, "MAX_TRACK_REFERENCE_SAMPLES", 1000)
+    monkeypatch.setattr(control, "MAX_TRACK_LOG_SAMPLES", 10**6)
+    coarse = uf.track(ref, wind=wind, log_every=1)
+    assert len(coarse.time) >= len(full.time)
+    np.testing.assert_allclose(coarse.reference_position[:6001], full.reference_position, atol=1e-4)
+    assert abs(coarse.rms_position_error_m - full.rms_position_error_m) <= 0.02 * full.rms_position_error_m
+    monkeypatch.setattr(control, "MAX_TRACK_LOG_SAMPLES", 1000)
     for bad in (0, -1, 2.5, True, 10**9):
         with pytest.raises(uf.InvalidInputError, match="log_every"):
             uf.track(ref, log_every=bad)
