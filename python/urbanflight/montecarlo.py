@@ -868,7 +868,8 @@ def rotor_failure_matrix(scenario=None, *, rotors=None, headings=("N", "E", "S",
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
-        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as ex:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                                 initializer=_worker_init, initargs=(os.getpid(),)) as ex:
             cases = list(ex.map(_case, jobs))
     flown = [c for c in cases if c["outcome"] != "crashed"]
     summary = {
