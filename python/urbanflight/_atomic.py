@@ -236,7 +236,7 @@ class OutputDir:
                 raise
             where = os.fspath(getattr(exc, "filename", None) or os.path.join(self.stage, name))
             if os.path.commonpath([os.path.abspath(where), os.path.abspath(self.stage)]) == os.path.abspath(self.stage):
-                where = os.path.join(self.out_dir, os.path.relpath(where, self.stage))  # the final name
+                where = os.path.join(self.out_dir, name)  # the final name, not the staged or temporary one
             raise OutputError(where, exc) from None
 
     @contextlib.contextmanager

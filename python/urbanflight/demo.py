@@ -101,11 +101,14 @@ def run_demo(out_dir: str = "out/demo", duration_s: float = 10.0, seed: int = 0,
         "seed": seed,
     }
     fig = plot(log)
+    # The file's keys carry their units (as the mission's log.npz, docs/mission.md "Log columns").
+    units = {"time": "t_s", "position": "position_m", "velocity": "velocity_mps", "euler": "euler_rad",
+             "wind": "wind_mps", "air_angular_velocity": "air_angular_velocity_radps"}
     with OutputDir(out_dir, "demo", overwrite) as d:
         with d.writing("drift.png") as p:
             fig.savefig(p, dpi=110)
         with d.writing("log.npz") as p:
-            np.savez(p, **log)
+            np.savez(p, **{units.get(k, k): v for k, v in log.items()})
         with d.open("summary.json") as fh:
             json.dump(summary, fh, indent=2)
         d.commit()

@@ -20,6 +20,7 @@ import pytest
 import urbanflight as uf
 from urbanflight import _atomic, _limits, demo, mission
 from urbanflight.cli import main
+from urbanflight.mission.columns import file_key
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -96,9 +97,9 @@ def test_full_disk_during_fly_leaves_no_summary_and_one_line(result, scenario_fi
             # No tmpfs here: the disk fills up under np.savez_compressed (ENOSPC from the writer).
             real = np.savez_compressed
 
-            def full(path, *a, **kw):
-                real(path, *a, **kw)
-                raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
+            def full(fh, *a, **kw):
+                real(fh, *a, **kw)
+                raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
             monkeypatch.setattr(np, "savez_compressed", full)
         with pytest.raises(_atomic.OutputError) as ei:
@@ -124,8 +125,8 @@ def test_a_failed_rewrite_removes_the_previous_summary(result, tmp_path, monkeyp
     mission.write_outputs(result, str(out), figures=False)
     assert (out / "summary.json").exists()
 
-    def full(path, *a, **kw):
-        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
+    def full(fh, *a, **kw):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
     monkeypatch.setattr(np, "savez_compressed", full)
     with pytest.raises(_atomic.OutputError, match="log.npz: No space left on device"):
@@ -146,7 +147,7 @@ def test_outputs_are_complete_and_listed_in_the_manifest(result, tmp_path):
     assert sorted(os.listdir(out)) == sorted(m["files"] + ["manifest.json"])
     # What was written is what the run holds.
     with np.load(out / "log.npz") as z:
-        np.testing.assert_array_equal(z["time"], result.log["time"])
+        np.testing.assert_array_equal(z[file_key("time")], result.log["time"])
     assert json.loads((out / "summary.json").read_text())["mission_time_s"] == result.summary["mission_time_s"]
 
 
