@@ -141,6 +141,26 @@ def write_manifest(out_dir, command: str, status: str, files, summary: str = "su
         fh.write("\n")
 
 
+# The files each command wrote before manifest.json existed: a folder holding nothing else
+# is a previous run of ours (written by an older urbanflight) and is replaced without --overwrite.
+_LEGACY_OUTPUTS = {
+    "fly": ("summary.json", "scenario.toml", "log.npz", "log.csv", "route.csv", "plans.json", "power.csv",
+            "setpoints_ned.csv", "flight.mcap", "flight.html", "fig[0-9][0-9]_*.png", "fig[0-9][0-9]_*.svg",
+            "fig[0-9][0-9]_*.pdf"),
+    "demo": ("summary.json", "drift.png", "log.npz"),
+    "plan": ("trajectory.csv", "trajectory.json", "planned.plan", "trajectory.png", "trajectory.svg",
+             "trajectory.pdf"),
+    "rotor-failures": ("rotor_failures.json", "rotor_failures.md"),
+}
+
+
+def _legacy_ours(entries, command: str) -> bool:
+    import fnmatch
+
+    pats = _LEGACY_OUTPUTS.get(command, ())
+    return bool(entries) and all(any(fnmatch.fnmatchcase(e, p) for p in pats) for e in entries)
+
+
 def check_out_dir(out_dir, command: str, overwrite: bool = False, field: str = "out_dir") -> Optional[dict]:
     """Refuse an output folder that cannot hold the result before any work is done:
     a path that is a file, a folder that is not writable, or an existing non-empty
@@ -157,6 +177,8 @@ def check_out_dir(out_dir, command: str, overwrite: bool = False, field: str = "
             raise InvalidInputError(f"{field} = {out!r}: cannot be listed ({exc.strerror})") from None
         prev = read_manifest(out)
         if entries and not overwrite:
+            if prev is None and _legacy_ours(entries, command):
+                return {"tool": "urbanflight", "command": command, "files": sorted(entries)}
             if prev is None:
                 raise InvalidInputError(
                     f"{field} = {out!r}: not empty and not the output of an urbanflight run (no {MANIFEST}); "

@@ -521,3 +521,17 @@ def test_track_steps_are_capped_before_anything_is_allocated():
         uf.track(_FigureEight(duration=10.0), dt_s=1e-9)       # the 56 GiB request of issue 13
     assert time.perf_counter() - t0 < 1.0
     assert control.MAX_TRACK_STEPS == 3_600_000
+
+
+def test_a_folder_of_an_older_urbanflight_run_is_replaced_without_overwrite(result, tmp_path):
+    out = tmp_path / "old"
+    out.mkdir()
+    for name in ("summary.json", "log.npz", "fig04_trajectory_3d.png"):  # no manifest: written before it
+        (out / name).write_text("old")
+    mission.write_outputs(result, str(out), figures=False, mcap=False, html=False)
+    assert json.loads((out / "summary.json").read_text())["mission_time_s"] == result.summary["mission_time_s"]
+    assert not (out / "fig04_trajectory_3d.png").exists()  # a stale figure of that run: removed
+    (out / "manifest.json").unlink()
+    (out / "mine.txt").write_text("x")  # anything else: not ours any more
+    with pytest.raises(uf.InvalidInputError, match="--overwrite"):
+        mission.write_outputs(result, str(out), figures=False, mcap=False, html=False)
