@@ -308,8 +308,9 @@ class OutputDir:
         shutil.rmtree(self.stage, ignore_errors=True)
         _remove(os.path.join(self.out_dir, self.summary))
         try:
-            self._write_manifest("failed", sorted(set(self._prev_files()) | set(self.names)),
-                                 error=str(error) if error is not None else None)
+            present = [f for f in sorted(set(self._prev_files()) | set(self.names))
+                       if os.path.lexists(self.final(f))]  # what a later run of ours may remove
+            self._write_manifest("failed", present, error=str(error) if error is not None else None)
         except OSError:
             pass
 
