@@ -254,12 +254,12 @@ class OutputDir:
         try:
             yield
         except OSError as exc:
-            if isinstance(exc, OutputError):
-                raise
-            where = os.fspath(getattr(exc, "filename", None) or os.path.join(self.stage, name))
+            cause = exc.cause if isinstance(exc, OutputError) else exc
+            where = exc.path if isinstance(exc, OutputError) else \
+                os.fspath(getattr(exc, "filename", None) or os.path.join(self.stage, name))
             if os.path.commonpath([os.path.abspath(where), os.path.abspath(self.stage)]) == os.path.abspath(self.stage):
                 where = os.path.join(self.out_dir, name)  # the final name, not the staged or temporary one
-            raise OutputError(where, exc) from None
+            raise OutputError(where, cause) from None
 
     @contextlib.contextmanager
     def open(self, name: str, mode: str = "w", encoding: Optional[str] = "utf-8", newline: Optional[str] = None):

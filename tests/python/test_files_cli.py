@@ -129,8 +129,9 @@ def test_a_failed_rewrite_removes_the_previous_summary(result, tmp_path, monkeyp
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
     monkeypatch.setattr(np, "savez_compressed", full)
-    with pytest.raises(_atomic.OutputError, match="log.npz: No space left on device"):
+    with pytest.raises(_atomic.OutputError, match="log.npz: No space left on device") as ei:
         mission.write_outputs(result, str(out), figures=False)
+    assert ei.value.path == str(out / "log.npz")  # the final name, not the staged one
     _assert_failed_cleanly(out)
     assert _atomic.read_manifest(out)["status"] == "failed"
     monkeypatch.undo()

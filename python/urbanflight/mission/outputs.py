@@ -18,16 +18,11 @@ __all__ = ["write_outputs", "log_columns", "write_power_csv", "write_setpoints_n
 
 
 def _replace(path, write, mode="w"):
-    """write(fh) into path's temporary sibling, then os.replace it into place."""
-    tmp = f"{os.fspath(path)}.tmp-{os.getpid()}"
-    try:
-        kw = {"newline": "", "encoding": "utf-8"} if mode == "w" else {}
-        with open(tmp, mode, **kw) as fh:
-            write(fh)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+    """write(fh) into path's temporary sibling, then rename it into place (urbanflight._atomic)."""
+    from .._atomic import atomic_write
+
+    with atomic_write(path, mode, newline="") as fh:
+        write(fh)
     return path
 
 
