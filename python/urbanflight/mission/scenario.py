@@ -13,12 +13,16 @@ import math
 import os
 try:
     import tomllib
-except ImportError:  # Python < 3.11
-    tomllib = None
+except ImportError:  # Python < 3.11: the tomli backport (a dependency there), same API
+    try:
+        import tomli as tomllib  # type: ignore[no-redef]
+    except ImportError:
+        tomllib = None
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
 from .._core import InvalidInputError
+from .._limits import read_input
 
 __all__ = [
     "Scenario", "VehicleSpec", "CitySpec", "OccupancySpec", "RouteSpec", "WindSpec",
@@ -163,6 +167,10 @@ _SECTION_CLASSES = {
 }
 
 
+# The most samples a mission log holds (duration_limit_s x log_rate_hz; docs/limits.md).
+MAX_LOG_SAMPLES = 1_000_000
+
+
 def _fail(name: str, msg: str):
     raise InvalidInputError(f"{name}: {msg}")
 
@@ -296,6 +304,10 @@ def _validate(s: Scenario) -> None:
                                                m.replan_from_reference_within_m, 0.0, 100.0)
     m.dt_s = _number("mission.dt_s", m.dt_s, 1e-4, 0.01)
     m.log_rate_hz = _number("mission.log_rate_hz", m.log_rate_hz, 1.0, 1.0 / m.dt_s)
+    if m.duration_limit_s * m.log_rate_hz > MAX_LOG_SAMPLES:
+        # The log is preallocated for the whole duration limit: its memory is bounded here.
+        _fail("mission.log_rate_hz", f"{m.log_rate_hz:g} Hz x mission.duration_limit_s {m.duration_limit_s:g} s = "
+              f"{m.duration_limit_s * m.log_rate_hz:.0f} logged samples, more than the limit of {MAX_LOG_SAMPLES}")
     m.thrust_fraction_after_failure = _number("mission.thrust_fraction_after_failure",
                                               m.thrust_fraction_after_failure, 0.3, 1.0)
     m.min_thrust_to_weight_after_failure = _number("mission.min_thrust_to_weight_after_failure",
@@ -340,10 +352,10 @@ def load_scenario(path) -> Scenario:
     """Read and validate a TOML scenario file."""
     path = os.fspath(path)
     if tomllib is None:
-        raise InvalidInputError(f"{path}: reading TOML scenarios needs Python >= 3.11 (tomllib)")
+        raise InvalidInputError(f"{path}: reading TOML scenarios needs Python >= 3.11 (tomllib) "
+                                f"or the tomli package (pip install tomli)")
     try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
+        data = tomllib.loads(read_input(path, "scenario", "scenario", binary=True).decode("utf-8"))  # within its cap
     except FileNotFoundError:
         raise
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:  # type: ignore[union-attr]
