@@ -96,13 +96,29 @@ inline RotorPower rotor_power(const Context& c, double t, double v_ax, double v_
   return r;
 }
 
-// Airframe drag force [N] at the free stream v_a with the disc normal e3: per body axis
-// -c_i v_i |v_i| with the two in-plane axes lumped (yaw unknown): c_perp = (c_x + c_y) / 2.
-inline Vec3 airframe_drag(const Context& c, const Vec3& va, const Vec3& e3) noexcept {
+// Airframe drag force [N] at the free stream v_a with the disc normal e3, per body axis
+// -c_i v_i |v_i| as in the dynamics. The body x axis is the heading of the ground
+// velocity v projected into the disc plane (the planner flies coordinated: yaw along the
+// path); below 1 m/s of horizontal speed the heading fades into the yaw-free lumped
+// in-plane drag -c_perp |v_perp| v_perp, c_perp = (c_x + c_y) / 2, which it equals at 0.
+inline Vec3 airframe_drag(const Context& c, const Vec3& va, const Vec3& v, const Vec3& e3) noexcept {
   const double v_par = e3.dot(va);
   const Vec3 v_perp = va - v_par * e3;
+  const Vec3 axial = -(c.drag_coeff.z() * v_par * std::abs(v_par)) * e3;
   const double c_perp = 0.5 * (c.drag_coeff.x() + c.drag_coeff.y());
-  return -(c.drag_coeff.z() * v_par * std::abs(v_par)) * e3 - (c_perp * v_perp.norm()) * v_perp;
+  const Vec3 lumped = -(c_perp * v_perp.norm()) * v_perp;
+  const Vec3 h(v.x(), v.y(), 0.0);
+  const double speed_h = h.norm();
+  if (!(speed_h > 0.0)) return axial + lumped;
+  Vec3 xb = h - h.dot(e3) * e3;
+  const double nx = xb.norm();
+  if (!(nx > 1e-9 * speed_h)) return axial + lumped;
+  xb /= nx;
+  const Vec3 yb = e3.cross(xb);
+  const double vx = xb.dot(va), vy = yb.dot(va);
+  const Vec3 axes = -(c.drag_coeff.x() * vx * std::abs(vx)) * xb - (c.drag_coeff.y() * vy * std::abs(vy)) * yb;
+  const double w = std::min(speed_h, 1.0);
+  return axial + w * axes + (1.0 - w) * lumped;
 }
 
 inline Vec3 unit_or_up(const Vec3& t) noexcept {
@@ -125,12 +141,12 @@ inline PowerSample sample(const Context& c, const DisturbanceEstimate& d, double
     // fixed point from the drag-free direction, contracting by about |D| / |T| a pass;
     // at most 8 passes, stopped when the direction moves by less than 1e-10.
     Vec3 e3 = unit_or_up(inertial);
-    thrust = inertial - airframe_drag(c, va, e3);
+    thrust = inertial - airframe_drag(c, va, v, e3);
     for (int pass = 0; pass < 8; ++pass) {
       const Vec3 e3_next = unit_or_up(thrust);
       const double moved = (e3_next - e3).squaredNorm();
       e3 = e3_next;
-      thrust = inertial - airframe_drag(c, va, e3);
+      thrust = inertial - airframe_drag(c, va, v, e3);
       if (moved < 1e-20) break;
     }
   }

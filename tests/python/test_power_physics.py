@@ -150,3 +150,22 @@ def test_battery_circuit_bad_input_names_the_field():
         power.discharge([0.0, 1.0], [10.0, 10.0], kind="voltage")
     with pytest.raises(InvalidInputError, match="drag_source"):
         power.PowerModel(drag_source="wind")
+
+
+def test_bucket_numbers_in_docs_are_the_models():
+    # docs/power_bucket.csv is written by scripts/power_bucket.py: it must match the model.
+    import csv
+    import importlib.util
+
+    root = os.path.join(os.path.dirname(__file__), "..", "..")
+    spec = importlib.util.spec_from_file_location("power_bucket", os.path.join(root, "scripts", "power_bucket.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    with open(os.path.join(root, "docs", "power_bucket.csv")) as fh:
+        rows = list(csv.DictReader(fh))
+    fresh = mod.bucket([float(r["speed_mps"]) for r in rows])
+    for r, f in zip(rows, fresh):
+        assert float(r["electrical_power_w"]) == pytest.approx(f[1], abs=0.06)
+        assert float(r["parasite_shaft_power_w"]) == pytest.approx(f[3], abs=0.06)
+    p = np.array([f[1] for f in fresh])
+    assert 0 < int(np.argmin(p)) < len(p) - 1

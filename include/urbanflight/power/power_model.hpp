@@ -9,8 +9,8 @@
 //   P_ideal = T_c . v_a + |T_c| v_i                       eq. (28)
 // The drag in T_c is either the estimate s_v_hat (the paper, DragSource::kEstimate) or, by
 // default, the airframe's quadratic drag at the free stream (DragSource::kAirframe):
-//   T_c = m a_c - m g + c_par v_par |v_par| + c_perp |v_perp| v_perp,  v_a = v_par e3 + v_perp,
-// so T_c . v_a carries the parasite power c |v_a|^3 (docs/power.md, section 4).
+//   T_c = m a_c - m g - F_D,  F_D = -sum_i c_i v_i |v_i| b_i  (body axes b_i, x along the
+// path heading, docs/power.md section 1), so T_c . v_a carries the parasite power.
 // Electrical (battery) power per rotor j with thrust T_j (ERRATA 12, docs/power.md):
 //   P_ind,j  = T_j (e3 . v_a) + kappa T_j v_i,j                   induced + climb + parasite
 //   P_0,j    = (1/FM - kappa) T_j^1.5 / sqrt(2 rho A) (1 + k mu_j^2),  mu_j = |v_perp| / (Omega_j R)
