@@ -106,19 +106,19 @@ inline Vec3 airframe_drag(const Context& c, const Vec3& va, const Vec3& v, const
   const Vec3 v_perp = va - v_par * e3;
   const Vec3 axial = -(c.drag_coeff.z() * v_par * std::abs(v_par)) * e3;
   const double c_perp = 0.5 * (c.drag_coeff.x() + c.drag_coeff.y());
-  const Vec3 lumped = -(c_perp * v_perp.norm()) * v_perp;
   const Vec3 h(v.x(), v.y(), 0.0);
-  const double speed_h = h.norm();
-  if (!(speed_h > 0.0)) return axial + lumped;
+  const double speed_h2 = h.squaredNorm();
   Vec3 xb = h - h.dot(e3) * e3;
-  const double nx = xb.norm();
-  if (!(nx > 1e-9 * speed_h)) return axial + lumped;
-  xb /= nx;
+  const double nx2 = xb.squaredNorm();
+  if (!(speed_h2 > 0.0) || !(nx2 > 1e-18 * speed_h2))
+    return axial - (c_perp * v_perp.norm()) * v_perp;
+  xb /= std::sqrt(nx2);
   const Vec3 yb = e3.cross(xb);
   const double vx = xb.dot(va), vy = yb.dot(va);
   const Vec3 axes = -(c.drag_coeff.x() * vx * std::abs(vx)) * xb - (c.drag_coeff.y() * vy * std::abs(vy)) * yb;
-  const double w = std::min(speed_h, 1.0);
-  return axial + w * axes + (1.0 - w) * lumped;
+  if (speed_h2 >= 1.0) return axial + axes;
+  const double w = std::sqrt(speed_h2);
+  return axial + w * axes - ((1.0 - w) * c_perp * v_perp.norm()) * v_perp;
 }
 
 inline Vec3 unit_or_up(const Vec3& t) noexcept {
@@ -139,15 +139,16 @@ inline PowerSample sample(const Context& c, const DisturbanceEstimate& d, double
   } else {
     // The airframe's drag depends on the disc normal, which depends on the thrust: a
     // fixed point from the drag-free direction, contracting by about |D| / |T| a pass;
-    // at most 8 passes, stopped when the direction moves by less than 1e-10.
+    // two refinement passes at most (each one costs as much as the rest of the sample),
+    // stopped early when the direction moves by less than 1e-4 rad.
     Vec3 e3 = unit_or_up(inertial);
     thrust = inertial - airframe_drag(c, va, v, e3);
-    for (int pass = 0; pass < 8; ++pass) {
+    for (int pass = 0; pass < 2; ++pass) {
       const Vec3 e3_next = unit_or_up(thrust);
       const double moved = (e3_next - e3).squaredNorm();
       e3 = e3_next;
       thrust = inertial - airframe_drag(c, va, v, e3);
-      if (moved < 1e-20) break;
+      if (moved < 1e-8) break;
     }
   }
   const double t_norm = thrust.norm();

@@ -140,7 +140,7 @@ TEST(PowerModel, LevelFlightPowerIsABucket) {
   const double sa = s10.sin_alpha, ca = std::sqrt(1 - sa * sa);
   const double parasite = v.drag_coeff_n_per_mps2.x() * std::pow(10.0 * ca, 3) +
                           v.drag_coeff_n_per_mps2.z() * std::pow(10.0 * std::abs(sa), 3);
-  EXPECT_NEAR(s10.thrust_n * sa * s10.airspeed_mps, parasite, 1e-6 * parasite);
+  EXPECT_NEAR(s10.thrust_n * sa * s10.airspeed_mps, parasite, 1e-3 * parasite);  // fixed point: 2 passes
   EXPECT_GT(parasite, 200.0);
 }
 
