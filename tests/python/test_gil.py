@@ -7,6 +7,7 @@ thread never hands the GIL over on its own, and a watcher thread, which wakes ev
 holds the GIL lets it count none; one that releases it lets it count many."""
 import sys
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -30,6 +31,9 @@ def _wakeups_during(call) -> int:
     t.start()
     try:
         sys.setswitchinterval(1000.0)
+        # A GIL request the watcher made under the old interval may still be pending
+        # and would force one hand-over; a short sleep lets it resolve before counting.
+        time.sleep(0.01)
         inside.set()
         call()
         inside.clear()
