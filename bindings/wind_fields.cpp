@@ -79,6 +79,85 @@ City city_from_array(py::handle obj) {
   return c;
 }
 
+std::vector<Vec2> ring_from(py::handle obj, const std::string& field) {
+  DoubleArray a = as_array(obj, field.c_str());
+  if (a.ndim() != 2 || a.shape(1) != 2) raise_invalid(field + ": must have shape (K, 2) [x, y] in m");
+  std::vector<Vec2> r;
+  const double* d = a.data();
+  for (py::ssize_t i = 0; i < a.shape(0); ++i) r.emplace_back(d[2 * i], d[2 * i + 1]);
+  return r;
+}
+
+double number_from(py::handle obj, const std::string& field) {
+  try {
+    if (!py::isinstance<py::bool_>(obj)) return obj.cast<double>();
+  } catch (const py::cast_error&) {
+  }
+  raise_invalid(field + ": must be a number");
+}
+
+// Polygon buildings from a sequence of {"outer": (K, 2), "holes": [(K, 2), ...],
+// "height_m": h, "min_height_m": m} dicts ("holes" and "min_height_m" optional).
+std::vector<Building> polygons_from(py::handle obj) {
+  if (!py::isinstance<py::sequence>(obj) || py::isinstance<py::str>(obj))
+    raise_invalid("polygons: must be a list of {outer, holes, height_m, min_height_m} dicts");
+  std::vector<Building> out;
+  const py::sequence seq = py::reinterpret_borrow<py::sequence>(obj);
+  for (std::size_t k = 0; k < seq.size(); ++k) {
+    const std::string name = "polygons[" + std::to_string(k) + "]";
+    const py::handle item = seq[k];
+    if (!py::isinstance<py::dict>(item)) raise_invalid(name + ": must be a dict with outer and height_m");
+    const py::dict d = py::reinterpret_borrow<py::dict>(item);
+    if (!d.contains("outer") || !d.contains("height_m")) raise_invalid(name + ": needs 'outer' and 'height_m'");
+    Building b;
+    b.outer_xy_m = ring_from(d["outer"], name + ".outer");
+    if (d.contains("holes")) {
+      const py::handle holes = d["holes"];
+      if (!py::isinstance<py::sequence>(holes)) raise_invalid(name + ".holes: must be a list of (K, 2) rings");
+      const py::sequence hs = py::reinterpret_borrow<py::sequence>(holes);
+      for (std::size_t h = 0; h < hs.size(); ++h)
+        b.holes_xy_m.push_back(ring_from(hs[h], name + ".holes[" + std::to_string(h) + "]"));
+    }
+    b.height_m = number_from(d["height_m"], name + ".height_m");
+    if (d.contains("min_height_m")) b.min_height_m = number_from(d["min_height_m"], name + ".min_height_m");
+    const Status s = b.validate();
+    if (!s.is_ok()) raise_invalid(name + "." + s.message());
+    out.push_back(std::move(b));
+  }
+  return out;
+}
+
+py::array_t<double> ring_array(const std::vector<Vec2>& r) {
+  py::array_t<double> a({static_cast<py::ssize_t>(r.size()), py::ssize_t(2)});
+  double* d = a.mutable_data();
+  for (const Vec2& v : r) {
+    *d++ = v.x();
+    *d++ = v.y();
+  }
+  return a;
+}
+
+py::list footprints_list(const City& c) {
+  py::list out;
+  for (const Building& b : c.buildings()) {
+    py::dict d;
+    if (b.is_polygon()) {
+      d["outer"] = ring_array(b.outer_xy_m);
+    } else {
+      const Vec2 lo = b.centre_xy_m - b.half_size_xy_m, hi = b.centre_xy_m + b.half_size_xy_m;
+      d["outer"] = ring_array({lo, Vec2(hi.x(), lo.y()), hi, Vec2(lo.x(), hi.y())});
+    }
+    py::list holes;
+    for (const auto& h : b.holes_xy_m) holes.append(ring_array(h));
+    d["holes"] = holes;
+    d["height_m"] = b.height_m;
+    d["min_height_m"] = b.min_height_m;
+    d["is_polygon"] = b.is_polygon();
+    out.append(d);
+  }
+  return out;
+}
+
 // UrbanWindParams fields settable by keyword.
 const std::pair<const char*, double UrbanWindParams::*> kUrbanFields[] = {
     {"wind_direction_rad", &UrbanWindParams::wind_direction_rad},
@@ -104,12 +183,27 @@ const std::pair<const char*, double UrbanWindParams::*> kUrbanFields[] = {
 }  // namespace
 
 void bind_wind_fields(py::module_& w) {
-  py::class_<City, std::shared_ptr<City>>(w, "City", "Axis-aligned box buildings on flat ground (z = 0), ENU")
-      .def(py::init([](py::object buildings) {
-             return std::make_shared<City>(buildings.is_none() ? City() : city_from_array(buildings));
+  py::class_<City, std::shared_ptr<City>>(w, "City",
+                                          "Box and extruded-polygon buildings on flat ground (z = 0), ENU. "
+                                          "Queries only read it: safe to share across threads.",
+                                          py::dynamic_attr())
+      .def(py::init([](py::object buildings, py::object polygons) {
+             std::vector<Building> b;
+             if (!buildings.is_none()) b = city_from_array(buildings).buildings();
+             if (!polygons.is_none())
+               for (Building& p : polygons_from(polygons)) b.push_back(std::move(p));
+             auto c = std::make_shared<City>();
+             check(City::create(std::move(b), c.get()));
+             return c;
            }),
-           py::arg("buildings") = py::none(), "buildings: (M, 5) array [cx, cy, hx, hy, height] in m")
-      .def_property_readonly("buildings", &buildings_array, "(M, 5) array [cx, cy, hx, hy, height] in m")
+           py::arg("buildings") = py::none(), py::arg("polygons") = py::none(),
+           "buildings: (M, 5) array [cx, cy, hx, hy, height] in m (boxes); polygons: list of dicts "
+           "{outer: (K, 2), holes: [(K, 2), ...], height_m, min_height_m} (extruded polygons, ENU m)")
+      .def_property_readonly("buildings", &buildings_array,
+                             "(M, 5) array [cx, cy, hx, hy, height] in m; a polygon's axis-aligned bounding box")
+      .def_property_readonly("footprints", &footprints_list,
+                             "every building as {outer, holes, height_m, min_height_m, is_polygon} (a box as its "
+                             "4 corners)")
       .def_property_readonly("bounds",
                              [](const City& c) {
                                const CityBounds& b = c.bounds();

@@ -34,25 +34,34 @@ Status OccupancyMap::build(const City& city, const OccupancyParams& params) {
   nx_ = int(nx);
   ny_ = int(ny);
   heights_.assign(std::size_t(nx) * std::size_t(ny), 0.0);
-  // A cell is blocked if any point of it lies within the inflation of a
-  // footprint: test the cell centre against inflation + half the cell diagonal.
+  // Box buildings: a cell is blocked if any point of it lies within the
+  // inflation of the footprint; tested at the cell centre against inflation +
+  // half the cell diagonal (a superset of the touching cells).
+  // Polygon buildings: exactly the cells that the inflated polygon touches,
+  // i.e. whose closed square is within inflation_m of the footprint.
   const double reach = params.inflation_m + 0.5 * std::sqrt(2.0) * r;
   for (const Building& bd : city.buildings()) {
-    const Vec2 bl = bd.centre_xy_m - bd.half_size_xy_m - Vec2::Constant(reach);
-    const Vec2 bh = bd.centre_xy_m + bd.half_size_xy_m + Vec2::Constant(reach);
-    const int i0 = std::max(0, int(std::floor((bl.x() - lo.x()) / r)));
+    const double grow = bd.is_polygon() ? params.inflation_m : reach;
+    const Vec2 bl = bd.centre_xy_m - bd.half_size_xy_m - Vec2::Constant(grow);
+    const Vec2 bh = bd.centre_xy_m + bd.half_size_xy_m + Vec2::Constant(grow);
+    const int pad = bd.is_polygon() ? 1 : 0;  // a cell whose edge lies on bl touches it
+    const int i0 = std::max(0, int(std::floor((bl.x() - lo.x()) / r)) - pad);
     const int i1 = std::min(nx_ - 1, int(std::floor((bh.x() - lo.x()) / r)));
-    const int j0 = std::max(0, int(std::floor((bl.y() - lo.y()) / r)));
+    const int j0 = std::max(0, int(std::floor((bl.y() - lo.y()) / r)) - pad);
     const int j1 = std::min(ny_ - 1, int(std::floor((bh.y() - lo.y()) / r)));
     const double top = bd.height_m + params.inflation_m;
     for (int i = i0; i <= i1; ++i) {
       const double x = lo.x() + (i + 0.5) * r;
       for (int j = j0; j <= j1; ++j) {
         const double y = lo.y() + (j + 0.5) * r;
-        if (bd.footprint_distance_m(x, y) <= reach) {
-          double& h = heights_[std::size_t(i) * std::size_t(ny_) + std::size_t(j)];
-          h = std::max(h, top);
-        }
+        double& h = heights_[std::size_t(i) * std::size_t(ny_) + std::size_t(j)];
+        if (h >= top) continue;
+        const bool blocked =
+            bd.is_polygon()
+                ? bd.footprint_rect_distance_m(lo + Vec2(i * r, j * r), lo + Vec2((i + 1) * r, (j + 1) * r)) <=
+                      params.inflation_m
+                : bd.footprint_distance_m(x, y) <= reach;
+        if (blocked) h = top;
       }
     }
   }

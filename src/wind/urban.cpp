@@ -74,10 +74,25 @@ Status UrbanWind::configure(const City& city, const UrbanWindParams& params) {
 void UrbanWind::add_features(const Building& b) {
   const UrbanWindParams& p = params_;
   const double h = b.height_m;
-  // Half extents of the footprint along and across the wind.
-  const double e_d = b.half_size_xy_m.x() * std::abs(d_.x()) + b.half_size_xy_m.y() * std::abs(d_.y());
-  const double e_n = b.half_size_xy_m.x() * std::abs(n_.x()) + b.half_size_xy_m.y() * std::abs(n_.y());
-  const Vec2& c = b.centre_xy_m;
+  // Half extents of the footprint along and across the wind, and its centre:
+  // a box's projection, or for a polygon the bounding box of its outer ring in
+  // the wind-aligned frame (d, n), which is the same for a box (docs/wind.md).
+  double e_d = b.half_size_xy_m.x() * std::abs(d_.x()) + b.half_size_xy_m.y() * std::abs(d_.y());
+  double e_n = b.half_size_xy_m.x() * std::abs(n_.x()) + b.half_size_xy_m.y() * std::abs(n_.y());
+  Vec2 c = b.centre_xy_m;
+  if (b.is_polygon()) {
+    double dlo = std::numeric_limits<double>::infinity(), dhi = -dlo, nlo = dlo, nhi = -dlo;
+    for (const Vec2& v : b.outer_xy_m) {
+      const double sd = v.dot(d_), sn = v.dot(n_);
+      dlo = std::min(dlo, sd);
+      dhi = std::max(dhi, sd);
+      nlo = std::min(nlo, sn);
+      nhi = std::max(nhi, sn);
+    }
+    e_d = 0.5 * (dhi - dlo);
+    e_n = 0.5 * (nhi - nlo);
+    c = 0.5 * (dlo + dhi) * d_ + 0.5 * (nlo + nhi) * n_;
+  }
   auto lobe = [&](const Vec2& centre, double ld, double ln, double zc, double lz, double amplitude, bool vertical) {
     if (amplitude != 0.0)
       lobes_.push_back({centre, 1.0 / (ld * ld), 1.0 / (ln * ln), zc, 1.0 / (lz * lz), amplitude, vertical});

@@ -4,7 +4,12 @@
 //
 // A cell is blocked up to the highest inflated roof that reaches any part of
 // it, so the map is conservative: a point the map calls free is at least
-// `inflation_m` from every building. Queries are allocation-free.
+// `inflation_m` from every building. Polygon footprints are rasterised
+// exactly (a cell is blocked iff its closed square is within inflation_m of
+// the footprint); box footprints by the cell-centre test against inflation +
+// half the cell diagonal (a superset). The column is blocked from the ground
+// up, also under a building with min_height_m > 0 (2.5-D, conservative).
+// Queries are allocation-free; a built map is safe to share across threads.
 #pragma once
 
 #include <vector>
