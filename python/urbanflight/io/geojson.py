@@ -1,64 +1,53 @@
-"""Real building footprints from GeoJSON (OpenStreetMap style) as a City.
+"""Real building footprints from GeoJSON (OpenStreetMap style) as a City (docs/formats.md).
 
-Each Polygon/MultiPolygon feature becomes one box building: its footprint is
-projected to local ENU around a geodetic origin with pymap3d and replaced by
-its axis-aligned bounding box (conservative: the box contains the footprint).
-Heights follow OSM tagging: ``height`` (metres, "12", "12 m" or "40 ft"),
-else ``building:levels`` x ``level_height_m``, else ``default_height_m``.
-``min_height`` (a part that starts above ground, e.g. a bridge) is recorded
-but the box still stands on the ground, which is conservative for clearance.
+Features tagged ``building`` or ``building:part`` (io.footprints) with a Polygon
+or MultiPolygon geometry become extruded polygons (outer ring, holes, one
+building per MultiPolygon part) in local ENU around one geodetic origin
+(io.geodetic; pymap3d), made valid with shapely. Heights follow OSM tagging
+(``height`` with units, ``building:levels``, ``min_height``). Other features
+(points, lines, untagged polygons) are skipped.
 """
 from __future__ import annotations
 
 import json
-import math
 import os
-import re
 
 import numpy as np
-import pymap3d
 
 from .._core import InvalidInputError
 from ..wind import City
-from .waypoints import check_origin_lla, finite_number
-
-_NUMBER = re.compile(r"^\s*([-+]?\d+(?:\.\d+)?)\s*(m|ft|')?\s*$")
-
-
-def _parse_height(value, field: str, index: int) -> float | None:
-    if value is None:
-        return None
-    where = f"features[{index}].properties.{field}"
-    if isinstance(value, bool) or isinstance(value, (list, dict)):
-        raise InvalidInputError(f"{where} = {value!r:.80}: not a height")
-    if isinstance(value, (int, float)):
-        try:
-            h = float(value)
-        except OverflowError:
-            h = math.inf
-    else:
-        m = _NUMBER.match(str(value))
-        if not m:
-            raise InvalidInputError(f"{where} = {value!r:.80}: not a height")
-        h = float(m.group(1)) * (0.3048 if m.group(2) in ("ft", "'") else 1.0)
-    if not np.isfinite(h) or h < 0 or h > 10000.0:
-        raise InvalidInputError(f"{where} = {value!r:.80}: must be finite and in [0, 10000] m")
-    return h
+from . import footprints as fp
+from .geodetic import MAX_RANGE_M, check_origin_lla, finite_number, lla_to_enu
 
 
-def _rings(geometry: dict, index: int):
+def _polygons(geometry: dict, index: int) -> list:
+    """[[outer ring, hole, ...], ...] of a Polygon / MultiPolygon (lon, lat arrays)."""
     kind = geometry.get("type")
     coords = geometry.get("coordinates")
     where = f"features[{index}].geometry.coordinates"
     if kind == "Polygon":
         if not isinstance(coords, list) or not coords:
             raise InvalidInputError(f"{where}: a Polygon needs a list of rings")
-        return [coords[0]]
-    if kind == "MultiPolygon":
+        polys = [coords]
+    else:
         if not isinstance(coords, list) or not coords or not all(isinstance(p, list) and p for p in coords):
             raise InvalidInputError(f"{where}: a MultiPolygon needs a list of polygons, each a list of rings")
-        return [poly[0] for poly in coords]
-    raise InvalidInputError(f"features[{index}].geometry.type = {kind!r:.80}: only Polygon and MultiPolygon are buildings")
+        polys = coords
+    out = []
+    for poly in polys:
+        rings = []
+        for r, ring in enumerate(poly):
+            try:
+                arr = np.asarray(ring, dtype=float)
+            except (TypeError, ValueError, OverflowError):
+                arr = np.zeros((0,))
+            if arr.ndim != 2 or arr.shape[0] < 3 or arr.shape[1] < 2 or not np.all(np.isfinite(arr[:, :2])):
+                raise InvalidInputError(f"{where}: need rings of >= 3 [lon, lat] pairs (ring {r})")
+            if np.any(np.abs(arr[:, 1]) > 90) or np.any(np.abs(arr[:, 0]) > 180):
+                raise InvalidInputError(f"{where}: lon/lat out of range")
+            rings.append(arr[:, :2])
+        out.append(rings)
+    return out
 
 
 def _positive(value, name: str, hi: float) -> float:
@@ -68,37 +57,42 @@ def _positive(value, name: str, hi: float) -> float:
     return x
 
 
-def city_from_geojson(source, origin_lla=None, level_height_m: float = 3.0,
-                      default_height_m: float = 10.0) -> tuple[City, tuple[float, float, float]]:
+def _load(source):
+    if isinstance(source, (dict, list)):  # already parsed
+        return source
+    text = source
+    if isinstance(source, (str, os.PathLike)) and os.path.isfile(source):
+        try:
+            with open(source, encoding="utf-8") as fh:
+                text = fh.read()
+        except UnicodeDecodeError as exc:
+            raise InvalidInputError(f"geojson {os.fspath(source)!r}: not UTF-8 text ({exc})") from None
+    try:
+        return json.loads(text)
+    except (TypeError, ValueError) as exc:  # JSONDecodeError, or bytes that are not UTF-8
+        raise InvalidInputError(f"geojson: not valid JSON ({exc})") from None
+    except RecursionError:
+        raise InvalidInputError("geojson: not valid JSON (nested too deeply)") from None
+
+
+def city_from_geojson(source, origin_lla=None, level_height_m: float = fp.LEVEL_HEIGHT_M,
+                      default_height_m: float = 10.0, all_polygons: bool = False) -> City:
     """Build a City from a GeoJSON FeatureCollection (path, JSON string or dict).
 
-    origin_lla: (lat_deg, lon_deg, alt_m) of the ENU origin; defaults to the
-    centre of the footprints' bounding box at altitude 0. Returns the City and
-    the origin used.
+    origin_lla: (lat_deg, lon_deg, alt_m) of the ENU origin (the ground is its
+    altitude); default: the centre of the buildings' bounding box at altitude 0.
+    The origin used is ``city.origin_lla``. all_polygons: count every Polygon as
+    a building (for footprint files without OSM tags). Footprints farther than
+    io.geodetic.MAX_RANGE_M from the origin are refused.
     """
     level_height_m = _positive(level_height_m, "level_height_m", 100.0)
     default_height_m = _positive(default_height_m, "default_height_m", 10000.0)
     if origin_lla is not None:
         origin_lla = check_origin_lla(origin_lla)
-    if isinstance(source, (dict, list)):  # already parsed
-        data = source
-    else:
-        text = source
-        if isinstance(source, (str, os.PathLike)) and os.path.isfile(source):
-            try:
-                with open(source, encoding="utf-8") as fh:
-                    text = fh.read()
-            except UnicodeDecodeError as exc:
-                raise InvalidInputError(f"geojson {os.fspath(source)!r}: not UTF-8 text ({exc})") from None
-        try:
-            data = json.loads(text)
-        except (TypeError, ValueError) as exc:  # JSONDecodeError, or bytes that are not UTF-8
-            raise InvalidInputError(f"geojson: not valid JSON ({exc})") from None
-        except RecursionError:
-            raise InvalidInputError("geojson: not valid JSON (nested too deeply)") from None
+    data = _load(source)
     if not isinstance(data, dict) or data.get("type") != "FeatureCollection" or not isinstance(data.get("features"), list):
         raise InvalidInputError("geojson.type: must be a FeatureCollection with a features list")
-    parts = []
+    parts = []  # (feature index, rings (lon, lat), min_height, height)
     for i, feat in enumerate(data["features"]):
         if not isinstance(feat, dict):
             raise InvalidInputError(f"features[{i}] = {feat!r:.80}: must be a Feature object")
@@ -110,36 +104,25 @@ def city_from_geojson(source, origin_lla=None, level_height_m: float = 3.0,
             raise InvalidInputError(f"features[{i}].properties = {props!r:.80}: must be an object or null")
         if geom.get("type") not in ("Polygon", "MultiPolygon"):
             continue  # points, lines: not buildings
-        height = _parse_height(props.get("height"), "height", i)
-        if height is None:
-            levels = _parse_height(props.get("building:levels"), "building:levels", i)
-            height = levels * level_height_m if levels is not None else default_height_m
-        _parse_height(props.get("min_height"), "min_height", i)
-        for ring in _rings(geom, i):
-            try:
-                arr = np.asarray(ring, dtype=float)
-            except (TypeError, ValueError, OverflowError):
-                arr = np.zeros((0,))
-            if arr.ndim != 2 or arr.shape[0] < 3 or arr.shape[1] < 2 or not np.all(np.isfinite(arr[:, :2])):
-                raise InvalidInputError(f"features[{i}].geometry.coordinates: need a ring of >= 3 [lon, lat] pairs")
-            if np.any(np.abs(arr[:, 1]) > 90) or np.any(np.abs(arr[:, 0]) > 180):
-                raise InvalidInputError(f"features[{i}].geometry.coordinates: lon/lat out of range")
-            parts.append((arr[:, 1], arr[:, 0], height))
+        if not all_polygons and not fp.is_building(props):
+            continue  # parks, parking lots, land use: not buildings
+        low, height = fp.building_heights(props, f"features[{i}].properties", level_height_m, default_height_m)
+        for rings in _polygons(geom, i):
+            parts.append((i, rings, low, height))
     if not parts:
-        raise InvalidInputError("geojson.features: no Polygon or MultiPolygon buildings")
+        raise InvalidInputError("geojson.features: no buildings (Polygon or MultiPolygon features tagged "
+                                + " or ".join(fp.BUILDING_KEYS) + "; all_polygons=True counts every polygon)")
     if origin_lla is None:
-        lat = np.concatenate([p[0] for p in parts])
-        lon = np.concatenate([p[1] for p in parts])
-        origin_lla = (0.5 * (lat.min() + lat.max()), 0.5 * (lon.min() + lon.max()), 0.0)
-    lat0, lon0, alt0 = check_origin_lla(origin_lla)
-    rows = []
-    for lat, lon, height in parts:
-        e, n, _ = pymap3d.geodetic2enu(lat, lon, np.full_like(lat, alt0), lat0, lon0, alt0)
-        e, n = np.asarray(e), np.asarray(n)
-        cx, cy = 0.5 * (e.min() + e.max()), 0.5 * (n.min() + n.max())
-        hx, hy = max(0.5 * (e.max() - e.min()), 0.25), max(0.5 * (n.max() - n.min()), 0.25)
-        if not all(math.isfinite(x) for x in (cx, cy, hx, hy)):
-            raise InvalidInputError(f"geojson: a footprint does not map to finite ENU around origin "
-                                    f"({lat0}, {lon0}, {alt0}) (too far from it?)")
-        rows.append([cx, cy, hx, hy, max(height, 0.5)])
-    return City(np.asarray(rows)), (lat0, lon0, alt0)
+        allpts = np.concatenate([r for p in parts for r in p[1]])
+        origin_lla = (0.5 * (allpts[:, 1].min() + allpts[:, 1].max()),
+                      0.5 * (allpts[:, 0].min() + allpts[:, 0].max()), 0.0)
+    origin_lla = check_origin_lla(origin_lla)
+    out = []
+    for i, rings, low, height in parts:
+        en = [lla_to_enu(r[:, 1], r[:, 0], origin_lla[2], origin_lla, f"features[{i}].geometry.coordinates",
+                         MAX_RANGE_M)[:, :2] for r in rings]
+        for outer, holes in fp.enu_polygons(en[0], en[1:], f"features[{i}].geometry"):
+            out.append((outer, holes, low, height))
+    if not out:
+        raise InvalidInputError("geojson.features: every building footprint encloses no area")
+    return fp.make_city(out, origin_lla)
