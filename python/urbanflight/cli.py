@@ -104,9 +104,18 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from .planning import plan
 
     origin = _parse_origin(args.origin) if args.origin else None
-    waypoints, file_origin = io.read_waypoints(args.waypoints, origin)
+    # One origin for everything loaded (docs/formats.md): --origin, else the .plan's home.
+    source_plan = None
+    if os.fspath(args.waypoints).lower().endswith(".plan"):
+        source_plan = io.read_plan(args.waypoints, origin)
+        waypoints, file_origin = source_plan.waypoints_m, source_plan.origin_lla
+    else:
+        waypoints, file_origin = io.read_waypoints(args.waypoints, origin)
     origin = origin or file_origin or DEFAULT_ORIGIN_LLA
     scenario = default_scenario()
+    if source_plan is not None and source_plan.leg_speeds_mps and any(source_plan.leg_speeds_mps[1:]):
+        # DO_CHANGE_SPEED / the plan's speed: no leg faster than commanded.
+        scenario.planner.max_speed_mps = min(v for v in source_plan.leg_speeds_mps[1:] if v)
     vehicle = vehicles.s1000()
     limits = planner_limits(scenario, vehicle)
     obstacles = None
@@ -115,6 +124,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         from .mission.run import build_city
 
         scenario.city.source = args.city
+        if args.city != "default":
+            scenario.city.origin_lla = list(origin)  # the city in the waypoints' frame
         scenario.validate()
         city, _ = build_city(scenario)
         o = scenario.occupancy
@@ -141,8 +152,14 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     # The planned route back to QGroundControl: original waypoints with the inserted turn points.
     route = np.array([w["position"] for w in passed])
     keep = np.concatenate([[True], np.linalg.norm(np.diff(route, axis=0), axis=1) > 1e-3])
+    rows = []  # the original waypoints map to the imported items, the turn points are new (-1)
+    for w in passed:
+        d = np.linalg.norm(np.asarray(waypoints) - np.asarray(w["position"]), axis=1)
+        rows.append(int(np.argmin(d)) if w["kind"] == "original" and d.min() < 1e-6 else -1)
+    rows = [r for r, kp in zip(rows, keep) if kp]
     io.write_plan(os.path.join(args.out, "planned.plan"), route[keep], origin,
-                  cruise_speed_mps=float(limits.max_speed_mps))
+                  cruise_speed_mps=float(limits.max_speed_mps), rotor_count=int(vehicle.rotor_count),
+                  source=source_plan, source_rows=rows if source_plan is not None else None)
     fig = figures.planned_trajectory(traj, waypoints, city=city)
     fig.savefig(os.path.join(args.out, "trajectory.png"), dpi=110)
     print(f"planned {len(waypoints)} waypoints: {traj.duration:.2f} s, {len(traj.segments)} segments -> {args.out} "
@@ -169,7 +186,8 @@ def main(argv: list[str] | None = None) -> int:
     pl.add_argument("waypoints", help="waypoints file: .csv or QGroundControl .plan")
     pl.add_argument("--out", default="out/plan", help="output folder")
     pl.add_argument("--origin", default=None, help="LAT,LON,ALT of the ENU origin (default: the .plan's home)")
-    pl.add_argument("--city", default=None, help="'default' or a GeoJSON path: keep turns clear of its buildings")
+    pl.add_argument("--city", default=None, help="'default', a GeoJSON or an OpenStreetMap (.osm, .osm.pbf) path, placed around the same origin "
+                         "as the waypoints: keep the trajectory clear of its buildings")
     pl.set_defaults(func=_cmd_plan)
     demo = sub.add_parser("demo", help="S1000 released at hover thrust into the urban wind with Dryden gusts")
     demo.add_argument("--out", default="out/demo", help="output folder (summary.json, drift.png)")

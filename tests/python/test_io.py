@@ -14,8 +14,8 @@ DATA = Path(__file__).parent / "data"
 
 def test_geojson_fixture_builds_the_expected_city_and_occupancy():
     origin = (47.3700, 8.5400, 0.0)
-    city, used = io.city_from_geojson(DATA / "buildings.geojson", origin_lla=origin)
-    assert used == origin
+    city = io.city_from_geojson(DATA / "buildings.geojson", origin_lla=origin)
+    assert city.origin_lla == origin
     b = city.buildings
     assert b.shape == (3, 5)  # the Point feature is not a building
     # Building 0: 0.0004 deg of longitude x 0.0002 deg of latitude from the origin corner.
@@ -35,7 +35,7 @@ def test_geojson_fixture_builds_the_expected_city_and_occupancy():
 
 def test_geojson_bad_height_names_the_field(tmp_path):
     data = json.loads((DATA / "buildings.geojson").read_text())
-    data["features"][1]["properties"] = {"height": "tall"}
+    data["features"][1]["properties"] = {"building": "yes", "height": "tall"}
     with pytest.raises(uf.InvalidInputError, match=r"features\[1\].properties.height"):
         io.city_from_geojson(data)
     with pytest.raises(uf.InvalidInputError, match="FeatureCollection"):
@@ -110,7 +110,8 @@ def _good_plan():
     (lambda d: d["mission"].update(plannedHomePosition=[47, 2**1100, 0]) or d, "plannedHomePosition[1]"),
     (lambda d: d["mission"].update(items={"a": 1}) or d, "mission.items"),
     (lambda d: d["mission"]["items"].__setitem__(0, None) or d, "mission.items[0]"),
-    (lambda d: d["mission"]["items"][0].update(command={"x": 1}) or d, "mission.items: 1 waypoint"),
+    (lambda d: d["mission"]["items"][0].update(command={"x": 1}) or d, "mission.items[0].command"),
+    (lambda d: d["mission"]["items"].pop() and d, "mission.items: 1 waypoint"),
     (lambda d: d["mission"]["items"][0].update(params=3.5) or d, "mission.items[0].params"),
     (lambda d: d["mission"]["items"][1]["params"].__setitem__(5, {"x": 1}) or d, "mission.items[1].params[5]"),
     (lambda d: d["mission"]["items"][1]["params"].__setitem__(5, "."), "mission.items[1].params[5]"),
@@ -145,7 +146,7 @@ def test_plan_not_utf8_and_bad_origin_are_invalid_input(tmp_path):
 
 def _good_geojson():
     return {"type": "FeatureCollection", "features": [
-        {"type": "Feature", "properties": {"height": 12},
+        {"type": "Feature", "properties": {"building": "yes", "height": 12},
          "geometry": {"type": "Polygon", "coordinates": [[[8.0, 47.0], [8.001, 47.0], [8.001, 47.001]]]}}]}
 
 
@@ -189,5 +190,5 @@ def test_geojson_arguments_and_directory_source_are_invalid_input(tmp_path):
         io.city_from_geojson(str(tmp_path))
     with pytest.raises(uf.InvalidInputError, match="not valid JSON"):
         io.city_from_geojson(b"\xff\xfe")
-    city, origin = io.city_from_geojson(doc)
+    city = io.city_from_geojson(doc)
     assert np.all(np.isfinite(city.buildings)) and city.buildings[0, 4] == 12.0

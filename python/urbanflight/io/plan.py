@@ -110,7 +110,7 @@ def _command(item, i: int) -> int:
 
 
 def _frame(item, i: int) -> int:
-    f = item.get("frame")
+    f = item.get("frame", mav.MAV_FRAME_GLOBAL_RELATIVE_ALT)  # absent: QGroundControl's default
     if isinstance(f, bool) or not isinstance(f, (int, float)) or not float(f).is_integer():
         raise InvalidInputError(f"mission.items[{i}].frame = {f!r:.80}: must be a MAV_FRAME number")
     return int(f)

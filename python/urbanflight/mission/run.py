@@ -130,17 +130,20 @@ def build_vehicle(s: Scenario):
 
 
 def build_city(s: Scenario):
-    """(City, origin_lla or None)."""
+    """(City, origin_lla or None): the embedded city, or GeoJSON / OpenStreetMap
+    (.osm, .osm.pbf) footprints placed around the scenario's one origin
+    (city.origin_lla; default: the footprints' centre, docs/formats.md)."""
     if s.city.source == "default":
         return wind.default_city(), None
     import os
 
-    from ..io import city_from_geojson
+    from ..io import city_from_geojson, city_from_osm
 
     path = s.city.source if os.path.isabs(s.city.source) else os.path.join(s.base_dir, s.city.source)
-    city, origin = city_from_geojson(path, origin_lla=s.city.origin_lla, level_height_m=s.city.level_height_m,
-                                     default_height_m=s.city.default_height_m)
-    return city, origin
+    reader = city_from_osm if path.lower().endswith((".osm", ".osm.pbf", ".pbf")) else city_from_geojson
+    city = reader(path, origin_lla=s.city.origin_lla, level_height_m=s.city.level_height_m,
+                  default_height_m=s.city.default_height_m)
+    return city, city.origin_lla
 
 
 def build_wind(s: Scenario, city, default_city: bool):
@@ -549,6 +552,8 @@ def _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, l
         "max_tilt_deg": float(math.degrees(max(metrics["max_tilt_rad"], float(np.max(tilt))))),
         "min_clearance_m": float(np.min(clearance)),
         "inflation_m": float(s.occupancy.inflation_m),
+        # The one geodetic origin of the ENU frame (None: the embedded city has none).
+        "origin_lla": None if s.city.origin_lla is None else [float(x) for x in s.city.origin_lla],
         "energy_wh": float(energy_wh[-1]),
         "battery_available_wh": float(verdict.energy_available_wh),
         "battery_margin_wh": float(verdict.margin_wh),

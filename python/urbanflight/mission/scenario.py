@@ -38,8 +38,8 @@ class VehicleSpec:
 
 @dataclass
 class CitySpec:
-    source: str = "default"          # "default" (embedded city) or a GeoJSON path
-    origin_lla: Optional[list] = None  # [lat_deg, lon_deg, alt_m] ENU origin (GeoJSON); default: its centre
+    source: str = "default"          # "default" (embedded city), a GeoJSON or an OSM (.osm, .osm.pbf) path
+    origin_lla: Optional[list] = None  # [lat_deg, lon_deg, alt_m] the one ENU origin; default: footprints' centre
     level_height_m: float = 3.0      # per building:levels when no height is given
     default_height_m: float = 10.0   # when a footprint has no height information
 
@@ -229,12 +229,12 @@ def _validate(s: Scenario) -> None:
     v.takeoff_mass_kg = _number("vehicle.takeoff_mass_kg", v.takeoff_mass_kg, 4.0, 11.0)
     c = s.city
     if not isinstance(c.source, str) or not c.source:
-        _fail("city.source", "must be \"default\" or a GeoJSON path")
+        _fail("city.source", "must be \"default\", a GeoJSON or an OpenStreetMap (.osm, .osm.pbf) path")
     c.source = _text("city.source", c.source)
     if c.source != "default":
         path = c.source if os.path.isabs(c.source) else os.path.join(s.base_dir, c.source)
         if not os.path.isfile(path):  # a directory "exists" too
-            _fail("city.source", f"GeoJSON file {c.source!r} not found")
+            _fail("city.source", f"city file {c.source!r} not found")
     if c.origin_lla is not None:
         c.origin_lla = _vec("city.origin_lla", c.origin_lla)
         if abs(c.origin_lla[0]) > 90 or abs(c.origin_lla[1]) > 180:
