@@ -34,11 +34,11 @@ class Constant(WindField):
         ...
 class City:
     """
-    Axis-aligned box buildings on flat ground (z = 0), ENU
+    Box and extruded-polygon buildings on flat ground (z = 0), ENU. Queries only read it: safe to share across threads.
     """
-    def __init__(self, buildings: typing.Any = None) -> None:
+    def __init__(self, buildings: typing.Any = None, polygons: typing.Any = None) -> None:
         """
-        buildings: (M, 5) array [cx, cy, hx, hy, height] in m
+        buildings: (M, 5) array [cx, cy, hx, hy, height] in m (boxes); polygons: list of dicts {outer: (K, 2), holes: [(K, 2), ...], height_m, min_height_m} (extruded polygons, ENU m)
         """
     def __len__(self) -> int:
         ...
@@ -58,7 +58,12 @@ class City:
     @property
     def buildings(self) -> numpy.typing.NDArray[numpy.float64]:
         """
-        (M, 5) array [cx, cy, hx, hy, height] in m
+        (M, 5) array [cx, cy, hx, hy, height] in m; a polygon's axis-aligned bounding box
+        """
+    @property
+    def footprints(self) -> list:
+        """
+        every building as {outer, holes, height_m, min_height_m, is_polygon} (a box as its 4 corners)
         """
 class Dryden(WindField):
     """

@@ -69,7 +69,8 @@ def one_input(data: bytes) -> bool:
             except (ValueError, RecursionError):  # the harness's own serialisation
                 source = "{}"
     try:
-        city, origin = urbanflight.io.city_from_geojson(source, **kwargs)
+        city = urbanflight.io.city_from_geojson(source, **kwargs)
+        origin = city.origin_lla
     except urbanflight.InvalidInputError:
         return False
     b = city.buildings
