@@ -41,7 +41,8 @@ if [ ! -x .venv/bin/python ]; then
 fi
 PY=.venv/bin/python
 # Build tools live in the venv, so the build needs no isolation (and no re-download).
-$PY -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.18" ninja numpy matplotlib pymap3d tqdm
+$PY -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.18" ninja numpy matplotlib pymap3d tqdm \
+  "shapely>=2.0" "osmium>=4.0" "pymavlink>=2.4.40"
 if [ "$want_test" = 1 ]; then
   $PY -m pip install -q pytest scipy "dask[distributed]" mypy
 fi

@@ -131,7 +131,7 @@ def test_multipolygon_parts_and_self_intersection_are_made_valid():
 def test_osm_extract_reads_buildings_with_heights_within_range():
     city = io.city_from_osm(OSM)
     fps = city.footprints
-    assert len(fps) > 1000
+    assert len(fps) == 2171  # docs/formats.md
     assert all(f["is_polygon"] for f in fps)
     assert all(Polygon(f["outer"], f["holes"]).is_valid for f in fps)
     heights = np.array([f["height_m"] for f in fps])
@@ -142,6 +142,7 @@ def test_osm_extract_reads_buildings_with_heights_within_range():
     assert np.all(np.abs(lo) < io.MAX_RANGE_M) and np.all(np.abs(hi) < io.MAX_RANGE_M)
     # The default origin is the centre of the buildings: the bounds are about symmetric.
     assert np.allclose(lo, -hi, atol=5.0)
+    assert np.allclose(hi - lo, 2200.0, rtol=0.02)  # "about 2.2 km x 2.2 km"
     with pytest.raises(uf.InvalidInputError, match="from the origin"):
         io.city_from_osm(OSM, origin_lla=(60.60, 26.95, 0.0))  # 8 km north of the extract
     with pytest.raises(uf.InvalidInputError, match="not found"):
@@ -183,7 +184,10 @@ def test_far_waypoints_and_the_antipode_are_refused():
     assert d == pytest.approx(2224.0, rel=1e-3)
     assert u == pytest.approx(-d * d / (2 * 6.371e6), rel=0.01)
     # The bound is the 1 m flat-ground error: d^2 / 2R at MAX_RANGE_M.
-    assert io.MAX_RANGE_M ** 2 / (2 * 6.371e6) <= 1.0
+    assert io.MAX_RANGE_M ** 2 / (2 * 6.371e6) == pytest.approx(0.96, abs=0.005)
+    assert io.MAX_RANGE_M ** 2 / (2 * 6.371e6) <= io.geodetic.MAX_FLAT_GROUND_ERROR_M == 1.0
+    assert math.sqrt(2 * 6.371e6 * 1.0) == pytest.approx(3570.0, abs=1.0)
+    assert u == pytest.approx(-0.39, abs=0.005)  # "2.2 km away has z = -0.39 m"
 
 
 def _write(tmp_path, doc, name="m.plan"):
