@@ -380,3 +380,24 @@ def test_csv_header_only_when_not_numeric(tmp_path):
     p.write_text("0,0,10\n5,x,10\n")
     with pytest.raises(uf.InvalidInputError, match=r"row 2, column 2"):
         io.read_csv_waypoints(p)
+
+
+def test_scenario_flies_a_plan_file_in_the_one_frame(tmp_path):
+    """route.waypoints_file: a .plan over the embedded city; its home becomes the
+    scenario's origin, stated in the summary, and the waypoints are its ENU."""
+    from urbanflight import mission
+
+    enu = np.array([[-190.0, -125.0, 25.0], [-120.0, -120.0, 25.0], [-120.0, -80.0, 28.0]])
+    lat, lon, alt = pymap3d.enu2geodetic(enu[:, 0], enu[:, 1], enu[:, 2], *HOME)
+    items = [_item(16, float(a), float(b), float(c - HOME[2])) for a, b, c in zip(lat, lon, alt)]
+    p = _write(tmp_path, _plan_doc(items))
+    s = mission.default_scenario()
+    s.route.waypoints_file = str(p)
+    s.mission.duration_limit_s = 6.0
+    s.validate()
+    r = mission.run_mission(s)
+    np.testing.assert_allclose(r.waypoints, enu, atol=1e-6)
+    assert r.summary["origin_lla"] == pytest.approx(HOME)
+    s.route.waypoints_m = enu.tolist()
+    with pytest.raises(uf.InvalidInputError, match="not both"):
+        s.validate()

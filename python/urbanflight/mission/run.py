@@ -146,6 +146,24 @@ def build_city(s: Scenario):
     return city, city.origin_lla
 
 
+def route_from_file(s: Scenario):
+    """The waypoints of route.waypoints_file (None without one) in the scenario's one ENU
+    frame: a .plan is placed around city.origin_lla (default: its home, which then becomes
+    the scenario's origin), a CSV is ENU already (docs/formats.md)."""
+    if s.route.waypoints_file is None:
+        return None
+    import os
+
+    from ..io import read_waypoints
+
+    f = s.route.waypoints_file
+    path = f if os.path.isabs(f) else os.path.join(s.base_dir, f)
+    waypoints, origin = read_waypoints(path, s.city.origin_lla)
+    if origin is not None and s.city.origin_lla is None:
+        s.city.origin_lla = [float(x) for x in origin]
+    return np.asarray(waypoints, dtype=float)
+
+
 def build_wind(s: Scenario, city, default_city: bool):
     """The wind field of the scenario (None for still air): urban + Dryden gusts (mean
     from the urban field at the start, seeded) + constant."""
@@ -291,8 +309,9 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
                        ground_clearance_m=s.occupancy.ground_clearance_m, ceiling_m=s.occupancy.ceiling_m,
                        map_margin_m=s.occupancy.map_margin_m)
     start = np.asarray(s.route.start_m, dtype=float)
-    if s.route.waypoints_m is not None:
-        waypoints = np.asarray(s.route.waypoints_m, dtype=float)
+    file_waypoints = route_from_file(s)
+    if file_waypoints is not None or s.route.waypoints_m is not None:
+        waypoints = file_waypoints if file_waypoints is not None else np.asarray(s.route.waypoints_m, dtype=float)
         raw_path = None
         start = waypoints[0]
     else:

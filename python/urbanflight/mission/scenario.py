@@ -62,6 +62,7 @@ class RouteSpec:
     start_m: list = field(default_factory=lambda: [-190.0, -125.0, 25.0])  # ENU, in a street
     goal_m: list = field(default_factory=lambda: [190.0, 120.0, 35.0])
     waypoints_m: Optional[list] = None  # explicit waypoints instead of A* (N x 3)
+    waypoints_file: Optional[str] = None  # or a .plan / CSV file, placed around city.origin_lla (docs/formats.md)
     search_resolution_m: float = 4.0     # A* lattice, horizontal
     vertical_resolution_m: float = 4.0   # A* lattice, vertical
     clearance_weight: float = 2.0        # A* cost per metre near buildings
@@ -253,6 +254,13 @@ def _validate(s: Scenario) -> None:
     r = s.route
     r.start_m = _vec("route.start_m", r.start_m)
     r.goal_m = _vec("route.goal_m", r.goal_m)
+    if r.waypoints_file is not None:
+        r.waypoints_file = _text("route.waypoints_file", r.waypoints_file)
+        if r.waypoints_m is not None:
+            _fail("route.waypoints_file", "give route.waypoints_m or route.waypoints_file, not both")
+        path = r.waypoints_file if os.path.isabs(r.waypoints_file) else os.path.join(s.base_dir, r.waypoints_file)
+        if not os.path.isfile(path):
+            _fail("route.waypoints_file", f"file {r.waypoints_file!r} not found")
     if r.waypoints_m is not None:
         if not isinstance(r.waypoints_m, (list, tuple)) or len(r.waypoints_m) < 2:
             _fail("route.waypoints_m", "must be a list of at least 2 [x, y, z] points")
