@@ -263,6 +263,10 @@ double City::distance_to_nearest_building(const Vec3& p) const noexcept {
     // a horizontal and a vertical part.
     const double dz = p.z() > b.height_m ? p.z() - b.height_m : (p.z() < b.min_height_m ? b.min_height_m - p.z() : 0.0);
     if (dz * dz >= best2) continue;
+    // The bounding box is a lower bound of a polygon's distance: skip the edges when it is far.
+    const double bx = std::max(std::abs(p.x() - b.centre_xy_m.x()) - b.half_size_xy_m.x(), 0.0);
+    const double by = std::max(std::abs(p.y() - b.centre_xy_m.y()) - b.half_size_xy_m.y(), 0.0);
+    if (b.is_polygon() && bx * bx + by * by + dz * dz >= best2) continue;
     const double dxy = b.footprint_distance_m(p.x(), p.y());
     best2 = std::min(best2, dxy * dxy + dz * dz);
   }
