@@ -114,7 +114,9 @@ def _parse_origin(text):
         lat, lon, alt = (float(x) for x in text.split(","))
     except ValueError:
         raise InvalidInputError(f"--origin {text!r}: must be LAT,LON,ALT (degrees, degrees, metres)") from None
-    return lat, lon, alt
+    from .io import check_origin_lla
+
+    return check_origin_lla((lat, lon, alt), "--origin")  # finite and in range, before any output
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:

@@ -401,3 +401,14 @@ def test_scenario_flies_a_plan_file_in_the_one_frame(tmp_path):
     s.route.waypoints_m = enu.tolist()
     with pytest.raises(uf.InvalidInputError, match="not both"):
         s.validate()
+
+
+def test_cli_plan_refuses_a_nan_origin_before_writing(tmp_path, capsys):
+    from urbanflight import cli
+
+    p = tmp_path / "w.csv"
+    p.write_text("0,0,10\n40,0,10\n")
+    out = tmp_path / "out"
+    assert cli.main(["plan", str(p), "--origin", "nan,nan,nan", "--out", str(out)]) == 2
+    assert "--origin[0]" in capsys.readouterr().err
+    assert not out.exists()
