@@ -412,3 +412,41 @@ def test_cli_plan_refuses_a_nan_origin_before_writing(tmp_path, capsys):
     assert cli.main(["plan", str(p), "--origin", "nan,nan,nan", "--out", str(out)]) == 2
     assert "--origin[0]" in capsys.readouterr().err
     assert not out.exists()
+
+
+def _osm_xml(tmp_path):
+    """A building way and a multipolygon relation with a courtyard (OSM XML)."""
+    lat0, lon0 = 47.37, 8.54
+    pts = {1: (0, 0), 2: (20, 0), 3: (20, 10), 4: (0, 10),                      # way 10: 20 x 10 m
+           11: (40, 0), 12: (80, 0), 13: (80, 40), 14: (40, 40),                # outer 40 x 40 m
+           21: (50, 10), 22: (70, 10), 23: (70, 30), 24: (50, 30),              # courtyard 20 x 20 m
+           31: (0, 60), 32: (10, 60), 33: (10, 70)}                             # a park: not a building
+    ll = {k: pymap3d.enu2geodetic(x, y, 0.0, lat0, lon0, 0.0)[:2] for k, (x, y) in pts.items()}
+    nodes = "".join(f'<node id="{k}" version="1" lat="{a:.7f}" lon="{b:.7f}"/>' for k, (a, b) in ll.items())
+    nd = lambda ids: "".join(f'<nd ref="{i}"/>' for i in ids)  # noqa: E731
+    body = (f'<way id="10" version="1">{nd([1, 2, 3, 4, 1])}<tag k="building" v="yes"/>'
+            f'<tag k="height" v="30 meters"/></way>'
+            f'<way id="20" version="1">{nd([11, 12, 13, 14, 11])}</way>'
+            f'<way id="21" version="1">{nd([21, 22, 23, 24, 21])}</way>'
+            f'<way id="30" version="1">{nd([31, 32, 33, 31])}<tag k="leisure" v="park"/></way>'
+            '<relation id="40" version="1"><member type="way" ref="20" role="outer"/>'
+            '<member type="way" ref="21" role="inner"/><tag k="type" v="multipolygon"/>'
+            '<tag k="building" v="yes"/><tag k="building:levels" v="4"/></relation>')
+    p = tmp_path / "tiny.osm"
+    p.write_text(f'<?xml version="1.0" encoding="UTF-8"?><osm version="0.6" generator="test">{nodes}{body}</osm>')
+    return p, (lat0, lon0, 0.0)
+
+
+def test_osm_xml_way_and_multipolygon_with_courtyard(tmp_path):
+    path, origin = _osm_xml(tmp_path)
+    city = io.city_from_osm(path, origin_lla=origin)
+    fps = sorted(city.footprints, key=lambda f: f["height_m"])
+    assert [f["height_m"] for f in fps] == pytest.approx([12.0, 30.0])  # 4 levels x 3 m; "30 meters"
+    court, way = fps
+    # OSM stores 1e-7 deg (~1 cm): areas to 0.5 %.
+    assert Polygon(way["outer"]).area == pytest.approx(200.0, rel=5e-3)
+    assert len(court["holes"]) == 1
+    assert Polygon(court["outer"], court["holes"]).area == pytest.approx(1600.0 - 400.0, rel=5e-3)
+    assert not city.contains([60.0, 20.0, 5.0]) and city.contains([45.0, 20.0, 5.0])  # courtyard open
+    occ = uf.OccupancyMap(city, resolution_m=1.0, inflation_m=3.0)
+    assert not occ.occupied([60.0, 20.0, 5.0]) and occ.occupied([48.5, 20.0, 14.0])  # courtyard free at 5 m
