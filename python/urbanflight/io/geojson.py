@@ -15,6 +15,7 @@ import os
 import numpy as np
 
 from .._core import InvalidInputError
+from .._limits import read_input
 from ..wind import City
 from . import footprints as fp
 from .geodetic import MAX_RANGE_M, check_origin_lla, finite_number, lla_to_enu
@@ -62,11 +63,7 @@ def _load(source):
         return source
     text = source
     if isinstance(source, (str, os.PathLike)) and os.path.isfile(source):
-        try:
-            with open(source, encoding="utf-8") as fh:
-                text = fh.read()
-        except UnicodeDecodeError as exc:
-            raise InvalidInputError(f"geojson {os.fspath(source)!r}: not UTF-8 text ({exc})") from None
+        text = read_input(source, "geojson", "geojson")  # within its size cap
     try:
         return json.loads(text)
     except (TypeError, ValueError) as exc:  # JSONDecodeError, or bytes that are not UTF-8

@@ -14,6 +14,7 @@ import os
 import numpy as np
 
 from .._core import InvalidInputError
+from .._limits import MAX_INPUT_BYTES, _regular
 from ..wind import City
 from . import footprints as fp
 from .geodetic import MAX_RANGE_M, check_origin_lla, finite_number, lla_to_enu
@@ -55,8 +56,9 @@ def city_from_osm(path, origin_lla=None, level_height_m: float = fp.LEVEL_HEIGHT
     origin are refused (crop the extract, e.g. ``osmium extract -b``).
     """
     src = os.fspath(path)
-    if not os.path.isfile(src):
+    if not os.path.exists(src):
         raise InvalidInputError(f"osm {src!r}: file not found")
+    _regular(src, "osm", MAX_INPUT_BYTES["osm"])  # a regular file within its size cap
     for name, v, hi in (("level_height_m", level_height_m, 100.0), ("default_height_m", default_height_m, 10000.0)):
         x = finite_number(v, name)
         if not (0.0 < x <= hi):

@@ -43,6 +43,7 @@ from shapely.geometry import LineString, Point, Polygon
 from shapely.ops import unary_union
 
 from .._core import InvalidInputError
+from .._limits import read_input
 from .geodetic import MAX_RANGE_M, check_origin_lla, enu_to_lla, finite_number, lla_to_enu
 
 __all__ = ["PlanMission", "Geofence", "read_plan", "write_plan", "check_geofence", "VEHICLE_TYPE_FOR_ROTORS"]
@@ -153,9 +154,9 @@ def _amsl(frame: int, alt: float, lat: float, lon: float, home_alt: float, terra
 
 def _load(path) -> dict:
     src = os.fspath(path)
+    data = read_input(path, "waypoints", "waypoints", binary=True)  # a regular file within its size cap
     try:
-        with open(path, encoding="utf-8") as fh:
-            plan = json.load(fh)
+        plan = json.loads(data.decode("utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise InvalidInputError(f"{src}: not valid JSON ({exc})") from None
     except RecursionError:

@@ -7,11 +7,13 @@ other field that is not a number is an error naming its row and column.
 from __future__ import annotations
 
 import csv
+import io
 import os
 
 import numpy as np
 
 from .._core import InvalidInputError
+from .._limits import read_input
 
 from .geodetic import check_origin_lla, finite_number  # noqa: F401  (re-exported)
 from .plan import read_plan, write_plan  # noqa: F401  (re-exported)
@@ -28,11 +30,9 @@ def _check_waypoints(w: np.ndarray, source: str) -> np.ndarray:
 
 def read_csv_waypoints(path) -> np.ndarray:
     """(N, 3) ENU waypoints from a CSV with columns x, y, z (a header row is optional)."""
+    text = read_input(path, "waypoints", "waypoints")  # a regular file within its size cap
     try:
-        with open(path, newline="", encoding="utf-8") as fh:
-            rows = _read_csv_rows(path, fh)
-    except UnicodeDecodeError as exc:
-        raise InvalidInputError(f"{os.fspath(path)}: not UTF-8 text ({exc})") from None
+        rows = _read_csv_rows(path, io.StringIO(text, newline=""))
     except csv.Error as exc:
         raise InvalidInputError(f"{os.fspath(path)}: not CSV ({exc})") from None
     return _check_waypoints(np.asarray(rows, dtype=float).reshape(-1, 3), os.fspath(path))

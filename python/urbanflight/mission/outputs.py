@@ -18,16 +18,11 @@ __all__ = ["write_outputs", "log_columns", "write_power_csv", "write_setpoints_n
 
 
 def _replace(path, write, mode="w"):
-    """write(fh) into path's temporary sibling, then os.replace it into place."""
-    tmp = f"{os.fspath(path)}.tmp-{os.getpid()}"
-    try:
-        kw = {"newline": "", "encoding": "utf-8"} if mode == "w" else {}
-        with open(tmp, mode, **kw) as fh:
-            write(fh)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+    """write(fh) into path's temporary sibling, then rename it into place (urbanflight._atomic)."""
+    from .._atomic import atomic_write
+
+    with atomic_write(path, mode, newline="") as fh:
+        write(fh)
     return path
 
 
@@ -71,65 +66,79 @@ def write_setpoints_ned(result, path):
 
 
 def write_outputs(result, out_dir, figures: bool = True, *, figure_format: str = "png", dpi: int = 150,
-                  mcap: bool = True, html: bool = True) -> dict:
-    """Write everything into out_dir; returns {what: path}. figure_format: png, svg or pdf;
-    mcap / html: write flight.mcap / flight.html."""
-    os.makedirs(out_dir, exist_ok=True)
-    paths = {}
-    p = os.path.join(out_dir, "summary.json")
-    _replace(p, lambda fh: fh.write(json.dumps(result.summary, indent=2) + "\n"))
-    paths["summary"] = p
-    p = os.path.join(out_dir, "scenario.toml")
-    _replace(p, lambda fh: fh.write("# The resolved scenario of this run (every field, defaults filled in).\n"
-                                    + scenario_to_toml(result.scenario)))
-    paths["scenario"] = p
-    log = dict(result.log)
-    log.update({"power_w": result.power["power_w"], "energy_wh": result.power["energy_wh"]})
-    p = os.path.join(out_dir, "log.npz")
-    _replace(p, lambda fh: np.savez_compressed(fh, **{file_key(k): v for k, v in log.items()},
-                                               waypoints_m=result.waypoints), mode="wb")
-    paths["npz"] = p
-    names, table = log_columns(log)
-    p = os.path.join(out_dir, "log.csv")
-    _write_table(p, names, table)
-    paths["csv"] = p
-    p = os.path.join(out_dir, "route.csv")
-    _write_table(p, ["x_m", "y_m", "z_m"], result.waypoints)
-    paths["route"] = p
-    plans = []
-    for rec in result.plans:
-        plans.append({
-            "t0_s": rec.t0_s, "duration_s": rec.trajectory.duration, "flown_until_s": rec.t_end_flown_s,
-            "waypoint_indices": [int(i) for i in rec.waypoint_indices], "plan_time_us": rec.replan_time_us,
-            "energy_to_go_wh": rec.energy_to_go_wh,
-            "disturbance": {"drag_accel_mps2": list(map(float, rec.disturbance.drag_accel_mps2)),
-                            "wind_mps": list(map(float, rec.disturbance.wind_mps))},
-            "passed": [{"kind": w["kind"], "time_s": w["time"], "source_index": w["source_index"],
-                        "position_m": list(map(float, w["position"]))} for w in rec.trajectory.waypoints],
-            "skipped": [{"time_s": w["time"], "position_m": list(map(float, w["position"]))}
-                        for w in rec.trajectory.skipped],
-        })
-    p = os.path.join(out_dir, "plans.json")
-    doc = {"plans": plans, "failed_replans": [{"t_s": t, "error": e} for t, e in result.failed_replans]}
-    _replace(p, lambda fh: json.dump(doc, fh, indent=1))
-    paths["plans"] = p
-    paths["power"] = write_power_csv(result, os.path.join(out_dir, "power.csv"))
-    paths["setpoints_ned"] = write_setpoints_ned(result, os.path.join(out_dir, "setpoints_ned.csv"))
+                  mcap: bool = True, html: bool = True, overwrite: bool = False) -> dict:
+    """Write everything into out_dir atomically (urbanflight._atomic.OutputDir): each file
+    into a staging folder inside out_dir, renamed into place with summary.json last, stale
+    files of a previous run of ours removed; returns {what: path}. figure_format: png, svg
+    or pdf; mcap / html: write flight.mcap / flight.html. An existing non-empty out_dir
+    that is not ours is refused (InvalidInputError) unless overwrite; a failed write raises
+    OutputError naming the file and leaves no summary.json (docs/limits.md)."""
+    from .._atomic import OutputDir
+
+    names = {"summary": "summary.json", "scenario": "scenario.toml", "npz": "log.npz", "csv": "log.csv",
+             "route": "route.csv", "plans": "plans.json", "power": "power.csv",
+             "setpoints_ned": "setpoints_ned.csv"}
     if mcap:
-        from .mcap_log import write_mcap
-
-        p = os.path.join(out_dir, "flight.mcap")
-        _replace(p, lambda fh: write_mcap(result, fh), mode="wb")
-        paths["mcap"] = p
+        names["mcap"] = "flight.mcap"
     if html:
-        from .flight_view import flight_html
+        names["html"] = "flight.html"
+    with OutputDir(out_dir, "fly", overwrite=overwrite) as d:
+        with d.writing(names["summary"]) as p:
+            _replace(p, lambda fh: fh.write(json.dumps(result.summary, indent=2) + "\n"))
+        with d.writing(names["scenario"]) as p:
+            _replace(p, lambda fh: fh.write("# The resolved scenario of this run (every field, defaults filled in).\n"
+                                            + scenario_to_toml(result.scenario)))
+        log = dict(result.log)
+        log.update({"power_w": result.power["power_w"], "energy_wh": result.power["energy_wh"]})
+        with d.writing(names["npz"]) as p:
+            _replace(p, lambda fh: np.savez_compressed(fh, **{file_key(k): v for k, v in log.items()},
+                                                       waypoints_m=result.waypoints), mode="wb")
+        cols, table = log_columns(log)
+        with d.writing(names["csv"]) as p:
+            _write_table(p, cols, table)
+        with d.writing(names["route"]) as p:
+            _write_table(p, ["x_m", "y_m", "z_m"], result.waypoints)
+        plans = []
+        for rec in result.plans:
+            plans.append({
+                "t0_s": rec.t0_s, "duration_s": rec.trajectory.duration, "flown_until_s": rec.t_end_flown_s,
+                "waypoint_indices": [int(i) for i in rec.waypoint_indices], "plan_time_us": rec.replan_time_us,
+                "energy_to_go_wh": rec.energy_to_go_wh,
+                "disturbance": {"drag_accel_mps2": list(map(float, rec.disturbance.drag_accel_mps2)),
+                                "wind_mps": list(map(float, rec.disturbance.wind_mps))},
+                "passed": [{"kind": w["kind"], "time_s": w["time"], "source_index": w["source_index"],
+                            "position_m": list(map(float, w["position"]))} for w in rec.trajectory.waypoints],
+                "skipped": [{"time_s": w["time"], "position_m": list(map(float, w["position"]))}
+                            for w in rec.trajectory.skipped],
+            })
+        doc = {"plans": plans, "failed_replans": [{"t_s": t, "error": e} for t, e in result.failed_replans]}
+        with d.writing(names["plans"]) as p:
+            _replace(p, lambda fh: json.dump(doc, fh, indent=1))
+        with d.writing(names["power"]) as p:
+            write_power_csv(result, p)
+        with d.writing(names["setpoints_ned"]) as p:
+            write_setpoints_ned(result, p)
+        if mcap:
+            from .mcap_log import write_mcap
 
-        p = os.path.join(out_dir, "flight.html")
-        page = flight_html(result)
-        _replace(p, lambda fh: fh.write(page))
-        paths["html"] = p
+            with d.writing(names["mcap"]) as p:
+                _replace(p, lambda fh: write_mcap(result, fh), mode="wb")
+        if html:
+            from .flight_view import flight_html
+
+            page = flight_html(result)
+            with d.writing(names["html"]) as p:
+                _replace(p, lambda fh: fh.write(page))
+        fig_names = []
+        if figures:
+            from .figures import save_figures
+
+            with d.guard("figures"):
+                written = save_figures(result, d.stage, dpi=dpi, fmt=figure_format)
+            d.adopt(written)
+            fig_names = [os.path.relpath(os.fspath(p), d.stage) for p in written]
+        final = d.commit()
+    paths = {k: final[v] for k, v in names.items()}
     if figures:
-        from .figures import save_figures
-
-        paths["figures"] = save_figures(result, out_dir, dpi=dpi, fmt=figure_format)
+        paths["figures"] = [final[n] for n in fig_names]
     return paths
