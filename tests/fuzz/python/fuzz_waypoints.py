@@ -112,19 +112,29 @@ def _csv_round_trip(w) -> None:
     check(back.shape == w.shape and (back == w).all(), lambda: f"CSV round trip changed {w!r} into {back!r}")
 
 
-def _position_items(doc) -> list:
-    items = doc["mission"].get("items", [])
-    return [it for it in items if isinstance(it.get("command"), int) and not isinstance(it.get("command"), bool)
-            and it["command"] in (16, 22)]
+def _position_items(doc):
+    """The position items of a simple mission (NAV_WAYPOINT / NAV_TAKEOFF at given coordinates,
+    frames 0 or 3), or None when the mission has items whose positions follow other rules
+    (0/0 = home or here, LAND / RTL / LOITER; docs/formats.md): no per-item oracle then."""
+    out = []
+    for it in doc["mission"].get("items", []):
+        c = it.get("command")
+        if c in (17, 18, 19, 20, 21, 31):
+            return None
+        if c not in (16, 22):
+            continue
+        p = it["params"]
+        if p[4] is None or p[5] is None or (float(p[4]) == 0.0 and float(p[5]) == 0.0):
+            return None
+        out.append(it)
+    return out
 
 
 def _plan_oracles(body: bytes, w, used) -> None:
     import numpy as np
 
-    # Round trip through write_plan with the origin the reader used. The ENU coordinates
-    # are on the tangent plane (the reader drops the up component of a far point, the
-    # writer puts it back at up = 0): a point d from the origin moves by about
-    # d^3 / (2 R^2) (12 mm at 10 km), so the tolerance is 1 mm + d^3 / R^2, up to 100 km.
+    # Round trip through write_plan with the origin the reader used (both convert in full
+    # 3-D; the tolerance of the tangent-plane era, 1 mm + d^3 / R^2, is kept as a bound).
     d = float(np.max(np.hypot(w[:, 0], w[:, 1])))
     if d <= 1.0e5:
         p = os.path.join(_tmp, "back.plan")
@@ -141,8 +151,11 @@ def _plan_oracles(body: bytes, w, used) -> None:
     except (ValueError, RecursionError):
         return  # parsed by the reader but not by json (impossible today): nothing to compare
     items = _position_items(doc)
+    if items is None:
+        return
     check(len(items) == len(w), lambda: f"{len(items)} position items in the document, {len(w)} waypoints read")
-    lat0, lon0, _ = used
+    lat0, lon0, alt0 = used
+    home_alt = float(doc["mission"]["plannedHomePosition"][2])
     for k, (it, wk) in enumerate(zip(items, w)):
         lat, lon, alt = (float(it["params"][j]) for j in (4, 5, 6))
         dist, bearing = fg.great_circle(lat0, lon0, lat, lon)
@@ -159,9 +172,16 @@ def _plan_oracles(body: bytes, w, used) -> None:
             check(diff <= math.radians(1.0),
                   lambda: f"waypoint {k}: bearing {math.degrees(got):.3f} deg in ENU, "
                           f"{math.degrees(bearing):.3f} deg on the great circle")
-        if it.get("frame") == 3:
-            check(abs(wk[2] - alt) <= 1e-9 * max(1.0, abs(alt)),
-                  lambda: f"waypoint {k}: frame 3 (relative) altitude {alt} read as z = {wk[2]}")
+        # Altitude: frame 3 above home, frame 0 AMSL; ENU up is the height above the origin
+        # minus the drop of the tangent plane's distance below the sphere, d^2 / 2R (the
+        # full 3-D conversion keeps it; the ellipsoid's radii are within 1 % of R).
+        frame = it.get("frame", 3)
+        amsl = home_alt + alt if frame == 3 else alt
+        drop = horiz * horiz / (2.0 * fg.EARTH_RADIUS_M)
+        want = amsl - alt0 - drop
+        check(abs(wk[2] - want) <= 0.02 * drop + 1e-6 * max(1.0, abs(amsl - alt0)) + 1e-6,
+              lambda: f"waypoint {k}: frame {frame} altitude {alt} (home {home_alt}) read as z = {wk[2]}, "
+                      f"expected {want}")
 
 def main():
     import atheris
