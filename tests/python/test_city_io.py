@@ -450,3 +450,47 @@ def test_osm_xml_way_and_multipolygon_with_courtyard(tmp_path):
     assert not city.contains([60.0, 20.0, 5.0]) and city.contains([45.0, 20.0, 5.0])  # courtyard open
     occ = uf.OccupancyMap(city, resolution_m=1.0, inflation_m=3.0)
     assert not occ.occupied([60.0, 20.0, 5.0]) and occ.occupied([48.5, 20.0, 14.0])  # courtyard free at 5 m
+
+
+def test_random_legs_in_the_osm_extract_blocked_refused_accepted_clear():
+    """Seeded random legs from rest over the real extract (polygon footprints): a leg whose
+    chord the 1 cm samples find blocked is refused, every accepted trajectory is clear at
+    1 cm of path."""
+    from urbanflight import mission
+
+    s = mission.default_scenario()
+    city = io.city_from_osm(OSM)
+    o = s.occupancy
+    occ = uf.OccupancyMap(city, resolution_m=o.resolution_m, inflation_m=o.inflation_m,
+                          ground_clearance_m=o.ground_clearance_m, ceiling_m=o.ceiling_m, map_margin_m=o.map_margin_m)
+    limits = mission.planner_limits(s, uf.vehicles.s1000())
+    rng = np.random.default_rng(12)
+
+    def free_point(near=None):
+        while True:
+            if near is None:
+                p = np.array([*rng.uniform(-300.0, 300.0, 2), rng.uniform(4.0, 12.0)])  # among the roofs
+            else:
+                p = near + np.array([*rng.uniform(-60.0, 60.0, 2), rng.uniform(-2.0, 2.0)])
+                p[2] = np.clip(p[2], 4.0, 12.0)
+            if not occ.occupied(p):
+                return p
+
+    accepted = refused = 0
+    for _ in range(40):
+        a = free_point()
+        b = free_point(a)
+        n = int(np.ceil(np.linalg.norm(b - a) / 0.01)) + 1
+        blocked = bool(np.any(occ.occupied(a + np.linspace(0.0, 1.0, n)[:, None] * (b - a))))
+        try:
+            traj = uf.plan([a, b], limits=limits, obstacles=occ)
+        except uf.InfeasibleError as exc:
+            refused += 1
+            assert "clearance" in str(exc) or not blocked, str(exc)
+            continue
+        accepted += 1
+        assert not blocked, (a, b)
+        v = np.linalg.norm(traj.sample(np.linspace(0.0, traj.duration, 500)).velocity, axis=1).max()
+        t = np.arange(0.0, traj.duration, 0.01 / max(1.1 * v, 0.05))
+        assert not np.any(occ.occupied(traj.sample(t).position)), (a, b)
+    assert accepted >= 5 and refused >= 5, (accepted, refused)
