@@ -42,8 +42,8 @@ class VehicleSpec:
 
 @dataclass
 class CitySpec:
-    source: str = "default"          # "default" (embedded city) or a GeoJSON path
-    origin_lla: Optional[list] = None  # [lat_deg, lon_deg, alt_m] ENU origin (GeoJSON); default: its centre
+    source: str = "default"          # "default" (embedded city), a GeoJSON or an OSM (.osm, .osm.pbf) path
+    origin_lla: Optional[list] = None  # [lat_deg, lon_deg, alt_m] the one ENU origin; default: footprints' centre
     level_height_m: float = 3.0      # per building:levels when no height is given
     default_height_m: float = 10.0   # when a footprint has no height information
 
@@ -66,6 +66,7 @@ class RouteSpec:
     start_m: list = field(default_factory=lambda: [-190.0, -125.0, 25.0])  # ENU, in a street
     goal_m: list = field(default_factory=lambda: [190.0, 120.0, 35.0])
     waypoints_m: Optional[list] = None  # explicit waypoints instead of A* (N x 3)
+    waypoints_file: Optional[str] = None  # or a .plan / CSV file, placed around city.origin_lla (docs/formats.md)
     search_resolution_m: float = 4.0     # A* lattice, horizontal
     vertical_resolution_m: float = 4.0   # A* lattice, vertical
     clearance_weight: float = 2.0        # A* cost per metre near buildings
@@ -237,12 +238,12 @@ def _validate(s: Scenario) -> None:
     v.takeoff_mass_kg = _number("vehicle.takeoff_mass_kg", v.takeoff_mass_kg, 4.0, 11.0)
     c = s.city
     if not isinstance(c.source, str) or not c.source:
-        _fail("city.source", "must be \"default\" or a GeoJSON path")
+        _fail("city.source", "must be \"default\", a GeoJSON or an OpenStreetMap (.osm, .osm.pbf) path")
     c.source = _text("city.source", c.source)
     if c.source != "default":
         path = c.source if os.path.isabs(c.source) else os.path.join(s.base_dir, c.source)
         if not os.path.isfile(path):  # a directory "exists" too
-            _fail("city.source", f"GeoJSON file {c.source!r} not found")
+            _fail("city.source", f"city file {c.source!r} not found")
     if c.origin_lla is not None:
         c.origin_lla = _vec("city.origin_lla", c.origin_lla)
         if abs(c.origin_lla[0]) > 90 or abs(c.origin_lla[1]) > 180:
@@ -261,6 +262,13 @@ def _validate(s: Scenario) -> None:
     r = s.route
     r.start_m = _vec("route.start_m", r.start_m)
     r.goal_m = _vec("route.goal_m", r.goal_m)
+    if r.waypoints_file is not None:
+        r.waypoints_file = _text("route.waypoints_file", r.waypoints_file)
+        if r.waypoints_m is not None:
+            _fail("route.waypoints_file", "give route.waypoints_m or route.waypoints_file, not both")
+        path = r.waypoints_file if os.path.isabs(r.waypoints_file) else os.path.join(s.base_dir, r.waypoints_file)
+        if not os.path.isfile(path):
+            _fail("route.waypoints_file", f"file {r.waypoints_file!r} not found")
     if r.waypoints_m is not None:
         if not isinstance(r.waypoints_m, (list, tuple)) or len(r.waypoints_m) < 2:
             _fail("route.waypoints_m", "must be a list of at least 2 [x, y, z] points")
