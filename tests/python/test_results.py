@@ -1,0 +1,77 @@
+"""docs/results.md and the README's results sentence against a fresh run.
+
+The oracle is the simulation itself, run now: scripts/results.py flies the default mission
+(adaptive, baseline, the paper's raw limits, seeds 0-4) and renders the documents; the test
+fails when the committed files differ, i.e. when a change moved a number the docs quote
+without `scripts/results.sh` being rerun. It also checks that the README keeps no copy of the
+numbers outside the generated block.
+"""
+import importlib.util
+import os
+import re
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def _load_results_module():
+    spec = importlib.util.spec_from_file_location("uf_results", os.path.join(ROOT, "scripts", "results.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="module")
+def fresh():
+    mod = _load_results_module()
+    return mod, mod.collect()
+
+
+def _read(*parts):
+    with open(os.path.join(ROOT, *parts), encoding="utf-8") as fh:
+        return fh.read()
+
+
+def test_results_md_matches_a_fresh_run(fresh):
+    mod, runs = fresh
+    committed = mod.strip_wall(_read("docs", "results.md"))
+    assert committed == mod.strip_wall(mod.render_results(runs)), "docs/results.md is stale: run scripts/results.sh"
+
+
+def test_readme_block_matches_a_fresh_run(fresh):
+    mod, runs = fresh
+    readme = _read("README.md")
+    assert readme == mod.readme_with_block(readme, mod.render_readme_block(runs)), \
+        "README.md's results block is stale: run scripts/results.sh"
+
+
+def test_fresh_run_is_the_documented_mission(fresh):
+    # Independent of the rendering: the seed-0 run reaches the goal and the adaptive controller
+    # tracks better than the baseline alone (the claim the README makes in words).
+    _, runs = fresh
+    a, b = runs["adaptive"], runs["baseline"]
+    assert a["reached_goal"] and b["reached_goal"]
+    assert a["rms_position_error_m"] < b["rms_position_error_m"]
+    assert runs["seeds"][0] == a
+    # docs/mission.md, "The RMS bound": the 0.5 m bound separates the two controllers.
+    assert a["rms_position_error_m"] < 0.5 < b["rms_position_error_m"]
+    # docs/mission.md, "Planning margins": at the paper's raw limits the mission is shorter and
+    # tracks less closely than with the margins.
+    p = runs["paper_limits"]
+    assert p["mission_time_s"] < a["mission_time_s"]
+    assert p["rms_position_error_m"] > a["rms_position_error_m"]
+
+
+def test_readme_quotes_mission_numbers_only_in_the_generated_block(fresh):
+    mod, runs = fresh
+    readme = _read("README.md")
+    outside = readme[:readme.find(mod.BEGIN)] + readme[readme.find(mod.END):]
+    a, b = runs["adaptive"], runs["baseline"]
+    for key in ("mission_time_s", "rms_position_error_m", "max_tilt_deg"):
+        for r in (a, b):
+            for digits in (1, 2, 3):
+                text = f"{r[key]:.{digits}f}"
+                if float(text) >= 1.0 or digits >= 2:  # "0.1" alone is too common to mean anything
+                    assert not re.search(rf"(?<![\d.]){re.escape(text)}(?![\d])", outside), \
+                        f"README quotes {key} = {text} outside the generated block"
