@@ -14,6 +14,16 @@ option(URBANFLIGHT_BUILD_BENCHMARKS "Build the C++ benchmarks" OFF)
 option(URBANFLIGHT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(URBANFLIGHT_WERROR "Treat warnings as errors" OFF)
 option(URBANFLIGHT_BUILD_FUZZERS "Build the libFuzzer harnesses (clang; docs/fuzzing.md)" OFF)
+option(URBANFLIGHT_CCACHE "Compile through ccache when it is installed" ON)
+option(URBANFLIGHT_NO_EXCEPTIONS "Build the library with -fno-exceptions -fno-rtti (flight stacks; tests and bindings keep them)" OFF)
+
+# ccache when present (a launcher given on the command line or in the environment wins).
+if(URBANFLIGHT_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER AND NOT DEFINED ENV{CMAKE_CXX_COMPILER_LAUNCHER})
+  find_program(URBANFLIGHT_CCACHE_PROGRAM ccache)
+  if(URBANFLIGHT_CCACHE_PROGRAM)
+    set(CMAKE_CXX_COMPILER_LAUNCHER "${URBANFLIGHT_CCACHE_PROGRAM}")
+  endif()
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -36,6 +46,11 @@ if(URBANFLIGHT_WERROR)
   list(APPEND URBANFLIGHT_WARNINGS -Werror)
 endif()
 target_compile_options(urbanflight PRIVATE ${URBANFLIGHT_WARNINGS})
+if(URBANFLIGHT_NO_EXCEPTIONS)
+  # The core's real-time and set-up paths report through Status and never throw or use RTTI
+  # (docs/build.md). PUBLIC would impose the flags on consumers; they choose for themselves.
+  target_compile_options(urbanflight PRIVATE -fno-exceptions -fno-rtti)
+endif()
 
 if(URBANFLIGHT_SANITIZE)
   set(URBANFLIGHT_SAN_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)

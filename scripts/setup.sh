@@ -14,6 +14,7 @@ want_fuzz=0
 
 debs=(g++ make libeigen3-dev)
 [ "$want_test" = 1 ] && debs+=(libgtest-dev libgmock-dev)
+debs+=(ccache)   # compiler cache, used by CMakeLists.txt when present (URBANFLIGHT_CCACHE)
 python3 -c 'import venv, ensurepip' >/dev/null 2>&1 || debs+=(python3-venv)
 python3 -c 'import sysconfig, os; assert os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h"))' \
   >/dev/null 2>&1 || debs+=(python3-dev)
@@ -41,6 +42,7 @@ if [ ! -x .venv/bin/python ]; then
 fi
 PY=.venv/bin/python
 # Build tools live in the venv, so the build needs no isolation (and no re-download).
+echo "urbanflight setup: Python dependencies into .venv"
 $PY -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.18" ninja numpy matplotlib pymap3d tqdm
 if [ "$want_test" = 1 ]; then
   $PY -m pip install -q pytest scipy "dask[distributed]" mypy
@@ -48,4 +50,19 @@ fi
 if [ "$want_fuzz" = 1 ]; then
   $PY -m pip install -q "atheris>=2.3"
 fi
-$PY -m pip install -q --no-build-isolation --no-deps .
+# The build: what it compiles, ninja's progress and the time it took (the full log is kept).
+. scripts/lib/build_progress.sh
+ntu=$(ls src/*/*.cpp bindings/*.cpp | wc -l)
+if ls build/*/.ninja_log >/dev/null 2>&1; then
+  kind="incremental: only what changed since the last build is recompiled"
+else
+  kind="cold: every unit is compiled, several minutes on a 2-core machine"
+fi
+if command -v ccache >/dev/null 2>&1; then
+  kind="$kind; ccache on (a unit it has seen compiles in well under a second)"
+else
+  kind="$kind; no ccache (installing it, Debian's ccache, makes rebuilds in a fresh tree fast)"
+fi
+echo "urbanflight setup: building the C++ library and the Python extension urbanflight._core"
+echo "  ($ntu C++ files, Release; $kind)"
+uf_build_with_progress build/setup-build.log $PY -m pip install -v --no-build-isolation --no-deps .
