@@ -6,9 +6,12 @@
 # wheel into a fresh venv and flies a short plan with it. It compiles the extension once more
 # from scratch (no ccache hits: the sources sit in a fresh temporary folder), so it is not part
 # of the default test command: `UF_INSTALL_CHECK=1 scripts/test.sh` runs it, or run it alone.
-# Prints the time of each step; the full logs stay in build/install_check/.
+# Prints the time of each step; the full logs stay in build/install_check/. With --record the
+# step times also go into docs/build_times.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+record=0
+[ "${1:-}" = "--record" ] && record=1
 [ -x .venv/bin/python ] || scripts/setup.sh
 . scripts/lib/build_progress.sh
 root="$PWD"
@@ -23,6 +26,7 @@ echo "install check: sdist"
   "$work/dist" >"$work/sdist.log" 2>&1 || { cat "$work/sdist.log"; exit 1; }
 sdist=$(ls "$work"/dist/urbanflight-*.tar.gz)
 echo "  $(basename "$sdist") ($((SECONDS - t0)) s)"
+printf 'sdist %d s\n' "$((SECONDS - t0))" >"$work/timings.txt"
 tar -tzf "$sdist" >"$work/sdist.files"
 for f in cmake/FindEigenWithFallback.cmake pyproject.toml CMakeLists.txt include src bindings python/urbanflight; do
   grep -q "^urbanflight-[^/]*/$f" "$work/sdist.files" || { echo "install check: the sdist lacks $f" >&2; exit 1; }
@@ -36,10 +40,12 @@ VPY="$work/venv/bin/python"
 uf_build_with_progress "$work/wheel.log" "$VPY" -m pip wheel -v --no-deps -w "$work/dist" "$sdist" \
   -C cmake.define.URBANFLIGHT_EIGEN_SYSTEM=OFF
 wheel_s=$((SECONDS - t1))
+printf 'venv-and-isolated-wheel-build %d s\n' "$wheel_s" >>"$work/timings.txt"
 grep -E "urbanflight: Eigen [0-9.]+ from .*cmeel\.prefix" "$work/wheel.log" \
   || { echo "install check: the build did not take Eigen from cmeel-eigen" >&2; exit 1; }
 
 echo "install check: install the wheel and fly a plan"
+t2=$SECONDS
 whl=$(ls "$work"/dist/urbanflight-*.whl)
 "$VPY" -m pip install -q "$whl" >"$work/install.log" 2>&1 || { tail -n 30 "$work/install.log"; exit 1; }
 (cd "$work" && MPLBACKEND=Agg "$VPY" - <<'PYEOF'
@@ -58,4 +64,10 @@ except uf.InvalidInputError as err:
     print(f"  plan through 4 waypoints: {traj.duration:.2f} s; bad input: {err}")
 PYEOF
 ) || exit 1
+printf 'install-wheel-and-plan %d s\n' "$((SECONDS - t2))" >>"$work/timings.txt"
 echo "install check: passed (wheel build $wheel_s s, all $((SECONDS - t0)) s)"
+if [ "$record" = 1 ]; then
+  python3 scripts/lib/record_build_times.py install-check "$work/timings.txt" \
+    "scripts/install_check.sh: pip wheel from the sdist, isolated, URBANFLIGHT_EIGEN_SYSTEM=OFF" \
+    "the wheel build compiles the library and the extension from scratch with Eigen from cmeel-eigen"
+fi

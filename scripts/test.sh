@@ -3,6 +3,8 @@
 # units under AddressSanitizer + UndefinedBehaviorSanitizer (ctest), and the
 # Python tests (pytest). Installs what it needs first (scripts/setup.sh --test).
 #   UF_SKIP_SANITIZE=1 scripts/test.sh   skips the sanitizer build (for quick local loops)
+#   UF_INSTALL_CHECK=1 scripts/test.sh   also scripts/install_check.sh (pip install without Debian's Eigen)
+#   UF_CROSS=1 scripts/test.sh           also scripts/cross.sh (aarch64 under qemu, -fno-exceptions)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh --test
@@ -26,3 +28,13 @@ fi
 
 echo "== Python tests =="
 MPLBACKEND=Agg .venv/bin/python -m pytest -q tests/python
+
+# Optional, each compiles the C++ once more from scratch (docs/build.md has their measured times):
+if [ "${UF_INSTALL_CHECK:-0}" = 1 ]; then
+  echo "== Install check: wheel from the sdist without the system Eigen =="
+  scripts/install_check.sh
+fi
+if [ "${UF_CROSS:-0}" = 1 ]; then
+  echo "== Flight computers: aarch64 under qemu, -fno-exceptions -fno-rtti =="
+  scripts/cross.sh
+fi

@@ -28,3 +28,13 @@ if(NOT URBANFLIGHT_SANITIZE)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/install_and_consume.cmake)
   set_tests_properties(InstallAndConsume PROPERTIES TIMEOUT 600)
 endif()
+
+# URBANFLIGHT_NO_EXCEPTIONS: a consumer compiled with -fno-exceptions -fno-rtti, as embedded
+# flight stacks build, includes every public header and plans and simulates with the library
+# (itself built that way; scripts/cross.sh).
+if(URBANFLIGHT_NO_EXCEPTIONS)
+  add_executable(urbanflight_noexcept_consumer no_exceptions_consumer.cpp)
+  target_link_libraries(urbanflight_noexcept_consumer PRIVATE urbanflight)
+  target_compile_options(urbanflight_noexcept_consumer PRIVATE ${URBANFLIGHT_WARNINGS} -fno-exceptions -fno-rtti)
+  add_test(NAME NoExceptionsConsumer COMMAND urbanflight_noexcept_consumer)
+endif()

@@ -1,0 +1,84 @@
+"""Writes one section of docs/build_times.md from a timings file that a build script wrote.
+
+    python3 scripts/lib/record_build_times.py SECTION TIMINGS TITLE [NOTE]
+
+TIMINGS: lines "step-name  <seconds> s" (scripts/cross.sh, scripts/install_check.sh). The
+section (between <!-- SECTION:begin --> and <!-- SECTION:end -->) is replaced, the others kept,
+so each script records its own measurement; the machine and its load at the time are stated
+beside the numbers, which on a shared machine vary by a factor of several.
+"""
+import datetime
+import os
+import platform
+import re
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+OUT = os.path.join(ROOT, "docs", "build_times.md")
+HEAD = """# Build times (generated)
+
+Written by the build scripts themselves (`scripts/cross.sh`, `scripts/install_check.sh`, each
+with `--record`) from their own step timings; do not edit by hand. Times are wall clock on the
+machine named in each section, under the load stated there: on a shared machine they vary
+several-fold, so compare steps within one section rather than across sections.
+"""
+
+
+def _cpu() -> str:
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def _cxx() -> str:
+    try:
+        return subprocess.run(["c++", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
+    except (OSError, IndexError):
+        return "?"
+
+
+def main(argv) -> int:
+    if len(argv) < 4:
+        print(__doc__)
+        return 2
+    section, timings, title = argv[1], argv[2], argv[3]
+    note = argv[4] if len(argv) > 4 else ""
+    rows = []
+    total = 0
+    with open(timings) as fh:
+        for line in fh:
+            m = re.match(r"\s*(\S+)\s+(\d+)\s*s\s*$", line)
+            if m:
+                rows.append((m.group(1), int(m.group(2))))
+                total += int(m.group(2))
+    load = " / ".join(f"{x:.1f}" for x in os.getloadavg())
+    body = [f"<!-- {section}:begin -->", f"## {title}", "",
+            f"- when: {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC",
+            f"- machine: {_cpu()}, {os.cpu_count()} cores, load average (1/5/15 min) at the end {load}",
+            f"- host compiler: {_cxx()}"]
+    if note:
+        body.append(f"- {note}")
+    body += ["", "| step | wall [s] |", "|---|---|"]
+    body += [f"| {name} | {sec} |" for name, sec in rows]
+    body += [f"| total | {total} |", f"<!-- {section}:end -->"]
+    block = "\n".join(body)
+    text = open(OUT).read() if os.path.exists(OUT) else HEAD
+    b, e = f"<!-- {section}:begin -->", f"<!-- {section}:end -->"
+    if b in text and e in text:
+        text = text[:text.index(b)] + block + text[text.index(e) + len(e):]
+    else:
+        text = text.rstrip("\n") + "\n\n" + block + "\n"
+    with open(OUT, "w") as fh:
+        fh.write(text)
+    print(f"recorded {section} in {os.path.relpath(OUT, ROOT)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
