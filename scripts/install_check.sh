@@ -19,6 +19,8 @@ work="$root/build/install_check"
 rm -rf "$work"
 mkdir -p "$work/dist"
 PY="$root/.venv/bin/python"
+# At most two compile jobs (ninja's default is cores + 2), as every build on a shared 2-core machine.
+export CMAKE_BUILD_PARALLEL_LEVEL="${CMAKE_BUILD_PARALLEL_LEVEL:-2}"
 t0=$SECONDS
 
 echo "install check: sdist"
