@@ -15,6 +15,7 @@ option(URBANFLIGHT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSani
 option(URBANFLIGHT_WERROR "Treat warnings as errors" OFF)
 option(URBANFLIGHT_BUILD_FUZZERS "Build the libFuzzer harnesses (clang; docs/fuzzing.md)" OFF)
 option(URBANFLIGHT_CCACHE "Compile through ccache when it is installed" ON)
+option(URBANFLIGHT_PYTHON_LTO "Link-time optimisation of the Python extension (pybind11's default; slow link)" OFF)
 option(URBANFLIGHT_NO_EXCEPTIONS "Build the library with -fno-exceptions -fno-rtti (flight stacks; tests and bindings keep them)" OFF)
 
 # ccache when present (a launcher given on the command line or in the environment wins).
@@ -92,7 +93,13 @@ if(URBANFLIGHT_BUILD_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 2.12 CONFIG REQUIRED)
   file(GLOB URBANFLIGHT_BINDINGS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bindings/*.cpp")
+  # pybind11_add_module adds -flto by default unless CMAKE_INTERPROCEDURAL_OPTIMIZATION is defined.
+  # The extension is glue around the static library (built without LTO, so no cross-library
+  # inlining is lost) and its LTO link was the longest step of every rebuild, cached units or not
+  # (docs/build.md, "Build time").
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ${URBANFLIGHT_PYTHON_LTO})
   pybind11_add_module(_core MODULE ${URBANFLIGHT_BINDINGS})
+  unset(CMAKE_INTERPROCEDURAL_OPTIMIZATION)
   target_link_libraries(_core PRIVATE urbanflight)
   target_compile_options(_core PRIVATE -Wall -Wextra)
   install(TARGETS _core LIBRARY DESTINATION urbanflight)
