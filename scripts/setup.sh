@@ -53,7 +53,7 @@ fi
 # The build: what it compiles, ninja's progress and the time it took (the full log is kept).
 . scripts/lib/build_progress.sh
 ntu=$(ls src/*/*.cpp bindings/*.cpp | wc -l)
-if ls build/*/.ninja_log >/dev/null 2>&1; then
+if ls build/cp*-*/.ninja_log >/dev/null 2>&1; then  # scikit-build-core: build/{wheel_tag}
   kind="incremental: only what changed since the last build is recompiled"
 else
   kind="cold: every unit is compiled, several minutes on a 2-core machine"
