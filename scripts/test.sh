@@ -29,7 +29,8 @@ fi
 echo "== Python tests =="
 MPLBACKEND=Agg .venv/bin/python -m pytest -q tests/python
 
-# Optional, each compiles the C++ once more from scratch (docs/build.md has their measured times):
+# Optional, each compiles the C++ once more from scratch (with --record they write their step times
+# to docs/build_times.md; docs/build.md):
 if [ "${UF_INSTALL_CHECK:-0}" = 1 ]; then
   echo "== Install check: wheel from the sdist without the system Eigen =="
   scripts/install_check.sh
