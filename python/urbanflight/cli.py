@@ -136,7 +136,9 @@ def _parse_origin(text):
         lat, lon, alt = (float(x) for x in text.split(","))
     except ValueError:
         raise InvalidInputError(f"--origin {text!r}: must be LAT,LON,ALT (degrees, degrees, metres)") from None
-    return lat, lon, alt
+    from .io import check_origin_lla
+
+    return check_origin_lla((lat, lon, alt), "--origin")  # finite and in range, before any output
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
@@ -151,9 +153,18 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     figures.check_dpi(args.dpi)
     check_out_dir(args.out, "plan", args.overwrite, "--out")
     origin = _parse_origin(args.origin) if args.origin else None
-    waypoints, file_origin = io.read_waypoints(args.waypoints, origin)
+    # One origin for everything loaded (docs/formats.md): --origin, else the .plan's home.
+    source_plan = None
+    if os.fspath(args.waypoints).lower().endswith(".plan"):
+        source_plan = io.read_plan(args.waypoints, origin)
+        waypoints, file_origin = source_plan.waypoints_m, source_plan.origin_lla
+    else:
+        waypoints, file_origin = io.read_waypoints(args.waypoints, origin)
     origin = origin or file_origin or DEFAULT_ORIGIN_LLA
     scenario = default_scenario()
+    if source_plan is not None and source_plan.leg_speeds_mps and any(source_plan.leg_speeds_mps[1:]):
+        # DO_CHANGE_SPEED / the plan's speed: no leg faster than commanded.
+        scenario.planner.max_speed_mps = min(v for v in source_plan.leg_speeds_mps[1:] if v)
     vehicle = vehicles.s1000()
     limits = planner_limits(scenario, vehicle)
     obstacles = None
@@ -162,6 +173,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         from .mission.run import build_city
 
         scenario.city.source = args.city
+        if args.city != "default":
+            scenario.city.origin_lla = list(origin)  # the city in the waypoints' frame
         scenario.validate()
         city, _ = build_city(scenario)
         o = scenario.occupancy
@@ -184,14 +197,15 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     d = OutputDir(args.out, "plan", args.overwrite, summary="trajectory.json", field="--out")
     with d:
         _plan_outputs(d, traj, waypoints, origin, limits, city, np.hstack(cols), header,
-                      args.figure_format, args.dpi)
+                      args.figure_format, args.dpi, int(vehicle.rotor_count), source_plan)
         d.commit()
     print(f"planned {len(waypoints)} waypoints: {traj.duration:.2f} s, {len(traj.segments)} segments -> {args.out} "
           f"(trajectory.csv, trajectory.json, planned.plan, trajectory.{args.figure_format})")
     return 0
 
 
-def _plan_outputs(d, traj, waypoints, origin, limits, city, table, header, fmt, dpi) -> None:
+def _plan_outputs(d, traj, waypoints, origin, limits, city, table, header, fmt, dpi, rotor_count=4,
+                  source_plan=None) -> None:
     import numpy as np
 
     from . import io
@@ -210,8 +224,15 @@ def _plan_outputs(d, traj, waypoints, origin, limits, city, table, header, fmt, 
     # The planned route back to QGroundControl: original waypoints with the inserted turn points.
     route = np.array([w["position"] for w in passed])
     keep = np.concatenate([[True], np.linalg.norm(np.diff(route, axis=0), axis=1) > 1e-3])
+    rows = []  # the original waypoints map to the imported items, the turn points are new (-1)
+    for w in passed:
+        dist = np.linalg.norm(np.asarray(waypoints) - np.asarray(w["position"]), axis=1)
+        rows.append(int(np.argmin(dist)) if w["kind"] == "original" and dist.min() < 1e-6 else -1)
+    rows = [r for r, kp in zip(rows, keep) if kp]
     with d.writing("planned.plan") as p:
-        io.write_plan(p, route[keep], origin, cruise_speed_mps=float(limits.max_speed_mps))
+        io.write_plan(p, route[keep], origin, cruise_speed_mps=float(limits.max_speed_mps),
+                      rotor_count=rotor_count, source=source_plan,
+                      source_rows=rows if source_plan is not None else None)
     fig = figures.planned_trajectory(traj, waypoints, city=city)
     with d.writing(f"trajectory.{fmt}") as p:
         figures.save_figure(fig, p, dpi=dpi)
@@ -238,7 +259,8 @@ def main(argv: list[str] | None = None) -> int:
     pl.add_argument("waypoints", help="waypoints file: .csv or QGroundControl .plan")
     pl.add_argument("--out", default="out/plan", help="output folder")
     pl.add_argument("--origin", default=None, help="LAT,LON,ALT of the ENU origin (default: the .plan's home)")
-    pl.add_argument("--city", default=None, help="'default' or a GeoJSON path: keep turns clear of its buildings")
+    pl.add_argument("--city", default=None, help="'default', a GeoJSON or an OpenStreetMap (.osm, .osm.pbf) path, placed around the same origin "
+                         "as the waypoints: keep the trajectory clear of its buildings")
     pl.add_argument("--figure-format", choices=("png", "svg", "pdf"), default="png", help="trajectory plot format")
     pl.add_argument("--dpi", type=int, default=150, help="plot resolution")
     pl.set_defaults(func=_cmd_plan)
