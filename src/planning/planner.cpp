@@ -50,7 +50,14 @@ constexpr double kMinConditioning = 0.05;
 // The limits the sampled checks use: shrunk by the margin (docs/planner.md).
 struct Checks {
   double f_min, f_max, cos_tilt, rate;
+  // Kinematic caps (|a|, |j|; infinity: none) and the angular ones: |(alpha_x, alpha_y)|,
+  // |omega_z|, |alpha_z| in body axes (docs/planner.md, "Limits").
+  double accel, jerk, roll_accel, yaw_rate, yaw_accel;
 };
+
+// Step of the central difference of the body rate that gives the angular acceleration at
+// a check point (error delta^2 / 6 times the angular jerk's derivative: negligible).
+constexpr double kAlphaStepS = 1e-4;
 
 Checks make_checks(const PlannerLimits& l, double m) noexcept {
   Checks c;
@@ -60,6 +67,11 @@ Checks make_checks(const PlannerLimits& l, double m) noexcept {
   c.f_max = l.max_thrust_mps2 * (1.0 - m);
   c.cos_tilt = std::cos(l.max_tilt_rad * (1.0 - m));
   c.rate = l.max_body_rate_radps * (1.0 - m);
+  c.accel = l.max_accel_mps2 * (1.0 - m);
+  c.jerk = l.max_jerk_mps3 * (1.0 - m);
+  c.roll_accel = l.max_roll_accel_radps2 * (1.0 - m);
+  c.yaw_rate = l.max_yaw_rate_radps * (1.0 - m);
+  c.yaw_accel = l.max_yaw_accel_radps2 * (1.0 - m);
   return c;
 }
 
@@ -100,20 +112,41 @@ double first_exit(double A, double B, double C) noexcept {
 // Largest a >= 0 such that f = +-a h + q stays admissible (thrust range, tilt
 // cone): closed-form exits of the sphere |f| = f_max, the ball |f| = f_min and
 // the cone f_z = |f| cos(tilt) along the line.
+// Largest a >= 0 such that f = a g + q stays admissible along the unit direction g (q
+// admissible): the first exit of the ray from the sphere, the ball and the cone.
+double ray_exit(const Vec3& g, const Vec3& q, const Checks& c) noexcept {
+  const double c2 = c.cos_tilt * c.cos_tilt;
+  const double hq = g.dot(q), qq = q.squaredNorm();
+  double a = first_exit(-1.0, -2.0 * hq, c.f_max * c.f_max - qq);  // inside the f_max sphere
+  a = std::min(a, first_exit(1.0, 2.0 * hq, qq - c.f_min * c.f_min));  // outside the f_min ball
+  a = std::min(a, first_exit(g.z() * g.z() - c2, 2.0 * (g.z() * q.z() - c2 * hq),
+                             q.z() * q.z() - c2 * qq));  // inside the tilt cone
+  return a;
+}
+
 double accel_limit(const Vec3& h, const Vec3& q, const Checks& c) noexcept {
   if (!thrust_ok(q, c)) return 0.0;
-  double best = kInf;
-  const double c2 = c.cos_tilt * c.cos_tilt;
-  for (double sign : {1.0, -1.0}) {
-    const Vec3 g = sign * h;
-    const double hq = g.dot(q), qq = q.squaredNorm();
-    double a = first_exit(-1.0, -2.0 * hq, c.f_max * c.f_max - qq);  // inside the f_max sphere
-    a = std::min(a, first_exit(1.0, 2.0 * hq, qq - c.f_min * c.f_min));  // outside the f_min ball
-    a = std::min(a, first_exit(g.z() * g.z() - c2, 2.0 * (g.z() * q.z() - c2 * hq),
-                               q.z() * q.z() - c2 * qq));  // inside the tilt cone
-    best = std::min(best, a);
-  }
+  const double best = std::min(ray_exit(h, q, c), ray_exit(-h, q, c));
   return std::max(0.0, best * (1.0 - 1e-9));
+}
+
+// Normal acceleration a turn in the plane (u, w) with turning angle delta may use: the
+// normal direction sweeps n(theta) = cos(theta) w - sin(theta) u, theta in [0, delta], and
+// along each direction the thrust f = a n + q stays admissible for every a up to the ray's
+// exit. The minimum over 33 directions, times 0.995 for the variation between them (the
+// exit distance changes by far less than 0.5 % per delta / 32 of direction except near a
+// tangency with the thrust floor, which the turn checks then catch). This replaces the
+// fixed 0.9 x 0.75 g cap: a level turn banks to the tilt limit when thrust allows it.
+double turn_normal_accel(const Vec3& u, const Vec3& w, double delta, const Vec3& q,
+                         const Checks& c) noexcept {
+  if (!thrust_ok(q, c)) return 0.0;
+  constexpr int kDirs = 33;
+  double best = kInf;
+  for (int i = 0; i < kDirs; ++i) {
+    const double th = delta * i / (kDirs - 1);
+    best = std::min(best, ray_exit(std::cos(th) * w - std::sin(th) * u, q, c));
+  }
+  return std::max(0.0, std::min(0.995 * best, c.accel));
 }
 
 double yaw_of(const Vec3& v) noexcept { return std::atan2(v.y(), v.x()); }
@@ -128,6 +161,7 @@ struct TurnLimits {
   double roll_accel;    // tau_max [rad/s^2]
   double yaw_rate;      // heading-rate cap [rad/s]
   double yaw_accel;     // heading-acceleration cap [rad/s^2]
+  double jerk;          // |j| cap [m/s^3] (infinity: none)
   // Trig that does not depend on the trial speed (set with the corner's turn angle).
   double tan_bank_cap;  // tan(bank_cap)
   double tan_half, sin_half, cos_half;  // of delta / 2
@@ -148,6 +182,12 @@ double roll_rate_for(double phi, double v, const TurnLimits& tl) noexcept {
   const double psi_dot = kGravity * (sn / c) / v;
   double w = std::sqrt(std::max(0.0, tl.rate_budget * tl.rate_budget - psi_dot * psi_dot));
   w = std::min(w, tl.yaw_accel * v * c * c / kGravity);
+  // Jerk of the turn: |j|^2 = (v theta'')^2 + (v theta'^2)^2 with v theta'' = g phi' sec^2(phi)
+  // and v theta'^2 = g^2 tan^2(phi) / v, both largest at the end bank phi (conservative).
+  if (std::isfinite(tl.jerk)) {
+    const double arc = kGravity * kGravity * (sn / c) * (sn / c) / v;
+    w = std::min(w, std::sqrt(std::max(0.0, tl.jerk * tl.jerk - arc * arc)) * c * c / kGravity);
+  }
   return w;
 }
 
@@ -182,7 +222,10 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
   if (!(v > 0.0) || !(delta > 0.0)) return false;
   const double half = 0.5 * delta;
   const double psi_cap = std::min(tl.yaw_rate, 0.7 * tl.rate_budget);
-  const double tan_phi = std::min(tl.tan_bank_cap, v * psi_cap / kGravity);
+  // The arc's jerk v theta'^2 = g^2 tan^2(phi) / v within 0.9^2 of the cap (the bank-in's
+  // part needs the rest).
+  const double tan_phi = std::min({tl.tan_bank_cap, v * psi_cap / kGravity,
+                                   0.9 * std::sqrt(tl.jerk * v) / kGravity});
   double phi = std::atan(tan_phi);
   auto profile = [&](double ph) {
     return BangCoastBang::make(ph, roll_rate_for(ph, v, tl), tl.roll_accel);
@@ -224,21 +267,23 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
   // point-symmetric, phi(t3 - t) = phi* - phi(t) with the same rate, and so are the
   // knots and the Gauss-Legendre nodes: tan(phi) on the second half follows from the
   // first half by tan(phi* - x) = (T* - T) / (1 + T* T), a division instead of a tan.
-  const double dk = b.t3 / kTurnKnots;
   static_assert(kTurnKnots % 2 == 0, "the knots are mirrored about t3 / 2");
   constexpr int kHalf = kTurnKnots / 2;
+  bank_knot_times(b, s->knot_t);  // symmetric: interval k and kTurnKnots - 1 - k have equal length
+  const double* kt = s->knot_t;
   const double tan_star = fast::tan(phi);
   auto mirror_tan = [tan_star](double tn) { return (tan_star - tn) / (1.0 + tan_star * tn); };
   double tan_node[kTurnKnots][4], tan_knot[kTurnKnots + 1], rate_knot[kTurnKnots + 1], x[3];
   for (int k = 0; k < kHalf; ++k) {
+    const double dk = kt[k + 1] - kt[k];
     for (int i = 0; i < 4; ++i) {
-      b.eval((k + kGlX[i]) * dk, x);
+      b.eval(kt[k] + kGlX[i] * dk, x);
       tan_node[k][i] = fast::tan(x[0]);
       tan_node[kTurnKnots - 1 - k][3 - i] = mirror_tan(tan_node[k][i]);  // kGlX symmetric
     }
   }
   for (int k = 0; k <= kHalf; ++k) {
-    b.eval(k * dk, x);
+    b.eval(kt[k], x);
     tan_knot[k] = fast::tan(x[0]);
     rate_knot[k] = x[1];
     if (k < kHalf) {
@@ -250,7 +295,7 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
   double integral = 0.0;
   for (int k = 0; k <= kTurnKnots; ++k) {
     if (k > 0)
-      for (int i = 0; i < 4; ++i) integral += kGlW[i] * tan_node[k - 1][i] * dk;
+      for (int i = 0; i < 4; ++i) integral += kGlW[i] * tan_node[k - 1][i] * (kt[k] - kt[k - 1]);
     const double tn = tan_knot[k];
     th[k][0] = kGravity * integral / v;
     th[k][1] = kGravity * tn / v;
@@ -263,6 +308,7 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
     for (double& q : r) q *= scale;
   s->knot_x[0] = s->knot_y[0] = 0.0;
   for (int k = 0; k < kTurnKnots; ++k) {
+    const double dk = kt[k + 1] - kt[k];
     s->theta[k] = quintic_min_jerk(dk, th[k][0], th[k][1], th[k][2], th[k + 1][0], th[k + 1][1],
                                    th[k + 1][2]);
     double sx = 0.0, sy = 0.0;
@@ -457,10 +503,30 @@ bool scurve_profile(double d, double v0, double vf, double v_cap, double a, doub
 
 struct StraightCheck {
   const DisturbanceEstimate* dist;
-  Checks checks;
+  Checks checks;         // accel / jerk caps infinite here: checked exactly (a_cap, j_cap)
   double v_max;          // speed cap (with the start/end speeds allowed)
   bool require_forward;  // no velocity reversal (ERRATA 7)
+  double a_cap = std::numeric_limits<double>::infinity();  // |s''| (with the start's allowed)
+  double j_cap = std::numeric_limits<double>::infinity();  // |s'''|
 };
+
+// Speed, acceleration and jerk of every piece of a straight profile, exactly: the
+// extremes of each polynomial derivative over its piece (max_abs_derivative, closed-form
+// isolation of the roots of the next derivative), so the caps hold continuously, with a
+// relative slack of 1e-9 (rounding).
+bool straight_kinematics_ok(const Segment& seg, const StraightCheck& c) noexcept {
+  const double v_lim = c.v_max * (1.0 + 1e-9) + 1e-9;
+  for (int i = 0; i < seg.profile.count; ++i) {
+    const PolyPiece& pc = seg.profile.pieces[i];
+    double lo, hi;
+    derivative_range(pc, 1, &lo, &hi);
+    if (!(std::max(-lo, hi) <= v_lim)) return false;
+    if (c.require_forward && lo < -1e-9) return false;
+    if (std::isfinite(c.a_cap) && !(max_abs_derivative(pc, 2) <= c.a_cap * (1.0 + 1e-9))) return false;
+    if (std::isfinite(c.j_cap) && !(max_abs_derivative(pc, 3) <= c.j_cap * (1.0 + 1e-9))) return false;
+  }
+  return true;
+}
 
 // Checks a straight (or any profile) segment at fixed points of each piece.
 // Largest normalised use of a limit at one point (<= 1: admissible); 2 when
@@ -474,7 +540,19 @@ double limit_use(const Kinematics& k, const FlatState& s, const Checks& c) noexc
   u = std::max(u, s.thrust_mps2 / c.f_max);
   u = std::max(u, c.f_min / std::max(s.thrust_mps2, 1e-12));
   u = std::max(u, (1.0 - s.cos_tilt) / (1.0 - c.cos_tilt));
+  u = std::max(u, std::abs(s.body_rate_radps.z()) / c.yaw_rate);
+  u = std::max(u, k.a.norm() / c.accel);
+  u = std::max(u, k.j.norm() / c.jerk);
   return u;
+}
+
+// Use of the angular-acceleration limits from body rates at two times (their difference
+// over dt): |(alpha_x, alpha_y)| / roll_accel and |alpha_z| / yaw_accel.
+double alpha_use(const Vec3& w0, const Vec3& w1, double dt, const Checks& c) noexcept {
+  if (!(dt > 0.0)) return 0.0;
+  const Vec3 al = (w1 - w0) / dt;
+  const double u = std::max(std::hypot(al.x(), al.y()) / c.roll_accel, std::abs(al.z()) / c.yaw_accel);
+  return std::isfinite(u) ? u : 2.0;
 }
 
 // Golden-section search for the largest limit use on [a, b]; the fixed check
@@ -607,6 +685,18 @@ Screen screen_straight(const Segment& seg, const StraightCheck& c) noexcept {
       const double air = std::sqrt(dmax * dmax + std::max(0.0, wc * wc - p_min2)) + delta;
       const double lim = ck.rate * (1.0 - kSlack);
       if (!(omega <= lim && air <= lim)) accept = false;
+      // Yaw rate and angular accelerations. omega_x = e2.r / |f| (e2 . h = 0), so
+      // |omega_z| = |(e_v.e3) omega_x| / c <= |r| f_hi / (f_lo g_lo). The roll/pitch part of
+      // omega is W = f x f' / |f|^2 (world), with W' = -2 (f x f')(f . f') / |f|^4 (f'' = 0):
+      // |W'| <= |f'|^2 / |f|^2; the body components add |W| |omega_z|. The yaw acceleration
+      // bound differentiates omega_z's factors (each changes at most at |omega| or |f'| / |f|).
+      const double fp = ja + rn;
+      const double wz = rn * f_hi / (f_lo * g_lo);
+      const double axy = fp * fp / (f_lo * f_lo) + omega * wz;
+      const double az = wz * (2.0 * omega * f_hi / g_lo + fp / f_lo) + rn * omega * f_hi / (f_lo * g_lo);
+      if (!(wz <= ck.yaw_rate * (1.0 - kSlack) && axy <= ck.roll_accel * (1.0 - kSlack) &&
+            az <= ck.yaw_accel * (1.0 - kSlack)))
+        accept = false;
     }
     // The first sample point of verify_straight (the start of piece 0, where an S-curve
     // too sharp for the rate limit fails first): once the bounds cannot accept, a failure
@@ -620,6 +710,7 @@ Screen screen_straight(const Segment& seg, const StraightCheck& c) noexcept {
 // Checks a straight segment at fixed points of each piece (both sides of every
 // jerk switch), then refines around the most used point.
 bool verify_straight(const Segment& seg, const StraightCheck& c, int points_per_piece) noexcept {
+  if (!straight_kinematics_ok(seg, c)) return false;
   const Screen screen = screen_straight(seg, c);
   if (screen == Screen::kAccept) return true;
   if (screen == Screen::kReject) return false;
@@ -627,11 +718,11 @@ bool verify_straight(const Segment& seg, const StraightCheck& c, int points_per_
   FlatState s;
   Kinematics k;
   bool bad_motion = false;
-  auto use = [&](const PolyPiece& pc, double t_start, double tau) {
+  // The flat state on piece pc at its local time tau (tau may lie just outside the piece:
+  // the piece's polynomial, for one-sided differences at its ends).
+  auto state = [&](const PolyPiece& pc, double t_start, double tau) {
     double x[4];
     pc.eval(tau, x);
-    if (c.require_forward && x[1] < -1e-9) bad_motion = true;
-    if (std::abs(x[1]) > c.v_max * (1.0 + 1e-9) + 1e-9) bad_motion = true;
     k.p = seg.start_m + x[0] * seg.dir;
     k.v = x[1] * seg.dir;
     k.a = x[2] * seg.dir;
@@ -646,7 +737,18 @@ bool verify_straight(const Segment& seg, const StraightCheck& c, int points_per_
       k.ev_dot = kk.ev_dot;
     }
     flatness_core(k, *c.dist, c.dist->time_s + seg.t0_s + t_start + tau, &s);
-    return limit_use(k, s, c.checks);
+  };
+  auto use = [&](const PolyPiece& pc, double t_start, double tau) {
+    double x[4];
+    pc.eval(tau, x);
+    if (c.require_forward && x[1] < -1e-9) bad_motion = true;
+    if (std::abs(x[1]) > c.v_max * (1.0 + 1e-9) + 1e-9) bad_motion = true;
+    state(pc, t_start, tau + kAlphaStepS);
+    const Vec3 w1 = s.body_rate_radps;
+    state(pc, t_start, tau - kAlphaStepS);
+    const Vec3 w0 = s.body_rate_radps;
+    state(pc, t_start, tau);
+    return std::max(limit_use(k, s, c.checks), alpha_use(w0, w1, 2.0 * kAlphaStepS, c.checks));
   };
   double worst = -1.0, worst_t0 = 0.0, worst_a = 0.0, worst_b = 0.0;
   int worst_piece = 0;
@@ -681,11 +783,27 @@ double segment_limit_use(const Segment& seg, const DisturbanceEstimate& d, const
   return limit_use(k, fs, c);
 }
 
+// segment_limit_use and the angular accelerations by a central difference of the body
+// rate (one-sided at the segment's ends).
+double segment_full_use(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
+                        double t) noexcept {
+  const double T = seg.duration();
+  const double ta = std::max(0.0, t - kAlphaStepS), tb = std::min(T, t + kAlphaStepS);
+  Kinematics k;
+  FlatState fa, fb;
+  segment_kinematics_no_position(seg, ta, &k);
+  flatness_core(k, d, d.time_s + seg.t0_s + ta, &fa);
+  segment_kinematics_no_position(seg, tb, &k);
+  flatness_core(k, d, d.time_s + seg.t0_s + tb, &fb);
+  return std::max(segment_limit_use(seg, d, c, t),
+                  alpha_use(fa.body_rate_radps, fb.body_rate_radps, tb - ta, c));
+}
+
 // Any segment at uniform points, refined around the most used one.
 bool verify_uniform(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
                     int points) noexcept {
   const double T = seg.duration();
-  auto use = [&](double t) { return segment_limit_use(seg, d, c, t); };
+  auto use = [&](double t) { return segment_full_use(seg, d, c, t); };
   double worst = -1.0, worst_t = 0.0;
   const double step = T / (points - 1);
   for (int n = 0; n < points; ++n) {
@@ -697,15 +815,6 @@ bool verify_uniform(const Segment& seg, const DisturbanceEstimate& d, const Chec
   return refine_peak(use, std::max(0.0, worst_t - step), std::min(T, worst_t + step), 12) <= 1.0;
 }
 
-// The checks of state_ok and limit_use on a turn's CheckState (turn_check_state: the
-// same equations without the intermediate structures).
-bool turn_state_ok(const CheckState& s, const Checks& c) noexcept {
-  const double r2 = c.rate * c.rate;
-  return s.thrust_mps2 >= c.f_min && s.thrust_mps2 <= c.f_max && s.cos_tilt >= c.cos_tilt &&
-         s.rate_sq <= r2 && s.air_rate_sq <= r2 && s.heading_conditioning >= kMinConditioning &&
-         s.finite;
-}
-
 double limit_use_of(const CheckState& s, const Checks& c) noexcept {
   if (!(s.heading_conditioning >= kMinConditioning) || !s.finite || !std::isfinite(s.thrust_mps2))
     return 2.0;
@@ -713,7 +822,22 @@ double limit_use_of(const CheckState& s, const Checks& c) noexcept {
   u = std::max(u, s.thrust_mps2 / c.f_max);
   u = std::max(u, c.f_min / std::max(s.thrust_mps2, 1e-12));
   u = std::max(u, (1.0 - s.cos_tilt) / (1.0 - c.cos_tilt));
+  u = std::max(u, std::abs(s.body_rate_radps.z()) / c.yaw_rate);
+  u = std::max(u, s.accel_mps2 / c.accel);
+  u = std::max(u, s.jerk_mps3 / c.jerk);
   return u;
+}
+
+// A turn's limit use at t, with the angular accelerations from the body rates at t -+ delta.
+double turn_use(const Segment& seg, const TurnFrame& fr, const DisturbanceEstimate& d,
+                const Checks& c, double t) noexcept {
+  const double T = seg.duration();
+  const double ta = std::max(0.0, t - kAlphaStepS), tb = std::min(T, t + kAlphaStepS);
+  CheckState a, b, m;
+  turn_check_state(seg, fr, d, ta, &a);
+  turn_check_state(seg, fr, d, tb, &b);
+  turn_check_state(seg, fr, d, t, &m);
+  return std::max(limit_use_of(m, c), alpha_use(a.body_rate_radps, b.body_rate_radps, tb - ta, c));
 }
 
 // A turn at its bank switch times and uniform points (each with its mirror image in the
@@ -723,39 +847,32 @@ bool verify_turn(const Segment& seg, const DisturbanceEstimate& d, const Checks&
   const TurnShape& s = seg.turn;
   const double T = seg.duration();
   const TurnFrame fr = turn_frame(seg, d);
-  CheckState a, b;
-  // The bank switch times (where the roll acceleration jumps), mirrored; a time equal to
-  // the previous one (no coast: t1 = t2; no arc: t3 = half_s) is the same point, and so
-  // is the bisector's mirror image.
-  double prev = -1.0;
+  auto use = [&](double t) { return turn_use(seg, fr, d, c, t); };
+  // The bank switch times (where the roll acceleration jumps) and their mirror images.
   for (double t : {s.bank.t1, s.bank.t2, s.bank.t3, s.half_s}) {
-    if (t == prev) continue;
-    prev = t;
-    if (t == s.half_s) {
-      turn_check_state(seg, fr, d, t, &a);
-      if (!turn_state_ok(a, c)) return false;
-      continue;
-    }
-    turn_check_pair(seg, fr, d, t, &a, &b);
-    if (!turn_state_ok(a, c) || !turn_state_ok(b, c)) return false;
+    if (use(t) > 1.0 || use(T - t) > 1.0) return false;
   }
-  // Uniform points t_n = n T / 31, n = 0..31: t_n and its mirror T - t_n = t_{31 - n}.
+  // Both sides of every knot of the bank-in (the heading's third derivative, hence the
+  // angular acceleration, jumps there, and the switches t1, t2 are knots): the angular
+  // acceleration on each side from a one-sided difference, mirrored in the second half.
+  for (int k = 0; k <= kTurnKnots; ++k) {
+    for (double side : {-2.0 * kAlphaStepS, 2.0 * kAlphaStepS}) {
+      const double t = s.knot_t[k] + side;
+      if (t < 0.0 || t > s.half_s) continue;
+      if (use(t) > 1.0 || use(T - t) > 1.0) return false;
+    }
+  }
+  // Uniform points t_n = n T / 31, n = 0..31.
   constexpr int kPoints = 32;
   double worst = -1.0, worst_t = 0.0;
   const double step = T / (kPoints - 1);
-  for (int n = 0; n < kPoints / 2; ++n) {
+  for (int n = 0; n < kPoints; ++n) {
     const double t = step * n;
-    turn_check_pair(seg, fr, d, t, &a, &b);
-    const double ua = limit_use_of(a, c), ub = limit_use_of(b, c);
-    if (ua > 1.0 || ub > 1.0) return false;
-    if (ua > worst) worst = ua, worst_t = t;
-    if (ub > worst) worst = ub, worst_t = T - t;
+    const double u = use(t);
+    if (u > 1.0) return false;
+    if (u > worst) worst = u, worst_t = t;
   }
   if (!(T > 0.0)) return true;
-  auto use = [&](double t) {
-    turn_check_state(seg, fr, d, t, &a);
-    return limit_use_of(a, c);
-  };
   return refine_peak(use, std::max(0.0, worst_t - step), std::min(T, worst_t + step), 12) <= 1.0;
 }
 
@@ -783,7 +900,11 @@ void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceE
   const double f_low = std::max(c.f_min, std::min({(q0 + a_lim * dir).norm(), (q0 - a_lim * dir).norm(),
                                                    (q1 + a_lim * dir).norm(), (q1 - a_lim * dir).norm()}));
   *a_out = std::min(0.95 * a_lim, limits.max_accel_mps2);
-  *j_out = std::min(0.8 * budget * f_low - disturbance.drag_accel_rate_mps3.norm(), limits.max_jerk_mps3);
+  // The roll/pitch acceleration of a constant-jerk piece is at most |f'|^2 / |f|^2
+  // (screen_straight): j <= sqrt(roll_accel) f_low keeps it (0.9: the drag rate's part).
+  const double j_alpha = 0.9 * std::sqrt(c.roll_accel) * f_low;
+  *j_out = std::min({0.8 * budget * f_low - disturbance.drag_accel_rate_mps3.norm(), j_alpha,
+                     limits.max_jerk_mps3});
 }
 
 Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& options_, const Vec3& start,
@@ -799,8 +920,10 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
   out->t0_s = t0;
   if (out->heading != HeadingMode::kYawProfile) out->heading = HeadingMode::kLegDirection;
 
-  StraightCheck sc{&disturbance, c, std::max({limits_.max_speed_mps, std::abs(v0), vf}),
-                   v0 >= 0.0};
+  Checks c_straight = c;  // |a|, |j| along the leg are checked exactly (straight_kinematics_ok)
+  c_straight.accel = c_straight.jerk = kInf;
+  StraightCheck sc{&disturbance, c_straight, std::max({limits_.max_speed_mps, std::abs(v0), vf}),
+                   v0 >= 0.0, std::max(limits_.max_accel_mps2, std::abs(a0)), limits_.max_jerk_mps3};
   const double t_est = t0 + d / std::max({0.5 * limits_.max_speed_mps, std::abs(v0), vf, 1.0}) + 2.0;
   double a_lim, j_lim;
   leg_limits(limits_, c, disturbance, dir, t0, t_est, &a_lim, &j_lim);
@@ -919,7 +1042,7 @@ Status Planner::plan_straight(const Vec3& start, const Vec3& dir, double d, doub
 namespace {
 
 Segment hover_segment(const Vec3& p, const Vec3& ev_from, const Vec3& ev_to, double t0,
-                      const PlannerLimits& l, double margin) noexcept {
+                      const PlannerLimits& l, double margin, double scale = 1.0 - 1e-3) noexcept {
   Segment s;
   s.kind = SegmentKind::kHoverYaw;
   s.heading = HeadingMode::kYawProfile;
@@ -932,8 +1055,11 @@ Segment hover_segment(const Vec3& p, const Vec3& ev_from, const Vec3& ev_to, dou
   // Minimum-time yaw (eq. 12-14 with the yaw limits, ERRATA 3); the elevation of
   // the heading reference follows the same normalised profile.
   const double span = std::max(std::abs(s.dyaw_rad), std::abs(s.del_rad));
-  s.yaw_profile = BangCoastBang::make(span, l.max_yaw_rate_radps * (1.0 - margin),
-                                      l.max_yaw_accel_radps2 * (1.0 - margin));
+  // (scale < 1 inside the checked limits: in level hover the flown yaw rate and acceleration
+  // equal the profile's; a drag-tilted thrust axis and an elevation change of the heading add
+  // a little, and the build retries with a smaller scale when the checks fail.)
+  s.yaw_profile = BangCoastBang::make(span, l.max_yaw_rate_radps * (1.0 - margin) * scale,
+                                      l.max_yaw_accel_radps2 * (1.0 - margin) * scale);
   s.t0_s = t0;
   s.t1_s = t0 + s.yaw_profile.duration();
   return s;
@@ -979,7 +1105,8 @@ bool verify_primitive(const Segment& seg, const DisturbanceEstimate& d, const Ch
       a[i] = x[2];
       j[i] = x[3];
     }
-    const Vec3 w = v + std::max(0.0, 0.1 - v.norm()) * seg.dir;
+    const double gap = std::max(0.0, 0.1 - v.norm());
+    const Vec3 w = v + (gap * gap / 0.1) * seg.dir;  // the blended heading (segment_kinematics)
     const Vec3 f = a + thrust_offset(d, d.time_s + seg.t0_s + t);
     const double f_norm = f.norm();
     if (!(f_norm > 1e-9)) return false;
@@ -990,9 +1117,13 @@ bool verify_primitive(const Segment& seg, const DisturbanceEstimate& d, const Ch
     if (proxy > proxy_max) proxy_max = proxy, proxy_t = t;
   }
   // The uniform points and the refinement around the most used one, then the
-  // point where the heading turns fastest and its neighbourhood.
+  // point where the heading turns fastest and its neighbourhood, and every 4th dense point
+  // for the yaw rate and angular accelerations (the velocity heading can turn sharply
+  // between the uniform points).
   if (!verify_uniform(seg, d, c, kPoints)) return false;
-  auto use = [&](double t) { return segment_limit_use(seg, d, c, t); };
+  auto use = [&](double t) { return segment_full_use(seg, d, c, t); };
+  for (int n = 0; n < kDense; n += 4)
+    if (use(dense * n) > 1.0) return false;
   if (use(proxy_t) > 1.0) return false;
   return refine_peak(use, std::max(0.0, proxy_t - 4 * dense), std::min(T, proxy_t + 4 * dense), 10) <= 1.0;
 }
@@ -1157,6 +1288,7 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
       const bool hold_yaw = steep_v0 || v0.norm() < 0.5;
       const Vec3 stop_dir = !hold_yaw && v0h.norm() > 1e-3 ? Vec3(v0h.normalized())
                                                           : horizontal_heading(start.yaw_rad);
+      bool hold = hold_yaw;
       auto stop_ok = [&](double T) {
         // The quintic to rest with free end position has velocity
         // (1 - tau)^3 (v0 (1 + 3 tau) + a0 T tau): single-signed along v0 + tau (3 v0 + a0 T),
@@ -1166,11 +1298,17 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
         Vec3 end_dir = 4.0 * v0 + T * a0;
         end_dir.z() = 0.0;
         lateral_.dir = end_dir.norm() > 1e-6 ? Vec3(end_dir.normalized()) : stop_dir;
-        if (hold_yaw) {
+        if (hold) {
           lateral_.dir = stop_dir;
           lateral_.heading = HeadingMode::kYawProfile;
           lateral_.yaw0_rad = yaw_of(stop_dir);
-          return verify_uniform(lateral_, disturbance, c, 160);
+          if (!verify_uniform(lateral_, disturbance, c, 160)) return false;
+          // The yaw rate and angular accelerations at 500 points (a fixed yaw with a thrust
+          // axis leaning along it makes omega_z = (e_v.e3) omega_x / |e3 x e_v| peak sharply).
+          const double step = T / 499.0;
+          for (int i = 0; i < 500; ++i)
+            if (segment_full_use(lateral_, disturbance, c, step * i) > 1.0) return false;
+          return true;
         }
         return verify_primitive(lateral_, disturbance, c);
       };
@@ -1182,7 +1320,10 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
           first_src = 1;
           next = 2;
         }
-      } else if (min_time(stop_ok, options_.time_tolerance)) {
+      } else if (min_time(stop_ok, options_.time_tolerance) ||
+                 (!hold && (hold = true) && min_time(stop_ok, options_.time_tolerance))) {
+        // (The second try holds the start yaw: a fast start whose velocity heading cannot
+        // turn within the yaw-rate and yaw-acceleration limits stops without turning it.)
         first = lateral_.end_m;
         first_speed = 0.0;
         if ((first - waypoints[1]).norm() < 1e-6) {
@@ -1235,7 +1376,10 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
   speed_[0] = first_speed;
 
   Status status;
-  for (int attempt = 0; attempt < 10; ++attempt) {
+  // Each failing turn is retried with a lower bank at most 4 times before it becomes a stop,
+  // each failing leg at most 6 times: bounded by 5 attempts per node.
+  const int max_attempts = 5 * node_count_ + 10;
+  for (int attempt = 0; attempt < max_attempts; ++attempt) {
     int which = -1;
     const Outcome o = build(out, &status, &which);
     if (o == Outcome::kOk) return Status::ok();
@@ -1266,20 +1410,32 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
   const double vort0 = dist.air_angular_velocity_radps.norm();
   const double v_cap = limits_.max_speed_mps;
 
-  // Normal acceleration that keeps thrust and tilt admissible for any normal direction
-  // (the same for every corner; each corner scales the bank by its bank_scale).
-  const double qh = std::hypot(q0.x(), q0.y());
-  const double an_tilt = q0.z() * std::tan(limits_.max_tilt_rad * (1.0 - m)) - qh;
-  const double an_thrust = std::min(c.f_max - q0.norm(), q0.norm() - c.f_min);
-  const double an = std::max(0.0, 0.9 * std::min(an_tilt, an_thrust));
-  const double bank_cap = std::atan(an / kGravity);
+  // Normal acceleration that keeps thrust and tilt admissible in every normal direction
+  // the corner's turn sweeps (turn_normal_accel, set per corner in nd.an_max); each corner
+  // scales the bank by its bank_scale.
   auto corner_limits = [&](const Node& nd) {
     TurnLimits tl;
-    tl.bank_cap = bank_cap * nd.bank_scale;
+    tl.bank_cap = std::atan(nd.an_max / kGravity) * nd.bank_scale;
+    tl.jerk = 0.95 * c.jerk;
     tl.rate_budget = 0.9 * c.rate - vort0 - dist.drag_accel_rate_mps3.norm() / c.f_min;
-    tl.roll_accel = limits_.max_roll_accel_radps2 * (1.0 - m);
-    tl.yaw_rate = limits_.max_yaw_rate_radps * (1.0 - m);
-    tl.yaw_accel = limits_.max_yaw_accel_radps2 * (1.0 - m);
+    // The bank profile's roll and heading accelerations are 10 % inside the checked limits:
+    // the flown body angular acceleration adds the coupling of roll and heading rates
+    // (omega x omega terms of the body-axis derivative) to phi'' (docs/planner.md).
+    tl.roll_accel = 0.9 * c.roll_accel;
+    tl.yaw_rate = c.yaw_rate;
+    tl.yaw_accel = 0.9 * c.yaw_accel;
+    // In a climbing or descending turn the roll axis e_v leans out of the body x axis by
+    // about asin(|e_v . z| g / |f|), so the roll rate and acceleration show on the body z
+    // axis: bound them by the yaw limits over that sine (the largest |z| of a heading in the
+    // turn plane, hypot(u_z, w_z), times 1.05 for g / |f| with drag).
+    const int k = static_cast<int>(&nd - nodes_);
+    if (k >= 1) {
+      const double sz = 1.05 * std::hypot(legs_[k - 1].h.z(), nd.w.z());
+      if (sz > 1e-6) {
+        tl.roll_accel = std::min(tl.roll_accel, 0.9 * c.yaw_accel / sz);
+        tl.rate_budget = std::min(tl.rate_budget, 0.9 * c.yaw_rate / sz);
+      }
+    }
     set_turn_trig(nd.turn_angle, &tl);
     return tl;
   };
@@ -1321,6 +1477,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
       }
     }
     nd.l_max = l_max;
+    nd.an_max = turn_normal_accel(u, nd.w, nd.turn_angle, q0, c);
     const TurnLimits tl = corner_limits(nd);
     if (!(tl.bank_cap > 1e-3) || !(tl.rate_budget > 0.05 * c.rate)) {
       nd.stop = true;
@@ -1331,7 +1488,8 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
     int same = -1;
     for (int j = 1; j < k && same < 0; ++j) {
       const Node& o = nodes_[j];
-      if (!o.stop && o.turn_angle == nd.turn_angle && o.l_max == l_max && o.bank_scale == nd.bank_scale)
+      if (!o.stop && o.turn_angle == nd.turn_angle && o.l_max == l_max && o.bank_scale == nd.bank_scale &&
+          o.an_max == nd.an_max)
         same = j;
     }
     if (same > 0) {
@@ -1412,9 +1570,16 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
     const Vec3 ev_leg = lg.vertical ? horizontal_heading(yaw_of(prev_ev)) : lg.h;
     if (v_entry == 0.0 && a_entry == 0.0 && (prev_ev - ev_leg).norm() > 1e-9) {
       // Stop, yaw in place, go.
-      Segment hs = hover_segment(entry, prev_ev, ev_leg, t, limits_, m);
-      if (!verify_uniform(hs, dist, c, 16)) {
-        *status = Status::make(StatusCode::kInfeasible, "hover-yaw at node %d is infeasible", k);
+      Segment hs;
+      bool hover_ok = false;
+      for (double scale : {1.0 - 1e-3, 0.95, 0.8, 0.6, 0.4}) {
+        hs = hover_segment(entry, prev_ev, ev_leg, t, limits_, m, scale);
+        if ((hover_ok = verify_uniform(hs, dist, c, 16))) break;
+      }
+      if (!hover_ok) {
+        *status = Status::make(StatusCode::kInfeasible,
+                               "hover-yaw at node %d is infeasible (yaw rate / yaw acceleration / "
+                               "thrust / tilt under the drag estimate)", k);
         return Outcome::kFail;
       }
       if (!out->push_segment(hs)) goto full;

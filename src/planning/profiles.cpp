@@ -39,6 +39,98 @@ bool append_velocity_change(Profile1D* p, const VelocityChange& c, double s, dou
   return p->append(a) && p->append(b) && p->append(d);
 }
 
+namespace {
+
+// q(t) = sum_i a[i] t^i, degree n <= 4.
+double poly_value(const double* a, int n, double t) noexcept {
+  double v = a[n];
+  for (int i = n - 1; i >= 0; --i) v = v * t + a[i];
+  return v;
+}
+
+// Real roots of a[0] + a[1] t + ... + a[n] t^n (n <= 3) strictly inside (0, D), ascending.
+int roots_in(const double* a, int n, double D, double* out) noexcept {
+  while (n > 0 && a[n] == 0.0) --n;
+  if (n == 0) return 0;
+  if (n == 1) {
+    const double r = -a[0] / a[1];
+    if (r > 0.0 && r < D) {
+      out[0] = r;
+      return 1;
+    }
+    return 0;
+  }
+  // Monotone brackets between the roots of the derivative.
+  double da[3];
+  for (int i = 1; i <= n; ++i) da[i - 1] = i * a[i];
+  double crit[3];
+  const int nc = roots_in(da, n - 1, D, crit);
+  double ends[5];
+  int ne = 0;
+  ends[ne++] = 0.0;
+  for (int i = 0; i < nc; ++i) ends[ne++] = crit[i];
+  ends[ne++] = D;
+  int count = 0;
+  for (int i = 0; i + 1 < ne; ++i) {
+    double lo = ends[i], hi = ends[i + 1];
+    double flo = poly_value(a, n, lo), fhi = poly_value(a, n, hi);
+    if (flo == 0.0 && lo > 0.0) {
+      out[count++] = lo;
+      continue;
+    }
+    if ((flo < 0.0) == (fhi < 0.0) || fhi == 0.0) continue;
+    for (int it = 0; it < 52 && hi - lo > 1e-15 * D; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      const double fm = poly_value(a, n, mid);
+      if ((fm < 0.0) == (flo < 0.0)) {
+        lo = mid;
+        flo = fm;
+      } else {
+        hi = mid;
+      }
+    }
+    out[count++] = 0.5 * (lo + hi);
+  }
+  return count;
+}
+
+}  // namespace
+
+void derivative_range(const PolyPiece& p, int k, double* lo, double* hi) noexcept {
+  // Coefficients of the k-th derivative (degree 5 - k), then the extremes at the ends and
+  // at the roots of the (k+1)-th.
+  double d[6] = {0, 0, 0, 0, 0, 0};
+  const int n = 5 - k;
+  *lo = *hi = 0.0;
+  if (n < 0 || k < 0) return;
+  for (int i = 0; i <= n; ++i) {
+    double f = 1.0;
+    for (int m = 0; m < k; ++m) f *= static_cast<double>(i + k - m);
+    d[i] = f * p.c[i + k];
+  }
+  const double D = std::max(0.0, p.duration_s);
+  const double a = poly_value(d, n, 0.0), b = poly_value(d, n, D);
+  *lo = std::min(a, b);
+  *hi = std::max(a, b);
+  if (n >= 1 && D > 0.0) {
+    double dd[5];
+    for (int i = 1; i <= n; ++i) dd[i - 1] = i * d[i];
+    double r[4];
+    const int nr = roots_in(dd, n - 1, D, r);
+    for (int i = 0; i < nr; ++i) {
+      const double x = poly_value(d, n, r[i]);
+      *lo = std::min(*lo, x);
+      *hi = std::max(*hi, x);
+    }
+  }
+}
+
+double max_abs_derivative(const PolyPiece& p, int k) noexcept {
+  double lo, hi;
+  derivative_range(p, k, &lo, &hi);
+  return std::max(-lo, hi);
+}
+
 BangCoastBang BangCoastBang::make(double target, double max_rate, double max_accel) noexcept {
   BangCoastBang b;
   b.target = target;

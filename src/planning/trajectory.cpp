@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "fast_math.hpp"
 #include "urbanflight/core/rotation.hpp"
@@ -33,10 +34,9 @@ void turn_half(const TurnShape& s, double t, double* x, double* y, double th[4],
                double cs[2]) noexcept {
   const double t3 = s.bank.t3;
   if (t3 > 0.0 && t <= t3) {
-    const double dk = t3 / kTurnKnots;
-    int k = static_cast<int>(t / dk);
-    k = std::clamp(k, 0, kTurnKnots - 1);
-    const double tau = std::max(0.0, t - k * dk);
+    int k = 0;
+    while (k < kTurnKnots - 1 && t >= s.knot_t[k + 1]) ++k;
+    const double tau = std::max(0.0, t - s.knot_t[k]);
     if (x != nullptr && s.position_piece[k]) {
       *x = s.knot_x[k] + s.pos_x[k].value(tau);
       *y = s.knot_y[k] + s.pos_y[k].value(tau);
@@ -78,11 +78,38 @@ void turn_half(const TurnShape& s, double t, double* x, double* y, double th[4],
 
 }  // namespace
 
+void bank_knot_times(const BangCoastBang& b, double kt[kTurnKnots + 1]) noexcept {
+  static_assert(kTurnKnots == 8, "the knot layout below is for 8 intervals");
+  const double t1 = b.t1, t2 = b.t2, t3 = b.t3;
+  kt[0] = 0.0;
+  kt[kTurnKnots] = t3;
+  kt[kTurnKnots / 2] = 0.5 * t3;
+  if (!(t2 > t1 * (1.0 + 1e-9))) {  // no coast: the switch is at t3 / 2, 4 intervals per half
+    for (int k = 1; k < 4; ++k) {
+      kt[k] = 0.5 * t3 * k / 4.0;
+      kt[kTurnKnots - k] = t3 - kt[k];
+    }
+    return;
+  }
+  // k1 intervals on each bang phase and 8 - 2 k1 on the coast, k1 in 1..3 chosen for the most
+  // even interval lengths (the Hermite pieces and the quadratures are most accurate then).
+  int k1 = 1;
+  double best = std::numeric_limits<double>::infinity();
+  for (int k = 1; k <= 3; ++k) {
+    const double len = std::max(t1 / k, (t2 - t1) / (kTurnKnots - 2 * k));
+    if (len < best) best = len, k1 = k;
+  }
+  const int kc = kTurnKnots - 2 * k1;
+  for (int k = 1; k <= k1; ++k) kt[k] = t1 * k / k1;
+  for (int k = 1; k < kc / 2; ++k) kt[k1 + k] = t1 + (t2 - t1) * k / kc;
+  for (int k = 1; k < kTurnKnots / 2; ++k) kt[kTurnKnots - k] = t3 - kt[k];
+}
+
 void finalize_turn_positions(TurnShape* s) noexcept {
   const double t3 = s->bank.t3;
   for (bool& b : s->position_piece) b = false;
   if (!(t3 > 0.0)) return;
-  const double dk = t3 / kTurnKnots, v = s->speed_mps;
+  const double v = s->speed_mps;
   // Velocity and acceleration components at the start (tau = 0) or end (tau = dk) of piece k.
   auto state = [&](int k, double tau, double out[4]) {
     double th[4], sn, cn;
@@ -94,6 +121,7 @@ void finalize_turn_positions(TurnShape* s) noexcept {
   double a[4], b[4];
   state(0, 0.0, a);
   for (int k = 0; k < kTurnKnots; ++k) {
+    const double dk = s->knot_t[k + 1] - s->knot_t[k];
     if (k + 1 < kTurnKnots)
       state(k + 1, 0.0, b);
     else
@@ -103,7 +131,7 @@ void finalize_turn_positions(TurnShape* s) noexcept {
     for (int i = 0; i < 4; ++i) a[i] = b[i];
     // A bank switch inside the interval (the roll acceleration jumps) makes the heading
     // piece stiff there; the quintic position would be off by ~1e-7 m: keep the quadrature.
-    const double lo = k * dk, hi = (k + 1) * dk;
+    const double lo = s->knot_t[k], hi = s->knot_t[k + 1];
     const bool has_switch = (s->bank.t1 > lo && s->bank.t1 < hi) || (s->bank.t2 > lo && s->bank.t2 < hi);
     s->position_piece[k] = !has_switch;
   }
@@ -253,13 +281,15 @@ void kinematics_impl(const Segment& s, double t, Kinematics* k, bool with_positi
       break;
     }
     case HeadingMode::kBlended: {
-      // beta(|v|) = max(0, 0.1 - |v|): a continuous blend towards dir below 0.1 m/s
-      // so that e_v is defined at rest; exact zero side-slip above 0.1 m/s.
+      // beta(|v|) = max(0, 0.1 - |v|)^2 / 0.1: a C1 blend towards dir below 0.1 m/s so that
+      // e_v is defined at rest (beta = 0.1 there) and its rate, hence the body rate, stays
+      // continuous where the blend ends; exact zero side-slip above 0.1 m/s.
       constexpr double kBlend = 0.1;
       const double sp = k->v.norm();
-      const double beta = std::max(0.0, kBlend - sp);
+      const double gap = std::max(0.0, kBlend - sp);
+      const double beta = gap * gap / kBlend;
       const double dsp = sp > 1e-12 ? k->v.dot(k->a) / sp : 0.0;
-      const double beta_dot = beta > 0.0 ? -dsp : 0.0;
+      const double beta_dot = -2.0 * gap / kBlend * dsp;
       const Vec3 w = k->v + beta * s.dir;
       const Vec3 w_dot = k->a + beta_dot * s.dir;
       const double wn = w.norm();
@@ -395,6 +425,9 @@ void turn_check_at(const Segment& seg, const TurnFrame& fr, const DisturbanceEst
     out->heading_conditioning = fs.heading_conditioning;
     out->rate_sq = fs.body_rate_radps.squaredNorm();
     out->air_rate_sq = fs.air_body_rate_radps.squaredNorm();
+    out->body_rate_radps = fs.body_rate_radps;
+    out->accel_mps2 = k.a.norm();
+    out->jerk_mps3 = k.j.norm();
     out->finite = k.v.allFinite() && std::isfinite(out->rate_sq) && std::isfinite(out->air_rate_sq);
     return;
   }
@@ -428,6 +461,9 @@ void turn_check_at(const Segment& seg, const TurnFrame& fr, const DisturbanceEst
   out->heading_conditioning = x.cn;
   out->rate_sq = x.wx * x.wx + x.wy * x.wy + x.wz * x.wz;
   out->air_rate_sq = ax * ax + ay * ay + az * az;
+  out->body_rate_radps = Vec3(x.wx, x.wy, x.wz);
+  out->accel_mps2 = std::abs(a_n);
+  out->jerk_mps3 = std::hypot(j_n, j_t);
   out->finite = std::isfinite(out->rate_sq) && std::isfinite(out->air_rate_sq);
 }
 

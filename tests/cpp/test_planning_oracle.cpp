@@ -17,6 +17,11 @@ using oracle::Oracle;
 
 namespace {
 
+::testing::AssertionResult ok(const Status& s) {
+  if (s.is_ok()) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << s.message();
+}
+
 PlannerLimits s1000_limits() { return PlannerLimits::from_vehicle(presets::s1000(9.5)); }
 
 Status plan_route(const std::vector<Vec3>& w, const PlannerLimits& l, Trajectory* out,
@@ -69,9 +74,8 @@ TEST(PlanningOracle, SampledDerivativesAgreeWithNumericalOnes) {
   d.drag_accel_mps2 = Vec3(0.6, -0.3, 0.05);
   d.drag_accel_rate_mps3 = Vec3(0.003, 0.002, 0.0);
   d.air_angular_velocity_radps = Vec3(0.05, 0.1, -0.1);
-  ASSERT_TRUE(plan_route({{0, 0, 10}, {60, 0, 10}, {60, 50, 15}, {10, 80, 15}, {10, 80, 40}}, l,
-                         tr.get(), d)
-                  .is_ok());
+  ASSERT_TRUE(ok(plan_route({{0, 0, 10}, {60, 0, 10}, {60, 50, 15}, {10, 80, 15}, {10, 80, 40}},
+                            l, tr.get(), d)));
   oracle::OracleOptions opt;
   opt.centre_step_s = 5e-3;
   Oracle o(*tr, l, opt);

@@ -130,15 +130,22 @@ TEST(StraightLeg, MinimumTimeWithinMargin) {
   // Maximum body rate or tilt at T is close to the (shrunk) limit: the search is tight.
   Trajectory* tr = new Trajectory();
   tr->push_segment(seg);
-  double rate = 0, tilt = 0;
+  // (The roll/pitch angular acceleration is a limit too: differences of the body rate.)
+  double rate = 0, tilt = 0, alpha = 0;
+  Vec3 w_prev = Vec3::Zero();
   for (int i = 0; i <= 2000; ++i) {
     TrajectorySample s;
     tr->sample(T * i / 2000.0, &s);
     rate = std::max(rate, s.body_rate_radps.norm() / l.max_body_rate_radps);
     tilt = std::max(tilt, s.tilt_rad / l.max_tilt_rad);
+    if (i > 0) {
+      const Vec3 al = (s.body_rate_radps - w_prev) / (T / 2000.0);
+      alpha = std::max(alpha, std::hypot(al.x(), al.y()) / l.max_roll_accel_radps2);
+    }
+    w_prev = s.body_rate_radps;
   }
   delete tr;
-  const double active = std::max(rate, tilt);
+  const double active = std::max({rate, tilt, alpha});
   EXPECT_LE(active, 1.0);
   EXPECT_GT(active, 0.975);  // within the margin (2 %) and the bisection tolerance (0.1 %)
 }

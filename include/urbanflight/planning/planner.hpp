@@ -69,6 +69,7 @@ class Planner {
     double v_turn_max = 0.0;
     TurnShape shape{};  // the turn at v_turn_max (max_turn_speed designs it)
     double bank_scale = 1.0;
+    double an_max = 0.0;  // normal acceleration the turn may use (thrust and tilt, every direction)
     bool forced_stop = false;
   };
   struct Leg {

@@ -27,7 +27,11 @@ enum class HeadingMode : int {
   kYawProfile = 3,    // e_v from a bang-coast-bang yaw (and elevation) profile (hover, vertical legs)
 };
 
-constexpr int kTurnKnots = 8;  // sub-intervals of the bank-in phase
+// Sub-intervals of the bank-in phase. The knots include the bank switch times t1 and t2
+// (3 intervals on each bang phase and 2 on the coast, or 4 on each bang phase without a
+// coast): each heading piece then interpolates a smooth part of the profile, so the flown
+// roll acceleration stays with the bank profile's (bank_knot_times).
+constexpr int kTurnKnots = 8;
 
 // Turn geometry in the plane of (P-, P, P+): u = h_in, w the in-plane normal
 // towards h_out; heading theta measured from u towards w.
@@ -41,6 +45,7 @@ struct TurnShape {
   double hold_s = 0.0;          // half of the circular-arc time
   double half_s = 0.0;          // bank.t3 + hold_s
   double arc_rate_radps = 0.0;  // heading rate on the arc, a_n / v
+  double knot_t[kTurnKnots + 1] = {};  // knot times of the bank-in (bank_knot_times)
   PolyPiece theta[kTurnKnots];  // heading on each bank-in knot interval (C2 Hermite quintic)
   double knot_x[kTurnKnots + 1] = {}, knot_y[kTurnKnots + 1] = {};  // in-plane position from P-
   double theta_end_bank = 0.0;
@@ -56,6 +61,9 @@ struct TurnShape {
   bool position_piece[kTurnKnots] = {};
   PolyPiece pos_x[kTurnKnots], pos_y[kTurnKnots];
 };
+
+// The knot times of a bank-in profile: symmetric about t3 / 2, with t1 and t2 among them.
+void bank_knot_times(const BangCoastBang& b, double knot_t[kTurnKnots + 1]) noexcept;
 
 // Fills the position pieces of a designed turn (the planner calls it for the turns it
 // keeps). They interpolate the quadrature positions at the knots; in between they are
@@ -166,6 +174,8 @@ void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau
 struct CheckState {
   double thrust_mps2 = 0.0, cos_tilt = 1.0, heading_conditioning = 1.0;
   double rate_sq = 0.0, air_rate_sq = 0.0;  // |omega|^2, |omega - R^T omega_c|^2 (eq. 11)
+  Vec3 body_rate_radps = Vec3::Zero();      // omega (body axes)
+  double accel_mps2 = 0.0, jerk_mps3 = 0.0;  // |a|, |j|
   bool finite = true;                       // velocity and rates finite
 };
 // A turn's frame (u, w, b = u x w) with the disturbance and the vertical in its
