@@ -1424,16 +1424,22 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
     tl.roll_accel = 0.9 * c.roll_accel;
     tl.yaw_rate = c.yaw_rate;
     tl.yaw_accel = 0.9 * c.yaw_accel;
-    // In a climbing or descending turn the roll axis e_v leans out of the body x axis by
-    // about asin(|e_v . z| g / |f|), so the roll rate and acceleration show on the body z
-    // axis: bound them by the yaw limits over that sine (the largest |z| of a heading in the
-    // turn plane, hypot(u_z, w_z), times 1.05 for g / |f| with drag).
+    // The roll axis e_v leans out of the body x axis by asin(|e_v . e3|), with
+    // |e_v . e3| = |e_v . q| / |f| <= (g |e_v . z| + |s_v|) / |f| (a climbing or descending
+    // turn, the along-track drag): that share of the roll rate and acceleration shows on the
+    // body z axis, omega_z ~ theta' cos(phi) + sz phi', alpha_z ~ theta'' + sz phi''. The
+    // heading rate and acceleration budgets give it room; the roll limits are lowered so that
+    // at least 30 % of the yaw budgets remain (sz: the largest |z| of a heading in the turn
+    // plane, hypot(u_z, w_z), and the drag over 0.9 g, times 1.05).
     const int k = static_cast<int>(&nd - nodes_);
     if (k >= 1) {
-      const double sz = 1.05 * std::hypot(legs_[k - 1].h.z(), nd.w.z());
-      if (sz > 1e-6) {
-        tl.roll_accel = std::min(tl.roll_accel, 0.9 * c.yaw_accel / sz);
-        tl.rate_budget = std::min(tl.rate_budget, 0.9 * c.yaw_rate / sz);
+      const double sz = 1.05 * (std::hypot(legs_[k - 1].h.z(), nd.w.z()) +
+                                dist.drag_accel_mps2.norm() / (0.9 * kGravity));
+      if (sz > 1e-9) {
+        tl.roll_accel = std::min(tl.roll_accel, 0.6 * c.yaw_accel / sz);
+        tl.rate_budget = std::min(tl.rate_budget, 0.6 * c.yaw_rate / sz);
+        tl.yaw_accel = std::max(0.3 * c.yaw_accel, 0.9 * c.yaw_accel - sz * tl.roll_accel);
+        tl.yaw_rate = std::max(0.3 * c.yaw_rate, c.yaw_rate - sz * tl.rate_budget);
       }
     }
     set_turn_trig(nd.turn_angle, &tl);
