@@ -1,6 +1,7 @@
 """The ``urbanflight`` command line.
 
     urbanflight fly [SCENARIO.toml] --out DIR [--seed N] [--controller adaptive|baseline]
+                    [--figure-format png|svg|pdf] [--dpi N] [--no-mcap] [--no-html]
     urbanflight plan WAYPOINTS(.csv|.plan) --out DIR [--origin LAT,LON,ALT] [--city default|GEOJSON]
     urbanflight demo --out DIR
     urbanflight montecarlo [SCENARIO.toml] --runs N --workers K --out DIR [--seed S] [--scheduler ADDR]
@@ -18,31 +19,64 @@ _FLY_KEYS = ("reached_goal", "mission_time_s", "rms_position_error_m", "max_posi
              "min_clearance_m", "energy_wh", "battery_margin_wh", "replans", "failed_replans",
              "max_replan_time_us", "max_wind_mps", "max_vorticity_radps")
 
+# Printed digits after the point, by the unit suffix of a summary key (the JSON keeps every digit).
+_SUMMARY_DECIMALS = (("_us", 0), ("_deg", 1), ("_wh", 2), ("_s", 2), ("_m", 3), ("_mps", 2), ("_radps", 2))
+
+
+def format_summary_value(key: str, value) -> str:
+    """A summary value as printed: floats rounded by their unit (``mission_time_s`` 59.22,
+    ``rms_position_error_m`` 0.101, ``max_replan_time_us`` 1234), anything else as is."""
+    if isinstance(value, float) and not isinstance(value, bool):
+        if value != value or value in (float("inf"), float("-inf")):
+            return str(value)
+        for suffix, decimals in _SUMMARY_DECIMALS:
+            if key.endswith(suffix):
+                return f"{value:.{decimals}f}"
+        return f"{value:.4g}"
+    return str(value)
+
+
 # The default origin for ENU <-> geodetic when neither the file nor --origin gives one.
 DEFAULT_ORIGIN_LLA = (47.3769, 8.5417, 408.0)
+
+# plan's trajectory.csv: one row per PLAN_CSV_DT_S, at most PLAN_CSV_ROW_BYTES per row (14 columns
+# of "%.6f" up to 1e6 m); a plan whose CSV would exceed _atomic.MAX_OUTPUT_BYTES is refused.
+PLAN_CSV_DT_S = 0.05
+PLAN_CSV_ROW_BYTES = 14 * 16
+
+# Exit codes (docs/limits.md): 0 done, 1 runtime failure (infeasible, a failed write, an
+# unreachable scheduler), 2 bad input (InvalidInputError, a missing or wrong file, bad
+# arguments), 3 fly: the goal was not reached, 130 interrupted (Ctrl-C).
+EXIT_RUNTIME, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 1, 2, 130
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
     from .demo import run_demo
 
-    summary = run_demo(out_dir=args.out, duration_s=args.duration, seed=args.seed)
+    summary = run_demo(out_dir=args.out, duration_s=args.duration, seed=args.seed, overwrite=args.overwrite)
     for key, value in summary.items():
         print(f"{key:28s} {value}")
     return 0
 
 
 def _cmd_fly(args: argparse.Namespace) -> int:
-    from .mission import default_scenario, load_scenario, run_mission, write_outputs
+    from ._atomic import check_out_dir
+    from .mission import default_scenario, figures, load_scenario, run_mission, write_outputs
 
+    figures.check_dpi(args.dpi)
+    check_out_dir(args.out, "fly", args.overwrite, "--out")  # refused before flying, not after
     scenario = load_scenario(args.scenario) if args.scenario else default_scenario()
     result = run_mission(scenario, seed=args.seed, controller=args.controller, progress=not args.quiet)
-    paths = write_outputs(result, args.out, figures=not args.no_figures)
+    paths = write_outputs(result, args.out, figures=not args.no_figures, figure_format=args.figure_format,
+                          dpi=args.dpi, mcap=not args.no_mcap, html=not args.no_html, overwrite=args.overwrite)
     if not args.quiet:
         print(f"{scenario.name} -> {args.out}")
         for key in _FLY_KEYS:
-            print(f"  {key:24s} {result.summary[key]}")
-        print(f"  wrote {os.path.basename(paths['summary'])}, log.csv, log.npz, scenario.toml"
-              + (f" and {len(paths.get('figures', []))} figures" if "figures" in paths else ""))
+            print(f"  {key:24s} {format_summary_value(key, result.summary[key])}")
+        written = [os.path.basename(p) for k, p in paths.items() if k != "figures"]
+        print(f"  wrote {', '.join(written)}"
+              + (f" and {len(paths.get('figures', []))} {args.figure_format.upper()} figures"
+                 if "figures" in paths else ""))
     return 0 if result.summary["reached_goal"] else 3
 
 
@@ -50,7 +84,13 @@ def _cmd_montecarlo(args: argparse.Namespace) -> int:
     from .montecarlo import run_campaign
 
     summary = run_campaign(args.scenario, runs=args.runs, workers=args.workers, out_dir=args.out, seed=args.seed,
-                           scheduler=args.scheduler, progress=not args.quiet, figure=not args.no_figures)
+                           scheduler=args.scheduler, progress=not args.quiet, figure=not args.no_figures,
+                           overwrite=args.overwrite)
+    bad = summary.get("reflown_invalid") or []
+    if bad:  # said even with --quiet: records were found wrong
+        print(f"urbanflight montecarlo: {len(bad)} record(s) failed verification and were flown again: "
+              + "; ".join(f"run {b['index']} ({b['reason']}; kept as runs/{b['moved_to']})" for b in bad[:20])
+              + (" ..." if len(bad) > 20 else ""), file=sys.stderr)
     if not args.quiet:
         print(f"{summary['runs']} runs ({summary['skipped_finished']} already done): {summary['passed']} passed, "
               f"{summary['failed']} failed, {summary['crashed']} crashed -> {args.out}/montecarlo.json")
@@ -70,13 +110,17 @@ def _cmd_montecarlo(args: argparse.Namespace) -> int:
 def _cmd_rotor_failures(args: argparse.Namespace) -> int:
     from .montecarlo import rotor_failure_matrix, rotor_failure_table
 
+    from ._atomic import OutputDir, check_out_dir
+
+    check_out_dir(args.out, "rotor-failures", args.overwrite, "--out")
     result = rotor_failure_matrix(args.scenario, leg_m=args.leg, workers=args.workers)
-    os.makedirs(args.out, exist_ok=True)
-    with open(os.path.join(args.out, "rotor_failures.json"), "w", encoding="utf-8") as fh:
-        json.dump(result, fh, indent=1)
     table = rotor_failure_table(result)
-    with open(os.path.join(args.out, "rotor_failures.md"), "w", encoding="utf-8") as fh:
-        fh.write(table + "\n")
+    with OutputDir(args.out, "rotor-failures", args.overwrite, summary="rotor_failures.json", field="--out") as d:
+        with d.open("rotor_failures.md") as fh:
+            fh.write(table + "\n")
+        with d.open("rotor_failures.json") as fh:
+            json.dump(result, fh, indent=1)
+        d.commit()
     s = result["summary"]
     print(table)
     print(f"{s['cases']} cases: {s['ok']} ok ({s['goal']} reached the goal, {s['hold']} safe hold, "
@@ -92,21 +136,35 @@ def _parse_origin(text):
         lat, lon, alt = (float(x) for x in text.split(","))
     except ValueError:
         raise InvalidInputError(f"--origin {text!r}: must be LAT,LON,ALT (degrees, degrees, metres)") from None
-    return lat, lon, alt
+    from .io import check_origin_lla
+
+    return check_origin_lla((lat, lon, alt), "--origin")  # finite and in range, before any output
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
     import numpy as np
 
     from . import io, vehicles
-    from ._core import OccupancyMap
+    from ._atomic import MAX_OUTPUT_BYTES, OutputDir, check_out_dir
+    from ._core import InvalidInputError, OccupancyMap
     from .mission import default_scenario, figures, planner_limits
     from .planning import plan
 
+    figures.check_dpi(args.dpi)
+    check_out_dir(args.out, "plan", args.overwrite, "--out")
     origin = _parse_origin(args.origin) if args.origin else None
-    waypoints, file_origin = io.read_waypoints(args.waypoints, origin)
+    # One origin for everything loaded (docs/formats.md): --origin, else the .plan's home.
+    source_plan = None
+    if os.fspath(args.waypoints).lower().endswith(".plan"):
+        source_plan = io.read_plan(args.waypoints, origin)
+        waypoints, file_origin = source_plan.waypoints_m, source_plan.origin_lla
+    else:
+        waypoints, file_origin = io.read_waypoints(args.waypoints, origin)
     origin = origin or file_origin or DEFAULT_ORIGIN_LLA
     scenario = default_scenario()
+    if source_plan is not None and source_plan.leg_speeds_mps and any(source_plan.leg_speeds_mps[1:]):
+        # DO_CHANGE_SPEED / the plan's speed: no leg faster than commanded.
+        scenario.planner.max_speed_mps = min(v for v in source_plan.leg_speeds_mps[1:] if v)
     vehicle = vehicles.s1000()
     limits = planner_limits(scenario, vehicle)
     obstacles = None
@@ -115,6 +173,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         from .mission.run import build_city
 
         scenario.city.source = args.city
+        if args.city != "default":
+            scenario.city.origin_lla = list(origin)  # the city in the waypoints' frame
         scenario.validate()
         city, _ = build_city(scenario)
         o = scenario.occupancy
@@ -122,16 +182,39 @@ def _cmd_plan(args: argparse.Namespace) -> int:
                                  ground_clearance_m=o.ground_clearance_m, ceiling_m=o.ceiling_m,
                                  map_margin_m=o.map_margin_m)
     traj = plan(waypoints, vehicle=vehicle, limits=limits, obstacles=obstacles)
-    os.makedirs(args.out, exist_ok=True)
-    t = np.arange(0.0, traj.duration, 0.05)
+    csv_bytes = traj.duration / PLAN_CSV_DT_S * PLAN_CSV_ROW_BYTES
+    if not csv_bytes <= MAX_OUTPUT_BYTES:  # NaN too
+        # Refused before sampling or writing anything (an antipode waypoint plans for days).
+        raise InvalidInputError(
+            f"waypoints = {args.waypoints!r}: the plan lasts {traj.duration:.0f} s, its trajectory.csv would take "
+            f"about {csv_bytes / 2**20:.0f} MiB (> the {MAX_OUTPUT_BYTES // 2**20} MiB output limit; "
+            f"at most {MAX_OUTPUT_BYTES // PLAN_CSV_ROW_BYTES * PLAN_CSV_DT_S:.0f} s of plan)")
+    t = np.arange(0.0, traj.duration, PLAN_CSV_DT_S)
     t = np.append(t, traj.duration)
     s = traj.sample(t)
     cols = [t[:, None], s.position, s.velocity, s.acceleration, np.degrees(s.euler), s.thrust[:, None]]
     header = "t_s,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,ax_mps2,ay_mps2,az_mps2,roll_deg,pitch_deg,yaw_deg,thrust_mps2"
-    np.savetxt(os.path.join(args.out, "trajectory.csv"), np.hstack(cols), delimiter=",", header=header,
-               comments="", fmt="%.6f")
+    d = OutputDir(args.out, "plan", args.overwrite, summary="trajectory.json", field="--out")
+    with d:
+        _plan_outputs(d, traj, waypoints, origin, limits, city, np.hstack(cols), header,
+                      args.figure_format, args.dpi, int(vehicle.rotor_count), source_plan)
+        d.commit()
+    print(f"planned {len(waypoints)} waypoints: {traj.duration:.2f} s, {len(traj.segments)} segments -> {args.out} "
+          f"(trajectory.csv, trajectory.json, planned.plan, trajectory.{args.figure_format})")
+    return 0
+
+
+def _plan_outputs(d, traj, waypoints, origin, limits, city, table, header, fmt, dpi, rotor_count=4,
+                  source_plan=None) -> None:
+    import numpy as np
+
+    from . import io
+    from .mission import figures
+
+    with d.writing("trajectory.csv") as p:
+        np.savetxt(p, table, delimiter=",", header=header, comments="", fmt="%.6f")
     passed = [w for w in traj.waypoints]
-    with open(os.path.join(args.out, "trajectory.json"), "w", encoding="utf-8") as fh:
+    with d.open("trajectory.json") as fh:
         json.dump({"duration_s": traj.duration, "origin_lla": list(origin),
                    "passed": [{"kind": w["kind"], "time_s": w["time"], "position_m": list(map(float, w["position"]))}
                               for w in passed],
@@ -141,18 +224,21 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     # The planned route back to QGroundControl: original waypoints with the inserted turn points.
     route = np.array([w["position"] for w in passed])
     keep = np.concatenate([[True], np.linalg.norm(np.diff(route, axis=0), axis=1) > 1e-3])
-    io.write_plan(os.path.join(args.out, "planned.plan"), route[keep], origin,
-                  cruise_speed_mps=float(limits.max_speed_mps))
+    rows = []  # the original waypoints map to the imported items, the turn points are new (-1)
+    for w in passed:
+        dist = np.linalg.norm(np.asarray(waypoints) - np.asarray(w["position"]), axis=1)
+        rows.append(int(np.argmin(dist)) if w["kind"] == "original" and dist.min() < 1e-6 else -1)
+    rows = [r for r, kp in zip(rows, keep) if kp]
+    with d.writing("planned.plan") as p:
+        io.write_plan(p, route[keep], origin, cruise_speed_mps=float(limits.max_speed_mps),
+                      rotor_count=rotor_count, source=source_plan,
+                      source_rows=rows if source_plan is not None else None)
     fig = figures.planned_trajectory(traj, waypoints, city=city)
-    fig.savefig(os.path.join(args.out, "trajectory.png"), dpi=110)
-    print(f"planned {len(waypoints)} waypoints: {traj.duration:.2f} s, {len(traj.segments)} segments -> {args.out} "
-          f"(trajectory.csv, trajectory.json, planned.plan, trajectory.png)")
-    return 0
+    with d.writing(f"trajectory.{fmt}") as p:
+        figures.save_figure(fig, p, dpi=dpi)
 
 
 def main(argv: list[str] | None = None) -> int:
-    from ._core import Error
-
     parser = argparse.ArgumentParser(prog="urbanflight", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -163,13 +249,20 @@ def main(argv: list[str] | None = None) -> int:
     fly.add_argument("--controller", choices=("adaptive", "baseline"), default=None,
                      help="overrides the scenario's controller")
     fly.add_argument("--no-figures", action="store_true", help="skip the figures")
+    fly.add_argument("--figure-format", choices=("png", "svg", "pdf"), default="png", help="figure file format")
+    fly.add_argument("--dpi", type=int, default=150, help="figure resolution (PNG, and raster parts of SVG/PDF)")
+    fly.add_argument("--no-mcap", action="store_true", help="skip flight.mcap (Foxglove, PlotJuggler)")
+    fly.add_argument("--no-html", action="store_true", help="skip flight.html (3-D view in the browser)")
     fly.add_argument("--quiet", action="store_true", help="no progress bar, no summary print")
     fly.set_defaults(func=_cmd_fly)
     pl = sub.add_parser("plan", help="plan a trajectory through waypoints (CSV x,y,z in ENU m, or a .plan)")
     pl.add_argument("waypoints", help="waypoints file: .csv or QGroundControl .plan")
     pl.add_argument("--out", default="out/plan", help="output folder")
     pl.add_argument("--origin", default=None, help="LAT,LON,ALT of the ENU origin (default: the .plan's home)")
-    pl.add_argument("--city", default=None, help="'default' or a GeoJSON path: keep turns clear of its buildings")
+    pl.add_argument("--city", default=None, help="'default', a GeoJSON or an OpenStreetMap (.osm, .osm.pbf) path, placed around the same origin "
+                         "as the waypoints: keep the trajectory clear of its buildings")
+    pl.add_argument("--figure-format", choices=("png", "svg", "pdf"), default="png", help="trajectory plot format")
+    pl.add_argument("--dpi", type=int, default=150, help="plot resolution")
     pl.set_defaults(func=_cmd_plan)
     demo = sub.add_parser("demo", help="S1000 released at hover thrust into the urban wind with Dryden gusts")
     demo.add_argument("--out", default="out/demo", help="output folder (summary.json, drift.png)")
@@ -194,12 +287,46 @@ def main(argv: list[str] | None = None) -> int:
     rf.add_argument("--leg", type=float, default=60.0, help="length of the straight leg per heading [m]")
     rf.add_argument("--workers", type=int, default=1, help="local processes")
     rf.set_defaults(func=_cmd_rotor_failures)
+    for p in (fly, pl, demo, mc, rf):
+        p.add_argument("--overwrite", action="store_true",
+                       help="write into a non-empty folder that is not the output of this command (docs/limits.md)")
     args = parser.parse_args(argv)
+    return _run(args)
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= 600 else text[:597] + "..."
+
+
+def _run(args: argparse.Namespace) -> int:
+    """One subcommand under one error policy: a one-line message on stderr, no traceback
+    (URBANFLIGHT_DEBUG=1 shows it), and the exit codes above."""
+    from ._atomic import OutputError
+    from ._core import Error, InvalidInputError
+
+    code = None
     try:
         return args.func(args)
-    except (Error, FileNotFoundError) as exc:
-        print(f"urbanflight {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+    except KeyboardInterrupt:
+        print(f"urbanflight {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except InvalidInputError as exc:
+        msg, code = _one_line(exc), EXIT_BAD_INPUT
+    except OutputError as exc:  # before OSError: a failed write is a runtime failure
+        msg, code = _one_line(exc), EXIT_RUNTIME
+    except (FileNotFoundError, IsADirectoryError, NotADirectoryError, PermissionError) as exc:
+        msg, code = _one_line(exc), EXIT_BAD_INPUT   # an input path that cannot be read
+    except Error as exc:  # InfeasibleError, NotConvergedError, NumericalError
+        msg, code = f"{type(exc).__name__}: {_one_line(exc)}", EXIT_RUNTIME
+    except (OSError, MemoryError) as exc:  # a connection, the disk, the machine
+        msg, code = f"{type(exc).__name__}: {_one_line(exc)}", EXIT_RUNTIME
+    except Exception as exc:  # noqa: BLE001 - a bug: still one line, the traceback on request
+        msg, code = f"internal error, {type(exc).__name__}: {_one_line(exc)}", EXIT_RUNTIME
+        if os.environ.get("URBANFLIGHT_DEBUG"):
+            raise
+    print(f"urbanflight {args.command}: error: {msg}", file=sys.stderr)
+    return code
 
 
 if __name__ == "__main__":
