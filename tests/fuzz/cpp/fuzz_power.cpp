@@ -50,9 +50,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     acc[k] = in.vec(-15.0, 15.0);
     t += in.byte() < 8 ? -in.unit() : in.number(0.0, 2.0);  // occasionally backwards
   }
-  static double pe[kMax], pi[kMax], th[kMax], vi[kMax], va[kMax], sa[kMax];
+  static double pe[kMax], pi[kMax], pp[kMax], th[kMax], vi[kMax], va[kMax], sa[kMax];
   static std::int8_t regime[kMax];
-  PowerProfileView out{pe, pi, th, vi, va, sa, regime};
+  PowerProfileView out;
+  out.electrical_power_w = pe;
+  out.ideal_power_w = pi;
+  out.profile_power_w = pp;
+  out.thrust_n = th;
+  out.induced_velocity_mps = vi;
+  out.airspeed_mps = va;
+  out.sin_alpha = sa;
+  out.regime = regime;
   PowerSummary sum;
   const Status s = power_profile(v, m, d, tau, vel, acc, n, out, &sum);
   if (!s.is_ok()) {
@@ -66,13 +74,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (int k = 0; k < n; ++k) {
     std::snprintf(msg, sizeof msg, "sample %d: P %g ideal %g T %g vi %g va %g sin %g", k, pe[k], pi[k],
                   th[k], vi[k], va[k], sa[k]);
-    check(std::isfinite(pe[k]) && std::isfinite(pi[k]) && std::isfinite(th[k]) &&
+    check(std::isfinite(pe[k]) && std::isfinite(pi[k]) && std::isfinite(pp[k]) && std::isfinite(th[k]) &&
               std::isfinite(vi[k]) && std::isfinite(va[k]) && std::isfinite(sa[k]),
           "power sample not finite", msg);
     check(th[k] >= 0.0 && vi[k] >= 0.0 && va[k] >= 0.0, "negative magnitude", msg);
     check(sa[k] >= -1.0 - 1e-12 && sa[k] <= 1.0 + 1e-12, "sin alpha outside [-1, 1]", msg);
     check(regime[k] >= 0 && regime[k] <= 2, "unknown regime", msg);
     check(pe[k] >= m.avionics_power_w - 1e-9, "electrical power below the avionics draw", msg);
+    check(pp[k] >= 0.0, "negative profile power", msg);
     const PowerSample one = required_power_at(v, m, d, tau[k], vel[k], acc[k]);
     check(one.electrical_power_w == pe[k], "required_power_at differs from power_profile", msg);
     peak = std::max(peak, pe[k]);
