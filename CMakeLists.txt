@@ -37,6 +37,19 @@ if(URBANFLIGHT_WERROR)
 endif()
 target_compile_options(urbanflight PRIVATE ${URBANFLIGHT_WARNINGS})
 
+# Eigen's heap guard for the real-time allocation tests (tests/cpp/eigen_malloc_guard.hpp):
+# the library and the tests are compiled with EIGEN_RUNTIME_NO_MALLOC and an eigen_assert
+# that counts forbidden allocations. On by default in a test build (not with benchmarks,
+# whose timings would include the checks); the Python module is built without tests.
+include(CMakeDependentOption)
+cmake_dependent_option(URBANFLIGHT_EIGEN_MALLOC_GUARD "Compile with Eigen's runtime heap guard (tests)" ON
+  "URBANFLIGHT_BUILD_TESTS;NOT URBANFLIGHT_BUILD_BENCHMARKS" OFF)
+if(URBANFLIGHT_EIGEN_MALLOC_GUARD)
+  set(URBANFLIGHT_EIGEN_GUARD_FLAGS -include "${CMAKE_CURRENT_SOURCE_DIR}/tests/cpp/eigen_malloc_guard.hpp")
+  target_compile_options(urbanflight PRIVATE ${URBANFLIGHT_EIGEN_GUARD_FLAGS})
+  target_compile_definitions(urbanflight PRIVATE URBANFLIGHT_EIGEN_MALLOC_GUARD)
+endif()
+
 if(URBANFLIGHT_SANITIZE)
   set(URBANFLIGHT_SAN_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_compile_options(urbanflight PUBLIC ${URBANFLIGHT_SAN_FLAGS})

@@ -7,6 +7,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cstdint>
 #include <string>
 
 #include "urbanflight/core/status.hpp"
@@ -25,6 +26,42 @@ inline void check(const Status& s) {
 
 // A (3,) array-like as Vec3; raises InvalidInputError naming `field` otherwise.
 Vec3 to_vec3(const py::handle& obj, const char* field, bool require_finite = true);
+
+// Scalars from Python objects; each raises InvalidInputError naming `field` and the value
+// instead of pybind11's TypeError (a str, None, an int beyond double range, a bool where a
+// number is wanted, an out-of-range integer).
+double to_double(const py::handle& obj, const char* field);
+long long to_int(const py::handle& obj, const char* field, long long lo, long long hi);
+bool to_bool(const py::handle& obj, const char* field);
+std::uint64_t to_seed(const py::handle& obj, const char* field);
+// A short repr of obj for messages (at most ~60 characters).
+std::string short_repr(const py::handle& obj);
+// The C++ object behind a bound class, or InvalidInputError "<field>: must be <what>".
+template <class T>
+T& to_ref(const py::handle& obj, const char* field, const char* what) {
+  if (!obj.is_none()) {
+    try {
+      return obj.cast<T&>();
+    } catch (const py::cast_error&) {
+    }
+  }
+  raise_invalid(std::string(field) + ": must be " + what + ", got " + short_repr(obj));
+}
+
+// A double / bool / Vec3 field whose setter names the field in InvalidInputError (a str,
+// None or 10**400 would otherwise raise pybind11's TypeError).
+template <class C>
+void def_double(py::class_<C>& c, const char* name, double C::*m, const char* qualified) {
+  c.def_property(
+      name, [m](const C& o) { return o.*m; },
+      [m, qualified](C& o, py::handle v) { o.*m = to_double(v, qualified); });
+}
+template <class C>
+void def_vec3(py::class_<C>& c, const char* name, Vec3 C::*m, const char* qualified) {
+  c.def_property(
+      name, [m](const C& o) { return Vec3(o.*m); },
+      [m, qualified](C& o, py::handle v) { o.*m = to_vec3(v, qualified, false); });
+}
 
 // Points as an (N, 3) float64 array; `was_single` tells whether the input was (3,).
 py::array_t<double> to_points(const py::handle& obj, const char* field, bool* was_single);

@@ -4,6 +4,7 @@
 
 #include "closed_loop_log.hpp"
 #include "common.hpp"
+#include "object_lock.hpp"
 #include "urbanflight/core/rotation.hpp"
 #include "urbanflight/sim/closed_loop.hpp"
 
@@ -50,7 +51,10 @@ py::dict estimate_dict(const EstimatorOutput& o) {
 void init_control(py::module_& m) {
   auto c = m.def_submodule("control", "Estimation, baseline PID, adaptive augmentation, closed loop");
 
-  py::class_<DragEstimator>(c, "DragEstimator", "Predictor-based drag/wind estimator (Section VII)")
+  py::class_<DragEstimator>(c, "DragEstimator",
+                             "Predictor-based drag/wind estimator (Section VII).\n\nThread safety: safe to "
+                             "share across threads; step() holds the GIL (it is microseconds long), so "
+                             "concurrent calls serialise.")
       .def(py::init([](const VehicleParams& v, double dt_s, double wn_v, double zeta_v, double wn_w, double zeta_w) {
              DragEstimatorParams p;
              p.translational_natural_freq_radps = wn_v;
@@ -93,7 +97,9 @@ void init_control(py::module_& m) {
           py::arg("torque_nm"), py::arg("rotor_speed_sum_radps") = 0.0, py::arg("air_velocity_body") = py::none(),
           "One estimator step; returns the estimate (ENU) as a dict");
 
-  py::class_<BaselineController>(c, "BaselineController", "PID altitude and attitude autopilot")
+  py::class_<BaselineController>(c, "BaselineController",
+                                   "PID altitude and attitude autopilot.\n\nThread safety: safe to share "
+                                   "across threads; step() holds the GIL, so concurrent calls serialise.")
       .def(py::init([](const VehicleParams& v, double scale, double dt_s) {
              auto b = std::make_unique<BaselineController>();
              check(b->configure(nominal_baseline_gains(v).scaled(scale), dt_s));
@@ -118,7 +124,9 @@ void init_control(py::module_& m) {
           py::arg("euler_rate_error_radps"), py::arg("saturated") = false,
           "Returns (thrust acceleration u_z,bl [m/s^2], torque [N m])");
 
-  py::class_<AdaptiveAugmentation>(c, "AdaptiveAugmentation", "Corrected eqs. (29)-(41)")
+  py::class_<AdaptiveAugmentation>(c, "AdaptiveAugmentation",
+                                     "Corrected eqs. (29)-(41).\n\nThread safety: safe to share across "
+                                     "threads; step() holds the GIL, so concurrent calls serialise.")
       .def(py::init([](const VehicleParams& v, double dt_s) {
              auto a = std::make_unique<AdaptiveAugmentation>();
              check(a->configure(v, nominal_baseline_gains(v), AugmentationParams{}, dt_s));
@@ -192,11 +200,17 @@ void init_control(py::module_& m) {
         cfg.seed = static_cast<std::uint64_t>(seed);
         cfg.failed_rotor = failed_rotor;
         WindField* w = wind_ptr(wind);
+        // A stateful wind field is reset at the start of the run and advanced throughout:
+        // its lock is held for the whole run, so runs sharing one field serialise and each
+        // sees the field as a fresh one (the sequential result).
+        LockSet locks;
+        locks.add_wind(w);
         ClosedLoopLog log;
         ClosedLoopMetrics met;
         Status s;
         {
           py::gil_scoped_release release;
+          ScopedLocks held(locks);
           s = run_closed_loop(cfg, ref, w, &log, &met);
         }
         check(s);

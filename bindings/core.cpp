@@ -1,5 +1,7 @@
 #include <cmath>
 
+#include <pybind11/eval.h>
+
 #include "common.hpp"
 #include "urbanflight/core/disturbance.hpp"
 #include "urbanflight/core/rotation.hpp"
@@ -34,6 +36,77 @@ void raise_status(const Status& s) {
 void raise_invalid(const std::string& message) {
   PyErr_SetString(g_invalid, message.c_str());
   throw py::error_already_set();
+}
+
+std::string short_repr(const py::handle& obj) {
+  std::string r;
+  try {
+    r = py::repr(obj).cast<std::string>();
+  } catch (const py::error_already_set&) {
+    r = "<unprintable " + std::string(Py_TYPE(obj.ptr())->tp_name) + ">";
+  }
+  if (r.size() > 60) r = r.substr(0, 57) + "...";
+  return r;
+}
+
+namespace {
+bool is_text(const py::handle& obj) {
+  return PyUnicode_Check(obj.ptr()) || PyBytes_Check(obj.ptr()) || PyByteArray_Check(obj.ptr());
+}
+}  // namespace
+
+double to_double(const py::handle& obj, const char* field) {
+  if (obj.is_none() || is_text(obj) || PyBool_Check(obj.ptr()) || !PyNumber_Check(obj.ptr()))
+    raise_invalid(std::string(field) + " = " + short_repr(obj) + ": must be a number");
+  const double v = PyFloat_AsDouble(obj.ptr());
+  if (v == -1.0 && PyErr_Occurred()) {
+    PyErr_Clear();
+    raise_invalid(std::string(field) + " = " + short_repr(obj) + ": must be a number within the range of a double");
+  }
+  return v;
+}
+
+long long to_int(const py::handle& obj, const char* field, long long lo, long long hi) {
+  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  if (obj.is_none() || PyBool_Check(obj.ptr()) || !PyIndex_Check(obj.ptr()))
+    raise_invalid(std::string(field) + " = " + short_repr(obj) + ": must be an integer in " + range);
+  int overflow = 0;
+  py::object idx = py::reinterpret_steal<py::object>(PyNumber_Index(obj.ptr()));
+  if (!idx) {
+    PyErr_Clear();
+    raise_invalid(std::string(field) + " = " + short_repr(obj) + ": must be an integer in " + range);
+  }
+  const long long v = PyLong_AsLongLongAndOverflow(idx.ptr(), &overflow);
+  if (overflow != 0 || (v == -1 && PyErr_Occurred()) || v < lo || v > hi) {
+    PyErr_Clear();
+    raise_invalid(std::string(field) + " = " + short_repr(obj) + ": must be an integer in " + range);
+  }
+  return v;
+}
+
+bool to_bool(const py::handle& obj, const char* field) {
+  if (PyBool_Check(obj.ptr())) return obj.ptr() == Py_True;
+  // numpy.bool_
+  const std::string tname = Py_TYPE(obj.ptr())->tp_name;
+  if (tname == "numpy.bool_" || tname == "numpy.bool") return PyObject_IsTrue(obj.ptr()) == 1;
+  raise_invalid(std::string(field) + " = " + short_repr(obj) + ": must be True or False");
+}
+
+std::uint64_t to_seed(const py::handle& obj, const char* field) {
+  const std::string range = "[0, 2**64 - 1]";
+  if (obj.is_none() || PyBool_Check(obj.ptr()) || !PyIndex_Check(obj.ptr()))
+    raise_invalid(std::string(field) + " = " + short_repr(obj) + ": must be an integer in " + range);
+  py::object idx = py::reinterpret_steal<py::object>(PyNumber_Index(obj.ptr()));
+  if (!idx) {
+    PyErr_Clear();
+    raise_invalid(std::string(field) + " = " + short_repr(obj) + ": must be an integer in " + range);
+  }
+  const unsigned long long v = PyLong_AsUnsignedLongLong(idx.ptr());
+  if (PyErr_Occurred()) {
+    PyErr_Clear();
+    raise_invalid(std::string(field) + " = " + short_repr(obj) + ": must be an integer in " + range);
+  }
+  return static_cast<std::uint64_t>(v);
 }
 
 Vec3 to_vec3(const py::handle& obj, const char* field, bool require_finite) {
@@ -80,22 +153,40 @@ py::array_t<double> new_points(py::ssize_t n) {
 void init_core(py::module_& m) {
   // Created with type() so that InvalidInputError can derive from both Error and ValueError.
   py::object type = py::module_::import("builtins").attr("type");
-  auto make = [&](const char* name, py::tuple bases, const char* doc) {
+  // .code (the C++ StatusCode name) and .field (the argument named at the start of the
+  // message, "<field> = <value>: ..." or "<field>: ...", or "" when none is named).
+  py::dict helpers;
+  py::exec(R"py(
+import re as _re
+_FIELD = _re.compile(r"^([A-Za-z_][A-Za-z0-9_.\[\]]*)(?: = |: |:$)")
+def _field(self):
+    f = self.__dict__.get("_field")
+    if f is not None:
+        return f
+    m = _FIELD.match(str(self.args[0])) if self.args else None
+    return m.group(1) if m else ""
+field = property(_field, doc="The argument or field the error names ('' if none).")
+)py", helpers);
+  auto make_with_code = [&](const char* name, py::tuple bases, const char* doc, const char* code) {
     py::dict ns;
     ns["__module__"] = "urbanflight";
     ns["__doc__"] = doc;
-    return type(name, bases, ns).release().ptr();  // lives as long as the interpreter
+    ns["code"] = code;
+    ns["field"] = helpers["field"];
+    return type(name, bases, ns).release().ptr();
   };
-  g_error = make("Error", py::make_tuple(py::handle(PyExc_Exception)),
-                 "Base class of every urbanflight error.");
-  g_invalid = make("InvalidInputError", py::make_tuple(py::handle(g_error), py::handle(PyExc_ValueError)),
-                   "An input is outside its domain; the message names the field and the value.");
-  g_infeasible = make("InfeasibleError", py::make_tuple(py::handle(g_error)),
-                      "The request cannot be met within the limits.");
-  g_not_converged = make("NotConvergedError", py::make_tuple(py::handle(g_error)),
-                         "An iteration hit its bound.");
-  g_numerical = make("NumericalError", py::make_tuple(py::handle(g_error)),
-                     "A numerical failure inside urbanflight.");
+  g_error = make_with_code("Error", py::make_tuple(py::handle(PyExc_Exception)),
+                 "Base class of every urbanflight error.", "error");
+  g_invalid = make_with_code("InvalidInputError", py::make_tuple(py::handle(g_error), py::handle(PyExc_ValueError)),
+                   "An input is outside its domain; the message names the field and the value.",
+                             to_string(StatusCode::kInvalidInput));
+  g_infeasible = make_with_code("InfeasibleError", py::make_tuple(py::handle(g_error)),
+                      "The request cannot be met within the limits.",
+                                to_string(StatusCode::kInfeasible));
+  g_not_converged = make_with_code("NotConvergedError", py::make_tuple(py::handle(g_error)),
+                         "An iteration hit its bound.", to_string(StatusCode::kNotConverged));
+  g_numerical = make_with_code("NumericalError", py::make_tuple(py::handle(g_error)),
+                     "A numerical failure inside urbanflight.", to_string(StatusCode::kNumerical));
   m.attr("Error") = py::handle(g_error);
   m.attr("InvalidInputError") = py::handle(g_invalid);
   m.attr("InfeasibleError") = py::handle(g_infeasible);
@@ -106,16 +197,16 @@ void init_core(py::module_& m) {
   m.attr("MAX_ROTORS") = 12;
 
   // The estimate that the estimator produces and the planner and power model consume.
-  py::class_<DisturbanceEstimate>(m, "DisturbanceEstimate",
+  py::class_<DisturbanceEstimate> dist_cls(m, "DisturbanceEstimate",
                                   "Drag/wind estimate with first derivatives, extrapolated linearly "
-                                  "in forward time (Remark IV.1); ENU, mass-normalised drag")
-      .def(py::init([](double time_s, py::object drag, py::object drag_rate, py::object wind,
+                                  "in forward time (Remark IV.1); ENU, mass-normalised drag");
+  dist_cls.def(py::init([](py::handle time_s, py::object drag, py::object drag_rate, py::object wind,
                        py::object wind_rate, py::object omega, py::object omega_rate) {
              auto v = [](const py::object& o, const char* f) {
                return o.is_none() ? Vec3(Vec3::Zero()) : to_vec3(o, f);
              };
              DisturbanceEstimate d;
-             d.time_s = time_s;
+             d.time_s = to_double(time_s, "time_s");
              d.drag_accel_mps2 = v(drag, "drag_accel_mps2");
              d.drag_accel_rate_mps3 = v(drag_rate, "drag_accel_rate_mps3");
              d.wind_mps = v(wind, "wind_mps");
@@ -129,24 +220,40 @@ void init_core(py::module_& m) {
            py::arg("drag_accel_rate_mps3") = py::none(), py::arg("wind_mps") = py::none(),
            py::arg("wind_rate_mps2") = py::none(), py::arg("air_angular_velocity_radps") = py::none(),
            py::arg("air_angular_velocity_rate_radps2") = py::none())
-      .def_readwrite("time_s", &DisturbanceEstimate::time_s)
-      .def_readwrite("drag_accel_mps2", &DisturbanceEstimate::drag_accel_mps2)
-      .def_readwrite("drag_accel_rate_mps3", &DisturbanceEstimate::drag_accel_rate_mps3)
-      .def_readwrite("wind_mps", &DisturbanceEstimate::wind_mps)
-      .def_readwrite("wind_rate_mps2", &DisturbanceEstimate::wind_rate_mps2)
-      .def_readwrite("air_angular_velocity_radps", &DisturbanceEstimate::air_angular_velocity_radps)
-      .def_readwrite("air_angular_velocity_rate_radps2",
-                     &DisturbanceEstimate::air_angular_velocity_rate_radps2)
       .def("drag_accel_at", &DisturbanceEstimate::drag_accel_at, py::arg("tau_s"))
       .def("wind_at", &DisturbanceEstimate::wind_at, py::arg("tau_s"))
       .def("air_angular_velocity_at", &DisturbanceEstimate::air_angular_velocity_at, py::arg("tau_s"))
       .def("validate", [](const DisturbanceEstimate& d) { check(d.validate()); });
+  def_double(dist_cls, "time_s", &DisturbanceEstimate::time_s, "disturbance.time_s");
+  def_vec3(dist_cls, "drag_accel_mps2", &DisturbanceEstimate::drag_accel_mps2, "disturbance.drag_accel_mps2");
+  def_vec3(dist_cls, "drag_accel_rate_mps3", &DisturbanceEstimate::drag_accel_rate_mps3,
+           "disturbance.drag_accel_rate_mps3");
+  def_vec3(dist_cls, "wind_mps", &DisturbanceEstimate::wind_mps, "disturbance.wind_mps");
+  def_vec3(dist_cls, "wind_rate_mps2", &DisturbanceEstimate::wind_rate_mps2, "disturbance.wind_rate_mps2");
+  def_vec3(dist_cls, "air_angular_velocity_radps", &DisturbanceEstimate::air_angular_velocity_radps,
+           "disturbance.air_angular_velocity_radps");
+  def_vec3(dist_cls, "air_angular_velocity_rate_radps2", &DisturbanceEstimate::air_angular_velocity_rate_radps2,
+           "disturbance.air_angular_velocity_rate_radps2");
 
   auto rot = m.def_submodule("rotation", "Attitude conversions (ENU world, FLU body, ZYX Euler)");
   rot.def("rotation_from_euler", [](py::handle e) { return rotation_from_euler(to_vec3(e, "euler")); },
           py::arg("euler"), "world_R_body = Rz(yaw) Ry(pitch) Rx(roll)");
   rot.def("euler_from_rotation",
-          [](const Mat3& r) { return euler_from_rotation(r); }, py::arg("world_R_body"));
+          [](py::handle obj) {
+            auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+            if (!a || a.ndim() != 2 || a.shape(0) != 3 || a.shape(1) != 3)
+              raise_invalid("world_R_body: must be a 3 x 3 rotation matrix, got " + short_repr(obj));
+            Mat3 r;
+            for (int i = 0; i < 3; ++i)
+              for (int j = 0; j < 3; ++j) r(i, j) = a.data()[3 * i + j];
+            if (!all_finite(r)) raise_invalid("world_R_body: must be finite");
+            const double err = (r.transpose() * r - Mat3::Identity()).cwiseAbs().maxCoeff();
+            if (err > 1e-6 || r.determinant() < 0.0)
+              raise_invalid("world_R_body: must be a rotation (orthonormal, det +1; |R^T R - I| = " +
+                            std::to_string(err) + ", det = " + std::to_string(r.determinant()) + ")");
+            return euler_from_rotation(r);
+          },
+          py::arg("world_R_body"), "ZYX Euler [roll pitch yaw] of a rotation matrix");
   rot.def("quaternion_from_euler",
           [](py::handle e) {
             Quat q = quaternion_from_euler(to_vec3(e, "euler"));

@@ -8,6 +8,7 @@
 
 #include "closed_loop_log.hpp"
 #include "common.hpp"
+#include "object_lock.hpp"
 #include "trajectory_holder.hpp"
 #include "urbanflight/core/rotation.hpp"
 #include "urbanflight/sim/closed_loop.hpp"
@@ -17,8 +18,9 @@ namespace urbanflight::bindings {
 namespace {
 
 // ClosedLoop + its log + the objects it points to (kept alive here).
-struct MissionLoop {
+struct MissionLoop : Lockable {
   ClosedLoop loop;
+  LockSet locks;  // this loop's mutex + those of its stateful wind fields
   ClosedLoopLog log;
   py::object wind;  // keeps the wind field alive
   std::unique_ptr<ReferenceTrajectory> reference;
@@ -28,6 +30,14 @@ struct MissionLoop {
   bool log_full() const { return log.samples >= capacity; }
 };
 
+// Runs f() with the GIL released and the loop's locks held.
+template <class F>
+auto locked(MissionLoop& ml, F&& f) {
+  py::gil_scoped_release release;
+  ScopedLocks held(ml.locks);
+  return f();
+}
+
 }  // namespace
 
 void init_mission(py::module_& m) {
@@ -35,7 +45,9 @@ void init_mission(py::module_& m) {
 
   py::class_<MissionLoop>(mi, "ClosedLoop",
                           "Vehicle + estimator + tracking controller + allocation at 1 kHz, keeping its "
-                          "state across references (replanning)")
+                          "state across references (replanning).\n\nThread safety: safe to share across "
+                          "threads; flying calls take the loop's own lock (and its Dryden wind's), so "
+                          "concurrent calls serialise. Read properties between flying calls.")
       .def(py::init([](const VehicleParams& vehicle, py::object wind, const std::string& controller,
                        double baseline_gain_scale, std::uint64_t seed, double dt_s, int log_every,
                        double capacity_s, py::object truth_vehicle) {
@@ -72,7 +84,9 @@ void init_mission(py::module_& m) {
              cfg.controller = default_tracking_params(vehicle, mode, baseline_gain_scale);
              cfg.seed = seed;
              cfg.log_every = log_every;
-             check(ml->loop.configure(cfg, w));
+             ml->locks.add(ml.get());
+             ml->locks.add_wind(w);
+             check(locked(*ml, [&] { return ml->loop.configure(cfg, w); }));
              ml->wind = std::move(wind);
              ml->dt_s = dt_s;
              ml->log_every = log_every;
@@ -87,8 +101,13 @@ void init_mission(py::module_& m) {
       .def(
           "reset",
           [](MissionLoop& ml, py::handle position, py::handle velocity, double yaw_rad) {
-            check(ml.loop.reset(to_vec3(position, "position"), to_vec3(velocity, "velocity"), yaw_rad));
-            ml.log.samples = 0;
+            if (!std::isfinite(yaw_rad)) raise_invalid("yaw_rad = " + std::to_string(yaw_rad) + ": must be finite");
+            const Vec3 p = to_vec3(position, "position"), v = to_vec3(velocity, "velocity");
+            check(locked(ml, [&] {
+              const Status st = ml.loop.reset(p, v, yaw_rad);
+              ml.log.samples = 0;
+              return st;
+            }));
           },
           py::arg("position"), py::arg("velocity"), py::arg("yaw_rad") = 0.0,
           "Place the vehicle (at t = 0) and reset estimator, controller and log")
@@ -99,8 +118,10 @@ void init_mission(py::module_& m) {
             auto ref = std::make_unique<PlannedReference>();
             check(ref->assign(trajectory.segments.data(), static_cast<int>(trajectory.segments.size()),
                               trajectory.duration, trajectory.disturbance));
-            ml.loop.set_reference(ref.get(), t0_s);
-            ml.reference = std::move(ref);  // the old one is no longer referenced
+            locked(ml, [&] {
+              ml.loop.set_reference(ref.get(), t0_s);
+              ml.reference = std::move(ref);  // the old one is no longer referenced
+            });
           },
           py::arg("trajectory"), py::arg("t0_s"),
           "Follow a planned trajectory (a CoreTrajectory) from now on; its t = 0 is loop time t0_s")
@@ -109,26 +130,25 @@ void init_mission(py::module_& m) {
           [](MissionLoop& ml, py::handle position, double yaw_rad) {
             if (!std::isfinite(yaw_rad)) raise_invalid("yaw_rad: must be finite");
             auto ref = std::make_unique<HoverReference>(to_vec3(position, "position"), yaw_rad, 0.0);
-            ml.loop.set_reference(ref.get(), ml.loop.time_s());
-            ml.reference = std::move(ref);
+            locked(ml, [&] {
+              ml.loop.set_reference(ref.get(), ml.loop.time_s());
+              ml.reference = std::move(ref);
+            });
           },
           py::arg("position"), py::arg("yaw_rad"), "Hover at a point with a yaw from now on")
       .def(
           "run_until",
           [](MissionLoop& ml, double t_end_s) {
-            Status s;
-            {
-              py::gil_scoped_release release;
-              s = ml.loop.run_until(t_end_s, &ml.log);
-            }
-            check(s);
+            check(locked(ml, [&] { return ml.loop.run_until(t_end_s, &ml.log); }));
           },
           py::arg("t_end_s"), "Fly until loop time t_end_s (logging every log_every steps)")
-      .def("finish", [](MissionLoop& ml) { check(ml.loop.finish(&ml.log)); },
+      .def("finish", [](MissionLoop& ml) { check(locked(ml, [&] { return ml.loop.finish(&ml.log); })); },
            "Log the final state (one control evaluation, no step)")
       .def(
           "set_rotor_failed",
-          [](MissionLoop& ml, int rotor, bool failed) { check(ml.loop.set_rotor_failed(rotor, failed)); },
+          [](MissionLoop& ml, int rotor, bool failed) {
+            check(locked(ml, [&] { return ml.loop.set_rotor_failed(rotor, failed); }));
+          },
           py::arg("rotor"), py::arg("failed") = true,
           "Fail (or restore) a rotor from now on: the allocator redistributes over the others")
       .def(
@@ -137,19 +157,28 @@ void init_mission(py::module_& m) {
              py::handle gyro_bias_radps) {
             const Vec3 bv = velocity_bias_mps.is_none() ? Vec3(Vec3::Zero()) : to_vec3(velocity_bias_mps, "velocity_bias_mps");
             const Vec3 bg = gyro_bias_radps.is_none() ? Vec3(Vec3::Zero()) : to_vec3(gyro_bias_radps, "gyro_bias_radps");
-            check(ml.loop.set_sensor_fault(velocity_noise_std_mps, gyro_noise_std_radps, bv, bg));
+            check(locked(ml, [&] {
+              return ml.loop.set_sensor_fault(velocity_noise_std_mps, gyro_noise_std_radps, bv, bg);
+            }));
           },
           py::arg("velocity_noise_std_mps") = 0.0, py::arg("gyro_noise_std_radps") = 0.0,
           py::arg("velocity_bias_mps") = py::none(), py::arg("gyro_bias_radps") = py::none(),
           "Measurement noise (std per step) and constant bias on velocity and body rates from now on")
       .def(
-          "set_estimator_dropout", [](MissionLoop& ml, bool dropout) { ml.loop.set_estimator_dropout(dropout); },
+          "set_estimator_dropout",
+          [](MissionLoop& ml, bool dropout) { locked(ml, [&] { ml.loop.set_estimator_dropout(dropout); }); },
           py::arg("dropout") = true, "Hold the disturbance estimate (no estimator updates) from now on, or resume")
-      .def_property_readonly("time_s", [](const MissionLoop& ml) { return ml.loop.time_s(); })
-      .def_property_readonly("log_full", &MissionLoop::log_full)
+      .def_property_readonly("time_s",
+                             [](MissionLoop& ml) { return locked(ml, [&] { return ml.loop.time_s(); }); })
+      .def_property_readonly("log_full",
+                             [](MissionLoop& ml) {
+                               ScopedLocks held(ml.locks);  // no flying call waits for the GIL
+                               return ml.log_full();
+                             })
       .def_property_readonly(
           "failed_rotors",
-          [](const MissionLoop& ml) {
+          [](MissionLoop& ml) {
+            ScopedLocks held(ml.locks);
             py::list out;
             for (int i = 0; i < kMaxRotors; ++i)
               if (ml.loop.rotor_failed(i)) out.append(i);
@@ -157,7 +186,8 @@ void init_mission(py::module_& m) {
           },
           "Indices of the rotors the allocator has flagged failed (the mission's failure detection)")
       .def_property_readonly("state",
-                             [](const MissionLoop& ml) {
+                             [](MissionLoop& ml) {
+                               ScopedLocks held(ml.locks);
                                const MultirotorState& x = ml.loop.state();
                                py::dict d;
                                d["time_s"] = x.time_s;
@@ -169,10 +199,15 @@ void init_mission(py::module_& m) {
                                return d;
                              })
       .def_property_readonly(
-          "estimate", [](const MissionLoop& ml) { return ml.loop.estimate().disturbance; },
+          "estimate",
+          [](MissionLoop& ml) {
+            ScopedLocks held(ml.locks);
+            return ml.loop.estimate().disturbance;
+          },
           "The estimator's latest DisturbanceEstimate (what the planner takes)")
       .def_property_readonly("metrics",
-                             [](const MissionLoop& ml) {
+                             [](MissionLoop& ml) {
+                               ScopedLocks held(ml.locks);
                                const ClosedLoopMetrics met = ml.loop.metrics();
                                py::dict d;
                                add_tracking_metrics(met, d);
@@ -181,7 +216,10 @@ void init_mission(py::module_& m) {
                              })
       .def(
           "log",
-          [](const MissionLoop& ml) { return closed_loop_log_dict(ml.log); },
+          [](MissionLoop& ml) {
+            ScopedLocks held(ml.locks);
+            return closed_loop_log_dict(ml.log);
+          },
           "The logged time series (numpy arrays, one row per logged step)");
 }
 

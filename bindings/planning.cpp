@@ -16,7 +16,8 @@ using namespace urbanflight::planning;
 namespace {
 
 // Obstacle query backed by Python callables; it takes the GIL for each call and
-// remembers the first Python exception so that plan() can re-raise it.
+// keeps the first Python exception so that plan() can re-raise it. After a failure the
+// callables are not called again (every query answers "blocked").
 class PyObstacles final : public ObstacleQuery {
  public:
   PyObstacles(py::object triangle, py::object point)
@@ -29,26 +30,76 @@ class PyObstacles final : public ObstacleQuery {
     if (point_.is_none()) return true;
     return call(point_, {p});
   }
-  bool failed() const { return failed_; }
-  const std::string& error() const { return error_; }
+  // Re-raises what a callable raised: a BaseException that is not an Exception
+  // (KeyboardInterrupt, SystemExit) as itself, anything else as InvalidInputError.
+  void rethrow() const {
+    if (!failed_) return;
+    if (error_) {
+      if (!error_->matches(PyExc_Exception)) {
+        error_->restore();
+        throw py::error_already_set();
+      }
+      raise_invalid("obstacles: the query raised " + std::string(error_->what()));
+    }
+    raise_invalid("obstacles: the query raised: " + message_);
+  }
 
  private:
   bool call(const py::object& f, std::initializer_list<Vec3> args) const noexcept {
     py::gil_scoped_acquire gil;
+    if (failed_) return false;
     try {
       py::tuple t(args.size());
       size_t i = 0;
       for (const Vec3& v : args) t[i++] = py::array_t<double>(3, v.data());
-      return py::bool_(f(*t));
+      py::object r = f(*t);
+      if (!PyBool_Check(r.ptr()) && Py_TYPE(r.ptr()) != nullptr &&
+          std::string(Py_TYPE(r.ptr())->tp_name).rfind("numpy.bool", 0) != 0) {
+        message_ = "must return a bool, returned " + short_repr(r);
+        failed_ = true;
+        return false;
+      }
+      return PyObject_IsTrue(r.ptr()) == 1;
+    } catch (py::error_already_set& e) {
+      error_ = std::make_unique<py::error_already_set>(std::move(e));
+      failed_ = true;
+      return false;
     } catch (std::exception& e) {
-      if (!failed_) error_ = e.what();
+      message_ = e.what();
       failed_ = true;
       return false;
     }
   }
   py::object triangle_, point_;
   mutable bool failed_ = false;
-  mutable std::string error_;
+  mutable std::unique_ptr<py::error_already_set> error_;
+  mutable std::string message_;
+};
+
+// Per-thread planner and scratch trajectory, and a guard against re-entrant use: an
+// obstacle callback that calls plan() on the same thread would overwrite the storage the
+// outer call is planning in, so the inner call is refused.
+struct PlannerSlot {
+  std::unique_ptr<Planner> planner = std::make_unique<Planner>();
+  std::unique_ptr<Trajectory> scratch = std::make_unique<Trajectory>();
+  bool busy = false;
+};
+
+class SlotGuard {
+ public:
+  explicit SlotGuard(PlannerSlot& s) : slot_(s) {
+    if (slot_.busy)
+      raise_invalid("plan: called from inside an obstacle callback of another plan() on the same "
+                    "thread; re-entrant planning is not supported (plan the inner route before or "
+                    "after, or in another thread)");
+    slot_.busy = true;
+  }
+  ~SlotGuard() { slot_.busy = false; }
+  SlotGuard(const SlotGuard&) = delete;
+  SlotGuard& operator=(const SlotGuard&) = delete;
+
+ private:
+  PlannerSlot& slot_;
 };
 
 PyTrajectory compact(const Trajectory& t) {
@@ -128,36 +179,50 @@ py::list waypoints_list(const PyTrajectory& tr, bool skipped) {
 
 void init_planning(py::module_& m) {
   auto pl = m.def_submodule("planning", "Trajectory planner (docs/planner.md)");
-  py::class_<PlannerLimits>(pl, "PlannerLimits", "Planner limits (units in the names)")
-      .def(py::init<>())
-      .def_static("from_vehicle", &PlannerLimits::from_vehicle, py::arg("vehicle"))
-      .def_readwrite("min_thrust_mps2", &PlannerLimits::min_thrust_mps2)
-      .def_readwrite("max_thrust_mps2", &PlannerLimits::max_thrust_mps2)
-      .def_readwrite("max_tilt_rad", &PlannerLimits::max_tilt_rad)
-      .def_readwrite("max_body_rate_radps", &PlannerLimits::max_body_rate_radps)
-      .def_readwrite("max_roll_accel_radps2", &PlannerLimits::max_roll_accel_radps2)
-      .def_readwrite("max_yaw_rate_radps", &PlannerLimits::max_yaw_rate_radps)
-      .def_readwrite("max_yaw_accel_radps2", &PlannerLimits::max_yaw_accel_radps2)
-      .def_readwrite("max_speed_mps", &PlannerLimits::max_speed_mps)
-      .def_readwrite("max_accel_mps2", &PlannerLimits::max_accel_mps2)
-      .def_readwrite("max_jerk_mps3", &PlannerLimits::max_jerk_mps3)
+  py::class_<PlannerLimits> limits_cls(pl, "PlannerLimits", "Planner limits (units in the names)");
+  limits_cls.def(py::init<>())
+      .def_static(
+          "from_vehicle",
+          [](py::handle vehicle) {
+            const VehicleParams& v = to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
+            const Status s = v.validate();
+            if (!s.is_ok()) raise_invalid(std::string("vehicle.") + s.message());
+            return PlannerLimits::from_vehicle(v);
+          },
+          py::arg("vehicle"), "Limits from a vehicle (validated first: InvalidInputError naming the field)")
       .def("validate", [](const PlannerLimits& l) { check(l.validate()); });
+  def_double(limits_cls, "min_thrust_mps2", &PlannerLimits::min_thrust_mps2, "limits.min_thrust_mps2");
+  def_double(limits_cls, "max_thrust_mps2", &PlannerLimits::max_thrust_mps2, "limits.max_thrust_mps2");
+  def_double(limits_cls, "max_tilt_rad", &PlannerLimits::max_tilt_rad, "limits.max_tilt_rad");
+  def_double(limits_cls, "max_body_rate_radps", &PlannerLimits::max_body_rate_radps,
+             "limits.max_body_rate_radps");
+  def_double(limits_cls, "max_roll_accel_radps2", &PlannerLimits::max_roll_accel_radps2,
+             "limits.max_roll_accel_radps2");
+  def_double(limits_cls, "max_yaw_rate_radps", &PlannerLimits::max_yaw_rate_radps, "limits.max_yaw_rate_radps");
+  def_double(limits_cls, "max_yaw_accel_radps2", &PlannerLimits::max_yaw_accel_radps2,
+             "limits.max_yaw_accel_radps2");
+  def_double(limits_cls, "max_speed_mps", &PlannerLimits::max_speed_mps, "limits.max_speed_mps");
+  def_double(limits_cls, "max_accel_mps2", &PlannerLimits::max_accel_mps2, "limits.max_accel_mps2");
+  def_double(limits_cls, "max_jerk_mps3", &PlannerLimits::max_jerk_mps3, "limits.max_jerk_mps3");
 
-  py::class_<PlannerOptions>(pl, "PlannerOptions", "Planner tuning (margins, thresholds)")
-      .def(py::init<>())
-      .def_readwrite("limit_margin", &PlannerOptions::limit_margin)
-      .def_readwrite("time_tolerance", &PlannerOptions::time_tolerance)
-      .def_readwrite("max_turn_angle_rad", &PlannerOptions::max_turn_angle_rad)
-      .def_readwrite("vertical_cone_rad", &PlannerOptions::vertical_cone_rad)
-      .def_readwrite("corner_fraction", &PlannerOptions::corner_fraction)
-      .def_readwrite("use_scurve", &PlannerOptions::use_scurve);
+  py::class_<PlannerOptions> options_cls(pl, "PlannerOptions", "Planner tuning (margins, thresholds)");
+  options_cls.def(py::init<>());
+  def_double(options_cls, "limit_margin", &PlannerOptions::limit_margin, "options.limit_margin");
+  def_double(options_cls, "time_tolerance", &PlannerOptions::time_tolerance, "options.time_tolerance");
+  def_double(options_cls, "max_turn_angle_rad", &PlannerOptions::max_turn_angle_rad,
+             "options.max_turn_angle_rad");
+  def_double(options_cls, "vertical_cone_rad", &PlannerOptions::vertical_cone_rad, "options.vertical_cone_rad");
+  def_double(options_cls, "corner_fraction", &PlannerOptions::corner_fraction, "options.corner_fraction");
+  options_cls.def_property(
+      "use_scurve", [](const PlannerOptions& o) { return o.use_scurve; },
+      [](PlannerOptions& o, py::handle v) { o.use_scurve = to_bool(v, "options.use_scurve"); });
 
-  py::class_<StartState>(pl, "StartState", "Start state (ENU); may be moving and off-track")
-      .def(py::init<>())
-      .def_readwrite("position_m", &StartState::position_m)
-      .def_readwrite("velocity_mps", &StartState::velocity_mps)
-      .def_readwrite("acceleration_mps2", &StartState::acceleration_mps2)
-      .def_readwrite("yaw_rad", &StartState::yaw_rad);
+  py::class_<StartState> start_cls(pl, "StartState", "Start state (ENU); may be moving and off-track");
+  start_cls.def(py::init<>());
+  def_vec3(start_cls, "position_m", &StartState::position_m, "start.position_m");
+  def_vec3(start_cls, "velocity_mps", &StartState::velocity_mps, "start.velocity_mps");
+  def_vec3(start_cls, "acceleration_mps2", &StartState::acceleration_mps2, "start.acceleration_mps2");
+  def_double(start_cls, "yaw_rad", &StartState::yaw_rad, "start.yaw_rad");
 
   py::class_<PyTrajectory>(pl, "CoreTrajectory", "Planned trajectory (C++ storage)")
       .def_readonly("duration", &PyTrajectory::duration)
@@ -209,32 +274,32 @@ void init_planning(py::module_& m) {
         } else {
           st = start.cast<StartState>();
         }
-        thread_local std::unique_ptr<Trajectory> scratch = std::make_unique<Trajectory>();
-        Trajectory* traj = scratch.get();
-        thread_local std::unique_ptr<Planner> planner_store = std::make_unique<Planner>();
-        Planner& planner = *planner_store;
+        thread_local PlannerSlot slot;
+        const SlotGuard guard(slot);
+        Trajectory* traj = slot.scratch.get();
+        Planner& planner = *slot.planner;
         planner.configure(limits, options);
         Status s;
         if (!occupancy.is_none()) {
-          const OccupancyMap* map = nullptr;
-          try {
-            map = occupancy.cast<const OccupancyMap*>();
-          } catch (const py::cast_error&) {
-            raise_invalid("occupancy: must be an urbanflight.OccupancyMap or None");
-          }
-          const OccupancyObstacles obs(map);
+          const OccupancyMap& map =
+              to_ref<const OccupancyMap>(occupancy, "occupancy", "an urbanflight.OccupancyMap or None");
+          const OccupancyObstacles obs(&map);
           py::gil_scoped_release release;
           s = planner.plan(pts.data(), static_cast<int>(pts.size()), st, disturbance, &obs, traj);
         } else if (triangle_free.is_none() && point_free.is_none()) {
           py::gil_scoped_release release;
           s = planner.plan(pts.data(), static_cast<int>(pts.size()), st, disturbance, nullptr, traj);
         } else {
+          for (const py::object* f : {&triangle_free, &point_free})
+            if (!f->is_none() && !PyCallable_Check(f->ptr()))
+              raise_invalid(std::string(f == &triangle_free ? "obstacles.triangle_free" : "obstacles.point_free") +
+                            ": must be callable, got " + short_repr(*f));
           PyObstacles obs(std::move(triangle_free), std::move(point_free));
           {
             py::gil_scoped_release release;
             s = planner.plan(pts.data(), static_cast<int>(pts.size()), st, disturbance, &obs, traj);
           }
-          if (obs.failed()) raise_invalid("obstacles: the query raised: " + obs.error());
+          obs.rethrow();
         }
         check(s);
         return compact(*traj);

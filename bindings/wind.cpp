@@ -2,6 +2,7 @@
 #include <memory>
 
 #include "common.hpp"
+#include "object_lock.hpp"
 #include "urbanflight/wind/wind_field.hpp"
 
 namespace urbanflight::bindings {
@@ -30,8 +31,11 @@ py::array_t<double> evaluate(WindField& field, py::handle t, py::handle position
     if (!std::isfinite(pd[i])) raise_invalid("position: must be finite");
   py::array_t<double> out = new_points(n);
   double* od = out.mutable_data();
+  LockSet locks;
+  locks.add_wind(&field);
   {
     py::gil_scoped_release release;
+    ScopedLocks held(locks);
     for (py::ssize_t i = 0; i < n; ++i) {
       const double ti = td[nt == 1 ? 0 : i];
       const double* p = pd + 3 * (np_ == 1 ? 0 : i);
@@ -56,7 +60,11 @@ void bind_wind_fields(py::module_& w);  // wind_fields.cpp: Dryden, Urban, Grid,
 
 void init_wind(py::module_& m) {
   auto w = m.def_submodule("wind", "Wind fields: velocity, its time derivative, air angular velocity");
-  py::class_<WindField, std::shared_ptr<WindField>>(w, "WindField", "Base of every wind field")
+  py::class_<WindField, std::shared_ptr<WindField>>(
+      w, "WindField",
+      "Base of every wind field.\n\nThread safety: every field is safe to share across threads. "
+      "Constant, Urban and Grid are immutable; Dryden (stateful) and a Sum holding one serialise "
+      "concurrent calls on a per-field lock.")
       .def(
           "velocity",
           [](WindField& f, py::handle t, py::handle p) { return evaluate(f, t, p, Quantity::kVelocity); },
@@ -71,7 +79,16 @@ void init_wind(py::module_& m) {
             return evaluate(f, t, p, Quantity::kAngularVelocity);
           },
           py::arg("t"), py::arg("position"), "air angular velocity curl(w)/2 [rad/s], ENU")
-      .def("reset", &WindField::reset, "Back to the state at t = 0");
+      .def(
+          "reset",
+          [](WindField& f) {
+            LockSet locks;
+            locks.add_wind(&f);
+            py::gil_scoped_release release;
+            ScopedLocks held(locks);
+            f.reset();
+          },
+          "Back to the state at t = 0");
 
   py::class_<ConstantWind, WindField, std::shared_ptr<ConstantWind>>(w, "Constant", "Uniform steady wind")
       .def(py::init([](py::object velocity, py::object angular_velocity) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "object_lock.hpp"
 #include "urbanflight/environment/city.hpp"
 #include "urbanflight/wind/dryden.hpp"
 #include "urbanflight/wind/grid.hpp"
@@ -21,6 +22,9 @@ namespace {
 struct PySumWind final : SumWind {
   std::vector<py::object> refs;
 };
+
+// The Dryden field with its per-object lock (the only stateful field).
+struct PyDryden final : DrydenWind, Lockable {};
 
 using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
@@ -104,7 +108,10 @@ const std::pair<const char*, double UrbanWindParams::*> kUrbanFields[] = {
 }  // namespace
 
 void bind_wind_fields(py::module_& w) {
-  py::class_<City, std::shared_ptr<City>>(w, "City", "Axis-aligned box buildings on flat ground (z = 0), ENU")
+  py::class_<City, std::shared_ptr<City>>(
+      w, "City",
+      "Axis-aligned box buildings on flat ground (z = 0), ENU.\n\nThread safety: immutable after "
+      "construction; safe to share across threads.")
       .def(py::init([](py::object buildings) {
              return std::make_shared<City>(buildings.is_none() ? City() : city_from_array(buildings));
            }),
@@ -118,9 +125,14 @@ void bind_wind_fields(py::module_& w) {
                              "(min_xy_m, max_xy_m, max_height_m)")
       .def(
           "contains",
-          [](const City& c, py::handle points, double margin_m) -> py::object {
+          [](const City& c, py::handle points, py::handle margin) -> py::object {
+            const double margin_m = to_double(margin, "margin_m");
+            if (!std::isfinite(margin_m)) raise_invalid("margin_m = " + std::to_string(margin_m) + ": must be finite");
             bool single = false;
             py::array_t<double> pts = to_points(points, "points", &single);
+            const double* q = pts.data();
+            for (py::ssize_t i = 0; i < 3 * pts.shape(0); ++i)
+              if (!std::isfinite(q[i])) raise_invalid("points: must be finite");
             const py::ssize_t n = pts.shape(0);
             py::array_t<bool> out(n);
             const double* p = pts.data();
@@ -129,26 +141,44 @@ void bind_wind_fields(py::module_& w) {
             return std::move(out);
           },
           py::arg("points"), py::arg("margin_m") = 0.0, "inside a building grown by margin_m; bool or (N,) bools")
-      .def("height_at", &City::height_at, py::arg("x_m"), py::arg("y_m"))
-      .def("distance_to_nearest_building", &City::distance_to_nearest_building, py::arg("position_m"))
+      .def(
+          "height_at",
+          [](const City& c, py::handle x, py::handle y) {
+            const double xm = to_double(x, "x_m"), ym = to_double(y, "y_m");
+            if (!std::isfinite(xm)) raise_invalid("x_m = " + std::to_string(xm) + ": must be finite");
+            if (!std::isfinite(ym)) raise_invalid("y_m = " + std::to_string(ym) + ": must be finite");
+            return c.height_at(xm, ym);
+          },
+          py::arg("x_m"), py::arg("y_m"))
+      .def(
+          "distance_to_nearest_building",
+          [](const City& c, py::handle p) { return c.distance_to_nearest_building(to_vec3(p, "position_m")); },
+          py::arg("position_m"))
       .def("__len__", &City::size);
   w.def("default_city", []() { return std::make_shared<City>(City::default_city()); },
         "The deterministic ~400 m x 400 m test city (docs/wind.md)");
 
-  py::class_<DrydenWind, WindField, std::shared_ptr<DrydenWind>>(w, "Dryden",
-                                                                 "MIL-F-8785C Dryden gusts (gust only, no mean)")
-      .def(py::init([](double altitude_m, double wind_speed_20ft_mps, py::object mean_wind_mps, py::object sigma_mps,
-                       py::object length_scale_m, double airspeed_floor_mps, std::uint64_t seed, double dt_s) {
+  py::class_<PyDryden, WindField, std::shared_ptr<PyDryden>>(
+      w, "Dryden",
+      "MIL-F-8785C Dryden gusts (gust only, no mean).\n\nThread safety: safe to share across threads. "
+      "The field is stateful (its gust history advances with time); every call takes the field's own "
+      "lock, so concurrent calls serialise and give the result of some sequential order. A run that "
+      "flies through a shared field (track, Multirotor, mission ClosedLoop) holds the lock for the "
+      "whole call, so runs in several threads through one field give the sequential result each; "
+      "give each thread its own Dryden to run them in parallel.")
+      .def(py::init([](py::handle altitude_m, py::handle wind_speed_20ft_mps, py::object mean_wind_mps,
+                       py::object sigma_mps, py::object length_scale_m, py::handle airspeed_floor_mps,
+                       py::handle seed, py::handle dt_s) {
              DrydenParams p;
-             p.altitude_m = altitude_m;
-             p.wind_speed_20ft_mps = wind_speed_20ft_mps;
+             p.altitude_m = to_double(altitude_m, "altitude_m");
+             p.wind_speed_20ft_mps = to_double(wind_speed_20ft_mps, "wind_speed_20ft_mps");
              if (!mean_wind_mps.is_none()) p.mean_wind_mps = to_vec3(mean_wind_mps, "mean_wind_mps");
              if (!sigma_mps.is_none()) p.sigma_mps = to_vec3(sigma_mps, "sigma_mps");
              if (!length_scale_m.is_none()) p.length_scale_m = to_vec3(length_scale_m, "length_scale_m");
-             p.airspeed_floor_mps = airspeed_floor_mps;
-             p.seed = seed;
-             p.dt_s = dt_s;
-             auto d = std::make_shared<DrydenWind>();
+             p.airspeed_floor_mps = to_double(airspeed_floor_mps, "airspeed_floor_mps");
+             p.seed = to_seed(seed, "seed");
+             p.dt_s = to_double(dt_s, "dt_s");
+             auto d = std::make_shared<PyDryden>();
              check(d->configure(p));
              return d;
            }),
@@ -157,15 +187,25 @@ void bind_wind_fields(py::module_& w) {
            py::arg("airspeed_floor_mps") = 1.0, py::arg("seed") = 0, py::arg("dt_s") = 0.001)
       .def(
           "advance",
-          [](DrydenWind& d, double t, py::handle position, py::handle observer_velocity) {
-            d.advance(t, to_vec3(position, "position"), to_vec3(observer_velocity, "observer_velocity"));
+          [](PyDryden& d, py::handle t, py::handle position, py::handle observer_velocity) {
+            const double ts = to_double(t, "t");
+            if (!std::isfinite(ts)) raise_invalid("t = " + std::to_string(ts) + ": must be finite");
+            const Vec3 p = to_vec3(position, "position"), v = to_vec3(observer_velocity, "observer_velocity");
+            py::gil_scoped_release release;
+            std::lock_guard<std::mutex> lock(d.mutex);
+            d.advance(ts, p, v);
           },
           py::arg("t"), py::arg("position"), py::arg("observer_velocity"),
           "generate the gust grid up to t for an observer with this inertial velocity")
-      .def_property_readonly("sigma_mps", [](const DrydenWind& d) { return Vec3(d.sigma_mps()); })
-      .def_property_readonly("length_scale_m", [](const DrydenWind& d) { return Vec3(d.length_scale_m()); })
-      .def_property_readonly("airspeed_mps", &DrydenWind::airspeed_mps)
-      .def_property_readonly("dt_s", [](const DrydenWind& d) { return d.params().dt_s; });
+      .def_property_readonly("sigma_mps", [](const PyDryden& d) { return Vec3(d.sigma_mps()); })
+      .def_property_readonly("length_scale_m", [](const PyDryden& d) { return Vec3(d.length_scale_m()); })
+      .def_property_readonly("airspeed_mps",
+                             [](const PyDryden& d) {
+                               py::gil_scoped_release release;
+                               std::lock_guard<std::mutex> lock(d.mutex);
+                               return d.airspeed_mps();
+                             })
+      .def_property_readonly("dt_s", [](const PyDryden& d) { return d.params().dt_s; });
 
   py::class_<UrbanWind, WindField, std::shared_ptr<UrbanWind>>(
       w, "Urban", "Analytic urban wind over a City; no arguments: the calibrated default city field")
@@ -176,13 +216,14 @@ void bind_wind_fields(py::module_& w) {
                bool found = false;
                for (const auto& f : kUrbanFields)
                  if (key == f.first) {
-                   p.*(f.second) = item.second.cast<double>();
+                   p.*(f.second) = to_double(item.second, f.first);
                    found = true;
                  }
                if (!found) raise_invalid(key + ": not a parameter of urbanflight.wind.Urban");
              }
              auto u = std::make_shared<UrbanWind>();
-             const City c = city.is_none() ? City::default_city() : city.cast<City>();
+             const City c = city.is_none() ? City::default_city()
+                                           : to_ref<City>(city, "city", "an urbanflight.wind.City or None");
              check(u->configure(c, p));
              return u;
            }),
@@ -209,7 +250,10 @@ void bind_wind_fields(py::module_& w) {
            py::arg("x"), py::arg("y"), py::arg("z"), py::arg("u"), py::arg("v"), py::arg("w"))
       .def_property_readonly("shape", [](const GridWind& g) { return py::make_tuple(g.nx(), g.ny(), g.nz()); });
 
-  py::class_<PySumWind, WindField, std::shared_ptr<PySumWind>>(w, "Sum", "Sum of up to 8 wind fields")
+  py::class_<PySumWind, WindField, std::shared_ptr<PySumWind>>(
+      w, "Sum",
+      "Sum of up to 8 wind fields; sums nest at most 8 deep with at most 64 fields in the tree "
+      "(docs/limits.md).\n\nThread safety: as its fields (a call locks every Dryden field in the tree).")
       .def(py::init([](py::args fields) {
         auto s = std::make_shared<PySumWind>();
         for (std::size_t i = 0; i < fields.size(); ++i) {
@@ -218,9 +262,16 @@ void bind_wind_fields(py::module_& w) {
           try {
             ptr = f.cast<WindField*>();
           } catch (const py::cast_error&) {
-            raise_invalid("fields[" + std::to_string(i) + "]: must be an urbanflight.wind field");
+            raise_invalid("fields[" + std::to_string(i) + "]: must be an urbanflight.wind field, got " +
+                          short_repr(f));
           }
-          check(s->add(ptr));
+          const Status st = s->add(ptr);
+          if (!st.is_ok()) {
+            std::string msg = st.message();
+            for (const char* prefix : {"field: ", "fields: "})
+              if (msg.rfind(prefix, 0) == 0) msg = msg.substr(std::char_traits<char>::length(prefix));
+            raise_invalid("fields[" + std::to_string(i) + "]: " + msg);
+          }
           s->refs.push_back(f);
         }
         return s;

@@ -7,7 +7,18 @@ Status SumWind::add(WindField* field) noexcept {
   if (field == this) return Status::make(StatusCode::kInvalidInput, "field: a sum cannot contain itself");
   if (count_ == kCapacity)
     return Status::make(StatusCode::kInvalidInput, "fields: at most %zu fields per sum", kCapacity);
+  const auto* sub = dynamic_cast<const SumWind*>(field);
+  const int depth = sub != nullptr ? sub->depth() + 1 : 1;
+  const std::size_t leaves = leaves_ + (sub != nullptr ? sub->leaf_count() : 1);
+  if (depth > kMaxDepth)
+    return Status::make(StatusCode::kInvalidInput,
+                        "field: nesting depth %d: sums nest at most %d deep", depth, kMaxDepth);
+  if (leaves > kMaxLeaves)
+    return Status::make(StatusCode::kInvalidInput,
+                        "fields: %zu fields in the tree of sums: at most %zu", leaves, kMaxLeaves);
   fields_[count_++] = field;
+  depth_ = depth > depth_ ? depth : depth_;
+  leaves_ = leaves;
   return Status::ok();
 }
 

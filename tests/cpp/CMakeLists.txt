@@ -7,6 +7,18 @@ list(APPEND URBANFLIGHT_TEST_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/alloc_counter.
 add_executable(urbanflight_tests ${URBANFLIGHT_TEST_SOURCES})
 target_link_libraries(urbanflight_tests PRIVATE urbanflight GTest::gtest)
 target_compile_options(urbanflight_tests PRIVATE ${URBANFLIGHT_WARNINGS})
+if(URBANFLIGHT_EIGEN_MALLOC_GUARD)
+  target_compile_options(urbanflight_tests PRIVATE ${URBANFLIGHT_EIGEN_GUARD_FLAGS})
+  target_compile_definitions(urbanflight_tests PRIVATE URBANFLIGHT_EIGEN_MALLOC_GUARD)
+endif()
+# Malloc-level allocation counter (alloc_counter.cpp): every malloc-family call made by
+# an object of this binary, the static library included, goes through a counting wrapper.
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  target_compile_definitions(urbanflight_tests PRIVATE URBANFLIGHT_WRAP_MALLOC)
+  target_link_options(urbanflight_tests PRIVATE
+    -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc -Wl,--wrap=aligned_alloc
+    -Wl,--wrap=posix_memalign -Wl,--wrap=memalign)
+endif()
 gtest_discover_tests(urbanflight_tests DISCOVERY_TIMEOUT 60)
 # Every test again with floating-point traps (test_main.cpp): invalid, divide-by-zero and
 # overflow raise SIGFPE. Not in the sanitizer build (the traps find the same with either

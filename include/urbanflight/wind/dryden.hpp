@@ -10,6 +10,10 @@
 // Axes: u along the horizontal mean wind (east if the mean wind is vertical or
 // zero), v cross-wind horizontal (z x u), w up. Rotary gusts (MIL p, q, r) are
 // not modelled: the air angular velocity is zero.
+//
+// Thread safety: stateful (advance() moves the gust history), so one DrydenWind must
+// not be advanced from two threads at once; sample() is const. The Python binding
+// serialises every call on one field with a per-object mutex.
 #pragma once
 
 #include <cstdint>
@@ -39,7 +43,8 @@ struct DrydenParams {
 Vec3 dryden_sigma_mps(double altitude_m, double wind_speed_20ft_mps) noexcept;
 Vec3 dryden_length_scale_m(double altitude_m) noexcept;
 
-class DrydenWind final : public WindField {
+// Not final: the Python binding adds a per-object lock (bindings/object_lock.hpp).
+class DrydenWind : public WindField {
  public:
   // Samples kept for interpolation; a query older than this replays from t = 0.
   static constexpr std::size_t kHistory = 2048;
