@@ -16,7 +16,9 @@ void init_allocation(py::module_& m) {
       .def_readonly("yaw_controllable", &AllocationResult::yaw_controllable);
 
   py::class_<ControlAllocator>(m, "ControlAllocator",
-                               "Wrench to rotor thrusts; roll/pitch > thrust > yaw under saturation")
+                               "Wrench to rotor thrusts; roll/pitch > thrust > yaw under saturation.\n\nThread safety: "
+                               "safe to share across threads; every call holds the GIL (microseconds), so "
+                               "concurrent calls serialise.")
       .def(py::init([](const VehicleParams& v) {
              ControlAllocator a;
              check(a.configure(v));

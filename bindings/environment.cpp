@@ -15,7 +15,9 @@ Eigen::MatrixX3d as_rows(const std::vector<Vec3>& pts) {
 
 void init_environment(py::module_& m) {
   py::class_<OccupancyMap>(m, "OccupancyMap",
-                           "2.5-D inflated height map of a City for route search and obstacle queries")
+                           "2.5-D inflated height map of a City for route search and obstacle queries.\n\n"
+                           "Thread safety: immutable after construction; safe to share across threads "
+                           "(plan() and find_route() read it with the GIL released).")
       .def(py::init([](const City& city, double resolution_m, double inflation_m, double ground_clearance_m,
                        double ceiling_m, double map_margin_m) {
              OccupancyParams p;

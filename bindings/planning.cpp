@@ -41,7 +41,7 @@ class PyObstacles final : public ObstacleQuery {
       }
       raise_invalid("obstacles: the query raised " + std::string(error_->what()));
     }
-    raise_invalid("obstacles: the query raised: " + message_);
+    raise_invalid(message_);
   }
 
  private:
@@ -55,7 +55,7 @@ class PyObstacles final : public ObstacleQuery {
       py::object r = f(*t);
       if (!PyBool_Check(r.ptr()) && Py_TYPE(r.ptr()) != nullptr &&
           std::string(Py_TYPE(r.ptr())->tp_name).rfind("numpy.bool", 0) != 0) {
-        message_ = "must return a bool, returned " + short_repr(r);
+        message_ = "obstacles: a query must return a bool, returned " + short_repr(r);
         failed_ = true;
         return false;
       }
@@ -65,7 +65,7 @@ class PyObstacles final : public ObstacleQuery {
       failed_ = true;
       return false;
     } catch (std::exception& e) {
-      message_ = e.what();
+      message_ = std::string("obstacles: the query raised: ") + e.what();
       failed_ = true;
       return false;
     }
@@ -245,7 +245,11 @@ void init_planning(py::module_& m) {
       .def("sample", [](const PyTrajectory& tr, const py::handle& times) {
         py::array_t<double, py::array::c_style | py::array::forcecast> a =
             py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(times);
-        if (!a) raise_invalid("t: must be a float or an array of floats");
+        if (!a) raise_invalid("t: must be a float or an array of floats, got " + short_repr(times));
+        constexpr py::ssize_t kMaxSamples = 4000000;  // docs/limits.md
+        if (a.size() > kMaxSamples)
+          raise_invalid("t: " + std::to_string(a.size()) + " sample times: at most " + std::to_string(kMaxSamples) +
+                        " per call");
         std::vector<double> t(a.data(), a.data() + a.size());
         for (double x : t)
           if (!std::isfinite(x)) raise_invalid("t: must be finite");

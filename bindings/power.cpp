@@ -75,10 +75,10 @@ void init_power(py::module_& m) {
       });
 
   py::class_<Battery>(p, "Battery", "Battery energy budget (docs/power.md, Battery)")
-      .def(py::init([](int cells, double cap, double vcell, double usable, double reserve,
+      .def(py::init([](py::handle cells, double cap, double vcell, double usable, double reserve,
                        double soc) {
              Battery b;
-             b.cells = cells;
+             b.cells = static_cast<int>(to_int(cells, "cells", 1, 100));
              b.capacity_mah = cap;
              b.cell_voltage_v = vcell;
              b.usable_fraction = usable;

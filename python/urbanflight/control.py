@@ -6,6 +6,7 @@ position loop, baseline PID (+ adaptive augmentation) and control allocation.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -68,6 +69,28 @@ def _yaw_from(samples, velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return yaw, yaw_rate
 
 
+# Bounds of a track() call (docs/limits.md): the time step (the simulator's RK4 range) and the
+# number of 1/dt_s samples, checked before the reference is sampled (a 3600 s flight at 1 kHz).
+MIN_DT_S = 1e-5
+MAX_DT_S = 0.05
+MAX_TRACK_SAMPLES = 3_600_001
+
+
+def _number(value, name: str) -> float:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InvalidInputError(f"{name} = {value!r:.60}: must be a number")
+    try:
+        return float(value)
+    except OverflowError:
+        raise InvalidInputError(f"{name} = {value!r:.60}: must be a number within the range of a double") from None
+
+
+def _integer(value, name: str, lo: int, hi: int) -> int:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or not lo <= value <= hi:
+        raise InvalidInputError(f"{name} = {value!r:.60}: must be an integer in [{lo}, {hi}]")
+    return int(value)
+
+
 def _get(samples, name):
     if isinstance(samples, dict):
         return samples.get(name)
@@ -82,17 +105,39 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
     urbanflight wind field or None. controller: "adaptive" (baseline +
     augmentation + drag estimate) or "baseline" (the autopilot PID alone).
     baseline_gain_scale: the autopilot's true gains as a multiple of nominal.
+    dt_s in [MIN_DT_S, MAX_DT_S]; at most MAX_TRACK_SAMPLES steps (docs/limits.md).
+
+    Thread safety: safe to call from several threads. A stateful wind field (Dryden, or a
+    Sum holding one) is reset at the start of the run and locked for the whole run, so
+    runs sharing one field serialise and each gives the sequential result.
     """
     from . import vehicles
+    from ._core import VehicleParams
 
     if vehicle is None:
         vehicle = vehicles.s1000()
-    duration = float(trajectory.duration)
+    elif not isinstance(vehicle, VehicleParams):
+        raise InvalidInputError(f"vehicle: must be an urbanflight.VehicleParams, got {vehicle!r:.60}")
+    if trajectory is None or not hasattr(trajectory, "duration") or not callable(getattr(trajectory, "sample", None)):
+        raise InvalidInputError(
+            f"trajectory: must have .duration and .sample(t) (e.g. an urbanflight.Trajectory), got {trajectory!r:.60}")
+    if controller not in ("adaptive", "baseline"):
+        raise InvalidInputError(f"controller = {controller!r:.60}: must be 'adaptive' or 'baseline'")
+    baseline_gain_scale = _number(baseline_gain_scale, "baseline_gain_scale")
+    seed = _integer(seed, "seed", 0, 2**31 - 1)
+    if failed_rotor is not None:
+        failed_rotor = _integer(failed_rotor, "failed_rotor", 0, 11)
+    duration = _number(trajectory.duration, "trajectory.duration")
     if not np.isfinite(duration) or duration <= 0.0:
         raise InvalidInputError(f"trajectory.duration = {duration}: must be finite and > 0")
-    if not np.isfinite(dt_s) or dt_s <= 0.0:
-        raise InvalidInputError(f"dt_s = {dt_s}: must be > 0")
-    n = int(np.floor(duration / dt_s + 1e-9)) + 1
+    dt_s = _number(dt_s, "dt_s")
+    if not np.isfinite(dt_s) or not MIN_DT_S <= dt_s <= MAX_DT_S:
+        raise InvalidInputError(f"dt_s = {dt_s}: must be in [{MIN_DT_S}, {MAX_DT_S}] s")
+    n_samples = math.floor(duration / dt_s + 1e-9) + 1
+    if n_samples > MAX_TRACK_SAMPLES:
+        raise InvalidInputError(
+            f"dt_s = {dt_s}: trajectory.duration / dt_s gives {n_samples} samples, at most {MAX_TRACK_SAMPLES}")
+    n = int(n_samples)
     t = np.minimum(np.arange(n) * dt_s, duration)
     s = trajectory.sample(t)
     arrays = {}
@@ -103,7 +148,10 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
                 a = np.zeros((n, 3))
             else:
                 raise InvalidInputError(f"trajectory.sample(t).{name}: missing")
-        a = np.ascontiguousarray(np.asarray(a, dtype=float).reshape(n, 3))
+        try:
+            a = np.ascontiguousarray(np.asarray(a, dtype=float).reshape(n, 3))
+        except (TypeError, ValueError) as exc:
+            raise InvalidInputError(f"trajectory.sample(t).{name}: must be ({n}, 3) numbers ({exc})") from None
         if not np.all(np.isfinite(a)):
             raise InvalidInputError(f"trajectory.sample(t).{name}: must be finite")
         arrays[name] = a

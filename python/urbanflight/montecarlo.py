@@ -229,6 +229,11 @@ def _specs(seed: int, runs: int, scenario, dispersion: Dispersion, criteria) -> 
 def replay(seed: int, index: int, scenario=None, dispersion: Optional[Dispersion] = None,
            criteria: Optional[Criteria] = None) -> RunSpec:
     """The RunSpec of run ``index`` of the campaign with ``seed`` (without the others)."""
+    from ._core import InvalidInputError
+
+    for name, value in (("seed", seed), ("index", index)):
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < 0:
+            raise InvalidInputError(f"{name} = {value!r:.60}: must be an integer >= 0")
     s = _scenario(scenario)
     d = dispersion or Dispersion()
     if d.fault_window_s is None:

@@ -36,9 +36,14 @@ def _from_mapping(cls, value, name):
     if isinstance(value, dict):
         obj = cls()
         for k, v in value.items():
-            if not hasattr(obj, k):
+            if not isinstance(k, str) or not hasattr(obj, k):
                 raise _InvalidInputError(f"{name}: unknown field {k!r}")
-            setattr(obj, k, v)
+            try:
+                setattr(obj, k, v)
+            except _InvalidInputError:
+                raise
+            except (TypeError, ValueError, OverflowError, AttributeError) as exc:
+                raise _InvalidInputError(f"{name}.{k} = {v!r:.60}: {exc}") from None
         return obj
     raise _InvalidInputError(f"{name}: must be a {cls.__name__} or a dict of its fields")
 
@@ -94,7 +99,11 @@ class Trajectory:
 
     def sample(self, t) -> Samples:
         """Samples at a float or an array of times [s] (clamped to [0, duration])."""
-        return Samples(**self._core.sample(np.atleast_1d(np.asarray(t, dtype=float))))
+        try:
+            times = np.atleast_1d(np.asarray(t, dtype=float))
+        except (TypeError, ValueError, OverflowError):
+            raise _InvalidInputError(f"t = {t!r:.60}: must be a float or an array of floats") from None
+        return Samples(**self._core.sample(times))
 
     def __repr__(self) -> str:
         return f"Trajectory(duration={self.duration:.3f} s, segments={len(self.segments)})"
@@ -144,6 +153,11 @@ def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
     obstacles: an OccupancyMap (queried in C++: corner triangles and points must be free of
     the inflated buildings), a callable triangle_free(a, b, c) -> bool, or an object with
     triangle_free and/or point_free(p). Raises InvalidInputError or InfeasibleError.
+
+    Thread safety: safe to call from several threads at once (each thread plans in its own
+    planner). Calling plan() from inside an obstacle callback of a plan() on the same thread
+    raises InvalidInputError (re-entrant planning is refused); a KeyboardInterrupt raised in
+    a callback propagates as KeyboardInterrupt.
     """
     if limits is None:
         if vehicle is None:

@@ -18,8 +18,12 @@
 namespace urbanflight_eigen_guard {
 // Forbidden Eigen heap allocations seen on this thread (inline: one per program).
 inline thread_local std::size_t forbidden_allocations = 0;
-inline void on_assert(bool ok, const char* expression) noexcept {
-  if (!ok && std::strstr(expression, "heap allocation is forbidden") != nullptr) ++forbidden_allocations;
+inline void record_failure(const char* expression) noexcept {
+  if (std::strstr(expression, "heap allocation is forbidden") != nullptr) ++forbidden_allocations;
+}
+// constexpr: Eigen asserts inside constexpr functions; a passing check stays a constant expression.
+constexpr void on_assert(bool ok, const char* expression) noexcept {
+  if (!ok) record_failure(expression);
 }
 }  // namespace urbanflight_eigen_guard
 
