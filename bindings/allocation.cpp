@@ -19,7 +19,8 @@ void init_allocation(py::module_& m) {
                                "Wrench to rotor thrusts; roll/pitch > thrust > yaw under saturation.\n\nThread safety: "
                                "safe to share across threads; every call holds the GIL (microseconds), so "
                                "concurrent calls serialise.")
-      .def(py::init([](const VehicleParams& v) {
+      .def(py::init([](py::handle vehicle) {
+             const VehicleParams& v = to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
              ControlAllocator a;
              check(a.configure(v));
              return a;
@@ -27,16 +28,17 @@ void init_allocation(py::module_& m) {
            py::arg("vehicle"))
       .def(
           "step",
-          [](ControlAllocator& a, double thrust_n, py::handle torque_nm) {
+          [](ControlAllocator& a, py::handle thrust_n, py::handle torque_nm) {
             AllocationResult r;
-            check(a.allocate(thrust_n, to_vec3(torque_nm, "torque_nm", false), &r));
+            check(a.allocate(to_double(thrust_n, "thrust_n"), to_vec3(torque_nm, "torque_nm", false), &r));
             return r;
           },
           py::arg("thrust_n"), py::arg("torque_nm"))
       .def(
           "set_rotor_failed",
-          [](ControlAllocator& a, int rotor, bool failed) {
-            const Status s = a.set_rotor_failed(rotor, failed);
+          [](ControlAllocator& a, py::handle rotor, py::handle failed) {
+            const Status s = a.set_rotor_failed(static_cast<int>(to_int(rotor, "rotor", 0, kMaxRotors - 1)),
+                                                to_bool(failed, "failed"));
             if (s.code() == StatusCode::kInvalidInput) raise_status(s);
             return s.is_ok();
           },

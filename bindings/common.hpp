@@ -23,6 +23,8 @@ inline void check(const Status& s) {
   if (!s.is_ok()) raise_status(s);
 }
 [[noreturn]] void raise_invalid(const std::string& message);
+// InvalidInputError(message) with `cause` (an exception instance) as its __cause__.
+[[noreturn]] void raise_invalid_from(const std::string& message, const py::handle& cause);
 
 // A (3,) array-like as Vec3; raises InvalidInputError naming `field` otherwise.
 Vec3 to_vec3(const py::handle& obj, const char* field, bool require_finite = true);

@@ -55,14 +55,16 @@ void init_control(py::module_& m) {
                              "Predictor-based drag/wind estimator (Section VII).\n\nThread safety: safe to "
                              "share across threads; step() holds the GIL (it is microseconds long), so "
                              "concurrent calls serialise.")
-      .def(py::init([](const VehicleParams& v, double dt_s, double wn_v, double zeta_v, double wn_w, double zeta_w) {
+      .def(py::init([](py::handle vehicle, py::handle dt_s, py::handle wn_v, py::handle zeta_v, py::handle wn_w,
+                       py::handle zeta_w) {
+             const VehicleParams& v = to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
              DragEstimatorParams p;
-             p.translational_natural_freq_radps = wn_v;
-             p.translational_damping = zeta_v;
-             p.rotational_natural_freq_radps = wn_w;
-             p.rotational_damping = zeta_w;
+             p.translational_natural_freq_radps = to_double(wn_v, "natural_freq_radps");
+             p.translational_damping = to_double(zeta_v, "damping");
+             p.rotational_natural_freq_radps = to_double(wn_w, "rotational_natural_freq_radps");
+             p.rotational_damping = to_double(zeta_w, "rotational_damping");
              auto e = std::make_unique<DragEstimator>();
-             check(e->configure(v, p, dt_s));
+             check(e->configure(v, p, to_double(dt_s, "dt_s")));
              return e;
            }),
            py::arg("vehicle"), py::arg("dt_s") = 0.001, py::arg("natural_freq_radps") = 12.0,
@@ -100,9 +102,13 @@ void init_control(py::module_& m) {
   py::class_<BaselineController>(c, "BaselineController",
                                    "PID altitude and attitude autopilot.\n\nThread safety: safe to share "
                                    "across threads; step() holds the GIL, so concurrent calls serialise.")
-      .def(py::init([](const VehicleParams& v, double scale, double dt_s) {
+      .def(py::init([](py::handle vehicle, py::handle scale_obj, py::handle dt_s) {
+             const VehicleParams& v = to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
+             const double scale = to_double(scale_obj, "gain_scale");
+             if (!std::isfinite(scale) || scale <= 0.0)
+               raise_invalid("gain_scale = " + std::to_string(scale) + ": must be finite and > 0");
              auto b = std::make_unique<BaselineController>();
-             check(b->configure(nominal_baseline_gains(v).scaled(scale), dt_s));
+             check(b->configure(nominal_baseline_gains(v).scaled(scale), to_double(dt_s, "dt_s")));
              return b;
            }),
            py::arg("vehicle"), py::arg("gain_scale") = 1.0, py::arg("dt_s") = 0.001)
@@ -127,9 +133,10 @@ void init_control(py::module_& m) {
   py::class_<AdaptiveAugmentation>(c, "AdaptiveAugmentation",
                                      "Corrected eqs. (29)-(41).\n\nThread safety: safe to share across "
                                      "threads; step() holds the GIL, so concurrent calls serialise.")
-      .def(py::init([](const VehicleParams& v, double dt_s) {
+      .def(py::init([](py::handle vehicle, py::handle dt_s) {
+             const VehicleParams& v = to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
              auto a = std::make_unique<AdaptiveAugmentation>();
-             check(a->configure(v, nominal_baseline_gains(v), AugmentationParams{}, dt_s));
+             check(a->configure(v, nominal_baseline_gains(v), AugmentationParams{}, to_double(dt_s, "dt_s")));
              return a;
            }),
            py::arg("vehicle"), py::arg("dt_s") = 0.001)

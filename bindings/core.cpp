@@ -38,6 +38,13 @@ void raise_invalid(const std::string& message) {
   throw py::error_already_set();
 }
 
+void raise_invalid_from(const std::string& message, const py::handle& cause) {
+  py::object err = py::reinterpret_borrow<py::object>(g_invalid)(message);
+  if (cause) PyException_SetCause(err.ptr(), cause.inc_ref().ptr());  // steals the reference
+  PyErr_SetObject(g_invalid, err.ptr());
+  throw py::error_already_set();
+}
+
 std::string short_repr(const py::handle& obj) {
   std::string r;
   try {

@@ -18,14 +18,15 @@ void init_environment(py::module_& m) {
                            "2.5-D inflated height map of a City for route search and obstacle queries.\n\n"
                            "Thread safety: immutable after construction; safe to share across threads "
                            "(plan() and find_route() read it with the GIL released).")
-      .def(py::init([](const City& city, double resolution_m, double inflation_m, double ground_clearance_m,
-                       double ceiling_m, double map_margin_m) {
+      .def(py::init([](py::handle city_obj, py::handle resolution_m, py::handle inflation_m,
+                       py::handle ground_clearance_m, py::handle ceiling_m, py::handle map_margin_m) {
+             const City& city = to_ref<City>(city_obj, "city", "an urbanflight.wind.City");
              OccupancyParams p;
-             p.resolution_m = resolution_m;
-             p.inflation_m = inflation_m;
-             p.ground_clearance_m = ground_clearance_m;
-             p.ceiling_m = ceiling_m;
-             p.map_margin_m = map_margin_m;
+             p.resolution_m = to_double(resolution_m, "resolution_m");
+             p.inflation_m = to_double(inflation_m, "inflation_m");
+             p.ground_clearance_m = to_double(ground_clearance_m, "ground_clearance_m");
+             p.ceiling_m = to_double(ceiling_m, "ceiling_m");
+             p.map_margin_m = to_double(map_margin_m, "map_margin_m");
              OccupancyMap map;
              check(map.build(city, p));
              return map;
@@ -81,13 +82,14 @@ void init_environment(py::module_& m) {
 
   m.def(
       "find_route",
-      [](const OccupancyMap& map, py::handle start, py::handle goal, double resolution_m,
-         double vertical_resolution_m, double clearance_weight, double clearance_radius_m) {
+      [](py::handle map_obj, py::handle start, py::handle goal, py::handle resolution_m,
+         py::handle vertical_resolution_m, py::handle clearance_weight, py::handle clearance_radius_m) {
+        const OccupancyMap& map = to_ref<OccupancyMap>(map_obj, "map", "an urbanflight.OccupancyMap");
         RouteSearchParams p;
-        p.resolution_m = resolution_m;
-        p.vertical_resolution_m = vertical_resolution_m;
-        p.clearance_weight = clearance_weight;
-        p.clearance_radius_m = clearance_radius_m;
+        p.resolution_m = to_double(resolution_m, "resolution_m");
+        p.vertical_resolution_m = to_double(vertical_resolution_m, "vertical_resolution_m");
+        p.clearance_weight = to_double(clearance_weight, "clearance_weight");
+        p.clearance_radius_m = to_double(clearance_radius_m, "clearance_radius_m");
         const Vec3 s = to_vec3(start, "start"), g = to_vec3(goal, "goal");
         RouteSearchResult r;
         Status st;

@@ -48,9 +48,19 @@ void init_mission(py::module_& m) {
                           "state across references (replanning).\n\nThread safety: safe to share across "
                           "threads; flying calls take the loop's own lock (and its Dryden wind's), so "
                           "concurrent calls serialise. Read properties between flying calls.")
-      .def(py::init([](const VehicleParams& vehicle, py::object wind, const std::string& controller,
-                       double baseline_gain_scale, std::uint64_t seed, double dt_s, int log_every,
-                       double capacity_s, py::object truth_vehicle) {
+      .def(py::init([](py::handle vehicle_obj, py::object wind, py::handle controller_obj,
+                       py::handle gain_obj, py::handle seed_obj, py::handle dt_obj, py::handle log_every_obj,
+                       py::handle capacity_obj, py::object truth_vehicle) {
+             const VehicleParams& vehicle =
+                 to_ref<VehicleParams>(vehicle_obj, "vehicle", "an urbanflight.VehicleParams");
+             if (!PyUnicode_Check(controller_obj.ptr()))
+               raise_invalid("controller = " + short_repr(controller_obj) + ": must be 'adaptive' or 'baseline'");
+             const std::string controller = controller_obj.cast<std::string>();
+             const double baseline_gain_scale = to_double(gain_obj, "baseline_gain_scale");
+             const std::uint64_t seed = to_seed(seed_obj, "seed");
+             const double dt_s = to_double(dt_obj, "dt_s");
+             const int log_every = static_cast<int>(to_int(log_every_obj, "log_every", 1, 1000000));
+             const double capacity_s = to_double(capacity_obj, "capacity_s");
              ControlMode mode;
              if (controller == "adaptive") mode = ControlMode::kAdaptive;
              else if (controller == "baseline") mode = ControlMode::kBaseline;
@@ -100,7 +110,8 @@ void init_mission(py::module_& m) {
            py::arg("truth_vehicle") = py::none())
       .def(
           "reset",
-          [](MissionLoop& ml, py::handle position, py::handle velocity, double yaw_rad) {
+          [](MissionLoop& ml, py::handle position, py::handle velocity, py::handle yaw_obj) {
+            const double yaw_rad = to_double(yaw_obj, "yaw_rad");
             if (!std::isfinite(yaw_rad)) raise_invalid("yaw_rad = " + std::to_string(yaw_rad) + ": must be finite");
             const Vec3 p = to_vec3(position, "position"), v = to_vec3(velocity, "velocity");
             check(locked(ml, [&] {
@@ -113,7 +124,10 @@ void init_mission(py::module_& m) {
           "Place the vehicle (at t = 0) and reset estimator, controller and log")
       .def(
           "set_reference",
-          [](MissionLoop& ml, const PyTrajectory& trajectory, double t0_s) {
+          [](MissionLoop& ml, py::handle trajectory_obj, py::handle t0_obj) {
+            const PyTrajectory& trajectory =
+                to_ref<PyTrajectory>(trajectory_obj, "trajectory", "an urbanflight planned trajectory (CoreTrajectory)");
+            const double t0_s = to_double(t0_obj, "t0_s");
             if (!std::isfinite(t0_s)) raise_invalid("t0_s: must be finite");
             auto ref = std::make_unique<PlannedReference>();
             check(ref->assign(trajectory.segments.data(), static_cast<int>(trajectory.segments.size()),
@@ -127,7 +141,8 @@ void init_mission(py::module_& m) {
           "Follow a planned trajectory (a CoreTrajectory) from now on; its t = 0 is loop time t0_s")
       .def(
           "hold",
-          [](MissionLoop& ml, py::handle position, double yaw_rad) {
+          [](MissionLoop& ml, py::handle position, py::handle yaw_obj) {
+            const double yaw_rad = to_double(yaw_obj, "yaw_rad");
             if (!std::isfinite(yaw_rad)) raise_invalid("yaw_rad: must be finite");
             auto ref = std::make_unique<HoverReference>(to_vec3(position, "position"), yaw_rad, 0.0);
             locked(ml, [&] {
@@ -138,7 +153,8 @@ void init_mission(py::module_& m) {
           py::arg("position"), py::arg("yaw_rad"), "Hover at a point with a yaw from now on")
       .def(
           "run_until",
-          [](MissionLoop& ml, double t_end_s) {
+          [](MissionLoop& ml, py::handle t_end_obj) {
+            const double t_end_s = to_double(t_end_obj, "t_end_s");
             check(locked(ml, [&] { return ml.loop.run_until(t_end_s, &ml.log); }));
           },
           py::arg("t_end_s"), "Fly until loop time t_end_s (logging every log_every steps)")
@@ -146,15 +162,19 @@ void init_mission(py::module_& m) {
            "Log the final state (one control evaluation, no step)")
       .def(
           "set_rotor_failed",
-          [](MissionLoop& ml, int rotor, bool failed) {
+          [](MissionLoop& ml, py::handle rotor_obj, py::handle failed_obj) {
+            const int rotor = static_cast<int>(to_int(rotor_obj, "rotor", 0, kMaxRotors - 1));
+            const bool failed = to_bool(failed_obj, "failed");
             check(locked(ml, [&] { return ml.loop.set_rotor_failed(rotor, failed); }));
           },
           py::arg("rotor"), py::arg("failed") = true,
           "Fail (or restore) a rotor from now on: the allocator redistributes over the others")
       .def(
           "set_sensor_fault",
-          [](MissionLoop& ml, double velocity_noise_std_mps, double gyro_noise_std_radps, py::handle velocity_bias_mps,
+          [](MissionLoop& ml, py::handle vn_obj, py::handle gn_obj, py::handle velocity_bias_mps,
              py::handle gyro_bias_radps) {
+            const double velocity_noise_std_mps = to_double(vn_obj, "velocity_noise_std_mps");
+            const double gyro_noise_std_radps = to_double(gn_obj, "gyro_noise_std_radps");
             const Vec3 bv = velocity_bias_mps.is_none() ? Vec3(Vec3::Zero()) : to_vec3(velocity_bias_mps, "velocity_bias_mps");
             const Vec3 bg = gyro_bias_radps.is_none() ? Vec3(Vec3::Zero()) : to_vec3(gyro_bias_radps, "gyro_bias_radps");
             check(locked(ml, [&] {
@@ -166,7 +186,10 @@ void init_mission(py::module_& m) {
           "Measurement noise (std per step) and constant bias on velocity and body rates from now on")
       .def(
           "set_estimator_dropout",
-          [](MissionLoop& ml, bool dropout) { locked(ml, [&] { ml.loop.set_estimator_dropout(dropout); }); },
+          [](MissionLoop& ml, py::handle dropout_obj) {
+            const bool dropout = to_bool(dropout_obj, "dropout");
+            locked(ml, [&] { ml.loop.set_estimator_dropout(dropout); });
+          },
           py::arg("dropout") = true, "Hold the disturbance estimate (no estimator updates) from now on, or resume")
       .def_property_readonly("time_s",
                              [](MissionLoop& ml) { return locked(ml, [&] { return ml.loop.time_s(); }); })

@@ -39,7 +39,16 @@ class PyObstacles final : public ObstacleQuery {
         error_->restore();
         throw py::error_already_set();
       }
-      raise_invalid("obstacles: the query raised " + std::string(error_->what()));
+      std::string what;
+      try {
+        what = py::str(error_->type().attr("__name__")).cast<std::string>() + ": " +
+               py::str(error_->value()).cast<std::string>();
+      } catch (const py::error_already_set&) {
+        what = "an exception";
+      }
+      for (char& ch : what)
+        if (ch == '\n') ch = ' ';
+      raise_invalid_from("obstacles: the query raised " + what, error_->value());
     }
     raise_invalid(message_);
   }

@@ -75,15 +75,15 @@ void init_power(py::module_& m) {
       });
 
   py::class_<Battery>(p, "Battery", "Battery energy budget (docs/power.md, Battery)")
-      .def(py::init([](py::handle cells, double cap, double vcell, double usable, double reserve,
-                       double soc) {
+      .def(py::init([](py::handle cells, py::handle cap, py::handle vcell, py::handle usable,
+                       py::handle reserve, py::handle soc) {
              Battery b;
              b.cells = static_cast<int>(to_int(cells, "cells", 1, 100));
-             b.capacity_mah = cap;
-             b.cell_voltage_v = vcell;
-             b.usable_fraction = usable;
-             b.reserve_fraction = reserve;
-             b.state_of_charge = soc;
+             b.capacity_mah = to_double(cap, "capacity_mah");
+             b.cell_voltage_v = to_double(vcell, "cell_voltage_v");
+             b.usable_fraction = to_double(usable, "usable_fraction");
+             b.reserve_fraction = to_double(reserve, "reserve_fraction");
+             b.state_of_charge = to_double(soc, "state_of_charge");
              check(b.validate());
              return b;
            }),
