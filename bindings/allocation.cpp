@@ -1,3 +1,5 @@
+#include <cmath>
+
 #include "common.hpp"
 #include "urbanflight/allocation/control_allocator.hpp"
 
@@ -30,7 +32,9 @@ void init_allocation(py::module_& m) {
           "step",
           [](ControlAllocator& a, py::handle thrust_n, py::handle torque_nm) {
             AllocationResult r;
-            check(a.allocate(to_double(thrust_n, "thrust_n"), to_vec3(torque_nm, "torque_nm", false), &r));
+            const double f = to_double(thrust_n, "thrust_n");
+            if (!std::isfinite(f)) raise_invalid("thrust_n = " + std::to_string(f) + ": must be finite");
+            check(a.allocate(f, to_vec3(torque_nm, "torque_nm"), &r));
             return r;
           },
           py::arg("thrust_n"), py::arg("torque_nm"))
