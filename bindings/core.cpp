@@ -165,7 +165,7 @@ void init_core(py::module_& m) {
   py::dict helpers;
   py::exec(R"py(
 import re as _re
-_FIELD = _re.compile(r"^([A-Za-z_][A-Za-z0-9_.\[\]]*)(?: = |: |:$)")
+_FIELD = _re.compile(r"^([A-Za-z_][A-Za-z0-9_.\[\]']*)(?: = |: |:$)")
 def _field(self):
     f = self.__dict__.get("_field")
     if f is not None:

@@ -6,7 +6,6 @@ position loop, baseline PID (+ adaptive augmentation) and control allocation.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -69,11 +68,15 @@ def _yaw_from(samples, velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return yaw, yaw_rate
 
 
-# Bounds of a track() call (docs/limits.md): the time step (the simulator's RK4 range) and the
-# number of 1/dt_s samples, checked before the reference is sampled (a 3600 s flight at 1 kHz).
+def _get(samples, name):
+    if isinstance(samples, dict):
+        return samples.get(name)
+    return getattr(samples, name, None)
+
+
+# The time step of a track() run (the simulator's RK4 range, docs/limits.md).
 MIN_DT_S = 1e-5
 MAX_DT_S = 0.05
-MAX_TRACK_SAMPLES = 3_600_001
 
 
 def _number(value, name: str) -> float:
@@ -91,21 +94,32 @@ def _integer(value, name: str, lo: int, hi: int) -> int:
     return int(value)
 
 
-def _get(samples, name):
-    if isinstance(samples, dict):
-        return samples.get(name)
-    return getattr(samples, name, None)
+# Resource bounds of track() (docs/limits.md): control steps per run (1 h at 1 kHz) and
+# logged samples; a longer run logs every k-th step (k = ceil(steps / MAX_TRACK_LOG_SAMPLES)),
+# so the log's memory stays under MAX_TRACK_LOG_SAMPLES rows whatever the duration.
+MAX_TRACK_STEPS = 3_600_000
+MAX_TRACK_LOG_SAMPLES = 600_000
+# Reference table rows: a run of more steps tabulates the reference every k-th step
+# (k = ceil(steps / MAX_TRACK_REFERENCE_SAMPLES)) and the closed loop interpolates it
+# linearly in between (TabulatedReference), so its memory is bounded too.
+MAX_TRACK_REFERENCE_SAMPLES = 600_000
+_SAMPLE_CHUNK = 65_536  # reference samples per trajectory.sample call (bounds the temporaries)
 
 
 def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", baseline_gain_scale: float = 1.0,
-          seed: int = 0, dt_s: float = 0.001, failed_rotor: int | None = None) -> TrackingResult:
+          seed: int = 0, dt_s: float = 0.001, failed_rotor: int | None = None,
+          log_every: int | None = None) -> TrackingResult:
     """Fly ``trajectory`` in closed loop and return a :class:`TrackingResult`.
 
     vehicle: a VehicleParams (default: the S1000 octocopter). wind: any
     urbanflight wind field or None. controller: "adaptive" (baseline +
     augmentation + drag estimate) or "baseline" (the autopilot PID alone).
     baseline_gain_scale: the autopilot's true gains as a multiple of nominal.
-    dt_s in [MIN_DT_S, MAX_DT_S]; at most MAX_TRACK_SAMPLES steps (docs/limits.md).
+    log_every: log one sample per log_every steps (default: every step, or as few
+    as keep the log within MAX_TRACK_LOG_SAMPLES rows); the metrics always use every
+    step. At most MAX_TRACK_STEPS steps (duration / dt_s); beyond
+    MAX_TRACK_REFERENCE_SAMPLES steps the reference is tabulated every k-th step and
+    interpolated linearly (docs/limits.md). dt_s in [MIN_DT_S, MAX_DT_S].
 
     Thread safety: safe to call from several threads. A stateful wind field (Dryden, or a
     Sum holding one) is reset at the start of the run and locked for the whole run, so
@@ -121,7 +135,7 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
     if trajectory is None or not hasattr(trajectory, "duration") or not callable(getattr(trajectory, "sample", None)):
         raise InvalidInputError(
             f"trajectory: must have .duration and .sample(t) (e.g. an urbanflight.Trajectory), got {trajectory!r:.60}")
-    if controller not in ("adaptive", "baseline"):
+    if not isinstance(controller, str) or controller not in ("adaptive", "baseline"):
         raise InvalidInputError(f"controller = {controller!r:.60}: must be 'adaptive' or 'baseline'")
     baseline_gain_scale = _number(baseline_gain_scale, "baseline_gain_scale")
     seed = _integer(seed, "seed", 0, 2**31 - 1)
@@ -133,32 +147,53 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
     dt_s = _number(dt_s, "dt_s")
     if not np.isfinite(dt_s) or not MIN_DT_S <= dt_s <= MAX_DT_S:
         raise InvalidInputError(f"dt_s = {dt_s}: must be in [{MIN_DT_S}, {MAX_DT_S}] s")
-    n_samples = math.floor(duration / dt_s + 1e-9) + 1
-    if n_samples > MAX_TRACK_SAMPLES:
-        raise InvalidInputError(
-            f"dt_s = {dt_s}: trajectory.duration / dt_s gives {n_samples} samples, at most {MAX_TRACK_SAMPLES}")
-    n = int(n_samples)
-    t = np.minimum(np.arange(n) * dt_s, duration)
-    s = trajectory.sample(t)
-    arrays = {}
-    for name in ("position", "velocity", "acceleration", "jerk"):
-        a = _get(s, name)
-        if a is None:
-            if name == "jerk":
-                a = np.zeros((n, 3))
+    steps = duration / dt_s
+    if not steps <= MAX_TRACK_STEPS:  # checked before anything is allocated
+        raise InvalidInputError(f"dt_s = {dt_s}: trajectory.duration {duration:g} s / dt_s = {steps:.3g} steps, "
+                                f"more than the limit of {MAX_TRACK_STEPS}")
+    n = int(np.floor(steps + 1e-9)) + 1
+    if log_every is None:
+        log_every = max(1, -(-n // MAX_TRACK_LOG_SAMPLES))
+    elif isinstance(log_every, bool) or not isinstance(log_every, (int, np.integer)) or not 1 <= log_every <= n:
+        raise InvalidInputError(f"log_every = {log_every!r:.40}: must be an integer in [1, {n}]")
+    elif -(-n // int(log_every)) > MAX_TRACK_LOG_SAMPLES:
+        raise InvalidInputError(f"log_every = {log_every}: {-(-n // int(log_every))} logged samples, more than "
+                                f"the limit of {MAX_TRACK_LOG_SAMPLES}")
+    ref_every = max(1, -(-(n - 1) // MAX_TRACK_REFERENCE_SAMPLES))
+    ref_dt = ref_every * dt_s
+    m = -(-(n - 1) // ref_every) + 1  # rows: the table covers the whole duration
+    arrays = {name: np.empty((m, 3)) for name in ("position", "velocity", "acceleration", "jerk")}
+    euler_yaw = None
+    # Sampled in chunks into the preallocated tables: no second copy of the reference.
+    for i0 in range(0, m, _SAMPLE_CHUNK):
+        i1 = min(m, i0 + _SAMPLE_CHUNK)
+        t = np.minimum(np.arange(i0, i1) * ref_dt, duration)
+        s = trajectory.sample(t)
+        for name, a in arrays.items():
+            v = _get(s, name)
+            if v is not None:
+                try:
+                    a[i0:i1] = np.asarray(v, dtype=float).reshape(i1 - i0, 3)
+                except (TypeError, ValueError) as exc:
+                    raise InvalidInputError(
+                        f"trajectory.sample(t).{name}: must be ({i1 - i0}, 3) numbers ({exc})") from None
+            elif name == "jerk":
+                a[i0:i1] = 0.0
             else:
                 raise InvalidInputError(f"trajectory.sample(t).{name}: missing")
-        try:
-            a = np.ascontiguousarray(np.asarray(a, dtype=float).reshape(n, 3))
-        except (TypeError, ValueError) as exc:
-            raise InvalidInputError(f"trajectory.sample(t).{name}: must be ({n}, 3) numbers ({exc})") from None
+        e = _get(s, "euler")
+        if e is not None:
+            if euler_yaw is None:
+                euler_yaw = np.empty(m)
+            euler_yaw[i0:i1] = np.asarray(e, dtype=float).reshape(-1, 3)[:, 2]
+    for name, a in arrays.items():
         if not np.all(np.isfinite(a)):
             raise InvalidInputError(f"trajectory.sample(t).{name}: must be finite")
-        arrays[name] = a
-    yaw, yaw_rate = _yaw_from(s, arrays["velocity"])
-    yaw_rate = yaw_rate / dt_s
+    yaw, yaw_rate = _yaw_from({"euler": None if euler_yaw is None else np.column_stack(
+        [np.zeros(m), np.zeros(m), euler_yaw])}, arrays["velocity"])
+    yaw_rate = yaw_rate / ref_dt
     d = _control.run_tracking(vehicle, wind, controller, float(baseline_gain_scale), int(seed), float(dt_s),
-                              float(dt_s), arrays["position"], arrays["velocity"], arrays["acceleration"],
+                              float(ref_dt), arrays["position"], arrays["velocity"], arrays["acceleration"],
                               arrays["jerk"], np.ascontiguousarray(yaw), np.ascontiguousarray(yaw_rate),
-                              -1 if failed_rotor is None else int(failed_rotor))
+                              -1 if failed_rotor is None else int(failed_rotor), int(log_every))
     return TrackingResult(controller=controller, **d)

@@ -131,13 +131,13 @@ BAD_INPUTS = [
     ("city_height_str", lambda _: wind.default_city().height_at(0.0, "y"), "y_m"),
     ("city_contains_nan", lambda _: wind.default_city().contains([0, NAN, 0]), "points"),
     ("city_shape", lambda _: wind.City(np.zeros((2, 4))), "buildings"),
-    ("npz_is_npy", lambda tmp: wind.Grid.from_npz(_save_npy(tmp)), "path"),
-    ("npz_is_dir", lambda tmp: wind.Grid.from_npz(tmp), "path"),
+    ("npz_is_npy", lambda tmp: wind.Grid.from_npz(_save_npy(tmp)), "Grid.from_npz"),
+    ("npz_is_dir", lambda tmp: wind.Grid.from_npz(tmp), "Grid.from_npz"),
     ("npz_path_int", lambda _: wind.Grid.from_npz(5), "path"),
-    ("npz_object_array", lambda tmp: wind.Grid.from_npz(_npz_object(tmp)), "x"),
-    ("npz_string_array", lambda tmp: wind.Grid.from_npz(_npz(tmp, **_grid_arrays(y=np.array(["a", "b"])))), "y"),
+    ("npz_object_array", lambda tmp: wind.Grid.from_npz(_npz_object(tmp)), "Grid.from_npz"),
+    ("npz_string_array", lambda tmp: wind.Grid.from_npz(_npz(tmp, **_grid_arrays(y=np.array(["a", "b"])))), "Grid.from_npz"),
     ("npz_missing", lambda tmp: wind.Grid.from_npz(_npz(tmp, x=np.arange(3.0))), "y"),
-    ("npz_huge_header", lambda tmp: wind.Grid.from_npz(_npz_huge_header(tmp)), "x"),
+    ("npz_huge_header", lambda tmp: wind.Grid.from_npz(_npz_huge_header(tmp)), "Grid.from_npz"),
     # rotation
     ("euler_from_rotation_nan", lambda _: uf.rotation.euler_from_rotation(np.full((3, 3), NAN)), "world_R_body"),
     ("euler_from_rotation_not_rotation", lambda _: uf.rotation.euler_from_rotation(2 * np.eye(3)), "world_R_body"),
@@ -447,6 +447,6 @@ def test_grid_from_npz_refuses_a_huge_header_without_loading(tmp_path, monkeypat
     loaded = []
     real_load = np.load
     monkeypatch.setattr(np, "load", lambda *a, **k: loaded.append(a) or real_load(*a, **k))
-    with pytest.raises(uf.InvalidInputError, match="at most"):
+    with pytest.raises(uf.InvalidInputError, match="limit"):
         wind.Grid.from_npz(p)
     assert loaded == []

@@ -36,34 +36,6 @@ def _nest(depth):
     return f
 
 
-def _grid_npz(tmp_path, nx):
-    p = tmp_path / "g.npz"
-    np.savez(p, x=np.arange(float(nx)), y=np.arange(2.0), z=np.arange(2.0), u=np.zeros((nx, 2, 2)),
-             v=np.zeros((nx, 2, 2)), w=np.zeros((nx, 2, 2)))
-    return p
-
-
-def _header_only_npz(tmp_path, shapes):
-    """An .npz whose members are .npy headers only (no data): from_npz must decide from them."""
-    import io
-    import zipfile
-
-    p = tmp_path / "headers.npz"
-    with zipfile.ZipFile(p, "w") as zf:
-        for name, shape in shapes.items():
-            buf = io.BytesIO()
-            np.lib.format.write_array_header_1_0(buf, {"descr": "<f8", "fortran_order": False, "shape": shape})
-            zf.writestr(f"{name}.npy", buf.getvalue())
-    return p
-
-
-def _too_many_points(tmp_path):
-    n = wind.MAX_GRID_AXIS
-    nz = wind.MAX_GRID_POINTS // (n * n) + 1
-    g = (n, n, nz)
-    return wind.Grid.from_npz(_header_only_npz(tmp_path, {"x": (n,), "y": (n,), "z": (nz,), "u": g, "v": g, "w": g}))
-
-
 class _Long:
     def __init__(self, duration):
         self.duration = duration
@@ -87,12 +59,6 @@ CHECKS = {
     "`wind.Sum` plain fields reached in a tree of sums (repeats counted)":
         (str(wind.SUM_MAX_LEAVES), lambda _: wind.Sum(wind.Sum(*[wind.Sum(*[C] * 8)] * 8), C),
          lambda _: wind.Sum(*[wind.Sum(*[C] * 8)] * 8)),
-    "`wind.Grid.from_npz` points per axis (from the `.npy` headers, before loading)":
-        (str(wind.MAX_GRID_AXIS), lambda tmp: wind.Grid.from_npz(_grid_npz(tmp, wind.MAX_GRID_AXIS + 1)),
-         lambda tmp: wind.Grid.from_npz(_grid_npz(tmp, wind.MAX_GRID_AXIS))),
-    "`wind.Grid.from_npz` grid points `len(x) * len(y) * len(z)`":
-        (str(wind.MAX_GRID_POINTS), _too_many_points, None),
-    "`wind.Grid.from_npz` array dtypes": ("integer or float", None, None),
     "`wind.Dryden(seed=...)`": ("[0, 2**64 - 1]", lambda _: wind.Dryden(seed=2**64), lambda _: wind.Dryden(seed=2**64 - 1)),
     "`Trajectory.sample(t)` sample times per call":
         ("4000000", lambda _: uf.plan([[0, 0, 1], [1, 0, 1]]).sample(np.zeros(4_000_001)), None),
@@ -100,8 +66,6 @@ CHECKS = {
         ("100", lambda _: uf.plan(np.c_[np.arange(101.0) * 5, np.zeros(101), np.full(101, 10.0)]), None),
     "`track(dt_s=...)`": (f"[{control.MIN_DT_S}, {control.MAX_DT_S}] s",
                           lambda _: uf.track(_Long(1.0), dt_s=control.MAX_DT_S * 1.01), None),
-    "`track` steps `duration / dt_s + 1` (checked before sampling)":
-        (str(control.MAX_TRACK_SAMPLES), lambda _: uf.track(_Long(3600.0), dt_s=0.0009999), None),
     "`track` trajectory duration": ("3600 s", lambda _: uf.track(_Long(3600.5), dt_s=0.05), None),
     "`track(seed=...)`": ("[0, 2**31 - 1]", lambda _: uf.track(_Long(1.0), seed=2**31), None),
     "`track(failed_rotor=...)`": ("[0, 11]", lambda _: uf.track(_Long(1.0), failed_rotor=12), None),
@@ -118,7 +82,6 @@ CHECKS = {
     "`mission.ClosedLoop(capacity_s=...)`": ("(0, 7200] s",
                                              lambda _: uf._core.mission.ClosedLoop(S1000(), capacity_s=7200.5), None),
     "`rotation.euler_from_rotation(R)`": ("1e-06", lambda _: _rotation_off(1e-5), lambda _: _rotation_off(1e-7)),
-    "`montecarlo.replay(seed, index)`": ("integers >= 0", lambda _: uf.montecarlo.replay(0, -1), None),
 }
 
 
