@@ -74,8 +74,8 @@ def _get(samples, name):
     return getattr(samples, name, None)
 
 
-# The time step of a track() run (the simulator's RK4 range, docs/limits.md).
-MIN_DT_S = 1e-5
+# The largest time step of a track() run (the simulator's RK4 bound, docs/limits.md); a
+# small one is bounded by MAX_TRACK_STEPS below.
 MAX_DT_S = 0.05
 
 
@@ -119,7 +119,7 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
     as keep the log within MAX_TRACK_LOG_SAMPLES rows); the metrics always use every
     step. At most MAX_TRACK_STEPS steps (duration / dt_s); beyond
     MAX_TRACK_REFERENCE_SAMPLES steps the reference is tabulated every k-th step and
-    interpolated linearly (docs/limits.md). dt_s in [MIN_DT_S, MAX_DT_S].
+    interpolated linearly (docs/limits.md). dt_s in (0, MAX_DT_S].
 
     Thread safety: safe to call from several threads. A stateful wind field (Dryden, or a
     Sum holding one) is reset at the start of the run and locked for the whole run, so
@@ -145,8 +145,8 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
     if not np.isfinite(duration) or duration <= 0.0:
         raise InvalidInputError(f"trajectory.duration = {duration}: must be finite and > 0")
     dt_s = _number(dt_s, "dt_s")
-    if not np.isfinite(dt_s) or not MIN_DT_S <= dt_s <= MAX_DT_S:
-        raise InvalidInputError(f"dt_s = {dt_s}: must be in [{MIN_DT_S}, {MAX_DT_S}] s")
+    if not np.isfinite(dt_s) or not 0.0 < dt_s <= MAX_DT_S:
+        raise InvalidInputError(f"dt_s = {dt_s}: must be in (0, {MAX_DT_S}] s")
     steps = duration / dt_s
     if not steps <= MAX_TRACK_STEPS:  # checked before anything is allocated
         raise InvalidInputError(f"dt_s = {dt_s}: trajectory.duration {duration:g} s / dt_s = {steps:.3g} steps, "
