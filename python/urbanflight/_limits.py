@@ -23,6 +23,7 @@ MAX_INPUT_BYTES = {
     "waypoints": 16 * 1024 * 1024,   # CSV or QGroundControl .plan
     "scenario": 1024 * 1024,         # mission TOML
     "geojson": 256 * 1024 * 1024,    # building footprints
+    "osm": 256 * 1024 * 1024,        # OpenStreetMap extract (.osm, .osm.pbf), read by pyosmium
     "npz": 1024 * 1024 * 1024,       # wind grid .npz, on disk
 }
 # The most elements one array of an .npz input may hold once loaded (8 bytes each: 512 MiB).
