@@ -1,3 +1,5 @@
+#include <cmath>
+
 #include "common.hpp"
 #include "urbanflight/allocation/control_allocator.hpp"
 
@@ -16,8 +18,11 @@ void init_allocation(py::module_& m) {
       .def_readonly("yaw_controllable", &AllocationResult::yaw_controllable);
 
   py::class_<ControlAllocator>(m, "ControlAllocator",
-                               "Wrench to rotor thrusts; roll/pitch > thrust > yaw under saturation")
-      .def(py::init([](const VehicleParams& v) {
+                               "Wrench to rotor thrusts; roll/pitch > thrust > yaw under saturation.\n\nThread safety: "
+                               "safe to share across threads; every call holds the GIL (microseconds), so "
+                               "concurrent calls serialise.")
+      .def(py::init([](py::handle vehicle) {
+             const VehicleParams& v = to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
              ControlAllocator a;
              check(a.configure(v));
              return a;
@@ -25,16 +30,19 @@ void init_allocation(py::module_& m) {
            py::arg("vehicle"))
       .def(
           "step",
-          [](ControlAllocator& a, double thrust_n, py::handle torque_nm) {
+          [](ControlAllocator& a, py::handle thrust_n, py::handle torque_nm) {
             AllocationResult r;
-            check(a.allocate(thrust_n, to_vec3(torque_nm, "torque_nm", false), &r));
+            const double f = to_double(thrust_n, "thrust_n");
+            if (!std::isfinite(f)) raise_invalid("thrust_n = " + std::to_string(f) + ": must be finite");
+            check(a.allocate(f, to_vec3(torque_nm, "torque_nm"), &r));
             return r;
           },
           py::arg("thrust_n"), py::arg("torque_nm"))
       .def(
           "set_rotor_failed",
-          [](ControlAllocator& a, int rotor, bool failed) {
-            const Status s = a.set_rotor_failed(rotor, failed);
+          [](ControlAllocator& a, py::handle rotor, py::handle failed) {
+            const Status s = a.set_rotor_failed(static_cast<int>(to_int(rotor, "rotor", 0, kMaxRotors - 1)),
+                                                to_bool(failed, "failed"));
             if (s.code() == StatusCode::kInvalidInput) raise_status(s);
             return s.is_ok();
           },

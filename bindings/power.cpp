@@ -122,20 +122,20 @@ void init_power(py::module_& m) {
       });
 
   py::class_<Battery>(p, "Battery", "Battery energy budget (docs/power.md, Battery)")
-      .def(py::init([](int cells, double cap, double vcell, double usable, double reserve,
-                       double soc, double r0, double r1, double c1, double cutoff,
-                       py::object ocv_soc, py::object ocv_v) {
+      .def(py::init([](py::handle cells, py::handle cap, py::handle vcell, py::handle usable,
+                       py::handle reserve, py::handle soc, py::handle r0, py::handle r1, py::handle c1,
+                       py::handle cutoff, py::object ocv_soc, py::object ocv_v) {
              Battery b;
-             b.cells = cells;
-             b.capacity_mah = cap;
-             b.cell_voltage_v = vcell;
-             b.usable_fraction = usable;
-             b.reserve_fraction = reserve;
-             b.state_of_charge = soc;
-             b.internal_resistance_ohm = r0;
-             b.rc_resistance_ohm = r1;
-             b.rc_capacitance_f = c1;
-             b.cutoff_voltage_v = cutoff;
+             b.cells = static_cast<int>(to_int(cells, "cells", 1, 100));
+             b.capacity_mah = to_double(cap, "capacity_mah");
+             b.cell_voltage_v = to_double(vcell, "cell_voltage_v");
+             b.usable_fraction = to_double(usable, "usable_fraction");
+             b.reserve_fraction = to_double(reserve, "reserve_fraction");
+             b.state_of_charge = to_double(soc, "state_of_charge");
+             b.internal_resistance_ohm = to_double(r0, "internal_resistance_ohm");
+             b.rc_resistance_ohm = to_double(r1, "rc_resistance_ohm");
+             b.rc_capacitance_f = to_double(c1, "rc_capacitance_f");
+             b.cutoff_voltage_v = to_double(cutoff, "cutoff_voltage_v");
              if (ocv_soc.is_none() != ocv_v.is_none())
                raise_invalid("ocv_soc, ocv_v: give both or neither");
              if (!ocv_soc.is_none()) set_ocv(b, ocv_soc.cast<CArray>(), ocv_v.cast<CArray>());

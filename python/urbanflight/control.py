@@ -74,6 +74,26 @@ def _get(samples, name):
     return getattr(samples, name, None)
 
 
+# The largest time step of a track() run (the simulator's RK4 bound, docs/limits.md); a
+# small one is bounded by MAX_TRACK_STEPS below.
+MAX_DT_S = 0.05
+
+
+def _number(value, name: str) -> float:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InvalidInputError(f"{name} = {value!r:.60}: must be a number")
+    try:
+        return float(value)
+    except OverflowError:
+        raise InvalidInputError(f"{name} = {value!r:.60}: must be a number within the range of a double") from None
+
+
+def _integer(value, name: str, lo: int, hi: int) -> int:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or not lo <= value <= hi:
+        raise InvalidInputError(f"{name} = {value!r:.60}: must be an integer in [{lo}, {hi}]")
+    return int(value)
+
+
 # Resource bounds of track() (docs/limits.md): control steps per run (1 h at 1 kHz) and
 # logged samples; a longer run logs every k-th step (k = ceil(steps / MAX_TRACK_LOG_SAMPLES)),
 # so the log's memory stays under MAX_TRACK_LOG_SAMPLES rows whatever the duration.
@@ -99,17 +119,34 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
     as keep the log within MAX_TRACK_LOG_SAMPLES rows); the metrics always use every
     step. At most MAX_TRACK_STEPS steps (duration / dt_s); beyond
     MAX_TRACK_REFERENCE_SAMPLES steps the reference is tabulated every k-th step and
-    interpolated linearly (docs/limits.md).
+    interpolated linearly (docs/limits.md). dt_s in (0, MAX_DT_S].
+
+    Thread safety: safe to call from several threads. A stateful wind field (Dryden, or a
+    Sum holding one) is reset at the start of the run and locked for the whole run, so
+    runs sharing one field serialise and each gives the sequential result.
     """
     from . import vehicles
+    from ._core import VehicleParams
 
     if vehicle is None:
         vehicle = vehicles.s1000()
-    duration = float(trajectory.duration)
+    elif not isinstance(vehicle, VehicleParams):
+        raise InvalidInputError(f"vehicle: must be an urbanflight.VehicleParams, got {vehicle!r:.60}")
+    if trajectory is None or not hasattr(trajectory, "duration") or not callable(getattr(trajectory, "sample", None)):
+        raise InvalidInputError(
+            f"trajectory: must have .duration and .sample(t) (e.g. an urbanflight.Trajectory), got {trajectory!r:.60}")
+    if not isinstance(controller, str) or controller not in ("adaptive", "baseline"):
+        raise InvalidInputError(f"controller = {controller!r:.60}: must be 'adaptive' or 'baseline'")
+    baseline_gain_scale = _number(baseline_gain_scale, "baseline_gain_scale")
+    seed = _integer(seed, "seed", 0, 2**31 - 1)
+    if failed_rotor is not None:
+        failed_rotor = _integer(failed_rotor, "failed_rotor", 0, 11)
+    duration = _number(trajectory.duration, "trajectory.duration")
     if not np.isfinite(duration) or duration <= 0.0:
         raise InvalidInputError(f"trajectory.duration = {duration}: must be finite and > 0")
-    if not np.isfinite(dt_s) or dt_s <= 0.0:
-        raise InvalidInputError(f"dt_s = {dt_s}: must be > 0")
+    dt_s = _number(dt_s, "dt_s")
+    if not np.isfinite(dt_s) or not 0.0 < dt_s <= MAX_DT_S:
+        raise InvalidInputError(f"dt_s = {dt_s}: must be in (0, {MAX_DT_S}] s")
     steps = duration / dt_s
     if not steps <= MAX_TRACK_STEPS:  # checked before anything is allocated
         raise InvalidInputError(f"dt_s = {dt_s}: trajectory.duration {duration:g} s / dt_s = {steps:.3g} steps, "
@@ -135,7 +172,11 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
         for name, a in arrays.items():
             v = _get(s, name)
             if v is not None:
-                a[i0:i1] = np.asarray(v, dtype=float).reshape(i1 - i0, 3)
+                try:
+                    a[i0:i1] = np.asarray(v, dtype=float).reshape(i1 - i0, 3)
+                except (TypeError, ValueError) as exc:
+                    raise InvalidInputError(
+                        f"trajectory.sample(t).{name}: must be ({i1 - i0}, 3) numbers ({exc})") from None
             elif name == "jerk":
                 a[i0:i1] = 0.0
             else:

@@ -17,14 +17,21 @@ from ._core import InvalidInputError
 from ._limits import check_npz
 from ._core.wind import City, Constant, Dryden, Grid, Sum, Urban, WindField, default_city
 
-__all__ = ["WindField", "Constant", "Dryden", "Urban", "Grid", "Sum", "City", "default_city"]
+__all__ = ["WindField", "Constant", "Dryden", "Urban", "Grid", "Sum", "City", "default_city",
+           "SUM_MAX_DEPTH", "SUM_MAX_LEAVES"]
 
 _GRID_KEYS = ("x", "y", "z", "u", "v", "w")
+# Bounds of a tree of Sum fields (C++ SumWind::kMaxDepth / kMaxLeaves; docs/limits.md).
+SUM_MAX_DEPTH = 8
+SUM_MAX_LEAVES = 64
 
 
 def _grid_from_npz(path):
     """Grid from an .npz holding arrays x, y, z (1-D) and u, v, w shaped (nx, ny, nz)."""
-    path = os.fspath(path)
+    try:
+        path = os.fspath(path)
+    except TypeError:
+        raise InvalidInputError(f"path: must be a str or os.PathLike, got {path!r:.60}") from None
     if not os.path.exists(path):
         raise FileNotFoundError(path)
     check_npz(path, "Grid.from_npz", _GRID_KEYS)  # headers: numeric dtypes, bounded sizes
