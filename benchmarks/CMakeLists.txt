@@ -1,8 +1,53 @@
 # C++ benchmarks; each prints JSON lines that benchmarks/run.py collects.
 file(GLOB URBANFLIGHT_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp")
+list(REMOVE_ITEM URBANFLIGHT_BENCH_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/bench_planner_peers.cpp")
 foreach(src ${URBANFLIGHT_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE urbanflight)
   target_compile_options(${name} PRIVATE -O3 ${URBANFLIGHT_WARNINGS})
 endforeach()
+
+# Optional peer: ruckig's C++ library (C++20), from a source tree given as
+# -DURBANFLIGHT_RUCKIG_DIR=<dir> (scripts/bench.sh unpacks PyPI's ruckig sdist there) or an
+# installed package (find_package). None of ruckig's code is kept in this repository.
+set(URBANFLIGHT_RUCKIG_DIR "" CACHE PATH "ruckig source tree for the optional peer benchmark")
+set(_ruckig_target "")
+if(URBANFLIGHT_RUCKIG_DIR AND EXISTS "${URBANFLIGHT_RUCKIG_DIR}/CMakeLists.txt")
+  set(BUILD_EXAMPLES OFF)
+  set(BUILD_TESTS OFF)
+  set(BUILD_PYTHON_MODULE OFF)
+  set(BUILD_CLOUD_CLIENT OFF)
+  set(BUILD_BENCHMARK OFF)
+  set(BUILD_SHARED_LIBS OFF)
+  add_subdirectory("${URBANFLIGHT_RUCKIG_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/ruckig" EXCLUDE_FROM_ALL SYSTEM)
+  set(_ruckig_target ruckig::ruckig)
+else()
+  find_package(ruckig CONFIG QUIET)
+  if(ruckig_FOUND)
+    set(_ruckig_target ruckig::ruckig)
+  endif()
+endif()
+if(_ruckig_target)
+  add_executable(bench_planner_peers bench_planner_peers.cpp)
+  target_link_libraries(bench_planner_peers PRIVATE urbanflight ${_ruckig_target})
+  target_compile_features(bench_planner_peers PRIVATE cxx_std_20)
+  target_compile_options(bench_planner_peers PRIVATE -O3 ${URBANFLIGHT_WARNINGS})
+  message(STATUS "urbanflight: ruckig peer benchmark enabled")
+else()
+  message(STATUS "urbanflight: ruckig not found (URBANFLIGHT_RUCKIG_DIR unset): no peer benchmark")
+endif()
+
+# Benchmark-only Python module: times Planner::plan with std::chrono inside the Python
+# process, so benchmarks/bench_python_overhead.py can subtract a same-process C++ time.
+find_package(Python 3.9 QUIET COMPONENTS Interpreter Development.Module)
+if(Python_FOUND)
+  execute_process(COMMAND "${Python_EXECUTABLE}" -m pybind11 --cmakedir OUTPUT_VARIABLE _pybind11_dir
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  find_package(pybind11 2.12 CONFIG QUIET HINTS "${_pybind11_dir}")
+endif()
+if(pybind11_FOUND)
+  pybind11_add_module(_bench_inprocess MODULE inprocess_module.cpp)
+  target_link_libraries(_bench_inprocess PRIVATE urbanflight)
+  target_compile_options(_bench_inprocess PRIVATE -O3)
+endif()

@@ -23,7 +23,7 @@ int main() {
   ref.acceleration_mps2 = Vec3(0.5, -0.2, 0.0);
   ref.yaw_rad = 0.3;
   double t = 0.0;
-  const double ns = bench::median_ns(
+  const bench::Stats ns = bench::sample_ns(
       [&] {
         t += 1e-3;
         ref.position_m.x() = 0.2 + 1e-3 * std::sin(t);
@@ -31,6 +31,7 @@ int main() {
         bench::do_not_optimize(stack.allocation.rotor_thrust_n(0));
       },
       20000);
-  bench::report("control_step_s1000", ns, 1000.0, "estimator + position loop + augmentation + allocation");
+  bench::report_row("control_step_s1000", ns, 1000.0,
+                    "estimator + position loop + augmentation + allocation; p99 over 101 batches of 20 000 steps");
   return 0;
 }

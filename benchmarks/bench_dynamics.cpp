@@ -26,19 +26,19 @@ int main() {
   // Fly along a street at 10 m/s so the wind lookup moves through the city.
   const int batch = 20000;
   int k = 0;
-  const double ns = bench::median_ns(
+  const bench::Stats ns = bench::sample_ns(
       [&] {
         if (k++ % batch == 0) sim.reset(Vec3(-150.0, -120.0, 25.0), Vec3(10.0, 0.0, 0.0));
         sim.step(cmd.data(), p.rotor_count);
       },
       batch);
-  bench::report("dynamics.rk4_step_s1000_urban_dryden", ns, 1000.0,
+  bench::report_row("dynamics.rk4_step_s1000_urban_dryden", ns, 1000.0,
                 "RK4 step at 1 kHz, S1000, default urban field + Dryden gusts (one wind sample per step)");
 
   ConstantWind still;
   sim.set_wind(&still);
   sim.reset(Vec3(0, 0, 30));
-  const double ns_const = bench::median_ns([&] { sim.step(cmd.data(), p.rotor_count); }, batch);
-  bench::report("dynamics.rk4_step_s1000_constant_wind", ns_const, 1000.0, "RK4 step, constant wind");
+  const bench::Stats ns_const = bench::sample_ns([&] { sim.step(cmd.data(), p.rotor_count); }, batch);
+  bench::report_row("dynamics.rk4_step_s1000_constant_wind", ns_const, 1000.0, "RK4 step, constant wind");
   return 0;
 }

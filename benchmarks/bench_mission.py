@@ -6,17 +6,20 @@
 2. mission.quadrotor_tracking_vs_rotorpy: the same planned trajectory (our planner,
    Crazyflie limits) and the same constant wind flown in closed loop by ours
    (urbanflight.vehicles.quadrotor() = RotorPy's Crazyflie, 1 kHz, adaptive controller
-   + estimator) and by RotorPy 3.0's Environment with its SE3 controller at its
-   default 100 Hz. Wall time per simulated second; goal ratio >= 100.
+   + estimator) and by RotorPy 3.0's Environment with its SE3 controller. Three rows:
+   each tool at its own default rate (ours 1 kHz, RotorPy 100 Hz; goal ratio >= 100),
+   and both at the same rate, 100 Hz and 1 kHz (RotorPy's Environment takes any
+   sim_rate; its controller runs every step). Wall time per simulated second (median
+   and max over the runs) with the RMS tracking error of each run beside it.
 Prints JSON lines for benchmarks/run.py.
 """
 import json
+import time
 
 import numpy as np
 
 import urbanflight as uf
 from urbanflight import _core, mission
-from timing import median_time
 
 WIND = np.array([2.0, 1.0, 0.0])
 
@@ -27,12 +30,13 @@ def bench_default_mission():
     def run():
         holder["r"] = mission.run_mission()
 
-    wall = median_time(run, repeats=5)
+    walls = wall_times(run, 5)
     sim_s = holder["r"].summary["mission_time_s"]
     print(json.dumps({
-        "name": "mission.default_wall", "median_ns": wall * 1e9, "goal_ns": sim_s * 1e9 / 100.0,
+        "name": "mission.default_wall", "median_ns": float(np.median(walls)) * 1e9,
+        "p99_ns": float(np.max(walls)) * 1e9, "goal_ns": sim_s * 1e9 / 100.0,
         "note": f"default mission end to end without plotting: {sim_s:.1f} s simulated at 1 kHz, "
-                f"{holder['r'].summary['replans']} replans; goal = simulated duration / 100",
+                f"{holder['r'].summary['replans']} replans; goal = simulated duration / 100; p99 = max of 5 runs",
     }))
 
 
@@ -46,8 +50,9 @@ def quadrotor_trajectory():
     return vehicle, uf.plan(w, limits=limits)
 
 
-def ours_per_simulated_second(vehicle, traj):
-    loop = _core.mission.ClosedLoop(vehicle, uf.wind.Constant(WIND), "adaptive", 1.0, 0, 0.001, 10,
+def ours_per_simulated_second(vehicle, traj, rate=1000.0, repeats=7):
+    log_every = max(1, int(round(rate / 100.0)))
+    loop = _core.mission.ClosedLoop(vehicle, uf.wind.Constant(WIND), "adaptive", 1.0, 0, 1.0 / rate, log_every,
                                     traj.duration + 2.0)
 
     def run():
@@ -55,20 +60,36 @@ def ours_per_simulated_second(vehicle, traj):
         loop.set_reference(traj._core, 0.0)
         loop.run_until(traj.duration)
 
-    wall = median_time(run, repeats=7)
+    walls = wall_times(run, repeats)
     run()
     err = np.linalg.norm(loop.log()["position"] - loop.log()["reference_position"], axis=1)
-    return wall / traj.duration, float(np.sqrt(np.mean(err ** 2)))
+    return walls / traj.duration, rms(err)
 
 
-def rotorpy_per_simulated_second(traj):
+def wall_times(fn, repeats):
+    """Wall time [s] of each of `repeats` calls (after one warm-up call)."""
+    fn()
+    out = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t0)
+    return np.array(out)
+
+
+def rms(err):
+    """RMS of a tracking-error series; a diverged run (NaN) reports inf, never NaN."""
+    v = float(np.sqrt(np.mean(np.asarray(err) ** 2)))
+    return v if np.isfinite(v) else float("inf")
+
+
+def rotorpy_per_simulated_second(traj, rate=100.0, repeats=3):
     from rotorpy.controllers.quadrotor_control import SE3Control
     from rotorpy.environments import Environment
     from rotorpy.vehicles.crazyflie_params import quad_params
     from rotorpy.vehicles.multirotor import Multirotor
     from rotorpy.wind.default_winds import ConstantWind
 
-    rate = 100.0
     t_grid = np.arange(0.0, traj.duration + 1.0 / rate, 1.0 / rate)
     s = traj.sample(t_grid)
     snap = np.gradient(s.jerk, t_grid, axis=0)
@@ -95,30 +116,37 @@ def rotorpy_per_simulated_second(traj):
         out["r"] = env.run(t_final=traj.duration, use_mocap=False, terminate=False, plot=False, animate_bool=False,
                            verbose=False)
 
-    wall = median_time(run, repeats=3)
+    walls = wall_times(run, repeats)
     r = out["r"]
     err = np.linalg.norm(r["state"]["x"] - r["flat"]["x"], axis=1)
-    return wall / traj.duration, float(np.sqrt(np.mean(err ** 2)))
+    return walls / traj.duration, rms(err)
 
 
 def main():
     bench_default_mission()
     vehicle, traj = quadrotor_trajectory()
-    ours, ours_rms = ours_per_simulated_second(vehicle, traj)
+    ours = {rate: ours_per_simulated_second(vehicle, traj, rate) for rate in (1000.0, 100.0)}
     try:
-        peer, peer_rms = rotorpy_per_simulated_second(traj)
+        peer = {rate: rotorpy_per_simulated_second(traj, rate, repeats=3 if rate == 100.0 else 2)
+                for rate in (100.0, 1000.0)}
     except ImportError as exc:  # optional benchmark dependency
-        print(json.dumps({"name": "mission.quadrotor_tracking_vs_rotorpy", "skipped": str(exc)}))
+        print(json.dumps({"name": "mission.quadrotor_tracking_vs_rotorpy", "skipped": f"peer not available: {exc}"}))
         return
-    print(json.dumps({
-        "name": "mission.quadrotor_tracking_wall_per_simulated_second",
-        "median_ns": ours * 1e9, "goal_ns": None,
-        "peer": "RotorPy 3.0 Environment.run, SE3Control, 100 Hz", "peer_ns": peer * 1e9,
-        "ratio": peer / ours, "goal_ratio": 100.0,
-        "note": f"same planned Crazyflie trajectory ({traj.duration:.1f} s) and constant wind {WIND.tolist()} m/s; "
-                f"ours 1 kHz adaptive + estimator (RMS {ours_rms:.3f} m), RotorPy 100 Hz SE3 (RMS {peer_rms:.3f} m); "
-                "ratio = RotorPy / ours",
-    }))
+    cases = [("default_rates", 1000.0, 100.0, 100.0), ("same_rate_100hz", 100.0, 100.0, None),
+             ("same_rate_1khz", 1000.0, 1000.0, None)]
+    for tag, ours_rate, peer_rate, goal_ratio in cases:
+        (w, e), (pw, pe) = ours[ours_rate], peer[peer_rate]
+        print(json.dumps({
+            "name": f"mission.quadrotor_tracking_{tag}_wall_per_simulated_second",
+            "median_ns": float(np.median(w)) * 1e9, "p99_ns": float(np.max(w)) * 1e9, "goal_ns": None,
+            "peer": f"RotorPy 3.0 Environment.run, SE3Control, {peer_rate:.0f} Hz (RMS {pe:.3f} m)",
+            "peer_ns": float(np.median(pw)) * 1e9, "peer_p99_ns": float(np.max(pw)) * 1e9,
+            "ratio": float(np.median(pw) / np.median(w)), "goal_ratio": goal_ratio,
+            "note": f"same planned Crazyflie trajectory ({traj.duration:.1f} s) and constant wind {WIND.tolist()} m/s; "
+                    f"ours {ours_rate:.0f} Hz adaptive + estimator, RMS tracking error {e:.3f} m; RotorPy "
+                    f"{peer_rate:.0f} Hz SE3, RMS {pe:.3f} m; p99 column = max of the {len(w)} / {len(pw)} runs; "
+                    "ratio = RotorPy / ours",
+        }))
 
 
 if __name__ == "__main__":

@@ -103,16 +103,16 @@ int main() {
   using bench::report;
   using bench::report_reference;
   char note[200];
-  report("planner.straight_segment_20m", straight_us * 1e3, 1e3,
-         "20 m rest to rest, S1000, drag + vorticity: min-time search (S-curve + quintic candidates) and checks");
+  report_reference("planner.straight_segment_20m", straight_us * 1e3,
+         "one move only (the distribution against ruckig: bench_planner_peers); 20 m rest to rest, S1000, drag + vorticity: min-time search (S-curve + quintic candidates) and checks");
   report_reference("planner.straight_segment_20m_quintic_only", straight_q_us * 1e3,
                    "the paper's single quintic: bisection on T with sampled checks");
-  std::snprintf(note, sizeof note, "10 waypoints, %d turns, %.2f s trajectory, from scratch", turns,
+  std::snprintf(note, sizeof note, "one route only (the distribution: bench_planner_routes); 10 waypoints, %d turns, %.2f s trajectory, from scratch", turns,
                 traj->duration());
-  report("planner.route10_from_scratch", route_us * 1e3, 50e3, note);
+  report_reference("planner.route10_from_scratch", route_us * 1e3, note);
   report("planner.sample_10k_points", sample_us * 1e3, 1e6, "Trajectory::sample over 10 000 sorted times");
   std::snprintf(note, sizeof note,
-                "50 m rest to rest v10 a5 j20: %.4f s (single quintic %.4f s; ruckig 7.25 s); value is the duration",
+                "50 m rest to rest v10 a5 j20: %.4f s (single quintic %.4f s); value is the duration; ruckig: bench_planner_peers",
                 t50, t50q);
   report_reference("planner.move50_duration", t50 * 1e9, note);
   std::fprintf(stderr, "straight segment (S-curve + quintic candidates): median %.3f us\n", straight_us);

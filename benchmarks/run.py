@@ -3,9 +3,10 @@
     scripts/bench.sh            (builds the C++ benchmarks, runs them and the Python ones)
 
 Each C++ benchmark binary (build/bench/benchmarks/bench_*) and each
-benchmarks/bench_*.py prints JSON lines: name, median_ns, goal_ns and, for
-side-by-side comparisons, peer, peer_ns and ratio. Goals that are missed are
-reported as missed.
+benchmarks/bench_*.py prints JSON lines: name, median_ns, p99_ns, goal_ns and, for
+side-by-side comparisons measured in the same run, peer, peer_ns, peer_p99_ns and
+ratio. Rows that are not times carry median, p99 and unit instead. Goals that are
+missed are reported as missed; a peer that is not available is a "skipped" row.
 """
 from __future__ import annotations
 
@@ -80,26 +81,94 @@ def fmt_ns(ns) -> str:
     return f"{ns / 1e9:.2f} s"
 
 
+def callgrind_ir(cmd: list[str], function: str) -> float | None:
+    """Instructions executed inside `function` (callgrind --toggle-collect), or None."""
+    out_file = ROOT / "build" / "bench" / "callgrind.out"
+    try:
+        subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out_file}",
+                        f"--toggle-collect={function}", *cmd], capture_output=True, cwd=ROOT, timeout=900,
+                       check=True)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    for line in out_file.read_text().splitlines():
+        if line.startswith("totals:") or line.startswith("summary:"):
+            return float(line.split()[1])
+    return None
+
+
+def instruction_counts(bench_dir: Path) -> list[dict]:
+    """Instruction counts (repeatable under load) of the planner route and straight leg."""
+    rows = []
+    routes = bench_dir / "bench_planner_routes"
+    peers = bench_dir / "bench_planner_peers"
+    if routes.exists():
+        # --once: 20 seeded 10-waypoint routes (the distribution's first 20), one plan() each.
+        ir = callgrind_ir([str(routes), "--once"], "urbanflight::planning::Planner::plan(*")
+        if ir is not None:
+            rows.append({"name": "callgrind.route10_plan_instructions", "median": ir / 20, "p99": None,
+                         "unit": "instr", "command": f"valgrind --tool=callgrind {_short(str(routes))} --once",
+                         "note": "mean instructions per Planner::plan over 20 seeded 10-waypoint routes"})
+    if peers.exists():
+        # 20 moves x 2 limit sets, 6 calls of each per move (warm-up + 5).
+        for tag, fn in (("ours_plan_straight", "urbanflight::planning::Planner::plan_straight(*"),
+                        ("ruckig3_calculate", "ruckig::Ruckig<3*::calculate(*bool&)")):
+            ir = callgrind_ir([str(peers), "20"], fn)
+            if ir is not None:
+                rows.append({"name": f"callgrind.straight_leg_{tag}_instructions", "median": ir / 240,
+                             "p99": None, "unit": "instr",
+                             "command": f"valgrind --tool=callgrind {_short(str(peers))} 20",
+                             "note": "mean instructions per call over the first 20 seeded moves of both limit "
+                                     "sets (240 calls)"})
+    return rows
+
+
+def fmt_value(r: dict, key: str) -> str:
+    """A row's median or p99: a time (key_ns) or a plain value with its unit."""
+    if r.get("unit"):
+        v = r.get(key)
+        return "-" if v is None else f"{v:.4g} {r['unit']}"
+    return fmt_ns(r.get(f"{key}_ns"))
+
+
+def load_average() -> str:
+    try:
+        return " / ".join(f"{x:.2f}" for x in os.getloadavg())
+    except OSError:
+        return "unknown"
+
+
 def main() -> int:
     bench_dir = ROOT / "build" / "bench" / "benchmarks"
+    load_before = load_average()
     rows: list[dict] = []
     for exe in sorted(bench_dir.glob("bench_*")):
         if os.access(exe, os.X_OK) and exe.is_file():
             rows += collect([str(exe)])
+    if not (bench_dir / "bench_planner_peers").exists():
+        rows.append({"name": "planner.straight_leg_vs_ruckig", "command": "scripts/bench.sh",
+                     "skipped": "peer not available: ruckig's C++ sources not found (set RUCKIG_SRC, or let "
+                                "scripts/bench.sh fetch PyPI's ruckig sdist)"})
     for script in sorted((ROOT / "benchmarks").glob("bench_*.py")):
         rows += collect([sys.executable, str(script)])
+    if os.environ.get("URBANFLIGHT_BENCH_CALLGRIND", "1") != "0":
+        rows += instruction_counts(bench_dir)
 
     lines = ["# Benchmarks", "", "Produced by `scripts/bench.sh` (which runs `benchmarks/run.py`).", ""]
     lines += machine()
-    lines += ["", "| benchmark | median | goal | verdict | peer (same run) | ratio | command |",
-              "|---|---|---|---|---|---|---|"]
+    lines += [f"- load average (1/5/15 min) before: {load_before}, after: {load_average()} "
+              "(a shared machine: medians are robust to it, p99 less so)",
+              "- median and p99 are over the samples or the seeded distribution each note names",
+              "", "| benchmark | median | p99 | goal | verdict | peer (same run): median / p99 | ratio | command |",
+              "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if "error" in r or "skipped" in r:
-            lines.append(f"| {r['name']} | - | - | {'error' if 'error' in r else 'skipped'}: "
-                         f"{(r.get('error') or r.get('skipped'))[:120]!s} | | | |")
+            lines.append(f"| {r['name']} | - | - | - | {'error' if 'error' in r else 'skipped'}: "
+                         f"{(r.get('error') or r.get('skipped'))[:160]!s} | | | `{r.get('command', '')}` |")
             continue
         goal = r.get("goal_ns")
-        if goal is None and r.get("goal_ratio") is None:
+        if r.get("unit"):
+            verdict = "reference"
+        elif goal is None and r.get("goal_ratio") is None:
             verdict = "reference"
         elif goal is not None:
             verdict = "meets goal" if r["median_ns"] <= goal else "**misses goal**"
@@ -109,9 +178,14 @@ def main() -> int:
             goal_txt = f"ratio >= {r['goal_ratio']:g}"
         else:
             goal_txt = fmt_ns(goal) if goal is not None else "-"
-        peer = f"{r['peer']}: {fmt_ns(r['peer_ns'])}" if r.get("peer") else ""
+        peer = ""
+        if r.get("peer"):
+            peer = f"{r['peer']}: {fmt_ns(r['peer_ns'])}"
+            if r.get("peer_p99_ns") is not None:
+                peer += f" / {fmt_ns(r['peer_p99_ns'])}"
         ratio = f"{r['ratio']:.2f}" if r.get("ratio") is not None else ""
-        lines.append(f"| {r['name']} | {fmt_ns(r.get('median_ns'))} | {goal_txt} | {verdict} | {peer} | "
+        lines.append(f"| {r['name']} | {fmt_value(r, 'median')} | {fmt_value(r, 'p99')} | {goal_txt} | {verdict} | "
+                     f"{peer} | "
                      f"{ratio} | `{r['command']}` |")
     notes = [r for r in rows if r.get("note")]
     if notes:

@@ -1,0 +1,108 @@
+"""Python overhead of urbanflight.plan(), measured in one process against the C++ call.
+
+    .venv/bin/python benchmarks/bench_python_overhead.py [build/bench/benchmarks]
+
+Method: the benchmark-only module _bench_inprocess (benchmarks/inprocess_module.cpp, built
+with the C++ benchmarks) times with std::chrono, inside this process, the C++ work that
+urbanflight.plan(route) does (configure the planner, Planner::plan); this script times
+urbanflight.plan(route) with time.perf_counter_ns on the same route, one call of each
+alternately (same caches, same load), 21 pairs per route, over 100 seeded 10-waypoint
+routes (half street grids, half random turns), S1000 limits. Per route: overhead =
+median(Python call) - median(C++ call) - timer cost (an empty perf_counter_ns pair). Rows:
+median and p99 of the overhead over the routes; the Python call's own median and p99.
+Also the cost of sampling 10 000 points from Python (a reference row).
+"""
+import os
+import sys
+import time
+
+import numpy as np
+
+import urbanflight as uf
+from timing import log, median_time, row
+
+
+def street_grid(rng, n=10):
+    p = np.array([0.0, 0.0, rng.uniform(15, 40)])
+    heading, w = 0, [p.copy()]
+    dirs = [(1, 0), (0, 1), (-1, 0), (0, -1)]
+    for _ in range(n - 1):
+        heading = (heading + int(rng.integers(-1, 2))) % 4
+        p = p + rng.uniform(40, 120) * np.array([*dirs[heading], 0.0])
+        if rng.integers(0, 4) == 0:
+            p[2] = np.clip(p[2] + 5.0 * int(rng.integers(-1, 2)), 15, 40)
+        w.append(p.copy())
+    return np.array(w)
+
+
+def random_turns(rng, n=10):
+    p, psi, w = np.array([0.0, 0.0, 30.0]), 0.0, []
+    w.append(p.copy())
+    for _ in range(n - 1):
+        psi += rng.uniform(-np.radians(150), np.radians(150))
+        length = 5.0 * 40.0 ** rng.uniform()
+        p = p + np.array([length * np.cos(psi), length * np.sin(psi), 0.0])
+        p[2] = np.clip(p[2] + rng.uniform(-5, 5), 10, 60)
+        w.append(p.copy())
+    return np.array(w)
+
+
+def main():
+    build = sys.argv[1] if len(sys.argv) > 1 else os.path.join("build", "bench", "benchmarks")
+    sys.path.insert(0, build)
+    try:
+        import _bench_inprocess
+    except ImportError as exc:
+        row("planner.python_overhead_route10", None, skipped=f"_bench_inprocess not built in {build}: {exc}")
+        return
+    rng = np.random.default_rng(11)
+    pc = time.perf_counter_ns
+    timer = np.median([-(pc() - pc()) for _ in range(10001)])
+    from urbanflight import _core
+    from urbanflight.planning import _DEFAULT_OPTIONS, _NO_DISTURBANCE, _start_state
+
+    limits = uf.PlannerLimits.from_vehicle(uf.vehicles.s1000())
+    overhead, py_all, cpp_all, core_all, skipped = [], [], [], [], 0
+    for i in range(100):
+        route = street_grid(rng) if i % 2 == 0 else random_turns(rng)
+        try:
+            uf.plan(route)
+        except uf.InfeasibleError:
+            skipped += 1
+            continue
+        py, cpp, core = [], [], []
+        for _ in range(21):
+            cpp.append(_bench_inprocess.plan_ns(route, 1)[0])
+            t0 = pc()
+            uf.plan(route)
+            py.append(pc() - t0 - timer)
+            t0 = pc()
+            _core.planning.plan(route, limits, _DEFAULT_OPTIONS, _start_state(None), _NO_DISTURBANCE, None, None)
+            core.append(pc() - t0 - timer)
+        overhead.append(np.median(py) - np.median(cpp))
+        core_all.append(np.median(core) - np.median(cpp))
+        py_all.append(np.median(py))
+        cpp_all.append(np.median(cpp))
+    p = lambda v, q: float(np.percentile(v, q))  # noqa: E731
+    log(f"plan(): Python median {p(py_all, 50) / 1e3:.2f} us, C++ same process {p(cpp_all, 50) / 1e3:.2f} us, "
+        f"overhead median {p(overhead, 50) / 1e3:.2f} us p99 {p(overhead, 99) / 1e3:.2f} us (timer {timer:.0f} ns)")
+    row("planner.python_overhead_route10", p(overhead, 50), p99_ns=p(overhead, 99), goal_ns=5000.0,
+        note=f"urbanflight.plan(route) minus the same call's C++ work (configure + Planner::plan) timed with "
+             f"std::chrono in the same process, alternating calls, {len(overhead)} seeded 10-waypoint routes "
+             f"({skipped} infeasible skipped); per route median of 21 pairs; timer cost {timer:.0f} ns subtracted; "
+             f"of it the binding alone (_core.planning.plan called directly, same limits): median "
+             f"{p(core_all, 50) / 1e3:.2f} us, p99 {p(core_all, 99) / 1e3:.2f} us")
+    row("planner.route10_python_call", p(py_all, 50), p99_ns=p(py_all, 99),
+        peer="same call's C++ work, same process", peer_ns=p(cpp_all, 50), peer_p99_ns=p(cpp_all, 99),
+        ratio=p(cpp_all, 50) / p(py_all, 50),
+        note="urbanflight.plan(route) from Python, same routes; peer = the C++ part of it; ratio = C++ / Python")
+
+    traj = uf.plan(street_grid(np.random.default_rng(3)))
+    t = np.linspace(0, traj.duration, 10000)
+    times = [median_time(lambda: traj.sample(t), repeats=1) for _ in range(51)]
+    row("planner.sample_10k_python", p(times, 50) * 1e9, p99_ns=p(times, 99) * 1e9,
+        note="traj.sample(t) from Python, 10 000 times (51 calls)")
+
+
+if __name__ == "__main__":
+    main()
