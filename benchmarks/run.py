@@ -111,7 +111,7 @@ def instruction_counts(bench_dir: Path) -> list[dict]:
     if peers.exists():
         # 20 moves x 2 limit sets, 6 calls of each per move (warm-up + 5).
         for tag, fn in (("ours_plan_straight", "urbanflight::planning::Planner::plan_straight(*"),
-                        ("ruckig3_calculate", "ruckig::Ruckig<3*::calculate(*bool&)")):
+                        ("ruckig3_calculate", "*TargetCalculator<3ul*calculate<*")):
             ir = callgrind_ir([str(peers), "20"], fn)
             if ir is not None:
                 rows.append({"name": f"callgrind.straight_leg_{tag}_instructions", "median": ir / 240,
