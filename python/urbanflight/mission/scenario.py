@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from typing import Any, Optional
 
 from .._core import InvalidInputError
+from .._limits import read_input
 
 __all__ = [
     "Scenario", "VehicleSpec", "CitySpec", "OccupancySpec", "RouteSpec", "WindSpec",
@@ -41,8 +42,8 @@ class VehicleSpec:
 
 @dataclass
 class CitySpec:
-    source: str = "default"          # "default" (embedded city) or a GeoJSON path
-    origin_lla: Optional[list] = None  # [lat_deg, lon_deg, alt_m] ENU origin (GeoJSON); default: its centre
+    source: str = "default"          # "default" (embedded city), a GeoJSON or an OSM (.osm, .osm.pbf) path
+    origin_lla: Optional[list] = None  # [lat_deg, lon_deg, alt_m] the one ENU origin; default: footprints' centre
     level_height_m: float = 3.0      # per building:levels when no height is given
     default_height_m: float = 10.0   # when a footprint has no height information
 
@@ -65,6 +66,7 @@ class RouteSpec:
     start_m: list = field(default_factory=lambda: [-190.0, -125.0, 25.0])  # ENU, in a street
     goal_m: list = field(default_factory=lambda: [190.0, 120.0, 35.0])
     waypoints_m: Optional[list] = None  # explicit waypoints instead of A* (N x 3)
+    waypoints_file: Optional[str] = None  # or a .plan / CSV file, placed around city.origin_lla (docs/formats.md)
     search_resolution_m: float = 4.0     # A* lattice, horizontal
     vertical_resolution_m: float = 4.0   # A* lattice, vertical
     clearance_weight: float = 2.0        # A* cost per metre near buildings
@@ -166,6 +168,10 @@ _SECTION_CLASSES = {
 }
 
 
+# The most samples a mission log holds (duration_limit_s x log_rate_hz; docs/limits.md).
+MAX_LOG_SAMPLES = 1_000_000
+
+
 def _fail(name: str, msg: str):
     raise InvalidInputError(f"{name}: {msg}")
 
@@ -232,12 +238,12 @@ def _validate(s: Scenario) -> None:
     v.takeoff_mass_kg = _number("vehicle.takeoff_mass_kg", v.takeoff_mass_kg, 4.0, 11.0)
     c = s.city
     if not isinstance(c.source, str) or not c.source:
-        _fail("city.source", "must be \"default\" or a GeoJSON path")
+        _fail("city.source", "must be \"default\", a GeoJSON or an OpenStreetMap (.osm, .osm.pbf) path")
     c.source = _text("city.source", c.source)
     if c.source != "default":
         path = c.source if os.path.isabs(c.source) else os.path.join(s.base_dir, c.source)
         if not os.path.isfile(path):  # a directory "exists" too
-            _fail("city.source", f"GeoJSON file {c.source!r} not found")
+            _fail("city.source", f"city file {c.source!r} not found")
     if c.origin_lla is not None:
         c.origin_lla = _vec("city.origin_lla", c.origin_lla)
         if abs(c.origin_lla[0]) > 90 or abs(c.origin_lla[1]) > 180:
@@ -256,6 +262,13 @@ def _validate(s: Scenario) -> None:
     r = s.route
     r.start_m = _vec("route.start_m", r.start_m)
     r.goal_m = _vec("route.goal_m", r.goal_m)
+    if r.waypoints_file is not None:
+        r.waypoints_file = _text("route.waypoints_file", r.waypoints_file)
+        if r.waypoints_m is not None:
+            _fail("route.waypoints_file", "give route.waypoints_m or route.waypoints_file, not both")
+        path = r.waypoints_file if os.path.isabs(r.waypoints_file) else os.path.join(s.base_dir, r.waypoints_file)
+        if not os.path.isfile(path):
+            _fail("route.waypoints_file", f"file {r.waypoints_file!r} not found")
     if r.waypoints_m is not None:
         if not isinstance(r.waypoints_m, (list, tuple)) or len(r.waypoints_m) < 2:
             _fail("route.waypoints_m", "must be a list of at least 2 [x, y, z] points")
@@ -299,6 +312,10 @@ def _validate(s: Scenario) -> None:
                                                m.replan_from_reference_within_m, 0.0, 100.0)
     m.dt_s = _number("mission.dt_s", m.dt_s, 1e-4, 0.01)
     m.log_rate_hz = _number("mission.log_rate_hz", m.log_rate_hz, 1.0, 1.0 / m.dt_s)
+    if m.duration_limit_s * m.log_rate_hz > MAX_LOG_SAMPLES:
+        # The log is preallocated for the whole duration limit: its memory is bounded here.
+        _fail("mission.log_rate_hz", f"{m.log_rate_hz:g} Hz x mission.duration_limit_s {m.duration_limit_s:g} s = "
+              f"{m.duration_limit_s * m.log_rate_hz:.0f} logged samples, more than the limit of {MAX_LOG_SAMPLES}")
     m.thrust_fraction_after_failure = _number("mission.thrust_fraction_after_failure",
                                               m.thrust_fraction_after_failure, 0.3, 1.0)
     m.min_thrust_to_weight_after_failure = _number("mission.min_thrust_to_weight_after_failure",
@@ -346,8 +363,7 @@ def load_scenario(path) -> Scenario:
         raise InvalidInputError(f"{path}: reading TOML scenarios needs Python >= 3.11 (tomllib) "
                                 f"or the tomli package (pip install tomli)")
     try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
+        data = tomllib.loads(read_input(path, "scenario", "scenario", binary=True).decode("utf-8"))  # within its cap
     except FileNotFoundError:
         raise
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:  # type: ignore[union-attr]
