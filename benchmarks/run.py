@@ -38,6 +38,8 @@ def machine() -> list[str]:
             versions.append(f"{pkg} {version(pkg)}")
         except Exception:
             pass
+    for src in sorted((ROOT / "build" / "bench-peers").glob("ruckig-*/CMakeLists.txt")):
+        versions.append(f"ruckig C++ {src.parent.name.split('-', 1)[1]} (PyPI sdist)")
     gcc = subprocess.run(["g++", "--version"], capture_output=True, text=True).stdout.splitlines()
     return [
         f"- date: {datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}",
