@@ -14,6 +14,17 @@ option(URBANFLIGHT_BUILD_BENCHMARKS "Build the C++ benchmarks" OFF)
 option(URBANFLIGHT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(URBANFLIGHT_WERROR "Treat warnings as errors" OFF)
 option(URBANFLIGHT_BUILD_FUZZERS "Build the libFuzzer harnesses (clang; docs/fuzzing.md)" OFF)
+option(URBANFLIGHT_CCACHE "Compile through ccache when it is installed" ON)
+option(URBANFLIGHT_PYTHON_LTO "Link-time optimisation of the Python extension (pybind11's default; slow link)" OFF)
+option(URBANFLIGHT_NO_EXCEPTIONS "Build the library with -fno-exceptions -fno-rtti (flight stacks; tests and bindings keep them)" OFF)
+
+# ccache when present (a launcher given on the command line or in the environment wins).
+if(URBANFLIGHT_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER AND NOT DEFINED ENV{CMAKE_CXX_COMPILER_LAUNCHER})
+  find_program(URBANFLIGHT_CCACHE_PROGRAM ccache)
+  if(URBANFLIGHT_CCACHE_PROGRAM)
+    set(CMAKE_CXX_COMPILER_LAUNCHER "${URBANFLIGHT_CCACHE_PROGRAM}")
+  endif()
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -36,6 +47,11 @@ if(URBANFLIGHT_WERROR)
   list(APPEND URBANFLIGHT_WARNINGS -Werror)
 endif()
 target_compile_options(urbanflight PRIVATE ${URBANFLIGHT_WARNINGS})
+if(URBANFLIGHT_NO_EXCEPTIONS)
+  # The core's real-time and set-up paths report through Status and never throw or use RTTI
+  # (docs/build.md). PUBLIC would impose the flags on consumers; they choose for themselves.
+  target_compile_options(urbanflight PRIVATE -fno-exceptions -fno-rtti)
+endif()
 
 if(URBANFLIGHT_SANITIZE)
   set(URBANFLIGHT_SAN_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
@@ -77,7 +93,13 @@ if(URBANFLIGHT_BUILD_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 2.12 CONFIG REQUIRED)
   file(GLOB URBANFLIGHT_BINDINGS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bindings/*.cpp")
+  # pybind11_add_module adds -flto by default unless CMAKE_INTERPROCEDURAL_OPTIMIZATION is defined.
+  # The extension is glue around the static library (built without LTO, so no cross-library
+  # inlining is lost) and its LTO link was the longest step of every rebuild, cached units or not
+  # (docs/build.md, "Build time").
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ${URBANFLIGHT_PYTHON_LTO})
   pybind11_add_module(_core MODULE ${URBANFLIGHT_BINDINGS})
+  unset(CMAKE_INTERPROCEDURAL_OPTIMIZATION)
   target_link_libraries(_core PRIVATE urbanflight)
   target_compile_options(_core PRIVATE -Wall -Wextra)
   install(TARGETS _core LIBRARY DESTINATION urbanflight)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds the C++ benchmarks (Release), installs the optional Python peers (RotorPy,
+# Builds the C++ benchmarks (Release), installs the optional Python peers (RotorPy, ProgPy,
 # TOPP-RA) into .venv, gets ruckig's C++ sources for the C++-vs-C++ planner peer, runs
 # every benchmark and writes BENCHMARKS.md.
 #   RUCKIG_SRC=<ruckig source tree>  use it; otherwise PyPI's ruckig sdist (the C++
@@ -11,7 +11,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 export PATH="$PWD/.venv/bin:$PATH"
-.venv/bin/python -m pip install -q rotorpy toppra
+.venv/bin/python -m pip install -q rotorpy toppra progpy
 
 ruckig_dir=""
 if [[ -n "${RUCKIG_SRC:-}" ]]; then
