@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   const int reps = argc > 1 ? std::atoi(argv[1]) : 300;
   // Same fixture as benchmarks/bench_power.py: quintic move of 80 m in 16 s along x.
   const double len = 80.0, dur = 16.0;
-  std::vector<double> t(n), p(n), pi(n), th(n), vi(n), va(n), sa(n);
+  std::vector<double> t(n), p(n), pi(n), pp(n), th(n), vi(n), va(n), sa(n);
   std::vector<std::int8_t> reg(n);
   std::vector<Vec3> vel(n), acc(n);
   for (int k = 0; k < n; ++k) {
@@ -32,8 +32,15 @@ int main(int argc, char** argv) {
   DisturbanceEstimate d;
   d.wind_mps = Vec3(-2.0, 1.0, 0.0);
   d.drag_accel_mps2 = Vec3(0.3, -0.1, 0.0);
-  power::PowerProfileView out{p.data(), pi.data(), th.data(), vi.data(), va.data(), sa.data(),
-                              reg.data()};
+  power::PowerProfileView out;
+  out.electrical_power_w = p.data();
+  out.ideal_power_w = pi.data();
+  out.profile_power_w = pp.data();
+  out.thrust_n = th.data();
+  out.induced_velocity_mps = vi.data();
+  out.airspeed_mps = va.data();
+  out.sin_alpha = sa.data();
+  out.regime = reg.data();
   power::PowerSummary sum;
   std::vector<double> ms(reps);
   for (int r = 0; r < reps; ++r) {
