@@ -17,11 +17,15 @@ namespace {
 
 // Obstacle query backed by Python callables; it takes the GIL for each call and
 // keeps the first Python exception so that plan() can re-raise it. After a failure the
-// callables are not called again (every query answers "blocked").
+// callables are not called again (every query answers "blocked"). With both
+// segment_free(a, b) and box_free(lo, hi) given, the planner proves the whole
+// trajectory clear with them (the swept tests of ObstacleQuery); their contracts are
+// the same as OccupancyMap's: segment_free exact, box_free conservative.
 class PyObstacles final : public ObstacleQuery {
  public:
-  PyObstacles(py::object triangle, py::object point)
-      : triangle_(std::move(triangle)), point_(std::move(point)) {}
+  PyObstacles(py::object triangle, py::object point, py::object segment, py::object box)
+      : triangle_(std::move(triangle)), point_(std::move(point)), segment_(std::move(segment)),
+        box_(std::move(box)) {}
   bool triangle_free(const Vec3& a, const Vec3& b, const Vec3& c) const noexcept override {
     if (triangle_.is_none()) return true;
     return call(triangle_, {a, b, c});
@@ -29,6 +33,17 @@ class PyObstacles final : public ObstacleQuery {
   bool point_free(const Vec3& p) const noexcept override {
     if (point_.is_none()) return true;
     return call(point_, {p});
+  }
+  bool supports_swept() const noexcept override { return !segment_.is_none() && !box_.is_none(); }
+  bool swept_segment_free(const Vec3& a, const Vec3& b, Vec3* obstacle_m) const noexcept override {
+    const bool free = call(segment_, {a, b});
+    if (!free && obstacle_m != nullptr) *obstacle_m = 0.5 * (a + b);  // the query names no point
+    return free;
+  }
+  bool box_free(const Vec3& lo, const Vec3& hi, Vec3* obstacle_m) const noexcept override {
+    const bool free = call(box_, {lo, hi});
+    if (!free && obstacle_m != nullptr) *obstacle_m = 0.5 * (lo + hi);
+    return free;
   }
   // Re-raises what a callable raised: a BaseException that is not an Exception
   // (KeyboardInterrupt, SystemExit) as itself, anything else as InvalidInputError.
@@ -79,7 +94,7 @@ class PyObstacles final : public ObstacleQuery {
       return false;
     }
   }
-  py::object triangle_, point_;
+  py::object triangle_, point_, segment_, box_;
   mutable bool failed_ = false;
   mutable std::unique_ptr<py::error_already_set> error_;
   mutable std::string message_;
@@ -269,7 +284,8 @@ void init_planning(py::module_& m) {
       "plan",
       [](const py::handle& waypoints, const PlannerLimits& limits, const PlannerOptions& options,
          const py::object& start, const DisturbanceEstimate& disturbance, py::object triangle_free,
-         py::object point_free, const py::object& occupancy) {
+         py::object point_free, const py::object& occupancy, py::object segment_free,
+         py::object box_free) {
         bool single = false;
         py::array_t<double> w = to_points(waypoints, "waypoints", &single);
         if (single || w.shape(0) < 2)
@@ -299,15 +315,23 @@ void init_planning(py::module_& m) {
           const OccupancyObstacles obs(&map);
           py::gil_scoped_release release;
           s = planner.plan(pts.data(), static_cast<int>(pts.size()), st, disturbance, &obs, traj);
-        } else if (triangle_free.is_none() && point_free.is_none()) {
+        } else if (triangle_free.is_none() && point_free.is_none() && segment_free.is_none() &&
+                   box_free.is_none()) {
           py::gil_scoped_release release;
           s = planner.plan(pts.data(), static_cast<int>(pts.size()), st, disturbance, nullptr, traj);
         } else {
-          for (const py::object* f : {&triangle_free, &point_free})
-            if (!f->is_none() && !PyCallable_Check(f->ptr()))
-              raise_invalid(std::string(f == &triangle_free ? "obstacles.triangle_free" : "obstacles.point_free") +
-                            ": must be callable, got " + short_repr(*f));
-          PyObstacles obs(std::move(triangle_free), std::move(point_free));
+          const std::pair<const py::object*, const char*> fs[] = {
+              {&triangle_free, "obstacles.triangle_free"}, {&point_free, "obstacles.point_free"},
+              {&segment_free, "obstacles.segment_free"}, {&box_free, "obstacles.box_free"}};
+          for (const auto& f : fs)
+            if (!f.first->is_none() && !PyCallable_Check(f.first->ptr()))
+              raise_invalid(std::string(f.second) + ": must be callable, got " + short_repr(*f.first));
+          if (segment_free.is_none() != box_free.is_none())
+            raise_invalid(std::string("obstacles: segment_free and box_free go together (the swept "
+                                      "clearance needs both), got only ") +
+                          (segment_free.is_none() ? "box_free" : "segment_free"));
+          PyObstacles obs(std::move(triangle_free), std::move(point_free), std::move(segment_free),
+                          std::move(box_free));
           {
             py::gil_scoped_release release;
             s = planner.plan(pts.data(), static_cast<int>(pts.size()), st, disturbance, &obs, traj);
@@ -319,7 +343,8 @@ void init_planning(py::module_& m) {
       },
       py::arg("waypoints"), py::arg("limits"), py::arg("options"), py::arg("start"),
       py::arg("disturbance"), py::arg("triangle_free") = py::none(), py::arg("point_free") = py::none(),
-      py::arg("occupancy") = py::none(),
+      py::arg("occupancy") = py::none(), py::arg("segment_free") = py::none(),
+      py::arg("box_free") = py::none(),
       "Plan through waypoints (N x 3, ENU); raises InvalidInputError / InfeasibleError");
 }
 

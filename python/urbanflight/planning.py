@@ -129,17 +129,20 @@ def _start_state(start) -> Optional[StartState]:
 
 
 def _obstacle_callables(obstacles):
+    """(triangle_free, point_free, segment_free, box_free) of an obstacle argument."""
     if obstacles is None:
-        return None, None
+        return None, None, None, None
     if callable(obstacles) and not hasattr(obstacles, "triangle_free"):
-        return obstacles, None
+        return obstacles, None, None, None
     tri = getattr(obstacles, "triangle_free", None)
     pt = getattr(obstacles, "point_free", None)
-    if tri is None and pt is None:
+    seg = getattr(obstacles, "segment_free", None)
+    box = getattr(obstacles, "box_free", None)
+    if tri is None and pt is None and seg is None and box is None:
         raise _InvalidInputError(
             "obstacles: must be a callable triangle_free(a, b, c) -> bool or an object with "
-            "triangle_free(a, b, c) and/or point_free(p)")
-    return tri, pt
+            "triangle_free(a, b, c), point_free(p), segment_free(a, b) and box_free(lo, hi)")
+    return tri, pt, seg, box
 
 
 def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
@@ -153,7 +156,11 @@ def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
     obstacles: an OccupancyMap (queried in C++: the points, the corner triangles and the whole
     trajectory, by swept tests, must be free of the inflated buildings; a blocked leg raises
     InfeasibleError "clearance: ..." naming it, docs/planner.md), a callable triangle_free(a, b, c) -> bool, or an object with
-    triangle_free and/or point_free(p). Raises InvalidInputError or InfeasibleError.
+    triangle_free(a, b, c) and/or point_free(p), and optionally segment_free(a, b) (exact: the
+    closed segment meets no obstacle) with box_free(lo, hi) (conservative: the axis-aligned box
+    holds none). With segment_free and box_free the whole trajectory is proven clear by the same
+    swept tests as for an OccupancyMap; without them only the corner triangles and the points
+    are checked. Raises InvalidInputError or InfeasibleError.
 
     Thread safety: safe to call from several threads at once (each thread plans in its own
     planner). Calling plan() from inside an obstacle callback of a plan() on the same thread
@@ -174,8 +181,9 @@ def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
         core = _core.planning.plan(waypoints, limits, options, _start_state(start), disturbance,
                                    None, None, obstacles)
         return Trajectory(core)
-    tri, pt = _obstacle_callables(obstacles)
-    core = _core.planning.plan(waypoints, limits, options, _start_state(start), disturbance, tri, pt)
+    tri, pt, seg, box = _obstacle_callables(obstacles)
+    core = _core.planning.plan(waypoints, limits, options, _start_state(start), disturbance, tri, pt,
+                               None, seg, box)
     return Trajectory(core)
 
 

@@ -90,3 +90,68 @@ def test_default_mission_summary_has_the_ground_keys():
     assert sm["min_altitude_m"] > 0.0 and sm["reroutes"] == 0
     assert mc.Criteria().evaluate(sm)["no_ground_impact"] is True
     assert "no_ground_impact" in mc.CRITERIA
+
+
+class _PythonMap:
+    """An obstacle object written in Python over an OccupancyMap's height map: the four
+    queries of the planner's protocol, box_free computed here from the cell heights (an
+    implementation independent of the C++ box test)."""
+
+    def __init__(self, occ, ground_clearance_m=3.0, ceiling_m=120.0):  # the map's defaults
+        self.occ, self.floor_m, self.ceiling_m = occ, ground_clearance_m, ceiling_m
+        self.heights = np.asarray(occ.heights_m)  # [ix, iy] inflated tops
+        self.calls = {"segment_free": 0, "box_free": 0}
+
+    def triangle_free(self, a, b, c):
+        return self.occ.triangle_free(a, b, c)
+
+    def point_free(self, p):
+        return not self.occ.occupied(p)
+
+    def segment_free(self, a, b):
+        self.calls["segment_free"] += 1
+        return self.occ.segment_free(a, b)
+
+    def box_free(self, lo, hi):
+        self.calls["box_free"] += 1
+        occ, r = self.occ, self.occ.resolution_m
+        if lo[2] < self.floor_m or hi[2] > self.ceiling_m:
+            return False
+        x0, y0 = occ.min_xy_m
+        i0, i1 = int(math.floor((lo[0] - x0) / r)), int(math.floor((hi[0] - x0) / r))
+        j0, j1 = int(math.floor((lo[1] - y0) / r)), int(math.floor((hi[1] - y0) / r))
+        nx, ny = self.heights.shape
+        if i0 < 0 or j0 < 0 or i1 >= nx or j1 >= ny:
+            return False  # outside the map counts as blocked
+        return bool(np.all(self.heights[i0:i1 + 1, j0:j1 + 1] < lo[2]))
+
+
+def test_python_obstacle_object_with_swept_queries_gets_the_whole_trajectory_proof():
+    s = mission.default_scenario()
+    occ = uf.OccupancyMap(uf.wind.default_city(), resolution_m=s.occupancy.resolution_m,
+                          inflation_m=s.occupancy.inflation_m)
+    # Without segment_free/box_free only the corner triangles and points are checked, so the
+    # cross-city leg (two free end points, no corner) is accepted; with them it is refused.
+    tri_only = _PythonMap(occ)
+    uf.plan(CROSS_CITY, obstacles=lambda a, b, c: tri_only.triangle_free(a, b, c))
+    swept = _PythonMap(occ)
+    with pytest.raises(uf.InfeasibleError, match=r"clearance: leg waypoints\[0\] -> waypoints\[1\]"):
+        uf.plan(CROSS_CITY, obstacles=swept)
+    assert swept.calls["segment_free"] + swept.calls["box_free"] > 0
+    # A free A* route is accepted by the Python object as by the map, with the same result.
+    route = uf.find_route(occ, CROSS_CITY[0], CROSS_CITY[1]).waypoints
+    by_map = uf.plan(route, obstacles=occ)
+    by_python = uf.plan(route, obstacles=_PythonMap(occ))
+    assert by_python.duration == pytest.approx(by_map.duration, rel=1e-12)
+
+
+def test_python_obstacle_object_needs_both_swept_queries():
+    class OnlySegment:
+        def triangle_free(self, a, b, c):
+            return True
+
+        def segment_free(self, a, b):
+            return True
+
+    with pytest.raises(uf.InvalidInputError, match="segment_free and box_free go together"):
+        uf.plan(CROSS_CITY, obstacles=OnlySegment())

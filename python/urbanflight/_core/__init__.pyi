@@ -22,7 +22,7 @@ class DisturbanceEstimate:
     """
     Drag/wind estimate with first derivatives, extrapolated linearly in forward time (Remark IV.1); ENU, mass-normalised drag
     """
-    def __init__(self, time_s: typing.SupportsFloat | typing.SupportsIndex = 0.0, drag_accel_mps2: typing.Any = None, drag_accel_rate_mps3: typing.Any = None, wind_mps: typing.Any = None, wind_rate_mps2: typing.Any = None, air_angular_velocity_radps: typing.Any = None, air_angular_velocity_rate_radps2: typing.Any = None) -> None:
+    def __init__(self, time_s: typing.Any = 0.0, drag_accel_mps2: typing.Any = None, drag_accel_rate_mps3: typing.Any = None, wind_mps: typing.Any = None, wind_rate_mps2: typing.Any = None, air_angular_velocity_radps: typing.Any = None, air_angular_velocity_rate_radps2: typing.Any = None) -> None:
         ...
     def air_angular_velocity_at(self, tau_s: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
@@ -36,47 +36,49 @@ class DisturbanceEstimate:
     def air_angular_velocity_radps(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @air_angular_velocity_radps.setter
-    def air_angular_velocity_radps(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+    def air_angular_velocity_radps(self, arg1: typing.Any) -> None:
         ...
     @property
     def air_angular_velocity_rate_radps2(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @air_angular_velocity_rate_radps2.setter
-    def air_angular_velocity_rate_radps2(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+    def air_angular_velocity_rate_radps2(self, arg1: typing.Any) -> None:
         ...
     @property
     def drag_accel_mps2(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @drag_accel_mps2.setter
-    def drag_accel_mps2(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+    def drag_accel_mps2(self, arg1: typing.Any) -> None:
         ...
     @property
     def drag_accel_rate_mps3(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @drag_accel_rate_mps3.setter
-    def drag_accel_rate_mps3(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+    def drag_accel_rate_mps3(self, arg1: typing.Any) -> None:
         ...
     @property
     def time_s(self) -> float:
         ...
     @time_s.setter
-    def time_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def time_s(self, arg1: typing.Any) -> None:
         ...
     @property
     def wind_mps(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @wind_mps.setter
-    def wind_mps(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+    def wind_mps(self, arg1: typing.Any) -> None:
         ...
     @property
     def wind_rate_mps2(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @wind_rate_mps2.setter
-    def wind_rate_mps2(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+    def wind_rate_mps2(self, arg1: typing.Any) -> None:
         ...
 class VehicleParams:
     """
-    Vehicle model parameters (units in the names; docs/vehicles.md)
+    Vehicle model parameters (units in the names; docs/vehicles.md).
+    
+    Thread safety: a plain value; safe to read from several threads, not to modify while another thread uses it.
     """
     def __copy__(self) -> VehicleParams:
         ...
@@ -94,7 +96,7 @@ class VehicleParams:
         ...
     def hover_rotor_thrust_n(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
-    def set_rotors(self, positions_m: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], spin: typing.Annotated[numpy.typing.ArrayLike, numpy.int32, "[m, 1]"], radius_m: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+    def set_rotors(self, positions_m: typing.Any, spin: typing.Any, radius_m: typing.Any) -> None:
         """
         Replace the rotor layout: positions (n, 3) in FLU, spin +1/-1, disc radius
         """
@@ -106,61 +108,61 @@ class VehicleParams:
     def drag_coeff_n_per_mps2(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @drag_coeff_n_per_mps2.setter
-    def drag_coeff_n_per_mps2(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+    def drag_coeff_n_per_mps2(self, arg1: typing.Any) -> None:
         ...
     @property
     def inertia_kgm2(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
         ...
     @inertia_kgm2.setter
-    def inertia_kgm2(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> None:
+    def inertia_kgm2(self, arg1: typing.Any) -> None:
         ...
     @property
     def mass_kg(self) -> float:
         ...
     @mass_kg.setter
-    def mass_kg(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def mass_kg(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_angular_accel_radps2(self) -> float:
         ...
     @max_angular_accel_radps2.setter
-    def max_angular_accel_radps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_angular_accel_radps2(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_body_rate_radps(self) -> float:
         ...
     @max_body_rate_radps.setter
-    def max_body_rate_radps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_body_rate_radps(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_tilt_rad(self) -> float:
         ...
     @max_tilt_rad.setter
-    def max_tilt_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_tilt_rad(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_yaw_accel_radps2(self) -> float:
         ...
     @max_yaw_accel_radps2.setter
-    def max_yaw_accel_radps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_yaw_accel_radps2(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_yaw_rate_radps(self) -> float:
         ...
     @max_yaw_rate_radps.setter
-    def max_yaw_rate_radps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_yaw_rate_radps(self, arg1: typing.Any) -> None:
         ...
     @property
     def motor_time_constant_s(self) -> float:
         ...
     @motor_time_constant_s.setter
-    def motor_time_constant_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def motor_time_constant_s(self, arg1: typing.Any) -> None:
         ...
     @property
     def rot_drag_coeff_nm_per_radps2(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @rot_drag_coeff_nm_per_radps2.setter
-    def rot_drag_coeff_nm_per_radps2(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+    def rot_drag_coeff_nm_per_radps2(self, arg1: typing.Any) -> None:
         ...
     @property
     def rotor_count(self) -> int:
@@ -169,7 +171,7 @@ class VehicleParams:
     def rotor_inertia_kgm2(self) -> float:
         ...
     @rotor_inertia_kgm2.setter
-    def rotor_inertia_kgm2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def rotor_inertia_kgm2(self, arg1: typing.Any) -> None:
         ...
     @property
     def rotor_positions_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
@@ -184,25 +186,25 @@ class VehicleParams:
     def rotor_thrust_max_n(self) -> float:
         ...
     @rotor_thrust_max_n.setter
-    def rotor_thrust_max_n(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def rotor_thrust_max_n(self, arg1: typing.Any) -> None:
         ...
     @property
     def rotor_thrust_min_n(self) -> float:
         ...
     @rotor_thrust_min_n.setter
-    def rotor_thrust_min_n(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def rotor_thrust_min_n(self, arg1: typing.Any) -> None:
         ...
     @property
     def thrust_coeff_n_per_radps2(self) -> float:
         ...
     @thrust_coeff_n_per_radps2.setter
-    def thrust_coeff_n_per_radps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def thrust_coeff_n_per_radps2(self, arg1: typing.Any) -> None:
         ...
     @property
     def torque_coeff_nm_per_radps2(self) -> float:
         ...
     @torque_coeff_nm_per_radps2.setter
-    def torque_coeff_nm_per_radps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def torque_coeff_nm_per_radps2(self, arg1: typing.Any) -> None:
         ...
 class MultirotorState:
     """
@@ -276,13 +278,15 @@ class MultirotorOutputs:
         ...
 class Multirotor:
     """
-    6-DOF multirotor simulator (RK4, eqs. (1)-(2))
+    6-DOF multirotor simulator (RK4, eqs. (1)-(2)).
+    
+    Thread safety: safe to share across threads. Every call takes the simulator's own lock (and that of its wind field if the field is stateful), so concurrent steps serialise: 8 threads stepping one simulator end where the same steps made one after another end. Separate simulators run in parallel.
     """
-    def __init__(self, vehicle: VehicleParams, wind: typing.Any = None, dt_s: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> None:
+    def __init__(self, vehicle: typing.Any, wind: typing.Any = None, dt_s: typing.Any = 0.001) -> None:
         ...
     def reset(self, position: typing.Any, velocity: typing.Any = None, euler: typing.Any = None, body_rate: typing.Any = None, rotor_thrust_n: typing.Any = None) -> None:
         ...
-    def step(self, rotor_thrust_cmd_n: typing.Any, steps: typing.SupportsInt | typing.SupportsIndex = 1) -> None:
+    def step(self, rotor_thrust_cmd_n: typing.Any, steps: typing.Any = 1) -> None:
         ...
     @property
     def dt_s(self) -> float:
@@ -333,24 +337,28 @@ class AllocationResult:
         ...
 class ControlAllocator:
     """
-    Wrench to rotor thrusts; roll/pitch > thrust > yaw under saturation
+    Wrench to rotor thrusts; roll/pitch > thrust > yaw under saturation.
+    
+    Thread safety: safe to share across threads; every call holds the GIL (microseconds), so concurrent calls serialise.
     """
-    def __init__(self, vehicle: VehicleParams) -> None:
+    def __init__(self, vehicle: typing.Any) -> None:
         ...
-    def set_rotor_failed(self, rotor: typing.SupportsInt | typing.SupportsIndex, failed: bool = True) -> bool:
+    def set_rotor_failed(self, rotor: typing.Any, failed: typing.Any = True) -> bool:
         """
         Returns False when the remaining rotors cannot produce yaw torque (yaw is given up)
         """
-    def step(self, thrust_n: typing.SupportsFloat | typing.SupportsIndex, torque_nm: typing.Any) -> AllocationResult:
+    def step(self, thrust_n: typing.Any, torque_nm: typing.Any) -> AllocationResult:
         ...
     @property
     def active_rotor_count(self) -> int:
         ...
 class OccupancyMap:
     """
-    2.5-D inflated height map of a City for route search and obstacle queries
+    2.5-D inflated height map of a City for route search and obstacle queries.
+    
+    Thread safety: immutable after construction; safe to share across threads (plan() and find_route() read it with the GIL released).
     """
-    def __init__(self, city: wind.City, resolution_m: typing.SupportsFloat | typing.SupportsIndex = 2.0, inflation_m: typing.SupportsFloat | typing.SupportsIndex = 3.0, ground_clearance_m: typing.SupportsFloat | typing.SupportsIndex = 3.0, ceiling_m: typing.SupportsFloat | typing.SupportsIndex = 120.0, map_margin_m: typing.SupportsFloat | typing.SupportsIndex = 30.0) -> None:
+    def __init__(self, city: typing.Any, resolution_m: typing.Any = 2.0, inflation_m: typing.Any = 3.0, ground_clearance_m: typing.Any = 3.0, ceiling_m: typing.Any = 120.0, map_margin_m: typing.Any = 30.0) -> None:
         ...
     def occupied(self, points: typing.Any) -> typing.Any:
         """
@@ -396,7 +404,7 @@ class RouteSearchResult:
     @property
     def waypoints(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
         ...
-def find_route(map: OccupancyMap, start: typing.Any, goal: typing.Any, resolution_m: typing.SupportsFloat | typing.SupportsIndex = 4.0, vertical_resolution_m: typing.SupportsFloat | typing.SupportsIndex = 4.0, clearance_weight: typing.SupportsFloat | typing.SupportsIndex = 2.0, clearance_radius_m: typing.SupportsFloat | typing.SupportsIndex = 12.0) -> RouteSearchResult:
+def find_route(map: typing.Any, start: typing.Any, goal: typing.Any, resolution_m: typing.Any = 4.0, vertical_resolution_m: typing.Any = 4.0, clearance_weight: typing.Any = 2.0, clearance_radius_m: typing.Any = 12.0) -> RouteSearchResult:
     """
     A* with a clearance cost from start to goal, then line-of-sight pruning
     """

@@ -9,9 +9,11 @@ import urbanflight._core
 __all__: list[str] = ['AdaptiveAugmentation', 'BaselineController', 'DragEstimator', 'run_tracking']
 class DragEstimator:
     """
-    Predictor-based drag/wind estimator (Section VII)
+    Predictor-based drag/wind estimator (Section VII).
+    
+    Thread safety: safe to share across threads; step() holds the GIL (it is microseconds long), so concurrent calls serialise.
     """
-    def __init__(self, vehicle: urbanflight._core.VehicleParams, dt_s: typing.SupportsFloat | typing.SupportsIndex = 0.001, natural_freq_radps: typing.SupportsFloat | typing.SupportsIndex = 12.0, damping: typing.SupportsFloat | typing.SupportsIndex = 0.9, rotational_natural_freq_radps: typing.SupportsFloat | typing.SupportsIndex = 15.0, rotational_damping: typing.SupportsFloat | typing.SupportsIndex = 0.9) -> None:
+    def __init__(self, vehicle: typing.Any, dt_s: typing.Any = 0.001, natural_freq_radps: typing.Any = 12.0, damping: typing.Any = 0.9, rotational_natural_freq_radps: typing.Any = 15.0, rotational_damping: typing.Any = 0.9) -> None:
         ...
     def reset(self, velocity: typing.Any = None, body_rate: typing.Any = None) -> None:
         ...
@@ -21,9 +23,11 @@ class DragEstimator:
         """
 class BaselineController:
     """
-    PID altitude and attitude autopilot
+    PID altitude and attitude autopilot.
+    
+    Thread safety: safe to share across threads; step() holds the GIL, so concurrent calls serialise.
     """
-    def __init__(self, vehicle: urbanflight._core.VehicleParams, gain_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, dt_s: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> None:
+    def __init__(self, vehicle: typing.Any, gain_scale: typing.Any = 1.0, dt_s: typing.Any = 0.001) -> None:
         ...
     def reset(self) -> None:
         ...
@@ -33,9 +37,11 @@ class BaselineController:
         """
 class AdaptiveAugmentation:
     """
-    Corrected eqs. (29)-(41)
+    Corrected eqs. (29)-(41).
+    
+    Thread safety: safe to share across threads; step() holds the GIL, so concurrent calls serialise.
     """
-    def __init__(self, vehicle: urbanflight._core.VehicleParams, dt_s: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> None:
+    def __init__(self, vehicle: typing.Any, dt_s: typing.Any = 0.001) -> None:
         ...
     def reset(self) -> None:
         ...

@@ -12,8 +12,10 @@ class PlannerLimits:
     Planner limits (units in the names)
     """
     @staticmethod
-    def from_vehicle(vehicle: urbanflight._core.VehicleParams) -> PlannerLimits:
-        ...
+    def from_vehicle(vehicle: typing.Any) -> PlannerLimits:
+        """
+        Limits from a vehicle (validated first: InvalidInputError naming the field)
+        """
     def __init__(self) -> None:
         ...
     def validate(self) -> None:
@@ -22,98 +24,103 @@ class PlannerLimits:
     def max_accel_mps2(self) -> float:
         ...
     @max_accel_mps2.setter
-    def max_accel_mps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_accel_mps2(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_body_rate_radps(self) -> float:
         ...
     @max_body_rate_radps.setter
-    def max_body_rate_radps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_body_rate_radps(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_jerk_mps3(self) -> float:
         ...
     @max_jerk_mps3.setter
-    def max_jerk_mps3(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_jerk_mps3(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_roll_accel_radps2(self) -> float:
         ...
     @max_roll_accel_radps2.setter
-    def max_roll_accel_radps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_roll_accel_radps2(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_speed_mps(self) -> float:
         ...
     @max_speed_mps.setter
-    def max_speed_mps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_speed_mps(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_thrust_mps2(self) -> float:
         ...
     @max_thrust_mps2.setter
-    def max_thrust_mps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_thrust_mps2(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_tilt_rad(self) -> float:
         ...
     @max_tilt_rad.setter
-    def max_tilt_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_tilt_rad(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_yaw_accel_radps2(self) -> float:
         ...
     @max_yaw_accel_radps2.setter
-    def max_yaw_accel_radps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_yaw_accel_radps2(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_yaw_rate_radps(self) -> float:
         ...
     @max_yaw_rate_radps.setter
-    def max_yaw_rate_radps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_yaw_rate_radps(self, arg1: typing.Any) -> None:
         ...
     @property
     def min_thrust_mps2(self) -> float:
         ...
     @min_thrust_mps2.setter
-    def min_thrust_mps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def min_thrust_mps2(self, arg1: typing.Any) -> None:
         ...
 class PlannerOptions:
     """
     Planner tuning (margins, thresholds)
     """
-    use_scurve: bool
     def __init__(self) -> None:
         ...
     @property
     def corner_fraction(self) -> float:
         ...
     @corner_fraction.setter
-    def corner_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def corner_fraction(self, arg1: typing.Any) -> None:
         ...
     @property
     def limit_margin(self) -> float:
         ...
     @limit_margin.setter
-    def limit_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def limit_margin(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_turn_angle_rad(self) -> float:
         ...
     @max_turn_angle_rad.setter
-    def max_turn_angle_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_turn_angle_rad(self, arg1: typing.Any) -> None:
         ...
     @property
     def time_tolerance(self) -> float:
         ...
     @time_tolerance.setter
-    def time_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def time_tolerance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def use_scurve(self) -> bool:
+        ...
+    @use_scurve.setter
+    def use_scurve(self, arg1: typing.Any) -> None:
         ...
     @property
     def vertical_cone_rad(self) -> float:
         ...
     @vertical_cone_rad.setter
-    def vertical_cone_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def vertical_cone_rad(self, arg1: typing.Any) -> None:
         ...
 class StartState:
     """
@@ -125,25 +132,25 @@ class StartState:
     def acceleration_mps2(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @acceleration_mps2.setter
-    def acceleration_mps2(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+    def acceleration_mps2(self, arg1: typing.Any) -> None:
         ...
     @property
     def position_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @position_m.setter
-    def position_m(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+    def position_m(self, arg1: typing.Any) -> None:
         ...
     @property
     def velocity_mps(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @velocity_mps.setter
-    def velocity_mps(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+    def velocity_mps(self, arg1: typing.Any) -> None:
         ...
     @property
     def yaw_rad(self) -> float:
         ...
     @yaw_rad.setter
-    def yaw_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def yaw_rad(self, arg1: typing.Any) -> None:
         ...
 class CoreTrajectory:
     """
@@ -163,7 +170,7 @@ class CoreTrajectory:
     @property
     def waypoints(self) -> list:
         ...
-def plan(waypoints: typing.Any, limits: PlannerLimits, options: PlannerOptions, start: typing.Any, disturbance: urbanflight._core.DisturbanceEstimate, triangle_free: typing.Any = None, point_free: typing.Any = None, occupancy: typing.Any = None) -> CoreTrajectory:
+def plan(waypoints: typing.Any, limits: PlannerLimits, options: PlannerOptions, start: typing.Any, disturbance: urbanflight._core.DisturbanceEstimate, triangle_free: typing.Any = None, point_free: typing.Any = None, occupancy: typing.Any = None, segment_free: typing.Any = None, box_free: typing.Any = None) -> CoreTrajectory:
     """
     Plan through waypoints (N x 3, ENU); raises InvalidInputError / InfeasibleError
     """

@@ -75,7 +75,7 @@ class Battery:
     """
     Battery energy budget (docs/power.md, Battery)
     """
-    def __init__(self, cells: typing.SupportsInt | typing.SupportsIndex = 6, capacity_mah: typing.SupportsFloat | typing.SupportsIndex = 15000.0, cell_voltage_v: typing.SupportsFloat | typing.SupportsIndex = 3.7, usable_fraction: typing.SupportsFloat | typing.SupportsIndex = 0.85, reserve_fraction: typing.SupportsFloat | typing.SupportsIndex = 0.2, state_of_charge: typing.SupportsFloat | typing.SupportsIndex = 1.0, internal_resistance_ohm: typing.SupportsFloat | typing.SupportsIndex = 0.003, rc_resistance_ohm: typing.SupportsFloat | typing.SupportsIndex = 0.0015, rc_capacitance_f: typing.SupportsFloat | typing.SupportsIndex = 20000.0, cutoff_voltage_v: typing.SupportsFloat | typing.SupportsIndex = 3.3, ocv_soc: typing.Any = None, ocv_v: typing.Any = None) -> None:
+    def __init__(self, cells: typing.Any = 6, capacity_mah: typing.Any = 15000.0, cell_voltage_v: typing.Any = 3.7, usable_fraction: typing.Any = 0.85, reserve_fraction: typing.Any = 0.2, state_of_charge: typing.Any = 1.0, internal_resistance_ohm: typing.Any = 0.003, rc_resistance_ohm: typing.Any = 0.0015, rc_capacitance_f: typing.Any = 20000.0, cutoff_voltage_v: typing.Any = 3.3, ocv_soc: typing.Any = None, ocv_v: typing.Any = None) -> None:
         ...
     def __repr__(self) -> str:
         ...

@@ -8,7 +8,9 @@ import typing
 __all__: list[str] = ['City', 'Constant', 'Dryden', 'Grid', 'Sum', 'Urban', 'WindField', 'default_city']
 class WindField:
     """
-    Base of every wind field
+    Base of every wind field.
+    
+    Thread safety: every field is safe to share across threads. Constant, Urban and Grid are immutable; Dryden (stateful) and a Sum holding one serialise concurrent calls on a per-field lock.
     """
     def angular_velocity(self, t: typing.Any, position: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
         """
@@ -34,7 +36,9 @@ class Constant(WindField):
         ...
 class City:
     """
-    Box and extruded-polygon buildings on flat ground (z = 0), ENU. Queries only read it: safe to share across threads.
+    Box and extruded-polygon buildings on flat ground (z = 0), ENU.
+    
+    Thread safety: immutable after construction (queries only read it); safe to share across threads.
     """
     def __init__(self, buildings: typing.Any = None, polygons: typing.Any = None) -> None:
         """
@@ -42,13 +46,13 @@ class City:
         """
     def __len__(self) -> int:
         ...
-    def contains(self, points: typing.Any, margin_m: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Any:
+    def contains(self, points: typing.Any, margin_m: typing.Any = 0.0) -> typing.Any:
         """
         inside a building grown by margin_m; bool or (N,) bools
         """
-    def distance_to_nearest_building(self, position_m: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> float:
+    def distance_to_nearest_building(self, position_m: typing.Any) -> float:
         ...
-    def height_at(self, x_m: typing.SupportsFloat | typing.SupportsIndex, y_m: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    def height_at(self, x_m: typing.Any, y_m: typing.Any) -> float:
         ...
     @property
     def bounds(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"], float]:
@@ -67,11 +71,13 @@ class City:
         """
 class Dryden(WindField):
     """
-    MIL-F-8785C Dryden gusts (gust only, no mean)
+    MIL-F-8785C Dryden gusts (gust only, no mean).
+    
+    Thread safety: safe to share across threads. The field is stateful (its gust history advances with time); every call takes the field's own lock, so concurrent calls serialise and give the result of some sequential order. A run that flies through a shared field (track, Multirotor, mission ClosedLoop) holds the lock for the whole call, so runs in several threads through one field give the sequential result each; give each thread its own Dryden to run them in parallel.
     """
-    def __init__(self, altitude_m: typing.SupportsFloat | typing.SupportsIndex = 30.0, wind_speed_20ft_mps: typing.SupportsFloat | typing.SupportsIndex = 7.7167, mean_wind_mps: typing.Any = None, sigma_mps: typing.Any = None, length_scale_m: typing.Any = None, airspeed_floor_mps: typing.SupportsFloat | typing.SupportsIndex = 1.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, dt_s: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> None:
+    def __init__(self, altitude_m: typing.Any = 30.0, wind_speed_20ft_mps: typing.Any = 7.7167, mean_wind_mps: typing.Any = None, sigma_mps: typing.Any = None, length_scale_m: typing.Any = None, airspeed_floor_mps: typing.Any = 1.0, seed: typing.Any = 0, dt_s: typing.Any = 0.001) -> None:
         ...
-    def advance(self, t: typing.SupportsFloat | typing.SupportsIndex, position: typing.Any, observer_velocity: typing.Any) -> None:
+    def advance(self, t: typing.Any, position: typing.Any, observer_velocity: typing.Any) -> None:
         """
         generate the gust grid up to t for an observer with this inertial velocity
         """
@@ -115,7 +121,9 @@ class Grid(WindField):
         ...
 class Sum(WindField):
     """
-    Sum of up to 8 wind fields
+    Sum of up to 8 wind fields; sums nest at most 8 deep with at most 64 fields in the tree (docs/limits.md).
+    
+    Thread safety: as its fields (a call locks every Dryden field in the tree).
     """
     def __init__(self, *args) -> None:
         ...
