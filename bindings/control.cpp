@@ -78,15 +78,15 @@ void init_control(py::module_& m) {
            py::arg("velocity") = py::none(), py::arg("body_rate") = py::none())
       .def(
           "step",
-          [](DragEstimator& e, py::handle velocity, py::handle quaternion, py::handle body_rate, double thrust_n,
-             py::handle torque_nm, double rotor_speed_sum, py::object air_velocity_body) {
+          [](DragEstimator& e, py::handle velocity, py::handle quaternion, py::handle body_rate, py::handle thrust_n,
+             py::handle torque_nm, py::handle rotor_speed_sum, py::object air_velocity_body) {
             EstimatorMeasurement meas;
             meas.velocity_mps = to_vec3(velocity, "velocity", false);
             meas.attitude = quat_from(quaternion);
             meas.body_rate_radps = to_vec3(body_rate, "body_rate", false);
-            meas.thrust_n = thrust_n;
+            meas.thrust_n = to_double(thrust_n, "thrust_n");
             meas.torque_nm = to_vec3(torque_nm, "torque_nm", false);
-            meas.rotor_speed_sum_radps = rotor_speed_sum;
+            meas.rotor_speed_sum_radps = to_double(rotor_speed_sum, "rotor_speed_sum_radps");
             if (!air_velocity_body.is_none()) {
               meas.air_velocity_known = true;
               meas.air_velocity_body_mps = to_vec3(air_velocity_body, "air_velocity_body", false);
@@ -115,13 +115,14 @@ void init_control(py::module_& m) {
       .def("reset", &BaselineController::reset)
       .def(
           "step",
-          [](BaselineController& b, double e_z, double e_vz, py::handle e_euler, py::handle e_euler_rate, bool sat) {
+          [](BaselineController& b, py::handle e_z, py::handle e_vz, py::handle e_euler, py::handle e_euler_rate,
+             py::handle sat) {
             BaselineInput in;
-            in.altitude_error_m = e_z;
-            in.vertical_speed_error_mps = e_vz;
+            in.altitude_error_m = to_double(e_z, "altitude_error_m");
+            in.vertical_speed_error_mps = to_double(e_vz, "vertical_speed_error_mps");
             in.euler_error_rad = to_vec3(e_euler, "euler_error", false);
             in.euler_rate_error_radps = to_vec3(e_euler_rate, "euler_rate_error", false);
-            in.saturated = sat;
+            in.saturated = to_bool(sat, "saturated");
             BaselineOutput out;
             check(b.step(in, &out));
             return py::make_tuple(out.thrust_accel_mps2, Vec3(out.torque_nm));
@@ -143,23 +144,23 @@ void init_control(py::module_& m) {
       .def("reset", &AdaptiveAugmentation::reset)
       .def(
           "step",
-          [](AdaptiveAugmentation& a, double e_z, double e_vz, double a_z_com, double u_ff, double s_vz,
-             py::handle euler, py::handle e_euler, py::handle e_com_rate, py::handle e_com_accel, py::handle w,
-             py::handle s_w, double omega_m, bool sat) {
+          [](AdaptiveAugmentation& a, py::handle e_z, py::handle e_vz, py::handle a_z_com, py::handle u_ff,
+             py::handle s_vz, py::handle euler, py::handle e_euler, py::handle e_com_rate, py::handle e_com_accel,
+             py::handle w, py::handle s_w, py::handle omega_m, py::handle sat) {
             AugmentationInput in;
-            in.altitude_error_m = e_z;
-            in.vertical_speed_error_mps = e_vz;
-            in.vertical_accel_com_mps2 = a_z_com;
-            in.baseline_feedforward_mps2 = u_ff;
-            in.drag_accel_z_mps2 = s_vz;
+            in.altitude_error_m = to_double(e_z, "altitude_error_m");
+            in.vertical_speed_error_mps = to_double(e_vz, "vertical_speed_error_mps");
+            in.vertical_accel_com_mps2 = to_double(a_z_com, "vertical_accel_com_mps2");
+            in.baseline_feedforward_mps2 = to_double(u_ff, "baseline_feedforward_mps2");
+            in.drag_accel_z_mps2 = to_double(s_vz, "drag_accel_z_mps2");
             in.euler_rad = to_vec3(euler, "euler", false);
             in.euler_error_rad = to_vec3(e_euler, "euler_error", false);
             in.euler_com_rate_radps = to_vec3(e_com_rate, "euler_com_rate", false);
             in.euler_com_accel_radps2 = to_vec3(e_com_accel, "euler_com_accel", false);
             in.body_rate_radps = to_vec3(w, "body_rate", false);
             in.drag_angular_accel_radps2 = to_vec3(s_w, "drag_angular_accel", false);
-            in.rotor_speed_sum_radps = omega_m;
-            in.saturated = sat;
+            in.rotor_speed_sum_radps = to_double(omega_m, "rotor_speed_sum_radps");
+            in.saturated = to_bool(sat, "saturated");
             AugmentationOutput out;
             check(a.step(in, &out));
             py::dict d;

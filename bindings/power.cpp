@@ -36,6 +36,13 @@ py::array_t<double> table_of(const Table& t, int n) {
   for (int i = 0; i < n; ++i) a.mutable_data()[i] = t[static_cast<std::size_t>(i)];
   return a;
 }
+// A table argument as a float array, or InvalidInputError naming it (not pybind11's
+// "Unable to cast").
+CArray to_table(const py::handle& obj, const char* field) {
+  CArray a = CArray::ensure(obj);
+  if (!a) raise_invalid(std::string(field) + " = " + short_repr(obj) + ": must be a 1-D array of numbers");
+  return a;
+}
 void set_ocv(Battery& b, const CArray& soc, const CArray& v) {
   if (soc.ndim() != 1 || v.ndim() != 1 || soc.size() != v.size())
     raise_invalid("ocv_soc, ocv_v: must be 1-D arrays of the same length");
@@ -138,7 +145,7 @@ void init_power(py::module_& m) {
              b.cutoff_voltage_v = to_double(cutoff, "cutoff_voltage_v");
              if (ocv_soc.is_none() != ocv_v.is_none())
                raise_invalid("ocv_soc, ocv_v: give both or neither");
-             if (!ocv_soc.is_none()) set_ocv(b, ocv_soc.cast<CArray>(), ocv_v.cast<CArray>());
+             if (!ocv_soc.is_none()) set_ocv(b, to_table(ocv_soc, "ocv_soc"), to_table(ocv_v, "ocv_v"));
              check(b.validate());
              return b;
            }),

@@ -156,7 +156,49 @@ BAD_INPUTS = [
     ("battery_cells_str", lambda _: uf.power.Battery(cells="six"), "cells"),
     ("replay_negative_index", lambda _: uf.montecarlo.replay(0, -5), "index"),
     ("replay_seed_str", lambda _: uf.montecarlo.replay("a", 0), "seed"),
+    ("battery_ocv_str", lambda _: uf.power.Battery(ocv_soc="abc", ocv_v=[3.0, 4.2]), "ocv_soc"),
+    ("battery_ocv_nested", lambda _: uf.power.Battery(ocv_soc=[0.0, 1.0], ocv_v=[[3.0], "x"]), "ocv_v"),
+    # per-step calls of the estimator and controllers (scalars checked like vectors)
+    ("estimator_thrust_str", lambda _: _estimator_step(thrust_n="hover"), "thrust_n"),
+    ("estimator_rotor_speed_none", lambda _: _estimator_step(rotor_speed_sum_radps=None), "rotor_speed_sum_radps"),
+    ("baseline_alt_str", lambda _: _baseline_step(altitude_error_m="low"), "altitude_error_m"),
+    ("baseline_saturated_str", lambda _: _baseline_step(saturated="no"), "saturated"),
+    ("augmentation_feedforward_list", lambda _: _augmentation_step(baseline_feedforward_mps2=[1.0]),
+     "baseline_feedforward_mps2"),
+    ("augmentation_saturated_int", lambda _: _augmentation_step(saturated=2), "saturated"),
 ]
+
+
+def _estimator_step(**kw):
+    v = uf.vehicles.s1000()
+    args = dict(velocity=[0, 0, 0], quaternion=[1, 0, 0, 0], body_rate=[0, 0, 0],
+                thrust_n=v.mass_kg * 9.80665, torque_nm=[0, 0, 0], rotor_speed_sum_radps=0.0)
+    args.update(kw)
+    return uf.control.DragEstimator(v).step(**args)
+
+
+def _baseline_step(**kw):
+    args = dict(altitude_error_m=0.0, vertical_speed_error_mps=0.0, euler_error_rad=[0, 0, 0],
+                euler_rate_error_radps=[0, 0, 0], saturated=False)
+    args.update(kw)
+    return uf.control.BaselineController(uf.vehicles.s1000()).step(**args)
+
+
+def _augmentation_step(**kw):
+    z = [0.0, 0.0, 0.0]
+    args = dict(altitude_error_m=0.0, vertical_speed_error_mps=0.0, vertical_accel_com_mps2=0.0,
+                baseline_feedforward_mps2=0.0, drag_accel_z_mps2=0.0, euler_rad=z, euler_error_rad=z,
+                euler_com_rate_radps=z, euler_com_accel_radps2=z, body_rate_radps=z,
+                drag_angular_accel_radps2=z, rotor_speed_sum_radps=0.0, saturated=False)
+    args.update(kw)
+    return uf.control.AdaptiveAugmentation(uf.vehicles.s1000()).step(**args)
+
+
+def test_step_helpers_accept_good_input():
+    # The rows above fail for the named argument only: the same calls with valid values run.
+    assert isinstance(_estimator_step(), dict)
+    assert len(_baseline_step()) == 2
+    assert isinstance(_augmentation_step(), dict)
 
 
 def _save_npy(tmp_path):

@@ -17,7 +17,7 @@ class DragEstimator:
         ...
     def reset(self, velocity: typing.Any = None, body_rate: typing.Any = None) -> None:
         ...
-    def step(self, velocity: typing.Any, quaternion: typing.Any, body_rate: typing.Any, thrust_n: typing.SupportsFloat | typing.SupportsIndex, torque_nm: typing.Any, rotor_speed_sum_radps: typing.SupportsFloat | typing.SupportsIndex = 0.0, air_velocity_body: typing.Any = None) -> dict:
+    def step(self, velocity: typing.Any, quaternion: typing.Any, body_rate: typing.Any, thrust_n: typing.Any, torque_nm: typing.Any, rotor_speed_sum_radps: typing.Any = 0.0, air_velocity_body: typing.Any = None) -> dict:
         """
         One estimator step; returns the estimate (ENU) as a dict
         """
@@ -31,7 +31,7 @@ class BaselineController:
         ...
     def reset(self) -> None:
         ...
-    def step(self, altitude_error_m: typing.SupportsFloat | typing.SupportsIndex, vertical_speed_error_mps: typing.SupportsFloat | typing.SupportsIndex, euler_error_rad: typing.Any, euler_rate_error_radps: typing.Any, saturated: bool = False) -> tuple[float, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]]:
+    def step(self, altitude_error_m: typing.Any, vertical_speed_error_mps: typing.Any, euler_error_rad: typing.Any, euler_rate_error_radps: typing.Any, saturated: typing.Any = False) -> tuple[float, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]]:
         """
         Returns (thrust acceleration u_z,bl [m/s^2], torque [N m])
         """
@@ -45,7 +45,7 @@ class AdaptiveAugmentation:
         ...
     def reset(self) -> None:
         ...
-    def step(self, altitude_error_m: typing.SupportsFloat | typing.SupportsIndex, vertical_speed_error_mps: typing.SupportsFloat | typing.SupportsIndex, vertical_accel_com_mps2: typing.SupportsFloat | typing.SupportsIndex, baseline_feedforward_mps2: typing.SupportsFloat | typing.SupportsIndex, drag_accel_z_mps2: typing.SupportsFloat | typing.SupportsIndex, euler_rad: typing.Any, euler_error_rad: typing.Any, euler_com_rate_radps: typing.Any, euler_com_accel_radps2: typing.Any, body_rate_radps: typing.Any, drag_angular_accel_radps2: typing.Any, rotor_speed_sum_radps: typing.SupportsFloat | typing.SupportsIndex = 0.0, saturated: bool = False) -> dict:
+    def step(self, altitude_error_m: typing.Any, vertical_speed_error_mps: typing.Any, vertical_accel_com_mps2: typing.Any, baseline_feedforward_mps2: typing.Any, drag_accel_z_mps2: typing.Any, euler_rad: typing.Any, euler_error_rad: typing.Any, euler_com_rate_radps: typing.Any, euler_com_accel_radps2: typing.Any, body_rate_radps: typing.Any, drag_angular_accel_radps2: typing.Any, rotor_speed_sum_radps: typing.Any = 0.0, saturated: typing.Any = False) -> dict:
         ...
 def run_tracking(vehicle: urbanflight._core.VehicleParams, wind: typing.Any, controller: str, baseline_gain_scale: typing.SupportsFloat | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex, dt_s: typing.SupportsFloat | typing.SupportsIndex, reference_dt_s: typing.SupportsFloat | typing.SupportsIndex, position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], velocity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], acceleration: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], jerk: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], yaw: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], yaw_rate: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], failed_rotor: typing.SupportsInt | typing.SupportsIndex = -1, log_every: typing.SupportsInt | typing.SupportsIndex = 1) -> dict:
     ...
