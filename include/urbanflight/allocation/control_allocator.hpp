@@ -28,6 +28,8 @@ struct AllocationResult {
   bool yaw_controllable = true;        // false when the active rotors cannot produce yaw torque
 };
 
+// Thread safety: not safe to share; set_rotor_failed() rebuilds the mixer that allocate()
+// reads. One allocator per control loop.
 class ControlAllocator {
  public:
   ControlAllocator() = default;

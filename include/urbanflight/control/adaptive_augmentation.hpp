@@ -84,6 +84,8 @@ struct AugmentationOutput {
   bool adaptation_frozen = false;
 };
 
+// Thread safety: not safe to share; step() updates the adaptive gains and filters. One
+// instance per control loop.
 class AdaptiveAugmentation {
  public:
   // nominal: the gains the augmentation starts from (its prior; the true

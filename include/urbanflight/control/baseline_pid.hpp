@@ -51,6 +51,8 @@ struct BaselineOutput {
   Vec3 euler_integral_rad_s = Vec3::Zero();
 };
 
+// Thread safety: not safe to share; step() updates the integrators. One instance per
+// control loop.
 class BaselineController {
  public:
   Status configure(const BaselineGains& gains, double dt_s) noexcept;

@@ -24,6 +24,8 @@ struct ReferenceSample {
   Vec3 body_rate_radps = Vec3::Zero();
 };
 
+// Thread safety: sample() is const; the implementations here keep no state between calls,
+// so it may run concurrently once the reference is built.
 class ReferenceTrajectory {
  public:
   virtual ~ReferenceTrajectory() = default;

@@ -83,6 +83,8 @@ struct ControllerOutput {
   AugmentationOutput augmentation{};
 };
 
+// Thread safety: not safe to share; step() updates the position loop, the baseline, the
+// augmentation and the allocator it owns. One instance per control loop.
 class TrackingController {
  public:
   Status configure(const VehicleParams& vehicle, const TrackingControllerParams& params,

@@ -61,6 +61,9 @@ struct MultirotorOutputs {
   double rotor_speed_sum_radps = 0.0;     // omega_m
 };
 
+// Thread safety: not safe to share; step() and reset() change the state, and reading the
+// state while another thread steps is a data race. One simulator per thread, or a lock
+// around every call (the Python binding holds a per-object lock).
 class Multirotor {
  public:
   static constexpr double kMaxTimeStep_s = 0.05;

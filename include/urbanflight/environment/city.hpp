@@ -53,6 +53,7 @@ struct CityBounds {
   double max_height_m = 0.0;
 };
 
+// Thread safety: immutable after create(); every query may run concurrently.
 class City {
  public:
   City() = default;  // no buildings: open terrain

@@ -28,6 +28,8 @@ struct OccupancyParams {
   Status validate() const noexcept;
 };
 
+// Thread safety: after build(), every query is const and may run concurrently; build() must
+// not overlap queries.
 class OccupancyMap {
  public:
   OccupancyMap() = default;

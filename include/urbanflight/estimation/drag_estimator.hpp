@@ -103,6 +103,8 @@ struct EstimatorOutput {
   bool input_rejected = false;
 };
 
+// Thread safety: not safe to share; update() advances the predictor and filter states. One
+// estimator per vehicle.
 class DragEstimator {
  public:
   DragEstimator() = default;

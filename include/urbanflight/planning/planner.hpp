@@ -30,6 +30,8 @@ struct PlannerOptions {
   Status validate() const noexcept;
 };
 
+// Thread safety: not safe to share; plan() and plan_straight() write the planner's scratch
+// storage. Use one Planner per thread (separate instances are fully independent).
 class Planner {
  public:
   static constexpr int kMaxWaypoints = 100;

@@ -111,6 +111,8 @@ struct TrajectorySample {
   int segment_index = 0;
 };
 
+// Thread safety: the const queries (sample, segment, duration, ...) may run concurrently
+// from several threads; filling a Trajectory (Planner::plan) must not overlap them.
 class Trajectory {
  public:
   static constexpr int kMaxSegments = 512;

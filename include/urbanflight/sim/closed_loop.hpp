@@ -108,6 +108,9 @@ struct ControlStack {
 // A running closed loop that keeps its state (vehicle, estimator, controller,
 // gain estimates) across reference changes: the mission replans by handing it
 // a new reference every few seconds. Reference time is t - reference_t0.
+// Thread safety: not safe to share; every step changes the vehicle, estimator, controller
+// and log. One ClosedLoop per thread, or a lock around every call (the Python binding holds a
+// per-object lock).
 class ClosedLoop {
  public:
   ClosedLoop() = default;

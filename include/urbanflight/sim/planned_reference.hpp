@@ -14,6 +14,8 @@
 
 namespace urbanflight {
 
+// Thread safety: sample() and sample_full() are const and may run concurrently; assign()
+// must not overlap them.
 class PlannedReference final : public ReferenceTrajectory {
  public:
   PlannedReference() = default;

@@ -21,6 +21,9 @@ struct WindSample {
   Vec3 angular_velocity_radps = Vec3::Zero();
 };
 
+// Thread safety: sample() is const. Fields without state (constant, urban, grid, sums of
+// them) may be sampled concurrently; a field whose advance() changes state (Dryden, a sum
+// holding one) must not be advanced or sampled from two threads at once.
 class WindField {
  public:
   virtual ~WindField() = default;
