@@ -11,7 +11,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <vector>
 
+#include "../../cpp/planning_oracle.hpp"
 #include "fuzz_input.hpp"
 #include "urbanflight/planning/planner.hpp"
 #include "urbanflight/vehicle/presets.hpp"
@@ -113,6 +115,27 @@ void check_plan(const Vec3* w, int n, const StartState& start, const PlannerLimi
     sample_checked(g.t0_s);
     sample_checked(0.5 * (g.t0_s + g.t1_s));
     sample_checked(g.t1_s);
+  }
+  if (check_limits) {
+    // Every PlannerLimits field, from numerical derivatives of the sampled position and
+    // attitude (tests/cpp/planning_oracle.hpp), at the uniform times and both ends and the
+    // middle of every segment. A given start may exceed the speed and acceleration caps.
+    namespace orc = urbanflight::planning::oracle;
+    orc::OracleOptions o;
+    o.speed_limit_mps = std::max(l.max_speed_mps, start.velocity_mps.norm());
+    o.accel_limit_mps2 = std::max(l.max_accel_mps2, start.acceleration_mps2.norm());
+    std::vector<double> ts;
+    for (int i = 0; i <= kUniform; ++i) ts.push_back(tr.duration() * i / kUniform);
+    for (int i = 0; i < tr.segment_count(); ++i) {
+      const Segment& g = tr.segment(i);
+      ts.push_back(g.t0_s + 2.5 * o.h_s);
+      ts.push_back(0.5 * (g.t0_s + g.t1_s));
+      ts.push_back(g.t1_s - 2.5 * o.h_s);
+    }
+    orc::Oracle oracle(tr, l, o);
+    oracle.check_times(ts);
+    check(oracle.report().violations == 0, "limit violated (independent oracle)",
+          oracle.report().first_violation.c_str());
   }
   for (int i = 0; i < tr.passed_count(); ++i) {
     const PassedWaypoint& p = tr.passed(i);
