@@ -9,21 +9,11 @@ from the start point after the simulated second (both should agree at the same r
 Median and p99 over 21 runs (7 for RotorPy at 1 kHz). Prints JSON lines for benchmarks/run.py.
 """
 import json
-import time
 
 import numpy as np
 
 import urbanflight as uf
-
-
-def times_of(fn, repeats):
-    fn()
-    out = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - t0)
-    return np.array(out)
+from timing import wall_times
 
 
 def ours(rate):
@@ -35,7 +25,7 @@ def ours(rate):
         sim.reset([0.0, 0.0, 1.0])
         sim.step(hover, steps=n)
 
-    walls = times_of(run, 21)
+    walls = wall_times(run, 21)
     run()
     drift = float(np.linalg.norm(np.asarray(sim.state.position) - [0.0, 0.0, 1.0]))
     return walls, drift
@@ -58,7 +48,7 @@ def rotorpy(rate):
             state = vehicle.step(state, control, 1.0 / rate)
         out["x"] = state["x"]
 
-    walls = times_of(run, 21 if rate <= 100 else 7)
+    walls = wall_times(run, 21 if rate <= 100 else 7)
     return walls, float(np.linalg.norm(out["x"] - [0.0, 0.0, 1.0]))
 
 

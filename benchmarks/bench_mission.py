@@ -14,11 +14,11 @@
 Prints JSON lines for benchmarks/run.py.
 """
 import json
-import time
 
 import numpy as np
 
 import urbanflight as uf
+from timing import wall_times
 from urbanflight import _core, mission
 
 WIND = np.array([2.0, 1.0, 0.0])
@@ -64,17 +64,6 @@ def ours_per_simulated_second(vehicle, traj, rate=1000.0, repeats=7):
     run()
     err = np.linalg.norm(loop.log()["position"] - loop.log()["reference_position"], axis=1)
     return walls / traj.duration, rms(err)
-
-
-def wall_times(fn, repeats):
-    """Wall time [s] of each of `repeats` calls (after one warm-up call)."""
-    fn()
-    out = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - t0)
-    return np.array(out)
 
 
 def rms(err):

@@ -4,6 +4,8 @@ import statistics
 import sys
 import time
 
+import numpy as np
+
 
 def median_time(fn, repeats=7, inner=1):
     """Median wall time [s] of one call of fn over `repeats` samples of `inner` calls."""
@@ -14,6 +16,17 @@ def median_time(fn, repeats=7, inner=1):
             fn()
         times.append((time.perf_counter() - t0) / inner)
     return statistics.median(times)
+
+
+def wall_times(fn, repeats):
+    """Wall time [s] of each of `repeats` calls (after one warm-up call), as an array."""
+    fn()
+    out = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t0)
+    return np.array(out)
 
 
 def log(*args):

@@ -21,7 +21,7 @@ from ._core import (
     NumericalError,
     VehicleParams,
 )
-from . import control, io, planning, power, rotation, vehicles, wind
+from . import control, frames, io, planning, power, rotation, vehicles, wind
 from .control import TrackingResult, track
 from .planning import DisturbanceEstimate, PlannerLimits, StartState, Trajectory, plan
 from .power import required_power
@@ -46,6 +46,7 @@ __all__ = [
     "RouteSearchResult",
     "find_route",
     "rotation",
+    "frames",
     "vehicles",
     "wind",
     "io",
