@@ -1,5 +1,7 @@
 #include "urbanflight/power/battery.hpp"
 
+#include "time_series.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -114,13 +116,8 @@ Status discharge(const Battery& battery, LoadKind kind, const double* time_s, co
   if (!std::isfinite(max_step_s) || max_step_s <= 0.0)
     return Status::invalid("max_step_s", max_step_s, "must be finite and > 0");
   const char* name = kind == LoadKind::kPower ? "power_w" : "current_a";
+  URBANFLIGHT_RETURN_IF_ERROR(detail::check_time_series(time_s, n));
   for (int k = 0; k < n; ++k) {
-    if (!std::isfinite(time_s[k]))
-      return Status::make(StatusCode::kInvalidInput, "time_s[%d] = %g: must be finite", k, time_s[k]);
-    if (k > 0 && time_s[k] < time_s[k - 1])
-      return Status::make(StatusCode::kInvalidInput,
-                          "time_s[%d] = %g: must be non-decreasing (previous %g)", k, time_s[k],
-                          time_s[k - 1]);
     if (!std::isfinite(load[k]) || load[k] < 0.0 || load[k] > 1e7)
       return Status::make(StatusCode::kInvalidInput, "%s[%d] = %g: must be in [0, 1e7]", name, k,
                           load[k]);

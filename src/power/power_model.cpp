@@ -1,5 +1,7 @@
 #include "urbanflight/power/power_model.hpp"
 
+#include "time_series.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -249,13 +251,8 @@ Status drawn_power_profile(const VehicleParams& vehicle, const PowerModel& model
   URBANFLIGHT_RETURN_IF_ERROR(vehicle.validate());
   URBANFLIGHT_RETURN_IF_ERROR(model.validate());
   const int nr = vehicle.rotor_count;
+  URBANFLIGHT_RETURN_IF_ERROR(detail::check_time_series(time_s, n));
   for (int k = 0; k < n; ++k) {
-    if (!std::isfinite(time_s[k]))
-      return Status::make(StatusCode::kInvalidInput, "time_s[%d] = %g: must be finite", k, time_s[k]);
-    if (k > 0 && time_s[k] < time_s[k - 1])
-      return Status::make(StatusCode::kInvalidInput,
-                          "time_s[%d] = %g: must be non-decreasing (previous %g)", k, time_s[k],
-                          time_s[k - 1]);
     for (int j = 0; j < nr; ++j) {
       const double t = rotor_thrust_n[static_cast<std::size_t>(k) * nr + j];
       if (!std::isfinite(t) || t < 0.0)

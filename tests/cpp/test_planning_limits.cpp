@@ -9,29 +9,19 @@
 #include <vector>
 
 #include "planning_oracle.hpp"
+#include "planning_test_support.hpp"
 #include "urbanflight/planning/planner.hpp"
 #include "urbanflight/vehicle/presets.hpp"
 
 using namespace urbanflight;
 using namespace urbanflight::planning;
 using oracle::Oracle;
+using test_support::ok;
+using test_support::plan_route;
+using test_support::s1000_limits;
 
 namespace {
 
-::testing::AssertionResult ok(const Status& s) {
-  if (s.is_ok()) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << s.message();
-}
-
-PlannerLimits s1000_limits() { return PlannerLimits::from_vehicle(presets::s1000(9.5)); }
-
-Status plan_route(const std::vector<Vec3>& w, const PlannerLimits& l, Trajectory* out,
-                  const DisturbanceEstimate& d = DisturbanceEstimate{}) {
-  Planner p(l);
-  const StartState s =
-      StartState::at_rest(w[0], std::atan2(w[1].y() - w[0].y(), w[1].x() - w[0].x()));
-  return p.plan(w.data(), static_cast<int>(w.size()), s, d, nullptr, out);
-}
 
 // Minimum time of a 1-D rest-to-rest move of length d under |v| <= v, |a| <= a, |j| <= j
 // (the classical 7-phase jerk-limited profile, e.g. Biagiotti & Melchiorri, "Trajectory

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "planning_test_support.hpp"
 #include "urbanflight/planning/planner.hpp"
 #include "urbanflight/vehicle/presets.hpp"
 
@@ -25,34 +26,8 @@ using namespace urbanflight::planning;
 
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr int kDefaultRoutes = 2000;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr int kDefaultRoutes = 2000;
-#else
-constexpr int kDefaultRoutes = 20000;
-#endif
-#else
-constexpr int kDefaultRoutes = 20000;
-#endif
-
-int route_count() {
-  const char* env = std::getenv("UF_PROPERTY_ROUTES");
-  return env ? std::max(1, std::atoi(env)) : kDefaultRoutes;
-}
-
-Vec3 random_unit(std::mt19937_64& rng) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  Vec3 v(n(rng), n(rng), n(rng));
-  return v.normalized();
-}
-
-struct Route {
-  std::vector<Vec3> w;
-  DisturbanceEstimate d;
-  PlannerLimits limits;
-};
+using Route = test_support::RandomRoute;
+using test_support::random_unit;
 
 Route random_route(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -82,18 +57,7 @@ Route random_route(std::mt19937_64& rng) {
     p = p + len * h;
     r.w.push_back(p);
   }
-  // Wind up to 6 m/s; drag estimate consistent with it (quadratic, vehicle at
-  // rest: s_v = k |w| w with k up to 0.05 1/m, i.e. up to 1.8 m/s^2); vorticity up to 1.7 rad/s.
-  const Vec3 wind = 6.0 * u(rng) * random_unit(rng);
-  const double k = 0.05 * u(rng);
-  r.d.wind_mps = wind;
-  r.d.drag_accel_mps2 = k * wind.norm() * wind;
-  r.d.drag_accel_rate_mps3 = 0.01 * u(rng) * random_unit(rng);
-  r.d.wind_rate_mps2 = 0.05 * u(rng) * random_unit(rng);
-  const double vort = std::min(1.7, 0.5 * r.limits.max_body_rate_radps) * u(rng);
-  r.d.air_angular_velocity_radps = vort * random_unit(rng);
-  r.d.air_angular_velocity_rate_radps2 = 0.002 * u(rng) * random_unit(rng);
-  r.d.time_s = 100.0 * u(rng);
+  r.d = test_support::random_urban_disturbance(rng, r.limits);
   return r;
 }
 
@@ -228,9 +192,11 @@ void run_property(bool moving, int routes, std::uint64_t seed) {
 
 }  // namespace
 
-TEST(PlannerProperty, RandomRoutesHoldAllInvariants) { run_property(false, route_count(), 20240611); }
+TEST(PlannerProperty, RandomRoutesHoldAllInvariants) {
+  run_property(false, test_support::property_route_count(), 20240611);
+}
 
 // Replanning: a tenth as many routes, each from a random moving, off-track start.
 TEST(PlannerProperty, RandomReplanningStartsHoldAllInvariants) {
-  run_property(true, std::max(1, route_count() / 10), 777);
+  run_property(true, std::max(1, test_support::property_route_count() / 10), 777);
 }
