@@ -90,7 +90,9 @@ const char* to_string(RotorRegime r) noexcept {
   return "unknown";
 }
 
-double momentum_root(double mu_x, double mu_z) noexcept {
+double momentum_root(double mu_x, double mu_z) noexcept { return momentum_root(mu_x, mu_z, 0.0); }
+
+double momentum_root(double mu_x, double mu_z, double lambda_guess) noexcept {
   // Far from hover the root is 1/|mu| to relative order |mu|^-3. (sqrt, not hypot: it
   // is several times faster, and an overflow to inf still gives the right limit 0.
   // |mu| itself is only needed there and for the climb bound 1/|mu| when |mu| > 1.)
@@ -113,7 +115,8 @@ double momentum_root(double mu_x, double mu_z) noexcept {
     // Near hover the first-order Glauert start is within O(mu_z^2) of the root; a start
     // below the root is fine too (the first Newton step of a convex increasing f lands
     // above it), and no iterate is allowed above the upper bound.
-    const double guess = glauert_guess(mx2, mu_z);
+    const bool hinted = lambda_guess > 0.0 && lambda_guess < upper;
+    const double guess = hinted ? lambda_guess : glauert_guess(mx2, mu_z);
     double lam = (guess > 0.0 && guess < upper) ? guess : upper;
     for (int it = 0; it < 100; ++it) {
       const double step = quartic(lam, mx2, mu_z) / quartic_slope(lam, mx2, mu_z);
@@ -172,6 +175,11 @@ double axial_empirical(double mu_z) noexcept {
 }
 
 InducedVelocityResult induced_velocity_normalized(double mu_x, double mu_z) noexcept {
+  return induced_velocity_normalized(mu_x, mu_z, 0.0);
+}
+
+InducedVelocityResult induced_velocity_normalized(double mu_x, double mu_z,
+                                                  double lambda_guess) noexcept {
   InducedVelocityResult r;
   if (mu_z >= 0.0) {
     r.regime = RotorRegime::kNormal;
@@ -181,7 +189,7 @@ InducedVelocityResult induced_velocity_normalized(double mu_x, double mu_z) noex
     r.regime = (mu_x < kVrsEdgewiseEnd) ? RotorRegime::kVortexRing : RotorRegime::kNormal;
   }
   if (mu_z >= 0.0 || mu_z <= kWindmillBlendEnd || mu_x >= kVrsEdgewiseEnd) {
-    r.lambda = momentum_root(mu_x, mu_z);
+    r.lambda = momentum_root(mu_x, mu_z, lambda_guess);
     return r;
   }
   const double w_edge =
@@ -192,7 +200,7 @@ InducedVelocityResult induced_velocity_normalized(double mu_x, double mu_z) noex
       mu_z >= -2.0 ? 1.0 : smoothstep((mu_z - kWindmillBlendEnd) / (-2.0 - kWindmillBlendEnd));
   const double w = w_edge * w_axial;
   const double empirical = axial_empirical(mu_z) * edgewise_factor(mu_x);
-  r.lambda = (w >= 1.0) ? empirical : (1.0 - w) * momentum_root(mu_x, mu_z) + w * empirical;
+  r.lambda = (w >= 1.0) ? empirical : (1.0 - w) * momentum_root(mu_x, mu_z, lambda_guess) + w * empirical;
   return r;
 }
 

@@ -33,6 +33,7 @@ struct Context {
   double extra_shaft_per_rotor_w;
   double avionics_power_w;
   Vec3 drag_coeff;             // airframe c_D, body axes
+  double c_perp;               // (c_x + c_y) / 2, the yaw-free in-plane drag
   DragSource drag_source;
 };
 
@@ -60,6 +61,7 @@ Context make_context(const VehicleParams& v, const PowerModel& m) noexcept {
                  m.profile_power_w / v.rotor_count,
                  m.avionics_power_w,
                  v.drag_coeff_n_per_mps2,
+                 0.5 * (v.drag_coeff_n_per_mps2.x() + v.drag_coeff_n_per_mps2.y()),
                  m.drag_source};
 }
 
@@ -68,18 +70,23 @@ struct RotorPower {
   double ideal_w;    // eq. (24): T (e3 . v_a + v_i)
   double profile_w;  // P_0 (1 + k mu^2)
   double vi;
+  double lambda;     // v_i / v_h
   RotorRegime regime;
 };
 
 // One rotor of thrust t >= 0 with axial free stream v_ax = e3 . v_a (+ into the disc from
 // above) and edgewise speed v_perp >= 0 (docs/power.md, section 4).
-inline RotorPower rotor_power(const Context& c, double t, double v_ax, double v_perp) noexcept {
-  RotorPower r{0.0, 0.0, 0.0, 0.0, RotorRegime::kNormal};
+// lambda_guess: a start for the momentum root (0: none), e.g. the previous sample's.
+inline RotorPower rotor_power(const Context& c, double t, double v_ax, double v_perp,
+                              double lambda_guess = 0.0) noexcept {
+  RotorPower r{0.0, 0.0, 0.0, 0.0, 0.0, RotorRegime::kNormal};
   if (t > 0.0) {
     const double vh = std::sqrt(t) * c.inv_sqrt_2_rho_area;
     if (vh > 0.0) {
       const double inv_vh = 1.0 / vh;
-      const InducedVelocityResult n = induced_velocity_normalized(v_perp * inv_vh, v_ax * inv_vh);
+      const InducedVelocityResult n =
+          induced_velocity_normalized(v_perp * inv_vh, v_ax * inv_vh, lambda_guess);
+      r.lambda = n.lambda;
       r.vi = n.lambda * vh;
       r.regime = n.regime;
     }
@@ -103,56 +110,115 @@ inline RotorPower rotor_power(const Context& c, double t, double v_ax, double v_
 // velocity v projected into the disc plane (the planner flies coordinated: yaw along the
 // path); below 1 m/s of horizontal speed the heading fades into the yaw-free lumped
 // in-plane drag -c_perp |v_perp| v_perp, c_perp = (c_x + c_y) / 2, which it equals at 0.
-inline Vec3 airframe_drag(const Context& c, const Vec3& va, const Vec3& v, const Vec3& e3) noexcept {
-  const double v_par = e3.dot(va);
-  const Vec3 v_perp = va - v_par * e3;
-  const Vec3 axial = -(c.drag_coeff.z() * v_par * std::abs(v_par)) * e3;
-  const double c_perp = 0.5 * (c.drag_coeff.x() + c.drag_coeff.y());
-  const Vec3 h(v.x(), v.y(), 0.0);
-  const double speed_h2 = h.squaredNorm();
-  Vec3 xb = h - h.dot(e3) * e3;
-  const double nx2 = xb.squaredNorm();
-  if (!(speed_h2 > 0.0) || !(nx2 > 1e-18 * speed_h2))
-    return axial - (c_perp * v_perp.norm()) * v_perp;
-  xb /= std::sqrt(nx2);
-  const Vec3 yb = e3.cross(xb);
-  const double vx = xb.dot(va), vy = yb.dot(va);
-  const Vec3 axes = -(c.drag_coeff.x() * vx * std::abs(vx)) * xb - (c.drag_coeff.y() * vy * std::abs(vy)) * yb;
-  if (speed_h2 >= 1.0) return axial + axes;
-  const double w = std::sqrt(speed_h2);
-  return axial + w * axes - ((1.0 - w) * c_perp * v_perp.norm()) * v_perp;
+//
+// With h = (v_x, v_y, 0) and b = e3 . h, the body axes are x_b = (h - b e3) / n_h and
+// y_b = e3 x x_b = (e3 x h) / n_h, n_h = |h - b e3| = sqrt(|h|^2 - b^2), so the components
+// along them are v_x = (h . v_a - b (e3 . v_a)) / n_h and v_y = e3 . (h x v_a) / n_h: dot
+// products with vectors fixed for the sample (DragSample), no per-pass frame to build.
+struct DragSample {
+  Vec3 va;        // free stream
+  Vec3 h;         // horizontal ground velocity (heading)
+  Vec3 h_x_va;    // h x v_a
+  Vec3 inertial;  // m (a - g)
+  double hh;      // |h|^2
+  double h_va;    // h . v_a
+  double w;       // weight of the heading axes: 1 from 1 m/s of horizontal speed, |h| below
+};
+
+inline DragSample drag_sample(const Vec3& va, const Vec3& v, const Vec3& inertial) noexcept {
+  DragSample s;
+  s.va = va;
+  s.h = Vec3(v.x(), v.y(), 0.0);
+  s.h_x_va = s.h.cross(va);
+  s.inertial = inertial;
+  s.hh = s.h.squaredNorm();
+  s.h_va = s.h.dot(va);
+  s.w = s.hh >= 1.0 ? 1.0 : std::sqrt(s.hh);
+  return s;
 }
 
-inline Vec3 unit_or_up(const Vec3& t) noexcept {
-  const double n = t.norm();
-  return n > 0.0 ? Vec3(t / n) : Vec3(0.0, 0.0, 1.0);
-}
-
-inline PowerSample sample(const Context& c, const DisturbanceEstimate& d, double tau_s,
-                          const Vec3& v, const Vec3& a) noexcept {
-  PowerSample s;
-  const double dt = tau_s - d.time_s;
-  const Vec3 va = v - d.wind_mps - dt * d.wind_rate_mps2;
-  const Vec3 inertial = c.mass_kg * (a - gravity_enu());
-  Vec3 thrust;
-  if (c.drag_source == DragSource::kEstimate) {
-    // Eq. (23) corrected (ERRATA 10): s_v_hat is an acceleration, so it is scaled by m.
-    thrust = inertial - c.mass_kg * (d.drag_accel_mps2 + dt * d.drag_accel_rate_mps3);
+// The disc normal e3 = T / |T| (up when T = 0) into *e3 and the airframe drag there. The
+// two square roots |T| and |T| n_h are independent and share one division.
+inline Vec3 airframe_drag_at(const Context& c, const DragSample& s, const Vec3& thrust,
+                             Vec3* e3_out) noexcept {
+  double t2 = thrust.squaredNorm();
+  const bool up = !(t2 > 0.0);
+  const Vec3 t = up ? Vec3(0.0, 0.0, 1.0) : thrust;
+  if (up) t2 = 1.0;
+  const double th = t.dot(s.h);
+  const double q = s.hh * t2 - th * th;  // (|T| n_h)^2
+  const bool axes = s.hh > 0.0 && q > 1e-18 * s.hh * t2;
+  double inv_t = 0.0, inv_n = 0.0;
+  if (axes) {
+    const double s1 = std::sqrt(t2), s2 = std::sqrt(q);
+    const double inv = 1.0 / (s1 * s2);
+    inv_t = inv * s2;  // 1 / |T|
+    inv_n = inv * t2;  // 1 / n_h = |T| / (|T| n_h)
   } else {
-    // The airframe's drag depends on the disc normal, which depends on the thrust: a
-    // fixed point from the drag-free direction, contracting by about |D| / |T| a pass;
-    // two refinement passes at most (each one costs as much as the rest of the sample),
-    // stopped early when the direction moves by less than 1e-4 rad.
-    Vec3 e3 = unit_or_up(inertial);
-    thrust = inertial - airframe_drag(c, va, v, e3);
-    for (int pass = 0; pass < 2; ++pass) {
-      const Vec3 e3_next = unit_or_up(thrust);
-      const double moved = (e3_next - e3).squaredNorm();
-      e3 = e3_next;
-      thrust = inertial - airframe_drag(c, va, v, e3);
-      if (moved < 1e-8) break;
-    }
+    inv_t = 1.0 / std::sqrt(t2);
   }
+  const Vec3 e3 = t * inv_t;
+  *e3_out = e3;
+  const double v_par = e3.dot(s.va);
+  const Vec3 axial = -(c.drag_coeff.z() * v_par * std::abs(v_par)) * e3;
+  Vec3 lumped = Vec3::Zero();
+  if (s.w < 1.0 || !axes) {
+    const Vec3 v_perp = s.va - v_par * e3;
+    lumped = -(c.c_perp * v_perp.norm()) * v_perp;
+    if (!axes) return axial + lumped;
+  }
+  const double b = th * inv_t;
+  const double vx = (s.h_va - b * v_par) * inv_n;
+  const double vy = e3.dot(s.h_x_va) * inv_n;
+  const double fx = c.drag_coeff.x() * vx * std::abs(vx) * inv_n;
+  const double fy = c.drag_coeff.y() * vy * std::abs(vy) * inv_n;
+  const Vec3 heading = -fx * (s.h - b * e3) - fy * e3.cross(s.h);
+  if (s.w >= 1.0) return axial + heading;
+  return axial + s.w * heading + (1.0 - s.w) * lumped;
+}
+
+// The free stream at forward time tau and the inertial force m (a - g) the thrust and the
+// drag balance (eq. 23 without the drag).
+inline void stream_and_inertial(const Context& c, const DisturbanceEstimate& d, double tau_s,
+                                const Vec3& v, const Vec3& a, Vec3* va, Vec3* inertial) noexcept {
+  const double dt = tau_s - d.time_s;
+  *va = v - d.wind_mps - dt * d.wind_rate_mps2;
+  *inertial = c.mass_kg * (a - gravity_enu());
+}
+
+// Eq. (23) with the estimated drag (ERRATA 10): s_v_hat is an acceleration, so it is
+// scaled by m.
+inline Vec3 thrust_with_estimate(const Context& c, const DisturbanceEstimate& d, double tau_s,
+                                 const Vec3& inertial) noexcept {
+  const double dt = tau_s - d.time_s;
+  return inertial - c.mass_kg * (d.drag_accel_mps2 + dt * d.drag_accel_rate_mps3);
+}
+
+// The airframe's drag depends on the disc normal, which depends on the thrust: a fixed
+// point from the drag-free direction, contracting by about |D| / |T| a pass; two
+// refinement passes at most (each one costs as much as the rest of the sample), stopped
+// early when the direction moves by less than 1e-4 rad: kDragPasses drag evaluations.
+constexpr int kDragPasses = 3;
+inline Vec3 thrust_with_airframe_drag(const Context& c, const DragSample& s) noexcept {
+  Vec3 e3;
+  Vec3 thrust = s.inertial - airframe_drag_at(c, s, s.inertial, &e3);
+  for (int pass = 1; pass < kDragPasses; ++pass) {
+    Vec3 e3_next;
+    const Vec3 drag = airframe_drag_at(c, s, thrust, &e3_next);
+    const double moved = (e3_next - e3).squaredNorm();
+    e3 = e3_next;
+    thrust = s.inertial - drag;
+    if (moved < 1e-8) break;
+  }
+  return thrust;
+}
+
+// The rotor power of the thrust T_c in the free stream v_a (eqs. 25-28).
+// lambda_guess: a start for the momentum root (0: none); *lambda_out (may be null) gets
+// the mean rotor's lambda, the next sample's start along a profile.
+inline PowerSample finish(const Context& c, const Vec3& thrust, const Vec3& va,
+                          double lambda_guess = 0.0, double* lambda_out = nullptr) noexcept {
+  PowerSample s;
   const double t_norm = thrust.norm();
   const double v_norm = va.norm();
   // Eq. (27): the thrust direction at the same forward time tau.
@@ -162,7 +228,8 @@ inline PowerSample sample(const Context& c, const DisturbanceEstimate& d, double
   const double cos_alpha = std::sqrt(std::max(0.0, (1.0 - sin_alpha) * (1.0 + sin_alpha)));
   // The mean rotor (the plan gives the total thrust only, paper after eq. 25).
   const RotorPower r =
-      rotor_power(c, t_norm * c.inv_rotor_count, v_norm * sin_alpha, v_norm * cos_alpha);
+      rotor_power(c, t_norm * c.inv_rotor_count, v_norm * sin_alpha, v_norm * cos_alpha, lambda_guess);
+  if (lambda_out) *lambda_out = r.lambda;
   const double n = c.rotor_count;
   s.ideal_power_w = n * r.ideal_w;  // eq. (28)
   s.profile_power_w = n * r.profile_w;
@@ -173,6 +240,42 @@ inline PowerSample sample(const Context& c, const DisturbanceEstimate& d, double
   s.sin_alpha = sin_alpha;
   s.regime = r.regime;
   return s;
+}
+
+inline PowerSample sample(const Context& c, const DisturbanceEstimate& d, double tau_s,
+                          const Vec3& v, const Vec3& a) noexcept {
+  Vec3 va, inertial;
+  stream_and_inertial(c, d, tau_s, v, a, &va, &inertial);
+  const Vec3 thrust = c.drag_source == DragSource::kEstimate
+                          ? thrust_with_estimate(c, d, tau_s, inertial)
+                          : thrust_with_airframe_drag(c, drag_sample(va, v, inertial));
+  return finish(c, thrust, va);
+}
+
+// The thrusts of kBlock consecutive samples with the airframe's drag: the same
+// operations as thrust_with_airframe_drag, sample by sample, but pass-major, so that the
+// samples' independent square-root and division chains overlap in the CPU instead of each
+// waiting for the previous one (bit-identical to sample(); benchmarks/bench_power.cpp).
+constexpr int kBlock = 8;
+inline void block_thrust_with_airframe_drag(const Context& c, const DragSample* s, int lanes,
+                                            Vec3* thrust) noexcept {
+  Vec3 e3[kBlock];
+  bool done[kBlock];
+  for (int j = 0; j < lanes; ++j) {
+    thrust[j] = s[j].inertial - airframe_drag_at(c, s[j], s[j].inertial, &e3[j]);
+    done[j] = false;
+  }
+  for (int pass = 1; pass < kDragPasses; ++pass) {
+    for (int j = 0; j < lanes; ++j) {
+      if (done[j]) continue;
+      Vec3 e3_next;
+      const Vec3 drag = airframe_drag_at(c, s[j], thrust[j], &e3_next);
+      const double moved = (e3_next - e3[j]).squaredNorm();
+      e3[j] = e3_next;
+      thrust[j] = s[j].inertial - drag;
+      done[j] = moved < 1e-8;
+    }
+  }
 }
 
 }  // namespace
@@ -337,8 +440,26 @@ Status power_profile(const VehicleParams& vehicle, const PowerModel& model,
   PowerSummary sum;
   double prev_p = 0.0;
   bool outputs_finite = true;
+  Vec3 va[kBlock], inertial[kBlock], thrust[kBlock];
+  DragSample lane[kBlock];
+  double lambda_prev = 0.0;
   for (int k = 0; k < n; ++k) {
-    const PowerSample s = sample(c, disturbance, tau_s[k], velocity_mps[k], acceleration_mps2[k]);
+    const int j = k % kBlock;
+    if (j == 0) {
+      const int lanes = std::min(kBlock, n - k);
+      for (int i = 0; i < lanes; ++i)
+        stream_and_inertial(c, disturbance, tau_s[k + i], velocity_mps[k + i],
+                            acceleration_mps2[k + i], &va[i], &inertial[i]);
+      if (c.drag_source == DragSource::kEstimate) {
+        for (int i = 0; i < lanes; ++i)
+          thrust[i] = thrust_with_estimate(c, disturbance, tau_s[k + i], inertial[i]);
+      } else {
+        for (int i = 0; i < lanes; ++i) lane[i] = drag_sample(va[i], velocity_mps[k + i], inertial[i]);
+        block_thrust_with_airframe_drag(c, lane, lanes, thrust);
+      }
+    }
+    // The previous sample's inflow starts the momentum root (consecutive samples are close).
+    const PowerSample s = finish(c, thrust[j], va[j], lambda_prev, &lambda_prev);
     outputs_finite &= std::isfinite(s.electrical_power_w) + std::isfinite(s.ideal_power_w) +
                           std::isfinite(s.thrust_n) + std::isfinite(s.induced_velocity_mps) +
                           std::isfinite(s.airspeed_mps) ==

@@ -94,6 +94,23 @@ TEST(InducedVelocity, MomentumRootSatisfiesQuarticOnRandomCases) {
   }
 }
 
+TEST(InducedVelocity, MomentumRootFromAGuessIsTheSameRoot) {
+  // The warm start (power_profile passes the previous sample's lambda) changes only the
+  // Newton start: the root satisfies the quartic and equals the unguided one to 1e-13,
+  // from near, far, low and high guesses (an out-of-range guess is ignored).
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> ux(0.0, 8.0), uz(-10.0, 10.0), ug(-0.5, 3.0);
+  for (int i = 0; i < 100000; ++i) {
+    const double mx = ux(rng), mz = uz(rng), guess = ug(rng);
+    const double ref = momentum_root(mx, mz);
+    const double lam = momentum_root(mx, mz, guess);
+    ASSERT_NEAR(residual(lam, mx, mz), 0.0, 1e-9) << mx << " " << mz << " " << guess;
+    ASSERT_NEAR(lam, ref, 1e-13 * std::max(1.0, ref)) << mx << " " << mz << " " << guess;
+    ASSERT_NEAR(induced_velocity_normalized(mx, mz, guess).lambda,
+                induced_velocity_normalized(mx, mz).lambda, 1e-13);
+  }
+}
+
 // Largest jump of lambda between neighbours of a dense sweep of mu_z at fixed mu_x.
 double max_jump(double mx, double z0, double z1, int n) {
   double worst = 0.0, prev = induced_velocity_normalized(mx, z0).lambda;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -303,6 +304,51 @@ TEST(PowerModel, PerSampleAndProfileAllocateNothing) {
   EXPECT_EQ(scope.allocations(), 0u);
   EXPECT_TRUE(s);
   EXPECT_GT(acc_p, 0.0);
+}
+
+TEST(PowerProfile, BlockedProfileEqualsTheSampleBySampleModel) {
+  // power_profile evaluates samples in blocks (pass-major drag fixed point) and starts
+  // each momentum root from the previous sample's inflow; required_power_at is the plain
+  // per-sample evaluation. They must agree sample by sample: random velocities from hover
+  // (below 1 m/s, the heading blend) to 25 m/s, steep climbs and descents (vortex ring,
+  // windmill), zero thrust (free fall), both drag sources, n not a multiple of the block.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const VehicleParams v = presets::s1000(9.5);
+  constexpr int n = 1003;
+  std::vector<double> t(n), p(n), pi(n), pp(n), th(n), vi(n), va(n), sa(n);
+  std::vector<std::int8_t> reg(n);
+  std::vector<Vec3> vel(n), acc(n);
+  for (int trial = 0; trial < 8; ++trial) {
+    PowerModel m = s1000_power_model();
+    if (trial % 4 == 3) m.drag_source = DragSource::kEstimate;
+    DisturbanceEstimate d;
+    d.wind_mps = Vec3(4 * u(rng), 4 * u(rng), u(rng));
+    d.wind_rate_mps2 = Vec3(0.1 * u(rng), 0.1 * u(rng), 0.0);
+    d.drag_accel_mps2 = Vec3(u(rng), u(rng), 0.3 * u(rng));
+    const double speed = trial < 4 ? 3.0 : 25.0;
+    for (int k = 0; k < n; ++k) {
+      t[k] = 0.01 * k;
+      vel[k] = Vec3(speed * u(rng), speed * u(rng), 12.0 * u(rng));
+      if (k % 5 == 0) vel[k] = Vec3(0.5 * u(rng), 0.5 * u(rng), 0.0);
+      acc[k] = Vec3(5 * u(rng), 5 * u(rng), 5 * u(rng));
+      if (k % 97 == 0) acc[k] = gravity_enu();  // no thrust
+    }
+    PowerProfileView out{p.data(), pi.data(), pp.data(), th.data(), vi.data(), va.data(), sa.data(), reg.data()};
+    ASSERT_TRUE(power_profile(v, m, d, t.data(), vel.data(), acc.data(), n, out, nullptr));
+    for (int k = 0; k < n; ++k) {
+      const PowerSample s = required_power_at(v, m, d, t[k], vel[k], acc[k]);
+      const auto near = [](double a, double b) { return std::abs(a - b) <= 1e-11 * std::max(1.0, std::abs(b)); };
+      ASSERT_TRUE(near(p[k], s.electrical_power_w)) << trial << " " << k << ": " << p[k] << " vs " << s.electrical_power_w;
+      ASSERT_TRUE(near(pi[k], s.ideal_power_w)) << trial << " " << k;
+      ASSERT_TRUE(near(pp[k], s.profile_power_w)) << trial << " " << k;
+      ASSERT_TRUE(near(th[k], s.thrust_n)) << trial << " " << k;
+      ASSERT_TRUE(near(vi[k], s.induced_velocity_mps)) << trial << " " << k;
+      ASSERT_TRUE(near(va[k], s.airspeed_mps)) << trial << " " << k;
+      ASSERT_TRUE(near(sa[k], s.sin_alpha)) << trial << " " << k;
+      ASSERT_EQ(reg[k], static_cast<std::int8_t>(s.regime)) << trial << " " << k;
+    }
+  }
 }
 
 TEST(PowerModel, BadInputNamesTheField) {

@@ -51,6 +51,11 @@ struct InducedVelocityResult {
 // The physical momentum-theory root: the unique positive root for mu_z >= 0, the
 // smallest positive root otherwise. Safeguarded Newton (bracketed, bounded loop).
 double momentum_root(double mu_x, double mu_z) noexcept;
+// The same root with a starting guess for the climb branch (mu_z >= 0), e.g. the previous
+// sample's lambda along a profile: the same Newton loop and stopping rule from a closer
+// start (fewer steps; the root agrees with momentum_root's to about 1e-15 relative). A
+// guess <= 0 (0: none) or above the root's upper bound is ignored; it must not be NaN.
+double momentum_root(double mu_x, double mu_z, double lambda_guess) noexcept;
 
 // Empirical axial induced velocity lambda(mu_z), continuous over all mu_z:
 // climb momentum root for mu_z >= 0, the rescaled Leishman quartic fit on (-2, 0),
@@ -60,6 +65,9 @@ double axial_empirical(double mu_z) noexcept;
 // The model used everywhere: momentum root blended with the vortex-ring model.
 // Requires finite mu_x >= 0 and finite mu_z (not checked: real-time kernel).
 InducedVelocityResult induced_velocity_normalized(double mu_x, double mu_z) noexcept;
+// With a starting guess for the momentum root (see momentum_root above).
+InducedVelocityResult induced_velocity_normalized(double mu_x, double mu_z,
+                                                  double lambda_guess) noexcept;
 
 struct InducedVelocity {
   double induced_velocity_mps = 0.0;
