@@ -48,6 +48,11 @@ py::dict closed_loop_log_dict(const ClosedLoopLog& log) {
   d["attitude_kp"] = rows(log.attitude_kp, k, 3);
   d["attitude_ki"] = rows(log.attitude_ki, k, 3);
   d["attitude_kd"] = rows(log.attitude_kd, k, 3);
+  d["altitude_gains_std"] = rows(log.altitude_gains_std, k, 3);
+  d["attitude_kp_std"] = rows(log.attitude_kp_std, k, 3);
+  d["attitude_ki_std"] = rows(log.attitude_ki_std, k, 3);
+  d["attitude_kd_std"] = rows(log.attitude_kd_std, k, 3);
+  d["gains_identified"] = flags(log.gains_identified, k, 4);
   d["saturated"] = flags(log.saturated, k, 1);
   d["wind_observable"] = flags(log.wind_observable, k, 3);
   return d;

@@ -41,6 +41,14 @@ class TrackingResult:
     attitude_kp: np.ndarray
     attitude_ki: np.ndarray
     attitude_kd: np.ndarray
+    # Confidence of the gain estimates (docs/control.md, "Gain identification"): one
+    # standard deviation per gain, same units and shape as the estimate, and (N, 4) flags
+    # [altitude, roll, pitch, yaw] set once the recorded data meets the rank condition.
+    altitude_gains_std: np.ndarray
+    attitude_kp_std: np.ndarray
+    attitude_ki_std: np.ndarray
+    attitude_kd_std: np.ndarray
+    gains_identified: np.ndarray
     saturated: np.ndarray          # allocation saturated at that step
     wind_observable: np.ndarray    # (N, 3): wind observable on each body axis
     rms_position_error_m: float

@@ -49,6 +49,8 @@ Status AugmentationParams::validate() const noexcept {
     return Status::invalid("actuator_time_constant_s", actuator_time_constant_s, "must be finite");
   if (!(min_cos_tilt > 0.0 && min_cos_tilt <= 1.0))
     return Status::invalid("min_cos_tilt", min_cos_tilt, "must be in (0, 1]");
+  URBANFLIGHT_RETURN_IF_ERROR(identification.validate());
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("identification_holdoff_lags", identification_holdoff_lags));
   return Status::ok();
 }
 
@@ -70,6 +72,18 @@ Status AdaptiveAugmentation::configure(const VehicleParams& vehicle, const Basel
   const Vec3 k0(nominal.altitude_kp_per_s2, nominal.altitude_ki_per_s3, nominal.altitude_kd_per_s);
   k_min_ = params.gain_min_scale * k0;
   k_max_ = params.gain_max_scale * k0;
+  GainIdentifierParams idp = params.identification;
+  idp.min_scale = params.gain_min_scale;
+  idp.max_scale = params.gain_max_scale;
+  // A zero nominal gain (a loop without that term) cannot be scaled: identified about 1.
+  const auto positive = [](const Vec3& k) { return k.cwiseMax(1e-9).eval(); };
+  URBANFLIGHT_RETURN_IF_ERROR(altitude_id_.configure(positive(k0), idp, dt_s));
+  for (int i = 0; i < 3; ++i)
+    URBANFLIGHT_RETURN_IF_ERROR(attitude_id_[static_cast<std::size_t>(i)].configure(
+        positive(Vec3(nominal.attitude_kp_nm_per_rad(i), nominal.attitude_ki_nm_per_rad_s(i),
+                      nominal.attitude_kd_nm_s_per_rad(i))),
+        idp, dt_s));
+  holdoff_s_ = params.identification_holdoff_lags * std::max(tau_m, dt_s);
   configured_ = true;
   reset();
   return Status::ok();
@@ -90,12 +104,29 @@ void AdaptiveAugmentation::reset() noexcept {
   phi_i_f_.setZero();
   phi_d_f_.setZero();
   tau_a_f_.setZero();
+  altitude_id_.reset();
+  for (GainIdentifier& id : attitude_id_) id.reset();
+  since_saturated_s_ = 0.0;
   first_ = true;
   out_ = AugmentationOutput{};
   out_.altitude_gains = k_hat_;
   out_.attitude_kp = kp_hat_;
   out_.attitude_ki = ki_hat_;
   out_.attitude_kd = kd_hat_;
+  copy_confidence();
+}
+
+void AdaptiveAugmentation::copy_confidence() noexcept {
+  const GainIdentification& a = altitude_id_.last();
+  out_.altitude_gains_std = a.gains_std;
+  out_.altitude_gains_identified = a.identified;
+  for (int i = 0; i < 3; ++i) {
+    const GainIdentification& g = attitude_id_[static_cast<std::size_t>(i)].last();
+    out_.attitude_kp_std(i) = g.gains_std(0);
+    out_.attitude_ki_std(i) = g.gains_std(1);
+    out_.attitude_kd_std(i) = g.gains_std(2);
+    out_.attitude_gains_identified[static_cast<std::size_t>(i)] = g.identified;
+  }
 }
 
 Status AdaptiveAugmentation::step(const AugmentationInput& in, AugmentationOutput* out) noexcept {
@@ -104,7 +135,9 @@ Status AdaptiveAugmentation::step(const AugmentationInput& in, AugmentationOutpu
                       std::isfinite(in.drag_accel_z_mps2) && all_finite(in.euler_rad) &&
                       all_finite(in.euler_error_rad) && all_finite(in.euler_com_rate_radps) &&
                       all_finite(in.euler_com_accel_radps2) && all_finite(in.body_rate_radps) &&
-                      all_finite(in.drag_angular_accel_radps2) && std::isfinite(in.rotor_speed_sum_radps);
+                      all_finite(in.drag_angular_accel_radps2) && std::isfinite(in.rotor_speed_sum_radps) &&
+                      (!in.applied_known ||
+                       (std::isfinite(in.applied_thrust_accel_mps2) && all_finite(in.applied_torque_nm)));
   if (!configured_ || !finite) {
     if (out != nullptr) *out = out_;
     return Status::make(StatusCode::kInvalidInput,
@@ -114,6 +147,9 @@ Status AdaptiveAugmentation::step(const AugmentationInput& in, AugmentationOutpu
   const BaselineGains& nb = nominal_;
   const bool frozen = in.saturated;
   const double dt = dt_s_;
+  since_saturated_s_ = frozen ? 0.0 : since_saturated_s_ + dt;
+  // Pairs are recorded only from the applied output of unsaturated, settled actuators.
+  const bool record = in.applied_known && !frozen && since_saturated_s_ > holdoff_s_;
 
   // ---- altitude, eqs. (29)-(33) corrected ------------------------------------
   const double e = in.altitude_error_m, ev = in.vertical_speed_error_mps;
@@ -137,9 +173,14 @@ Status AdaptiveAugmentation::step(const AugmentationInput& in, AugmentationOutpu
                              in.vertical_accel_com_mps2 + lam * e_tilde(2);
   e_hat_z_ += dt * Vec3(e + lam * e_tilde(0), ev + lam * e_tilde(1), ev_hat_rate);
   const Vec3 phi_used = phi_z_f_;
+  // The thrust the rotors produce now is lag(u_bl + u_ff + u_a): its baseline part is
+  // y = applied - lag(u_ff + u_a) = -k . lag(phi).
+  if (record) altitude_id_.record(phi_used, in.applied_thrust_accel_mps2 - u_z_f_);
   phi_z_f_ += lag_alpha_ * (phi - phi_z_f_);
   u_z_f_ += lag_alpha_ * (in.baseline_feedforward_mps2 + u_a - u_z_f_);
-  if (!frozen) {
+  if (in.applied_known) {
+    if (!frozen) k_hat_ = altitude_id_.update().gains;
+  } else if (!frozen) {
     // (32) with the sign of our convention, then projection.
     const Vec3 k_rate = -p.altitude_gamma * e_tilde(2) * c * phi_used;
     for (int i = 0; i < 3; ++i) k_hat_(i) = project(k_hat_(i) + dt * k_rate(i), k_min_(i), k_max_(i));
@@ -181,11 +222,25 @@ Status AdaptiveAugmentation::step(const AugmentationInput& in, AugmentationOutpu
                             p.attitude_lambda_per_s * e_w_tilde;
   e_w_hat_ += dt * e_w_hat_rate;
   const Vec3 pp = phi_p_f_, pi = phi_i_f_, pd = phi_d_f_;
+  if (record) {
+    for (int i = 0; i < 3; ++i)
+      attitude_id_[static_cast<std::size_t>(i)].record(Vec3(pp(i), pi(i), pd(i)),
+                                                        in.applied_torque_nm(i) - tau_a_f_(i));
+  }
   phi_p_f_ += lag_alpha_ * (eE - phi_p_f_);
   phi_i_f_ += lag_alpha_ * (e_iE_ - phi_i_f_);
   phi_d_f_ += lag_alpha_ * (eE_rate - phi_d_f_);
   tau_a_f_ += lag_alpha_ * (tau_a - tau_a_f_);
-  if (!frozen) {
+  if (in.applied_known) {
+    if (!frozen) {
+      for (int i = 0; i < 3; ++i) {
+        const Vec3 k = attitude_id_[static_cast<std::size_t>(i)].update().gains;
+        kp_hat_(i) = k(0);
+        ki_hat_(i) = k(1);
+        kd_hat_(i) = k(2);
+      }
+    }
+  } else if (!frozen) {
     const Vec3 g = -p.attitude_gamma * (inertia_inv_ * e_w_tilde);  // (40), diagonal part
     for (int i = 0; i < 3; ++i) {
       kp_hat_(i) = project(kp_hat_(i) + dt * g(i) * pp(i), p.gain_min_scale * nb.attitude_kp_nm_per_rad(i),
@@ -208,6 +263,7 @@ Status AdaptiveAugmentation::step(const AugmentationInput& in, AugmentationOutpu
   out_.rate_prediction_error_radps = e_w_tilde;
   out_.body_rate_com_radps = w_com;
   out_.adaptation_frozen = frozen;
+  copy_confidence();
   if (out != nullptr) *out = out_;
   return Status::ok();
 }

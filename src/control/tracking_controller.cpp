@@ -68,7 +68,8 @@ Status TrackingController::step(const ControllerInput& in, ControllerOutput* out
                       all_finite(in.drag_accel_mps2) && all_finite(in.drag_angular_accel_radps2) &&
                       all_finite(ref.position_m) && all_finite(ref.velocity_mps) &&
                       all_finite(ref.acceleration_mps2) && std::isfinite(ref.yaw_rad) &&
-                      std::isfinite(ref.yaw_rate_radps);
+                      std::isfinite(ref.yaw_rate_radps) &&
+                      (!in.applied_known || (std::isfinite(in.applied_thrust_n) && all_finite(in.applied_torque_nm)));
   if (!configured_ || !finite) {
     out_.input_rejected = true;
     if (out != nullptr) *out = out_;
@@ -162,6 +163,9 @@ Status TrackingController::step(const ControllerInput& in, ControllerOutput* out
     ai.drag_angular_accel_radps2 = in.drag_angular_accel_radps2;
     ai.rotor_speed_sum_radps = in.rotor_speed_sum_radps;
     ai.saturated = in.saturated;
+    ai.applied_known = in.applied_known;
+    ai.applied_thrust_accel_mps2 = in.applied_thrust_n / vehicle_.mass_kg;
+    ai.applied_torque_nm = in.applied_torque_nm;
     (void)augmentation_.step(ai, &ao);
     thrust_accel += ao.thrust_accel_mps2;
     torque += ao.torque_nm;

@@ -26,12 +26,14 @@ void ClosedLoopLog::reserve(int n, int rotors) {
                   &drag_force_true_n, &drag_force_hat_n, &drag_torque_true_nm, &drag_torque_hat_nm,
                   &wind_true_mps, &wind_hat_mps, &air_angular_velocity_true_radps,
                   &air_angular_velocity_hat_radps, &altitude_gains, &attitude_kp, &attitude_ki,
-                  &attitude_kd})
+                  &attitude_kd, &altitude_gains_std, &attitude_kp_std, &attitude_ki_std,
+                  &attitude_kd_std})
     v->assign(n3, 0.0);
   thrust_n.assign(static_cast<std::size_t>(n), 0.0);
   rotor_thrust_n.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(rotors), 0.0);
   saturated.assign(static_cast<std::size_t>(n), 0);
   wind_observable.assign(n3, 0);
+  gains_identified.assign(4 * static_cast<std::size_t>(n), 0);
 }
 
 Status ControlStack::configure(const ClosedLoopConfig& config) noexcept {
@@ -84,6 +86,9 @@ Status ControlStack::step(const EstimatorMeasurement& meas, const Vec3& position
   ci.drag_angular_accel_radps2 = estimate.drag_angular_accel_radps2;
   ci.reference = reference;
   ci.saturated = allocation.saturated;
+  ci.applied_known = true;
+  ci.applied_thrust_n = meas.thrust_n;
+  ci.applied_torque_nm = meas.torque_nm;
   const Status sc = controller.step(ci, &command);
   if (s.is_ok()) s = sc;
   const Status sa = allocator.allocate(command.thrust_n, command.torque_nm, &allocation);
@@ -264,6 +269,13 @@ void ClosedLoop::log_sample(double t, const ReferenceSample& ref, ClosedLoopLog*
   put3(log->attitude_kp, k, ao.attitude_kp);
   put3(log->attitude_ki, k, ao.attitude_ki);
   put3(log->attitude_kd, k, ao.attitude_kd);
+  put3(log->altitude_gains_std, k, ao.altitude_gains_std);
+  put3(log->attitude_kp_std, k, ao.attitude_kp_std);
+  put3(log->attitude_ki_std, k, ao.attitude_ki_std);
+  put3(log->attitude_kd_std, k, ao.attitude_kd_std);
+  unsigned char* id = log->gains_identified.data() + 4 * static_cast<std::size_t>(k);
+  id[0] = ao.altitude_gains_identified ? 1 : 0;
+  for (int i = 0; i < 3; ++i) id[1 + i] = ao.attitude_gains_identified[static_cast<std::size_t>(i)] ? 1 : 0;
   log->saturated[static_cast<std::size_t>(k)] = stack_.allocation.saturated ? 1 : 0;
   for (int i = 0; i < 3; ++i)
     log->wind_observable[3 * static_cast<std::size_t>(k) + static_cast<std::size_t>(i)] =

@@ -280,7 +280,9 @@ _UNIT = re.compile(r"_(s|m|mps|mps2|rad|radps|n|nm|w|wh|ps|ps2|ps3|nm_per_rad|nm
 def test_log_columns_carry_units(run, written):
     out, paths = written
     header = (out / "log.csv").read_text().splitlines()[0].split(",")
-    flags = {"saturated", "wind_observable_x", "wind_observable_y", "wind_observable_z"}
+    flags = {"saturated", "wind_observable_x", "wind_observable_y", "wind_observable_z",
+             "gains_identified_altitude", "gains_identified_roll", "gains_identified_pitch",
+             "gains_identified_yaw"}
     for name in header:
         assert name in flags or _UNIT.search(name), name
     assert header[0] == "t_s" and {"roll_rad", "pitch_rad", "yaw_rad", "rotor0_thrust_n"} <= set(header)

@@ -19,12 +19,21 @@
 // tau_m (known from the vehicle), so the predictors use lag-filtered
 // regressors and inputs (the lag is linear and the gains constant, so
 // lag(k.phi) = k.lag(phi)); without this the lag biases the gain estimates.
+// Gain identification (docs/control.md, "Gain identification"): when the input carries
+// the actuator output the rotors actually produce (applied_known), the gain estimates
+// come from concurrent learning on recorded data (gain_identification.hpp) with
+//   y = applied - lag(u_ff + u_a) = -k . lag(phi)  (altitude; per axis for the attitude),
+// which converges once the recorded data has rank 3, without persistent excitation;
+// otherwise from the predictor's gradient law above (converges only with excitation).
 // omega_com' is computed analytically from E_com', E_com'' (command filter) and
 // dH^-1/dt; no numerical differentiation. Adaptation is frozen while the
 // actuators saturate; gain estimates are kept in [min_scale, max_scale] x nominal.
 #pragma once
 
+#include <array>
+
 #include "urbanflight/control/baseline_pid.hpp"
+#include "urbanflight/control/gain_identification.hpp"
 #include "urbanflight/core/status.hpp"
 #include "urbanflight/core/types.hpp"
 #include "urbanflight/vehicle/vehicle_params.hpp"
@@ -51,6 +60,11 @@ struct AugmentationParams {
   // First-order actuator lag in the prediction models; < 0: take the vehicle's
   // motor_time_constant_s, 0: no lag model.
   double actuator_time_constant_s = -1.0;
+  // Concurrent learning of the baseline's gains from the applied actuator output.
+  GainIdentifierParams identification{};
+  // After a saturation, no pair is recorded for this many actuator time constants (the
+  // lagged output still carries the clipped command).
+  double identification_holdoff_lags = 5.0;
 
   Status validate() const noexcept;
 };
@@ -69,6 +83,11 @@ struct AugmentationInput {
   Vec3 drag_angular_accel_radps2 = Vec3::Zero();  // s_w_hat (FLU)
   double rotor_speed_sum_radps = 0.0;             // omega_m
   bool saturated = false;
+  // The actuator output the rotors produce now (from rotor speeds), for gain
+  // identification: total thrust over the model mass and the body torque (FLU).
+  bool applied_known = false;
+  double applied_thrust_accel_mps2 = 0.0;
+  Vec3 applied_torque_nm = Vec3::Zero();
 };
 
 struct AugmentationOutput {
@@ -78,6 +97,14 @@ struct AugmentationOutput {
   Vec3 attitude_kp = Vec3::Zero();     // diag K_hat_p, K_hat_i, K_hat_d
   Vec3 attitude_ki = Vec3::Zero();
   Vec3 attitude_kd = Vec3::Zero();
+  // Confidence of the estimates: one standard deviation per gain (same units) and whether
+  // the recorded data met the rank condition (GainIdentification); attitude per axis.
+  Vec3 altitude_gains_std = Vec3::Zero();
+  Vec3 attitude_kp_std = Vec3::Zero();
+  Vec3 attitude_ki_std = Vec3::Zero();
+  Vec3 attitude_kd_std = Vec3::Zero();
+  bool altitude_gains_identified = false;
+  std::array<bool, 3> attitude_gains_identified{};
   double altitude_prediction_error_mps = 0.0;  // e_v_tilde
   Vec3 rate_prediction_error_radps = Vec3::Zero();  // e_w_tilde
   Vec3 body_rate_com_radps = Vec3::Zero();     // omega_com
@@ -100,6 +127,8 @@ class AdaptiveAugmentation {
   const AugmentationParams& params() const noexcept { return params_; }
 
  private:
+  void copy_confidence() noexcept;
+
   VehicleParams vehicle_{};
   BaselineGains nominal_{};
   AugmentationParams params_{};
@@ -117,6 +146,10 @@ class AdaptiveAugmentation {
   double u_z_f_ = 0.0;             // lag(u_ff,bl + u_a)
   Vec3 phi_p_f_ = Vec3::Zero(), phi_i_f_ = Vec3::Zero(), phi_d_f_ = Vec3::Zero();  // attitude
   Vec3 tau_a_f_ = Vec3::Zero();    // lag(tau_a)
+  GainIdentifier altitude_id_{};
+  std::array<GainIdentifier, 3> attitude_id_{};  // per axis: [K_p, K_i, K_d]
+  double holdoff_s_ = 0.0;
+  double since_saturated_s_ = 0.0;
   bool first_ = true;
   AugmentationOutput out_{};
 };

@@ -68,6 +68,11 @@ struct ControllerInput {
   Vec3 drag_angular_accel_radps2 = Vec3::Zero();  // s_w_hat, FLU
   ReferenceSample reference{};
   bool saturated = false;   // AllocationResult.saturated of the previous step
+  // The thrust and torque the rotors produce now (from rotor speeds, as ESC telemetry
+  // gives them), for the augmentation's gain identification; unknown: the gradient law.
+  bool applied_known = false;
+  double applied_thrust_n = 0.0;
+  Vec3 applied_torque_nm = Vec3::Zero();
 };
 
 struct ControllerOutput {

@@ -54,6 +54,11 @@ struct ClosedLoopLog {
   std::vector<double> wind_true_mps, wind_hat_mps;
   std::vector<double> air_angular_velocity_true_radps, air_angular_velocity_hat_radps;
   std::vector<double> altitude_gains, attitude_kp, attitude_ki, attitude_kd;
+  // One standard deviation of each gain estimate (AugmentationOutput), 3 per sample, and
+  // whether the identification's rank condition holds: 4 per sample (altitude, roll,
+  // pitch, yaw).
+  std::vector<double> altitude_gains_std, attitude_kp_std, attitude_ki_std, attitude_kd_std;
+  std::vector<unsigned char> gains_identified;
   std::vector<unsigned char> saturated, wind_observable;  // wind_observable: 3 per sample
   void reserve(int n, int rotors);
 };

@@ -22,6 +22,7 @@ from .. import _core, power, vehicles, wind
 from .._core import Error, InvalidInputError, OccupancyMap, find_route
 from ..planning import DisturbanceEstimate, PlannerLimits, StartState, Trajectory, plan
 from .adapt import DragModel, plan_adapted
+from .gains import gain_summary
 from .scenario import Scenario, default_scenario
 
 __all__ = ["MissionResult", "PlanRecord", "Fault", "run_mission", "build_city", "build_wind", "planner_limits"]
@@ -578,6 +579,7 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
     sm["reroutes"] = len(reroutes)
     sm["fault_events"] = n_fault_events
     sm.update(_failure_summary(log, t_rotor_failure, known_failed, hold))
+    sm.update(gain_summary(log))
     # Ground contact (docs/mission.md "Ground contact") and the flown clearance: success
     # needs the goal, no impact and the inflation kept along the flown path.
     st = loop.state
