@@ -55,6 +55,7 @@ py::dict closed_loop_log_dict(const ClosedLoopLog& log) {
   d["gains_identified"] = flags(log.gains_identified, k, 4);
   d["saturated"] = flags(log.saturated, k, 1);
   d["wind_observable"] = flags(log.wind_observable, k, 3);
+  d["air_rate_observable"] = flags(log.air_rate_observable, k, 3);
   return d;
 }
 

@@ -51,6 +51,9 @@ class TrackingResult:
     gains_identified: np.ndarray
     saturated: np.ndarray          # allocation saturated at that step
     wind_observable: np.ndarray    # (N, 3): wind observable on each body axis
+    # (N, 3): air angular velocity observable on each body axis (the air-relative rate is
+    # not small there); elsewhere air_angular_velocity_hat holds its last value.
+    air_rate_observable: np.ndarray
     rms_position_error_m: float
     max_position_error_m: float
     max_tilt_rad: float

@@ -49,6 +49,8 @@ Status DragEstimatorParams::validate() const noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("observable_airspeed_mps", observable_airspeed_mps));
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("regularisation_air_rate_radps", regularisation_air_rate_radps));
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("observable_air_rate_radps", observable_air_rate_radps));
+  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("air_rate_learning_rate", air_rate_learning_rate));
+  URBANFLIGHT_RETURN_IF_ERROR(require_positive("air_rate_bound_radps", air_rate_bound_radps));
   URBANFLIGHT_RETURN_IF_ERROR(
       require_nonnegative("weight_error_time_constant_s", weight_error_time_constant_s));
   if (!std::isfinite(weight_error_bound) || weight_error_bound < 0.0 || weight_error_bound > 0.9)
@@ -99,6 +101,9 @@ void DragEstimator::reset(const Vec3& velocity_mps, const Vec3& body_rate_radps,
   time_s_ = time_s;
   v_hat_ = all_finite(velocity_mps) ? velocity_mps : Vec3::Zero();
   w_hat_ = all_finite(body_rate_radps) ? body_rate_radps : Vec3::Zero();
+  w_model_hat_ = w_hat_;
+  wc_hat_.setZero();
+  have_prev_torque_ = false;
   s_v_hat_.setZero();
   s_w_hat_.setZero();
   eps_hat_ = 0.0;
@@ -114,7 +119,11 @@ void DragEstimator::reset(const Vec3& velocity_mps, const Vec3& body_rate_radps,
 
 void DragEstimator::resync(const Vec3& velocity_mps, const Vec3& body_rate_radps) noexcept {
   if (velocity_mps.allFinite()) v_hat_ = velocity_mps;
-  if (body_rate_radps.allFinite()) w_hat_ = body_rate_radps;
+  if (body_rate_radps.allFinite()) {
+    w_hat_ = body_rate_radps;
+    w_model_hat_ = body_rate_radps;
+  }
+  have_prev_torque_ = false;
 }
 
 void DragEstimator::identify(const EstimatorMeasurement& m, const Vec3& s_body, const Vec3& sw) noexcept {
@@ -176,6 +185,31 @@ Status DragEstimator::update(const EstimatorMeasurement& m, EstimatorOutput* out
   const Vec3 w_hat_rate = w_model + s_w_hat_ - a_w_ * w_tilde;
   Vec3 s_w_rate = -g_w_ * w_tilde;
 
+  // Air angular velocity observer (header): the predictor with the drag-torque model at
+  // omega_c_hat, and the gradient law through the model's sensitivity D R^T.
+  const Vec3 wa_model = w - r.transpose() * wc_hat_;
+  const Vec3 tau_model = -c_tau_hat_.cwiseProduct(wa_model.cwiseProduct(wa_model.cwiseAbs()));
+  const Vec3 e_m = w_model_hat_ - w;
+  // The rotor torque over the coming step, not at its start: the rotors follow their
+  // command through the motor lag, so the torque moves during the step; extrapolated from
+  // the last two measurements (second order). At 1 kHz the difference is ~1 % of the
+  // torque's change per 50 ms lag, comparable to a yaw drag torque of a few mN m.
+  const Vec3 torque_step = have_prev_torque_ ? Vec3(1.5 * m.torque_nm - 0.5 * prev_torque_) : m.torque_nm;
+  prev_torque_ = m.torque_nm;
+  have_prev_torque_ = true;
+  const Vec3 w_model_step = inertia_inv_ * (-w.cross(jm * w) + gyro + torque_step);
+  const Vec3 w_model_hat_rate = w_model_step + inertia_inv_ * tau_model - a_w_ * e_m;
+  // D with |omega_a| floored smoothly at the observability threshold: at omega_a_hat = 0
+  // the model's slope vanishes and an estimate started there would never move although the
+  // true air rate (and its torque) is large; the drag is monotone in omega_a, so any
+  // positive D keeps the step a descent direction of the torque error.
+  const double floor2 = params_.observable_air_rate_radps * params_.observable_air_rate_radps;
+  const Vec3 sens = 2.0 * c_tau_hat_.cwiseProduct((wa_model.array().square() + floor2).sqrt().matrix());
+  Vec3 wc_rate = -params_.air_rate_learning_rate * (r * sens.cwiseProduct(inertia_inv_ * e_m));
+  w_model_hat_ += dt_s_ * w_model_hat_rate;
+  wc_hat_ += dt_s_ * wc_rate;
+  project(&wc_hat_, &wc_rate, params_.air_rate_bound_radps);
+
   v_hat_ += dt_s_ * v_hat_rate;
   w_hat_ += dt_s_ * w_hat_rate;
   s_v_hat_ += dt_s_ * s_v_rate;
@@ -225,24 +259,14 @@ Status DragEstimator::update(const EstimatorMeasurement& m, EstimatorOutput* out
   // w' = v' - R (w x v_a + v_a'), with v' the predictor's own rate.
   const Vec3 wind_rate = v_hat_rate - r * (w.cross(va) + va_rate);
 
-  // Air angular velocity from the drag torque J s_w: omega_a,i = -sgn sqrt(|tau_i| / c_tau,i).
-  const Vec3 tau_d = jm * s_w_hat_;
-  const Vec3 tau_d_rate = jm * s_w_rate;
-  Vec3 wa, dwa_dt;
-  for (int i = 0; i < 3; ++i) {
-    const double c = c_tau_hat_(i);
-    const double eps = c * params_.regularisation_air_rate_radps * params_.regularisation_air_rate_radps;
-    wa(i) = inverse_quadratic_drag(tau_d(i), std::sqrt(1.0 / c), eps, &dwa_dt(i));
+  // Air angular velocity from the observer (header), FLU and world, and the drag torque
+  // of the model there. An axis is observable while the drag's slope there is not small.
+  const Vec3 tau_d = tau_model;
+  for (int i = 0; i < 3; ++i)
     out_.air_rate_observable[static_cast<std::size_t>(i)] =
-        std::abs(wa(i)) >= params_.observable_air_rate_radps;
-  }
-  const Vec3 wa_rate = dwa_dt.cwiseProduct(tau_d_rate);
-  const Vec3 wc_body = w - wa;
-  const Vec3 wc_body_rate = w_hat_rate - wa_rate;
-  // d/dt (R wc^B) = R (w x wc^B + wc^B').
-  const Vec3 wc = r * wc_body;
-  const Vec3 wc_rate = r * (w.cross(wc_body) + wc_body_rate);
-
+        std::abs(wa_model(i)) >= params_.observable_air_rate_radps;
+  const Vec3 wc = wc_hat_;
+  const Vec3 wc_body = r.transpose() * wc;
   DisturbanceEstimate& d = out_.disturbance;
   d.time_s = time_s_;
   d.drag_accel_mps2 = s_v_hat_;

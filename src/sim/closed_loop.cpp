@@ -33,6 +33,7 @@ void ClosedLoopLog::reserve(int n, int rotors) {
   rotor_thrust_n.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(rotors), 0.0);
   saturated.assign(static_cast<std::size_t>(n), 0);
   wind_observable.assign(n3, 0);
+  air_rate_observable.assign(n3, 0);
   gains_identified.assign(4 * static_cast<std::size_t>(n), 0);
 }
 
@@ -280,6 +281,9 @@ void ClosedLoop::log_sample(double t, const ReferenceSample& ref, ClosedLoopLog*
   for (int i = 0; i < 3; ++i)
     log->wind_observable[3 * static_cast<std::size_t>(k) + static_cast<std::size_t>(i)] =
         stack_.estimate.wind_observable[static_cast<std::size_t>(i)] ? 1 : 0;
+  for (int i = 0; i < 3; ++i)
+    log->air_rate_observable[3 * static_cast<std::size_t>(k) + static_cast<std::size_t>(i)] =
+        stack_.estimate.air_rate_observable[static_cast<std::size_t>(i)] ? 1 : 0;
   log->samples = k + 1;
 }
 

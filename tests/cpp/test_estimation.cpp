@@ -295,3 +295,36 @@ TEST(DragEstimator, KeepsAWeightErrorOutOfTheWindEstimate) {
 }
 
 }  // namespace urbanflight
+
+namespace urbanflight {
+
+TEST(DragEstimator, AirRateObserverLeavesZeroWhenTheVehicleDoesNotRotate) {
+  // The vehicle hovers without rotating (omega = 0) in air turning at 0.6 rad/s about z:
+  // the true drag torque -c_tau omega_a |omega_a| (omega_a = -R^T omega_c) is fed as a torque
+  // the rotors do not produce. At omega_c_hat = 0 the model's slope vanishes; the observer
+  // must still converge to the air rate (within 5 % in 3 s) with a torque estimate within
+  // 5 % of the truth, and report the axis observable; x and y (no air rate) stay near 0.
+  const VehicleParams v = presets::s1000();
+  DragEstimator est;
+  ASSERT_TRUE(est.configure(v, DragEstimatorParams{}, 0.001).is_ok());
+  const Vec3 wc(0.0, 0.0, 0.6);
+  const Vec3 wa = -wc;  // body = world at identity attitude
+  const Vec3 tau_drag = -v.rot_drag_coeff_nm_per_radps2.cwiseProduct(wa.cwiseProduct(wa.cwiseAbs()));
+  EstimatorOutput out;
+  for (int k = 0; k < 3000; ++k) {
+    EstimatorMeasurement m;
+    m.thrust_n = v.mass_kg * kGravity;
+    // The rotors cancel the drag torque so that the vehicle does not rotate: the estimator
+    // sees -tau_drag applied and zero rate.
+    m.torque_nm = -tau_drag;
+    ASSERT_TRUE(est.update(m, &out).is_ok());
+  }
+  EXPECT_NEAR(out.disturbance.air_angular_velocity_radps.z(), 0.6, 0.03);
+  EXPECT_NEAR(out.disturbance.air_angular_velocity_radps.x(), 0.0, 0.02);
+  EXPECT_NEAR(out.disturbance.air_angular_velocity_radps.y(), 0.0, 0.02);
+  EXPECT_NEAR(out.drag_torque_nm.z(), tau_drag.z(), 0.05 * std::abs(tau_drag.z()));
+  EXPECT_TRUE(out.air_rate_observable[2]);
+  EXPECT_FALSE(out.air_rate_observable[0]);
+}
+
+}  // namespace urbanflight

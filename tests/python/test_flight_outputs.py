@@ -281,6 +281,7 @@ def test_log_columns_carry_units(run, written):
     out, paths = written
     header = (out / "log.csv").read_text().splitlines()[0].split(",")
     flags = {"saturated", "wind_observable_x", "wind_observable_y", "wind_observable_z",
+             "air_rate_observable_x", "air_rate_observable_y", "air_rate_observable_z",
              "gains_identified_altitude", "gains_identified_roll", "gains_identified_pitch",
              "gains_identified_yaw"}
     for name in header:

@@ -21,6 +21,26 @@
 // derivative is finite at s_i = 0; axes with |v_a,i| below a threshold are
 // flagged weakly observable. Air angular velocity likewise from J s_w and c_tau.
 //
+// Air angular velocity and drag torque (docs/control.md, section 1, "Air angular velocity
+// observer"): the drag torque -c_tau o omega_a |omega_a| of the air-relative rate
+// omega_a = omega - R^T omega_c is mostly the vehicle's own rotation, which the gyro
+// measures; only the air's angular velocity omega_c (world) is unknown and slow. A second
+// rotational predictor with the drag model,
+//   w_m' = J^-1(-w x J w + J_m w_m wbar + tau + tau_D(omega_c_hat)) - a_w (w_m - w),
+// adapts omega_c_hat by the gradient of its error through the model's sensitivity
+// d tau_D / d omega_c = D R^T, D = diag(2 c_tau |omega_a|):
+//   omega_c_hat' = -gamma_c R D J^-1 (w_m - w)
+// (with the exact secant D this is the Lyapunov gradient of V = |e|^2/2 +
+// |omega_c_tilde|^2/(2 gamma_c), V' = -a_w |e|^2; |omega_a| is floored smoothly at
+// observable_air_rate_radps, since at omega_a_hat = 0 the slope vanishes and the estimate
+// could never leave it: the drag is monotone, so the floored D still descends). The rotor
+// torque is extrapolated over the step (1.5 tau_k - 0.5 tau_k-1: the rotors move during it).
+// The drag torque estimate is the model at omega_c_hat: no inversion of a torque, so no
+// square-root or sign-function spikes. omega_c is observable along a body axis only while
+// |omega_a,i| is not small (the drag's slope vanishes at zero air rate: in coordinated
+// flight with the vehicle turning with the air, nothing is seen); there the estimate is
+// held and air_rate_observable[i] is false.
+//
 // Weight error (docs/power.md, section 6): a mass or thrust-coefficient error enters
 // the predictor as s_m = eps (f_T/m) R e3 with eps = m_model / m_true - 1, along the
 // thrust axis, where in hover it is indistinguishable from a body-z drag: inverted as
@@ -65,6 +85,9 @@ struct DragEstimatorParams {
   double observable_airspeed_mps = 1.0;
   double regularisation_air_rate_radps = 0.05;
   double observable_air_rate_radps = 0.2;
+  // Air angular velocity observer: learning rate gamma_c and bound on |omega_c_hat,i|.
+  double air_rate_learning_rate = 30000.0;
+  double air_rate_bound_radps = 5.0;
   // Weight-error estimate: averaging window (0: off) and bound on |eps|; updated only while
   // the thrust acceleration is above half of g (the rotors carry the vehicle).
   double weight_error_time_constant_s = 10.0;
@@ -93,7 +116,7 @@ struct EstimatorOutput {
   Vec3 drag_angular_accel_radps2 = Vec3::Zero();         // s_w_hat, FLU
   Vec3 drag_angular_accel_rate_radps3 = Vec3::Zero();
   Vec3 drag_force_n = Vec3::Zero();                      // m s_v_hat, ENU
-  Vec3 drag_torque_nm = Vec3::Zero();                    // J s_w_hat, FLU
+  Vec3 drag_torque_nm = Vec3::Zero();                    // -c_tau o omega_a|omega_a| at omega_c_hat, FLU
   Vec3 air_angular_velocity_body_radps = Vec3::Zero();   // omega_c_hat, FLU
   Vec3 drag_coeff_hat = Vec3::Zero();                    // c_D_hat
   Vec3 rot_drag_coeff_hat = Vec3::Zero();                // c_tau_hat
@@ -141,6 +164,10 @@ class DragEstimator {
   Vec3 s_v_hat_ = Vec3::Zero();
   Vec3 w_hat_ = Vec3::Zero();
   Vec3 s_w_hat_ = Vec3::Zero();
+  Vec3 w_model_hat_ = Vec3::Zero();  // predictor with the drag-torque model
+  Vec3 wc_hat_ = Vec3::Zero();       // omega_c_hat, world
+  Vec3 prev_torque_ = Vec3::Zero();  // the previous measurement's rotor torque
+  bool have_prev_torque_ = false;
   Vec3 c_hat_ = Vec3::Zero();
   Vec3 c_tau_hat_ = Vec3::Zero();
   Vec3 p_c_ = Vec3::Zero();      // RLS covariances

@@ -60,6 +60,7 @@ struct ClosedLoopLog {
   std::vector<double> altitude_gains_std, attitude_kp_std, attitude_ki_std, attitude_kd_std;
   std::vector<unsigned char> gains_identified;
   std::vector<unsigned char> saturated, wind_observable;  // wind_observable: 3 per sample
+  std::vector<unsigned char> air_rate_observable;         // 3 per sample (body axes)
   void reserve(int n, int rotors);
 };
 

@@ -56,6 +56,7 @@ SIGNALS = {
                                               "gains_identified_pitch", "gains_identified_yaw")),
     "saturated": ("saturated", ("saturated",)),
     "wind_observable": ("wind_observable", "wind_observable_{}"),
+    "air_rate_observable": ("air_rate_observable", "air_rate_observable_{}"),
     "power_w": ("power_w", ("power_w",)),
     "energy_wh": ("energy_wh", ("energy_wh",)),
 }
