@@ -39,6 +39,14 @@ int ControlAllocator::active_rotor_count() const noexcept {
   return n;
 }
 
+double ControlAllocator::max_balanced_thrust_n() const noexcept {
+  if (!configured_) return 0.0;
+  double t = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < vehicle_.rotor_count; ++i)
+    if (!failed_[i] && pinv_(i, 0) > 1e-12) t = std::min(t, vehicle_.rotor_thrust_max_n / pinv_(i, 0));
+  return std::isfinite(t) ? t : 0.0;
+}
+
 void ControlAllocator::rebuild() noexcept {
   const int n = vehicle_.rotor_count;
   AllocationMatrix ba = b_;
@@ -56,8 +64,8 @@ void ControlAllocator::rebuild() noexcept {
   } else {
     // Thrust, roll and pitch only. With too few active rotors even these three are not
     // independent (e.g. two rotors left): the Gram matrix is singular and its inverse
-    // gave NaN thrusts. The SVD's minimum-norm least-squares solve is the pseudo-inverse
-    // for any rank (0 when no rotor is left).
+    // would give NaN thrusts. The SVD's minimum-norm least-squares solve is the
+    // pseudo-inverse for any rank (0 when no rotor is left).
     const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRotors> b3 = ba.topRows<3>();
     Eigen::JacobiSVD<Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRotors>> svd3(
         b3, Eigen::ComputeThinU | Eigen::ComputeThinV);

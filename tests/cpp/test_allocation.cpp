@@ -2,6 +2,7 @@
 // before yaw when saturated, failed rotors, held output on bad input, no allocation.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 #include <random>
 
@@ -28,16 +29,55 @@ TEST(ControlAllocator, ReproducesWrenchWhenUnsaturated) {
     ASSERT_TRUE(alloc.configure(p).is_ok());
     const double w = p.weight_n();
     std::uniform_real_distribution<double> t(0.8 * w, 1.2 * w), tq(-0.02 * w, 0.02 * w);
+    int unsaturated = 0;
     for (int k = 0; k < 1000; ++k) {
       const double thrust = t(rng);
       const Vec3 torque(tq(rng) * 0.3, tq(rng) * 0.3, tq(rng) * 0.01);
       AllocationResult r;
       ASSERT_TRUE(alloc.allocate(thrust, torque, &r).is_ok());
       if (r.saturated) continue;
+      ++unsaturated;
       EXPECT_LT(r.unallocated.norm(), 1e-9 * w);
       const Vec4 produced = allocation_matrix(p) * r.rotor_thrust_n;
       EXPECT_NEAR(produced(0), thrust, 1e-9 * w);
       EXPECT_LT((produced.tail<3>() - torque).norm(), 1e-9 * w);
+    }
+    // The draw is near hover: most cases must be unsaturated, or the test shows nothing.
+    EXPECT_GE(unsaturated, 500) << "rotor_count " << p.rotor_count;
+  }
+}
+
+// max_balanced_thrust_n() against the allocation itself: a zero-torque command just below
+// it is produced exactly and unsaturated, one just above saturates; and against closed
+// forms: with every rotor healthy on a symmetric layout all rotors share the thrust, so the
+// bound is rotor_count * rotor_thrust_max_n.
+TEST(ControlAllocator, MaxBalancedThrustBoundsTheUnsaturatedCollective) {
+  for (const VehicleParams& p : {presets::s1000(), presets::hexacopter(), presets::quadrotor()}) {
+    ControlAllocator alloc;
+    EXPECT_EQ(alloc.max_balanced_thrust_n(), 0.0);  // not configured
+    ASSERT_TRUE(alloc.configure(p).is_ok());
+    EXPECT_NEAR(alloc.max_balanced_thrust_n(), p.rotor_count * p.rotor_thrust_max_n,
+                1e-9 * p.rotor_count * p.rotor_thrust_max_n);
+    for (int failed = -1; failed < p.rotor_count; ++failed) {
+      ASSERT_TRUE(alloc.configure(p).is_ok());
+      if (failed >= 0) (void)alloc.set_rotor_failed(failed, true);
+      const double t = alloc.max_balanced_thrust_n();
+      ASSERT_GT(t, 0.0) << "failed rotor " << failed;
+      AllocationResult r;
+      ASSERT_TRUE(alloc.allocate(t * (1.0 - 1e-9), Vec3::Zero(), &r).is_ok());
+      EXPECT_FALSE(r.saturated) << "failed rotor " << failed;
+      EXPECT_NEAR(r.allocated(0), t * (1.0 - 1e-9), 1e-9 * t);
+      EXPECT_LT(r.allocated.segment<2>(1).norm(), 1e-9 * t);
+      // Yaw torque is zero only while yaw is controllable (otherwise it is given up).
+      if (alloc.yaw_controllable()) {
+        EXPECT_LT(std::abs(r.allocated(3)), 1e-9 * t);
+      }
+      ASSERT_TRUE(alloc.allocate(t * (1.0 + 1e-6), Vec3::Zero(), &r).is_ok());
+      EXPECT_TRUE(r.saturated) << "failed rotor " << failed;
+      if (failed >= 0) {
+        EXPECT_LT(t, p.rotor_count * p.rotor_thrust_max_n);
+        EXPECT_EQ(alloc.yaw_controllable(), p.rotor_count > 4);
+      }
     }
   }
 }

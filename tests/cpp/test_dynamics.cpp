@@ -167,23 +167,39 @@ TEST(Multirotor, YawReactionOpposesSpin) {
   EXPECT_LT(sim.state().body_rate_radps.z(), 0.0);
 }
 
-TEST(Multirotor, RotorGyroscopicTermFollowsPaper) {
-  // J_m omega_m [-q, p, 0] with omega_m = sum spin_i sqrt(f_i / k_t) (eq. (2)).
+TEST(Multirotor, RotorGyroscopicTermConservesAngularMomentum) {
+  // Oracle: the angular momentum balance of body + rotors, by numerical differentiation.
+  // The rotors spin at constant speed relative to the body, so their momentum is
+  // h = J_m omega_m e3 (FLU) and the world-frame total L = R (J omega + h) changes only by
+  // the external torques: dL/dt = R (tau_rotor + tau_drag). A gyroscopic term of the
+  // wrong sign or size (eq. (2)) breaks the balance by about 2 |J_m omega_m wbar|.
   const VehicleParams p = presets::s1000();
+  const double dt = 1e-4;
   Multirotor sim;
-  ASSERT_TRUE(sim.configure(p, 0.001).is_ok());
+  ASSERT_TRUE(sim.configure(p, dt).is_ok());
   RotorVector f = sim.hover_thrust_n();
   for (int i = 0; i < p.rotor_count; ++i) f(i) *= p.rotors[i].spin > 0 ? 1.2 : 0.8;
-  const Vec3 w(0.3, -0.2, 0.0);
-  ASSERT_TRUE(sim.reset(Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), w, &f).is_ok());
-  const std::vector<double> cmd = as_vector(f);
-  ASSERT_TRUE(sim.step(cmd.data(), p.rotor_count, 1).is_ok());
-  double omega_m = 0.0;
-  for (int i = 0; i < p.rotor_count; ++i)
-    omega_m += p.rotors[i].spin * std::sqrt(f(i) / p.thrust_coeff_n_per_radps2);
-  const Vec3 expected = p.rotor_inertia_kgm2 * omega_m * Vec3(-w.y(), w.x(), 0.0);
-  EXPECT_GT(expected.norm(), 1e-3);
-  EXPECT_LT((sim.outputs().gyro_torque_nm - expected).norm(), 1e-12);
+  ASSERT_TRUE(sim.reset(Vec3(0.0, 0.0, 50.0), Vec3::Zero(), Vec3(0.1, -0.05, 0.3), Vec3(0.3, -0.2, 0.1), &f).is_ok());
+  const std::vector<double> cmd = as_vector(f);  // held: the rotor speeds stay constant
+  auto momentum = [&]() {
+    const MultirotorState& x = sim.state();
+    const Vec3 h = p.rotor_inertia_kgm2 * sim.outputs().rotor_speed_sum_radps * Vec3::UnitZ();
+    return Vec3(x.world_R_body() * (p.inertia_kgm2 * x.body_rate_radps + h));
+  };
+  ASSERT_TRUE(sim.step(cmd.data(), p.rotor_count, 1).is_ok());  // outputs of the start state
+  for (int k = 0; k < 5; ++k) {
+    const Vec3 l0 = momentum();
+    ASSERT_TRUE(sim.step(cmd.data(), p.rotor_count, 1).is_ok());
+    const Mat3 r1 = sim.state().world_R_body();
+    ASSERT_TRUE(sim.step(cmd.data(), p.rotor_count, 1).is_ok());
+    // Outputs of this step are those of its start state, the midpoint of l0 .. l2.
+    const Vec3 torque_world = r1 * (sim.outputs().rotor_torque_nm + sim.outputs().drag_torque_nm);
+    const Vec3 gyro = sim.outputs().gyro_torque_nm;
+    const Vec3 l2 = momentum();
+    const Vec3 dl_dt = (l2 - l0) / (2.0 * dt);
+    ASSERT_GT(gyro.norm(), 1e-3);  // the term under test is not negligible here
+    EXPECT_LT((dl_dt - torque_world).norm(), 1e-2 * gyro.norm()) << "step " << k;
+  }
 }
 
 TEST(Multirotor, SteadyWindDragPushesAlongTheWind) {

@@ -52,6 +52,17 @@ class ControlAllocator {
   const AllocationResult& last() const noexcept { return last_; }
   const AllocationMatrix& matrix() const noexcept { return b_; }
 
+  // The largest total thrust [N] the active rotors give with zero roll and pitch torque
+  // (and zero yaw torque while yaw is controllable) along the
+  // allocator's collective direction u (the thrust column of the pseudo-inverse over the
+  // active rotors): min over active rotors with u_i > 0 of rotor_thrust_max_n / u_i. Up to
+  // it allocate(T, 0) is unsaturated; beyond it a rotor exceeds its range. 0 when no
+  // active rotor lifts (or before configure()). What a mission derates its thrust limit
+  // to after a rotor failure.
+  double max_balanced_thrust_n() const noexcept;
+  // False when the active rotors cannot produce yaw torque (yaw is given up).
+  bool yaw_controllable() const noexcept { return yaw_controllable_; }
+
  private:
   void rebuild() noexcept;
 

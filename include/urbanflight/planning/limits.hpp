@@ -2,6 +2,7 @@
 // obstacle query (docs/planner.md).
 #pragma once
 
+#include <cmath>
 #include <limits>
 
 #include "urbanflight/core/status.hpp"
@@ -44,6 +45,14 @@ struct StartState {
     s.position_m = p;
     s.yaw_rad = yaw_rad;
     return s;
+  }
+  // The default start of a plan through p, next, ...: at rest at p facing the horizontal
+  // direction to `next` (no yaw in place before the first leg); yaw 0 when `next` is
+  // straight above or below p, or the direction is not finite.
+  static StartState facing(const Vec3& p, const Vec3& next) noexcept {
+    const Vec3 h = next - p;
+    const double d = std::hypot(h.x(), h.y());
+    return at_rest(p, (std::isfinite(d) && d > 1e-9) ? std::atan2(h.y(), h.x()) : 0.0);
   }
   Status validate() const noexcept;
 };
