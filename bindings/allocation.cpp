@@ -48,7 +48,13 @@ void init_allocation(py::module_& m) {
           },
           py::arg("rotor"), py::arg("failed") = true,
           "Returns False when the remaining rotors cannot produce yaw torque (yaw is given up)")
-      .def_property_readonly("active_rotor_count", &ControlAllocator::active_rotor_count);
+      .def_property_readonly("active_rotor_count", &ControlAllocator::active_rotor_count)
+      .def_property_readonly("max_balanced_thrust_n", &ControlAllocator::max_balanced_thrust_n,
+                             "Largest total thrust [N] with zero roll and pitch torque (and zero yaw "
+                             "torque while yaw is controllable) along the allocator's collective "
+                             "direction over the active rotors")
+      .def_property_readonly("yaw_controllable", &ControlAllocator::yaw_controllable,
+                             "False when the active rotors cannot produce yaw torque");
 }
 
 }  // namespace urbanflight::bindings

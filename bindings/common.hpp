@@ -36,6 +36,9 @@ double to_double(const py::handle& obj, const char* field);
 long long to_int(const py::handle& obj, const char* field, long long lo, long long hi);
 bool to_bool(const py::handle& obj, const char* field);
 std::uint64_t to_seed(const py::handle& obj, const char* field);
+// A str, or InvalidInputError "<field> = <repr>: must be <expected>" (the same message C++
+// gives for a str it does not accept, e.g. parse_control_mode).
+std::string to_str(const py::handle& obj, const char* field, const char* expected);
 // A short repr of obj for messages (at most ~60 characters).
 std::string short_repr(const py::handle& obj);
 // The C++ object behind a bound class, or InvalidInputError "<field>: must be <what>".

@@ -5,6 +5,7 @@
 #include "closed_loop_log.hpp"
 #include "common.hpp"
 #include "object_lock.hpp"
+#include "urbanflight/control/control_mode.hpp"
 #include "urbanflight/core/rotation.hpp"
 #include "urbanflight/sim/closed_loop.hpp"
 
@@ -105,8 +106,7 @@ void init_control(py::module_& m) {
       .def(py::init([](py::handle vehicle, py::handle scale_obj, py::handle dt_s) {
              const VehicleParams& v = to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
              const double scale = to_double(scale_obj, "gain_scale");
-             if (!std::isfinite(scale) || scale <= 0.0)
-               raise_invalid("gain_scale = " + std::to_string(scale) + ": must be finite and > 0");
+             check(require_positive("gain_scale", scale));
              auto b = std::make_unique<BaselineController>();
              check(b->configure(nominal_baseline_gains(v).scaled(scale), to_double(dt_s, "dt_s")));
              return b;
@@ -181,19 +181,16 @@ void init_control(py::module_& m) {
 
   c.def(
       "run_tracking",
-      [](const VehicleParams& vehicle, py::object wind, const std::string& controller, double scale, int seed,
+      [](const VehicleParams& vehicle, py::object wind, py::handle controller, py::handle scale, int seed,
          double dt_s, double ref_dt, py::array_t<double, py::array::c_style | py::array::forcecast> pos,
          py::array_t<double, py::array::c_style | py::array::forcecast> vel,
          py::array_t<double, py::array::c_style | py::array::forcecast> acc,
          py::array_t<double, py::array::c_style | py::array::forcecast> jerk,
          py::array_t<double, py::array::c_style | py::array::forcecast> yaw,
          py::array_t<double, py::array::c_style | py::array::forcecast> yaw_rate, int failed_rotor, int log_every) {
-        ControlMode mode;
-        if (controller == "adaptive") mode = ControlMode::kAdaptive;
-        else if (controller == "baseline") mode = ControlMode::kBaseline;
-        else raise_invalid("controller = '" + controller + "': must be 'adaptive' or 'baseline'");
-        if (!std::isfinite(scale) || scale <= 0.0)
-          raise_invalid("baseline_gain_scale = " + std::to_string(scale) + ": must be > 0");
+        ClosedLoopConfig cfg;
+        check(tracking_params_for(vehicle, to_str(controller, "controller", "'adaptive' or 'baseline'").c_str(),
+                                  to_double(scale, "baseline_gain_scale"), &cfg.controller));
         const py::ssize_t n = yaw.size();
         for (auto* a : {&pos, &vel, &acc, &jerk})
           if (a->size() != 3 * n) raise_invalid("reference arrays: must be (N, 3) with N = len(yaw)");
@@ -201,10 +198,8 @@ void init_control(py::module_& m) {
         TabulatedReference ref;
         check(ref.assign(ref_dt, int(n), pos.data(), vel.data(), acc.data(), jerk.data(), yaw.data(),
                          yaw_rate.data()));
-        ClosedLoopConfig cfg;
         cfg.vehicle = vehicle;
         cfg.dt_s = dt_s;
-        cfg.controller = default_tracking_params(vehicle, mode, scale);
         cfg.seed = static_cast<std::uint64_t>(seed);
         cfg.failed_rotor = failed_rotor;
         cfg.log_every = log_every;  // validated by run_closed_loop (>= 1)

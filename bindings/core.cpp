@@ -5,6 +5,7 @@
 #include "common.hpp"
 #include "urbanflight/core/disturbance.hpp"
 #include "urbanflight/core/rotation.hpp"
+#include "urbanflight/vehicle/vehicle_params.hpp"
 
 namespace urbanflight::bindings {
 namespace {
@@ -116,6 +117,12 @@ std::uint64_t to_seed(const py::handle& obj, const char* field) {
   return static_cast<std::uint64_t>(v);
 }
 
+std::string to_str(const py::handle& obj, const char* field, const char* expected) {
+  if (!PyUnicode_Check(obj.ptr()))
+    raise_invalid(std::string(field) + " = " + short_repr(obj) + ": must be " + expected);
+  return obj.cast<std::string>();
+}
+
 Vec3 to_vec3(const py::handle& obj, const char* field, bool require_finite) {
   if (obj.is_none()) raise_invalid(std::string(field) + ": must be a 3-vector, got None");
   py::array_t<double, py::array::c_style | py::array::forcecast> a;
@@ -161,11 +168,12 @@ void init_core(py::module_& m) {
   // Created with type() so that InvalidInputError can derive from both Error and ValueError.
   py::object type = py::module_::import("builtins").attr("type");
   // .code (the C++ StatusCode name) and .field (the argument named at the start of the
-  // message, "<field> = <value>: ..." or "<field>: ...", or "" when none is named).
+  // message, "<field> = <value>: ..." or "<field>: ...", or "" when none is named; a field
+  // may be a path such as "trajectory.sample(t).velocity" or "waypoints[2]").
   py::dict helpers;
   py::exec(R"py(
 import re as _re
-_FIELD = _re.compile(r"^([A-Za-z_][A-Za-z0-9_.\[\]']*)(?: = |: |:$)")
+_FIELD = _re.compile(r"^([A-Za-z_][A-Za-z0-9_.\[\]'()]*)(?: = |: |:$)")
 def _field(self):
     f = self.__dict__.get("_field")
     if f is not None:
@@ -200,8 +208,18 @@ field = property(_field, doc="The argument or field the error names ('' if none)
   m.attr("NotConvergedError") = py::handle(g_not_converged);
   m.attr("NumericalError") = py::handle(g_numerical);
 
+  // The scalar converters of the binding layer, for the Python modules that need a number
+  // before any C++ call (the same messages: "<field> = <value>: must be a number").
+  m.def("_to_double", [](py::handle obj, const std::string& field) { return to_double(obj, field.c_str()); },
+        py::arg("value"), py::arg("field"));
+  m.def("_to_int",
+        [](py::handle obj, const std::string& field, long long lo, long long hi) {
+          return to_int(obj, field.c_str(), lo, hi);
+        },
+        py::arg("value"), py::arg("field"), py::arg("lo"), py::arg("hi"));
+
   m.attr("GRAVITY") = kGravity;
-  m.attr("MAX_ROTORS") = 12;
+  m.attr("MAX_ROTORS") = kMaxRotors;
 
   // The estimate that the estimator produces and the planner and power model consume.
   py::class_<DisturbanceEstimate> dist_cls(m, "DisturbanceEstimate",
@@ -212,14 +230,17 @@ field = property(_field, doc="The argument or field the error names ('' if none)
              auto v = [](const py::object& o, const char* f) {
                return o.is_none() ? Vec3(Vec3::Zero()) : to_vec3(o, f);
              };
+             // Field names as the setters and DisturbanceEstimate::validate give them: this
+             // constructor is the one conversion every disturbance argument goes through
+             // (urbanflight.estimation.as_disturbance).
              DisturbanceEstimate d;
-             d.time_s = to_double(time_s, "time_s");
-             d.drag_accel_mps2 = v(drag, "drag_accel_mps2");
-             d.drag_accel_rate_mps3 = v(drag_rate, "drag_accel_rate_mps3");
-             d.wind_mps = v(wind, "wind_mps");
-             d.wind_rate_mps2 = v(wind_rate, "wind_rate_mps2");
-             d.air_angular_velocity_radps = v(omega, "air_angular_velocity_radps");
-             d.air_angular_velocity_rate_radps2 = v(omega_rate, "air_angular_velocity_rate_radps2");
+             d.time_s = to_double(time_s, "disturbance.time_s");
+             d.drag_accel_mps2 = v(drag, "disturbance.drag_accel_mps2");
+             d.drag_accel_rate_mps3 = v(drag_rate, "disturbance.drag_accel_rate_mps3");
+             d.wind_mps = v(wind, "disturbance.wind_mps");
+             d.wind_rate_mps2 = v(wind_rate, "disturbance.wind_rate_mps2");
+             d.air_angular_velocity_radps = v(omega, "disturbance.air_angular_velocity_radps");
+             d.air_angular_velocity_rate_radps2 = v(omega_rate, "disturbance.air_angular_velocity_rate_radps2");
              check(d.validate());
              return d;
            }),

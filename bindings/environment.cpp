@@ -20,7 +20,7 @@ void init_environment(py::module_& m) {
                            "(plan() and find_route() read it with the GIL released).")
       .def(py::init([](py::handle city_obj, py::handle resolution_m, py::handle inflation_m,
                        py::handle ground_clearance_m, py::handle ceiling_m, py::handle map_margin_m) {
-             const City& city = to_ref<City>(city_obj, "city", "an urbanflight.wind.City");
+             const City& city = to_ref<City>(city_obj, "city", "an urbanflight.environment.City");
              OccupancyParams p;
              p.resolution_m = to_double(resolution_m, "resolution_m");
              p.inflation_m = to_double(inflation_m, "inflation_m");

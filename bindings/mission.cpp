@@ -10,6 +10,7 @@
 #include "common.hpp"
 #include "object_lock.hpp"
 #include "trajectory_holder.hpp"
+#include "urbanflight/control/control_mode.hpp"
 #include "urbanflight/core/rotation.hpp"
 #include "urbanflight/sim/closed_loop.hpp"
 #include "urbanflight/sim/planned_reference.hpp"
@@ -53,24 +54,16 @@ void init_mission(py::module_& m) {
                        py::handle capacity_obj, py::object truth_vehicle) {
              const VehicleParams& vehicle =
                  to_ref<VehicleParams>(vehicle_obj, "vehicle", "an urbanflight.VehicleParams");
-             if (!PyUnicode_Check(controller_obj.ptr()))
-               raise_invalid("controller = " + short_repr(controller_obj) + ": must be 'adaptive' or 'baseline'");
-             const std::string controller = controller_obj.cast<std::string>();
+             const std::string controller = to_str(controller_obj, "controller", "'adaptive' or 'baseline'");
              const double baseline_gain_scale = to_double(gain_obj, "baseline_gain_scale");
              const std::uint64_t seed = to_seed(seed_obj, "seed");
              const double dt_s = to_double(dt_obj, "dt_s");
              const int log_every = static_cast<int>(to_int(log_every_obj, "log_every", 1, 1000000));
              const double capacity_s = to_double(capacity_obj, "capacity_s");
-             ControlMode mode;
-             if (controller == "adaptive") mode = ControlMode::kAdaptive;
-             else if (controller == "baseline") mode = ControlMode::kBaseline;
-             else raise_invalid("controller = '" + controller + "': must be 'adaptive' or 'baseline'");
-             if (!std::isfinite(baseline_gain_scale) || baseline_gain_scale <= 0.0)
-               raise_invalid("baseline_gain_scale = " + std::to_string(baseline_gain_scale) + ": must be > 0");
+             // The log buffer is the binding's own: its bound is checked here, the rest by
+             // tracking_params_for and ClosedLoop::configure.
              if (!std::isfinite(capacity_s) || capacity_s <= 0.0 || capacity_s > 7200.0)
                raise_invalid("capacity_s = " + std::to_string(capacity_s) + ": must be in (0, 7200] s");
-             if (log_every < 1) raise_invalid("log_every = " + std::to_string(log_every) + ": must be >= 1");
-             if (!std::isfinite(dt_s) || dt_s <= 0.0) raise_invalid("dt_s = " + std::to_string(dt_s) + ": must be > 0");
              WindField* w = nullptr;
              if (!wind.is_none()) {
                try {
@@ -81,6 +74,7 @@ void init_mission(py::module_& m) {
              }
              auto ml = std::make_unique<MissionLoop>();
              ClosedLoopConfig cfg;
+             check(tracking_params_for(vehicle, controller.c_str(), baseline_gain_scale, &cfg.controller));
              cfg.vehicle = vehicle;
              if (!truth_vehicle.is_none()) {
                try {
@@ -91,7 +85,6 @@ void init_mission(py::module_& m) {
                cfg.use_truth_vehicle = true;
              }
              cfg.dt_s = dt_s;
-             cfg.controller = default_tracking_params(vehicle, mode, baseline_gain_scale);
              cfg.seed = seed;
              cfg.log_every = log_every;
              ml->locks.add(ml.get());
@@ -111,8 +104,7 @@ void init_mission(py::module_& m) {
       .def(
           "reset",
           [](MissionLoop& ml, py::handle position, py::handle velocity, py::handle yaw_obj) {
-            const double yaw_rad = to_double(yaw_obj, "yaw_rad");
-            if (!std::isfinite(yaw_rad)) raise_invalid("yaw_rad = " + std::to_string(yaw_rad) + ": must be finite");
+            const double yaw_rad = to_double(yaw_obj, "yaw_rad");  // ClosedLoop::reset checks it
             const Vec3 p = to_vec3(position, "position"), v = to_vec3(velocity, "velocity");
             check(locked(ml, [&] {
               const Status st = ml.loop.reset(p, v, yaw_rad);

@@ -214,7 +214,10 @@ void init_planning(py::module_& m) {
             return PlannerLimits::from_vehicle(v);
           },
           py::arg("vehicle"), "Limits from a vehicle (validated first: InvalidInputError naming the field)")
-      .def("validate", [](const PlannerLimits& l) { check(l.validate()); });
+      .def("validate", [](const PlannerLimits& l) { check(l.validate()); })
+      .def("copy", [](const PlannerLimits& l) { return PlannerLimits(l); }, "A copy (every field)")
+      .def("__copy__", [](const PlannerLimits& l) { return PlannerLimits(l); })
+      .def("__deepcopy__", [](const PlannerLimits& l, py::handle) { return PlannerLimits(l); }, py::arg("memo"));
   def_double(limits_cls, "min_thrust_mps2", &PlannerLimits::min_thrust_mps2, "limits.min_thrust_mps2");
   def_double(limits_cls, "max_thrust_mps2", &PlannerLimits::max_thrust_mps2, "limits.max_thrust_mps2");
   def_double(limits_cls, "max_tilt_rad", &PlannerLimits::max_tilt_rad, "limits.max_tilt_rad");
@@ -247,6 +250,14 @@ void init_planning(py::module_& m) {
   def_vec3(start_cls, "velocity_mps", &StartState::velocity_mps, "start.velocity_mps");
   def_vec3(start_cls, "acceleration_mps2", &StartState::acceleration_mps2, "start.acceleration_mps2");
   def_double(start_cls, "yaw_rad", &StartState::yaw_rad, "start.yaw_rad");
+  start_cls.def_static(
+      "facing",
+      [](py::handle position, py::handle next) {
+        return StartState::facing(to_vec3(position, "position"), to_vec3(next, "next"));
+      },
+      py::arg("position"), py::arg("next"),
+      "At rest at position facing the horizontal direction to next (yaw 0 when next is straight "
+      "above or below): the start plan() uses when none is given");
 
   py::class_<PyTrajectory>(pl, "CoreTrajectory", "Planned trajectory (C++ storage)")
       .def_readonly("duration", &PyTrajectory::duration)
@@ -296,10 +307,7 @@ void init_planning(py::module_& m) {
         for (py::ssize_t i = 0; i < w.shape(0); ++i) pts[static_cast<size_t>(i)] = Vec3(W(i, 0), W(i, 1), W(i, 2));
         StartState st;
         if (start.is_none()) {
-          st.position_m = pts[0];
-          const Vec3 h = pts[1] - pts[0];
-          st.yaw_rad = (std::abs(h.x()) + std::abs(h.y()) > 1e-9) ? std::atan2(h.y(), h.x()) : 0.0;
-          if (!all_finite(st.position_m) || !std::isfinite(st.yaw_rad)) st.yaw_rad = 0.0;
+          st = StartState::facing(pts[0], pts[1]);
         } else {
           st = start.cast<StartState>();
         }

@@ -19,6 +19,10 @@ using power::PowerModel;
 
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
 
+// The default-constructed structs: the source of every py::arg default below.
+const PowerModel kPowerModelDefaults{};
+const Battery kBatteryDefaults{};
+
 using CArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 const Vec3* as_vec3(const CArray& a) { return reinterpret_cast<const Vec3*>(a.data()); }
@@ -88,11 +92,16 @@ void init_power(py::module_& m) {
              check(pm.validate());
              return pm;
            }),
-           py::arg("air_density_kgm3") = kAirDensitySeaLevel, py::arg("figure_of_merit") = 0.55,
-           py::arg("motor_efficiency") = 0.75, py::arg("profile_power_w") = 0.0,
-           py::arg("avionics_power_w") = 0.0, py::arg("induced_power_factor") = 1.15,
-           py::arg("profile_advance_factor") = 4.65, py::arg("regeneration_efficiency") = 0.0,
-           py::arg("drag_source") = "airframe")
+           // Defaults from the struct (power_model.hpp), not restated here.
+           py::arg("air_density_kgm3") = kPowerModelDefaults.air_density_kgm3,
+           py::arg("figure_of_merit") = kPowerModelDefaults.figure_of_merit,
+           py::arg("motor_efficiency") = kPowerModelDefaults.motor_efficiency,
+           py::arg("profile_power_w") = kPowerModelDefaults.profile_power_w,
+           py::arg("avionics_power_w") = kPowerModelDefaults.avionics_power_w,
+           py::arg("induced_power_factor") = kPowerModelDefaults.induced_power_factor,
+           py::arg("profile_advance_factor") = kPowerModelDefaults.profile_advance_factor,
+           py::arg("regeneration_efficiency") = kPowerModelDefaults.regeneration_efficiency,
+           py::arg("drag_source") = std::string(power::to_string(kPowerModelDefaults.drag_source)))
       .def_readwrite("air_density_kgm3", &PowerModel::air_density_kgm3)
       .def_readwrite("figure_of_merit", &PowerModel::figure_of_merit)
       .def_readwrite("motor_efficiency", &PowerModel::motor_efficiency)
@@ -149,11 +158,16 @@ void init_power(py::module_& m) {
              check(b.validate());
              return b;
            }),
-           py::arg("cells") = 6, py::arg("capacity_mah") = 15000.0,
-           py::arg("cell_voltage_v") = 3.7, py::arg("usable_fraction") = 0.85,
-           py::arg("reserve_fraction") = 0.2, py::arg("state_of_charge") = 1.0,
-           py::arg("internal_resistance_ohm") = 0.003, py::arg("rc_resistance_ohm") = 0.0015,
-           py::arg("rc_capacitance_f") = 20000.0, py::arg("cutoff_voltage_v") = 3.3,
+           // Defaults from the struct (battery.hpp), not restated here; no table: the default one.
+           py::arg("cells") = kBatteryDefaults.cells, py::arg("capacity_mah") = kBatteryDefaults.capacity_mah,
+           py::arg("cell_voltage_v") = kBatteryDefaults.cell_voltage_v,
+           py::arg("usable_fraction") = kBatteryDefaults.usable_fraction,
+           py::arg("reserve_fraction") = kBatteryDefaults.reserve_fraction,
+           py::arg("state_of_charge") = kBatteryDefaults.state_of_charge,
+           py::arg("internal_resistance_ohm") = kBatteryDefaults.internal_resistance_ohm,
+           py::arg("rc_resistance_ohm") = kBatteryDefaults.rc_resistance_ohm,
+           py::arg("rc_capacitance_f") = kBatteryDefaults.rc_capacitance_f,
+           py::arg("cutoff_voltage_v") = kBatteryDefaults.cutoff_voltage_v,
            py::arg("ocv_soc") = py::none(), py::arg("ocv_v") = py::none())
       .def_readwrite("cells", &Battery::cells)
       .def_readwrite("capacity_mah", &Battery::capacity_mah)
@@ -212,9 +226,9 @@ void init_power(py::module_& m) {
 
   p.def(
       "_battery_check",
-      [](double energy_wh, const Battery& b) {
+      [](py::handle energy_wh, const Battery& b) {
         BatteryVerdict v;
-        check(power::battery_check(energy_wh, b, &v));
+        check(power::battery_check(to_double(energy_wh, "energy_needed_wh"), b, &v));
         return v;
       },
       py::arg("energy_needed_wh"), py::arg("battery"));
@@ -223,7 +237,8 @@ void init_power(py::module_& m) {
   p.def(
       "_discharge",
       [](const Battery& b, const CArray& t, const CArray& load, const std::string& kind,
-         double max_step_s) {
+         py::handle max_step_obj) {
+        const double max_step_s = to_double(max_step_obj, "max_step_s");
         if (t.ndim() != 1 || load.ndim() != 1 || t.size() != load.size())
           raise_invalid("time_s, load: must be 1-D arrays of the same length");
         if (t.size() > py::ssize_t(1) << 30) raise_invalid("time_s: too many samples");
@@ -260,7 +275,8 @@ void init_power(py::module_& m) {
 
   p.def(
       "_battery_check_profile",
-      [](const Battery& b, const CArray& t, const CArray& pw, double hold_limit_s) {
+      [](const Battery& b, const CArray& t, const CArray& pw, py::handle hold_limit_obj) {
+        const double hold_limit_s = to_double(hold_limit_obj, "hold_limit_s");
         if (t.ndim() != 1 || pw.ndim() != 1 || t.size() != pw.size())
           raise_invalid("time_s, power_w: must be 1-D arrays of the same length");
         if (t.size() > py::ssize_t(1) << 30) raise_invalid("time_s: too many samples");
@@ -309,10 +325,10 @@ void init_power(py::module_& m) {
 
   p.def(
       "_hover_endurance",
-      [](const VehicleParams& v, const PowerModel& pm, const Battery& b, double mass) {
+      [](const VehicleParams& v, const PowerModel& pm, const Battery& b, py::handle mass) {
         check(v.validate());
         HoverEndurance h;
-        check(power::hover_endurance(v, pm, b, mass, &h));
+        check(power::hover_endurance(v, pm, b, to_double(mass, "takeoff_mass_kg"), &h));
         return h;
       },
       py::arg("vehicle"), py::arg("model"), py::arg("battery"), py::arg("takeoff_mass_kg"));
@@ -354,13 +370,19 @@ void init_power(py::module_& m) {
   p.def(
       "_power_profile",
       [](const VehicleParams& vehicle, const PowerModel& pm, const DisturbanceEstimate& d,
-         const CArray& tau, const CArray& vel, const CArray& acc) {
+         const CArray& tau, py::handle vel_obj, py::handle acc_obj) {
+        // The trajectory's samples, converted like every other point array.
+        bool single = false;
+        const CArray vel = to_points(vel_obj, "trajectory.sample(t).velocity", &single);
+        const CArray acc = to_points(acc_obj, "trajectory.sample(t).acceleration", &single);
         const py::ssize_t n = tau.size();
         if (tau.ndim() != 1) raise_invalid("time_s: must be a 1-D array");
         if (vel.ndim() != 2 || vel.shape(1) != 3 || vel.shape(0) != n)
-          raise_invalid("velocity_mps: must have shape (N, 3) with N = len(time)");
+          raise_invalid("trajectory.sample(t).velocity: must have shape (" + std::to_string(n) + ", 3), got " +
+                        std::to_string(vel.shape(0)) + " rows");
         if (acc.ndim() != 2 || acc.shape(1) != 3 || acc.shape(0) != n)
-          raise_invalid("acceleration_mps2: must have shape (N, 3) with N = len(time)");
+          raise_invalid("trajectory.sample(t).acceleration: must have shape (" + std::to_string(n) + ", 3), got " +
+                        std::to_string(acc.shape(0)) + " rows");
         if (n > py::ssize_t(1) << 30) raise_invalid("time_s: too many samples");
         py::array_t<double> pe(n), pi(n), pp(n), th(n), vi(n), va(n), sa(n);
         py::array_t<std::int8_t> reg(n);

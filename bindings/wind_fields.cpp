@@ -315,7 +315,7 @@ void bind_wind_fields(py::module_& w) {
              }
              auto u = std::make_shared<UrbanWind>();
              const City c = city.is_none() ? City::default_city()
-                                           : to_ref<City>(city, "city", "an urbanflight.wind.City or None");
+                                           : to_ref<City>(city, "city", "an urbanflight.environment.City or None");
              check(u->configure(c, p));
              return u;
            }),

@@ -6,26 +6,23 @@ user-facing layer: presets, wind fields, the simulator, scenarios and plots.
 """
 from . import _core
 from ._core import (
-    OccupancyMap,
-    RouteSearchResult,
-    find_route,
-    AllocationResult,
-    ControlAllocator,
     Error,
     InfeasibleError,
     InvalidInputError,
-    Multirotor,
-    MultirotorOutputs,
-    MultirotorState,
     NotConvergedError,
     NumericalError,
     VehicleParams,
 )
-from . import control, frames, io, planning, power, rotation, vehicles, wind
+# One module per concern (RotorPy's layout); the names the README and docs use are
+# re-exported here.
+from . import allocation, control, dynamics, environment, estimation, frames, io, planning, power, rotation
+from . import vehicles, wind
+from .allocation import AllocationResult, ControlAllocator
 from .control import TrackingResult, track
+from .dynamics import Multirotor, MultirotorOutputs, MultirotorState
+from .environment import City, OccupancyMap, RouteSearchResult, find_route
 from .planning import DisturbanceEstimate, PlannerLimits, StartState, Trajectory, plan
 from .power import required_power
-from .wind import City
 
 __version__ = "0.1.0"
 
@@ -45,6 +42,10 @@ __all__ = [
     "OccupancyMap",
     "RouteSearchResult",
     "find_route",
+    "allocation",
+    "dynamics",
+    "environment",
+    "estimation",
     "rotation",
     "frames",
     "vehicles",

@@ -10,9 +10,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._core import InvalidInputError
+from . import _core
+from ._core import MAX_ROTORS, InvalidInputError
 from ._core import control as _control
-from ._core.control import AdaptiveAugmentation, BaselineController, DragEstimator
+from ._core.control import AdaptiveAugmentation, BaselineController
+# The estimator has its own module (urbanflight.estimation); kept here too, where it was.
+from .estimation import DragEstimator
 
 __all__ = ["track", "TrackingResult", "DragEstimator", "BaselineController", "AdaptiveAugmentation"]
 
@@ -80,18 +83,12 @@ MAX_DT_S = 0.05
 
 
 def _number(value, name: str) -> float:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InvalidInputError(f"{name} = {value!r:.60}: must be a number")
-    try:
-        return float(value)
-    except OverflowError:
-        raise InvalidInputError(f"{name} = {value!r:.60}: must be a number within the range of a double") from None
+    """The binding layer's scalar converter (InvalidInputError naming the field and value)."""
+    return _core._to_double(value, name)
 
 
 def _integer(value, name: str, lo: int, hi: int) -> int:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or not lo <= value <= hi:
-        raise InvalidInputError(f"{name} = {value!r:.60}: must be an integer in [{lo}, {hi}]")
-    return int(value)
+    return _core._to_int(value, name, lo, hi)
 
 
 # Resource bounds of track() (docs/limits.md): control steps per run (1 h at 1 kHz) and
@@ -135,12 +132,10 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
     if trajectory is None or not hasattr(trajectory, "duration") or not callable(getattr(trajectory, "sample", None)):
         raise InvalidInputError(
             f"trajectory: must have .duration and .sample(t) (e.g. an urbanflight.Trajectory), got {trajectory!r:.60}")
-    if not isinstance(controller, str) or controller not in ("adaptive", "baseline"):
-        raise InvalidInputError(f"controller = {controller!r:.60}: must be 'adaptive' or 'baseline'")
-    baseline_gain_scale = _number(baseline_gain_scale, "baseline_gain_scale")
+    # controller and baseline_gain_scale are checked in C++ (tracking_params_for).
     seed = _integer(seed, "seed", 0, 2**31 - 1)
     if failed_rotor is not None:
-        failed_rotor = _integer(failed_rotor, "failed_rotor", 0, 11)
+        failed_rotor = _integer(failed_rotor, "failed_rotor", 0, MAX_ROTORS - 1)
     duration = _number(trajectory.duration, "trajectory.duration")
     if not np.isfinite(duration) or duration <= 0.0:
         raise InvalidInputError(f"trajectory.duration = {duration}: must be finite and > 0")
@@ -192,7 +187,7 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
     yaw, yaw_rate = _yaw_from({"euler": None if euler_yaw is None else np.column_stack(
         [np.zeros(m), np.zeros(m), euler_yaw])}, arrays["velocity"])
     yaw_rate = yaw_rate / ref_dt
-    d = _control.run_tracking(vehicle, wind, controller, float(baseline_gain_scale), int(seed), float(dt_s),
+    d = _control.run_tracking(vehicle, wind, controller, baseline_gain_scale, int(seed), float(dt_s),
                               float(ref_dt), arrays["position"], arrays["velocity"], arrays["acceleration"],
                               arrays["jerk"], np.ascontiguousarray(yaw), np.ascontiguousarray(yaw_rate),
                               -1 if failed_rotor is None else int(failed_rotor), int(log_every))

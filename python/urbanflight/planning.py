@@ -13,7 +13,7 @@ from typing import Any, Callable, Optional
 import numpy as np
 
 from . import _core
-from ._core import DisturbanceEstimate
+from .estimation import DisturbanceEstimate, as_disturbance
 from ._core.planning import PlannerLimits, PlannerOptions, StartState
 
 __all__ = [
@@ -152,7 +152,8 @@ def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
     vehicle: VehicleParams (default: the S1000, ``urbanflight.vehicles.s1000()``), used for
     the limits unless `limits` (a PlannerLimits or a dict of its fields) is given.
     start: StartState or dict (position, velocity, acceleration, yaw); default: at rest at
-    the first waypoint facing the first leg. disturbance: DisturbanceEstimate or dict.
+    the first waypoint facing the first leg (``StartState.facing``). disturbance: None, a
+    DisturbanceEstimate, a dict of its fields or an object with them (``as_disturbance``).
     obstacles: an OccupancyMap (queried in C++: the points, the corner triangles and the whole
     trajectory, by swept tests, must be free of the inflated buildings; a blocked leg raises
     InfeasibleError "clearance: ..." naming it, docs/planner.md), a callable triangle_free(a, b, c) -> bool, or an object with
@@ -175,7 +176,7 @@ def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
     else:
         limits = _from_mapping(PlannerLimits, limits, "limits")
     options = _from_mapping(PlannerOptions, options, "options") or _DEFAULT_OPTIONS
-    disturbance = _from_mapping(DisturbanceEstimate, disturbance, "disturbance") or _NO_DISTURBANCE
+    disturbance = as_disturbance(disturbance)
     if isinstance(obstacles, _core.OccupancyMap):
         # Queried in C++ directly (no Python call per corner triangle).
         core = _core.planning.plan(waypoints, limits, options, _start_state(start), disturbance,
@@ -188,4 +189,3 @@ def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
 
 
 _DEFAULT_OPTIONS = PlannerOptions()
-_NO_DISTURBANCE = DisturbanceEstimate()

@@ -15,6 +15,7 @@ import numpy as np
 
 from . import _core, vehicles
 from ._core import InvalidInputError
+from .estimation import as_disturbance
 from ._core.power import REGIME_NAMES, Battery, BatteryVerdict, HoverEndurance, PowerModel
 
 __all__ = [
@@ -42,8 +43,6 @@ __all__ = [
 REGIME_NORMAL, REGIME_VORTEX_RING, REGIME_WINDMILL_BRAKE = 0, 1, 2
 # Default sampling of [0, duration] when t is None: 100 Hz, at least 201 samples.
 DEFAULT_SAMPLE_PERIOD_S = 0.01
-_DISTURBANCE_FIELDS = ("time_s", "drag_accel_mps2", "drag_accel_rate_mps3", "wind_mps",
-                       "wind_rate_mps2")
 
 
 @dataclass(frozen=True)
@@ -90,67 +89,9 @@ class PowerProfile:
         return self.regime == REGIME_VORTEX_RING
 
 
-def as_disturbance(disturbance: Any = None) -> "_core.DisturbanceEstimate":
-    """None, a DisturbanceEstimate, a dict or any object with the fields
-    time_s, drag_accel_mps2, drag_accel_rate_mps3, wind_mps, wind_rate_mps2
-    (missing ones are zero)."""
-    cls = _core.DisturbanceEstimate
-    if disturbance is None:
-        return cls()
-    if isinstance(disturbance, cls):
-        return disturbance
-    if isinstance(disturbance, dict):
-        unknown = set(disturbance) - set(_DISTURBANCE_FIELDS)
-        if unknown:
-            raise InvalidInputError(
-                f"disturbance: unknown field(s) {sorted(unknown)}; expected {_DISTURBANCE_FIELDS}")
-        get = disturbance.get
-    else:
-        def get(name, default=None):
-            return getattr(disturbance, name, default)
-    kwargs = {}
-    for name in _DISTURBANCE_FIELDS:
-        value = get(name, None)
-        if value is None:
-            continue
-        if name == "time_s":
-            kwargs[name] = _finite_scalar(value, "disturbance.time_s")
-        else:
-            kwargs[name] = _vec3(value, "disturbance." + name)
-    return cls(**kwargs)
-
-
-def _finite_scalar(value, field):
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"{field}: must be a number, got {value!r}") from None
-    if not math.isfinite(x):
-        raise InvalidInputError(f"{field} = {x}: must be finite")
-    return x
-
-
-def _vec3(value, field):
-    try:
-        a = np.asarray(value, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"{field}: must be a 3-vector, got {value!r}") from None
-    if a.shape != (3,):
-        raise InvalidInputError(f"{field}: must be a 3-vector, got shape {np.shape(value)}")
-    if not np.all(np.isfinite(a)):
-        raise InvalidInputError(f"{field}: must be finite, got {a.tolist()}")
-    return a
-
-
-def _points(value, field, n):
-    try:
-        a = np.ascontiguousarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"trajectory.sample(t).{field}: must be a float array") from None
-    if a.shape != (n, 3):
-        raise InvalidInputError(
-            f"trajectory.sample(t).{field}: must have shape ({n}, 3), got {a.shape}")
-    return a
+def _number(value, field):
+    """The binding layer's scalar converter (InvalidInputError naming the field and value)."""
+    return _core._to_double(value, field)
 
 
 def required_power(trajectory, vehicle=None, disturbance=None, t=None, *,
@@ -179,7 +120,9 @@ def required_power(trajectory, vehicle=None, disturbance=None, t=None, *,
         raise InvalidInputError("trajectory: must not be None")
     if not hasattr(trajectory, "sample") or not hasattr(trajectory, "duration"):
         raise InvalidInputError("trajectory: needs a duration and a sample(t) method")
-    duration = _finite_scalar(trajectory.duration, "trajectory.duration")
+    duration = _number(trajectory.duration, "trajectory.duration")
+    if not math.isfinite(duration):
+        raise InvalidInputError(f"trajectory.duration = {duration}: must be finite")
     if vehicle is None:
         vehicle = vehicles.s1000()
     if model is None:
@@ -202,11 +145,11 @@ def required_power(trajectory, vehicle=None, disturbance=None, t=None, *,
             raise InvalidInputError(f"trajectory.duration = {duration}: must be >= 0")
     n = t.size
     s = trajectory.sample(t)
-    vel = _points(s.velocity, "velocity", n)
-    acc = _points(s.acceleration, "acceleration", n)
-    t0 = dist.time_s if start_time_s is None else _finite_scalar(start_time_s, "start_time_s")
+    t0 = dist.time_s if start_time_s is None else _number(start_time_s, "start_time_s")
+    if not math.isfinite(t0):
+        raise InvalidInputError(f"start_time_s = {t0}: must be finite")
     tau = t + t0 if t0 != 0.0 else t
-    r = _core.power._power_profile(vehicle, model, dist, tau, vel, acc)
+    r = _core.power._power_profile(vehicle, model, dist, tau, s.velocity, s.acceleration)
     return PowerProfile(
         time=t, power_w=r["power_w"], ideal_power_w=r["ideal_power_w"],
         profile_power_w=r["profile_power_w"], thrust_n=r["thrust_n"],
@@ -258,10 +201,9 @@ def battery_check(profile, battery: Optional[Battery] = None, *,
     series = _series(profile)
     if series is not None:
         t, p = series
-        return _core.power._battery_check_profile(battery, t, p,
-                                                  _finite_scalar(hold_limit_s, "hold_limit_s"))
+        return _core.power._battery_check_profile(battery, t, p, hold_limit_s)
     energy = profile.energy_wh if hasattr(profile, "energy_wh") else profile
-    return _core.power._battery_check(_finite_scalar(energy, "energy_needed_wh"), battery)
+    return _core.power._battery_check(energy, battery)
 
 
 def _series(profile):
@@ -310,7 +252,7 @@ def discharge(time_s, load, battery: Optional[Battery] = None, *, kind: str = "p
         battery = Battery()
     t = _array1(time_s, "time_s")
     load_a = _array1(load, "load")
-    r = _core.power._discharge(battery, t, load_a, str(kind), _finite_scalar(max_step_s, "max_step_s"))
+    r = _core.power._discharge(battery, t, load_a, str(kind), max_step_s)
     return Discharge(time=t, voltage_v=r["voltage_v"], current_a=r["current_a"], soc=r["soc"],
                      cutoff_reached=bool(r["cutoff_reached"]), cutoff_time_s=float(r["cutoff_time_s"]),
                      final_voltage_v=float(r["final_voltage_v"]), min_voltage_v=float(r["min_voltage_v"]),
@@ -360,5 +302,4 @@ def hover_endurance(vehicle=None, battery: Optional[Battery] = None,
     if model is None:
         model = PowerModel.s1000()
     mass = vehicle.mass_kg if takeoff_mass_kg is None else takeoff_mass_kg
-    return _core.power._hover_endurance(vehicle, model, battery,
-                                        _finite_scalar(mass, "takeoff_mass_kg"))
+    return _core.power._hover_endurance(vehicle, model, battery, mass)

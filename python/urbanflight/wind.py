@@ -4,8 +4,8 @@ curl), for a point (3,) or many (N, 3); t a float or (N,).
 
 - ``Constant(velocity, angular_velocity)``: uniform and steady.
 - ``Dryden(...)``: MIL-F-8785C gusts (gust only; add the mean with ``Sum``).
-- ``Urban(city=None, **params)``: analytic urban wind; no arguments gives the
-  calibrated default city field (about 6 m/s and 1.7 rad/s along a route).
+- ``Urban(city=None, **params)``: analytic urban wind over an
+  ``urbanflight.environment.City``; no arguments gives the calibrated default city field (about 6 m/s and 1.7 rad/s along a route).
 - ``Grid(x, y, z, u, v, w)`` / ``Grid.from_npz(path)``: tabulated steady wind.
 - ``Sum(*fields)``: superposition.
 """
@@ -15,10 +15,12 @@ import numpy as np
 
 from ._core import InvalidInputError
 from ._limits import check_npz
-from ._core.wind import City, Constant, Dryden, Grid, Sum, Urban, WindField, default_city
+from ._core.wind import Constant, Dryden, Grid, Sum, Urban, WindField
+# The city belongs to urbanflight.environment; these aliases keep code written before the
+# move working (Urban takes a City).
+from .environment import City, default_city
 
-__all__ = ["WindField", "Constant", "Dryden", "Urban", "Grid", "Sum", "City", "default_city",
-           "SUM_MAX_DEPTH", "SUM_MAX_LEAVES"]
+__all__ = ["WindField", "Constant", "Dryden", "Urban", "Grid", "Sum", "SUM_MAX_DEPTH", "SUM_MAX_LEAVES"]
 
 _GRID_KEYS = ("x", "y", "z", "u", "v", "w")
 # Bounds of a tree of Sum fields (C++ SumWind::kMaxDepth / kMaxLeaves; docs/limits.md).

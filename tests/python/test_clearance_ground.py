@@ -34,7 +34,7 @@ def three_rotors():
 
 def test_plan_refuses_a_leg_through_the_city_naming_leg_and_obstacle():
     s = mission.default_scenario()
-    occ = uf.OccupancyMap(uf.wind.default_city(), resolution_m=s.occupancy.resolution_m,
+    occ = uf.OccupancyMap(uf.environment.default_city(), resolution_m=s.occupancy.resolution_m,
                           inflation_m=s.occupancy.inflation_m)
     with pytest.raises(uf.InfeasibleError, match=r"clearance: leg waypoints\[0\] -> waypoints\[1\] .* blocked"):
         uf.plan(CROSS_CITY, obstacles=occ)
@@ -128,7 +128,7 @@ class _PythonMap:
 
 def test_python_obstacle_object_with_swept_queries_gets_the_whole_trajectory_proof():
     s = mission.default_scenario()
-    occ = uf.OccupancyMap(uf.wind.default_city(), resolution_m=s.occupancy.resolution_m,
+    occ = uf.OccupancyMap(uf.environment.default_city(), resolution_m=s.occupancy.resolution_m,
                           inflation_m=s.occupancy.inflation_m)
     # Without segment_free/box_free only the corner triangles and points are checked, so the
     # cross-city leg (two free end points, no corner) is accepted; with them it is refused.

@@ -7,7 +7,7 @@ import urbanflight as uf
 
 @pytest.fixture(scope="module")
 def city_map():
-    city = uf.wind.default_city()
+    city = uf.environment.default_city()
     return city, uf.OccupancyMap(city, inflation_m=3.0)
 
 
@@ -48,4 +48,4 @@ def test_enclosed_goal_raises_infeasible():
 
 def test_bad_map_parameters_raise():
     with pytest.raises(uf.InvalidInputError, match="resolution_m"):
-        uf.OccupancyMap(uf.wind.default_city(), resolution_m=-1.0)
+        uf.OccupancyMap(uf.environment.default_city(), resolution_m=-1.0)

@@ -11,7 +11,7 @@ import pytest
 
 import urbanflight as uf
 import urbanflight.montecarlo  # noqa: F401  (uf.montecarlo)
-from urbanflight import wind
+from urbanflight import environment, wind
 
 W = [[0, 0, 10], [50, 0, 10], [50, 40, 10]]
 NAN = float("nan")
@@ -126,11 +126,11 @@ BAD_INPUTS = [
     ("wind_velocity_t_str", lambda _: wind.Constant().velocity("now", [0, 0, 0]), "t"),
     ("constant_shape", lambda _: wind.Constant([1, 2]), "velocity"),
     ("grid_shape", lambda _: wind.Grid(**_grid_arrays(u=np.zeros((2, 2, 2)))), "u"),
-    ("city_distance_nan", lambda _: wind.default_city().distance_to_nearest_building([NAN, 0, 0]), "position_m"),
-    ("city_height_nan", lambda _: wind.default_city().height_at(NAN, 0.0), "x_m"),
-    ("city_height_str", lambda _: wind.default_city().height_at(0.0, "y"), "y_m"),
-    ("city_contains_nan", lambda _: wind.default_city().contains([0, NAN, 0]), "points"),
-    ("city_shape", lambda _: wind.City(np.zeros((2, 4))), "buildings"),
+    ("city_distance_nan", lambda _: environment.default_city().distance_to_nearest_building([NAN, 0, 0]), "position_m"),
+    ("city_height_nan", lambda _: environment.default_city().height_at(NAN, 0.0), "x_m"),
+    ("city_height_str", lambda _: environment.default_city().height_at(0.0, "y"), "y_m"),
+    ("city_contains_nan", lambda _: environment.default_city().contains([0, NAN, 0]), "points"),
+    ("city_shape", lambda _: environment.City(np.zeros((2, 4))), "buildings"),
     ("npz_is_npy", lambda tmp: wind.Grid.from_npz(_save_npy(tmp)), "Grid.from_npz"),
     ("npz_is_dir", lambda tmp: wind.Grid.from_npz(tmp), "Grid.from_npz"),
     ("npz_path_int", lambda _: wind.Grid.from_npz(5), "path"),
@@ -269,7 +269,7 @@ def test_field_and_code_on_both_exception_types():
 # ---------------------------------------------------------------------------------------
 
 def test_nan_queries_are_rejected_and_finite_ones_still_answer():
-    c = wind.default_city()
+    c = environment.default_city()
     assert np.isfinite(c.distance_to_nearest_building([0.0, 0.0, 10.0]))
     assert c.height_at(0.0, 0.0) >= 0.0
     for bad in ([NAN, 0, 0], [0, float("inf"), 0]):
@@ -386,7 +386,7 @@ def test_track_with_a_shared_dryden_gives_one_rms_in_8_threads():
 
 
 def test_thread_safety_is_stated_in_each_stateful_class_docstring():
-    for cls in (uf.Multirotor, wind.Dryden, wind.Sum, wind.WindField, wind.City, uf.ControlAllocator,
+    for cls in (uf.Multirotor, wind.Dryden, wind.Sum, wind.WindField, environment.City, uf.ControlAllocator,
                 uf.OccupancyMap, uf.control.DragEstimator, uf.control.BaselineController,
                 uf.control.AdaptiveAugmentation, uf._core.mission.ClosedLoop, uf.VehicleParams):
         assert "Thread safety" in (cls.__doc__ or ""), cls.__name__

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 import urbanflight as uf
-from urbanflight import wind
+from urbanflight import environment, wind
 
 W = [[0, 0, 10], [30, 0, 10], [30, 20, 10]]
 V = uf.vehicles.s1000()
 TR = uf.plan([[0, 0, 10], [5, 0, 10]])
-CITY = wind.default_city()
+CITY = environment.default_city()
 MAP = uf.OccupancyMap(CITY)
 
 
@@ -43,7 +43,7 @@ ENTRY_POINTS = {
     "Constant": (wind.Constant, ["velocity", "angular_velocity"]),
     "Constant.velocity": (lambda **k: wind.Constant().velocity(**{"t": 0.0, "position": [0, 0, 0], **k}),
                           ["t", "position"]),
-    "City": (wind.City, ["buildings"]),
+    "City": (environment.City, ["buildings"]),
     "City.height_at": (lambda **k: CITY.height_at(**{"x_m": 0.0, "y_m": 0.0, **k}), ["x_m", "y_m"]),
     "City.contains": (lambda **k: CITY.contains(**{"points": [0, 0, 0], **k}), ["points", "margin_m"]),
     "Multirotor": (lambda **k: uf.Multirotor(**{"vehicle": V, **k}), ["vehicle", "wind", "dt_s"]),

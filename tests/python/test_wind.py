@@ -5,7 +5,7 @@ import pytest
 from scipy import integrate, signal
 
 import urbanflight as uf
-from urbanflight import wind
+from urbanflight import environment, wind
 
 
 def _mil_psd_temporal(f_hz, sigma, length_m, v_mps, second_order):
@@ -92,7 +92,7 @@ def test_urban_city_buildings_and_unknown_parameter():
     u = wind.Urban()
     b = u.city.buildings
     assert b.ndim == 2 and b.shape[1] == 5 and len(b) > 40
-    np.testing.assert_array_equal(wind.default_city().buildings, b)
+    np.testing.assert_array_equal(environment.default_city().buildings, b)
     assert u.params["reference_speed_mps"] > 0
     with pytest.raises(uf.InvalidInputError, match="no_such_param"):
         wind.Urban(no_such_param=1.0)

@@ -28,7 +28,7 @@ from shapely.geometry import Polygon
 from shapely.geometry.polygon import orient
 
 from .._core import InvalidInputError
-from ..wind import City
+from ..environment import City
 
 __all__ = ["BUILDING_KEYS", "LEVEL_HEIGHT_M", "is_building", "parse_length_m", "building_heights", "enu_polygons",
            "make_city"]

@@ -15,7 +15,7 @@ import numpy as np
 
 from .._core import InvalidInputError
 from .._limits import MAX_INPUT_BYTES, _regular
-from ..wind import City
+from ..environment import City
 from . import footprints as fp
 from .geodetic import MAX_RANGE_M, check_origin_lla, finite_number, lla_to_enu
 

@@ -15,10 +15,11 @@ from types import SimpleNamespace
 import numpy as np
 
 from .. import power, rotation
+from .._core import GRAVITY
 
 __all__ = ["flown_power", "reference_samples"]
 
-_G = 9.80665  # gravity_enu() = [0, 0, -g] in the power model
+_G = GRAVITY  # gravity_enu() = [0, 0, -g] in the power model
 
 
 class _Samples:

@@ -19,7 +19,7 @@ from typing import Optional
 import numpy as np
 
 from .. import _core, power, vehicles, wind
-from .._core import Error, InvalidInputError, OccupancyMap, find_route
+from .._core import GRAVITY, ControlAllocator, Error, InvalidInputError, OccupancyMap, find_route
 from ..planning import DisturbanceEstimate, PlannerLimits, StartState, Trajectory, plan
 from .adapt import DragModel, plan_adapted
 from .scenario import Scenario, default_scenario
@@ -397,8 +397,7 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
                                     s.seed, m.dt_s, log_every, capacity_s, truth_vehicle)
     pending = sorted((ev for f in (faults or []) for ev in f.events()), key=lambda e: e[0])
     n_fault_events = 0
-    h = waypoints[1] - waypoints[0]
-    yaw0 = math.atan2(h[1], h[0]) if math.hypot(h[0], h[1]) > 1e-9 else 0.0
+    yaw0 = StartState.facing(waypoints[0], waypoints[1]).yaw_rad
     loop.reset(waypoints[0], np.zeros(3), yaw0)
 
     t_first = 0.0
@@ -595,34 +594,21 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
 
 
 def balanced_thrust_n(vehicle, failed) -> tuple:
-    """(largest total thrust with zero torque, yaw controllable) of the allocator's
-    collective direction (the first column of the pseudo-inverse of the allocation
-    matrix with the failed rotors' columns removed, as ControlAllocator::rebuild)."""
-    b = np.asarray(vehicle.allocation_matrix(), dtype=float).copy()
-    failed = [int(r) for r in failed]
-    b[:, failed] = 0.0
-    sv = np.linalg.svd(b, compute_uv=False)
-    yaw_ok = bool(sv[3] > 1e-9 * sv[0])
-    if yaw_ok:
-        u = (b.T @ np.linalg.inv(b @ b.T))[:, 0]
-    else:
-        b3 = b[:3]
-        u = (b3.T @ np.linalg.inv(b3 @ b3.T))[:, 0]
-    active = [j for j in range(b.shape[1]) if j not in failed and u[j] > 1e-12]
-    if not active:
-        return 0.0, yaw_ok
-    return float(min(vehicle.rotor_thrust_max_n / u[j] for j in active)), yaw_ok
+    """(largest total thrust with zero torque, yaw controllable) with rotors `failed` out:
+    ControlAllocator.max_balanced_thrust_n (C++)."""
+    alloc = ControlAllocator(vehicle)
+    for r in failed:
+        alloc.set_rotor_failed(int(r))
+    return alloc.max_balanced_thrust_n, alloc.yaw_controllable
 
 
 def _limits_after_failure(s: Scenario, vehicle, base: PlannerLimits, failed, est):
     """(derated limits, None) or (base, reason to hold) after rotor failures."""
-    from .adapt import copy_limits
-
     m = s.mission
     t_bal, yaw_ok = balanced_thrust_n(vehicle, failed)
     # The weight the rotors carry, from the estimate: the vertical drag estimate absorbs a
     # mass error (hover: T/m + s_z = g).
-    g = 9.80665
+    g = GRAVITY
     need = vehicle.mass_kg * max(g - float(np.asarray(est.drag_accel_mps2)[2]), 0.5 * g)
     ratio = t_bal / need
     if not yaw_ok:
@@ -630,7 +616,7 @@ def _limits_after_failure(s: Scenario, vehicle, base: PlannerLimits, failed, est
     if ratio < m.min_thrust_to_weight_after_failure:
         return base, (f"rotors {failed} failed: torque-balanced thrust {t_bal:.0f} N is {ratio:.2f} x the "
                       f"estimated weight (< {m.min_thrust_to_weight_after_failure:g})")
-    lim = copy_limits(base)
+    lim = base.copy()
     lim.max_thrust_mps2 = min(base.max_thrust_mps2, m.thrust_fraction_after_failure * t_bal / vehicle.mass_kg)
     lim.max_yaw_rate_radps = 0.5 * base.max_yaw_rate_radps
     lim.max_yaw_accel_radps2 = 0.5 * base.max_yaw_accel_radps2
