@@ -54,7 +54,7 @@ def _counting(monkeypatch):
         flown.append(spec.index)
         return real(spec)
 
-    monkeypatch.setattr(mc, "run_one", counting)
+    monkeypatch.setattr(mc.campaign, "run_one", counting)
     return flown
 
 
@@ -148,7 +148,7 @@ def test_specs_are_generated_lazily_and_runs_are_capped():
     s = short_scenario()
     d = dispersion()
     t0 = time.perf_counter()
-    gen = mc._specs(3, mc.MAX_RUNS, s, d, mc.Criteria())
+    gen = mc.dispersion._specs(3, mc.MAX_RUNS, s, d, mc.Criteria())
     first = list(itertools.islice(gen, 3))
     assert time.perf_counter() - t0 < 5.0
     assert [sp.index for sp in first] == [0, 1, 2]

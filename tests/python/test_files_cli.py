@@ -230,7 +230,7 @@ def test_cli_read_only_file_system(tmp_path, capsys):
 def test_cli_unreachable_scheduler_fails_fast(tmp_path, capsys, monkeypatch):
     from urbanflight import montecarlo
 
-    monkeypatch.setattr(montecarlo, "SCHEDULER_TIMEOUT_S", 2.0)
+    monkeypatch.setattr(montecarlo.campaign, "SCHEDULER_TIMEOUT_S", 2.0)
     pytest.importorskip("distributed")
     # A port that accepts connections and never answers (the worst case: no refusal).
     srv = socket.socket()

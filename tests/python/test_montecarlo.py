@@ -99,7 +99,7 @@ def test_interrupted_campaign_resumes_without_flying_finished_runs(campaign, tmp
         flown.append(spec.index)
         return real(spec)
 
-    monkeypatch.setattr(mc, "run_one", counting)
+    monkeypatch.setattr(mc.campaign, "run_one", counting)
     s = mc.run_campaign(short_scenario(), runs=6, workers=1, out_dir=str(tmp_path), seed=7, dispersion=dispersion(),
                         figure=False)
     assert sorted(flown) == [1, 2, 4, 5]
@@ -117,7 +117,7 @@ def test_interrupted_campaign_resumes_without_flying_finished_runs(campaign, tmp
         return real(spec)
 
     part = tmp_path / "part"
-    monkeypatch.setattr(mc, "run_one", interrupting)
+    monkeypatch.setattr(mc.campaign, "run_one", interrupting)
     with pytest.raises(KeyboardInterrupt):
         mc.run_campaign(short_scenario(), runs=3, workers=1, out_dir=str(part), seed=7, dispersion=dispersion())
     assert os.listdir(part / "runs") == ["run_00000.json"]
@@ -160,7 +160,7 @@ def test_dispersion_ranges_are_respected():
                 assert np.linalg.norm(f["velocity_bias_mps"]) <= 0.2 and np.linalg.norm(f["gyro_bias_radps"]) <= 0.01
     assert kinds == {"rotor_failure", "sensor", "estimator_dropout"}
     # The inertia dispersion keeps a rigid body (the flat S1000 sits at the triangle limit).
-    j = mc._scaled_inertia(np.diag([1.0, 1.0, 2.0]), [0.8, 0.8, 1.2])
+    j = mc.campaign._scaled_inertia(np.diag([1.0, 1.0, 2.0]), [0.8, 0.8, 1.2])
     w = np.linalg.eigvalsh(j)
     assert w[2] <= w[0] + w[1]
 
@@ -263,7 +263,7 @@ def test_cli_rotor_failures(tmp_path):
 
 @pytest.fixture(scope="module")
 def default_window():
-    return mc._resolve_window(mission.default_scenario(), mc.Dispersion())
+    return mc.dispersion._resolve_window(mission.default_scenario(), mc.Dispersion())
 
 
 # Runs of the 1000-run campaign (seed 1) that failed before the robustness changes of

@@ -1,20 +1,8 @@
-"""Monte Carlo campaigns over a mission scenario (docs/montecarlo.md).
-
-Each run i of a campaign with seed S draws its dispersions and faults from child i
-of ``numpy.random.SeedSequence(S)`` (``SeedSequence(S).spawn(n)[i]``, which is
-``SeedSequence(S, spawn_key=(i,))``), so any run can be replayed alone with
-``replay(S, i)``. The simulated vehicle is dispersed (mass, inertia, drag) while the
-planner, estimator and controller keep the nominal parameters.
-
-    from urbanflight import montecarlo
-    summary = montecarlo.run_campaign(runs=100, workers=2, out_dir="out/mc", seed=1)
-    spec = montecarlo.replay(1, 17)              # run 17 alone
-    record = montecarlo.run_one(spec)
-
-Finished runs are written one JSON file each to ``out_dir/runs/`` as they complete:
-an interrupted campaign keeps them and a rerun with the same seed and scenario
-skips them. Backends: in-process (workers=1), a local process pool (spawn), or a
-Dask distributed scheduler (``scheduler=ADDRESS`` or a ``distributed.Client``).
+"""Campaign execution with persistence (docs/montecarlo.md): ``run_one`` flies one run
+and never raises; ``run_campaign`` flies a campaign in-process, on a local process pool
+or on a Dask scheduler, writing each finished run to ``out_dir/runs/`` as it completes
+(an interrupted campaign resumes; records are verified before reuse); ``summarize`` and
+``histograms`` report it.
 """
 from __future__ import annotations
 
@@ -26,14 +14,15 @@ import os
 import re
 import time
 import traceback
-from dataclasses import dataclass, field
 from typing import Optional
 
 import numpy as np
 
-__all__ = ["Dispersion", "Criteria", "RunSpec", "sample_run", "replay", "run_one", "run_campaign",
-           "summarize", "histograms", "MAIN_METRICS", "rotor_failure_case", "rotor_failure_matrix",
-           "rotor_failure_table", "HEADINGS"]
+from .dispersion import (CRITERIA, MAX_RUNS, Criteria, Dispersion, RunSpec, _check_int, _resolve_window, _scenario,
+                         _spec, _specs)
+
+__all__ = ["run_one", "run_campaign", "summarize", "histograms", "MAIN_METRICS", "ENERGY_TOLERANCE",
+           "MAX_WORKERS", "SCHEDULER_TIMEOUT_S", "MAX_RECORD_BYTES"]
 
 # The metrics whose distributions the summary and the figure report.
 MAIN_METRICS = ("mission_time_s", "rms_position_error_m", "max_position_error_m", "max_tilt_deg",
@@ -42,238 +31,18 @@ MAIN_METRICS = ("mission_time_s", "rms_position_error_m", "max_position_error_m"
 # Predicted against drawn energy: |energy_wh / energy_drawn_wh - 1| within this (issue 15).
 ENERGY_TOLERANCE = 0.10
 
-
-@dataclass
-class Dispersion:
-    """What varies from run to run (uniform unless said otherwise).
-
-    Vehicle (the simulated one; the controller and planner keep the nominal values):
-      mass_scale, inertia_scale (each principal axis drawn independently; the largest
-      moment capped at the sum of the other two, the rigid-body limit) in [0.8, 1.2];
-      drag_scale (translational and rotational drag coefficients, drawn independently)
-      in [0.5, 1.5].
-    Controller: baseline_gain_scale (the autopilot's true gains / nominal; both the
-      baseline and the adaptive controller sit on it) log-uniform in [0.5, 2].
-    Wind: a uniform horizontal wind of speed in [0, 10] m/s in a uniform random
-      direction, added to the scenario's ``wind.constant_mps`` (the urban field and
-      the Dryden gusts of the scenario stay; the gust mean follows the added wind).
-    Seed: the mission seed (Dryden gusts, measurement noise) from the run's child seed.
-    Faults, each present with its probability, starting at a uniform time in
-      fault_window_s (loop time; default: from the end of the initial hover to 80 % of
-      the nominal mission time):
-      rotor failure (a uniform rotor, permanent);
-      sensor fault (velocity noise std up to 0.1 m/s, gyro noise std up to 0.01 rad/s
-      per 1 kHz step, bias uniform in a ball of 0.2 m/s and 0.01 rad/s), for the rest
-      of the flight;
-      estimator dropout (the disturbance estimate is held) for 1 to 5 s.
-    """
-
-    mass_scale: tuple = (0.8, 1.2)
-    inertia_scale: tuple = (0.8, 1.2)
-    drag_scale: tuple = (0.5, 1.5)
-    baseline_gain_scale: tuple = (0.5, 2.0)   # log-uniform
-    wind_speed_mps: tuple = (0.0, 10.0)
-    p_rotor_failure: float = 0.25
-    p_sensor_fault: float = 0.25
-    p_estimator_dropout: float = 0.25
-    max_velocity_noise_std_mps: float = 0.1
-    max_gyro_noise_std_radps: float = 0.01
-    max_velocity_bias_mps: float = 0.2
-    max_gyro_bias_radps: float = 0.01
-    dropout_duration_s: tuple = (1.0, 5.0)
-    fault_window_s: Optional[tuple] = None    # None: resolved from a nominal run
-
-    @classmethod
-    def none(cls) -> "Dispersion":
-        """No dispersion and no faults (only the seed varies)."""
-        return cls(mass_scale=(1.0, 1.0), inertia_scale=(1.0, 1.0), drag_scale=(1.0, 1.0),
-                   baseline_gain_scale=(1.0, 1.0), wind_speed_mps=(0.0, 0.0), p_rotor_failure=0.0,
-                   p_sensor_fault=0.0, p_estimator_dropout=0.0)
-
-
-@dataclass
-class Criteria:
-    """Pass/fail per run: every criterion must hold (a crashed run fails them all).
-
-    goal_reached: within mission.goal_radius_m of the goal at the end;
-    no_collision: min_clearance_m (distance to the nearest building along the flown
-      path) >= min_clearance_m, default (None) the scenario's occupancy.inflation_m
-      (the vehicle radius + margin the planner keeps);
-    tilt: max_tilt_deg <= max_tilt_deg (the vehicle's 45 deg limit);
-    tracking: rms_position_error_m <= max_rms_position_error_m;
-    no_ground_impact: the vehicle never touched the ground outside a landing
-      (summary ground_impact, docs/mission.md "Ground contact");
-    finite: every number of the mission summary is finite.
-    """
-
-    min_clearance_m: Optional[float] = None
-    max_tilt_deg: float = 45.0
-    max_rms_position_error_m: float = 0.5
-
-    def evaluate(self, summary: dict) -> dict:
-        clearance = summary["inflation_m"] if self.min_clearance_m is None else self.min_clearance_m
-        finite = all(math.isfinite(v) for v in summary.values()
-                     if isinstance(v, (int, float)) and not isinstance(v, bool))
-        return {
-            "goal_reached": bool(summary["reached_goal"]),
-            "no_collision": bool(summary["min_clearance_m"] >= clearance),
-            "tilt": bool(summary["max_tilt_deg"] <= self.max_tilt_deg),
-            "tracking": bool(summary["rms_position_error_m"] <= self.max_rms_position_error_m),
-            "no_ground_impact": not bool(summary.get("ground_impact", False)),
-            "finite": bool(finite),
-        }
-
-
-CRITERIA = ("goal_reached", "no_collision", "tilt", "tracking", "no_ground_impact", "finite")
-
-
-@dataclass
-class RunSpec:
-    """Everything one run needs (picklable; ``to_dict`` for the JSON record)."""
-
-    index: int
-    campaign_seed: int
-    mission_seed: int
-    mass_scale: float
-    inertia_scale: list
-    drag_scale: float
-    rot_drag_scale: float
-    baseline_gain_scale: float
-    wind_mps: list
-    faults: list = field(default_factory=list)   # dicts of mission.Fault fields
-    scenario: object = None                      # mission.Scenario (None: the default)
-    criteria: Criteria = field(default_factory=Criteria)
-
-    def to_dict(self) -> dict:
-        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name not in ("scenario", "criteria")}
-        return json.loads(json.dumps(d, default=float))
-
-
-def _scenario(scenario):
-    from .mission import default_scenario, load_scenario
-
-    if scenario is None:
-        return default_scenario()
-    if isinstance(scenario, (str, os.PathLike)):
-        return load_scenario(scenario)
-    return scenario
-
-
-def _resolve_window(scenario, dispersion: Dispersion) -> tuple:
-    if dispersion.fault_window_s is not None:
-        return tuple(float(x) for x in dispersion.fault_window_s)
-    from .mission import run_mission
-
-    nominal = run_mission(scenario).summary["mission_time_s"]
-    t0 = scenario.mission.initial_hover_s
-    return (t0, max(t0, 0.8 * nominal))
-
-
-def sample_run(child: np.random.SeedSequence, scenario=None, dispersion: Optional[Dispersion] = None,
-               index: Optional[int] = None, campaign_seed: Optional[int] = None,
-               criteria: Optional[Criteria] = None) -> RunSpec:
-    """The dispersions and faults of one run from its child seed sequence.
-
-    dispersion.fault_window_s must be set (run_campaign and replay resolve it)."""
-    from .mission.run import build_vehicle
-
-    s = _scenario(scenario)
-    d = dispersion or Dispersion()
-    if d.fault_window_s is None:
-        d = dataclasses.replace(d, fault_window_s=_resolve_window(s, d))
-    rng = np.random.default_rng(child)
-    mission_seed = int(child.generate_state(1, np.uint64)[0] & np.uint64(2**63 - 1))
-
-    def u(lo_hi):
-        lo, hi = lo_hi
-        return float(rng.uniform(lo, hi))
-
-    mass = u(d.mass_scale)
-    inertia = [u(d.inertia_scale) for _ in range(3)]
-    drag = u(d.drag_scale)
-    rot_drag = u(d.drag_scale)
-    lo, hi = d.baseline_gain_scale
-    gain = float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
-    speed = u(d.wind_speed_mps)
-    heading = float(rng.uniform(0.0, 2.0 * math.pi))
-    wind_mps = [speed * math.cos(heading), speed * math.sin(heading), 0.0]
-
-    faults = []
-    t_lo, t_hi = d.fault_window_s
-    # Always draw every fault's numbers so that one probability change keeps the others.
-    draws = {k: (float(rng.uniform()), float(rng.uniform(t_lo, t_hi))) for k in ("rotor", "sensor", "dropout")}
-    rotor = int(rng.integers(0, build_vehicle(s).rotor_count))
-    vn, gn = u((0.0, d.max_velocity_noise_std_mps)), u((0.0, d.max_gyro_noise_std_radps))
-    vb, gb = _ball(rng, d.max_velocity_bias_mps), _ball(rng, d.max_gyro_bias_radps)
-    dropout_s = u(d.dropout_duration_s)
-    if draws["rotor"][0] < d.p_rotor_failure:
-        faults.append({"kind": "rotor_failure", "time_s": draws["rotor"][1], "rotor": rotor})
-    if draws["sensor"][0] < d.p_sensor_fault:
-        faults.append({"kind": "sensor", "time_s": draws["sensor"][1], "velocity_noise_std_mps": vn,
-                       "gyro_noise_std_radps": gn, "velocity_bias_mps": vb, "gyro_bias_radps": gb})
-    if draws["dropout"][0] < d.p_estimator_dropout:
-        faults.append({"kind": "estimator_dropout", "time_s": draws["dropout"][1], "duration_s": dropout_s})
-    return RunSpec(index=-1 if index is None else int(index),
-                   campaign_seed=-1 if campaign_seed is None else int(campaign_seed),
-                   mission_seed=mission_seed, mass_scale=mass, inertia_scale=inertia, drag_scale=drag,
-                   rot_drag_scale=rot_drag, baseline_gain_scale=gain, wind_mps=wind_mps, faults=faults,
-                   scenario=s, criteria=criteria or Criteria())
-
-
-def _ball(rng, radius: float) -> list:
-    v = rng.normal(size=3)
-    n = np.linalg.norm(v)
-    r = radius * rng.uniform() ** (1.0 / 3.0)
-    return [float(x) for x in (v / n * r if n > 0 else np.zeros(3))]
-
-
-# Campaign bounds (docs/limits.md): runs per campaign, local worker processes, the seconds a
-# Dask scheduler has to answer, the size of one run record on disk.
-MAX_RUNS = 100_000
+# Campaign bounds (docs/limits.md): local worker processes, the seconds a Dask scheduler
+# has to answer, the size of one run record on disk (runs per campaign: MAX_RUNS).
 MAX_WORKERS = 256
 SCHEDULER_TIMEOUT_S = 10.0
 MAX_RECORD_BYTES = 1024 * 1024
 
 
-def _spec(seed: int, index: int, scenario, dispersion: Dispersion, criteria) -> RunSpec:
-    # Child `index` of SeedSequence(seed), i.e. SeedSequence(seed).spawn(n)[index], built alone.
-    child = np.random.SeedSequence(seed, spawn_key=(int(index),))
-    return sample_run(child, scenario, dispersion, index=index, campaign_seed=seed, criteria=criteria)
-
-
-def _specs(seed: int, runs: int, scenario, dispersion: Dispersion, criteria, skip=()):
-    """The specs of runs 0..runs-1 not in `skip`, generated one at a time (a campaign of
-    MAX_RUNS never holds them all)."""
-    for i in range(runs):
-        if i not in skip:
-            yield _spec(seed, i, scenario, dispersion, criteria)
-
-
-def _check_int(name: str, value, lo: int, hi: int) -> int:
-    from ._core import InvalidInputError
-
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not lo <= int(value) <= hi:
-        raise InvalidInputError(f"{name} = {value!r:.80}: must be an integer in [{lo}, {hi}]")
-    return int(value)
-
-
-def replay(seed: int, index: int, scenario=None, dispersion: Optional[Dispersion] = None,
-           criteria: Optional[Criteria] = None) -> RunSpec:
-    """The RunSpec of run ``index`` of the campaign with ``seed`` (without the others)."""
-    seed = _check_int("seed", seed, 0, 2**63 - 1)
-    index = _check_int("index", index, 0, MAX_RUNS - 1)
-    s = _scenario(scenario)
-    d = dispersion or Dispersion()
-    if d.fault_window_s is None:
-        d = dataclasses.replace(d, fault_window_s=_resolve_window(s, d))
-    return _spec(seed, index, s, d, criteria)
-
-
 def run_one(spec: RunSpec) -> dict:
     """Fly one run; never raises. The record: index, spec, status (passed | failed |
     crashed), criteria (name -> bool), summary (the mission's), error, wall_s."""
-    from .mission import Fault, run_mission
-    from .mission.run import build_vehicle
+    from ..mission import Fault, run_mission
+    from ..mission.run import build_vehicle
 
     t0 = time.perf_counter()
     rec = {"index": spec.index, "campaign_seed": spec.campaign_seed, "spec": spec.to_dict()}
@@ -325,7 +94,7 @@ def _json_default(v):
 
 
 def _campaign_key(seed: int, scenario, dispersion: Dispersion, criteria: Criteria) -> str:
-    from .mission import scenario_to_toml
+    from ..mission import scenario_to_toml
 
     text = json.dumps({"seed": seed, "scenario": scenario_to_toml(scenario),
                        "dispersion": dataclasses.asdict(dispersion), "criteria": dataclasses.asdict(criteria)},
@@ -338,7 +107,7 @@ def _run_path(out_dir: str, index: int) -> str:
 
 
 def _write_json(path: str, data) -> None:
-    from ._atomic import atomic_write
+    from .._atomic import atomic_write
 
     with atomic_write(path) as fh:  # a file in runs/ is always a complete run
         json.dump(data, fh, indent=1, default=_json_default, allow_nan=True)
@@ -568,7 +337,7 @@ def _iter_local(specs, workers):
 
 def _connect(scheduler):
     """A distributed.Client for an address (bounded by SCHEDULER_TIMEOUT_S) or the given Client."""
-    from ._core import InvalidInputError
+    from .._core import InvalidInputError
 
     try:
         from distributed import Client
@@ -640,9 +409,9 @@ def _campaign_dir(out_dir: str, key: str, seed: int, overwrite: bool) -> None:
     """Refuse an out_dir that is not this campaign's: a file, a non-empty folder that is
     not a campaign, or another campaign (other seed, scenario, dispersion or criteria),
     unless overwrite (then the other campaign's files are removed). InvalidInputError."""
-    from ._atomic import check_out_dir, read_manifest
+    from .._atomic import check_out_dir, read_manifest
 
-    from ._core import InvalidInputError
+    from .._core import InvalidInputError
 
     if os.path.lexists(out_dir) and not os.path.isdir(out_dir):
         raise InvalidInputError(f"out_dir = {out_dir!r}: exists and is not a directory")
@@ -724,7 +493,7 @@ def run_campaign(scenario=None, runs: int = 100, workers: Optional[int] = None, 
         if own:
             client.close()
         raise
-    from ._atomic import OutputError, atomic_write, write_manifest
+    from .._atomic import OutputError, atomic_write, write_manifest
 
     try:
         os.makedirs(os.path.join(out_dir, "runs"), exist_ok=True)
@@ -739,7 +508,7 @@ def run_campaign(scenario=None, runs: int = 100, workers: Optional[int] = None, 
     _write_json(os.path.join(out_dir, "campaign.json"),
                 {"seed": seed, "runs": runs, "campaign_key": key, "dispersion": dataclasses.asdict(d),
                  "criteria": dataclasses.asdict(c), "scenario_name": s.name})
-    from .mission import scenario_to_toml
+    from ..mission import scenario_to_toml
 
     with atomic_write(os.path.join(out_dir, "scenario.toml")) as fh:
         fh.write(scenario_to_toml(s))
@@ -780,138 +549,3 @@ def run_campaign(scenario=None, runs: int = 100, workers: Optional[int] = None, 
                        summary="montecarlo.json")
         _write_json(os.path.join(out_dir, "montecarlo.json"), summary)  # the summary last
     return summary
-
-
-# ---- rotor-failure matrix -------------------------------------------------------------
-
-HEADINGS = {"N": (0.0, 1.0), "E": (1.0, 0.0), "S": (0.0, -1.0), "W": (-1.0, 0.0)}
-# A crossroads of the default city with >= 18 m clearance 60 m out in all four directions.
-MATRIX_CENTER_M = (30.0, 30.0, 30.0)
-
-
-def _heading_scenario(scenario, heading: str, center_m, leg_m: float, duration_limit_s: float):
-    import copy
-
-    from ._core import InvalidInputError
-
-    if heading not in HEADINGS:
-        raise InvalidInputError(f"heading = {heading!r}: must be one of {', '.join(HEADINGS)}")
-    if not (math.isfinite(leg_m) and leg_m > 0.0):
-        raise InvalidInputError(f"leg_m = {leg_m!r}: must be finite and > 0")
-    s = copy.deepcopy(_scenario(scenario))
-    c = np.asarray(center_m, dtype=float)
-    if c.shape != (3,) or not np.all(np.isfinite(c)):
-        raise InvalidInputError(f"center_m = {center_m!r}: must be 3 finite numbers (ENU, m)")
-    hx, hy = HEADINGS[heading]
-    s.route.waypoints_m = [c.tolist(), (c + leg_m * np.array([hx, hy, 0.0])).tolist()]
-    s.mission.duration_limit_s = float(duration_limit_s)
-    return s.validate()
-
-
-def rotor_failure_case(scenario, heading: str, rotor: int, failure_time_s: float, *,
-                       center_m=MATRIX_CENTER_M, leg_m: float = 60.0, duration_limit_s: float = 40.0,
-                       max_altitude_loss_m: float = 5.0) -> dict:
-    """Fly a straight leg of leg_m from center_m towards `heading` (N/E/S/W) and fail
-    `rotor` at loop time failure_time_s (permanent). The record: outcome ("goal" |
-    "hold" | "impact" | "neither"), altitude loss after the failure (reference z - z), max tilt,
-    min clearance, and ok = no crash (clearance >= inflation, finite), altitude loss
-    < max_altitude_loss_m and goal reached or safe hold reported. A bad heading, leg or
-    scenario raises InvalidInputError; a run that raises is recorded as "crashed"."""
-    from .mission import Fault, run_mission
-
-    t0 = time.perf_counter()
-    rec = {"heading": heading, "rotor": int(rotor), "failure_time_s": float(failure_time_s)}
-    s = _heading_scenario(scenario, heading, center_m, leg_m, duration_limit_s)  # bad input raises
-    try:
-        res = run_mission(s, faults=[Fault(time_s=failure_time_s, kind="rotor_failure", rotor=int(rotor))])
-        sm = res.summary
-        outcome = ("impact" if sm["ground_impact"] else "goal" if sm["reached_goal"]
-                   else "hold" if sm["safe_hold"] else "neither")
-        finite = all(math.isfinite(v) for v in sm.values() if isinstance(v, (int, float)) and not isinstance(v, bool))
-        rec.update(outcome=outcome, reached_goal=bool(sm["reached_goal"]), safe_hold=bool(sm["safe_hold"]),
-                   hold_reason=sm["hold_reason"], detected_s=sm["rotor_failure_time_s"],
-                   altitude_loss_m=float(sm["altitude_loss_after_failure_m"]),
-                   max_tilt_deg=float(sm["max_tilt_deg"]), min_clearance_m=float(sm["min_clearance_m"]),
-                   inflation_m=float(sm["inflation_m"]), rms_position_error_m=float(sm["rms_position_error_m"]),
-                   mission_time_s=float(sm["mission_time_s"]), ground_impact=bool(sm["ground_impact"]),
-                   impact_speed_mps=float(sm["impact_speed_mps"]), error=None)
-        rec["ok"] = bool(finite and outcome in ("goal", "hold") and rec["altitude_loss_m"] < max_altitude_loss_m
-                         and rec["min_clearance_m"] >= rec["inflation_m"])
-    except Exception as exc:  # noqa: BLE001 - a crashed case is a result
-        rec.update(outcome="crashed", ok=False, error=f"{type(exc).__name__}: {exc}")
-    rec["wall_s"] = time.perf_counter() - t0
-    return rec
-
-
-def _case(args):
-    return rotor_failure_case(*args[0], **args[1])
-
-
-def rotor_failure_matrix(scenario=None, *, rotors=None, headings=("N", "E", "S", "W"),
-                         center_m=MATRIX_CENTER_M, leg_m: float = 60.0, failure_fraction: float = 0.5,
-                         duration_limit_s: float = 40.0, max_altitude_loss_m: float = 5.0,
-                         workers: int = 1) -> dict:
-    """Every rotor x every heading: a straight leg of leg_m from center_m (a crossroads of
-    the default city) towards N, E, S, W, with the rotor failing mid-flight, at
-    failure_fraction of the leg's nominal flight time (after the initial hover; the
-    vehicle is at cruise speed). The scenario's wind (default: urban + Dryden gusts)
-    and seed are kept. Returns {"cases": [...], "summary": {...}}; docs/montecarlo.md."""
-    from ._core import InvalidInputError
-    from .mission import run_mission
-    from .mission.run import build_vehicle
-
-    s = _scenario(scenario)
-    if not 0.0 < failure_fraction < 1.0:
-        raise InvalidInputError(f"failure_fraction = {failure_fraction!r}: must be in (0, 1)")
-    n_rotors = build_vehicle(s).rotor_count
-    rotors = list(range(n_rotors)) if rotors is None else [int(r) for r in rotors]
-    for r in rotors:
-        if not 0 <= r < n_rotors:
-            raise InvalidInputError(f"rotor = {r}: must be in [0, {n_rotors})")
-    jobs = []
-    nominal = {}
-    for h in headings:
-        nom = run_mission(_heading_scenario(s, h, center_m, leg_m, duration_limit_s)).summary
-        t_h = s.mission.initial_hover_s
-        nominal[h] = {"mission_time_s": nom["mission_time_s"], "reached_goal": nom["reached_goal"]}
-        t_fail = t_h + failure_fraction * max(nom["mission_time_s"] - t_h, 0.0)
-        for r in rotors:
-            jobs.append(((s, h, r, t_fail), dict(center_m=center_m, leg_m=leg_m, duration_limit_s=duration_limit_s,
-                                                 max_altitude_loss_m=max_altitude_loss_m)))
-    if workers <= 1:
-        cases = [_case(j) for j in jobs]
-    else:
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                                 initializer=_worker_init, initargs=(os.getpid(),)) as ex:
-            cases = list(ex.map(_case, jobs))
-    flown = [c for c in cases if c["outcome"] != "crashed"]
-    summary = {
-        "cases": len(cases), "ok": sum(c["ok"] for c in cases),
-        "goal": sum(c["outcome"] == "goal" for c in cases), "hold": sum(c["outcome"] == "hold" for c in cases),
-        "neither": sum(c["outcome"] == "neither" for c in cases),
-        "impact": sum(c["outcome"] == "impact" for c in cases),
-        "crashed": sum(c["outcome"] == "crashed" for c in cases),
-        "worst_altitude_loss_m": max((c["altitude_loss_m"] for c in flown), default=math.nan),
-        "max_tilt_deg": max((c["max_tilt_deg"] for c in flown), default=math.nan),
-        "min_clearance_m": min((c["min_clearance_m"] for c in flown), default=math.nan),
-        "nominal": nominal, "leg_m": leg_m, "center_m": list(center_m), "failure_fraction": failure_fraction,
-        "max_altitude_loss_m": max_altitude_loss_m,
-    }
-    return {"cases": cases, "summary": summary}
-
-
-def rotor_failure_table(result: dict) -> str:
-    """The matrix as a Markdown table (one row per case)."""
-    rows = ["| rotor | heading | fails at [s] | outcome | altitude loss [m] | max tilt [deg] | min clearance [m] | ok |",
-            "|---|---|---|---|---|---|---|---|"]
-    for c in sorted(result["cases"], key=lambda c: (c["rotor"], "NESW".find(c["heading"]))):
-        if c["outcome"] == "crashed":
-            rows.append(f"| {c['rotor']} | {c['heading']} | {c['failure_time_s']:.1f} | crashed: {c['error']} | | | | no |")
-            continue
-        rows.append(f"| {c['rotor']} | {c['heading']} | {c['failure_time_s']:.1f} | {c['outcome']} | "
-                    f"{c['altitude_loss_m']:.2f} | {c['max_tilt_deg']:.1f} | {c['min_clearance_m']:.1f} | "
-                    f"{'yes' if c['ok'] else 'no'} |")
-    return "\n".join(rows)
