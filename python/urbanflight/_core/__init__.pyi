@@ -352,6 +352,16 @@ class ControlAllocator:
     @property
     def active_rotor_count(self) -> int:
         ...
+    @property
+    def max_balanced_thrust_n(self) -> float:
+        """
+        Largest total thrust [N] with zero roll and pitch torque (and zero yaw torque while yaw is controllable) along the allocator's collective direction over the active rotors
+        """
+    @property
+    def yaw_controllable(self) -> bool:
+        """
+        False when the active rotors cannot produce yaw torque
+        """
 class OccupancyMap:
     """
     2.5-D inflated height map of a City for route search and obstacle queries.
@@ -404,6 +414,10 @@ class RouteSearchResult:
     @property
     def waypoints(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
         ...
+def _to_double(value: typing.Any, field: str) -> float:
+    ...
+def _to_int(value: typing.Any, field: str, lo: typing.SupportsInt | typing.SupportsIndex, hi: typing.SupportsInt | typing.SupportsIndex) -> int:
+    ...
 def find_route(map: typing.Any, start: typing.Any, goal: typing.Any, resolution_m: typing.Any = 4.0, vertical_resolution_m: typing.Any = 4.0, clearance_weight: typing.Any = 2.0, clearance_radius_m: typing.Any = 12.0) -> RouteSearchResult:
     """
     A* with a clearance cost from start to goal, then line-of-sight pruning

@@ -16,8 +16,16 @@ class PlannerLimits:
         """
         Limits from a vehicle (validated first: InvalidInputError naming the field)
         """
+    def __copy__(self) -> PlannerLimits:
+        ...
+    def __deepcopy__(self, memo: typing.Any) -> PlannerLimits:
+        ...
     def __init__(self) -> None:
         ...
+    def copy(self) -> PlannerLimits:
+        """
+        A copy (every field)
+        """
     def validate(self) -> None:
         ...
     @property
@@ -126,6 +134,11 @@ class StartState:
     """
     Start state (ENU); may be moving and off-track
     """
+    @staticmethod
+    def facing(position: typing.Any, next: typing.Any) -> StartState:
+        """
+        At rest at position facing the horizontal direction to next (yaw 0 when next is straight above or below): the start plan() uses when none is given
+        """
     def __init__(self) -> None:
         ...
     @property
