@@ -30,7 +30,11 @@ def records(tmp_path_factory):
     import os
 
     runs = os.path.join(out, "runs")
-    return [json.load(open(os.path.join(runs, f))) for f in sorted(os.listdir(runs))]
+    records = []
+    for f in sorted(os.listdir(runs)):
+        with open(os.path.join(runs, f), encoding="utf-8") as fh:
+            records.append(json.load(fh))
+    return records
 
 
 def test_predicted_energy_within_10_percent_of_drawn_on_every_run(records):

@@ -176,7 +176,8 @@ def _report(html_text, tmp_path, name):
 @pytest.mark.skipif(_chromium() is None, reason="needs Debian's chromium (scripts/setup.sh --test installs it)")
 def test_flight_html_loads_without_console_errors_and_is_not_blank(written, tmp_path):
     out, paths = written
-    text = open(paths["html"], encoding="utf-8").read()
+    with open(paths["html"], encoding="utf-8") as fh:
+        text = fh.read()
     # Self-contained: no external script or style (and the browser below has no network).
     assert not re.search(r"<script[^>]*\bsrc=", text) and not re.search(r"<link[^>]*\bhref=", text)
     # The hooks catch a console error (the oracle works) ...
@@ -237,7 +238,8 @@ def test_svg_and_pdf_figures(run, tmp_path):
     for fmt, magic in (("svg", b"<svg"), ("pdf", b"%PDF")):
         fig = figures.total_thrust(run)
         p = figures.save_figure(fig, tmp_path / f"fig11.{fmt}")
-        head = open(p, "rb").read(4096)
+        with open(p, "rb") as fh:
+            head = fh.read(4096)
         assert magic in head, fmt
     fig = figures.trajectory_3d(run)
     p = figures.save_figure(fig, tmp_path / "fig04.png", dpi=200)
