@@ -9,7 +9,8 @@ adaptive controller in the loop, the paper's figures from the run.
 """
 from . import figures
 from .outputs import write_outputs
-from .run import Fault, MissionResult, PlanRecord, build_city, build_wind, planner_limits, run_mission
+from .planner import MissionPlanner
+from .run import Fault, MissionResult, PlanRecord, build_city, build_supervisor, build_wind, planner_limits, run_mission
 from .scenario import (
     Scenario,
     default_scenario,
@@ -17,10 +18,15 @@ from .scenario import (
     scenario_from_dict,
     scenario_to_toml,
 )
+from .supervisor import MissionState, MissionSupervisor
 
 __all__ = [
     "figures",
     "run_mission",
+    "build_supervisor",
+    "MissionSupervisor",
+    "MissionState",
+    "MissionPlanner",
     "Fault",
     "MissionResult",
     "PlanRecord",

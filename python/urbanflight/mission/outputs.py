@@ -101,7 +101,8 @@ def write_outputs(result, out_dir, figures: bool = True, *, figure_format: str =
         plans = []
         for rec in result.plans:
             plans.append({
-                "t0_s": rec.t0_s, "duration_s": rec.trajectory.duration, "flown_until_s": rec.t_end_flown_s,
+                "t0_s": rec.t0_s, "kind": rec.kind, "duration_s": rec.trajectory.duration,
+                "flown_until_s": rec.t_end_flown_s,
                 "waypoint_indices": [int(i) for i in rec.waypoint_indices], "plan_time_us": rec.replan_time_us,
                 "energy_to_go_wh": rec.energy_to_go_wh,
                 "disturbance": {"drag_accel_mps2": list(map(float, rec.disturbance.drag_accel_mps2)),
