@@ -311,3 +311,28 @@ def test_downwind_from_failed_replans():
     p = pairs(sup)
     assert (S.REPLANNING, S.DOWNWIND) in p and p[-1] == (S.LANDING, S.ENDED), p
     assert r.summary["failure_response"] == "downwind" and r.summary["landed"]
+
+
+class NoBrakePlanner(MissionPlanner):
+    """The real mission planner with no braking line that plans (as when every line is blocked)."""
+
+    def brake(self, *args, **kwargs):
+        return None
+
+
+def test_safe_hold_without_a_braking_line_holds_in_place_at_the_reference_altitude():
+    s = scenario(wind=(0.0, 5.0, 0.0), min_thrust_to_weight_after_failure=3.0)
+    city = uf.wind.City(buildings=np.array(CORNERS, dtype=float))
+    setup = build_supervisor(s, city=city, faults=rotor_failure(5.0))
+    sup = setup.supervisor
+    sup.planner = NoBrakePlanner(s, sup.planner.vehicle, sup.planner.occupancy, sup.planner.base_limits)
+    sup.run()
+    assert pairs(sup)[-2:] == [(S.DERATED, S.SAFE_HOLD), (S.SAFE_HOLD, S.ENDED)] and sup.hold_brake == "in place"
+    r = mission_result(setup)
+    t, ref = r.log["time"], r.log["reference_position"]
+    k = t >= sup.hold[0] + 0.011
+    # The reference is one point from the hold on: where the vehicle was, at the altitude of
+    # the route's reference (20 m), for hold_duration_s.
+    assert np.ptp(ref[k], axis=0).max() < 1e-9 and ref[k][0][2] == pytest.approx(20.0, abs=0.05)
+    assert t[-1] == pytest.approx(sup.hold[0] + s.mission.hold_duration_s, abs=0.02)
+    assert r.summary["hold_brake"] == "in place" and r.summary["safe_hold"]

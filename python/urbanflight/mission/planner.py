@@ -353,19 +353,30 @@ class MissionPlanner:
         p1[2] = max(min(p0[2], z_low), 0.0)
         return bool(self.occupancy.segment_free(p0, p1))
 
-    def downwind_point(self, p0, wind_mps, drift_mps) -> Optional[np.ndarray]:
-        """The nearest point downwind of p0 (same altitude, every DOWNWIND_STEP_M up to
-        DOWNWIND_RANGE_M) reached by a clear straight line and whose landing drift is clear;
-        None when there is none."""
+    def stop_point(self, start: StartState, limits: PlannerLimits) -> np.ndarray:
+        """Where a stop from the start state ends, roughly: the end of the shortest braking
+        line of brake() (the start position when at rest)."""
+        v0 = np.asarray(start.velocity_mps, dtype=float)
+        if math.hypot(v0[0], v0[1]) <= 0.1:
+            return np.asarray(start.position_m, dtype=float).copy()
+        return self._brake_lines(start, limits, None)[1][0]
+
+    def downwind_point(self, p0, wind_mps, drift_mps, p_stop=None) -> Optional[np.ndarray]:
+        """The nearest point downwind of the stop point p_stop (default p0; same altitude,
+        every DOWNWIND_STEP_M up to DOWNWIND_RANGE_M) reached from p0 through p_stop by clear
+        straight lines and whose landing drift is clear; None when there is none."""
         w = np.asarray(wind_mps, dtype=float)
         w_xy = math.hypot(w[0], w[1])
         if w_xy < 1e-6 or self.occupancy is None:
             return None
         d_hat = np.array([w[0], w[1], 0.0]) / w_xy
         p0 = np.asarray(p0, dtype=float)
+        p_stop = p0 if p_stop is None else np.asarray(p_stop, dtype=float)
+        if not self.occupancy.segment_free(p0, p_stop):
+            return None
         for k in range(1, int(DOWNWIND_RANGE_M / DOWNWIND_STEP_M) + 1):
-            q = p0 + k * DOWNWIND_STEP_M * d_hat
-            if not self.occupancy.segment_free(p0, q):
+            q = p_stop + k * DOWNWIND_STEP_M * d_hat
+            if not self.occupancy.segment_free(p_stop, q):
                 return None  # the line downwind is blocked before a clear landing was found
             if self.landing_clear(q, drift_mps):
                 return q
@@ -375,7 +386,8 @@ class MissionPlanner:
                  wind_mps) -> Trajectory:
         """A planned flight from the moving start to `point` downwind at the wind's speed (the
         air speed, hence the drag, near zero: the derated vehicle keeps its authority),
-        capped by the limits, with the occupancy checked."""
+        capped by the limits, with the occupancy checked. A start moving across the wind
+        stops first (the planner's stop primitive) and flies from there."""
         w = np.asarray(wind_mps, dtype=float)
         lim = copy_limits(limits)
         lim.max_speed_mps = max(min(lim.max_speed_mps, math.hypot(w[0], w[1])), BRAKE_SPEED_MPS)

@@ -473,7 +473,7 @@ class MissionSupervisor:
             return self._land(start, lim, dist_e, drift, why + "; landing (it cannot carry its weight)")
         if self.planner.landing_clear(p_now, drift):
             return self._land(start, lim, dist_e, drift, why + "; landing (the drift is clear)")
-        q = self.planner.downwind_point(p_now, auth.wind_mps, drift)
+        q = self.planner.downwind_point(p_now, auth.wind_mps, drift, self.planner.stop_point(start, lim))
         if q is not None:
             try:
                 traj = self.planner.downwind(start, lim, dist_e, q, auth.wind_mps)
