@@ -124,8 +124,9 @@ class MissionSpec:
     # replans at once with the thrust limit derated to thrust_fraction_after_failure of the
     # torque-balanced thrust the remaining rotors give (and half the yaw rate/acceleration),
     # or, when that thrust is below min_thrust_to_weight_after_failure x the estimated
-    # weight (or yaw is lost, or the replan fails), holds position for hold_duration_s
-    # (a safe hold, reported in the summary).
+    # weight (or yaw is lost, or three replans fail), leaves the route: a safe hold (a
+    # planned stop, then hover for hold_duration_s) when it can hold against the wind, else
+    # a landing or a flight downwind to a clear landing (reported in the summary).
     thrust_fraction_after_failure: float = 0.9
     min_thrust_to_weight_after_failure: float = 1.15
     hold_duration_s: float = 10.0
