@@ -336,3 +336,16 @@ def test_safe_hold_without_a_braking_line_holds_in_place_at_the_reference_altitu
     assert np.ptp(ref[k], axis=0).max() < 1e-9 and ref[k][0][2] == pytest.approx(20.0, abs=0.05)
     assert t[-1] == pytest.approx(sup.hold[0] + s.mission.hold_duration_s, abs=0.02)
     assert r.summary["hold_brake"] == "in place" and r.summary["safe_hold"]
+
+
+def test_bad_use_is_refused_with_a_clear_error():
+    s = scenario()
+    city = uf.wind.City(buildings=np.array(CORNERS, dtype=float))
+    setup = build_supervisor(s, city=city)
+    sup = setup.supervisor
+    with pytest.raises(RuntimeError, match="call start"):
+        sup.step()
+    with pytest.raises(uf.InvalidInputError, match="supervisor.state = not started"):
+        mission_result(setup)
+    with pytest.raises(uf.InvalidInputError, match="waypoints: must be N x 3"):
+        type(sup)(s, sup.loop, sup.planner, [[0.0, 0.0, 20.0]])

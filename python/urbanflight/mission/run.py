@@ -23,7 +23,7 @@ from .._core import InvalidInputError, OccupancyMap, find_route
 from ..planning import PlannerLimits
 from .planner import MissionPlanner, balanced_thrust_n, disturbance_at_rest
 from .scenario import Scenario, default_scenario
-from .supervisor import LANDING_SPEED_MPS, MissionSupervisor, PlanRecord
+from .supervisor import LANDING_SPEED_MPS, MissionState, MissionSupervisor, PlanRecord
 
 __all__ = ["MissionResult", "MissionSetup", "PlanRecord", "Fault", "run_mission", "build_supervisor", "mission_result",
            "build_city", "build_wind", "planner_limits", "balanced_thrust_n", "disturbance_at_rest",
@@ -250,6 +250,9 @@ def build_supervisor(s: Scenario, *, city=None, faults: Optional[list] = None, t
 def mission_result(setup: MissionSetup) -> MissionResult:
     """The MissionResult (summary, log, power) of a mission whose supervisor has ENDED."""
     sup = setup.supervisor
+    if sup.state is not MissionState.ENDED:
+        state = "not started" if sup.state is None else sup.state.value
+        raise InvalidInputError(f"supervisor.state = {state}: the mission must have ended (run() it first)")
     s, loop = sup.s, sup.loop
     log = loop.log()
     result = _assemble(s, setup.vehicle, setup.city, setup.occupancy, sup.waypoints, setup.raw_path, sup.goal,
