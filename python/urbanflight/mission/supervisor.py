@@ -190,6 +190,7 @@ class MissionSupervisor:
         self.next_replan = math.inf
         self.t_s = 0.0
         self._t_end_s = math.inf        # end of the current hold / landing
+        self._downwind = None           # (limits, held disturbance, drift velocity) of a DOWNWIND
         self._tol = 0.51 * self.m.dt_s  # run_until stops at the nearest step
 
     # ----- transitions ---------------------------------------------------------------
@@ -482,9 +483,7 @@ class MissionSupervisor:
             if traj is not None:
                 self.response = "downwind"
                 self._record(traj, t, [], dist_e, 0.0, "downwind")
-                self._downwind_drift = drift
-                self._downwind_dist = dist_e
-                self._downwind_limits = lim
+                self._downwind = (lim, dist_e, drift)
                 self._t_end_s = min(t + traj.duration, self.m.duration_limit_s)
                 why += f"; flying downwind to ({q[0]:.0f}, {q[1]:.0f}) m"
                 self.hold = (t, why)
@@ -559,12 +558,12 @@ class MissionSupervisor:
                 ref_traj = self.plans[-1].trajectory
                 s_end = ref_traj.sample(ref_traj.duration)
                 start = self._start_from(st, s_end)
+                lim, dist, drift = self._downwind
                 try:
-                    traj = self.planner.landing(start, self._downwind_limits, self._downwind_dist,
-                                                self._downwind_drift)
+                    traj = self.planner.landing(start, lim, dist, drift)
                 except Error as exc:
                     return self._end(f"no descent planned downwind ({exc})")
-                self._record(traj, self.t_s, [], self._downwind_dist, 0.0, "landing")
+                self._record(traj, self.t_s, [], dist, 0.0, "landing")
                 self._t_end_s = min(self.t_s + traj.duration + _LANDING_TIMEOUT_S, self.m.duration_limit_s)
                 return self._enter(MissionState.LANDING, "downwind point reached")
             return self._end("landing timeout")
