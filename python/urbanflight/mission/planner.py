@@ -14,9 +14,9 @@ from typing import Optional
 
 import numpy as np
 
-from .._core import GRAVITY, Error, OccupancyMap, find_route
+from .._core import GRAVITY, ControlAllocator, Error, OccupancyMap, find_route
 from ..planning import DisturbanceEstimate, PlannerLimits, StartState, Trajectory, plan
-from .adapt import DragModel, copy_limits, plan_adapted
+from .adapt import DragModel, plan_adapted
 from .scenario import Scenario
 
 __all__ = ["MissionPlanner", "HoldAuthority", "balanced_thrust_n", "disturbance_at_rest", "planning_disturbance",
@@ -80,23 +80,12 @@ def disturbance_at_rest(dist: DisturbanceEstimate, drag: DragModel) -> Disturban
 
 
 def balanced_thrust_n(vehicle, failed) -> tuple:
-    """(largest total thrust with zero torque, yaw controllable) of the allocator's
-    collective direction (the first column of the pseudo-inverse of the allocation
-    matrix with the failed rotors' columns removed, as ControlAllocator::rebuild)."""
-    b = np.asarray(vehicle.allocation_matrix(), dtype=float).copy()
-    failed = [int(r) for r in failed]
-    b[:, failed] = 0.0
-    sv = np.linalg.svd(b, compute_uv=False)
-    yaw_ok = bool(sv[3] > 1e-9 * sv[0])
-    if yaw_ok:
-        u = (b.T @ np.linalg.inv(b @ b.T))[:, 0]
-    else:
-        b3 = b[:3]
-        u = (b3.T @ np.linalg.inv(b3 @ b3.T))[:, 0]
-    active = [j for j in range(b.shape[1]) if j not in failed and u[j] > 1e-12]
-    if not active:
-        return 0.0, yaw_ok
-    return float(min(vehicle.rotor_thrust_max_n / u[j] for j in active)), yaw_ok
+    """(largest total thrust with zero torque, yaw controllable) with rotors `failed` out:
+    ControlAllocator.max_balanced_thrust_n (C++)."""
+    alloc = ControlAllocator(vehicle)
+    for r in failed:
+        alloc.set_rotor_failed(int(r))
+    return alloc.max_balanced_thrust_n, alloc.yaw_controllable
 
 
 @dataclass
@@ -188,7 +177,7 @@ class MissionPlanner:
         m = self.s.mission
         t_bal, _ = balanced_thrust_n(self.vehicle, failed)
         base = self.base_limits
-        lim = copy_limits(base)
+        lim = base.copy()
         lim.max_thrust_mps2 = min(base.max_thrust_mps2, m.thrust_fraction_after_failure * t_bal / self.vehicle.mass_kg)
         lim.max_yaw_rate_radps = 0.5 * base.max_yaw_rate_radps
         lim.max_yaw_accel_radps2 = 0.5 * base.max_yaw_accel_radps2
@@ -267,7 +256,7 @@ class MissionPlanner:
         else:
             # Nearly at rest horizontally: a short line along the heading.
             h = np.array([math.cos(start.yaw_rad), math.sin(start.yaw_rad), 0.0])
-        lim = copy_limits(limits)
+        lim = limits.copy()
         lim.max_speed_mps = min(lim.max_speed_mps, BRAKE_SPEED_MPS)
         a_brake = max(0.5 * GRAVITY * math.tan(lim.max_tilt_rad), 0.5)
         d_min = speed_xy * speed_xy / (2.0 * a_brake) + 1.0
@@ -317,7 +306,7 @@ class MissionPlanner:
         drift = np.asarray(drift_mps, dtype=float) * np.array([1.0, 1.0, 0.0])
         t_down = max(p0[2], 0.0) / LANDING_DESCENT_SPEED_MPS
         lim_brake, ends = self._brake_lines(start, limits, None)
-        lim = copy_limits(limits)
+        lim = limits.copy()
         lim.max_speed_mps = min(lim.max_speed_mps, max(lim_brake.max_speed_mps, math.hypot(
             LANDING_DESCENT_SPEED_MPS, float(np.linalg.norm(drift)))))
         routes = []
@@ -389,7 +378,7 @@ class MissionPlanner:
         capped by the limits, with the occupancy checked. A start moving across the wind
         stops first (the planner's stop primitive) and flies from there."""
         w = np.asarray(wind_mps, dtype=float)
-        lim = copy_limits(limits)
+        lim = limits.copy()
         lim.max_speed_mps = max(min(lim.max_speed_mps, math.hypot(w[0], w[1])), BRAKE_SPEED_MPS)
         p0 = np.asarray(start.position_m, dtype=float)
         return plan(np.array([p0, np.asarray(point, dtype=float)]), limits=lim, obstacles=self.occupancy,

@@ -27,7 +27,7 @@ from typing import Optional
 import numpy as np
 
 from .._core import Error
-from ..planning import DisturbanceEstimate, Trajectory
+from ..planning import DisturbanceEstimate, StartState, Trajectory
 from .planner import MissionPlanner, _blocked, start_state
 
 __all__ = ["MissionState", "TRANSITIONS", "Transition", "MissionSupervisor", "PlanRecord", "LANDING_SPEED_MPS"]
@@ -245,8 +245,7 @@ class MissionSupervisor:
         first plan (rerouted by A* when a leg is blocked) and follow it (TRACKING). Raises
         what the planner raises when no first plan exists."""
         m, loop, wp = self.m, self.loop, self.waypoints
-        h = wp[1] - wp[0]
-        yaw0 = math.atan2(h[1], h[0]) if math.hypot(h[0], h[1]) > 1e-9 else 0.0
+        yaw0 = StartState.facing(wp[0], wp[1]).yaw_rad
         loop.reset(wp[0], np.zeros(3), yaw0)
         self._enter(MissionState.HOVER, "start")
         t_first = 0.0
