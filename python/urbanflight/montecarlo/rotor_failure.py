@@ -7,6 +7,9 @@ from __future__ import annotations
 
 import math
 import os
+import time
+
+import numpy as np
 
 from .campaign import _worker_init
 from .dispersion import _scenario
