@@ -21,6 +21,7 @@ import numpy as np
 from .. import _core, power, vehicles, wind
 from .._core import InvalidInputError, OccupancyMap, find_route
 from ..planning import PlannerLimits
+from .gains import gain_summary
 from .planner import MissionPlanner, balanced_thrust_n, disturbance_at_rest
 from .scenario import Scenario, default_scenario
 from .supervisor import LANDING_SPEED_MPS, MissionState, MissionSupervisor, PlanRecord
@@ -262,6 +263,7 @@ def mission_result(setup: MissionSetup) -> MissionResult:
     sm["reroutes"] = len(sup.reroutes)
     sm["fault_events"] = sup.n_fault_events
     sm.update(_failure_summary(log, sup.t_rotor_failure, sup.known_failed, sup.hold))
+    sm.update(gain_summary(log))
     # Ground contact (docs/mission.md "Ground contact") and the flown clearance: success
     # needs the goal, no impact and the inflation kept along the flown path.
     st = loop.state
