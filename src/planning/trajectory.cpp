@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "fast_math.hpp"
+#include "trajectory_internal.hpp"
 #include "urbanflight/core/rotation.hpp"
 
 namespace urbanflight::planning {
