@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "planner_internal.hpp"
@@ -46,6 +47,7 @@ Status PlannerOptions::validate() const noexcept {
 namespace {
 
 constexpr double kMaxCoordinateM = 1e7;  // waypoints and start: a local ENU frame
+constexpr int kNameSize = 128;           // a segment's name in a refusal message
 
 }  // namespace
 
@@ -94,9 +96,20 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
       return Status::make(StatusCode::kInvalidInput, "start.position_m is inside an obstacle");
   }
   const Checks c = make_checks(limits_, options_.limit_margin);
-  if (!thrust_ok(thrust_offset(disturbance, disturbance.time_s), c))
+  if (!thrust_ok(thrust_offset(disturbance, disturbance.time_s), c)) {
+    const Vec3 q = thrust_offset(disturbance, disturbance.time_s);
+    const Limit l = thrust_binding(Vec3::UnitX(), q, c);
+    const double value = l == Limit::kTilt ? std::acos(std::clamp(q.z() / q.norm(), -1.0, 1.0)) : q.norm();
+    const double bound = l == Limit::kTilt ? std::acos(c.cos_tilt) : l == Limit::kThrustMax ? c.f_max : c.f_min;
     return Status::make(StatusCode::kInfeasible,
-                        "hover is infeasible: the drag estimate needs thrust or tilt beyond the limits");
+                        "%s: hover under the drag estimate needs %.4g %s %s %.4g (%s = %.4g, limit_margin %.3g)",
+                        limit_field(l), value, limit_unit(l), l == Limit::kThrustMin ? "<" : ">", bound,
+                        limit_field(l),
+                        l == Limit::kTilt        ? limits_.max_tilt_rad
+                        : l == Limit::kThrustMax ? limits_.max_thrust_mps2
+                                                 : limits_.min_thrust_mps2,
+                        options_.limit_margin);
+  }
   if (disturbance.air_angular_velocity_radps.norm() >= 0.9 * c.rate)
     return Status::invalid("disturbance.air_angular_velocity_radps",
                            disturbance.air_angular_velocity_radps.norm(),
@@ -252,6 +265,25 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
   // Normal acceleration that keeps thrust and tilt admissible in every normal direction
   // the corner's turn sweeps (turn_normal_accel, set per corner in nd.an_max); each corner
   // scales the bank by its bank_scale.
+  // Segment names of the refusals: "leg waypoints[a] -> waypoints[b]", "<what> waypoints[i]"
+  // (a node without an input waypoint is the start or the join point of the start primitive).
+  auto node_ref = [&](int k, char* buf, std::size_t size) {
+    if (nodes_[k].source >= 0)
+      std::snprintf(buf, size, "waypoints[%d]", nodes_[k].source);
+    else
+      std::snprintf(buf, size, "%s", has_lateral_ ? "the join point" : "the start");
+  };
+  auto leg_name = [&](int k, char* buf) {
+    char a[32], b[32];
+    node_ref(k, a, sizeof a);
+    node_ref(k + 1, b, sizeof b);
+    std::snprintf(buf, kNameSize, "leg %s -> %s (straight)", a, b);
+  };
+  auto node_name = [&](const char* what, int k, char* buf) {
+    char a[32];
+    node_ref(k, a, sizeof a);
+    std::snprintf(buf, kNameSize, "%s %s", what, a);
+  };
   auto corner_limits = [&](const Node& nd) {
     TurnLimits tl;
     tl.bank_cap = std::atan(nd.an_max / kGravity) * nd.bank_scale;
@@ -354,8 +386,17 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
     lg.a_lim *= lg.accel_scale;
     lg.j_lim *= lg.accel_scale;
     if (!(lg.a_lim > 1e-3) || !(lg.j_lim > 1e-3)) {
+      LegBinding why;
+      double a_raw, j_raw;
+      leg_limits(limits_, c, dist, lg.h, 0.0, 0.0, &a_raw, &j_raw, &why);
+      const bool accel = !(lg.a_lim > 1e-3);
+      char name[kNameSize];
+      leg_name(k, name);
       *status = Status::make(StatusCode::kInfeasible,
-                             "leg %d: no acceleration authority left under the limits and disturbance", k);
+                             "%s: %s leaves %.3g %s of %s authority (at least 0.001 needed) under the "
+                             "limits and the disturbance estimate",
+                             limit_field(accel ? why.accel : why.jerk), name, accel ? lg.a_lim : lg.j_lim,
+                             accel ? "m/s^2" : "m/s^3", accel ? "acceleration" : "jerk");
       return Outcome::kFail;
     }
   }
@@ -422,9 +463,11 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
         if ((hover_ok = verify_uniform(hs, dist, c, 16))) break;
       }
       if (!hover_ok) {
-        *status = Status::make(StatusCode::kInfeasible,
-                               "hover-yaw at node %d is infeasible (yaw rate / yaw acceleration / "
-                               "thrust / tilt under the drag estimate)", k);
+        char name[kNameSize];
+        node_name("hover_yaw at", k, name);
+        const LimitUse u = explain_segment(
+            hs, dist, c, KinematicCaps{limits_.max_speed_mps, limits_.max_accel_mps2, limits_.max_jerk_mps3});
+        *status = refusal(u, name, limits_, m);
         return Outcome::kFail;
       }
       if (!out->push_segment(hs)) goto full;
@@ -459,8 +502,10 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
         seg.heading = lg.vertical ? HeadingMode::kYawProfile : HeadingMode::kLegDirection;
         seg.yaw0_rad = yaw_of(ev_leg);
         const Vec3 dir = (exit - entry) / len;
+        char name[kNameSize];
+        leg_name(k, name);
         *status = solve_straight(limits_, options_, entry, dir, len, v_entry, a_entry, v_exit, t, dist,
-                                 lg.a_lim, lg.j_lim, &seg);
+                                 lg.a_lim, lg.j_lim, name, &seg);
         if (!status->is_ok()) {
           *which = k;
           return Outcome::kRetryLeg;
@@ -493,7 +538,9 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
         t = seg.t1_s;
       } else if (v_entry != v_exit) {
         *which = k;
-        *status = Status::make(StatusCode::kInfeasible, "leg %d: no room for the speed change", k);
+        char name[kNameSize];
+        leg_name(k, name);
+        *status = Status::make(StatusCode::kInfeasible, "%s: no room for the speed change between its turns", name);
         return Outcome::kRetryLeg;
       }
       if (!turn_next) {

@@ -109,6 +109,51 @@ inline double yaw_of(const Vec3& v) noexcept { return std::atan2(v.y(), v.x()); 
 
 inline Vec3 horizontal_heading(double yaw) noexcept { return Vec3(std::cos(yaw), std::sin(yaw), 0.0); }
 
+// ---- limits named in refusals and diagnostics (explain.cpp) ----------------------
+
+// The PlannerLimits field a check bounds (kConditioning: the attitude's |e3 x e_v| floor).
+enum class Limit : int {
+  kNone = 0, kSpeed, kAccel, kJerk, kThrustMax, kThrustMin, kTilt, kBodyRate, kAirBodyRate,
+  kRollAccel, kYawRate, kYawAccel, kConditioning, kNotFinite
+};
+const char* limit_field(Limit l) noexcept;
+const char* limit_unit(Limit l) noexcept;
+// The use of one limit at one time: value against the checked bound (use = value / bound,
+// or bound / value for the thrust floor and the conditioning).
+struct LimitUse {
+  Limit limit = Limit::kNone;
+  double use = 0.0, value = 0.0, bound = 0.0, t = 0.0;
+};
+// The kinematic caps a segment is held to (speed: the cap or the start speed if larger).
+struct KinematicCaps {
+  double speed, accel, jerk;
+};
+// The most used limit of a segment over 257 uniform points (each limit of the checks,
+// the angular accelerations by a central difference of the body rate).
+LimitUse explain_segment(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
+                         const KinematicCaps& caps) noexcept;
+// kInfeasible: "<field>: <what> needs <value> <unit> > <bound> (<field> = <limit>, limit_margin m)".
+Status refusal(const LimitUse& u, const char* what, const PlannerLimits& l, double margin) noexcept;
+
+// Which constraint of the admissible thrust set (range, tilt cone) limits the acceleration
+// along +-h from q: the one active at the nearer exit of the two rays.
+inline Limit thrust_binding(const Vec3& h, const Vec3& q, const Checks& c) noexcept {
+  Vec3 f = q;
+  if (thrust_ok(q, c)) {
+    const double ap = ray_exit(h, q, c), am = ray_exit(-h, q, c);
+    f = ap <= am ? Vec3(q + ap * h) : Vec3(q - am * h);
+  }
+  const double n = f.norm();
+  const double over = n / c.f_max, under = c.f_min / std::max(n, 1e-300);
+  const double tilt = (1.0 - f.z() / std::max(n, 1e-300)) / std::max(1.0 - c.cos_tilt, 1e-300);
+  if (over >= under && over >= tilt) return Limit::kThrustMax;
+  return under >= tilt ? Limit::kThrustMin : Limit::kTilt;
+}
+// Which limit bounds a leg's acceleration and jerk (leg_limits).
+struct LegBinding {
+  Limit accel = Limit::kNone, jerk = Limit::kNone;
+};
+
 // ---- turns (turns.cpp) ----------------------------------------------------------
 
 
@@ -147,12 +192,14 @@ double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits&
 double reach_speed(double v, double d, double a, double j) noexcept;
 // Acceleration and jerk limits along dir over the time window [t0, t1] of the disturbance clock.
 void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceEstimate& disturbance,
-                const Vec3& dir, double t0, double t1, double* a_out, double* j_out) noexcept;
-// One straight leg, minimum time with every check (Planner::plan_straight and the build).
+                const Vec3& dir, double t0, double t1, double* a_out, double* j_out,
+                LegBinding* why = nullptr) noexcept;
+// One straight leg, minimum time with every check (Planner::plan_straight and the build);
+// a refusal names the limit and `what` (the leg).
 Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& options_, const Vec3& start,
                       const Vec3& dir, double d, double v0, double a0, double vf, double t0,
                       const DisturbanceEstimate& disturbance, double a_cap, double j_cap,
-                      Segment* out) noexcept;
+                      const char* what, Segment* out) noexcept;
 
 // ---- segment checks (checks.cpp) ------------------------------------------------
 
@@ -204,6 +251,10 @@ Segment hover_segment(const Vec3& p, const Vec3& ev_from, const Vec3& ev_to, dou
 // (target, v_target, 0) over T.
 void lateral_primitive(const StartState& st, const Vec3& target, const Vec3& v_target, double T,
                        Segment* s) noexcept;
+// Speed, acceleration and jerk of a lateral primitive within the caps of l at every time
+// (not only at check points; the speed cap raised to the start speed v_start, as on a
+// straight leg): sampled values plus a bound of the change between the samples.
+bool primitive_kinematics_ok(const Segment& seg, const PlannerLimits& l, double v_start) noexcept;
 // The replanning primitive's checks (dense heading screen, uniform points, refinement).
 bool verify_primitive(const Segment& seg, const DisturbanceEstimate& d, const Checks& c) noexcept;
 

@@ -47,6 +47,45 @@ void lateral_primitive(const StartState& st, const Vec3& target, const Vec3& v_t
                                   target[i] - st.position_m[i], v_target[i], 0.0);
 }
 
+bool primitive_kinematics_ok(const Segment& seg, const PlannerLimits& l, double v_start) noexcept {
+  // On [t_n, t_n + h]: x(t_n + tau) = x_n + tau x'_n + R with |R| <= tau^2 / 2 max|x''| (Taylor
+  // with integral remainder), and |x_n + tau x'_n| is convex in tau, hence at most its value
+  // at tau = 0 or h. With the bounds of |v''| = |j|, |a''| = |s| (snap) and |j''| (crackle)
+  // from the exact per-axis extremes (derivative_range), the check is continuous in time.
+  constexpr int kPoints = 512;
+  const double T = seg.duration();
+  if (!(T > 0.0)) return false;
+  double jmax2 = 0.0, smax2 = 0.0, cmax2 = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const double jm = max_abs_derivative(seg.axis[i], 3), sm = max_abs_derivative(seg.axis[i], 4);
+    const double cm = std::abs(120.0 * seg.axis[i].c[5]);
+    jmax2 += jm * jm, smax2 += sm * sm, cmax2 += cm * cm;
+  }
+  const double h = T / (kPoints - 1);
+  const double r2 = 0.5 * h * h;
+  const double dv = r2 * std::sqrt(jmax2), da = r2 * std::sqrt(smax2), dj = r2 * std::sqrt(cmax2);
+  const double v_cap = std::max(l.max_speed_mps, v_start) * (1.0 + 1e-9);
+  const double a_cap = l.max_accel_mps2 * (1.0 + 1e-9), j_cap = l.max_jerk_mps3 * (1.0 + 1e-9);
+  for (int n = 0; n < kPoints; ++n) {
+    const double t = h * n;
+    double x[4];
+    Vec3 v, a, j, s;
+    for (int i = 0; i < 3; ++i) {
+      const PolyPiece& pc = seg.axis[i];
+      pc.eval(t, x);
+      v[i] = x[1];
+      a[i] = x[2];
+      j[i] = x[3];
+      s[i] = 24.0 * pc.c[4] + 120.0 * pc.c[5] * t;
+    }
+    const double hn = n + 1 < kPoints ? h : 0.0;  // the last point closes the grid
+    if (!(std::max(v.norm(), (v + hn * a).norm()) + dv <= v_cap)) return false;
+    if (!(std::max(a.norm(), (a + hn * j).norm()) + da <= a_cap)) return false;
+    if (!(std::max(j.norm(), (j + hn * s).norm()) + dj <= j_cap)) return false;
+  }
+  return true;
+}
+
 // The replanning primitive: dense points (its heading e_v = (v + beta h)/|...| must
 // stay away from zero, where the yaw would flip), refined at the most used point.
 bool verify_primitive(const Segment& seg, const DisturbanceEstimate& d, const Checks& c) noexcept {
@@ -99,17 +138,29 @@ namespace {
 
 // Smallest T in (0, 16 s] with ok(T) (doubling from 1 s, then bisection to the
 // relative tolerance); leaves ok() last called with the result. False if none: a
-// primitive needing longer is not a sensible way back to the route.
+// primitive needing longer is not a sensible way back to the route. The feasible
+// durations need not reach 16 s: a start accelerating along its velocity overshoots the
+// speed cap when T is long and the rates when T is short, leaving a window between the
+// doubling points. Without a feasible doubling point, a grid of ratio 2^(1/4) searches it.
 template <class F>
 bool min_time(F&& ok, double tolerance) noexcept {
-  double hi = -1.0, T = 1.0;
+  double hi = -1.0, T = 1.0, lo = 0.05;
   for (int i = 0; i < 5; ++i, T *= 2.0)
     if (ok(T)) {
       hi = T;
+      if (i > 0) lo = 0.5 * hi;
       break;
     }
+  if (hi < 0.0) {
+    constexpr double kStep = 1.189207115002721;  // 2^(1/4)
+    T = 1.0;
+    for (int i = 0; i < 16 && hi < 0.0; ++i) {
+      lo = T;
+      T *= kStep;
+      if (i % 4 != 3 && ok(T)) hi = T;  // (every 4th grid point is a doubling point: failed)
+    }
+  }
   if (hi < 0.0) return false;
-  double lo = hi == 1.0 ? 0.05 : 0.5 * hi;
   for (int i = 0; i < 40 && (hi - lo) > tolerance * hi; ++i) {
     const double mid = 0.5 * (lo + hi);
     if (ok(mid))
@@ -149,9 +200,11 @@ Status join_route(const Vec3* waypoints, const StartState& start, const Disturba
     to_w1 = true;
   }
   const Vec3 v_t = v_j * h01;
+  const double v_start = start.velocity_mps.norm();
   auto join_ok = [&](double T) {
     lateral_primitive(start, target, v_t, T, &lateral_);
     lateral_.dir = h01;
+    if (!primitive_kinematics_ok(lateral_, limits_, v_start)) return false;
     return verify_primitive(lateral_, disturbance, c);
   };
   const Vec3 v0 = start.velocity_mps, a0 = start.acceleration_mps2;
@@ -174,6 +227,7 @@ Status join_route(const Vec3* waypoints, const StartState& start, const Disturba
     // ending along 4 v0 + a0 T, which is the heading reference near rest.
     const Vec3 p_stop = start.position_m + T * (0.4 * v0 + (T / 20.0) * a0);
     lateral_primitive(start, p_stop, Vec3::Zero(), T, &lateral_);
+    if (!primitive_kinematics_ok(lateral_, limits_, v_start)) return false;
     Vec3 end_dir = 4.0 * v0 + T * a0;
     end_dir.z() = 0.0;
     lateral_.dir = end_dir.norm() > 1e-6 ? Vec3(end_dir.normalized()) : stop_dir;
@@ -210,8 +264,11 @@ Status join_route(const Vec3* waypoints, const StartState& start, const Disturba
       next = 2;
     }
   } else {
-    return Status::make(StatusCode::kInfeasible,
-                        "replanning: no feasible primitive from the start state to the route");
+    // The last primitive tried, explained (the stop with the start yaw held).
+    const LimitUse u = explain_segment(
+        lateral_, disturbance, c,
+        KinematicCaps{std::max(limits_.max_speed_mps, v_start), limits_.max_accel_mps2, limits_.max_jerk_mps3});
+    return refusal(u, "the start primitive (lateral_correction to the route)", limits_, options_.limit_margin);
   }
   return Status::ok();
 }

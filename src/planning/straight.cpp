@@ -336,7 +336,8 @@ bool verify_straight(const Segment& seg, const StraightCheck& c, int points_per_
 // disturbance clock: a from thrust and tilt (eq. 8, 10), j <= omega f_bar with
 // the vorticity and the drag rate taken out of the rate budget (eq. 9, 11, ERRATA 1).
 void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceEstimate& disturbance,
-                const Vec3& dir, double t0, double t1, double* a_out, double* j_out) noexcept {
+                const Vec3& dir, double t0, double t1, double* a_out, double* j_out,
+                LegBinding* why) noexcept {
   const Vec3 q0 = thrust_offset(disturbance, disturbance.time_s + t0);
   const Vec3 q1 = thrust_offset(disturbance, disturbance.time_s + t1);
   const double a_lim = std::min(accel_limit(dir, q0, c), accel_limit(dir, q1, c));
@@ -349,14 +350,22 @@ void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceE
   // The roll/pitch acceleration of a constant-jerk piece is at most |f'|^2 / |f|^2
   // (screen_straight): j <= sqrt(roll_accel) f_low keeps it (0.9: the drag rate's part).
   const double j_alpha = 0.9 * std::sqrt(c.roll_accel) * f_low;
-  *j_out = std::min({0.8 * budget * f_low - disturbance.drag_accel_rate_mps3.norm(), j_alpha,
-                     limits.max_jerk_mps3});
+  const double j_rate = 0.8 * budget * f_low - disturbance.drag_accel_rate_mps3.norm();
+  *j_out = std::min({j_rate, j_alpha, limits.max_jerk_mps3});
+  if (why != nullptr) {
+    why->accel = limits.max_accel_mps2 <= 0.95 * a_lim
+                     ? Limit::kAccel
+                     : std::min(thrust_binding(dir, q0, c), thrust_binding(dir, q1, c));
+    why->jerk = *j_out == limits.max_jerk_mps3 ? Limit::kJerk
+                : *j_out == j_alpha             ? Limit::kRollAccel
+                                                : Limit::kBodyRate;
+  }
 }
 
 Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& options_, const Vec3& start,
                       const Vec3& dir, double d, double v0, double a0, double vf, double t0,
                       const DisturbanceEstimate& disturbance, double a_cap, double j_cap,
-                      Segment* out) noexcept {
+                      const char* what, Segment* out) noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("d", d));
   const Checks c = make_checks(limits_, options_.limit_margin);
   out->kind = SegmentKind::kStraight;
@@ -375,11 +384,17 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
   leg_limits(limits_, c, disturbance, dir, t0, t_est, &a_lim, &j_lim);
   a_lim = std::min(a_lim, a_cap);
   j_lim = std::min(j_lim, j_cap);
-  if (!(a_lim > 1e-3) || !(j_lim > 1e-3))
+  if (!(a_lim > 1e-3) || !(j_lim > 1e-3)) {
+    LegBinding why;
+    leg_limits(limits_, c, disturbance, dir, t0, t_est, &a_lim, &j_lim, &why);
+    const bool accel = !(std::min(a_lim, a_cap) > 1e-3);
+    const Limit l = accel ? (a_cap < a_lim ? Limit::kAccel : why.accel) : (j_cap < j_lim ? Limit::kJerk : why.jerk);
     return Status::make(StatusCode::kInfeasible,
-                        "straight leg: no acceleration or jerk authority left (a_lim = %g m/s^2, "
-                        "j_lim = %g m/s^3) under the thrust, tilt, rate limits and disturbance",
-                        a_lim, j_lim);
+                        "%s: %s leaves %.3g %s of %s authority (at least 0.001 needed) under the "
+                        "limits and the disturbance estimate",
+                        limit_field(l), what, accel ? std::min(a_lim, a_cap) : std::min(j_lim, j_cap),
+                        accel ? "m/s^2" : "m/s^3", accel ? "acceleration" : "jerk");
+  }
 
   double best_T = kInf;
   Segment cand = *out;
@@ -413,7 +428,9 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
                                    accel_limit(dir, thrust_offset(disturbance, disturbance.time_s + t_est), loose));
   const double j_screen = (limits_.max_body_rate_radps + disturbance.air_angular_velocity_radps.norm()) *
                               limits_.max_thrust_mps2 + disturbance.drag_accel_rate_mps3.norm();
+  double T_slowest = 0.0;
   auto quintic_ok = [&](double T) {
+    T_slowest = std::max(T_slowest, T);
     const PolyPiece q = quintic_min_jerk(T, 0.0, v0, a0, d, vf, 0.0);
     double x[4];
     for (int i = 0; i <= 16; ++i) {
@@ -464,11 +481,14 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
       out->profile = cand.profile;  // the only field a candidate changes (with t1_s, set below)
     }
   }
-  if (!std::isfinite(best_T))
-    return Status::make(StatusCode::kInfeasible,
-                        "straight leg of %.3f m from %.3f m/s to %.3f m/s: no feasible profile "
-                        "within the limits",
-                        d, v0, vf);
+  if (!std::isfinite(best_T)) {
+    // The slowest quintic tried, explained: the limit it exceeds most.
+    cand.profile.count = 0;
+    cand.profile.append(quintic_min_jerk(T_slowest, 0.0, v0, a0, d, vf, 0.0));
+    cand.t1_s = t0 + T_slowest;
+    const LimitUse u = explain_segment(cand, disturbance, c, KinematicCaps{sc.v_max, sc.a_cap, sc.j_cap});
+    return refusal(u, what, limits_, options_.limit_margin);
+  }
   out->t1_s = t0 + best_T;
   return Status::ok();
 }
@@ -489,6 +509,7 @@ Status Planner::plan_straight(const Vec3& start, const Vec3& dir, double d, doub
                               Segment* out) noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(limits_.validate());
   out->heading = HeadingMode::kLegDirection;
-  return internal::solve_straight(limits_, options_, start, dir, d, v0, a0, vf, t0, disturbance, kInf, kInf, out);
+  return internal::solve_straight(limits_, options_, start, dir, d, v0, a0, vf, t0, disturbance, kInf, kInf,
+                                  "straight leg", out);
 }
 }  // namespace urbanflight::planning

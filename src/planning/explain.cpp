@@ -1,0 +1,147 @@
+// Refusal reasons: which PlannerLimits field a segment exceeds, where and by how much
+// (the InfeasibleError messages), and which limit binds an accepted segment
+// (PlannerDiagnostics). Evaluated only when a refusal or the diagnostics need it.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "planner_internal.hpp"
+
+namespace urbanflight::planning::internal {
+
+const char* limit_field(Limit l) noexcept {
+  switch (l) {
+    case Limit::kNone: return "none";
+    case Limit::kSpeed: return "max_speed_mps";
+    case Limit::kAccel: return "max_accel_mps2";
+    case Limit::kJerk: return "max_jerk_mps3";
+    case Limit::kThrustMax: return "max_thrust_mps2";
+    case Limit::kThrustMin: return "min_thrust_mps2";
+    case Limit::kTilt: return "max_tilt_rad";
+    case Limit::kBodyRate: return "max_body_rate_radps";
+    case Limit::kAirBodyRate: return "max_body_rate_radps (air-relative, eq. 11)";
+    case Limit::kRollAccel: return "max_roll_accel_radps2";
+    case Limit::kYawRate: return "max_yaw_rate_radps";
+    case Limit::kYawAccel: return "max_yaw_accel_radps2";
+    case Limit::kConditioning: return "heading conditioning |e3 x e_v|";
+    case Limit::kNotFinite: return "finite values";
+  }
+  return "unknown";
+}
+
+const char* limit_unit(Limit l) noexcept {
+  switch (l) {
+    case Limit::kSpeed: return "m/s";
+    case Limit::kAccel:
+    case Limit::kThrustMax:
+    case Limit::kThrustMin: return "m/s^2";
+    case Limit::kJerk: return "m/s^3";
+    case Limit::kTilt: return "rad";
+    case Limit::kBodyRate:
+    case Limit::kAirBodyRate:
+    case Limit::kYawRate: return "rad/s";
+    case Limit::kRollAccel:
+    case Limit::kYawAccel: return "rad/s^2";
+    default: return "";
+  }
+}
+
+double user_limit(Limit l, const PlannerLimits& p) noexcept {
+  switch (l) {
+    case Limit::kSpeed: return p.max_speed_mps;
+    case Limit::kAccel: return p.max_accel_mps2;
+    case Limit::kJerk: return p.max_jerk_mps3;
+    case Limit::kThrustMax: return p.max_thrust_mps2;
+    case Limit::kThrustMin: return p.min_thrust_mps2;
+    case Limit::kTilt: return p.max_tilt_rad;
+    case Limit::kBodyRate:
+    case Limit::kAirBodyRate: return p.max_body_rate_radps;
+    case Limit::kRollAccel: return p.max_roll_accel_radps2;
+    case Limit::kYawRate: return p.max_yaw_rate_radps;
+    case Limit::kYawAccel: return p.max_yaw_accel_radps2;
+    case Limit::kConditioning: return kMinConditioning;
+    default: return 0.0;
+  }
+}
+
+namespace {
+
+void consider(LimitUse* best, Limit l, double value, double bound, bool lower, double t) noexcept {
+  double u = lower ? bound / std::max(value, 1e-300) : value / bound;
+  if (!std::isfinite(value)) u = kInf;
+  if (u > best->use || best->limit == Limit::kNone) {
+    best->limit = l;
+    best->use = u;
+    best->value = value;
+    best->bound = bound;
+    best->t = t;
+  }
+}
+
+}  // namespace
+
+void explain_point(const Kinematics& k, const FlatState& s, const Vec3& w0, const Vec3& w1, double dt,
+                   const Checks& c, const KinematicCaps& caps, double t, LimitUse* best) noexcept {
+  if (!all_finite(k.v) || !std::isfinite(s.thrust_mps2)) {
+    consider(best, Limit::kNotFinite, kInf, 0.0, false, t);
+    return;
+  }
+  consider(best, Limit::kSpeed, k.v.norm(), caps.speed, false, t);
+  consider(best, Limit::kAccel, k.a.norm(), caps.accel, false, t);
+  consider(best, Limit::kJerk, k.j.norm(), caps.jerk, false, t);
+  consider(best, Limit::kThrustMax, s.thrust_mps2, c.f_max, false, t);
+  consider(best, Limit::kThrustMin, s.thrust_mps2, c.f_min, true, t);
+  // Tilt as an angle (the checks compare its cosine).
+  consider(best, Limit::kTilt, std::acos(std::clamp(s.cos_tilt, -1.0, 1.0)),
+           std::acos(std::clamp(c.cos_tilt, -1.0, 1.0)), false, t);
+  consider(best, Limit::kBodyRate, s.body_rate_radps.norm(), c.rate, false, t);
+  consider(best, Limit::kAirBodyRate, s.air_body_rate_radps.norm(), c.rate, false, t);
+  consider(best, Limit::kYawRate, std::abs(s.body_rate_radps.z()), c.yaw_rate, false, t);
+  consider(best, Limit::kConditioning, s.heading_conditioning, kMinConditioning, true, t);
+  if (dt > 0.0) {
+    const Vec3 al = (w1 - w0) / dt;
+    consider(best, Limit::kRollAccel, std::hypot(al.x(), al.y()), c.roll_accel, false, t);
+    consider(best, Limit::kYawAccel, std::abs(al.z()), c.yaw_accel, false, t);
+  }
+}
+
+LimitUse explain_segment(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
+                         const KinematicCaps& caps) noexcept {
+  constexpr int kPoints = 257;
+  LimitUse best;
+  const double T = seg.duration();
+  auto at = [&](double t) {
+    const double ta = std::max(0.0, t - kAlphaStepS), tb = std::min(T, t + kAlphaStepS);
+    Kinematics k;
+    FlatState fa, fb, fm;
+    segment_kinematics_no_position(seg, ta, &k);
+    flatness_core(k, d, d.time_s + seg.t0_s + ta, &fa);
+    segment_kinematics_no_position(seg, tb, &k);
+    flatness_core(k, d, d.time_s + seg.t0_s + tb, &fb);
+    segment_kinematics_no_position(seg, t, &k);
+    flatness_core(k, d, d.time_s + seg.t0_s + t, &fm);
+    explain_point(k, fm, fa.body_rate_radps, fb.body_rate_radps, tb - ta, c, caps, t, &best);
+  };
+  if (!(T > 0.0)) {
+    at(0.0);
+    return best;
+  }
+  for (int n = 0; n < kPoints; ++n) at(T * n / (kPoints - 1));
+  return best;
+}
+
+Status refusal(const LimitUse& u, const char* what, const PlannerLimits& l, double margin) noexcept {
+  const char* field = limit_field(u.limit);
+  const char* unit = limit_unit(u.limit);
+  if (u.limit == Limit::kNone || u.limit == Limit::kNotFinite || u.limit == Limit::kConditioning)
+    return Status::make(StatusCode::kInfeasible,
+                        "%s: %s has no feasible profile (%s)", field, what,
+                        u.limit == Limit::kConditioning ? "the attitude is ill defined"
+                                                        : "a value is not finite");
+  const bool lower = u.limit == Limit::kThrustMin;
+  return Status::make(StatusCode::kInfeasible, "%s: %s needs %.4g %s %s %.4g (%s = %.4g, limit_margin %.3g)",
+                      field, what, u.value, unit, lower ? "<" : ">", u.bound, field, user_limit(u.limit, l),
+                      margin);
+}
+
+}  // namespace urbanflight::planning::internal
