@@ -3,9 +3,8 @@
 // 1. planner.route10_distribution: 10-waypoint routes, half street grids, half random
 //    turns (seed 11), default S1000 limits, no disturbance, from scratch: median and p99
 //    over the routes of each route's median of 5 plans.
-// 2. planner.route<N>_per_waypoint: routes of N = 10, 100, 1000, 10 000 waypoints (as many
-//    as Planner::kMaxWaypoints allows; larger N are reported as skipped with the planner's
-//    own message): time per waypoint.
+// 2. planner.route<N>_per_waypoint: routes of N = 10, 100, 1000, 10 000 waypoints (one
+//    planner and trajectory sized for 10 000 at construction): time per waypoint.
 // Prints bench_common JSON lines (median_ns, p99_ns) for benchmarks/run.py.
 #include <algorithm>
 #include <chrono>
@@ -121,7 +120,9 @@ int main(int argc, char** argv) {
   bench::report_row("planner.route10_distribution_p99_goal", {all.p99_ns, all.p99_ns}, 150e3,
                     "the p99 of the row above against the issue's 150 us p99 goal");
 
-  // Scaling: cost per waypoint.
+  // Scaling: cost per waypoint, one planner and trajectory with the capacity of the largest route.
+  auto big_planner = std::make_unique<Planner>(lim, PlannerOptions{}, 10000);
+  auto big_traj = std::make_unique<Trajectory>(Trajectory::for_waypoints(10000));
   for (int n : {10, 100, 1000, 10000}) {
     std::vector<double> per_wp;
     int rejected = 0;
@@ -129,7 +130,7 @@ int main(int argc, char** argv) {
     for (int i = 0; i < 20; ++i) {
       const std::vector<Vec3> w = i % 2 == 0 ? street_grid(rng, n) : random_turns(rng, n);
       Status s;
-      const double ns = time_plan_ns(*planner, w, traj.get(), 3, &s);
+      const double ns = time_plan_ns(*big_planner, w, big_traj.get(), n >= 1000 ? 1 : 3, &s);
       if (!s.is_ok()) {
         if (rejected++ == 0) std::snprintf(msg, sizeof msg, "%.150s", s.message());
         continue;
@@ -139,8 +140,7 @@ int main(int argc, char** argv) {
     char name[64];
     std::snprintf(name, sizeof name, "planner.route%d_per_waypoint", n);
     if (per_wp.empty()) {
-      std::printf("{\"name\": \"%s\", \"skipped\": \"kMaxWaypoints = %d; the planner rejects %d waypoints: %s\"}\n",
-                  name, Planner::kMaxWaypoints, n, msg);
+      std::printf("{\"name\": \"%s\", \"skipped\": \"every route of %d waypoints rejected: %s\"}\n", name, n, msg);
       continue;
     }
     std::snprintf(note, sizeof note, "%d routes of %d waypoints (half grids, half random turns), time per leg; %d rejected",

@@ -132,6 +132,7 @@ PyTrajectory compact(const Trajectory& t) {
   for (int i = 0; i < t.passed_count(); ++i) p.passed.push_back(t.passed(i));
   for (int i = 0; i < t.skipped_count(); ++i) p.skipped.push_back(t.skipped(i));
   p.disturbance = t.disturbance();
+  p.diagnostics = t.diagnostics();
   p.duration = t.duration();
   return p;
 }
@@ -240,6 +241,9 @@ void init_planning(py::module_& m) {
   options_cls.def_property(
       "use_scurve", [](const PlannerOptions& o) { return o.use_scurve; },
       [](PlannerOptions& o, py::handle v) { o.use_scurve = to_bool(v, "options.use_scurve"); });
+  options_cls.def_property(
+      "explain_bindings", [](const PlannerOptions& o) { return o.explain_bindings; },
+      [](PlannerOptions& o, py::handle v) { o.explain_bindings = to_bool(v, "options.explain_bindings"); });
 
   py::class_<StartState> start_cls(pl, "StartState", "Start state (ENU); may be moving and off-track");
   start_cls.def(py::init<>());
@@ -260,9 +264,33 @@ void init_planning(py::module_& m) {
                                  d["t1"] = s.t1_s;
                                  d["start"] = Vec3(s.start_m);
                                  d["end"] = Vec3(s.end_m);
+                                 if (t.diagnostics.bindings) {
+                                   d["binding"] = to_string(s.binding);
+                                   d["binding_use"] = s.binding_use;
+                                 }
                                  out.append(d);
                                }
                                return out;
+                             })
+      .def_property_readonly("diagnostics",
+                             [](const PyTrajectory& t) {
+                               const PlannerDiagnostics& g = t.diagnostics;
+                               py::dict d;
+                               d["attempts"] = g.attempts;
+                               d["turn_retries"] = g.turn_retries;
+                               d["leg_retries"] = g.leg_retries;
+                               d["clearance_retries"] = g.clearance_retries;
+                               d["corners_designed"] = g.corners_designed;
+                               d["legs_solved"] = g.legs_solved;
+                               d["compute_time_s"] = g.compute_time_s;
+                               if (g.bindings) {
+                                 py::list b;
+                                 for (const Segment& s : t.segments) b.append(to_string(s.binding));
+                                 d["bindings"] = b;
+                               } else {
+                                 d["bindings"] = py::none();
+                               }
+                               return d;
                              })
       .def_property_readonly("waypoints", [](const PyTrajectory& t) { return waypoints_list(t, false); })
       .def_property_readonly("skipped", [](const PyTrajectory& t) { return waypoints_list(t, true); })
@@ -305,6 +333,16 @@ void init_planning(py::module_& m) {
         }
         thread_local PlannerSlot slot;
         const SlotGuard guard(slot);
+        // Capacity for this route (the planner's real-time storage is sized at construction;
+        // here, outside any real-time path, it grows with the longest route planned).
+        const int n = static_cast<int>(pts.size());
+        constexpr int kMaxPythonWaypoints = 1000000;  // docs/limits.md
+        if (n > kMaxPythonWaypoints)
+          raise_invalid("waypoints.count = " + std::to_string(n) + ": at most " +
+                        std::to_string(kMaxPythonWaypoints) + " waypoints per plan()");
+        if (n > slot.planner->max_waypoints()) slot.planner = std::make_unique<Planner>(limits, options, n);
+        if (slot.scratch->segment_capacity() < 3 * n + 8)
+          slot.scratch = std::make_unique<Trajectory>(Trajectory::for_waypoints(n));
         Trajectory* traj = slot.scratch.get();
         Planner& planner = *slot.planner;
         planner.configure(limits, options);

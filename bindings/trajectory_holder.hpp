@@ -18,6 +18,7 @@ struct PyTrajectory {
   std::vector<Segment> segments;
   std::vector<PassedWaypoint> passed, skipped;
   DisturbanceEstimate disturbance;
+  planning::PlannerDiagnostics diagnostics;
   double duration = 0.0;
   void sample(double t, TrajectorySample* out) const noexcept {
     planning::sample_segments(segments.data(), static_cast<int>(segments.size()), duration, disturbance, t, out);

@@ -97,6 +97,14 @@ class Trajectory:
         """Corner points the turns cut (and an original start the vehicle was not at)."""
         return self._core.skipped
 
+    @property
+    def diagnostics(self) -> dict:
+        """What plan() did (C++ PlannerDiagnostics): attempts (route builds), turn_retries,
+        leg_retries, clearance_retries, compute_time_s (C++ wall time) and bindings (the
+        PlannerLimits field used most on each segment, with options explain_bindings=True;
+        else None)."""
+        return self._core.diagnostics
+
     def sample(self, t) -> Samples:
         """Samples at a float or an array of times [s] (clamped to [0, duration])."""
         try:
@@ -168,10 +176,7 @@ def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
     a callback propagates as KeyboardInterrupt.
     """
     if limits is None:
-        if vehicle is None:
-            from .vehicles import s1000
-            vehicle = s1000()
-        limits = PlannerLimits.from_vehicle(vehicle)
+        limits = _default_limits() if vehicle is None else PlannerLimits.from_vehicle(vehicle)
     else:
         limits = _from_mapping(PlannerLimits, limits, "limits")
     options = _from_mapping(PlannerOptions, options, "options") or _DEFAULT_OPTIONS
@@ -189,3 +194,15 @@ def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
 
 _DEFAULT_OPTIONS = PlannerOptions()
 _NO_DISTURBANCE = DisturbanceEstimate()
+_DEFAULT_LIMITS: Optional[PlannerLimits] = None
+
+
+def _default_limits() -> PlannerLimits:
+    """PlannerLimits.from_vehicle(s1000()), built once: plan() without vehicle and limits
+    used to build both on every call (most of its Python overhead). Only read (passed by
+    const reference to C++), never handed out."""
+    global _DEFAULT_LIMITS
+    if _DEFAULT_LIMITS is None:
+        from .vehicles import s1000
+        _DEFAULT_LIMITS = PlannerLimits.from_vehicle(s1000())
+    return _DEFAULT_LIMITS

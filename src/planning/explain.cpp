@@ -7,27 +7,31 @@
 
 #include "planner_internal.hpp"
 
-namespace urbanflight::planning::internal {
+namespace urbanflight::planning {
 
-const char* limit_field(Limit l) noexcept {
+const char* to_string(LimitId l) noexcept {
   switch (l) {
-    case Limit::kNone: return "none";
-    case Limit::kSpeed: return "max_speed_mps";
-    case Limit::kAccel: return "max_accel_mps2";
-    case Limit::kJerk: return "max_jerk_mps3";
-    case Limit::kThrustMax: return "max_thrust_mps2";
-    case Limit::kThrustMin: return "min_thrust_mps2";
-    case Limit::kTilt: return "max_tilt_rad";
-    case Limit::kBodyRate: return "max_body_rate_radps";
-    case Limit::kAirBodyRate: return "max_body_rate_radps (air-relative, eq. 11)";
-    case Limit::kRollAccel: return "max_roll_accel_radps2";
-    case Limit::kYawRate: return "max_yaw_rate_radps";
-    case Limit::kYawAccel: return "max_yaw_accel_radps2";
-    case Limit::kConditioning: return "heading conditioning |e3 x e_v|";
-    case Limit::kNotFinite: return "finite values";
+    case LimitId::kNone: return "none";
+    case LimitId::kSpeed: return "max_speed_mps";
+    case LimitId::kAccel: return "max_accel_mps2";
+    case LimitId::kJerk: return "max_jerk_mps3";
+    case LimitId::kThrustMax: return "max_thrust_mps2";
+    case LimitId::kThrustMin: return "min_thrust_mps2";
+    case LimitId::kTilt: return "max_tilt_rad";
+    case LimitId::kBodyRate: return "max_body_rate_radps";
+    case LimitId::kAirBodyRate: return "max_body_rate_radps (air-relative, eq. 11)";
+    case LimitId::kRollAccel: return "max_roll_accel_radps2";
+    case LimitId::kYawRate: return "max_yaw_rate_radps";
+    case LimitId::kYawAccel: return "max_yaw_accel_radps2";
+    case LimitId::kConditioning: return "heading conditioning |e3 x e_v|";
+    case LimitId::kNotFinite: return "finite values";
   }
   return "unknown";
 }
+
+}  // namespace urbanflight::planning
+
+namespace urbanflight::planning::internal {
 
 const char* limit_unit(Limit l) noexcept {
   switch (l) {
@@ -106,12 +110,30 @@ void explain_point(const Kinematics& k, const FlatState& s, const Vec3& w0, cons
 }
 
 LimitUse explain_segment(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
-                         const KinematicCaps& caps) noexcept {
-  constexpr int kPoints = 257;
+                         const KinematicCaps& caps, int points) noexcept {
+  const int kPoints = std::max(2, points);
   LimitUse best;
   const double T = seg.duration();
+  // The angular accelerations from the one-sided difference of the smaller magnitude: the
+  // body rate still jumps at jerk switches (S-curve pieces, junctions), and a difference
+  // across a jump is not an angular acceleration the checks bound; one side never
+  // straddles a switch at a check point.
   auto at = [&](double t) {
-    const double ta = std::max(0.0, t - kAlphaStepS), tb = std::min(T, t + kAlphaStepS);
+    // A straight profile's differences stay inside the piece of t (pieces can be shorter
+    // than the step).
+    double lo = 0.0, hi = T;
+    if (seg.kind == SegmentKind::kStraight) {
+      double t_piece = 0.0;
+      for (int i = 0; i < seg.profile.count; ++i) {
+        const double e = t_piece + seg.profile.pieces[i].duration_s;
+        if (t <= e || i + 1 == seg.profile.count) {
+          lo = t_piece, hi = std::min(T, e);
+          break;
+        }
+        t_piece = e;
+      }
+    }
+    const double ta = std::max(lo, t - kAlphaStepS), tb = std::min(hi, t + kAlphaStepS);
     Kinematics k;
     FlatState fa, fb, fm;
     segment_kinematics_no_position(seg, ta, &k);
@@ -120,7 +142,15 @@ LimitUse explain_segment(const Segment& seg, const DisturbanceEstimate& d, const
     flatness_core(k, d, d.time_s + seg.t0_s + tb, &fb);
     segment_kinematics_no_position(seg, t, &k);
     flatness_core(k, d, d.time_s + seg.t0_s + t, &fm);
-    explain_point(k, fm, fa.body_rate_radps, fb.body_rate_radps, tb - ta, c, caps, t, &best);
+    // (A side shorter than half the step, at a piece end, is not used: rounding.)
+    const double kMinSide = 0.5 * kAlphaStepS;
+    const Vec3 back =
+        t - ta >= kMinSide ? Vec3((fm.body_rate_radps - fa.body_rate_radps) / (t - ta)) : Vec3(kInf, kInf, kInf);
+    const Vec3 fwd =
+        tb - t >= kMinSide ? Vec3((fb.body_rate_radps - fm.body_rate_radps) / (tb - t)) : Vec3(kInf, kInf, kInf);
+    const Vec3 al = fwd.squaredNorm() < back.squaredNorm() ? fwd : back;
+    const bool have = std::isfinite(al.squaredNorm());
+    explain_point(k, fm, Vec3::Zero(), have ? al : Vec3::Zero(), have ? 1.0 : 0.0, c, caps, t, &best);
   };
   if (!(T > 0.0)) {
     at(0.0);

@@ -5,6 +5,7 @@
 #include "urbanflight/planning/planner.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -16,6 +17,20 @@
 namespace urbanflight::planning {
 
 using namespace internal;  // NOLINT(google-build-using-namespace): the planner's own internals
+
+Planner::Planner(const PlannerLimits& limits, const PlannerOptions& options, int max_waypoints)
+    : limits_(limits), options_(options), max_waypoints_(std::max(2, max_waypoints)) {
+  const auto n = static_cast<std::size_t>(max_waypoints_);
+  nodes_.resize(n + 1);
+  legs_.resize(n + 1);
+  speed_.assign(n + 1, 0.0);
+  merged_src_.assign(n, 0);
+  merged_leg_.assign(n, 0);
+  merged_s_.assign(n, 0.0);
+  resume_.resize(n + 1);
+  prev_speed_.assign(n + 1, 0.0);
+  node_dirty_.assign(n + 1, 0);
+}
 
 Status PlannerOptions::validate() const noexcept {
   // isnan first: an ordered comparison with NaN raises FE_INVALID (FP-trap tests).
@@ -54,6 +69,7 @@ constexpr int kNameSize = 128;           // a segment's name in a refusal messag
 Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
                      const DisturbanceEstimate& disturbance, const ObstacleQuery* obstacles,
                      Trajectory* out) noexcept {
+  const auto t_start = std::chrono::steady_clock::now();
   if (out == nullptr) return Status::make(StatusCode::kInvalidInput, "out: must not be null");
   out->clear();
   URBANFLIGHT_RETURN_IF_ERROR(limits_.validate());
@@ -61,8 +77,17 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
   URBANFLIGHT_RETURN_IF_ERROR(disturbance.validate());
   if (waypoints == nullptr || n < 2)
     return Status::invalid("waypoints.count", n, "at least 2 waypoints are needed");
-  if (n > kMaxWaypoints)
-    return Status::invalid("waypoints.count", n, "at most Planner::kMaxWaypoints = 100");
+  if (n > max_waypoints_)
+    return Status::make(StatusCode::kInvalidInput,
+                        "waypoints.count = %d: beyond this planner's capacity of %d waypoints "
+                        "(Planner(limits, options, max_waypoints) sets it at construction)",
+                        n, max_waypoints_);
+  if (out->segment_capacity() < 3 * n + 8 || out->passed_capacity() < 2 * n + 8 ||
+      out->skipped_capacity() < n + 8)
+    return Status::make(StatusCode::kInvalidInput,
+                        "out: a Trajectory of %d segments, %d passed and %d skipped points cannot "
+                        "hold a route of %d waypoints (Trajectory::for_waypoints(%d))",
+                        out->segment_capacity(), out->passed_capacity(), out->skipped_capacity(), n, n);
   // Coordinates of a local ENU frame: beyond 1e7 m (the Earth's radius is 6.4e6 m) the
   // leg times and positions lose all precision (fuzz reproducer
   // tests/fuzz/corpus/planner/repro-waypoint-1e119: a waypoint at 9e119 m was "passed"
@@ -212,11 +237,35 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
   speed_[0] = first_speed;
 
   Status status;
+  PlannerDiagnostics diag;
+  // The diagnostics of this call (kept with a refusal too); the bindings of an accepted plan.
+  auto finish = [&](const Status& s) {
+    if (s.is_ok() && options_.explain_bindings) {
+      const KinematicCaps caps{std::max(limits_.max_speed_mps, start.velocity_mps.norm()),
+                               std::max(limits_.max_accel_mps2, start.acceleration_mps2.norm()),
+                               limits_.max_jerk_mps3};
+      for (int i = 0; i < out->segment_count(); ++i) {
+        Segment& sg = out->segment_mut(i);
+        const LimitUse u = explain_segment(sg, disturbance, c, caps, 65);
+        sg.binding = u.limit;
+        sg.binding_use = u.use;
+      }
+      diag.bindings = true;
+    }
+    diag.corners_designed = corners_designed_;
+    diag.legs_solved = legs_solved_;
+    diag.compute_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    out->set_diagnostics(diag);
+    return s;
+  };
   // Each failing turn is retried with a lower bank at most 4 times before it becomes a stop,
   // each failing leg at most 6 times: bounded by 5 attempts per node.
   const int max_attempts = 5 * node_count_ + 10;
+  full_build_ = true;
+  corners_designed_ = legs_solved_ = 0;
   for (int attempt = 0; attempt < max_attempts; ++attempt) {
     int which = -1;
+    ++diag.attempts;
     const Outcome o = build(out, &status, &which);
     if (o == Outcome::kOk) {
       // ---- Whole-trajectory clearance hook (planning/clearance.hpp) ----
@@ -224,33 +273,37 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
       // turn is retried as a stop at its corner, anything else blocked is infeasible.
       ClearanceReport blocked;
       status = check_clearance(*out, obstacles, &blocked);
-      if (status.is_ok()) return status;
+      if (status.is_ok()) return finish(status);
       int corner = -1;
       for (int k = 1; k + 1 < node_count_ && blocked.kind == SegmentKind::kTurn; ++k)
         if (nodes_[k].source == blocked.from_waypoint && !nodes_[k].forced_stop) corner = k;
-      if (corner < 0) return status;
+      if (corner < 0) return finish(status);
       nodes_[corner].forced_stop = true;
-      out->clear();
-      out->set_disturbance(disturbance);
+      ++diag.clearance_retries;
+      node_dirty_[corner] = 1;
+      dirty_leg_ = std::min(dirty_leg_, corner - 1);
       continue;
       // ---- end of the clearance hook ----
     }
-    if (o == Outcome::kFail) return status;
+    if (o == Outcome::kFail) return finish(status);
     if (o == Outcome::kRetryTurn) {
+      ++diag.turn_retries;
       Node& nd = nodes_[which];
       if (nd.bank_scale > 0.3)
         nd.bank_scale *= 0.7;
       else
         nd.forced_stop = true;
+      node_dirty_[which] = 1;
+      dirty_leg_ = std::min(dirty_leg_, which - 1);
     } else {
+      ++diag.leg_retries;
       Leg& lg = legs_[which];
       lg.accel_scale *= 0.6;
-      if (lg.accel_scale < 0.05) return status;
+      if (lg.accel_scale < 0.05) return finish(status);
+      dirty_leg_ = std::min(dirty_leg_, which);
     }
-    out->clear();
-    out->set_disturbance(disturbance);
   }
-  return status.is_ok() ? Status::make(StatusCode::kNotConverged, "plan: retries exhausted") : status;
+  return finish(status.is_ok() ? Status::make(StatusCode::kNotConverged, "plan: retries exhausted") : status);
 }
 
 Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noexcept {
@@ -302,7 +355,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
     // heading rate and acceleration budgets give it room; the roll limits are lowered so that
     // at least 30 % of the yaw budgets remain (sz: the largest |z| of a heading in the turn
     // plane, hypot(u_z, w_z), and the drag over 0.9 g, times 1.05).
-    const int k = static_cast<int>(&nd - nodes_);
+    const int k = static_cast<int>(&nd - nodes_.data());
     if (k >= 1) {
       const double sz = 1.05 * (std::hypot(legs_[k - 1].h.z(), nd.w.z()) +
                                 dist.drag_accel_mps2.norm() / (0.9 * kGravity));
@@ -319,6 +372,9 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
 
   // Corners: coordinated turn or stop (reversals, vertical legs, no room).
   for (int k = 1; k + 1 < K; ++k) {
+    if (!full_build_ && !node_dirty_[k]) continue;  // designed by an earlier attempt, unchanged
+    node_dirty_[k] = 0;
+    ++corners_designed_;
     Node& nd = nodes_[k];
     const Vec3& u = legs_[k - 1].h;
     const Vec3& hn = legs_[k].h;
@@ -363,7 +419,8 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
     // Street grids repeat corners: a previous corner with the same turn angle, room and
     // bank scale (hence the same turn limits) has the same fastest fitting turn.
     int same = -1;
-    for (int j = 1; j < k && same < 0; ++j) {
+    // (The 16 corners before it: a bounded search keeps the build linear in the route length.)
+    for (int j = std::max(1, k - 16); j < k && same < 0; ++j) {
       const Node& o = nodes_[j];
       if (!o.stop && o.turn_angle == nd.turn_angle && o.l_max == l_max && o.bank_scale == nd.bank_scale &&
           o.an_max == nd.an_max)
@@ -416,42 +473,70 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
     speed_[k + 1] = std::min(speed_[k + 1], reach_speed(v_from, straight_len(k), legs_[k].a_lim, legs_[k].j_lim));
   }
   speed_[0] = start_speed;
+  // The first leg to emit: every leg before it has the inputs of the last build (its entry
+  // and exit speeds, its limits, the turn after it), so it would come out the same.
+  int k0 = 0;
+  if (!full_build_) {
+    k0 = std::min(std::max(0, dirty_leg_), emitted_legs_);
+    for (int k = 1; k < K && k - 1 < k0; ++k)
+      if (speed_[k] != prev_speed_[k]) k0 = std::min(k0, k - 1);
+    k0 = std::max(0, k0);
+  }
+  for (int k = 0; k < K; ++k) prev_speed_[k] = speed_[k];
+  full_build_ = false;
+  dirty_leg_ = K;
 
   // Segments in time order.
   double t = 0.0;
-  PassedWaypoint pw;
-  pw.position_m = start_.position_m;
-  pw.kind = WaypointKind::kStart;
-  // Not skipped means the start is at waypoints[0] (also when a moving start joins the
-  // line from there: fuzz reproducer tests/fuzz/corpus/planner/repro-moving-start-at-w0).
-  pw.source_index = first_src_skipped_ < 0 ? 0 : -1;
-  pw.time_s = 0.0;
-  out->push_passed(pw);
-  if (first_src_skipped_ >= 0) {
-    PassedWaypoint sk;
-    sk.position_m = skipped_start_;
-    sk.source_index = first_src_skipped_;
-    out->push_skipped(sk);
-  }
   Vec3 prev_ev = horizontal_heading(start_yaw_);
-  if (has_lateral_) {
-    out->push_segment(lateral_);
-    t = lateral_.t1_s;
-    prev_ev = lateral_.dir;
-    PassedWaypoint j;
-    j.position_m = lateral_.end_m;
-    j.time_s = t;
-    j.kind = nodes_[0].source >= 0 ? WaypointKind::kOriginal : WaypointKind::kJoin;
-    j.source_index = nodes_[0].source;
-    out->push_passed(j);
-  } else if (start_moving_ && K > 1) {
-    prev_ev = legs_[0].vertical ? horizontal_heading(start_yaw_) : legs_[0].h;
+  if (k0 == 0) {
+    out->clear();
+    out->set_disturbance(dist);
+    PassedWaypoint pw;
+    pw.position_m = start_.position_m;
+    pw.kind = WaypointKind::kStart;
+    // Not skipped means the start is at waypoints[0] (also when a moving start joins the
+    // line from there: fuzz reproducer tests/fuzz/corpus/planner/repro-moving-start-at-w0).
+    pw.source_index = first_src_skipped_ < 0 ? 0 : -1;
+    pw.time_s = 0.0;
+    out->push_passed(pw);
+    if (first_src_skipped_ >= 0) {
+      PassedWaypoint sk;
+      sk.position_m = skipped_start_;
+      sk.source_index = first_src_skipped_;
+      out->push_skipped(sk);
+    }
+    prev_ev = horizontal_heading(start_yaw_);
+    if (has_lateral_) {
+      out->push_segment(lateral_);
+      t = lateral_.t1_s;
+      prev_ev = lateral_.dir;
+      PassedWaypoint j;
+      j.position_m = lateral_.end_m;
+      j.time_s = t;
+      j.kind = nodes_[0].source >= 0 ? WaypointKind::kOriginal : WaypointKind::kJoin;
+      j.source_index = nodes_[0].source;
+      out->push_passed(j);
+    } else if (start_moving_ && K > 1) {
+      prev_ev = legs_[0].vertical ? horizontal_heading(start_yaw_) : legs_[0].h;
+    }
   }
   Vec3 entry = nodes_[0].p;
   double v_entry = speed_[0];
   double a_entry = start_accel_;
   double entry_offset = 0.0;  // distance of the entry from node k along the leg
-  for (int k = 0; k + 1 < K; ++k) {
+  if (k0 > 0) {
+    const Resume& r = resume_[k0];
+    out->truncate(r.segments, r.passed, r.skipped);
+    t = r.t, v_entry = r.v_entry, a_entry = r.a_entry, entry_offset = r.entry_offset;
+    entry = r.entry, prev_ev = r.prev_ev;
+  }
+  for (int k = k0; k + 1 < K; ++k) {
+    Resume& r = resume_[k];
+    r.segments = out->segment_count(), r.passed = out->passed_count(), r.skipped = out->skipped_count();
+    r.t = t, r.v_entry = v_entry, r.a_entry = a_entry, r.entry_offset = entry_offset;
+    r.entry = entry, r.prev_ev = prev_ev;
+    emitted_legs_ = k;
     const Leg& lg = legs_[k];
     const Vec3 ev_leg = lg.vertical ? horizontal_heading(yaw_of(prev_ev)) : lg.h;
     if (v_entry == 0.0 && a_entry == 0.0 && (prev_ev - ev_leg).norm() > 1e-9) {
@@ -504,6 +589,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
         const Vec3 dir = (exit - entry) / len;
         char name[kNameSize];
         leg_name(k, name);
+        ++legs_solved_;
         *status = solve_straight(limits_, options_, entry, dir, len, v_entry, a_entry, v_exit, t, dist,
                                  lg.a_lim, lg.j_lim, name, &seg);
         if (!status->is_ok()) {
@@ -513,8 +599,11 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
         seg.end_m = exit;
         if (!out->push_segment(seg)) goto full;
         // Collinear waypoints merged into this leg: passed at s(t) = their distance.
-        for (int i = 0; i < merged_count_; ++i) {
-          if (merged_leg_[i] != k) continue;
+        // (merged_leg_ is sorted: the ones of leg k are a contiguous run.)
+        const int first_merged =
+            static_cast<int>(std::lower_bound(merged_leg_.begin(), merged_leg_.begin() + merged_count_, k) -
+                             merged_leg_.begin());
+        for (int i = first_merged; i < merged_count_ && merged_leg_[i] == k; ++i) {
           PassedWaypoint mw;
           mw.position_m = nodes_[k].p + merged_s_[i] * lg.h;
           mw.source_index = merged_src_[i];

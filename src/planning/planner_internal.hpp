@@ -111,12 +111,8 @@ inline Vec3 horizontal_heading(double yaw) noexcept { return Vec3(std::cos(yaw),
 
 // ---- limits named in refusals and diagnostics (explain.cpp) ----------------------
 
-// The PlannerLimits field a check bounds (kConditioning: the attitude's |e3 x e_v| floor).
-enum class Limit : int {
-  kNone = 0, kSpeed, kAccel, kJerk, kThrustMax, kThrustMin, kTilt, kBodyRate, kAirBodyRate,
-  kRollAccel, kYawRate, kYawAccel, kConditioning, kNotFinite
-};
-const char* limit_field(Limit l) noexcept;
+using Limit = LimitId;
+inline const char* limit_field(Limit l) noexcept { return to_string(l); }
 const char* limit_unit(Limit l) noexcept;
 // The use of one limit at one time: value against the checked bound (use = value / bound,
 // or bound / value for the thrust floor and the conditioning).
@@ -128,10 +124,10 @@ struct LimitUse {
 struct KinematicCaps {
   double speed, accel, jerk;
 };
-// The most used limit of a segment over 257 uniform points (each limit of the checks,
+// The most used limit of a segment over `points` uniform points (each limit of the checks,
 // the angular accelerations by a central difference of the body rate).
 LimitUse explain_segment(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
-                         const KinematicCaps& caps) noexcept;
+                         const KinematicCaps& caps, int points = 257) noexcept;
 // kInfeasible: "<field>: <what> needs <value> <unit> > <bound> (<field> = <limit>, limit_margin m)".
 Status refusal(const LimitUse& u, const char* what, const PlannerLimits& l, double margin) noexcept;
 

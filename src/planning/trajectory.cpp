@@ -516,26 +516,39 @@ void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau,
   out->heading_conditioning = x.cn;
 }
 
+Trajectory::Trajectory(int max_segments, int max_passed, int max_skipped)
+    : segments_(static_cast<std::size_t>(std::max(1, max_segments))),
+      passed_(static_cast<std::size_t>(std::max(1, max_passed))),
+      skipped_(static_cast<std::size_t>(std::max(1, max_skipped))) {}
+
 void Trajectory::clear() noexcept {
   duration_s_ = 0.0;
   segment_count_ = passed_count_ = skipped_count_ = 0;
+  diagnostics_ = PlannerDiagnostics{};
+}
+
+void Trajectory::truncate(int segments, int passed, int skipped) noexcept {
+  segment_count_ = std::clamp(segments, 0, segment_count_);
+  passed_count_ = std::clamp(passed, 0, passed_count_);
+  skipped_count_ = std::clamp(skipped, 0, skipped_count_);
+  duration_s_ = segment_count_ > 0 ? segments_[segment_count_ - 1].t1_s : 0.0;  // in time order
 }
 
 bool Trajectory::push_segment(const Segment& s) noexcept {
-  if (segment_count_ >= kMaxSegments) return false;
+  if (segment_count_ >= static_cast<int>(segments_.size())) return false;
   segments_[segment_count_++] = s;
   duration_s_ = std::max(duration_s_, s.t1_s);
   return true;
 }
 
 bool Trajectory::push_passed(const PassedWaypoint& w) noexcept {
-  if (passed_count_ >= kMaxPassed) return false;
+  if (passed_count_ >= static_cast<int>(passed_.size())) return false;
   passed_[passed_count_++] = w;
   return true;
 }
 
 bool Trajectory::push_skipped(const PassedWaypoint& w) noexcept {
-  if (skipped_count_ >= kMaxSkipped) return false;
+  if (skipped_count_ >= static_cast<int>(skipped_.size())) return false;
   skipped_[skipped_count_++] = w;
   return true;
 }

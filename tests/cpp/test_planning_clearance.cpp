@@ -176,7 +176,7 @@ TEST(Clearance, RoutesWithTurnsAcceptedOnlyWhenClear) {
     RouteSearchResult route;
     if (!find_route(map, a, b, RouteSearchParams{}, &route).is_ok()) continue;
     const std::vector<Vec3>& w = route.waypoints_m;
-    if (w.size() < 2 || w.size() > std::size_t(Planner::kMaxWaypoints)) continue;
+    if (w.size() < 2 || w.size() > std::size_t(Planner::kDefaultMaxWaypoints)) continue;
     Status s;
     {
       testing::AllocationScope scope;  // accepted plans with turns: no allocation either

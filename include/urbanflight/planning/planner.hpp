@@ -5,6 +5,8 @@
 // is a bisection with a fixed iteration count and every retry loop is capped.
 #pragma once
 
+#include <vector>
+
 #include "urbanflight/core/disturbance.hpp"
 #include "urbanflight/core/status.hpp"
 #include "urbanflight/planning/limits.hpp"
@@ -27,6 +29,9 @@ struct PlannerOptions {
   // Long legs accelerate / cruise / decelerate with jerk-limited pieces (beyond
   // the paper); false: the paper's single quintic per leg.
   bool use_scurve = true;
+  // Fill Segment::binding (the limit used most on each segment, PlannerDiagnostics): 65
+  // extra flatness evaluations per segment, so off by default.
+  bool explain_bindings = false;
   Status validate() const noexcept;
 };
 
@@ -34,11 +39,15 @@ struct PlannerOptions {
 // storage. Use one Planner per thread (separate instances are fully independent).
 class Planner {
  public:
-  static constexpr int kMaxWaypoints = 100;
+  // Waypoint capacity of a default-constructed planner (any capacity may be given).
+  static constexpr int kDefaultMaxWaypoints = 100;
 
+  // Allocates the scratch storage for routes of up to max_waypoints waypoints (the only
+  // allocation: plan() allocates nothing); plan() refuses longer routes by name.
   explicit Planner(const PlannerLimits& limits = PlannerLimits{},
-                   const PlannerOptions& options = PlannerOptions{}) noexcept
-      : limits_(limits), options_(options) {}
+                   const PlannerOptions& options = PlannerOptions{},
+                   int max_waypoints = kDefaultMaxWaypoints);
+  int max_waypoints() const noexcept { return max_waypoints_; }
 
   // Replace the limits and options (keeps the scratch storage).
   void configure(const PlannerLimits& limits, const PlannerOptions& options) noexcept {
@@ -90,13 +99,28 @@ class Planner {
   // Scratch of one plan() call (fixed capacity, no allocation).
   const DisturbanceEstimate* dist_ = nullptr;
   const ObstacleQuery* obstacles_ = nullptr;
-  Node nodes_[kMaxWaypoints + 1];
-  Leg legs_[kMaxWaypoints + 1];
-  double speed_[kMaxWaypoints + 1] = {};
-  int merged_src_[kMaxWaypoints] = {};
-  int merged_leg_[kMaxWaypoints] = {};
-  double merged_s_[kMaxWaypoints] = {};
+  int max_waypoints_ = kDefaultMaxWaypoints;
+  std::vector<Node> nodes_;  // max_waypoints_ + 1 each (allocated at construction)
+  std::vector<Leg> legs_;
+  std::vector<double> speed_;
+  std::vector<int> merged_src_, merged_leg_;  // max_waypoints_ each
+  std::vector<double> merged_s_;
   int node_count_ = 0, merged_count_ = 0;
+  // Local retries: a retry re-designs only the changed corners and re-emits the route from
+  // the first leg whose inputs changed, resuming from the state saved at that leg's start
+  // (the legs before it would come out the same).
+  struct Resume {
+    int segments = 0, passed = 0, skipped = 0;
+    double t = 0.0, v_entry = 0.0, a_entry = 0.0, entry_offset = 0.0;
+    Vec3 entry = Vec3::Zero(), prev_ev = Vec3::UnitX();
+  };
+  std::vector<Resume> resume_;       // at the start of each leg's emission (last build)
+  std::vector<double> prev_speed_;   // corner speeds of the last build
+  std::vector<char> node_dirty_;     // corners to design again
+  bool full_build_ = true;
+  int dirty_leg_ = 0;    // first leg whose own limits or turn changed
+  int emitted_legs_ = 0;  // legs whose Resume entry is valid
+  int corners_designed_ = 0, legs_solved_ = 0;  // PlannerDiagnostics of the current plan()
   StartState start_{};
   bool start_moving_ = false;
   double start_accel_ = 0.0;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <vector>
 
 #include "urbanflight/core/disturbance.hpp"
 #include "urbanflight/core/types.hpp"
@@ -62,6 +63,16 @@ struct TurnShape {
   PolyPiece pos_x[kTurnKnots], pos_y[kTurnKnots];
 };
 
+// A PlannerLimits field as a check bounds it (PlannerDiagnostics, refusal messages).
+// kAirBodyRate: the air-relative body rate |omega - R^T omega_c| (eq. 11) against
+// max_body_rate_radps; kConditioning: the attitude's |e3 x e_v| floor (0.05).
+enum class LimitId : int {
+  kNone = 0, kSpeed, kAccel, kJerk, kThrustMax, kThrustMin, kTilt, kBodyRate, kAirBodyRate,
+  kRollAccel, kYawRate, kYawAccel, kConditioning, kNotFinite
+};
+// The PlannerLimits field name ("max_jerk_mps3", ...).
+const char* to_string(LimitId l) noexcept;
+
 struct Segment {
   SegmentKind kind = SegmentKind::kStraight;
   HeadingMode heading = HeadingMode::kLegDirection;
@@ -74,6 +85,10 @@ struct Segment {
   // kYawProfile: e_v = cos(el) [cos psi, sin psi, 0] + sin(el) z, (psi, el) = (psi0, el0) + sigma (dpsi, del)
   double yaw0_rad = 0.0, dyaw_rad = 0.0, el0_rad = 0.0, del_rad = 0.0;
   BangCoastBang yaw_profile;  // of the angle max(|dpsi|, |del|); sigma = x / that angle
+  // The limit used most on this segment and its use (value / checked bound, <= 1), from 65
+  // uniform points; kNone unless PlannerOptions::explain_bindings.
+  LimitId binding = LimitId::kNone;
+  double binding_use = 0.0;
 
   double duration() const noexcept { return t1_s - t0_s; }
 };
@@ -86,6 +101,20 @@ struct PassedWaypoint {
   double time_s = 0.0;
   int source_index = -1;  // index in the input waypoints (the corner for P-/P+), -1 for none
   WaypointKind kind = WaypointKind::kOriginal;
+};
+
+// What one plan() did (as ruckig's output parameter reports its calculation).
+struct PlannerDiagnostics {
+  int attempts = 0;           // builds of the route: 1 + the retries below
+  int turn_retries = 0;       // a turn rebuilt with a lower bank or as a stop
+  int leg_retries = 0;        // a straight leg rebuilt with lower acceleration and jerk
+  int clearance_retries = 0;  // a blocked turn turned into a stop (obstacles)
+  // Work over all attempts: retries are local (only the changed corners are designed again
+  // and the route is re-emitted from the first changed leg), so these stay ~ the route's size.
+  int corners_designed = 0;   // corner designs (max_turn_speed searches or cache hits)
+  int legs_solved = 0;        // straight-leg minimum-time solves
+  double compute_time_s = 0.0;  // wall time of plan() (steady clock)
+  bool bindings = false;        // Segment::binding filled (PlannerOptions::explain_bindings)
 };
 
 struct TrajectorySample {
@@ -107,9 +136,20 @@ struct TrajectorySample {
 // from several threads; filling a Trajectory (Planner::plan) must not overlap them.
 class Trajectory {
  public:
-  static constexpr int kMaxSegments = 512;
-  static constexpr int kMaxPassed = 512;
-  static constexpr int kMaxSkipped = 128;
+  // Default capacities (enough for Planner's default of 100 waypoints).
+  static constexpr int kDefaultMaxSegments = 512;
+  static constexpr int kDefaultMaxPassed = 512;
+  static constexpr int kDefaultMaxSkipped = 128;
+
+  // Allocates the storage (the only allocation: filling and sampling allocate nothing).
+  explicit Trajectory(int max_segments = kDefaultMaxSegments, int max_passed = kDefaultMaxPassed,
+                      int max_skipped = kDefaultMaxSkipped);
+  // Capacities for a route of n waypoints planned by Planner (at most 3 segments per
+  // waypoint: hover yaw, leg, turn; the start primitive; 2 passed and 1 skipped points each).
+  static Trajectory for_waypoints(int n) { return Trajectory(3 * n + 8, 2 * n + 8, n + 8); }
+  int segment_capacity() const noexcept { return static_cast<int>(segments_.size()); }
+  int passed_capacity() const noexcept { return static_cast<int>(passed_.size()); }
+  int skipped_capacity() const noexcept { return static_cast<int>(skipped_.size()); }
 
   double duration() const noexcept { return duration_s_; }
   int segment_count() const noexcept { return segment_count_; }
@@ -120,6 +160,7 @@ class Trajectory {
   // Corner points the turns cut (and an original start point the vehicle is not at).
   const PassedWaypoint& skipped(int i) const noexcept { return skipped_[i]; }
   const DisturbanceEstimate& disturbance() const noexcept { return disturbance_; }
+  const PlannerDiagnostics& diagnostics() const noexcept { return diagnostics_; }
 
   // t in [0, duration()] (clamped outside). Never NaN for a planned trajectory.
   void sample(double t, TrajectorySample* out) const noexcept;
@@ -131,15 +172,19 @@ class Trajectory {
   bool push_passed(const PassedWaypoint& w) noexcept;
   bool push_skipped(const PassedWaypoint& w) noexcept;
   void set_disturbance(const DisturbanceEstimate& d) noexcept { disturbance_ = d; }
+  void set_diagnostics(const PlannerDiagnostics& d) noexcept { diagnostics_ = d; }
+  // Keeps the first segments / passed / skipped entries (the planner's local retries).
+  void truncate(int segments, int passed, int skipped) noexcept;
   Segment& back() noexcept { return segments_[segment_count_ - 1]; }
+  Segment& segment_mut(int i) noexcept { return segments_[i]; }
 
  private:
   double duration_s_ = 0.0;
   int segment_count_ = 0, passed_count_ = 0, skipped_count_ = 0;
-  std::array<Segment, kMaxSegments> segments_{};
-  std::array<PassedWaypoint, kMaxPassed> passed_{};
-  std::array<PassedWaypoint, kMaxSkipped> skipped_{};
+  std::vector<Segment> segments_;
+  std::vector<PassedWaypoint> passed_, skipped_;
   DisturbanceEstimate disturbance_{};
+  PlannerDiagnostics diagnostics_{};
 };
 
 // Samples a segment sequence sorted by t0_s (what Trajectory::sample does; also

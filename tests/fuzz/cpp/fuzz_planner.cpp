@@ -163,7 +163,7 @@ void check_plan(const Vec3* w, int n, const StartState& start, const PlannerLimi
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static auto planner = std::make_unique<Planner>();
   static auto traj = std::make_unique<Trajectory>();
-  static Vec3 w[Planner::kMaxWaypoints + 2];
+  static Vec3 w[Planner::kDefaultMaxWaypoints + 2];
   fuzz::Input in(data, size);
 
   const PlannerLimits limits = decode_limits(in);
@@ -171,7 +171,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const DisturbanceEstimate dist = decode_disturbance(in);
   // Waypoint count: usually 2..12; sometimes 0, 1 or up to one past the maximum.
   int n = in.int_in(0, 15);
-  if (n > 12) n = n == 13 ? in.int_in(0, 1) : in.int_in(13, Planner::kMaxWaypoints + 1);
+  if (n > 12) n = n == 13 ? in.int_in(0, 1) : in.int_in(13, Planner::kDefaultMaxWaypoints + 1);
   Vec3 p = in.vec(-200.0, 200.0);
   for (int i = 0; i < n; ++i) {
     w[i] = p;
