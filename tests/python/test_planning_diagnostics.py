@@ -1,9 +1,12 @@
 """PlannerDiagnostics from Python (Trajectory.diagnostics), the binding limit of each
 segment, refusal messages naming the limit, and the cached default limits of plan()."""
+import math
+
 import numpy as np
 import pytest
 
 import urbanflight as uf
+from urbanflight.dynamics import GRAVITY
 
 ROUTE = [[0, 0, 10], [50, 0, 10], [50, 40, 10], [10, 40, 14]]
 
@@ -36,7 +39,8 @@ def test_bindings_name_a_limit_per_segment_and_the_cruise_binds_speed():
 def test_infeasible_message_names_the_limit_and_the_value():
     limits = uf.PlannerLimits.from_vehicle(uf.vehicles.s1000())
     limits.max_tilt_rad = 0.4
-    with pytest.raises(uf.InfeasibleError, match=r"^max_tilt_rad: hover .* needs 0\.5489 rad > 0\.392"):
+    tilt = math.atan2(6.0, GRAVITY)  # of the hover thrust q = -g - s_v with s_v = (6, 0, 0)
+    with pytest.raises(uf.InfeasibleError, match=rf"^max_tilt_rad: hover .* needs {tilt:.4g} rad > {0.4 * 0.98:.4g} "):
         uf.plan(ROUTE, limits=limits, disturbance=dict(drag_accel_mps2=[6.0, 0.0, 0.0]))
 
 
