@@ -63,7 +63,8 @@ CHECKS = {
     "`Trajectory.sample(t)` sample times per call":
         ("4000000", lambda _: uf.plan([[0, 0, 1], [1, 0, 1]]).sample(np.zeros(4_000_001)), None),
     "`plan()` waypoints":
-        ("100", lambda _: uf.plan(np.c_[np.arange(101.0) * 5, np.zeros(101), np.full(101, 10.0)]), None),
+        ("1 000 000", lambda _: uf.plan(np.c_[np.arange(1_000_001.0) * 5, np.zeros(1_000_001),
+                                              np.full(1_000_001, 10.0)]), None),
     "`track(dt_s=...)`": (f"(0, {control.MAX_DT_S}] s",
                           lambda _: uf.track(_Long(1.0), dt_s=control.MAX_DT_S * 1.01), None),
     "`track` trajectory duration": ("3600 s", lambda _: uf.track(_Long(3600.5), dt_s=0.05), None),

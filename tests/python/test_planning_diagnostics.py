@@ -54,3 +54,18 @@ def test_default_limits_are_the_s1000_and_not_shared_with_the_caller():
     slow = uf.plan(ROUTE, limits=lim)
     assert slow.duration > a.duration
     assert uf.plan(ROUTE).duration == a.duration
+
+
+def test_routes_longer_than_the_old_cap_of_100_plan_from_python():
+    # A 300-waypoint zig-zag street route (90 deg corners, 40 m blocks): every waypoint
+    # is passed or cut by a turn, the end is at rest at the last one.
+    w = [[0.0, 0.0, 20.0]]
+    for i in range(299):
+        x, y, z = w[-1]
+        w.append([x + 40.0, y, z] if i % 2 == 0 else [x, y + 40.0, z])
+    traj = uf.plan(w)
+    seen = {p["source_index"] for p in traj.waypoints + traj.skipped if p["source_index"] >= 0}
+    assert seen == set(range(300))
+    s = traj.sample(traj.duration)
+    np.testing.assert_allclose(s.position[0], w[-1], atol=1e-6)
+    assert np.linalg.norm(s.velocity[0]) < 1e-6
