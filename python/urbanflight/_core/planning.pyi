@@ -101,6 +101,12 @@ class PlannerOptions:
     def corner_fraction(self, arg1: typing.Any) -> None:
         ...
     @property
+    def explain_bindings(self) -> bool:
+        ...
+    @explain_bindings.setter
+    def explain_bindings(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def limit_margin(self) -> float:
         ...
     @limit_margin.setter
@@ -170,6 +176,9 @@ class CoreTrajectory:
     Planned trajectory (C++ storage)
     """
     def sample(self, arg0: typing.Any) -> dict:
+        ...
+    @property
+    def diagnostics(self) -> dict:
         ...
     @property
     def duration(self) -> float:
