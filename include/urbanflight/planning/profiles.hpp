@@ -41,7 +41,8 @@ PolyPiece quintic_min_jerk(double T, double s0, double v0, double a0, double sf,
 // Constant-jerk piece from (s, v, a) with jerk j over duration.
 PolyPiece cubic_piece(double duration, double s, double v, double a, double j) noexcept;
 
-constexpr int kMaxProfilePieces = 7;
+// 15: a snap-limited leg (7 pieces per speed change and a cruise; snap_profile.hpp).
+constexpr int kMaxProfilePieces = 15;
 
 // A piecewise-polynomial motion s(t) on [0, duration()].
 struct Profile1D {
