@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "planner_internal.hpp"
+#include "snap_profile.hpp"
 #include "urbanflight/planning/clearance.hpp"
 #include "urbanflight/core/rotation.hpp"
 
@@ -350,9 +351,10 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
   // velocity reversal (ERRATA 7, with the jerk-limited stopping distance).
   for (int k = 0; k + 1 < K; ++k) {
     Leg& lg = legs_[k];
-    leg_limits(limits_, c, dist, lg.h, 0.0, 0.0, &lg.a_lim, &lg.j_lim);
+    leg_limits(limits_, c, dist, lg.h, 0.0, 0.0, &lg.a_lim, &lg.j_lim, &lg.s_lim);
     lg.a_lim *= lg.accel_scale;
     lg.j_lim *= lg.accel_scale;
+    lg.s_lim *= lg.accel_scale;
     if (!(lg.a_lim > 1e-3) || !(lg.j_lim > 1e-3)) {
       *status = Status::make(StatusCode::kInfeasible,
                              "leg %d: no acceleration authority left under the limits and disturbance", k);
@@ -369,10 +371,12 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
   const double start_speed = speed_[0];
   for (int k = 1; k < K; ++k) speed_[k] = turn_at(k) ? std::min(nodes_[k].v_turn_max, v_cap) : 0.0;
   for (int k = K - 2; k >= 1; --k)
-    speed_[k] = std::min(speed_[k], reach_speed(speed_[k + 1], straight_len(k), legs_[k].a_lim, legs_[k].j_lim));
+    speed_[k] = std::min(speed_[k], snap_reach_speed(speed_[k + 1], straight_len(k), legs_[k].a_lim,
+                                                  legs_[k].j_lim, legs_[k].s_lim));
   for (int k = 0; k + 1 < K; ++k) {
     const double v_from = k == 0 ? std::max(0.0, start_speed) : speed_[k];
-    speed_[k + 1] = std::min(speed_[k + 1], reach_speed(v_from, straight_len(k), legs_[k].a_lim, legs_[k].j_lim));
+    speed_[k + 1] = std::min(speed_[k + 1], snap_reach_speed(v_from, straight_len(k), legs_[k].a_lim,
+                                                          legs_[k].j_lim, legs_[k].s_lim));
   }
   speed_[0] = start_speed;
 
@@ -460,7 +464,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
         seg.yaw0_rad = yaw_of(ev_leg);
         const Vec3 dir = (exit - entry) / len;
         *status = solve_straight(limits_, options_, entry, dir, len, v_entry, a_entry, v_exit, t, dist,
-                                 lg.a_lim, lg.j_lim, &seg);
+                                 lg.a_lim, lg.j_lim, lg.s_lim, &seg);
         if (!status->is_ok()) {
           *which = k;
           return Outcome::kRetryLeg;

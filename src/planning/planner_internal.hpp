@@ -145,14 +145,16 @@ double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits&
 
 // Largest v' >= v reachable from v (or that can still slow to v) within distance d.
 double reach_speed(double v, double d, double a, double j) noexcept;
-// Acceleration and jerk limits along dir over the time window [t0, t1] of the disturbance clock.
+// Acceleration, jerk and snap limits along dir over the time window [t0, t1] of the
+// disturbance clock.
 void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceEstimate& disturbance,
-                const Vec3& dir, double t0, double t1, double* a_out, double* j_out) noexcept;
+                const Vec3& dir, double t0, double t1, double* a_out, double* j_out,
+                double* s_out) noexcept;
 // One straight leg, minimum time with every check (Planner::plan_straight and the build).
 Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& options_, const Vec3& start,
                       const Vec3& dir, double d, double v0, double a0, double vf, double t0,
                       const DisturbanceEstimate& disturbance, double a_cap, double j_cap,
-                      Segment* out) noexcept;
+                      double s_cap, Segment* out) noexcept;
 
 // ---- segment checks (checks.cpp) ------------------------------------------------
 

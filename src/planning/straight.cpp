@@ -5,6 +5,8 @@
 #include <limits>
 
 #include "planner_internal.hpp"
+#include "snap_profile.hpp"
+#include "straight_bounds.hpp"
 
 namespace urbanflight::planning::internal {
 
@@ -29,87 +31,6 @@ double reach_speed(double v, double d, double a, double j) noexcept {
 }
 
 namespace {
-
-// Accelerate / cruise / decelerate with jerk-limited pieces: v0 -> vc -> vf,
-// vc as high as the cap and the distance allow. False when even vc = max(v0, vf)
-// needs more than d.
-bool scurve_profile(double d, double v0, double vf, double v_cap, double a, double j,
-                    Profile1D* p) noexcept {
-  const double v_lo = std::max(v0, vf);
-  const double v_hi = std::max(v_cap, v_lo);
-  auto dist = [&](double vc) {
-    return velocity_change_distance(v0, vc, a, j) + velocity_change_distance(vc, vf, a, j);
-  };
-  if (dist(v_lo) > d * (1.0 + 1e-12) + 1e-12) return false;
-  double vc = v_hi;
-  if (dist(v_hi) > d) {
-    // The largest vc with dist(vc) <= d: the root r of dist(vc) = d by safeguarded Newton,
-    // started where both speed changes reach the acceleration limit (there
-    // dist = vc^2 / a + vc a / j + C is a quadratic, so Newton then needs a step or two).
-    // The slope of (v_x + vc)/2 T(vc - v_x): T/2 + (v_x + vc)/2 T'.
-    auto slope = [&](double vx, double vc_) {
-      const double x = vc_ - vx;
-      if (x * j >= a * a) return 0.5 * (x / a + a / j) + 0.5 * (vx + vc_) / a;
-      if (!(x > 0.0)) return kInf;
-      return std::sqrt(x / j) + 0.5 * (vx + vc_) / std::sqrt(x * j);
-    };
-    const double C = -(v0 * v0 + vf * vf) / (2.0 * a) + (v0 + vf) * a / (2.0 * j) - d;
-    const double disc = a * a / (j * j) - 4.0 * C / a;
-    double nlo = v_lo, nhi = v_hi, x = v_hi;
-    if (disc >= 0.0) {
-      const double guess = 0.5 * a * (-a / j + std::sqrt(disc));
-      if (guess > v_lo && guess < v_hi) x = guess;
-    }
-    for (int i = 0; i < 30; ++i) {
-      const double F = dist(x) - d;
-      if (F > 0.0)
-        nhi = x;
-      else
-        nlo = x;
-      const double step = F / (slope(v0, x) + slope(vf, x));
-      if (std::abs(step) <= 1e-13 * v_hi) break;
-      x -= step;
-      if (!(x > nlo && x < nhi)) x = 0.5 * (nlo + nhi);
-    }
-    // Newton's end point or just below it (within 1e-9 relative, the bisection's
-    // tolerance below is 1e-10): the first that fits.
-    bool found = false;
-    for (double cand : {x, x * (1.0 - 1e-12), x * (1.0 - 1e-9)}) {
-      if (cand >= v_lo && cand <= v_hi && dist(cand) <= d) {
-        vc = cand;
-        found = true;
-        break;
-      }
-    }
-    if (!found) {  // Newton did not settle: bisection
-      double lo = v_lo, hi = v_hi;
-      for (int i = 0; i < 60 && hi - lo > 1e-10 * hi; ++i) {
-        const double mid = 0.5 * (lo + hi);
-        if (dist(mid) <= d)
-          lo = mid;
-        else
-          hi = mid;
-      }
-      vc = lo;
-    }
-  }
-  p->count = 0;
-  const VelocityChange up = velocity_change(v0, vc, a, j);
-  const VelocityChange down = velocity_change(vc, vf, a, j);
-  const double d_up = 0.5 * (v0 + vc) * up.duration();
-  const double d_down = 0.5 * (vc + vf) * down.duration();
-  const double cruise = std::max(0.0, d - d_up - d_down);
-  if (!append_velocity_change(p, up, 0.0, v0)) return false;
-  if (vc > 0.0 && cruise > 0.0 && !p->append(cubic_piece(cruise / vc, d_up, vc, 0.0, 0.0)))
-    return false;
-  if (!append_velocity_change(p, down, d_up + cruise, vc)) return false;
-  if (p->count == 0) return false;
-  // Close the tiny rounding gap so the leg ends exactly at distance d.
-  double x[4];
-  p->eval(p->duration(), x);
-  p->pieces[p->count - 1].c[0] += d - x[0];
-  return true;
-}
 
 struct StraightCheck {
   const DisturbanceEstimate* dist;
@@ -138,139 +59,44 @@ bool straight_kinematics_ok(const Segment& seg, const StraightCheck& c) noexcept
   return true;
 }
 
-// Exact screen of a straight segment with e_v = dir whose pieces all have
-// constant jerk (S-curves): on such a piece the thrust vector
-// f(t) = s''(t) h - g - s_v(tau) is affine in t (s_v is linear in tau), with
-// the constant derivative f' = s''' h - d/dt s_v. Hence, over the piece:
-//  - max |f| and the tilt cone (a convex set) hold iff they hold at the ends;
-//  - min |f| and min |h x f| are closed-form distances of a line to the origin;
-//  - the body rate (e_v = h) is |omega|^2 = ((e1.f')^2 + (e2.f')^2 / c^2) / |f|^2
-//    with c = h.e1 = |h x f| / |f|, e1.f' = s''' c - e1.(d/dt s_v) and
-//    e2.f' = -e2.(d/dt s_v), so |omega| <= sqrt((|j| A / Fmin^2 + |r| / Fmin)^2 + (|r| / B)^2)
-//    (A, B the max and min of |h x f|, r = d/dt s_v; exact when r = 0), and the
-//    air-relative rate is at most that plus max |omega_c|.
-// kAccept: every point of the segment passes the sampled checks (the bounds hold
-// with a relative slack of 1e-9, far above rounding), so verify_straight would
-// return true. kReject: a piece end (always a sample point) clearly fails thrust,
-// tilt or motion, so verify_straight would return false. kUnknown: sample.
-enum class Screen { kAccept, kReject, kUnknown };
-
-Screen screen_straight(const Segment& seg, const StraightCheck& c) noexcept {
-  if (seg.heading != HeadingMode::kLegDirection || seg.profile.count == 0) return Screen::kUnknown;
-  constexpr double kSlack = 1e-9;
+// Every piece of a straight segment with e_v = dir bounded over its whole interval
+// (straight_bounds.hpp: thrust range, tilt cone, conditioning, body and air-relative
+// rate, yaw rate, roll/pitch and yaw angular acceleration), against the checked limits.
+// This is the between-check bound of straight legs: a leg is accepted only when these
+// closed-form bounds hold, so the limits hold at every instant, not only at sample points.
+bool bounds_ok(const Segment& seg, const StraightCheck& c) noexcept {
   const DisturbanceEstimate& d = *c.dist;
-  const Checks& ck = c.checks;
-  const Vec3 h = seg.dir;
-  const Vec3 r = d.drag_accel_rate_mps3;
-  const double rn = r.norm();
-  const double cos_req = ck.cos_tilt + kSlack * (1.0 - ck.cos_tilt);
-  const double cos_bad = ck.cos_tilt - kSlack * (1.0 - ck.cos_tilt);
-  const double v_lim = c.v_max * (1.0 + 1e-9) + 1e-9;
-  bool accept = true;
+  PieceLimits lim;
+  lim.f_min = c.checks.f_min;
+  lim.f_max = c.checks.f_max;
+  lim.cos_tilt = c.checks.cos_tilt;
+  lim.rate = c.checks.rate;
+  lim.yaw_rate = c.checks.yaw_rate;
+  lim.roll_accel = c.checks.roll_accel;
+  lim.yaw_accel = c.checks.yaw_accel;
+  lim.min_conditioning = kMinConditioning;
   double t_piece = 0.0;
   for (int i = 0; i < seg.profile.count; ++i) {
     const PolyPiece& pc = seg.profile.pieces[i];
-    if (pc.c[4] != 0.0 || pc.c[5] != 0.0) return Screen::kUnknown;
-    const double D = pc.duration_s;
     const double tau0 = d.time_s + seg.t0_s + t_piece;
-    const double jerk = 6.0 * pc.c[3];
-    const Vec3 F0 = (2.0 * pc.c[2]) * h - gravity_enu() - d.drag_accel_at(tau0);
-    const Vec3 Fd = jerk * h - r;
-    const Vec3 F1 = F0 + D * Fd;
-    const double n0 = F0.norm(), n1 = F1.norm();
-    // Clear failures at the piece ends (sample points of verify_straight).
-    if (n0 > ck.f_max * (1.0 + kSlack) || n1 > ck.f_max * (1.0 + kSlack)) return Screen::kReject;
-    if (n0 < ck.f_min * (1.0 - kSlack) || n1 < ck.f_min * (1.0 - kSlack)) return Screen::kReject;
-    if (F0.z() < n0 * cos_bad || F1.z() < n1 * cos_bad) return Screen::kReject;
-    // Motion: v(t) = c1 + 2 c2 t + 3 c3 t^2, extremes at the ends or at v' = 0.
-    const double v0 = pc.c[1], v1 = pc.c[1] + D * (2.0 * pc.c[2] + 3.0 * D * pc.c[3]);
-    // (absolute slack 1e-12 + relative 1e-12: far above the rounding of v).
-    const double v_bad = v_lim * (1.0 + 1e-12) + 1e-12;
-    if (c.require_forward && (v0 < -1e-9 - 1e-12 || v1 < -1e-9 - 1e-12)) return Screen::kReject;
-    if (std::abs(v0) > v_bad || std::abs(v1) > v_bad) return Screen::kReject;
-    if (!accept) {
-      t_piece += D;
-      continue;
-    }
-    double v_min = std::min(v0, v1), v_max = std::max(v0, v1);
-    if (pc.c[3] != 0.0) {
-      const double ts = -pc.c[2] / (3.0 * pc.c[3]);
-      if (ts > 0.0 && ts < D) {
-        const double vs = pc.c[1] + ts * (2.0 * pc.c[2] + 3.0 * ts * pc.c[3]);
-        v_min = std::min(v_min, vs), v_max = std::max(v_max, vs);
-      }
-    }
-    const double fwd = c.require_forward ? -0.5e-9 : -(v_lim - 1e-10);
-    if (!(v_min >= fwd && std::abs(v_min) <= v_lim - 1e-10 && std::abs(v_max) <= v_lim - 1e-10))
-      accept = false;
-    // Thrust and tilt over the piece.
-    const double fdd = Fd.squaredNorm();
-    const double ts = fdd > 0.0 ? std::clamp(-F0.dot(Fd) / fdd, 0.0, D) : 0.0;
-    const double f_lo = std::min({n0, n1, (F0 + ts * Fd).norm()});
-    const double f_hi = std::max(n0, n1);
-    if (!(f_hi <= ck.f_max * (1.0 - kSlack) && f_lo >= ck.f_min * (1.0 + kSlack))) accept = false;
-    if (!(F0.z() >= n0 * cos_req && F1.z() >= n1 * cos_req)) accept = false;
-    // |h x f| over the piece (conditioning and body rate).
-    const Vec3 G0 = h.cross(F0), Gd = h.cross(Fd);
-    const double gdd = Gd.squaredNorm();
-    const double tg = gdd > 0.0 ? std::clamp(-G0.dot(Gd) / gdd, 0.0, D) : 0.0;
-    const double g0 = G0.norm(), g1 = (G0 + D * Gd).norm();
-    const double g_lo = std::min({g0, g1, (G0 + tg * Gd).norm()});
-    const double g_hi = std::max(g0, g1);
-    if (!(g_lo >= kMinConditioning * (1.0 + kSlack) * f_hi)) accept = false;
-    if (accept) {
-      // omega = Omega_y y + delta (body axes): Omega_y = e1.f' / |f| = (j c - e1.r) / |f|,
-      // |delta| = |e2.f'| / (|f| c) <= |r| / B. The air-relative rate is
-      // omega - R^T omega_c with (R^T omega_c)_y = p = e2.omega_c, so
-      // |Omega_y y - R^T omega_c|^2 = (Omega_y - p)^2 + |omega_c|^2 - p^2.
-      const double ja = std::abs(jerk);
-      const double om_abs_hi = ja * g_hi / (f_lo * f_lo) + rn / f_lo;
-      const double om_abs_lo = ja * g_lo / (f_hi * f_hi) - rn / f_lo;
-      const double om_hi = jerk >= 0.0 ? om_abs_hi : -om_abs_lo;
-      const double om_lo = jerk >= 0.0 ? om_abs_lo : -om_abs_hi;
-      const double delta = rn / g_lo;
-      const double omega = std::sqrt(om_abs_hi * om_abs_hi + delta * delta);
-      // e2 = (f x h) / |f x h|; f x h = -(h x F0) - t (h x Fd) moves by at most D |r|.
-      const Vec3 e2 = -G0 / g0;
-      const Vec3 wc0 = d.air_angular_velocity_at(tau0), wc1 = d.air_angular_velocity_at(tau0 + D);
-      const double wc = std::max(wc0.norm(), wc1.norm());
-      const double pw = 2.0 * D * rn / g_lo * wc;
-      const double p_lo = std::min(e2.dot(wc0), e2.dot(wc1)) - pw;
-      const double p_hi = std::max(e2.dot(wc0), e2.dot(wc1)) + pw;
-      const double p_min2 = p_lo <= 0.0 && p_hi >= 0.0 ? 0.0 : std::min(p_lo * p_lo, p_hi * p_hi);
-      const double dmax = std::max(std::abs(om_hi - p_lo), std::abs(om_lo - p_hi));
-      const double air = std::sqrt(dmax * dmax + std::max(0.0, wc * wc - p_min2)) + delta;
-      const double lim = ck.rate * (1.0 - kSlack);
-      if (!(omega <= lim && air <= lim)) accept = false;
-      // Yaw rate and angular accelerations. omega_x = e2.r / |f| (e2 . h = 0), so
-      // |omega_z| = |(e_v.e3) omega_x| / c <= |r| f_hi / (f_lo g_lo). The roll/pitch part of
-      // omega is W = f x f' / |f|^2 (world), with W' = -2 (f x f')(f . f') / |f|^4 (f'' = 0):
-      // |W'| <= |f'|^2 / |f|^2; the body components add |W| |omega_z|. The yaw acceleration
-      // bound differentiates omega_z's factors (each changes at most at |omega| or |f'| / |f|).
-      const double fp = ja + rn;
-      const double wz = rn * f_hi / (f_lo * g_lo);
-      const double axy = fp * fp / (f_lo * f_lo) + omega * wz;
-      const double az = wz * (2.0 * omega * f_hi / g_lo + fp / f_lo) + rn * omega * f_hi / (f_lo * g_lo);
-      if (!(wz <= ck.yaw_rate * (1.0 - kSlack) && axy <= ck.roll_accel * (1.0 - kSlack) &&
-            az <= ck.yaw_accel * (1.0 - kSlack)))
-        accept = false;
-    }
-    // The first sample point of verify_straight (the start of piece 0, where an S-curve
-    // too sharp for the rate limit fails first): once the bounds cannot accept, a failure
-    // there rejects as the sampled checks would (the same evaluation).
-    if (i == 0 && !accept && segment_limit_use(seg, d, ck, 0.0) > 1.0) return Screen::kReject;
-    t_piece += D;
+    PieceDisturbance pd;
+    pd.q0 = thrust_offset(d, tau0);
+    pd.r = d.drag_accel_rate_mps3;
+    pd.wc0 = d.air_angular_velocity_at(tau0);
+    pd.wc1 = d.air_angular_velocity_at(tau0 + pc.duration_s);
+    if (!bound_straight_piece(pc, seg.dir, pd, lim, nullptr)) return false;
+    t_piece += pc.duration_s;
   }
-  return accept ? Screen::kAccept : Screen::kUnknown;
+  return seg.profile.count > 0;
 }
 
 // Checks a straight segment at fixed points of each piece (both sides of every
 // jerk switch), then refines around the most used point.
+// Legs with e_v = dir are decided by the whole-piece bounds alone (bounds_ok); the sampled
+// checks remain for the yaw-profile heading of vertical legs.
 bool verify_straight(const Segment& seg, const StraightCheck& c, int points_per_piece) noexcept {
   if (!straight_kinematics_ok(seg, c)) return false;
-  const Screen screen = screen_straight(seg, c);
-  if (screen == Screen::kAccept) return true;
-  if (screen == Screen::kReject) return false;
+  if (seg.heading == HeadingMode::kLegDirection) return bounds_ok(seg, c);
   double t_piece = 0.0;
   FlatState s;
   Kinematics k;
@@ -332,31 +158,54 @@ bool verify_straight(const Segment& seg, const StraightCheck& c, int points_per_
 
 }  // namespace
 
-// Acceleration and jerk limits along dir over the time window [t0, t1] of the
+// Acceleration, jerk and snap limits along dir over the time window [t0, t1] of the
 // disturbance clock: a from thrust and tilt (eq. 8, 10), j <= omega f_bar with
-// the vorticity and the drag rate taken out of the rate budget (eq. 9, 11, ERRATA 1).
+// the vorticity and the drag rate taken out of the rate budget (eq. 9, 11, ERRATA 1),
+// and j, snap from the roll/pitch angular acceleration (docs/planner.md, "Snap-limited
+// straight legs").
 void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceEstimate& disturbance,
-                const Vec3& dir, double t0, double t1, double* a_out, double* j_out) noexcept {
+                const Vec3& dir, double t0, double t1, double* a_out, double* j_out,
+                double* s_out) noexcept {
   const Vec3 q0 = thrust_offset(disturbance, disturbance.time_s + t0);
   const Vec3 q1 = thrust_offset(disturbance, disturbance.time_s + t1);
   const double a_lim = std::min(accel_limit(dir, q0, c), accel_limit(dir, q1, c));
   const double vort = std::max(disturbance.air_angular_velocity_at(disturbance.time_s + t0).norm(),
                                disturbance.air_angular_velocity_at(disturbance.time_s + t1).norm());
   const double budget = c.rate - vort;
-  const double f_low = std::max(c.f_min, std::min({(q0 + a_lim * dir).norm(), (q0 - a_lim * dir).norm(),
-                                                   (q1 + a_lim * dir).norm(), (q1 - a_lim * dir).norm()}));
   *a_out = std::min(0.95 * a_lim, limits.max_accel_mps2);
-  // The roll/pitch acceleration of a constant-jerk piece is at most |f'|^2 / |f|^2
-  // (screen_straight): j <= sqrt(roll_accel) f_low keeps it (0.9: the drag rate's part).
-  const double j_alpha = 0.9 * std::sqrt(c.roll_accel) * f_low;
-  *j_out = std::min({0.8 * budget * f_low - disturbance.drag_accel_rate_mps3.norm(), j_alpha,
-                     limits.max_jerk_mps3});
+  // The smallest thrust the leg can see: min |q + a dir| over |a| <= *a_out at both ends
+  // (the distance of that segment from the origin; in level flight g, at a = 0).
+  auto min_thrust = [&](const Vec3& q) {
+    const double a = std::clamp(-dir.dot(q), -*a_out, *a_out);
+    return (q + a * dir).norm();
+  };
+  const double f_low = std::max(c.f_min, std::min(min_thrust(q0), min_thrust(q1)));
+  // The roll/pitch angular acceleration of a straight piece is at most
+  // |s''''| / |f| + |s'''|^2 / |f|^2 (+ the drag rate's terms; straight_bounds.cpp), and
+  // alpha_b = 0.9 roll_accel is given to these two (0.1: the drag rate's part). A snap-limited
+  // speed change with peak acceleration A reaches the jerk min(J, sqrt(A S)), so the largest
+  // snap is S1 = alpha_b f^2 / (f + A) when the jerk caps allow sqrt(A S1) (the jerk is then
+  // set to that: it is never reached beyond it), else S = (alpha_b - J^2 / f^2) f under the
+  // capped J (docs/planner.md, "Snap-limited straight legs").
+  const double alpha_b = 0.9 * c.roll_accel;
+  const double j_caps = std::min(0.8 * budget * f_low - disturbance.drag_accel_rate_mps3.norm(),
+                                 limits.max_jerk_mps3);
+  const double s1 = alpha_b * f_low * f_low / (f_low + *a_out);
+  const double j_needed = std::sqrt(*a_out * s1);
+  if (j_caps >= j_needed) {
+    *j_out = j_needed;
+    *s_out = s1;
+  } else {
+    *j_out = j_caps;
+    const double j_use = std::max(0.0, j_caps) / f_low;
+    *s_out = (alpha_b - j_use * j_use) * f_low;
+  }
 }
 
 Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& options_, const Vec3& start,
                       const Vec3& dir, double d, double v0, double a0, double vf, double t0,
                       const DisturbanceEstimate& disturbance, double a_cap, double j_cap,
-                      Segment* out) noexcept {
+                      double s_cap, Segment* out) noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("d", d));
   const Checks c = make_checks(limits_, options_.limit_margin);
   out->kind = SegmentKind::kStraight;
@@ -371,22 +220,26 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
   StraightCheck sc{&disturbance, c_straight, std::max({limits_.max_speed_mps, std::abs(v0), vf}),
                    v0 >= 0.0, std::max(limits_.max_accel_mps2, std::abs(a0)), limits_.max_jerk_mps3};
   const double t_est = t0 + d / std::max({0.5 * limits_.max_speed_mps, std::abs(v0), vf, 1.0}) + 2.0;
-  double a_lim, j_lim;
-  leg_limits(limits_, c, disturbance, dir, t0, t_est, &a_lim, &j_lim);
+  double a_lim, j_lim, s_lim;
+  leg_limits(limits_, c, disturbance, dir, t0, t_est, &a_lim, &j_lim, &s_lim);
   a_lim = std::min(a_lim, a_cap);
   j_lim = std::min(j_lim, j_cap);
-  if (!(a_lim > 1e-3) || !(j_lim > 1e-3))
+  s_lim = std::min(s_lim, s_cap);
+  if (!(a_lim > 1e-3) || !(j_lim > 1e-3) || !(s_lim > 1e-3))
     return Status::make(StatusCode::kInfeasible,
-                        "straight leg: no acceleration or jerk authority left (a_lim = %g m/s^2, "
-                        "j_lim = %g m/s^3) under the thrust, tilt, rate limits and disturbance",
-                        a_lim, j_lim);
+                        "straight leg: no acceleration, jerk or snap authority left (a_lim = %g "
+                        "m/s^2, j_lim = %g m/s^3, snap %g m/s^4) under the thrust, tilt, rate, "
+                        "angular-acceleration limits and disturbance",
+                        a_lim, j_lim, s_lim);
 
   double best_T = kInf;
   Segment cand = *out;
-  // Candidate 1: jerk-limited accelerate / cruise / decelerate (beyond the paper).
+  // Candidate 1: snap-limited accelerate / cruise / decelerate (beyond the paper): zero
+  // acceleration and jerk at both ends, so the leg joins its neighbours C3 (snap_profile.hpp).
   if (options_.use_scurve && std::abs(a0) < 1e-9 && v0 >= 0.0 && vf >= 0.0) {
     auto scurve_ok = [&](double k) {
-      if (!scurve_profile(d, v0, vf, limits_.max_speed_mps, k * a_lim, k * j_lim, &cand.profile))
+      if (!snap_scurve_profile(d, v0, vf, limits_.max_speed_mps, k * a_lim, k * j_lim, k * s_lim,
+                               &cand.profile))
         return false;
       cand.t1_s = t0 + cand.profile.duration();
       return verify_straight(cand, sc, 6);
@@ -428,11 +281,9 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
   double T_feas = kInf;
   const double vsum = v0 + vf;
   const double T_nat = vsum > 1e-6 ? 2.0 * d / vsum : kInf;
-  if (std::isfinite(best_T)) {
-    // Feasibility is monotone in T below T_nat: the quintic can only beat the
-    // S-curve if it is feasible at the S-curve's duration.
-    if (quintic_ok(best_T)) T_feas = best_T;
-  } else {
+  // The quintic is the fallback only: its end jerk is not zero, so a leg flown by it would
+  // break the jerk (body-rate) continuity at its junctions that the S-curve keeps.
+  if (!std::isfinite(best_T)) {
     const double T_guess = std::max({std::sqrt(5.7735 * d / a_lim), std::cbrt(60.0 * d / j_lim),
                                      std::abs(v0) / a_lim + std::abs(a0) / j_lim});
     if (std::isfinite(T_nat) && quintic_ok(T_nat)) T_feas = T_nat;
@@ -489,6 +340,7 @@ Status Planner::plan_straight(const Vec3& start, const Vec3& dir, double d, doub
                               Segment* out) noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(limits_.validate());
   out->heading = HeadingMode::kLegDirection;
-  return internal::solve_straight(limits_, options_, start, dir, d, v0, a0, vf, t0, disturbance, kInf, kInf, out);
+  return internal::solve_straight(limits_, options_, start, dir, d, v0, a0, vf, t0, disturbance, kInf,
+                                  kInf, kInf, out);
 }
 }  // namespace urbanflight::planning

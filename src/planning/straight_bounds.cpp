@@ -104,12 +104,17 @@ bool bound_interval(const PolyPiece& pc, const Vec3& h, const PieceDisturbance& 
   const double air = std::sqrt(dmax * dmax + std::max(0.0, wc * wc - p_min2)) + delta;
   // Yaw rate |omega_z| = |h.e3| |omega_x| / cn <= |r| / g_lo. Angular acceleration in body
   // axes is R^T d/dt omega_world with omega_world = W + omega_z e3, W = f x f' / |f|^2:
-  //  - roll/pitch: |W'| + |omega_z| |e3'|, W' = f x f'' / |f|^2 - 2 (f x f')(f . f') / |f|^4 with
-  //    f'' = s'''' h, so |W'| <= |s''''| / |f| + |f'|^2 / |f|^2, and |e3'| = |W| <= |omega|;
+  //  - roll/pitch: |W'| + |omega_z| |e3'|, W' = f x f'' / |f|^2 - 2 W (f . f') / |f|^2 with
+  //    f'' = s'''' h: |f x f''| = |s''''| |f_perp| and |f . f'| <= |f_par| |s'''| + |f| |r|, or
+  //    (the looser form the leg limits use) |W'| <= |s''''| / |f| + |f'|^2 / |f|^2;
+  //    |e3'| = |W| <= |omega|;
   //  - yaw: omega_z' with omega_z = (h.e3)(e2.r) / |f_perp|, each factor changing at most at
   //    |omega|, |omega| |r| and |r|: |omega_z'| <= |r| (2 |omega| + |r| / g_lo) / g_lo.
   const double wz = delta;
-  const double axy = sa / f_lo + fp * fp / (f_lo * f_lo) + omega * wz;
+  const double snap_term = sa * std::min(1.0 / f_lo, g_hi / (f_lo * f_lo));
+  const double jerk_term =
+      std::min(fp * fp, 2.0 * omega * (par_max * ja + f_hi * rn)) / (f_lo * f_lo);
+  const double axy = snap_term + jerk_term + omega * wz;
   const double az = rn * (2.0 * omega + rn / g_lo) / g_lo;
   o->rate = omega;
   o->air_rate = air;
@@ -171,9 +176,12 @@ bool bound_straight_piece(const PolyPiece& piece, const Vec3& h, const PieceDist
   o.f_lo = std::numeric_limits<double>::infinity();
   o.in_tilt_cone = true;
   o.conditioning_lo = std::numeric_limits<double>::infinity();
-  // Up to 8 sub-intervals (3 halvings) where the whole-piece bound is too loose.
-  const bool ok =
-      bound_rec(piece, 0.0, std::max(0.0, piece.duration_s), h, d, lim, 3, out != nullptr, &o);
+  // Sub-intervals where the whole-piece bound is too loose: up to 4 (2 halvings) for the
+  // S-curves' pieces of degree <= 4, whose bounds are tight, and up to 32 (5 halvings) for a
+  // quintic, whose snap and jerk peak at its ends, where f . f' (the jerk term) vanishes.
+  const int depth = piece.c[5] != 0.0 ? 5 : 2;
+  const bool ok = bound_rec(piece, 0.0, std::max(0.0, piece.duration_s), h, d, lim, depth,
+                            out != nullptr, &o);
   if (out != nullptr) *out = o;
   return ok;
 }

@@ -37,8 +37,8 @@ struct PieceBounds {
 };
 
 // Bounds of one piece; true when every bound is inside `lim` with relative slack 1e-9. A piece
-// whose whole-interval bounds fail is halved up to 3 times (at most 8 sub-intervals, each
-// bounded the same way). With out == nullptr the search stops at the first failure; else
+// whose whole-interval bounds fail is halved (each half bounded the same way), up to 2 times
+// for degree <= 4 and 5 times for a quintic. With out == nullptr the search stops at the first failure; else
 // every sub-interval is bounded and *out covers the whole piece.
 bool bound_straight_piece(const PolyPiece& piece, const Vec3& h, const PieceDisturbance& d,
                           const PieceLimits& lim, PieceBounds* out) noexcept;

@@ -28,9 +28,20 @@
 // Agreement: the sampled velocity, acceleration, jerk and body rate must equal the
 // numerical ones (where the stencil does not straddle a discontinuity of the next
 // derivative: segment boundaries and the jerk switches of straight-leg pieces).
-// Angular acceleration is not checked on stencils that straddle a jerk discontinuity
-// (there the body rate jumps: continuous body rates are a separate part of issue 11);
-// the largest such jump is reported.
+// Angular acceleration is checked on every stencil, also across segment boundaries and
+// piece boundaries (the references are C3: a jump of the body rate there would show as
+// jump / 2h in alpha), except across the boundaries of segments that are not C3 by
+// construction (exempt_boundary: the replanning primitive, a single-quintic straight leg,
+// a constant-jerk S-curve's jerk switches); the largest body-rate jump there is reported.
+//
+// Junction continuity (check_junctions): at every segment boundary and every piece
+// boundary of a straight profile, the sampled position, velocity, acceleration, jerk,
+// body rate and attitude at t -+ eps (eps = 1e-7 s) must agree within JunctionOptions'
+// tolerances: position, velocity and acceleration after subtracting their trapezoidal
+// change over 2 eps (what remains is eps^2 times the next-but-one derivative), jerk, body
+// rate and attitude directly (their change over 2 eps is at most 2e-7 times snap, angular
+// acceleration and rate: below 1e-4, 1e-5 and 1e-6 here). Exempt boundaries are counted,
+// not checked.
 #pragma once
 
 #include <algorithm>
@@ -64,6 +75,20 @@ struct OracleOptions {
   double accel_limit_mps2 = -1.0;  // < 0: limits.max_accel_mps2
 };
 
+struct JunctionOptions {
+  double eps_s = 1e-7;
+  double tol_p = 1e-6, tol_v = 1e-5, tol_a = 1e-4, tol_j = 1e-2, tol_omega = 1e-3, tol_att = 1e-5;
+};
+
+struct JunctionReport {
+  int checked = 0, exempt = 0, jumps = 0;
+  // Largest jump of position, velocity, acceleration, jerk, body rate, attitude angle at
+  // checked boundaries; and of the body rate at exempt ones.
+  double max_jump[6] = {0, 0, 0, 0, 0, 0};
+  double max_exempt_rate_jump = 0.0;
+  std::string first;
+};
+
 struct Worst {
   double use = 0.0;  // value / limit
   double value = 0.0, limit = 0.0, t = 0.0;
@@ -74,7 +99,7 @@ struct OracleReport {
   Worst speed, accel, jerk, thrust_hi, thrust_lo, tilt, rate, air_rate, roll_accel, yaw_rate,
       yaw_accel;
   double agree_v = 0.0, agree_a = 0.0, agree_j = 0.0, agree_omega = 0.0;
-  double max_rate_jump = 0.0;  // at excluded discontinuities (not a limit of this part)
+  double max_rate_jump = 0.0;  // across exempt boundaries (no alpha check there)
   int centres = 0;
   int violations = 0;
   std::string first_violation;
@@ -84,23 +109,62 @@ inline const char* kind_name(const Trajectory& tr, int i) {
   return i >= 0 && i < tr.segment_count() ? to_string(tr.segment(i).kind) : "?";
 }
 
-// Times where the jerk may jump: segment boundaries and the piece boundaries of
-// straight-leg profiles.
-inline std::vector<double> jerk_switch_times(const Trajectory& tr) {
-  std::vector<double> ts;
+// Segments whose jerk is not continuous by construction (structure only, not measured):
+// the replanning primitive (a 3-axis quintic ending with non-zero jerk), and straight legs
+// with a quintic piece (the fallback: non-zero end jerk). A straight leg of constant-jerk
+// pieces without any snap piece (the former S-curve) has jerk switches inside it.
+inline bool quintic_segment(const Segment& s) {
+  if (s.kind == SegmentKind::kLateralCorrection) return true;
+  if (s.kind != SegmentKind::kStraight) return false;
+  for (int k = 0; k < s.profile.count; ++k)
+    if (s.profile.pieces[k].c[5] != 0.0) return true;
+  return false;
+}
+inline bool jerk_switching_profile(const Segment& s) {
+  if (s.kind != SegmentKind::kStraight) return false;
+  bool snap = false, jerk = false;
+  for (int k = 0; k < s.profile.count; ++k) {
+    snap = snap || s.profile.pieces[k].c[4] != 0.0;
+    jerk = jerk || s.profile.pieces[k].c[3] != 0.0;
+  }
+  return jerk && !snap;
+}
+
+struct Boundary {
+  double t;
+  int left, right;  // segment indices on each side (equal for a piece boundary)
+  bool exempt;
+};
+
+// Segment boundaries (not the trajectory's ends) and the piece boundaries of straight legs.
+inline std::vector<Boundary> boundaries(const Trajectory& tr) {
+  std::vector<Boundary> bs;
   for (int i = 0; i < tr.segment_count(); ++i) {
     const Segment& s = tr.segment(i);
-    ts.push_back(s.t0_s);
-    ts.push_back(s.t1_s);
+    if (i > 0) {
+      const Segment& p = tr.segment(i - 1);
+      bs.push_back({s.t0_s, i - 1, i, quintic_segment(p) || quintic_segment(s)});
+    }
     if (s.kind == SegmentKind::kStraight) {
       double t = s.t0_s;
-      for (int k = 0; k < s.profile.count; ++k) {
+      for (int k = 0; k + 1 < s.profile.count; ++k) {
         t += s.profile.pieces[k].duration_s;
-        ts.push_back(t);
+        bs.push_back({t, i, i, quintic_segment(s) || jerk_switching_profile(s)});
       }
     }
   }
-  std::sort(ts.begin(), ts.end());
+  std::sort(bs.begin(), bs.end(), [](const Boundary& a, const Boundary& b) { return a.t < b.t; });
+  return bs;
+}
+
+// Boundary times: all of them (where the snap, hence the angular acceleration, may jump:
+// the sampled-vs-numerical agreement of jerk and body rate is not asked across them), or
+// only the exempt ones (where the jerk may jump by construction: no angular acceleration
+// check across them).
+inline std::vector<double> boundary_times(const Trajectory& tr, bool exempt_only) {
+  std::vector<double> ts;
+  for (const Boundary& b : boundaries(tr))
+    if (b.exempt || !exempt_only) ts.push_back(b.t);
   return ts;
 }
 
@@ -116,7 +180,8 @@ inline Vec3 log_rel(const Quat& a, const Quat& b) {
 class Oracle {
  public:
   Oracle(const Trajectory& tr, const PlannerLimits& l, const OracleOptions& o = OracleOptions{})
-      : tr_(tr), l_(l), o_(o), switches_(jerk_switch_times(tr)) {
+      : tr_(tr), l_(l), o_(o), switches_(boundary_times(tr, false)),
+        exempt_(boundary_times(tr, true)) {
     v_lim_ = o.speed_limit_mps >= 0.0 ? o.speed_limit_mps : l.max_speed_mps;
     a_lim_ = o.accel_limit_mps2 >= 0.0 ? o.accel_limit_mps2 : l.max_accel_mps2;
   }
@@ -158,7 +223,8 @@ class Oracle {
     const double tilt = std::acos(std::clamp(R(2, 2), -1.0, 1.0));
     const Vec3 wc_body = R.transpose() * d.air_angular_velocity_at(tau);
 
-    const bool straddles = straddles_switch(t - 2.0 * h, t + 2.0 * h);
+    const bool straddles = in_window(switches_, t - 2.0 * h, t + 2.0 * h);
+    const bool straddles_exempt = in_window(exempt_, t - 2.0 * h, t + 2.0 * h);
     upper("speed", &rep_.speed, v.norm(), v_lim_, o_.abs_speed, t, seg);
     upper("accel", &rep_.accel, a.norm(), a_lim_, o_.abs_accel, t, seg);
     upper("jerk", &rep_.jerk, j.norm(), l_.max_jerk_mps3, o_.abs_jerk, t, seg);
@@ -169,7 +235,7 @@ class Oracle {
     upper("air_body_rate", &rep_.air_rate, (w - wc_body).norm(), l_.max_body_rate_radps,
           o_.abs_rate, t, seg);
     upper("yaw_rate", &rep_.yaw_rate, std::abs(w.z()), l_.max_yaw_rate_radps, o_.abs_rate, t, seg);
-    if (!straddles) {
+    if (!straddles_exempt) {
       upper("roll_accel", &rep_.roll_accel, std::hypot(alpha.x(), alpha.y()),
             l_.max_roll_accel_radps2, o_.abs_ang_accel, t, seg);
       upper("yaw_accel", &rep_.yaw_accel, std::abs(alpha.z()), l_.max_yaw_accel_radps2,
@@ -188,6 +254,49 @@ class Oracle {
   }
 
   const OracleReport& report() const { return rep_; }
+
+  // Junction continuity at every boundary (see the header comment).
+  JunctionReport check_junctions(const JunctionOptions& jo = JunctionOptions{}) const {
+    JunctionReport jr;
+    const double tol[6] = {jo.tol_p, jo.tol_v, jo.tol_a, jo.tol_j, jo.tol_omega, jo.tol_att};
+    static const char* names[6] = {"position", "velocity", "acceleration", "jerk", "body rate",
+                                   "attitude"};
+    for (const Boundary& b : boundaries(tr_)) {
+      TrajectorySample l, r;
+      tr_.sample(b.t - jo.eps_s, &l);
+      tr_.sample(b.t + jo.eps_s, &r);
+      // Position, velocity and acceleration less their trapezoidal change over 2 eps.
+      const double e2 = 2.0 * jo.eps_s;
+      const double jump[6] = {
+          (r.position_m - l.position_m - 0.5 * e2 * (l.velocity_mps + r.velocity_mps)).norm(),
+          (r.velocity_mps - l.velocity_mps - 0.5 * e2 * (l.acceleration_mps2 + r.acceleration_mps2)).norm(),
+          (r.acceleration_mps2 - l.acceleration_mps2 - 0.5 * e2 * (l.jerk_mps3 + r.jerk_mps3)).norm(),
+                              (l.jerk_mps3 - r.jerk_mps3).norm(),
+                              (l.body_rate_radps - r.body_rate_radps).norm(),
+                              log_rel(l.attitude, r.attitude).norm()};
+      if (b.exempt) {
+        ++jr.exempt;
+        jr.max_exempt_rate_jump = std::max(jr.max_exempt_rate_jump, jump[4]);
+        continue;
+      }
+      ++jr.checked;
+      bool bad = false;
+      for (int m = 0; m < 6; ++m) {
+        jr.max_jump[m] = std::max(jr.max_jump[m], jump[m]);
+        if (!(jump[m] <= tol[m])) {
+          bad = true;
+          if (jr.first.empty()) {
+            char buf[256];
+            std::snprintf(buf, sizeof buf, "%s jumps by %.3g at t = %.6f s (%s -> %s)", names[m],
+                          jump[m], b.t, kind_name(tr_, b.left), kind_name(tr_, b.right));
+            jr.first = buf;
+          }
+        }
+      }
+      if (bad) ++jr.jumps;
+    }
+    return jr;
+  }
 
   bool agreement_ok() const {
     return rep_.agree_v <= o_.agree_v && rep_.agree_a <= o_.agree_a && rep_.agree_j <= o_.agree_j &&
@@ -210,9 +319,9 @@ class Oracle {
   }
 
  private:
-  bool straddles_switch(double a, double b) const {
-    auto it = std::lower_bound(switches_.begin(), switches_.end(), a);
-    return it != switches_.end() && *it <= b;
+  static bool in_window(const std::vector<double>& ts, double a, double b) {
+    auto it = std::lower_bound(ts.begin(), ts.end(), a);
+    return it != ts.end() && *it <= b;
   }
   void note(const char* name, const Worst& x) {
     ++rep_.violations;
@@ -241,7 +350,7 @@ class Oracle {
   const Trajectory& tr_;
   PlannerLimits l_;
   OracleOptions o_;
-  std::vector<double> switches_;
+  std::vector<double> switches_, exempt_;
   double v_lim_ = 0.0, a_lim_ = 0.0;
   OracleReport rep_;
 };

@@ -279,7 +279,7 @@ TEST(Clearance, ReportNamesTheLegAndTheObstacleAndAllocatesNothing) {
 // to and from the corner, which stay clear, and no turn.
 TEST(Clearance, BlockedTurnIsRetriedAsAStopAtItsCorner) {
   struct InnerCornerBlock final : planning::ObstacleQuery {
-    Vec3 lo{40.0, 4.0, 0.0}, hi{45.0, 9.0, 100.0};
+    Vec3 lo{42.0, 3.0, 0.0}, hi{47.0, 8.0, 100.0};  // inside the corner, on the turn's path
     bool inside(const Vec3& p) const {
       return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
     }

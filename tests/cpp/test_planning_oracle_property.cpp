@@ -2,7 +2,11 @@
 // street grids, random and near-reversal turns, steep and vertical legs, short legs of
 // 1-20 m, winds in the paper's range (drag, drag rate, vorticity), finite acceleration and
 // jerk caps on part of the routes, and moving off-track starts. Zero violations of any
-// PlannerLimits field; the sampled derivatives agree with the numerical ones.
+// PlannerLimits field; the sampled derivatives agree with the numerical ones; position to
+// jerk, body rate and attitude continuous at every segment and piece boundary
+// (Oracle::check_junctions, tolerances in JunctionOptions) except those the oracle exempts
+// by construction (the replanning primitive and quintic legs: their end jerk is not zero),
+// which are counted; the angular acceleration is checked across every other boundary.
 //
 // Centres per route (each a 5-point stencil at h = 1 ms): 16 uniform, and for every segment
 // its ends, its middle, the piece boundaries of straight legs and the bank-in knots of turns
@@ -81,6 +85,8 @@ std::vector<double> centres(const Trajectory& tr, double h) {
   for (int i = 0; i < tr.segment_count(); ++i) {
     const Segment& g = tr.segment(i);
     for (double t : {g.t0_s + 3 * h, g.t1_s - 3 * h, 0.5 * (g.t0_s + g.t1_s)}) ts.push_back(t);
+    // Stencils across the boundary (the angular acceleration there shows a body-rate jump).
+    for (double t : {g.t0_s - h, g.t0_s, g.t0_s + h}) ts.push_back(t);
     if (g.kind == SegmentKind::kStraight) {
       double t = g.t0_s;
       for (int k = 0; k < g.profile.count; ++k) {
@@ -88,6 +94,7 @@ std::vector<double> centres(const Trajectory& tr, double h) {
         t += g.profile.pieces[k].duration_s;
         ts.push_back(t - 3 * h);
         ts.push_back(t + 3 * h);
+        if (k + 1 < g.profile.count) ts.push_back(t);
       }
     } else if (g.kind == SegmentKind::kTurn) {
       for (int k = 0; k <= kTurnKnots; ++k) {
@@ -109,6 +116,9 @@ void run(bool moving, int routes, std::uint64_t seed) {
   auto traj = std::make_unique<Trajectory>();
   int planned = 0, infeasible = 0, bad_routes = 0, disagree = 0;
   long total_centres = 0;
+  long junctions = 0, exempt = 0;
+  int jump_routes = 0;
+  double max_jump[6] = {}, max_exempt_jump = 0.0, max_rate_jump = 0.0;
   std::string first;
   double worst[11] = {};
   for (int r = 0; r < routes; ++r) {
@@ -146,6 +156,16 @@ void run(bool moving, int routes, std::uint64_t seed) {
       ++bad_routes;
       if (first.empty()) first = "route " + std::to_string(r) + ": " + rep.first_violation;
     }
+    const oracle::JunctionReport jr = orc.check_junctions();
+    junctions += jr.checked;
+    exempt += jr.exempt;
+    for (int i = 0; i < 6; ++i) max_jump[i] = std::max(max_jump[i], jr.max_jump[i]);
+    max_exempt_jump = std::max(max_exempt_jump, jr.max_exempt_rate_jump);
+    max_rate_jump = std::max(max_rate_jump, rep.max_rate_jump);
+    if (jr.jumps > 0) {
+      ++jump_routes;
+      if (first.empty()) first = "route " + std::to_string(r) + ": " + jr.first;
+    }
     if (!orc.agreement_ok()) {
       ++disagree;
       if (first.empty()) first = "route " + std::to_string(r) + " disagrees: " + orc.summary();
@@ -159,6 +179,12 @@ void run(bool moving, int routes, std::uint64_t seed) {
               "%.4f rate %.4f air %.4f roll_acc %.4f yaw_rate %.4f yaw_acc %.4f\n",
               worst[0], worst[1], worst[2], worst[3], worst[4], worst[5], worst[6], worst[7],
               worst[8], worst[9], worst[10]);
+  std::printf("[oracle property] junctions checked %ld (routes with a jump %d), exempt %ld; largest "
+              "jump p %.1e v %.1e a %.1e j %.1e omega %.1e att %.1e; body-rate jump at exempt "
+              "boundaries %.3f rad/s\n",
+              junctions, jump_routes, exempt, max_jump[0], max_jump[1], max_jump[2], max_jump[3],
+              max_jump[4], max_jump[5], std::max(max_exempt_jump, max_rate_jump));
+  EXPECT_EQ(jump_routes, 0) << first;
   EXPECT_EQ(bad_routes, 0) << first;
   EXPECT_EQ(disagree, 0) << first;
   EXPECT_LE(infeasible, routes / 50) << "more than 2 % of the random routes were infeasible";

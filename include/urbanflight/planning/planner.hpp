@@ -79,7 +79,7 @@ class Planner {
     double d = 0.0;
     bool vertical = false;
     double accel_scale = 1.0;
-    double a_lim = 0.0, j_lim = 0.0;
+    double a_lim = 0.0, j_lim = 0.0, s_lim = 0.0;  // s_lim: snap (snap_profile.hpp)
   };
   enum class Outcome { kOk, kFail, kRetryTurn, kRetryLeg };
 
