@@ -5,7 +5,8 @@
 #   scripts/setup.sh --test     also the test dependencies (GoogleTest, pytest, scipy, and
 #                               dask[distributed] for the Monte Carlo cluster backend, mypy for the stub check,
 #                               chromium for the flight.html test, mcap-protobuf-support to read flight.mcap
-#                               back, tomli for the Python < 3.11 TOML path)
+#                               back, tomli for the Python < 3.11 TOML path, ruckig as the planner's
+#                               time-optimal oracle)
 #   scripts/setup.sh --fuzz     the test dependencies and atheris (scripts/fuzz.sh)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -49,7 +50,8 @@ $PY -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.18" n
   "tomli>=1.1; python_version < '3.11'" "mcap>=1.1" "foxglove-schemas-protobuf>=0.2" "protobuf>=4.21" "plotly>=5.15" \
   "shapely>=2.0" "osmium>=4.0" "pymavlink>=2.4.40"
 if [ "$want_test" = 1 ]; then
-  $PY -m pip install -q pytest scipy "dask[distributed]" mypy "mcap-protobuf-support>=0.5" "tomli>=1.1"
+  $PY -m pip install -q pytest scipy "dask[distributed]" mypy "mcap-protobuf-support>=0.5" "tomli>=1.1" \
+    "ruckig>=0.12"
 fi
 if [ "$want_fuzz" = 1 ]; then
   $PY -m pip install -q "atheris>=2.3"
