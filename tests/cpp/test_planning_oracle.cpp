@@ -73,3 +73,38 @@ TEST(PlanningOracle, SampledDerivativesAgreeWithNumericalOnes) {
   std::printf("[oracle] %s\n", o.summary().c_str());
   EXPECT_TRUE(o.agreement_ok()) << o.summary();
 }
+
+// Issue 11: body rates jumped by up to 3.9 rad/s at junctions (1951 of 1969 junctions by more
+// than 0.1 rad/s). On a route with turns, a stop with yaw in place, a climb and a wind, every
+// segment and piece boundary is now C3 (position to jerk, body rate and attitude continuous,
+// none exempt), and the angular accelerations hold across them (dense 1 ms centres).
+TEST(PlanningOracle, JunctionsAreContinuousInJerkAndBodyRate) {
+  auto tr = std::make_unique<Trajectory>();
+  PlannerLimits l = s1000_limits();
+  DisturbanceEstimate d;
+  d.drag_accel_mps2 = Vec3(0.5, -0.2, 0.0);
+  d.air_angular_velocity_radps = Vec3(0.05, 0.02, -0.05);
+  ASSERT_TRUE(ok(plan_route({{0, 0, 10}, {60, 0, 10}, {60, 50, 15}, {10, 80, 15}, {30, 80, 15},
+                             {-20, 80.5, 15}},
+                            l, tr.get(), d)));
+  int hovers = 0, turns = 0;
+  for (int i = 0; i < tr->segment_count(); ++i) {
+    hovers += tr->segment(i).kind == SegmentKind::kHoverYaw ? 1 : 0;
+    turns += tr->segment(i).kind == SegmentKind::kTurn ? 1 : 0;
+  }
+  EXPECT_GE(hovers, 1);  // the near reversal stops and yaws in place
+  EXPECT_GE(turns, 2);
+  oracle::OracleOptions opt;
+  opt.centre_step_s = 1e-3;
+  Oracle o(*tr, l, opt);
+  o.check_dense();
+  const oracle::JunctionReport j = o.check_junctions();
+  std::printf("[junctions] checked %d exempt %d jumps %d | largest jump j %.1e m/s^3 omega %.1e "
+              "rad/s | %s\n",
+              j.checked, j.exempt, j.jumps, j.max_jump[3], j.max_jump[4], o.summary().c_str());
+  EXPECT_GT(j.checked, 10);
+  EXPECT_EQ(j.exempt, 0);
+  EXPECT_EQ(j.jumps, 0) << j.first;
+  EXPECT_EQ(o.report().violations, 0) << o.summary();
+  EXPECT_EQ(o.report().max_rate_jump, 0.0);  // no stencil straddled an exempt boundary
+}
