@@ -165,7 +165,7 @@ bool verify_straight(const Segment& seg, const StraightCheck& c, int points_per_
 // straight legs").
 void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceEstimate& disturbance,
                 const Vec3& dir, double t0, double t1, double* a_out, double* j_out,
-                double* s_out) noexcept {
+                double* s_out, LegBinding* why) noexcept {
   const Vec3 q0 = thrust_offset(disturbance, disturbance.time_s + t0);
   const Vec3 q1 = thrust_offset(disturbance, disturbance.time_s + t1);
   const double a_lim = std::min(accel_limit(dir, q0, c), accel_limit(dir, q1, c));
@@ -188,11 +188,13 @@ void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceE
   // set to that: it is never reached beyond it), else S = (alpha_b - J^2 / f^2) f under the
   // capped J (docs/planner.md, "Snap-limited straight legs").
   const double alpha_b = 0.9 * c.roll_accel;
-  const double j_caps = std::min(0.8 * budget * f_low - disturbance.drag_accel_rate_mps3.norm(),
-                                 limits.max_jerk_mps3);
+  const double j_caps =
+      std::min(0.8 * budget * f_low - disturbance.drag_accel_rate_mps3.norm(), limits.max_jerk_mps3);
   const double s1 = alpha_b * f_low * f_low / (f_low + *a_out);
   const double j_needed = std::sqrt(*a_out * s1);
-  if (j_caps >= j_needed) {
+  const double j_rate = 0.8 * budget * f_low - disturbance.drag_accel_rate_mps3.norm();
+  const bool snap_bound = j_caps >= j_needed;
+  if (snap_bound) {
     *j_out = j_needed;
     *s_out = s1;
   } else {
@@ -200,12 +202,20 @@ void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceE
     const double j_use = std::max(0.0, j_caps) / f_low;
     *s_out = (alpha_b - j_use * j_use) * f_low;
   }
+  if (why != nullptr) {
+    why->accel = limits.max_accel_mps2 <= 0.95 * a_lim
+                     ? Limit::kAccel
+                     : std::min(thrust_binding(dir, q0, c), thrust_binding(dir, q1, c));
+    why->jerk = snap_bound                               ? Limit::kRollAccel
+                : limits.max_jerk_mps3 <= j_rate         ? Limit::kJerk
+                                                         : Limit::kBodyRate;
+  }
 }
 
 Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& options_, const Vec3& start,
                       const Vec3& dir, double d, double v0, double a0, double vf, double t0,
                       const DisturbanceEstimate& disturbance, double a_cap, double j_cap,
-                      double s_cap, Segment* out) noexcept {
+                      double s_cap, const char* what, Segment* out) noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("d", d));
   const Checks c = make_checks(limits_, options_.limit_margin);
   out->kind = SegmentKind::kStraight;
@@ -225,12 +235,24 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
   a_lim = std::min(a_lim, a_cap);
   j_lim = std::min(j_lim, j_cap);
   s_lim = std::min(s_lim, s_cap);
-  if (!(a_lim > 1e-3) || !(j_lim > 1e-3) || !(s_lim > 1e-3))
+  if (!(a_lim > 1e-3) || !(j_lim > 1e-3) || !(s_lim > 1e-3)) {
+    LegBinding why;
+    double s_raw;
+    leg_limits(limits_, c, disturbance, dir, t0, t_est, &a_lim, &j_lim, &s_raw, &why);
+    const bool accel = !(std::min(a_lim, a_cap) > 1e-3);
+    const bool jerk = !accel && !(std::min(j_lim, j_cap) > 1e-3);
+    // The snap comes from the roll/pitch angular-acceleration limit (leg_limits).
+    const Limit l = accel  ? (a_cap < a_lim ? Limit::kAccel : why.accel)
+                    : jerk ? (j_cap < j_lim ? Limit::kJerk : why.jerk)
+                           : Limit::kRollAccel;
     return Status::make(StatusCode::kInfeasible,
-                        "straight leg: no acceleration, jerk or snap authority left (a_lim = %g "
-                        "m/s^2, j_lim = %g m/s^3, snap %g m/s^4) under the thrust, tilt, rate, "
-                        "angular-acceleration limits and disturbance",
-                        a_lim, j_lim, s_lim);
+                        "%s: %s leaves %.3g %s of %s authority (at least 0.001 needed) under the "
+                        "limits and the disturbance estimate",
+                        limit_field(l), what,
+                        accel ? std::min(a_lim, a_cap) : jerk ? std::min(j_lim, j_cap) : s_lim,
+                        accel ? "m/s^2" : jerk ? "m/s^3" : "m/s^4",
+                        accel ? "acceleration" : jerk ? "jerk" : "snap");
+  }
 
   double best_T = kInf;
   Segment cand = *out;
@@ -266,7 +288,9 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
                                    accel_limit(dir, thrust_offset(disturbance, disturbance.time_s + t_est), loose));
   const double j_screen = (limits_.max_body_rate_radps + disturbance.air_angular_velocity_radps.norm()) *
                               limits_.max_thrust_mps2 + disturbance.drag_accel_rate_mps3.norm();
+  double T_slowest = 0.0;
   auto quintic_ok = [&](double T) {
+    T_slowest = std::max(T_slowest, T);
     const PolyPiece q = quintic_min_jerk(T, 0.0, v0, a0, d, vf, 0.0);
     double x[4];
     for (int i = 0; i <= 16; ++i) {
@@ -315,11 +339,14 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
       out->profile = cand.profile;  // the only field a candidate changes (with t1_s, set below)
     }
   }
-  if (!std::isfinite(best_T))
-    return Status::make(StatusCode::kInfeasible,
-                        "straight leg of %.3f m from %.3f m/s to %.3f m/s: no feasible profile "
-                        "within the limits",
-                        d, v0, vf);
+  if (!std::isfinite(best_T)) {
+    // The slowest quintic tried, explained: the limit it exceeds most.
+    cand.profile.count = 0;
+    cand.profile.append(quintic_min_jerk(T_slowest, 0.0, v0, a0, d, vf, 0.0));
+    cand.t1_s = t0 + T_slowest;
+    const LimitUse u = explain_segment(cand, disturbance, c, KinematicCaps{sc.v_max, sc.a_cap, sc.j_cap});
+    return refusal(u, what, limits_, options_.limit_margin);
+  }
   out->t1_s = t0 + best_T;
   return Status::ok();
 }
@@ -341,6 +368,6 @@ Status Planner::plan_straight(const Vec3& start, const Vec3& dir, double d, doub
   URBANFLIGHT_RETURN_IF_ERROR(limits_.validate());
   out->heading = HeadingMode::kLegDirection;
   return internal::solve_straight(limits_, options_, start, dir, d, v0, a0, vf, t0, disturbance, kInf,
-                                  kInf, kInf, out);
+                                  kInf, kInf, "straight leg", out);
 }
 }  // namespace urbanflight::planning
