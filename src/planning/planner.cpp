@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "planner_internal.hpp"
+#include "snap_profile.hpp"
 #include "urbanflight/planning/clearance.hpp"
 #include "urbanflight/core/rotation.hpp"
 
@@ -439,13 +440,14 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
   // velocity reversal (ERRATA 7, with the jerk-limited stopping distance).
   for (int k = 0; k + 1 < K; ++k) {
     Leg& lg = legs_[k];
-    leg_limits(limits_, c, dist, lg.h, 0.0, 0.0, &lg.a_lim, &lg.j_lim);
+    leg_limits(limits_, c, dist, lg.h, 0.0, 0.0, &lg.a_lim, &lg.j_lim, &lg.s_lim);
     lg.a_lim *= lg.accel_scale;
     lg.j_lim *= lg.accel_scale;
+    lg.s_lim *= lg.accel_scale;
     if (!(lg.a_lim > 1e-3) || !(lg.j_lim > 1e-3)) {
       LegBinding why;
-      double a_raw, j_raw;
-      leg_limits(limits_, c, dist, lg.h, 0.0, 0.0, &a_raw, &j_raw, &why);
+      double a_raw, j_raw, s_raw;
+      leg_limits(limits_, c, dist, lg.h, 0.0, 0.0, &a_raw, &j_raw, &s_raw, &why);
       const bool accel = !(lg.a_lim > 1e-3);
       char name[kNameSize];
       leg_name(k, name);
@@ -467,10 +469,12 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
   const double start_speed = speed_[0];
   for (int k = 1; k < K; ++k) speed_[k] = turn_at(k) ? std::min(nodes_[k].v_turn_max, v_cap) : 0.0;
   for (int k = K - 2; k >= 1; --k)
-    speed_[k] = std::min(speed_[k], reach_speed(speed_[k + 1], straight_len(k), legs_[k].a_lim, legs_[k].j_lim));
+    speed_[k] = std::min(speed_[k], snap_reach_speed(speed_[k + 1], straight_len(k), legs_[k].a_lim,
+                                                  legs_[k].j_lim, legs_[k].s_lim));
   for (int k = 0; k + 1 < K; ++k) {
     const double v_from = k == 0 ? std::max(0.0, start_speed) : speed_[k];
-    speed_[k + 1] = std::min(speed_[k + 1], reach_speed(v_from, straight_len(k), legs_[k].a_lim, legs_[k].j_lim));
+    speed_[k + 1] = std::min(speed_[k + 1], snap_reach_speed(v_from, straight_len(k), legs_[k].a_lim,
+                                                          legs_[k].j_lim, legs_[k].s_lim));
   }
   speed_[0] = start_speed;
   // The first leg to emit: every leg before it has the inputs of the last build (its entry
@@ -591,7 +595,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
         leg_name(k, name);
         ++legs_solved_;
         *status = solve_straight(limits_, options_, entry, dir, len, v_entry, a_entry, v_exit, t, dist,
-                                 lg.a_lim, lg.j_lim, name, &seg);
+                                 lg.a_lim, lg.j_lim, lg.s_lim, name, &seg);
         if (!status->is_ok()) {
           *which = k;
           return Outcome::kRetryLeg;
