@@ -207,13 +207,31 @@ void init_planning(py::module_& m) {
   limits_cls.def(py::init<>())
       .def_static(
           "from_vehicle",
-          [](py::handle vehicle) {
+          [](py::handle vehicle, py::handle tilt_reserve, py::handle thrust_fraction, py::handle rate_fraction,
+             py::handle max_speed) {
             const VehicleParams& v = to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
             const Status s = v.validate();
             if (!s.is_ok()) raise_invalid(std::string("vehicle.") + s.message());
-            return PlannerLimits::from_vehicle(v);
+            TrackingMargins m;
+            m.tilt_reserve_rad = to_double(tilt_reserve, "margins.tilt_reserve_rad");
+            m.thrust_fraction = to_double(thrust_fraction, "margins.thrust_fraction");
+            m.rate_fraction = to_double(rate_fraction, "margins.rate_fraction");
+            m.max_speed_mps = to_double(max_speed, "margins.max_speed_mps");
+            check(m.validate());
+            const PlannerLimits l = PlannerLimits::from_vehicle(v, m);
+            check(l.validate());
+            return l;
           },
-          py::arg("vehicle"), "Limits from a vehicle (validated first: InvalidInputError naming the field)")
+          py::arg("vehicle"), py::kw_only(), py::arg("tilt_reserve_rad") = TrackingMargins{}.tilt_reserve_rad,
+          py::arg("thrust_fraction") = TrackingMargins{}.thrust_fraction,
+          py::arg("rate_fraction") = TrackingMargins{}.rate_fraction,
+          py::arg("max_speed_mps") = TrackingMargins{}.max_speed_mps,
+          "Limits from a vehicle (validated first: InvalidInputError naming the field), less a reserve of\n"
+          "control authority for the tracking controller (docs/planner.md, \"Defaults that track\"):\n"
+          "max_tilt = vehicle tilt - tilt_reserve_rad, max_thrust = thrust_fraction x the rotors' total,\n"
+          "body rate, roll acceleration, yaw rate and yaw acceleration x rate_fraction, speed cap\n"
+          "max_speed_mps. tilt_reserve_rad=0, thrust_fraction=1, rate_fraction=1, max_speed_mps=15 give the\n"
+          "vehicle's own limits.")
       .def("validate", [](const PlannerLimits& l) { check(l.validate()); });
   def_double(limits_cls, "min_thrust_mps2", &PlannerLimits::min_thrust_mps2, "limits.min_thrust_mps2");
   def_double(limits_cls, "max_thrust_mps2", &PlannerLimits::max_thrust_mps2, "limits.max_thrust_mps2");

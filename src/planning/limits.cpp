@@ -4,16 +4,32 @@
 
 namespace urbanflight::planning {
 
-PlannerLimits PlannerLimits::from_vehicle(const VehicleParams& p) noexcept {
+PlannerLimits PlannerLimits::from_vehicle(const VehicleParams& p, const TrackingMargins& m) noexcept {
   PlannerLimits l;
   l.min_thrust_mps2 = p.rotor_count * p.rotor_thrust_min_n / p.mass_kg;
-  l.max_thrust_mps2 = p.rotor_count * p.rotor_thrust_max_n / p.mass_kg;
-  l.max_tilt_rad = p.max_tilt_rad;
-  l.max_body_rate_radps = p.max_body_rate_radps;
-  l.max_roll_accel_radps2 = p.max_angular_accel_radps2;
-  l.max_yaw_rate_radps = p.max_yaw_rate_radps;
-  l.max_yaw_accel_radps2 = p.max_yaw_accel_radps2;
+  l.max_thrust_mps2 = m.thrust_fraction * (p.rotor_count * p.rotor_thrust_max_n / p.mass_kg);
+  l.max_tilt_rad = p.max_tilt_rad - m.tilt_reserve_rad;
+  l.max_body_rate_radps = m.rate_fraction * p.max_body_rate_radps;
+  l.max_roll_accel_radps2 = m.rate_fraction * p.max_angular_accel_radps2;
+  l.max_yaw_rate_radps = m.rate_fraction * p.max_yaw_rate_radps;
+  l.max_yaw_accel_radps2 = m.rate_fraction * p.max_yaw_accel_radps2;
+  l.max_speed_mps = m.max_speed_mps;
   return l;
+}
+
+// isnan first in every comparison: an ordered comparison with NaN raises FE_INVALID.
+static bool in_fraction_range(double x) noexcept { return !std::isnan(x) && x > 0.0 && x <= 1.0; }
+
+Status TrackingMargins::validate() const noexcept {
+  if (std::isnan(tilt_reserve_rad) || !(tilt_reserve_rad >= 0.0 && tilt_reserve_rad < 0.5 * kPi))
+    return Status::invalid("margins.tilt_reserve_rad", tilt_reserve_rad, "must be in [0, pi/2)");
+  if (!in_fraction_range(thrust_fraction))
+    return Status::invalid("margins.thrust_fraction", thrust_fraction, "must be in (0, 1]");
+  if (!in_fraction_range(rate_fraction))
+    return Status::invalid("margins.rate_fraction", rate_fraction, "must be in (0, 1]");
+  if (std::isnan(max_speed_mps) || !(max_speed_mps >= 1e-3))
+    return Status::invalid("margins.max_speed_mps", max_speed_mps, "must be >= 0.001 (infinity: no cap)");
+  return Status::ok();
 }
 
 // Rate, acceleration, jerk and speed limits below this (in their SI units) are no

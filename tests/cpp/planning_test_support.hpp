@@ -21,7 +21,10 @@ inline ::testing::AssertionResult ok(const Status& s) {
   return ::testing::AssertionFailure() << s.message();
 }
 
-inline PlannerLimits s1000_limits() { return PlannerLimits::from_vehicle(presets::s1000(9.5)); }
+// The vehicle's own limits (no tracking margins): the planner's guarantees are tested at them.
+inline PlannerLimits s1000_limits() {
+  return PlannerLimits::from_vehicle(presets::s1000(9.5), TrackingMargins::none());
+}
 
 // From rest at w[0], facing the first leg.
 inline Status plan_route(const std::vector<Vec3>& w, const PlannerLimits& l, Trajectory* out,

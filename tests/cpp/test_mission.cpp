@@ -22,7 +22,7 @@ namespace urbanflight {
 namespace {
 
 planning::PlannerLimits mission_limits(const VehicleParams& v) {
-  planning::PlannerLimits l = planning::PlannerLimits::from_vehicle(v);
+  planning::PlannerLimits l = planning::PlannerLimits::from_vehicle(v, planning::TrackingMargins::none());
   l.max_tilt_rad = 35.0 * kPi / 180.0;
   l.max_speed_mps = 10.0;
   l.max_thrust_mps2 *= 0.7;

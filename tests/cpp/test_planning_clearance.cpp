@@ -41,7 +41,7 @@ const OccupancyMap& city_map() {
 }
 
 PlannerLimits limits() {
-  PlannerLimits l = PlannerLimits::from_vehicle(presets::s1000());
+  PlannerLimits l = PlannerLimits::from_vehicle(presets::s1000(), planning::TrackingMargins::none());
   l.max_speed_mps = 12.0;
   return l;
 }

@@ -35,7 +35,7 @@ using test_support::random_unit;
 Route random_route(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   Route r;
-  r.limits = PlannerLimits::from_vehicle(presets::s1000(6.0 + 5.0 * u(rng)));
+  r.limits = PlannerLimits::from_vehicle(presets::s1000(6.0 + 5.0 * u(rng)), TrackingMargins::none());
   r.limits.max_tilt_rad = deg_to_rad(30.0 + 20.0 * u(rng));
   r.limits.max_body_rate_radps = 2.5 + 2.0 * u(rng);
   r.limits.max_speed_mps = 5.0 + 12.0 * u(rng);

@@ -20,7 +20,7 @@ using namespace urbanflight::planning;
 namespace {
 
 struct Fixture {
-  PlannerLimits limits = PlannerLimits::from_vehicle(presets::s1000(9.5));
+  PlannerLimits limits = PlannerLimits::from_vehicle(presets::s1000(9.5), TrackingMargins::none());
   std::unique_ptr<Trajectory> traj = std::make_unique<Trajectory>();
   DisturbanceEstimate dist;
   Status plan(const std::vector<Vec3>& w, const StartState* st = nullptr,
@@ -119,7 +119,7 @@ TEST(Turn, BankProfileWithinLimits) {
 // T(1 - tol) is infeasible for the quintic at the checked points. Rest-to-rest
 // short moves use the quintic; the result is feasible.
 TEST(StraightLeg, MinimumTimeWithinMargin) {
-  PlannerLimits l = PlannerLimits::from_vehicle(presets::s1000(9.5));
+  PlannerLimits l = PlannerLimits::from_vehicle(presets::s1000(9.5), TrackingMargins::none());
   PlannerOptions o;
   o.use_scurve = false;  // the paper's quintic alone
   Planner p(l, o);

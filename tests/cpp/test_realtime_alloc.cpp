@@ -98,7 +98,7 @@ TEST(AllocCounter, EigenGuardIsRestoredAfterTheScope) {
 namespace {
 
 planning::PlannerLimits limits_for(const VehicleParams& v) {
-  planning::PlannerLimits l = planning::PlannerLimits::from_vehicle(v);
+  planning::PlannerLimits l = planning::PlannerLimits::from_vehicle(v, planning::TrackingMargins::none());
   l.max_speed_mps = 10.0;
   return l;
 }

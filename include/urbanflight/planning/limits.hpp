@@ -10,6 +10,31 @@
 
 namespace urbanflight::planning {
 
+// Control authority PlannerLimits::from_vehicle leaves to the tracking controller
+// (docs/planner.md, "Defaults that track"). The planner plans *at* the limits it is
+// given; a trajectory at the vehicle's own tilt, thrust and rate limits leaves the
+// controller nothing to reject the drag and the gusts the plan did not model. A value
+// type: safe to share across threads (read-only).
+struct TrackingMargins {
+  double tilt_reserve_rad = 0.17453292519943295;  // 10 deg: planned tilt <= vehicle tilt - this
+  double thrust_fraction = 0.7;  // planned thrust <= this x the rotors' total thrust
+  double rate_fraction = 0.8;    // of the body rate, roll/pitch and yaw rate/acceleration limits
+  double max_speed_mps = 9.0;    // cruise speed cap (the unmodelled drag grows with its square)
+
+  // No reserve: the vehicle's own limits and PlannerLimits' default speed cap (15 m/s).
+  static TrackingMargins none() noexcept {
+    TrackingMargins m;
+    m.tilt_reserve_rad = 0.0;
+    m.thrust_fraction = 1.0;
+    m.rate_fraction = 1.0;
+    m.max_speed_mps = 15.0;
+    return m;
+  }
+  // Names the first wrong field: tilt reserve in [0, pi/2), fractions in (0, 1], speed cap
+  // >= 0.001 m/s (infinity: none). The limits they give are checked by PlannerLimits::validate.
+  Status validate() const noexcept;
+};
+
 // Limits of the simplified model (eqs. 3-4) with f_bar and omega as inputs.
 struct PlannerLimits {
   double min_thrust_mps2 = 0.0;          // f_min of eq. (10), mass-normalised
@@ -24,8 +49,14 @@ struct PlannerLimits {
   double max_accel_mps2 = std::numeric_limits<double>::infinity();  // along a straight leg
   double max_jerk_mps3 = std::numeric_limits<double>::infinity();   // along a straight leg
 
-  // Thrust range from the rotors, tilt/rate limits from the vehicle.
-  static PlannerLimits from_vehicle(const VehicleParams& p) noexcept;
+  // Thrust range from the rotors, tilt/rate limits from the vehicle, less the margins
+  // (default: TrackingMargins{}, a reserve for the tracking controller; TrackingMargins::none()
+  // for the vehicle's own limits). max_thrust = thrust_fraction x the rotors' total,
+  // max_tilt = vehicle tilt - tilt_reserve, the four rate/acceleration limits x rate_fraction,
+  // max_speed = the margins' cap; min thrust and the optional caps are not reduced. Check the
+  // margins with TrackingMargins::validate and the result with validate().
+  static PlannerLimits from_vehicle(const VehicleParams& p,
+                                    const TrackingMargins& margins = TrackingMargins{}) noexcept;
   // Names the first wrong field: max thrust below g cannot hover, tilt in [0.001 rad, 90 deg),
   // rate, acceleration, speed and jerk limits >= 0.001 (SI units; smaller is no vehicle).
   Status validate() const noexcept;

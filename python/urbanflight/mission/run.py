@@ -249,12 +249,16 @@ def build_wind(s: Scenario, city, default_city: bool):
 
 
 def planner_limits(s: Scenario, vehicle) -> PlannerLimits:
-    """The vehicle's limits with the scenario's planning margins."""
-    lim = PlannerLimits.from_vehicle(vehicle)
-    lim.max_tilt_rad = min(lim.max_tilt_rad, math.radians(s.planner.max_tilt_deg))
-    lim.max_speed_mps = min(lim.max_speed_mps, s.planner.max_speed_mps)
-    lim.max_thrust_mps2 = lim.max_thrust_mps2 * s.planner.thrust_fraction
-    return lim
+    """The vehicle's limits less PlannerLimits.from_vehicle's tracking margins (docs/planner.md,
+    "Defaults that track"), each replaced by the scenario's when it sets one."""
+    p = s.planner
+    margins = {}
+    if p.max_tilt_deg is not None:  # a cap: at most the vehicle's own tilt
+        margins["tilt_reserve_rad"] = max(0.0, vehicle.max_tilt_rad - math.radians(p.max_tilt_deg))
+    for name in ("max_speed_mps", "thrust_fraction", "rate_fraction"):
+        if getattr(p, name) is not None:
+            margins[name] = getattr(p, name)
+    return PlannerLimits.from_vehicle(vehicle, **margins)
 
 
 def _planning_disturbance(est, t_s: float, use: bool, max_air_rate_radps: float = math.inf) -> DisturbanceEstimate:

@@ -84,10 +84,13 @@ class WindSpec:
 @dataclass
 class PlannerSpec:
     # Planning margins below the vehicle's limits: the planner plans at the limits it is
-    # given and the tracking controller needs headroom (docs/mission.md).
-    max_tilt_deg: float = 35.0          # vehicle limit 45 deg
-    max_speed_mps: float = 10.0         # cruise speed cap (S1000 ~16 m/s)
-    thrust_fraction: float = 0.7        # of the rotors' total thrust
+    # given and the tracking controller needs headroom (docs/mission.md). None: the margins
+    # of PlannerLimits.from_vehicle (docs/planner.md "Defaults that track"; S1000: 35 deg,
+    # 9 m/s, 70 % of the thrust, 80 % of the rate limits); a number replaces that margin.
+    max_tilt_deg: Optional[float] = None     # vehicle limit 45 deg
+    max_speed_mps: Optional[float] = None    # cruise speed cap (S1000 ~16 m/s)
+    thrust_fraction: Optional[float] = None  # of the rotors' total thrust
+    rate_fraction: Optional[float] = None    # of the body rate, roll and yaw rate/acceleration limits
     use_disturbance: bool = True        # replan with the latest estimate (rates held at zero)
     # Limits adapted to the estimated wind (docs/mission.md): each plan is checked with the
     # drag at its own velocities and made again with lower tilt / cruise speed until the
@@ -283,20 +286,31 @@ def _validate(s: Scenario) -> None:
     w.gust_wind_speed_20ft_mps = _number("wind.gust_wind_speed_20ft_mps", w.gust_wind_speed_20ft_mps, 0.0, 30.0)
     w.constant_mps = _vec("wind.constant_mps", w.constant_mps)
     p = s.planner
-    p.max_tilt_deg = _number("planner.max_tilt_deg", p.max_tilt_deg, 5.0, 60.0)
-    p.max_speed_mps = _number("planner.max_speed_mps", p.max_speed_mps, 0.5, 30.0)
-    p.thrust_fraction = _number("planner.thrust_fraction", p.thrust_fraction, 0.3, 1.0)
+    if p.max_tilt_deg is not None:
+        p.max_tilt_deg = _number("planner.max_tilt_deg", p.max_tilt_deg, 5.0, 60.0)
+    if p.max_speed_mps is not None:
+        p.max_speed_mps = _number("planner.max_speed_mps", p.max_speed_mps, 0.5, 30.0)
+    if p.thrust_fraction is not None:
+        p.thrust_fraction = _number("planner.thrust_fraction", p.thrust_fraction, 0.3, 1.0)
+    if p.rate_fraction is not None:
+        p.rate_fraction = _number("planner.rate_fraction", p.rate_fraction, 0.1, 1.0)
     p.use_disturbance = _bool("planner.use_disturbance", p.use_disturbance)
     p.adapt_to_wind = _bool("planner.adapt_to_wind", p.adapt_to_wind)
     p.max_tilt_with_drag_deg = _number("planner.max_tilt_with_drag_deg", p.max_tilt_with_drag_deg, 5.0, 60.0)
     p.min_tilt_deg = _number("planner.min_tilt_deg", p.min_tilt_deg, 1.0, 60.0)
-    if p.min_tilt_deg > p.max_tilt_deg:
-        _fail("planner.min_tilt_deg", f"= {p.min_tilt_deg!r}: must be <= planner.max_tilt_deg ({p.max_tilt_deg!r})")
+    # The floors against the limits planned with (the scenario's or the default margins').
+    from .run import build_vehicle, planner_limits
+
+    planned = planner_limits(s, build_vehicle(s))
+    max_tilt_deg = math.degrees(planned.max_tilt_rad)
+    if p.min_tilt_deg > max_tilt_deg + 1e-9:
+        _fail("planner.min_tilt_deg", f"= {p.min_tilt_deg!r}: must be <= the planned tilt limit {max_tilt_deg:.6g} deg "
+                                      f"(planner.max_tilt_deg or the default margin)")
     p.min_speed_mps = _number("planner.min_speed_mps", p.min_speed_mps, 0.1, 30.0)
     p.drag_coeff_margin = _number("planner.drag_coeff_margin", p.drag_coeff_margin, 0.25, 4.0)
-    if p.min_speed_mps > p.max_speed_mps:
-        _fail("planner.min_speed_mps",
-              f"= {p.min_speed_mps!r}: must be <= planner.max_speed_mps ({p.max_speed_mps!r})")
+    if p.min_speed_mps > planned.max_speed_mps:
+        _fail("planner.min_speed_mps", f"= {p.min_speed_mps!r}: must be <= the planned speed cap "
+                                       f"{planned.max_speed_mps:g} m/s (planner.max_speed_mps or the default margin)")
     k = s.controller
     k.type = _choice("controller.type", k.type, CONTROLLERS)
     k.baseline_gain_scale = _number("controller.baseline_gain_scale", k.baseline_gain_scale, 0.1, 10.0)

@@ -26,7 +26,7 @@ namespace {
 
 PlannerLimits decode_limits(fuzz::Input& in) {
   PlannerLimits l;
-  if (in.flag()) l = PlannerLimits::from_vehicle(presets::s1000(4.0 + 7.0 * in.unit()));
+  if (in.flag()) l = PlannerLimits::from_vehicle(presets::s1000(4.0 + 7.0 * in.unit()), TrackingMargins::none());
   const std::uint32_t mask = in.u32();
   if (mask & (1u << 0)) l.min_thrust_mps2 = in.number(0.0, 9.0);
   if (mask & (1u << 1)) l.max_thrust_mps2 = in.number(9.9, 40.0);
