@@ -459,7 +459,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
       Segment hs;
       bool hover_ok = false;
       for (double scale : {1.0 - 1e-3, 0.95, 0.8, 0.6, 0.4}) {
-        hs = hover_segment(entry, prev_ev, ev_leg, t, limits_, m, scale);
+        hs = hover_toward(entry, prev_ev, ev_leg, t, dist, limits_, m, scale);
         if ((hover_ok = verify_uniform(hs, dist, c, 16))) break;
       }
       if (!hover_ok) {

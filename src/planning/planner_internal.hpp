@@ -245,8 +245,21 @@ bool verify_turn(const Segment& seg, const DisturbanceEstimate& d, const Checks&
 
 // ---- start / replanning primitives (primitives.cpp) -----------------------------
 
+// min_span: the profile covers at least this angle (a slower profile that still ends exactly
+// at ev_to; hover_toward uses it to make the end heading consistent with the end time).
 Segment hover_segment(const Vec3& p, const Vec3& ev_from, const Vec3& ev_to, double t0,
-                      const PlannerLimits& l, double margin, double scale = 1.0 - 1e-3) noexcept;
+                      const PlannerLimits& l, double margin, double scale = 1.0 - 1e-3,
+                      double min_span = 0.0) noexcept;
+// The heading reference of a hover at trajectory time t that gives the same attitude as ev:
+// ev's part perpendicular to the hover thrust axis e3(t) (e2 = e3 x e_v is unchanged), so
+// a steep leg direction becomes a well-conditioned, nearly horizontal one (docs/planner.md,
+// "Vertical flight"). ev itself when ev is (nearly) along e3.
+Vec3 hover_heading(const Vec3& ev, const DisturbanceEstimate& d, double t) noexcept;
+// The hover yaw at p from time t0 whose heading reference goes from ev_from's hover heading
+// at t0 to ev_to's at its end time (a fixed point of the end time, bounded iterations).
+Segment hover_toward(const Vec3& p, const Vec3& ev_from, const Vec3& ev_to, double t0,
+                     const DisturbanceEstimate& d, const PlannerLimits& l, double margin,
+                     double scale) noexcept;
 // The 3-axis min-jerk primitive from the full start state (ERRATA 8) to
 // (target, v_target, 0) over T.
 void lateral_primitive(const StartState& st, const Vec3& target, const Vec3& v_target, double T,

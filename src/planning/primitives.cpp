@@ -9,7 +9,7 @@
 namespace urbanflight::planning::internal {
 
 Segment hover_segment(const Vec3& p, const Vec3& ev_from, const Vec3& ev_to, double t0,
-                      const PlannerLimits& l, double margin, double scale) noexcept {
+                      const PlannerLimits& l, double margin, double scale, double min_span) noexcept {
   Segment s;
   s.kind = SegmentKind::kHoverYaw;
   s.heading = HeadingMode::kYawProfile;
@@ -21,7 +21,7 @@ Segment hover_segment(const Vec3& p, const Vec3& ev_from, const Vec3& ev_to, dou
   s.del_rad = std::asin(std::clamp(ev_to.z(), -1.0, 1.0)) - s.el0_rad;
   // Minimum-time yaw (eq. 12-14 with the yaw limits, ERRATA 3); the elevation of
   // the heading reference follows the same normalised profile.
-  const double span = std::max(std::abs(s.dyaw_rad), std::abs(s.del_rad));
+  const double span = std::max({std::abs(s.dyaw_rad), std::abs(s.del_rad), min_span});
   // (scale < 1 inside the checked limits: in level hover the flown yaw rate and acceleration
   // equal the profile's; a drag-tilted thrust axis and an elevation change of the heading add
   // a little, and the build retries with a smaller scale when the checks fail.)
@@ -29,6 +29,38 @@ Segment hover_segment(const Vec3& p, const Vec3& ev_from, const Vec3& ev_to, dou
                                       l.max_yaw_accel_radps2 * (1.0 - margin) * scale);
   s.t0_s = t0;
   s.t1_s = t0 + s.yaw_profile.duration();
+  return s;
+}
+
+Vec3 hover_heading(const Vec3& ev, const DisturbanceEstimate& d, double t) noexcept {
+  const Vec3 f = thrust_offset(d, d.time_s + t);  // hover: a = 0
+  const double fn = f.norm();
+  if (!(fn > 1e-9)) return ev;
+  const Vec3 e3 = f / fn;
+  const Vec3 p = ev - ev.dot(e3) * e3;
+  const double n = p.norm();
+  return n > 1e-3 ? Vec3(p / n) : ev;
+}
+
+Segment hover_toward(const Vec3& p, const Vec3& ev_from, const Vec3& ev_to, double t0,
+                     const DisturbanceEstimate& d, const PlannerLimits& l, double margin,
+                     double scale) noexcept {
+  // In still air or a constant drag e3 is constant and the first profile is exact. With a drag
+  // rate the end heading depends on the end time: once the profile's span is held fixed (2 %
+  // above the heading change it must cover) the end time no longer moves, and the end heading
+  // computed at it is consistent; the span grows by 5 % when the heading change exceeds it.
+  const Vec3 from = hover_heading(ev_from, d, t0);
+  Vec3 to = hover_heading(ev_to, d, t0);
+  double min_span = 0.0;
+  Segment s = hover_segment(p, from, to, t0, l, margin, scale, min_span);
+  for (int it = 0; it < 8; ++it) {
+    const Vec3 to_end = hover_heading(ev_to, d, s.t1_s);
+    if ((to_end - to).norm() <= 1e-15) break;
+    to = to_end;
+    const double span = std::abs(s.yaw_profile.target);
+    min_span = min_span == 0.0 ? 1.02 * span : (span > min_span ? 1.05 * span : min_span);
+    s = hover_segment(p, from, to, t0, l, margin, scale, min_span);
+  }
   return s;
 }
 

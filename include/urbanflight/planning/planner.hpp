@@ -20,8 +20,11 @@ struct PlannerOptions {
   double time_tolerance = 1e-3;
   // Turning angles above this are served by stop, yaw in place, go.
   double max_turn_angle_rad = 150.0 * kPi / 180.0;
-  // Legs closer than this to the vertical fly in vertical-flight mode.
-  double vertical_cone_rad = 30.0 * kPi / 180.0;
+  // Legs closer than this to the vertical fly in vertical-flight mode (fixed yaw); every
+  // other leg flies side-slip free. 5 deg: the side-slip-free heading is ill-defined as the
+  // horizontal speed vanishes, its yaw-rate demand grows as 1 / sin(angle from the vertical)
+  // (docs/planner.md, "Vertical flight").
+  double vertical_cone_rad = 5.0 * kPi / 180.0;
   // A turn may use at most this fraction of each adjacent leg.
   double corner_fraction = 0.5;
   // Long legs accelerate / cruise / decelerate with jerk-limited pieces (beyond
