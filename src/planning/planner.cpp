@@ -48,6 +48,9 @@ namespace {
 
 constexpr double kMaxCoordinateM = 1e7;  // waypoints and start: a local ENU frame
 constexpr int kNameSize = 128;           // a segment's name in a refusal message
+// cos(30 deg): a leg closer than 30 deg to the vertical (the former vertical cone) falls back to
+// the cone's fixed yaw when its side-slip-free attitude fails.
+constexpr double kSteepLegCos = 0.8660254037844387;
 
 }  // namespace
 
@@ -213,8 +216,9 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
 
   Status status;
   // Each failing turn is retried with a lower bank at most 4 times before it becomes a stop,
-  // each failing leg at most 6 times: bounded by 5 attempts per node.
-  const int max_attempts = 5 * node_count_ + 10;
+  // each failing leg at most 6 times (7 for a steep leg that falls back to the fixed yaw):
+  // bounded by 6 attempts per node.
+  const int max_attempts = 6 * node_count_ + 10;
   for (int attempt = 0; attempt < max_attempts; ++attempt) {
     int which = -1;
     const Outcome o = build(out, &status, &which);
@@ -244,8 +248,16 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
         nd.forced_stop = true;
     } else {
       Leg& lg = legs_[which];
-      lg.accel_scale *= 0.6;
-      if (lg.accel_scale < 0.05) return status;
+      // A steep leg (within 30 deg of the vertical, outside the cone) whose side-slip-free
+      // attitude fails first flies with the fixed yaw of the cone instead: near the vertical a
+      // thrust axis close to the leg direction (|e3 x h| small) makes that attitude
+      // ill-conditioned (docs/planner.md, "Vertical flight"). One extra attempt per leg at most.
+      if (!lg.vertical && std::abs(lg.h.z()) > kSteepLegCos) {
+        lg.vertical = true;
+      } else {
+        lg.accel_scale *= 0.6;
+        if (lg.accel_scale < 0.05) return status;
+      }
     }
     out->clear();
     out->set_disturbance(disturbance);

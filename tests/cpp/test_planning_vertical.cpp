@@ -99,6 +99,15 @@ TEST(PlannerVertical, SteepLegsOutsideTheConeHaveNoSideSlip) {
       if (!wind) {
         EXPECT_GE(count_kind(*tr, SegmentKind::kTurn), 1) << what << ": the corner turns";
       }
+      // The steep leg is flown with the leg-direction heading (not the cone's fixed yaw).
+      int steep_free = 0;
+      for (int i = 0; i < tr->segment_count(); ++i) {
+        const Segment& g = tr->segment(i);
+        const Vec3 d = g.end_m - g.start_m;
+        steep_free += g.kind == SegmentKind::kStraight && g.heading == HeadingMode::kLegDirection &&
+                      d.z() > 0.5 * d.norm();
+      }
+      EXPECT_EQ(steep_free, 1) << what;
       const SlipReport sr = side_slip(*tr, beta_deg * kDeg);
       EXPECT_GT(sr.samples, 100) << what;
       // Numerical velocity: O(h^2) truncation, far below this.
@@ -152,7 +161,7 @@ TEST(PlannerVertical, RandomSteepRoutesHoldEveryLimitWithoutSideSlip) {
   std::mt19937_64 rng(20261218);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const int routes = 150;
-  int planned = 0, steep_legs = 0;
+  int planned = 0, steep_legs = 0, steep_segments = 0, steep_fixed_yaw = 0;
   double worst_slip = 0.0;
   auto tr = std::make_unique<Trajectory>();
   for (int r = 0; r < routes; ++r) {
@@ -186,6 +195,13 @@ TEST(PlannerVertical, RandomSteepRoutesHoldEveryLimitWithoutSideSlip) {
     orc.check_dense();
     EXPECT_EQ(orc.report().violations, 0) << "route " << r << ": " << orc.report().first_violation;
     EXPECT_TRUE(orc.agreement_ok()) << "route " << r << ": " << orc.summary();
+    for (int i = 0; i < tr->segment_count(); ++i) {
+      const Segment& g = tr->segment(i);
+      const Vec3 dv = g.end_m - g.start_m;
+      if (g.kind != SegmentKind::kStraight || std::abs(dv.z()) < std::cos(30.0 * kDeg) * dv.norm()) continue;
+      ++steep_segments;
+      steep_fixed_yaw += g.heading == HeadingMode::kYawProfile;
+    }
     TrajectorySample q;
     for (double t = 0.0; t <= tr->duration(); t += 5e-3) {
       tr->sample(t, &q);
@@ -197,9 +213,12 @@ TEST(PlannerVertical, RandomSteepRoutesHoldEveryLimitWithoutSideSlip) {
       }
     }
   }
-  std::printf("[steep routes] %d routes, %d planned, %d steep legs, worst slip %.2e\n", routes, planned,
-              steep_legs, worst_slip);
+  std::printf("[steep routes] %d routes, %d planned, %d steep legs, %d steep straight segments (%d with the "
+              "fixed-yaw fallback), worst slip %.2e\n",
+              routes, planned, steep_legs, steep_segments, steep_fixed_yaw, worst_slip);
   EXPECT_GE(planned, routes * 9 / 10);
+  // The fallback is the exception: most steep legs fly side-slip free.
+  EXPECT_LE(steep_fixed_yaw, steep_segments / 10);
   EXPECT_LE(worst_slip, 1e-6);
 }
 
