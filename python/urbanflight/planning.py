@@ -150,7 +150,9 @@ def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
     """Plan a minimum-time trajectory with coordinated turns through `waypoints` (N x 3, ENU).
 
     vehicle: VehicleParams (default: the S1000, ``urbanflight.vehicles.s1000()``), used for
-    the limits unless `limits` (a PlannerLimits or a dict of its fields) is given.
+    the limits unless `limits` (a PlannerLimits or a dict of its fields) is given: then
+    ``PlannerLimits.from_vehicle(vehicle)``, the vehicle's limits less a reserve of control
+    authority for the tracking controller (docs/planner.md, "Defaults that track").
     start: StartState or dict (position, velocity, acceleration, yaw); default: at rest at
     the first waypoint facing the first leg. disturbance: DisturbanceEstimate or dict.
     obstacles: an OccupancyMap (queried in C++: the points, the corner triangles and the whole

@@ -12,9 +12,14 @@ class PlannerLimits:
     Planner limits (units in the names)
     """
     @staticmethod
-    def from_vehicle(vehicle: typing.Any) -> PlannerLimits:
+    def from_vehicle(vehicle: typing.Any, *, tilt_reserve_rad: typing.Any = 0.17453292519943295, thrust_fraction: typing.Any = 0.7, rate_fraction: typing.Any = 0.8, max_speed_mps: typing.Any = 9.0) -> PlannerLimits:
         """
-        Limits from a vehicle (validated first: InvalidInputError naming the field)
+        Limits from a vehicle (validated first: InvalidInputError naming the field), less a reserve of
+        control authority for the tracking controller (docs/planner.md, "Defaults that track"):
+        max_tilt = vehicle tilt - tilt_reserve_rad, max_thrust = thrust_fraction x the rotors' total,
+        body rate, roll acceleration, yaw rate and yaw acceleration x rate_fraction, speed cap
+        max_speed_mps. tilt_reserve_rad=0, thrust_fraction=1, rate_fraction=1, max_speed_mps=15 give the
+        vehicle's own limits.
         """
     def __init__(self) -> None:
         ...
