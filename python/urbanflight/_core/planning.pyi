@@ -21,8 +21,16 @@ class PlannerLimits:
         max_speed_mps. tilt_reserve_rad=0, thrust_fraction=1, rate_fraction=1, max_speed_mps=15 give the
         vehicle's own limits.
         """
+    def __copy__(self) -> PlannerLimits:
+        ...
+    def __deepcopy__(self, memo: typing.Any) -> PlannerLimits:
+        ...
     def __init__(self) -> None:
         ...
+    def copy(self) -> PlannerLimits:
+        """
+        A copy (every field)
+        """
     def validate(self) -> None:
         ...
     @property
@@ -131,6 +139,11 @@ class StartState:
     """
     Start state (ENU); may be moving and off-track
     """
+    @staticmethod
+    def facing(position: typing.Any, next: typing.Any) -> StartState:
+        """
+        At rest at position facing the horizontal direction to next (yaw 0 when next is straight above or below): the start plan() uses when none is given
+        """
     def __init__(self) -> None:
         ...
     @property
