@@ -175,7 +175,7 @@ def _authority_closed_form(s, wind_mps):
     t_bal, _ = balanced_thrust_n(v, [2])
     have = s.mission.thrust_fraction_after_failure * t_bal / v.mass_kg
     tilt = math.atan2(s_xy, G)
-    return need <= have and tilt <= math.radians(s.planner.max_tilt_deg), need, have
+    return need <= have and tilt <= mission.planner_limits(s, v).max_tilt_rad, need, have
 
 
 @pytest.mark.parametrize("wind_mps, expect", [(6.0, "hold"), (15.0, "land")])
