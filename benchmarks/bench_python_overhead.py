@@ -59,7 +59,8 @@ def main():
     pc = time.perf_counter_ns
     timer = np.median([-(pc() - pc()) for _ in range(10001)])
     from urbanflight import _core
-    from urbanflight.planning import _DEFAULT_OPTIONS, _NO_DISTURBANCE, _start_state
+    from urbanflight.planning import _DEFAULT_OPTIONS, _start_state
+    _NO_DISTURBANCE = uf.DisturbanceEstimate()
 
     limits = uf.PlannerLimits.from_vehicle(uf.vehicles.s1000())
     overhead, py_all, cpp_all, core_all, skipped = [], [], [], [], 0
