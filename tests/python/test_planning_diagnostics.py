@@ -1,9 +1,12 @@
 """PlannerDiagnostics from Python (Trajectory.diagnostics), the binding limit of each
 segment, refusal messages naming the limit, and the cached default limits of plan()."""
+import math
+
 import numpy as np
 import pytest
 
 import urbanflight as uf
+from urbanflight.dynamics import GRAVITY
 
 ROUTE = [[0, 0, 10], [50, 0, 10], [50, 40, 10], [10, 40, 14]]
 
@@ -36,7 +39,8 @@ def test_bindings_name_a_limit_per_segment_and_the_cruise_binds_speed():
 def test_infeasible_message_names_the_limit_and_the_value():
     limits = uf.PlannerLimits.from_vehicle(uf.vehicles.s1000())
     limits.max_tilt_rad = 0.4
-    with pytest.raises(uf.InfeasibleError, match=r"^max_tilt_rad: hover .* needs 0\.5489 rad > 0\.392"):
+    tilt = math.atan2(6.0, GRAVITY)  # of the hover thrust q = -g - s_v with s_v = (6, 0, 0)
+    with pytest.raises(uf.InfeasibleError, match=rf"^max_tilt_rad: hover .* needs {tilt:.4g} rad > {0.4 * 0.98:.4g} "):
         uf.plan(ROUTE, limits=limits, disturbance=dict(drag_accel_mps2=[6.0, 0.0, 0.0]))
 
 
@@ -50,3 +54,18 @@ def test_default_limits_are_the_s1000_and_not_shared_with_the_caller():
     slow = uf.plan(ROUTE, limits=lim)
     assert slow.duration > a.duration
     assert uf.plan(ROUTE).duration == a.duration
+
+
+def test_routes_longer_than_the_old_cap_of_100_plan_from_python():
+    # A 300-waypoint zig-zag street route (90 deg corners, 40 m blocks): every waypoint
+    # is passed or cut by a turn, the end is at rest at the last one.
+    w = [[0.0, 0.0, 20.0]]
+    for i in range(299):
+        x, y, z = w[-1]
+        w.append([x + 40.0, y, z] if i % 2 == 0 else [x, y + 40.0, z])
+    traj = uf.plan(w)
+    seen = {p["source_index"] for p in traj.waypoints + traj.skipped if p["source_index"] >= 0}
+    assert seen == set(range(300))
+    s = traj.sample(traj.duration)
+    np.testing.assert_allclose(s.position[0], w[-1], atol=1e-6)
+    assert np.linalg.norm(s.velocity[0]) < 1e-6
