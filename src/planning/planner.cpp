@@ -64,6 +64,9 @@ namespace {
 
 constexpr double kMaxCoordinateM = 1e7;  // waypoints and start: a local ENU frame
 constexpr int kNameSize = 128;           // a segment's name in a refusal message
+// cos(30 deg): a leg closer than 30 deg to the vertical (the former vertical cone) falls back to
+// the cone's fixed yaw when its side-slip-free attitude fails.
+constexpr double kSteepLegCos = 0.8660254037844387;
 
 }  // namespace
 
@@ -260,8 +263,9 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
     return s;
   };
   // Each failing turn is retried with a lower bank at most 4 times before it becomes a stop,
-  // each failing leg at most 6 times: bounded by 5 attempts per node.
-  const int max_attempts = 5 * node_count_ + 10;
+  // each failing leg at most 6 times (7 for a steep leg that falls back to the fixed yaw):
+  // bounded by 6 attempts per node.
+  const int max_attempts = 6 * node_count_ + 10;
   full_build_ = true;
   corners_designed_ = legs_solved_ = 0;
   for (int attempt = 0; attempt < max_attempts; ++attempt) {
@@ -299,9 +303,21 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
     } else {
       ++diag.leg_retries;
       Leg& lg = legs_[which];
-      lg.accel_scale *= 0.6;
-      if (lg.accel_scale < 0.05) return finish(status);
-      dirty_leg_ = std::min(dirty_leg_, which);
+      // A steep leg (within 30 deg of the vertical, outside the cone) whose side-slip-free
+      // attitude fails first flies with the fixed yaw of the cone instead: near the vertical a
+      // thrust axis close to the leg direction (|e3 x h| small) makes that attitude
+      // ill-conditioned (docs/planner.md, "Vertical flight"). One extra attempt per leg at most.
+      // Both its corners become stops (designed again), and the route from the corner before.
+      if (!lg.vertical && std::abs(lg.h.z()) > kSteepLegCos) {
+        lg.vertical = true;
+        node_dirty_[which] = 1;
+        node_dirty_[which + 1] = 1;
+        dirty_leg_ = std::min(dirty_leg_, std::max(0, which - 1));
+      } else {
+        lg.accel_scale *= 0.6;
+        if (lg.accel_scale < 0.05) return finish(status);
+        dirty_leg_ = std::min(dirty_leg_, which);
+      }
     }
   }
   return finish(status.is_ok() ? Status::make(StatusCode::kNotConverged, "plan: retries exhausted") : status);
@@ -548,7 +564,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
       Segment hs;
       bool hover_ok = false;
       for (double scale : {1.0 - 1e-3, 0.95, 0.8, 0.6, 0.4}) {
-        hs = hover_segment(entry, prev_ev, ev_leg, t, limits_, m, scale);
+        hs = hover_toward(entry, prev_ev, ev_leg, t, dist, limits_, m, scale);
         if ((hover_ok = verify_uniform(hs, dist, c, 16))) break;
       }
       if (!hover_ok) {
