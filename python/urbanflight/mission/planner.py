@@ -375,11 +375,28 @@ class MissionPlanner:
                  wind_mps) -> Trajectory:
         """A planned flight from the moving start to `point` downwind at the wind's speed (the
         air speed, hence the drag, near zero: the derated vehicle keeps its authority),
-        capped by the limits, with the occupancy checked. A start moving across the wind
-        stops first (the planner's stop primitive) and flies from there."""
+        capped by the limits, with the occupancy checked. A start moving horizontally flies
+        the braking line of brake() first (on the line, so the planner sheds the start speed
+        along a straight leg instead of a 3-axis primitive that turns the heading at once,
+        which the derated yaw limits may not allow), stopping at its end, then to `point`;
+        the shortest braking line that plans is used. Raises what plan() raises for the last
+        candidate."""
         w = np.asarray(wind_mps, dtype=float)
         lim = limits.copy()
         lim.max_speed_mps = max(min(lim.max_speed_mps, math.hypot(w[0], w[1])), BRAKE_SPEED_MPS)
         p0 = np.asarray(start.position_m, dtype=float)
-        return plan(np.array([p0, np.asarray(point, dtype=float)]), limits=lim, obstacles=self.occupancy,
-                    start=start, disturbance=dist)
+        q = np.asarray(point, dtype=float)
+        v0 = np.asarray(start.velocity_mps, dtype=float)
+        if math.hypot(v0[0], v0[1]) <= 0.1:
+            return plan(np.array([p0, q]), limits=lim, obstacles=self.occupancy, start=start, disturbance=dist)
+        _, ends = self._brake_lines(start, limits, None)
+        last = None
+        for p1 in ends:
+            try:
+                return plan(np.array([p0, p1, q]), limits=lim, obstacles=self.occupancy, start=start,
+                            disturbance=dist)
+            except Error as exc:
+                last = exc
+                if _blocked(exc):
+                    break  # a longer line along the same direction is blocked too
+        raise last
