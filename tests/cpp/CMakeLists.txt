@@ -22,10 +22,11 @@ endif()
 gtest_discover_tests(urbanflight_tests DISCOVERY_TIMEOUT 60)
 # Every test again with floating-point traps (test_main.cpp): invalid, divide-by-zero and
 # overflow raise SIGFPE. Not in the sanitizer build (the traps find the same with either
-# runtime, and that build is the slow one).
+# runtime, and that build is the slow one). Where the traps cannot be enabled (qemu-user,
+# many aarch64 cores) test_main.cpp exits 77 and ctest reports the entry as skipped.
 if(NOT URBANFLIGHT_SANITIZE)
   gtest_discover_tests(urbanflight_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "fptraps."
-    PROPERTIES ENVIRONMENT "URBANFLIGHT_FP_TRAPS=1")
+    PROPERTIES ENVIRONMENT "URBANFLIGHT_FP_TRAPS=1" SKIP_RETURN_CODE 77)
 endif()
 
 # Install the library into a scratch prefix, then configure, build and run

@@ -4,6 +4,10 @@
 // sqrt of a negative), division by zero or overflow in the code under test raises SIGFPE
 // and fails that test, instead of a NaN/inf that a later step may mask. ctest runs every
 // test a second time this way (the fptraps.* entries; docs/fuzzing.md, "Floating-point traps").
+// Where the traps cannot be enabled (feenableexcept fails: many aarch64 cores and qemu-user
+// do not implement trapping), the run is a skip, not a failure and not a silent untrapped
+// pass: main exits with kSkipExitCode before running any test, which ctest's
+// SKIP_RETURN_CODE of the fptraps.* entries reports as "Skipped".
 #include <gtest/gtest.h>
 
 #include <cfenv>
@@ -13,6 +17,10 @@
 #include <string>
 
 namespace {
+
+// The exit code of a run whose traps were requested but are unsupported (the automake
+// convention for a skipped test; tests/cpp/CMakeLists.txt sets it as SKIP_RETURN_CODE).
+constexpr int kSkipExitCode = 77;
 
 #if defined(__GLIBC__) && (defined(__x86_64__) || defined(__aarch64__))
 constexpr int kTraps = FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW;
@@ -60,13 +68,17 @@ int main(int argc, char** argv) {
   if (traps != nullptr && std::strcmp(traps, "") != 0 && std::strcmp(traps, "0") != 0) {
 #if defined(__GLIBC__) && (defined(__x86_64__) || defined(__aarch64__))
     if (feenableexcept(kTraps) == -1) {
-      std::fprintf(stderr, "[fp-traps] feenableexcept failed\n");
-      return 1;
+      std::printf("[fp-traps] SKIPPED: feenableexcept failed, this CPU or emulator cannot trap "
+                  "floating-point exceptions; no test is run with traps (exit code %d)\n",
+                  kSkipExitCode);
+      return kSkipExitCode;
     }
     std::printf("[fp-traps] trapping FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW\n");
     ::testing::UnitTest::GetInstance()->listeners().Append(new TrapToggle);
 #else
-    std::printf("[fp-traps] not supported on this platform: running without traps\n");
+    std::printf("[fp-traps] SKIPPED: not supported on this platform; no test is run with traps "
+                "(exit code %d)\n", kSkipExitCode);
+    return kSkipExitCode;
 #endif
   }
   return RUN_ALL_TESTS();

@@ -201,6 +201,12 @@ TEST(Clearance, RoutesWithTurnsAcceptedOnlyWhenClear) {
 // Replanning primitives: a moving start off the line joins it with a lateral
 // correction (or stops first). The trajectory with the query equals the one without
 // unless blocked, so: blocked without the query -> refused with it; accepted -> clear.
+// Random starts that put the primitive into a building are rare (3 in the first 80 draws
+// on x86-64), and which draws they are depends on the last bits of libm and of fused
+// multiply-adds (GCC contracts a*b+c into one on aarch64; x86-64 without -mfma has none), so a fixed number of draws
+// proved the refusal on one platform and not on another. The test draws at least 80
+// starts and then goes on until it has seen every case the required number of times
+// (capped, so it ends), which holds on any platform that plans correctly.
 TEST(Clearance, ReplanningPrimitivesBlockedRefusedAcceptedClear) {
   const OccupancyMap& map = city_map();
   const OccupancyObstacles obs(&map);
@@ -209,8 +215,14 @@ TEST(Clearance, ReplanningPrimitivesBlockedRefusedAcceptedClear) {
   auto bare = std::make_unique<Trajectory>();
   std::mt19937_64 rng(5);
   std::normal_distribution<double> n01(0.0, 1.0);
-  int accepted = 0, refused = 0, lateral = 0;
-  for (int trial = 0; trial < 80; ++trial) {
+  int accepted = 0, refused = 0, lateral = 0, blocked = 0;
+  constexpr int kMinTrials = 80, kMaxTrials = 2000;
+  constexpr int kMinAccepted = 20, kMinLateral = 10, kMinRefused = 3;
+  int trial = 0;
+  for (; trial < kMaxTrials; ++trial) {
+    if (trial >= kMinTrials && accepted >= kMinAccepted && lateral >= kMinLateral && refused >= kMinRefused &&
+        blocked >= kMinRefused)
+      break;
     const Vec3 w0 = random_free_point(rng, map);
     const Vec3 dir = Vec3(n01(rng), n01(rng), 0.1 * n01(rng)).normalized();
     const Vec3 w[2] = {w0, w0 + 30.0 * dir};
@@ -226,6 +238,7 @@ TEST(Clearance, ReplanningPrimitivesBlockedRefusedAcceptedClear) {
     const bool bare_blocked = first_blocked_sample(*bare, map, &where);
     const Status s = planner.plan(w, 2, st, DisturbanceEstimate{}, &obs, traj.get());
     if (bare_blocked) {
+      ++blocked;
       EXPECT_FALSE(s.is_ok()) << "accepted a blocked primitive, inside at " << where.transpose();
     }
     if (s.is_ok()) {
@@ -237,9 +250,11 @@ TEST(Clearance, ReplanningPrimitivesBlockedRefusedAcceptedClear) {
       EXPECT_NE(std::strstr(s.message(), "clearance: "), nullptr) << s.message();
     }
   }
-  EXPECT_GE(accepted, 20);
-  EXPECT_GE(lateral, 10);
-  EXPECT_GE(refused, 3);
+  EXPECT_GE(accepted, kMinAccepted) << trial << " draws";
+  EXPECT_GE(lateral, kMinLateral) << trial << " draws";
+  EXPECT_GE(refused, kMinRefused) << trial << " draws";
+  // Refusals of primitives the oracle finds blocked, not only conservative ones.
+  EXPECT_GE(blocked, kMinRefused) << trial << " draws";
 }
 
 TEST(Clearance, ReportNamesTheLegAndTheObstacleAndAllocatesNothing) {
