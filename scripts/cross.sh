@@ -57,14 +57,38 @@ step() {  # step NAME CMD...: runs it niced, logs to build/cross/NAME.log, recor
   printf '%-24s %5d s\n' "$name" "$dt" | tee -a "$timings"
 }
 
+ctest_step() {  # ctest_step NAME CTEST-ARGS...: like step, but the pass/skip/fail counts are
+  # recorded as well (a line "result NAME: ..." in the timings file) before a failure stops
+  local name="$1"; shift
+  local t0=$SECONDS rc=0
+  echo "== cross: $name"
+  nice -n 10 "$CTEST" "$@" >"$out/$name.log" 2>&1 || rc=$?
+  local dt=$((SECONDS - t0))
+  printf '%-24s %5d s\n' "$name" "$dt" | tee -a "$timings"
+  local total failed skipped
+  total=$(sed -nE 's/.*tests failed out of ([0-9]+).*/\1/p' "$out/$name.log" | tail -n 1)
+  failed=$(sed -nE 's/.* ([0-9]+) tests failed out of.*/\1/p' "$out/$name.log" | tail -n 1)
+  skipped=$(grep -c '(Skipped)' "$out/$name.log" || true)
+  if [ -n "$total" ]; then
+    echo "result $name: $((total - failed - skipped)) passed, $skipped skipped, $failed failed of $total ctest entries" \
+      | tee -a "$timings"
+  else
+    echo "result $name: no ctest summary (exit code $rc)" | tee -a "$timings"
+  fi
+  if [ "$rc" != 0 ]; then
+    grep -E '\(Failed\)|\(Timeout\)|\(SEGFAULT\)|\(Subprocess aborted\)' "$out/$name.log" >&2 || true
+    ctest_failed=1
+  fi
+}
+ctest_failed=0
+
 common=(-G Ninja -DCMAKE_BUILD_TYPE=Release -DURBANFLIGHT_BUILD_TESTS=ON -DURBANFLIGHT_WERROR=ON
         -DURBANFLIGHT_NO_EXCEPTIONS=ON)
 
 if [ "$what" != aarch64 ]; then
   step noexcept-configure "$CMAKE" -S . -B "$out/noexcept" "${common[@]}"
   step noexcept-build "$CMAKE" --build "$out/noexcept" -j "$jobs"
-  step noexcept-ctest "$CTEST" --test-dir "$out/noexcept" --output-on-failure -j "$jobs"
-  grep -E "tests passed|tests failed" "$out/noexcept-ctest.log"
+  ctest_step noexcept-ctest --test-dir "$out/noexcept" --output-on-failure -j "$jobs"
 fi
 
 if [ "$what" != noexcept ]; then
@@ -83,14 +107,17 @@ if [ "$what" != noexcept ]; then
   file "$out/aarch64/tests/cpp/urbanflight_tests" | grep -q "ARM aarch64" \
     || { echo "cross: urbanflight_tests is not an aarch64 executable" >&2; exit 1; }
   # InstallAndConsume builds examples/cpp_consumer with the host toolchain: not for a cross tree.
-  step aarch64-ctest-under-qemu "$CTEST" --test-dir "$out/aarch64" --output-on-failure -j "$jobs" \
+  ctest_step aarch64-ctest-under-qemu --test-dir "$out/aarch64" --output-on-failure -j "$jobs" \
     -E InstallAndConsume
-  grep -E "tests passed|tests failed" "$out/aarch64-ctest-under-qemu.log"
 fi
 echo "cross: timings (s) in $timings"
 cat "$timings"
 if [ "$record" = 1 ]; then
   python3 scripts/lib/record_build_times.py "cross-$what" "$timings" \
     "scripts/cross.sh $what (nice -n 10, $jobs jobs)" \
-    "the aarch64 ctest step runs every test under qemu-user emulation on the x86-64 host: emulated times, not an ARM computer's"
+    "the aarch64 ctest step runs every test under qemu-user emulation on the x86-64 host: emulated times, not an ARM computer's; the fptraps.* entries are skipped there (qemu-user cannot trap floating-point exceptions, docs/fuzzing.md)"
+fi
+if [ "$ctest_failed" = 1 ]; then
+  echo "cross: some ctest entries failed (logs in $out)" >&2
+  exit 1
 fi

@@ -2,7 +2,8 @@
 
     python3 scripts/lib/record_build_times.py SECTION TIMINGS TITLE [NOTE]
 
-TIMINGS: lines "step-name  <seconds> s" (scripts/cross.sh, scripts/install_check.sh). The
+TIMINGS: lines "step-name  <seconds> s" (scripts/cross.sh, scripts/install_check.sh), and
+lines "result <what>: <text>" (e.g. a ctest step's pass/skip/fail counts), listed as they are. The
 section (between <!-- SECTION:begin --> and <!-- SECTION:end -->) is replaced, the others kept,
 so each script records its own measurement; the machine and its load at the time are stated
 beside the numbers, which on a shared machine vary by a factor of several.
@@ -50,9 +51,14 @@ def main(argv) -> int:
     section, timings, title = argv[1], argv[2], argv[3]
     note = argv[4] if len(argv) > 4 else ""
     rows = []
+    results = []
     total = 0
     with open(timings) as fh:
         for line in fh:
+            r = re.match(r"\s*result\s+(\S+?):\s*(.+?)\s*$", line)
+            if r:
+                results.append(f"- result of {r.group(1)}: {r.group(2)}")
+                continue
             m = re.match(r"\s*(\S+)\s+(\d+)\s*s\s*$", line)
             if m:
                 rows.append((m.group(1), int(m.group(2))))
@@ -64,6 +70,7 @@ def main(argv) -> int:
             f"- host compiler: {_cxx()}"]
     if note:
         body.append(f"- {note}")
+    body += results
     body += ["", "| step | wall [s] |", "|---|---|"]
     body += [f"| {name} | {sec} |" for name, sec in rows]
     body += [f"| total | {total} |", f"<!-- {section}:end -->"]
