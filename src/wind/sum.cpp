@@ -7,9 +7,9 @@ Status SumWind::add(WindField* field) noexcept {
   if (field == this) return Status::make(StatusCode::kInvalidInput, "field: a sum cannot contain itself");
   if (count_ == kCapacity)
     return Status::make(StatusCode::kInvalidInput, "fields: at most %zu fields per sum", kCapacity);
-  const auto* sub = dynamic_cast<const SumWind*>(field);
-  const int depth = sub != nullptr ? sub->depth() + 1 : 1;
-  const std::size_t leaves = leaves_ + (sub != nullptr ? sub->leaf_count() : 1);
+  // A plain field: depth 0, one leaf; a sum: its own depth and leaves (virtual, no RTTI).
+  const int depth = field->sum_depth() + 1;
+  const std::size_t leaves = leaves_ + field->sum_leaves();
   if (depth > kMaxDepth)
     return Status::make(StatusCode::kInvalidInput,
                         "field: nesting depth %d: sums nest at most %d deep", depth, kMaxDepth);

@@ -40,6 +40,8 @@ class SumWind : public WindField {
   WindSample sample(double t_s, const Vec3& position_m) const noexcept override;
   void advance(double t_s, const Vec3& position_m, const Vec3& observer_velocity_mps) noexcept override;
   void reset() noexcept override;
+  int sum_depth() const noexcept override { return depth_; }
+  std::size_t sum_leaves() const noexcept override { return leaves_; }
 
  private:
   std::array<WindField*, kCapacity> fields_{};

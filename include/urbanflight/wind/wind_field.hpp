@@ -11,6 +11,8 @@
 // flight path). sample() is const and cheap; neither allocates nor throws.
 #pragma once
 
+#include <cstddef>
+
 #include "urbanflight/core/types.hpp"
 
 namespace urbanflight {
@@ -37,6 +39,11 @@ class WindField {
   }
   // Back to the state at t = 0 (same seed, same realisation).
   virtual void reset() noexcept {}
+  // For SumWind's bounds on a tree of sums, without RTTI (the core builds with -fno-rtti,
+  // docs/build.md): the nesting depth of sums this field is (0: not a sum) and the plain
+  // fields it reaches (1: itself).
+  virtual int sum_depth() const noexcept { return 0; }
+  virtual std::size_t sum_leaves() const noexcept { return 1; }
 };
 
 // Uniform, steady wind with an optional uniform air angular velocity.
