@@ -47,7 +47,7 @@ PY=.venv/bin/python
 echo "urbanflight setup: Python dependencies into .venv"
 $PY -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.18" ninja numpy matplotlib pymap3d tqdm \
   "tomli>=1.1; python_version < '3.11'" "mcap>=1.1" "foxglove-schemas-protobuf>=0.2" "protobuf>=4.21" "plotly>=5.15" \
-  "shapely>=2.0" "osmium>=4.0" "pymavlink>=2.4.40"
+  "shapely>=2.1" "osmium>=4.0" "pymavlink>=2.4.40"
 if [ "$want_test" = 1 ]; then
   $PY -m pip install -q pytest scipy "dask[distributed]" mypy "mcap-protobuf-support>=0.5" "tomli>=1.1"
 fi

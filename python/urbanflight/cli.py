@@ -5,6 +5,7 @@
     urbanflight plan WAYPOINTS(.csv|.plan) --out DIR [--origin LAT,LON,ALT] [--city default|GEOJSON]
     urbanflight demo --out DIR
     urbanflight montecarlo [SCENARIO.toml] --runs N --workers K --out DIR [--seed S] [--scheduler ADDR]
+                           [--record]
     urbanflight rotor-failures [SCENARIO.toml] --out DIR [--leg M] [--workers K]
 """
 from __future__ import annotations
@@ -85,7 +86,7 @@ def _cmd_montecarlo(args: argparse.Namespace) -> int:
 
     summary = run_campaign(args.scenario, runs=args.runs, workers=args.workers, out_dir=args.out, seed=args.seed,
                            scheduler=args.scheduler, progress=not args.quiet, figure=not args.no_figures,
-                           overwrite=args.overwrite)
+                           overwrite=args.overwrite, record=args.record)
     bad = summary.get("reflown_invalid") or []
     if bad:  # said even with --quiet: records were found wrong
         print(f"urbanflight montecarlo: {len(bad)} record(s) failed verification and were flown again: "
@@ -278,6 +279,8 @@ def main(argv: list[str] | None = None) -> int:
     mc.add_argument("--scheduler", default=None, help="Dask scheduler address (e.g. tcp://host:8786) instead of "
                     "the local pool (needs the 'montecarlo' extra: dask[distributed])")
     mc.add_argument("--no-figures", action="store_true", help="skip montecarlo.png")
+    mc.add_argument("--record", action="store_true",
+                    help="also write each run's flight log as runs/run_NNNNN.mcap (Foxglove, PlotJuggler)")
     mc.add_argument("--quiet", action="store_true", help="no progress bar, no summary print")
     mc.set_defaults(func=_cmd_montecarlo)
 

@@ -6,6 +6,7 @@ position loop, baseline PID (+ adaptive augmentation) and control allocation.
 """
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -108,7 +109,7 @@ _SAMPLE_CHUNK = 65_536  # reference samples per trajectory.sample call (bounds t
 
 def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", baseline_gain_scale: float = 1.0,
           seed: int = 0, dt_s: float = 0.001, failed_rotor: int | None = None,
-          log_every: int | None = None) -> TrackingResult:
+          log_every: int | None = None, mcap=None) -> TrackingResult:
     """Fly ``trajectory`` in closed loop and return a :class:`TrackingResult`.
 
     vehicle: a VehicleParams (default: the S1000 octocopter). wind: any
@@ -120,6 +121,9 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
     step. At most MAX_TRACK_STEPS steps (duration / dt_s); beyond
     MAX_TRACK_REFERENCE_SAMPLES steps the reference is tabulated every k-th step and
     interpolated linearly (docs/limits.md). dt_s in (0, MAX_DT_S].
+    mcap: a path: also write the run there as flight.mcap for Foxglove / PlotJuggler
+    (``mission.mcap_log.write_tracking_mcap``: the topics and schemas of ``urbanflight fly``,
+    100 Hz; the buildings of an UrbanWind's city).
 
     Thread safety: safe to call from several threads. A stateful wind field (Dryden, or a
     Sum holding one) is reset at the start of the run and locked for the whole run, so
@@ -138,6 +142,8 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
     if not isinstance(controller, str) or controller not in ("adaptive", "baseline"):
         raise InvalidInputError(f"controller = {controller!r:.60}: must be 'adaptive' or 'baseline'")
     baseline_gain_scale = _number(baseline_gain_scale, "baseline_gain_scale")
+    if mcap is not None and not isinstance(mcap, (str, os.PathLike)):
+        raise InvalidInputError(f"mcap = {mcap!r:.60}: must be a file path (str or os.PathLike) or None")
     seed = _integer(seed, "seed", 0, 2**31 - 1)
     if failed_rotor is not None:
         failed_rotor = _integer(failed_rotor, "failed_rotor", 0, 11)
@@ -196,4 +202,10 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
                               float(ref_dt), arrays["position"], arrays["velocity"], arrays["acceleration"],
                               arrays["jerk"], np.ascontiguousarray(yaw), np.ascontiguousarray(yaw_rate),
                               -1 if failed_rotor is None else int(failed_rotor), int(log_every))
-    return TrackingResult(controller=controller, **d)
+    result = TrackingResult(controller=controller, **d)
+    if mcap is not None:
+        from .mission.mcap_log import write_tracking_mcap
+
+        write_tracking_mcap(result, os.fspath(mcap), trajectory=trajectory, vehicle=vehicle,
+                            city=getattr(wind, "city", None))
+    return result

@@ -11,7 +11,8 @@ planner, estimator and controller keep the nominal parameters.
     spec = montecarlo.replay(1, 17)              # run 17 alone
     record = montecarlo.run_one(spec)
 
-Finished runs are written one JSON file each to ``out_dir/runs/`` as they complete:
+Finished runs are written one JSON file each to ``out_dir/runs/`` as they complete (with
+``record=True`` / ``--record`` also each flown run's ``run_NNNNN.mcap``, docs/montecarlo.md):
 an interrupted campaign keeps them and a rerun with the same seed and scenario
 skips them. Backends: in-process (workers=1), a local process pool (spawn), or a
 Dask distributed scheduler (``scheduler=ADDRESS`` or a ``distributed.Client``).
@@ -269,9 +270,12 @@ def replay(seed: int, index: int, scenario=None, dispersion: Optional[Dispersion
     return _spec(seed, index, s, d, criteria)
 
 
-def run_one(spec: RunSpec) -> dict:
+def run_one(spec: RunSpec, record: bool = False) -> dict:
     """Fly one run; never raises. The record: index, spec, status (passed | failed |
-    crashed), criteria (name -> bool), summary (the mission's), error, wall_s."""
+    crashed), criteria (name -> bool), summary (the mission's), error, wall_s. With record,
+    a flown run's record also holds ``mcap``: the bytes of its flight.mcap
+    (mission.mcap_log.write_mcap), which run_campaign writes beside the JSON and drops from it
+    (bytes travel back from a pool or Dask worker, so no worker needs the campaign's disk)."""
     from .mission import Fault, run_mission
     from .mission.run import build_vehicle
 
@@ -297,6 +301,18 @@ def run_one(spec: RunSpec) -> dict:
     except Exception as exc:  # noqa: BLE001 - a crashed run is a result, not a campaign failure
         rec.update(status="crashed", criteria={k: False for k in CRITERIA}, summary=None,
                    error=f"{type(exc).__name__}: {exc}", traceback=traceback.format_exc(limit=6))
+        result = None
+    if record and result is not None:
+        try:  # a log that cannot be written is said in the record, the flight's verdict stands
+            import io
+
+            from .mission.mcap_log import write_mcap
+
+            buf = io.BytesIO()
+            write_mcap(result, buf)
+            rec["mcap"] = buf.getvalue()
+        except Exception as exc:  # noqa: BLE001
+            rec["mcap_error"] = f"{type(exc).__name__}: {exc}"
     rec["wall_s"] = time.perf_counter() - t0
     return rec
 
@@ -333,8 +349,8 @@ def _campaign_key(seed: int, scenario, dispersion: Dispersion, criteria: Criteri
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def _run_path(out_dir: str, index: int) -> str:
-    return os.path.join(out_dir, "runs", f"run_{index:05d}.json")
+def _run_path(out_dir: str, index: int, ext: str = "json") -> str:
+    return os.path.join(out_dir, "runs", f"run_{index:05d}.{ext}")
 
 
 def _write_json(path: str, data) -> None:
@@ -345,6 +361,7 @@ def _write_json(path: str, data) -> None:
 
 
 _RUN_NAME = re.compile(r"^run_(\d{5,})\.json$")
+_MCAP_NAME = re.compile(r"^run_(\d{5,})\.mcap$")
 
 
 def _verify(rec, index: int, seed: int, key: str, spec: RunSpec, criteria: Criteria) -> Optional[str]:
@@ -535,10 +552,10 @@ def _worker_init(parent_pid: int) -> None:
         os._exit(1)
 
 
-def _iter_local(specs, workers):
+def _iter_local(specs, workers, record: bool = False):
     if workers <= 1:
         for spec in specs:
-            yield run_one(spec)
+            yield run_one(spec, record=True) if record else run_one(spec)
         return
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -556,7 +573,7 @@ def _iter_local(specs, workers):
                 if spec is None:
                     exhausted = True
                 else:
-                    pending.add(ex.submit(run_one, spec))
+                    pending.add(ex.submit(run_one, spec, record=True) if record else ex.submit(run_one, spec))
             if not pending:
                 return
             finished, pending = wait(pending, return_when=FIRST_COMPLETED)
@@ -612,14 +629,15 @@ def _bounded(make, timeout_s: float):
     return box["value"]
 
 
-def _iter_dask(specs, client, own: bool, in_flight: int = 256):
+def _iter_dask(specs, client, own: bool, in_flight: int = 256, record: bool = False):
     from distributed import as_completed
 
+    extra = {"record": True} if record else {}
     try:
         specs = iter(specs)
         futures = []
         for spec in specs:
-            futures.append(client.submit(run_one, spec, pure=False))
+            futures.append(client.submit(run_one, spec, pure=False, **extra))
             if len(futures) >= in_flight:
                 break
         ac = as_completed(futures)
@@ -628,7 +646,7 @@ def _iter_dask(specs, client, own: bool, in_flight: int = 256):
                 yield fut.result()
                 spec = next(specs, None)
                 if spec is not None:
-                    ac.add(client.submit(run_one, spec, pure=False))
+                    ac.add(client.submit(run_one, spec, pure=False, **extra))
         finally:
             client.cancel(list(ac.futures) if hasattr(ac, "futures") else futures)
     finally:
@@ -682,14 +700,16 @@ def _campaign_dir(out_dir: str, key: str, seed: int, overwrite: bool) -> None:
     runs_dir = os.path.join(out_dir, "runs")
     if os.path.isdir(runs_dir):
         for e in os.scandir(runs_dir):
-            if (_RUN_NAME.match(e.name) or e.name.endswith(".invalid")) and e.is_file(follow_symlinks=False):
+            if (_RUN_NAME.match(e.name) or _MCAP_NAME.match(e.name) or e.name.endswith(".invalid")) \
+                    and e.is_file(follow_symlinks=False):
                 os.unlink(e.path)
     check_out_dir(out_dir, "montecarlo", True)
 
 
 def run_campaign(scenario=None, runs: int = 100, workers: Optional[int] = None, out_dir: str = "out/montecarlo",
                  seed: int = 0, scheduler=None, progress: bool = False, dispersion: Optional[Dispersion] = None,
-                 criteria: Optional[Criteria] = None, figure: bool = True, overwrite: bool = False) -> dict:
+                 criteria: Optional[Criteria] = None, figure: bool = True, overwrite: bool = False,
+                 record: bool = False) -> dict:
     """Fly ``runs`` dispersed runs of a scenario (default: the embedded default mission;
     a Scenario or a TOML path) and return the summary (also ``out_dir/montecarlo.json``).
 
@@ -705,9 +725,18 @@ def run_campaign(scenario=None, runs: int = 100, workers: Optional[int] = None, 
     unless ``overwrite``. Specs are generated lazily; runs <= MAX_RUNS. On an interrupt
     (KeyboardInterrupt) the summary of the finished runs is written (``complete: false``)
     before re-raising. Pool workers die with this process (_worker_init).
+    record: also write each run flown now as ``out_dir/runs/run_NNNNN.mcap`` (the flight.mcap
+    of ``urbanflight fly``: poses, scene, plans, wind, power, ... at the mission's log rate),
+    before its JSON record; a crashed run has none, and runs already finished are not flown
+    again (they have a .mcap only if they were recorded then).
     """
     runs = _check_int("runs", runs, 1, MAX_RUNS)
     seed = _check_int("seed", seed, 0, 2**63 - 1)
+    if not isinstance(record, (bool, np.bool_)):
+        from ._core import InvalidInputError
+
+        raise InvalidInputError(f"record = {record!r:.40}: must be True or False")
+    record = bool(record)
     if workers is not None:
         workers = _check_int("workers", workers, 1, MAX_WORKERS)
     out_dir = os.fspath(out_dir)
@@ -750,12 +779,16 @@ def run_campaign(scenario=None, runs: int = 100, workers: Optional[int] = None, 
         bar = tqdm(total=runs, initial=len(done), unit="run", disable=None, desc="montecarlo")
     workers = (os.cpu_count() or 1) if workers is None else workers
     todo = _specs(seed, runs, s, d, c, skip=done)
-    it = _iter_dask(todo, client, own) if client is not None else _iter_local(todo, workers)
+    it = _iter_dask(todo, client, own, record=record) if client is not None else _iter_local(todo, workers, record)
     complete = False
     n_pass = sum(r["status"] == "passed" for r in records.values())
     try:
         for rec in it:
             rec["campaign_key"] = key
+            data = rec.pop("mcap", None)
+            if data is not None:  # before the JSON: a finished recorded run always has its log
+                with atomic_write(_run_path(out_dir, rec["index"], "mcap"), "wb") as fh:
+                    fh.write(data)
             _write_json(_run_path(out_dir, rec["index"]), rec)
             records[rec["index"]] = _slim(rec)
             n_pass += rec["status"] == "passed"

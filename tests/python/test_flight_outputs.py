@@ -217,9 +217,8 @@ def test_flight_figure_holds_the_run(run):
     np.testing.assert_array_equal(np.asarray(flown.x), run.log["position"][:, 0])
     err = np.linalg.norm(run.log["position"] - run.log["reference_position"], axis=1)
     np.testing.assert_allclose(np.asarray(flown.line.color), err)
-    mesh = fig.data[0]
-    n_box = len(np.asarray(mesh.x)) // 8
-    assert len(np.asarray(mesh.i)) == 12 * n_box and n_box >= 1
+    mesh = fig.data[0]  # the buildings' extruded footprints (tests/python/test_building_views.py)
+    assert mesh.name == "buildings" and len(np.asarray(mesh.i)) >= 10
     # One animation frame per 0.5 s of flight, the last at the end; the body x axis of a frame
     # points along the rotation's first column.
     assert len(fig.frames) >= run.log["time"][-1] / 0.5

@@ -4,6 +4,7 @@ takes a MissionResult and returns its Figure (use it in a notebook or save it);
 
     trajectory_3d     Fig. 4   flown path over the city; original, inserted (P-, P+) and
                                left-out (cut corner) waypoints
+    trajectory_top    Fig. 4   the same from above (top view), the footprints with their holes
     drag_force        Fig. 5   drag force estimate vs truth
     drag_torque       Fig. 6   drag torque estimate vs truth
     wind_velocity     Fig. 7   wind velocity estimate vs truth
@@ -22,7 +23,7 @@ import os
 import numpy as np
 
 __all__ = [
-    "trajectory_3d", "drag_force", "drag_torque", "wind_velocity", "air_angular_velocity",
+    "trajectory_3d", "trajectory_top", "drag_force", "drag_torque", "wind_velocity", "air_angular_velocity",
     "position_tracking", "euler_tracking", "total_thrust", "power_energy", "all_figures",
     "save_figures", "save_figure", "planned_trajectory", "FIGURES", "FIGURE_FORMATS",
 ]
@@ -82,6 +83,65 @@ def _skipped_points(result):
     return pts
 
 
+_LIGHT = np.array([-0.4, -0.6, 0.7]) / np.linalg.norm([-0.4, -0.6, 0.7])
+
+
+def _draw_buildings_3d(ax, fps, zorder=1):
+    """The buildings' real footprints extruded (building_mesh), one Poly3DCollection labelled
+    "buildings", shaded by each face's normal; None when there is none."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    from .building_mesh import extruded_triangles
+
+    tris = extruded_triangles(fps)
+    if not len(tris):
+        return None
+    n = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
+    shade = 0.5 + 0.35 * np.abs(n @ _LIGHT)
+    face = np.column_stack([shade, shade, shade + 0.03, np.full(len(tris), 0.3)]).clip(0.0, 1.0)
+    coll = Poly3DCollection(tris, facecolors=face, edgecolors="none", zorder=zorder)
+    coll.set_label("buildings")
+    ax.add_collection3d(coll)
+    return coll
+
+
+def _draw_buildings_top(ax, fps, zorder=1):
+    """The footprints from above: one filled path per building, holes open (courtyards), grey
+    by roof height; a PatchCollection labelled "buildings", or None."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path
+
+    from .building_mesh import oriented_rings
+
+    patches, heights = [], []
+    for fp in fps:
+        outer, holes = oriented_rings(fp)
+        verts, codes = [], []
+        for ring in (outer, *holes):
+            verts += [*ring, ring[0]]
+            codes += [Path.MOVETO] + [Path.LINETO] * (len(ring) - 1) + [Path.CLOSEPOLY]
+        patches.append(PathPatch(Path(np.array(verts), codes)))
+        heights.append(float(fp["height_m"]))
+    if not patches:
+        return None
+    h = np.array(heights)
+    g = 0.85 - 0.35 * (h - h.min()) / max(float(np.ptp(h)), 1e-9)
+    coll = PatchCollection(patches, facecolors=np.column_stack([g, g, g + 0.03]).clip(0, 1), edgecolors="0.45",
+                           linewidths=0.4, zorder=zorder)
+    coll.set_label("buildings")
+    ax.add_collection(coll)
+    return coll
+
+
+def _window(result):
+    pos = result.log["position"]
+    lo = np.minimum(pos.min(axis=0), result.waypoints.min(axis=0)) - 30.0
+    hi = np.maximum(pos.max(axis=0), result.waypoints.max(axis=0)) + 30.0
+    return lo, hi
+
+
 def trajectory_3d(result, show_buildings: bool = True):
     """Fig. 4: the 3-D trajectory over the city with original, inserted and left-out waypoints.
     Drawn in a fixed order (mplot3d's depth sort off): buildings, flown path, the reference
@@ -89,20 +149,13 @@ def trajectory_3d(result, show_buildings: bool = True):
     plt = _plt()
     fig = plt.figure(figsize=(9, 7.5))
     ax = fig.add_subplot(111, projection="3d", computed_zorder=False)
+    from .building_mesh import near_footprints
+
     pos = result.log["position"]
     ref = result.log["reference_position"]
-    lo = np.minimum(pos.min(axis=0), result.waypoints.min(axis=0)) - 30.0
-    hi = np.maximum(pos.max(axis=0), result.waypoints.max(axis=0)) + 30.0
+    lo, hi = _window(result)
     if show_buildings:
-        b = np.asarray(result.city.buildings).reshape(-1, 5)
-        keep = ((b[:, 0] + b[:, 2] > lo[0]) & (b[:, 0] - b[:, 2] < hi[0]) &
-                (b[:, 1] + b[:, 3] > lo[1]) & (b[:, 1] - b[:, 3] < hi[1]))
-        b = b[keep]
-        if len(b):
-            bars = ax.bar3d(b[:, 0] - b[:, 2], b[:, 1] - b[:, 3], np.zeros(len(b)), 2 * b[:, 2], 2 * b[:, 3],
-                            b[:, 4], color="0.8", alpha=0.25, shade=True, edgecolor="0.6", linewidth=0.2,
-                            zorder=1)
-            bars.set_label("buildings")
+        _draw_buildings_3d(ax, near_footprints(result.city, lo, hi), zorder=1)
     ax.plot(pos[:, 0], pos[:, 1], pos[:, 2], color="k", lw=1.3, label="flown", zorder=3)
     ax.plot(ref[:, 0], ref[:, 1], ref[:, 2], color="tab:cyan", lw=1.6, ls=(0, (4, 3)),
             label="reference (replanned)", zorder=4)
@@ -125,6 +178,43 @@ def trajectory_3d(result, show_buildings: bool = True):
     ax.set_zlabel("up [m]")
     ax.legend(loc="upper left", fontsize=9, framealpha=0.9)
     ax.set_title(f"Mission over the city ({result.summary['controller']}, {result.summary['replans']} replans)")
+    fig.tight_layout()
+    return fig
+
+
+def trajectory_top(result, show_buildings: bool = True):
+    """Fig. 4 from above: the footprints (polygons with their holes, grey by height), the
+    flown path, the reference dashed on top of it and the three kinds of waypoint."""
+    from .building_mesh import near_footprints
+
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(8, 7.5))
+    pos = result.log["position"]
+    ref = result.log["reference_position"]
+    lo, hi = _window(result)
+    if show_buildings:
+        _draw_buildings_top(ax, near_footprints(result.city, lo, hi), zorder=1)
+    ax.plot(pos[:, 0], pos[:, 1], color="k", lw=1.3, label="flown", zorder=3)
+    ax.plot(ref[:, 0], ref[:, 1], color="tab:cyan", lw=1.6, ls=(0, (4, 3)), label="reference (replanned)", zorder=4)
+    w = result.waypoints
+    ax.scatter(w[:, 0], w[:, 1], color="tab:green", edgecolors="k", linewidths=0.6, s=90, marker="o",
+               label="original waypoints (A*)", zorder=5)
+    ins = _flown_points(result, ("turn_entry", "turn_exit"))
+    if len(ins):
+        ax.scatter(ins[:, 0], ins[:, 1], color="tab:orange", edgecolors="k", linewidths=0.4, s=28, marker="^",
+                   label="inserted P-/P+", zorder=6)
+    sk = _skipped_points(result)
+    if len(sk):
+        ax.scatter(sk[:, 0], sk[:, 1], color="tab:red", s=55, marker="X", edgecolors="k", linewidths=0.6,
+                   label="left out (cut corners)", zorder=7)
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_aspect("equal")
+    ax.set_xlabel("east [m]")
+    ax.set_ylabel("north [m]")
+    ax.grid(alpha=0.25)
+    ax.legend(loc="upper left", fontsize=9, framealpha=0.9)
+    ax.set_title(f"Mission over the city, top view ({result.summary['controller']})")
     fig.tight_layout()
     return fig
 
@@ -280,6 +370,7 @@ def power_energy(result):
 
 FIGURES = {
     "fig04_trajectory_3d": trajectory_3d,
+    "fig04_top_view": trajectory_top,
     "fig05_drag_force": drag_force,
     "fig06_drag_torque": drag_torque,
     "fig07_wind_velocity": wind_velocity,
@@ -349,11 +440,14 @@ def planned_trajectory(trajectory, waypoints, city=None):
     s = trajectory.sample(t)
     fig = plt.figure(figsize=(10, 5))
     ax = fig.add_subplot(121, projection="3d", computed_zorder=False)  # drawn in call order, as Fig. 4
-    if city is not None and len(city):
-        b = np.asarray(city.buildings).reshape(-1, 5)
-        ax.bar3d(b[:, 0] - b[:, 2], b[:, 1] - b[:, 3], np.zeros(len(b)), 2 * b[:, 2], 2 * b[:, 3], b[:, 4],
-                 color="0.8", alpha=0.25, edgecolor="0.6", linewidth=0.2, zorder=1)
     p = s.position
+    if city is not None and len(city):
+        from .building_mesh import near_footprints
+
+        w = np.asarray(waypoints, dtype=float).reshape(-1, 3)
+        lo = np.minimum(p.min(axis=0), w.min(axis=0)) - 30.0
+        hi = np.maximum(p.max(axis=0), w.max(axis=0)) + 30.0
+        _draw_buildings_3d(ax, near_footprints(city, lo, hi), zorder=1)
     ax.plot(p[:, 0], p[:, 1], p[:, 2], color="k", lw=1.2, label="planned", zorder=3)
     w = np.asarray(waypoints, dtype=float)
     ax.scatter(w[:, 0], w[:, 1], w[:, 2], color="tab:green", s=30, depthshade=False, label="original", zorder=5)

@@ -1,7 +1,7 @@
 """flight.html: the mission in 3-D in the browser (plotly; docs/mission.md, "flight.html").
 
 One self-contained page (plotly.js inlined, nothing fetched when it opens): the buildings near
-the route as extruded boxes, the original / inserted / left-out waypoints, the reference in
+the route as their extruded footprints (polygons with their holes; building_mesh), the original / inserted / left-out waypoints, the reference in
 force coloured by its speed, the flown path coloured by the tracking error, and the vehicle's
 body axes (x forward red, y left green, z up blue) animated over the flight with a time slider.
 
@@ -19,23 +19,12 @@ MAX_FRAMES = 400
 _AXIS_LEN_M = 12.0
 
 
-def _boxes_mesh(b):
-    """One Mesh3d's vertices and triangles for boxes [cx, cy, half_x, half_y, height]."""
-    xs, ys, zs, ii, jj, kk = [], [], [], [], [], []
-    # The 12 triangles of a box over its 8 corners (bottom 0-3, top 4-7, counter-clockwise).
-    tri = [(0, 1, 2), (0, 2, 3), (4, 6, 5), (4, 7, 6), (0, 4, 5), (0, 5, 1),
-           (1, 5, 6), (1, 6, 2), (2, 6, 7), (2, 7, 3), (3, 7, 4), (3, 4, 0)]
-    for n, (cx, cy, hx, hy, h) in enumerate(b):
-        for z in (0.0, h):
-            for dx, dy in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
-                xs.append(cx + dx * hx)
-                ys.append(cy + dy * hy)
-                zs.append(z)
-        for a, c, d in tri:
-            ii.append(8 * n + a)
-            jj.append(8 * n + c)
-            kk.append(8 * n + d)
-    return xs, ys, zs, ii, jj, kk
+def _mesh(tris):
+    """One Mesh3d's vertices and triangle indices for (T, 3, 3) triangles (building_mesh),
+    each vertex shared by the triangles that meet at it."""
+    pts, inv = np.unique(np.round(tris.reshape(-1, 3), 9), axis=0, return_inverse=True)
+    ijk = inv.reshape(-1, 3)
+    return pts[:, 0], pts[:, 1], pts[:, 2], ijk[:, 0], ijk[:, 1], ijk[:, 2]
 
 
 def _axes_traces(p, r):
@@ -52,6 +41,7 @@ def flight_figure(result):
     import plotly.graph_objects as go
 
     from .. import rotation
+    from .building_mesh import extruded_triangles, near_footprints
     from .figures import _flown_points, _skipped_points
     from .flown import reference_samples
 
@@ -67,12 +57,9 @@ def flight_figure(result):
     hi = np.maximum(pos.max(axis=0), w.max(axis=0)) + 30.0
 
     traces = []
-    b = np.asarray(result.city.buildings, dtype=float).reshape(-1, 5)
-    keep = ((b[:, 0] + b[:, 2] > lo[0]) & (b[:, 0] - b[:, 2] < hi[0]) &
-            (b[:, 1] + b[:, 3] > lo[1]) & (b[:, 1] - b[:, 3] < hi[1]))
-    b = b[keep]
-    if len(b):
-        xs, ys, zs, ii, jj, kk = _boxes_mesh(b)
+    tris = extruded_triangles(near_footprints(result.city, lo, hi))
+    if len(tris):
+        xs, ys, zs, ii, jj, kk = _mesh(tris)
         traces.append(go.Mesh3d(x=xs, y=ys, z=zs, i=ii, j=jj, k=kk, color="rgb(170,170,180)", opacity=0.45,
                                 flatshading=True, name="buildings", showlegend=True, hoverinfo="skip"))
     # The coloured lines stay out of the legend (plotly cannot draw a colour array there); a

@@ -1,18 +1,24 @@
-"""flight.mcap: a mission run for Foxglove and PlotJuggler (docs/mission.md, "flight.mcap").
+"""flight.mcap: a run for Foxglove and PlotJuggler (docs/mission.md, "flight.mcap").
 
+``write_mcap(mission_result, fh)`` writes a mission (``urbanflight fly``, ``urbanflight
+montecarlo --record``); ``write_tracking_mcap(tracking_result, path, trajectory)`` writes a
+``urbanflight.track`` run (also ``track(..., mcap=path)``) with the same topics and schemas.
 Foxglove's protobuf schemas (``foxglove-schemas-protobuf``) for the 3-D panel, JSON messages
 with a JSON schema for the plots, one message per topic per log sample (``mission.log_rate_hz``,
-100 Hz by default), log time = the mission clock (t = 0 at 1970-01-01, nanoseconds):
+100 Hz by default; a track run at ``rate_hz``), log time = the run's clock (t = 0 at
+1970-01-01, nanoseconds):
 
     /vehicle/pose      foxglove.PoseInFrame    flown position and attitude (frame "world", ENU)
     /reference/pose    foxglove.PoseInFrame    the reference in force, its attitude from the plan
     /tf                foxglove.FrameTransform world -> body (FLU)
-    /scene             foxglove.SceneUpdate    at t = 0: buildings (cubes), waypoints (original
-                                               green, inserted P-/P+ orange, left out red)
+    /scene             foxglove.SceneUpdate    at t = 0: buildings (boxes as cubes, polygon
+                                               footprints as extruded triangle lists with their
+                                               holes), waypoints (original green, inserted P-/P+
+                                               orange, left out red)
     /planned_path      foxglove.SceneUpdate    each plan's path (line strip), at its start time
     /wind, /drag, /thrust, /rotors, /power, /gains, /tracking   JSON, see TOPICS
 
-Writing is a pure function of the MissionResult (safe from any thread on distinct files).
+Writing is a pure function of the result (safe from any thread on distinct files).
 """
 from __future__ import annotations
 
@@ -21,7 +27,8 @@ import math
 
 import numpy as np
 
-__all__ = ["write_mcap", "TOPICS", "JSON_TOPICS", "PROTOBUF_TOPICS"]
+__all__ = ["write_mcap", "write_tracking_mcap", "TOPICS", "JSON_TOPICS", "PROTOBUF_TOPICS",
+           "TRACK_RATE_HZ"]
 
 PROTOBUF_TOPICS = {
     "/vehicle/pose": "foxglove.PoseInFrame",
@@ -80,8 +87,103 @@ def _json_schema(title, example: dict) -> dict:
     return out
 
 
+# Log samples per second that write_tracking_mcap keeps of a track() run (logged at 1 kHz).
+TRACK_RATE_HZ = 100.0
+
+
 def write_mcap(result, fh) -> dict:
-    """Write the run into the binary file object fh; returns {topic: message count}."""
+    """Write a MissionResult into the binary file object fh; returns {topic: message count}."""
+    from .figures import _flown_points, _skipped_points
+    from .flown import flown_power, reference_samples
+
+    ref = reference_samples(result)
+    return _write(fh, log=result.log, ref_position=ref["position_m"], ref_quaternion=ref["quaternion"],
+                  city=result.city, original=result.waypoints,
+                  inserted=_flown_points(result, ("turn_entry", "turn_exit")), skipped=_skipped_points(result),
+                  plans=[(rec.t0_s, rec.trajectory) for rec in result.plans], flown=flown_power(result),
+                  predicted=result.power)
+
+
+def write_tracking_mcap(result, path_or_fh, trajectory=None, vehicle=None, city=None,
+                        rate_hz: float = TRACK_RATE_HZ) -> dict:
+    """Write a ``urbanflight.track`` run (a TrackingResult) as flight.mcap, with the topics and
+    schemas of a mission; returns {topic: message count}.
+
+    trajectory: the trajectory that was tracked (its path is ``/planned_path``, its attitude
+    the ``/reference/pose`` orientation when it samples ``quaternion``, else the commanded
+    attitude; its waypoints the ``/scene`` markers when it has them); ``/power``'s predicted
+    power is the power model along it in still air (``power.required_power``), the flown power
+    the model fed the simulated thrust and airspeed (as for a mission). vehicle: the one flown
+    (default the S1000). city: buildings for ``/scene`` (default: the wind's city is not known
+    here; pass ``wind.city`` for an UrbanWind). rate_hz: messages per second per topic, at most
+    the log's own rate (>= 1); the first and the last sample are always written.
+    """
+    from types import SimpleNamespace
+
+    from .. import power, rotation, vehicles
+    from .._core import InvalidInputError
+    from .flown import flown_power
+
+    if isinstance(rate_hz, bool) or not isinstance(rate_hz, (int, float)) or not (math.isfinite(rate_hz)
+                                                                                    and rate_hz >= 1.0):
+        raise InvalidInputError(f"rate_hz = {rate_hz!r:.40}: must be a number >= 1")
+    if trajectory is None or not hasattr(trajectory, "duration") or not callable(getattr(trajectory, "sample", None)):
+        raise InvalidInputError(f"trajectory: must be the tracked trajectory (.duration, .sample(t)), "
+                                f"got {trajectory!r:.60}")
+    vehicle = vehicles.s1000() if vehicle is None else vehicle
+    t_all = np.asarray(result.time, dtype=float)
+    if len(t_all) < 2:
+        raise InvalidInputError(f"result: a TrackingResult with >= 2 logged samples, got {len(t_all)}")
+    dt = float(np.median(np.diff(t_all)))
+    step = max(1, int(math.floor(1.0 / (rate_hz * dt) + 1e-6)))
+    k = np.arange(0, len(t_all), step)
+    if k[-1] != len(t_all) - 1:
+        k = np.append(k, len(t_all) - 1)
+    names = ("time", "position", "reference_position", "velocity", "euler", "euler_command", "thrust_n",
+             "rotor_thrust_n", "drag_force_true_n", "drag_force_hat_n", "drag_torque_true_nm", "drag_torque_hat_nm",
+             "wind_true", "wind_hat", "air_angular_velocity_true", "air_angular_velocity_hat", "altitude_gains",
+             "attitude_kp", "attitude_ki", "attitude_kd", "saturated")
+    log = {n: np.asarray(getattr(result, n))[k] for n in names}
+    t = log["time"]
+    tc = np.clip(t, 0.0, float(trajectory.duration))
+    samples = trajectory.sample(tc)
+    q = getattr(samples, "quaternion", None) if not isinstance(samples, dict) else samples.get("quaternion")
+    if q is not None:
+        ref_q = np.asarray(q, dtype=float).reshape(-1, 4)
+    else:
+        ref_q = np.array([np.asarray(rotation.quaternion_from_euler(e), dtype=float) for e in log["euler_command"]])
+    flown = flown_power(SimpleNamespace(log=log), vehicle)
+    prof = power.required_power(trajectory, vehicle, disturbance=None, t=tc)
+    p_pred = np.asarray(prof.power_w, dtype=float)
+    e_pred = np.concatenate([[0.0], np.cumsum(0.5 * (p_pred[1:] + p_pred[:-1]) * np.diff(t))]) / 3600.0
+    original = inserted = skipped = np.zeros((0, 3))
+    wps = getattr(trajectory, "waypoints", None)
+    if wps is not None:
+        # The given waypoints: the start and those passed, with the corners a turn cut, in order.
+        given = {int(w["source_index"]): w["position"] for w in wps if w["kind"] in ("start", "original")}
+        given.update({int(w["source_index"]): w["position"] for w in getattr(trajectory, "skipped", [])})
+        original = np.array([given[i] for i in sorted(given)], dtype=float).reshape(-1, 3)
+        inserted = np.array([w["position"] for w in wps if w["kind"] in ("turn_entry", "turn_exit")],
+                            dtype=float).reshape(-1, 3)
+        skipped = np.array([w["position"] for w in getattr(trajectory, "skipped", []) if w["source_index"] > 0],
+                           dtype=float).reshape(-1, 3)
+    if path_or_fh is not None and hasattr(path_or_fh, "write"):
+        return _write(path_or_fh, log=log, ref_position=log["reference_position"], ref_quaternion=ref_q, city=city,
+                      original=original, inserted=inserted, skipped=skipped, plans=[(0.0, trajectory)],
+                      flown=flown, predicted={"power_w": p_pred, "energy_wh": e_pred})
+    from .._atomic import atomic_write
+
+    with atomic_write(path_or_fh, "wb") as fh:
+        return _write(fh, log=log, ref_position=log["reference_position"], ref_quaternion=ref_q, city=city,
+                      original=original, inserted=inserted, skipped=skipped, plans=[(0.0, trajectory)],
+                      flown=flown, predicted={"power_w": p_pred, "energy_wh": e_pred})
+
+
+def _write(fh, *, log, ref_position, ref_quaternion, city, original, inserted, skipped, plans, flown,
+           predicted) -> dict:
+    """The writer: log (the mission log's keys), the reference (position, quaternion) at the
+    log times, the scene (city or None; original / inserted / skipped (N, 3) points), plans
+    [(t0_s, trajectory)], flown and predicted power ({power_w, energy_wh} on the log times)."""
     from foxglove_schemas_protobuf.Color_pb2 import Color
     from foxglove_schemas_protobuf.CubePrimitive_pb2 import CubePrimitive
     from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
@@ -93,21 +195,19 @@ def write_mcap(result, fh) -> dict:
     from foxglove_schemas_protobuf.SceneEntity_pb2 import SceneEntity
     from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
     from foxglove_schemas_protobuf.SpherePrimitive_pb2 import SpherePrimitive
+    from foxglove_schemas_protobuf.TriangleListPrimitive_pb2 import TriangleListPrimitive
     from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
     from google.protobuf.timestamp_pb2 import Timestamp
     from mcap.writer import CompressionType, Writer
 
     from .. import rotation
-    from .figures import _flown_points, _skipped_points
-    from .flown import flown_power, reference_samples
+    from .building_mesh import extruded_triangles, near_footprints
 
-    log = result.log
     t = np.asarray(log["time"], dtype=float)
     ns = np.round(t * 1e9).astype(np.int64)
     pos = np.asarray(log["position"], dtype=float)
     quat = np.array([np.asarray(rotation.quaternion_from_euler(e), dtype=float) for e in log["euler"]])
-    ref = reference_samples(result)
-    fl = flown_power(result)
+    fl = flown
 
     writer = Writer(fh, compression=CompressionType.ZSTD)
     writer.start(profile="", library="urbanflight")
@@ -140,31 +240,44 @@ def write_mcap(result, fh) -> dict:
     def color(r, g, b, a=1.0):
         return Color(r=r, g=g, b=b, a=a)
 
-    # The static scene at t = 0: buildings and the three kinds of waypoint.
+    # The static scene at t = 0: buildings and the three kinds of waypoint. Boxes are cubes,
+    # polygon footprints extruded triangle lists (one per building, holes left open).
     t0 = int(ns[0]) if len(ns) else 0
-    b = np.asarray(result.city.buildings, dtype=float).reshape(-1, 5)
     ident = [1.0, 0.0, 0.0, 0.0]
-    cubes = [CubePrimitive(pose=pose([x, y, 0.5 * h], ident), size=Vector3(x=2 * hx, y=2 * hy, z=h),
-                           color=color(0.6, 0.6, 0.65, 0.6)) for x, y, hx, hy, h in b]
-    scene = SceneUpdate(entities=[SceneEntity(timestamp=stamp(t0), frame_id="world", id="buildings", cubes=cubes)])
+    cubes, tri_lists = [], []
+    grey = color(0.6, 0.6, 0.65, 0.6)
+    for fp in near_footprints(city):
+        if fp["is_polygon"]:
+            pts = extruded_triangles([fp]).reshape(-1, 3)
+            tri_lists.append(TriangleListPrimitive(pose=pose([0, 0, 0], ident), color=grey,
+                                                   points=[Point3(x=float(a), y=float(b_), z=float(c))
+                                                           for a, b_, c in pts]))
+        else:
+            o = np.asarray(fp["outer"], dtype=float)
+            (x0, y0), (x1, y1) = o.min(axis=0), o.max(axis=0)
+            z0, z1 = float(fp["min_height_m"]), float(fp["height_m"])
+            cubes.append(CubePrimitive(pose=pose([0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * (z0 + z1)], ident),
+                                       size=Vector3(x=float(x1 - x0), y=float(y1 - y0), z=z1 - z0), color=grey))
+    scene = SceneUpdate(entities=[SceneEntity(timestamp=stamp(t0), frame_id="world", id="buildings", cubes=cubes,
+                                              triangles=tri_lists)])
 
     def spheres(points, rgb, size, ident_name):
         return SceneEntity(timestamp=stamp(t0), frame_id="world", id=ident_name, spheres=[
             SpherePrimitive(pose=pose(p, ident), size=Vector3(x=size, y=size, z=size), color=color(*rgb))
             for p in np.asarray(points, dtype=float).reshape(-1, 3)])
 
-    scene.entities.append(spheres(result.waypoints, (0.1, 0.7, 0.2), 3.0, "waypoints/original"))
-    scene.entities.append(spheres(_flown_points(result, ("turn_entry", "turn_exit")), (1.0, 0.55, 0.0), 2.0,
-                                  "waypoints/inserted"))
-    scene.entities.append(spheres(_skipped_points(result), (0.9, 0.1, 0.1), 3.0, "waypoints/skipped"))
+    scene.entities.append(spheres(original, (0.1, 0.7, 0.2), 3.0, "waypoints/original"))
+    scene.entities.append(spheres(inserted, (1.0, 0.55, 0.0), 2.0, "waypoints/inserted"))
+    scene.entities.append(spheres(skipped, (0.9, 0.1, 0.1), 3.0, "waypoints/skipped"))
     put("/scene", t0, scene.SerializeToString())
 
     # Each plan's path, replacing the previous one at its start time.
-    for rec in result.plans:
-        d = rec.trajectory.duration
+    for plan_t0_s, traj in plans:
+        d = float(traj.duration)
         tt = np.linspace(0.0, d, max(2, min(2000, int(math.ceil(d / 0.1)) + 1)))
-        p = np.asarray(rec.trajectory.sample(tt).position, dtype=float)
-        k_ns = max(t0, int(round(rec.t0_s * 1e9)))
+        smp = traj.sample(tt)
+        p = np.asarray(smp["position"] if isinstance(smp, dict) else smp.position, dtype=float)
+        k_ns = max(t0, int(round(plan_t0_s * 1e9)))
         line = LinePrimitive(type=LinePrimitive.LINE_STRIP, pose=pose([0, 0, 0], ident), thickness=0.6,
                              scale_invariant=False, color=color(0.2, 0.5, 1.0),
                              points=[Point3(x=float(a), y=float(b_), z=float(c)) for a, b_, c in p])
@@ -184,7 +297,7 @@ def write_mcap(result, fh) -> dict:
     rt_l, rt_min, rt_max = rt.tolist(), rt.min(axis=1).tolist(), rt.max(axis=1).tolist()
     err_l, speed_l = err.tolist(), speed.tolist()
     fl_p, fl_e = fl["power_w"].tolist(), fl["energy_wh"].tolist()
-    pr_p, pr_e = np.asarray(result.power["power_w"]).tolist(), np.asarray(result.power["energy_wh"]).tolist()
+    pr_p, pr_e = np.asarray(predicted["power_w"]).tolist(), np.asarray(predicted["energy_wh"]).tolist()
 
     def xyz(a, names=_XYZ):
         return dict(zip(names, a))
@@ -224,7 +337,7 @@ def write_mcap(result, fh) -> dict:
         put("/vehicle/pose", k_ns, PoseInFrame(timestamp=ts, frame_id="world",
                                                pose=pose(pos[k], quat[k])).SerializeToString())
         put("/reference/pose", k_ns, PoseInFrame(timestamp=ts, frame_id="world",
-                                                 pose=pose(ref["position_m"][k], ref["quaternion"][k]))
+                                                 pose=pose(ref_position[k], ref_quaternion[k]))
             .SerializeToString())
         q = quat[k]
         put("/tf", k_ns, FrameTransform(timestamp=ts, parent_frame_id="world", child_frame_id="body",
