@@ -266,8 +266,8 @@ def default_window():
     return mc._resolve_window(mission.default_scenario(), mc.Dispersion())
 
 
-# Runs of the 1000-run campaign (seed 1) that failed before the robustness changes of
-# docs/montecarlo.md "1000 runs", each replayed alone: why it failed, what fixed it.
+# Runs of the 1000-run campaign (seed 1) that failed before the robustness changes
+# (docs/mission.md), each replayed alone: why it failed, what fixed it.
 @pytest.mark.parametrize("index, why", [
     (431, "tracking: drag x1.48 in 8.9 m/s; the adapted plan fell back to the nominal one"),
     (444, "tracking: drag x1.28, sensor fault; failed replans at the held drag"),
