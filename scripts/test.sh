@@ -3,7 +3,8 @@
 # units under AddressSanitizer + UndefinedBehaviorSanitizer (ctest), and the
 # Python tests (pytest). Installs what it needs first (scripts/setup.sh --test).
 #   UF_SKIP_SANITIZE=1 scripts/test.sh   skips the sanitizer build (for quick local loops)
-#   UF_INSTALL_CHECK=1 scripts/test.sh   also scripts/install_check.sh (pip install without Debian's Eigen)
+#   UF_INSTALL_CHECK=0 scripts/test.sh   skips scripts/install_check.sh (pip install without Debian's
+#                                        Eigen; on by default, CI runs it: docs/build.md)
 #   UF_CROSS=1 scripts/test.sh           also scripts/cross.sh (aarch64 under qemu, -fno-exceptions)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,9 +30,9 @@ fi
 echo "== Python tests =="
 MPLBACKEND=Agg .venv/bin/python -m pytest -q tests/python
 
-# Optional, each compiles the C++ once more from scratch (with --record they write their step times
-# to docs/build_times.md; docs/build.md):
-if [ "${UF_INSTALL_CHECK:-0}" = 1 ]; then
+# Each compiles the C++ once more from scratch (with --record they write their step times to
+# docs/build_times.md; docs/build.md): the install check by default, the cross builds on request.
+if [ "${UF_INSTALL_CHECK:-1}" = 1 ]; then
   echo "== Install check: wheel from the sdist without the system Eigen =="
   scripts/install_check.sh
 fi
