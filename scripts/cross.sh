@@ -7,6 +7,7 @@
 #                               suite run under qemu-user (qemu-user-static -L /usr/aarch64-linux-gnu)
 #   scripts/cross.sh noexcept   the same -fno-exceptions -fno-rtti build on the host, with ctest
 #   ... --record                also write the step times into docs/build_times.md
+# UF_CROSS_PROPERTY_ROUTES (default 2000): the property tests' seeded routes under qemu.
 # Installs the Debian packages it needs (as setup.sh does). CPU-heavy: runs under nice -n 10
 # with UF_CROSS_JOBS (default 2) compile jobs. Prints the time of each step and writes them to
 # build/cross/timings.txt (the aarch64 test times are under emulation, not on an ARM machine).
@@ -22,6 +23,7 @@ for a in "$@"; do
   esac
 done
 jobs="${UF_CROSS_JOBS:-2}"
+property_routes="${UF_CROSS_PROPERTY_ROUTES:-2000}"
 root="$PWD"
 out="$root/build/cross"
 mkdir -p "$out"
@@ -107,7 +109,13 @@ if [ "$what" != noexcept ]; then
   file "$out/aarch64/tests/cpp/urbanflight_tests" | grep -q "ARM aarch64" \
     || { echo "cross: urbanflight_tests is not an aarch64 executable" >&2; exit 1; }
   # InstallAndConsume builds examples/cpp_consumer with the host toolchain: not for a cross tree.
-  ctest_step aarch64-ctest-under-qemu --test-dir "$out/aarch64" --output-on-failure -j "$jobs" \
+  # The planner's property tests run UF_CROSS_PROPERTY_ROUTES seeded routes under emulation
+  # (default 2000, a tenth of their native count; their moving-start variants a tenth of that):
+  # at the native count each takes hours of emulated time on a loaded 2-core machine.
+  echo "result property-routes: UF_PROPERTY_ROUTES=$property_routes under qemu (native default 20000)" \
+    | tee -a "$timings"
+  UF_PROPERTY_ROUTES="$property_routes" \
+    ctest_step aarch64-ctest-under-qemu --test-dir "$out/aarch64" --output-on-failure -j "$jobs" \
     -E InstallAndConsume
 fi
 echo "cross: timings (s) in $timings"
