@@ -68,8 +68,10 @@ ctest_step() {  # ctest_step NAME CTEST-ARGS...: like step, but the pass/skip/fa
   local dt=$((SECONDS - t0))
   printf '%-24s %5d s\n' "$name" "$dt" | tee -a "$timings"
   local total failed skipped
-  total=$(sed -nE 's/.*tests failed out of ([0-9]+).*/\1/p' "$out/$name.log" | tail -n 1)
+  # ctest's summary: "100% tests passed out of N", or "P% tests passed, F tests failed out of N"
+  total=$(sed -nE 's/.*tests (passed|failed) out of ([0-9]+).*/\2/p' "$out/$name.log" | tail -n 1)
   failed=$(sed -nE 's/.* ([0-9]+) tests failed out of.*/\1/p' "$out/$name.log" | tail -n 1)
+  failed=${failed:-0}
   skipped=$(grep -c '(Skipped)' "$out/$name.log" || true)
   if [ -n "$total" ]; then
     echo "result $name: $((total - failed - skipped)) passed, $skipped skipped, $failed failed of $total ctest entries" \
