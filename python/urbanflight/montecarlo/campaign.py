@@ -39,9 +39,12 @@ SCHEDULER_TIMEOUT_S = 10.0
 MAX_RECORD_BYTES = 1024 * 1024
 
 
-def run_one(spec: RunSpec) -> dict:
+def run_one(spec: RunSpec, record: bool = False) -> dict:
     """Fly one run; never raises. The record: index, spec, status (passed | failed |
-    crashed), criteria (name -> bool), summary (the mission's), error, wall_s."""
+    crashed), criteria (name -> bool), summary (the mission's), error, wall_s. With record,
+    a flown run's record also holds ``mcap``: the bytes of its flight.mcap
+    (mission.mcap_log.write_mcap), which run_campaign writes beside the JSON and drops from it
+    (bytes travel back from a pool or Dask worker, so no worker needs the campaign's disk)."""
     from ..mission import Fault, run_mission
     from ..mission.run import build_vehicle
 
