@@ -31,26 +31,16 @@ include(CMakePackageConfigHelpers)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(FindEigenWithFallback)
 
-# ---- the library -----------------------------------------------------------
-file(GLOB_RECURSE URBANFLIGHT_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
-add_library(urbanflight STATIC ${URBANFLIGHT_SOURCES})
-add_library(urbanflight::urbanflight ALIAS urbanflight)
-set_target_properties(urbanflight PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME urbanflight)
-target_include_directories(urbanflight PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(urbanflight PUBLIC Eigen3::Eigen)
-target_compile_features(urbanflight PUBLIC cxx_std_17)
-
+# ---- the library: one target per concern ------------------------------------
+# Each concern (include/urbanflight/<c>/ + src/<c>/) is its own static library that links
+# only the concerns it may depend on (docs/build.md, "Layering"). Its headers reach the
+# compiler through a per-concern include root in the build tree, so a source that includes a
+# header of a concern it does not link fails to compile: the dependency direction is enforced
+# by the build, not by review (tests/layering checks it with a deliberate back-edge).
+# urbanflight::urbanflight stays the umbrella target for consumers.
 set(URBANFLIGHT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(URBANFLIGHT_WERROR)
   list(APPEND URBANFLIGHT_WARNINGS -Werror)
-endif()
-target_compile_options(urbanflight PRIVATE ${URBANFLIGHT_WARNINGS})
-if(URBANFLIGHT_NO_EXCEPTIONS)
-  # The core's real-time and set-up paths report through Status and never throw or use RTTI
-  # (docs/build.md). PUBLIC would impose the flags on consumers; they choose for themselves.
-  target_compile_options(urbanflight PRIVATE -fno-exceptions -fno-rtti)
 endif()
 
 # Eigen's heap guard for the real-time allocation tests (tests/cpp/eigen_malloc_guard.hpp):
@@ -62,16 +52,10 @@ cmake_dependent_option(URBANFLIGHT_EIGEN_MALLOC_GUARD "Compile with Eigen's runt
   "URBANFLIGHT_BUILD_TESTS;NOT URBANFLIGHT_BUILD_BENCHMARKS" OFF)
 if(URBANFLIGHT_EIGEN_MALLOC_GUARD)
   set(URBANFLIGHT_EIGEN_GUARD_FLAGS -include "${CMAKE_CURRENT_SOURCE_DIR}/tests/cpp/eigen_malloc_guard.hpp")
-  target_compile_options(urbanflight PRIVATE ${URBANFLIGHT_EIGEN_GUARD_FLAGS})
-  target_compile_definitions(urbanflight PRIVATE URBANFLIGHT_EIGEN_MALLOC_GUARD)
 endif()
-
 if(URBANFLIGHT_SANITIZE)
   set(URBANFLIGHT_SAN_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
-  target_compile_options(urbanflight PUBLIC ${URBANFLIGHT_SAN_FLAGS})
-  target_link_options(urbanflight PUBLIC -fsanitize=address,undefined)
 endif()
-
 if(URBANFLIGHT_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "URBANFLIGHT_BUILD_FUZZERS needs clang (CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
@@ -80,12 +64,78 @@ if(URBANFLIGHT_BUILD_FUZZERS)
   # add -fsanitize=fuzzer (libFuzzer's main) at link time (tests/fuzz/CMakeLists.txt).
   set(URBANFLIGHT_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
       -fno-omit-frame-pointer -g)
-  target_compile_options(urbanflight PUBLIC ${URBANFLIGHT_FUZZ_FLAGS})
-  target_link_options(urbanflight PUBLIC -fsanitize=address,undefined)
 endif()
 
+# The concerns in dependency order, each with the concerns it may use (directly; the rest
+# comes transitively). This table is the layering: change it only with docs/build.md.
+set(URBANFLIGHT_CONCERNS core vehicle environment wind dynamics power planning estimation control
+    allocation sim)
+set(URBANFLIGHT_DEPS_core "")
+set(URBANFLIGHT_DEPS_vehicle core)
+set(URBANFLIGHT_DEPS_environment core)
+set(URBANFLIGHT_DEPS_wind core environment)
+set(URBANFLIGHT_DEPS_dynamics core vehicle wind)
+set(URBANFLIGHT_DEPS_power core vehicle)
+set(URBANFLIGHT_DEPS_planning core vehicle)
+set(URBANFLIGHT_DEPS_estimation core vehicle)
+set(URBANFLIGHT_DEPS_control core vehicle)
+set(URBANFLIGHT_DEPS_allocation core vehicle)
+set(URBANFLIGHT_DEPS_sim core vehicle environment wind dynamics planning estimation control allocation)
+
+set(URBANFLIGHT_LAYERED_INCLUDE "${CMAKE_CURRENT_BINARY_DIR}/layered_include")
+# Flags every concern library is compiled with (the probes of tests/cmake reuse them).
+function(urbanflight_concern_flags target)
+  target_compile_features(${target} PUBLIC cxx_std_17)
+  target_compile_options(${target} PRIVATE ${URBANFLIGHT_WARNINGS})
+  if(URBANFLIGHT_NO_EXCEPTIONS)
+    # The core's real-time and set-up paths report through Status and never throw or use RTTI
+    # (docs/build.md). PUBLIC would impose the flags on consumers; they choose for themselves.
+    target_compile_options(${target} PRIVATE -fno-exceptions -fno-rtti)
+  endif()
+  if(URBANFLIGHT_EIGEN_MALLOC_GUARD)
+    target_compile_options(${target} PRIVATE ${URBANFLIGHT_EIGEN_GUARD_FLAGS})
+    target_compile_definitions(${target} PRIVATE URBANFLIGHT_EIGEN_MALLOC_GUARD)
+  endif()
+  if(URBANFLIGHT_SANITIZE)
+    target_compile_options(${target} PUBLIC ${URBANFLIGHT_SAN_FLAGS})
+    target_link_options(${target} PUBLIC -fsanitize=address,undefined)
+  endif()
+  if(URBANFLIGHT_BUILD_FUZZERS)
+    target_compile_options(${target} PUBLIC ${URBANFLIGHT_FUZZ_FLAGS})
+    target_link_options(${target} PUBLIC -fsanitize=address,undefined)
+  endif()
+endfunction()
+
+set(URBANFLIGHT_CONCERN_TARGETS "")
+foreach(c IN LISTS URBANFLIGHT_CONCERNS)
+  # include/urbanflight/<c> seen as <root_c>/urbanflight/<c>: only this concern's headers.
+  set(root "${URBANFLIGHT_LAYERED_INCLUDE}/${c}")
+  file(MAKE_DIRECTORY "${root}/urbanflight")
+  if(NOT EXISTS "${root}/urbanflight/${c}")
+    file(CREATE_LINK "${CMAKE_CURRENT_SOURCE_DIR}/include/urbanflight/${c}" "${root}/urbanflight/${c}" SYMBOLIC)
+  endif()
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/${c}/*.cpp")
+  add_library(urbanflight_${c} STATIC ${srcs})
+  add_library(urbanflight::${c} ALIAS urbanflight_${c})
+  set_target_properties(urbanflight_${c} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${c})
+  target_include_directories(urbanflight_${c} PUBLIC
+    $<BUILD_INTERFACE:${root}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(urbanflight_${c} PUBLIC Eigen3::Eigen)
+  foreach(d IN LISTS URBANFLIGHT_DEPS_${c})
+    target_link_libraries(urbanflight_${c} PUBLIC urbanflight_${d})
+  endforeach()
+  urbanflight_concern_flags(urbanflight_${c})
+  list(APPEND URBANFLIGHT_CONCERN_TARGETS urbanflight_${c})
+endforeach()
+
+add_library(urbanflight INTERFACE)
+add_library(urbanflight::urbanflight ALIAS urbanflight)
+set_target_properties(urbanflight PROPERTIES EXPORT_NAME urbanflight)
+target_link_libraries(urbanflight INTERFACE ${URBANFLIGHT_CONCERN_TARGETS})
+
 # ---- install and export: find_package(urbanflight) ------------------------
-install(TARGETS urbanflight EXPORT urbanflightTargets
+install(TARGETS urbanflight ${URBANFLIGHT_CONCERN_TARGETS} EXPORT urbanflightTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
@@ -122,6 +172,7 @@ endif()
 if(URBANFLIGHT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
+  add_subdirectory(tests/layering)
 endif()
 if(URBANFLIGHT_BUILD_TESTS OR URBANFLIGHT_BUILD_FUZZERS)
   add_subdirectory(tests/fuzz)
