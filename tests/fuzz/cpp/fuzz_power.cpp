@@ -83,7 +83,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     check(pe[k] >= m.avionics_power_w - 1e-9, "electrical power below the avionics draw", msg);
     check(pp[k] >= 0.0, "negative profile power", msg);
     const PowerSample one = required_power_at(v, m, d, tau[k], vel[k], acc[k]);
-    check(one.electrical_power_w == pe[k], "required_power_at differs from power_profile", msg);
+    // power_profile warm-starts the momentum root from the previous sample and runs the drag
+    // fixed point over blocks of samples (src/power/power_model.cpp), so it agrees with the
+    // one-sample path to rounding, not bit for bit: 1e-9 relative (docs/fuzzing.md).
+    std::snprintf(msg, sizeof msg, "sample %d: profile P %.17g, required_power_at P %.17g (T %g va %g)", k, pe[k],
+                  one.electrical_power_w, th[k], va[k]);
+    check(std::abs(one.electrical_power_w - pe[k]) <= 1e-9 * std::max(1.0, std::abs(pe[k])),
+          "required_power_at differs from power_profile", msg);
     peak = std::max(peak, pe[k]);
   }
   check(std::isfinite(sum.energy_wh) && std::isfinite(sum.peak_power_w) &&
