@@ -477,8 +477,9 @@ class MissionSupervisor:
         if q is not None:
             try:
                 traj = self.planner.downwind(start, lim, dist_e, q, auth.wind_mps)
-            except Error:
+            except Error as exc:
                 traj = None
+                why += f"; no downwind flight ({exc})"
             if traj is not None:
                 self.response = "downwind"
                 self._record(traj, t, [], dist_e, 0.0, "downwind")
