@@ -88,7 +88,8 @@ def test_track_mcap_values_are_the_run(tracked):
     traj, wind, res, path, wp = tracked
     _, msgs = _read(path)
     t_ns = [k for k, _ in msgs["/vehicle/pose"]]
-    idx = np.searchsorted(res.time, np.array(t_ns) / 1e9 - 1e-12)
+    # (MCAP stamps are whole nanoseconds: a logged time is matched within one.)
+    idx = np.searchsorted(res.time, np.array(t_ns) / 1e9 - 1e-9)
     np.testing.assert_allclose(res.time[idx], np.array(t_ns) / 1e9, atol=1e-9)
     for j in (0, len(idx) // 2, len(idx) - 1):
         m, k = msgs["/vehicle/pose"][j][1], idx[j]
