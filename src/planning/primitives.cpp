@@ -42,6 +42,22 @@ Vec3 hover_heading(const Vec3& ev, const DisturbanceEstimate& d, double t) noexc
   return n > 1e-3 ? Vec3(p / n) : ev;
 }
 
+namespace {
+
+// ev / |P ev| - heading (P = I - e3 e3^T at time t), the part of the scaled ev along e3
+// when heading is ev's hover heading; zero when hover_heading fell back to ev itself.
+Vec3 hover_offset(const Vec3& ev, const Vec3& heading, const DisturbanceEstimate& d, double t) noexcept {
+  const Vec3 f = thrust_offset(d, d.time_s + t);  // hover: a = 0
+  const double fn = f.norm();
+  if (!(fn > 1e-9)) return Vec3::Zero();
+  const Vec3 e3 = f / fn;
+  const double n = (ev - ev.dot(e3) * e3).norm();
+  if (!(n > 1e-3)) return Vec3::Zero();
+  return ev / n - heading;
+}
+
+}  // namespace
+
 Segment hover_toward(const Vec3& p, const Vec3& ev_from, const Vec3& ev_to, double t0,
                      const DisturbanceEstimate& d, const PlannerLimits& l, double margin,
                      double scale) noexcept {
@@ -61,6 +77,15 @@ Segment hover_toward(const Vec3& p, const Vec3& ev_from, const Vec3& ev_to, doub
     min_span = min_span == 0.0 ? 1.02 * span : (span > min_span ? 1.05 * span : min_span);
     s = hover_segment(p, from, to, t0, l, margin, scale, min_span);
   }
+  // The neighbours fly e_v = ev_from (up to t0) and ev_to (from t1) with e_v' = 0 there; the
+  // profile ends at their hover headings with zero rate. Adding ev's part along e3 back at
+  // each end (offsets blended by sigma, whose rate vanishes at both ends) makes e_v at t0 and
+  // t1 equal to ev_from / a0 and ev_to / a1 (a = |P ev|, the same attitude) with e_v' = 0,
+  // so omega_z = ((e_v.e3) omega_x + e2.e_v') / cn is the neighbour's: with a turning thrust
+  // axis (omega_x != 0) the term (e_v.e3) omega_x / cn, up to cot(5 deg) omega_x on a steep
+  // leg, would otherwise jump at the junction (an unbounded yaw acceleration).
+  s.ev_offset0 = hover_offset(ev_from, from, d, t0);
+  s.ev_offset1 = hover_offset(ev_to, to, d, s.t1_s);
   return s;
 }
 

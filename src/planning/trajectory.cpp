@@ -191,8 +191,9 @@ void yaw_profile_heading(const Segment& s, double t, Vec3* ev, Vec3* ev_dot) noe
   const double psi = s.yaw0_rad + sigma * s.dyaw_rad;
   const double el = s.el0_rad + sigma * s.del_rad;
   const double cp = std::cos(psi), sp = std::sin(psi), ce = std::cos(el), se = std::sin(el);
-  *ev = Vec3(ce * cp, ce * sp, se);
-  *ev_dot = sigma_dot * (s.dyaw_rad * ce * Vec3(-sp, cp, 0.0) + s.del_rad * Vec3(-se * cp, -se * sp, ce));
+  *ev = Vec3(ce * cp, ce * sp, se) + (1.0 - sigma) * s.ev_offset0 + sigma * s.ev_offset1;
+  *ev_dot = sigma_dot * (s.dyaw_rad * ce * Vec3(-sp, cp, 0.0) + s.del_rad * Vec3(-se * cp, -se * sp, ce) +
+                         (s.ev_offset1 - s.ev_offset0));
 }
 
 // ZYX roll, pitch, yaw as euler_from_rotation (core/rotation), with fast_atan2.

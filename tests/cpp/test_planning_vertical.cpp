@@ -157,6 +157,58 @@ TEST(PlannerVertical, LegsInsideTheConeHoldTheYaw) {
 // Seeded random routes whose legs lie 5.5-30 deg from the vertical (climbs and descents,
 // random corners between them and level legs), in the paper's urban disturbance range: every
 // limit held by the oracle's measure, no side slip on any leg-direction or turn segment.
+// Regression (issue 11): a stop between steep legs yaws in place about a thrust axis that
+// turns (a drag rate). The straight legs at rest have omega_z = (e_v.e3) omega_x / |e3 x e_v|
+// with e_v the steep leg direction; the hover yaw must start and end with that same body rate,
+// or the rate jumps at the junction (an unbounded yaw acceleration). Checked from the sampled
+// attitude only: the body rate by central differences on each side of every hover junction
+// (one-sided stencils that stay inside one segment), and the oracle across the junctions.
+TEST(PlannerVertical, HoverYawBetweenSteepLegsHasContinuousBodyRateInDriftingDrag) {
+  const PlannerLimits l = s1000_limits();
+  const double beta = 6.0 * kDeg;
+  const Vec3 a(0, 0, 20);
+  const Vec3 b = a + 25.0 * Vec3(std::sin(beta), 0.0, std::cos(beta));     // steep climb
+  const Vec3 c = b + 25.0 * Vec3(-std::sin(beta), 0.0, std::cos(beta));    // reverse its tilt
+  const Vec3 e = c + 25.0 * Vec3(0.0, std::sin(beta), -std::cos(beta));    // steep descent
+  DisturbanceEstimate d = crosswind();
+  d.drag_accel_rate_mps3 = Vec3(0.0, 0.01, 0.0);
+  auto tr = std::make_unique<Trajectory>();
+  ASSERT_TRUE(ok(plan_route({a, b, c, e}, l, tr.get(), d)));
+  int hover_junctions = 0;
+  double worst_jump = 0.0;
+  const double h = 1e-4;
+  // Body rate from the sampled attitude: log(q(t0)^-1 q(t1)) / (t1 - t0).
+  auto rate = [&](double t0, double t1) {
+    TrajectorySample s0, s1;
+    tr->sample(t0, &s0);
+    tr->sample(t1, &s1);
+    const Eigen::AngleAxisd aa(s0.attitude.conjugate() * s1.attitude);
+    return Vec3(aa.angle() * aa.axis() / (t1 - t0));
+  };
+  for (int i = 0; i < tr->segment_count(); ++i) {
+    const Segment& g = tr->segment(i);
+    if (g.kind != SegmentKind::kHoverYaw || g.duration() < 10 * h) continue;
+    for (double tj : {g.t0_s, g.t1_s}) {
+      if (tj < 4 * h || tj > tr->duration() - 4 * h) continue;
+      ++hover_junctions;
+      // Second-order one-sided differences: w(tj-) ~ 2 w[tj-h, tj] - w[tj-2h, tj-h], and so on.
+      const Vec3 wl = 1.5 * rate(tj - h, tj) - 0.5 * rate(tj - 2 * h, tj - h);
+      const Vec3 wr = 1.5 * rate(tj, tj + h) - 0.5 * rate(tj + h, tj + 2 * h);
+      worst_jump = std::max(worst_jump, (wr - wl).norm());
+    }
+  }
+  std::printf("[hover junctions] %d junctions, largest body-rate jump %.3e rad/s\n", hover_junctions,
+              worst_jump);
+  EXPECT_GE(hover_junctions, 2);
+  // Before the fix the jump was about 5e-3 rad/s (cot(6 deg) times omega_x ~ 5e-4 rad/s).
+  EXPECT_LT(worst_jump, 1e-5);
+  oracle::OracleOptions o;
+  o.centre_step_s = 1e-3;
+  Oracle orc(*tr, l, o);
+  orc.check_dense();
+  EXPECT_EQ(orc.report().violations, 0) << orc.report().first_violation;
+}
+
 TEST(PlannerVertical, RandomSteepRoutesHoldEveryLimitWithoutSideSlip) {
   std::mt19937_64 rng(20261218);
   std::uniform_real_distribution<double> u(0.0, 1.0);

@@ -85,6 +85,11 @@ struct Segment {
   // kYawProfile: e_v = cos(el) [cos psi, sin psi, 0] + sin(el) z, (psi, el) = (psi0, el0) + sigma (dpsi, del)
   double yaw0_rad = 0.0, dyaw_rad = 0.0, el0_rad = 0.0, del_rad = 0.0;
   BangCoastBang yaw_profile;  // of the angle max(|dpsi|, |del|); sigma = x / that angle
+  // kYawProfile, hover yaw: e_v += (1 - sigma) ev_offset0 + sigma ev_offset1, fixed offsets
+  // along the hover thrust axis at t0 and t1 (zero elsewhere). They do not change the
+  // attitude at the ends, but make e_v there the neighbours' own heading reference (scaled),
+  // so the body rate is continuous at both junctions also while the thrust axis turns.
+  Vec3 ev_offset0 = Vec3::Zero(), ev_offset1 = Vec3::Zero();
   // The limit used most on this segment and its use (value / checked bound, <= 1), from 65
   // uniform points; kNone unless PlannerOptions::explain_bindings.
   LimitId binding = LimitId::kNone;
