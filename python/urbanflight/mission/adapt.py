@@ -27,12 +27,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._core import Error
+from .._core import GRAVITY, Error
 from ..planning import PlannerLimits, plan
 
 __all__ = ["AdaptedPlan", "DragModel", "hover_tilt", "predicted_tilt", "plan_adapted"]
 
-_G = np.array([0.0, 0.0, -9.80665])
+_G = np.array([0.0, 0.0, -GRAVITY])
 
 
 @dataclass
@@ -72,18 +72,6 @@ class AdaptedPlan:
     predicted_tilt_rad: float   # of the returned trajectory, with the drag at its velocities
     iterations: int             # plans made (1: the nominal limits were fine)
     adapted: bool               # the limits were lowered
-
-
-_LIMIT_FIELDS = ("min_thrust_mps2", "max_thrust_mps2", "max_tilt_rad", "max_body_rate_radps",
-                 "max_roll_accel_radps2", "max_yaw_rate_radps", "max_yaw_accel_radps2", "max_speed_mps",
-                 "max_accel_mps2", "max_jerk_mps3")
-
-
-def copy_limits(limits) -> PlannerLimits:
-    out = PlannerLimits()
-    for name in _LIMIT_FIELDS:
-        setattr(out, name, getattr(limits, name))
-    return out
 
 
 def _rotations(q: np.ndarray) -> np.ndarray:
@@ -142,13 +130,13 @@ def plan_adapted(waypoints, limits, obstacles, start, disturbance, drag: DragMod
     planner's tilt limit, e.g. a headwind leg with a larger drag coefficient than
     nominal) it is made once more with the tilt limit at max_tilt_with_drag_rad and
     70 % of the speed; raises what plan() raised when that fails too."""
-    lim = copy_limits(limits)
+    lim = limits.copy()
     try:
         traj = plan(waypoints, limits=lim, obstacles=obstacles, start=start, disturbance=disturbance)
     except Error:
         if lim.max_tilt_rad >= max_tilt_with_drag_rad:
             raise
-        retry = copy_limits(lim)
+        retry = lim.copy()
         retry.max_tilt_rad = max_tilt_with_drag_rad
         retry.max_speed_mps = max(min_speed_mps, 0.7 * lim.max_speed_mps)
         try:
@@ -160,7 +148,7 @@ def plan_adapted(waypoints, limits, obstacles, start, disturbance, drag: DragMod
         if lim is not retry:
             raise
     need, tilt, tilt_drag, speed = predicted_tilt(traj, drag)
-    best = AdaptedPlan(traj, copy_limits(lim), need, 1, lim.max_tilt_rad != limits.max_tilt_rad)
+    best = AdaptedPlan(traj, lim.copy(), need, 1, lim.max_tilt_rad != limits.max_tilt_rad)
     tan_target = math.tan(max_tilt_with_drag_rad)
     tilt_floor = max(min_tilt_rad, min(hover_tilt(disturbance) + math.radians(3.0), lim.max_tilt_rad))
     good_tilt = lim.max_tilt_rad
@@ -191,7 +179,7 @@ def plan_adapted(waypoints, limits, obstacles, start, disturbance, drag: DragMod
         good_tilt = lim.max_tilt_rad
         need, tilt, tilt_drag, speed = predicted_tilt(traj, drag)
         if need < best.predicted_tilt_rad:
-            best = AdaptedPlan(traj, copy_limits(lim), need, it, True)
+            best = AdaptedPlan(traj, lim.copy(), need, it, True)
         else:
             best.iterations = it
     return best
