@@ -13,6 +13,7 @@ from urbanflight import mission
 from urbanflight.mission import building_mesh as bm
 from urbanflight.mission import figures
 from urbanflight.wind import City
+from mission_fixtures import short_scenario
 
 # An L-shaped block with a square courtyard, a hexagon, and a box, near the test route.
 L_OUTER = np.array([[-175.0, -115.0], [-145.0, -115.0], [-145.0, -105.0], [-165.0, -105.0], [-165.0, -85.0],
@@ -27,11 +28,6 @@ def poly_city():
                           {"outer": HEX, "holes": [], "height_m": 30.0, "min_height_m": 6.0}])
 
 
-def short_scenario():
-    s = mission.default_scenario()
-    s.route.waypoints_m = [[-190.0, -125.0, 25.0], [-120.0, -120.0, 25.0], [-120.0, -80.0, 28.0]]
-    s.mission.duration_limit_s = 12.0
-    return s.validate()
 
 
 @pytest.fixture(scope="module")

@@ -4,6 +4,7 @@ the run's spec, a status recomputed from its criteria) and flies again, and repo
 whatever fails; a folder of another campaign or not a campaign is refused unless
 overwrite; specs are generated lazily under a documented cap; after kill -9 of the
 campaign process its pool workers and the resource tracker exit."""
+import functools
 import itertools
 import json
 import os
@@ -16,15 +17,13 @@ import time
 import pytest
 
 from urbanflight import InvalidInputError, mission, montecarlo as mc
+from mission_fixtures import short_scenario as _short_scenario
 
 WINDOW = (2.0, 10.0)
 
 
-def short_scenario():
-    s = mission.default_scenario()
-    s.route.waypoints_m = [[-190.0, -125.0, 25.0], [-120.0, -120.0, 25.0], [-120.0, -80.0, 28.0]]
-    s.mission.duration_limit_s = 30.0
-    return s.validate()
+# The shared short mission with this file's duration limit.
+short_scenario = functools.partial(_short_scenario, duration_limit_s=30.0)
 
 
 def dispersion():

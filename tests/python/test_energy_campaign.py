@@ -3,21 +3,20 @@ and inertia +-20 %, drag +-50 %, added wind, faults. The mission's predicted ene
 (each plan's required power with the estimate it was made with) is within 10 % of the
 energy the simulated vehicle draws, computed from its logged rotor thrusts and the true
 free stream with the same per-rotor model."""
+import functools
 import math
 
 import numpy as np
 import pytest
 
-from urbanflight import mission, montecarlo as mc
+from urbanflight import montecarlo as mc
+from mission_fixtures import short_scenario as _short_scenario
 
 WINDOW = (2.0, 10.0)
 
 
-def short_scenario():
-    s = mission.default_scenario()
-    s.route.waypoints_m = [[-190.0, -125.0, 25.0], [-120.0, -120.0, 25.0], [-120.0, -80.0, 28.0]]
-    s.mission.duration_limit_s = 30.0
-    return s.validate()
+# The shared short mission with this file's duration limit.
+short_scenario = functools.partial(_short_scenario, duration_limit_s=30.0)
 
 
 @pytest.fixture(scope="module")

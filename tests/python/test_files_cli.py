@@ -6,6 +6,7 @@ runtime failure, 130 for an interrupt), inputs bounded (a symlink to /dev/zero, 
 an oversized file, an .npz whose headers declare too much), output sizes capped, and
 the fuzz harnesses' oracles alive under `python -O` and able to see a silent misread."""
 import errno
+import functools
 import json
 import os
 import socket
@@ -21,15 +22,13 @@ import urbanflight as uf
 from urbanflight import _atomic, _limits, demo, mission
 from urbanflight.cli import main
 from urbanflight.mission.columns import file_key
+from mission_fixtures import short_scenario as _short_scenario
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
-def short_scenario(duration_limit_s=6.0):
-    s = mission.default_scenario()
-    s.route.waypoints_m = [[-190.0, -125.0, 25.0], [-120.0, -120.0, 25.0], [-120.0, -80.0, 28.0]]
-    s.mission.duration_limit_s = duration_limit_s
-    return s.validate()
+# The shared short mission with this file's duration limit.
+short_scenario = functools.partial(_short_scenario, duration_limit_s=6.0)
 
 
 @pytest.fixture(scope="module")

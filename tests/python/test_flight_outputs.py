@@ -18,13 +18,9 @@ from urbanflight._core import InvalidInputError
 from urbanflight.mission import figures
 from urbanflight.mission.columns import SIGNALS, log_columns
 from urbanflight.mission.flown import flown_power, reference_samples
+from mission_fixtures import short_scenario
 
 
-def short_scenario():
-    s = mission.default_scenario()
-    s.route.waypoints_m = [[-190.0, -125.0, 25.0], [-120.0, -120.0, 25.0], [-120.0, -80.0, 28.0]]
-    s.mission.duration_limit_s = 12.0
-    return s.validate()
 
 
 @pytest.fixture(scope="module")

@@ -11,6 +11,7 @@ import pytest
 import urbanflight as uf
 from urbanflight import mission
 from urbanflight.mission import figures
+from mission_fixtures import short_scenario
 
 # RMS position error bound of the default mission (docs/mission.md, "RMS bound"): the
 # measured adaptive value is ~0.3 m; the bound keeps the vehicle an order of magnitude
@@ -28,13 +29,6 @@ def baseline():
     return mission.run_mission(controller="baseline")
 
 
-def short_scenario(**mission_fields):
-    s = mission.default_scenario()
-    s.route.waypoints_m = [[-190.0, -125.0, 25.0], [-120.0, -120.0, 25.0], [-120.0, -80.0, 28.0]]
-    s.mission.duration_limit_s = 12.0
-    for k, v in mission_fields.items():
-        setattr(s.mission, k, v)
-    return s.validate()
 
 
 def test_default_mission_meets_its_outcomes(adaptive):

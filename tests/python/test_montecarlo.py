@@ -2,6 +2,7 @@
 consistent summary, an interrupted campaign resumes without flying finished runs
 again, the Dask backend gives the local pool's results, dispersions stay in range,
 faults reach the closed loop."""
+import functools
 import json
 import math
 import os
@@ -11,16 +12,14 @@ import pytest
 
 from urbanflight import InvalidInputError, mission, montecarlo as mc
 from urbanflight.mission import Fault
+from mission_fixtures import short_scenario as _short_scenario
 
 # A short mission (two legs, ~15 s): the campaign machinery, not the mission, is under test.
 WINDOW = (2.0, 10.0)
 
 
-def short_scenario():
-    s = mission.default_scenario()
-    s.route.waypoints_m = [[-190.0, -125.0, 25.0], [-120.0, -120.0, 25.0], [-120.0, -80.0, 28.0]]
-    s.mission.duration_limit_s = 30.0
-    return s.validate()
+# The shared short mission with this file's duration limit.
+short_scenario = functools.partial(_short_scenario, duration_limit_s=30.0)
 
 
 def dispersion(**kw):
