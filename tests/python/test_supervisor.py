@@ -279,6 +279,16 @@ def test_a_vehicle_that_cannot_carry_its_weight_ends_in_a_ground_impact():
     assert r.log["time"][-1] <= sm["impact_time_s"] + 0.5  # it ends at the impact, not at the duration limit
 
 
+def failing_at_5s_with_planner(s, planner_cls):
+    """The supervisor of `s` over the CORNERS city with rotor 2 failing at 5 s, its mission planner
+    replaced by a planner_cls built from the same scenario, vehicle, map and limits."""
+    setup = build_supervisor(s, city=uf.wind.City(buildings=np.array(CORNERS, dtype=float)),
+                             faults=rotor_failure(5.0))
+    p = setup.supervisor.planner
+    setup.supervisor.planner = planner_cls(s, p.vehicle, p.occupancy, p.base_limits)
+    return setup
+
+
 class RefusingPlanner(MissionPlanner):
     """The real mission planner, refusing every route plan once `refuse` is set."""
 
@@ -292,10 +302,8 @@ class RefusingPlanner(MissionPlanner):
 
 def test_three_refused_replans_in_a_wind_it_can_hold_end_in_a_safe_hold():
     s = scenario(wind=(0.0, 5.0, 0.0), duration_s=40.0)
-    city = uf.wind.City(buildings=np.array(CORNERS, dtype=float))
-    setup = build_supervisor(s, city=city, faults=rotor_failure(5.0))
+    setup = failing_at_5s_with_planner(s, RefusingPlanner)
     sup = setup.supervisor
-    sup.planner = RefusingPlanner(s, sup.planner.vehicle, sup.planner.occupancy, sup.planner.base_limits)
     sup.start()
     sup.planner.refuse = True
     while sup.state is not S.ENDED:
@@ -334,10 +342,8 @@ class NoBrakePlanner(MissionPlanner):
 
 def test_safe_hold_without_a_braking_line_holds_in_place_at_the_reference_altitude():
     s = scenario(wind=(0.0, 5.0, 0.0), min_thrust_to_weight_after_failure=3.0)
-    city = uf.wind.City(buildings=np.array(CORNERS, dtype=float))
-    setup = build_supervisor(s, city=city, faults=rotor_failure(5.0))
+    setup = failing_at_5s_with_planner(s, NoBrakePlanner)
     sup = setup.supervisor
-    sup.planner = NoBrakePlanner(s, sup.planner.vehicle, sup.planner.occupancy, sup.planner.base_limits)
     sup.run()
     assert pairs(sup)[-2:] == [(S.DERATED, S.SAFE_HOLD), (S.SAFE_HOLD, S.ENDED)] and sup.hold_brake == "in place"
     r = mission_result(setup)
