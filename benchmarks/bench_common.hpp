@@ -61,8 +61,7 @@ Stats sample_ns(F&& body, int batch, int samples = 101) {
 // same run (peer_name empty: none); ratio = peer / ours for speed rows.
 inline void report_row(const char* name, const Stats& ours, double goal_ns, const char* note,
                        const char* peer_name = "", const Stats& peer = Stats{}) {
-  std::printf("{\"name\": \"%s\", \"median_ns\": %.2f, \"p99_ns\": %.2f", name, ours.median_ns,
-              ours.p99_ns);
+  std::printf("{\"name\": \"%s\", \"median_ns\": %.2f, \"p99_ns\": %.2f", name, ours.median_ns, ours.p99_ns);
   if (goal_ns > 0.0) std::printf(", \"goal_ns\": %.2f", goal_ns);
   if (peer_name[0] != '\0')
     std::printf(", \"peer\": \"%s\", \"peer_ns\": %.2f, \"peer_p99_ns\": %.2f, \"ratio\": %.4f", peer_name,
@@ -78,8 +77,7 @@ inline void report(const char* name, double median_ns_value, double goal_ns, con
 
 // A row without a goal (shown as a reference value).
 inline void report_reference(const char* name, double median_ns_value, const char* note = "") {
-  std::printf("{\"name\": \"%s\", \"median_ns\": %.2f, \"note\": \"%s\"}\n", name, median_ns_value,
-              note);
+  std::printf("{\"name\": \"%s\", \"median_ns\": %.2f, \"note\": \"%s\"}\n", name, median_ns_value, note);
 }
 
 // Keeps the optimiser from discarding a value.

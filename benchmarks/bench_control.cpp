@@ -7,7 +7,7 @@ using namespace urbanflight;
 
 int main() {
   ClosedLoopConfig c;
-  c.vehicle = presets::s1000();
+  c.vehicle = s1000();
   c.controller = default_tracking_params(c.vehicle, ControlMode::kAdaptive);
   ControlStack stack;
   if (!stack.configure(c).is_ok()) return 1;
@@ -31,7 +31,8 @@ int main() {
         bench::do_not_optimize(stack.allocation.rotor_thrust_n(0));
       },
       20000);
-  bench::report_row("control_step_s1000", ns, 1000.0,
-                    "estimator + position loop + augmentation + allocation; p99 over 101 batches of 20 000 steps");
+  bench::report_row(
+      "control_step_s1000", ns, 1000.0,
+      "estimator + position loop + augmentation + allocation; p99 over 101 batches of 20 000 steps");
   return 0;
 }

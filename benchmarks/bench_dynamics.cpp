@@ -11,7 +11,7 @@
 
 int main() {
   using namespace urbanflight;
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   UrbanWind urban;
   DrydenWind gusts;
   DrydenParams dp;
@@ -32,8 +32,9 @@ int main() {
         sim.step(cmd.data(), p.rotor_count);
       },
       batch);
-  bench::report_row("dynamics.rk4_step_s1000_urban_dryden", ns, 1000.0,
-                "RK4 step at 1 kHz, S1000, default urban field + Dryden gusts (one wind sample per step)");
+  bench::report_row(
+      "dynamics.rk4_step_s1000_urban_dryden", ns, 1000.0,
+      "RK4 step at 1 kHz, S1000, default urban field + Dryden gusts (one wind sample per step)");
 
   ConstantWind still;
   sim.set_wind(&still);

@@ -16,7 +16,7 @@
 #include "urbanflight/vehicle/presets.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight::planning;
+using namespace urbanflight;
 
 namespace {
 
@@ -38,7 +38,7 @@ volatile double g_sink = 0.0;
 }  // namespace
 
 int main() {
-  const PlannerLimits lim = PlannerLimits::from_vehicle(presets::s1000(9.5));
+  const PlannerLimits lim = PlannerLimits::from_vehicle(s1000(9.5));
   DisturbanceEstimate dist;
   dist.drag_accel_mps2 = Vec3(0.4, -0.2, 0.0);
   dist.air_angular_velocity_radps = Vec3(0.1, 0.0, 0.3);
@@ -63,8 +63,8 @@ int main() {
       2001, 20);
 
   // 2. A 10-waypoint urban route (blocks, a climb, a reversal-free street grid).
-  const Vec3 route[10] = {{0, 0, 20},   {60, 0, 20},   {60, 45, 20},  {120, 45, 25}, {120, 110, 25},
-                          {70, 140, 25}, {20, 140, 30}, {20, 90, 30},  {-30, 90, 30}, {-30, 20, 20}};
+  const Vec3 route[10] = {{0, 0, 20},    {60, 0, 20},   {60, 45, 20}, {120, 45, 25}, {120, 110, 25},
+                          {70, 140, 25}, {20, 140, 30}, {20, 90, 30}, {-30, 90, 30}, {-30, 20, 20}};
   auto traj = std::make_unique<Trajectory>();
   const StartState st = StartState::at_rest(route[0], 0.0);
   Status s = planner.plan(route, 10, st, dist, nullptr, traj.get());
@@ -104,15 +104,19 @@ int main() {
   using bench::report_reference;
   char note[200];
   report_reference("planner.straight_segment_20m", straight_us * 1e3,
-         "one move only (the distribution against ruckig: bench_planner_peers); 20 m rest to rest, S1000, drag + vorticity: min-time search (S-curve + quintic candidates) and checks");
+                   "one move only (the distribution against ruckig: bench_planner_peers); 20 m rest to rest, "
+                   "S1000, drag + vorticity: min-time search (S-curve + quintic candidates) and checks");
   report_reference("planner.straight_segment_20m_quintic_only", straight_q_us * 1e3,
                    "the paper's single quintic: bisection on T with sampled checks");
-  std::snprintf(note, sizeof note, "one route only (the distribution: bench_planner_routes); 10 waypoints, %d turns, %.2f s trajectory, from scratch", turns,
-                traj->duration());
+  std::snprintf(note, sizeof note,
+                "one route only (the distribution: bench_planner_routes); 10 waypoints, %d turns, %.2f s "
+                "trajectory, from scratch",
+                turns, traj->duration());
   report_reference("planner.route10_from_scratch", route_us * 1e3, note);
   report("planner.sample_10k_points", sample_us * 1e3, 1e6, "Trajectory::sample over 10 000 sorted times");
   std::snprintf(note, sizeof note,
-                "50 m rest to rest v10 a5 j20: %.4f s (single quintic %.4f s); value is the duration; ruckig: bench_planner_peers",
+                "50 m rest to rest v10 a5 j20: %.4f s (single quintic %.4f s); value is the duration; "
+                "ruckig: bench_planner_peers",
                 t50, t50q);
   report_reference("planner.move50_duration", t50 * 1e9, note);
   std::fprintf(stderr, "straight segment (S-curve + quintic candidates): median %.3f us\n", straight_us);
@@ -120,6 +124,7 @@ int main() {
   std::fprintf(stderr, "10-waypoint route (%d turns, %.2f s): median %.2f us\n", turns, traj->duration(),
                route_us);
   std::fprintf(stderr, "sampling 10 000 points: median %.1f us\n", sample_us);
-  std::fprintf(stderr, "50 m rest-to-rest v10 a5 j20: %.4f s (quintic only %.4f s; ruckig 7.25 s)\n", t50, t50q);
+  std::fprintf(stderr, "50 m rest-to-rest v10 a5 j20: %.4f s (quintic only %.4f s; ruckig 7.25 s)\n", t50,
+               t50q);
   return static_cast<int>(g_sink * 0.0);
 }

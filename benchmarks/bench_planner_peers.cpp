@@ -25,7 +25,7 @@
 #include "urbanflight/vehicle/presets.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight::planning;
+using namespace urbanflight;
 
 namespace {
 
@@ -76,7 +76,8 @@ void run_set(const char* tag, const PlannerLimits& lim, double v, double a, doub
     in1.max_acceleration[0] = a;
     in1.max_jerk[0] = j;
     Status st;
-    const double t_ours = median_of([&] { st = planner.plan_straight(Vec3::Zero(), dir, L, 0, 0, 0, 0, none, &seg); }, 5);
+    const double t_ours =
+        median_of([&] { st = planner.plan_straight(Vec3::Zero(), dir, L, 0, 0, 0, 0, none, &seg); }, 5);
     if (!st.is_ok()) {
       if (failed++ == 0) std::snprintf(failure, sizeof failure, "%.150s", st.message());
       continue;
@@ -115,24 +116,28 @@ void run_set(const char* tag, const PlannerLimits& lim, double v, double a, doub
                      sd = bench::stats_of(dur_ratio);
   char name[96], note[640];
   std::snprintf(name, sizeof name, "planner.straight_leg_%s_vs_ruckig3", tag);
-  std::snprintf(note, sizeof note,
-                "%zu seeded horizontal legs 0.5-500 m log-uniform; ours plan_straight with every check vs ruckig "
-                "Ruckig<3>::calculate (C++, same process); ratio = ruckig / ours (<1: ours slower); ours/ruckig time "
-                "median by length: 0.5-5 m %.1fx, 5-50 m %.1fx, 50-500 m %.1fx; %d rejected by ours%s%s, %d by ruckig",
-                ours.size(), bench::percentile(ratio_short, 0.5), bench::percentile(ratio_mid, 0.5),
-                bench::percentile(ratio_long, 0.5), failed, failed ? ": " : "", failure, peer_failed);
+  std::snprintf(
+      note, sizeof note,
+      "%zu seeded horizontal legs 0.5-500 m log-uniform; ours plan_straight with every check vs ruckig "
+      "Ruckig<3>::calculate (C++, same process); ratio = ruckig / ours (<1: ours slower); ours/ruckig time "
+      "median by length: 0.5-5 m %.1fx, 5-50 m %.1fx, 50-500 m %.1fx; %d rejected by ours%s%s, %d by ruckig",
+      ours.size(), bench::percentile(ratio_short, 0.5), bench::percentile(ratio_mid, 0.5),
+      bench::percentile(ratio_long, 0.5), failed, failed ? ": " : "", failure, peer_failed);
   bench::report_row(name, so, 0.0, note, "ruckig Ruckig<3> C++", s3);
   std::snprintf(name, sizeof name, "planner.straight_leg_%s_vs_ruckig1", tag);
-  bench::report_row(name, so, 0.0, "same moves; peer: ruckig Ruckig<1> along the leg (C++)", "ruckig Ruckig<1> C++", s1);
+  bench::report_row(name, so, 0.0, "same moves; peer: ruckig Ruckig<1> along the leg (C++)",
+                    "ruckig Ruckig<1> C++", s1);
   std::snprintf(name, sizeof name, "planner.straight_leg_%s_duration_ratio", tag);
-  std::snprintf(note, sizeof note,
-                "flight time ours / ruckig time-optimal (1-DoF along the leg; 1.00 = time-optimal), median and p99 over "
-                "the same moves; max %.4f at %.1f m; %d moves shorter than time-optimal; sampled check of ours "
-                "against ruckig's v/a/j: %d moves over a limit (worst v %.2fx, a %.2fx, j %.2fx of the limit)",
-                dur_ratio.empty() ? 0.0 : *std::max_element(dur_ratio.begin(), dur_ratio.end()), worst_ratio_len,
-                faster_than_optimal, over_limit, worst_v, worst_a, worst_j);
-  std::printf("{\"name\": \"%s\", \"median\": %.4f, \"p99\": %.4f, \"unit\": \"x\", \"note\": \"%s\"}\n", name,
-              sd.median_ns, sd.p99_ns, note);
+  std::snprintf(
+      note, sizeof note,
+      "flight time ours / ruckig time-optimal (1-DoF along the leg; 1.00 = time-optimal), median and p99 "
+      "over "
+      "the same moves; max %.4f at %.1f m; %d moves shorter than time-optimal; sampled check of ours "
+      "against ruckig's v/a/j: %d moves over a limit (worst v %.2fx, a %.2fx, j %.2fx of the limit)",
+      dur_ratio.empty() ? 0.0 : *std::max_element(dur_ratio.begin(), dur_ratio.end()), worst_ratio_len,
+      faster_than_optimal, over_limit, worst_v, worst_a, worst_j);
+  std::printf("{\"name\": \"%s\", \"median\": %.4f, \"p99\": %.4f, \"unit\": \"x\", \"note\": \"%s\"}\n",
+              name, sd.median_ns, sd.p99_ns, note);
   std::fflush(stdout);
 }
 
@@ -141,7 +146,7 @@ void run_set(const char* tag, const PlannerLimits& lim, double v, double a, doub
 int main(int argc, char** argv) {
   const int moves = argc > 1 ? std::max(1, std::atoi(argv[1])) : 300;
   // (a) v10 a5 j20, generous vehicle: the kinematic caps are the active limits.
-  PlannerLimits k = PlannerLimits::from_vehicle(presets::s1000());
+  PlannerLimits k = PlannerLimits::from_vehicle(s1000());
   k.max_thrust_mps2 = 40.0;
   k.max_tilt_rad = deg_to_rad(80.0);
   k.max_body_rate_radps = 20.0;
@@ -150,7 +155,7 @@ int main(int argc, char** argv) {
   k.max_jerk_mps3 = 20.0;
   run_set("v10a5j20", k, 10.0, 5.0, 20.0, moves);
   // (b) the S1000 defaults.
-  const PlannerLimits s = PlannerLimits::from_vehicle(presets::s1000());
+  const PlannerLimits s = PlannerLimits::from_vehicle(s1000());
   const double a = std::min(s.max_accel_mps2, kGravity * std::tan(s.max_tilt_rad));
   const double j = std::min(s.max_jerk_mps3, kGravity * s.max_body_rate_radps);
   std::fprintf(stderr, "S1000: v %.3f, ruckig a %.3f, j %.3f\n", s.max_speed_mps, a, j);

@@ -20,7 +20,7 @@
 #include "urbanflight/vehicle/presets.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight::planning;
+using namespace urbanflight;
 
 namespace {
 
@@ -36,7 +36,12 @@ std::vector<Vec3> street_grid(std::mt19937_64& rng, int n) {
   for (int i = 1; i < n; ++i) {
     heading = (heading + 4 + turn(rng)) % 4;
     const double L = block(rng);
-    const Vec3 d(heading == 0 ? 1.0 : heading == 2 ? -1.0 : 0.0, heading == 1 ? 1.0 : heading == 3 ? -1.0 : 0.0,
+    const Vec3 d(heading == 0   ? 1.0
+                 : heading == 2 ? -1.0
+                                : 0.0,
+                 heading == 1   ? 1.0
+                 : heading == 3 ? -1.0
+                                : 0.0,
                  0.0);
     p += L * d;
     if (step(rng) == 0) p.z() = std::clamp(p.z() + (turn(rng) * 5.0), 15.0, 40.0);
@@ -64,7 +69,8 @@ std::vector<Vec3> random_turns(std::mt19937_64& rng, int n) {
   return w;
 }
 
-double time_plan_ns(Planner& planner, const std::vector<Vec3>& w, Trajectory* traj, int reps, Status* status) {
+double time_plan_ns(Planner& planner, const std::vector<Vec3>& w, Trajectory* traj, int reps,
+                    Status* status) {
   const StartState st = StartState::at_rest(w[0], std::atan2(w[1].y() - w[0].y(), w[1].x() - w[0].x()));
   const DisturbanceEstimate none;
   *status = planner.plan(w.data(), static_cast<int>(w.size()), st, none, nullptr, traj);  // warm-up
@@ -83,7 +89,7 @@ double time_plan_ns(Planner& planner, const std::vector<Vec3>& w, Trajectory* tr
 int main(int argc, char** argv) {
   // `bench_planner_routes --once`: plan each route once (for callgrind instruction counts).
   const bool once = argc > 1 && std::string_view(argv[1]) == "--once";
-  const PlannerLimits lim = PlannerLimits::from_vehicle(presets::s1000());
+  const PlannerLimits lim = PlannerLimits::from_vehicle(s1000());
   auto planner = std::make_unique<Planner>(lim);
   auto traj = std::make_unique<Trajectory>();
   std::mt19937_64 rng(11);
@@ -108,13 +114,16 @@ int main(int argc, char** argv) {
   }
   if (once) return 0;
   char note[400];
-  const bench::Stats all = bench::stats_of(per_route), g = bench::stats_of(grid_t), r = bench::stats_of(turns_t);
-  std::snprintf(note, sizeof note,
-                "%d seeded 10-waypoint routes (half street grids: median %.1f us p99 %.1f us; half random turns: "
-                "median %.1f us p99 %.1f us), S1000 limits, no disturbance, from scratch; %d rejected%s%s; mean "
-                "flight %.1f s; each route's median of 5 plans",
-                routes, g.median_ns / 1e3, g.p99_ns / 1e3, r.median_ns / 1e3, r.p99_ns / 1e3, failed,
-                failed ? ", first: " : "", first_failure, flight_s / static_cast<double>(std::max<size_t>(1, per_route.size())));
+  const bench::Stats all = bench::stats_of(per_route), g = bench::stats_of(grid_t),
+                     r = bench::stats_of(turns_t);
+  std::snprintf(
+      note, sizeof note,
+      "%d seeded 10-waypoint routes (half street grids: median %.1f us p99 %.1f us; half random turns: "
+      "median %.1f us p99 %.1f us), S1000 limits, no disturbance, from scratch; %d rejected%s%s; mean "
+      "flight %.1f s; each route's median of 5 plans",
+      routes, g.median_ns / 1e3, g.p99_ns / 1e3, r.median_ns / 1e3, r.p99_ns / 1e3, failed,
+      failed ? ", first: " : "", first_failure,
+      flight_s / static_cast<double>(std::max<size_t>(1, per_route.size())));
   bench::report_row("planner.route10_distribution", all, 50e3, note);
   // goal on p99 as its own row so that run.py's verdict covers it
   bench::report_row("planner.route10_distribution_p99_goal", {all.p99_ns, all.p99_ns}, 150e3,
@@ -140,10 +149,12 @@ int main(int argc, char** argv) {
     char name[64];
     std::snprintf(name, sizeof name, "planner.route%d_per_waypoint", n);
     if (per_wp.empty()) {
-      std::printf("{\"name\": \"%s\", \"skipped\": \"every route of %d waypoints rejected: %s\"}\n", name, n, msg);
+      std::printf("{\"name\": \"%s\", \"skipped\": \"every route of %d waypoints rejected: %s\"}\n", name, n,
+                  msg);
       continue;
     }
-    std::snprintf(note, sizeof note, "%d routes of %d waypoints (half grids, half random turns), time per leg; %d rejected",
+    std::snprintf(note, sizeof note,
+                  "%d routes of %d waypoints (half grids, half random turns), time per leg; %d rejected",
                   static_cast<int>(per_wp.size()) + rejected, n, rejected);
     bench::report_row(name, bench::stats_of(per_wp), 0.0, note);
   }

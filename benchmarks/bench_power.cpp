@@ -27,12 +27,12 @@ int main(int argc, char** argv) {
     vel[k] = Vec3(len / dur * (30 * u * u - 60 * u * u * u + 30 * u * u * u * u), 0, 0);
     acc[k] = Vec3(len / (dur * dur) * (60 * u - 180 * u * u + 120 * u * u * u), 0, 0);
   }
-  const VehicleParams v = presets::s1000(9.5);
-  const power::PowerModel m = power::s1000_power_model();
+  const VehicleParams v = s1000(9.5);
+  const PowerModel m = s1000_power_model();
   DisturbanceEstimate d;
   d.wind_mps = Vec3(-2.0, 1.0, 0.0);
   d.drag_accel_mps2 = Vec3(0.3, -0.1, 0.0);
-  power::PowerProfileView out;
+  PowerProfileView out;
   out.electrical_power_w = p.data();
   out.ideal_power_w = pi.data();
   out.profile_power_w = pp.data();
@@ -41,11 +41,11 @@ int main(int argc, char** argv) {
   out.airspeed_mps = va.data();
   out.sin_alpha = sa.data();
   out.regime = reg.data();
-  power::PowerSummary sum;
+  PowerSummary sum;
   std::vector<double> ms(reps);
   for (int r = 0; r < reps; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
-    const Status s = power::power_profile(v, m, d, t.data(), vel.data(), acc.data(), n, out, &sum);
+    const Status s = power_profile(v, m, d, t.data(), vel.data(), acc.data(), n, out, &sum);
     const auto t1 = std::chrono::steady_clock::now();
     if (!s) {
       std::fprintf(stderr, "%s\n", s.message());

@@ -21,18 +21,19 @@
 
 namespace py = pybind11;
 using namespace urbanflight;
-using namespace urbanflight::planning;
+using namespace urbanflight;
 
 namespace {
 
 std::vector<double> plan_ns(py::array_t<double, py::array::c_style | py::array::forcecast> w, int reps) {
-  if (w.ndim() != 2 || w.shape(1) != 3 || w.shape(0) < 2) throw std::invalid_argument("waypoints: need N x 3, N >= 2");
+  if (w.ndim() != 2 || w.shape(1) != 3 || w.shape(0) < 2)
+    throw std::invalid_argument("waypoints: need N x 3, N >= 2");
   std::vector<Vec3> pts(static_cast<size_t>(w.shape(0)));
   auto W = w.unchecked<2>();
   for (py::ssize_t i = 0; i < w.shape(0); ++i) pts[static_cast<size_t>(i)] = Vec3(W(i, 0), W(i, 1), W(i, 2));
   const Vec3 h = pts[1] - pts[0];
   const StartState st = StartState::at_rest(pts[0], std::atan2(h.y(), h.x()));
-  static const PlannerLimits limits = PlannerLimits::from_vehicle(presets::s1000());
+  static const PlannerLimits limits = PlannerLimits::from_vehicle(s1000());
   static const PlannerOptions options;
   static std::unique_ptr<Planner> planner = std::make_unique<Planner>();
   static std::unique_ptr<Trajectory> traj = std::make_unique<Trajectory>();

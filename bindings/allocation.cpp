@@ -7,22 +7,27 @@ namespace urbanflight::bindings {
 
 void init_allocation(py::module_& m) {
   py::class_<AllocationResult>(m, "AllocationResult", "Rotor thrusts and what part of the wrench they make")
-      .def_property_readonly("rotor_thrust_n", [](const AllocationResult& r) { return Eigen::VectorXd(r.rotor_thrust_n); })
-      .def_property_readonly("allocated", [](const AllocationResult& r) { return Vec4(r.allocated); },
-                             "[f_T, tau_x, tau_y, tau_z] produced")
-      .def_property_readonly("unallocated", [](const AllocationResult& r) { return Vec4(r.unallocated); },
-                             "commanded minus produced")
+      .def_property_readonly("rotor_thrust_n",
+                             [](const AllocationResult& r) { return Eigen::VectorXd(r.rotor_thrust_n); })
+      .def_property_readonly(
+          "allocated", [](const AllocationResult& r) { return Vec4(r.allocated); },
+          "[f_T, tau_x, tau_y, tau_z] produced")
+      .def_property_readonly(
+          "unallocated", [](const AllocationResult& r) { return Vec4(r.unallocated); },
+          "commanded minus produced")
       .def_readonly("saturated", &AllocationResult::saturated)
       .def_readonly("roll_pitch_scale", &AllocationResult::roll_pitch_scale)
       .def_readonly("yaw_scale", &AllocationResult::yaw_scale)
       .def_readonly("yaw_controllable", &AllocationResult::yaw_controllable);
 
-  py::class_<ControlAllocator>(m, "ControlAllocator",
-                               "Wrench to rotor thrusts; roll/pitch > thrust > yaw under saturation.\n\nThread safety: "
-                               "safe to share across threads; every call holds the GIL (microseconds), so "
-                               "concurrent calls serialise.")
+  py::class_<ControlAllocator>(
+      m, "ControlAllocator",
+      "Wrench to rotor thrusts; roll/pitch > thrust > yaw under saturation.\n\nThread safety: "
+      "safe to share across threads; every call holds the GIL (microseconds), so "
+      "concurrent calls serialise.")
       .def(py::init([](py::handle vehicle) {
-             const VehicleParams& v = to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
+             const VehicleParams& v =
+                 to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
              ControlAllocator a;
              check(a.configure(v));
              return a;

@@ -19,7 +19,8 @@ py::array_t<double> rows(const std::vector<double>& v, int n, int cols) {
 py::array_t<bool> flags(const std::vector<unsigned char>& v, int n, int cols) {
   py::array_t<bool> a(shape(n, cols));
   bool* d = a.mutable_data();
-  for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n) * cols; ++i) d[i] = v[static_cast<size_t>(i)] != 0;
+  for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n) * cols; ++i)
+    d[i] = v[static_cast<size_t>(i)] != 0;
   return a;
 }
 

@@ -53,12 +53,13 @@ void init_control(py::module_& m) {
   auto c = m.def_submodule("control", "Estimation, baseline PID, adaptive augmentation, closed loop");
 
   py::class_<DragEstimator>(c, "DragEstimator",
-                             "Predictor-based drag/wind estimator (Section VII).\n\nThread safety: safe to "
-                             "share across threads; step() holds the GIL (it is microseconds long), so "
-                             "concurrent calls serialise.")
-      .def(py::init([](py::handle vehicle, py::handle dt_s, py::handle wn_v, py::handle zeta_v, py::handle wn_w,
-                       py::handle zeta_w) {
-             const VehicleParams& v = to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
+                            "Predictor-based drag/wind estimator (Section VII).\n\nThread safety: safe to "
+                            "share across threads; step() holds the GIL (it is microseconds long), so "
+                            "concurrent calls serialise.")
+      .def(py::init([](py::handle vehicle, py::handle dt_s, py::handle wn_v, py::handle zeta_v,
+                       py::handle wn_w, py::handle zeta_w) {
+             const VehicleParams& v =
+                 to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
              DragEstimatorParams p;
              p.translational_natural_freq_radps = to_double(wn_v, "natural_freq_radps");
              p.translational_damping = to_double(zeta_v, "damping");
@@ -71,16 +72,18 @@ void init_control(py::module_& m) {
            py::arg("vehicle"), py::arg("dt_s") = 0.001, py::arg("natural_freq_radps") = 12.0,
            py::arg("damping") = 0.9, py::arg("rotational_natural_freq_radps") = 15.0,
            py::arg("rotational_damping") = 0.9)
-      .def("reset",
-           [](DragEstimator& e, py::object v, py::object w) {
-             e.reset(v.is_none() ? Vec3::Zero() : to_vec3(v, "velocity"),
-                     w.is_none() ? Vec3::Zero() : to_vec3(w, "body_rate"));
-           },
-           py::arg("velocity") = py::none(), py::arg("body_rate") = py::none())
+      .def(
+          "reset",
+          [](DragEstimator& e, py::object v, py::object w) {
+            e.reset(v.is_none() ? Vec3::Zero() : to_vec3(v, "velocity"),
+                    w.is_none() ? Vec3::Zero() : to_vec3(w, "body_rate"));
+          },
+          py::arg("velocity") = py::none(), py::arg("body_rate") = py::none())
       .def(
           "step",
-          [](DragEstimator& e, py::handle velocity, py::handle quaternion, py::handle body_rate, py::handle thrust_n,
-             py::handle torque_nm, py::handle rotor_speed_sum, py::object air_velocity_body) {
+          [](DragEstimator& e, py::handle velocity, py::handle quaternion, py::handle body_rate,
+             py::handle thrust_n, py::handle torque_nm, py::handle rotor_speed_sum,
+             py::object air_velocity_body) {
             EstimatorMeasurement meas;
             meas.velocity_mps = to_vec3(velocity, "velocity", false);
             meas.attitude = quat_from(quaternion);
@@ -97,14 +100,16 @@ void init_control(py::module_& m) {
             return estimate_dict(out);
           },
           py::arg("velocity"), py::arg("quaternion"), py::arg("body_rate"), py::arg("thrust_n"),
-          py::arg("torque_nm"), py::arg("rotor_speed_sum_radps") = 0.0, py::arg("air_velocity_body") = py::none(),
+          py::arg("torque_nm"), py::arg("rotor_speed_sum_radps") = 0.0,
+          py::arg("air_velocity_body") = py::none(),
           "One estimator step; returns the estimate (ENU) as a dict");
 
   py::class_<BaselineController>(c, "BaselineController",
-                                   "PID altitude and attitude autopilot.\n\nThread safety: safe to share "
-                                   "across threads; step() holds the GIL, so concurrent calls serialise.")
+                                 "PID altitude and attitude autopilot.\n\nThread safety: safe to share "
+                                 "across threads; step() holds the GIL, so concurrent calls serialise.")
       .def(py::init([](py::handle vehicle, py::handle scale_obj, py::handle dt_s) {
-             const VehicleParams& v = to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
+             const VehicleParams& v =
+                 to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
              const double scale = to_double(scale_obj, "gain_scale");
              check(require_positive("gain_scale", scale));
              auto b = std::make_unique<BaselineController>();
@@ -115,8 +120,8 @@ void init_control(py::module_& m) {
       .def("reset", &BaselineController::reset)
       .def(
           "step",
-          [](BaselineController& b, py::handle e_z, py::handle e_vz, py::handle e_euler, py::handle e_euler_rate,
-             py::handle sat) {
+          [](BaselineController& b, py::handle e_z, py::handle e_vz, py::handle e_euler,
+             py::handle e_euler_rate, py::handle sat) {
             BaselineInput in;
             in.altitude_error_m = to_double(e_z, "altitude_error_m");
             in.vertical_speed_error_mps = to_double(e_vz, "vertical_speed_error_mps");
@@ -132,10 +137,11 @@ void init_control(py::module_& m) {
           "Returns (thrust acceleration u_z,bl [m/s^2], torque [N m])");
 
   py::class_<AdaptiveAugmentation>(c, "AdaptiveAugmentation",
-                                     "Corrected eqs. (29)-(41).\n\nThread safety: safe to share across "
-                                     "threads; step() holds the GIL, so concurrent calls serialise.")
+                                   "Corrected eqs. (29)-(41).\n\nThread safety: safe to share across "
+                                   "threads; step() holds the GIL, so concurrent calls serialise.")
       .def(py::init([](py::handle vehicle, py::handle dt_s) {
-             const VehicleParams& v = to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
+             const VehicleParams& v =
+                 to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
              auto a = std::make_unique<AdaptiveAugmentation>();
              check(a->configure(v, nominal_baseline_gains(v), AugmentationParams{}, to_double(dt_s, "dt_s")));
              return a;
@@ -145,8 +151,8 @@ void init_control(py::module_& m) {
       .def(
           "step",
           [](AdaptiveAugmentation& a, py::handle e_z, py::handle e_vz, py::handle a_z_com, py::handle u_ff,
-             py::handle s_vz, py::handle euler, py::handle e_euler, py::handle e_com_rate, py::handle e_com_accel,
-             py::handle w, py::handle s_w, py::handle omega_m, py::handle sat) {
+             py::handle s_vz, py::handle euler, py::handle e_euler, py::handle e_com_rate,
+             py::handle e_com_accel, py::handle w, py::handle s_w, py::handle omega_m, py::handle sat) {
             AugmentationInput in;
             in.altitude_error_m = to_double(e_z, "altitude_error_m");
             in.vertical_speed_error_mps = to_double(e_vz, "vertical_speed_error_mps");
@@ -173,10 +179,11 @@ void init_control(py::module_& m) {
             d["adaptation_frozen"] = out.adaptation_frozen;
             return d;
           },
-          py::arg("altitude_error_m"), py::arg("vertical_speed_error_mps"), py::arg("vertical_accel_com_mps2"),
-          py::arg("baseline_feedforward_mps2"), py::arg("drag_accel_z_mps2"), py::arg("euler_rad"),
-          py::arg("euler_error_rad"), py::arg("euler_com_rate_radps"), py::arg("euler_com_accel_radps2"),
-          py::arg("body_rate_radps"), py::arg("drag_angular_accel_radps2"), py::arg("rotor_speed_sum_radps") = 0.0,
+          py::arg("altitude_error_m"), py::arg("vertical_speed_error_mps"),
+          py::arg("vertical_accel_com_mps2"), py::arg("baseline_feedforward_mps2"),
+          py::arg("drag_accel_z_mps2"), py::arg("euler_rad"), py::arg("euler_error_rad"),
+          py::arg("euler_com_rate_radps"), py::arg("euler_com_accel_radps2"), py::arg("body_rate_radps"),
+          py::arg("drag_angular_accel_radps2"), py::arg("rotor_speed_sum_radps") = 0.0,
           py::arg("saturated") = false);
 
   c.def(
@@ -187,9 +194,11 @@ void init_control(py::module_& m) {
          py::array_t<double, py::array::c_style | py::array::forcecast> acc,
          py::array_t<double, py::array::c_style | py::array::forcecast> jerk,
          py::array_t<double, py::array::c_style | py::array::forcecast> yaw,
-         py::array_t<double, py::array::c_style | py::array::forcecast> yaw_rate, int failed_rotor, int log_every) {
+         py::array_t<double, py::array::c_style | py::array::forcecast> yaw_rate, int failed_rotor,
+         int log_every) {
         ClosedLoopConfig cfg;
-        check(tracking_params_for(vehicle, to_str(controller, "controller", "'adaptive' or 'baseline'").c_str(),
+        check(tracking_params_for(vehicle,
+                                  to_str(controller, "controller", "'adaptive' or 'baseline'").c_str(),
                                   to_double(scale, "baseline_gain_scale"), &cfg.controller));
         const py::ssize_t n = yaw.size();
         for (auto* a : {&pos, &vel, &acc, &jerk})
@@ -222,9 +231,10 @@ void init_control(py::module_& m) {
         add_tracking_metrics(met, d);
         return d;
       },
-      py::arg("vehicle"), py::arg("wind"), py::arg("controller"), py::arg("baseline_gain_scale"), py::arg("seed"),
-      py::arg("dt_s"), py::arg("reference_dt_s"), py::arg("position"), py::arg("velocity"), py::arg("acceleration"),
-      py::arg("jerk"), py::arg("yaw"), py::arg("yaw_rate"), py::arg("failed_rotor") = -1, py::arg("log_every") = 1);
+      py::arg("vehicle"), py::arg("wind"), py::arg("controller"), py::arg("baseline_gain_scale"),
+      py::arg("seed"), py::arg("dt_s"), py::arg("reference_dt_s"), py::arg("position"), py::arg("velocity"),
+      py::arg("acceleration"), py::arg("jerk"), py::arg("yaw"), py::arg("yaw_rate"),
+      py::arg("failed_rotor") = -1, py::arg("log_every") = 1);
 }
 
 }  // namespace urbanflight::bindings

@@ -18,11 +18,16 @@ PyObject* g_numerical = nullptr;
 
 PyObject* class_of(StatusCode code) {
   switch (code) {
-    case StatusCode::kInvalidInput: return g_invalid;
-    case StatusCode::kInfeasible: return g_infeasible;
-    case StatusCode::kNotConverged: return g_not_converged;
-    case StatusCode::kNumerical: return g_numerical;
-    case StatusCode::kOk: break;
+    case StatusCode::kInvalidInput:
+      return g_invalid;
+    case StatusCode::kInfeasible:
+      return g_infeasible;
+    case StatusCode::kNotConverged:
+      return g_not_converged;
+    case StatusCode::kNumerical:
+      return g_numerical;
+    case StatusCode::kOk:
+      break;
   }
   return g_error;
 }
@@ -69,7 +74,8 @@ double to_double(const py::handle& obj, const char* field) {
   const double v = PyFloat_AsDouble(obj.ptr());
   if (v == -1.0 && PyErr_Occurred()) {
     PyErr_Clear();
-    raise_invalid(std::string(field) + " = " + short_repr(obj) + ": must be a number within the range of a double");
+    raise_invalid(std::string(field) + " = " + short_repr(obj) +
+                  ": must be a number within the range of a double");
   }
   return v;
 }
@@ -160,9 +166,7 @@ py::array_t<double> to_points(const py::handle& obj, const char* field, bool* wa
   raise_invalid(std::string(field) + ": must be an array of shape (3,) or (N, 3)");
 }
 
-py::array_t<double> new_points(py::ssize_t n) {
-  return py::array_t<double>({n, py::ssize_t(3)});
-}
+py::array_t<double> new_points(py::ssize_t n) { return py::array_t<double>({n, py::ssize_t(3)}); }
 
 void init_core(py::module_& m) {
   // Created with type() so that InvalidInputError can derive from both Error and ValueError.
@@ -181,7 +185,8 @@ def _field(self):
     m = _FIELD.match(str(self.args[0])) if self.args else None
     return m.group(1) if m else ""
 field = property(_field, doc="The argument or field the error names ('' if none).")
-)py", helpers);
+)py",
+           helpers);
   auto make_with_code = [&](const char* name, py::tuple bases, const char* doc, const char* code) {
     py::dict ns;
     ns["__module__"] = "urbanflight";
@@ -191,17 +196,18 @@ field = property(_field, doc="The argument or field the error names ('' if none)
     return type(name, bases, ns).release().ptr();
   };
   g_error = make_with_code("Error", py::make_tuple(py::handle(PyExc_Exception)),
-                 "Base class of every urbanflight error.", "error");
-  g_invalid = make_with_code("InvalidInputError", py::make_tuple(py::handle(g_error), py::handle(PyExc_ValueError)),
-                   "An input is outside its domain; the message names the field and the value.",
-                             to_string(StatusCode::kInvalidInput));
-  g_infeasible = make_with_code("InfeasibleError", py::make_tuple(py::handle(g_error)),
-                      "The request cannot be met within the limits.",
-                                to_string(StatusCode::kInfeasible));
+                           "Base class of every urbanflight error.", "error");
+  g_invalid =
+      make_with_code("InvalidInputError", py::make_tuple(py::handle(g_error), py::handle(PyExc_ValueError)),
+                     "An input is outside its domain; the message names the field and the value.",
+                     to_string(StatusCode::kInvalidInput));
+  g_infeasible =
+      make_with_code("InfeasibleError", py::make_tuple(py::handle(g_error)),
+                     "The request cannot be met within the limits.", to_string(StatusCode::kInfeasible));
   g_not_converged = make_with_code("NotConvergedError", py::make_tuple(py::handle(g_error)),
-                         "An iteration hit its bound.", to_string(StatusCode::kNotConverged));
+                                   "An iteration hit its bound.", to_string(StatusCode::kNotConverged));
   g_numerical = make_with_code("NumericalError", py::make_tuple(py::handle(g_error)),
-                     "A numerical failure inside urbanflight.", to_string(StatusCode::kNumerical));
+                               "A numerical failure inside urbanflight.", to_string(StatusCode::kNumerical));
   m.attr("Error") = py::handle(g_error);
   m.attr("InvalidInputError") = py::handle(g_invalid);
   m.attr("InfeasibleError") = py::handle(g_infeasible);
@@ -210,22 +216,25 @@ field = property(_field, doc="The argument or field the error names ('' if none)
 
   // The scalar converters of the binding layer, for the Python modules that need a number
   // before any C++ call (the same messages: "<field> = <value>: must be a number").
-  m.def("_to_double", [](py::handle obj, const std::string& field) { return to_double(obj, field.c_str()); },
-        py::arg("value"), py::arg("field"));
-  m.def("_to_int",
-        [](py::handle obj, const std::string& field, long long lo, long long hi) {
-          return to_int(obj, field.c_str(), lo, hi);
-        },
-        py::arg("value"), py::arg("field"), py::arg("lo"), py::arg("hi"));
+  m.def(
+      "_to_double", [](py::handle obj, const std::string& field) { return to_double(obj, field.c_str()); },
+      py::arg("value"), py::arg("field"));
+  m.def(
+      "_to_int",
+      [](py::handle obj, const std::string& field, long long lo, long long hi) {
+        return to_int(obj, field.c_str(), lo, hi);
+      },
+      py::arg("value"), py::arg("field"), py::arg("lo"), py::arg("hi"));
 
   m.attr("GRAVITY") = kGravity;
   m.attr("MAX_ROTORS") = kMaxRotors;
 
   // The estimate that the estimator produces and the planner and power model consume.
   py::class_<DisturbanceEstimate> dist_cls(m, "DisturbanceEstimate",
-                                  "Drag/wind estimate with first derivatives, extrapolated linearly "
-                                  "in forward time (Remark IV.1); ENU, mass-normalised drag");
-  dist_cls.def(py::init([](py::handle time_s, py::object drag, py::object drag_rate, py::object wind,
+                                           "Drag/wind estimate with first derivatives, extrapolated linearly "
+                                           "in forward time (Remark IV.1); ENU, mass-normalised drag");
+  dist_cls
+      .def(py::init([](py::handle time_s, py::object drag, py::object drag_rate, py::object wind,
                        py::object wind_rate, py::object omega, py::object omega_rate) {
              auto v = [](const py::object& o, const char* f) {
                return o.is_none() ? Vec3(Vec3::Zero()) : to_vec3(o, f);
@@ -240,7 +249,8 @@ field = property(_field, doc="The argument or field the error names ('' if none)
              d.wind_mps = v(wind, "disturbance.wind_mps");
              d.wind_rate_mps2 = v(wind_rate, "disturbance.wind_rate_mps2");
              d.air_angular_velocity_radps = v(omega, "disturbance.air_angular_velocity_radps");
-             d.air_angular_velocity_rate_radps2 = v(omega_rate, "disturbance.air_angular_velocity_rate_radps2");
+             d.air_angular_velocity_rate_radps2 =
+                 v(omega_rate, "disturbance.air_angular_velocity_rate_radps2");
              check(d.validate());
              return d;
            }),
@@ -260,45 +270,52 @@ field = property(_field, doc="The argument or field the error names ('' if none)
   def_vec3(dist_cls, "wind_rate_mps2", &DisturbanceEstimate::wind_rate_mps2, "disturbance.wind_rate_mps2");
   def_vec3(dist_cls, "air_angular_velocity_radps", &DisturbanceEstimate::air_angular_velocity_radps,
            "disturbance.air_angular_velocity_radps");
-  def_vec3(dist_cls, "air_angular_velocity_rate_radps2", &DisturbanceEstimate::air_angular_velocity_rate_radps2,
+  def_vec3(dist_cls, "air_angular_velocity_rate_radps2",
+           &DisturbanceEstimate::air_angular_velocity_rate_radps2,
            "disturbance.air_angular_velocity_rate_radps2");
 
   auto rot = m.def_submodule("rotation", "Attitude conversions (ENU world, FLU body, ZYX Euler)");
-  rot.def("rotation_from_euler", [](py::handle e) { return rotation_from_euler(to_vec3(e, "euler")); },
-          py::arg("euler"), "world_R_body = Rz(yaw) Ry(pitch) Rx(roll)");
-  rot.def("euler_from_rotation",
-          [](py::handle obj) {
-            auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
-            if (!a || a.ndim() != 2 || a.shape(0) != 3 || a.shape(1) != 3)
-              raise_invalid("world_R_body: must be a 3 x 3 rotation matrix, got " + short_repr(obj));
-            Mat3 r;
-            for (int i = 0; i < 3; ++i)
-              for (int j = 0; j < 3; ++j) r(i, j) = a.data()[3 * i + j];
-            if (!all_finite(r)) raise_invalid("world_R_body: must be finite");
-            const double err = (r.transpose() * r - Mat3::Identity()).cwiseAbs().maxCoeff();
-            if (err > 1e-6 || r.determinant() < 0.0)
-              raise_invalid("world_R_body: must be a rotation (orthonormal, det +1; |R^T R - I| = " +
-                            std::to_string(err) + ", det = " + std::to_string(r.determinant()) + ")");
-            return euler_from_rotation(r);
-          },
-          py::arg("world_R_body"), "ZYX Euler [roll pitch yaw] of a rotation matrix");
-  rot.def("quaternion_from_euler",
-          [](py::handle e) {
-            Quat q = quaternion_from_euler(to_vec3(e, "euler"));
-            return Vec4(q.w(), q.x(), q.y(), q.z());
-          },
-          py::arg("euler"), "unit quaternion [w x y z]");
-  rot.def("euler_from_quaternion",
-          [](const Vec4& q) {
-            if (!all_finite(q) || q.norm() < 1e-12) raise_invalid("quaternion: must be finite and non-zero");
-            return euler_from_quaternion(Quat(q(0), q(1), q(2), q(3)));
-          },
-          py::arg("quaternion"));
-  rot.def("euler_rate_matrix", [](py::handle e) { return euler_rate_matrix(to_vec3(e, "euler")); },
-          py::arg("euler"), "H(E) of eq. (34): dE/dt = H omega");
-  rot.def("euler_rate_matrix_inverse",
-          [](py::handle e) { return euler_rate_matrix_inverse(to_vec3(e, "euler")); },
-          py::arg("euler"), "H^-1(E) of eq. (35)");
+  rot.def(
+      "rotation_from_euler", [](py::handle e) { return rotation_from_euler(to_vec3(e, "euler")); },
+      py::arg("euler"), "world_R_body = Rz(yaw) Ry(pitch) Rx(roll)");
+  rot.def(
+      "euler_from_rotation",
+      [](py::handle obj) {
+        auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+        if (!a || a.ndim() != 2 || a.shape(0) != 3 || a.shape(1) != 3)
+          raise_invalid("world_R_body: must be a 3 x 3 rotation matrix, got " + short_repr(obj));
+        Mat3 r;
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) r(i, j) = a.data()[3 * i + j];
+        if (!all_finite(r)) raise_invalid("world_R_body: must be finite");
+        const double err = (r.transpose() * r - Mat3::Identity()).cwiseAbs().maxCoeff();
+        if (err > 1e-6 || r.determinant() < 0.0)
+          raise_invalid("world_R_body: must be a rotation (orthonormal, det +1; |R^T R - I| = " +
+                        std::to_string(err) + ", det = " + std::to_string(r.determinant()) + ")");
+        return euler_from_rotation(r);
+      },
+      py::arg("world_R_body"), "ZYX Euler [roll pitch yaw] of a rotation matrix");
+  rot.def(
+      "quaternion_from_euler",
+      [](py::handle e) {
+        Quat q = quaternion_from_euler(to_vec3(e, "euler"));
+        return Vec4(q.w(), q.x(), q.y(), q.z());
+      },
+      py::arg("euler"), "unit quaternion [w x y z]");
+  rot.def(
+      "euler_from_quaternion",
+      [](const Vec4& q) {
+        if (!all_finite(q) || q.norm() < 1e-12) raise_invalid("quaternion: must be finite and non-zero");
+        return euler_from_quaternion(Quat(q(0), q(1), q(2), q(3)));
+      },
+      py::arg("quaternion"));
+  rot.def(
+      "euler_rate_matrix", [](py::handle e) { return euler_rate_matrix(to_vec3(e, "euler")); },
+      py::arg("euler"), "H(E) of eq. (34): dE/dt = H omega");
+  rot.def(
+      "euler_rate_matrix_inverse",
+      [](py::handle e) { return euler_rate_matrix_inverse(to_vec3(e, "euler")); }, py::arg("euler"),
+      "H^-1(E) of eq. (35)");
 }
 
 }  // namespace urbanflight::bindings

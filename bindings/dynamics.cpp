@@ -39,21 +39,20 @@ WindField* wind_pointer(const py::object& wind) {
 void init_dynamics(py::module_& m) {
   py::class_<MultirotorState>(m, "MultirotorState", "Snapshot of the rigid-body state")
       .def_readonly("time", &MultirotorState::time_s, "s")
-      .def_property_readonly("position", [](const MultirotorState& s) { return Vec3(s.position_m); },
-                             "ENU, m")
-      .def_property_readonly("velocity", [](const MultirotorState& s) { return Vec3(s.velocity_mps); },
-                             "ENU, m/s")
+      .def_property_readonly(
+          "position", [](const MultirotorState& s) { return Vec3(s.position_m); }, "ENU, m")
+      .def_property_readonly(
+          "velocity", [](const MultirotorState& s) { return Vec3(s.velocity_mps); }, "ENU, m/s")
       .def_property_readonly("euler", &MultirotorState::euler, "[roll pitch yaw], rad (ZYX)")
-      .def_property_readonly("quaternion",
-                             [](const MultirotorState& s) {
-                               return Vec4(s.attitude.w(), s.attitude.x(), s.attitude.y(),
-                                           s.attitude.z());
-                             },
-                             "world_q_body [w x y z]")
+      .def_property_readonly(
+          "quaternion",
+          [](const MultirotorState& s) {
+            return Vec4(s.attitude.w(), s.attitude.x(), s.attitude.y(), s.attitude.z());
+          },
+          "world_q_body [w x y z]")
       .def_property_readonly("rotation", &MultirotorState::world_R_body, "world_R_body")
-      .def_property_readonly("body_rate",
-                             [](const MultirotorState& s) { return Vec3(s.body_rate_radps); },
-                             "FLU, rad/s")
+      .def_property_readonly(
+          "body_rate", [](const MultirotorState& s) { return Vec3(s.body_rate_radps); }, "FLU, rad/s")
       .def_property_readonly("rotor_thrust_n",
                              [](const MultirotorState& s) { return Eigen::VectorXd(s.rotor_thrust_n); });
 
@@ -62,11 +61,15 @@ void init_dynamics(py::module_& m) {
                              [](const MultirotorOutputs& o) { return Vec3(o.wind.velocity_mps); })
       .def_property_readonly("wind_angular_velocity",
                              [](const MultirotorOutputs& o) { return Vec3(o.wind.angular_velocity_radps); })
-      .def_property_readonly("acceleration", [](const MultirotorOutputs& o) { return Vec3(o.acceleration_mps2); })
+      .def_property_readonly("acceleration",
+                             [](const MultirotorOutputs& o) { return Vec3(o.acceleration_mps2); })
       .def_property_readonly("drag_force_n", [](const MultirotorOutputs& o) { return Vec3(o.drag_force_n); })
-      .def_property_readonly("drag_torque_nm", [](const MultirotorOutputs& o) { return Vec3(o.drag_torque_nm); })
-      .def_property_readonly("rotor_torque_nm", [](const MultirotorOutputs& o) { return Vec3(o.rotor_torque_nm); })
-      .def_property_readonly("gyro_torque_nm", [](const MultirotorOutputs& o) { return Vec3(o.gyro_torque_nm); })
+      .def_property_readonly("drag_torque_nm",
+                             [](const MultirotorOutputs& o) { return Vec3(o.drag_torque_nm); })
+      .def_property_readonly("rotor_torque_nm",
+                             [](const MultirotorOutputs& o) { return Vec3(o.rotor_torque_nm); })
+      .def_property_readonly("gyro_torque_nm",
+                             [](const MultirotorOutputs& o) { return Vec3(o.gyro_torque_nm); })
       .def_readonly("total_thrust_n", &MultirotorOutputs::total_thrust_n);
 
   py::class_<PyMultirotor>(
@@ -76,7 +79,8 @@ void init_dynamics(py::module_& m) {
       "is stateful), so concurrent steps serialise: 8 threads stepping one simulator end where the "
       "same steps made one after another end. Separate simulators run in parallel.")
       .def(py::init([](py::handle vehicle, py::object wind, py::handle dt) {
-             const VehicleParams& v = to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
+             const VehicleParams& v =
+                 to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
              const double dt_s = to_double(dt, "dt_s");
              WindField* wp = wind_pointer(wind);
              auto self = std::make_unique<PyMultirotor>();
@@ -119,14 +123,16 @@ void init_dynamics(py::module_& m) {
             check(locked(self, [&] { return self.sim.step(a.data(), int(a.shape(0)), steps); }));
           },
           py::arg("rotor_thrust_cmd_n"), py::arg("steps") = 1)
-      .def_property_readonly("state",
-                             [](const PyMultirotor& self) { return locked(self, [&] { return self.sim.state(); }); })
-      .def_property_readonly("outputs",
-                             [](const PyMultirotor& self) { return locked(self, [&] { return self.sim.outputs(); }); })
+      .def_property_readonly(
+          "state", [](const PyMultirotor& self) { return locked(self, [&] { return self.sim.state(); }); })
+      .def_property_readonly(
+          "outputs",
+          [](const PyMultirotor& self) { return locked(self, [&] { return self.sim.outputs(); }); })
       .def_property_readonly("vehicle", [](const PyMultirotor& self) { return self.sim.vehicle(); })
       .def_property_readonly("dt_s", [](const PyMultirotor& self) { return self.sim.dt_s(); })
-      .def_property_readonly("hover_thrust_n",
-                             [](const PyMultirotor& self) { return Eigen::VectorXd(self.sim.hover_thrust_n()); })
+      .def_property_readonly(
+          "hover_thrust_n",
+          [](const PyMultirotor& self) { return Eigen::VectorXd(self.sim.hover_thrust_n()); })
       .def_property_readonly("wind", [](const PyMultirotor& self) { return self.wind_ref; });
 }
 

@@ -59,18 +59,19 @@ void init_environment(py::module_& m) {
             return map.triangle_free(to_vec3(a, "a"), to_vec3(b, "b"), to_vec3(c, "c"));
           },
           py::arg("a"), py::arg("b"), py::arg("c"))
-      .def_property_readonly("heights_m",
-                             [](const OccupancyMap& map) {
-                               Eigen::MatrixXd h(map.nx(), map.ny());
-                               for (int i = 0; i < map.nx(); ++i)
-                                 for (int j = 0; j < map.ny(); ++j)
-                                   h(i, j) = map.heights_m()[std::size_t(i) * map.ny() + j];
-                               return h;
-                             },
-                             "inflated obstacle tops, indexed [ix, iy]")
+      .def_property_readonly(
+          "heights_m",
+          [](const OccupancyMap& map) {
+            Eigen::MatrixXd h(map.nx(), map.ny());
+            for (int i = 0; i < map.nx(); ++i)
+              for (int j = 0; j < map.ny(); ++j) h(i, j) = map.heights_m()[std::size_t(i) * map.ny() + j];
+            return h;
+          },
+          "inflated obstacle tops, indexed [ix, iy]")
       .def_property_readonly("min_xy_m", [](const OccupancyMap& map) { return Vec2(map.min_xy_m()); })
       .def_property_readonly("max_xy_m", [](const OccupancyMap& map) { return Vec2(map.max_xy_m()); })
-      .def_property_readonly("resolution_m", [](const OccupancyMap& map) { return map.params().resolution_m; })
+      .def_property_readonly("resolution_m",
+                             [](const OccupancyMap& map) { return map.params().resolution_m; })
       .def_property_readonly("inflation_m", [](const OccupancyMap& map) { return map.params().inflation_m; });
 
   py::class_<RouteSearchResult>(m, "RouteSearchResult", "A* lattice path and its pruned waypoints")

@@ -99,8 +99,7 @@ void init_mission(py::module_& m) {
            }),
            py::arg("vehicle"), py::arg("wind") = py::none(), py::arg("controller") = "adaptive",
            py::arg("baseline_gain_scale") = 1.0, py::arg("seed") = 0, py::arg("dt_s") = 0.001,
-           py::arg("log_every") = 10, py::arg("capacity_s") = 600.0,
-           py::arg("truth_vehicle") = py::none())
+           py::arg("log_every") = 10, py::arg("capacity_s") = 600.0, py::arg("truth_vehicle") = py::none())
       .def(
           "reset",
           [](MissionLoop& ml, py::handle position, py::handle velocity, py::handle yaw_obj) {
@@ -117,8 +116,8 @@ void init_mission(py::module_& m) {
       .def(
           "set_reference",
           [](MissionLoop& ml, py::handle trajectory_obj, py::handle t0_obj) {
-            const PyTrajectory& trajectory =
-                to_ref<PyTrajectory>(trajectory_obj, "trajectory", "an urbanflight planned trajectory (CoreTrajectory)");
+            const PyTrajectory& trajectory = to_ref<PyTrajectory>(
+                trajectory_obj, "trajectory", "an urbanflight planned trajectory (CoreTrajectory)");
             const double t0_s = to_double(t0_obj, "t0_s");
             if (!std::isfinite(t0_s)) raise_invalid("t0_s: must be finite");
             auto ref = std::make_unique<PlannedReference>();
@@ -150,8 +149,9 @@ void init_mission(py::module_& m) {
             check(locked(ml, [&] { return ml.loop.run_until(t_end_s, &ml.log); }));
           },
           py::arg("t_end_s"), "Fly until loop time t_end_s (logging every log_every steps)")
-      .def("finish", [](MissionLoop& ml) { check(locked(ml, [&] { return ml.loop.finish(&ml.log); })); },
-           "Log the final state (one control evaluation, no step)")
+      .def(
+          "finish", [](MissionLoop& ml) { check(locked(ml, [&] { return ml.loop.finish(&ml.log); })); },
+          "Log the final state (one control evaluation, no step)")
       .def(
           "set_rotor_failed",
           [](MissionLoop& ml, py::handle rotor_obj, py::handle failed_obj) {
@@ -167,8 +167,10 @@ void init_mission(py::module_& m) {
              py::handle gyro_bias_radps) {
             const double velocity_noise_std_mps = to_double(vn_obj, "velocity_noise_std_mps");
             const double gyro_noise_std_radps = to_double(gn_obj, "gyro_noise_std_radps");
-            const Vec3 bv = velocity_bias_mps.is_none() ? Vec3(Vec3::Zero()) : to_vec3(velocity_bias_mps, "velocity_bias_mps");
-            const Vec3 bg = gyro_bias_radps.is_none() ? Vec3(Vec3::Zero()) : to_vec3(gyro_bias_radps, "gyro_bias_radps");
+            const Vec3 bv = velocity_bias_mps.is_none() ? Vec3(Vec3::Zero())
+                                                        : to_vec3(velocity_bias_mps, "velocity_bias_mps");
+            const Vec3 bg =
+                gyro_bias_radps.is_none() ? Vec3(Vec3::Zero()) : to_vec3(gyro_bias_radps, "gyro_bias_radps");
             check(locked(ml, [&] {
               return ml.loop.set_sensor_fault(velocity_noise_std_mps, gyro_noise_std_radps, bv, bg);
             }));
@@ -182,7 +184,8 @@ void init_mission(py::module_& m) {
             const bool dropout = to_bool(dropout_obj, "dropout");
             locked(ml, [&] { ml.loop.set_estimator_dropout(dropout); });
           },
-          py::arg("dropout") = true, "Hold the disturbance estimate (no estimator updates) from now on, or resume")
+          py::arg("dropout") = true,
+          "Hold the disturbance estimate (no estimator updates) from now on, or resume")
       .def_property_readonly("time_s",
                              [](MissionLoop& ml) { return locked(ml, [&] { return ml.loop.time_s(); }); })
       .def_property_readonly("log_full",

@@ -11,7 +11,7 @@
 
 namespace urbanflight::bindings {
 
-using namespace urbanflight::planning;
+using namespace urbanflight;
 
 namespace {
 
@@ -24,7 +24,9 @@ namespace {
 class PyObstacles final : public ObstacleQuery {
  public:
   PyObstacles(py::object triangle, py::object point, py::object segment, py::object box)
-      : triangle_(std::move(triangle)), point_(std::move(point)), segment_(std::move(segment)),
+      : triangle_(std::move(triangle)),
+        point_(std::move(point)),
+        segment_(std::move(segment)),
         box_(std::move(box)) {}
   bool triangle_free(const Vec3& a, const Vec3& b, const Vec3& c) const noexcept override {
     if (triangle_.is_none()) return true;
@@ -113,9 +115,10 @@ class SlotGuard {
  public:
   explicit SlotGuard(PlannerSlot& s) : slot_(s) {
     if (slot_.busy)
-      raise_invalid("plan: called from inside an obstacle callback of another plan() on the same "
-                    "thread; re-entrant planning is not supported (plan the inner route before or "
-                    "after, or in another thread)");
+      raise_invalid(
+          "plan: called from inside an obstacle callback of another plan() on the same "
+          "thread; re-entrant planning is not supported (plan the inner route before or "
+          "after, or in another thread)");
     slot_.busy = true;
   }
   ~SlotGuard() { slot_.busy = false; }
@@ -208,9 +211,10 @@ void init_planning(py::module_& m) {
   limits_cls.def(py::init<>())
       .def_static(
           "from_vehicle",
-          [](py::handle vehicle, py::handle tilt_reserve, py::handle thrust_fraction, py::handle rate_fraction,
-             py::handle max_speed) {
-            const VehicleParams& v = to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
+          [](py::handle vehicle, py::handle tilt_reserve, py::handle thrust_fraction,
+             py::handle rate_fraction, py::handle max_speed) {
+            const VehicleParams& v =
+                to_ref<VehicleParams>(vehicle, "vehicle", "an urbanflight.VehicleParams");
             const Status s = v.validate();
             if (!s.is_ok()) raise_invalid(std::string("vehicle.") + s.message());
             TrackingMargins m;
@@ -234,9 +238,12 @@ void init_planning(py::module_& m) {
           "max_speed_mps. tilt_reserve_rad=0, thrust_fraction=1, rate_fraction=1, max_speed_mps=15 give the\n"
           "vehicle's own limits.")
       .def("validate", [](const PlannerLimits& l) { check(l.validate()); })
-      .def("copy", [](const PlannerLimits& l) { return PlannerLimits(l); }, "A copy (every field)")
+      .def(
+          "copy", [](const PlannerLimits& l) { return PlannerLimits(l); }, "A copy (every field)")
       .def("__copy__", [](const PlannerLimits& l) { return PlannerLimits(l); })
-      .def("__deepcopy__", [](const PlannerLimits& l, py::handle) { return PlannerLimits(l); }, py::arg("memo"));
+      .def(
+          "__deepcopy__", [](const PlannerLimits& l, py::handle) { return PlannerLimits(l); },
+          py::arg("memo"));
   def_double(limits_cls, "min_thrust_mps2", &PlannerLimits::min_thrust_mps2, "limits.min_thrust_mps2");
   def_double(limits_cls, "max_thrust_mps2", &PlannerLimits::max_thrust_mps2, "limits.max_thrust_mps2");
   def_double(limits_cls, "max_tilt_rad", &PlannerLimits::max_tilt_rad, "limits.max_tilt_rad");
@@ -244,7 +251,8 @@ void init_planning(py::module_& m) {
              "limits.max_body_rate_radps");
   def_double(limits_cls, "max_roll_accel_radps2", &PlannerLimits::max_roll_accel_radps2,
              "limits.max_roll_accel_radps2");
-  def_double(limits_cls, "max_yaw_rate_radps", &PlannerLimits::max_yaw_rate_radps, "limits.max_yaw_rate_radps");
+  def_double(limits_cls, "max_yaw_rate_radps", &PlannerLimits::max_yaw_rate_radps,
+             "limits.max_yaw_rate_radps");
   def_double(limits_cls, "max_yaw_accel_radps2", &PlannerLimits::max_yaw_accel_radps2,
              "limits.max_yaw_accel_radps2");
   def_double(limits_cls, "max_speed_mps", &PlannerLimits::max_speed_mps, "limits.max_speed_mps");
@@ -257,7 +265,8 @@ void init_planning(py::module_& m) {
   def_double(options_cls, "time_tolerance", &PlannerOptions::time_tolerance, "options.time_tolerance");
   def_double(options_cls, "max_turn_angle_rad", &PlannerOptions::max_turn_angle_rad,
              "options.max_turn_angle_rad");
-  def_double(options_cls, "vertical_cone_rad", &PlannerOptions::vertical_cone_rad, "options.vertical_cone_rad");
+  def_double(options_cls, "vertical_cone_rad", &PlannerOptions::vertical_cone_rad,
+             "options.vertical_cone_rad");
   def_double(options_cls, "corner_fraction", &PlannerOptions::corner_fraction, "options.corner_fraction");
   options_cls.def_property(
       "use_scurve", [](const PlannerOptions& o) { return o.use_scurve; },
@@ -329,8 +338,8 @@ void init_planning(py::module_& m) {
         if (!a) raise_invalid("t: must be a float or an array of floats, got " + short_repr(times));
         constexpr py::ssize_t kMaxSamples = 4000000;  // docs/limits.md
         if (a.size() > kMaxSamples)
-          raise_invalid("t: " + std::to_string(a.size()) + " sample times: at most " + std::to_string(kMaxSamples) +
-                        " per call");
+          raise_invalid("t: " + std::to_string(a.size()) + " sample times: at most " +
+                        std::to_string(kMaxSamples) + " per call");
         std::vector<double> t(a.data(), a.data() + a.size());
         for (double x : t)
           if (!std::isfinite(x)) raise_invalid("t: must be finite");
@@ -341,8 +350,7 @@ void init_planning(py::module_& m) {
       "plan",
       [](const py::handle& waypoints, const PlannerLimits& limits, const PlannerOptions& options,
          const py::object& start, const DisturbanceEstimate& disturbance, py::object triangle_free,
-         py::object point_free, const py::object& occupancy, py::object segment_free,
-         py::object box_free) {
+         py::object point_free, const py::object& occupancy, py::object segment_free, py::object box_free) {
         bool single = false;
         py::array_t<double> w = to_points(waypoints, "waypoints", &single);
         if (single || w.shape(0) < 2)
@@ -350,7 +358,8 @@ void init_planning(py::module_& m) {
                         ": at least 2 waypoints (N x 3) are needed");
         std::vector<Vec3> pts(static_cast<size_t>(w.shape(0)));
         auto W = w.unchecked<2>();
-        for (py::ssize_t i = 0; i < w.shape(0); ++i) pts[static_cast<size_t>(i)] = Vec3(W(i, 0), W(i, 1), W(i, 2));
+        for (py::ssize_t i = 0; i < w.shape(0); ++i)
+          pts[static_cast<size_t>(i)] = Vec3(W(i, 0), W(i, 1), W(i, 2));
         StartState st;
         if (start.is_none()) {
           st = StartState::facing(pts[0], pts[1]);
@@ -384,9 +393,10 @@ void init_planning(py::module_& m) {
           py::gil_scoped_release release;
           s = planner.plan(pts.data(), static_cast<int>(pts.size()), st, disturbance, nullptr, traj);
         } else {
-          const std::pair<const py::object*, const char*> fs[] = {
-              {&triangle_free, "obstacles.triangle_free"}, {&point_free, "obstacles.point_free"},
-              {&segment_free, "obstacles.segment_free"}, {&box_free, "obstacles.box_free"}};
+          const std::pair<const py::object*, const char*> fs[] = {{&triangle_free, "obstacles.triangle_free"},
+                                                                  {&point_free, "obstacles.point_free"},
+                                                                  {&segment_free, "obstacles.segment_free"},
+                                                                  {&box_free, "obstacles.box_free"}};
           for (const auto& f : fs)
             if (!f.first->is_none() && !PyCallable_Check(f.first->ptr()))
               raise_invalid(std::string(f.second) + ": must be callable, got " + short_repr(*f.first));
@@ -405,8 +415,8 @@ void init_planning(py::module_& m) {
         check(s);
         return compact(*traj);
       },
-      py::arg("waypoints"), py::arg("limits"), py::arg("options"), py::arg("start"),
-      py::arg("disturbance"), py::arg("triangle_free") = py::none(), py::arg("point_free") = py::none(),
+      py::arg("waypoints"), py::arg("limits"), py::arg("options"), py::arg("start"), py::arg("disturbance"),
+      py::arg("triangle_free") = py::none(), py::arg("point_free") = py::none(),
       py::arg("occupancy") = py::none(), py::arg("segment_free") = py::none(),
       py::arg("box_free") = py::none(),
       "Plan through waypoints (N x 3, ENU); raises InvalidInputError / InfeasibleError");

@@ -12,11 +12,6 @@
 namespace urbanflight::bindings {
 namespace {
 
-using power::Battery;
-using power::BatteryVerdict;
-using power::HoverEndurance;
-using power::PowerModel;
-
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
 
 // The default-constructed structs: the source of every py::arg default below.
@@ -27,14 +22,14 @@ using CArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 const Vec3* as_vec3(const CArray& a) { return reinterpret_cast<const Vec3*>(a.data()); }
 
-power::DragSource parse_drag_source(const std::string& d) {
-  if (d == "airframe") return power::DragSource::kAirframe;
-  if (d == "estimate") return power::DragSource::kEstimate;
+DragSource parse_drag_source(const std::string& d) {
+  if (d == "airframe") return DragSource::kAirframe;
+  if (d == "estimate") return DragSource::kEstimate;
   raise_invalid("drag_source = '" + d + "': must be 'airframe' or 'estimate'");
-  return power::DragSource::kAirframe;
+  return DragSource::kAirframe;
 }
 
-using Table = std::array<double, power::kMaxOcvPoints>;
+using Table = std::array<double, kMaxOcvPoints>;
 py::array_t<double> table_of(const Table& t, int n) {
   py::array_t<double> a(n);
   for (int i = 0; i < n; ++i) a.mutable_data()[i] = t[static_cast<std::size_t>(i)];
@@ -50,9 +45,9 @@ CArray to_table(const py::handle& obj, const char* field) {
 void set_ocv(Battery& b, const CArray& soc, const CArray& v) {
   if (soc.ndim() != 1 || v.ndim() != 1 || soc.size() != v.size())
     raise_invalid("ocv_soc, ocv_v: must be 1-D arrays of the same length");
-  if (soc.size() < 2 || soc.size() > power::kMaxOcvPoints)
+  if (soc.size() < 2 || soc.size() > kMaxOcvPoints)
     raise_invalid("ocv_soc: " + std::to_string(soc.size()) + " points, must be in [2, " +
-                  std::to_string(power::kMaxOcvPoints) + "]");
+                  std::to_string(kMaxOcvPoints) + "]");
   b.ocv_points = static_cast<int>(soc.size());
   b.ocv_soc.fill(0.0);
   b.ocv_v.fill(0.0);
@@ -68,17 +63,16 @@ void init_power(py::module_& m) {
   auto p = m.def_submodule("power", "Required power, induced velocity and battery (docs/power.md)");
 
   py::list names;
-  for (auto r : {power::RotorRegime::kNormal, power::RotorRegime::kVortexRing,
-                 power::RotorRegime::kWindmillBrake})
-    names.append(power::to_string(r));
+  for (auto r : {RotorRegime::kNormal, RotorRegime::kVortexRing, RotorRegime::kWindmillBrake})
+    names.append(to_string(r));
   p.attr("REGIME_NAMES") = py::tuple(names);
 
   py::class_<PowerModel>(p, "PowerModel",
                          "Electrical power model (docs/power.md, section 4): per rotor "
                          "P_elec = (max(T (e3.v_a) + kappa T v_i, 0) + P_0 (1 + k mu^2)) / eta, "
                          "P_0 = (1/FM - kappa) T v_h; drag from the airframe or the estimate")
-      .def(py::init([](double rho, double fm, double eta, double profile, double avionics,
-                       double kappa, double k, double regen, const std::string& drag) {
+      .def(py::init([](double rho, double fm, double eta, double profile, double avionics, double kappa,
+                       double k, double regen, const std::string& drag) {
              PowerModel pm;
              pm.air_density_kgm3 = rho;
              pm.figure_of_merit = fm;
@@ -101,7 +95,7 @@ void init_power(py::module_& m) {
            py::arg("induced_power_factor") = kPowerModelDefaults.induced_power_factor,
            py::arg("profile_advance_factor") = kPowerModelDefaults.profile_advance_factor,
            py::arg("regeneration_efficiency") = kPowerModelDefaults.regeneration_efficiency,
-           py::arg("drag_source") = std::string(power::to_string(kPowerModelDefaults.drag_source)))
+           py::arg("drag_source") = std::string(to_string(kPowerModelDefaults.drag_source)))
       .def_readwrite("air_density_kgm3", &PowerModel::air_density_kgm3)
       .def_readwrite("figure_of_merit", &PowerModel::figure_of_merit)
       .def_readwrite("motor_efficiency", &PowerModel::motor_efficiency)
@@ -111,13 +105,13 @@ void init_power(py::module_& m) {
       .def_readwrite("profile_advance_factor", &PowerModel::profile_advance_factor)
       .def_readwrite("regeneration_efficiency", &PowerModel::regeneration_efficiency)
       .def_property(
-          "drag_source", [](const PowerModel& pm) { return std::string(power::to_string(pm.drag_source)); },
+          "drag_source", [](const PowerModel& pm) { return std::string(to_string(pm.drag_source)); },
           [](PowerModel& pm, const std::string& d) { pm.drag_source = parse_drag_source(d); })
       .def("validate", [](const PowerModel& pm) { check(pm.validate()); })
       .def_static(
           "s1000",
           [](double target, double mass, double fm) {
-            PowerModel pm = power::s1000_power_model(target, mass, fm);
+            PowerModel pm = s1000_power_model(target, mass, fm);
             check(pm.validate());
             return pm;
           },
@@ -133,8 +127,8 @@ void init_power(py::module_& m) {
                ", profile_advance_factor=" + std::to_string(pm.profile_advance_factor) +
                ", profile_power_w=" + std::to_string(pm.profile_power_w) +
                ", avionics_power_w=" + std::to_string(pm.avionics_power_w) +
-               ", regeneration_efficiency=" + std::to_string(pm.regeneration_efficiency) +
-               ", drag_source='" + power::to_string(pm.drag_source) + "')";
+               ", regeneration_efficiency=" + std::to_string(pm.regeneration_efficiency) + ", drag_source='" +
+               to_string(pm.drag_source) + "')";
       });
 
   py::class_<Battery>(p, "Battery", "Battery energy budget (docs/power.md, Battery)")
@@ -152,8 +146,7 @@ void init_power(py::module_& m) {
              b.rc_resistance_ohm = to_double(r1, "rc_resistance_ohm");
              b.rc_capacitance_f = to_double(c1, "rc_capacitance_f");
              b.cutoff_voltage_v = to_double(cutoff, "cutoff_voltage_v");
-             if (ocv_soc.is_none() != ocv_v.is_none())
-               raise_invalid("ocv_soc, ocv_v: give both or neither");
+             if (ocv_soc.is_none() != ocv_v.is_none()) raise_invalid("ocv_soc, ocv_v: give both or neither");
              if (!ocv_soc.is_none()) set_ocv(b, to_table(ocv_soc, "ocv_soc"), to_table(ocv_v, "ocv_v"));
              check(b.validate());
              return b;
@@ -167,8 +160,8 @@ void init_power(py::module_& m) {
            py::arg("internal_resistance_ohm") = kBatteryDefaults.internal_resistance_ohm,
            py::arg("rc_resistance_ohm") = kBatteryDefaults.rc_resistance_ohm,
            py::arg("rc_capacitance_f") = kBatteryDefaults.rc_capacitance_f,
-           py::arg("cutoff_voltage_v") = kBatteryDefaults.cutoff_voltage_v,
-           py::arg("ocv_soc") = py::none(), py::arg("ocv_v") = py::none())
+           py::arg("cutoff_voltage_v") = kBatteryDefaults.cutoff_voltage_v, py::arg("ocv_soc") = py::none(),
+           py::arg("ocv_v") = py::none())
       .def_readwrite("cells", &Battery::cells)
       .def_readwrite("capacity_mah", &Battery::capacity_mah)
       .def_readwrite("cell_voltage_v", &Battery::cell_voltage_v)
@@ -217,8 +210,7 @@ void init_power(py::module_& m) {
       .def_readonly("hover_power_w", &HoverEndurance::hover_power_w)
       .def_readonly("energy_available_wh", &HoverEndurance::energy_available_wh)
       .def_readonly("endurance_s", &HoverEndurance::endurance_s)
-      .def_property_readonly("endurance_min",
-                             [](const HoverEndurance& h) { return h.endurance_s / 60.0; })
+      .def_property_readonly("endurance_min", [](const HoverEndurance& h) { return h.endurance_s / 60.0; })
       .def("__repr__", [](const HoverEndurance& h) {
         return "HoverEndurance(hover_power_w=" + std::to_string(h.hover_power_w) +
                ", endurance_min=" + std::to_string(h.endurance_s / 60.0) + ")";
@@ -228,7 +220,7 @@ void init_power(py::module_& m) {
       "_battery_check",
       [](py::handle energy_wh, const Battery& b) {
         BatteryVerdict v;
-        check(power::battery_check(to_double(energy_wh, "energy_needed_wh"), b, &v));
+        check(battery_check(to_double(energy_wh, "energy_needed_wh"), b, &v));
         return v;
       },
       py::arg("energy_needed_wh"), py::arg("battery"));
@@ -242,19 +234,19 @@ void init_power(py::module_& m) {
         if (t.ndim() != 1 || load.ndim() != 1 || t.size() != load.size())
           raise_invalid("time_s, load: must be 1-D arrays of the same length");
         if (t.size() > py::ssize_t(1) << 30) raise_invalid("time_s: too many samples");
-        power::LoadKind k = power::LoadKind::kPower;
+        LoadKind k = LoadKind::kPower;
         if (kind == "current")
-          k = power::LoadKind::kCurrent;
+          k = LoadKind::kCurrent;
         else if (kind != "power")
           raise_invalid("kind = '" + kind + "': must be 'power' or 'current'");
         const py::ssize_t n = t.size();
         py::array_t<double> v(n), i(n), soc(n);
-        power::DischargeSummary sum;
+        DischargeSummary sum;
         Status st;
         {
           py::gil_scoped_release release;
-          st = power::discharge(b, k, t.data(), load.data(), static_cast<int>(n), v.mutable_data(),
-                                i.mutable_data(), soc.mutable_data(), &sum, max_step_s);
+          st = discharge(b, k, t.data(), load.data(), static_cast<int>(n), v.mutable_data(), i.mutable_data(),
+                         soc.mutable_data(), &sum, max_step_s);
         }
         check(st);
         py::dict r;
@@ -270,8 +262,7 @@ void init_power(py::module_& m) {
         r["power_limited"] = sum.power_limited;
         return r;
       },
-      py::arg("battery"), py::arg("time_s"), py::arg("load"), py::arg("kind"),
-      py::arg("max_step_s"));
+      py::arg("battery"), py::arg("time_s"), py::arg("load"), py::arg("kind"), py::arg("max_step_s"));
 
   p.def(
       "_battery_check_profile",
@@ -284,8 +275,7 @@ void init_power(py::module_& m) {
         Status st;
         {
           py::gil_scoped_release release;
-          st = power::battery_check_profile(b, t.data(), pw.data(), static_cast<int>(t.size()), &v,
-                                            hold_limit_s);
+          st = battery_check_profile(b, t.data(), pw.data(), static_cast<int>(t.size()), &v, hold_limit_s);
         }
         check(st);
         return v;
@@ -311,8 +301,8 @@ void init_power(py::module_& m) {
         Status st;
         {
           py::gil_scoped_release release;
-          st = power::drawn_power_profile(vehicle, pm, t.data(), thrust.data(), as_vec3(normal),
-                                          as_vec3(va), static_cast<int>(n), pe.mutable_data(), &e);
+          st = drawn_power_profile(vehicle, pm, t.data(), thrust.data(), as_vec3(normal), as_vec3(va),
+                                   static_cast<int>(n), pe.mutable_data(), &e);
         }
         check(st);
         py::dict r;
@@ -328,49 +318,46 @@ void init_power(py::module_& m) {
       [](const VehicleParams& v, const PowerModel& pm, const Battery& b, py::handle mass) {
         check(v.validate());
         HoverEndurance h;
-        check(power::hover_endurance(v, pm, b, to_double(mass, "takeoff_mass_kg"), &h));
+        check(hover_endurance(v, pm, b, to_double(mass, "takeoff_mass_kg"), &h));
         return h;
       },
       py::arg("vehicle"), py::arg("model"), py::arg("battery"), py::arg("takeoff_mass_kg"));
 
   // Flat, equally sized float64 arrays (broadcast in Python). Returns (v_i, regime).
-  p.def(
-      "_induced_velocity",
-      [](const CArray& t, const CArray& v, const CArray& s, const CArray& rho, const CArray& a) {
-        const py::ssize_t n = t.size();
-        if (v.size() != n || s.size() != n || rho.size() != n || a.size() != n)
-          raise_invalid("induced_velocity: inputs must have the same size after broadcasting");
-        py::array_t<double> vi(n);
-        py::array_t<std::int8_t> regime(n);
-        double* out = vi.mutable_data();
-        std::int8_t* reg = regime.mutable_data();
-        const double *pt = t.data(), *pv = v.data(), *ps = s.data(), *pr = rho.data(),
-                     *pa = a.data();
-        Status st;
-        py::ssize_t bad = -1;
-        {
-          py::gil_scoped_release release;
-          for (py::ssize_t k = 0; k < n; ++k) {
-            power::InducedVelocity iv;
-            st = power::induced_velocity(pt[k], pv[k], ps[k], pr[k], pa[k], &iv);
-            if (!st.is_ok()) {
-              bad = k;
-              break;
+  p.def("_induced_velocity",
+        [](const CArray& t, const CArray& v, const CArray& s, const CArray& rho, const CArray& a) {
+          const py::ssize_t n = t.size();
+          if (v.size() != n || s.size() != n || rho.size() != n || a.size() != n)
+            raise_invalid("induced_velocity: inputs must have the same size after broadcasting");
+          py::array_t<double> vi(n);
+          py::array_t<std::int8_t> regime(n);
+          double* out = vi.mutable_data();
+          std::int8_t* reg = regime.mutable_data();
+          const double *pt = t.data(), *pv = v.data(), *ps = s.data(), *pr = rho.data(), *pa = a.data();
+          Status st;
+          py::ssize_t bad = -1;
+          {
+            py::gil_scoped_release release;
+            for (py::ssize_t k = 0; k < n; ++k) {
+              InducedVelocity iv;
+              st = induced_velocity(pt[k], pv[k], ps[k], pr[k], pa[k], &iv);
+              if (!st.is_ok()) {
+                bad = k;
+                break;
+              }
+              out[k] = iv.induced_velocity_mps;
+              reg[k] = static_cast<std::int8_t>(iv.regime);
             }
-            out[k] = iv.induced_velocity_mps;
-            reg[k] = static_cast<std::int8_t>(iv.regime);
           }
-        }
-        if (bad >= 0)
-          raise_invalid(std::string(st.message()) + " (element " + std::to_string(bad) + ")");
-        return py::make_tuple(vi, regime);
-      });
+          if (bad >= 0) raise_invalid(std::string(st.message()) + " (element " + std::to_string(bad) + ")");
+          return py::make_tuple(vi, regime);
+        });
 
   // tau (N,), velocity (N, 3), acceleration (N, 3) -> dict of arrays and summary scalars.
   p.def(
       "_power_profile",
-      [](const VehicleParams& vehicle, const PowerModel& pm, const DisturbanceEstimate& d,
-         const CArray& tau, py::handle vel_obj, py::handle acc_obj) {
+      [](const VehicleParams& vehicle, const PowerModel& pm, const DisturbanceEstimate& d, const CArray& tau,
+         py::handle vel_obj, py::handle acc_obj) {
         // The trajectory's samples, converted like every other point array.
         bool single = false;
         const CArray vel = to_points(vel_obj, "trajectory.sample(t).velocity", &single);
@@ -378,15 +365,15 @@ void init_power(py::module_& m) {
         const py::ssize_t n = tau.size();
         if (tau.ndim() != 1) raise_invalid("time_s: must be a 1-D array");
         if (vel.ndim() != 2 || vel.shape(1) != 3 || vel.shape(0) != n)
-          raise_invalid("trajectory.sample(t).velocity: must have shape (" + std::to_string(n) + ", 3), got " +
-                        std::to_string(vel.shape(0)) + " rows");
+          raise_invalid("trajectory.sample(t).velocity: must have shape (" + std::to_string(n) +
+                        ", 3), got " + std::to_string(vel.shape(0)) + " rows");
         if (acc.ndim() != 2 || acc.shape(1) != 3 || acc.shape(0) != n)
-          raise_invalid("trajectory.sample(t).acceleration: must have shape (" + std::to_string(n) + ", 3), got " +
-                        std::to_string(acc.shape(0)) + " rows");
+          raise_invalid("trajectory.sample(t).acceleration: must have shape (" + std::to_string(n) +
+                        ", 3), got " + std::to_string(acc.shape(0)) + " rows");
         if (n > py::ssize_t(1) << 30) raise_invalid("time_s: too many samples");
         py::array_t<double> pe(n), pi(n), pp(n), th(n), vi(n), va(n), sa(n);
         py::array_t<std::int8_t> reg(n);
-        power::PowerProfileView out;
+        PowerProfileView out;
         out.electrical_power_w = pe.mutable_data();
         out.ideal_power_w = pi.mutable_data();
         out.profile_power_w = pp.mutable_data();
@@ -395,12 +382,12 @@ void init_power(py::module_& m) {
         out.airspeed_mps = va.mutable_data();
         out.sin_alpha = sa.mutable_data();
         out.regime = reg.mutable_data();
-        power::PowerSummary sum;
+        PowerSummary sum;
         Status st;
         {
           py::gil_scoped_release release;
-          st = power::power_profile(vehicle, pm, d, tau.data(), as_vec3(vel), as_vec3(acc),
-                                    static_cast<int>(n), out, &sum);
+          st = power_profile(vehicle, pm, d, tau.data(), as_vec3(vel), as_vec3(acc), static_cast<int>(n), out,
+                             &sum);
         }
         check(st);
         py::dict r;

@@ -12,16 +12,16 @@ namespace urbanflight::bindings {
 // What Python holds: only the used segments and points (a Trajectory has fixed
 // capacity, hundreds of kB); planning itself runs in a per-thread scratch Trajectory.
 struct PyTrajectory {
-  using Segment = planning::Segment;
-  using PassedWaypoint = planning::PassedWaypoint;
-  using TrajectorySample = planning::TrajectorySample;
+  using Segment = Segment;
+  using PassedWaypoint = PassedWaypoint;
+  using TrajectorySample = TrajectorySample;
   std::vector<Segment> segments;
   std::vector<PassedWaypoint> passed, skipped;
   DisturbanceEstimate disturbance;
-  planning::PlannerDiagnostics diagnostics;
+  PlannerDiagnostics diagnostics;
   double duration = 0.0;
   void sample(double t, TrajectorySample* out) const noexcept {
-    planning::sample_segments(segments.data(), static_cast<int>(segments.size()), duration, disturbance, t, out);
+    sample_segments(segments.data(), static_cast<int>(segments.size()), duration, disturbance, t, out);
   }
 };
 

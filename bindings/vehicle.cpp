@@ -50,9 +50,11 @@ void init_vehicle(py::module_& m) {
               raise_invalid("rotor_count = " + std::to_string(pa.shape(0)) + ": must be in [1, " +
                             std::to_string(kMaxRotors) + "]");
             auto sa = Arr::ensure(spin_obj);
-            if (!sa || sa.ndim() != 1) raise_invalid("rotor_spin: must be a 1-D array of +1/-1, got " + short_repr(spin_obj));
+            if (!sa || sa.ndim() != 1)
+              raise_invalid("rotor_spin: must be a 1-D array of +1/-1, got " + short_repr(spin_obj));
             auto ra = Arr::ensure(radius_obj);
-            if (!ra || ra.ndim() > 1) raise_invalid("rotor_radius_m: must be a scalar or a 1-D array, got " + short_repr(radius_obj));
+            if (!ra || ra.ndim() > 1)
+              raise_invalid("rotor_radius_m: must be a scalar or a 1-D array, got " + short_repr(radius_obj));
             Eigen::MatrixXd positions(pa.shape(0), 3);
             for (py::ssize_t i = 0; i < pa.shape(0); ++i)
               for (int k = 0; k < 3; ++k) positions(i, k) = pa.data()[3 * i + k];
@@ -60,7 +62,8 @@ void init_vehicle(py::module_& m) {
             for (py::ssize_t i = 0; i < sa.shape(0); ++i) {
               const double v = sa.data()[i];
               if (v != 1.0 && v != -1.0)
-                raise_invalid("rotor_spin[" + std::to_string(i) + "] = " + std::to_string(v) + ": must be +1 or -1");
+                raise_invalid("rotor_spin[" + std::to_string(i) + "] = " + std::to_string(v) +
+                              ": must be +1 or -1");
               spin(i) = static_cast<int>(v);
             }
             Eigen::VectorXd radius(ra.size());
@@ -92,11 +95,12 @@ void init_vehicle(py::module_& m) {
           [](VehicleParams& p, py::handle c) {
             p.rot_drag_coeff_nm_per_radps2 = to_vec3(c, "vehicle.rot_drag_coeff_nm_per_radps2", false);
           })
-      .def("validate", [](const VehicleParams& p) { check(p.validate()); },
-           "Raise InvalidInputError naming the first wrong field")
-      .def("allocation_matrix",
-           [](const VehicleParams& p) { return Eigen::MatrixXd(allocation_matrix(p)); },
-           "B with [f_T, tau_x, tau_y, tau_z] = B f")
+      .def(
+          "validate", [](const VehicleParams& p) { check(p.validate()); },
+          "Raise InvalidInputError naming the first wrong field")
+      .def(
+          "allocation_matrix", [](const VehicleParams& p) { return Eigen::MatrixXd(allocation_matrix(p)); },
+          "B with [f_T, tau_x, tau_y, tau_z] = B f")
       .def("hover_rotor_thrust_n",
            [](const VehicleParams& p) {
              check(p.validate());
@@ -112,22 +116,32 @@ void init_vehicle(py::module_& m) {
                ", rotor_count=" + std::to_string(p.rotor_count) + ")";
       });
   def_double(vehicle_cls, "mass_kg", &VehicleParams::mass_kg, "vehicle.mass_kg");
-  def_double(vehicle_cls, "thrust_coeff_n_per_radps2", &VehicleParams::thrust_coeff_n_per_radps2, "vehicle.thrust_coeff_n_per_radps2");
-  def_double(vehicle_cls, "torque_coeff_nm_per_radps2", &VehicleParams::torque_coeff_nm_per_radps2, "vehicle.torque_coeff_nm_per_radps2");
-  def_double(vehicle_cls, "motor_time_constant_s", &VehicleParams::motor_time_constant_s, "vehicle.motor_time_constant_s");
-  def_double(vehicle_cls, "rotor_thrust_min_n", &VehicleParams::rotor_thrust_min_n, "vehicle.rotor_thrust_min_n");
-  def_double(vehicle_cls, "rotor_thrust_max_n", &VehicleParams::rotor_thrust_max_n, "vehicle.rotor_thrust_max_n");
-  def_double(vehicle_cls, "rotor_inertia_kgm2", &VehicleParams::rotor_inertia_kgm2, "vehicle.rotor_inertia_kgm2");
+  def_double(vehicle_cls, "thrust_coeff_n_per_radps2", &VehicleParams::thrust_coeff_n_per_radps2,
+             "vehicle.thrust_coeff_n_per_radps2");
+  def_double(vehicle_cls, "torque_coeff_nm_per_radps2", &VehicleParams::torque_coeff_nm_per_radps2,
+             "vehicle.torque_coeff_nm_per_radps2");
+  def_double(vehicle_cls, "motor_time_constant_s", &VehicleParams::motor_time_constant_s,
+             "vehicle.motor_time_constant_s");
+  def_double(vehicle_cls, "rotor_thrust_min_n", &VehicleParams::rotor_thrust_min_n,
+             "vehicle.rotor_thrust_min_n");
+  def_double(vehicle_cls, "rotor_thrust_max_n", &VehicleParams::rotor_thrust_max_n,
+             "vehicle.rotor_thrust_max_n");
+  def_double(vehicle_cls, "rotor_inertia_kgm2", &VehicleParams::rotor_inertia_kgm2,
+             "vehicle.rotor_inertia_kgm2");
   def_double(vehicle_cls, "max_tilt_rad", &VehicleParams::max_tilt_rad, "vehicle.max_tilt_rad");
-  def_double(vehicle_cls, "max_body_rate_radps", &VehicleParams::max_body_rate_radps, "vehicle.max_body_rate_radps");
-  def_double(vehicle_cls, "max_angular_accel_radps2", &VehicleParams::max_angular_accel_radps2, "vehicle.max_angular_accel_radps2");
-  def_double(vehicle_cls, "max_yaw_rate_radps", &VehicleParams::max_yaw_rate_radps, "vehicle.max_yaw_rate_radps");
-  def_double(vehicle_cls, "max_yaw_accel_radps2", &VehicleParams::max_yaw_accel_radps2, "vehicle.max_yaw_accel_radps2");
+  def_double(vehicle_cls, "max_body_rate_radps", &VehicleParams::max_body_rate_radps,
+             "vehicle.max_body_rate_radps");
+  def_double(vehicle_cls, "max_angular_accel_radps2", &VehicleParams::max_angular_accel_radps2,
+             "vehicle.max_angular_accel_radps2");
+  def_double(vehicle_cls, "max_yaw_rate_radps", &VehicleParams::max_yaw_rate_radps,
+             "vehicle.max_yaw_rate_radps");
+  def_double(vehicle_cls, "max_yaw_accel_radps2", &VehicleParams::max_yaw_accel_radps2,
+             "vehicle.max_yaw_accel_radps2");
 
   auto presets = m.def_submodule("presets", "Vehicle presets (docs/vehicles.md)");
-  presets.def("s1000", &presets::s1000, py::arg("takeoff_mass_kg") = 9.5);
-  presets.def("hexacopter", &presets::hexacopter);
-  presets.def("quadrotor", &presets::quadrotor);
+  presets.def("s1000", &s1000, py::arg("takeoff_mass_kg") = 9.5);
+  presets.def("hexacopter", &hexacopter);
+  presets.def("quadrotor", &quadrotor);
 }
 
 }  // namespace urbanflight::bindings

@@ -20,8 +20,8 @@ py::array_t<double> evaluate(WindField& field, py::handle t, py::handle position
   const py::ssize_t nt = times.ndim() == 0 ? 1 : times.shape(0);
   const py::ssize_t np_ = pts.shape(0);
   if (nt != 1 && np_ != 1 && nt != np_)
-    raise_invalid("t: has " + std::to_string(nt) + " entries but position has " +
-                  std::to_string(np_) + " points");
+    raise_invalid("t: has " + std::to_string(nt) + " entries but position has " + std::to_string(np_) +
+                  " points");
   const py::ssize_t n = std::max(nt, np_);
   const double* td = times.data();
   const double* pd = pts.data();
@@ -93,8 +93,8 @@ void init_wind(py::module_& m) {
   py::class_<ConstantWind, WindField, std::shared_ptr<ConstantWind>>(w, "Constant", "Uniform steady wind")
       .def(py::init([](py::object velocity, py::object angular_velocity) {
              const Vec3 v = velocity.is_none() ? Vec3::Zero() : to_vec3(velocity, "velocity");
-             const Vec3 a = angular_velocity.is_none() ? Vec3::Zero()
-                                                       : to_vec3(angular_velocity, "angular_velocity");
+             const Vec3 a =
+                 angular_velocity.is_none() ? Vec3::Zero() : to_vec3(angular_velocity, "angular_velocity");
              return std::make_shared<ConstantWind>(v, a);
            }),
            py::arg("velocity") = py::none(), py::arg("angular_velocity") = py::none());

@@ -41,11 +41,13 @@ DoubleArray as_array(py::handle obj, const char* field) {
 
 std::vector<double> axis_vector(py::handle obj, const char* field) {
   DoubleArray a = as_array(obj, field);
-  if (a.ndim() != 1) raise_invalid(std::string(field) + ": must be a 1-D array, got ndim " + std::to_string(a.ndim()));
+  if (a.ndim() != 1)
+    raise_invalid(std::string(field) + ": must be a 1-D array, got ndim " + std::to_string(a.ndim()));
   return std::vector<double>(a.data(), a.data() + a.size());
 }
 
-std::vector<double> grid_values(py::handle obj, const char* field, std::size_t nx, std::size_t ny, std::size_t nz) {
+std::vector<double> grid_values(py::handle obj, const char* field, std::size_t nx, std::size_t ny,
+                                std::size_t nz) {
   DoubleArray a = as_array(obj, field);
   const bool ok = a.ndim() == 3 && static_cast<std::size_t>(a.shape(0)) == nx &&
                   static_cast<std::size_t>(a.shape(1)) == ny && static_cast<std::size_t>(a.shape(2)) == nz;
@@ -74,10 +76,12 @@ py::array_t<double> buildings_array(const City& c) {
 
 City city_from_array(py::handle obj) {
   DoubleArray a = as_array(obj, "buildings");
-  if (a.ndim() != 2 || a.shape(1) != 5) raise_invalid("buildings: must have shape (M, 5) [cx, cy, hx, hy, height]");
+  if (a.ndim() != 2 || a.shape(1) != 5)
+    raise_invalid("buildings: must have shape (M, 5) [cx, cy, hx, hy, height]");
   std::vector<Building> b;
   const double* d = a.data();
-  for (py::ssize_t i = 0; i < a.shape(0); ++i, d += 5) b.push_back({Vec2(d[0], d[1]), Vec2(d[2], d[3]), d[4]});
+  for (py::ssize_t i = 0; i < a.shape(0); ++i, d += 5)
+    b.push_back({Vec2(d[0], d[1]), Vec2(d[2], d[3]), d[4]});
   City c;
   check(City::create(std::move(b), &c));
   return c;
@@ -112,12 +116,14 @@ std::vector<Building> polygons_from(py::handle obj) {
     const py::handle item = seq[k];
     if (!py::isinstance<py::dict>(item)) raise_invalid(name + ": must be a dict with outer and height_m");
     const py::dict d = py::reinterpret_borrow<py::dict>(item);
-    if (!d.contains("outer") || !d.contains("height_m")) raise_invalid(name + ": needs 'outer' and 'height_m'");
+    if (!d.contains("outer") || !d.contains("height_m"))
+      raise_invalid(name + ": needs 'outer' and 'height_m'");
     Building b;
     b.outer_xy_m = ring_from(d["outer"], name + ".outer");
     if (d.contains("holes")) {
       const py::handle holes = d["holes"];
-      if (!py::isinstance<py::sequence>(holes)) raise_invalid(name + ".holes: must be a list of (K, 2) rings");
+      if (!py::isinstance<py::sequence>(holes))
+        raise_invalid(name + ".holes: must be a list of (K, 2) rings");
       const py::sequence hs = py::reinterpret_borrow<py::sequence>(holes);
       for (std::size_t h = 0; h < hs.size(); ++h)
         b.holes_xy_m.push_back(ring_from(hs[h], name + ".holes[" + std::to_string(h) + "]"));
@@ -187,11 +193,12 @@ const std::pair<const char*, double UrbanWindParams::*> kUrbanFields[] = {
 }  // namespace
 
 void bind_wind_fields(py::module_& w) {
-  py::class_<City, std::shared_ptr<City>>(w, "City",
-                                          "Box and extruded-polygon buildings on flat ground (z = 0), ENU.\n\n"
-                                          "Thread safety: immutable after construction (queries only read "
-                                          "it); safe to share across threads.",
-                                          py::dynamic_attr())
+  py::class_<City, std::shared_ptr<City>>(
+      w, "City",
+      "Box and extruded-polygon buildings on flat ground (z = 0), ENU.\n\n"
+      "Thread safety: immutable after construction (queries only read "
+      "it); safe to share across threads.",
+      py::dynamic_attr())
       .def(py::init([](py::object buildings, py::object polygons) {
              std::vector<Building> b;
              if (!buildings.is_none()) b = city_from_array(buildings).buildings();
@@ -204,22 +211,26 @@ void bind_wind_fields(py::module_& w) {
            py::arg("buildings") = py::none(), py::arg("polygons") = py::none(),
            "buildings: (M, 5) array [cx, cy, hx, hy, height] in m (boxes); polygons: list of dicts "
            "{outer: (K, 2), holes: [(K, 2), ...], height_m, min_height_m} (extruded polygons, ENU m)")
-      .def_property_readonly("buildings", &buildings_array,
-                             "(M, 5) array [cx, cy, hx, hy, height] in m; a polygon's axis-aligned bounding box")
-      .def_property_readonly("footprints", &footprints_list,
-                             "every building as {outer, holes, height_m, min_height_m, is_polygon} (a box as its "
-                             "4 corners)")
-      .def_property_readonly("bounds",
-                             [](const City& c) {
-                               const CityBounds& b = c.bounds();
-                               return py::make_tuple(Vec2(b.min_xy_m), Vec2(b.max_xy_m), b.max_height_m);
-                             },
-                             "(min_xy_m, max_xy_m, max_height_m)")
+      .def_property_readonly(
+          "buildings", &buildings_array,
+          "(M, 5) array [cx, cy, hx, hy, height] in m; a polygon's axis-aligned bounding box")
+      .def_property_readonly(
+          "footprints", &footprints_list,
+          "every building as {outer, holes, height_m, min_height_m, is_polygon} (a box as its "
+          "4 corners)")
+      .def_property_readonly(
+          "bounds",
+          [](const City& c) {
+            const CityBounds& b = c.bounds();
+            return py::make_tuple(Vec2(b.min_xy_m), Vec2(b.max_xy_m), b.max_height_m);
+          },
+          "(min_xy_m, max_xy_m, max_height_m)")
       .def(
           "contains",
           [](const City& c, py::handle points, py::handle margin) -> py::object {
             const double margin_m = to_double(margin, "margin_m");
-            if (!std::isfinite(margin_m)) raise_invalid("margin_m = " + std::to_string(margin_m) + ": must be finite");
+            if (!std::isfinite(margin_m))
+              raise_invalid("margin_m = " + std::to_string(margin_m) + ": must be finite");
             bool single = false;
             py::array_t<double> pts = to_points(points, "points", &single);
             const double* q = pts.data();
@@ -228,11 +239,13 @@ void bind_wind_fields(py::module_& w) {
             const py::ssize_t n = pts.shape(0);
             py::array_t<bool> out(n);
             const double* p = pts.data();
-            for (py::ssize_t i = 0; i < n; ++i) out.mutable_data()[i] = c.contains(Vec3(p[3 * i], p[3 * i + 1], p[3 * i + 2]), margin_m);
+            for (py::ssize_t i = 0; i < n; ++i)
+              out.mutable_data()[i] = c.contains(Vec3(p[3 * i], p[3 * i + 1], p[3 * i + 2]), margin_m);
             if (single) return py::bool_(out.data()[0]);
             return std::move(out);
           },
-          py::arg("points"), py::arg("margin_m") = 0.0, "inside a building grown by margin_m; bool or (N,) bools")
+          py::arg("points"), py::arg("margin_m") = 0.0,
+          "inside a building grown by margin_m; bool or (N,) bools")
       .def(
           "height_at",
           [](const City& c, py::handle x, py::handle y) {
@@ -244,11 +257,14 @@ void bind_wind_fields(py::module_& w) {
           py::arg("x_m"), py::arg("y_m"))
       .def(
           "distance_to_nearest_building",
-          [](const City& c, py::handle p) { return c.distance_to_nearest_building(to_vec3(p, "position_m")); },
+          [](const City& c, py::handle p) {
+            return c.distance_to_nearest_building(to_vec3(p, "position_m"));
+          },
           py::arg("position_m"))
       .def("__len__", &City::size);
-  w.def("default_city", []() { return std::make_shared<City>(City::default_city()); },
-        "The deterministic ~400 m x 400 m test city (docs/wind.md)");
+  w.def(
+      "default_city", []() { return std::make_shared<City>(City::default_city()); },
+      "The deterministic ~400 m x 400 m test city (docs/wind.md)");
 
   py::class_<PyDryden, WindField, std::shared_ptr<PyDryden>>(
       w, "Dryden",
@@ -274,9 +290,10 @@ void bind_wind_fields(py::module_& w) {
              check(d->configure(p));
              return d;
            }),
-           py::arg("altitude_m") = 30.0, py::arg("wind_speed_20ft_mps") = 7.7167, py::arg("mean_wind_mps") = py::none(),
-           py::arg("sigma_mps") = py::none(), py::arg("length_scale_m") = py::none(),
-           py::arg("airspeed_floor_mps") = 1.0, py::arg("seed") = 0, py::arg("dt_s") = 0.001)
+           py::arg("altitude_m") = 30.0, py::arg("wind_speed_20ft_mps") = 7.7167,
+           py::arg("mean_wind_mps") = py::none(), py::arg("sigma_mps") = py::none(),
+           py::arg("length_scale_m") = py::none(), py::arg("airspeed_floor_mps") = 1.0, py::arg("seed") = 0,
+           py::arg("dt_s") = 0.001)
       .def(
           "advance",
           [](PyDryden& d, py::handle t, py::handle position, py::handle observer_velocity) {
@@ -314,8 +331,9 @@ void bind_wind_fields(py::module_& w) {
                if (!found) raise_invalid(key + ": not a parameter of urbanflight.wind.Urban");
              }
              auto u = std::make_shared<UrbanWind>();
-             const City c = city.is_none() ? City::default_city()
-                                           : to_ref<City>(city, "city", "an urbanflight.environment.City or None");
+             const City c = city.is_none()
+                                ? City::default_city()
+                                : to_ref<City>(city, "city", "an urbanflight.environment.City or None");
              check(u->configure(c, p));
              return u;
            }),
@@ -340,7 +358,8 @@ void bind_wind_fields(py::module_& w) {
              return g;
            }),
            py::arg("x"), py::arg("y"), py::arg("z"), py::arg("u"), py::arg("v"), py::arg("w"))
-      .def_property_readonly("shape", [](const GridWind& g) { return py::make_tuple(g.nx(), g.ny(), g.nz()); });
+      .def_property_readonly("shape",
+                             [](const GridWind& g) { return py::make_tuple(g.nx(), g.ny(), g.nz()); });
 
   py::class_<PySumWind, WindField, std::shared_ptr<PySumWind>>(
       w, "Sum",

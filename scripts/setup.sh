@@ -4,7 +4,7 @@
 #   scripts/setup.sh            runtime (package + CLI)
 #   scripts/setup.sh --test     also the test dependencies (GoogleTest, pytest, scipy, and
 #                               dask[distributed] for the Monte Carlo cluster backend, mypy for the stub check,
-#                               chromium for the flight.html test, mcap-protobuf-support to read flight.mcap
+#                               chromium for the flight.html test, clang-format for scripts/check_format.sh, mcap-protobuf-support to read flight.mcap
 #                               back, tomli for the Python < 3.11 TOML path, ruckig as the planner's
 #                               time-optimal oracle)
 #   scripts/setup.sh --fuzz     the test dependencies and atheris (scripts/fuzz.sh)
@@ -16,7 +16,7 @@ want_fuzz=0
 [ "${1:-}" = "--fuzz" ] && want_test=1 && want_fuzz=1
 
 debs=(g++ make libeigen3-dev)
-[ "$want_test" = 1 ] && debs+=(libgtest-dev libgmock-dev chromium)
+[ "$want_test" = 1 ] && debs+=(libgtest-dev libgmock-dev chromium clang-format)
 debs+=(ccache)   # compiler cache, used by CMakeLists.txt when present (URBANFLIGHT_CCACHE)
 python3 -c 'import venv, ensurepip' >/dev/null 2>&1 || debs+=(python3-venv)
 python3 -c 'import sysconfig, os; assert os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h"))' \

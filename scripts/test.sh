@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Every test: GoogleTest units and the install/consume check (ctest), the same
+# Every test: the C++ formatting check (scripts/check_format.sh), GoogleTest units and the install/consume check (ctest), the same
 # units under AddressSanitizer + UndefinedBehaviorSanitizer (ctest), and the
 # Python tests (pytest). Installs what it needs first (scripts/setup.sh --test).
 #   UF_SKIP_SANITIZE=1 scripts/test.sh   skips the sanitizer build (for quick local loops)
@@ -11,6 +11,9 @@ cd "$(dirname "$0")/.."
 scripts/setup.sh --test
 export PATH="$PWD/.venv/bin:$PATH"
 jobs=$(nproc 2>/dev/null || echo 2)
+
+echo "== Formatting (clang-format) =="
+scripts/check_format.sh
 
 echo "== C++ units (Release, -Wall -Wextra -Wpedantic) =="
 cmake -S . -B build/cpp -G Ninja -DCMAKE_BUILD_TYPE=Release -DURBANFLIGHT_BUILD_TESTS=ON \

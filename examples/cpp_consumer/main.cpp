@@ -6,7 +6,7 @@
 
 int main() {
   using namespace urbanflight;
-  const VehicleParams vehicle = presets::s1000();
+  const VehicleParams vehicle = s1000();
   Multirotor sim;
   if (Status s = sim.configure(vehicle, 0.001); !s) {
     std::fprintf(stderr, "configure: %s\n", s.message());

@@ -95,8 +95,7 @@ Status ControlAllocator::set_rotor_failed(int rotor, bool failed) noexcept {
   return Status::ok();
 }
 
-Status ControlAllocator::allocate(double thrust_n, const Vec3& torque_nm,
-                                  AllocationResult* out) noexcept {
+Status ControlAllocator::allocate(double thrust_n, const Vec3& torque_nm, AllocationResult* out) noexcept {
   if (!configured_) return Status::make(StatusCode::kInvalidInput, "allocator: not configured");
   if (!std::isfinite(thrust_n) || !all_finite(torque_nm)) {
     if (out != nullptr) *out = last_;

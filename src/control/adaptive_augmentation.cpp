@@ -17,9 +17,8 @@ Mat3 euler_rate_matrix_inverse_dot(const Vec3& e, const Vec3& e_dot) noexcept {
   const double st = std::sin(e(1)), ct = std::cos(e(1));
   const double pd = e_dot(0), td = e_dot(1);
   Mat3 d;
-  d << 0.0, 0.0, -ct * td,
-       0.0, -sp * pd, cp * ct * pd - sp * st * td,
-       0.0, -cp * pd, -sp * ct * pd - cp * st * td;
+  d << 0.0, 0.0, -ct * td, 0.0, -sp * pd, cp * ct * pd - sp * st * td, 0.0, -cp * pd,
+      -sp * ct * pd - cp * st * td;
   return d;
 }
 
@@ -50,7 +49,8 @@ Status AugmentationParams::validate() const noexcept {
   if (!(min_cos_tilt > 0.0 && min_cos_tilt <= 1.0))
     return Status::invalid("min_cos_tilt", min_cos_tilt, "must be in (0, 1]");
   URBANFLIGHT_RETURN_IF_ERROR(identification.validate());
-  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("identification_holdoff_lags", identification_holdoff_lags));
+  URBANFLIGHT_RETURN_IF_ERROR(
+      require_nonnegative("identification_holdoff_lags", identification_holdoff_lags));
   return Status::ok();
 }
 
@@ -66,8 +66,8 @@ Status AdaptiveAugmentation::configure(const VehicleParams& vehicle, const Basel
   params_ = params;
   dt_s_ = dt_s;
   inertia_inv_ = vehicle.inertia_kgm2.inverse();
-  const double tau_m = params.actuator_time_constant_s < 0.0 ? vehicle.motor_time_constant_s
-                                                             : params.actuator_time_constant_s;
+  const double tau_m =
+      params.actuator_time_constant_s < 0.0 ? vehicle.motor_time_constant_s : params.actuator_time_constant_s;
   lag_alpha_ = tau_m > 0.0 ? 1.0 - std::exp(-dt_s / tau_m) : 1.0;
   const Vec3 k0(nominal.altitude_kp_per_s2, nominal.altitude_ki_per_s3, nominal.altitude_kd_per_s);
   k_min_ = params.gain_min_scale * k0;
@@ -131,11 +131,12 @@ void AdaptiveAugmentation::copy_confidence() noexcept {
 
 Status AdaptiveAugmentation::step(const AugmentationInput& in, AugmentationOutput* out) noexcept {
   const bool finite = std::isfinite(in.altitude_error_m) && std::isfinite(in.vertical_speed_error_mps) &&
-                      std::isfinite(in.vertical_accel_com_mps2) && std::isfinite(in.baseline_feedforward_mps2) &&
-                      std::isfinite(in.drag_accel_z_mps2) && all_finite(in.euler_rad) &&
-                      all_finite(in.euler_error_rad) && all_finite(in.euler_com_rate_radps) &&
-                      all_finite(in.euler_com_accel_radps2) && all_finite(in.body_rate_radps) &&
-                      all_finite(in.drag_angular_accel_radps2) && std::isfinite(in.rotor_speed_sum_radps) &&
+                      std::isfinite(in.vertical_accel_com_mps2) &&
+                      std::isfinite(in.baseline_feedforward_mps2) && std::isfinite(in.drag_accel_z_mps2) &&
+                      all_finite(in.euler_rad) && all_finite(in.euler_error_rad) &&
+                      all_finite(in.euler_com_rate_radps) && all_finite(in.euler_com_accel_radps2) &&
+                      all_finite(in.body_rate_radps) && all_finite(in.drag_angular_accel_radps2) &&
+                      std::isfinite(in.rotor_speed_sum_radps) &&
                       (!in.applied_known ||
                        (std::isfinite(in.applied_thrust_accel_mps2) && all_finite(in.applied_torque_nm)));
   if (!configured_ || !finite) {
@@ -194,12 +195,12 @@ Status AdaptiveAugmentation::step(const AugmentationInput& in, AugmentationOutpu
     e_iE_(i) = integrate_clamped(e_iE_(i), eE(i), dt, nb.attitude_integral_limit_rad_s(i), frozen);
   const Mat3 h = euler_rate_matrix(in.euler_rad);
   const Mat3 h_inv = euler_rate_matrix_inverse(in.euler_rad);
-  const Vec3 euler_rate = h * w;                               // E' = H w, eq. (34)
-  const Vec3 eE_rate = euler_rate - in.euler_com_rate_radps;   // e_E'
+  const Vec3 euler_rate = h * w;                              // E' = H w, eq. (34)
+  const Vec3 eE_rate = euler_rate - in.euler_com_rate_radps;  // e_E'
   const Vec3 nu = -p.c1_per_s2.cwiseProduct(e_iE_) - p.c2_per_s.cwiseProduct(eE) + in.euler_com_rate_radps;
-  const Vec3 w_com = h_inv * nu;                               // (35)
-  const Vec3 nu_rate = -p.c1_per_s2.cwiseProduct(eE) - p.c2_per_s.cwiseProduct(eE_rate) +
-                       in.euler_com_accel_radps2;
+  const Vec3 w_com = h_inv * nu;  // (35)
+  const Vec3 nu_rate =
+      -p.c1_per_s2.cwiseProduct(eE) - p.c2_per_s.cwiseProduct(eE_rate) + in.euler_com_accel_radps2;
   const Vec3 w_com_rate = euler_rate_matrix_inverse_dot(in.euler_rad, euler_rate) * nu + h_inv * nu_rate;
   const Vec3 e_w = w - w_com;
   if (first_) {
@@ -211,21 +212,21 @@ Status AdaptiveAugmentation::step(const AugmentationInput& in, AugmentationOutpu
   const Vec3 e_w_tilde = e_w - e_w_hat_;
   const Vec3 gyro = vehicle_.rotor_inertia_kgm2 * in.rotor_speed_sum_radps * Vec3(-w.y(), w.x(), 0.0);
   const Vec3 k_phi = kp_hat_.cwiseProduct(eE) + ki_hat_.cwiseProduct(e_iE_) + kd_hat_.cwiseProduct(eE_rate);
-  const Vec3 tau_a = w.cross(jm * w) - gyro + k_phi +
-                     jm * (w_com_rate - in.drag_angular_accel_radps2 - p.c_omega_per_s.cwiseProduct(e_w));  // (41)
+  const Vec3 tau_a =
+      w.cross(jm * w) - gyro + k_phi +
+      jm * (w_com_rate - in.drag_angular_accel_radps2 - p.c_omega_per_s.cwiseProduct(e_w));  // (41)
   if (first_) tau_a_f_ = tau_a;
   // Predictor (38) with +lambda_w, on the lagged torque lag(-K.phi + tau_a).
-  const Vec3 k_phi_f = kp_hat_.cwiseProduct(phi_p_f_) + ki_hat_.cwiseProduct(phi_i_f_) +
-                       kd_hat_.cwiseProduct(phi_d_f_);
+  const Vec3 k_phi_f =
+      kp_hat_.cwiseProduct(phi_p_f_) + ki_hat_.cwiseProduct(phi_i_f_) + kd_hat_.cwiseProduct(phi_d_f_);
   const Vec3 e_w_hat_rate = inertia_inv_ * (-w.cross(jm * w) + gyro - k_phi_f + tau_a_f_) +
-                            in.drag_angular_accel_radps2 - w_com_rate +
-                            p.attitude_lambda_per_s * e_w_tilde;
+                            in.drag_angular_accel_radps2 - w_com_rate + p.attitude_lambda_per_s * e_w_tilde;
   e_w_hat_ += dt * e_w_hat_rate;
   const Vec3 pp = phi_p_f_, pi = phi_i_f_, pd = phi_d_f_;
   if (record) {
     for (int i = 0; i < 3; ++i)
       attitude_id_[static_cast<std::size_t>(i)].record(Vec3(pp(i), pi(i), pd(i)),
-                                                        in.applied_torque_nm(i) - tau_a_f_(i));
+                                                       in.applied_torque_nm(i) - tau_a_f_(i));
   }
   phi_p_f_ += lag_alpha_ * (eE - phi_p_f_);
   phi_i_f_ += lag_alpha_ * (e_iE_ - phi_i_f_);

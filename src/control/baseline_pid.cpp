@@ -8,12 +8,14 @@ Status BaselineGains::validate() const noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("altitude_kp_per_s2", altitude_kp_per_s2));
   URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("altitude_ki_per_s3", altitude_ki_per_s3));
   URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("altitude_kd_per_s", altitude_kd_per_s));
-  URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("altitude_integral_limit_m_s", altitude_integral_limit_m_s));
+  URBANFLIGHT_RETURN_IF_ERROR(
+      require_nonnegative("altitude_integral_limit_m_s", altitude_integral_limit_m_s));
   for (int i = 0; i < 3; ++i) {
     URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("attitude_kp_nm_per_rad", attitude_kp_nm_per_rad(i)));
     URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("attitude_ki_nm_per_rad_s", attitude_ki_nm_per_rad_s(i)));
     URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("attitude_kd_nm_s_per_rad", attitude_kd_nm_s_per_rad(i)));
-    URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("attitude_integral_limit_rad_s", attitude_integral_limit_rad_s(i)));
+    URBANFLIGHT_RETURN_IF_ERROR(
+        require_nonnegative("attitude_integral_limit_rad_s", attitude_integral_limit_rad_s(i)));
   }
   return Status::ok();
 }
@@ -64,8 +66,8 @@ Status BaselineController::step(const BaselineInput& in, BaselineOutput* out) no
   const BaselineGains& g = gains_;
   e_iz_ = integrate_clamped(e_iz_, in.altitude_error_m, dt_s_, g.altitude_integral_limit_m_s, in.saturated);
   for (int i = 0; i < 3; ++i)
-    e_iE_(i) = integrate_clamped(e_iE_(i), in.euler_error_rad(i), dt_s_,
-                                 g.attitude_integral_limit_rad_s(i), in.saturated);
+    e_iE_(i) = integrate_clamped(e_iE_(i), in.euler_error_rad(i), dt_s_, g.attitude_integral_limit_rad_s(i),
+                                 in.saturated);
   // ERRATA 13: negative feedback on e = z - z_com.
   out_.thrust_accel_mps2 = -(g.altitude_kp_per_s2 * in.altitude_error_m + g.altitude_ki_per_s3 * e_iz_ +
                              g.altitude_kd_per_s * in.vertical_speed_error_mps);

@@ -12,12 +12,12 @@ constexpr int kStride = 20;
 
 Status TabulatedReference::assign(double dt_s, int n, const double* position, const double* velocity,
                                   const double* acceleration, const double* jerk, const double* yaw,
-                                  const double* yaw_rate, const double* euler,
-                                  const double* body_rate) {
+                                  const double* yaw_rate, const double* euler, const double* body_rate) {
   if (!std::isfinite(dt_s) || dt_s <= 0.0) return Status::invalid("reference.dt_s", dt_s, "must be > 0");
   if (n < 1) return Status::invalid("reference.n", n, "must be >= 1");
   if (!position || !velocity || !acceleration || !jerk || !yaw || !yaw_rate)
-    return Status::make(StatusCode::kInvalidInput, "reference: position, velocity, acceleration, "
+    return Status::make(StatusCode::kInvalidInput,
+                        "reference: position, velocity, acceleration, "
                         "jerk, yaw and yaw_rate are required");
   std::vector<double> d(static_cast<std::size_t>(n) * kStride, 0.0);
   const bool att = euler != nullptr && body_rate != nullptr;

@@ -15,8 +15,8 @@ Status PositionLoopParams::validate() const noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("position.integral_limit_m_s", integral_limit_m_s));
   if (!(max_tilt_rad > 0.0 && max_tilt_rad < 1.4))
     return Status::invalid("position.max_tilt_rad", max_tilt_rad, "must be in (0, 1.4) rad");
-  URBANFLIGHT_RETURN_IF_ERROR(require_positive("position.command_filter_natural_freq_radps",
-                                       command_filter_natural_freq_radps));
+  URBANFLIGHT_RETURN_IF_ERROR(
+      require_positive("position.command_filter_natural_freq_radps", command_filter_natural_freq_radps));
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("position.command_filter_damping", command_filter_damping));
   return Status::ok();
 }
@@ -36,12 +36,14 @@ Status TrackingController::configure(const VehicleParams& vehicle, const Trackin
   configured_ = false;
   URBANFLIGHT_RETURN_IF_ERROR(vehicle.validate());
   URBANFLIGHT_RETURN_IF_ERROR(params.position.validate());
-  if (!std::isfinite(dt_s) || dt_s <= 0.0 || dt_s > 0.02) return Status::invalid("dt_s", dt_s, "must be in (0, 0.02]");
+  if (!std::isfinite(dt_s) || dt_s <= 0.0 || dt_s > 0.02)
+    return Status::invalid("dt_s", dt_s, "must be in (0, 0.02]");
   if (params.position.command_filter_natural_freq_radps * dt_s > 0.2)
     return Status::invalid("position.command_filter_natural_freq_radps",
                            params.position.command_filter_natural_freq_radps, "must be <= 0.2 / dt_s");
   URBANFLIGHT_RETURN_IF_ERROR(baseline_.configure(params.baseline_true, dt_s));
-  URBANFLIGHT_RETURN_IF_ERROR(augmentation_.configure(vehicle, params.baseline_nominal, params.augmentation, dt_s));
+  URBANFLIGHT_RETURN_IF_ERROR(
+      augmentation_.configure(vehicle, params.baseline_nominal, params.augmentation, dt_s));
   vehicle_ = vehicle;
   params_ = params;
   dt_s_ = dt_s;
@@ -62,19 +64,19 @@ void TrackingController::reset() noexcept {
 
 Status TrackingController::step(const ControllerInput& in, ControllerOutput* out) noexcept {
   const ReferenceSample& ref = in.reference;
-  const bool finite = all_finite(in.position_m) && all_finite(in.velocity_mps) &&
-                      all_finite(in.attitude.coeffs()) && in.attitude.squaredNorm() > 0.25 &&
-                      all_finite(in.body_rate_radps) && std::isfinite(in.rotor_speed_sum_radps) &&
-                      all_finite(in.drag_accel_mps2) && all_finite(in.drag_angular_accel_radps2) &&
-                      all_finite(ref.position_m) && all_finite(ref.velocity_mps) &&
-                      all_finite(ref.acceleration_mps2) && std::isfinite(ref.yaw_rad) &&
-                      std::isfinite(ref.yaw_rate_radps) &&
-                      (!in.applied_known || (std::isfinite(in.applied_thrust_n) && all_finite(in.applied_torque_nm)));
+  const bool finite =
+      all_finite(in.position_m) && all_finite(in.velocity_mps) && all_finite(in.attitude.coeffs()) &&
+      in.attitude.squaredNorm() > 0.25 && all_finite(in.body_rate_radps) &&
+      std::isfinite(in.rotor_speed_sum_radps) && all_finite(in.drag_accel_mps2) &&
+      all_finite(in.drag_angular_accel_radps2) && all_finite(ref.position_m) &&
+      all_finite(ref.velocity_mps) && all_finite(ref.acceleration_mps2) && std::isfinite(ref.yaw_rad) &&
+      std::isfinite(ref.yaw_rate_radps) &&
+      (!in.applied_known || (std::isfinite(in.applied_thrust_n) && all_finite(in.applied_torque_nm)));
   if (!configured_ || !finite) {
     out_.input_rejected = true;
     if (out != nullptr) *out = out_;
-    return Status::make(StatusCode::kInvalidInput,
-                        configured_ ? "tracking controller: input must be finite" : "tracking controller: not configured");
+    return Status::make(StatusCode::kInvalidInput, configured_ ? "tracking controller: input must be finite"
+                                                               : "tracking controller: not configured");
   }
   const bool adaptive = params_.mode == ControlMode::kAdaptive;
   const PositionLoopParams& pl = params_.position;
@@ -87,8 +89,8 @@ Status TrackingController::step(const ControllerInput& in, ControllerOutput* out
   const Vec3 e_v = in.velocity_mps - ref.velocity_mps;
   for (int i = 0; i < 2; ++i)
     e_ip_(i) = integrate_clamped(e_ip_(i), e_p(i), dt, pl.integral_limit_m_s, in.saturated);
-  Vec3 f_des = ref.acceleration_mps2 - pl.kp_per_s2 * e_p - pl.kd_per_s * e_v - pl.ki_per_s3 * e_ip_ -
-               gravity_enu();
+  Vec3 f_des =
+      ref.acceleration_mps2 - pl.kp_per_s2 * e_p - pl.kd_per_s * e_v - pl.ki_per_s3 * e_ip_ - gravity_enu();
   if (adaptive) f_des -= in.drag_accel_mps2;
   // The vertical channel is the altitude loop's; keep f_des,z for the direction only.
   bool tilt_limited = false;

@@ -7,9 +7,7 @@ namespace urbanflight {
 
 Mat3 hat(const Vec3& a) noexcept {
   Mat3 m;
-  m << 0.0, -a.z(), a.y(),
-       a.z(), 0.0, -a.x(),
-       -a.y(), a.x(), 0.0;
+  m << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
   return m;
 }
 
@@ -18,9 +16,8 @@ Mat3 rotation_from_euler(const Vec3& e) noexcept {
   const double cp = std::cos(e.y()), sp = std::sin(e.y());
   const double cy = std::cos(e.z()), sy = std::sin(e.z());
   Mat3 r;
-  r << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
-       sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
-       -sp, cp * sr, cp * cr;
+  r << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr, sy * cp, sy * sp * sr + cy * cr,
+      sy * sp * cr - cy * sr, -sp, cp * sr, cp * cr;
   return r;
 }
 
@@ -39,9 +36,7 @@ Quat quaternion_from_euler(const Vec3& e) noexcept {
   const double cr = std::cos(0.5 * e.x()), sr = std::sin(0.5 * e.x());
   const double cp = std::cos(0.5 * e.y()), sp = std::sin(0.5 * e.y());
   const double cy = std::cos(0.5 * e.z()), sy = std::sin(0.5 * e.z());
-  Quat q(cy * cp * cr + sy * sp * sr,
-         cy * cp * sr - sy * sp * cr,
-         cy * sp * cr + sy * cp * sr,
+  Quat q(cy * cp * cr + sy * sp * sr, cy * cp * sr - sy * sp * cr, cy * sp * cr + sy * cp * sr,
          sy * cp * cr - cy * sp * sr);
   if (q.w() < 0.0) q.coeffs() = -q.coeffs();
   return q;
@@ -51,9 +46,7 @@ Vec3 euler_from_quaternion(const Quat& q) noexcept {
   return euler_from_rotation(rotation_from_quaternion(q));
 }
 
-Mat3 rotation_from_quaternion(const Quat& q) noexcept {
-  return q.normalized().toRotationMatrix();
-}
+Mat3 rotation_from_quaternion(const Quat& q) noexcept { return q.normalized().toRotationMatrix(); }
 
 Quat quaternion_from_rotation(const Mat3& r) noexcept {
   Quat q(r);  // Eigen uses Shepperd's branch selection
@@ -66,9 +59,7 @@ Mat3 euler_rate_matrix(const Vec3& e) noexcept {
   const double cr = std::cos(e.x()), sr = std::sin(e.x());
   const double cp = std::cos(e.y()), tp = std::tan(e.y());
   Mat3 h;
-  h << 1.0, sr * tp, cr * tp,
-       0.0, cr, -sr,
-       0.0, sr / cp, cr / cp;
+  h << 1.0, sr * tp, cr * tp, 0.0, cr, -sr, 0.0, sr / cp, cr / cp;
   return h;
 }
 
@@ -76,15 +67,11 @@ Mat3 euler_rate_matrix_inverse(const Vec3& e) noexcept {
   const double cr = std::cos(e.x()), sr = std::sin(e.x());
   const double cp = std::cos(e.y()), sp = std::sin(e.y());
   Mat3 h;
-  h << 1.0, 0.0, -sp,
-       0.0, cr, sr * cp,
-       0.0, -sr, cr * cp;
+  h << 1.0, 0.0, -sp, 0.0, cr, sr * cp, 0.0, -sr, cr * cp;
   return h;
 }
 
-double tilt_angle(const Mat3& r) noexcept {
-  return std::acos(std::clamp(r(2, 2), -1.0, 1.0));
-}
+double tilt_angle(const Mat3& r) noexcept { return std::acos(std::clamp(r(2, 2), -1.0, 1.0)); }
 
 double wrap_angle(double a) noexcept {
   double w = std::remainder(a, 2.0 * kPi);
@@ -92,8 +79,6 @@ double wrap_angle(double a) noexcept {
   return w;
 }
 
-Mat3 orthonormalize(const Mat3& m) noexcept {
-  return quaternion_from_rotation(m).toRotationMatrix();
-}
+Mat3 orthonormalize(const Mat3& m) noexcept { return quaternion_from_rotation(m).toRotationMatrix(); }
 
 }  // namespace urbanflight

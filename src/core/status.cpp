@@ -8,11 +8,16 @@ namespace urbanflight {
 
 const char* to_string(StatusCode code) noexcept {
   switch (code) {
-    case StatusCode::kOk: return "ok";
-    case StatusCode::kInvalidInput: return "invalid input";
-    case StatusCode::kInfeasible: return "infeasible";
-    case StatusCode::kNotConverged: return "not converged";
-    case StatusCode::kNumerical: return "numerical";
+    case StatusCode::kOk:
+      return "ok";
+    case StatusCode::kInvalidInput:
+      return "invalid input";
+    case StatusCode::kInfeasible:
+      return "infeasible";
+    case StatusCode::kNotConverged:
+      return "not converged";
+    case StatusCode::kNumerical:
+      return "numerical";
   }
   return "unknown";
 }

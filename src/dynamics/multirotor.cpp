@@ -21,13 +21,13 @@ Status Multirotor::configure(const VehicleParams& vehicle, double dt_s, WindFiel
   configured_ = false;
   URBANFLIGHT_RETURN_IF_ERROR(vehicle.validate());
   if (!std::isfinite(dt_s) || dt_s < kMinTimeStep_s || dt_s > kMaxTimeStep_s)
-    return Status::make(StatusCode::kInvalidInput, "dt_s = %.9g: must be in [%g, %g] s", dt_s,
-                        kMinTimeStep_s, kMaxTimeStep_s);
+    return Status::make(StatusCode::kInvalidInput, "dt_s = %.9g: must be in [%g, %g] s", dt_s, kMinTimeStep_s,
+                        kMaxTimeStep_s);
   // RK4 is stable for the motor lag only while dt < 2.78 tau_m; keep a margin.
   if (dt_s > vehicle.motor_time_constant_s)
     return Status::make(StatusCode::kInvalidInput,
-                        "dt_s = %.9g: must not exceed motor_time_constant_s = %.9g (RK4 stability)",
-                        dt_s, vehicle.motor_time_constant_s);
+                        "dt_s = %.9g: must not exceed motor_time_constant_s = %.9g (RK4 stability)", dt_s,
+                        vehicle.motor_time_constant_s);
   vehicle_ = vehicle;
   inertia_inv_ = vehicle.inertia_kgm2.inverse();
   allocation_ = allocation_matrix(vehicle);
@@ -135,14 +135,12 @@ void Multirotor::single_step(const RotorVector& cmd) noexcept {
   }
   const double h = dt_s_;
   Integrand x0{state_.position_m, state_.velocity_mps,
-               Vec4(state_.attitude.w(), state_.attitude.x(), state_.attitude.y(),
-                    state_.attitude.z()),
+               Vec4(state_.attitude.w(), state_.attitude.x(), state_.attitude.y(), state_.attitude.z()),
                state_.body_rate_radps, state_.rotor_thrust_n};
   Derivative k1, k2, k3, k4;
   auto advance = [](const Integrand& x, const Derivative& k, double s) {
-    return Integrand{x.position + s * k.position, x.velocity + s * k.velocity,
-                     x.attitude + s * k.attitude, x.body_rate + s * k.body_rate,
-                     x.rotor_thrust + s * k.rotor_thrust};
+    return Integrand{x.position + s * k.position, x.velocity + s * k.velocity, x.attitude + s * k.attitude,
+                     x.body_rate + s * k.body_rate, x.rotor_thrust + s * k.rotor_thrust};
   };
   derivative(x0, cmd, wind, &k1, &outputs_);
   derivative(advance(x0, k1, 0.5 * h), cmd, wind, &k2, nullptr);
@@ -155,8 +153,7 @@ void Multirotor::single_step(const RotorVector& cmd) noexcept {
   qv.normalize();
   if (qv(0) < 0.0) qv = -qv;
   state_.attitude = quat_from_vec(qv);
-  state_.body_rate_radps +=
-      c * (k1.body_rate + 2.0 * k2.body_rate + 2.0 * k3.body_rate + k4.body_rate);
+  state_.body_rate_radps += c * (k1.body_rate + 2.0 * k2.body_rate + 2.0 * k3.body_rate + k4.body_rate);
   state_.rotor_thrust_n +=
       c * (k1.rotor_thrust + 2.0 * k2.rotor_thrust + 2.0 * k3.rotor_thrust + k4.rotor_thrust);
   state_.time_s += h;
@@ -201,8 +198,7 @@ void Multirotor::ground_contact(double z_before_m) noexcept {
 Status Multirotor::step(const double* rotor_thrust_cmd_n, int count, int steps) noexcept {
   if (!configured_) return Status::make(StatusCode::kInvalidInput, "multirotor: not configured");
   if (rotor_thrust_cmd_n == nullptr || count != vehicle_.rotor_count)
-    return Status::make(StatusCode::kInvalidInput,
-                        "rotor_thrust_cmd_n: has %d entries, expected %d", count,
+    return Status::make(StatusCode::kInvalidInput, "rotor_thrust_cmd_n: has %d entries, expected %d", count,
                         vehicle_.rotor_count);
   if (steps < 1 || steps > 100000000)
     return Status::make(StatusCode::kInvalidInput, "steps = %d: must be in [1, 1e8]", steps);
@@ -210,8 +206,7 @@ Status Multirotor::step(const double* rotor_thrust_cmd_n, int count, int steps) 
   for (int i = 0; i < count; ++i) {
     const double f = rotor_thrust_cmd_n[i];
     if (!std::isfinite(f))
-      return Status::make(StatusCode::kInvalidInput, "rotor_thrust_cmd_n[%d] = %g: must be finite",
-                          i, f);
+      return Status::make(StatusCode::kInvalidInput, "rotor_thrust_cmd_n[%d] = %g: must be finite", i, f);
     cmd(i) = std::clamp(f, vehicle_.rotor_thrust_min_n, vehicle_.rotor_thrust_max_n);
   }
   for (int k = 0; k < steps; ++k) single_step(cmd);

@@ -55,11 +55,13 @@ void for_each_edge(const Building& b, F&& f) noexcept {
 }
 
 Status validate_ring(const std::vector<Vec2>& r, const char* name) noexcept {
-  if (r.size() < 3) return Status::make(StatusCode::kInvalidInput, "%s: has %zu vertices, needs at least 3", name, r.size());
+  if (r.size() < 3)
+    return Status::make(StatusCode::kInvalidInput, "%s: has %zu vertices, needs at least 3", name, r.size());
   double area2 = 0.0;
   for (std::size_t i = 0; i < r.size(); ++i) {
     if (!all_finite(r[i]))
-      return Status::make(StatusCode::kInvalidInput, "%s[%zu] = (%g, %g): must be finite", name, i, r[i].x(), r[i].y());
+      return Status::make(StatusCode::kInvalidInput, "%s[%zu] = (%g, %g): must be finite", name, i, r[i].x(),
+                          r[i].y());
     area2 += cross2(r[i], r[(i + 1) % r.size()]);
   }
   if (!(std::abs(area2) > 0.0)) return Status::make(StatusCode::kInvalidInput, "%s: encloses no area", name);
@@ -76,11 +78,13 @@ Status Building::validate() const noexcept {
       if (!s.is_ok()) return Status::make(StatusCode::kInvalidInput, "holes_xy_m[%zu].%s", k, s.message());
     }
   } else {
-    if (!all_finite(centre_xy_m)) return Status::invalid("centre_xy_m", centre_xy_m.x() + centre_xy_m.y(), "must be finite");
+    if (!all_finite(centre_xy_m))
+      return Status::invalid("centre_xy_m", centre_xy_m.x() + centre_xy_m.y(), "must be finite");
     URBANFLIGHT_RETURN_IF_ERROR(require_positive("half_size_xy_m.x", half_size_xy_m.x()));
     URBANFLIGHT_RETURN_IF_ERROR(require_positive("half_size_xy_m.y", half_size_xy_m.y()));
     if (!holes_xy_m.empty())
-      return Status::make(StatusCode::kInvalidInput, "holes_xy_m: a box building has no holes (give outer_xy_m)");
+      return Status::make(StatusCode::kInvalidInput,
+                          "holes_xy_m: a box building has no holes (give outer_xy_m)");
   }
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("height_m", height_m));
   if (!std::isfinite(min_height_m) || min_height_m < 0.0 || min_height_m >= height_m)
@@ -90,7 +94,8 @@ Status Building::validate() const noexcept {
 
 bool Building::footprint_contains(double x, double y) const noexcept {
   if (!is_polygon())
-    return std::abs(x - centre_xy_m.x()) <= half_size_xy_m.x() && std::abs(y - centre_xy_m.y()) <= half_size_xy_m.y();
+    return std::abs(x - centre_xy_m.x()) <= half_size_xy_m.x() &&
+           std::abs(y - centre_xy_m.y()) <= half_size_xy_m.y();
   // Even-odd crossing number over all rings (holes toggle back to outside);
   // a point on an edge counts as inside.
   const Vec2 p(x, y);
@@ -114,7 +119,8 @@ double Building::footprint_distance_m(double x, double y) const noexcept {
   if (footprint_contains(x, y)) return 0.0;
   const Vec2 p(x, y);
   double best2 = std::numeric_limits<double>::infinity();
-  for_each_edge(*this, [&](const Vec2& a, const Vec2& b) { best2 = std::min(best2, point_segment_dist2(p, a, b)); });
+  for_each_edge(*this,
+                [&](const Vec2& a, const Vec2& b) { best2 = std::min(best2, point_segment_dist2(p, a, b)); });
   return std::sqrt(best2);
 }
 
@@ -128,7 +134,8 @@ double Building::footprint_rect_distance_m(const Vec2& lo, const Vec2& hi) const
   // Touching: an edge meets the rectangle, or the rectangle lies inside the
   // footprint (its centre is inside and no edge crosses it).
   bool touches = false;
-  for_each_edge(*this, [&](const Vec2& a, const Vec2& b) { touches = touches || segment_meets_rect(a, b, lo, hi); });
+  for_each_edge(*this,
+                [&](const Vec2& a, const Vec2& b) { touches = touches || segment_meets_rect(a, b, lo, hi); });
   const Vec2 mid = 0.5 * (lo + hi);
   if (touches || footprint_contains(mid.x(), mid.y())) return 0.0;
   // Apart: the distance of two disjoint convex sets (rectangle, edge) is
@@ -222,8 +229,8 @@ City City::default_city() {
         const double wy = 0.5 * (hy - 0.5 * kGap_m);
         for (int sx = -1; sx <= 1; sx += 2)
           for (int sy = -1; sy <= 1; sy += 2)
-            out.push_back({Vec2(cx + sx * (wx + 0.5 * kGap_m), cy + sy * (wy + 0.5 * kGap_m)), Vec2(wx, wy),
-                           height()});
+            out.push_back(
+                {Vec2(cx + sx * (wx + 0.5 * kGap_m), cy + sy * (wy + 0.5 * kGap_m)), Vec2(wx, wy), height()});
       }
     }
   }
@@ -261,7 +268,8 @@ double City::distance_to_nearest_building(const Vec3& p) const noexcept {
   for (const Building& b : buildings_) {
     // The solid is footprint x [min_height, height]: the distance splits into
     // a horizontal and a vertical part.
-    const double dz = p.z() > b.height_m ? p.z() - b.height_m : (p.z() < b.min_height_m ? b.min_height_m - p.z() : 0.0);
+    const double dz =
+        p.z() > b.height_m ? p.z() - b.height_m : (p.z() < b.min_height_m ? b.min_height_m - p.z() : 0.0);
     if (dz * dz >= best2) continue;
     // The bounding box is a lower bound of a polygon's distance: skip the edges when it is far.
     const double bx = std::max(std::abs(p.x() - b.centre_xy_m.x()) - b.half_size_xy_m.x(), 0.0);

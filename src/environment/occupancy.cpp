@@ -28,8 +28,7 @@ Status OccupancyMap::build(const City& city, const OccupancyParams& params) {
   const long ny = std::lround(std::ceil((hi.y() - lo.y()) / r));
   if (nx < 1 || ny < 1 || nx * ny > 50'000'000L)
     return Status::make(StatusCode::kInvalidInput,
-                        "occupancy.resolution_m = %g: gives a %ld x %ld map (at most 5e7 cells)", r,
-                        nx, ny);
+                        "occupancy.resolution_m = %g: gives a %ld x %ld map (at most 5e7 cells)", r, nx, ny);
   min_xy_ = lo;
   nx_ = int(nx);
   ny_ = int(ny);
@@ -56,11 +55,10 @@ Status OccupancyMap::build(const City& city, const OccupancyParams& params) {
         const double y = lo.y() + (j + 0.5) * r;
         double& h = heights_[std::size_t(i) * std::size_t(ny_) + std::size_t(j)];
         if (h >= top) continue;
-        const bool blocked =
-            bd.is_polygon()
-                ? bd.footprint_rect_distance_m(lo + Vec2(i * r, j * r), lo + Vec2((i + 1) * r, (j + 1) * r)) <=
-                      params.inflation_m
-                : bd.footprint_distance_m(x, y) <= reach;
+        const bool blocked = bd.is_polygon() ? bd.footprint_rect_distance_m(
+                                                   lo + Vec2(i * r, j * r),
+                                                   lo + Vec2((i + 1) * r, (j + 1) * r)) <= params.inflation_m
+                                             : bd.footprint_distance_m(x, y) <= reach;
         if (blocked) h = top;
       }
     }

@@ -68,7 +68,8 @@ Status RouteSearchParams::validate() const noexcept {
   if (!std::isfinite(resolution_m) || resolution_m <= 0.1)
     return Status::invalid("route.resolution_m", resolution_m, "must be finite and > 0.1 m");
   if (!std::isfinite(vertical_resolution_m) || vertical_resolution_m <= 0.1)
-    return Status::invalid("route.vertical_resolution_m", vertical_resolution_m, "must be finite and > 0.1 m");
+    return Status::invalid("route.vertical_resolution_m", vertical_resolution_m,
+                           "must be finite and > 0.1 m");
   URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("route.clearance_weight", clearance_weight));
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("route.clearance_radius_m", clearance_radius_m));
   if (max_expansions < 1)
@@ -101,14 +102,12 @@ Status find_route(const OccupancyMap& map, const Vec3& start, const Vec3& goal,
     return Status::make(StatusCode::kInvalidInput,
                         "start = (%.2f, %.2f, %.2f): inside a building (inflated by %.2f m), below "
                         "%.1f m, above %.1f m or off the map",
-                        start.x(), start.y(), start.z(), mp.inflation_m, mp.ground_clearance_m,
-                        mp.ceiling_m);
+                        start.x(), start.y(), start.z(), mp.inflation_m, mp.ground_clearance_m, mp.ceiling_m);
   if (map.occupied(goal))
     return Status::make(StatusCode::kInvalidInput,
                         "goal = (%.2f, %.2f, %.2f): inside a building (inflated by %.2f m), below "
                         "%.1f m, above %.1f m or off the map",
-                        goal.x(), goal.y(), goal.z(), mp.inflation_m, mp.ground_clearance_m,
-                        mp.ceiling_m);
+                        goal.x(), goal.y(), goal.z(), mp.inflation_m, mp.ground_clearance_m, mp.ceiling_m);
   *out = RouteSearchResult{};
   if (map.segment_free(start, goal)) {
     out->raw_path_m = {start, goal};
@@ -126,8 +125,8 @@ Status find_route(const OccupancyMap& map, const Vec3& start, const Vec3& goal,
   L.ny = std::max(1, int((hi.y() - lo.y()) / L.h));
   L.nz = std::max(1, int((mp.ceiling_m - mp.ground_clearance_m) / L.v));
   if (L.size() > 40'000'000)
-    return Status::make(StatusCode::kInvalidInput, "route.resolution_m = %g: lattice of %zu nodes is too large",
-                        L.h, L.size());
+    return Status::make(StatusCode::kInvalidInput,
+                        "route.resolution_m = %g: lattice of %zu nodes is too large", L.h, L.size());
 
   std::vector<std::uint8_t> free(L.size());
   for (int k = 0; k < L.nz; ++k)
@@ -218,8 +217,8 @@ Status find_route(const OccupancyMap& map, const Vec3& start, const Vec3& goal,
       return Status::make(StatusCode::kInfeasible, "route: search exhausted max_expansions = %ld",
                           params.max_expansions);
     return Status::make(StatusCode::kInfeasible,
-                        "route: goal (%.1f, %.1f, %.1f) is unreachable from the start (enclosed)",
-                        goal.x(), goal.y(), goal.z());
+                        "route: goal (%.1f, %.1f, %.1f) is unreachable from the start (enclosed)", goal.x(),
+                        goal.y(), goal.z());
   }
   std::vector<Vec3> rev;
   for (std::int64_t n = std::int64_t(g_node); n >= 0; n = parent[std::size_t(n)]) {

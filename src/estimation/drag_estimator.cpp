@@ -31,12 +31,15 @@ inline double inverse_quadratic_drag(double s, double k, double eps, double* dv_
 }  // namespace
 
 Status DragEstimatorParams::validate() const noexcept {
-  URBANFLIGHT_RETURN_IF_ERROR(require_positive("translational_natural_freq_radps", translational_natural_freq_radps));
+  URBANFLIGHT_RETURN_IF_ERROR(
+      require_positive("translational_natural_freq_radps", translational_natural_freq_radps));
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("translational_damping", translational_damping));
-  URBANFLIGHT_RETURN_IF_ERROR(require_positive("rotational_natural_freq_radps", rotational_natural_freq_radps));
+  URBANFLIGHT_RETURN_IF_ERROR(
+      require_positive("rotational_natural_freq_radps", rotational_natural_freq_radps));
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("rotational_damping", rotational_damping));
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("drag_accel_bound_mps2", drag_accel_bound_mps2));
-  URBANFLIGHT_RETURN_IF_ERROR(require_positive("drag_angular_accel_bound_radps2", drag_angular_accel_bound_radps2));
+  URBANFLIGHT_RETURN_IF_ERROR(
+      require_positive("drag_angular_accel_bound_radps2", drag_angular_accel_bound_radps2));
   if (!(rls_forgetting > 0.0 && rls_forgetting <= 1.0))
     return Status::invalid("rls_forgetting", rls_forgetting, "must be in (0, 1]");
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("rls_initial_covariance", rls_initial_covariance));
@@ -47,7 +50,8 @@ Status DragEstimatorParams::validate() const noexcept {
     return Status::invalid("drag_coeff_max", drag_coeff_max, "must be finite and > drag_coeff_min");
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("regularisation_airspeed_mps", regularisation_airspeed_mps));
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("observable_airspeed_mps", observable_airspeed_mps));
-  URBANFLIGHT_RETURN_IF_ERROR(require_positive("regularisation_air_rate_radps", regularisation_air_rate_radps));
+  URBANFLIGHT_RETURN_IF_ERROR(
+      require_positive("regularisation_air_rate_radps", regularisation_air_rate_radps));
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("observable_air_rate_radps", observable_air_rate_radps));
   URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("air_rate_learning_rate", air_rate_learning_rate));
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("air_rate_bound_radps", air_rate_bound_radps));
@@ -69,8 +73,8 @@ Status DragEstimator::configure(const VehicleParams& vehicle, const DragEstimato
   const double wmax = std::max(params.translational_natural_freq_radps, params.rotational_natural_freq_radps);
   if (wmax * dt_s > 0.2)
     return Status::make(StatusCode::kInvalidInput,
-                        "natural frequency %.6g rad/s too high for dt_s = %.6g s (need w_n dt <= 0.2)",
-                        wmax, dt_s);
+                        "natural frequency %.6g rad/s too high for dt_s = %.6g s (need w_n dt <= 0.2)", wmax,
+                        dt_s);
   vehicle_ = vehicle;
   params_ = params;
   dt_s_ = dt_s;
@@ -157,12 +161,11 @@ Status DragEstimator::update(const EstimatorMeasurement& m, EstimatorOutput* out
     if (out != nullptr) *out = out_;
     return Status::make(StatusCode::kInvalidInput, "drag estimator: not configured");
   }
-  const bool finite = all_finite(m.velocity_mps) && all_finite(m.body_rate_radps) &&
-                      all_finite(m.attitude.coeffs()) && std::isfinite(m.thrust_n) &&
-                      all_finite(m.torque_nm) && std::isfinite(m.rotor_speed_sum_radps) &&
-                      (!m.air_velocity_known || all_finite(m.air_velocity_body_mps)) &&
-                      (!m.air_rate_known || all_finite(m.air_rate_body_radps)) &&
-                      m.attitude.squaredNorm() > 0.25;
+  const bool finite =
+      all_finite(m.velocity_mps) && all_finite(m.body_rate_radps) && all_finite(m.attitude.coeffs()) &&
+      std::isfinite(m.thrust_n) && all_finite(m.torque_nm) && std::isfinite(m.rotor_speed_sum_radps) &&
+      (!m.air_velocity_known || all_finite(m.air_velocity_body_mps)) &&
+      (!m.air_rate_known || all_finite(m.air_rate_body_radps)) && m.attitude.squaredNorm() > 0.25;
   if (!finite) {
     out_.input_rejected = true;
     if (out != nullptr) *out = out_;
@@ -250,7 +253,8 @@ Status DragEstimator::update(const EstimatorMeasurement& m, EstimatorOutput* out
   Vec3 va, dva_ds;
   for (int i = 0; i < 3; ++i) {
     const double c = c_hat_(i);
-    const double eps = c * params_.regularisation_airspeed_mps * params_.regularisation_airspeed_mps / mass_air;
+    const double eps =
+        c * params_.regularisation_airspeed_mps * params_.regularisation_airspeed_mps / mass_air;
     va(i) = inverse_quadratic_drag(s_air(i), std::sqrt(mass_air / c), eps, &dva_ds(i));
     out_.wind_observable[static_cast<std::size_t>(i)] = std::abs(va(i)) >= params_.observable_airspeed_mps;
   }

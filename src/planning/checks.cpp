@@ -6,7 +6,7 @@
 
 #include "planner_internal.hpp"
 
-namespace urbanflight::planning::internal {
+namespace urbanflight::internal {
 
 // Checks a straight (or any profile) segment at fixed points of each piece.
 // Largest normalised use of a limit at one point (<= 1: admissible); 2 when
@@ -62,8 +62,7 @@ double segment_full_use(const Segment& seg, const DisturbanceEstimate& d, const 
 }
 
 // Any segment at uniform points, refined around the most used one.
-bool verify_uniform(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
-                    int points) noexcept {
+bool verify_uniform(const Segment& seg, const DisturbanceEstimate& d, const Checks& c, int points) noexcept {
   const double T = seg.duration();
   auto use = [&](double t) { return segment_full_use(seg, d, c, t); };
   double worst = -1.0, worst_t = 0.0;
@@ -80,8 +79,7 @@ bool verify_uniform(const Segment& seg, const DisturbanceEstimate& d, const Chec
 namespace {
 
 double limit_use_of(const CheckState& s, const Checks& c) noexcept {
-  if (!(s.heading_conditioning >= kMinConditioning) || !s.finite || !std::isfinite(s.thrust_mps2))
-    return 2.0;
+  if (!(s.heading_conditioning >= kMinConditioning) || !s.finite || !std::isfinite(s.thrust_mps2)) return 2.0;
   double u = std::sqrt(std::max(s.rate_sq, s.air_rate_sq) / (c.rate * c.rate));
   u = std::max(u, s.thrust_mps2 / c.f_max);
   u = std::max(u, c.f_min / std::max(s.thrust_mps2, 1e-12));
@@ -93,8 +91,8 @@ double limit_use_of(const CheckState& s, const Checks& c) noexcept {
 }
 
 // A turn's limit use at t, with the angular accelerations from the body rates at t -+ delta.
-double turn_use(const Segment& seg, const TurnFrame& fr, const DisturbanceEstimate& d,
-                const Checks& c, double t) noexcept {
+double turn_use(const Segment& seg, const TurnFrame& fr, const DisturbanceEstimate& d, const Checks& c,
+                double t) noexcept {
   const double T = seg.duration();
   const double ta = std::max(0.0, t - kAlphaStepS), tb = std::min(T, t + kAlphaStepS);
   CheckState a, b, m;
@@ -142,4 +140,4 @@ bool verify_turn(const Segment& seg, const DisturbanceEstimate& d, const Checks&
   return refine_peak(use, std::max(0.0, worst_t - step), std::min(T, worst_t + step), 12) <= 1.0;
 }
 
-}  // namespace urbanflight::planning::internal
+}  // namespace urbanflight::internal

@@ -6,19 +6,19 @@
 #include <cmath>
 #include <cstdio>
 
-namespace urbanflight::planning {
+namespace urbanflight {
 
 namespace {
 
 constexpr int kDegree = 5;
-constexpr double kBinom[6][6] = {{1, 0, 0, 0, 0, 0},  {1, 1, 0, 0, 0, 0},   {1, 2, 1, 0, 0, 0},
-                                 {1, 3, 3, 1, 0, 0},  {1, 4, 6, 4, 1, 0},   {1, 5, 10, 10, 5, 1}};
+constexpr double kBinom[6][6] = {{1, 0, 0, 0, 0, 0}, {1, 1, 0, 0, 0, 0}, {1, 2, 1, 0, 0, 0},
+                                 {1, 3, 3, 1, 0, 0}, {1, 4, 6, 4, 1, 0}, {1, 5, 10, 10, 5, 1}};
 
 // Range enclosure of p(tau) = sum c[k] tau^k over tau in [a, a + h]: the coefficients of
 // q(u) = p(a + h u) in the Bernstein basis of degree 5 on [0, 1] bound q (convex hull
 // property). *lo, *hi are widened by a rounding allowance.
-void bernstein_range(const double c[6], double a, double h, double* lo, double* hi,
-                     double* end_lo = nullptr, double* end_hi = nullptr) noexcept {
+void bernstein_range(const double c[6], double a, double h, double* lo, double* hi, double* end_lo = nullptr,
+                     double* end_hi = nullptr) noexcept {
   double q[6];
   double hp = 1.0;
   for (int j = 0; j <= kDegree; ++j) {
@@ -118,8 +118,7 @@ bool straight_clear(const Segment& s, const ObstacleQuery& q, ClearanceReport* r
   return blocked(r, s, t_hit, p, obstacle);
 }
 
-bool lateral_clear(const Segment& s, const ObstacleQuery& q, double piece_m,
-                   ClearanceReport* r) noexcept {
+bool lateral_clear(const Segment& s, const ObstacleQuery& q, double piece_m, ClearanceReport* r) noexcept {
   const double T = s.duration();
   Vec3 lo, hi;
   for (int i = 0; i < 3; ++i) bernstein_range(s.axis[i].c, 0.0, T, &lo[i], &hi[i]);
@@ -176,7 +175,8 @@ bool turn_clear(const Segment& s, const ObstacleQuery& q, double piece_m, Cleara
 
 int print_point(char* buf, int cap, int source, WaypointKind kind) noexcept {
   if (source >= 0) return std::snprintf(buf, std::size_t(cap), "waypoints[%d]", source);
-  return std::snprintf(buf, std::size_t(cap), "%s", kind == WaypointKind::kJoin ? "the join point" : "the start");
+  return std::snprintf(buf, std::size_t(cap), "%s",
+                       kind == WaypointKind::kJoin ? "the join point" : "the start");
 }
 
 }  // namespace
@@ -184,15 +184,18 @@ int print_point(char* buf, int cap, int source, WaypointKind kind) noexcept {
 bool segment_clear(const Segment& s, const ObstacleQuery& q, ClearanceReport* report) noexcept {
   const double piece_m = std::max(1e-3, q.swept_piece_m());
   switch (s.kind) {
-    case SegmentKind::kStraight: return straight_clear(s, q, report);
+    case SegmentKind::kStraight:
+      return straight_clear(s, q, report);
     case SegmentKind::kHoverYaw: {
       Vec3 obstacle = Vec3::Zero();
       if (report != nullptr) ++report->swept_tests;
       return q.swept_segment_free(s.start_m, s.start_m, &obstacle) ||
              blocked(report, s, 0.0, s.start_m, obstacle);
     }
-    case SegmentKind::kLateralCorrection: return lateral_clear(s, q, piece_m, report);
-    case SegmentKind::kTurn: return turn_clear(s, q, piece_m, report);
+    case SegmentKind::kLateralCorrection:
+      return lateral_clear(s, q, piece_m, report);
+    case SegmentKind::kTurn:
+      return turn_clear(s, q, piece_m, report);
   }
   return blocked(report, s, 0.0, s.start_m, s.start_m);
 }
@@ -232,10 +235,10 @@ Status check_clearance(const Trajectory& t, const ObstacleQuery* q, ClearanceRep
     return Status::make(StatusCode::kInfeasible,
                         "clearance: %s (segment %d, %s, t = %.2f s) is blocked: the path at "
                         "(%.1f, %.1f, %.1f) m meets the inflated occupancy at (%.1f, %.1f, %.1f) m",
-                        leg, i, to_string(s.kind), r->time_s, r->path_m.x(), r->path_m.y(),
-                        r->path_m.z(), r->obstacle_m.x(), r->obstacle_m.y(), r->obstacle_m.z());
+                        leg, i, to_string(s.kind), r->time_s, r->path_m.x(), r->path_m.y(), r->path_m.z(),
+                        r->obstacle_m.x(), r->obstacle_m.y(), r->obstacle_m.z());
   }
   return Status::ok();
 }
 
-}  // namespace urbanflight::planning
+}  // namespace urbanflight

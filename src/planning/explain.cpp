@@ -7,64 +7,97 @@
 
 #include "planner_internal.hpp"
 
-namespace urbanflight::planning {
+namespace urbanflight {
 
 const char* to_string(LimitId l) noexcept {
   switch (l) {
-    case LimitId::kNone: return "none";
-    case LimitId::kSpeed: return "max_speed_mps";
-    case LimitId::kAccel: return "max_accel_mps2";
-    case LimitId::kJerk: return "max_jerk_mps3";
-    case LimitId::kThrustMax: return "max_thrust_mps2";
-    case LimitId::kThrustMin: return "min_thrust_mps2";
-    case LimitId::kTilt: return "max_tilt_rad";
-    case LimitId::kBodyRate: return "max_body_rate_radps";
-    case LimitId::kAirBodyRate: return "max_body_rate_radps (air-relative, eq. 11)";
-    case LimitId::kRollAccel: return "max_roll_accel_radps2";
-    case LimitId::kYawRate: return "max_yaw_rate_radps";
-    case LimitId::kYawAccel: return "max_yaw_accel_radps2";
-    case LimitId::kConditioning: return "heading conditioning |e3 x e_v|";
-    case LimitId::kNotFinite: return "finite values";
+    case LimitId::kNone:
+      return "none";
+    case LimitId::kSpeed:
+      return "max_speed_mps";
+    case LimitId::kAccel:
+      return "max_accel_mps2";
+    case LimitId::kJerk:
+      return "max_jerk_mps3";
+    case LimitId::kThrustMax:
+      return "max_thrust_mps2";
+    case LimitId::kThrustMin:
+      return "min_thrust_mps2";
+    case LimitId::kTilt:
+      return "max_tilt_rad";
+    case LimitId::kBodyRate:
+      return "max_body_rate_radps";
+    case LimitId::kAirBodyRate:
+      return "max_body_rate_radps (air-relative, eq. 11)";
+    case LimitId::kRollAccel:
+      return "max_roll_accel_radps2";
+    case LimitId::kYawRate:
+      return "max_yaw_rate_radps";
+    case LimitId::kYawAccel:
+      return "max_yaw_accel_radps2";
+    case LimitId::kConditioning:
+      return "heading conditioning |e3 x e_v|";
+    case LimitId::kNotFinite:
+      return "finite values";
   }
   return "unknown";
 }
 
-}  // namespace urbanflight::planning
+}  // namespace urbanflight
 
-namespace urbanflight::planning::internal {
+namespace urbanflight::internal {
 
 const char* limit_unit(Limit l) noexcept {
   switch (l) {
-    case Limit::kSpeed: return "m/s";
+    case Limit::kSpeed:
+      return "m/s";
     case Limit::kAccel:
     case Limit::kThrustMax:
-    case Limit::kThrustMin: return "m/s^2";
-    case Limit::kJerk: return "m/s^3";
-    case Limit::kTilt: return "rad";
+    case Limit::kThrustMin:
+      return "m/s^2";
+    case Limit::kJerk:
+      return "m/s^3";
+    case Limit::kTilt:
+      return "rad";
     case Limit::kBodyRate:
     case Limit::kAirBodyRate:
-    case Limit::kYawRate: return "rad/s";
+    case Limit::kYawRate:
+      return "rad/s";
     case Limit::kRollAccel:
-    case Limit::kYawAccel: return "rad/s^2";
-    default: return "";
+    case Limit::kYawAccel:
+      return "rad/s^2";
+    default:
+      return "";
   }
 }
 
 double user_limit(Limit l, const PlannerLimits& p) noexcept {
   switch (l) {
-    case Limit::kSpeed: return p.max_speed_mps;
-    case Limit::kAccel: return p.max_accel_mps2;
-    case Limit::kJerk: return p.max_jerk_mps3;
-    case Limit::kThrustMax: return p.max_thrust_mps2;
-    case Limit::kThrustMin: return p.min_thrust_mps2;
-    case Limit::kTilt: return p.max_tilt_rad;
+    case Limit::kSpeed:
+      return p.max_speed_mps;
+    case Limit::kAccel:
+      return p.max_accel_mps2;
+    case Limit::kJerk:
+      return p.max_jerk_mps3;
+    case Limit::kThrustMax:
+      return p.max_thrust_mps2;
+    case Limit::kThrustMin:
+      return p.min_thrust_mps2;
+    case Limit::kTilt:
+      return p.max_tilt_rad;
     case Limit::kBodyRate:
-    case Limit::kAirBodyRate: return p.max_body_rate_radps;
-    case Limit::kRollAccel: return p.max_roll_accel_radps2;
-    case Limit::kYawRate: return p.max_yaw_rate_radps;
-    case Limit::kYawAccel: return p.max_yaw_accel_radps2;
-    case Limit::kConditioning: return kMinConditioning;
-    default: return 0.0;
+    case Limit::kAirBodyRate:
+      return p.max_body_rate_radps;
+    case Limit::kRollAccel:
+      return p.max_roll_accel_radps2;
+    case Limit::kYawRate:
+      return p.max_yaw_rate_radps;
+    case Limit::kYawAccel:
+      return p.max_yaw_accel_radps2;
+    case Limit::kConditioning:
+      return kMinConditioning;
+    default:
+      return 0.0;
   }
 }
 
@@ -144,10 +177,10 @@ LimitUse explain_segment(const Segment& seg, const DisturbanceEstimate& d, const
     flatness_core(k, d, d.time_s + seg.t0_s + t, &fm);
     // (A side shorter than half the step, at a piece end, is not used: rounding.)
     const double kMinSide = 0.5 * kAlphaStepS;
-    const Vec3 back =
-        t - ta >= kMinSide ? Vec3((fm.body_rate_radps - fa.body_rate_radps) / (t - ta)) : Vec3(kInf, kInf, kInf);
-    const Vec3 fwd =
-        tb - t >= kMinSide ? Vec3((fb.body_rate_radps - fm.body_rate_radps) / (tb - t)) : Vec3(kInf, kInf, kInf);
+    const Vec3 back = t - ta >= kMinSide ? Vec3((fm.body_rate_radps - fa.body_rate_radps) / (t - ta))
+                                         : Vec3(kInf, kInf, kInf);
+    const Vec3 fwd = tb - t >= kMinSide ? Vec3((fb.body_rate_radps - fm.body_rate_radps) / (tb - t))
+                                        : Vec3(kInf, kInf, kInf);
     const Vec3 al = fwd.squaredNorm() < back.squaredNorm() ? fwd : back;
     const bool have = std::isfinite(al.squaredNorm());
     explain_point(k, fm, Vec3::Zero(), have ? al : Vec3::Zero(), have ? 1.0 : 0.0, c, caps, t, &best);
@@ -164,14 +197,13 @@ Status refusal(const LimitUse& u, const char* what, const PlannerLimits& l, doub
   const char* field = limit_field(u.limit);
   const char* unit = limit_unit(u.limit);
   if (u.limit == Limit::kNone || u.limit == Limit::kNotFinite || u.limit == Limit::kConditioning)
-    return Status::make(StatusCode::kInfeasible,
-                        "%s: %s has no feasible profile (%s)", field, what,
-                        u.limit == Limit::kConditioning ? "the attitude is ill defined"
-                                                        : "a value is not finite");
+    return Status::make(
+        StatusCode::kInfeasible, "%s: %s has no feasible profile (%s)", field, what,
+        u.limit == Limit::kConditioning ? "the attitude is ill defined" : "a value is not finite");
   const bool lower = u.limit == Limit::kThrustMin;
   return Status::make(StatusCode::kInfeasible, "%s: %s needs %.4g %s %s %.4g (%s = %.4g, limit_margin %.3g)",
                       field, what, u.value, unit, lower ? "<" : ">", u.bound, field, user_limit(u.limit, l),
                       margin);
 }
 
-}  // namespace urbanflight::planning::internal
+}  // namespace urbanflight::internal

@@ -11,7 +11,7 @@
 #include <cstdint>
 #include <cstring>
 
-namespace urbanflight::planning::fast {
+namespace urbanflight::fast {
 
 // |x| <= pi/4 kernels (fdlibm k_sin.c / k_cos.c coefficients, tail term omitted).
 inline double kernel_sin(double x) noexcept {
@@ -51,10 +51,18 @@ inline void sincos(double x, double* s, double* c) noexcept {
   const double r = (x - fn * pio2_1) - fn * pio2_1t;  // x - fn pi/2 exact to ~1e-26
   const double sr = kernel_sin(r), cr = kernel_cos(r);
   switch (n & 3) {
-    case 0: *s = sr, *c = cr; break;
-    case 1: *s = cr, *c = -sr; break;
-    case 2: *s = -sr, *c = -cr; break;
-    default: *s = -cr, *c = sr; break;
+    case 0:
+      *s = sr, *c = cr;
+      break;
+    case 1:
+      *s = cr, *c = -sr;
+      break;
+    case 2:
+      *s = -sr, *c = -cr;
+      break;
+    default:
+      *s = -cr, *c = sr;
+      break;
   }
 }
 inline double tan(double x) noexcept {
@@ -70,15 +78,14 @@ inline double tan(double x) noexcept {
 // same results at +-0, +-pi, NaN; infinities go to libm.
 inline double atan_pos(double x) noexcept {  // x >= 0 or NaN
   static constexpr double atanhi[4] = {4.63647609000806093515e-01, 7.85398163397448278999e-01,
-                                9.82793723247329054082e-01, 1.57079632679489655800e+00};
+                                       9.82793723247329054082e-01, 1.57079632679489655800e+00};
   static constexpr double atanlo[4] = {2.26987774529616870924e-17, 3.06161699786838301793e-17,
-                                1.39033110312309984516e-17, 6.12323399573676603587e-17};
-  static constexpr double aT[11] = {3.33333333333329318027e-01,  -1.99999999998764832476e-01,
-                             1.42857142725034663711e-01,  -1.11111104054623557880e-01,
-                             9.09088713343650656196e-02,  -7.69187620504482999495e-02,
-                             6.66107313738753120669e-02,  -5.83357013379057348645e-02,
-                             4.97687799461593236017e-02,  -3.65315727442169155270e-02,
-                             1.62858201153657823623e-02};
+                                       1.39033110312309984516e-17, 6.12323399573676603587e-17};
+  static constexpr double aT[11] = {
+      3.33333333333329318027e-01,  -1.99999999998764832476e-01, 1.42857142725034663711e-01,
+      -1.11111104054623557880e-01, 9.09088713343650656196e-02,  -7.69187620504482999495e-02,
+      6.66107313738753120669e-02,  -5.83357013379057348645e-02, 4.97687799461593236017e-02,
+      -3.65315727442169155270e-02, 1.62858201153657823623e-02};
   int id;
   if (x < 0.4375) {
     if (x < 0x1p-27) return x;
@@ -171,4 +178,4 @@ inline double acos(double x) noexcept {
   return 2.0 * (df + w);
 }
 
-}  // namespace urbanflight::planning::fast
+}  // namespace urbanflight::fast

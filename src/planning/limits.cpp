@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace urbanflight::planning {
+namespace urbanflight {
 
 PlannerLimits PlannerLimits::from_vehicle(const VehicleParams& p, const TrackingMargins& m) noexcept {
   PlannerLimits l;
@@ -61,8 +61,7 @@ Status PlannerLimits::validate() const noexcept {
   // so short that the body rate peaked above its limit between the planner's check points
   // (fuzz reproducer tests/fuzz/corpus/planner/repro-huge-roll-accel: 4.4e11 rad/s^2).
   if (max_roll_accel_radps2 > 1e3)
-    return Status::invalid("limits.max_roll_accel_radps2", max_roll_accel_radps2,
-                           "must be <= 1000 rad/s^2");
+    return Status::invalid("limits.max_roll_accel_radps2", max_roll_accel_radps2, "must be <= 1000 rad/s^2");
   URBANFLIGHT_RETURN_IF_ERROR(require_limit("limits.max_yaw_rate_radps", max_yaw_rate_radps));
   URBANFLIGHT_RETURN_IF_ERROR(require_limit("limits.max_yaw_accel_radps2", max_yaw_accel_radps2));
   if (!at_least_or_inf(max_speed_mps, kMinLimit))
@@ -85,4 +84,4 @@ Status StartState::validate() const noexcept {
   return Status::ok();
 }
 
-}  // namespace urbanflight::planning
+}  // namespace urbanflight

@@ -15,7 +15,7 @@
 #include "urbanflight/planning/clearance.hpp"
 #include "urbanflight/core/rotation.hpp"
 
-namespace urbanflight::planning {
+namespace urbanflight {
 
 using namespace internal;  // NOLINT(google-build-using-namespace): the planner's own internals
 
@@ -118,9 +118,8 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
   if (obstacles != nullptr) {
     for (int i = 0; i < n; ++i)
       if (!obstacles->point_free(waypoints[i]))
-        return Status::make(StatusCode::kInvalidInput,
-                            "waypoints[%d] = (%g, %g, %g) is inside an obstacle", i, waypoints[i].x(),
-                            waypoints[i].y(), waypoints[i].z());
+        return Status::make(StatusCode::kInvalidInput, "waypoints[%d] = (%g, %g, %g) is inside an obstacle",
+                            i, waypoints[i].x(), waypoints[i].y(), waypoints[i].z());
     if (!obstacles->point_free(start.position_m))
       return Status::make(StatusCode::kInvalidInput, "start.position_m is inside an obstacle");
   }
@@ -129,15 +128,17 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
     const Vec3 q = thrust_offset(disturbance, disturbance.time_s);
     const Limit l = thrust_binding(Vec3::UnitX(), q, c);
     const double value = l == Limit::kTilt ? std::acos(std::clamp(q.z() / q.norm(), -1.0, 1.0)) : q.norm();
-    const double bound = l == Limit::kTilt ? std::acos(c.cos_tilt) : l == Limit::kThrustMax ? c.f_max : c.f_min;
-    return Status::make(StatusCode::kInfeasible,
-                        "%s: hover under the drag estimate needs %.4g %s %s %.4g (%s = %.4g, limit_margin %.3g)",
-                        limit_field(l), value, limit_unit(l), l == Limit::kThrustMin ? "<" : ">", bound,
-                        limit_field(l),
-                        l == Limit::kTilt        ? limits_.max_tilt_rad
-                        : l == Limit::kThrustMax ? limits_.max_thrust_mps2
-                                                 : limits_.min_thrust_mps2,
-                        options_.limit_margin);
+    const double bound = l == Limit::kTilt        ? std::acos(c.cos_tilt)
+                         : l == Limit::kThrustMax ? c.f_max
+                                                  : c.f_min;
+    return Status::make(
+        StatusCode::kInfeasible,
+        "%s: hover under the drag estimate needs %.4g %s %s %.4g (%s = %.4g, limit_margin %.3g)",
+        limit_field(l), value, limit_unit(l), l == Limit::kThrustMin ? "<" : ">", bound, limit_field(l),
+        l == Limit::kTilt        ? limits_.max_tilt_rad
+        : l == Limit::kThrustMax ? limits_.max_thrust_mps2
+                                 : limits_.min_thrust_mps2,
+        options_.limit_margin);
   }
   if (disturbance.air_angular_velocity_radps.norm() >= 0.9 * c.rate)
     return Status::invalid("disturbance.air_angular_velocity_radps",
@@ -193,8 +194,8 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
       // Off the line: a 3-axis primitive absorbs the lateral error and joins the line, or
       // stops first (join_route, primitives.cpp).
       RouteEntry e{first, first_speed, first_src, next};
-      URBANFLIGHT_RETURN_IF_ERROR(join_route(waypoints, start, disturbance, limits_, options_, c, h01,
-                                             s_p, lat, remaining, &lateral_, &e));
+      URBANFLIGHT_RETURN_IF_ERROR(join_route(waypoints, start, disturbance, limits_, options_, c, h01, s_p,
+                                             lat, remaining, &lateral_, &e));
       first = e.first;
       first_speed = e.first_speed;
       first_src = e.first_src;
@@ -374,8 +375,8 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
     // plane, hypot(u_z, w_z), and the drag over 0.9 g, times 1.05).
     const int k = static_cast<int>(&nd - nodes_.data());
     if (k >= 1) {
-      const double sz = 1.05 * (std::hypot(legs_[k - 1].h.z(), nd.w.z()) +
-                                dist.drag_accel_mps2.norm() / (0.9 * kGravity));
+      const double sz =
+          1.05 * (std::hypot(legs_[k - 1].h.z(), nd.w.z()) + dist.drag_accel_mps2.norm() / (0.9 * kGravity));
       if (sz > 1e-9) {
         tl.roll_accel = std::min(tl.roll_accel, 0.6 * c.yaw_accel / sz);
         tl.rate_budget = std::min(tl.rate_budget, 0.6 * c.yaw_rate / sz);
@@ -397,8 +398,8 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
     const Vec3& hn = legs_[k].h;
     const double cosd = std::clamp(u.dot(hn), -1.0, 1.0);
     nd.turn_angle = std::acos(cosd);
-    nd.stop = nd.forced_stop || nd.turn_angle > options_.max_turn_angle_rad ||
-              legs_[k - 1].vertical || legs_[k].vertical;
+    nd.stop = nd.forced_stop || nd.turn_angle > options_.max_turn_angle_rad || legs_[k - 1].vertical ||
+              legs_[k].vertical;
     const Vec3 wv = hn - cosd * u;
     if (wv.norm() < 1e-12) nd.stop = true;
     if (nd.stop) continue;
@@ -486,11 +487,11 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
   for (int k = 1; k < K; ++k) speed_[k] = turn_at(k) ? std::min(nodes_[k].v_turn_max, v_cap) : 0.0;
   for (int k = K - 2; k >= 1; --k)
     speed_[k] = std::min(speed_[k], snap_reach_speed(speed_[k + 1], straight_len(k), legs_[k].a_lim,
-                                                  legs_[k].j_lim, legs_[k].s_lim));
+                                                     legs_[k].j_lim, legs_[k].s_lim));
   for (int k = 0; k + 1 < K; ++k) {
     const double v_from = k == 0 ? std::max(0.0, start_speed) : speed_[k];
     speed_[k + 1] = std::min(speed_[k + 1], snap_reach_speed(v_from, straight_len(k), legs_[k].a_lim,
-                                                          legs_[k].j_lim, legs_[k].s_lim));
+                                                             legs_[k].j_lim, legs_[k].s_lim));
   }
   speed_[0] = start_speed;
   // The first leg to emit: every leg before it has the inputs of the last build (its entry
@@ -649,7 +650,8 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
         *which = k;
         char name[kNameSize];
         leg_name(k, name);
-        *status = Status::make(StatusCode::kInfeasible, "%s: no room for the speed change between its turns", name);
+        *status =
+            Status::make(StatusCode::kInfeasible, "%s: no room for the speed change between its turns", name);
         return Outcome::kRetryLeg;
       }
       if (!turn_next) {
@@ -661,8 +663,10 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
         v_entry = 0.0;
         entry = nodes_[k + 1].p;
         entry_offset = 0.0;
-        if (!lg.vertical) prev_ev = lg.h;
-        else prev_ev = ev_leg;
+        if (!lg.vertical)
+          prev_ev = lg.h;
+        else
+          prev_ev = ev_leg;
       } else {
         const Node& nd = nodes_[k + 1];
         ts.kind = SegmentKind::kTurn;
@@ -714,4 +718,4 @@ full:
   return Outcome::kFail;
 }
 
-}  // namespace urbanflight::planning
+}  // namespace urbanflight

@@ -12,13 +12,11 @@
 #include "trajectory_internal.hpp"
 #include "urbanflight/planning/planner.hpp"
 
-namespace urbanflight::planning::internal {
+namespace urbanflight::internal {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kGlX[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217924281,
-                            0.9305681557970263};
-constexpr double kGlW[4] = {0.1739274225687269, 0.3260725774312731, 0.3260725774312731,
-                            0.1739274225687269};
+constexpr double kGlX[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217924281, 0.9305681557970263};
+constexpr double kGlW[4] = {0.1739274225687269, 0.3260725774312731, 0.3260725774312731, 0.1739274225687269};
 // Attitude is rejected where |e3 x e_v| falls below this (e_v nearly along the thrust).
 constexpr double kMinConditioning = 0.05;
 
@@ -92,7 +90,7 @@ inline double first_exit(double A, double B, double C) noexcept {
 inline double ray_exit(const Vec3& g, const Vec3& q, const Checks& c) noexcept {
   const double c2 = c.cos_tilt * c.cos_tilt;
   const double hq = g.dot(q), qq = q.squaredNorm();
-  double a = first_exit(-1.0, -2.0 * hq, c.f_max * c.f_max - qq);  // inside the f_max sphere
+  double a = first_exit(-1.0, -2.0 * hq, c.f_max * c.f_max - qq);      // inside the f_max sphere
   a = std::min(a, first_exit(1.0, 2.0 * hq, qq - c.f_min * c.f_min));  // outside the f_min ball
   a = std::min(a, first_exit(g.z() * g.z() - c2, 2.0 * (g.z() * q.z() - c2 * hq),
                              q.z() * q.z() - c2 * qq));  // inside the tilt cone
@@ -152,7 +150,6 @@ struct LegBinding {
 
 // ---- turns (turns.cpp) ----------------------------------------------------------
 
-
 // Normal acceleration a turn in the plane (u, w) with turning angle delta may use: the
 // normal direction sweeps n(theta) = cos(theta) w - sin(theta) u, theta in [0, delta], and
 // along each direction the thrust f = a n + q stays admissible for every a up to the ray's
@@ -160,18 +157,17 @@ struct LegBinding {
 // exit distance changes by far less than 0.5 % per delta / 32 of direction except near a
 // tangency with the thrust floor, which the turn checks then catch). This replaces the
 // fixed 0.9 x 0.75 g cap: a level turn banks to the tilt limit when thrust allows it.
-double turn_normal_accel(const Vec3& u, const Vec3& w, double delta, const Vec3& q,
-                         const Checks& c) noexcept;
+double turn_normal_accel(const Vec3& u, const Vec3& w, double delta, const Vec3& q, const Checks& c) noexcept;
 
 struct TurnLimits {
-  double bank_cap;      // phi_max for this corner [rad]
-  double rate_budget;   // body-rate budget [rad/s]
-  double roll_accel;    // tau_max [rad/s^2]
-  double yaw_rate;      // heading-rate cap [rad/s]
-  double yaw_accel;     // heading-acceleration cap [rad/s^2]
-  double jerk;          // |j| cap [m/s^3] (infinity: none)
+  double bank_cap;     // phi_max for this corner [rad]
+  double rate_budget;  // body-rate budget [rad/s]
+  double roll_accel;   // tau_max [rad/s^2]
+  double yaw_rate;     // heading-rate cap [rad/s]
+  double yaw_accel;    // heading-acceleration cap [rad/s^2]
+  double jerk;         // |j| cap [m/s^3] (infinity: none)
   // Trig that does not depend on the trial speed (set with the corner's turn angle).
-  double tan_bank_cap;  // tan(bank_cap)
+  double tan_bank_cap;                  // tan(bank_cap)
   double tan_half, sin_half, cos_half;  // of delta / 2
 };
 
@@ -189,14 +185,14 @@ double reach_speed(double v, double d, double a, double j) noexcept;
 // Acceleration, jerk and snap limits along dir over the time window [t0, t1] of the
 // disturbance clock.
 void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceEstimate& disturbance,
-                const Vec3& dir, double t0, double t1, double* a_out, double* j_out,
-                double* s_out, LegBinding* why = nullptr) noexcept;
+                const Vec3& dir, double t0, double t1, double* a_out, double* j_out, double* s_out,
+                LegBinding* why = nullptr) noexcept;
 // One straight leg, minimum time with every check (Planner::plan_straight and the build);
 // a refusal names the limit and `what` (the leg).
 Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& options_, const Vec3& start,
                       const Vec3& dir, double d, double v0, double a0, double vf, double t0,
-                      const DisturbanceEstimate& disturbance, double a_cap, double j_cap,
-                      double s_cap, const char* what, Segment* out) noexcept;
+                      const DisturbanceEstimate& disturbance, double a_cap, double j_cap, double s_cap,
+                      const char* what, Segment* out) noexcept;
 
 // ---- segment checks (checks.cpp) ------------------------------------------------
 
@@ -232,11 +228,9 @@ double refine_peak(F&& use_at, double a, double b, int iterations) noexcept {
 double segment_limit_use(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
                          double t) noexcept;
 // segment_limit_use and the angular accelerations by a central difference of the body rate.
-double segment_full_use(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
-                        double t) noexcept;
+double segment_full_use(const Segment& seg, const DisturbanceEstimate& d, const Checks& c, double t) noexcept;
 // Any segment at uniform points, refined around the most used one.
-bool verify_uniform(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
-                    int points) noexcept;
+bool verify_uniform(const Segment& seg, const DisturbanceEstimate& d, const Checks& c, int points) noexcept;
 // A turn at its bank switch times, knots and uniform points, refined at the most used one.
 bool verify_turn(const Segment& seg, const DisturbanceEstimate& d, const Checks& c) noexcept;
 
@@ -285,4 +279,4 @@ Status join_route(const Vec3* waypoints, const StartState& start, const Disturba
                   const Vec3& h01, double s_p, double lat, double remaining, Segment* lateral,
                   RouteEntry* entry) noexcept;
 
-}  // namespace urbanflight::planning::internal
+}  // namespace urbanflight::internal

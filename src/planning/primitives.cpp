@@ -6,7 +6,7 @@
 #include "planner_internal.hpp"
 #include "urbanflight/core/rotation.hpp"
 
-namespace urbanflight::planning::internal {
+namespace urbanflight::internal {
 
 Segment hover_segment(const Vec3& p, const Vec3& ev_from, const Vec3& ev_to, double t0,
                       const PlannerLimits& l, double margin, double scale, double min_span) noexcept {
@@ -248,8 +248,8 @@ Status join_route(const Vec3* waypoints, const StartState& start, const Disturba
   double v_j = 0.0;
   bool to_w1 = false;
   if (remaining > 2.0) {
-    const double ahead = std::min(0.5 * remaining,
-                                  std::max(1.0, 2.0 * lat + 1.5 * start.velocity_mps.norm()));
+    const double ahead =
+        std::min(0.5 * remaining, std::max(1.0, 2.0 * lat + 1.5 * start.velocity_mps.norm()));
     target = waypoints[0] + (s_p + ahead) * h01;
     v_j = std::clamp(h01.dot(start.velocity_mps), 0.0, 0.8 * limits_.max_speed_mps);
   } else {
@@ -275,8 +275,8 @@ Status join_route(const Vec3* waypoints, const StartState& start, const Disturba
   // Slower than 0.5 m/s the stop holds the start yaw as well: turning the heading
   // round with a velocity that reverses near rest would need an unbounded yaw rate.
   const bool hold_yaw = steep_v0 || v0.norm() < 0.5;
-  const Vec3 stop_dir = !hold_yaw && v0h.norm() > 1e-3 ? Vec3(v0h.normalized())
-                                                      : horizontal_heading(start.yaw_rad);
+  const Vec3 stop_dir =
+      !hold_yaw && v0h.norm() > 1e-3 ? Vec3(v0h.normalized()) : horizontal_heading(start.yaw_rad);
   bool hold = hold_yaw;
   auto stop_ok = [&](double T) {
     // The quintic to rest with free end position has velocity
@@ -322,12 +322,13 @@ Status join_route(const Vec3* waypoints, const StartState& start, const Disturba
     }
   } else {
     // The last primitive tried, explained (the stop with the start yaw held).
-    const LimitUse u = explain_segment(
-        lateral_, disturbance, c,
-        KinematicCaps{std::max(limits_.max_speed_mps, v_start), limits_.max_accel_mps2, limits_.max_jerk_mps3});
-    return refusal(u, "the start primitive (lateral_correction to the route)", limits_, options_.limit_margin);
+    const LimitUse u = explain_segment(lateral_, disturbance, c,
+                                       KinematicCaps{std::max(limits_.max_speed_mps, v_start),
+                                                     limits_.max_accel_mps2, limits_.max_jerk_mps3});
+    return refusal(u, "the start primitive (lateral_correction to the route)", limits_,
+                   options_.limit_margin);
   }
   return Status::ok();
 }
 
-}  // namespace urbanflight::planning::internal
+}  // namespace urbanflight::internal

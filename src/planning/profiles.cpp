@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace urbanflight::planning {
+namespace urbanflight {
 
 PolyPiece cubic_piece(double duration, double s, double v, double a, double j) noexcept {
   PolyPiece p;
@@ -144,4 +144,4 @@ BangCoastBang BangCoastBang::make(double target, double max_rate, double max_acc
   return b;
 }
 
-}  // namespace urbanflight::planning
+}  // namespace urbanflight

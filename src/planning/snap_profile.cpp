@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace urbanflight::planning {
+namespace urbanflight {
 
 namespace {
 
@@ -45,8 +45,7 @@ double largest_feasible(G&& g, double lo, double hi, double glo, double ghi, dou
 
 }  // namespace
 
-PolyPiece quartic_piece(double duration, double s, double v, double a, double j,
-                        double snap) noexcept {
+PolyPiece quartic_piece(double duration, double s, double v, double a, double j, double snap) noexcept {
   PolyPiece p;
   p.duration_s = duration;
   p.c[0] = s;
@@ -57,8 +56,7 @@ PolyPiece quartic_piece(double duration, double s, double v, double a, double j,
   return p;
 }
 
-SnapVelocityChange snap_velocity_change(double v_a, double v_b, double A, double J,
-                                        double S) noexcept {
+SnapVelocityChange snap_velocity_change(double v_a, double v_b, double A, double J, double S) noexcept {
   SnapVelocityChange c;
   const double dv = std::abs(v_b - v_a);
   if (!(dv > 0.0) || !(A > 0.0) || !(J > 0.0) || !(S > 0.0)) return c;
@@ -85,13 +83,11 @@ SnapVelocityChange snap_velocity_change(double v_a, double v_b, double A, double
   return c;
 }
 
-double snap_velocity_change_distance(double v_a, double v_b, double A, double J,
-                                     double S) noexcept {
+double snap_velocity_change_distance(double v_a, double v_b, double A, double J, double S) noexcept {
   return 0.5 * (v_a + v_b) * snap_velocity_change(v_a, v_b, A, J, S).duration();
 }
 
-bool append_snap_velocity_change(Profile1D* p, const SnapVelocityChange& c, double s,
-                                 double v_a) noexcept {
+bool append_snap_velocity_change(Profile1D* p, const SnapVelocityChange& c, double s, double v_a) noexcept {
   if (!(c.duration() > 0.0)) return true;
   const double S = c.snap;
   // Phases: snap +S, 0, -S (acceleration up), 0 (constant acceleration), -S, 0, +S (down).
@@ -121,22 +117,21 @@ double snap_reach_speed(double v, double d, double A, double J, double S) noexce
   return v + largest_feasible(g, 0.0, hi, -d, ghi, 1e-12 * d);
 }
 
-bool snap_scurve_profile(double d, double v0, double vf, double v_cap, double A, double J,
-                         double S, Profile1D* p) noexcept {
+bool snap_scurve_profile(double d, double v0, double vf, double v_cap, double A, double J, double S,
+                         Profile1D* p) noexcept {
   const double v_lo = std::max(v0, vf);
   const double v_hi = std::max(v_cap, v_lo);
   auto dist = [&](double vc) {
-    return snap_velocity_change_distance(v0, vc, A, J, S) +
-           snap_velocity_change_distance(vc, vf, A, J, S);
+    return snap_velocity_change_distance(v0, vc, A, J, S) + snap_velocity_change_distance(vc, vf, A, J, S);
   };
   const double g_lo = dist(v_lo) - d;
   if (g_lo > d * 1e-12 + 1e-12) return false;
   double vc = v_hi;
   const double g_hi = dist(v_hi) - d;
   if (g_hi > 0.0) {
-    vc = g_lo >= 0.0 ? v_lo
-                     : largest_feasible([&](double x) { return dist(x) - d; }, v_lo, v_hi, g_lo,
-                                        g_hi, 1e-12 * d);
+    vc = g_lo >= 0.0
+             ? v_lo
+             : largest_feasible([&](double x) { return dist(x) - d; }, v_lo, v_hi, g_lo, g_hi, 1e-12 * d);
   }
   p->count = 0;
   const SnapVelocityChange up = snap_velocity_change(v0, vc, A, J, S);
@@ -161,4 +156,4 @@ bool snap_scurve_profile(double d, double v0, double vf, double v_cap, double A,
   return true;
 }
 
-}  // namespace urbanflight::planning
+}  // namespace urbanflight

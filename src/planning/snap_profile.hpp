@@ -16,33 +16,29 @@
 
 #include "urbanflight/planning/profiles.hpp"
 
-namespace urbanflight::planning {
+namespace urbanflight {
 
 // Change of speed v_a -> v_b: snap +-S for t_s, constant jerk for t_j, snap -+S for t_s
 // (acceleration up to a_p), constant acceleration a_p for t_a, then the mirror image
 // (acceleration back to 0). All times >= 0.
 struct SnapVelocityChange {
   double t_s = 0.0, t_j = 0.0, t_a = 0.0;
-  double snap = 0.0;  // signed snap of the first phase (sign of v_b - v_a)
+  double snap = 0.0;    // signed snap of the first phase (sign of v_b - v_a)
   double a_peak = 0.0;  // |a| on the constant-acceleration phase (signed with snap)
   double duration() const noexcept { return 2.0 * (2.0 * t_s + t_j) + t_a; }
 };
 
 // Time-optimal (for the given limits) snap-limited speed change. A, J, S > 0.
-SnapVelocityChange snap_velocity_change(double v_a, double v_b, double A, double J,
-                                        double S) noexcept;
+SnapVelocityChange snap_velocity_change(double v_a, double v_b, double A, double J, double S) noexcept;
 // Its distance: the acceleration is symmetric in time, so the speed is point-symmetric
 // about the midpoint and the distance is (v_a + v_b) / 2 times the duration.
-double snap_velocity_change_distance(double v_a, double v_b, double A, double J,
-                                     double S) noexcept;
+double snap_velocity_change_distance(double v_a, double v_b, double A, double J, double S) noexcept;
 // Appends its pieces (up to 7 quartics) starting from position s and speed v_a; false when
 // the profile is full.
-bool append_snap_velocity_change(Profile1D* p, const SnapVelocityChange& c, double s,
-                                 double v_a) noexcept;
+bool append_snap_velocity_change(Profile1D* p, const SnapVelocityChange& c, double s, double v_a) noexcept;
 
 // Constant-snap piece from (s, v, a, j) with snap over duration.
-PolyPiece quartic_piece(double duration, double s, double v, double a, double j,
-                        double snap) noexcept;
+PolyPiece quartic_piece(double duration, double s, double v, double a, double j, double snap) noexcept;
 
 // Largest v' >= v reachable from v (equivalently: from which v can still be reached)
 // within distance d: the root of snap_velocity_change_distance(v, v', A, J, S) = d
@@ -52,7 +48,7 @@ double snap_reach_speed(double v, double d, double A, double J, double S) noexce
 // Accelerate / cruise / decelerate over distance d: v0 -> vc -> vf with snap-limited speed
 // changes, vc as high as v_cap and d allow (vc >= max(v0, vf)). False when even
 // vc = max(v0, vf) needs more than d, or the profile is full. v0, vf >= 0.
-bool snap_scurve_profile(double d, double v0, double vf, double v_cap, double A, double J,
-                         double S, Profile1D* p) noexcept;
+bool snap_scurve_profile(double d, double v0, double vf, double v_cap, double A, double J, double S,
+                         Profile1D* p) noexcept;
 
-}  // namespace urbanflight::planning
+}  // namespace urbanflight

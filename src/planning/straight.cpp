@@ -8,7 +8,7 @@
 #include "snap_profile.hpp"
 #include "straight_bounds.hpp"
 
-namespace urbanflight::planning::internal {
+namespace urbanflight::internal {
 
 // ---- straight legs ------------------------------------------------------------
 
@@ -151,8 +151,7 @@ bool verify_straight(const Segment& seg, const StraightCheck& c, int points_per_
   }
   if (seg.profile.count == 0) return false;
   const PolyPiece& pc = seg.profile.pieces[worst_piece];
-  const double peak =
-      refine_peak([&](double tau) { return use(pc, worst_t0, tau); }, worst_a, worst_b, 12);
+  const double peak = refine_peak([&](double tau) { return use(pc, worst_t0, tau); }, worst_a, worst_b, 12);
   return !bad_motion && peak <= 1.0;
 }
 
@@ -164,8 +163,8 @@ bool verify_straight(const Segment& seg, const StraightCheck& c, int points_per_
 // and j, snap from the roll/pitch angular acceleration (docs/planner.md, "Snap-limited
 // straight legs").
 void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceEstimate& disturbance,
-                const Vec3& dir, double t0, double t1, double* a_out, double* j_out,
-                double* s_out, LegBinding* why) noexcept {
+                const Vec3& dir, double t0, double t1, double* a_out, double* j_out, double* s_out,
+                LegBinding* why) noexcept {
   const Vec3 q0 = thrust_offset(disturbance, disturbance.time_s + t0);
   const Vec3 q1 = thrust_offset(disturbance, disturbance.time_s + t1);
   const double a_lim = std::min(accel_limit(dir, q0, c), accel_limit(dir, q1, c));
@@ -206,16 +205,16 @@ void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceE
     why->accel = limits.max_accel_mps2 <= 0.95 * a_lim
                      ? Limit::kAccel
                      : std::min(thrust_binding(dir, q0, c), thrust_binding(dir, q1, c));
-    why->jerk = snap_bound                               ? Limit::kRollAccel
-                : limits.max_jerk_mps3 <= j_rate         ? Limit::kJerk
-                                                         : Limit::kBodyRate;
+    why->jerk = snap_bound                       ? Limit::kRollAccel
+                : limits.max_jerk_mps3 <= j_rate ? Limit::kJerk
+                                                 : Limit::kBodyRate;
   }
 }
 
 Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& options_, const Vec3& start,
                       const Vec3& dir, double d, double v0, double a0, double vf, double t0,
-                      const DisturbanceEstimate& disturbance, double a_cap, double j_cap,
-                      double s_cap, const char* what, Segment* out) noexcept {
+                      const DisturbanceEstimate& disturbance, double a_cap, double j_cap, double s_cap,
+                      const char* what, Segment* out) noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("d", d));
   const Checks c = make_checks(limits_, options_.limit_margin);
   out->kind = SegmentKind::kStraight;
@@ -227,8 +226,12 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
 
   Checks c_straight = c;  // |a|, |j| along the leg are checked exactly (straight_kinematics_ok)
   c_straight.accel = c_straight.jerk = kInf;
-  StraightCheck sc{&disturbance, c_straight, std::max({limits_.max_speed_mps, std::abs(v0), vf}),
-                   v0 >= 0.0, std::max(limits_.max_accel_mps2, std::abs(a0)), limits_.max_jerk_mps3};
+  StraightCheck sc{&disturbance,
+                   c_straight,
+                   std::max({limits_.max_speed_mps, std::abs(v0), vf}),
+                   v0 >= 0.0,
+                   std::max(limits_.max_accel_mps2, std::abs(a0)),
+                   limits_.max_jerk_mps3};
   const double t_est = t0 + d / std::max({0.5 * limits_.max_speed_mps, std::abs(v0), vf, 1.0}) + 2.0;
   double a_lim, j_lim, s_lim;
   leg_limits(limits_, c, disturbance, dir, t0, t_est, &a_lim, &j_lim, &s_lim);
@@ -249,9 +252,15 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
                         "%s: %s leaves %.3g %s of %s authority (at least 0.001 needed) under the "
                         "limits and the disturbance estimate",
                         limit_field(l), what,
-                        accel ? std::min(a_lim, a_cap) : jerk ? std::min(j_lim, j_cap) : s_lim,
-                        accel ? "m/s^2" : jerk ? "m/s^3" : "m/s^4",
-                        accel ? "acceleration" : jerk ? "jerk" : "snap");
+                        accel  ? std::min(a_lim, a_cap)
+                        : jerk ? std::min(j_lim, j_cap)
+                               : s_lim,
+                        accel  ? "m/s^2"
+                        : jerk ? "m/s^3"
+                               : "m/s^4",
+                        accel  ? "acceleration"
+                        : jerk ? "jerk"
+                               : "snap");
   }
 
   double best_T = kInf;
@@ -268,8 +277,8 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
     };
     // The limits above are conservative bounds: try them widened by 20 % first
     // (never beyond the user caps), then as computed, then lower.
-    const double k_max = std::min(
-        1.2, std::min(limits_.max_accel_mps2 / a_lim, limits_.max_jerk_mps3 / j_lim));
+    const double k_max =
+        std::min(1.2, std::min(limits_.max_accel_mps2 / a_lim, limits_.max_jerk_mps3 / j_lim));
     bool found = k_max > 1.0 && scurve_ok(k_max);
     for (double k = 1.0; !found && k > 0.2; k *= 0.7) found = scurve_ok(k);
     if (found) {
@@ -284,10 +293,12 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
   // leg (loose: no margin), the jerk cannot exceed (rate + vorticity) f_max + |d/dt s_v|.
   int quintic_points = 16;
   const Checks loose = make_checks(limits_, 0.0);
-  const double a_screen = std::max(accel_limit(dir, thrust_offset(disturbance, disturbance.time_s + t0), loose),
-                                   accel_limit(dir, thrust_offset(disturbance, disturbance.time_s + t_est), loose));
+  const double a_screen =
+      std::max(accel_limit(dir, thrust_offset(disturbance, disturbance.time_s + t0), loose),
+               accel_limit(dir, thrust_offset(disturbance, disturbance.time_s + t_est), loose));
   const double j_screen = (limits_.max_body_rate_radps + disturbance.air_angular_velocity_radps.norm()) *
-                              limits_.max_thrust_mps2 + disturbance.drag_accel_rate_mps3.norm();
+                              limits_.max_thrust_mps2 +
+                          disturbance.drag_accel_rate_mps3.norm();
   double T_slowest = 0.0;
   auto quintic_ok = [&](double T) {
     T_slowest = std::max(T_slowest, T);
@@ -351,10 +362,9 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
   return Status::ok();
 }
 
+}  // namespace urbanflight::internal
 
-}  // namespace urbanflight::planning::internal
-
-namespace urbanflight::planning {
+namespace urbanflight {
 
 using internal::kInf;
 
@@ -362,12 +372,11 @@ double reach_speed_for_test(double v, double d, double a, double j) noexcept {
   return internal::reach_speed(v, d, a, j);
 }
 
-Status Planner::plan_straight(const Vec3& start, const Vec3& dir, double d, double v0, double a0,
-                              double vf, double t0, const DisturbanceEstimate& disturbance,
-                              Segment* out) noexcept {
+Status Planner::plan_straight(const Vec3& start, const Vec3& dir, double d, double v0, double a0, double vf,
+                              double t0, const DisturbanceEstimate& disturbance, Segment* out) noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(limits_.validate());
   out->heading = HeadingMode::kLegDirection;
-  return internal::solve_straight(limits_, options_, start, dir, d, v0, a0, vf, t0, disturbance, kInf,
-                                  kInf, kInf, "straight leg", out);
+  return internal::solve_straight(limits_, options_, start, dir, d, v0, a0, vf, t0, disturbance, kInf, kInf,
+                                  kInf, "straight leg", out);
 }
-}  // namespace urbanflight::planning
+}  // namespace urbanflight

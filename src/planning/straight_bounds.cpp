@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-namespace urbanflight::planning {
+namespace urbanflight {
 
 namespace {
 
@@ -12,9 +12,8 @@ constexpr double kSlack = 1e-9;
 
 // The piece re-expanded about local time a (Taylor shift), on [0, b - a].
 PolyPiece shifted(const PolyPiece& p, double a, double b) noexcept {
-  static constexpr double kBinom[6][6] = {{1, 0, 0, 0, 0, 0},  {1, 1, 0, 0, 0, 0},
-                                          {1, 2, 1, 0, 0, 0},  {1, 3, 3, 1, 0, 0},
-                                          {1, 4, 6, 4, 1, 0},  {1, 5, 10, 10, 5, 1}};
+  static constexpr double kBinom[6][6] = {{1, 0, 0, 0, 0, 0}, {1, 1, 0, 0, 0, 0}, {1, 2, 1, 0, 0, 0},
+                                          {1, 3, 3, 1, 0, 0}, {1, 4, 6, 4, 1, 0}, {1, 5, 10, 10, 5, 1}};
   PolyPiece q;
   q.duration_s = b - a;
   for (int k = 0; k < 6; ++k) {
@@ -29,8 +28,8 @@ PolyPiece shifted(const PolyPiece& p, double a, double b) noexcept {
 }
 
 // Bounds of one interval [0, D] of the (shifted) piece with the disturbance at its start.
-bool bound_interval(const PolyPiece& pc, const Vec3& h, const PieceDisturbance& d,
-                    const PieceLimits& lim, PieceBounds* o) noexcept {
+bool bound_interval(const PolyPiece& pc, const Vec3& h, const PieceDisturbance& d, const PieceLimits& lim,
+                    PieceBounds* o) noexcept {
   const double D = std::max(0.0, pc.duration_s);
   // s''(t) = A0 + A1 t + A2 t^2 + A3 t^3; f(t) = s''(t) h + q0 - r t (eq. 17).
   const double A[4] = {2.0 * pc.c[2], 6.0 * pc.c[3], 12.0 * pc.c[4], 20.0 * pc.c[5]};
@@ -112,8 +111,7 @@ bool bound_interval(const PolyPiece& pc, const Vec3& h, const PieceDisturbance& 
   //    |omega|, |omega| |r| and |r|: |omega_z'| <= |r| (2 |omega| + |r| / g_lo) / g_lo.
   const double wz = delta;
   const double snap_term = sa * std::min(1.0 / f_lo, g_hi / (f_lo * f_lo));
-  const double jerk_term =
-      std::min(fp * fp, 2.0 * omega * (par_max * ja + f_hi * rn)) / (f_lo * f_lo);
+  const double jerk_term = std::min(fp * fp, 2.0 * omega * (par_max * ja + f_hi * rn)) / (f_lo * f_lo);
   const double axy = snap_term + jerk_term + omega * wz;
   const double az = rn * (2.0 * omega + rn / g_lo) / g_lo;
   o->rate = omega;
@@ -180,10 +178,10 @@ bool bound_straight_piece(const PolyPiece& piece, const Vec3& h, const PieceDist
   // S-curves' pieces of degree <= 4, whose bounds are tight, and up to 32 (5 halvings) for a
   // quintic, whose snap and jerk peak at its ends, where f . f' (the jerk term) vanishes.
   const int depth = piece.c[5] != 0.0 ? 5 : 2;
-  const bool ok = bound_rec(piece, 0.0, std::max(0.0, piece.duration_s), h, d, lim, depth,
-                            out != nullptr, &o);
+  const bool ok =
+      bound_rec(piece, 0.0, std::max(0.0, piece.duration_s), h, d, lim, depth, out != nullptr, &o);
   if (out != nullptr) *out = o;
   return ok;
 }
 
-}  // namespace urbanflight::planning
+}  // namespace urbanflight

@@ -12,7 +12,7 @@
 #include "urbanflight/core/types.hpp"
 #include "urbanflight/planning/profiles.hpp"
 
-namespace urbanflight::planning {
+namespace urbanflight {
 
 // The limits a piece is held to (the planner's checked limits, already shrunk by its margin).
 struct PieceLimits {
@@ -29,9 +29,9 @@ struct PieceDisturbance {
 
 // Upper (and the lower thrust) bounds over the piece.
 struct PieceBounds {
-  double f_lo = 0.0, f_hi = 0.0;  // thrust range (f_hi: also max |Bezier control point|)
-  bool in_tilt_cone = false;      // every Bezier control point of f inside the tilt cone
-  double conditioning_lo = 0.0;   // min |e3 x h|
+  double f_lo = 0.0, f_hi = 0.0;                      // thrust range (f_hi: also max |Bezier control point|)
+  bool in_tilt_cone = false;                          // every Bezier control point of f inside the tilt cone
+  double conditioning_lo = 0.0;                       // min |e3 x h|
   double rate = 0.0, air_rate = 0.0, yaw_rate = 0.0;  // |omega|, |omega - R^T omega_c|, |omega_z|
   double roll_accel = 0.0, yaw_accel = 0.0;           // |(alpha_x, alpha_y)|, |alpha_z|
 };
@@ -43,4 +43,4 @@ struct PieceBounds {
 bool bound_straight_piece(const PolyPiece& piece, const Vec3& h, const PieceDisturbance& d,
                           const PieceLimits& lim, PieceBounds* out) noexcept;
 
-}  // namespace urbanflight::planning
+}  // namespace urbanflight

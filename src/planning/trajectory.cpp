@@ -8,14 +8,18 @@
 #include "trajectory_internal.hpp"
 #include "urbanflight/core/rotation.hpp"
 
-namespace urbanflight::planning {
+namespace urbanflight {
 
 const char* to_string(SegmentKind k) noexcept {
   switch (k) {
-    case SegmentKind::kStraight: return "straight";
-    case SegmentKind::kTurn: return "turn";
-    case SegmentKind::kHoverYaw: return "hover_yaw";
-    case SegmentKind::kLateralCorrection: return "lateral_correction";
+    case SegmentKind::kStraight:
+      return "straight";
+    case SegmentKind::kTurn:
+      return "turn";
+    case SegmentKind::kHoverYaw:
+      return "hover_yaw";
+    case SegmentKind::kLateralCorrection:
+      return "lateral_correction";
   }
   return "unknown";
 }
@@ -23,16 +27,13 @@ const char* to_string(SegmentKind k) noexcept {
 namespace {
 
 // 4-point Gauss-Legendre on [0, 1].
-constexpr double kGlX[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217924281,
-                            0.9305681557970263};
-constexpr double kGlW[4] = {0.1739274225687269, 0.3260725774312731, 0.3260725774312731,
-                            0.1739274225687269};
+constexpr double kGlX[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217924281, 0.9305681557970263};
+constexpr double kGlW[4] = {0.1739274225687269, 0.3260725774312731, 0.3260725774312731, 0.1739274225687269};
 
 // First half of a turn (P- to the bisector) at local time t: heading derivatives
 // th = {theta, theta', theta'', theta'''}, cs = {cos theta, sin theta} and, when x is
 // not null, the in-plane position (*x, *y).
-void turn_half(const TurnShape& s, double t, double* x, double* y, double th[4],
-               double cs[2]) noexcept {
+void turn_half(const TurnShape& s, double t, double* x, double* y, double th[4], double cs[2]) noexcept {
   const double t3 = s.bank.t3;
   if (t3 > 0.0 && t <= t3) {
     int k = 0;
@@ -150,8 +151,7 @@ void turn_kinematics(const Segment& seg, double t, Kinematics* k, bool with_posi
   const TurnShape& s = seg.turn;
   const bool second = t > s.half_s;
   double x = 0.0, y = 0.0, th[4], cs[2];
-  turn_half(s, second ? std::max(0.0, 2.0 * s.half_s - t) : t, with_position ? &x : nullptr, &y, th,
-            cs);
+  turn_half(s, second ? std::max(0.0, 2.0 * s.half_s - t) : t, with_position ? &x : nullptr, &y, th, cs);
   Vec3 bu = s.u, bw = s.w;
   if (second) {
     const Vec3 b = s.bisector_u * s.u + s.bisector_w * s.w;
@@ -244,7 +244,9 @@ void kinematics_impl(const Segment& s, double t, Kinematics* k, bool with_positi
       k->j = x[3] * s.dir;
       break;
     }
-    case SegmentKind::kTurn: turn_kinematics(s, t, k, with_position); break;
+    case SegmentKind::kTurn:
+      turn_kinematics(s, t, k, with_position);
+      break;
     case SegmentKind::kHoverYaw:
       k->p = s.start_m;
       k->v.setZero();
@@ -305,7 +307,9 @@ void kinematics_impl(const Segment& s, double t, Kinematics* k, bool with_positi
       }
       break;
     }
-    case HeadingMode::kYawProfile: yaw_profile_heading(s, t, &k->ev, &k->ev_dot); break;
+    case HeadingMode::kYawProfile:
+      yaw_profile_heading(s, t, &k->ev, &k->ev_dot);
+      break;
   }
 }
 
@@ -323,7 +327,7 @@ namespace {
 
 struct FlatAxes {
   Vec3 e1, e2, e3;
-  double fn, cn;     // |f| (0 for a zero thrust vector), |e3 x e_v|
+  double fn, cn;      // |f| (0 for a zero thrust vector), |e3 x e_v|
   double wx, wy, wz;  // body rate
   bool parallel;      // e_v parallel to e3 (a fixed axis replaced it)
 };
@@ -359,8 +363,8 @@ inline void flat_axes(const Vec3& f, const Vec3& f_dot, const Vec3& ev, const Ve
   }
   const double inv_cn = 1.0 / cn;
   o->e3 = e3;
-  o->e2 = c * inv_cn;           // eq. (21), ERRATA 9
-  o->e1 = o->e2.cross(e3);      // eq. (22)
+  o->e2 = c * inv_cn;       // eq. (21), ERRATA 9
+  o->e1 = o->e2.cross(e3);  // eq. (22)
   o->fn = fn;
   o->cn = cn;
   o->wy = o->e1.dot(f_dot) * inv_fn;
@@ -373,8 +377,7 @@ inline void flat_axes(const Vec3& f, const Vec3& f_dot, const Vec3& ev, const Ve
 
 }  // namespace
 
-void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau,
-                   FlatState* out) noexcept {
+void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau, FlatState* out) noexcept {
   const Vec3 f = k.a - gravity_enu() - d.drag_accel_at(tau);  // eq. (17)
   FlatAxes x;
   flat_axes(f, k.j - d.drag_accel_rate_mps3, k.ev, k.ev_dot, &x);
@@ -471,8 +474,8 @@ void turn_check_at(const Segment& seg, const TurnFrame& fr, const DisturbanceEst
 
 }  // namespace
 
-void turn_check_state(const Segment& seg, const TurnFrame& fr, const DisturbanceEstimate& d,
-                      double t, CheckState* out) noexcept {
+void turn_check_state(const Segment& seg, const TurnFrame& fr, const DisturbanceEstimate& d, double t,
+                      CheckState* out) noexcept {
   t = std::clamp(t, 0.0, std::max(0.0, seg.duration()));
   const TurnShape& s = seg.turn;
   const bool second = t > s.half_s;
@@ -481,8 +484,8 @@ void turn_check_state(const Segment& seg, const TurnFrame& fr, const Disturbance
   turn_check_at(seg, fr, d, t, second, th, cs, out);
 }
 
-void turn_check_pair(const Segment& seg, const TurnFrame& fr, const DisturbanceEstimate& d,
-                     double t, CheckState* first, CheckState* mirrored) noexcept {
+void turn_check_pair(const Segment& seg, const TurnFrame& fr, const DisturbanceEstimate& d, double t,
+                     CheckState* first, CheckState* mirrored) noexcept {
   const TurnShape& s = seg.turn;
   t = std::clamp(t, 0.0, std::max(0.0, s.half_s));
   double th[4], cs[2];
@@ -493,8 +496,7 @@ void turn_check_pair(const Segment& seg, const TurnFrame& fr, const DisturbanceE
 
 // Eqs. (17)-(22) with ERRATA 9: e3 = f/|f|, e2 = e3 x e_v / |e3 x e_v|, e1 = e2 x e3.
 // Body rates from the derivatives of the axes: omega = (e2'.e3, e3'.e1, e1'.e2).
-void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau,
-              TrajectorySample* out) noexcept {
+void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau, TrajectorySample* out) noexcept {
   // flatness_core's equations, with the axes used directly (no FlatState).
   const Vec3 f = k.a - gravity_enu() - d.drag_accel_at(tau);  // eq. (17)
   FlatAxes x;
@@ -588,8 +590,8 @@ void sample_at(const Segment* segments, int index, const DisturbanceEstimate& d,
 
 }  // namespace
 
-void sample_segments(const Segment* segments, int count, double duration_s,
-                     const DisturbanceEstimate& d, double t, TrajectorySample* out) noexcept {
+void sample_segments(const Segment* segments, int count, double duration_s, const DisturbanceEstimate& d,
+                     double t, TrajectorySample* out) noexcept {
   if (count == 0) {
     *out = TrajectorySample{};
     return;
@@ -615,4 +617,4 @@ void Trajectory::sample(const double* t, int n, TrajectorySample* out) const noe
   }
 }
 
-}  // namespace urbanflight::planning
+}  // namespace urbanflight

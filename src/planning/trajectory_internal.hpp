@@ -6,7 +6,7 @@
 
 #include "urbanflight/planning/trajectory.hpp"
 
-namespace urbanflight::planning {
+namespace urbanflight {
 
 // The knot times of a bank-in profile: symmetric about t3 / 2, with t1 and t2 among them.
 void bank_knot_times(const BangCoastBang& b, double knot_t[kTurnKnots + 1]) noexcept;
@@ -25,15 +25,14 @@ struct FlatState {
   Vec3 body_rate_radps = Vec3::Zero(), air_body_rate_radps = Vec3::Zero();
   double thrust_mps2 = 0.0, cos_tilt = 1.0, heading_conditioning = 1.0;
 };
-void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau,
-                   FlatState* out) noexcept;
+void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau, FlatState* out) noexcept;
 // What the planner's turn checks use of flatness at one point (rates squared).
 struct CheckState {
   double thrust_mps2 = 0.0, cos_tilt = 1.0, heading_conditioning = 1.0;
-  double rate_sq = 0.0, air_rate_sq = 0.0;  // |omega|^2, |omega - R^T omega_c|^2 (eq. 11)
-  Vec3 body_rate_radps = Vec3::Zero();      // omega (body axes)
+  double rate_sq = 0.0, air_rate_sq = 0.0;   // |omega|^2, |omega - R^T omega_c|^2 (eq. 11)
+  Vec3 body_rate_radps = Vec3::Zero();       // omega (body axes)
   double accel_mps2 = 0.0, jerk_mps3 = 0.0;  // |a|, |j|
-  bool finite = true;                       // velocity and rates finite
+  bool finite = true;                        // velocity and rates finite
 };
 // A turn's frame (u, w, b = u x w) with the disturbance and the vertical in its
 // coordinates: q = -g - s_v (eq. 17) and omega_c (eq. 11) at the turn's start and their rates.
@@ -51,4 +50,4 @@ void turn_check_state(const Segment& turn, const TurnFrame& frame, const Disturb
 void turn_check_pair(const Segment& turn, const TurnFrame& frame, const DisturbanceEstimate& d,
                      double t_local, CheckState* first, CheckState* mirrored) noexcept;
 
-}  // namespace urbanflight::planning
+}  // namespace urbanflight

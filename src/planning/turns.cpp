@@ -6,8 +6,7 @@
 #include "fast_math.hpp"
 #include "planner_internal.hpp"
 
-namespace urbanflight::planning::internal {
-
+namespace urbanflight::internal {
 
 // Normal acceleration a turn in the plane (u, w) with turning angle delta may use: the
 // normal direction sweeps n(theta) = cos(theta) w - sin(theta) u, theta in [0, delta], and
@@ -91,12 +90,10 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
   const double psi_cap = std::min(tl.yaw_rate, 0.7 * tl.rate_budget);
   // The arc's jerk v theta'^2 = g^2 tan^2(phi) / v within 0.9^2 of the cap (the bank-in's
   // part needs the rest).
-  const double tan_phi = std::min({tl.tan_bank_cap, v * psi_cap / kGravity,
-                                   0.9 * std::sqrt(tl.jerk * v) / kGravity});
+  const double tan_phi =
+      std::min({tl.tan_bank_cap, v * psi_cap / kGravity, 0.9 * std::sqrt(tl.jerk * v) / kGravity});
   double phi = std::atan(tan_phi);
-  auto profile = [&](double ph) {
-    return BangCoastBang::make(ph, roll_rate_for(ph, v, tl), tl.roll_accel);
-  };
+  auto profile = [&](double ph) { return BangCoastBang::make(ph, roll_rate_for(ph, v, tl), tl.roll_accel); };
   auto bank_heading = [&](double ph) {
     const BangCoastBang b = profile(ph);
     if (b.t3 <= 0.0) return kInf;
@@ -109,9 +106,9 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
   // bank_heading(phi) <= g tan(phi) t3 / v (tan(phi(t)) <= tan(phi) on the bank-in, and
   // the quadrature's weights sum to one; tan(phi) = tan_phi to an ulp): when that bound
   // is clearly below the half angle the integral need not be evaluated (same decision).
-  const bool surely_hold =
-      b.t3 > 0.0 && kGravity * tan_phi * b.t3 / v <= half * (1.0 - 1e-6);
-  if (!surely_hold && bank_heading(phi) > half) {  // a gentle turn: bank in only as far as the half angle needs
+  const bool surely_hold = b.t3 > 0.0 && kGravity * tan_phi * b.t3 / v <= half * (1.0 - 1e-6);
+  if (!surely_hold &&
+      bank_heading(phi) > half) {  // a gentle turn: bank in only as far as the half angle needs
     double lo = 0.0, hi = phi;
     for (int i = 0; i < 26; ++i) {
       const double mid = 0.5 * (lo + hi);
@@ -176,8 +173,8 @@ bool design_turn(double delta, double v, const TurnLimits& tl, TurnShape* s) noe
   s->knot_x[0] = s->knot_y[0] = 0.0;
   for (int k = 0; k < kTurnKnots; ++k) {
     const double dk = kt[k + 1] - kt[k];
-    s->theta[k] = quintic_min_jerk(dk, th[k][0], th[k][1], th[k][2], th[k + 1][0], th[k + 1][1],
-                                   th[k + 1][2]);
+    s->theta[k] =
+        quintic_min_jerk(dk, th[k][0], th[k][1], th[k][2], th[k + 1][0], th[k + 1][1], th[k + 1][2]);
     double sx = 0.0, sy = 0.0;
     for (int i = 0; i < 4; ++i) {
       double sn, cn;
@@ -221,8 +218,7 @@ double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits&
   // Start from the pure circle at the bank cap, L = v^2 tan(delta/2) / (g tan phi),
   // and iterate v <- v sqrt(l_max / L) (the footprint grows about as v^2); keep the
   // best fitting speed. Bisection below the circle speed if that does not settle.
-  const double v_circle =
-      std::sqrt(l_max * kGravity * tl.tan_bank_cap / tl.tan_half);
+  const double v_circle = std::sqrt(l_max * kGravity * tl.tan_bank_cap / tl.tan_half);
   // The curvature of a turn is at most g tan(bank_cap) / v^2 (the circle's), so its
   // footprint is at least the circle's: above the circle speed (with a margin far
   // beyond the quadrature error) the turn at v_hi cannot fit and is not designed.
@@ -267,4 +263,4 @@ double max_turn_speed(double delta, double l_max, double v_hi, const TurnLimits&
   return lo;
 }
 
-}  // namespace urbanflight::planning::internal
+}  // namespace urbanflight::internal

@@ -7,7 +7,6 @@
 #include <limits>
 
 namespace urbanflight {
-namespace power {
 
 Status Battery::validate() const noexcept {
   if (cells < 1 || cells > 100)
@@ -101,9 +100,9 @@ void advance(const Battery& b, double current_a, double dt, CellState* x) noexce
 
 }  // namespace
 
-Status discharge(const Battery& battery, LoadKind kind, const double* time_s, const double* load,
-                 int n, double* voltage_v, double* current_a, double* soc, DischargeSummary* out,
-                 double max_step_s, double initial_rc_voltage_v) noexcept {
+Status discharge(const Battery& battery, LoadKind kind, const double* time_s, const double* load, int n,
+                 double* voltage_v, double* current_a, double* soc, DischargeSummary* out, double max_step_s,
+                 double initial_rc_voltage_v) noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(battery.validate());
   if (!std::isfinite(initial_rc_voltage_v) || std::abs(initial_rc_voltage_v) > 10.0)
     return Status::invalid("initial_rc_voltage_v", initial_rc_voltage_v, "must be in [-10, 10] V");
@@ -119,8 +118,7 @@ Status discharge(const Battery& battery, LoadKind kind, const double* time_s, co
   URBANFLIGHT_RETURN_IF_ERROR(detail::check_time_series(time_s, n));
   for (int k = 0; k < n; ++k) {
     if (!std::isfinite(load[k]) || load[k] < 0.0 || load[k] > 1e7)
-      return Status::make(StatusCode::kInvalidInput, "%s[%d] = %g: must be in [0, 1e7]", name, k,
-                          load[k]);
+      return Status::make(StatusCode::kInvalidInput, "%s[%d] = %g: must be in [0, 1e7]", name, k, load[k]);
   }
   const double span = time_s[n - 1] - time_s[0];
   if (span / max_step_s > 1e7)
@@ -164,7 +162,8 @@ Status discharge(const Battery& battery, LoadKind kind, const double* time_s, co
       if (!s.cutoff_reached && (after.voltage_v <= cutoff || empty)) {
         s.cutoff_reached = true;
         const double dv = v_before - after.voltage_v;
-        double f = after.voltage_v <= cutoff && dv > 0.0 ? std::clamp((v_before - cutoff) / dv, 0.0, 1.0) : 1.0;
+        double f =
+            after.voltage_v <= cutoff && dv > 0.0 ? std::clamp((v_before - cutoff) / dv, 0.0, 1.0) : 1.0;
         const double dsoc = mid.current_a * h / (3.6 * battery.capacity_mah);
         if (empty && dsoc > 0.0) f = std::min(f, std::clamp((x.soc + dsoc) / dsoc, 0.0, 1.0));
         s.cutoff_time_s = ta + f * h;
@@ -196,14 +195,14 @@ Status battery_check(double energy_needed_wh, const Battery& battery, BatteryVer
   v.energy_available_wh = battery.available_energy_wh();
   v.margin_wh = v.energy_available_wh - energy_needed_wh;
   v.margin_fraction = v.energy_available_wh > 0.0 ? v.margin_wh / v.energy_available_wh
-                                                   : (energy_needed_wh > 0.0 ? -1.0 : 0.0);
+                                                  : (energy_needed_wh > 0.0 ? -1.0 : 0.0);
   v.ok = v.margin_wh >= 0.0;
   *out = v;
   return Status::ok();
 }
 
-Status battery_check_profile(const Battery& battery, const double* time_s, const double* power_w,
-                             int n, BatteryVerdict* out, double hold_limit_s) noexcept {
+Status battery_check_profile(const Battery& battery, const double* time_s, const double* power_w, int n,
+                             BatteryVerdict* out, double hold_limit_s) noexcept {
   if (!std::isfinite(hold_limit_s) || hold_limit_s < 0.0 || hold_limit_s > 1e6)
     return Status::invalid("hold_limit_s", hold_limit_s, "must be in [0, 1e6] s");
   DischargeSummary flight;
@@ -230,9 +229,8 @@ Status battery_check_profile(const Battery& battery, const double* time_s, const
     const double tt[2] = {0.0, hold_limit_s};
     const double pp[2] = {p_last, p_last};
     DischargeSummary hold;
-    URBANFLIGHT_RETURN_IF_ERROR(
-        discharge(rest, LoadKind::kPower, tt, pp, 2, nullptr, nullptr, nullptr, &hold, 1.0,
-                  flight.final_rc_voltage_v));
+    URBANFLIGHT_RETURN_IF_ERROR(discharge(rest, LoadKind::kPower, tt, pp, 2, nullptr, nullptr, nullptr, &hold,
+                                          1.0, flight.final_rc_voltage_v));
     v.time_to_cutoff_s = duration + (hold.cutoff_reached ? hold.cutoff_time_s : hold_limit_s);
   }
   v.cutoff_margin_s = v.time_to_cutoff_s - duration;
@@ -262,5 +260,4 @@ Status hover_endurance(const VehicleParams& vehicle, const PowerModel& model, co
   return Status::ok();
 }
 
-}  // namespace power
 }  // namespace urbanflight

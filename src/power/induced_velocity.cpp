@@ -4,7 +4,6 @@
 #include <cmath>
 
 namespace urbanflight {
-namespace power {
 namespace {
 
 // Leishman, Principles of Helicopter Aerodynamics (2nd ed., 2006), eq. (3.94):
@@ -54,7 +53,10 @@ double bracketed_root(double lo, double hi, double start, double mx2, double mz)
   for (int it = 0; it < 200; ++it) {
     const double f = quartic(lam, mx2, mz);
     if (f == 0.0) return lam;
-    if (f < 0.0) lo = lam; else hi = lam;
+    if (f < 0.0)
+      lo = lam;
+    else
+      hi = lam;
     const double df = quartic_slope(lam, mx2, mz);
     double next = (df > 0.0) ? lam - f / df : 0.5 * (lo + hi);
     const bool newton = next > lo && next < hi;
@@ -83,9 +85,12 @@ inline double glauert_guess(double mx2, double mu_z) noexcept {
 
 const char* to_string(RotorRegime r) noexcept {
   switch (r) {
-    case RotorRegime::kNormal: return "normal";
-    case RotorRegime::kVortexRing: return "vortex_ring";
-    case RotorRegime::kWindmillBrake: return "windmill_brake";
+    case RotorRegime::kNormal:
+      return "normal";
+    case RotorRegime::kVortexRing:
+      return "vortex_ring";
+    case RotorRegime::kWindmillBrake:
+      return "windmill_brake";
   }
   return "unknown";
 }
@@ -121,7 +126,10 @@ double momentum_root(double mu_x, double mu_z, double lambda_guess) noexcept {
     for (int it = 0; it < 100; ++it) {
       const double step = quartic(lam, mx2, mu_z) / quartic_slope(lam, mx2, mu_z);
       double next = lam - step;
-      if (!(next > 0.0)) { lam *= 0.5; continue; }
+      if (!(next > 0.0)) {
+        lam *= 0.5;
+        continue;
+      }
       if (next > upper) next = upper;
       lam = next;
       if (std::abs(step) <= 1e-8 * lam) break;
@@ -138,7 +146,7 @@ double momentum_root(double mu_x, double mu_z, double lambda_guess) noexcept {
   }
   // Descent: the smallest positive root. f' = 0 where u = mu_z + lambda solves
   // 2 u^2 - mu_z u + mu_x^2 = 0 (a local maximum then a minimum of f when D > 0).
-  double hi = 1.0 - mu_z;  // f(1 + |mu_z|) >= 0
+  double hi = 1.0 - mu_z;                         // f(1 + |mu_z|) >= 0
   if (mu_x > 0.0) hi = std::min(hi, 1.0 / mu_x);  // f(1/mu_x) >= 0
   double lo = 0.0;
   const double disc = mu_z * mu_z - 8.0 * mx2;
@@ -178,8 +186,7 @@ InducedVelocityResult induced_velocity_normalized(double mu_x, double mu_z) noex
   return induced_velocity_normalized(mu_x, mu_z, 0.0);
 }
 
-InducedVelocityResult induced_velocity_normalized(double mu_x, double mu_z,
-                                                  double lambda_guess) noexcept {
+InducedVelocityResult induced_velocity_normalized(double mu_x, double mu_z, double lambda_guess) noexcept {
   InducedVelocityResult r;
   if (mu_z >= 0.0) {
     r.regime = RotorRegime::kNormal;
@@ -192,10 +199,9 @@ InducedVelocityResult induced_velocity_normalized(double mu_x, double mu_z,
     r.lambda = momentum_root(mu_x, mu_z, lambda_guess);
     return r;
   }
-  const double w_edge =
-      mu_x <= kVrsEdgewiseFull
-          ? 1.0
-          : smoothstep((kVrsEdgewiseEnd - mu_x) / (kVrsEdgewiseEnd - kVrsEdgewiseFull));
+  const double w_edge = mu_x <= kVrsEdgewiseFull
+                            ? 1.0
+                            : smoothstep((kVrsEdgewiseEnd - mu_x) / (kVrsEdgewiseEnd - kVrsEdgewiseFull));
   const double w_axial =
       mu_z >= -2.0 ? 1.0 : smoothstep((mu_z - kWindmillBlendEnd) / (-2.0 - kWindmillBlendEnd));
   const double w = w_edge * w_axial;
@@ -235,5 +241,4 @@ Status induced_velocity(double thrust_n, double airspeed_mps, double sin_alpha, 
   return Status::ok();
 }
 
-}  // namespace power
 }  // namespace urbanflight

@@ -6,7 +6,6 @@
 #include <cmath>
 
 namespace urbanflight {
-namespace power {
 namespace {
 
 // Figure of merit and motor efficiency: a ratio to the ideal power. Below 1 % it is no
@@ -32,8 +31,8 @@ struct Context {
   double regen;
   double extra_shaft_per_rotor_w;
   double avionics_power_w;
-  Vec3 drag_coeff;             // airframe c_D, body axes
-  double c_perp;               // (c_x + c_y) / 2, the yaw-free in-plane drag
+  Vec3 drag_coeff;  // airframe c_D, body axes
+  double c_perp;    // (c_x + c_y) / 2, the yaw-free in-plane drag
   DragSource drag_source;
 };
 
@@ -70,7 +69,7 @@ struct RotorPower {
   double ideal_w;    // eq. (24): T (e3 . v_a + v_i)
   double profile_w;  // P_0 (1 + k mu^2)
   double vi;
-  double lambda;     // v_i / v_h
+  double lambda;  // v_i / v_h
   RotorRegime regime;
 };
 
@@ -93,8 +92,8 @@ inline RotorPower rotor_power(const Context& c, double t, double v_ax, double v_
     const double sqrt_t = std::sqrt(t);
     // Blade profile power, growing with the advance ratio mu = v_perp / (Omega R),
     // Omega = sqrt(T / k_t): P_0 (1 + k mu^2) with P_0 = (1/FM - kappa) T v_h.
-    r.profile_w = c.profile_coeff * t * sqrt_t +
-                  c.profile_coeff * c.profile_mu2_coeff * v_perp * v_perp * sqrt_t;
+    r.profile_w =
+        c.profile_coeff * t * sqrt_t + c.profile_coeff * c.profile_mu2_coeff * v_perp * v_perp * sqrt_t;
   }
   r.ideal_w = t * (v_ax + r.vi);
   const double induced = t * (v_ax + c.kappa * r.vi);
@@ -179,8 +178,8 @@ inline Vec3 airframe_drag_at(const Context& c, const DragSample& s, const Vec3& 
 
 // The free stream at forward time tau and the inertial force m (a - g) the thrust and the
 // drag balance (eq. 23 without the drag).
-inline void stream_and_inertial(const Context& c, const DisturbanceEstimate& d, double tau_s,
-                                const Vec3& v, const Vec3& a, Vec3* va, Vec3* inertial) noexcept {
+inline void stream_and_inertial(const Context& c, const DisturbanceEstimate& d, double tau_s, const Vec3& v,
+                                const Vec3& a, Vec3* va, Vec3* inertial) noexcept {
   const double dt = tau_s - d.time_s;
   *va = v - d.wind_mps - dt * d.wind_rate_mps2;
   *inertial = c.mass_kg * (a - gravity_enu());
@@ -216,8 +215,8 @@ inline Vec3 thrust_with_airframe_drag(const Context& c, const DragSample& s) noe
 // The rotor power of the thrust T_c in the free stream v_a (eqs. 25-28).
 // lambda_guess: a start for the momentum root (0: none); *lambda_out (may be null) gets
 // the mean rotor's lambda, the next sample's start along a profile.
-inline PowerSample finish(const Context& c, const Vec3& thrust, const Vec3& va,
-                          double lambda_guess = 0.0, double* lambda_out = nullptr) noexcept {
+inline PowerSample finish(const Context& c, const Vec3& thrust, const Vec3& va, double lambda_guess = 0.0,
+                          double* lambda_out = nullptr) noexcept {
   PowerSample s;
   const double t_norm = thrust.norm();
   const double v_norm = va.norm();
@@ -242,8 +241,8 @@ inline PowerSample finish(const Context& c, const Vec3& thrust, const Vec3& va,
   return s;
 }
 
-inline PowerSample sample(const Context& c, const DisturbanceEstimate& d, double tau_s,
-                          const Vec3& v, const Vec3& a) noexcept {
+inline PowerSample sample(const Context& c, const DisturbanceEstimate& d, double tau_s, const Vec3& v,
+                          const Vec3& a) noexcept {
   Vec3 va, inertial;
   stream_and_inertial(c, d, tau_s, v, a, &va, &inertial);
   const Vec3 thrust = c.drag_source == DragSource::kEstimate
@@ -286,8 +285,7 @@ Status PowerModel::validate() const noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(efficiency("motor_efficiency", motor_efficiency));
   if (!std::isfinite(induced_power_factor) || induced_power_factor < 1.0 || induced_power_factor > 3.0)
     return Status::invalid("induced_power_factor", induced_power_factor, "must be in [1, 3]");
-  if (!std::isfinite(profile_advance_factor) || profile_advance_factor < 0.0 ||
-      profile_advance_factor > 20.0)
+  if (!std::isfinite(profile_advance_factor) || profile_advance_factor < 0.0 || profile_advance_factor > 20.0)
     return Status::invalid("profile_advance_factor", profile_advance_factor, "must be in [0, 20]");
   URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("profile_power_w", profile_power_w));
   URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("avionics_power_w", avionics_power_w));
@@ -302,8 +300,10 @@ Status PowerModel::validate() const noexcept {
 
 const char* to_string(DragSource d) noexcept {
   switch (d) {
-    case DragSource::kAirframe: return "airframe";
-    case DragSource::kEstimate: return "estimate";
+    case DragSource::kAirframe:
+      return "airframe";
+    case DragSource::kEstimate:
+      return "estimate";
   }
   return "unknown";
 }
@@ -334,19 +334,17 @@ PowerModel s1000_power_model(double hover_power_target_w, double calibration_mas
 }
 
 PowerSample required_power_at(const VehicleParams& vehicle, const PowerModel& model,
-                              const DisturbanceEstimate& disturbance, double tau_s,
-                              const Vec3& velocity_mps, const Vec3& acceleration_mps2) noexcept {
+                              const DisturbanceEstimate& disturbance, double tau_s, const Vec3& velocity_mps,
+                              const Vec3& acceleration_mps2) noexcept {
   return sample(make_context(vehicle, model), disturbance, tau_s, velocity_mps, acceleration_mps2);
 }
 
-Status drawn_power_profile(const VehicleParams& vehicle, const PowerModel& model,
-                           const double* time_s, const double* rotor_thrust_n,
-                           const Vec3* disc_normal, const Vec3* air_velocity_mps, int n,
-                           double* electrical_power_w, double* energy_wh) noexcept {
-  if (n < 1)
-    return Status::make(StatusCode::kInvalidInput, "time_s: n = %d samples, needs at least one", n);
-  if (time_s == nullptr || rotor_thrust_n == nullptr || disc_normal == nullptr ||
-      air_velocity_mps == nullptr)
+Status drawn_power_profile(const VehicleParams& vehicle, const PowerModel& model, const double* time_s,
+                           const double* rotor_thrust_n, const Vec3* disc_normal,
+                           const Vec3* air_velocity_mps, int n, double* electrical_power_w,
+                           double* energy_wh) noexcept {
+  if (n < 1) return Status::make(StatusCode::kInvalidInput, "time_s: n = %d samples, needs at least one", n);
+  if (time_s == nullptr || rotor_thrust_n == nullptr || disc_normal == nullptr || air_velocity_mps == nullptr)
     return Status::make(StatusCode::kInvalidInput, "drawn power: null input array");
   if (vehicle.rotor_count < 1 || vehicle.rotor_count > kMaxRotors)
     return Status::make(StatusCode::kInvalidInput, "rotor_count = %d: must be in [1, %d]",
@@ -359,16 +357,16 @@ Status drawn_power_profile(const VehicleParams& vehicle, const PowerModel& model
     for (int j = 0; j < nr; ++j) {
       const double t = rotor_thrust_n[static_cast<std::size_t>(k) * nr + j];
       if (!std::isfinite(t) || t < 0.0)
-        return Status::make(StatusCode::kInvalidInput,
-                            "rotor_thrust_n[%d, %d] = %g: must be finite and >= 0", k, j, t);
+        return Status::make(StatusCode::kInvalidInput, "rotor_thrust_n[%d, %d] = %g: must be finite and >= 0",
+                            k, j, t);
     }
     const double nn = disc_normal[k].norm();
     if (!all_finite(disc_normal[k]) || std::abs(nn - 1.0) > 1e-3)
-      return Status::make(StatusCode::kInvalidInput, "disc_normal[%d]: must be a finite unit vector (|n| = %g)",
-                          k, nn);
-    if (!all_finite(air_velocity_mps[k]) || air_velocity_mps[k].norm() > 1e6)
       return Status::make(StatusCode::kInvalidInput,
-                          "air_velocity_mps[%d]: must be finite, below 1e6 m/s", k);
+                          "disc_normal[%d]: must be a finite unit vector (|n| = %g)", k, nn);
+    if (!all_finite(air_velocity_mps[k]) || air_velocity_mps[k].norm() > 1e6)
+      return Status::make(StatusCode::kInvalidInput, "air_velocity_mps[%d]: must be finite, below 1e6 m/s",
+                          k);
   }
   const Context c = make_context(vehicle, model);
   double e = 0.0, prev = 0.0;
@@ -396,9 +394,9 @@ double trapezoid_energy_wh(const double* time_s, const double* power_w, int n) n
 }
 
 Status power_profile(const VehicleParams& vehicle, const PowerModel& model,
-                     const DisturbanceEstimate& disturbance, const double* tau_s,
-                     const Vec3* velocity_mps, const Vec3* acceleration_mps2, int n,
-                     PowerProfileView out, PowerSummary* summary) noexcept {
+                     const DisturbanceEstimate& disturbance, const double* tau_s, const Vec3* velocity_mps,
+                     const Vec3* acceleration_mps2, int n, PowerProfileView out,
+                     PowerSummary* summary) noexcept {
   if (n < 1)
     return Status::make(StatusCode::kInvalidInput,
                         "trajectory: n = %d samples, needs at least one (empty trajectory)", n);
@@ -428,9 +426,8 @@ Status power_profile(const VehicleParams& vehicle, const PowerModel& model,
     if (!std::isfinite(tau_s[k]))
       return Status::make(StatusCode::kInvalidInput, "time_s[%d] = %g: must be finite", k, tau_s[k]);
     if (k > 0 && tau_s[k] < tau_s[k - 1])
-      return Status::make(StatusCode::kInvalidInput,
-                          "time_s[%d] = %g: must be non-decreasing (previous %g)", k, tau_s[k],
-                          tau_s[k - 1]);
+      return Status::make(StatusCode::kInvalidInput, "time_s[%d] = %g: must be non-decreasing (previous %g)",
+                          k, tau_s[k], tau_s[k - 1]);
     if (!all_finite(velocity_mps[k]))
       return Status::make(StatusCode::kInvalidInput, "velocity_mps[%d]: must be finite", k);
     if (!all_finite(acceleration_mps2[k]))
@@ -448,8 +445,8 @@ Status power_profile(const VehicleParams& vehicle, const PowerModel& model,
     if (j == 0) {
       const int lanes = std::min(kBlock, n - k);
       for (int i = 0; i < lanes; ++i)
-        stream_and_inertial(c, disturbance, tau_s[k + i], velocity_mps[k + i],
-                            acceleration_mps2[k + i], &va[i], &inertial[i]);
+        stream_and_inertial(c, disturbance, tau_s[k + i], velocity_mps[k + i], acceleration_mps2[k + i],
+                            &va[i], &inertial[i]);
       if (c.drag_source == DragSource::kEstimate) {
         for (int i = 0; i < lanes; ++i)
           thrust[i] = thrust_with_estimate(c, disturbance, tau_s[k + i], inertial[i]);
@@ -506,5 +503,4 @@ Status power_profile(const VehicleParams& vehicle, const PowerModel& model,
   return Status::ok();
 }
 
-}  // namespace power
 }  // namespace urbanflight

@@ -22,11 +22,26 @@ void ClosedLoopLog::reserve(int n, int rotors) {
   rotor_count = rotors;
   const std::size_t n3 = 3 * static_cast<std::size_t>(n);
   time_s.assign(static_cast<std::size_t>(n), 0.0);
-  for (auto* v : {&position_m, &reference_position_m, &velocity_mps, &euler_rad, &euler_com_rad,
-                  &drag_force_true_n, &drag_force_hat_n, &drag_torque_true_nm, &drag_torque_hat_nm,
-                  &wind_true_mps, &wind_hat_mps, &air_angular_velocity_true_radps,
-                  &air_angular_velocity_hat_radps, &altitude_gains, &attitude_kp, &attitude_ki,
-                  &attitude_kd, &altitude_gains_std, &attitude_kp_std, &attitude_ki_std,
+  for (auto* v : {&position_m,
+                  &reference_position_m,
+                  &velocity_mps,
+                  &euler_rad,
+                  &euler_com_rad,
+                  &drag_force_true_n,
+                  &drag_force_hat_n,
+                  &drag_torque_true_nm,
+                  &drag_torque_hat_nm,
+                  &wind_true_mps,
+                  &wind_hat_mps,
+                  &air_angular_velocity_true_radps,
+                  &air_angular_velocity_hat_radps,
+                  &altitude_gains,
+                  &attitude_kp,
+                  &attitude_ki,
+                  &attitude_kd,
+                  &altitude_gains_std,
+                  &attitude_kp_std,
+                  &attitude_ki_std,
                   &attitude_kd_std})
     v->assign(n3, 0.0);
   thrust_n.assign(static_cast<std::size_t>(n), 0.0);
@@ -67,7 +82,8 @@ void ControlStack::begin_dropout(const Vec3& velocity_mps, const Quat& attitude)
 }
 
 Vec3 ControlStack::held_drag_accel(const Vec3& velocity_mps, const Quat& attitude) const noexcept {
-  Vec3 s = estimate.disturbance.drag_accel_mps2 + drag_model_accel(velocity_mps, attitude) - dropout_model0_mps2_;
+  Vec3 s =
+      estimate.disturbance.drag_accel_mps2 + drag_model_accel(velocity_mps, attitude) - dropout_model0_mps2_;
   if (!s.allFinite()) return estimate.disturbance.drag_accel_mps2;
   const double b = drag_accel_bound_mps2_;
   return s.cwiseMax(Vec3::Constant(-b)).cwiseMin(Vec3::Constant(b));
@@ -103,7 +119,8 @@ Status ClosedLoop::configure(const ClosedLoopConfig& config, WindField* wind) no
   if (!(config.velocity_noise_std_mps >= 0.0) || !(config.gyro_noise_std_radps >= 0.0))
     return Status::make(StatusCode::kInvalidInput, "noise std: must be >= 0");
   if (config.use_truth_vehicle && config.truth_vehicle.rotor_count != config.vehicle.rotor_count)
-    return Status::make(StatusCode::kInvalidInput, "truth_vehicle: must have the same rotor count as vehicle");
+    return Status::make(StatusCode::kInvalidInput,
+                        "truth_vehicle: must have the same rotor count as vehicle");
   URBANFLIGHT_RETURN_IF_ERROR(
       sim_.configure(config.use_truth_vehicle ? config.truth_vehicle : config.vehicle, config.dt_s, wind));
   URBANFLIGHT_RETURN_IF_ERROR(stack_.configure(config));
@@ -142,8 +159,8 @@ Status ClosedLoop::set_rotor_failed(int rotor, bool failed) noexcept {
 Status ClosedLoop::set_sensor_fault(double velocity_noise_std_mps, double gyro_noise_std_radps,
                                     const Vec3& velocity_bias_mps, const Vec3& gyro_bias_radps) noexcept {
   if (!configured_) return Status::make(StatusCode::kInvalidInput, "closed loop: not configured");
-  if (!(velocity_noise_std_mps >= 0.0) || !(gyro_noise_std_radps >= 0.0) || !std::isfinite(velocity_noise_std_mps) ||
-      !std::isfinite(gyro_noise_std_radps))
+  if (!(velocity_noise_std_mps >= 0.0) || !(gyro_noise_std_radps >= 0.0) ||
+      !std::isfinite(velocity_noise_std_mps) || !std::isfinite(gyro_noise_std_radps))
     return Status::make(StatusCode::kInvalidInput, "sensor fault: noise std must be finite and >= 0");
   if (!all_finite(velocity_bias_mps) || !all_finite(gyro_bias_radps))
     return Status::make(StatusCode::kInvalidInput, "sensor fault: bias must be finite");
@@ -217,8 +234,8 @@ Status ClosedLoop::control_step(ReferenceSample* ref) noexcept {
   meas.torque_nm = wrench.tail<3>();
   double omega_m = 0.0;
   for (int i = 0; i < veh.rotor_count; ++i)
-    omega_m += veh.rotors[i].spin *
-               std::sqrt(std::max(x.rotor_thrust_n(i), 0.0) / veh.thrust_coeff_n_per_radps2);
+    omega_m +=
+        veh.rotors[i].spin * std::sqrt(std::max(x.rotor_thrust_n(i), 0.0) / veh.thrust_coeff_n_per_radps2);
   meas.rotor_speed_sum_radps = omega_m;
   if (config_.identify_drag_in_still_air) {
     meas.air_velocity_known = true;
@@ -317,8 +334,8 @@ Status ClosedLoop::finish(ClosedLoopLog* log) noexcept {
   return s;
 }
 
-Status run_closed_loop(const ClosedLoopConfig& config, const ReferenceTrajectory& reference,
-                       WindField* wind, ClosedLoopLog* log, ClosedLoopMetrics* metrics) noexcept {
+Status run_closed_loop(const ClosedLoopConfig& config, const ReferenceTrajectory& reference, WindField* wind,
+                       ClosedLoopLog* log, ClosedLoopMetrics* metrics) noexcept {
   const double duration = reference.duration();
   if (!std::isfinite(duration) || duration < 0.0 || duration > 3600.0)
     return Status::invalid("reference.duration", duration, "must be in [0, 3600] s");

@@ -4,7 +4,7 @@
 
 namespace urbanflight {
 
-Status PlannedReference::assign(const planning::Segment* segments, int count, double duration_s,
+Status PlannedReference::assign(const Segment* segments, int count, double duration_s,
                                 const DisturbanceEstimate& disturbance) {
   if (segments == nullptr || count <= 0)
     return Status::make(StatusCode::kInvalidInput, "trajectory: has no segments");
@@ -16,24 +16,23 @@ Status PlannedReference::assign(const planning::Segment* segments, int count, do
   return Status::ok();
 }
 
-Status PlannedReference::assign(const planning::Trajectory& trajectory) {
+Status PlannedReference::assign(const Trajectory& trajectory) {
   if (trajectory.segment_count() <= 0)
     return Status::make(StatusCode::kInvalidInput, "trajectory: has no segments");
   return assign(&trajectory.segment(0), trajectory.segment_count(), trajectory.duration(),
                 trajectory.disturbance());
 }
 
-void PlannedReference::sample_full(double t_s, planning::TrajectorySample* out) const noexcept {
+void PlannedReference::sample_full(double t_s, TrajectorySample* out) const noexcept {
   if (segments_.empty()) {
-    *out = planning::TrajectorySample{};
+    *out = TrajectorySample{};
     return;
   }
-  planning::sample_segments(segments_.data(), static_cast<int>(segments_.size()), duration_s_,
-                            disturbance_, t_s, out);
+  sample_segments(segments_.data(), static_cast<int>(segments_.size()), duration_s_, disturbance_, t_s, out);
 }
 
 void PlannedReference::sample(double t_s, ReferenceSample* out) const noexcept {
-  planning::TrajectorySample s;
+  TrajectorySample s;
   sample_full(t_s, &s);
   *out = ReferenceSample{};
   out->position_m = s.position_m;
@@ -44,10 +43,10 @@ void PlannedReference::sample(double t_s, ReferenceSample* out) const noexcept {
   const double phi = s.euler_rad.x(), theta = s.euler_rad.y();
   const double c_theta = std::cos(theta);
   // Bounded: the planner keeps the tilt below its limit (< 90 deg).
-  out->yaw_rate_radps = std::abs(c_theta) > 1e-3
-                            ? (s.body_rate_radps.y() * std::sin(phi) + s.body_rate_radps.z() * std::cos(phi)) /
-                                  c_theta
-                            : 0.0;
+  out->yaw_rate_radps =
+      std::abs(c_theta) > 1e-3
+          ? (s.body_rate_radps.y() * std::sin(phi) + s.body_rate_radps.z() * std::cos(phi)) / c_theta
+          : 0.0;
   out->has_attitude = true;
   out->euler_rad = s.euler_rad;
   out->body_rate_radps = s.body_rate_radps;

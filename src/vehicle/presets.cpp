@@ -3,10 +3,9 @@
 #include <cmath>
 
 namespace urbanflight {
-namespace presets {
 
-void set_circular_layout(VehicleParams* p, int n, double arm_m, double first_angle_rad,
-                         int first_spin, double radius_m) noexcept {
+void set_circular_layout(VehicleParams* p, int n, double arm_m, double first_angle_rad, int first_spin,
+                         double radius_m) noexcept {
   p->rotor_count = n;
   for (int i = 0; i < n; ++i) {
     const double a = first_angle_rad + 2.0 * kPi * i / n;
@@ -18,7 +17,7 @@ void set_circular_layout(VehicleParams* p, int n, double arm_m, double first_ang
 
 VehicleParams s1000(double takeoff_mass_kg) noexcept {
   VehicleParams p;
-  p.mass_kg = takeoff_mass_kg;                    // DJI: 6.0 - 11.0 kg takeoff; 9.5 kg is the hover-power point
+  p.mass_kg = takeoff_mass_kg;  // DJI: 6.0 - 11.0 kg takeoff; 9.5 kg is the hover-power point
   p.inertia_kgm2 = Vec3(0.30, 0.30, 0.55).asDiagonal();  // estimate (lumped masses), see docs/vehicles.md
   // X layout: arm to hub 0.5225 m (1045 mm wheelbase), first rotor at 22.5 deg, 15 in props.
   set_circular_layout(&p, 8, 0.5225, deg_to_rad(22.5), 1, 0.5 * 0.381);
@@ -26,10 +25,10 @@ VehicleParams s1000(double takeoff_mass_kg) noexcept {
   p.torque_coeff_nm_per_radps2 = 5.41e-5 * 0.02;  // estimate: k_q / k_t = 0.02 m for a 15x5.2 prop
   p.motor_time_constant_s = 0.05;                 // estimate for a 4114 motor with a 15 in prop
   p.rotor_thrust_min_n = 0.0;
-  p.rotor_thrust_max_n = 25.0;                    // estimate: ~2.5 kgf per arm on 6S
-  p.rotor_inertia_kgm2 = 1.8e-4;                  // estimate (REFERENCE_DATA)
-  p.drag_coeff_n_per_mps2 = Vec3(0.25, 0.25, 0.45);        // estimate: 0.5 rho Cd A
-  p.rot_drag_coeff_nm_per_radps2 = Vec3(0.03, 0.03, 0.05); // estimate
+  p.rotor_thrust_max_n = 25.0;                              // estimate: ~2.5 kgf per arm on 6S
+  p.rotor_inertia_kgm2 = 1.8e-4;                            // estimate (REFERENCE_DATA)
+  p.drag_coeff_n_per_mps2 = Vec3(0.25, 0.25, 0.45);         // estimate: 0.5 rho Cd A
+  p.rot_drag_coeff_nm_per_radps2 = Vec3(0.03, 0.03, 0.05);  // estimate
   p.max_tilt_rad = deg_to_rad(45.0);
   p.max_body_rate_radps = 3.0;
   p.max_angular_accel_radps2 = 8.0;
@@ -80,8 +79,8 @@ VehicleParams quadrotor() noexcept {
   p.motor_time_constant_s = 0.072;         // tau_m (RotorPy lags rotor speed, we lag thrust)
   p.rotor_thrust_min_n = 0.0;
   p.rotor_thrust_max_n = 2.3e-08 * 2500.0 * 2500.0;  // rotor_speed_max 2500 rad/s
-  p.rotor_inertia_kgm2 = 0.0;              // RotorPy has no rotor gyroscopic term
-  p.drag_coeff_n_per_mps2 = Vec3::Zero();  // RotorPy c_Dx = c_Dy = c_Dz = 0
+  p.rotor_inertia_kgm2 = 0.0;                        // RotorPy has no rotor gyroscopic term
+  p.drag_coeff_n_per_mps2 = Vec3::Zero();            // RotorPy c_Dx = c_Dy = c_Dz = 0
   p.rot_drag_coeff_nm_per_radps2 = Vec3::Zero();
   p.max_tilt_rad = deg_to_rad(45.0);
   p.max_body_rate_radps = 10.0;
@@ -91,5 +90,4 @@ VehicleParams quadrotor() noexcept {
   return p;
 }
 
-}  // namespace presets
 }  // namespace urbanflight

@@ -32,24 +32,22 @@ Status VehicleParams::validate() const noexcept {
                           ev(0), ev(1), ev(2));
   }
   if (rotor_count < 3 || rotor_count > kMaxRotors)
-    return Status::make(StatusCode::kInvalidInput, "rotor_count = %d: must be in [3, %d]",
-                        rotor_count, kMaxRotors);
+    return Status::make(StatusCode::kInvalidInput, "rotor_count = %d: must be in [3, %d]", rotor_count,
+                        kMaxRotors);
   for (int i = 0; i < rotor_count; ++i) {
     const Rotor& r = rotors[i];
     if (!all_finite(r.position_m))
       return Status::make(StatusCode::kInvalidInput, "rotors[%d].position_m: must be finite", i);
     if (r.spin != 1 && r.spin != -1)
-      return Status::make(StatusCode::kInvalidInput, "rotors[%d].spin = %d: must be +1 or -1", i,
-                          r.spin);
+      return Status::make(StatusCode::kInvalidInput, "rotors[%d].spin = %d: must be +1 or -1", i, r.spin);
     if (!std::isfinite(r.radius_m) || r.radius_m <= 0.0)
-      return Status::make(StatusCode::kInvalidInput,
-                          "rotors[%d].radius_m = %.6g: must be finite and > 0", i, r.radius_m);
+      return Status::make(StatusCode::kInvalidInput, "rotors[%d].radius_m = %.6g: must be finite and > 0", i,
+                          r.radius_m);
     for (int j = 0; j < i; ++j) {
       const double d = (r.position_m - rotors[j].position_m).norm();
       if (d < 1e-6)
         return Status::make(StatusCode::kInvalidInput,
-                            "rotors[%d].position_m: coincides with rotors[%d] (distance %.3g m)", i,
-                            j, d);
+                            "rotors[%d].position_m: coincides with rotors[%d] (distance %.3g m)", i, j, d);
     }
   }
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("thrust_coeff_n_per_radps2", thrust_coeff_n_per_radps2));
@@ -67,14 +65,12 @@ Status VehicleParams::validate() const noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("rotor_thrust_min_n", rotor_thrust_min_n));
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("rotor_thrust_max_n", rotor_thrust_max_n));
   if (rotor_thrust_max_n <= rotor_thrust_min_n)
-    return Status::invalid("rotor_thrust_max_n", rotor_thrust_max_n,
-                           "must exceed rotor_thrust_min_n");
+    return Status::invalid("rotor_thrust_max_n", rotor_thrust_max_n, "must exceed rotor_thrust_min_n");
   URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("rotor_inertia_kgm2", rotor_inertia_kgm2));
   for (int k = 0; k < 3; ++k) {
     static const char* kDrag[3] = {"drag_coeff_n_per_mps2[0]", "drag_coeff_n_per_mps2[1]",
                                    "drag_coeff_n_per_mps2[2]"};
-    static const char* kRot[3] = {"rot_drag_coeff_nm_per_radps2[0]",
-                                  "rot_drag_coeff_nm_per_radps2[1]",
+    static const char* kRot[3] = {"rot_drag_coeff_nm_per_radps2[0]", "rot_drag_coeff_nm_per_radps2[1]",
                                   "rot_drag_coeff_nm_per_radps2[2]"};
     URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative(kDrag[k], drag_coeff_n_per_mps2(k)));
     URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative(kRot[k], rot_drag_coeff_nm_per_radps2(k)));
@@ -92,8 +88,8 @@ Status VehicleParams::validate() const noexcept {
   const auto sv = svd.singularValues();
   const double tol = 1e-9 * sv(0);
   if (sv.size() < 4 || sv(3) <= tol) {
-    const bool no_yaw = b.row(3).cwiseAbs().maxCoeff() < 1e-12 ||
-                        std::abs(b.row(3).sum()) == b.row(3).cwiseAbs().sum();
+    const bool no_yaw =
+        b.row(3).cwiseAbs().maxCoeff() < 1e-12 || std::abs(b.row(3).sum()) == b.row(3).cwiseAbs().sum();
     if (no_yaw)
       return Status::make(StatusCode::kInvalidInput,
                           "rotors[].spin: the layout cannot produce yaw torque (all rotors spin the "

@@ -70,9 +70,11 @@ Status DrydenParams::validate() const noexcept {
   if (length_scale_m) {
     for (int i = 0; i < 3; ++i)
       if (!((*length_scale_m)[i] > 0.0) || !std::isfinite((*length_scale_m)[i]))
-        return Status::invalid("length_scale_m", (*length_scale_m)[i], "every component must be finite and > 0");
+        return Status::invalid("length_scale_m", (*length_scale_m)[i],
+                               "every component must be finite and > 0");
   }
-  if (!all_finite(mean_wind_mps)) return Status::invalid("mean_wind_mps", mean_wind_mps.norm(), "must be finite");
+  if (!all_finite(mean_wind_mps))
+    return Status::invalid("mean_wind_mps", mean_wind_mps.norm(), "must be finite");
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("airspeed_floor_mps", airspeed_floor_mps));
   if (!(dt_s >= 1e-6) || !(dt_s <= 10.0)) return Status::invalid("dt_s", dt_s, "must be in [1e-6, 10] s");
   return Status::ok();
@@ -83,7 +85,8 @@ DrydenWind::DrydenWind() : history_(kHistory, Vec3::Zero()) { (void)configure(Dr
 Status DrydenWind::configure(const DrydenParams& params) {
   URBANFLIGHT_RETURN_IF_ERROR(params.validate());
   params_ = params;
-  sigma_ = params.sigma_mps ? *params.sigma_mps : dryden_sigma_mps(params.altitude_m, params.wind_speed_20ft_mps);
+  sigma_ =
+      params.sigma_mps ? *params.sigma_mps : dryden_sigma_mps(params.altitude_m, params.wind_speed_20ft_mps);
   length_ = params.length_scale_m ? *params.length_scale_m : dryden_length_scale_m(params.altitude_m);
   const Vec3 horizontal(params.mean_wind_mps.x(), params.mean_wind_mps.y(), 0.0);
   e_u_ = horizontal.norm() > 1e-9 ? Vec3(horizontal.normalized()) : Vec3(Vec3::UnitX());
@@ -151,7 +154,8 @@ void DrydenWind::advance(double t_s, const Vec3& position_m, const Vec3& observe
   (void)position_m;  // frozen turbulence: only the path length matters, via the airspeed
   if (!std::isfinite(t_s)) return;
   const double airspeed = (observer_velocity_mps - params_.mean_wind_mps).norm();
-  airspeed_ = std::isfinite(airspeed) ? std::max(airspeed, params_.airspeed_floor_mps) : params_.airspeed_floor_mps;
+  airspeed_ =
+      std::isfinite(airspeed) ? std::max(airspeed, params_.airspeed_floor_mps) : params_.airspeed_floor_mps;
   const double u = std::clamp(t_s / params_.dt_s, 0.0, 9.0e15);
   const auto k_lo = static_cast<std::int64_t>(std::floor(u));
   // One sample past t so that t on the grid still has a forward slope.

@@ -13,15 +13,17 @@ Status check_axis(const std::vector<double>& a, const char* name) {
     if (!std::isfinite(a[i]))
       return Status::make(StatusCode::kInvalidInput, "%s[%zu] = %g: must be finite", name, i, a[i]);
     if (i > 0 && !(a[i] > a[i - 1]))
-      return Status::make(StatusCode::kInvalidInput, "%s[%zu] = %g: axis must be strictly increasing (previous %g)",
-                          name, i, a[i], a[i - 1]);
+      return Status::make(StatusCode::kInvalidInput,
+                          "%s[%zu] = %g: axis must be strictly increasing (previous %g)", name, i, a[i],
+                          a[i - 1]);
   }
   return Status::ok();
 }
 
 Status check_values(const std::vector<double>& a, const char* name, std::size_t n) {
   if (a.size() != n)
-    return Status::make(StatusCode::kInvalidInput, "%s: has %zu values, must have nx*ny*nz = %zu", name, a.size(), n);
+    return Status::make(StatusCode::kInvalidInput, "%s: has %zu values, must have nx*ny*nz = %zu", name,
+                        a.size(), n);
   for (std::size_t i = 0; i < a.size(); ++i)
     if (!std::isfinite(a[i]))
       return Status::make(StatusCode::kInvalidInput, "%s[flat %zu] = %g: must be finite", name, i, a[i]);
@@ -49,8 +51,8 @@ double node_derivative(const std::vector<double>& a, std::size_t n, F at) {
 
 }  // namespace
 
-Status GridWind::create(std::vector<double> x, std::vector<double> y, std::vector<double> z, std::vector<double> u,
-                        std::vector<double> v, std::vector<double> w, GridWind* out) {
+Status GridWind::create(std::vector<double> x, std::vector<double> y, std::vector<double> z,
+                        std::vector<double> u, std::vector<double> v, std::vector<double> w, GridWind* out) {
   URBANFLIGHT_RETURN_IF_ERROR(check_axis(x, "x"));
   URBANFLIGHT_RETURN_IF_ERROR(check_axis(y, "y"));
   URBANFLIGHT_RETURN_IF_ERROR(check_axis(z, "z"));
@@ -98,8 +100,8 @@ WindSample GridWind::sample(double, const Vec3& p) const noexcept {
   locate(x_, p.x(), &i, &fx);
   locate(y_, p.y(), &j, &fy);
   locate(z_, p.z(), &k, &fz);
-  const std::size_t corner[8] = {index(i, j, k),         index(i, j, k + 1),     index(i, j + 1, k),
-                                 index(i, j + 1, k + 1), index(i + 1, j, k),     index(i + 1, j, k + 1),
+  const std::size_t corner[8] = {index(i, j, k),         index(i, j, k + 1),        index(i, j + 1, k),
+                                 index(i, j + 1, k + 1), index(i + 1, j, k),        index(i + 1, j, k + 1),
                                  index(i + 1, j + 1, k), index(i + 1, j + 1, k + 1)};
   const double wx[2] = {1.0 - fx, fx}, wy[2] = {1.0 - fy, fy}, wz[2] = {1.0 - fz, fz};
   for (int c = 0; c < 8; ++c) {

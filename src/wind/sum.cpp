@@ -11,11 +11,11 @@ Status SumWind::add(WindField* field) noexcept {
   const int depth = field->sum_depth() + 1;
   const std::size_t leaves = leaves_ + field->sum_leaves();
   if (depth > kMaxDepth)
-    return Status::make(StatusCode::kInvalidInput,
-                        "field: nesting depth %d: sums nest at most %d deep", depth, kMaxDepth);
+    return Status::make(StatusCode::kInvalidInput, "field: nesting depth %d: sums nest at most %d deep",
+                        depth, kMaxDepth);
   if (leaves > kMaxLeaves)
-    return Status::make(StatusCode::kInvalidInput,
-                        "fields: %zu fields in the tree of sums: at most %zu", leaves, kMaxLeaves);
+    return Status::make(StatusCode::kInvalidInput, "fields: %zu fields in the tree of sums: at most %zu",
+                        leaves, kMaxLeaves);
   fields_[count_++] = field;
   depth_ = depth > depth_ ? depth : depth_;
   leaves_ = leaves;

@@ -19,7 +19,8 @@ bool nonnegative_finite(double x) noexcept { return x >= 0.0 && std::isfinite(x)
 }  // namespace
 
 Status UrbanWindParams::validate() const noexcept {
-  if (!std::isfinite(wind_direction_rad)) return Status::invalid("wind_direction_rad", wind_direction_rad, "must be finite");
+  if (!std::isfinite(wind_direction_rad))
+    return Status::invalid("wind_direction_rad", wind_direction_rad, "must be finite");
   if (!nonnegative_finite(reference_speed_mps))
     return Status::invalid("reference_speed_mps", reference_speed_mps, "must be finite and >= 0");
   if (!positive_finite(reference_height_m))
@@ -28,14 +29,18 @@ Status UrbanWindParams::validate() const noexcept {
     return Status::invalid("roughness_length_m", roughness_length_m, "must be finite and > 0");
   if (!(speed_modulation >= 0.0 && speed_modulation < 1.0))
     return Status::invalid("speed_modulation", speed_modulation, "must be in [0, 1)");
-  if (!positive_finite(speed_period_s)) return Status::invalid("speed_period_s", speed_period_s, "must be finite and > 0");
-  if (!nonnegative_finite(wake_deficit)) return Status::invalid("wake_deficit", wake_deficit, "must be finite and >= 0");
+  if (!positive_finite(speed_period_s))
+    return Status::invalid("speed_period_s", speed_period_s, "must be finite and > 0");
+  if (!nonnegative_finite(wake_deficit))
+    return Status::invalid("wake_deficit", wake_deficit, "must be finite and >= 0");
   if (!positive_finite(wake_length_per_height))
     return Status::invalid("wake_length_per_height", wake_length_per_height, "must be finite and > 0");
   if (!nonnegative_finite(channel_speedup))
     return Status::invalid("channel_speedup", channel_speedup, "must be finite and >= 0");
-  if (!positive_finite(channel_width_m)) return Status::invalid("channel_width_m", channel_width_m, "must be finite and > 0");
-  if (!std::isfinite(updraft_fraction)) return Status::invalid("updraft_fraction", updraft_fraction, "must be finite");
+  if (!positive_finite(channel_width_m))
+    return Status::invalid("channel_width_m", channel_width_m, "must be finite and > 0");
+  if (!std::isfinite(updraft_fraction))
+    return Status::invalid("updraft_fraction", updraft_fraction, "must be finite");
   if (!nonnegative_finite(vortex_min_height_m))
     return Status::invalid("vortex_min_height_m", vortex_min_height_m, "must be finite and >= 0");
   if (!nonnegative_finite(vortex_circulation_m2ps))
@@ -46,7 +51,8 @@ Status UrbanWindParams::validate() const noexcept {
     return Status::invalid("vortex_radius_m", vortex_radius_m, "must be finite and > vortex_core_radius_m");
   if (!(circulation_modulation >= 0.0 && circulation_modulation <= 1.0))
     return Status::invalid("circulation_modulation", circulation_modulation, "must be in [0, 1]");
-  if (!positive_finite(vortex_period_s)) return Status::invalid("vortex_period_s", vortex_period_s, "must be finite and > 0");
+  if (!positive_finite(vortex_period_s))
+    return Status::invalid("vortex_period_s", vortex_period_s, "must be finite and > 0");
   if (!(cell_size_m >= 1.0) || !std::isfinite(cell_size_m))
     return Status::invalid("cell_size_m", cell_size_m, "must be finite and >= 1");
   return Status::ok();
@@ -67,7 +73,8 @@ Status UrbanWind::configure(const City& city, const UrbanWindParams& params) {
   // Too fine a grid for the extent of the city would need too much memory.
   build_grid();
   if (cell_start_.empty())
-    return Status::invalid("cell_size_m", params.cell_size_m, "too small for the extent of this city (> 4M cells)");
+    return Status::invalid("cell_size_m", params.cell_size_m,
+                           "too small for the extent of this city (> 4M cells)");
   return Status::ok();
 }
 
@@ -93,7 +100,8 @@ void UrbanWind::add_features(const Building& b) {
     e_n = 0.5 * (nhi - nlo);
     c = 0.5 * (dlo + dhi) * d_ + 0.5 * (nlo + nhi) * n_;
   }
-  auto lobe = [&](const Vec2& centre, double ld, double ln, double zc, double lz, double amplitude, bool vertical) {
+  auto lobe = [&](const Vec2& centre, double ld, double ln, double zc, double lz, double amplitude,
+                  bool vertical) {
     if (amplitude != 0.0)
       lobes_.push_back({centre, 1.0 / (ld * ld), 1.0 / (ln * ln), zc, 1.0 / (lz * lz), amplitude, vertical});
   };
@@ -102,8 +110,8 @@ void UrbanWind::add_features(const Building& b) {
   lobe(c + 0.5 * wake * d_, e_d + 0.5 * wake, e_n + 4.0, 0.0, 1.3 * h, -p.wake_deficit, false);
   // Channelling: speed-up in the street beside each side face.
   for (int s = -1; s <= 1; s += 2)
-    lobe(c + s * (e_n + 0.5 * p.channel_width_m) * n_, e_d + 5.0, p.channel_width_m, 0.0, 1.2 * h, p.channel_speedup,
-         false);
+    lobe(c + s * (e_n + 0.5 * p.channel_width_m) * n_, e_d + 5.0, p.channel_width_m, 0.0, 1.2 * h,
+         p.channel_speedup, false);
   // Updraft in front of the upwind face, strongest near 0.7 h.
   lobe(c - (e_d + 2.0) * d_, 8.0, e_n, 0.7 * h, 0.6 * h, p.updraft_fraction, true);
   // Shed vortices at the two downstream corners; the sign is that of the
@@ -111,7 +119,8 @@ void UrbanWind::add_features(const Building& b) {
   if (h >= p.vortex_min_height_m && p.vortex_circulation_m2ps > 0.0) {
     for (int s = -1; s <= 1; s += 2) {
       const Vec2 centre = c + (e_d + 8.0) * d_ + s * (e_n + 2.0) * n_;
-      vortices_.push_back({centre, s > 0 ? -1.0 : 1.0, s > 0 ? 1.0 : -1.0, 0.0, 0.5 * h, 1.0 / (0.36 * h * h)});
+      vortices_.push_back(
+          {centre, s > 0 ? -1.0 : 1.0, s > 0 ? 1.0 : -1.0, 0.0, 0.5 * h, 1.0 / (0.36 * h * h)});
     }
   }
 }
@@ -168,13 +177,15 @@ void UrbanWind::build_grid() {
     int i0, i1, j0, j1;
     cell_range(boxes[k], &i0, &i1, &j0, &j1);
     for (int i = i0; i <= i1; ++i)
-      for (int j = j0; j <= j1; ++j) cell_items_[fill[static_cast<std::size_t>(i) * grid_ny_ + j]++] = static_cast<std::uint32_t>(k);
+      for (int j = j0; j <= j1; ++j)
+        cell_items_[fill[static_cast<std::size_t>(i) * grid_ny_ + j]++] = static_cast<std::uint32_t>(k);
   }
 }
 
 std::size_t UrbanWind::max_features_per_cell() const noexcept {
   std::size_t m = 0;
-  for (std::size_t c = 0; c + 1 < cell_start_.size(); ++c) m = std::max<std::size_t>(m, cell_start_[c + 1] - cell_start_[c]);
+  for (std::size_t c = 0; c + 1 < cell_start_.size(); ++c)
+    m = std::max<std::size_t>(m, cell_start_[c + 1] - cell_start_[c]);
   return m;
 }
 
@@ -197,7 +208,8 @@ WindSample UrbanWind::sample(double t_s, const Vec3& p) const noexcept {
   const double ci = std::floor((p.x() - grid_origin_.x()) / prm.cell_size_m);
   const double cj = std::floor((p.y() - grid_origin_.y()) / prm.cell_size_m);
   if (ci >= 0.0 && cj >= 0.0 && ci < grid_nx_ && cj < grid_ny_) {
-    const std::size_t cell = static_cast<std::size_t>(ci) * static_cast<std::size_t>(grid_ny_) + static_cast<std::size_t>(cj);
+    const std::size_t cell =
+        static_cast<std::size_t>(ci) * static_cast<std::size_t>(grid_ny_) + static_cast<std::size_t>(cj);
     const Vec2 pxy(p.x(), p.y());
     const std::size_t nl = lobes_.size();
     const double w_vortex = 2.0 * kPi / prm.vortex_period_s;
@@ -252,8 +264,10 @@ WindSample UrbanWind::sample(double t_s, const Vec3& p) const noexcept {
         // Gamma(t) = sign Gamma_0 (1 + m sin(w t + phase)), expanded with the per-sample sin/cos.
         const double sin_ph = sin_wt * v.cos_phase + cos_wt * v.sin_phase;
         const double cos_ph = cos_wt * v.cos_phase - sin_wt * v.sin_phase;
-        const double gamma = v.gamma_sign * prm.vortex_circulation_m2ps * (1.0 + prm.circulation_modulation * sin_ph);
-        const double dgamma_dt = v.gamma_sign * prm.vortex_circulation_m2ps * prm.circulation_modulation * w_vortex * cos_ph;
+        const double gamma =
+            v.gamma_sign * prm.vortex_circulation_m2ps * (1.0 + prm.circulation_modulation * sin_ph);
+        const double dgamma_dt =
+            v.gamma_sign * prm.vortex_circulation_m2ps * prm.circulation_modulation * w_vortex * cos_ph;
         const Vec3 swirl(-dy, dx, 0.0);
         const double q = gamma * q1;
         vortex_v += (e * q) * swirl;

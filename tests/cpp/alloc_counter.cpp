@@ -38,7 +38,8 @@ void* counted_new(std::size_t n) {
 
 void* counted_aligned_new(std::size_t n, std::align_val_t al) {
   ++g_new_calls;
-  const std::size_t a = static_cast<std::size_t>(al) < sizeof(void*) ? sizeof(void*) : static_cast<std::size_t>(al);
+  const std::size_t a =
+      static_cast<std::size_t>(al) < sizeof(void*) ? sizeof(void*) : static_cast<std::size_t>(al);
   void* p = nullptr;
 #if defined(URBANFLIGHT_WRAP_MALLOC)
   const int rc = __real_posix_memalign(&p, a, n == 0 ? 1 : n);
@@ -122,7 +123,9 @@ bool malloc_wrapped() noexcept {
 }
 
 AllocationScope::AllocationScope() noexcept
-    : new_start_(g_new_calls), malloc_start_(g_malloc_calls), eigen_start_(eigen_forbidden_count()),
+    : new_start_(g_new_calls),
+      malloc_start_(g_malloc_calls),
+      eigen_start_(eigen_forbidden_count()),
       eigen_was_allowed_(true) {
 #if defined(EIGEN_RUNTIME_NO_MALLOC)
   eigen_was_allowed_ = Eigen::internal::is_malloc_allowed();
@@ -138,7 +141,9 @@ AllocationScope::~AllocationScope() {
 
 std::size_t AllocationScope::new_calls() const noexcept { return g_new_calls - new_start_; }
 std::size_t AllocationScope::malloc_calls() const noexcept { return g_malloc_calls - malloc_start_; }
-std::size_t AllocationScope::eigen_forbidden() const noexcept { return eigen_forbidden_count() - eigen_start_; }
+std::size_t AllocationScope::eigen_forbidden() const noexcept {
+  return eigen_forbidden_count() - eigen_start_;
+}
 std::size_t AllocationScope::allocations() const noexcept {
   return new_calls() + malloc_calls() + eigen_forbidden();
 }

@@ -51,37 +51,41 @@ void check(bool ok, const char* what) {
   std::printf("%s: %s\n", ok ? "ok  " : "FAIL", what);
   if (!ok) ++failures;
 }
-urbanflight::planning::Planner planner;  // static storage: the planner's scratch is large
-urbanflight::planning::Trajectory trajectory;
+urbanflight::Planner planner;  // static storage: the planner's scratch is large
+urbanflight::Trajectory trajectory;
 }  // namespace
 
 int main() {
   using namespace urbanflight;
-  const VehicleParams vehicle = presets::s1000();
+  const VehicleParams vehicle = s1000();
 
   Multirotor sim;
   check(static_cast<bool>(sim.configure(vehicle, 0.001)), "Multirotor::configure(S1000, 1 ms)");
   const RotorVector hover = sim.hover_thrust_n();
   bool stepped = true;
-  for (int k = 0; k < 1000; ++k) stepped = stepped && static_cast<bool>(sim.step(hover.data(), vehicle.rotor_count));
-  check(stepped && sim.state().position_m.norm() < 1e-9, "hover thrust in still air: drift < 1e-9 m after 1 s");
+  for (int k = 0; k < 1000; ++k)
+    stepped = stepped && static_cast<bool>(sim.step(hover.data(), vehicle.rotor_count));
+  check(stepped && sim.state().position_m.norm() < 1e-9,
+        "hover thrust in still air: drift < 1e-9 m after 1 s");
 
   const Status bad = sim.configure(vehicle, -1.0);
   check(!bad && std::strstr(bad.message(), "dt") != nullptr, "a negative time step is a Status naming dt");
 
-  planner.configure(planning::PlannerLimits::from_vehicle(vehicle), planning::PlannerOptions{});
+  planner.configure(PlannerLimits::from_vehicle(vehicle), PlannerOptions{});
   const Vec3 wp[] = {Vec3(0, 0, 20), Vec3(60, 0, 20), Vec3(60, 50, 25), Vec3(0, 80, 30)};
-  const Status planned = planner.plan(wp, 4, planning::StartState::at_rest(wp[0], 0.0), DisturbanceEstimate{},
-                                      nullptr, &trajectory);
+  const Status planned =
+      planner.plan(wp, 4, StartState::at_rest(wp[0], 0.0), DisturbanceEstimate{}, nullptr, &trajectory);
   check(static_cast<bool>(planned), "Planner::plan through 4 waypoints");
   if (planned) {
-    planning::TrajectorySample a, b;
+    TrajectorySample a, b;
     trajectory.sample(0.0, &a);
     trajectory.sample(trajectory.duration(), &b);
     check(std::isfinite(trajectory.duration()) && trajectory.duration() > 0.0, "finite positive duration");
-    check((a.position_m - wp[0]).norm() < 1e-6 && a.velocity_mps.norm() < 1e-6, "starts at rest on waypoint 0");
+    check((a.position_m - wp[0]).norm() < 1e-6 && a.velocity_mps.norm() < 1e-6,
+          "starts at rest on waypoint 0");
     check((b.position_m - wp[3]).norm() < 1e-3 && b.velocity_mps.norm() < 1e-3, "ends at rest on waypoint 3");
   }
-  std::printf("%s\n", failures == 0 ? "no-exceptions consumer: all checks passed" : "no-exceptions consumer: FAILED");
+  std::printf("%s\n",
+              failures == 0 ? "no-exceptions consumer: all checks passed" : "no-exceptions consumer: FAILED");
   return failures == 0 ? 0 : 1;
 }

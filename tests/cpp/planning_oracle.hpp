@@ -53,10 +53,10 @@
 #include "urbanflight/planning/limits.hpp"
 #include "urbanflight/planning/trajectory.hpp"
 
-namespace urbanflight::planning::oracle {
+namespace urbanflight::oracle {
 
 struct OracleOptions {
-  double h_s = 1e-3;          // stencil step
+  double h_s = 1e-3;            // stencil step
   double centre_step_s = 1e-3;  // spacing of the centres in dense mode
   // Relative tolerance on every limit, plus an absolute one per quantity (covers the
   // difference errors above with a wide margin).
@@ -71,7 +71,7 @@ struct OracleOptions {
   // error e shows as up to 4 e / h^2 in the acceleration (4e-2 m/s^2 per 1e-8 m).
   // The measured deviation is below 5e-8 m, hence the velocity and jerk tolerances.
   double agree_v = 5e-5, agree_a = 2e-2, agree_j = 0.2, agree_omega = 5e-3;
-  double speed_limit_mps = -1.0;  // < 0: limits.max_speed_mps
+  double speed_limit_mps = -1.0;   // < 0: limits.max_speed_mps
   double accel_limit_mps2 = -1.0;  // < 0: limits.max_accel_mps2
 };
 
@@ -96,8 +96,7 @@ struct Worst {
 };
 
 struct OracleReport {
-  Worst speed, accel, jerk, thrust_hi, thrust_lo, tilt, rate, air_rate, roll_accel, yaw_rate,
-      yaw_accel;
+  Worst speed, accel, jerk, thrust_hi, thrust_lo, tilt, rate, air_rate, roll_accel, yaw_rate, yaw_accel;
   double agree_v = 0.0, agree_a = 0.0, agree_j = 0.0, agree_omega = 0.0;
   double max_rate_jump = 0.0;  // across exempt boundaries (no alpha check there)
   int centres = 0;
@@ -180,8 +179,7 @@ inline Vec3 log_rel(const Quat& a, const Quat& b) {
 class Oracle {
  public:
   Oracle(const Trajectory& tr, const PlannerLimits& l, const OracleOptions& o = OracleOptions{})
-      : tr_(tr), l_(l), o_(o), switches_(boundary_times(tr, false)),
-        exempt_(boundary_times(tr, true)) {
+      : tr_(tr), l_(l), o_(o), switches_(boundary_times(tr, false)), exempt_(boundary_times(tr, true)) {
     v_lim_ = o.speed_limit_mps >= 0.0 ? o.speed_limit_mps : l.max_speed_mps;
     a_lim_ = o.accel_limit_mps2 >= 0.0 ? o.accel_limit_mps2 : l.max_accel_mps2;
   }
@@ -207,8 +205,7 @@ class Oracle {
     const TrajectorySample& c = s[2];
     ++rep_.centres;
     const int seg = c.segment_index;
-    const Vec3 p[5] = {s[0].position_m, s[1].position_m, s[2].position_m, s[3].position_m,
-                       s[4].position_m};
+    const Vec3 p[5] = {s[0].position_m, s[1].position_m, s[2].position_m, s[3].position_m, s[4].position_m};
     const Vec3 v = (p[3] - p[1]) / (2.0 * h);
     const Vec3 a = (p[3] - 2.0 * p[2] + p[1]) / (h * h);
     const Vec3 j = (p[4] - 2.0 * p[3] + 2.0 * p[1] - p[0]) / (2.0 * h * h * h);
@@ -232,14 +229,13 @@ class Oracle {
     lower("thrust_min", &rep_.thrust_lo, f.norm(), l_.min_thrust_mps2, o_.abs_thrust, t, seg);
     upper("tilt", &rep_.tilt, tilt, l_.max_tilt_rad, o_.abs_tilt, t, seg);
     upper("body_rate", &rep_.rate, w.norm(), l_.max_body_rate_radps, o_.abs_rate, t, seg);
-    upper("air_body_rate", &rep_.air_rate, (w - wc_body).norm(), l_.max_body_rate_radps,
-          o_.abs_rate, t, seg);
+    upper("air_body_rate", &rep_.air_rate, (w - wc_body).norm(), l_.max_body_rate_radps, o_.abs_rate, t, seg);
     upper("yaw_rate", &rep_.yaw_rate, std::abs(w.z()), l_.max_yaw_rate_radps, o_.abs_rate, t, seg);
     if (!straddles_exempt) {
-      upper("roll_accel", &rep_.roll_accel, std::hypot(alpha.x(), alpha.y()),
-            l_.max_roll_accel_radps2, o_.abs_ang_accel, t, seg);
-      upper("yaw_accel", &rep_.yaw_accel, std::abs(alpha.z()), l_.max_yaw_accel_radps2,
+      upper("roll_accel", &rep_.roll_accel, std::hypot(alpha.x(), alpha.y()), l_.max_roll_accel_radps2,
             o_.abs_ang_accel, t, seg);
+      upper("yaw_accel", &rep_.yaw_accel, std::abs(alpha.z()), l_.max_yaw_accel_radps2, o_.abs_ang_accel, t,
+            seg);
     } else {
       rep_.max_rate_jump = std::max(rep_.max_rate_jump, (s[4].body_rate_radps - s[0].body_rate_radps).norm());
     }
@@ -259,8 +255,7 @@ class Oracle {
   JunctionReport check_junctions(const JunctionOptions& jo = JunctionOptions{}) const {
     JunctionReport jr;
     const double tol[6] = {jo.tol_p, jo.tol_v, jo.tol_a, jo.tol_j, jo.tol_omega, jo.tol_att};
-    static const char* names[6] = {"position", "velocity", "acceleration", "jerk", "body rate",
-                                   "attitude"};
+    static const char* names[6] = {"position", "velocity", "acceleration", "jerk", "body rate", "attitude"};
     for (const Boundary& b : boundaries(tr_)) {
       TrajectorySample l, r;
       tr_.sample(b.t - jo.eps_s, &l);
@@ -271,9 +266,9 @@ class Oracle {
           (r.position_m - l.position_m - 0.5 * e2 * (l.velocity_mps + r.velocity_mps)).norm(),
           (r.velocity_mps - l.velocity_mps - 0.5 * e2 * (l.acceleration_mps2 + r.acceleration_mps2)).norm(),
           (r.acceleration_mps2 - l.acceleration_mps2 - 0.5 * e2 * (l.jerk_mps3 + r.jerk_mps3)).norm(),
-                              (l.jerk_mps3 - r.jerk_mps3).norm(),
-                              (l.body_rate_radps - r.body_rate_radps).norm(),
-                              log_rel(l.attitude, r.attitude).norm()};
+          (l.jerk_mps3 - r.jerk_mps3).norm(),
+          (l.body_rate_radps - r.body_rate_radps).norm(),
+          log_rel(l.attitude, r.attitude).norm()};
       if (b.exempt) {
         ++jr.exempt;
         jr.max_exempt_rate_jump = std::max(jr.max_exempt_rate_jump, jump[4]);
@@ -287,8 +282,8 @@ class Oracle {
           bad = true;
           if (jr.first.empty()) {
             char buf[256];
-            std::snprintf(buf, sizeof buf, "%s jumps by %.3g at t = %.6f s (%s -> %s)", names[m],
-                          jump[m], b.t, kind_name(tr_, b.left), kind_name(tr_, b.right));
+            std::snprintf(buf, sizeof buf, "%s jumps by %.3g at t = %.6f s (%s -> %s)", names[m], jump[m],
+                          b.t, kind_name(tr_, b.left), kind_name(tr_, b.right));
             jr.first = buf;
           }
         }
@@ -312,9 +307,8 @@ class Oracle {
                   "%.1e a %.1e j %.1e w %.1e | rate jump %.3f | %s",
                   rep_.centres, rep_.violations, w(rep_.speed), w(rep_.accel), w(rep_.jerk),
                   w(rep_.thrust_hi), w(rep_.thrust_lo), w(rep_.tilt), w(rep_.rate), w(rep_.air_rate),
-                  w(rep_.roll_accel), w(rep_.yaw_rate), w(rep_.yaw_accel), rep_.agree_v,
-                  rep_.agree_a, rep_.agree_j, rep_.agree_omega, rep_.max_rate_jump,
-                  rep_.first_violation.c_str());
+                  w(rep_.roll_accel), w(rep_.yaw_rate), w(rep_.yaw_accel), rep_.agree_v, rep_.agree_a,
+                  rep_.agree_j, rep_.agree_omega, rep_.max_rate_jump, rep_.first_violation.c_str());
     return buf;
   }
 
@@ -327,8 +321,8 @@ class Oracle {
     ++rep_.violations;
     if (rep_.first_violation.empty()) {
       char buf[256];
-      std::snprintf(buf, sizeof buf, "%s = %.6g against %.6g at t = %.4f s (segment %d, %s)", name,
-                    x.value, x.limit, x.t, x.segment, kind_name(tr_, x.segment));
+      std::snprintf(buf, sizeof buf, "%s = %.6g against %.6g at t = %.4f s (segment %d, %s)", name, x.value,
+                    x.limit, x.t, x.segment, kind_name(tr_, x.segment));
       rep_.first_violation = buf;
     }
   }
@@ -355,4 +349,4 @@ class Oracle {
   OracleReport rep_;
 };
 
-}  // namespace urbanflight::planning::oracle
+}  // namespace urbanflight::oracle

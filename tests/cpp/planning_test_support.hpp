@@ -14,7 +14,7 @@
 #include "urbanflight/planning/planner.hpp"
 #include "urbanflight/vehicle/presets.hpp"
 
-namespace urbanflight::planning::test_support {
+namespace urbanflight::test_support {
 
 inline ::testing::AssertionResult ok(const Status& s) {
   if (s.is_ok()) return ::testing::AssertionSuccess();
@@ -23,15 +23,14 @@ inline ::testing::AssertionResult ok(const Status& s) {
 
 // The vehicle's own limits (no tracking margins): the planner's guarantees are tested at them.
 inline PlannerLimits s1000_limits() {
-  return PlannerLimits::from_vehicle(presets::s1000(9.5), TrackingMargins::none());
+  return PlannerLimits::from_vehicle(s1000(9.5), TrackingMargins::none());
 }
 
 // From rest at w[0], facing the first leg.
 inline Status plan_route(const std::vector<Vec3>& w, const PlannerLimits& l, Trajectory* out,
                          const DisturbanceEstimate& d = DisturbanceEstimate{}) {
   Planner p(l);
-  const StartState s =
-      StartState::at_rest(w[0], std::atan2(w[1].y() - w[0].y(), w[1].x() - w[0].x()));
+  const StartState s = StartState::at_rest(w[0], std::atan2(w[1].y() - w[0].y(), w[1].x() - w[0].x()));
   return p.plan(w.data(), static_cast<int>(w.size()), s, d, nullptr, out);
 }
 
@@ -83,4 +82,4 @@ inline DisturbanceEstimate random_urban_disturbance(std::mt19937_64& rng, const 
   return d;
 }
 
-}  // namespace urbanflight::planning::test_support
+}  // namespace urbanflight::test_support

@@ -24,7 +24,7 @@ void expect_in_range(const VehicleParams& p, const AllocationResult& r) {
 
 TEST(ControlAllocator, ReproducesWrenchWhenUnsaturated) {
   std::mt19937_64 rng(7);
-  for (const VehicleParams& p : {presets::s1000(), presets::hexacopter(), presets::quadrotor()}) {
+  for (const VehicleParams& p : {s1000(), hexacopter(), quadrotor()}) {
     ControlAllocator alloc;
     ASSERT_TRUE(alloc.configure(p).is_ok());
     const double w = p.weight_n();
@@ -52,7 +52,7 @@ TEST(ControlAllocator, ReproducesWrenchWhenUnsaturated) {
 // forms: with every rotor healthy on a symmetric layout all rotors share the thrust, so the
 // bound is rotor_count * rotor_thrust_max_n.
 TEST(ControlAllocator, MaxBalancedThrustBoundsTheUnsaturatedCollective) {
-  for (const VehicleParams& p : {presets::s1000(), presets::hexacopter(), presets::quadrotor()}) {
+  for (const VehicleParams& p : {s1000(), hexacopter(), quadrotor()}) {
     ControlAllocator alloc;
     EXPECT_EQ(alloc.max_balanced_thrust_n(), 0.0);  // not configured
     ASSERT_TRUE(alloc.configure(p).is_ok());
@@ -83,7 +83,7 @@ TEST(ControlAllocator, MaxBalancedThrustBoundsTheUnsaturatedCollective) {
 }
 
 TEST(ControlAllocator, SaturationKeepsRollPitchBeforeYaw) {
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   ControlAllocator alloc;
   ASSERT_TRUE(alloc.configure(p).is_ok());
   // A moderate roll torque with a yaw demand far beyond what the reaction torques give.
@@ -101,7 +101,7 @@ TEST(ControlAllocator, SaturationKeepsRollPitchBeforeYaw) {
 }
 
 TEST(ControlAllocator, SaturationTradesThrustForRollPitch) {
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   ControlAllocator alloc;
   ASSERT_TRUE(alloc.configure(p).is_ok());
   // Near-maximum thrust plus a large roll torque: roll is kept, thrust gives way.
@@ -116,7 +116,7 @@ TEST(ControlAllocator, SaturationTradesThrustForRollPitch) {
 }
 
 TEST(ControlAllocator, ImpossibleRollIsScaledNotDistorted) {
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   ControlAllocator alloc;
   ASSERT_TRUE(alloc.configure(p).is_ok());
   AllocationResult r;
@@ -130,7 +130,7 @@ TEST(ControlAllocator, ImpossibleRollIsScaledNotDistorted) {
 }
 
 TEST(ControlAllocator, OctocopterWithAnyRotorFailedStillHovers) {
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   for (int failed = 0; failed < p.rotor_count; ++failed) {
     ControlAllocator alloc;
     ASSERT_TRUE(alloc.configure(p).is_ok());
@@ -146,7 +146,7 @@ TEST(ControlAllocator, OctocopterWithAnyRotorFailedStillHovers) {
 }
 
 TEST(ControlAllocator, QuadrotorWithRotorFailedGivesUpYaw) {
-  const VehicleParams p = presets::quadrotor();
+  const VehicleParams p = quadrotor();
   ControlAllocator alloc;
   ASSERT_TRUE(alloc.configure(p).is_ok());
   EXPECT_EQ(alloc.set_rotor_failed(1, true).code(), StatusCode::kInfeasible);
@@ -166,7 +166,7 @@ TEST(ControlAllocator, QuadrotorWithRotorFailedGivesUpYaw) {
 }
 
 TEST(ControlAllocator, NonFiniteInputHoldsLastOutput) {
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   ControlAllocator alloc;
   ASSERT_TRUE(alloc.configure(p).is_ok());
   AllocationResult good, held;
@@ -180,12 +180,13 @@ TEST(ControlAllocator, NonFiniteInputHoldsLastOutput) {
 }
 
 TEST(ControlAllocator, AllocateAllocatesNothing) {
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   ControlAllocator alloc;
   ASSERT_TRUE(alloc.configure(p).is_ok());
   AllocationResult r;
   testing::AllocationScope scope;
-  for (int k = 0; k < 1000; ++k) alloc.allocate(p.weight_n() * (0.5 + 0.002 * k), Vec3(k * 0.05, 1.0, 2.0), &r);
+  for (int k = 0; k < 1000; ++k)
+    alloc.allocate(p.weight_n() * (0.5 + 0.002 * k), Vec3(k * 0.05, 1.0, 2.0), &r);
   alloc.set_rotor_failed(3, true);
   alloc.allocate(p.weight_n(), Vec3::Zero(), &r);
   EXPECT_EQ(scope.allocations(), 0u);
@@ -195,7 +196,7 @@ TEST(ControlAllocator, AllocateAllocatesNothing) {
 // of four rotors failed, thrust, roll and pitch are not independent either; the 3 x 3
 // Gram matrix was singular and allocate() returned NaN rotor thrusts.
 TEST(ControlAllocator, TooFewRotorsLeftGiveFiniteLeastSquaresThrusts) {
-  const VehicleParams p = presets::quadrotor();
+  const VehicleParams p = quadrotor();
   for (int a = 0; a < 4; ++a) {
     for (int b = a + 1; b <= 4; ++b) {  // b == 4: fail every rotor after a as well
       ControlAllocator alloc;
@@ -210,8 +211,8 @@ TEST(ControlAllocator, TooFewRotorsLeftGiveFiniteLeastSquaresThrusts) {
                             Vec4(3.0 * p.weight_n(), -0.1, 0.1, 0.0)}) {
         AllocationResult r;
         ASSERT_TRUE(alloc.allocate(w(0), w.tail<3>(), &r).is_ok());
-        ASSERT_TRUE(r.rotor_thrust_n.allFinite()) << "rotors " << a << ", " << b << ": "
-                                                  << r.rotor_thrust_n.transpose();
+        ASSERT_TRUE(r.rotor_thrust_n.allFinite())
+            << "rotors " << a << ", " << b << ": " << r.rotor_thrust_n.transpose();
         ASSERT_TRUE(r.allocated.allFinite() && r.unallocated.allFinite());
         expect_in_range(p, r);
         for (int i = 0; i < 4; ++i) {
@@ -233,7 +234,7 @@ TEST(ControlAllocator, TooFewRotorsLeftGiveFiniteLeastSquaresThrusts) {
 // Now it saturates like any command beyond the rotors' reach: same thrusts as a command
 // in the same direction 1e3 times the producible torque.
 TEST(ControlAllocator, HugeFiniteCommandSaturatesInsteadOfNaN) {
-  const VehicleParams p = presets::quadrotor();
+  const VehicleParams p = quadrotor();
   ControlAllocator alloc;
   ASSERT_TRUE(alloc.configure(p).is_ok());
   EXPECT_EQ(alloc.set_rotor_failed(3, true).code(), StatusCode::kInfeasible);

@@ -30,8 +30,8 @@ TEST(City, StreetCentreLinesAndSquaresAreFree) {
       EXPECT_FALSE(c.contains(Vec3(line, s, 5.0), 7.0)) << line << " " << s;  // streets >= 16 m wide
       EXPECT_FALSE(c.contains(Vec3(s, line, 5.0), 7.0)) << s << " " << line;
     }
-  EXPECT_EQ(c.height_at(0.0, 0.0), 0.0);      // central square
-  EXPECT_EQ(c.height_at(-80.0, 80.0), 0.0);   // north-west square
+  EXPECT_EQ(c.height_at(0.0, 0.0), 0.0);     // central square
+  EXPECT_EQ(c.height_at(-80.0, 80.0), 0.0);  // north-west square
 }
 
 TEST(City, QueriesAgreeOnABuilding) {

@@ -26,7 +26,9 @@ bool touch(const Rect& a, const Rect& b) {
 bool inside_open(const Rect& a, const Rect& b) {
   return a.lo.x() > b.lo.x() && a.hi.x() < b.hi.x() && a.lo.y() > b.lo.y() && a.hi.y() < b.hi.y();
 }
-std::vector<Vec2> ring(const Rect& r) { return {r.lo, Vec2(r.hi.x(), r.lo.y()), r.hi, Vec2(r.lo.x(), r.hi.y())}; }
+std::vector<Vec2> ring(const Rect& r) {
+  return {r.lo, Vec2(r.hi.x(), r.lo.y()), r.hi, Vec2(r.lo.x(), r.hi.y())};
+}
 
 Building polygon(std::vector<Vec2> outer, double h, std::vector<std::vector<Vec2>> holes = {}) {
   Building b;
@@ -39,7 +41,8 @@ Building polygon(std::vector<Vec2> outer, double h, std::vector<std::vector<Vec2
 // Compares every cell of the map with the oracle "the closed cell touches the
 // footprint"; returns the number of cells inside the footprint's bounding box
 // that are free (must be > 0 for the shapes below) and checks the heights.
-int check_cells(const OccupancyMap& occ, double top, const Rect& bbox, const std::function<bool(const Rect&)>& touches) {
+int check_cells(const OccupancyMap& occ, double top, const Rect& bbox,
+                const std::function<bool(const Rect&)>& touches) {
   const double r = occ.params().resolution_m;
   int free_in_box = 0, blocked = 0;
   for (int i = 0; i < occ.nx(); ++i)
@@ -77,13 +80,14 @@ TEST(CityPolygon, LShapedFootprintRasterisesExactly) {
                              25.0);
   const OccupancyMap occ = build(l);
   const Rect bbox{a.lo, Vec2(a.hi.x(), b.hi.y())};
-  const int free_cells = check_cells(occ, 25.0, bbox, [&](const Rect& c) { return touch(c, a) || touch(c, b); });
+  const int free_cells =
+      check_cells(occ, 25.0, bbox, [&](const Rect& c) { return touch(c, a) || touch(c, b); });
   EXPECT_GT(free_cells, 100);  // the notch is 14 x 12 m
   City c;
   ASSERT_TRUE(City::create({l}, &c));
   EXPECT_TRUE(c.contains(Vec3(3.0, 15.0, 10.0)));
-  EXPECT_FALSE(c.contains(Vec3(15.0, 15.0, 10.0)));        // in the notch
-  EXPECT_TRUE(c.contains(Vec3(15.0, 7.0, 10.0), 1.0));     // 0.79 m above the short arm
+  EXPECT_FALSE(c.contains(Vec3(15.0, 15.0, 10.0)));     // in the notch
+  EXPECT_TRUE(c.contains(Vec3(15.0, 7.0, 10.0), 1.0));  // 0.79 m above the short arm
   EXPECT_DOUBLE_EQ(c.height_at(15.0, 3.0), 25.0);
   EXPECT_DOUBLE_EQ(c.height_at(15.0, 15.0), 0.0);
   // In the notch: 3 m from the long arm, 4 m from the short one.
@@ -110,7 +114,8 @@ TEST(CityPolygon, RotatedFootprintRasterisesExactly) {
   ASSERT_TRUE(City::create({d}, &c));
   EXPECT_FALSE(c.contains(Vec3(cc.x() + 7.0, cc.y() + 7.0, 1.0)));
   EXPECT_TRUE(c.contains(Vec3(cc.x() + 4.0, cc.y() + 4.0, 1.0)));
-  EXPECT_NEAR(c.distance_to_nearest_building(Vec3(cc.x() + 7.0, cc.y() + 7.0, 1.0)), (14.0 - a) / std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(c.distance_to_nearest_building(Vec3(cc.x() + 7.0, cc.y() + 7.0, 1.0)),
+              (14.0 - a) / std::sqrt(2.0), 1e-12);
 }
 
 TEST(CityPolygon, HoledFootprintRasterisesExactlyAndTheCourtyardIsFree) {
@@ -211,7 +216,8 @@ TEST(CityPolygon, UrbanWindOfAPolygonBoxEqualsThatOfTheBox) {
   for (double x = -40; x <= 60; x += 7.3)
     for (double y = -40; y <= 40; y += 6.1) {
       const Vec3 q(x, y, 12.0);
-      EXPECT_NEAR((a.sample(3.0, q).velocity_mps - b.sample(3.0, q).velocity_mps).norm(), 0.0, 1e-9) << x << " " << y;
+      EXPECT_NEAR((a.sample(3.0, q).velocity_mps - b.sample(3.0, q).velocity_mps).norm(), 0.0, 1e-9)
+          << x << " " << y;
     }
 }
 

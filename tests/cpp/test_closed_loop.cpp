@@ -14,7 +14,7 @@ namespace urbanflight {
 
 TEST(ClosedLoop, SwitchesReferenceWithoutResettingTheVehicle) {
   ClosedLoopConfig c;
-  c.vehicle = presets::s1000();
+  c.vehicle = s1000();
   c.controller = default_tracking_params(c.vehicle, ControlMode::kAdaptive, 1.0);
   ConstantWind wind(Vec3(3.0, -2.0, 0.0));
   ClosedLoop loop;
@@ -37,7 +37,7 @@ TEST(ClosedLoop, SwitchesReferenceWithoutResettingTheVehicle) {
 
 TEST(ClosedLoop, RunUntilAllocatesNothingAndLogsWithinCapacity) {
   ClosedLoopConfig c;
-  c.vehicle = presets::s1000();
+  c.vehicle = s1000();
   c.controller = default_tracking_params(c.vehicle, ControlMode::kAdaptive, 1.0);
   c.log_every = 10;
   ClosedLoop loop;
@@ -58,7 +58,7 @@ TEST(ClosedLoop, RunUntilAllocatesNothingAndLogsWithinCapacity) {
 // knows; estimator dropout holds the estimate; a sensor bias moves the estimate.
 TEST(ClosedLoop, TruthVehicleDropoutAndSensorFault) {
   ClosedLoopConfig c;
-  c.vehicle = presets::s1000();
+  c.vehicle = s1000();
   c.controller = default_tracking_params(c.vehicle, ControlMode::kAdaptive, 1.0);
   c.use_truth_vehicle = true;
   c.truth_vehicle = c.vehicle;
@@ -82,7 +82,7 @@ TEST(ClosedLoop, TruthVehicleDropoutAndSensorFault) {
   EXPECT_FALSE(loop.set_sensor_fault(-1.0, 0.0, Vec3::Zero(), Vec3::Zero()).is_ok());
 
   ClosedLoopConfig bad = c;
-  bad.truth_vehicle = presets::quadrotor();
+  bad.truth_vehicle = quadrotor();
   ClosedLoop other;
   EXPECT_FALSE(other.configure(bad, nullptr).is_ok());
 }
@@ -91,7 +91,7 @@ TEST(ClosedLoop, TruthVehicleDropoutAndSensorFault) {
 // read as healthy.
 TEST(ClosedLoop, RotorFailedFlagFollowsTheAllocator) {
   ClosedLoopConfig c;
-  c.vehicle = presets::s1000();
+  c.vehicle = s1000();
   c.controller = default_tracking_params(c.vehicle, ControlMode::kAdaptive, 1.0);
   ClosedLoop loop;
   ASSERT_TRUE(loop.configure(c, nullptr).is_ok());
@@ -108,7 +108,7 @@ TEST(ClosedLoop, RotorFailedFlagFollowsTheAllocator) {
 // does not jump when the estimator resumes after the vehicle has moved on.
 TEST(ClosedLoop, DropoutRecoveryDoesNotSpikeTheEstimate) {
   ClosedLoopConfig c;
-  c.vehicle = presets::s1000();
+  c.vehicle = s1000();
   c.controller = default_tracking_params(c.vehicle, ControlMode::kAdaptive, 1.0);
   ConstantWind wind(Vec3(4.0, 0.0, 0.0));
   ClosedLoop loop;
@@ -137,7 +137,7 @@ TEST(ClosedLoop, DropoutRecoveryDoesNotSpikeTheEstimate) {
 // model's change since), instead of the drag of the air velocity at the start.
 TEST(ControlStack, DropoutDragFollowsTheHeldWindAtTheCurrentVelocity) {
   ClosedLoopConfig c;
-  c.vehicle = presets::s1000();
+  c.vehicle = s1000();
   c.controller = default_tracking_params(c.vehicle, ControlMode::kAdaptive, 1.0);
   ControlStack stack;
   ASSERT_TRUE(stack.configure(c).is_ok());
@@ -152,7 +152,8 @@ TEST(ControlStack, DropoutDragFollowsTheHeldWindAtTheCurrentVelocity) {
   stack.begin_dropout(Vec3::Zero(), level);
   EXPECT_TRUE(stack.estimator_dropout);
   // At the start: the held estimate, unchanged.
-  EXPECT_LT((stack.held_drag_accel(Vec3::Zero(), level) - stack.estimate.disturbance.drag_accel_mps2).norm(), 1e-12);
+  EXPECT_LT((stack.held_drag_accel(Vec3::Zero(), level) - stack.estimate.disturbance.drag_accel_mps2).norm(),
+            1e-12);
   // Drifting with the wind: no horizontal drag left; the vertical part (mass error) kept.
   const Vec3 with_wind = stack.held_drag_accel(wind, level);
   EXPECT_NEAR(with_wind.x(), 0.0, 1e-9);
@@ -168,7 +169,7 @@ TEST(ControlStack, DropoutDragFollowsTheHeldWindAtTheCurrentVelocity) {
 
 // The tilt command stays kTiltCommandMargin inside the vehicle's limit.
 TEST(TrackingParams, TiltCommandLimitHasAMarginBelowTheVehicleLimit) {
-  const VehicleParams v = presets::s1000();
+  const VehicleParams v = s1000();
   const TrackingControllerParams p = default_tracking_params(v, ControlMode::kAdaptive, 1.0);
   EXPECT_NEAR(p.position.max_tilt_rad, v.max_tilt_rad - kTiltCommandMargin, 1e-12);
   EXPECT_TRUE(p.position.validate().is_ok());

@@ -36,16 +36,19 @@ class GustingWind final : public WindField {
  public:
   WindSample sample(double t, const Vec3&) const noexcept override {
     WindSample s;
-    s.velocity_mps = Vec3(4.5 + 1.5 * std::sin(0.7 * t), 1.5 * std::sin(0.45 * t + 1.0), 0.5 * std::sin(0.9 * t));
-    s.velocity_rate_mps2 = Vec3(1.05 * std::cos(0.7 * t), 0.675 * std::cos(0.45 * t + 1.0), 0.45 * std::cos(0.9 * t));
-    s.angular_velocity_radps = Vec3(0.2 * std::sin(0.5 * t), 0.2 * std::cos(0.5 * t), 1.2 + 0.5 * std::sin(0.3 * t));
+    s.velocity_mps =
+        Vec3(4.5 + 1.5 * std::sin(0.7 * t), 1.5 * std::sin(0.45 * t + 1.0), 0.5 * std::sin(0.9 * t));
+    s.velocity_rate_mps2 =
+        Vec3(1.05 * std::cos(0.7 * t), 0.675 * std::cos(0.45 * t + 1.0), 0.45 * std::cos(0.9 * t));
+    s.angular_velocity_radps =
+        Vec3(0.2 * std::sin(0.5 * t), 0.2 * std::cos(0.5 * t), 1.2 + 0.5 * std::sin(0.3 * t));
     return s;
   }
 };
 
 ClosedLoopConfig config(ControlMode mode, double scale = 1.0) {
   ClosedLoopConfig c;
-  c.vehicle = presets::s1000();
+  c.vehicle = s1000();
   c.controller = default_tracking_params(c.vehicle, mode, scale);
   return c;
 }
@@ -135,7 +138,7 @@ TEST(TrackingController, OctocopterWithAnyOneRotorFailedHoversAndTracks) {
 }
 
 TEST(AdaptiveAugmentation, AdaptationFrozenWhileSaturatedAndResetRestoresNominal) {
-  const VehicleParams veh = presets::s1000();
+  const VehicleParams veh = s1000();
   const BaselineGains nominal = nominal_baseline_gains(veh);
   AdaptiveAugmentation aug;
   ASSERT_TRUE(aug.configure(veh, nominal, AugmentationParams{}, 0.001).is_ok());
@@ -150,7 +153,8 @@ TEST(AdaptiveAugmentation, AdaptationFrozenWhileSaturatedAndResetRestoresNominal
     ASSERT_TRUE(aug.step(in, &out).is_ok());
   }
   EXPECT_TRUE(out.adaptation_frozen);
-  EXPECT_EQ(out.altitude_gains, Vec3(nominal.altitude_kp_per_s2, nominal.altitude_ki_per_s3, nominal.altitude_kd_per_s));
+  EXPECT_EQ(out.altitude_gains,
+            Vec3(nominal.altitude_kp_per_s2, nominal.altitude_ki_per_s3, nominal.altitude_kd_per_s));
   EXPECT_EQ(out.attitude_kp, nominal.attitude_kp_nm_per_rad);
   in.saturated = false;
   for (int k = 0; k < 500; ++k) ASSERT_TRUE(aug.step(in, &out).is_ok());

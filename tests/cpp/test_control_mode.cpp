@@ -31,7 +31,7 @@ TEST(ControlMode, RejectsOtherNamesNamingTheField) {
 }
 
 TEST(ControlMode, TrackingParamsForChecksTheGainScaleAndScalesTheTrueGains) {
-  const VehicleParams v = presets::s1000();
+  const VehicleParams v = s1000();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
   for (double bad : {0.0, -1.0, nan, inf}) {

@@ -15,7 +15,9 @@
 namespace urbanflight {
 namespace {
 
-std::vector<double> as_vector(const RotorVector& f) { return std::vector<double>(f.data(), f.data() + f.size()); }
+std::vector<double> as_vector(const RotorVector& f) {
+  return std::vector<double>(f.data(), f.data() + f.size());
+}
 
 // A vehicle with no aerodynamic drag, for conservation tests.
 VehicleParams dragless(VehicleParams p) {
@@ -27,7 +29,7 @@ VehicleParams dragless(VehicleParams p) {
 }  // namespace
 
 TEST(Multirotor, HoverEquilibriumHoldsForTenSeconds) {
-  for (const VehicleParams& p : {presets::s1000(), presets::hexacopter(), presets::quadrotor()}) {
+  for (const VehicleParams& p : {s1000(), hexacopter(), quadrotor()}) {
     Multirotor sim;
     ASSERT_TRUE(sim.configure(p, 0.001).is_ok());
     ASSERT_TRUE(sim.reset(Vec3(1.0, -2.0, 30.0)).is_ok());
@@ -41,7 +43,7 @@ TEST(Multirotor, HoverEquilibriumHoldsForTenSeconds) {
 }
 
 TEST(Multirotor, FreeFallWithDragReachesTerminalSpeed) {
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   Multirotor sim;
   ASSERT_TRUE(sim.configure(p, 0.001).is_ok());
   RotorVector zero = RotorVector::Zero(p.rotor_count);
@@ -57,11 +59,9 @@ TEST(Multirotor, FreeFallWithDragReachesTerminalSpeed) {
 }
 
 TEST(Multirotor, TorqueFreeSpinConservesAngularMomentumAndEnergy) {
-  VehicleParams p = dragless(presets::s1000());
+  VehicleParams p = dragless(s1000());
   Mat3 j;
-  j << 0.30, 0.02, -0.01,
-       0.02, 0.35, 0.015,
-       -0.01, 0.015, 0.55;
+  j << 0.30, 0.02, -0.01, 0.02, 0.35, 0.015, -0.01, 0.015, 0.55;
   p.inertia_kgm2 = j;
   Multirotor sim;
   ASSERT_TRUE(sim.configure(p, 0.001).is_ok());
@@ -86,7 +86,7 @@ TEST(Multirotor, TorqueFreeSpinConservesAngularMomentumAndEnergy) {
 TEST(Multirotor, ConstantRateRotationMatchesAnalyticAttitude) {
   // With a spherical inertia every body rate is torque-free and constant:
   // R(t) = R0 exp(hat(omega) t).
-  VehicleParams p = dragless(presets::hexacopter());
+  VehicleParams p = dragless(hexacopter());
   p.inertia_kgm2 = Mat3::Identity() * 0.03;
   Multirotor sim;
   ASSERT_TRUE(sim.configure(p, 0.001).is_ok());
@@ -103,7 +103,7 @@ TEST(Multirotor, ConstantRateRotationMatchesAnalyticAttitude) {
 }
 
 TEST(Multirotor, MotorLagMatchesTimeConstant) {
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   Multirotor sim;
   ASSERT_TRUE(sim.configure(p, 0.001).is_ok());
   const double f0 = sim.hover_thrust_n()(0);
@@ -114,7 +114,8 @@ TEST(Multirotor, MotorLagMatchesTimeConstant) {
     ASSERT_TRUE(sim.step(cmd.data(), p.rotor_count, 25).is_ok());
     const double t = sim.state().time_s;
     const double expected = fc + (f0 - fc) * std::exp(-t / tau);
-    for (int i = 0; i < p.rotor_count; ++i) EXPECT_NEAR(sim.state().rotor_thrust_n(i), expected, 1e-9 * fc);  // RK4 error O((dt/tau)^4)
+    for (int i = 0; i < p.rotor_count; ++i)
+      EXPECT_NEAR(sim.state().rotor_thrust_n(i), expected, 1e-9 * fc);  // RK4 error O((dt/tau)^4)
   }
   // After one time constant 1 - 1/e of the step is reached.
   Multirotor s2;
@@ -124,7 +125,7 @@ TEST(Multirotor, MotorLagMatchesTimeConstant) {
 }
 
 TEST(Multirotor, CommandsAreSaturatedToTheRotorRange) {
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   Multirotor sim;
   ASSERT_TRUE(sim.configure(p, 0.001).is_ok());
   const std::vector<double> cmd(p.rotor_count, 1e6);
@@ -136,7 +137,7 @@ TEST(Multirotor, CommandsAreSaturatedToTheRotorRange) {
 
 TEST(Multirotor, DifferentialThrustGivesTheLayoutTorque) {
   // Initial angular acceleration = J^-1 sum r_i x f_i e3 (no drag, no gyro at rest).
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   Multirotor sim;
   ASSERT_TRUE(sim.configure(p, 0.0001).is_ok());
   RotorVector f = sim.hover_thrust_n();
@@ -154,7 +155,7 @@ TEST(Multirotor, DifferentialThrustGivesTheLayoutTorque) {
 
 TEST(Multirotor, YawReactionOpposesSpin) {
   // Speeding up the counter-clockwise rotors yaws the body clockwise (negative yaw torque).
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   Multirotor sim;
   ASSERT_TRUE(sim.configure(p, 0.001).is_ok());
   RotorVector f = sim.hover_thrust_n();
@@ -173,13 +174,14 @@ TEST(Multirotor, RotorGyroscopicTermConservesAngularMomentum) {
   // h = J_m omega_m e3 (FLU) and the world-frame total L = R (J omega + h) changes only by
   // the external torques: dL/dt = R (tau_rotor + tau_drag). A gyroscopic term of the
   // wrong sign or size (eq. (2)) breaks the balance by about 2 |J_m omega_m wbar|.
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   const double dt = 1e-4;
   Multirotor sim;
   ASSERT_TRUE(sim.configure(p, dt).is_ok());
   RotorVector f = sim.hover_thrust_n();
   for (int i = 0; i < p.rotor_count; ++i) f(i) *= p.rotors[i].spin > 0 ? 1.2 : 0.8;
-  ASSERT_TRUE(sim.reset(Vec3(0.0, 0.0, 50.0), Vec3::Zero(), Vec3(0.1, -0.05, 0.3), Vec3(0.3, -0.2, 0.1), &f).is_ok());
+  ASSERT_TRUE(
+      sim.reset(Vec3(0.0, 0.0, 50.0), Vec3::Zero(), Vec3(0.1, -0.05, 0.3), Vec3(0.3, -0.2, 0.1), &f).is_ok());
   const std::vector<double> cmd = as_vector(f);  // held: the rotor speeds stay constant
   auto momentum = [&]() {
     const MultirotorState& x = sim.state();
@@ -204,7 +206,7 @@ TEST(Multirotor, RotorGyroscopicTermConservesAngularMomentum) {
 
 TEST(Multirotor, SteadyWindDragPushesAlongTheWind) {
   // Level, at rest in a wind w: f_D = c_D o w o |w| in the body (= world) frame.
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   ConstantWind wind(Vec3(4.0, -3.0, 1.0));
   Multirotor sim;
   ASSERT_TRUE(sim.configure(p, 0.001, &wind).is_ok());
@@ -219,7 +221,7 @@ TEST(Multirotor, SteadyWindDragPushesAlongTheWind) {
 TEST(Multirotor, RotationalDragUsesAirRelativeRate) {
   // Hovering without rotation inside air that rotates at omega_c feels
   // tau_D = -c_tau o (-omega_c) o |omega_c|.
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   ConstantWind wind(Vec3::Zero(), Vec3(0.0, 0.0, 1.5));
   Multirotor sim;
   ASSERT_TRUE(sim.configure(p, 0.001, &wind).is_ok());
@@ -229,7 +231,7 @@ TEST(Multirotor, RotationalDragUsesAirRelativeRate) {
 }
 
 TEST(Multirotor, StepAllocatesNothing) {
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   ConstantWind wind(Vec3(3.0, 1.0, 0.0), Vec3(0.1, 0.0, 0.4));
   Multirotor sim;
   ASSERT_TRUE(sim.configure(p, 0.001, &wind).is_ok());
@@ -242,7 +244,7 @@ TEST(Multirotor, StepAllocatesNothing) {
 }
 
 TEST(MultirotorInput, RejectsBadTimeStep) {
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   for (double dt : {0.0, -0.001, 1.0, std::numeric_limits<double>::quiet_NaN(),
                     std::numeric_limits<double>::infinity(), 1e-9}) {
     Multirotor sim;
@@ -252,11 +254,11 @@ TEST(MultirotorInput, RejectsBadTimeStep) {
   }
   // Longer than the motor time constant: RK4 would be unstable on the lag.
   Multirotor sim;
-  EXPECT_FALSE(sim.configure(presets::quadrotor(), 0.08).is_ok());
+  EXPECT_FALSE(sim.configure(quadrotor(), 0.08).is_ok());
 }
 
 TEST(MultirotorInput, RejectsInvalidVehicle) {
-  VehicleParams p = presets::s1000();
+  VehicleParams p = s1000();
   p.mass_kg = std::numeric_limits<double>::quiet_NaN();
   Multirotor sim;
   const Status s = sim.configure(p, 0.001);
@@ -265,7 +267,7 @@ TEST(MultirotorInput, RejectsInvalidVehicle) {
 }
 
 TEST(MultirotorInput, RejectsNonFiniteCommandsAndKeepsState) {
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   Multirotor sim;
   ASSERT_TRUE(sim.configure(p, 0.001).is_ok());
   std::vector<double> cmd = as_vector(sim.hover_thrust_n());
@@ -281,7 +283,7 @@ TEST(MultirotorInput, RejectsNonFiniteCommandsAndKeepsState) {
 }
 
 TEST(MultirotorInput, RejectsWrongCommandCount) {
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   Multirotor sim;
   ASSERT_TRUE(sim.configure(p, 0.001).is_ok());
   const std::vector<double> cmd(4, 10.0);
@@ -290,7 +292,7 @@ TEST(MultirotorInput, RejectsWrongCommandCount) {
 }
 
 TEST(MultirotorInput, RejectsNonFiniteResetState) {
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   Multirotor sim;
   ASSERT_TRUE(sim.configure(p, 0.001).is_ok());
   const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -16,7 +16,7 @@ namespace urbanflight {
 namespace {
 
 VehicleParams dragless() {
-  VehicleParams p = presets::s1000();
+  VehicleParams p = s1000();
   p.drag_coeff_n_per_mps2.setZero();
   p.rot_drag_coeff_nm_per_radps2.setZero();
   return p;
@@ -60,7 +60,7 @@ TEST(GroundContact, DropArrivesAtFreeFallSpeedAndTimeAndStaysAboveGround) {
 }
 
 TEST(GroundContact, ThrustLiftsOffAndAStartOnTheGroundIsNoTouchdown) {
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   Multirotor sim;
   ASSERT_TRUE(sim.configure(p, 0.001).is_ok());
   ASSERT_TRUE(sim.reset(Vec3(5, 5, 0)).is_ok());
@@ -74,7 +74,7 @@ TEST(GroundContact, ThrustLiftsOffAndAStartOnTheGroundIsNoTouchdown) {
 }
 
 TEST(GroundContact, GroundHeightIsValidatedAndCanBeRemoved) {
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   Multirotor sim;
   ASSERT_TRUE(sim.configure(p, 0.001).is_ok());
   EXPECT_EQ(sim.ground_height_m(), 0.0);

@@ -32,7 +32,7 @@ class SlowlyVaryingWind final : public WindField {
 
 ClosedLoopConfig s1000_config() {
   ClosedLoopConfig c;
-  c.vehicle = presets::s1000();
+  c.vehicle = s1000();
   c.controller = default_tracking_params(c.vehicle, ControlMode::kAdaptive);
   return c;
 }
@@ -44,7 +44,7 @@ Vec3 row(const std::vector<double>& v, int k) { return Vec3(v[3 * k], v[3 * k + 
 TEST(DragEstimator, StepResponseMatchesPredictedSecondOrder) {
   // Hover thrust with a drag step s0 at t = 0: v(t) = s0 t exactly, and the
   // estimate must follow s0 (1 - e^{-zeta w t}(cos w_d t + zeta/sqrt(1-zeta^2) sin w_d t)).
-  const VehicleParams veh = presets::s1000();
+  const VehicleParams veh = s1000();
   DragEstimatorParams p;
   p.translational_natural_freq_radps = 6.0;
   p.translational_damping = 0.7;
@@ -63,7 +63,8 @@ TEST(DragEstimator, StepResponseMatchesPredictedSecondOrder) {
     EstimatorOutput out;
     ASSERT_TRUE(est.update(m, &out).is_ok());
     const double tn = t + dt;
-    const double y = 1.0 - std::exp(-z * wn * tn) * (std::cos(wd * tn) + z / std::sqrt(1.0 - z * z) * std::sin(wd * tn));
+    const double y =
+        1.0 - std::exp(-z * wn * tn) * (std::cos(wd * tn) + z / std::sqrt(1.0 - z * z) * std::sin(wd * tn));
     max_err = std::max(max_err, (out.disturbance.drag_accel_mps2 - y * s0).norm() / s0.norm());
   }
   EXPECT_LT(max_err, 0.01) << "largest deviation from the second-order response, relative to the step";
@@ -191,7 +192,7 @@ TEST(DragEstimator, FlagsWeakObservabilityAndStaysFiniteNearZeroAirspeed) {
 }
 
 TEST(DragEstimator, RejectsNonFiniteMeasurementAndHoldsOutput) {
-  const VehicleParams veh = presets::s1000();
+  const VehicleParams veh = s1000();
   DragEstimator est;
   ASSERT_TRUE(est.configure(veh, DragEstimatorParams{}, 0.001).is_ok());
   EstimatorMeasurement m;
@@ -211,7 +212,7 @@ TEST(DragEstimator, RejectsNonFiniteMeasurementAndHoldsOutput) {
 }
 
 TEST(DragEstimator, ProjectionBoundsTheDragEstimate) {
-  const VehicleParams veh = presets::s1000();
+  const VehicleParams veh = s1000();
   DragEstimatorParams p;
   p.drag_accel_bound_mps2 = 2.0;
   DragEstimator est;
@@ -229,7 +230,7 @@ TEST(DragEstimator, ProjectionBoundsTheDragEstimate) {
 }
 
 TEST(DragEstimator, UpdateAllocatesNothing) {
-  const VehicleParams veh = presets::s1000();
+  const VehicleParams veh = s1000();
   DragEstimator est;
   ASSERT_TRUE(est.configure(veh, DragEstimatorParams{}, 0.001).is_ok());
   EstimatorMeasurement m;
@@ -304,7 +305,7 @@ TEST(DragEstimator, AirRateObserverLeavesZeroWhenTheVehicleDoesNotRotate) {
   // the rotors do not produce. At omega_c_hat = 0 the model's slope vanishes; the observer
   // must still converge to the air rate (within 5 % in 3 s) with a torque estimate within
   // 5 % of the truth, and report the axis observable; x and y (no air rate) stay near 0.
-  const VehicleParams v = presets::s1000();
+  const VehicleParams v = s1000();
   DragEstimator est;
   ASSERT_TRUE(est.configure(v, DragEstimatorParams{}, 0.001).is_ok());
   const Vec3 wc(0.0, 0.0, 0.6);

@@ -38,9 +38,9 @@ TEST(GainIdentifier, ConvergesOnRecordedDataAfterTheExcitationStops) {
     double t_rank = -1.0, err_at_rank = 0.0;
     for (int k = 0; k < 20000; ++k) {
       const double t = k * dt;
-      const Vec3 phi = t < 2.0 ? Vec3(0.1 * std::sin(3.1 * t), 0.05 * std::sin(1.3 * t + 0.4),
-                                      0.2 * std::cos(5.3 * t))
-                               : Vec3::Zero();
+      const Vec3 phi =
+          t < 2.0 ? Vec3(0.1 * std::sin(3.1 * t), 0.05 * std::sin(1.3 * t + 0.4), 0.2 * std::cos(5.3 * t))
+                  : Vec3::Zero();
       id.record(phi, baseline_output(k_true, phi));
       const GainIdentification& g = id.update();
       const double err = (g.gains - k_true).cwiseQuotient(kNominal).norm();
@@ -51,7 +51,8 @@ TEST(GainIdentifier, ConvergesOnRecordedDataAfterTheExcitationStops) {
       if (t_rank >= 0.0 && t > t_rank + 0.1) {
         // The Lyapunov bound (1e-9 slack for round-off; the 20 ms confidence refresh can
         // report the rank up to 20 steps late).
-        const double bound = err_at_rank * std::exp(-p.learning_rate_per_s * (1.0 - 1e-6) * (t - t_rank - 0.02));
+        const double bound =
+            err_at_rank * std::exp(-p.learning_rate_per_s * (1.0 - 1e-6) * (t - t_rank - 0.02));
         ASSERT_LE(err, bound + 1e-9) << "scale " << scale << " t " << t;
       }
     }
@@ -138,7 +139,7 @@ TEST(AdaptiveAugmentation, IdentifiesTheBaselineGainsInClosedLoopAt0p4And2p5) {
   ConstantWind wind(Vec3(6.0, 0.0, 0.0), Vec3(0.0, 0.0, 1.7));
   for (double scale : {0.4, 2.5}) {
     ClosedLoopConfig c;
-    c.vehicle = presets::s1000();
+    c.vehicle = s1000();
     c.controller = default_tracking_params(c.vehicle, ControlMode::kAdaptive, scale);
     ClosedLoopLog log;
     ClosedLoopMetrics m;
@@ -152,7 +153,8 @@ TEST(AdaptiveAugmentation, IdentifiesTheBaselineGainsInClosedLoopAt0p4And2p5) {
         const double e = est[static_cast<std::size_t>(3 * n + i)];
         const double sd = std_dev[static_cast<std::size_t>(3 * n + i)];
         EXPECT_NEAR(e, truth(i), 0.1 * truth(i)) << what << " " << i << " scale " << scale;
-        EXPECT_LE(std::abs(e - truth(i)), 3.0 * sd + 0.01 * truth(i)) << what << " " << i << " scale " << scale;
+        EXPECT_LE(std::abs(e - truth(i)), 3.0 * sd + 0.01 * truth(i))
+            << what << " " << i << " scale " << scale;
       }
     };
     check(log.altitude_gains, log.altitude_gains_std, alt_true, "altitude");

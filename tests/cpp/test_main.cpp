@@ -68,16 +68,19 @@ int main(int argc, char** argv) {
   if (traps != nullptr && std::strcmp(traps, "") != 0 && std::strcmp(traps, "0") != 0) {
 #if defined(__GLIBC__) && (defined(__x86_64__) || defined(__aarch64__))
     if (feenableexcept(kTraps) == -1) {
-      std::printf("[fp-traps] SKIPPED: feenableexcept failed, this CPU or emulator cannot trap "
-                  "floating-point exceptions; no test is run with traps (exit code %d)\n",
-                  kSkipExitCode);
+      std::printf(
+          "[fp-traps] SKIPPED: feenableexcept failed, this CPU or emulator cannot trap "
+          "floating-point exceptions; no test is run with traps (exit code %d)\n",
+          kSkipExitCode);
       return kSkipExitCode;
     }
     std::printf("[fp-traps] trapping FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW\n");
     ::testing::UnitTest::GetInstance()->listeners().Append(new TrapToggle);
 #else
-    std::printf("[fp-traps] SKIPPED: not supported on this platform; no test is run with traps "
-                "(exit code %d)\n", kSkipExitCode);
+    std::printf(
+        "[fp-traps] SKIPPED: not supported on this platform; no test is run with traps "
+        "(exit code %d)\n",
+        kSkipExitCode);
     return kSkipExitCode;
 #endif
   }

@@ -21,8 +21,8 @@
 namespace urbanflight {
 namespace {
 
-planning::PlannerLimits mission_limits(const VehicleParams& v) {
-  planning::PlannerLimits l = planning::PlannerLimits::from_vehicle(v, planning::TrackingMargins::none());
+PlannerLimits mission_limits(const VehicleParams& v) {
+  PlannerLimits l = PlannerLimits::from_vehicle(v, TrackingMargins::none());
   l.max_tilt_rad = 35.0 * kPi / 180.0;
   l.max_speed_mps = 10.0;
   l.max_thrust_mps2 *= 0.7;
@@ -32,19 +32,19 @@ planning::PlannerLimits mission_limits(const VehicleParams& v) {
 }  // namespace
 
 TEST(PlannedReference, MatchesTrajectorySamplingAndAllocatesNothing) {
-  const VehicleParams v = presets::s1000();
-  planning::Planner planner(mission_limits(v));
-  auto traj = std::make_unique<planning::Trajectory>();
+  const VehicleParams v = s1000();
+  Planner planner(mission_limits(v));
+  auto traj = std::make_unique<Trajectory>();
   const Vec3 w[] = {Vec3(0, 0, 20), Vec3(40, 0, 20), Vec3(40, 30, 25)};
-  ASSERT_TRUE(planner.plan(w, 3, planning::StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, nullptr,
-                           traj.get()).is_ok());
+  ASSERT_TRUE(
+      planner.plan(w, 3, StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, nullptr, traj.get()).is_ok());
   PlannedReference ref;
   ASSERT_TRUE(ref.assign(*traj).is_ok());
   EXPECT_DOUBLE_EQ(ref.duration(), traj->duration());
   testing::AllocationScope scope;
   for (int i = 0; i <= 200; ++i) {
     const double t = traj->duration() * i / 200.0;
-    planning::TrajectorySample s;
+    TrajectorySample s;
     traj->sample(t, &s);
     ReferenceSample r;
     ref.sample(t, &r);
@@ -59,12 +59,12 @@ TEST(PlannedReference, MatchesTrajectorySamplingAndAllocatesNothing) {
 }
 
 TEST(PlannedReference, ClosedLoopFollowsAPlannedTrajectory) {
-  const VehicleParams v = presets::s1000();
-  planning::Planner planner(mission_limits(v));
-  auto traj = std::make_unique<planning::Trajectory>();
+  const VehicleParams v = s1000();
+  Planner planner(mission_limits(v));
+  auto traj = std::make_unique<Trajectory>();
   const Vec3 w[] = {Vec3(0, 0, 20), Vec3(60, 0, 20), Vec3(60, 50, 20)};
-  ASSERT_TRUE(planner.plan(w, 3, planning::StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, nullptr,
-                           traj.get()).is_ok());
+  ASSERT_TRUE(
+      planner.plan(w, 3, StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, nullptr, traj.get()).is_ok());
   PlannedReference ref;
   ASSERT_TRUE(ref.assign(*traj).is_ok());
   ClosedLoopConfig c;
@@ -99,25 +99,25 @@ TEST(OccupancyObstacles, AgreesWithTheMapAndKeepsTurnsOffBuildings) {
   EXPECT_FALSE(obs.triangle_free(Vec3(20, 0, 20), Vec3(40, 0, 20), Vec3(40, 20, 20)));
   EXPECT_TRUE(obs.triangle_free(Vec3(0, -20, 20), Vec3(10, -20, 20), Vec3(10, -10, 20)));
 
-  const VehicleParams v = presets::s1000();
-  planning::Planner planner(mission_limits(v));
-  auto traj = std::make_unique<planning::Trajectory>();
+  const VehicleParams v = s1000();
+  Planner planner(mission_limits(v));
+  auto traj = std::make_unique<Trajectory>();
   const Vec3 w[] = {Vec3(-20, 0, 20), Vec3(40, 0, 20), Vec3(40, 40, 20)};
-  ASSERT_TRUE(planner.plan(w, 3, planning::StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, &obs,
-                           traj.get()).is_ok());
+  ASSERT_TRUE(
+      planner.plan(w, 3, StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, &obs, traj.get()).is_ok());
   // Without the query the turn cuts through the inflated building.
-  auto cut = std::make_unique<planning::Trajectory>();
-  ASSERT_TRUE(planner.plan(w, 3, planning::StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, nullptr,
-                           cut.get()).is_ok());
+  auto cut = std::make_unique<Trajectory>();
+  ASSERT_TRUE(
+      planner.plan(w, 3, StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, nullptr, cut.get()).is_ok());
   int blocked = 0;
   for (int i = 0; i <= 400; ++i) {
-    planning::TrajectorySample s;
+    TrajectorySample s;
     cut->sample(cut->duration() * i / 400.0, &s);
     blocked += map.occupied(s.position_m) ? 1 : 0;
   }
   EXPECT_GT(blocked, 0);
   for (int i = 0; i <= 400; ++i) {
-    planning::TrajectorySample s;
+    TrajectorySample s;
     traj->sample(traj->duration() * i / 400.0, &s);
     EXPECT_FALSE(map.occupied(s.position_m)) << "t index " << i << " at " << s.position_m.transpose();
   }

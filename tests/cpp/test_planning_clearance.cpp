@@ -24,12 +24,6 @@
 namespace urbanflight {
 namespace {
 
-using planning::Planner;
-using planning::PlannerLimits;
-using planning::StartState;
-using planning::Trajectory;
-using planning::TrajectorySample;
-
 const OccupancyMap& city_map() {
   static const OccupancyMap map = [] {
     OccupancyMap m;
@@ -41,7 +35,7 @@ const OccupancyMap& city_map() {
 }
 
 PlannerLimits limits() {
-  PlannerLimits l = PlannerLimits::from_vehicle(presets::s1000(), planning::TrackingMargins::none());
+  PlannerLimits l = PlannerLimits::from_vehicle(s1000(), TrackingMargins::none());
   l.max_speed_mps = 12.0;
   return l;
 }
@@ -140,7 +134,8 @@ TEST(Clearance, RandomLegsInTheDefaultCityBlockedRefusedAcceptedClear) {
   int accepted = 0, refused = 0;
   for (int trial = 0; trial < 60; ++trial) {
     const Vec3 w[2] = {random_free_point(rng, map), random_free_point(rng, map)};
-    const Status s = planner.plan(w, 2, StartState::at_rest(w[0], 0.3), DisturbanceEstimate{}, &obs, traj.get());
+    const Status s =
+        planner.plan(w, 2, StartState::at_rest(w[0], 0.3), DisturbanceEstimate{}, &obs, traj.get());
     const bool blocked = chord_blocked(map, w[0], w[1]);
     if (s.is_ok()) {
       ++accepted;
@@ -150,7 +145,8 @@ TEST(Clearance, RandomLegsInTheDefaultCityBlockedRefusedAcceptedClear) {
     } else {
       ++refused;
       EXPECT_EQ(s.code(), StatusCode::kInfeasible) << s.message();
-      EXPECT_NE(std::strstr(s.message(), "clearance: leg waypoints[0] -> waypoints[1]"), nullptr) << s.message();
+      EXPECT_NE(std::strstr(s.message(), "clearance: leg waypoints[0] -> waypoints[1]"), nullptr)
+          << s.message();
       EXPECT_NE(std::strstr(s.message(), "inflated occupancy at ("), nullptr) << s.message();
     }
     if (blocked) {
@@ -190,9 +186,10 @@ TEST(Clearance, RoutesWithTurnsAcceptedOnlyWhenClear) {
     }
     ++accepted;
     for (int i = 0; i < traj->segment_count(); ++i)
-      turns += traj->segment(i).kind == planning::SegmentKind::kTurn ? 1 : 0;
+      turns += traj->segment(i).kind == SegmentKind::kTurn ? 1 : 0;
     Vec3 where;
-    EXPECT_FALSE(first_blocked_sample(*traj, map, &where)) << "trial " << trial << " inside at " << where.transpose();
+    EXPECT_FALSE(first_blocked_sample(*traj, map, &where))
+        << "trial " << trial << " inside at " << where.transpose();
   }
   EXPECT_GE(accepted, 6);
   EXPECT_GE(turns, 4);
@@ -243,7 +240,7 @@ TEST(Clearance, ReplanningPrimitivesBlockedRefusedAcceptedClear) {
     }
     if (s.is_ok()) {
       ++accepted;
-      lateral += traj->segment(0).kind == planning::SegmentKind::kLateralCorrection ? 1 : 0;
+      lateral += traj->segment(0).kind == SegmentKind::kLateralCorrection ? 1 : 0;
       EXPECT_FALSE(first_blocked_sample(*traj, map, &where)) << "inside at " << where.transpose();
     } else {
       ++refused;
@@ -273,27 +270,28 @@ TEST(Clearance, ReportNamesTheLegAndTheObstacleAndAllocatesNothing) {
   ASSERT_FALSE(s.is_ok());
   EXPECT_EQ(s.code(), StatusCode::kInfeasible);
   EXPECT_NE(std::strstr(s.message(), "leg waypoints[0] -> waypoints[1]"), nullptr) << s.message();
-  planning::ClearanceReport r;
+  ClearanceReport r;
   // Without the query the plan exists; the report locates the first blocked cell.
-  ASSERT_TRUE(planner.plan(w, 2, StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, nullptr, traj.get()).is_ok());
-  EXPECT_FALSE(planning::check_clearance(*traj, &obs, &r).is_ok());
+  ASSERT_TRUE(
+      planner.plan(w, 2, StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, nullptr, traj.get()).is_ok());
+  EXPECT_FALSE(check_clearance(*traj, &obs, &r).is_ok());
   EXPECT_FALSE(r.clear);
   EXPECT_TRUE(map.occupied(r.obstacle_m - Vec3(0, 0, 1e-6)));
   // The blocked cell is within a cell diagonal of the reported path point (horizontally).
   EXPECT_LT((r.obstacle_m - r.path_m).head<2>().norm(), std::sqrt(2.0) * map.params().resolution_m + 1e-9);
   // A query without swept tests (callbacks) leaves the trajectory unchecked.
-  struct PointsOnly final : planning::ObstacleQuery {
+  struct PointsOnly final : ObstacleQuery {
     bool triangle_free(const Vec3&, const Vec3&, const Vec3&) const noexcept override { return true; }
     bool point_free(const Vec3&) const noexcept override { return true; }
   } points;
-  EXPECT_TRUE(planning::check_clearance(*traj, &points, &r).is_ok());
+  EXPECT_TRUE(check_clearance(*traj, &points, &r).is_ok());
 }
 
 // A turn whose swept boxes are blocked (here by a query whose triangle test misses a
 // block inside the corner) is retried as a stop at its corner: the plan flies the legs
 // to and from the corner, which stay clear, and no turn.
 TEST(Clearance, BlockedTurnIsRetriedAsAStopAtItsCorner) {
-  struct InnerCornerBlock final : planning::ObstacleQuery {
+  struct InnerCornerBlock final : ObstacleQuery {
     Vec3 lo{42.0, 3.0, 0.0}, hi{47.0, 8.0, 100.0};  // inside the corner, on the turn's path
     bool inside(const Vec3& p) const {
       return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
@@ -319,7 +317,8 @@ TEST(Clearance, BlockedTurnIsRetriedAsAStopAtItsCorner) {
   auto traj = std::make_unique<Trajectory>();
   const Vec3 w[3] = {Vec3(0, 0, 10), Vec3(50, 0, 10), Vec3(50, 50, 10)};
   // Without the block the corner is a coordinated turn that cuts through it.
-  ASSERT_TRUE(planner.plan(w, 3, StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, nullptr, traj.get()).is_ok());
+  ASSERT_TRUE(
+      planner.plan(w, 3, StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, nullptr, traj.get()).is_ok());
   bool turn_cuts = false;
   for (int i = 0; i <= 4000; ++i) {
     TrajectorySample s;
@@ -327,13 +326,14 @@ TEST(Clearance, BlockedTurnIsRetriedAsAStopAtItsCorner) {
     turn_cuts = turn_cuts || block.inside(s.position_m);
   }
   ASSERT_TRUE(turn_cuts);
-  const Status st = planner.plan(w, 3, StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, &block, traj.get());
+  const Status st =
+      planner.plan(w, 3, StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, &block, traj.get());
   ASSERT_TRUE(st.is_ok()) << st.message();
   int turns = 0, hovers_at_corner = 0;
   for (int i = 0; i < traj->segment_count(); ++i) {
-    const planning::Segment& seg = traj->segment(i);
-    turns += seg.kind == planning::SegmentKind::kTurn ? 1 : 0;
-    hovers_at_corner += seg.kind == planning::SegmentKind::kHoverYaw && (seg.start_m - w[1]).norm() < 1e-9 ? 1 : 0;
+    const Segment& seg = traj->segment(i);
+    turns += seg.kind == SegmentKind::kTurn ? 1 : 0;
+    hovers_at_corner += seg.kind == SegmentKind::kHoverYaw && (seg.start_m - w[1]).norm() < 1e-9 ? 1 : 0;
   }
   EXPECT_EQ(turns, 0);
   EXPECT_EQ(hovers_at_corner, 1);
@@ -345,7 +345,8 @@ TEST(Clearance, BlockedTurnIsRetriedAsAStopAtItsCorner) {
   // A block on the first leg itself: no retry helps, the leg is named.
   block.lo = Vec3(20, -1, 0);
   block.hi = Vec3(22, 1, 100);
-  const Status bad = planner.plan(w, 3, StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, &block, traj.get());
+  const Status bad =
+      planner.plan(w, 3, StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, &block, traj.get());
   ASSERT_FALSE(bad.is_ok());
   EXPECT_NE(std::strstr(bad.message(), "clearance: leg waypoints[0] -> "), nullptr) << bad.message();
 }

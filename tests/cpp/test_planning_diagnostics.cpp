@@ -10,7 +10,7 @@
 #include "urbanflight/planning/planner.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight::planning;
+using namespace urbanflight;
 using test_support::ok;
 
 TEST(PlannerDiagnostics, AttemptsCountTheRetriesAndTimeIsMeasured) {
@@ -66,7 +66,8 @@ TEST(PlannerDiagnostics, BindingsOfARouteAreWithinTheLimitsAndAllocateNothing) {
     const Segment& g = tr->segment(i);
     EXPECT_NE(g.binding, LimitId::kNone) << i;
     EXPECT_GT(g.binding_use, 0.0) << i;
-    EXPECT_LE(g.binding_use, 1.0 + 1e-9) << i << " " << to_string(g.binding) << " " << to_string(g.kind) << " T " << g.duration() << " pieces " << g.profile.count;
+    EXPECT_LE(g.binding_use, 1.0 + 1e-9) << i << " " << to_string(g.binding) << " " << to_string(g.kind)
+                                         << " T " << g.duration() << " pieces " << g.profile.count;
     turns += g.kind == SegmentKind::kTurn;
   }
   EXPECT_GE(turns, 2);

@@ -9,7 +9,7 @@
 
 #include "../../src/planning/fast_math.hpp"
 
-namespace fast = urbanflight::planning::fast;
+namespace fast = urbanflight::fast;
 
 namespace {
 
@@ -57,8 +57,8 @@ TEST(FastMath, Atan2MatchesLibm) {
     EXPECT_LE(ulps(fast::atan2(y, x), std::atan2(y, x)), 2) << y << " " << x;
   }
   const double inf = std::numeric_limits<double>::infinity();
-  const double special[][2] = {{0.0, -1.0}, {-0.0, -1.0}, {0.0, 1.0}, {-0.0, 1.0}, {1.0, 0.0},
-                               {-1.0, 0.0}, {0.0, 0.0},   {-0.0, -0.0}, {1e-300, 1.0}, {1.0, 1e-300},
+  const double special[][2] = {{0.0, -1.0}, {-0.0, -1.0}, {0.0, 1.0},    {-0.0, 1.0},   {1.0, 0.0},
+                               {-1.0, 0.0}, {0.0, 0.0},   {-0.0, -0.0},  {1e-300, 1.0}, {1.0, 1e-300},
                                {inf, 1.0},  {1.0, -inf},  {-1e-20, -1.0}};
   for (const auto& p : special) {
     const double a = fast::atan2(p[0], p[1]), b = std::atan2(p[0], p[1]);
@@ -73,8 +73,9 @@ TEST(FastMath, AcosMatchesLibm) {
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int i = 0; i < 400000; ++i) {
-    double x = i % 3 == 0 ? u(rng) : i % 3 == 1 ? 1.0 - std::pow(10.0, -16.0 * std::abs(u(rng)))
-                                                : u(rng) * std::pow(10.0, -20.0 * std::abs(u(rng)));
+    double x = i % 3 == 0   ? u(rng)
+               : i % 3 == 1 ? 1.0 - std::pow(10.0, -16.0 * std::abs(u(rng)))
+                            : u(rng) * std::pow(10.0, -20.0 * std::abs(u(rng)));
     if (i % 2) x = -x;
     EXPECT_LE(ulps(fast::acos(x), std::acos(x)), 1) << x;
   }

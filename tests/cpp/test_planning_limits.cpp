@@ -14,14 +14,13 @@
 #include "urbanflight/vehicle/presets.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight::planning;
+using namespace urbanflight;
 using oracle::Oracle;
 using test_support::ok;
 using test_support::plan_route;
 using test_support::s1000_limits;
 
 namespace {
-
 
 // Minimum time of a 1-D rest-to-rest move of length d under |v| <= v, |a| <= a, |j| <= j
 // (the classical 7-phase jerk-limited profile, e.g. Biagiotti & Melchiorri, "Trajectory
@@ -83,8 +82,8 @@ TEST(ShortLegs, AccelerationAndJerkCapsHoldAndTimeIsNotBelowOptimal) {
     const double t_opt = time_optimal_rest_to_rest(len, 10.0, 5.0, 20.0);
     EXPECT_GE(tr->duration(), t_opt * (1.0 - 1e-9)) << len;
     const Oracle o = run_oracle(*tr, l);
-    std::printf("[short leg %.0f m] duration %.4f s (optimum %.4f s) %s\n", len, tr->duration(),
-                t_opt, o.summary().c_str());
+    std::printf("[short leg %.0f m] duration %.4f s (optimum %.4f s) %s\n", len, tr->duration(), t_opt,
+                o.summary().c_str());
     EXPECT_EQ(o.report().violations, 0) << len << " m: " << o.summary();
     EXPECT_LE(o.report().accel.value, 5.0 * (1 + 1e-6) + 1e-4) << len;
     EXPECT_LE(o.report().jerk.value, 20.0 * (1 + 1e-6) + 2e-2) << len;

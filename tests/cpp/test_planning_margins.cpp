@@ -14,7 +14,7 @@
 #include "urbanflight/vehicle/presets.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight::planning;
+using namespace urbanflight;
 using test_support::ok;
 using test_support::plan_route;
 
@@ -26,7 +26,7 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 double rotor_thrust_mps2(const VehicleParams& v) { return v.rotor_count * v.rotor_thrust_max_n / v.mass_kg; }
 
 TEST(PlannerMargins, DefaultsReserveTheDocumentedAuthority) {
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   const PlannerLimits l = PlannerLimits::from_vehicle(v);
   ASSERT_TRUE(ok(l.validate()));
   // The documented defaults: 10 deg of tilt, 30 % of thrust, 20 % of every rate limit, 9 m/s.
@@ -43,7 +43,7 @@ TEST(PlannerMargins, DefaultsReserveTheDocumentedAuthority) {
 }
 
 TEST(PlannerMargins, NoneGivesTheVehicleLimits) {
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   const PlannerLimits l = PlannerLimits::from_vehicle(v, TrackingMargins::none());
   EXPECT_DOUBLE_EQ(l.max_tilt_rad, v.max_tilt_rad);
   EXPECT_DOUBLE_EQ(l.max_thrust_mps2, rotor_thrust_mps2(v));
@@ -55,7 +55,7 @@ TEST(PlannerMargins, NoneGivesTheVehicleLimits) {
 }
 
 TEST(PlannerMargins, OverridesApplyFieldByField) {
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   TrackingMargins m;
   m.tilt_reserve_rad = 5.0 * kDeg;
   m.thrust_fraction = 0.85;
@@ -101,20 +101,20 @@ TEST(PlannerMargins, BadMarginsNameTheField) {
   EXPECT_TRUE(ok(no_cap.validate()));
   // Margins that leave no tilt or no hover thrust give limits that validate() refuses.
   TrackingMargins all_tilt;
-  all_tilt.tilt_reserve_rad = presets::s1000(9.5).max_tilt_rad;
+  all_tilt.tilt_reserve_rad = s1000(9.5).max_tilt_rad;
   ASSERT_TRUE(ok(all_tilt.validate()));
-  const Status s1 = PlannerLimits::from_vehicle(presets::s1000(9.5), all_tilt).validate();
+  const Status s1 = PlannerLimits::from_vehicle(s1000(9.5), all_tilt).validate();
   EXPECT_NE(std::string(s1.message()).find("limits.max_tilt_rad"), std::string::npos) << s1.message();
   TrackingMargins weak;
   weak.thrust_fraction = 0.4;  // 0.4 x 21.05 m/s^2 < g
-  const Status s2 = PlannerLimits::from_vehicle(presets::s1000(9.5), weak).validate();
+  const Status s2 = PlannerLimits::from_vehicle(s1000(9.5), weak).validate();
   EXPECT_NE(std::string(s2.message()).find("limits.max_thrust_mps2"), std::string::npos) << s2.message();
 }
 
 // A route planned with the default limits keeps the reserve: its sampled tilt, thrust,
 // body rate and speed stay within the vehicle's limits less the documented margins.
 TEST(PlannerMargins, PlannedRouteKeepsTheReserve) {
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   const std::vector<Vec3> w = {{0, 0, 20}, {80, 0, 20}, {80, 60, 25}, {10, 90, 25}, {-20, 20, 30}};
   auto tr = std::make_unique<Trajectory>();
   ASSERT_TRUE(ok(plan_route(w, PlannerLimits::from_vehicle(v), tr.get())));

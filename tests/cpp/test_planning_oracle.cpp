@@ -13,16 +13,13 @@
 #include "urbanflight/vehicle/presets.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight::planning;
+using namespace urbanflight;
 using oracle::Oracle;
 using test_support::ok;
 using test_support::plan_route;
 using test_support::s1000_limits;
 
-namespace {
-
-
-}  // namespace
+namespace {}  // namespace
 
 // The oracle's numerical derivatives against a closed form: one constant-jerk piece
 // (the sampled kinematics are then exact polynomials) and the flatness body rate.
@@ -64,8 +61,8 @@ TEST(PlanningOracle, SampledDerivativesAgreeWithNumericalOnes) {
   d.drag_accel_mps2 = Vec3(0.6, -0.3, 0.05);
   d.drag_accel_rate_mps3 = Vec3(0.003, 0.002, 0.0);
   d.air_angular_velocity_radps = Vec3(0.05, 0.1, -0.1);
-  ASSERT_TRUE(ok(plan_route({{0, 0, 10}, {60, 0, 10}, {60, 50, 15}, {10, 80, 15}, {10, 80, 40}},
-                            l, tr.get(), d)));
+  ASSERT_TRUE(
+      ok(plan_route({{0, 0, 10}, {60, 0, 10}, {60, 50, 15}, {10, 80, 15}, {10, 80, 40}}, l, tr.get(), d)));
   oracle::OracleOptions opt;
   opt.centre_step_s = 5e-3;
   Oracle o(*tr, l, opt);
@@ -84,9 +81,8 @@ TEST(PlanningOracle, JunctionsAreContinuousInJerkAndBodyRate) {
   DisturbanceEstimate d;
   d.drag_accel_mps2 = Vec3(0.5, -0.2, 0.0);
   d.air_angular_velocity_radps = Vec3(0.05, 0.02, -0.05);
-  ASSERT_TRUE(ok(plan_route({{0, 0, 10}, {60, 0, 10}, {60, 50, 15}, {10, 80, 15}, {30, 80, 15},
-                             {-20, 80.5, 15}},
-                            l, tr.get(), d)));
+  ASSERT_TRUE(ok(plan_route(
+      {{0, 0, 10}, {60, 0, 10}, {60, 50, 15}, {10, 80, 15}, {30, 80, 15}, {-20, 80.5, 15}}, l, tr.get(), d)));
   int hovers = 0, turns = 0;
   for (int i = 0; i < tr->segment_count(); ++i) {
     hovers += tr->segment(i).kind == SegmentKind::kHoverYaw ? 1 : 0;
@@ -99,9 +95,10 @@ TEST(PlanningOracle, JunctionsAreContinuousInJerkAndBodyRate) {
   Oracle o(*tr, l, opt);
   o.check_dense();
   const oracle::JunctionReport j = o.check_junctions();
-  std::printf("[junctions] checked %d exempt %d jumps %d | largest jump j %.1e m/s^3 omega %.1e "
-              "rad/s | %s\n",
-              j.checked, j.exempt, j.jumps, j.max_jump[3], j.max_jump[4], o.summary().c_str());
+  std::printf(
+      "[junctions] checked %d exempt %d jumps %d | largest jump j %.1e m/s^3 omega %.1e "
+      "rad/s | %s\n",
+      j.checked, j.exempt, j.jumps, j.max_jump[3], j.max_jump[4], o.summary().c_str());
   EXPECT_GT(j.checked, 10);
   EXPECT_EQ(j.exempt, 0);
   EXPECT_EQ(j.jumps, 0) << j.first;

@@ -29,7 +29,7 @@
 #include "urbanflight/vehicle/presets.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight::planning;
+using namespace urbanflight;
 
 namespace {
 
@@ -39,7 +39,7 @@ using test_support::random_unit;
 Route random_route(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   Route r;
-  r.limits = PlannerLimits::from_vehicle(presets::s1000(6.0 + 5.0 * u(rng)), TrackingMargins::none());
+  r.limits = PlannerLimits::from_vehicle(s1000(6.0 + 5.0 * u(rng)), TrackingMargins::none());
   r.limits.max_tilt_rad = deg_to_rad(30.0 + 20.0 * u(rng));
   r.limits.max_body_rate_radps = 2.5 + 2.0 * u(rng);
   r.limits.max_speed_mps = 5.0 + 12.0 * u(rng);
@@ -55,8 +55,10 @@ Route random_route(std::mt19937_64& rng) {
   for (int i = 1; i < n; ++i) {
     const double kind = u(rng);
     if (grid) {
-      if (kind < 0.5) h = Vec3(-h.y(), h.x(), 0.0);
-      else if (kind < 0.9) h = Vec3(h.y(), -h.x(), 0.0);
+      if (kind < 0.5)
+        h = Vec3(-h.y(), h.x(), 0.0);
+      else if (kind < 0.9)
+        h = Vec3(h.y(), -h.x(), 0.0);
     } else if (kind < 0.12) {
       h = (h + 1e-6 * std::pow(1e3, u(rng)) * random_unit(rng)).normalized();  // near collinear
     } else if (kind < 0.24) {
@@ -132,8 +134,8 @@ void run(bool moving, int routes, std::uint64_t seed) {
       st.velocity_mps.z() *= 0.3;
       st.acceleration_mps2.z() *= 0.3;
     }
-    const Status s = planner.plan(route.w.data(), static_cast<int>(route.w.size()), st, route.d,
-                                  nullptr, traj.get());
+    const Status s =
+        planner.plan(route.w.data(), static_cast<int>(route.w.size()), st, route.d, nullptr, traj.get());
     if (!s.is_ok()) {
       ASSERT_EQ(s.code(), StatusCode::kInfeasible) << "route " << r << ": " << s.message();
       ++infeasible;
@@ -148,9 +150,9 @@ void run(bool moving, int routes, std::uint64_t seed) {
     orc.check_times(centres(*traj, o.h_s));
     const oracle::OracleReport& rep = orc.report();
     total_centres += rep.centres;
-    const oracle::Worst* ws[11] = {&rep.speed, &rep.accel, &rep.jerk, &rep.thrust_hi, &rep.thrust_lo,
-                                   &rep.tilt, &rep.rate, &rep.air_rate, &rep.roll_accel,
-                                   &rep.yaw_rate, &rep.yaw_accel};
+    const oracle::Worst* ws[11] = {&rep.speed,      &rep.accel,    &rep.jerk,     &rep.thrust_hi,
+                                   &rep.thrust_lo,  &rep.tilt,     &rep.rate,     &rep.air_rate,
+                                   &rep.roll_accel, &rep.yaw_rate, &rep.yaw_accel};
     for (int i = 0; i < 11; ++i) worst[i] = std::max(worst[i], ws[i]->use);
     if (rep.violations > 0) {
       ++bad_routes;
@@ -171,19 +173,21 @@ void run(bool moving, int routes, std::uint64_t seed) {
       if (first.empty()) first = "route " + std::to_string(r) + " disagrees: " + orc.summary();
     }
   }
-  std::printf("[oracle property%s] routes %d planned %d infeasible %d, centres %ld, routes with a "
-              "violation %d, disagreeing %d\n",
-              moving ? " moving start" : "", routes, planned, infeasible, total_centres, bad_routes,
-              disagree);
-  std::printf("[oracle property] largest use: speed %.4f accel %.4f jerk %.4f thrust %.4f/%.4f tilt "
-              "%.4f rate %.4f air %.4f roll_acc %.4f yaw_rate %.4f yaw_acc %.4f\n",
-              worst[0], worst[1], worst[2], worst[3], worst[4], worst[5], worst[6], worst[7],
-              worst[8], worst[9], worst[10]);
-  std::printf("[oracle property] junctions checked %ld (routes with a jump %d), exempt %ld; largest "
-              "jump p %.1e v %.1e a %.1e j %.1e omega %.1e att %.1e; body-rate jump at exempt "
-              "boundaries %.3f rad/s\n",
-              junctions, jump_routes, exempt, max_jump[0], max_jump[1], max_jump[2], max_jump[3],
-              max_jump[4], max_jump[5], std::max(max_exempt_jump, max_rate_jump));
+  std::printf(
+      "[oracle property%s] routes %d planned %d infeasible %d, centres %ld, routes with a "
+      "violation %d, disagreeing %d\n",
+      moving ? " moving start" : "", routes, planned, infeasible, total_centres, bad_routes, disagree);
+  std::printf(
+      "[oracle property] largest use: speed %.4f accel %.4f jerk %.4f thrust %.4f/%.4f tilt "
+      "%.4f rate %.4f air %.4f roll_acc %.4f yaw_rate %.4f yaw_acc %.4f\n",
+      worst[0], worst[1], worst[2], worst[3], worst[4], worst[5], worst[6], worst[7], worst[8], worst[9],
+      worst[10]);
+  std::printf(
+      "[oracle property] junctions checked %ld (routes with a jump %d), exempt %ld; largest "
+      "jump p %.1e v %.1e a %.1e j %.1e omega %.1e att %.1e; body-rate jump at exempt "
+      "boundaries %.3f rad/s\n",
+      junctions, jump_routes, exempt, max_jump[0], max_jump[1], max_jump[2], max_jump[3], max_jump[4],
+      max_jump[5], std::max(max_exempt_jump, max_rate_jump));
   EXPECT_EQ(jump_routes, 0) << first;
   EXPECT_EQ(bad_routes, 0) << first;
   EXPECT_EQ(disagree, 0) << first;
@@ -192,7 +196,9 @@ void run(bool moving, int routes, std::uint64_t seed) {
 
 }  // namespace
 
-TEST(PlannerOracleProperty, RandomRoutesHoldEveryLimit) { run(false, test_support::property_route_count(), 20261217); }
+TEST(PlannerOracleProperty, RandomRoutesHoldEveryLimit) {
+  run(false, test_support::property_route_count(), 20261217);
+}
 
 // Replanning: a tenth as many routes, each from a moving, off-track start.
 TEST(PlannerOracleProperty, RandomReplanningStartsHoldEveryLimit) {

@@ -15,18 +15,19 @@
 #include "urbanflight/vehicle/presets.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight::planning;
+using namespace urbanflight;
 
 namespace {
 
 struct Fixture {
-  PlannerLimits limits = PlannerLimits::from_vehicle(presets::s1000(9.5), TrackingMargins::none());
+  PlannerLimits limits = PlannerLimits::from_vehicle(s1000(9.5), TrackingMargins::none());
   std::unique_ptr<Trajectory> traj = std::make_unique<Trajectory>();
   DisturbanceEstimate dist;
-  Status plan(const std::vector<Vec3>& w, const StartState* st = nullptr,
-              const ObstacleQuery* obs = nullptr, PlannerOptions opt = PlannerOptions{}) {
+  Status plan(const std::vector<Vec3>& w, const StartState* st = nullptr, const ObstacleQuery* obs = nullptr,
+              PlannerOptions opt = PlannerOptions{}) {
     Planner p(limits, opt);
-    const StartState s = st ? *st : StartState::at_rest(w[0], std::atan2(w[1].y() - w[0].y(), w[1].x() - w[0].x()));
+    const StartState s =
+        st ? *st : StartState::at_rest(w[0], std::atan2(w[1].y() - w[0].y(), w[1].x() - w[0].x()));
     return p.plan(w.data(), static_cast<int>(w.size()), s, dist, obs, traj.get());
   }
   TrajectorySample at(double t) const {
@@ -83,7 +84,7 @@ TEST(Turn, SymmetricAboutBisectorAndLeavesAlongNextLeg) {
   const int i = find_kind(*f.traj, SegmentKind::kTurn);
   ASSERT_GE(i, 0);
   const Segment& s = f.traj->segment(i);
-  const Vec3 b = (h_out - h_in).normalized();  // bisector direction from P
+  const Vec3 b = (h_out - h_in).normalized();    // bisector direction from P
   const Vec3 nrm = (h_out + h_in).normalized();  // normal of the mirror plane within the turn plane
   for (int k = 0; k <= 20; ++k) {
     const double tau = 0.5 * s.duration() * k / 20.0;
@@ -119,7 +120,7 @@ TEST(Turn, BankProfileWithinLimits) {
 // T(1 - tol) is infeasible for the quintic at the checked points. Rest-to-rest
 // short moves use the quintic; the result is feasible.
 TEST(StraightLeg, MinimumTimeWithinMargin) {
-  PlannerLimits l = PlannerLimits::from_vehicle(presets::s1000(9.5), TrackingMargins::none());
+  PlannerLimits l = PlannerLimits::from_vehicle(s1000(9.5), TrackingMargins::none());
   PlannerOptions o;
   o.use_scurve = false;  // the paper's quintic alone
   Planner p(l, o);
@@ -165,7 +166,8 @@ TEST(StraightLeg, LongLegCruisesNearTimeOptimal) {
   l.max_jerk_mps3 = 20.0;
   Planner p(l);
   Segment seg;
-  ASSERT_TRUE(p.plan_straight(Vec3::Zero(), Vec3::UnitX(), 50.0, 0, 0, 0, 0, DisturbanceEstimate{}, &seg).is_ok());
+  ASSERT_TRUE(
+      p.plan_straight(Vec3::Zero(), Vec3::UnitX(), 50.0, 0, 0, 0, 0, DisturbanceEstimate{}, &seg).is_ok());
   EXPECT_LT(seg.duration(), 1.15 * 7.25);
   EXPECT_GE(seg.duration(), 7.25 - 1e-9);
 }
@@ -368,14 +370,38 @@ TEST(PlannerValidation, TinyLimitsAreRejectedByName) {
       PlannerLimits l;
       const char* name = nullptr;
       switch (field) {
-        case 0: l.max_tilt_rad = x; name = "limits.max_tilt_rad"; break;
-        case 1: l.max_body_rate_radps = x; name = "limits.max_body_rate_radps"; break;
-        case 2: l.max_roll_accel_radps2 = x; name = "limits.max_roll_accel_radps2"; break;
-        case 3: l.max_yaw_rate_radps = x; name = "limits.max_yaw_rate_radps"; break;
-        case 4: l.max_yaw_accel_radps2 = x; name = "limits.max_yaw_accel_radps2"; break;
-        case 5: l.max_speed_mps = x; name = "limits.max_speed_mps"; break;
-        case 6: l.max_accel_mps2 = x; name = "limits.max_accel_mps2"; break;
-        default: l.max_jerk_mps3 = x; name = "limits.max_jerk_mps3"; break;
+        case 0:
+          l.max_tilt_rad = x;
+          name = "limits.max_tilt_rad";
+          break;
+        case 1:
+          l.max_body_rate_radps = x;
+          name = "limits.max_body_rate_radps";
+          break;
+        case 2:
+          l.max_roll_accel_radps2 = x;
+          name = "limits.max_roll_accel_radps2";
+          break;
+        case 3:
+          l.max_yaw_rate_radps = x;
+          name = "limits.max_yaw_rate_radps";
+          break;
+        case 4:
+          l.max_yaw_accel_radps2 = x;
+          name = "limits.max_yaw_accel_radps2";
+          break;
+        case 5:
+          l.max_speed_mps = x;
+          name = "limits.max_speed_mps";
+          break;
+        case 6:
+          l.max_accel_mps2 = x;
+          name = "limits.max_accel_mps2";
+          break;
+        default:
+          l.max_jerk_mps3 = x;
+          name = "limits.max_jerk_mps3";
+          break;
       }
       Planner planner(l);
       const Status s = planner.plan(w, 3, StartState::at_rest(w[0], -4.0), {}, nullptr, traj.get());
@@ -405,11 +431,15 @@ TEST(PlannerValidation, TinyLimitsAreRejectedByName) {
 // waypoints[0] joining the line further on (repro-moving-start-at-w0: now passed at t = 0).
 // Every input waypoint is accounted for.
 TEST(Planner, MovingStartBehindFirstWaypointReportsItSkipped) {
-  const Vec3 w[2] = {Vec3(0.0, -98.480224585738085, 200.0), Vec3(0.0, -98.480224585738085, 199.99906250000001)};
+  const Vec3 w[2] = {Vec3(0.0, -98.480224585738085, 200.0),
+                     Vec3(0.0, -98.480224585738085, 199.99906250000001)};
   auto traj = std::make_unique<Trajectory>();
-  struct Case { Vec3 p, v, a; };
+  struct Case {
+    Vec3 p, v, a;
+  };
   const Case cases[] = {
-      {Vec3(0.0, -98.480224585738085, 202.08227539180831), Vec3(-8, -8, -8), Vec3(-3, -3, -3)},  // the reproducer
+      {Vec3(0.0, -98.480224585738085, 202.08227539180831), Vec3(-8, -8, -8),
+       Vec3(-3, -3, -3)},                                          // the reproducer
       {Vec3(-5.0, 0.0, 10.0), Vec3(2.0, 0.0, 0.0), Vec3::Zero()},  // on the line, behind, moving along
       // repro-moving-start-at-w0: at waypoints[0], moving off the line (joins it ahead).
       {Vec3(5.490196078431353, 5.490196078431353, 5.490196078431353),

@@ -15,7 +15,7 @@
 #include "urbanflight/planning/planner.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight::planning;
+using namespace urbanflight;
 using oracle::Oracle;
 using test_support::ok;
 

@@ -7,7 +7,7 @@
 #include "urbanflight/planning/profiles.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight::planning;
+using namespace urbanflight;
 
 // The quintic meets all six boundary conditions.
 TEST(Quintic, MeetsBoundaryConditions) {
@@ -98,7 +98,7 @@ TEST(SCurve, RestToRestTimeOptimalCase) {
   EXPECT_NEAR(2.0 * up.duration() + (50.0 - 2.0 * d_acc) / 10.0, 7.25, 1e-12);
 }
 
-namespace urbanflight::planning {
+namespace urbanflight {
 double reach_speed_for_test(double v, double d, double a, double j) noexcept;
 }
 

@@ -22,7 +22,7 @@
 #include "urbanflight/vehicle/presets.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight::planning;
+using namespace urbanflight;
 
 namespace {
 
@@ -32,7 +32,7 @@ using test_support::random_unit;
 Route random_route(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   Route r;
-  r.limits = PlannerLimits::from_vehicle(presets::s1000(6.0 + 5.0 * u(rng)), TrackingMargins::none());
+  r.limits = PlannerLimits::from_vehicle(s1000(6.0 + 5.0 * u(rng)), TrackingMargins::none());
   r.limits.max_tilt_rad = deg_to_rad(30.0 + 20.0 * u(rng));
   r.limits.max_body_rate_radps = 2.5 + 2.0 * u(rng);
   r.limits.max_speed_mps = 5.0 + 12.0 * u(rng);
@@ -86,8 +86,8 @@ void run_property(bool moving, int routes, std::uint64_t seed) {
       st.acceleration_mps2.z() *= 0.3;
     }
     const auto t0 = std::chrono::steady_clock::now();
-    const Status s = planner.plan(route.w.data(), static_cast<int>(route.w.size()), st, route.d,
-                                  nullptr, traj.get());
+    const Status s =
+        planner.plan(route.w.data(), static_cast<int>(route.w.size()), st, route.d, nullptr, traj.get());
     plan_time += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!s.is_ok()) {
       ASSERT_EQ(s.code(), StatusCode::kInfeasible) << "route " << r << ": " << s.message();
@@ -117,22 +117,21 @@ void run_property(bool moving, int routes, std::uint64_t seed) {
     for (double t : times) {
       TrajectorySample q;
       tr.sample(t, &q);
-      ASSERT_TRUE(q.position_m.allFinite() && q.velocity_mps.allFinite() &&
-                  q.acceleration_mps2.allFinite() && q.jerk_mps3.allFinite() &&
-                  q.attitude.coeffs().allFinite() && q.euler_rad.allFinite() &&
+      ASSERT_TRUE(q.position_m.allFinite() && q.velocity_mps.allFinite() && q.acceleration_mps2.allFinite() &&
+                  q.jerk_mps3.allFinite() && q.attitude.coeffs().allFinite() && q.euler_rad.allFinite() &&
                   q.body_rate_radps.allFinite() && std::isfinite(q.thrust_mps2))
           << "route " << r << " t " << t;
-      worst_thrust = std::max({worst_thrust, q.thrust_mps2 / l.max_thrust_mps2 - 1.0,
-                               l.min_thrust_mps2 - q.thrust_mps2});
+      worst_thrust = std::max(
+          {worst_thrust, q.thrust_mps2 / l.max_thrust_mps2 - 1.0, l.min_thrust_mps2 - q.thrust_mps2});
       worst_tilt = std::max(worst_tilt, q.tilt_rad / l.max_tilt_rad - 1.0);
       const Segment& g = tr.segment(q.segment_index);
-      const double rate_excess = std::max(q.body_rate_radps.norm(), q.air_body_rate_radps.norm()) /
-                                     l.max_body_rate_radps - 1.0;
+      const double rate_excess =
+          std::max(q.body_rate_radps.norm(), q.air_body_rate_radps.norm()) / l.max_body_rate_radps - 1.0;
       if (rate_excess > worst_rate) {
         worst_rate = rate_excess;
-        worst_rate_where = "route " + std::to_string(r) + " segment " +
-                           std::to_string(q.segment_index) + " (" + to_string(g.kind) + ") t " +
-                           std::to_string(t - g.t0_s) + " of " + std::to_string(g.duration());
+        worst_rate_where = "route " + std::to_string(r) + " segment " + std::to_string(q.segment_index) +
+                           " (" + to_string(g.kind) + ") t " + std::to_string(t - g.t0_s) + " of " +
+                           std::to_string(g.duration());
       }
       const double speed = q.velocity_mps.norm();
       if (speed > 0.1 && g.heading != HeadingMode::kYawProfile) {
@@ -173,10 +172,10 @@ void run_property(bool moving, int routes, std::uint64_t seed) {
   std::printf("[property%s] routes %d planned %d infeasible %d, mean plan %.1f us, start error %.1e\n",
               moving ? " moving start" : "", routes, planned, infeasible, 1e6 * plan_time / routes,
               worst_start);
-  std::printf("[property] worst: thrust %.2e tilt %.2e rate %.2e (relative excess), pass %.2e m, "
-              "slip %.2e, junction dp %.2e dv %.2e da %.2e datt %.2e\n",
-              worst_thrust, worst_tilt, worst_rate, worst_pass, worst_slip, worst_dp, worst_dv,
-              worst_da, worst_datt);
+  std::printf(
+      "[property] worst: thrust %.2e tilt %.2e rate %.2e (relative excess), pass %.2e m, "
+      "slip %.2e, junction dp %.2e dv %.2e da %.2e datt %.2e\n",
+      worst_thrust, worst_tilt, worst_rate, worst_pass, worst_slip, worst_dp, worst_dv, worst_da, worst_datt);
   EXPECT_LE(worst_thrust, 1e-6);
   EXPECT_LE(worst_tilt, 1e-6);
   EXPECT_LE(worst_rate, 1e-6) << worst_rate_where;

@@ -14,7 +14,7 @@
 #include "urbanflight/planning/planner.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight::planning;
+using namespace urbanflight;
 
 namespace {
 
@@ -46,7 +46,7 @@ TEST(PlannerRefusal, HoverBeyondMaxThrustNamesTheThrust) {
   PlannerLimits l = test_support::s1000_limits();
   DisturbanceEstimate d;
   d.drag_accel_mps2 = Vec3(0, 0, -(l.max_thrust_mps2 - kGravity) - 2.0);  // pushes down
-  const double need = kGravity - d.drag_accel_mps2.z();                     // |q|
+  const double need = kGravity - d.drag_accel_mps2.z();                   // |q|
   expect_refusal(plan_two(l, d), "max_thrust_mps2",
                  {"hover", "needs " + fmt4(need) + " m/s^2 > " + fmt4(l.max_thrust_mps2 * (1 - kMargin))});
 }
@@ -65,8 +65,9 @@ TEST(PlannerRefusal, HoverBeyondTiltNamesTheTilt) {
   l.max_tilt_rad = 0.4;
   DisturbanceEstimate d;
   d.drag_accel_mps2 = Vec3(6.0, 0, 0);
-  expect_refusal(plan_two(l, d), "max_tilt_rad",
-                 {"hover", "needs " + fmt4(std::atan2(6.0, kGravity)) + " rad > " + fmt4(0.4 * (1 - kMargin))});
+  expect_refusal(
+      plan_two(l, d), "max_tilt_rad",
+      {"hover", "needs " + fmt4(std::atan2(6.0, kGravity)) + " rad > " + fmt4(0.4 * (1 - kMargin))});
 }
 
 TEST(PlannerRefusal, NoAccelerationAuthorityNamesMaxAccel) {
@@ -89,7 +90,8 @@ TEST(PlannerRefusal, DragRateBeyondTheRateBudgetNamesTheBodyRate) {
   PlannerLimits l = test_support::s1000_limits();
   DisturbanceEstimate d;
   d.drag_accel_rate_mps3 = Vec3(0, 40.0, 0);
-  expect_refusal(plan_two(l, d), "max_body_rate_radps", {"leg waypoints[0] -> waypoints[1]", "jerk authority"});
+  expect_refusal(plan_two(l, d), "max_body_rate_radps",
+                 {"leg waypoints[0] -> waypoints[1]", "jerk authority"});
 }
 
 TEST(PlannerRefusal, ThrustRunningOutAlongALegNamesTheThrust) {
@@ -123,15 +125,15 @@ TEST(PlannerRefusal, RefusedStartPrimitiveNamesItsMostUsedLimit) {
   const std::string m = st.message();
   ASSERT_NE(m.find(": the start primitive"), std::string::npos) << m;
   const std::string field = m.substr(0, m.find(':'));
-  const double limit = field == "max_body_rate_radps"       ? l.max_body_rate_radps
-                       : field == "max_roll_accel_radps2"  ? l.max_roll_accel_radps2
-                       : field == "max_yaw_rate_radps"     ? l.max_yaw_rate_radps
-                       : field == "max_yaw_accel_radps2"   ? l.max_yaw_accel_radps2
-                       : field == "max_tilt_rad"           ? l.max_tilt_rad
-                       : field == "max_thrust_mps2"        ? l.max_thrust_mps2
-                       : field == "max_accel_mps2"         ? l.max_accel_mps2
-                       : field == "max_speed_mps"          ? l.max_speed_mps
-                                                           : -1.0;
+  const double limit = field == "max_body_rate_radps"     ? l.max_body_rate_radps
+                       : field == "max_roll_accel_radps2" ? l.max_roll_accel_radps2
+                       : field == "max_yaw_rate_radps"    ? l.max_yaw_rate_radps
+                       : field == "max_yaw_accel_radps2"  ? l.max_yaw_accel_radps2
+                       : field == "max_tilt_rad"          ? l.max_tilt_rad
+                       : field == "max_thrust_mps2"       ? l.max_thrust_mps2
+                       : field == "max_accel_mps2"        ? l.max_accel_mps2
+                       : field == "max_speed_mps"         ? l.max_speed_mps
+                                                          : -1.0;
   // The kinematic caps are held exactly (no margin), the flatness limits less the margin.
   const bool kinematic = field == "max_speed_mps" || field == "max_accel_mps2";
   ASSERT_GT(limit, 0.0) << "unexpected field in: " << m;

@@ -15,7 +15,7 @@
 #include "urbanflight/planning/planner.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight::planning;
+using namespace urbanflight;
 using test_support::ok;
 
 namespace {
@@ -31,7 +31,13 @@ std::vector<Vec3> street_grid(std::mt19937_64& rng, int n) {
   for (int i = 1; i < n; ++i) {
     heading = (heading + 4 + turn(rng)) % 4;
     const double L = block(rng);
-    p += L * Vec3(heading == 0 ? 1.0 : heading == 2 ? -1.0 : 0.0, heading == 1 ? 1.0 : heading == 3 ? -1.0 : 0.0, 0.0);
+    p += L * Vec3(heading == 0   ? 1.0
+                  : heading == 2 ? -1.0
+                                 : 0.0,
+                  heading == 1   ? 1.0
+                  : heading == 3 ? -1.0
+                                 : 0.0,
+                  0.0);
     if (step(rng) == 0) p.z() = std::clamp(p.z() + 5.0 * turn(rng), 15.0, 40.0);
     w.push_back(p);
   }
@@ -109,8 +115,8 @@ TEST(PlannerScaling, TenThousandWaypointRoutePlansAndItsBuildsDoNotGrowWithN) {
   EXPECT_LE(r.diag.corners_designed / double(kN), 1.5 * short_corners / per)
       << r.diag.corners_designed << " corner designs";
   EXPECT_LE(static_cast<double>(r.diag.attempts) / kN, 1.5 * per_wp_short + 1e-3)
-      << "attempts " << r.diag.attempts << " on 10 000 waypoints, " << short_attempts << " on " << short_routes
-      << " routes of 10";
+      << "attempts " << r.diag.attempts << " on 10 000 waypoints, " << short_attempts << " on "
+      << short_routes << " routes of 10";
 }
 
 TEST(PlannerScaling, RoutesBeyondTheCapacityAreRefusedByName) {
@@ -118,7 +124,8 @@ TEST(PlannerScaling, RoutesBeyondTheCapacityAreRefusedByName) {
   std::mt19937_64 rng(2);
   const std::vector<Vec3> w = street_grid(rng, 21);
   auto tr = std::make_unique<Trajectory>(Trajectory::for_waypoints(21));
-  const Status s = p.plan(w.data(), 21, StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, nullptr, tr.get());
+  const Status s =
+      p.plan(w.data(), 21, StartState::at_rest(w[0], 0.0), DisturbanceEstimate{}, nullptr, tr.get());
   ASSERT_EQ(s.code(), StatusCode::kInvalidInput);
   EXPECT_NE(std::string(s.message()).find("waypoints.count = 21"), std::string::npos) << s.message();
   EXPECT_NE(std::string(s.message()).find("capacity of 20"), std::string::npos) << s.message();
@@ -126,9 +133,11 @@ TEST(PlannerScaling, RoutesBeyondTheCapacityAreRefusedByName) {
   Planner big(test_support::s1000_limits(), PlannerOptions{}, 200);
   const std::vector<Vec3> w2 = street_grid(rng, 200);
   auto small = std::make_unique<Trajectory>();
-  const Status s2 = big.plan(w2.data(), 200, StartState::at_rest(w2[0], 0.0), DisturbanceEstimate{}, nullptr, small.get());
+  const Status s2 =
+      big.plan(w2.data(), 200, StartState::at_rest(w2[0], 0.0), DisturbanceEstimate{}, nullptr, small.get());
   ASSERT_EQ(s2.code(), StatusCode::kInvalidInput);
   EXPECT_EQ(std::string(s2.message()).rfind("out: ", 0), 0u) << s2.message();
   auto fit = std::make_unique<Trajectory>(Trajectory::for_waypoints(200));
-  EXPECT_TRUE(ok(big.plan(w2.data(), 200, StartState::at_rest(w2[0], 0.0), DisturbanceEstimate{}, nullptr, fit.get())));
+  EXPECT_TRUE(ok(
+      big.plan(w2.data(), 200, StartState::at_rest(w2[0], 0.0), DisturbanceEstimate{}, nullptr, fit.get())));
 }

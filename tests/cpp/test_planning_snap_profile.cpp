@@ -10,7 +10,7 @@
 
 #include "../../src/planning/snap_profile.hpp"
 
-using namespace urbanflight::planning;
+using namespace urbanflight;
 
 namespace {
 
@@ -149,8 +149,8 @@ TEST(SnapProfile, MovingLegUsesTheDistanceOrTheCap) {
     } else {
       ++distance_bound;
       // No cruise piece: the two changes use the whole distance.
-      const double used = snap_velocity_change_distance(v0, vc, A, J, S) +
-                          snap_velocity_change_distance(vc, vf, A, J, S);
+      const double used =
+          snap_velocity_change_distance(v0, vc, A, J, S) + snap_velocity_change_distance(vc, vf, A, J, S);
       EXPECT_NEAR(used, d, 1e-6 * d) << trial;
     }
     EXPECT_LE(e.a, A * (1 + 1e-9));

@@ -6,7 +6,7 @@
 
 #include "urbanflight/planning/limits.hpp"
 
-namespace urbanflight::planning {
+namespace urbanflight {
 
 // The heading of the first leg (closed form: atan2 of the horizontal direction); yaw 0 for
 // a vertical first leg or a non-finite one.
@@ -24,4 +24,4 @@ TEST(StartState, FacingLooksAlongTheFirstHorizontalLeg) {
   EXPECT_EQ(StartState::facing(p, Vec3(std::numeric_limits<double>::infinity(), 0.0, 0.0)).yaw_rad, 0.0);
 }
 
-}  // namespace urbanflight::planning
+}  // namespace urbanflight

@@ -15,7 +15,7 @@
 #include "planning_test_support.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight::planning;
+using namespace urbanflight;
 
 TEST(StraightBounds, BoundTheFlownPiece) {
   std::mt19937_64 rng(7);

@@ -19,7 +19,7 @@
 #include "urbanflight/planning/planner.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight::planning;
+using namespace urbanflight;
 using oracle::Oracle;
 using test_support::ok;
 using test_support::plan_route;
@@ -91,8 +91,8 @@ TEST(PlannerVertical, SteepLegsOutsideTheConeHaveNoSideSlip) {
     for (const bool wind : {false, true}) {
       const std::string what = std::to_string(beta_deg) + " deg" + (wind ? ", crosswind" : "");
       auto tr = std::make_unique<Trajectory>();
-      ASSERT_TRUE(ok(plan_route(steep_route(beta_deg * kDeg), l, tr.get(),
-                                wind ? crosswind() : DisturbanceEstimate{})))
+      ASSERT_TRUE(ok(
+          plan_route(steep_route(beta_deg * kDeg), l, tr.get(), wind ? crosswind() : DisturbanceEstimate{})))
           << what;
       // In still air the corner onto the steep leg is a coordinated turn (with the crosswind at
       // 6 deg its turn checks may fail and it stops instead: also side-slip free).
@@ -167,9 +167,9 @@ TEST(PlannerVertical, HoverYawBetweenSteepLegsHasContinuousBodyRateInDriftingDra
   const PlannerLimits l = s1000_limits();
   const double beta = 6.0 * kDeg;
   const Vec3 a(0, 0, 20);
-  const Vec3 b = a + 25.0 * Vec3(std::sin(beta), 0.0, std::cos(beta));     // steep climb
-  const Vec3 c = b + 25.0 * Vec3(-std::sin(beta), 0.0, std::cos(beta));    // reverse its tilt
-  const Vec3 e = c + 25.0 * Vec3(0.0, std::sin(beta), -std::cos(beta));    // steep descent
+  const Vec3 b = a + 25.0 * Vec3(std::sin(beta), 0.0, std::cos(beta));   // steep climb
+  const Vec3 c = b + 25.0 * Vec3(-std::sin(beta), 0.0, std::cos(beta));  // reverse its tilt
+  const Vec3 e = c + 25.0 * Vec3(0.0, std::sin(beta), -std::cos(beta));  // steep descent
   DisturbanceEstimate d = crosswind();
   d.drag_accel_rate_mps3 = Vec3(0.0, 0.01, 0.0);
   auto tr = std::make_unique<Trajectory>();
@@ -233,8 +233,8 @@ TEST(PlannerVertical, RandomSteepRoutesHoldEveryLimitWithoutSideSlip) {
       }
       w.push_back(w.back() + (8.0 + 30.0 * u(rng)) * h);
     }
-    const DisturbanceEstimate d = u(rng) < 0.5 ? test_support::random_urban_disturbance(rng, l)
-                                                : DisturbanceEstimate{};
+    const DisturbanceEstimate d =
+        u(rng) < 0.5 ? test_support::random_urban_disturbance(rng, l) : DisturbanceEstimate{};
     const Status st = plan_route(w, l, tr.get(), d);
     if (!st.is_ok()) {
       EXPECT_EQ(st.code(), StatusCode::kInfeasible) << "route " << r << ": " << st.message();
@@ -265,9 +265,10 @@ TEST(PlannerVertical, RandomSteepRoutesHoldEveryLimitWithoutSideSlip) {
       }
     }
   }
-  std::printf("[steep routes] %d routes, %d planned, %d steep legs, %d steep straight segments (%d with the "
-              "fixed-yaw fallback), worst slip %.2e\n",
-              routes, planned, steep_legs, steep_segments, steep_fixed_yaw, worst_slip);
+  std::printf(
+      "[steep routes] %d routes, %d planned, %d steep legs, %d steep straight segments (%d with the "
+      "fixed-yaw fallback), worst slip %.2e\n",
+      routes, planned, steep_legs, steep_segments, steep_fixed_yaw, worst_slip);
   EXPECT_GE(planned, routes * 9 / 10);
   // The fallback is the exception: most steep legs fly side-slip free.
   EXPECT_LE(steep_fixed_yaw, steep_segments / 10);

@@ -46,19 +46,22 @@ TEST(Battery, S1000HoverEnduranceIsAboutTheQuotedFigure) {
   b.usable_fraction = 1.0;
   b.reserve_fraction = 0.0;
   HoverEndurance h;
-  ASSERT_TRUE(hover_endurance(presets::s1000(9.5), s1000_power_model(), b, 9.5, &h));
+  ASSERT_TRUE(hover_endurance(s1000(9.5), s1000_power_model(), b, 9.5, &h));
   EXPECT_NEAR(h.hover_power_w, 1500.0, 1e-6);
   EXPECT_NEAR(h.endurance_s / 60.0, 13.32, 0.01);
   // Heavier takeoff: endurance drops as m^-1.5.
   HoverEndurance h11;
-  ASSERT_TRUE(hover_endurance(presets::s1000(9.5), s1000_power_model(), b, 11.0, &h11));
+  ASSERT_TRUE(hover_endurance(s1000(9.5), s1000_power_model(), b, 11.0, &h11));
   EXPECT_NEAR(h.endurance_s / h11.endurance_s, std::pow(11.0 / 9.5, 1.5), 1e-9);
 }
 
 TEST(Battery, BadInputNamesTheField) {
-  struct Case { Battery b; const char* field; };
+  struct Case {
+    Battery b;
+    const char* field;
+  };
   Battery base;
-  Case cases[6] = {{base, "cells"}, {base, "capacity_mah"}, {base, "cell_voltage_v"},
+  Case cases[6] = {{base, "cells"},           {base, "capacity_mah"},     {base, "cell_voltage_v"},
                    {base, "usable_fraction"}, {base, "reserve_fraction"}, {base, "state_of_charge"}};
   cases[0].b.cells = 0;
   cases[1].b.capacity_mah = -1;
@@ -74,9 +77,9 @@ TEST(Battery, BadInputNamesTheField) {
   BatteryVerdict v;
   EXPECT_NE(std::strstr(battery_check(-1.0, base, &v).message(), "energy_needed_wh"), nullptr);
   HoverEndurance h;
-  EXPECT_NE(std::strstr(hover_endurance(presets::s1000(), s1000_power_model(), base, 0.0, &h).message(),
-                        "takeoff_mass_kg"),
-            nullptr);
+  EXPECT_NE(
+      std::strstr(hover_endurance(s1000(), s1000_power_model(), base, 0.0, &h).message(), "takeoff_mass_kg"),
+      nullptr);
 }
 
 // One cell with a linear OCV 3.0 V (empty) to 4.2 V (full), R0, one RC pair.
@@ -106,8 +109,8 @@ TEST(BatteryCircuit, ConstantCurrentDischargeMatchesTheClosedForm) {
   std::vector<double> t(n), load(n, current), v(n), soc(n);
   for (int k = 0; k < n; ++k) t[k] = 1.0 * k;
   DischargeSummary sum;
-  ASSERT_TRUE(discharge(b, LoadKind::kCurrent, t.data(), load.data(), n, v.data(), nullptr, soc.data(),
-                        &sum));
+  ASSERT_TRUE(
+      discharge(b, LoadKind::kCurrent, t.data(), load.data(), n, v.data(), nullptr, soc.data(), &sum));
   for (int k = 0; k < n; k += 50) {
     EXPECT_NEAR(v[k], closed(t[k]), 1e-9) << "t = " << t[k];
     EXPECT_NEAR(soc[k], 1.0 - current * t[k] / (3600 * q_ah), 1e-12);
@@ -154,7 +157,8 @@ TEST(BatteryCircuit, S1000HoverSagsAndReachesTheCutoffNearTheEnergyEndurance) {
   ASSERT_TRUE(battery_check_profile(b, t, p, 2, &v));
   ASSERT_TRUE(v.has_voltage);
   const double i0 = 1500.0 / 25.2;
-  EXPECT_LT(v.voltage_at_goal_v, 6 * b.open_circuit_voltage_v(v.soc_at_goal) - i0 * 6 * b.internal_resistance_ohm * 0.99);
+  EXPECT_LT(v.voltage_at_goal_v,
+            6 * b.open_circuit_voltage_v(v.soc_at_goal) - i0 * 6 * b.internal_resistance_ohm * 0.99);
   EXPECT_GT(v.time_to_cutoff_s, 60.0 * 8);
   EXPECT_LT(v.time_to_cutoff_s, 60.0 * 13.33);
   EXPECT_NEAR(v.cutoff_margin_s, v.time_to_cutoff_s - 60.0, 1e-9);

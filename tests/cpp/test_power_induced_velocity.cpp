@@ -106,8 +106,8 @@ TEST(InducedVelocity, MomentumRootFromAGuessIsTheSameRoot) {
     const double lam = momentum_root(mx, mz, guess);
     ASSERT_NEAR(residual(lam, mx, mz), 0.0, 1e-9) << mx << " " << mz << " " << guess;
     ASSERT_NEAR(lam, ref, 1e-13 * std::max(1.0, ref)) << mx << " " << mz << " " << guess;
-    ASSERT_NEAR(induced_velocity_normalized(mx, mz, guess).lambda,
-                induced_velocity_normalized(mx, mz).lambda, 1e-13);
+    ASSERT_NEAR(induced_velocity_normalized(mx, mz, guess).lambda, induced_velocity_normalized(mx, mz).lambda,
+                1e-13);
   }
 }
 
@@ -171,13 +171,16 @@ TEST(InducedVelocity, BadInputNamesTheField) {
   InducedVelocity iv;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  struct Case { double t, v, s, rho, a; const char* field; };
+  struct Case {
+    double t, v, s, rho, a;
+    const char* field;
+  };
   const Case cases[] = {
-      {-1.0, 0, 0, kRho, kArea, "thrust_n"},     {nan, 0, 0, kRho, kArea, "thrust_n"},
-      {inf, 0, 0, kRho, kArea, "thrust_n"},      {1, -1, 0, kRho, kArea, "airspeed_mps"},
-      {1, inf, 0, kRho, kArea, "airspeed_mps"},  {1, 1, 1.5, kRho, kArea, "sin_alpha"},
-      {1, 1, nan, kRho, kArea, "sin_alpha"},     {1, 1, 0, 0.0, kArea, "rho_kgm3"},
-      {1, 1, 0, -1.0, kArea, "rho_kgm3"},        {1, 1, 0, kRho, 0.0, "disc_area_m2"},
+      {-1.0, 0, 0, kRho, kArea, "thrust_n"},    {nan, 0, 0, kRho, kArea, "thrust_n"},
+      {inf, 0, 0, kRho, kArea, "thrust_n"},     {1, -1, 0, kRho, kArea, "airspeed_mps"},
+      {1, inf, 0, kRho, kArea, "airspeed_mps"}, {1, 1, 1.5, kRho, kArea, "sin_alpha"},
+      {1, 1, nan, kRho, kArea, "sin_alpha"},    {1, 1, 0, 0.0, kArea, "rho_kgm3"},
+      {1, 1, 0, -1.0, kArea, "rho_kgm3"},       {1, 1, 0, kRho, 0.0, "disc_area_m2"},
       {1, 1, 0, kRho, -2.0, "disc_area_m2"},
   };
   for (const Case& c : cases) {

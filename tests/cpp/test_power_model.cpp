@@ -27,9 +27,9 @@ PowerModel ideal_model() {
 }
 
 TEST(PowerModel, HoverIsNRotorsTimesTPow1p5OverSqrt2RhoA) {
-  const VehicleParams v = presets::s1000(9.5);
-  const PowerSample s = required_power_at(v, ideal_model(), DisturbanceEstimate{}, 0.0,
-                                          Vec3::Zero(), Vec3::Zero());
+  const VehicleParams v = s1000(9.5);
+  const PowerSample s =
+      required_power_at(v, ideal_model(), DisturbanceEstimate{}, 0.0, Vec3::Zero(), Vec3::Zero());
   const double t = v.mass_kg * kGravity / 8, a = v.disc_area_m2(0);
   EXPECT_NEAR(s.thrust_n, v.mass_kg * kGravity, 1e-9);
   EXPECT_NEAR(s.induced_velocity_mps, std::sqrt(t / (2 * kAirDensitySeaLevel * a)), 1e-12);
@@ -40,7 +40,7 @@ TEST(PowerModel, HoverIsNRotorsTimesTPow1p5OverSqrt2RhoA) {
 
 TEST(PowerModel, HoverPowerScalesAsThrustToThe1p5) {
   const PowerModel m = ideal_model();
-  VehicleParams v = presets::s1000(6.0);
+  VehicleParams v = s1000(6.0);
   const double p6 = required_power_at(v, m, {}, 0, Vec3::Zero(), Vec3::Zero()).ideal_power_w;
   for (double mass : {7.0, 9.5, 11.0, 20.0}) {
     v.mass_kg = mass;
@@ -50,10 +50,9 @@ TEST(PowerModel, HoverPowerScalesAsThrustToThe1p5) {
 }
 
 TEST(PowerModel, SteadyAxialClimbAddsTVcAndUsesClimbInflow) {
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   const double vc = 3.0;
-  const PowerSample s =
-      required_power_at(v, ideal_model(), {}, 0, Vec3(0, 0, vc), Vec3::Zero());
+  const PowerSample s = required_power_at(v, ideal_model(), {}, 0, Vec3(0, 0, vc), Vec3::Zero());
   const double t = v.mass_kg * kGravity / 8;
   const double vh = std::sqrt(t / (2 * kAirDensitySeaLevel * v.disc_area_m2(0)));
   const double vi = -vc / 2 + std::sqrt(vc * vc / 4 + vh * vh);
@@ -64,7 +63,7 @@ TEST(PowerModel, SteadyAxialClimbAddsTVcAndUsesClimbInflow) {
 
 TEST(PowerModel, DragEstimateIsMassNormalisedAndExtrapolatedInForwardTime) {
   // ERRATA 10: T_c = m a - m g - m s_v(tau) with s_v(tau) = s_v(t0) + (tau - t0) s_v_dot.
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   DisturbanceEstimate d;
   d.time_s = 2.0;
   d.drag_accel_mps2 = Vec3(-0.5, 0, 0);
@@ -82,22 +81,21 @@ TEST(PowerModel, DragEstimateIsMassNormalisedAndExtrapolatedInForwardTime) {
 }
 
 TEST(PowerModel, S1000PresetHitsItsHoverCalibrationTarget) {
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   const PowerModel m = s1000_power_model();
   ASSERT_TRUE(m.validate());
   const double p = required_power_at(v, m, {}, 0, Vec3::Zero(), Vec3::Zero()).electrical_power_w;
   EXPECT_NEAR(p, 1500.0, 0.05 * 1500.0);
-  EXPECT_NEAR(p, 1500.0, 1e-6);  // calibrated exactly
+  EXPECT_NEAR(p, 1500.0, 1e-6);                                     // calibrated exactly
   EXPECT_NEAR(m.figure_of_merit * m.motor_efficiency, 0.40, 0.01);  // REFERENCE_DATA
   // The target is a parameter.
   const PowerModel m2 = s1000_power_model(1300.0);
-  EXPECT_NEAR(required_power_at(v, m2, {}, 0, Vec3::Zero(), Vec3::Zero()).electrical_power_w,
-              1300.0, 1e-6);
+  EXPECT_NEAR(required_power_at(v, m2, {}, 0, Vec3::Zero(), Vec3::Zero()).electrical_power_w, 1300.0, 1e-6);
 }
 
 TEST(PowerModel, HoverIsIdealOverFmEtaAndConstantLoadsAddExactly) {
   // In hover kappa T v_i + (1/FM - kappa) T v_i = T v_i / FM, whatever kappa.
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   const double ideal = ideal_hover_power_w(v, kAirDensitySeaLevel, 9.5);
   for (double kappa : {1.0, 1.15, 1.5}) {
     PowerModel m;
@@ -116,8 +114,7 @@ TEST(PowerModel, HoverIsIdealOverFmEtaAndConstantLoadsAddExactly) {
 
 // Level cruise along x at speed (the airframe's own drag, still air).
 PowerSample cruise(double speed) {
-  return required_power_at(presets::s1000(9.5), s1000_power_model(), {}, 0, Vec3(speed, 0, 0),
-                           Vec3::Zero());
+  return required_power_at(s1000(9.5), s1000_power_model(), {}, 0, Vec3(speed, 0, 0), Vec3::Zero());
 }
 
 TEST(PowerModel, LevelFlightPowerIsABucket) {
@@ -137,7 +134,7 @@ TEST(PowerModel, LevelFlightPowerIsABucket) {
   // The parasite power is in T . v_a = -D . v_a: per body axis c_i |v_i|^3, with the free
   // stream split along the disc normal (V sin alpha) and in its plane (V cos alpha).
   const PowerSample s10 = cruise(10.0);
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   const double sa = s10.sin_alpha, ca = std::sqrt(1 - sa * sa);
   const double parasite = v.drag_coeff_n_per_mps2.x() * std::pow(10.0 * ca, 3) +
                           v.drag_coeff_n_per_mps2.z() * std::pow(10.0 * std::abs(sa), 3);
@@ -148,7 +145,7 @@ TEST(PowerModel, LevelFlightPowerIsABucket) {
 TEST(PowerModel, DeceleratingRotorsStillPayProfilePower) {
   // Decelerating from 15 m/s the thrust tilts back against the free stream: eq. (28) is
   // negative (the air drives the discs), yet the ESCs draw the profile power.
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   const PowerModel m = s1000_power_model();
   const PowerSample s = required_power_at(v, m, {}, 0, Vec3(15, 0, 0), Vec3(-9, 0, 0));
   ASSERT_LT(s.ideal_power_w, 0.0);
@@ -171,7 +168,7 @@ TEST(PowerModel, DeceleratingRotorsStillPayProfilePower) {
 
 TEST(PowerModel, NeverBelowProfilePowerWhileThrustCarriesTheVehicle) {
   // Random states (speeds to 20 m/s, accelerations to 8 m/s^2, winds to 10 m/s).
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   const PowerModel m = s1000_power_model();
   std::uint64_t x = 12345;
   auto uni = [&x](double lo, double hi) {
@@ -193,7 +190,7 @@ TEST(PowerModel, NeverBelowProfilePowerWhileThrustCarriesTheVehicle) {
 }
 
 TEST(PowerModel, DrawnPowerOfEqualRotorsInHoverIsTheCalibratedHover) {
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   const PowerModel m = s1000_power_model();
   const int n = 3;
   const double t[n] = {0.0, 1.0, 2.0};
@@ -223,7 +220,7 @@ void move_sample(double t, double len, double dur, Vec3* v, Vec3* a) {
 }
 
 double move_energy_wh(int n) {
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   const PowerModel m = s1000_power_model();
   std::vector<double> t(n), p(n);
   std::vector<Vec3> vel(n), acc(n);
@@ -255,7 +252,7 @@ TEST(PowerModel, EnergyIntegrationConvergesWithSampling) {
 }
 
 TEST(PowerModel, ProfileSummaryReportsInitialPeakAndRegimes) {
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   // The estimate's drag (none): at 20 m/s the airframe's own drag would exceed the weight.
   PowerModel m = s1000_power_model();
   m.drag_source = DragSource::kEstimate;
@@ -282,7 +279,7 @@ TEST(PowerModel, ProfileSummaryReportsInitialPeakAndRegimes) {
 }
 
 TEST(PowerModel, PerSampleAndProfileAllocateNothing) {
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   const PowerModel m = s1000_power_model();
   DisturbanceEstimate d;
   d.wind_mps = Vec3(3, 1, 0);
@@ -314,7 +311,7 @@ TEST(PowerProfile, BlockedProfileEqualsTheSampleBySampleModel) {
   // windmill), zero thrust (free fall), both drag sources, n not a multiple of the block.
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   constexpr int n = 1003;
   std::vector<double> t(n), p(n), pi(n), pp(n), th(n), vi(n), va(n), sa(n);
   std::vector<std::int8_t> reg(n);
@@ -334,12 +331,16 @@ TEST(PowerProfile, BlockedProfileEqualsTheSampleBySampleModel) {
       acc[k] = Vec3(5 * u(rng), 5 * u(rng), 5 * u(rng));
       if (k % 97 == 0) acc[k] = gravity_enu();  // no thrust
     }
-    PowerProfileView out{p.data(), pi.data(), pp.data(), th.data(), vi.data(), va.data(), sa.data(), reg.data()};
+    PowerProfileView out{p.data(),  pi.data(), pp.data(), th.data(),
+                         vi.data(), va.data(), sa.data(), reg.data()};
     ASSERT_TRUE(power_profile(v, m, d, t.data(), vel.data(), acc.data(), n, out, nullptr));
     for (int k = 0; k < n; ++k) {
       const PowerSample s = required_power_at(v, m, d, t[k], vel[k], acc[k]);
-      const auto near = [](double a, double b) { return std::abs(a - b) <= 1e-11 * std::max(1.0, std::abs(b)); };
-      ASSERT_TRUE(near(p[k], s.electrical_power_w)) << trial << " " << k << ": " << p[k] << " vs " << s.electrical_power_w;
+      const auto near = [](double a, double b) {
+        return std::abs(a - b) <= 1e-11 * std::max(1.0, std::abs(b));
+      };
+      ASSERT_TRUE(near(p[k], s.electrical_power_w))
+          << trial << " " << k << ": " << p[k] << " vs " << s.electrical_power_w;
       ASSERT_TRUE(near(pi[k], s.ideal_power_w)) << trial << " " << k;
       ASSERT_TRUE(near(pp[k], s.profile_power_w)) << trial << " " << k;
       ASSERT_TRUE(near(th[k], s.thrust_n)) << trial << " " << k;
@@ -352,7 +353,7 @@ TEST(PowerProfile, BlockedProfileEqualsTheSampleBySampleModel) {
 }
 
 TEST(PowerModel, BadInputNamesTheField) {
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   const double t[2] = {0.0, 1.0};
   const Vec3 z[2] = {Vec3::Zero(), Vec3::Zero()};
   auto msg = [&](const VehicleParams& vv, const PowerModel& mm, const double* tt, const Vec3* vel,
@@ -394,7 +395,7 @@ TEST(PowerModel, BadInputNamesTheField) {
 // velocity (|v|^2 overflows). Now the first is a named invalid field and the second a
 // kNumerical error naming the sample; neither returns a non-finite power.
 TEST(PowerProfile, TinyEfficienciesAreRejectedByName) {
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   const double t[2] = {0.0, 1.0};
   const Vec3 z[2] = {Vec3::Zero(), Vec3::Zero()};
   for (double bad : {std::numeric_limits<double>::denorm_min(), 1e-300, 0.009}) {
@@ -420,7 +421,7 @@ TEST(PowerProfile, TinyEfficienciesAreRejectedByName) {
 }
 
 TEST(PowerProfile, OverflowingKinematicsAreANumericalErrorNotInfinity) {
-  const VehicleParams v = presets::s1000(9.5);
+  const VehicleParams v = s1000(9.5);
   const PowerModel m = s1000_power_model();
   const double t[3] = {0.0, 1.0, 2.0};
   const Vec3 vel[3] = {Vec3::Zero(), Vec3(1e160, 0.0, 0.0), Vec3::Zero()};

@@ -70,8 +70,8 @@ TEST(AllocCounter, CountsADynamicEigenMatrixTwice) {
     m.setConstant(2.0);
     g_sink = m.data();
   }
-  EXPECT_GE(scope.malloc_calls(), 1u);      // the malloc-level counter sees it
-  EXPECT_EQ(scope.eigen_forbidden(), 1u);   // and so does Eigen's own guard
+  EXPECT_GE(scope.malloc_calls(), 1u);     // the malloc-level counter sees it
+  EXPECT_EQ(scope.eigen_forbidden(), 1u);  // and so does Eigen's own guard
   EXPECT_GE(scope.allocations(), 2u);
 }
 
@@ -86,9 +86,7 @@ TEST(AllocCounter, FixedSizeEigenAndEmptyScopeCountNothing) {
 }
 
 TEST(AllocCounter, EigenGuardIsRestoredAfterTheScope) {
-  {
-    testing::AllocationScope scope;
-  }
+  { testing::AllocationScope scope; }
   const std::size_t before = testing::eigen_forbidden_count();
   Eigen::MatrixXd m(3, 3);
   g_sink = m.data();
@@ -97,8 +95,8 @@ TEST(AllocCounter, EigenGuardIsRestoredAfterTheScope) {
 
 namespace {
 
-planning::PlannerLimits limits_for(const VehicleParams& v) {
-  planning::PlannerLimits l = planning::PlannerLimits::from_vehicle(v, planning::TrackingMargins::none());
+PlannerLimits limits_for(const VehicleParams& v) {
+  PlannerLimits l = PlannerLimits::from_vehicle(v, TrackingMargins::none());
   l.max_speed_mps = 10.0;
   return l;
 }
@@ -124,21 +122,21 @@ struct CityMap {
 TEST(RealtimeAlloc, PlanWithObstaclesAndMovingStartAllocatesNothing) {
   const CityMap cm;
   const OccupancyObstacles obs(&cm.map);
-  const VehicleParams v = presets::s1000();
-  planning::Planner planner(limits_for(v));
-  auto traj = std::make_unique<planning::Trajectory>();
+  const VehicleParams v = s1000();
+  Planner planner(limits_for(v));
+  auto traj = std::make_unique<Trajectory>();
   const Vec3 w[] = {Vec3(-20, 0, 20), Vec3(40, 0, 20), Vec3(40, 40, 20), Vec3(0, 40, 25)};
-  planning::StartState moving;
+  StartState moving;
   moving.position_m = Vec3(-22, 1.5, 19.0);
   moving.velocity_mps = Vec3(3.0, -1.0, 0.5);
   moving.acceleration_mps2 = Vec3(0.5, 0.2, 0.0);
   DisturbanceEstimate dist;
   dist.drag_accel_mps2 = Vec3(0.3, -0.2, 0.0);
-  planner.plan(w, 4, planning::StartState::at_rest(w[0], 0.0), dist, &obs, traj.get());  // warm
+  planner.plan(w, 4, StartState::at_rest(w[0], 0.0), dist, &obs, traj.get());  // warm
   testing::AllocationScope scope;
-  const Status a = planner.plan(w, 4, planning::StartState::at_rest(w[0], 0.0), dist, &obs, traj.get());
+  const Status a = planner.plan(w, 4, StartState::at_rest(w[0], 0.0), dist, &obs, traj.get());
   const Status b = planner.plan(w, 4, moving, dist, &obs, traj.get());
-  planning::TrajectorySample s;
+  TrajectorySample s;
   double sink = 0.0;
   for (int i = 0; i <= 500; ++i) {
     traj->sample(traj->duration() * i / 500.0, &s);
@@ -155,13 +153,13 @@ TEST(RealtimeAlloc, PlanWithObstaclesAndMovingStartAllocatesNothing) {
 TEST(RealtimeAlloc, FailurePathsAllocateNothing) {
   const CityMap cm;
   const OccupancyObstacles obs(&cm.map);
-  const VehicleParams v = presets::s1000();
-  planning::Planner planner(limits_for(v));
-  auto traj = std::make_unique<planning::Trajectory>();
+  const VehicleParams v = s1000();
+  Planner planner(limits_for(v));
+  auto traj = std::make_unique<Trajectory>();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const Vec3 bad[] = {Vec3(0, 0, 20), Vec3(nan, 0, 20)};
   const Vec3 blocked[] = {Vec3(-20, 0, 20), Vec3(30, 12, 20)};  // ends inside the building
-  planning::StartState fast;
+  StartState fast;
   fast.position_m = Vec3(0, 0, 20);
   fast.velocity_mps = Vec3(1e3, 0, 0);
   const Vec3 ok[] = {Vec3(0, 0, 20), Vec3(40, 0, 20)};
@@ -169,10 +167,10 @@ TEST(RealtimeAlloc, FailurePathsAllocateNothing) {
   ASSERT_TRUE(alloc.configure(v).is_ok());
   AllocationResult r;
   testing::AllocationScope scope;
-  const Status s1 = planner.plan(bad, 2, planning::StartState::at_rest(bad[0], 0.0), DisturbanceEstimate{},
-                                 nullptr, traj.get());
-  const Status s2 = planner.plan(blocked, 2, planning::StartState::at_rest(blocked[0], 0.0),
-                                 DisturbanceEstimate{}, &obs, traj.get());
+  const Status s1 =
+      planner.plan(bad, 2, StartState::at_rest(bad[0], 0.0), DisturbanceEstimate{}, nullptr, traj.get());
+  const Status s2 =
+      planner.plan(blocked, 2, StartState::at_rest(blocked[0], 0.0), DisturbanceEstimate{}, &obs, traj.get());
   const Status s3 = planner.plan(ok, 2, fast, DisturbanceEstimate{}, nullptr, traj.get());
   const Status s4 = alloc.allocate(nan, Vec3::Zero(), &r);
   const Status s5 = alloc.set_rotor_failed(99, true);
@@ -188,7 +186,7 @@ TEST(RealtimeAlloc, FailurePathsAllocateNothing) {
 // The closed loop in urban wind + Dryden gusts (a Sum), with a rotor failure mid-run.
 TEST(RealtimeAlloc, ClosedLoopInWindAllocatesNothing) {
   ClosedLoopConfig c;
-  c.vehicle = presets::s1000();
+  c.vehicle = s1000();
   c.controller = default_tracking_params(c.vehicle, ControlMode::kAdaptive, 1.0);
   c.log_every = 10;
   c.velocity_noise_std_mps = 0.01;

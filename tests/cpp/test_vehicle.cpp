@@ -20,14 +20,14 @@ void expect_invalid(const VehicleParams& p, const std::string& field) {
 }  // namespace
 
 TEST(VehiclePresets, AllValidate) {
-  for (const VehicleParams& p : {presets::s1000(), presets::hexacopter(), presets::quadrotor()}) {
+  for (const VehicleParams& p : {s1000(), hexacopter(), quadrotor()}) {
     const Status s = p.validate();
     EXPECT_TRUE(s.is_ok()) << s.message();
   }
 }
 
 TEST(VehiclePresets, S1000GeometryMatchesSpecSheet) {
-  const VehicleParams p = presets::s1000();
+  const VehicleParams p = s1000();
   ASSERT_EQ(p.rotor_count, 8);
   double max_diag = 0.0;
   int ccw = 0;
@@ -44,7 +44,7 @@ TEST(VehiclePresets, S1000GeometryMatchesSpecSheet) {
 }
 
 TEST(VehiclePresets, QuadrotorMatchesRotorPyCrazyflie) {
-  const VehicleParams p = presets::quadrotor();
+  const VehicleParams p = quadrotor();
   EXPECT_DOUBLE_EQ(p.mass_kg, 0.03);
   EXPECT_DOUBLE_EQ(p.inertia_kgm2(0, 0), 1.43e-5);
   EXPECT_DOUBLE_EQ(p.inertia_kgm2(2, 2), 2.89e-5);
@@ -54,7 +54,7 @@ TEST(VehiclePresets, QuadrotorMatchesRotorPyCrazyflie) {
 }
 
 TEST(VehiclePresets, HoverThrustIsEqualShareForSymmetricLayouts) {
-  for (const VehicleParams& p : {presets::s1000(), presets::hexacopter(), presets::quadrotor()}) {
+  for (const VehicleParams& p : {s1000(), hexacopter(), quadrotor()}) {
     RotorVector f;
     ASSERT_TRUE(hover_rotor_thrust(p, &f).is_ok());
     for (int i = 0; i < p.rotor_count; ++i)
@@ -66,7 +66,7 @@ TEST(VehiclePresets, HoverThrustIsEqualShareForSymmetricLayouts) {
 }
 
 TEST(VehicleValidate, RejectsNonPositiveOrNonFiniteMass) {
-  VehicleParams p = presets::s1000();
+  VehicleParams p = s1000();
   p.mass_kg = 0.0;
   expect_invalid(p, "mass_kg");
   p.mass_kg = -3.0;
@@ -78,22 +78,22 @@ TEST(VehicleValidate, RejectsNonPositiveOrNonFiniteMass) {
 }
 
 TEST(VehicleValidate, RejectsInertiaNotPositiveDefinite) {
-  VehicleParams p = presets::s1000();
+  VehicleParams p = s1000();
   p.inertia_kgm2(1, 1) = -0.1;
   expect_invalid(p, "inertia_kgm2");
-  p = presets::s1000();
+  p = s1000();
   p.inertia_kgm2(0, 1) = 0.05;  // not symmetric
   expect_invalid(p, "inertia_kgm2");
-  p = presets::s1000();
+  p = s1000();
   p.inertia_kgm2 = Vec3(0.1, 0.1, 0.5).asDiagonal();  // violates I1 + I2 >= I3
   expect_invalid(p, "inertia_kgm2");
-  p = presets::s1000();
+  p = s1000();
   p.inertia_kgm2(2, 2) = std::numeric_limits<double>::quiet_NaN();
   expect_invalid(p, "inertia_kgm2");
 }
 
 TEST(VehicleValidate, RejectsFewerThanThreeRotors) {
-  VehicleParams p = presets::quadrotor();
+  VehicleParams p = quadrotor();
   p.rotor_count = 2;
   expect_invalid(p, "rotor_count");
   p.rotor_count = 13;
@@ -101,48 +101,48 @@ TEST(VehicleValidate, RejectsFewerThanThreeRotors) {
 }
 
 TEST(VehicleValidate, RejectsCoincidentRotors) {
-  VehicleParams p = presets::s1000();
+  VehicleParams p = s1000();
   p.rotors[3].position_m = p.rotors[1].position_m;
   expect_invalid(p, "rotors[3].position_m");
 }
 
 TEST(VehicleValidate, RejectsLayoutWithoutYawTorque) {
-  VehicleParams p = presets::s1000();
+  VehicleParams p = s1000();
   for (int i = 0; i < p.rotor_count; ++i) p.rotors[i].spin = 1;
   expect_invalid(p, "yaw");
 }
 
 TEST(VehicleValidate, RejectsCollinearLayoutWithoutRollTorque) {
-  VehicleParams p = presets::hexacopter();
+  VehicleParams p = hexacopter();
   for (int i = 0; i < p.rotor_count; ++i) p.rotors[i].position_m = Vec3(0.1 * (i - 2.5), 0.0, 0.0);
   expect_invalid(p, "rank");
 }
 
 TEST(VehicleValidate, RejectsBadRotorFields) {
-  VehicleParams p = presets::s1000();
+  VehicleParams p = s1000();
   p.rotors[2].spin = 0;
   expect_invalid(p, "rotors[2].spin");
-  p = presets::s1000();
+  p = s1000();
   p.rotors[5].radius_m = -0.1;
   expect_invalid(p, "rotors[5].radius_m");
-  p = presets::s1000();
+  p = s1000();
   p.rotor_thrust_max_n = 1.0;  // cannot lift the vehicle
   expect_invalid(p, "rotor_thrust_max_n");
-  p = presets::s1000();
+  p = s1000();
   p.motor_time_constant_s = 0.0;
   expect_invalid(p, "motor_time_constant_s");
-  p = presets::s1000();
+  p = s1000();
   p.drag_coeff_n_per_mps2(1) = -1.0;
   expect_invalid(p, "drag_coeff_n_per_mps2[1]");
 }
 
 TEST(VehicleValidate, RejectsTiltLimitOutsideOpenQuarterTurn) {
-  VehicleParams p = presets::s1000();
+  VehicleParams p = s1000();
   p.max_tilt_rad = 0.0;
   expect_invalid(p, "max_tilt_rad");
   p.max_tilt_rad = kPi / 2;
   expect_invalid(p, "max_tilt_rad");
-  p = presets::s1000();
+  p = s1000();
   p.max_body_rate_radps = -1.0;
   expect_invalid(p, "max_body_rate_radps");
 }
@@ -155,16 +155,16 @@ namespace urbanflight {
 // subnormal thrust coefficient passed validate() while k_q / k_t overflowed to
 // infinity, so allocation_matrix() had an infinite yaw row (and the allocator NaN thrusts).
 TEST(VehicleValidate, RejectsTorqueToThrustRatioThatOverflows) {
-  VehicleParams p = presets::s1000();
+  VehicleParams p = s1000();
   p.thrust_coeff_n_per_radps2 = std::numeric_limits<double>::denorm_min();
   expect_invalid(p, "torque_coeff_nm_per_radps2 / thrust_coeff_n_per_radps2");
-  p = presets::s1000();
+  p = s1000();
   p.torque_coeff_nm_per_radps2 = 1e300;
   p.thrust_coeff_n_per_radps2 = 1e-10;
   expect_invalid(p, "torque_coeff_nm_per_radps2 / thrust_coeff_n_per_radps2");
   // A large but finite ratio passes this check (the rank check then rejects the layout,
   // whose yaw row dwarfs the others) and its matrix is finite.
-  p = presets::s1000();
+  p = s1000();
   p.thrust_coeff_n_per_radps2 = 1e-300;
   EXPECT_EQ(std::string(p.validate().message()).find("torque_coeff_nm_per_radps2 /"), std::string::npos)
       << p.validate().message();

@@ -25,7 +25,8 @@ TEST(SumWind, AddsVelocityRateAndAngularVelocity) {
   const WindSample a = c.sample(2.0, p), b = u.sample(2.0, p), g = d.sample(2.0, p);
   EXPECT_LT((total.velocity_mps - (a.velocity_mps + b.velocity_mps + g.velocity_mps)).norm(), 1e-12);
   EXPECT_LT((total.velocity_rate_mps2 - (b.velocity_rate_mps2 + g.velocity_rate_mps2)).norm(), 1e-12);
-  EXPECT_LT((total.angular_velocity_radps - (a.angular_velocity_radps + b.angular_velocity_radps)).norm(), 1e-12);
+  EXPECT_LT((total.angular_velocity_radps - (a.angular_velocity_radps + b.angular_velocity_radps)).norm(),
+            1e-12);
   EXPECT_EQ(d.latest_index(), 2001);  // advance forwarded
   s.reset();
   EXPECT_EQ(d.latest_index(), 0);  // reset forwarded

@@ -17,11 +17,13 @@ namespace {
 // flown at 10 m/s (t = arc length / 10). Same as benchmarks/bench_wind.cpp.
 template <class F>
 void fly_reference_route(F visit) {
-  const Vec3 wp[] = {{-200, -120, 20}, {120, -120, 20}, {120, -40, 25}, {-200, -40, 25}, {-200, 120, 35}, {200, 120, 40}};
+  const Vec3 wp[] = {{-200, -120, 20}, {120, -120, 20}, {120, -40, 25},
+                     {-200, -40, 25},  {-200, 120, 35}, {200, 120, 40}};
   double s_m = 0.0;
   for (int leg = 0; leg + 1 < 6; ++leg) {
     const double len = (wp[leg + 1] - wp[leg]).norm();
-    for (double a = 0.0; a < len; a += 0.25) visit((s_m + a) / 10.0, Vec3(wp[leg] + (wp[leg + 1] - wp[leg]) * (a / len)));
+    for (double a = 0.0; a < len; a += 0.25)
+      visit((s_m + a) / 10.0, Vec3(wp[leg] + (wp[leg + 1] - wp[leg]) * (a / len)));
     s_m += len;
   }
 }

@@ -19,13 +19,13 @@
 namespace urbanflight {
 
 struct AllocationResult {
-  RotorVector rotor_thrust_n;          // per rotor; failed rotors get 0
-  Vec4 allocated = Vec4::Zero();       // [f_T, tau_x, tau_y, tau_z] that B f produces
-  Vec4 unallocated = Vec4::Zero();     // commanded minus allocated
-  bool saturated = false;              // a rotor limit was active
-  double roll_pitch_scale = 1.0;       // s of step 1
-  double yaw_scale = 1.0;              // k of step 3
-  bool yaw_controllable = true;        // false when the active rotors cannot produce yaw torque
+  RotorVector rotor_thrust_n;       // per rotor; failed rotors get 0
+  Vec4 allocated = Vec4::Zero();    // [f_T, tau_x, tau_y, tau_z] that B f produces
+  Vec4 unallocated = Vec4::Zero();  // commanded minus allocated
+  bool saturated = false;           // a rotor limit was active
+  double roll_pitch_scale = 1.0;    // s of step 1
+  double yaw_scale = 1.0;           // k of step 3
+  bool yaw_controllable = true;     // false when the active rotors cannot produce yaw torque
 };
 
 // Thread safety: not safe to share; set_rotor_failed() rebuilds the mixer that allocate()
@@ -67,7 +67,7 @@ class ControlAllocator {
   void rebuild() noexcept;
 
   VehicleParams vehicle_{};
-  AllocationMatrix b_;        // full 4 x n
+  AllocationMatrix b_;                                               // full 4 x n
   Eigen::Matrix<double, Eigen::Dynamic, 4, 0, kMaxRotors, 4> pinv_;  // n x 4, zero rows for failed rotors
   std::array<bool, kMaxRotors> failed_{};
   bool yaw_controllable_ = true;

@@ -45,18 +45,18 @@ struct AugmentationParams {
   double desired_kp_per_s2 = 12.0;
   double desired_ki_per_s3 = 8.0;
   double desired_kd_per_s = 6.0;
-  double altitude_lambda_per_s = 5.0;      // predictor gain lambda
-  double altitude_gamma = 60.0;            // learning rate gamma
+  double altitude_lambda_per_s = 5.0;  // predictor gain lambda
+  double altitude_gamma = 60.0;        // learning rate gamma
   // Attitude: Euler error loop (36) and rate loop.
-  Vec3 c1_per_s2 = Vec3(4.0, 4.0, 1.0);    // c_1E
-  Vec3 c2_per_s = Vec3(5.0, 5.0, 2.5);     // c_2E
+  Vec3 c1_per_s2 = Vec3(4.0, 4.0, 1.0);  // c_1E
+  Vec3 c2_per_s = Vec3(5.0, 5.0, 2.5);   // c_2E
   Vec3 c_omega_per_s = Vec3(12.0, 12.0, 6.0);
-  double attitude_lambda_per_s = 10.0;     // lambda_w
-  double attitude_gamma = 2.0;             // gamma_w
+  double attitude_lambda_per_s = 10.0;  // lambda_w
+  double attitude_gamma = 2.0;          // gamma_w
   // Projection bounds on every gain estimate, relative to the nominal gains.
   double gain_min_scale = 0.1;
   double gain_max_scale = 5.0;
-  double min_cos_tilt = 0.5;               // floor of cos(phi) cos(theta) in divisions
+  double min_cos_tilt = 0.5;  // floor of cos(phi) cos(theta) in divisions
   // First-order actuator lag in the prediction models; < 0: take the vehicle's
   // motor_time_constant_s, 0: no lag model.
   double actuator_time_constant_s = -1.0;
@@ -70,11 +70,11 @@ struct AugmentationParams {
 };
 
 struct AugmentationInput {
-  double altitude_error_m = 0.0;          // e = z - z_com
-  double vertical_speed_error_mps = 0.0;  // e_v
-  double vertical_accel_com_mps2 = 0.0;   // a_z,com
-  double baseline_feedforward_mps2 = 0.0; // u_ff,bl, the baseline's known feedforward
-  double drag_accel_z_mps2 = 0.0;         // s_vz_hat (ENU)
+  double altitude_error_m = 0.0;           // e = z - z_com
+  double vertical_speed_error_mps = 0.0;   // e_v
+  double vertical_accel_com_mps2 = 0.0;    // a_z,com
+  double baseline_feedforward_mps2 = 0.0;  // u_ff,bl, the baseline's known feedforward
+  double drag_accel_z_mps2 = 0.0;          // s_vz_hat (ENU)
   Vec3 euler_rad = Vec3::Zero();
   Vec3 euler_error_rad = Vec3::Zero();         // E - E_com (yaw wrapped)
   Vec3 euler_com_rate_radps = Vec3::Zero();    // E_com'
@@ -91,8 +91,8 @@ struct AugmentationInput {
 };
 
 struct AugmentationOutput {
-  double thrust_accel_mps2 = 0.0;  // u_z,a
-  Vec3 torque_nm = Vec3::Zero();   // tau_a
+  double thrust_accel_mps2 = 0.0;      // u_z,a
+  Vec3 torque_nm = Vec3::Zero();       // tau_a
   Vec3 altitude_gains = Vec3::Zero();  // k_hat = [k_p k_i k_d]
   Vec3 attitude_kp = Vec3::Zero();     // diag K_hat_p, K_hat_i, K_hat_d
   Vec3 attitude_ki = Vec3::Zero();
@@ -105,9 +105,9 @@ struct AugmentationOutput {
   Vec3 attitude_kd_std = Vec3::Zero();
   bool altitude_gains_identified = false;
   std::array<bool, 3> attitude_gains_identified{};
-  double altitude_prediction_error_mps = 0.0;  // e_v_tilde
+  double altitude_prediction_error_mps = 0.0;       // e_v_tilde
   Vec3 rate_prediction_error_radps = Vec3::Zero();  // e_w_tilde
-  Vec3 body_rate_com_radps = Vec3::Zero();     // omega_com
+  Vec3 body_rate_com_radps = Vec3::Zero();          // omega_com
   bool adaptation_frozen = false;
 };
 
@@ -141,11 +141,11 @@ class AdaptiveAugmentation {
   Vec3 e_hat_z_ = Vec3::Zero();  // [e_iz_hat, e_z_hat, e_vz_hat]
   Vec3 e_iE_ = Vec3::Zero();
   Vec3 e_w_hat_ = Vec3::Zero();
-  double lag_alpha_ = 1.0;        // 1 - exp(-dt / tau_m)
-  Vec3 phi_z_f_ = Vec3::Zero();    // lag(phi) altitude
-  double u_z_f_ = 0.0;             // lag(u_ff,bl + u_a)
+  double lag_alpha_ = 1.0;                                                         // 1 - exp(-dt / tau_m)
+  Vec3 phi_z_f_ = Vec3::Zero();                                                    // lag(phi) altitude
+  double u_z_f_ = 0.0;                                                             // lag(u_ff,bl + u_a)
   Vec3 phi_p_f_ = Vec3::Zero(), phi_i_f_ = Vec3::Zero(), phi_d_f_ = Vec3::Zero();  // attitude
-  Vec3 tau_a_f_ = Vec3::Zero();    // lag(tau_a)
+  Vec3 tau_a_f_ = Vec3::Zero();                                                    // lag(tau_a)
   GainIdentifier altitude_id_{};
   std::array<GainIdentifier, 3> attitude_id_{};  // per axis: [K_p, K_i, K_d]
   double holdoff_s_ = 0.0;

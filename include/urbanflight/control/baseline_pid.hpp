@@ -37,16 +37,16 @@ struct BaselineGains {
 BaselineGains nominal_baseline_gains(const VehicleParams& vehicle) noexcept;
 
 struct BaselineInput {
-  double altitude_error_m = 0.0;        // e = z - z_com
-  double vertical_speed_error_mps = 0.0;  // e_v = v_z - v_z,com
-  Vec3 euler_error_rad = Vec3::Zero();      // e_E = E - E_com (yaw wrapped)
+  double altitude_error_m = 0.0;               // e = z - z_com
+  double vertical_speed_error_mps = 0.0;       // e_v = v_z - v_z,com
+  Vec3 euler_error_rad = Vec3::Zero();         // e_E = E - E_com (yaw wrapped)
   Vec3 euler_rate_error_radps = Vec3::Zero();  // e_E' = H(E) omega - E_com'
-  bool saturated = false;               // actuators saturated at the previous step
+  bool saturated = false;                      // actuators saturated at the previous step
 };
 
 struct BaselineOutput {
-  double thrust_accel_mps2 = 0.0;   // u_z,bl (no feedforward)
-  Vec3 torque_nm = Vec3::Zero();    // tau_bl
+  double thrust_accel_mps2 = 0.0;  // u_z,bl (no feedforward)
+  Vec3 torque_nm = Vec3::Zero();   // tau_bl
   double altitude_integral_m_s = 0.0;
   Vec3 euler_integral_rad_s = Vec3::Zero();
 };

@@ -36,12 +36,12 @@
 namespace urbanflight {
 
 struct GainIdentifierParams {
-  double learning_rate_per_s = 2.0;   // gamma [1/s]: the convergence rate on rank-3 data
-  double novelty = 0.2;               // admit when |phi_bar - phi_bar_last| >= novelty |phi_bar|
-  double min_regressor = 1e-3;        // |phi_bar| floor, in the loop's command units
-  double min_interval_s = 0.02;       // at most one admission per interval
-  double rank_threshold = 1e-6;       // lambda_min / lambda_max of S for `identified`
-  double min_scale = 0.1;             // projection of theta_hat onto [min_scale, max_scale]
+  double learning_rate_per_s = 2.0;  // gamma [1/s]: the convergence rate on rank-3 data
+  double novelty = 0.2;              // admit when |phi_bar - phi_bar_last| >= novelty |phi_bar|
+  double min_regressor = 1e-3;       // |phi_bar| floor, in the loop's command units
+  double min_interval_s = 0.02;      // at most one admission per interval
+  double rank_threshold = 1e-6;      // lambda_min / lambda_max of S for `identified`
+  double min_scale = 0.1;            // projection of theta_hat onto [min_scale, max_scale]
   double max_scale = 5.0;
 
   Status validate() const noexcept;
@@ -85,10 +85,10 @@ class GainIdentifier {
   std::array<Vec3, kStack> phi_{};
   std::array<double, kStack> y_{};
   int n_ = 0;
-  Mat3 s_ = Mat3::Zero();   // sum phi phi^T
-  Vec3 b_ = Vec3::Zero();   // sum phi y
-  Mat3 a_ = Mat3::Zero();   // (S + eps I)^-1
-  double s_min_ = 0.0;      // lambda_min(S)
+  Mat3 s_ = Mat3::Zero();  // sum phi phi^T
+  Vec3 b_ = Vec3::Zero();  // sum phi y
+  Mat3 a_ = Mat3::Zero();  // (S + eps I)^-1
+  double s_min_ = 0.0;     // lambda_min(S)
   Vec3 last_phi_ = Vec3::Zero();
   double since_admit_s_ = 0.0;
   static constexpr int kConfidenceEvery = 20;

@@ -11,7 +11,7 @@
 namespace urbanflight {
 
 struct ReferenceSample {
-  Vec3 position_m = Vec3::Zero();          // ENU
+  Vec3 position_m = Vec3::Zero();  // ENU
   Vec3 velocity_mps = Vec3::Zero();
   Vec3 acceleration_mps2 = Vec3::Zero();
   Vec3 jerk_mps3 = Vec3::Zero();
@@ -41,9 +41,8 @@ class TabulatedReference final : public ReferenceTrajectory {
   TabulatedReference() = default;
   // euler / body_rate may be null (no attitude reference).
   Status assign(double dt_s, int n, const double* position, const double* velocity,
-                const double* acceleration, const double* jerk, const double* yaw,
-                const double* yaw_rate, const double* euler = nullptr,
-                const double* body_rate = nullptr);
+                const double* acceleration, const double* jerk, const double* yaw, const double* yaw_rate,
+                const double* euler = nullptr, const double* body_rate = nullptr);
   double duration() const override { return n_ > 1 ? (n_ - 1) * dt_s_ : 0.0; }
   void sample(double t_s, ReferenceSample* out) const noexcept override;
   int size() const noexcept { return n_; }

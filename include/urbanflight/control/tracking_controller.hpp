@@ -67,7 +67,7 @@ struct ControllerInput {
   Vec3 drag_accel_mps2 = Vec3::Zero();            // s_v_hat, ENU
   Vec3 drag_angular_accel_radps2 = Vec3::Zero();  // s_w_hat, FLU
   ReferenceSample reference{};
-  bool saturated = false;   // AllocationResult.saturated of the previous step
+  bool saturated = false;  // AllocationResult.saturated of the previous step
   // The thrust and torque the rotors produce now (from rotor speeds, as ESC telemetry
   // gives them), for the augmentation's gain identification; unknown: the gradient law.
   bool applied_known = false;
@@ -108,7 +108,7 @@ class TrackingController {
   bool configured_ = false;
   bool first_ = true;
   Vec3 e_ip_ = Vec3::Zero();
-  Vec3 filt_e_ = Vec3::Zero();      // command filter state: E_f, E_f'
+  Vec3 filt_e_ = Vec3::Zero();  // command filter state: E_f, E_f'
   Vec3 filt_rate_ = Vec3::Zero();
   ControllerOutput out_{};
 };

@@ -10,12 +10,12 @@
 namespace urbanflight {
 
 struct DisturbanceEstimate {
-  double time_s = 0.0;                       // t0, when the estimate was made
-  Vec3 drag_accel_mps2 = Vec3::Zero();       // s_v_hat = f_D_hat / m, ENU
-  Vec3 drag_accel_rate_mps3 = Vec3::Zero();  // d/dt s_v_hat
-  Vec3 wind_mps = Vec3::Zero();              // w_hat, ENU
-  Vec3 wind_rate_mps2 = Vec3::Zero();        // d/dt w_hat
-  Vec3 air_angular_velocity_radps = Vec3::Zero();       // omega_c_hat, ENU
+  double time_s = 0.0;                                   // t0, when the estimate was made
+  Vec3 drag_accel_mps2 = Vec3::Zero();                   // s_v_hat = f_D_hat / m, ENU
+  Vec3 drag_accel_rate_mps3 = Vec3::Zero();              // d/dt s_v_hat
+  Vec3 wind_mps = Vec3::Zero();                          // w_hat, ENU
+  Vec3 wind_rate_mps2 = Vec3::Zero();                    // d/dt w_hat
+  Vec3 air_angular_velocity_radps = Vec3::Zero();        // omega_c_hat, ENU
   Vec3 air_angular_velocity_rate_radps2 = Vec3::Zero();  // d/dt omega_c_hat
 
   // Values at forward time tau (Remark IV.1).
@@ -34,8 +34,7 @@ struct DisturbanceEstimate {
     if (!all_finite(wind_mps) || !all_finite(wind_rate_mps2))
       return Status::make(StatusCode::kInvalidInput, "disturbance.wind: must be finite");
     if (!all_finite(air_angular_velocity_radps) || !all_finite(air_angular_velocity_rate_radps2))
-      return Status::make(StatusCode::kInvalidInput,
-                          "disturbance.air_angular_velocity: must be finite");
+      return Status::make(StatusCode::kInvalidInput, "disturbance.air_angular_velocity: must be finite");
     return Status::ok();
   }
 };

@@ -46,9 +46,7 @@ class Rng {
   }
 
   // Uniform in (0, 1): 53 random bits, offset by half a step so log() never sees 0.
-  double uniform() noexcept {
-    return (static_cast<double>(next_u64() >> 11) + 0.5) * 0x1.0p-53;
-  }
+  double uniform() noexcept { return (static_cast<double>(next_u64() >> 11) + 0.5) * 0x1.0p-53; }
 
   // Standard normal by Box-Muller; the second variate of each pair is kept.
   double normal() noexcept {

@@ -12,10 +12,10 @@ namespace urbanflight {
 
 enum class StatusCode : int {
   kOk = 0,
-  kInvalidInput = -1,   // a field is out of its domain (non-finite, wrong sign, bad shape, ...)
-  kInfeasible = -2,     // the request is valid but cannot be met within the limits
-  kNotConverged = -3,   // an iteration hit its bound
-  kNumerical = -4,      // a numerical failure (singular matrix, NaN produced internally)
+  kInvalidInput = -1,  // a field is out of its domain (non-finite, wrong sign, bad shape, ...)
+  kInfeasible = -2,    // the request is valid but cannot be met within the limits
+  kNotConverged = -3,  // an iteration hit its bound
+  kNumerical = -4,     // a numerical failure (singular matrix, NaN produced internally)
 };
 
 const char* to_string(StatusCode code) noexcept;
@@ -51,10 +51,10 @@ Status require_positive(const char* field, double value) noexcept;
 Status require_nonnegative(const char* field, double value) noexcept;
 
 // Early return of a non-ok Status from a function that returns Status.
-#define URBANFLIGHT_RETURN_IF_ERROR(expr)        \
-  do {                                           \
-    ::urbanflight::Status uf_status_ = (expr);   \
-    if (!uf_status_.is_ok()) return uf_status_;  \
+#define URBANFLIGHT_RETURN_IF_ERROR(expr)       \
+  do {                                          \
+    ::urbanflight::Status uf_status_ = (expr);  \
+    if (!uf_status_.is_ok()) return uf_status_; \
   } while (false)
 
 }  // namespace urbanflight

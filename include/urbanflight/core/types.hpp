@@ -13,7 +13,7 @@ using Vec4 = Eigen::Vector4d;
 using Mat3 = Eigen::Matrix3d;
 using Quat = Eigen::Quaterniond;
 
-constexpr double kGravity = 9.80665;          // m/s^2, standard gravity
+constexpr double kGravity = 9.80665;           // m/s^2, standard gravity
 constexpr double kAirDensitySeaLevel = 1.225;  // kg/m^3, ISA sea level
 constexpr double kPi = 3.14159265358979323846;
 

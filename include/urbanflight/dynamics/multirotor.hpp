@@ -34,16 +34,16 @@ namespace urbanflight {
 
 struct MultirotorState {
   double time_s = 0.0;
-  Vec3 position_m = Vec3::Zero();    // ENU
-  Vec3 velocity_mps = Vec3::Zero();  // ENU, inertial
-  Quat attitude = Quat::Identity();  // world_q_body
+  Vec3 position_m = Vec3::Zero();       // ENU
+  Vec3 velocity_mps = Vec3::Zero();     // ENU, inertial
+  Quat attitude = Quat::Identity();     // world_q_body
   Vec3 body_rate_radps = Vec3::Zero();  // omega in FLU
-  RotorVector rotor_thrust_n;        // actual (lagged) rotor thrusts
+  RotorVector rotor_thrust_n;           // actual (lagged) rotor thrusts
   // Ground contact (Multirotor::ground_height_m(); docs/dynamics.md "Ground contact").
-  bool on_ground = false;             // at the ground at the end of the last step
-  int touchdowns = 0;                 // arrivals at the ground since reset (a start on it is none)
+  bool on_ground = false;               // at the ground at the end of the last step
+  int touchdowns = 0;                   // arrivals at the ground since reset (a start on it is none)
   double first_touchdown_time_s = 0.0;  // when the first arrival happened (touchdowns > 0)
-  double impact_speed_mps = 0.0;      // largest speed at an arrival (0 without one)
+  double impact_speed_mps = 0.0;        // largest speed at an arrival (0 without one)
 
   Mat3 world_R_body() const noexcept { return attitude.toRotationMatrix(); }
   Vec3 euler() const noexcept;  // [roll pitch yaw], rad
@@ -51,14 +51,14 @@ struct MultirotorState {
 
 // Truth at the start of the most recent step, for estimators, tests and logs.
 struct MultirotorOutputs {
-  WindSample wind;                       // at the vehicle
+  WindSample wind;                        // at the vehicle
   Vec3 acceleration_mps2 = Vec3::Zero();  // ENU, at the start of the step
   Vec3 drag_force_n = Vec3::Zero();       // f_D in ENU
   Vec3 drag_torque_nm = Vec3::Zero();     // tau_D in FLU
   Vec3 rotor_torque_nm = Vec3::Zero();    // tau from the rotors (thrust moments + reactions), FLU
   Vec3 gyro_torque_nm = Vec3::Zero();     // J_m omega_m wbar, FLU
   double total_thrust_n = 0.0;
-  double rotor_speed_sum_radps = 0.0;     // omega_m
+  double rotor_speed_sum_radps = 0.0;  // omega_m
 };
 
 // Thread safety: not safe to share; step() and reset() change the state, and reading the
@@ -118,8 +118,8 @@ class Multirotor {
     RotorVector rotor_thrust;
   };
 
-  void derivative(const Integrand& x, const RotorVector& cmd, const WindSample& wind,
-                  Derivative* dx, MultirotorOutputs* out) const noexcept;
+  void derivative(const Integrand& x, const RotorVector& cmd, const WindSample& wind, Derivative* dx,
+                  MultirotorOutputs* out) const noexcept;
   void single_step(const RotorVector& cmd) noexcept;
   void ground_contact(double z_before_m) noexcept;
 

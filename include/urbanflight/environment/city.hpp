@@ -31,10 +31,10 @@ struct Building {
 
   Vec2 centre_xy_m = Vec2::Zero();
   Vec2 half_size_xy_m = Vec2::Constant(5.0);  // half extents along x (east) and y (north)
-  double height_m = 10.0;                      // roof height above the ground
-  double min_height_m = 0.0;                   // bottom of the solid (OSM min_height; a bridge > 0)
-  std::vector<Vec2> outer_xy_m;                // polygon outer ring; empty: the box above
-  std::vector<std::vector<Vec2>> holes_xy_m;   // polygon holes (courtyards)
+  double height_m = 10.0;                     // roof height above the ground
+  double min_height_m = 0.0;                  // bottom of the solid (OSM min_height; a bridge > 0)
+  std::vector<Vec2> outer_xy_m;               // polygon outer ring; empty: the box above
+  std::vector<std::vector<Vec2>> holes_xy_m;  // polygon holes (courtyards)
 
   bool is_polygon() const noexcept { return !outer_xy_m.empty(); }
   Status validate() const noexcept;

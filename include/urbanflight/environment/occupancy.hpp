@@ -20,11 +20,11 @@
 namespace urbanflight {
 
 struct OccupancyParams {
-  double resolution_m = 2.0;         // horizontal cell size
-  double inflation_m = 3.0;          // vehicle radius + safety margin
-  double ground_clearance_m = 3.0;   // lowest free altitude
-  double ceiling_m = 120.0;          // highest free altitude
-  double map_margin_m = 30.0;        // the map extends this far beyond the city's footprint
+  double resolution_m = 2.0;        // horizontal cell size
+  double inflation_m = 3.0;         // vehicle radius + safety margin
+  double ground_clearance_m = 3.0;  // lowest free altitude
+  double ceiling_m = 120.0;         // highest free altitude
+  double map_margin_m = 30.0;       // the map extends this far beyond the city's footprint
   Status validate() const noexcept;
 };
 

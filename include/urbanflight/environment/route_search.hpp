@@ -25,8 +25,8 @@ struct RouteSearchParams {
 };
 
 struct RouteSearchResult {
-  std::vector<Vec3> raw_path_m;    // lattice path, start and goal included
-  std::vector<Vec3> waypoints_m;   // after line-of-sight pruning, start and goal included
+  std::vector<Vec3> raw_path_m;   // lattice path, start and goal included
+  std::vector<Vec3> waypoints_m;  // after line-of-sight pruning, start and goal included
   long expansions = 0;
   double raw_length_m = 0.0;
   double pruned_length_m = 0.0;

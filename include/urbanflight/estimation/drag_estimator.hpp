@@ -74,11 +74,11 @@ struct DragEstimatorParams {
   double drag_accel_bound_mps2 = 25.0;
   double drag_angular_accel_bound_radps2 = 25.0;
   // Drag-coefficient identification (RLS per axis) and its projection bounds.
-  double rls_forgetting = 0.9995;          // per update (1 kHz: ~2 s memory)
+  double rls_forgetting = 0.9995;  // per update (1 kHz: ~2 s memory)
   double rls_initial_covariance = 10.0;
-  double rls_min_airspeed_mps = 1.0;       // no update below this per-axis air speed
+  double rls_min_airspeed_mps = 1.0;  // no update below this per-axis air speed
   double rls_min_air_rate_radps = 0.2;
-  double drag_coeff_min = 1e-3;            // N/(m/s)^2 and N m/(rad/s)^2
+  double drag_coeff_min = 1e-3;  // N/(m/s)^2 and N m/(rad/s)^2
   double drag_coeff_max = 10.0;
   // Wind recovery: eps of the smooth sign as an air speed, and the observability threshold.
   double regularisation_airspeed_mps = 0.3;
@@ -97,32 +97,32 @@ struct DragEstimatorParams {
 };
 
 struct EstimatorMeasurement {
-  Vec3 velocity_mps = Vec3::Zero();          // ENU, inertial
-  Quat attitude = Quat::Identity();          // world_q_body
-  Vec3 body_rate_radps = Vec3::Zero();       // FLU (gyro)
-  double thrust_n = 0.0;                     // total rotor thrust applied (from rotor speeds)
-  Vec3 torque_nm = Vec3::Zero();             // rotor torque applied, FLU
-  double rotor_speed_sum_radps = 0.0;        // omega_m = sum_i spin_i Omega_i
+  Vec3 velocity_mps = Vec3::Zero();     // ENU, inertial
+  Quat attitude = Quat::Identity();     // world_q_body
+  Vec3 body_rate_radps = Vec3::Zero();  // FLU (gyro)
+  double thrust_n = 0.0;                // total rotor thrust applied (from rotor speeds)
+  Vec3 torque_nm = Vec3::Zero();        // rotor torque applied, FLU
+  double rotor_speed_sum_radps = 0.0;   // omega_m = sum_i spin_i Omega_i
   // Optional truth for drag-coefficient identification (still air or air data).
   bool air_velocity_known = false;
-  Vec3 air_velocity_body_mps = Vec3::Zero();   // v_a^B
+  Vec3 air_velocity_body_mps = Vec3::Zero();  // v_a^B
   bool air_rate_known = false;
-  Vec3 air_rate_body_radps = Vec3::Zero();     // omega_a
+  Vec3 air_rate_body_radps = Vec3::Zero();  // omega_a
 };
 
 struct EstimatorOutput {
-  DisturbanceEstimate disturbance;                       // ENU, for the planner
-  Vec3 drag_accel_body_mps2 = Vec3::Zero();              // R^T s_v_hat
-  Vec3 drag_angular_accel_radps2 = Vec3::Zero();         // s_w_hat, FLU
+  DisturbanceEstimate disturbance;                // ENU, for the planner
+  Vec3 drag_accel_body_mps2 = Vec3::Zero();       // R^T s_v_hat
+  Vec3 drag_angular_accel_radps2 = Vec3::Zero();  // s_w_hat, FLU
   Vec3 drag_angular_accel_rate_radps3 = Vec3::Zero();
-  Vec3 drag_force_n = Vec3::Zero();                      // m s_v_hat, ENU
-  Vec3 drag_torque_nm = Vec3::Zero();                    // -c_tau o omega_a|omega_a| at omega_c_hat, FLU
-  Vec3 air_angular_velocity_body_radps = Vec3::Zero();   // omega_c_hat, FLU
-  Vec3 drag_coeff_hat = Vec3::Zero();                    // c_D_hat
-  Vec3 rot_drag_coeff_hat = Vec3::Zero();                // c_tau_hat
-  std::array<bool, 3> wind_observable{};                 // per body axis
+  Vec3 drag_force_n = Vec3::Zero();                     // m s_v_hat, ENU
+  Vec3 drag_torque_nm = Vec3::Zero();                   // -c_tau o omega_a|omega_a| at omega_c_hat, FLU
+  Vec3 air_angular_velocity_body_radps = Vec3::Zero();  // omega_c_hat, FLU
+  Vec3 drag_coeff_hat = Vec3::Zero();                   // c_D_hat
+  Vec3 rot_drag_coeff_hat = Vec3::Zero();               // c_tau_hat
+  std::array<bool, 3> wind_observable{};                // per body axis
   std::array<bool, 3> air_rate_observable{};
-  double weight_error_ratio = 0.0;                       // eps_hat = m_model / m_true - 1
+  double weight_error_ratio = 0.0;  // eps_hat = m_model / m_true - 1
   bool input_rejected = false;
 };
 
@@ -133,8 +133,7 @@ class DragEstimator {
   DragEstimator() = default;
 
   // The vehicle gives m, J, J_m and the initial drag coefficients.
-  Status configure(const VehicleParams& vehicle, const DragEstimatorParams& params,
-                   double dt_s) noexcept;
+  Status configure(const VehicleParams& vehicle, const DragEstimatorParams& params, double dt_s) noexcept;
   // Starts the predictors at the measured state, estimates at zero (coefficients kept).
   void reset(const Vec3& velocity_mps, const Vec3& body_rate_radps, double time_s = 0.0) noexcept;
   // Restarts the predictors at the measured state, keeping the drag estimates: after an
@@ -170,10 +169,10 @@ class DragEstimator {
   bool have_prev_torque_ = false;
   Vec3 c_hat_ = Vec3::Zero();
   Vec3 c_tau_hat_ = Vec3::Zero();
-  Vec3 p_c_ = Vec3::Zero();      // RLS covariances
+  Vec3 p_c_ = Vec3::Zero();  // RLS covariances
   Vec3 p_tau_ = Vec3::Zero();
-  double eps_hat_ = 0.0;          // weight error ratio
-  double eps_time_s_ = 0.0;       // time averaged so far (the running average's weight)
+  double eps_hat_ = 0.0;     // weight error ratio
+  double eps_time_s_ = 0.0;  // time averaged so far (the running average's weight)
   double since_reset_s_ = 0.0;
   EstimatorOutput out_{};
 };

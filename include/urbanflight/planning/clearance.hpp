@@ -23,7 +23,7 @@
 #include "urbanflight/planning/limits.hpp"
 #include "urbanflight/planning/trajectory.hpp"
 
-namespace urbanflight::planning {
+namespace urbanflight {
 
 constexpr int kMaxPiecesPerSegment = 100000;
 // Added to the chord-deviation bound of a turn piece [m]: covers the difference between
@@ -34,8 +34,8 @@ struct ClearanceReport {
   bool clear = true;
   int segment_index = -1;  // first blocked segment
   SegmentKind kind = SegmentKind::kStraight;
-  double time_s = 0.0;          // trajectory time at the start of the blocked piece
-  Vec3 path_m = Vec3::Zero();   // the path there
+  double time_s = 0.0;             // trajectory time at the start of the blocked piece
+  Vec3 path_m = Vec3::Zero();      // the path there
   Vec3 obstacle_m = Vec3::Zero();  // the query's blocking point
   // Passed points around the blocked segment: input waypoint indices (-1: the start or a
   // join point, see from_kind / to_kind).
@@ -54,4 +54,4 @@ bool segment_clear(const Segment& s, const ObstacleQuery& q, ClearanceReport* re
 Status check_clearance(const Trajectory& t, const ObstacleQuery* q,
                        ClearanceReport* report = nullptr) noexcept;
 
-}  // namespace urbanflight::planning
+}  // namespace urbanflight

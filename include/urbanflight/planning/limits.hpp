@@ -9,7 +9,7 @@
 #include "urbanflight/core/types.hpp"
 #include "urbanflight/vehicle/vehicle_params.hpp"
 
-namespace urbanflight::planning {
+namespace urbanflight {
 
 // Control authority PlannerLimits::from_vehicle leaves to the tracking controller
 // (docs/planner.md, "Defaults that track"). The planner plans *at* the limits it is
@@ -18,9 +18,9 @@ namespace urbanflight::planning {
 // type: safe to share across threads (read-only).
 struct TrackingMargins {
   double tilt_reserve_rad = 0.17453292519943295;  // 10 deg: planned tilt <= vehicle tilt - this
-  double thrust_fraction = 0.7;  // planned thrust <= this x the rotors' total thrust
-  double rate_fraction = 0.8;    // of the body rate, roll/pitch and yaw rate/acceleration limits
-  double max_speed_mps = 9.0;    // cruise speed cap (the unmodelled drag grows with its square)
+  double thrust_fraction = 0.7;                   // planned thrust <= this x the rotors' total thrust
+  double rate_fraction = 0.8;  // of the body rate, roll/pitch and yaw rate/acceleration limits
+  double max_speed_mps = 9.0;  // cruise speed cap (the unmodelled drag grows with its square)
 
   // No reserve: the vehicle's own limits and PlannerLimits' default speed cap (15 m/s).
   static TrackingMargins none() noexcept {
@@ -38,11 +38,11 @@ struct TrackingMargins {
 
 // Limits of the simplified model (eqs. 3-4) with f_bar and omega as inputs.
 struct PlannerLimits {
-  double min_thrust_mps2 = 0.0;          // f_min of eq. (10), mass-normalised
-  double max_thrust_mps2 = 2.0 * kGravity;  // f_max of eq. (10)
+  double min_thrust_mps2 = 0.0;              // f_min of eq. (10), mass-normalised
+  double max_thrust_mps2 = 2.0 * kGravity;   // f_max of eq. (10)
   double max_tilt_rad = 0.7853981633974483;  // 45 deg, angle of e3 from the vertical
-  double max_body_rate_radps = 3.0;      // eq. (11), Euclidean norm of omega and of omega_a
-  double max_roll_accel_radps2 = 6.0;    // tau_max of eq. (12) (torque limit / roll inertia)
+  double max_body_rate_radps = 3.0;          // eq. (11), Euclidean norm of omega and of omega_a
+  double max_roll_accel_radps2 = 6.0;        // tau_max of eq. (12) (torque limit / roll inertia)
   double max_yaw_rate_radps = 1.0;
   double max_yaw_accel_radps2 = 2.0;
   // Optional caps; infinity means none.
@@ -120,4 +120,4 @@ class ObstacleQuery {
   virtual double swept_piece_m() const noexcept { return 0.5; }
 };
 
-}  // namespace urbanflight::planning
+}  // namespace urbanflight

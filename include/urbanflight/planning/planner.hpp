@@ -12,7 +12,7 @@
 #include "urbanflight/planning/limits.hpp"
 #include "urbanflight/planning/trajectory.hpp"
 
-namespace urbanflight::planning {
+namespace urbanflight {
 
 struct PlannerOptions {
   // Feasibility is checked at fixed sample points against the limits shrunk by
@@ -61,16 +61,14 @@ class Planner {
   const PlannerOptions& options() const noexcept { return options_; }
 
   // Plans through waypoints[0..n) starting from `start`. `obstacles` may be null.
-  Status plan(const Vec3* waypoints, int n, const StartState& start,
-              const DisturbanceEstimate& disturbance, const ObstacleQuery* obstacles,
-              Trajectory* out) noexcept;
+  Status plan(const Vec3* waypoints, int n, const StartState& start, const DisturbanceEstimate& disturbance,
+              const ObstacleQuery* obstacles, Trajectory* out) noexcept;
 
   // One straight leg with its minimum-time search and feasibility: from speed v0
   // and acceleration a0 (signed projections along dir, ERRATA 8) to speed vf and
   // zero acceleration over distance d, starting at trajectory time t0.
-  Status plan_straight(const Vec3& start, const Vec3& dir, double d, double v0, double a0,
-                       double vf, double t0, const DisturbanceEstimate& disturbance,
-                       Segment* out) noexcept;
+  Status plan_straight(const Vec3& start, const Vec3& dir, double d, double v0, double a0, double vf,
+                       double t0, const DisturbanceEstimate& disturbance, Segment* out) noexcept;
 
  private:
   struct Node {
@@ -117,12 +115,12 @@ class Planner {
     double t = 0.0, v_entry = 0.0, a_entry = 0.0, entry_offset = 0.0;
     Vec3 entry = Vec3::Zero(), prev_ev = Vec3::UnitX();
   };
-  std::vector<Resume> resume_;       // at the start of each leg's emission (last build)
-  std::vector<double> prev_speed_;   // corner speeds of the last build
-  std::vector<char> node_dirty_;     // corners to design again
+  std::vector<Resume> resume_;      // at the start of each leg's emission (last build)
+  std::vector<double> prev_speed_;  // corner speeds of the last build
+  std::vector<char> node_dirty_;    // corners to design again
   bool full_build_ = true;
-  int dirty_leg_ = 0;    // first leg whose own limits or turn changed
-  int emitted_legs_ = 0;  // legs whose Resume entry is valid
+  int dirty_leg_ = 0;                           // first leg whose own limits or turn changed
+  int emitted_legs_ = 0;                        // legs whose Resume entry is valid
   int corners_designed_ = 0, legs_solved_ = 0;  // PlannerDiagnostics of the current plan()
   StartState start_{};
   bool start_moving_ = false;
@@ -136,4 +134,4 @@ class Planner {
   Vec3 skipped_start_ = Vec3::Zero();
 };
 
-}  // namespace urbanflight::planning
+}  // namespace urbanflight

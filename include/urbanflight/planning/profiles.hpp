@@ -8,7 +8,7 @@
 
 #include "urbanflight/core/types.hpp"
 
-namespace urbanflight::planning {
+namespace urbanflight {
 
 // s(tau) = sum_k c[k] tau^k on tau in [0, duration_s].
 struct PolyPiece {
@@ -153,7 +153,7 @@ inline void BangCoastBang::eval(double t, double out[3]) const noexcept {
 // Eqs. (6)-(7): the minimiser of int u^2 with s''' = u is a quintic; its last three
 // coefficients follow from the end conditions (Mueller, Hehn, D'Andrea 2015).
 inline PolyPiece quintic_min_jerk(double T, double s0, double v0, double a0, double sf, double vf,
-                           double af) noexcept {
+                                  double af) noexcept {
   PolyPiece p;
   p.duration_s = T;
   p.c[0] = s0;
@@ -169,4 +169,4 @@ inline PolyPiece quintic_min_jerk(double T, double s0, double v0, double a0, dou
   return p;
 }
 
-}  // namespace urbanflight::planning
+}  // namespace urbanflight

@@ -10,7 +10,7 @@
 #include "urbanflight/core/types.hpp"
 #include "urbanflight/planning/profiles.hpp"
 
-namespace urbanflight::planning {
+namespace urbanflight {
 
 enum class SegmentKind : int {
   kStraight = 0,           // p(t) = start + s(t) dir, quintic or S-curve s(t)
@@ -39,15 +39,15 @@ constexpr int kTurnKnots = 8;
 struct TurnShape {
   Vec3 u = Vec3::UnitX(), w = Vec3::UnitY();
   double speed_mps = 0.0;
-  double turn_angle_rad = 0.0;  // Delta, heading change
-  double corner_distance_m = 0.0;  // L = |P- P| = |P P+|
-  double bank_rad = 0.0;        // phi* reached at the end of the bank-in
-  BangCoastBang bank;           // bank-in profile
-  double hold_s = 0.0;          // half of the circular-arc time
-  double half_s = 0.0;          // bank.t3 + hold_s
-  double arc_rate_radps = 0.0;  // heading rate on the arc, a_n / v
+  double turn_angle_rad = 0.0;         // Delta, heading change
+  double corner_distance_m = 0.0;      // L = |P- P| = |P P+|
+  double bank_rad = 0.0;               // phi* reached at the end of the bank-in
+  BangCoastBang bank;                  // bank-in profile
+  double hold_s = 0.0;                 // half of the circular-arc time
+  double half_s = 0.0;                 // bank.t3 + hold_s
+  double arc_rate_radps = 0.0;         // heading rate on the arc, a_n / v
   double knot_t[kTurnKnots + 1] = {};  // knot times of the bank-in (bank_knot_times)
-  PolyPiece theta[kTurnKnots];  // heading on each bank-in knot interval (C2 Hermite quintic)
+  PolyPiece theta[kTurnKnots];         // heading on each bank-in knot interval (C2 Hermite quintic)
   double knot_x[kTurnKnots + 1] = {}, knot_y[kTurnKnots + 1] = {};  // in-plane position from P-
   double theta_end_bank = 0.0;
   // Cached trig of the shape (sampling cost): cos/sin of theta_end_bank and the
@@ -67,8 +67,20 @@ struct TurnShape {
 // kAirBodyRate: the air-relative body rate |omega - R^T omega_c| (eq. 11) against
 // max_body_rate_radps; kConditioning: the attitude's |e3 x e_v| floor (0.05).
 enum class LimitId : int {
-  kNone = 0, kSpeed, kAccel, kJerk, kThrustMax, kThrustMin, kTilt, kBodyRate, kAirBodyRate,
-  kRollAccel, kYawRate, kYawAccel, kConditioning, kNotFinite
+  kNone = 0,
+  kSpeed,
+  kAccel,
+  kJerk,
+  kThrustMax,
+  kThrustMin,
+  kTilt,
+  kBodyRate,
+  kAirBodyRate,
+  kRollAccel,
+  kYawRate,
+  kYawAccel,
+  kConditioning,
+  kNotFinite
 };
 // The PlannerLimits field name ("max_jerk_mps3", ...).
 const char* to_string(LimitId l) noexcept;
@@ -116,8 +128,8 @@ struct PlannerDiagnostics {
   int clearance_retries = 0;  // a blocked turn turned into a stop (obstacles)
   // Work over all attempts: retries are local (only the changed corners are designed again
   // and the route is re-emitted from the first changed leg), so these stay ~ the route's size.
-  int corners_designed = 0;   // corner designs (max_turn_speed searches or cache hits)
-  int legs_solved = 0;        // straight-leg minimum-time solves
+  int corners_designed = 0;     // corner designs (max_turn_speed searches or cache hits)
+  int legs_solved = 0;          // straight-leg minimum-time solves
   double compute_time_s = 0.0;  // wall time of plan() (steady clock)
   bool bindings = false;        // Segment::binding filled (PlannerOptions::explain_bindings)
 };
@@ -127,8 +139,8 @@ struct TrajectorySample {
   Vec3 velocity_mps = Vec3::Zero();
   Vec3 acceleration_mps2 = Vec3::Zero();
   Vec3 jerk_mps3 = Vec3::Zero();
-  Quat attitude = Quat::Identity();  // world_q_body
-  Vec3 euler_rad = Vec3::Zero();     // roll, pitch, yaw (ZYX)
+  Quat attitude = Quat::Identity();         // world_q_body
+  Vec3 euler_rad = Vec3::Zero();            // roll, pitch, yaw (ZYX)
   Vec3 body_rate_radps = Vec3::Zero();      // omega in FLU body axes
   Vec3 air_body_rate_radps = Vec3::Zero();  // omega_a = omega - R^T omega_c_hat (eq. 11)
   double thrust_mps2 = 0.0;                 // f_bar, eq. (18)
@@ -194,8 +206,8 @@ class Trajectory {
 
 // Samples a segment sequence sorted by t0_s (what Trajectory::sample does; also
 // used by holders that keep only the used segments, e.g. the Python binding).
-void sample_segments(const Segment* segments, int count, double duration_s,
-                     const DisturbanceEstimate& d, double t, TrajectorySample* out) noexcept;
+void sample_segments(const Segment* segments, int count, double duration_s, const DisturbanceEstimate& d,
+                     double t, TrajectorySample* out) noexcept;
 
 // Kinematics of one segment at local time t (position to jerk, and the heading
 // reference e_v with its rate). Used by sampling and by the planner's checks.
@@ -205,7 +217,6 @@ struct Kinematics {
 void segment_kinematics(const Segment& s, double t_local, Kinematics* k) noexcept;
 // Attitude, rates and thrust by flatness (eqs. 17-22) at absolute time tau of
 // the disturbance clock.
-void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau,
-              TrajectorySample* out) noexcept;
+void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau, TrajectorySample* out) noexcept;
 
-}  // namespace urbanflight::planning
+}  // namespace urbanflight

@@ -24,7 +24,6 @@
 #include "urbanflight/core/status.hpp"
 
 namespace urbanflight {
-namespace power {
 
 enum class RotorRegime : std::int8_t {
   kNormal = 0,         // climb, hover, forward flight, descent with momentum-valid flow
@@ -66,8 +65,7 @@ double axial_empirical(double mu_z) noexcept;
 // Requires finite mu_x >= 0 and finite mu_z (not checked: real-time kernel).
 InducedVelocityResult induced_velocity_normalized(double mu_x, double mu_z) noexcept;
 // With a starting guess for the momentum root (see momentum_root above).
-InducedVelocityResult induced_velocity_normalized(double mu_x, double mu_z,
-                                                  double lambda_guess) noexcept;
+InducedVelocityResult induced_velocity_normalized(double mu_x, double mu_z, double lambda_guess) noexcept;
 
 struct InducedVelocity {
   double induced_velocity_mps = 0.0;
@@ -85,5 +83,4 @@ InducedVelocity induced_velocity_unchecked(double thrust_n, double airspeed_mps,
 Status induced_velocity(double thrust_n, double airspeed_mps, double sin_alpha, double rho_kgm3,
                         double disc_area_m2, InducedVelocity* out) noexcept;
 
-}  // namespace power
 }  // namespace urbanflight

@@ -27,7 +27,6 @@
 #include "urbanflight/vehicle/vehicle_params.hpp"
 
 namespace urbanflight {
-namespace power {
 
 // Which drag the thrust T_c of eq. (23) balances.
 enum class DragSource : std::int8_t {
@@ -40,14 +39,14 @@ const char* to_string(DragSource d) noexcept;
 // A plain value: safe to share across threads (read-only).
 struct PowerModel {
   double air_density_kgm3 = kAirDensitySeaLevel;
-  double figure_of_merit = 0.55;        // hover: ideal power / rotor shaft power, in [0.01, 1]
-  double motor_efficiency = 0.75;       // shaft power / electrical power (motor and ESC), in [0.01, 1]
-  double induced_power_factor = 1.15;   // kappa in [1, 3] (capped at 1/FM); Leishman eq. 5.3
-  double profile_advance_factor = 4.65; // k of P_0 (1 + k mu^2), in [0, 20]; Leishman eq. 5.41
-  double profile_power_w = 0.0;         // extra constant shaft power, >= 0
-  double avionics_power_w = 0.0;        // electrical power drawn besides the motors, >= 0
-  double regeneration_efficiency = 0.0; // 0: no regeneration; else the fraction of negative
-                                        // shaft power returned to the battery, in [0, 1]
+  double figure_of_merit = 0.55;         // hover: ideal power / rotor shaft power, in [0.01, 1]
+  double motor_efficiency = 0.75;        // shaft power / electrical power (motor and ESC), in [0.01, 1]
+  double induced_power_factor = 1.15;    // kappa in [1, 3] (capped at 1/FM); Leishman eq. 5.3
+  double profile_advance_factor = 4.65;  // k of P_0 (1 + k mu^2), in [0, 20]; Leishman eq. 5.41
+  double profile_power_w = 0.0;          // extra constant shaft power, >= 0
+  double avionics_power_w = 0.0;         // electrical power drawn besides the motors, >= 0
+  double regeneration_efficiency = 0.0;  // 0: no regeneration; else the fraction of negative
+                                         // shaft power returned to the battery, in [0, 1]
   DragSource drag_source = DragSource::kAirframe;
 
   Status validate() const noexcept;
@@ -60,18 +59,17 @@ double ideal_hover_power_w(const VehicleParams& vehicle, double rho_kgm3, double
 // S1000 calibration: FM fixed at figure_of_merit, motor efficiency set so that hover at
 // calibration_mass_kg draws hover_power_target_w. The DJI figure (1500 W at 9.5 kg) is
 // uncertain (REFERENCE_DATA.md): keep it a parameter. docs/power.md, "Calibration".
-PowerModel s1000_power_model(double hover_power_target_w = 1500.0,
-                             double calibration_mass_kg = 9.5,
+PowerModel s1000_power_model(double hover_power_target_w = 1500.0, double calibration_mass_kg = 9.5,
                              double figure_of_merit = 0.55) noexcept;
 
 struct PowerSample {
   double electrical_power_w = 0.0;
-  double ideal_power_w = 0.0;            // eq. (28)
-  double profile_power_w = 0.0;          // P_0 summed over the rotors (shaft)
-  double thrust_n = 0.0;                 // |T_c|, total
-  double induced_velocity_mps = 0.0;     // v_i of the mean rotor
-  double airspeed_mps = 0.0;             // |v_a|
-  double sin_alpha = 0.0;                // eq. (27)
+  double ideal_power_w = 0.0;         // eq. (28)
+  double profile_power_w = 0.0;       // P_0 summed over the rotors (shaft)
+  double thrust_n = 0.0;              // |T_c|, total
+  double induced_velocity_mps = 0.0;  // v_i of the mean rotor
+  double airspeed_mps = 0.0;          // |v_a|
+  double sin_alpha = 0.0;             // eq. (27)
   RotorRegime regime = RotorRegime::kNormal;
 };
 
@@ -79,8 +77,8 @@ struct PowerSample {
 // Inputs are assumed valid (vehicle, model, disturbance validated, finite vectors):
 // allocation-free, no branches on errors. Uses the mean disc area of the rotors.
 PowerSample required_power_at(const VehicleParams& vehicle, const PowerModel& model,
-                              const DisturbanceEstimate& disturbance, double tau_s,
-                              const Vec3& velocity_mps, const Vec3& acceleration_mps2) noexcept;
+                              const DisturbanceEstimate& disturbance, double tau_s, const Vec3& velocity_mps,
+                              const Vec3& acceleration_mps2) noexcept;
 
 // Caller-owned output buffers of length n; any pointer may be null to skip that output.
 struct PowerProfileView {
@@ -95,7 +93,7 @@ struct PowerProfileView {
 };
 
 struct PowerSummary {
-  double energy_wh = 0.0;        // trapezoidal integral of electrical power over [tau_0, tau_n-1]
+  double energy_wh = 0.0;  // trapezoidal integral of electrical power over [tau_0, tau_n-1]
   double peak_power_w = 0.0;
   double initial_power_w = 0.0;  // at tau_0: the power needed now to start the plan
   double duration_s = 0.0;       // tau_n-1 - tau_0, the time to go
@@ -107,9 +105,9 @@ struct PowerSummary {
 // times tau_s[k] (non-decreasing) into `out`, and the energy summary into *summary
 // (may be null). Allocation-free.
 Status power_profile(const VehicleParams& vehicle, const PowerModel& model,
-                     const DisturbanceEstimate& disturbance, const double* tau_s,
-                     const Vec3* velocity_mps, const Vec3* acceleration_mps2, int n,
-                     PowerProfileView out, PowerSummary* summary) noexcept;
+                     const DisturbanceEstimate& disturbance, const double* tau_s, const Vec3* velocity_mps,
+                     const Vec3* acceleration_mps2, int n, PowerProfileView out,
+                     PowerSummary* summary) noexcept;
 
 // Electrical power of rotors whose thrusts are known (a simulated or logged flight):
 // the same per-rotor model as above with the actual rotor thrusts, the disc normal
@@ -117,13 +115,12 @@ Status power_profile(const VehicleParams& vehicle, const PowerModel& model,
 // velocity from the body rate is neglected. rotor_thrust_n holds n rows of
 // vehicle.rotor_count thrusts (row-major). Writes electrical_power_w[n] (may be null)
 // and the trapezoidal energy over time_s into *energy_wh (may be null). Allocation-free.
-Status drawn_power_profile(const VehicleParams& vehicle, const PowerModel& model,
-                           const double* time_s, const double* rotor_thrust_n,
-                           const Vec3* disc_normal, const Vec3* air_velocity_mps, int n,
-                           double* electrical_power_w, double* energy_wh) noexcept;
+Status drawn_power_profile(const VehicleParams& vehicle, const PowerModel& model, const double* time_s,
+                           const double* rotor_thrust_n, const Vec3* disc_normal,
+                           const Vec3* air_velocity_mps, int n, double* electrical_power_w,
+                           double* energy_wh) noexcept;
 
 // Trapezoidal integral of power [W] over time [s], in Wh. n >= 1 (n = 1 gives 0).
 double trapezoid_energy_wh(const double* time_s, const double* power_w, int n) noexcept;
 
-}  // namespace power
 }  // namespace urbanflight

@@ -21,7 +21,7 @@
 namespace urbanflight {
 
 struct ClosedLoopConfig {
-  VehicleParams vehicle{};               // what estimator, controller and allocation know
+  VehicleParams vehicle{};  // what estimator, controller and allocation know
   // The simulated (true) vehicle when it differs from `vehicle` (Monte Carlo
   // dispersions of mass, inertia, drag); ClosedLoop only. Same rotor layout.
   bool use_truth_vehicle = false;
@@ -29,7 +29,7 @@ struct ClosedLoopConfig {
   double dt_s = 0.001;
   TrackingControllerParams controller{};
   DragEstimatorParams estimator{};
-  int failed_rotor = -1;                 // < 0: none
+  int failed_rotor = -1;                          // < 0: none
   Vec3 initial_position_offset_m = Vec3::Zero();  // start = reference(0) + offset
   // Measurement noise (white, per step); the seed makes a run reproducible.
   double velocity_noise_std_mps = 0.0;
@@ -37,7 +37,7 @@ struct ClosedLoopConfig {
   std::uint64_t seed = 0;
   // Identify drag coefficients assuming still air (v_a = R^T v, omega_a = omega).
   bool identify_drag_in_still_air = false;
-  int log_every = 1;                     // log one sample per log_every steps
+  int log_every = 1;  // log one sample per log_every steps
 };
 
 // Time series, row-major: vectors hold 3 values per sample, rotor_thrust_n
@@ -68,15 +68,15 @@ struct ClosedLoopMetrics {
   double rms_position_error_m = 0.0;
   double max_position_error_m = 0.0;
   double max_tilt_rad = 0.0;
-  double rms_euler_error_rad = 0.0;    // roll and pitch vs the filtered command
+  double rms_euler_error_rad = 0.0;  // roll and pitch vs the filtered command
   double saturated_fraction = 0.0;
   double final_time_s = 0.0;
 };
 
 // Runs from t = 0 to reference.duration(), starting on the reference (plus
 // config.initial_position_offset_m). wind may be null. log may be null.
-Status run_closed_loop(const ClosedLoopConfig& config, const ReferenceTrajectory& reference,
-                       WindField* wind, ClosedLoopLog* log, ClosedLoopMetrics* metrics) noexcept;
+Status run_closed_loop(const ClosedLoopConfig& config, const ReferenceTrajectory& reference, WindField* wind,
+                       ClosedLoopLog* log, ClosedLoopMetrics* metrics) noexcept;
 
 // The pieces of one control step, for tests and the benchmark.
 struct ControlStack {

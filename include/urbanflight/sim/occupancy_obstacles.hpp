@@ -10,7 +10,7 @@
 
 namespace urbanflight {
 
-class OccupancyObstacles final : public planning::ObstacleQuery {
+class OccupancyObstacles final : public ObstacleQuery {
  public:
   explicit OccupancyObstacles(const OccupancyMap* map) noexcept : map_(map) {}
   bool triangle_free(const Vec3& a, const Vec3& b, const Vec3& c) const noexcept override {

@@ -20,18 +20,18 @@ class PlannedReference final : public ReferenceTrajectory {
  public:
   PlannedReference() = default;
   // Copies the used segments (allocates once); sample() does not allocate.
-  Status assign(const planning::Trajectory& trajectory);
-  Status assign(const planning::Segment* segments, int count, double duration_s,
+  Status assign(const Trajectory& trajectory);
+  Status assign(const Segment* segments, int count, double duration_s,
                 const DisturbanceEstimate& disturbance);
 
   double duration() const override { return duration_s_; }
   void sample(double t_s, ReferenceSample* out) const noexcept override;
   // The full planned sample (attitude, thrust, ...) at t.
-  void sample_full(double t_s, planning::TrajectorySample* out) const noexcept;
+  void sample_full(double t_s, TrajectorySample* out) const noexcept;
   int segment_count() const noexcept { return static_cast<int>(segments_.size()); }
 
  private:
-  std::vector<planning::Segment> segments_;
+  std::vector<Segment> segments_;
   double duration_s_ = 0.0;
   DisturbanceEstimate disturbance_{};
 };

@@ -4,7 +4,6 @@
 #include "urbanflight/vehicle/vehicle_params.hpp"
 
 namespace urbanflight {
-namespace presets {
 
 // DJI S1000 octocopter, X layout, alternating spin: the paper's vehicle.
 // Geometry, thrust coefficient and masses from DJI / NASA prog_models; inertia,
@@ -20,8 +19,7 @@ VehicleParams quadrotor() noexcept;
 
 // n rotors evenly spaced on a circle of radius arm_m, the first at angle
 // first_angle_rad from body x, spins alternating starting with first_spin.
-void set_circular_layout(VehicleParams* p, int n, double arm_m, double first_angle_rad,
-                         int first_spin, double radius_m) noexcept;
+void set_circular_layout(VehicleParams* p, int n, double arm_m, double first_angle_rad, int first_spin,
+                         double radius_m) noexcept;
 
-}  // namespace presets
 }  // namespace urbanflight

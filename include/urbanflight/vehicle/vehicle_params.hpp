@@ -19,8 +19,8 @@ using AllocationMatrix = Eigen::Matrix<double, 4, Eigen::Dynamic, 0, 4, kMaxRoto
 
 struct Rotor {
   Vec3 position_m = Vec3::Zero();  // hub position in the body frame (FLU), from the centre of mass
-  int spin = 1;                    // +1: spins about +z_body (counter-clockwise seen from above), -1: clockwise
-  double radius_m = 0.1;           // disc radius
+  int spin = 1;           // +1: spins about +z_body (counter-clockwise seen from above), -1: clockwise
+  double radius_m = 0.1;  // disc radius
 };
 
 struct VehicleParams {
@@ -39,13 +39,13 @@ struct VehicleParams {
   double rotor_inertia_kgm2 = 1e-5;          // J_m, about the spin axis
 
   // Quadratic drag on the air-relative velocity / rate, per body axis (Section III.B).
-  Vec3 drag_coeff_n_per_mps2 = Vec3::Zero();     // c_D = [c_Dx c_Dy c_Dz], N/(m/s)^2
+  Vec3 drag_coeff_n_per_mps2 = Vec3::Zero();         // c_D = [c_Dx c_Dy c_Dz], N/(m/s)^2
   Vec3 rot_drag_coeff_nm_per_radps2 = Vec3::Zero();  // c_tau, N m/(rad/s)^2
 
   // Limits the planner and controller respect.
   double max_tilt_rad = 0.7853981633974483;  // 45 deg
   double max_body_rate_radps = 3.0;
-  double max_angular_accel_radps2 = 6.0;     // roll/pitch angular acceleration limit (tau_max / J)
+  double max_angular_accel_radps2 = 6.0;  // roll/pitch angular acceleration limit (tau_max / J)
   double max_yaw_rate_radps = 1.5;
   double max_yaw_accel_radps2 = 3.0;
 

@@ -34,7 +34,7 @@ struct DrydenParams {
   Vec3 mean_wind_mps = Vec3::Zero();    // defines the u axis and the airspeed
   double airspeed_floor_mps = 1.0;      // V >= floor: the model is not valid in hover
   std::uint64_t seed = 0;
-  double dt_s = 0.001;                  // grid interval
+  double dt_s = 0.001;  // grid interval
 
   Status validate() const noexcept;
 };

@@ -20,8 +20,8 @@ class GridWind final : public WindField {
  public:
   GridWind() = default;  // empty: zero wind everywhere
   // Validates (names the field: x, y, z, u, v, w) and builds the curl nodes.
-  static Status create(std::vector<double> x, std::vector<double> y, std::vector<double> z, std::vector<double> u,
-                       std::vector<double> v, std::vector<double> w, GridWind* out);
+  static Status create(std::vector<double> x, std::vector<double> y, std::vector<double> z,
+                       std::vector<double> u, std::vector<double> v, std::vector<double> w, GridWind* out);
 
   WindSample sample(double t_s, const Vec3& position_m) const noexcept override;
 
@@ -34,7 +34,7 @@ class GridWind final : public WindField {
     return (i * y_.size() + j) * z_.size() + k;
   }
   std::vector<double> x_, y_, z_;
-  std::vector<double> u_, v_, w_;  // velocity at nodes
+  std::vector<double> u_, v_, w_;     // velocity at nodes
   std::vector<double> cx_, cy_, cz_;  // curl / 2 at nodes
 };
 

@@ -31,21 +31,21 @@ struct UrbanWindParams {
   double wind_direction_rad = 20.0 * kPi / 180.0;  // d = (cos, sin, 0): where the wind blows to
   double reference_speed_mps = 4.7;                // U_ref at reference_height_m
   double reference_height_m = 50.0;
-  double roughness_length_m = 1.0;                 // z0, dense urban (docs/wind.md)
-  double speed_modulation = 0.15;                  // U_ref(t) = U (1 + m sin(2 pi t / T))
+  double roughness_length_m = 1.0;  // z0, dense urban (docs/wind.md)
+  double speed_modulation = 0.15;   // U_ref(t) = U (1 + m sin(2 pi t / T))
   double speed_period_s = 90.0;
-  double wake_deficit = 0.6;                       // -A of the wake lobes
-  double wake_length_per_height = 1.5;             // wake length / building height
-  double channel_speedup = 0.4;                    // A of the channelling lobes
-  double channel_width_m = 14.0;                   // lateral half-width of a channelling lobe
-  double updraft_fraction = 0.3;                   // A of the updraft lobes (vertical)
-  double vortex_min_height_m = 30.0;               // buildings at least this tall shed vortices
-  double vortex_circulation_m2ps = 130.0;          // Gamma_0
-  double vortex_core_radius_m = 3.0;               // rc
-  double vortex_radius_m = 20.0;                   // R: support radius
-  double circulation_modulation = 0.3;             // Gamma(t) = Gamma_0 (1 + m sin(2 pi t / T + phase))
+  double wake_deficit = 0.6;               // -A of the wake lobes
+  double wake_length_per_height = 1.5;     // wake length / building height
+  double channel_speedup = 0.4;            // A of the channelling lobes
+  double channel_width_m = 14.0;           // lateral half-width of a channelling lobe
+  double updraft_fraction = 0.3;           // A of the updraft lobes (vertical)
+  double vortex_min_height_m = 30.0;       // buildings at least this tall shed vortices
+  double vortex_circulation_m2ps = 130.0;  // Gamma_0
+  double vortex_core_radius_m = 3.0;       // rc
+  double vortex_radius_m = 20.0;           // R: support radius
+  double circulation_modulation = 0.3;     // Gamma(t) = Gamma_0 (1 + m sin(2 pi t / T + phase))
   double vortex_period_s = 20.0;
-  double cell_size_m = 40.0;                       // hash grid cell
+  double cell_size_m = 40.0;  // hash grid cell
 
   Status validate() const noexcept;
 };
@@ -78,7 +78,7 @@ class UrbanWind final : public WindField {
     Vec2 centre_xy;
     double gamma_sign;
     double cos_phase, sin_phase;  // shedding phase offset
-    double zc, inv_hz2;  // vertical envelope E(z) = B((z - zc)^2 / hz^2)
+    double zc, inv_hz2;           // vertical envelope E(z) = B((z - zc)^2 / hz^2)
   };
   void add_features(const Building& b);
   void build_grid();

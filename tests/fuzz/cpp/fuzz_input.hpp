@@ -40,16 +40,26 @@ class Input {
     const std::uint8_t mode = byte();
     if (mode < 200) return lo + (hi - lo) * unit();
     switch (mode % 11) {
-      case 0: return std::numeric_limits<double>::quiet_NaN();
-      case 1: return std::numeric_limits<double>::infinity();
-      case 2: return -std::numeric_limits<double>::infinity();
-      case 3: return 0.0;
-      case 4: return -0.0;
-      case 5: return -(lo + (hi - lo) * unit()) - 1e-3;
-      case 6: return lo;
-      case 7: return hi;
-      case 8: return std::numeric_limits<double>::denorm_min();
-      case 9: return (unit() - 0.5) * 1e12;
+      case 0:
+        return std::numeric_limits<double>::quiet_NaN();
+      case 1:
+        return std::numeric_limits<double>::infinity();
+      case 2:
+        return -std::numeric_limits<double>::infinity();
+      case 3:
+        return 0.0;
+      case 4:
+        return -0.0;
+      case 5:
+        return -(lo + (hi - lo) * unit()) - 1e-3;
+      case 6:
+        return lo;
+      case 7:
+        return hi;
+      case 8:
+        return std::numeric_limits<double>::denorm_min();
+      case 9:
+        return (unit() - 0.5) * 1e12;
       default: {
         const std::uint64_t bits = u64();
         double d;

@@ -19,14 +19,14 @@
 #include "urbanflight/vehicle/presets.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight::planning;
+using namespace urbanflight;
 using urbanflight::fuzz::check;
 
 namespace {
 
 PlannerLimits decode_limits(fuzz::Input& in) {
   PlannerLimits l;
-  if (in.flag()) l = PlannerLimits::from_vehicle(presets::s1000(4.0 + 7.0 * in.unit()), TrackingMargins::none());
+  if (in.flag()) l = PlannerLimits::from_vehicle(s1000(4.0 + 7.0 * in.unit()), TrackingMargins::none());
   const std::uint32_t mask = in.u32();
   if (mask & (1u << 0)) l.min_thrust_mps2 = in.number(0.0, 9.0);
   if (mask & (1u << 1)) l.max_thrust_mps2 = in.number(9.9, 40.0);
@@ -69,8 +69,8 @@ DisturbanceEstimate decode_disturbance(fuzz::Input& in) {
 bool finite_sample(const TrajectorySample& q) {
   return q.position_m.allFinite() && q.velocity_mps.allFinite() && q.acceleration_mps2.allFinite() &&
          q.jerk_mps3.allFinite() && q.attitude.coeffs().allFinite() && q.euler_rad.allFinite() &&
-         q.body_rate_radps.allFinite() && q.air_body_rate_radps.allFinite() &&
-         std::isfinite(q.thrust_mps2) && std::isfinite(q.tilt_rad);
+         q.body_rate_radps.allFinite() && q.air_body_rate_radps.allFinite() && std::isfinite(q.thrust_mps2) &&
+         std::isfinite(q.tilt_rad);
 }
 
 // The planner checks the limits at fixed sample points against limits shrunk by
@@ -79,8 +79,8 @@ bool finite_sample(const TrajectorySample& q) {
 // 0.02; a smaller margin (0 is valid) opts out of the between-sample guarantee
 // (reproducer tests/fuzz/corpus/planner/seed-zero-margin-rate: 0 margin, body rate
 // above the limit between two check points).
-void check_plan(const Vec3* w, int n, const StartState& start, const PlannerLimits& l,
-                bool check_limits, const Trajectory& tr) {
+void check_plan(const Vec3* w, int n, const StartState& start, const PlannerLimits& l, bool check_limits,
+                const Trajectory& tr) {
   char msg[160];
   check(std::isfinite(tr.duration()) && tr.duration() >= 0.0, "duration not finite and >= 0");
   check(tr.segment_count() > 0, "ok plan without segments");
@@ -104,8 +104,8 @@ void check_plan(const Vec3* w, int n, const StartState& start, const PlannerLimi
     check(q.thrust_mps2 <= l.max_thrust_mps2 * (1.0 + 1e-6) + 1e-9, "thrust above max", msg);
     check(q.thrust_mps2 >= l.min_thrust_mps2 * (1.0 - 1e-6) - 1e-9, "thrust below min", msg);
     check(q.tilt_rad <= l.max_tilt_rad * (1.0 + 1e-6) + 1e-9, "tilt above max", msg);
-    check(q.body_rate_radps.norm() <= l.max_body_rate_radps * (1.0 + 1e-6) + 1e-9,
-          "body rate above max", msg);
+    check(q.body_rate_radps.norm() <= l.max_body_rate_radps * (1.0 + 1e-6) + 1e-9, "body rate above max",
+          msg);
   };
   constexpr int kUniform = 64;
   for (int i = 0; i <= kUniform; ++i) sample_checked(tr.duration() * i / kUniform);
@@ -120,7 +120,7 @@ void check_plan(const Vec3* w, int n, const StartState& start, const PlannerLimi
     // Every PlannerLimits field, from numerical derivatives of the sampled position and
     // attitude (tests/cpp/planning_oracle.hpp), at the uniform times and both ends and the
     // middle of every segment. A given start may exceed the speed and acceleration caps.
-    namespace orc = urbanflight::planning::oracle;
+    namespace orc = urbanflight::oracle;
     orc::OracleOptions o;
     o.speed_limit_mps = std::max(l.max_speed_mps, start.velocity_mps.norm());
     o.accel_limit_mps2 = std::max(l.max_accel_mps2, start.acceleration_mps2.norm());
@@ -140,8 +140,8 @@ void check_plan(const Vec3* w, int n, const StartState& start, const PlannerLimi
   for (int i = 0; i < tr.passed_count(); ++i) {
     const PassedWaypoint& p = tr.passed(i);
     tr.sample(p.time_s, &q);
-    std::snprintf(msg, sizeof msg, "passed[%d] (source %d, kind %d) missed by %.3g m", i,
-                  p.source_index, static_cast<int>(p.kind), (q.position_m - p.position_m).norm());
+    std::snprintf(msg, sizeof msg, "passed[%d] (source %d, kind %d) missed by %.3g m", i, p.source_index,
+                  static_cast<int>(p.kind), (q.position_m - p.position_m).norm());
     check((q.position_m - p.position_m).norm() <= tol, "passed point not passed", msg);
   }
   for (int i = 0; i < n; ++i) {
@@ -192,7 +192,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
 
   if (std::getenv("UF_FUZZ_VERBOSE")) {  // the decoded input, for reading a reproducer
-    std::fprintf(stderr, "limits: thrust [%.17g, %.17g] tilt %.17g rate %.17g roll_acc %.17g yaw %.17g/%.17g speed %.17g acc %.17g jerk %.17g\n",
+    std::fprintf(stderr,
+                 "limits: thrust [%.17g, %.17g] tilt %.17g rate %.17g roll_acc %.17g yaw %.17g/%.17g speed "
+                 "%.17g acc %.17g jerk %.17g\n",
                  limits.min_thrust_mps2, limits.max_thrust_mps2, limits.max_tilt_rad,
                  limits.max_body_rate_radps, limits.max_roll_accel_radps2, limits.max_yaw_rate_radps,
                  limits.max_yaw_accel_radps2, limits.max_speed_mps, limits.max_accel_mps2,
@@ -200,18 +202,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::fprintf(stderr, "options: margin %.17g tol %.17g turn %.17g cone %.17g corner %.17g scurve %d\n",
                  options.limit_margin, options.time_tolerance, options.max_turn_angle_rad,
                  options.vertical_cone_rad, options.corner_fraction, options.use_scurve ? 1 : 0);
-    std::fprintf(stderr, "disturbance: t %.17g wind %.17g %.17g %.17g drag %.17g %.17g %.17g vort %.17g %.17g %.17g\n",
-                 dist.time_s, dist.wind_mps.x(), dist.wind_mps.y(), dist.wind_mps.z(),
-                 dist.drag_accel_mps2.x(), dist.drag_accel_mps2.y(), dist.drag_accel_mps2.z(),
-                 dist.air_angular_velocity_radps.x(), dist.air_angular_velocity_radps.y(),
-                 dist.air_angular_velocity_radps.z());
+    std::fprintf(
+        stderr, "disturbance: t %.17g wind %.17g %.17g %.17g drag %.17g %.17g %.17g vort %.17g %.17g %.17g\n",
+        dist.time_s, dist.wind_mps.x(), dist.wind_mps.y(), dist.wind_mps.z(), dist.drag_accel_mps2.x(),
+        dist.drag_accel_mps2.y(), dist.drag_accel_mps2.z(), dist.air_angular_velocity_radps.x(),
+        dist.air_angular_velocity_radps.y(), dist.air_angular_velocity_radps.z());
     for (int i = 0; i < n; ++i)
       std::fprintf(stderr, "w[%d] = %.17g %.17g %.17g\n", i, w[i].x(), w[i].y(), w[i].z());
     std::fprintf(stderr, "start: p %.17g %.17g %.17g v %.17g %.17g %.17g a %.17g %.17g %.17g yaw %.17g\n",
-                 start.position_m.x(), start.position_m.y(), start.position_m.z(),
-                 start.velocity_mps.x(), start.velocity_mps.y(), start.velocity_mps.z(),
-                 start.acceleration_mps2.x(), start.acceleration_mps2.y(),
-                 start.acceleration_mps2.z(), start.yaw_rad);
+                 start.position_m.x(), start.position_m.y(), start.position_m.z(), start.velocity_mps.x(),
+                 start.velocity_mps.y(), start.velocity_mps.z(), start.acceleration_mps2.x(),
+                 start.acceleration_mps2.y(), start.acceleration_mps2.z(), start.yaw_rad);
   }
   planner->configure(limits, options);
   const Status s = planner->plan(w, n, start, dist, nullptr, traj.get());

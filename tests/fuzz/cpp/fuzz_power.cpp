@@ -14,13 +14,12 @@
 #include "urbanflight/power/power_model.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight::power;
 using urbanflight::fuzz::check;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   constexpr int kMax = 64;
   fuzz::Input in(data, size);
-  const VehicleParams v = in.flag() ? presets::s1000(4.0 + 7.0 * in.unit()) : fuzz::decode_vehicle(in);
+  const VehicleParams v = in.flag() ? s1000(4.0 + 7.0 * in.unit()) : fuzz::decode_vehicle(in);
   PowerModel m;
   if (in.flag()) {
     const double target = in.number(200.0, 3000.0), mass = in.number(4.0, 11.0), fm = in.number(0.3, 1.0);
@@ -72,8 +71,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   char msg[160];
   double peak = -std::numeric_limits<double>::infinity();
   for (int k = 0; k < n; ++k) {
-    std::snprintf(msg, sizeof msg, "sample %d: P %g ideal %g T %g vi %g va %g sin %g", k, pe[k], pi[k],
-                  th[k], vi[k], va[k], sa[k]);
+    std::snprintf(msg, sizeof msg, "sample %d: P %g ideal %g T %g vi %g va %g sin %g", k, pe[k], pi[k], th[k],
+                  vi[k], va[k], sa[k]);
     check(std::isfinite(pe[k]) && std::isfinite(pi[k]) && std::isfinite(pp[k]) && std::isfinite(th[k]) &&
               std::isfinite(vi[k]) && std::isfinite(va[k]) && std::isfinite(sa[k]),
           "power sample not finite", msg);
@@ -86,8 +85,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // power_profile warm-starts the momentum root from the previous sample and runs the drag
     // fixed point over blocks of samples (src/power/power_model.cpp), so it agrees with the
     // one-sample path to rounding, not bit for bit: 1e-9 relative (docs/fuzzing.md).
-    std::snprintf(msg, sizeof msg, "sample %d: profile P %.17g, required_power_at P %.17g (T %g va %g)", k, pe[k],
-                  one.electrical_power_w, th[k], va[k]);
+    std::snprintf(msg, sizeof msg, "sample %d: profile P %.17g, required_power_at P %.17g (T %g va %g)", k,
+                  pe[k], one.electrical_power_w, th[k], va[k]);
     check(std::abs(one.electrical_power_w - pe[k]) <= 1e-9 * std::max(1.0, std::abs(pe[k])),
           "required_power_at differs from power_profile", msg);
     peak = std::max(peak, pe[k]);

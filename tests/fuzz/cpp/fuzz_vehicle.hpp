@@ -11,15 +11,21 @@ namespace urbanflight::fuzz {
 inline VehicleParams decode_vehicle(Input& in) {
   VehicleParams v;
   switch (in.byte() % 4) {
-    case 0: v = presets::s1000(4.0 + 7.0 * in.unit()); break;
-    case 1: v = presets::hexacopter(); break;
-    case 2: v = presets::quadrotor(); break;
+    case 0:
+      v = s1000(4.0 + 7.0 * in.unit());
+      break;
+    case 1:
+      v = hexacopter();
+      break;
+    case 2:
+      v = quadrotor();
+      break;
     default: {
-      v = presets::hexacopter();
+      v = hexacopter();
       const int n = in.int_in(0, kMaxRotors + 1);
       // set_circular_layout writes rotors[0..n): keep n within the array.
-      presets::set_circular_layout(&v, n > kMaxRotors ? kMaxRotors : n, in.number(0.05, 1.0),
-                                   in.number(-3.2, 3.2), in.flag() ? 1 : -1, in.number(0.02, 0.5));
+      set_circular_layout(&v, n > kMaxRotors ? kMaxRotors : n, in.number(0.05, 1.0), in.number(-3.2, 3.2),
+                          in.flag() ? 1 : -1, in.number(0.02, 0.5));
       if (n > kMaxRotors) v.rotor_count = n;  // out of range: validate() must say so
       break;
     }
@@ -42,8 +48,9 @@ inline VehicleParams decode_vehicle(Input& in) {
     v.rotors[i].spin = in.int_in(-2, 2);
     v.rotors[i].radius_m = in.number(0.01, 0.5);
   }
-  if (mask & (1u << 5)) v.rotors[in.int_in(0, kMaxRotors - 1)].position_m =
-      v.rotors[in.int_in(0, kMaxRotors - 1)].position_m;  // possibly coincident rotors
+  if (mask & (1u << 5))
+    v.rotors[in.int_in(0, kMaxRotors - 1)].position_m =
+        v.rotors[in.int_in(0, kMaxRotors - 1)].position_m;  // possibly coincident rotors
   if (mask & (1u << 6)) v.thrust_coeff_n_per_radps2 = in.number(1e-7, 1e-3);
   if (mask & (1u << 7)) v.torque_coeff_nm_per_radps2 = in.number(1e-9, 1e-4);
   if (mask & (1u << 8)) v.motor_time_constant_s = in.number(1e-3, 0.5);

@@ -47,7 +47,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } else {
     fuzz::check_error_status(hs);
   }
-  const planning::PlannerLimits l = planning::PlannerLimits::from_vehicle(v);
+  const PlannerLimits l = PlannerLimits::from_vehicle(v);
   const Status ls = l.validate();
   if (!ls.is_ok()) fuzz::check_error_status(ls);
 
@@ -83,8 +83,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       std::snprintf(msg, sizeof msg,
                     "rotor %d of %d: %.9g N (range [%g, %g], failed %d, active %d), command %g N, "
                     "[%g %g %g] N m",
-                    i, v.rotor_count, f, lo, hi, alloc.rotor_failed(i) ? 1 : 0,
-                    alloc.active_rotor_count(), thrust, torque.x(), torque.y(), torque.z());
+                    i, v.rotor_count, f, lo, hi, alloc.rotor_failed(i) ? 1 : 0, alloc.active_rotor_count(),
+                    thrust, torque.x(), torque.y(), torque.z());
       check(std::isfinite(f), "rotor thrust not finite", msg);
       if (alloc.rotor_failed(i))
         check(f == 0.0, "failed rotor has thrust", msg);
@@ -96,8 +96,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const double scale = 1.0 + w.cwiseAbs().maxCoeff() + tmax;
     check((r.allocated + r.unallocated - w).cwiseAbs().maxCoeff() <= 1e-9 * scale,
           "allocated + unallocated != command");
-    check(r.roll_pitch_scale >= 0.0 && r.roll_pitch_scale <= 1.0 && r.yaw_scale >= 0.0 &&
-              r.yaw_scale <= 1.0,
+    check(r.roll_pitch_scale >= 0.0 && r.roll_pitch_scale <= 1.0 && r.yaw_scale >= 0.0 && r.yaw_scale <= 1.0,
           "scale outside [0, 1]");
   }
   return 0;
