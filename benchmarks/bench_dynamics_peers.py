@@ -8,12 +8,15 @@ Open loop there is no tracking error; beside each speed figure the row gives the
 from the start point after the simulated second (both should agree at the same rate).
 Median and p99 over 21 runs (7 for RotorPy at 1 kHz). Prints JSON lines for benchmarks/run.py.
 """
+
+from __future__ import annotations
+
 import json
 
 import numpy as np
+from timing import wall_times
 
 import urbanflight as uf
-from timing import wall_times
 
 
 def ours(rate):
@@ -42,8 +45,14 @@ def rotorpy(rate):
     out = {}
 
     def run():
-        state = {"x": np.array([0.0, 0.0, 1.0]), "v": np.zeros(3), "q": np.array([0.0, 0.0, 0.0, 1.0]),
-                 "w": np.zeros(3), "wind": np.array([1.0, 0.0, 0.0]), "rotor_speeds": np.full(4, hover_speed)}
+        state = {
+            "x": np.array([0.0, 0.0, 1.0]),
+            "v": np.zeros(3),
+            "q": np.array([0.0, 0.0, 0.0, 1.0]),
+            "w": np.zeros(3),
+            "wind": np.array([1.0, 0.0, 0.0]),
+            "rotor_speeds": np.full(4, hover_speed),
+        }
         for _ in range(n):
             state = vehicle.step(state, control, 1.0 / rate)
         out["x"] = state["x"]
@@ -57,28 +66,48 @@ def main():
     try:
         peer = {rate: rotorpy(rate) for rate in (100.0, 1000.0)}
     except ImportError as exc:  # optional benchmark dependency
-        print(json.dumps({"name": "dynamics.python_sim_second_vs_rotorpy", "skipped": f"peer not available: {exc}"}))
+        print(
+            json.dumps(
+                {"name": "dynamics.python_sim_second_vs_rotorpy", "skipped": f"peer not available: {exc}"}
+            )
+        )
         return
-    p99 = lambda v: float(np.percentile(v, 99))  # noqa: E731
-    for tag, r_ours, r_peer in (("default_rates", 1000.0, 100.0), ("same_rate_100hz", 100.0, 100.0),
-                                ("same_rate_1khz", 1000.0, 1000.0)):
+    p99 = lambda v: float(np.percentile(v, 99))
+    for tag, r_ours, r_peer in (
+        ("default_rates", 1000.0, 100.0),
+        ("same_rate_100hz", 100.0, 100.0),
+        ("same_rate_1khz", 1000.0, 1000.0),
+    ):
         (w, d), (pw, pd) = mine[r_ours], peer[r_peer]
-        print(json.dumps({
-            "name": f"dynamics.python_wall_per_simulated_second_quadrotor_{tag}",
-            "median_ns": float(np.median(w)) * 1e9, "p99_ns": p99(w) * 1e9, "goal_ns": None,
-            "peer": f"RotorPy 3.0 Multirotor.step at {r_peer:.0f} Hz (drift {pd:.3f} m)",
-            "peer_ns": float(np.median(pw)) * 1e9, "peer_p99_ns": p99(pw) * 1e9,
-            "ratio": float(np.median(pw) / np.median(w)),
-            "note": f"ours at {r_ours:.0f} Hz ({int(r_ours)} steps), RotorPy at {r_peer:.0f} Hz ({int(r_peer)} steps); "
+        print(
+            json.dumps(
+                {
+                    "name": f"dynamics.python_wall_per_simulated_second_quadrotor_{tag}",
+                    "median_ns": float(np.median(w)) * 1e9,
+                    "p99_ns": p99(w) * 1e9,
+                    "goal_ns": None,
+                    "peer": f"RotorPy 3.0 Multirotor.step at {r_peer:.0f} Hz (drift {pd:.3f} m)",
+                    "peer_ns": float(np.median(pw)) * 1e9,
+                    "peer_p99_ns": p99(pw) * 1e9,
+                    "ratio": float(np.median(pw) / np.median(w)),
+                    "note": f"ours at {r_ours:.0f} Hz ({int(r_ours)} steps), RotorPy at {r_peer:.0f} Hz ({int(r_peer)} steps); "
                     f"open loop at hover thrust, drift after 1 s: ours {d:.3f} m, RotorPy {pd:.3f} m; "
                     "ratio = RotorPy / ours",
-        }))
+                }
+            )
+        )
     pw = peer[100.0][0]
-    print(json.dumps({
-        "name": "dynamics.rotorpy_step_100hz", "median_ns": float(np.median(pw)) * 1e9 / 100,
-        "p99_ns": p99(pw) * 1e9 / 100, "goal_ns": None,
-        "note": "RotorPy wall time per 100 Hz step (REFERENCE_DATA quotes ~1.6 ms)",
-    }))
+    print(
+        json.dumps(
+            {
+                "name": "dynamics.rotorpy_step_100hz",
+                "median_ns": float(np.median(pw)) * 1e9 / 100,
+                "p99_ns": p99(pw) * 1e9 / 100,
+                "goal_ns": None,
+                "note": "RotorPy wall time per 100 Hz step (REFERENCE_DATA quotes ~1.6 ms)",
+            }
+        )
+    )
 
 
 if __name__ == "__main__":

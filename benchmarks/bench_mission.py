@@ -13,12 +13,15 @@
    and max over the runs) with the RMS tracking error of each run beside it.
 Prints JSON lines for benchmarks/run.py.
 """
+
+from __future__ import annotations
+
 import json
 
 import numpy as np
+from timing import wall_times
 
 import urbanflight as uf
-from timing import wall_times
 from urbanflight import _core, mission
 
 WIND = np.array([2.0, 1.0, 0.0])
@@ -32,12 +35,18 @@ def bench_default_mission():
 
     walls = wall_times(run, 5)
     sim_s = holder["r"].summary["mission_time_s"]
-    print(json.dumps({
-        "name": "mission.default_wall", "median_ns": float(np.median(walls)) * 1e9,
-        "p99_ns": float(np.max(walls)) * 1e9, "goal_ns": sim_s * 1e9 / 100.0,
-        "note": f"default mission end to end without plotting: {sim_s:.1f} s simulated at 1 kHz, "
+    print(
+        json.dumps(
+            {
+                "name": "mission.default_wall",
+                "median_ns": float(np.median(walls)) * 1e9,
+                "p99_ns": float(np.max(walls)) * 1e9,
+                "goal_ns": sim_s * 1e9 / 100.0,
+                "note": f"default mission end to end without plotting: {sim_s:.1f} s simulated at 1 kHz, "
                 f"{holder['r'].summary['replans']} replans; goal = simulated duration / 100; p99 = max of 5 runs",
-    }))
+            }
+        )
+    )
 
 
 def quadrotor_trajectory():
@@ -52,8 +61,9 @@ def quadrotor_trajectory():
 
 def ours_per_simulated_second(vehicle, traj, rate=1000.0, repeats=7):
     log_every = max(1, int(round(rate / 100.0)))
-    loop = _core.mission.ClosedLoop(vehicle, uf.wind.Constant(WIND), "adaptive", 1.0, 0, 1.0 / rate, log_every,
-                                    traj.duration + 2.0)
+    loop = _core.mission.ClosedLoop(
+        vehicle, uf.wind.Constant(WIND), "adaptive", 1.0, 0, 1.0 / rate, log_every, traj.duration + 2.0
+    )
 
     def run():
         loop.reset(traj.sample(0.0).position[0], np.zeros(3), 0.0)
@@ -90,20 +100,43 @@ def rotorpy_per_simulated_second(traj, rate=100.0, repeats=3):
 
         def update(self, t):
             k = min(int(round(t * rate)), len(t_grid) - 1)
-            return {"x": s.position[k], "x_dot": s.velocity[k], "x_ddot": s.acceleration[k],
-                    "x_dddot": s.jerk[k], "x_ddddot": snap[k], "yaw": yaw[k], "yaw_dot": yaw_dot[k],
-                    "yaw_ddot": 0.0}
+            return {
+                "x": s.position[k],
+                "x_dot": s.velocity[k],
+                "x_ddot": s.acceleration[k],
+                "x_dddot": s.jerk[k],
+                "x_ddddot": snap[k],
+                "yaw": yaw[k],
+                "yaw_dot": yaw_dot[k],
+                "yaw_ddot": 0.0,
+            }
 
-    x0 = {"x": s.position[0].copy(), "v": np.zeros(3), "q": np.array([0.0, 0.0, 0.0, 1.0]), "w": np.zeros(3),
-          "wind": WIND.copy(), "rotor_speeds": np.full(4, 1788.53)}
+    x0 = {
+        "x": s.position[0].copy(),
+        "v": np.zeros(3),
+        "q": np.array([0.0, 0.0, 0.0, 1.0]),
+        "w": np.zeros(3),
+        "wind": WIND.copy(),
+        "rotor_speeds": np.full(4, 1788.53),
+    }
     out = {}
 
     def run():
-        env = Environment(vehicle=Multirotor(quad_params, initial_state={k: v.copy() for k, v in x0.items()}),
-                          controller=SE3Control(quad_params), trajectory=Tabulated(),
-                          wind_profile=ConstantWind(*WIND), sim_rate=rate)
-        out["r"] = env.run(t_final=traj.duration, use_mocap=False, terminate=False, plot=False, animate_bool=False,
-                           verbose=False)
+        env = Environment(
+            vehicle=Multirotor(quad_params, initial_state={k: v.copy() for k, v in x0.items()}),
+            controller=SE3Control(quad_params),
+            trajectory=Tabulated(),
+            wind_profile=ConstantWind(*WIND),
+            sim_rate=rate,
+        )
+        out["r"] = env.run(
+            t_final=traj.duration,
+            use_mocap=False,
+            terminate=False,
+            plot=False,
+            animate_bool=False,
+            verbose=False,
+        )
 
     walls = wall_times(run, repeats)
     r = out["r"]
@@ -116,26 +149,43 @@ def main():
     vehicle, traj = quadrotor_trajectory()
     ours = {rate: ours_per_simulated_second(vehicle, traj, rate) for rate in (1000.0, 100.0)}
     try:
-        peer = {rate: rotorpy_per_simulated_second(traj, rate, repeats=3 if rate == 100.0 else 2)
-                for rate in (100.0, 1000.0)}
+        peer = {
+            rate: rotorpy_per_simulated_second(traj, rate, repeats=3 if rate == 100.0 else 2)
+            for rate in (100.0, 1000.0)
+        }
     except ImportError as exc:  # optional benchmark dependency
-        print(json.dumps({"name": "mission.quadrotor_tracking_vs_rotorpy", "skipped": f"peer not available: {exc}"}))
+        print(
+            json.dumps(
+                {"name": "mission.quadrotor_tracking_vs_rotorpy", "skipped": f"peer not available: {exc}"}
+            )
+        )
         return
-    cases = [("default_rates", 1000.0, 100.0, 100.0), ("same_rate_100hz", 100.0, 100.0, None),
-             ("same_rate_1khz", 1000.0, 1000.0, None)]
+    cases = [
+        ("default_rates", 1000.0, 100.0, 100.0),
+        ("same_rate_100hz", 100.0, 100.0, None),
+        ("same_rate_1khz", 1000.0, 1000.0, None),
+    ]
     for tag, ours_rate, peer_rate, goal_ratio in cases:
         (w, e), (pw, pe) = ours[ours_rate], peer[peer_rate]
-        print(json.dumps({
-            "name": f"mission.quadrotor_tracking_{tag}_wall_per_simulated_second",
-            "median_ns": float(np.median(w)) * 1e9, "p99_ns": float(np.max(w)) * 1e9, "goal_ns": None,
-            "peer": f"RotorPy 3.0 Environment.run, SE3Control, {peer_rate:.0f} Hz (RMS {pe:.3f} m)",
-            "peer_ns": float(np.median(pw)) * 1e9, "peer_p99_ns": float(np.max(pw)) * 1e9,
-            "ratio": float(np.median(pw) / np.median(w)), "goal_ratio": goal_ratio,
-            "note": f"same planned Crazyflie trajectory ({traj.duration:.1f} s) and constant wind {WIND.tolist()} m/s; "
+        print(
+            json.dumps(
+                {
+                    "name": f"mission.quadrotor_tracking_{tag}_wall_per_simulated_second",
+                    "median_ns": float(np.median(w)) * 1e9,
+                    "p99_ns": float(np.max(w)) * 1e9,
+                    "goal_ns": None,
+                    "peer": f"RotorPy 3.0 Environment.run, SE3Control, {peer_rate:.0f} Hz (RMS {pe:.3f} m)",
+                    "peer_ns": float(np.median(pw)) * 1e9,
+                    "peer_p99_ns": float(np.max(pw)) * 1e9,
+                    "ratio": float(np.median(pw) / np.median(w)),
+                    "goal_ratio": goal_ratio,
+                    "note": f"same planned Crazyflie trajectory ({traj.duration:.1f} s) and constant wind {WIND.tolist()} m/s; "
                     f"ours {ours_rate:.0f} Hz adaptive + estimator, RMS tracking error {e:.3f} m; RotorPy "
                     f"{peer_rate:.0f} Hz SE3, RMS {pe:.3f} m; p99 column = max of the {len(w)} / {len(pw)} runs; "
                     "ratio = RotorPy / ours",
-        }))
+                }
+            )
+        )
 
 
 if __name__ == "__main__":

@@ -22,16 +22,31 @@ C++ route benchmark, both called from Python:
 Prints JSON lines (name, median_ns, peer, peer_ns, ratio, note) for benchmarks/run.py
 and a readable summary on stderr. No goal is set by the issues for these rows.
 """
+
+from __future__ import annotations
+
 import math
-import sys
 
 import numpy as np
-
-import urbanflight as uf
 from timing import log, median_time, row
 
-ROUTE = np.array([[0, 0, 20], [60, 0, 20], [60, 45, 20], [120, 45, 25], [120, 110, 25],
-                  [70, 140, 25], [20, 140, 30], [20, 90, 30], [-30, 90, 30], [-30, 20, 20]], float)
+import urbanflight as uf
+
+ROUTE = np.array(
+    [
+        [0, 0, 20],
+        [60, 0, 20],
+        [60, 45, 20],
+        [120, 45, 25],
+        [120, 110, 25],
+        [70, 140, 25],
+        [20, 140, 30],
+        [20, 90, 30],
+        [-30, 90, 30],
+        [-30, 20, 20],
+    ],
+    float,
+)
 V_MAX = 10.0
 A_MAX = 5.0
 J_MAX = 20.0
@@ -40,7 +55,7 @@ J_MAX = 20.0
 def toppra_time(path, gridpoints=None):
     import toppra as ta
     import toppra.algorithm as algo
-    import toppra.constraint as constraint
+    from toppra import constraint
 
     vel = constraint.JointVelocityConstraint(np.array([[-V_MAX, V_MAX]] * 3))
     acc = constraint.JointAccelerationConstraint(np.array([[-A_MAX, A_MAX]] * 3))
@@ -61,9 +76,15 @@ def main():
         return
     from importlib.metadata import version
 
-    limits = {"max_thrust_mps2": 40.0, "max_tilt_rad": math.atan(A_MAX / 9.80665),
-              "max_body_rate_radps": 20.0, "max_roll_accel_radps2": 60.0,
-              "max_speed_mps": V_MAX, "max_accel_mps2": A_MAX, "max_jerk_mps3": J_MAX}
+    limits = {
+        "max_thrust_mps2": 40.0,
+        "max_tilt_rad": math.atan(A_MAX / 9.80665),
+        "max_body_rate_radps": 20.0,
+        "max_roll_accel_radps2": 60.0,
+        "max_speed_mps": V_MAX,
+        "max_accel_mps2": A_MAX,
+        "max_jerk_mps3": J_MAX,
+    }
     start = uf.StartState()
     start.position_m = ROUTE[0]
     ours = uf.plan(ROUTE, limits=limits, start=start)
@@ -76,14 +97,21 @@ def main():
     solve = toppra_time(spline, gridpoints=np.linspace(0.0, 1.0, 201))
     traj_spline = solve()
     peer_s = median_time(solve, repeats=21)
-    log(f"toppra {version('toppra')}: spline through the 10 waypoints, duration {traj_spline.duration:.2f} s, "
+    log(
+        f"toppra {version('toppra')}: spline through the 10 waypoints, duration {traj_spline.duration:.2f} s, "
         f"solve {peer_s * 1e3:.1f} ms; urbanflight.plan() duration {ours.duration:.2f} s, "
-        f"{ours_s * 1e6:.1f} us: {peer_s / ours_s:.0f}x less time")
-    row("planner.route10_vs_toppra", ours_s * 1e9,
+        f"{ours_s * 1e6:.1f} us: {peer_s / ours_s:.0f}x less time"
+    )
+    row(
+        "planner.route10_vs_toppra",
+        ours_s * 1e9,
         f"urbanflight.plan() from Python vs TOPP-RA on a spline through the same waypoints "
         f"(v {V_MAX:g}, a {A_MAX:g} per axis, 201 grid points); durations: ours {ours.duration:.2f} s, "
         f"TOPP-RA {traj_spline.duration:.2f} s (no jerk limit)",
-        peer=f"TOPP-RA {version('toppra')} (Python)", peer_ns=peer_s * 1e9, ratio=peer_s / ours_s)
+        peer=f"TOPP-RA {version('toppra')} (Python)",
+        peer_ns=peer_s * 1e9,
+        ratio=peer_s / ours_s,
+    )
 
     # 2. TOPP-RA re-times our own path: how far our timing is from time-optimal on it.
     # The path is parameterised by arc length (our trajectory starts and ends at rest,
@@ -95,13 +123,19 @@ def main():
     keep = np.concatenate([[True], np.diff(arc) > 1e-9])
     ours_path = ta.SplineInterpolator(arc[keep], s["position"][keep])
     traj_ours_path = toppra_time(ours_path, gridpoints=np.linspace(0.0, arc[-1], 1001))()
-    log(f"TOPP-RA re-timing our path (no jerk limit, per-axis bounds): {traj_ours_path.duration:.2f} s "
-        f"vs ours {ours.duration:.2f} s (ratio {ours.duration / traj_ours_path.duration:.3f})")
-    row("planner.route10_duration_vs_toppra_retime", ours.duration * 1e9,
+    log(
+        f"TOPP-RA re-timing our path (no jerk limit, per-axis bounds): {traj_ours_path.duration:.2f} s "
+        f"vs ours {ours.duration:.2f} s (ratio {ours.duration / traj_ours_path.duration:.3f})"
+    )
+    row(
+        "planner.route10_duration_vs_toppra_retime",
+        ours.duration * 1e9,
         "value is our duration; peer: TOPP-RA time-optimal re-timing of our own path without jerk limit "
         "(a lower bound); ratio = TOPP-RA / ours",
-        peer="TOPP-RA re-timing", peer_ns=traj_ours_path.duration * 1e9,
-        ratio=traj_ours_path.duration / ours.duration)
+        peer="TOPP-RA re-timing",
+        peer_ns=traj_ours_path.duration * 1e9,
+        ratio=traj_ours_path.duration / ours.duration,
+    )
 
 
 if __name__ == "__main__":

@@ -12,14 +12,17 @@ median(Python call) - median(C++ call) - timer cost (an empty perf_counter_ns pa
 median and p99 of the overhead over the routes; the Python call's own median and p99.
 Also the cost of sampling 10 000 points from Python (a reference row).
 """
+
+from __future__ import annotations
+
 import os
 import sys
 import time
 
 import numpy as np
+from timing import log, median_time, row
 
 import urbanflight as uf
-from timing import log, median_time, row
 
 
 def street_grid(rng, n=10):
@@ -60,6 +63,7 @@ def main():
     timer = np.median([-(pc() - pc()) for _ in range(10001)])
     from urbanflight import _core
     from urbanflight.planning import _DEFAULT_OPTIONS, _start_state
+
     _NO_DISTURBANCE = uf.DisturbanceEstimate()
 
     limits = uf.PlannerLimits.from_vehicle(uf.vehicles.s1000())
@@ -78,31 +82,50 @@ def main():
             uf.plan(route)
             py.append(pc() - t0 - timer)
             t0 = pc()
-            _core.planning.plan(route, limits, _DEFAULT_OPTIONS, _start_state(None), _NO_DISTURBANCE, None, None)
+            _core.planning.plan(
+                route, limits, _DEFAULT_OPTIONS, _start_state(None), _NO_DISTURBANCE, None, None
+            )
             core.append(pc() - t0 - timer)
         overhead.append(np.median(py) - np.median(cpp))
         core_all.append(np.median(core) - np.median(cpp))
         py_all.append(np.median(py))
         cpp_all.append(np.median(cpp))
-    p = lambda v, q: float(np.percentile(v, q))  # noqa: E731
-    log(f"plan(): Python median {p(py_all, 50) / 1e3:.2f} us, C++ same process {p(cpp_all, 50) / 1e3:.2f} us, "
-        f"overhead median {p(overhead, 50) / 1e3:.2f} us p99 {p(overhead, 99) / 1e3:.2f} us (timer {timer:.0f} ns)")
-    row("planner.python_overhead_route10", p(overhead, 50), p99_ns=p(overhead, 99), goal_ns=5000.0,
+    p = lambda v, q: float(np.percentile(v, q))
+    log(
+        f"plan(): Python median {p(py_all, 50) / 1e3:.2f} us, C++ same process {p(cpp_all, 50) / 1e3:.2f} us, "
+        f"overhead median {p(overhead, 50) / 1e3:.2f} us p99 {p(overhead, 99) / 1e3:.2f} us (timer {timer:.0f} ns)"
+    )
+    row(
+        "planner.python_overhead_route10",
+        p(overhead, 50),
+        p99_ns=p(overhead, 99),
+        goal_ns=5000.0,
         note=f"urbanflight.plan(route) minus the same call's C++ work (configure + Planner::plan) timed with "
-             f"std::chrono in the same process, alternating calls, {len(overhead)} seeded 10-waypoint routes "
-             f"({skipped} infeasible skipped); per route median of 21 pairs; timer cost {timer:.0f} ns subtracted; "
-             f"of it the binding alone (_core.planning.plan called directly, same limits): median "
-             f"{p(core_all, 50) / 1e3:.2f} us, p99 {p(core_all, 99) / 1e3:.2f} us")
-    row("planner.route10_python_call", p(py_all, 50), p99_ns=p(py_all, 99),
-        peer="same call's C++ work, same process", peer_ns=p(cpp_all, 50), peer_p99_ns=p(cpp_all, 99),
+        f"std::chrono in the same process, alternating calls, {len(overhead)} seeded 10-waypoint routes "
+        f"({skipped} infeasible skipped); per route median of 21 pairs; timer cost {timer:.0f} ns subtracted; "
+        f"of it the binding alone (_core.planning.plan called directly, same limits): median "
+        f"{p(core_all, 50) / 1e3:.2f} us, p99 {p(core_all, 99) / 1e3:.2f} us",
+    )
+    row(
+        "planner.route10_python_call",
+        p(py_all, 50),
+        p99_ns=p(py_all, 99),
+        peer="same call's C++ work, same process",
+        peer_ns=p(cpp_all, 50),
+        peer_p99_ns=p(cpp_all, 99),
         ratio=p(cpp_all, 50) / p(py_all, 50),
-        note="urbanflight.plan(route) from Python, same routes; peer = the C++ part of it; ratio = C++ / Python")
+        note="urbanflight.plan(route) from Python, same routes; peer = the C++ part of it; ratio = C++ / Python",
+    )
 
     traj = uf.plan(street_grid(np.random.default_rng(3)))
     t = np.linspace(0, traj.duration, 10000)
     times = [median_time(lambda: traj.sample(t), repeats=1) for _ in range(51)]
-    row("planner.sample_10k_python", p(times, 50) * 1e9, p99_ns=p(times, 99) * 1e9,
-        note="traj.sample(t) from Python, 10 000 times (51 calls)")
+    row(
+        "planner.sample_10k_python",
+        p(times, 50) * 1e9,
+        p99_ns=p(times, 99) * 1e9,
+        note="traj.sample(t) from Python, 10 000 times (51 calls)",
+    )
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ side-by-side comparisons measured in the same run, peer, peer_ns, peer_p99_ns an
 ratio. Rows that are not times carry median, p99 and unit instead. Goals that are
 missed are reported as missed; a peer that is not available is a "skipped" row.
 """
+
 from __future__ import annotations
 
 import datetime
@@ -87,9 +88,19 @@ def callgrind_ir(cmd: list[str], function: str) -> float | None:
     """Instructions executed inside `function` (callgrind --toggle-collect), or None."""
     out_file = ROOT / "build" / "bench" / "callgrind.out"
     try:
-        subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out_file}",
-                        f"--toggle-collect={function}", *cmd], capture_output=True, cwd=ROOT, timeout=900,
-                       check=True)
+        subprocess.run(
+            [
+                "valgrind",
+                "--tool=callgrind",
+                f"--callgrind-out-file={out_file}",
+                f"--toggle-collect={function}",
+                *cmd,
+            ],
+            capture_output=True,
+            cwd=ROOT,
+            timeout=900,
+            check=True,
+        )
     except (OSError, subprocess.SubprocessError):
         return None
     for line in out_file.read_text().splitlines():
@@ -107,20 +118,35 @@ def instruction_counts(bench_dir: Path) -> list[dict]:
         # --once: 20 seeded 10-waypoint routes (the distribution's first 20), one plan() each.
         ir = callgrind_ir([str(routes), "--once"], "urbanflight::planning::Planner::plan(*")
         if ir is not None:
-            rows.append({"name": "callgrind.route10_plan_instructions", "median": ir / 20, "p99": None,
-                         "unit": "instr", "command": f"valgrind --tool=callgrind {_short(str(routes))} --once",
-                         "note": "mean instructions per Planner::plan over 20 seeded 10-waypoint routes"})
+            rows.append(
+                {
+                    "name": "callgrind.route10_plan_instructions",
+                    "median": ir / 20,
+                    "p99": None,
+                    "unit": "instr",
+                    "command": f"valgrind --tool=callgrind {_short(str(routes))} --once",
+                    "note": "mean instructions per Planner::plan over 20 seeded 10-waypoint routes",
+                }
+            )
     if peers.exists():
         # 20 moves x 2 limit sets, 6 calls of each per move (warm-up + 5).
-        for tag, fn in (("ours_plan_straight", "urbanflight::planning::Planner::plan_straight(*"),
-                        ("ruckig3_calculate", "*TargetCalculator<3ul*calculate<*")):
+        for tag, fn in (
+            ("ours_plan_straight", "urbanflight::planning::Planner::plan_straight(*"),
+            ("ruckig3_calculate", "*TargetCalculator<3ul*calculate<*"),
+        ):
             ir = callgrind_ir([str(peers), "20"], fn)
             if ir is not None:
-                rows.append({"name": f"callgrind.straight_leg_{tag}_instructions", "median": ir / 240,
-                             "p99": None, "unit": "instr",
-                             "command": f"valgrind --tool=callgrind {_short(str(peers))} 20",
-                             "note": "mean instructions per call over the first 20 seeded moves of both limit "
-                                     "sets (240 calls)"})
+                rows.append(
+                    {
+                        "name": f"callgrind.straight_leg_{tag}_instructions",
+                        "median": ir / 240,
+                        "p99": None,
+                        "unit": "instr",
+                        "command": f"valgrind --tool=callgrind {_short(str(peers))} 20",
+                        "note": "mean instructions per call over the first 20 seeded moves of both limit "
+                        "sets (240 calls)",
+                    }
+                )
     return rows
 
 
@@ -147,9 +173,14 @@ def main() -> int:
         if os.access(exe, os.X_OK) and exe.is_file():
             rows += collect([str(exe)])
     if not (bench_dir / "bench_planner_peers").exists():
-        rows.append({"name": "planner.straight_leg_vs_ruckig", "command": "scripts/bench.sh",
-                     "skipped": "peer not available: ruckig's C++ sources not found (set RUCKIG_SRC, or let "
-                                "scripts/bench.sh fetch PyPI's ruckig sdist)"})
+        rows.append(
+            {
+                "name": "planner.straight_leg_vs_ruckig",
+                "command": "scripts/bench.sh",
+                "skipped": "peer not available: ruckig's C++ sources not found (set RUCKIG_SRC, or let "
+                "scripts/bench.sh fetch PyPI's ruckig sdist)",
+            }
+        )
     for script in sorted((ROOT / "benchmarks").glob("bench_*.py")):
         rows += collect([sys.executable, str(script)])
     if os.environ.get("URBANFLIGHT_BENCH_CALLGRIND", "1") != "0":
@@ -157,20 +188,23 @@ def main() -> int:
 
     lines = ["# Benchmarks", "", "Produced by `scripts/bench.sh` (which runs `benchmarks/run.py`).", ""]
     lines += machine()
-    lines += [f"- load average (1/5/15 min) before: {load_before}, after: {load_average()} "
-              "(a shared machine: medians are robust to it, p99 less so)",
-              "- median and p99 are over the samples or the seeded distribution each note names",
-              "", "| benchmark | median | p99 | goal | verdict | peer (same run): median / p99 | ratio | command |",
-              "|---|---|---|---|---|---|---|---|"]
+    lines += [
+        f"- load average (1/5/15 min) before: {load_before}, after: {load_average()} "
+        "(a shared machine: medians are robust to it, p99 less so)",
+        "- median and p99 are over the samples or the seeded distribution each note names",
+        "",
+        "| benchmark | median | p99 | goal | verdict | peer (same run): median / p99 | ratio | command |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for r in rows:
         if "error" in r or "skipped" in r:
-            lines.append(f"| {r['name']} | - | - | - | {'error' if 'error' in r else 'skipped'}: "
-                         f"{(r.get('error') or r.get('skipped'))[:160]!s} | | | `{r.get('command', '')}` |")
+            lines.append(
+                f"| {r['name']} | - | - | - | {'error' if 'error' in r else 'skipped'}: "
+                f"{(r.get('error') or r.get('skipped'))[:160]!s} | | | `{r.get('command', '')}` |"
+            )
             continue
         goal = r.get("goal_ns")
-        if r.get("unit"):
-            verdict = "reference"
-        elif goal is None and r.get("goal_ratio") is None:
+        if r.get("unit") or (goal is None and r.get("goal_ratio") is None):
             verdict = "reference"
         elif goal is not None:
             verdict = "meets goal" if r["median_ns"] <= goal else "**misses goal**"
@@ -186,9 +220,11 @@ def main() -> int:
             if r.get("peer_p99_ns") is not None:
                 peer += f" / {fmt_ns(r['peer_p99_ns'])}"
         ratio = f"{r['ratio']:.2f}" if r.get("ratio") is not None else ""
-        lines.append(f"| {r['name']} | {fmt_value(r, 'median')} | {fmt_value(r, 'p99')} | {goal_txt} | {verdict} | "
-                     f"{peer} | "
-                     f"{ratio} | `{r['command']}` |")
+        lines.append(
+            f"| {r['name']} | {fmt_value(r, 'median')} | {fmt_value(r, 'p99')} | {goal_txt} | {verdict} | "
+            f"{peer} | "
+            f"{ratio} | `{r['command']}` |"
+        )
     notes = [r for r in rows if r.get("note")]
     if notes:
         lines += ["", "Notes:", ""]

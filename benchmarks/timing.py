@@ -1,4 +1,7 @@
 """Shared timing helper of the Python benchmarks (run as scripts from benchmarks/)."""
+
+from __future__ import annotations
+
 import json
 import statistics
 import sys

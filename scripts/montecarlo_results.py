@@ -11,6 +11,7 @@ the code produces.
 
 A machine-readable copy of what the tests check sits in the file's last HTML comment.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -30,8 +31,15 @@ DATA_BEGIN = "<!-- data: "
 DATA_END = " -->"
 # Passed runs the test replays beside every failing one.
 CHECKED_PASSED = 5
-METRICS = ("mission_time_s", "rms_position_error_m", "max_position_error_m", "max_tilt_deg", "min_clearance_m",
-           "energy_wh", "max_wind_mps")
+METRICS = (
+    "mission_time_s",
+    "rms_position_error_m",
+    "max_position_error_m",
+    "max_tilt_deg",
+    "min_clearance_m",
+    "energy_wh",
+    "max_wind_mps",
+)
 
 
 def _fmt(v, digits=2):
@@ -50,59 +58,91 @@ def _faults(spec: dict) -> str:
 
 def render(summary: dict, records: dict, matrix: dict, command: str, wall_s: float) -> str:
     runs = summary["runs"]
-    lines = ["# Monte Carlo results (generated)", "",
-             "Written by `scripts/montecarlo_results.py` from the runs below; do not edit by hand.",
-             "`tests/python/test_montecarlo_results.py` replays every failing run and the first passed",
-             "ones alone and flies the rotor-failure matrix again, and fails when this file is stale.", "",
-             f"- when: {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC; machine: "
-             f"{platform.machine()}, {os.cpu_count()} cores; campaign wall time {wall_s:.0f} s (shared machine)",
-             f"- command: `{command}`", "",
-             "## Campaign", "",
-             f"**{summary['passed']} passed, {summary['failed']} failed, {summary['crashed']} crashed of {runs} "
-             f"({100.0 * summary['passed'] / runs:.1f} %).** Faults flown (runs with at least one): "
-             + ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in summary["with_faults"].items()) + ".", "",
-             "Failures per criterion (a run can fail several): "
-             + ", ".join(f"{k} {v}" for k, v in summary["criterion_failures"].items()) + ".", "",
-             "| metric | min | p5 | p50 | p95 | max |", "|---|---|---|---|---|---|"]
+    lines = [
+        "# Monte Carlo results (generated)",
+        "",
+        "Written by `scripts/montecarlo_results.py` from the runs below; do not edit by hand.",
+        "`tests/python/test_montecarlo_results.py` replays every failing run and the first passed",
+        "ones alone and flies the rotor-failure matrix again, and fails when this file is stale.",
+        "",
+        f"- when: {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC; machine: "
+        f"{platform.machine()}, {os.cpu_count()} cores; campaign wall time {wall_s:.0f} s (shared machine)",
+        f"- command: `{command}`",
+        "",
+        "## Campaign",
+        "",
+        f"**{summary['passed']} passed, {summary['failed']} failed, {summary['crashed']} crashed of {runs} "
+        f"({100.0 * summary['passed'] / runs:.1f} %).** Faults flown (runs with at least one): "
+        + ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in summary["with_faults"].items())
+        + ".",
+        "",
+        "Failures per criterion (a run can fail several): "
+        + ", ".join(f"{k} {v}" for k, v in summary["criterion_failures"].items())
+        + ".",
+        "",
+        "| metric | min | p5 | p50 | p95 | max |",
+        "|---|---|---|---|---|---|",
+    ]
     for m in METRICS:
         p = summary["metrics"].get(m, {})
         if p.get("n"):
-            lines.append(f"| {m} | " + " | ".join(_fmt(p[k]) for k in ("min", "p5", "p50", "p95", "max")) + " |")
-    lines += ["", "Every run that did not pass (replay one alone with `montecarlo.run_one(montecarlo.replay("
-              f"{summary.get('campaign_seed')}, i))`; m mass, cd drag, g baseline gains as scale factors, "
-              "w the added wind's speed):", "",
-              "| run | m | cd | g | w [m/s] | faults | failed | RMS [m] | max tilt [deg] | min clearance [m] |",
-              "|---|---|---|---|---|---|---|---|---|---|"]
+            lines.append(
+                f"| {m} | " + " | ".join(_fmt(p[k]) for k in ("min", "p5", "p50", "p95", "max")) + " |"
+            )
+    lines += [
+        "",
+        "Every run that did not pass (replay one alone with `montecarlo.run_one(montecarlo.replay("
+        f"{summary.get('campaign_seed')}, i))`; m mass, cd drag, g baseline gains as scale factors, "
+        "w the added wind's speed):",
+        "",
+        "| run | m | cd | g | w [m/s] | faults | failed | RMS [m] | max tilt [deg] | min clearance [m] |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
     failing = []
     for f in summary["failing_runs"]:
         rec = records[f["index"]]
         sp, sm = rec["spec"], rec.get("summary") or {}
         w = sum(x * x for x in sp["wind_mps"]) ** 0.5
-        lines.append(f"| {f['index']} | {sp['mass_scale']:.2f} | {sp['drag_scale']:.2f} | "
-                     f"{sp['baseline_gain_scale']:.2f} | {w:.1f} | {_faults(sp)} | "
-                     f"{', '.join(f['failed_criteria']) or f['status']} | {_fmt(sm.get('rms_position_error_m'), 3)} | "
-                     f"{_fmt(sm.get('max_tilt_deg'), 1)} | {_fmt(sm.get('min_clearance_m'))} |")
+        lines.append(
+            f"| {f['index']} | {sp['mass_scale']:.2f} | {sp['drag_scale']:.2f} | "
+            f"{sp['baseline_gain_scale']:.2f} | {w:.1f} | {_faults(sp)} | "
+            f"{', '.join(f['failed_criteria']) or f['status']} | {_fmt(sm.get('rms_position_error_m'), 3)} | "
+            f"{_fmt(sm.get('max_tilt_deg'), 1)} | {_fmt(sm.get('min_clearance_m'))} |"
+        )
         failing.append({"index": f["index"], "status": f["status"], "failed": f["failed_criteria"]})
     if not failing:
         lines.append("| (none: every run passed) | | | | | | | | | |")
     passed = sorted(i for i, r in records.items() if r["status"] == "passed")[:CHECKED_PASSED]
     s = matrix["summary"]
-    lines += ["", "## Rotor-failure matrix", "",
-              "`urbanflight rotor-failures` (default scenario): "
-              f"{s['ok']} / {s['cases']} ok, {s['goal']} reached the goal, {s['hold']} safe holds, "
-              f"{s['neither']} neither, {s['crashed']} crashed; worst altitude loss "
-              f"{s['worst_altitude_loss_m']:.2f} m, max tilt {s['max_tilt_deg']:.1f} deg, min clearance "
-              f"{s['min_clearance_m']:.1f} m.", "", mc.rotor_failure_table(matrix), ""]
-    data = {"seed": summary.get("campaign_seed"), "runs": runs, "passed": summary["passed"],
-            "failed": summary["failed"], "crashed": summary["crashed"], "failing": failing,
-            "checked_passed": passed}
+    lines += [
+        "",
+        "## Rotor-failure matrix",
+        "",
+        "`urbanflight rotor-failures` (default scenario): "
+        f"{s['ok']} / {s['cases']} ok, {s['goal']} reached the goal, {s['hold']} safe holds, "
+        f"{s['neither']} neither, {s['crashed']} crashed; worst altitude loss "
+        f"{s['worst_altitude_loss_m']:.2f} m, max tilt {s['max_tilt_deg']:.1f} deg, min clearance "
+        f"{s['min_clearance_m']:.1f} m.",
+        "",
+        mc.rotor_failure_table(matrix),
+        "",
+    ]
+    data = {
+        "seed": summary.get("campaign_seed"),
+        "runs": runs,
+        "passed": summary["passed"],
+        "failed": summary["failed"],
+        "crashed": summary["crashed"],
+        "failing": failing,
+        "checked_passed": passed,
+    }
     lines.append(DATA_BEGIN + json.dumps(data, sort_keys=True) + DATA_END)
     return "\n".join(lines) + "\n"
 
 
 def read_data(text: str) -> dict:
     i = text.rindex(DATA_BEGIN) + len(DATA_BEGIN)
-    return json.loads(text[i:text.index(DATA_END, i)])
+    return json.loads(text[i : text.index(DATA_END, i)])
 
 
 def main(argv=None) -> int:
@@ -114,8 +154,9 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "mc")
         t0 = time.perf_counter()
-        summary = mc.run_campaign(runs=args.runs, workers=args.workers, out_dir=out, seed=args.seed,
-                                  figure=False)
+        summary = mc.run_campaign(
+            runs=args.runs, workers=args.workers, out_dir=out, seed=args.seed, figure=False
+        )
         wall = time.perf_counter() - t0
         records = {}
         for name in os.listdir(os.path.join(out, "runs")):

@@ -5,6 +5,9 @@ the power split into induced, parasite and profile parts.
 
     .venv/bin/python scripts/power_bucket.py [--out docs]
 """
+
+from __future__ import annotations
+
 import argparse
 import csv
 import os
@@ -37,7 +40,9 @@ def bucket(speeds, vehicle=None, model=None):
         p = uf.required_power(Level(s), vehicle, t=[0.0], model=model)
         parasite = p.thrust_n[0] * p.sin_alpha[0] * p.airspeed_mps[0]  # T . v_a = -D . v_a
         induced = kappa * p.thrust_n[0] * p.induced_velocity_mps[0]
-        rows.append((float(s), float(p.power_w[0]), float(induced), float(parasite), float(p.profile_power_w[0])))
+        rows.append(
+            (float(s), float(p.power_w[0]), float(induced), float(parasite), float(p.profile_power_w[0]))
+        )
     return rows
 
 
@@ -49,8 +54,15 @@ def main():
     csv_path = os.path.join(args.out, "power_bucket.csv")
     with open(csv_path, "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["speed_mps", "electrical_power_w", "induced_shaft_power_w", "parasite_shaft_power_w",
-                    "profile_shaft_power_w"])
+        w.writerow(
+            [
+                "speed_mps",
+                "electrical_power_w",
+                "induced_shaft_power_w",
+                "parasite_shaft_power_w",
+                "profile_shaft_power_w",
+            ]
+        )
         for r in rows:
             w.writerow([f"{r[0]:.1f}"] + [f"{x:.1f}" for x in r[1:]])
     import matplotlib
@@ -74,8 +86,10 @@ def main():
     ax.legend()
     png = os.path.join(args.out, "power_bucket.png")
     fig.savefig(png, dpi=100)
-    print(f"minimum {a[k, 1]:.0f} W at {a[k, 0]:.1f} m/s; hover {a[0, 1]:.0f} W; "
-          f"10 m/s {a[20, 1]:.0f} W; 15 m/s {a[30, 1]:.0f} W -> {csv_path}, {png}")
+    print(
+        f"minimum {a[k, 1]:.0f} W at {a[k, 0]:.1f} m/s; hover {a[0, 1]:.0f} W; "
+        f"10 m/s {a[20, 1]:.0f} W; 15 m/s {a[30, 1]:.0f} W -> {csv_path}, {png}"
+    )
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ matches what the code produces.
     python scripts/results.py            rewrite docs/results.md and the README block
     python scripts/results.py --check    exit 1 (with a diff) when either is stale
 """
+
 from __future__ import annotations
 
 import argparse
@@ -102,7 +103,7 @@ def render_results(runs: dict) -> str:
         f"Planning margins as in examples/mission.toml (PlannerLimits.from_vehicle's); the paper's limits: planner.max_tilt_deg = "
         f"{lim['max_tilt_deg']:g}, max_speed_mps = {lim['max_speed_mps']:g}, thrust_fraction = "
         f"{lim['thrust_fraction']:g}, rate_fraction = {lim['rate_fraction']:g} (docs/mission.md, "
-        f"\"Planning margins\").",
+        f'"Planning margins").',
         "",
         "| | adaptive | baseline PID alone | adaptive at the paper's limits |",
         "|---|---|---|---|",
@@ -119,9 +120,11 @@ def render_results(runs: dict) -> str:
         "|---|---|---|---|---|---|---|",
     ]
     for seed, r in zip(SEEDS, seeds):
-        out.append(f"| {seed} | {_yes(r['reached_goal'])} | {r['mission_time_s']:.1f} | "
-                   f"{r['rms_position_error_m']:.3f} | {r['max_tilt_deg']:.1f} | {r['max_wind_mps']:.1f} | "
-                   f"{r['max_vorticity_radps']:.2f} |")
+        out.append(
+            f"| {seed} | {_yes(r['reached_goal'])} | {r['mission_time_s']:.1f} | "
+            f"{r['rms_position_error_m']:.3f} | {r['max_tilt_deg']:.1f} | {r['max_wind_mps']:.1f} | "
+            f"{r['max_vorticity_radps']:.2f} |"
+        )
     out += [
         f"| range | | {_range(seeds, 'mission_time_s', '{:.1f}')} | {_range(seeds, 'rms_position_error_m', '{:.3f}')} "
         f"| {_range(seeds, 'max_tilt_deg', '{:.1f}')} | {_range(seeds, 'max_wind_mps', '{:.1f}')} "
@@ -133,29 +136,33 @@ def render_results(runs: dict) -> str:
 
 def render_wall(runs: dict) -> str:
     # Machine-dependent, so outside the part the test compares.
-    return (f"Wall time of the seed-0 adaptive run (`mission.run_mission`, no figures) when this file was "
-            f"written: {runs['wall_s']:.2f} s on {platform.machine()} with {os.cpu_count()} cores "
-            f"(shared with other work; varies with load).\n")
+    return (
+        f"Wall time of the seed-0 adaptive run (`mission.run_mission`, no figures) when this file was "
+        f"written: {runs['wall_s']:.2f} s on {platform.machine()} with {os.cpu_count()} cores "
+        f"(shared with other work; varies with load).\n"
+    )
 
 
 def render_readme_block(runs: dict) -> str:
     a, b, seeds = runs["adaptive"], runs["baseline"], runs["seeds"]
     reached = "goal reached" if a["reached_goal"] else "goal NOT reached"
-    return (f"{BEGIN}\n"
-            f"Seed 0: {reached} in {a['mission_time_s']:.1f} s, RMS tracking error "
-            f"{a['rms_position_error_m']:.3f} m, tilt up to {a['max_tilt_deg']:.1f} deg; the baseline PID "
-            f"alone {b['rms_position_error_m']:.3f} m and {b['max_tilt_deg']:.1f} deg. Over seeds "
-            f"{SEEDS[0]}-{SEEDS[-1]} the largest wind met is {_range(seeds, 'max_wind_mps', '{:.1f}')} m/s and the "
-            f"largest air angular velocity {_range(seeds, 'max_vorticity_radps', '{:.2f}')} rad/s "
-            f"([docs/results.md](docs/results.md)).\n"
-            f"{END}")
+    return (
+        f"{BEGIN}\n"
+        f"Seed 0: {reached} in {a['mission_time_s']:.1f} s, RMS tracking error "
+        f"{a['rms_position_error_m']:.3f} m, tilt up to {a['max_tilt_deg']:.1f} deg; the baseline PID "
+        f"alone {b['rms_position_error_m']:.3f} m and {b['max_tilt_deg']:.1f} deg. Over seeds "
+        f"{SEEDS[0]}-{SEEDS[-1]} the largest wind met is {_range(seeds, 'max_wind_mps', '{:.1f}')} m/s and the "
+        f"largest air angular velocity {_range(seeds, 'max_vorticity_radps', '{:.2f}')} rad/s "
+        f"([docs/results.md](docs/results.md)).\n"
+        f"{END}"
+    )
 
 
 def readme_with_block(readme: str, block: str) -> str:
     i, j = readme.find(BEGIN), readme.find(END)
     if i < 0 or j < i:
         raise SystemExit(f"README.md has no results block ({BEGIN!r} ... {END!r})")
-    return readme[:i] + block + readme[j + len(END):]
+    return readme[:i] + block + readme[j + len(END) :]
 
 
 def strip_wall(text: str) -> str:
@@ -174,11 +181,15 @@ def main(argv=None) -> int:
     if args.check:
         old = open(RESULTS_MD, encoding="utf-8").read() if os.path.exists(RESULTS_MD) else ""
         stale = False
-        for name, a_, b_ in (("docs/results.md", strip_wall(old), strip_wall(results)),
-                             ("README.md", readme_old, readme_new)):
+        for name, a_, b_ in (
+            ("docs/results.md", strip_wall(old), strip_wall(results)),
+            ("README.md", readme_old, readme_new),
+        ):
             if a_ != b_:
                 stale = True
-                sys.stdout.writelines(difflib.unified_diff(a_.splitlines(True), b_.splitlines(True), name, "fresh run"))
+                sys.stdout.writelines(
+                    difflib.unified_diff(a_.splitlines(True), b_.splitlines(True), name, "fresh run")
+                )
         print("stale: run scripts/results.sh" if stale else "docs/results.md and README.md match a fresh run")
         return 1 if stale else 0
     with open(RESULTS_MD, "w", encoding="utf-8") as fh:

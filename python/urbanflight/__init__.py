@@ -4,7 +4,26 @@ adaptive tracking control for multirotors flying in urban wind.
 The numerical core is C++ (Eigen) in ``urbanflight._core``; this package is the
 user-facing layer: presets, wind fields, the simulator, scenarios and plots.
 """
-from . import _core
+
+from __future__ import annotations
+
+# One module per concern (RotorPy's layout); the names the README and docs use are
+# re-exported here.
+from . import (
+    _core,
+    allocation,
+    control,
+    dynamics,
+    environment,
+    estimation,
+    frames,
+    io,
+    planning,
+    power,
+    rotation,
+    vehicles,
+    wind,
+)
 from ._core import (
     Error,
     InfeasibleError,
@@ -13,10 +32,6 @@ from ._core import (
     NumericalError,
     VehicleParams,
 )
-# One module per concern (RotorPy's layout); the names the README and docs use are
-# re-exported here.
-from . import allocation, control, dynamics, environment, estimation, frames, io, planning, power, rotation
-from . import vehicles, wind
 from .allocation import AllocationResult, ControlAllocator
 from .control import TrackingResult, track
 from .dynamics import Multirotor, MultirotorOutputs, MultirotorState
@@ -27,39 +42,39 @@ from .power import required_power
 __version__ = "0.1.0"
 
 __all__ = [
+    "AllocationResult",
+    "City",
+    "ControlAllocator",
+    "DisturbanceEstimate",
     "Error",
-    "InvalidInputError",
     "InfeasibleError",
+    "InvalidInputError",
+    "Multirotor",
+    "MultirotorOutputs",
+    "MultirotorState",
     "NotConvergedError",
     "NumericalError",
-    "VehicleParams",
-    "ControlAllocator",
-    "AllocationResult",
-    "Multirotor",
-    "MultirotorState",
-    "MultirotorOutputs",
-    "City",
     "OccupancyMap",
+    "PlannerLimits",
     "RouteSearchResult",
-    "find_route",
+    "StartState",
+    "TrackingResult",
+    "Trajectory",
+    "VehicleParams",
     "allocation",
+    "control",
     "dynamics",
     "environment",
     "estimation",
-    "rotation",
+    "find_route",
     "frames",
-    "vehicles",
-    "wind",
     "io",
+    "plan",
+    "planning",
     "power",
     "required_power",
-    "control",
+    "rotation",
     "track",
-    "TrackingResult",
-    "planning",
-    "plan",
-    "Trajectory",
-    "PlannerLimits",
-    "StartState",
-    "DisturbanceEstimate",
+    "vehicles",
+    "wind",
 ]

@@ -20,6 +20,7 @@ A failed write raises ``OutputError`` (an OSError) naming the file and the cause
 the staged files are removed and the previous summary is gone, so no stale summary
 sits beside a half-written result. Not thread-safe: one OutputDir per run.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -27,12 +28,21 @@ import errno
 import json
 import os
 import shutil
-from typing import Iterator, Optional
+from collections.abc import Iterator
+from typing import Optional
 
 from ._core import InvalidInputError
 
-__all__ = ["OutputError", "atomic_write", "OutputDir", "check_out_dir", "read_manifest", "write_manifest",
-           "MANIFEST", "MAX_OUTPUT_BYTES"]
+__all__ = [
+    "MANIFEST",
+    "MAX_OUTPUT_BYTES",
+    "OutputDir",
+    "OutputError",
+    "atomic_write",
+    "check_out_dir",
+    "read_manifest",
+    "write_manifest",
+]
 
 MANIFEST = "manifest.json"
 # The largest single output file a command writes (bytes); a larger one is refused
@@ -76,7 +86,9 @@ def _fsync_dir(d: str) -> None:
 
 
 @contextlib.contextmanager
-def atomic_write(path, mode: str = "w", encoding: Optional[str] = "utf-8", newline: Optional[str] = None) -> Iterator:
+def atomic_write(
+    path, mode: str = "w", encoding: Optional[str] = "utf-8", newline: Optional[str] = None
+) -> Iterator:
     """Open a temporary sibling of ``path`` for writing; rename it onto ``path`` at the end
     of the block (after flush + fsync), or remove it if the block raises. A failure of
     the file system raises OutputError naming ``path``."""
@@ -126,14 +138,21 @@ def read_manifest(out_dir) -> Optional[dict]:
     return m
 
 
-def write_manifest(out_dir, command: str, status: str, files, summary: str = "summary.json",
-                   error: Optional[str] = None) -> None:
+def write_manifest(
+    out_dir, command: str, status: str, files, summary: str = "summary.json", error: Optional[str] = None
+) -> None:
     """out_dir/manifest.json: the marker of a folder written by urbanflight `command`, its
     status (writing | complete | failed | running | interrupted) and the files it wrote."""
     from . import __version__
 
-    m = {"tool": "urbanflight", "version": __version__, "command": command, "status": status,
-         "summary": summary, "files": list(files)}
+    m = {
+        "tool": "urbanflight",
+        "version": __version__,
+        "command": command,
+        "status": status,
+        "summary": summary,
+        "files": list(files),
+    }
     if error:
         m["error"] = error
     with atomic_write(os.path.join(os.fspath(out_dir), MANIFEST)) as fh:
@@ -144,12 +163,30 @@ def write_manifest(out_dir, command: str, status: str, files, summary: str = "su
 # The files each command wrote before manifest.json existed: a folder holding nothing else
 # is a previous run of ours (written by an older urbanflight) and is replaced without --overwrite.
 _LEGACY_OUTPUTS = {
-    "fly": ("summary.json", "scenario.toml", "log.npz", "log.csv", "route.csv", "plans.json", "power.csv",
-            "setpoints_ned.csv", "flight.mcap", "flight.html", "fig[0-9][0-9]_*.png", "fig[0-9][0-9]_*.svg",
-            "fig[0-9][0-9]_*.pdf"),
+    "fly": (
+        "summary.json",
+        "scenario.toml",
+        "log.npz",
+        "log.csv",
+        "route.csv",
+        "plans.json",
+        "power.csv",
+        "setpoints_ned.csv",
+        "flight.mcap",
+        "flight.html",
+        "fig[0-9][0-9]_*.png",
+        "fig[0-9][0-9]_*.svg",
+        "fig[0-9][0-9]_*.pdf",
+    ),
     "demo": ("summary.json", "drift.png", "log.npz"),
-    "plan": ("trajectory.csv", "trajectory.json", "planned.plan", "trajectory.png", "trajectory.svg",
-             "trajectory.pdf"),
+    "plan": (
+        "trajectory.csv",
+        "trajectory.json",
+        "planned.plan",
+        "trajectory.png",
+        "trajectory.svg",
+        "trajectory.pdf",
+    ),
     "rotor-failures": ("rotor_failures.json", "rotor_failures.md"),
 }
 
@@ -182,11 +219,13 @@ def check_out_dir(out_dir, command: str, overwrite: bool = False, field: str = "
             if prev is None:
                 raise InvalidInputError(
                     f"{field} = {out!r}: not empty and not the output of an urbanflight run (no {MANIFEST}); "
-                    "pass --overwrite (overwrite=True) to write into it anyway")
+                    "pass --overwrite (overwrite=True) to write into it anyway"
+                )
             if prev.get("command") != command:
                 raise InvalidInputError(
                     f"{field} = {out!r}: holds the output of 'urbanflight {prev.get('command')}', not '{command}'; "
-                    "pass --overwrite (overwrite=True) to replace it")
+                    "pass --overwrite (overwrite=True) to replace it"
+                )
     parent = out
     while parent and not os.path.isdir(parent):
         parent = os.path.dirname(parent)
@@ -199,8 +238,14 @@ def check_out_dir(out_dir, command: str, overwrite: bool = False, field: str = "
 class OutputDir:
     """One run's outputs in ``out_dir`` (module docstring). Not thread-safe."""
 
-    def __init__(self, out_dir, command: str, overwrite: bool = False, summary: str = "summary.json",
-                 field: str = "out_dir"):
+    def __init__(
+        self,
+        out_dir,
+        command: str,
+        overwrite: bool = False,
+        summary: str = "summary.json",
+        field: str = "out_dir",
+    ):
         self.out_dir = os.fspath(out_dir)
         self.command = command
         self.summary = summary
@@ -255,14 +300,21 @@ class OutputDir:
             yield
         except OSError as exc:
             cause = exc.cause if isinstance(exc, OutputError) else exc
-            where = exc.path if isinstance(exc, OutputError) else \
-                os.fspath(getattr(exc, "filename", None) or os.path.join(self.stage, name))
-            if os.path.commonpath([os.path.abspath(where), os.path.abspath(self.stage)]) == os.path.abspath(self.stage):
+            where = (
+                exc.path
+                if isinstance(exc, OutputError)
+                else os.fspath(getattr(exc, "filename", None) or os.path.join(self.stage, name))
+            )
+            if os.path.commonpath([os.path.abspath(where), os.path.abspath(self.stage)]) == os.path.abspath(
+                self.stage
+            ):
                 where = os.path.join(self.out_dir, name)  # the final name, not the staged or temporary one
             raise OutputError(where, cause) from None
 
     @contextlib.contextmanager
-    def open(self, name: str, mode: str = "w", encoding: Optional[str] = "utf-8", newline: Optional[str] = None):
+    def open(
+        self, name: str, mode: str = "w", encoding: Optional[str] = "utf-8", newline: Optional[str] = None
+    ):
         kw = {} if "b" in mode else {"encoding": encoding, "newline": newline}
         with self.writing(name) as p, open(p, mode, **kw) as fh:
             yield fh
@@ -308,8 +360,9 @@ class OutputDir:
         shutil.rmtree(self.stage, ignore_errors=True)
         _remove(os.path.join(self.out_dir, self.summary))
         try:
-            present = [f for f in sorted(set(self._prev_files()) | set(self.names))
-                       if os.path.lexists(self.final(f))]  # what a later run of ours may remove
+            present = [
+                f for f in sorted(set(self._prev_files()) | set(self.names)) if os.path.lexists(self.final(f))
+            ]  # what a later run of ours may remove
             self._write_manifest("failed", present, error=str(error) if error is not None else None)
         except OSError:
             pass
@@ -327,7 +380,7 @@ class OutputDir:
     def _write_manifest(self, status: str, files, error: Optional[str] = None) -> None:
         write_manifest(self.out_dir, self.command, status, files, summary=self.summary, error=error)
 
-    def __enter__(self) -> "OutputDir":
+    def __enter__(self) -> OutputDir:
         return self
 
     def __exit__(self, et, ev, tb) -> bool:

@@ -6,6 +6,7 @@ member by member from its headers (dtype, shape, size) before any array is
 decompressed. Every refusal is an InvalidInputError naming the field and value.
 Stateless functions: safe to call from any thread.
 """
+
 from __future__ import annotations
 
 import os
@@ -16,15 +17,15 @@ import numpy as np
 
 from ._core import InvalidInputError
 
-__all__ = ["MAX_INPUT_BYTES", "MAX_NPZ_ELEMENTS", "read_input", "check_npz"]
+__all__ = ["MAX_INPUT_BYTES", "MAX_NPZ_ELEMENTS", "check_npz", "read_input"]
 
 # The largest input file of each kind (bytes).
 MAX_INPUT_BYTES = {
-    "waypoints": 16 * 1024 * 1024,   # CSV or QGroundControl .plan
-    "scenario": 1024 * 1024,         # mission TOML
-    "geojson": 256 * 1024 * 1024,    # building footprints
-    "osm": 256 * 1024 * 1024,        # OpenStreetMap extract (.osm, .osm.pbf), read by pyosmium
-    "npz": 1024 * 1024 * 1024,       # wind grid .npz, on disk
+    "waypoints": 16 * 1024 * 1024,  # CSV or QGroundControl .plan
+    "scenario": 1024 * 1024,  # mission TOML
+    "geojson": 256 * 1024 * 1024,  # building footprints
+    "osm": 256 * 1024 * 1024,  # OpenStreetMap extract (.osm, .osm.pbf), read by pyosmium
+    "npz": 1024 * 1024 * 1024,  # wind grid .npz, on disk
 }
 # The most elements one array of an .npz input may hold once loaded (8 bytes each: 512 MiB).
 MAX_NPZ_ELEMENTS = 64 * 1024 * 1024
@@ -42,7 +43,9 @@ def _regular(path, what: str, max_bytes: int) -> str:
         kind = "a directory" if stat.S_ISDIR(st.st_mode) else "not a regular file (device, pipe or socket)"
         raise InvalidInputError(f"{what} = {p!r}: is {kind}")
     if st.st_size > max_bytes:
-        raise InvalidInputError(f"{what} = {p!r}: {st.st_size} bytes, more than the limit of {max_bytes} bytes")
+        raise InvalidInputError(
+            f"{what} = {p!r}: {st.st_size} bytes, more than the limit of {max_bytes} bytes"
+        )
     return p
 
 
@@ -82,7 +85,7 @@ def check_npz(path, what: str = "npz", keys=None, max_elements: int = MAX_NPZ_EL
     out = {}
     with zf:
         for info in zf.infolist():
-            name = info.filename[:-4] if info.filename.endswith(".npy") else info.filename
+            name = info.filename.removesuffix(".npy")
             try:
                 with zf.open(info) as fh:
                     version = np.lib.format.read_magic(fh)
@@ -91,15 +94,18 @@ def check_npz(path, what: str = "npz", keys=None, max_elements: int = MAX_NPZ_EL
                     else:
                         shape, fortran, dtype = np.lib.format.read_array_header_2_0(fh)
             except Exception as exc:  # noqa: BLE001 - any malformed member is bad input
-                raise InvalidInputError(f"{what} = {p!r}: member {name!r} is not a .npy array ({exc})") from None
+                raise InvalidInputError(
+                    f"{what} = {p!r}: member {name!r} is not a .npy array ({exc})"
+                ) from None
             if dtype.kind not in "biuf" or dtype.hasobject:
                 raise InvalidInputError(f"{what}[{name!r}]: dtype {dtype} is not numeric")
             n = 1
             for d in shape:
                 n *= int(d)
             if n > max_elements:
-                raise InvalidInputError(f"{what}[{name!r}]: shape {shape} has {n} elements, more than the limit "
-                                        f"of {max_elements}")
+                raise InvalidInputError(
+                    f"{what}[{name!r}]: shape {shape} has {n} elements, more than the limit of {max_elements}"
+                )
             out[name] = (tuple(shape), dtype)
     for k in keys or ():
         if k not in out:

@@ -4,6 +4,7 @@ trajectory-like object (``.duration`` and ``.sample(t_array)`` returning
 optionally ``euler``) through the 1 kHz C++ loop: multirotor, drag estimator,
 position loop, baseline PID (+ adaptive augmentation) and control allocation.
 """
+
 from __future__ import annotations
 
 import os
@@ -15,10 +16,11 @@ from . import _core
 from ._core import MAX_ROTORS, InvalidInputError
 from ._core import control as _control
 from ._core.control import AdaptiveAugmentation, BaselineController
+
 # The estimator has its own module (urbanflight.estimation); kept here too, where it was.
 from .estimation import DragEstimator
 
-__all__ = ["track", "TrackingResult", "DragEstimator", "BaselineController", "AdaptiveAugmentation"]
+__all__ = ["AdaptiveAugmentation", "BaselineController", "DragEstimator", "TrackingResult", "track"]
 
 
 @dataclass
@@ -53,8 +55,8 @@ class TrackingResult:
     attitude_ki_std: np.ndarray
     attitude_kd_std: np.ndarray
     gains_identified: np.ndarray
-    saturated: np.ndarray          # allocation saturated at that step
-    wind_observable: np.ndarray    # (N, 3): wind observable on each body axis
+    saturated: np.ndarray  # allocation saturated at that step
+    wind_observable: np.ndarray  # (N, 3): wind observable on each body axis
     # (N, 3): air angular velocity observable on each body axis (the air-relative rate is
     # not small there); elsewhere air_angular_velocity_hat holds its last value.
     air_rate_observable: np.ndarray
@@ -115,9 +117,18 @@ MAX_TRACK_REFERENCE_SAMPLES = 600_000
 _SAMPLE_CHUNK = 65_536  # reference samples per trajectory.sample call (bounds the temporaries)
 
 
-def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", baseline_gain_scale: float = 1.0,
-          seed: int = 0, dt_s: float = 0.001, failed_rotor: int | None = None,
-          log_every: int | None = None, mcap=None) -> TrackingResult:
+def track(
+    trajectory,
+    vehicle=None,
+    wind=None,
+    controller: str = "adaptive",
+    baseline_gain_scale: float = 1.0,
+    seed: int = 0,
+    dt_s: float = 0.001,
+    failed_rotor: int | None = None,
+    log_every: int | None = None,
+    mcap=None,
+) -> TrackingResult:
     """Fly ``trajectory`` in closed loop and return a :class:`TrackingResult`.
 
     vehicle: a VehicleParams (default: the S1000 octocopter). wind: any
@@ -144,9 +155,14 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
         vehicle = vehicles.s1000()
     elif not isinstance(vehicle, VehicleParams):
         raise InvalidInputError(f"vehicle: must be an urbanflight.VehicleParams, got {vehicle!r:.60}")
-    if trajectory is None or not hasattr(trajectory, "duration") or not callable(getattr(trajectory, "sample", None)):
+    if (
+        trajectory is None
+        or not hasattr(trajectory, "duration")
+        or not callable(getattr(trajectory, "sample", None))
+    ):
         raise InvalidInputError(
-            f"trajectory: must have .duration and .sample(t) (e.g. an urbanflight.Trajectory), got {trajectory!r:.60}")
+            f"trajectory: must have .duration and .sample(t) (e.g. an urbanflight.Trajectory), got {trajectory!r:.60}"
+        )
     # controller and baseline_gain_scale are checked in C++ (tracking_params_for).
     if mcap is not None and not isinstance(mcap, (str, os.PathLike)):
         raise InvalidInputError(f"mcap = {mcap!r:.60}: must be a file path (str or os.PathLike) or None")
@@ -161,16 +177,22 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
         raise InvalidInputError(f"dt_s = {dt_s}: must be in (0, {MAX_DT_S}] s")
     steps = duration / dt_s
     if not steps <= MAX_TRACK_STEPS:  # checked before anything is allocated
-        raise InvalidInputError(f"dt_s = {dt_s}: trajectory.duration {duration:g} s / dt_s = {steps:.3g} steps, "
-                                f"more than the limit of {MAX_TRACK_STEPS}")
+        raise InvalidInputError(
+            f"dt_s = {dt_s}: trajectory.duration {duration:g} s / dt_s = {steps:.3g} steps, "
+            f"more than the limit of {MAX_TRACK_STEPS}"
+        )
     n = int(np.floor(steps + 1e-9)) + 1
     if log_every is None:
         log_every = max(1, -(-n // MAX_TRACK_LOG_SAMPLES))
-    elif isinstance(log_every, bool) or not isinstance(log_every, (int, np.integer)) or not 1 <= log_every <= n:
+    elif (
+        isinstance(log_every, bool) or not isinstance(log_every, (int, np.integer)) or not 1 <= log_every <= n
+    ):
         raise InvalidInputError(f"log_every = {log_every!r:.40}: must be an integer in [1, {n}]")
     elif -(-n // int(log_every)) > MAX_TRACK_LOG_SAMPLES:
-        raise InvalidInputError(f"log_every = {log_every}: {-(-n // int(log_every))} logged samples, more than "
-                                f"the limit of {MAX_TRACK_LOG_SAMPLES}")
+        raise InvalidInputError(
+            f"log_every = {log_every}: {-(-n // int(log_every))} logged samples, more than "
+            f"the limit of {MAX_TRACK_LOG_SAMPLES}"
+        )
     ref_every = max(1, -(-(n - 1) // MAX_TRACK_REFERENCE_SAMPLES))
     ref_dt = ref_every * dt_s
     m = -(-(n - 1) // ref_every) + 1  # rows: the table covers the whole duration
@@ -188,7 +210,8 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
                     a[i0:i1] = np.asarray(v, dtype=float).reshape(i1 - i0, 3)
                 except (TypeError, ValueError) as exc:
                     raise InvalidInputError(
-                        f"trajectory.sample(t).{name}: must be ({i1 - i0}, 3) numbers ({exc})") from None
+                        f"trajectory.sample(t).{name}: must be ({i1 - i0}, 3) numbers ({exc})"
+                    ) from None
             elif name == "jerk":
                 a[i0:i1] = 0.0
             else:
@@ -201,17 +224,33 @@ def track(trajectory, vehicle=None, wind=None, controller: str = "adaptive", bas
     for name, a in arrays.items():
         if not np.all(np.isfinite(a)):
             raise InvalidInputError(f"trajectory.sample(t).{name}: must be finite")
-    yaw, yaw_rate = _yaw_from({"euler": None if euler_yaw is None else np.column_stack(
-        [np.zeros(m), np.zeros(m), euler_yaw])}, arrays["velocity"])
+    yaw, yaw_rate = _yaw_from(
+        {"euler": None if euler_yaw is None else np.column_stack([np.zeros(m), np.zeros(m), euler_yaw])},
+        arrays["velocity"],
+    )
     yaw_rate = yaw_rate / ref_dt
-    d = _control.run_tracking(vehicle, wind, controller, baseline_gain_scale, int(seed), float(dt_s),
-                              float(ref_dt), arrays["position"], arrays["velocity"], arrays["acceleration"],
-                              arrays["jerk"], np.ascontiguousarray(yaw), np.ascontiguousarray(yaw_rate),
-                              -1 if failed_rotor is None else int(failed_rotor), int(log_every))
+    d = _control.run_tracking(
+        vehicle,
+        wind,
+        controller,
+        baseline_gain_scale,
+        int(seed),
+        float(dt_s),
+        float(ref_dt),
+        arrays["position"],
+        arrays["velocity"],
+        arrays["acceleration"],
+        arrays["jerk"],
+        np.ascontiguousarray(yaw),
+        np.ascontiguousarray(yaw_rate),
+        -1 if failed_rotor is None else int(failed_rotor),
+        int(log_every),
+    )
     result = TrackingResult(controller=controller, **d)
     if mcap is not None:
         from .mission.mcap_log import write_tracking_mcap
 
-        write_tracking_mcap(result, os.fspath(mcap), trajectory=trajectory, vehicle=vehicle,
-                            city=getattr(wind, "city", None))
+        write_tracking_mcap(
+            result, os.fspath(mcap), trajectory=trajectory, vehicle=vehicle, city=getattr(wind, "city", None)
+        )
     return result

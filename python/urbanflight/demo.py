@@ -1,6 +1,7 @@
 """The foundation demo: the S1000 released at hover thrust into the default
 city's urban wind with Dryden gusts, open loop (no controller yet), so the
 drift shows what the wind alone does to the vehicle."""
+
 from __future__ import annotations
 
 import json
@@ -64,7 +65,9 @@ def plot(log: dict):
     axes[1].set_ylabel("attitude [deg]")
     axes[1].legend()
     axes[2].plot(t, np.linalg.norm(log["wind"], axis=1), label="|wind| [m/s]")
-    axes[2].plot(t, np.linalg.norm(log["air_angular_velocity"], axis=1), label="|air angular velocity| [rad/s]")
+    axes[2].plot(
+        t, np.linalg.norm(log["air_angular_velocity"], axis=1), label="|air angular velocity| [rad/s]"
+    )
     axes[2].set_xlabel("time [s]")
     axes[2].legend()
     fig.suptitle("S1000 released at hover thrust in urban wind + Dryden gusts (open loop)")
@@ -76,15 +79,22 @@ def plot(log: dict):
 MAX_DEMO_DURATION_S = 3600.0
 
 
-def run_demo(out_dir: str = "out/demo", duration_s: float = 10.0, seed: int = 0, overwrite: bool = False) -> dict:
+def run_demo(
+    out_dir: str = "out/demo", duration_s: float = 10.0, seed: int = 0, overwrite: bool = False
+) -> dict:
     """Fly the demo and write summary.json (last), drift.png and log.npz atomically into
     out_dir (urbanflight._atomic.OutputDir); returns the summary."""
     from ._atomic import OutputDir, check_out_dir
     from ._core import InvalidInputError
 
-    if isinstance(duration_s, bool) or not isinstance(duration_s, (int, float)) or \
-            not (0.0 < float(duration_s) <= MAX_DEMO_DURATION_S):
-        raise InvalidInputError(f"duration_s = {duration_s!r}: must be a number in (0, {MAX_DEMO_DURATION_S:g}] s")
+    if (
+        isinstance(duration_s, bool)
+        or not isinstance(duration_s, (int, float))
+        or not (0.0 < float(duration_s) <= MAX_DEMO_DURATION_S)
+    ):
+        raise InvalidInputError(
+            f"duration_s = {duration_s!r}: must be a number in (0, {MAX_DEMO_DURATION_S:g}] s"
+        )
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
         raise InvalidInputError(f"seed = {seed!r}: must be an integer in [0, 2**63)")
     check_out_dir(out_dir, "demo", overwrite)
@@ -94,16 +104,25 @@ def run_demo(out_dir: str = "out/demo", duration_s: float = 10.0, seed: int = 0,
         "duration_s": float(log["time"][-1]),
         "drift_m": float(np.linalg.norm(drift)),
         "drift_enu_m": [float(x) for x in drift],
-        "max_tilt_deg": float(np.degrees(np.max(np.arccos(
-            np.clip(np.cos(log["euler"][:, 0]) * np.cos(log["euler"][:, 1]), -1, 1))))),
+        "max_tilt_deg": float(
+            np.degrees(
+                np.max(np.arccos(np.clip(np.cos(log["euler"][:, 0]) * np.cos(log["euler"][:, 1]), -1, 1)))
+            )
+        ),
         "max_wind_mps": float(np.max(np.linalg.norm(log["wind"], axis=1))),
         "max_air_angular_velocity_radps": float(np.max(np.linalg.norm(log["air_angular_velocity"], axis=1))),
         "seed": seed,
     }
     fig = plot(log)
     # The file's keys carry their units (as the mission's log.npz, docs/mission.md "Log columns").
-    units = {"time": "t_s", "position": "position_m", "velocity": "velocity_mps", "euler": "euler_rad",
-             "wind": "wind_mps", "air_angular_velocity": "air_angular_velocity_radps"}
+    units = {
+        "time": "t_s",
+        "position": "position_m",
+        "velocity": "velocity_mps",
+        "euler": "euler_rad",
+        "wind": "wind_mps",
+        "air_angular_velocity": "air_angular_velocity_radps",
+    }
     with OutputDir(out_dir, "demo", overwrite) as d:
         with d.writing("drift.png") as p:
             fig.savefig(p, dpi=110)

@@ -1,6 +1,9 @@
 """Rigid-body multirotor dynamics (paper eqs. 1-2; docs/dynamics.md): ``Multirotor``
 integrates the vehicle with first-order rotors, rotor drag and the gyroscopic term in a
 wind field, ground contact included. ``GRAVITY`` is the C++ core's standard gravity [m/s^2]."""
+
+from __future__ import annotations
+
 from ._core import GRAVITY, Multirotor, MultirotorOutputs, MultirotorState
 
-__all__ = ["Multirotor", "MultirotorState", "MultirotorOutputs", "GRAVITY"]
+__all__ = ["GRAVITY", "Multirotor", "MultirotorOutputs", "MultirotorState"]

@@ -7,7 +7,10 @@ buildings, the occupancy map that inflates them for planning, and the A* route s
 - ``OccupancyMap(city, ...)``: the inflated obstacle grid that ``plan`` and ``find_route`` query.
 - ``find_route(map, start, goal, ...)``: A* waypoints clear of the inflated buildings.
 """
+
+from __future__ import annotations
+
 from ._core import OccupancyMap, RouteSearchResult, find_route
 from ._core.wind import City, default_city
 
-__all__ = ["City", "default_city", "OccupancyMap", "RouteSearchResult", "find_route"]
+__all__ = ["City", "OccupancyMap", "RouteSearchResult", "default_city", "find_route"]

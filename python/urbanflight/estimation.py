@@ -8,6 +8,7 @@ estimator and the estimate it produces, which the planner and the power model co
   a dict of its fields or an object with them) that ``plan`` and ``required_power`` use;
   the C++ constructor checks the values and names the field.
 """
+
 from __future__ import annotations
 
 from typing import Any
@@ -15,11 +16,18 @@ from typing import Any
 from ._core import DisturbanceEstimate, InvalidInputError
 from ._core.control import DragEstimator
 
-__all__ = ["DragEstimator", "DisturbanceEstimate", "as_disturbance", "DISTURBANCE_FIELDS"]
+__all__ = ["DISTURBANCE_FIELDS", "DisturbanceEstimate", "DragEstimator", "as_disturbance"]
 
 # The fields of a DisturbanceEstimate, in the constructor's order.
-DISTURBANCE_FIELDS = ("time_s", "drag_accel_mps2", "drag_accel_rate_mps3", "wind_mps", "wind_rate_mps2",
-                      "air_angular_velocity_radps", "air_angular_velocity_rate_radps2")
+DISTURBANCE_FIELDS = (
+    "time_s",
+    "drag_accel_mps2",
+    "drag_accel_rate_mps3",
+    "wind_mps",
+    "wind_rate_mps2",
+    "air_angular_velocity_radps",
+    "air_angular_velocity_rate_radps2",
+)
 
 
 def as_disturbance(disturbance: Any = None) -> DisturbanceEstimate:
@@ -33,13 +41,19 @@ def as_disturbance(disturbance: Any = None) -> DisturbanceEstimate:
     if isinstance(disturbance, dict):
         unknown = [k for k in disturbance if k not in DISTURBANCE_FIELDS]
         if unknown:
-            raise InvalidInputError(f"disturbance: unknown field {unknown[0]!r:.60}; expected {DISTURBANCE_FIELDS}")
+            raise InvalidInputError(
+                f"disturbance: unknown field {unknown[0]!r:.60}; expected {DISTURBANCE_FIELDS}"
+            )
         kwargs = {k: v for k, v in disturbance.items() if v is not None}
     else:
-        kwargs = {k: getattr(disturbance, k) for k in DISTURBANCE_FIELDS
-                  if getattr(disturbance, k, None) is not None}
+        kwargs = {
+            k: getattr(disturbance, k)
+            for k in DISTURBANCE_FIELDS
+            if getattr(disturbance, k, None) is not None
+        }
         if not kwargs:
             raise InvalidInputError(
                 f"disturbance: must be a DisturbanceEstimate, a dict of its fields or an object with "
-                f"them ({', '.join(DISTURBANCE_FIELDS)}), got {disturbance!r:.60}")
+                f"them ({', '.join(DISTURBANCE_FIELDS)}), got {disturbance!r:.60}"
+            )
     return DisturbanceEstimate(**kwargs)

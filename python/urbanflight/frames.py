@@ -12,6 +12,7 @@ quaternion sign, so the ``*_to_enu`` / ``*_to_flu`` names are the same maps.
 
 Pure functions of numpy arrays: safe to call from any thread.
 """
+
 from __future__ import annotations
 
 import math
@@ -19,10 +20,16 @@ import math
 import numpy as np
 
 __all__ = [
-    "enu_to_ned", "ned_to_enu", "flu_to_frd", "frd_to_flu",
-    "quaternion_enu_flu_to_ned_frd", "quaternion_ned_frd_to_enu_flu",
-    "euler_enu_flu_to_ned_frd", "euler_ned_frd_to_enu_flu",
-    "R_NED_ENU", "R_FRD_FLU",
+    "R_FRD_FLU",
+    "R_NED_ENU",
+    "enu_to_ned",
+    "euler_enu_flu_to_ned_frd",
+    "euler_ned_frd_to_enu_flu",
+    "flu_to_frd",
+    "frd_to_flu",
+    "ned_to_enu",
+    "quaternion_enu_flu_to_ned_frd",
+    "quaternion_ned_frd_to_enu_flu",
 ]
 
 # v_ned = R_NED_ENU v_enu (a rotation by pi about (1, 1, 0)/sqrt(2)); v_frd = R_FRD_FLU v_flu
@@ -31,7 +38,7 @@ R_NED_ENU = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
 R_FRD_FLU = np.diag([1.0, -1.0, -1.0])
 
 _S = math.sqrt(0.5)
-_Q_NED_ENU = np.array([0.0, _S, _S, 0.0])   # the quaternion of R_NED_ENU
+_Q_NED_ENU = np.array([0.0, _S, _S, 0.0])  # the quaternion of R_NED_ENU
 _Q_FLU_FRD = np.array([0.0, 1.0, 0.0, 0.0])  # the quaternion of R_FRD_FLU (its own inverse)
 
 
@@ -80,10 +87,15 @@ def frd_to_flu(v):
 def _qmul(a, b):
     aw, ax, ay, az = np.moveaxis(a, -1, 0)
     bw, bx, by, bz = np.moveaxis(b, -1, 0)
-    return np.stack([aw * bw - ax * bx - ay * by - az * bz,
-                     aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw], axis=-1)
+    return np.stack(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ],
+        axis=-1,
+    )
 
 
 def _canonical(q):
@@ -95,13 +107,17 @@ def _canonical(q):
 def quaternion_enu_flu_to_ned_frd(q):
     """world_q_body from ENU/FLU to NED/FRD (PX4's vehicle_attitude.q): q(ENU->NED) (x) q (x) q(FRD->FLU)."""
     a = _quat(q, "quaternion_enu_flu_to_ned_frd")
-    return _canonical(_qmul(_qmul(np.broadcast_to(_Q_NED_ENU, a.shape), a), np.broadcast_to(_Q_FLU_FRD, a.shape)))
+    return _canonical(
+        _qmul(_qmul(np.broadcast_to(_Q_NED_ENU, a.shape), a), np.broadcast_to(_Q_FLU_FRD, a.shape))
+    )
 
 
 def quaternion_ned_frd_to_enu_flu(q):
     """world_q_body from NED/FRD to ENU/FLU (the same map; both frame changes are involutions)."""
     a = _quat(q, "quaternion_ned_frd_to_enu_flu")
-    return _canonical(_qmul(_qmul(np.broadcast_to(_Q_NED_ENU, a.shape), a), np.broadcast_to(_Q_FLU_FRD, a.shape)))
+    return _canonical(
+        _qmul(_qmul(np.broadcast_to(_Q_NED_ENU, a.shape), a), np.broadcast_to(_Q_FLU_FRD, a.shape))
+    )
 
 
 def _wrap(a):

@@ -1,29 +1,30 @@
 """Minimum-time coordinated-turn trajectories (paper Section IV; docs/planner.md).
 
+Usage:
     traj = urbanflight.plan([[0, 0, 10], [50, 0, 10], [50, 40, 10]])
     s = traj.sample(np.linspace(0, traj.duration, 500))
     s.position, s.euler, s.thrust ...
 """
+
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, Callable, Optional
 
 import numpy as np
 
 from . import _core
-from .estimation import DisturbanceEstimate, as_disturbance
 from ._core.planning import PlannerLimits, PlannerOptions, StartState
+from .estimation import DisturbanceEstimate, as_disturbance
 
 __all__ = [
-    "plan",
-    "Trajectory",
-    "Samples",
+    "DisturbanceEstimate",
     "PlannerLimits",
     "PlannerOptions",
+    "Samples",
     "StartState",
-    "DisturbanceEstimate",
+    "Trajectory",
+    "plan",
 ]
 
 _InvalidInputError = _core.InvalidInputError
@@ -122,8 +123,12 @@ def _start_state(start) -> Optional[StartState]:
         return start
     if isinstance(start, dict):
         s = StartState()
-        names = {"position": "position_m", "velocity": "velocity_mps",
-                 "acceleration": "acceleration_mps2", "yaw": "yaw_rad"}
+        names = {
+            "position": "position_m",
+            "velocity": "velocity_mps",
+            "acceleration": "acceleration_mps2",
+            "yaw": "yaw_rad",
+        }
         for k, v in start.items():
             field = names.get(k, k)
             if not hasattr(s, field):
@@ -149,12 +154,20 @@ def _obstacle_callables(obstacles):
     if tri is None and pt is None and seg is None and box is None:
         raise _InvalidInputError(
             "obstacles: must be a callable triangle_free(a, b, c) -> bool or an object with "
-            "triangle_free(a, b, c), point_free(p), segment_free(a, b) and box_free(lo, hi)")
+            "triangle_free(a, b, c), point_free(p), segment_free(a, b) and box_free(lo, hi)"
+        )
     return tri, pt, seg, box
 
 
-def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
-         obstacles: Optional[Callable] = None, options=None) -> Trajectory:
+def plan(
+    waypoints,
+    vehicle=None,
+    limits=None,
+    start=None,
+    disturbance=None,
+    obstacles: Optional[Callable] = None,
+    options=None,
+) -> Trajectory:
     """Plan a minimum-time trajectory with coordinated turns through `waypoints` (N x 3, ENU).
 
     vehicle: VehicleParams (default: the S1000, ``urbanflight.vehicles.s1000()``), used for
@@ -186,12 +199,14 @@ def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
     disturbance = as_disturbance(disturbance)
     if isinstance(obstacles, _core.OccupancyMap):
         # Queried in C++ directly (no Python call per corner triangle).
-        core = _core.planning.plan(waypoints, limits, options, _start_state(start), disturbance,
-                                   None, None, obstacles)
+        core = _core.planning.plan(
+            waypoints, limits, options, _start_state(start), disturbance, None, None, obstacles
+        )
         return Trajectory(core)
     tri, pt, seg, box = _obstacle_callables(obstacles)
-    core = _core.planning.plan(waypoints, limits, options, _start_state(start), disturbance, tri, pt,
-                               None, seg, box)
+    core = _core.planning.plan(
+        waypoints, limits, options, _start_state(start), disturbance, tri, pt, None, seg, box
+    )
     return Trajectory(core)
 
 
@@ -206,5 +221,6 @@ def _default_limits() -> PlannerLimits:
     global _DEFAULT_LIMITS
     if _DEFAULT_LIMITS is None:
         from .vehicles import s1000
+
         _DEFAULT_LIMITS = PlannerLimits.from_vehicle(s1000())
     return _DEFAULT_LIMITS

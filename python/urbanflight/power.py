@@ -5,39 +5,40 @@ inputs: any trajectory object with ``duration`` and ``sample(t)`` (returning
 arrays ``velocity`` (N, 3) and ``acceleration`` (N, 3)), disturbance estimates
 given as objects or dicts, numpy broadcasting.
 """
+
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Optional
+from typing import Optional
 
 import numpy as np
 
 from . import _core, vehicles
 from ._core import InvalidInputError
-from .estimation import as_disturbance
 from ._core.power import REGIME_NAMES, Battery, BatteryVerdict, HoverEndurance, PowerModel
+from .estimation import as_disturbance
 
 __all__ = [
-    "PowerModel",
-    "Battery",
-    "BatteryVerdict",
-    "HoverEndurance",
-    "PowerProfile",
+    "DEFAULT_SAMPLE_PERIOD_S",
     "REGIME_NAMES",
     "REGIME_NORMAL",
     "REGIME_VORTEX_RING",
     "REGIME_WINDMILL_BRAKE",
-    "required_power",
-    "induced_velocity",
-    "battery_check",
+    "Battery",
+    "BatteryVerdict",
     "Discharge",
+    "DrawnPower",
+    "HoverEndurance",
+    "PowerModel",
+    "PowerProfile",
+    "as_disturbance",
+    "battery_check",
     "discharge",
     "drawn_power",
-    "DrawnPower",
     "hover_endurance",
-    "as_disturbance",
-    "DEFAULT_SAMPLE_PERIOD_S",
+    "induced_velocity",
+    "required_power",
 ]
 
 REGIME_NORMAL, REGIME_VORTEX_RING, REGIME_WINDMILL_BRAKE = 0, 1, 2
@@ -94,9 +95,15 @@ def _number(value, field):
     return _core._to_double(value, field)
 
 
-def required_power(trajectory, vehicle=None, disturbance=None, t=None, *,
-                   model: Optional[PowerModel] = None,
-                   start_time_s: Optional[float] = None) -> PowerProfile:
+def required_power(
+    trajectory,
+    vehicle=None,
+    disturbance=None,
+    t=None,
+    *,
+    model: Optional[PowerModel] = None,
+    start_time_s: Optional[float] = None,
+) -> PowerProfile:
     """Electrical and ideal power needed to fly ``trajectory`` (paper eqs. 23-28, corrected).
 
     trajectory: any object with ``duration`` [s] and ``sample(t)`` returning arrays
@@ -130,8 +137,7 @@ def required_power(trajectory, vehicle=None, disturbance=None, t=None, *,
     dist = as_disturbance(disturbance)
     if t is None:
         if not duration > 0.0:
-            raise InvalidInputError(
-                f"trajectory.duration = {duration}: must be > 0 (empty trajectory)")
+            raise InvalidInputError(f"trajectory.duration = {duration}: must be > 0 (empty trajectory)")
         n = max(201, int(math.ceil(duration / DEFAULT_SAMPLE_PERIOD_S)) + 1)
         t = np.linspace(0.0, duration, n)
     else:
@@ -151,16 +157,25 @@ def required_power(trajectory, vehicle=None, disturbance=None, t=None, *,
     tau = t + t0 if t0 != 0.0 else t
     r = _core.power._power_profile(vehicle, model, dist, tau, s.velocity, s.acceleration)
     return PowerProfile(
-        time=t, power_w=r["power_w"], ideal_power_w=r["ideal_power_w"],
-        profile_power_w=r["profile_power_w"], thrust_n=r["thrust_n"],
-        induced_velocity_mps=r["induced_velocity_mps"], airspeed_mps=r["airspeed_mps"],
-        sin_alpha=r["sin_alpha"], regime=r["regime"], energy_wh=r["energy_wh"],
-        peak_power_w=r["peak_power_w"], initial_power_w=r["initial_power_w"],
-        time_to_go_s=r["duration_s"])
+        time=t,
+        power_w=r["power_w"],
+        ideal_power_w=r["ideal_power_w"],
+        profile_power_w=r["profile_power_w"],
+        thrust_n=r["thrust_n"],
+        induced_velocity_mps=r["induced_velocity_mps"],
+        airspeed_mps=r["airspeed_mps"],
+        sin_alpha=r["sin_alpha"],
+        regime=r["regime"],
+        energy_wh=r["energy_wh"],
+        peak_power_w=r["peak_power_w"],
+        initial_power_w=r["initial_power_w"],
+        time_to_go_s=r["duration_s"],
+    )
 
 
-def induced_velocity(thrust_n, airspeed_mps, sin_alpha, rho_kgm3, disc_area_m2, *,
-                     return_regime: bool = False):
+def induced_velocity(
+    thrust_n, airspeed_mps, sin_alpha, rho_kgm3, disc_area_m2, *, return_regime: bool = False
+):
     """Induced velocity [m/s] of one rotor (eqs. 25-26, physical root in every regime).
 
     Vectorised with numpy broadcasting. thrust_n >= 0, airspeed_mps >= 0, sin_alpha
@@ -188,8 +203,9 @@ def induced_velocity(thrust_n, airspeed_mps, sin_alpha, rho_kgm3, disc_area_m2, 
     return (vi, regime) if return_regime else vi
 
 
-def battery_check(profile, battery: Optional[Battery] = None, *,
-                  hold_limit_s: float = 7200.0) -> BatteryVerdict:
+def battery_check(
+    profile, battery: Optional[Battery] = None, *, hold_limit_s: float = 7200.0
+) -> BatteryVerdict:
     """Energy needed against the battery's available energy (needed, available, margin,
     ok) and, when ``profile`` has a time and a power series (a PowerProfile, or a dict
     or object with ``time`` and ``power_w``), the equivalent circuit's prediction:
@@ -244,8 +260,9 @@ class Discharge:
     power_limited: bool
 
 
-def discharge(time_s, load, battery: Optional[Battery] = None, *, kind: str = "power",
-              max_step_s: float = 0.5) -> Discharge:
+def discharge(
+    time_s, load, battery: Optional[Battery] = None, *, kind: str = "power", max_step_s: float = 0.5
+) -> Discharge:
     """Pack voltage along a load given at time_s (piecewise linear): electrical power [W]
     (``kind="power"``, e.g. a PowerProfile's power_w) or current [A] (``"current"``)."""
     if battery is None:
@@ -253,11 +270,19 @@ def discharge(time_s, load, battery: Optional[Battery] = None, *, kind: str = "p
     t = _array1(time_s, "time_s")
     load_a = _array1(load, "load")
     r = _core.power._discharge(battery, t, load_a, str(kind), max_step_s)
-    return Discharge(time=t, voltage_v=r["voltage_v"], current_a=r["current_a"], soc=r["soc"],
-                     cutoff_reached=bool(r["cutoff_reached"]), cutoff_time_s=float(r["cutoff_time_s"]),
-                     final_voltage_v=float(r["final_voltage_v"]), min_voltage_v=float(r["min_voltage_v"]),
-                     final_soc=float(r["final_soc"]), energy_wh=float(r["energy_wh"]),
-                     power_limited=bool(r["power_limited"]))
+    return Discharge(
+        time=t,
+        voltage_v=r["voltage_v"],
+        current_a=r["current_a"],
+        soc=r["soc"],
+        cutoff_reached=bool(r["cutoff_reached"]),
+        cutoff_time_s=float(r["cutoff_time_s"]),
+        final_voltage_v=float(r["final_voltage_v"]),
+        min_voltage_v=float(r["min_voltage_v"]),
+        final_soc=float(r["final_soc"]),
+        energy_wh=float(r["energy_wh"]),
+        power_limited=bool(r["power_limited"]),
+    )
 
 
 @dataclass(frozen=True)
@@ -269,8 +294,9 @@ class DrawnPower:
     energy_wh: float
 
 
-def drawn_power(time_s, rotor_thrust_n, disc_normal, air_velocity_mps, vehicle=None, *,
-                model: Optional[PowerModel] = None) -> DrawnPower:
+def drawn_power(
+    time_s, rotor_thrust_n, disc_normal, air_velocity_mps, vehicle=None, *, model: Optional[PowerModel] = None
+) -> DrawnPower:
     """The power the rotors actually draw: the per-rotor model of ``required_power``
     with each rotor's thrust (N, rotor_count), the disc normal (body z in ENU, (N, 3))
     and the free stream at the vehicle (v - w, ENU, (N, 3)). Energy by trapezoid."""
@@ -280,8 +306,11 @@ def drawn_power(time_s, rotor_thrust_n, disc_normal, air_velocity_mps, vehicle=N
         model = PowerModel.s1000()
     t = _array1(time_s, "time_s")
     arrays = []
-    for name, value in (("rotor_thrust_n", rotor_thrust_n), ("disc_normal", disc_normal),
-                        ("air_velocity_mps", air_velocity_mps)):
+    for name, value in (
+        ("rotor_thrust_n", rotor_thrust_n),
+        ("disc_normal", disc_normal),
+        ("air_velocity_mps", air_velocity_mps),
+    ):
         try:
             arrays.append(np.ascontiguousarray(value, dtype=np.float64))
         except (TypeError, ValueError):
@@ -290,9 +319,12 @@ def drawn_power(time_s, rotor_thrust_n, disc_normal, air_velocity_mps, vehicle=N
     return DrawnPower(time=t, power_w=r["power_w"], energy_wh=float(r["energy_wh"]))
 
 
-def hover_endurance(vehicle=None, battery: Optional[Battery] = None,
-                    model: Optional[PowerModel] = None,
-                    takeoff_mass_kg: Optional[float] = None) -> HoverEndurance:
+def hover_endurance(
+    vehicle=None,
+    battery: Optional[Battery] = None,
+    model: Optional[PowerModel] = None,
+    takeoff_mass_kg: Optional[float] = None,
+) -> HoverEndurance:
     """Hover power and time until the battery's available energy is spent, in still
     air at takeoff_mass_kg (default the vehicle's mass)."""
     if vehicle is None:

@@ -1,8 +1,11 @@
 """Vehicle presets (sources and estimates: docs/vehicles.md)."""
+
+from __future__ import annotations
+
 from ._core import VehicleParams
 from ._core import presets as _presets
 
-__all__ = ["VehicleParams", "s1000", "hexacopter", "quadrotor"]
+__all__ = ["VehicleParams", "hexacopter", "quadrotor", "s1000"]
 
 
 def s1000(takeoff_mass_kg: float = 9.5) -> VehicleParams:

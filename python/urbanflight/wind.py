@@ -9,18 +9,21 @@ curl), for a point (3,) or many (N, 3); t a float or (N,).
 - ``Grid(x, y, z, u, v, w)`` / ``Grid.from_npz(path)``: tabulated steady wind.
 - ``Sum(*fields)``: superposition.
 """
+
+from __future__ import annotations
+
 import os
 
 import numpy as np
 
 from ._core import InvalidInputError
-from ._limits import check_npz
 from ._core.wind import Constant, Dryden, Grid, Sum, Urban, WindField
+from ._limits import check_npz
+
 # The city belongs to urbanflight.environment; these aliases keep code written before the
 # move working (Urban takes a City).
-from .environment import City, default_city
 
-__all__ = ["WindField", "Constant", "Dryden", "Urban", "Grid", "Sum", "SUM_MAX_DEPTH", "SUM_MAX_LEAVES"]
+__all__ = ["SUM_MAX_DEPTH", "SUM_MAX_LEAVES", "Constant", "Dryden", "Grid", "Sum", "Urban", "WindField"]
 
 _GRID_KEYS = ("x", "y", "z", "u", "v", "w")
 # Bounds of a tree of Sum fields (C++ SumWind::kMaxDepth / kMaxLeaves; docs/limits.md).

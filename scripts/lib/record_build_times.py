@@ -8,6 +8,9 @@ section (between <!-- SECTION:begin --> and <!-- SECTION:end -->) is replaced, t
 so each script records its own measurement; the machine and its load at the time are stated
 beside the numbers, which on a shared machine vary by a factor of several.
 """
+
+from __future__ import annotations
+
 import datetime
 import os
 import platform
@@ -64,10 +67,14 @@ def main(argv) -> int:
                 rows.append((m.group(1), int(m.group(2))))
                 total += int(m.group(2))
     load = " / ".join(f"{x:.1f}" for x in os.getloadavg())
-    body = [f"<!-- {section}:begin -->", f"## {title}", "",
-            f"- when: {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC",
-            f"- machine: {_cpu()}, {os.cpu_count()} cores, load average (1/5/15 min) at the end {load}",
-            f"- host compiler: {_cxx()}"]
+    body = [
+        f"<!-- {section}:begin -->",
+        f"## {title}",
+        "",
+        f"- when: {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC",
+        f"- machine: {_cpu()}, {os.cpu_count()} cores, load average (1/5/15 min) at the end {load}",
+        f"- host compiler: {_cxx()}",
+    ]
     if note:
         body.append(f"- {note}")
     body += results
@@ -78,7 +85,7 @@ def main(argv) -> int:
     text = open(OUT).read() if os.path.exists(OUT) else HEAD
     b, e = f"<!-- {section}:begin -->", f"<!-- {section}:end -->"
     if b in text and e in text:
-        text = text[:text.index(b)] + block + text[text.index(e) + len(e):]
+        text = text[: text.index(b)] + block + text[text.index(e) + len(e) :]
     else:
         text = text.rstrip("\n") + "\n\n" + block + "\n"
     with open(OUT, "w") as fh:

@@ -1,5 +1,8 @@
 """The short mission the Python tests fly: the default scenario over the first three waypoints
 of a route through the default city (two legs and one turn), cut at a duration limit."""
+
+from __future__ import annotations
+
 from urbanflight import mission
 
 SHORT_ROUTE_M = [[-190.0, -125.0, 25.0], [-120.0, -120.0, 25.0], [-120.0, -80.0, 28.0]]

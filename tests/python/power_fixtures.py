@@ -2,6 +2,9 @@
 Trajectory (``duration``, ``sample(t)`` -> arrays position, velocity,
 acceleration (N, 3), quaternion (N, 4) [w x y z], thrust (N,)). They are test
 inputs with known power, not mocks of the planner."""
+
+from __future__ import annotations
+
 from types import SimpleNamespace
 
 import numpy as np
@@ -51,5 +54,4 @@ class RestToRest:
         s = L * (10 * u**3 - 15 * u**4 + 6 * u**5)
         sd = L / T * (30 * u**2 - 60 * u**3 + 30 * u**4)
         sdd = L / T**2 * (60 * u - 180 * u**2 + 120 * u**3)
-        return _samples(s[:, None] * self.d, sd[:, None] * self.d, sdd[:, None] * self.d,
-                        self.mass_kg)
+        return _samples(s[:, None] * self.d, sd[:, None] * self.d, sdd[:, None] * self.d, self.mass_kg)

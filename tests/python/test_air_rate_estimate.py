@@ -2,6 +2,9 @@
 torque error RMS at most 30 % of the true torque's RMS, the air angular velocity error RMS at
 most 0.2 rad/s, and no inversion spikes (the error never exceeds the largest true air rate);
 axes reported unobservable are those whose true air-relative rate is small."""
+
+from __future__ import annotations
+
 import numpy as np
 import pytest
 

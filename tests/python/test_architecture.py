@@ -1,6 +1,9 @@
 """Issue 16: algorithms live in C++ once (bound, not re-derived in Python), one validation
 layer (C++ validates, the bindings convert, every path gives the same error), and a package
 with one module per concern."""
+
+from __future__ import annotations
+
 import copy
 import math
 
@@ -12,8 +15,8 @@ import urbanflight as uf
 from urbanflight import allocation, dynamics, environment, estimation, montecarlo, power
 from urbanflight.mission import run as mission_run
 
-
 # ---- algorithms and constants bound from C++ --------------------------------------------
+
 
 def _balanced_thrust_numpy(vehicle, failed):
     """Independent oracle: the collective column of the Moore-Penrose pseudo-inverse of the
@@ -50,14 +53,17 @@ def test_two_s1000_rotors_out_give_less_than_one():
 
 
 def test_gravity_is_standard_gravity():
-    assert dynamics.GRAVITY == scipy.constants.g
-    assert uf._core.GRAVITY == scipy.constants.g
+    assert scipy.constants.g == dynamics.GRAVITY
+    assert scipy.constants.g == uf._core.GRAVITY
 
 
 def test_max_rotors_bounds_the_rotor_index():
     a = uf.ControlAllocator(uf.vehicles.s1000())
-    with pytest.raises(uf.InvalidInputError, match=rf"rotor = {allocation.MAX_ROTORS}: must be an integer in \[0, "
-                                                   rf"{allocation.MAX_ROTORS - 1}\]"):
+    with pytest.raises(
+        uf.InvalidInputError,
+        match=rf"rotor = {allocation.MAX_ROTORS}: must be an integer in \[0, "
+        rf"{allocation.MAX_ROTORS - 1}\]",
+    ):
         a.set_rotor_failed(allocation.MAX_ROTORS)
 
 
@@ -95,26 +101,36 @@ def test_default_start_of_a_vertical_leg_faces_east():
 
 # ---- one validation layer ------------------------------------------------------------------
 
+
 class _Estimate:
     """An estimate-like object (duck typing) with a bad wind."""
+
     wind_mps = [1.0, math.inf, 0.0]
 
 
-@pytest.mark.parametrize("call", [
-    lambda d: uf.plan([[0, 0, 10], [20, 0, 10]], disturbance=d),
-    lambda d: uf.required_power(uf.plan([[0, 0, 10], [20, 0, 10]]), disturbance=d),
-    estimation.as_disturbance,
-], ids=["plan", "required_power", "as_disturbance"])
-@pytest.mark.parametrize("bad, field, words", [
-    ({"wind_mps": [1.0, 2.0]}, "disturbance.wind_mps", "3-vector"),
-    ({"wind_mps": [1.0, math.nan, 0.0]}, "disturbance.wind_mps", "finite"),
-    ({"drag_accel_mps2": "abc"}, "disturbance.drag_accel_mps2", "3-vector"),
-    ({"time_s": "now"}, "disturbance.time_s", "number"),
-    ({"time_s": math.inf}, "disturbance.time_s", "finite"),
-    ({"wind": [1.0, 0.0, 0.0]}, "disturbance", "unknown field 'wind'"),
-    (_Estimate(), "disturbance.wind_mps", "finite"),
-    ("x", "disturbance", "must be a DisturbanceEstimate"),
-], ids=["short", "nan", "str", "time_str", "time_inf", "unknown", "object", "not_a_disturbance"])
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda d: uf.plan([[0, 0, 10], [20, 0, 10]], disturbance=d),
+        lambda d: uf.required_power(uf.plan([[0, 0, 10], [20, 0, 10]]), disturbance=d),
+        estimation.as_disturbance,
+    ],
+    ids=["plan", "required_power", "as_disturbance"],
+)
+@pytest.mark.parametrize(
+    "bad, field, words",
+    [
+        ({"wind_mps": [1.0, 2.0]}, "disturbance.wind_mps", "3-vector"),
+        ({"wind_mps": [1.0, math.nan, 0.0]}, "disturbance.wind_mps", "finite"),
+        ({"drag_accel_mps2": "abc"}, "disturbance.drag_accel_mps2", "3-vector"),
+        ({"time_s": "now"}, "disturbance.time_s", "number"),
+        ({"time_s": math.inf}, "disturbance.time_s", "finite"),
+        ({"wind": [1.0, 0.0, 0.0]}, "disturbance", "unknown field 'wind'"),
+        (_Estimate(), "disturbance.wind_mps", "finite"),
+        ("x", "disturbance", "must be a DisturbanceEstimate"),
+    ],
+    ids=["short", "nan", "str", "time_str", "time_inf", "unknown", "object", "not_a_disturbance"],
+)
 def test_a_bad_disturbance_gives_one_error_on_every_path(call, bad, field, words):
     with pytest.raises(uf.InvalidInputError) as e:
         call(bad)
@@ -124,8 +140,12 @@ def test_a_bad_disturbance_gives_one_error_on_every_path(call, bad, field, words
 
 
 def test_a_disturbance_converts_the_same_way_on_every_path():
-    d = {"time_s": 2.0, "drag_accel_mps2": [0.1, 0.0, -0.2], "wind_mps": [3.0, 1.0, 0.0],
-         "air_angular_velocity_radps": [0.0, 0.0, 0.5]}
+    d = {
+        "time_s": 2.0,
+        "drag_accel_mps2": [0.1, 0.0, -0.2],
+        "wind_mps": [3.0, 1.0, 0.0],
+        "air_angular_velocity_radps": [0.0, 0.0, 0.5],
+    }
 
     class Obj:
         pass
@@ -145,14 +165,19 @@ def test_a_disturbance_converts_the_same_way_on_every_path():
 _TRAJ = uf.plan([[0, 0, 10], [4, 0, 10]])
 
 
-@pytest.mark.parametrize("bad, message", [
-    ("pid", "controller = 'pid': must be 'adaptive' or 'baseline'"),
-    (5, "controller = 5: must be 'adaptive' or 'baseline'"),
-])
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        ("pid", "controller = 'pid': must be 'adaptive' or 'baseline'"),
+        (5, "controller = 5: must be 'adaptive' or 'baseline'"),
+    ],
+)
 def test_the_controller_name_is_checked_once_with_one_message(bad, message):
     v = uf.vehicles.s1000()
-    for call in (lambda: uf.track(_TRAJ, controller=bad),
-                 lambda: uf._core.mission.ClosedLoop(v, controller=bad)):
+    for call in (
+        lambda: uf.track(_TRAJ, controller=bad),
+        lambda: uf._core.mission.ClosedLoop(v, controller=bad),
+    ):
         with pytest.raises(uf.InvalidInputError) as e:
             call()
         assert str(e.value) == message and e.value.field == "controller"
@@ -162,8 +187,10 @@ def test_the_controller_name_is_checked_once_with_one_message(bad, message):
 def test_the_gain_scale_is_checked_once_with_one_message(bad):
     v = uf.vehicles.s1000()
     msgs = []
-    for call in (lambda: uf.track(_TRAJ, baseline_gain_scale=bad),
-                 lambda: uf._core.mission.ClosedLoop(v, baseline_gain_scale=bad)):
+    for call in (
+        lambda: uf.track(_TRAJ, baseline_gain_scale=bad),
+        lambda: uf._core.mission.ClosedLoop(v, baseline_gain_scale=bad),
+    ):
         with pytest.raises(uf.InvalidInputError) as e:
             call()
         assert e.value.field == "baseline_gain_scale" and "must be finite and > 0" in str(e.value)
@@ -185,14 +212,20 @@ def test_closed_loop_arguments_are_checked_by_the_cpp_configure():
     assert e.value.field == "yaw_rad"
 
 
-@pytest.mark.parametrize("call, field", [
-    (lambda: power.battery_check("x"), "energy_needed_wh"),
-    (lambda: power.battery_check(-1.0), "energy_needed_wh"),
-    (lambda: power.discharge([0.0, 1.0], [100.0, 100.0], max_step_s=None), "max_step_s"),
-    (lambda: power.hover_endurance(takeoff_mass_kg="heavy"), "takeoff_mass_kg"),
-    (lambda: power.required_power(_TRAJ, start_time_s=math.nan), "start_time_s"),
-    (lambda: power.battery_check({"time": [0.0, 1.0], "power_w": [1.0, 1.0]}, hold_limit_s=-1.0), "hold_limit_s"),
-])
+@pytest.mark.parametrize(
+    "call, field",
+    [
+        (lambda: power.battery_check("x"), "energy_needed_wh"),
+        (lambda: power.battery_check(-1.0), "energy_needed_wh"),
+        (lambda: power.discharge([0.0, 1.0], [100.0, 100.0], max_step_s=None), "max_step_s"),
+        (lambda: power.hover_endurance(takeoff_mass_kg="heavy"), "takeoff_mass_kg"),
+        (lambda: power.required_power(_TRAJ, start_time_s=math.nan), "start_time_s"),
+        (
+            lambda: power.battery_check({"time": [0.0, 1.0], "power_w": [1.0, 1.0]}, hold_limit_s=-1.0),
+            "hold_limit_s",
+        ),
+    ],
+)
 def test_power_scalars_are_converted_by_the_binding_and_checked_in_cpp(call, field):
     with pytest.raises(uf.InvalidInputError) as e:
         call()
@@ -207,6 +240,7 @@ def test_power_sample_arrays_are_converted_by_the_binding():
             class S:
                 velocity = np.zeros((len(t) - 1, 3))
                 acceleration = np.zeros((len(t), 3))
+
             return S()
 
     class Text(Short):
@@ -214,6 +248,7 @@ def test_power_sample_arrays_are_converted_by_the_binding():
             class S:
                 velocity = "fast"
                 acceleration = np.zeros((len(t), 3))
+
             return S()
 
     with pytest.raises(uf.InvalidInputError) as e:
@@ -228,8 +263,18 @@ def test_binding_defaults_are_the_cpp_struct_defaults():
     # A Battery built with no arguments and one with each default passed explicitly from the
     # C++ struct's values (read back from a default instance) are the same pack.
     b = power.Battery()
-    fields = ["cells", "capacity_mah", "cell_voltage_v", "usable_fraction", "reserve_fraction", "state_of_charge",
-              "internal_resistance_ohm", "rc_resistance_ohm", "rc_capacitance_f", "cutoff_voltage_v"]
+    fields = [
+        "cells",
+        "capacity_mah",
+        "cell_voltage_v",
+        "usable_fraction",
+        "reserve_fraction",
+        "state_of_charge",
+        "internal_resistance_ohm",
+        "rc_resistance_ohm",
+        "rc_capacitance_f",
+        "cutoff_voltage_v",
+    ]
     again = power.Battery(**{f: getattr(b, f) for f in fields})
     assert again.available_energy_wh == b.available_energy_wh
     np.testing.assert_array_equal(again.ocv_v, b.ocv_v)
@@ -239,6 +284,7 @@ def test_binding_defaults_are_the_cpp_struct_defaults():
 
 
 # ---- one module per concern ---------------------------------------------------------------
+
 
 def test_each_concern_has_its_module_and_the_top_level_names_stay():
     assert uf.City is environment.City and uf.OccupancyMap is environment.OccupancyMap
@@ -259,6 +305,13 @@ def test_montecarlo_is_a_package_of_three_concerns_with_the_old_names():
     assert montecarlo.Dispersion is dispersion.Dispersion and montecarlo.replay is dispersion.replay
     assert montecarlo.run_campaign is campaign.run_campaign and montecarlo.run_one is campaign.run_one
     assert montecarlo.rotor_failure_matrix is rotor_failure.rotor_failure_matrix
-    for name in montecarlo.__all__ + ["CRITERIA", "MAX_RUNS", "MAX_WORKERS", "MAX_RECORD_BYTES",
-                                      "SCHEDULER_TIMEOUT_S", "ENERGY_TOLERANCE", "MATRIX_CENTER_M"]:
+    for name in montecarlo.__all__ + [
+        "CRITERIA",
+        "MAX_RUNS",
+        "MAX_WORKERS",
+        "MAX_RECORD_BYTES",
+        "SCHEDULER_TIMEOUT_S",
+        "ENERGY_TOLERANCE",
+        "MATRIX_CENTER_M",
+    ]:
         assert hasattr(montecarlo, name), name

@@ -3,31 +3,37 @@ non-rectangular polygon with a hole (an L-shaped block round a courtyard) and a 
 Fig. 4 (3-D and top view), in flight.html's mesh and in flight.mcap's scene, each drawn with
 its own vertices, not its bounding box. Oracles: shapely's area, the divergence theorem (the
 extruded solid's volume from its surface triangles), matplotlib's own 3-D projection."""
+
+from __future__ import annotations
+
 import dataclasses
 import io
 
 import numpy as np
 import pytest
+from mission_fixtures import short_scenario
 
 from urbanflight import mission
 from urbanflight.mission import building_mesh as bm
 from urbanflight.mission import figures
 from urbanflight.wind import City
-from mission_fixtures import short_scenario
 
 # An L-shaped block with a square courtyard, a hexagon, and a box, near the test route.
-L_OUTER = np.array([[-175.0, -115.0], [-145.0, -115.0], [-145.0, -105.0], [-165.0, -105.0], [-165.0, -85.0],
-                    [-175.0, -85.0]])
+L_OUTER = np.array(
+    [[-175.0, -115.0], [-145.0, -115.0], [-145.0, -105.0], [-165.0, -105.0], [-165.0, -85.0], [-175.0, -85.0]]
+)
 L_HOLE = np.array([[-172.0, -112.0], [-172.0, -108.0], [-168.0, -108.0], [-168.0, -112.0]])
 HEX = np.array([[-100.0 + 8.0 * np.cos(a), -100.0 + 8.0 * np.sin(a)] for a in np.arange(6) * np.pi / 3])
 
 
 def poly_city():
-    return City(buildings=np.array([[-150.0, -140.0, 5.0, 4.0, 15.0]]),
-                polygons=[{"outer": L_OUTER, "holes": [L_HOLE], "height_m": 22.0},
-                          {"outer": HEX, "holes": [], "height_m": 30.0, "min_height_m": 6.0}])
-
-
+    return City(
+        buildings=np.array([[-150.0, -140.0, 5.0, 4.0, 15.0]]),
+        polygons=[
+            {"outer": L_OUTER, "holes": [L_HOLE], "height_m": 22.0},
+            {"outer": HEX, "holes": [], "height_m": 30.0, "min_height_m": 6.0},
+        ],
+    )
 
 
 @pytest.fixture(scope="module")
@@ -53,6 +59,7 @@ def _near(points, targets, tol=1e-6):
 
 
 # ---------------------------------------------------------------- the mesh itself
+
 
 def test_roof_triangles_cover_the_footprint_and_leave_the_hole_open():
     from shapely.geometry import Point, Polygon
@@ -90,6 +97,7 @@ def test_extruded_solid_has_the_volume_of_its_footprint_times_its_height():
 
 
 # ---------------------------------------------------------------- Fig. 4
+
 
 def test_fig4_3d_draws_the_polygons_with_their_vertices(run):
     from mpl_toolkits.mplot3d import proj3d
@@ -131,13 +139,13 @@ def test_fig4_top_view_draws_each_footprint_with_its_hole(run):
     def shade(x, y):
         px, py = ax.transData.transform((x, y))
         r, c = int(round(h_px - py)), int(round(px))
-        return rgba[r - 2:r + 3, c - 2:c + 3, :3].mean() / 255.0
+        return rgba[r - 2 : r + 3, c - 2 : c + 3, :3].mean() / 255.0
 
-    assert shade(-170.0, -95.0) < 0.92                       # the L's vertical bar
-    assert shade(*L_HOLE.mean(axis=0)) > 0.97                # the courtyard: open
-    assert shade(-152.0, -92.0) > 0.97                       # in the L's box, outside the L
-    assert shade(-100.0, -100.0) < 0.92                      # the hexagon's middle
-    assert shade(-100.0 + 7.0, -100.0 + 6.5) > 0.97          # in its box, outside its sides
+    assert shade(-170.0, -95.0) < 0.92  # the L's vertical bar
+    assert shade(*L_HOLE.mean(axis=0)) > 0.97  # the courtyard: open
+    assert shade(-152.0, -92.0) > 0.97  # in the L's box, outside the L
+    assert shade(-100.0, -100.0) < 0.92  # the hexagon's middle
+    assert shade(-100.0 + 7.0, -100.0 + 6.5) > 0.97  # in its box, outside its sides
     assert "fig04_top_view" in figures.FIGURES
     for kind in ("flown", "reference (replanned)"):
         assert kind in [ln.get_label() for ln in ax.get_lines()]
@@ -147,6 +155,7 @@ def test_fig4_top_view_draws_each_footprint_with_its_hole(run):
 
 
 # ---------------------------------------------------------------- flight.html and flight.mcap
+
 
 def test_flight_html_mesh_is_the_extruded_footprints(run):
     from urbanflight.mission.flight_view import flight_figure
@@ -158,7 +167,7 @@ def test_flight_html_mesh_is_the_extruded_footprints(run):
     expected = bm.extruded_triangles(bm.near_footprints(run.city))
     assert len(tri) == len(expected)
     # The same triangles (as sets of vertex triples, any order).
-    key = lambda t: tuple(np.round(np.sort(t.reshape(-1)), 6))  # noqa: E731
+    key = lambda t: tuple(np.round(np.sort(t.reshape(-1)), 6))
     assert sorted(map(key, tri)) == sorted(map(key, expected))
     l_fp = _ell(run.city)
     for ring in (l_fp["outer"], *l_fp["holes"]):

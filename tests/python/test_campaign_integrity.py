@@ -4,6 +4,9 @@ the run's spec, a status recomputed from its criteria) and flies again, and repo
 whatever fails; a folder of another campaign or not a campaign is refused unless
 overwrite; specs are generated lazily under a documented cap; after kill -9 of the
 campaign process its pool workers and the resource tracker exit."""
+
+from __future__ import annotations
+
 import functools
 import itertools
 import json
@@ -15,9 +18,10 @@ import sys
 import time
 
 import pytest
-
-from urbanflight import InvalidInputError, mission, montecarlo as mc
 from mission_fixtures import short_scenario as _short_scenario
+
+from urbanflight import InvalidInputError, mission
+from urbanflight import montecarlo as mc
 
 WINDOW = (2.0, 10.0)
 
@@ -32,16 +36,20 @@ def dispersion():
 
 def deterministic(rec):
     out = {k: rec[k] for k in ("index", "campaign_seed", "spec", "status", "criteria", "error")}
-    out["summary"] = None if rec["summary"] is None else \
-        {k: v for k, v in rec["summary"].items() if not k.endswith("_time_us")}
+    out["summary"] = (
+        None
+        if rec["summary"] is None
+        else {k: v for k, v in rec["summary"].items() if not k.endswith("_time_us")}
+    )
     return out
 
 
 @pytest.fixture(scope="module")
 def campaign(tmp_path_factory):
     out = tmp_path_factory.mktemp("mc")
-    mc.run_campaign(short_scenario(), runs=6, workers=1, out_dir=str(out), seed=11, dispersion=dispersion(),
-                    figure=False)
+    mc.run_campaign(
+        short_scenario(), runs=6, workers=1, out_dir=str(out), seed=11, dispersion=dispersion(), figure=False
+    )
     return out
 
 
@@ -67,7 +75,7 @@ def test_resume_verifies_every_record_and_reflies_the_bad_ones(campaign, tmp_pat
     # 1: its status and criteria edited to "passed", its summary left as flown (a worse rms).
     r = dict(originals[1])
     r["summary"] = dict(r["summary"], rms_position_error_m=9.0)
-    r["criteria"] = {k: True for k in mc.CRITERIA}
+    r["criteria"] = dict.fromkeys(mc.CRITERIA, True)
     r["status"] = "passed"
     (runs / "run_00001.json").write_text(json.dumps(r))
     # 2: not an object; 3: a key missing; 4: a directory in place of the record.
@@ -78,9 +86,10 @@ def test_resume_verifies_every_record_and_reflies_the_bad_ones(campaign, tmp_pat
     (runs / "run_00004.json").unlink()
     (runs / "run_00004.json").mkdir()
     flown = _counting(monkeypatch)
-    s = mc.run_campaign(short_scenario(), runs=6, workers=1, out_dir=str(work), seed=11, dispersion=dispersion(),
-                        figure=False)
-    assert sorted(flown) == [0, 1, 2, 3, 4]            # run 5 was fine: not flown again
+    s = mc.run_campaign(
+        short_scenario(), runs=6, workers=1, out_dir=str(work), seed=11, dispersion=dispersion(), figure=False
+    )
+    assert sorted(flown) == [0, 1, 2, 3, 4]  # run 5 was fine: not flown again
     assert s["skipped_finished"] == 1 and s["complete"] and s["finished"] == 6
     reasons = {x["index"]: x["reason"] for x in s["reflown_invalid"]}
     assert sorted(reasons) == [0, 1, 2, 3, 4]
@@ -92,7 +101,9 @@ def test_resume_verifies_every_record_and_reflies_the_bad_ones(campaign, tmp_pat
     # What failed verification is kept aside, the records are the flown ones again.
     for i in range(5):
         assert (runs / f"run_{i:05d}.json.invalid").exists()
-        assert deterministic(json.loads((runs / f"run_{i:05d}.json").read_text())) == deterministic(originals[i])
+        assert deterministic(json.loads((runs / f"run_{i:05d}.json").read_text())) == deterministic(
+            originals[i]
+        )
     on_disk = json.loads((work / "montecarlo.json").read_text())
     assert on_disk["reflown_invalid"] == s["reflown_invalid"]
     assert on_disk["passed"] == sum(o["status"] == "passed" for o in originals.values())
@@ -103,8 +114,20 @@ def test_cli_says_which_records_were_flown_again(tmp_path, capsys):
 
     scn = tmp_path / "short.toml"
     scn.write_text(mission.scenario_to_toml(short_scenario()))
-    argv = ["montecarlo", str(scn), "--runs", "2", "--workers", "1", "--out", str(tmp_path / "o"), "--seed", "11",
-            "--no-figures", "--quiet"]
+    argv = [
+        "montecarlo",
+        str(scn),
+        "--runs",
+        "2",
+        "--workers",
+        "1",
+        "--out",
+        str(tmp_path / "o"),
+        "--seed",
+        "11",
+        "--no-figures",
+        "--quiet",
+    ]
     assert main(argv) == 0
     p = tmp_path / "o" / "runs" / "run_00001.json"
     rec = json.loads(p.read_text())
@@ -123,16 +146,38 @@ def test_another_campaign_or_a_foreign_folder_is_refused(campaign, tmp_path, mon
     shutil.copytree(campaign, work)
     flown = _counting(monkeypatch)
     with pytest.raises(InvalidInputError, match="another campaign"):
-        mc.run_campaign(short_scenario(), runs=2, workers=1, out_dir=str(work), seed=12, dispersion=dispersion(),
-                        figure=False)
+        mc.run_campaign(
+            short_scenario(),
+            runs=2,
+            workers=1,
+            out_dir=str(work),
+            seed=12,
+            dispersion=dispersion(),
+            figure=False,
+        )
     with pytest.raises(InvalidInputError, match="another campaign"):
-        mc.run_campaign(short_scenario(), runs=2, workers=1, out_dir=str(work), seed=11,
-                        dispersion=mc.Dispersion(fault_window_s=WINDOW, p_rotor_failure=0.9), figure=False)
+        mc.run_campaign(
+            short_scenario(),
+            runs=2,
+            workers=1,
+            out_dir=str(work),
+            seed=11,
+            dispersion=mc.Dispersion(fault_window_s=WINDOW, p_rotor_failure=0.9),
+            figure=False,
+        )
     assert flown == [] and len(os.listdir(work / "runs")) == 6
     # --overwrite replaces it: the other campaign's records go, the user's other files stay.
     (work / "notes.txt").write_text("mine")
-    s = mc.run_campaign(short_scenario(), runs=2, workers=1, out_dir=str(work), seed=12, dispersion=dispersion(),
-                        figure=False, overwrite=True)
+    s = mc.run_campaign(
+        short_scenario(),
+        runs=2,
+        workers=1,
+        out_dir=str(work),
+        seed=12,
+        dispersion=dispersion(),
+        figure=False,
+        overwrite=True,
+    )
     assert s["campaign_seed"] == 12 and s["skipped_finished"] == 0 and sorted(flown) == [0, 1]
     assert sorted(os.listdir(work / "runs")) == ["run_00000.json", "run_00001.json"]
     assert (work / "notes.txt").read_text() == "mine"
@@ -140,7 +185,9 @@ def test_another_campaign_or_a_foreign_folder_is_refused(campaign, tmp_path, mon
     foreign.mkdir()
     (foreign / "data.csv").write_text("1,2,3\n")
     with pytest.raises(InvalidInputError, match="not a Monte Carlo campaign"):
-        mc.run_campaign(short_scenario(), runs=2, workers=1, out_dir=str(foreign), seed=12, dispersion=dispersion())
+        mc.run_campaign(
+            short_scenario(), runs=2, workers=1, out_dir=str(foreign), seed=12, dispersion=dispersion()
+        )
 
 
 def test_specs_are_generated_lazily_and_runs_are_capped():
@@ -190,16 +237,36 @@ def _alive(pid):
 def test_kill_9_of_the_campaign_takes_its_workers_and_resource_tracker_along(tmp_path):
     scn = tmp_path / "short.toml"
     scn.write_text(mission.scenario_to_toml(short_scenario()))
-    proc = subprocess.Popen([sys.executable, "-m", "urbanflight.cli", "montecarlo", str(scn), "--runs", "40",
-                             "--workers", "2", "--out", str(tmp_path / "o"), "--quiet", "--no-figures"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "urbanflight.cli",
+            "montecarlo",
+            str(scn),
+            "--runs",
+            "40",
+            "--workers",
+            "2",
+            "--out",
+            str(tmp_path / "o"),
+            "--quiet",
+            "--no-figures",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     kids = []
     try:
         deadline = time.time() + 120
         while time.time() < deadline:
             kids = _children(proc.pid)
             # Two workers and the resource tracker, and a first record written (workers are flying).
-            if len(kids) >= 3 and os.path.isdir(tmp_path / "o" / "runs") and os.listdir(tmp_path / "o" / "runs"):
+            if (
+                len(kids) >= 3
+                and os.path.isdir(tmp_path / "o" / "runs")
+                and os.listdir(tmp_path / "o" / "runs")
+            ):
                 break
             time.sleep(0.2)
         assert len(kids) >= 3, f"the pool did not start: children {kids}"

@@ -1,6 +1,9 @@
 """Real-world inputs (issue 12): polygon footprints (GeoJSON, OpenStreetMap), one
 geodetic origin, QGroundControl .plan semantics, CSV headers. Oracles: shapely
 (independent geometry), pymap3d / closed forms for the frames, the file text."""
+
+from __future__ import annotations
+
 import json
 import math
 import warnings
@@ -28,8 +31,11 @@ def _lonlat(en, origin=ORIGIN):
 
 def _feature(rings_en, props=None, kind="Polygon"):
     coords = [_lonlat(r) for r in rings_en]
-    return {"type": "Feature", "properties": {"building": "yes", "height": 20} if props is None else props,
-            "geometry": {"type": kind, "coordinates": coords if kind == "Polygon" else [coords]}}
+    return {
+        "type": "Feature",
+        "properties": {"building": "yes", "height": 20} if props is None else props,
+        "geometry": {"type": kind, "coordinates": coords if kind == "Polygon" else [coords]},
+    }
 
 
 def _collection(*features):
@@ -45,8 +51,10 @@ def _rot(pts, angle, centre=(0.0, 0.0)):
 SHAPES = {
     "rotated": [_rot([[-15, -6], [15, -6], [15, 6], [-15, 6]], math.radians(30.0), (3.3, -2.1))],
     "L": [[[0.3, 0.2], [30.3, 0.2], [30.3, 8.2], [8.3, 8.2], [8.3, 26.2], [0.3, 26.2]]],
-    "holed": [[[-20.1, -14.3], [20.1, -14.3], [20.1, 14.3], [-20.1, 14.3]],
-              [[-10.1, -6.3], [10.1, -6.3], [10.1, 6.3], [-10.1, 6.3]]],
+    "holed": [
+        [[-20.1, -14.3], [20.1, -14.3], [20.1, 14.3], [-20.1, 14.3]],
+        [[-10.1, -6.3], [10.1, -6.3], [10.1, 6.3], [-10.1, 6.3]],
+    ],
 }
 
 
@@ -59,7 +67,9 @@ def test_footprint_rasterises_exactly_against_shapely(name, inflation_m):
     assert len(city) == 1 and city.footprints[0]["is_polygon"]
     fp = city.footprints[0]
     poly = Polygon(fp["outer"], fp["holes"])
-    assert poly.is_valid and poly.area == pytest.approx(Polygon(SHAPES[name][0], SHAPES[name][1:]).area, rel=1e-6)
+    assert poly.is_valid and poly.area == pytest.approx(
+        Polygon(SHAPES[name][0], SHAPES[name][1:]).area, rel=1e-6
+    )
     r = 1.0
     occ = uf.OccupancyMap(city, resolution_m=r, inflation_m=inflation_m, map_margin_m=8.0)
     h = occ.heights_m
@@ -77,7 +87,12 @@ def test_footprint_rasterises_exactly_against_shapely(name, inflation_m):
             if want:
                 assert h[i, j] == pytest.approx(20.0 + inflation_m)
                 blocked_n += 1
-            elif minx < cell.bounds[0] and cell.bounds[2] < maxx and miny < cell.bounds[1] and cell.bounds[3] < maxy:
+            elif (
+                minx < cell.bounds[0]
+                and cell.bounds[2] < maxx
+                and miny < cell.bounds[1]
+                and cell.bounds[3] < maxy
+            ):
                 free_in_box += 1
     assert blocked_n > 0
     assert free_in_box > (10 if inflation_m else 50), free_in_box
@@ -85,18 +100,20 @@ def test_footprint_rasterises_exactly_against_shapely(name, inflation_m):
     for x, y in [(0.5, 0.5), (20.0, 20.0), (0.0, 0.0), (12.0, 3.0), (25.0, 4.0)]:
         inside = poly.covers(box(x, y, x, y))
         assert city.contains([x, y, 5.0]) == inside
-        assert city.distance_to_nearest_building([x, y, 5.0]) == pytest.approx(poly.distance(box(x, y, x, y)), abs=1e-9)
+        assert city.distance_to_nearest_building([x, y, 5.0]) == pytest.approx(
+            poly.distance(box(x, y, x, y)), abs=1e-9
+        )
 
 
 def test_building_filter_units_levels_and_min_height():
     sq = [[[0, 0], [10, 0], [10, 10], [0, 10]]]
-    shift = lambda dx: [[[x + dx, y] for x, y in sq[0]]]  # noqa: E731
+    shift = lambda dx: [[[x + dx, y] for x, y in sq[0]]]
     doc = _collection(
         _feature(shift(0), {"building": "yes", "height": "30 meters"}),
         _feature(shift(20), {"building:part": "yes", "height": "40 ft", "min_height": "12 m"}),
         _feature(shift(40), {"building": "apartments", "building:levels": "4"}),
-        _feature(shift(60), {"leisure": "park"}),                      # not a building
-        _feature(shift(80), {"building": "no", "height": 99}),          # explicitly not
+        _feature(shift(60), {"leisure": "park"}),  # not a building
+        _feature(shift(80), {"building": "no", "height": 99}),  # explicitly not
         _feature(shift(100), {"building": "yes", "height": "12'6\""}),
         _feature(shift(120), {"building": "yes", "building:levels": 3, "building:min_level": 1}),
     )
@@ -108,9 +125,11 @@ def test_building_filter_units_levels_and_min_height():
     # The building part from 12 m up: open below, solid above.
     assert not city.contains([25.0, 5.0, 6.0]) and city.contains([25.0, 5.0, 12.1])
     assert len(io.city_from_geojson(doc, origin_lla=ORIGIN, all_polygons=True)) == 7
-    for bad, field in [({"building": "yes", "height": "tall"}, r"features\[0\].properties.height"),
-                       ({"building": "yes", "building:levels": "3 m"}, "building:levels"),
-                       ({"building": "yes", "height": 10, "min_height": 10}, "min_height")]:
+    for bad, field in [
+        ({"building": "yes", "height": "tall"}, r"features\[0\].properties.height"),
+        ({"building": "yes", "building:levels": "3 m"}, "building:levels"),
+        ({"building": "yes", "height": 10, "min_height": 10}, "min_height"),
+    ]:
         with pytest.raises(uf.InvalidInputError, match=field):
             io.city_from_geojson(_collection(_feature(sq, bad)), origin_lla=ORIGIN)
     with pytest.raises(uf.InvalidInputError, match="no buildings"):
@@ -122,9 +141,14 @@ def test_multipolygon_parts_and_self_intersection_are_made_valid():
     city = io.city_from_geojson(_collection(_feature(bowtie)), origin_lla=ORIGIN)
     assert len(city) == 2
     assert sum(Polygon(f["outer"]).area for f in city.footprints) == pytest.approx(50.0, rel=1e-5)
-    multi = {"type": "Feature", "properties": {"building": "yes"},
-             "geometry": {"type": "MultiPolygon", "coordinates": [[_lonlat([[0, 0], [5, 0], [5, 5]])],
-                                                                  [_lonlat([[20, 0], [25, 0], [25, 5]])]]}}
+    multi = {
+        "type": "Feature",
+        "properties": {"building": "yes"},
+        "geometry": {
+            "type": "MultiPolygon",
+            "coordinates": [[_lonlat([[0, 0], [5, 0], [5, 5]])], [_lonlat([[20, 0], [25, 0], [25, 5]])]],
+        },
+    }
     assert len(io.city_from_geojson(_collection(multi), origin_lla=ORIGIN)) == 2
 
 
@@ -162,8 +186,14 @@ def test_default_mission_pipeline_flies_across_the_osm_extract(tmp_path):
     assert r.summary["origin_lla"] == pytest.approx(list(r.city.origin_lla))
     assert len(r.city) > 1000
     o = s.occupancy
-    occ = uf.OccupancyMap(r.city, resolution_m=o.resolution_m, inflation_m=o.inflation_m,
-                          ground_clearance_m=o.ground_clearance_m, ceiling_m=o.ceiling_m, map_margin_m=o.map_margin_m)
+    occ = uf.OccupancyMap(
+        r.city,
+        resolution_m=o.resolution_m,
+        inflation_m=o.inflation_m,
+        ground_clearance_m=o.ground_clearance_m,
+        ceiling_m=o.ceiling_m,
+        map_margin_m=o.map_margin_m,
+    )
     w = np.asarray(r.waypoints)
     for a, b in zip(w[:-1], w[1:]):
         assert occ.segment_free(a, b)
@@ -173,9 +203,10 @@ def test_default_mission_pipeline_flies_across_the_osm_extract(tmp_path):
 
 # ----------------------------------------------------------------- one origin
 
+
 def test_far_waypoints_and_the_antipode_are_refused():
     with pytest.raises(uf.InvalidInputError, match=r"from the origin"):
-        io.lla_to_enu(47.42, 8.54, 400.0, ORIGIN)           # 5.6 km north
+        io.lla_to_enu(47.42, 8.54, 400.0, ORIGIN)  # 5.6 km north
     with pytest.raises(uf.InvalidInputError, match=r"from the origin"):
         io.lla_to_enu(-47.37, 8.54 - 180.0, 400.0, ORIGIN)  # the antipode
     # Within the bound, the full 3-D conversion: the up component is kept (curvature).
@@ -184,8 +215,8 @@ def test_far_waypoints_and_the_antipode_are_refused():
     assert d == pytest.approx(2224.0, rel=1e-3)
     assert u == pytest.approx(-d * d / (2 * 6.371e6), rel=0.01)
     # The bound is the 1 m flat-ground error: d^2 / 2R at MAX_RANGE_M.
-    assert io.MAX_RANGE_M ** 2 / (2 * 6.371e6) == pytest.approx(0.96, abs=0.005)
-    assert io.MAX_RANGE_M ** 2 / (2 * 6.371e6) <= io.geodetic.MAX_FLAT_GROUND_ERROR_M == 1.0
+    assert pytest.approx(0.96, abs=0.005) == io.MAX_RANGE_M**2 / (2 * 6.371e6)
+    assert io.MAX_RANGE_M**2 / (2 * 6.371e6) <= io.geodetic.MAX_FLAT_GROUND_ERROR_M == 1.0
     assert math.sqrt(2 * 6.371e6 * 1.0) == pytest.approx(3570.0, abs=1.0)
     assert u == pytest.approx(-0.39, abs=0.005)  # "2.2 km away has z = -0.39 m"
 
@@ -200,14 +231,31 @@ HOME = [47.3977, 8.5456, 488.0]
 
 
 def _item(cmd, lat=0.0, lon=0.0, alt=20.0, frame=3, params=None):
-    return {"type": "SimpleItem", "autoContinue": True, "command": cmd, "doJumpId": 1, "frame": frame,
-            "params": params if params is not None else [0, 0, 0, None, lat, lon, alt]}
+    return {
+        "type": "SimpleItem",
+        "autoContinue": True,
+        "command": cmd,
+        "doJumpId": 1,
+        "frame": frame,
+        "params": params if params is not None else [0, 0, 0, None, lat, lon, alt],
+    }
 
 
 def _plan_doc(items, **extra):
-    doc = {"fileType": "Plan", "version": 1, "groundStation": "QGroundControl",
-           "mission": {"plannedHomePosition": HOME, "items": items, "version": 2, "hoverSpeed": 5,
-                       "cruiseSpeed": 15, "firmwareType": 12, "vehicleType": 2}}
+    doc = {
+        "fileType": "Plan",
+        "version": 1,
+        "groundStation": "QGroundControl",
+        "mission": {
+            "plannedHomePosition": HOME,
+            "items": items,
+            "version": 2,
+            "hoverSpeed": 5,
+            "cruiseSpeed": 15,
+            "firmwareType": 12,
+            "vehicleType": 2,
+        },
+    }
     doc.update(extra)
     return doc
 
@@ -222,8 +270,11 @@ def test_cli_plan_places_the_city_around_the_plans_home(tmp_path):
     from urbanflight import cli
 
     far = (HOME[0], HOME[1] + 0.004, HOME[2])  # building 300 m east of home
-    feat = {"type": "Feature", "properties": {"building": "yes", "height": 15},
-            "geometry": {"type": "Polygon", "coordinates": [_lonlat([[-5, -5], [5, -5], [5, 5], [-5, 5]], far)]}}
+    feat = {
+        "type": "Feature",
+        "properties": {"building": "yes", "height": 15},
+        "geometry": {"type": "Polygon", "coordinates": [_lonlat([[-5, -5], [5, -5], [5, 5], [-5, 5]], far)]},
+    }
     gj = tmp_path / "c.geojson"
     gj.write_text(json.dumps(_collection(feat)))
     # The route passes 15-20 m west of the building (inside the occupancy map, which ends
@@ -232,11 +283,24 @@ def test_cli_plan_places_the_city_around_the_plans_home(tmp_path):
     lon_route = HOME[1] + 0.0038
     items = [_item(16, HOME[0] - 0.0002, lon_route, 25.0), _item(16, HOME[0] + 0.0002, lon_route, 25.0)]
     out = tmp_path / "out"
-    assert cli.main(["plan", str(_write(tmp_path, _plan_doc(items))), "--city", str(gj), "--out", str(out)]) == 0
+    assert (
+        cli.main(["plan", str(_write(tmp_path, _plan_doc(items))), "--city", str(gj), "--out", str(out)]) == 0
+    )
     # A waypoint on the building is a real conflict in that frame.
     bad = [items[0], _item(16, far[0], far[1], 10.0)]
-    assert cli.main(["plan", str(_write(tmp_path, _plan_doc(bad), "bad.plan")), "--city", str(gj),
-                     "--out", str(tmp_path / "out2")]) == 2
+    assert (
+        cli.main(
+            [
+                "plan",
+                str(_write(tmp_path, _plan_doc(bad), "bad.plan")),
+                "--city",
+                str(gj),
+                "--out",
+                str(tmp_path / "out2"),
+            ]
+        )
+        == 2
+    )
     city = io.city_from_geojson(gj, origin_lla=HOME)
     e_far = _enu(far[0], far[1], HOME[2])
     assert city.buildings[0, 0] == pytest.approx(e_far[0], abs=0.01)
@@ -246,12 +310,15 @@ def test_cli_plan_places_the_city_around_the_plans_home(tmp_path):
 
 # ------------------------------------------------------------------ .plan
 
+
 def test_plan_frames_amsl_relative_and_terrain(tmp_path):
     lat, lon = HOME[0] + 0.001, HOME[1] + 0.001
     items = [_item(16, lat, lon, 20.0, frame=3), _item(16, lat, lon + 0.001, 508.0, frame=0)]
     m = io.read_plan(_write(tmp_path, _plan_doc(items)))
     np.testing.assert_allclose(m.waypoints_m[0], _enu(lat, lon, 508.0), atol=1e-6)
-    np.testing.assert_allclose(m.waypoints_m[1], _enu(lat, lon + 0.001, 508.0), atol=1e-6)  # AMSL 508 = 20 m up
+    np.testing.assert_allclose(
+        m.waypoints_m[1], _enu(lat, lon + 0.001, 508.0), atol=1e-6
+    )  # AMSL 508 = 20 m up
     assert m.waypoints_m[1, 2] == pytest.approx(20.0, abs=0.1)
     terrain = [_item(16, lat, lon, 20.0, frame=3), _item(16, lat, lon + 0.001, 30.0, frame=10)]
     p = _write(tmp_path, _plan_doc(terrain))
@@ -265,10 +332,12 @@ def test_plan_frames_amsl_relative_and_terrain(tmp_path):
 
 def test_plan_takeoff_at_home_land_rtl_loiter_and_float_command(tmp_path):
     lat, lon = HOME[0] + 0.001, HOME[1]
-    items = [_item(22.0, 0.0, 0.0, 15.0),                     # ArduPilot: takeoff at home
-             _item(16.0, lat, lon, 25.0),                      # "command": 16.0 is 16
-             _item(19, lat, lon + 0.001, 25.0, params=[7.5, 0, 0, None, lat, lon + 0.001, 25.0]),  # loiter 7.5 s
-             _item(21, lat + 0.001, lon, 0.0)]                 # land there
+    items = [
+        _item(22.0, 0.0, 0.0, 15.0),  # ArduPilot: takeoff at home
+        _item(16.0, lat, lon, 25.0),  # "command": 16.0 is 16
+        _item(19, lat, lon + 0.001, 25.0, params=[7.5, 0, 0, None, lat, lon + 0.001, 25.0]),  # loiter 7.5 s
+        _item(21, lat + 0.001, lon, 0.0),
+    ]  # land there
     m = io.read_plan(_write(tmp_path, _plan_doc(items)))
     w = m.waypoints_m
     np.testing.assert_allclose(w[0], _enu(HOME[0], HOME[1], HOME[2] + 15.0), atol=1e-6)
@@ -276,11 +345,17 @@ def test_plan_takeoff_at_home_land_rtl_loiter_and_float_command(tmp_path):
     np.testing.assert_allclose(w[2], _enu(lat, lon + 0.001, HOME[2] + 25.0), atol=1e-6)
     assert m.holds == [(2, "MAV_CMD_NAV_LOITER_TIME", [7.5, 0, 0, None])]
     np.testing.assert_allclose(w[3], _enu(lat + 0.001, lon, HOME[2] + 25.0), atol=1e-6)  # above the pad
-    np.testing.assert_allclose(w[4], _enu(lat + 0.001, lon, HOME[2]), atol=1e-6)         # on the ground
+    np.testing.assert_allclose(w[4], _enu(lat + 0.001, lon, HOME[2]), atol=1e-6)  # on the ground
     assert m.lands and len(w) == 5
-    rtl = [_item(22, 0.0, 0.0, 15.0), _item(16, lat, lon, 25.0), _item(20, params=[0] * 7),
-           _item(16, lat, lon + 0.002, 25.0)]
-    with pytest.warns(UserWarning, match=r"items\[3\] MAV_CMD_NAV_WAYPOINT \(after MAV_CMD_NAV_RETURN_TO_LAUNCH"):
+    rtl = [
+        _item(22, 0.0, 0.0, 15.0),
+        _item(16, lat, lon, 25.0),
+        _item(20, params=[0] * 7),
+        _item(16, lat, lon + 0.002, 25.0),
+    ]
+    with pytest.warns(
+        UserWarning, match=r"items\[3\] MAV_CMD_NAV_WAYPOINT \(after MAV_CMD_NAV_RETURN_TO_LAUNCH"
+    ):
         m = io.read_plan(_write(tmp_path, _plan_doc(rtl)))
     np.testing.assert_allclose(m.waypoints_m[-2], _enu(HOME[0], HOME[1], HOME[2] + 25.0), atol=1e-6)
     np.testing.assert_allclose(m.waypoints_m[-1], _enu(HOME[0], HOME[1], HOME[2]), atol=1e-6)
@@ -290,10 +365,12 @@ def test_plan_takeoff_at_home_land_rtl_loiter_and_float_command(tmp_path):
 
 def test_plan_speed_changes_and_unflown_items_are_named(tmp_path):
     lat, lon = HOME[0] + 0.001, HOME[1]
-    items = [_item(16, lat, lon, 20.0),
-             _item(178, params=[1, 7.0, -1, 0, 0, 0, 0], frame=2),                 # DO_CHANGE_SPEED 7 m/s
-             _item(206, params=[25.0, 0, 1, 0, 0, 0, 0], frame=2),                 # camera trigger distance
-             _item(16, lat, lon + 0.001, 20.0)]
+    items = [
+        _item(16, lat, lon, 20.0),
+        _item(178, params=[1, 7.0, -1, 0, 0, 0, 0], frame=2),  # DO_CHANGE_SPEED 7 m/s
+        _item(206, params=[25.0, 0, 1, 0, 0, 0, 0], frame=2),  # camera trigger distance
+        _item(16, lat, lon + 0.001, 20.0),
+    ]
     with pytest.warns(UserWarning, match=r"items\[2\] MAV_CMD_DO_SET_CAM_TRIGG_DIST"):
         m = io.read_plan(_write(tmp_path, _plan_doc(items)))
     assert m.leg_speeds_mps == [5.0, 7.0]  # hoverSpeed, then the change
@@ -304,28 +381,49 @@ def test_plan_geofence_and_rally_points(tmp_path):
     lat, lon = HOME[0] + 0.001, HOME[1]
     items = [_item(16, HOME[0], HOME[1], 20.0), _item(16, lat, lon, 20.0)]
     d = 0.003
-    inclusion = {"inclusion": True, "version": 1,
-                 "polygon": [[HOME[0] - d, HOME[1] - d], [HOME[0] - d, HOME[1] + d], [HOME[0] + d, HOME[1] + d],
-                             [HOME[0] + d, HOME[1] - d]]}
+    inclusion = {
+        "inclusion": True,
+        "version": 1,
+        "polygon": [
+            [HOME[0] - d, HOME[1] - d],
+            [HOME[0] - d, HOME[1] + d],
+            [HOME[0] + d, HOME[1] + d],
+            [HOME[0] + d, HOME[1] - d],
+        ],
+    }
     rally = {"points": [[lat, lon + 0.001, 30.0]], "version": 2}
     doc = _plan_doc(items, geoFence={"polygons": [inclusion], "circles": [], "version": 2}, rallyPoints=rally)
     m = io.read_plan(_write(tmp_path, doc))
     assert len(m.geofence.inclusion_polygons) == 1
     np.testing.assert_allclose(m.rally_points_m[0], _enu(lat, lon + 0.001, HOME[2] + 30.0), atol=1e-6)
     # Leaving the inclusion zone: a waypoint beyond it.
-    far = _plan_doc(items + [_item(16, HOME[0] + 2 * d, HOME[1], 20.0)],
-                    geoFence={"polygons": [inclusion], "circles": []})
+    far = _plan_doc(
+        items + [_item(16, HOME[0] + 2 * d, HOME[1], 20.0)], geoFence={"polygons": [inclusion], "circles": []}
+    )
     with pytest.raises(uf.InvalidInputError, match="leg 1 -> 2 leaves the geofence"):
         io.read_plan(_write(tmp_path, far))
     # An exclusion circle on the first leg (centre halfway, radius 10 m).
-    circle = {"inclusion": False, "version": 1, "circle": {"center": [HOME[0] + 0.0005, HOME[1]], "radius": 10.0}}
+    circle = {
+        "inclusion": False,
+        "version": 1,
+        "circle": {"center": [HOME[0] + 0.0005, HOME[1]], "radius": 10.0},
+    }
     with pytest.raises(uf.InvalidInputError, match="enters geofence exclusion circle 0"):
         io.read_plan(_write(tmp_path, _plan_doc(items, geoFence={"polygons": [], "circles": [circle]})))
     # An exclusion polygon beside the leg but inside the turn's corner triangle.
     items3 = items + [_item(16, lat, lon + 0.002, 20.0)]
-    e = {"inclusion": False, "polygon": [[HOME[0] + 0.0007, HOME[1] + 0.0002], [HOME[0] + 0.0007, HOME[1] + 0.0004],
-                                         [HOME[0] + 0.0009, HOME[1] + 0.0004], [HOME[0] + 0.0009, HOME[1] + 0.0002]]}
-    with pytest.raises(uf.InvalidInputError, match="the turn at waypoint 1 enters geofence exclusion polygon 0"):
+    e = {
+        "inclusion": False,
+        "polygon": [
+            [HOME[0] + 0.0007, HOME[1] + 0.0002],
+            [HOME[0] + 0.0007, HOME[1] + 0.0004],
+            [HOME[0] + 0.0009, HOME[1] + 0.0004],
+            [HOME[0] + 0.0009, HOME[1] + 0.0002],
+        ],
+    }
+    with pytest.raises(
+        uf.InvalidInputError, match="the turn at waypoint 1 enters geofence exclusion polygon 0"
+    ):
         io.read_plan(_write(tmp_path, _plan_doc(items3, geoFence={"polygons": [e], "circles": []})))
 
 
@@ -333,8 +431,13 @@ def test_write_plan_round_trips_unflown_items_and_sets_vehicle_type(tmp_path):
     lat, lon = HOME[0] + 0.001, HOME[1]
     cam = _item(206, params=[25.0, 0, 1, 0, 0, 0, 0], frame=2)
     cam["extraField"] = "kept"
-    items = [_item(22, 0.0, 0.0, 15.0), _item(178, params=[1, 7.0, -1, 0, 0, 0, 0], frame=2), cam,
-             _item(16, lat, lon, 25.0), _item(21, lat, lon, 0.0)]
+    items = [
+        _item(22, 0.0, 0.0, 15.0),
+        _item(178, params=[1, 7.0, -1, 0, 0, 0, 0], frame=2),
+        cam,
+        _item(16, lat, lon, 25.0),
+        _item(21, lat, lon, 0.0),
+    ]
     fence = {"polygons": [], "circles": [], "version": 2}
     src = _write(tmp_path, _plan_doc(items, geoFence=fence))
     with warnings.catch_warnings():
@@ -361,8 +464,11 @@ def test_write_plan_round_trips_unflown_items_and_sets_vehicle_type(tmp_path):
     # Without a source: plain waypoints, and a bad origin or rotor count is refused.
     io.write_plan(tmp_path / "plain.plan", m.waypoints_m, m.origin_lla, rotor_count=8)
     np.testing.assert_allclose(io.read_plan(tmp_path / "plain.plan").waypoints_m, m.waypoints_m, atol=1e-6)
-    for origin, field in [((math.nan, math.nan, math.nan), r"origin_lla\[0\]"), ((91.0, 8.0, 0.0), r"origin_lla\[0\]"),
-                          ((47.0, 8.0, math.inf), r"origin_lla\[2\]")]:
+    for origin, field in [
+        ((math.nan, math.nan, math.nan), r"origin_lla\[0\]"),
+        ((91.0, 8.0, 0.0), r"origin_lla\[0\]"),
+        ((47.0, 8.0, math.inf), r"origin_lla\[2\]"),
+    ]:
         with pytest.raises(uf.InvalidInputError, match=field):
             io.write_plan(tmp_path / "bad.plan", m.waypoints_m, origin)
     with pytest.raises(uf.InvalidInputError, match="rotor_count"):
@@ -417,23 +523,40 @@ def test_cli_plan_refuses_a_nan_origin_before_writing(tmp_path, capsys):
 def _osm_xml(tmp_path):
     """A building way and a multipolygon relation with a courtyard (OSM XML)."""
     lat0, lon0 = 47.37, 8.54
-    pts = {1: (0, 0), 2: (20, 0), 3: (20, 10), 4: (0, 10),                      # way 10: 20 x 10 m
-           11: (40, 0), 12: (80, 0), 13: (80, 40), 14: (40, 40),                # outer 40 x 40 m
-           21: (50, 10), 22: (70, 10), 23: (70, 30), 24: (50, 30),              # courtyard 20 x 20 m
-           31: (0, 60), 32: (10, 60), 33: (10, 70)}                             # a park: not a building
+    pts = {
+        1: (0, 0),
+        2: (20, 0),
+        3: (20, 10),
+        4: (0, 10),  # way 10: 20 x 10 m
+        11: (40, 0),
+        12: (80, 0),
+        13: (80, 40),
+        14: (40, 40),  # outer 40 x 40 m
+        21: (50, 10),
+        22: (70, 10),
+        23: (70, 30),
+        24: (50, 30),  # courtyard 20 x 20 m
+        31: (0, 60),
+        32: (10, 60),
+        33: (10, 70),
+    }  # a park: not a building
     ll = {k: pymap3d.enu2geodetic(x, y, 0.0, lat0, lon0, 0.0)[:2] for k, (x, y) in pts.items()}
     nodes = "".join(f'<node id="{k}" version="1" lat="{a:.7f}" lon="{b:.7f}"/>' for k, (a, b) in ll.items())
-    nd = lambda ids: "".join(f'<nd ref="{i}"/>' for i in ids)  # noqa: E731
-    body = (f'<way id="10" version="1">{nd([1, 2, 3, 4, 1])}<tag k="building" v="yes"/>'
-            f'<tag k="height" v="30 meters"/></way>'
-            f'<way id="20" version="1">{nd([11, 12, 13, 14, 11])}</way>'
-            f'<way id="21" version="1">{nd([21, 22, 23, 24, 21])}</way>'
-            f'<way id="30" version="1">{nd([31, 32, 33, 31])}<tag k="leisure" v="park"/></way>'
-            '<relation id="40" version="1"><member type="way" ref="20" role="outer"/>'
-            '<member type="way" ref="21" role="inner"/><tag k="type" v="multipolygon"/>'
-            '<tag k="building" v="yes"/><tag k="building:levels" v="4"/></relation>')
+    nd = lambda ids: "".join(f'<nd ref="{i}"/>' for i in ids)
+    body = (
+        f'<way id="10" version="1">{nd([1, 2, 3, 4, 1])}<tag k="building" v="yes"/>'
+        f'<tag k="height" v="30 meters"/></way>'
+        f'<way id="20" version="1">{nd([11, 12, 13, 14, 11])}</way>'
+        f'<way id="21" version="1">{nd([21, 22, 23, 24, 21])}</way>'
+        f'<way id="30" version="1">{nd([31, 32, 33, 31])}<tag k="leisure" v="park"/></way>'
+        '<relation id="40" version="1"><member type="way" ref="20" role="outer"/>'
+        '<member type="way" ref="21" role="inner"/><tag k="type" v="multipolygon"/>'
+        '<tag k="building" v="yes"/><tag k="building:levels" v="4"/></relation>'
+    )
     p = tmp_path / "tiny.osm"
-    p.write_text(f'<?xml version="1.0" encoding="UTF-8"?><osm version="0.6" generator="test">{nodes}{body}</osm>')
+    p.write_text(
+        f'<?xml version="1.0" encoding="UTF-8"?><osm version="0.6" generator="test">{nodes}{body}</osm>'
+    )
     return p, (lat0, lon0, 0.0)
 
 
@@ -461,8 +584,14 @@ def test_random_legs_in_the_osm_extract_blocked_refused_accepted_clear():
     s = mission.default_scenario()
     city = io.city_from_osm(OSM)
     o = s.occupancy
-    occ = uf.OccupancyMap(city, resolution_m=o.resolution_m, inflation_m=o.inflation_m,
-                          ground_clearance_m=o.ground_clearance_m, ceiling_m=o.ceiling_m, map_margin_m=o.map_margin_m)
+    occ = uf.OccupancyMap(
+        city,
+        resolution_m=o.resolution_m,
+        inflation_m=o.inflation_m,
+        ground_clearance_m=o.ground_clearance_m,
+        ceiling_m=o.ceiling_m,
+        map_margin_m=o.map_margin_m,
+    )
     limits = mission.planner_limits(s, uf.vehicles.s1000())
     rng = np.random.default_rng(12)
 

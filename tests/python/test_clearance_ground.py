@@ -7,6 +7,9 @@
   ground_impact, the impact speed and time in the summary, and no success reported;
 * the summary keys and the Monte Carlo criterion.
 """
+
+from __future__ import annotations
+
 import math
 
 import numpy as np
@@ -29,14 +32,21 @@ def rerouted():
 
 @pytest.fixture(scope="module")
 def three_rotors():
-    return mission.run_mission(None, faults=[Fault(time_s=10.0, kind="rotor_failure", rotor=k) for k in (0, 1, 2)])
+    return mission.run_mission(
+        None, faults=[Fault(time_s=10.0, kind="rotor_failure", rotor=k) for k in (0, 1, 2)]
+    )
 
 
 def test_plan_refuses_a_leg_through_the_city_naming_leg_and_obstacle():
     s = mission.default_scenario()
-    occ = uf.OccupancyMap(uf.environment.default_city(), resolution_m=s.occupancy.resolution_m,
-                          inflation_m=s.occupancy.inflation_m)
-    with pytest.raises(uf.InfeasibleError, match=r"clearance: leg waypoints\[0\] -> waypoints\[1\] .* blocked"):
+    occ = uf.OccupancyMap(
+        uf.environment.default_city(),
+        resolution_m=s.occupancy.resolution_m,
+        inflation_m=s.occupancy.inflation_m,
+    )
+    with pytest.raises(
+        uf.InfeasibleError, match=r"clearance: leg waypoints\[0\] -> waypoints\[1\] .* blocked"
+    ):
         uf.plan(CROSS_CITY, obstacles=occ)
     # Without the map the same leg plans, and its samples do cross the inflated occupancy.
     traj = uf.plan(CROSS_CITY)
@@ -57,7 +67,9 @@ def test_blocked_route_is_rerouted_by_astar_and_flown_clear(rerouted):
     occ = rerouted.occupancy
     for rec in rerouted.plans:
         tr = rec.trajectory
-        v_max = 1.1 * float(np.max(np.linalg.norm(tr.sample(np.linspace(0.0, tr.duration, 2000)).velocity, axis=1)))
+        v_max = 1.1 * float(
+            np.max(np.linalg.norm(tr.sample(np.linspace(0.0, tr.duration, 2000)).velocity, axis=1))
+        )
         t = np.linspace(0.0, tr.duration, max(2, int(math.ceil(v_max * tr.duration / 0.01))))
         p = tr.sample(t).position
         assert not any(occ.occupied(q) for q in p), rec.t0_s
@@ -123,13 +135,16 @@ class _PythonMap:
         nx, ny = self.heights.shape
         if i0 < 0 or j0 < 0 or i1 >= nx or j1 >= ny:
             return False  # outside the map counts as blocked
-        return bool(np.all(self.heights[i0:i1 + 1, j0:j1 + 1] < lo[2]))
+        return bool(np.all(self.heights[i0 : i1 + 1, j0 : j1 + 1] < lo[2]))
 
 
 def test_python_obstacle_object_with_swept_queries_gets_the_whole_trajectory_proof():
     s = mission.default_scenario()
-    occ = uf.OccupancyMap(uf.environment.default_city(), resolution_m=s.occupancy.resolution_m,
-                          inflation_m=s.occupancy.inflation_m)
+    occ = uf.OccupancyMap(
+        uf.environment.default_city(),
+        resolution_m=s.occupancy.resolution_m,
+        inflation_m=s.occupancy.inflation_m,
+    )
     # Without segment_free/box_free only the corner triangles and points are checked, so the
     # cross-city leg (two free end points, no corner) is accepted; with them it is refused.
     tri_only = _PythonMap(occ)

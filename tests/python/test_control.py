@@ -1,5 +1,8 @@
 """Python API of estimation and control: track() on analytic references (hover,
 circle, figure-eight), adaptive vs baseline in wind, the step() classes, bad input."""
+
+from __future__ import annotations
+
 import numpy as np
 import pytest
 
@@ -73,9 +76,11 @@ def test_track_rejects_bad_input():
     with pytest.raises(uf.InvalidInputError):
         uf.track(Hover(), baseline_gain_scale=-1.0)
     bad = Hover()
-    bad.sample = lambda t: Samples(position=np.full((len(np.atleast_1d(t)), 3), np.nan),
-                                   velocity=np.zeros((len(np.atleast_1d(t)), 3)),
-                                   acceleration=np.zeros((len(np.atleast_1d(t)), 3)))
+    bad.sample = lambda t: Samples(
+        position=np.full((len(np.atleast_1d(t)), 3), np.nan),
+        velocity=np.zeros((len(np.atleast_1d(t)), 3)),
+        acceleration=np.zeros((len(np.atleast_1d(t)), 3)),
+    )
     with pytest.raises(uf.InvalidInputError):
         uf.track(bad)
     with pytest.raises(uf.InvalidInputError):

@@ -1,4 +1,7 @@
 """The main job's demo runs headless, writes its outputs and drifts downwind."""
+
+from __future__ import annotations
+
 import json
 
 import numpy as np
@@ -12,8 +15,14 @@ def test_demo_drifts_downwind_and_writes_outputs(tmp_path):
     assert (tmp_path / "drift.png").stat().st_size > 10_000
     log = np.load(tmp_path / "log.npz")
     assert np.all(np.isfinite(log["position_m"]))
-    assert set(log.files) == {"t_s", "position_m", "velocity_mps", "euler_rad", "wind_mps",
-                              "air_angular_velocity_radps"}
+    assert set(log.files) == {
+        "t_s",
+        "position_m",
+        "velocity_mps",
+        "euler_rad",
+        "wind_mps",
+        "air_angular_velocity_radps",
+    }
     # Released at hover thrust, the vehicle is carried by the wind: the drift
     # points along the mean wind at the start and grows with time.
     mean = wind.Urban().velocity(0.0, demo.START_ENU_M)

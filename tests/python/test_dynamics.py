@@ -1,4 +1,7 @@
 """Python API of the simulation core: presets, Multirotor, attitude conversions, bad input."""
+
+from __future__ import annotations
+
 import math
 
 import numpy as np

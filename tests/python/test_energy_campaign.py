@@ -3,14 +3,16 @@ and inertia +-20 %, drag +-50 %, added wind, faults. The mission's predicted ene
 (each plan's required power with the estimate it was made with) is within 10 % of the
 energy the simulated vehicle draws, computed from its logged rotor thrusts and the true
 free stream with the same per-rotor model."""
+
+from __future__ import annotations
+
 import functools
 import math
 
-import numpy as np
 import pytest
+from mission_fixtures import short_scenario as _short_scenario
 
 from urbanflight import montecarlo as mc
-from mission_fixtures import short_scenario as _short_scenario
 
 WINDOW = (2.0, 10.0)
 
@@ -23,8 +25,9 @@ short_scenario = functools.partial(_short_scenario, duration_limit_s=30.0)
 def records(tmp_path_factory):
     out = tmp_path_factory.mktemp("energy")
     d = mc.Dispersion(fault_window_s=WINDOW)
-    mc.run_campaign(short_scenario(), runs=12, workers=1, out_dir=str(out), seed=3, dispersion=d,
-                    figure=False)
+    mc.run_campaign(
+        short_scenario(), runs=12, workers=1, out_dir=str(out), seed=3, dispersion=d, figure=False
+    )
     import json
     import os
 

@@ -1,4 +1,7 @@
 """Occupancy map and A* from Python: conservative map, routes around buildings, clear errors."""
+
+from __future__ import annotations
+
 import numpy as np
 import pytest
 
@@ -39,8 +42,17 @@ def test_goal_inside_a_building_raises_naming_goal(city_map):
 
 
 def test_enclosed_goal_raises_infeasible():
-    walls = np.array([[0, 20, 22, 2, 200], [0, -20, 22, 2, 200], [20, 0, 2, 22, 200], [-20, 0, 2, 22, 200],
-                      [-80, -80, 1, 1, 1], [80, 80, 1, 1, 1]], dtype=float)
+    walls = np.array(
+        [
+            [0, 20, 22, 2, 200],
+            [0, -20, 22, 2, 200],
+            [20, 0, 2, 22, 200],
+            [-20, 0, 2, 22, 200],
+            [-80, -80, 1, 1, 1],
+            [80, 80, 1, 1, 1],
+        ],
+        dtype=float,
+    )
     occ = uf.OccupancyMap(uf.City(walls))
     with pytest.raises(uf.InfeasibleError, match="unreachable"):
         uf.find_route(occ, [-60, -60, 20], [0, 0, 20])

@@ -5,6 +5,9 @@ previous run removed, every bad CLI input a one-line message with exit code 2 (1
 runtime failure, 130 for an interrupt), inputs bounded (a symlink to /dev/zero, a FIFO,
 an oversized file, an .npz whose headers declare too much), output sizes capped, and
 the fuzz harnesses' oracles alive under `python -O` and able to see a silent misread."""
+
+from __future__ import annotations
+
 import errno
 import functools
 import json
@@ -17,12 +20,12 @@ import zipfile
 
 import numpy as np
 import pytest
+from mission_fixtures import short_scenario as _short_scenario
 
 import urbanflight as uf
 from urbanflight import _atomic, _limits, demo, mission
 from urbanflight.cli import main
 from urbanflight.mission.columns import file_key
-from mission_fixtures import short_scenario as _short_scenario
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -64,13 +67,13 @@ def _umount(path):
 
 # ---- atomic outputs ------------------------------------------------------------------
 
+
 def test_atomic_write_keeps_the_old_file_when_the_writer_fails(tmp_path):
     p = tmp_path / "a.json"
     p.write_text("old")
-    with pytest.raises(RuntimeError):
-        with _atomic.atomic_write(p) as fh:
-            fh.write("half")
-            raise RuntimeError("writer failed")
+    with pytest.raises(RuntimeError), _atomic.atomic_write(p) as fh:
+        fh.write("half")
+        raise RuntimeError("writer failed")
     assert p.read_text() == "old"
     assert os.listdir(tmp_path) == ["a.json"]  # no temporary left
     with _atomic.atomic_write(p) as fh:
@@ -80,14 +83,16 @@ def test_atomic_write_keeps_the_old_file_when_the_writer_fails(tmp_path):
 
 def _assert_failed_cleanly(out):
     names = os.listdir(out)
-    assert "summary.json" not in names, names          # no summary beside a partial result
+    assert "summary.json" not in names, names  # no summary beside a partial result
     assert not [n for n in names if n.startswith(".")], names  # no staging folder, no temporaries
     m = _atomic.read_manifest(out)
-    if m is not None:                                   # it fit on the disk: it says failed
+    if m is not None:  # it fit on the disk: it says failed
         assert m["status"] == "failed", m
 
 
-def test_full_disk_during_fly_leaves_no_summary_and_one_line(result, scenario_file, tmp_path, capsys, monkeypatch):
+def test_full_disk_during_fly_leaves_no_summary_and_one_line(
+    result, scenario_file, tmp_path, capsys, monkeypatch
+):
     mnt = tmp_path / "small"
     mounted = _mount_tmpfs(mnt, "size=200k")
     try:
@@ -111,8 +116,18 @@ def test_full_disk_during_fly_leaves_no_summary_and_one_line(result, scenario_fi
         assert rc == 1
         line = _one_error_line(capsys, "fly")
         assert "No space left on device" in line and str(out) in line, line
-        assert any(n in line for n in ("log.npz", "log.csv", "summary.json", "plans.json", "scenario.toml",
-                                       "route.csv", "manifest.json")), line
+        assert any(
+            n in line
+            for n in (
+                "log.npz",
+                "log.csv",
+                "summary.json",
+                "plans.json",
+                "scenario.toml",
+                "route.csv",
+                "manifest.json",
+            )
+        ), line
         _assert_failed_cleanly(out)
     finally:
         if mounted:
@@ -148,7 +163,9 @@ def test_outputs_are_complete_and_listed_in_the_manifest(result, tmp_path):
     # What was written is what the run holds.
     with np.load(out / "log.npz") as z:
         np.testing.assert_array_equal(z[file_key("time")], result.log["time"])
-    assert json.loads((out / "summary.json").read_text())["mission_time_s"] == result.summary["mission_time_s"]
+    assert (
+        json.loads((out / "summary.json").read_text())["mission_time_s"] == result.summary["mission_time_s"]
+    )
 
 
 def test_output_folder_not_ours_is_refused_unless_overwrite(result, tmp_path, capsys):
@@ -187,14 +204,18 @@ def test_another_commands_folder_is_refused(result, tmp_path):
 
 # ---- CLI errors -------------------------------------------------------------------------
 
-@pytest.mark.parametrize("argv, needle", [
-    (["demo", "--duration", "nan"], "duration_s = nan"),
-    (["demo", "--duration", "-1"], "duration_s = -1"),
-    (["demo", "--duration", "1e9"], "duration_s = 1000000000"),
-    (["montecarlo", "--seed", "-1"], "seed = -1"),
-    (["montecarlo", "--runs", "1000000000"], "runs = 1000000000"),
-    (["montecarlo", "--workers", "0"], "workers = 0"),
-])
+
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["demo", "--duration", "nan"], "duration_s = nan"),
+        (["demo", "--duration", "-1"], "duration_s = -1"),
+        (["demo", "--duration", "1e9"], "duration_s = 1000000000"),
+        (["montecarlo", "--seed", "-1"], "seed = -1"),
+        (["montecarlo", "--runs", "1000000000"], "runs = 1000000000"),
+        (["montecarlo", "--workers", "0"], "workers = 0"),
+    ],
+)
 def test_cli_bad_values_are_one_line_and_exit_2(argv, needle, tmp_path, capsys):
     rc = main(argv + ["--out", str(tmp_path / "o")])
     assert rc == 2
@@ -207,8 +228,14 @@ def test_cli_out_is_a_file_or_the_scenario_a_directory(tmp_path, capsys, scenari
     f.write_text("x")
     for cmd in (["fly", str(scenario_file)], ["demo"], ["plan", str(scenario_file)], ["montecarlo"]):
         t0 = time.perf_counter()
-        assert main(cmd + ["--out", str(f), "--quiet"] if cmd[0] in ("fly", "montecarlo")
-                    else cmd + ["--out", str(f)]) == 2
+        assert (
+            main(
+                cmd + ["--out", str(f), "--quiet"]
+                if cmd[0] in ("fly", "montecarlo")
+                else cmd + ["--out", str(f)]
+            )
+            == 2
+        )
         assert "is not a directory" in _one_error_line(capsys, cmd[0])
         assert time.perf_counter() - t0 < 5.0  # refused before any flying
     assert main(["fly", str(tmp_path), "--out", str(tmp_path / "o")]) == 2
@@ -237,8 +264,18 @@ def test_cli_unreachable_scheduler_fails_fast(tmp_path, capsys, monkeypatch):
     srv.listen(8)
     try:
         t0 = time.perf_counter()
-        rc = main(["montecarlo", "--scheduler", f"tcp://127.0.0.1:{srv.getsockname()[1]}", "--runs", "2",
-                   "--out", str(tmp_path / "o"), "--quiet"])
+        rc = main(
+            [
+                "montecarlo",
+                "--scheduler",
+                f"tcp://127.0.0.1:{srv.getsockname()[1]}",
+                "--runs",
+                "2",
+                "--out",
+                str(tmp_path / "o"),
+                "--quiet",
+            ]
+        )
         elapsed = time.perf_counter() - t0
     finally:
         srv.close()
@@ -276,6 +313,7 @@ def test_cli_interrupt_is_130_and_infeasible_is_1(tmp_path, capsys, monkeypatch)
 
 
 # ---- bounded inputs and outputs --------------------------------------------------------
+
 
 def test_csv_symlink_to_dev_zero_fifo_and_oversized_files_are_refused_at_once(tmp_path):
     z = tmp_path / "zero.csv"
@@ -331,8 +369,15 @@ def test_npz_headers_are_checked_before_loading(tmp_path):
         uf.wind.Grid.from_npz(p)
     assert time.perf_counter() - t0 < 1.0
     obj = tmp_path / "obj.npz"
-    np.savez(obj, x=np.zeros(2), y=np.zeros(2), z=np.zeros(2), u=np.array(["a", "b"]), v=np.zeros((2, 2, 2)),
-             w=np.array([{}, {}], dtype=object))
+    np.savez(
+        obj,
+        x=np.zeros(2),
+        y=np.zeros(2),
+        z=np.zeros(2),
+        u=np.array(["a", "b"]),
+        v=np.zeros((2, 2, 2)),
+        w=np.array([{}, {}], dtype=object),
+    )
     with pytest.raises(uf.InvalidInputError, match="not numeric"):
         uf.wind.Grid.from_npz(obj)
     z = tmp_path / "zero.npz"
@@ -357,7 +402,9 @@ def test_mission_log_size_is_bounded_by_the_scenario_limits():
     s.validate()  # at the limit: accepted
 
 
-def test_plan_whose_csv_would_exceed_the_output_limit_is_refused_before_writing(tmp_path, capsys, monkeypatch):
+def test_plan_whose_csv_would_exceed_the_output_limit_is_refused_before_writing(
+    tmp_path, capsys, monkeypatch
+):
     from urbanflight import cli
 
     csv = tmp_path / "w.csv"
@@ -383,25 +430,27 @@ FUZZ = os.path.join(HERE, "..", "fuzz", "python")
 
 
 def test_fuzz_oracles_run_under_python_O():
-    code = ("import sys, os; sys.path.insert(0, %r)\n"
-            "import fuzz_waypoints as h, _fuzzgen as fg\n"
-            "assert False  # stripped by -O\n"
-            "h.load()\n"
-            "real = h.urbanflight.io.read_waypoints\n"
-            "def misread(path, origin=None):\n"
-            "    w, o = real(path, origin)\n"
-            "    return w[:, [1, 0, 2]], o  # east and north swapped: a silent misread\n"
-            "h.urbanflight.io.read_waypoints = misread\n"
-            "h.urbanflight.io.read_csv_waypoints = lambda p: misread(p)[0]\n"
-            "corpus = os.path.join(%r, '..', 'corpus', 'waypoints')\n"
-            "seeds = sorted(f for f in os.listdir(corpus) if f.startswith('seed-') and 'structured' not in f)\n"
-            "caught = []\n"
-            "for f in seeds:\n"
-            "    try:\n"
-            "        h.one_input(open(os.path.join(corpus, f), 'rb').read())\n"
-            "    except fg.OracleError as e:\n"
-            "        caught.append(f)\n"
-            "print(' '.join(caught))\n") % (FUZZ, FUZZ)
+    code = (
+        "import sys, os; sys.path.insert(0, %r)\n"
+        "import fuzz_waypoints as h, _fuzzgen as fg\n"
+        "assert False  # stripped by -O\n"
+        "h.load()\n"
+        "real = h.urbanflight.io.read_waypoints\n"
+        "def misread(path, origin=None):\n"
+        "    w, o = real(path, origin)\n"
+        "    return w[:, [1, 0, 2]], o  # east and north swapped: a silent misread\n"
+        "h.urbanflight.io.read_waypoints = misread\n"
+        "h.urbanflight.io.read_csv_waypoints = lambda p: misread(p)[0]\n"
+        "corpus = os.path.join(%r, '..', 'corpus', 'waypoints')\n"
+        "seeds = sorted(f for f in os.listdir(corpus) if f.startswith('seed-') and 'structured' not in f)\n"
+        "caught = []\n"
+        "for f in seeds:\n"
+        "    try:\n"
+        "        h.one_input(open(os.path.join(corpus, f), 'rb').read())\n"
+        "    except fg.OracleError as e:\n"
+        "        caught.append(f)\n"
+        "print(' '.join(caught))\n"
+    ) % (FUZZ, FUZZ)
     r = subprocess.run([sys.executable, "-O", "-c", code], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr[-2000:]
     # seed-plan-origin puts the origin ~5000 km from its waypoints, outside the oracles' range.
@@ -430,8 +479,8 @@ def test_limits_doc_states_the_limits_the_code_enforces():
         "at most 1 MiB |": _limits.MAX_INPUT_BYTES["scenario"] == mib,
         "at most 256 MiB": _limits.MAX_INPUT_BYTES["geojson"] == 256 * mib,
         "at most 1 GiB": _limits.MAX_INPUT_BYTES["npz"] == 1024 * mib,
-        "at most 64 Mi elements": _limits.MAX_NPZ_ELEMENTS == 64 * mib,
-        "| 512 MiB": _atomic.MAX_OUTPUT_BYTES == 512 * mib,
+        "at most 64 Mi elements": 64 * mib == _limits.MAX_NPZ_ELEMENTS,
+        "| 512 MiB": 512 * mib == _atomic.MAX_OUTPUT_BYTES,
         "one row per 0.05 s, at most 224 bytes": cli.PLAN_CSV_DT_S == 0.05 and cli.PLAN_CSV_ROW_BYTES == 224,
         "<= 1 000 000 samples": mission.scenario.MAX_LOG_SAMPLES == 1_000_000,
         "up to 600 000 rows": control.MAX_TRACK_LOG_SAMPLES == 600_000,
@@ -442,7 +491,7 @@ def test_limits_doc_states_the_limits_the_code_enforces():
         "[1, 100 000]": montecarlo.MAX_RUNS == 100_000,
         "[1, 256]": montecarlo.MAX_WORKERS == 256,
         "within 10 s": montecarlo.SCHEDULER_TIMEOUT_S == 10.0,
-        "at most 1 MiB (`montecarlo.MAX_RECORD_BYTES`)": montecarlo.MAX_RECORD_BYTES == mib,
+        "at most 1 MiB (`montecarlo.MAX_RECORD_BYTES`)": mib == montecarlo.MAX_RECORD_BYTES,
         "| 130 |": cli.EXIT_INTERRUPTED == 130,
     }
     for text, holds in stated.items():
@@ -470,8 +519,9 @@ class _FigureEight:
         acc = np.stack([-a * w**2 * np.sin(w * t), -hb * w2**2 * np.sin(w2 * t), 0 * t], axis=1)
         j = np.stack([-a * w**3 * np.cos(w * t), -hb * w2**3 * np.cos(w2 * t), 0 * t], axis=1)
         yaw = np.unwrap(np.arctan2(v[:, 1], v[:, 0]))
-        return _Samples(position=p, velocity=v, acceleration=acc, jerk=j,
-                        euler=np.stack([0 * t, 0 * t, yaw], axis=1))
+        return _Samples(
+            position=p, velocity=v, acceleration=acc, jerk=j, euler=np.stack([0 * t, 0 * t, yaw], axis=1)
+        )
 
 
 def test_track_log_is_decimated_beyond_its_limit_and_the_flight_is_unchanged(monkeypatch):
@@ -483,7 +533,7 @@ def test_track_log_is_decimated_beyond_its_limit_and_the_flight_is_unchanged(mon
     full = uf.track(ref, wind=wind, log_every=1)
     assert len(full.time) == 6001
     monkeypatch.setattr(control, "MAX_TRACK_LOG_SAMPLES", 1000)
-    dec = uf.track(ref, wind=wind)            # 6001 steps > 1000 rows: every 7th step logged
+    dec = uf.track(ref, wind=wind)  # 6001 steps > 1000 rows: every 7th step logged
     assert len(dec.time) <= 1000
     np.testing.assert_allclose(np.diff(dec.time), 0.007, atol=1e-9)
     # The same flight: the logged rows are the full log's rows at those steps, the metrics
@@ -493,7 +543,7 @@ def test_track_log_is_decimated_beyond_its_limit_and_the_flight_is_unchanged(mon
     for m in ("rms_position_error_m", "max_position_error_m", "max_tilt_rad", "saturated_fraction"):
         assert getattr(dec, m) == getattr(full, m), m
     every10 = uf.track(ref, wind=wind, log_every=10)
-    np.testing.assert_array_equal(every10.position, full.position[::10][:len(every10.time)])
+    np.testing.assert_array_equal(every10.position, full.position[::10][: len(every10.time)])
     # Beyond MAX_TRACK_REFERENCE_SAMPLES the reference is tabulated every k-th step and
     # interpolated linearly: the flight stays the full-table one to within the interpolation
     # error (a * (k dt)^2 / 8 ~ 2e-5 m here), far below the tracking error.
@@ -508,7 +558,7 @@ def test_track_log_is_decimated_beyond_its_limit_and_the_flight_is_unchanged(mon
         with pytest.raises(uf.InvalidInputError, match="log_every"):
             uf.track(ref, log_every=bad)
     with pytest.raises(uf.InvalidInputError, match="log_every = 2: 3001 logged samples"):
-        uf.track(ref, log_every=2)            # within [1, n] but over the row limit
+        uf.track(ref, log_every=2)  # within [1, n] but over the row limit
 
 
 def test_track_steps_are_capped_before_anything_is_allocated():
@@ -516,9 +566,9 @@ def test_track_steps_are_capped_before_anything_is_allocated():
 
     t0 = time.perf_counter()
     with pytest.raises(uf.InvalidInputError, match="more than the limit of 3600000"):
-        uf.track(_FigureEight(duration=2501.0), dt_s=1e-4)     # 25 M steps
+        uf.track(_FigureEight(duration=2501.0), dt_s=1e-4)  # 25 M steps
     with pytest.raises(uf.InvalidInputError, match="steps"):
-        uf.track(_FigureEight(duration=10.0), dt_s=1e-9)       # the 56 GiB request of issue 13
+        uf.track(_FigureEight(duration=10.0), dt_s=1e-9)  # the 56 GiB request of issue 13
     assert time.perf_counter() - t0 < 1.0
     assert control.MAX_TRACK_STEPS == 3_600_000
 
@@ -529,7 +579,9 @@ def test_a_folder_of_an_older_urbanflight_run_is_replaced_without_overwrite(resu
     for name in ("summary.json", "log.npz", "fig04_trajectory_3d.png"):  # no manifest: written before it
         (out / name).write_text("old")
     mission.write_outputs(result, str(out), figures=False, mcap=False, html=False)
-    assert json.loads((out / "summary.json").read_text())["mission_time_s"] == result.summary["mission_time_s"]
+    assert (
+        json.loads((out / "summary.json").read_text())["mission_time_s"] == result.summary["mission_time_s"]
+    )
     assert not (out / "fig04_trajectory_3d.png").exists()  # a stale figure of that run: removed
     (out / "manifest.json").unlink()
     (out / "mine.txt").write_text("x")  # anything else: not ours any more

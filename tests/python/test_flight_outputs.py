@@ -1,16 +1,18 @@
 """The user-facing outputs of a mission (docs/mission.md, "Outputs"): flight.mcap read back with
 the mcap reader, flight.html in headless Chromium, SVG/PDF figures, unit-suffixed log columns,
 power.csv, the PX4 setpoint CSV, the progress bar and the printed summary."""
+
+from __future__ import annotations
+
 import io
 import json
-import math
-import os
 import re
 import shutil
 import subprocess
 
 import numpy as np
 import pytest
+from mission_fixtures import short_scenario
 from scipy.spatial.transform import Rotation
 
 from urbanflight import frames, mission
@@ -18,9 +20,6 @@ from urbanflight._core import InvalidInputError
 from urbanflight.mission import figures
 from urbanflight.mission.columns import SIGNALS, log_columns
 from urbanflight.mission.flown import flown_power, reference_samples
-from mission_fixtures import short_scenario
-
-
 
 
 @pytest.fixture(scope="module")
@@ -37,6 +36,7 @@ def written(run, tmp_path_factory):
 
 # ---------------------------------------------------------------- flight.mcap
 
+
 def _read_mcap(path):
     from mcap.reader import make_reader
     from mcap_protobuf.decoder import DecoderFactory
@@ -46,7 +46,8 @@ def _read_mcap(path):
         summary = reader.get_summary()
         msgs = {}
         for schema, channel, message, decoded in reader.iter_decoded_messages(
-                topics=["/vehicle/pose", "/scene", "/planned_path", "/tf"]):
+            topics=["/vehicle/pose", "/scene", "/planned_path", "/tf"]
+        ):
             msgs.setdefault(channel.topic, []).append((message.log_time, decoded))
         fh.seek(0)
         reader = make_reader(fh)
@@ -91,7 +92,9 @@ def test_mcap_messages_carry_the_run(run, written):
     for k in (0, len(poses) // 2, len(poses) - 1):
         t_ns, m = poses[k]
         assert t_ns == int(round(log["time"][k] * 1e9)) and m.frame_id == "world"
-        np.testing.assert_allclose([m.pose.position.x, m.pose.position.y, m.pose.position.z], log["position"][k])
+        np.testing.assert_allclose(
+            [m.pose.position.x, m.pose.position.y, m.pose.position.z], log["position"][k]
+        )
         q = m.pose.orientation
         # The attitude against scipy's ZYX Euler (intrinsic yaw, pitch, roll) of the logged angles.
         r_log = Rotation.from_euler("ZYX", log["euler"][k][::-1])
@@ -105,8 +108,9 @@ def test_mcap_messages_carry_the_run(run, written):
     b = np.asarray(run.city.buildings).reshape(-1, 5)[0]
     c = ents["buildings"].cubes[0]
     assert (c.size.x, c.size.y, c.size.z) == pytest.approx((2 * b[2], 2 * b[3], b[4]))
-    assert [m.entities[0].lines[0].points[0].x for _, m in msgs["/planned_path"]][0] == \
-        pytest.approx(run.plans[0].trajectory.sample(0.0).position[0][0])
+    assert [m.entities[0].lines[0].points[0].x for _, m in msgs["/planned_path"]][0] == pytest.approx(
+        run.plans[0].trajectory.sample(0.0).position[0][0]
+    )
     k = len(msgs["/wind"]) // 3
     wind = msgs["/wind"][k][1]
     np.testing.assert_allclose([wind["truth_mps"][a] for a in "xyz"], log["wind_true"][k])
@@ -149,10 +153,22 @@ def _chromium():
 
 
 def _browser(args, page, tmp_path):
-    cmd = [_chromium(), "--headless", "--no-sandbox", "--disable-dev-shm-usage", "--use-angle=swiftshader",
-           "--enable-unsafe-swiftshader", "--enable-logging=stderr", "--v=0", "--window-size=1280,900",
-           "--virtual-time-budget=20000", "--host-resolver-rules=MAP * ~NOTFOUND",
-           f"--user-data-dir={tmp_path / 'profile'}", *args, page.as_uri()]
+    cmd = [
+        _chromium(),
+        "--headless",
+        "--no-sandbox",
+        "--disable-dev-shm-usage",
+        "--use-angle=swiftshader",
+        "--enable-unsafe-swiftshader",
+        "--enable-logging=stderr",
+        "--v=0",
+        "--window-size=1280,900",
+        "--virtual-time-budget=20000",
+        "--host-resolver-rules=MAP * ~NOTFOUND",
+        f"--user-data-dir={tmp_path / 'profile'}",
+        *args,
+        page.as_uri(),
+    ]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=240)
 
 
@@ -162,14 +178,16 @@ def _report(html_text, tmp_path, name):
     page = tmp_path / name
     page.write_text(text, encoding="utf-8")
     res = _browser(["--dump-dom"], page, tmp_path)
-    m = re.search(r'<pre id="uf-report">(.*?)</pre>', res.stdout, re.S)
+    m = re.search(r'<pre id="uf-report">(.*?)</pre>', res.stdout, re.DOTALL)
     assert m, f"no report in the dumped DOM; stderr:\n{res.stderr[-3000:]}"
     import html as html_mod
 
     return json.loads(html_mod.unescape(m.group(1))), res.stderr
 
 
-@pytest.mark.skipif(_chromium() is None, reason="needs Debian's chromium (scripts/setup.sh --test installs it)")
+@pytest.mark.skipif(
+    _chromium() is None, reason="needs Debian's chromium (scripts/setup.sh --test installs it)"
+)
 def test_flight_html_loads_without_console_errors_and_is_not_blank(written, tmp_path):
     out, paths = written
     with open(paths["html"], encoding="utf-8") as fh:
@@ -177,8 +195,11 @@ def test_flight_html_loads_without_console_errors_and_is_not_blank(written, tmp_
     # Self-contained: no external script or style (and the browser below has no network).
     assert not re.search(r"<script[^>]*\bsrc=", text) and not re.search(r"<link[^>]*\bhref=", text)
     # The hooks catch a console error (the oracle works) ...
-    bad, _ = _report("<html><head></head><body><script>console.error('boom'); undefined_fn();</script>"
-                     "</body></html>", tmp_path, "bad.html")
+    bad, _ = _report(
+        "<html><head></head><body><script>console.error('boom'); undefined_fn();</script></body></html>",
+        tmp_path,
+        "bad.html",
+    )
     assert any("boom" in p for p in bad["problems"]) and any("uncaught" in p for p in bad["problems"])
     # ... and the flight page has none, with its plot and WebGL canvases in place.
     rep, stderr = _report(text, tmp_path, "flight_hooked.html")
@@ -208,7 +229,13 @@ def test_flight_figure_holds_the_run(run):
 
     fig = flight_figure(run)
     names = [tr.name for tr in fig.data]
-    for name in ("buildings", "original waypoints", "inserted P-/P+", "left out (cut corners)", "body x (forward)"):
+    for name in (
+        "buildings",
+        "original waypoints",
+        "inserted P-/P+",
+        "left out (cut corners)",
+        "body x (forward)",
+    ):
         assert name in names
     flown = next(tr for tr in fig.data if tr.name == "flown" and tr.showlegend is False)
     np.testing.assert_array_equal(np.asarray(flown.x), run.log["position"][:, 0])
@@ -228,6 +255,7 @@ def test_flight_figure_holds_the_run(run):
 
 
 # ---------------------------------------------------------------- figures
+
 
 def test_svg_and_pdf_figures(run, tmp_path):
     for fmt, magic in (("svg", b"<svg"), ("pdf", b"%PDF")):
@@ -277,10 +305,19 @@ _UNIT = re.compile(r"_(s|m|mps|mps2|rad|radps|n|nm|w|wh|ps|ps2|ps3|nm_per_rad|nm
 def test_log_columns_carry_units(run, written):
     out, paths = written
     header = (out / "log.csv").read_text().splitlines()[0].split(",")
-    flags = {"saturated", "wind_observable_x", "wind_observable_y", "wind_observable_z",
-             "air_rate_observable_x", "air_rate_observable_y", "air_rate_observable_z",
-             "gains_identified_altitude", "gains_identified_roll", "gains_identified_pitch",
-             "gains_identified_yaw"}
+    flags = {
+        "saturated",
+        "wind_observable_x",
+        "wind_observable_y",
+        "wind_observable_z",
+        "air_rate_observable_x",
+        "air_rate_observable_y",
+        "air_rate_observable_z",
+        "gains_identified_altitude",
+        "gains_identified_roll",
+        "gains_identified_pitch",
+        "gains_identified_yaw",
+    }
     for name in header:
         assert name in flags or _UNIT.search(name), name
     assert header[0] == "t_s" and {"roll_rad", "pitch_rad", "yaw_rad", "rotor0_thrust_n"} <= set(header)
@@ -289,7 +326,9 @@ def test_log_columns_carry_units(run, written):
     k = names.index("roll_rad")
     np.testing.assert_array_equal(table[:, k], run.log["euler"][:, 0])
     npz = np.load(paths["npz"])
-    assert set(npz.files) == {SIGNALS[k][0] for k in list(run.log) + ["power_w", "energy_wh"]} | {"waypoints_m"}
+    assert set(npz.files) == {SIGNALS[k][0] for k in list(run.log) + ["power_w", "energy_wh"]} | {
+        "waypoints_m"
+    }
 
 
 def test_power_csv_flown_power_matches_the_hover_oracle(run, written):
@@ -298,8 +337,17 @@ def test_power_csv_flown_power_matches_the_hover_oracle(run, written):
     assert data.dtype.names == ("t_s", "power_w", "energy_wh", "flown_power_w", "flown_energy_wh")
     np.testing.assert_allclose(data["power_w"], run.power["power_w"], rtol=1e-8)
     # Energies: the trapezoid of the power column.
-    e = np.concatenate([[0.0], np.cumsum(0.5 * (data["flown_power_w"][1:] + data["flown_power_w"][:-1])
-                                         * np.diff(data["t_s"]))]) / 3600.0
+    e = (
+        np.concatenate(
+            [
+                [0.0],
+                np.cumsum(
+                    0.5 * (data["flown_power_w"][1:] + data["flown_power_w"][:-1]) * np.diff(data["t_s"])
+                ),
+            ]
+        )
+        / 3600.0
+    )
     np.testing.assert_allclose(data["flown_energy_wh"], e, rtol=1e-6, atol=1e-9)
     # Oracle: a level hover at m g in still air draws the power model's hover power.
     from urbanflight import power
@@ -307,9 +355,18 @@ def test_power_csv_flown_power_matches_the_hover_oracle(run, written):
 
     v = build_vehicle(run.scenario)
     n = 50
-    fake = type(run)(**{**run.__dict__, "log": {
-        "time": np.linspace(0.0, 1.0, n), "euler": np.zeros((n, 3)),
-        "thrust_n": np.full(n, v.mass_kg * 9.80665), "velocity": np.zeros((n, 3)), "wind_true": np.zeros((n, 3))}})
+    fake = type(run)(
+        **{
+            **run.__dict__,
+            "log": {
+                "time": np.linspace(0.0, 1.0, n),
+                "euler": np.zeros((n, 3)),
+                "thrust_n": np.full(n, v.mass_kg * 9.80665),
+                "velocity": np.zeros((n, 3)),
+                "wind_true": np.zeros((n, 3)),
+            },
+        }
+    )
     fl = flown_power(fake, v)
     hover = power.hover_endurance(v, takeoff_mass_kg=v.mass_kg)
     np.testing.assert_allclose(fl["power_w"], hover.hover_power_w, rtol=1e-9)
@@ -330,8 +387,11 @@ def test_setpoints_ned_are_the_reference_in_ned(run, written):
     assert sp["y_east_m"][k] == pytest.approx(ref["position_m"][k, 0], abs=1e-6)
     assert sp["z_down_m"][k] == pytest.approx(-ref["position_m"][k, 2], abs=1e-6)
     # The reference position is the one the closed loop logged.
-    np.testing.assert_allclose(frames.ned_to_enu(np.column_stack([sp["x_north_m"], sp["y_east_m"], sp["z_down_m"]])),
-                               run.log["reference_position"], atol=1e-5)
+    np.testing.assert_allclose(
+        frames.ned_to_enu(np.column_stack([sp["x_north_m"], sp["y_east_m"], sp["z_down_m"]])),
+        run.log["reference_position"],
+        atol=1e-5,
+    )
     # Velocity setpoints are the derivative of the position ones (central differences).
     t = sp["t_s"]
     dn = np.gradient(sp["x_north_m"], t)
@@ -343,6 +403,7 @@ def test_setpoints_ned_are_the_reference_in_ned(run, written):
 
 
 # ---------------------------------------------------------------- progress bar, printed summary
+
 
 def test_progress_bar_total_is_the_planned_time_and_completes(monkeypatch):
     import tqdm
@@ -383,7 +444,9 @@ def test_printed_summary_is_rounded(tmp_path, capsys):
     assert format_summary_value("rms_position_error_m", 0.10123456) == "0.101"
     assert format_summary_value("max_replan_time_us", 1234.56) == "1235"
     assert format_summary_value("max_tilt_deg", 22.04999) == "22.0"
-    assert format_summary_value("replans", 10) == "10" and format_summary_value("reached_goal", True) == "True"
+    assert (
+        format_summary_value("replans", 10) == "10" and format_summary_value("reached_goal", True) == "True"
+    )
     p = tmp_path / "short.toml"
     p.write_text(mission.scenario_to_toml(short_scenario()))
     out = tmp_path / "out"
@@ -391,7 +454,7 @@ def test_printed_summary_is_rounded(tmp_path, capsys):
     printed = capsys.readouterr().out
     summary = json.loads((out / "summary.json").read_text())
     for key in ("mission_time_s", "rms_position_error_m", "energy_wh"):
-        m = re.search(rf"^\s+{key}\s+(\S+)$", printed, re.M)
+        m = re.search(rf"^\s+{key}\s+(\S+)$", printed, re.MULTILINE)
         assert m, printed
         assert len(m.group(1).split(".")[-1]) <= 3
         assert float(m.group(1)) == pytest.approx(summary[key], abs=5e-3)  # JSON: full precision
@@ -405,8 +468,19 @@ def test_cli_figure_format_and_dpi(tmp_path):
     s = short_scenario()
     s.mission.duration_limit_s = 5.0
     p.write_text(mission.scenario_to_toml(s))
-    assert main(["fly", str(p), "--out", str(tmp_path / "o"), "--figure-format", "svg", "--no-mcap",
-                 "--no-html", "--quiet"]) in (0, 3)
+    assert main(
+        [
+            "fly",
+            str(p),
+            "--out",
+            str(tmp_path / "o"),
+            "--figure-format",
+            "svg",
+            "--no-mcap",
+            "--no-html",
+            "--quiet",
+        ]
+    ) in (0, 3)
     svgs = sorted(f.name for f in (tmp_path / "o").iterdir() if f.suffix == ".svg")
     assert len(svgs) == len(figures.FIGURES) and not any((tmp_path / "o").glob("*.png"))
     assert main(["fly", str(p), "--out", str(tmp_path / "o2"), "--dpi", "3", "--quiet"]) == 2

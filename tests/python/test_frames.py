@@ -1,4 +1,7 @@
 """urbanflight.frames: ENU/FLU <-> NED/FRD against hand-derived cases and scipy's rotations."""
+
+from __future__ import annotations
+
 import math
 
 import numpy as np
@@ -74,8 +77,11 @@ def test_euler_hand_cases_and_consistency():
         e = frames.euler_enu_flu_to_ned_frd([0.0, 0.0, math.radians(yaw_enu)])
         assert math.degrees(e[2]) == pytest.approx(yaw_ned, abs=1e-12)
     # FLU +10 deg pitch noses down: FRD -10 deg; roll unchanged.
-    np.testing.assert_allclose(frames.euler_enu_flu_to_ned_frd([0.2, math.radians(10), math.pi / 2]),
-                               [0.2, -math.radians(10), 0.0], atol=1e-15)
+    np.testing.assert_allclose(
+        frames.euler_enu_flu_to_ned_frd([0.2, math.radians(10), math.pi / 2]),
+        [0.2, -math.radians(10), 0.0],
+        atol=1e-15,
+    )
     # Against the quaternion route: euler -> quaternion (urbanflight, ENU) -> NED -> scipy ZYX Euler.
     rng = np.random.default_rng(5)
     for _ in range(50):

@@ -2,6 +2,9 @@
 crash reproducers included) through the same harness functions atheris fuzzes
 (tests/fuzz/python/fuzz_<harness>.py; docs/fuzzing.md). Needs no atheris: each
 input must raise urbanflight.InvalidInputError or give a valid, finite result."""
+
+from __future__ import annotations
+
 import importlib
 import os
 import sys

@@ -2,6 +2,9 @@
 autopilot's true gains at 0.4x and 2.5x nominal; every altitude and attitude gain estimate in
 the mission summary ends within 10 % of the truth (the configured scale x nominal, which the
 augmentation does not know), with a confidence that covers it."""
+
+from __future__ import annotations
+
 import numpy as np
 import pytest
 
@@ -17,8 +20,12 @@ def _true_gains(vehicle, scale):
     j = np.diag(np.asarray(vehicle.inertia_kgm2, dtype=float))
     wn, zeta = np.array([5.0, 5.0, 3.0]), 0.8
     kp = j * wn**2
-    return {"altitude_gains": scale * np.array([4.0, 1.0, 3.0]), "attitude_kp": scale * kp,
-            "attitude_ki": scale * 0.4 * kp, "attitude_kd": scale * 2.0 * zeta * j * wn}
+    return {
+        "altitude_gains": scale * np.array([4.0, 1.0, 3.0]),
+        "attitude_kp": scale * kp,
+        "attitude_ki": scale * 0.4 * kp,
+        "attitude_kd": scale * 2.0 * zeta * j * wn,
+    }
 
 
 @pytest.mark.parametrize("scale", [0.4, 2.5])

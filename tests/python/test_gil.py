@@ -5,12 +5,14 @@ The check does not time anything: the switch interval is raised so that the call
 thread never hands the GIL over on its own, and a watcher thread, which wakes every
 0.2 ms, counts the wake-ups it gets *while* the C++ call is in progress. A call that
 holds the GIL lets it count none; one that releases it lets it count many."""
+
+from __future__ import annotations
+
 import sys
 import threading
 import time
 
 import numpy as np
-import pytest
 
 import urbanflight as uf
 

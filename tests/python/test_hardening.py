@@ -3,6 +3,9 @@ boundary, one exception type naming the argument (with .field and .code), bounde
 nesting and bounded file headers. Each case is a property checked against an oracle
 independent of the code under test: a sequential run, the documented limit, the type
 and field named in the message."""
+
+from __future__ import annotations
+
 import threading
 import zipfile
 
@@ -10,7 +13,7 @@ import numpy as np
 import pytest
 
 import urbanflight as uf
-import urbanflight.montecarlo  # noqa: F401  (uf.montecarlo)
+import urbanflight.montecarlo
 from urbanflight import environment, wind
 
 W = [[0, 0, 10], [50, 0, 10], [50, 40, 10]]
@@ -20,6 +23,7 @@ NAN = float("nan")
 # ---------------------------------------------------------------------------------------
 # Bad inputs: every public entry point raises InvalidInputError naming the argument.
 # ---------------------------------------------------------------------------------------
+
 
 def _vehicle(**edits):
     v = uf.vehicles.s1000()
@@ -54,8 +58,14 @@ def _npz(tmp_path, **arrays):
 
 
 def _grid_arrays(**over):
-    a = dict(x=np.arange(3.0), y=np.arange(2.0), z=np.arange(2.0),
-             u=np.zeros((3, 2, 2)), v=np.zeros((3, 2, 2)), w=np.zeros((3, 2, 2)))
+    a = dict(
+        x=np.arange(3.0),
+        y=np.arange(2.0),
+        z=np.arange(2.0),
+        u=np.zeros((3, 2, 2)),
+        v=np.zeros((3, 2, 2)),
+        w=np.zeros((3, 2, 2)),
+    )
     a.update(over)
     return a
 
@@ -74,8 +84,11 @@ BAD_INPUTS = [
     ("options_int_bool", lambda _: uf.plan(W, options={"use_scurve": 1}), "options.use_scurve"),
     ("options_str", lambda _: uf.plan(W, options={"limit_margin": "x"}), "options.limit_margin"),
     ("disturbance_shape", lambda _: uf.plan(W, disturbance={"wind_mps": [1.0, 2.0]}), "disturbance.wind_mps"),
-    ("disturbance_str", lambda _: uf.plan(W, disturbance={"drag_accel_mps2": "abc"}),
-     "disturbance.drag_accel_mps2"),
+    (
+        "disturbance_str",
+        lambda _: uf.plan(W, disturbance={"drag_accel_mps2": "abc"}),
+        "disturbance.drag_accel_mps2",
+    ),
     ("disturbance_time_str", lambda _: uf.plan(W, disturbance={"time_s": "now"}), "disturbance.time_s"),
     ("start_shape", lambda _: uf.plan(W, start={"velocity": [1.0]}), "start.velocity_mps"),
     ("start_yaw_str", lambda _: uf.plan(W, start={"yaw": "north"}), "start.yaw_rad"),
@@ -88,14 +101,22 @@ BAD_INPUTS = [
     ("obstacles_raises", lambda _: uf.plan(W, obstacles=lambda a, b, c: 1 / 0), "obstacles"),
     ("vehicle_int", lambda _: uf.plan(W, vehicle=5), "vehicle"),
     ("vehicle_mass0", lambda _: uf.plan(W, vehicle=_vehicle(mass_kg=0.0)), "vehicle.mass_kg"),
-    ("vehicle_neg_inertia", lambda _: uf.plan(W, vehicle=_vehicle(inertia_kgm2=-np.eye(3))), "vehicle.inertia_kgm2"),
+    (
+        "vehicle_neg_inertia",
+        lambda _: uf.plan(W, vehicle=_vehicle(inertia_kgm2=-np.eye(3))),
+        "vehicle.inertia_kgm2",
+    ),
     ("vehicle_nan_rotor", lambda _: uf.plan(W, vehicle=_vehicle_rotor_nan()), "vehicle.rotors[0].position_m"),
     ("vehicle_mass_str", lambda _: _vehicle(mass_kg="heavy"), "vehicle.mass_kg"),
     ("vehicle_inertia_shape", lambda _: _vehicle(inertia_kgm2=[1, 2, 3]), "vehicle.inertia_kgm2"),
     ("vehicle_drag_shape", lambda _: _vehicle(drag_coeff_n_per_mps2=[1, 2]), "vehicle.drag_coeff_n_per_mps2"),
     ("vehicle_spin2", lambda _: uf.vehicles.s1000().set_rotors(np.eye(3), [1, -1, 2], 0.1), "rotor_spin[2]"),
     ("vehicle_rotors_str", lambda _: uf.vehicles.s1000().set_rotors("abc", [1], 0.1), "rotor_positions_m"),
-    ("limits_from_bad_vehicle", lambda _: uf.PlannerLimits.from_vehicle(_vehicle(mass_kg=-1.0)), "vehicle.mass_kg"),
+    (
+        "limits_from_bad_vehicle",
+        lambda _: uf.PlannerLimits.from_vehicle(_vehicle(mass_kg=-1.0)),
+        "vehicle.mass_kg",
+    ),
     ("sample_str", lambda _: _traj().sample("abc"), "t"),
     ("sample_nan", lambda _: _traj().sample([0.0, NAN]), "t"),
     # tracking
@@ -126,7 +147,11 @@ BAD_INPUTS = [
     ("wind_velocity_t_str", lambda _: wind.Constant().velocity("now", [0, 0, 0]), "t"),
     ("constant_shape", lambda _: wind.Constant([1, 2]), "velocity"),
     ("grid_shape", lambda _: wind.Grid(**_grid_arrays(u=np.zeros((2, 2, 2)))), "u"),
-    ("city_distance_nan", lambda _: environment.default_city().distance_to_nearest_building([NAN, 0, 0]), "position_m"),
+    (
+        "city_distance_nan",
+        lambda _: environment.default_city().distance_to_nearest_building([NAN, 0, 0]),
+        "position_m",
+    ),
     ("city_height_nan", lambda _: environment.default_city().height_at(NAN, 0.0), "x_m"),
     ("city_height_str", lambda _: environment.default_city().height_at(0.0, "y"), "y_m"),
     ("city_contains_nan", lambda _: environment.default_city().contains([0, NAN, 0]), "points"),
@@ -135,12 +160,24 @@ BAD_INPUTS = [
     ("npz_is_dir", lambda tmp: wind.Grid.from_npz(tmp), "Grid.from_npz"),
     ("npz_path_int", lambda _: wind.Grid.from_npz(5), "path"),
     ("npz_object_array", lambda tmp: wind.Grid.from_npz(_npz_object(tmp)), "Grid.from_npz"),
-    ("npz_string_array", lambda tmp: wind.Grid.from_npz(_npz(tmp, **_grid_arrays(y=np.array(["a", "b"])))), "Grid.from_npz"),
+    (
+        "npz_string_array",
+        lambda tmp: wind.Grid.from_npz(_npz(tmp, **_grid_arrays(y=np.array(["a", "b"])))),
+        "Grid.from_npz",
+    ),
     ("npz_missing", lambda tmp: wind.Grid.from_npz(_npz(tmp, x=np.arange(3.0))), "y"),
     ("npz_huge_header", lambda tmp: wind.Grid.from_npz(_npz_huge_header(tmp)), "Grid.from_npz"),
     # rotation
-    ("euler_from_rotation_nan", lambda _: uf.rotation.euler_from_rotation(np.full((3, 3), NAN)), "world_R_body"),
-    ("euler_from_rotation_not_rotation", lambda _: uf.rotation.euler_from_rotation(2 * np.eye(3)), "world_R_body"),
+    (
+        "euler_from_rotation_nan",
+        lambda _: uf.rotation.euler_from_rotation(np.full((3, 3), NAN)),
+        "world_R_body",
+    ),
+    (
+        "euler_from_rotation_not_rotation",
+        lambda _: uf.rotation.euler_from_rotation(2 * np.eye(3)),
+        "world_R_body",
+    ),
     ("euler_from_rotation_shape", lambda _: uf.rotation.euler_from_rotation([1, 2, 3]), "world_R_body"),
     ("rotation_from_euler_nan", lambda _: uf.rotation.rotation_from_euler([NAN, 0, 0]), "euler"),
     # simulator and environment
@@ -149,8 +186,11 @@ BAD_INPUTS = [
     ("multirotor_wind", lambda _: uf.Multirotor(uf.vehicles.s1000(), wind="calm"), "wind"),
     ("multirotor_steps_str", lambda _: uf.Multirotor(uf.vehicles.s1000()).step(np.zeros(8), "many"), "steps"),
     ("multirotor_steps_huge", lambda _: uf.Multirotor(uf.vehicles.s1000()).step(np.zeros(8), 2**70), "steps"),
-    ("multirotor_reset_thrust", lambda _: uf.Multirotor(uf.vehicles.s1000()).reset([0, 0, 0], rotor_thrust_n="x"),
-     "rotor_thrust_n"),
+    (
+        "multirotor_reset_thrust",
+        lambda _: uf.Multirotor(uf.vehicles.s1000()).reset([0, 0, 0], rotor_thrust_n="x"),
+        "rotor_thrust_n",
+    ),
     # power and Monte Carlo
     ("battery_cells_huge", lambda _: uf.power.Battery(cells=2**40), "cells"),
     ("battery_cells_str", lambda _: uf.power.Battery(cells="six"), "cells"),
@@ -160,36 +200,65 @@ BAD_INPUTS = [
     ("battery_ocv_nested", lambda _: uf.power.Battery(ocv_soc=[0.0, 1.0], ocv_v=[[3.0], "x"]), "ocv_v"),
     # per-step calls of the estimator and controllers (scalars checked like vectors)
     ("estimator_thrust_str", lambda _: _estimator_step(thrust_n="hover"), "thrust_n"),
-    ("estimator_rotor_speed_none", lambda _: _estimator_step(rotor_speed_sum_radps=None), "rotor_speed_sum_radps"),
+    (
+        "estimator_rotor_speed_none",
+        lambda _: _estimator_step(rotor_speed_sum_radps=None),
+        "rotor_speed_sum_radps",
+    ),
     ("baseline_alt_str", lambda _: _baseline_step(altitude_error_m="low"), "altitude_error_m"),
     ("baseline_saturated_str", lambda _: _baseline_step(saturated="no"), "saturated"),
-    ("augmentation_feedforward_list", lambda _: _augmentation_step(baseline_feedforward_mps2=[1.0]),
-     "baseline_feedforward_mps2"),
+    (
+        "augmentation_feedforward_list",
+        lambda _: _augmentation_step(baseline_feedforward_mps2=[1.0]),
+        "baseline_feedforward_mps2",
+    ),
     ("augmentation_saturated_int", lambda _: _augmentation_step(saturated=2), "saturated"),
 ]
 
 
 def _estimator_step(**kw):
     v = uf.vehicles.s1000()
-    args = dict(velocity=[0, 0, 0], quaternion=[1, 0, 0, 0], body_rate=[0, 0, 0],
-                thrust_n=v.mass_kg * 9.80665, torque_nm=[0, 0, 0], rotor_speed_sum_radps=0.0)
+    args = dict(
+        velocity=[0, 0, 0],
+        quaternion=[1, 0, 0, 0],
+        body_rate=[0, 0, 0],
+        thrust_n=v.mass_kg * 9.80665,
+        torque_nm=[0, 0, 0],
+        rotor_speed_sum_radps=0.0,
+    )
     args.update(kw)
     return uf.control.DragEstimator(v).step(**args)
 
 
 def _baseline_step(**kw):
-    args = dict(altitude_error_m=0.0, vertical_speed_error_mps=0.0, euler_error_rad=[0, 0, 0],
-                euler_rate_error_radps=[0, 0, 0], saturated=False)
+    args = dict(
+        altitude_error_m=0.0,
+        vertical_speed_error_mps=0.0,
+        euler_error_rad=[0, 0, 0],
+        euler_rate_error_radps=[0, 0, 0],
+        saturated=False,
+    )
     args.update(kw)
     return uf.control.BaselineController(uf.vehicles.s1000()).step(**args)
 
 
 def _augmentation_step(**kw):
     z = [0.0, 0.0, 0.0]
-    args = dict(altitude_error_m=0.0, vertical_speed_error_mps=0.0, vertical_accel_com_mps2=0.0,
-                baseline_feedforward_mps2=0.0, drag_accel_z_mps2=0.0, euler_rad=z, euler_error_rad=z,
-                euler_com_rate_radps=z, euler_com_accel_radps2=z, body_rate_radps=z,
-                drag_angular_accel_radps2=z, rotor_speed_sum_radps=0.0, saturated=False)
+    args = dict(
+        altitude_error_m=0.0,
+        vertical_speed_error_mps=0.0,
+        vertical_accel_com_mps2=0.0,
+        baseline_feedforward_mps2=0.0,
+        drag_accel_z_mps2=0.0,
+        euler_rad=z,
+        euler_error_rad=z,
+        euler_com_rate_radps=z,
+        euler_com_accel_radps2=z,
+        body_rate_radps=z,
+        drag_angular_accel_radps2=z,
+        rotor_speed_sum_radps=0.0,
+        saturated=False,
+    )
     args.update(kw)
     return uf.control.AdaptiveAugmentation(uf.vehicles.s1000()).step(**args)
 
@@ -224,7 +293,9 @@ def _npz_huge_header(tmp_path):
         for k, a in _grid_arrays().items():
             buf = io.BytesIO()
             if k == "x":
-                np.lib.format.write_array_header_1_0(buf, {"descr": "<f8", "fortran_order": False, "shape": (10**9,)})
+                np.lib.format.write_array_header_1_0(
+                    buf, {"descr": "<f8", "fortran_order": False, "shape": (10**9,)}
+                )
             else:
                 np.save(buf, a)
             zf.writestr(f"{k}.npy", buf.getvalue())
@@ -246,9 +317,27 @@ def test_bad_input_raises_invalid_input_naming_the_argument(case, call, field, t
 def test_the_table_covers_every_public_callable_family():
     """Systematic: each public module with a C++ boundary has rows in the table."""
     families = {c[0].split("_")[0] for c in BAD_INPUTS}
-    for name in ("limits", "options", "disturbance", "start", "waypoints", "obstacles", "vehicle", "track",
-                 "dryden", "urban", "sum", "wind", "grid", "city", "npz", "euler", "multirotor", "battery",
-                 "replay"):
+    for name in (
+        "limits",
+        "options",
+        "disturbance",
+        "start",
+        "waypoints",
+        "obstacles",
+        "vehicle",
+        "track",
+        "dryden",
+        "urban",
+        "sum",
+        "wind",
+        "grid",
+        "city",
+        "npz",
+        "euler",
+        "multirotor",
+        "battery",
+        "replay",
+    ):
         assert name in families, name
 
 
@@ -268,6 +357,7 @@ def test_field_and_code_on_both_exception_types():
 # NaN inputs that passed before
 # ---------------------------------------------------------------------------------------
 
+
 def test_nan_queries_are_rejected_and_finite_ones_still_answer():
     c = environment.default_city()
     assert np.isfinite(c.distance_to_nearest_building([0.0, 0.0, 10.0]))
@@ -277,7 +367,9 @@ def test_nan_queries_are_rejected_and_finite_ones_still_answer():
             c.distance_to_nearest_building(bad)
     # A valid rotation round-trips through the validated conversion.
     e = np.array([0.1, -0.2, 0.3])
-    np.testing.assert_allclose(uf.rotation.euler_from_rotation(uf.rotation.rotation_from_euler(e)), e, atol=1e-12)
+    np.testing.assert_allclose(
+        uf.rotation.euler_from_rotation(uf.rotation.rotation_from_euler(e)), e, atol=1e-12
+    )
 
 
 # ---------------------------------------------------------------------------------------
@@ -380,15 +472,28 @@ def test_track_with_a_shared_dryden_gives_one_rms_in_8_threads():
     shared = wind.Sum(wind.Dryden(seed=2), wind.Constant([2.0, 0.0, 0.0]))
     rms = [None] * N_THREADS
     _run_threads(lambda i: rms.__setitem__(i, uf.track(tr, wind=shared).rms_position_error_m))
-    seq = uf.track(tr, wind=wind.Sum(wind.Dryden(seed=2), wind.Constant([2.0, 0.0, 0.0]))).rms_position_error_m
+    seq = uf.track(
+        tr, wind=wind.Sum(wind.Dryden(seed=2), wind.Constant([2.0, 0.0, 0.0]))
+    ).rms_position_error_m
     assert len(set(rms)) == 1, rms
     assert rms[0] == seq
 
 
 def test_thread_safety_is_stated_in_each_stateful_class_docstring():
-    for cls in (uf.Multirotor, wind.Dryden, wind.Sum, wind.WindField, environment.City, uf.ControlAllocator,
-                uf.OccupancyMap, uf.control.DragEstimator, uf.control.BaselineController,
-                uf.control.AdaptiveAugmentation, uf._core.mission.ClosedLoop, uf.VehicleParams):
+    for cls in (
+        uf.Multirotor,
+        wind.Dryden,
+        wind.Sum,
+        wind.WindField,
+        environment.City,
+        uf.ControlAllocator,
+        uf.OccupancyMap,
+        uf.control.DragEstimator,
+        uf.control.BaselineController,
+        uf.control.AdaptiveAugmentation,
+        uf._core.mission.ClosedLoop,
+        uf.VehicleParams,
+    ):
         assert "Thread safety" in (cls.__doc__ or ""), cls.__name__
     assert "Thread safety" in uf.track.__doc__ and "Thread safety" in uf.plan.__doc__
 
@@ -396,6 +501,7 @@ def test_thread_safety_is_stated_in_each_stateful_class_docstring():
 # ---------------------------------------------------------------------------------------
 # Re-entrant plan() and KeyboardInterrupt in a callback
 # ---------------------------------------------------------------------------------------
+
 
 def test_plan_inside_an_obstacle_callback_is_refused_and_the_outer_state_survives():
     before = uf.plan(W)
@@ -414,8 +520,9 @@ def test_plan_inside_an_obstacle_callback_is_refused_and_the_outer_state_survive
     assert inner_errors and "re-entrant" in inner_errors[0]
     after = uf.plan(W)  # the per-thread planner is usable again and unchanged
     assert after.duration == before.duration
-    np.testing.assert_array_equal(after.sample([0.0, 1.0, after.duration]).position,
-                                  before.sample([0.0, 1.0, before.duration]).position)
+    np.testing.assert_array_equal(
+        after.sample([0.0, 1.0, after.duration]).position, before.sample([0.0, 1.0, before.duration]).position
+    )
 
 
 def test_plan_in_a_callback_on_another_thread_works():
@@ -460,6 +567,7 @@ def test_keyboard_interrupt_in_a_trajectory_sample_propagates():
 # ---------------------------------------------------------------------------------------
 # Bounded nesting and headers
 # ---------------------------------------------------------------------------------------
+
 
 def test_sum_nesting_up_to_the_documented_depth_works_and_adds_up():
     f = _nested_sum(wind.SUM_MAX_DEPTH)

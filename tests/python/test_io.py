@@ -1,4 +1,7 @@
 """File formats: GeoJSON footprints to a City, CSV and QGroundControl .plan waypoints."""
+
+from __future__ import annotations
+
 import json
 from pathlib import Path
 
@@ -24,11 +27,11 @@ def test_geojson_fixture_builds_the_expected_city_and_occupancy():
     assert b[0, 1] == pytest.approx(n1 / 2, abs=0.05)
     assert b[0, 2] == pytest.approx(e1 / 2, abs=0.05)
     assert b[0, 4] == 24.0
-    assert b[1, 4] == 15.0          # 5 levels x 3 m
+    assert b[1, 4] == 15.0  # 5 levels x 3 m
     assert b[2, 4] == pytest.approx(30 * 0.3048)
     occ = uf.OccupancyMap(city, resolution_m=1.0, inflation_m=2.0, map_margin_m=10.0)
     assert occ.occupied([b[0, 0], b[0, 1], 10.0])
-    assert occ.occupied([b[0, 0], b[0, 1], 25.0])       # roof + inflation
+    assert occ.occupied([b[0, 0], b[0, 1], 25.0])  # roof + inflation
     assert not occ.occupied([b[0, 0], b[0, 1], 27.0])
     assert not occ.occupied([b[0, 0] + b[0, 2] + 3.5, b[0, 1], 10.0])
 
@@ -85,6 +88,7 @@ def test_csv_round_trip_and_errors(tmp_path):
 # IndexError / ValueError / OverflowError / UnicodeDecodeError / IsADirectoryError out of
 # the parser; now each is an InvalidInputError naming the part that is wrong.
 
+
 def _plan(tmp_path, doc, raw=None):
     path = tmp_path / "fuzz.plan"
     if raw is not None:
@@ -95,28 +99,40 @@ def _plan(tmp_path, doc, raw=None):
 
 
 def _good_plan():
-    return {"fileType": "Plan", "mission": {
-        "plannedHomePosition": [47.0, 8.0, 400.0],
-        "items": [{"type": "SimpleItem", "command": 16, "params": [0, 0, 0, None, 47.0, 8.0, 10.0]},
-                  {"type": "SimpleItem", "command": 16, "params": [0, 0, 0, None, 47.001, 8.0, 10.0]}]}}
+    return {
+        "fileType": "Plan",
+        "mission": {
+            "plannedHomePosition": [47.0, 8.0, 400.0],
+            "items": [
+                {"type": "SimpleItem", "command": 16, "params": [0, 0, 0, None, 47.0, 8.0, 10.0]},
+                {"type": "SimpleItem", "command": 16, "params": [0, 0, 0, None, 47.001, 8.0, 10.0]},
+            ],
+        },
+    }
 
 
-@pytest.mark.parametrize("mutate, field", [
-    (lambda d: 5, "fileType"),                                              # not an object
-    (lambda d: d.update(mission=None) or d, "fileType"),
-    (lambda d: d["mission"].update(plannedHomePosition=7) or d, "plannedHomePosition"),
-    (lambda d: d["mission"].update(plannedHomePosition=[1, "x", 2]) or d, "plannedHomePosition[1]"),
-    (lambda d: d["mission"].update(plannedHomePosition=[95.0, 8.0, 0.0]) or d, "plannedHomePosition[0]"),
-    (lambda d: d["mission"].update(plannedHomePosition=[47, 2**1100, 0]) or d, "plannedHomePosition[1]"),
-    (lambda d: d["mission"].update(items={"a": 1}) or d, "mission.items"),
-    (lambda d: d["mission"]["items"].__setitem__(0, None) or d, "mission.items[0]"),
-    (lambda d: d["mission"]["items"][0].update(command={"x": 1}) or d, "mission.items[0].command"),
-    (lambda d: d["mission"]["items"].pop() and d, "mission.items: 1 waypoint"),
-    (lambda d: d["mission"]["items"][0].update(params=3.5) or d, "mission.items[0].params"),
-    (lambda d: d["mission"]["items"][1]["params"].__setitem__(5, {"x": 1}) or d, "mission.items[1].params[5]"),
-    (lambda d: d["mission"]["items"][1]["params"].__setitem__(5, "."), "mission.items[1].params[5]"),
-    (lambda d: d["mission"]["items"][1]["params"].__setitem__(4, 1e300) or d, "mission.items[1].params"),
-])
+@pytest.mark.parametrize(
+    "mutate, field",
+    [
+        (lambda d: 5, "fileType"),  # not an object
+        (lambda d: d.update(mission=None) or d, "fileType"),
+        (lambda d: d["mission"].update(plannedHomePosition=7) or d, "plannedHomePosition"),
+        (lambda d: d["mission"].update(plannedHomePosition=[1, "x", 2]) or d, "plannedHomePosition[1]"),
+        (lambda d: d["mission"].update(plannedHomePosition=[95.0, 8.0, 0.0]) or d, "plannedHomePosition[0]"),
+        (lambda d: d["mission"].update(plannedHomePosition=[47, 2**1100, 0]) or d, "plannedHomePosition[1]"),
+        (lambda d: d["mission"].update(items={"a": 1}) or d, "mission.items"),
+        (lambda d: d["mission"]["items"].__setitem__(0, None) or d, "mission.items[0]"),
+        (lambda d: d["mission"]["items"][0].update(command={"x": 1}) or d, "mission.items[0].command"),
+        (lambda d: d["mission"]["items"].pop() and d, "mission.items: 1 waypoint"),
+        (lambda d: d["mission"]["items"][0].update(params=3.5) or d, "mission.items[0].params"),
+        (
+            lambda d: d["mission"]["items"][1]["params"].__setitem__(5, {"x": 1}) or d,
+            "mission.items[1].params[5]",
+        ),
+        (lambda d: d["mission"]["items"][1]["params"].__setitem__(5, "."), "mission.items[1].params[5]"),
+        (lambda d: d["mission"]["items"][1]["params"].__setitem__(4, 1e300) or d, "mission.items[1].params"),
+    ],
+)
 def test_malformed_plan_is_invalid_input_naming_the_part(tmp_path, mutate, field):
     doc = _good_plan()
     out = mutate(doc)
@@ -133,9 +149,13 @@ def test_plan_not_utf8_and_bad_origin_are_invalid_input(tmp_path):
     path = _plan(tmp_path, _good_plan())
     _, used = io.read_plan(path, origin_lla=(47, 2**3, 22))  # ints are numbers: used as floats
     assert used == (47.0, 8.0, 22.0) and all(isinstance(x, float) for x in used)
-    for origin, field in [((180.0, 2**63, 22), r"origin_lla\[0\]"), ((1e-320, -1e308, 12.5), r"origin_lla\[1\]"),
-                          ((47.0, 8.0, 2**1100), r"origin_lla\[2\]"), ((47.0, 8.0), "origin_lla"),
-                          ("abc", "origin_lla")]:
+    for origin, field in [
+        ((180.0, 2**63, 22), r"origin_lla\[0\]"),
+        ((1e-320, -1e308, 12.5), r"origin_lla\[1\]"),
+        ((47.0, 8.0, 2**1100), r"origin_lla\[2\]"),
+        ((47.0, 8.0), "origin_lla"),
+        ("abc", "origin_lla"),
+    ]:
         with pytest.raises(uf.InvalidInputError, match=field):
             io.read_plan(path, origin_lla=origin)
     csv_path = tmp_path / "bad.csv"
@@ -145,29 +165,60 @@ def test_plan_not_utf8_and_bad_origin_are_invalid_input(tmp_path):
 
 
 def _good_geojson():
-    return {"type": "FeatureCollection", "features": [
-        {"type": "Feature", "properties": {"building": "yes", "height": 12},
-         "geometry": {"type": "Polygon", "coordinates": [[[8.0, 47.0], [8.001, 47.0], [8.001, 47.001]]]}}]}
+    return {
+        "type": "FeatureCollection",
+        "features": [
+            {
+                "type": "Feature",
+                "properties": {"building": "yes", "height": 12},
+                "geometry": {
+                    "type": "Polygon",
+                    "coordinates": [[[8.0, 47.0], [8.001, 47.0], [8.001, 47.001]]],
+                },
+            }
+        ],
+    }
 
 
-@pytest.mark.parametrize("mutate, field", [
-    (lambda d: [], "FeatureCollection"),
-    (lambda d: d["features"].__setitem__(0, 3), r"features\[0\]"),
-    (lambda d: d["features"][0].update(geometry=True), r"features\[0\].geometry"),
-    (lambda d: d["features"][0].update(properties=[1]), r"features\[0\].properties"),
-    (lambda d: d["features"][0]["geometry"].update(coordinates=None), r"features\[0\].geometry.coordinates"),
-    (lambda d: d["features"][0]["geometry"].update(coordinates=[]), r"features\[0\].geometry.coordinates"),
-    (lambda d: d["features"][0]["geometry"].update(coordinates={"0": 1}), r"features\[0\].geometry.coordinates"),
-    (lambda d: d["features"][0]["geometry"].update(type="MultiPolygon", coordinates=[[], 1]),
-     r"features\[0\].geometry.coordinates"),
-    (lambda d: d["features"][0]["geometry"].update(coordinates=[[["a", 1], [2, 3], [4, 5]]]),
-     r"features\[0\].geometry.coordinates"),
-    (lambda d: d["features"][0]["geometry"].update(coordinates=[[[1, 2], [3], [4, 5]]]),
-     r"features\[0\].geometry.coordinates"),
-    (lambda d: d["features"][0]["properties"].update(height=2**1100), r"features\[0\].properties.height"),
-    (lambda d: d["features"][0]["properties"].update(height=True), r"features\[0\].properties.height"),
-    (lambda d: d["features"][0]["properties"].update(height={"v": 1}), r"features\[0\].properties.height"),
-])
+@pytest.mark.parametrize(
+    "mutate, field",
+    [
+        (lambda d: [], "FeatureCollection"),
+        (lambda d: d["features"].__setitem__(0, 3), r"features\[0\]"),
+        (lambda d: d["features"][0].update(geometry=True), r"features\[0\].geometry"),
+        (lambda d: d["features"][0].update(properties=[1]), r"features\[0\].properties"),
+        (
+            lambda d: d["features"][0]["geometry"].update(coordinates=None),
+            r"features\[0\].geometry.coordinates",
+        ),
+        (
+            lambda d: d["features"][0]["geometry"].update(coordinates=[]),
+            r"features\[0\].geometry.coordinates",
+        ),
+        (
+            lambda d: d["features"][0]["geometry"].update(coordinates={"0": 1}),
+            r"features\[0\].geometry.coordinates",
+        ),
+        (
+            lambda d: d["features"][0]["geometry"].update(type="MultiPolygon", coordinates=[[], 1]),
+            r"features\[0\].geometry.coordinates",
+        ),
+        (
+            lambda d: d["features"][0]["geometry"].update(coordinates=[[["a", 1], [2, 3], [4, 5]]]),
+            r"features\[0\].geometry.coordinates",
+        ),
+        (
+            lambda d: d["features"][0]["geometry"].update(coordinates=[[[1, 2], [3], [4, 5]]]),
+            r"features\[0\].geometry.coordinates",
+        ),
+        (lambda d: d["features"][0]["properties"].update(height=2**1100), r"features\[0\].properties.height"),
+        (lambda d: d["features"][0]["properties"].update(height=True), r"features\[0\].properties.height"),
+        (
+            lambda d: d["features"][0]["properties"].update(height={"v": 1}),
+            r"features\[0\].properties.height",
+        ),
+    ],
+)
 def test_malformed_geojson_is_invalid_input_naming_the_part(mutate, field):
     doc = _good_geojson()
     out = mutate(doc)
@@ -179,10 +230,12 @@ def test_malformed_geojson_is_invalid_input_naming_the_part(mutate, field):
 
 def test_geojson_arguments_and_directory_source_are_invalid_input(tmp_path):
     doc = _good_geojson()
-    for kwargs, field in [(dict(origin_lla=(-1e308, 22.0, 0.0)), r"origin_lla\[0\]"),
-                          (dict(origin_lla=(47.0, 8.0, 1e300)), r"origin_lla\[2\]"),
-                          (dict(level_height_m=float("nan")), "level_height_m"),
-                          (dict(default_height_m=-1.0), "default_height_m")]:
+    for kwargs, field in [
+        (dict(origin_lla=(-1e308, 22.0, 0.0)), r"origin_lla\[0\]"),
+        (dict(origin_lla=(47.0, 8.0, 1e300)), r"origin_lla\[2\]"),
+        (dict(level_height_m=float("nan")), "level_height_m"),
+        (dict(default_height_m=-1.0), "default_height_m"),
+    ]:
         with pytest.raises(uf.InvalidInputError, match=field):
             io.city_from_geojson(doc, **kwargs)
     # A JSON text that happens to name a directory is parsed as text, not opened.

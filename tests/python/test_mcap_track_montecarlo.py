@@ -3,6 +3,9 @@
 --record`, read back with the MCAP project's reader: the same topics and schemas as a mission,
 message counts and rates over the whole flight, and the values against the in-memory result
 (the TrackingResult's arrays; the campaign record's summary and a replay of the run)."""
+
+from __future__ import annotations
+
 import json
 
 import numpy as np
@@ -10,7 +13,8 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 import urbanflight as uf
-from urbanflight import mission, montecarlo as mc
+from urbanflight import mission
+from urbanflight import montecarlo as mc
 from urbanflight._core import InvalidInputError
 from urbanflight.mission.mcap_log import JSON_TOPICS, PROTOBUF_TOPICS, TRACK_RATE_HZ, write_tracking_mcap
 
@@ -24,7 +28,8 @@ def _read(path):
         summary = reader.get_summary()
         msgs = {}
         for _, channel, message, decoded in reader.iter_decoded_messages(
-                topics=["/vehicle/pose", "/reference/pose", "/scene", "/planned_path", "/tf"]):
+            topics=["/vehicle/pose", "/reference/pose", "/scene", "/planned_path", "/tf"]
+        ):
             msgs.setdefault(channel.topic, []).append((message.log_time, decoded))
         fh.seek(0)
         for _, channel, message in make_reader(fh).iter_messages(topics=list(JSON_TOPICS)):
@@ -41,7 +46,9 @@ def _check_schemas_and_counts(summary, n):
         assert ch.message_encoding == "protobuf" and summary.schemas[ch.schema_id].name == name
     for topic, (name, _) in JSON_TOPICS.items():
         ch = channels[topic]
-        assert ch.message_encoding == "json" and json.loads(summary.schemas[ch.schema_id].data)["title"] == name
+        assert (
+            ch.message_encoding == "json" and json.loads(summary.schemas[ch.schema_id].data)["title"] == name
+        )
     counts = {t: summary.statistics.channel_message_counts[c.id] for t, c in channels.items()}
     for topic in ("/vehicle/pose", "/reference/pose", "/tf", *JSON_TOPICS):
         assert counts[topic] == n, topic
@@ -57,6 +64,7 @@ def _rate_over_the_flight(msgs, topic, t_end_s):
 
 
 # ---------------------------------------------------------------- track()
+
 
 @pytest.fixture(scope="module")
 def tracked(tmp_path_factory):
@@ -98,12 +106,15 @@ def test_track_mcap_values_are_the_run(tracked):
         r_log = Rotation.from_euler("ZYX", res.euler[k][::-1])  # scipy's ZYX of the logged angles
         assert (Rotation.from_quat([q.x, q.y, q.z, q.w]) * r_log.inv()).magnitude() < 1e-9
         ref = msgs["/reference/pose"][j][1].pose
-        np.testing.assert_allclose([ref.position.x, ref.position.y, ref.position.z], res.reference_position[k])
+        np.testing.assert_allclose(
+            [ref.position.x, ref.position.y, ref.position.z], res.reference_position[k]
+        )
         # the reference attitude is the plan's at that time
         qp = traj.sample(min(res.time[k], traj.duration)).quaternion[0]
         o = ref.orientation
-        assert (Rotation.from_quat([o.x, o.y, o.z, o.w]) * Rotation.from_quat([*qp[1:], qp[0]]).inv()).magnitude() \
-            < 1e-9
+        assert (
+            Rotation.from_quat([o.x, o.y, o.z, o.w]) * Rotation.from_quat([*qp[1:], qp[0]]).inv()
+        ).magnitude() < 1e-9
         rotors = msgs["/rotors"][j][1]["thrust_n"]
         np.testing.assert_allclose([rotors[f"r{i}"] for i in range(len(rotors))], res.rotor_thrust_n[k])
         thrust = msgs["/thrust"][j][1]
@@ -128,8 +139,13 @@ def test_track_mcap_values_are_the_run(tracked):
     assert [line.points[-1].x, line.points[-1].y, line.points[-1].z] == pytest.approx(list(p1))
     ents = {e.id: e for e in msgs["/scene"][0][1].entities}
     assert len(ents["buildings"].cubes) + len(ents["buildings"].triangles) == len(wind.city)
-    np.testing.assert_allclose([[p.pose.position.x, p.pose.position.y, p.pose.position.z]
-                                for p in ents["waypoints/original"].spheres], wp)
+    np.testing.assert_allclose(
+        [
+            [p.pose.position.x, p.pose.position.y, p.pose.position.z]
+            for p in ents["waypoints/original"].spheres
+        ],
+        wp,
+    )
     assert len(ents["waypoints/skipped"].spheres) == 1  # the corner the turn cut
     ins = [w for w in traj.waypoints if w["kind"] in ("turn_entry", "turn_exit")]
     assert len(ents["waypoints/inserted"].spheres) == len(ins) >= 2
@@ -148,6 +164,7 @@ def test_track_mcap_bad_input(tracked, tmp_path):
 
 # ---------------------------------------------------------------- montecarlo --record
 
+
 def _short_scenario():
     s = mission.default_scenario()
     s.route.waypoints_m = [[-190.0, -125.0, 25.0], [-120.0, -120.0, 25.0], [-120.0, -80.0, 28.0]]
@@ -161,8 +178,26 @@ def test_montecarlo_record_writes_each_runs_mcap(tmp_path):
     p = tmp_path / "s.toml"
     p.write_text(mission.scenario_to_toml(_short_scenario()))
     out = tmp_path / "mc"
-    assert main(["montecarlo", str(p), "--runs", "2", "--workers", "1", "--out", str(out), "--seed", "3",
-                 "--record", "--quiet", "--no-figures"]) == 0
+    assert (
+        main(
+            [
+                "montecarlo",
+                str(p),
+                "--runs",
+                "2",
+                "--workers",
+                "1",
+                "--out",
+                str(out),
+                "--seed",
+                "3",
+                "--record",
+                "--quiet",
+                "--no-figures",
+            ]
+        )
+        == 0
+    )
     s = mission.load_scenario(p)
     for i in range(2):
         rec = json.loads((out / "runs" / f"run_{i:05d}.json").read_text())
@@ -181,8 +216,23 @@ def test_montecarlo_record_writes_each_runs_mcap(tmp_path):
         assert again["summary"]["mission_time_s"] == t_end
     # Without --record: no .mcap.
     out2 = tmp_path / "mc2"
-    assert main(["montecarlo", str(p), "--runs", "1", "--workers", "1", "--out", str(out2), "--quiet",
-                 "--no-figures"]) == 0
+    assert (
+        main(
+            [
+                "montecarlo",
+                str(p),
+                "--runs",
+                "1",
+                "--workers",
+                "1",
+                "--out",
+                str(out2),
+                "--quiet",
+                "--no-figures",
+            ]
+        )
+        == 0
+    )
     assert not list((out2 / "runs").glob("*.mcap"))
     with pytest.raises(InvalidInputError, match="record"):
         mc.run_campaign(s, runs=1, workers=1, out_dir=tmp_path / "mc3", record="yes")
@@ -213,8 +263,11 @@ def test_run_one_record_is_the_flight_in_memory(monkeypatch):
     poses = [(m.log_time, d) for _, _, m, d in reader.iter_decoded_messages(topics=["/vehicle/pose"])]
     assert len(poses) == len(log["time"])
     np.testing.assert_array_equal([t for t, _ in poses], np.round(log["time"] * 1e9).astype(np.int64))
-    np.testing.assert_allclose([[d.pose.position.x, d.pose.position.y, d.pose.position.z] for _, d in poses],
-                               log["position"])
-    thrust = [json.loads(m.data)["total_n"] for _, _, m in make_reader(io.BytesIO(rec["mcap"])).iter_messages(
-        topics=["/thrust"])]
+    np.testing.assert_allclose(
+        [[d.pose.position.x, d.pose.position.y, d.pose.position.z] for _, d in poses], log["position"]
+    )
+    thrust = [
+        json.loads(m.data)["total_n"]
+        for _, _, m in make_reader(io.BytesIO(rec["mcap"])).iter_messages(topics=["/thrust"])
+    ]
     np.testing.assert_allclose(thrust, log["thrust_n"])

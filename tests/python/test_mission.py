@@ -1,17 +1,20 @@
 """The urban mission: the default mission flown once (module fixtures, adaptive and
 baseline on the same seed) meets its outcomes; figures are real Figures holding the
 run's data; scenarios validate every field; the CLI flies and plans."""
+
+from __future__ import annotations
+
 import json
 import math
 import os
 
 import numpy as np
 import pytest
+from mission_fixtures import short_scenario
 
 import urbanflight as uf
 from urbanflight import mission
 from urbanflight.mission import figures
-from mission_fixtures import short_scenario
 
 # RMS position error bound of the default mission (docs/mission.md, "RMS bound"): the
 # measured adaptive value is ~0.3 m; the bound keeps the vehicle an order of magnitude
@@ -27,8 +30,6 @@ def adaptive():
 @pytest.fixture(scope="module")
 def baseline():
     return mission.run_mission(controller="baseline")
-
-
 
 
 def test_default_mission_meets_its_outcomes(adaptive):
@@ -81,12 +82,17 @@ def test_figures_hold_the_run(adaptive):
     ax3d = figs["fig04_trajectory_3d"].axes[0]
     assert ax3d.name == "3d"
     labels = [t.get_text() for t in ax3d.get_legend().get_texts()]
-    assert "original waypoints (A*)" in labels and "inserted P-/P+" in labels and "left out (cut corners)" in labels
-    for name, true_key, hat_key in (("fig05_drag_force", "drag_force_true_n", "drag_force_hat_n"),
-                                    ("fig06_drag_torque", "drag_torque_true_nm", "drag_torque_hat_nm"),
-                                    ("fig07_wind_velocity", "wind_true", "wind_hat"),
-                                    ("fig08_air_angular_velocity", "air_angular_velocity_true",
-                                     "air_angular_velocity_hat")):
+    assert (
+        "original waypoints (A*)" in labels
+        and "inserted P-/P+" in labels
+        and "left out (cut corners)" in labels
+    )
+    for name, true_key, hat_key in (
+        ("fig05_drag_force", "drag_force_true_n", "drag_force_hat_n"),
+        ("fig06_drag_torque", "drag_torque_true_nm", "drag_torque_hat_nm"),
+        ("fig07_wind_velocity", "wind_true", "wind_hat"),
+        ("fig08_air_angular_velocity", "air_angular_velocity_true", "air_angular_velocity_hat"),
+    ):
         axes = figs[name].axes
         assert len(axes) == 3, name
         for k, ax in enumerate(axes):
@@ -125,9 +131,20 @@ def test_figures_hold_the_run(adaptive):
 def test_write_outputs(adaptive, tmp_path):
     paths = mission.write_outputs(adaptive, tmp_path, figures=False)
     summary = json.loads((tmp_path / "summary.json").read_text())
-    for key in ("reached_goal", "mission_time_s", "rms_position_error_m", "max_position_error_m", "max_tilt_deg",
-                "min_clearance_m", "energy_wh", "battery_margin_wh", "replans", "max_replan_time_us",
-                "max_wind_mps", "max_vorticity_radps"):
+    for key in (
+        "reached_goal",
+        "mission_time_s",
+        "rms_position_error_m",
+        "max_position_error_m",
+        "max_tilt_deg",
+        "min_clearance_m",
+        "energy_wh",
+        "battery_margin_wh",
+        "replans",
+        "max_replan_time_us",
+        "max_wind_mps",
+        "max_vorticity_radps",
+    ):
         assert key in summary
     npz = np.load(paths["npz"])
     np.testing.assert_array_equal(npz["position_m"], adaptive.log["position"])
@@ -147,17 +164,20 @@ def test_same_seed_same_results():
     assert not np.array_equal(a.log["position"], c.log["position"])
 
 
-@pytest.mark.parametrize("text, field", [
-    ("[planner]\nmax_tilt_deg = 80\n", "planner.max_tilt_deg"),
-    ("[mission]\nreplan_period_s = 'often'\n", "mission.replan_period_s"),
-    ("[route]\nstart_m = [1.0, 2.0]\n", "route.start_m"),
-    ("[controller]\ntype = 'pid'\n", "controller.type"),
-    ("[wind]\ngustz = true\n", "wind.gustz"),
-    ("[city]\nsource = 'missing.geojson'\n", "city.source"),
-    ("seed = -1\n", "seed"),
-    ("[vehicle]\npreset = 'x8'\n", "vehicle.preset"),
-    ("[weather]\n", "weather"),
-])
+@pytest.mark.parametrize(
+    "text, field",
+    [
+        ("[planner]\nmax_tilt_deg = 80\n", "planner.max_tilt_deg"),
+        ("[mission]\nreplan_period_s = 'often'\n", "mission.replan_period_s"),
+        ("[route]\nstart_m = [1.0, 2.0]\n", "route.start_m"),
+        ("[controller]\ntype = 'pid'\n", "controller.type"),
+        ("[wind]\ngustz = true\n", "wind.gustz"),
+        ("[city]\nsource = 'missing.geojson'\n", "city.source"),
+        ("seed = -1\n", "seed"),
+        ("[vehicle]\npreset = 'x8'\n", "vehicle.preset"),
+        ("[weather]\n", "weather"),
+    ],
+)
 def test_bad_scenario_names_the_field(tmp_path, text, field):
     p = tmp_path / "bad.toml"
     p.write_text(text)
@@ -177,8 +197,20 @@ def test_cli_fly_short_scenario(tmp_path):
 
     p = tmp_path / "short.toml"
     p.write_text(mission.scenario_to_toml(short_scenario(duration_limit_s=6.0)))
-    rc = main(["fly", str(p), "--out", str(tmp_path / "out"), "--seed", "3", "--controller", "baseline",
-               "--quiet", "--no-figures"])
+    rc = main(
+        [
+            "fly",
+            str(p),
+            "--out",
+            str(tmp_path / "out"),
+            "--seed",
+            "3",
+            "--controller",
+            "baseline",
+            "--quiet",
+            "--no-figures",
+        ]
+    )
     assert rc in (0, 3)
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["seed"] == 3 and summary["controller"] == "baseline"
@@ -202,8 +234,13 @@ def test_cli_plan_csv_writes_trajectory_plot_and_plan(tmp_path):
 def test_cli_plan_rejects_complex_items(tmp_path, capsys):
     from urbanflight.cli import main
 
-    plan = {"fileType": "Plan", "mission": {"plannedHomePosition": [47.0, 8.0, 400.0], "items": [
-        {"type": "ComplexItem", "complexItemType": "survey"}]}}
+    plan = {
+        "fileType": "Plan",
+        "mission": {
+            "plannedHomePosition": [47.0, 8.0, 400.0],
+            "items": [{"type": "ComplexItem", "complexItemType": "survey"}],
+        },
+    }
     p = tmp_path / "survey.plan"
     p.write_text(json.dumps(plan))
     assert main(["plan", str(p), "--out", str(tmp_path / "o")]) == 2
@@ -218,8 +255,9 @@ def test_geojson_city_mission(tmp_path):
     shutil.copy(os.path.join(os.path.dirname(__file__), "data", "buildings.geojson"), tmp_path / "b.geojson")
     (tmp_path / "city.toml").write_text(
         'name = "geojson"\n[city]\nsource = "b.geojson"\norigin_lla = [47.37, 8.54, 0.0]\n'
-        '[route]\nstart_m = [-20.0, -20.0, 12.0]\ngoal_m = [100.0, 130.0, 15.0]\n'
-        '[mission]\nduration_limit_s = 90.0\n')
+        "[route]\nstart_m = [-20.0, -20.0, 12.0]\ngoal_m = [100.0, 130.0, 15.0]\n"
+        "[mission]\nduration_limit_s = 90.0\n"
+    )
     s = mission.load_scenario(tmp_path / "city.toml")
     r = mission.run_mission(s)
     assert len(r.city) == 3
@@ -228,6 +266,7 @@ def test_geojson_city_mission(tmp_path):
 
 
 # ---- limits adapted to the wind (mission/adapt.py) -------------------------------------
+
 
 def _straight_north():
     return np.array([[0.0, 0.0, 30.0], [0.0, 150.0, 30.0]])
@@ -238,7 +277,9 @@ def test_predicted_tilt_without_drag_is_the_planned_tilt():
     from urbanflight.mission.adapt import DragModel, predicted_tilt
     from urbanflight.planning import plan
 
-    traj = plan(_straight_north(), limits=mission.planner_limits(mission.default_scenario(), vehicles.s1000()))
+    traj = plan(
+        _straight_north(), limits=mission.planner_limits(mission.default_scenario(), vehicles.s1000())
+    )
     no_drag = DragModel(coeff_over_mass=np.zeros(3), wind_mps=np.zeros(3))
     need, tilt, tilt_drag, _ = predicted_tilt(traj, no_drag)
     smp = traj.sample(np.linspace(0.0, traj.duration, len(tilt)))
@@ -259,8 +300,17 @@ def test_plan_adapted_slows_down_into_a_strong_headwind():
     target = np.radians(40.0)
     nominal = plan(_straight_north(), limits=lim)
     assert predicted_tilt(nominal, drag)[0] > target  # the nominal plan would need too much tilt
-    res = plan_adapted(_straight_north(), lim, None, None, None, drag, max_tilt_with_drag_rad=target,
-                       min_tilt_rad=np.radians(15.0), min_speed_mps=2.0)
+    res = plan_adapted(
+        _straight_north(),
+        lim,
+        None,
+        None,
+        None,
+        drag,
+        max_tilt_with_drag_rad=target,
+        min_tilt_rad=np.radians(15.0),
+        min_speed_mps=2.0,
+    )
     assert res.adapted and res.iterations >= 2
     # At most max_iterations (5) plans: within 1 deg of the target (the iteration's step is
     # the excess of tan(tilt), which converges from above), far below the nominal plan's need.
@@ -270,8 +320,17 @@ def test_plan_adapted_slows_down_into_a_strong_headwind():
     assert res.limits.max_speed_mps < lim.max_speed_mps
     assert res.trajectory.duration > nominal.duration
     # In still air the same call keeps the nominal limits and plan.
-    calm = plan_adapted(_straight_north(), lim, None, None, None, DragModel.from_vehicle(v, np.zeros(3)),
-                        max_tilt_with_drag_rad=target, min_tilt_rad=np.radians(15.0), min_speed_mps=2.0)
+    calm = plan_adapted(
+        _straight_north(),
+        lim,
+        None,
+        None,
+        None,
+        DragModel.from_vehicle(v, np.zeros(3)),
+        max_tilt_with_drag_rad=target,
+        min_tilt_rad=np.radians(15.0),
+        min_speed_mps=2.0,
+    )
     assert not calm.adapted and calm.iterations == 1
     assert calm.trajectory.duration == pytest.approx(nominal.duration)
 
@@ -291,13 +350,13 @@ def test_drag_coeff_margin_keeps_the_measured_drag_and_covers_a_larger_true_coef
         return -model.coeff_over_mass * va * np.abs(va)
 
     k, w_true, v0 = 1.5, np.array([0.0, -8.0, 0.0]), np.zeros(3)  # hover in an 8 m/s north wind
-    s0 = -k * c * (v0 - w_true) * np.abs(v0 - w_true)             # what the estimator measures
-    w_hat = v0 + np.sign(s0) * np.sqrt(np.abs(s0) / c)            # its wind, with the nominal c
+    s0 = -k * c * (v0 - w_true) * np.abs(v0 - w_true)  # what the estimator measures
+    w_hat = v0 + np.sign(s0) * np.sqrt(np.abs(s0) / c)  # its wind, with the nominal c
     nominal = DragModel(coeff_over_mass=c, wind_mps=w_hat)
     margin = nominal.with_coeff_margin(k, v0)
-    assert drag(margin, v0) == pytest.approx(drag(nominal, v0))      # the measured drag is kept
-    assert margin.wind_mps == pytest.approx(w_true)                  # k = true ratio: the true wind
-    v_cruise = [0.0, 10.0, 0.0]                                      # north into the wind
+    assert drag(margin, v0) == pytest.approx(drag(nominal, v0))  # the measured drag is kept
+    assert margin.wind_mps == pytest.approx(w_true)  # k = true ratio: the true wind
+    v_cruise = [0.0, 10.0, 0.0]  # north into the wind
     true_drag = -k * c * (np.asarray(v_cruise) - w_true) * np.abs(np.asarray(v_cruise) - w_true)
     assert abs(drag(nominal, v_cruise)[1]) < 0.85 * abs(true_drag[1])  # nominal c under-predicts
     assert drag(margin, v_cruise) == pytest.approx(true_drag)
@@ -310,15 +369,18 @@ def test_default_scenario_plans_with_the_drag_coeff_margin():
     assert mission.default_scenario().planner.drag_coeff_margin == 1.5
 
 
-@pytest.mark.parametrize("section, field, value", [
-    ("planner", "min_speed_mps", 20.0),
-    ("planner", "min_tilt_deg", 50.0),
-    ("planner", "max_tilt_with_drag_deg", 80.0),
-    ("planner", "drag_coeff_margin", 0.0),
-    ("occupancy", "tracking_margin_m", -1.0),
-    ("mission", "min_thrust_to_weight_after_failure", 0.5),
-    ("mission", "thrust_fraction_after_failure", 1.5),
-])
+@pytest.mark.parametrize(
+    "section, field, value",
+    [
+        ("planner", "min_speed_mps", 20.0),
+        ("planner", "min_tilt_deg", 50.0),
+        ("planner", "max_tilt_with_drag_deg", 80.0),
+        ("planner", "drag_coeff_margin", 0.0),
+        ("occupancy", "tracking_margin_m", -1.0),
+        ("mission", "min_thrust_to_weight_after_failure", 0.5),
+        ("mission", "thrust_fraction_after_failure", 1.5),
+    ],
+)
 def test_robustness_fields_are_validated(section, field, value):
     s = mission.default_scenario()
     setattr(getattr(s, section), field, value)
@@ -340,16 +402,33 @@ def test_plan_adapted_retries_a_first_plan_the_held_drag_makes_infeasible():
     assert math.degrees(hover_tilt(dist)) == pytest.approx(37.0)
     with pytest.raises(Error):
         plan(_straight_north(), limits=lim, disturbance=dist)
-    res = plan_adapted(_straight_north(), lim, None, None, dist, DragModel.from_vehicle(v, np.zeros(3)),
-                       max_tilt_with_drag_rad=math.radians(40.0), min_tilt_rad=math.radians(15.0),
-                       min_speed_mps=2.0)
+    res = plan_adapted(
+        _straight_north(),
+        lim,
+        None,
+        None,
+        dist,
+        DragModel.from_vehicle(v, np.zeros(3)),
+        max_tilt_with_drag_rad=math.radians(40.0),
+        min_tilt_rad=math.radians(15.0),
+        min_speed_mps=2.0,
+    )
     assert res.limits.max_tilt_rad == pytest.approx(math.radians(40.0))
     assert res.limits.max_speed_mps == pytest.approx(0.7 * lim.max_speed_mps)
     # Beyond max_tilt_with_drag the planner's error comes through.
     too_much = DisturbanceEstimate(drag_accel_mps2=[9.80665 * math.tan(math.radians(44.0)), 0.0, 0.0])
     with pytest.raises(Error):
-        plan_adapted(_straight_north(), lim, None, None, too_much, DragModel.from_vehicle(v, np.zeros(3)),
-                     max_tilt_with_drag_rad=math.radians(40.0), min_tilt_rad=math.radians(15.0), min_speed_mps=2.0)
+        plan_adapted(
+            _straight_north(),
+            lim,
+            None,
+            None,
+            too_much,
+            DragModel.from_vehicle(v, np.zeros(3)),
+            max_tilt_with_drag_rad=math.radians(40.0),
+            min_tilt_rad=math.radians(15.0),
+            min_speed_mps=2.0,
+        )
 
 
 def test_plan_adapted_never_lowers_the_tilt_below_what_the_held_drag_needs():
@@ -363,8 +442,17 @@ def test_plan_adapted_never_lowers_the_tilt_below_what_the_held_drag_needs():
     lim = mission.planner_limits(mission.default_scenario(), v)
     dist = DisturbanceEstimate(drag_accel_mps2=[0.0, -9.80665 * math.tan(math.radians(25.0)), 0.0])
     drag = DragModel.from_vehicle(v, [0.0, -12.0, 0.0])
-    res = plan_adapted(_straight_north(), lim, None, None, dist, drag, max_tilt_with_drag_rad=math.radians(40.0),
-                       min_tilt_rad=math.radians(15.0), min_speed_mps=2.0)
+    res = plan_adapted(
+        _straight_north(),
+        lim,
+        None,
+        None,
+        dist,
+        drag,
+        max_tilt_with_drag_rad=math.radians(40.0),
+        min_tilt_rad=math.radians(15.0),
+        min_speed_mps=2.0,
+    )
     assert res.adapted
     assert res.limits.max_tilt_rad >= math.radians(28.0) - 1e-9
     assert res.limits.max_speed_mps < lim.max_speed_mps
@@ -387,9 +475,10 @@ def test_disturbance_at_rest_keeps_the_vertical_drag_and_uses_the_wind_model():
 
 # ---- fuzz findings (tests/fuzz/corpus/scenario/, docs/fuzzing.md) -------------------------
 
+
 def test_scenario_file_not_utf8_or_nested_too_deeply_is_invalid_input(tmp_path):
     p = tmp_path / "bad.toml"
-    p.write_bytes(b"name = \"\xd8\"\n")  # used to leak UnicodeDecodeError
+    p.write_bytes(b'name = "\xd8"\n')  # used to leak UnicodeDecodeError
     with pytest.raises(uf.InvalidInputError, match="not valid TOML"):
         mission.load_scenario(p)
     p.write_text("x = " + "[" * 5000 + "]" * 5000 + "\n")
@@ -397,15 +486,18 @@ def test_scenario_file_not_utf8_or_nested_too_deeply_is_invalid_input(tmp_path):
         mission.load_scenario(p)
 
 
-@pytest.mark.parametrize("data, field", [
-    ({"seed": 2**63}, "seed"),                          # float(2**63) == float(2**63 - 1)
-    ({"seed": 10**400}, "seed"),                        # used to leak OverflowError
-    ({"battery": {"cells": 10**400}}, "battery.cells"),
-    ({"planner": {"max_speed_mps": 10**400}}, "planner.max_speed_mps"),
-    ({"vehicle": {"preset": ["s1000"]}}, "vehicle.preset"),
-    ({"name": "\ud800"}, "name"),                       # not writable as TOML (UTF-8)
-    ({"city": {"source": "."}}, "city.source"),         # a directory is no GeoJSON file
-])
+@pytest.mark.parametrize(
+    "data, field",
+    [
+        ({"seed": 2**63}, "seed"),  # float(2**63) == float(2**63 - 1)
+        ({"seed": 10**400}, "seed"),  # used to leak OverflowError
+        ({"battery": {"cells": 10**400}}, "battery.cells"),
+        ({"planner": {"max_speed_mps": 10**400}}, "planner.max_speed_mps"),
+        ({"vehicle": {"preset": ["s1000"]}}, "vehicle.preset"),
+        ({"name": "\ud800"}, "name"),  # not writable as TOML (UTF-8)
+        ({"city": {"source": "."}}, "city.source"),  # a directory is no GeoJSON file
+    ],
+)
 def test_bad_scenario_dict_names_the_field(tmp_path, data, field):
     with pytest.raises(uf.InvalidInputError, match=field.replace(".", r"\.")):
         mission.scenario_from_dict(data, base_dir=str(tmp_path))
@@ -413,6 +505,7 @@ def test_bad_scenario_dict_names_the_field(tmp_path, data, field):
 
 def test_scenario_round_trips_names_with_control_characters():
     import tomllib
+
     s = mission.scenario_from_dict({"name": 'a "quoted" \\ name\nline\ttab\x01\x7f é', "seed": 2**63 - 1})
     back = mission.scenario_from_dict(tomllib.loads(mission.scenario_to_toml(s)))
     assert back == s and back.name == s.name and back.seed == 2**63 - 1

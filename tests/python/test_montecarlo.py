@@ -2,6 +2,9 @@
 consistent summary, an interrupted campaign resumes without flying finished runs
 again, the Dask backend gives the local pool's results, dispersions stay in range,
 faults reach the closed loop."""
+
+from __future__ import annotations
+
 import functools
 import json
 import math
@@ -9,10 +12,11 @@ import os
 
 import numpy as np
 import pytest
-
-from urbanflight import InvalidInputError, mission, montecarlo as mc
-from urbanflight.mission import Fault
 from mission_fixtures import short_scenario as _short_scenario
+
+from urbanflight import InvalidInputError, mission
+from urbanflight import montecarlo as mc
+from urbanflight.mission import Fault
 
 # A short mission (two legs, ~15 s): the campaign machinery, not the mission, is under test.
 WINDOW = (2.0, 10.0)
@@ -40,8 +44,9 @@ def strip(rec):
 @pytest.fixture(scope="module")
 def campaign(tmp_path_factory):
     out = tmp_path_factory.mktemp("mc")
-    summary = mc.run_campaign(short_scenario(), runs=4, workers=2, out_dir=str(out), seed=7,
-                              dispersion=dispersion())
+    summary = mc.run_campaign(
+        short_scenario(), runs=4, workers=2, out_dir=str(out), seed=7, dispersion=dispersion()
+    )
     return out, summary
 
 
@@ -99,15 +104,23 @@ def test_interrupted_campaign_resumes_without_flying_finished_runs(campaign, tmp
         return real(spec)
 
     monkeypatch.setattr(mc.campaign, "run_one", counting)
-    s = mc.run_campaign(short_scenario(), runs=6, workers=1, out_dir=str(tmp_path), seed=7, dispersion=dispersion(),
-                        figure=False)
+    s = mc.run_campaign(
+        short_scenario(),
+        runs=6,
+        workers=1,
+        out_dir=str(tmp_path),
+        seed=7,
+        dispersion=dispersion(),
+        figure=False,
+    )
     assert sorted(flown) == [1, 2, 4, 5]
     assert s["skipped_finished"] == 2 and s["runs"] == 6 and s["complete"]
     assert json.loads((tmp_path / "runs" / "run_00003.json").read_text())["campaign_key"] == key
     # Same seed, same results as the uninterrupted campaign for the runs they share.
     for i in (1, 2):
-        assert strip(json.loads((tmp_path / "runs" / f"run_{i:05d}.json").read_text())) == \
-            strip(json.loads((out / "runs" / f"run_{i:05d}.json").read_text()))
+        assert strip(json.loads((tmp_path / "runs" / f"run_{i:05d}.json").read_text())) == strip(
+            json.loads((out / "runs" / f"run_{i:05d}.json").read_text())
+        )
 
     # An interrupt mid-campaign keeps the finished runs and a partial summary.
     def interrupting(spec):
@@ -118,7 +131,9 @@ def test_interrupted_campaign_resumes_without_flying_finished_runs(campaign, tmp
     part = tmp_path / "part"
     monkeypatch.setattr(mc.campaign, "run_one", interrupting)
     with pytest.raises(KeyboardInterrupt):
-        mc.run_campaign(short_scenario(), runs=3, workers=1, out_dir=str(part), seed=7, dispersion=dispersion())
+        mc.run_campaign(
+            short_scenario(), runs=3, workers=1, out_dir=str(part), seed=7, dispersion=dispersion()
+        )
     assert os.listdir(part / "runs") == ["run_00000.json"]
     partial = json.loads((part / "montecarlo.json").read_text())
     assert partial["finished"] == 1 and not partial["complete"]
@@ -127,14 +142,26 @@ def test_interrupted_campaign_resumes_without_flying_finished_runs(campaign, tmp
 def test_dask_local_cluster_matches_the_local_pool(campaign, tmp_path):
     distributed = pytest.importorskip("distributed")
     out, _ = campaign
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as lc, \
-            distributed.Client(lc) as client:
-        s = mc.run_campaign(short_scenario(), runs=4, out_dir=str(tmp_path), seed=7, dispersion=dispersion(),
-                            scheduler=client, figure=False)
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None
+        ) as lc,
+        distributed.Client(lc) as client,
+    ):
+        s = mc.run_campaign(
+            short_scenario(),
+            runs=4,
+            out_dir=str(tmp_path),
+            seed=7,
+            dispersion=dispersion(),
+            scheduler=client,
+            figure=False,
+        )
     assert s["runs"] == 4 and s["finished"] == 4
     for i in range(4):
-        assert strip(json.loads((tmp_path / "runs" / f"run_{i:05d}.json").read_text())) == \
-            strip(json.loads((out / "runs" / f"run_{i:05d}.json").read_text()))
+        assert strip(json.loads((tmp_path / "runs" / f"run_{i:05d}.json").read_text())) == strip(
+            json.loads((out / "runs" / f"run_{i:05d}.json").read_text())
+        )
 
 
 def test_dispersion_ranges_are_respected():
@@ -156,7 +183,10 @@ def test_dispersion_ranges_are_respected():
             if f["kind"] == "estimator_dropout":
                 assert 1.0 <= f["duration_s"] <= 5.0
             if f["kind"] == "sensor":
-                assert np.linalg.norm(f["velocity_bias_mps"]) <= 0.2 and np.linalg.norm(f["gyro_bias_radps"]) <= 0.01
+                assert (
+                    np.linalg.norm(f["velocity_bias_mps"]) <= 0.2
+                    and np.linalg.norm(f["gyro_bias_radps"]) <= 0.01
+                )
     assert kinds == {"rotor_failure", "sensor", "estimator_dropout"}
     # The inertia dispersion keeps a rigid body (the flat S1000 sits at the triangle limit).
     j = mc.campaign._scaled_inertia(np.diag([1.0, 1.0, 2.0]), [0.8, 0.8, 1.2])
@@ -167,9 +197,14 @@ def test_dispersion_ranges_are_respected():
 def test_faults_reach_the_closed_loop():
     s = short_scenario()
     clean = mission.run_mission(s)
-    faulty = mission.run_mission(s, faults=[Fault(time_s=4.0, kind="estimator_dropout", duration_s=3.0),
-                                            Fault(time_s=5.0, kind="sensor", velocity_bias_mps=[0.3, 0.0, 0.0]),
-                                            Fault(time_s=6.0, kind="rotor_failure", rotor=2)])
+    faulty = mission.run_mission(
+        s,
+        faults=[
+            Fault(time_s=4.0, kind="estimator_dropout", duration_s=3.0),
+            Fault(time_s=5.0, kind="sensor", velocity_bias_mps=[0.3, 0.0, 0.0]),
+            Fault(time_s=6.0, kind="rotor_failure", rotor=2),
+        ],
+    )
     assert clean.summary["fault_events"] == 0 and faulty.summary["fault_events"] == 4
     assert faulty.summary["rms_position_error_m"] != clean.summary["rms_position_error_m"]
     with pytest.raises(InvalidInputError, match="meteor"):
@@ -188,14 +223,29 @@ def test_cli_montecarlo(tmp_path):
 
     p = tmp_path / "short.toml"
     p.write_text(mission.scenario_to_toml(short_scenario()))
-    rc = main(["montecarlo", str(p), "--runs", "2", "--workers", "1", "--out", str(tmp_path / "out"), "--seed", "5",
-               "--quiet", "--no-figures"])
+    rc = main(
+        [
+            "montecarlo",
+            str(p),
+            "--runs",
+            "2",
+            "--workers",
+            "1",
+            "--out",
+            str(tmp_path / "out"),
+            "--seed",
+            "5",
+            "--quiet",
+            "--no-figures",
+        ]
+    )
     assert rc == 0
     s = json.loads((tmp_path / "out" / "montecarlo.json").read_text())
     assert s["runs"] == 2 and s["campaign_seed"] == 5
 
 
 # ---- rotor-failure matrix (docs/montecarlo.md, "Rotor-failure matrix") ----------------
+
 
 @pytest.fixture(scope="module")
 def matrix():
@@ -267,13 +317,16 @@ def default_window():
 
 # Runs of the 1000-run campaign (seed 1) that failed before the robustness changes
 # (docs/mission.md), each replayed alone: why it failed, what fixed it.
-@pytest.mark.parametrize("index, why", [
-    (431, "tracking: drag x1.48 in 8.9 m/s; the adapted plan fell back to the nominal one"),
-    (444, "tracking: drag x1.28, sensor fault; failed replans at the held drag"),
-    (930, "tilt 46.3 deg: the first plan began with a lateral correction and a 180 deg yaw swing"),
-    (519, "tracking: rotor failure + 7.7 m/s wind + drag x1.46"),
-    (816, "tracking: estimator dropout held the drag of a fast headwind leg"),
-])
+@pytest.mark.parametrize(
+    "index, why",
+    [
+        (431, "tracking: drag x1.48 in 8.9 m/s; the adapted plan fell back to the nominal one"),
+        (444, "tracking: drag x1.28, sensor fault; failed replans at the held drag"),
+        (930, "tilt 46.3 deg: the first plan began with a lateral correction and a 180 deg yaw swing"),
+        (519, "tracking: rotor failure + 7.7 m/s wind + drag x1.46"),
+        (816, "tracking: estimator dropout held the drag of a fast headwind leg"),
+    ],
+)
 def test_formerly_failing_runs_now_pass(default_window, index, why):
     spec = mc.replay(1, index, dispersion=mc.Dispersion(fault_window_s=default_window))
     rec = mc.run_one(spec)

@@ -4,6 +4,9 @@ docs/results.md): the campaign's failing runs and its first passed runs, each re
 failed criteria the file lists, and the rotor-failure matrix flown again must give the file's
 table. A change that moves any of them fails here until scripts/montecarlo_results.py is rerun.
 docs/montecarlo.md itself quotes no campaign numbers (checked below)."""
+
+from __future__ import annotations
+
 import importlib.util
 import os
 import re
@@ -16,8 +19,9 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 
 
 def _mod():
-    spec = importlib.util.spec_from_file_location("uf_mc_results", os.path.join(ROOT, "scripts",
-                                                                                 "montecarlo_results.py"))
+    spec = importlib.util.spec_from_file_location(
+        "uf_mc_results", os.path.join(ROOT, "scripts", "montecarlo_results.py")
+    )
     m = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(m)
     return m
@@ -46,9 +50,10 @@ def test_listed_runs_replay_to_the_listed_outcome(data):
     for index, status, failed in cases:
         rec = mc.run_one(mc.replay(seed, index))
         got = [k for k, ok in rec["criteria"].items() if not ok]
-        assert (rec["status"], got) == (status, failed), \
-            f"run {index}: file says {status} {failed}, a fresh run gives {rec['status']} {got}: " \
+        assert (rec["status"], got) == (status, failed), (
+            f"run {index}: file says {status} {failed}, a fresh run gives {rec['status']} {got}: "
             "rerun scripts/montecarlo_results.py"
+        )
 
 
 def test_rotor_failure_matrix_matches_a_fresh_run():

@@ -1,4 +1,7 @@
 """The package imports, exposes its error hierarchy and the foundation entry points."""
+
+from __future__ import annotations
+
 import pytest
 
 import urbanflight as uf

@@ -1,4 +1,7 @@
 """Python entry points of the planner: plan(), Trajectory, samples, errors."""
+
+from __future__ import annotations
+
 import math
 
 import numpy as np

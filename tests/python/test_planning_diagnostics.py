@@ -1,5 +1,8 @@
 """PlannerDiagnostics from Python (Trajectory.diagnostics), the binding limit of each
 segment, refusal messages naming the limit, and the cached default limits of plan()."""
+
+from __future__ import annotations
+
 import math
 
 import numpy as np
@@ -20,8 +23,9 @@ def test_diagnostics_count_attempts_and_time():
 
 
 def test_bindings_name_a_limit_per_segment_and_the_cruise_binds_speed():
-    traj = uf.plan([[0, 0, 20], [200, 0, 20]], limits=dict(max_speed_mps=5.0),
-                   options=dict(explain_bindings=True))
+    traj = uf.plan(
+        [[0, 0, 20], [200, 0, 20]], limits=dict(max_speed_mps=5.0), options=dict(explain_bindings=True)
+    )
     assert traj.diagnostics["bindings"] == ["max_speed_mps"]
     seg = traj.segments[0]
     assert seg["binding"] == "max_speed_mps"
@@ -40,7 +44,9 @@ def test_infeasible_message_names_the_limit_and_the_value():
     limits = uf.PlannerLimits.from_vehicle(uf.vehicles.s1000())
     limits.max_tilt_rad = 0.4
     tilt = math.atan2(6.0, GRAVITY)  # of the hover thrust q = -g - s_v with s_v = (6, 0, 0)
-    with pytest.raises(uf.InfeasibleError, match=rf"^max_tilt_rad: hover .* needs {tilt:.4g} rad > {0.4 * 0.98:.4g} "):
+    with pytest.raises(
+        uf.InfeasibleError, match=rf"^max_tilt_rad: hover .* needs {tilt:.4g} rad > {0.4 * 0.98:.4g} "
+    ):
         uf.plan(ROUTE, limits=limits, disturbance=dict(drag_accel_mps2=[6.0, 0.0, 0.0]))
 
 

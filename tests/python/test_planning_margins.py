@@ -3,6 +3,7 @@ plan(wp) with the defaults, flown in closed loop in the default city's urban win
 within 0.3 m RMS with the tilt at most 45 deg, on the default mission's waypoints and on
 seeded random routes, while the vehicle's own limits do not; the limits themselves against
 the vehicle's fields; bad margins named."""
+
 from __future__ import annotations
 
 import math
@@ -21,14 +22,23 @@ RAW = dict(tilt_reserve_rad=0.0, thrust_fraction=1.0, rate_fraction=1.0, max_spe
 def _default_mission_waypoints() -> np.ndarray:
     """The default mission's A* waypoints (as mission.run_mission finds them)."""
     s = default_scenario()
-    occ = uf.OccupancyMap(uf.wind.default_city(), resolution_m=s.occupancy.resolution_m,
-                          inflation_m=s.occupancy.inflation_m + s.occupancy.tracking_margin_m,
-                          ground_clearance_m=s.occupancy.ground_clearance_m, ceiling_m=s.occupancy.ceiling_m,
-                          map_margin_m=s.occupancy.map_margin_m)
-    route = uf.find_route(occ, np.asarray(s.route.start_m, float), np.asarray(s.route.goal_m, float),
-                          resolution_m=s.route.search_resolution_m,
-                          vertical_resolution_m=s.route.vertical_resolution_m,
-                          clearance_weight=s.route.clearance_weight, clearance_radius_m=s.route.clearance_radius_m)
+    occ = uf.OccupancyMap(
+        uf.wind.default_city(),
+        resolution_m=s.occupancy.resolution_m,
+        inflation_m=s.occupancy.inflation_m + s.occupancy.tracking_margin_m,
+        ground_clearance_m=s.occupancy.ground_clearance_m,
+        ceiling_m=s.occupancy.ceiling_m,
+        map_margin_m=s.occupancy.map_margin_m,
+    )
+    route = uf.find_route(
+        occ,
+        np.asarray(s.route.start_m, float),
+        np.asarray(s.route.goal_m, float),
+        resolution_m=s.route.search_resolution_m,
+        vertical_resolution_m=s.route.vertical_resolution_m,
+        clearance_weight=s.route.clearance_weight,
+        clearance_radius_m=s.route.clearance_radius_m,
+    )
     return np.asarray(route.waypoints, dtype=float)
 
 
@@ -45,7 +55,8 @@ def _random_route(seed: int, n: int = 6) -> np.ndarray:
 
 
 ROUTES = {"default_mission": _default_mission_waypoints} | {
-    f"seed{k}": (lambda k=k: _random_route(k)) for k in (0, 2, 3, 4, 7, 19)}
+    f"seed{k}": (lambda k=k: _random_route(k)) for k in (0, 2, 3, 4, 7, 19)
+}
 
 
 def _fly(wp, limits=None):
@@ -93,16 +104,19 @@ def test_defaults_are_the_vehicle_less_the_documented_margins():
     assert np.linalg.norm(s.velocity, axis=1).max() <= 9.0 * (1 + 1e-9)
 
 
-@pytest.mark.parametrize("kw, field", [
-    (dict(thrust_fraction=0.0), "margins.thrust_fraction"),
-    (dict(thrust_fraction=1.5), "margins.thrust_fraction"),
-    (dict(rate_fraction=float("nan")), "margins.rate_fraction"),
-    (dict(tilt_reserve_rad=-0.1), "margins.tilt_reserve_rad"),
-    (dict(max_speed_mps=0.0), "margins.max_speed_mps"),
-    (dict(max_speed_mps="fast"), "margins.max_speed_mps"),
-    (dict(tilt_reserve_rad=0.8), "limits.max_tilt_rad"),      # no tilt left
-    (dict(thrust_fraction=0.4), "limits.max_thrust_mps2"),    # cannot hover
-])
+@pytest.mark.parametrize(
+    "kw, field",
+    [
+        (dict(thrust_fraction=0.0), "margins.thrust_fraction"),
+        (dict(thrust_fraction=1.5), "margins.thrust_fraction"),
+        (dict(rate_fraction=float("nan")), "margins.rate_fraction"),
+        (dict(tilt_reserve_rad=-0.1), "margins.tilt_reserve_rad"),
+        (dict(max_speed_mps=0.0), "margins.max_speed_mps"),
+        (dict(max_speed_mps="fast"), "margins.max_speed_mps"),
+        (dict(tilt_reserve_rad=0.8), "limits.max_tilt_rad"),  # no tilt left
+        (dict(thrust_fraction=0.4), "limits.max_thrust_mps2"),  # cannot hover
+    ],
+)
 def test_bad_margins_name_the_field(kw, field):
     with pytest.raises(uf.InvalidInputError, match=field.replace(".", r"\.")):
         uf.PlannerLimits.from_vehicle(uf.vehicles.s1000(), **kw)

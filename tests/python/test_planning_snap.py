@@ -6,6 +6,8 @@ longer, and the difference is what the snap limit (derived from the vehicle's ro
 angular-acceleration limit, docs/planner.md "Snap-limited straight legs") costs.
 """
 
+from __future__ import annotations
+
 import numpy as np
 import pytest
 
@@ -41,8 +43,10 @@ def _leg(d, lim):
 def test_50m_rest_to_rest_within_15_percent_of_ruckig():
     t_ruckig = _ruckig_duration(50.0, 10.0, 5.0, 20.0)
     t_ours = _leg(50.0, _limits()).duration
-    print(f"[snap cost] 50 m v10 a5 j20: ours {t_ours:.4f} s, ruckig {t_ruckig:.4f} s, "
-          f"ratio {t_ours / t_ruckig:.4f}")
+    print(
+        f"[snap cost] 50 m v10 a5 j20: ours {t_ours:.4f} s, ruckig {t_ruckig:.4f} s, "
+        f"ratio {t_ours / t_ruckig:.4f}"
+    )
     assert t_ours >= t_ruckig * (1.0 - 1e-9)
     assert t_ours <= 1.15 * t_ruckig
 
@@ -52,8 +56,7 @@ def test_never_faster_than_the_jerk_limited_optimum(d):
     # ruckig's duration is the minimum under v/a/j: a shorter plan would break a limit.
     t_ruckig = _ruckig_duration(d, 10.0, 5.0, 20.0)
     t_ours = _leg(d, _limits()).duration
-    print(f"[snap cost] {d:g} m: ours {t_ours:.4f} s, ruckig {t_ruckig:.4f} s, "
-          f"ratio {t_ours / t_ruckig:.4f}")
+    print(f"[snap cost] {d:g} m: ours {t_ours:.4f} s, ruckig {t_ruckig:.4f} s, ratio {t_ours / t_ruckig:.4f}")
     assert t_ours >= t_ruckig * (1.0 - 1e-9)
 
 

@@ -1,6 +1,9 @@
 """Required power and energy (issue 4): closed forms of momentum theory, the physical
 root of eq. (26) against numpy.roots, continuity across regimes, robustness, the S1000
 calibration, energy convergence, battery verdicts and input errors."""
+
+from __future__ import annotations
+
 import math
 import os
 import sys
@@ -12,7 +15,7 @@ import urbanflight as uf
 from urbanflight import power
 
 sys.path.insert(0, os.path.dirname(__file__))
-from power_fixtures import G, ConstantVelocity, RestToRest  # noqa: E402
+from power_fixtures import ConstantVelocity, G, RestToRest
 
 RHO = 1.225
 A_S1000 = math.pi * 0.1905**2
@@ -28,13 +31,12 @@ def vh_of(thrust_per_rotor, rho=RHO, area=A_S1000):
 
 # ---- closed forms --------------------------------------------------------------
 
+
 def test_hover_induced_velocity_and_power_per_rotor():
     prof = uf.required_power(ConstantVelocity(duration=5.0), model=ideal_model())
     t = 9.5 * G / 8
-    np.testing.assert_allclose(prof.induced_velocity_mps, math.sqrt(t / (2 * RHO * A_S1000)),
-                               rtol=1e-12)
-    np.testing.assert_allclose(prof.ideal_power_w, 8 * t**1.5 / math.sqrt(2 * RHO * A_S1000),
-                               rtol=1e-12)
+    np.testing.assert_allclose(prof.induced_velocity_mps, math.sqrt(t / (2 * RHO * A_S1000)), rtol=1e-12)
+    np.testing.assert_allclose(prof.ideal_power_w, 8 * t**1.5 / math.sqrt(2 * RHO * A_S1000), rtol=1e-12)
     np.testing.assert_allclose(prof.thrust_n, 9.5 * G, rtol=1e-12)
     assert np.all(prof.regime == power.REGIME_NORMAL)
     # Constant power: the trapezoid is exact.
@@ -43,18 +45,17 @@ def test_hover_induced_velocity_and_power_per_rotor():
 
 def test_worked_case_6p8kg_8_rotors():
     # REFERENCE_DATA: T = 8.338 N (g = 9.81), A = 0.11401 m^2, v_h = 5.4638 m/s.
-    assert A_S1000 == pytest.approx(0.11401, abs=1e-5)
-    assert power.induced_velocity(8.338, 0.0, 0.0, RHO, A_S1000) == pytest.approx(5.4638, abs=5e-4)  # quoted to ~4 digits
+    assert pytest.approx(0.11401, abs=1e-5) == A_S1000
+    assert power.induced_velocity(8.338, 0.0, 0.0, RHO, A_S1000) == pytest.approx(
+        5.4638, abs=5e-4
+    )  # quoted to ~4 digits
 
 
 def test_hover_power_scales_as_thrust_to_the_1p5():
-    base = uf.required_power(ConstantVelocity(), uf.vehicles.s1000(6.0), model=ideal_model(),
-                             t=[0.0])
+    base = uf.required_power(ConstantVelocity(), uf.vehicles.s1000(6.0), model=ideal_model(), t=[0.0])
     for m in (7.0, 9.5, 11.0):
-        p = uf.required_power(ConstantVelocity(), uf.vehicles.s1000(m), model=ideal_model(),
-                              t=[0.0])
-        assert p.ideal_power_w[0] / base.ideal_power_w[0] == pytest.approx((m / 6.0)**1.5,
-                                                                          rel=1e-12)
+        p = uf.required_power(ConstantVelocity(), uf.vehicles.s1000(m), model=ideal_model(), t=[0.0])
+        assert p.ideal_power_w[0] / base.ideal_power_w[0] == pytest.approx((m / 6.0) ** 1.5, rel=1e-12)
 
 
 @pytest.mark.parametrize("vc", [0.5, 2.0, 5.0, 10.0])
@@ -79,7 +80,7 @@ def test_steady_fast_descent_is_windmill_brake_closed_form(vd):
     assert prof.regime[0] == power.REGIME_WINDMILL_BRAKE
     assert prof.ideal_power_w[0] == pytest.approx(8 * t * (vd + vi), rel=1e-9)
     assert prof.ideal_power_w[0] < 0  # the air drives the rotors ...
-    assert prof.power_w[0] == 0.0     # ... but the battery is not recharged
+    assert prof.power_w[0] == 0.0  # ... but the battery is not recharged
 
 
 def test_slow_descent_is_flagged_vortex_ring():
@@ -94,8 +95,7 @@ def test_slow_descent_is_flagged_vortex_ring():
 @pytest.mark.parametrize("drag", [0.0, 0.8])
 def test_level_forward_flight_is_a_glauert_fixed_point(speed, drag):
     d = {"drag_accel_mps2": [-drag, 0.0, 0.0]}
-    prof = uf.required_power(ConstantVelocity((speed, 0, 0)), disturbance=d,
-                             model=ideal_model(), t=[0.0])
+    prof = uf.required_power(ConstantVelocity((speed, 0, 0)), disturbance=d, model=ideal_model(), t=[0.0])
     tvec = 9.5 * np.array([drag, 0.0, G])
     T = np.linalg.norm(tvec)
     sa = tvec[0] / T
@@ -120,12 +120,13 @@ def test_accelerate_decelerate_move_assembles_eq28_and_energy_converges():
     vi = power.induced_velocity(T / 8, V, sa, RHO, A_S1000)
     np.testing.assert_allclose(prof.thrust_n, T, rtol=1e-12)
     np.testing.assert_allclose(prof.induced_velocity_mps, vi, rtol=1e-12)
-    np.testing.assert_allclose(prof.ideal_power_w, np.einsum("ij,ij->i", tvec, va) + T * vi,
-                               rtol=1e-10)
+    np.testing.assert_allclose(prof.ideal_power_w, np.einsum("ij,ij->i", tvec, va) + T * vi, rtol=1e-10)
     # Energy converges with sampling (trapezoid, at least second order). Beyond ~80 samples
     # the error (< 1e-6 relative) is set by the slope kinks at regime blends, not by h^2.
-    e = [uf.required_power(traj, disturbance=wind, t=np.linspace(0, 16, n), model=ideal_model()).energy_wh
-         for n in (6, 11, 21, 41, 40001)]
+    e = [
+        uf.required_power(traj, disturbance=wind, t=np.linspace(0, 16, n), model=ideal_model()).energy_wh
+        for n in (6, 11, 21, 41, 40001)
+    ]
     err = [abs(x - e[-1]) for x in e[:-1]]
     assert err[0] > err[1] > err[2] > err[3]
     assert err[1] / err[3] > 16.0  # two halvings of the step
@@ -167,11 +168,11 @@ def test_disturbance_extrapolated_in_forward_time_from_dict_object_or_class():
         # The plan starts at the estimate's time: w(tau) = w + (tau - t0) w_dot, tau - t0 = t.
         np.testing.assert_allclose(prof.airspeed_mps, np.abs(4.0 - (1.0 + 0.5 * t)), atol=1e-12)
     later = uf.required_power(traj, disturbance=d, t=t, start_time_s=5.0)
-    np.testing.assert_allclose(later.airspeed_mps, np.abs(4.0 - (1.0 + 0.5 * (t + 2.0))),
-                               atol=1e-12)
+    np.testing.assert_allclose(later.airspeed_mps, np.abs(4.0 - (1.0 + 0.5 * (t + 2.0))), atol=1e-12)
 
 
 # ---- the induced-velocity solver against an independent root finder -----------
+
 
 def physical_root_numpy(T, V, s, rho, A):
     """Physical root of eq. (26) by numpy.roots and the momentum-theory conditions."""
@@ -188,7 +189,7 @@ def physical_root_numpy(T, V, s, rho, A):
     # balance v_i |U| = c is stable (|U| v_i increasing in v_i).
     vi = pos[0]
     vx2 = V * V * (1 - s * s)
-    slope = 2 * vi * (vx2 + (vz + vi)**2) + 2 * vi * vi * (vz + vi)
+    slope = 2 * vi * (vx2 + (vz + vi) ** 2) + 2 * vi * vi * (vz + vi)
     assert slope > 0
     return vi
 
@@ -256,13 +257,13 @@ def test_never_nan_or_inf_for_finite_input():
 
 
 def test_induced_velocity_broadcasts():
-    vi = power.induced_velocity(np.array([[5.0], [10.0]]), np.array([0.0, 5.0, 10.0]), 0.0,
-                                RHO, A_S1000)
+    vi = power.induced_velocity(np.array([[5.0], [10.0]]), np.array([0.0, 5.0, 10.0]), 0.0, RHO, A_S1000)
     assert vi.shape == (2, 3)
     assert isinstance(power.induced_velocity(5.0, 0.0, 0.0, RHO, A_S1000), float)
 
 
 # ---- battery -------------------------------------------------------------------
+
 
 def test_battery_check_reports_needed_available_margin():
     bat = power.Battery(cells=6, capacity_mah=15000, usable_fraction=0.8, reserve_fraction=0.25)
@@ -291,31 +292,38 @@ def test_hover_endurance_of_the_s1000():
 
 # ---- bad input -----------------------------------------------------------------
 
-@pytest.mark.parametrize("args,field", [
-    ((1.0, 1.0, 0.0, 0.0, 0.1), "rho_kgm3"),
-    ((1.0, 1.0, 0.0, -1.0, 0.1), "rho_kgm3"),
-    ((1.0, 1.0, 0.0, RHO, 0.0), "disc_area_m2"),
-    ((1.0, 1.0, 0.0, RHO, -0.1), "disc_area_m2"),
-    ((float("nan"), 1.0, 0.0, RHO, 0.1), "thrust_n"),
-    ((float("inf"), 1.0, 0.0, RHO, 0.1), "thrust_n"),
-    ((-1.0, 1.0, 0.0, RHO, 0.1), "thrust_n"),
-    ((1.0, float("inf"), 0.0, RHO, 0.1), "airspeed_mps"),
-    ((1.0, -2.0, 0.0, RHO, 0.1), "airspeed_mps"),
-    ((1.0, 1.0, 1.5, RHO, 0.1), "sin_alpha"),
-])
+
+@pytest.mark.parametrize(
+    "args,field",
+    [
+        ((1.0, 1.0, 0.0, 0.0, 0.1), "rho_kgm3"),
+        ((1.0, 1.0, 0.0, -1.0, 0.1), "rho_kgm3"),
+        ((1.0, 1.0, 0.0, RHO, 0.0), "disc_area_m2"),
+        ((1.0, 1.0, 0.0, RHO, -0.1), "disc_area_m2"),
+        ((float("nan"), 1.0, 0.0, RHO, 0.1), "thrust_n"),
+        ((float("inf"), 1.0, 0.0, RHO, 0.1), "thrust_n"),
+        ((-1.0, 1.0, 0.0, RHO, 0.1), "thrust_n"),
+        ((1.0, float("inf"), 0.0, RHO, 0.1), "airspeed_mps"),
+        ((1.0, -2.0, 0.0, RHO, 0.1), "airspeed_mps"),
+        ((1.0, 1.0, 1.5, RHO, 0.1), "sin_alpha"),
+    ],
+)
 def test_induced_velocity_bad_input_names_field(args, field):
     with pytest.raises(uf.InvalidInputError, match=field):
         power.induced_velocity(*args)
 
 
-@pytest.mark.parametrize("kwargs,field", [
-    ({"air_density_kgm3": 0.0}, "air_density_kgm3"),
-    ({"figure_of_merit": 0.0}, "figure_of_merit"),
-    ({"motor_efficiency": -0.5}, "motor_efficiency"),
-    ({"motor_efficiency": 1.2}, "motor_efficiency"),
-    ({"figure_of_merit": 1.01}, "figure_of_merit"),
-    ({"profile_power_w": -1.0}, "profile_power_w"),
-])
+@pytest.mark.parametrize(
+    "kwargs,field",
+    [
+        ({"air_density_kgm3": 0.0}, "air_density_kgm3"),
+        ({"figure_of_merit": 0.0}, "figure_of_merit"),
+        ({"motor_efficiency": -0.5}, "motor_efficiency"),
+        ({"motor_efficiency": 1.2}, "motor_efficiency"),
+        ({"figure_of_merit": 1.01}, "figure_of_merit"),
+        ({"profile_power_w": -1.0}, "profile_power_w"),
+    ],
+)
 def test_power_model_bad_input_names_field(kwargs, field):
     with pytest.raises(uf.InvalidInputError, match=field):
         power.PowerModel(**kwargs)
@@ -365,11 +373,17 @@ def test_required_power_bad_trajectory_names_field():
         uf.required_power(ConstantVelocity(), disturbance={"wind": [1.0, 0, 0]})
 
 
-@pytest.mark.parametrize("kwargs,field", [
-    ({"cells": 0}, "cells"), ({"capacity_mah": 0.0}, "capacity_mah"),
-    ({"usable_fraction": 1.5}, "usable_fraction"), ({"reserve_fraction": 1.0}, "reserve_fraction"),
-    ({"state_of_charge": -0.1}, "state_of_charge"), ({"cell_voltage_v": 0.0}, "cell_voltage_v"),
-])
+@pytest.mark.parametrize(
+    "kwargs,field",
+    [
+        ({"cells": 0}, "cells"),
+        ({"capacity_mah": 0.0}, "capacity_mah"),
+        ({"usable_fraction": 1.5}, "usable_fraction"),
+        ({"reserve_fraction": 1.0}, "reserve_fraction"),
+        ({"state_of_charge": -0.1}, "state_of_charge"),
+        ({"cell_voltage_v": 0.0}, "cell_voltage_v"),
+    ],
+)
 def test_battery_bad_input_names_field(kwargs, field):
     with pytest.raises(uf.InvalidInputError, match=field):
         power.Battery(**kwargs)

@@ -1,6 +1,9 @@
 """Physical power and the battery circuit (issue 15): the level-flight power bucket, the
 profile power the rotors pay when eq. (28) goes negative, the drawn power of known
 rotor thrusts, the equivalent circuit against a closed-form constant-current discharge."""
+
+from __future__ import annotations
+
 import math
 import os
 import sys
@@ -12,7 +15,7 @@ import urbanflight as uf
 from urbanflight import InvalidInputError, power
 
 sys.path.insert(0, os.path.dirname(__file__))
-from power_fixtures import G, ConstantVelocity  # noqa: E402
+from power_fixtures import ConstantVelocity, G
 
 
 class Decelerate:
@@ -33,8 +36,9 @@ class Decelerate:
 
 
 def level(speeds, model=None):
-    return np.array([uf.required_power(ConstantVelocity((s, 0, 0)), t=[0.0], model=model).power_w[0]
-                     for s in speeds])
+    return np.array(
+        [uf.required_power(ConstantVelocity((s, 0, 0)), t=[0.0], model=model).power_w[0] for s in speeds]
+    )
 
 
 def test_level_flight_power_is_a_bucket():
@@ -60,7 +64,9 @@ def test_cruise_at_10mps_counts_the_airframe_drag():
     sa = prof.sin_alpha[0]
     parasite = prof.thrust_n[0] * sa * prof.airspeed_mps[0]
     # rel 1e-3: the disc-normal fixed point stops after two refinement passes.
-    assert parasite == pytest.approx(c[0] * (10 * math.sqrt(1 - sa**2))**3 + c[2] * (10 * abs(sa))**3, rel=1e-3)
+    assert parasite == pytest.approx(
+        c[0] * (10 * math.sqrt(1 - sa**2)) ** 3 + c[2] * (10 * abs(sa)) ** 3, rel=1e-3
+    )
     assert prof.power_w[0] > 1200.0
 
 
@@ -100,9 +106,16 @@ def test_drawn_power_of_level_hover_thrusts_is_the_calibrated_hover():
 
 
 def linear_cell(**kw):
-    base = dict(cells=1, capacity_mah=5000.0, ocv_soc=[0.0, 1.0], ocv_v=[3.0, 4.2],
-                internal_resistance_ohm=0.01, rc_resistance_ohm=0.005, rc_capacitance_f=2000.0,
-                cutoff_voltage_v=3.3)
+    base = dict(
+        cells=1,
+        capacity_mah=5000.0,
+        ocv_soc=[0.0, 1.0],
+        ocv_v=[3.0, 4.2],
+        internal_resistance_ohm=0.01,
+        rc_resistance_ohm=0.005,
+        rc_capacitance_f=2000.0,
+        cutoff_voltage_v=3.3,
+    )
     base.update(kw)
     return power.Battery(**base)
 
@@ -112,14 +125,19 @@ def test_constant_current_discharge_matches_the_closed_form():
     current, q, tau = 10.0, 5.0, 10.0
     t = np.linspace(0.0, 1500.0, 301)  # to SoC 1/6, inside the table
     d = power.discharge(t, np.full_like(t, current), b, kind="current")
-    closed = 3.0 + 1.2 * (1 - current * t / (3600 * q)) - 0.01 * current - 0.005 * current * (1 - np.exp(-t / tau))
+    closed = (
+        3.0 + 1.2 * (1 - current * t / (3600 * q)) - 0.01 * current - 0.005 * current * (1 - np.exp(-t / tau))
+    )
     np.testing.assert_allclose(d.voltage_v, closed, atol=1e-9)
     np.testing.assert_allclose(d.soc, 1 - current * t / (3600 * q), atol=1e-12)
     # The cut-off: where the closed form crosses 3.3 V (scipy's root finder as the oracle).
     from scipy.optimize import brentq
 
-    t_cut = brentq(lambda x: 3.0 + 1.2 * (1 - current * x / (3600 * q)) - 0.1 - 0.05 * (1 - math.exp(-x / tau)) - 3.3,
-                   0.0, 1500.0)
+    t_cut = brentq(
+        lambda x: 3.0 + 1.2 * (1 - current * x / (3600 * q)) - 0.1 - 0.05 * (1 - math.exp(-x / tau)) - 3.3,
+        0.0,
+        1500.0,
+    )
     assert d.cutoff_reached and d.cutoff_time_s == pytest.approx(t_cut, abs=1e-3)
 
 
@@ -159,7 +177,9 @@ def test_bucket_numbers_in_docs_are_the_models():
     import importlib.util
 
     root = os.path.join(os.path.dirname(__file__), "..", "..")
-    spec = importlib.util.spec_from_file_location("power_bucket", os.path.join(root, "scripts", "power_bucket.py"))
+    spec = importlib.util.spec_from_file_location(
+        "power_bucket", os.path.join(root, "scripts", "power_bucket.py")
+    )
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     with open(os.path.join(root, "docs", "power_bucket.csv")) as fh:

@@ -6,6 +6,9 @@ fails when the committed files differ, i.e. when a change moved a number the doc
 without `scripts/results.sh` being rerun. It also checks that the README keeps no copy of the
 numbers outside the generated block.
 """
+
+from __future__ import annotations
+
 import importlib.util
 import os
 import re
@@ -36,14 +39,17 @@ def _read(*parts):
 def test_results_md_matches_a_fresh_run(fresh):
     mod, runs = fresh
     committed = mod.strip_wall(_read("docs", "results.md"))
-    assert committed == mod.strip_wall(mod.render_results(runs)), "docs/results.md is stale: run scripts/results.sh"
+    assert committed == mod.strip_wall(mod.render_results(runs)), (
+        "docs/results.md is stale: run scripts/results.sh"
+    )
 
 
 def test_readme_block_matches_a_fresh_run(fresh):
     mod, runs = fresh
     readme = _read("README.md")
-    assert readme == mod.readme_with_block(readme, mod.render_readme_block(runs)), \
+    assert readme == mod.readme_with_block(readme, mod.render_readme_block(runs)), (
         "README.md's results block is stale: run scripts/results.sh"
+    )
 
 
 def test_fresh_run_is_the_documented_mission(fresh):
@@ -66,12 +72,13 @@ def test_fresh_run_is_the_documented_mission(fresh):
 def test_readme_quotes_mission_numbers_only_in_the_generated_block(fresh):
     mod, runs = fresh
     readme = _read("README.md")
-    outside = readme[:readme.find(mod.BEGIN)] + readme[readme.find(mod.END):]
+    outside = readme[: readme.find(mod.BEGIN)] + readme[readme.find(mod.END) :]
     a, b = runs["adaptive"], runs["baseline"]
     for key in ("mission_time_s", "rms_position_error_m", "max_tilt_deg"):
         for r in (a, b):
             for digits in (1, 2, 3):
                 text = f"{r[key]:.{digits}f}"
                 if float(text) >= 1.0 or digits >= 2:  # "0.1" alone is too common to mean anything
-                    assert not re.search(rf"(?<![\d.]){re.escape(text)}(?![\d])", outside), \
+                    assert not re.search(rf"(?<![\d.]){re.escape(text)}(?![\d])", outside), (
                         f"README quotes {key} = {text} outside the generated block"
+                    )

@@ -6,6 +6,9 @@ pybind11 classes differ from their stubs in three ways stubtest always reports a
 that carry no information (the pybind11_type metaclass; submodules without a runtime
 __all__; classes bound without a constructor, whose runtime __init__ is
 (*args, **kwargs)); those three messages are filtered, every other one fails."""
+
+from __future__ import annotations
+
 import re
 import subprocess
 import sys
@@ -17,8 +20,10 @@ import urbanflight
 
 pytest.importorskip("mypy")
 
-_KNOWN = re.compile(r"metaclass differs|__all__ is not present at runtime|"
-                    r"__init__ is inconsistent, stub does not have \*args parameter \"args\"")
+_KNOWN = re.compile(
+    r"metaclass differs|__all__ is not present at runtime|"
+    r"__init__ is inconsistent, stub does not have \*args parameter \"args\""
+)
 
 
 def test_stubs_ship_with_the_package():
@@ -29,8 +34,13 @@ def test_stubs_ship_with_the_package():
 
 
 def test_stubtest_finds_no_missing_or_extra_names(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "mypy.stubtest", "urbanflight._core"],
-                         capture_output=True, text=True, cwd=tmp_path, timeout=600)
+    out = subprocess.run(
+        [sys.executable, "-m", "mypy.stubtest", "urbanflight._core"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=600,
+    )
     errors = [line for line in out.stdout.splitlines() if line.startswith("error")]
     assert out.returncode in (0, 1), out.stdout[-2000:] + out.stderr[-2000:]
     assert "not checking stubs" not in out.stdout, out.stdout[-2000:]

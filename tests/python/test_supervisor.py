@@ -3,6 +3,9 @@ real collaborators (the C++ closed loop, the mission planner) in small scenarios
 hovers and legs in a constant wind, a rotor failure, a wind beyond the derated authority.
 The safe hold's brake is checked against the planner limits by numerical differentiation
 of the flown reference, and the land / downwind decision against the closed-form authority."""
+
+from __future__ import annotations
+
 import math
 
 import numpy as np
@@ -170,7 +173,7 @@ def _authority_closed_form(s, wind_mps):
     (per nominal mass) at the planning tilt limit: (can hold, needed, available)."""
     v = uf.vehicles.s1000(s.vehicle.takeoff_mass_kg)
     c = float(np.asarray(v.drag_coeff_n_per_mps2)[0])
-    s_xy = c * wind_mps ** 2 / v.mass_kg
+    s_xy = c * wind_mps**2 / v.mass_kg
     need = math.hypot(G, s_xy)
     t_bal, _ = balanced_thrust_n(v, [2])
     have = s.mission.thrust_fraction_after_failure * t_bal / v.mass_kg
@@ -182,7 +185,9 @@ def _authority_closed_form(s, wind_mps):
 def test_land_decision_follows_the_derated_authority_against_the_wind(wind_mps, expect):
     # An 11 kg S1000 loses a rotor in a northerly crosswind: 6 m/s it can hold (safe hold),
     # 15 m/s needs more than 0.9 x 133 N: it lands, the drift clear of buildings.
-    s = scenario(wind=(0.0, wind_mps, 0.0), mass_kg=11.0, duration_s=60.0, min_thrust_to_weight_after_failure=3.0)
+    s = scenario(
+        wind=(0.0, wind_mps, 0.0), mass_kg=11.0, duration_s=60.0, min_thrust_to_weight_after_failure=3.0
+    )
     can_hold, need, have = _authority_closed_form(s, wind_mps)
     assert can_hold == (expect == "hold"), (need, have)
     sup, r = fly(s, faults=rotor_failure(5.0))
@@ -216,7 +221,8 @@ _DOWNWIND_OPEN = pytest.mark.xfail(
     "derated S1000 moving at 9 m/s across a 15 m/s wind has no plan within its derated thrust and "
     "tilt (the refusal names max_speed_mps, wrongly: the explanation re-samples the leg instead of "
     "reporting the whole-piece bound that failed); the downwind flight needs a plan that accepts the "
-    "drift (docs/mission.md, Not done)")
+    "drift (docs/mission.md, Not done)",
+)
 
 
 @_DOWNWIND_OPEN
@@ -246,10 +252,16 @@ def test_three_failed_replans_after_a_failure_leave_the_route_for_a_landing():
     s = scenario(wind=(0.0, 15.0, 0.0), mass_kg=11.0, duration_s=90.0)
     sup, r = fly(s, faults=rotor_failure(5.0))
     p = pairs(sup)
-    assert p.count((S.DERATED, S.REPLANNING)) == 3 and p[-2:] == [(S.REPLANNING, S.LANDING), (S.LANDING, S.ENDED)]
+    assert p.count((S.DERATED, S.REPLANNING)) == 3 and p[-2:] == [
+        (S.REPLANNING, S.LANDING),
+        (S.LANDING, S.ENDED),
+    ]
     tries = [tr.t_s for tr in sup.transitions if tr.target is S.REPLANNING]
     assert np.allclose(np.diff(tries), 1.0, atol=2e-3)
-    assert r.summary["failed_replans"] == 3 and "no feasible plan after the rotor failure" in r.summary["hold_reason"]
+    assert (
+        r.summary["failed_replans"] == 3
+        and "no feasible plan after the rotor failure" in r.summary["hold_reason"]
+    )
     assert sup.end_reason == "landed" and r.summary["landed"] and not r.summary["ground_impact"]
 
 
@@ -274,7 +286,9 @@ def test_a_vehicle_that_cannot_carry_its_weight_ends_in_a_ground_impact():
     assert pairs(sup)[-2:] == [(S.DERATED, S.LANDING), (S.LANDING, S.ENDED)]
     assert not sup.authority.can_carry_weight and "no descent planned" in sup.transitions[-2].reason
     sm = r.summary
-    assert sup.end_reason == "ground impact" and sm["ground_impact"] and not sm["landed"] and not sm["safe_hold"]
+    assert (
+        sup.end_reason == "ground impact" and sm["ground_impact"] and not sm["landed"] and not sm["safe_hold"]
+    )
     assert sm["impact_speed_mps"] > mission.run.LANDING_SPEED_MPS
     assert r.log["time"][-1] <= sm["impact_time_s"] + 0.5  # it ends at the impact, not at the duration limit
 
@@ -282,8 +296,9 @@ def test_a_vehicle_that_cannot_carry_its_weight_ends_in_a_ground_impact():
 def failing_at_5s_with_planner(s, planner_cls):
     """The supervisor of `s` over the CORNERS city with rotor 2 failing at 5 s, its mission planner
     replaced by a planner_cls built from the same scenario, vehicle, map and limits."""
-    setup = build_supervisor(s, city=uf.wind.City(buildings=np.array(CORNERS, dtype=float)),
-                             faults=rotor_failure(5.0))
+    setup = build_supervisor(
+        s, city=uf.wind.City(buildings=np.array(CORNERS, dtype=float)), faults=rotor_failure(5.0)
+    )
     p = setup.supervisor.planner
     setup.supervisor.planner = planner_cls(s, p.vehicle, p.occupancy, p.base_limits)
     return setup
@@ -309,7 +324,10 @@ def test_three_refused_replans_in_a_wind_it_can_hold_end_in_a_safe_hold():
     while sup.state is not S.ENDED:
         sup.step()
     p = pairs(sup)
-    assert p[-2:] == [(S.REPLANNING, S.SAFE_HOLD), (S.SAFE_HOLD, S.ENDED)] and p.count((S.DERATED, S.REPLANNING)) == 3
+    assert (
+        p[-2:] == [(S.REPLANNING, S.SAFE_HOLD), (S.SAFE_HOLD, S.ENDED)]
+        and p.count((S.DERATED, S.REPLANNING)) == 3
+    )
     assert sup.hold_brake == "planned" and sup.plans[-1].kind == "brake"
     r = mission_result(setup)
     assert r.summary["safe_hold"] and "refused for the test" in r.summary["hold_reason"]
@@ -345,7 +363,9 @@ def test_safe_hold_without_a_braking_line_holds_in_place_at_the_reference_altitu
     setup = failing_at_5s_with_planner(s, NoBrakePlanner)
     sup = setup.supervisor
     sup.run()
-    assert pairs(sup)[-2:] == [(S.DERATED, S.SAFE_HOLD), (S.SAFE_HOLD, S.ENDED)] and sup.hold_brake == "in place"
+    assert (
+        pairs(sup)[-2:] == [(S.DERATED, S.SAFE_HOLD), (S.SAFE_HOLD, S.ENDED)] and sup.hold_brake == "in place"
+    )
     r = mission_result(setup)
     t, ref = r.log["time"], r.log["reference_position"]
     k = t >= sup.hold[0] + 0.011

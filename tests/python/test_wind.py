@@ -1,5 +1,8 @@
 """Wind fields through the Python API: Dryden spectra against MIL-F-8785C,
 urban calibration, grid inputs and errors, sums, shapes."""
+
+from __future__ import annotations
+
 import numpy as np
 import pytest
 from scipy import integrate, signal
@@ -21,7 +24,9 @@ def _mil_psd_temporal(f_hz, sigma, length_m, v_mps, second_order):
 
 @pytest.mark.parametrize("second_order", [False, True])
 def test_temporal_psd_conversion_integrates_to_sigma_squared(second_order):
-    val, _ = integrate.quad(lambda f: _mil_psd_temporal(f, 1.3, 40.0, 7.0, second_order), 0, np.inf, limit=500)
+    val, _ = integrate.quad(
+        lambda f: _mil_psd_temporal(f, 1.3, 40.0, 7.0, second_order), 0, np.inf, limit=500
+    )
     assert val == pytest.approx(1.3**2, rel=1e-6)
 
 
@@ -47,13 +52,17 @@ def test_dryden_welch_psd_within_1db_of_mil_spec():
 
 
 def test_dryden_std_matches_sigma_and_replays_deterministically():
-    d = wind.Dryden(mean_wind_mps=[20.0, 0.0, 0.0], sigma_mps=[1.0, 2.0, 0.5], length_scale_m=[5.0, 5.0, 5.0], seed=9)
+    d = wind.Dryden(
+        mean_wind_mps=[20.0, 0.0, 0.0], sigma_mps=[1.0, 2.0, 0.5], length_scale_m=[5.0, 5.0, 5.0], seed=9
+    )
     t = np.arange(400000) * 0.001
     a = d.velocity(t, [0, 0, 0])
     np.testing.assert_allclose(a.std(axis=0), [1.0, 2.0, 0.5], rtol=0.05)
     again = d.velocity(t[:1000], [0, 0, 0])  # backward: replays from t = 0
     np.testing.assert_array_equal(again, a[:1000])
-    other = wind.Dryden(mean_wind_mps=[20.0, 0.0, 0.0], sigma_mps=[1.0, 2.0, 0.5], length_scale_m=[5.0, 5.0, 5.0], seed=9)
+    other = wind.Dryden(
+        mean_wind_mps=[20.0, 0.0, 0.0], sigma_mps=[1.0, 2.0, 0.5], length_scale_m=[5.0, 5.0, 5.0], seed=9
+    )
     np.testing.assert_array_equal(other.velocity(t[:1000], [0, 0, 0]), a[:1000])
 
 
@@ -65,8 +74,10 @@ def test_dryden_bad_parameter_raises_naming_field():
 
 
 def _route():
-    wp = np.array([[-200, -120, 20], [120, -120, 20], [120, -40, 25], [-200, -40, 25], [-200, 120, 35], [200, 120, 40]],
-                  dtype=float)
+    wp = np.array(
+        [[-200, -120, 20], [120, -120, 20], [120, -40, 25], [-200, -40, 25], [-200, 120, 35], [200, 120, 40]],
+        dtype=float,
+    )
     pts, s0 = [], 0.0
     ts = []
     for a, b in zip(wp[:-1], wp[1:]):
@@ -151,7 +162,9 @@ def test_grid_from_npz_and_bad_inputs(tmp_path):
 
 
 def test_sum_adds_fields_and_keeps_them_alive():
-    s = wind.Sum(wind.Constant([1.0, 2.0, 3.0], [0.0, 0.0, 0.5]), wind.Constant([0.5, 0.0, 0.0]), wind.Urban())
+    s = wind.Sum(
+        wind.Constant([1.0, 2.0, 3.0], [0.0, 0.0, 0.5]), wind.Constant([0.5, 0.0, 0.0]), wind.Urban()
+    )
     p = np.array([0.0, -40.0, 25.0])
     expected = np.array([1.5, 2.0, 3.0]) + wind.Urban().velocity(1.0, p)
     np.testing.assert_allclose(s.velocity(1.0, p), expected, atol=1e-12)
@@ -169,8 +182,16 @@ def test_constant_and_shapes():
     assert wind.Urban().angular_velocity(0.0, np.zeros((7, 3))).shape == (7, 3)
 
 
-@pytest.mark.parametrize("field", [wind.Constant([1, 0, 0]), wind.Dryden(), wind.Urban(), wind.Grid(**_linear_grid()),
-                                   wind.Sum(wind.Urban(), wind.Dryden())])
+@pytest.mark.parametrize(
+    "field",
+    [
+        wind.Constant([1, 0, 0]),
+        wind.Dryden(),
+        wind.Urban(),
+        wind.Grid(**_linear_grid()),
+        wind.Sum(wind.Urban(), wind.Dryden()),
+    ],
+)
 def test_multirotor_accepts_every_field(field):
     m = uf.Multirotor(uf.vehicles.s1000(), wind=field)
     assert m.wind is field

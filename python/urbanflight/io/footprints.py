@@ -17,6 +17,7 @@ Geometry is made valid with shapely (``make_valid``; self-intersections split,
 slivers of no area dropped) and oriented (outer ring counter-clockwise) in the
 local ENU frame; each polygon of a MultiPolygon is its own building.
 """
+
 from __future__ import annotations
 
 import math
@@ -30,16 +31,27 @@ from shapely.geometry.polygon import orient
 from .._core import InvalidInputError
 from ..environment import City
 
-__all__ = ["BUILDING_KEYS", "LEVEL_HEIGHT_M", "is_building", "parse_length_m", "building_heights", "enu_polygons",
-           "make_city"]
+__all__ = [
+    "BUILDING_KEYS",
+    "LEVEL_HEIGHT_M",
+    "building_heights",
+    "enu_polygons",
+    "is_building",
+    "make_city",
+    "parse_length_m",
+]
 
 BUILDING_KEYS = ("building", "building:part")
 LEVEL_HEIGHT_M = 3.0
 MAX_HEIGHT_M = 10000.0
 
 _FEET = 0.3048
-_LENGTH = re.compile(r"^\s*([-+]?(?:\d+(?:\.\d*)?|\.\d+))\s*(m|meters?|metres?|ft|feet|foot|')?\s*$", re.IGNORECASE)
-_FEET_INCHES = re.compile(r"""^\s*(\d+(?:\.\d+)?)\s*(?:'|ft)\s*(\d+(?:\.\d+)?)\s*(?:"|in)\s*$""", re.IGNORECASE)
+_LENGTH = re.compile(
+    r"^\s*([-+]?(?:\d+(?:\.\d*)?|\.\d+))\s*(m|meters?|metres?|ft|feet|foot|')?\s*$", re.IGNORECASE
+)
+_FEET_INCHES = re.compile(
+    r"""^\s*(\d+(?:\.\d+)?)\s*(?:'|ft)\s*(\d+(?:\.\d+)?)\s*(?:"|in)\s*$""", re.IGNORECASE
+)
 
 
 def is_building(tags) -> bool:
@@ -72,7 +84,7 @@ def parse_length_m(value, where: str, unitless: bool = False) -> float | None:
         elif fi:
             h = float(fi.group(1)) * _FEET + float(fi.group(2)) * 0.0254
         else:
-            kind = "a number of levels" if unitless else "a height (e.g. 12, \"12 m\", \"30 meters\", \"40 ft\")"
+            kind = "a number of levels" if unitless else 'a height (e.g. 12, "12 m", "30 meters", "40 ft")'
             raise InvalidInputError(f"{where} = {value!r:.80}: not {kind}")
     if not np.isfinite(h) or h < 0 or h > MAX_HEIGHT_M:
         raise InvalidInputError(f"{where} = {value!r:.80}: must be finite and in [0, {MAX_HEIGHT_M:g}] m")
@@ -87,7 +99,9 @@ def building_heights(tags, where: str, level_height_m: float, default_height_m: 
         height = levels * level_height_m if levels is not None else default_height_m
     low = parse_length_m(tags.get("min_height"), f"{where}.min_height")
     if low is None:
-        min_level = parse_length_m(tags.get("building:min_level"), f"{where}.building:min_level", unitless=True)
+        min_level = parse_length_m(
+            tags.get("building:min_level"), f"{where}.building:min_level", unitless=True
+        )
         low = min_level * level_height_m if min_level is not None else 0.0
     height = max(height, 0.5)  # a footprint tagged 0 m still stands (and is an obstacle)
     if low >= height:
@@ -122,9 +136,15 @@ def enu_polygons(outer_en, holes_en, where: str) -> list:
 
 def make_city(footprints, origin_lla) -> City:
     """City of footprints [(outer, holes, min_height_m, height_m), ...]; city.origin_lla is set."""
-    polys = [{"outer": np.ascontiguousarray(o, dtype=float), "holes": [np.ascontiguousarray(h, dtype=float) for h in hs],
-              "height_m": float(top), "min_height_m": float(low)} for o, hs, low, top in footprints]
+    polys = [
+        {
+            "outer": np.ascontiguousarray(o, dtype=float),
+            "holes": [np.ascontiguousarray(h, dtype=float) for h in hs],
+            "height_m": float(top),
+            "min_height_m": float(low),
+        }
+        for o, hs, low, top in footprints
+    ]
     city = City(polygons=polys)
     city.origin_lla = tuple(float(x) for x in origin_lla)
     return city
-

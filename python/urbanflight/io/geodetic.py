@@ -11,6 +11,7 @@ treating the ground as flat. MAX_RANGE_M bounds that error by
 MAX_FLAT_GROUND_ERROR_M = 1 m: d_max = sqrt(2 R x 1 m) = 3 570 m, rounded down to
 3 500 m (0.96 m). Points farther than MAX_RANGE_M from the origin are refused.
 """
+
 from __future__ import annotations
 
 import math
@@ -20,8 +21,16 @@ import pymap3d
 
 from .._core import InvalidInputError
 
-__all__ = ["EARTH_RADIUS_M", "MAX_FLAT_GROUND_ERROR_M", "MAX_RANGE_M", "finite_number", "check_origin_lla",
-           "lla_to_enu", "enu_to_lla", "flat_ground_error_m"]
+__all__ = [
+    "EARTH_RADIUS_M",
+    "MAX_FLAT_GROUND_ERROR_M",
+    "MAX_RANGE_M",
+    "check_origin_lla",
+    "enu_to_lla",
+    "finite_number",
+    "flat_ground_error_m",
+    "lla_to_enu",
+]
 
 EARTH_RADIUS_M = 6_371_000.0
 MAX_FLAT_GROUND_ERROR_M = 1.0
@@ -88,7 +97,8 @@ def lla_to_enu(lat_deg, lon_deg, alt_m, origin_lla, what: str = "point", max_ran
         raise InvalidInputError(
             f"{what}[{k}] = ({lat[k]:.7f}, {lon[k]:.7f}): {max(rng[k], arc[k]):.0f} m from the origin "
             f"({lat0:.7f}, {lon0:.7f}, {alt0:g}); at most {max_range_m:g} m (ENU tangent-plane error; "
-            "docs/formats.md), give an origin near the mission")
+            "docs/formats.md), give an origin near the mission"
+        )
     return enu
 
 

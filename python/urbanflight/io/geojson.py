@@ -7,6 +7,7 @@ building per MultiPolygon part) in local ENU around one geodetic origin
 (``height`` with units, ``building:levels``, ``min_height``). Other features
 (points, lines, untagged polygons) are skipped.
 """
+
 from __future__ import annotations
 
 import json
@@ -72,8 +73,13 @@ def _load(source):
         raise InvalidInputError("geojson: not valid JSON (nested too deeply)") from None
 
 
-def city_from_geojson(source, origin_lla=None, level_height_m: float = fp.LEVEL_HEIGHT_M,
-                      default_height_m: float = 10.0, all_polygons: bool = False) -> City:
+def city_from_geojson(
+    source,
+    origin_lla=None,
+    level_height_m: float = fp.LEVEL_HEIGHT_M,
+    default_height_m: float = 10.0,
+    all_polygons: bool = False,
+) -> City:
     """Build a City from a GeoJSON FeatureCollection (path, JSON string or dict).
 
     origin_lla: (lat_deg, lon_deg, alt_m) of the ENU origin (the ground is its
@@ -87,7 +93,11 @@ def city_from_geojson(source, origin_lla=None, level_height_m: float = fp.LEVEL_
     if origin_lla is not None:
         origin_lla = check_origin_lla(origin_lla)
     data = _load(source)
-    if not isinstance(data, dict) or data.get("type") != "FeatureCollection" or not isinstance(data.get("features"), list):
+    if (
+        not isinstance(data, dict)
+        or data.get("type") != "FeatureCollection"
+        or not isinstance(data.get("features"), list)
+    ):
         raise InvalidInputError("geojson.type: must be a FeatureCollection with a features list")
     parts = []  # (feature index, rings (lon, lat), min_height, height)
     for i, feat in enumerate(data["features"]):
@@ -103,21 +113,38 @@ def city_from_geojson(source, origin_lla=None, level_height_m: float = fp.LEVEL_
             continue  # points, lines: not buildings
         if not all_polygons and not fp.is_building(props):
             continue  # parks, parking lots, land use: not buildings
-        low, height = fp.building_heights(props, f"features[{i}].properties", level_height_m, default_height_m)
+        low, height = fp.building_heights(
+            props, f"features[{i}].properties", level_height_m, default_height_m
+        )
         for rings in _polygons(geom, i):
             parts.append((i, rings, low, height))
     if not parts:
-        raise InvalidInputError("geojson.features: no buildings (Polygon or MultiPolygon features tagged "
-                                + " or ".join(fp.BUILDING_KEYS) + "; all_polygons=True counts every polygon)")
+        raise InvalidInputError(
+            "geojson.features: no buildings (Polygon or MultiPolygon features tagged "
+            + " or ".join(fp.BUILDING_KEYS)
+            + "; all_polygons=True counts every polygon)"
+        )
     if origin_lla is None:
         allpts = np.concatenate([r for p in parts for r in p[1]])
-        origin_lla = (0.5 * (allpts[:, 1].min() + allpts[:, 1].max()),
-                      0.5 * (allpts[:, 0].min() + allpts[:, 0].max()), 0.0)
+        origin_lla = (
+            0.5 * (allpts[:, 1].min() + allpts[:, 1].max()),
+            0.5 * (allpts[:, 0].min() + allpts[:, 0].max()),
+            0.0,
+        )
     origin_lla = check_origin_lla(origin_lla)
     out = []
     for i, rings, low, height in parts:
-        en = [lla_to_enu(r[:, 1], r[:, 0], origin_lla[2], origin_lla, f"features[{i}].geometry.coordinates",
-                         MAX_RANGE_M)[:, :2] for r in rings]
+        en = [
+            lla_to_enu(
+                r[:, 1],
+                r[:, 0],
+                origin_lla[2],
+                origin_lla,
+                f"features[{i}].geometry.coordinates",
+                MAX_RANGE_M,
+            )[:, :2]
+            for r in rings
+        ]
         for outer, holes in fp.enu_polygons(en[0], en[1:], f"features[{i}].geometry"):
             out.append((outer, holes, low, height))
     if not out:

@@ -28,6 +28,7 @@ Geofence inclusion/exclusion polygons and circles and rally points are read;
 a route that leaves the union of the inclusion zones or enters an exclusion
 zone is refused (its legs and the corner triangles the turns stay in).
 """
+
 from __future__ import annotations
 
 import copy
@@ -46,12 +47,16 @@ from .._core import InvalidInputError
 from .._limits import read_input
 from .geodetic import MAX_RANGE_M, check_origin_lla, enu_to_lla, finite_number, lla_to_enu
 
-__all__ = ["PlanMission", "Geofence", "read_plan", "write_plan", "check_geofence", "VEHICLE_TYPE_FOR_ROTORS"]
+__all__ = ["VEHICLE_TYPE_FOR_ROTORS", "Geofence", "PlanMission", "check_geofence", "read_plan", "write_plan"]
 
 _TAKEOFF = mav.MAV_CMD_NAV_TAKEOFF
 _WAYPOINT = mav.MAV_CMD_NAV_WAYPOINT
-_LOITERS = (mav.MAV_CMD_NAV_LOITER_UNLIM, mav.MAV_CMD_NAV_LOITER_TURNS, mav.MAV_CMD_NAV_LOITER_TIME,
-            mav.MAV_CMD_NAV_LOITER_TO_ALT)
+_LOITERS = (
+    mav.MAV_CMD_NAV_LOITER_UNLIM,
+    mav.MAV_CMD_NAV_LOITER_TURNS,
+    mav.MAV_CMD_NAV_LOITER_TIME,
+    mav.MAV_CMD_NAV_LOITER_TO_ALT,
+)
 _LAND = mav.MAV_CMD_NAV_LAND
 _RTL = mav.MAV_CMD_NAV_RETURN_TO_LAUNCH
 _CHANGE_SPEED = mav.MAV_CMD_DO_CHANGE_SPEED
@@ -70,31 +75,37 @@ def _name(enum: str, value: int) -> str:
 @dataclass
 class Geofence:
     """Fence zones in ENU m: polygons as (K, 2) arrays, circles as (centre (2,), radius_m)."""
+
     inclusion_polygons: list = field(default_factory=list)
     exclusion_polygons: list = field(default_factory=list)
     inclusion_circles: list = field(default_factory=list)
     exclusion_circles: list = field(default_factory=list)
 
     def empty(self) -> bool:
-        return not (self.inclusion_polygons or self.exclusion_polygons or self.inclusion_circles
-                    or self.exclusion_circles)
+        return not (
+            self.inclusion_polygons
+            or self.exclusion_polygons
+            or self.inclusion_circles
+            or self.exclusion_circles
+        )
 
 
 @dataclass
 class PlanMission:
     """What read_plan found. Unpacks as ``waypoints, origin = read_plan(...)``."""
-    waypoints_m: np.ndarray           # (N, 3) ENU of the flown positions
-    origin_lla: tuple                 # ENU origin (home by default)
-    home_lla: tuple                   # plannedHomePosition (lat, lon, alt AMSL)
-    cruise_speed_mps: float | None    # speed of the first leg (mission.cruiseSpeed / DO_CHANGE_SPEED)
-    leg_speeds_mps: list              # speed in effect on the leg to waypoint k (k >= 1; None: not set)
-    waypoint_items: list              # mission item index that produced waypoint k
-    holds: list                       # (waypoint index, item name, params) of the loiter items
-    lands: bool                       # the route ends with LAND or RTL on the ground
+
+    waypoints_m: np.ndarray  # (N, 3) ENU of the flown positions
+    origin_lla: tuple  # ENU origin (home by default)
+    home_lla: tuple  # plannedHomePosition (lat, lon, alt AMSL)
+    cruise_speed_mps: float | None  # speed of the first leg (mission.cruiseSpeed / DO_CHANGE_SPEED)
+    leg_speeds_mps: list  # speed in effect on the leg to waypoint k (k >= 1; None: not set)
+    waypoint_items: list  # mission item index that produced waypoint k
+    holds: list  # (waypoint index, item name, params) of the loiter items
+    lands: bool  # the route ends with LAND or RTL on the ground
     geofence: Geofence
-    rally_points_m: np.ndarray        # (R, 3) ENU
-    warnings: list                    # the items not flown, by name
-    document: dict                    # the JSON as read (write_plan(source=...) writes it back)
+    rally_points_m: np.ndarray  # (R, 3) ENU
+    warnings: list  # the items not flown, by name
+    document: dict  # the JSON as read (write_plan(source=...) writes it back)
 
     def __iter__(self):
         yield self.waypoints_m
@@ -132,7 +143,9 @@ def _latlon(p, i: int):
     if lat == 0.0 and lon == 0.0:
         return None
     if abs(lat) > 90.0 or abs(lon) > 180.0:
-        raise InvalidInputError(f"mission.items[{i}].params: latitude {lat!r} / longitude {lon!r} out of range")
+        raise InvalidInputError(
+            f"mission.items[{i}].params: latitude {lat!r} / longitude {lon!r} out of range"
+        )
     return lat, lon
 
 
@@ -145,11 +158,14 @@ def _amsl(frame: int, alt: float, lat: float, lon: float, home_alt: float, terra
         if terrain is None:
             raise InvalidInputError(
                 f"mission.items[{i}].frame = {frame} ({_name('MAV_FRAME', frame)}): altitude above terrain needs a "
-                "terrain model (read_plan(..., terrain_amsl_m=f)); none was given")
+                "terrain model (read_plan(..., terrain_amsl_m=f)); none was given"
+            )
         ground = finite_number(float(terrain(lat, lon)), f"terrain_amsl_m({lat}, {lon})")
         return ground + alt
-    raise InvalidInputError(f"mission.items[{i}].frame = {frame} ({_name('MAV_FRAME', frame)}): not a global "
-                            "altitude frame (0 AMSL, 3 relative, 10 terrain and their _INT forms)")
+    raise InvalidInputError(
+        f"mission.items[{i}].frame = {frame} ({_name('MAV_FRAME', frame)}): not a global "
+        "altitude frame (0 AMSL, 3 relative, 10 terrain and their _INT forms)"
+    )
 
 
 def _load(path) -> dict:
@@ -161,7 +177,11 @@ def _load(path) -> dict:
         raise InvalidInputError(f"{src}: not valid JSON ({exc})") from None
     except RecursionError:
         raise InvalidInputError(f"{src}: not valid JSON (nested too deeply)") from None
-    if not isinstance(plan, dict) or plan.get("fileType") != "Plan" or not isinstance(plan.get("mission"), dict):
+    if (
+        not isinstance(plan, dict)
+        or plan.get("fileType") != "Plan"
+        or not isinstance(plan.get("mission"), dict)
+    ):
         raise InvalidInputError(f"{src}: fileType must be 'Plan' with a mission object")
     return plan
 
@@ -216,10 +236,12 @@ def check_geofence(waypoints_m, fence: Geofence, circle_segments: int = 64) -> N
     w = np.asarray(waypoints_m, dtype=float)[:, :2]
     if fence.empty() or len(w) < 2:
         return
-    shapes = [LineString(w[k:k + 2]) if np.any(w[k] != w[k + 1]) else Point(w[k]) for k in range(len(w) - 1)]
+    shapes = [
+        LineString(w[k : k + 2]) if np.any(w[k] != w[k + 1]) else Point(w[k]) for k in range(len(w) - 1)
+    ]
     names = [f"leg {k} -> {k + 1}" for k in range(len(w) - 1)]
     for k in range(1, len(w) - 1):
-        tri = Polygon(w[k - 1:k + 2])
+        tri = Polygon(w[k - 1 : k + 2])
         if tri.area > 1e-9:
             shapes.append(tri)
             names.append(f"the turn at waypoint {k}")
@@ -253,7 +275,8 @@ def read_plan(path, origin_lla=None, terrain_amsl_m=None) -> PlanMission:
     home = mission.get("plannedHomePosition")
     if not isinstance(home, list) or len(home) < 3:
         raise InvalidInputError(
-            f"mission.plannedHomePosition = {home!r:.80}: missing or not [lat, lon, alt] (needed for home and altitudes)")
+            f"mission.plannedHomePosition = {home!r:.80}: missing or not [lat, lon, alt] (needed for home and altitudes)"
+        )
     home = check_origin_lla(home[:3], "mission.plannedHomePosition")
     origin = home if origin_lla is None else check_origin_lla(origin_lla)
     items = mission.get("items", [])
@@ -277,7 +300,8 @@ def read_plan(path, origin_lla=None, terrain_amsl_m=None) -> PlanMission:
         if kind == "ComplexItem":
             raise InvalidInputError(
                 f"mission.items[{i}]: complex item ({item.get('complexItemType', 'unknown')!r:.40}) is not "
-                "supported; convert it to simple waypoints in QGroundControl")
+                "supported; convert it to simple waypoints in QGroundControl"
+            )
         if kind != "SimpleItem":
             raise InvalidInputError(f"mission.items[{i}].type = {kind!r:.80}: expected SimpleItem")
         cmd = _command(item, i)
@@ -313,7 +337,9 @@ def read_plan(path, origin_lla=None, terrain_amsl_m=None) -> PlanMission:
             raise InvalidInputError(f"mission.items[{i}].params[6]: altitude missing")
         alt = finite_number(p[6], f"mission.items[{i}].params[6]")
         if abs(alt) > 1e6:
-            raise InvalidInputError(f"mission.items[{i}].params[6] = {alt!r}: altitude must be in [-1e6, 1e6] m")
+            raise InvalidInputError(
+                f"mission.items[{i}].params[6] = {alt!r}: altitude must be in [-1e6, 1e6] m"
+            )
         amsl = _amsl(frame, alt, ll[0], ll[1], home[2], terrain_amsl_m, i)
         if cmd == _LAND:
             if here is not None and (ll[0], ll[1]) != (here[0], here[1]):
@@ -338,20 +364,45 @@ def read_plan(path, origin_lla=None, terrain_amsl_m=None) -> PlanMission:
         raise InvalidInputError(f"{src}: waypoint {bad[0][0]} has a non-finite coordinate")
     fence, rally = _read_fence(plan, origin, home[2])
     check_geofence(w, fence)
-    return PlanMission(waypoints_m=w, origin_lla=tuple(origin), home_lla=tuple(home),
-                       cruise_speed_mps=leg_speed[1] if len(leg_speed) > 1 else speed,
-                       leg_speeds_mps=leg_speed, waypoint_items=from_item, holds=holds, lands=lands,
-                       geofence=fence, rally_points_m=rally, warnings=skipped, document=plan)
+    return PlanMission(
+        waypoints_m=w,
+        origin_lla=tuple(origin),
+        home_lla=tuple(home),
+        cruise_speed_mps=leg_speed[1] if len(leg_speed) > 1 else speed,
+        leg_speeds_mps=leg_speed,
+        waypoint_items=from_item,
+        holds=holds,
+        lands=lands,
+        geofence=fence,
+        rally_points_m=rally,
+        warnings=skipped,
+        document=plan,
+    )
 
 
 def _waypoint_item(lat, lon, rel_alt, jump_id):
-    return {"type": "SimpleItem", "autoContinue": True, "command": _WAYPOINT, "doJumpId": jump_id,
-            "frame": mav.MAV_FRAME_GLOBAL_RELATIVE_ALT, "params": [0, 0, 0, None, lat, lon, rel_alt],
-            "AMSLAltAboveTerrain": None, "Altitude": rel_alt, "AltitudeMode": 1}
+    return {
+        "type": "SimpleItem",
+        "autoContinue": True,
+        "command": _WAYPOINT,
+        "doJumpId": jump_id,
+        "frame": mav.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+        "params": [0, 0, 0, None, lat, lon, rel_alt],
+        "AMSLAltAboveTerrain": None,
+        "Altitude": rel_alt,
+        "AltitudeMode": 1,
+    }
 
 
-def write_plan(path, waypoints, origin_lla, cruise_speed_mps: float = 10.0, rotor_count: int = 4,
-               source: PlanMission | None = None, source_rows=None) -> None:
+def write_plan(
+    path,
+    waypoints,
+    origin_lla,
+    cruise_speed_mps: float = 10.0,
+    rotor_count: int = 4,
+    source: PlanMission | None = None,
+    source_rows=None,
+) -> None:
     """A QGroundControl .plan of ENU waypoints around origin_lla.
 
     Without source: one NAV_WAYPOINT per waypoint (altitude relative to home =
@@ -373,13 +424,23 @@ def write_plan(path, waypoints, origin_lla, cruise_speed_mps: float = 10.0, roto
         raise InvalidInputError(f"waypoints: need finite (N, 3) ENU points (got shape {w.shape})")
     if source is None:
         lla = enu_to_lla(w, origin)
-        items = [_waypoint_item(float(a), float(b), float(c - origin[2]), k + 1) for k, (a, b, c) in enumerate(lla)]
+        items = [
+            _waypoint_item(float(a), float(b), float(c - origin[2]), k + 1) for k, (a, b, c) in enumerate(lla)
+        ]
         plan = {
-            "fileType": "Plan", "groundStation": "urbanflight", "version": 1,
+            "fileType": "Plan",
+            "groundStation": "urbanflight",
+            "version": 1,
             "geoFence": {"circles": [], "polygons": [], "version": 2},
             "rallyPoints": {"points": [], "version": 2},
-            "mission": {"cruiseSpeed": cruise, "hoverSpeed": cruise, "globalPlanAltitudeMode": 1, "version": 2,
-                        "plannedHomePosition": list(origin), "items": items},
+            "mission": {
+                "cruiseSpeed": cruise,
+                "hoverSpeed": cruise,
+                "globalPlanAltitudeMode": 1,
+                "version": 2,
+                "plannedHomePosition": list(origin),
+                "items": items,
+            },
         }
     else:
         plan = copy.deepcopy(source.document)
@@ -390,7 +451,9 @@ def write_plan(path, waypoints, origin_lla, cruise_speed_mps: float = 10.0, roto
         src_items = plan["mission"]["items"]
         inserts: dict = {}  # source item index -> new items after it
         last_item = -1
-        jump = max([it.get("doJumpId", 0) for it in src_items if isinstance(it.get("doJumpId", 0), int)] + [0])
+        jump = max(
+            [it.get("doJumpId", 0) for it in src_items if isinstance(it.get("doJumpId", 0), int)] + [0]
+        )
         lla = enu_to_lla(w, source.origin_lla)
         for k, r in enumerate(rows):
             if r >= 0:
@@ -398,7 +461,8 @@ def write_plan(path, waypoints, origin_lla, cruise_speed_mps: float = 10.0, roto
                 continue
             jump += 1
             inserts.setdefault(last_item, []).append(
-                _waypoint_item(float(lla[k, 0]), float(lla[k, 1]), float(lla[k, 2] - home[2]), jump))
+                _waypoint_item(float(lla[k, 0]), float(lla[k, 1]), float(lla[k, 2] - home[2]), jump)
+            )
         items = list(inserts.get(-1, []))
         for i, it in enumerate(src_items):
             items.append(it)

@@ -4,6 +4,7 @@ CSV: columns x, y, z in ENU metres; lines starting with # are comments. The
 first row is a header only if none of its first three fields is a number; any
 other field that is not a number is an error naming its row and column.
 """
+
 from __future__ import annotations
 
 import csv
@@ -14,7 +15,6 @@ import numpy as np
 
 from .._core import InvalidInputError
 from .._limits import read_input
-
 from .geodetic import check_origin_lla, finite_number  # noqa: F401  (re-exported)
 from .plan import read_plan, write_plan  # noqa: F401  (re-exported)
 
@@ -57,14 +57,17 @@ def _read_csv_rows(path, fh) -> list:
             if not any(_is_number(v) for v in row[:3]):
                 continue  # a header: no numeric field
         if len(row) < 3:
-            raise InvalidInputError(f"{os.fspath(path)}: row {lineno}: need x, y, z (got {len(row)} column(s))")
+            raise InvalidInputError(
+                f"{os.fspath(path)}: row {lineno}: need x, y, z (got {len(row)} column(s))"
+            )
         vals = []
         for col, v in enumerate(row[:3], start=1):
             try:
                 vals.append(float(v))
             except ValueError:
                 raise InvalidInputError(
-                    f"{os.fspath(path)}: row {lineno}, column {col}: {v!r:.40} is not a number") from None
+                    f"{os.fspath(path)}: row {lineno}, column {col}: {v!r:.40} is not a number"
+                ) from None
         rows.append(vals)
     return rows
 

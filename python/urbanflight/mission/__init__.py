@@ -7,10 +7,22 @@ adaptive controller in the loop, the paper's figures from the run.
     mission.write_outputs(result, "out/mission")  # summary.json, logs, scenario, figures
     fig = mission.figures.position_tracking(result)
 """
+
+from __future__ import annotations
+
 from . import figures
 from .outputs import write_outputs
 from .planner import MissionPlanner
-from .run import Fault, MissionResult, PlanRecord, build_city, build_supervisor, build_wind, planner_limits, run_mission
+from .run import (
+    Fault,
+    MissionResult,
+    PlanRecord,
+    build_city,
+    build_supervisor,
+    build_wind,
+    planner_limits,
+    run_mission,
+)
 from .scenario import (
     Scenario,
     default_scenario,
@@ -21,22 +33,22 @@ from .scenario import (
 from .supervisor import MissionState, MissionSupervisor
 
 __all__ = [
-    "figures",
-    "run_mission",
-    "build_supervisor",
-    "MissionSupervisor",
-    "MissionState",
-    "MissionPlanner",
     "Fault",
+    "MissionPlanner",
     "MissionResult",
+    "MissionState",
+    "MissionSupervisor",
     "PlanRecord",
-    "write_outputs",
     "Scenario",
+    "build_city",
+    "build_supervisor",
+    "build_wind",
     "default_scenario",
+    "figures",
     "load_scenario",
+    "planner_limits",
+    "run_mission",
     "scenario_from_dict",
     "scenario_to_toml",
-    "build_city",
-    "build_wind",
-    "planner_limits",
+    "write_outputs",
 ]

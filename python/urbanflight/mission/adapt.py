@@ -20,6 +20,7 @@ the predicted tilt exceeds ``max_tilt_with_drag_rad`` the plan is made again wit
 lower tilt limit (by the excess of tan(tilt)) and, when the worst point is
 drag-dominated (cruise), a lower cruise speed, up to ``max_iterations`` times.
 """
+
 from __future__ import annotations
 
 import math
@@ -28,9 +29,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._core import GRAVITY, Error
-from ..planning import PlannerLimits, plan
+from ..planning import plan
 
-__all__ = ["AdaptedPlan", "DragModel", "hover_tilt", "predicted_tilt", "plan_adapted"]
+__all__ = ["AdaptedPlan", "DragModel", "hover_tilt", "plan_adapted", "predicted_tilt"]
 
 _G = np.array([0.0, 0.0, -GRAVITY])
 
@@ -43,11 +44,11 @@ class DragModel:
     wind_mps: np.ndarray
 
     @classmethod
-    def from_vehicle(cls, vehicle, wind_mps) -> "DragModel":
+    def from_vehicle(cls, vehicle, wind_mps) -> DragModel:
         c = np.asarray(vehicle.drag_coeff_n_per_mps2, dtype=float) / float(vehicle.mass_kg)
         return cls(coeff_over_mass=c, wind_mps=np.asarray(wind_mps, dtype=float))
 
-    def with_coeff_margin(self, k: float, velocity_mps) -> "DragModel":
+    def with_coeff_margin(self, k: float, velocity_mps) -> DragModel:
         """The model with the coefficient k x c that still gives the *measured* drag at
         the current velocity: the estimator measures the drag acceleration s at the
         vehicle's velocity v0 and recovers the wind from it with the nominal c, so only
@@ -69,9 +70,9 @@ class DragModel:
 class AdaptedPlan:
     trajectory: object
     limits: object
-    predicted_tilt_rad: float   # of the returned trajectory, with the drag at its velocities
-    iterations: int             # plans made (1: the nominal limits were fine)
-    adapted: bool               # the limits were lowered
+    predicted_tilt_rad: float  # of the returned trajectory, with the drag at its velocities
+    iterations: int  # plans made (1: the nominal limits were fine)
+    adapted: bool  # the limits were lowered
 
 
 def _rotations(q: np.ndarray) -> np.ndarray:
@@ -115,9 +116,19 @@ def hover_tilt(disturbance) -> float:
     return float(math.atan2(math.hypot(f[0], f[1]), f[2]))
 
 
-def plan_adapted(waypoints, limits, obstacles, start, disturbance, drag: DragModel, *,
-                 max_tilt_with_drag_rad: float, min_tilt_rad: float, min_speed_mps: float,
-                 max_iterations: int = 8) -> AdaptedPlan:
+def plan_adapted(
+    waypoints,
+    limits,
+    obstacles,
+    start,
+    disturbance,
+    drag: DragModel,
+    *,
+    max_tilt_with_drag_rad: float,
+    min_tilt_rad: float,
+    min_speed_mps: float,
+    max_iterations: int = 8,
+) -> AdaptedPlan:
     """Plan with `limits`, lowering the tilt limit and the cruise speed until the tilt
     predicted with the drag at the plan's velocities is within max_tilt_with_drag_rad
     (or the floors min_tilt_rad, min_speed_mps are reached), and return the plan that

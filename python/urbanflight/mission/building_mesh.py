@@ -13,11 +13,12 @@ axis-aligned bounding boxes of ``City.buildings`` (docs/mission.md, "Buildings i
 
 Pure functions (safe from any thread).
 """
+
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["near_footprints", "roof_triangles", "extruded_triangles", "oriented_rings", "signed_area"]
+__all__ = ["extruded_triangles", "near_footprints", "oriented_rings", "roof_triangles", "signed_area"]
 
 
 def _ring(a) -> np.ndarray:
@@ -55,7 +56,12 @@ def near_footprints(city, lo=None, hi=None) -> list:
     for fp in city.footprints:
         o = _ring(fp["outer"])
         if lo is not None and hi is not None:
-            if (o[:, 0].max() < lo[0] or o[:, 0].min() > hi[0] or o[:, 1].max() < lo[1] or o[:, 1].min() > hi[1]):
+            if (
+                o[:, 0].max() < lo[0]
+                or o[:, 0].min() > hi[0]
+                or o[:, 1].max() < lo[1]
+                or o[:, 1].min() > hi[1]
+            ):
                 continue
         out.append(fp)
     return out

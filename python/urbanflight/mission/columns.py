@@ -5,11 +5,12 @@ The in-memory log (``MissionResult.log``, the dict the C++ closed loop returns) 
 only the files carry the units. A signal not in the table (a later addition) is written as
 before, ``key`` or ``key_x/_y/_z`` (``key_0..`` for other widths).
 """
+
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["SIGNALS", "file_key", "column_names", "log_columns"]
+__all__ = ["SIGNALS", "column_names", "file_key", "log_columns"]
 
 _XYZ = ("x", "y", "z")
 
@@ -33,27 +34,57 @@ SIGNALS = {
     "air_angular_velocity_hat": ("air_angular_velocity_hat_radps", "air_angular_velocity_hat_{}_radps"),
     # k_hat = [k_p k_i k_d] of the altitude loop: 1/s^2, 1/s^3, 1/s (docs/control.md).
     "altitude_gains": ("altitude_gains", ("altitude_kp_ps2", "altitude_ki_ps3", "altitude_kd_ps")),
-    "attitude_kp": ("attitude_kp_nm_per_rad", ("attitude_kp_roll_nm_per_rad", "attitude_kp_pitch_nm_per_rad",
-                                               "attitude_kp_yaw_nm_per_rad")),
-    "attitude_ki": ("attitude_ki_nm_per_rad_s", ("attitude_ki_roll_nm_per_rad_s", "attitude_ki_pitch_nm_per_rad_s",
-                                                 "attitude_ki_yaw_nm_per_rad_s")),
-    "attitude_kd": ("attitude_kd_nms_per_rad", ("attitude_kd_roll_nms_per_rad", "attitude_kd_pitch_nms_per_rad",
-                                                "attitude_kd_yaw_nms_per_rad")),
+    "attitude_kp": (
+        "attitude_kp_nm_per_rad",
+        ("attitude_kp_roll_nm_per_rad", "attitude_kp_pitch_nm_per_rad", "attitude_kp_yaw_nm_per_rad"),
+    ),
+    "attitude_ki": (
+        "attitude_ki_nm_per_rad_s",
+        ("attitude_ki_roll_nm_per_rad_s", "attitude_ki_pitch_nm_per_rad_s", "attitude_ki_yaw_nm_per_rad_s"),
+    ),
+    "attitude_kd": (
+        "attitude_kd_nms_per_rad",
+        ("attitude_kd_roll_nms_per_rad", "attitude_kd_pitch_nms_per_rad", "attitude_kd_yaw_nms_per_rad"),
+    ),
     # One standard deviation of each gain estimate, same units (docs/control.md, "Gain
     # identification"), and the rank-condition flags [altitude, roll, pitch, yaw].
-    "altitude_gains_std": ("altitude_gains_std", ("altitude_kp_std_ps2", "altitude_ki_std_ps3",
-                                                  "altitude_kd_std_ps")),
-    "attitude_kp_std": ("attitude_kp_std_nm_per_rad", ("attitude_kp_std_roll_nm_per_rad",
-                                                       "attitude_kp_std_pitch_nm_per_rad",
-                                                       "attitude_kp_std_yaw_nm_per_rad")),
-    "attitude_ki_std": ("attitude_ki_std_nm_per_rad_s", ("attitude_ki_std_roll_nm_per_rad_s",
-                                                         "attitude_ki_std_pitch_nm_per_rad_s",
-                                                         "attitude_ki_std_yaw_nm_per_rad_s")),
-    "attitude_kd_std": ("attitude_kd_std_nms_per_rad", ("attitude_kd_std_roll_nms_per_rad",
-                                                        "attitude_kd_std_pitch_nms_per_rad",
-                                                        "attitude_kd_std_yaw_nms_per_rad")),
-    "gains_identified": ("gains_identified", ("gains_identified_altitude", "gains_identified_roll",
-                                              "gains_identified_pitch", "gains_identified_yaw")),
+    "altitude_gains_std": (
+        "altitude_gains_std",
+        ("altitude_kp_std_ps2", "altitude_ki_std_ps3", "altitude_kd_std_ps"),
+    ),
+    "attitude_kp_std": (
+        "attitude_kp_std_nm_per_rad",
+        (
+            "attitude_kp_std_roll_nm_per_rad",
+            "attitude_kp_std_pitch_nm_per_rad",
+            "attitude_kp_std_yaw_nm_per_rad",
+        ),
+    ),
+    "attitude_ki_std": (
+        "attitude_ki_std_nm_per_rad_s",
+        (
+            "attitude_ki_std_roll_nm_per_rad_s",
+            "attitude_ki_std_pitch_nm_per_rad_s",
+            "attitude_ki_std_yaw_nm_per_rad_s",
+        ),
+    ),
+    "attitude_kd_std": (
+        "attitude_kd_std_nms_per_rad",
+        (
+            "attitude_kd_std_roll_nms_per_rad",
+            "attitude_kd_std_pitch_nms_per_rad",
+            "attitude_kd_std_yaw_nms_per_rad",
+        ),
+    ),
+    "gains_identified": (
+        "gains_identified",
+        (
+            "gains_identified_altitude",
+            "gains_identified_roll",
+            "gains_identified_pitch",
+            "gains_identified_yaw",
+        ),
+    ),
     "saturated": ("saturated", ("saturated",)),
     "wind_observable": ("wind_observable", "wind_observable_{}"),
     "air_rate_observable": ("air_rate_observable", "air_rate_observable_{}"),

@@ -15,6 +15,7 @@ takes a MissionResult and returns its Figure (use it in a notebook or save it);
     power_energy      Fig. 12  power flown (simulated thrust, airspeed) beside each plan's
                                predicted power; energy used
 """
+
 from __future__ import annotations
 
 import math
@@ -23,9 +24,22 @@ import os
 import numpy as np
 
 __all__ = [
-    "trajectory_3d", "trajectory_top", "drag_force", "drag_torque", "wind_velocity", "air_angular_velocity",
-    "position_tracking", "euler_tracking", "total_thrust", "power_energy", "all_figures",
-    "save_figures", "save_figure", "planned_trajectory", "FIGURES", "FIGURE_FORMATS",
+    "FIGURES",
+    "FIGURE_FORMATS",
+    "air_angular_velocity",
+    "all_figures",
+    "drag_force",
+    "drag_torque",
+    "euler_tracking",
+    "planned_trajectory",
+    "position_tracking",
+    "power_energy",
+    "save_figure",
+    "save_figures",
+    "total_thrust",
+    "trajectory_3d",
+    "trajectory_top",
+    "wind_velocity",
 ]
 
 _AXES = ("x (east)", "y (north)", "z (up)")
@@ -128,8 +142,13 @@ def _draw_buildings_top(ax, fps, zorder=1):
         return None
     h = np.array(heights)
     g = 0.85 - 0.35 * (h - h.min()) / max(float(np.ptp(h)), 1e-9)
-    coll = PatchCollection(patches, facecolors=np.column_stack([g, g, g + 0.03]).clip(0, 1), edgecolors="0.45",
-                           linewidths=0.4, zorder=zorder)
+    coll = PatchCollection(
+        patches,
+        facecolors=np.column_stack([g, g, g + 0.03]).clip(0, 1),
+        edgecolors="0.45",
+        linewidths=0.4,
+        zorder=zorder,
+    )
     coll.set_label("buildings")
     ax.add_collection(coll)
     return coll
@@ -157,19 +176,60 @@ def trajectory_3d(result, show_buildings: bool = True):
     if show_buildings:
         _draw_buildings_3d(ax, near_footprints(result.city, lo, hi), zorder=1)
     ax.plot(pos[:, 0], pos[:, 1], pos[:, 2], color="k", lw=1.3, label="flown", zorder=3)
-    ax.plot(ref[:, 0], ref[:, 1], ref[:, 2], color="tab:cyan", lw=1.6, ls=(0, (4, 3)),
-            label="reference (replanned)", zorder=4)
+    ax.plot(
+        ref[:, 0],
+        ref[:, 1],
+        ref[:, 2],
+        color="tab:cyan",
+        lw=1.6,
+        ls=(0, (4, 3)),
+        label="reference (replanned)",
+        zorder=4,
+    )
     w = result.waypoints
-    ax.scatter(w[:, 0], w[:, 1], w[:, 2], color="tab:green", edgecolors="k", linewidths=0.6, s=110, marker="o",
-               depthshade=False, label="original waypoints (A*)", zorder=5)
+    ax.scatter(
+        w[:, 0],
+        w[:, 1],
+        w[:, 2],
+        color="tab:green",
+        edgecolors="k",
+        linewidths=0.6,
+        s=110,
+        marker="o",
+        depthshade=False,
+        label="original waypoints (A*)",
+        zorder=5,
+    )
     ins = _flown_points(result, ("turn_entry", "turn_exit"))
     if len(ins):
-        ax.scatter(ins[:, 0], ins[:, 1], ins[:, 2], color="tab:orange", edgecolors="k", linewidths=0.4, s=28,
-                   marker="^", depthshade=False, label="inserted P-/P+", zorder=6)
+        ax.scatter(
+            ins[:, 0],
+            ins[:, 1],
+            ins[:, 2],
+            color="tab:orange",
+            edgecolors="k",
+            linewidths=0.4,
+            s=28,
+            marker="^",
+            depthshade=False,
+            label="inserted P-/P+",
+            zorder=6,
+        )
     sk = _skipped_points(result)
     if len(sk):
-        ax.scatter(sk[:, 0], sk[:, 1], sk[:, 2], color="tab:red", s=55, marker="X", edgecolors="k",
-                   linewidths=0.6, depthshade=False, label="left out (cut corners)", zorder=7)
+        ax.scatter(
+            sk[:, 0],
+            sk[:, 1],
+            sk[:, 2],
+            color="tab:red",
+            s=55,
+            marker="X",
+            edgecolors="k",
+            linewidths=0.6,
+            depthshade=False,
+            label="left out (cut corners)",
+            zorder=7,
+        )
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_zlim(0.0, max(hi[2], 40.0))
@@ -177,7 +237,9 @@ def trajectory_3d(result, show_buildings: bool = True):
     ax.set_ylabel("north [m]")
     ax.set_zlabel("up [m]")
     ax.legend(loc="upper left", fontsize=9, framealpha=0.9)
-    ax.set_title(f"Mission over the city ({result.summary['controller']}, {result.summary['replans']} replans)")
+    ax.set_title(
+        f"Mission over the city ({result.summary['controller']}, {result.summary['replans']} replans)"
+    )
     fig.tight_layout()
     return fig
 
@@ -195,18 +257,53 @@ def trajectory_top(result, show_buildings: bool = True):
     if show_buildings:
         _draw_buildings_top(ax, near_footprints(result.city, lo, hi), zorder=1)
     ax.plot(pos[:, 0], pos[:, 1], color="k", lw=1.3, label="flown", zorder=3)
-    ax.plot(ref[:, 0], ref[:, 1], color="tab:cyan", lw=1.6, ls=(0, (4, 3)), label="reference (replanned)", zorder=4)
+    ax.plot(
+        ref[:, 0],
+        ref[:, 1],
+        color="tab:cyan",
+        lw=1.6,
+        ls=(0, (4, 3)),
+        label="reference (replanned)",
+        zorder=4,
+    )
     w = result.waypoints
-    ax.scatter(w[:, 0], w[:, 1], color="tab:green", edgecolors="k", linewidths=0.6, s=90, marker="o",
-               label="original waypoints (A*)", zorder=5)
+    ax.scatter(
+        w[:, 0],
+        w[:, 1],
+        color="tab:green",
+        edgecolors="k",
+        linewidths=0.6,
+        s=90,
+        marker="o",
+        label="original waypoints (A*)",
+        zorder=5,
+    )
     ins = _flown_points(result, ("turn_entry", "turn_exit"))
     if len(ins):
-        ax.scatter(ins[:, 0], ins[:, 1], color="tab:orange", edgecolors="k", linewidths=0.4, s=28, marker="^",
-                   label="inserted P-/P+", zorder=6)
+        ax.scatter(
+            ins[:, 0],
+            ins[:, 1],
+            color="tab:orange",
+            edgecolors="k",
+            linewidths=0.4,
+            s=28,
+            marker="^",
+            label="inserted P-/P+",
+            zorder=6,
+        )
     sk = _skipped_points(result)
     if len(sk):
-        ax.scatter(sk[:, 0], sk[:, 1], color="tab:red", s=55, marker="X", edgecolors="k", linewidths=0.6,
-                   label="left out (cut corners)", zorder=7)
+        ax.scatter(
+            sk[:, 0],
+            sk[:, 1],
+            color="tab:red",
+            s=55,
+            marker="X",
+            edgecolors="k",
+            linewidths=0.6,
+            label="left out (cut corners)",
+            zorder=7,
+        )
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal")
@@ -221,27 +318,36 @@ def trajectory_top(result, show_buildings: bool = True):
 
 def drag_force(result):
     """Fig. 5: drag force estimate vs truth (ENU)."""
-    return _estimate_vs_truth(result, "drag_force_true_n", "drag_force_hat_n", _AXES, "N",
-                              "Drag force: estimate vs truth")
+    return _estimate_vs_truth(
+        result, "drag_force_true_n", "drag_force_hat_n", _AXES, "N", "Drag force: estimate vs truth"
+    )
 
 
 def drag_torque(result):
     """Fig. 6: drag torque estimate vs truth (body FLU)."""
-    return _estimate_vs_truth(result, "drag_torque_true_nm", "drag_torque_hat_nm", _BODY, "N m",
-                              "Drag torque: estimate vs truth")
+    return _estimate_vs_truth(
+        result, "drag_torque_true_nm", "drag_torque_hat_nm", _BODY, "N m", "Drag torque: estimate vs truth"
+    )
 
 
 def wind_velocity(result):
     """Fig. 7: wind velocity estimate vs truth (ENU). The estimate is weakly observable at
     low relative airspeed (ERRATA 18)."""
-    return _estimate_vs_truth(result, "wind_true", "wind_hat", _AXES, "m/s",
-                              "Wind velocity: estimate vs truth")
+    return _estimate_vs_truth(
+        result, "wind_true", "wind_hat", _AXES, "m/s", "Wind velocity: estimate vs truth"
+    )
 
 
 def air_angular_velocity(result):
     """Fig. 8: air angular velocity (half the curl) estimate vs truth (ENU)."""
-    return _estimate_vs_truth(result, "air_angular_velocity_true", "air_angular_velocity_hat", _AXES, "rad/s",
-                              "Air angular velocity: estimate vs truth")
+    return _estimate_vs_truth(
+        result,
+        "air_angular_velocity_true",
+        "air_angular_velocity_hat",
+        _AXES,
+        "rad/s",
+        "Air angular velocity: estimate vs truth",
+    )
 
 
 def position_tracking(result):
@@ -279,13 +385,21 @@ def euler_tracking(result, limit_deg: float = 45.0):
         cmd = np.degrees(log["euler_command"][:, k])
         act = np.degrees(log["euler"][:, k])
         if k == 2:
-            cmd, act = np.degrees(np.unwrap(log["euler_command"][:, 2])), np.degrees(np.unwrap(log["euler"][:, 2]))
+            cmd, act = (
+                np.degrees(np.unwrap(log["euler_command"][:, 2])),
+                np.degrees(np.unwrap(log["euler"][:, 2])),
+            )
         axes[k].plot(t, cmd, color="tab:blue", ls="--", lw=1.0, label="command")
         axes[k].plot(t, act, color="k", lw=0.9, label="actual")
         if k < 2:
             for sgn in (1, -1):
-                axes[k].axhline(sgn * limit_deg, color="tab:red", lw=0.8, ls=":",
-                                label=f"{limit_deg:g} deg limit" if sgn > 0 else None)
+                axes[k].axhline(
+                    sgn * limit_deg,
+                    color="tab:red",
+                    lw=0.8,
+                    ls=":",
+                    label=f"{limit_deg:g} deg limit" if sgn > 0 else None,
+                )
         axes[k].set_ylabel(f"{names[k]} [deg]")
         axes[k].grid(alpha=0.3)
     axes[0].legend(loc="upper right", fontsize=8)
@@ -307,8 +421,15 @@ def total_thrust(result):
     axes[0].grid(alpha=0.3)
     axes[0].legend(loc="upper right")
     rt = np.asarray(log["rotor_thrust_n"], dtype=float)
-    axes[1].fill_between(t, rt.min(axis=1), rt.max(axis=1), color="tab:blue", alpha=0.35, lw=0,
-                         label=f"min to max over the {rt.shape[1]} rotors")
+    axes[1].fill_between(
+        t,
+        rt.min(axis=1),
+        rt.max(axis=1),
+        color="tab:blue",
+        alpha=0.35,
+        lw=0,
+        label=f"min to max over the {rt.shape[1]} rotors",
+    )
     axes[1].plot(t, rt.mean(axis=1), color="tab:blue", lw=1.0, label="mean rotor thrust")
     try:
         from .run import build_vehicle
@@ -344,15 +465,23 @@ def power_energy(result):
         hi = result.plans[k + 1].t0_s if k + 1 < len(result.plans) else math.inf
         m = (t >= lo - 1e-9) & (t < hi - 1e-9)
         if np.any(m):
-            axes[0].plot(t[m], np.asarray(p["power_w"])[m], color="tab:orange" if k % 2 == 0 else "tab:purple",
-                         lw=1.2, ls="--", label="predicted by each plan (alternating colours)" if k == 0 else None)
+            axes[0].plot(
+                t[m],
+                np.asarray(p["power_w"])[m],
+                color="tab:orange" if k % 2 == 0 else "tab:purple",
+                lw=1.2,
+                ls="--",
+                label="predicted by each plan (alternating colours)" if k == 0 else None,
+            )
     axes[0].set_ylabel("battery power [W]")
     axes[0].grid(alpha=0.3)
     lo_w, hi_w = axes[0].get_ylim()
     axes[0].set_ylim(lo_w, hi_w + 0.3 * (hi_w - lo_w))  # room for the legend above the curves
     axes[0].legend(loc="upper center", fontsize=9, ncol=2)
     axes[1].plot(fl["time"], fl["energy_wh"], color="k", lw=1.2, label="energy used (flown)")
-    axes[1].plot(t, p["energy_wh"], color="tab:orange", lw=1.0, ls="--", label="predicted for the flown references")
+    axes[1].plot(
+        t, p["energy_wh"], color="tab:orange", lw=1.0, ls="--", label="predicted for the flown references"
+    )
     for rec in result.plans:
         e0 = float(np.interp(rec.t0_s, fl["time"], fl["energy_wh"]))
         axes[1].plot([rec.t0_s], [e0 + rec.energy_to_go_wh], marker=".", color="tab:red", ls="none")
@@ -362,8 +491,10 @@ def power_energy(result):
     axes[1].grid(alpha=0.3)
     axes[1].legend(loc="upper left", fontsize=9)
     s = result.summary
-    fig.suptitle(f"Power and energy: {fl['energy_wh'][-1]:.1f} Wh flown, {s['energy_wh']:.1f} Wh predicted, "
-                 f"margin {s['battery_margin_wh']:.0f} Wh")
+    fig.suptitle(
+        f"Power and energy: {fl['energy_wh'][-1]:.1f} Wh flown, {s['energy_wh']:.1f} Wh predicted, "
+        f"margin {s['battery_margin_wh']:.0f} Wh"
+    )
     fig.tight_layout()
     return fig
 
@@ -450,23 +581,47 @@ def planned_trajectory(trajectory, waypoints, city=None):
         _draw_buildings_3d(ax, near_footprints(city, lo, hi), zorder=1)
     ax.plot(p[:, 0], p[:, 1], p[:, 2], color="k", lw=1.2, label="planned", zorder=3)
     w = np.asarray(waypoints, dtype=float)
-    ax.scatter(w[:, 0], w[:, 1], w[:, 2], color="tab:green", s=30, depthshade=False, label="original", zorder=5)
+    ax.scatter(
+        w[:, 0], w[:, 1], w[:, 2], color="tab:green", s=30, depthshade=False, label="original", zorder=5
+    )
     ins = np.array([x["position"] for x in trajectory.waypoints if x["kind"] in ("turn_entry", "turn_exit")])
     if len(ins):
-        ax.scatter(ins[:, 0], ins[:, 1], ins[:, 2], color="tab:orange", s=14, marker="^", depthshade=False,
-                   label="inserted P-/P+", zorder=6)
+        ax.scatter(
+            ins[:, 0],
+            ins[:, 1],
+            ins[:, 2],
+            color="tab:orange",
+            s=14,
+            marker="^",
+            depthshade=False,
+            label="inserted P-/P+",
+            zorder=6,
+        )
     sk = np.array([x["position"] for x in trajectory.skipped]).reshape(-1, 3)
     if len(sk):
-        ax.scatter(sk[:, 0], sk[:, 1], sk[:, 2], color="tab:red", marker="x", s=36, depthshade=False,
-                   label="left out", zorder=7)
+        ax.scatter(
+            sk[:, 0],
+            sk[:, 1],
+            sk[:, 2],
+            color="tab:red",
+            marker="x",
+            s=36,
+            depthshade=False,
+            label="left out",
+            zorder=7,
+        )
     ax.set_xlabel("east [m]")
     ax.set_ylabel("north [m]")
     ax.set_zlabel("up [m]")
     ax.legend(fontsize=8)
     ax2 = fig.add_subplot(122)
     ax2.plot(t, np.linalg.norm(s.velocity, axis=1), color="k", label="speed [m/s]")
-    ax2.plot(t, np.degrees(np.arccos(np.clip(np.cos(s.euler[:, 0]) * np.cos(s.euler[:, 1]), -1, 1))),
-             color="tab:blue", label="tilt [deg]")
+    ax2.plot(
+        t,
+        np.degrees(np.arccos(np.clip(np.cos(s.euler[:, 0]) * np.cos(s.euler[:, 1]), -1, 1))),
+        color="tab:blue",
+        label="tilt [deg]",
+    )
     ax2.set_xlabel("time [s]")
     ax2.grid(alpha=0.3)
     ax2.legend()

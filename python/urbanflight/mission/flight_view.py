@@ -7,11 +7,12 @@ body axes (x forward red, y left green, z up blue) animated over the flight with
 
 Pure functions of a MissionResult (safe from any thread).
 """
+
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["flight_figure", "flight_html", "FRAME_PERIOD_S"]
+__all__ = ["FRAME_PERIOD_S", "flight_figure", "flight_html"]
 
 # Animation frames: one per FRAME_PERIOD_S of flight (at most MAX_FRAMES).
 FRAME_PERIOD_S = 0.5
@@ -60,33 +61,115 @@ def flight_figure(result):
     tris = extruded_triangles(near_footprints(result.city, lo, hi))
     if len(tris):
         xs, ys, zs, ii, jj, kk = _mesh(tris)
-        traces.append(go.Mesh3d(x=xs, y=ys, z=zs, i=ii, j=jj, k=kk, color="rgb(170,170,180)", opacity=0.45,
-                                flatshading=True, name="buildings", showlegend=True, hoverinfo="skip"))
+        traces.append(
+            go.Mesh3d(
+                x=xs,
+                y=ys,
+                z=zs,
+                i=ii,
+                j=jj,
+                k=kk,
+                color="rgb(170,170,180)",
+                opacity=0.45,
+                flatshading=True,
+                name="buildings",
+                showlegend=True,
+                hoverinfo="skip",
+            )
+        )
     # The coloured lines stay out of the legend (plotly cannot draw a colour array there); a
     # legend-only entry in a representative colour stands for each.
-    traces.append(go.Scatter3d(x=[None], y=[None], z=[None], mode="lines", name="planned (reference in force)",
-                               line=dict(width=4, color="rgb(33,145,140)"), legendgroup="planned"))
-    traces.append(go.Scatter3d(x=[None], y=[None], z=[None], mode="lines", name="flown",
-                               line=dict(width=6, color="rgb(188,55,84)"), legendgroup="flown"))
-    traces.append(go.Scatter3d(x=ref_pos[:, 0], y=ref_pos[:, 1], z=ref_pos[:, 2], mode="lines",
-                               name="planned", showlegend=False, legendgroup="planned",
-                               hovertemplate="planned<extra></extra>",
-                               line=dict(width=4, color=ref_speed, colorscale="Viridis",
-                                         colorbar=dict(title="planned speed [m/s]", x=1.0, len=0.45, y=0.75))))
-    traces.append(go.Scatter3d(x=pos[:, 0], y=pos[:, 1], z=pos[:, 2], mode="lines",
-                               name="flown", showlegend=False, legendgroup="flown",
-                               customdata=np.column_stack([t, err]),
-                               hovertemplate="t %{customdata[0]:.2f} s<br>error %{customdata[1]:.3f} m<extra></extra>",
-                               line=dict(width=6, color=err, colorscale="Inferno",
-                                         colorbar=dict(title="tracking error [m]", x=1.0, len=0.45, y=0.25))))
-    traces.append(go.Scatter3d(x=w[:, 0], y=w[:, 1], z=w[:, 2], mode="markers", name="original waypoints",
-                               marker=dict(size=5, color="green", line=dict(color="black", width=1))))
+    traces.append(
+        go.Scatter3d(
+            x=[None],
+            y=[None],
+            z=[None],
+            mode="lines",
+            name="planned (reference in force)",
+            line=dict(width=4, color="rgb(33,145,140)"),
+            legendgroup="planned",
+        )
+    )
+    traces.append(
+        go.Scatter3d(
+            x=[None],
+            y=[None],
+            z=[None],
+            mode="lines",
+            name="flown",
+            line=dict(width=6, color="rgb(188,55,84)"),
+            legendgroup="flown",
+        )
+    )
+    traces.append(
+        go.Scatter3d(
+            x=ref_pos[:, 0],
+            y=ref_pos[:, 1],
+            z=ref_pos[:, 2],
+            mode="lines",
+            name="planned",
+            showlegend=False,
+            legendgroup="planned",
+            hovertemplate="planned<extra></extra>",
+            line=dict(
+                width=4,
+                color=ref_speed,
+                colorscale="Viridis",
+                colorbar=dict(title="planned speed [m/s]", x=1.0, len=0.45, y=0.75),
+            ),
+        )
+    )
+    traces.append(
+        go.Scatter3d(
+            x=pos[:, 0],
+            y=pos[:, 1],
+            z=pos[:, 2],
+            mode="lines",
+            name="flown",
+            showlegend=False,
+            legendgroup="flown",
+            customdata=np.column_stack([t, err]),
+            hovertemplate="t %{customdata[0]:.2f} s<br>error %{customdata[1]:.3f} m<extra></extra>",
+            line=dict(
+                width=6,
+                color=err,
+                colorscale="Inferno",
+                colorbar=dict(title="tracking error [m]", x=1.0, len=0.45, y=0.25),
+            ),
+        )
+    )
+    traces.append(
+        go.Scatter3d(
+            x=w[:, 0],
+            y=w[:, 1],
+            z=w[:, 2],
+            mode="markers",
+            name="original waypoints",
+            marker=dict(size=5, color="green", line=dict(color="black", width=1)),
+        )
+    )
     ins = _flown_points(result, ("turn_entry", "turn_exit"))
-    traces.append(go.Scatter3d(x=ins[:, 0], y=ins[:, 1], z=ins[:, 2], mode="markers", name="inserted P-/P+",
-                               marker=dict(size=3.5, color="orange", symbol="diamond")))
+    traces.append(
+        go.Scatter3d(
+            x=ins[:, 0],
+            y=ins[:, 1],
+            z=ins[:, 2],
+            mode="markers",
+            name="inserted P-/P+",
+            marker=dict(size=3.5, color="orange", symbol="diamond"),
+        )
+    )
     sk = _skipped_points(result)
-    traces.append(go.Scatter3d(x=sk[:, 0], y=sk[:, 1], z=sk[:, 2], mode="markers", name="left out (cut corners)",
-                               marker=dict(size=5, color="red", symbol="x")))
+    traces.append(
+        go.Scatter3d(
+            x=sk[:, 0],
+            y=sk[:, 1],
+            z=sk[:, 2],
+            mode="markers",
+            name="left out (cut corners)",
+            marker=dict(size=5, color="red", symbol="x"),
+        )
+    )
 
     # The animated vehicle: three body axes, the last traces.
     n = len(t)
@@ -98,36 +181,81 @@ def flight_figure(result):
         idx.append(n - 1)
     rots = {k: np.asarray(rotation.rotation_from_euler(log["euler"][k]), dtype=float) for k in idx}
     first = len(traces)
-    for c, (col, name) in enumerate((("red", "body x (forward)"), ("green", "body y (left)"), ("blue", "body z (up)"))):
+    for c, (col, name) in enumerate(
+        (("red", "body x (forward)"), ("green", "body y (left)"), ("blue", "body z (up)"))
+    ):
         tr = _axes_traces(pos[idx[0]], rots[idx[0]])[c]
-        traces.append(go.Scatter3d(**tr, mode="lines", name=name, line=dict(width=8, color=col), legendgroup="vehicle"))
+        traces.append(
+            go.Scatter3d(**tr, mode="lines", name=name, line=dict(width=8, color=col), legendgroup="vehicle")
+        )
     frames, steps = [], []
     for k in idx:
         name = f"{t[k]:.1f}"
-        frames.append(go.Frame(name=name, traces=[first, first + 1, first + 2],
-                               data=[go.Scatter3d(**tr) for tr in _axes_traces(pos[k], rots[k])]))
-        steps.append(dict(method="animate", label=name,
-                          args=[[name], dict(mode="immediate", frame=dict(duration=0, redraw=True),
-                                             transition=dict(duration=0))]))
+        frames.append(
+            go.Frame(
+                name=name,
+                traces=[first, first + 1, first + 2],
+                data=[go.Scatter3d(**tr) for tr in _axes_traces(pos[k], rots[k])],
+            )
+        )
+        steps.append(
+            dict(
+                method="animate",
+                label=name,
+                args=[
+                    [name],
+                    dict(mode="immediate", frame=dict(duration=0, redraw=True), transition=dict(duration=0)),
+                ],
+            )
+        )
     s = result.summary
     fig = go.Figure(data=traces, frames=frames)
     fig.update_layout(
         title=f"{result.scenario.name}: {s['mission_time_s']:.1f} s, RMS error {s['rms_position_error_m']:.2f} m "
-              f"({s['controller']}, {s['replans']} replans)",
-        scene=dict(xaxis_title="east [m]", yaxis_title="north [m]", zaxis_title="up [m]", aspectmode="data",
-                   xaxis=dict(range=[lo[0], hi[0]]), yaxis=dict(range=[lo[1], hi[1]]),
-                   zaxis=dict(range=[0.0, max(hi[2], 40.0)]),
-                   camera=dict(eye=dict(x=-1.3, y=-2.1, z=1.3))),
+        f"({s['controller']}, {s['replans']} replans)",
+        scene=dict(
+            xaxis_title="east [m]",
+            yaxis_title="north [m]",
+            zaxis_title="up [m]",
+            aspectmode="data",
+            xaxis=dict(range=[lo[0], hi[0]]),
+            yaxis=dict(range=[lo[1], hi[1]]),
+            zaxis=dict(range=[0.0, max(hi[2], 40.0)]),
+            camera=dict(eye=dict(x=-1.3, y=-2.1, z=1.3)),
+        ),
         legend=dict(x=0.0, y=1.0, bgcolor="rgba(255,255,255,0.7)"),
         margin=dict(l=0, r=0, t=40, b=0),
-        updatemenus=[dict(type="buttons", x=0.05, y=0.05, xanchor="left", yanchor="bottom", buttons=[
-            dict(label="Play", method="animate",
-                 args=[None, dict(frame=dict(duration=int(FRAME_PERIOD_S * 1000), redraw=True), fromcurrent=True,
-                                  transition=dict(duration=0))]),
-            dict(label="Pause", method="animate",
-                 args=[[None], dict(mode="immediate", frame=dict(duration=0, redraw=False))])])],
-        sliders=[dict(active=0, x=0.15, len=0.8, y=0.0, currentvalue=dict(prefix="t = ", suffix=" s"),
-                      steps=steps)],
+        updatemenus=[
+            dict(
+                type="buttons",
+                x=0.05,
+                y=0.05,
+                xanchor="left",
+                yanchor="bottom",
+                buttons=[
+                    dict(
+                        label="Play",
+                        method="animate",
+                        args=[
+                            None,
+                            dict(
+                                frame=dict(duration=int(FRAME_PERIOD_S * 1000), redraw=True),
+                                fromcurrent=True,
+                                transition=dict(duration=0),
+                            ),
+                        ],
+                    ),
+                    dict(
+                        label="Pause",
+                        method="animate",
+                        args=[[None], dict(mode="immediate", frame=dict(duration=0, redraw=False))],
+                    ),
+                ],
+            )
+        ],
+        sliders=[
+            dict(active=0, x=0.15, len=0.8, y=0.0, currentvalue=dict(prefix="t = ", suffix=" s"), steps=steps)
+        ],
     )
     return fig
 
@@ -135,5 +263,9 @@ def flight_figure(result):
 def flight_html(result) -> str:
     """flight.html's text: the figure with plotly.js inlined (opens offline)."""
     fig = flight_figure(result)
-    return fig.to_html(include_plotlyjs=True, full_html=True, auto_play=False,
-                       config={"displaylogo": False, "responsive": True})
+    return fig.to_html(
+        include_plotlyjs=True,
+        full_html=True,
+        auto_play=False,
+        config={"displaylogo": False, "responsive": True},
+    )

@@ -8,6 +8,7 @@
 
 Pure functions of a MissionResult: safe to call from any thread.
 """
+
 from __future__ import annotations
 
 from types import SimpleNamespace
@@ -48,16 +49,24 @@ def flown_power(result, vehicle=None) -> dict:
 
         vehicle = build_vehicle(result.scenario)
     euler = np.asarray(log["euler"], dtype=float)
-    r = np.asarray(rotation.rotation_from_euler(euler)) if euler.ndim == 1 else \
-        np.array([rotation.rotation_from_euler(e) for e in euler])
+    r = (
+        np.asarray(rotation.rotation_from_euler(euler))
+        if euler.ndim == 1
+        else np.array([rotation.rotation_from_euler(e) for e in euler])
+    )
     thrust_vec = r[:, :, 2] * np.asarray(log["thrust_n"], dtype=float)[:, None]
     acc = thrust_vec / vehicle.mass_kg + np.array([0.0, 0.0, -_G])
     va = np.asarray(log["velocity"], dtype=float) - np.asarray(log["wind_true"], dtype=float)
     prof = power.required_power(_Samples(t, va, acc), vehicle, disturbance=None, t=t)
     p = np.asarray(prof.power_w, dtype=float)
     e = np.concatenate([[0.0], np.cumsum(0.5 * (p[1:] + p[:-1]) * np.diff(t))]) / 3600.0
-    return {"time": t, "power_w": p, "energy_wh": e, "thrust_n": np.asarray(prof.thrust_n),
-            "airspeed_mps": np.asarray(prof.airspeed_mps)}
+    return {
+        "time": t,
+        "power_w": p,
+        "energy_wh": e,
+        "thrust_n": np.asarray(prof.thrust_n),
+        "airspeed_mps": np.asarray(prof.airspeed_mps),
+    }
 
 
 def reference_samples(result, t=None) -> dict:

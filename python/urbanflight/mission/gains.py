@@ -1,5 +1,6 @@
 """The mission summary's gain estimates: the baseline autopilot's gains as identified at the
 end of the flight, with their confidence (docs/control.md, "Gain identification")."""
+
 from __future__ import annotations
 
 import numpy as np

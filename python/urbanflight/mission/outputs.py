@@ -3,6 +3,7 @@ route.csv, plans.json, the resolved scenario.toml, flight.mcap (Foxglove, PlotJu
 flight.html (3-D view), setpoints_ned.csv (PX4 offboard), and the figures
 (docs/mission.md, "Outputs"). Every file is written to a temporary name and moved into
 place, so a reader never sees half a file."""
+
 from __future__ import annotations
 
 import csv
@@ -14,7 +15,7 @@ import numpy as np
 from .columns import file_key, log_columns
 from .scenario import scenario_to_toml
 
-__all__ = ["write_outputs", "log_columns", "write_power_csv", "write_setpoints_ned"]
+__all__ = ["log_columns", "write_outputs", "write_power_csv", "write_setpoints_ned"]
 
 
 def _replace(path, write, mode="w"):
@@ -56,17 +57,50 @@ def write_setpoints_ned(result, path):
     from .flown import reference_samples
 
     r = reference_samples(result)
-    yaw_ned = frames.euler_enu_flu_to_ned_frd(np.column_stack([np.zeros((len(r["yaw_rad"]), 2)), r["yaw_rad"]]))[:, 2]
-    table = np.column_stack([result.log["time"], frames.enu_to_ned(r["position_m"]),
-                             frames.enu_to_ned(r["velocity_mps"]), frames.enu_to_ned(r["acceleration_mps2"]),
-                             yaw_ned, -r["yaw_rate_radps"]]) + 0.0  # + 0.0: no "-0" in the file
-    names = ["t_s", "x_north_m", "y_east_m", "z_down_m", "vx_north_mps", "vy_east_mps", "vz_down_mps",
-             "ax_north_mps2", "ay_east_mps2", "az_down_mps2", "yaw_ned_rad", "yawspeed_ned_radps"]
+    yaw_ned = frames.euler_enu_flu_to_ned_frd(
+        np.column_stack([np.zeros((len(r["yaw_rad"]), 2)), r["yaw_rad"]])
+    )[:, 2]
+    table = (
+        np.column_stack(
+            [
+                result.log["time"],
+                frames.enu_to_ned(r["position_m"]),
+                frames.enu_to_ned(r["velocity_mps"]),
+                frames.enu_to_ned(r["acceleration_mps2"]),
+                yaw_ned,
+                -r["yaw_rate_radps"],
+            ]
+        )
+        + 0.0
+    )  # + 0.0: no "-0" in the file
+    names = [
+        "t_s",
+        "x_north_m",
+        "y_east_m",
+        "z_down_m",
+        "vx_north_mps",
+        "vy_east_mps",
+        "vz_down_mps",
+        "ax_north_mps2",
+        "ay_east_mps2",
+        "az_down_mps2",
+        "yaw_ned_rad",
+        "yawspeed_ned_radps",
+    ]
     return _write_table(path, names, table)
 
 
-def write_outputs(result, out_dir, figures: bool = True, *, figure_format: str = "png", dpi: int = 150,
-                  mcap: bool = True, html: bool = True, overwrite: bool = False) -> dict:
+def write_outputs(
+    result,
+    out_dir,
+    figures: bool = True,
+    *,
+    figure_format: str = "png",
+    dpi: int = 150,
+    mcap: bool = True,
+    html: bool = True,
+    overwrite: bool = False,
+) -> dict:
     """Write everything into out_dir atomically (urbanflight._atomic.OutputDir): each file
     into a staging folder inside out_dir, renamed into place with summary.json last, stale
     files of a previous run of ours removed; returns {what: path}. figure_format: png, svg
@@ -75,9 +109,16 @@ def write_outputs(result, out_dir, figures: bool = True, *, figure_format: str =
     OutputError naming the file and leaves no summary.json (docs/limits.md)."""
     from .._atomic import OutputDir
 
-    names = {"summary": "summary.json", "scenario": "scenario.toml", "npz": "log.npz", "csv": "log.csv",
-             "route": "route.csv", "plans": "plans.json", "power": "power.csv",
-             "setpoints_ned": "setpoints_ned.csv"}
+    names = {
+        "summary": "summary.json",
+        "scenario": "scenario.toml",
+        "npz": "log.npz",
+        "csv": "log.csv",
+        "route": "route.csv",
+        "plans": "plans.json",
+        "power": "power.csv",
+        "setpoints_ned": "setpoints_ned.csv",
+    }
     if mcap:
         names["mcap"] = "flight.mcap"
     if html:
@@ -86,13 +127,23 @@ def write_outputs(result, out_dir, figures: bool = True, *, figure_format: str =
         with d.writing(names["summary"]) as p:
             _replace(p, lambda fh: fh.write(json.dumps(result.summary, indent=2) + "\n"))
         with d.writing(names["scenario"]) as p:
-            _replace(p, lambda fh: fh.write("# The resolved scenario of this run (every field, defaults filled in).\n"
-                                            + scenario_to_toml(result.scenario)))
+            _replace(
+                p,
+                lambda fh: fh.write(
+                    "# The resolved scenario of this run (every field, defaults filled in).\n"
+                    + scenario_to_toml(result.scenario)
+                ),
+            )
         log = dict(result.log)
         log.update({"power_w": result.power["power_w"], "energy_wh": result.power["energy_wh"]})
         with d.writing(names["npz"]) as p:
-            _replace(p, lambda fh: np.savez_compressed(fh, **{file_key(k): v for k, v in log.items()},
-                                                       waypoints_m=result.waypoints), mode="wb")
+            _replace(
+                p,
+                lambda fh: np.savez_compressed(
+                    fh, **{file_key(k): v for k, v in log.items()}, waypoints_m=result.waypoints
+                ),
+                mode="wb",
+            )
         cols, table = log_columns(log)
         with d.writing(names["csv"]) as p:
             _write_table(p, cols, table)
@@ -100,18 +151,34 @@ def write_outputs(result, out_dir, figures: bool = True, *, figure_format: str =
             _write_table(p, ["x_m", "y_m", "z_m"], result.waypoints)
         plans = []
         for rec in result.plans:
-            plans.append({
-                "t0_s": rec.t0_s, "kind": rec.kind, "duration_s": rec.trajectory.duration,
-                "flown_until_s": rec.t_end_flown_s,
-                "waypoint_indices": [int(i) for i in rec.waypoint_indices], "plan_time_us": rec.replan_time_us,
-                "energy_to_go_wh": rec.energy_to_go_wh,
-                "disturbance": {"drag_accel_mps2": list(map(float, rec.disturbance.drag_accel_mps2)),
-                                "wind_mps": list(map(float, rec.disturbance.wind_mps))},
-                "passed": [{"kind": w["kind"], "time_s": w["time"], "source_index": w["source_index"],
-                            "position_m": list(map(float, w["position"]))} for w in rec.trajectory.waypoints],
-                "skipped": [{"time_s": w["time"], "position_m": list(map(float, w["position"]))}
-                            for w in rec.trajectory.skipped],
-            })
+            plans.append(
+                {
+                    "t0_s": rec.t0_s,
+                    "kind": rec.kind,
+                    "duration_s": rec.trajectory.duration,
+                    "flown_until_s": rec.t_end_flown_s,
+                    "waypoint_indices": [int(i) for i in rec.waypoint_indices],
+                    "plan_time_us": rec.replan_time_us,
+                    "energy_to_go_wh": rec.energy_to_go_wh,
+                    "disturbance": {
+                        "drag_accel_mps2": list(map(float, rec.disturbance.drag_accel_mps2)),
+                        "wind_mps": list(map(float, rec.disturbance.wind_mps)),
+                    },
+                    "passed": [
+                        {
+                            "kind": w["kind"],
+                            "time_s": w["time"],
+                            "source_index": w["source_index"],
+                            "position_m": list(map(float, w["position"])),
+                        }
+                        for w in rec.trajectory.waypoints
+                    ],
+                    "skipped": [
+                        {"time_s": w["time"], "position_m": list(map(float, w["position"]))}
+                        for w in rec.trajectory.skipped
+                    ],
+                }
+            )
         doc = {"plans": plans, "failed_replans": [{"t_s": t, "error": e} for t, e in result.failed_replans]}
         with d.writing(names["plans"]) as p:
             _replace(p, lambda fh: json.dump(doc, fh, indent=1))

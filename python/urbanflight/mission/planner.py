@@ -6,6 +6,7 @@ hold, a landing, a downwind flight to a clear landing).
 
 Everything here plans only; the closed loop flies what the supervisor hands it.
 """
+
 from __future__ import annotations
 
 import math
@@ -19,8 +20,16 @@ from ..planning import DisturbanceEstimate, PlannerLimits, StartState, Trajector
 from .adapt import DragModel, plan_adapted
 from .scenario import Scenario
 
-__all__ = ["MissionPlanner", "HoldAuthority", "balanced_thrust_n", "disturbance_at_rest", "planning_disturbance",
-           "start_state", "LANDING_DESCENT_SPEED_MPS", "BRAKE_SPEED_MPS"]
+__all__ = [
+    "BRAKE_SPEED_MPS",
+    "LANDING_DESCENT_SPEED_MPS",
+    "HoldAuthority",
+    "MissionPlanner",
+    "balanced_thrust_n",
+    "disturbance_at_rest",
+    "planning_disturbance",
+    "start_state",
+]
 
 # Planned speed of a landing's descent (m/s, vertical part).
 LANDING_DESCENT_SPEED_MPS = 1.5
@@ -52,7 +61,9 @@ def start_state(position, velocity, yaw_rad, acceleration=None) -> StartState:
     return start
 
 
-def planning_disturbance(est, t_s: float, use: bool, max_air_rate_radps: float = math.inf) -> DisturbanceEstimate:
+def planning_disturbance(
+    est, t_s: float, use: bool, max_air_rate_radps: float = math.inf
+) -> DisturbanceEstimate:
     """The latest estimate for the planner, held constant over the plan: the estimator's
     rates (gust-driven, several m/s^3) extrapolated linearly over a 30 s plan would make
     up drag that never comes; replanning every few seconds refreshes the value instead.
@@ -65,8 +76,12 @@ def planning_disturbance(est, t_s: float, use: bool, max_air_rate_radps: float =
     n = float(np.linalg.norm(w))
     if n > max_air_rate_radps:
         w = w * (max_air_rate_radps / n)
-    return DisturbanceEstimate(time_s=t_s, drag_accel_mps2=np.asarray(est.drag_accel_mps2),
-                               wind_mps=np.asarray(est.wind_mps), air_angular_velocity_radps=w)
+    return DisturbanceEstimate(
+        time_s=t_s,
+        drag_accel_mps2=np.asarray(est.drag_accel_mps2),
+        wind_mps=np.asarray(est.wind_mps),
+        air_angular_velocity_radps=w,
+    )
 
 
 def disturbance_at_rest(dist: DisturbanceEstimate, drag: DragModel) -> DisturbanceEstimate:
@@ -75,8 +90,12 @@ def disturbance_at_rest(dist: DisturbanceEstimate, drag: DragModel) -> Disturban
     s = np.asarray(dist.drag_accel_mps2, dtype=float).copy()
     w = np.asarray(drag.wind_mps, dtype=float)
     s[:2] = drag.coeff_over_mass[:2] * w[:2] * np.abs(w[:2])
-    return DisturbanceEstimate(time_s=dist.time_s, drag_accel_mps2=s, wind_mps=np.asarray(dist.wind_mps),
-                               air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps))
+    return DisturbanceEstimate(
+        time_s=dist.time_s,
+        drag_accel_mps2=s,
+        wind_mps=np.asarray(dist.wind_mps),
+        air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps),
+    )
 
 
 def balanced_thrust_n(vehicle, failed) -> tuple:
@@ -93,19 +112,25 @@ class HoldAuthority:
     """Can the derated vehicle hold a point in the estimated wind (docs/mission.md
     "Derated vehicle in a strong wind")? Specific forces per nominal mass (m/s^2)."""
 
-    thrust_available_mps2: float  # derated thrust limit (thrust_fraction_after_failure of the balanced thrust)
-    tilt_available_rad: float     # the planning tilt limit
-    thrust_needed_mps2: float     # |g e_z - s_rest|: holding the drag at rest and the weight
-    tilt_needed_rad: float        # its tilt
-    horizontal_available_mps2: float  # the largest horizontal force the vehicle can add while carrying its weight
-    drag_at_rest_mps2: float      # |s_rest| horizontal: the wind's push on the vehicle at rest
-    wind_mps: np.ndarray          # the estimated wind (ENU)
-    drift_speed_mps: float        # steady drift speed downwind when it cannot hold (0 when it can)
+    thrust_available_mps2: (
+        float  # derated thrust limit (thrust_fraction_after_failure of the balanced thrust)
+    )
+    tilt_available_rad: float  # the planning tilt limit
+    thrust_needed_mps2: float  # |g e_z - s_rest|: holding the drag at rest and the weight
+    tilt_needed_rad: float  # its tilt
+    horizontal_available_mps2: (
+        float  # the largest horizontal force the vehicle can add while carrying its weight
+    )
+    drag_at_rest_mps2: float  # |s_rest| horizontal: the wind's push on the vehicle at rest
+    wind_mps: np.ndarray  # the estimated wind (ENU)
+    drift_speed_mps: float  # steady drift speed downwind when it cannot hold (0 when it can)
 
     @property
     def can_hold(self) -> bool:
-        return (self.thrust_needed_mps2 <= self.thrust_available_mps2
-                and self.tilt_needed_rad <= self.tilt_available_rad)
+        return (
+            self.thrust_needed_mps2 <= self.thrust_available_mps2
+            and self.tilt_needed_rad <= self.tilt_available_rad
+        )
 
     @property
     def can_carry_weight(self) -> bool:
@@ -120,7 +145,9 @@ class MissionPlanner:
     it calls it from one thread); its inputs are not modified.
     """
 
-    def __init__(self, scenario: Scenario, vehicle, occupancy: Optional[OccupancyMap], base_limits: PlannerLimits):
+    def __init__(
+        self, scenario: Scenario, vehicle, occupancy: Optional[OccupancyMap], base_limits: PlannerLimits
+    ):
         self.s = scenario
         self.vehicle = vehicle
         self.occupancy = occupancy
@@ -130,8 +157,9 @@ class MissionPlanner:
     # ----- the route -----------------------------------------------------------------
     def disturbance(self, est, t_s: float) -> DisturbanceEstimate:
         """The estimate the planner holds over a plan made at loop time t_s."""
-        return planning_disturbance(est, t_s, self.s.planner.use_disturbance,
-                                    0.5 * self.base_limits.max_body_rate_radps)
+        return planning_disturbance(
+            est, t_s, self.s.planner.use_disturbance, 0.5 * self.base_limits.max_body_rate_radps
+        )
 
     def plan(self, waypoints, limits, start, dist, est, velocity_mps=None) -> Trajectory:
         """One plan: with `limits`, adapted to the estimated wind and drag when
@@ -145,10 +173,14 @@ class MissionPlanner:
         wind_hat = np.asarray(est.wind_mps, dtype=float) if p.use_disturbance else np.zeros(3)
         drag = DragModel.from_vehicle(self.vehicle, wind_hat)
         if p.use_disturbance and p.drag_coeff_margin != 1.0:
-            drag = drag.with_coeff_margin(p.drag_coeff_margin, np.zeros(3) if velocity_mps is None else velocity_mps)
-        kw = dict(max_tilt_with_drag_rad=math.radians(p.max_tilt_with_drag_deg),
-                  min_tilt_rad=min(math.radians(p.min_tilt_deg), limits.max_tilt_rad),
-                  min_speed_mps=min(p.min_speed_mps, limits.max_speed_mps))
+            drag = drag.with_coeff_margin(
+                p.drag_coeff_margin, np.zeros(3) if velocity_mps is None else velocity_mps
+            )
+        kw = dict(
+            max_tilt_with_drag_rad=math.radians(p.max_tilt_with_drag_deg),
+            min_tilt_rad=min(math.radians(p.min_tilt_deg), limits.max_tilt_rad),
+            min_speed_mps=min(p.min_speed_mps, limits.max_speed_mps),
+        )
         try:
             res = plan_adapted(waypoints, limits, occ, start, dist, drag, **kw)
         except Error:
@@ -165,9 +197,15 @@ class MissionPlanner:
     def reroute(self, start, goal) -> np.ndarray:
         """A* waypoints from `start` to `goal` (the scenario's search parameters)."""
         r = self.s.route
-        route = find_route(self.occupancy, np.asarray(start, dtype=float), np.asarray(goal, dtype=float),
-                           resolution_m=r.search_resolution_m, vertical_resolution_m=r.vertical_resolution_m,
-                           clearance_weight=r.clearance_weight, clearance_radius_m=r.clearance_radius_m)
+        route = find_route(
+            self.occupancy,
+            np.asarray(start, dtype=float),
+            np.asarray(goal, dtype=float),
+            resolution_m=r.search_resolution_m,
+            vertical_resolution_m=r.vertical_resolution_m,
+            clearance_weight=r.clearance_weight,
+            clearance_radius_m=r.clearance_radius_m,
+        )
         return np.asarray(route.waypoints, dtype=float)
 
     # ----- rotor failures ------------------------------------------------------------
@@ -178,7 +216,9 @@ class MissionPlanner:
         t_bal, _ = balanced_thrust_n(self.vehicle, failed)
         base = self.base_limits
         lim = base.copy()
-        lim.max_thrust_mps2 = min(base.max_thrust_mps2, m.thrust_fraction_after_failure * t_bal / self.vehicle.mass_kg)
+        lim.max_thrust_mps2 = min(
+            base.max_thrust_mps2, m.thrust_fraction_after_failure * t_bal / self.vehicle.mass_kg
+        )
         lim.max_yaw_rate_radps = 0.5 * base.max_yaw_rate_radps
         lim.max_yaw_accel_radps2 = 0.5 * base.max_yaw_accel_radps2
         return lim
@@ -197,7 +237,8 @@ class MissionPlanner:
         if ratio < m.min_thrust_to_weight_after_failure:
             return self.base_limits, (
                 f"rotors {failed} failed: torque-balanced thrust {t_bal:.0f} N is {ratio:.2f} x the "
-                f"estimated weight (< {m.min_thrust_to_weight_after_failure:g})")
+                f"estimated weight (< {m.min_thrust_to_weight_after_failure:g})"
+            )
         return self.derated_limits(failed), None
 
     def hold_authority(self, failed, est) -> HoldAuthority:
@@ -210,7 +251,9 @@ class MissionPlanner:
         |w| (1 - sqrt(H / |s_rest|))."""
         lim = self.derated_limits(failed)
         wind = np.asarray(est.wind_mps, dtype=float)
-        dist = DisturbanceEstimate(drag_accel_mps2=np.asarray(est.drag_accel_mps2, dtype=float), wind_mps=wind)
+        dist = DisturbanceEstimate(
+            drag_accel_mps2=np.asarray(est.drag_accel_mps2, dtype=float), wind_mps=wind
+        )
         s = np.asarray(disturbance_at_rest(dist, DragModel.from_vehicle(self.vehicle, wind)).drag_accel_mps2)
         f = np.array([-s[0], -s[1], GRAVITY - s[2]])
         f_z = max(float(f[2]), 0.0)
@@ -222,11 +265,16 @@ class MissionPlanner:
         drift = 0.0
         if s_xy > h_avail:
             drift = w_xy * (1.0 - math.sqrt(h_avail / s_xy)) if s_xy > 0.0 else 0.0
-        return HoldAuthority(thrust_available_mps2=f_max, tilt_available_rad=tilt_max,
-                             thrust_needed_mps2=float(np.linalg.norm(f)),
-                             tilt_needed_rad=float(math.atan2(math.hypot(f[0], f[1]), f[2])),
-                             horizontal_available_mps2=float(h_avail), drag_at_rest_mps2=s_xy, wind_mps=wind,
-                             drift_speed_mps=float(drift))
+        return HoldAuthority(
+            thrust_available_mps2=f_max,
+            tilt_available_rad=tilt_max,
+            thrust_needed_mps2=float(np.linalg.norm(f)),
+            tilt_needed_rad=float(math.atan2(math.hypot(f[0], f[1]), f[2])),
+            horizontal_available_mps2=float(h_avail),
+            drag_at_rest_mps2=s_xy,
+            wind_mps=wind,
+            drift_speed_mps=float(drift),
+        )
 
     # ----- emergency primitives ------------------------------------------------------
     @staticmethod
@@ -240,8 +288,12 @@ class MissionPlanner:
         cap = 0.7 * authority.horizontal_available_mps2
         if s_xy > cap:
             s[:2] *= cap / s_xy
-        return DisturbanceEstimate(time_s=dist.time_s, drag_accel_mps2=s, wind_mps=np.asarray(dist.wind_mps),
-                                   air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps))
+        return DisturbanceEstimate(
+            time_s=dist.time_s,
+            drag_accel_mps2=s,
+            wind_mps=np.asarray(dist.wind_mps),
+            air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps),
+        )
 
     def _brake_lines(self, start: StartState, limits: PlannerLimits, hold_z_m: Optional[float]):
         """(limits with the speed capped at BRAKE_SPEED_MPS, [end points of candidate braking
@@ -267,8 +319,13 @@ class MissionPlanner:
             ends.append(p1)
         return lim, ends
 
-    def brake(self, start: StartState, limits: PlannerLimits, dist: DisturbanceEstimate,
-              hold_z_m: Optional[float] = None) -> Optional[Trajectory]:
+    def brake(
+        self,
+        start: StartState,
+        limits: PlannerLimits,
+        dist: DisturbanceEstimate,
+        hold_z_m: Optional[float] = None,
+    ) -> Optional[Trajectory]:
         """A planned stop from the moving start state: a straight braking line along the
         horizontal velocity, flown by the planner's moving-start primitives (a straight leg
         when the start is on the line, else the lateral correction that joins it, or the
@@ -283,15 +340,18 @@ class MissionPlanner:
         self.last_error = None
         for p1 in ends:
             try:
-                return plan(np.array([p0, p1]), limits=lim, obstacles=self.occupancy, start=start, disturbance=dist)
+                return plan(
+                    np.array([p0, p1]), limits=lim, obstacles=self.occupancy, start=start, disturbance=dist
+                )
             except Error as exc:
                 self.last_error = exc
                 if _blocked(exc):
                     break  # a longer line along the same direction is blocked too
         return None
 
-    def landing(self, start: StartState, limits: PlannerLimits, dist: DisturbanceEstimate,
-                drift_mps: np.ndarray) -> Trajectory:
+    def landing(
+        self, start: StartState, limits: PlannerLimits, dist: DisturbanceEstimate, drift_mps: np.ndarray
+    ) -> Trajectory:
         """A planned landing from the moving start state: the braking line of brake() (when
         moving), then a descent to the ground (z = 0) along the line the vehicle is expected
         to drift on (drift_mps, horizontal), the speed capped at BRAKE_SPEED_MPS on the
@@ -307,8 +367,10 @@ class MissionPlanner:
         t_down = max(p0[2], 0.0) / LANDING_DESCENT_SPEED_MPS
         lim_brake, ends = self._brake_lines(start, limits, None)
         lim = limits.copy()
-        lim.max_speed_mps = min(lim.max_speed_mps, max(lim_brake.max_speed_mps, math.hypot(
-            LANDING_DESCENT_SPEED_MPS, float(np.linalg.norm(drift)))))
+        lim.max_speed_mps = min(
+            lim.max_speed_mps,
+            max(lim_brake.max_speed_mps, math.hypot(LANDING_DESCENT_SPEED_MPS, float(np.linalg.norm(drift)))),
+        )
         routes = []
         if math.hypot(v0[0], v0[1]) > 0.1:
             for p1 in ends:
@@ -319,7 +381,9 @@ class MissionPlanner:
         p2[2] = 0.0
         routes.append(np.array([p0, p2]))
         s_v = np.asarray(dist.drag_accel_mps2, dtype=float) * np.array([0.0, 0.0, 1.0])
-        calm = DisturbanceEstimate(time_s=dist.time_s, drag_accel_mps2=s_v, wind_mps=np.asarray(dist.wind_mps))
+        calm = DisturbanceEstimate(
+            time_s=dist.time_s, drag_accel_mps2=s_v, wind_mps=np.asarray(dist.wind_mps)
+        )
         last: Exception = Error("landing: no route")
         for d in (dist, calm):
             for wp in routes:
@@ -371,8 +435,9 @@ class MissionPlanner:
                 return q
         return None
 
-    def downwind(self, start: StartState, limits: PlannerLimits, dist: DisturbanceEstimate, point,
-                 wind_mps) -> Trajectory:
+    def downwind(
+        self, start: StartState, limits: PlannerLimits, dist: DisturbanceEstimate, point, wind_mps
+    ) -> Trajectory:
         """A planned flight from the moving start to `point` downwind at the wind's speed (the
         air speed, hence the drag, near zero: the derated vehicle keeps its authority),
         capped by the limits, with the occupancy checked. A start moving horizontally flies
@@ -388,13 +453,16 @@ class MissionPlanner:
         q = np.asarray(point, dtype=float)
         v0 = np.asarray(start.velocity_mps, dtype=float)
         if math.hypot(v0[0], v0[1]) <= 0.1:
-            return plan(np.array([p0, q]), limits=lim, obstacles=self.occupancy, start=start, disturbance=dist)
+            return plan(
+                np.array([p0, q]), limits=lim, obstacles=self.occupancy, start=start, disturbance=dist
+            )
         _, ends = self._brake_lines(start, limits, None)
         last = None
         for p1 in ends:
             try:
-                return plan(np.array([p0, p1, q]), limits=lim, obstacles=self.occupancy, start=start,
-                            disturbance=dist)
+                return plan(
+                    np.array([p0, p1, q]), limits=lim, obstacles=self.occupancy, start=start, disturbance=dist
+                )
             except Error as exc:
                 last = exc
                 if _blocked(exc):

@@ -10,6 +10,7 @@ The closed loop runs in C++ (``_core.mission.ClosedLoop``) following the planner
 trajectory directly; the mission supervisor (mission/supervisor.py, a state machine over
 the loop and the mission planner of mission/planner.py) decides what it follows.
 """
+
 from __future__ import annotations
 
 import math
@@ -26,21 +27,33 @@ from .planner import MissionPlanner, balanced_thrust_n, disturbance_at_rest
 from .scenario import Scenario, default_scenario
 from .supervisor import LANDING_SPEED_MPS, MissionState, MissionSupervisor, PlanRecord
 
-__all__ = ["MissionResult", "MissionSetup", "PlanRecord", "Fault", "run_mission", "build_supervisor", "mission_result",
-           "build_city", "build_wind", "planner_limits", "balanced_thrust_n", "disturbance_at_rest",
-           "LANDING_SPEED_MPS"]
+__all__ = [
+    "LANDING_SPEED_MPS",
+    "Fault",
+    "MissionResult",
+    "MissionSetup",
+    "PlanRecord",
+    "balanced_thrust_n",
+    "build_city",
+    "build_supervisor",
+    "build_wind",
+    "disturbance_at_rest",
+    "mission_result",
+    "planner_limits",
+    "run_mission",
+]
 
 
 @dataclass
 class MissionResult:
     scenario: Scenario
     summary: dict
-    log: dict                 # time series at mission.log_rate_hz (numpy arrays)
-    waypoints: np.ndarray     # the A* (or given) waypoints, (N, 3)
+    log: dict  # time series at mission.log_rate_hz (numpy arrays)
+    waypoints: np.ndarray  # the A* (or given) waypoints, (N, 3)
     raw_path: Optional[np.ndarray]
-    plans: list               # PlanRecord, in time order
-    power: dict               # time, power_w, energy_wh (cumulative), drawn_power_w, drawn_energy_wh,
-                              # voltage_v (pack, predicted), over the log time grid
+    plans: list  # PlanRecord, in time order
+    power: dict  # time, power_w, energy_wh (cumulative), drawn_power_w, drawn_energy_wh,
+    # voltage_v (pack, predicted), over the log time grid
     city: object
     occupancy: OccupancyMap
     failed_replans: list = field(default_factory=list)  # (t_s, message)
@@ -79,20 +92,24 @@ class Fault:
         if not (math.isfinite(self.time_s) and self.time_s >= 0.0) or not self.duration_s > 0.0:
             raise InvalidInputError(f"fault {self.kind}: time_s must be finite >= 0 and duration_s > 0")
         if self.kind == "rotor_failure":
-            on = lambda loop: loop.set_rotor_failed(int(self.rotor), True)  # noqa: E731
-            off = lambda loop: loop.set_rotor_failed(int(self.rotor), False)  # noqa: E731
+            on = lambda loop: loop.set_rotor_failed(int(self.rotor), True)
+            off = lambda loop: loop.set_rotor_failed(int(self.rotor), False)
         elif self.kind == "sensor":
-            on = lambda loop: loop.set_sensor_fault(self.velocity_noise_std_mps, self.gyro_noise_std_radps,  # noqa: E731
-                                                    np.asarray(self.velocity_bias_mps, dtype=float),
-                                                    np.asarray(self.gyro_bias_radps, dtype=float))
-            off = lambda loop: loop.set_sensor_fault()  # noqa: E731
+            on = lambda loop: loop.set_sensor_fault(
+                self.velocity_noise_std_mps,
+                self.gyro_noise_std_radps,
+                np.asarray(self.velocity_bias_mps, dtype=float),
+                np.asarray(self.gyro_bias_radps, dtype=float),
+            )
+            off = lambda loop: loop.set_sensor_fault()
         else:
-            on = lambda loop: loop.set_estimator_dropout(True)  # noqa: E731
-            off = lambda loop: loop.set_estimator_dropout(False)  # noqa: E731
+            on = lambda loop: loop.set_estimator_dropout(True)
+            off = lambda loop: loop.set_estimator_dropout(False)
         ev = [(float(self.time_s), on)]
         if math.isfinite(self.duration_s):
             ev.append((float(self.time_s + self.duration_s), off))
         return ev
+
 
 def build_vehicle(s: Scenario):
     if s.vehicle.preset == "s1000":
@@ -112,8 +129,12 @@ def build_city(s: Scenario):
 
     path = s.city.source if os.path.isabs(s.city.source) else os.path.join(s.base_dir, s.city.source)
     reader = city_from_osm if path.lower().endswith((".osm", ".osm.pbf", ".pbf")) else city_from_geojson
-    city = reader(path, origin_lla=s.city.origin_lla, level_height_m=s.city.level_height_m,
-                  default_height_m=s.city.default_height_m)
+    city = reader(
+        path,
+        origin_lla=s.city.origin_lla,
+        level_height_m=s.city.level_height_m,
+        default_height_m=s.city.default_height_m,
+    )
     return city, city.origin_lla
 
 
@@ -148,9 +169,15 @@ def build_wind(s: Scenario, city, default_city: bool):
     if np.any(np.asarray(s.wind.constant_mps) != 0.0):
         fields.append(wind.Constant(np.asarray(s.wind.constant_mps, dtype=float)))
     if s.wind.gusts and s.wind.gust_wind_speed_20ft_mps > 0.0:
-        fields.append(wind.Dryden(altitude_m=max(float(start[2]), 1.0),
-                                  wind_speed_20ft_mps=s.wind.gust_wind_speed_20ft_mps,
-                                  mean_wind_mps=mean, seed=s.seed, dt_s=s.mission.dt_s))
+        fields.append(
+            wind.Dryden(
+                altitude_m=max(float(start[2]), 1.0),
+                wind_speed_20ft_mps=s.wind.gust_wind_speed_20ft_mps,
+                mean_wind_mps=mean,
+                seed=s.seed,
+                dt_s=s.mission.dt_s,
+            )
+        )
     if not fields:
         return None
     return fields[0] if len(fields) == 1 else wind.Sum(*fields)
@@ -169,9 +196,15 @@ def planner_limits(s: Scenario, vehicle) -> PlannerLimits:
     return PlannerLimits.from_vehicle(vehicle, **margins)
 
 
-def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = None,
-                controller: Optional[str] = None, progress: bool = False, faults: Optional[list] = None,
-                truth_vehicle=None) -> MissionResult:
+def run_mission(
+    scenario: Optional[Scenario] = None,
+    *,
+    seed: Optional[int] = None,
+    controller: Optional[str] = None,
+    progress: bool = False,
+    faults: Optional[list] = None,
+    truth_vehicle=None,
+) -> MissionResult:
     """Fly a scenario (default: the embedded default mission) and return a MissionResult.
 
     seed / controller override the scenario's. faults: a list of Fault injected at their
@@ -207,8 +240,9 @@ class MissionSetup:
     route_length_m: float
 
 
-def build_supervisor(s: Scenario, *, city=None, faults: Optional[list] = None, truth_vehicle=None,
-                     progress: bool = False) -> MissionSetup:
+def build_supervisor(
+    s: Scenario, *, city=None, faults: Optional[list] = None, truth_vehicle=None, progress: bool = False
+) -> MissionSetup:
     """The mission of a validated scenario, ready to fly: vehicle, city (default: the
     scenario's; a given City is used as it is, with the urban wind over it), occupancy,
     route (A* or the scenario's waypoints), wind, the closed loop and the mission planner,
@@ -224,20 +258,31 @@ def build_supervisor(s: Scenario, *, city=None, faults: Optional[list] = None, t
         default_city = False
     # The route and the planner keep inflation_m + tracking_margin_m from the buildings; the
     # clearance criterion (and summary["inflation_m"]) is inflation_m.
-    occ = OccupancyMap(city, resolution_m=s.occupancy.resolution_m,
-                       inflation_m=s.occupancy.inflation_m + s.occupancy.tracking_margin_m,
-                       ground_clearance_m=s.occupancy.ground_clearance_m, ceiling_m=s.occupancy.ceiling_m,
-                       map_margin_m=s.occupancy.map_margin_m)
+    occ = OccupancyMap(
+        city,
+        resolution_m=s.occupancy.resolution_m,
+        inflation_m=s.occupancy.inflation_m + s.occupancy.tracking_margin_m,
+        ground_clearance_m=s.occupancy.ground_clearance_m,
+        ceiling_m=s.occupancy.ceiling_m,
+        map_margin_m=s.occupancy.map_margin_m,
+    )
     start = np.asarray(s.route.start_m, dtype=float)
     file_waypoints = route_from_file(s)
     if file_waypoints is not None or s.route.waypoints_m is not None:
-        waypoints = file_waypoints if file_waypoints is not None else np.asarray(s.route.waypoints_m, dtype=float)
+        waypoints = (
+            file_waypoints if file_waypoints is not None else np.asarray(s.route.waypoints_m, dtype=float)
+        )
         raw_path = None
     else:
-        route = find_route(occ, start, s.route.goal_m, resolution_m=s.route.search_resolution_m,
-                           vertical_resolution_m=s.route.vertical_resolution_m,
-                           clearance_weight=s.route.clearance_weight,
-                           clearance_radius_m=s.route.clearance_radius_m)
+        route = find_route(
+            occ,
+            start,
+            s.route.goal_m,
+            resolution_m=s.route.search_resolution_m,
+            vertical_resolution_m=s.route.vertical_resolution_m,
+            clearance_weight=s.route.clearance_weight,
+            clearance_radius_m=s.route.clearance_radius_m,
+        )
         waypoints = np.asarray(route.waypoints, dtype=float)
         raw_path = np.asarray(route.raw_path, dtype=float)
     route_length_m = float(np.sum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1)))
@@ -245,8 +290,17 @@ def build_supervisor(s: Scenario, *, city=None, faults: Optional[list] = None, t
     planner = MissionPlanner(s, vehicle, occ, planner_limits(s, vehicle))
     log_every = max(1, int(round(1.0 / (m.log_rate_hz * m.dt_s))))
     capacity_s = m.duration_limit_s + 1.0
-    loop = _core.mission.ClosedLoop(vehicle, field_, s.controller.type, s.controller.baseline_gain_scale,
-                                    s.seed, m.dt_s, log_every, capacity_s, truth_vehicle)
+    loop = _core.mission.ClosedLoop(
+        vehicle,
+        field_,
+        s.controller.type,
+        s.controller.baseline_gain_scale,
+        s.seed,
+        m.dt_s,
+        log_every,
+        capacity_s,
+        truth_vehicle,
+    )
     events = [ev for f in (faults or []) for ev in f.events()]
     sup = MissionSupervisor(s, loop, planner, waypoints, faults=events, progress=progress)
     return MissionSetup(sup, vehicle, city, occ, raw_path, route_length_m)
@@ -260,8 +314,19 @@ def mission_result(setup: MissionSetup) -> MissionResult:
         raise InvalidInputError(f"supervisor.state = {state}: the mission must have ended (run() it first)")
     s, loop = sup.s, sup.loop
     log = loop.log()
-    result = _assemble(s, setup.vehicle, setup.city, setup.occupancy, sup.waypoints, setup.raw_path, sup.goal,
-                       sup.plans, sup.failed, log, loop.metrics)
+    result = _assemble(
+        s,
+        setup.vehicle,
+        setup.city,
+        setup.occupancy,
+        sup.waypoints,
+        setup.raw_path,
+        sup.goal,
+        sup.plans,
+        sup.failed,
+        log,
+        loop.metrics,
+    )
     sm = result.summary
     sm["route_length_m"] = setup.route_length_m
     sm["reroutes"] = len(sup.reroutes)
@@ -285,17 +350,24 @@ def mission_result(setup: MissionSetup) -> MissionResult:
     sm["landed"] = bool(sup.landed and not impact)
     sm["end_reason"] = sup.end_reason
     result.reroutes = sup.reroutes
-    result.transitions = [(tr.t_s, None if tr.source is None else tr.source.value, tr.target.value, tr.reason)
-                          for tr in sup.transitions]
+    result.transitions = [
+        (tr.t_s, None if tr.source is None else tr.source.value, tr.target.value, tr.reason)
+        for tr in sup.transitions
+    ]
     return result
 
 
 def _failure_summary(log, t_fail, failed, hold) -> dict:
     """Rotor-failure fields of the summary: when it was detected, which rotors, the
     largest altitude loss after it (reference z - z, >= 0) and the safe hold."""
-    out = {"rotor_failure_time_s": t_fail, "failed_rotors": list(failed), "safe_hold": hold is not None,
-           "hold_reason": hold[1] if hold is not None else "", "hold_time_s": hold[0] if hold is not None else None,
-           "altitude_loss_after_failure_m": 0.0}
+    out = {
+        "rotor_failure_time_s": t_fail,
+        "failed_rotors": list(failed),
+        "safe_hold": hold is not None,
+        "hold_reason": hold[1] if hold is not None else "",
+        "hold_time_s": hold[0] if hold is not None else None,
+        "altitude_loss_after_failure_m": 0.0,
+    }
     if t_fail is not None:
         k = log["time"] >= t_fail - 1e-9
         if np.any(k):
@@ -312,7 +384,7 @@ def disc_normal_enu(euler) -> np.ndarray:
     return np.stack([cr * sp * cy + sr * sy, cr * sp * sy - sr * cy, cr * cp], axis=1)
 
 
-def mission_power_model(s: Scenario) -> "power.PowerModel":
+def mission_power_model(s: Scenario) -> power.PowerModel:
     """The power model of the mission's prediction: the S1000 calibration with the
     airframe's own drag at the estimated free stream (docs/power.md, section 6)."""
     return power.PowerModel.s1000()
@@ -329,8 +401,11 @@ def _prediction_vehicle(vehicle, rec: PlanRecord, use_estimate: bool):
         v.mass_kg = vehicle.mass_kg / (1.0 + rec.weight_error_ratio)
     keep = [i for i in range(vehicle.rotor_count) if i not in rec.failed_rotors]
     if rec.failed_rotors and keep:
-        v.set_rotors(np.asarray(vehicle.rotor_positions_m)[keep], np.asarray(vehicle.rotor_spin)[keep],
-                     np.asarray(vehicle.rotor_radius_m)[keep])
+        v.set_rotors(
+            np.asarray(vehicle.rotor_positions_m)[keep],
+            np.asarray(vehicle.rotor_spin)[keep],
+            np.asarray(vehicle.rotor_radius_m)[keep],
+        )
     return v
 
 
@@ -348,24 +423,41 @@ def _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, l
         mask = (t_log >= lo - 1e-9) & (t_log < hi - 1e-9)
         if np.any(mask):
             tl = np.clip(t_log[mask] - rec.t0_s, 0.0, rec.trajectory.duration)
-            p_w[mask] = power.required_power(rec.trajectory, v_pred, disturbance=rec.disturbance, t=tl,
-                                             model=model).power_w
+            p_w[mask] = power.required_power(
+                rec.trajectory, v_pred, disturbance=rec.disturbance, t=tl, model=model
+            ).power_w
     energy_wh = np.concatenate([[0.0], np.cumsum(0.5 * (p_w[1:] + p_w[:-1]) * np.diff(t_log))]) / 3600.0
     # What the simulated vehicle draws: the same per-rotor model on its logged rotor thrusts,
     # disc normal and true free stream (docs/power.md, section 6).
-    drawn = power.drawn_power(t_log, log["rotor_thrust_n"], disc_normal_enu(log["euler"]),
-                              log["velocity"] - log["wind_true"], vehicle, model=model)
-    drawn_wh = np.concatenate([[0.0], np.cumsum(0.5 * (drawn.power_w[1:] + drawn.power_w[:-1])
-                                                * np.diff(t_log))]) / 3600.0
+    drawn = power.drawn_power(
+        t_log,
+        log["rotor_thrust_n"],
+        disc_normal_enu(log["euler"]),
+        log["velocity"] - log["wind_true"],
+        vehicle,
+        model=model,
+    )
+    drawn_wh = (
+        np.concatenate([[0.0], np.cumsum(0.5 * (drawn.power_w[1:] + drawn.power_w[:-1]) * np.diff(t_log))])
+        / 3600.0
+    )
     b = s.battery
-    battery = power.Battery(cells=b.cells, capacity_mah=b.capacity_mah, cell_voltage_v=b.cell_voltage_v,
-                            usable_fraction=b.usable_fraction, reserve_fraction=b.reserve_fraction)
+    battery = power.Battery(
+        cells=b.cells,
+        capacity_mah=b.capacity_mah,
+        cell_voltage_v=b.cell_voltage_v,
+        usable_fraction=b.usable_fraction,
+        reserve_fraction=b.reserve_fraction,
+    )
     verdict = power.battery_check({"time": t_log, "power_w": p_w}, battery)
     voltage = power.discharge(t_log, p_w, battery).voltage_v
 
     pos = log["position"]
-    clearance = np.array([city.distance_to_nearest_building(p) for p in pos]) if len(city) else \
-        np.full(len(pos), np.inf)
+    clearance = (
+        np.array([city.distance_to_nearest_building(p) for p in pos])
+        if len(city)
+        else np.full(len(pos), np.inf)
+    )
     tilt = np.arccos(np.clip(np.cos(log["euler"][:, 0]) * np.cos(log["euler"][:, 1]), -1.0, 1.0))
     final_error = float(np.linalg.norm(pos[-1] - goal))
     route_plans = [r for r in plans if r.kind == "route"]  # not the brake / landing / downwind plans
@@ -397,13 +489,27 @@ def _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, l
         "max_wind_mps": float(np.max(np.linalg.norm(log["wind_true"], axis=1))),
         "max_vorticity_radps": float(np.max(np.linalg.norm(log["air_angular_velocity_true"], axis=1))),
         "saturated_fraction": float(metrics["saturated_fraction"]),
-        "waypoints": int(len(waypoints)),
+        "waypoints": len(waypoints),
         "route_length_m": float(np.sum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1))),
         "controller": s.controller.type,
         "seed": int(s.seed),
     }
-    return MissionResult(scenario=s, summary=summary, log=log, waypoints=waypoints, raw_path=raw_path,
-                         plans=plans, power={"time": t_log, "power_w": p_w, "energy_wh": energy_wh,
-                                             "drawn_power_w": drawn.power_w, "drawn_energy_wh": drawn_wh,
-                                             "voltage_v": voltage},
-                         city=city, occupancy=occ, failed_replans=failed)
+    return MissionResult(
+        scenario=s,
+        summary=summary,
+        log=log,
+        waypoints=waypoints,
+        raw_path=raw_path,
+        plans=plans,
+        power={
+            "time": t_log,
+            "power_w": p_w,
+            "energy_wh": energy_wh,
+            "drawn_power_w": drawn.power_w,
+            "drawn_energy_wh": drawn_wh,
+            "voltage_v": voltage,
+        },
+        city=city,
+        occupancy=occ,
+        failed_replans=failed,
+    )

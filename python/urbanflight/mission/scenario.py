@@ -6,11 +6,13 @@ Every field is optional; the defaults are the embedded default mission (the
 S1000 crossing the default city from its south-west to its north-east corner
 in urban wind with Dryden gusts). docs/mission.md lists the fields.
 """
+
 from __future__ import annotations
 
 import dataclasses
 import math
 import os
+
 try:
     import tomllib
 except ImportError:  # Python < 3.11: the tomli backport (a dependency there), same API
@@ -25,9 +27,20 @@ from .._core import InvalidInputError
 from .._limits import read_input
 
 __all__ = [
-    "Scenario", "VehicleSpec", "CitySpec", "OccupancySpec", "RouteSpec", "WindSpec",
-    "PlannerSpec", "ControllerSpec", "MissionSpec", "BatterySpec",
-    "default_scenario", "load_scenario", "scenario_from_dict", "scenario_to_toml",
+    "BatterySpec",
+    "CitySpec",
+    "ControllerSpec",
+    "MissionSpec",
+    "OccupancySpec",
+    "PlannerSpec",
+    "RouteSpec",
+    "Scenario",
+    "VehicleSpec",
+    "WindSpec",
+    "default_scenario",
+    "load_scenario",
+    "scenario_from_dict",
+    "scenario_to_toml",
 ]
 
 VEHICLE_PRESETS = ("s1000", "hexacopter", "quadrotor")
@@ -36,28 +49,30 @@ CONTROLLERS = ("adaptive", "baseline")
 
 @dataclass
 class VehicleSpec:
-    preset: str = "s1000"            # s1000 | hexacopter | quadrotor
-    takeoff_mass_kg: float = 9.5     # S1000 only (the paper's vehicle at 9.5 kg)
+    preset: str = "s1000"  # s1000 | hexacopter | quadrotor
+    takeoff_mass_kg: float = 9.5  # S1000 only (the paper's vehicle at 9.5 kg)
 
 
 @dataclass
 class CitySpec:
-    source: str = "default"          # "default" (embedded city), a GeoJSON or an OSM (.osm, .osm.pbf) path
-    origin_lla: Optional[list] = None  # [lat_deg, lon_deg, alt_m] the one ENU origin; default: footprints' centre
-    level_height_m: float = 3.0      # per building:levels when no height is given
-    default_height_m: float = 10.0   # when a footprint has no height information
+    source: str = "default"  # "default" (embedded city), a GeoJSON or an OSM (.osm, .osm.pbf) path
+    origin_lla: Optional[list] = (
+        None  # [lat_deg, lon_deg, alt_m] the one ENU origin; default: footprints' centre
+    )
+    level_height_m: float = 3.0  # per building:levels when no height is given
+    default_height_m: float = 10.0  # when a footprint has no height information
 
 
 @dataclass
 class OccupancySpec:
-    resolution_m: float = 2.0        # height-map cell
-    inflation_m: float = 3.0         # vehicle radius (~1 m for the S1000) + 2 m margin
+    resolution_m: float = 2.0  # height-map cell
+    inflation_m: float = 3.0  # vehicle radius (~1 m for the S1000) + 2 m margin
     # Extra inflation of the map the route and the planner use (not of the clearance
     # criterion): the planned path keeps inflation_m + this from the buildings so that
     # the tracking error (RMS bound 0.5 m) does not eat into inflation_m.
     tracking_margin_m: float = 0.5
     ground_clearance_m: float = 3.0
-    ceiling_m: float = 40.0          # flight ceiling: keeps the route among the buildings (streets)
+    ceiling_m: float = 40.0  # flight ceiling: keeps the route among the buildings (streets)
     map_margin_m: float = 30.0
 
 
@@ -66,17 +81,19 @@ class RouteSpec:
     start_m: list = field(default_factory=lambda: [-190.0, -125.0, 25.0])  # ENU, in a street
     goal_m: list = field(default_factory=lambda: [190.0, 120.0, 35.0])
     waypoints_m: Optional[list] = None  # explicit waypoints instead of A* (N x 3)
-    waypoints_file: Optional[str] = None  # or a .plan / CSV file, placed around city.origin_lla (docs/formats.md)
-    search_resolution_m: float = 4.0     # A* lattice, horizontal
-    vertical_resolution_m: float = 4.0   # A* lattice, vertical
-    clearance_weight: float = 2.0        # A* cost per metre near buildings
-    clearance_radius_m: float = 12.0     # beyond this distance no clearance cost
+    waypoints_file: Optional[str] = (
+        None  # or a .plan / CSV file, placed around city.origin_lla (docs/formats.md)
+    )
+    search_resolution_m: float = 4.0  # A* lattice, horizontal
+    vertical_resolution_m: float = 4.0  # A* lattice, vertical
+    clearance_weight: float = 2.0  # A* cost per metre near buildings
+    clearance_radius_m: float = 12.0  # beyond this distance no clearance cost
 
 
 @dataclass
 class WindSpec:
-    urban: bool = True                  # the analytic urban field over the city
-    gusts: bool = True                  # Dryden gusts on top (mean = urban field at the start)
+    urban: bool = True  # the analytic urban field over the city
+    gusts: bool = True  # Dryden gusts on top (mean = urban field at the start)
     gust_wind_speed_20ft_mps: float = 7.7167  # MIL-F-8785C intensity input (light-moderate: 15 kt)
     constant_mps: list = field(default_factory=lambda: [0.0, 0.0, 0.0])  # extra uniform wind
 
@@ -87,11 +104,11 @@ class PlannerSpec:
     # given and the tracking controller needs headroom (docs/mission.md). None: the margins
     # of PlannerLimits.from_vehicle (docs/planner.md "Defaults that track"; S1000: 35 deg,
     # 9 m/s, 70 % of the thrust, 80 % of the rate limits); a number replaces that margin.
-    max_tilt_deg: Optional[float] = None     # vehicle limit 45 deg
-    max_speed_mps: Optional[float] = None    # cruise speed cap (S1000 ~16 m/s)
+    max_tilt_deg: Optional[float] = None  # vehicle limit 45 deg
+    max_speed_mps: Optional[float] = None  # cruise speed cap (S1000 ~16 m/s)
     thrust_fraction: Optional[float] = None  # of the rotors' total thrust
-    rate_fraction: Optional[float] = None    # of the body rate, roll and yaw rate/acceleration limits
-    use_disturbance: bool = True        # replan with the latest estimate (rates held at zero)
+    rate_fraction: Optional[float] = None  # of the body rate, roll and yaw rate/acceleration limits
+    use_disturbance: bool = True  # replan with the latest estimate (rates held at zero)
     # Limits adapted to the estimated wind (docs/mission.md): each plan is checked with the
     # drag at its own velocities and made again with lower tilt / cruise speed until the
     # tilt it needs stays within max_tilt_with_drag_deg (floors min_tilt_deg, min_speed_mps).
@@ -107,22 +124,24 @@ class PlannerSpec:
 
 @dataclass
 class ControllerSpec:
-    type: str = "adaptive"              # adaptive | baseline
-    baseline_gain_scale: float = 1.0    # the autopilot's true gains / nominal
+    type: str = "adaptive"  # adaptive | baseline
+    baseline_gain_scale: float = 1.0  # the autopilot's true gains / nominal
 
 
 @dataclass
 class MissionSpec:
     replan_period_s: float = 5.0
-    initial_hover_s: float = 2.0        # hover at the start first: the estimator converges on the wind
+    initial_hover_s: float = 2.0  # hover at the start first: the estimator converges on the wind
     duration_limit_s: float = 240.0
-    goal_radius_m: float = 2.0          # reached: within this of the goal at the end
-    settle_speed_mps: float = 0.3       # done when the last plan is over and slower than this
-    settle_timeout_s: float = 5.0       # extra time allowed to settle after the last plan
-    min_replan_horizon_s: float = 3.0   # no replan when less than this remains of the plan
-    replan_from_reference_within_m: float = 1.0  # replan from the reference state while tracking is this close
-    dt_s: float = 0.001                 # closed loop (1 kHz)
-    log_rate_hz: float = 100.0          # logged samples per second
+    goal_radius_m: float = 2.0  # reached: within this of the goal at the end
+    settle_speed_mps: float = 0.3  # done when the last plan is over and slower than this
+    settle_timeout_s: float = 5.0  # extra time allowed to settle after the last plan
+    min_replan_horizon_s: float = 3.0  # no replan when less than this remains of the plan
+    replan_from_reference_within_m: float = (
+        1.0  # replan from the reference state while tracking is this close
+    )
+    dt_s: float = 0.001  # closed loop (1 kHz)
+    log_rate_hz: float = 100.0  # logged samples per second
     # Rotor failure response (docs/mission.md): on the allocator's failure flag the mission
     # replans at once with the thrust limit derated to thrust_fraction_after_failure of the
     # torque-balanced thrust the remaining rotors give (and half the yaw rate/acceleration),
@@ -159,16 +178,22 @@ class Scenario:
     battery: BatterySpec = field(default_factory=BatterySpec)
     base_dir: str = field(default=".", repr=False)  # relative paths resolve against this
 
-    def validate(self) -> "Scenario":
+    def validate(self) -> Scenario:
         _validate(self)
         return self
 
 
 _SECTIONS = {f.name: f.type for f in dataclasses.fields(Scenario)}
 _SECTION_CLASSES = {
-    "vehicle": VehicleSpec, "city": CitySpec, "occupancy": OccupancySpec, "route": RouteSpec,
-    "wind": WindSpec, "planner": PlannerSpec, "controller": ControllerSpec,
-    "mission": MissionSpec, "battery": BatterySpec,
+    "vehicle": VehicleSpec,
+    "city": CitySpec,
+    "occupancy": OccupancySpec,
+    "route": RouteSpec,
+    "wind": WindSpec,
+    "planner": PlannerSpec,
+    "controller": ControllerSpec,
+    "mission": MissionSpec,
+    "battery": BatterySpec,
 }
 
 
@@ -242,7 +267,7 @@ def _validate(s: Scenario) -> None:
     v.takeoff_mass_kg = _number("vehicle.takeoff_mass_kg", v.takeoff_mass_kg, 4.0, 11.0)
     c = s.city
     if not isinstance(c.source, str) or not c.source:
-        _fail("city.source", "must be \"default\", a GeoJSON or an OpenStreetMap (.osm, .osm.pbf) path")
+        _fail("city.source", 'must be "default", a GeoJSON or an OpenStreetMap (.osm, .osm.pbf) path')
     c.source = _text("city.source", c.source)
     if c.source != "default":
         path = c.source if os.path.isabs(c.source) else os.path.join(s.base_dir, c.source)
@@ -270,7 +295,11 @@ def _validate(s: Scenario) -> None:
         r.waypoints_file = _text("route.waypoints_file", r.waypoints_file)
         if r.waypoints_m is not None:
             _fail("route.waypoints_file", "give route.waypoints_m or route.waypoints_file, not both")
-        path = r.waypoints_file if os.path.isabs(r.waypoints_file) else os.path.join(s.base_dir, r.waypoints_file)
+        path = (
+            r.waypoints_file
+            if os.path.isabs(r.waypoints_file)
+            else os.path.join(s.base_dir, r.waypoints_file)
+        )
         if not os.path.isfile(path):
             _fail("route.waypoints_file", f"file {r.waypoints_file!r} not found")
     if r.waypoints_m is not None:
@@ -284,7 +313,9 @@ def _validate(s: Scenario) -> None:
     w = s.wind
     w.urban = _bool("wind.urban", w.urban)
     w.gusts = _bool("wind.gusts", w.gusts)
-    w.gust_wind_speed_20ft_mps = _number("wind.gust_wind_speed_20ft_mps", w.gust_wind_speed_20ft_mps, 0.0, 30.0)
+    w.gust_wind_speed_20ft_mps = _number(
+        "wind.gust_wind_speed_20ft_mps", w.gust_wind_speed_20ft_mps, 0.0, 30.0
+    )
     w.constant_mps = _vec("wind.constant_mps", w.constant_mps)
     p = s.planner
     if p.max_tilt_deg is not None:
@@ -305,13 +336,19 @@ def _validate(s: Scenario) -> None:
     planned = planner_limits(s, build_vehicle(s))
     max_tilt_deg = math.degrees(planned.max_tilt_rad)
     if p.min_tilt_deg > max_tilt_deg + 1e-9:
-        _fail("planner.min_tilt_deg", f"= {p.min_tilt_deg!r}: must be <= the planned tilt limit {max_tilt_deg:.6g} deg "
-                                      f"(planner.max_tilt_deg or the default margin)")
+        _fail(
+            "planner.min_tilt_deg",
+            f"= {p.min_tilt_deg!r}: must be <= the planned tilt limit {max_tilt_deg:.6g} deg "
+            f"(planner.max_tilt_deg or the default margin)",
+        )
     p.min_speed_mps = _number("planner.min_speed_mps", p.min_speed_mps, 0.1, 30.0)
     p.drag_coeff_margin = _number("planner.drag_coeff_margin", p.drag_coeff_margin, 0.25, 4.0)
     if p.min_speed_mps > planned.max_speed_mps:
-        _fail("planner.min_speed_mps", f"= {p.min_speed_mps!r}: must be <= the planned speed cap "
-                                       f"{planned.max_speed_mps:g} m/s (planner.max_speed_mps or the default margin)")
+        _fail(
+            "planner.min_speed_mps",
+            f"= {p.min_speed_mps!r}: must be <= the planned speed cap "
+            f"{planned.max_speed_mps:g} m/s (planner.max_speed_mps or the default margin)",
+        )
     k = s.controller
     k.type = _choice("controller.type", k.type, CONTROLLERS)
     k.baseline_gain_scale = _number("controller.baseline_gain_scale", k.baseline_gain_scale, 0.1, 10.0)
@@ -323,18 +360,24 @@ def _validate(s: Scenario) -> None:
     m.settle_speed_mps = _number("mission.settle_speed_mps", m.settle_speed_mps, 0.0, 10.0, lo_open=True)
     m.settle_timeout_s = _number("mission.settle_timeout_s", m.settle_timeout_s, 0.0, 600.0)
     m.min_replan_horizon_s = _number("mission.min_replan_horizon_s", m.min_replan_horizon_s, 0.0, 600.0)
-    m.replan_from_reference_within_m = _number("mission.replan_from_reference_within_m",
-                                               m.replan_from_reference_within_m, 0.0, 100.0)
+    m.replan_from_reference_within_m = _number(
+        "mission.replan_from_reference_within_m", m.replan_from_reference_within_m, 0.0, 100.0
+    )
     m.dt_s = _number("mission.dt_s", m.dt_s, 1e-4, 0.01)
     m.log_rate_hz = _number("mission.log_rate_hz", m.log_rate_hz, 1.0, 1.0 / m.dt_s)
     if m.duration_limit_s * m.log_rate_hz > MAX_LOG_SAMPLES:
         # The log is preallocated for the whole duration limit: its memory is bounded here.
-        _fail("mission.log_rate_hz", f"{m.log_rate_hz:g} Hz x mission.duration_limit_s {m.duration_limit_s:g} s = "
-              f"{m.duration_limit_s * m.log_rate_hz:.0f} logged samples, more than the limit of {MAX_LOG_SAMPLES}")
-    m.thrust_fraction_after_failure = _number("mission.thrust_fraction_after_failure",
-                                              m.thrust_fraction_after_failure, 0.3, 1.0)
-    m.min_thrust_to_weight_after_failure = _number("mission.min_thrust_to_weight_after_failure",
-                                                   m.min_thrust_to_weight_after_failure, 1.0, 5.0)
+        _fail(
+            "mission.log_rate_hz",
+            f"{m.log_rate_hz:g} Hz x mission.duration_limit_s {m.duration_limit_s:g} s = "
+            f"{m.duration_limit_s * m.log_rate_hz:.0f} logged samples, more than the limit of {MAX_LOG_SAMPLES}",
+        )
+    m.thrust_fraction_after_failure = _number(
+        "mission.thrust_fraction_after_failure", m.thrust_fraction_after_failure, 0.3, 1.0
+    )
+    m.min_thrust_to_weight_after_failure = _number(
+        "mission.min_thrust_to_weight_after_failure", m.min_thrust_to_weight_after_failure, 1.0, 5.0
+    )
     m.hold_duration_s = _number("mission.hold_duration_s", m.hold_duration_s, 0.0, 600.0)
     b = s.battery
     b.cells = _number("battery.cells", b.cells, 1, 24, integer=True)
@@ -375,10 +418,14 @@ def load_scenario(path) -> Scenario:
     """Read and validate a TOML scenario file."""
     path = os.fspath(path)
     if tomllib is None:
-        raise InvalidInputError(f"{path}: reading TOML scenarios needs Python >= 3.11 (tomllib) "
-                                f"or the tomli package (pip install tomli)")
+        raise InvalidInputError(
+            f"{path}: reading TOML scenarios needs Python >= 3.11 (tomllib) "
+            f"or the tomli package (pip install tomli)"
+        )
     try:
-        data = tomllib.loads(read_input(path, "scenario", "scenario", binary=True).decode("utf-8"))  # within its cap
+        data = tomllib.loads(
+            read_input(path, "scenario", "scenario", binary=True).decode("utf-8")
+        )  # within its cap
     except FileNotFoundError:
         raise
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:  # type: ignore[union-attr]
@@ -400,8 +447,14 @@ def _toml_value(v: Any) -> str:
         return repr(v)
     if isinstance(v, str):
         # TOML basic string: escape the quote, the backslash and every control character.
-        return '"' + "".join(_TOML_ESCAPES.get(ch) or (f"\\u{ord(ch):04x}" if ord(ch) < 0x20 or ord(ch) == 0x7F
-                                                        else ch) for ch in v) + '"'
+        return (
+            '"'
+            + "".join(
+                _TOML_ESCAPES.get(ch) or (f"\\u{ord(ch):04x}" if ord(ch) < 0x20 or ord(ch) == 0x7F else ch)
+                for ch in v
+            )
+            + '"'
+        )
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     raise TypeError(f"cannot write {v!r} as TOML")

@@ -16,6 +16,7 @@ The closed loop (``_core.mission.ClosedLoop``) flies at 1 kHz in C++; the superv
 decides when it follows which reference. Every transition is checked against
 ``TRANSITIONS`` and recorded in ``transitions`` as (t_s, from, to, reason).
 """
+
 from __future__ import annotations
 
 import enum
@@ -30,7 +31,14 @@ from .._core import Error
 from ..planning import DisturbanceEstimate, StartState, Trajectory
 from .planner import MissionPlanner, _blocked, start_state
 
-__all__ = ["MissionState", "TRANSITIONS", "Transition", "MissionSupervisor", "PlanRecord", "LANDING_SPEED_MPS"]
+__all__ = [
+    "LANDING_SPEED_MPS",
+    "TRANSITIONS",
+    "MissionState",
+    "MissionSupervisor",
+    "PlanRecord",
+    "Transition",
+]
 
 # A touchdown no faster than this is a landing (within mission.goal_radius_m of the goal,
 # or at the end of the supervisor's LANDING), any other a ground impact (docs/mission.md
@@ -45,13 +53,13 @@ _LANDING_TIMEOUT_S = 10.0
 
 
 class MissionState(enum.Enum):
-    HOVER = "hover"            # the initial hover at the start (the estimator learns the wind)
-    TRACKING = "tracking"      # following the route's plan, nominal limits
+    HOVER = "hover"  # the initial hover at the start (the estimator learns the wind)
+    TRACKING = "tracking"  # following the route's plan, nominal limits
     REPLANNING = "replanning"  # making a new plan from the current state (transient)
-    DERATED = "derated"        # following the route with rotor(s) failed, derated limits
-    SAFE_HOLD = "safe_hold"    # braking along a planned stop, then hovering for hold_duration_s
-    DOWNWIND = "downwind"      # flying with the wind to a clear landing (cannot hold against it)
-    LANDING = "landing"        # a planned descent to the ground
+    DERATED = "derated"  # following the route with rotor(s) failed, derated limits
+    SAFE_HOLD = "safe_hold"  # braking along a planned stop, then hovering for hold_duration_s
+    DOWNWIND = "downwind"  # flying with the wind to a clear landing (cannot hold against it)
+    LANDING = "landing"  # a planned descent to the ground
     ENDED = "ended"
 
 
@@ -104,14 +112,18 @@ class _MissionProgress:
         from tqdm import tqdm
 
         self.limit_s = limit_s
-        self.bar = tqdm(total=round(min(planned_end_s, limit_s), 1), unit="sim s", disable=None, leave=True, desc=desc,
-                        bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} sim s "
-                                   "[{elapsed}<{remaining}]")
+        self.bar = tqdm(
+            total=round(min(planned_end_s, limit_s), 1),
+            unit="sim s",
+            disable=None,
+            leave=True,
+            desc=desc,
+            bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}]",
+        )
 
     def advance(self, t_s: float) -> None:
         t = round(t_s, 1)
-        if t > self.bar.total:
-            self.bar.total = t
+        self.bar.total = max(self.bar.total, t)
         if t > self.bar.n:
             self.bar.update(t - self.bar.n)
 
@@ -157,7 +169,9 @@ class MissionSupervisor:
     from one thread; the loop it drives may be read from others between steps).
     """
 
-    def __init__(self, scenario, loop, planner: MissionPlanner, waypoints, *, faults=(), progress: bool = False):
+    def __init__(
+        self, scenario, loop, planner: MissionPlanner, waypoints, *, faults=(), progress: bool = False
+    ):
         self.s = scenario
         self.m = scenario.mission
         self.loop = loop
@@ -173,24 +187,24 @@ class MissionSupervisor:
         self.bar: Optional[_MissionProgress] = None
         self.state: Optional[MissionState] = None
         self.transitions: list = []
-        self.plans: list = []           # PlanRecord, in time order
-        self.failed: list = []          # (t_s, message): failed replans
-        self.reroutes: list = []        # (t_s, message of the blocked plan): A* reroutes
+        self.plans: list = []  # PlanRecord, in time order
+        self.failed: list = []  # (t_s, message): failed replans
+        self.reroutes: list = []  # (t_s, message of the blocked plan): A* reroutes
         self.n_fault_events = 0
-        self.known_failed: list = []    # rotors the allocator flags failed, as detected
+        self.known_failed: list = []  # rotors the allocator flags failed, as detected
         self.t_rotor_failure: Optional[float] = None
         self.hold: Optional[tuple] = None  # (t_s, reason) once the route is left
-        self.response = ""              # "hold", "land" or "downwind" once the route is left
-        self.hold_brake = ""            # "planned" (a braking stop) or "in place" (no stop planned)
-        self.landed = False             # touched down softly at the end of a LANDING
+        self.response = ""  # "hold", "land" or "downwind" once the route is left
+        self.hold_brake = ""  # "planned" (a braking stop) or "in place" (no stop planned)
+        self.landed = False  # touched down softly at the end of a LANDING
         self.end_reason = ""
-        self.authority = None           # the HoldAuthority the route was left with
+        self.authority = None  # the HoldAuthority the route was left with
         self.limits = planner.base_limits
         self.tries_after_failure = 0
         self.next_replan = math.inf
         self.t_s = 0.0
-        self._t_end_s = math.inf        # end of the current hold / landing
-        self._downwind = None           # (limits, held disturbance, drift velocity) of a DOWNWIND
+        self._t_end_s = math.inf  # end of the current hold / landing
+        self._downwind = None  # (limits, held disturbance, drift velocity) of a DOWNWIND
         self._tol = 0.51 * self.m.dt_s  # run_until stops at the nearest step
 
     # ----- transitions ---------------------------------------------------------------
@@ -234,9 +248,18 @@ class MissionSupervisor:
     def _record(self, traj: Trajectory, t0_s: float, idx: list, dist, us: float, kind: str) -> None:
         if self.plans:
             self.plans[-1].t_end_flown_s = t0_s
-        self.plans.append(PlanRecord(t0_s, traj, list(idx), dist, us,
-                                     weight_error_ratio=float(self.loop.weight_error_ratio),
-                                     failed_rotors=list(self.known_failed), kind=kind))
+        self.plans.append(
+            PlanRecord(
+                t0_s,
+                traj,
+                list(idx),
+                dist,
+                us,
+                weight_error_ratio=float(self.loop.weight_error_ratio),
+                failed_rotors=list(self.known_failed),
+                kind=kind,
+            )
+        )
         self.loop.set_reference(traj._core, t0_s)
 
     # ----- HOVER and the first plan --------------------------------------------------
@@ -269,7 +292,9 @@ class MissionSupervisor:
         t0_wall = time.perf_counter_ns()
         first_idx = list(range(len(wp)))
         try:
-            traj = self.planner.plan(wp, self.limits, first_start, dist0, loop.estimate, loop.state["velocity"])
+            traj = self.planner.plan(
+                wp, self.limits, first_start, dist0, loop.estimate, loop.state["velocity"]
+            )
         except Error as exc:
             if not _blocked(exc):
                 raise
@@ -279,11 +304,15 @@ class MissionSupervisor:
             new_wp = self.planner.reroute(p0, self.goal)
             first_idx = list(range(len(wp), len(wp) + len(new_wp)))
             self.waypoints = wp = np.vstack([wp, new_wp])
-            traj = self.planner.plan(wp[first_idx], self.limits, first_start, dist0, loop.estimate,
-                                     loop.state["velocity"])
+            traj = self.planner.plan(
+                wp[first_idx], self.limits, first_start, dist0, loop.estimate, loop.state["velocity"]
+            )
         first_us = (time.perf_counter_ns() - t0_wall) / 1e3
-        self.plans.append(PlanRecord(t_first, traj, first_idx, dist0, first_us,
-                                     weight_error_ratio=float(loop.weight_error_ratio)))
+        self.plans.append(
+            PlanRecord(
+                t_first, traj, first_idx, dist0, first_us, weight_error_ratio=float(loop.weight_error_ratio)
+            )
+        )
         loop.set_reference(traj._core, t_first)
         self.t_s = t_first
         period = m.replan_period_s
@@ -291,8 +320,9 @@ class MissionSupervisor:
         if self.progress:
             # Total: the planned mission time (the plan in force ends at t0 + duration), updated at
             # each replan; completed at the end with the time flown.
-            self.bar = _MissionProgress(t_first + traj.duration, m.duration_limit_s,
-                                        f"mission ({self.s.controller.type})")
+            self.bar = _MissionProgress(
+                t_first + traj.duration, m.duration_limit_s, f"mission ({self.s.controller.type})"
+            )
         self._enter(MissionState.TRACKING, "first plan")
 
     # ----- the decision step ---------------------------------------------------------
@@ -337,8 +367,10 @@ class MissionSupervisor:
         if t >= t_plan_end - tol:
             # The last plan is over: settle at the goal.
             st = loop.state
-            done = (np.linalg.norm(st["velocity"]) < m.settle_speed_mps
-                    and np.linalg.norm(st["position"] - self.goal) < m.goal_radius_m)
+            done = (
+                np.linalg.norm(st["velocity"]) < m.settle_speed_mps
+                and np.linalg.norm(st["position"] - self.goal) < m.goal_radius_m
+            )
             if done:
                 return self._end("goal")
             if t >= t_plan_end + m.settle_timeout_s - tol:
@@ -382,13 +414,13 @@ class MissionSupervisor:
             # Replanning inside a coordinated turn would restart it from a curving, banked
             # state; wait for the straight leg after it (the period resumes there).
             self.next_replan = cur.t0_s + turn + m.dt_s
-            return
+            return None
         if cur.trajectory.duration - t_local <= m.min_replan_horizon_s:
-            return
+            return None
         j = _passed_local_index(cur.trajectory, t_local)
         idx = cur.waypoint_indices[j:]
         if len(idx) < 2:
-            return
+            return None
         flying = self.state
         self._enter(MissionState.REPLANNING, "period" if flying is MissionState.TRACKING else "derated")
         st = loop.state
@@ -397,7 +429,9 @@ class MissionSupervisor:
         dist = self.planner.disturbance(loop.estimate, t)
         w0 = time.perf_counter_ns()
         try:
-            new = self.planner.plan(self.waypoints[idx], self.limits, start, dist, loop.estimate, st["velocity"])
+            new = self.planner.plan(
+                self.waypoints[idx], self.limits, start, dist, loop.estimate, st["velocity"]
+            )
             ok = True
         except Error as exc:  # infeasible from this state: keep the previous plan
             ok = False
@@ -408,8 +442,9 @@ class MissionSupervisor:
                     new_wp = self.planner.reroute(start.position_m, self.goal)
                     idx = list(range(len(self.waypoints), len(self.waypoints) + len(new_wp)))
                     self.waypoints = np.vstack([self.waypoints, new_wp])
-                    new = self.planner.plan(self.waypoints[idx], self.limits, start, dist, loop.estimate,
-                                            st["velocity"])
+                    new = self.planner.plan(
+                        self.waypoints[idx], self.limits, start, dist, loop.estimate, st["velocity"]
+                    )
                     self.reroutes.append((t, str(exc)))
                     ok = True
                 except Error as exc2:
@@ -428,8 +463,10 @@ class MissionSupervisor:
             self._record(new, t, idx, dist, us, "route")
             if self.bar is not None:
                 self.bar.replanned(t + new.duration)
-        self._enter(MissionState.DERATED if self.known_failed else MissionState.TRACKING,
-                    "replanned" if ok else "replan failed: previous plan kept")
+        self._enter(
+            MissionState.DERATED if self.known_failed else MissionState.TRACKING,
+            "replanned" if ok else "replan failed: previous plan kept",
+        )
 
     def _route_plans(self) -> list:
         return [p for p in self.plans if p.kind == "route"]
@@ -465,9 +502,11 @@ class MissionSupervisor:
             return self._safe_hold(start, lim, dist, float(ref.position[0][2]), reason)
         drift = auth.drift_speed_mps * _unit_xy(auth.wind_mps)
         dist_e = self.planner.drifting_disturbance(dist, auth)
-        why = (f"{reason}; cannot hold against the wind: needs {auth.thrust_needed_mps2:.1f} m/s^2 at "
-               f"{math.degrees(auth.tilt_needed_rad):.0f} deg, has {auth.thrust_available_mps2:.1f} m/s^2 at "
-               f"{math.degrees(auth.tilt_available_rad):.0f} deg")
+        why = (
+            f"{reason}; cannot hold against the wind: needs {auth.thrust_needed_mps2:.1f} m/s^2 at "
+            f"{math.degrees(auth.tilt_needed_rad):.0f} deg, has {auth.thrust_available_mps2:.1f} m/s^2 at "
+            f"{math.degrees(auth.tilt_available_rad):.0f} deg"
+        )
         p_now = np.asarray(start.position_m, dtype=float)
         if not auth.can_carry_weight:
             return self._land(start, lim, dist_e, drift, why + "; landing (it cannot carry its weight)")

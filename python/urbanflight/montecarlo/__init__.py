@@ -20,11 +20,42 @@ The package has one module per concern: ``dispersion`` (what varies, the criteri
 seeded draw of each run), ``campaign`` (flying and persisting a campaign, its summary)
 and ``rotor_failure`` (the rotor-failure matrix). Every public name is re-exported here.
 """
-from .campaign import (ENERGY_TOLERANCE, MAIN_METRICS, MAX_RECORD_BYTES, MAX_WORKERS, SCHEDULER_TIMEOUT_S,
-                       histograms, run_campaign, run_one, summarize)
-from .dispersion import CRITERIA, MAX_RUNS, Criteria, Dispersion, RunSpec, replay, sample_run
-from .rotor_failure import HEADINGS, MATRIX_CENTER_M, rotor_failure_case, rotor_failure_matrix, rotor_failure_table
 
-__all__ = ["Dispersion", "Criteria", "RunSpec", "sample_run", "replay", "run_one", "run_campaign",
-           "summarize", "histograms", "MAIN_METRICS", "rotor_failure_case", "rotor_failure_matrix",
-           "rotor_failure_table", "HEADINGS"]
+from __future__ import annotations
+
+from .campaign import (
+    ENERGY_TOLERANCE,
+    MAIN_METRICS,
+    MAX_RECORD_BYTES,
+    MAX_WORKERS,
+    SCHEDULER_TIMEOUT_S,
+    histograms,
+    run_campaign,
+    run_one,
+    summarize,
+)
+from .dispersion import CRITERIA, MAX_RUNS, Criteria, Dispersion, RunSpec, replay, sample_run
+from .rotor_failure import (
+    HEADINGS,
+    MATRIX_CENTER_M,
+    rotor_failure_case,
+    rotor_failure_matrix,
+    rotor_failure_table,
+)
+
+__all__ = [
+    "HEADINGS",
+    "MAIN_METRICS",
+    "Criteria",
+    "Dispersion",
+    "RunSpec",
+    "histograms",
+    "replay",
+    "rotor_failure_case",
+    "rotor_failure_matrix",
+    "rotor_failure_table",
+    "run_campaign",
+    "run_one",
+    "sample_run",
+    "summarize",
+]

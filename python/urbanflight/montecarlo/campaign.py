@@ -5,6 +5,7 @@ or on a Dask scheduler, writing each finished run to ``out_dir/runs/`` as it com
 ``--record`` also each flown run's ``run_NNNNN.mcap``); ``summarize`` and ``histograms``
 report it.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -19,16 +20,45 @@ from typing import Optional
 
 import numpy as np
 
-from .dispersion import (CRITERIA, MAX_RUNS, Criteria, Dispersion, RunSpec, _check_int, _resolve_window, _scenario,
-                         _spec, _specs)
+from .dispersion import (
+    CRITERIA,
+    MAX_RUNS,
+    Criteria,
+    Dispersion,
+    RunSpec,
+    _check_int,
+    _resolve_window,
+    _scenario,
+    _spec,
+    _specs,
+)
 
-__all__ = ["run_one", "run_campaign", "summarize", "histograms", "MAIN_METRICS", "ENERGY_TOLERANCE",
-           "MAX_WORKERS", "SCHEDULER_TIMEOUT_S", "MAX_RECORD_BYTES"]
+__all__ = [
+    "ENERGY_TOLERANCE",
+    "MAIN_METRICS",
+    "MAX_RECORD_BYTES",
+    "MAX_WORKERS",
+    "SCHEDULER_TIMEOUT_S",
+    "histograms",
+    "run_campaign",
+    "run_one",
+    "summarize",
+]
 
 # The metrics whose distributions the summary and the figure report.
-MAIN_METRICS = ("mission_time_s", "rms_position_error_m", "max_position_error_m", "max_tilt_deg",
-                "min_clearance_m", "energy_wh", "battery_margin_wh", "max_wind_mps",
-                "energy_drawn_wh", "energy_error_fraction", "battery_cutoff_margin_s")
+MAIN_METRICS = (
+    "mission_time_s",
+    "rms_position_error_m",
+    "max_position_error_m",
+    "max_tilt_deg",
+    "min_clearance_m",
+    "energy_wh",
+    "battery_margin_wh",
+    "max_wind_mps",
+    "energy_drawn_wh",
+    "energy_error_fraction",
+    "battery_cutoff_margin_s",
+)
 # Predicted against drawn energy: |energy_wh / energy_drawn_wh - 1| within this (issue 15).
 ENERGY_TOLERANCE = 0.10
 
@@ -60,16 +90,27 @@ def run_one(spec: RunSpec, record: bool = False) -> dict:
         truth.mass_kg = truth.mass_kg * spec.mass_scale
         truth.inertia_kgm2 = _scaled_inertia(np.asarray(truth.inertia_kgm2), spec.inertia_scale)
         truth.drag_coeff_n_per_mps2 = np.asarray(truth.drag_coeff_n_per_mps2) * spec.drag_scale
-        truth.rot_drag_coeff_nm_per_radps2 = np.asarray(truth.rot_drag_coeff_nm_per_radps2) * spec.rot_drag_scale
+        truth.rot_drag_coeff_nm_per_radps2 = (
+            np.asarray(truth.rot_drag_coeff_nm_per_radps2) * spec.rot_drag_scale
+        )
         faults = [Fault(**f) for f in spec.faults]
         result = run_mission(s, seed=spec.mission_seed, faults=faults, truth_vehicle=truth)
         summary = result.summary
         crit = spec.criteria.evaluate(summary)
-        rec.update(status="passed" if all(crit.values()) else "failed", criteria=crit,
-                   summary=json.loads(json.dumps(summary, default=_json_default)), error=None)
+        rec.update(
+            status="passed" if all(crit.values()) else "failed",
+            criteria=crit,
+            summary=json.loads(json.dumps(summary, default=_json_default)),
+            error=None,
+        )
     except Exception as exc:  # noqa: BLE001 - a crashed run is a result, not a campaign failure
-        rec.update(status="crashed", criteria={k: False for k in CRITERIA}, summary=None,
-                   error=f"{type(exc).__name__}: {exc}", traceback=traceback.format_exc(limit=6))
+        rec.update(
+            status="crashed",
+            criteria=dict.fromkeys(CRITERIA, False),
+            summary=None,
+            error=f"{type(exc).__name__}: {exc}",
+            traceback=traceback.format_exc(limit=6),
+        )
         result = None
     if record and result is not None:
         try:  # a log that cannot be written is said in the record, the flight's verdict stands
@@ -112,9 +153,16 @@ def _json_default(v):
 def _campaign_key(seed: int, scenario, dispersion: Dispersion, criteria: Criteria) -> str:
     from ..mission import scenario_to_toml
 
-    text = json.dumps({"seed": seed, "scenario": scenario_to_toml(scenario),
-                       "dispersion": dataclasses.asdict(dispersion), "criteria": dataclasses.asdict(criteria)},
-                      sort_keys=True, default=str)
+    text = json.dumps(
+        {
+            "seed": seed,
+            "scenario": scenario_to_toml(scenario),
+            "dispersion": dataclasses.asdict(dispersion),
+            "criteria": dataclasses.asdict(criteria),
+        },
+        sort_keys=True,
+        default=str,
+    )
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -149,7 +197,11 @@ def _verify(rec, index: int, seed: int, key: str, spec: RunSpec, criteria: Crite
         return f"its spec is not run {index}'s (dispersions or faults differ)"
     status, crit, summary = rec["status"], rec["criteria"], rec["summary"]
     if status == "crashed":
-        if summary is not None or crit != {k: False for k in CRITERIA} or not isinstance(rec.get("error"), str):
+        if (
+            summary is not None
+            or crit != dict.fromkeys(CRITERIA, False)
+            or not isinstance(rec.get("error"), str)
+        ):
             return "a crashed record with a summary, criteria or no error"
         return None
     if not isinstance(summary, dict):
@@ -206,19 +258,25 @@ def _load_finished(out_dir: str, seed: int, runs: int, scenario, dispersion, cri
             except (OSError, ValueError, RecursionError) as exc:
                 reason = f"unreadable ({type(exc).__name__})"
         if reason is None:
-            reason = _verify(rec, index, seed, key, _spec(seed, index, scenario, dispersion, criteria), criteria)
+            reason = _verify(
+                rec, index, seed, key, _spec(seed, index, scenario, dispersion, criteria), criteria
+            )
         if reason is None:
             done[index] = _slim(rec)
         else:
-            invalid.append({"index": index, "reason": reason, "moved_to": os.path.basename(_set_aside(e.path))})
+            invalid.append(
+                {"index": index, "reason": reason, "moved_to": os.path.basename(_set_aside(e.path))}
+            )
     return done, invalid
 
 
 def _slim(rec: dict) -> dict:
     """What summarize and histograms read of a record (a campaign of MAX_RUNS keeps these only)."""
     out = {k: rec.get(k) for k in ("index", "campaign_seed", "status", "criteria", "error", "wall_s")}
-    out["spec"] = {"mission_seed": rec["spec"]["mission_seed"],
-                   "faults": [{"kind": f.get("kind")} for f in rec["spec"].get("faults", [])]}
+    out["spec"] = {
+        "mission_seed": rec["spec"]["mission_seed"],
+        "faults": [{"kind": f.get("kind")} for f in rec["spec"].get("faults", [])],
+    }
     sm = rec.get("summary")
     out["summary"] = None if sm is None else {k: sm[k] for k in (*MAIN_METRICS, "inflation_m") if k in sm}
     return out
@@ -229,8 +287,15 @@ def _percentiles(values) -> dict:
     if a.size == 0:
         return {"n": 0}
     p5, p50, p95 = np.percentile(a, [5, 50, 95])
-    return {"n": int(a.size), "min": float(a.min()), "p5": float(p5), "p50": float(p50), "p95": float(p95),
-            "max": float(a.max()), "mean": float(a.mean())}
+    return {
+        "n": int(a.size),
+        "min": float(a.min()),
+        "p5": float(p5),
+        "p50": float(p50),
+        "p95": float(p95),
+        "max": float(a.max()),
+        "mean": float(a.mean()),
+    }
 
 
 def summarize(records: list, runs: Optional[int] = None) -> dict:
@@ -247,14 +312,24 @@ def summarize(records: list, runs: Optional[int] = None) -> dict:
         "criterion_failures": {k: sum(not r["criteria"][k] for r in flown) for k in CRITERIA},
         "metrics": {m: _percentiles(r["summary"].get(m) for r in flown) for m in MAIN_METRICS},
         # Runs whose predicted energy is within ENERGY_TOLERANCE of what the vehicle drew.
-        "energy_within_tolerance": sum(abs(r["summary"].get("energy_error_fraction", math.inf)) <= ENERGY_TOLERANCE
-                                       for r in flown),
-        "failing_runs": [{"index": r["index"], "status": r["status"],
-                          "failed_criteria": [k for k, ok in r["criteria"].items() if not ok],
-                          "mission_seed": r["spec"]["mission_seed"], "error": r.get("error")}
-                         for r in records if r["status"] != "passed"],
-        "with_faults": {k: sum(any(f["kind"] == k for f in r["spec"]["faults"]) for r in records)
-                        for k in ("rotor_failure", "sensor", "estimator_dropout")},
+        "energy_within_tolerance": sum(
+            abs(r["summary"].get("energy_error_fraction", math.inf)) <= ENERGY_TOLERANCE for r in flown
+        ),
+        "failing_runs": [
+            {
+                "index": r["index"],
+                "status": r["status"],
+                "failed_criteria": [k for k, ok in r["criteria"].items() if not ok],
+                "mission_seed": r["spec"]["mission_seed"],
+                "error": r.get("error"),
+            }
+            for r in records
+            if r["status"] != "passed"
+        ],
+        "with_faults": {
+            k: sum(any(f["kind"] == k for f in r["spec"]["faults"]) for r in records)
+            for k in ("rotor_failure", "sensor", "estimator_dropout")
+        },
         "wall_s_total": float(sum(r.get("wall_s", 0.0) for r in records)),
     }
     if records:
@@ -277,16 +352,26 @@ def histograms(records: list, criteria: Optional[Criteria] = None):
     rows = -(-len(MAIN_METRICS) // cols)
     fig = Figure(figsize=(12, 3.25 * rows), layout="constrained")
     axes = fig.subplots(rows, cols).ravel()
-    for ax in axes[len(MAIN_METRICS):]:
+    for ax in axes[len(MAIN_METRICS) :]:
         ax.set_visible(False)
-    limits = {"rms_position_error_m": c.max_rms_position_error_m, "max_tilt_deg": c.max_tilt_deg,
-              "energy_error_fraction": (-ENERGY_TOLERANCE, ENERGY_TOLERANCE)}
+    limits = {
+        "rms_position_error_m": c.max_rms_position_error_m,
+        "max_tilt_deg": c.max_tilt_deg,
+        "energy_error_fraction": (-ENERGY_TOLERANCE, ENERGY_TOLERANCE),
+    }
     if flown:
-        limits["min_clearance_m"] = (flown[0]["summary"]["inflation_m"] if c.min_clearance_m is None
-                                     else c.min_clearance_m)
+        limits["min_clearance_m"] = (
+            flown[0]["summary"]["inflation_m"] if c.min_clearance_m is None else c.min_clearance_m
+        )
     for ax, m in zip(axes, MAIN_METRICS):
-        groups = [[r["summary"][m] for r in flown if r["status"] == st and math.isfinite(r["summary"].get(m, math.nan))]
-                  for st in ("passed", "failed")]
+        groups = [
+            [
+                r["summary"][m]
+                for r in flown
+                if r["status"] == st and math.isfinite(r["summary"].get(m, math.nan))
+            ]
+            for st in ("passed", "failed")
+        ]
         if any(groups):
             ax.hist(groups, bins=20, stacked=True, color=["tab:green", "tab:red"], label=["passed", "failed"])
         for lim in np.atleast_1d(limits.get(m, [])):
@@ -296,8 +381,10 @@ def histograms(records: list, criteria: Optional[Criteria] = None):
     if flown:
         axes[0].legend(fontsize=8)
     n_crash = len(records) - len(flown)
-    fig.suptitle(f"Monte Carlo: {len(records)} runs, {sum(r['status'] == 'passed' for r in records)} passed, "
-                 f"{sum(r['status'] == 'failed' for r in records)} failed, {n_crash} crashed")
+    fig.suptitle(
+        f"Monte Carlo: {len(records)} runs, {sum(r['status'] == 'passed' for r in records)} passed, "
+        f"{sum(r['status'] == 'failed' for r in records)} failed, {n_crash} crashed"
+    )
     return fig
 
 
@@ -329,8 +416,12 @@ def _iter_local(specs, workers, record: bool = False):
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-    ex = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                             initializer=_worker_init, initargs=(os.getpid(),))
+    ex = ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=_worker_init,
+        initargs=(os.getpid(),),
+    )
     try:
         # At most 2 x workers runs in flight: the specs are drawn as the pool frees up.
         pending = set()
@@ -359,20 +450,28 @@ def _connect(scheduler):
     try:
         from distributed import Client
     except ImportError:
-        raise InvalidInputError(f"scheduler = {scheduler!r:.80}: needs the 'montecarlo' extra "
-                                "(pip install 'urbanflight[montecarlo]', i.e. dask[distributed])") from None
+        raise InvalidInputError(
+            f"scheduler = {scheduler!r:.80}: needs the 'montecarlo' extra "
+            "(pip install 'urbanflight[montecarlo]', i.e. dask[distributed])"
+        ) from None
     if isinstance(scheduler, Client):
         return scheduler, False
     if not isinstance(scheduler, str) or not scheduler:
         raise InvalidInputError(f"scheduler = {scheduler!r:.80}: must be an address such as tcp://host:8786")
     try:
-        return _bounded(lambda: Client(scheduler, timeout=SCHEDULER_TIMEOUT_S), SCHEDULER_TIMEOUT_S + 1.0), True
+        return _bounded(
+            lambda: Client(scheduler, timeout=SCHEDULER_TIMEOUT_S), SCHEDULER_TIMEOUT_S + 1.0
+        ), True
     except ValueError as exc:  # a malformed address
-        raise InvalidInputError(f"scheduler = {scheduler!r:.80}: {' '.join(str(exc).split())[:200]}") from None
+        raise InvalidInputError(
+            f"scheduler = {scheduler!r:.80}: {' '.join(str(exc).split())[:200]}"
+        ) from None
     except Exception as exc:  # noqa: BLE001 - refused, timed out, or not a Dask scheduler answering
-        raise ConnectionError(f"scheduler = {scheduler!r:.80}: no Dask scheduler answered within "
-                              f"{SCHEDULER_TIMEOUT_S:g} s ({type(exc).__name__}: "
-                              f"{' '.join(str(exc).split())[:200]})") from None
+        raise ConnectionError(
+            f"scheduler = {scheduler!r:.80}: no Dask scheduler answered within "
+            f"{SCHEDULER_TIMEOUT_S:g} s ({type(exc).__name__}: "
+            f"{' '.join(str(exc).split())[:200]})"
+        ) from None
 
 
 def _bounded(make, timeout_s: float):
@@ -428,7 +527,6 @@ def _campaign_dir(out_dir: str, key: str, seed: int, overwrite: bool) -> None:
     not a campaign, or another campaign (other seed, scenario, dispersion or criteria),
     unless overwrite (then the other campaign's files are removed). InvalidInputError."""
     from .._atomic import check_out_dir, read_manifest
-
     from .._core import InvalidInputError
 
     if os.path.lexists(out_dir) and not os.path.isdir(out_dir):
@@ -445,19 +543,24 @@ def _campaign_dir(out_dir: str, key: str, seed: int, overwrite: bool) -> None:
     except (OSError, ValueError, RecursionError):
         prev = None
     manifest = read_manifest(out_dir)
-    ours = isinstance(prev, dict) and "campaign_key" in prev and \
-        (manifest is None or manifest.get("command") == "montecarlo")
+    ours = (
+        isinstance(prev, dict)
+        and "campaign_key" in prev
+        and (manifest is None or manifest.get("command") == "montecarlo")
+    )
     if not ours:
         if not overwrite:
             raise InvalidInputError(
                 f"out_dir = {out_dir!r}: not empty and not a Monte Carlo campaign (no campaign.json); "
-                "pass --overwrite (overwrite=True) to write into it anyway")
+                "pass --overwrite (overwrite=True) to write into it anyway"
+            )
     elif prev["campaign_key"] != key:
         if not overwrite:
             raise InvalidInputError(
                 f"out_dir = {out_dir!r}: holds another campaign (seed {prev.get('seed')!r:.40}, spec hash "
                 f"{prev.get('campaign_key')!r:.40}; this one: seed {seed}, spec hash {key}); resume only the same "
-                "campaign, or pass --overwrite (overwrite=True) to replace it")
+                "campaign, or pass --overwrite (overwrite=True) to replace it"
+            )
     else:
         check_out_dir(out_dir, "montecarlo", True)
         return
@@ -469,16 +572,27 @@ def _campaign_dir(out_dir: str, key: str, seed: int, overwrite: bool) -> None:
     runs_dir = os.path.join(out_dir, "runs")
     if os.path.isdir(runs_dir):
         for e in os.scandir(runs_dir):
-            if (_RUN_NAME.match(e.name) or _MCAP_NAME.match(e.name) or e.name.endswith(".invalid")) \
-                    and e.is_file(follow_symlinks=False):
+            if (
+                _RUN_NAME.match(e.name) or _MCAP_NAME.match(e.name) or e.name.endswith(".invalid")
+            ) and e.is_file(follow_symlinks=False):
                 os.unlink(e.path)
     check_out_dir(out_dir, "montecarlo", True)
 
 
-def run_campaign(scenario=None, runs: int = 100, workers: Optional[int] = None, out_dir: str = "out/montecarlo",
-                 seed: int = 0, scheduler=None, progress: bool = False, dispersion: Optional[Dispersion] = None,
-                 criteria: Optional[Criteria] = None, figure: bool = True, overwrite: bool = False,
-                 record: bool = False) -> dict:
+def run_campaign(
+    scenario=None,
+    runs: int = 100,
+    workers: Optional[int] = None,
+    out_dir: str = "out/montecarlo",
+    seed: int = 0,
+    scheduler=None,
+    progress: bool = False,
+    dispersion: Optional[Dispersion] = None,
+    criteria: Optional[Criteria] = None,
+    figure: bool = True,
+    overwrite: bool = False,
+    record: bool = False,
+) -> dict:
     """Fly ``runs`` dispersed runs of a scenario (default: the embedded default mission;
     a Scenario or a TOML path) and return the summary (also ``out_dir/montecarlo.json``).
 
@@ -532,11 +646,24 @@ def run_campaign(scenario=None, runs: int = 100, workers: Optional[int] = None, 
         raise OutputError(os.path.join(out_dir, "runs"), exc) from None
     done, invalid = _load_finished(out_dir, seed, runs, s, d, c, key)
     records = dict(done)
-    write_manifest(out_dir, "montecarlo", "running", ["campaign.json", "scenario.toml", "runs/"],
-                   summary="montecarlo.json")
-    _write_json(os.path.join(out_dir, "campaign.json"),
-                {"seed": seed, "runs": runs, "campaign_key": key, "dispersion": dataclasses.asdict(d),
-                 "criteria": dataclasses.asdict(c), "scenario_name": s.name})
+    write_manifest(
+        out_dir,
+        "montecarlo",
+        "running",
+        ["campaign.json", "scenario.toml", "runs/"],
+        summary="montecarlo.json",
+    )
+    _write_json(
+        os.path.join(out_dir, "campaign.json"),
+        {
+            "seed": seed,
+            "runs": runs,
+            "campaign_key": key,
+            "dispersion": dataclasses.asdict(d),
+            "criteria": dataclasses.asdict(c),
+            "scenario_name": s.name,
+        },
+    )
     from ..mission import scenario_to_toml
 
     with atomic_write(os.path.join(out_dir, "scenario.toml")) as fh:
@@ -548,7 +675,11 @@ def run_campaign(scenario=None, runs: int = 100, workers: Optional[int] = None, 
         bar = tqdm(total=runs, initial=len(done), unit="run", disable=None, desc="montecarlo")
     workers = (os.cpu_count() or 1) if workers is None else workers
     todo = _specs(seed, runs, s, d, c, skip=done)
-    it = _iter_dask(todo, client, own, record=record) if client is not None else _iter_local(todo, workers, record)
+    it = (
+        _iter_dask(todo, client, own, record=record)
+        if client is not None
+        else _iter_local(todo, workers, record)
+    )
     complete = False
     n_pass = sum(r["status"] == "passed" for r in records.values())
     try:
@@ -578,7 +709,8 @@ def run_campaign(scenario=None, runs: int = 100, workers: Optional[int] = None, 
             with atomic_write(os.path.join(out_dir, "montecarlo.png"), "wb") as fh:
                 fig.savefig(fh, dpi=100, format="png")
             files.append("montecarlo.png")
-        write_manifest(out_dir, "montecarlo", "complete" if complete else "interrupted", files,
-                       summary="montecarlo.json")
+        write_manifest(
+            out_dir, "montecarlo", "complete" if complete else "interrupted", files, summary="montecarlo.json"
+        )
         _write_json(os.path.join(out_dir, "montecarlo.json"), summary)  # the summary last
     return summary

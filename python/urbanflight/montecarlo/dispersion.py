@@ -3,6 +3,7 @@ run to run (``Dispersion``), the pass/fail criteria (``Criteria``), and each run
 dispersions and faults drawn from child i of ``numpy.random.SeedSequence(S)``
 (``sample_run``, ``replay``).
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -14,7 +15,7 @@ from typing import Optional
 
 import numpy as np
 
-__all__ = ["Dispersion", "Criteria", "CRITERIA", "RunSpec", "sample_run", "replay", "MAX_RUNS"]
+__all__ = ["CRITERIA", "MAX_RUNS", "Criteria", "Dispersion", "RunSpec", "replay", "sample_run"]
 
 
 @dataclass
@@ -45,7 +46,7 @@ class Dispersion:
     mass_scale: tuple = (0.8, 1.2)
     inertia_scale: tuple = (0.8, 1.2)
     drag_scale: tuple = (0.5, 1.5)
-    baseline_gain_scale: tuple = (0.5, 2.0)   # log-uniform
+    baseline_gain_scale: tuple = (0.5, 2.0)  # log-uniform
     wind_speed_mps: tuple = (0.0, 10.0)
     p_rotor_failure: float = 0.25
     p_sensor_fault: float = 0.25
@@ -55,14 +56,21 @@ class Dispersion:
     max_velocity_bias_mps: float = 0.2
     max_gyro_bias_radps: float = 0.01
     dropout_duration_s: tuple = (1.0, 5.0)
-    fault_window_s: Optional[tuple] = None    # None: resolved from a nominal run
+    fault_window_s: Optional[tuple] = None  # None: resolved from a nominal run
 
     @classmethod
-    def none(cls) -> "Dispersion":
+    def none(cls) -> Dispersion:
         """No dispersion and no faults (only the seed varies)."""
-        return cls(mass_scale=(1.0, 1.0), inertia_scale=(1.0, 1.0), drag_scale=(1.0, 1.0),
-                   baseline_gain_scale=(1.0, 1.0), wind_speed_mps=(0.0, 0.0), p_rotor_failure=0.0,
-                   p_sensor_fault=0.0, p_estimator_dropout=0.0)
+        return cls(
+            mass_scale=(1.0, 1.0),
+            inertia_scale=(1.0, 1.0),
+            drag_scale=(1.0, 1.0),
+            baseline_gain_scale=(1.0, 1.0),
+            wind_speed_mps=(0.0, 0.0),
+            p_rotor_failure=0.0,
+            p_sensor_fault=0.0,
+            p_estimator_dropout=0.0,
+        )
 
 
 @dataclass
@@ -86,8 +94,11 @@ class Criteria:
 
     def evaluate(self, summary: dict) -> dict:
         clearance = summary["inflation_m"] if self.min_clearance_m is None else self.min_clearance_m
-        finite = all(math.isfinite(v) for v in summary.values()
-                     if isinstance(v, (int, float)) and not isinstance(v, bool))
+        finite = all(
+            math.isfinite(v)
+            for v in summary.values()
+            if isinstance(v, (int, float)) and not isinstance(v, bool)
+        )
         return {
             "goal_reached": bool(summary["reached_goal"]),
             "no_collision": bool(summary["min_clearance_m"] >= clearance),
@@ -114,12 +125,16 @@ class RunSpec:
     rot_drag_scale: float
     baseline_gain_scale: float
     wind_mps: list
-    faults: list = field(default_factory=list)   # dicts of mission.Fault fields
-    scenario: object = None                      # mission.Scenario (None: the default)
+    faults: list = field(default_factory=list)  # dicts of mission.Fault fields
+    scenario: object = None  # mission.Scenario (None: the default)
     criteria: Criteria = field(default_factory=Criteria)
 
     def to_dict(self) -> dict:
-        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name not in ("scenario", "criteria")}
+        d = {
+            f.name: getattr(self, f.name)
+            for f in dataclasses.fields(self)
+            if f.name not in ("scenario", "criteria")
+        }
         return json.loads(json.dumps(d, default=float))
 
 
@@ -143,9 +158,14 @@ def _resolve_window(scenario, dispersion: Dispersion) -> tuple:
     return (t0, max(t0, 0.8 * nominal))
 
 
-def sample_run(child: np.random.SeedSequence, scenario=None, dispersion: Optional[Dispersion] = None,
-               index: Optional[int] = None, campaign_seed: Optional[int] = None,
-               criteria: Optional[Criteria] = None) -> RunSpec:
+def sample_run(
+    child: np.random.SeedSequence,
+    scenario=None,
+    dispersion: Optional[Dispersion] = None,
+    index: Optional[int] = None,
+    campaign_seed: Optional[int] = None,
+    criteria: Optional[Criteria] = None,
+) -> RunSpec:
     """The dispersions and faults of one run from its child seed sequence.
 
     dispersion.fault_window_s must be set (run_campaign and replay resolve it)."""
@@ -175,7 +195,9 @@ def sample_run(child: np.random.SeedSequence, scenario=None, dispersion: Optiona
     faults = []
     t_lo, t_hi = d.fault_window_s
     # Always draw every fault's numbers so that one probability change keeps the others.
-    draws = {k: (float(rng.uniform()), float(rng.uniform(t_lo, t_hi))) for k in ("rotor", "sensor", "dropout")}
+    draws = {
+        k: (float(rng.uniform()), float(rng.uniform(t_lo, t_hi))) for k in ("rotor", "sensor", "dropout")
+    }
     rotor = int(rng.integers(0, build_vehicle(s).rotor_count))
     vn, gn = u((0.0, d.max_velocity_noise_std_mps)), u((0.0, d.max_gyro_noise_std_radps))
     vb, gb = _ball(rng, d.max_velocity_bias_mps), _ball(rng, d.max_gyro_bias_radps)
@@ -183,15 +205,32 @@ def sample_run(child: np.random.SeedSequence, scenario=None, dispersion: Optiona
     if draws["rotor"][0] < d.p_rotor_failure:
         faults.append({"kind": "rotor_failure", "time_s": draws["rotor"][1], "rotor": rotor})
     if draws["sensor"][0] < d.p_sensor_fault:
-        faults.append({"kind": "sensor", "time_s": draws["sensor"][1], "velocity_noise_std_mps": vn,
-                       "gyro_noise_std_radps": gn, "velocity_bias_mps": vb, "gyro_bias_radps": gb})
+        faults.append(
+            {
+                "kind": "sensor",
+                "time_s": draws["sensor"][1],
+                "velocity_noise_std_mps": vn,
+                "gyro_noise_std_radps": gn,
+                "velocity_bias_mps": vb,
+                "gyro_bias_radps": gb,
+            }
+        )
     if draws["dropout"][0] < d.p_estimator_dropout:
         faults.append({"kind": "estimator_dropout", "time_s": draws["dropout"][1], "duration_s": dropout_s})
-    return RunSpec(index=-1 if index is None else int(index),
-                   campaign_seed=-1 if campaign_seed is None else int(campaign_seed),
-                   mission_seed=mission_seed, mass_scale=mass, inertia_scale=inertia, drag_scale=drag,
-                   rot_drag_scale=rot_drag, baseline_gain_scale=gain, wind_mps=wind_mps, faults=faults,
-                   scenario=s, criteria=criteria or Criteria())
+    return RunSpec(
+        index=-1 if index is None else int(index),
+        campaign_seed=-1 if campaign_seed is None else int(campaign_seed),
+        mission_seed=mission_seed,
+        mass_scale=mass,
+        inertia_scale=inertia,
+        drag_scale=drag,
+        rot_drag_scale=rot_drag,
+        baseline_gain_scale=gain,
+        wind_mps=wind_mps,
+        faults=faults,
+        scenario=s,
+        criteria=criteria or Criteria(),
+    )
 
 
 def _ball(rng, radius: float) -> list:
@@ -227,8 +266,13 @@ def _check_int(name: str, value, lo: int, hi: int) -> int:
     return int(value)
 
 
-def replay(seed: int, index: int, scenario=None, dispersion: Optional[Dispersion] = None,
-           criteria: Optional[Criteria] = None) -> RunSpec:
+def replay(
+    seed: int,
+    index: int,
+    scenario=None,
+    dispersion: Optional[Dispersion] = None,
+    criteria: Optional[Criteria] = None,
+) -> RunSpec:
     """The RunSpec of run ``index`` of the campaign with ``seed`` (without the others)."""
     seed = _check_int("seed", seed, 0, 2**63 - 1)
     index = _check_int("index", index, 0, MAX_RUNS - 1)

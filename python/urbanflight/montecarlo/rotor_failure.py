@@ -3,6 +3,7 @@ straight leg in each of four headings through a crossroads of the default city, 
 mission per case (``rotor_failure_case``, ``rotor_failure_matrix``,
 ``rotor_failure_table``).
 """
+
 from __future__ import annotations
 
 import math
@@ -40,9 +41,17 @@ def _heading_scenario(scenario, heading: str, center_m, leg_m: float, duration_l
     return s.validate()
 
 
-def rotor_failure_case(scenario, heading: str, rotor: int, failure_time_s: float, *,
-                       center_m=MATRIX_CENTER_M, leg_m: float = 60.0, duration_limit_s: float = 40.0,
-                       max_altitude_loss_m: float = 5.0) -> dict:
+def rotor_failure_case(
+    scenario,
+    heading: str,
+    rotor: int,
+    failure_time_s: float,
+    *,
+    center_m=MATRIX_CENTER_M,
+    leg_m: float = 60.0,
+    duration_limit_s: float = 40.0,
+    max_altitude_loss_m: float = 5.0,
+) -> dict:
     """Fly a straight leg of leg_m from center_m towards `heading` (N/E/S/W) and fail
     `rotor` at loop time failure_time_s (permanent). The record: outcome ("goal" |
     "hold" | "impact" | "neither"), altitude loss after the failure (reference z - z), max tilt,
@@ -57,18 +66,40 @@ def rotor_failure_case(scenario, heading: str, rotor: int, failure_time_s: float
     try:
         res = run_mission(s, faults=[Fault(time_s=failure_time_s, kind="rotor_failure", rotor=int(rotor))])
         sm = res.summary
-        outcome = ("impact" if sm["ground_impact"] else "goal" if sm["reached_goal"]
-                   else "hold" if sm["safe_hold"] else "neither")
-        finite = all(math.isfinite(v) for v in sm.values() if isinstance(v, (int, float)) and not isinstance(v, bool))
-        rec.update(outcome=outcome, reached_goal=bool(sm["reached_goal"]), safe_hold=bool(sm["safe_hold"]),
-                   hold_reason=sm["hold_reason"], detected_s=sm["rotor_failure_time_s"],
-                   altitude_loss_m=float(sm["altitude_loss_after_failure_m"]),
-                   max_tilt_deg=float(sm["max_tilt_deg"]), min_clearance_m=float(sm["min_clearance_m"]),
-                   inflation_m=float(sm["inflation_m"]), rms_position_error_m=float(sm["rms_position_error_m"]),
-                   mission_time_s=float(sm["mission_time_s"]), ground_impact=bool(sm["ground_impact"]),
-                   impact_speed_mps=float(sm["impact_speed_mps"]), error=None)
-        rec["ok"] = bool(finite and outcome in ("goal", "hold") and rec["altitude_loss_m"] < max_altitude_loss_m
-                         and rec["min_clearance_m"] >= rec["inflation_m"])
+        outcome = (
+            "impact"
+            if sm["ground_impact"]
+            else "goal"
+            if sm["reached_goal"]
+            else "hold"
+            if sm["safe_hold"]
+            else "neither"
+        )
+        finite = all(
+            math.isfinite(v) for v in sm.values() if isinstance(v, (int, float)) and not isinstance(v, bool)
+        )
+        rec.update(
+            outcome=outcome,
+            reached_goal=bool(sm["reached_goal"]),
+            safe_hold=bool(sm["safe_hold"]),
+            hold_reason=sm["hold_reason"],
+            detected_s=sm["rotor_failure_time_s"],
+            altitude_loss_m=float(sm["altitude_loss_after_failure_m"]),
+            max_tilt_deg=float(sm["max_tilt_deg"]),
+            min_clearance_m=float(sm["min_clearance_m"]),
+            inflation_m=float(sm["inflation_m"]),
+            rms_position_error_m=float(sm["rms_position_error_m"]),
+            mission_time_s=float(sm["mission_time_s"]),
+            ground_impact=bool(sm["ground_impact"]),
+            impact_speed_mps=float(sm["impact_speed_mps"]),
+            error=None,
+        )
+        rec["ok"] = bool(
+            finite
+            and outcome in ("goal", "hold")
+            and rec["altitude_loss_m"] < max_altitude_loss_m
+            and rec["min_clearance_m"] >= rec["inflation_m"]
+        )
     except Exception as exc:  # noqa: BLE001 - a crashed case is a result
         rec.update(outcome="crashed", ok=False, error=f"{type(exc).__name__}: {exc}")
     rec["wall_s"] = time.perf_counter() - t0
@@ -79,10 +110,18 @@ def _case(args):
     return rotor_failure_case(*args[0], **args[1])
 
 
-def rotor_failure_matrix(scenario=None, *, rotors=None, headings=("N", "E", "S", "W"),
-                         center_m=MATRIX_CENTER_M, leg_m: float = 60.0, failure_fraction: float = 0.5,
-                         duration_limit_s: float = 40.0, max_altitude_loss_m: float = 5.0,
-                         workers: int = 1) -> dict:
+def rotor_failure_matrix(
+    scenario=None,
+    *,
+    rotors=None,
+    headings=("N", "E", "S", "W"),
+    center_m=MATRIX_CENTER_M,
+    leg_m: float = 60.0,
+    failure_fraction: float = 0.5,
+    duration_limit_s: float = 40.0,
+    max_altitude_loss_m: float = 5.0,
+    workers: int = 1,
+) -> dict:
     """Every rotor x every heading: a straight leg of leg_m from center_m (a crossroads of
     the default city) towards N, E, S, W, with the rotor failing mid-flight, at
     failure_fraction of the leg's nominal flight time (after the initial hover; the
@@ -108,28 +147,46 @@ def rotor_failure_matrix(scenario=None, *, rotors=None, headings=("N", "E", "S",
         nominal[h] = {"mission_time_s": nom["mission_time_s"], "reached_goal": nom["reached_goal"]}
         t_fail = t_h + failure_fraction * max(nom["mission_time_s"] - t_h, 0.0)
         for r in rotors:
-            jobs.append(((s, h, r, t_fail), dict(center_m=center_m, leg_m=leg_m, duration_limit_s=duration_limit_s,
-                                                 max_altitude_loss_m=max_altitude_loss_m)))
+            jobs.append(
+                (
+                    (s, h, r, t_fail),
+                    dict(
+                        center_m=center_m,
+                        leg_m=leg_m,
+                        duration_limit_s=duration_limit_s,
+                        max_altitude_loss_m=max_altitude_loss_m,
+                    ),
+                )
+            )
     if workers <= 1:
         cases = [_case(j) for j in jobs]
     else:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
-        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                                 initializer=_worker_init, initargs=(os.getpid(),)) as ex:
+        with ProcessPoolExecutor(
+            max_workers=workers,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_worker_init,
+            initargs=(os.getpid(),),
+        ) as ex:
             cases = list(ex.map(_case, jobs))
     flown = [c for c in cases if c["outcome"] != "crashed"]
     summary = {
-        "cases": len(cases), "ok": sum(c["ok"] for c in cases),
-        "goal": sum(c["outcome"] == "goal" for c in cases), "hold": sum(c["outcome"] == "hold" for c in cases),
+        "cases": len(cases),
+        "ok": sum(c["ok"] for c in cases),
+        "goal": sum(c["outcome"] == "goal" for c in cases),
+        "hold": sum(c["outcome"] == "hold" for c in cases),
         "neither": sum(c["outcome"] == "neither" for c in cases),
         "impact": sum(c["outcome"] == "impact" for c in cases),
         "crashed": sum(c["outcome"] == "crashed" for c in cases),
         "worst_altitude_loss_m": max((c["altitude_loss_m"] for c in flown), default=math.nan),
         "max_tilt_deg": max((c["max_tilt_deg"] for c in flown), default=math.nan),
         "min_clearance_m": min((c["min_clearance_m"] for c in flown), default=math.nan),
-        "nominal": nominal, "leg_m": leg_m, "center_m": list(center_m), "failure_fraction": failure_fraction,
+        "nominal": nominal,
+        "leg_m": leg_m,
+        "center_m": list(center_m),
+        "failure_fraction": failure_fraction,
         "max_altitude_loss_m": max_altitude_loss_m,
     }
     return {"cases": cases, "summary": summary}
@@ -137,13 +194,19 @@ def rotor_failure_matrix(scenario=None, *, rotors=None, headings=("N", "E", "S",
 
 def rotor_failure_table(result: dict) -> str:
     """The matrix as a Markdown table (one row per case)."""
-    rows = ["| rotor | heading | fails at [s] | outcome | altitude loss [m] | max tilt [deg] | min clearance [m] | ok |",
-            "|---|---|---|---|---|---|---|---|"]
+    rows = [
+        "| rotor | heading | fails at [s] | outcome | altitude loss [m] | max tilt [deg] | min clearance [m] | ok |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for c in sorted(result["cases"], key=lambda c: (c["rotor"], "NESW".find(c["heading"]))):
         if c["outcome"] == "crashed":
-            rows.append(f"| {c['rotor']} | {c['heading']} | {c['failure_time_s']:.1f} | crashed: {c['error']} | | | | no |")
+            rows.append(
+                f"| {c['rotor']} | {c['heading']} | {c['failure_time_s']:.1f} | crashed: {c['error']} | | | | no |"
+            )
             continue
-        rows.append(f"| {c['rotor']} | {c['heading']} | {c['failure_time_s']:.1f} | {c['outcome']} | "
-                    f"{c['altitude_loss_m']:.2f} | {c['max_tilt_deg']:.1f} | {c['min_clearance_m']:.1f} | "
-                    f"{'yes' if c['ok'] else 'no'} |")
+        rows.append(
+            f"| {c['rotor']} | {c['heading']} | {c['failure_time_s']:.1f} | {c['outcome']} | "
+            f"{c['altitude_loss_m']:.2f} | {c['max_tilt_deg']:.1f} | {c['min_clearance_m']:.1f} | "
+            f"{'yes' if c['ok'] else 'no'} |"
+        )
     return "\n".join(rows)

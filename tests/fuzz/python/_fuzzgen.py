@@ -7,6 +7,7 @@ harnesses reach the parsers' field handling and not only the JSON/TOML syntax.
 No atheris import here: the corpus replay (tests/python/test_fuzz_corpus.py)
 must run without it.
 """
+
 from __future__ import annotations
 
 import copy
@@ -27,12 +28,12 @@ class Reader:
         return b
 
     def take(self, n: int) -> bytes:
-        out = self.data[self.pos:self.pos + n]
+        out = self.data[self.pos : self.pos + n]
         self.pos += len(out)
         return out
 
     def rest(self) -> bytes:
-        out = self.data[self.pos:]
+        out = self.data[self.pos :]
         self.pos = len(self.data)
         return out
 
@@ -48,11 +49,62 @@ class Reader:
         return self.take(n).decode("utf-8", "replace")
 
 
-EDGE_NUMBERS = [0, -0.0, 1, -1, 0.5, 2, 3, 7, 16, 22, 90.0, 180.0, -90.0, 91.0, 181.0, 1e308, -1e308,
-                1e-320, math.nan, math.inf, -math.inf, 2**63, 2**64 + 1, 10**400, -(2**63), 12.5]
-EDGE_STRINGS = ["", "abc", "12", "12 m", "40 ft", "3'", "nan", "inf", "-5", "1e999", " 7 m ", "\0",
-                "Polygon", "MultiPolygon", "FeatureCollection", "Feature", "SimpleItem", "ComplexItem",
-                "Plan", "default", ".", "/", "s1000", "adaptive", "\u00e9\U0001F600", "a\nb"]
+EDGE_NUMBERS = [
+    0,
+    -0.0,
+    1,
+    -1,
+    0.5,
+    2,
+    3,
+    7,
+    16,
+    22,
+    90.0,
+    180.0,
+    -90.0,
+    91.0,
+    181.0,
+    1e308,
+    -1e308,
+    1e-320,
+    math.nan,
+    math.inf,
+    -math.inf,
+    2**63,
+    2**64 + 1,
+    10**400,
+    -(2**63),
+    12.5,
+]
+EDGE_STRINGS = [
+    "",
+    "abc",
+    "12",
+    "12 m",
+    "40 ft",
+    "3'",
+    "nan",
+    "inf",
+    "-5",
+    "1e999",
+    " 7 m ",
+    "\0",
+    "Polygon",
+    "MultiPolygon",
+    "FeatureCollection",
+    "Feature",
+    "SimpleItem",
+    "ComplexItem",
+    "Plan",
+    "default",
+    ".",
+    "/",
+    "s1000",
+    "adaptive",
+    "\u00e9\U0001f600",
+    "a\nb",
+]
 
 
 def random_value(r: Reader, donor, depth: int = 0):
@@ -78,8 +130,12 @@ def random_value(r: Reader, donor, depth: int = 0):
     if k == 9 and depth < 3:
         return [random_value(r, donor, depth + 1) for _ in range(r.byte() % 4)]
     if k == 10 and depth < 3:
-        return {r.choice(EDGE_STRINGS + ["type", "coordinates", "params", "height"]):
-                random_value(r, donor, depth + 1) for _ in range(r.byte() % 3)}
+        return {
+            r.choice(EDGE_STRINGS + ["type", "coordinates", "params", "height"]): random_value(
+                r, donor, depth + 1
+            )
+            for _ in range(r.byte() % 3)
+        }
     if k == 11:
         return copy.deepcopy(r.choice(_subtrees(donor)))
     if k == 12:
@@ -137,6 +193,7 @@ def mutate(doc, r: Reader, keys=()):
 
 def finite_array(a, shape_tail=None) -> bool:
     import numpy as np
+
     a = np.asarray(a)
     if a.dtype.kind != "f" or not np.all(np.isfinite(a)):
         return False
@@ -166,6 +223,7 @@ def great_circle(lat0_deg, lon0_deg, lat_deg, lon_deg):
     dl = math.radians(lon_deg - lon0_deg)
     a = math.sin((p1 - p0) / 2) ** 2 + math.cos(p0) * math.cos(p1) * math.sin(dl / 2) ** 2
     d = 2 * EARTH_RADIUS_M * math.asin(min(1.0, math.sqrt(a)))
-    b = math.atan2(math.sin(dl) * math.cos(p1),
-                   math.cos(p0) * math.sin(p1) - math.sin(p0) * math.cos(p1) * math.cos(dl))
+    b = math.atan2(
+        math.sin(dl) * math.cos(p1), math.cos(p0) * math.sin(p1) - math.sin(p0) * math.cos(p1) * math.cos(dl)
+    )
     return d, b

@@ -8,6 +8,7 @@ with latitude in [-90, 90] and longitude in [-180, 180]. Any other exception is 
 
     python tests/fuzz/python/fuzz_geojson.py [libFuzzer flags] CORPUS_DIR...   (needs atheris)
 """
+
 from __future__ import annotations
 
 import json
@@ -15,27 +16,55 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import _fuzzgen as fg  # noqa: E402
-from _fuzzgen import check  # noqa: E402
+import _fuzzgen as fg
+from _fuzzgen import check
 
 SEED = {
     "type": "FeatureCollection",
     "features": [
-        {"type": "Feature", "properties": {"building": "yes", "height": "24"},
-         "geometry": {"type": "Polygon", "coordinates": [[[8.5400, 47.3700], [8.5404, 47.3700],
-                                                          [8.5404, 47.3702], [8.5400, 47.3700]]]}},
-        {"type": "Feature", "properties": {"building:levels": 5, "min_height": 3},
-         "geometry": {"type": "MultiPolygon", "coordinates": [[[[8.5410, 47.3705], [8.5412, 47.3705],
-                                                                [8.5412, 47.3708], [8.5410, 47.3705]]]]}},
-        {"type": "Feature", "properties": {"height": "30 ft"},
-         "geometry": {"type": "Polygon", "coordinates": [[[8.5395, 47.3710], [8.5397, 47.3710],
-                                                          [8.5397, 47.3711]]]}},
-        {"type": "Feature", "properties": {"amenity": "bench"},
-         "geometry": {"type": "Point", "coordinates": [8.5401, 47.3701]}},
+        {
+            "type": "Feature",
+            "properties": {"building": "yes", "height": "24"},
+            "geometry": {
+                "type": "Polygon",
+                "coordinates": [[[8.5400, 47.3700], [8.5404, 47.3700], [8.5404, 47.3702], [8.5400, 47.3700]]],
+            },
+        },
+        {
+            "type": "Feature",
+            "properties": {"building:levels": 5, "min_height": 3},
+            "geometry": {
+                "type": "MultiPolygon",
+                "coordinates": [
+                    [[[8.5410, 47.3705], [8.5412, 47.3705], [8.5412, 47.3708], [8.5410, 47.3705]]]
+                ],
+            },
+        },
+        {
+            "type": "Feature",
+            "properties": {"height": "30 ft"},
+            "geometry": {
+                "type": "Polygon",
+                "coordinates": [[[8.5395, 47.3710], [8.5397, 47.3710], [8.5397, 47.3711]]],
+            },
+        },
+        {
+            "type": "Feature",
+            "properties": {"amenity": "bench"},
+            "geometry": {"type": "Point", "coordinates": [8.5401, 47.3701]},
+        },
     ],
 }
-KEYS = ["type", "features", "geometry", "properties", "coordinates", "height", "building:levels",
-        "min_height"]
+KEYS = [
+    "type",
+    "features",
+    "geometry",
+    "properties",
+    "coordinates",
+    "height",
+    "building:levels",
+    "min_height",
+]
 
 urbanflight = None
 
@@ -43,7 +72,8 @@ urbanflight = None
 def load():
     global urbanflight
     import urbanflight as uf
-    import urbanflight.io  # noqa: F401
+    import urbanflight.io
+
     urbanflight = uf
 
 
@@ -55,7 +85,11 @@ def one_input(data: bytes) -> bool:
     mode = r.byte()
     kwargs = {}
     if mode & 4:
-        kwargs["origin_lla"] = (r.choice(fg.EDGE_NUMBERS), r.choice(fg.EDGE_NUMBERS), r.choice(fg.EDGE_NUMBERS))
+        kwargs["origin_lla"] = (
+            r.choice(fg.EDGE_NUMBERS),
+            r.choice(fg.EDGE_NUMBERS),
+            r.choice(fg.EDGE_NUMBERS),
+        )
     if mode & 8:
         kwargs["level_height_m"] = r.choice(fg.EDGE_NUMBERS)
     if mode & 16:
@@ -80,8 +114,10 @@ def one_input(data: bytes) -> bool:
     check(len(origin) == 3 and fg.finite_array([float(x) for x in origin]), lambda: f"bad origin {origin!r}")
     check(abs(origin[0]) <= 90 and abs(origin[1]) <= 180, lambda: f"origin out of range {origin!r}")
     if "origin_lla" in kwargs:
-        check(all(float(a) == float(b) for a, b in zip(origin, kwargs["origin_lla"])),
-              lambda: f"origin {origin!r} is not the one given, {kwargs['origin_lla']!r}")
+        check(
+            all(float(a) == float(b) for a, b in zip(origin, kwargs["origin_lla"])),
+            lambda: f"origin {origin!r} is not the one given, {kwargs['origin_lla']!r}",
+        )
     else:
         _default_origin_oracle(source, origin)
     return True
@@ -121,14 +157,19 @@ def _default_origin_oracle(source, origin) -> None:
         return
     lons, lats = [p[0] for p in pts], [p[1] for p in pts]
     tol = 1e-9
-    check(min(lats) - tol <= origin[0] <= max(lats) + tol and min(lons) - tol <= origin[1] <= max(lons) + tol,
-          lambda: f"default origin {origin!r} outside the footprints' box lat [{min(lats)}, {max(lats)}], "
-                  f"lon [{min(lons)}, {max(lons)}]")
+    check(
+        min(lats) - tol <= origin[0] <= max(lats) + tol and min(lons) - tol <= origin[1] <= max(lons) + tol,
+        lambda: (
+            f"default origin {origin!r} outside the footprints' box lat [{min(lats)}, {max(lats)}], "
+            f"lon [{min(lons)}, {max(lons)}]"
+        ),
+    )
     check(float(origin[2]) == 0.0, lambda: f"default origin altitude {origin[2]!r}, expected 0")
 
 
 def main():
     import atheris
+
     with atheris.instrument_imports(include=["urbanflight", "json", "_fuzzgen"]):
         load()
     atheris.Setup(sys.argv, one_input)

@@ -10,6 +10,7 @@ exception is a bug.
 
     python tests/fuzz/python/fuzz_scenario.py [libFuzzer flags] CORPUS_DIR...   (needs atheris)
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -17,11 +18,12 @@ import math
 import os
 import sys
 import tempfile
+
 import tomllib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import _fuzzgen as fg  # noqa: E402
-from _fuzzgen import check  # noqa: E402
+import _fuzzgen as fg
+from _fuzzgen import check
 
 _tmp = tempfile.mkdtemp(prefix="uf_fuzz_scenario_")
 scenario = None
@@ -34,6 +36,7 @@ def load():
     global scenario, InvalidInputError, SEED, KEYS
     import urbanflight
     from urbanflight.mission import scenario as sc
+
     scenario, InvalidInputError = sc, urbanflight.InvalidInputError
     SEED = tomllib.loads(sc.scenario_to_toml(sc.default_scenario()))
     SEED["route"]["waypoints_m"] = [[0.0, 0.0, 10.0], [50.0, 0.0, 10.0]]
@@ -78,8 +81,10 @@ def one_input(data: bytes) -> bool:
 
     return True
 
+
 def main():
     import atheris
+
     with atheris.instrument_imports(include=["urbanflight", "tomllib", "_fuzzgen"]):
         load()
     atheris.Setup(sys.argv, one_input)

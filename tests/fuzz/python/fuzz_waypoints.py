@@ -19,6 +19,7 @@ The oracles raise _fuzzgen.OracleError (no `assert`: `python -O` keeps them).
 
     python tests/fuzz/python/fuzz_waypoints.py [libFuzzer flags] CORPUS_DIR...   (needs atheris)
 """
+
 from __future__ import annotations
 
 import json
@@ -28,30 +29,66 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import _fuzzgen as fg  # noqa: E402
-from _fuzzgen import check  # noqa: E402
+import _fuzzgen as fg
+from _fuzzgen import check
 
 SEED_PLAN = {
-    "fileType": "Plan", "groundStation": "QGroundControl", "version": 1,
+    "fileType": "Plan",
+    "groundStation": "QGroundControl",
+    "version": 1,
     "geoFence": {"circles": [], "polygons": [], "version": 2},
     "rallyPoints": {"points": [], "version": 2},
     "mission": {
-        "cruiseSpeed": 10, "hoverSpeed": 5, "firmwareType": 12, "vehicleType": 2, "version": 2,
+        "cruiseSpeed": 10,
+        "hoverSpeed": 5,
+        "firmwareType": 12,
+        "vehicleType": 2,
+        "version": 2,
         "plannedHomePosition": [47.3769, 8.5417, 408.0],
         "items": [
-            {"type": "SimpleItem", "command": 22, "frame": 3, "doJumpId": 1, "autoContinue": True,
-             "params": [0, 0, 0, None, 47.3769, 8.5417, 20.0]},
-            {"type": "SimpleItem", "command": 178, "frame": 2, "doJumpId": 2,
-             "params": [1, 8, -1, 0, 0, 0, 0]},
-            {"type": "SimpleItem", "command": 16, "frame": 3, "doJumpId": 3,
-             "params": [0, 0, 0, None, 47.3775, 8.5420, 25.0]},
-            {"type": "SimpleItem", "command": 16, "frame": 0, "doJumpId": 4,
-             "params": [0, 0, 0, None, 47.3780, 8.5430, 30.0]},
+            {
+                "type": "SimpleItem",
+                "command": 22,
+                "frame": 3,
+                "doJumpId": 1,
+                "autoContinue": True,
+                "params": [0, 0, 0, None, 47.3769, 8.5417, 20.0],
+            },
+            {
+                "type": "SimpleItem",
+                "command": 178,
+                "frame": 2,
+                "doJumpId": 2,
+                "params": [1, 8, -1, 0, 0, 0, 0],
+            },
+            {
+                "type": "SimpleItem",
+                "command": 16,
+                "frame": 3,
+                "doJumpId": 3,
+                "params": [0, 0, 0, None, 47.3775, 8.5420, 25.0],
+            },
+            {
+                "type": "SimpleItem",
+                "command": 16,
+                "frame": 0,
+                "doJumpId": 4,
+                "params": [0, 0, 0, None, 47.3780, 8.5430, 30.0],
+            },
         ],
     },
 }
-PLAN_KEYS = ["fileType", "mission", "items", "plannedHomePosition", "type", "command", "params",
-             "complexItemType", "frame"]
+PLAN_KEYS = [
+    "fileType",
+    "mission",
+    "items",
+    "plannedHomePosition",
+    "type",
+    "command",
+    "params",
+    "complexItemType",
+    "frame",
+]
 
 _tmp = tempfile.mkdtemp(prefix="uf_fuzz_waypoints_")
 urbanflight = None
@@ -60,7 +97,8 @@ urbanflight = None
 def load():
     global urbanflight
     import urbanflight as uf
-    import urbanflight.io  # noqa: F401
+    import urbanflight.io
+
     urbanflight = uf
 
 
@@ -96,8 +134,10 @@ def one_input(data: bytes) -> bool:
         return False
     check(fg.finite_array(w, (3,)) and w.ndim == 2 and w.shape[0] >= 2, lambda: f"bad waypoints {w!r}")
     if ext == ".plan":
-        check(len(used) == 3 and all(isinstance(x, float) and math.isfinite(x) for x in used),
-              lambda: f"bad origin {used!r}")
+        check(
+            len(used) == 3 and all(isinstance(x, float) and math.isfinite(x) for x in used),
+            lambda: f"bad origin {used!r}",
+        )
         check(abs(used[0]) <= 90 and abs(used[1]) <= 180, lambda: f"origin out of range {used!r}")
         _plan_oracles(body, w, used)
     else:
@@ -140,11 +180,18 @@ def _plan_oracles(body: bytes, w, used) -> None:
         p = os.path.join(_tmp, "back.plan")
         urbanflight.io.write_plan(p, w, used)
         back, origin2 = urbanflight.io.read_plan(p)
-        tol = 1e-3 + d ** 3 / fg.EARTH_RADIUS_M ** 2
-        check(np.allclose(back, w, rtol=0.0, atol=tol),
-              lambda: f".plan round trip moved waypoints by {np.max(np.abs(back - w)):.3g} m (> {tol:.3g} m): "
-                      f"{w!r} -> {back!r}")
-        check(np.allclose(origin2, used, rtol=0.0, atol=1e-9), lambda: f".plan round trip moved the origin {used!r}")
+        tol = 1e-3 + d**3 / fg.EARTH_RADIUS_M**2
+        check(
+            np.allclose(back, w, rtol=0.0, atol=tol),
+            lambda: (
+                f".plan round trip moved waypoints by {np.max(np.abs(back - w)):.3g} m (> {tol:.3g} m): "
+                f"{w!r} -> {back!r}"
+            ),
+        )
+        check(
+            np.allclose(origin2, used, rtol=0.0, atol=1e-9),
+            lambda: f".plan round trip moved the origin {used!r}",
+        )
     # Frames: the document's own position items against the waypoints.
     try:
         doc = json.loads(body)
@@ -153,7 +200,9 @@ def _plan_oracles(body: bytes, w, used) -> None:
     items = _position_items(doc)
     if items is None:
         return
-    check(len(items) == len(w), lambda: f"{len(items)} position items in the document, {len(w)} waypoints read")
+    check(
+        len(items) == len(w), lambda: f"{len(items)} position items in the document, {len(w)} waypoints read"
+    )
     lat0, lon0, alt0 = used
     home_alt = float(doc["mission"]["plannedHomePosition"][2])
     for k, (it, wk) in enumerate(zip(items, w)):
@@ -164,14 +213,20 @@ def _plan_oracles(body: bytes, w, used) -> None:
         horiz = math.hypot(wk[0], wk[1])
         # On a sphere the tangent-plane distance of an arc d is R sin(d / R).
         expect = fg.EARTH_RADIUS_M * math.sin(dist / fg.EARTH_RADIUS_M)
-        check(abs(horiz - expect) <= 0.01 * expect + 1.0,
-              lambda: f"waypoint {k}: {horiz:.3f} m from the origin in ENU, {expect:.3f} m on the great circle")
+        check(
+            abs(horiz - expect) <= 0.01 * expect + 1.0,
+            lambda: f"waypoint {k}: {horiz:.3f} m from the origin in ENU, {expect:.3f} m on the great circle",
+        )
         if dist > 10.0 and abs(lat0) < 89.0:
             got = math.atan2(wk[0], wk[1])  # east over north: bearing from north
             diff = abs((got - bearing + math.pi) % (2 * math.pi) - math.pi)
-            check(diff <= math.radians(1.0),
-                  lambda: f"waypoint {k}: bearing {math.degrees(got):.3f} deg in ENU, "
-                          f"{math.degrees(bearing):.3f} deg on the great circle")
+            check(
+                diff <= math.radians(1.0),
+                lambda: (
+                    f"waypoint {k}: bearing {math.degrees(got):.3f} deg in ENU, "
+                    f"{math.degrees(bearing):.3f} deg on the great circle"
+                ),
+            )
         # Altitude: frame 3 above home, frame 0 AMSL; ENU up is the height above the origin
         # minus the drop of the tangent plane's distance below the sphere, d^2 / 2R (the
         # full 3-D conversion keeps it; the ellipsoid's radii are within 1 % of R).
@@ -179,12 +234,18 @@ def _plan_oracles(body: bytes, w, used) -> None:
         amsl = home_alt + alt if frame == 3 else alt
         drop = horiz * horiz / (2.0 * fg.EARTH_RADIUS_M)
         want = amsl - alt0 - drop
-        check(abs(wk[2] - want) <= 0.02 * drop + 1e-6 * max(1.0, abs(amsl - alt0)) + 1e-6,
-              lambda: f"waypoint {k}: frame {frame} altitude {alt} (home {home_alt}) read as z = {wk[2]}, "
-                      f"expected {want}")
+        check(
+            abs(wk[2] - want) <= 0.02 * drop + 1e-6 * max(1.0, abs(amsl - alt0)) + 1e-6,
+            lambda: (
+                f"waypoint {k}: frame {frame} altitude {alt} (home {home_alt}) read as z = {wk[2]}, "
+                f"expected {want}"
+            ),
+        )
+
 
 def main():
     import atheris
+
     with atheris.instrument_imports(include=["urbanflight", "json", "csv", "_fuzzgen"]):
         load()
     atheris.Setup(sys.argv, one_input)
