@@ -26,6 +26,7 @@ and a readable summary on stderr. No goal is set by the issues for these rows.
 from __future__ import annotations
 
 import math
+from importlib.metadata import version
 
 import numpy as np
 from timing import log, median_time, row
@@ -74,7 +75,6 @@ def main():
     except ImportError:
         log("toppra not installed (.venv/bin/pip install toppra): TOPP-RA rows skipped")
         return
-    from importlib.metadata import version
 
     limits = {
         "max_thrust_mps2": 40.0,

@@ -104,7 +104,7 @@ def callgrind_ir(cmd: list[str], function: str) -> float | None:
     except (OSError, subprocess.SubprocessError):
         return None
     for line in out_file.read_text().splitlines():
-        if line.startswith("totals:") or line.startswith("summary:"):
+        if line.startswith(("totals:", "summary:")):
             return float(line.split()[1])
     return None
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 # One module per concern (RotorPy's layout); the names the README and docs use are
 # re-exported here.
+from . import _core as _core  # the compiled core, as urbanflight._core
 from . import (
-    _core,
     allocation,
     control,
     dynamics,

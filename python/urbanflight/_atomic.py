@@ -25,11 +25,11 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import fnmatch
 import json
 import os
 import shutil
 from collections.abc import Iterator
-from typing import Optional
 
 from ._core import InvalidInputError
 
@@ -87,7 +87,7 @@ def _fsync_dir(d: str) -> None:
 
 @contextlib.contextmanager
 def atomic_write(
-    path, mode: str = "w", encoding: Optional[str] = "utf-8", newline: Optional[str] = None
+    path, mode: str = "w", encoding: str | None = "utf-8", newline: str | None = None
 ) -> Iterator:
     """Open a temporary sibling of ``path`` for writing; rename it onto ``path`` at the end
     of the block (after flush + fsync), or remove it if the block raises. A failure of
@@ -122,7 +122,7 @@ def _unlink(p: str) -> None:
         pass
 
 
-def read_manifest(out_dir) -> Optional[dict]:
+def read_manifest(out_dir) -> dict | None:
     """The manifest of a previous urbanflight run in out_dir, or None (absent, unreadable,
     not ours)."""
     p = os.path.join(os.fspath(out_dir), MANIFEST)
@@ -139,7 +139,7 @@ def read_manifest(out_dir) -> Optional[dict]:
 
 
 def write_manifest(
-    out_dir, command: str, status: str, files, summary: str = "summary.json", error: Optional[str] = None
+    out_dir, command: str, status: str, files, summary: str = "summary.json", error: str | None = None
 ) -> None:
     """out_dir/manifest.json: the marker of a folder written by urbanflight `command`, its
     status (writing | complete | failed | running | interrupted) and the files it wrote."""
@@ -192,46 +192,50 @@ _LEGACY_OUTPUTS = {
 
 
 def _legacy_ours(entries, command: str) -> bool:
-    import fnmatch
 
     pats = _LEGACY_OUTPUTS.get(command, ())
     return bool(entries) and all(any(fnmatch.fnmatchcase(e, p) for p in pats) for e in entries)
 
 
-def check_out_dir(out_dir, command: str, overwrite: bool = False, field: str = "out_dir") -> Optional[dict]:
+def check_out_dir(out_dir, command: str, overwrite: bool = False, field: str = "out_dir") -> dict | None:
     """Refuse an output folder that cannot hold the result before any work is done:
     a path that is a file, a folder that is not writable, or an existing non-empty
     folder that is not ours (no manifest) or ours from another command, unless
     ``overwrite``. Returns the previous manifest (None if none). InvalidInputError."""
     out = os.fspath(out_dir)
     if os.path.lexists(out) and not os.path.isdir(out):
-        raise InvalidInputError(f"{field} = {out!r}: exists and is not a directory")
+        msg = f"{field} = {out!r}: exists and is not a directory"
+        raise InvalidInputError(msg)
     prev = None
     if os.path.isdir(out):
         try:
             entries = [e for e in os.listdir(out) if not e.startswith(".urbanflight-partial-")]
         except OSError as exc:
-            raise InvalidInputError(f"{field} = {out!r}: cannot be listed ({exc.strerror})") from None
+            msg = f"{field} = {out!r}: cannot be listed ({exc.strerror})"
+            raise InvalidInputError(msg) from None
         prev = read_manifest(out)
         if entries and not overwrite:
             if prev is None and _legacy_ours(entries, command):
                 return {"tool": "urbanflight", "command": command, "files": sorted(entries)}
             if prev is None:
-                raise InvalidInputError(
+                msg = (
                     f"{field} = {out!r}: not empty and not the output of an urbanflight run (no {MANIFEST}); "
                     "pass --overwrite (overwrite=True) to write into it anyway"
                 )
+                raise InvalidInputError(msg)
             if prev.get("command") != command:
-                raise InvalidInputError(
+                msg = (
                     f"{field} = {out!r}: holds the output of 'urbanflight {prev.get('command')}', not '{command}'; "
                     "pass --overwrite (overwrite=True) to replace it"
                 )
+                raise InvalidInputError(msg)
     parent = out
     while parent and not os.path.isdir(parent):
         parent = os.path.dirname(parent)
     parent = parent or "."
     if not os.access(parent, os.W_OK | os.X_OK):
-        raise InvalidInputError(f"{field} = {out!r}: {parent!r} is not writable")
+        msg = f"{field} = {out!r}: {parent!r} is not writable"
+        raise InvalidInputError(msg)
     return prev
 
 
@@ -276,7 +280,8 @@ class OutputDir:
     def path(self, name: str) -> str:
         """Where to write output ``name`` (a relative path, e.g. 'log.npz' or 'figures/a.png')."""
         if not _plain_name(name) or name == MANIFEST:
-            raise ValueError(f"output name {name!r}: must be a relative path inside the output folder")
+            msg = f"output name {name!r}: must be a relative path inside the output folder"
+            raise ValueError(msg)
         p = os.path.join(self.stage, name)
         os.makedirs(os.path.dirname(p), exist_ok=True)
         if name not in self.names:
@@ -312,9 +317,7 @@ class OutputDir:
             raise OutputError(where, cause) from None
 
     @contextlib.contextmanager
-    def open(
-        self, name: str, mode: str = "w", encoding: Optional[str] = "utf-8", newline: Optional[str] = None
-    ):
+    def open(self, name: str, mode: str = "w", encoding: str | None = "utf-8", newline: str | None = None):
         kw = {} if "b" in mode else {"encoding": encoding, "newline": newline}
         with self.writing(name) as p, open(p, mode, **kw) as fh:
             yield fh
@@ -377,7 +380,7 @@ class OutputDir:
         except OSError as exc:
             raise OutputError(dst, exc) from None
 
-    def _write_manifest(self, status: str, files, error: Optional[str] = None) -> None:
+    def _write_manifest(self, status: str, files, error: str | None = None) -> None:
         write_manifest(self.out_dir, self.command, status, files, summary=self.summary, error=error)
 
     def __enter__(self) -> OutputDir:

@@ -38,14 +38,15 @@ def _regular(path, what: str, max_bytes: int) -> str:
     except FileNotFoundError:
         raise
     except OSError as exc:
-        raise InvalidInputError(f"{what} = {p!r}: cannot be read ({exc.strerror})") from None
+        msg = f"{what} = {p!r}: cannot be read ({exc.strerror})"
+        raise InvalidInputError(msg) from None
     if not stat.S_ISREG(st.st_mode):
         kind = "a directory" if stat.S_ISDIR(st.st_mode) else "not a regular file (device, pipe or socket)"
-        raise InvalidInputError(f"{what} = {p!r}: is {kind}")
+        msg = f"{what} = {p!r}: is {kind}"
+        raise InvalidInputError(msg)
     if st.st_size > max_bytes:
-        raise InvalidInputError(
-            f"{what} = {p!r}: {st.st_size} bytes, more than the limit of {max_bytes} bytes"
-        )
+        msg = f"{what} = {p!r}: {st.st_size} bytes, more than the limit of {max_bytes} bytes"
+        raise InvalidInputError(msg)
     return p
 
 
@@ -59,17 +60,21 @@ def read_input(path, what: str, kind: str, binary: bool = False):
         with open(p, "rb") as fh:
             data = fh.read(cap + 1)
     except IsADirectoryError:
-        raise InvalidInputError(f"{what} = {p!r}: is a directory") from None
+        msg = f"{what} = {p!r}: is a directory"
+        raise InvalidInputError(msg) from None
     except OSError as exc:
-        raise InvalidInputError(f"{what} = {p!r}: cannot be read ({exc.strerror})") from None
+        msg = f"{what} = {p!r}: cannot be read ({exc.strerror})"
+        raise InvalidInputError(msg) from None
     if len(data) > cap:  # grew while being read
-        raise InvalidInputError(f"{what} = {p!r}: more than the limit of {cap} bytes")
+        msg = f"{what} = {p!r}: more than the limit of {cap} bytes"
+        raise InvalidInputError(msg)
     if binary:
         return data
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise InvalidInputError(f"{what} = {p!r}: not UTF-8 text ({exc})") from None
+        msg = f"{what} = {p!r}: not UTF-8 text ({exc})"
+        raise InvalidInputError(msg) from None
 
 
 def check_npz(path, what: str = "npz", keys=None, max_elements: int = MAX_NPZ_ELEMENTS) -> dict:
@@ -81,7 +86,8 @@ def check_npz(path, what: str = "npz", keys=None, max_elements: int = MAX_NPZ_EL
     try:
         zf = zipfile.ZipFile(p)
     except (zipfile.BadZipFile, OSError, ValueError) as exc:
-        raise InvalidInputError(f"{what} = {p!r}: not an .npz archive ({exc})") from None
+        msg = f"{what} = {p!r}: not an .npz archive ({exc})"
+        raise InvalidInputError(msg) from None
     out = {}
     with zf:
         for info in zf.infolist():
@@ -92,22 +98,24 @@ def check_npz(path, what: str = "npz", keys=None, max_elements: int = MAX_NPZ_EL
                     if version == (1, 0):
                         shape, fortran, dtype = np.lib.format.read_array_header_1_0(fh)
                     else:
-                        shape, fortran, dtype = np.lib.format.read_array_header_2_0(fh)
+                        shape, _fortran, dtype = np.lib.format.read_array_header_2_0(fh)
             except Exception as exc:  # noqa: BLE001 - any malformed member is bad input
-                raise InvalidInputError(
-                    f"{what} = {p!r}: member {name!r} is not a .npy array ({exc})"
-                ) from None
+                msg = f"{what} = {p!r}: member {name!r} is not a .npy array ({exc})"
+                raise InvalidInputError(msg) from None
             if dtype.kind not in "biuf" or dtype.hasobject:
-                raise InvalidInputError(f"{what}[{name!r}]: dtype {dtype} is not numeric")
+                msg = f"{what}[{name!r}]: dtype {dtype} is not numeric"
+                raise InvalidInputError(msg)
             n = 1
             for d in shape:
                 n *= int(d)
             if n > max_elements:
-                raise InvalidInputError(
+                msg = (
                     f"{what}[{name!r}]: shape {shape} has {n} elements, more than the limit of {max_elements}"
                 )
+                raise InvalidInputError(msg)
             out[name] = (tuple(shape), dtype)
     for k in keys or ():
         if k not in out:
-            raise InvalidInputError(f"{k}: missing from {p} (has {sorted(out)})")
+            msg = f"{k}: missing from {p} (has {sorted(out)})"
+            raise InvalidInputError(msg)
     return out

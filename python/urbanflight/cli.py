@@ -17,6 +17,10 @@ import json
 import os
 import sys
 
+import numpy as np
+
+from ._core import Error, InvalidInputError, OccupancyMap
+
 # Printed after a fly run, in this order.
 _FLY_KEYS = (
     "reached_goal",
@@ -179,25 +183,21 @@ def _cmd_rotor_failures(args: argparse.Namespace) -> int:
 
 
 def _parse_origin(text):
-    from ._core import InvalidInputError
 
     try:
         lat, lon, alt = (float(x) for x in text.split(","))
     except ValueError:
-        raise InvalidInputError(
-            f"--origin {text!r}: must be LAT,LON,ALT (degrees, degrees, metres)"
-        ) from None
+        msg = f"--origin {text!r}: must be LAT,LON,ALT (degrees, degrees, metres)"
+        raise InvalidInputError(msg) from None
     from .io import check_origin_lla
 
     return check_origin_lla((lat, lon, alt), "--origin")  # finite and in range, before any output
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    import numpy as np
 
     from . import io, vehicles
     from ._atomic import MAX_OUTPUT_BYTES, OutputDir, check_out_dir
-    from ._core import InvalidInputError, OccupancyMap
     from .mission import default_scenario, figures, planner_limits
     from .planning import plan
 
@@ -241,11 +241,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     csv_bytes = traj.duration / PLAN_CSV_DT_S * PLAN_CSV_ROW_BYTES
     if not csv_bytes <= MAX_OUTPUT_BYTES:  # NaN too
         # Refused before sampling or writing anything (an antipode waypoint plans for days).
-        raise InvalidInputError(
+        msg = (
             f"waypoints = {args.waypoints!r}: the plan lasts {traj.duration:.0f} s, its trajectory.csv would take "
             f"about {csv_bytes / 2**20:.0f} MiB (> the {MAX_OUTPUT_BYTES // 2**20} MiB output limit; "
             f"at most {MAX_OUTPUT_BYTES // PLAN_CSV_ROW_BYTES * PLAN_CSV_DT_S:.0f} s of plan)"
         )
+        raise InvalidInputError(msg)
     t = np.arange(0.0, traj.duration, PLAN_CSV_DT_S)
     t = np.append(t, traj.duration)
     s = traj.sample(t)
@@ -280,14 +281,13 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 def _plan_outputs(
     d, traj, waypoints, origin, limits, city, table, header, fmt, dpi, rotor_count=4, source_plan=None
 ) -> None:
-    import numpy as np
 
     from . import io
     from .mission import figures
 
     with d.writing("trajectory.csv") as p:
         np.savetxt(p, table, delimiter=",", header=header, comments="", fmt="%.6f")
-    passed = [w for w in traj.waypoints]
+    passed = list(traj.waypoints)
     with d.open("trajectory.json") as fh:
         json.dump(
             {
@@ -434,7 +434,6 @@ def _run(args: argparse.Namespace) -> int:
     """One subcommand under one error policy: a one-line message on stderr, no traceback
     (URBANFLIGHT_DEBUG=1 shows it), and the exit codes above."""
     from ._atomic import OutputError
-    from ._core import Error, InvalidInputError
 
     code = None
     try:

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from ._core import MAX_ROTORS, InvalidInputError
+from ._core import MAX_ROTORS, InvalidInputError, VehicleParams
 from ._core import control as _control
 from ._core.control import AdaptiveAugmentation, BaselineController
 
@@ -149,50 +149,55 @@ def track(
     runs sharing one field serialise and each gives the sequential result.
     """
     from . import vehicles
-    from ._core import VehicleParams
 
     if vehicle is None:
         vehicle = vehicles.s1000()
     elif not isinstance(vehicle, VehicleParams):
-        raise InvalidInputError(f"vehicle: must be an urbanflight.VehicleParams, got {vehicle!r:.60}")
+        msg = f"vehicle: must be an urbanflight.VehicleParams, got {vehicle!r:.60}"
+        raise InvalidInputError(msg)
     if (
         trajectory is None
         or not hasattr(trajectory, "duration")
         or not callable(getattr(trajectory, "sample", None))
     ):
-        raise InvalidInputError(
-            f"trajectory: must have .duration and .sample(t) (e.g. an urbanflight.Trajectory), got {trajectory!r:.60}"
-        )
+        msg = f"trajectory: must have .duration and .sample(t) (e.g. an urbanflight.Trajectory), got {trajectory!r:.60}"
+        raise InvalidInputError(msg)
     # controller and baseline_gain_scale are checked in C++ (tracking_params_for).
     if mcap is not None and not isinstance(mcap, (str, os.PathLike)):
-        raise InvalidInputError(f"mcap = {mcap!r:.60}: must be a file path (str or os.PathLike) or None")
+        msg = f"mcap = {mcap!r:.60}: must be a file path (str or os.PathLike) or None"
+        raise InvalidInputError(msg)
     seed = _integer(seed, "seed", 0, 2**31 - 1)
     if failed_rotor is not None:
         failed_rotor = _integer(failed_rotor, "failed_rotor", 0, MAX_ROTORS - 1)
     duration = _number(trajectory.duration, "trajectory.duration")
     if not np.isfinite(duration) or duration <= 0.0:
-        raise InvalidInputError(f"trajectory.duration = {duration}: must be finite and > 0")
+        msg = f"trajectory.duration = {duration}: must be finite and > 0"
+        raise InvalidInputError(msg)
     dt_s = _number(dt_s, "dt_s")
     if not np.isfinite(dt_s) or not 0.0 < dt_s <= MAX_DT_S:
-        raise InvalidInputError(f"dt_s = {dt_s}: must be in (0, {MAX_DT_S}] s")
+        msg = f"dt_s = {dt_s}: must be in (0, {MAX_DT_S}] s"
+        raise InvalidInputError(msg)
     steps = duration / dt_s
     if not steps <= MAX_TRACK_STEPS:  # checked before anything is allocated
-        raise InvalidInputError(
+        msg = (
             f"dt_s = {dt_s}: trajectory.duration {duration:g} s / dt_s = {steps:.3g} steps, "
             f"more than the limit of {MAX_TRACK_STEPS}"
         )
+        raise InvalidInputError(msg)
     n = int(np.floor(steps + 1e-9)) + 1
     if log_every is None:
         log_every = max(1, -(-n // MAX_TRACK_LOG_SAMPLES))
     elif (
         isinstance(log_every, bool) or not isinstance(log_every, (int, np.integer)) or not 1 <= log_every <= n
     ):
-        raise InvalidInputError(f"log_every = {log_every!r:.40}: must be an integer in [1, {n}]")
+        msg = f"log_every = {log_every!r:.40}: must be an integer in [1, {n}]"
+        raise InvalidInputError(msg)
     elif -(-n // int(log_every)) > MAX_TRACK_LOG_SAMPLES:
-        raise InvalidInputError(
+        msg = (
             f"log_every = {log_every}: {-(-n // int(log_every))} logged samples, more than "
             f"the limit of {MAX_TRACK_LOG_SAMPLES}"
         )
+        raise InvalidInputError(msg)
     ref_every = max(1, -(-(n - 1) // MAX_TRACK_REFERENCE_SAMPLES))
     ref_dt = ref_every * dt_s
     m = -(-(n - 1) // ref_every) + 1  # rows: the table covers the whole duration
@@ -209,13 +214,13 @@ def track(
                 try:
                     a[i0:i1] = np.asarray(v, dtype=float).reshape(i1 - i0, 3)
                 except (TypeError, ValueError) as exc:
-                    raise InvalidInputError(
-                        f"trajectory.sample(t).{name}: must be ({i1 - i0}, 3) numbers ({exc})"
-                    ) from None
+                    msg = f"trajectory.sample(t).{name}: must be ({i1 - i0}, 3) numbers ({exc})"
+                    raise InvalidInputError(msg) from None
             elif name == "jerk":
                 a[i0:i1] = 0.0
             else:
-                raise InvalidInputError(f"trajectory.sample(t).{name}: missing")
+                msg = f"trajectory.sample(t).{name}: missing"
+                raise InvalidInputError(msg)
         e = _get(s, "euler")
         if e is not None:
             if euler_yaw is None:
@@ -223,7 +228,8 @@ def track(
             euler_yaw[i0:i1] = np.asarray(e, dtype=float).reshape(-1, 3)[:, 2]
     for name, a in arrays.items():
         if not np.all(np.isfinite(a)):
-            raise InvalidInputError(f"trajectory.sample(t).{name}: must be finite")
+            msg = f"trajectory.sample(t).{name}: must be finite"
+            raise InvalidInputError(msg)
     yaw, yaw_rate = _yaw_from(
         {"euler": None if euler_yaw is None else np.column_stack([np.zeros(m), np.zeros(m), euler_yaw])},
         arrays["velocity"],

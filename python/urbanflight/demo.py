@@ -9,7 +9,7 @@ import json
 import numpy as np
 
 from . import vehicles, wind
-from ._core import Multirotor
+from ._core import InvalidInputError, Multirotor
 
 START_ENU_M = (-150.0, -120.0, 25.0)  # above a street of the default city
 
@@ -85,18 +85,17 @@ def run_demo(
     """Fly the demo and write summary.json (last), drift.png and log.npz atomically into
     out_dir (urbanflight._atomic.OutputDir); returns the summary."""
     from ._atomic import OutputDir, check_out_dir
-    from ._core import InvalidInputError
 
     if (
         isinstance(duration_s, bool)
         or not isinstance(duration_s, (int, float))
         or not (0.0 < float(duration_s) <= MAX_DEMO_DURATION_S)
     ):
-        raise InvalidInputError(
-            f"duration_s = {duration_s!r}: must be a number in (0, {MAX_DEMO_DURATION_S:g}] s"
-        )
+        msg = f"duration_s = {duration_s!r}: must be a number in (0, {MAX_DEMO_DURATION_S:g}] s"
+        raise InvalidInputError(msg)
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
-        raise InvalidInputError(f"seed = {seed!r}: must be an integer in [0, 2**63)")
+        msg = f"seed = {seed!r}: must be an integer in [0, 2**63)"
+        raise InvalidInputError(msg)
     check_out_dir(out_dir, "demo", overwrite)
     log = simulate(duration_s=float(duration_s), seed=seed)
     drift = log["position"][-1] - log["position"][0]

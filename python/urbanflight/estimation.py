@@ -41,9 +41,8 @@ def as_disturbance(disturbance: Any = None) -> DisturbanceEstimate:
     if isinstance(disturbance, dict):
         unknown = [k for k in disturbance if k not in DISTURBANCE_FIELDS]
         if unknown:
-            raise InvalidInputError(
-                f"disturbance: unknown field {unknown[0]!r:.60}; expected {DISTURBANCE_FIELDS}"
-            )
+            msg = f"disturbance: unknown field {unknown[0]!r:.60}; expected {DISTURBANCE_FIELDS}"
+            raise InvalidInputError(msg)
         kwargs = {k: v for k, v in disturbance.items() if v is not None}
     else:
         kwargs = {
@@ -52,8 +51,9 @@ def as_disturbance(disturbance: Any = None) -> DisturbanceEstimate:
             if getattr(disturbance, k, None) is not None
         }
         if not kwargs:
-            raise InvalidInputError(
+            msg = (
                 f"disturbance: must be a DisturbanceEstimate, a dict of its fields or an object with "
                 f"them ({', '.join(DISTURBANCE_FIELDS)}), got {disturbance!r:.60}"
             )
+            raise InvalidInputError(msg)
     return DisturbanceEstimate(**kwargs)

@@ -19,6 +19,8 @@ import math
 
 import numpy as np
 
+from ._core import InvalidInputError
+
 __all__ = [
     "R_FRD_FLU",
     "R_NED_ENU",
@@ -45,18 +47,16 @@ _Q_FLU_FRD = np.array([0.0, 1.0, 0.0, 0.0])  # the quaternion of R_FRD_FLU (its 
 def _vec3(v, name):
     a = np.array(v, dtype=float)
     if a.shape[-1:] != (3,) or a.ndim > 2:
-        from ._core import InvalidInputError
-
-        raise InvalidInputError(f"{name}: expected shape (3,) or (N, 3), got {a.shape}")
+        msg = f"{name}: expected shape (3,) or (N, 3), got {a.shape}"
+        raise InvalidInputError(msg)
     return a
 
 
 def _quat(q, name):
     a = np.array(q, dtype=float)
     if a.shape[-1:] != (4,) or a.ndim > 2:
-        from ._core import InvalidInputError
-
-        raise InvalidInputError(f"{name}: expected shape (4,) or (N, 4) [w x y z], got {a.shape}")
+        msg = f"{name}: expected shape (4,) or (N, 4) [w x y z], got {a.shape}"
+        raise InvalidInputError(msg)
     return a
 
 

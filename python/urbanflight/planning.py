@@ -9,7 +9,7 @@ Usage:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable, Optional
+from typing import Any, Callable
 
 import numpy as np
 
@@ -38,15 +38,18 @@ def _from_mapping(cls, value, name):
         obj = cls()
         for k, v in value.items():
             if not isinstance(k, str) or not hasattr(obj, k):
-                raise _InvalidInputError(f"{name}: unknown field {k!r}")
+                msg = f"{name}: unknown field {k!r}"
+                raise _InvalidInputError(msg)
             try:
                 setattr(obj, k, v)
             except _InvalidInputError:
                 raise
             except (TypeError, ValueError, OverflowError, AttributeError) as exc:
-                raise _InvalidInputError(f"{name}.{k} = {v!r:.60}: {exc}") from None
+                msg = f"{name}.{k} = {v!r:.60}: {exc}"
+                raise _InvalidInputError(msg) from None
         return obj
-    raise _InvalidInputError(f"{name}: must be a {cls.__name__} or a dict of its fields")
+    msg = f"{name}: must be a {cls.__name__} or a dict of its fields"
+    raise _InvalidInputError(msg)
 
 
 @dataclass(frozen=True)
@@ -111,14 +114,15 @@ class Trajectory:
         try:
             times = np.atleast_1d(np.asarray(t, dtype=float))
         except (TypeError, ValueError, OverflowError):
-            raise _InvalidInputError(f"t = {t!r:.60}: must be a float or an array of floats") from None
+            msg = f"t = {t!r:.60}: must be a float or an array of floats"
+            raise _InvalidInputError(msg) from None
         return Samples(**self._core.sample(times))
 
     def __repr__(self) -> str:
         return f"Trajectory(duration={self.duration:.3f} s, segments={len(self.segments)})"
 
 
-def _start_state(start) -> Optional[StartState]:
+def _start_state(start) -> StartState | None:
     if start is None or isinstance(start, StartState):
         return start
     if isinstance(start, dict):
@@ -132,13 +136,16 @@ def _start_state(start) -> Optional[StartState]:
         for k, v in start.items():
             field = names.get(k, k)
             if not hasattr(s, field):
-                raise _InvalidInputError(f"start: unknown field {k!r}")
+                msg = f"start: unknown field {k!r}"
+                raise _InvalidInputError(msg)
             try:
                 setattr(s, field, np.asarray(v, dtype=float) if field != "yaw_rad" else float(v))
             except (TypeError, ValueError, RuntimeError) as e:
-                raise _InvalidInputError(f"start.{field}: {e}") from None
+                msg = f"start.{field}: {e}"
+                raise _InvalidInputError(msg) from None
         return s
-    raise _InvalidInputError("start: must be a StartState or a dict with position/velocity/acceleration/yaw")
+    msg = "start: must be a StartState or a dict with position/velocity/acceleration/yaw"
+    raise _InvalidInputError(msg)
 
 
 def _obstacle_callables(obstacles):
@@ -152,10 +159,11 @@ def _obstacle_callables(obstacles):
     seg = getattr(obstacles, "segment_free", None)
     box = getattr(obstacles, "box_free", None)
     if tri is None and pt is None and seg is None and box is None:
-        raise _InvalidInputError(
+        msg = (
             "obstacles: must be a callable triangle_free(a, b, c) -> bool or an object with "
             "triangle_free(a, b, c), point_free(p), segment_free(a, b) and box_free(lo, hi)"
         )
+        raise _InvalidInputError(msg)
     return tri, pt, seg, box
 
 
@@ -165,7 +173,7 @@ def plan(
     limits=None,
     start=None,
     disturbance=None,
-    obstacles: Optional[Callable] = None,
+    obstacles: Callable | None = None,
     options=None,
 ) -> Trajectory:
     """Plan a minimum-time trajectory with coordinated turns through `waypoints` (N x 3, ENU).
@@ -211,7 +219,7 @@ def plan(
 
 
 _DEFAULT_OPTIONS = PlannerOptions()
-_DEFAULT_LIMITS: Optional[PlannerLimits] = None
+_DEFAULT_LIMITS: PlannerLimits | None = None
 
 
 def _default_limits() -> PlannerLimits:

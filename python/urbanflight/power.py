@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 
@@ -101,8 +100,8 @@ def required_power(
     disturbance=None,
     t=None,
     *,
-    model: Optional[PowerModel] = None,
-    start_time_s: Optional[float] = None,
+    model: PowerModel | None = None,
+    start_time_s: float | None = None,
 ) -> PowerProfile:
     """Electrical and ideal power needed to fly ``trajectory`` (paper eqs. 23-28, corrected).
 
@@ -124,12 +123,15 @@ def required_power(
         estimate's own time_s (a plan made from the latest estimate).
     """
     if trajectory is None:
-        raise InvalidInputError("trajectory: must not be None")
+        msg = "trajectory: must not be None"
+        raise InvalidInputError(msg)
     if not hasattr(trajectory, "sample") or not hasattr(trajectory, "duration"):
-        raise InvalidInputError("trajectory: needs a duration and a sample(t) method")
+        msg = "trajectory: needs a duration and a sample(t) method"
+        raise InvalidInputError(msg)
     duration = _number(trajectory.duration, "trajectory.duration")
     if not math.isfinite(duration):
-        raise InvalidInputError(f"trajectory.duration = {duration}: must be finite")
+        msg = f"trajectory.duration = {duration}: must be finite"
+        raise InvalidInputError(msg)
     if vehicle is None:
         vehicle = vehicles.s1000()
     if model is None:
@@ -137,23 +139,28 @@ def required_power(
     dist = as_disturbance(disturbance)
     if t is None:
         if not duration > 0.0:
-            raise InvalidInputError(f"trajectory.duration = {duration}: must be > 0 (empty trajectory)")
+            msg = f"trajectory.duration = {duration}: must be > 0 (empty trajectory)"
+            raise InvalidInputError(msg)
         n = max(201, int(math.ceil(duration / DEFAULT_SAMPLE_PERIOD_S)) + 1)
         t = np.linspace(0.0, duration, n)
     else:
         try:
             t = np.ascontiguousarray(t, dtype=np.float64).reshape(-1)
         except (TypeError, ValueError):
-            raise InvalidInputError("t: must be an array of sample times") from None
+            msg = "t: must be an array of sample times"
+            raise InvalidInputError(msg) from None
         if t.size == 0:
-            raise InvalidInputError("t: must have at least one sample (empty trajectory)")
+            msg = "t: must have at least one sample (empty trajectory)"
+            raise InvalidInputError(msg)
         if duration < 0.0:
-            raise InvalidInputError(f"trajectory.duration = {duration}: must be >= 0")
+            msg = f"trajectory.duration = {duration}: must be >= 0"
+            raise InvalidInputError(msg)
     n = t.size
     s = trajectory.sample(t)
     t0 = dist.time_s if start_time_s is None else _number(start_time_s, "start_time_s")
     if not math.isfinite(t0):
-        raise InvalidInputError(f"start_time_s = {t0}: must be finite")
+        msg = f"start_time_s = {t0}: must be finite"
+        raise InvalidInputError(msg)
     tau = t + t0 if t0 != 0.0 else t
     r = _core.power._power_profile(vehicle, model, dist, tau, s.velocity, s.acceleration)
     return PowerProfile(
@@ -188,11 +195,13 @@ def induced_velocity(
         try:
             arrays.append(np.asarray(value, dtype=np.float64))
         except (TypeError, ValueError):
-            raise InvalidInputError(f"{name}: must be numeric, got {value!r}") from None
+            msg = f"{name}: must be numeric, got {value!r}"
+            raise InvalidInputError(msg) from None
     try:
         b = np.broadcast_arrays(*arrays)
     except ValueError as exc:
-        raise InvalidInputError(f"induced_velocity: shapes do not broadcast: {exc}") from None
+        msg = f"induced_velocity: shapes do not broadcast: {exc}"
+        raise InvalidInputError(msg) from None
     shape = b[0].shape
     flat = [np.ascontiguousarray(x).reshape(-1) for x in b]
     vi, regime = _core.power._induced_velocity(*flat)
@@ -203,9 +212,7 @@ def induced_velocity(
     return (vi, regime) if return_regime else vi
 
 
-def battery_check(
-    profile, battery: Optional[Battery] = None, *, hold_limit_s: float = 7200.0
-) -> BatteryVerdict:
+def battery_check(profile, battery: Battery | None = None, *, hold_limit_s: float = 7200.0) -> BatteryVerdict:
     """Energy needed against the battery's available energy (needed, available, margin,
     ok) and, when ``profile`` has a time and a power series (a PowerProfile, or a dict
     or object with ``time`` and ``power_w``), the equivalent circuit's prediction:
@@ -236,9 +243,11 @@ def _array1(value, field):
     try:
         a = np.ascontiguousarray(value, dtype=np.float64).reshape(-1)
     except (TypeError, ValueError):
-        raise InvalidInputError(f"{field}: must be a float array") from None
+        msg = f"{field}: must be a float array"
+        raise InvalidInputError(msg) from None
     if a.size == 0:
-        raise InvalidInputError(f"{field}: must have at least one sample")
+        msg = f"{field}: must have at least one sample"
+        raise InvalidInputError(msg)
     return a
 
 
@@ -261,7 +270,7 @@ class Discharge:
 
 
 def discharge(
-    time_s, load, battery: Optional[Battery] = None, *, kind: str = "power", max_step_s: float = 0.5
+    time_s, load, battery: Battery | None = None, *, kind: str = "power", max_step_s: float = 0.5
 ) -> Discharge:
     """Pack voltage along a load given at time_s (piecewise linear): electrical power [W]
     (``kind="power"``, e.g. a PowerProfile's power_w) or current [A] (``"current"``)."""
@@ -295,7 +304,7 @@ class DrawnPower:
 
 
 def drawn_power(
-    time_s, rotor_thrust_n, disc_normal, air_velocity_mps, vehicle=None, *, model: Optional[PowerModel] = None
+    time_s, rotor_thrust_n, disc_normal, air_velocity_mps, vehicle=None, *, model: PowerModel | None = None
 ) -> DrawnPower:
     """The power the rotors actually draw: the per-rotor model of ``required_power``
     with each rotor's thrust (N, rotor_count), the disc normal (body z in ENU, (N, 3))
@@ -314,16 +323,17 @@ def drawn_power(
         try:
             arrays.append(np.ascontiguousarray(value, dtype=np.float64))
         except (TypeError, ValueError):
-            raise InvalidInputError(f"{name}: must be a float array") from None
+            msg = f"{name}: must be a float array"
+            raise InvalidInputError(msg) from None
     r = _core.power._drawn_power(vehicle, model, t, *arrays)
     return DrawnPower(time=t, power_w=r["power_w"], energy_wh=float(r["energy_wh"]))
 
 
 def hover_endurance(
     vehicle=None,
-    battery: Optional[Battery] = None,
-    model: Optional[PowerModel] = None,
-    takeoff_mass_kg: Optional[float] = None,
+    battery: Battery | None = None,
+    model: PowerModel | None = None,
+    takeoff_mass_kg: float | None = None,
 ) -> HoverEndurance:
     """Hover power and time until the battery's available energy is spent, in still
     air at takeoff_mass_kg (default the vehicle's mass)."""

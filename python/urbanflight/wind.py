@@ -22,6 +22,8 @@ from ._limits import check_npz
 
 # The city belongs to urbanflight.environment; these aliases keep code written before the
 # move working (Urban takes a City).
+from .environment import City as City
+from .environment import default_city as default_city
 
 __all__ = ["SUM_MAX_DEPTH", "SUM_MAX_LEAVES", "Constant", "Dryden", "Grid", "Sum", "Urban", "WindField"]
 
@@ -36,18 +38,21 @@ def _grid_from_npz(path):
     try:
         path = os.fspath(path)
     except TypeError:
-        raise InvalidInputError(f"path: must be a str or os.PathLike, got {path!r:.60}") from None
+        msg = f"path: must be a str or os.PathLike, got {path!r:.60}"
+        raise InvalidInputError(msg) from None
     if not os.path.exists(path):
         raise FileNotFoundError(path)
     check_npz(path, "Grid.from_npz", _GRID_KEYS)  # headers: numeric dtypes, bounded sizes
     try:
         data = np.load(path, allow_pickle=False)
     except Exception as exc:  # not an npz at all
-        raise InvalidInputError(f"{path}: not a readable .npz file ({exc})") from None
+        msg = f"{path}: not a readable .npz file ({exc})"
+        raise InvalidInputError(msg) from None
     with data:
         missing = [k for k in _GRID_KEYS if k not in data.files]
         if missing:
-            raise InvalidInputError(f"{missing[0]}: missing from {path} (has {sorted(data.files)})")
+            msg = f"{missing[0]}: missing from {path} (has {sorted(data.files)})"
+            raise InvalidInputError(msg)
         arrays = {k: np.asarray(data[k], dtype=float) for k in _GRID_KEYS}
     return Grid(**arrays)
 

@@ -43,7 +43,8 @@ def test_unobservable_axes_are_those_with_a_small_true_air_relative_rate(run):
     c_tau = np.array([0.03, 0.03, 0.05])
     omega_a = np.sqrt(np.abs(run.log["drag_torque_true_nm"]) / c_tau)
     flag = run.log["air_rate_observable"]
-    assert flag.shape == omega_a.shape and flag.dtype == bool
+    assert flag.shape == omega_a.shape
+    assert flag.dtype == bool
     strong = omega_a > 0.4
     assert strong.sum() > 0
     assert flag[strong].mean() > 0.9

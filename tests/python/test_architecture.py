@@ -14,6 +14,7 @@ import scipy.constants
 import urbanflight as uf
 from urbanflight import allocation, dynamics, environment, estimation, montecarlo, power
 from urbanflight.mission import run as mission_run
+from urbanflight.montecarlo import campaign, dispersion, rotor_failure
 
 # ---- algorithms and constants bound from C++ --------------------------------------------
 
@@ -78,7 +79,8 @@ def test_planner_limits_copy_is_independent_and_complete():
         assert {n: getattr(c, n) for n in names} == {n: getattr(base, n) for n in names}
         c.max_thrust_mps2 = 11.0
         c.max_yaw_rate_radps = 0.1
-        assert base.max_thrust_mps2 != 11.0 and base.max_yaw_rate_radps != 0.1
+        assert base.max_thrust_mps2 != 11.0
+        assert base.max_yaw_rate_radps != 0.1
 
 
 @pytest.mark.parametrize("yaw", [0.0, 0.7, 2.5, -1.9])
@@ -118,7 +120,7 @@ class _Estimate:
     ids=["plan", "required_power", "as_disturbance"],
 )
 @pytest.mark.parametrize(
-    "bad, field, words",
+    ("bad", "field", "words"),
     [
         ({"wind_mps": [1.0, 2.0]}, "disturbance.wind_mps", "3-vector"),
         ({"wind_mps": [1.0, math.nan, 0.0]}, "disturbance.wind_mps", "finite"),
@@ -166,7 +168,7 @@ _TRAJ = uf.plan([[0, 0, 10], [4, 0, 10]])
 
 
 @pytest.mark.parametrize(
-    "bad, message",
+    ("bad", "message"),
     [
         ("pid", "controller = 'pid': must be 'adaptive' or 'baseline'"),
         (5, "controller = 5: must be 'adaptive' or 'baseline'"),
@@ -180,7 +182,8 @@ def test_the_controller_name_is_checked_once_with_one_message(bad, message):
     ):
         with pytest.raises(uf.InvalidInputError) as e:
             call()
-        assert str(e.value) == message and e.value.field == "controller"
+        assert str(e.value) == message
+        assert e.value.field == "controller"
 
 
 @pytest.mark.parametrize("bad", [0.0, -1.0, math.nan, math.inf])
@@ -193,12 +196,14 @@ def test_the_gain_scale_is_checked_once_with_one_message(bad):
     ):
         with pytest.raises(uf.InvalidInputError) as e:
             call()
-        assert e.value.field == "baseline_gain_scale" and "must be finite and > 0" in str(e.value)
+        assert e.value.field == "baseline_gain_scale"
+        assert "must be finite and > 0" in str(e.value)
         msgs.append(str(e.value))
     assert msgs[0] == msgs[1]
     with pytest.raises(uf.InvalidInputError) as e:
         uf.control.BaselineController(v, gain_scale=bad)
-    assert e.value.field == "gain_scale" and "must be finite and > 0" in str(e.value)
+    assert e.value.field == "gain_scale"
+    assert "must be finite and > 0" in str(e.value)
 
 
 def test_closed_loop_arguments_are_checked_by_the_cpp_configure():
@@ -213,7 +218,7 @@ def test_closed_loop_arguments_are_checked_by_the_cpp_configure():
 
 
 @pytest.mark.parametrize(
-    "call, field",
+    ("call", "field"),
     [
         (lambda: power.battery_check("x"), "energy_needed_wh"),
         (lambda: power.battery_check(-1.0), "energy_needed_wh"),
@@ -253,7 +258,8 @@ def test_power_sample_arrays_are_converted_by_the_binding():
 
     with pytest.raises(uf.InvalidInputError) as e:
         power.required_power(Short(), t=[0.0, 0.5, 1.0])
-    assert e.value.field == "trajectory.sample(t).velocity" and "(3, 3)" in str(e.value)
+    assert e.value.field == "trajectory.sample(t).velocity"
+    assert "(3, 3)" in str(e.value)
     with pytest.raises(uf.InvalidInputError) as e:
         power.required_power(Text(), t=[0.0, 0.5, 1.0])
     assert e.value.field == "trajectory.sample(t).velocity"
@@ -287,7 +293,8 @@ def test_binding_defaults_are_the_cpp_struct_defaults():
 
 
 def test_each_concern_has_its_module_and_the_top_level_names_stay():
-    assert uf.City is environment.City and uf.OccupancyMap is environment.OccupancyMap
+    assert uf.City is environment.City
+    assert uf.OccupancyMap is environment.OccupancyMap
     assert uf.find_route is environment.find_route
     assert uf.ControlAllocator is allocation.ControlAllocator
     assert uf.Multirotor is dynamics.Multirotor
@@ -300,12 +307,14 @@ def test_each_concern_has_its_module_and_the_top_level_names_stay():
 
 
 def test_montecarlo_is_a_package_of_three_concerns_with_the_old_names():
-    from urbanflight.montecarlo import campaign, dispersion, rotor_failure
 
-    assert montecarlo.Dispersion is dispersion.Dispersion and montecarlo.replay is dispersion.replay
-    assert montecarlo.run_campaign is campaign.run_campaign and montecarlo.run_one is campaign.run_one
+    assert montecarlo.Dispersion is dispersion.Dispersion
+    assert montecarlo.replay is dispersion.replay
+    assert montecarlo.run_campaign is campaign.run_campaign
+    assert montecarlo.run_one is campaign.run_one
     assert montecarlo.rotor_failure_matrix is rotor_failure.rotor_failure_matrix
-    for name in montecarlo.__all__ + [
+    for name in [
+        *montecarlo.__all__,
         "CRITERIA",
         "MAX_RUNS",
         "MAX_WORKERS",

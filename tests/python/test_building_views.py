@@ -9,13 +9,20 @@ from __future__ import annotations
 import dataclasses
 import io
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
 from mission_fixtures import short_scenario
+from mpl_toolkits.mplot3d import proj3d
+from shapely.geometry import Point, Polygon
 
 from urbanflight import mission
 from urbanflight.mission import building_mesh as bm
 from urbanflight.mission import figures
+from urbanflight.mission.flight_view import flight_figure
+from urbanflight.mission.mcap_log import write_mcap
 from urbanflight.wind import City
 
 # An L-shaped block with a square courtyard, a hexagon, and a box, near the test route.
@@ -62,7 +69,6 @@ def _near(points, targets, tol=1e-6):
 
 
 def test_roof_triangles_cover_the_footprint_and_leave_the_hole_open():
-    from shapely.geometry import Point, Polygon
 
     fp = _ell(poly_city())
     tris = bm.roof_triangles(fp)
@@ -71,7 +77,8 @@ def test_roof_triangles_cover_the_footprint_and_leave_the_hole_open():
     assert all(bm.signed_area(t) > 0 for t in tris)  # counter-clockwise: roofs face up
     # Every triangle vertex is a footprint vertex, every footprint vertex is used.
     corners = np.vstack([L_OUTER, L_HOLE])
-    assert _near(corners, tris.reshape(-1, 2)).all() and _near(tris.reshape(-1, 2), corners).all()
+    assert _near(corners, tris.reshape(-1, 2)).all()
+    assert _near(tris.reshape(-1, 2), corners).all()
     # Inside the polygon: every centroid; the courtyard's centre in no triangle.
     for t in tris:
         assert poly.contains(Point(t.mean(axis=0)))
@@ -84,7 +91,6 @@ def test_extruded_solid_has_the_volume_of_its_footprint_times_its_height():
     """A bridge (min_height_m > 0) is a closed surface: by the divergence theorem its volume
     is sum over triangles of p0 . (p1 x p2) / 6, which holds only if every face is there and
     faces outwards."""
-    from shapely.geometry import Polygon
 
     for outer, holes, h, h0 in ((HEX, [], 30.0, 6.0), (L_OUTER, [L_HOLE], 22.0, 4.0)):
         fp = {"outer": outer, "holes": holes, "height_m": h, "min_height_m": h0}
@@ -100,7 +106,6 @@ def test_extruded_solid_has_the_volume_of_its_footprint_times_its_height():
 
 
 def test_fig4_3d_draws_the_polygons_with_their_vertices(run):
-    from mpl_toolkits.mplot3d import proj3d
 
     fig = figures.trajectory_3d(run)
     ax = fig.axes[0]
@@ -110,12 +115,13 @@ def test_fig4_3d_draws_the_polygons_with_their_vertices(run):
     for fp in (_hex(run.city), _ell(run.city)):
         for ring in (fp["outer"], *fp["holes"]):
             for z in (fp["min_height_m"], fp["height_m"]):
-                x, y, zz = proj3d.proj_transform(ring[:, 0], ring[:, 1], np.full(len(ring), z), ax.get_proj())
+                x, y, _zz = proj3d.proj_transform(
+                    ring[:, 0], ring[:, 1], np.full(len(ring), z), ax.get_proj()
+                )
                 assert _near(drawn, np.column_stack([x, y]), 1e-9).all()
     # ... and not the L's bounding box: its corner (-145, -85) at roof height is not drawn.
     x, y, _ = proj3d.proj_transform(np.array([-145.0]), np.array([-85.0]), np.array([22.0]), ax.get_proj())
     assert not _near(drawn, np.column_stack([x, y]), 1e-9).any()
-    import matplotlib.pyplot as plt
 
     plt.close(fig)
 
@@ -149,7 +155,6 @@ def test_fig4_top_view_draws_each_footprint_with_its_hole(run):
     assert "fig04_top_view" in figures.FIGURES
     for kind in ("flown", "reference (replanned)"):
         assert kind in [ln.get_label() for ln in ax.get_lines()]
-    import matplotlib.pyplot as plt
 
     plt.close(fig)
 
@@ -158,7 +163,6 @@ def test_fig4_top_view_draws_each_footprint_with_its_hole(run):
 
 
 def test_flight_html_mesh_is_the_extruded_footprints(run):
-    from urbanflight.mission.flight_view import flight_figure
 
     fig = flight_figure(run)
     mesh = next(tr for tr in fig.data if tr.name == "buildings")
@@ -176,10 +180,6 @@ def test_flight_html_mesh_is_the_extruded_footprints(run):
 
 
 def test_flight_mcap_scene_holds_the_polygons(run):
-    from mcap.reader import make_reader
-    from mcap_protobuf.decoder import DecoderFactory
-
-    from urbanflight.mission.mcap_log import write_mcap
 
     buf = io.BytesIO()
     write_mcap(run, buf)
@@ -187,7 +187,8 @@ def test_flight_mcap_scene_holds_the_polygons(run):
     reader = make_reader(buf, decoder_factories=[DecoderFactory()])
     scene = next(d for _, _, _, d in reader.iter_decoded_messages(topics=["/scene"]))
     b = next(e for e in scene.entities if e.id == "buildings")
-    assert len(b.cubes) == 1 and len(b.triangles) == 2
+    assert len(b.cubes) == 1
+    assert len(b.triangles) == 2
     cube = b.cubes[0]
     assert (cube.size.x, cube.size.y, cube.size.z) == pytest.approx((10.0, 8.0, 15.0))
     for tl, fp in zip(b.triangles, [f for f in run.city.footprints if f["is_polygon"]]):

@@ -17,11 +17,13 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 from mission_fixtures import short_scenario as _short_scenario
 
 from urbanflight import InvalidInputError, mission
 from urbanflight import montecarlo as mc
+from urbanflight.cli import main
 
 WINDOW = (2.0, 10.0)
 
@@ -90,7 +92,9 @@ def test_resume_verifies_every_record_and_reflies_the_bad_ones(campaign, tmp_pat
         short_scenario(), runs=6, workers=1, out_dir=str(work), seed=11, dispersion=dispersion(), figure=False
     )
     assert sorted(flown) == [0, 1, 2, 3, 4]  # run 5 was fine: not flown again
-    assert s["skipped_finished"] == 1 and s["complete"] and s["finished"] == 6
+    assert s["skipped_finished"] == 1
+    assert s["complete"]
+    assert s["finished"] == 6
     reasons = {x["index"]: x["reason"] for x in s["reflown_invalid"]}
     assert sorted(reasons) == [0, 1, 2, 3, 4]
     assert "index 5" in reasons[0]
@@ -110,7 +114,6 @@ def test_resume_verifies_every_record_and_reflies_the_bad_ones(campaign, tmp_pat
 
 
 def test_cli_says_which_records_were_flown_again(tmp_path, capsys):
-    from urbanflight.cli import main
 
     scn = tmp_path / "short.toml"
     scn.write_text(mission.scenario_to_toml(short_scenario()))
@@ -137,7 +140,7 @@ def test_cli_says_which_records_were_flown_again(tmp_path, capsys):
     assert main(argv) == 0
     err = capsys.readouterr().err
     assert "1 record(s) failed verification and were flown again" in err and "run 1" in err, err
-    assert main(argv[:-1] + ["--seed", "12", "--quiet"]) == 2  # another campaign: refused
+    assert main([*argv[:-1], "--seed", "12", "--quiet"]) == 2  # another campaign: refused
     assert "another campaign" in capsys.readouterr().err
 
 
@@ -165,7 +168,8 @@ def test_another_campaign_or_a_foreign_folder_is_refused(campaign, tmp_path, mon
             dispersion=mc.Dispersion(fault_window_s=WINDOW, p_rotor_failure=0.9),
             figure=False,
         )
-    assert flown == [] and len(os.listdir(work / "runs")) == 6
+    assert flown == []
+    assert len(os.listdir(work / "runs")) == 6
     # --overwrite replaces it: the other campaign's records go, the user's other files stay.
     (work / "notes.txt").write_text("mine")
     s = mc.run_campaign(
@@ -178,7 +182,9 @@ def test_another_campaign_or_a_foreign_folder_is_refused(campaign, tmp_path, mon
         figure=False,
         overwrite=True,
     )
-    assert s["campaign_seed"] == 12 and s["skipped_finished"] == 0 and sorted(flown) == [0, 1]
+    assert s["campaign_seed"] == 12
+    assert s["skipped_finished"] == 0
+    assert sorted(flown) == [0, 1]
     assert sorted(os.listdir(work / "runs")) == ["run_00000.json", "run_00001.json"]
     assert (work / "notes.txt").read_text() == "mine"
     foreign = tmp_path / "f"
@@ -199,7 +205,6 @@ def test_specs_are_generated_lazily_and_runs_are_capped():
     assert time.perf_counter() - t0 < 5.0
     assert [sp.index for sp in first] == [0, 1, 2]
     # The lazily built child i is SeedSequence(seed).spawn(n)[i], as replay documents.
-    import numpy as np
 
     spawned = np.random.SeedSequence(3).spawn(3)[2]
     assert mc.sample_run(spawned, s, d, index=2, campaign_seed=3).to_dict() == first[2].to_dict()

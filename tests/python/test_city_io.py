@@ -15,7 +15,7 @@ import pytest
 from shapely.geometry import Polygon, box
 
 import urbanflight as uf
-from urbanflight import io
+from urbanflight import cli, io, mission
 
 DATA = Path(__file__).parent / "data"
 OSM = DATA / "test.osm.pbf"
@@ -64,12 +64,12 @@ def test_footprint_rasterises_exactly_against_shapely(name, inflation_m):
     """A cell is blocked iff shapely says its square is within the inflation of the
     footprint; cells inside the footprint's box but outside the (inflated) polygon are free."""
     city = io.city_from_geojson(_collection(_feature(SHAPES[name])), origin_lla=ORIGIN)
-    assert len(city) == 1 and city.footprints[0]["is_polygon"]
+    assert len(city) == 1
+    assert city.footprints[0]["is_polygon"]
     fp = city.footprints[0]
     poly = Polygon(fp["outer"], fp["holes"])
-    assert poly.is_valid and poly.area == pytest.approx(
-        Polygon(SHAPES[name][0], SHAPES[name][1:]).area, rel=1e-6
-    )
+    assert poly.is_valid
+    assert poly.area == pytest.approx(Polygon(SHAPES[name][0], SHAPES[name][1:]).area, rel=1e-6)
     r = 1.0
     occ = uf.OccupancyMap(city, resolution_m=r, inflation_m=inflation_m, map_margin_m=8.0)
     h = occ.heights_m
@@ -123,7 +123,8 @@ def test_building_filter_units_levels_and_min_height():
     assert [f["height_m"] for f in fps] == pytest.approx([30.0, 40 * 0.3048, 12.0, 12.5 * 0.3048, 9.0])
     assert [f["min_height_m"] for f in fps] == pytest.approx([0.0, 12.0, 0.0, 0.0, 3.0])
     # The building part from 12 m up: open below, solid above.
-    assert not city.contains([25.0, 5.0, 6.0]) and city.contains([25.0, 5.0, 12.1])
+    assert not city.contains([25.0, 5.0, 6.0])
+    assert city.contains([25.0, 5.0, 12.1])
     assert len(io.city_from_geojson(doc, origin_lla=ORIGIN, all_polygons=True)) == 7
     for bad, field in [
         ({"building": "yes", "height": "tall"}, r"features\[0\].properties.height"),
@@ -163,7 +164,8 @@ def test_osm_extract_reads_buildings_with_heights_within_range():
     assert np.all((heights == 10.0) | (np.mod(heights, 3.0) == 0.0))
     assert np.any(heights != 10.0)
     lo, hi, _ = city.bounds
-    assert np.all(np.abs(lo) < io.MAX_RANGE_M) and np.all(np.abs(hi) < io.MAX_RANGE_M)
+    assert np.all(np.abs(lo) < io.MAX_RANGE_M)
+    assert np.all(np.abs(hi) < io.MAX_RANGE_M)
     # The default origin is the centre of the buildings: the bounds are about symmetric.
     assert np.allclose(lo, -hi, atol=5.0)
     assert np.allclose(hi - lo, 2200.0, rtol=0.02)  # "about 2.2 km x 2.2 km"
@@ -176,7 +178,6 @@ def test_osm_extract_reads_buildings_with_heights_within_range():
 def test_default_mission_pipeline_flies_across_the_osm_extract(tmp_path):
     """A* + plan + a short closed loop over the real extract: the route is free in the
     occupancy map, the flown path keeps the inflation from every building."""
-    from urbanflight import mission
 
     s = mission.default_scenario()
     s.city.source = str(OSM)
@@ -267,7 +268,6 @@ def _enu(lat, lon, amsl):
 def test_cli_plan_places_the_city_around_the_plans_home(tmp_path):
     """`plan X.plan --city C.geojson`: the city is in the waypoints' frame (home), not
     around its own centre; a building on the route is an obstacle there."""
-    from urbanflight import cli
 
     far = (HOME[0], HOME[1] + 0.004, HOME[2])  # building 300 m east of home
     feat = {
@@ -341,12 +341,14 @@ def test_plan_takeoff_at_home_land_rtl_loiter_and_float_command(tmp_path):
     m = io.read_plan(_write(tmp_path, _plan_doc(items)))
     w = m.waypoints_m
     np.testing.assert_allclose(w[0], _enu(HOME[0], HOME[1], HOME[2] + 15.0), atol=1e-6)
-    assert abs(w[0, 0]) < 1e-6 and abs(w[0, 1]) < 1e-6
+    assert abs(w[0, 0]) < 1e-6
+    assert abs(w[0, 1]) < 1e-6
     np.testing.assert_allclose(w[2], _enu(lat, lon + 0.001, HOME[2] + 25.0), atol=1e-6)
     assert m.holds == [(2, "MAV_CMD_NAV_LOITER_TIME", [7.5, 0, 0, None])]
     np.testing.assert_allclose(w[3], _enu(lat + 0.001, lon, HOME[2] + 25.0), atol=1e-6)  # above the pad
     np.testing.assert_allclose(w[4], _enu(lat + 0.001, lon, HOME[2]), atol=1e-6)  # on the ground
-    assert m.lands and len(w) == 5
+    assert m.lands
+    assert len(w) == 5
     rtl = [
         _item(22, 0.0, 0.0, 15.0),
         _item(16, lat, lon, 25.0),
@@ -398,7 +400,7 @@ def test_plan_geofence_and_rally_points(tmp_path):
     np.testing.assert_allclose(m.rally_points_m[0], _enu(lat, lon + 0.001, HOME[2] + 30.0), atol=1e-6)
     # Leaving the inclusion zone: a waypoint beyond it.
     far = _plan_doc(
-        items + [_item(16, HOME[0] + 2 * d, HOME[1], 20.0)], geoFence={"polygons": [inclusion], "circles": []}
+        [*items, _item(16, HOME[0] + 2 * d, HOME[1], 20.0)], geoFence={"polygons": [inclusion], "circles": []}
     )
     with pytest.raises(uf.InvalidInputError, match="leg 1 -> 2 leaves the geofence"):
         io.read_plan(_write(tmp_path, far))
@@ -411,7 +413,7 @@ def test_plan_geofence_and_rally_points(tmp_path):
     with pytest.raises(uf.InvalidInputError, match="enters geofence exclusion circle 0"):
         io.read_plan(_write(tmp_path, _plan_doc(items, geoFence={"polygons": [], "circles": [circle]})))
     # An exclusion polygon beside the leg but inside the turn's corner triangle.
-    items3 = items + [_item(16, lat, lon + 0.002, 20.0)]
+    items3 = [*items, _item(16, lat, lon + 0.002, 20.0)]
     e = {
         "inclusion": False,
         "polygon": [
@@ -455,7 +457,8 @@ def test_write_plan_round_trips_unflown_items_and_sets_vehicle_type(tmp_path):
     out = tmp_path / "ins.plan"
     io.write_plan(out, w, m.origin_lla, source=m, source_rows=[0, 1, -1, 2])
     back = json.loads(out.read_text())["mission"]["items"]
-    assert back[:4] == items[:4] and back[5:] == items[4:]
+    assert back[:4] == items[:4]
+    assert back[5:] == items[4:]
     assert back[4]["command"] == 16
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -491,7 +494,6 @@ def test_csv_header_only_when_not_numeric(tmp_path):
 def test_scenario_flies_a_plan_file_in_the_one_frame(tmp_path):
     """route.waypoints_file: a .plan over the embedded city; its home becomes the
     scenario's origin, stated in the summary, and the waypoints are its ENU."""
-    from urbanflight import mission
 
     enu = np.array([[-190.0, -125.0, 25.0], [-120.0, -120.0, 25.0], [-120.0, -80.0, 28.0]])
     lat, lon, alt = pymap3d.enu2geodetic(enu[:, 0], enu[:, 1], enu[:, 2], *HOME)
@@ -510,7 +512,6 @@ def test_scenario_flies_a_plan_file_in_the_one_frame(tmp_path):
 
 
 def test_cli_plan_refuses_a_nan_origin_before_writing(tmp_path, capsys):
-    from urbanflight import cli
 
     p = tmp_path / "w.csv"
     p.write_text("0,0,10\n40,0,10\n")
@@ -570,16 +571,17 @@ def test_osm_xml_way_and_multipolygon_with_courtyard(tmp_path):
     assert Polygon(way["outer"]).area == pytest.approx(200.0, rel=5e-3)
     assert len(court["holes"]) == 1
     assert Polygon(court["outer"], court["holes"]).area == pytest.approx(1600.0 - 400.0, rel=5e-3)
-    assert not city.contains([60.0, 20.0, 5.0]) and city.contains([45.0, 20.0, 5.0])  # courtyard open
+    assert not city.contains([60.0, 20.0, 5.0])
+    assert city.contains([45.0, 20.0, 5.0])
     occ = uf.OccupancyMap(city, resolution_m=1.0, inflation_m=3.0)
-    assert not occ.occupied([60.0, 20.0, 5.0]) and occ.occupied([48.5, 20.0, 14.0])  # courtyard free at 5 m
+    assert not occ.occupied([60.0, 20.0, 5.0])
+    assert occ.occupied([48.5, 20.0, 14.0])
 
 
 def test_random_legs_in_the_osm_extract_blocked_refused_accepted_clear():
     """Seeded random legs from rest over the real extract (polygon footprints): a leg whose
     chord the 1 cm samples find blocked is refused, every accepted trajectory is clear at
     1 cm of path."""
-    from urbanflight import mission
 
     s = mission.default_scenario()
     city = io.city_from_osm(OSM)

@@ -56,7 +56,8 @@ def test_plan_refuses_a_leg_through_the_city_naming_leg_and_obstacle():
 
 def test_blocked_route_is_rerouted_by_astar_and_flown_clear(rerouted):
     sm = rerouted.summary
-    assert sm["reroutes"] >= 1 and "clearance: " in rerouted.reroutes[0][1]
+    assert sm["reroutes"] >= 1
+    assert "clearance: " in rerouted.reroutes[0][1]
     assert sm["reached_goal"] and sm["clearance_ok"] and not sm["ground_impact"], sm
     # Independent of the summary's distance: no logged position inside any building grown
     # by the inflation (City.contains with a margin).
@@ -78,7 +79,8 @@ def test_blocked_route_is_rerouted_by_astar_and_flown_clear(rerouted):
 def test_three_rotor_failures_end_on_the_ground_with_ground_impact(three_rotors):
     sm = three_rotors.summary
     z = three_rotors.log["position"][:, 2]
-    assert np.min(z) >= -1e-9 and sm["min_altitude_m"] >= -1e-9
+    assert np.min(z) >= -1e-9
+    assert sm["min_altitude_m"] >= -1e-9
     assert sm["ground_impact"] and not sm["reached_goal"] and not sm["safe_hold"], sm
     assert sm["impact_speed_mps"] > 1.0
     # The impact time is when the logged altitude first reaches the ground, and the impact
@@ -98,8 +100,11 @@ def test_default_mission_summary_has_the_ground_keys():
     s = mission.default_scenario()
     s.mission.duration_limit_s = 8.0
     sm = mission.run_mission(s).summary
-    assert sm["ground_impact"] is False and sm["impact_speed_mps"] == 0.0 and sm["impact_time_s"] is None
-    assert sm["min_altitude_m"] > 0.0 and sm["reroutes"] == 0
+    assert sm["ground_impact"] is False
+    assert sm["impact_speed_mps"] == 0.0
+    assert sm["impact_time_s"] is None
+    assert sm["min_altitude_m"] > 0.0
+    assert sm["reroutes"] == 0
     assert mc.Criteria().evaluate(sm)["no_ground_impact"] is True
     assert "no_ground_impact" in mc.CRITERIA
 

@@ -47,7 +47,8 @@ class FigureEight:
 def test_track_hover_in_still_air_holds_position():
     r = uf.track(Hover(duration=3.0))
     assert isinstance(r, uf.TrackingResult)
-    assert r.position.shape == (3001, 3) and r.rotor_thrust_n.shape == (3001, 8)
+    assert r.position.shape == (3001, 3)
+    assert r.rotor_thrust_n.shape == (3001, 8)
     assert r.max_position_error_m < 0.05
     assert np.all(np.isfinite(r.wind_hat))
 
@@ -102,7 +103,8 @@ def test_baseline_and_augmentation_steps():
     v = uf.vehicles.s1000()
     bl = uf.control.BaselineController(v)
     u, tau = bl.step(1.0, 0.0, [0.1, 0, 0], [0, 0, 0])
-    assert u < 0 and tau[0] < 0
+    assert u < 0
+    assert tau[0] < 0
     aug = uf.control.AdaptiveAugmentation(v)
     z3 = [0.0, 0.0, 0.0]
     out = aug.step(0.0, 0.0, 0.0, 9.80665, 0.0, z3, z3, z3, z3, z3, z3)

@@ -7,7 +7,9 @@ free stream with the same per-rotor model."""
 from __future__ import annotations
 
 import functools
+import json
 import math
+import os
 
 import pytest
 from mission_fixtures import short_scenario as _short_scenario
@@ -28,8 +30,6 @@ def records(tmp_path_factory):
     mc.run_campaign(
         short_scenario(), runs=12, workers=1, out_dir=str(out), seed=3, dispersion=d, figure=False
     )
-    import json
-    import os
 
     runs = os.path.join(out, "runs")
     records = []
@@ -45,7 +45,8 @@ def test_predicted_energy_within_10_percent_of_drawn_on_every_run(records):
     assert len(flown) == 12, [r.get("error") for r in records]
     # The campaign really is dispersed (a light and a heavy vehicle at least).
     masses = [r["spec"]["mass_scale"] for r in flown]
-    assert min(masses) < 0.95 and max(masses) > 1.05
+    assert min(masses) < 0.95
+    assert max(masses) > 1.05
     for r in flown:
         s = r["summary"]
         assert s["energy_drawn_wh"] > 0.0

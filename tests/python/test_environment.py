@@ -18,8 +18,10 @@ def test_route_across_the_default_city_keeps_clearance(city_map):
     city, occ = city_map
     r = uf.find_route(occ, [-200, -200, 20], [195, 190, 30])
     w = r.waypoints
-    assert w.shape[1] == 3 and 2 <= len(w) <= 20
-    assert np.allclose(w[0], [-200, -200, 20]) and np.allclose(w[-1], [195, 190, 30])
+    assert w.shape[1] == 3
+    assert 2 <= len(w) <= 20
+    assert np.allclose(w[0], [-200, -200, 20])
+    assert np.allclose(w[-1], [195, 190, 30])
     for a, b in zip(w[:-1], w[1:]):
         assert occ.segment_free(a, b)
         seg = a + np.linspace(0, 1, 50)[:, None] * (b - a)
@@ -28,7 +30,7 @@ def test_route_across_the_default_city_keeps_clearance(city_map):
 
 
 def test_occupied_vectorised(city_map):
-    city, occ = city_map
+    _city, occ = city_map
     pts = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 500.0], [-200.0, -200.0, 20.0]])
     assert occ.occupied(pts).tolist() == [True, True, False]
     assert occ.occupied(pts[2]) is False
@@ -36,7 +38,7 @@ def test_occupied_vectorised(city_map):
 
 def test_goal_inside_a_building_raises_naming_goal(city_map):
     city, occ = city_map
-    cx, cy, hx, hy, h = city.buildings[0]
+    cx, cy, _hx, _hy, h = city.buildings[0]
     with pytest.raises(uf.InvalidInputError, match="goal"):
         uf.find_route(occ, [-200, -200, 20], [cx, cy, h / 2])
 

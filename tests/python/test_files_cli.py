@@ -8,8 +8,10 @@ the fuzz harnesses' oracles alive under `python -O` and able to see a silent mis
 
 from __future__ import annotations
 
+import ast
 import errno
 import functools
+import io
 import json
 import os
 import socket
@@ -23,7 +25,7 @@ import pytest
 from mission_fixtures import short_scenario as _short_scenario
 
 import urbanflight as uf
-from urbanflight import _atomic, _limits, demo, mission
+from urbanflight import _atomic, _limits, cli, control, demo, mission, montecarlo
 from urbanflight.cli import main
 from urbanflight.mission.columns import file_key
 
@@ -73,12 +75,14 @@ def test_atomic_write_keeps_the_old_file_when_the_writer_fails(tmp_path):
     p.write_text("old")
     with pytest.raises(RuntimeError), _atomic.atomic_write(p) as fh:
         fh.write("half")
-        raise RuntimeError("writer failed")
+        msg = "writer failed"
+        raise RuntimeError(msg)
     assert p.read_text() == "old"
     assert os.listdir(tmp_path) == ["a.json"]  # no temporary left
     with _atomic.atomic_write(p) as fh:
         fh.write("new")
-    assert p.read_text() == "new" and os.listdir(tmp_path) == ["a.json"]
+    assert p.read_text() == "new"
+    assert os.listdir(tmp_path) == ["a.json"]
 
 
 def _assert_failed_cleanly(out):
@@ -109,7 +113,8 @@ def test_full_disk_during_fly_leaves_no_summary_and_one_line(
         with pytest.raises(_atomic.OutputError) as ei:
             mission.write_outputs(result, str(out), figures=False)
         assert ei.value.errno == errno.ENOSPC, ei.value
-        assert str(out) in str(ei.value) and "No space left on device" in str(ei.value)
+        assert str(out) in str(ei.value)
+        assert "No space left on device" in str(ei.value)
         _assert_failed_cleanly(out)
         # The CLI: one line naming the file and the cause, exit code 1.
         rc = main(["fly", str(scenario_file), "--out", str(out), "--quiet", "--no-figures"])
@@ -150,14 +155,16 @@ def test_a_failed_rewrite_removes_the_previous_summary(result, tmp_path, monkeyp
     assert _atomic.read_manifest(out)["status"] == "failed"
     monkeypatch.undo()
     mission.write_outputs(result, str(out), figures=False)  # ours, failed: rewritten without --overwrite
-    assert _atomic.read_manifest(out)["status"] == "complete" and (out / "summary.json").exists()
+    assert _atomic.read_manifest(out)["status"] == "complete"
+    assert (out / "summary.json").exists()
 
 
 def test_outputs_are_complete_and_listed_in_the_manifest(result, tmp_path):
     out = tmp_path / "out"
     paths = mission.write_outputs(result, str(out), figures=False)
     m = _atomic.read_manifest(out)
-    assert m["status"] == "complete" and m["command"] == "fly"
+    assert m["status"] == "complete"
+    assert m["command"] == "fly"
     assert sorted(m["files"]) == sorted(os.path.basename(p) for p in paths.values())
     assert sorted(os.listdir(out)) == sorted(m["files"] + ["manifest.json"])
     # What was written is what the run holds.
@@ -176,9 +183,11 @@ def test_output_folder_not_ours_is_refused_unless_overwrite(result, tmp_path, ca
         mission.write_outputs(result, str(out), figures=False)
     assert os.listdir(out) == ["thesis.tex"]
     rc = main(["fly", "--out", str(out), "--quiet", "--no-figures"])  # refused before flying
-    assert rc == 2 and "--overwrite" in _one_error_line(capsys, "fly")
+    assert rc == 2
+    assert "--overwrite" in _one_error_line(capsys, "fly")
     mission.write_outputs(result, str(out), figures=False, overwrite=True)
-    assert (out / "thesis.tex").read_text() == "precious" and (out / "summary.json").exists()
+    assert (out / "thesis.tex").read_text() == "precious"
+    assert (out / "summary.json").exists()
 
 
 def test_stale_files_of_our_previous_run_are_removed(result, tmp_path):
@@ -192,7 +201,9 @@ def test_stale_files_of_our_previous_run_are_removed(result, tmp_path):
     (out / "notes.txt").write_text("the user's")  # not in the manifest: kept
     mission.write_outputs(result, str(out), figures=False)
     names = set(os.listdir(out))
-    assert "fig_old.png" not in names and "notes.txt" in names and "summary.json" in names
+    assert "fig_old.png" not in names
+    assert "notes.txt" in names
+    assert "summary.json" in names
 
 
 def test_another_commands_folder_is_refused(result, tmp_path):
@@ -206,7 +217,7 @@ def test_another_commands_folder_is_refused(result, tmp_path):
 
 
 @pytest.mark.parametrize(
-    "argv, needle",
+    ("argv", "needle"),
     [
         (["demo", "--duration", "nan"], "duration_s = nan"),
         (["demo", "--duration", "-1"], "duration_s = -1"),
@@ -217,7 +228,7 @@ def test_another_commands_folder_is_refused(result, tmp_path):
     ],
 )
 def test_cli_bad_values_are_one_line_and_exit_2(argv, needle, tmp_path, capsys):
-    rc = main(argv + ["--out", str(tmp_path / "o")])
+    rc = main([*argv, "--out", str(tmp_path / "o")])
     assert rc == 2
     assert needle in _one_error_line(capsys, argv[0])
     assert not (tmp_path / "o").exists()
@@ -230,9 +241,9 @@ def test_cli_out_is_a_file_or_the_scenario_a_directory(tmp_path, capsys, scenari
         t0 = time.perf_counter()
         assert (
             main(
-                cmd + ["--out", str(f), "--quiet"]
+                [*cmd, "--out", str(f), "--quiet"]
                 if cmd[0] in ("fly", "montecarlo")
-                else cmd + ["--out", str(f)]
+                else [*cmd, "--out", str(f)]
             )
             == 2
         )
@@ -254,7 +265,6 @@ def test_cli_read_only_file_system(tmp_path, capsys):
 
 
 def test_cli_unreachable_scheduler_fails_fast(tmp_path, capsys, monkeypatch):
-    from urbanflight import montecarlo
 
     monkeypatch.setattr(montecarlo.campaign, "SCHEDULER_TIMEOUT_S", 2.0)
     pytest.importorskip("distributed")
@@ -287,7 +297,6 @@ def test_cli_unreachable_scheduler_fails_fast(tmp_path, capsys, monkeypatch):
 
 
 def test_cli_interrupt_is_130_and_infeasible_is_1(tmp_path, capsys, monkeypatch):
-    from urbanflight import demo
 
     def interrupted(**kw):
         raise KeyboardInterrupt
@@ -295,17 +304,20 @@ def test_cli_interrupt_is_130_and_infeasible_is_1(tmp_path, capsys, monkeypatch)
     monkeypatch.setattr(demo, "simulate", interrupted)
     assert main(["demo", "--out", str(tmp_path / "d")]) == 130
     err = capsys.readouterr().err
-    assert err.strip() == "urbanflight demo: interrupted" and "Traceback" not in err
+    assert err.strip() == "urbanflight demo: interrupted"
+    assert "Traceback" not in err
 
     def infeasible(**kw):
-        raise uf.InfeasibleError("no trajectory within the limits")
+        msg = "no trajectory within the limits"
+        raise uf.InfeasibleError(msg)
 
     monkeypatch.setattr(demo, "simulate", infeasible)
     assert main(["demo", "--out", str(tmp_path / "d")]) == 1
     assert "InfeasibleError: no trajectory within the limits" in _one_error_line(capsys, "demo")
 
     def bug(**kw):
-        raise KeyError("oops")
+        msg = "oops"
+        raise KeyError(msg)
 
     monkeypatch.setattr(demo, "simulate", bug)
     assert main(["demo", "--out", str(tmp_path / "d")]) == 1
@@ -344,7 +356,6 @@ def test_csv_symlink_to_dev_zero_fifo_and_oversized_files_are_refused_at_once(tm
 
 def _npz_with_header(path, name, shape, dtype="<f8"):
     """An .npz whose member declares `shape` but holds only a header (no data)."""
-    import io
 
     buf = io.BytesIO()
     np.lib.format.write_array_header_1_0(buf, {"descr": dtype, "fortran_order": False, "shape": shape})
@@ -354,7 +365,6 @@ def _npz_with_header(path, name, shape, dtype="<f8"):
 
 
 def _small_npy():
-    import io
 
     b = io.BytesIO()
     np.save(b, np.zeros(2))
@@ -405,7 +415,6 @@ def test_mission_log_size_is_bounded_by_the_scenario_limits():
 def test_plan_whose_csv_would_exceed_the_output_limit_is_refused_before_writing(
     tmp_path, capsys, monkeypatch
 ):
-    from urbanflight import cli
 
     csv = tmp_path / "w.csv"
     csv.write_text("x,y,z\n0,0,10\n2000,0,10\n")
@@ -461,7 +470,6 @@ def test_fuzz_harnesses_use_no_assert():
     for name in ("fuzz_waypoints.py", "fuzz_geojson.py", "fuzz_scenario.py", "_fuzzgen.py"):
         with open(os.path.join(FUZZ, name), encoding="utf-8") as fh:
             src = fh.read()
-        import ast
 
         tree = ast.parse(src)
         asserts = [n.lineno for n in ast.walk(tree) if isinstance(n, ast.Assert)]
@@ -469,7 +477,6 @@ def test_fuzz_harnesses_use_no_assert():
 
 
 def test_limits_doc_states_the_limits_the_code_enforces():
-    from urbanflight import cli, control, montecarlo
 
     with open(os.path.join(HERE, "..", "..", "docs", "limits.md"), encoding="utf-8") as fh:
         doc = fh.read()
@@ -525,7 +532,6 @@ class _FigureEight:
 
 
 def test_track_log_is_decimated_beyond_its_limit_and_the_flight_is_unchanged(monkeypatch):
-    from urbanflight import control
 
     wind = uf.wind.Constant([3.0, -1.0, 0.0])
     ref = _FigureEight(duration=6.0)  # 6001 steps; chunked sampling spans several chunks below
@@ -562,7 +568,6 @@ def test_track_log_is_decimated_beyond_its_limit_and_the_flight_is_unchanged(mon
 
 
 def test_track_steps_are_capped_before_anything_is_allocated():
-    from urbanflight import control
 
     t0 = time.perf_counter()
     with pytest.raises(uf.InvalidInputError, match="more than the limit of 3600000"):

@@ -4,22 +4,34 @@ power.csv, the PX4 setpoint CSV, the progress bar and the printed summary."""
 
 from __future__ import annotations
 
+import html as html_mod
 import io
 import json
 import re
 import shutil
 import subprocess
+from pathlib import Path
 
+import matplotlib.image as mpimg
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+import tqdm
+from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
 from mission_fixtures import short_scenario
 from scipy.spatial.transform import Rotation
 
-from urbanflight import frames, mission
+from urbanflight import frames, mission, power
 from urbanflight._core import InvalidInputError
+from urbanflight.cli import format_summary_value, main
 from urbanflight.mission import figures
+from urbanflight.mission import scenario as scenario_mod
 from urbanflight.mission.columns import SIGNALS, log_columns
+from urbanflight.mission.flight_view import flight_figure
 from urbanflight.mission.flown import flown_power, reference_samples
+from urbanflight.mission.mcap_log import JSON_TOPICS, PROTOBUF_TOPICS
+from urbanflight.mission.run import build_vehicle
 
 
 @pytest.fixture(scope="module")
@@ -38,8 +50,6 @@ def written(run, tmp_path_factory):
 
 
 def _read_mcap(path):
-    from mcap.reader import make_reader
-    from mcap_protobuf.decoder import DecoderFactory
 
     with open(path, "rb") as fh:
         reader = make_reader(fh, decoder_factories=[DecoderFactory()])
@@ -57,41 +67,46 @@ def _read_mcap(path):
 
 
 def test_mcap_schemas_topics_and_counts_over_the_flight(run, written):
-    from urbanflight.mission.mcap_log import JSON_TOPICS, PROTOBUF_TOPICS
 
-    out, paths = written
-    summary, msgs = _read_mcap(paths["mcap"])
+    _out, paths = written
+    summary, _msgs = _read_mcap(paths["mcap"])
     channels = {c.topic: c for c in summary.channels.values()}
     assert set(channels) == set(PROTOBUF_TOPICS) | set(JSON_TOPICS)
     for topic, name in PROTOBUF_TOPICS.items():
         ch = channels[topic]
-        assert ch.message_encoding == "protobuf" and summary.schemas[ch.schema_id].name == name
+        assert ch.message_encoding == "protobuf"
+        assert summary.schemas[ch.schema_id].name == name
         assert summary.schemas[ch.schema_id].encoding == "protobuf"
     for topic, (name, _) in JSON_TOPICS.items():
         ch = channels[topic]
-        assert ch.message_encoding == "json" and summary.schemas[ch.schema_id].encoding == "jsonschema"
+        assert ch.message_encoding == "json"
+        assert summary.schemas[ch.schema_id].encoding == "jsonschema"
         assert json.loads(summary.schemas[ch.schema_id].data)["title"] == name
     counts = summary.statistics.channel_message_counts
     n = len(run.log["time"])
     by_topic = {channels[t].topic: counts[channels[t].id] for t in channels}
     for topic in ("/vehicle/pose", "/reference/pose", "/tf", *JSON_TOPICS):
         assert by_topic[topic] == n, topic
-    assert by_topic["/scene"] == 1 and by_topic["/planned_path"] == len(run.plans)
+    assert by_topic["/scene"] == 1
+    assert by_topic["/planned_path"] == len(run.plans)
     # The whole flight, at >= 50 Hz.
     t_end_ns = int(round(run.log["time"][-1] * 1e9))
-    assert summary.statistics.message_start_time == 0 and summary.statistics.message_end_time == t_end_ns
+    assert summary.statistics.message_start_time == 0
+    assert summary.statistics.message_end_time == t_end_ns
     span_s = t_end_ns / 1e9
-    assert span_s > 10.0 and (n - 1) / span_s >= 50.0
+    assert span_s > 10.0
+    assert (n - 1) / span_s >= 50.0
 
 
 def test_mcap_messages_carry_the_run(run, written):
-    out, paths = written
+    _out, paths = written
     _, msgs = _read_mcap(paths["mcap"])
     log = run.log
     poses = msgs["/vehicle/pose"]
     for k in (0, len(poses) // 2, len(poses) - 1):
         t_ns, m = poses[k]
-        assert t_ns == int(round(log["time"][k] * 1e9)) and m.frame_id == "world"
+        assert t_ns == int(round(log["time"][k] * 1e9))
+        assert m.frame_id == "world"
         np.testing.assert_allclose(
             [m.pose.position.x, m.pose.position.y, m.pose.position.z], log["position"][k]
         )
@@ -100,7 +115,8 @@ def test_mcap_messages_carry_the_run(run, written):
         r_log = Rotation.from_euler("ZYX", log["euler"][k][::-1])
         assert (Rotation.from_quat([q.x, q.y, q.z, q.w]) * r_log.inv()).magnitude() < 1e-9
     tf = msgs["/tf"][3][1]
-    assert tf.parent_frame_id == "world" and tf.child_frame_id == "body"
+    assert tf.parent_frame_id == "world"
+    assert tf.child_frame_id == "body"
     scene = msgs["/scene"][0][1]
     ents = {e.id: e for e in scene.entities}
     assert len(ents["buildings"].cubes) == len(run.city)
@@ -108,7 +124,7 @@ def test_mcap_messages_carry_the_run(run, written):
     b = np.asarray(run.city.buildings).reshape(-1, 5)[0]
     c = ents["buildings"].cubes[0]
     assert (c.size.x, c.size.y, c.size.z) == pytest.approx((2 * b[2], 2 * b[3], b[4]))
-    assert [m.entities[0].lines[0].points[0].x for _, m in msgs["/planned_path"]][0] == pytest.approx(
+    assert next(m.entities[0].lines[0].points[0].x for _, m in msgs["/planned_path"]) == pytest.approx(
         run.plans[0].trajectory.sample(0.0).position[0][0]
     )
     k = len(msgs["/wind"]) // 3
@@ -180,7 +196,6 @@ def _report(html_text, tmp_path, name):
     res = _browser(["--dump-dom"], page, tmp_path)
     m = re.search(r'<pre id="uf-report">(.*?)</pre>', res.stdout, re.DOTALL)
     assert m, f"no report in the dumped DOM; stderr:\n{res.stderr[-3000:]}"
-    import html as html_mod
 
     return json.loads(html_mod.unescape(m.group(1))), res.stderr
 
@@ -189,18 +204,20 @@ def _report(html_text, tmp_path, name):
     _chromium() is None, reason="needs Debian's chromium (scripts/setup.sh --test installs it)"
 )
 def test_flight_html_loads_without_console_errors_and_is_not_blank(written, tmp_path):
-    out, paths = written
+    _out, paths = written
     with open(paths["html"], encoding="utf-8") as fh:
         text = fh.read()
     # Self-contained: no external script or style (and the browser below has no network).
-    assert not re.search(r"<script[^>]*\bsrc=", text) and not re.search(r"<link[^>]*\bhref=", text)
+    assert not re.search(r"<script[^>]*\bsrc=", text)
+    assert not re.search(r"<link[^>]*\bhref=", text)
     # The hooks catch a console error (the oracle works) ...
     bad, _ = _report(
         "<html><head></head><body><script>console.error('boom'); undefined_fn();</script></body></html>",
         tmp_path,
         "bad.html",
     )
-    assert any("boom" in p for p in bad["problems"]) and any("uncaught" in p for p in bad["problems"])
+    assert any("boom" in p for p in bad["problems"])
+    assert any("uncaught" in p for p in bad["problems"])
     # ... and the flight page has none, with its plot and WebGL canvases in place.
     rep, stderr = _report(text, tmp_path, "flight_hooked.html")
     assert rep["problems"] == [], rep["problems"]
@@ -210,7 +227,6 @@ def test_flight_html_loads_without_console_errors_and_is_not_blank(written, tmp_
     shot = tmp_path / "flight.png"
     res = _browser([f"--screenshot={shot}"], open_path(paths["html"]), tmp_path)
     assert shot.exists(), res.stderr[-3000:]
-    import matplotlib.image as mpimg
 
     img = mpimg.imread(shot)[..., :3]
     assert img.std() > 0.05, img.std()
@@ -219,13 +235,11 @@ def test_flight_html_loads_without_console_errors_and_is_not_blank(written, tmp_
 
 
 def open_path(p):
-    from pathlib import Path
 
     return Path(p)
 
 
 def test_flight_figure_holds_the_run(run):
-    from urbanflight.mission.flight_view import flight_figure
 
     fig = flight_figure(run)
     names = [tr.name for tr in fig.data]
@@ -242,7 +256,8 @@ def test_flight_figure_holds_the_run(run):
     err = np.linalg.norm(run.log["position"] - run.log["reference_position"], axis=1)
     np.testing.assert_allclose(np.asarray(flown.line.color), err)
     mesh = fig.data[0]  # the buildings' extruded footprints (tests/python/test_building_views.py)
-    assert mesh.name == "buildings" and len(np.asarray(mesh.i)) >= 10
+    assert mesh.name == "buildings"
+    assert len(np.asarray(mesh.i)) >= 10
     # One animation frame per 0.5 s of flight, the last at the end; the body x axis of a frame
     # points along the rotation's first column.
     assert len(fig.frames) >= run.log["time"][-1] / 0.5
@@ -266,7 +281,6 @@ def test_svg_and_pdf_figures(run, tmp_path):
         assert magic in head, fmt
     fig = figures.trajectory_3d(run)
     p = figures.save_figure(fig, tmp_path / "fig04.png", dpi=200)
-    import matplotlib.image as mpimg
 
     h, w = mpimg.imread(p).shape[:2]
     assert (w, h) == (9 * 200, int(7.5 * 200))
@@ -275,7 +289,6 @@ def test_svg_and_pdf_figures(run, tmp_path):
     with pytest.raises(InvalidInputError, match="dpi"):
         figures.save_figure(fig, tmp_path / "x.png", dpi=5)
     assert not any(f.name.startswith("x.") for f in tmp_path.iterdir())
-    import matplotlib.pyplot as plt
 
     plt.close("all")
 
@@ -287,12 +300,12 @@ def test_fig4_draws_path_above_buildings_and_every_marker(run):
     lines = {ln.get_label(): ln for ln in ax.get_lines()}
     boxes = [c for c in ax.collections if c.get_label() == "buildings"]
     markers = [c for c in ax.collections if c.get_label() != "buildings"]
-    assert boxes and len(markers) >= 2
+    assert boxes
+    assert len(markers) >= 2
     assert lines["flown"].get_zorder() > boxes[0].get_zorder()
     assert lines["reference (replanned)"].get_zorder() > lines["flown"].get_zorder()
     assert lines["reference (replanned)"].get_linestyle() not in ("-", "solid")
     assert min(m.get_zorder() for m in markers) > lines["reference (replanned)"].get_zorder()
-    import matplotlib.pyplot as plt
 
     plt.close(fig)
 
@@ -320,19 +333,20 @@ def test_log_columns_carry_units(run, written):
     }
     for name in header:
         assert name in flags or _UNIT.search(name), name
-    assert header[0] == "t_s" and {"roll_rad", "pitch_rad", "yaw_rad", "rotor0_thrust_n"} <= set(header)
+    assert header[0] == "t_s"
+    assert {"roll_rad", "pitch_rad", "yaw_rad", "rotor0_thrust_n"} <= set(header)
     names, table = log_columns(dict(run.log))
     assert names == [n for n in header if n not in ("power_w", "energy_wh")]
     k = names.index("roll_rad")
     np.testing.assert_array_equal(table[:, k], run.log["euler"][:, 0])
     npz = np.load(paths["npz"])
-    assert set(npz.files) == {SIGNALS[k][0] for k in list(run.log) + ["power_w", "energy_wh"]} | {
+    assert set(npz.files) == {SIGNALS[k][0] for k in [*list(run.log), "power_w", "energy_wh"]} | {
         "waypoints_m"
     }
 
 
 def test_power_csv_flown_power_matches_the_hover_oracle(run, written):
-    out, paths = written
+    _out, paths = written
     data = np.genfromtxt(paths["power"], delimiter=",", names=True)
     assert data.dtype.names == ("t_s", "power_w", "energy_wh", "flown_power_w", "flown_energy_wh")
     np.testing.assert_allclose(data["power_w"], run.power["power_w"], rtol=1e-8)
@@ -350,8 +364,6 @@ def test_power_csv_flown_power_matches_the_hover_oracle(run, written):
     )
     np.testing.assert_allclose(data["flown_energy_wh"], e, rtol=1e-6, atol=1e-9)
     # Oracle: a level hover at m g in still air draws the power model's hover power.
-    from urbanflight import power
-    from urbanflight.mission.run import build_vehicle
 
     v = build_vehicle(run.scenario)
     n = 50
@@ -378,7 +390,7 @@ def test_power_csv_flown_power_matches_the_hover_oracle(run, written):
 
 
 def test_setpoints_ned_are_the_reference_in_ned(run, written):
-    out, paths = written
+    _out, paths = written
     sp = np.genfromtxt(paths["setpoints_ned"], delimiter=",", names=True)
     ref = reference_samples(run)
     k = len(sp) // 2
@@ -406,7 +418,6 @@ def test_setpoints_ned_are_the_reference_in_ned(run, written):
 
 
 def test_progress_bar_total_is_the_planned_time_and_completes(monkeypatch):
-    import tqdm
 
     bars = []
 
@@ -434,19 +445,18 @@ def test_progress_bar_total_is_the_planned_time_and_completes(monkeypatch):
         # It completes: n = total = the time flown, and the last line drawn says 100 %.
         assert bar.n == bar.total == pytest.approx(r.log["time"][-1], abs=0.06)
         assert "100%" in bar.fp.getvalue().replace("\r", "\n").strip().splitlines()[-1]
-    assert len(bars) == 2 and bars[1].totals[0] < 0.5 * full.scenario.mission.duration_limit_s
+    assert len(bars) == 2
+    assert bars[1].totals[0] < 0.5 * full.scenario.mission.duration_limit_s
 
 
 def test_printed_summary_is_rounded(tmp_path, capsys):
-    from urbanflight.cli import format_summary_value, main
 
     assert format_summary_value("mission_time_s", 59.219999999952684) == "59.22"
     assert format_summary_value("rms_position_error_m", 0.10123456) == "0.101"
     assert format_summary_value("max_replan_time_us", 1234.56) == "1235"
     assert format_summary_value("max_tilt_deg", 22.04999) == "22.0"
-    assert (
-        format_summary_value("replans", 10) == "10" and format_summary_value("reached_goal", True) == "True"
-    )
+    assert format_summary_value("replans", 10) == "10"
+    assert format_summary_value("reached_goal", True) == "True"
     p = tmp_path / "short.toml"
     p.write_text(mission.scenario_to_toml(short_scenario()))
     out = tmp_path / "out"
@@ -458,11 +468,11 @@ def test_printed_summary_is_rounded(tmp_path, capsys):
         assert m, printed
         assert len(m.group(1).split(".")[-1]) <= 3
         assert float(m.group(1)) == pytest.approx(summary[key], abs=5e-3)  # JSON: full precision
-    assert not (out / "flight.mcap").exists() and (out / "power.csv").exists()
+    assert not (out / "flight.mcap").exists()
+    assert (out / "power.csv").exists()
 
 
 def test_cli_figure_format_and_dpi(tmp_path):
-    from urbanflight.cli import main
 
     p = tmp_path / "short.toml"
     s = short_scenario()
@@ -482,14 +492,14 @@ def test_cli_figure_format_and_dpi(tmp_path):
         ]
     ) in (0, 3)
     svgs = sorted(f.name for f in (tmp_path / "o").iterdir() if f.suffix == ".svg")
-    assert len(svgs) == len(figures.FIGURES) and not any((tmp_path / "o").glob("*.png"))
+    assert len(svgs) == len(figures.FIGURES)
+    assert not any((tmp_path / "o").glob("*.png"))
     assert main(["fly", str(p), "--out", str(tmp_path / "o2"), "--dpi", "3", "--quiet"]) == 2
 
 
 def test_toml_loads_through_the_tomli_fallback(tmp_path, monkeypatch):
     """Python < 3.11 reads scenarios with tomli (the same API); here tomllib is swapped for it."""
     tomli = pytest.importorskip("tomli")
-    from urbanflight.mission import scenario as scenario_mod
 
     monkeypatch.setattr(scenario_mod, "tomllib", tomli)
     p = tmp_path / "s.toml"

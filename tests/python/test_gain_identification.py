@@ -54,7 +54,8 @@ def test_tracking_result_carries_the_confidence():
     for key in _KEYS:
         assert getattr(r, key + "_std").shape == (n, 3)
         assert np.all(np.isfinite(getattr(r, key + "_std")))
-    assert r.gains_identified.shape == (n, 4) and r.gains_identified.dtype == bool
+    assert r.gains_identified.shape == (n, 4)
+    assert r.gains_identified.dtype == bool
     # Not identified before any data: the prior's width (projection [0.1, 5] x nominal).
     np.testing.assert_allclose(r.altitude_gains_std[0], 4.9 * np.array([4.0, 1.0, 3.0]))
     assert not r.gains_identified[0].any()

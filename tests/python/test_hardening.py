@@ -6,6 +6,7 @@ and field named in the message."""
 
 from __future__ import annotations
 
+import io
 import threading
 import zipfile
 
@@ -58,14 +59,14 @@ def _npz(tmp_path, **arrays):
 
 
 def _grid_arrays(**over):
-    a = dict(
-        x=np.arange(3.0),
-        y=np.arange(2.0),
-        z=np.arange(2.0),
-        u=np.zeros((3, 2, 2)),
-        v=np.zeros((3, 2, 2)),
-        w=np.zeros((3, 2, 2)),
-    )
+    a = {
+        "x": np.arange(3.0),
+        "y": np.arange(2.0),
+        "z": np.arange(2.0),
+        "u": np.zeros((3, 2, 2)),
+        "v": np.zeros((3, 2, 2)),
+        "w": np.zeros((3, 2, 2)),
+    }
     a.update(over)
     return a
 
@@ -218,47 +219,47 @@ BAD_INPUTS = [
 
 def _estimator_step(**kw):
     v = uf.vehicles.s1000()
-    args = dict(
-        velocity=[0, 0, 0],
-        quaternion=[1, 0, 0, 0],
-        body_rate=[0, 0, 0],
-        thrust_n=v.mass_kg * 9.80665,
-        torque_nm=[0, 0, 0],
-        rotor_speed_sum_radps=0.0,
-    )
+    args = {
+        "velocity": [0, 0, 0],
+        "quaternion": [1, 0, 0, 0],
+        "body_rate": [0, 0, 0],
+        "thrust_n": v.mass_kg * 9.80665,
+        "torque_nm": [0, 0, 0],
+        "rotor_speed_sum_radps": 0.0,
+    }
     args.update(kw)
     return uf.control.DragEstimator(v).step(**args)
 
 
 def _baseline_step(**kw):
-    args = dict(
-        altitude_error_m=0.0,
-        vertical_speed_error_mps=0.0,
-        euler_error_rad=[0, 0, 0],
-        euler_rate_error_radps=[0, 0, 0],
-        saturated=False,
-    )
+    args = {
+        "altitude_error_m": 0.0,
+        "vertical_speed_error_mps": 0.0,
+        "euler_error_rad": [0, 0, 0],
+        "euler_rate_error_radps": [0, 0, 0],
+        "saturated": False,
+    }
     args.update(kw)
     return uf.control.BaselineController(uf.vehicles.s1000()).step(**args)
 
 
 def _augmentation_step(**kw):
     z = [0.0, 0.0, 0.0]
-    args = dict(
-        altitude_error_m=0.0,
-        vertical_speed_error_mps=0.0,
-        vertical_accel_com_mps2=0.0,
-        baseline_feedforward_mps2=0.0,
-        drag_accel_z_mps2=0.0,
-        euler_rad=z,
-        euler_error_rad=z,
-        euler_com_rate_radps=z,
-        euler_com_accel_radps2=z,
-        body_rate_radps=z,
-        drag_angular_accel_radps2=z,
-        rotor_speed_sum_radps=0.0,
-        saturated=False,
-    )
+    args = {
+        "altitude_error_m": 0.0,
+        "vertical_speed_error_mps": 0.0,
+        "vertical_accel_com_mps2": 0.0,
+        "baseline_feedforward_mps2": 0.0,
+        "drag_accel_z_mps2": 0.0,
+        "euler_rad": z,
+        "euler_error_rad": z,
+        "euler_com_rate_radps": z,
+        "euler_com_accel_radps2": z,
+        "body_rate_radps": z,
+        "drag_angular_accel_radps2": z,
+        "rotor_speed_sum_radps": 0.0,
+        "saturated": False,
+    }
     args.update(kw)
     return uf.control.AdaptiveAugmentation(uf.vehicles.s1000()).step(**args)
 
@@ -286,7 +287,6 @@ def _npz_object(tmp_path):
 
 def _npz_huge_header(tmp_path):
     """An .npz whose x claims 10**9 points in its .npy header (no data follows)."""
-    import io
 
     p = tmp_path / "huge.npz"
     with zipfile.ZipFile(p, "w") as zf:
@@ -302,7 +302,7 @@ def _npz_huge_header(tmp_path):
     return p
 
 
-@pytest.mark.parametrize("case, call, field", BAD_INPUTS, ids=[c[0] for c in BAD_INPUTS])
+@pytest.mark.parametrize(("case", "call", "field"), BAD_INPUTS, ids=[c[0] for c in BAD_INPUTS])
 def test_bad_input_raises_invalid_input_naming_the_argument(case, call, field, tmp_path):
     with pytest.raises(uf.Error) as info:
         call(tmp_path)
@@ -311,7 +311,9 @@ def test_bad_input_raises_invalid_input_naming_the_argument(case, call, field, t
     assert e.field == field or e.field.startswith(field) or field in str(e), f"{case}: field {e.field!r}: {e}"
     assert e.code == ("invalid input" if isinstance(e, uf.InvalidInputError) else "infeasible")
     msg = str(e)
-    assert "\n" not in msg and "incompatible function arguments" not in msg and "Unable to cast" not in msg
+    assert "\n" not in msg
+    assert "incompatible function arguments" not in msg
+    assert "Unable to cast" not in msg
 
 
 def test_the_table_covers_every_public_callable_family():
@@ -344,12 +346,13 @@ def test_the_table_covers_every_public_callable_family():
 def test_field_and_code_on_both_exception_types():
     with pytest.raises(uf.InvalidInputError) as info:
         uf.plan(W, limits={"max_speed_mps": -1.0})
-    assert info.value.field == "limits.max_speed_mps" or info.value.field == "max_speed_mps"
+    assert info.value.field in {"limits.max_speed_mps", "max_speed_mps"}
     assert info.value.code == "invalid input"
     assert isinstance(info.value, ValueError)
     assert uf.InfeasibleError.code == "infeasible"
     e = uf.InfeasibleError("max_thrust_mps2 = 3: below hover")
-    assert e.field == "max_thrust_mps2" and e.code == "infeasible"
+    assert e.field == "max_thrust_mps2"
+    assert e.code == "infeasible"
     assert uf.InvalidInputError("no field named here").field == ""
 
 
@@ -495,7 +498,8 @@ def test_thread_safety_is_stated_in_each_stateful_class_docstring():
         uf.VehicleParams,
     ):
         assert "Thread safety" in (cls.__doc__ or ""), cls.__name__
-    assert "Thread safety" in uf.track.__doc__ and "Thread safety" in uf.plan.__doc__
+    assert "Thread safety" in uf.track.__doc__
+    assert "Thread safety" in uf.plan.__doc__
 
 
 # ---------------------------------------------------------------------------------------
@@ -517,7 +521,8 @@ def test_plan_inside_an_obstacle_callback_is_refused_and_the_outer_state_survive
 
     with pytest.raises(uf.InvalidInputError, match="re-entrant"):
         uf.plan(W, obstacles=callback)
-    assert inner_errors and "re-entrant" in inner_errors[0]
+    assert inner_errors
+    assert "re-entrant" in inner_errors[0]
     after = uf.plan(W)  # the per-thread planner is usable again and unchanged
     assert after.duration == before.duration
     np.testing.assert_array_equal(
@@ -537,7 +542,8 @@ def test_plan_in_a_callback_on_another_thread_works():
         return True
 
     outer = uf.plan(W, obstacles=callback)
-    assert inner and inner[0] > 0
+    assert inner
+    assert inner[0] > 0
     assert outer.duration == uf.plan(W).duration
 
 

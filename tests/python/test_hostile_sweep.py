@@ -147,7 +147,7 @@ ENTRY_POINTS = {
 CASES = [(ep, arg, hv) for ep, (_, args) in ENTRY_POINTS.items() for arg in args for hv in HOSTILE]
 
 
-@pytest.mark.parametrize("entry, arg, hostile", CASES, ids=[f"{e}-{a}-{h}" for e, a, h in CASES])
+@pytest.mark.parametrize(("entry", "arg", "hostile"), CASES, ids=[f"{e}-{a}-{h}" for e, a, h in CASES])
 def test_hostile_argument_gives_our_error_or_a_result(entry, arg, hostile):
     fn, _ = ENTRY_POINTS[entry]
     try:

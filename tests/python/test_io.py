@@ -112,7 +112,7 @@ def _good_plan():
 
 
 @pytest.mark.parametrize(
-    "mutate, field",
+    ("mutate", "field"),
     [
         (lambda d: 5, "fileType"),  # not an object
         (lambda d: d.update(mission=None) or d, "fileType"),
@@ -148,7 +148,8 @@ def test_plan_not_utf8_and_bad_origin_are_invalid_input(tmp_path):
         io.read_plan(_plan(tmp_path, None, raw=b"[" * 100000))
     path = _plan(tmp_path, _good_plan())
     _, used = io.read_plan(path, origin_lla=(47, 2**3, 22))  # ints are numbers: used as floats
-    assert used == (47.0, 8.0, 22.0) and all(isinstance(x, float) for x in used)
+    assert used == (47.0, 8.0, 22.0)
+    assert all(isinstance(x, float) for x in used)
     for origin, field in [
         ((180.0, 2**63, 22), r"origin_lla\[0\]"),
         ((1e-320, -1e308, 12.5), r"origin_lla\[1\]"),
@@ -181,7 +182,7 @@ def _good_geojson():
 
 
 @pytest.mark.parametrize(
-    "mutate, field",
+    ("mutate", "field"),
     [
         (lambda d: [], "FeatureCollection"),
         (lambda d: d["features"].__setitem__(0, 3), r"features\[0\]"),
@@ -231,10 +232,10 @@ def test_malformed_geojson_is_invalid_input_naming_the_part(mutate, field):
 def test_geojson_arguments_and_directory_source_are_invalid_input(tmp_path):
     doc = _good_geojson()
     for kwargs, field in [
-        (dict(origin_lla=(-1e308, 22.0, 0.0)), r"origin_lla\[0\]"),
-        (dict(origin_lla=(47.0, 8.0, 1e300)), r"origin_lla\[2\]"),
-        (dict(level_height_m=float("nan")), "level_height_m"),
-        (dict(default_height_m=-1.0), "default_height_m"),
+        ({"origin_lla": (-1e308, 22.0, 0.0)}, r"origin_lla\[0\]"),
+        ({"origin_lla": (47.0, 8.0, 1e300)}, r"origin_lla\[2\]"),
+        ({"level_height_m": float("nan")}, "level_height_m"),
+        ({"default_height_m": -1.0}, "default_height_m"),
     ]:
         with pytest.raises(uf.InvalidInputError, match=field):
             io.city_from_geojson(doc, **kwargs)
@@ -244,4 +245,5 @@ def test_geojson_arguments_and_directory_source_are_invalid_input(tmp_path):
     with pytest.raises(uf.InvalidInputError, match="not valid JSON"):
         io.city_from_geojson(b"\xff\xfe")
     city = io.city_from_geojson(doc)
-    assert np.all(np.isfinite(city.buildings)) and city.buildings[0, 4] == 12.0
+    assert np.all(np.isfinite(city.buildings))
+    assert city.buildings[0, 4] == 12.0

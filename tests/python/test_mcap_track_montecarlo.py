@@ -6,22 +6,24 @@ message counts and rates over the whole flight, and the values against the in-me
 
 from __future__ import annotations
 
+import io
 import json
 
 import numpy as np
 import pytest
+from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
 from scipy.spatial.transform import Rotation
 
 import urbanflight as uf
 from urbanflight import mission
 from urbanflight import montecarlo as mc
 from urbanflight._core import InvalidInputError
+from urbanflight.cli import main
 from urbanflight.mission.mcap_log import JSON_TOPICS, PROTOBUF_TOPICS, TRACK_RATE_HZ, write_tracking_mcap
 
 
 def _read(path):
-    from mcap.reader import make_reader
-    from mcap_protobuf.decoder import DecoderFactory
 
     with open(path, "rb") as fh:
         reader = make_reader(fh, decoder_factories=[DecoderFactory()])
@@ -43,12 +45,12 @@ def _check_schemas_and_counts(summary, n):
     assert set(channels) == set(PROTOBUF_TOPICS) | set(JSON_TOPICS)
     for topic, name in PROTOBUF_TOPICS.items():
         ch = channels[topic]
-        assert ch.message_encoding == "protobuf" and summary.schemas[ch.schema_id].name == name
+        assert ch.message_encoding == "protobuf"
+        assert summary.schemas[ch.schema_id].name == name
     for topic, (name, _) in JSON_TOPICS.items():
         ch = channels[topic]
-        assert (
-            ch.message_encoding == "json" and json.loads(summary.schemas[ch.schema_id].data)["title"] == name
-        )
+        assert ch.message_encoding == "json"
+        assert json.loads(summary.schemas[ch.schema_id].data)["title"] == name
     counts = {t: summary.statistics.channel_message_counts[c.id] for t, c in channels.items()}
     for topic in ("/vehicle/pose", "/reference/pose", "/tf", *JSON_TOPICS):
         assert counts[topic] == n, topic
@@ -58,7 +60,8 @@ def _check_schemas_and_counts(summary, n):
 def _rate_over_the_flight(msgs, topic, t_end_s):
     """The smallest message rate over any 1 s window of [0, t_end] (so: the whole flight)."""
     t = np.array([k for k, _ in msgs[topic]]) / 1e9
-    assert t[0] == 0.0 and t[-1] == pytest.approx(t_end_s, abs=1e-9)
+    assert t[0] == 0.0
+    assert t[-1] == pytest.approx(t_end_s, abs=1e-9)
     starts = np.arange(0.0, max(t_end_s - 1.0, 0.0) + 1e-9, 0.25)
     return min(np.count_nonzero((t >= a) & (t < a + 1.0)) for a in starts)
 
@@ -84,7 +87,8 @@ def test_track_mcap_topics_counts_and_rate(tracked):
     step = int(round(1.0 / (TRACK_RATE_HZ * (res.time[1] - res.time[0]))))
     n = len(range(0, n_all, step)) + (0 if (n_all - 1) % step == 0 else 1)
     counts = _check_schemas_and_counts(summary, n)
-    assert counts["/scene"] == 1 and counts["/planned_path"] == 1
+    assert counts["/scene"] == 1
+    assert counts["/planned_path"] == 1
     t_end = float(res.time[-1])
     assert t_end >= traj.duration - (res.time[1] - res.time[0])  # the whole trajectory was flown
     assert summary.statistics.message_end_time == int(round(t_end * 1e9))
@@ -173,7 +177,6 @@ def _short_scenario():
 
 
 def test_montecarlo_record_writes_each_runs_mcap(tmp_path):
-    from urbanflight.cli import main
 
     p = tmp_path / "s.toml"
     p.write_text(mission.scenario_to_toml(_short_scenario()))
@@ -201,7 +204,8 @@ def test_montecarlo_record_writes_each_runs_mcap(tmp_path):
     s = mission.load_scenario(p)
     for i in range(2):
         rec = json.loads((out / "runs" / f"run_{i:05d}.json").read_text())
-        assert "mcap" not in rec and rec["status"] != "crashed"
+        assert "mcap" not in rec
+        assert rec["status"] != "crashed"
         summary, msgs = _read(out / "runs" / f"run_{i:05d}.mcap")
         t_end = rec["summary"]["mission_time_s"]
         n = len(msgs["/vehicle/pose"])
@@ -240,10 +244,6 @@ def test_montecarlo_record_writes_each_runs_mcap(tmp_path):
 
 def test_run_one_record_is_the_flight_in_memory(monkeypatch):
     """run_one(record=True)'s bytes against the MissionResult run_one flew (captured)."""
-    import io
-
-    from mcap.reader import make_reader
-    from mcap_protobuf.decoder import DecoderFactory
 
     flown = []
     real = mission.run_mission
@@ -256,7 +256,8 @@ def test_run_one_record_is_the_flight_in_memory(monkeypatch):
     spec = mc.replay(4, 0, scenario=s)  # (flies the nominal mission once for the fault window)
     monkeypatch.setattr(mission, "run_mission", capture)
     rec = mc.run_one(spec, record=True)
-    assert len(flown) == 1 and rec["status"] != "crashed"
+    assert len(flown) == 1
+    assert rec["status"] != "crashed"
     log = flown[0].log
     assert rec["mcap"][:8] == b"\x89MCAP0\r\n"
     reader = make_reader(io.BytesIO(rec["mcap"]), decoder_factories=[DecoderFactory()])

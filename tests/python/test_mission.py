@@ -7,14 +7,23 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 
+import matplotlib.figure
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+import tomllib
 from mission_fixtures import short_scenario
 
 import urbanflight as uf
-from urbanflight import mission
+from urbanflight import Error, mission, vehicles
+from urbanflight.cli import main
 from urbanflight.mission import figures
+from urbanflight.mission.adapt import DragModel, hover_tilt, plan_adapted, predicted_tilt
+from urbanflight.mission.flown import flown_power
+from urbanflight.mission.run import disturbance_at_rest
+from urbanflight.planning import DisturbanceEstimate, plan
 
 # RMS position error bound of the default mission (docs/mission.md, "RMS bound"): the
 # measured adaptive value is ~0.3 m; the bound keeps the vehicle an order of magnitude
@@ -42,9 +51,11 @@ def test_default_mission_meets_its_outcomes(adaptive):
     # The urban field's strength along the flown path (docs/wind.md calibration: ~6 m/s, ~1.7 rad/s).
     assert 4.0 < s["max_wind_mps"] < 12.0, s
     assert 0.8 < s["max_vorticity_radps"] < 4.0, s
-    assert 0.0 < s["energy_wh"] < s["battery_available_wh"] and s["battery_margin_wh"] > 0.0
+    assert 0.0 < s["energy_wh"] < s["battery_available_wh"]
+    assert s["battery_margin_wh"] > 0.0
     for key in ("mission_time_s", "max_position_error_m", "max_replan_time_us"):
-        assert np.isfinite(s[key]) and s[key] > 0.0
+        assert np.isfinite(s[key])
+        assert s[key] > 0.0
 
 
 def test_adaptive_beats_baseline_on_the_same_seed(adaptive, baseline):
@@ -72,7 +83,6 @@ def test_replans_continue_the_reference_near_the_vehicle_and_use_the_estimate(ad
 
 
 def test_figures_hold_the_run(adaptive):
-    import matplotlib.figure
 
     figs = figures.all_figures(adaptive)
     assert set(figs) == set(figures.FIGURES)
@@ -82,11 +92,9 @@ def test_figures_hold_the_run(adaptive):
     ax3d = figs["fig04_trajectory_3d"].axes[0]
     assert ax3d.name == "3d"
     labels = [t.get_text() for t in ax3d.get_legend().get_texts()]
-    assert (
-        "original waypoints (A*)" in labels
-        and "inserted P-/P+" in labels
-        and "left out (cut corners)" in labels
-    )
+    assert "original waypoints (A*)" in labels
+    assert "inserted P-/P+" in labels
+    assert "left out (cut corners)" in labels
     for name, true_key, hat_key in (
         ("fig05_drag_force", "drag_force_true_n", "drag_force_hat_n"),
         ("fig06_drag_torque", "drag_torque_true_nm", "drag_torque_hat_nm"),
@@ -110,10 +118,10 @@ def test_figures_hold_the_run(adaptive):
     # Fig. 11: the rotor band spans min..max over the rotors at every sample.
     band = figs["fig11_thrust"].axes[1].collections[0].get_paths()[0].vertices
     rt = log["rotor_thrust_n"]
-    assert band[:, 1].max() == pytest.approx(rt.max()) and band[:, 1].min() == pytest.approx(rt.min())
+    assert band[:, 1].max() == pytest.approx(rt.max())
+    assert band[:, 1].min() == pytest.approx(rt.min())
     # Fig. 12: the power flown first, then each plan's prediction over the interval it was flown
     # (together: the whole predicted series), and the energies.
-    from urbanflight.mission.flown import flown_power
 
     pw = figs["fig12_power_energy"].axes
     fl = flown_power(adaptive)
@@ -122,7 +130,6 @@ def test_figures_hold_the_run(adaptive):
     np.testing.assert_array_equal(predicted, adaptive.power["power_w"])
     assert pw[1].get_lines()[0].get_ydata()[-1] == pytest.approx(fl["energy_wh"][-1])
     assert pw[1].get_lines()[1].get_ydata()[-1] == pytest.approx(adaptive.summary["energy_wh"])
-    import matplotlib.pyplot as plt
 
     for fig in figs.values():
         plt.close(fig)
@@ -150,8 +157,11 @@ def test_write_outputs(adaptive, tmp_path):
     np.testing.assert_array_equal(npz["position_m"], adaptive.log["position"])
     np.testing.assert_array_equal(npz["t_s"], adaptive.log["time"])
     header = (tmp_path / "log.csv").read_text().splitlines()[0].split(",")
-    assert header[0] == "t_s" and "position_x_m" in header and "wind_hat_z_mps" in header
-    assert "roll_rad" in header and "power_w" in header
+    assert header[0] == "t_s"
+    assert "position_x_m" in header
+    assert "wind_hat_z_mps" in header
+    assert "roll_rad" in header
+    assert "power_w" in header
     again = mission.load_scenario(tmp_path / "scenario.toml")
     assert mission.scenario_to_toml(again) == mission.scenario_to_toml(adaptive.scenario)
 
@@ -165,7 +175,7 @@ def test_same_seed_same_results():
 
 
 @pytest.mark.parametrize(
-    "text, field",
+    ("text", "field"),
     [
         ("[planner]\nmax_tilt_deg = 80\n", "planner.max_tilt_deg"),
         ("[mission]\nreplan_period_s = 'often'\n", "mission.replan_period_s"),
@@ -193,7 +203,6 @@ def test_example_scenario_is_the_default():
 
 
 def test_cli_fly_short_scenario(tmp_path):
-    from urbanflight.cli import main
 
     p = tmp_path / "short.toml"
     p.write_text(mission.scenario_to_toml(short_scenario(duration_limit_s=6.0)))
@@ -213,12 +222,13 @@ def test_cli_fly_short_scenario(tmp_path):
     )
     assert rc in (0, 3)
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
-    assert summary["seed"] == 3 and summary["controller"] == "baseline"
-    assert (tmp_path / "out" / "scenario.toml").exists() and (tmp_path / "out" / "log.npz").exists()
+    assert summary["seed"] == 3
+    assert summary["controller"] == "baseline"
+    assert (tmp_path / "out" / "scenario.toml").exists()
+    assert (tmp_path / "out" / "log.npz").exists()
 
 
 def test_cli_plan_csv_writes_trajectory_plot_and_plan(tmp_path):
-    from urbanflight.cli import main
 
     csv = tmp_path / "w.csv"
     csv.write_text("x,y,z\n0,0,20\n60,0,20\n60,50,25\n")
@@ -226,13 +236,13 @@ def test_cli_plan_csv_writes_trajectory_plot_and_plan(tmp_path):
     assert main(["plan", str(csv), "--out", str(out)]) == 0
     for name in ("trajectory.csv", "trajectory.json", "planned.plan", "trajectory.png"):
         assert (out / name).exists(), name
-    w, origin = uf.io.read_plan(out / "planned.plan")
-    assert np.linalg.norm(w[0] - [0, 0, 20]) < 1e-3 and np.linalg.norm(w[-1] - [60, 50, 25]) < 1e-3
+    w, _origin = uf.io.read_plan(out / "planned.plan")
+    assert np.linalg.norm(w[0] - [0, 0, 20]) < 1e-3
+    assert np.linalg.norm(w[-1] - [60, 50, 25]) < 1e-3
     assert len(w) > 3  # the inserted turn points are exported too
 
 
 def test_cli_plan_rejects_complex_items(tmp_path, capsys):
-    from urbanflight.cli import main
 
     plan = {
         "fileType": "Plan",
@@ -245,12 +255,12 @@ def test_cli_plan_rejects_complex_items(tmp_path, capsys):
     p.write_text(json.dumps(plan))
     assert main(["plan", str(p), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
-    assert "mission.items[0]" in err and "complex item" in err
+    assert "mission.items[0]" in err
+    assert "complex item" in err
 
 
 def test_geojson_city_mission(tmp_path):
     """A scenario over imported footprints: relative GeoJSON path, explicit origin, A* around them."""
-    import shutil
 
     shutil.copy(os.path.join(os.path.dirname(__file__), "data", "buildings.geojson"), tmp_path / "b.geojson")
     (tmp_path / "city.toml").write_text(
@@ -273,9 +283,6 @@ def _straight_north():
 
 
 def test_predicted_tilt_without_drag_is_the_planned_tilt():
-    from urbanflight import vehicles
-    from urbanflight.mission.adapt import DragModel, predicted_tilt
-    from urbanflight.planning import plan
 
     traj = plan(
         _straight_north(), limits=mission.planner_limits(mission.default_scenario(), vehicles.s1000())
@@ -290,9 +297,6 @@ def test_predicted_tilt_without_drag_is_the_planned_tilt():
 
 
 def test_plan_adapted_slows_down_into_a_strong_headwind():
-    from urbanflight import vehicles
-    from urbanflight.mission.adapt import DragModel, plan_adapted, predicted_tilt
-    from urbanflight.planning import plan
 
     v = vehicles.s1000()
     lim = mission.planner_limits(mission.default_scenario(), v)
@@ -311,7 +315,8 @@ def test_plan_adapted_slows_down_into_a_strong_headwind():
         min_tilt_rad=np.radians(15.0),
         min_speed_mps=2.0,
     )
-    assert res.adapted and res.iterations >= 2
+    assert res.adapted
+    assert res.iterations >= 2
     # At most max_iterations (5) plans: within 1 deg of the target (the iteration's step is
     # the excess of tan(tilt), which converges from above), far below the nominal plan's need.
     assert res.predicted_tilt_rad <= target + np.radians(1.0)
@@ -331,7 +336,8 @@ def test_plan_adapted_slows_down_into_a_strong_headwind():
         min_tilt_rad=np.radians(15.0),
         min_speed_mps=2.0,
     )
-    assert not calm.adapted and calm.iterations == 1
+    assert not calm.adapted
+    assert calm.iterations == 1
     assert calm.trajectory.duration == pytest.approx(nominal.duration)
 
 
@@ -339,8 +345,6 @@ def test_drag_coeff_margin_keeps_the_measured_drag_and_covers_a_larger_true_coef
     """DragModel.with_coeff_margin: at the velocity the drag was measured at, the margin
     model predicts the same drag; at a faster headwind it predicts at least what a vehicle
     with k x the nominal coefficient meets (the wind estimate derived with the nominal c)."""
-    from urbanflight import vehicles
-    from urbanflight.mission.adapt import DragModel
 
     v = vehicles.s1000()
     c = np.asarray(v.drag_coeff_n_per_mps2, dtype=float) / v.mass_kg
@@ -370,7 +374,7 @@ def test_default_scenario_plans_with_the_drag_coeff_margin():
 
 
 @pytest.mark.parametrize(
-    "section, field, value",
+    ("section", "field", "value"),
     [
         ("planner", "min_speed_mps", 20.0),
         ("planner", "min_tilt_deg", 50.0),
@@ -392,9 +396,6 @@ def test_plan_adapted_retries_a_first_plan_the_held_drag_makes_infeasible():
     """A held drag that needs 37 deg at rest is beyond the 35 deg planning limit (the
     planner rejects it) but within max_tilt_with_drag (40): plan_adapted plans once more
     at that tilt and 70 % of the speed instead of failing."""
-    from urbanflight import Error, vehicles
-    from urbanflight.mission.adapt import DragModel, hover_tilt, plan_adapted
-    from urbanflight.planning import DisturbanceEstimate, plan
 
     v = vehicles.s1000()
     lim = mission.planner_limits(mission.default_scenario(), v)
@@ -434,9 +435,6 @@ def test_plan_adapted_retries_a_first_plan_the_held_drag_makes_infeasible():
 def test_plan_adapted_never_lowers_the_tilt_below_what_the_held_drag_needs():
     """A strong headwind model with a held drag of 25 deg at rest: the lowered tilt limits
     stay >= 25 + 3 deg (lower ones are infeasible), and the plan slows down instead."""
-    from urbanflight import vehicles
-    from urbanflight.mission.adapt import DragModel, plan_adapted
-    from urbanflight.planning import DisturbanceEstimate
 
     v = vehicles.s1000()
     lim = mission.planner_limits(mission.default_scenario(), v)
@@ -459,10 +457,6 @@ def test_plan_adapted_never_lowers_the_tilt_below_what_the_held_drag_needs():
 
 
 def test_disturbance_at_rest_keeps_the_vertical_drag_and_uses_the_wind_model():
-    from urbanflight import vehicles
-    from urbanflight.mission.adapt import DragModel
-    from urbanflight.mission.run import disturbance_at_rest
-    from urbanflight.planning import DisturbanceEstimate
 
     v = vehicles.s1000()
     drag = DragModel.from_vehicle(v, [5.0, 0.0, 0.0])
@@ -470,7 +464,8 @@ def test_disturbance_at_rest_keeps_the_vertical_drag_and_uses_the_wind_model():
     rest = disturbance_at_rest(dist, drag)
     s = np.asarray(rest.drag_accel_mps2)
     assert s[0] == pytest.approx(drag.coeff_over_mass[0] * 25.0)  # the wind pushes east at rest
-    assert s[1] == pytest.approx(0.0) and s[2] == pytest.approx(-1.5)
+    assert s[1] == pytest.approx(0.0)
+    assert s[2] == pytest.approx(-1.5)
 
 
 # ---- fuzz findings (tests/fuzz/corpus/scenario/, docs/fuzzing.md) -------------------------
@@ -487,7 +482,7 @@ def test_scenario_file_not_utf8_or_nested_too_deeply_is_invalid_input(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "data, field",
+    ("data", "field"),
     [
         ({"seed": 2**63}, "seed"),  # float(2**63) == float(2**63 - 1)
         ({"seed": 10**400}, "seed"),  # used to leak OverflowError
@@ -504,8 +499,9 @@ def test_bad_scenario_dict_names_the_field(tmp_path, data, field):
 
 
 def test_scenario_round_trips_names_with_control_characters():
-    import tomllib
 
     s = mission.scenario_from_dict({"name": 'a "quoted" \\ name\nline\ttab\x01\x7f é', "seed": 2**63 - 1})
     back = mission.scenario_from_dict(tomllib.loads(mission.scenario_to_toml(s)))
-    assert back == s and back.name == s.name and back.seed == 2**63 - 1
+    assert back == s
+    assert back.name == s.name
+    assert back.seed == 2**63 - 1

@@ -9,6 +9,7 @@ import functools
 import json
 import math
 import os
+import shutil
 
 import numpy as np
 import pytest
@@ -16,6 +17,7 @@ from mission_fixtures import short_scenario as _short_scenario
 
 from urbanflight import InvalidInputError, mission
 from urbanflight import montecarlo as mc
+from urbanflight.cli import main
 from urbanflight.mission import Fault
 
 # A short mission (two legs, ~15 s): the campaign machinery, not the mission, is under test.
@@ -28,7 +30,12 @@ short_scenario = functools.partial(_short_scenario, duration_limit_s=30.0)
 
 def dispersion(**kw):
     # Every fault drawn often, so that a few runs exercise them.
-    base = dict(fault_window_s=WINDOW, p_rotor_failure=0.5, p_sensor_fault=0.5, p_estimator_dropout=0.5)
+    base = {
+        "fault_window_s": WINDOW,
+        "p_rotor_failure": 0.5,
+        "p_sensor_fault": 0.5,
+        "p_estimator_dropout": 0.5,
+    }
     base.update(kw)
     return mc.Dispersion(**base)
 
@@ -57,7 +64,8 @@ def test_campaign_writes_runs_and_a_consistent_summary(campaign):
     on_disk = json.loads((out / "montecarlo.json").read_text())
     for key in ("runs", "passed", "failed", "crashed", "criterion_failures", "metrics", "failing_seeds"):
         assert key in on_disk, key
-    assert on_disk["runs"] == 4 and on_disk["complete"]
+    assert on_disk["runs"] == 4
+    assert on_disk["complete"]
     assert on_disk["passed"] + on_disk["failed"] + on_disk["crashed"] == 4
     assert on_disk["crashed"] == 0, on_disk["failing_runs"]
     assert len(on_disk["failing_seeds"]) == on_disk["failed"] + on_disk["crashed"]
@@ -82,14 +90,14 @@ def test_run_replays_alone(campaign):
     assert strip(json.loads(json.dumps(alone))) == strip(in_campaign)
     # Children of one seed sequence: different runs draw differently.
     other = mc.replay(7, 3, short_scenario(), dispersion())
-    assert other.mission_seed != spec.mission_seed and other.mass_scale != spec.mass_scale
+    assert other.mission_seed != spec.mission_seed
+    assert other.mass_scale != spec.mass_scale
 
 
 def test_interrupted_campaign_resumes_without_flying_finished_runs(campaign, tmp_path, monkeypatch):
     out, _ = campaign
     # An interrupted campaign: 2 of its 6 runs finished (copied from the 4-run campaign with the same seed:
     # run i does not depend on the number of runs) and the others never written.
-    import shutil
 
     key = json.loads((out / "runs" / "run_00000.json").read_text())["campaign_key"]
     (tmp_path / "runs").mkdir()
@@ -114,7 +122,9 @@ def test_interrupted_campaign_resumes_without_flying_finished_runs(campaign, tmp
         figure=False,
     )
     assert sorted(flown) == [1, 2, 4, 5]
-    assert s["skipped_finished"] == 2 and s["runs"] == 6 and s["complete"]
+    assert s["skipped_finished"] == 2
+    assert s["runs"] == 6
+    assert s["complete"]
     assert json.loads((tmp_path / "runs" / "run_00003.json").read_text())["campaign_key"] == key
     # Same seed, same results as the uninterrupted campaign for the runs they share.
     for i in (1, 2):
@@ -136,7 +146,8 @@ def test_interrupted_campaign_resumes_without_flying_finished_runs(campaign, tmp
         )
     assert os.listdir(part / "runs") == ["run_00000.json"]
     partial = json.loads((part / "montecarlo.json").read_text())
-    assert partial["finished"] == 1 and not partial["complete"]
+    assert partial["finished"] == 1
+    assert not partial["complete"]
 
 
 def test_dask_local_cluster_matches_the_local_pool(campaign, tmp_path):
@@ -157,7 +168,8 @@ def test_dask_local_cluster_matches_the_local_pool(campaign, tmp_path):
             scheduler=client,
             figure=False,
         )
-    assert s["runs"] == 4 and s["finished"] == 4
+    assert s["runs"] == 4
+    assert s["finished"] == 4
     for i in range(4):
         assert strip(json.loads((tmp_path / "runs" / f"run_{i:05d}.json").read_text())) == strip(
             json.loads((out / "runs" / f"run_{i:05d}.json").read_text())
@@ -172,9 +184,11 @@ def test_dispersion_ranges_are_respected():
         sp = mc.sample_run(child, s, d)
         assert 0.8 <= sp.mass_scale <= 1.2
         assert all(0.8 <= x <= 1.2 for x in sp.inertia_scale)
-        assert 0.5 <= sp.drag_scale <= 1.5 and 0.5 <= sp.rot_drag_scale <= 1.5
+        assert 0.5 <= sp.drag_scale <= 1.5
+        assert 0.5 <= sp.rot_drag_scale <= 1.5
         assert 0.5 <= sp.baseline_gain_scale <= 2.0
-        assert math.hypot(*sp.wind_mps) <= 10.0 + 1e-12 and sp.wind_mps[2] == 0.0
+        assert math.hypot(*sp.wind_mps) <= 10.0 + 1e-12
+        assert sp.wind_mps[2] == 0.0
         for f in sp.faults:
             kinds.add(f["kind"])
             assert WINDOW[0] <= f["time_s"] <= WINDOW[1]
@@ -183,10 +197,8 @@ def test_dispersion_ranges_are_respected():
             if f["kind"] == "estimator_dropout":
                 assert 1.0 <= f["duration_s"] <= 5.0
             if f["kind"] == "sensor":
-                assert (
-                    np.linalg.norm(f["velocity_bias_mps"]) <= 0.2
-                    and np.linalg.norm(f["gyro_bias_radps"]) <= 0.01
-                )
+                assert np.linalg.norm(f["velocity_bias_mps"]) <= 0.2
+                assert np.linalg.norm(f["gyro_bias_radps"]) <= 0.01
     assert kinds == {"rotor_failure", "sensor", "estimator_dropout"}
     # The inertia dispersion keeps a rigid body (the flat S1000 sits at the triangle limit).
     j = mc.campaign._scaled_inertia(np.diag([1.0, 1.0, 2.0]), [0.8, 0.8, 1.2])
@@ -205,7 +217,8 @@ def test_faults_reach_the_closed_loop():
             Fault(time_s=6.0, kind="rotor_failure", rotor=2),
         ],
     )
-    assert clean.summary["fault_events"] == 0 and faulty.summary["fault_events"] == 4
+    assert clean.summary["fault_events"] == 0
+    assert faulty.summary["fault_events"] == 4
     assert faulty.summary["rms_position_error_m"] != clean.summary["rms_position_error_m"]
     with pytest.raises(InvalidInputError, match="meteor"):
         mission.run_mission(s, faults=[Fault(time_s=1.0, kind="meteor")])
@@ -215,11 +228,12 @@ def test_crashed_run_is_recorded_not_raised():
     spec = mc.replay(7, 0, short_scenario(), dispersion())
     spec.faults = [{"kind": "rotor_failure", "time_s": 3.0, "rotor": 99}]
     rec = mc.run_one(spec)
-    assert rec["status"] == "crashed" and "rotor" in rec["error"] and rec["summary"] is None
+    assert rec["status"] == "crashed"
+    assert "rotor" in rec["error"]
+    assert rec["summary"] is None
 
 
 def test_cli_montecarlo(tmp_path):
-    from urbanflight.cli import main
 
     p = tmp_path / "short.toml"
     p.write_text(mission.scenario_to_toml(short_scenario()))
@@ -241,7 +255,8 @@ def test_cli_montecarlo(tmp_path):
     )
     assert rc == 0
     s = json.loads((tmp_path / "out" / "montecarlo.json").read_text())
-    assert s["runs"] == 2 and s["campaign_seed"] == 5
+    assert s["runs"] == 2
+    assert s["campaign_seed"] == 5
 
 
 # ---- rotor-failure matrix (docs/montecarlo.md, "Rotor-failure matrix") ----------------
@@ -255,7 +270,8 @@ def matrix():
 
 def test_rotor_failure_matrix_every_case_keeps_flying(matrix):
     cases, summary = matrix["cases"], matrix["summary"]
-    assert len(cases) == 32 and summary["cases"] == 32
+    assert len(cases) == 32
+    assert summary["cases"] == 32
     assert {(c["rotor"], c["heading"]) for c in cases} == {(r, h) for r in range(8) for h in "NESW"}
     for c in cases:
         assert c["outcome"] in ("goal", "hold"), c
@@ -266,7 +282,8 @@ def test_rotor_failure_matrix_every_case_keeps_flying(matrix):
         assert c["detected_s"] == pytest.approx(c["failure_time_s"], abs=2e-3), c
         assert 2.0 < c["failure_time_s"] < c["mission_time_s"], c
         assert c["ok"], c
-    assert summary["ok"] == 32 and summary["goal"] + summary["hold"] == 32
+    assert summary["ok"] == 32
+    assert summary["goal"] + summary["hold"] == 32
     assert summary["worst_altitude_loss_m"] == max(c["altitude_loss_m"] for c in cases)
     table = mc.rotor_failure_table(matrix)
     assert table.count("\n") == 33  # header, rule, one row per case
@@ -302,11 +319,11 @@ def test_rotor_failure_matrix_rejects_bad_input():
 
 
 def test_cli_rotor_failures(tmp_path):
-    from urbanflight.cli import main
 
     assert main(["rotor-failures", "--out", str(tmp_path), "--workers", "1"]) == 0
     data = json.loads((tmp_path / "rotor_failures.json").read_text())
-    assert data["summary"]["cases"] == 32 and data["summary"]["ok"] == 32
+    assert data["summary"]["cases"] == 32
+    assert data["summary"]["ok"] == 32
     assert (tmp_path / "rotor_failures.md").read_text().startswith("| rotor |")
 
 
@@ -318,7 +335,7 @@ def default_window():
 # Runs of the 1000-run campaign (seed 1) that failed before the robustness changes
 # (docs/mission.md), each replayed alone: why it failed, what fixed it.
 @pytest.mark.parametrize(
-    "index, why",
+    ("index", "why"),
     [
         (431, "tracking: drag x1.48 in 8.9 m/s; the adapted plan fell back to the nominal one"),
         (444, "tracking: drag x1.28, sensor fault; failed replans at the held drag"),

@@ -17,7 +17,8 @@ def test_plan_defaults_to_s1000_and_samples_arrays():
     assert isinstance(traj, uf.Trajectory)
     assert traj.duration > 0
     kinds = [s["kind"] for s in traj.segments]
-    assert "turn" in kinds and "straight" in kinds
+    assert "turn" in kinds
+    assert "straight" in kinds
     for s in traj.segments:
         assert s["t1"] >= s["t0"]
     t = np.linspace(0, traj.duration, 777)
@@ -59,7 +60,9 @@ def test_limits_hold_and_turn_has_zero_sideslip():
 def test_waypoints_passed_with_times():
     traj = uf.plan(ROUTE)
     kinds = [w["kind"] for w in traj.waypoints]
-    assert kinds[0] == "start" and "turn_entry" in kinds and "turn_exit" in kinds
+    assert kinds[0] == "start"
+    assert "turn_entry" in kinds
+    assert "turn_exit" in kinds
     for w in traj.waypoints:
         p = traj.sample(w["time"]).position[0]
         np.testing.assert_allclose(p, w["position"], atol=1e-6)
@@ -92,7 +95,7 @@ def test_obstacle_callable_shrinks_corner():
 
     traj = uf.plan([[0, 0, 10], [50, 0, 10], [50, 40, 10]], obstacles=triangle_free)
     assert calls
-    turn = [s for s in traj.segments if s["kind"] == "turn"][0]
+    turn = next(s for s in traj.segments if s["kind"] == "turn")
     assert turn["start"][0] >= 45 - 1e-9
 
 
@@ -109,18 +112,18 @@ def test_obstacle_object_point_inside_raises():
 
 
 @pytest.mark.parametrize(
-    "kwargs, match",
+    ("kwargs", "match"),
     [
-        (dict(waypoints=[[0, 0, 0]]), "waypoints"),
-        (dict(waypoints=[[0, 0, 0], [1, float("nan"), 0]]), r"waypoints\[1\]"),
-        (dict(waypoints=[[0, 0, 0], [1, 0, 0], [1, 0, 0]]), "repeats"),
-        (dict(waypoints=[[0, 0, 0], [5, 0, 0]], limits={"max_thrust_mps2": 9.0}), "max_thrust_mps2"),
-        (dict(waypoints=[[0, 0, 0], [5, 0, 0]], limits={"max_tilt_rad": math.radians(90)}), "max_tilt_rad"),
-        (dict(waypoints=[[0, 0, 0], [5, 0, 0]], limits={"max_tilt_rad": 0.0}), "max_tilt_rad"),
-        (dict(waypoints=[[0, 0, 0], [5, 0, 0]], limits={"max_body_rate_radps": 0.0}), "max_body_rate"),
-        (dict(waypoints=[[0, 0, 0], [5, 0, 0]], limits={"max_yaw_rate_radps": -1.0}), "max_yaw_rate"),
-        (dict(waypoints="not an array"), "waypoints"),
-        (dict(waypoints=[[0, 0, 0], [5, 0, 0]], limits={"bogus": 1}), "bogus"),
+        ({"waypoints": [[0, 0, 0]]}, "waypoints"),
+        ({"waypoints": [[0, 0, 0], [1, float("nan"), 0]]}, r"waypoints\[1\]"),
+        ({"waypoints": [[0, 0, 0], [1, 0, 0], [1, 0, 0]]}, "repeats"),
+        ({"waypoints": [[0, 0, 0], [5, 0, 0]], "limits": {"max_thrust_mps2": 9.0}}, "max_thrust_mps2"),
+        ({"waypoints": [[0, 0, 0], [5, 0, 0]], "limits": {"max_tilt_rad": math.radians(90)}}, "max_tilt_rad"),
+        ({"waypoints": [[0, 0, 0], [5, 0, 0]], "limits": {"max_tilt_rad": 0.0}}, "max_tilt_rad"),
+        ({"waypoints": [[0, 0, 0], [5, 0, 0]], "limits": {"max_body_rate_radps": 0.0}}, "max_body_rate"),
+        ({"waypoints": [[0, 0, 0], [5, 0, 0]], "limits": {"max_yaw_rate_radps": -1.0}}, "max_yaw_rate"),
+        ({"waypoints": "not an array"}, "waypoints"),
+        ({"waypoints": [[0, 0, 0], [5, 0, 0]], "limits": {"bogus": 1}}, "bogus"),
     ],
 )
 def test_bad_input_raises_invalid_input_naming_problem(kwargs, match):
@@ -136,7 +139,7 @@ def test_infeasible_raises_infeasible_error():
 
 
 def test_continuity_at_junctions():
-    traj = uf.plan(ROUTE + [[10, 40, 30], [-20, 10, 30]])
+    traj = uf.plan([*ROUTE, [10, 40, 30], [-20, 10, 30]])
     eps = 1e-7
     for seg in traj.segments[:-1]:
         t = seg["t1"]

@@ -24,7 +24,7 @@ def test_diagnostics_count_attempts_and_time():
 
 def test_bindings_name_a_limit_per_segment_and_the_cruise_binds_speed():
     traj = uf.plan(
-        [[0, 0, 20], [200, 0, 20]], limits=dict(max_speed_mps=5.0), options=dict(explain_bindings=True)
+        [[0, 0, 20], [200, 0, 20]], limits={"max_speed_mps": 5.0}, options={"explain_bindings": True}
     )
     assert traj.diagnostics["bindings"] == ["max_speed_mps"]
     seg = traj.segments[0]
@@ -33,7 +33,7 @@ def test_bindings_name_a_limit_per_segment_and_the_cruise_binds_speed():
     s = traj.sample(np.linspace(0, traj.duration, 2001))
     vmax = np.linalg.norm(s.velocity, axis=1).max()
     assert seg["binding_use"] == pytest.approx(vmax / 5.0, abs=1e-6)
-    traj = uf.plan(ROUTE, options=dict(explain_bindings=True))
+    traj = uf.plan(ROUTE, options={"explain_bindings": True})
     names = traj.diagnostics["bindings"]
     assert len(names) == len(traj.segments)
     assert all(n.startswith(("max_", "min_")) for n in names)
@@ -47,7 +47,7 @@ def test_infeasible_message_names_the_limit_and_the_value():
     with pytest.raises(
         uf.InfeasibleError, match=rf"^max_tilt_rad: hover .* needs {tilt:.4g} rad > {0.4 * 0.98:.4g} "
     ):
-        uf.plan(ROUTE, limits=limits, disturbance=dict(drag_accel_mps2=[6.0, 0.0, 0.0]))
+        uf.plan(ROUTE, limits=limits, disturbance={"drag_accel_mps2": [6.0, 0.0, 0.0]})
 
 
 def test_default_limits_are_the_s1000_and_not_shared_with_the_caller():

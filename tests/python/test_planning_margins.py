@@ -16,7 +16,7 @@ from urbanflight.mission import default_scenario
 
 RMS_MAX_M = 0.3
 TILT_MAX_DEG = 45.0
-RAW = dict(tilt_reserve_rad=0.0, thrust_fraction=1.0, rate_fraction=1.0, max_speed_mps=15.0)
+RAW = {"tilt_reserve_rad": 0.0, "thrust_fraction": 1.0, "rate_fraction": 1.0, "max_speed_mps": 15.0}
 
 
 def _default_mission_waypoints() -> np.ndarray:
@@ -93,8 +93,10 @@ def test_defaults_are_the_vehicle_less_the_documented_margins():
     assert lim.max_yaw_accel_radps2 == pytest.approx(0.8 * v.max_yaw_accel_radps2, rel=1e-12)
     assert lim.max_speed_mps == 9.0
     raw = uf.PlannerLimits.from_vehicle(v, **RAW)
-    assert raw.max_tilt_rad == v.max_tilt_rad and raw.max_thrust_mps2 == pytest.approx(total, rel=1e-15)
-    assert raw.max_body_rate_radps == v.max_body_rate_radps and raw.max_speed_mps == 15.0
+    assert raw.max_tilt_rad == v.max_tilt_rad
+    assert raw.max_thrust_mps2 == pytest.approx(total, rel=1e-15)
+    assert raw.max_body_rate_radps == v.max_body_rate_radps
+    assert raw.max_speed_mps == 15.0
     # plan(wp) without limits plans with the defaults: the planned tilt keeps the reserve.
     traj = uf.plan(_random_route(3))
     s = traj.sample(np.linspace(0.0, traj.duration, 4000))
@@ -105,16 +107,16 @@ def test_defaults_are_the_vehicle_less_the_documented_margins():
 
 
 @pytest.mark.parametrize(
-    "kw, field",
+    ("kw", "field"),
     [
-        (dict(thrust_fraction=0.0), "margins.thrust_fraction"),
-        (dict(thrust_fraction=1.5), "margins.thrust_fraction"),
-        (dict(rate_fraction=float("nan")), "margins.rate_fraction"),
-        (dict(tilt_reserve_rad=-0.1), "margins.tilt_reserve_rad"),
-        (dict(max_speed_mps=0.0), "margins.max_speed_mps"),
-        (dict(max_speed_mps="fast"), "margins.max_speed_mps"),
-        (dict(tilt_reserve_rad=0.8), "limits.max_tilt_rad"),  # no tilt left
-        (dict(thrust_fraction=0.4), "limits.max_thrust_mps2"),  # cannot hover
+        ({"thrust_fraction": 0.0}, "margins.thrust_fraction"),
+        ({"thrust_fraction": 1.5}, "margins.thrust_fraction"),
+        ({"rate_fraction": float("nan")}, "margins.rate_fraction"),
+        ({"tilt_reserve_rad": -0.1}, "margins.tilt_reserve_rad"),
+        ({"max_speed_mps": 0.0}, "margins.max_speed_mps"),
+        ({"max_speed_mps": "fast"}, "margins.max_speed_mps"),
+        ({"tilt_reserve_rad": 0.8}, "limits.max_tilt_rad"),  # no tilt left
+        ({"thrust_fraction": 0.4}, "limits.max_thrust_mps2"),  # cannot hover
     ],
 )
 def test_bad_margins_name_the_field(kw, field):

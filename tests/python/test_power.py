@@ -112,7 +112,7 @@ def test_accelerate_decelerate_move_assembles_eq28_and_energy_converges():
     wind = {"wind_mps": [-2.0, 1.0, 0.0], "drag_accel_mps2": [0.3, -0.1, 0.0]}
     prof = uf.required_power(traj, disturbance=wind, model=ideal_model())
     s = traj.sample(prof.time)
-    tvec = 9.5 * (s.acceleration + [0, 0, G] - np.array([0.3, -0.1, 0.0]))
+    tvec = 9.5 * ([*s.acceleration, 0, 0, G] - np.array([0.3, -0.1, 0.0]))
     va = s.velocity - np.array([-2.0, 1.0, 0.0])
     T = np.linalg.norm(tvec, axis=1)
     V = np.linalg.norm(va, axis=1)
@@ -135,7 +135,8 @@ def test_accelerate_decelerate_move_assembles_eq28_and_energy_converges():
 
 def test_default_sampling_is_dense_over_the_duration():
     prof = uf.required_power(RestToRest(duration=7.3))
-    assert prof.time[0] == 0.0 and prof.time[-1] == pytest.approx(7.3)
+    assert prof.time[0] == 0.0
+    assert prof.time[-1] == pytest.approx(7.3)
     assert len(prof.time) >= 731
     assert prof.time_to_go_s == pytest.approx(7.3)
     assert prof.peak_power_w == pytest.approx(prof.power_w.max())
@@ -252,7 +253,8 @@ def test_never_nan_or_inf_for_finite_input():
     for rho, area in ((RHO, A_S1000), (1e-3, 1e-3), (1e3, 1e3)):
         vi = power.induced_velocity(T, V, S, rho, area)
         assert vi.shape == T.shape
-        assert np.all(np.isfinite(vi)) and np.all(vi >= 0)
+        assert np.all(np.isfinite(vi))
+        assert np.all(vi >= 0)
     assert power.induced_velocity(0.0, 10.0, 0.3, RHO, A_S1000) == 0.0
 
 
@@ -274,7 +276,8 @@ def test_battery_check_reports_needed_available_margin():
     assert v.energy_needed_wh == pytest.approx(prof.energy_wh)
     assert v.energy_available_wh == pytest.approx(bat.available_energy_wh)
     assert v.margin_wh == pytest.approx(v.energy_available_wh - v.energy_needed_wh)
-    assert v.ok and bool(v)
+    assert v.ok
+    assert bool(v)
     long = uf.required_power(ConstantVelocity(duration=3600.0))
     assert not power.battery_check(long, bat).ok
 
@@ -294,7 +297,7 @@ def test_hover_endurance_of_the_s1000():
 
 
 @pytest.mark.parametrize(
-    "args,field",
+    ("args", "field"),
     [
         ((1.0, 1.0, 0.0, 0.0, 0.1), "rho_kgm3"),
         ((1.0, 1.0, 0.0, -1.0, 0.1), "rho_kgm3"),
@@ -314,7 +317,7 @@ def test_induced_velocity_bad_input_names_field(args, field):
 
 
 @pytest.mark.parametrize(
-    "kwargs,field",
+    ("kwargs", "field"),
     [
         ({"air_density_kgm3": 0.0}, "air_density_kgm3"),
         ({"figure_of_merit": 0.0}, "figure_of_merit"),
@@ -374,7 +377,7 @@ def test_required_power_bad_trajectory_names_field():
 
 
 @pytest.mark.parametrize(
-    "kwargs,field",
+    ("kwargs", "field"),
     [
         ({"cells": 0}, "cells"),
         ({"capacity_mah": 0.0}, "capacity_mah"),

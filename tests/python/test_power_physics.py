@@ -4,12 +4,16 @@ rotor thrusts, the equivalent circuit against a closed-form constant-current dis
 
 from __future__ import annotations
 
+import csv
+import importlib.util
 import math
 import os
 import sys
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 
 import urbanflight as uf
 from urbanflight import InvalidInputError, power
@@ -26,7 +30,6 @@ class Decelerate:
         self.v0, self.duration = v0, duration
 
     def sample(self, t):
-        from types import SimpleNamespace
 
         u = np.atleast_1d(np.asarray(t, dtype=float)) / self.duration
         v = self.v0 * (1 - 10 * u**3 + 15 * u**4 - 6 * u**5)
@@ -87,7 +90,8 @@ def test_decelerating_from_15mps_draws_at_least_the_profile_power(duration):
         regen = power.PowerModel.s1000()
         regen.regeneration_efficiency = 0.6
         p_regen = uf.required_power(traj, model=regen).power_w
-        assert np.all(p_regen <= prof.power_w + 1e-9) and np.any(p_regen < prof.power_w - 1.0)
+        assert np.all(p_regen <= prof.power_w + 1e-9)
+        assert np.any(p_regen < prof.power_w - 1.0)
 
 
 def test_drawn_power_of_level_hover_thrusts_is_the_calibrated_hover():
@@ -106,16 +110,16 @@ def test_drawn_power_of_level_hover_thrusts_is_the_calibrated_hover():
 
 
 def linear_cell(**kw):
-    base = dict(
-        cells=1,
-        capacity_mah=5000.0,
-        ocv_soc=[0.0, 1.0],
-        ocv_v=[3.0, 4.2],
-        internal_resistance_ohm=0.01,
-        rc_resistance_ohm=0.005,
-        rc_capacitance_f=2000.0,
-        cutoff_voltage_v=3.3,
-    )
+    base = {
+        "cells": 1,
+        "capacity_mah": 5000.0,
+        "ocv_soc": [0.0, 1.0],
+        "ocv_v": [3.0, 4.2],
+        "internal_resistance_ohm": 0.01,
+        "rc_resistance_ohm": 0.005,
+        "rc_capacitance_f": 2000.0,
+        "cutoff_voltage_v": 3.3,
+    }
     base.update(kw)
     return power.Battery(**base)
 
@@ -131,31 +135,36 @@ def test_constant_current_discharge_matches_the_closed_form():
     np.testing.assert_allclose(d.voltage_v, closed, atol=1e-9)
     np.testing.assert_allclose(d.soc, 1 - current * t / (3600 * q), atol=1e-12)
     # The cut-off: where the closed form crosses 3.3 V (scipy's root finder as the oracle).
-    from scipy.optimize import brentq
 
     t_cut = brentq(
         lambda x: 3.0 + 1.2 * (1 - current * x / (3600 * q)) - 0.1 - 0.05 * (1 - math.exp(-x / tau)) - 3.3,
         0.0,
         1500.0,
     )
-    assert d.cutoff_reached and d.cutoff_time_s == pytest.approx(t_cut, abs=1e-3)
+    assert d.cutoff_reached
+    assert d.cutoff_time_s == pytest.approx(t_cut, abs=1e-3)
 
 
 def test_battery_check_of_a_profile_predicts_voltage_and_cutoff():
     prof = uf.required_power(ConstantVelocity((8.0, 0, 0), duration=120.0))
     b = power.Battery()
     v = power.battery_check(prof, b)
-    assert v.has_voltage and not v.cutoff_before_goal and v.ok
+    assert v.has_voltage
+    assert not v.cutoff_before_goal
+    assert v.ok
     assert v.energy_needed_wh == pytest.approx(prof.energy_wh, rel=1e-9)
     d = power.discharge(prof.time, prof.power_w, b)
     assert v.voltage_at_goal_v == pytest.approx(d.final_voltage_v, rel=1e-12)
     assert 6 * 3.3 < v.voltage_at_goal_v < 6 * 4.2
     # Held at the final power, the pack reaches the cut-off later than the goal.
-    assert v.cutoff_margin_s > 0 and v.time_to_cutoff_s == pytest.approx(120.0 + v.cutoff_margin_s)
+    assert v.cutoff_margin_s > 0
+    assert v.time_to_cutoff_s == pytest.approx(120.0 + v.cutoff_margin_s)
     # A nearly empty pack cuts off before the goal: not ok.
     low = power.Battery(state_of_charge=0.02)
     v_low = power.battery_check(prof, low)
-    assert v_low.cutoff_before_goal and not v_low.ok and v_low.cutoff_margin_s < 0
+    assert v_low.cutoff_before_goal
+    assert not v_low.ok
+    assert v_low.cutoff_margin_s < 0
 
 
 def test_battery_circuit_bad_input_names_the_field():
@@ -173,8 +182,6 @@ def test_battery_circuit_bad_input_names_the_field():
 
 def test_bucket_numbers_in_docs_are_the_models():
     # docs/power_bucket.csv is written by scripts/power_bucket.py: it must match the model.
-    import csv
-    import importlib.util
 
     root = os.path.join(os.path.dirname(__file__), "..", "..")
     spec = importlib.util.spec_from_file_location(

@@ -57,7 +57,8 @@ def test_fresh_run_is_the_documented_mission(fresh):
     # tracks better than the baseline alone (the claim the README makes in words).
     _, runs = fresh
     a, b = runs["adaptive"], runs["baseline"]
-    assert a["reached_goal"] and b["reached_goal"]
+    assert a["reached_goal"]
+    assert b["reached_goal"]
     assert a["rms_position_error_m"] < b["rms_position_error_m"]
     assert runs["seeds"][0] == a
     # docs/mission.md, "The RMS bound": the 0.5 m bound separates the two controllers.

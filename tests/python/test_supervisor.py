@@ -67,7 +67,8 @@ def test_hover_then_tracking_then_replanning_then_goal():
     s = scenario(replan_period_s=2.0)
     sup, r = fly(s)
     p = pairs(sup)
-    assert p[0] == (None, S.HOVER) and p[1] == (S.HOVER, S.TRACKING)
+    assert p[0] == (None, S.HOVER)
+    assert p[1] == (S.HOVER, S.TRACKING)
     # HOVER lasts initial_hover_s, at the start point (the controller holds it).
     t_track = sup.transitions[1].t_s
     assert t_track == pytest.approx(s.mission.initial_hover_s, abs=2e-3)
@@ -78,15 +79,18 @@ def test_hover_then_tracking_then_replanning_then_goal():
     assert len(replans) >= 2
     assert all(b.t_s - a.t_s >= s.mission.replan_period_s - 2e-3 for a, b in zip(replans, replans[1:]))
     assert (S.REPLANNING, S.TRACKING) in p
-    assert p[-1] == (S.TRACKING, S.ENDED) and sup.end_reason == "goal"
+    assert p[-1] == (S.TRACKING, S.ENDED)
+    assert sup.end_reason == "goal"
     pos = np.asarray(sup.loop.state["position"])
     assert np.linalg.norm(pos - s.route.waypoints_m[-1]) < s.mission.goal_radius_m
-    assert r.summary["end_reason"] == "goal" and r.summary["reached_goal"]
+    assert r.summary["end_reason"] == "goal"
+    assert r.summary["reached_goal"]
 
 
 def test_duration_limit_and_settle_timeout_end_the_mission():
     sup, r = fly(scenario(duration_s=6.0))
-    assert sup.end_reason == "duration limit" and sup.state is S.ENDED
+    assert sup.end_reason == "duration limit"
+    assert sup.state is S.ENDED
     assert r.log["time"][-1] == pytest.approx(6.0, abs=0.02)
     # A goal radius no flight meets: the settle timeout after the plan's end ends it.
     sup, _ = fly(scenario(goal_radius_m=1e-4, settle_timeout_s=0.5))
@@ -99,19 +103,25 @@ def test_rotor_failure_derates_and_replans_within_the_derated_thrust():
     s = scenario()
     sup, r = fly(s, faults=rotor_failure(4.0))
     p = pairs(sup)
-    assert (S.TRACKING, S.DERATED) in p and (S.DERATED, S.REPLANNING) in p and (S.REPLANNING, S.DERATED) in p
+    assert (S.TRACKING, S.DERATED) in p
+    assert (S.DERATED, S.REPLANNING) in p
+    assert (S.REPLANNING, S.DERATED) in p
     t_fail = next(tr.t_s for tr in sup.transitions if tr.target is S.DERATED)
     assert t_fail == pytest.approx(4.0, abs=2e-3)
     # The plan made after the failure keeps the derated thrust: 0.9 of the torque-balanced thrust
     # of seven rotors, by the plan's own samples (mass-normalised thrust).
     t_bal, yaw_ok = balanced_thrust_n(sup.planner.vehicle, [2])
     f_max = s.mission.thrust_fraction_after_failure * t_bal / sup.planner.vehicle.mass_kg
-    assert yaw_ok and f_max < sup.planner.base_limits.max_thrust_mps2
+    assert yaw_ok
+    assert f_max < sup.planner.base_limits.max_thrust_mps2
     after = [rec for rec in sup.plans if rec.t0_s >= t_fail]
-    assert after and after[0].failed_rotors == [2]
+    assert after
+    assert after[0].failed_rotors == [2]
     smp = after[0].trajectory.sample(np.linspace(0.0, after[0].trajectory.duration, 2000))
     assert np.max(smp.thrust) <= f_max * (1.0 + 1e-6)
-    assert sup.end_reason == "goal" and r.summary["reached_goal"] and r.summary["failed_rotors"] == [2]
+    assert sup.end_reason == "goal"
+    assert r.summary["reached_goal"]
+    assert r.summary["failed_rotors"] == [2]
 
 
 def _numerical_derivatives(t, p):
@@ -126,11 +136,15 @@ def test_safe_hold_brakes_along_a_planned_stop_within_the_planner_limits():
     s = scenario(wind=(0.0, 5.0, 0.0), min_thrust_to_weight_after_failure=3.0)
     sup, r = fly(s, faults=rotor_failure(5.0))
     assert pairs(sup)[-2:] == [(S.DERATED, S.SAFE_HOLD), (S.SAFE_HOLD, S.ENDED)]
-    assert sup.end_reason == "safe hold" and sup.hold_brake == "planned"
+    assert sup.end_reason == "safe hold"
+    assert sup.hold_brake == "planned"
     sm = r.summary
-    assert sm["safe_hold"] and sm["failure_response"] == "hold" and not sm["reached_goal"]
+    assert sm["safe_hold"]
+    assert sm["failure_response"] == "hold"
+    assert not sm["reached_goal"]
     brake = sup.plans[-1]
-    assert brake.kind == "brake" and brake.t0_s == pytest.approx(5.0, abs=2e-3)
+    assert brake.kind == "brake"
+    assert brake.t0_s == pytest.approx(5.0, abs=2e-3)
     lim = sup.planner.derated_limits([2])
     # The flown reference (logged at 100 Hz) over the brake, differentiated numerically.
     t, ref = r.log["time"], r.log["reference_position"]
@@ -165,7 +179,8 @@ def test_safe_hold_brakes_along_a_planned_stop_within_the_planner_limits():
     assert r.log["time"][-1] == pytest.approx(brake.t0_s + brake.trajectory.duration + 2.0, abs=0.02)
     assert end[2] == pytest.approx(20.0, abs=0.05)
     assert np.linalg.norm(r.log["position"][-1] - end) < 1.0
-    assert sm["max_tilt_deg"] < 45.0 and sm["rms_position_error_m"] < 0.5
+    assert sm["max_tilt_deg"] < 45.0
+    assert sm["rms_position_error_m"] < 0.5
 
 
 def _authority_closed_form(s, wind_mps):
@@ -181,7 +196,7 @@ def _authority_closed_form(s, wind_mps):
     return need <= have and tilt <= mission.planner_limits(s, v).max_tilt_rad, need, have
 
 
-@pytest.mark.parametrize("wind_mps, expect", [(6.0, "hold"), (15.0, "land")])
+@pytest.mark.parametrize(("wind_mps", "expect"), [(6.0, "hold"), (15.0, "land")])
 def test_land_decision_follows_the_derated_authority_against_the_wind(wind_mps, expect):
     # An 11 kg S1000 loses a rotor in a northerly crosswind: 6 m/s it can hold (safe hold),
     # 15 m/s needs more than 0.9 x 133 N: it lands, the drift clear of buildings.
@@ -201,7 +216,10 @@ def test_land_decision_follows_the_derated_authority_against_the_wind(wind_mps, 
         return
     assert pairs(sup)[-2:] == [(S.DERATED, S.LANDING), (S.LANDING, S.ENDED)]
     sm = r.summary
-    assert sup.end_reason == "landed" and sm["landed"] and not sm["ground_impact"] and not sm["safe_hold"]
+    assert sup.end_reason == "landed"
+    assert sm["landed"]
+    assert not sm["ground_impact"]
+    assert not sm["safe_hold"]
     assert sm["impact_speed_mps"] <= mission.run.LANDING_SPEED_MPS
     assert "cannot hold against the wind" in sm["hold_reason"]
     # The landing's descent keeps the planned vertical speed cap (numerical derivative of the
@@ -211,7 +229,8 @@ def test_land_decision_follows_the_derated_authority_against_the_wind(wind_mps, 
     k = t >= landing.t0_s
     v, _ = _numerical_derivatives(t[k], ref[k])
     assert np.min(v[:, 2]) >= -LANDING_DESCENT_SPEED_MPS * 1.02
-    assert sup.loop.state["touchdowns"] >= 1 and r.log["position"][-1][2] < 0.05
+    assert sup.loop.state["touchdowns"] >= 1
+    assert r.log["position"][-1][2] < 0.05
     assert sm["min_clearance_m"] >= sm["inflation_m"]
 
 
@@ -242,7 +261,8 @@ def test_downwind_when_the_landing_drift_would_cross_a_building():
     # Independent of the map: no logged position inside the building grown by the inflation.
     city = uf.wind.City(buildings=np.array([building], dtype=float))
     assert not any(city.contains(q, s.occupancy.inflation_m) for q in r.log["position"][::5])
-    assert r.summary["landed"] and not r.summary["ground_impact"]
+    assert r.summary["landed"]
+    assert not r.summary["ground_impact"]
 
 
 def test_three_failed_replans_after_a_failure_leave_the_route_for_a_landing():
@@ -252,31 +272,35 @@ def test_three_failed_replans_after_a_failure_leave_the_route_for_a_landing():
     s = scenario(wind=(0.0, 15.0, 0.0), mass_kg=11.0, duration_s=90.0)
     sup, r = fly(s, faults=rotor_failure(5.0))
     p = pairs(sup)
-    assert p.count((S.DERATED, S.REPLANNING)) == 3 and p[-2:] == [
+    assert p.count((S.DERATED, S.REPLANNING)) == 3
+    assert p[-2:] == [
         (S.REPLANNING, S.LANDING),
         (S.LANDING, S.ENDED),
     ]
     tries = [tr.t_s for tr in sup.transitions if tr.target is S.REPLANNING]
     assert np.allclose(np.diff(tries), 1.0, atol=2e-3)
-    assert (
-        r.summary["failed_replans"] == 3
-        and "no feasible plan after the rotor failure" in r.summary["hold_reason"]
-    )
-    assert sup.end_reason == "landed" and r.summary["landed"] and not r.summary["ground_impact"]
+    assert r.summary["failed_replans"] == 3
+    assert "no feasible plan after the rotor failure" in r.summary["hold_reason"]
+    assert sup.end_reason == "landed"
+    assert r.summary["landed"]
+    assert not r.summary["ground_impact"]
 
 
 def test_a_second_failure_derates_again():
     sup, r = fly(scenario(duration_s=60.0), faults=rotor_failure(4.0) + rotor_failure(7.0, rotor=5))
     assert (S.DERATED, S.DERATED) in pairs(sup)
     again = next(tr for tr in sup.transitions if tr.source is S.DERATED and tr.target is S.DERATED)
-    assert again.t_s == pytest.approx(7.0, abs=2e-3) and "[2, 5]" in again.reason
+    assert again.t_s == pytest.approx(7.0, abs=2e-3)
+    assert "[2, 5]" in again.reason
     one, two = sup.planner.derated_limits([2]), sup.planner.derated_limits([2, 5])
     assert two.max_thrust_mps2 < one.max_thrust_mps2
     last = sup.plans[-1]
-    assert last.failed_rotors == [2, 5] and last.t0_s >= 7.0 - 2e-3
+    assert last.failed_rotors == [2, 5]
+    assert last.t0_s >= 7.0 - 2e-3
     smp = last.trajectory.sample(np.linspace(0.0, last.trajectory.duration, 2000))
     assert np.max(smp.thrust) <= two.max_thrust_mps2 * (1.0 + 1e-6)
-    assert sup.end_reason == "goal" and r.summary["failed_rotors"] == [2, 5]
+    assert sup.end_reason == "goal"
+    assert r.summary["failed_rotors"] == [2, 5]
 
 
 def test_a_vehicle_that_cannot_carry_its_weight_ends_in_a_ground_impact():
@@ -284,11 +308,13 @@ def test_a_vehicle_that_cannot_carry_its_weight_ends_in_a_ground_impact():
     # what it has until the ground (LANDING -> ENDED at the impact, reported as one).
     sup, r = fly(scenario(duration_s=60.0), faults=rotor_failure(4.0) + rotor_failure(7.0, rotor=3))
     assert pairs(sup)[-2:] == [(S.DERATED, S.LANDING), (S.LANDING, S.ENDED)]
-    assert not sup.authority.can_carry_weight and "no descent planned" in sup.transitions[-2].reason
+    assert not sup.authority.can_carry_weight
+    assert "no descent planned" in sup.transitions[-2].reason
     sm = r.summary
-    assert (
-        sup.end_reason == "ground impact" and sm["ground_impact"] and not sm["landed"] and not sm["safe_hold"]
-    )
+    assert sup.end_reason == "ground impact"
+    assert sm["ground_impact"]
+    assert not sm["landed"]
+    assert not sm["safe_hold"]
     assert sm["impact_speed_mps"] > mission.run.LANDING_SPEED_MPS
     assert r.log["time"][-1] <= sm["impact_time_s"] + 0.5  # it ends at the impact, not at the duration limit
 
@@ -311,7 +337,8 @@ class RefusingPlanner(MissionPlanner):
 
     def plan(self, *args, **kwargs):
         if self.refuse:
-            raise uf.InfeasibleError("refused for the test")
+            msg = "refused for the test"
+            raise uf.InfeasibleError(msg)
         return super().plan(*args, **kwargs)
 
 
@@ -324,13 +351,13 @@ def test_three_refused_replans_in_a_wind_it_can_hold_end_in_a_safe_hold():
     while sup.state is not S.ENDED:
         sup.step()
     p = pairs(sup)
-    assert (
-        p[-2:] == [(S.REPLANNING, S.SAFE_HOLD), (S.SAFE_HOLD, S.ENDED)]
-        and p.count((S.DERATED, S.REPLANNING)) == 3
-    )
-    assert sup.hold_brake == "planned" and sup.plans[-1].kind == "brake"
+    assert p[-2:] == [(S.REPLANNING, S.SAFE_HOLD), (S.SAFE_HOLD, S.ENDED)]
+    assert p.count((S.DERATED, S.REPLANNING)) == 3
+    assert sup.hold_brake == "planned"
+    assert sup.plans[-1].kind == "brake"
     r = mission_result(setup)
-    assert r.summary["safe_hold"] and "refused for the test" in r.summary["hold_reason"]
+    assert r.summary["safe_hold"]
+    assert "refused for the test" in r.summary["hold_reason"]
 
 
 @_DOWNWIND_OPEN
@@ -338,7 +365,8 @@ def test_downwind_ends_at_the_duration_limit_when_it_comes_first():
     s = scenario(wind=(0.0, 15.0, 0.0), mass_kg=11.0, duration_s=8.0, min_thrust_to_weight_after_failure=3.0)
     sup, r = fly(s, buildings=[[30.0, 40.0, 40.0, 15.0, 8.0]], faults=rotor_failure(5.0))
     assert pairs(sup)[-2:] == [(S.DERATED, S.DOWNWIND), (S.DOWNWIND, S.ENDED)]
-    assert sup.end_reason == "duration limit" and r.log["time"][-1] == pytest.approx(8.0, abs=0.02)
+    assert sup.end_reason == "duration limit"
+    assert r.log["time"][-1] == pytest.approx(8.0, abs=0.02)
 
 
 @_DOWNWIND_OPEN
@@ -348,7 +376,8 @@ def test_downwind_from_failed_replans():
     sup, r = fly(s, buildings=[[30.0, 40.0, 40.0, 15.0, 8.0]], faults=rotor_failure(5.0))
     p = pairs(sup)
     assert (S.REPLANNING, S.DOWNWIND) in p and p[-1] == (S.LANDING, S.ENDED), p
-    assert r.summary["failure_response"] == "downwind" and r.summary["landed"]
+    assert r.summary["failure_response"] == "downwind"
+    assert r.summary["landed"]
 
 
 class NoBrakePlanner(MissionPlanner):
@@ -363,17 +392,18 @@ def test_safe_hold_without_a_braking_line_holds_in_place_at_the_reference_altitu
     setup = failing_at_5s_with_planner(s, NoBrakePlanner)
     sup = setup.supervisor
     sup.run()
-    assert (
-        pairs(sup)[-2:] == [(S.DERATED, S.SAFE_HOLD), (S.SAFE_HOLD, S.ENDED)] and sup.hold_brake == "in place"
-    )
+    assert pairs(sup)[-2:] == [(S.DERATED, S.SAFE_HOLD), (S.SAFE_HOLD, S.ENDED)]
+    assert sup.hold_brake == "in place"
     r = mission_result(setup)
     t, ref = r.log["time"], r.log["reference_position"]
     k = t >= sup.hold[0] + 0.011
     # The reference is one point from the hold on: where the vehicle was, at the altitude of
     # the route's reference (20 m), for hold_duration_s.
-    assert np.ptp(ref[k], axis=0).max() < 1e-9 and ref[k][0][2] == pytest.approx(20.0, abs=0.05)
+    assert np.ptp(ref[k], axis=0).max() < 1e-9
+    assert ref[k][0][2] == pytest.approx(20.0, abs=0.05)
     assert t[-1] == pytest.approx(sup.hold[0] + s.mission.hold_duration_s, abs=0.02)
-    assert r.summary["hold_brake"] == "in place" and r.summary["safe_hold"]
+    assert r.summary["hold_brake"] == "in place"
+    assert r.summary["safe_hold"]
 
 
 def test_bad_use_is_refused_with_a_clear_error():

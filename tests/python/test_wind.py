@@ -102,7 +102,9 @@ def test_default_urban_field_along_route_reaches_6mps_and_1p7radps():
 def test_urban_city_buildings_and_unknown_parameter():
     u = wind.Urban()
     b = u.city.buildings
-    assert b.ndim == 2 and b.shape[1] == 5 and len(b) > 40
+    assert b.ndim == 2
+    assert b.shape[1] == 5
+    assert len(b) > 40
     np.testing.assert_array_equal(environment.default_city().buildings, b)
     assert u.params["reference_speed_mps"] > 0
     with pytest.raises(uf.InvalidInputError, match="no_such_param"):
@@ -117,7 +119,7 @@ def test_urban_city_buildings_and_unknown_parameter():
 def _linear_grid():
     x, y, z = np.linspace(-10, 10, 5), np.linspace(0, 30, 4), np.array([0.0, 5.0, 20.0])
     X, Y, Z = np.meshgrid(x, y, z, indexing="ij")
-    return dict(x=x, y=y, z=z, u=0.2 * Y + 1.0, v=-0.1 * X, w=0.05 * X + 0.3 * Z)
+    return {"x": x, "y": y, "z": z, "u": 0.2 * Y + 1.0, "v": -0.1 * X, "w": 0.05 * X + 0.3 * Z}
 
 
 def test_grid_reproduces_linear_field_and_curl():

@@ -67,8 +67,9 @@ def parse_length_m(value, where: str, unitless: bool = False) -> float | None:
     """A height tag in metres (None if absent). unitless: a plain count (levels)."""
     if value is None:
         return None
-    if isinstance(value, bool) or isinstance(value, (list, dict, tuple)):
-        raise InvalidInputError(f"{where} = {value!r:.80}: not a height")
+    if isinstance(value, (bool, list, dict, tuple)):
+        msg = f"{where} = {value!r:.80}: not a height"
+        raise InvalidInputError(msg)
     if isinstance(value, (int, float)):
         try:
             h = float(value)
@@ -85,9 +86,11 @@ def parse_length_m(value, where: str, unitless: bool = False) -> float | None:
             h = float(fi.group(1)) * _FEET + float(fi.group(2)) * 0.0254
         else:
             kind = "a number of levels" if unitless else 'a height (e.g. 12, "12 m", "30 meters", "40 ft")'
-            raise InvalidInputError(f"{where} = {value!r:.80}: not {kind}")
+            msg = f"{where} = {value!r:.80}: not {kind}"
+            raise InvalidInputError(msg)
     if not np.isfinite(h) or h < 0 or h > MAX_HEIGHT_M:
-        raise InvalidInputError(f"{where} = {value!r:.80}: must be finite and in [0, {MAX_HEIGHT_M:g}] m")
+        msg = f"{where} = {value!r:.80}: must be finite and in [0, {MAX_HEIGHT_M:g}] m"
+        raise InvalidInputError(msg)
     return h
 
 
@@ -105,7 +108,8 @@ def building_heights(tags, where: str, level_height_m: float, default_height_m: 
         low = min_level * level_height_m if min_level is not None else 0.0
     height = max(height, 0.5)  # a footprint tagged 0 m still stands (and is an obstacle)
     if low >= height:
-        raise InvalidInputError(f"{where}.min_height = {low:g} m: must be below the height ({height:g} m)")
+        msg = f"{where}.min_height = {low:g} m: must be below the height ({height:g} m)"
+        raise InvalidInputError(msg)
     return low, height
 
 
@@ -114,7 +118,8 @@ def enu_polygons(outer_en, holes_en, where: str) -> list:
     try:
         poly = Polygon(outer_en, [h for h in holes_en if len(h) >= 3])
     except (ValueError, TypeError) as exc:
-        raise InvalidInputError(f"{where}: not a polygon ({exc})") from None
+        msg = f"{where}: not a polygon ({exc})"
+        raise InvalidInputError(msg) from None
     geom = poly if poly.is_valid else shapely.make_valid(poly)
     parts = []
     stack = [geom]

@@ -46,20 +46,23 @@ def flat_ground_error_m(distance_m):
 def finite_number(value, name: str) -> float:
     """A JSON number as a finite float (bools, strings, containers and overflow are errors)."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InvalidInputError(f"{name} = {value!r:.80}: must be a number")
+        msg = f"{name} = {value!r:.80}: must be a number"
+        raise InvalidInputError(msg)
     try:
         x = float(value)
     except OverflowError:
         x = math.inf
     if not math.isfinite(x):
-        raise InvalidInputError(f"{name} = {value!r:.80}: must be finite")
+        msg = f"{name} = {value!r:.80}: must be finite"
+        raise InvalidInputError(msg)
     return x
 
 
 def check_origin_lla(origin, name: str = "origin_lla") -> tuple[float, float, float]:
     """(lat_deg, lon_deg, alt_m) as finite floats with |lat| <= 90, |lon| <= 180, |alt| <= 1e6 m."""
     if isinstance(origin, (str, bytes, dict)) or not hasattr(origin, "__len__") or len(origin) != 3:
-        raise InvalidInputError(f"{name} = {origin!r:.80}: must be [lat_deg, lon_deg, alt_m]")
+        msg = f"{name} = {origin!r:.80}: must be [lat_deg, lon_deg, alt_m]"
+        raise InvalidInputError(msg)
     vals = []
     for i, x in enumerate(origin):
         if isinstance(x, np.generic):  # numpy scalars are numbers too
@@ -67,11 +70,14 @@ def check_origin_lla(origin, name: str = "origin_lla") -> tuple[float, float, fl
         vals.append(finite_number(x, f"{name}[{i}]"))
     lat, lon, alt = vals
     if abs(lat) > 90.0:
-        raise InvalidInputError(f"{name}[0] = {lat!r}: latitude must be in [-90, 90] deg")
+        msg = f"{name}[0] = {lat!r}: latitude must be in [-90, 90] deg"
+        raise InvalidInputError(msg)
     if abs(lon) > 180.0:
-        raise InvalidInputError(f"{name}[1] = {lon!r}: longitude must be in [-180, 180] deg")
+        msg = f"{name}[1] = {lon!r}: longitude must be in [-180, 180] deg"
+        raise InvalidInputError(msg)
     if abs(alt) > 1e6:
-        raise InvalidInputError(f"{name}[2] = {alt!r}: altitude must be in [-1e6, 1e6] m")
+        msg = f"{name}[2] = {alt!r}: altitude must be in [-1e6, 1e6] m"
+        raise InvalidInputError(msg)
     return lat, lon, alt
 
 
@@ -94,11 +100,12 @@ def lla_to_enu(lat_deg, lon_deg, alt_m, origin_lla, what: str = "point", max_ran
     far = np.flatnonzero(~(np.maximum(rng, arc) <= max_range_m))
     if far.size:
         k = int(far[0])
-        raise InvalidInputError(
+        msg = (
             f"{what}[{k}] = ({lat[k]:.7f}, {lon[k]:.7f}): {max(rng[k], arc[k]):.0f} m from the origin "
             f"({lat0:.7f}, {lon0:.7f}, {alt0:g}); at most {max_range_m:g} m (ENU tangent-plane error; "
             "docs/formats.md), give an origin near the mission"
         )
+        raise InvalidInputError(msg)
     return enu
 
 

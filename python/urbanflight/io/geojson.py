@@ -29,11 +29,13 @@ def _polygons(geometry: dict, index: int) -> list:
     where = f"features[{index}].geometry.coordinates"
     if kind == "Polygon":
         if not isinstance(coords, list) or not coords:
-            raise InvalidInputError(f"{where}: a Polygon needs a list of rings")
+            msg = f"{where}: a Polygon needs a list of rings"
+            raise InvalidInputError(msg)
         polys = [coords]
     else:
         if not isinstance(coords, list) or not coords or not all(isinstance(p, list) and p for p in coords):
-            raise InvalidInputError(f"{where}: a MultiPolygon needs a list of polygons, each a list of rings")
+            msg = f"{where}: a MultiPolygon needs a list of polygons, each a list of rings"
+            raise InvalidInputError(msg)
         polys = coords
     out = []
     for poly in polys:
@@ -44,9 +46,11 @@ def _polygons(geometry: dict, index: int) -> list:
             except (TypeError, ValueError, OverflowError):
                 arr = np.zeros((0,))
             if arr.ndim != 2 or arr.shape[0] < 3 or arr.shape[1] < 2 or not np.all(np.isfinite(arr[:, :2])):
-                raise InvalidInputError(f"{where}: need rings of >= 3 [lon, lat] pairs (ring {r})")
+                msg = f"{where}: need rings of >= 3 [lon, lat] pairs (ring {r})"
+                raise InvalidInputError(msg)
             if np.any(np.abs(arr[:, 1]) > 90) or np.any(np.abs(arr[:, 0]) > 180):
-                raise InvalidInputError(f"{where}: lon/lat out of range")
+                msg = f"{where}: lon/lat out of range"
+                raise InvalidInputError(msg)
             rings.append(arr[:, :2])
         out.append(rings)
     return out
@@ -55,7 +59,8 @@ def _polygons(geometry: dict, index: int) -> list:
 def _positive(value, name: str, hi: float) -> float:
     x = finite_number(value, name)
     if not (0.0 < x <= hi):
-        raise InvalidInputError(f"{name} = {value!r:.80}: must be finite, > 0 and <= {hi:g}")
+        msg = f"{name} = {value!r:.80}: must be finite, > 0 and <= {hi:g}"
+        raise InvalidInputError(msg)
     return x
 
 
@@ -68,9 +73,11 @@ def _load(source):
     try:
         return json.loads(text)
     except (TypeError, ValueError) as exc:  # JSONDecodeError, or bytes that are not UTF-8
-        raise InvalidInputError(f"geojson: not valid JSON ({exc})") from None
+        msg = f"geojson: not valid JSON ({exc})"
+        raise InvalidInputError(msg) from None
     except RecursionError:
-        raise InvalidInputError("geojson: not valid JSON (nested too deeply)") from None
+        msg = "geojson: not valid JSON (nested too deeply)"
+        raise InvalidInputError(msg) from None
 
 
 def city_from_geojson(
@@ -98,17 +105,21 @@ def city_from_geojson(
         or data.get("type") != "FeatureCollection"
         or not isinstance(data.get("features"), list)
     ):
-        raise InvalidInputError("geojson.type: must be a FeatureCollection with a features list")
+        msg = "geojson.type: must be a FeatureCollection with a features list"
+        raise InvalidInputError(msg)
     parts = []  # (feature index, rings (lon, lat), min_height, height)
     for i, feat in enumerate(data["features"]):
         if not isinstance(feat, dict):
-            raise InvalidInputError(f"features[{i}] = {feat!r:.80}: must be a Feature object")
+            msg = f"features[{i}] = {feat!r:.80}: must be a Feature object"
+            raise InvalidInputError(msg)
         geom = feat.get("geometry") or {}
         props = feat.get("properties") or {}
         if not isinstance(geom, dict):
-            raise InvalidInputError(f"features[{i}].geometry = {geom!r:.80}: must be an object or null")
+            msg = f"features[{i}].geometry = {geom!r:.80}: must be an object or null"
+            raise InvalidInputError(msg)
         if not isinstance(props, dict):
-            raise InvalidInputError(f"features[{i}].properties = {props!r:.80}: must be an object or null")
+            msg = f"features[{i}].properties = {props!r:.80}: must be an object or null"
+            raise InvalidInputError(msg)
         if geom.get("type") not in ("Polygon", "MultiPolygon"):
             continue  # points, lines: not buildings
         if not all_polygons and not fp.is_building(props):
@@ -148,5 +159,6 @@ def city_from_geojson(
         for outer, holes in fp.enu_polygons(en[0], en[1:], f"features[{i}].geometry"):
             out.append((outer, holes, low, height))
     if not out:
-        raise InvalidInputError("geojson.features: every building footprint encloses no area")
+        msg = "geojson.features: every building footprint encloses no area"
+        raise InvalidInputError(msg)
     return fp.make_city(out, origin_lla)

@@ -44,7 +44,8 @@ def _read_areas(path: str, level_height_m: float, default_height_m: float) -> li
     except InvalidInputError:
         raise
     except (RuntimeError, ValueError, OSError) as exc:  # osmium: unreadable or corrupt file
-        raise InvalidInputError(f"osm {path!r}: not a readable OpenStreetMap file ({exc})") from None
+        msg = f"osm {path!r}: not a readable OpenStreetMap file ({exc})"
+        raise InvalidInputError(msg) from None
     return parts
 
 
@@ -60,7 +61,8 @@ def city_from_osm(
     """
     src = os.fspath(path)
     if not os.path.exists(src):
-        raise InvalidInputError(f"osm {src!r}: file not found")
+        msg = f"osm {src!r}: file not found"
+        raise InvalidInputError(msg)
     _regular(src, "osm", MAX_INPUT_BYTES["osm"])  # a regular file within its size cap
     for name, v, hi in (
         ("level_height_m", level_height_m, 100.0),
@@ -68,7 +70,8 @@ def city_from_osm(
     ):
         x = finite_number(v, name)
         if not (0.0 < x <= hi):
-            raise InvalidInputError(f"{name} = {v!r:.80}: must be finite, > 0 and <= {hi:g}")
+            msg = f"{name} = {v!r:.80}: must be finite, > 0 and <= {hi:g}"
+            raise InvalidInputError(msg)
     if origin_lla is not None:
         origin_lla = check_origin_lla(origin_lla)
     parts = _read_areas(src, float(level_height_m), float(default_height_m))

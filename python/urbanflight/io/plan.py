@@ -115,23 +115,27 @@ class PlanMission:
 def _command(item, i: int) -> int:
     c = item.get("command")
     if isinstance(c, bool) or not isinstance(c, (int, float)):
-        raise InvalidInputError(f"mission.items[{i}].command = {c!r:.80}: must be a MAVLink command number")
+        msg = f"mission.items[{i}].command = {c!r:.80}: must be a MAVLink command number"
+        raise InvalidInputError(msg)
     if isinstance(c, float) and not (math.isfinite(c) and c.is_integer()):
-        raise InvalidInputError(f"mission.items[{i}].command = {c!r:.80}: must be an integer")
+        msg = f"mission.items[{i}].command = {c!r:.80}: must be an integer"
+        raise InvalidInputError(msg)
     return int(c)
 
 
 def _frame(item, i: int) -> int:
     f = item.get("frame", mav.MAV_FRAME_GLOBAL_RELATIVE_ALT)  # absent: QGroundControl's default
     if isinstance(f, bool) or not isinstance(f, (int, float)) or not float(f).is_integer():
-        raise InvalidInputError(f"mission.items[{i}].frame = {f!r:.80}: must be a MAV_FRAME number")
+        msg = f"mission.items[{i}].frame = {f!r:.80}: must be a MAV_FRAME number"
+        raise InvalidInputError(msg)
     return int(f)
 
 
 def _params(item, i: int) -> list:
     p = item.get("params")
     if not isinstance(p, list) or len(p) < 7:
-        raise InvalidInputError(f"mission.items[{i}].params: need 7 parameters")
+        msg = f"mission.items[{i}].params: need 7 parameters"
+        raise InvalidInputError(msg)
     return p
 
 
@@ -143,9 +147,8 @@ def _latlon(p, i: int):
     if lat == 0.0 and lon == 0.0:
         return None
     if abs(lat) > 90.0 or abs(lon) > 180.0:
-        raise InvalidInputError(
-            f"mission.items[{i}].params: latitude {lat!r} / longitude {lon!r} out of range"
-        )
+        msg = f"mission.items[{i}].params: latitude {lat!r} / longitude {lon!r} out of range"
+        raise InvalidInputError(msg)
     return lat, lon
 
 
@@ -156,16 +159,18 @@ def _amsl(frame: int, alt: float, lat: float, lon: float, home_alt: float, terra
         return alt
     if frame in _TERRAIN_FRAMES:
         if terrain is None:
-            raise InvalidInputError(
+            msg = (
                 f"mission.items[{i}].frame = {frame} ({_name('MAV_FRAME', frame)}): altitude above terrain needs a "
                 "terrain model (read_plan(..., terrain_amsl_m=f)); none was given"
             )
+            raise InvalidInputError(msg)
         ground = finite_number(float(terrain(lat, lon)), f"terrain_amsl_m({lat}, {lon})")
         return ground + alt
-    raise InvalidInputError(
+    msg = (
         f"mission.items[{i}].frame = {frame} ({_name('MAV_FRAME', frame)}): not a global "
         "altitude frame (0 AMSL, 3 relative, 10 terrain and their _INT forms)"
     )
+    raise InvalidInputError(msg)
 
 
 def _load(path) -> dict:
@@ -174,15 +179,18 @@ def _load(path) -> dict:
     try:
         plan = json.loads(data.decode("utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InvalidInputError(f"{src}: not valid JSON ({exc})") from None
+        msg = f"{src}: not valid JSON ({exc})"
+        raise InvalidInputError(msg) from None
     except RecursionError:
-        raise InvalidInputError(f"{src}: not valid JSON (nested too deeply)") from None
+        msg = f"{src}: not valid JSON (nested too deeply)"
+        raise InvalidInputError(msg) from None
     if (
         not isinstance(plan, dict)
         or plan.get("fileType") != "Plan"
         or not isinstance(plan.get("mission"), dict)
     ):
-        raise InvalidInputError(f"{src}: fileType must be 'Plan' with a mission object")
+        msg = f"{src}: fileType must be 'Plan' with a mission object"
+        raise InvalidInputError(msg)
     return plan
 
 
@@ -190,7 +198,8 @@ def _read_fence(plan: dict, origin, home_alt: float) -> tuple[Geofence, np.ndarr
     fence = Geofence()
     gf = plan.get("geoFence") or {}
     if not isinstance(gf, dict):
-        raise InvalidInputError(f"geoFence = {gf!r:.80}: must be an object")
+        msg = f"geoFence = {gf!r:.80}: must be an object"
+        raise InvalidInputError(msg)
     for k, poly in enumerate(gf.get("polygons") or []):
         where = f"geoFence.polygons[{k}]"
         pts = poly.get("polygon") if isinstance(poly, dict) else None
@@ -199,18 +208,21 @@ def _read_fence(plan: dict, origin, home_alt: float) -> tuple[Geofence, np.ndarr
         except (TypeError, ValueError):
             arr = np.zeros(0)
         if arr.ndim != 2 or arr.shape[0] < 3 or arr.shape[1] != 2 or not np.all(np.isfinite(arr)):
-            raise InvalidInputError(f"{where}.polygon: need >= 3 [lat, lon] pairs")
+            msg = f"{where}.polygon: need >= 3 [lat, lon] pairs"
+            raise InvalidInputError(msg)
         en = lla_to_enu(arr[:, 0], arr[:, 1], home_alt, origin, f"{where}.polygon")[:, :2]
         (fence.inclusion_polygons if poly.get("inclusion", True) else fence.exclusion_polygons).append(en)
     for k, circ in enumerate(gf.get("circles") or []):
         where = f"geoFence.circles[{k}]"
         c = circ.get("circle") if isinstance(circ, dict) else None
         if not isinstance(c, dict) or not isinstance(c.get("center"), list) or len(c["center"]) != 2:
-            raise InvalidInputError(f"{where}.circle: need center [lat, lon] and radius")
+            msg = f"{where}.circle: need center [lat, lon] and radius"
+            raise InvalidInputError(msg)
         lat, lon = (finite_number(v, f"{where}.circle.center[{j}]") for j, v in enumerate(c["center"]))
         r = finite_number(c.get("radius"), f"{where}.circle.radius")
         if r <= 0:
-            raise InvalidInputError(f"{where}.circle.radius = {r!r}: must be > 0")
+            msg = f"{where}.circle.radius = {r!r}: must be > 0"
+            raise InvalidInputError(msg)
         en = lla_to_enu(lat, lon, home_alt, origin, f"{where}.circle.center")[0, :2]
         (fence.inclusion_circles if circ.get("inclusion", True) else fence.exclusion_circles).append((en, r))
     rp = plan.get("rallyPoints") or {}
@@ -222,7 +234,8 @@ def _read_fence(plan: dict, origin, home_alt: float) -> tuple[Geofence, np.ndarr
         except (TypeError, ValueError):
             arr = np.zeros(0)
         if arr.ndim != 2 or arr.shape[1] != 3 or not np.all(np.isfinite(arr)):
-            raise InvalidInputError("rallyPoints.points: need [lat, lon, alt] triples (alt relative to home)")
+            msg = "rallyPoints.points: need [lat, lon, alt] triples (alt relative to home)"
+            raise InvalidInputError(msg)
         rally = lla_to_enu(arr[:, 0], arr[:, 1], home_alt + arr[:, 2], origin, "rallyPoints.points")
     return fence, rally
 
@@ -251,16 +264,19 @@ def check_geofence(waypoints_m, fence: Geofence, circle_segments: int = 64) -> N
         zone = unary_union([p.buffer(0) for p in inc])
         for s, n in zip(shapes, names):
             if not zone.covers(s):
-                raise InvalidInputError(f"route: {n} leaves the geofence's inclusion zone")
+                msg = f"route: {n} leaves the geofence's inclusion zone"
+                raise InvalidInputError(msg)
     for j, p in enumerate(fence.exclusion_polygons):
         ex = Polygon(p).buffer(0)
         for s, n in zip(shapes, names):
             if s.intersects(ex):
-                raise InvalidInputError(f"route: {n} enters geofence exclusion polygon {j}")
+                msg = f"route: {n} enters geofence exclusion polygon {j}"
+                raise InvalidInputError(msg)
     for j, (c, r) in enumerate(fence.exclusion_circles):
         for s, n in zip(shapes, names):
             if s.distance(Point(c)) <= r:
-                raise InvalidInputError(f"route: {n} enters geofence exclusion circle {j} (radius {r:g} m)")
+                msg = f"route: {n} enters geofence exclusion circle {j} (radius {r:g} m)"
+                raise InvalidInputError(msg)
 
 
 def read_plan(path, origin_lla=None, terrain_amsl_m=None) -> PlanMission:
@@ -274,14 +290,14 @@ def read_plan(path, origin_lla=None, terrain_amsl_m=None) -> PlanMission:
     mission = plan["mission"]
     home = mission.get("plannedHomePosition")
     if not isinstance(home, list) or len(home) < 3:
-        raise InvalidInputError(
-            f"mission.plannedHomePosition = {home!r:.80}: missing or not [lat, lon, alt] (needed for home and altitudes)"
-        )
+        msg = f"mission.plannedHomePosition = {home!r:.80}: missing or not [lat, lon, alt] (needed for home and altitudes)"
+        raise InvalidInputError(msg)
     home = check_origin_lla(home[:3], "mission.plannedHomePosition")
     origin = home if origin_lla is None else check_origin_lla(origin_lla)
     items = mission.get("items", [])
     if not isinstance(items, list):
-        raise InvalidInputError(f"mission.items = {items!r:.80}: must be a list")
+        msg = f"mission.items = {items!r:.80}: must be a list"
+        raise InvalidInputError(msg)
     speed = mission.get("hoverSpeed", mission.get("cruiseSpeed"))
     speed = None if speed is None else finite_number(speed, "mission.hoverSpeed")
     lla, from_item, leg_speed, holds, skipped = [], [], [], [], []
@@ -295,15 +311,18 @@ def read_plan(path, origin_lla=None, terrain_amsl_m=None) -> PlanMission:
 
     for i, item in enumerate(items):
         if not isinstance(item, dict):
-            raise InvalidInputError(f"mission.items[{i}] = {item!r:.80}: must be an object")
+            msg = f"mission.items[{i}] = {item!r:.80}: must be an object"
+            raise InvalidInputError(msg)
         kind = item.get("type")
         if kind == "ComplexItem":
-            raise InvalidInputError(
+            msg = (
                 f"mission.items[{i}]: complex item ({item.get('complexItemType', 'unknown')!r:.40}) is not "
                 "supported; convert it to simple waypoints in QGroundControl"
             )
+            raise InvalidInputError(msg)
         if kind != "SimpleItem":
-            raise InvalidInputError(f"mission.items[{i}].type = {kind!r:.80}: expected SimpleItem")
+            msg = f"mission.items[{i}].type = {kind!r:.80}: expected SimpleItem"
+            raise InvalidInputError(msg)
         cmd = _command(item, i)
         name = _name("MAV_CMD", cmd)
         if ended_by is not None:
@@ -315,13 +334,14 @@ def read_plan(path, origin_lla=None, terrain_amsl_m=None) -> PlanMission:
             if v > 0:  # -1 / 0: no change
                 speed = v
             continue
-        if cmd not in (_TAKEOFF, _WAYPOINT, _LAND, _RTL) + _LOITERS:
+        if cmd not in (_TAKEOFF, _WAYPOINT, _LAND, _RTL, *_LOITERS):
             skipped.append(f"items[{i}] {name}")
             continue
         p = _params(item, i)
         if cmd == _RTL:
             if here is None:
-                raise InvalidInputError(f"mission.items[{i}]: {name} before any position item")
+                msg = f"mission.items[{i}]: {name} before any position item"
+                raise InvalidInputError(msg)
             add((home[0], home[1], here[2]), i)
             add((home[0], home[1], home[2]), i)
             lands, ended_by = True, name
@@ -329,17 +349,14 @@ def read_plan(path, origin_lla=None, terrain_amsl_m=None) -> PlanMission:
         frame = _frame(item, i)
         ll = _latlon(p, i)
         if ll is None:
-            if cmd == _TAKEOFF or here is None:
-                ll = (home[0], home[1])
-            else:
-                ll = (here[0], here[1])
+            ll = (home[0], home[1]) if cmd == _TAKEOFF or here is None else (here[0], here[1])
         if p[6] is None:
-            raise InvalidInputError(f"mission.items[{i}].params[6]: altitude missing")
+            msg = f"mission.items[{i}].params[6]: altitude missing"
+            raise InvalidInputError(msg)
         alt = finite_number(p[6], f"mission.items[{i}].params[6]")
         if abs(alt) > 1e6:
-            raise InvalidInputError(
-                f"mission.items[{i}].params[6] = {alt!r}: altitude must be in [-1e6, 1e6] m"
-            )
+            msg = f"mission.items[{i}].params[6] = {alt!r}: altitude must be in [-1e6, 1e6] m"
+            raise InvalidInputError(msg)
         amsl = _amsl(frame, alt, ll[0], ll[1], home[2], terrain_amsl_m, i)
         if cmd == _LAND:
             if here is not None and (ll[0], ll[1]) != (here[0], here[1]):
@@ -356,12 +373,14 @@ def read_plan(path, origin_lla=None, terrain_amsl_m=None) -> PlanMission:
     if skipped:
         warnings.warn(f"{src}: not flown, kept for export: " + "; ".join(skipped), stacklevel=2)
     if len(lla) < 2:
-        raise InvalidInputError(f"mission.items: {len(lla)} waypoint(s), need at least 2")
+        msg = f"mission.items: {len(lla)} waypoint(s), need at least 2"
+        raise InvalidInputError(msg)
     arr = np.asarray(lla, dtype=float)
     w = lla_to_enu(arr[:, 0], arr[:, 1], arr[:, 2], origin, "mission waypoint", MAX_RANGE_M)
     bad = np.argwhere(~np.isfinite(w))
     if bad.size:
-        raise InvalidInputError(f"{src}: waypoint {bad[0][0]} has a non-finite coordinate")
+        msg = f"{src}: waypoint {bad[0][0]} has a non-finite coordinate"
+        raise InvalidInputError(msg)
     fence, rally = _read_fence(plan, origin, home[2])
     check_geofence(w, fence)
     return PlanMission(
@@ -415,13 +434,16 @@ def write_plan(
     """
     origin = check_origin_lla(origin_lla)
     if isinstance(rotor_count, bool) or rotor_count not in VEHICLE_TYPE_FOR_ROTORS:
-        raise InvalidInputError(f"rotor_count = {rotor_count!r}: must be 4, 6 or 8")
+        msg = f"rotor_count = {rotor_count!r}: must be 4, 6 or 8"
+        raise InvalidInputError(msg)
     cruise = finite_number(cruise_speed_mps, "cruise_speed_mps")
     if cruise <= 0:
-        raise InvalidInputError(f"cruise_speed_mps = {cruise!r}: must be > 0")
+        msg = f"cruise_speed_mps = {cruise!r}: must be > 0"
+        raise InvalidInputError(msg)
     w = np.asarray(waypoints, dtype=float)
     if w.ndim != 2 or w.shape[1] != 3 or len(w) < 1 or not np.all(np.isfinite(w)):
-        raise InvalidInputError(f"waypoints: need finite (N, 3) ENU points (got shape {w.shape})")
+        msg = f"waypoints: need finite (N, 3) ENU points (got shape {w.shape})"
+        raise InvalidInputError(msg)
     if source is None:
         lla = enu_to_lla(w, origin)
         items = [
@@ -447,7 +469,8 @@ def write_plan(
         home = source.home_lla
         rows = list(range(len(w))) if source_rows is None else [int(r) for r in source_rows]
         if len(rows) != len(w):
-            raise InvalidInputError(f"source_rows: {len(rows)} entries for {len(w)} waypoints")
+            msg = f"source_rows: {len(rows)} entries for {len(w)} waypoints"
+            raise InvalidInputError(msg)
         src_items = plan["mission"]["items"]
         inserts: dict = {}  # source item index -> new items after it
         last_item = -1

@@ -21,10 +21,12 @@ from .plan import read_plan, write_plan  # noqa: F401  (re-exported)
 
 def _check_waypoints(w: np.ndarray, source: str) -> np.ndarray:
     if w.ndim != 2 or w.shape[1] != 3 or w.shape[0] < 2:
-        raise InvalidInputError(f"{source}: need at least 2 waypoints with x, y, z (got shape {w.shape})")
+        msg = f"{source}: need at least 2 waypoints with x, y, z (got shape {w.shape})"
+        raise InvalidInputError(msg)
     bad = np.argwhere(~np.isfinite(w))
     if bad.size:
-        raise InvalidInputError(f"{source}: waypoint {bad[0][0]} has a non-finite coordinate")
+        msg = f"{source}: waypoint {bad[0][0]} has a non-finite coordinate"
+        raise InvalidInputError(msg)
     return w
 
 
@@ -34,7 +36,8 @@ def read_csv_waypoints(path) -> np.ndarray:
     try:
         rows = _read_csv_rows(path, io.StringIO(text, newline=""))
     except csv.Error as exc:
-        raise InvalidInputError(f"{os.fspath(path)}: not CSV ({exc})") from None
+        msg = f"{os.fspath(path)}: not CSV ({exc})"
+        raise InvalidInputError(msg) from None
     return _check_waypoints(np.asarray(rows, dtype=float).reshape(-1, 3), os.fspath(path))
 
 
@@ -57,17 +60,15 @@ def _read_csv_rows(path, fh) -> list:
             if not any(_is_number(v) for v in row[:3]):
                 continue  # a header: no numeric field
         if len(row) < 3:
-            raise InvalidInputError(
-                f"{os.fspath(path)}: row {lineno}: need x, y, z (got {len(row)} column(s))"
-            )
+            msg = f"{os.fspath(path)}: row {lineno}: need x, y, z (got {len(row)} column(s))"
+            raise InvalidInputError(msg)
         vals = []
         for col, v in enumerate(row[:3], start=1):
             try:
                 vals.append(float(v))
             except ValueError:
-                raise InvalidInputError(
-                    f"{os.fspath(path)}: row {lineno}, column {col}: {v!r:.40} is not a number"
-                ) from None
+                msg = f"{os.fspath(path)}: row {lineno}, column {col}: {v!r:.40} is not a number"
+                raise InvalidInputError(msg) from None
         rows.append(vals)
     return rows
 

@@ -60,7 +60,8 @@ class DragModel:
         k > 1 the drag predicted at speeds above the current air speed (a headwind
         leg) grows, the worst case over c in [c / k, k c]; at v0 it is unchanged."""
         if not (math.isfinite(k) and k > 0.0):
-            raise ValueError(f"drag coefficient margin k = {k!r}: must be finite and > 0")
+            msg = f"drag coefficient margin k = {k!r}: must be finite and > 0"
+            raise ValueError(msg)
         v0 = np.asarray(velocity_mps, dtype=float)
         wind = v0 - (v0 - self.wind_mps) / math.sqrt(k)
         return DragModel(coeff_over_mass=self.coeff_over_mass * k, wind_mps=wind)

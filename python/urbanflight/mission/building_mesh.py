@@ -55,14 +55,17 @@ def near_footprints(city, lo=None, hi=None) -> list:
     out = []
     for fp in city.footprints:
         o = _ring(fp["outer"])
-        if lo is not None and hi is not None:
-            if (
+        if (
+            lo is not None
+            and hi is not None
+            and (
                 o[:, 0].max() < lo[0]
                 or o[:, 0].min() > hi[0]
                 or o[:, 1].max() < lo[1]
                 or o[:, 1].min() > hi[1]
-            ):
-                continue
+            )
+        ):
+            continue
         out.append(fp)
     return out
 

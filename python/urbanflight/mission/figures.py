@@ -23,6 +23,8 @@ import os
 
 import numpy as np
 
+from .._core import InvalidInputError
+
 __all__ = [
     "FIGURES",
     "FIGURE_FORMATS",
@@ -93,8 +95,7 @@ def _skipped_points(result):
                 out.append(np.asarray(w["position"], dtype=float))
     if not out:
         return np.zeros((0, 3))
-    pts = np.unique(np.round(np.array(out), 6), axis=0)
-    return pts
+    return np.unique(np.round(np.array(out), 6), axis=0)
 
 
 _LIGHT = np.array([-0.4, -0.6, 0.7]) / np.linalg.norm([-0.4, -0.6, 0.7])
@@ -524,9 +525,8 @@ FIGURE_FORMATS = ("png", "svg", "pdf")
 def check_dpi(dpi) -> None:
     """InvalidInputError unless dpi is a number in [10, 1200]."""
     if isinstance(dpi, bool) or not (isinstance(dpi, (int, float)) and 10 <= dpi <= 1200):
-        from .._core import InvalidInputError
-
-        raise InvalidInputError(f"dpi = {dpi!r}: must be a number in [10, 1200]")
+        msg = f"dpi = {dpi!r}: must be a number in [10, 1200]"
+        raise InvalidInputError(msg)
 
 
 def save_figure(fig, path, dpi: int = 150):
@@ -534,9 +534,8 @@ def save_figure(fig, path, dpi: int = 150):
     name beside it, then move it into place (a reader never sees half a file)."""
     fmt = os.path.splitext(os.fspath(path))[1].lstrip(".").lower()
     if fmt not in FIGURE_FORMATS:
-        from .._core import InvalidInputError
-
-        raise InvalidInputError(f"figure format = {fmt!r}: must be one of {', '.join(FIGURE_FORMATS)}")
+        msg = f"figure format = {fmt!r}: must be one of {', '.join(FIGURE_FORMATS)}"
+        raise InvalidInputError(msg)
     check_dpi(dpi)
     tmp = f"{os.fspath(path)}.tmp-{os.getpid()}"
     try:

@@ -33,7 +33,7 @@ def _axes_traces(p, r):
     out = []
     for c in range(3):
         e = p + _AXIS_LEN_M * r[:, c]
-        out.append(dict(x=[p[0], e[0]], y=[p[1], e[1]], z=[p[2], e[2]]))
+        out.append({"x": [p[0], e[0]], "y": [p[1], e[1]], "z": [p[2], e[2]]})
     return out
 
 
@@ -86,7 +86,7 @@ def flight_figure(result):
             z=[None],
             mode="lines",
             name="planned (reference in force)",
-            line=dict(width=4, color="rgb(33,145,140)"),
+            line={"width": 4, "color": "rgb(33,145,140)"},
             legendgroup="planned",
         )
     )
@@ -97,7 +97,7 @@ def flight_figure(result):
             z=[None],
             mode="lines",
             name="flown",
-            line=dict(width=6, color="rgb(188,55,84)"),
+            line={"width": 6, "color": "rgb(188,55,84)"},
             legendgroup="flown",
         )
     )
@@ -111,12 +111,12 @@ def flight_figure(result):
             showlegend=False,
             legendgroup="planned",
             hovertemplate="planned<extra></extra>",
-            line=dict(
-                width=4,
-                color=ref_speed,
-                colorscale="Viridis",
-                colorbar=dict(title="planned speed [m/s]", x=1.0, len=0.45, y=0.75),
-            ),
+            line={
+                "width": 4,
+                "color": ref_speed,
+                "colorscale": "Viridis",
+                "colorbar": {"title": "planned speed [m/s]", "x": 1.0, "len": 0.45, "y": 0.75},
+            },
         )
     )
     traces.append(
@@ -130,12 +130,12 @@ def flight_figure(result):
             legendgroup="flown",
             customdata=np.column_stack([t, err]),
             hovertemplate="t %{customdata[0]:.2f} s<br>error %{customdata[1]:.3f} m<extra></extra>",
-            line=dict(
-                width=6,
-                color=err,
-                colorscale="Inferno",
-                colorbar=dict(title="tracking error [m]", x=1.0, len=0.45, y=0.25),
-            ),
+            line={
+                "width": 6,
+                "color": err,
+                "colorscale": "Inferno",
+                "colorbar": {"title": "tracking error [m]", "x": 1.0, "len": 0.45, "y": 0.25},
+            },
         )
     )
     traces.append(
@@ -145,7 +145,7 @@ def flight_figure(result):
             z=w[:, 2],
             mode="markers",
             name="original waypoints",
-            marker=dict(size=5, color="green", line=dict(color="black", width=1)),
+            marker={"size": 5, "color": "green", "line": {"color": "black", "width": 1}},
         )
     )
     ins = _flown_points(result, ("turn_entry", "turn_exit"))
@@ -156,7 +156,7 @@ def flight_figure(result):
             z=ins[:, 2],
             mode="markers",
             name="inserted P-/P+",
-            marker=dict(size=3.5, color="orange", symbol="diamond"),
+            marker={"size": 3.5, "color": "orange", "symbol": "diamond"},
         )
     )
     sk = _skipped_points(result)
@@ -167,7 +167,7 @@ def flight_figure(result):
             z=sk[:, 2],
             mode="markers",
             name="left out (cut corners)",
-            marker=dict(size=5, color="red", symbol="x"),
+            marker={"size": 5, "color": "red", "symbol": "x"},
         )
     )
 
@@ -186,7 +186,9 @@ def flight_figure(result):
     ):
         tr = _axes_traces(pos[idx[0]], rots[idx[0]])[c]
         traces.append(
-            go.Scatter3d(**tr, mode="lines", name=name, line=dict(width=8, color=col), legendgroup="vehicle")
+            go.Scatter3d(
+                **tr, mode="lines", name=name, line={"width": 8, "color": col}, legendgroup="vehicle"
+            )
         )
     frames, steps = [], []
     for k in idx:
@@ -199,62 +201,73 @@ def flight_figure(result):
             )
         )
         steps.append(
-            dict(
-                method="animate",
-                label=name,
-                args=[
+            {
+                "method": "animate",
+                "label": name,
+                "args": [
                     [name],
-                    dict(mode="immediate", frame=dict(duration=0, redraw=True), transition=dict(duration=0)),
+                    {
+                        "mode": "immediate",
+                        "frame": {"duration": 0, "redraw": True},
+                        "transition": {"duration": 0},
+                    },
                 ],
-            )
+            }
         )
     s = result.summary
     fig = go.Figure(data=traces, frames=frames)
     fig.update_layout(
         title=f"{result.scenario.name}: {s['mission_time_s']:.1f} s, RMS error {s['rms_position_error_m']:.2f} m "
         f"({s['controller']}, {s['replans']} replans)",
-        scene=dict(
-            xaxis_title="east [m]",
-            yaxis_title="north [m]",
-            zaxis_title="up [m]",
-            aspectmode="data",
-            xaxis=dict(range=[lo[0], hi[0]]),
-            yaxis=dict(range=[lo[1], hi[1]]),
-            zaxis=dict(range=[0.0, max(hi[2], 40.0)]),
-            camera=dict(eye=dict(x=-1.3, y=-2.1, z=1.3)),
-        ),
-        legend=dict(x=0.0, y=1.0, bgcolor="rgba(255,255,255,0.7)"),
-        margin=dict(l=0, r=0, t=40, b=0),
+        scene={
+            "xaxis_title": "east [m]",
+            "yaxis_title": "north [m]",
+            "zaxis_title": "up [m]",
+            "aspectmode": "data",
+            "xaxis": {"range": [lo[0], hi[0]]},
+            "yaxis": {"range": [lo[1], hi[1]]},
+            "zaxis": {"range": [0.0, max(hi[2], 40.0)]},
+            "camera": {"eye": {"x": -1.3, "y": -2.1, "z": 1.3}},
+        },
+        legend={"x": 0.0, "y": 1.0, "bgcolor": "rgba(255,255,255,0.7)"},
+        margin={"l": 0, "r": 0, "t": 40, "b": 0},
         updatemenus=[
-            dict(
-                type="buttons",
-                x=0.05,
-                y=0.05,
-                xanchor="left",
-                yanchor="bottom",
-                buttons=[
-                    dict(
-                        label="Play",
-                        method="animate",
-                        args=[
+            {
+                "type": "buttons",
+                "x": 0.05,
+                "y": 0.05,
+                "xanchor": "left",
+                "yanchor": "bottom",
+                "buttons": [
+                    {
+                        "label": "Play",
+                        "method": "animate",
+                        "args": [
                             None,
-                            dict(
-                                frame=dict(duration=int(FRAME_PERIOD_S * 1000), redraw=True),
-                                fromcurrent=True,
-                                transition=dict(duration=0),
-                            ),
+                            {
+                                "frame": {"duration": int(FRAME_PERIOD_S * 1000), "redraw": True},
+                                "fromcurrent": True,
+                                "transition": {"duration": 0},
+                            },
                         ],
-                    ),
-                    dict(
-                        label="Pause",
-                        method="animate",
-                        args=[[None], dict(mode="immediate", frame=dict(duration=0, redraw=False))],
-                    ),
+                    },
+                    {
+                        "label": "Pause",
+                        "method": "animate",
+                        "args": [[None], {"mode": "immediate", "frame": {"duration": 0, "redraw": False}}],
+                    },
                 ],
-            )
+            }
         ],
         sliders=[
-            dict(active=0, x=0.15, len=0.8, y=0.0, currentvalue=dict(prefix="t = ", suffix=" s"), steps=steps)
+            {
+                "active": 0,
+                "x": 0.15,
+                "len": 0.8,
+                "y": 0.0,
+                "currentvalue": {"prefix": "t = ", "suffix": " s"},
+                "steps": steps,
+            }
         ],
     )
     return fig

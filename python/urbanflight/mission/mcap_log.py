@@ -25,8 +25,11 @@ from __future__ import annotations
 
 import json
 import math
+from types import SimpleNamespace
 
 import numpy as np
+
+from .._core import InvalidInputError
 
 __all__ = [
     "JSON_TOPICS",
@@ -140,10 +143,8 @@ def write_tracking_mcap(
     here; pass ``wind.city`` for an UrbanWind). rate_hz: messages per second per topic, at most
     the log's own rate (>= 1); the first and the last sample are always written.
     """
-    from types import SimpleNamespace
 
     from .. import power, rotation, vehicles
-    from .._core import InvalidInputError
     from .flown import flown_power
 
     if (
@@ -151,19 +152,20 @@ def write_tracking_mcap(
         or not isinstance(rate_hz, (int, float))
         or not (math.isfinite(rate_hz) and rate_hz >= 1.0)
     ):
-        raise InvalidInputError(f"rate_hz = {rate_hz!r:.40}: must be a number >= 1")
+        msg = f"rate_hz = {rate_hz!r:.40}: must be a number >= 1"
+        raise InvalidInputError(msg)
     if (
         trajectory is None
         or not hasattr(trajectory, "duration")
         or not callable(getattr(trajectory, "sample", None))
     ):
-        raise InvalidInputError(
-            f"trajectory: must be the tracked trajectory (.duration, .sample(t)), got {trajectory!r:.60}"
-        )
+        msg = f"trajectory: must be the tracked trajectory (.duration, .sample(t)), got {trajectory!r:.60}"
+        raise InvalidInputError(msg)
     vehicle = vehicles.s1000() if vehicle is None else vehicle
     t_all = np.asarray(result.time, dtype=float)
     if len(t_all) < 2:
-        raise InvalidInputError(f"result: a TrackingResult with >= 2 logged samples, got {len(t_all)}")
+        msg = f"result: a TrackingResult with >= 2 logged samples, got {len(t_all)}"
+        raise InvalidInputError(msg)
     dt = float(np.median(np.diff(t_all)))
     step = max(1, int(math.floor(1.0 / (rate_hz * dt) + 1e-6)))
     k = np.arange(0, len(t_all), step)

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 
@@ -146,13 +145,13 @@ class MissionPlanner:
     """
 
     def __init__(
-        self, scenario: Scenario, vehicle, occupancy: Optional[OccupancyMap], base_limits: PlannerLimits
+        self, scenario: Scenario, vehicle, occupancy: OccupancyMap | None, base_limits: PlannerLimits
     ):
         self.s = scenario
         self.vehicle = vehicle
         self.occupancy = occupancy
         self.base_limits = base_limits
-        self.last_error: Optional[Exception] = None  # why the last brake() found no line
+        self.last_error: Exception | None = None  # why the last brake() found no line
 
     # ----- the route -----------------------------------------------------------------
     def disturbance(self, est, t_s: float) -> DisturbanceEstimate:
@@ -176,11 +175,11 @@ class MissionPlanner:
             drag = drag.with_coeff_margin(
                 p.drag_coeff_margin, np.zeros(3) if velocity_mps is None else velocity_mps
             )
-        kw = dict(
-            max_tilt_with_drag_rad=math.radians(p.max_tilt_with_drag_deg),
-            min_tilt_rad=min(math.radians(p.min_tilt_deg), limits.max_tilt_rad),
-            min_speed_mps=min(p.min_speed_mps, limits.max_speed_mps),
-        )
+        kw = {
+            "max_tilt_with_drag_rad": math.radians(p.max_tilt_with_drag_deg),
+            "min_tilt_rad": min(math.radians(p.min_tilt_deg), limits.max_tilt_rad),
+            "min_speed_mps": min(p.min_speed_mps, limits.max_speed_mps),
+        }
         try:
             res = plan_adapted(waypoints, limits, occ, start, dist, drag, **kw)
         except Error:
@@ -295,7 +294,7 @@ class MissionPlanner:
             air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps),
         )
 
-    def _brake_lines(self, start: StartState, limits: PlannerLimits, hold_z_m: Optional[float]):
+    def _brake_lines(self, start: StartState, limits: PlannerLimits, hold_z_m: float | None):
         """(limits with the speed capped at BRAKE_SPEED_MPS, [end points of candidate braking
         lines, shortest first]) from the start state along its horizontal velocity (or its
         heading when at rest), from the braking distance at the planning tilt up."""
@@ -324,8 +323,8 @@ class MissionPlanner:
         start: StartState,
         limits: PlannerLimits,
         dist: DisturbanceEstimate,
-        hold_z_m: Optional[float] = None,
-    ) -> Optional[Trajectory]:
+        hold_z_m: float | None = None,
+    ) -> Trajectory | None:
         """A planned stop from the moving start state: a straight braking line along the
         horizontal velocity, flown by the planner's moving-start primitives (a straight leg
         when the start is on the line, else the lateral correction that joins it, or the
@@ -414,7 +413,7 @@ class MissionPlanner:
             return np.asarray(start.position_m, dtype=float).copy()
         return self._brake_lines(start, limits, None)[1][0]
 
-    def downwind_point(self, p0, wind_mps, drift_mps, p_stop=None) -> Optional[np.ndarray]:
+    def downwind_point(self, p0, wind_mps, drift_mps, p_stop=None) -> np.ndarray | None:
         """The nearest point downwind of the stop point p_stop (default p0; same altitude,
         every DOWNWIND_STEP_M up to DOWNWIND_RANGE_M) reached from p0 through p_stop by clear
         straight lines and whose landing drift is clear; None when there is none."""

@@ -13,9 +13,10 @@ the loop and the mission planner of mission/planner.py) decides what it follows.
 
 from __future__ import annotations
 
+import copy
 import math
+import os
 from dataclasses import dataclass, field
-from typing import Optional
 
 import numpy as np
 
@@ -50,7 +51,7 @@ class MissionResult:
     summary: dict
     log: dict  # time series at mission.log_rate_hz (numpy arrays)
     waypoints: np.ndarray  # the A* (or given) waypoints, (N, 3)
-    raw_path: Optional[np.ndarray]
+    raw_path: np.ndarray | None
     plans: list  # PlanRecord, in time order
     power: dict  # time, power_w, energy_wh (cumulative), drawn_power_w, drawn_energy_wh,
     # voltage_v (pack, predicted), over the log time grid
@@ -88,9 +89,11 @@ class Fault:
     def events(self):
         """[(time_s, apply(loop))]: the start and, for a finite duration, the end."""
         if self.kind not in FAULT_KINDS:
-            raise InvalidInputError(f"fault kind = {self.kind!r}: must be one of {', '.join(FAULT_KINDS)}")
+            msg = f"fault kind = {self.kind!r}: must be one of {', '.join(FAULT_KINDS)}"
+            raise InvalidInputError(msg)
         if not (math.isfinite(self.time_s) and self.time_s >= 0.0) or not self.duration_s > 0.0:
-            raise InvalidInputError(f"fault {self.kind}: time_s must be finite >= 0 and duration_s > 0")
+            msg = f"fault {self.kind}: time_s must be finite >= 0 and duration_s > 0"
+            raise InvalidInputError(msg)
         if self.kind == "rotor_failure":
             on = lambda loop: loop.set_rotor_failed(int(self.rotor), True)
             off = lambda loop: loop.set_rotor_failed(int(self.rotor), False)
@@ -123,7 +126,6 @@ def build_city(s: Scenario):
     (city.origin_lla; default: the footprints' centre, docs/formats.md)."""
     if s.city.source == "default":
         return wind.default_city(), None
-    import os
 
     from ..io import city_from_geojson, city_from_osm
 
@@ -144,7 +146,6 @@ def route_from_file(s: Scenario):
     the scenario's origin), a CSV is ENU already (docs/formats.md)."""
     if s.route.waypoints_file is None:
         return None
-    import os
 
     from ..io import read_waypoints
 
@@ -197,12 +198,12 @@ def planner_limits(s: Scenario, vehicle) -> PlannerLimits:
 
 
 def run_mission(
-    scenario: Optional[Scenario] = None,
+    scenario: Scenario | None = None,
     *,
-    seed: Optional[int] = None,
-    controller: Optional[str] = None,
+    seed: int | None = None,
+    controller: str | None = None,
     progress: bool = False,
-    faults: Optional[list] = None,
+    faults: list | None = None,
     truth_vehicle=None,
 ) -> MissionResult:
     """Fly a scenario (default: the embedded default mission) and return a MissionResult.
@@ -214,7 +215,6 @@ def run_mission(
     scenario or a goal inside a building, InfeasibleError when no route or no first plan
     exists. A failed replan keeps the previous trajectory and is counted.
     """
-    import copy
 
     s = copy.deepcopy(scenario) if scenario is not None else default_scenario()
     if seed is not None:
@@ -236,12 +236,12 @@ class MissionSetup:
     vehicle: object
     city: object
     occupancy: OccupancyMap
-    raw_path: Optional[np.ndarray]
+    raw_path: np.ndarray | None
     route_length_m: float
 
 
 def build_supervisor(
-    s: Scenario, *, city=None, faults: Optional[list] = None, truth_vehicle=None, progress: bool = False
+    s: Scenario, *, city=None, faults: list | None = None, truth_vehicle=None, progress: bool = False
 ) -> MissionSetup:
     """The mission of a validated scenario, ready to fly: vehicle, city (default: the
     scenario's; a given City is used as it is, with the urban wind over it), occupancy,
@@ -311,7 +311,8 @@ def mission_result(setup: MissionSetup) -> MissionResult:
     sup = setup.supervisor
     if sup.state is not MissionState.ENDED:
         state = "not started" if sup.state is None else sup.state.value
-        raise InvalidInputError(f"supervisor.state = {state}: the mission must have ended (run() it first)")
+        msg = f"supervisor.state = {state}: the mission must have ended (run() it first)"
+        raise InvalidInputError(msg)
     s, loop = sup.s, sup.loop
     log = loop.log()
     result = _assemble(
@@ -394,7 +395,6 @@ def _prediction_vehicle(vehicle, rec: PlanRecord, use_estimate: bool):
     """The vehicle a plan's power is predicted for: the estimated true mass
     m / (1 + eps_hat) when the planner uses the estimate, and only the rotors not known
     failed (the mean rotor of eq. 26 over the working ones)."""
-    import copy
 
     v = copy.deepcopy(vehicle)
     if use_estimate:

@@ -21,7 +21,7 @@ except ImportError:  # Python < 3.11: the tomli backport (a dependency there), s
     except ImportError:
         tomllib = None
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any
 
 from .._core import InvalidInputError
 from .._limits import read_input
@@ -56,7 +56,7 @@ class VehicleSpec:
 @dataclass
 class CitySpec:
     source: str = "default"  # "default" (embedded city), a GeoJSON or an OSM (.osm, .osm.pbf) path
-    origin_lla: Optional[list] = (
+    origin_lla: list | None = (
         None  # [lat_deg, lon_deg, alt_m] the one ENU origin; default: footprints' centre
     )
     level_height_m: float = 3.0  # per building:levels when no height is given
@@ -80,8 +80,8 @@ class OccupancySpec:
 class RouteSpec:
     start_m: list = field(default_factory=lambda: [-190.0, -125.0, 25.0])  # ENU, in a street
     goal_m: list = field(default_factory=lambda: [190.0, 120.0, 35.0])
-    waypoints_m: Optional[list] = None  # explicit waypoints instead of A* (N x 3)
-    waypoints_file: Optional[str] = (
+    waypoints_m: list | None = None  # explicit waypoints instead of A* (N x 3)
+    waypoints_file: str | None = (
         None  # or a .plan / CSV file, placed around city.origin_lla (docs/formats.md)
     )
     search_resolution_m: float = 4.0  # A* lattice, horizontal
@@ -104,10 +104,10 @@ class PlannerSpec:
     # given and the tracking controller needs headroom (docs/mission.md). None: the margins
     # of PlannerLimits.from_vehicle (docs/planner.md "Defaults that track"; S1000: 35 deg,
     # 9 m/s, 70 % of the thrust, 80 % of the rate limits); a number replaces that margin.
-    max_tilt_deg: Optional[float] = None  # vehicle limit 45 deg
-    max_speed_mps: Optional[float] = None  # cruise speed cap (S1000 ~16 m/s)
-    thrust_fraction: Optional[float] = None  # of the rotors' total thrust
-    rate_fraction: Optional[float] = None  # of the body rate, roll and yaw rate/acceleration limits
+    max_tilt_deg: float | None = None  # vehicle limit 45 deg
+    max_speed_mps: float | None = None  # cruise speed cap (S1000 ~16 m/s)
+    thrust_fraction: float | None = None  # of the rotors' total thrust
+    rate_fraction: float | None = None  # of the body rate, roll and yaw rate/acceleration limits
     use_disturbance: bool = True  # replan with the latest estimate (rates held at zero)
     # Limits adapted to the estimated wind (docs/mission.md): each plan is checked with the
     # drag at its own velocities and made again with lower tilt / cruise speed until the
@@ -201,8 +201,9 @@ _SECTION_CLASSES = {
 MAX_LOG_SAMPLES = 1_000_000
 
 
-def _fail(name: str, msg: str):
-    raise InvalidInputError(f"{name}: {msg}")
+def _fail(name: str, why: str):
+    msg = f"{name}: {why}"
+    raise InvalidInputError(msg)
 
 
 def _number(name, v, lo=-math.inf, hi=math.inf, lo_open=False, integer=False):
@@ -219,14 +220,17 @@ def _number(name, v, lo=-math.inf, hi=math.inf, lo_open=False, integer=False):
     if integer and isinstance(v, int):
         # Compare the int itself: float(2**63) == float(2**63 - 1) would let 2**63 through.
         if v < lo or v > hi:
-            raise InvalidInputError(f"{name} = {v!r}: must be in [{lo:g}, {hi:g}]")
+            msg = f"{name} = {v!r}: must be in [{lo:g}, {hi:g}]"
+            raise InvalidInputError(msg)
         return v
     if x < lo or (lo_open and x <= lo) or x > hi:
         lo_s = ("> " if lo_open else ">= ") + f"{lo:g}"
         rng = lo_s if hi == math.inf else f"in [{lo:g}, {hi:g}]" if not lo_open else f"{lo_s} and <= {hi:g}"
-        raise InvalidInputError(f"{name} = {v!r}: must be {rng}")
+        msg = f"{name} = {v!r}: must be {rng}"
+        raise InvalidInputError(msg)
     if integer and not (lo <= int(x) <= hi):  # an integral float rounded past the bound
-        raise InvalidInputError(f"{name} = {v!r}: must be in [{lo:g}, {hi:g}]")
+        msg = f"{name} = {v!r}: must be in [{lo:g}, {hi:g}]"
+        raise InvalidInputError(msg)
     return int(x) if integer else x
 
 
@@ -418,10 +422,11 @@ def load_scenario(path) -> Scenario:
     """Read and validate a TOML scenario file."""
     path = os.fspath(path)
     if tomllib is None:
-        raise InvalidInputError(
+        msg = (
             f"{path}: reading TOML scenarios needs Python >= 3.11 (tomllib) "
             f"or the tomli package (pip install tomli)"
         )
+        raise InvalidInputError(msg)
     try:
         data = tomllib.loads(
             read_input(path, "scenario", "scenario", binary=True).decode("utf-8")
@@ -429,9 +434,11 @@ def load_scenario(path) -> Scenario:
     except FileNotFoundError:
         raise
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:  # type: ignore[union-attr]
-        raise InvalidInputError(f"{path}: not valid TOML ({exc})") from None
+        msg = f"{path}: not valid TOML ({exc})"
+        raise InvalidInputError(msg) from None
     except RecursionError:
-        raise InvalidInputError(f"{path}: not valid TOML (nested too deeply)") from None
+        msg = f"{path}: not valid TOML (nested too deeply)"
+        raise InvalidInputError(msg) from None
     return scenario_from_dict(data, base_dir=os.path.dirname(os.path.abspath(path)))
 
 
@@ -457,7 +464,8 @@ def _toml_value(v: Any) -> str:
         )
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise TypeError(f"cannot write {v!r} as TOML")
+    msg = f"cannot write {v!r} as TOML"
+    raise TypeError(msg)
 
 
 def scenario_to_toml(s: Scenario) -> str:

@@ -23,11 +23,10 @@ import enum
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Optional
 
 import numpy as np
 
-from .._core import Error
+from .._core import Error, InvalidInputError
 from ..planning import DisturbanceEstimate, StartState, Trajectory
 from .planner import MissionPlanner, _blocked, start_state
 
@@ -138,7 +137,7 @@ class _MissionProgress:
         self.bar.close()
 
 
-def _turn_in_progress(traj: Trajectory, t_local: float) -> Optional[float]:
+def _turn_in_progress(traj: Trajectory, t_local: float) -> float | None:
     """End time (local) of the turn segment containing t_local, or None on a straight leg."""
     for seg in traj.segments:
         if seg["t0"] <= t_local < seg["t1"]:
@@ -178,22 +177,21 @@ class MissionSupervisor:
         self.planner = planner
         self.waypoints = np.asarray(waypoints, dtype=float)
         if self.waypoints.ndim != 2 or self.waypoints.shape[0] < 2 or self.waypoints.shape[1] != 3:
-            from .._core import InvalidInputError
-
-            raise InvalidInputError(f"waypoints: must be N x 3 with N >= 2, got shape {self.waypoints.shape}")
+            msg = f"waypoints: must be N x 3 with N >= 2, got shape {self.waypoints.shape}"
+            raise InvalidInputError(msg)
         self.goal = self.waypoints[-1].copy()
         self.pending = sorted(faults, key=lambda e: e[0])
         self.progress = progress
-        self.bar: Optional[_MissionProgress] = None
-        self.state: Optional[MissionState] = None
+        self.bar: _MissionProgress | None = None
+        self.state: MissionState | None = None
         self.transitions: list = []
         self.plans: list = []  # PlanRecord, in time order
         self.failed: list = []  # (t_s, message): failed replans
         self.reroutes: list = []  # (t_s, message of the blocked plan): A* reroutes
         self.n_fault_events = 0
         self.known_failed: list = []  # rotors the allocator flags failed, as detected
-        self.t_rotor_failure: Optional[float] = None
-        self.hold: Optional[tuple] = None  # (t_s, reason) once the route is left
+        self.t_rotor_failure: float | None = None
+        self.hold: tuple | None = None  # (t_s, reason) once the route is left
         self.response = ""  # "hold", "land" or "downwind" once the route is left
         self.hold_brake = ""  # "planned" (a braking stop) or "in place" (no stop planned)
         self.landed = False  # touched down softly at the end of a LANDING
@@ -210,7 +208,8 @@ class MissionSupervisor:
     # ----- transitions ---------------------------------------------------------------
     def _enter(self, target: MissionState, reason: str = "") -> None:
         if self.state is not None and target not in TRANSITIONS[self.state]:
-            raise RuntimeError(f"mission supervisor: no transition {self.state.value} -> {target.value}")
+            msg = f"mission supervisor: no transition {self.state.value} -> {target.value}"
+            raise RuntimeError(msg)
         self.transitions.append(Transition(float(self.loop.time_s), self.state, target, reason))
         self.state = target
 
@@ -338,7 +337,8 @@ class MissionSupervisor:
         elif st is MissionState.ENDED:
             pass
         else:
-            raise RuntimeError(f"mission supervisor: step() in state {st} (call start() first)")
+            msg = f"mission supervisor: step() in state {st} (call start() first)"
+            raise RuntimeError(msg)
         return self.state
 
     def run(self) -> None:

@@ -44,7 +44,14 @@ from .rotor_failure import (
 )
 
 __all__ = [
+    "CRITERIA",
+    "ENERGY_TOLERANCE",
     "HEADINGS",
+    "MATRIX_CENTER_M",
+    "MAX_RECORD_BYTES",
+    "MAX_RUNS",
+    "MAX_WORKERS",
+    "SCHEDULER_TIMEOUT_S",
     "MAIN_METRICS",
     "Criteria",
     "Dispersion",

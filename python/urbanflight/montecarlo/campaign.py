@@ -8,18 +8,24 @@ report it.
 
 from __future__ import annotations
 
+import ctypes
 import dataclasses
 import hashlib
 import json
 import math
+import multiprocessing
 import os
 import re
+import signal
+import sys
+import threading
 import time
 import traceback
-from typing import Optional
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 import numpy as np
 
+from .._core import InvalidInputError
 from .dispersion import (
     CRITERIA,
     MAX_RUNS,
@@ -181,7 +187,7 @@ _RUN_NAME = re.compile(r"^run_(\d{5,})\.json$")
 _MCAP_NAME = re.compile(r"^run_(\d{5,})\.mcap$")
 
 
-def _verify(rec, index: int, seed: int, key: str, spec: RunSpec, criteria: Criteria) -> Optional[str]:
+def _verify(rec, index: int, seed: int, key: str, spec: RunSpec, criteria: Criteria) -> str | None:
     """None for a record that is run `index` of this campaign and says what its own
     numbers say, else why not."""
     if not isinstance(rec, dict):
@@ -224,7 +230,8 @@ def _set_aside(path: str) -> str:
         if not os.path.lexists(dst):
             os.replace(path, dst)
             return dst
-    raise OSError(f"{path}: too many set-aside copies")
+    msg = f"{path}: too many set-aside copies"
+    raise OSError(msg)
 
 
 def _load_finished(out_dir: str, seed: int, runs: int, scenario, dispersion, criteria, key: str):
@@ -298,7 +305,7 @@ def _percentiles(values) -> dict:
     }
 
 
-def summarize(records: list, runs: Optional[int] = None) -> dict:
+def summarize(records: list, runs: int | None = None) -> dict:
     """The campaign summary (what montecarlo.json holds) from run records."""
     records = sorted(records, key=lambda r: r["index"])
     flown = [r for r in records if r["status"] != "crashed"]
@@ -338,7 +345,7 @@ def summarize(records: list, runs: Optional[int] = None) -> dict:
     return out
 
 
-def histograms(records: list, criteria: Optional[Criteria] = None):
+def histograms(records: list, criteria: Criteria | None = None):
     """Histograms of the main metrics over the flown runs (passed / failed stacked),
     with the criteria's limits; returns the matplotlib Figure (Agg)."""
     import matplotlib
@@ -393,12 +400,8 @@ def _worker_init(parent_pid: int) -> None:
     exits (Linux PR_SET_PDEATHSIG), and a worker whose parent is already gone exits at once.
     With every worker gone, the multiprocessing resource tracker (whose pipe they held)
     sees end-of-file and exits too."""
-    import signal
-    import sys
 
     if sys.platform.startswith("linux"):
-        import ctypes
-
         try:
             libc = ctypes.CDLL(None, use_errno=True)
             libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
@@ -413,8 +416,6 @@ def _iter_local(specs, workers, record: bool = False):
         for spec in specs:
             yield run_one(spec, record=True) if record else run_one(spec)
         return
-    import multiprocessing
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
     ex = ProcessPoolExecutor(
         max_workers=workers,
@@ -445,39 +446,39 @@ def _iter_local(specs, workers, record: bool = False):
 
 def _connect(scheduler):
     """A distributed.Client for an address (bounded by SCHEDULER_TIMEOUT_S) or the given Client."""
-    from .._core import InvalidInputError
 
     try:
         from distributed import Client
     except ImportError:
-        raise InvalidInputError(
+        msg = (
             f"scheduler = {scheduler!r:.80}: needs the 'montecarlo' extra "
             "(pip install 'urbanflight[montecarlo]', i.e. dask[distributed])"
-        ) from None
+        )
+        raise InvalidInputError(msg) from None
     if isinstance(scheduler, Client):
         return scheduler, False
     if not isinstance(scheduler, str) or not scheduler:
-        raise InvalidInputError(f"scheduler = {scheduler!r:.80}: must be an address such as tcp://host:8786")
+        msg = f"scheduler = {scheduler!r:.80}: must be an address such as tcp://host:8786"
+        raise InvalidInputError(msg)
     try:
         return _bounded(
             lambda: Client(scheduler, timeout=SCHEDULER_TIMEOUT_S), SCHEDULER_TIMEOUT_S + 1.0
         ), True
     except ValueError as exc:  # a malformed address
-        raise InvalidInputError(
-            f"scheduler = {scheduler!r:.80}: {' '.join(str(exc).split())[:200]}"
-        ) from None
+        msg = f"scheduler = {scheduler!r:.80}: {' '.join(str(exc).split())[:200]}"
+        raise InvalidInputError(msg) from None
     except Exception as exc:  # noqa: BLE001 - refused, timed out, or not a Dask scheduler answering
-        raise ConnectionError(
+        msg = (
             f"scheduler = {scheduler!r:.80}: no Dask scheduler answered within "
             f"{SCHEDULER_TIMEOUT_S:g} s ({type(exc).__name__}: "
             f"{' '.join(str(exc).split())[:200]})"
-        ) from None
+        )
+        raise ConnectionError(msg) from None
 
 
 def _bounded(make, timeout_s: float):
     """make() in a daemon thread, given up after timeout_s (distributed.Client's own timeout
     does not cover a peer that accepts the connection and never answers the handshake)."""
-    import threading
 
     box = {}
 
@@ -491,7 +492,8 @@ def _bounded(make, timeout_s: float):
     t.start()
     t.join(timeout_s)
     if t.is_alive():
-        raise TimeoutError(f"no handshake within {timeout_s:g} s")
+        msg = f"no handshake within {timeout_s:g} s"
+        raise TimeoutError(msg)
     if "error" in box:
         raise box["error"]
     return box["value"]
@@ -527,10 +529,10 @@ def _campaign_dir(out_dir: str, key: str, seed: int, overwrite: bool) -> None:
     not a campaign, or another campaign (other seed, scenario, dispersion or criteria),
     unless overwrite (then the other campaign's files are removed). InvalidInputError."""
     from .._atomic import check_out_dir, read_manifest
-    from .._core import InvalidInputError
 
     if os.path.lexists(out_dir) and not os.path.isdir(out_dir):
-        raise InvalidInputError(f"out_dir = {out_dir!r}: exists and is not a directory")
+        msg = f"out_dir = {out_dir!r}: exists and is not a directory"
+        raise InvalidInputError(msg)
     if not os.path.isdir(out_dir) or not os.listdir(out_dir):
         check_out_dir(out_dir, "montecarlo", overwrite)  # writability of the parent
         return
@@ -550,17 +552,19 @@ def _campaign_dir(out_dir: str, key: str, seed: int, overwrite: bool) -> None:
     )
     if not ours:
         if not overwrite:
-            raise InvalidInputError(
+            msg = (
                 f"out_dir = {out_dir!r}: not empty and not a Monte Carlo campaign (no campaign.json); "
                 "pass --overwrite (overwrite=True) to write into it anyway"
             )
+            raise InvalidInputError(msg)
     elif prev["campaign_key"] != key:
         if not overwrite:
-            raise InvalidInputError(
+            msg = (
                 f"out_dir = {out_dir!r}: holds another campaign (seed {prev.get('seed')!r:.40}, spec hash "
                 f"{prev.get('campaign_key')!r:.40}; this one: seed {seed}, spec hash {key}); resume only the same "
                 "campaign, or pass --overwrite (overwrite=True) to replace it"
             )
+            raise InvalidInputError(msg)
     else:
         check_out_dir(out_dir, "montecarlo", True)
         return
@@ -582,13 +586,13 @@ def _campaign_dir(out_dir: str, key: str, seed: int, overwrite: bool) -> None:
 def run_campaign(
     scenario=None,
     runs: int = 100,
-    workers: Optional[int] = None,
+    workers: int | None = None,
     out_dir: str = "out/montecarlo",
     seed: int = 0,
     scheduler=None,
     progress: bool = False,
-    dispersion: Optional[Dispersion] = None,
-    criteria: Optional[Criteria] = None,
+    dispersion: Dispersion | None = None,
+    criteria: Criteria | None = None,
     figure: bool = True,
     overwrite: bool = False,
     record: bool = False,
@@ -616,9 +620,8 @@ def run_campaign(
     runs = _check_int("runs", runs, 1, MAX_RUNS)
     seed = _check_int("seed", seed, 0, 2**63 - 1)
     if not isinstance(record, (bool, np.bool_)):
-        from .._core import InvalidInputError
-
-        raise InvalidInputError(f"record = {record!r:.40}: must be True or False")
+        msg = f"record = {record!r:.40}: must be True or False"
+        raise InvalidInputError(msg)
     record = bool(record)
     if workers is not None:
         workers = _check_int("workers", workers, 1, MAX_WORKERS)

@@ -11,9 +11,10 @@ import json
 import math
 import os
 from dataclasses import dataclass, field
-from typing import Optional
 
 import numpy as np
+
+from .._core import InvalidInputError
 
 __all__ = ["CRITERIA", "MAX_RUNS", "Criteria", "Dispersion", "RunSpec", "replay", "sample_run"]
 
@@ -56,7 +57,7 @@ class Dispersion:
     max_velocity_bias_mps: float = 0.2
     max_gyro_bias_radps: float = 0.01
     dropout_duration_s: tuple = (1.0, 5.0)
-    fault_window_s: Optional[tuple] = None  # None: resolved from a nominal run
+    fault_window_s: tuple | None = None  # None: resolved from a nominal run
 
     @classmethod
     def none(cls) -> Dispersion:
@@ -88,7 +89,7 @@ class Criteria:
     finite: every number of the mission summary is finite.
     """
 
-    min_clearance_m: Optional[float] = None
+    min_clearance_m: float | None = None
     max_tilt_deg: float = 45.0
     max_rms_position_error_m: float = 0.5
 
@@ -161,10 +162,10 @@ def _resolve_window(scenario, dispersion: Dispersion) -> tuple:
 def sample_run(
     child: np.random.SeedSequence,
     scenario=None,
-    dispersion: Optional[Dispersion] = None,
-    index: Optional[int] = None,
-    campaign_seed: Optional[int] = None,
-    criteria: Optional[Criteria] = None,
+    dispersion: Dispersion | None = None,
+    index: int | None = None,
+    campaign_seed: int | None = None,
+    criteria: Criteria | None = None,
 ) -> RunSpec:
     """The dispersions and faults of one run from its child seed sequence.
 
@@ -259,10 +260,10 @@ def _specs(seed: int, runs: int, scenario, dispersion: Dispersion, criteria, ski
 
 
 def _check_int(name: str, value, lo: int, hi: int) -> int:
-    from .._core import InvalidInputError
 
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not lo <= int(value) <= hi:
-        raise InvalidInputError(f"{name} = {value!r:.80}: must be an integer in [{lo}, {hi}]")
+        msg = f"{name} = {value!r:.80}: must be an integer in [{lo}, {hi}]"
+        raise InvalidInputError(msg)
     return int(value)
 
 
@@ -270,8 +271,8 @@ def replay(
     seed: int,
     index: int,
     scenario=None,
-    dispersion: Optional[Dispersion] = None,
-    criteria: Optional[Criteria] = None,
+    dispersion: Dispersion | None = None,
+    criteria: Criteria | None = None,
 ) -> RunSpec:
     """The RunSpec of run ``index`` of the campaign with ``seed`` (without the others)."""
     seed = _check_int("seed", seed, 0, 2**63 - 1)

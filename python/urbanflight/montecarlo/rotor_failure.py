@@ -6,12 +6,16 @@ mission per case (``rotor_failure_case``, ``rotor_failure_matrix``,
 
 from __future__ import annotations
 
+import copy
 import math
+import multiprocessing
 import os
 import time
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
+from .._core import InvalidInputError
 from .campaign import _worker_init
 from .dispersion import _scenario
 
@@ -23,18 +27,18 @@ MATRIX_CENTER_M = (30.0, 30.0, 30.0)
 
 
 def _heading_scenario(scenario, heading: str, center_m, leg_m: float, duration_limit_s: float):
-    import copy
-
-    from .._core import InvalidInputError
 
     if heading not in HEADINGS:
-        raise InvalidInputError(f"heading = {heading!r}: must be one of {', '.join(HEADINGS)}")
+        msg = f"heading = {heading!r}: must be one of {', '.join(HEADINGS)}"
+        raise InvalidInputError(msg)
     if not (math.isfinite(leg_m) and leg_m > 0.0):
-        raise InvalidInputError(f"leg_m = {leg_m!r}: must be finite and > 0")
+        msg = f"leg_m = {leg_m!r}: must be finite and > 0"
+        raise InvalidInputError(msg)
     s = copy.deepcopy(_scenario(scenario))
     c = np.asarray(center_m, dtype=float)
     if c.shape != (3,) or not np.all(np.isfinite(c)):
-        raise InvalidInputError(f"center_m = {center_m!r}: must be 3 finite numbers (ENU, m)")
+        msg = f"center_m = {center_m!r}: must be 3 finite numbers (ENU, m)"
+        raise InvalidInputError(msg)
     hx, hy = HEADINGS[heading]
     s.route.waypoints_m = [c.tolist(), (c + leg_m * np.array([hx, hy, 0.0])).tolist()]
     s.mission.duration_limit_s = float(duration_limit_s)
@@ -127,18 +131,19 @@ def rotor_failure_matrix(
     failure_fraction of the leg's nominal flight time (after the initial hover; the
     vehicle is at cruise speed). The scenario's wind (default: urban + Dryden gusts)
     and seed are kept. Returns {"cases": [...], "summary": {...}}; docs/montecarlo.md."""
-    from .._core import InvalidInputError
     from ..mission import run_mission
     from ..mission.run import build_vehicle
 
     s = _scenario(scenario)
     if not 0.0 < failure_fraction < 1.0:
-        raise InvalidInputError(f"failure_fraction = {failure_fraction!r}: must be in (0, 1)")
+        msg = f"failure_fraction = {failure_fraction!r}: must be in (0, 1)"
+        raise InvalidInputError(msg)
     n_rotors = build_vehicle(s).rotor_count
     rotors = list(range(n_rotors)) if rotors is None else [int(r) for r in rotors]
     for r in rotors:
         if not 0 <= r < n_rotors:
-            raise InvalidInputError(f"rotor = {r}: must be in [0, {n_rotors})")
+            msg = f"rotor = {r}: must be in [0, {n_rotors})"
+            raise InvalidInputError(msg)
     jobs = []
     nominal = {}
     for h in headings:
@@ -150,20 +155,17 @@ def rotor_failure_matrix(
             jobs.append(
                 (
                     (s, h, r, t_fail),
-                    dict(
-                        center_m=center_m,
-                        leg_m=leg_m,
-                        duration_limit_s=duration_limit_s,
-                        max_altitude_loss_m=max_altitude_loss_m,
-                    ),
+                    {
+                        "center_m": center_m,
+                        "leg_m": leg_m,
+                        "duration_limit_s": duration_limit_s,
+                        "max_altitude_loss_m": max_altitude_loss_m,
+                    },
                 )
             )
     if workers <= 1:
         cases = [_case(j) for j in jobs]
     else:
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
-
         with ProcessPoolExecutor(
             max_workers=workers,
             mp_context=multiprocessing.get_context("spawn"),

@@ -131,7 +131,7 @@ def random_value(r: Reader, donor, depth: int = 0):
         return [random_value(r, donor, depth + 1) for _ in range(r.byte() % 4)]
     if k == 10 and depth < 3:
         return {
-            r.choice(EDGE_STRINGS + ["type", "coordinates", "params", "height"]): random_value(
+            r.choice([*EDGE_STRINGS, "type", "coordinates", "params", "height"]): random_value(
                 r, donor, depth + 1
             )
             for _ in range(r.byte() % 3)
