@@ -16,6 +16,7 @@ largest voltage difference over the mission, the wall time of each model.
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 import time
@@ -72,7 +73,7 @@ def main():
     try:
         from progpy.models import BatteryCircuit
     except ImportError as exc:
-        print('{"name": "battery.eod_vs_progpy", "skipped": "progpy not installed: %s"}' % exc)
+        print(json.dumps({"name": "battery.eod_vs_progpy", "skipped": f"progpy not installed: {exc}"}))
         return 0
     from urbanflight import power
 

@@ -58,7 +58,7 @@ def main():
     if not os.path.exists(exe):
         print(json.dumps({"name": "power.python_profile_vs_cpp", "skipped": "bench_power not built"}))
         return
-    out = subprocess.run([exe, str(reps)], capture_output=True, text=True).stdout
+    out = subprocess.run([exe, str(reps)], check=False, capture_output=True, text=True).stdout
     rows = [json.loads(line) for line in out.splitlines() if line.startswith("{")]
     cpp_ns = rows[0]["median_ns"]
     # Goal: the Python call with numpy output at most 20 % slower than C++ (ratio C++/Python >= 1/1.2).

@@ -11,12 +11,14 @@ missed are reported as missed; a peer that is not available is a "skipped" row.
 
 from __future__ import annotations
 
-import datetime
+import contextlib
+import datetime as dt
 import json
 import os
 import platform
 import subprocess
 import sys
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -33,17 +35,15 @@ def machine() -> list[str]:
         pass
     versions = []
     for pkg in ("numpy", "ruckig", "rotorpy", "toppra", "pybind11"):
-        try:
-            from importlib.metadata import version
-
+        with contextlib.suppress(PackageNotFoundError):
             versions.append(f"{pkg} {version(pkg)}")
-        except Exception:
-            pass
     for src in sorted((ROOT / "build" / "bench-peers").glob("ruckig-*/CMakeLists.txt")):
         versions.append(f"ruckig C++ {src.parent.name.split('-', 1)[1]} (PyPI sdist)")
-    gcc = subprocess.run(["g++", "--version"], capture_output=True, text=True).stdout.splitlines()
+    gcc = subprocess.run(
+        ["g++", "--version"], check=False, capture_output=True, text=True
+    ).stdout.splitlines()
     return [
-        f"- date: {datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}",
+        f"- date: {dt.datetime.now(dt.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}",
         f"- machine: {model}, {os.cpu_count()} cores, {platform.system()} {platform.release()}",
         f"- compiler: {gcc[0] if gcc else 'unknown'}; Python {platform.python_version()}",
         f"- packages: {', '.join(versions)}",
@@ -58,10 +58,10 @@ def _short(arg: str) -> str:
 
 
 def collect(cmd: list[str]) -> list[dict]:
-    out = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=1800)
+    out = subprocess.run(cmd, check=False, capture_output=True, text=True, cwd=ROOT, timeout=1800)
     rows = []
-    for line in out.stdout.splitlines():
-        line = line.strip()
+    for raw in out.stdout.splitlines():
+        line = raw.strip()
         if line.startswith("{"):
             row = json.loads(line)
             row["command"] = " ".join(_short(c) for c in cmd)
@@ -189,8 +189,10 @@ def main() -> int:
     lines = ["# Benchmarks", "", "Produced by `scripts/bench.sh` (which runs `benchmarks/run.py`).", ""]
     lines += machine()
     lines += [
-        f"- load average (1/5/15 min) before: {load_before}, after: {load_average()} "
-        "(a shared machine: medians are robust to it, p99 less so)",
+        (
+            f"- load average (1/5/15 min) before: {load_before}, after: {load_average()} "
+            "(a shared machine: medians are robust to it, p99 less so)"
+        ),
         "- median and p99 are over the samples or the seeded distribution each note names",
         "",
         "| benchmark | median | p99 | goal | verdict | peer (same run): median / p99 | ratio | command |",

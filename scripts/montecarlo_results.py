@@ -15,7 +15,7 @@ A machine-readable copy of what the tests check sits in the file's last HTML com
 from __future__ import annotations
 
 import argparse
-import datetime
+import datetime as dt
 import json
 import os
 import platform
@@ -65,8 +65,10 @@ def render(summary: dict, records: dict, matrix: dict, command: str, wall_s: flo
         "`tests/python/test_montecarlo_results.py` replays every failing run and the first passed",
         "ones alone and flies the rotor-failure matrix again, and fails when this file is stale.",
         "",
-        f"- when: {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC; machine: "
-        f"{platform.machine()}, {os.cpu_count()} cores; campaign wall time {wall_s:.0f} s (shared machine)",
+        (
+            f"- when: {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC; machine: "
+            f"{platform.machine()}, {os.cpu_count()} cores; campaign wall time {wall_s:.0f} s (shared machine)"
+        ),
         f"- command: `{command}`",
         "",
         "## Campaign",
@@ -91,9 +93,11 @@ def render(summary: dict, records: dict, matrix: dict, command: str, wall_s: flo
             )
     lines += [
         "",
-        "Every run that did not pass (replay one alone with `montecarlo.run_one(montecarlo.replay("
-        f"{summary.get('campaign_seed')}, i))`; m mass, cd drag, g baseline gains as scale factors, "
-        "w the added wind's speed):",
+        (
+            "Every run that did not pass (replay one alone with `montecarlo.run_one(montecarlo.replay("
+            f"{summary.get('campaign_seed')}, i))`; m mass, cd drag, g baseline gains as scale factors, "
+            "w the added wind's speed):"
+        ),
         "",
         "| run | m | cd | g | w [m/s] | faults | failed | RMS [m] | max tilt [deg] | min clearance [m] |",
         "|---|---|---|---|---|---|---|---|---|---|",
@@ -118,11 +122,13 @@ def render(summary: dict, records: dict, matrix: dict, command: str, wall_s: flo
         "",
         "## Rotor-failure matrix",
         "",
-        "`urbanflight rotor-failures` (default scenario): "
-        f"{s['ok']} / {s['cases']} ok, {s['goal']} reached the goal, {s['hold']} safe holds, "
-        f"{s['neither']} neither, {s['crashed']} crashed; worst altitude loss "
-        f"{s['worst_altitude_loss_m']:.2f} m, max tilt {s['max_tilt_deg']:.1f} deg, min clearance "
-        f"{s['min_clearance_m']:.1f} m.",
+        (
+            "`urbanflight rotor-failures` (default scenario): "
+            f"{s['ok']} / {s['cases']} ok, {s['goal']} reached the goal, {s['hold']} safe holds, "
+            f"{s['neither']} neither, {s['crashed']} crashed; worst altitude loss "
+            f"{s['worst_altitude_loss_m']:.2f} m, max tilt {s['max_tilt_deg']:.1f} deg, min clearance "
+            f"{s['min_clearance_m']:.1f} m."
+        ),
         "",
         mc.rotor_failure_table(matrix),
         "",

@@ -65,9 +65,9 @@ def main():
         )
         for r in rows:
             w.writerow([f"{r[0]:.1f}"] + [f"{x:.1f}" for x in r[1:]])
-    import matplotlib
+    import matplotlib as mpl
 
-    matplotlib.use("Agg")
+    mpl.use("Agg")
     from matplotlib.figure import Figure
 
     a = np.array(rows)

@@ -18,6 +18,7 @@ import os
 import platform
 import sys
 import time
+from pathlib import Path
 
 from urbanflight import mission
 
@@ -100,10 +101,12 @@ def render_results(runs: dict) -> str:
         "",
         "## Default mission, seed 0 (`urbanflight fly`, `urbanflight fly --controller baseline`)",
         "",
-        f"Planning margins as in examples/mission.toml (PlannerLimits.from_vehicle's); the paper's limits: planner.max_tilt_deg = "
-        f"{lim['max_tilt_deg']:g}, max_speed_mps = {lim['max_speed_mps']:g}, thrust_fraction = "
-        f"{lim['thrust_fraction']:g}, rate_fraction = {lim['rate_fraction']:g} (docs/mission.md, "
-        f'"Planning margins").',
+        (
+            f"Planning margins as in examples/mission.toml (PlannerLimits.from_vehicle's); the paper's limits: planner.max_tilt_deg = "
+            f"{lim['max_tilt_deg']:g}, max_speed_mps = {lim['max_speed_mps']:g}, thrust_fraction = "
+            f"{lim['thrust_fraction']:g}, rate_fraction = {lim['rate_fraction']:g} (docs/mission.md, "
+            f'"Planning margins").'
+        ),
         "",
         "| | adaptive | baseline PID alone | adaptive at the paper's limits |",
         "|---|---|---|---|",
@@ -126,9 +129,11 @@ def render_results(runs: dict) -> str:
             f"{r['max_vorticity_radps']:.2f} |"
         )
     out += [
-        f"| range | | {_range(seeds, 'mission_time_s', '{:.1f}')} | {_range(seeds, 'rms_position_error_m', '{:.3f}')} "
-        f"| {_range(seeds, 'max_tilt_deg', '{:.1f}')} | {_range(seeds, 'max_wind_mps', '{:.1f}')} "
-        f"| {_range(seeds, 'max_vorticity_radps', '{:.2f}')} |",
+        (
+            f"| range | | {_range(seeds, 'mission_time_s', '{:.1f}')} | {_range(seeds, 'rms_position_error_m', '{:.3f}')} "
+            f"| {_range(seeds, 'max_tilt_deg', '{:.1f}')} | {_range(seeds, 'max_wind_mps', '{:.1f}')} "
+            f"| {_range(seeds, 'max_vorticity_radps', '{:.2f}')} |"
+        ),
         "",
     ]
     return "\n".join(out)
@@ -180,7 +185,7 @@ def main(argv=None) -> int:
         readme_old = fh.read()
     readme_new = readme_with_block(readme_old, render_readme_block(runs))
     if args.check:
-        old = open(RESULTS_MD, encoding="utf-8").read() if os.path.exists(RESULTS_MD) else ""
+        old = Path(RESULTS_MD).read_text(encoding="utf-8") if os.path.exists(RESULTS_MD) else ""
         stale = False
         for name, a_, b_ in (
             ("docs/results.md", strip_wall(old), strip_wall(results)),

@@ -96,7 +96,7 @@ def atomic_write(
     tmp = _tmp_name(path)
     kw = {} if "b" in mode else {"encoding": encoding, "newline": newline}
     try:
-        fh = open(tmp, mode, **kw)
+        fh = open(tmp, mode, **kw)  # noqa: SIM115 - closed below, after the flush and fsync
     except OSError as exc:
         raise OutputError(path, exc) from None
     try:
@@ -116,10 +116,8 @@ def atomic_write(
 
 
 def _unlink(p: str) -> None:
-    try:
+    with contextlib.suppress(OSError):
         os.unlink(p)
-    except OSError:
-        pass
 
 
 def read_manifest(out_dir) -> dict | None:
@@ -383,7 +381,7 @@ class OutputDir:
     def _write_manifest(self, status: str, files, error: str | None = None) -> None:
         write_manifest(self.out_dir, self.command, status, files, summary=self.summary, error=error)
 
-    def __enter__(self) -> OutputDir:
+    def __enter__(self) -> OutputDir:  # noqa: PYI034 - not subclassed (typing.Self needs 3.11)
         return self
 
     def __exit__(self, et, ev, tb) -> bool:

@@ -96,7 +96,7 @@ def check_npz(path, what: str = "npz", keys=None, max_elements: int = MAX_NPZ_EL
                 with zf.open(info) as fh:
                     version = np.lib.format.read_magic(fh)
                     if version == (1, 0):
-                        shape, fortran, dtype = np.lib.format.read_array_header_1_0(fh)
+                        shape, _fortran, dtype = np.lib.format.read_array_header_1_0(fh)
                     else:
                         shape, _fortran, dtype = np.lib.format.read_array_header_2_0(fh)
             except Exception as exc:  # noqa: BLE001 - any malformed member is bad input

@@ -14,12 +14,16 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 
 import numpy as np
 
+from . import _atomic, io, vehicles
+from ._atomic import OutputDir, OutputError, check_out_dir
 from ._core import Error, InvalidInputError, OccupancyMap
+from .io import check_origin_lla
 
 # Printed after a fly run, in this order.
 _FLY_KEYS = (
@@ -46,7 +50,7 @@ def format_summary_value(key: str, value) -> str:
     """A summary value as printed: floats rounded by their unit (``mission_time_s`` 59.22,
     ``rms_position_error_m`` 0.101, ``max_replan_time_us`` 1234), anything else as is."""
     if isinstance(value, float) and not isinstance(value, bool):
-        if value != value or value in (float("inf"), float("-inf")):
+        if not math.isfinite(value):
             return str(value)
         for suffix, decimals in _SUMMARY_DECIMALS:
             if key.endswith(suffix):
@@ -79,7 +83,6 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 
 def _cmd_fly(args: argparse.Namespace) -> int:
-    from ._atomic import check_out_dir
     from .mission import default_scenario, figures, load_scenario, run_mission, write_outputs
 
     figures.check_dpi(args.dpi)
@@ -158,7 +161,6 @@ def _cmd_montecarlo(args: argparse.Namespace) -> int:
 
 
 def _cmd_rotor_failures(args: argparse.Namespace) -> int:
-    from ._atomic import OutputDir, check_out_dir
     from .montecarlo import rotor_failure_matrix, rotor_failure_table
 
     check_out_dir(args.out, "rotor-failures", args.overwrite, "--out")
@@ -189,15 +191,12 @@ def _parse_origin(text):
     except ValueError:
         msg = f"--origin {text!r}: must be LAT,LON,ALT (degrees, degrees, metres)"
         raise InvalidInputError(msg) from None
-    from .io import check_origin_lla
 
     return check_origin_lla((lat, lon, alt), "--origin")  # finite and in range, before any output
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
 
-    from . import io, vehicles
-    from ._atomic import MAX_OUTPUT_BYTES, OutputDir, check_out_dir
     from .mission import default_scenario, figures, planner_limits
     from .planning import plan
 
@@ -239,12 +238,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         )
     traj = plan(waypoints, vehicle=vehicle, limits=limits, obstacles=obstacles)
     csv_bytes = traj.duration / PLAN_CSV_DT_S * PLAN_CSV_ROW_BYTES
-    if not csv_bytes <= MAX_OUTPUT_BYTES:  # NaN too
+    if not csv_bytes <= _atomic.MAX_OUTPUT_BYTES:  # NaN too
         # Refused before sampling or writing anything (an antipode waypoint plans for days).
         msg = (
             f"waypoints = {args.waypoints!r}: the plan lasts {traj.duration:.0f} s, its trajectory.csv would take "
-            f"about {csv_bytes / 2**20:.0f} MiB (> the {MAX_OUTPUT_BYTES // 2**20} MiB output limit; "
-            f"at most {MAX_OUTPUT_BYTES // PLAN_CSV_ROW_BYTES * PLAN_CSV_DT_S:.0f} s of plan)"
+            f"about {csv_bytes / 2**20:.0f} MiB (> the {_atomic.MAX_OUTPUT_BYTES // 2**20} MiB output limit; "
+            f"at most {_atomic.MAX_OUTPUT_BYTES // PLAN_CSV_ROW_BYTES * PLAN_CSV_DT_S:.0f} s of plan)"
         )
         raise InvalidInputError(msg)
     t = np.arange(0.0, traj.duration, PLAN_CSV_DT_S)
@@ -282,7 +281,6 @@ def _plan_outputs(
     d, traj, waypoints, origin, limits, city, table, header, fmt, dpi, rotor_count=4, source_plan=None
 ) -> None:
 
-    from . import io
     from .mission import figures
 
     with d.writing("trajectory.csv") as p:
@@ -433,7 +431,6 @@ def _one_line(exc: BaseException) -> str:
 def _run(args: argparse.Namespace) -> int:
     """One subcommand under one error policy: a one-line message on stderr, no traceback
     (URBANFLIGHT_DEBUG=1 shows it), and the exit codes above."""
-    from ._atomic import OutputError
 
     code = None
     try:

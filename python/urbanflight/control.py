@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _core
+from . import _core, vehicles
 from ._core import MAX_ROTORS, InvalidInputError, VehicleParams
 from ._core import control as _control
 from ._core.control import AdaptiveAugmentation, BaselineController
@@ -148,7 +148,6 @@ def track(
     Sum holding one) is reset at the start of the run and locked for the whole run, so
     runs sharing one field serialise and each gives the sequential result.
     """
-    from . import vehicles
 
     if vehicle is None:
         vehicle = vehicles.s1000()

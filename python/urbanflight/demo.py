@@ -9,6 +9,7 @@ import json
 import numpy as np
 
 from . import vehicles, wind
+from ._atomic import OutputDir, check_out_dir
 from ._core import InvalidInputError, Multirotor
 
 START_ENU_M = (-150.0, -120.0, 25.0)  # above a street of the default city
@@ -48,9 +49,9 @@ def simulate(duration_s: float = 10.0, seed: int = 0, dt_s: float = 0.001, log_h
 
 def plot(log: dict):
     """Figure of the drift, attitude and wind at the vehicle; returns the Figure."""
-    import matplotlib
+    import matplotlib as mpl
 
-    matplotlib.use("Agg", force=False)
+    mpl.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
     t = log["time"]
@@ -84,7 +85,6 @@ def run_demo(
 ) -> dict:
     """Fly the demo and write summary.json (last), drift.png and log.npz atomically into
     out_dir (urbanflight._atomic.OutputDir); returns the summary."""
-    from ._atomic import OutputDir, check_out_dir
 
     if (
         isinstance(duration_s, bool)

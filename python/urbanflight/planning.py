@@ -8,6 +8,7 @@ Usage:
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -16,6 +17,7 @@ import numpy as np
 from . import _core
 from ._core.planning import PlannerLimits, PlannerOptions, StartState
 from .estimation import DisturbanceEstimate, as_disturbance
+from .vehicles import s1000
 
 __all__ = [
     "DisturbanceEstimate",
@@ -219,16 +221,12 @@ def plan(
 
 
 _DEFAULT_OPTIONS = PlannerOptions()
-_DEFAULT_LIMITS: PlannerLimits | None = None
 
 
+@functools.lru_cache(maxsize=1)
 def _default_limits() -> PlannerLimits:
     """PlannerLimits.from_vehicle(s1000()), built once: plan() without vehicle and limits
     used to build both on every call (most of its Python overhead). Only read (passed by
     const reference to C++), never handed out."""
-    global _DEFAULT_LIMITS
-    if _DEFAULT_LIMITS is None:
-        from .vehicles import s1000
 
-        _DEFAULT_LIMITS = PlannerLimits.from_vehicle(s1000())
-    return _DEFAULT_LIMITS
+    return PlannerLimits.from_vehicle(s1000())

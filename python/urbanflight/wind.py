@@ -22,8 +22,7 @@ from ._limits import check_npz
 
 # The city belongs to urbanflight.environment; these aliases keep code written before the
 # move working (Urban takes a City).
-from .environment import City as City
-from .environment import default_city as default_city
+from .environment import City, default_city  # noqa: F401 (the aliases above)
 
 __all__ = ["SUM_MAX_DEPTH", "SUM_MAX_LEAVES", "Constant", "Dryden", "Grid", "Sum", "Urban", "WindField"]
 
@@ -45,7 +44,7 @@ def _grid_from_npz(path):
     check_npz(path, "Grid.from_npz", _GRID_KEYS)  # headers: numeric dtypes, bounded sizes
     try:
         data = np.load(path, allow_pickle=False)
-    except Exception as exc:  # not an npz at all
+    except Exception as exc:  # noqa: BLE001 - not an npz at all
         msg = f"{path}: not a readable .npz file ({exc})"
         raise InvalidInputError(msg) from None
     with data:

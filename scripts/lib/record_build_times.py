@@ -11,12 +11,13 @@ beside the numbers, which on a shared machine vary by a factor of several.
 
 from __future__ import annotations
 
-import datetime
+import datetime as dt
 import os
 import platform
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 OUT = os.path.join(ROOT, "docs", "build_times.md")
@@ -42,7 +43,9 @@ def _cpu() -> str:
 
 def _cxx() -> str:
     try:
-        return subprocess.run(["c++", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
+        return subprocess.run(
+            ["c++", "--version"], check=False, capture_output=True, text=True
+        ).stdout.splitlines()[0]
     except (OSError, IndexError):
         return "?"
 
@@ -71,7 +74,7 @@ def main(argv) -> int:
         f"<!-- {section}:begin -->",
         f"## {title}",
         "",
-        f"- when: {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC",
+        f"- when: {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC",
         f"- machine: {_cpu()}, {os.cpu_count()} cores, load average (1/5/15 min) at the end {load}",
         f"- host compiler: {_cxx()}",
     ]
@@ -82,7 +85,7 @@ def main(argv) -> int:
     body += [f"| {name} | {sec} |" for name, sec in rows]
     body += [f"| total | {total} |", f"<!-- {section}:end -->"]
     block = "\n".join(body)
-    text = open(OUT).read() if os.path.exists(OUT) else HEAD
+    text = Path(OUT).read_text() if os.path.exists(OUT) else HEAD
     b, e = f"<!-- {section}:begin -->", f"<!-- {section}:end -->"
     if b in text and e in text:
         text = text[: text.index(b)] + block + text[text.index(e) + len(e) :]

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import copy
 import math
+from typing import ClassVar
 
 import numpy as np
 import pytest
@@ -107,7 +108,7 @@ def test_default_start_of_a_vertical_leg_faces_east():
 class _Estimate:
     """An estimate-like object (duck typing) with a bad wind."""
 
-    wind_mps = [1.0, math.inf, 0.0]
+    wind_mps: ClassVar[list[float]] = [1.0, math.inf, 0.0]
 
 
 @pytest.mark.parametrize(

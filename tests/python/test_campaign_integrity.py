@@ -7,6 +7,7 @@ campaign process its pool workers and the resource tracker exit."""
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import itertools
 import json
@@ -139,7 +140,8 @@ def test_cli_says_which_records_were_flown_again(tmp_path, capsys):
     capsys.readouterr()
     assert main(argv) == 0
     err = capsys.readouterr().err
-    assert "1 record(s) failed verification and were flown again" in err and "run 1" in err, err
+    assert "1 record(s) failed verification and were flown again" in err, err
+    assert "run 1" in err, err
     assert main([*argv[:-1], "--seed", "12", "--quiet"]) == 2  # another campaign: refused
     assert "another campaign" in capsys.readouterr().err
 
@@ -296,7 +298,5 @@ def test_kill_9_of_the_campaign_takes_its_workers_and_resource_tracker_along(tmp
         for k in set(kids) | set(_children(proc.pid)):  # never leave an orphan behind, pass or fail
             if not _alive(k):
                 continue
-            try:
+            with contextlib.suppress(OSError):
                 os.kill(k, signal.SIGKILL)
-            except OSError:
-                pass

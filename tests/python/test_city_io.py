@@ -175,7 +175,7 @@ def test_osm_extract_reads_buildings_with_heights_within_range():
         io.city_from_osm(DATA / "missing.osm.pbf")
 
 
-def test_default_mission_pipeline_flies_across_the_osm_extract(tmp_path):
+def test_default_mission_pipeline_flies_across_the_osm_extract():
     """A* + plan + a short closed loop over the real extract: the route is free in the
     occupancy map, the flown path keeps the inflation from every building."""
 
@@ -617,11 +617,12 @@ def test_random_legs_in_the_osm_extract_blocked_refused_accepted_clear():
             traj = uf.plan([a, b], limits=limits, obstacles=occ)
         except uf.InfeasibleError as exc:
             refused += 1
-            assert "clearance" in str(exc) or not blocked, str(exc)
+            assert "clearance" in str(exc) or not blocked, str(exc)  # noqa: PT017 - either outcome is checked
             continue
         accepted += 1
         assert not blocked, (a, b)
         v = np.linalg.norm(traj.sample(np.linspace(0.0, traj.duration, 500)).velocity, axis=1).max()
         t = np.arange(0.0, traj.duration, 0.01 / max(1.1 * v, 0.05))
         assert not np.any(occ.occupied(traj.sample(t).position)), (a, b)
-    assert accepted >= 5 and refused >= 5, (accepted, refused)
+    assert accepted >= 5, (accepted, refused)
+    assert refused >= 5, (accepted, refused)

@@ -58,7 +58,9 @@ def test_blocked_route_is_rerouted_by_astar_and_flown_clear(rerouted):
     sm = rerouted.summary
     assert sm["reroutes"] >= 1
     assert "clearance: " in rerouted.reroutes[0][1]
-    assert sm["reached_goal"] and sm["clearance_ok"] and not sm["ground_impact"], sm
+    assert sm["reached_goal"], sm
+    assert sm["clearance_ok"], sm
+    assert not sm["ground_impact"], sm
     # Independent of the summary's distance: no logged position inside any building grown
     # by the inflation (City.contains with a margin).
     infl = sm["inflation_m"]
@@ -81,7 +83,9 @@ def test_three_rotor_failures_end_on_the_ground_with_ground_impact(three_rotors)
     z = three_rotors.log["position"][:, 2]
     assert np.min(z) >= -1e-9
     assert sm["min_altitude_m"] >= -1e-9
-    assert sm["ground_impact"] and not sm["reached_goal"] and not sm["safe_hold"], sm
+    assert sm["ground_impact"], sm
+    assert not sm["reached_goal"], sm
+    assert not sm["safe_hold"], sm
     assert sm["impact_speed_mps"] > 1.0
     # The impact time is when the logged altitude first reaches the ground, and the impact
     # speed the logged speed there (the log is at 100 Hz: within one interval of the
@@ -153,7 +157,7 @@ def test_python_obstacle_object_with_swept_queries_gets_the_whole_trajectory_pro
     # Without segment_free/box_free only the corner triangles and points are checked, so the
     # cross-city leg (two free end points, no corner) is accepted; with them it is refused.
     tri_only = _PythonMap(occ)
-    uf.plan(CROSS_CITY, obstacles=lambda a, b, c: tri_only.triangle_free(a, b, c))
+    uf.plan(CROSS_CITY, obstacles=tri_only.triangle_free)
     swept = _PythonMap(occ)
     with pytest.raises(uf.InfeasibleError, match=r"clearance: leg waypoints\[0\] -> waypoints\[1\]"):
         uf.plan(CROSS_CITY, obstacles=swept)

@@ -51,7 +51,8 @@ def scenario_file(tmp_path_factory):
 def _one_error_line(capsys, command):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1, err
-    assert err[0].startswith(f"urbanflight {command}: error: ") and "Traceback" not in err[0], err
+    assert err[0].startswith(f"urbanflight {command}: error: "), err
+    assert "Traceback" not in err[0], err
     return err[0]
 
 
@@ -59,12 +60,14 @@ def _mount_tmpfs(path, options):
     if os.geteuid() != 0:
         return False
     path.mkdir(parents=True, exist_ok=True)
-    r = subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(path)], capture_output=True)
+    r = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(path)], check=False, capture_output=True
+    )
     return r.returncode == 0
 
 
 def _umount(path):
-    subprocess.run(["umount", "-l", str(path)], capture_output=True)
+    subprocess.run(["umount", "-l", str(path)], check=False, capture_output=True)
 
 
 # ---- atomic outputs ------------------------------------------------------------------
@@ -73,7 +76,8 @@ def _umount(path):
 def test_atomic_write_keeps_the_old_file_when_the_writer_fails(tmp_path):
     p = tmp_path / "a.json"
     p.write_text("old")
-    with pytest.raises(RuntimeError), _atomic.atomic_write(p) as fh:
+    # The writer itself fails half-way: the raise is the point of the block.
+    with pytest.raises(RuntimeError), _atomic.atomic_write(p) as fh:  # noqa: PT012
         fh.write("half")
         msg = "writer failed"
         raise RuntimeError(msg)
@@ -120,7 +124,8 @@ def test_full_disk_during_fly_leaves_no_summary_and_one_line(
         rc = main(["fly", str(scenario_file), "--out", str(out), "--quiet", "--no-figures"])
         assert rc == 1
         line = _one_error_line(capsys, "fly")
-        assert "No space left on device" in line and str(out) in line, line
+        assert "No space left on device" in line, line
+        assert str(out) in line, line
         assert any(
             n in line
             for n in (
@@ -148,7 +153,7 @@ def test_a_failed_rewrite_removes_the_previous_summary(result, tmp_path, monkeyp
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
     monkeypatch.setattr(np, "savez_compressed", full)
-    with pytest.raises(_atomic.OutputError, match="log.npz: No space left on device") as ei:
+    with pytest.raises(_atomic.OutputError, match=r"log\.npz: No space left on device") as ei:
         mission.write_outputs(result, str(out), figures=False)
     assert ei.value.path == str(out / "log.npz")  # the final name, not the staged one
     _assert_failed_cleanly(out)
@@ -406,7 +411,7 @@ def test_mission_log_size_is_bounded_by_the_scenario_limits():
     s = mission.default_scenario()
     s.mission.duration_limit_s = 3600.0
     s.mission.log_rate_hz = 1000.0
-    with pytest.raises(uf.InvalidInputError, match="mission.log_rate_hz"):
+    with pytest.raises(uf.InvalidInputError, match=r"mission\.log_rate_hz"):
         s.validate()
     s.mission.log_rate_hz = mission.scenario.MAX_LOG_SAMPLES / 3600.0
     s.validate()  # at the limit: accepted
@@ -423,7 +428,8 @@ def test_plan_whose_csv_would_exceed_the_output_limit_is_refused_before_writing(
     monkeypatch.setattr(_atomic, "MAX_OUTPUT_BYTES", 100 * 1024)
     assert cli.main(["plan", str(csv), "--out", str(out)]) == 2
     line = _one_error_line(capsys, "plan")
-    assert "output limit" in line and "trajectory.csv" in line, line
+    assert "output limit" in line, line
+    assert "trajectory.csv" in line, line
     assert not out.exists() or not os.listdir(out)
     monkeypatch.undo()
     assert cli.main(["plan", str(csv), "--out", str(out)]) == 0
@@ -440,7 +446,7 @@ FUZZ = os.path.join(HERE, "..", "fuzz", "python")
 
 def test_fuzz_oracles_run_under_python_O():
     code = (
-        "import sys, os; sys.path.insert(0, %r)\n"
+        f"import sys, os; sys.path.insert(0, {FUZZ!r})\n"
         "import fuzz_waypoints as h, _fuzzgen as fg\n"
         "assert False  # stripped by -O\n"
         "h.load()\n"
@@ -450,7 +456,7 @@ def test_fuzz_oracles_run_under_python_O():
         "    return w[:, [1, 0, 2]], o  # east and north swapped: a silent misread\n"
         "h.urbanflight.io.read_waypoints = misread\n"
         "h.urbanflight.io.read_csv_waypoints = lambda p: misread(p)[0]\n"
-        "corpus = os.path.join(%r, '..', 'corpus', 'waypoints')\n"
+        f"corpus = os.path.join({FUZZ!r}, '..', 'corpus', 'waypoints')\n"
         "seeds = sorted(f for f in os.listdir(corpus) if f.startswith('seed-') and 'structured' not in f)\n"
         "caught = []\n"
         "for f in seeds:\n"
@@ -459,8 +465,10 @@ def test_fuzz_oracles_run_under_python_O():
         "    except fg.OracleError as e:\n"
         "        caught.append(f)\n"
         "print(' '.join(caught))\n"
-    ) % (FUZZ, FUZZ)
-    r = subprocess.run([sys.executable, "-O", "-c", code], capture_output=True, text=True, timeout=60)
+    )
+    r = subprocess.run(
+        [sys.executable, "-O", "-c", code], check=False, capture_output=True, text=True, timeout=60
+    )
     assert r.returncode == 0, r.stderr[-2000:]
     # seed-plan-origin puts the origin ~5000 km from its waypoints, outside the oracles' range.
     assert {"seed-csv", "seed-plan"} <= set(r.stdout.split()), r.stdout

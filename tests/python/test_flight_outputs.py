@@ -55,13 +55,13 @@ def _read_mcap(path):
         reader = make_reader(fh, decoder_factories=[DecoderFactory()])
         summary = reader.get_summary()
         msgs = {}
-        for schema, channel, message, decoded in reader.iter_decoded_messages(
+        for _schema, channel, message, decoded in reader.iter_decoded_messages(
             topics=["/vehicle/pose", "/scene", "/planned_path", "/tf"]
         ):
             msgs.setdefault(channel.topic, []).append((message.log_time, decoded))
         fh.seek(0)
         reader = make_reader(fh)
-        for schema, channel, message in reader.iter_messages(topics=["/wind", "/power", "/rotors"]):
+        for _schema, channel, message in reader.iter_messages(topics=["/wind", "/power", "/rotors"]):
             msgs.setdefault(channel.topic, []).append((message.log_time, json.loads(message.data)))
     return summary, msgs
 
@@ -185,7 +185,7 @@ def _browser(args, page, tmp_path):
         *args,
         page.as_uri(),
     ]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=240)
+    return subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=240)
 
 
 def _report(html_text, tmp_path, name):
@@ -221,7 +221,8 @@ def test_flight_html_loads_without_console_errors_and_is_not_blank(written, tmp_
     # ... and the flight page has none, with its plot and WebGL canvases in place.
     rep, stderr = _report(text, tmp_path, "flight_hooked.html")
     assert rep["problems"] == [], rep["problems"]
-    assert rep["plots"] == 1 and rep["gl"] >= 1, rep
+    assert rep["plots"] == 1, rep
+    assert rep["gl"] >= 1, rep
     assert "Uncaught" not in stderr
     # The screenshot is not blank: pixel variance, and more than the background colour.
     shot = tmp_path / "flight.png"

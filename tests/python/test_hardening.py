@@ -158,7 +158,7 @@ BAD_INPUTS = [
     ("city_contains_nan", lambda _: environment.default_city().contains([0, NAN, 0]), "points"),
     ("city_shape", lambda _: environment.City(np.zeros((2, 4))), "buildings"),
     ("npz_is_npy", lambda tmp: wind.Grid.from_npz(_save_npy(tmp)), "Grid.from_npz"),
-    ("npz_is_dir", lambda tmp: wind.Grid.from_npz(tmp), "Grid.from_npz"),
+    ("npz_is_dir", wind.Grid.from_npz, "Grid.from_npz"),
     ("npz_path_int", lambda _: wind.Grid.from_npz(5), "path"),
     ("npz_object_array", lambda tmp: wind.Grid.from_npz(_npz_object(tmp)), "Grid.from_npz"),
     (

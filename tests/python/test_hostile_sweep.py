@@ -51,7 +51,7 @@ ENTRY_POINTS = {
             "failed_rotor",
         ],
     ),
-    "Trajectory.sample": (lambda **k: TR.sample(**k), ["t"]),
+    "Trajectory.sample": (TR.sample, ["t"]),
     "Dryden": (
         wind.Dryden,
         [
@@ -138,9 +138,9 @@ ENTRY_POINTS = {
         uf.power.Battery,
         ["cells", "capacity_mah", "cell_voltage_v", "usable_fraction", "reserve_fraction", "state_of_charge"],
     ),
-    "PlannerLimits.from_vehicle": (lambda **k: uf.PlannerLimits.from_vehicle(**k), ["vehicle"]),
-    "rotation_from_euler": (lambda **k: uf.rotation.rotation_from_euler(**k), ["euler"]),
-    "euler_from_rotation": (lambda **k: uf.rotation.euler_from_rotation(**k), ["world_R_body"]),
+    "PlannerLimits.from_vehicle": (uf.PlannerLimits.from_vehicle, ["vehicle"]),
+    "rotation_from_euler": (uf.rotation.rotation_from_euler, ["euler"]),
+    "euler_from_rotation": (uf.rotation.euler_from_rotation, ["world_R_body"]),
     "DisturbanceEstimate": (uf.DisturbanceEstimate, ["time_s", "drag_accel_mps2", "wind_mps"]),
 }
 
@@ -153,6 +153,7 @@ def test_hostile_argument_gives_our_error_or_a_result(entry, arg, hostile):
     try:
         fn(**{arg: HOSTILE[hostile]})
     except uf.Error as e:
-        assert e.field, f"{entry}({arg}={hostile}): no field named in {e!r}"
-        assert "\n" not in str(e), f"{entry}({arg}={hostile}): multi-line message {e!r}"
+        # A result or our error are both fine (pytest.raises would demand the error).
+        assert e.field, f"{entry}({arg}={hostile}): no field named in {e!r}"  # noqa: PT017
+        assert "\n" not in str(e), f"{entry}({arg}={hostile}): multi-line message {e!r}"  # noqa: PT017
     # Anything else propagates and fails the test with its type and message.

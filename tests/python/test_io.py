@@ -36,7 +36,7 @@ def test_geojson_fixture_builds_the_expected_city_and_occupancy():
     assert not occ.occupied([b[0, 0] + b[0, 2] + 3.5, b[0, 1], 10.0])
 
 
-def test_geojson_bad_height_names_the_field(tmp_path):
+def test_geojson_bad_height_names_the_field():
     data = json.loads((DATA / "buildings.geojson").read_text())
     data["features"][1]["properties"] = {"building": "yes", "height": "tall"}
     with pytest.raises(uf.InvalidInputError, match=r"features\[1\].properties.height"):

@@ -47,7 +47,8 @@ def test_default_mission_meets_its_outcomes(adaptive):
     assert s["min_clearance_m"] >= adaptive.scenario.occupancy.inflation_m, s
     assert s["max_tilt_deg"] <= 45.0, s
     assert s["rms_position_error_m"] < RMS_BOUND_M, s
-    assert s["replans"] >= 3 and s["failed_replans"] <= s["replans"], s
+    assert s["replans"] >= 3, s
+    assert s["failed_replans"] <= s["replans"], s
     # The urban field's strength along the flown path (docs/wind.md calibration: ~6 m/s, ~1.7 rad/s).
     assert 4.0 < s["max_wind_mps"] < 12.0, s
     assert 0.8 < s["max_vorticity_radps"] < 4.0, s
@@ -365,7 +366,7 @@ def test_drag_coeff_margin_keeps_the_measured_drag_and_covers_a_larger_true_coef
     assert abs(drag(nominal, v_cruise)[1]) < 0.85 * abs(true_drag[1])  # nominal c under-predicts
     assert drag(margin, v_cruise) == pytest.approx(true_drag)
     assert nominal.with_coeff_margin(1.0, v0).wind_mps == pytest.approx(w_hat)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="must be finite and > 0"):
         nominal.with_coeff_margin(0.0, v0)
 
 

@@ -71,7 +71,8 @@ def test_campaign_writes_runs_and_a_consistent_summary(campaign):
     assert len(on_disk["failing_seeds"]) == on_disk["failed"] + on_disk["crashed"]
     for m in mc.MAIN_METRICS:
         p = on_disk["metrics"][m]
-        assert p["n"] == 4 and p["min"] <= p["p5"] <= p["p50"] <= p["p95"] <= p["max"], (m, p)
+        assert p["n"] == 4, (m, p)
+        assert p["min"] <= p["p5"] <= p["p50"] <= p["p95"] <= p["max"], (m, p)
     recs = [json.loads((out / "runs" / f).read_text()) for f in files]
     for r in recs:
         assert r["status"] == ("passed" if all(r["criteria"].values()) else "failed")
@@ -304,9 +305,13 @@ def test_safe_hold_when_the_remaining_thrust_is_too_small():
     s = mission.default_scenario()
     s.mission.min_thrust_to_weight_after_failure = 3.0
     c = mc.rotor_failure_case(s, "N", 2, 6.0)
-    assert c["outcome"] == "hold" and c["safe_hold"] and not c["reached_goal"], c
-    assert "thrust" in c["hold_reason"] and "weight" in c["hold_reason"], c
-    assert c["altitude_loss_m"] < 5.0 and c["ok"], c
+    assert c["outcome"] == "hold", c
+    assert c["safe_hold"], c
+    assert not c["reached_goal"], c
+    assert "thrust" in c["hold_reason"], c
+    assert "weight" in c["hold_reason"], c
+    assert c["altitude_loss_m"] < 5.0, c
+    assert c["ok"], c
 
 
 def test_rotor_failure_matrix_rejects_bad_input():

@@ -100,7 +100,7 @@ def test_defaults_are_the_vehicle_less_the_documented_margins():
     # plan(wp) without limits plans with the defaults: the planned tilt keeps the reserve.
     traj = uf.plan(_random_route(3))
     s = traj.sample(np.linspace(0.0, traj.duration, 4000))
-    w, x, y = s.quaternion[:, 0], s.quaternion[:, 1], s.quaternion[:, 2]
+    _w, x, y = s.quaternion[:, 0], s.quaternion[:, 1], s.quaternion[:, 2]
     tilt = np.arccos(np.clip(1 - 2 * (x * x + y * y), -1.0, 1.0))  # body z axis from the quaternion
     assert tilt.max() <= lim.max_tilt_rad * (1 + 1e-9)
     assert np.linalg.norm(s.velocity, axis=1).max() <= 9.0 * (1 + 1e-9)

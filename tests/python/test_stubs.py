@@ -30,12 +30,14 @@ def test_stubs_ship_with_the_package():
     pkg = Path(urbanflight.__file__).parent
     assert (pkg / "py.typed").is_file()
     stubs = sorted(p.name for p in (pkg / "_core").glob("*.pyi"))
-    assert "__init__.pyi" in stubs and "planning.pyi" in stubs, stubs
+    assert "__init__.pyi" in stubs, stubs
+    assert "planning.pyi" in stubs, stubs
 
 
 def test_stubtest_finds_no_missing_or_extra_names(tmp_path):
     out = subprocess.run(
         [sys.executable, "-m", "mypy.stubtest", "urbanflight._core"],
+        check=False,
         capture_output=True,
         text=True,
         cwd=tmp_path,

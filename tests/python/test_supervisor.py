@@ -253,7 +253,9 @@ def test_downwind_when_the_landing_drift_would_cross_a_building():
     building = [30.0, 40.0, 40.0, 15.0, 8.0]  # centre (30, 40), 80 m x 30 m, 8 m high
     sup, r = fly(s, buildings=[building], faults=rotor_failure(5.0))
     p = pairs(sup)
-    assert (S.DERATED, S.DOWNWIND) in p and (S.DOWNWIND, S.LANDING) in p and p[-1] == (S.LANDING, S.ENDED), p
+    assert (S.DERATED, S.DOWNWIND) in p, p
+    assert (S.DOWNWIND, S.LANDING) in p, p
+    assert p[-1] == (S.LANDING, S.ENDED), p
     assert sup.response == "downwind"
     down = next(rec for rec in sup.plans if rec.kind == "downwind")
     end = down.trajectory.sample(down.trajectory.duration).position[0]
@@ -375,7 +377,8 @@ def test_downwind_from_failed_replans():
     s = scenario(wind=(0.0, 15.0, 0.0), mass_kg=11.0, duration_s=90.0)
     sup, r = fly(s, buildings=[[30.0, 40.0, 40.0, 15.0, 8.0]], faults=rotor_failure(5.0))
     p = pairs(sup)
-    assert (S.REPLANNING, S.DOWNWIND) in p and p[-1] == (S.LANDING, S.ENDED), p
+    assert (S.REPLANNING, S.DOWNWIND) in p, p
+    assert p[-1] == (S.LANDING, S.ENDED), p
     assert r.summary["failure_response"] == "downwind"
     assert r.summary["landed"]
 
@@ -413,7 +416,7 @@ def test_bad_use_is_refused_with_a_clear_error():
     sup = setup.supervisor
     with pytest.raises(RuntimeError, match="call start"):
         sup.step()
-    with pytest.raises(uf.InvalidInputError, match="supervisor.state = not started"):
+    with pytest.raises(uf.InvalidInputError, match=r"supervisor\.state = not started"):
         mission_result(setup)
     with pytest.raises(uf.InvalidInputError, match="waypoints: must be N x 3"):
         type(sup)(s, sup.loop, sup.planner, [[0.0, 0.0, 20.0]])

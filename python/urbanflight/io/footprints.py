@@ -131,8 +131,8 @@ def enu_polygons(outer_en, holes_en, where: str) -> list:
         elif hasattr(g, "geoms"):
             stack.extend(g.geoms)
     out = []
-    for p in sorted(parts, key=lambda q: -q.area):
-        p = orient(p, sign=1.0)
+    for part in sorted(parts, key=lambda q: -q.area):
+        p = orient(part, sign=1.0)
         outer = np.asarray(p.exterior.coords)[:-1, :2]
         holes = [np.asarray(r.coords)[:-1, :2] for r in p.interiors]
         out.append((outer, holes))

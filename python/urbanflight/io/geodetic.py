@@ -64,9 +64,8 @@ def check_origin_lla(origin, name: str = "origin_lla") -> tuple[float, float, fl
         msg = f"{name} = {origin!r:.80}: must be [lat_deg, lon_deg, alt_m]"
         raise InvalidInputError(msg)
     vals = []
-    for i, x in enumerate(origin):
-        if isinstance(x, np.generic):  # numpy scalars are numbers too
-            x = x.item()
+    for i, v in enumerate(origin):
+        x = v.item() if isinstance(v, np.generic) else v  # numpy scalars are numbers too
         vals.append(finite_number(x, f"{name}[{i}]"))
     lat, lon, alt = vals
     if abs(lat) > 90.0:

@@ -41,8 +41,8 @@ def oriented_rings(fp) -> tuple:
     if signed_area(outer) < 0:
         outer = outer[::-1]
     holes = []
-    for h in fp.get("holes") or []:
-        h = _ring(h)
+    for ring in fp.get("holes") or []:
+        h = _ring(ring)
         holes.append(h[::-1] if signed_area(h) > 0 else h)
     return outer, holes
 

@@ -24,6 +24,7 @@ import os
 import numpy as np
 
 from .._core import InvalidInputError
+from .flown import flown_power
 
 __all__ = [
     "FIGURES",
@@ -49,10 +50,10 @@ _BODY = ("x (forward)", "y (left)", "z (up)")
 
 
 def _plt():
-    import matplotlib
+    import matplotlib as mpl
 
     if not os.environ.get("MPLBACKEND"):
-        matplotlib.use("Agg", force=False)
+        mpl.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
     return plt
@@ -438,7 +439,7 @@ def total_thrust(result):
         t_max = float(build_vehicle(result.scenario).rotor_thrust_max_n)
         axes[1].axhline(t_max, color="tab:red", lw=0.9, ls=":", label=f"rotor limit {t_max:.0f} N")
         axes[1].set_ylim(0.0, 1.1 * max(t_max, float(rt.max())))
-    except Exception:  # noqa: BLE001 - the limit line is optional decoration
+    except Exception:  # noqa: BLE001, S110 - the limit line is optional decoration
         pass
     axes[1].set_ylabel("rotor thrust [N]")
     axes[1].set_xlabel("time [s]")
@@ -453,7 +454,6 @@ def power_energy(result):
     """Fig. 12: the battery power flown (the power model evaluated on the simulated thrust
     and airspeed, mission/flown.py) with each plan's predicted power over the interval it was
     flown beside it, and the energy used (flown, and predicted for the flown references)."""
-    from .flown import flown_power
 
     plt = _plt()
     p = result.power

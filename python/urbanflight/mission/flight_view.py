@@ -12,6 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import rotation
+from .flown import reference_samples
+
 __all__ = ["FRAME_PERIOD_S", "flight_figure", "flight_html"]
 
 # Animation frames: one per FRAME_PERIOD_S of flight (at most MAX_FRAMES).
@@ -41,10 +44,8 @@ def flight_figure(result):
     """The plotly Figure of flight.html."""
     import plotly.graph_objects as go
 
-    from .. import rotation
     from .building_mesh import extruded_triangles, near_footprints
     from .figures import _flown_points, _skipped_points
-    from .flown import reference_samples
 
     log = result.log
     t = np.asarray(log["time"], dtype=float)

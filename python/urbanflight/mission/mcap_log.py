@@ -29,7 +29,10 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from .. import power, rotation, vehicles
+from .._atomic import atomic_write
 from .._core import InvalidInputError
+from .flown import flown_power, reference_samples
 
 __all__ = [
     "JSON_TOPICS",
@@ -110,7 +113,6 @@ TRACK_RATE_HZ = 100.0
 def write_mcap(result, fh) -> dict:
     """Write a MissionResult into the binary file object fh; returns {topic: message count}."""
     from .figures import _flown_points, _skipped_points
-    from .flown import flown_power, reference_samples
 
     ref = reference_samples(result)
     return _write(
@@ -143,9 +145,6 @@ def write_tracking_mcap(
     here; pass ``wind.city`` for an UrbanWind). rate_hz: messages per second per topic, at most
     the log's own rate (>= 1); the first and the last sample are always written.
     """
-
-    from .. import power, rotation, vehicles
-    from .flown import flown_power
 
     if (
         isinstance(rate_hz, bool)
@@ -236,7 +235,6 @@ def write_tracking_mcap(
             flown=flown,
             predicted={"power_w": p_pred, "energy_wh": e_pred},
         )
-    from .._atomic import atomic_write
 
     with atomic_write(path_or_fh, "wb") as fh:
         return _write(
@@ -276,7 +274,6 @@ def _write(
     from google.protobuf.timestamp_pb2 import Timestamp
     from mcap.writer import CompressionType, Writer
 
-    from .. import rotation
     from .building_mesh import extruded_triangles, near_footprints
 
     t = np.asarray(log["time"], dtype=float)

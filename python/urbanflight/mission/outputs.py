@@ -12,7 +12,10 @@ import os
 
 import numpy as np
 
+from .. import frames
+from .._atomic import OutputDir, atomic_write
 from .columns import file_key, log_columns
+from .flown import flown_power, reference_samples
 from .scenario import scenario_to_toml
 
 __all__ = ["log_columns", "write_outputs", "write_power_csv", "write_setpoints_ned"]
@@ -20,7 +23,6 @@ __all__ = ["log_columns", "write_outputs", "write_power_csv", "write_setpoints_n
 
 def _replace(path, write, mode="w"):
     """write(fh) into path's temporary sibling, then rename it into place (urbanflight._atomic)."""
-    from .._atomic import atomic_write
 
     with atomic_write(path, mode, newline="") as fh:
         write(fh)
@@ -41,7 +43,6 @@ def write_power_csv(result, path):
     """power.csv: t_s, the power and energy the plans predicted for the flown references
     (power_w, energy_wh, as summary.json's energy_wh) and those of the simulated flight
     (flown_power_w, flown_energy_wh, mission/flown.py)."""
-    from .flown import flown_power
 
     fl = flown_power(result)
     p = result.power
@@ -53,8 +54,6 @@ def write_setpoints_ned(result, path):
     """setpoints_ned.csv: the flown reference as PX4 offboard TrajectorySetpoint fields in
     NED (position, velocity, acceleration [m, m/s, m/s^2], yaw from north clockwise and its
     rate [rad, rad/s]) at the log times (docs/frames.md, "PX4 conventions")."""
-    from .. import frames
-    from .flown import reference_samples
 
     r = reference_samples(result)
     yaw_ned = frames.euler_enu_flu_to_ned_frd(
@@ -107,7 +106,6 @@ def write_outputs(
     or pdf; mcap / html: write flight.mcap / flight.html. An existing non-empty out_dir
     that is not ours is refused (InvalidInputError) unless overwrite; a failed write raises
     OutputError naming the file and leaves no summary.json (docs/limits.md)."""
-    from .._atomic import OutputDir
 
     names = {
         "summary": "summary.json",

@@ -22,6 +22,7 @@ import numpy as np
 
 from .. import _core, power, vehicles, wind
 from .._core import InvalidInputError, OccupancyMap, find_route
+from ..io import city_from_geojson, city_from_osm, read_waypoints
 from ..planning import PlannerLimits
 from .gains import gain_summary
 from .planner import MissionPlanner, balanced_thrust_n, disturbance_at_rest
@@ -127,8 +128,6 @@ def build_city(s: Scenario):
     if s.city.source == "default":
         return wind.default_city(), None
 
-    from ..io import city_from_geojson, city_from_osm
-
     path = s.city.source if os.path.isabs(s.city.source) else os.path.join(s.base_dir, s.city.source)
     reader = city_from_osm if path.lower().endswith((".osm", ".osm.pbf", ".pbf")) else city_from_geojson
     city = reader(
@@ -146,8 +145,6 @@ def route_from_file(s: Scenario):
     the scenario's origin), a CSV is ENU already (docs/formats.md)."""
     if s.route.waypoints_file is None:
         return None
-
-    from ..io import read_waypoints
 
     f = s.route.waypoints_file
     path = f if os.path.isabs(f) else os.path.join(s.base_dir, f)
@@ -385,7 +382,7 @@ def disc_normal_enu(euler) -> np.ndarray:
     return np.stack([cr * sp * cy + sr * sy, cr * sp * sy - sr * cy, cr * cp], axis=1)
 
 
-def mission_power_model(s: Scenario) -> power.PowerModel:
+def mission_power_model(s: Scenario) -> power.PowerModel:  # noqa: ARG001 - a builder of the scenario, like build_vehicle
     """The power model of the mission's prediction: the S1000 calibration with the
     airframe's own drag at the estimated free stream (docs/power.md, section 6)."""
     return power.PowerModel.s1000()

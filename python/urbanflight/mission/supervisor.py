@@ -403,6 +403,7 @@ class MissionSupervisor:
         if t >= self.next_replan - tol:
             self.next_replan += m.replan_period_s
             self._replan(cur, t)
+        return None
 
     def _replan(self, cur: PlanRecord, t: float) -> None:
         """REPLANNING (when a replan is due and possible): a new plan from the reference state
@@ -467,6 +468,7 @@ class MissionSupervisor:
             MissionState.DERATED if self.known_failed else MissionState.TRACKING,
             "replanned" if ok else "replan failed: previous plan kept",
         )
+        return None
 
     def _route_plans(self) -> list:
         return [p for p in self.plans if p.kind == "route"]
@@ -567,6 +569,7 @@ class MissionSupervisor:
         self._record(traj, t, [], dist, 0.0, "landing")
         self._t_end_s = min(t + traj.duration + _LANDING_TIMEOUT_S, self.m.duration_limit_s)
         self._enter(MissionState.LANDING, why)
+        return None
 
     def _step_hold(self) -> None:
         """SAFE_HOLD: fly to the end of the hold (fault events applied on the way), then end."""
@@ -606,6 +609,7 @@ class MissionSupervisor:
                 self._t_end_s = min(self.t_s + traj.duration + _LANDING_TIMEOUT_S, self.m.duration_limit_s)
                 return self._enter(MissionState.LANDING, "downwind point reached")
             return self._end("landing timeout")
+        return None
 
 
 def _unit_xy(v) -> np.ndarray:

@@ -8,9 +8,11 @@ report it.
 
 from __future__ import annotations
 
+import copy
 import ctypes
 import dataclasses
 import hashlib
+import io
 import json
 import math
 import multiprocessing
@@ -25,6 +27,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 import numpy as np
 
+from .._atomic import OutputError, atomic_write, check_out_dir, read_manifest, write_manifest
 from .._core import InvalidInputError
 from .dispersion import (
     CRITERIA,
@@ -87,8 +90,6 @@ def run_one(spec: RunSpec, record: bool = False) -> dict:
     t0 = time.perf_counter()
     rec = {"index": spec.index, "campaign_seed": spec.campaign_seed, "spec": spec.to_dict()}
     try:
-        import copy
-
         s = copy.deepcopy(_scenario(spec.scenario))  # the edits below stay local to this run
         s.controller.baseline_gain_scale = spec.baseline_gain_scale
         s.wind.constant_mps = [a + b for a, b in zip(s.wind.constant_mps, spec.wind_mps)]
@@ -120,8 +121,6 @@ def run_one(spec: RunSpec, record: bool = False) -> dict:
         result = None
     if record and result is not None:
         try:  # a log that cannot be written is said in the record, the flight's verdict stands
-            import io
-
             from ..mission.mcap_log import write_mcap
 
             buf = io.BytesIO()
@@ -177,7 +176,6 @@ def _run_path(out_dir: str, index: int, ext: str = "json") -> str:
 
 
 def _write_json(path: str, data) -> None:
-    from .._atomic import atomic_write
 
     with atomic_write(path) as fh:  # a file in runs/ is always a complete run
         json.dump(data, fh, indent=1, default=_json_default, allow_nan=True)
@@ -348,9 +346,9 @@ def summarize(records: list, runs: int | None = None) -> dict:
 def histograms(records: list, criteria: Criteria | None = None):
     """Histograms of the main metrics over the flown runs (passed / failed stacked),
     with the criteria's limits; returns the matplotlib Figure (Agg)."""
-    import matplotlib
+    import matplotlib as mpl
 
-    matplotlib.use("Agg", force=False)
+    mpl.use("Agg", force=False)
     from matplotlib.figure import Figure
 
     c = criteria or Criteria()
@@ -528,7 +526,6 @@ def _campaign_dir(out_dir: str, key: str, seed: int, overwrite: bool) -> None:
     """Refuse an out_dir that is not this campaign's: a file, a non-empty folder that is
     not a campaign, or another campaign (other seed, scenario, dispersion or criteria),
     unless overwrite (then the other campaign's files are removed). InvalidInputError."""
-    from .._atomic import check_out_dir, read_manifest
 
     if os.path.lexists(out_dir) and not os.path.isdir(out_dir):
         msg = f"out_dir = {out_dir!r}: exists and is not a directory"
@@ -639,7 +636,6 @@ def run_campaign(
         if own:
             client.close()
         raise
-    from .._atomic import OutputError, atomic_write, write_manifest
 
     try:
         os.makedirs(os.path.join(out_dir, "runs"), exist_ok=True)
