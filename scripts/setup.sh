@@ -6,7 +6,7 @@
 #                               dask[distributed] for the Monte Carlo cluster backend, mypy for the stub check,
 #                               chromium for the flight.html test, mcap-protobuf-support to read flight.mcap
 #                               back, tomli for the Python < 3.11 TOML path, ruckig as the planner's
-#                               time-optimal oracle)
+#                               time-optimal oracle, ruff for the Python lint and format check)
 #   scripts/setup.sh --fuzz     the test dependencies and atheris (scripts/fuzz.sh)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -50,8 +50,10 @@ $PY -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.18" n
   "tomli>=1.1; python_version < '3.11'" "mcap>=1.1" "foxglove-schemas-protobuf>=0.2" "protobuf>=4.21" "plotly>=5.15" \
   "shapely>=2.1" "osmium>=4.0" "pymavlink>=2.4.40"
 if [ "$want_test" = 1 ]; then
+  # ruff pinned: a newer ruff brings new rules and formatter changes, a lint step that fails on
+  # code nobody touched (scripts/test.sh; bump it on purpose, with the fixes it asks for).
   $PY -m pip install -q pytest scipy "dask[distributed]" mypy "mcap-protobuf-support>=0.5" "tomli>=1.1" \
-    "ruckig>=0.12"
+    "ruckig>=0.12" "ruff==0.17.7"
 fi
 if [ "$want_fuzz" = 1 ]; then
   $PY -m pip install -q "atheris>=2.3"

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Every test: GoogleTest units and the install/consume check (ctest), the same
+# Every test: the Python lint and format check (ruff), GoogleTest units and the
+# install/consume check (ctest), the same
 # units under AddressSanitizer + UndefinedBehaviorSanitizer (ctest), and the
 # Python tests (pytest). Installs what it needs first (scripts/setup.sh --test).
 #   UF_SKIP_SANITIZE=1 scripts/test.sh   skips the sanitizer build (for quick local loops)
@@ -11,6 +12,12 @@ cd "$(dirname "$0")/.."
 scripts/setup.sh --test
 export PATH="$PWD/.venv/bin:$PATH"
 jobs=$(nproc 2>/dev/null || echo 2)
+
+# First, as it takes a second: the rules and the formatting of [tool.ruff] in pyproject.toml.
+echo "== Python lint and format (ruff) =="
+py_dirs=(python tests scripts benchmarks)
+.venv/bin/ruff check "${py_dirs[@]}"
+.venv/bin/ruff format --check "${py_dirs[@]}"
 
 echo "== C++ units (Release, -Wall -Wextra -Wpedantic) =="
 cmake -S . -B build/cpp -G Ninja -DCMAKE_BUILD_TYPE=Release -DURBANFLIGHT_BUILD_TESTS=ON \
