@@ -216,7 +216,8 @@ def test_far_waypoints_and_the_antipode_are_refused():
     assert d == pytest.approx(2224.0, rel=1e-3)
     assert u == pytest.approx(-d * d / (2 * 6.371e6), rel=0.01)
     # The bound is the 1 m flat-ground error: d^2 / 2R at MAX_RANGE_M.
-    assert pytest.approx(0.96, abs=0.005) == io.MAX_RANGE_M**2 / (2 * 6.371e6)
+    drop_m = io.MAX_RANGE_M**2 / (2 * 6.371e6)
+    assert drop_m == pytest.approx(0.96, abs=0.005)
     assert io.MAX_RANGE_M**2 / (2 * 6.371e6) <= io.geodetic.MAX_FLAT_GROUND_ERROR_M == 1.0
     assert math.sqrt(2 * 6.371e6 * 1.0) == pytest.approx(3570.0, abs=1.0)
     assert u == pytest.approx(-0.39, abs=0.005)  # "2.2 km away has z = -0.39 m"

@@ -5,8 +5,8 @@ calibration, energy convergence, battery verdicts and input errors."""
 from __future__ import annotations
 
 import math
-import os
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,7 +14,7 @@ import pytest
 import urbanflight as uf
 from urbanflight import power
 
-sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, str(Path(__file__).parent))
 from power_fixtures import ConstantVelocity, G, RestToRest
 
 RHO = 1.225
@@ -45,7 +45,8 @@ def test_hover_induced_velocity_and_power_per_rotor():
 
 def test_worked_case_6p8kg_8_rotors():
     # REFERENCE_DATA: T = 8.338 N (g = 9.81), A = 0.11401 m^2, v_h = 5.4638 m/s.
-    assert pytest.approx(0.11401, abs=1e-5) == A_S1000
+    area_m2 = A_S1000
+    assert area_m2 == pytest.approx(0.11401, abs=1e-5)
     assert power.induced_velocity(8.338, 0.0, 0.0, RHO, A_S1000) == pytest.approx(
         5.4638, abs=5e-4
     )  # quoted to ~4 digits
@@ -112,7 +113,7 @@ def test_accelerate_decelerate_move_assembles_eq28_and_energy_converges():
     wind = {"wind_mps": [-2.0, 1.0, 0.0], "drag_accel_mps2": [0.3, -0.1, 0.0]}
     prof = uf.required_power(traj, disturbance=wind, model=ideal_model())
     s = traj.sample(prof.time)
-    tvec = 9.5 * ([*s.acceleration, 0, 0, G] - np.array([0.3, -0.1, 0.0]))
+    tvec = 9.5 * (s.acceleration + np.array([0, 0, G]) - np.array([0.3, -0.1, 0.0]))
     va = s.velocity - np.array([-2.0, 1.0, 0.0])
     T = np.linalg.norm(tvec, axis=1)
     V = np.linalg.norm(va, axis=1)
