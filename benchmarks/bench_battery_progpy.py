@@ -17,13 +17,13 @@ largest voltage difference over the mission, the wall time of each model.
 from __future__ import annotations
 
 import json
-import os
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 from timing import log, row
 
 CMD = ".venv/bin/python benchmarks/bench_battery_progpy.py"

@@ -10,14 +10,15 @@ too and the ratio printed.
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests", "python"))
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "tests" / "python"))
 from power_fixtures import RestToRest
 
 import urbanflight as uf
@@ -53,9 +54,9 @@ def main():
     exe = (
         sys.argv[1]
         if len(sys.argv) > 1
-        else os.path.join(os.path.dirname(__file__), "..", "build", "bench", "benchmarks", "bench_power")
+        else str(HERE.parent / "build" / "bench" / "benchmarks" / "bench_power")
     )
-    if not os.path.exists(exe):
+    if not Path(exe).exists():
         print(json.dumps({"name": "power.python_profile_vs_cpp", "skipped": "bench_power not built"}))
         return
     out = subprocess.run([exe, str(reps)], check=False, capture_output=True, text=True).stdout

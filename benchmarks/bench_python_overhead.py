@@ -15,9 +15,9 @@ Also the cost of sampling 10 000 points from Python (a reference row).
 
 from __future__ import annotations
 
-import os
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 from timing import log, median_time, row
@@ -51,7 +51,7 @@ def random_turns(rng, n=10):
 
 
 def main():
-    build = sys.argv[1] if len(sys.argv) > 1 else os.path.join("build", "bench", "benchmarks")
+    build = sys.argv[1] if len(sys.argv) > 1 else str(Path("build") / "bench" / "benchmarks")
     sys.path.insert(0, build)
     try:
         import _bench_inprocess

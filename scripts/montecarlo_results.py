@@ -22,11 +22,12 @@ import platform
 import sys
 import tempfile
 import time
+from pathlib import Path
 
 from urbanflight import montecarlo as mc
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-OUT = os.path.join(ROOT, "docs", "montecarlo_results.md")
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "docs" / "montecarlo_results.md"
 DATA_BEGIN = "<!-- data: "
 DATA_END = " -->"
 # Passed runs the test replays beside every failing one.
@@ -158,23 +159,20 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp, "mc")
+        out = Path(tmp) / "mc"
         t0 = time.perf_counter()
         summary = mc.run_campaign(
-            runs=args.runs, workers=args.workers, out_dir=out, seed=args.seed, figure=False
+            runs=args.runs, workers=args.workers, out_dir=str(out), seed=args.seed, figure=False
         )
         wall = time.perf_counter() - t0
         records = {}
-        for name in os.listdir(os.path.join(out, "runs")):
-            if name.endswith(".json"):
-                with open(os.path.join(out, "runs", name), encoding="utf-8") as fh:
-                    rec = json.load(fh)
-                records[rec["index"]] = rec
+        for f in (out / "runs").glob("*.json"):
+            rec = json.loads(f.read_text(encoding="utf-8"))
+            records[rec["index"]] = rec
     matrix = mc.rotor_failure_matrix(workers=1)
     command = f"scripts/montecarlo_results.py --runs {args.runs} --seed {args.seed} --workers {args.workers}"
-    with open(OUT, "w", encoding="utf-8") as fh:
-        fh.write(render(summary, records, matrix, command, wall))
-    print(f"wrote {os.path.relpath(OUT, ROOT)}: {summary['passed']} / {summary['runs']} passed")
+    OUT.write_text(render(summary, records, matrix, command, wall), encoding="utf-8")
+    print(f"wrote {OUT.relative_to(ROOT)}: {summary['passed']} / {summary['runs']} passed")
     return 0
 
 

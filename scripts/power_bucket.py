@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import argparse
 import csv
-import os
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -48,11 +48,11 @@ def bucket(speeds, vehicle=None, model=None):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=os.path.join(os.path.dirname(__file__), "..", "docs"))
+    ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[1] / "docs")
     args = ap.parse_args()
     rows = bucket(np.arange(0.0, 16.01, 0.5))
-    csv_path = os.path.join(args.out, "power_bucket.csv")
-    with open(csv_path, "w", newline="") as fh:
+    csv_path = args.out / "power_bucket.csv"
+    with csv_path.open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(
             [
@@ -84,7 +84,7 @@ def main():
     ax.set_title("DJI S1000, 9.5 kg, still air: the power bucket")
     ax.grid(alpha=0.3)
     ax.legend()
-    png = os.path.join(args.out, "power_bucket.png")
+    png = args.out / "power_bucket.png"
     fig.savefig(png, dpi=100)
     print(
         f"minimum {a[k, 1]:.0f} W at {a[k, 0]:.1f} m/s; hover {a[0, 1]:.0f} W; "

@@ -19,8 +19,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-OUT = os.path.join(ROOT, "docs", "build_times.md")
+ROOT = Path(__file__).resolve().parents[2]
+OUT = ROOT / "docs" / "build_times.md"
 HEAD = """# Build times (generated)
 
 Written by the build scripts themselves (`scripts/cross.sh`, `scripts/install_check.sh`, each
@@ -32,7 +32,7 @@ several-fold, so compare steps within one section rather than across sections.
 
 def _cpu() -> str:
     try:
-        with open("/proc/cpuinfo") as fh:
+        with Path("/proc/cpuinfo").open() as fh:
             for line in fh:
                 if line.startswith("model name"):
                     return line.split(":", 1)[1].strip()
@@ -59,7 +59,7 @@ def main(argv) -> int:
     rows = []
     results = []
     total = 0
-    with open(timings) as fh:
+    with Path(timings).open() as fh:
         for line in fh:
             r = re.match(r"\s*result\s+(\S+?):\s*(.+?)\s*$", line)
             if r:
@@ -85,15 +85,14 @@ def main(argv) -> int:
     body += [f"| {name} | {sec} |" for name, sec in rows]
     body += [f"| total | {total} |", f"<!-- {section}:end -->"]
     block = "\n".join(body)
-    text = Path(OUT).read_text() if os.path.exists(OUT) else HEAD
+    text = OUT.read_text() if OUT.exists() else HEAD
     b, e = f"<!-- {section}:begin -->", f"<!-- {section}:end -->"
     if b in text and e in text:
         text = text[: text.index(b)] + block + text[text.index(e) + len(e) :]
     else:
         text = text.rstrip("\n") + "\n\n" + block + "\n"
-    with open(OUT, "w") as fh:
-        fh.write(text)
-    print(f"recorded {section} in {os.path.relpath(OUT, ROOT)}")
+    OUT.write_text(text)
+    print(f"recorded {section} in {OUT.relative_to(ROOT)}")
     return 0
 
 

@@ -17,6 +17,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -219,14 +220,13 @@ def test_specs_are_generated_lazily_and_runs_are_capped():
 
 def _children(pid):
     out = []
-    for p in os.listdir("/proc"):
-        if not p.isdigit():
+    for p in Path("/proc").iterdir():
+        if not p.name.isdigit():
             continue
         try:
-            with open(f"/proc/{p}/stat") as fh:
-                fields = fh.read().rsplit(")", 1)[1].split()
+            fields = (p / "stat").read_text().rsplit(")", 1)[1].split()
             if int(fields[1]) == pid:
-                out.append(int(p))
+                out.append(int(p.name))
         except (OSError, IndexError, ValueError):
             pass
     return out
@@ -234,8 +234,7 @@ def _children(pid):
 
 def _alive(pid):
     try:
-        with open(f"/proc/{pid}/stat") as fh:
-            state = fh.read().rsplit(")", 1)[1].split()[0]
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
         return state not in ("Z", "X")
     except OSError:
         return False
@@ -271,19 +270,16 @@ def test_kill_9_of_the_campaign_takes_its_workers_and_resource_tracker_along(tmp
             # Two workers and the resource tracker, and a first record written (workers are flying).
             if (
                 len(kids) >= 3
-                and os.path.isdir(tmp_path / "o" / "runs")
-                and os.listdir(tmp_path / "o" / "runs")
+                and (tmp_path / "o" / "runs").is_dir()
+                and any((tmp_path / "o" / "runs").iterdir())
             ):
                 break
             time.sleep(0.2)
         assert len(kids) >= 3, f"the pool did not start: children {kids}"
         cmdlines = []
         for k in kids:
-            try:
-                with open(f"/proc/{k}/cmdline", "rb") as fh:
-                    cmdlines.append(fh.read().replace(b"\0", b" ").decode())
-            except OSError:
-                pass
+            with contextlib.suppress(OSError):
+                cmdlines.append(Path(f"/proc/{k}/cmdline").read_bytes().replace(b"\0", b" ").decode())
         assert any("resource_tracker" in c for c in cmdlines), cmdlines
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait(timeout=10)

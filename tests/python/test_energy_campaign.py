@@ -9,7 +9,6 @@ from __future__ import annotations
 import functools
 import json
 import math
-import os
 
 import pytest
 from mission_fixtures import short_scenario as _short_scenario
@@ -31,12 +30,7 @@ def records(tmp_path_factory):
         short_scenario(), runs=12, workers=1, out_dir=str(out), seed=3, dispersion=d, figure=False
     )
 
-    runs = os.path.join(out, "runs")
-    records = []
-    for f in sorted(os.listdir(runs)):
-        with open(os.path.join(runs, f), encoding="utf-8") as fh:
-            records.append(json.load(fh))
-    return records
+    return [json.loads(f.read_text(encoding="utf-8")) for f in sorted((out / "runs").iterdir())]
 
 
 def test_predicted_energy_within_10_percent_of_drawn_on_every_run(records):

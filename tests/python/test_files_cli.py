@@ -19,6 +19,7 @@ import subprocess
 import sys
 import time
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -29,7 +30,7 @@ from urbanflight import _atomic, _limits, cli, control, demo, mission, montecarl
 from urbanflight.cli import main
 from urbanflight.mission.columns import file_key
 
-HERE = os.path.dirname(os.path.abspath(__file__))
+HERE = Path(__file__).resolve().parent
 
 
 # The shared short mission with this file's duration limit.
@@ -170,7 +171,7 @@ def test_outputs_are_complete_and_listed_in_the_manifest(result, tmp_path):
     m = _atomic.read_manifest(out)
     assert m["status"] == "complete"
     assert m["command"] == "fly"
-    assert sorted(m["files"]) == sorted(os.path.basename(p) for p in paths.values())
+    assert sorted(m["files"]) == sorted(Path(p).name for p in paths.values())
     assert sorted(os.listdir(out)) == sorted(m["files"] + ["manifest.json"])
     # What was written is what the run holds.
     with np.load(out / "log.npz") as z:
@@ -347,12 +348,12 @@ def test_csv_symlink_to_dev_zero_fifo_and_oversized_files_are_refused_at_once(tm
     with pytest.raises(uf.InvalidInputError, match="is a directory"):
         mission.load_scenario(tmp_path)
     big = tmp_path / "big.csv"
-    with open(big, "wb") as fh:  # sparse: no disk used
+    with big.open("wb") as fh:  # sparse: no disk used
         fh.truncate(_limits.MAX_INPUT_BYTES["waypoints"] + 1)
     with pytest.raises(uf.InvalidInputError, match="more than the limit"):
         uf.io.read_waypoints(big)
     big_toml = tmp_path / "big.toml"
-    with open(big_toml, "wb") as fh:
+    with big_toml.open("wb") as fh:
         fh.truncate(_limits.MAX_INPUT_BYTES["scenario"] + 1)
     with pytest.raises(uf.InvalidInputError, match="more than the limit"):
         mission.load_scenario(big_toml)
@@ -441,7 +442,7 @@ def test_plan_whose_csv_would_exceed_the_output_limit_is_refused_before_writing(
 
 # ---- fuzz harness oracles ------------------------------------------------------------
 
-FUZZ = os.path.join(HERE, "..", "fuzz", "python")
+FUZZ = str(HERE.parent / "fuzz" / "python")  # a str: it is written into the child's code
 
 
 def test_fuzz_oracles_run_under_python_O():
@@ -476,9 +477,7 @@ def test_fuzz_oracles_run_under_python_O():
 
 def test_fuzz_harnesses_use_no_assert():
     for name in ("fuzz_waypoints.py", "fuzz_geojson.py", "fuzz_scenario.py", "_fuzzgen.py"):
-        with open(os.path.join(FUZZ, name), encoding="utf-8") as fh:
-            src = fh.read()
-
+        src = (Path(FUZZ) / name).read_text(encoding="utf-8")
         tree = ast.parse(src)
         asserts = [n.lineno for n in ast.walk(tree) if isinstance(n, ast.Assert)]
         assert not asserts, (name, asserts)
@@ -486,8 +485,7 @@ def test_fuzz_harnesses_use_no_assert():
 
 def test_limits_doc_states_the_limits_the_code_enforces():
 
-    with open(os.path.join(HERE, "..", "..", "docs", "limits.md"), encoding="utf-8") as fh:
-        doc = fh.read()
+    doc = (HERE.parents[1] / "docs" / "limits.md").read_text(encoding="utf-8")
     mib = 1024 * 1024
     stated = {
         "at most 16 MiB": _limits.MAX_INPUT_BYTES["waypoints"] == 16 * mib,

@@ -51,7 +51,7 @@ def written(run, tmp_path_factory):
 
 def _read_mcap(path):
 
-    with open(path, "rb") as fh:
+    with Path(path).open("rb") as fh:
         reader = make_reader(fh, decoder_factories=[DecoderFactory()])
         summary = reader.get_summary()
         msgs = {}
@@ -205,8 +205,7 @@ def _report(html_text, tmp_path, name):
 )
 def test_flight_html_loads_without_console_errors_and_is_not_blank(written, tmp_path):
     _out, paths = written
-    with open(paths["html"], encoding="utf-8") as fh:
-        text = fh.read()
+    text = Path(paths["html"]).read_text(encoding="utf-8")
     # Self-contained: no external script or style (and the browser below has no network).
     assert not re.search(r"<script[^>]*\bsrc=", text)
     assert not re.search(r"<link[^>]*\bhref=", text)
@@ -277,7 +276,7 @@ def test_svg_and_pdf_figures(run, tmp_path):
     for fmt, magic in (("svg", b"<svg"), ("pdf", b"%PDF")):
         fig = figures.total_thrust(run)
         p = figures.save_figure(fig, tmp_path / f"fig11.{fmt}")
-        with open(p, "rb") as fh:
+        with Path(p).open("rb") as fh:
             head = fh.read(4096)
         assert magic in head, fmt
     fig = figures.trajectory_3d(run)

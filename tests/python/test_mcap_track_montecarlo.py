@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import io
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -25,7 +26,7 @@ from urbanflight.mission.mcap_log import JSON_TOPICS, PROTOBUF_TOPICS, TRACK_RAT
 
 def _read(path):
 
-    with open(path, "rb") as fh:
+    with Path(path).open("rb") as fh:
         reader = make_reader(fh, decoder_factories=[DecoderFactory()])
         summary = reader.get_summary()
         msgs = {}

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import shutil
+from pathlib import Path
 
 import matplotlib.figure
 import matplotlib.pyplot as plt
@@ -197,8 +197,7 @@ def test_bad_scenario_names_the_field(tmp_path, text, field):
 
 
 def test_example_scenario_is_the_default():
-    here = os.path.dirname(__file__)
-    s = mission.load_scenario(os.path.join(here, "..", "..", "examples", "mission.toml"))
+    s = mission.load_scenario(Path(__file__).parents[2] / "examples" / "mission.toml")
     d = mission.default_scenario()
     assert mission.scenario_to_toml(s) == mission.scenario_to_toml(d)
 
@@ -263,7 +262,7 @@ def test_cli_plan_rejects_complex_items(tmp_path, capsys):
 def test_geojson_city_mission(tmp_path):
     """A scenario over imported footprints: relative GeoJSON path, explicit origin, A* around them."""
 
-    shutil.copy(os.path.join(os.path.dirname(__file__), "data", "buildings.geojson"), tmp_path / "b.geojson")
+    shutil.copy(Path(__file__).parent / "data" / "buildings.geojson", tmp_path / "b.geojson")
     (tmp_path / "city.toml").write_text(
         'name = "geojson"\n[city]\nsource = "b.geojson"\norigin_lla = [47.37, 8.54, 0.0]\n'
         "[route]\nstart_m = [-20.0, -20.0, 12.0]\ngoal_m = [100.0, 130.0, 15.0]\n"

@@ -8,28 +8,25 @@ docs/montecarlo.md itself quotes no campaign numbers (checked below)."""
 from __future__ import annotations
 
 import importlib.util
-import os
 import re
+from pathlib import Path
 
 import pytest
 
 from urbanflight import montecarlo as mc
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _mod():
-    spec = importlib.util.spec_from_file_location(
-        "uf_mc_results", os.path.join(ROOT, "scripts", "montecarlo_results.py")
-    )
+    spec = importlib.util.spec_from_file_location("uf_mc_results", ROOT / "scripts" / "montecarlo_results.py")
     m = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(m)
     return m
 
 
 def _text(*parts):
-    with open(os.path.join(ROOT, *parts), encoding="utf-8") as fh:
-        return fh.read()
+    return ROOT.joinpath(*parts).read_text(encoding="utf-8")
 
 
 @pytest.fixture(scope="module")

@@ -7,8 +7,8 @@ from __future__ import annotations
 import csv
 import importlib.util
 import math
-import os
 import sys
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -18,7 +18,7 @@ from scipy.optimize import brentq
 import urbanflight as uf
 from urbanflight import InvalidInputError, power
 
-sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, str(Path(__file__).parent))
 from power_fixtures import ConstantVelocity, G
 
 
@@ -183,13 +183,11 @@ def test_battery_circuit_bad_input_names_the_field():
 def test_bucket_numbers_in_docs_are_the_models():
     # docs/power_bucket.csv is written by scripts/power_bucket.py: it must match the model.
 
-    root = os.path.join(os.path.dirname(__file__), "..", "..")
-    spec = importlib.util.spec_from_file_location(
-        "power_bucket", os.path.join(root, "scripts", "power_bucket.py")
-    )
+    root = Path(__file__).resolve().parents[2]
+    spec = importlib.util.spec_from_file_location("power_bucket", root / "scripts" / "power_bucket.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    with open(os.path.join(root, "docs", "power_bucket.csv")) as fh:
+    with (root / "docs" / "power_bucket.csv").open() as fh:
         rows = list(csv.DictReader(fh))
     fresh = mod.bucket([float(r["speed_mps"]) for r in rows])
     for r, f in zip(rows, fresh):

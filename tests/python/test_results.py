@@ -10,16 +10,16 @@ numbers outside the generated block.
 from __future__ import annotations
 
 import importlib.util
-import os
 import re
+from pathlib import Path
 
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _load_results_module():
-    spec = importlib.util.spec_from_file_location("uf_results", os.path.join(ROOT, "scripts", "results.py"))
+    spec = importlib.util.spec_from_file_location("uf_results", ROOT / "scripts" / "results.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -32,8 +32,7 @@ def fresh():
 
 
 def _read(*parts):
-    with open(os.path.join(ROOT, *parts), encoding="utf-8") as fh:
-        return fh.read()
+    return ROOT.joinpath(*parts).read_text(encoding="utf-8")
 
 
 def test_results_md_matches_a_fresh_run(fresh):
