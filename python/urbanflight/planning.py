@@ -1,29 +1,32 @@
 """Minimum-time coordinated-turn trajectories (paper Section IV; docs/planner.md).
 
+Usage:
     traj = urbanflight.plan([[0, 0, 10], [50, 0, 10], [50, 40, 10]])
     s = traj.sample(np.linspace(0, traj.duration, 500))
     s.position, s.euler, s.thrust ...
 """
+
 from __future__ import annotations
 
-import math
+import functools
 from dataclasses import dataclass
-from typing import Any, Callable, Optional
+from typing import Any, Callable
 
 import numpy as np
 
 from . import _core
-from .estimation import DisturbanceEstimate, as_disturbance
 from ._core.planning import PlannerLimits, PlannerOptions, StartState
+from .estimation import DisturbanceEstimate, as_disturbance
+from .vehicles import s1000
 
 __all__ = [
-    "plan",
-    "Trajectory",
-    "Samples",
+    "DisturbanceEstimate",
     "PlannerLimits",
     "PlannerOptions",
+    "Samples",
     "StartState",
-    "DisturbanceEstimate",
+    "Trajectory",
+    "plan",
 ]
 
 _InvalidInputError = _core.InvalidInputError
@@ -37,15 +40,18 @@ def _from_mapping(cls, value, name):
         obj = cls()
         for k, v in value.items():
             if not isinstance(k, str) or not hasattr(obj, k):
-                raise _InvalidInputError(f"{name}: unknown field {k!r}")
+                msg = f"{name}: unknown field {k!r}"
+                raise _InvalidInputError(msg)
             try:
                 setattr(obj, k, v)
             except _InvalidInputError:
                 raise
             except (TypeError, ValueError, OverflowError, AttributeError) as exc:
-                raise _InvalidInputError(f"{name}.{k} = {v!r:.60}: {exc}") from None
+                msg = f"{name}.{k} = {v!r:.60}: {exc}"
+                raise _InvalidInputError(msg) from None
         return obj
-    raise _InvalidInputError(f"{name}: must be a {cls.__name__} or a dict of its fields")
+    msg = f"{name}: must be a {cls.__name__} or a dict of its fields"
+    raise _InvalidInputError(msg)
 
 
 @dataclass(frozen=True)
@@ -110,30 +116,38 @@ class Trajectory:
         try:
             times = np.atleast_1d(np.asarray(t, dtype=float))
         except (TypeError, ValueError, OverflowError):
-            raise _InvalidInputError(f"t = {t!r:.60}: must be a float or an array of floats") from None
+            msg = f"t = {t!r:.60}: must be a float or an array of floats"
+            raise _InvalidInputError(msg) from None
         return Samples(**self._core.sample(times))
 
     def __repr__(self) -> str:
         return f"Trajectory(duration={self.duration:.3f} s, segments={len(self.segments)})"
 
 
-def _start_state(start) -> Optional[StartState]:
+def _start_state(start) -> StartState | None:
     if start is None or isinstance(start, StartState):
         return start
     if isinstance(start, dict):
         s = StartState()
-        names = {"position": "position_m", "velocity": "velocity_mps",
-                 "acceleration": "acceleration_mps2", "yaw": "yaw_rad"}
+        names = {
+            "position": "position_m",
+            "velocity": "velocity_mps",
+            "acceleration": "acceleration_mps2",
+            "yaw": "yaw_rad",
+        }
         for k, v in start.items():
             field = names.get(k, k)
             if not hasattr(s, field):
-                raise _InvalidInputError(f"start: unknown field {k!r}")
+                msg = f"start: unknown field {k!r}"
+                raise _InvalidInputError(msg)
             try:
                 setattr(s, field, np.asarray(v, dtype=float) if field != "yaw_rad" else float(v))
             except (TypeError, ValueError, RuntimeError) as e:
-                raise _InvalidInputError(f"start.{field}: {e}") from None
+                msg = f"start.{field}: {e}"
+                raise _InvalidInputError(msg) from None
         return s
-    raise _InvalidInputError("start: must be a StartState or a dict with position/velocity/acceleration/yaw")
+    msg = "start: must be a StartState or a dict with position/velocity/acceleration/yaw"
+    raise _InvalidInputError(msg)
 
 
 def _obstacle_callables(obstacles):
@@ -147,14 +161,23 @@ def _obstacle_callables(obstacles):
     seg = getattr(obstacles, "segment_free", None)
     box = getattr(obstacles, "box_free", None)
     if tri is None and pt is None and seg is None and box is None:
-        raise _InvalidInputError(
+        msg = (
             "obstacles: must be a callable triangle_free(a, b, c) -> bool or an object with "
-            "triangle_free(a, b, c), point_free(p), segment_free(a, b) and box_free(lo, hi)")
+            "triangle_free(a, b, c), point_free(p), segment_free(a, b) and box_free(lo, hi)"
+        )
+        raise _InvalidInputError(msg)
     return tri, pt, seg, box
 
 
-def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
-         obstacles: Optional[Callable] = None, options=None) -> Trajectory:
+def plan(
+    waypoints,
+    vehicle=None,
+    limits=None,
+    start=None,
+    disturbance=None,
+    obstacles: Callable | None = None,
+    options=None,
+) -> Trajectory:
     """Plan a minimum-time trajectory with coordinated turns through `waypoints` (N x 3, ENU).
 
     vehicle: VehicleParams (default: the S1000, ``urbanflight.vehicles.s1000()``), used for
@@ -186,25 +209,24 @@ def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
     disturbance = as_disturbance(disturbance)
     if isinstance(obstacles, _core.OccupancyMap):
         # Queried in C++ directly (no Python call per corner triangle).
-        core = _core.planning.plan(waypoints, limits, options, _start_state(start), disturbance,
-                                   None, None, obstacles)
+        core = _core.planning.plan(
+            waypoints, limits, options, _start_state(start), disturbance, None, None, obstacles
+        )
         return Trajectory(core)
     tri, pt, seg, box = _obstacle_callables(obstacles)
-    core = _core.planning.plan(waypoints, limits, options, _start_state(start), disturbance, tri, pt,
-                               None, seg, box)
+    core = _core.planning.plan(
+        waypoints, limits, options, _start_state(start), disturbance, tri, pt, None, seg, box
+    )
     return Trajectory(core)
 
 
 _DEFAULT_OPTIONS = PlannerOptions()
-_DEFAULT_LIMITS: Optional[PlannerLimits] = None
 
 
+@functools.lru_cache(maxsize=1)
 def _default_limits() -> PlannerLimits:
     """PlannerLimits.from_vehicle(s1000()), built once: plan() without vehicle and limits
     used to build both on every call (most of its Python overhead). Only read (passed by
     const reference to C++), never handed out."""
-    global _DEFAULT_LIMITS
-    if _DEFAULT_LIMITS is None:
-        from .vehicles import s1000
-        _DEFAULT_LIMITS = PlannerLimits.from_vehicle(s1000())
-    return _DEFAULT_LIMITS
+
+    return PlannerLimits.from_vehicle(s1000())

@@ -9,18 +9,22 @@ curl), for a point (3,) or many (N, 3); t a float or (N,).
 - ``Grid(x, y, z, u, v, w)`` / ``Grid.from_npz(path)``: tabulated steady wind.
 - ``Sum(*fields)``: superposition.
 """
+
+from __future__ import annotations
+
 import os
 
 import numpy as np
 
 from ._core import InvalidInputError
-from ._limits import check_npz
 from ._core.wind import Constant, Dryden, Grid, Sum, Urban, WindField
+from ._limits import check_npz
+
 # The city belongs to urbanflight.environment; these aliases keep code written before the
 # move working (Urban takes a City).
-from .environment import City, default_city
+from .environment import City, default_city  # noqa: F401 (the aliases above)
 
-__all__ = ["WindField", "Constant", "Dryden", "Urban", "Grid", "Sum", "SUM_MAX_DEPTH", "SUM_MAX_LEAVES"]
+__all__ = ["SUM_MAX_DEPTH", "SUM_MAX_LEAVES", "Constant", "Dryden", "Grid", "Sum", "Urban", "WindField"]
 
 _GRID_KEYS = ("x", "y", "z", "u", "v", "w")
 # Bounds of a tree of Sum fields (C++ SumWind::kMaxDepth / kMaxLeaves; docs/limits.md).
@@ -33,18 +37,21 @@ def _grid_from_npz(path):
     try:
         path = os.fspath(path)
     except TypeError:
-        raise InvalidInputError(f"path: must be a str or os.PathLike, got {path!r:.60}") from None
+        msg = f"path: must be a str or os.PathLike, got {path!r:.60}"
+        raise InvalidInputError(msg) from None
     if not os.path.exists(path):
         raise FileNotFoundError(path)
     check_npz(path, "Grid.from_npz", _GRID_KEYS)  # headers: numeric dtypes, bounded sizes
     try:
         data = np.load(path, allow_pickle=False)
-    except Exception as exc:  # not an npz at all
-        raise InvalidInputError(f"{path}: not a readable .npz file ({exc})") from None
+    except Exception as exc:  # noqa: BLE001 - not an npz at all
+        msg = f"{path}: not a readable .npz file ({exc})"
+        raise InvalidInputError(msg) from None
     with data:
         missing = [k for k in _GRID_KEYS if k not in data.files]
         if missing:
-            raise InvalidInputError(f"{missing[0]}: missing from {path} (has {sorted(data.files)})")
+            msg = f"{missing[0]}: missing from {path} (has {sorted(data.files)})"
+            raise InvalidInputError(msg)
         arrays = {k: np.asarray(data[k], dtype=float) for k in _GRID_KEYS}
     return Grid(**arrays)
 

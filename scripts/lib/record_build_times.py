@@ -8,15 +8,19 @@ section (between <!-- SECTION:begin --> and <!-- SECTION:end -->) is replaced, t
 so each script records its own measurement; the machine and its load at the time are stated
 beside the numbers, which on a shared machine vary by a factor of several.
 """
-import datetime
+
+from __future__ import annotations
+
+import datetime as dt
 import os
 import platform
 import re
 import subprocess
 import sys
+from pathlib import Path
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-OUT = os.path.join(ROOT, "docs", "build_times.md")
+ROOT = Path(__file__).resolve().parents[2]
+OUT = ROOT / "docs" / "build_times.md"
 HEAD = """# Build times (generated)
 
 Written by the build scripts themselves (`scripts/cross.sh`, `scripts/install_check.sh`, each
@@ -28,7 +32,7 @@ several-fold, so compare steps within one section rather than across sections.
 
 def _cpu() -> str:
     try:
-        with open("/proc/cpuinfo") as fh:
+        with Path("/proc/cpuinfo").open() as fh:
             for line in fh:
                 if line.startswith("model name"):
                     return line.split(":", 1)[1].strip()
@@ -39,7 +43,9 @@ def _cpu() -> str:
 
 def _cxx() -> str:
     try:
-        return subprocess.run(["c++", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
+        return subprocess.run(
+            ["c++", "--version"], check=False, capture_output=True, text=True
+        ).stdout.splitlines()[0]
     except (OSError, IndexError):
         return "?"
 
@@ -53,7 +59,7 @@ def main(argv) -> int:
     rows = []
     results = []
     total = 0
-    with open(timings) as fh:
+    with Path(timings).open() as fh:
         for line in fh:
             r = re.match(r"\s*result\s+(\S+?):\s*(.+?)\s*$", line)
             if r:
@@ -64,10 +70,14 @@ def main(argv) -> int:
                 rows.append((m.group(1), int(m.group(2))))
                 total += int(m.group(2))
     load = " / ".join(f"{x:.1f}" for x in os.getloadavg())
-    body = [f"<!-- {section}:begin -->", f"## {title}", "",
-            f"- when: {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC",
-            f"- machine: {_cpu()}, {os.cpu_count()} cores, load average (1/5/15 min) at the end {load}",
-            f"- host compiler: {_cxx()}"]
+    body = [
+        f"<!-- {section}:begin -->",
+        f"## {title}",
+        "",
+        f"- when: {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC",
+        f"- machine: {_cpu()}, {os.cpu_count()} cores, load average (1/5/15 min) at the end {load}",
+        f"- host compiler: {_cxx()}",
+    ]
     if note:
         body.append(f"- {note}")
     body += results
@@ -75,15 +85,14 @@ def main(argv) -> int:
     body += [f"| {name} | {sec} |" for name, sec in rows]
     body += [f"| total | {total} |", f"<!-- {section}:end -->"]
     block = "\n".join(body)
-    text = open(OUT).read() if os.path.exists(OUT) else HEAD
+    text = OUT.read_text() if OUT.exists() else HEAD
     b, e = f"<!-- {section}:begin -->", f"<!-- {section}:end -->"
     if b in text and e in text:
-        text = text[:text.index(b)] + block + text[text.index(e) + len(e):]
+        text = text[: text.index(b)] + block + text[text.index(e) + len(e) :]
     else:
         text = text.rstrip("\n") + "\n\n" + block + "\n"
-    with open(OUT, "w") as fh:
-        fh.write(text)
-    print(f"recorded {section} in {os.path.relpath(OUT, ROOT)}")
+    OUT.write_text(text)
+    print(f"recorded {section} in {OUT.relative_to(ROOT)}")
     return 0
 
 

@@ -3,14 +3,17 @@ and inertia +-20 %, drag +-50 %, added wind, faults. The mission's predicted ene
 (each plan's required power with the estimate it was made with) is within 10 % of the
 energy the simulated vehicle draws, computed from its logged rotor thrusts and the true
 free stream with the same per-rotor model."""
+
+from __future__ import annotations
+
 import functools
+import json
 import math
 
-import numpy as np
 import pytest
+from mission_fixtures import short_scenario as _short_scenario
 
 from urbanflight import montecarlo as mc
-from mission_fixtures import short_scenario as _short_scenario
 
 WINDOW = (2.0, 10.0)
 
@@ -23,17 +26,11 @@ short_scenario = functools.partial(_short_scenario, duration_limit_s=30.0)
 def records(tmp_path_factory):
     out = tmp_path_factory.mktemp("energy")
     d = mc.Dispersion(fault_window_s=WINDOW)
-    mc.run_campaign(short_scenario(), runs=12, workers=1, out_dir=str(out), seed=3, dispersion=d,
-                    figure=False)
-    import json
-    import os
+    mc.run_campaign(
+        short_scenario(), runs=12, workers=1, out_dir=str(out), seed=3, dispersion=d, figure=False
+    )
 
-    runs = os.path.join(out, "runs")
-    records = []
-    for f in sorted(os.listdir(runs)):
-        with open(os.path.join(runs, f), encoding="utf-8") as fh:
-            records.append(json.load(fh))
-    return records
+    return [json.loads(f.read_text(encoding="utf-8")) for f in sorted((out / "runs").iterdir())]
 
 
 def test_predicted_energy_within_10_percent_of_drawn_on_every_run(records):
@@ -42,7 +39,8 @@ def test_predicted_energy_within_10_percent_of_drawn_on_every_run(records):
     assert len(flown) == 12, [r.get("error") for r in records]
     # The campaign really is dispersed (a light and a heavy vehicle at least).
     masses = [r["spec"]["mass_scale"] for r in flown]
-    assert min(masses) < 0.95 and max(masses) > 1.05
+    assert min(masses) < 0.95
+    assert max(masses) > 1.05
     for r in flown:
         s = r["summary"]
         assert s["energy_drawn_wh"] > 0.0

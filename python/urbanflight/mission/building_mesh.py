@@ -13,11 +13,12 @@ axis-aligned bounding boxes of ``City.buildings`` (docs/mission.md, "Buildings i
 
 Pure functions (safe from any thread).
 """
+
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["near_footprints", "roof_triangles", "extruded_triangles", "oriented_rings", "signed_area"]
+__all__ = ["extruded_triangles", "near_footprints", "oriented_rings", "roof_triangles", "signed_area"]
 
 
 def _ring(a) -> np.ndarray:
@@ -40,8 +41,8 @@ def oriented_rings(fp) -> tuple:
     if signed_area(outer) < 0:
         outer = outer[::-1]
     holes = []
-    for h in fp.get("holes") or []:
-        h = _ring(h)
+    for ring in fp.get("holes") or []:
+        h = _ring(ring)
         holes.append(h[::-1] if signed_area(h) > 0 else h)
     return outer, holes
 
@@ -54,9 +55,17 @@ def near_footprints(city, lo=None, hi=None) -> list:
     out = []
     for fp in city.footprints:
         o = _ring(fp["outer"])
-        if lo is not None and hi is not None:
-            if (o[:, 0].max() < lo[0] or o[:, 0].min() > hi[0] or o[:, 1].max() < lo[1] or o[:, 1].min() > hi[1]):
-                continue
+        if (
+            lo is not None
+            and hi is not None
+            and (
+                o[:, 0].max() < lo[0]
+                or o[:, 0].min() > hi[0]
+                or o[:, 1].max() < lo[1]
+                or o[:, 1].min() > hi[1]
+            )
+        ):
+            continue
         out.append(fp)
     return out
 
