@@ -235,7 +235,8 @@ field = property(_field, doc="The argument or field the error names ('' if none)
                                            "in forward time (Remark IV.1); ENU, mass-normalised drag");
   dist_cls
       .def(py::init([](py::handle time_s, py::object drag, py::object drag_rate, py::object wind,
-                       py::object wind_rate, py::object omega, py::object omega_rate) {
+                       py::object wind_rate, py::object omega, py::object omega_rate, py::object coeff,
+                       py::object model_ref) {
              auto v = [](const py::object& o, const char* f) {
                return o.is_none() ? Vec3(Vec3::Zero()) : to_vec3(o, f);
              };
@@ -251,14 +252,29 @@ field = property(_field, doc="The argument or field the error names ('' if none)
              d.air_angular_velocity_radps = v(omega, "disturbance.air_angular_velocity_radps");
              d.air_angular_velocity_rate_radps2 =
                  v(omega_rate, "disturbance.air_angular_velocity_rate_radps2");
+             d.drag_coeff_per_m = v(coeff, "disturbance.drag_coeff_per_m");
+             d.drag_model_ref_mps2 = v(model_ref, "disturbance.drag_model_ref_mps2");
              check(d.validate());
              return d;
            }),
            py::arg("time_s") = 0.0, py::arg("drag_accel_mps2") = py::none(),
            py::arg("drag_accel_rate_mps3") = py::none(), py::arg("wind_mps") = py::none(),
            py::arg("wind_rate_mps2") = py::none(), py::arg("air_angular_velocity_radps") = py::none(),
-           py::arg("air_angular_velocity_rate_radps2") = py::none())
-      .def("drag_accel_at", &DisturbanceEstimate::drag_accel_at, py::arg("tau_s"))
+           py::arg("air_angular_velocity_rate_radps2") = py::none(), py::arg("drag_coeff_per_m") = py::none(),
+           py::arg("drag_model_ref_mps2") = py::none())
+      .def("drag_accel_at", py::overload_cast<double>(&DisturbanceEstimate::drag_accel_at, py::const_),
+           py::arg("tau_s"))
+      .def_property_readonly(
+          "has_drag_model", &DisturbanceEstimate::has_drag_model,
+          "drag_coeff_per_m is not zero: the planner models the drag at its planned air velocity")
+      .def(
+          "drag_model_accel",
+          [](const DisturbanceEstimate& d, py::handle v, const Mat3& r, double tau_s) {
+            if (!all_finite(r)) raise_invalid("world_R_body: must be finite");
+            return d.drag_model_accel(to_vec3(v, "velocity_mps"), r, tau_s);
+          },
+          py::arg("velocity_mps"), py::arg("world_R_body"), py::arg("tau_s"),
+          "The drag model m(v, R, tau) = R (-c o u |u|), u = R^T (v - wind_at(tau)) (ENU, m/s^2)")
       .def("wind_at", &DisturbanceEstimate::wind_at, py::arg("tau_s"))
       .def("air_angular_velocity_at", &DisturbanceEstimate::air_angular_velocity_at, py::arg("tau_s"))
       .def("validate", [](const DisturbanceEstimate& d) { check(d.validate()); });
@@ -273,6 +289,10 @@ field = property(_field, doc="The argument or field the error names ('' if none)
   def_vec3(dist_cls, "air_angular_velocity_rate_radps2",
            &DisturbanceEstimate::air_angular_velocity_rate_radps2,
            "disturbance.air_angular_velocity_rate_radps2");
+  def_vec3(dist_cls, "drag_coeff_per_m", &DisturbanceEstimate::drag_coeff_per_m,
+           "disturbance.drag_coeff_per_m");
+  def_vec3(dist_cls, "drag_model_ref_mps2", &DisturbanceEstimate::drag_model_ref_mps2,
+           "disturbance.drag_model_ref_mps2");
 
   auto rot = m.def_submodule("rotation", "Attitude conversions (ENU world, FLU body, ZYX Euler)");
   rot.def(

@@ -5,6 +5,7 @@
 
 #include "common.hpp"
 #include "urbanflight/core/disturbance.hpp"
+#include "urbanflight/planning/drag_model.hpp"
 #include "urbanflight/planning/planner.hpp"
 #include "urbanflight/sim/occupancy_obstacles.hpp"
 #include "trajectory_holder.hpp"
@@ -345,6 +346,21 @@ void init_planning(py::module_& m) {
           if (!std::isfinite(x)) raise_invalid("t: must be finite");
         return samples_to_dict(tr, t);
       });
+
+  pl.def(
+      "with_drag_model",
+      [](const DisturbanceEstimate& d, py::handle coeff, py::handle v, py::handle a, py::handle yaw) {
+        DisturbanceEstimate out =
+            with_drag_model(d, to_vec3(coeff, "drag_coeff_per_m"), to_vec3(v, "velocity_mps"),
+                            to_vec3(a, "acceleration_mps2"), to_double(yaw, "yaw_rad"));
+        check(out.validate());
+        return out;
+      },
+      py::arg("disturbance"), py::arg("drag_coeff_per_m"), py::arg("velocity_mps"),
+      py::arg("acceleration_mps2"), py::arg("yaw_rad"),
+      "The disturbance with the drag model c = drag_coeff_per_m (c_D / m per body axis, 1/m) and its "
+      "reference at the state it was estimated at (velocity, acceleration, yaw): the planner's drag "
+      "there is the estimate's (docs/planner.md, \"Drag at the planned air velocity\")");
 
   pl.def(
       "plan",

@@ -27,6 +27,8 @@ DISTURBANCE_FIELDS = (
     "wind_rate_mps2",
     "air_angular_velocity_radps",
     "air_angular_velocity_rate_radps2",
+    "drag_coeff_per_m",
+    "drag_model_ref_mps2",
 )
 
 

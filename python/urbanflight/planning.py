@@ -15,7 +15,7 @@ from typing import Any, Callable
 import numpy as np
 
 from . import _core
-from ._core.planning import PlannerLimits, PlannerOptions, StartState
+from ._core.planning import PlannerLimits, PlannerOptions, StartState, with_drag_model
 from .estimation import DisturbanceEstimate, as_disturbance
 from .vehicles import s1000
 
@@ -27,6 +27,7 @@ __all__ = [
     "StartState",
     "Trajectory",
     "plan",
+    "with_drag_model",
 ]
 
 _InvalidInputError = _core.InvalidInputError

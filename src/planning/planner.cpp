@@ -124,8 +124,11 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
       return Status::make(StatusCode::kInvalidInput, "start.position_m is inside an obstacle");
   }
   const Checks c = make_checks(limits_, options_.limit_margin);
-  if (!thrust_ok(thrust_offset(disturbance, disturbance.time_s), c)) {
-    const Vec3 q = thrust_offset(disturbance, disturbance.time_s);
+  // The thrust offset at the start (its velocity, no acceleration; with a drag model the drag there).
+  const Vec3 q_start = thrust_offset_at(disturbance, disturbance.time_s, start.velocity_mps,
+                                        horizontal_heading(start.yaw_rad));
+  if (!thrust_ok(q_start, c)) {
+    const Vec3 q = q_start;
     const Limit l = thrust_binding(Vec3::UnitX(), q, c);
     const double value = l == Limit::kTilt ? std::acos(std::clamp(q.z() / q.norm(), -1.0, 1.0)) : q.norm();
     const double bound = l == Limit::kTilt        ? std::acos(c.cos_tilt)
@@ -238,6 +241,7 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
     lg.d = dvec.norm();
     lg.h = dvec / lg.d;
     lg.vertical = std::abs(lg.h.z()) > std::cos(options_.vertical_cone_rad);
+    lg.v_cap = drag_speed_cap(c, disturbance, lg.h, limits_.max_speed_mps);
   }
   speed_[0] = first_speed;
 
@@ -355,6 +359,31 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
     node_ref(k, a, sizeof a);
     std::snprintf(buf, kNameSize, "%s %s", what, a);
   };
+  // A leg's limits: the planner's, with its speed cap (drag_speed_cap).
+  auto leg_lims = [&](int k) {
+    PlannerLimits l = limits_;
+    l.max_speed_mps = std::min(l.max_speed_mps, legs_[k].v_cap);
+    return l;
+  };
+  // The speed cap of corner k: the planner's and its two legs'.
+  auto corner_cap = [&](int k) { return std::min({v_cap, legs_[k - 1].v_cap, legs_[k].v_cap}); };
+  // The thrust offsets a corner's turn meets: q0 for a held drag; with a drag model the offsets at
+  // rest and at the corner's speed cap along the incoming, bisecting and outgoing directions.
+  auto corner_offsets = [&](int k, Vec3 qs[4]) {
+    if (!dist.has_drag_model()) {
+      qs[0] = q0;
+      return 1;
+    }
+    const Vec3& u = legs_[k - 1].h;
+    const Vec3& hn = legs_[k].h;
+    const Vec3 mid = (u + hn).norm() > 1e-9 ? Vec3((u + hn).normalized()) : u;
+    const double vc = std::min(corner_cap(k), kDragSpeedSearchMps);
+    qs[0] = thrust_offset_at(dist, dist.time_s, Vec3::Zero(), u);
+    qs[1] = thrust_offset_at(dist, dist.time_s, vc * u, u);
+    qs[2] = thrust_offset_at(dist, dist.time_s, vc * mid, mid);
+    qs[3] = thrust_offset_at(dist, dist.time_s, vc * hn, hn);
+    return 4;
+  };
   auto corner_limits = [&](const Node& nd) {
     TurnLimits tl;
     tl.bank_cap = std::atan(nd.an_max / kGravity) * nd.bank_scale;
@@ -375,8 +404,14 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
     // plane, hypot(u_z, w_z), and the drag over 0.9 g, times 1.05).
     const int k = static_cast<int>(&nd - nodes_.data());
     if (k >= 1) {
-      const double sz =
-          1.05 * (std::hypot(legs_[k - 1].h.z(), nd.w.z()) + dist.drag_accel_mps2.norm() / (0.9 * kGravity));
+      double drag_norm = dist.drag_accel_mps2.norm();
+      if (dist.has_drag_model() && k + 1 < K) {  // the largest modelled drag |q + g| of the turn
+        Vec3 qs[4];
+        const int nq = corner_offsets(k, qs);
+        drag_norm = 0.0;
+        for (int i = 0; i < nq; ++i) drag_norm = std::max(drag_norm, (qs[i] + gravity_enu()).norm());
+      }
+      const double sz = 1.05 * (std::hypot(legs_[k - 1].h.z(), nd.w.z()) + drag_norm / (0.9 * kGravity));
       if (sz > 1e-9) {
         tl.roll_accel = std::min(tl.roll_accel, 0.6 * c.yaw_accel / sz);
         tl.rate_budget = std::min(tl.rate_budget, 0.6 * c.yaw_rate / sz);
@@ -428,7 +463,13 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
       }
     }
     nd.l_max = l_max;
-    nd.an_max = turn_normal_accel(u, nd.w, nd.turn_angle, q0, c);
+    {
+      Vec3 qs[4];
+      const int nq = corner_offsets(k, qs);
+      nd.an_max = kInf;
+      for (int i = 0; i < nq; ++i)
+        nd.an_max = std::min(nd.an_max, turn_normal_accel(u, nd.w, nd.turn_angle, qs[i], c));
+    }
     const TurnLimits tl = corner_limits(nd);
     if (!(tl.bank_cap > 1e-3) || !(tl.rate_budget > 0.05 * c.rate)) {
       nd.stop = true;
@@ -441,14 +482,14 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
     for (int j = std::max(1, k - 16); j < k && same < 0; ++j) {
       const Node& o = nodes_[j];
       if (!o.stop && o.turn_angle == nd.turn_angle && o.l_max == l_max && o.bank_scale == nd.bank_scale &&
-          o.an_max == nd.an_max)
+          o.an_max == nd.an_max && corner_cap(j) == corner_cap(k))
         same = j;
     }
     if (same > 0) {
       nd.v_turn_max = nodes_[same].v_turn_max;
       nd.shape = nodes_[same].shape;
     } else {
-      nd.v_turn_max = max_turn_speed(nd.turn_angle, l_max, v_cap * (1.0 - m), tl, &nd.shape);
+      nd.v_turn_max = max_turn_speed(nd.turn_angle, l_max, corner_cap(k) * (1.0 - m), tl, &nd.shape);
     }
     if (nd.v_turn_max < 0.1) nd.stop = true;
   }
@@ -457,14 +498,14 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
   // velocity reversal (ERRATA 7, with the jerk-limited stopping distance).
   for (int k = 0; k + 1 < K; ++k) {
     Leg& lg = legs_[k];
-    leg_limits(limits_, c, dist, lg.h, 0.0, 0.0, &lg.a_lim, &lg.j_lim, &lg.s_lim);
+    leg_limits(leg_lims(k), c, dist, lg.h, 0.0, 0.0, &lg.a_lim, &lg.j_lim, &lg.s_lim);
     lg.a_lim *= lg.accel_scale;
     lg.j_lim *= lg.accel_scale;
     lg.s_lim *= lg.accel_scale;
     if (!(lg.a_lim > 1e-3) || !(lg.j_lim > 1e-3)) {
       LegBinding why;
       double a_raw, j_raw, s_raw;
-      leg_limits(limits_, c, dist, lg.h, 0.0, 0.0, &a_raw, &j_raw, &s_raw, &why);
+      leg_limits(leg_lims(k), c, dist, lg.h, 0.0, 0.0, &a_raw, &j_raw, &s_raw, &why);
       const bool accel = !(lg.a_lim > 1e-3);
       char name[kNameSize];
       leg_name(k, name);
@@ -484,7 +525,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
     return std::max(0.0, len);
   };
   const double start_speed = speed_[0];
-  for (int k = 1; k < K; ++k) speed_[k] = turn_at(k) ? std::min(nodes_[k].v_turn_max, v_cap) : 0.0;
+  for (int k = 1; k < K; ++k) speed_[k] = turn_at(k) ? std::min(nodes_[k].v_turn_max, corner_cap(k)) : 0.0;
   for (int k = K - 2; k >= 1; --k)
     speed_[k] = std::min(speed_[k], snap_reach_speed(speed_[k + 1], straight_len(k), legs_[k].a_lim,
                                                      legs_[k].j_lim, legs_[k].s_lim));
@@ -611,7 +652,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
         char name[kNameSize];
         leg_name(k, name);
         ++legs_solved_;
-        *status = solve_straight(limits_, options_, entry, dir, len, v_entry, a_entry, v_exit, t, dist,
+        *status = solve_straight(leg_lims(k), options_, entry, dir, len, v_entry, a_entry, v_exit, t, dist,
                                  lg.a_lim, lg.j_lim, lg.s_lim, name, &seg);
         if (!status->is_ok()) {
           *which = k;

@@ -68,6 +68,41 @@ inline Vec3 thrust_offset(const DisturbanceEstimate& d, double tau) noexcept {
   return -gravity_enu() - d.drag_accel_at(tau);  // q = -g - s_v: f = a + q
 }
 
+// The thrust vector f = a - g - s of flatness (eq. 17) at velocity v, acceleration a and
+// heading reference e_v, with d's drag: held (a + thrust_offset) or, with a drag model, at the
+// air velocity v - w_hat and the attitude f gives (the fixed point of flatness_core).
+inline Vec3 thrust_vector_at(const DisturbanceEstimate& d, double tau, const Vec3& v, const Vec3& a,
+                             const Vec3& ev) noexcept {
+  if (!d.has_drag_model()) return a + thrust_offset(d, tau);
+  Kinematics k;
+  k.p = Vec3::Zero();
+  k.v = v;
+  k.a = a;
+  k.j = Vec3::Zero();
+  k.ev = ev;
+  k.ev_dot = Vec3::Zero();
+  FlatState fs;
+  flatness_core(k, d, tau, &fs);
+  return fs.thrust_mps2 * fs.world_R_body.col(2);
+}
+// q = f - a at zero acceleration: what thrust_offset is for a held drag.
+inline Vec3 thrust_offset_at(const DisturbanceEstimate& d, double tau, const Vec3& v,
+                             const Vec3& ev) noexcept {
+  return thrust_vector_at(d, tau, v, Vec3::Zero(), ev);
+}
+// The heading reference the drag model of a leg along h is evaluated with (its body x axis;
+// a fixed one near the vertical, where h would be along the thrust).
+inline Vec3 drag_heading(const Vec3& h) noexcept { return std::abs(h.z()) < 0.95 ? h : Vec3(Vec3::UnitX()); }
+// Search range of the drag speed caps [m/s] (an infinite speed cap is searched up to it).
+constexpr double kDragSpeedSearchMps = 100.0;
+// Share of the rest's acceleration authority a leg keeps at its drag speed cap.
+constexpr double kDragAuthorityShare = 0.5;
+// The largest speed along h, up to v_cap, at which d's drag model at zero acceleration leaves
+// the leg kDragAuthorityShare of the acceleration authority it has at rest (accel_limit);
+// v_cap without a model (drag_speed_cap, straight.cpp; docs/planner.md "Drag at the planned
+// air velocity").
+double drag_speed_cap(const Checks& c, const DisturbanceEstimate& d, const Vec3& h, double v_cap) noexcept;
+
 // Smallest positive root of A a^2 + B a + C where the quadratic (positive at 0)
 // turns negative; infinity when it never does.
 inline double first_exit(double A, double B, double C) noexcept {

@@ -33,7 +33,7 @@ Segment hover_segment(const Vec3& p, const Vec3& ev_from, const Vec3& ev_to, dou
 }
 
 Vec3 hover_heading(const Vec3& ev, const DisturbanceEstimate& d, double t) noexcept {
-  const Vec3 f = thrust_offset(d, d.time_s + t);  // hover: a = 0
+  const Vec3 f = thrust_offset_at(d, d.time_s + t, Vec3::Zero(), ev);  // hover: v = a = 0
   const double fn = f.norm();
   if (!(fn > 1e-9)) return ev;
   const Vec3 e3 = f / fn;
@@ -47,7 +47,7 @@ namespace {
 // ev / |P ev| - heading (P = I - e3 e3^T at time t), the part of the scaled ev along e3
 // when heading is ev's hover heading; zero when hover_heading fell back to ev itself.
 Vec3 hover_offset(const Vec3& ev, const Vec3& heading, const DisturbanceEstimate& d, double t) noexcept {
-  const Vec3 f = thrust_offset(d, d.time_s + t);  // hover: a = 0
+  const Vec3 f = thrust_offset_at(d, d.time_s + t, Vec3::Zero(), ev);  // hover: v = a = 0
   const double fn = f.norm();
   if (!(fn > 1e-9)) return Vec3::Zero();
   const Vec3 e3 = f / fn;
@@ -170,7 +170,8 @@ bool verify_primitive(const Segment& seg, const DisturbanceEstimate& d, const Ch
     }
     const double gap = std::max(0.0, 0.1 - v.norm());
     const Vec3 w = v + (gap * gap / 0.1) * seg.dir;  // the blended heading (segment_kinematics)
-    const Vec3 f = a + thrust_offset(d, d.time_s + seg.t0_s + t);
+    const Vec3 f =
+        thrust_vector_at(d, d.time_s + seg.t0_s + t, v, a, w.norm() > 1e-9 ? Vec3(w.normalized()) : seg.dir);
     const double f_norm = f.norm();
     if (!(f_norm > 1e-9)) return false;
     const double w_perp = w.cross(f).norm() / f_norm;

@@ -96,7 +96,9 @@ bool bounds_ok(const Segment& seg, const StraightCheck& c) noexcept {
 // checks remain for the yaw-profile heading of vertical legs.
 bool verify_straight(const Segment& seg, const StraightCheck& c, int points_per_piece) noexcept {
   if (!straight_kinematics_ok(seg, c)) return false;
-  if (seg.heading == HeadingMode::kLegDirection) return bounds_ok(seg, c);
+  // The whole-piece bounds need a drag polynomial in time: with a drag model (the drag at the
+  // planned air velocity) the leg is checked at points like the yaw-profile legs.
+  if (seg.heading == HeadingMode::kLegDirection && !c.dist->has_drag_model()) return bounds_ok(seg, c);
   double t_piece = 0.0;
   FlatState s;
   Kinematics k;
@@ -165,9 +167,28 @@ bool verify_straight(const Segment& seg, const StraightCheck& c, int points_per_
 void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceEstimate& disturbance,
                 const Vec3& dir, double t0, double t1, double* a_out, double* j_out, double* s_out,
                 LegBinding* why) noexcept {
-  const Vec3 q0 = thrust_offset(disturbance, disturbance.time_s + t0);
-  const Vec3 q1 = thrust_offset(disturbance, disturbance.time_s + t1);
-  const double a_lim = std::min(accel_limit(dir, q0, c), accel_limit(dir, q1, c));
+  // The thrust offsets q = f - a the leg meets: at both ends of the window for a held drag;
+  // with a drag model also at rest, half and full speed cap along dir (the drag at those air
+  // velocities, docs/planner.md "Drag at the planned air velocity").
+  Vec3 qs[6];
+  int nq = 0;
+  const bool model = disturbance.has_drag_model();
+  const double v_top = std::min(limits.max_speed_mps, kDragSpeedSearchMps);
+  for (double t : {t0, t1}) {
+    if (!model) {
+      qs[nq++] = thrust_offset(disturbance, disturbance.time_s + t);
+      continue;
+    }
+    for (double share : {0.0, 0.5, 1.0})
+      qs[nq++] =
+          thrust_offset_at(disturbance, disturbance.time_s + t, share * v_top * dir, drag_heading(dir));
+  }
+  double a_lim = kInf;
+  int worst_q = 0;
+  for (int i = 0; i < nq; ++i) {
+    const double a = accel_limit(dir, qs[i], c);
+    if (a < a_lim) a_lim = a, worst_q = i;
+  }
   const double vort = std::max(disturbance.air_angular_velocity_at(disturbance.time_s + t0).norm(),
                                disturbance.air_angular_velocity_at(disturbance.time_s + t1).norm());
   const double budget = c.rate - vort;
@@ -178,7 +199,16 @@ void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceE
     const double a = std::clamp(-dir.dot(q), -*a_out, *a_out);
     return (q + a * dir).norm();
   };
-  const double f_low = std::max(c.f_min, std::min(min_thrust(q0), min_thrust(q1)));
+  double f_low = kInf;
+  for (int i = 0; i < nq; ++i) f_low = std::min(f_low, min_thrust(qs[i]));
+  f_low = std::max(c.f_min, f_low);
+  // The drag's rate: the estimate's, and with a model its change with the speed, |d/dt (c o u |u|)|
+  // <= 2 max(c) |u| |a| at the fastest air speed (the turn of the drag with the body is left to the
+  // checks).
+  double drag_rate = disturbance.drag_accel_rate_mps3.norm();
+  if (model)
+    drag_rate += 2.0 * disturbance.drag_coeff_per_m.maxCoeff() *
+                 (v_top + disturbance.wind_at(disturbance.time_s + t0).norm()) * *a_out;
   // The roll/pitch angular acceleration of a straight piece is at most
   // |s''''| / |f| + |s'''|^2 / |f|^2 (+ the drag rate's terms; straight_bounds.cpp), and
   // alpha_b = 0.9 roll_accel is given to these two (0.1: the drag rate's part). A snap-limited
@@ -187,11 +217,10 @@ void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceE
   // set to that: it is never reached beyond it), else S = (alpha_b - J^2 / f^2) f under the
   // capped J (docs/planner.md, "Snap-limited straight legs").
   const double alpha_b = 0.9 * c.roll_accel;
-  const double j_caps =
-      std::min(0.8 * budget * f_low - disturbance.drag_accel_rate_mps3.norm(), limits.max_jerk_mps3);
+  const double j_caps = std::min(0.8 * budget * f_low - drag_rate, limits.max_jerk_mps3);
   const double s1 = alpha_b * f_low * f_low / (f_low + *a_out);
   const double j_needed = std::sqrt(*a_out * s1);
-  const double j_rate = 0.8 * budget * f_low - disturbance.drag_accel_rate_mps3.norm();
+  const double j_rate = 0.8 * budget * f_low - drag_rate;
   const bool snap_bound = j_caps >= j_needed;
   if (snap_bound) {
     *j_out = j_needed;
@@ -202,13 +231,31 @@ void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceE
     *s_out = (alpha_b - j_use * j_use) * f_low;
   }
   if (why != nullptr) {
-    why->accel = limits.max_accel_mps2 <= 0.95 * a_lim
-                     ? Limit::kAccel
-                     : std::min(thrust_binding(dir, q0, c), thrust_binding(dir, q1, c));
+    why->accel = limits.max_accel_mps2 <= 0.95 * a_lim ? Limit::kAccel : thrust_binding(dir, qs[worst_q], c);
     why->jerk = snap_bound                       ? Limit::kRollAccel
                 : limits.max_jerk_mps3 <= j_rate ? Limit::kJerk
                                                  : Limit::kBodyRate;
   }
+}
+
+double drag_speed_cap(const Checks& c, const DisturbanceEstimate& d, const Vec3& h, double v_cap) noexcept {
+  if (!d.has_drag_model()) return v_cap;
+  const Vec3 ev = drag_heading(h);
+  const double a_rest = accel_limit(h, thrust_offset_at(d, d.time_s, Vec3::Zero(), ev), c);
+  auto keeps = [&](double v) {
+    return accel_limit(h, thrust_offset_at(d, d.time_s, v * h, ev), c) >= kDragAuthorityShare * a_rest;
+  };
+  double hi = std::min(v_cap, kDragSpeedSearchMps);
+  if (keeps(hi)) return v_cap;
+  double lo = 0.0;
+  for (int i = 0; i < 30; ++i) {  // bisection to 1e-9 of the range
+    const double mid = 0.5 * (lo + hi);
+    if (keeps(mid))
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return std::min(v_cap, std::max(lo, 0.1));  // never a standstill: the checks refuse what cannot fly
 }
 
 Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& options_, const Vec3& start,
@@ -293,9 +340,12 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
   // leg (loose: no margin), the jerk cannot exceed (rate + vorticity) f_max + |d/dt s_v|.
   int quintic_points = 16;
   const Checks loose = make_checks(limits_, 0.0);
+  // (With a drag model the drag can also help, e.g. braking into a headwind: no screen on a.)
   const double a_screen =
-      std::max(accel_limit(dir, thrust_offset(disturbance, disturbance.time_s + t0), loose),
-               accel_limit(dir, thrust_offset(disturbance, disturbance.time_s + t_est), loose));
+      disturbance.has_drag_model()
+          ? kInf
+          : std::max(accel_limit(dir, thrust_offset(disturbance, disturbance.time_s + t0), loose),
+                     accel_limit(dir, thrust_offset(disturbance, disturbance.time_s + t_est), loose));
   const double j_screen = (limits_.max_body_rate_radps + disturbance.air_angular_velocity_radps.norm()) *
                               limits_.max_thrust_mps2 +
                           disturbance.drag_accel_rate_mps3.norm();

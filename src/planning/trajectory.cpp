@@ -375,12 +375,81 @@ inline void flat_axes(const Vec3& f, const Vec3& f_dot, const Vec3& ev, const Ve
   }
 }
 
+// Drag at the planned air velocity (DisturbanceEstimate's model; docs/planner.md, "Drag at the
+// planned air velocity"). The attitude depends on the drag through f = a - g - s (eq. 17) and
+// the drag on the attitude through v_a^B = R^T (v - w): s is a fixed point of
+//   s = b + R sigma(u),  u = R^T v_a,  sigma(u) = -c o u |u|,  b = drag_accel_at(tau) - ref,
+// and the rate the body rate needs (f' = j - s', eqs. 20-22) one of
+//   s' = b' + R (omega x sigma(u) + sigma'),  sigma' = -2 c o |u| o u',
+//   u' = R^T (a - w') - omega x u                              (R' = R [omega]x),
+// with R and omega from (f, f') by flat_axes. Both are iterated together from the world-frame
+// model (R = I). A change ds turns the thrust axis by at most |ds| / |f| (over the
+// conditioning |e3 x e_v| for the axes about it), and that turns sigma with the body and
+// changes u: s changes by at most (|sigma| + 2 |c|_inf |u|^2) |ds| / (|f| cn), a contraction
+// while the drag is well below the thrust (the S1000 at 15 m/s air speed: |sigma| = 6 m/s^2
+// against f ~ 11 m/s^2; the rigid rotation of sigma dominates, so the measured factor is
+// about |sigma| / |f|). Stops when s and s' change by less than kDragTol (relative to 1 +
+// their size) or after kDragIterations; *converged false then (the planner's checks reject
+// such a point: it is reported as ill-conditioned).
+constexpr int kDragIterations = 40;
+constexpr double kDragTol = 1e-10;
+
+inline Vec3 drag_sigma(const Vec3& c, const Vec3& u) noexcept {
+  return Vec3(-c.x() * u.x() * std::abs(u.x()), -c.y() * u.y() * std::abs(u.y()),
+              -c.z() * u.z() * std::abs(u.z()));
+}
+
+// flat_axes with the drag at the planned air velocity; *s_out the drag used (may be null).
+inline bool flat_axes_drag(const Kinematics& k, const DisturbanceEstimate& d, double tau, FlatAxes* x,
+                           Vec3* s_out) noexcept {
+  const Vec3& c = d.drag_coeff_per_m;
+  const Vec3 b = d.drag_accel_at(tau) - d.drag_model_ref_mps2;
+  const Vec3& b_rate = d.drag_accel_rate_mps3;
+  const Vec3 va = k.v - d.wind_at(tau);
+  const Vec3 aa = k.a - d.wind_rate_mps2;  // d/dt v_a
+  auto sigma_rate = [&](const Vec3& u, const Vec3& ud) {
+    return Vec3(-2.0 * c.x() * std::abs(u.x()) * ud.x(), -2.0 * c.y() * std::abs(u.y()) * ud.y(),
+                -2.0 * c.z() * std::abs(u.z()) * ud.z());
+  };
+  Vec3 s = b + drag_sigma(c, va), s_dot = b_rate + sigma_rate(va, aa);
+  bool converged = false;
+  for (int i = 0; i < kDragIterations && !converged; ++i) {
+    flat_axes(k.a - gravity_enu() - s, k.j - s_dot, k.ev, k.ev_dot, x);
+    const Vec3 u(x->e1.dot(va), x->e2.dot(va), x->e3.dot(va));  // R^T v_a
+    const Vec3 w(x->wx, x->wy, x->wz);
+    const Vec3 ud = Vec3(x->e1.dot(aa), x->e2.dot(aa), x->e3.dot(aa)) - w.cross(u);
+    const Vec3 sb = drag_sigma(c, u);                  // body axes
+    const Vec3 sbd = w.cross(sb) + sigma_rate(u, ud);  // R^T (d/dt (R sigma))
+    const Vec3 s_new = b + sb.x() * x->e1 + sb.y() * x->e2 + sb.z() * x->e3;
+    const Vec3 sd_new = b_rate + sbd.x() * x->e1 + sbd.y() * x->e2 + sbd.z() * x->e3;
+    if (!all_finite(s_new) || !all_finite(sd_new)) break;
+    converged = (s_new - s).norm() <= kDragTol * (1.0 + s_new.norm()) &&
+                (sd_new - s_dot).norm() <= kDragTol * (1.0 + sd_new.norm());
+    s = s_new;
+    s_dot = sd_new;
+  }
+  if (!converged && !(all_finite(s) && all_finite(s_dot))) {  // diverged: the held estimate (finite)
+    s = d.drag_accel_at(tau);
+    s_dot = b_rate;
+  }
+  flat_axes(k.a - gravity_enu() - s, k.j - s_dot, k.ev, k.ev_dot, x);
+  if (s_out != nullptr) *s_out = s;
+  return converged;
+}
+
+// The axes of flatness at k with d's drag: held (drag_accel_at(tau)) or at the planned air velocity.
+inline bool flat_axes_of(const Kinematics& k, const DisturbanceEstimate& d, double tau,
+                         FlatAxes* x) noexcept {
+  if (d.has_drag_model()) return flat_axes_drag(k, d, tau, x, nullptr);
+  flat_axes(k.a - gravity_enu() - d.drag_accel_at(tau), k.j - d.drag_accel_rate_mps3, k.ev, k.ev_dot, x);
+  return true;
+}
+
 }  // namespace
 
 void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau, FlatState* out) noexcept {
-  const Vec3 f = k.a - gravity_enu() - d.drag_accel_at(tau);  // eq. (17)
-  FlatAxes x;
-  flat_axes(f, k.j - d.drag_accel_rate_mps3, k.ev, k.ev_dot, &x);
+  FlatAxes x;  // eq. (17): f = a - g - s, the drag held or at the planned air velocity
+  const bool converged = flat_axes_of(k, d, tau, &x);
   out->world_R_body.col(0) = x.e1;
   out->world_R_body.col(1) = x.e2;
   out->world_R_body.col(2) = x.e3;
@@ -390,7 +459,8 @@ void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau
   out->air_body_rate_radps = Vec3(x.wx - x.e1.dot(wc), x.wy - x.e2.dot(wc), x.wz - x.e3.dot(wc));
   out->thrust_mps2 = x.fn;
   out->cos_tilt = x.e3.z();
-  out->heading_conditioning = x.cn;
+  // A drag fixed point that did not converge is refused by the checks as ill-conditioned.
+  out->heading_conditioning = converged ? x.cn : 0.0;
 }
 
 TurnFrame turn_frame(const Segment& seg, const DisturbanceEstimate& d) noexcept {
@@ -420,7 +490,9 @@ void turn_check_at(const Segment& seg, const TurnFrame& fr, const DisturbanceEst
                    bool world = false) noexcept {
   const TurnShape& s = seg.turn;
   const double v = s.speed_mps, c = cs[0], sn = cs[1];
-  if (world || !(v > 1e-12)) {  // not a planned turn (or degenerate): the world-frame equations
+  // Not a planned turn (or degenerate), or a drag model (the frame's q is linear in time only
+  // for a held drag): the world-frame equations.
+  if (world || !(v > 1e-12) || d.has_drag_model()) {
     Kinematics k;
     turn_kinematics(seg, t, &k, false);
     FlatState fs;
@@ -498,9 +570,8 @@ void turn_check_pair(const Segment& seg, const TurnFrame& fr, const DisturbanceE
 // Body rates from the derivatives of the axes: omega = (e2'.e3, e3'.e1, e1'.e2).
 void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau, TrajectorySample* out) noexcept {
   // flatness_core's equations, with the axes used directly (no FlatState).
-  const Vec3 f = k.a - gravity_enu() - d.drag_accel_at(tau);  // eq. (17)
-  FlatAxes x;
-  flat_axes(f, k.j - d.drag_accel_rate_mps3, k.ev, k.ev_dot, &x);
+  FlatAxes x;  // eq. (17)
+  flat_axes_of(k, d, tau, &x);
   Mat3 r;
   r.col(0) = x.e1;
   r.col(1) = x.e2;

@@ -20,7 +20,8 @@
 //
 // Quantities checked at each centre (the limit each is checked against):
 //   |v| (max_speed_mps or the start speed if larger), |a| (max_accel_mps2), |j| (max_jerk_mps3),
-//   thrust f = |a - g - s_v(tau)| in [min_thrust, max_thrust], tilt = angle of the body z axis
+//   thrust f = |a - g - s_v(tau)| (s_v at v and R with a drag model: oracle_drag) in
+//   [min_thrust, max_thrust], tilt = angle of the body z axis
 //   from up (max_tilt_rad), |omega| and |omega - R^T omega_c| (max_body_rate_radps),
 //   |(alpha_x, alpha_y)| (max_roll_accel_radps2), |omega_z| (max_yaw_rate_radps),
 //   |alpha_z| (max_yaw_accel_radps2). Yaw rate and yaw acceleration are the body-axis
@@ -176,6 +177,20 @@ inline Vec3 log_rel(const Quat& a, const Quat& b) {
   return (ang / s) * r.vec();
 }
 
+// The disturbance's drag at velocity v and attitude R, written out here (not the library's):
+// the held estimate s_hat(tau), plus with a drag model (docs/planner.md, "Drag at the planned air
+// velocity") R (-c o u |u|) - m_ref, u = R^T (v - w_hat(tau)).
+inline Vec3 oracle_drag(const DisturbanceEstimate& d, double tau, const Vec3& v, const Mat3& R) {
+  const double dt = tau - d.time_s;
+  Vec3 s = d.drag_accel_mps2 + dt * d.drag_accel_rate_mps3;
+  const Vec3& c = d.drag_coeff_per_m;
+  if (c.x() == 0.0 && c.y() == 0.0 && c.z() == 0.0) return s;
+  const Vec3 u = R.transpose() * (v - d.wind_mps - dt * d.wind_rate_mps2);
+  const Vec3 sb(-c.x() * u.x() * std::abs(u.x()), -c.y() * u.y() * std::abs(u.y()),
+                -c.z() * u.z() * std::abs(u.z()));
+  return s - d.drag_model_ref_mps2 + R * sb;
+}
+
 class Oracle {
  public:
   Oracle(const Trajectory& tr, const PlannerLimits& l, const OracleOptions& o = OracleOptions{})
@@ -215,8 +230,8 @@ class Oracle {
     const Vec3 alpha = (w_p - w_m) / (2.0 * h);
     const DisturbanceEstimate& d = tr_.disturbance();
     const double tau = d.time_s + t;
-    const Vec3 f = a + Vec3(0.0, 0.0, kGravity) - d.drag_accel_at(tau);
     const Mat3 R = c.attitude.toRotationMatrix();
+    const Vec3 f = a + Vec3(0.0, 0.0, kGravity) - oracle_drag(d, tau, v, R);
     const double tilt = std::acos(std::clamp(R(2, 2), -1.0, 1.0));
     const Vec3 wc_body = R.transpose() * d.air_angular_velocity_at(tau);
 

@@ -275,197 +275,166 @@ def test_geojson_city_mission(tmp_path):
     assert r.summary["min_clearance_m"] >= s.occupancy.inflation_m
 
 
-# ---- limits adapted to the wind (mission/adapt.py) -------------------------------------
-
+# ---- drag-aware planning (mission/adapt.py, docs/mission.md) ------------------------------
 
 def _straight_north():
     return np.array([[0.0, 0.0, 30.0], [0.0, 150.0, 30.0]])
 
 
-def test_predicted_tilt_without_drag_is_the_planned_tilt():
+def _flown_tilt(traj, coeff_per_m, wind, residual=np.zeros(3), n=1500):
+    """Tilt [rad] per sample that flying `traj` needs with the quadratic drag at its own air
+    velocity, computed here independently of the planner: R from the sampled quaternion
+    (scipy), v and a by numerical differentiation of the sampled position,
+    s = residual + R (-c o u |u|), u = R^T (v - w), f = a - g - s."""
+    from scipy.spatial.transform import Rotation
 
-    traj = plan(
-        _straight_north(), limits=mission.planner_limits(mission.default_scenario(), vehicles.s1000())
-    )
-    no_drag = DragModel(coeff_over_mass=np.zeros(3), wind_mps=np.zeros(3))
-    need, tilt, tilt_drag, _ = predicted_tilt(traj, no_drag)
-    smp = traj.sample(np.linspace(0.0, traj.duration, len(tilt)))
-    planned = np.arctan2(np.linalg.norm(smp.acceleration[:, :2], axis=1), smp.acceleration[:, 2] + 9.80665)
-    np.testing.assert_allclose(tilt, planned, atol=1e-9)
-    np.testing.assert_allclose(tilt_drag, 0.0, atol=1e-12)
-    assert need == pytest.approx(float(np.max(planned)))
+    t = np.linspace(0.0, traj.duration, n)
+    h = 1e-3
+    p = [np.asarray(traj.sample(t + k * h).position) for k in (-1, 0, 1)]
+    v = (p[2] - p[0]) / (2.0 * h)
+    a = (p[2] - 2.0 * p[1] + p[0]) / (h * h)
+    q = np.asarray(traj.sample(t).quaternion)  # w, x, y, z
+    r = Rotation.from_quat(q[:, [1, 2, 3, 0]]).as_matrix()
+    u = np.einsum("nji,nj->ni", r, v - np.asarray(wind, dtype=float))
+    s = residual + np.einsum("nij,nj->ni", r, -np.asarray(coeff_per_m) * u * np.abs(u))
+    f = a + np.array([0.0, 0.0, 9.80665]) - s
+    keep = (t > 2 * h) & (t < traj.duration - 2 * h)  # the stencil inside the trajectory
+    return np.arctan2(np.linalg.norm(f[keep, :2], axis=1), f[keep, 2])
 
 
-def test_plan_adapted_slows_down_into_a_strong_headwind():
+def test_drag_aware_plan_into_a_headwind_keeps_the_tilt_the_held_drag_plan_exceeds():
+    """Hover in a 10 m/s wind from the north, then 150 m north into it: the plan that holds
+    the drag at rest flies 9 m/s into the wind, where the drag is several times larger and
+    the tilt far above the limit; the drag-aware plan keeps the tilt within it (checked with
+    the drag formula above, not the planner's)."""
+    from urbanflight import vehicles
+    from urbanflight.mission.adapt import drag_coeff_per_m
+    from urbanflight.planning import DisturbanceEstimate, plan
 
     v = vehicles.s1000()
     lim = mission.planner_limits(mission.default_scenario(), v)
-    drag = DragModel.from_vehicle(v, [0.0, -10.0, 0.0])  # 10 m/s from the north: a headwind
-    target = np.radians(40.0)
-    nominal = plan(_straight_north(), limits=lim)
-    assert predicted_tilt(nominal, drag)[0] > target  # the nominal plan would need too much tilt
-    res = plan_adapted(
-        _straight_north(),
-        lim,
-        None,
-        None,
-        None,
-        drag,
-        max_tilt_with_drag_rad=target,
-        min_tilt_rad=np.radians(15.0),
-        min_speed_mps=2.0,
-    )
-    assert res.adapted
-    assert res.iterations >= 2
-    # At most max_iterations (5) plans: within 1 deg of the target (the iteration's step is
-    # the excess of tan(tilt), which converges from above), far below the nominal plan's need.
-    assert res.predicted_tilt_rad <= target + np.radians(1.0)
-    assert res.predicted_tilt_rad < predicted_tilt(nominal, drag)[0] - np.radians(5.0)
-    assert res.predicted_tilt_rad == pytest.approx(predicted_tilt(res.trajectory, drag)[0])
-    assert res.limits.max_speed_mps < lim.max_speed_mps
-    assert res.trajectory.duration > nominal.duration
-    # In still air the same call keeps the nominal limits and plan.
-    calm = plan_adapted(
-        _straight_north(),
-        lim,
-        None,
-        None,
-        None,
-        DragModel.from_vehicle(v, np.zeros(3)),
-        max_tilt_with_drag_rad=target,
-        min_tilt_rad=np.radians(15.0),
-        min_speed_mps=2.0,
-    )
-    assert not calm.adapted
-    assert calm.iterations == 1
-    assert calm.trajectory.duration == pytest.approx(nominal.duration)
+    c = drag_coeff_per_m(v)
+    wind = np.array([0.0, -10.0, 0.0])
+    modelled = DisturbanceEstimate(wind_mps=wind, drag_coeff_per_m=c)  # the pure model
+    new = plan(_straight_north(), limits=lim, disturbance=modelled)
+    s_rest = -c * (-wind) * np.abs(wind)  # the drag at rest, level
+    held = plan(_straight_north(), limits=lim, disturbance=DisturbanceEstimate(drag_accel_mps2=s_rest))
+    assert np.max(_flown_tilt(held, c, wind)) > lim.max_tilt_rad + np.radians(3.0)
+    assert np.max(_flown_tilt(new, c, wind)) <= lim.max_tilt_rad + 1e-3
+    assert new.duration > held.duration
+    # In still air without a model both are the same plan.
+    calm = plan(_straight_north(), limits=lim)
+    assert np.max(_flown_tilt(calm, np.zeros(3), np.zeros(3))) <= lim.max_tilt_rad + 1e-3
 
 
-def test_drag_coeff_margin_keeps_the_measured_drag_and_covers_a_larger_true_coefficient():
-    """DragModel.with_coeff_margin: at the velocity the drag was measured at, the margin
-    model predicts the same drag; at a faster headwind it predicts at least what a vehicle
-    with k x the nominal coefficient meets (the wind estimate derived with the nominal c)."""
+def test_margin_wind_keeps_the_measured_drag_and_covers_a_larger_true_coefficient():
+    """margin_wind: at the velocity the drag was measured at, the margin model predicts the
+    same drag; at a faster headwind it predicts what a vehicle with k x the nominal
+    coefficient meets (the wind estimate derived with the nominal c)."""
+    from urbanflight import vehicles
+    from urbanflight.mission.adapt import drag_coeff_per_m, margin_wind
 
-    v = vehicles.s1000()
-    c = np.asarray(v.drag_coeff_n_per_mps2, dtype=float) / v.mass_kg
+    c = drag_coeff_per_m(vehicles.s1000())
 
-    def drag(model, vel):
-        va = np.asarray(vel, dtype=float) - model.wind_mps  # level attitude: body = world axes
-        return -model.coeff_over_mass * va * np.abs(va)
+    def drag(coeff, wind, vel):
+        va = np.asarray(vel, dtype=float) - wind  # level attitude: body = world axes
+        return -coeff * va * np.abs(va)
 
     k, w_true, v0 = 1.5, np.array([0.0, -8.0, 0.0]), np.zeros(3)  # hover in an 8 m/s north wind
-    s0 = -k * c * (v0 - w_true) * np.abs(v0 - w_true)  # what the estimator measures
-    w_hat = v0 + np.sign(s0) * np.sqrt(np.abs(s0) / c)  # its wind, with the nominal c
-    nominal = DragModel(coeff_over_mass=c, wind_mps=w_hat)
-    margin = nominal.with_coeff_margin(k, v0)
-    assert drag(margin, v0) == pytest.approx(drag(nominal, v0))  # the measured drag is kept
-    assert margin.wind_mps == pytest.approx(w_true)  # k = true ratio: the true wind
-    v_cruise = [0.0, 10.0, 0.0]  # north into the wind
-    true_drag = -k * c * (np.asarray(v_cruise) - w_true) * np.abs(np.asarray(v_cruise) - w_true)
-    assert abs(drag(nominal, v_cruise)[1]) < 0.85 * abs(true_drag[1])  # nominal c under-predicts
-    assert drag(margin, v_cruise) == pytest.approx(true_drag)
-    assert nominal.with_coeff_margin(1.0, v0).wind_mps == pytest.approx(w_hat)
-    with pytest.raises(ValueError, match="must be finite and > 0"):
-        nominal.with_coeff_margin(0.0, v0)
+    s0 = -k * c * (v0 - w_true) * np.abs(v0 - w_true)             # what the estimator measures
+    w_hat = v0 + np.sign(s0) * np.sqrt(np.abs(s0) / c)            # its wind, with the nominal c
+    w_k = margin_wind(w_hat, v0, k)
+    assert drag(k * c, w_k, v0) == pytest.approx(drag(c, w_hat, v0))  # the measured drag is kept
+    assert w_k == pytest.approx(w_true)                               # k = true ratio: the true wind
+    v_cruise = [0.0, 10.0, 0.0]                                       # north into the wind
+    true_drag = drag(k * c, w_true, v_cruise)
+    assert abs(drag(c, w_hat, v_cruise)[1]) < 0.85 * abs(true_drag[1])  # nominal c under-predicts
+    assert drag(k * c, w_k, v_cruise) == pytest.approx(true_drag)
+    assert margin_wind(w_hat, v0, 1.0) == pytest.approx(w_hat)
+    with pytest.raises(ValueError):
+        margin_wind(w_hat, v0, 0.0)
+
+
+def test_drag_disturbance_plans_with_the_estimate_at_the_start_state():
+    """drag_disturbance (the mission's): at the start state the planned drag is the
+    estimate's (the model's reference is the start), the residual beyond the model (here a
+    vertical mass error) is kept along the plan."""
+    from urbanflight import vehicles
+    from urbanflight.mission.adapt import drag_coeff_per_m, drag_disturbance
+    from urbanflight.mission.planner import start_state
+    from urbanflight.planning import DisturbanceEstimate, plan
+
+    v = vehicles.s1000()
+    lim = mission.planner_limits(mission.default_scenario(), v)
+    c = drag_coeff_per_m(v)
+    wind = np.array([0.0, -6.0, 0.0])
+    s_est = -c * (-wind) * np.abs(wind) + np.array([0.0, 0.0, 0.4])  # model at rest + mass error
+    est = DisturbanceEstimate(drag_accel_mps2=s_est, wind_mps=wind)
+    start = start_state(_straight_north()[0], np.zeros(3), math.pi / 2)
+    d = drag_disturbance(est, v, start, None, 1.0)
+    assert np.asarray(d.drag_coeff_per_m) == pytest.approx(c)
+    traj = plan(_straight_north(), limits=lim, start=start, disturbance=d)
+    s0 = traj.sample([0.0])
+    f0 = float(s0.thrust[0]) * _body_z(np.asarray(s0.quaternion)[0])
+    assert f0 == pytest.approx(np.array([0.0, 0.0, 9.80665]) - s_est, abs=1e-6)  # a = 0 at rest
+    tilt = _flown_tilt(traj, c, wind, residual=np.array([0.0, 0.0, 0.4]))
+    assert np.max(tilt) <= lim.max_tilt_rad + 1e-3
+
+
+def _body_z(q):
+    w, x, y, z = q
+    return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+
+
+def test_plan_with_speed_fallback_plans_slower_when_refused():
+    """A refused plan is made again at 70 % of the cruise speed: a headwind model whose drag
+    at the default cruise speed leaves no authority in a turn-free leg plans at a lower speed
+    cap instead of failing; a refusal that slower flight cannot fix comes through."""
+    from urbanflight import Error, vehicles
+    from urbanflight.mission.adapt import plan_with_speed_fallback
+    from urbanflight.planning import DisturbanceEstimate
+
+    v = vehicles.s1000()
+    lim = mission.planner_limits(mission.default_scenario(), v)
+    calm = plan_with_speed_fallback(_straight_north(), lim, None, None, None, min_speed_mps=2.0)
+    assert calm.duration > 0.0
+    too_much = DisturbanceEstimate(drag_accel_mps2=[9.80665 * math.tan(math.radians(44.0)), 0.0, 0.0])
+    with pytest.raises(Error):
+        plan_with_speed_fallback(_straight_north(), lim, None, None, too_much, min_speed_mps=2.0)
+
+
+def test_disturbance_at_rest_keeps_the_vertical_drag_and_uses_the_wind_model():
+    from urbanflight import vehicles
+    from urbanflight.mission.adapt import drag_coeff_per_m
+    from urbanflight.mission.run import disturbance_at_rest
+    from urbanflight.planning import DisturbanceEstimate
+
+    v = vehicles.s1000()
+    c = drag_coeff_per_m(v)
+    dist = DisturbanceEstimate(drag_accel_mps2=[-6.0, 1.0, -1.5], wind_mps=[5.0, 0.0, 0.0])
+    rest = disturbance_at_rest(dist, c, [5.0, 0.0, 0.0])
+    s = np.asarray(rest.drag_accel_mps2)
+    assert s[0] == pytest.approx(c[0] * 25.0)  # the wind pushes east at rest
+    assert s[1] == pytest.approx(0.0) and s[2] == pytest.approx(-1.5)
+    assert np.asarray(rest.drag_coeff_per_m) == pytest.approx(np.zeros(3))  # held, no model
 
 
 def test_default_scenario_plans_with_the_drag_coeff_margin():
     assert mission.default_scenario().planner.drag_coeff_margin == 1.5
 
 
-@pytest.mark.parametrize(
-    ("section", "field", "value"),
-    [
-        ("planner", "min_speed_mps", 20.0),
-        ("planner", "min_tilt_deg", 50.0),
-        ("planner", "max_tilt_with_drag_deg", 80.0),
-        ("planner", "drag_coeff_margin", 0.0),
-        ("occupancy", "tracking_margin_m", -1.0),
-        ("mission", "min_thrust_to_weight_after_failure", 0.5),
-        ("mission", "thrust_fraction_after_failure", 1.5),
-    ],
-)
+@pytest.mark.parametrize("section, field, value", [
+    ("planner", "min_speed_mps", 20.0),
+    ("planner", "drag_coeff_margin", 0.0),
+    ("occupancy", "tracking_margin_m", -1.0),
+    ("mission", "min_thrust_to_weight_after_failure", 0.5),
+    ("mission", "thrust_fraction_after_failure", 1.5),
+])
 def test_robustness_fields_are_validated(section, field, value):
     s = mission.default_scenario()
     setattr(getattr(s, section), field, value)
     with pytest.raises(uf.InvalidInputError, match=f"{section}.{field}"):
         s.validate()
-
-
-def test_plan_adapted_retries_a_first_plan_the_held_drag_makes_infeasible():
-    """A held drag that needs 37 deg at rest is beyond the 35 deg planning limit (the
-    planner rejects it) but within max_tilt_with_drag (40): plan_adapted plans once more
-    at that tilt and 70 % of the speed instead of failing."""
-
-    v = vehicles.s1000()
-    lim = mission.planner_limits(mission.default_scenario(), v)
-    dist = DisturbanceEstimate(drag_accel_mps2=[9.80665 * math.tan(math.radians(37.0)), 0.0, 0.0])
-    assert math.degrees(hover_tilt(dist)) == pytest.approx(37.0)
-    with pytest.raises(Error):
-        plan(_straight_north(), limits=lim, disturbance=dist)
-    res = plan_adapted(
-        _straight_north(),
-        lim,
-        None,
-        None,
-        dist,
-        DragModel.from_vehicle(v, np.zeros(3)),
-        max_tilt_with_drag_rad=math.radians(40.0),
-        min_tilt_rad=math.radians(15.0),
-        min_speed_mps=2.0,
-    )
-    assert res.limits.max_tilt_rad == pytest.approx(math.radians(40.0))
-    assert res.limits.max_speed_mps == pytest.approx(0.7 * lim.max_speed_mps)
-    # Beyond max_tilt_with_drag the planner's error comes through.
-    too_much = DisturbanceEstimate(drag_accel_mps2=[9.80665 * math.tan(math.radians(44.0)), 0.0, 0.0])
-    with pytest.raises(Error):
-        plan_adapted(
-            _straight_north(),
-            lim,
-            None,
-            None,
-            too_much,
-            DragModel.from_vehicle(v, np.zeros(3)),
-            max_tilt_with_drag_rad=math.radians(40.0),
-            min_tilt_rad=math.radians(15.0),
-            min_speed_mps=2.0,
-        )
-
-
-def test_plan_adapted_never_lowers_the_tilt_below_what_the_held_drag_needs():
-    """A strong headwind model with a held drag of 25 deg at rest: the lowered tilt limits
-    stay >= 25 + 3 deg (lower ones are infeasible), and the plan slows down instead."""
-
-    v = vehicles.s1000()
-    lim = mission.planner_limits(mission.default_scenario(), v)
-    dist = DisturbanceEstimate(drag_accel_mps2=[0.0, -9.80665 * math.tan(math.radians(25.0)), 0.0])
-    drag = DragModel.from_vehicle(v, [0.0, -12.0, 0.0])
-    res = plan_adapted(
-        _straight_north(),
-        lim,
-        None,
-        None,
-        dist,
-        drag,
-        max_tilt_with_drag_rad=math.radians(40.0),
-        min_tilt_rad=math.radians(15.0),
-        min_speed_mps=2.0,
-    )
-    assert res.adapted
-    assert res.limits.max_tilt_rad >= math.radians(28.0) - 1e-9
-    assert res.limits.max_speed_mps < lim.max_speed_mps
-
-
-def test_disturbance_at_rest_keeps_the_vertical_drag_and_uses_the_wind_model():
-
-    v = vehicles.s1000()
-    drag = DragModel.from_vehicle(v, [5.0, 0.0, 0.0])
-    dist = DisturbanceEstimate(drag_accel_mps2=[-6.0, 1.0, -1.5], wind_mps=[5.0, 0.0, 0.0])
-    rest = disturbance_at_rest(dist, drag)
-    s = np.asarray(rest.drag_accel_mps2)
-    assert s[0] == pytest.approx(drag.coeff_over_mass[0] * 25.0)  # the wind pushes east at rest
-    assert s[1] == pytest.approx(0.0)
-    assert s[2] == pytest.approx(-1.5)
 
 
 # ---- fuzz findings (tests/fuzz/corpus/scenario/, docs/fuzzing.md) -------------------------

@@ -90,6 +90,7 @@ class Planner {
     bool vertical = false;
     double accel_scale = 1.0;
     double a_lim = 0.0, j_lim = 0.0, s_lim = 0.0;  // s_lim: snap (snap_profile.hpp)
+    double v_cap = 0.0;  // speed cap: max_speed_mps, lowered by a drag model (drag_speed_cap)
   };
   enum class Outcome { kOk, kFail, kRetryTurn, kRetryLeg };
 

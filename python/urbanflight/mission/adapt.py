@@ -1,197 +1,80 @@
-"""Planning limits adapted to the estimated wind and drag at each (re)plan
-(docs/mission.md, "Limits adapted to the wind").
+"""The mission's drag-aware planning disturbance and its one retry policy (docs/mission.md,
+"Drag at the planned air velocity").
 
-The planner holds the disturbance estimate constant over a plan (the drag at the
-vehicle's *current* air velocity). Drag grows with the square of the air speed, so
-a plan made at hover in a 10 m/s wind, accelerating into it to 10 m/s, meets 4x
-the drag it planned for and needs far more tilt than its limit: the Monte Carlo
-runs that exceeded 45 deg did exactly that. Each plan is therefore checked against
-the drag *at its own velocities* before it is flown:
-
-    v_a^B(t) = R(t)^T (v(t) - w_hat)                       air velocity, body frame
-    s(t)     = R(t) (-(c / m) o v_a^B |v_a^B|)             drag acceleration (Section III.B)
-    f(t)     = a(t) - g - s(t)                              specific thrust the vehicle needs
-    tilt(t)  = atan2(|f_xy|, f_z)
-
-with R(t) the planned attitude, w_hat the estimator's wind and c, m the vehicle's
-(nominal) drag coefficients and mass, the same model the estimator recovers the
-wind with (so at the current air velocity the prediction equals the estimate). When
-the predicted tilt exceeds ``max_tilt_with_drag_rad`` the plan is made again with a
-lower tilt limit (by the excess of tan(tilt)) and, when the worst point is
-drag-dominated (cruise), a lower cruise speed, up to ``max_iterations`` times.
+The planner models the drag at its own planned air velocity (docs/planner.md, "Drag at the
+planned air velocity"): the disturbance carries the drag coefficients per unit mass and the
+estimated wind, and the estimate's drag at the vehicle's current state is the model's value
+there plus a constant residual (``with_drag_model``). This module builds that disturbance
+from the estimator's, with the drag-coefficient margin, and keeps one policy: a plan that
+the planner refuses is made again at a lower cruise speed.
 """
-
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
-from .._core import GRAVITY, Error
-from ..planning import plan
+from .._core import Error
+from ..planning import DisturbanceEstimate, PlannerLimits, plan, with_drag_model
 
-__all__ = ["AdaptedPlan", "DragModel", "hover_tilt", "plan_adapted", "predicted_tilt"]
-
-_G = np.array([0.0, 0.0, -GRAVITY])
+__all__ = ["drag_coeff_per_m", "margin_wind", "drag_disturbance", "plan_with_speed_fallback"]
 
 
-@dataclass
-class DragModel:
-    """Drag per unit mass (c / m per body axis, 1/m) and the estimated wind (ENU)."""
-
-    coeff_over_mass: np.ndarray
-    wind_mps: np.ndarray
-
-    @classmethod
-    def from_vehicle(cls, vehicle, wind_mps) -> DragModel:
-        c = np.asarray(vehicle.drag_coeff_n_per_mps2, dtype=float) / float(vehicle.mass_kg)
-        return cls(coeff_over_mass=c, wind_mps=np.asarray(wind_mps, dtype=float))
-
-    def with_coeff_margin(self, k: float, velocity_mps) -> DragModel:
-        """The model with the coefficient k x c that still gives the *measured* drag at
-        the current velocity: the estimator measures the drag acceleration s at the
-        vehicle's velocity v0 and recovers the wind from it with the nominal c, so only
-        c (v0 - w_hat)^2 is known, not c and w_hat apart. With k c the air velocity that
-        explains the same s is (v0 - w_hat) / sqrt(k) (per body axis; the same factor on
-        every axis commutes with the rotation), so the wind becomes
-            w_k = v0 - (v0 - w_hat) / sqrt(k).
-        Along an axis the predicted air speed at v is then sqrt(k) (v - v0) + v_a0: for
-        k > 1 the drag predicted at speeds above the current air speed (a headwind
-        leg) grows, the worst case over c in [c / k, k c]; at v0 it is unchanged."""
-        if not (math.isfinite(k) and k > 0.0):
-            msg = f"drag coefficient margin k = {k!r}: must be finite and > 0"
-            raise ValueError(msg)
-        v0 = np.asarray(velocity_mps, dtype=float)
-        wind = v0 - (v0 - self.wind_mps) / math.sqrt(k)
-        return DragModel(coeff_over_mass=self.coeff_over_mass * k, wind_mps=wind)
+def drag_coeff_per_m(vehicle) -> np.ndarray:
+    """c_D / m per body axis (1/m): the vehicle's nominal drag coefficients over its mass."""
+    return np.asarray(vehicle.drag_coeff_n_per_mps2, dtype=float) / float(vehicle.mass_kg)
 
 
-@dataclass
-class AdaptedPlan:
-    trajectory: object
-    limits: object
-    predicted_tilt_rad: float  # of the returned trajectory, with the drag at its velocities
-    iterations: int  # plans made (1: the nominal limits were fine)
-    adapted: bool  # the limits were lowered
+def margin_wind(wind_mps, velocity_mps, k: float) -> np.ndarray:
+    """The wind that explains the *measured* drag with k x the nominal coefficient.
+
+    The estimator measures the drag s at the vehicle's velocity v0 and recovers the wind
+    from it with the nominal c, so only c (v0 - w_hat)^2 is known, not c and w_hat apart.
+    With k c the air velocity that explains the same s is (v0 - w_hat) / sqrt(k) (per body
+    axis; the same factor on every axis commutes with the rotation):
+        w_k = v0 - (v0 - w_hat) / sqrt(k).
+    Along an axis the drag predicted at v is then that of the air speed sqrt(k) (v - v0) +
+    v_a0: for k > 1 more drag above the current air speed (a headwind leg), the worst case
+    over c in [c / k, k c]; at v0 the same."""
+    if not (math.isfinite(k) and k > 0.0):
+        raise ValueError(f"drag coefficient margin k = {k!r}: must be finite and > 0")
+    v0 = np.asarray(velocity_mps, dtype=float)
+    return v0 - (v0 - np.asarray(wind_mps, dtype=float)) / math.sqrt(k)
 
 
-def _rotations(q: np.ndarray) -> np.ndarray:
-    """(N, 3, 3) world_R_body from (N, 4) w, x, y, z quaternions."""
-    w, x, y, z = (q[:, i] for i in range(4))
-    r = np.empty((len(q), 3, 3))
-    r[:, 0, 0] = 1 - 2 * (y * y + z * z)
-    r[:, 0, 1] = 2 * (x * y - w * z)
-    r[:, 0, 2] = 2 * (x * z + w * y)
-    r[:, 1, 0] = 2 * (x * y + w * z)
-    r[:, 1, 1] = 1 - 2 * (x * x + z * z)
-    r[:, 1, 2] = 2 * (y * z - w * x)
-    r[:, 2, 0] = 2 * (x * z - w * y)
-    r[:, 2, 1] = 2 * (y * z + w * x)
-    r[:, 2, 2] = 1 - 2 * (x * x + y * y)
-    return r
+def drag_disturbance(dist: DisturbanceEstimate, vehicle, start, velocity_mps=None,
+                     coeff_margin: float = 1.0) -> DisturbanceEstimate:
+    """`dist` with the vehicle's drag model for the planner: coefficients coeff_margin x c / m,
+    the wind that explains the measured drag with them (margin_wind at velocity_mps, the
+    velocity the estimate was made at; None: the start's), and the reference at the start
+    state (with_drag_model: the planned drag there is dist's)."""
+    v0 = np.asarray(start.velocity_mps if velocity_mps is None else velocity_mps, dtype=float)
+    d = DisturbanceEstimate(time_s=dist.time_s, drag_accel_mps2=np.asarray(dist.drag_accel_mps2),
+                            drag_accel_rate_mps3=np.asarray(dist.drag_accel_rate_mps3),
+                            wind_mps=margin_wind(dist.wind_mps, v0, coeff_margin),
+                            wind_rate_mps2=np.asarray(dist.wind_rate_mps2),
+                            air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps),
+                            air_angular_velocity_rate_radps2=np.asarray(dist.air_angular_velocity_rate_radps2))
+    return with_drag_model(d, coeff_margin * drag_coeff_per_m(vehicle), v0, np.asarray(start.acceleration_mps2),
+                           float(start.yaw_rad))
 
 
-def predicted_tilt(trajectory, drag: DragModel, dt_s: float = 0.05):
-    """(max tilt [rad], tilt per sample, drag-only tilt per sample, speed per sample):
-    the tilt the vehicle needs to fly `trajectory` with the drag at its velocities."""
-    n = max(2, int(math.ceil(trajectory.duration / dt_s)) + 1)
-    smp = trajectory.sample(np.linspace(0.0, trajectory.duration, n))
-    r = _rotations(np.asarray(smp.quaternion, dtype=float))
-    va_world = np.asarray(smp.velocity, dtype=float) - drag.wind_mps
-    va_body = np.einsum("nji,nj->ni", r, va_world)  # R^T v_a
-    s_body = -drag.coeff_over_mass * va_body * np.abs(va_body)
-    s = np.einsum("nij,nj->ni", r, s_body)
-    f = np.asarray(smp.acceleration, dtype=float) - _G - s
-    tilt = np.arctan2(np.linalg.norm(f[:, :2], axis=1), f[:, 2])
-    f_drag = -_G - s
-    tilt_drag = np.arctan2(np.linalg.norm(f_drag[:, :2], axis=1), f_drag[:, 2])
-    return float(np.max(tilt)), tilt, tilt_drag, np.linalg.norm(np.asarray(smp.velocity), axis=1)
-
-
-def hover_tilt(disturbance) -> float:
-    """The tilt [rad] that holding the disturbance's drag at rest needs (what the planner
-    checks first: a tilt limit below it makes every plan infeasible)."""
-    s = np.zeros(3) if disturbance is None else np.asarray(disturbance.drag_accel_mps2, dtype=float)
-    f = -_G - s
-    return float(math.atan2(math.hypot(f[0], f[1]), f[2]))
-
-
-def plan_adapted(
-    waypoints,
-    limits,
-    obstacles,
-    start,
-    disturbance,
-    drag: DragModel,
-    *,
-    max_tilt_with_drag_rad: float,
-    min_tilt_rad: float,
-    min_speed_mps: float,
-    max_iterations: int = 8,
-) -> AdaptedPlan:
-    """Plan with `limits`, lowering the tilt limit and the cruise speed until the tilt
-    predicted with the drag at the plan's velocities is within max_tilt_with_drag_rad
-    (or the floors min_tilt_rad, min_speed_mps are reached), and return the plan that
-    needs the least tilt.
-
-    The tilt limit is never lowered below the tilt the held drag needs at rest plus
-    3 deg (the planner rejects such limits). A lowered plan that fails is not the end:
-    the tilt goes back half way to the last feasible limit and the speed is lowered.
-    When the first plan fails (the held drag at a fast start needs more than the
-    planner's tilt limit, e.g. a headwind leg with a larger drag coefficient than
-    nominal) it is made once more with the tilt limit at max_tilt_with_drag_rad and
-    70 % of the speed; raises what plan() raised when that fails too."""
+def plan_with_speed_fallback(waypoints, limits: PlannerLimits, obstacles, start, disturbance, *,
+                             min_speed_mps: float, attempts: int = 3):
+    """plan() with `limits`; when the planner refuses, again with 70 % of the cruise speed
+    (not below min_speed_mps), at most `attempts` plans in all. The planner already caps
+    each leg's speed where the modelled drag leaves too little thrust authority; this
+    covers what that cap misses (a turn or a start the drag makes infeasible at speed).
+    Raises the last refusal."""
     lim = limits.copy()
-    try:
-        traj = plan(waypoints, limits=lim, obstacles=obstacles, start=start, disturbance=disturbance)
-    except Error:
-        if lim.max_tilt_rad >= max_tilt_with_drag_rad:
-            raise
-        retry = lim.copy()
-        retry.max_tilt_rad = max_tilt_with_drag_rad
-        retry.max_speed_mps = max(min_speed_mps, 0.7 * lim.max_speed_mps)
+    last = None
+    for _ in range(max(1, attempts)):
         try:
-            traj = plan(waypoints, limits=retry, obstacles=obstacles, start=start, disturbance=disturbance)
-        except Error:
-            pass
-        else:
-            lim = retry
-        if lim is not retry:
-            raise
-    need, tilt, tilt_drag, speed = predicted_tilt(traj, drag)
-    best = AdaptedPlan(traj, lim.copy(), need, 1, lim.max_tilt_rad != limits.max_tilt_rad)
-    tan_target = math.tan(max_tilt_with_drag_rad)
-    tilt_floor = max(min_tilt_rad, min(hover_tilt(disturbance) + math.radians(3.0), lim.max_tilt_rad))
-    good_tilt = lim.max_tilt_rad
-    for it in range(2, max_iterations + 1):
-        if need <= max_tilt_with_drag_rad:
-            break
-        at_floor_tilt = lim.max_tilt_rad <= tilt_floor + 1e-9
-        at_floor_speed = lim.max_speed_mps <= min_speed_mps + 1e-9
-        if at_floor_tilt and at_floor_speed:
-            break
-        k = int(np.argmax(tilt))
-        excess = math.tan(need) - tan_target
-        lim.max_tilt_rad = max(tilt_floor, math.atan(max(math.tan(lim.max_tilt_rad) - excess, 0.0)))
-        if tilt_drag[k] > 0.5 * max_tilt_with_drag_rad or at_floor_tilt:
-            # The drag itself (cruise) takes most of the tilt: fly slower, air speed ~ v + |w|
-            # (drag ~ air speed^2: a step of the square root of the excess ratio, 0.6 to 0.85).
-            step = min(0.85, max(0.6, math.sqrt(tan_target / math.tan(need))))
-            lim.max_speed_mps = max(min_speed_mps, min(lim.max_speed_mps, float(speed[k])) * step)
-        try:
-            traj = plan(waypoints, limits=lim, obstacles=obstacles, start=start, disturbance=disturbance)
-        except Error:
-            # Too low for this start (e.g. the deceleration from a fast start): back half
-            # way to the last feasible tilt limit, keep the lower speed, try again.
-            lim.max_tilt_rad = 0.5 * (lim.max_tilt_rad + good_tilt)
-            tilt_floor = max(tilt_floor, lim.max_tilt_rad)
-            best.iterations = it
-            continue
-        good_tilt = lim.max_tilt_rad
-        need, tilt, tilt_drag, speed = predicted_tilt(traj, drag)
-        if need < best.predicted_tilt_rad:
-            best = AdaptedPlan(traj, lim.copy(), need, it, True)
-        else:
-            best.iterations = it
-    return best
+            return plan(waypoints, limits=lim, obstacles=obstacles, start=start, disturbance=disturbance)
+        except Error as exc:
+            last = exc
+            if "clearance: " in str(exc) or lim.max_speed_mps <= min_speed_mps + 1e-9:
+                break
+            lim = lim.copy()
+            lim.max_speed_mps = max(min_speed_mps, 0.7 * lim.max_speed_mps)
+    raise last

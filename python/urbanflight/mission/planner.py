@@ -16,7 +16,7 @@ import numpy as np
 
 from .._core import GRAVITY, ControlAllocator, Error, OccupancyMap, find_route
 from ..planning import DisturbanceEstimate, PlannerLimits, StartState, Trajectory, plan
-from .adapt import DragModel, plan_adapted
+from .adapt import drag_coeff_per_m, drag_disturbance, plan_with_speed_fallback
 from .scenario import Scenario
 
 __all__ = [
@@ -83,18 +83,15 @@ def planning_disturbance(
     )
 
 
-def disturbance_at_rest(dist: DisturbanceEstimate, drag: DragModel) -> DisturbanceEstimate:
+def disturbance_at_rest(dist: DisturbanceEstimate, coeff_per_m, wind_mps) -> DisturbanceEstimate:
     """dist with its horizontal drag replaced by the drag model's at zero velocity (level
-    attitude: -c/m o (-w) |w| per axis), the vertical drag (which holds a mass error) kept."""
+    attitude: -c/m o (-w) |w| per axis), the vertical drag (which holds a mass error) kept;
+    no drag model (the drag held over the plan)."""
     s = np.asarray(dist.drag_accel_mps2, dtype=float).copy()
-    w = np.asarray(drag.wind_mps, dtype=float)
-    s[:2] = drag.coeff_over_mass[:2] * w[:2] * np.abs(w[:2])
-    return DisturbanceEstimate(
-        time_s=dist.time_s,
-        drag_accel_mps2=s,
-        wind_mps=np.asarray(dist.wind_mps),
-        air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps),
-    )
+    w = np.asarray(wind_mps, dtype=float)
+    s[:2] = np.asarray(coeff_per_m, dtype=float)[:2] * w[:2] * np.abs(w[:2])
+    return DisturbanceEstimate(time_s=dist.time_s, drag_accel_mps2=s, wind_mps=np.asarray(dist.wind_mps),
+                               air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps))
 
 
 def balanced_thrust_n(vehicle, failed) -> tuple:
@@ -161,37 +158,31 @@ class MissionPlanner:
         )
 
     def plan(self, waypoints, limits, start, dist, est, velocity_mps=None) -> Trajectory:
-        """One plan: with `limits`, adapted to the estimated wind and drag when
-        planner.adapt_to_wind (mission/adapt.py), the drag predicted with the coefficient
-        margin planner.drag_coeff_margin around the measured drag at velocity_mps (the
-        vehicle's measured velocity when the estimate was taken; None: at rest)."""
+        """One plan with `limits`. With planner.adapt_to_wind the planner models the drag at
+        its own planned air velocity (mission/adapt.py: the vehicle's coefficients times
+        planner.drag_coeff_margin, the wind that explains the drag measured at velocity_mps,
+        the vehicle's velocity when the estimate was taken; None: the start's), and a
+        refused plan is made again slower (plan_with_speed_fallback)."""
         p = self.s.planner
         occ = self.occupancy
         if not p.adapt_to_wind:
             return plan(waypoints, limits=limits, obstacles=occ, start=start, disturbance=dist)
-        wind_hat = np.asarray(est.wind_mps, dtype=float) if p.use_disturbance else np.zeros(3)
-        drag = DragModel.from_vehicle(self.vehicle, wind_hat)
-        if p.use_disturbance and p.drag_coeff_margin != 1.0:
-            drag = drag.with_coeff_margin(
-                p.drag_coeff_margin, np.zeros(3) if velocity_mps is None else velocity_mps
-            )
-        kw = {
-            "max_tilt_with_drag_rad": math.radians(p.max_tilt_with_drag_deg),
-            "min_tilt_rad": min(math.radians(p.min_tilt_deg), limits.max_tilt_rad),
-            "min_speed_mps": min(p.min_speed_mps, limits.max_speed_mps),
-        }
+        if not p.use_disturbance:
+            dist = DisturbanceEstimate(time_s=dist.time_s)
+        min_speed = min(p.min_speed_mps, limits.max_speed_mps)
+        modelled = drag_disturbance(dist, self.vehicle, start, velocity_mps,
+                                    p.drag_coeff_margin if p.use_disturbance else 1.0)
         try:
-            res = plan_adapted(waypoints, limits, occ, start, dist, drag, **kw)
-        except Error:
-            if not p.use_disturbance:
+            return plan_with_speed_fallback(waypoints, limits, occ, start, modelled, min_speed_mps=min_speed)
+        except Error as exc:
+            if not p.use_disturbance or _blocked(exc):
                 raise
-            # The held drag is the drag at the vehicle's current (fast) air velocity; a plan that
-            # slows down meets less (after a rotor failure the derated thrust cannot hold the drag
-            # at cruise: "hover is infeasible"). Plan once more holding the drag the vehicle meets
-            # at rest in the estimated wind (the model above, vertical part as estimated); the
-            # tilt check keeps predicting the drag at the plan's own velocities.
-            res = plan_adapted(waypoints, limits, occ, start, disturbance_at_rest(dist, drag), drag, **kw)
-        return res.trajectory
+            # The estimate at the vehicle's current (fast) air velocity is beyond the limits
+            # (after a rotor failure the derated thrust cannot hold the drag at cruise): plan
+            # once more holding the drag the vehicle meets at rest in the estimated wind
+            # (the nominal model at v = 0, the vertical drag as estimated), without the model.
+            rest = disturbance_at_rest(dist, drag_coeff_per_m(self.vehicle), est.wind_mps)
+            return plan_with_speed_fallback(waypoints, limits, occ, start, rest, min_speed_mps=min_speed)
 
     def reroute(self, start, goal) -> np.ndarray:
         """A* waypoints from `start` to `goal` (the scenario's search parameters)."""
@@ -253,7 +244,7 @@ class MissionPlanner:
         dist = DisturbanceEstimate(
             drag_accel_mps2=np.asarray(est.drag_accel_mps2, dtype=float), wind_mps=wind
         )
-        s = np.asarray(disturbance_at_rest(dist, DragModel.from_vehicle(self.vehicle, wind)).drag_accel_mps2)
+        s = np.asarray(disturbance_at_rest(dist, drag_coeff_per_m(self.vehicle), wind).drag_accel_mps2)
         f = np.array([-s[0], -s[1], GRAVITY - s[2]])
         f_z = max(float(f[2]), 0.0)
         f_max = float(lim.max_thrust_mps2)

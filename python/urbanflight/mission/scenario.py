@@ -109,16 +109,15 @@ class PlannerSpec:
     thrust_fraction: float | None = None  # of the rotors' total thrust
     rate_fraction: float | None = None  # of the body rate, roll and yaw rate/acceleration limits
     use_disturbance: bool = True  # replan with the latest estimate (rates held at zero)
-    # Limits adapted to the estimated wind (docs/mission.md): each plan is checked with the
-    # drag at its own velocities and made again with lower tilt / cruise speed until the
-    # tilt it needs stays within max_tilt_with_drag_deg (floors min_tilt_deg, min_speed_mps).
+    # Drag-aware planning (docs/mission.md, "Drag at the planned air velocity"): the planner
+    # models the drag at its own planned air velocity with the vehicle's coefficients and the
+    # estimated wind; a refused plan is made again at 70 % of the cruise speed, not below
+    # min_speed_mps.
     adapt_to_wind: bool = True
-    max_tilt_with_drag_deg: float = 40.0
-    min_tilt_deg: float = 15.0
     min_speed_mps: float = 2.0
-    # The drag predicted with k x the nominal coefficient around the measured drag (the
-    # wind re-derived so that the drag at the current velocity is the measured one): the
-    # estimator identifies c only in still air, the true c can be 1.5x nominal.
+    # The planner's drag coefficient is k x the nominal one, with the wind re-derived so that
+    # the drag at the current velocity is the measured one: the estimator identifies c only
+    # in still air, the true c can be 1.5x nominal.
     drag_coeff_margin: float = 1.5
 
 
@@ -332,19 +331,10 @@ def _validate(s: Scenario) -> None:
         p.rate_fraction = _number("planner.rate_fraction", p.rate_fraction, 0.1, 1.0)
     p.use_disturbance = _bool("planner.use_disturbance", p.use_disturbance)
     p.adapt_to_wind = _bool("planner.adapt_to_wind", p.adapt_to_wind)
-    p.max_tilt_with_drag_deg = _number("planner.max_tilt_with_drag_deg", p.max_tilt_with_drag_deg, 5.0, 60.0)
-    p.min_tilt_deg = _number("planner.min_tilt_deg", p.min_tilt_deg, 1.0, 60.0)
-    # The floors against the limits planned with (the scenario's or the default margins').
+    # The speed floor against the limits planned with (the scenario's or the default margins').
     from .run import build_vehicle, planner_limits
 
     planned = planner_limits(s, build_vehicle(s))
-    max_tilt_deg = math.degrees(planned.max_tilt_rad)
-    if p.min_tilt_deg > max_tilt_deg + 1e-9:
-        _fail(
-            "planner.min_tilt_deg",
-            f"= {p.min_tilt_deg!r}: must be <= the planned tilt limit {max_tilt_deg:.6g} deg "
-            f"(planner.max_tilt_deg or the default margin)",
-        )
     p.min_speed_mps = _number("planner.min_speed_mps", p.min_speed_mps, 0.1, 30.0)
     p.drag_coeff_margin = _number("planner.drag_coeff_margin", p.drag_coeff_margin, 0.25, 4.0)
     if p.min_speed_mps > planned.max_speed_mps:
