@@ -12,9 +12,6 @@ namespace urbanflight::bindings {
 // What Python holds: only the used segments and points (a Trajectory has fixed
 // capacity, hundreds of kB); planning itself runs in a per-thread scratch Trajectory.
 struct PyTrajectory {
-  using Segment = Segment;
-  using PassedWaypoint = PassedWaypoint;
-  using TrajectorySample = TrajectorySample;
   std::vector<Segment> segments;
   std::vector<PassedWaypoint> passed, skipped;
   DisturbanceEstimate disturbance;
