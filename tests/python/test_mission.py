@@ -15,13 +15,20 @@ import numpy as np
 import pytest
 import tomllib
 from mission_fixtures import short_scenario
+from scipy.spatial.transform import Rotation
 
 import urbanflight as uf
 from urbanflight import Error, mission, vehicles
 from urbanflight.cli import main
 from urbanflight.mission import figures
-from urbanflight.mission.adapt import DragModel, hover_tilt, plan_adapted, predicted_tilt
+from urbanflight.mission.adapt import (
+    drag_coeff_per_m,
+    drag_disturbance,
+    margin_wind,
+    plan_with_speed_fallback,
+)
 from urbanflight.mission.flown import flown_power
+from urbanflight.mission.planner import start_state
 from urbanflight.mission.run import disturbance_at_rest
 from urbanflight.planning import DisturbanceEstimate, plan
 
@@ -277,17 +284,18 @@ def test_geojson_city_mission(tmp_path):
 
 # ---- drag-aware planning (mission/adapt.py, docs/mission.md) ------------------------------
 
+
 def _straight_north():
     return np.array([[0.0, 0.0, 30.0], [0.0, 150.0, 30.0]])
 
 
-def _flown_tilt(traj, coeff_per_m, wind, residual=np.zeros(3), n=1500):
+def _flown_tilt(traj, coeff_per_m, wind, residual=None, n=1500):
     """Tilt [rad] per sample that flying `traj` needs with the quadratic drag at its own air
     velocity, computed here independently of the planner: R from the sampled quaternion
     (scipy), v and a by numerical differentiation of the sampled position,
     s = residual + R (-c o u |u|), u = R^T (v - w), f = a - g - s."""
-    from scipy.spatial.transform import Rotation
 
+    residual = np.zeros(3) if residual is None else residual
     t = np.linspace(0.0, traj.duration, n)
     h = 1e-3
     p = [np.asarray(traj.sample(t + k * h).position) for k in (-1, 0, 1)]
@@ -307,9 +315,6 @@ def test_drag_aware_plan_into_a_headwind_keeps_the_tilt_the_held_drag_plan_excee
     the drag at rest flies 9 m/s into the wind, where the drag is several times larger and
     the tilt far above the limit; the drag-aware plan keeps the tilt within it (checked with
     the drag formula above, not the planner's)."""
-    from urbanflight import vehicles
-    from urbanflight.mission.adapt import drag_coeff_per_m
-    from urbanflight.planning import DisturbanceEstimate, plan
 
     v = vehicles.s1000()
     lim = mission.planner_limits(mission.default_scenario(), v)
@@ -331,8 +336,6 @@ def test_margin_wind_keeps_the_measured_drag_and_covers_a_larger_true_coefficien
     """margin_wind: at the velocity the drag was measured at, the margin model predicts the
     same drag; at a faster headwind it predicts what a vehicle with k x the nominal
     coefficient meets (the wind estimate derived with the nominal c)."""
-    from urbanflight import vehicles
-    from urbanflight.mission.adapt import drag_coeff_per_m, margin_wind
 
     c = drag_coeff_per_m(vehicles.s1000())
 
@@ -341,17 +344,17 @@ def test_margin_wind_keeps_the_measured_drag_and_covers_a_larger_true_coefficien
         return -coeff * va * np.abs(va)
 
     k, w_true, v0 = 1.5, np.array([0.0, -8.0, 0.0]), np.zeros(3)  # hover in an 8 m/s north wind
-    s0 = -k * c * (v0 - w_true) * np.abs(v0 - w_true)             # what the estimator measures
-    w_hat = v0 + np.sign(s0) * np.sqrt(np.abs(s0) / c)            # its wind, with the nominal c
+    s0 = -k * c * (v0 - w_true) * np.abs(v0 - w_true)  # what the estimator measures
+    w_hat = v0 + np.sign(s0) * np.sqrt(np.abs(s0) / c)  # its wind, with the nominal c
     w_k = margin_wind(w_hat, v0, k)
     assert drag(k * c, w_k, v0) == pytest.approx(drag(c, w_hat, v0))  # the measured drag is kept
-    assert w_k == pytest.approx(w_true)                               # k = true ratio: the true wind
-    v_cruise = [0.0, 10.0, 0.0]                                       # north into the wind
+    assert w_k == pytest.approx(w_true)  # k = true ratio: the true wind
+    v_cruise = [0.0, 10.0, 0.0]  # north into the wind
     true_drag = drag(k * c, w_true, v_cruise)
     assert abs(drag(c, w_hat, v_cruise)[1]) < 0.85 * abs(true_drag[1])  # nominal c under-predicts
     assert drag(k * c, w_k, v_cruise) == pytest.approx(true_drag)
     assert margin_wind(w_hat, v0, 1.0) == pytest.approx(w_hat)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="margin k"):
         margin_wind(w_hat, v0, 0.0)
 
 
@@ -359,10 +362,6 @@ def test_drag_disturbance_plans_with_the_estimate_at_the_start_state():
     """drag_disturbance (the mission's): at the start state the planned drag is the
     estimate's (the model's reference is the start), the residual beyond the model (here a
     vertical mass error) is kept along the plan."""
-    from urbanflight import vehicles
-    from urbanflight.mission.adapt import drag_coeff_per_m, drag_disturbance
-    from urbanflight.mission.planner import start_state
-    from urbanflight.planning import DisturbanceEstimate, plan
 
     v = vehicles.s1000()
     lim = mission.planner_limits(mission.default_scenario(), v)
@@ -390,9 +389,6 @@ def test_plan_with_speed_fallback_plans_slower_when_refused():
     """A refused plan is made again at 70 % of the cruise speed: a headwind model whose drag
     at the default cruise speed leaves no authority in a turn-free leg plans at a lower speed
     cap instead of failing; a refusal that slower flight cannot fix comes through."""
-    from urbanflight import Error, vehicles
-    from urbanflight.mission.adapt import plan_with_speed_fallback
-    from urbanflight.planning import DisturbanceEstimate
 
     v = vehicles.s1000()
     lim = mission.planner_limits(mission.default_scenario(), v)
@@ -404,10 +400,6 @@ def test_plan_with_speed_fallback_plans_slower_when_refused():
 
 
 def test_disturbance_at_rest_keeps_the_vertical_drag_and_uses_the_wind_model():
-    from urbanflight import vehicles
-    from urbanflight.mission.adapt import drag_coeff_per_m
-    from urbanflight.mission.run import disturbance_at_rest
-    from urbanflight.planning import DisturbanceEstimate
 
     v = vehicles.s1000()
     c = drag_coeff_per_m(v)
@@ -415,7 +407,8 @@ def test_disturbance_at_rest_keeps_the_vertical_drag_and_uses_the_wind_model():
     rest = disturbance_at_rest(dist, c, [5.0, 0.0, 0.0])
     s = np.asarray(rest.drag_accel_mps2)
     assert s[0] == pytest.approx(c[0] * 25.0)  # the wind pushes east at rest
-    assert s[1] == pytest.approx(0.0) and s[2] == pytest.approx(-1.5)
+    assert s[1] == pytest.approx(0.0)
+    assert s[2] == pytest.approx(-1.5)
     assert np.asarray(rest.drag_coeff_per_m) == pytest.approx(np.zeros(3))  # held, no model
 
 
@@ -423,13 +416,16 @@ def test_default_scenario_plans_with_the_drag_coeff_margin():
     assert mission.default_scenario().planner.drag_coeff_margin == 1.5
 
 
-@pytest.mark.parametrize("section, field, value", [
-    ("planner", "min_speed_mps", 20.0),
-    ("planner", "drag_coeff_margin", 0.0),
-    ("occupancy", "tracking_margin_m", -1.0),
-    ("mission", "min_thrust_to_weight_after_failure", 0.5),
-    ("mission", "thrust_fraction_after_failure", 1.5),
-])
+@pytest.mark.parametrize(
+    ("section", "field", "value"),
+    [
+        ("planner", "min_speed_mps", 20.0),
+        ("planner", "drag_coeff_margin", 0.0),
+        ("occupancy", "tracking_margin_m", -1.0),
+        ("mission", "min_thrust_to_weight_after_failure", 0.5),
+        ("mission", "thrust_fraction_after_failure", 1.5),
+    ],
+)
 def test_robustness_fields_are_validated(section, field, value):
     s = mission.default_scenario()
     setattr(getattr(s, section), field, value)

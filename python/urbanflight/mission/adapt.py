@@ -8,6 +8,7 @@ there plus a constant residual (``with_drag_model``). This module builds that di
 from the estimator's, with the drag-coefficient margin, and keeps one policy: a plan that
 the planner refuses is made again at a lower cruise speed.
 """
+
 from __future__ import annotations
 
 import math
@@ -17,7 +18,7 @@ import numpy as np
 from .._core import Error
 from ..planning import DisturbanceEstimate, PlannerLimits, plan, with_drag_model
 
-__all__ = ["drag_coeff_per_m", "margin_wind", "drag_disturbance", "plan_with_speed_fallback"]
+__all__ = ["drag_coeff_per_m", "drag_disturbance", "margin_wind", "plan_with_speed_fallback"]
 
 
 def drag_coeff_per_m(vehicle) -> np.ndarray:
@@ -37,30 +38,48 @@ def margin_wind(wind_mps, velocity_mps, k: float) -> np.ndarray:
     v_a0: for k > 1 more drag above the current air speed (a headwind leg), the worst case
     over c in [c / k, k c]; at v0 the same."""
     if not (math.isfinite(k) and k > 0.0):
-        raise ValueError(f"drag coefficient margin k = {k!r}: must be finite and > 0")
+        msg = f"drag coefficient margin k = {k!r}: must be finite and > 0"
+        raise ValueError(msg)
     v0 = np.asarray(velocity_mps, dtype=float)
     return v0 - (v0 - np.asarray(wind_mps, dtype=float)) / math.sqrt(k)
 
 
-def drag_disturbance(dist: DisturbanceEstimate, vehicle, start, velocity_mps=None,
-                     coeff_margin: float = 1.0) -> DisturbanceEstimate:
+def drag_disturbance(
+    dist: DisturbanceEstimate, vehicle, start, velocity_mps=None, coeff_margin: float = 1.0
+) -> DisturbanceEstimate:
     """`dist` with the vehicle's drag model for the planner: coefficients coeff_margin x c / m,
     the wind that explains the measured drag with them (margin_wind at velocity_mps, the
     velocity the estimate was made at; None: the start's), and the reference at the start
     state (with_drag_model: the planned drag there is dist's)."""
     v0 = np.asarray(start.velocity_mps if velocity_mps is None else velocity_mps, dtype=float)
-    d = DisturbanceEstimate(time_s=dist.time_s, drag_accel_mps2=np.asarray(dist.drag_accel_mps2),
-                            drag_accel_rate_mps3=np.asarray(dist.drag_accel_rate_mps3),
-                            wind_mps=margin_wind(dist.wind_mps, v0, coeff_margin),
-                            wind_rate_mps2=np.asarray(dist.wind_rate_mps2),
-                            air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps),
-                            air_angular_velocity_rate_radps2=np.asarray(dist.air_angular_velocity_rate_radps2))
-    return with_drag_model(d, coeff_margin * drag_coeff_per_m(vehicle), v0, np.asarray(start.acceleration_mps2),
-                           float(start.yaw_rad))
+    d = DisturbanceEstimate(
+        time_s=dist.time_s,
+        drag_accel_mps2=np.asarray(dist.drag_accel_mps2),
+        drag_accel_rate_mps3=np.asarray(dist.drag_accel_rate_mps3),
+        wind_mps=margin_wind(dist.wind_mps, v0, coeff_margin),
+        wind_rate_mps2=np.asarray(dist.wind_rate_mps2),
+        air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps),
+        air_angular_velocity_rate_radps2=np.asarray(dist.air_angular_velocity_rate_radps2),
+    )
+    return with_drag_model(
+        d,
+        coeff_margin * drag_coeff_per_m(vehicle),
+        v0,
+        np.asarray(start.acceleration_mps2),
+        float(start.yaw_rad),
+    )
 
 
-def plan_with_speed_fallback(waypoints, limits: PlannerLimits, obstacles, start, disturbance, *,
-                             min_speed_mps: float, attempts: int = 3):
+def plan_with_speed_fallback(
+    waypoints,
+    limits: PlannerLimits,
+    obstacles,
+    start,
+    disturbance,
+    *,
+    min_speed_mps: float,
+    attempts: int = 3,
+):
     """plan() with `limits`; when the planner refuses, again with 70 % of the cruise speed
     (not below min_speed_mps), at most `attempts` plans in all. The planner already caps
     each leg's speed where the modelled drag leaves too little thrust authority; this

@@ -90,8 +90,12 @@ def disturbance_at_rest(dist: DisturbanceEstimate, coeff_per_m, wind_mps) -> Dis
     s = np.asarray(dist.drag_accel_mps2, dtype=float).copy()
     w = np.asarray(wind_mps, dtype=float)
     s[:2] = np.asarray(coeff_per_m, dtype=float)[:2] * w[:2] * np.abs(w[:2])
-    return DisturbanceEstimate(time_s=dist.time_s, drag_accel_mps2=s, wind_mps=np.asarray(dist.wind_mps),
-                               air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps))
+    return DisturbanceEstimate(
+        time_s=dist.time_s,
+        drag_accel_mps2=s,
+        wind_mps=np.asarray(dist.wind_mps),
+        air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps),
+    )
 
 
 def balanced_thrust_n(vehicle, failed) -> tuple:
@@ -170,8 +174,9 @@ class MissionPlanner:
         if not p.use_disturbance:
             dist = DisturbanceEstimate(time_s=dist.time_s)
         min_speed = min(p.min_speed_mps, limits.max_speed_mps)
-        modelled = drag_disturbance(dist, self.vehicle, start, velocity_mps,
-                                    p.drag_coeff_margin if p.use_disturbance else 1.0)
+        modelled = drag_disturbance(
+            dist, self.vehicle, start, velocity_mps, p.drag_coeff_margin if p.use_disturbance else 1.0
+        )
         try:
             return plan_with_speed_fallback(waypoints, limits, occ, start, modelled, min_speed_mps=min_speed)
         except Error as exc:
