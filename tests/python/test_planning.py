@@ -149,3 +149,31 @@ def test_continuity_at_junctions():
         assert np.linalg.norm(a.acceleration[1] - a.acceleration[0]) < 1e-3
         dq = abs(np.dot(a.quaternion[0], a.quaternion[1]))
         assert dq > 1 - 1e-8
+
+
+def test_disturbance_drag_model_fields_validate_and_round_trip():
+    """The drag model's fields (docs/planner.md, "Drag at the planned air velocity"): set by
+    the constructor, a dict or with_drag_model, checked by name; the model's value is
+    -c o u |u| in body axes, here with R = I against the formula written out."""
+    c = np.array([0.026, 0.026, 0.047])
+    d = uf.DisturbanceEstimate(wind_mps=[3.0, -4.0, 0.0], drag_coeff_per_m=c)
+    assert d.has_drag_model
+    v = np.array([5.0, 1.0, 0.5])
+    u = v - np.array([3.0, -4.0, 0.0])
+    np.testing.assert_allclose(d.drag_model_accel(v, np.eye(3), 0.0), -c * u * np.abs(u), rtol=1e-14)
+    with pytest.raises(uf.InvalidInputError, match=r"disturbance\.drag_coeff_per_m"):
+        uf.DisturbanceEstimate(drag_coeff_per_m=[0.02, -0.01, 0.0])
+    with pytest.raises(uf.InvalidInputError, match=r"disturbance\.drag_model_ref_mps2"):
+        uf.DisturbanceEstimate(drag_coeff_per_m=c, drag_model_ref_mps2=[np.inf, 0.0, 0.0])
+    est = uf.DisturbanceEstimate(drag_accel_mps2=[0.5, -1.0, 0.2], wind_mps=[3.0, -4.0, 0.0])
+    m = uf.planning.with_drag_model(est, c, [4.0, 0.0, 0.0], [0.0, 0.0, 0.0], 0.0)
+    np.testing.assert_allclose(m.drag_coeff_per_m, c)
+    assert np.all(np.isfinite(m.drag_model_ref_mps2))
+    traj = uf.plan(
+        [[0.0, 0.0, 10.0], [60.0, 0.0, 10.0]],
+        disturbance={"wind_mps": [3.0, -4.0, 0.0], "drag_coeff_per_m": c},
+    )
+    assert traj.duration > 0.0
+    q = np.asarray(traj.sample(np.linspace(0.0, traj.duration, 200)).quaternion)
+    cos_tilt = 1.0 - 2.0 * (q[:, 1] ** 2 + q[:, 2] ** 2)  # body z . up
+    assert float(np.min(cos_tilt)) >= math.cos(math.radians(35.0)) - 1e-9
