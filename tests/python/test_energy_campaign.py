@@ -63,3 +63,105 @@ def test_battery_voltage_fields_are_reported_per_run(records):
     summary = mc.summarize(records)
     assert summary["energy_within_tolerance"] == len(records)
     assert summary["metrics"]["energy_error_fraction"]["n"] == len(records)
+
+
+class _Hover:
+    """A rest-to-rest 'trajectory' at rest: zero velocity and acceleration for 10 s."""
+
+    duration = 10.0
+
+    def sample(self, t):
+        from types import SimpleNamespace
+
+        n = np.size(t)
+        return SimpleNamespace(velocity=np.zeros((n, 3)), acceleration=np.zeros((n, 3)))
+
+
+@pytest.mark.parametrize("failed", [[0], [3], [2, 6]])
+def test_rotor_shares_after_a_failure_are_torque_free(failed):
+    # Independent of the allocator: the shares carry the whole thrust with zero roll, pitch
+    # and yaw torque from the vehicle's rotor geometry (positions, spin), nothing from a
+    # failed rotor.
+    from urbanflight import vehicles
+    from urbanflight.mission.run import rotor_thrust_shares
+
+    v = vehicles.s1000()
+    d = rotor_thrust_shares(v, failed)
+    pos = np.asarray(v.rotor_positions_m)
+    spin = np.asarray(v.rotor_spin, dtype=float)
+    assert d.sum() == pytest.approx(1.0, abs=1e-12)
+    assert np.all(d >= 0.0) and np.all(d[failed] == 0.0)
+    assert abs(d @ pos[:, 0]) < 1e-9 and abs(d @ pos[:, 1]) < 1e-9 and abs(d @ spin) < 1e-9
+    assert np.ptp(d[d > 0]) > 0.01  # unequal: the mean rotor would not do
+    assert np.allclose(rotor_thrust_shares(v, []), 1.0 / v.rotor_count)
+
+
+def test_plan_power_after_a_failure_is_the_sum_of_the_rotors_hover_powers():
+    # Hover in still air: each rotor draws T_j v_h(T_j) / (FM eta), v_h = sqrt(T_j / (2 rho A))
+    # (induced kappa T v_h plus profile (1/FM - kappa) T v_h, docs/power.md section 4), with
+    # T_j its share of the weight: above the mean rotor over the working rotors (the power is
+    # convex in the thrust).
+    from types import SimpleNamespace
+
+    from urbanflight import power, vehicles
+    from urbanflight.mission.run import _plan_power, rotor_thrust_shares
+
+    v = vehicles.s1000()
+    model = power.PowerModel.s1000()
+    t = np.linspace(0.0, 10.0, 11)
+    rho_a = model.air_density_kgm3 * math.pi * np.asarray(v.rotor_radius_m) ** 2
+    per_rotor = lambda thrust: float(np.sum(thrust * np.sqrt(thrust / (2.0 * rho_a)))) / (  # noqa: E731
+        model.figure_of_merit * model.motor_efficiency)
+    weight = v.mass_kg * 9.80665
+    for failed in ([], [1]):
+        rec = SimpleNamespace(trajectory=_Hover(), disturbance=None, failed_rotors=failed)
+        p = _plan_power(rec, v, t, model)
+        expected = per_rotor(weight * rotor_thrust_shares(v, failed))
+        assert np.allclose(p, expected, rtol=1e-9), (failed, p[0], expected)
+    working = np.ones(v.rotor_count)
+    working[1] = 0.0
+    mean_rotor = per_rotor(weight * working / working.sum())
+    assert p[0] > 1.02 * mean_rotor
+
+
+def test_a_hold_in_place_is_predicted_at_rest_with_the_failed_rotor():
+    # A safe hold with no braking line holds where the vehicle is, with no plan (the supervisor
+    # calls loop.hold): the prediction is then the vehicle at rest in the wind estimate of the
+    # hold's start with the failed rotor's thrust shares, not the abandoned route plan. Nominal
+    # vehicle in a steady 5 m/s wind: the predicted power over the hold is constant and within
+    # 10 % of what the rotors draw there (the drawn power from the logged thrusts, an
+    # independent computation), and so is the energy.
+    import urbanflight as uf
+    from urbanflight import mission
+    from urbanflight.mission import Fault
+    from urbanflight.mission.planner import MissionPlanner
+    from urbanflight.mission.run import build_supervisor, mission_result
+
+    class NoBrakePlanner(MissionPlanner):
+        def brake(self, *args, **kwargs):
+            return None
+
+    s = mission.default_scenario()
+    s.wind.urban = False
+    s.wind.gusts = False
+    s.wind.constant_mps = [0.0, 5.0, 0.0]
+    s.route.waypoints_m = [[0.0, 0.0, 20.0], [60.0, 0.0, 20.0]]
+    s.mission.duration_limit_s = 30.0
+    s.mission.hold_duration_s = 6.0
+    s.mission.min_thrust_to_weight_after_failure = 3.0  # the failure forces a hold
+    s.validate()
+    corners = [[-200.0, -200.0, 2.0, 2.0, 5.0], [200.0, 200.0, 2.0, 2.0, 5.0]]
+    setup = build_supervisor(s, city=uf.wind.City(buildings=np.array(corners, dtype=float)),
+                             faults=[Fault(time_s=5.0, kind="rotor_failure", rotor=2)])
+    p = setup.supervisor.planner
+    setup.supervisor.planner = NoBrakePlanner(s, p.vehicle, p.occupancy, p.base_limits)
+    setup.supervisor.run()
+    sup = setup.supervisor
+    assert sup.hold_brake == "in place" and all(rec.t0_s < sup.hold[0] for rec in sup.plans)
+    r = mission_result(setup)
+    t = r.power["time"]
+    k = t >= sup.hold[0] + 2.0  # after the hold's transient
+    pred, drawn = r.power["power_w"][k], r.power["drawn_power_w"][k]
+    assert np.ptp(pred) < 1e-9 * pred.max()
+    assert abs(pred.mean() / drawn.mean() - 1.0) <= 0.10, (pred.mean(), drawn.mean())
+    assert abs(r.summary["energy_error_fraction"]) <= mc.ENERGY_TOLERANCE

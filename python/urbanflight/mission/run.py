@@ -19,7 +19,7 @@ from typing import Optional
 import numpy as np
 
 from .. import _core, power, vehicles, wind
-from .._core import InvalidInputError, OccupancyMap, find_route
+from .._core import GRAVITY, ControlAllocator, DisturbanceEstimate, InvalidInputError, OccupancyMap, find_route
 from ..planning import PlannerLimits
 from .gains import gain_summary
 from .planner import MissionPlanner, balanced_thrust_n, disturbance_at_rest
@@ -261,7 +261,7 @@ def mission_result(setup: MissionSetup) -> MissionResult:
     s, loop = sup.s, sup.loop
     log = loop.log()
     result = _assemble(s, setup.vehicle, setup.city, setup.occupancy, sup.waypoints, setup.raw_path, sup.goal,
-                       sup.plans, sup.failed, log, loop.metrics)
+                       sup.plans, sup.failed, log, loop.metrics, hold_in_place=_hold_in_place(sup))
     sm = result.summary
     sm["route_length_m"] = setup.route_length_m
     sm["reroutes"] = len(sup.reroutes)
@@ -288,6 +288,17 @@ def mission_result(setup: MissionSetup) -> MissionResult:
     result.transitions = [(tr.t_s, None if tr.source is None else tr.source.value, tr.target.value, tr.reason)
                           for tr in sup.transitions]
     return result
+
+
+def _hold_in_place(sup):
+    """(time, rotors known failed) of a hold in place that no plan followed (the supervisor
+    held where it was: no braking line, or no descent planned), else None."""
+    if sup.hold is None:
+        return None
+    t_h = float(sup.hold[0])
+    if any(p.t0_s >= t_h - 1e-9 for p in sup.plans):
+        return None
+    return t_h, list(sup.known_failed)
 
 
 def _failure_summary(log, t_fail, failed, hold) -> dict:
@@ -320,36 +331,102 @@ def mission_power_model(s: Scenario) -> "power.PowerModel":
 
 def _prediction_vehicle(vehicle, rec: PlanRecord, use_estimate: bool):
     """The vehicle a plan's power is predicted for: the estimated true mass
-    m / (1 + eps_hat) when the planner uses the estimate, and only the rotors not known
-    failed (the mean rotor of eq. 26 over the working ones)."""
+    m / (1 + eps_hat) when the planner uses the estimate (all its rotors; after a failure
+    _plan_power splits the thrust over them as the allocator does)."""
     import copy
 
     v = copy.deepcopy(vehicle)
     if use_estimate:
         v.mass_kg = vehicle.mass_kg / (1.0 + rec.weight_error_ratio)
-    keep = [i for i in range(vehicle.rotor_count) if i not in rec.failed_rotors]
-    if rec.failed_rotors and keep:
-        v.set_rotors(np.asarray(vehicle.rotor_positions_m)[keep], np.asarray(vehicle.rotor_spin)[keep],
-                     np.asarray(vehicle.rotor_radius_m)[keep])
     return v
 
 
-def _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, log, metrics) -> MissionResult:
+def rotor_thrust_shares(vehicle, failed_rotors) -> np.ndarray:
+    """Each rotor's fraction of the total thrust when the allocator (C++ ControlAllocator,
+    docs/allocation.md) gives a torque-free collective with ``failed_rotors`` out (0 for
+    those). The allocation is linear in the thrust, so the shares hold at any thrust below
+    saturation; with no rotor failed they are 1 / n on a symmetric vehicle."""
+    alloc = ControlAllocator(vehicle)
+    for r in failed_rotors:
+        alloc.set_rotor_failed(int(r))
+    thrust = np.asarray(alloc.step(vehicle.mass_kg * GRAVITY, [0.0, 0.0, 0.0]).rotor_thrust_n, dtype=float)
+    return thrust / thrust.sum()
+
+
+def _plan_power(rec: PlanRecord, vehicle, t, model) -> np.ndarray:
+    """The predicted electrical power [W] of plan ``rec`` at its times ``t``. Without a
+    known failure the mean rotor of eq. (26) (power.required_power). After one the working
+    rotors carry unequal thrusts (the allocator balances the torques), and the power is
+    convex in the thrust (~T^1.5 per rotor), so the mean rotor under-counts it: each rotor's
+    power is evaluated at its share of the plan's thrust, in the plan's free stream (axial
+    and edgewise parts from the profile's airspeed and angle of attack), with the same
+    per-rotor model as the drawn energy (docs/power.md, section 6)."""
+    prof = power.required_power(rec.trajectory, vehicle, disturbance=rec.disturbance, t=t, model=model)
+    if not rec.failed_rotors:
+        return np.asarray(prof.power_w, dtype=float)
+    shares = rotor_thrust_shares(vehicle, rec.failed_rotors)
+    v_ax = prof.airspeed_mps * prof.sin_alpha
+    v_perp = prof.airspeed_mps * np.sqrt(np.maximum(0.0, 1.0 - prof.sin_alpha ** 2))
+    n = len(prof.time)
+    axis = np.tile([0.0, 0.0, 1.0], (n, 1))  # the disc normal; the free stream in its frame
+    stream = np.stack([v_perp, np.zeros(n), v_ax], axis=1)
+    return np.asarray(power.drawn_power(prof.time, prof.thrust_n[:, None] * shares[None, :], axis, stream, vehicle,
+                                        model=model).power_w, dtype=float)
+
+
+class _AtRest:
+    """A reference at rest (zero velocity and acceleration) for ``duration`` s: what the
+    loop flies while the supervisor holds in place without a plan. Read-only: safe to share."""
+
+    def __init__(self, duration: float):
+        self.duration = float(duration)
+
+    def sample(self, t):
+        from types import SimpleNamespace
+
+        n = np.size(t)
+        return SimpleNamespace(velocity=np.zeros((n, 3)), acceleration=np.zeros((n, 3)))
+
+
+def _hold_record(s, log, plans, hold_in_place) -> Optional[PlanRecord]:
+    """The prediction of a hold in place (the supervisor held where it was, with no plan:
+    no braking line or no descent planned): at rest from the hold's time on, with the wind
+    estimate of that time, the weight error of the last plan and the rotors known failed."""
+    if hold_in_place is None or not plans:
+        return None
+    t_h, known_failed = hold_in_place
+    t_log = log["time"]
+    dist = DisturbanceEstimate()
+    dist.time_s = float(t_h)
+    if s.planner.use_disturbance:
+        k = min(int(np.searchsorted(t_log, t_h)), len(t_log) - 1)
+        dist.wind_mps = np.asarray(log["wind_hat"][k], dtype=float)
+    return PlanRecord(t0_s=float(t_h), trajectory=_AtRest(max(0.0, float(t_log[-1]) - t_h)), waypoint_indices=[],
+                      disturbance=dist, replan_time_us=0.0, weight_error_ratio=plans[-1].weight_error_ratio,
+                      failed_rotors=list(known_failed), kind="hold")
+
+
+def _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, log, metrics,
+              hold_in_place=None) -> MissionResult:
     t_log = log["time"]
     model = mission_power_model(s)
-    # Required power of the flown reference: each plan over the interval it was flown.
+    # Required power of the flown reference: each plan over the interval it was flown, and a
+    # hold in place without a plan at rest from its start.
     p_w = np.zeros_like(t_log)
-    for k, rec in enumerate(plans):
+    hold = _hold_record(s, log, plans, hold_in_place)
+    flown_refs = plans + [hold] if hold is not None else plans
+    for k, rec in enumerate(flown_refs):
         v_pred = _prediction_vehicle(vehicle, rec, s.planner.use_disturbance)
-        prof_full = power.required_power(rec.trajectory, v_pred, disturbance=rec.disturbance, model=model)
-        rec.energy_to_go_wh = float(prof_full.energy_wh)
+        n_full = max(201, int(math.ceil(rec.trajectory.duration / power.DEFAULT_SAMPLE_PERIOD_S)) + 1)
+        t_full = np.linspace(0.0, rec.trajectory.duration, n_full)
+        p_full = _plan_power(rec, v_pred, t_full, model)
+        rec.energy_to_go_wh = float(np.sum(0.5 * (p_full[1:] + p_full[:-1]) * np.diff(t_full))) / 3600.0
         lo = rec.t0_s if k > 0 else -math.inf  # the initial hover: the first plan at its start (at rest)
-        hi = plans[k + 1].t0_s if k + 1 < len(plans) else math.inf
+        hi = flown_refs[k + 1].t0_s if k + 1 < len(flown_refs) else math.inf
         mask = (t_log >= lo - 1e-9) & (t_log < hi - 1e-9)
         if np.any(mask):
             tl = np.clip(t_log[mask] - rec.t0_s, 0.0, rec.trajectory.duration)
-            p_w[mask] = power.required_power(rec.trajectory, v_pred, disturbance=rec.disturbance, t=tl,
-                                             model=model).power_w
+            p_w[mask] = _plan_power(rec, v_pred, tl, model)
     energy_wh = np.concatenate([[0.0], np.cumsum(0.5 * (p_w[1:] + p_w[:-1]) * np.diff(t_log))]) / 3600.0
     # What the simulated vehicle draws: the same per-rotor model on its logged rotor thrusts,
     # disc normal and true free stream (docs/power.md, section 6).
