@@ -11,6 +11,10 @@
    and both at the same rate, 100 Hz and 1 kHz (RotorPy's Environment takes any
    sim_rate; its controller runs every step). Wall time per simulated second (median
    and max over the runs) with the RMS tracking error of each run beside it.
+3. mission.quadrotor_tracking_rms_*: the RMS position error of the same runs as a row of its
+   own (metres; the runs are deterministic), ratio = RotorPy's / ours, goal ratio >= 1.25
+   (ours at most 0.8x RotorPy's SE3, issue 15), at the same rate (100 Hz, 1 kHz) and at each
+   tool's default rate (ours 1 kHz, RotorPy 100 Hz).
 Prints JSON lines for benchmarks/run.py.
 """
 import json
@@ -22,6 +26,8 @@ from timing import wall_times
 from urbanflight import _core, mission
 
 WIND = np.array([2.0, 1.0, 0.0])
+# Tracking goal against RotorPy's SE3 controller (issue 15): our RMS error at most 0.8x its.
+TRACKING_GOAL_RATIO = 1.0 / 0.8
 
 
 def bench_default_mission():
@@ -135,6 +141,16 @@ def main():
                     f"ours {ours_rate:.0f} Hz adaptive + estimator, RMS tracking error {e:.3f} m; RotorPy "
                     f"{peer_rate:.0f} Hz SE3, RMS {pe:.3f} m; p99 column = max of the {len(w)} / {len(pw)} runs; "
                     "ratio = RotorPy / ours",
+        }))
+    for tag, ours_rate, peer_rate, _ in cases:
+        e, pe = ours[ours_rate][1], peer[peer_rate][1]
+        print(json.dumps({
+            "name": f"mission.quadrotor_tracking_rms_{tag}", "median": e, "p99": None, "unit": "m",
+            "peer": f"RotorPy 3.0 SE3Control, {peer_rate:.0f} Hz, RMS", "peer_median": pe,
+            "ratio": pe / e if e > 0.0 else 0.0, "goal_ratio": TRACKING_GOAL_RATIO,
+            "note": f"RMS position error on the planned Crazyflie trajectory ({traj.duration:.1f} s) in constant wind "
+                    f"{WIND.tolist()} m/s: ours {ours_rate:.0f} Hz adaptive + estimator {e:.3f} m, RotorPy "
+                    f"{peer_rate:.0f} Hz SE3 {pe:.3f} m; goal: ours <= 0.8 x RotorPy's (ratio >= 1.25)",
         }))
 
 

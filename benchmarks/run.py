@@ -168,7 +168,7 @@ def main() -> int:
                          f"{(r.get('error') or r.get('skipped'))[:160]!s} | | | `{r.get('command', '')}` |")
             continue
         goal = r.get("goal_ns")
-        if r.get("unit"):
+        if r.get("unit") and r.get("goal_ratio") is None:
             verdict = "reference"
         elif goal is None and r.get("goal_ratio") is None:
             verdict = "reference"
@@ -182,7 +182,9 @@ def main() -> int:
             goal_txt = fmt_ns(goal) if goal is not None else "-"
         peer = ""
         if r.get("peer"):
-            peer = f"{r['peer']}: {fmt_ns(r['peer_ns'])}"
+            peer_value = fmt_value({**r, "median": r.get("peer_median")}, "median") if r.get("unit") else \
+                fmt_ns(r.get("peer_ns"))
+            peer = f"{r['peer']}: {peer_value}"
             if r.get("peer_p99_ns") is not None:
                 peer += f" / {fmt_ns(r['peer_p99_ns'])}"
         ratio = f"{r['ratio']:.2f}" if r.get("ratio") is not None else ""
