@@ -7,6 +7,9 @@
   ground_impact, the impact speed and time in the summary, and no success reported;
 * the summary keys and the Monte Carlo criterion.
 """
+
+from __future__ import annotations
+
 import math
 
 import numpy as np
@@ -29,14 +32,21 @@ def rerouted():
 
 @pytest.fixture(scope="module")
 def three_rotors():
-    return mission.run_mission(None, faults=[Fault(time_s=10.0, kind="rotor_failure", rotor=k) for k in (0, 1, 2)])
+    return mission.run_mission(
+        None, faults=[Fault(time_s=10.0, kind="rotor_failure", rotor=k) for k in (0, 1, 2)]
+    )
 
 
 def test_plan_refuses_a_leg_through_the_city_naming_leg_and_obstacle():
     s = mission.default_scenario()
-    occ = uf.OccupancyMap(uf.environment.default_city(), resolution_m=s.occupancy.resolution_m,
-                          inflation_m=s.occupancy.inflation_m)
-    with pytest.raises(uf.InfeasibleError, match=r"clearance: leg waypoints\[0\] -> waypoints\[1\] .* blocked"):
+    occ = uf.OccupancyMap(
+        uf.environment.default_city(),
+        resolution_m=s.occupancy.resolution_m,
+        inflation_m=s.occupancy.inflation_m,
+    )
+    with pytest.raises(
+        uf.InfeasibleError, match=r"clearance: leg waypoints\[0\] -> waypoints\[1\] .* blocked"
+    ):
         uf.plan(CROSS_CITY, obstacles=occ)
     # Without the map the same leg plans, and its samples do cross the inflated occupancy.
     traj = uf.plan(CROSS_CITY)
@@ -46,8 +56,11 @@ def test_plan_refuses_a_leg_through_the_city_naming_leg_and_obstacle():
 
 def test_blocked_route_is_rerouted_by_astar_and_flown_clear(rerouted):
     sm = rerouted.summary
-    assert sm["reroutes"] >= 1 and "clearance: " in rerouted.reroutes[0][1]
-    assert sm["reached_goal"] and sm["clearance_ok"] and not sm["ground_impact"], sm
+    assert sm["reroutes"] >= 1
+    assert "clearance: " in rerouted.reroutes[0][1]
+    assert sm["reached_goal"], sm
+    assert sm["clearance_ok"], sm
+    assert not sm["ground_impact"], sm
     # Independent of the summary's distance: no logged position inside any building grown
     # by the inflation (City.contains with a margin).
     infl = sm["inflation_m"]
@@ -57,7 +70,9 @@ def test_blocked_route_is_rerouted_by_astar_and_flown_clear(rerouted):
     occ = rerouted.occupancy
     for rec in rerouted.plans:
         tr = rec.trajectory
-        v_max = 1.1 * float(np.max(np.linalg.norm(tr.sample(np.linspace(0.0, tr.duration, 2000)).velocity, axis=1)))
+        v_max = 1.1 * float(
+            np.max(np.linalg.norm(tr.sample(np.linspace(0.0, tr.duration, 2000)).velocity, axis=1))
+        )
         t = np.linspace(0.0, tr.duration, max(2, int(math.ceil(v_max * tr.duration / 0.01))))
         p = tr.sample(t).position
         assert not any(occ.occupied(q) for q in p), rec.t0_s
@@ -66,8 +81,11 @@ def test_blocked_route_is_rerouted_by_astar_and_flown_clear(rerouted):
 def test_three_rotor_failures_end_on_the_ground_with_ground_impact(three_rotors):
     sm = three_rotors.summary
     z = three_rotors.log["position"][:, 2]
-    assert np.min(z) >= -1e-9 and sm["min_altitude_m"] >= -1e-9
-    assert sm["ground_impact"] and not sm["reached_goal"] and not sm["safe_hold"], sm
+    assert np.min(z) >= -1e-9
+    assert sm["min_altitude_m"] >= -1e-9
+    assert sm["ground_impact"], sm
+    assert not sm["reached_goal"], sm
+    assert not sm["safe_hold"], sm
     assert sm["impact_speed_mps"] > 1.0
     # The impact time is when the logged altitude first reaches the ground, and the impact
     # speed the logged speed there (the log is at 100 Hz: within one interval of the
@@ -86,8 +104,11 @@ def test_default_mission_summary_has_the_ground_keys():
     s = mission.default_scenario()
     s.mission.duration_limit_s = 8.0
     sm = mission.run_mission(s).summary
-    assert sm["ground_impact"] is False and sm["impact_speed_mps"] == 0.0 and sm["impact_time_s"] is None
-    assert sm["min_altitude_m"] > 0.0 and sm["reroutes"] == 0
+    assert sm["ground_impact"] is False
+    assert sm["impact_speed_mps"] == 0.0
+    assert sm["impact_time_s"] is None
+    assert sm["min_altitude_m"] > 0.0
+    assert sm["reroutes"] == 0
     assert mc.Criteria().evaluate(sm)["no_ground_impact"] is True
     assert "no_ground_impact" in mc.CRITERIA
 
@@ -123,17 +144,20 @@ class _PythonMap:
         nx, ny = self.heights.shape
         if i0 < 0 or j0 < 0 or i1 >= nx or j1 >= ny:
             return False  # outside the map counts as blocked
-        return bool(np.all(self.heights[i0:i1 + 1, j0:j1 + 1] < lo[2]))
+        return bool(np.all(self.heights[i0 : i1 + 1, j0 : j1 + 1] < lo[2]))
 
 
 def test_python_obstacle_object_with_swept_queries_gets_the_whole_trajectory_proof():
     s = mission.default_scenario()
-    occ = uf.OccupancyMap(uf.environment.default_city(), resolution_m=s.occupancy.resolution_m,
-                          inflation_m=s.occupancy.inflation_m)
+    occ = uf.OccupancyMap(
+        uf.environment.default_city(),
+        resolution_m=s.occupancy.resolution_m,
+        inflation_m=s.occupancy.inflation_m,
+    )
     # Without segment_free/box_free only the corner triangles and points are checked, so the
     # cross-city leg (two free end points, no corner) is accepted; with them it is refused.
     tri_only = _PythonMap(occ)
-    uf.plan(CROSS_CITY, obstacles=lambda a, b, c: tri_only.triangle_free(a, b, c))
+    uf.plan(CROSS_CITY, obstacles=tri_only.triangle_free)
     swept = _PythonMap(occ)
     with pytest.raises(uf.InfeasibleError, match=r"clearance: leg waypoints\[0\] -> waypoints\[1\]"):
         uf.plan(CROSS_CITY, obstacles=swept)

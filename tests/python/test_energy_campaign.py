@@ -3,14 +3,24 @@ and inertia +-20 %, drag +-50 %, added wind, faults. The mission's predicted ene
 (each plan's required power with the estimate it was made with) is within 10 % of the
 energy the simulated vehicle draws, computed from its logged rotor thrusts and the true
 free stream with the same per-rotor model."""
+
+from __future__ import annotations
+
 import functools
+import json
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
-
-from urbanflight import montecarlo as mc
 from mission_fixtures import short_scenario as _short_scenario
+
+import urbanflight as uf
+from urbanflight import mission, power, vehicles
+from urbanflight import montecarlo as mc
+from urbanflight.mission import Fault
+from urbanflight.mission.planner import MissionPlanner
+from urbanflight.mission.run import _plan_power, build_supervisor, mission_result, rotor_thrust_shares
 
 WINDOW = (2.0, 10.0)
 
@@ -23,17 +33,11 @@ short_scenario = functools.partial(_short_scenario, duration_limit_s=30.0)
 def records(tmp_path_factory):
     out = tmp_path_factory.mktemp("energy")
     d = mc.Dispersion(fault_window_s=WINDOW)
-    mc.run_campaign(short_scenario(), runs=12, workers=1, out_dir=str(out), seed=3, dispersion=d,
-                    figure=False)
-    import json
-    import os
+    mc.run_campaign(
+        short_scenario(), runs=12, workers=1, out_dir=str(out), seed=3, dispersion=d, figure=False
+    )
 
-    runs = os.path.join(out, "runs")
-    records = []
-    for f in sorted(os.listdir(runs)):
-        with open(os.path.join(runs, f), encoding="utf-8") as fh:
-            records.append(json.load(fh))
-    return records
+    return [json.loads(f.read_text(encoding="utf-8")) for f in sorted((out / "runs").iterdir())]
 
 
 def test_predicted_energy_within_10_percent_of_drawn_on_every_run(records):
@@ -42,7 +46,8 @@ def test_predicted_energy_within_10_percent_of_drawn_on_every_run(records):
     assert len(flown) == 12, [r.get("error") for r in records]
     # The campaign really is dispersed (a light and a heavy vehicle at least).
     masses = [r["spec"]["mass_scale"] for r in flown]
-    assert min(masses) < 0.95 and max(masses) > 1.05
+    assert min(masses) < 0.95
+    assert max(masses) > 1.05
     for r in flown:
         s = r["summary"]
         assert s["energy_drawn_wh"] > 0.0
@@ -66,13 +71,11 @@ def test_battery_voltage_fields_are_reported_per_run(records):
 
 
 class _Hover:
-    """A rest-to-rest 'trajectory' at rest: zero velocity and acceleration for 10 s."""
+    """A 'trajectory' at rest: zero velocity and acceleration for 10 s."""
 
     duration = 10.0
 
     def sample(self, t):
-        from types import SimpleNamespace
-
         n = np.size(t)
         return SimpleNamespace(velocity=np.zeros((n, 3)), acceleration=np.zeros((n, 3)))
 
@@ -82,46 +85,51 @@ def test_rotor_shares_after_a_failure_are_torque_free(failed):
     # Independent of the allocator: the shares carry the whole thrust with zero roll, pitch
     # and yaw torque from the vehicle's rotor geometry (positions, spin), nothing from a
     # failed rotor.
-    from urbanflight import vehicles
-    from urbanflight.mission.run import rotor_thrust_shares
-
     v = vehicles.s1000()
     d = rotor_thrust_shares(v, failed)
     pos = np.asarray(v.rotor_positions_m)
     spin = np.asarray(v.rotor_spin, dtype=float)
     assert d.sum() == pytest.approx(1.0, abs=1e-12)
-    assert np.all(d >= 0.0) and np.all(d[failed] == 0.0)
-    assert abs(d @ pos[:, 0]) < 1e-9 and abs(d @ pos[:, 1]) < 1e-9 and abs(d @ spin) < 1e-9
+    assert np.all(d >= 0.0)
+    assert np.all(d[failed] == 0.0)
+    assert abs(d @ pos[:, 0]) < 1e-9
+    assert abs(d @ pos[:, 1]) < 1e-9
+    assert abs(d @ spin) < 1e-9
     assert np.ptp(d[d > 0]) > 0.01  # unequal: the mean rotor would not do
     assert np.allclose(rotor_thrust_shares(v, []), 1.0 / v.rotor_count)
 
 
+def _hover_power_w(thrust_n, vehicle, model) -> float:
+    """Still-air hover closed form per rotor, summed: T_j v_h(T_j) / (FM eta) with
+    v_h = sqrt(T_j / (2 rho A)) (induced kappa T v_h plus profile (1/FM - kappa) T v_h,
+    docs/power.md section 4)."""
+    rho_a = model.air_density_kgm3 * math.pi * np.asarray(vehicle.rotor_radius_m) ** 2
+    p_shaft = float(np.sum(thrust_n * np.sqrt(thrust_n / (2.0 * rho_a))))
+    return p_shaft / (model.figure_of_merit * model.motor_efficiency)
+
+
 def test_plan_power_after_a_failure_is_the_sum_of_the_rotors_hover_powers():
-    # Hover in still air: each rotor draws T_j v_h(T_j) / (FM eta), v_h = sqrt(T_j / (2 rho A))
-    # (induced kappa T v_h plus profile (1/FM - kappa) T v_h, docs/power.md section 4), with
-    # T_j its share of the weight: above the mean rotor over the working rotors (the power is
-    # convex in the thrust).
-    from types import SimpleNamespace
-
-    from urbanflight import power, vehicles
-    from urbanflight.mission.run import _plan_power, rotor_thrust_shares
-
+    # Each rotor at its share of the weight: above the mean rotor over the working rotors
+    # (the power is convex in the thrust).
     v = vehicles.s1000()
     model = power.PowerModel.s1000()
     t = np.linspace(0.0, 10.0, 11)
-    rho_a = model.air_density_kgm3 * math.pi * np.asarray(v.rotor_radius_m) ** 2
-    per_rotor = lambda thrust: float(np.sum(thrust * np.sqrt(thrust / (2.0 * rho_a)))) / (  # noqa: E731
-        model.figure_of_merit * model.motor_efficiency)
     weight = v.mass_kg * 9.80665
     for failed in ([], [1]):
         rec = SimpleNamespace(trajectory=_Hover(), disturbance=None, failed_rotors=failed)
         p = _plan_power(rec, v, t, model)
-        expected = per_rotor(weight * rotor_thrust_shares(v, failed))
+        expected = _hover_power_w(weight * rotor_thrust_shares(v, failed), v, model)
         assert np.allclose(p, expected, rtol=1e-9), (failed, p[0], expected)
     working = np.ones(v.rotor_count)
     working[1] = 0.0
-    mean_rotor = per_rotor(weight * working / working.sum())
-    assert p[0] > 1.02 * mean_rotor
+    assert p[0] > 1.02 * _hover_power_w(weight * working / working.sum(), v, model)
+
+
+class _NoBrakePlanner(MissionPlanner):
+    """The real mission planner with no braking line that plans (as when every line is blocked)."""
+
+    def brake(self, *args, **kwargs):
+        return None
 
 
 def test_a_hold_in_place_is_predicted_at_rest_with_the_failed_rotor():
@@ -131,16 +139,6 @@ def test_a_hold_in_place_is_predicted_at_rest_with_the_failed_rotor():
     # vehicle in a steady 5 m/s wind: the predicted power over the hold is constant and within
     # 10 % of what the rotors draw there (the drawn power from the logged thrusts, an
     # independent computation), and so is the energy.
-    import urbanflight as uf
-    from urbanflight import mission
-    from urbanflight.mission import Fault
-    from urbanflight.mission.planner import MissionPlanner
-    from urbanflight.mission.run import build_supervisor, mission_result
-
-    class NoBrakePlanner(MissionPlanner):
-        def brake(self, *args, **kwargs):
-            return None
-
     s = mission.default_scenario()
     s.wind.urban = False
     s.wind.gusts = False
@@ -151,13 +149,17 @@ def test_a_hold_in_place_is_predicted_at_rest_with_the_failed_rotor():
     s.mission.min_thrust_to_weight_after_failure = 3.0  # the failure forces a hold
     s.validate()
     corners = [[-200.0, -200.0, 2.0, 2.0, 5.0], [200.0, 200.0, 2.0, 2.0, 5.0]]
-    setup = build_supervisor(s, city=uf.wind.City(buildings=np.array(corners, dtype=float)),
-                             faults=[Fault(time_s=5.0, kind="rotor_failure", rotor=2)])
+    setup = build_supervisor(
+        s,
+        city=uf.wind.City(buildings=np.array(corners, dtype=float)),
+        faults=[Fault(time_s=5.0, kind="rotor_failure", rotor=2)],
+    )
     p = setup.supervisor.planner
-    setup.supervisor.planner = NoBrakePlanner(s, p.vehicle, p.occupancy, p.base_limits)
+    setup.supervisor.planner = _NoBrakePlanner(s, p.vehicle, p.occupancy, p.base_limits)
     setup.supervisor.run()
     sup = setup.supervisor
-    assert sup.hold_brake == "in place" and all(rec.t0_s < sup.hold[0] for rec in sup.plans)
+    assert sup.hold_brake == "in place"
+    assert all(rec.t0_s < sup.hold[0] for rec in sup.plans)
     r = mission_result(setup)
     t = r.power["time"]
     k = t >= sup.hold[0] + 2.0  # after the hold's transient

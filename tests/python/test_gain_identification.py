@@ -2,6 +2,9 @@
 autopilot's true gains at 0.4x and 2.5x nominal; every altitude and attitude gain estimate in
 the mission summary ends within 10 % of the truth (the configured scale x nominal, which the
 augmentation does not know), with a confidence that covers it."""
+
+from __future__ import annotations
+
 import numpy as np
 import pytest
 
@@ -17,8 +20,12 @@ def _true_gains(vehicle, scale):
     j = np.diag(np.asarray(vehicle.inertia_kgm2, dtype=float))
     wn, zeta = np.array([5.0, 5.0, 3.0]), 0.8
     kp = j * wn**2
-    return {"altitude_gains": scale * np.array([4.0, 1.0, 3.0]), "attitude_kp": scale * kp,
-            "attitude_ki": scale * 0.4 * kp, "attitude_kd": scale * 2.0 * zeta * j * wn}
+    return {
+        "altitude_gains": scale * np.array([4.0, 1.0, 3.0]),
+        "attitude_kp": scale * kp,
+        "attitude_ki": scale * 0.4 * kp,
+        "attitude_kd": scale * 2.0 * zeta * j * wn,
+    }
 
 
 @pytest.mark.parametrize("scale", [0.4, 2.5])
@@ -47,7 +54,8 @@ def test_tracking_result_carries_the_confidence():
     for key in _KEYS:
         assert getattr(r, key + "_std").shape == (n, 3)
         assert np.all(np.isfinite(getattr(r, key + "_std")))
-    assert r.gains_identified.shape == (n, 4) and r.gains_identified.dtype == bool
+    assert r.gains_identified.shape == (n, 4)
+    assert r.gains_identified.dtype == bool
     # Not identified before any data: the prior's width (projection [0.1, 5] x nominal).
     np.testing.assert_allclose(r.altitude_gains_std[0], 4.9 * np.array([4.0, 1.0, 3.0]))
     assert not r.gains_identified[0].any()

@@ -17,6 +17,7 @@ Geometry is made valid with shapely (``make_valid``; self-intersections split,
 slivers of no area dropped) and oriented (outer ring counter-clockwise) in the
 local ENU frame; each polygon of a MultiPolygon is its own building.
 """
+
 from __future__ import annotations
 
 import math
@@ -30,16 +31,27 @@ from shapely.geometry.polygon import orient
 from .._core import InvalidInputError
 from ..environment import City
 
-__all__ = ["BUILDING_KEYS", "LEVEL_HEIGHT_M", "is_building", "parse_length_m", "building_heights", "enu_polygons",
-           "make_city"]
+__all__ = [
+    "BUILDING_KEYS",
+    "LEVEL_HEIGHT_M",
+    "building_heights",
+    "enu_polygons",
+    "is_building",
+    "make_city",
+    "parse_length_m",
+]
 
 BUILDING_KEYS = ("building", "building:part")
 LEVEL_HEIGHT_M = 3.0
 MAX_HEIGHT_M = 10000.0
 
 _FEET = 0.3048
-_LENGTH = re.compile(r"^\s*([-+]?(?:\d+(?:\.\d*)?|\.\d+))\s*(m|meters?|metres?|ft|feet|foot|')?\s*$", re.IGNORECASE)
-_FEET_INCHES = re.compile(r"""^\s*(\d+(?:\.\d+)?)\s*(?:'|ft)\s*(\d+(?:\.\d+)?)\s*(?:"|in)\s*$""", re.IGNORECASE)
+_LENGTH = re.compile(
+    r"^\s*([-+]?(?:\d+(?:\.\d*)?|\.\d+))\s*(m|meters?|metres?|ft|feet|foot|')?\s*$", re.IGNORECASE
+)
+_FEET_INCHES = re.compile(
+    r"""^\s*(\d+(?:\.\d+)?)\s*(?:'|ft)\s*(\d+(?:\.\d+)?)\s*(?:"|in)\s*$""", re.IGNORECASE
+)
 
 
 def is_building(tags) -> bool:
@@ -55,8 +67,9 @@ def parse_length_m(value, where: str, unitless: bool = False) -> float | None:
     """A height tag in metres (None if absent). unitless: a plain count (levels)."""
     if value is None:
         return None
-    if isinstance(value, bool) or isinstance(value, (list, dict, tuple)):
-        raise InvalidInputError(f"{where} = {value!r:.80}: not a height")
+    if isinstance(value, (bool, list, dict, tuple)):
+        msg = f"{where} = {value!r:.80}: not a height"
+        raise InvalidInputError(msg)
     if isinstance(value, (int, float)):
         try:
             h = float(value)
@@ -72,10 +85,12 @@ def parse_length_m(value, where: str, unitless: bool = False) -> float | None:
         elif fi:
             h = float(fi.group(1)) * _FEET + float(fi.group(2)) * 0.0254
         else:
-            kind = "a number of levels" if unitless else "a height (e.g. 12, \"12 m\", \"30 meters\", \"40 ft\")"
-            raise InvalidInputError(f"{where} = {value!r:.80}: not {kind}")
+            kind = "a number of levels" if unitless else 'a height (e.g. 12, "12 m", "30 meters", "40 ft")'
+            msg = f"{where} = {value!r:.80}: not {kind}"
+            raise InvalidInputError(msg)
     if not np.isfinite(h) or h < 0 or h > MAX_HEIGHT_M:
-        raise InvalidInputError(f"{where} = {value!r:.80}: must be finite and in [0, {MAX_HEIGHT_M:g}] m")
+        msg = f"{where} = {value!r:.80}: must be finite and in [0, {MAX_HEIGHT_M:g}] m"
+        raise InvalidInputError(msg)
     return h
 
 
@@ -87,11 +102,14 @@ def building_heights(tags, where: str, level_height_m: float, default_height_m: 
         height = levels * level_height_m if levels is not None else default_height_m
     low = parse_length_m(tags.get("min_height"), f"{where}.min_height")
     if low is None:
-        min_level = parse_length_m(tags.get("building:min_level"), f"{where}.building:min_level", unitless=True)
+        min_level = parse_length_m(
+            tags.get("building:min_level"), f"{where}.building:min_level", unitless=True
+        )
         low = min_level * level_height_m if min_level is not None else 0.0
     height = max(height, 0.5)  # a footprint tagged 0 m still stands (and is an obstacle)
     if low >= height:
-        raise InvalidInputError(f"{where}.min_height = {low:g} m: must be below the height ({height:g} m)")
+        msg = f"{where}.min_height = {low:g} m: must be below the height ({height:g} m)"
+        raise InvalidInputError(msg)
     return low, height
 
 
@@ -100,7 +118,8 @@ def enu_polygons(outer_en, holes_en, where: str) -> list:
     try:
         poly = Polygon(outer_en, [h for h in holes_en if len(h) >= 3])
     except (ValueError, TypeError) as exc:
-        raise InvalidInputError(f"{where}: not a polygon ({exc})") from None
+        msg = f"{where}: not a polygon ({exc})"
+        raise InvalidInputError(msg) from None
     geom = poly if poly.is_valid else shapely.make_valid(poly)
     parts = []
     stack = [geom]
@@ -112,8 +131,8 @@ def enu_polygons(outer_en, holes_en, where: str) -> list:
         elif hasattr(g, "geoms"):
             stack.extend(g.geoms)
     out = []
-    for p in sorted(parts, key=lambda q: -q.area):
-        p = orient(p, sign=1.0)
+    for part in sorted(parts, key=lambda q: -q.area):
+        p = orient(part, sign=1.0)
         outer = np.asarray(p.exterior.coords)[:-1, :2]
         holes = [np.asarray(r.coords)[:-1, :2] for r in p.interiors]
         out.append((outer, holes))
@@ -122,9 +141,15 @@ def enu_polygons(outer_en, holes_en, where: str) -> list:
 
 def make_city(footprints, origin_lla) -> City:
     """City of footprints [(outer, holes, min_height_m, height_m), ...]; city.origin_lla is set."""
-    polys = [{"outer": np.ascontiguousarray(o, dtype=float), "holes": [np.ascontiguousarray(h, dtype=float) for h in hs],
-              "height_m": float(top), "min_height_m": float(low)} for o, hs, low, top in footprints]
+    polys = [
+        {
+            "outer": np.ascontiguousarray(o, dtype=float),
+            "holes": [np.ascontiguousarray(h, dtype=float) for h in hs],
+            "height_m": float(top),
+            "min_height_m": float(low),
+        }
+        for o, hs, low, top in footprints
+    ]
     city = City(polygons=polys)
     city.origin_lla = tuple(float(x) for x in origin_lla)
     return city
-

@@ -10,37 +10,59 @@ The closed loop runs in C++ (``_core.mission.ClosedLoop``) following the planner
 trajectory directly; the mission supervisor (mission/supervisor.py, a state machine over
 the loop and the mission planner of mission/planner.py) decides what it follows.
 """
+
 from __future__ import annotations
 
+import copy
 import math
+import os
 from dataclasses import dataclass, field
-from typing import Optional
 
 import numpy as np
 
 from .. import _core, power, vehicles, wind
-from .._core import GRAVITY, ControlAllocator, DisturbanceEstimate, InvalidInputError, OccupancyMap, find_route
+from .._core import (
+    GRAVITY,
+    ControlAllocator,
+    DisturbanceEstimate,
+    InvalidInputError,
+    OccupancyMap,
+    find_route,
+)
+from ..io import city_from_geojson, city_from_osm, read_waypoints
 from ..planning import PlannerLimits
 from .gains import gain_summary
 from .planner import MissionPlanner, balanced_thrust_n, disturbance_at_rest
 from .scenario import Scenario, default_scenario
 from .supervisor import LANDING_SPEED_MPS, MissionState, MissionSupervisor, PlanRecord
 
-__all__ = ["MissionResult", "MissionSetup", "PlanRecord", "Fault", "run_mission", "build_supervisor", "mission_result",
-           "build_city", "build_wind", "planner_limits", "balanced_thrust_n", "disturbance_at_rest",
-           "LANDING_SPEED_MPS"]
+__all__ = [
+    "LANDING_SPEED_MPS",
+    "Fault",
+    "MissionResult",
+    "MissionSetup",
+    "PlanRecord",
+    "balanced_thrust_n",
+    "build_city",
+    "build_supervisor",
+    "build_wind",
+    "disturbance_at_rest",
+    "mission_result",
+    "planner_limits",
+    "run_mission",
+]
 
 
 @dataclass
 class MissionResult:
     scenario: Scenario
     summary: dict
-    log: dict                 # time series at mission.log_rate_hz (numpy arrays)
-    waypoints: np.ndarray     # the A* (or given) waypoints, (N, 3)
-    raw_path: Optional[np.ndarray]
-    plans: list               # PlanRecord, in time order
-    power: dict               # time, power_w, energy_wh (cumulative), drawn_power_w, drawn_energy_wh,
-                              # voltage_v (pack, predicted), over the log time grid
+    log: dict  # time series at mission.log_rate_hz (numpy arrays)
+    waypoints: np.ndarray  # the A* (or given) waypoints, (N, 3)
+    raw_path: np.ndarray | None
+    plans: list  # PlanRecord, in time order
+    power: dict  # time, power_w, energy_wh (cumulative), drawn_power_w, drawn_energy_wh,
+    # voltage_v (pack, predicted), over the log time grid
     city: object
     occupancy: OccupancyMap
     failed_replans: list = field(default_factory=list)  # (t_s, message)
@@ -75,24 +97,30 @@ class Fault:
     def events(self):
         """[(time_s, apply(loop))]: the start and, for a finite duration, the end."""
         if self.kind not in FAULT_KINDS:
-            raise InvalidInputError(f"fault kind = {self.kind!r}: must be one of {', '.join(FAULT_KINDS)}")
+            msg = f"fault kind = {self.kind!r}: must be one of {', '.join(FAULT_KINDS)}"
+            raise InvalidInputError(msg)
         if not (math.isfinite(self.time_s) and self.time_s >= 0.0) or not self.duration_s > 0.0:
-            raise InvalidInputError(f"fault {self.kind}: time_s must be finite >= 0 and duration_s > 0")
+            msg = f"fault {self.kind}: time_s must be finite >= 0 and duration_s > 0"
+            raise InvalidInputError(msg)
         if self.kind == "rotor_failure":
-            on = lambda loop: loop.set_rotor_failed(int(self.rotor), True)  # noqa: E731
-            off = lambda loop: loop.set_rotor_failed(int(self.rotor), False)  # noqa: E731
+            on = lambda loop: loop.set_rotor_failed(int(self.rotor), True)
+            off = lambda loop: loop.set_rotor_failed(int(self.rotor), False)
         elif self.kind == "sensor":
-            on = lambda loop: loop.set_sensor_fault(self.velocity_noise_std_mps, self.gyro_noise_std_radps,  # noqa: E731
-                                                    np.asarray(self.velocity_bias_mps, dtype=float),
-                                                    np.asarray(self.gyro_bias_radps, dtype=float))
-            off = lambda loop: loop.set_sensor_fault()  # noqa: E731
+            on = lambda loop: loop.set_sensor_fault(
+                self.velocity_noise_std_mps,
+                self.gyro_noise_std_radps,
+                np.asarray(self.velocity_bias_mps, dtype=float),
+                np.asarray(self.gyro_bias_radps, dtype=float),
+            )
+            off = lambda loop: loop.set_sensor_fault()
         else:
-            on = lambda loop: loop.set_estimator_dropout(True)  # noqa: E731
-            off = lambda loop: loop.set_estimator_dropout(False)  # noqa: E731
+            on = lambda loop: loop.set_estimator_dropout(True)
+            off = lambda loop: loop.set_estimator_dropout(False)
         ev = [(float(self.time_s), on)]
         if math.isfinite(self.duration_s):
             ev.append((float(self.time_s + self.duration_s), off))
         return ev
+
 
 def build_vehicle(s: Scenario):
     if s.vehicle.preset == "s1000":
@@ -106,14 +134,15 @@ def build_city(s: Scenario):
     (city.origin_lla; default: the footprints' centre, docs/formats.md)."""
     if s.city.source == "default":
         return wind.default_city(), None
-    import os
-
-    from ..io import city_from_geojson, city_from_osm
 
     path = s.city.source if os.path.isabs(s.city.source) else os.path.join(s.base_dir, s.city.source)
     reader = city_from_osm if path.lower().endswith((".osm", ".osm.pbf", ".pbf")) else city_from_geojson
-    city = reader(path, origin_lla=s.city.origin_lla, level_height_m=s.city.level_height_m,
-                  default_height_m=s.city.default_height_m)
+    city = reader(
+        path,
+        origin_lla=s.city.origin_lla,
+        level_height_m=s.city.level_height_m,
+        default_height_m=s.city.default_height_m,
+    )
     return city, city.origin_lla
 
 
@@ -123,9 +152,6 @@ def route_from_file(s: Scenario):
     the scenario's origin), a CSV is ENU already (docs/formats.md)."""
     if s.route.waypoints_file is None:
         return None
-    import os
-
-    from ..io import read_waypoints
 
     f = s.route.waypoints_file
     path = f if os.path.isabs(f) else os.path.join(s.base_dir, f)
@@ -148,9 +174,15 @@ def build_wind(s: Scenario, city, default_city: bool):
     if np.any(np.asarray(s.wind.constant_mps) != 0.0):
         fields.append(wind.Constant(np.asarray(s.wind.constant_mps, dtype=float)))
     if s.wind.gusts and s.wind.gust_wind_speed_20ft_mps > 0.0:
-        fields.append(wind.Dryden(altitude_m=max(float(start[2]), 1.0),
-                                  wind_speed_20ft_mps=s.wind.gust_wind_speed_20ft_mps,
-                                  mean_wind_mps=mean, seed=s.seed, dt_s=s.mission.dt_s))
+        fields.append(
+            wind.Dryden(
+                altitude_m=max(float(start[2]), 1.0),
+                wind_speed_20ft_mps=s.wind.gust_wind_speed_20ft_mps,
+                mean_wind_mps=mean,
+                seed=s.seed,
+                dt_s=s.mission.dt_s,
+            )
+        )
     if not fields:
         return None
     return fields[0] if len(fields) == 1 else wind.Sum(*fields)
@@ -169,9 +201,15 @@ def planner_limits(s: Scenario, vehicle) -> PlannerLimits:
     return PlannerLimits.from_vehicle(vehicle, **margins)
 
 
-def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = None,
-                controller: Optional[str] = None, progress: bool = False, faults: Optional[list] = None,
-                truth_vehicle=None) -> MissionResult:
+def run_mission(
+    scenario: Scenario | None = None,
+    *,
+    seed: int | None = None,
+    controller: str | None = None,
+    progress: bool = False,
+    faults: list | None = None,
+    truth_vehicle=None,
+) -> MissionResult:
     """Fly a scenario (default: the embedded default mission) and return a MissionResult.
 
     seed / controller override the scenario's. faults: a list of Fault injected at their
@@ -181,7 +219,6 @@ def run_mission(scenario: Optional[Scenario] = None, *, seed: Optional[int] = No
     scenario or a goal inside a building, InfeasibleError when no route or no first plan
     exists. A failed replan keeps the previous trajectory and is counted.
     """
-    import copy
 
     s = copy.deepcopy(scenario) if scenario is not None else default_scenario()
     if seed is not None:
@@ -203,12 +240,13 @@ class MissionSetup:
     vehicle: object
     city: object
     occupancy: OccupancyMap
-    raw_path: Optional[np.ndarray]
+    raw_path: np.ndarray | None
     route_length_m: float
 
 
-def build_supervisor(s: Scenario, *, city=None, faults: Optional[list] = None, truth_vehicle=None,
-                     progress: bool = False) -> MissionSetup:
+def build_supervisor(
+    s: Scenario, *, city=None, faults: list | None = None, truth_vehicle=None, progress: bool = False
+) -> MissionSetup:
     """The mission of a validated scenario, ready to fly: vehicle, city (default: the
     scenario's; a given City is used as it is, with the urban wind over it), occupancy,
     route (A* or the scenario's waypoints), wind, the closed loop and the mission planner,
@@ -224,20 +262,31 @@ def build_supervisor(s: Scenario, *, city=None, faults: Optional[list] = None, t
         default_city = False
     # The route and the planner keep inflation_m + tracking_margin_m from the buildings; the
     # clearance criterion (and summary["inflation_m"]) is inflation_m.
-    occ = OccupancyMap(city, resolution_m=s.occupancy.resolution_m,
-                       inflation_m=s.occupancy.inflation_m + s.occupancy.tracking_margin_m,
-                       ground_clearance_m=s.occupancy.ground_clearance_m, ceiling_m=s.occupancy.ceiling_m,
-                       map_margin_m=s.occupancy.map_margin_m)
+    occ = OccupancyMap(
+        city,
+        resolution_m=s.occupancy.resolution_m,
+        inflation_m=s.occupancy.inflation_m + s.occupancy.tracking_margin_m,
+        ground_clearance_m=s.occupancy.ground_clearance_m,
+        ceiling_m=s.occupancy.ceiling_m,
+        map_margin_m=s.occupancy.map_margin_m,
+    )
     start = np.asarray(s.route.start_m, dtype=float)
     file_waypoints = route_from_file(s)
     if file_waypoints is not None or s.route.waypoints_m is not None:
-        waypoints = file_waypoints if file_waypoints is not None else np.asarray(s.route.waypoints_m, dtype=float)
+        waypoints = (
+            file_waypoints if file_waypoints is not None else np.asarray(s.route.waypoints_m, dtype=float)
+        )
         raw_path = None
     else:
-        route = find_route(occ, start, s.route.goal_m, resolution_m=s.route.search_resolution_m,
-                           vertical_resolution_m=s.route.vertical_resolution_m,
-                           clearance_weight=s.route.clearance_weight,
-                           clearance_radius_m=s.route.clearance_radius_m)
+        route = find_route(
+            occ,
+            start,
+            s.route.goal_m,
+            resolution_m=s.route.search_resolution_m,
+            vertical_resolution_m=s.route.vertical_resolution_m,
+            clearance_weight=s.route.clearance_weight,
+            clearance_radius_m=s.route.clearance_radius_m,
+        )
         waypoints = np.asarray(route.waypoints, dtype=float)
         raw_path = np.asarray(route.raw_path, dtype=float)
     route_length_m = float(np.sum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1)))
@@ -245,8 +294,17 @@ def build_supervisor(s: Scenario, *, city=None, faults: Optional[list] = None, t
     planner = MissionPlanner(s, vehicle, occ, planner_limits(s, vehicle))
     log_every = max(1, int(round(1.0 / (m.log_rate_hz * m.dt_s))))
     capacity_s = m.duration_limit_s + 1.0
-    loop = _core.mission.ClosedLoop(vehicle, field_, s.controller.type, s.controller.baseline_gain_scale,
-                                    s.seed, m.dt_s, log_every, capacity_s, truth_vehicle)
+    loop = _core.mission.ClosedLoop(
+        vehicle,
+        field_,
+        s.controller.type,
+        s.controller.baseline_gain_scale,
+        s.seed,
+        m.dt_s,
+        log_every,
+        capacity_s,
+        truth_vehicle,
+    )
     events = [ev for f in (faults or []) for ev in f.events()]
     sup = MissionSupervisor(s, loop, planner, waypoints, faults=events, progress=progress)
     return MissionSetup(sup, vehicle, city, occ, raw_path, route_length_m)
@@ -257,11 +315,24 @@ def mission_result(setup: MissionSetup) -> MissionResult:
     sup = setup.supervisor
     if sup.state is not MissionState.ENDED:
         state = "not started" if sup.state is None else sup.state.value
-        raise InvalidInputError(f"supervisor.state = {state}: the mission must have ended (run() it first)")
+        msg = f"supervisor.state = {state}: the mission must have ended (run() it first)"
+        raise InvalidInputError(msg)
     s, loop = sup.s, sup.loop
     log = loop.log()
-    result = _assemble(s, setup.vehicle, setup.city, setup.occupancy, sup.waypoints, setup.raw_path, sup.goal,
-                       sup.plans, sup.failed, log, loop.metrics, hold_in_place=_hold_in_place(sup))
+    result = _assemble(
+        s,
+        setup.vehicle,
+        setup.city,
+        setup.occupancy,
+        sup.waypoints,
+        setup.raw_path,
+        sup.goal,
+        sup.plans,
+        sup.failed,
+        log,
+        loop.metrics,
+        hold_in_place=_hold_in_place(sup),
+    )
     sm = result.summary
     sm["route_length_m"] = setup.route_length_m
     sm["reroutes"] = len(sup.reroutes)
@@ -285,8 +356,10 @@ def mission_result(setup: MissionSetup) -> MissionResult:
     sm["landed"] = bool(sup.landed and not impact)
     sm["end_reason"] = sup.end_reason
     result.reroutes = sup.reroutes
-    result.transitions = [(tr.t_s, None if tr.source is None else tr.source.value, tr.target.value, tr.reason)
-                          for tr in sup.transitions]
+    result.transitions = [
+        (tr.t_s, None if tr.source is None else tr.source.value, tr.target.value, tr.reason)
+        for tr in sup.transitions
+    ]
     return result
 
 
@@ -304,9 +377,14 @@ def _hold_in_place(sup):
 def _failure_summary(log, t_fail, failed, hold) -> dict:
     """Rotor-failure fields of the summary: when it was detected, which rotors, the
     largest altitude loss after it (reference z - z, >= 0) and the safe hold."""
-    out = {"rotor_failure_time_s": t_fail, "failed_rotors": list(failed), "safe_hold": hold is not None,
-           "hold_reason": hold[1] if hold is not None else "", "hold_time_s": hold[0] if hold is not None else None,
-           "altitude_loss_after_failure_m": 0.0}
+    out = {
+        "rotor_failure_time_s": t_fail,
+        "failed_rotors": list(failed),
+        "safe_hold": hold is not None,
+        "hold_reason": hold[1] if hold is not None else "",
+        "hold_time_s": hold[0] if hold is not None else None,
+        "altitude_loss_after_failure_m": 0.0,
+    }
     if t_fail is not None:
         k = log["time"] >= t_fail - 1e-9
         if np.any(k):
@@ -323,7 +401,7 @@ def disc_normal_enu(euler) -> np.ndarray:
     return np.stack([cr * sp * cy + sr * sy, cr * sp * sy - sr * cy, cr * cp], axis=1)
 
 
-def mission_power_model(s: Scenario) -> "power.PowerModel":
+def mission_power_model(s: Scenario) -> power.PowerModel:  # noqa: ARG001 - a builder of the scenario, like build_vehicle
     """The power model of the mission's prediction: the S1000 calibration with the
     airframe's own drag at the estimated free stream (docs/power.md, section 6)."""
     return power.PowerModel.s1000()
@@ -333,8 +411,6 @@ def _prediction_vehicle(vehicle, rec: PlanRecord, use_estimate: bool):
     """The vehicle a plan's power is predicted for: the estimated true mass
     m / (1 + eps_hat) when the planner uses the estimate (all its rotors; after a failure
     _plan_power splits the thrust over them as the allocator does)."""
-    import copy
-
     v = copy.deepcopy(vehicle)
     if use_estimate:
         v.mass_kg = vehicle.mass_kg / (1.0 + rec.weight_error_ratio)
@@ -366,12 +442,16 @@ def _plan_power(rec: PlanRecord, vehicle, t, model) -> np.ndarray:
         return np.asarray(prof.power_w, dtype=float)
     shares = rotor_thrust_shares(vehicle, rec.failed_rotors)
     v_ax = prof.airspeed_mps * prof.sin_alpha
-    v_perp = prof.airspeed_mps * np.sqrt(np.maximum(0.0, 1.0 - prof.sin_alpha ** 2))
+    v_perp = prof.airspeed_mps * np.sqrt(np.maximum(0.0, 1.0 - prof.sin_alpha**2))
     n = len(prof.time)
     axis = np.tile([0.0, 0.0, 1.0], (n, 1))  # the disc normal; the free stream in its frame
     stream = np.stack([v_perp, np.zeros(n), v_ax], axis=1)
-    return np.asarray(power.drawn_power(prof.time, prof.thrust_n[:, None] * shares[None, :], axis, stream, vehicle,
-                                        model=model).power_w, dtype=float)
+    return np.asarray(
+        power.drawn_power(
+            prof.time, prof.thrust_n[:, None] * shares[None, :], axis, stream, vehicle, model=model
+        ).power_w,
+        dtype=float,
+    )
 
 
 class _AtRest:
@@ -388,7 +468,7 @@ class _AtRest:
         return SimpleNamespace(velocity=np.zeros((n, 3)), acceleration=np.zeros((n, 3)))
 
 
-def _hold_record(s, log, plans, hold_in_place) -> Optional[PlanRecord]:
+def _hold_record(s, log, plans, hold_in_place) -> PlanRecord | None:
     """The prediction of a hold in place (the supervisor held where it was, with no plan:
     no braking line or no descent planned): at rest from the hold's time on, with the wind
     estimate of that time, the weight error of the last plan and the rotors known failed."""
@@ -401,20 +481,28 @@ def _hold_record(s, log, plans, hold_in_place) -> Optional[PlanRecord]:
     if s.planner.use_disturbance:
         k = min(int(np.searchsorted(t_log, t_h)), len(t_log) - 1)
         dist.wind_mps = np.asarray(log["wind_hat"][k], dtype=float)
-    return PlanRecord(t0_s=float(t_h), trajectory=_AtRest(max(0.0, float(t_log[-1]) - t_h)), waypoint_indices=[],
-                      disturbance=dist, replan_time_us=0.0, weight_error_ratio=plans[-1].weight_error_ratio,
-                      failed_rotors=list(known_failed), kind="hold")
+    return PlanRecord(
+        t0_s=float(t_h),
+        trajectory=_AtRest(max(0.0, float(t_log[-1]) - t_h)),
+        waypoint_indices=[],
+        disturbance=dist,
+        replan_time_us=0.0,
+        weight_error_ratio=plans[-1].weight_error_ratio,
+        failed_rotors=list(known_failed),
+        kind="hold",
+    )
 
 
-def _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, log, metrics,
-              hold_in_place=None) -> MissionResult:
+def _assemble(
+    s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, log, metrics, hold_in_place=None
+) -> MissionResult:
     t_log = log["time"]
     model = mission_power_model(s)
     # Required power of the flown reference: each plan over the interval it was flown, and a
     # hold in place without a plan at rest from its start.
     p_w = np.zeros_like(t_log)
     hold = _hold_record(s, log, plans, hold_in_place)
-    flown_refs = plans + [hold] if hold is not None else plans
+    flown_refs = [*plans, hold] if hold is not None else plans
     for k, rec in enumerate(flown_refs):
         v_pred = _prediction_vehicle(vehicle, rec, s.planner.use_disturbance)
         n_full = max(201, int(math.ceil(rec.trajectory.duration / power.DEFAULT_SAMPLE_PERIOD_S)) + 1)
@@ -430,19 +518,35 @@ def _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, l
     energy_wh = np.concatenate([[0.0], np.cumsum(0.5 * (p_w[1:] + p_w[:-1]) * np.diff(t_log))]) / 3600.0
     # What the simulated vehicle draws: the same per-rotor model on its logged rotor thrusts,
     # disc normal and true free stream (docs/power.md, section 6).
-    drawn = power.drawn_power(t_log, log["rotor_thrust_n"], disc_normal_enu(log["euler"]),
-                              log["velocity"] - log["wind_true"], vehicle, model=model)
-    drawn_wh = np.concatenate([[0.0], np.cumsum(0.5 * (drawn.power_w[1:] + drawn.power_w[:-1])
-                                                * np.diff(t_log))]) / 3600.0
+    drawn = power.drawn_power(
+        t_log,
+        log["rotor_thrust_n"],
+        disc_normal_enu(log["euler"]),
+        log["velocity"] - log["wind_true"],
+        vehicle,
+        model=model,
+    )
+    drawn_wh = (
+        np.concatenate([[0.0], np.cumsum(0.5 * (drawn.power_w[1:] + drawn.power_w[:-1]) * np.diff(t_log))])
+        / 3600.0
+    )
     b = s.battery
-    battery = power.Battery(cells=b.cells, capacity_mah=b.capacity_mah, cell_voltage_v=b.cell_voltage_v,
-                            usable_fraction=b.usable_fraction, reserve_fraction=b.reserve_fraction)
+    battery = power.Battery(
+        cells=b.cells,
+        capacity_mah=b.capacity_mah,
+        cell_voltage_v=b.cell_voltage_v,
+        usable_fraction=b.usable_fraction,
+        reserve_fraction=b.reserve_fraction,
+    )
     verdict = power.battery_check({"time": t_log, "power_w": p_w}, battery)
     voltage = power.discharge(t_log, p_w, battery).voltage_v
 
     pos = log["position"]
-    clearance = np.array([city.distance_to_nearest_building(p) for p in pos]) if len(city) else \
-        np.full(len(pos), np.inf)
+    clearance = (
+        np.array([city.distance_to_nearest_building(p) for p in pos])
+        if len(city)
+        else np.full(len(pos), np.inf)
+    )
     tilt = np.arccos(np.clip(np.cos(log["euler"][:, 0]) * np.cos(log["euler"][:, 1]), -1.0, 1.0))
     final_error = float(np.linalg.norm(pos[-1] - goal))
     route_plans = [r for r in plans if r.kind == "route"]  # not the brake / landing / downwind plans
@@ -474,13 +578,27 @@ def _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, l
         "max_wind_mps": float(np.max(np.linalg.norm(log["wind_true"], axis=1))),
         "max_vorticity_radps": float(np.max(np.linalg.norm(log["air_angular_velocity_true"], axis=1))),
         "saturated_fraction": float(metrics["saturated_fraction"]),
-        "waypoints": int(len(waypoints)),
+        "waypoints": len(waypoints),
         "route_length_m": float(np.sum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1))),
         "controller": s.controller.type,
         "seed": int(s.seed),
     }
-    return MissionResult(scenario=s, summary=summary, log=log, waypoints=waypoints, raw_path=raw_path,
-                         plans=plans, power={"time": t_log, "power_w": p_w, "energy_wh": energy_wh,
-                                             "drawn_power_w": drawn.power_w, "drawn_energy_wh": drawn_wh,
-                                             "voltage_v": voltage},
-                         city=city, occupancy=occ, failed_replans=failed)
+    return MissionResult(
+        scenario=s,
+        summary=summary,
+        log=log,
+        waypoints=waypoints,
+        raw_path=raw_path,
+        plans=plans,
+        power={
+            "time": t_log,
+            "power_w": p_w,
+            "energy_wh": energy_wh,
+            "drawn_power_w": drawn.power_w,
+            "drawn_energy_wh": drawn_wh,
+            "voltage_v": voltage,
+        },
+        city=city,
+        occupancy=occ,
+        failed_replans=failed,
+    )
