@@ -22,9 +22,10 @@ and ``rotor_failure`` (the rotor-failure matrix). Every public name is re-export
 """
 from .campaign import (ENERGY_TOLERANCE, MAIN_METRICS, MAX_RECORD_BYTES, MAX_WORKERS, SCHEDULER_TIMEOUT_S,
                        histograms, run_campaign, run_one, summarize)
-from .dispersion import CRITERIA, MAX_RUNS, Criteria, Dispersion, RunSpec, replay, sample_run
+from .dispersion import (CRITERIA, MAX_RUNS, OUTCOMES, SAFE_OUTCOMES, Criteria, Dispersion, RunSpec, replay,
+                         run_outcome, sample_run)
 from .rotor_failure import HEADINGS, MATRIX_CENTER_M, rotor_failure_case, rotor_failure_matrix, rotor_failure_table
 
 __all__ = ["Dispersion", "Criteria", "RunSpec", "sample_run", "replay", "run_one", "run_campaign",
            "summarize", "histograms", "MAIN_METRICS", "rotor_failure_case", "rotor_failure_matrix",
-           "rotor_failure_table", "HEADINGS"]
+           "rotor_failure_table", "HEADINGS", "OUTCOMES", "SAFE_OUTCOMES", "run_outcome"]

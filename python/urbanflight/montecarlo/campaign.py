@@ -19,8 +19,8 @@ from typing import Optional
 
 import numpy as np
 
-from .dispersion import (CRITERIA, MAX_RUNS, Criteria, Dispersion, RunSpec, _check_int, _resolve_window, _scenario,
-                         _spec, _specs)
+from .dispersion import (CRITERIA, MAX_RUNS, OUTCOMES, Criteria, Dispersion, RunSpec, _check_int,
+                         _resolve_window, _scenario, _spec, _specs, run_outcome)
 
 __all__ = ["run_one", "run_campaign", "summarize", "histograms", "MAIN_METRICS", "ENERGY_TOLERANCE",
            "MAX_WORKERS", "SCHEDULER_TIMEOUT_S", "MAX_RECORD_BYTES"]
@@ -41,7 +41,9 @@ MAX_RECORD_BYTES = 1024 * 1024
 
 def run_one(spec: RunSpec, record: bool = False) -> dict:
     """Fly one run; never raises. The record: index, spec, status (passed | failed |
-    crashed), criteria (name -> bool), summary (the mission's), error, wall_s. With record,
+    crashed), criteria (name -> bool), outcome (run_outcome of the summary: goal, hold,
+    landed, landed_after_downwind, downwind, landing, impact, neither, crashed), summary (the
+    mission's), error, wall_s. With record,
     a flown run's record also holds ``mcap``: the bytes of its flight.mcap
     (mission.mcap_log.write_mcap), which run_campaign writes beside the JSON and drops from it
     (bytes travel back from a pool or Dask worker, so no worker needs the campaign's disk)."""
@@ -66,9 +68,10 @@ def run_one(spec: RunSpec, record: bool = False) -> dict:
         summary = result.summary
         crit = spec.criteria.evaluate(summary)
         rec.update(status="passed" if all(crit.values()) else "failed", criteria=crit,
-                   summary=json.loads(json.dumps(summary, default=_json_default)), error=None)
+                   outcome=run_outcome(summary), summary=json.loads(json.dumps(summary, default=_json_default)),
+                   error=None)
     except Exception as exc:  # noqa: BLE001 - a crashed run is a result, not a campaign failure
-        rec.update(status="crashed", criteria={k: False for k in CRITERIA}, summary=None,
+        rec.update(status="crashed", criteria={k: False for k in CRITERIA}, outcome="crashed", summary=None,
                    error=f"{type(exc).__name__}: {exc}", traceback=traceback.format_exc(limit=6))
         result = None
     if record and result is not None:
@@ -138,7 +141,7 @@ def _verify(rec, index: int, seed: int, key: str, spec: RunSpec, criteria: Crite
     numbers say, else why not."""
     if not isinstance(rec, dict):
         return f"not a JSON object ({type(rec).__name__})"
-    for k in ("index", "campaign_seed", "campaign_key", "spec", "status", "criteria", "summary"):
+    for k in ("index", "campaign_seed", "campaign_key", "spec", "status", "criteria", "outcome", "summary"):
         if k not in rec:
             return f"no {k!r}"
     if rec["index"] != index or isinstance(rec["index"], bool):
@@ -151,15 +154,20 @@ def _verify(rec, index: int, seed: int, key: str, spec: RunSpec, criteria: Crite
     if status == "crashed":
         if summary is not None or crit != {k: False for k in CRITERIA} or not isinstance(rec.get("error"), str):
             return "a crashed record with a summary, criteria or no error"
+        if rec["outcome"] != "crashed":
+            return f"a crashed record with the outcome {rec['outcome']!r:.30}"
         return None
     if not isinstance(summary, dict):
         return "no summary"
     try:
         again = criteria.evaluate(summary)
-    except (KeyError, TypeError, ValueError) as exc:
+        outcome = run_outcome(summary)
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
         return f"its summary cannot be evaluated ({type(exc).__name__}: {exc})"
     if crit != again:
         return "its criteria are not those its summary gives"
+    if rec["outcome"] != outcome:
+        return f"its outcome {rec['outcome']!r:.30} is not what its summary gives ({outcome})"
     if status != ("passed" if all(again.values()) else "failed"):
         return f"status {status!r:.20} is not what its criteria give"
     return None
@@ -216,7 +224,7 @@ def _load_finished(out_dir: str, seed: int, runs: int, scenario, dispersion, cri
 
 def _slim(rec: dict) -> dict:
     """What summarize and histograms read of a record (a campaign of MAX_RUNS keeps these only)."""
-    out = {k: rec.get(k) for k in ("index", "campaign_seed", "status", "criteria", "error", "wall_s")}
+    out = {k: rec.get(k) for k in ("index", "campaign_seed", "status", "criteria", "outcome", "error", "wall_s")}
     out["spec"] = {"mission_seed": rec["spec"]["mission_seed"],
                    "faults": [{"kind": f.get("kind")} for f in rec["spec"].get("faults", [])]}
     sm = rec.get("summary")
@@ -233,6 +241,13 @@ def _percentiles(values) -> dict:
             "max": float(a.max()), "mean": float(a.mean())}
 
 
+def _outcome_of(rec: dict) -> str:
+    """A record's outcome (run_one writes it; a record without one gets it from its summary)."""
+    if "outcome" in rec and rec["outcome"] is not None:
+        return rec["outcome"]
+    return "crashed" if rec["status"] == "crashed" else run_outcome(rec["summary"])
+
+
 def summarize(records: list, runs: Optional[int] = None) -> dict:
     """The campaign summary (what montecarlo.json holds) from run records."""
     records = sorted(records, key=lambda r: r["index"])
@@ -245,13 +260,16 @@ def summarize(records: list, runs: Optional[int] = None) -> dict:
         "failed": sum(r["status"] == "failed" for r in records),
         "crashed": sum(r["status"] == "crashed" for r in records),
         "criterion_failures": {k: sum(not r["criteria"][k] for r in flown) for k in CRITERIA},
+        # How each run ended (run_outcome), every outcome listed (0 when none).
+        "outcomes": {k: sum(_outcome_of(r) == k for r in records) for k in OUTCOMES},
         "metrics": {m: _percentiles(r["summary"].get(m) for r in flown) for m in MAIN_METRICS},
         # Runs whose predicted energy is within ENERGY_TOLERANCE of what the vehicle drew.
         "energy_within_tolerance": sum(abs(r["summary"].get("energy_error_fraction", math.inf)) <= ENERGY_TOLERANCE
                                        for r in flown),
         "failing_runs": [{"index": r["index"], "status": r["status"],
                           "failed_criteria": [k for k, ok in r["criteria"].items() if not ok],
-                          "mission_seed": r["spec"]["mission_seed"], "error": r.get("error")}
+                          "outcome": _outcome_of(r), "mission_seed": r["spec"]["mission_seed"],
+                          "error": r.get("error")}
                          for r in records if r["status"] != "passed"],
         "with_faults": {k: sum(any(f["kind"] == k for f in r["spec"]["faults"]) for r in records)
                         for k in ("rotor_failure", "sensor", "estimator_dropout")},
@@ -295,9 +313,21 @@ def histograms(records: list, criteria: Optional[Criteria] = None):
     axes[0].set_ylabel("runs")
     if flown:
         axes[0].legend(fontsize=8)
+    # How the runs ended (run_outcome), in the panel after the metrics when the grid has one.
+    counts = {k: sum(_outcome_of(r) == k for r in records) for k in OUTCOMES}
+    if len(axes) > len(MAIN_METRICS):
+        ax = axes[len(MAIN_METRICS)]
+        ax.set_visible(True)
+        names = [k for k in OUTCOMES if counts[k]] or ["goal"]
+        ax.barh(names, [counts[k] for k in names], color="tab:blue")
+        ax.invert_yaxis()
+        ax.set_xlabel("runs by outcome")
+        ax.tick_params(axis="y", labelsize=8)
     n_crash = len(records) - len(flown)
+    ended = ", ".join(f"{counts[k]} {k.replace('_', ' ')}" for k in OUTCOMES if counts[k] and k != "crashed")
     fig.suptitle(f"Monte Carlo: {len(records)} runs, {sum(r['status'] == 'passed' for r in records)} passed, "
-                 f"{sum(r['status'] == 'failed' for r in records)} failed, {n_crash} crashed")
+                 f"{sum(r['status'] == 'failed' for r in records)} failed, {n_crash} crashed"
+                 + (f"\nended: {ended}" if ended else ""))
     return fig
 
 

@@ -14,7 +14,8 @@ from typing import Optional
 
 import numpy as np
 
-__all__ = ["Dispersion", "Criteria", "CRITERIA", "RunSpec", "sample_run", "replay", "MAX_RUNS"]
+__all__ = ["Dispersion", "Criteria", "CRITERIA", "OUTCOMES", "SAFE_OUTCOMES", "run_outcome", "RunSpec", "sample_run",
+           "replay", "MAX_RUNS"]
 
 
 @dataclass
@@ -99,6 +100,36 @@ class Criteria:
 
 
 CRITERIA = ("goal_reached", "no_collision", "tilt", "tracking", "no_ground_impact", "finite")
+
+# How a flown run ended (run_outcome), besides the pass/fail criteria: "crashed" is a run
+# that raised (no summary).
+OUTCOMES = ("goal", "hold", "landed", "landed_after_downwind", "downwind", "landing", "impact", "neither", "crashed")
+# The designed ends of a flight that leaves the route after a rotor failure, with the goal.
+SAFE_OUTCOMES = ("goal", "hold", "landed", "landed_after_downwind")
+
+
+def run_outcome(summary: Optional[dict]) -> str:
+    """How a run ended, from its mission summary (docs/montecarlo.md "Outcomes"):
+    "impact" (a ground impact, whatever else happened), "goal" (reached_goal), "hold" (a
+    safe hold), "landed" (a landing where the route was left), "landed_after_downwind" (a
+    flight downwind, then a landing), "downwind" (still flying downwind at the end, e.g. the
+    duration limit), "landing" (a landing begun, no touchdown at the end), "neither"
+    (anything else: e.g. the settle timeout or the duration limit on the route); "crashed"
+    for None (a run that raised)."""
+    if summary is None:
+        return "crashed"
+    response = summary.get("failure_response", "")
+    if summary.get("ground_impact", False):
+        return "impact"
+    if summary["reached_goal"]:
+        return "goal"
+    if summary.get("safe_hold", False):
+        return "hold"
+    if response == "downwind":
+        return "landed_after_downwind" if summary.get("landed", False) else "downwind"
+    if response == "land":
+        return "landed" if summary.get("landed", False) else "landing"
+    return "neither"
 
 
 @dataclass

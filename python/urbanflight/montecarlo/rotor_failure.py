@@ -12,7 +12,7 @@ import time
 import numpy as np
 
 from .campaign import _worker_init
-from .dispersion import _scenario
+from .dispersion import OUTCOMES, SAFE_OUTCOMES, _scenario, run_outcome
 
 __all__ = ["HEADINGS", "MATRIX_CENTER_M", "rotor_failure_case", "rotor_failure_matrix", "rotor_failure_table"]
 
@@ -44,10 +44,12 @@ def rotor_failure_case(scenario, heading: str, rotor: int, failure_time_s: float
                        center_m=MATRIX_CENTER_M, leg_m: float = 60.0, duration_limit_s: float = 40.0,
                        max_altitude_loss_m: float = 5.0) -> dict:
     """Fly a straight leg of leg_m from center_m towards `heading` (N/E/S/W) and fail
-    `rotor` at loop time failure_time_s (permanent). The record: outcome ("goal" |
-    "hold" | "impact" | "neither"), altitude loss after the failure (reference z - z), max tilt,
-    min clearance, and ok = no crash (clearance >= inflation, finite), altitude loss
-    < max_altitude_loss_m and goal reached or safe hold reported. A bad heading, leg or
+    `rotor` at loop time failure_time_s (permanent). The record: outcome (run_outcome: "goal" |
+    "hold" | "landed" | "landed_after_downwind" | "downwind" | "landing" | "impact" | "neither"),
+    failure_response and end_reason of the mission, altitude loss after the failure (reference
+    z - z), max tilt, min clearance, and ok = no crash (clearance >= inflation, finite), altitude
+    loss < max_altitude_loss_m and a safe outcome (SAFE_OUTCOMES: the goal, a safe hold, a landing
+    here or after a flight downwind). A bad heading, leg or
     scenario raises InvalidInputError; a run that raises is recorded as "crashed"."""
     from ..mission import Fault, run_mission
 
@@ -57,17 +59,17 @@ def rotor_failure_case(scenario, heading: str, rotor: int, failure_time_s: float
     try:
         res = run_mission(s, faults=[Fault(time_s=failure_time_s, kind="rotor_failure", rotor=int(rotor))])
         sm = res.summary
-        outcome = ("impact" if sm["ground_impact"] else "goal" if sm["reached_goal"]
-                   else "hold" if sm["safe_hold"] else "neither")
+        outcome = run_outcome(sm)
         finite = all(math.isfinite(v) for v in sm.values() if isinstance(v, (int, float)) and not isinstance(v, bool))
         rec.update(outcome=outcome, reached_goal=bool(sm["reached_goal"]), safe_hold=bool(sm["safe_hold"]),
-                   hold_reason=sm["hold_reason"], detected_s=sm["rotor_failure_time_s"],
+                   hold_reason=sm["hold_reason"], failure_response=sm["failure_response"],
+                   end_reason=sm["end_reason"], landed=bool(sm["landed"]), detected_s=sm["rotor_failure_time_s"],
                    altitude_loss_m=float(sm["altitude_loss_after_failure_m"]),
                    max_tilt_deg=float(sm["max_tilt_deg"]), min_clearance_m=float(sm["min_clearance_m"]),
                    inflation_m=float(sm["inflation_m"]), rms_position_error_m=float(sm["rms_position_error_m"]),
                    mission_time_s=float(sm["mission_time_s"]), ground_impact=bool(sm["ground_impact"]),
                    impact_speed_mps=float(sm["impact_speed_mps"]), error=None)
-        rec["ok"] = bool(finite and outcome in ("goal", "hold") and rec["altitude_loss_m"] < max_altitude_loss_m
+        rec["ok"] = bool(finite and outcome in SAFE_OUTCOMES and rec["altitude_loss_m"] < max_altitude_loss_m
                          and rec["min_clearance_m"] >= rec["inflation_m"])
     except Exception as exc:  # noqa: BLE001 - a crashed case is a result
         rec.update(outcome="crashed", ok=False, error=f"{type(exc).__name__}: {exc}")
@@ -122,10 +124,8 @@ def rotor_failure_matrix(scenario=None, *, rotors=None, headings=("N", "E", "S",
     flown = [c for c in cases if c["outcome"] != "crashed"]
     summary = {
         "cases": len(cases), "ok": sum(c["ok"] for c in cases),
-        "goal": sum(c["outcome"] == "goal" for c in cases), "hold": sum(c["outcome"] == "hold" for c in cases),
-        "neither": sum(c["outcome"] == "neither" for c in cases),
-        "impact": sum(c["outcome"] == "impact" for c in cases),
-        "crashed": sum(c["outcome"] == "crashed" for c in cases),
+        # One count per outcome (run_outcome, and "crashed"), 0 when none.
+        **{k: sum(c["outcome"] == k for c in cases) for k in OUTCOMES},
         "worst_altitude_loss_m": max((c["altitude_loss_m"] for c in flown), default=math.nan),
         "max_tilt_deg": max((c["max_tilt_deg"] for c in flown), default=math.nan),
         "min_clearance_m": min((c["min_clearance_m"] for c in flown), default=math.nan),
