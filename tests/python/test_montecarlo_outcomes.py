@@ -117,3 +117,19 @@ def test_rotor_failure_case_counts_a_landing_as_a_safe_outcome(tmp_path):
     c = mc.rotor_failure_case(s, "E", 2, 5.0, center_m=(0.0, 0.0, 20.0))
     assert c["outcome"] == "landed" and c["failure_response"] == "land" and c["end_reason"] == "landed", c
     assert c["ok"] and not c["reached_goal"] and "landed" in mc.SAFE_OUTCOMES
+
+
+def test_a_landing_after_a_flight_downwind_and_a_flight_cut_short_are_outcomes_of_their_own(tmp_path):
+    # The block in the landing drift: every run flies downwind, then lands (90 s), or is still
+    # flying downwind at an 8 s duration limit.
+    city = geojson_city(tmp_path / "block.geojson", FAR + [BLOCK])
+    for duration_s, outcome in ((90.0, "landed_after_downwind"), (8.0, "downwind")):
+        out = tmp_path / f"mc{int(duration_s)}"
+        summary = mc.run_campaign(crosswind_scenario(city, duration_s), runs=2, workers=1, out_dir=str(out), seed=3,
+                                  dispersion=rotor_failures(), figure=False)
+        recs = [json.loads((out / "runs" / f"run_{i:05d}.json").read_text()) for i in range(2)]
+        for r in recs:
+            sm = r["summary"]
+            assert sm["failure_response"] == "downwind" and sm["landed"] == (outcome != "downwind"), sm["hold_reason"]
+            assert not sm["ground_impact"] and r["outcome"] == outcome
+        assert summary["outcomes"][outcome] == 2 and summary["outcomes"]["neither"] == 0

@@ -210,33 +210,85 @@ def test_land_decision_follows_the_derated_authority_against_the_wind(wind_mps, 
     assert sm["min_clearance_m"] >= sm["inflation_m"]
 
 
-_DOWNWIND_OPEN = pytest.mark.xfail(
-    strict=True,
-    reason="open: since the start primitives and straight legs check every limit continuously, the "
-    "derated S1000 moving at 9 m/s across a 15 m/s wind has no plan within its derated thrust and "
-    "tilt (the refusal names max_speed_mps, wrongly: the explanation re-samples the leg instead of "
-    "reporting the whole-piece bound that failed); the downwind flight needs a plan that accepts the "
-    "drift (docs/mission.md, Not done)")
+BLOCK = [30.0, 40.0, 40.0, 15.0, 8.0]  # centre (30, 40), 80 m x 30 m, 8 m high: just downwind of the failure
 
 
-@_DOWNWIND_OPEN
 def test_downwind_when_the_landing_drift_would_cross_a_building():
     # As the 15 m/s case above, with a low building just downwind (north) of the failure
-    # point: landing there would drift into it, so the vehicle flies downwind over it at
-    # altitude and lands beyond (DOWNWIND -> LANDING).
+    # point: landing there would drift into it, so the vehicle flies with the wind over it at
+    # altitude and lands clear of it (DOWNWIND -> LANDING).
     s = scenario(wind=(0.0, 15.0, 0.0), mass_kg=11.0, duration_s=90.0, min_thrust_to_weight_after_failure=3.0)
-    building = [30.0, 40.0, 40.0, 15.0, 8.0]  # centre (30, 40), 80 m x 30 m, 8 m high
-    sup, r = fly(s, buildings=[building], faults=rotor_failure(5.0))
+    sup, r = fly(s, buildings=[BLOCK], faults=rotor_failure(5.0))
     p = pairs(sup)
     assert (S.DERATED, S.DOWNWIND) in p and (S.DOWNWIND, S.LANDING) in p and p[-1] == (S.LANDING, S.ENDED), p
-    assert sup.response == "downwind"
+    assert sup.response == "downwind" and "flying downwind" in sup.hold[1]
     down = next(rec for rec in sup.plans if rec.kind == "downwind")
-    end = down.trajectory.sample(down.trajectory.duration).position[0]
-    assert end[1] > 55.0 + s.occupancy.inflation_m  # beyond the building's north face
-    # Independent of the map: no logged position inside the building grown by the inflation.
-    city = uf.wind.City(buildings=np.array([building], dtype=float))
-    assert not any(city.contains(q, s.occupancy.inflation_m) for q in r.log["position"][::5])
-    assert r.summary["landed"] and not r.summary["ground_impact"]
+    assert down.t0_s == pytest.approx(5.0, abs=2e-3)
+    # Landing where it failed would have drifted into the block (why it flew downwind).
+    p_fail = down.trajectory.sample(0.0).position[0]
+    assert not sup.planner.landing_clear(p_fail, sup._downwind[2])
+    # Independent of the map: no logged position inside the building grown by the inflation,
+    # the vehicle passed over it, and it landed outside its footprint grown by the inflation.
+    city = uf.wind.City(buildings=np.array([BLOCK], dtype=float))
+    pos = r.log["position"]
+    assert not any(city.contains(q, s.occupancy.inflation_m) for q in pos[::5])
+    cx, cy, hx, hy, _ = BLOCK
+    over = (np.abs(pos[:, 0] - cx) < hx) & (np.abs(pos[:, 1] - cy) < hy)
+    assert np.any(over) and np.min(pos[over, 2]) > BLOCK[4] + s.occupancy.inflation_m
+    end = pos[-1]
+    assert abs(end[0] - cx) > hx + s.occupancy.inflation_m or abs(end[1] - cy) > hy + s.occupancy.inflation_m
+    sm = r.summary
+    assert sup.end_reason == "landed" and sm["landed"] and not sm["ground_impact"]
+    assert sm["failure_response"] == "downwind"
+    assert sm["impact_speed_mps"] <= mission.run.LANDING_SPEED_MPS and end[2] < 0.05
+
+
+def test_downwind_reference_keeps_the_derated_limits_with_the_drag_at_its_air_velocity():
+    # The flown reference of the downwind flight (logged at 100 Hz), differentiated numerically;
+    # the drag from the vehicle's coefficients at the reference's air velocity in the TRUE wind
+    # (not the estimate the supervisor used), per body axis at a level attitude, for every
+    # heading (the S1000's x and y coefficients are equal: the drag depends on the heading through
+    # the per-axis model only, 0..45 deg covers it): thrust and tilt within the derated limits
+    # (2 % for the wind estimate's error), no position or velocity step at the switch, the
+    # commanded yaw within the derated yaw rate.
+    s = scenario(wind=(0.0, 15.0, 0.0), mass_kg=11.0, duration_s=30.0, min_thrust_to_weight_after_failure=3.0)
+    sup, r = fly(s, buildings=[BLOCK], faults=rotor_failure(5.0))
+    down = next(rec for rec in sup.plans if rec.kind == "downwind")
+    lim = sup.planner.derated_limits([2])
+    t, ref = r.log["time"], r.log["reference_position"]
+    k = (t >= down.t0_s + 0.011) & (t <= down.t0_s + down.trajectory.duration)
+    assert np.sum(k) > 300
+    v, a = _numerical_derivatives(t[k], ref[k])
+    v, a = v[2:-2], a[2:-2]
+    veh = uf.vehicles.s1000(11.0)
+    cm = np.asarray(veh.drag_coeff_n_per_mps2) / veh.mass_kg
+    v_air = v - np.array([0.0, 15.0, 0.0])
+    worst_f, worst_tilt = 0.0, 0.0
+    for yaw in np.radians(np.arange(0.0, 46.0, 5.0)):
+        c, sn = math.cos(yaw), math.sin(yaw)
+        vb = np.stack([c * v_air[:, 0] + sn * v_air[:, 1], -sn * v_air[:, 0] + c * v_air[:, 1]], axis=1)
+        db = -cm[:2] * vb * np.abs(vb)
+        drag = np.stack([c * db[:, 0] - sn * db[:, 1], sn * db[:, 0] + c * db[:, 1], np.zeros(len(vb))], axis=1)
+        f = a + np.array([0.0, 0.0, G]) - drag
+        worst_f = max(worst_f, float(np.max(np.linalg.norm(f, axis=1))))
+        worst_tilt = max(worst_tilt, float(np.max(np.arctan2(np.linalg.norm(f[:, :2], axis=1), f[:, 2]))))
+    assert worst_f <= lim.max_thrust_mps2 * 1.02, (worst_f, lim.max_thrust_mps2)
+    assert worst_tilt <= lim.max_tilt_rad + math.radians(0.5)
+    # Without the drag the same reference would need more than the derated vehicle has at the start:
+    # the drag at its air velocity is what makes it flyable (the check above is not vacuous).
+    f_still = a[:20] + np.array([0.0, 0.0, G])
+    assert np.max(np.linalg.norm(f_still[:, :2], axis=1)) > sup.authority.horizontal_available_mps2
+    # Continuous at the switch: the reference's position step is one sample of the start speed.
+    j = np.searchsorted(t, down.t0_s)
+    steps = np.linalg.norm(np.diff(ref[j - 5:j + 5], axis=0), axis=1)
+    v0 = float(np.linalg.norm(down.trajectory.sample(0.0).velocity[0]))
+    assert np.max(steps) <= 1.05 * v0 * 0.01
+    # The ground speed never exceeds the start speed (the air speed only falls).
+    assert np.max(np.linalg.norm(v, axis=1)) <= v0 * 1.02
+    # The commanded yaw: within the derated yaw rate.
+    kk = t >= down.t0_s
+    yaw = np.unwrap(r.log["euler_command"][kk, 2])
+    assert np.max(np.abs(np.gradient(yaw, t[kk]))[2:-2]) <= lim.max_yaw_rate_radps * 1.05
 
 
 def test_three_failed_replans_after_a_failure_leave_the_route_for_a_landing():
@@ -315,19 +367,17 @@ def test_three_refused_replans_in_a_wind_it_can_hold_end_in_a_safe_hold():
     assert r.summary["safe_hold"] and "refused for the test" in r.summary["hold_reason"]
 
 
-@_DOWNWIND_OPEN
 def test_downwind_ends_at_the_duration_limit_when_it_comes_first():
     s = scenario(wind=(0.0, 15.0, 0.0), mass_kg=11.0, duration_s=8.0, min_thrust_to_weight_after_failure=3.0)
-    sup, r = fly(s, buildings=[[30.0, 40.0, 40.0, 15.0, 8.0]], faults=rotor_failure(5.0))
+    sup, r = fly(s, buildings=[BLOCK], faults=rotor_failure(5.0))
     assert pairs(sup)[-2:] == [(S.DERATED, S.DOWNWIND), (S.DOWNWIND, S.ENDED)]
     assert sup.end_reason == "duration limit" and r.log["time"][-1] == pytest.approx(8.0, abs=0.02)
 
 
-@_DOWNWIND_OPEN
 def test_downwind_from_failed_replans():
     # The natural path (three failed derated replans) with the building downwind: REPLANNING -> DOWNWIND.
     s = scenario(wind=(0.0, 15.0, 0.0), mass_kg=11.0, duration_s=90.0)
-    sup, r = fly(s, buildings=[[30.0, 40.0, 40.0, 15.0, 8.0]], faults=rotor_failure(5.0))
+    sup, r = fly(s, buildings=[BLOCK], faults=rotor_failure(5.0))
     p = pairs(sup)
     assert (S.REPLANNING, S.DOWNWIND) in p and p[-1] == (S.LANDING, S.ENDED), p
     assert r.summary["failure_response"] == "downwind" and r.summary["landed"]

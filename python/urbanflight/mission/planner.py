@@ -27,8 +27,8 @@ LANDING_DESCENT_SPEED_MPS = 1.5
 # The speed cap of a braking stop: the straight leg sheds the start speed down to it and
 # stops at the end of the braking line (a lower cap would only make the stop longer).
 BRAKE_SPEED_MPS = 1.0
-# Downwind landing search: candidate points every DOWNWIND_STEP_M along the wind, up to
-# DOWNWIND_RANGE_M from the vehicle.
+# Downwind landing search: candidate points every DOWNWIND_STEP_M along the downwind flight's
+# ground track, up to DOWNWIND_RANGE_M after its deceleration.
 DOWNWIND_STEP_M = 10.0
 DOWNWIND_RANGE_M = 200.0
 # Margin on the predicted drift of a landing (its clear path is this many times longer).
@@ -342,61 +342,73 @@ class MissionPlanner:
         p1[2] = max(min(p0[2], z_low), 0.0)
         return bool(self.occupancy.segment_free(p0, p1))
 
-    def stop_point(self, start: StartState, limits: PlannerLimits) -> np.ndarray:
-        """Where a stop from the start state ends, roughly: the end of the shortest braking
-        line of brake() (the start position when at rest)."""
-        v0 = np.asarray(start.velocity_mps, dtype=float)
-        if math.hypot(v0[0], v0[1]) <= 0.1:
-            return np.asarray(start.position_m, dtype=float).copy()
-        return self._brake_lines(start, limits, None)[1][0]
+    def _path_clear(self, points) -> bool:
+        """The polyline through `points` (sampled finely: at most 0.5 m apart) is clear of the
+        planning map above its ground clearance (points below it are not checked: the map
+        counts the ground band as occupied)."""
+        if self.occupancy is None:
+            return True
+        z_low = self.s.occupancy.ground_clearance_m + 0.5
+        pts = np.asarray(points, dtype=float)
+        for a, b in zip(pts[:-1], pts[1:]):
+            if min(a[2], b[2]) < z_low:
+                continue
+            if not self.occupancy.segment_free(a, b):
+                return False
+        return True
 
-    def downwind_point(self, p0, wind_mps, drift_mps, p_stop=None) -> Optional[np.ndarray]:
-        """The nearest point downwind of the stop point p_stop (default p0; same altitude,
-        every DOWNWIND_STEP_M up to DOWNWIND_RANGE_M) reached from p0 through p_stop by clear
-        straight lines and whose landing drift is clear; None when there is none."""
-        w = np.asarray(wind_mps, dtype=float)
+    def downwind_flight(self, start: StartState, limits: PlannerLimits, dist: DisturbanceEstimate,
+                        authority: HoldAuthority):
+        """A flight with the wind planned in the air (mission/downwind.py, docs/mission.md
+        "Downwind flight: planned in the air") and the landing at its end: (downwind
+        trajectory with its duration set to the landing point, the landing's disturbance,
+        the landing point). The reference is checked against `limits` with the drag at its own
+        air velocity; its ground path, sampled, is checked clear of the planning map; the
+        landing point is the first one on the cruise's ground track (every DOWNWIND_STEP_M,
+        up to DOWNWIND_RANGE_M after the deceleration) from which the landing (landing(),
+        planned from the reference's state there, with the drag of the cruise air speed held
+        and the drift downwind) plans and is clear. Raises InfeasibleError saying why not."""
+        from .._core import InfeasibleError
+        from .downwind import CHECK_DT_S, downwind_trajectory, drag_level
+
+        v = self.vehicle
+        cm = np.asarray(v.drag_coeff_n_per_mps2, dtype=float) / float(v.mass_kg)
+        s_z = float(np.asarray(dist.drag_accel_mps2, dtype=float)[2])
+        v0 = np.asarray(start.velocity_mps, dtype=float)
+        traj = downwind_trajectory(start.position_m, v0, start.yaw_rad, authority.wind_mps, cm, s_z,
+                                   authority.horizontal_available_mps2, limits)
+        t_cruise = max(traj.t_decel_s, traj.yaw_blend_s)  # decelerated and heading over the ground
+        max_speed = max(float(limits.max_speed_mps), float(math.hypot(v0[0], v0[1])))
+        why = traj.check(limits, t_cruise + 1.0, max_speed)
+        if why is not None:
+            raise InfeasibleError(why)
+        v_c = traj.sigma_c_mps * traj.h + traj.wind_mps
+        speed_c = float(np.linalg.norm(v_c))
+        if speed_c < 0.5:
+            raise InfeasibleError(f"downwind: the cruise drifts at {speed_c:.2f} m/s (no downwind to fly)")
+        w = np.asarray(authority.wind_mps, dtype=float)
         w_xy = math.hypot(w[0], w[1])
-        if w_xy < 1e-6 or self.occupancy is None:
-            return None
-        d_hat = np.array([w[0], w[1], 0.0]) / w_xy
-        p0 = np.asarray(p0, dtype=float)
-        p_stop = p0 if p_stop is None else np.asarray(p_stop, dtype=float)
-        if not self.occupancy.segment_free(p0, p_stop):
-            return None
+        drift = authority.drift_speed_mps * (np.array([w[0], w[1], 0.0]) / w_xy if w_xy > 1e-9 else np.zeros(3))
+        t_checked = 0.0
         for k in range(1, int(DOWNWIND_RANGE_M / DOWNWIND_STEP_M) + 1):
-            q = p_stop + k * DOWNWIND_STEP_M * d_hat
-            if not self.occupancy.segment_free(p_stop, q):
-                return None  # the line downwind is blocked before a clear landing was found
-            if self.landing_clear(q, drift_mps):
-                return q
-        return None
-
-    def downwind(self, start: StartState, limits: PlannerLimits, dist: DisturbanceEstimate, point,
-                 wind_mps) -> Trajectory:
-        """A planned flight from the moving start to `point` downwind at the wind's speed (the
-        air speed, hence the drag, near zero: the derated vehicle keeps its authority),
-        capped by the limits, with the occupancy checked. A start moving horizontally flies
-        the braking line of brake() first (on the line, so the planner sheds the start speed
-        along a straight leg instead of a 3-axis primitive that turns the heading at once,
-        which the derated yaw limits may not allow), stopping at its end, then to `point`;
-        the shortest braking line that plans is used. Raises what plan() raises for the last
-        candidate."""
-        w = np.asarray(wind_mps, dtype=float)
-        lim = limits.copy()
-        lim.max_speed_mps = max(min(lim.max_speed_mps, math.hypot(w[0], w[1])), BRAKE_SPEED_MPS)
-        p0 = np.asarray(start.position_m, dtype=float)
-        q = np.asarray(point, dtype=float)
-        v0 = np.asarray(start.velocity_mps, dtype=float)
-        if math.hypot(v0[0], v0[1]) <= 0.1:
-            return plan(np.array([p0, q]), limits=lim, obstacles=self.occupancy, start=start, disturbance=dist)
-        _, ends = self._brake_lines(start, limits, None)
-        last = None
-        for p1 in ends:
+            t_q = t_cruise + k * DOWNWIND_STEP_M / speed_c
+            tt = np.arange(t_checked, t_q + 0.5 * CHECK_DT_S, min(CHECK_DT_S, 0.5 / speed_c))
+            _, pos, vel, _, _, yaw, _, _ = traj.kinematics(np.append(tt, t_q))
+            if not self._path_clear(pos):
+                raise InfeasibleError(f"downwind: the ground track is blocked within {t_q:.1f} s "
+                                      f"(near ({pos[-1][0]:.0f}, {pos[-1][1]:.0f}, {pos[-1][2]:.0f}) m)")
+            t_checked = t_q
+            q, yaw_q = pos[-1], float(yaw[-1])
+            s_c = drag_level(cm, vel[-1] - traj.wind_mps, yaw_q)[0]
+            s_c[2] = s_z
+            d_land = DisturbanceEstimate(time_s=dist.time_s, drag_accel_mps2=s_c, wind_mps=np.asarray(dist.wind_mps),
+                                         air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps))
             try:
-                return plan(np.array([p0, p1, q]), limits=lim, obstacles=self.occupancy, start=start,
-                            disturbance=dist)
-            except Error as exc:
-                last = exc
-                if _blocked(exc):
-                    break  # a longer line along the same direction is blocked too
-        raise last
+                land = self.landing(start_state(q, vel[-1], yaw_q), limits, d_land, drift)
+            except Error:
+                continue
+            t_l = np.linspace(0.0, land.duration, max(2, int(land.duration / 0.05)))
+            if self._path_clear(land.sample(t_l).position) and self.landing_clear(q, drift):
+                traj.duration = float(t_q)
+                return traj, d_land, q
+        raise InfeasibleError(f"downwind: no clear landing within {DOWNWIND_RANGE_M:g} m of the ground track")

@@ -28,6 +28,7 @@ import numpy as np
 
 from .._core import Error
 from ..planning import DisturbanceEstimate, StartState, Trajectory
+from .downwind import DownwindTrajectory
 from .planner import MissionPlanner, _blocked, start_state
 
 __all__ = ["MissionState", "TRANSITIONS", "Transition", "MissionSupervisor", "PlanRecord", "LANDING_SPEED_MPS"]
@@ -190,7 +191,7 @@ class MissionSupervisor:
         self.next_replan = math.inf
         self.t_s = 0.0
         self._t_end_s = math.inf        # end of the current hold / landing
-        self._downwind = None           # (limits, held disturbance, drift velocity) of a DOWNWIND
+        self._downwind = None           # (limits, the landing's disturbance, drift velocity) of a DOWNWIND
         self._tol = 0.51 * self.m.dt_s  # run_until stops at the nearest step
 
     # ----- transitions ---------------------------------------------------------------
@@ -237,7 +238,14 @@ class MissionSupervisor:
         self.plans.append(PlanRecord(t0_s, traj, list(idx), dist, us,
                                      weight_error_ratio=float(self.loop.weight_error_ratio),
                                      failed_rotors=list(self.known_failed), kind=kind))
-        self.loop.set_reference(traj._core, t0_s)
+        if isinstance(traj, DownwindTrajectory):
+            # Not a planner trajectory: the loop follows it tabulated (to a little beyond its end,
+            # where the landing takes over).
+            tab = traj.table(traj.duration + 1.0)
+            self.loop.set_tabulated_reference(t0_s, tab["dt_s"], tab["position"], tab["velocity"],
+                                              tab["acceleration"], tab["jerk"], tab["yaw"], tab["yaw_rate"])
+        else:
+            self.loop.set_reference(traj._core, t0_s)
 
     # ----- HOVER and the first plan --------------------------------------------------
     def start(self) -> None:
@@ -473,22 +481,17 @@ class MissionSupervisor:
             return self._land(start, lim, dist_e, drift, why + "; landing (it cannot carry its weight)")
         if self.planner.landing_clear(p_now, drift):
             return self._land(start, lim, dist_e, drift, why + "; landing (the drift is clear)")
-        q = self.planner.downwind_point(p_now, auth.wind_mps, drift, self.planner.stop_point(start, lim))
-        if q is not None:
-            try:
-                traj = self.planner.downwind(start, lim, dist_e, q, auth.wind_mps)
-            except Error as exc:
-                traj = None
-                why += f"; no downwind flight ({exc})"
-            if traj is not None:
-                self.response = "downwind"
-                self._record(traj, t, [], dist_e, 0.0, "downwind")
-                self._downwind = (lim, dist_e, drift)
-                self._t_end_s = min(t + traj.duration, self.m.duration_limit_s)
-                why += f"; flying downwind to ({q[0]:.0f}, {q[1]:.0f}) m"
-                self.hold = (t, why)
-                return self._enter(MissionState.DOWNWIND, why)
-        return self._land(start, lim, dist_e, drift, why + "; landing (no clear downwind landing found)")
+        try:
+            traj, dist_land, q = self.planner.downwind_flight(start, lim, dist, auth)
+        except Error as exc:
+            return self._land(start, lim, dist_e, drift, why + f"; landing (no downwind flight: {exc})")
+        self.response = "downwind"
+        self._record(traj, t, [], dist_land, 0.0, "downwind")
+        self._downwind = (lim, dist_land, drift)
+        self._t_end_s = min(t + traj.duration, self.m.duration_limit_s)
+        why += f"; flying downwind to ({q[0]:.0f}, {q[1]:.0f}) m"
+        self.hold = (t, why)
+        return self._enter(MissionState.DOWNWIND, why)
 
     def _safe_hold(self, start, lim, dist, ref_z: float, reason: str) -> None:
         """SAFE_HOLD: brake along a planned stop (MissionPlanner.brake) at the altitude of the
