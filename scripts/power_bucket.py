@@ -5,9 +5,12 @@ the power split into induced, parasite and profile parts.
 
     .venv/bin/python scripts/power_bucket.py [--out docs]
 """
+
+from __future__ import annotations
+
 import argparse
 import csv
-import os
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -37,25 +40,34 @@ def bucket(speeds, vehicle=None, model=None):
         p = uf.required_power(Level(s), vehicle, t=[0.0], model=model)
         parasite = p.thrust_n[0] * p.sin_alpha[0] * p.airspeed_mps[0]  # T . v_a = -D . v_a
         induced = kappa * p.thrust_n[0] * p.induced_velocity_mps[0]
-        rows.append((float(s), float(p.power_w[0]), float(induced), float(parasite), float(p.profile_power_w[0])))
+        rows.append(
+            (float(s), float(p.power_w[0]), float(induced), float(parasite), float(p.profile_power_w[0]))
+        )
     return rows
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=os.path.join(os.path.dirname(__file__), "..", "docs"))
+    ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[1] / "docs")
     args = ap.parse_args()
     rows = bucket(np.arange(0.0, 16.01, 0.5))
-    csv_path = os.path.join(args.out, "power_bucket.csv")
-    with open(csv_path, "w", newline="") as fh:
+    csv_path = args.out / "power_bucket.csv"
+    with csv_path.open("w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["speed_mps", "electrical_power_w", "induced_shaft_power_w", "parasite_shaft_power_w",
-                    "profile_shaft_power_w"])
+        w.writerow(
+            [
+                "speed_mps",
+                "electrical_power_w",
+                "induced_shaft_power_w",
+                "parasite_shaft_power_w",
+                "profile_shaft_power_w",
+            ]
+        )
         for r in rows:
             w.writerow([f"{r[0]:.1f}"] + [f"{x:.1f}" for x in r[1:]])
-    import matplotlib
+    import matplotlib as mpl
 
-    matplotlib.use("Agg")
+    mpl.use("Agg")
     from matplotlib.figure import Figure
 
     a = np.array(rows)
@@ -72,10 +84,12 @@ def main():
     ax.set_title("DJI S1000, 9.5 kg, still air: the power bucket")
     ax.grid(alpha=0.3)
     ax.legend()
-    png = os.path.join(args.out, "power_bucket.png")
+    png = args.out / "power_bucket.png"
     fig.savefig(png, dpi=100)
-    print(f"minimum {a[k, 1]:.0f} W at {a[k, 0]:.1f} m/s; hover {a[0, 1]:.0f} W; "
-          f"10 m/s {a[20, 1]:.0f} W; 15 m/s {a[30, 1]:.0f} W -> {csv_path}, {png}")
+    print(
+        f"minimum {a[k, 1]:.0f} W at {a[k, 0]:.1f} m/s; hover {a[0, 1]:.0f} W; "
+        f"10 m/s {a[20, 1]:.0f} W; 15 m/s {a[30, 1]:.0f} W -> {csv_path}, {png}"
+    )
 
 
 if __name__ == "__main__":

@@ -4,6 +4,10 @@ the run's spec, a status recomputed from its criteria) and flies again, and repo
 whatever fails; a folder of another campaign or not a campaign is refused unless
 overwrite; specs are generated lazily under a documented cap; after kill -9 of the
 campaign process its pool workers and the resource tracker exit."""
+
+from __future__ import annotations
+
+import contextlib
 import functools
 import itertools
 import json
@@ -13,11 +17,15 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
+import numpy as np
 import pytest
-
-from urbanflight import InvalidInputError, mission, montecarlo as mc
 from mission_fixtures import short_scenario as _short_scenario
+
+from urbanflight import InvalidInputError, mission
+from urbanflight import montecarlo as mc
+from urbanflight.cli import main
 
 WINDOW = (2.0, 10.0)
 
@@ -32,16 +40,20 @@ def dispersion():
 
 def deterministic(rec):
     out = {k: rec[k] for k in ("index", "campaign_seed", "spec", "status", "criteria", "error")}
-    out["summary"] = None if rec["summary"] is None else \
-        {k: v for k, v in rec["summary"].items() if not k.endswith("_time_us")}
+    out["summary"] = (
+        None
+        if rec["summary"] is None
+        else {k: v for k, v in rec["summary"].items() if not k.endswith("_time_us")}
+    )
     return out
 
 
 @pytest.fixture(scope="module")
 def campaign(tmp_path_factory):
     out = tmp_path_factory.mktemp("mc")
-    mc.run_campaign(short_scenario(), runs=6, workers=1, out_dir=str(out), seed=11, dispersion=dispersion(),
-                    figure=False)
+    mc.run_campaign(
+        short_scenario(), runs=6, workers=1, out_dir=str(out), seed=11, dispersion=dispersion(), figure=False
+    )
     return out
 
 
@@ -67,7 +79,7 @@ def test_resume_verifies_every_record_and_reflies_the_bad_ones(campaign, tmp_pat
     # 1: its status and criteria edited to "passed", its summary left as flown (a worse rms).
     r = dict(originals[1])
     r["summary"] = dict(r["summary"], rms_position_error_m=9.0)
-    r["criteria"] = {k: True for k in mc.CRITERIA}
+    r["criteria"] = dict.fromkeys(mc.CRITERIA, True)
     r["status"] = "passed"
     (runs / "run_00001.json").write_text(json.dumps(r))
     # 2: not an object; 3: a key missing; 4: a directory in place of the record.
@@ -78,10 +90,13 @@ def test_resume_verifies_every_record_and_reflies_the_bad_ones(campaign, tmp_pat
     (runs / "run_00004.json").unlink()
     (runs / "run_00004.json").mkdir()
     flown = _counting(monkeypatch)
-    s = mc.run_campaign(short_scenario(), runs=6, workers=1, out_dir=str(work), seed=11, dispersion=dispersion(),
-                        figure=False)
-    assert sorted(flown) == [0, 1, 2, 3, 4]            # run 5 was fine: not flown again
-    assert s["skipped_finished"] == 1 and s["complete"] and s["finished"] == 6
+    s = mc.run_campaign(
+        short_scenario(), runs=6, workers=1, out_dir=str(work), seed=11, dispersion=dispersion(), figure=False
+    )
+    assert sorted(flown) == [0, 1, 2, 3, 4]  # run 5 was fine: not flown again
+    assert s["skipped_finished"] == 1
+    assert s["complete"]
+    assert s["finished"] == 6
     reasons = {x["index"]: x["reason"] for x in s["reflown_invalid"]}
     assert sorted(reasons) == [0, 1, 2, 3, 4]
     assert "index 5" in reasons[0]
@@ -92,19 +107,32 @@ def test_resume_verifies_every_record_and_reflies_the_bad_ones(campaign, tmp_pat
     # What failed verification is kept aside, the records are the flown ones again.
     for i in range(5):
         assert (runs / f"run_{i:05d}.json.invalid").exists()
-        assert deterministic(json.loads((runs / f"run_{i:05d}.json").read_text())) == deterministic(originals[i])
+        assert deterministic(json.loads((runs / f"run_{i:05d}.json").read_text())) == deterministic(
+            originals[i]
+        )
     on_disk = json.loads((work / "montecarlo.json").read_text())
     assert on_disk["reflown_invalid"] == s["reflown_invalid"]
     assert on_disk["passed"] == sum(o["status"] == "passed" for o in originals.values())
 
 
 def test_cli_says_which_records_were_flown_again(tmp_path, capsys):
-    from urbanflight.cli import main
 
     scn = tmp_path / "short.toml"
     scn.write_text(mission.scenario_to_toml(short_scenario()))
-    argv = ["montecarlo", str(scn), "--runs", "2", "--workers", "1", "--out", str(tmp_path / "o"), "--seed", "11",
-            "--no-figures", "--quiet"]
+    argv = [
+        "montecarlo",
+        str(scn),
+        "--runs",
+        "2",
+        "--workers",
+        "1",
+        "--out",
+        str(tmp_path / "o"),
+        "--seed",
+        "11",
+        "--no-figures",
+        "--quiet",
+    ]
     assert main(argv) == 0
     p = tmp_path / "o" / "runs" / "run_00001.json"
     rec = json.loads(p.read_text())
@@ -113,8 +141,9 @@ def test_cli_says_which_records_were_flown_again(tmp_path, capsys):
     capsys.readouterr()
     assert main(argv) == 0
     err = capsys.readouterr().err
-    assert "1 record(s) failed verification and were flown again" in err and "run 1" in err, err
-    assert main(argv[:-1] + ["--seed", "12", "--quiet"]) == 2  # another campaign: refused
+    assert "1 record(s) failed verification and were flown again" in err, err
+    assert "run 1" in err, err
+    assert main([*argv[:-1], "--seed", "12", "--quiet"]) == 2  # another campaign: refused
     assert "another campaign" in capsys.readouterr().err
 
 
@@ -123,24 +152,51 @@ def test_another_campaign_or_a_foreign_folder_is_refused(campaign, tmp_path, mon
     shutil.copytree(campaign, work)
     flown = _counting(monkeypatch)
     with pytest.raises(InvalidInputError, match="another campaign"):
-        mc.run_campaign(short_scenario(), runs=2, workers=1, out_dir=str(work), seed=12, dispersion=dispersion(),
-                        figure=False)
+        mc.run_campaign(
+            short_scenario(),
+            runs=2,
+            workers=1,
+            out_dir=str(work),
+            seed=12,
+            dispersion=dispersion(),
+            figure=False,
+        )
     with pytest.raises(InvalidInputError, match="another campaign"):
-        mc.run_campaign(short_scenario(), runs=2, workers=1, out_dir=str(work), seed=11,
-                        dispersion=mc.Dispersion(fault_window_s=WINDOW, p_rotor_failure=0.9), figure=False)
-    assert flown == [] and len(os.listdir(work / "runs")) == 6
+        mc.run_campaign(
+            short_scenario(),
+            runs=2,
+            workers=1,
+            out_dir=str(work),
+            seed=11,
+            dispersion=mc.Dispersion(fault_window_s=WINDOW, p_rotor_failure=0.9),
+            figure=False,
+        )
+    assert flown == []
+    assert len(os.listdir(work / "runs")) == 6
     # --overwrite replaces it: the other campaign's records go, the user's other files stay.
     (work / "notes.txt").write_text("mine")
-    s = mc.run_campaign(short_scenario(), runs=2, workers=1, out_dir=str(work), seed=12, dispersion=dispersion(),
-                        figure=False, overwrite=True)
-    assert s["campaign_seed"] == 12 and s["skipped_finished"] == 0 and sorted(flown) == [0, 1]
+    s = mc.run_campaign(
+        short_scenario(),
+        runs=2,
+        workers=1,
+        out_dir=str(work),
+        seed=12,
+        dispersion=dispersion(),
+        figure=False,
+        overwrite=True,
+    )
+    assert s["campaign_seed"] == 12
+    assert s["skipped_finished"] == 0
+    assert sorted(flown) == [0, 1]
     assert sorted(os.listdir(work / "runs")) == ["run_00000.json", "run_00001.json"]
     assert (work / "notes.txt").read_text() == "mine"
     foreign = tmp_path / "f"
     foreign.mkdir()
     (foreign / "data.csv").write_text("1,2,3\n")
     with pytest.raises(InvalidInputError, match="not a Monte Carlo campaign"):
-        mc.run_campaign(short_scenario(), runs=2, workers=1, out_dir=str(foreign), seed=12, dispersion=dispersion())
+        mc.run_campaign(
+            short_scenario(), runs=2, workers=1, out_dir=str(foreign), seed=12, dispersion=dispersion()
+        )
 
 
 def test_specs_are_generated_lazily_and_runs_are_capped():
@@ -152,7 +208,6 @@ def test_specs_are_generated_lazily_and_runs_are_capped():
     assert time.perf_counter() - t0 < 5.0
     assert [sp.index for sp in first] == [0, 1, 2]
     # The lazily built child i is SeedSequence(seed).spawn(n)[i], as replay documents.
-    import numpy as np
 
     spawned = np.random.SeedSequence(3).spawn(3)[2]
     assert mc.sample_run(spawned, s, d, index=2, campaign_seed=3).to_dict() == first[2].to_dict()
@@ -165,14 +220,13 @@ def test_specs_are_generated_lazily_and_runs_are_capped():
 
 def _children(pid):
     out = []
-    for p in os.listdir("/proc"):
-        if not p.isdigit():
+    for p in Path("/proc").iterdir():
+        if not p.name.isdigit():
             continue
         try:
-            with open(f"/proc/{p}/stat") as fh:
-                fields = fh.read().rsplit(")", 1)[1].split()
+            fields = (p / "stat").read_text().rsplit(")", 1)[1].split()
             if int(fields[1]) == pid:
-                out.append(int(p))
+                out.append(int(p.name))
         except (OSError, IndexError, ValueError):
             pass
     return out
@@ -180,8 +234,7 @@ def _children(pid):
 
 def _alive(pid):
     try:
-        with open(f"/proc/{pid}/stat") as fh:
-            state = fh.read().rsplit(")", 1)[1].split()[0]
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
         return state not in ("Z", "X")
     except OSError:
         return False
@@ -190,26 +243,43 @@ def _alive(pid):
 def test_kill_9_of_the_campaign_takes_its_workers_and_resource_tracker_along(tmp_path):
     scn = tmp_path / "short.toml"
     scn.write_text(mission.scenario_to_toml(short_scenario()))
-    proc = subprocess.Popen([sys.executable, "-m", "urbanflight.cli", "montecarlo", str(scn), "--runs", "40",
-                             "--workers", "2", "--out", str(tmp_path / "o"), "--quiet", "--no-figures"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "urbanflight.cli",
+            "montecarlo",
+            str(scn),
+            "--runs",
+            "40",
+            "--workers",
+            "2",
+            "--out",
+            str(tmp_path / "o"),
+            "--quiet",
+            "--no-figures",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     kids = []
     try:
         deadline = time.time() + 120
         while time.time() < deadline:
             kids = _children(proc.pid)
             # Two workers and the resource tracker, and a first record written (workers are flying).
-            if len(kids) >= 3 and os.path.isdir(tmp_path / "o" / "runs") and os.listdir(tmp_path / "o" / "runs"):
+            if (
+                len(kids) >= 3
+                and (tmp_path / "o" / "runs").is_dir()
+                and any((tmp_path / "o" / "runs").iterdir())
+            ):
                 break
             time.sleep(0.2)
         assert len(kids) >= 3, f"the pool did not start: children {kids}"
         cmdlines = []
         for k in kids:
-            try:
-                with open(f"/proc/{k}/cmdline", "rb") as fh:
-                    cmdlines.append(fh.read().replace(b"\0", b" ").decode())
-            except OSError:
-                pass
+            with contextlib.suppress(OSError):
+                cmdlines.append(Path(f"/proc/{k}/cmdline").read_bytes().replace(b"\0", b" ").decode())
         assert any("resource_tracker" in c for c in cmdlines), cmdlines
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait(timeout=10)
@@ -224,7 +294,5 @@ def test_kill_9_of_the_campaign_takes_its_workers_and_resource_tracker_along(tmp
         for k in set(kids) | set(_children(proc.pid)):  # never leave an orphan behind, pass or fail
             if not _alive(k):
                 continue
-            try:
+            with contextlib.suppress(OSError):
                 os.kill(k, signal.SIGKILL)
-            except OSError:
-                pass

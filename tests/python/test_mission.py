@@ -1,17 +1,29 @@
 """The urban mission: the default mission flown once (module fixtures, adaptive and
 baseline on the same seed) meets its outcomes; figures are real Figures holding the
 run's data; scenarios validate every field; the CLI flies and plans."""
+
+from __future__ import annotations
+
 import json
 import math
-import os
+import shutil
+from pathlib import Path
 
+import matplotlib.figure
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+import tomllib
+from mission_fixtures import short_scenario
 
 import urbanflight as uf
-from urbanflight import mission
+from urbanflight import Error, mission, vehicles
+from urbanflight.cli import main
 from urbanflight.mission import figures
-from mission_fixtures import short_scenario
+from urbanflight.mission.adapt import DragModel, hover_tilt, plan_adapted, predicted_tilt
+from urbanflight.mission.flown import flown_power
+from urbanflight.mission.run import disturbance_at_rest
+from urbanflight.planning import DisturbanceEstimate, plan
 
 # RMS position error bound of the default mission (docs/mission.md, "RMS bound"): the
 # measured adaptive value is ~0.3 m; the bound keeps the vehicle an order of magnitude
@@ -29,21 +41,22 @@ def baseline():
     return mission.run_mission(controller="baseline")
 
 
-
-
 def test_default_mission_meets_its_outcomes(adaptive):
     s = adaptive.summary
     assert s["reached_goal"], s
     assert s["min_clearance_m"] >= adaptive.scenario.occupancy.inflation_m, s
     assert s["max_tilt_deg"] <= 45.0, s
     assert s["rms_position_error_m"] < RMS_BOUND_M, s
-    assert s["replans"] >= 3 and s["failed_replans"] <= s["replans"], s
+    assert s["replans"] >= 3, s
+    assert s["failed_replans"] <= s["replans"], s
     # The urban field's strength along the flown path (docs/wind.md calibration: ~6 m/s, ~1.7 rad/s).
     assert 4.0 < s["max_wind_mps"] < 12.0, s
     assert 0.8 < s["max_vorticity_radps"] < 4.0, s
-    assert 0.0 < s["energy_wh"] < s["battery_available_wh"] and s["battery_margin_wh"] > 0.0
+    assert 0.0 < s["energy_wh"] < s["battery_available_wh"]
+    assert s["battery_margin_wh"] > 0.0
     for key in ("mission_time_s", "max_position_error_m", "max_replan_time_us"):
-        assert np.isfinite(s[key]) and s[key] > 0.0
+        assert np.isfinite(s[key])
+        assert s[key] > 0.0
 
 
 def test_adaptive_beats_baseline_on_the_same_seed(adaptive, baseline):
@@ -71,7 +84,6 @@ def test_replans_continue_the_reference_near_the_vehicle_and_use_the_estimate(ad
 
 
 def test_figures_hold_the_run(adaptive):
-    import matplotlib.figure
 
     figs = figures.all_figures(adaptive)
     assert set(figs) == set(figures.FIGURES)
@@ -81,12 +93,15 @@ def test_figures_hold_the_run(adaptive):
     ax3d = figs["fig04_trajectory_3d"].axes[0]
     assert ax3d.name == "3d"
     labels = [t.get_text() for t in ax3d.get_legend().get_texts()]
-    assert "original waypoints (A*)" in labels and "inserted P-/P+" in labels and "left out (cut corners)" in labels
-    for name, true_key, hat_key in (("fig05_drag_force", "drag_force_true_n", "drag_force_hat_n"),
-                                    ("fig06_drag_torque", "drag_torque_true_nm", "drag_torque_hat_nm"),
-                                    ("fig07_wind_velocity", "wind_true", "wind_hat"),
-                                    ("fig08_air_angular_velocity", "air_angular_velocity_true",
-                                     "air_angular_velocity_hat")):
+    assert "original waypoints (A*)" in labels
+    assert "inserted P-/P+" in labels
+    assert "left out (cut corners)" in labels
+    for name, true_key, hat_key in (
+        ("fig05_drag_force", "drag_force_true_n", "drag_force_hat_n"),
+        ("fig06_drag_torque", "drag_torque_true_nm", "drag_torque_hat_nm"),
+        ("fig07_wind_velocity", "wind_true", "wind_hat"),
+        ("fig08_air_angular_velocity", "air_angular_velocity_true", "air_angular_velocity_hat"),
+    ):
         axes = figs[name].axes
         assert len(axes) == 3, name
         for k, ax in enumerate(axes):
@@ -104,10 +119,10 @@ def test_figures_hold_the_run(adaptive):
     # Fig. 11: the rotor band spans min..max over the rotors at every sample.
     band = figs["fig11_thrust"].axes[1].collections[0].get_paths()[0].vertices
     rt = log["rotor_thrust_n"]
-    assert band[:, 1].max() == pytest.approx(rt.max()) and band[:, 1].min() == pytest.approx(rt.min())
+    assert band[:, 1].max() == pytest.approx(rt.max())
+    assert band[:, 1].min() == pytest.approx(rt.min())
     # Fig. 12: the power flown first, then each plan's prediction over the interval it was flown
     # (together: the whole predicted series), and the energies.
-    from urbanflight.mission.flown import flown_power
 
     pw = figs["fig12_power_energy"].axes
     fl = flown_power(adaptive)
@@ -116,7 +131,6 @@ def test_figures_hold_the_run(adaptive):
     np.testing.assert_array_equal(predicted, adaptive.power["power_w"])
     assert pw[1].get_lines()[0].get_ydata()[-1] == pytest.approx(fl["energy_wh"][-1])
     assert pw[1].get_lines()[1].get_ydata()[-1] == pytest.approx(adaptive.summary["energy_wh"])
-    import matplotlib.pyplot as plt
 
     for fig in figs.values():
         plt.close(fig)
@@ -125,16 +139,30 @@ def test_figures_hold_the_run(adaptive):
 def test_write_outputs(adaptive, tmp_path):
     paths = mission.write_outputs(adaptive, tmp_path, figures=False)
     summary = json.loads((tmp_path / "summary.json").read_text())
-    for key in ("reached_goal", "mission_time_s", "rms_position_error_m", "max_position_error_m", "max_tilt_deg",
-                "min_clearance_m", "energy_wh", "battery_margin_wh", "replans", "max_replan_time_us",
-                "max_wind_mps", "max_vorticity_radps"):
+    for key in (
+        "reached_goal",
+        "mission_time_s",
+        "rms_position_error_m",
+        "max_position_error_m",
+        "max_tilt_deg",
+        "min_clearance_m",
+        "energy_wh",
+        "battery_margin_wh",
+        "replans",
+        "max_replan_time_us",
+        "max_wind_mps",
+        "max_vorticity_radps",
+    ):
         assert key in summary
     npz = np.load(paths["npz"])
     np.testing.assert_array_equal(npz["position_m"], adaptive.log["position"])
     np.testing.assert_array_equal(npz["t_s"], adaptive.log["time"])
     header = (tmp_path / "log.csv").read_text().splitlines()[0].split(",")
-    assert header[0] == "t_s" and "position_x_m" in header and "wind_hat_z_mps" in header
-    assert "roll_rad" in header and "power_w" in header
+    assert header[0] == "t_s"
+    assert "position_x_m" in header
+    assert "wind_hat_z_mps" in header
+    assert "roll_rad" in header
+    assert "power_w" in header
     again = mission.load_scenario(tmp_path / "scenario.toml")
     assert mission.scenario_to_toml(again) == mission.scenario_to_toml(adaptive.scenario)
 
@@ -147,17 +175,20 @@ def test_same_seed_same_results():
     assert not np.array_equal(a.log["position"], c.log["position"])
 
 
-@pytest.mark.parametrize("text, field", [
-    ("[planner]\nmax_tilt_deg = 80\n", "planner.max_tilt_deg"),
-    ("[mission]\nreplan_period_s = 'often'\n", "mission.replan_period_s"),
-    ("[route]\nstart_m = [1.0, 2.0]\n", "route.start_m"),
-    ("[controller]\ntype = 'pid'\n", "controller.type"),
-    ("[wind]\ngustz = true\n", "wind.gustz"),
-    ("[city]\nsource = 'missing.geojson'\n", "city.source"),
-    ("seed = -1\n", "seed"),
-    ("[vehicle]\npreset = 'x8'\n", "vehicle.preset"),
-    ("[weather]\n", "weather"),
-])
+@pytest.mark.parametrize(
+    ("text", "field"),
+    [
+        ("[planner]\nmax_tilt_deg = 80\n", "planner.max_tilt_deg"),
+        ("[mission]\nreplan_period_s = 'often'\n", "mission.replan_period_s"),
+        ("[route]\nstart_m = [1.0, 2.0]\n", "route.start_m"),
+        ("[controller]\ntype = 'pid'\n", "controller.type"),
+        ("[wind]\ngustz = true\n", "wind.gustz"),
+        ("[city]\nsource = 'missing.geojson'\n", "city.source"),
+        ("seed = -1\n", "seed"),
+        ("[vehicle]\npreset = 'x8'\n", "vehicle.preset"),
+        ("[weather]\n", "weather"),
+    ],
+)
 def test_bad_scenario_names_the_field(tmp_path, text, field):
     p = tmp_path / "bad.toml"
     p.write_text(text)
@@ -166,27 +197,38 @@ def test_bad_scenario_names_the_field(tmp_path, text, field):
 
 
 def test_example_scenario_is_the_default():
-    here = os.path.dirname(__file__)
-    s = mission.load_scenario(os.path.join(here, "..", "..", "examples", "mission.toml"))
+    s = mission.load_scenario(Path(__file__).parents[2] / "examples" / "mission.toml")
     d = mission.default_scenario()
     assert mission.scenario_to_toml(s) == mission.scenario_to_toml(d)
 
 
 def test_cli_fly_short_scenario(tmp_path):
-    from urbanflight.cli import main
 
     p = tmp_path / "short.toml"
     p.write_text(mission.scenario_to_toml(short_scenario(duration_limit_s=6.0)))
-    rc = main(["fly", str(p), "--out", str(tmp_path / "out"), "--seed", "3", "--controller", "baseline",
-               "--quiet", "--no-figures"])
+    rc = main(
+        [
+            "fly",
+            str(p),
+            "--out",
+            str(tmp_path / "out"),
+            "--seed",
+            "3",
+            "--controller",
+            "baseline",
+            "--quiet",
+            "--no-figures",
+        ]
+    )
     assert rc in (0, 3)
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
-    assert summary["seed"] == 3 and summary["controller"] == "baseline"
-    assert (tmp_path / "out" / "scenario.toml").exists() and (tmp_path / "out" / "log.npz").exists()
+    assert summary["seed"] == 3
+    assert summary["controller"] == "baseline"
+    assert (tmp_path / "out" / "scenario.toml").exists()
+    assert (tmp_path / "out" / "log.npz").exists()
 
 
 def test_cli_plan_csv_writes_trajectory_plot_and_plan(tmp_path):
-    from urbanflight.cli import main
 
     csv = tmp_path / "w.csv"
     csv.write_text("x,y,z\n0,0,20\n60,0,20\n60,50,25\n")
@@ -194,32 +236,38 @@ def test_cli_plan_csv_writes_trajectory_plot_and_plan(tmp_path):
     assert main(["plan", str(csv), "--out", str(out)]) == 0
     for name in ("trajectory.csv", "trajectory.json", "planned.plan", "trajectory.png"):
         assert (out / name).exists(), name
-    w, origin = uf.io.read_plan(out / "planned.plan")
-    assert np.linalg.norm(w[0] - [0, 0, 20]) < 1e-3 and np.linalg.norm(w[-1] - [60, 50, 25]) < 1e-3
+    w, _origin = uf.io.read_plan(out / "planned.plan")
+    assert np.linalg.norm(w[0] - [0, 0, 20]) < 1e-3
+    assert np.linalg.norm(w[-1] - [60, 50, 25]) < 1e-3
     assert len(w) > 3  # the inserted turn points are exported too
 
 
 def test_cli_plan_rejects_complex_items(tmp_path, capsys):
-    from urbanflight.cli import main
 
-    plan = {"fileType": "Plan", "mission": {"plannedHomePosition": [47.0, 8.0, 400.0], "items": [
-        {"type": "ComplexItem", "complexItemType": "survey"}]}}
+    plan = {
+        "fileType": "Plan",
+        "mission": {
+            "plannedHomePosition": [47.0, 8.0, 400.0],
+            "items": [{"type": "ComplexItem", "complexItemType": "survey"}],
+        },
+    }
     p = tmp_path / "survey.plan"
     p.write_text(json.dumps(plan))
     assert main(["plan", str(p), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
-    assert "mission.items[0]" in err and "complex item" in err
+    assert "mission.items[0]" in err
+    assert "complex item" in err
 
 
 def test_geojson_city_mission(tmp_path):
     """A scenario over imported footprints: relative GeoJSON path, explicit origin, A* around them."""
-    import shutil
 
-    shutil.copy(os.path.join(os.path.dirname(__file__), "data", "buildings.geojson"), tmp_path / "b.geojson")
+    shutil.copy(Path(__file__).parent / "data" / "buildings.geojson", tmp_path / "b.geojson")
     (tmp_path / "city.toml").write_text(
         'name = "geojson"\n[city]\nsource = "b.geojson"\norigin_lla = [47.37, 8.54, 0.0]\n'
-        '[route]\nstart_m = [-20.0, -20.0, 12.0]\ngoal_m = [100.0, 130.0, 15.0]\n'
-        '[mission]\nduration_limit_s = 90.0\n')
+        "[route]\nstart_m = [-20.0, -20.0, 12.0]\ngoal_m = [100.0, 130.0, 15.0]\n"
+        "[mission]\nduration_limit_s = 90.0\n"
+    )
     s = mission.load_scenario(tmp_path / "city.toml")
     r = mission.run_mission(s)
     assert len(r.city) == 3
@@ -229,16 +277,16 @@ def test_geojson_city_mission(tmp_path):
 
 # ---- limits adapted to the wind (mission/adapt.py) -------------------------------------
 
+
 def _straight_north():
     return np.array([[0.0, 0.0, 30.0], [0.0, 150.0, 30.0]])
 
 
 def test_predicted_tilt_without_drag_is_the_planned_tilt():
-    from urbanflight import vehicles
-    from urbanflight.mission.adapt import DragModel, predicted_tilt
-    from urbanflight.planning import plan
 
-    traj = plan(_straight_north(), limits=mission.planner_limits(mission.default_scenario(), vehicles.s1000()))
+    traj = plan(
+        _straight_north(), limits=mission.planner_limits(mission.default_scenario(), vehicles.s1000())
+    )
     no_drag = DragModel(coeff_over_mass=np.zeros(3), wind_mps=np.zeros(3))
     need, tilt, tilt_drag, _ = predicted_tilt(traj, no_drag)
     smp = traj.sample(np.linspace(0.0, traj.duration, len(tilt)))
@@ -249,9 +297,6 @@ def test_predicted_tilt_without_drag_is_the_planned_tilt():
 
 
 def test_plan_adapted_slows_down_into_a_strong_headwind():
-    from urbanflight import vehicles
-    from urbanflight.mission.adapt import DragModel, plan_adapted, predicted_tilt
-    from urbanflight.planning import plan
 
     v = vehicles.s1000()
     lim = mission.planner_limits(mission.default_scenario(), v)
@@ -259,9 +304,19 @@ def test_plan_adapted_slows_down_into_a_strong_headwind():
     target = np.radians(40.0)
     nominal = plan(_straight_north(), limits=lim)
     assert predicted_tilt(nominal, drag)[0] > target  # the nominal plan would need too much tilt
-    res = plan_adapted(_straight_north(), lim, None, None, None, drag, max_tilt_with_drag_rad=target,
-                       min_tilt_rad=np.radians(15.0), min_speed_mps=2.0)
-    assert res.adapted and res.iterations >= 2
+    res = plan_adapted(
+        _straight_north(),
+        lim,
+        None,
+        None,
+        None,
+        drag,
+        max_tilt_with_drag_rad=target,
+        min_tilt_rad=np.radians(15.0),
+        min_speed_mps=2.0,
+    )
+    assert res.adapted
+    assert res.iterations >= 2
     # At most max_iterations (5) plans: within 1 deg of the target (the iteration's step is
     # the excess of tan(tilt), which converges from above), far below the nominal plan's need.
     assert res.predicted_tilt_rad <= target + np.radians(1.0)
@@ -270,9 +325,19 @@ def test_plan_adapted_slows_down_into_a_strong_headwind():
     assert res.limits.max_speed_mps < lim.max_speed_mps
     assert res.trajectory.duration > nominal.duration
     # In still air the same call keeps the nominal limits and plan.
-    calm = plan_adapted(_straight_north(), lim, None, None, None, DragModel.from_vehicle(v, np.zeros(3)),
-                        max_tilt_with_drag_rad=target, min_tilt_rad=np.radians(15.0), min_speed_mps=2.0)
-    assert not calm.adapted and calm.iterations == 1
+    calm = plan_adapted(
+        _straight_north(),
+        lim,
+        None,
+        None,
+        None,
+        DragModel.from_vehicle(v, np.zeros(3)),
+        max_tilt_with_drag_rad=target,
+        min_tilt_rad=np.radians(15.0),
+        min_speed_mps=2.0,
+    )
+    assert not calm.adapted
+    assert calm.iterations == 1
     assert calm.trajectory.duration == pytest.approx(nominal.duration)
 
 
@@ -280,8 +345,6 @@ def test_drag_coeff_margin_keeps_the_measured_drag_and_covers_a_larger_true_coef
     """DragModel.with_coeff_margin: at the velocity the drag was measured at, the margin
     model predicts the same drag; at a faster headwind it predicts at least what a vehicle
     with k x the nominal coefficient meets (the wind estimate derived with the nominal c)."""
-    from urbanflight import vehicles
-    from urbanflight.mission.adapt import DragModel
 
     v = vehicles.s1000()
     c = np.asarray(v.drag_coeff_n_per_mps2, dtype=float) / v.mass_kg
@@ -291,18 +354,18 @@ def test_drag_coeff_margin_keeps_the_measured_drag_and_covers_a_larger_true_coef
         return -model.coeff_over_mass * va * np.abs(va)
 
     k, w_true, v0 = 1.5, np.array([0.0, -8.0, 0.0]), np.zeros(3)  # hover in an 8 m/s north wind
-    s0 = -k * c * (v0 - w_true) * np.abs(v0 - w_true)             # what the estimator measures
-    w_hat = v0 + np.sign(s0) * np.sqrt(np.abs(s0) / c)            # its wind, with the nominal c
+    s0 = -k * c * (v0 - w_true) * np.abs(v0 - w_true)  # what the estimator measures
+    w_hat = v0 + np.sign(s0) * np.sqrt(np.abs(s0) / c)  # its wind, with the nominal c
     nominal = DragModel(coeff_over_mass=c, wind_mps=w_hat)
     margin = nominal.with_coeff_margin(k, v0)
-    assert drag(margin, v0) == pytest.approx(drag(nominal, v0))      # the measured drag is kept
-    assert margin.wind_mps == pytest.approx(w_true)                  # k = true ratio: the true wind
-    v_cruise = [0.0, 10.0, 0.0]                                      # north into the wind
+    assert drag(margin, v0) == pytest.approx(drag(nominal, v0))  # the measured drag is kept
+    assert margin.wind_mps == pytest.approx(w_true)  # k = true ratio: the true wind
+    v_cruise = [0.0, 10.0, 0.0]  # north into the wind
     true_drag = -k * c * (np.asarray(v_cruise) - w_true) * np.abs(np.asarray(v_cruise) - w_true)
     assert abs(drag(nominal, v_cruise)[1]) < 0.85 * abs(true_drag[1])  # nominal c under-predicts
     assert drag(margin, v_cruise) == pytest.approx(true_drag)
     assert nominal.with_coeff_margin(1.0, v0).wind_mps == pytest.approx(w_hat)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="must be finite and > 0"):
         nominal.with_coeff_margin(0.0, v0)
 
 
@@ -310,15 +373,18 @@ def test_default_scenario_plans_with_the_drag_coeff_margin():
     assert mission.default_scenario().planner.drag_coeff_margin == 1.5
 
 
-@pytest.mark.parametrize("section, field, value", [
-    ("planner", "min_speed_mps", 20.0),
-    ("planner", "min_tilt_deg", 50.0),
-    ("planner", "max_tilt_with_drag_deg", 80.0),
-    ("planner", "drag_coeff_margin", 0.0),
-    ("occupancy", "tracking_margin_m", -1.0),
-    ("mission", "min_thrust_to_weight_after_failure", 0.5),
-    ("mission", "thrust_fraction_after_failure", 1.5),
-])
+@pytest.mark.parametrize(
+    ("section", "field", "value"),
+    [
+        ("planner", "min_speed_mps", 20.0),
+        ("planner", "min_tilt_deg", 50.0),
+        ("planner", "max_tilt_with_drag_deg", 80.0),
+        ("planner", "drag_coeff_margin", 0.0),
+        ("occupancy", "tracking_margin_m", -1.0),
+        ("mission", "min_thrust_to_weight_after_failure", 0.5),
+        ("mission", "thrust_fraction_after_failure", 1.5),
+    ],
+)
 def test_robustness_fields_are_validated(section, field, value):
     s = mission.default_scenario()
     setattr(getattr(s, section), field, value)
@@ -330,9 +396,6 @@ def test_plan_adapted_retries_a_first_plan_the_held_drag_makes_infeasible():
     """A held drag that needs 37 deg at rest is beyond the 35 deg planning limit (the
     planner rejects it) but within max_tilt_with_drag (40): plan_adapted plans once more
     at that tilt and 70 % of the speed instead of failing."""
-    from urbanflight import Error, vehicles
-    from urbanflight.mission.adapt import DragModel, hover_tilt, plan_adapted
-    from urbanflight.planning import DisturbanceEstimate, plan
 
     v = vehicles.s1000()
     lim = mission.planner_limits(mission.default_scenario(), v)
@@ -340,41 +403,60 @@ def test_plan_adapted_retries_a_first_plan_the_held_drag_makes_infeasible():
     assert math.degrees(hover_tilt(dist)) == pytest.approx(37.0)
     with pytest.raises(Error):
         plan(_straight_north(), limits=lim, disturbance=dist)
-    res = plan_adapted(_straight_north(), lim, None, None, dist, DragModel.from_vehicle(v, np.zeros(3)),
-                       max_tilt_with_drag_rad=math.radians(40.0), min_tilt_rad=math.radians(15.0),
-                       min_speed_mps=2.0)
+    res = plan_adapted(
+        _straight_north(),
+        lim,
+        None,
+        None,
+        dist,
+        DragModel.from_vehicle(v, np.zeros(3)),
+        max_tilt_with_drag_rad=math.radians(40.0),
+        min_tilt_rad=math.radians(15.0),
+        min_speed_mps=2.0,
+    )
     assert res.limits.max_tilt_rad == pytest.approx(math.radians(40.0))
     assert res.limits.max_speed_mps == pytest.approx(0.7 * lim.max_speed_mps)
     # Beyond max_tilt_with_drag the planner's error comes through.
     too_much = DisturbanceEstimate(drag_accel_mps2=[9.80665 * math.tan(math.radians(44.0)), 0.0, 0.0])
     with pytest.raises(Error):
-        plan_adapted(_straight_north(), lim, None, None, too_much, DragModel.from_vehicle(v, np.zeros(3)),
-                     max_tilt_with_drag_rad=math.radians(40.0), min_tilt_rad=math.radians(15.0), min_speed_mps=2.0)
+        plan_adapted(
+            _straight_north(),
+            lim,
+            None,
+            None,
+            too_much,
+            DragModel.from_vehicle(v, np.zeros(3)),
+            max_tilt_with_drag_rad=math.radians(40.0),
+            min_tilt_rad=math.radians(15.0),
+            min_speed_mps=2.0,
+        )
 
 
 def test_plan_adapted_never_lowers_the_tilt_below_what_the_held_drag_needs():
     """A strong headwind model with a held drag of 25 deg at rest: the lowered tilt limits
     stay >= 25 + 3 deg (lower ones are infeasible), and the plan slows down instead."""
-    from urbanflight import vehicles
-    from urbanflight.mission.adapt import DragModel, plan_adapted
-    from urbanflight.planning import DisturbanceEstimate
 
     v = vehicles.s1000()
     lim = mission.planner_limits(mission.default_scenario(), v)
     dist = DisturbanceEstimate(drag_accel_mps2=[0.0, -9.80665 * math.tan(math.radians(25.0)), 0.0])
     drag = DragModel.from_vehicle(v, [0.0, -12.0, 0.0])
-    res = plan_adapted(_straight_north(), lim, None, None, dist, drag, max_tilt_with_drag_rad=math.radians(40.0),
-                       min_tilt_rad=math.radians(15.0), min_speed_mps=2.0)
+    res = plan_adapted(
+        _straight_north(),
+        lim,
+        None,
+        None,
+        dist,
+        drag,
+        max_tilt_with_drag_rad=math.radians(40.0),
+        min_tilt_rad=math.radians(15.0),
+        min_speed_mps=2.0,
+    )
     assert res.adapted
     assert res.limits.max_tilt_rad >= math.radians(28.0) - 1e-9
     assert res.limits.max_speed_mps < lim.max_speed_mps
 
 
 def test_disturbance_at_rest_keeps_the_vertical_drag_and_uses_the_wind_model():
-    from urbanflight import vehicles
-    from urbanflight.mission.adapt import DragModel
-    from urbanflight.mission.run import disturbance_at_rest
-    from urbanflight.planning import DisturbanceEstimate
 
     v = vehicles.s1000()
     drag = DragModel.from_vehicle(v, [5.0, 0.0, 0.0])
@@ -382,14 +464,16 @@ def test_disturbance_at_rest_keeps_the_vertical_drag_and_uses_the_wind_model():
     rest = disturbance_at_rest(dist, drag)
     s = np.asarray(rest.drag_accel_mps2)
     assert s[0] == pytest.approx(drag.coeff_over_mass[0] * 25.0)  # the wind pushes east at rest
-    assert s[1] == pytest.approx(0.0) and s[2] == pytest.approx(-1.5)
+    assert s[1] == pytest.approx(0.0)
+    assert s[2] == pytest.approx(-1.5)
 
 
 # ---- fuzz findings (tests/fuzz/corpus/scenario/, docs/fuzzing.md) -------------------------
 
+
 def test_scenario_file_not_utf8_or_nested_too_deeply_is_invalid_input(tmp_path):
     p = tmp_path / "bad.toml"
-    p.write_bytes(b"name = \"\xd8\"\n")  # used to leak UnicodeDecodeError
+    p.write_bytes(b'name = "\xd8"\n')  # used to leak UnicodeDecodeError
     with pytest.raises(uf.InvalidInputError, match="not valid TOML"):
         mission.load_scenario(p)
     p.write_text("x = " + "[" * 5000 + "]" * 5000 + "\n")
@@ -397,22 +481,27 @@ def test_scenario_file_not_utf8_or_nested_too_deeply_is_invalid_input(tmp_path):
         mission.load_scenario(p)
 
 
-@pytest.mark.parametrize("data, field", [
-    ({"seed": 2**63}, "seed"),                          # float(2**63) == float(2**63 - 1)
-    ({"seed": 10**400}, "seed"),                        # used to leak OverflowError
-    ({"battery": {"cells": 10**400}}, "battery.cells"),
-    ({"planner": {"max_speed_mps": 10**400}}, "planner.max_speed_mps"),
-    ({"vehicle": {"preset": ["s1000"]}}, "vehicle.preset"),
-    ({"name": "\ud800"}, "name"),                       # not writable as TOML (UTF-8)
-    ({"city": {"source": "."}}, "city.source"),         # a directory is no GeoJSON file
-])
+@pytest.mark.parametrize(
+    ("data", "field"),
+    [
+        ({"seed": 2**63}, "seed"),  # float(2**63) == float(2**63 - 1)
+        ({"seed": 10**400}, "seed"),  # used to leak OverflowError
+        ({"battery": {"cells": 10**400}}, "battery.cells"),
+        ({"planner": {"max_speed_mps": 10**400}}, "planner.max_speed_mps"),
+        ({"vehicle": {"preset": ["s1000"]}}, "vehicle.preset"),
+        ({"name": "\ud800"}, "name"),  # not writable as TOML (UTF-8)
+        ({"city": {"source": "."}}, "city.source"),  # a directory is no GeoJSON file
+    ],
+)
 def test_bad_scenario_dict_names_the_field(tmp_path, data, field):
     with pytest.raises(uf.InvalidInputError, match=field.replace(".", r"\.")):
         mission.scenario_from_dict(data, base_dir=str(tmp_path))
 
 
 def test_scenario_round_trips_names_with_control_characters():
-    import tomllib
+
     s = mission.scenario_from_dict({"name": 'a "quoted" \\ name\nline\ttab\x01\x7f é', "seed": 2**63 - 1})
     back = mission.scenario_from_dict(tomllib.loads(mission.scenario_to_toml(s)))
-    assert back == s and back.name == s.name and back.seed == 2**63 - 1
+    assert back == s
+    assert back.name == s.name
+    assert back.seed == 2**63 - 1

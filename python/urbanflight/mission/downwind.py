@@ -29,18 +29,18 @@ with the drag at its own air velocity (the estimator's body-axis model, level at
 thrust, tilt, body rate, yaw rate and acceleration, ground speed. Pure Python over
 numpy; the closed loop flies it as a tabulated reference (``ClosedLoop.set_tabulated_reference``).
 """
+
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 
 from .._core import GRAVITY
 from ..planning import Samples
 
-__all__ = ["DownwindTrajectory", "downwind_trajectory", "TABLE_DT_S"]
+__all__ = ["TABLE_DT_S", "DownwindTrajectory", "downwind_trajectory"]
 
 # Tabulation step of the reference the closed loop follows (linear interpolation between).
 TABLE_DT_S = 0.005
@@ -51,8 +51,8 @@ CHECK_DT_S = 0.01
 def _smoothstep(tau):
     """Quintic smooth step and its first two derivatives (zero at both ends)."""
     tau = np.clip(tau, 0.0, 1.0)
-    s = tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau * tau)
-    ds = 30.0 * tau ** 2 * (1.0 - tau) ** 2
+    s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau * tau)
+    ds = 30.0 * tau**2 * (1.0 - tau) ** 2
     dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
     return s, ds, dds
 
@@ -66,7 +66,9 @@ def drag_level(coeff_over_mass, v_air, yaw):
     s = R_z (-(c/m) o v_b |v_b|), v_b = R_z^T v_air, per row (N, 3)."""
     v_air = np.atleast_2d(v_air)
     c, s = np.cos(yaw), np.sin(yaw)
-    vb = np.stack([c * v_air[:, 0] + s * v_air[:, 1], -s * v_air[:, 0] + c * v_air[:, 1], v_air[:, 2]], axis=1)
+    vb = np.stack(
+        [c * v_air[:, 0] + s * v_air[:, 1], -s * v_air[:, 0] + c * v_air[:, 1], v_air[:, 2]], axis=1
+    )
     db = -np.asarray(coeff_over_mass, dtype=float) * vb * np.abs(vb)
     return np.stack([c * db[:, 0] - s * db[:, 1], s * db[:, 0] + c * db[:, 1], db[:, 2]], axis=1)
 
@@ -81,18 +83,18 @@ class DownwindTrajectory:
     concurrently.
     """
 
-    p0: np.ndarray             # start position (ENU)
-    h: np.ndarray              # unit horizontal direction of the air velocity
-    sigma0_mps: float          # air speed at the start (along h)
-    sigma_c_mps: float         # cruise air speed
-    decel_mps2: float          # A
-    jerk_mps3: float           # J of the end of the deceleration
-    wind_mps: np.ndarray       # the (horizontal) wind the flight drifts with
-    yaw0_rad: float            # start yaw
-    yaw_blend_s: float         # blend from the start yaw to the ground-velocity heading
+    p0: np.ndarray  # start position (ENU)
+    h: np.ndarray  # unit horizontal direction of the air velocity
+    sigma0_mps: float  # air speed at the start (along h)
+    sigma_c_mps: float  # cruise air speed
+    decel_mps2: float  # A
+    jerk_mps3: float  # J of the end of the deceleration
+    wind_mps: np.ndarray  # the (horizontal) wind the flight drifts with
+    yaw0_rad: float  # start yaw
+    yaw_blend_s: float  # blend from the start yaw to the ground-velocity heading
     coeff_over_mass: np.ndarray  # drag model c / m per body axis (1/m)
-    drag_z_mps2: float         # vertical drag held (the estimate's: a mass error)
-    duration: float = 0.0      # set by the supervisor's choice of landing point
+    drag_z_mps2: float  # vertical drag held (the estimate's: a mass error)
+    duration: float = 0.0  # set by the supervisor's choice of landing point
 
     # ----- the speed profile ------------------------------------------------------
     @property
@@ -117,7 +119,7 @@ class DownwindTrajectory:
         t1 = self.t_decel_s - t2
         s1 = s0 - a * t1
         x1 = s0 * t1 - 0.5 * a * t1 * t1
-        x2 = x1 + s1 * t2 - 0.5 * a * t2 * t2 + j * t2 ** 3 / 6.0
+        x2 = x1 + s1 * t2 - 0.5 * a * t2 * t2 + j * t2**3 / 6.0
         tau1 = np.minimum(t, t1)
         x = s0 * tau1 - 0.5 * a * tau1 * tau1
         sig = s0 - a * tau1
@@ -125,7 +127,7 @@ class DownwindTrajectory:
         jer = np.zeros_like(t)
         r = (t >= t1) & (t < t1 + t2)
         tau = np.clip(t - t1, 0.0, t2)
-        x = np.where(t >= t1, x1 + s1 * tau - 0.5 * a * tau * tau + j * tau ** 3 / 6.0, x)
+        x = np.where(t >= t1, x1 + s1 * tau - 0.5 * a * tau * tau + j * tau**3 / 6.0, x)
         sig = np.where(t >= t1, s1 - a * tau + 0.5 * j * tau * tau, sig)
         acc = np.where(r, -a + j * tau, acc)
         jer = np.where(r, j, jer)
@@ -199,9 +201,19 @@ class DownwindTrajectory:
         yaw_e = np.arctan2(rot[:, 1, 0], rot[:, 0, 0])
         euler = np.stack([roll, pitch, yaw_e], axis=1)
         quat = _quaternions(rot)
-        return Samples(time=t, position=pos, velocity=vel, acceleration=a, jerk=j, euler=euler,
-                       body_rate=body_rate, air_body_rate=body_rate, quaternion=quat,
-                       thrust=np.linalg.norm(f, axis=1), segment=np.zeros(len(t), dtype=int))
+        return Samples(
+            time=t,
+            position=pos,
+            velocity=vel,
+            acceleration=a,
+            jerk=j,
+            euler=euler,
+            body_rate=body_rate,
+            air_body_rate=body_rate,
+            quaternion=quat,
+            thrust=np.linalg.norm(f, axis=1),
+            segment=np.zeros(len(t), dtype=int),
+        )
 
     # ----- the planner's interface that the mission's consumers read ------------------
     @property
@@ -219,11 +231,18 @@ class DownwindTrajectory:
     def table(self, t_end_s: float, dt_s: float = TABLE_DT_S) -> dict:
         """The reference tabulated on [0, t_end_s] every dt_s (what the closed loop follows)."""
         n = int(math.ceil(t_end_s / dt_s)) + 1
-        t, pos, vel, a, j, yaw, yaw_rate, _ = self.kinematics(np.arange(n) * dt_s)
-        return {"dt_s": dt_s, "position": pos, "velocity": vel, "acceleration": a, "jerk": j, "yaw": yaw,
-                "yaw_rate": yaw_rate}
+        _, pos, vel, a, j, yaw, yaw_rate, _ = self.kinematics(np.arange(n) * dt_s)
+        return {
+            "dt_s": dt_s,
+            "position": pos,
+            "velocity": vel,
+            "acceleration": a,
+            "jerk": j,
+            "yaw": yaw,
+            "yaw_rate": yaw_rate,
+        }
 
-    def check(self, limits, t_end_s: float, max_speed_mps: float) -> Optional[str]:
+    def check(self, limits, t_end_s: float, max_speed_mps: float) -> str | None:
         """None when the reference on [0, t_end_s] keeps the limits (PlannerLimits: thrust,
         tilt, body rate, yaw rate and yaw acceleration; ground speed at most max_speed_mps)
         with the drag at its own air velocity, else which limit fails, where and by how much."""
@@ -233,12 +252,14 @@ class DownwindTrajectory:
         f_norm = smp.thrust
         tilt = np.arccos(np.clip(np.cos(smp.euler[:, 0]) * np.cos(smp.euler[:, 1]), -1.0, 1.0))
         tol = 1.0 + 1e-6
-        checks = (("max_thrust_mps2", f_norm, limits.max_thrust_mps2),
-                  ("max_tilt_rad", tilt, limits.max_tilt_rad),
-                  ("max_body_rate_radps", np.linalg.norm(smp.body_rate, axis=1), limits.max_body_rate_radps),
-                  ("max_yaw_rate_radps", np.abs(yaw_rate), limits.max_yaw_rate_radps),
-                  ("max_yaw_accel_radps2", np.abs(yaw_acc), limits.max_yaw_accel_radps2),
-                  ("max_speed_mps", np.linalg.norm(vel, axis=1), max_speed_mps))
+        checks = (
+            ("max_thrust_mps2", f_norm, limits.max_thrust_mps2),
+            ("max_tilt_rad", tilt, limits.max_tilt_rad),
+            ("max_body_rate_radps", np.linalg.norm(smp.body_rate, axis=1), limits.max_body_rate_radps),
+            ("max_yaw_rate_radps", np.abs(yaw_rate), limits.max_yaw_rate_radps),
+            ("max_yaw_accel_radps2", np.abs(yaw_acc), limits.max_yaw_accel_radps2),
+            ("max_speed_mps", np.linalg.norm(vel, axis=1), max_speed_mps),
+        )
         for name, values, limit in checks:
             k = int(np.argmax(values))
             if values[k] > limit * tol:
@@ -270,8 +291,17 @@ def _quaternions(rot) -> np.ndarray:
     return out
 
 
-def downwind_trajectory(p0, v0, yaw0_rad: float, wind_mps, coeff_over_mass, drag_z_mps2: float,
-                        horizontal_authority_mps2: float, limits, drag_fraction: float = 0.7) -> DownwindTrajectory:
+def downwind_trajectory(
+    p0,
+    v0,
+    yaw0_rad: float,
+    wind_mps,
+    coeff_over_mass,
+    drag_z_mps2: float,
+    horizontal_authority_mps2: float,
+    limits,
+    drag_fraction: float = 0.7,
+) -> DownwindTrajectory:
     """The downwind reference from position p0, ground velocity v0 and yaw (module
     docstring) in the estimated wind, for a vehicle with the horizontal authority H
     (HoldAuthority.horizontal_available_mps2) under the derated limits. The cruise air speed
@@ -299,16 +329,28 @@ def downwind_trajectory(p0, v0, yaw0_rad: float, wind_mps, coeff_over_mass, drag
     jerk = 0.25 * limits.max_body_rate_radps * GRAVITY
     if decel > 0.0 and sigma0 - sigma_c < decel * decel / jerk:
         decel = math.sqrt(jerk * (sigma0 - sigma_c))  # too short for a plateau: the ramp alone
-    traj = DownwindTrajectory(p0=p0, h=h, sigma0_mps=sigma0, sigma_c_mps=sigma_c, decel_mps2=decel, jerk_mps3=jerk,
-                              wind_mps=w, yaw0_rad=float(yaw0_rad), yaw_blend_s=1.0, coeff_over_mass=cm,
-                              drag_z_mps2=float(drag_z_mps2))
+    traj = DownwindTrajectory(
+        p0=p0,
+        h=h,
+        sigma0_mps=sigma0,
+        sigma_c_mps=sigma_c,
+        decel_mps2=decel,
+        jerk_mps3=jerk,
+        wind_mps=w,
+        yaw0_rad=float(yaw0_rad),
+        yaw_blend_s=1.0,
+        coeff_over_mass=cm,
+        drag_z_mps2=float(drag_z_mps2),
+    )
     # The yaw blend: long enough for 90 % of the yaw rate and yaw acceleration limits.
     for tb in (1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0):
         traj.yaw_blend_s = tb
         t_end = traj.t_decel_s + tb + 1.0
         t = np.arange(0.0, t_end, CHECK_DT_S)
         _, _, _, _, _, _, yr, ya = traj.kinematics(t)
-        if np.max(np.abs(yr)) <= 0.9 * limits.max_yaw_rate_radps and \
-                np.max(np.abs(ya)) <= 0.9 * limits.max_yaw_accel_radps2:
+        if (
+            np.max(np.abs(yr)) <= 0.9 * limits.max_yaw_rate_radps
+            and np.max(np.abs(ya)) <= 0.9 * limits.max_yaw_accel_radps2
+        ):
             break
     return traj

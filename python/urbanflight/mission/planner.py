@@ -6,11 +6,11 @@ hold, a landing, a downwind flight to a clear landing).
 
 Everything here plans only; the closed loop flies what the supervisor hands it.
 """
+
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 
@@ -19,8 +19,16 @@ from ..planning import DisturbanceEstimate, PlannerLimits, StartState, Trajector
 from .adapt import DragModel, plan_adapted
 from .scenario import Scenario
 
-__all__ = ["MissionPlanner", "HoldAuthority", "balanced_thrust_n", "disturbance_at_rest", "planning_disturbance",
-           "start_state", "LANDING_DESCENT_SPEED_MPS", "BRAKE_SPEED_MPS"]
+__all__ = [
+    "BRAKE_SPEED_MPS",
+    "LANDING_DESCENT_SPEED_MPS",
+    "HoldAuthority",
+    "MissionPlanner",
+    "balanced_thrust_n",
+    "disturbance_at_rest",
+    "planning_disturbance",
+    "start_state",
+]
 
 # Planned speed of a landing's descent (m/s, vertical part).
 LANDING_DESCENT_SPEED_MPS = 1.5
@@ -52,7 +60,9 @@ def start_state(position, velocity, yaw_rad, acceleration=None) -> StartState:
     return start
 
 
-def planning_disturbance(est, t_s: float, use: bool, max_air_rate_radps: float = math.inf) -> DisturbanceEstimate:
+def planning_disturbance(
+    est, t_s: float, use: bool, max_air_rate_radps: float = math.inf
+) -> DisturbanceEstimate:
     """The latest estimate for the planner, held constant over the plan: the estimator's
     rates (gust-driven, several m/s^3) extrapolated linearly over a 30 s plan would make
     up drag that never comes; replanning every few seconds refreshes the value instead.
@@ -65,8 +75,12 @@ def planning_disturbance(est, t_s: float, use: bool, max_air_rate_radps: float =
     n = float(np.linalg.norm(w))
     if n > max_air_rate_radps:
         w = w * (max_air_rate_radps / n)
-    return DisturbanceEstimate(time_s=t_s, drag_accel_mps2=np.asarray(est.drag_accel_mps2),
-                               wind_mps=np.asarray(est.wind_mps), air_angular_velocity_radps=w)
+    return DisturbanceEstimate(
+        time_s=t_s,
+        drag_accel_mps2=np.asarray(est.drag_accel_mps2),
+        wind_mps=np.asarray(est.wind_mps),
+        air_angular_velocity_radps=w,
+    )
 
 
 def disturbance_at_rest(dist: DisturbanceEstimate, drag: DragModel) -> DisturbanceEstimate:
@@ -75,8 +89,12 @@ def disturbance_at_rest(dist: DisturbanceEstimate, drag: DragModel) -> Disturban
     s = np.asarray(dist.drag_accel_mps2, dtype=float).copy()
     w = np.asarray(drag.wind_mps, dtype=float)
     s[:2] = drag.coeff_over_mass[:2] * w[:2] * np.abs(w[:2])
-    return DisturbanceEstimate(time_s=dist.time_s, drag_accel_mps2=s, wind_mps=np.asarray(dist.wind_mps),
-                               air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps))
+    return DisturbanceEstimate(
+        time_s=dist.time_s,
+        drag_accel_mps2=s,
+        wind_mps=np.asarray(dist.wind_mps),
+        air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps),
+    )
 
 
 def balanced_thrust_n(vehicle, failed) -> tuple:
@@ -93,19 +111,25 @@ class HoldAuthority:
     """Can the derated vehicle hold a point in the estimated wind (docs/mission.md
     "Derated vehicle in a strong wind")? Specific forces per nominal mass (m/s^2)."""
 
-    thrust_available_mps2: float  # derated thrust limit (thrust_fraction_after_failure of the balanced thrust)
-    tilt_available_rad: float     # the planning tilt limit
-    thrust_needed_mps2: float     # |g e_z - s_rest|: holding the drag at rest and the weight
-    tilt_needed_rad: float        # its tilt
-    horizontal_available_mps2: float  # the largest horizontal force the vehicle can add while carrying its weight
-    drag_at_rest_mps2: float      # |s_rest| horizontal: the wind's push on the vehicle at rest
-    wind_mps: np.ndarray          # the estimated wind (ENU)
-    drift_speed_mps: float        # steady drift speed downwind when it cannot hold (0 when it can)
+    thrust_available_mps2: (
+        float  # derated thrust limit (thrust_fraction_after_failure of the balanced thrust)
+    )
+    tilt_available_rad: float  # the planning tilt limit
+    thrust_needed_mps2: float  # |g e_z - s_rest|: holding the drag at rest and the weight
+    tilt_needed_rad: float  # its tilt
+    horizontal_available_mps2: (
+        float  # the largest horizontal force the vehicle can add while carrying its weight
+    )
+    drag_at_rest_mps2: float  # |s_rest| horizontal: the wind's push on the vehicle at rest
+    wind_mps: np.ndarray  # the estimated wind (ENU)
+    drift_speed_mps: float  # steady drift speed downwind when it cannot hold (0 when it can)
 
     @property
     def can_hold(self) -> bool:
-        return (self.thrust_needed_mps2 <= self.thrust_available_mps2
-                and self.tilt_needed_rad <= self.tilt_available_rad)
+        return (
+            self.thrust_needed_mps2 <= self.thrust_available_mps2
+            and self.tilt_needed_rad <= self.tilt_available_rad
+        )
 
     @property
     def can_carry_weight(self) -> bool:
@@ -120,18 +144,21 @@ class MissionPlanner:
     it calls it from one thread); its inputs are not modified.
     """
 
-    def __init__(self, scenario: Scenario, vehicle, occupancy: Optional[OccupancyMap], base_limits: PlannerLimits):
+    def __init__(
+        self, scenario: Scenario, vehicle, occupancy: OccupancyMap | None, base_limits: PlannerLimits
+    ):
         self.s = scenario
         self.vehicle = vehicle
         self.occupancy = occupancy
         self.base_limits = base_limits
-        self.last_error: Optional[Exception] = None  # why the last brake() found no line
+        self.last_error: Exception | None = None  # why the last brake() found no line
 
     # ----- the route -----------------------------------------------------------------
     def disturbance(self, est, t_s: float) -> DisturbanceEstimate:
         """The estimate the planner holds over a plan made at loop time t_s."""
-        return planning_disturbance(est, t_s, self.s.planner.use_disturbance,
-                                    0.5 * self.base_limits.max_body_rate_radps)
+        return planning_disturbance(
+            est, t_s, self.s.planner.use_disturbance, 0.5 * self.base_limits.max_body_rate_radps
+        )
 
     def plan(self, waypoints, limits, start, dist, est, velocity_mps=None) -> Trajectory:
         """One plan: with `limits`, adapted to the estimated wind and drag when
@@ -145,10 +172,14 @@ class MissionPlanner:
         wind_hat = np.asarray(est.wind_mps, dtype=float) if p.use_disturbance else np.zeros(3)
         drag = DragModel.from_vehicle(self.vehicle, wind_hat)
         if p.use_disturbance and p.drag_coeff_margin != 1.0:
-            drag = drag.with_coeff_margin(p.drag_coeff_margin, np.zeros(3) if velocity_mps is None else velocity_mps)
-        kw = dict(max_tilt_with_drag_rad=math.radians(p.max_tilt_with_drag_deg),
-                  min_tilt_rad=min(math.radians(p.min_tilt_deg), limits.max_tilt_rad),
-                  min_speed_mps=min(p.min_speed_mps, limits.max_speed_mps))
+            drag = drag.with_coeff_margin(
+                p.drag_coeff_margin, np.zeros(3) if velocity_mps is None else velocity_mps
+            )
+        kw = {
+            "max_tilt_with_drag_rad": math.radians(p.max_tilt_with_drag_deg),
+            "min_tilt_rad": min(math.radians(p.min_tilt_deg), limits.max_tilt_rad),
+            "min_speed_mps": min(p.min_speed_mps, limits.max_speed_mps),
+        }
         try:
             res = plan_adapted(waypoints, limits, occ, start, dist, drag, **kw)
         except Error:
@@ -165,9 +196,15 @@ class MissionPlanner:
     def reroute(self, start, goal) -> np.ndarray:
         """A* waypoints from `start` to `goal` (the scenario's search parameters)."""
         r = self.s.route
-        route = find_route(self.occupancy, np.asarray(start, dtype=float), np.asarray(goal, dtype=float),
-                           resolution_m=r.search_resolution_m, vertical_resolution_m=r.vertical_resolution_m,
-                           clearance_weight=r.clearance_weight, clearance_radius_m=r.clearance_radius_m)
+        route = find_route(
+            self.occupancy,
+            np.asarray(start, dtype=float),
+            np.asarray(goal, dtype=float),
+            resolution_m=r.search_resolution_m,
+            vertical_resolution_m=r.vertical_resolution_m,
+            clearance_weight=r.clearance_weight,
+            clearance_radius_m=r.clearance_radius_m,
+        )
         return np.asarray(route.waypoints, dtype=float)
 
     # ----- rotor failures ------------------------------------------------------------
@@ -178,7 +215,9 @@ class MissionPlanner:
         t_bal, _ = balanced_thrust_n(self.vehicle, failed)
         base = self.base_limits
         lim = base.copy()
-        lim.max_thrust_mps2 = min(base.max_thrust_mps2, m.thrust_fraction_after_failure * t_bal / self.vehicle.mass_kg)
+        lim.max_thrust_mps2 = min(
+            base.max_thrust_mps2, m.thrust_fraction_after_failure * t_bal / self.vehicle.mass_kg
+        )
         lim.max_yaw_rate_radps = 0.5 * base.max_yaw_rate_radps
         lim.max_yaw_accel_radps2 = 0.5 * base.max_yaw_accel_radps2
         return lim
@@ -197,7 +236,8 @@ class MissionPlanner:
         if ratio < m.min_thrust_to_weight_after_failure:
             return self.base_limits, (
                 f"rotors {failed} failed: torque-balanced thrust {t_bal:.0f} N is {ratio:.2f} x the "
-                f"estimated weight (< {m.min_thrust_to_weight_after_failure:g})")
+                f"estimated weight (< {m.min_thrust_to_weight_after_failure:g})"
+            )
         return self.derated_limits(failed), None
 
     def hold_authority(self, failed, est) -> HoldAuthority:
@@ -210,7 +250,9 @@ class MissionPlanner:
         |w| (1 - sqrt(H / |s_rest|))."""
         lim = self.derated_limits(failed)
         wind = np.asarray(est.wind_mps, dtype=float)
-        dist = DisturbanceEstimate(drag_accel_mps2=np.asarray(est.drag_accel_mps2, dtype=float), wind_mps=wind)
+        dist = DisturbanceEstimate(
+            drag_accel_mps2=np.asarray(est.drag_accel_mps2, dtype=float), wind_mps=wind
+        )
         s = np.asarray(disturbance_at_rest(dist, DragModel.from_vehicle(self.vehicle, wind)).drag_accel_mps2)
         f = np.array([-s[0], -s[1], GRAVITY - s[2]])
         f_z = max(float(f[2]), 0.0)
@@ -222,11 +264,16 @@ class MissionPlanner:
         drift = 0.0
         if s_xy > h_avail:
             drift = w_xy * (1.0 - math.sqrt(h_avail / s_xy)) if s_xy > 0.0 else 0.0
-        return HoldAuthority(thrust_available_mps2=f_max, tilt_available_rad=tilt_max,
-                             thrust_needed_mps2=float(np.linalg.norm(f)),
-                             tilt_needed_rad=float(math.atan2(math.hypot(f[0], f[1]), f[2])),
-                             horizontal_available_mps2=float(h_avail), drag_at_rest_mps2=s_xy, wind_mps=wind,
-                             drift_speed_mps=float(drift))
+        return HoldAuthority(
+            thrust_available_mps2=f_max,
+            tilt_available_rad=tilt_max,
+            thrust_needed_mps2=float(np.linalg.norm(f)),
+            tilt_needed_rad=float(math.atan2(math.hypot(f[0], f[1]), f[2])),
+            horizontal_available_mps2=float(h_avail),
+            drag_at_rest_mps2=s_xy,
+            wind_mps=wind,
+            drift_speed_mps=float(drift),
+        )
 
     # ----- emergency primitives ------------------------------------------------------
     @staticmethod
@@ -240,10 +287,14 @@ class MissionPlanner:
         cap = 0.7 * authority.horizontal_available_mps2
         if s_xy > cap:
             s[:2] *= cap / s_xy
-        return DisturbanceEstimate(time_s=dist.time_s, drag_accel_mps2=s, wind_mps=np.asarray(dist.wind_mps),
-                                   air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps))
+        return DisturbanceEstimate(
+            time_s=dist.time_s,
+            drag_accel_mps2=s,
+            wind_mps=np.asarray(dist.wind_mps),
+            air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps),
+        )
 
-    def _brake_lines(self, start: StartState, limits: PlannerLimits, hold_z_m: Optional[float]):
+    def _brake_lines(self, start: StartState, limits: PlannerLimits, hold_z_m: float | None):
         """(limits with the speed capped at BRAKE_SPEED_MPS, [end points of candidate braking
         lines, shortest first]) from the start state along its horizontal velocity (or its
         heading when at rest), from the braking distance at the planning tilt up."""
@@ -267,8 +318,13 @@ class MissionPlanner:
             ends.append(p1)
         return lim, ends
 
-    def brake(self, start: StartState, limits: PlannerLimits, dist: DisturbanceEstimate,
-              hold_z_m: Optional[float] = None) -> Optional[Trajectory]:
+    def brake(
+        self,
+        start: StartState,
+        limits: PlannerLimits,
+        dist: DisturbanceEstimate,
+        hold_z_m: float | None = None,
+    ) -> Trajectory | None:
         """A planned stop from the moving start state: a straight braking line along the
         horizontal velocity, flown by the planner's moving-start primitives (a straight leg
         when the start is on the line, else the lateral correction that joins it, or the
@@ -283,15 +339,18 @@ class MissionPlanner:
         self.last_error = None
         for p1 in ends:
             try:
-                return plan(np.array([p0, p1]), limits=lim, obstacles=self.occupancy, start=start, disturbance=dist)
+                return plan(
+                    np.array([p0, p1]), limits=lim, obstacles=self.occupancy, start=start, disturbance=dist
+                )
             except Error as exc:
                 self.last_error = exc
                 if _blocked(exc):
                     break  # a longer line along the same direction is blocked too
         return None
 
-    def landing(self, start: StartState, limits: PlannerLimits, dist: DisturbanceEstimate,
-                drift_mps: np.ndarray) -> Trajectory:
+    def landing(
+        self, start: StartState, limits: PlannerLimits, dist: DisturbanceEstimate, drift_mps: np.ndarray
+    ) -> Trajectory:
         """A planned landing from the moving start state: the braking line of brake() (when
         moving), then a descent to the ground (z = 0) along the line the vehicle is expected
         to drift on (drift_mps, horizontal), the speed capped at BRAKE_SPEED_MPS on the
@@ -307,8 +366,10 @@ class MissionPlanner:
         t_down = max(p0[2], 0.0) / LANDING_DESCENT_SPEED_MPS
         lim_brake, ends = self._brake_lines(start, limits, None)
         lim = limits.copy()
-        lim.max_speed_mps = min(lim.max_speed_mps, max(lim_brake.max_speed_mps, math.hypot(
-            LANDING_DESCENT_SPEED_MPS, float(np.linalg.norm(drift)))))
+        lim.max_speed_mps = min(
+            lim.max_speed_mps,
+            max(lim_brake.max_speed_mps, math.hypot(LANDING_DESCENT_SPEED_MPS, float(np.linalg.norm(drift)))),
+        )
         routes = []
         if math.hypot(v0[0], v0[1]) > 0.1:
             for p1 in ends:
@@ -319,7 +380,9 @@ class MissionPlanner:
         p2[2] = 0.0
         routes.append(np.array([p0, p2]))
         s_v = np.asarray(dist.drag_accel_mps2, dtype=float) * np.array([0.0, 0.0, 1.0])
-        calm = DisturbanceEstimate(time_s=dist.time_s, drag_accel_mps2=s_v, wind_mps=np.asarray(dist.wind_mps))
+        calm = DisturbanceEstimate(
+            time_s=dist.time_s, drag_accel_mps2=s_v, wind_mps=np.asarray(dist.wind_mps)
+        )
         last: Exception = Error("landing: no route")
         for d in (dist, calm):
             for wp in routes:
@@ -357,8 +420,9 @@ class MissionPlanner:
                 return False
         return True
 
-    def downwind_flight(self, start: StartState, limits: PlannerLimits, dist: DisturbanceEstimate,
-                        authority: HoldAuthority):
+    def downwind_flight(
+        self, start: StartState, limits: PlannerLimits, dist: DisturbanceEstimate, authority: HoldAuthority
+    ):
         """A flight with the wind planned in the air (mission/downwind.py, docs/mission.md
         "Downwind flight: planned in the air") and the landing at its end: (downwind
         trajectory with its duration set to the landing point, the landing's disturbance,
@@ -375,8 +439,16 @@ class MissionPlanner:
         cm = np.asarray(v.drag_coeff_n_per_mps2, dtype=float) / float(v.mass_kg)
         s_z = float(np.asarray(dist.drag_accel_mps2, dtype=float)[2])
         v0 = np.asarray(start.velocity_mps, dtype=float)
-        traj = downwind_trajectory(start.position_m, v0, start.yaw_rad, authority.wind_mps, cm, s_z,
-                                   authority.horizontal_available_mps2, limits)
+        traj = downwind_trajectory(
+            start.position_m,
+            v0,
+            start.yaw_rad,
+            authority.wind_mps,
+            cm,
+            s_z,
+            authority.horizontal_available_mps2,
+            limits,
+        )
         t_cruise = max(traj.t_decel_s, traj.yaw_blend_s)  # decelerated and heading over the ground
         max_speed = max(float(limits.max_speed_mps), float(math.hypot(v0[0], v0[1])))
         why = traj.check(limits, t_cruise + 1.0, max_speed)
@@ -385,24 +457,34 @@ class MissionPlanner:
         v_c = traj.sigma_c_mps * traj.h + traj.wind_mps
         speed_c = float(np.linalg.norm(v_c))
         if speed_c < 0.5:
-            raise InfeasibleError(f"downwind: the cruise drifts at {speed_c:.2f} m/s (no downwind to fly)")
+            msg = f"downwind: the cruise drifts at {speed_c:.2f} m/s (no downwind to fly)"
+            raise InfeasibleError(msg)
         w = np.asarray(authority.wind_mps, dtype=float)
         w_xy = math.hypot(w[0], w[1])
-        drift = authority.drift_speed_mps * (np.array([w[0], w[1], 0.0]) / w_xy if w_xy > 1e-9 else np.zeros(3))
+        drift = authority.drift_speed_mps * (
+            np.array([w[0], w[1], 0.0]) / w_xy if w_xy > 1e-9 else np.zeros(3)
+        )
         t_checked = 0.0
         for k in range(1, int(DOWNWIND_RANGE_M / DOWNWIND_STEP_M) + 1):
             t_q = t_cruise + k * DOWNWIND_STEP_M / speed_c
             tt = np.arange(t_checked, t_q + 0.5 * CHECK_DT_S, min(CHECK_DT_S, 0.5 / speed_c))
             _, pos, vel, _, _, yaw, _, _ = traj.kinematics(np.append(tt, t_q))
             if not self._path_clear(pos):
-                raise InfeasibleError(f"downwind: the ground track is blocked within {t_q:.1f} s "
-                                      f"(near ({pos[-1][0]:.0f}, {pos[-1][1]:.0f}, {pos[-1][2]:.0f}) m)")
+                msg = (
+                    f"downwind: the ground track is blocked within {t_q:.1f} s "
+                    f"(near ({pos[-1][0]:.0f}, {pos[-1][1]:.0f}, {pos[-1][2]:.0f}) m)"
+                )
+                raise InfeasibleError(msg)
             t_checked = t_q
             q, yaw_q = pos[-1], float(yaw[-1])
             s_c = drag_level(cm, vel[-1] - traj.wind_mps, yaw_q)[0]
             s_c[2] = s_z
-            d_land = DisturbanceEstimate(time_s=dist.time_s, drag_accel_mps2=s_c, wind_mps=np.asarray(dist.wind_mps),
-                                         air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps))
+            d_land = DisturbanceEstimate(
+                time_s=dist.time_s,
+                drag_accel_mps2=s_c,
+                wind_mps=np.asarray(dist.wind_mps),
+                air_angular_velocity_radps=np.asarray(dist.air_angular_velocity_radps),
+            )
             try:
                 land = self.landing(start_state(q, vel[-1], yaw_q), limits, d_land, drift)
             except Error:
@@ -411,4 +493,5 @@ class MissionPlanner:
             if self._path_clear(land.sample(t_l).position) and self.landing_clear(q, drift):
                 traj.duration = float(t_q)
                 return traj, d_land, q
-        raise InfeasibleError(f"downwind: no clear landing within {DOWNWIND_RANGE_M:g} m of the ground track")
+        msg = f"downwind: no clear landing within {DOWNWIND_RANGE_M:g} m of the ground track"
+        raise InfeasibleError(msg)
