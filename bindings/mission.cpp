@@ -11,6 +11,7 @@
 #include "object_lock.hpp"
 #include "trajectory_holder.hpp"
 #include "urbanflight/control/control_mode.hpp"
+#include "urbanflight/control/reference.hpp"
 #include "urbanflight/core/rotation.hpp"
 #include "urbanflight/sim/closed_loop.hpp"
 #include "urbanflight/sim/planned_reference.hpp"
@@ -142,6 +143,36 @@ void init_mission(py::module_& m) {
             });
           },
           py::arg("position"), py::arg("yaw_rad"), "Hover at a point with a yaw from now on")
+      .def(
+          "set_tabulated_reference",
+          [](MissionLoop& ml, py::handle t0_obj, py::handle dt_obj,
+             py::array_t<double, py::array::c_style | py::array::forcecast> position,
+             py::array_t<double, py::array::c_style | py::array::forcecast> velocity,
+             py::array_t<double, py::array::c_style | py::array::forcecast> acceleration,
+             py::array_t<double, py::array::c_style | py::array::forcecast> jerk,
+             py::array_t<double, py::array::c_style | py::array::forcecast> yaw,
+             py::array_t<double, py::array::c_style | py::array::forcecast> yaw_rate) {
+            const double t0_s = to_double(t0_obj, "t0_s");
+            if (!std::isfinite(t0_s)) raise_invalid("t0_s: must be finite");
+            const double dt_s = to_double(dt_obj, "dt_s");  // TabulatedReference::assign checks it
+            const py::ssize_t n = yaw.size();
+            if (n < 1 || n > 10000000) raise_invalid("yaw: must have 1 to 10000000 samples");
+            for (auto* a : {&position, &velocity, &acceleration, &jerk})
+              if (a->size() != 3 * n) raise_invalid("reference arrays: must be (N, 3) with N = len(yaw)");
+            if (yaw_rate.size() != n) raise_invalid("yaw_rate: must have N = len(yaw) entries");
+            auto ref = std::make_unique<TabulatedReference>();
+            check(ref->assign(dt_s, static_cast<int>(n), position.data(), velocity.data(),
+                              acceleration.data(), jerk.data(), yaw.data(), yaw_rate.data()));
+            locked(ml, [&] {
+              ml.loop.set_reference(ref.get(), t0_s);
+              ml.reference = std::move(ref);
+            });
+          },
+          py::arg("t0_s"), py::arg("dt_s"), py::arg("position"), py::arg("velocity"), py::arg("acceleration"),
+          py::arg("jerk"), py::arg("yaw"), py::arg("yaw_rate"),
+          "Follow a tabulated reference (samples every dt_s, linear interpolation; N x 3 position, "
+          "velocity, acceleration, jerk, N yaw and yaw rate) from now on; its t = 0 is loop time t0_s "
+          "(the mission's downwind flight, mission/downwind.py)")
       .def(
           "run_until",
           [](MissionLoop& ml, py::handle t_end_obj) {
