@@ -18,8 +18,9 @@ from urbanflight.io.geodetic import enu_to_lla
 ORIGIN = [47.37, 8.54, 0.0]
 # Two small buildings far from the test area, so that the occupancy map covers it.
 FAR = [(-200.0, -200.0, 2.0, 2.0, 5.0), (200.0, 200.0, 2.0, 2.0, 5.0)]
-# A low block just north (downwind) of where the rotor fails: centre (30, 40), 80 m x 30 m, 8 m high.
-BLOCK = (30.0, 40.0, 40.0, 15.0, 8.0)
+# A low block just north (downwind) of where the rotor fails, in the drift of a landing there:
+# centre (30, 32), 80 m x 30 m, 8 m high.
+BLOCK = (30.0, 32.0, 40.0, 15.0, 8.0)
 
 
 def geojson_city(path, boxes):
@@ -65,7 +66,7 @@ def crosswind_scenario(city_path, duration_s=60.0):
     return s.validate()
 
 
-def rotor_failures(window=(4.5, 5.5)):
+def rotor_failures(window=(4.9, 5.1)):
     """Only a rotor failure, in every run, in the window; nothing else dispersed."""
     d = mc.Dispersion.none()
     d.p_rotor_failure = 1.0
