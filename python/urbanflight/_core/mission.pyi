@@ -2,6 +2,8 @@
 Closed loop for the urban mission (docs/mission.md)
 """
 from __future__ import annotations
+import numpy
+import numpy.typing
 import typing
 import urbanflight._core
 __all__: list[str] = ['ClosedLoop']
@@ -48,6 +50,10 @@ class ClosedLoop:
     def set_sensor_fault(self, velocity_noise_std_mps: typing.Any = 0.0, gyro_noise_std_radps: typing.Any = 0.0, velocity_bias_mps: typing.Any = None, gyro_bias_radps: typing.Any = None) -> None:
         """
         Measurement noise (std per step) and constant bias on velocity and body rates from now on
+        """
+    def set_tabulated_reference(self, t0_s: typing.Any, dt_s: typing.Any, position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], velocity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], acceleration: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], jerk: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], yaw: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], yaw_rate: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        """
+        Follow a tabulated reference (samples every dt_s, linear interpolation; N x 3 position, velocity, acceleration, jerk, N yaw and yaw rate) from now on; its t = 0 is loop time t0_s (the mission's downwind flight, mission/downwind.py)
         """
     @property
     def estimate(self) -> urbanflight._core.DisturbanceEstimate:
