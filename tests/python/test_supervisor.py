@@ -14,6 +14,7 @@ import pytest
 import urbanflight as uf
 from urbanflight import mission
 from urbanflight.mission import Fault
+from urbanflight.mission.downwind import downwind_trajectory
 from urbanflight.mission.planner import LANDING_DESCENT_SPEED_MPS, MissionPlanner, balanced_thrust_n
 from urbanflight.mission.run import build_supervisor, mission_result
 from urbanflight.mission.supervisor import TRANSITIONS, MissionState
@@ -475,3 +476,31 @@ def test_bad_use_is_refused_with_a_clear_error():
         mission_result(setup)
     with pytest.raises(uf.InvalidInputError, match="waypoints: must be N x 3"):
         type(sup)(s, sup.loop, sup.planner, [[0.0, 0.0, 20.0]])
+
+
+def test_tabulated_reference_and_downwind_check_refuse_bad_input_by_name():
+    s = scenario()
+    setup = build_supervisor(s, city=uf.wind.City(buildings=np.array(CORNERS, dtype=float)))
+    loop = setup.supervisor.loop
+    z3, z1 = np.zeros((4, 3)), np.zeros(4)
+    with pytest.raises(uf.InvalidInputError, match=r"\(N, 3\)"):
+        loop.set_tabulated_reference(0.0, 0.01, np.zeros((3, 3)), z3, z3, z3, z1, z1)
+    with pytest.raises(uf.InvalidInputError, match="yaw_rate"):
+        loop.set_tabulated_reference(0.0, 0.01, z3, z3, z3, z3, z1, np.zeros(3))
+    with pytest.raises(uf.InvalidInputError, match="dt_s"):
+        loop.set_tabulated_reference(0.0, -1.0, z3, z3, z3, z3, z1, z1)
+    bad = z3.copy()
+    bad[2, 1] = np.nan
+    with pytest.raises(uf.InvalidInputError, match="not finite"):
+        loop.set_tabulated_reference(0.0, 0.01, bad, z3, z3, z3, z1, z1)
+    with pytest.raises(uf.InvalidInputError, match="t0_s"):
+        loop.set_tabulated_reference(math.inf, 0.01, z3, z3, z3, z3, z1, z1)
+    # The downwind reference's own check names the limit that fails: the 15 m/s case's start
+    # (9 m/s east) with a 5 deg tilt limit cannot take the cruise drag.
+    veh = uf.vehicles.s1000(11.0)
+    cm = np.asarray(veh.drag_coeff_n_per_mps2) / veh.mass_kg
+    lim = setup.supervisor.planner.derated_limits([2])
+    traj = downwind_trajectory([0.0, 0.0, 20.0], [9.0, 0.0, 0.0], 0.0, [0.0, 15.0, 0.0], cm, 0.0, 4.4, lim)
+    assert traj.check(lim, 10.0, 9.0) is None
+    lim.max_tilt_rad = math.radians(5.0)
+    assert traj.check(lim, 10.0, 9.0).startswith("max_tilt_rad: the downwind flight needs")
