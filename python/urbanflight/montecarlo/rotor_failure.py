@@ -17,7 +17,7 @@ import numpy as np
 
 from .._core import InvalidInputError
 from .campaign import _worker_init
-from .dispersion import _scenario
+from .dispersion import OUTCOMES, SAFE_OUTCOMES, _scenario, run_outcome
 
 __all__ = ["HEADINGS", "MATRIX_CENTER_M", "rotor_failure_case", "rotor_failure_matrix", "rotor_failure_table"]
 
@@ -57,10 +57,12 @@ def rotor_failure_case(
     max_altitude_loss_m: float = 5.0,
 ) -> dict:
     """Fly a straight leg of leg_m from center_m towards `heading` (N/E/S/W) and fail
-    `rotor` at loop time failure_time_s (permanent). The record: outcome ("goal" |
-    "hold" | "impact" | "neither"), altitude loss after the failure (reference z - z), max tilt,
-    min clearance, and ok = no crash (clearance >= inflation, finite), altitude loss
-    < max_altitude_loss_m and goal reached or safe hold reported. A bad heading, leg or
+    `rotor` at loop time failure_time_s (permanent). The record: outcome (run_outcome: "goal" |
+    "hold" | "landed" | "landed_after_downwind" | "downwind" | "landing" | "impact" | "neither"),
+    failure_response and end_reason of the mission, altitude loss after the failure (reference
+    z - z), max tilt, min clearance, and ok = no crash (clearance >= inflation, finite), altitude
+    loss < max_altitude_loss_m and a safe outcome (SAFE_OUTCOMES: the goal, a safe hold, a landing
+    here or after a flight downwind). A bad heading, leg or
     scenario raises InvalidInputError; a run that raises is recorded as "crashed"."""
     from ..mission import Fault, run_mission
 
@@ -70,15 +72,7 @@ def rotor_failure_case(
     try:
         res = run_mission(s, faults=[Fault(time_s=failure_time_s, kind="rotor_failure", rotor=int(rotor))])
         sm = res.summary
-        outcome = (
-            "impact"
-            if sm["ground_impact"]
-            else "goal"
-            if sm["reached_goal"]
-            else "hold"
-            if sm["safe_hold"]
-            else "neither"
-        )
+        outcome = run_outcome(sm)
         finite = all(
             math.isfinite(v) for v in sm.values() if isinstance(v, (int, float)) and not isinstance(v, bool)
         )
@@ -87,6 +81,9 @@ def rotor_failure_case(
             reached_goal=bool(sm["reached_goal"]),
             safe_hold=bool(sm["safe_hold"]),
             hold_reason=sm["hold_reason"],
+            failure_response=sm["failure_response"],
+            end_reason=sm["end_reason"],
+            landed=bool(sm["landed"]),
             detected_s=sm["rotor_failure_time_s"],
             altitude_loss_m=float(sm["altitude_loss_after_failure_m"]),
             max_tilt_deg=float(sm["max_tilt_deg"]),
@@ -100,7 +97,7 @@ def rotor_failure_case(
         )
         rec["ok"] = bool(
             finite
-            and outcome in ("goal", "hold")
+            and outcome in SAFE_OUTCOMES
             and rec["altitude_loss_m"] < max_altitude_loss_m
             and rec["min_clearance_m"] >= rec["inflation_m"]
         )
@@ -177,11 +174,8 @@ def rotor_failure_matrix(
     summary = {
         "cases": len(cases),
         "ok": sum(c["ok"] for c in cases),
-        "goal": sum(c["outcome"] == "goal" for c in cases),
-        "hold": sum(c["outcome"] == "hold" for c in cases),
-        "neither": sum(c["outcome"] == "neither" for c in cases),
-        "impact": sum(c["outcome"] == "impact" for c in cases),
-        "crashed": sum(c["outcome"] == "crashed" for c in cases),
+        # One count per outcome (run_outcome, and "crashed"), 0 when none.
+        **{k: sum(c["outcome"] == k for c in cases) for k in OUTCOMES},
         "worst_altitude_loss_m": max((c["altitude_loss_m"] for c in flown), default=math.nan),
         "max_tilt_deg": max((c["max_tilt_deg"] for c in flown), default=math.nan),
         "min_clearance_m": min((c["min_clearance_m"] for c in flown), default=math.nan),
