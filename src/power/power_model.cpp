@@ -194,10 +194,12 @@ inline Vec3 thrust_with_estimate(const Context& c, const DisturbanceEstimate& d,
 }
 
 // The airframe's drag depends on the disc normal, which depends on the thrust: a fixed
-// point from the drag-free direction, contracting by about |D| / |T| a pass; two
-// refinement passes at most (each one costs as much as the rest of the sample), stopped
-// early when the direction moves by less than 1e-4 rad: kDragPasses drag evaluations.
-constexpr int kDragPasses = 3;
+// point from the drag-free direction, contracting by about |D| / |T| a pass, stopped when
+// the direction moves by less than 1e-4 rad (two or three passes below 12 m/s of air
+// speed), at most kDragPasses drag evaluations: enough for the contraction near 0.7 a pass
+// where the drag exceeds the weight (28 m/s for the S1000; test
+// PowerModel.AirframeDragFixedPointMatchesTheLevelCruiseBalanceUpToHighAirspeed).
+constexpr int kDragPasses = 24;
 inline Vec3 thrust_with_airframe_drag(const Context& c, const DragSample& s) noexcept {
   Vec3 e3;
   Vec3 thrust = s.inertial - airframe_drag_at(c, s, s.inertial, &e3);

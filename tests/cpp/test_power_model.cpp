@@ -138,8 +138,32 @@ TEST(PowerModel, LevelFlightPowerIsABucket) {
   const double sa = s10.sin_alpha, ca = std::sqrt(1 - sa * sa);
   const double parasite = v.drag_coeff_n_per_mps2.x() * std::pow(10.0 * ca, 3) +
                           v.drag_coeff_n_per_mps2.z() * std::pow(10.0 * std::abs(sa), 3);
-  EXPECT_NEAR(s10.thrust_n * sa * s10.airspeed_mps, parasite, 1e-3 * parasite);  // fixed point: 2 passes
+  EXPECT_NEAR(s10.thrust_n * sa * s10.airspeed_mps, parasite, 1e-3 * parasite);
   EXPECT_GT(parasite, 200.0);
+}
+
+TEST(PowerModel, AirframeDragFixedPointMatchesTheLevelCruiseBalanceUpToHighAirspeed) {
+  // Independent oracle: in steady level flight along x in still air the disc tilts forward by
+  // theta with e3 = (sin, 0, cos) and body x = (cos, 0, -sin); the air velocity splits into
+  // V cos(theta) along body x and V sin(theta) along e3, so the force balance along body x is
+  // m g sin(theta) = c_x V^2 cos^2(theta) (solved here by bisection) and the thrust is
+  // T = m g cos(theta) + c_z V^2 sin^2(theta). Up to 28 m/s of air speed (15 m/s flight into a
+  // 13 m/s headwind), where the drag exceeds the weight: a fixed point truncated after two
+  // refinement passes was 9.7 % off there.
+  const VehicleParams v = s1000(9.5);
+  const double mg = v.mass_kg * kGravity, cx = v.drag_coeff_n_per_mps2.x(), cz = v.drag_coeff_n_per_mps2.z();
+  for (double speed : {2.0, 5.0, 10.0, 15.0, 20.0, 25.0, 28.0}) {
+    double lo = 0.0, hi = 0.5 * M_PI;
+    for (int i = 0; i < 200; ++i) {
+      const double th = 0.5 * (lo + hi);
+      (mg * std::sin(th) - cx * speed * speed * std::pow(std::cos(th), 2) > 0.0 ? hi : lo) = th;
+    }
+    const double th = 0.5 * (lo + hi);
+    const double thrust = mg * std::cos(th) + cz * speed * speed * std::pow(std::sin(th), 2);
+    const PowerSample s = cruise(speed);
+    EXPECT_NEAR(s.thrust_n, thrust, 1e-4 * thrust) << "V = " << speed;
+    EXPECT_NEAR(s.sin_alpha, std::sin(th), 1e-4) << "V = " << speed;
+  }
 }
 
 TEST(PowerModel, DeceleratingRotorsStillPayProfilePower) {
