@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 #include "planner_internal.hpp"
 
@@ -193,7 +194,8 @@ LimitUse explain_segment(const Segment& seg, const DisturbanceEstimate& d, const
   return best;
 }
 
-Status refusal(const LimitUse& u, const char* what, const PlannerLimits& l, double margin) noexcept {
+Status refusal(const LimitUse& u, const char* what, const PlannerLimits& l, double margin,
+               const char* detail) noexcept {
   const char* field = limit_field(u.limit);
   const char* unit = limit_unit(u.limit);
   if (u.limit == Limit::kNone || u.limit == Limit::kNotFinite || u.limit == Limit::kConditioning)
@@ -201,9 +203,17 @@ Status refusal(const LimitUse& u, const char* what, const PlannerLimits& l, doub
         StatusCode::kInfeasible, "%s: %s has no feasible profile (%s)", field, what,
         u.limit == Limit::kConditioning ? "the attitude is ill defined" : "a value is not finite");
   const bool lower = u.limit == Limit::kThrustMin;
-  return Status::make(StatusCode::kInfeasible, "%s: %s needs %.4g %s %s %.4g (%s = %.4g, limit_margin %.3g)",
-                      field, what, u.value, unit, lower ? "<" : ">", u.bound, field, user_limit(u.limit, l),
-                      margin);
+  // 4 significant digits, more (up to 9) while the value and the bound would print alike.
+  int digits = 4;
+  char vs[32], bs[32];
+  for (;; ++digits) {
+    std::snprintf(vs, sizeof vs, "%.*g", digits, u.value);
+    std::snprintf(bs, sizeof bs, "%.*g", digits, u.bound);
+    if (digits >= 9 || std::strcmp(vs, bs) != 0) break;
+  }
+  return Status::make(StatusCode::kInfeasible, "%s: %s needs %s %s %s %s (%s = %.4g, limit_margin %.3g)%s%s",
+                      field, what, vs, unit, lower ? "<" : ">", bs, field, user_limit(u.limit, l), margin,
+                      detail != nullptr ? "; " : "", detail != nullptr ? detail : "");
 }
 
 }  // namespace urbanflight::internal

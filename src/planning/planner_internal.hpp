@@ -126,8 +126,10 @@ struct KinematicCaps {
 // the angular accelerations by a central difference of the body rate).
 LimitUse explain_segment(const Segment& seg, const DisturbanceEstimate& d, const Checks& c,
                          const KinematicCaps& caps, int points = 257) noexcept;
-// kInfeasible: "<field>: <what> needs <value> <unit> > <bound> (<field> = <limit>, limit_margin m)".
-Status refusal(const LimitUse& u, const char* what, const PlannerLimits& l, double margin) noexcept;
+// kInfeasible: "<field>: <what> needs <value> <unit> > <bound> (<field> = <limit>, limit_margin m)",
+// followed by "; <detail>" when detail is given (where the value was found).
+Status refusal(const LimitUse& u, const char* what, const PlannerLimits& l, double margin,
+               const char* detail = nullptr) noexcept;
 
 // Which constraint of the admissible thrust set (range, tilt cone) limits the acceleration
 // along +-h from q: the one active at the nearer exit of the two rays.

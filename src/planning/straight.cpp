@@ -2,6 +2,7 @@
 // (eqs. 6-7), their exact and sampled checks, solve_straight and Planner::plan_straight.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "planner_internal.hpp"
@@ -59,6 +60,30 @@ bool straight_kinematics_ok(const Segment& seg, const StraightCheck& c) noexcept
   return true;
 }
 
+// The checked limits as the whole-piece bounds take them, and the disturbance of a piece
+// that starts at disturbance-clock time tau0.
+PieceLimits piece_limits(const Checks& c) noexcept {
+  PieceLimits lim;
+  lim.f_min = c.f_min;
+  lim.f_max = c.f_max;
+  lim.cos_tilt = c.cos_tilt;
+  lim.rate = c.rate;
+  lim.yaw_rate = c.yaw_rate;
+  lim.roll_accel = c.roll_accel;
+  lim.yaw_accel = c.yaw_accel;
+  lim.min_conditioning = kMinConditioning;
+  return lim;
+}
+
+PieceDisturbance piece_disturbance(const DisturbanceEstimate& d, double tau0, double duration) noexcept {
+  PieceDisturbance pd;
+  pd.q0 = thrust_offset(d, tau0);
+  pd.r = d.drag_accel_rate_mps3;
+  pd.wc0 = d.air_angular_velocity_at(tau0);
+  pd.wc1 = d.air_angular_velocity_at(tau0 + duration);
+  return pd;
+}
+
 // Every piece of a straight segment with e_v = dir bounded over its whole interval
 // (straight_bounds.hpp: thrust range, tilt cone, conditioning, body and air-relative
 // rate, yaw rate, roll/pitch and yaw angular acceleration), against the checked limits.
@@ -66,28 +91,86 @@ bool straight_kinematics_ok(const Segment& seg, const StraightCheck& c) noexcept
 // closed-form bounds hold, so the limits hold at every instant, not only at sample points.
 bool bounds_ok(const Segment& seg, const StraightCheck& c) noexcept {
   const DisturbanceEstimate& d = *c.dist;
-  PieceLimits lim;
-  lim.f_min = c.checks.f_min;
-  lim.f_max = c.checks.f_max;
-  lim.cos_tilt = c.checks.cos_tilt;
-  lim.rate = c.checks.rate;
-  lim.yaw_rate = c.checks.yaw_rate;
-  lim.roll_accel = c.checks.roll_accel;
-  lim.yaw_accel = c.checks.yaw_accel;
-  lim.min_conditioning = kMinConditioning;
+  const PieceLimits lim = piece_limits(c.checks);
   double t_piece = 0.0;
   for (int i = 0; i < seg.profile.count; ++i) {
     const PolyPiece& pc = seg.profile.pieces[i];
-    const double tau0 = d.time_s + seg.t0_s + t_piece;
-    PieceDisturbance pd;
-    pd.q0 = thrust_offset(d, tau0);
-    pd.r = d.drag_accel_rate_mps3;
-    pd.wc0 = d.air_angular_velocity_at(tau0);
-    pd.wc1 = d.air_angular_velocity_at(tau0 + pc.duration_s);
+    const PieceDisturbance pd = piece_disturbance(d, d.time_s + seg.t0_s + t_piece, pc.duration_s);
     if (!bound_straight_piece(pc, seg.dir, pd, lim, nullptr)) return false;
     t_piece += pc.duration_s;
   }
   return seg.profile.count > 0;
+}
+
+// Why a straight candidate fails, as its checks decide it (verify_straight): the exact
+// extremes of speed, acceleration and jerk over each piece (straight_kinematics_ok), then for
+// e_v = dir the whole-piece bounds' own values (bounds_ok), the sampled explanation for a
+// yaw-profile heading. Per limit: its largest use over the pieces (use = value / bound, > 1
+// when it fails), the piece it was found on (-1: sampled) and whether it is a whole-piece
+// bound; and whether the candidate turns round (ERRATA 7: refused for its own sake).
+constexpr int kLimitCount = static_cast<int>(Limit::kNotFinite) + 1;
+struct LimitFinding {
+  LimitUse use;
+  int piece = -1;
+  bool from_bound = false;
+};
+struct StraightFailure {
+  LimitFinding per_limit[kLimitCount];
+  bool reversal = false;
+};
+
+StraightFailure straight_failure(const Segment& seg, const StraightCheck& c, const Checks& sampled) noexcept {
+  StraightFailure r;
+  auto take = [&](Limit l, double value, double bound, bool lower, double t, int piece, bool is_bound) {
+    double u = lower ? bound / std::max(value, 1e-300) : value / bound;
+    if (!std::isfinite(value) || std::isnan(u)) u = kInf;
+    LimitFinding& f = r.per_limit[static_cast<int>(l)];
+    if (u > f.use.use || f.use.limit == Limit::kNone) {
+      f.use = LimitUse{l, u, value, bound, t};
+      f.piece = piece;
+      f.from_bound = is_bound;
+    }
+  };
+  double t_piece = 0.0;
+  for (int i = 0; i < seg.profile.count; ++i) {
+    const PolyPiece& pc = seg.profile.pieces[i];
+    double lo, hi;
+    derivative_range(pc, 1, &lo, &hi);
+    if (c.require_forward && lo < -1e-9) r.reversal = true;
+    take(Limit::kSpeed, std::max(-lo, hi), c.v_max, false, t_piece, i, false);
+    if (std::isfinite(c.a_cap))
+      take(Limit::kAccel, max_abs_derivative(pc, 2), c.a_cap, false, t_piece, i, false);
+    if (std::isfinite(c.j_cap))
+      take(Limit::kJerk, max_abs_derivative(pc, 3), c.j_cap, false, t_piece, i, false);
+    t_piece += pc.duration_s;
+  }
+  if (seg.heading != HeadingMode::kLegDirection) {
+    const LimitUse u = explain_segment(seg, *c.dist, sampled, KinematicCaps{c.v_max, c.a_cap, c.j_cap});
+    take(u.limit, u.value, u.bound, u.limit == Limit::kThrustMin || u.limit == Limit::kConditioning, u.t, -1,
+         false);
+    return r;
+  }
+  const DisturbanceEstimate& d = *c.dist;
+  const PieceLimits lim = piece_limits(c.checks);
+  t_piece = 0.0;
+  for (int i = 0; i < seg.profile.count; ++i) {
+    const PolyPiece& pc = seg.profile.pieces[i];
+    PieceBounds b;
+    bound_straight_piece(pc, seg.dir, piece_disturbance(d, d.time_s + seg.t0_s + t_piece, pc.duration_s), lim,
+                         &b);
+    const double t = t_piece;
+    take(Limit::kThrustMax, b.f_hi, lim.f_max, false, t, i, true);
+    take(Limit::kThrustMin, b.f_lo, lim.f_min, true, t, i, true);
+    take(Limit::kTilt, b.tilt_hi, std::acos(std::clamp(lim.cos_tilt, -1.0, 1.0)), false, t, i, true);
+    take(Limit::kConditioning, b.conditioning_lo, lim.min_conditioning, true, t, i, true);
+    take(Limit::kBodyRate, b.rate, lim.rate, false, t, i, true);
+    take(Limit::kAirBodyRate, b.air_rate, lim.rate, false, t, i, true);
+    take(Limit::kYawRate, b.yaw_rate, lim.yaw_rate, false, t, i, true);
+    take(Limit::kRollAccel, b.roll_accel, lim.roll_accel, false, t, i, true);
+    take(Limit::kYawAccel, b.yaw_accel, lim.yaw_accel, false, t, i, true);
+    t_piece += pc.duration_s;
+  }
+  return r;
 }
 
 // Checks a straight segment at fixed points of each piece (both sides of every
@@ -299,9 +382,10 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
   const double j_screen = (limits_.max_body_rate_radps + disturbance.air_angular_velocity_radps.norm()) *
                               limits_.max_thrust_mps2 +
                           disturbance.drag_accel_rate_mps3.norm();
-  double T_slowest = 0.0;
+  double T_slowest = 0.0, T_fastest = kInf;
   auto quintic_ok = [&](double T) {
     T_slowest = std::max(T_slowest, T);
+    T_fastest = std::min(T_fastest, T);
     const PolyPiece q = quintic_min_jerk(T, 0.0, v0, a0, d, vf, 0.0);
     double x[4];
     for (int i = 0; i <= 16; ++i) {
@@ -325,6 +409,14 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
     double T_try = std::isfinite(T_nat) ? std::min(T_nat, T_guess) : T_guess;
     for (int i = 0; i < 16 && !std::isfinite(T_feas); ++i, T_try *= 1.5)
       if (quintic_ok(T_try)) T_feas = T_try;
+    // The feasible durations can be a window between two of those points (a fast start that
+    // must stop: shorter exceeds the thrust or tilt, longer turns round, e.g. 2.5-2.95 s for
+    // 15.4 m/s -> 0 in 18.1 m): a scan of ratio 1.1 over the same range before refusing.
+    const double scan_lo = T_fastest, scan_hi = T_slowest;
+    for (int i = 1; i < 64 && !std::isfinite(T_feas) && scan_hi > scan_lo; ++i) {
+      const double T = scan_lo * std::pow(scan_hi / scan_lo, i / 64.0);
+      if (quintic_ok(T)) T_feas = T;
+    }
   }
   if (std::isfinite(T_feas) && T_feas <= best_T) {
     double hi = T_feas, lo = 0.25 * T_feas;
@@ -351,7 +443,70 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
     }
   }
   if (!std::isfinite(best_T)) {
-    // The slowest quintic tried, explained: the limit it exceeds most.
+    // Explained by the checks that refused the quintics (straight_failure: the exact
+    // extremes and the whole-piece bounds' own values, not a re-sampling, which can miss what
+    // a bound caught between its points), over 40 durations spanning the ones tried, those
+    // that turn round left out. A limit exceeded at every one of them is named (the one whose
+    // smallest excess is largest, at the duration of that smallest excess); when no single
+    // limit is, the limit exceeded most at the duration whose worst excess is smallest.
+    LimitFinding always[kLimitCount], nearest;
+    double T_always[kLimitCount] = {}, T_nearest = 0.0;
+    bool any = false;
+    const double T_lo = std::min(T_fastest, T_slowest);
+    for (int i = 0; i < 40 && T_slowest > 0.0; ++i) {
+      const double T = T_lo * std::pow(T_slowest / T_lo, i / 39.0);
+      cand.profile.count = 0;
+      cand.profile.append(quintic_min_jerk(T, 0.0, v0, a0, d, vf, 0.0));
+      cand.t1_s = t0 + T;
+      const StraightFailure f = straight_failure(cand, sc, c);
+      if (f.reversal) continue;
+      const LimitFinding* worst = &f.per_limit[0];
+      for (int l = 0; l < kLimitCount; ++l) {
+        const LimitFinding& x = f.per_limit[l];
+        if (x.use.use > worst->use.use) worst = &x;
+        if (!any || x.use.use < always[l].use.use) always[l] = x, T_always[l] = T;
+      }
+      if (!any || worst->use.use < nearest.use.use) nearest = *worst, T_nearest = T;
+      any = true;
+    }
+    // (Among the limits exceeded at every duration, the lowest derivative order first: a
+    // speed, acceleration, thrust or tilt that no duration meets is the cause; the rates
+    // and angular accelerations of the short durations follow from it.)
+    auto order = [](Limit l) {
+      switch (l) {
+        case Limit::kSpeed:
+          return 1;
+        case Limit::kAccel:
+        case Limit::kThrustMax:
+        case Limit::kThrustMin:
+        case Limit::kTilt:
+        case Limit::kConditioning:
+          return 2;
+        case Limit::kJerk:
+        case Limit::kBodyRate:
+        case Limit::kAirBodyRate:
+        case Limit::kYawRate:
+          return 3;
+        default:
+          return 4;
+      }
+    };
+    const LimitFinding* pick = &nearest;
+    double T_pick = T_nearest;
+    for (int l = 0; l < kLimitCount && any; ++l) {
+      const LimitFinding& x = always[l];
+      if (x.use.limit == Limit::kNone || !(x.use.use > 1.0 + 1e-9)) continue;
+      const bool better = pick == &nearest || order(x.use.limit) < order(pick->use.limit) ||
+                          (order(x.use.limit) == order(pick->use.limit) && x.use.use > pick->use.use);
+      if (better) pick = &x, T_pick = T_always[l];
+    }
+    if (any && pick->use.use > 1.0 + 1e-9) {
+      char detail[96];
+      std::snprintf(detail, sizeof detail, "%s, piece %d of the %.4g s quintic",
+                    pick->from_bound ? "whole-piece bound" : "exact extreme", pick->piece + 1, T_pick);
+      return refusal(pick->use, what, limits_, options_.limit_margin, pick->piece >= 0 ? detail : nullptr);
+    }
+    // No quintic failed a limit without turning round: the slowest, explained by sampling.
     cand.profile.count = 0;
     cand.profile.append(quintic_min_jerk(T_slowest, 0.0, v0, a0, d, vf, 0.0));
     cand.t1_s = t0 + T_slowest;

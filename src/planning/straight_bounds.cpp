@@ -10,8 +10,9 @@ namespace {
 
 constexpr double kSlack = 1e-9;
 
-// The piece re-expanded about local time a (Taylor shift), on [0, b - a].
-PolyPiece shifted(const PolyPiece& p, double a, double b) noexcept {
+}  // namespace
+
+PolyPiece shift_piece(const PolyPiece& p, double a, double b) noexcept {
   static constexpr double kBinom[6][6] = {{1, 0, 0, 0, 0, 0}, {1, 1, 0, 0, 0, 0}, {1, 2, 1, 0, 0, 0},
                                           {1, 3, 3, 1, 0, 0}, {1, 4, 6, 4, 1, 0}, {1, 5, 10, 10, 5, 1}};
   PolyPiece q;
@@ -26,6 +27,8 @@ PolyPiece shifted(const PolyPiece& p, double a, double b) noexcept {
   }
   return q;
 }
+
+namespace {
 
 // Bounds of one interval [0, D] of the (shifted) piece with the disturbance at its start.
 bool bound_interval(const PolyPiece& pc, const Vec3& h, const PieceDisturbance& d, const PieceLimits& lim,
@@ -60,18 +63,20 @@ bool bound_interval(const PolyPiece& pc, const Vec3& h, const PieceDisturbance& 
   const Vec3 a0 = A[0] * h + d.q0, a1 = D * (A[1] * h - d.r), a2 = (D * D * A[2]) * h,
              a3 = (D * D * D * A[3]) * h;
   const Vec3 b[4] = {a0, a0 + a1 / 3.0, a0 + (2.0 / 3.0) * a1 + a2 / 3.0, a0 + a1 + a2 + a3};
-  double b_max = 0.0;
+  double b_max = 0.0, tilt_hi = 0.0;
   bool cone = true;
   const double cos_req = lim.cos_tilt + kSlack * (1.0 - lim.cos_tilt);
   for (const Vec3& x : b) {
     const double n = x.norm();
     b_max = std::max(b_max, n);
     cone = cone && x.z() >= n * cos_req;
+    tilt_hi = std::max(tilt_hi, std::atan2(std::hypot(x.x(), x.y()), x.z()));
   }
   f_hi = std::min(f_hi, b_max);
   o->f_lo = f_lo;
   o->f_hi = f_hi;
   o->in_tilt_cone = cone;
+  o->tilt_hi = tilt_hi;
   o->conditioning_lo = f_hi > 0.0 ? g_lo / f_hi : 0.0;
   if (!(f_lo > 0.0) || !(g_lo > 0.0)) return false;
   // Jerk and snap along h: s''' (quadratic, exact range), s'''' (linear, ends).
@@ -130,6 +135,7 @@ void merge(const PieceBounds& a, PieceBounds* o) noexcept {
   o->f_lo = std::min(o->f_lo, a.f_lo);
   o->f_hi = std::max(o->f_hi, a.f_hi);
   o->in_tilt_cone = o->in_tilt_cone && a.in_tilt_cone;
+  o->tilt_hi = std::max(o->tilt_hi, a.tilt_hi);
   o->conditioning_lo = std::min(o->conditioning_lo, a.conditioning_lo);
   o->rate = std::max(o->rate, a.rate);
   o->air_rate = std::max(o->air_rate, a.air_rate);
@@ -151,7 +157,7 @@ bool bound_rec(const PolyPiece& p, double ta, double tb, const Vec3& h, const Pi
   ds.wc0 = d.wc0 + wa * (d.wc1 - d.wc0);
   ds.wc1 = d.wc0 + wb * (d.wc1 - d.wc0);
   PieceBounds b;
-  if (bound_interval(shifted(p, ta, tb), h, ds, lim, &b)) {
+  if (bound_interval(shift_piece(p, ta, tb), h, ds, lim, &b)) {
     merge(b, o);
     return true;
   }

@@ -29,9 +29,10 @@ struct PieceDisturbance {
 
 // Upper (and the lower thrust) bounds over the piece.
 struct PieceBounds {
-  double f_lo = 0.0, f_hi = 0.0;                      // thrust range (f_hi: also max |Bezier control point|)
-  bool in_tilt_cone = false;                          // every Bezier control point of f inside the tilt cone
-  double conditioning_lo = 0.0;                       // min |e3 x h|
+  double f_lo = 0.0, f_hi = 0.0;  // thrust range (f_hi: also max |Bezier control point|)
+  bool in_tilt_cone = false;      // every Bezier control point of f inside the tilt cone
+  double tilt_hi = 0.0;           // largest tilt of a Bezier control point (>= the tilt over the piece)
+  double conditioning_lo = 0.0;   // min |e3 x h|
   double rate = 0.0, air_rate = 0.0, yaw_rate = 0.0;  // |omega|, |omega - R^T omega_c|, |omega_z|
   double roll_accel = 0.0, yaw_accel = 0.0;           // |(alpha_x, alpha_y)|, |alpha_z|
 };
@@ -42,5 +43,9 @@ struct PieceBounds {
 // every sub-interval is bounded and *out covers the whole piece.
 bool bound_straight_piece(const PolyPiece& piece, const Vec3& h, const PieceDisturbance& d,
                           const PieceLimits& lim, PieceBounds* out) noexcept;
+
+// The piece p re-expanded about its local time a (a Taylor shift), on [0, b - a]:
+// q(tau) = p(a + tau).
+PolyPiece shift_piece(const PolyPiece& p, double a, double b) noexcept;
 
 }  // namespace urbanflight

@@ -3,13 +3,16 @@
 // forms of the hover thrust vector q = -g - s_v, eq. 17), not taken from the planner.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
+#include "../../src/planning/planner_internal.hpp"
 #include "planning_test_support.hpp"
 #include "urbanflight/planning/planner.hpp"
 
@@ -142,4 +145,113 @@ TEST(PlannerRefusal, RefusedStartPrimitiveNamesItsMostUsedLimit) {
   EXPECT_NEAR(bound, kinematic ? limit : limit * (1 - kMargin), 1e-3 * limit) << m;
   EXPECT_GT(value, bound) << m;
   EXPECT_NE(m.find("(" + field + " = " + fmt4(limit)), std::string::npos) << m;
+}
+
+namespace {
+
+// Plans a leg of length d from a start moving along it at v0 (acceleration a0 along it).
+Status plan_moving(const PlannerLimits& l, const DisturbanceEstimate& d, double length_m, double v0,
+                   double a0) {
+  const Vec3 w[2] = {Vec3(0, 0, 20), Vec3(length_m, 0, 20)};
+  StartState s = StartState::at_rest(w[0], 0.0);
+  s.velocity_mps = Vec3(v0, 0, 0);
+  s.acceleration_mps2 = Vec3(a0, 0, 0);
+  auto tr = std::make_unique<Trajectory>();
+  Planner p(l);
+  return p.plan(w, 2, s, d, nullptr, tr.get());
+}
+
+}  // namespace
+
+// Issue 11: a straight leg refused by its exact extremes or its whole-piece bounds was
+// explained by re-sampling its slowest quintic, which named a limit it did not exceed (the
+// speed cap at the start speed, or "needs 9.808 m/s^2 > 19.22" of thrust). Stopping from
+// v0 = 5.74 m/s within d = 1.11 m needs a deceleration of at least v0^2 / (2 d) = 14.8 m/s^2 by
+// any motion (closed form), far above the 2.115 m/s^2 cap: the refusal must name the cap with
+// a value at least that.
+TEST(PlannerRefusal, StraightLegRefusalNamesTheLimitItsCheckExceeded) {
+  PlannerLimits l = test_support::s1000_limits();
+  l.max_speed_mps = 12.28;
+  l.max_accel_mps2 = 2.115;
+  const double d = 1.109, v0 = 5.738;
+  const Status s = plan_moving(l, DisturbanceEstimate{}, d, v0, 0.0);
+  expect_refusal(s, "max_accel_mps2", {"leg waypoints[0] -> waypoints[1] (straight)", "exact extreme"});
+  double value = 0.0, bound = 0.0;
+  const std::string m = s.message();
+  ASSERT_EQ(std::sscanf(m.c_str() + m.find("needs "), "needs %lf %*s > %lf", &value, &bound), 2) << m;
+  EXPECT_GE(value, v0 * v0 / (2.0 * d)) << m;
+  EXPECT_NEAR(bound, 2.115, 1e-3) << m;
+}
+
+// Seeded moving starts on short legs with caps and drag: every straight-leg refusal names a
+// field whose reported value is beyond its reported bound (the value of the check that
+// refused, not a sampled use within the limit), and the bound is that field's checked limit.
+TEST(PlannerRefusal, EveryStraightLegRefusalReportsAValueBeyondItsBound) {
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int refused = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    PlannerLimits l = test_support::s1000_limits();
+    l.max_speed_mps = 4.0 + 11.0 * u(rng);
+    if (u(rng) < 0.5) l.max_accel_mps2 = 1.0 + 7.0 * u(rng);
+    if (u(rng) < 0.5) l.max_jerk_mps3 = 5.0 + 35.0 * u(rng);
+    DisturbanceEstimate dist;
+    if (u(rng) < 0.5) dist.drag_accel_mps2 = 3.0 * u(rng) * test_support::random_unit(rng);
+    const double d = 0.5 + 29.5 * u(rng), v0 = -3.0 + 19.0 * u(rng);
+    const double a0 = u(rng) < 0.5 ? 12.0 * u(rng) - 6.0 : 0.0;
+    const Status s = plan_moving(l, dist, d, v0, a0);
+    if (s.is_ok()) continue;
+    ASSERT_EQ(s.code(), StatusCode::kInfeasible) << s.message();
+    const std::string m = s.message();
+    if (m.find("needs ") == std::string::npos) continue;  // "no feasible profile" / "authority"
+    ++refused;
+    const std::string field = m.substr(0, m.find(':'));
+    double value = 0.0, bound = 0.0;
+    char rel[4] = {};
+    ASSERT_EQ(std::sscanf(m.c_str() + m.find("needs "), "needs %lf %*s %3s %lf", &value, rel, &bound), 3)
+        << m;
+    if (std::string(rel) == "<")
+      EXPECT_LT(value, bound) << m << " (d " << d << ", v0 " << v0 << ", a0 " << a0 << ")";
+    else
+      EXPECT_GT(value, bound) << m << " (d " << d << ", v0 " << v0 << ", a0 " << a0 << ", accel "
+                              << l.max_accel_mps2 << ", jerk " << l.max_jerk_mps3 << ", drag "
+                              << dist.drag_accel_mps2.transpose() << ")";
+    const internal::Checks c = internal::make_checks(l, kMargin);
+    const double expected = field == "max_speed_mps"     ? std::max({l.max_speed_mps, std::abs(v0)})
+                            : field == "max_accel_mps2"  ? std::max(l.max_accel_mps2, std::abs(a0))
+                            : field == "max_jerk_mps3"   ? l.max_jerk_mps3
+                            : field == "max_thrust_mps2" ? c.f_max
+                            : field == "min_thrust_mps2" ? c.f_min
+                            : field == "max_tilt_rad"    ? l.max_tilt_rad * (1 - kMargin)
+                            : field.rfind("max_body_rate_radps", 0) == 0 ? c.rate
+                            : field == "max_roll_accel_radps2"           ? c.roll_accel
+                            : field == "max_yaw_rate_radps"              ? c.yaw_rate
+                            : field == "max_yaw_accel_radps2"            ? c.yaw_accel
+                                                                         : -1.0;
+    EXPECT_NEAR(bound, expected, 1e-3 * std::abs(expected) + 1e-9) << m;
+  }
+  std::printf("[refusals] %d of 400 moving starts refused with a value\n", refused);
+  EXPECT_GT(refused, 50);
+}
+
+// A start at 15.42 m/s on an 18.08 m leg (speed cap 12.01) that must stop: quintics shorter
+// than about 2.5 s exceed the tilt, longer than about 2.95 s turn round, and the search's
+// x1.5 steps from 2.34 s jumped over that window, so the leg was refused as infeasible.
+TEST(PlannerRefusal, AStopWhoseFeasibleDurationsFormAWindowIsPlanned) {
+  PlannerLimits l = test_support::s1000_limits();
+  l.max_speed_mps = 12.01;
+  const double d = 18.078158840168552, v0 = 15.424170188840147;
+  const Vec3 w[2] = {Vec3(0, 0, 20), Vec3(d, 0, 20)};
+  StartState s = StartState::at_rest(w[0], 0.0);
+  s.velocity_mps = Vec3(v0, 0, 0);
+  auto tr = std::make_unique<Trajectory>();
+  Planner p(l);
+  ASSERT_TRUE(test_support::ok(p.plan(w, 2, s, DisturbanceEstimate{}, nullptr, tr.get())));
+  EXPECT_GE(tr->duration(), d / v0);  // never faster than the start speed all the way
+  TrajectorySample x;
+  for (int i = 0; i <= 1000; ++i) {
+    tr->sample(tr->duration() * i / 1000.0, &x);
+    EXPECT_GE(x.velocity_mps.x(), -1e-9);  // no reversal
+    EXPECT_LE(x.velocity_mps.norm(), v0 * (1 + 1e-9));
+  }
 }
