@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "planner_internal.hpp"
+#include "straight_bounds.hpp"
 
 namespace urbanflight::internal {
 
@@ -72,8 +73,9 @@ bool verify_uniform(const Segment& seg, const DisturbanceEstimate& d, const Chec
     if (u > 1.0) return false;
     if (u > worst) worst = u, worst_t = step * n;
   }
-  if (!(T > 0.0)) return true;
-  return refine_peak(use, std::max(0.0, worst_t - step), std::min(T, worst_t + step), 12) <= 1.0;
+  if (!(T > 0.0)) return between_ok(seg, d, c);
+  return refine_peak(use, std::max(0.0, worst_t - step), std::min(T, worst_t + step), 12) <= 1.0 &&
+         between_ok(seg, d, c);
 }
 
 namespace {
@@ -137,7 +139,156 @@ bool verify_turn(const Segment& seg, const DisturbanceEstimate& d, const Checks&
     if (u > worst) worst = u, worst_t = t;
   }
   if (!(T > 0.0)) return true;
-  return refine_peak(use, std::max(0.0, worst_t - step), std::min(T, worst_t + step), 12) <= 1.0;
+  return refine_peak(use, std::max(0.0, worst_t - step), std::min(T, worst_t + step), 12) <= 1.0 &&
+         between_ok(seg, d, c);
+}
+
+// ---- proven between-check bounds (docs/planner.md, "Between check points") ----------
+
+bool thrust_chord_ok(const Vec3& fa, const Vec3& fb, double eps, const Checks& c) noexcept {
+  // |f(t) - chord(t)| <= eps on the interval: |f| is within eps of the chord's norm, which is
+  // convex (largest at an end) and at least the chord's distance to the origin; the tilt is
+  // quasi-convex along the chord (its sublevel sets, cones of half-angle < 90 deg, are convex)
+  // and a vector within eps of a chord point of norm >= lo turns by at most asin(eps / lo).
+  const double na = fa.norm(), nb = fb.norm();
+  if (!(std::max(na, nb) + eps <= c.f_max)) return false;
+  const Vec3 df = fb - fa;
+  const double dd = df.squaredNorm();
+  const double s = dd > 0.0 ? std::clamp(-fa.dot(df) / dd, 0.0, 1.0) : 0.0;
+  const double lo = (fa + s * df).norm();
+  if (!(lo - eps >= c.f_min) || !(lo > 0.0)) return false;
+  const double tilt_a = std::atan2(std::hypot(fa.x(), fa.y()), fa.z());
+  const double tilt_b = std::atan2(std::hypot(fb.x(), fb.y()), fb.z());
+  const double tilt_max = std::acos(std::clamp(c.cos_tilt, -1.0, 1.0));
+  return std::max(tilt_a, tilt_b) + std::asin(std::min(1.0, eps / lo)) <= tilt_max;
+}
+
+TurnIntervalBounds turn_interval_bounds(const TurnShape& s, double ta, double tb, double T) noexcept {
+  // The first half's local times of [ta, tb] (the second half is its mirror image in time:
+  // the same magnitudes of the heading's derivatives).
+  double a = ta, b = tb;
+  if (ta >= s.half_s) a = T - tb, b = T - ta;
+  a = std::clamp(a, 0.0, s.half_s);
+  b = std::clamp(b, a, s.half_s);
+  const double t3 = s.bank.t3;
+  double m1 = 0.0, m2 = 0.0, m3 = 0.0;
+  if (t3 > 0.0 && a < t3) {
+    for (int k = 0; k < kTurnKnots; ++k) {
+      const double lo = s.knot_t[k], hi = s.knot_t[k + 1];
+      const double oa = std::max(a, lo), ob = std::min(b, hi);
+      if (ob < oa) continue;
+      const PolyPiece q = shift_piece(s.theta[k], oa - lo, ob - lo);
+      m1 = std::max(m1, max_abs_derivative(q, 1));
+      m2 = std::max(m2, max_abs_derivative(q, 2));
+      m3 = std::max(m3, max_abs_derivative(q, 3));
+    }
+  }
+  if (!(t3 > 0.0) || b > t3) m1 = std::max(m1, std::abs(s.arc_rate_radps));
+  const double v = s.speed_mps;
+  TurnIntervalBounds r;
+  r.accel = v * m1;
+  r.jerk = v * std::hypot(m2, m1 * m1);
+  r.snap = v * std::hypot(m3 + m1 * m1 * m1, 3.0 * m1 * m2);
+  return r;
+}
+
+int turn_bound_grid(const TurnShape& s, double T, double* grid) noexcept {
+  // First half: the bank-in knots (t1, t2 among them), then the arc in pieces of at most
+  // T / 31; then their mirror images.
+  double half[kTurnKnots + 1 + kTurnArcPieces];
+  int n = 0;
+  const double t3 = std::max(0.0, s.bank.t3);
+  if (t3 > 0.0) {
+    for (int k = 0; k <= kTurnKnots; ++k) half[n++] = s.knot_t[k];
+  } else {
+    half[n++] = 0.0;
+  }
+  const double arc = s.half_s - t3;
+  if (arc > 0.0) {
+    const int pieces =
+        std::clamp(static_cast<int>(std::ceil(arc / std::max(T / 31.0, 1e-9))), 1, kTurnArcPieces);
+    for (int i = 1; i <= pieces; ++i) half[n++] = i == pieces ? s.half_s : t3 + arc * i / pieces;
+  }
+  int m = 0;
+  for (int i = 0; i < n; ++i) grid[m++] = half[i];
+  for (int i = n - 2; i >= 0; --i) grid[m++] = T - half[i];
+  return m;
+}
+
+namespace {
+
+// The interval [ta, tb] with the thrust vectors fa, fb at its ends: accepted when the
+// bounds of `bounds(ta, tb)` hold, else halved (f evaluated at the middle) down to `depth`
+// more levels.
+template <class F, class B>
+bool chord_rec(const F& f_at, const B& bounds, double ta, double tb, const Vec3& fa, const Vec3& fb,
+               const Checks& c, int depth) noexcept {
+  const TurnIntervalBounds b = bounds(ta, tb);
+  const double h = tb - ta;
+  if (b.accel <= c.accel && b.jerk <= c.jerk && thrust_chord_ok(fa, fb, b.snap * h * h / 8.0, c)) return true;
+  if (depth == 0) return false;
+  const double tm = 0.5 * (ta + tb);
+  const Vec3 fm = f_at(tm);
+  return chord_rec(f_at, bounds, ta, tm, fa, fm, c, depth - 1) &&
+         chord_rec(f_at, bounds, tm, tb, fm, fb, c, depth - 1);
+}
+
+constexpr int kBetweenDepth = 4;  // at most 16 sub-intervals per grid interval
+
+}  // namespace
+
+bool between_ok(const Segment& seg, const DisturbanceEstimate& d, const Checks& c) noexcept {
+  const double T = seg.duration();
+  auto f_at = [&](double t) {
+    Kinematics k;
+    segment_kinematics_no_position(seg, t, &k);
+    return Vec3(k.a + thrust_offset(d, d.time_s + seg.t0_s + t));
+  };
+  switch (seg.kind) {
+    case SegmentKind::kHoverYaw:
+      // a = 0: f = q(t) is affine in time (eps = 0), the ends bound the whole hover.
+      return thrust_chord_ok(f_at(0.0), f_at(std::max(0.0, T)), 0.0, c);
+    case SegmentKind::kTurn: {
+      if (!(T > 0.0)) return true;
+      double grid[kTurnBoundGrid];
+      const int n = turn_bound_grid(seg.turn, T, grid);
+      auto bounds = [&](double ta, double tb) { return turn_interval_bounds(seg.turn, ta, tb, T); };
+      Vec3 fa = f_at(grid[0]);
+      for (int i = 0; i + 1 < n; ++i) {
+        const Vec3 fb = f_at(grid[i + 1]);
+        if (grid[i + 1] > grid[i] && !chord_rec(f_at, bounds, grid[i], grid[i + 1], fa, fb, c, kBetweenDepth))
+          return false;
+        fa = fb;
+      }
+      return true;
+    }
+    case SegmentKind::kLateralCorrection: {
+      if (!(T > 0.0)) return true;
+      // Each axis is a quintic: the snap is affine in t, its norm largest at an end. Speed,
+      // acceleration and jerk are held at every time by primitive_kinematics_ok.
+      auto snap_at = [&](double t) {
+        Vec3 s;
+        for (int i = 0; i < 3; ++i) s[i] = 24.0 * seg.axis[i].c[4] + 120.0 * seg.axis[i].c[5] * t;
+        return s;
+      };
+      auto bounds = [&](double ta, double tb) {
+        TurnIntervalBounds b;
+        b.snap = std::max(snap_at(ta).norm(), snap_at(tb).norm());
+        return b;
+      };
+      constexpr int kIntervals = 64;
+      Vec3 fa = f_at(0.0);
+      for (int i = 0; i < kIntervals; ++i) {
+        const double ta = T * i / kIntervals, tb = T * (i + 1) / kIntervals;
+        const Vec3 fb = f_at(tb);
+        if (!chord_rec(f_at, bounds, ta, tb, fa, fb, c, kBetweenDepth)) return false;
+        fa = fb;
+      }
+      return true;
+    }
+    default:
+      return true;  // straight legs: whole-piece bounds (straight_bounds) or sampled (vertical)
+  }
 }
 
 }  // namespace urbanflight::internal

@@ -236,6 +236,30 @@ bool verify_uniform(const Segment& seg, const DisturbanceEstimate& d, const Chec
 // A turn at its bank switch times, knots and uniform points, refined at the most used one.
 bool verify_turn(const Segment& seg, const DisturbanceEstimate& d, const Checks& c) noexcept;
 
+// ---- proven between-check bounds (checks.cpp; docs/planner.md "Between check points") ----
+
+// On an interval where |f(t) - chord(t)| <= eps (the chord between the thrust vectors fa
+// and fb at its ends; eps = S h^2 / 8 for |f''| <= S over a length h): true when the thrust
+// range and the tilt cone of c hold at every point of the interval.
+bool thrust_chord_ok(const Vec3& fa, const Vec3& fb, double eps, const Checks& c) noexcept;
+// Upper bounds of |a|, |j| and |snap| (= |f''| while the drag estimate is affine in time)
+// over [ta, tb] (segment-local) of a turn of duration T, from the exact ranges of the
+// heading's derivatives on its knot pieces; [ta, tb] inside one interval of
+// turn_bound_grid.
+struct TurnIntervalBounds {
+  double accel = 0.0, jerk = 0.0, snap = 0.0;
+};
+TurnIntervalBounds turn_interval_bounds(const TurnShape& s, double ta, double tb, double T) noexcept;
+// The turn's between-check grid: the bank-in knots, the arc in pieces of at most T / 31
+// (at most kTurnArcPieces), mirrored; returns the number of points (<= kTurnBoundGrid).
+constexpr int kTurnArcPieces = 32;
+constexpr int kTurnBoundGrid = 2 * (kTurnKnots + 1 + kTurnArcPieces);
+int turn_bound_grid(const TurnShape& s, double T, double* grid) noexcept;
+// Thrust range, tilt, and in turns the acceleration and jerk caps, proven between the check
+// points of turns, hover yaw and the start primitives (chord bounds, intervals halved up to
+// 4 times); true for straight legs (held by their own bounds).
+bool between_ok(const Segment& seg, const DisturbanceEstimate& d, const Checks& c) noexcept;
+
 // ---- start / replanning primitives (primitives.cpp) -----------------------------
 
 // min_span: the profile covers at least this angle (a slower profile that still ends exactly
