@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "straight_bounds.hpp"
+
 namespace urbanflight {
 
 namespace {
@@ -154,6 +156,41 @@ bool snap_scurve_profile(double d, double v0, double vf, double v_cap, double A,
   p->eval(p->duration(), x);
   p->pieces[p->count - 1].c[0] += d - x[0];
   return true;
+}
+
+bool c3_quintic_profile(double T, double v0, double a0, double d, double vf, Profile1D* out) noexcept {
+  // Two quintic pieces of length h = T / 2 (docs/planner.md, "C3 quintic fallback"):
+  // p1(tau) = v0 tau + a0 tau^2 / 2 + A tau^4 + B tau^5 (s(0) = 0, zero start jerk),
+  // p2(sigma) = d - vf sigma + C sigma^4 - D sigma^5 with sigma = T - t (zero end
+  // acceleration and jerk), matched in s, s', s'', s''' at t = h. With a = A h^4,
+  // b = B h^5, c = C h^4, e = D h^5 the four conditions decouple into u = a - c, w = b + e
+  // and x = a + c, y = b - e.
+  if (!(T > 0.0) || out->count + 2 > kMaxProfilePieces) return false;
+  const double h = 0.5 * T;
+  const double P0 = v0 * h + 0.5 * a0 * h * h, P1 = v0 + a0 * h, P2 = a0, P3 = 0.0;
+  const double Q0 = d - vf * h, Q1 = -vf, Q2 = 0.0, Q3 = 0.0;
+  const double r0 = Q0 - P0, r1 = -h * (Q1 + P1), r2 = h * h * (Q2 - P2), r3 = -h * h * h * (Q3 + P3);
+  const double w = (r2 - 12.0 * r0) / 8.0, uu = r0 - w;
+  const double y = (r3 - 6.0 * r1) / 30.0, x = (r1 - 5.0 * y) / 4.0;
+  const double a = 0.5 * (uu + x), c = 0.5 * (x - uu), b = 0.5 * (w + y), e = 0.5 * (w - y);
+  const double h2 = h * h, h4 = h2 * h2, h5 = h4 * h;
+  PolyPiece p1;
+  p1.duration_s = h;
+  p1.c[1] = v0;
+  p1.c[2] = 0.5 * a0;
+  p1.c[4] = a / h4;
+  p1.c[5] = b / h5;
+  // p2 in sigma, re-expanded about sigma = h and reflected (tau2 = h - sigma).
+  PolyPiece q;
+  q.duration_s = h;
+  q.c[0] = d;
+  q.c[1] = -vf;
+  q.c[4] = c / h4;
+  q.c[5] = -e / h5;
+  PolyPiece p2 = shift_piece(q, h, 2.0 * h);  // coefficients about sigma = h
+  for (int k = 1; k < 6; k += 2) p2.c[k] = -p2.c[k];
+  p2.duration_s = h;
+  return out->append(p1) && out->append(p2);
 }
 
 }  // namespace urbanflight

@@ -51,4 +51,12 @@ double snap_reach_speed(double v, double d, double A, double J, double S) noexce
 bool snap_scurve_profile(double d, double v0, double vf, double v_cap, double A, double J, double S,
                          Profile1D* p) noexcept;
 
+// The C3 fallback of a straight leg (docs/planner.md, "C3 quintic fallback"): two quintic
+// pieces of T / 2 each from (s, s', s'', s''') = (0, v0, a0, 0) to (d, vf, 0, 0), joined with
+// continuous s to s''' at T / 2 (12 coefficients, 8 end and 4 junction conditions: unique,
+// in closed form). Unlike the min-jerk quintic its end jerk is zero, so it joins its
+// neighbours (and a turn's entry) with continuous jerk. False (nothing appended) when T <= 0
+// or the profile is full.
+bool c3_quintic_profile(double T, double v0, double a0, double d, double vf, Profile1D* out) noexcept;
+
 }  // namespace urbanflight

@@ -102,6 +102,16 @@ bool bounds_ok(const Segment& seg, const StraightCheck& c) noexcept {
   return seg.profile.count > 0;
 }
 
+// The fallback of a straight leg over T from (0, v0, a0) to (d, vf, 0): the C3 pair of
+// quintics (c3_quintic_profile; zero jerk at both ends) or the paper's single min-jerk
+// quintic (eqs. 6-7).
+void fallback_profile(double T, double v0, double a0, double d, double vf, bool c3, Profile1D* out) noexcept {
+  out->count = 0;
+  if (c3 && c3_quintic_profile(T, v0, a0, d, vf, out)) return;
+  out->count = 0;
+  out->append(quintic_min_jerk(T, 0.0, v0, a0, d, vf, 0.0));
+}
+
 // Why a straight candidate fails, as its checks decide it (verify_straight): the exact
 // extremes of speed, acceleration and jerk over each piece (straight_kinematics_ok), then for
 // e_v = dir the whole-piece bounds' own values (bounds_ok), the sampled explanation for a
@@ -383,17 +393,19 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
                               limits_.max_thrust_mps2 +
                           disturbance.drag_accel_rate_mps3.norm();
   double T_slowest = 0.0, T_fastest = kInf;
+  // With the S-curves (the default) the fallback is the C3 pair of quintics (zero jerk at both
+  // ends, so the leg joins its neighbours with continuous jerk); the paper's mode keeps the
+  // single min-jerk quintic (eqs. 6-7).
+  const bool c3_fallback = options_.use_scurve;
   auto quintic_ok = [&](double T) {
     T_slowest = std::max(T_slowest, T);
     T_fastest = std::min(T_fastest, T);
-    const PolyPiece q = quintic_min_jerk(T, 0.0, v0, a0, d, vf, 0.0);
+    fallback_profile(T, v0, a0, d, vf, c3_fallback, &cand.profile);
     double x[4];
     for (int i = 0; i <= 16; ++i) {
-      q.eval(T * i / 16.0, x);
+      cand.profile.eval(T * i / 16.0, x);
       if (std::abs(x[2]) > a_screen || std::abs(x[3]) > j_screen) return false;
     }
-    cand.profile.count = 0;
-    cand.profile.append(q);
     cand.t1_s = t0 + T;
     return verify_straight(cand, sc, quintic_points);
   };
@@ -455,8 +467,7 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
     const double T_lo = std::min(T_fastest, T_slowest);
     for (int i = 0; i < 40 && T_slowest > 0.0; ++i) {
       const double T = T_lo * std::pow(T_slowest / T_lo, i / 39.0);
-      cand.profile.count = 0;
-      cand.profile.append(quintic_min_jerk(T, 0.0, v0, a0, d, vf, 0.0));
+      fallback_profile(T, v0, a0, d, vf, c3_fallback, &cand.profile);
       cand.t1_s = t0 + T;
       const StraightFailure f = straight_failure(cand, sc, c);
       if (f.reversal) continue;
@@ -507,8 +518,7 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
       return refusal(pick->use, what, limits_, options_.limit_margin, pick->piece >= 0 ? detail : nullptr);
     }
     // No quintic failed a limit without turning round: the slowest, explained by sampling.
-    cand.profile.count = 0;
-    cand.profile.append(quintic_min_jerk(T_slowest, 0.0, v0, a0, d, vf, 0.0));
+    fallback_profile(T_slowest, v0, a0, d, vf, c3_fallback, &cand.profile);
     cand.t1_s = t0 + T_slowest;
     const LimitUse u = explain_segment(cand, disturbance, c, KinematicCaps{sc.v_max, sc.a_cap, sc.j_cap});
     return refusal(u, what, limits_, options_.limit_margin);

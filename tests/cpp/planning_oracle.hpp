@@ -110,14 +110,14 @@ inline const char* kind_name(const Trajectory& tr, int i) {
 
 // Segments whose jerk is not continuous by construction (structure only, not measured):
 // the replanning primitive (a 3-axis quintic ending with non-zero jerk), and straight legs
-// with a quintic piece (the fallback: non-zero end jerk). A straight leg of constant-jerk
+// that are one quintic (the paper's fallback: non-zero end jerk). A straight leg of constant-jerk
 // pieces without any snap piece (the former S-curve) has jerk switches inside it.
 inline bool quintic_segment(const Segment& s) {
   if (s.kind == SegmentKind::kLateralCorrection) return true;
   if (s.kind != SegmentKind::kStraight) return false;
-  for (int k = 0; k < s.profile.count; ++k)
-    if (s.profile.pieces[k].c[5] != 0.0) return true;
-  return false;
+  // The paper's single min-jerk quintic (use_scurve = false); the default fallback, a C3 pair
+  // of quintics with zero end jerk, is checked like any other leg.
+  return s.profile.count == 1 && s.profile.pieces[0].c[5] != 0.0;
 }
 inline bool jerk_switching_profile(const Segment& s) {
   if (s.kind != SegmentKind::kStraight) return false;

@@ -236,7 +236,9 @@ TEST(PlannerRefusal, EveryStraightLegRefusalReportsAValueBeyondItsBound) {
 
 // A start at 15.42 m/s on an 18.08 m leg (speed cap 12.01) that must stop: quintics shorter
 // than about 2.5 s exceed the tilt, longer than about 2.95 s turn round, and the search's
-// x1.5 steps from 2.34 s jumped over that window, so the leg was refused as infeasible.
+// x1.5 steps from 2.34 s jumped over that window, so the leg was refused as infeasible. (The
+// paper's single min-jerk quintic, use_scurve = false: the default C3 pair of quintics needs
+// more tilt for this stop and is refused, naming max_tilt_rad.)
 TEST(PlannerRefusal, AStopWhoseFeasibleDurationsFormAWindowIsPlanned) {
   PlannerLimits l = test_support::s1000_limits();
   l.max_speed_mps = 12.01;
@@ -245,7 +247,9 @@ TEST(PlannerRefusal, AStopWhoseFeasibleDurationsFormAWindowIsPlanned) {
   StartState s = StartState::at_rest(w[0], 0.0);
   s.velocity_mps = Vec3(v0, 0, 0);
   auto tr = std::make_unique<Trajectory>();
-  Planner p(l);
+  PlannerOptions o;
+  o.use_scurve = false;
+  Planner p(l, o);
   ASSERT_TRUE(test_support::ok(p.plan(w, 2, s, DisturbanceEstimate{}, nullptr, tr.get())));
   EXPECT_GE(tr->duration(), d / v0);  // never faster than the start speed all the way
   TrajectorySample x;

@@ -171,3 +171,43 @@ TEST(SnapProfile, ReachSpeedInvertsDistance) {
       EXPECT_LE(snap_velocity_change_distance(v, vr, 5.0, 20.0, 40.0), d * (1 + 1e-15));
     }
 }
+
+// The C3 fallback pair of quintics: the end conditions (0, v0, a0, 0) -> (d, vf, 0, 0) and s to
+// s''' continuous at the junction T / 2, checked by evaluating the pieces (Profile1D::eval at
+// both sides of the junction) and against a numerical derivative of the position.
+TEST(C3QuinticProfile, MeetsItsEndConditionsAndIsC3AtTheJunction) {
+  const double cases[][5] = {{2.0, 5.0, 0.0, 20.0, 0.0},
+                             {0.8, 12.0, -3.0, 6.0, 4.0},
+                             {3.5, 0.0, 0.0, 10.0, 2.0},
+                             {1.3, -2.0, 4.0, 3.0, 1.0}};
+  for (const auto& c : cases) {
+    const double T = c[0], v0 = c[1], a0 = c[2], d = c[3], vf = c[4];
+    Profile1D p;
+    ASSERT_TRUE(c3_quintic_profile(T, v0, a0, d, vf, &p));
+    ASSERT_EQ(p.count, 2);
+    EXPECT_NEAR(p.duration(), T, 1e-12);
+    double x[4];
+    p.pieces[0].eval(0.0, x);
+    EXPECT_NEAR(x[0], 0.0, 1e-12);
+    EXPECT_NEAR(x[1], v0, 1e-12);
+    EXPECT_NEAR(x[2], a0, 1e-12);
+    EXPECT_NEAR(x[3], 0.0, 1e-9);
+    p.pieces[1].eval(p.pieces[1].duration_s, x);
+    EXPECT_NEAR(x[0], d, 1e-9);
+    EXPECT_NEAR(x[1], vf, 1e-9);
+    EXPECT_NEAR(x[2], 0.0, 1e-9);
+    EXPECT_NEAR(x[3], 0.0, 1e-8);
+    double l[4], r[4];
+    p.pieces[0].eval(p.pieces[0].duration_s, l);
+    p.pieces[1].eval(0.0, r);
+    for (int k = 0; k < 4; ++k) EXPECT_NEAR(l[k], r[k], 1e-9 * (1.0 + std::abs(l[k]))) << "derivative " << k;
+    // The velocity is the derivative of the position (central difference) across the junction.
+    const double t = 0.5 * T, dt = 1e-5;
+    double xp[4], xm[4], xc[4];
+    p.eval(t + dt, xp);
+    p.eval(t - dt, xm);
+    p.eval(t, xc);
+    EXPECT_NEAR((xp[0] - xm[0]) / (2 * dt), xc[1], 1e-6 * (1.0 + std::abs(xc[1])));
+    EXPECT_NEAR((xp[2] - xm[2]) / (2 * dt), xc[3], 1e-4 * (1.0 + std::abs(xc[3])));
+  }
+}
