@@ -157,13 +157,16 @@ bool thrust_chord_ok(const Vec3& fa, const Vec3& fb, double eps, const Checks& c
   const double s = dd > 0.0 ? std::clamp(-fa.dot(df) / dd, 0.0, 1.0) : 0.0;
   const double lo = (fa + s * df).norm();
   if (!(lo - eps >= c.f_min) || !(lo > 0.0)) return false;
-  const double tilt_a = std::atan2(std::hypot(fa.x(), fa.y()), fa.z());
-  const double tilt_b = std::atan2(std::hypot(fb.x(), fb.y()), fb.z());
-  const double tilt_max = std::acos(std::clamp(c.cos_tilt, -1.0, 1.0));
-  return std::max(tilt_a, tilt_b) + std::asin(std::min(1.0, eps / lo)) <= tilt_max;
+  // tilt(end) + asin(eps / lo) <= tilt limit, without trig: cos of the sum >= cos_tilt (cos is
+  // decreasing on [0, pi]; past pi the sum's cosine is negative, below any cos_tilt > 0).
+  const double ca = std::min(fa.z() / na, fb.z() / nb);  // the end of the larger tilt
+  const double sa = std::sqrt(std::max(0.0, 1.0 - ca * ca));
+  const double sd = std::min(1.0, eps / lo), cd = std::sqrt(std::max(0.0, 1.0 - sd * sd));
+  return ca * cd - sa * sd >= c.cos_tilt;
 }
 
-TurnIntervalBounds turn_interval_bounds(const TurnShape& s, double ta, double tb, double T) noexcept {
+TurnIntervalBounds turn_interval_bounds(const TurnShape& s, double ta, double tb, double T,
+                                        const double (*knot_max)[3]) noexcept {
   // The first half's local times of [ta, tb] (the second half is its mirror image in time:
   // the same magnitudes of the heading's derivatives).
   double a = ta, b = tb;
@@ -177,6 +180,12 @@ TurnIntervalBounds turn_interval_bounds(const TurnShape& s, double ta, double tb
       const double lo = s.knot_t[k], hi = s.knot_t[k + 1];
       const double oa = std::max(a, lo), ob = std::min(b, hi);
       if (ob < oa) continue;
+      if (knot_max != nullptr && oa == lo && ob == hi) {  // the whole knot piece: its ranges
+        m1 = std::max(m1, knot_max[k][0]);
+        m2 = std::max(m2, knot_max[k][1]);
+        m3 = std::max(m3, knot_max[k][2]);
+        continue;
+      }
       const PolyPiece q = shift_piece(s.theta[k], oa - lo, ob - lo);
       m1 = std::max(m1, max_abs_derivative(q, 1));
       m2 = std::max(m2, max_abs_derivative(q, 2));
@@ -252,7 +261,12 @@ bool between_ok(const Segment& seg, const DisturbanceEstimate& d, const Checks& 
       if (!(T > 0.0)) return true;
       double grid[kTurnBoundGrid];
       const int n = turn_bound_grid(seg.turn, T, grid);
-      auto bounds = [&](double ta, double tb) { return turn_interval_bounds(seg.turn, ta, tb, T); };
+      // The ranges over each whole knot piece once (both halves use them).
+      double knot_max[kTurnKnots][3] = {};
+      if (seg.turn.bank.t3 > 0.0)
+        for (int k = 0; k < kTurnKnots; ++k)
+          for (int j = 0; j < 3; ++j) knot_max[k][j] = max_abs_derivative(seg.turn.theta[k], j + 1);
+      auto bounds = [&](double ta, double tb) { return turn_interval_bounds(seg.turn, ta, tb, T, knot_max); };
       Vec3 fa = f_at(grid[0]);
       for (int i = 0; i + 1 < n; ++i) {
         const Vec3 fb = f_at(grid[i + 1]);

@@ -249,7 +249,10 @@ bool thrust_chord_ok(const Vec3& fa, const Vec3& fb, double eps, const Checks& c
 struct TurnIntervalBounds {
   double accel = 0.0, jerk = 0.0, snap = 0.0;
 };
-TurnIntervalBounds turn_interval_bounds(const TurnShape& s, double ta, double tb, double T) noexcept;
+// knot_max (optional): the largest first, second and third derivative of theta over each whole
+// knot piece (the same values, computed once per turn).
+TurnIntervalBounds turn_interval_bounds(const TurnShape& s, double ta, double tb, double T,
+                                        const double (*knot_max)[3] = nullptr) noexcept;
 // The turn's between-check grid: the bank-in knots, the arc in pieces of at most T / 31
 // (at most kTurnArcPieces), mirrored; returns the number of points (<= kTurnBoundGrid).
 constexpr int kTurnArcPieces = 32;
