@@ -206,7 +206,7 @@ def main() -> int:
             )
             continue
         goal = r.get("goal_ns")
-        if r.get("unit") or (goal is None and r.get("goal_ratio") is None):
+        if r.get("goal_ratio") is None and (r.get("unit") or goal is None):
             verdict = "reference"
         elif goal is not None:
             verdict = "meets goal" if r["median_ns"] <= goal else "**misses goal**"
@@ -218,7 +218,12 @@ def main() -> int:
             goal_txt = fmt_ns(goal) if goal is not None else "-"
         peer = ""
         if r.get("peer"):
-            peer = f"{r['peer']}: {fmt_ns(r['peer_ns'])}"
+            peer_value = (
+                fmt_value({**r, "median": r.get("peer_median")}, "median")
+                if r.get("unit")
+                else fmt_ns(r.get("peer_ns"))
+            )
+            peer = f"{r['peer']}: {peer_value}"
             if r.get("peer_p99_ns") is not None:
                 peer += f" / {fmt_ns(r['peer_p99_ns'])}"
         ratio = f"{r['ratio']:.2f}" if r.get("ratio") is not None else ""
