@@ -158,6 +158,51 @@ bool snap_scurve_profile(double d, double v0, double vf, double v_cap, double A,
   return true;
 }
 
+SnapAccelSettle snap_accel_settle(double a0, double J, double S) noexcept {
+  SnapAccelSettle c;
+  c.a0 = a0;
+  const double a = std::abs(a0);
+  if (!(a > 0.0) || !(J > 0.0) || !(S > 0.0)) return c;
+  c.snap = a0 > 0.0 ? -S : S;
+  if (a >= J * J / S) {  // the jerk reaches J: a trapezoid
+    c.t_s = J / S;
+    c.t_j = a / J - J / S;
+  } else {  // a triangle of peak sqrt(a S) < J
+    c.t_s = std::sqrt(a / S);
+  }
+  return c;
+}
+
+bool snap_scurve_profile_from(double d, double v0, double a0, double vf, double v_cap, double A, double J,
+                              double S, Profile1D* p) noexcept {
+  if (a0 == 0.0) return snap_scurve_profile(d, v0, vf, v_cap, A, J, S, p);
+  const SnapAccelSettle st = snap_accel_settle(a0, J, S);
+  const double v1 = v0 + st.speed_change();
+  if (!(v1 >= 0.0)) return false;
+  p->count = 0;
+  double x[4] = {0.0, v0, a0, 0.0};
+  const double dur[3] = {st.t_s, st.t_j, st.t_s};
+  const double snap[3] = {st.snap, 0.0, -st.snap};
+  for (int i = 0; i < 3; ++i) {
+    if (!(dur[i] > 0.0)) continue;
+    const PolyPiece q = quartic_piece(dur[i], x[0], x[1], x[2], x[3], snap[i]);
+    if (!p->append(q)) return false;
+    q.eval(dur[i], x);
+  }
+  const double s1 = x[0];  // the settle's distance
+  Profile1D rest;
+  if (!(s1 < d) || !snap_scurve_profile(d - s1, v1, vf, std::max(v_cap, v1), A, J, S, &rest)) return false;
+  // The S-curve from the settle's end (its exact zeros of acceleration and jerk), moved to start there.
+  for (int i = 0; i < rest.count; ++i) {
+    PolyPiece q = rest.pieces[i];
+    q.c[0] += s1;
+    if (!p->append(q)) return false;
+  }
+  p->eval(p->duration(), x);
+  p->pieces[p->count - 1].c[0] += d - x[0];
+  return p->count > 0;
+}
+
 bool c3_quintic_profile(double T, double v0, double a0, double d, double vf, Profile1D* out) noexcept {
   // Two quintic pieces of length h = T / 2 (docs/planner.md, "C3 quintic fallback"):
   // p1(tau) = v0 tau + a0 tau^2 / 2 + A tau^4 + B tau^5 (s(0) = 0, zero start jerk),

@@ -51,6 +51,28 @@ double snap_reach_speed(double v, double d, double A, double J, double S) noexce
 bool snap_scurve_profile(double d, double v0, double vf, double v_cap, double A, double J, double S,
                          Profile1D* p) noexcept;
 
+// An accelerating (or decelerating) start: the acceleration a0 (jerk 0) brought to zero with
+// |s'''| <= J and |s''''| <= S (snap -sign(a0) S for t_s, constant jerk for t_j, snap back
+// for t_s: half of the acceleration profile of snap_velocity_change), so that a speed change
+// can follow from rest in acceleration and jerk. Under a jerk limit J alone the speed changes
+// by at least a0^2 / (2 J) on the way; the snap ramps add a0 J / (2 S) (the acceleration is
+// point-symmetric about its midpoint: the change is a0 / 2 times the duration).
+struct SnapAccelSettle {
+  double t_s = 0.0, t_j = 0.0;
+  double snap = 0.0;  // signed snap of the first phase (-sign(a0))
+  double a0 = 0.0;
+  double duration() const noexcept { return 2.0 * t_s + t_j; }
+  double speed_change() const noexcept { return 0.5 * a0 * duration(); }
+};
+SnapAccelSettle snap_accel_settle(double a0, double J, double S) noexcept;
+
+// snap_scurve_profile from an accelerating start (s, s', s'', s''') = (0, v0, a0, 0): the
+// settle of a0 first (snap_accel_settle), then the S-curve from its end speed, v_cap raised to
+// that speed when it is above (the speed the start forces). False when the settle needs more
+// than d, ends at a negative speed, or the S-curve does not fit. a0 = 0: snap_scurve_profile.
+bool snap_scurve_profile_from(double d, double v0, double a0, double vf, double v_cap, double A, double J,
+                              double S, Profile1D* p) noexcept;
+
 // The C3 fallback of a straight leg (docs/planner.md, "C3 quintic fallback"): two quintic
 // pieces of T / 2 each from (s, s', s'', s''') = (0, v0, a0, 0) to (d, vf, 0, 0), joined with
 // continuous s to s''' at T / 2 (12 coefficients, 8 end and 4 junction conditions: unique,

@@ -404,17 +404,39 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
                                : "snap");
   }
 
+  // An accelerating start: under the jerk cap its speed rises by at least a0^2 / (2 j) before
+  // it can fall (snap_accel_settle). From a start within the speed cap that the rise would take
+  // beyond it, no profile exists: refused naming the cap. (A start above the cap, e.g. a brake to
+  // a lower cap, may rise by what its settle forces: the S-curve candidate below.)
+  if (a0 > 0.0 && v0 >= 0.0 && v0 <= limits_.max_speed_mps) {
+    const double v_rise = v0 + a0 * a0 / (2.0 * limits_.max_jerk_mps3);
+    if (v_rise > limits_.max_speed_mps * (1.0 + 1e-9))
+      return Status::make(StatusCode::kInfeasible,
+                          "max_speed_mps: %s needs %.6g m/s > %.6g m/s (max_speed_mps = %.4g): its start "
+                          "(%.4g m/s, accelerating at %.4g m/s^2) rises by a0^2 / (2 max_jerk_mps3) = %.4g "
+                          "m/s before it can slow down",
+                          what, v_rise, limits_.max_speed_mps, limits_.max_speed_mps, v0, a0, v_rise - v0);
+  }
   double best_T = kInf;
   Segment cand = *out;
   // Candidate 1: snap-limited accelerate / cruise / decelerate (beyond the paper): zero
   // acceleration and jerk at both ends, so the leg joins its neighbours C3 (snap_profile.hpp).
-  if (options_.use_scurve && std::abs(a0) < 1e-9 && v0 >= 0.0 && vf >= 0.0) {
+  // A start with acceleration a0 first brings it to zero under the jerk and snap limits
+  // (snap_profile_from); its speed may then rise above the start's to the settle's end speed.
+  if (options_.use_scurve && v0 >= 0.0 && vf >= 0.0) {
+    const double v_max_base = sc.v_max;
     auto scurve_ok = [&](double k) {
-      if (!snap_scurve_profile(d, v0, vf, limits_.max_speed_mps, k * a_lim, k * j_lim, k * s_lim,
-                               &cand.profile))
+      const double a_settle = std::abs(a0) < 1e-9 ? 0.0 : a0;
+      if (!snap_scurve_profile_from(d, v0, a_settle, vf, limits_.max_speed_mps, k * a_lim, k * j_lim,
+                                    k * s_lim, &cand.profile))
         return false;
+      // The speed the settle forces (beyond the cap only from a start already above it).
+      const double v_settle = v0 + snap_accel_settle(a_settle, k * j_lim, k * s_lim).speed_change();
+      sc.v_max = v0 > limits_.max_speed_mps ? std::max(v_max_base, v_settle) : v_max_base;
       cand.t1_s = t0 + cand.profile.duration();
-      return verify_straight(cand, sc, 6);
+      const bool ok = verify_straight(cand, sc, 6);
+      sc.v_max = v_max_base;
+      return ok;
     };
     // The limits above are conservative bounds: try them widened by 20 % first
     // (never beyond the user caps), then as computed, then lower.
