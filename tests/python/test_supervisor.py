@@ -236,13 +236,18 @@ def test_land_decision_follows_the_derated_authority_against_the_wind(wind_mps, 
 
 
 BLOCK = [30.0, 40.0, 40.0, 15.0, 8.0]  # centre (30, 40), 80 m x 30 m, 8 m high: just downwind of the failure
+# The downwind cases' wind: strong enough that the derated vehicle (11 kg, a rotor failed at 5 s)
+# cannot hold against it and would drift into the block on a landing. (At 15 m/s the drag-aware
+# first plan reaches the failure slower, the vehicle then only just fails to hold, and its
+# landing drift of 0.09 m/s would not reach the block: these cases would land instead.)
+DOWNWIND_WIND_MPS = 16.0
 
 
 def test_downwind_when_the_landing_drift_would_cross_a_building():
-    # As the 15 m/s case above, with a low building just downwind (north) of the failure
+    # As the 15 m/s case above (at DOWNWIND_WIND_MPS), with a low building just downwind (north) of the failure
     # point: landing there would drift into it, so the vehicle flies with the wind over it at
     # altitude and lands clear of it (DOWNWIND -> LANDING).
-    s = scenario(wind=(0.0, 15.0, 0.0), mass_kg=11.0, duration_s=90.0, min_thrust_to_weight_after_failure=3.0)
+    s = scenario(wind=(0.0, DOWNWIND_WIND_MPS, 0.0), mass_kg=11.0, duration_s=90.0, min_thrust_to_weight_after_failure=3.0)
     sup, r = fly(s, buildings=[BLOCK], faults=rotor_failure(5.0))
     p = pairs(sup)
     assert (S.DERATED, S.DOWNWIND) in p, p
@@ -283,7 +288,7 @@ def test_downwind_reference_keeps_the_derated_limits_with_the_drag_at_its_air_ve
     # the per-axis model only, 0..45 deg covers it): thrust and tilt within the derated limits
     # (2 % for the wind estimate's error), no position or velocity step at the switch, the
     # commanded yaw within the derated yaw rate.
-    s = scenario(wind=(0.0, 15.0, 0.0), mass_kg=11.0, duration_s=30.0, min_thrust_to_weight_after_failure=3.0)
+    s = scenario(wind=(0.0, DOWNWIND_WIND_MPS, 0.0), mass_kg=11.0, duration_s=30.0, min_thrust_to_weight_after_failure=3.0)
     sup, r = fly(s, buildings=[BLOCK], faults=rotor_failure(5.0))
     down = next(rec for rec in sup.plans if rec.kind == "downwind")
     lim = sup.planner.derated_limits([2])
@@ -294,7 +299,7 @@ def test_downwind_reference_keeps_the_derated_limits_with_the_drag_at_its_air_ve
     v, a = v[2:-2], a[2:-2]
     veh = uf.vehicles.s1000(11.0)
     cm = np.asarray(veh.drag_coeff_n_per_mps2) / veh.mass_kg
-    v_air = v - np.array([0.0, 15.0, 0.0])
+    v_air = v - np.array([0.0, DOWNWIND_WIND_MPS, 0.0])
     worst_f, worst_tilt = 0.0, 0.0
     for yaw in np.radians(np.arange(0.0, 46.0, 5.0)):
         c, sn = math.cos(yaw), math.sin(yaw)
@@ -421,7 +426,7 @@ def test_three_refused_replans_in_a_wind_it_can_hold_end_in_a_safe_hold():
 
 
 def test_downwind_ends_at_the_duration_limit_when_it_comes_first():
-    s = scenario(wind=(0.0, 15.0, 0.0), mass_kg=11.0, duration_s=8.0, min_thrust_to_weight_after_failure=3.0)
+    s = scenario(wind=(0.0, DOWNWIND_WIND_MPS, 0.0), mass_kg=11.0, duration_s=8.0, min_thrust_to_weight_after_failure=3.0)
     sup, r = fly(s, buildings=[BLOCK], faults=rotor_failure(5.0))
     assert pairs(sup)[-2:] == [(S.DERATED, S.DOWNWIND), (S.DOWNWIND, S.ENDED)]
     assert sup.end_reason == "duration limit"
@@ -430,7 +435,7 @@ def test_downwind_ends_at_the_duration_limit_when_it_comes_first():
 
 def test_downwind_from_failed_replans():
     # The natural path (three failed derated replans) with the building downwind: REPLANNING -> DOWNWIND.
-    s = scenario(wind=(0.0, 15.0, 0.0), mass_kg=11.0, duration_s=90.0)
+    s = scenario(wind=(0.0, DOWNWIND_WIND_MPS, 0.0), mass_kg=11.0, duration_s=90.0)
     sup, r = fly(s, buildings=[BLOCK], faults=rotor_failure(5.0))
     p = pairs(sup)
     assert (S.REPLANNING, S.DOWNWIND) in p, p
