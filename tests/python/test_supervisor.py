@@ -133,9 +133,11 @@ def _numerical_derivatives(t, p):
 
 def test_safe_hold_brakes_along_a_planned_stop_within_the_planner_limits():
     # Seven rotors give ~1.4x the weight; asking for 3x makes the supervisor leave the route at
-    # once, at cruise, in a wind it can hold against: SAFE_HOLD with a planned brake.
+    # once, at cruise, in a wind it can hold against: SAFE_HOLD with a planned brake. (At 7 s:
+    # the drag-aware first plan is still accelerating at 5 s, and the speed of a brake from an
+    # accelerating start rises by a0^2 / (2 j) first; tests/cpp/test_planning_accel_start.cpp.)
     s = scenario(wind=(0.0, 5.0, 0.0), min_thrust_to_weight_after_failure=3.0)
-    sup, r = fly(s, faults=rotor_failure(5.0))
+    sup, r = fly(s, faults=rotor_failure(7.0))
     assert pairs(sup)[-2:] == [(S.DERATED, S.SAFE_HOLD), (S.SAFE_HOLD, S.ENDED)]
     assert sup.end_reason == "safe hold"
     assert sup.hold_brake == "planned"
@@ -145,7 +147,7 @@ def test_safe_hold_brakes_along_a_planned_stop_within_the_planner_limits():
     assert not sm["reached_goal"]
     brake = sup.plans[-1]
     assert brake.kind == "brake"
-    assert brake.t0_s == pytest.approx(5.0, abs=2e-3)
+    assert brake.t0_s == pytest.approx(7.0, abs=2e-3)
     lim = sup.planner.derated_limits([2])
     # The flown reference (logged at 100 Hz) over the brake, differentiated numerically.
     t, ref = r.log["time"], r.log["reference_position"]
