@@ -8,8 +8,13 @@
 #                              ccache with an empty private cache (every unit a miss: a cold build)
 #   after-fresh-tree-warm-ccache  the same in another clean folder with that cache now filled:
 #                              what a new clone, CI or `pip install .` after `git clean` costs
-# Each compiles with UF_COLD_JOBS (default 2) jobs under nice -n 10. With --record the times go
-# into docs/build_times.md (scripts/lib/record_build_times.py). About three times a cold build.
+# Each compiles with UF_COLD_JOBS (default 2) jobs under nice -n 10. Every build records its wall
+# time and its CPU time (user+sys of the configure and build commands and everything they ran,
+# from /usr/bin/time): on a shared machine the wall time varies several-fold with the load, the
+# CPU time hardly. The sources are a snapshot of the committed tree (git archive HEAD into
+# build/cold/src), so edits in the work tree during the builds do not reach them. With --record
+# the times go into docs/build_times.md (scripts/lib/record_build_times.py). About three times a
+# cold build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 record=0
@@ -20,29 +25,39 @@ PY="$root/.venv/bin/python"
 CMAKE=cmake
 [ -x .venv/bin/cmake ] && CMAKE="$root/.venv/bin/cmake"
 command -v ccache >/dev/null || { echo "cold build: needs ccache (scripts/setup.sh installs it)" >&2; exit 1; }
+[ -x /usr/bin/time ] || { echo "cold build: needs /usr/bin/time (Debian's time) for the CPU times" >&2; exit 1; }
 jobs="${UF_COLD_JOBS:-2}"
 out="$root/build/cold"
 rm -rf "$out"
 mkdir -p "$out"
 timings="$out/timings.txt"
 : >"$timings"
+src="$out/src"
+commit=$(git rev-parse --short HEAD)
+mkdir -p "$src"
+git archive HEAD | tar -x -C "$src"
 # Nothing from the caller's environment picks the launcher or the cache.
 unset CMAKE_CXX_COMPILER_LAUNCHER CCACHE_DIR CCACHE_BASEDIR CCACHE_DISABLE || true
 pybind11_dir=$("$PY" -m pybind11 --cmakedir)
-units=$(ls src/*/*.cpp bindings/*.cpp | wc -l)
+units=$(cd "$src" && ls src/*/*.cpp bindings/*.cpp | wc -l)
 
 build() {  # build NAME CCACHE(ON|OFF) LTO(ON|OFF): configure + build in build/cold/NAME
   local name="$1" cc="$2" lto="$3"
-  local t0=$SECONDS
+  local t0=$SECONDS rus="$out/$name.rusage"
+  : >"$rus"
   echo "== cold build: $name (ccache $cc, extension LTO $lto)"
-  nice -n 10 "$CMAKE" -S . -B "$out/$name" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-    -DURBANFLIGHT_BUILD_PYTHON=ON -DURBANFLIGHT_BUILD_TESTS=OFF -DURBANFLIGHT_CCACHE="$cc" \
-    -DURBANFLIGHT_PYTHON_LTO="$lto" -DPython_EXECUTABLE="$PY" -Dpybind11_DIR="$pybind11_dir" \
-    >"$out/$name.log" 2>&1 || { tail -n 30 "$out/$name.log" >&2; exit 1; }
-  nice -n 10 "$CMAKE" --build "$out/$name" -j "$jobs" >>"$out/$name.log" 2>&1 \
-    || { tail -n 30 "$out/$name.log" >&2; exit 1; }
+  # /usr/bin/time appends "user sys" of the command and of every process it waited for (ninja,
+  # the compiler driver, cc1plus, ccache) to $rus, one line per command.
+  nice -n 10 /usr/bin/time -a -o "$rus" -f "%U %S" "$CMAKE" -S "$src" -B "$out/$name" -G Ninja \
+    -DCMAKE_BUILD_TYPE=Release -DURBANFLIGHT_BUILD_PYTHON=ON -DURBANFLIGHT_BUILD_TESTS=OFF \
+    -DURBANFLIGHT_CCACHE="$cc" -DURBANFLIGHT_PYTHON_LTO="$lto" -DPython_EXECUTABLE="$PY" \
+    -Dpybind11_DIR="$pybind11_dir" >"$out/$name.log" 2>&1 || { tail -n 30 "$out/$name.log" >&2; exit 1; }
+  nice -n 10 /usr/bin/time -a -o "$rus" -f "%U %S" "$CMAKE" --build "$out/$name" -j "$jobs" \
+    >>"$out/$name.log" 2>&1 || { tail -n 30 "$out/$name.log" >&2; exit 1; }
   local dt=$((SECONDS - t0))
-  printf '%-32s %5d s\n' "$name" "$dt" | tee -a "$timings"
+  local cpu
+  cpu=$(awk '{s += $1 + $2} END {printf "%d", s + 0.5}' "$rus")
+  printf '%-32s %5d s  cpu %5d s\n' "$name" "$dt" "$cpu" | tee -a "$timings"
 }
 
 build before-lto-on-cold OFF ON
@@ -58,5 +73,5 @@ echo "result units: $units C++ units (src/ and bindings/); ccache misses in the 
 if [ "$record" = 1 ]; then
   python3 scripts/lib/record_build_times.py cold-build "$timings" \
     "scripts/cold_build_times.sh: cold build of the library and the extension, before/after the build changes ($jobs jobs, nice -n 10)" \
-    "the three builds run one after the other on the same sources in clean folders; 'before' is the extension with link-time optimisation and no ccache (the build before URBANFLIGHT_PYTHON_LTO and URBANFLIGHT_CCACHE)"
+    "the three builds run one after the other on the sources of commit $commit in clean folders; 'before' is the extension with link-time optimisation and no ccache (the build before URBANFLIGHT_PYTHON_LTO and URBANFLIGHT_CCACHE); cpu is user+sys of the configure and build commands and all they ran, which the machine's load hardly changes, unlike the wall time"
 fi

@@ -2,8 +2,9 @@
 
     python3 scripts/lib/record_build_times.py SECTION TIMINGS TITLE [NOTE]
 
-TIMINGS: lines "step-name  <seconds> s" (scripts/cross.sh, scripts/install_check.sh), and
-lines "result <what>: <text>" (e.g. a ctest step's pass/skip/fail counts), listed as they are. The
+TIMINGS: lines "step-name  <seconds> s" (scripts/cross.sh, scripts/install_check.sh), optionally
+followed by "cpu <seconds> s" (the user+sys CPU time of the step, scripts/cold_build_times.sh),
+and lines "result <what>: <text>" (e.g. a ctest step's pass/skip/fail counts), listed as they are. The
 section (between <!-- SECTION:begin --> and <!-- SECTION:end -->) is replaced, the others kept,
 so each script records its own measurement; the machine and its load at the time are stated
 beside the numbers, which on a shared machine vary by a factor of several.
@@ -19,10 +20,12 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 OUT = os.path.join(ROOT, "docs", "build_times.md")
 HEAD = """# Build times (generated)
 
-Written by the build scripts themselves (`scripts/cross.sh`, `scripts/install_check.sh`, each
-with `--record`) from their own step timings; do not edit by hand. Times are wall clock on the
-machine named in each section, under the load stated there: on a shared machine they vary
-several-fold, so compare steps within one section rather than across sections.
+Written by the build scripts themselves (`scripts/cross.sh`, `scripts/install_check.sh`,
+`scripts/cold_build_times.sh`, each with `--record`) from their own step timings; do not edit by
+hand. Wall times are on the machine named in each section, under the load stated there: on a
+shared machine they vary several-fold, so compare steps within one section rather than across
+sections. Where a section also gives CPU time (user+sys of the step's processes), that one hardly
+depends on the load and is the figure to compare.
 """
 
 
@@ -53,16 +56,20 @@ def main(argv) -> int:
     rows = []
     results = []
     total = 0
+    cpu_total = 0
     with open(timings) as fh:
         for line in fh:
             r = re.match(r"\s*result\s+(\S+?):\s*(.+?)\s*$", line)
             if r:
                 results.append(f"- result of {r.group(1)}: {r.group(2)}")
                 continue
-            m = re.match(r"\s*(\S+)\s+(\d+)\s*s\s*$", line)
+            m = re.match(r"\s*(\S+)\s+(\d+)\s*s(?:\s+cpu\s+(\d+)\s*s)?\s*$", line)
             if m:
-                rows.append((m.group(1), int(m.group(2))))
+                cpu = int(m.group(3)) if m.group(3) is not None else None
+                rows.append((m.group(1), int(m.group(2)), cpu))
                 total += int(m.group(2))
+                cpu_total += cpu or 0
+    with_cpu = any(cpu is not None for _, _, cpu in rows)
     load = " / ".join(f"{x:.1f}" for x in os.getloadavg())
     body = [f"<!-- {section}:begin -->", f"## {title}", "",
             f"- when: {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC",
@@ -71,11 +78,18 @@ def main(argv) -> int:
     if note:
         body.append(f"- {note}")
     body += results
-    body += ["", "| step | wall [s] |", "|---|---|"]
-    body += [f"| {name} | {sec} |" for name, sec in rows]
-    body += [f"| total | {total} |", f"<!-- {section}:end -->"]
+    if with_cpu:
+        body += ["", "| step | wall [s] | cpu, user+sys [s] |", "|---|---|---|"]
+        body += [f"| {name} | {sec} | {'' if cpu is None else cpu} |" for name, sec, cpu in rows]
+        body += [f"| total | {total} | {cpu_total} |", f"<!-- {section}:end -->"]
+    else:
+        body += ["", "| step | wall [s] |", "|---|---|"]
+        body += [f"| {name} | {sec} |" for name, sec, _ in rows]
+        body += [f"| total | {total} |", f"<!-- {section}:end -->"]
     block = "\n".join(body)
     text = open(OUT).read() if os.path.exists(OUT) else HEAD
+    if "<!--" in text:  # the heading is the script's: keep it in step with HEAD
+        text = HEAD + "\n" + text[text.index("<!--"):]
     b, e = f"<!-- {section}:begin -->", f"<!-- {section}:end -->"
     if b in text and e in text:
         text = text[:text.index(b)] + block + text[text.index(e) + len(e):]
