@@ -200,9 +200,9 @@ _DEFAULT_LIMITS: Optional[PlannerLimits] = None
 
 
 def _default_limits() -> PlannerLimits:
-    """PlannerLimits.from_vehicle(s1000()), built once: plan() without vehicle and limits
-    used to build both on every call (most of its Python overhead). Only read (passed by
-    const reference to C++), never handed out."""
+    """PlannerLimits.from_vehicle(s1000()), built once rather than on every plan() without
+    vehicle and limits (building both would be most of its Python overhead). Only read (passed
+    by const reference to C++), never handed out."""
     global _DEFAULT_LIMITS
     if _DEFAULT_LIMITS is None:
         from .vehicles import s1000

@@ -16,8 +16,8 @@ import numpy as np
 from ._core import InvalidInputError
 from ._limits import check_npz
 from ._core.wind import Constant, Dryden, Grid, Sum, Urban, WindField
-# The city belongs to urbanflight.environment; these aliases keep code written before the
-# move working (Urban takes a City).
+# The city belongs to urbanflight.environment; Urban takes one, so its names are importable
+# from here too (the mission, tests and scripts use urbanflight.wind.City).
 from .environment import City, default_city
 
 __all__ = ["WindField", "Constant", "Dryden", "Urban", "Grid", "Sum", "SUM_MAX_DEPTH", "SUM_MAX_LEAVES"]

@@ -2,8 +2,8 @@
 flight.mcap): one table, so that every writer and reader agrees (docs/mission.md, "Log columns").
 
 The in-memory log (``MissionResult.log``, the dict the C++ closed loop returns) keeps its keys;
-only the files carry the units. A signal not in the table (a later addition) is written as
-before, ``key`` or ``key_x/_y/_z`` (``key_0..`` for other widths).
+only the files carry the units. A signal not in the table (a later addition) is written under
+its own key, ``key`` or ``key_x/_y/_z`` (``key_0..`` for other widths).
 """
 from __future__ import annotations
 
