@@ -9,15 +9,19 @@ section (between <!-- SECTION:begin --> and <!-- SECTION:end -->) is replaced, t
 so each script records its own measurement; the machine and its load at the time are stated
 beside the numbers, which on a shared machine vary by a factor of several.
 """
-import datetime
+
+from __future__ import annotations
+
+import datetime as dt
 import os
 import platform
 import re
 import subprocess
 import sys
+from pathlib import Path
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-OUT = os.path.join(ROOT, "docs", "build_times.md")
+ROOT = Path(__file__).resolve().parents[2]
+OUT = ROOT / "docs" / "build_times.md"
 HEAD = """# Build times (generated)
 
 Written by the build scripts themselves (`scripts/cross.sh`, `scripts/install_check.sh`,
@@ -31,7 +35,7 @@ depends on the load and is the figure to compare.
 
 def _cpu() -> str:
     try:
-        with open("/proc/cpuinfo") as fh:
+        with Path("/proc/cpuinfo").open() as fh:
             for line in fh:
                 if line.startswith("model name"):
                     return line.split(":", 1)[1].strip()
@@ -42,7 +46,9 @@ def _cpu() -> str:
 
 def _cxx() -> str:
     try:
-        return subprocess.run(["c++", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
+        return subprocess.run(
+            ["c++", "--version"], check=False, capture_output=True, text=True
+        ).stdout.splitlines()[0]
     except (OSError, IndexError):
         return "?"
 
@@ -57,7 +63,7 @@ def main(argv) -> int:
     results = []
     total = 0
     cpu_total = 0
-    with open(timings) as fh:
+    with Path(timings).open() as fh:
         for line in fh:
             r = re.match(r"\s*result\s+(\S+?):\s*(.+?)\s*$", line)
             if r:
@@ -71,10 +77,14 @@ def main(argv) -> int:
                 cpu_total += cpu or 0
     with_cpu = any(cpu is not None for _, _, cpu in rows)
     load = " / ".join(f"{x:.1f}" for x in os.getloadavg())
-    body = [f"<!-- {section}:begin -->", f"## {title}", "",
-            f"- when: {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC",
-            f"- machine: {_cpu()}, {os.cpu_count()} cores, load average (1/5/15 min) at the end {load}",
-            f"- host compiler: {_cxx()}"]
+    body = [
+        f"<!-- {section}:begin -->",
+        f"## {title}",
+        "",
+        f"- when: {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC",
+        f"- machine: {_cpu()}, {os.cpu_count()} cores, load average (1/5/15 min) at the end {load}",
+        f"- host compiler: {_cxx()}",
+    ]
     if note:
         body.append(f"- {note}")
     body += results
@@ -87,17 +97,16 @@ def main(argv) -> int:
         body += [f"| {name} | {sec} |" for name, sec, _ in rows]
         body += [f"| total | {total} |", f"<!-- {section}:end -->"]
     block = "\n".join(body)
-    text = open(OUT).read() if os.path.exists(OUT) else HEAD
+    text = OUT.read_text() if OUT.exists() else HEAD
     if "<!--" in text:  # the heading is the script's: keep it in step with HEAD
-        text = HEAD + "\n" + text[text.index("<!--"):]
+        text = HEAD + "\n" + text[text.index("<!--") :]
     b, e = f"<!-- {section}:begin -->", f"<!-- {section}:end -->"
     if b in text and e in text:
-        text = text[:text.index(b)] + block + text[text.index(e) + len(e):]
+        text = text[: text.index(b)] + block + text[text.index(e) + len(e) :]
     else:
         text = text.rstrip("\n") + "\n\n" + block + "\n"
-    with open(OUT, "w") as fh:
-        fh.write(text)
-    print(f"recorded {section} in {os.path.relpath(OUT, ROOT)}")
+    OUT.write_text(text)
+    print(f"recorded {section} in {OUT.relative_to(ROOT)}")
     return 0
 
 
