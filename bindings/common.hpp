@@ -68,6 +68,10 @@ void def_vec3(py::class_<C>& c, const char* name, Vec3 C::*m, const char* qualif
       [m, qualified](C& o, py::handle v) { o.*m = to_vec3(v, qualified, false); });
 }
 
+// A C-contiguous float64 array of any shape, or InvalidInputError "<field>: must be a numeric array".
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+DoubleArray to_array(const py::handle& obj, const char* field);
+
 // Points as an (N, 3) float64 array; `was_single` tells whether the input was (3,).
 py::array_t<double> to_points(const py::handle& obj, const char* field, bool* was_single);
 

@@ -69,9 +69,11 @@ void init_control(py::module_& m) {
              check(e->configure(v, p, to_double(dt_s, "dt_s")));
              return e;
            }),
-           py::arg("vehicle"), py::arg("dt_s") = 0.001, py::arg("natural_freq_radps") = 12.0,
-           py::arg("damping") = 0.9, py::arg("rotational_natural_freq_radps") = 15.0,
-           py::arg("rotational_damping") = 0.9)
+           py::arg("vehicle"), py::arg("dt_s") = ClosedLoopConfig{}.dt_s,
+           py::arg("natural_freq_radps") = DragEstimatorParams{}.translational_natural_freq_radps,
+           py::arg("damping") = DragEstimatorParams{}.translational_damping,
+           py::arg("rotational_natural_freq_radps") = DragEstimatorParams{}.rotational_natural_freq_radps,
+           py::arg("rotational_damping") = DragEstimatorParams{}.rotational_damping)
       .def(
           "reset",
           [](DragEstimator& e, py::object v, py::object w) {
@@ -100,7 +102,8 @@ void init_control(py::module_& m) {
             return estimate_dict(out);
           },
           py::arg("velocity"), py::arg("quaternion"), py::arg("body_rate"), py::arg("thrust_n"),
-          py::arg("torque_nm"), py::arg("rotor_speed_sum_radps") = 0.0,
+          py::arg("torque_nm"),
+          py::arg("rotor_speed_sum_radps") = EstimatorMeasurement{}.rotor_speed_sum_radps,
           py::arg("air_velocity_body") = py::none(),
           "One estimator step; returns the estimate (ENU) as a dict");
 
@@ -116,7 +119,7 @@ void init_control(py::module_& m) {
              check(b->configure(nominal_baseline_gains(v).scaled(scale), to_double(dt_s, "dt_s")));
              return b;
            }),
-           py::arg("vehicle"), py::arg("gain_scale") = 1.0, py::arg("dt_s") = 0.001)
+           py::arg("vehicle"), py::arg("gain_scale") = 1.0, py::arg("dt_s") = ClosedLoopConfig{}.dt_s)
       .def("reset", &BaselineController::reset)
       .def(
           "step",
@@ -146,7 +149,7 @@ void init_control(py::module_& m) {
              check(a->configure(v, nominal_baseline_gains(v), AugmentationParams{}, to_double(dt_s, "dt_s")));
              return a;
            }),
-           py::arg("vehicle"), py::arg("dt_s") = 0.001)
+           py::arg("vehicle"), py::arg("dt_s") = ClosedLoopConfig{}.dt_s)
       .def("reset", &AdaptiveAugmentation::reset)
       .def(
           "step",
@@ -183,7 +186,8 @@ void init_control(py::module_& m) {
           py::arg("vertical_accel_com_mps2"), py::arg("baseline_feedforward_mps2"),
           py::arg("drag_accel_z_mps2"), py::arg("euler_rad"), py::arg("euler_error_rad"),
           py::arg("euler_com_rate_radps"), py::arg("euler_com_accel_radps2"), py::arg("body_rate_radps"),
-          py::arg("drag_angular_accel_radps2"), py::arg("rotor_speed_sum_radps") = 0.0,
+          py::arg("drag_angular_accel_radps2"),
+          py::arg("rotor_speed_sum_radps") = AugmentationInput{}.rotor_speed_sum_radps,
           py::arg("saturated") = false);
 
   c.def(
@@ -234,7 +238,8 @@ void init_control(py::module_& m) {
       py::arg("vehicle"), py::arg("wind"), py::arg("controller"), py::arg("baseline_gain_scale"),
       py::arg("seed"), py::arg("dt_s"), py::arg("reference_dt_s"), py::arg("position"), py::arg("velocity"),
       py::arg("acceleration"), py::arg("jerk"), py::arg("yaw"), py::arg("yaw_rate"),
-      py::arg("failed_rotor") = -1, py::arg("log_every") = 1);
+      py::arg("failed_rotor") = ClosedLoopConfig{}.failed_rotor,
+      py::arg("log_every") = ClosedLoopConfig{}.log_every);
 }
 
 }  // namespace urbanflight::bindings

@@ -63,6 +63,26 @@ std::string short_repr(const py::handle& obj) {
 }
 
 namespace {
+// Euler triples (3,) or (N, 3), finite; `single` tells (3,). A bad (3,) gives the message
+// to_vec3 gives, a bad row of (N, 3) names its index.
+py::array_t<double> euler_rows(const py::handle& obj, const char* field, bool* single) {
+  py::array_t<double> a = to_points(obj, field, single);
+  const double* d = a.data();
+  if (*single) {
+    to_vec3(obj, field);
+    return a;
+  }
+  for (py::ssize_t i = 0; i < 3 * a.shape(0); ++i)
+    if (!std::isfinite(d[i]))
+      raise_invalid(std::string(field) + "[" + std::to_string(i / 3) + "]: must be finite");
+  return a;
+}
+
+Vec3 euler_row(const py::array_t<double>& a, py::ssize_t i) {
+  const double* d = a.data() + 3 * i;
+  return Vec3(d[0], d[1], d[2]);
+}
+
 bool is_text(const py::handle& obj) {
   return PyUnicode_Check(obj.ptr()) || PyBytes_Check(obj.ptr()) || PyByteArray_Check(obj.ptr());
 }
@@ -145,6 +165,17 @@ Vec3 to_vec3(const py::handle& obj, const char* field, bool require_finite) {
     raise_invalid(std::string(field) + ": must be finite, got [" + std::to_string(v.x()) + ", " +
                   std::to_string(v.y()) + ", " + std::to_string(v.z()) + "]");
   return v;
+}
+
+DoubleArray to_array(const py::handle& obj, const char* field) {
+  DoubleArray a;
+  try {
+    a = DoubleArray::ensure(obj);
+  } catch (const py::error_already_set&) {
+    a = {};
+  }
+  if (!a) raise_invalid(std::string(field) + ": must be a numeric array");
+  return a;
 }
 
 py::array_t<double> to_points(const py::handle& obj, const char* field, bool* was_single) {
@@ -254,7 +285,7 @@ field = property(_field, doc="The argument or field the error names ('' if none)
              check(d.validate());
              return d;
            }),
-           py::arg("time_s") = 0.0, py::arg("drag_accel_mps2") = py::none(),
+           py::arg("time_s") = DisturbanceEstimate{}.time_s, py::arg("drag_accel_mps2") = py::none(),
            py::arg("drag_accel_rate_mps3") = py::none(), py::arg("wind_mps") = py::none(),
            py::arg("wind_rate_mps2") = py::none(), py::arg("air_angular_velocity_radps") = py::none(),
            py::arg("air_angular_velocity_rate_radps2") = py::none())
@@ -275,9 +306,24 @@ field = property(_field, doc="The argument or field the error names ('' if none)
            "disturbance.air_angular_velocity_rate_radps2");
 
   auto rot = m.def_submodule("rotation", "Attitude conversions (ENU world, FLU body, ZYX Euler)");
+  // Each conversion takes one (3,) Euler triple or an (N, 3) array of them; the binding only
+  // loops over the rows, the C++ function does the work.
   rot.def(
-      "rotation_from_euler", [](py::handle e) { return rotation_from_euler(to_vec3(e, "euler")); },
-      py::arg("euler"), "world_R_body = Rz(yaw) Ry(pitch) Rx(roll)");
+      "rotation_from_euler",
+      [](py::handle e) -> py::object {
+        bool single = false;
+        const py::array_t<double> a = euler_rows(e, "euler", &single);
+        if (single) return py::cast(Mat3(rotation_from_euler(euler_row(a, 0))));
+        py::array_t<double> out({a.shape(0), py::ssize_t(3), py::ssize_t(3)});
+        double* o = out.mutable_data();
+        for (py::ssize_t i = 0; i < a.shape(0); ++i, o += 9) {
+          const Mat3 r = rotation_from_euler(euler_row(a, i));
+          for (int j = 0; j < 3; ++j)
+            for (int k = 0; k < 3; ++k) o[3 * j + k] = r(j, k);
+        }
+        return std::move(out);
+      },
+      py::arg("euler"), "world_R_body = Rz(yaw) Ry(pitch) Rx(roll): (3, 3) for (3,), (N, 3, 3) for (N, 3)");
   rot.def(
       "euler_from_rotation",
       [](py::handle obj) {
@@ -297,11 +343,22 @@ field = property(_field, doc="The argument or field the error names ('' if none)
       py::arg("world_R_body"), "ZYX Euler [roll pitch yaw] of a rotation matrix");
   rot.def(
       "quaternion_from_euler",
-      [](py::handle e) {
-        Quat q = quaternion_from_euler(to_vec3(e, "euler"));
-        return Vec4(q.w(), q.x(), q.y(), q.z());
+      [](py::handle e) -> py::object {
+        bool single = false;
+        const py::array_t<double> a = euler_rows(e, "euler", &single);
+        py::array_t<double> out({a.shape(0), py::ssize_t(4)});
+        double* o = out.mutable_data();
+        for (py::ssize_t i = 0; i < a.shape(0); ++i, o += 4) {
+          const Quat q = quaternion_from_euler(euler_row(a, i));
+          o[0] = q.w();
+          o[1] = q.x();
+          o[2] = q.y();
+          o[3] = q.z();
+        }
+        if (single) return out.reshape({py::ssize_t(4)});
+        return std::move(out);
       },
-      py::arg("euler"), "unit quaternion [w x y z]");
+      py::arg("euler"), "unit quaternion [w x y z]: (4,) for (3,), (N, 4) for (N, 3)");
   rot.def(
       "euler_from_quaternion",
       [](const Vec4& q) {
@@ -316,6 +373,40 @@ field = property(_field, doc="The argument or field the error names ('' if none)
       "euler_rate_matrix_inverse",
       [](py::handle e) { return euler_rate_matrix_inverse(to_vec3(e, "euler")); }, py::arg("euler"),
       "H^-1(E) of eq. (35)");
+  rot.def(
+      "euler_rates",
+      [](py::handle e, py::handle w) -> py::object {
+        bool single = false, single_w = false;
+        const py::array_t<double> a = euler_rows(e, "euler", &single);
+        const py::array_t<double> b = euler_rows(w, "body_rate", &single_w);
+        if (b.shape(0) != a.shape(0))
+          raise_invalid("body_rate: has " + std::to_string(b.shape(0)) + " rows, euler has " +
+                        std::to_string(a.shape(0)));
+        py::array_t<double> out = new_points(a.shape(0));
+        double* o = out.mutable_data();
+        for (py::ssize_t i = 0; i < a.shape(0); ++i, o += 3) {
+          const Vec3 r = euler_rate_matrix(euler_row(a, i)) * euler_row(b, i);
+          o[0] = r.x();
+          o[1] = r.y();
+          o[2] = r.z();
+        }
+        if (single && single_w) return out.reshape({py::ssize_t(3)});
+        return std::move(out);
+      },
+      py::arg("euler"), py::arg("body_rate"),
+      "dE/dt = H(E) omega of eq. (34) [rad/s]: (3,) for (3,) inputs, (N, 3) for (N, 3)");
+  rot.def(
+      "tilt_from_euler",
+      [](py::handle e) -> py::object {
+        bool single = false;
+        const py::array_t<double> a = euler_rows(e, "euler", &single);
+        if (single) return py::float_(tilt_angle(rotation_from_euler(euler_row(a, 0))));
+        py::array_t<double> out(a.shape(0));
+        for (py::ssize_t i = 0; i < a.shape(0); ++i)
+          out.mutable_data()[i] = tilt_angle(rotation_from_euler(euler_row(a, i)));
+        return std::move(out);
+      },
+      py::arg("euler"), "tilt of the body z axis from the vertical [rad]: a float for (3,), (N,) for (N, 3)");
 }
 
 }  // namespace urbanflight::bindings

@@ -4,6 +4,7 @@
 #include "object_lock.hpp"
 #include "urbanflight/core/rotation.hpp"
 #include "urbanflight/dynamics/multirotor.hpp"
+#include "urbanflight/sim/closed_loop.hpp"  // the 1 kHz loop step, the default dt_s
 
 namespace urbanflight::bindings {
 namespace {
@@ -90,7 +91,7 @@ void init_dynamics(py::module_& m) {
              self->locks.add_wind(wp);
              return self;
            }),
-           py::arg("vehicle"), py::arg("wind") = py::none(), py::arg("dt_s") = 0.001)
+           py::arg("vehicle"), py::arg("wind") = py::none(), py::arg("dt_s") = ClosedLoopConfig{}.dt_s)
       .def(
           "reset",
           [](PyMultirotor& self, py::handle position, py::object velocity, py::object euler,

@@ -18,6 +18,11 @@
 namespace urbanflight::bindings {
 namespace {
 
+// The mission loop's log is the binding's own (no C++ struct holds it): one sample per 10 steps
+// (100 Hz at the 1 kHz loop step) and room for 600 s of flight unless asked otherwise.
+constexpr int kMissionLogEvery = 10;
+constexpr double kMissionLogCapacityS = 600.0;
+
 // ClosedLoop + its log + the objects it points to (kept alive here).
 struct MissionLoop : Lockable {
   ClosedLoop loop;
@@ -98,8 +103,9 @@ void init_mission(py::module_& m) {
              return ml;
            }),
            py::arg("vehicle"), py::arg("wind") = py::none(), py::arg("controller") = "adaptive",
-           py::arg("baseline_gain_scale") = 1.0, py::arg("seed") = 0, py::arg("dt_s") = 0.001,
-           py::arg("log_every") = 10, py::arg("capacity_s") = 600.0, py::arg("truth_vehicle") = py::none())
+           py::arg("baseline_gain_scale") = 1.0, py::arg("seed") = ClosedLoopConfig{}.seed,
+           py::arg("dt_s") = ClosedLoopConfig{}.dt_s, py::arg("log_every") = kMissionLogEvery,
+           py::arg("capacity_s") = kMissionLogCapacityS, py::arg("truth_vehicle") = py::none())
       .def(
           "reset",
           [](MissionLoop& ml, py::handle position, py::handle velocity, py::handle yaw_obj) {
@@ -175,7 +181,8 @@ void init_mission(py::module_& m) {
               return ml.loop.set_sensor_fault(velocity_noise_std_mps, gyro_noise_std_radps, bv, bg);
             }));
           },
-          py::arg("velocity_noise_std_mps") = 0.0, py::arg("gyro_noise_std_radps") = 0.0,
+          py::arg("velocity_noise_std_mps") = ClosedLoopConfig{}.velocity_noise_std_mps,
+          py::arg("gyro_noise_std_radps") = ClosedLoopConfig{}.gyro_noise_std_radps,
           py::arg("velocity_bias_mps") = py::none(), py::arg("gyro_bias_radps") = py::none(),
           "Measurement noise (std per step) and constant bias on velocity and body rates from now on")
       .def(

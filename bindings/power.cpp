@@ -115,8 +115,9 @@ void init_power(py::module_& m) {
             check(pm.validate());
             return pm;
           },
-          py::arg("hover_power_target_w") = 1500.0, py::arg("calibration_mass_kg") = 9.5,
-          py::arg("figure_of_merit") = 0.55,
+          py::arg("hover_power_target_w") = kS1000HoverPowerTargetW,
+          py::arg("calibration_mass_kg") = kS1000CalibrationMassKg,
+          py::arg("figure_of_merit") = kS1000FigureOfMerit,
           "S1000 preset: motor efficiency calibrated so hover at calibration_mass_kg draws "
           "hover_power_target_w (DJI's ~1500 W at 9.5 kg, uncertain)")
       .def("__repr__", [](const PowerModel& pm) {

@@ -139,7 +139,7 @@ void init_vehicle(py::module_& m) {
              "vehicle.max_yaw_accel_radps2");
 
   auto presets = m.def_submodule("presets", "Vehicle presets (docs/vehicles.md)");
-  presets.def("s1000", &s1000, py::arg("takeoff_mass_kg") = 9.5);
+  presets.def("s1000", &s1000, py::arg("takeoff_mass_kg") = kS1000TakeoffMassKg);
   presets.def("hexacopter", &hexacopter);
   presets.def("quadrotor", &quadrotor);
 }

@@ -1,4 +1,4 @@
-// Bindings of the City and the Dryden, Urban, Grid and Sum wind fields. Thin:
+// Bindings of the Dryden, Urban, Grid and Sum wind fields (the City: environment.cpp). Thin:
 // argument conversion and validation messages only.
 #include <cmath>
 #include <cstdint>
@@ -26,21 +26,8 @@ struct PySumWind final : SumWind {
 // The Dryden field with its per-object lock (the only stateful field).
 struct PyDryden final : DrydenWind, Lockable {};
 
-using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
-DoubleArray as_array(py::handle obj, const char* field) {
-  DoubleArray a;
-  try {
-    a = DoubleArray::ensure(obj);
-  } catch (const py::error_already_set&) {
-    a = {};
-  }
-  if (!a) raise_invalid(std::string(field) + ": must be a numeric array");
-  return a;
-}
-
 std::vector<double> axis_vector(py::handle obj, const char* field) {
-  DoubleArray a = as_array(obj, field);
+  DoubleArray a = to_array(obj, field);
   if (a.ndim() != 1)
     raise_invalid(std::string(field) + ": must be a 1-D array, got ndim " + std::to_string(a.ndim()));
   return std::vector<double>(a.data(), a.data() + a.size());
@@ -48,7 +35,7 @@ std::vector<double> axis_vector(py::handle obj, const char* field) {
 
 std::vector<double> grid_values(py::handle obj, const char* field, std::size_t nx, std::size_t ny,
                                 std::size_t nz) {
-  DoubleArray a = as_array(obj, field);
+  DoubleArray a = to_array(obj, field);
   const bool ok = a.ndim() == 3 && static_cast<std::size_t>(a.shape(0)) == nx &&
                   static_cast<std::size_t>(a.shape(1)) == ny && static_cast<std::size_t>(a.shape(2)) == nz;
   if (!ok) {
@@ -59,113 +46,6 @@ std::vector<double> grid_values(py::handle obj, const char* field, std::size_t n
                   std::to_string(nx) + ", " + std::to_string(ny) + ", " + std::to_string(nz) + ")");
   }
   return std::vector<double>(a.data(), a.data() + a.size());
-}
-
-py::array_t<double> buildings_array(const City& c) {
-  py::array_t<double> out({static_cast<py::ssize_t>(c.size()), py::ssize_t(5)});
-  double* d = out.mutable_data();
-  for (const Building& b : c.buildings()) {
-    *d++ = b.centre_xy_m.x();
-    *d++ = b.centre_xy_m.y();
-    *d++ = b.half_size_xy_m.x();
-    *d++ = b.half_size_xy_m.y();
-    *d++ = b.height_m;
-  }
-  return out;
-}
-
-City city_from_array(py::handle obj) {
-  DoubleArray a = as_array(obj, "buildings");
-  if (a.ndim() != 2 || a.shape(1) != 5)
-    raise_invalid("buildings: must have shape (M, 5) [cx, cy, hx, hy, height]");
-  std::vector<Building> b;
-  const double* d = a.data();
-  for (py::ssize_t i = 0; i < a.shape(0); ++i, d += 5)
-    b.push_back({Vec2(d[0], d[1]), Vec2(d[2], d[3]), d[4]});
-  City c;
-  check(City::create(std::move(b), &c));
-  return c;
-}
-
-std::vector<Vec2> ring_from(py::handle obj, const std::string& field) {
-  DoubleArray a = as_array(obj, field.c_str());
-  if (a.ndim() != 2 || a.shape(1) != 2) raise_invalid(field + ": must have shape (K, 2) [x, y] in m");
-  std::vector<Vec2> r;
-  const double* d = a.data();
-  for (py::ssize_t i = 0; i < a.shape(0); ++i) r.emplace_back(d[2 * i], d[2 * i + 1]);
-  return r;
-}
-
-double number_from(py::handle obj, const std::string& field) {
-  try {
-    if (!py::isinstance<py::bool_>(obj)) return obj.cast<double>();
-  } catch (const py::cast_error&) {
-  }
-  raise_invalid(field + ": must be a number");
-}
-
-// Polygon buildings from a sequence of {"outer": (K, 2), "holes": [(K, 2), ...],
-// "height_m": h, "min_height_m": m} dicts ("holes" and "min_height_m" optional).
-std::vector<Building> polygons_from(py::handle obj) {
-  if (!py::isinstance<py::sequence>(obj) || py::isinstance<py::str>(obj))
-    raise_invalid("polygons: must be a list of {outer, holes, height_m, min_height_m} dicts");
-  std::vector<Building> out;
-  const py::sequence seq = py::reinterpret_borrow<py::sequence>(obj);
-  for (std::size_t k = 0; k < seq.size(); ++k) {
-    const std::string name = "polygons[" + std::to_string(k) + "]";
-    const py::handle item = seq[k];
-    if (!py::isinstance<py::dict>(item)) raise_invalid(name + ": must be a dict with outer and height_m");
-    const py::dict d = py::reinterpret_borrow<py::dict>(item);
-    if (!d.contains("outer") || !d.contains("height_m"))
-      raise_invalid(name + ": needs 'outer' and 'height_m'");
-    Building b;
-    b.outer_xy_m = ring_from(d["outer"], name + ".outer");
-    if (d.contains("holes")) {
-      const py::handle holes = d["holes"];
-      if (!py::isinstance<py::sequence>(holes))
-        raise_invalid(name + ".holes: must be a list of (K, 2) rings");
-      const py::sequence hs = py::reinterpret_borrow<py::sequence>(holes);
-      for (std::size_t h = 0; h < hs.size(); ++h)
-        b.holes_xy_m.push_back(ring_from(hs[h], name + ".holes[" + std::to_string(h) + "]"));
-    }
-    b.height_m = number_from(d["height_m"], name + ".height_m");
-    if (d.contains("min_height_m")) b.min_height_m = number_from(d["min_height_m"], name + ".min_height_m");
-    const Status s = b.validate();
-    if (!s.is_ok()) raise_invalid(name + "." + s.message());
-    out.push_back(std::move(b));
-  }
-  return out;
-}
-
-py::array_t<double> ring_array(const std::vector<Vec2>& r) {
-  py::array_t<double> a({static_cast<py::ssize_t>(r.size()), py::ssize_t(2)});
-  double* d = a.mutable_data();
-  for (const Vec2& v : r) {
-    *d++ = v.x();
-    *d++ = v.y();
-  }
-  return a;
-}
-
-py::list footprints_list(const City& c) {
-  py::list out;
-  for (const Building& b : c.buildings()) {
-    py::dict d;
-    if (b.is_polygon()) {
-      d["outer"] = ring_array(b.outer_xy_m);
-    } else {
-      const Vec2 lo = b.centre_xy_m - b.half_size_xy_m, hi = b.centre_xy_m + b.half_size_xy_m;
-      d["outer"] = ring_array({lo, Vec2(hi.x(), lo.y()), hi, Vec2(lo.x(), hi.y())});
-    }
-    py::list holes;
-    for (const auto& h : b.holes_xy_m) holes.append(ring_array(h));
-    d["holes"] = holes;
-    d["height_m"] = b.height_m;
-    d["min_height_m"] = b.min_height_m;
-    d["is_polygon"] = b.is_polygon();
-    out.append(d);
-  }
-  return out;
 }
 
 // UrbanWindParams fields settable by keyword.
@@ -193,79 +73,6 @@ const std::pair<const char*, double UrbanWindParams::*> kUrbanFields[] = {
 }  // namespace
 
 void bind_wind_fields(py::module_& w) {
-  py::class_<City, std::shared_ptr<City>>(
-      w, "City",
-      "Box and extruded-polygon buildings on flat ground (z = 0), ENU.\n\n"
-      "Thread safety: immutable after construction (queries only read "
-      "it); safe to share across threads.",
-      py::dynamic_attr())
-      .def(py::init([](py::object buildings, py::object polygons) {
-             std::vector<Building> b;
-             if (!buildings.is_none()) b = city_from_array(buildings).buildings();
-             if (!polygons.is_none())
-               for (Building& p : polygons_from(polygons)) b.push_back(std::move(p));
-             auto c = std::make_shared<City>();
-             check(City::create(std::move(b), c.get()));
-             return c;
-           }),
-           py::arg("buildings") = py::none(), py::arg("polygons") = py::none(),
-           "buildings: (M, 5) array [cx, cy, hx, hy, height] in m (boxes); polygons: list of dicts "
-           "{outer: (K, 2), holes: [(K, 2), ...], height_m, min_height_m} (extruded polygons, ENU m)")
-      .def_property_readonly(
-          "buildings", &buildings_array,
-          "(M, 5) array [cx, cy, hx, hy, height] in m; a polygon's axis-aligned bounding box")
-      .def_property_readonly(
-          "footprints", &footprints_list,
-          "every building as {outer, holes, height_m, min_height_m, is_polygon} (a box as its "
-          "4 corners)")
-      .def_property_readonly(
-          "bounds",
-          [](const City& c) {
-            const CityBounds& b = c.bounds();
-            return py::make_tuple(Vec2(b.min_xy_m), Vec2(b.max_xy_m), b.max_height_m);
-          },
-          "(min_xy_m, max_xy_m, max_height_m)")
-      .def(
-          "contains",
-          [](const City& c, py::handle points, py::handle margin) -> py::object {
-            const double margin_m = to_double(margin, "margin_m");
-            if (!std::isfinite(margin_m))
-              raise_invalid("margin_m = " + std::to_string(margin_m) + ": must be finite");
-            bool single = false;
-            py::array_t<double> pts = to_points(points, "points", &single);
-            const double* q = pts.data();
-            for (py::ssize_t i = 0; i < 3 * pts.shape(0); ++i)
-              if (!std::isfinite(q[i])) raise_invalid("points: must be finite");
-            const py::ssize_t n = pts.shape(0);
-            py::array_t<bool> out(n);
-            const double* p = pts.data();
-            for (py::ssize_t i = 0; i < n; ++i)
-              out.mutable_data()[i] = c.contains(Vec3(p[3 * i], p[3 * i + 1], p[3 * i + 2]), margin_m);
-            if (single) return py::bool_(out.data()[0]);
-            return std::move(out);
-          },
-          py::arg("points"), py::arg("margin_m") = 0.0,
-          "inside a building grown by margin_m; bool or (N,) bools")
-      .def(
-          "height_at",
-          [](const City& c, py::handle x, py::handle y) {
-            const double xm = to_double(x, "x_m"), ym = to_double(y, "y_m");
-            if (!std::isfinite(xm)) raise_invalid("x_m = " + std::to_string(xm) + ": must be finite");
-            if (!std::isfinite(ym)) raise_invalid("y_m = " + std::to_string(ym) + ": must be finite");
-            return c.height_at(xm, ym);
-          },
-          py::arg("x_m"), py::arg("y_m"))
-      .def(
-          "distance_to_nearest_building",
-          [](const City& c, py::handle p) {
-            return c.distance_to_nearest_building(to_vec3(p, "position_m"));
-          },
-          py::arg("position_m"))
-      .def("__len__", &City::size);
-  w.def(
-      "default_city", []() { return std::make_shared<City>(City::default_city()); },
-      "The deterministic ~400 m x 400 m test city (docs/wind.md)");
-
   py::class_<PyDryden, WindField, std::shared_ptr<PyDryden>>(
       w, "Dryden",
       "MIL-F-8785C Dryden gusts (gust only, no mean).\n\nThread safety: safe to share across threads. "
@@ -290,10 +97,12 @@ void bind_wind_fields(py::module_& w) {
              check(d->configure(p));
              return d;
            }),
-           py::arg("altitude_m") = 30.0, py::arg("wind_speed_20ft_mps") = 7.7167,
+           py::arg("altitude_m") = DrydenParams{}.altitude_m,
+           py::arg("wind_speed_20ft_mps") = DrydenParams{}.wind_speed_20ft_mps,
            py::arg("mean_wind_mps") = py::none(), py::arg("sigma_mps") = py::none(),
-           py::arg("length_scale_m") = py::none(), py::arg("airspeed_floor_mps") = 1.0, py::arg("seed") = 0,
-           py::arg("dt_s") = 0.001)
+           py::arg("length_scale_m") = py::none(),
+           py::arg("airspeed_floor_mps") = DrydenParams{}.airspeed_floor_mps,
+           py::arg("seed") = DrydenParams{}.seed, py::arg("dt_s") = DrydenParams{}.dt_s)
       .def(
           "advance",
           [](PyDryden& d, py::handle t, py::handle position, py::handle observer_velocity) {

@@ -8,7 +8,7 @@ import json
 
 import numpy as np
 
-from . import vehicles, wind
+from . import rotation, vehicles, wind
 from ._atomic import OutputDir, check_out_dir
 from ._core import InvalidInputError, Multirotor
 
@@ -104,9 +104,7 @@ def run_demo(
         "drift_m": float(np.linalg.norm(drift)),
         "drift_enu_m": [float(x) for x in drift],
         "max_tilt_deg": float(
-            np.degrees(
-                np.max(np.arccos(np.clip(np.cos(log["euler"][:, 0]) * np.cos(log["euler"][:, 1]), -1, 1)))
-            )
+            np.degrees(np.max(rotation.tilt_from_euler(np.asarray(log["euler"]).reshape(-1, 3))))
         ),
         "max_wind_mps": float(np.max(np.linalg.norm(log["wind"], axis=1))),
         "max_air_angular_velocity_radps": float(np.max(np.linalg.norm(log["air_angular_velocity"], axis=1))),

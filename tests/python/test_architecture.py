@@ -11,6 +11,7 @@ from typing import ClassVar
 import numpy as np
 import pytest
 import scipy.constants
+from scipy.spatial.transform import Rotation
 
 import urbanflight as uf
 from urbanflight import allocation, dynamics, environment, estimation, montecarlo, power
@@ -266,28 +267,69 @@ def test_power_sample_arrays_are_converted_by_the_binding():
     assert e.value.field == "trajectory.sample(t).velocity"
 
 
-def test_binding_defaults_are_the_cpp_struct_defaults():
-    # A Battery built with no arguments and one with each default passed explicitly from the
-    # C++ struct's values (read back from a default instance) are the same pack.
-    b = power.Battery()
-    fields = [
-        "cells",
-        "capacity_mah",
-        "cell_voltage_v",
-        "usable_fraction",
-        "reserve_fraction",
-        "state_of_charge",
-        "internal_resistance_ohm",
-        "rc_resistance_ohm",
-        "rc_capacitance_f",
-        "cutoff_voltage_v",
-    ]
-    again = power.Battery(**{f: getattr(b, f) for f in fields})
-    assert again.available_energy_wh == b.available_energy_wh
-    np.testing.assert_array_equal(again.ocv_v, b.ocv_v)
+def test_default_dryden_is_light_mil_turbulence_at_30_m():
+    # The binding's defaults are the C++ DrydenParams' (no number restated in py::arg); what
+    # they give is checked against MIL-F-8785C itself: low-altitude light turbulence
+    # (W20 = 15 kt) at h = 30 m, sigma_w = 0.1 W20, sigma_u = sigma_v = sigma_w /
+    # (0.177 + 0.000823 h)^0.4, L_w = h, L_u = L_v = h / (0.177 + 0.000823 h)^1.2 (h in ft).
+    ft = 0.3048
+    w20 = 15.0 * 1852.0 / 3600.0
+    h_ft = 30.0 / ft
+    k = 0.177 + 0.000823 * h_ft
+    sigma_w = 0.1 * w20
+    d = uf.wind.Dryden()
+    np.testing.assert_allclose(d.sigma_mps, [sigma_w / k**0.4, sigma_w / k**0.4, sigma_w], rtol=1e-4)
+    np.testing.assert_allclose(
+        d.length_scale_m, np.array([h_ft / k**1.2, h_ft / k**1.2, h_ft]) * ft, rtol=1e-6
+    )
+    assert d.dt_s == pytest.approx(1e-3)  # the 1 kHz loop's grid
+
+
+def test_default_power_model_is_sea_level_with_airframe_drag():
     m = power.PowerModel()
     assert m.drag_source == "airframe"
     assert m.air_density_kgm3 == pytest.approx(1.225)  # ISA sea level (independent constant)
+
+
+# ---- attitude conversions bound from C++, vectorised ---------------------------------------
+
+
+def _euler_path(n=200):
+    t = np.linspace(0.0, 2.0, n)
+    return t, np.stack([0.4 * np.sin(1.3 * t), -0.3 * np.cos(0.7 * t), 2.5 * np.sin(0.5 * t) + 0.2], axis=1)
+
+
+def test_rotations_of_many_euler_triples_match_scipy():
+    _, e = _euler_path()
+    ref = Rotation.from_euler("ZYX", e[:, ::-1])  # world_R_body = Rz(yaw) Ry(pitch) Rx(roll)
+    r = np.asarray(uf.rotation.rotation_from_euler(e))
+    assert r.shape == (len(e), 3, 3)
+    np.testing.assert_allclose(r, ref.as_matrix(), atol=1e-12)
+    np.testing.assert_allclose(uf.rotation.rotation_from_euler(e[3]), ref.as_matrix()[3], atol=1e-12)
+    q = np.asarray(uf.rotation.quaternion_from_euler(e))
+    q_ref = ref.as_quat()[:, [3, 0, 1, 2]]  # scipy is scalar-last
+    q_ref *= np.sign(q_ref[:, :1]) * np.sign(q[:, :1])  # q and -q are the same attitude
+    np.testing.assert_allclose(q, q_ref, atol=1e-12)
+    tilt = np.asarray(uf.rotation.tilt_from_euler(e))
+    np.testing.assert_allclose(tilt, np.arccos(ref.as_matrix()[:, 2, 2]), atol=1e-9)
+    assert uf.rotation.tilt_from_euler([0.1, 0.0, 3.0]) == pytest.approx(0.1, abs=1e-12)
+
+
+def test_euler_rates_are_the_time_derivative_of_the_euler_angles():
+    # Oracle: numerical differentiation. The body rate of a smooth attitude path from
+    # R^T dR/dt (central differences), then euler_rates(E, omega) against dE/dt.
+    t, e = _euler_path(4001)
+    dt = t[1] - t[0]
+    r = Rotation.from_euler("ZYX", e[:, ::-1]).as_matrix()
+    rdot = (r[2:] - r[:-2]) / (2 * dt)
+    w_hat = np.einsum("nji,njk->nik", r[1:-1], rdot)
+    omega = np.stack([w_hat[:, 2, 1], w_hat[:, 0, 2], w_hat[:, 1, 0]], axis=1)
+    edot = (e[2:] - e[:-2]) / (2 * dt)
+    got = np.asarray(uf.rotation.euler_rates(e[1:-1], omega))
+    assert got.shape == omega.shape
+    np.testing.assert_allclose(got, edot, atol=1e-5)
+    with pytest.raises(uf.InvalidInputError, match="body_rate"):
+        uf.rotation.euler_rates(e[:3], omega[:2])
 
 
 # ---- one module per concern ---------------------------------------------------------------

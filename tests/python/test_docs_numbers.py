@@ -6,25 +6,29 @@ or recomputed here: a change that moves one fails this test until the prose is u
 Constants and parameters (the paper's, REFERENCE_DATA's, the code's defaults) are not
 measurements and are not listed.
 """
-import os
+
+from __future__ import annotations
+
 import re
+from pathlib import Path
 
 import numpy as np
 
 import urbanflight as uf
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _doc(name: str) -> str:
-    with open(os.path.join(ROOT, "docs", name), encoding="utf-8") as fh:
-        return " ".join(fh.read().split())  # line breaks folded: prose wraps anywhere
+    return " ".join((ROOT / "docs" / name).read_text(encoding="utf-8").split())  # prose wraps anywhere
 
 
 # docs/wind.md, "Calibration of the defaults": street centre lines across the default city,
 # flown at 10 m/s (t = arc length / 10), sampled every 0.25 m as tests/cpp/test_wind_urban.cpp does.
-_ROUTE_M = np.array([[-200, -120, 20], [120, -120, 20], [120, -40, 25], [-200, -40, 25],
-                     [-200, 120, 35], [200, 120, 40]], dtype=float)
+_ROUTE_M = np.array(
+    [[-200, -120, 20], [120, -120, 20], [120, -40, 25], [-200, -40, 25], [-200, 120, 35], [200, 120, 40]],
+    dtype=float,
+)
 
 
 def _reference_route():
@@ -47,7 +51,11 @@ def test_wind_md_reference_route_maxima_match_the_field():
     text = _doc("wind.md")
     quoted_v = re.search(r"max \|w\| = ([0-9.]+) m/s", text)
     quoted_o = re.search(r"max \|omega_c\| = ([0-9.]+) rad/s", text)
-    assert quoted_v and quoted_o, "docs/wind.md no longer quotes the reference route's maxima"
-    assert quoted_v.group(1) == f"{vmax:.2f}", f"docs/wind.md: max |w| = {quoted_v.group(1)}, the field gives {vmax:.4f}"
-    assert quoted_o.group(1) == f"{omax:.2f}", \
+    assert quoted_v, "docs/wind.md no longer quotes the reference route's max |w|"
+    assert quoted_o, "docs/wind.md no longer quotes the reference route's max |omega_c|"
+    assert quoted_v.group(1) == f"{vmax:.2f}", (
+        f"docs/wind.md: max |w| = {quoted_v.group(1)}, the field gives {vmax:.4f}"
+    )
+    assert quoted_o.group(1) == f"{omax:.2f}", (
         f"docs/wind.md: max |omega_c| = {quoted_o.group(1)}, the field gives {omax:.4f}"
+    )

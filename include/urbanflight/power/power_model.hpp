@@ -58,9 +58,14 @@ double ideal_hover_power_w(const VehicleParams& vehicle, double rho_kgm3, double
 
 // S1000 calibration: FM fixed at figure_of_merit, motor efficiency set so that hover at
 // calibration_mass_kg draws hover_power_target_w. The DJI figure (1500 W at 9.5 kg) is
-// uncertain (REFERENCE_DATA.md): keep it a parameter. docs/power.md, "Calibration".
-PowerModel s1000_power_model(double hover_power_target_w = 1500.0, double calibration_mass_kg = 9.5,
-                             double figure_of_merit = 0.55) noexcept;
+// uncertain (REFERENCE_DATA.md): keep it a parameter. docs/power.md, "Calibration". The
+// defaults below are the only place these numbers are written (the bindings take them too).
+inline constexpr double kS1000HoverPowerTargetW = 1500.0;
+inline constexpr double kS1000CalibrationMassKg = 9.5;
+inline constexpr double kS1000FigureOfMerit = 0.55;  // typical of small fixed-pitch props
+PowerModel s1000_power_model(double hover_power_target_w = kS1000HoverPowerTargetW,
+                             double calibration_mass_kg = kS1000CalibrationMassKg,
+                             double figure_of_merit = kS1000FigureOfMerit) noexcept;
 
 struct PowerSample {
   double electrical_power_w = 0.0;

@@ -7,8 +7,10 @@ namespace urbanflight {
 
 // DJI S1000 octocopter, X layout, alternating spin: the paper's vehicle.
 // Geometry, thrust coefficient and masses from DJI / NASA prog_models; inertia,
-// drag, torque coefficient and motor lag are documented estimates.
-VehicleParams s1000(double takeoff_mass_kg = 9.5) noexcept;
+// drag, torque coefficient and motor lag are documented estimates. The default mass is the
+// paper's 9.5 kg take-off mass (REFERENCE_DATA.md).
+inline constexpr double kS1000TakeoffMassKg = 9.5;
+VehicleParams s1000(double takeoff_mass_kg = kS1000TakeoffMassKg) noexcept;
 
 // A generic 550-class hexacopter (X layout): an illustrative mid-size vehicle.
 VehicleParams hexacopter() noexcept;

@@ -23,6 +23,7 @@ import os
 
 import numpy as np
 
+from .. import rotation
 from .._core import InvalidInputError
 from .flown import flown_power
 
@@ -617,7 +618,7 @@ def planned_trajectory(trajectory, waypoints, city=None):
     ax2.plot(t, np.linalg.norm(s.velocity, axis=1), color="k", label="speed [m/s]")
     ax2.plot(
         t,
-        np.degrees(np.arccos(np.clip(np.cos(s.euler[:, 0]) * np.cos(s.euler[:, 1]), -1, 1))),
+        np.degrees(rotation.tilt_from_euler(np.asarray(s.euler, dtype=float).reshape(-1, 3))),
         color="tab:blue",
         label="tilt [deg]",
     )

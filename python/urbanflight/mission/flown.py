@@ -48,12 +48,7 @@ def flown_power(result, vehicle=None) -> dict:
         from .run import build_vehicle
 
         vehicle = build_vehicle(result.scenario)
-    euler = np.asarray(log["euler"], dtype=float)
-    r = (
-        np.asarray(rotation.rotation_from_euler(euler))
-        if euler.ndim == 1
-        else np.array([rotation.rotation_from_euler(e) for e in euler])
-    )
+    r = np.asarray(rotation.rotation_from_euler(np.asarray(log["euler"], dtype=float).reshape(-1, 3)))
     thrust_vec = r[:, :, 2] * np.asarray(log["thrust_n"], dtype=float)[:, None]
     acc = thrust_vec / vehicle.mass_kg + np.array([0.0, 0.0, -_G])
     va = np.asarray(log["velocity"], dtype=float) - np.asarray(log["wind_true"], dtype=float)
@@ -96,7 +91,6 @@ def reference_samples(result, t=None) -> dict:
         e, w = np.asarray(s.euler), np.asarray(s.body_rate)
         out["quaternion"][m] = s.quaternion
         out["yaw_rad"][m] = e[:, 2]
-        # d(yaw)/dt = (sin(roll) w_y + cos(roll) w_z) / cos(pitch): the last row of H, eq. (34).
-        rate = (np.sin(e[:, 0]) * w[:, 1] + np.cos(e[:, 0]) * w[:, 2]) / np.cos(e[:, 1])
+        rate = np.asarray(rotation.euler_rates(e.reshape(-1, 3), w.reshape(-1, 3)))[:, 2]  # eq. (34)
         out["yaw_rate_radps"][m] = np.where(beyond, 0.0, rate)
     return out

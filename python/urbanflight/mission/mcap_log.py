@@ -201,8 +201,8 @@ def write_tracking_mcap(
     if q is not None:
         ref_q = np.asarray(q, dtype=float).reshape(-1, 4)
     else:
-        ref_q = np.array(
-            [np.asarray(rotation.quaternion_from_euler(e), dtype=float) for e in log["euler_command"]]
+        ref_q = np.asarray(
+            rotation.quaternion_from_euler(np.asarray(log["euler_command"], dtype=float).reshape(-1, 3))
         )
     flown = flown_power(SimpleNamespace(log=log), vehicle)
     prof = power.required_power(trajectory, vehicle, disturbance=None, t=tc)
@@ -279,7 +279,7 @@ def _write(
     t = np.asarray(log["time"], dtype=float)
     ns = np.round(t * 1e9).astype(np.int64)
     pos = np.asarray(log["position"], dtype=float)
-    quat = np.array([np.asarray(rotation.quaternion_from_euler(e), dtype=float) for e in log["euler"]])
+    quat = np.asarray(rotation.quaternion_from_euler(np.asarray(log["euler"], dtype=float).reshape(-1, 3)))
     fl = flown
 
     writer = Writer(fh, compression=CompressionType.ZSTD)

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import _core, power, vehicles, wind
+from .. import _core, power, rotation, vehicles, wind
 from .._core import InvalidInputError, OccupancyMap, find_route
 from ..io import city_from_geojson, city_from_osm, read_waypoints
 from ..planning import PlannerLimits
@@ -376,10 +376,7 @@ def _failure_summary(log, t_fail, failed, hold) -> dict:
 
 def disc_normal_enu(euler) -> np.ndarray:
     """Body z (the rotor disc normal) in ENU from ZYX Euler angles (N, 3) [roll, pitch, yaw]."""
-    e = np.asarray(euler, dtype=float)
-    cr, sr, cp, sp = np.cos(e[:, 0]), np.sin(e[:, 0]), np.cos(e[:, 1]), np.sin(e[:, 1])
-    cy, sy = np.cos(e[:, 2]), np.sin(e[:, 2])
-    return np.stack([cr * sp * cy + sr * sy, cr * sp * sy - sr * cy, cr * cp], axis=1)
+    return np.asarray(rotation.rotation_from_euler(np.asarray(euler, dtype=float).reshape(-1, 3)))[:, :, 2]
 
 
 def mission_power_model(s: Scenario) -> power.PowerModel:  # noqa: ARG001 - a builder of the scenario, like build_vehicle
@@ -455,7 +452,7 @@ def _assemble(s, vehicle, city, occ, waypoints, raw_path, goal, plans, failed, l
         if len(city)
         else np.full(len(pos), np.inf)
     )
-    tilt = np.arccos(np.clip(np.cos(log["euler"][:, 0]) * np.cos(log["euler"][:, 1]), -1.0, 1.0))
+    tilt = np.asarray(rotation.tilt_from_euler(np.asarray(log["euler"], dtype=float).reshape(-1, 3)))
     final_error = float(np.linalg.norm(pos[-1] - goal))
     route_plans = [r for r in plans if r.kind == "route"]  # not the brake / landing / downwind plans
     replan_us = [r.replan_time_us for r in route_plans[1:]]
