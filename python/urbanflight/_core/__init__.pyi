@@ -17,7 +17,7 @@ from . import planning
 from . import power
 from . import control
 from . import mission
-__all__: list[str] = ['AllocationResult', 'ControlAllocator', 'DisturbanceEstimate', 'Error', 'GRAVITY', 'InfeasibleError', 'InvalidInputError', 'MAX_ROTORS', 'Multirotor', 'MultirotorOutputs', 'MultirotorState', 'NotConvergedError', 'NumericalError', 'OccupancyMap', 'RouteSearchResult', 'VehicleParams', 'control', 'find_route', 'mission', 'planning', 'power', 'presets', 'rotation', 'wind']
+__all__: list[str] = ['AllocationResult', 'City', 'ControlAllocator', 'DisturbanceEstimate', 'Error', 'GRAVITY', 'InfeasibleError', 'InvalidInputError', 'MAX_ROTORS', 'Multirotor', 'MultirotorOutputs', 'MultirotorState', 'NotConvergedError', 'NumericalError', 'OccupancyMap', 'RouteSearchResult', 'VehicleParams', 'control', 'default_city', 'find_route', 'mission', 'planning', 'power', 'presets', 'rotation', 'wind']
 class DisturbanceEstimate:
     """
     Drag/wind estimate with first derivatives, extrapolated linearly in forward time (Remark IV.1); ENU, mass-normalised drag
@@ -206,6 +206,93 @@ class VehicleParams:
     @torque_coeff_nm_per_radps2.setter
     def torque_coeff_nm_per_radps2(self, arg1: typing.Any) -> None:
         ...
+class City:
+    """
+    Box and extruded-polygon buildings on flat ground (z = 0), ENU.
+    
+    Thread safety: immutable after construction (queries only read it); safe to share across threads.
+    """
+    def __init__(self, buildings: typing.Any = None, polygons: typing.Any = None) -> None:
+        """
+        buildings: (M, 5) array [cx, cy, hx, hy, height] in m (boxes); polygons: list of dicts {outer: (K, 2), holes: [(K, 2), ...], height_m, min_height_m} (extruded polygons, ENU m)
+        """
+    def __len__(self) -> int:
+        ...
+    def contains(self, points: typing.Any, margin_m: typing.Any = 0.0) -> typing.Any:
+        """
+        inside a building grown by margin_m; bool or (N,) bools
+        """
+    def distance_to_nearest_building(self, position_m: typing.Any) -> float:
+        ...
+    def height_at(self, x_m: typing.Any, y_m: typing.Any) -> float:
+        ...
+    @property
+    def bounds(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"], float]:
+        """
+        (min_xy_m, max_xy_m, max_height_m)
+        """
+    @property
+    def buildings(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (M, 5) array [cx, cy, hx, hy, height] in m; a polygon's axis-aligned bounding box
+        """
+    @property
+    def footprints(self) -> list:
+        """
+        every building as {outer, holes, height_m, min_height_m, is_polygon} (a box as its 4 corners)
+        """
+class OccupancyMap:
+    """
+    2.5-D inflated height map of a City for route search and obstacle queries.
+    
+    Thread safety: immutable after construction; safe to share across threads (plan() and find_route() read it with the GIL released).
+    """
+    def __init__(self, city: typing.Any, resolution_m: typing.Any = 2.0, inflation_m: typing.Any = 3.0, ground_clearance_m: typing.Any = 3.0, ceiling_m: typing.Any = 120.0, map_margin_m: typing.Any = 30.0) -> None:
+        ...
+    def occupied(self, points: typing.Any) -> typing.Any:
+        """
+        True where blocked; a bool for (3,), an (N,) array for (N, 3)
+        """
+    def segment_free(self, a: typing.Any, b: typing.Any) -> bool:
+        ...
+    def triangle_free(self, a: typing.Any, b: typing.Any, c: typing.Any) -> bool:
+        ...
+    @property
+    def heights_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        inflated obstacle tops, indexed [ix, iy]
+        """
+    @property
+    def inflation_m(self) -> float:
+        ...
+    @property
+    def max_xy_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @property
+    def min_xy_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @property
+    def resolution_m(self) -> float:
+        ...
+class RouteSearchResult:
+    """
+    A* lattice path and its pruned waypoints
+    """
+    @property
+    def expansions(self) -> int:
+        ...
+    @property
+    def pruned_length_m(self) -> float:
+        ...
+    @property
+    def raw_length_m(self) -> float:
+        ...
+    @property
+    def raw_path(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        ...
+    @property
+    def waypoints(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        ...
 class MultirotorState:
     """
     Snapshot of the rigid-body state
@@ -362,62 +449,14 @@ class ControlAllocator:
         """
         False when the active rotors cannot produce yaw torque
         """
-class OccupancyMap:
-    """
-    2.5-D inflated height map of a City for route search and obstacle queries.
-    
-    Thread safety: immutable after construction; safe to share across threads (plan() and find_route() read it with the GIL released).
-    """
-    def __init__(self, city: typing.Any, resolution_m: typing.Any = 2.0, inflation_m: typing.Any = 3.0, ground_clearance_m: typing.Any = 3.0, ceiling_m: typing.Any = 120.0, map_margin_m: typing.Any = 30.0) -> None:
-        ...
-    def occupied(self, points: typing.Any) -> typing.Any:
-        """
-        True where blocked; a bool for (3,), an (N,) array for (N, 3)
-        """
-    def segment_free(self, a: typing.Any, b: typing.Any) -> bool:
-        ...
-    def triangle_free(self, a: typing.Any, b: typing.Any, c: typing.Any) -> bool:
-        ...
-    @property
-    def heights_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
-        """
-        inflated obstacle tops, indexed [ix, iy]
-        """
-    @property
-    def inflation_m(self) -> float:
-        ...
-    @property
-    def max_xy_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
-    @property
-    def min_xy_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
-    @property
-    def resolution_m(self) -> float:
-        ...
-class RouteSearchResult:
-    """
-    A* lattice path and its pruned waypoints
-    """
-    @property
-    def expansions(self) -> int:
-        ...
-    @property
-    def pruned_length_m(self) -> float:
-        ...
-    @property
-    def raw_length_m(self) -> float:
-        ...
-    @property
-    def raw_path(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
-        ...
-    @property
-    def waypoints(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
-        ...
 def _to_double(value: typing.Any, field: str) -> float:
     ...
 def _to_int(value: typing.Any, field: str, lo: typing.SupportsInt | typing.SupportsIndex, hi: typing.SupportsInt | typing.SupportsIndex) -> int:
     ...
+def default_city() -> City:
+    """
+    The deterministic ~400 m x 400 m test city (docs/wind.md)
+    """
 def find_route(map: typing.Any, start: typing.Any, goal: typing.Any, resolution_m: typing.Any = 4.0, vertical_resolution_m: typing.Any = 4.0, clearance_weight: typing.Any = 2.0, clearance_radius_m: typing.Any = 12.0) -> RouteSearchResult:
     """
     A* with a clearance cost from start to goal, then line-of-sight pruning

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['City', 'Constant', 'Dryden', 'Grid', 'Sum', 'Urban', 'WindField', 'default_city']
+import urbanflight._core
+__all__: list[str] = ['Constant', 'Dryden', 'Grid', 'Sum', 'Urban', 'WindField']
 class WindField:
     """
     Base of every wind field.
@@ -34,41 +35,6 @@ class Constant(WindField):
     """
     def __init__(self, velocity: typing.Any = None, angular_velocity: typing.Any = None) -> None:
         ...
-class City:
-    """
-    Box and extruded-polygon buildings on flat ground (z = 0), ENU.
-    
-    Thread safety: immutable after construction (queries only read it); safe to share across threads.
-    """
-    def __init__(self, buildings: typing.Any = None, polygons: typing.Any = None) -> None:
-        """
-        buildings: (M, 5) array [cx, cy, hx, hy, height] in m (boxes); polygons: list of dicts {outer: (K, 2), holes: [(K, 2), ...], height_m, min_height_m} (extruded polygons, ENU m)
-        """
-    def __len__(self) -> int:
-        ...
-    def contains(self, points: typing.Any, margin_m: typing.Any = 0.0) -> typing.Any:
-        """
-        inside a building grown by margin_m; bool or (N,) bools
-        """
-    def distance_to_nearest_building(self, position_m: typing.Any) -> float:
-        ...
-    def height_at(self, x_m: typing.Any, y_m: typing.Any) -> float:
-        ...
-    @property
-    def bounds(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"], float]:
-        """
-        (min_xy_m, max_xy_m, max_height_m)
-        """
-    @property
-    def buildings(self) -> numpy.typing.NDArray[numpy.float64]:
-        """
-        (M, 5) array [cx, cy, hx, hy, height] in m; a polygon's axis-aligned bounding box
-        """
-    @property
-    def footprints(self) -> list:
-        """
-        every building as {outer, holes, height_m, min_height_m, is_polygon} (a box as its 4 corners)
-        """
 class Dryden(WindField):
     """
     MIL-F-8785C Dryden gusts (gust only, no mean).
@@ -100,7 +66,7 @@ class Urban(WindField):
     def __init__(self, city: typing.Any = None, **kwargs) -> None:
         ...
     @property
-    def city(self) -> City:
+    def city(self) -> urbanflight._core.City:
         ...
     @property
     def params(self) -> dict:
@@ -130,7 +96,3 @@ class Sum(WindField):
     @property
     def fields(self) -> tuple:
         ...
-def default_city() -> City:
-    """
-    The deterministic ~400 m x 400 m test city (docs/wind.md)
-    """
