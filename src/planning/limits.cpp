@@ -33,8 +33,8 @@ Status TrackingMargins::validate() const noexcept {
 }
 
 // Rate, acceleration, jerk and speed limits below this (in their SI units) are no
-// vehicle: a subnormal yaw acceleration limit planned a 1e162 s yaw-in-place whose times
-// had lost all precision (fuzz reproducer tests/fuzz/corpus/planner/repro-subnormal-yaw-accel).
+// vehicle: a subnormal yaw acceleration limit would plan a 1e162 s yaw-in-place whose times
+// lose all precision (fuzz reproducer tests/fuzz/corpus/planner/repro-subnormal-yaw-accel).
 constexpr double kMinLimit = 1e-3;
 
 // isnan first: an ordered comparison with NaN raises FE_INVALID (FP-trap tests).
@@ -58,7 +58,7 @@ Status PlannerLimits::validate() const noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(require_limit("limits.max_body_rate_radps", max_body_rate_radps));
   URBANFLIGHT_RETURN_IF_ERROR(require_limit("limits.max_roll_accel_radps2", max_roll_accel_radps2));
   // Above 1e3 rad/s^2 (the S1000 has ~6, racing quadrotors a few hundred) the bank-in is
-  // so short that the body rate peaked above its limit between the planner's check points
+  // so short that the body rate peaks above its limit between the planner's check points
   // (fuzz reproducer tests/fuzz/corpus/planner/repro-huge-roll-accel: 4.4e11 rad/s^2).
   if (max_roll_accel_radps2 > 1e3)
     return Status::invalid("limits.max_roll_accel_radps2", max_roll_accel_radps2, "must be <= 1000 rad/s^2");

@@ -50,8 +50,8 @@ Status PlannerOptions::validate() const noexcept {
     return Status::invalid("options.time_tolerance", time_tolerance, "must be in (0, 0.1)");
   if (!(max_turn_angle_rad > 0.0 && max_turn_angle_rad < kPi))
     return Status::invalid("options.max_turn_angle_rad", max_turn_angle_rad, "must be in (0, pi)");
-  // A zero cone flew an exactly vertical leg with its heading reference along the thrust:
-  // 81 rad/s body rate passed the checks (fuzz reproducer
+  // A zero cone would fly an exactly vertical leg with its heading reference along the
+  // thrust, 81 rad/s of body rate passing the checks (fuzz reproducer
   // tests/fuzz/corpus/planner/repro-zero-vertical-cone).
   if (!(vertical_cone_rad >= 1e-3 && vertical_cone_rad < 0.5 * kPi))
     return Status::invalid("options.vertical_cone_rad", vertical_cone_rad, "must be in [0.001, pi/2)");
@@ -93,9 +93,8 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
                         "hold a route of %d waypoints (Trajectory::for_waypoints(%d))",
                         out->segment_capacity(), out->passed_capacity(), out->skipped_capacity(), n, n);
   // Coordinates of a local ENU frame: beyond 1e7 m (the Earth's radius is 6.4e6 m) the
-  // leg times and positions lose all precision (fuzz reproducer
-  // tests/fuzz/corpus/planner/repro-waypoint-1e119: a waypoint at 9e119 m was "passed"
-  // 9e119 m away from it).
+  // leg times and positions lose all precision (a waypoint at 9e119 m would be "passed"
+  // 9e119 m away from it; fuzz reproducer tests/fuzz/corpus/planner/repro-waypoint-1e119).
   for (int i = 0; i < n; ++i) {
     if (!all_finite(waypoints[i]))
       return Status::make(StatusCode::kInvalidInput, "waypoints[%d]: must be finite", i);
@@ -182,8 +181,8 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
     const double remaining = d01 - s_p;
     skipped_start_ = waypoints[0];
     // Not at waypoints[0]: ahead of it, off the line, or behind it on the line (s_p < 0;
-    // before the fuzz reproducer tests/fuzz/corpus/planner/repro-moving-start-behind-w0
-    // that case listed waypoints[0] neither as passed nor as skipped).
+    // listed as skipped too, fuzz reproducer
+    // tests/fuzz/corpus/planner/repro-moving-start-behind-w0).
     if (std::abs(s_p) > 1e-9 || lat > 1e-9) first_src_skipped_ = 0;
     if (lat < 1e-6 && v_perp < 1e-6 && a_perp < 1e-6 && remaining > 1e-3) {
       // On the line: straight leg with signed projections (ERRATA 8).

@@ -13,8 +13,8 @@ namespace urbanflight::internal {
 // along each direction the thrust f = a n + q stays admissible for every a up to the ray's
 // exit. The minimum over 33 directions, times 0.995 for the variation between them (the
 // exit distance changes by far less than 0.5 % per delta / 32 of direction except near a
-// tangency with the thrust floor, which the turn checks then catch). This replaces the
-// fixed 0.9 x 0.75 g cap: a level turn banks to the tilt limit when thrust allows it.
+// tangency with the thrust floor, which the turn checks then catch). Unlike a fixed cap
+// (0.9 x 0.75 g), it lets a level turn bank to the tilt limit when thrust allows it.
 double turn_normal_accel(const Vec3& u, const Vec3& w, double delta, const Vec3& q,
                          const Checks& c) noexcept {
   if (!thrust_ok(q, c)) return 0.0;

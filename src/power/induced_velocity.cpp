@@ -101,7 +101,7 @@ double momentum_root(double mu_x, double mu_z, double lambda_guess) noexcept {
   // Far from hover the root is 1/|mu| to relative order |mu|^-3. (sqrt, not hypot: it
   // is several times faster, and an overflow to inf still gives the right limit 0.
   // |mu| itself is only needed there and for the climb bound 1/|mu| when |mu| > 1.)
-  // Beyond 1e150 the squares would overflow (FE_OVERFLOW under FP traps; the limit was
+  // Beyond 1e150 the squares would overflow (FE_OVERFLOW under FP traps; the limit would be
   // right, but only through inf): hypot there, which is exact and slow but rare.
   if (std::abs(mu_x) > 1e150 || std::abs(mu_z) > 1e150) return 1.0 / std::hypot(mu_x, mu_z);
   const double mx2 = mu_x * mu_x;
@@ -219,8 +219,8 @@ InducedVelocity induced_velocity_unchecked(double thrust_n, double airspeed_mps,
   const double s = std::clamp(sin_alpha, -1.0, 1.0);
   const double c = std::sqrt(std::max(0.0, (1.0 - s) * (1.0 + s)));
   // |mu| = airspeed / v_h capped at 1e100 (beyond, lambda ~ 1/|mu| is below 1e-100 either
-  // way): an airspeed of 1e300 m/s over a subnormal v_h used to overflow to inf, which gave
-  // the right limit but raised FE_OVERFLOW (FP-trap tests).
+  // way): an airspeed of 1e300 m/s over a subnormal v_h would overflow to inf, the right
+  // limit but FE_OVERFLOW (FP-trap tests).
   const double mu = airspeed_mps / 1e100 > vh ? 1e100 : airspeed_mps / vh;
   const InducedVelocityResult n = induced_velocity_normalized(mu * c, mu * s);
   out.hover_induced_velocity_mps = vh;
