@@ -343,7 +343,9 @@ def test_each_concern_has_its_module_and_the_top_level_names_stay():
     assert uf.Multirotor is dynamics.Multirotor
     assert uf.DisturbanceEstimate is estimation.DisturbanceEstimate
     assert uf.control.DragEstimator is estimation.DragEstimator
-    assert uf.wind.City is environment.City  # alias kept for code written before the move
+    assert uf.wind.City is environment.City  # re-exported where the urban wind takes it
+    assert environment.City is uf._core.City  # bound by the environment unit ...
+    assert not hasattr(uf._core.wind, "City")  # ... not by the wind's
     for mod in (allocation, dynamics, environment, estimation):
         for name in mod.__all__:
             assert hasattr(mod, name), (mod.__name__, name)
