@@ -11,7 +11,7 @@
 # Each compiles with UF_COLD_JOBS (default 2) jobs under nice -n 10. Every build records its wall
 # time and its CPU time (user+sys of the configure and build commands and everything they ran,
 # from /usr/bin/time): on a shared machine the wall time varies several-fold with the load, the
-# CPU time hardly. The sources are a snapshot of the committed tree (git archive HEAD into
+# CPU time much less. The sources are a snapshot of the committed tree (git archive HEAD into
 # build/cold/src), so edits in the work tree during the builds do not reach them. With --record
 # the times go into docs/build_times.md (scripts/lib/record_build_times.py). About three times a
 # cold build.
@@ -62,6 +62,10 @@ build() {  # build NAME CCACHE(ON|OFF) LTO(ON|OFF): configure + build in build/c
 
 build before-lto-on-cold OFF ON
 export CCACHE_DIR="$out/ccache"   # empty: the next build misses every unit
+# Paths below build/cold hashed relative to each build folder: the concern targets' include
+# folders (layered_include/) are inside the build folder, so without a base directory a second
+# folder never hits (docs/build.md, "ccache when present").
+export CCACHE_BASEDIR="$out"
 ccache -z >/dev/null
 build after-no-lto-cold ON OFF
 miss=$(ccache -s -v 2>/dev/null | awk -F: '/^ *Misses/{gsub(/ /,"",$2); print $2; exit}')
@@ -73,5 +77,5 @@ echo "result units: $units C++ units (src/ and bindings/); ccache misses in the 
 if [ "$record" = 1 ]; then
   python3 scripts/lib/record_build_times.py cold-build "$timings" \
     "scripts/cold_build_times.sh: cold build of the library and the extension, before/after the build changes ($jobs jobs, nice -n 10)" \
-    "the three builds run one after the other on the sources of commit $commit in clean folders; 'before' is the extension with link-time optimisation and no ccache (the build before URBANFLIGHT_PYTHON_LTO and URBANFLIGHT_CCACHE); cpu is user+sys of the configure and build commands and all they ran, which the machine's load hardly changes, unlike the wall time"
+    "the three builds run one after the other on the sources of commit $commit in clean folders; 'before' is the extension with link-time optimisation and no ccache (the build before URBANFLIGHT_PYTHON_LTO and URBANFLIGHT_CCACHE); cpu is user+sys of the configure and build commands and all they ran, which moves much less with the machine's load than the wall time"
 fi

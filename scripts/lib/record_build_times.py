@@ -28,8 +28,9 @@ Written by the build scripts themselves (`scripts/cross.sh`, `scripts/install_ch
 `scripts/cold_build_times.sh`, each with `--record`) from their own step timings; do not edit by
 hand. Wall times are on the machine named in each section, under the load stated there: on a
 shared machine they vary several-fold, so compare steps within one section rather than across
-sections. Where a section also gives CPU time (user+sys of the step's processes), that one hardly
-depends on the load and is the figure to compare.
+sections. Where a section also gives CPU time (user+sys of the step's processes), that one moves
+much less with the load than the wall time (though shared caches and cores still move it some),
+and is the figure to compare.
 """
 
 
