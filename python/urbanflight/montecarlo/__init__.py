@@ -34,7 +34,18 @@ from .campaign import (
     run_one,
     summarize,
 )
-from .dispersion import CRITERIA, MAX_RUNS, Criteria, Dispersion, RunSpec, replay, sample_run
+from .dispersion import (
+    CRITERIA,
+    MAX_RUNS,
+    OUTCOMES,
+    SAFE_OUTCOMES,
+    Criteria,
+    Dispersion,
+    RunSpec,
+    replay,
+    run_outcome,
+    sample_run,
+)
 from .rotor_failure import (
     HEADINGS,
     MATRIX_CENTER_M,
@@ -52,6 +63,8 @@ __all__ = [
     "MAX_RECORD_BYTES",
     "MAX_RUNS",
     "MAX_WORKERS",
+    "OUTCOMES",
+    "SAFE_OUTCOMES",
     "SCHEDULER_TIMEOUT_S",
     "Criteria",
     "Dispersion",
@@ -63,6 +76,7 @@ __all__ = [
     "rotor_failure_table",
     "run_campaign",
     "run_one",
+    "run_outcome",
     "sample_run",
     "summarize",
 ]
