@@ -37,6 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import rotation
 from .._core import GRAVITY
 from ..planning import Samples
 
@@ -250,7 +251,7 @@ class DownwindTrajectory:
         smp = self.sample(t)
         _, _, vel, _, _, _, yaw_rate, yaw_acc = self.kinematics(t)
         f_norm = smp.thrust
-        tilt = np.arccos(np.clip(np.cos(smp.euler[:, 0]) * np.cos(smp.euler[:, 1]), -1.0, 1.0))
+        tilt = np.asarray(rotation.tilt_from_euler(np.asarray(smp.euler, dtype=float).reshape(-1, 3)))
         tol = 1.0 + 1e-6
         checks = (
             ("max_thrust_mps2", f_norm, limits.max_thrust_mps2),
