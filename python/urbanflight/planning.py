@@ -226,8 +226,8 @@ _DEFAULT_OPTIONS = PlannerOptions()
 
 @functools.lru_cache(maxsize=1)
 def _default_limits() -> PlannerLimits:
-    """PlannerLimits.from_vehicle(s1000()), built once: plan() without vehicle and limits
-    used to build both on every call (most of its Python overhead). Only read (passed by
-    const reference to C++), never handed out."""
+    """PlannerLimits.from_vehicle(s1000()), built once rather than on every plan() without
+    vehicle and limits (building both would be most of its Python overhead). Only read (passed
+    by const reference to C++), never handed out."""
 
     return PlannerLimits.from_vehicle(s1000())

@@ -20,9 +20,9 @@ from ._core import InvalidInputError
 from ._core.wind import Constant, Dryden, Grid, Sum, Urban, WindField
 from ._limits import check_npz
 
-# The city belongs to urbanflight.environment; these aliases keep code written before the
-# move working (Urban takes a City).
-from .environment import City, default_city  # noqa: F401 (the aliases above)
+# The city belongs to urbanflight.environment; Urban takes one, so its names are importable
+# from here too (the mission, tests and scripts use urbanflight.wind.City).
+from .environment import City, default_city  # noqa: F401 (re-exported)
 
 __all__ = ["SUM_MAX_DEPTH", "SUM_MAX_LEAVES", "Constant", "Dryden", "Grid", "Sum", "Urban", "WindField"]
 
