@@ -249,7 +249,12 @@ def test_downwind_when_the_landing_drift_would_cross_a_building():
     # As the 15 m/s case above (at DOWNWIND_WIND_MPS), with a low building just downwind (north) of the failure
     # point: landing there would drift into it, so the vehicle flies with the wind over it at
     # altitude and lands clear of it (DOWNWIND -> LANDING).
-    s = scenario(wind=(0.0, DOWNWIND_WIND_MPS, 0.0), mass_kg=11.0, duration_s=90.0, min_thrust_to_weight_after_failure=3.0)
+    s = scenario(
+        wind=(0.0, DOWNWIND_WIND_MPS, 0.0),
+        mass_kg=11.0,
+        duration_s=90.0,
+        min_thrust_to_weight_after_failure=3.0,
+    )
     sup, r = fly(s, buildings=[BLOCK], faults=rotor_failure(5.0))
     p = pairs(sup)
     assert (S.DERATED, S.DOWNWIND) in p, p
@@ -290,7 +295,12 @@ def test_downwind_reference_keeps_the_derated_limits_with_the_drag_at_its_air_ve
     # the per-axis model only, 0..45 deg covers it): thrust and tilt within the derated limits
     # (2 % for the wind estimate's error), no position or velocity step at the switch, the
     # commanded yaw within the derated yaw rate.
-    s = scenario(wind=(0.0, DOWNWIND_WIND_MPS, 0.0), mass_kg=11.0, duration_s=30.0, min_thrust_to_weight_after_failure=3.0)
+    s = scenario(
+        wind=(0.0, DOWNWIND_WIND_MPS, 0.0),
+        mass_kg=11.0,
+        duration_s=30.0,
+        min_thrust_to_weight_after_failure=3.0,
+    )
     sup, r = fly(s, buildings=[BLOCK], faults=rotor_failure(5.0))
     down = next(rec for rec in sup.plans if rec.kind == "downwind")
     lim = sup.planner.derated_limits([2])
@@ -428,7 +438,12 @@ def test_three_refused_replans_in_a_wind_it_can_hold_end_in_a_safe_hold():
 
 
 def test_downwind_ends_at_the_duration_limit_when_it_comes_first():
-    s = scenario(wind=(0.0, DOWNWIND_WIND_MPS, 0.0), mass_kg=11.0, duration_s=8.0, min_thrust_to_weight_after_failure=3.0)
+    s = scenario(
+        wind=(0.0, DOWNWIND_WIND_MPS, 0.0),
+        mass_kg=11.0,
+        duration_s=8.0,
+        min_thrust_to_weight_after_failure=3.0,
+    )
     sup, r = fly(s, buildings=[BLOCK], faults=rotor_failure(5.0))
     assert pairs(sup)[-2:] == [(S.DERATED, S.DOWNWIND), (S.DOWNWIND, S.ENDED)]
     assert sup.end_reason == "duration limit"
