@@ -2,7 +2,7 @@
 criteria. A landing, a flight downwind and a landing after it are outcomes of their own (not
 "neither"), per run, in the campaign summary and figure, and in the rotor-failure matrix. Real
 small campaigns (two runs each, seconds) over a scenario whose city is a GeoJSON file: an 11 kg
-S1000 losing a rotor in a 15 m/s crosswind it cannot hold against."""
+S1000 losing a rotor in a 16 m/s crosswind it cannot hold against."""
 
 from __future__ import annotations
 
@@ -50,7 +50,7 @@ def geojson_city(path, boxes):
 
 def crosswind_scenario(city_path, duration_s=60.0):
     """The supervisor tests' 15 m/s case (tests/python/test_supervisor.py) as a scenario: a 60 m
-    leg east at 20 m, a northerly 15 m/s wind, no gusts; min_thrust_to_weight_after_failure = 3
+    leg east at 20 m, a northerly 16 m/s wind, no gusts; min_thrust_to_weight_after_failure = 3
     makes any rotor failure leave the route, and the derated vehicle cannot hold that wind."""
     s = mission.default_scenario()
     s.city.source = city_path
@@ -58,7 +58,9 @@ def crosswind_scenario(city_path, duration_s=60.0):
     s.vehicle.takeoff_mass_kg = 11.0
     s.wind.urban = False
     s.wind.gusts = False
-    s.wind.constant_mps = [0.0, 15.0, 0.0]
+    # (At 15 m/s the drag-aware plan reaches the failure slower and the derated vehicle only just
+    # fails to hold: its landing drift would clear the block.)
+    s.wind.constant_mps = [0.0, 16.0, 0.0]
     s.route.waypoints_m = [[0.0, 0.0, 20.0], [60.0, 0.0, 20.0]]
     s.mission.duration_limit_s = duration_s
     s.mission.hold_duration_s = 2.0
