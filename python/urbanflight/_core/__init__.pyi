@@ -22,12 +22,16 @@ class DisturbanceEstimate:
     """
     Drag/wind estimate with first derivatives, extrapolated linearly in forward time (Remark IV.1); ENU, mass-normalised drag
     """
-    def __init__(self, time_s: typing.Any = 0.0, drag_accel_mps2: typing.Any = None, drag_accel_rate_mps3: typing.Any = None, wind_mps: typing.Any = None, wind_rate_mps2: typing.Any = None, air_angular_velocity_radps: typing.Any = None, air_angular_velocity_rate_radps2: typing.Any = None) -> None:
+    def __init__(self, time_s: typing.Any = 0.0, drag_accel_mps2: typing.Any = None, drag_accel_rate_mps3: typing.Any = None, wind_mps: typing.Any = None, wind_rate_mps2: typing.Any = None, air_angular_velocity_radps: typing.Any = None, air_angular_velocity_rate_radps2: typing.Any = None, drag_coeff_per_m: typing.Any = None, drag_model_ref_mps2: typing.Any = None) -> None:
         ...
     def air_angular_velocity_at(self, tau_s: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     def drag_accel_at(self, tau_s: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
+    def drag_model_accel(self, velocity_mps: typing.Any, world_R_body: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], tau_s: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        The drag model m(v, R, tau) = R (-c o u |u|), u = R^T (v - wind_at(tau)) (ENU, m/s^2)
+        """
     def validate(self) -> None:
         ...
     def wind_at(self, tau_s: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
@@ -56,6 +60,23 @@ class DisturbanceEstimate:
     @drag_accel_rate_mps3.setter
     def drag_accel_rate_mps3(self, arg1: typing.Any) -> None:
         ...
+    @property
+    def drag_coeff_per_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @drag_coeff_per_m.setter
+    def drag_coeff_per_m(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def drag_model_ref_mps2(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @drag_model_ref_mps2.setter
+    def drag_model_ref_mps2(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def has_drag_model(self) -> bool:
+        """
+        drag_coeff_per_m is not zero: the planner models the drag at its planned air velocity
+        """
     @property
     def time_s(self) -> float:
         ...

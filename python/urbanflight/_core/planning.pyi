@@ -6,7 +6,7 @@ import numpy
 import numpy.typing
 import typing
 import urbanflight._core
-__all__: list[str] = ['CoreTrajectory', 'PlannerLimits', 'PlannerOptions', 'StartState', 'plan']
+__all__: list[str] = ['CoreTrajectory', 'PlannerLimits', 'PlannerOptions', 'StartState', 'plan', 'with_drag_model']
 class PlannerLimits:
     """
     Planner limits (units in the names)
@@ -200,4 +200,8 @@ class CoreTrajectory:
 def plan(waypoints: typing.Any, limits: PlannerLimits, options: PlannerOptions, start: typing.Any, disturbance: urbanflight._core.DisturbanceEstimate, triangle_free: typing.Any = None, point_free: typing.Any = None, occupancy: typing.Any = None, segment_free: typing.Any = None, box_free: typing.Any = None) -> CoreTrajectory:
     """
     Plan through waypoints (N x 3, ENU); raises InvalidInputError / InfeasibleError
+    """
+def with_drag_model(disturbance: urbanflight._core.DisturbanceEstimate, drag_coeff_per_m: typing.Any, velocity_mps: typing.Any, acceleration_mps2: typing.Any, yaw_rad: typing.Any) -> urbanflight._core.DisturbanceEstimate:
+    """
+    The disturbance with the drag model c = drag_coeff_per_m (c_D / m per body axis, 1/m) and its reference at the state it was estimated at (velocity, acceleration, yaw): the planner's drag there is the estimate's (docs/planner.md, "Drag at the planned air velocity")
     """
