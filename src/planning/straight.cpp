@@ -421,17 +421,17 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
   Segment cand = *out;
   // Candidate 1: snap-limited accelerate / cruise / decelerate (beyond the paper): zero
   // acceleration and jerk at both ends, so the leg joins its neighbours C3 (snap_profile.hpp).
-  // A start with acceleration a0 first brings it to zero under the jerk and snap limits
-  // (snap_profile_from); its speed may then rise above the start's to the settle's end speed.
-  if (options_.use_scurve && v0 >= 0.0 && vf >= 0.0) {
-    const double v_max_base = sc.v_max;
+  // For a start with acceleration a_start (the last resort below) the acceleration is first
+  // brought to zero under the jerk and snap limits (snap_scurve_profile_from); its speed may
+  // then rise above the start's to the settle's end speed.
+  const double v_max_base = sc.v_max;
+  auto scurve_search = [&](double a_start) {
     auto scurve_ok = [&](double k) {
-      const double a_settle = std::abs(a0) < 1e-9 ? 0.0 : a0;
-      if (!snap_scurve_profile_from(d, v0, a_settle, vf, limits_.max_speed_mps, k * a_lim, k * j_lim,
+      if (!snap_scurve_profile_from(d, v0, a_start, vf, limits_.max_speed_mps, k * a_lim, k * j_lim,
                                     k * s_lim, &cand.profile))
         return false;
       // The speed the settle forces (beyond the cap only from a start already above it).
-      const double v_settle = v0 + snap_accel_settle(a_settle, k * j_lim, k * s_lim).speed_change();
+      const double v_settle = v0 + snap_accel_settle(a_start, k * j_lim, k * s_lim).speed_change();
       sc.v_max = v0 > limits_.max_speed_mps ? std::max(v_max_base, v_settle) : v_max_base;
       cand.t1_s = t0 + cand.profile.duration();
       const bool ok = verify_straight(cand, sc, 6);
@@ -448,7 +448,9 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
       best_T = cand.profile.duration();
       out->profile = cand.profile;  // the only field a candidate changes (with t1_s, set below)
     }
-  }
+  };
+  const bool scurve_start = options_.use_scurve && v0 >= 0.0 && vf >= 0.0;
+  if (scurve_start && std::abs(a0) < 1e-9) scurve_search(0.0);
   // Candidate 2: the min-jerk quintic (eqs. 6-7) with the smallest feasible T.
   // The bisection screens with 16 points; the chosen T is then confirmed with 32.
   // A kinematic pre-screen rejects clearly infeasible T before the flatness checks:
@@ -527,6 +529,10 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
       out->profile = cand.profile;  // the only field a candidate changes (with t1_s, set below)
     }
   }
+  // An accelerating (or decelerating) start that no quintic could fly, e.g. a brake to a lower
+  // speed cap while still accelerating (the quintic overshoots the start speed): the settle of
+  // its acceleration, then the S-curve. (Last: the quintic keeps the replans it already flew.)
+  if (!std::isfinite(best_T) && scurve_start && std::abs(a0) >= 1e-9) scurve_search(a0);
   if (!std::isfinite(best_T)) {
     // Explained by the checks that refused the quintics (straight_failure: the exact
     // extremes and the whole-piece bounds' own values, not a re-sampling, which can miss what
