@@ -178,24 +178,31 @@ def plan(waypoints, vehicle=None, limits=None, start=None, disturbance=None,
     raises InvalidInputError (re-entrant planning is refused); a KeyboardInterrupt raised in
     a callback propagates as KeyboardInterrupt.
     """
+    # Every default is a module-level object built once (read only: passed by const
+    # reference to C++, never handed out), so the common call builds nothing in Python.
     if limits is None:
         limits = _default_limits() if vehicle is None else PlannerLimits.from_vehicle(vehicle)
-    else:
+    elif not isinstance(limits, PlannerLimits):
         limits = _from_mapping(PlannerLimits, limits, "limits")
-    options = _from_mapping(PlannerOptions, options, "options") or _DEFAULT_OPTIONS
-    disturbance = as_disturbance(disturbance)
+    if options is None:
+        options = _DEFAULT_OPTIONS
+    elif not isinstance(options, PlannerOptions):
+        options = _from_mapping(PlannerOptions, options, "options")
+    disturbance = _NO_DISTURBANCE if disturbance is None else as_disturbance(disturbance)
+    if start is not None:
+        start = _start_state(start)
+    if obstacles is None:
+        return Trajectory(_core_plan(waypoints, limits, options, start, disturbance))
     if isinstance(obstacles, _core.OccupancyMap):
         # Queried in C++ directly (no Python call per corner triangle).
-        core = _core.planning.plan(waypoints, limits, options, _start_state(start), disturbance,
-                                   None, None, obstacles)
-        return Trajectory(core)
+        return Trajectory(_core_plan(waypoints, limits, options, start, disturbance, None, None, obstacles))
     tri, pt, seg, box = _obstacle_callables(obstacles)
-    core = _core.planning.plan(waypoints, limits, options, _start_state(start), disturbance, tri, pt,
-                               None, seg, box)
-    return Trajectory(core)
+    return Trajectory(_core_plan(waypoints, limits, options, start, disturbance, tri, pt, None, seg, box))
 
 
+_core_plan = _core.planning.plan
 _DEFAULT_OPTIONS = PlannerOptions()
+_NO_DISTURBANCE = DisturbanceEstimate()  # still air (as_disturbance(None)), built once
 _DEFAULT_LIMITS: Optional[PlannerLimits] = None
 
 
