@@ -7,9 +7,12 @@ with the C++ benchmarks) times with std::chrono, inside this process, the C++ wo
 urbanflight.plan(route) does (configure the planner, Planner::plan); this script times
 urbanflight.plan(route) with time.perf_counter_ns on the same route, one call of each
 alternately (same caches, same load), 21 pairs per route, over 100 seeded 10-waypoint
-routes (half street grids, half random turns), S1000 limits. Per route: overhead =
-median(Python call) - median(C++ call) - timer cost (an empty perf_counter_ns pair). Rows:
-median and p99 of the overhead over the routes; the Python call's own median and p99.
+routes (half street grids, half random turns), S1000 limits. Overhead of one call = its
+Python time - timer cost (an empty perf_counter_ns pair) - the C++ Planner::plan time of that
+same call (PlannerDiagnostics.compute_time_s, steady clock inside the call): paired per call,
+so the plan's own spread (hundreds of us on a loaded machine) does not enter the difference.
+Per route the median over its 21 calls. Rows: median and p99 of the overhead over the routes;
+the Python call's own median and p99 against the interleaved _bench_inprocess C++ call.
 Also the cost of sampling 10 000 points from Python (a reference row).
 """
 import os
@@ -71,26 +74,27 @@ def main():
         except uf.InfeasibleError:
             skipped += 1
             continue
-        py, cpp, core = [], [], []
+        py, cpp, over, core = [], [], [], []
         for _ in range(21):
             cpp.append(_bench_inprocess.plan_ns(route, 1)[0])
             t0 = pc()
-            uf.plan(route)
+            tr = uf.plan(route)
             py.append(pc() - t0 - timer)
+            over.append(py[-1] - tr.diagnostics["compute_time_s"] * 1e9)
             t0 = pc()
-            _core.planning.plan(route, limits, _DEFAULT_OPTIONS, _start_state(None), _NO_DISTURBANCE, None, None)
-            core.append(pc() - t0 - timer)
-        overhead.append(np.median(py) - np.median(cpp))
-        core_all.append(np.median(core) - np.median(cpp))
+            c = _core.planning.plan(route, limits, _DEFAULT_OPTIONS, _start_state(None), _NO_DISTURBANCE, None, None)
+            core.append(pc() - t0 - timer - c.diagnostics["compute_time_s"] * 1e9)
+        overhead.append(np.median(over))
+        core_all.append(np.median(core))
         py_all.append(np.median(py))
         cpp_all.append(np.median(cpp))
     p = lambda v, q: float(np.percentile(v, q))  # noqa: E731
     log(f"plan(): Python median {p(py_all, 50) / 1e3:.2f} us, C++ same process {p(cpp_all, 50) / 1e3:.2f} us, "
         f"overhead median {p(overhead, 50) / 1e3:.2f} us p99 {p(overhead, 99) / 1e3:.2f} us (timer {timer:.0f} ns)")
     row("planner.python_overhead_route10", p(overhead, 50), p99_ns=p(overhead, 99), goal_ns=5000.0,
-        note=f"urbanflight.plan(route) minus the same call's C++ work (configure + Planner::plan) timed with "
-             f"std::chrono in the same process, alternating calls, {len(overhead)} seeded 10-waypoint routes "
-             f"({skipped} infeasible skipped); per route median of 21 pairs; timer cost {timer:.0f} ns subtracted; "
+        note=f"urbanflight.plan(route) minus the same call's Planner::plan time (its compute_time_s, steady "
+             f"clock inside the call), {len(overhead)} seeded 10-waypoint routes ({skipped} infeasible skipped); "
+             f"per route median of 21 calls; timer cost {timer:.0f} ns subtracted; "
              f"of it the binding alone (_core.planning.plan called directly, same limits): median "
              f"{p(core_all, 50) / 1e3:.2f} us, p99 {p(core_all, 99) / 1e3:.2f} us")
     row("planner.route10_python_call", p(py_all, 50), p99_ns=p(py_all, 99),
