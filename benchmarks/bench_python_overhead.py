@@ -22,32 +22,8 @@ import time
 import numpy as np
 
 import urbanflight as uf
+from routes import random_turns, street_grid
 from timing import log, median_time, row
-
-
-def street_grid(rng, n=10):
-    p = np.array([0.0, 0.0, rng.uniform(15, 40)])
-    heading, w = 0, [p.copy()]
-    dirs = [(1, 0), (0, 1), (-1, 0), (0, -1)]
-    for _ in range(n - 1):
-        heading = (heading + int(rng.integers(-1, 2))) % 4
-        p = p + rng.uniform(40, 120) * np.array([*dirs[heading], 0.0])
-        if rng.integers(0, 4) == 0:
-            p[2] = np.clip(p[2] + 5.0 * int(rng.integers(-1, 2)), 15, 40)
-        w.append(p.copy())
-    return np.array(w)
-
-
-def random_turns(rng, n=10):
-    p, psi, w = np.array([0.0, 0.0, 30.0]), 0.0, []
-    w.append(p.copy())
-    for _ in range(n - 1):
-        psi += rng.uniform(-np.radians(150), np.radians(150))
-        length = 5.0 * 40.0 ** rng.uniform()
-        p = p + np.array([length * np.cos(psi), length * np.sin(psi), 0.0])
-        p[2] = np.clip(p[2] + rng.uniform(-5, 5), 10, 60)
-        w.append(p.copy())
-    return np.array(w)
 
 
 def main():
