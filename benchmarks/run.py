@@ -105,14 +105,14 @@ def instruction_counts(bench_dir: Path) -> list[dict]:
     peers = bench_dir / "bench_planner_peers"
     if routes.exists():
         # --once: 20 seeded 10-waypoint routes (the distribution's first 20), one plan() each.
-        ir = callgrind_ir([str(routes), "--once"], "urbanflight::planning::Planner::plan(*")
+        ir = callgrind_ir([str(routes), "--once"], "*urbanflight::*Planner::plan(*")
         if ir is not None:
             rows.append({"name": "callgrind.route10_plan_instructions", "median": ir / 20, "p99": None,
                          "unit": "instr", "command": f"valgrind --tool=callgrind {_short(str(routes))} --once",
                          "note": "mean instructions per Planner::plan over 20 seeded 10-waypoint routes"})
     if peers.exists():
         # 20 moves x 2 limit sets, 6 calls of each per move (warm-up + 5).
-        for tag, fn in (("ours_plan_straight", "urbanflight::planning::Planner::plan_straight(*"),
+        for tag, fn in (("ours_plan_straight", "*urbanflight::*Planner::plan_straight(*"),
                         ("ruckig3_calculate", "*TargetCalculator<3ul*calculate<*")):
             ir = callgrind_ir([str(peers), "20"], fn)
             if ir is not None:
