@@ -25,18 +25,34 @@ C++ route benchmark, both called from Python:
 Prints JSON lines (name, median_ns, peer, peer_ns, ratio, note) for benchmarks/run.py
 and a readable summary on stderr. No goal is set by the issues for these rows.
 """
+
+from __future__ import annotations
+
 import json
 import math
-import sys
+from importlib.metadata import version
 
 import numpy as np
-
-import urbanflight as uf
 from routes import route
 from timing import log, median_time, row
 
-ROUTE = np.array([[0, 0, 20], [60, 0, 20], [60, 45, 20], [120, 45, 25], [120, 110, 25],
-                  [70, 140, 25], [20, 140, 30], [20, 90, 30], [-30, 90, 30], [-30, 20, 20]], float)
+import urbanflight as uf
+
+ROUTE = np.array(
+    [
+        [0, 0, 20],
+        [60, 0, 20],
+        [60, 45, 20],
+        [120, 45, 25],
+        [120, 110, 25],
+        [70, 140, 25],
+        [20, 140, 30],
+        [20, 90, 30],
+        [-30, 90, 30],
+        [-30, 20, 20],
+    ],
+    float,
+)
 V_MAX = 10.0
 A_MAX = 5.0
 J_MAX = 20.0
@@ -45,7 +61,7 @@ J_MAX = 20.0
 def toppra_time(path, gridpoints=None):
     import toppra as ta
     import toppra.algorithm as algo
-    import toppra.constraint as constraint
+    from toppra import constraint
 
     vel = constraint.JointVelocityConstraint(np.array([[-V_MAX, V_MAX]] * 3))
     acc = constraint.JointAccelerationConstraint(np.array([[-A_MAX, A_MAX]] * 3))
@@ -68,13 +84,14 @@ def fibonacci_directions(k):
 def norm_constraint(directions=64):
     """TOPP-RA constraint for |qd| <= V_MAX (qd . qd, exact) and |qdd| <= A_MAX (n . qdd <= A_MAX
     over `directions` unit vectors n: a circumscribed polytope, so a relaxation of the ball)."""
-    import toppra.constraint as constraint
+    from toppra import constraint
 
     n = fibonacci_directions(directions)
     f = np.eye(directions + 1)
     g = np.concatenate([np.full(directions, A_MAX), [V_MAX * V_MAX]])
-    return constraint.SecondOrderConstraint(lambda q, qd, qdd: np.concatenate([n @ qdd, [qd @ qd]]),
-                                            lambda q: f, lambda q: g, dof=3)
+    return constraint.SecondOrderConstraint(
+        lambda _q, qd, qdd: np.concatenate([n @ qdd, [qd @ qd]]), lambda _q: f, lambda _q: g, dof=3
+    )
 
 
 def retime_ratio(traj, cnst):
@@ -90,7 +107,9 @@ def retime_ratio(traj, cnst):
     arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(s["position"], axis=0), axis=1))])
     keep = np.concatenate([[True], np.diff(arc) > 1e-9])
     path = ta.SplineInterpolator(arc[keep], s["position"][keep])
-    inst = algo.TOPPRA([cnst], path, gridpoints=np.linspace(0.0, arc[-1], 1001), parametrizer="ParametrizeConstAccel")
+    inst = algo.TOPPRA(
+        [cnst], path, gridpoints=np.linspace(0.0, arc[-1], 1001), parametrizer="ParametrizeConstAccel"
+    )
     out = inst.compute_trajectory()
     return traj.duration, (out.duration if out is not None else float("nan"))
 
@@ -101,11 +120,16 @@ def main():
     except ImportError:
         log("toppra not installed (.venv/bin/pip install toppra): TOPP-RA rows skipped")
         return
-    from importlib.metadata import version
 
-    limits = {"max_thrust_mps2": 40.0, "max_tilt_rad": math.atan(A_MAX / 9.80665),
-              "max_body_rate_radps": 20.0, "max_roll_accel_radps2": 60.0,
-              "max_speed_mps": V_MAX, "max_accel_mps2": A_MAX, "max_jerk_mps3": J_MAX}
+    limits = {
+        "max_thrust_mps2": 40.0,
+        "max_tilt_rad": math.atan(A_MAX / 9.80665),
+        "max_body_rate_radps": 20.0,
+        "max_roll_accel_radps2": 60.0,
+        "max_speed_mps": V_MAX,
+        "max_accel_mps2": A_MAX,
+        "max_jerk_mps3": J_MAX,
+    }
     start = uf.StartState()
     start.position_m = ROUTE[0]
     ours = uf.plan(ROUTE, limits=limits, start=start)
@@ -118,14 +142,21 @@ def main():
     solve = toppra_time(spline, gridpoints=np.linspace(0.0, 1.0, 201))
     traj_spline = solve()
     peer_s = median_time(solve, repeats=21)
-    log(f"toppra {version('toppra')}: spline through the 10 waypoints, duration {traj_spline.duration:.2f} s, "
+    log(
+        f"toppra {version('toppra')}: spline through the 10 waypoints, duration {traj_spline.duration:.2f} s, "
         f"solve {peer_s * 1e3:.1f} ms; urbanflight.plan() duration {ours.duration:.2f} s, "
-        f"{ours_s * 1e6:.1f} us: {peer_s / ours_s:.0f}x less time")
-    row("planner.route10_vs_toppra", ours_s * 1e9,
+        f"{ours_s * 1e6:.1f} us: {peer_s / ours_s:.0f}x less time"
+    )
+    row(
+        "planner.route10_vs_toppra",
+        ours_s * 1e9,
         f"urbanflight.plan() from Python vs TOPP-RA on a spline through the same waypoints "
         f"(v {V_MAX:g}, a {A_MAX:g} per axis, 201 grid points); durations: ours {ours.duration:.2f} s, "
         f"TOPP-RA {traj_spline.duration:.2f} s (no jerk limit)",
-        peer=f"TOPP-RA {version('toppra')} (Python)", peer_ns=peer_s * 1e9, ratio=peer_s / ours_s)
+        peer=f"TOPP-RA {version('toppra')} (Python)",
+        peer_ns=peer_s * 1e9,
+        ratio=peer_s / ours_s,
+    )
 
     # 2. TOPP-RA re-times our own paths under the same norm limits: how far our timing is
     # from time-optimal on them, over a seeded distribution of routes.
@@ -148,16 +179,28 @@ def main():
         moving.append((d_ours - hover) / d_toppra)
         durations.append(d_ours)
     med, p99 = float(np.percentile(ratios, 50)), float(np.percentile(ratios, 99))
-    log(f"TOPP-RA re-timing our paths (norm limits, no jerk limit), {len(ratios)} routes: ours / TOPP-RA "
-        f"median {med:.3f}, p99 {p99:.3f}, min {min(ratios):.3f}")
-    print(json.dumps({
-        "name": "planner.route10_duration_vs_toppra_retime", "median": med, "p99": p99, "unit": "x",
-        "note": f"flight time ours / TOPP-RA's time-optimal re-timing of our own path under the same norm limits "
+    log(
+        f"TOPP-RA re-timing our paths (norm limits, no jerk limit), {len(ratios)} routes: ours / TOPP-RA "
+        f"median {med:.3f}, p99 {p99:.3f}, min {min(ratios):.3f}"
+    )
+    print(
+        json.dumps(
+            {
+                "name": "planner.route10_duration_vs_toppra_retime",
+                "median": med,
+                "p99": p99,
+                "unit": "x",
+                "note": f"flight time ours / TOPP-RA's time-optimal re-timing of our own path under the same norm limits "
                 f"(|v| <= {V_MAX:g}, |a| <= {A_MAX:g} as a 64-direction circumscribed polytope; no jerk limit: a "
                 f"lower bound, so >= 1), {len(ratios)} seeded 10-waypoint routes (half street grids, half random "
                 f"turns, benchmarks/routes.py seed 5; {failed} skipped); min {min(ratios):.3f}; mean flight "
                 f"{np.mean(durations):.1f} s; ours includes the yaw in place at stops (a path of zero length); "
-                f"without it: median {np.percentile(moving, 50):.3f}, p99 {np.percentile(moving, 99):.3f}"}), flush=True)
+                f"without it: median {np.percentile(moving, 50):.3f}, p99 {np.percentile(moving, 99):.3f}",
+            }
+        ),
+        flush=True,
+    )
+
 
 if __name__ == "__main__":
     main()

@@ -1,5 +1,8 @@
 """Seeded route generators of the Python benchmarks: the distributions of the C++ route
 benchmark (benchmarks/bench_planner_routes.cpp), half street grids and half random turns."""
+
+from __future__ import annotations
+
 import numpy as np
 
 

@@ -20,19 +20,29 @@ A failed write raises ``OutputError`` (an OSError) naming the file and the cause
 the staged files are removed and the previous summary is gone, so no stale summary
 sits beside a half-written result. Not thread-safe: one OutputDir per run.
 """
+
 from __future__ import annotations
 
 import contextlib
 import errno
+import fnmatch
 import json
 import os
 import shutil
-from typing import Iterator, Optional
+from collections.abc import Iterator
 
 from ._core import InvalidInputError
 
-__all__ = ["OutputError", "atomic_write", "OutputDir", "check_out_dir", "read_manifest", "write_manifest",
-           "MANIFEST", "MAX_OUTPUT_BYTES"]
+__all__ = [
+    "MANIFEST",
+    "MAX_OUTPUT_BYTES",
+    "OutputDir",
+    "OutputError",
+    "atomic_write",
+    "check_out_dir",
+    "read_manifest",
+    "write_manifest",
+]
 
 MANIFEST = "manifest.json"
 # The largest single output file a command writes (bytes); a larger one is refused
@@ -76,7 +86,9 @@ def _fsync_dir(d: str) -> None:
 
 
 @contextlib.contextmanager
-def atomic_write(path, mode: str = "w", encoding: Optional[str] = "utf-8", newline: Optional[str] = None) -> Iterator:
+def atomic_write(
+    path, mode: str = "w", encoding: str | None = "utf-8", newline: str | None = None
+) -> Iterator:
     """Open a temporary sibling of ``path`` for writing; rename it onto ``path`` at the end
     of the block (after flush + fsync), or remove it if the block raises. A failure of
     the file system raises OutputError naming ``path``."""
@@ -84,7 +96,7 @@ def atomic_write(path, mode: str = "w", encoding: Optional[str] = "utf-8", newli
     tmp = _tmp_name(path)
     kw = {} if "b" in mode else {"encoding": encoding, "newline": newline}
     try:
-        fh = open(tmp, mode, **kw)
+        fh = open(tmp, mode, **kw)  # noqa: SIM115 - closed below, after the flush and fsync
     except OSError as exc:
         raise OutputError(path, exc) from None
     try:
@@ -104,13 +116,11 @@ def atomic_write(path, mode: str = "w", encoding: Optional[str] = "utf-8", newli
 
 
 def _unlink(p: str) -> None:
-    try:
+    with contextlib.suppress(OSError):
         os.unlink(p)
-    except OSError:
-        pass
 
 
-def read_manifest(out_dir) -> Optional[dict]:
+def read_manifest(out_dir) -> dict | None:
     """The manifest of a previous urbanflight run in out_dir, or None (absent, unreadable,
     not ours)."""
     p = os.path.join(os.fspath(out_dir), MANIFEST)
@@ -126,14 +136,21 @@ def read_manifest(out_dir) -> Optional[dict]:
     return m
 
 
-def write_manifest(out_dir, command: str, status: str, files, summary: str = "summary.json",
-                   error: Optional[str] = None) -> None:
+def write_manifest(
+    out_dir, command: str, status: str, files, summary: str = "summary.json", error: str | None = None
+) -> None:
     """out_dir/manifest.json: the marker of a folder written by urbanflight `command`, its
     status (writing | complete | failed | running | interrupted) and the files it wrote."""
     from . import __version__
 
-    m = {"tool": "urbanflight", "version": __version__, "command": command, "status": status,
-         "summary": summary, "files": list(files)}
+    m = {
+        "tool": "urbanflight",
+        "version": __version__,
+        "command": command,
+        "status": status,
+        "summary": summary,
+        "files": list(files),
+    }
     if error:
         m["error"] = error
     with atomic_write(os.path.join(os.fspath(out_dir), MANIFEST)) as fh:
@@ -144,63 +161,93 @@ def write_manifest(out_dir, command: str, status: str, files, summary: str = "su
 # The files each command wrote before manifest.json existed: a folder holding nothing else
 # is a previous run of ours (written by an older urbanflight) and is replaced without --overwrite.
 _LEGACY_OUTPUTS = {
-    "fly": ("summary.json", "scenario.toml", "log.npz", "log.csv", "route.csv", "plans.json", "power.csv",
-            "setpoints_ned.csv", "flight.mcap", "flight.html", "fig[0-9][0-9]_*.png", "fig[0-9][0-9]_*.svg",
-            "fig[0-9][0-9]_*.pdf"),
+    "fly": (
+        "summary.json",
+        "scenario.toml",
+        "log.npz",
+        "log.csv",
+        "route.csv",
+        "plans.json",
+        "power.csv",
+        "setpoints_ned.csv",
+        "flight.mcap",
+        "flight.html",
+        "fig[0-9][0-9]_*.png",
+        "fig[0-9][0-9]_*.svg",
+        "fig[0-9][0-9]_*.pdf",
+    ),
     "demo": ("summary.json", "drift.png", "log.npz"),
-    "plan": ("trajectory.csv", "trajectory.json", "planned.plan", "trajectory.png", "trajectory.svg",
-             "trajectory.pdf"),
+    "plan": (
+        "trajectory.csv",
+        "trajectory.json",
+        "planned.plan",
+        "trajectory.png",
+        "trajectory.svg",
+        "trajectory.pdf",
+    ),
     "rotor-failures": ("rotor_failures.json", "rotor_failures.md"),
 }
 
 
 def _legacy_ours(entries, command: str) -> bool:
-    import fnmatch
 
     pats = _LEGACY_OUTPUTS.get(command, ())
     return bool(entries) and all(any(fnmatch.fnmatchcase(e, p) for p in pats) for e in entries)
 
 
-def check_out_dir(out_dir, command: str, overwrite: bool = False, field: str = "out_dir") -> Optional[dict]:
+def check_out_dir(out_dir, command: str, overwrite: bool = False, field: str = "out_dir") -> dict | None:
     """Refuse an output folder that cannot hold the result before any work is done:
     a path that is a file, a folder that is not writable, or an existing non-empty
     folder that is not ours (no manifest) or ours from another command, unless
     ``overwrite``. Returns the previous manifest (None if none). InvalidInputError."""
     out = os.fspath(out_dir)
     if os.path.lexists(out) and not os.path.isdir(out):
-        raise InvalidInputError(f"{field} = {out!r}: exists and is not a directory")
+        msg = f"{field} = {out!r}: exists and is not a directory"
+        raise InvalidInputError(msg)
     prev = None
     if os.path.isdir(out):
         try:
             entries = [e for e in os.listdir(out) if not e.startswith(".urbanflight-partial-")]
         except OSError as exc:
-            raise InvalidInputError(f"{field} = {out!r}: cannot be listed ({exc.strerror})") from None
+            msg = f"{field} = {out!r}: cannot be listed ({exc.strerror})"
+            raise InvalidInputError(msg) from None
         prev = read_manifest(out)
         if entries and not overwrite:
             if prev is None and _legacy_ours(entries, command):
                 return {"tool": "urbanflight", "command": command, "files": sorted(entries)}
             if prev is None:
-                raise InvalidInputError(
+                msg = (
                     f"{field} = {out!r}: not empty and not the output of an urbanflight run (no {MANIFEST}); "
-                    "pass --overwrite (overwrite=True) to write into it anyway")
+                    "pass --overwrite (overwrite=True) to write into it anyway"
+                )
+                raise InvalidInputError(msg)
             if prev.get("command") != command:
-                raise InvalidInputError(
+                msg = (
                     f"{field} = {out!r}: holds the output of 'urbanflight {prev.get('command')}', not '{command}'; "
-                    "pass --overwrite (overwrite=True) to replace it")
+                    "pass --overwrite (overwrite=True) to replace it"
+                )
+                raise InvalidInputError(msg)
     parent = out
     while parent and not os.path.isdir(parent):
         parent = os.path.dirname(parent)
     parent = parent or "."
     if not os.access(parent, os.W_OK | os.X_OK):
-        raise InvalidInputError(f"{field} = {out!r}: {parent!r} is not writable")
+        msg = f"{field} = {out!r}: {parent!r} is not writable"
+        raise InvalidInputError(msg)
     return prev
 
 
 class OutputDir:
     """One run's outputs in ``out_dir`` (module docstring). Not thread-safe."""
 
-    def __init__(self, out_dir, command: str, overwrite: bool = False, summary: str = "summary.json",
-                 field: str = "out_dir"):
+    def __init__(
+        self,
+        out_dir,
+        command: str,
+        overwrite: bool = False,
+        summary: str = "summary.json",
+        field: str = "out_dir",
+    ):
         self.out_dir = os.fspath(out_dir)
         self.command = command
         self.summary = summary
@@ -231,7 +278,8 @@ class OutputDir:
     def path(self, name: str) -> str:
         """Where to write output ``name`` (a relative path, e.g. 'log.npz' or 'figures/a.png')."""
         if not _plain_name(name) or name == MANIFEST:
-            raise ValueError(f"output name {name!r}: must be a relative path inside the output folder")
+            msg = f"output name {name!r}: must be a relative path inside the output folder"
+            raise ValueError(msg)
         p = os.path.join(self.stage, name)
         os.makedirs(os.path.dirname(p), exist_ok=True)
         if name not in self.names:
@@ -255,14 +303,19 @@ class OutputDir:
             yield
         except OSError as exc:
             cause = exc.cause if isinstance(exc, OutputError) else exc
-            where = exc.path if isinstance(exc, OutputError) else \
-                os.fspath(getattr(exc, "filename", None) or os.path.join(self.stage, name))
-            if os.path.commonpath([os.path.abspath(where), os.path.abspath(self.stage)]) == os.path.abspath(self.stage):
+            where = (
+                exc.path
+                if isinstance(exc, OutputError)
+                else os.fspath(getattr(exc, "filename", None) or os.path.join(self.stage, name))
+            )
+            if os.path.commonpath([os.path.abspath(where), os.path.abspath(self.stage)]) == os.path.abspath(
+                self.stage
+            ):
                 where = os.path.join(self.out_dir, name)  # the final name, not the staged or temporary one
             raise OutputError(where, cause) from None
 
     @contextlib.contextmanager
-    def open(self, name: str, mode: str = "w", encoding: Optional[str] = "utf-8", newline: Optional[str] = None):
+    def open(self, name: str, mode: str = "w", encoding: str | None = "utf-8", newline: str | None = None):
         kw = {} if "b" in mode else {"encoding": encoding, "newline": newline}
         with self.writing(name) as p, open(p, mode, **kw) as fh:
             yield fh
@@ -308,8 +361,9 @@ class OutputDir:
         shutil.rmtree(self.stage, ignore_errors=True)
         _remove(os.path.join(self.out_dir, self.summary))
         try:
-            present = [f for f in sorted(set(self._prev_files()) | set(self.names))
-                       if os.path.lexists(self.final(f))]  # what a later run of ours may remove
+            present = [
+                f for f in sorted(set(self._prev_files()) | set(self.names)) if os.path.lexists(self.final(f))
+            ]  # what a later run of ours may remove
             self._write_manifest("failed", present, error=str(error) if error is not None else None)
         except OSError:
             pass
@@ -324,10 +378,10 @@ class OutputDir:
         except OSError as exc:
             raise OutputError(dst, exc) from None
 
-    def _write_manifest(self, status: str, files, error: Optional[str] = None) -> None:
+    def _write_manifest(self, status: str, files, error: str | None = None) -> None:
         write_manifest(self.out_dir, self.command, status, files, summary=self.summary, error=error)
 
-    def __enter__(self) -> "OutputDir":
+    def __enter__(self) -> OutputDir:  # noqa: PYI034 - not subclassed (typing.Self needs 3.11)
         return self
 
     def __exit__(self, et, ev, tb) -> bool:

@@ -1,6 +1,7 @@
 """The foundation demo: the S1000 released at hover thrust into the default
 city's urban wind with Dryden gusts, open loop (no controller yet), so the
 drift shows what the wind alone does to the vehicle."""
+
 from __future__ import annotations
 
 import json
@@ -8,7 +9,8 @@ import json
 import numpy as np
 
 from . import vehicles, wind
-from ._core import Multirotor
+from ._atomic import OutputDir, check_out_dir
+from ._core import InvalidInputError, Multirotor
 
 START_ENU_M = (-150.0, -120.0, 25.0)  # above a street of the default city
 
@@ -47,9 +49,9 @@ def simulate(duration_s: float = 10.0, seed: int = 0, dt_s: float = 0.001, log_h
 
 def plot(log: dict):
     """Figure of the drift, attitude and wind at the vehicle; returns the Figure."""
-    import matplotlib
+    import matplotlib as mpl
 
-    matplotlib.use("Agg", force=False)
+    mpl.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
     t = log["time"]
@@ -64,7 +66,9 @@ def plot(log: dict):
     axes[1].set_ylabel("attitude [deg]")
     axes[1].legend()
     axes[2].plot(t, np.linalg.norm(log["wind"], axis=1), label="|wind| [m/s]")
-    axes[2].plot(t, np.linalg.norm(log["air_angular_velocity"], axis=1), label="|air angular velocity| [rad/s]")
+    axes[2].plot(
+        t, np.linalg.norm(log["air_angular_velocity"], axis=1), label="|air angular velocity| [rad/s]"
+    )
     axes[2].set_xlabel("time [s]")
     axes[2].legend()
     fig.suptitle("S1000 released at hover thrust in urban wind + Dryden gusts (open loop)")
@@ -76,17 +80,22 @@ def plot(log: dict):
 MAX_DEMO_DURATION_S = 3600.0
 
 
-def run_demo(out_dir: str = "out/demo", duration_s: float = 10.0, seed: int = 0, overwrite: bool = False) -> dict:
+def run_demo(
+    out_dir: str = "out/demo", duration_s: float = 10.0, seed: int = 0, overwrite: bool = False
+) -> dict:
     """Fly the demo and write summary.json (last), drift.png and log.npz atomically into
     out_dir (urbanflight._atomic.OutputDir); returns the summary."""
-    from ._atomic import OutputDir, check_out_dir
-    from ._core import InvalidInputError
 
-    if isinstance(duration_s, bool) or not isinstance(duration_s, (int, float)) or \
-            not (0.0 < float(duration_s) <= MAX_DEMO_DURATION_S):
-        raise InvalidInputError(f"duration_s = {duration_s!r}: must be a number in (0, {MAX_DEMO_DURATION_S:g}] s")
+    if (
+        isinstance(duration_s, bool)
+        or not isinstance(duration_s, (int, float))
+        or not (0.0 < float(duration_s) <= MAX_DEMO_DURATION_S)
+    ):
+        msg = f"duration_s = {duration_s!r}: must be a number in (0, {MAX_DEMO_DURATION_S:g}] s"
+        raise InvalidInputError(msg)
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
-        raise InvalidInputError(f"seed = {seed!r}: must be an integer in [0, 2**63)")
+        msg = f"seed = {seed!r}: must be an integer in [0, 2**63)"
+        raise InvalidInputError(msg)
     check_out_dir(out_dir, "demo", overwrite)
     log = simulate(duration_s=float(duration_s), seed=seed)
     drift = log["position"][-1] - log["position"][0]
@@ -94,16 +103,25 @@ def run_demo(out_dir: str = "out/demo", duration_s: float = 10.0, seed: int = 0,
         "duration_s": float(log["time"][-1]),
         "drift_m": float(np.linalg.norm(drift)),
         "drift_enu_m": [float(x) for x in drift],
-        "max_tilt_deg": float(np.degrees(np.max(np.arccos(
-            np.clip(np.cos(log["euler"][:, 0]) * np.cos(log["euler"][:, 1]), -1, 1))))),
+        "max_tilt_deg": float(
+            np.degrees(
+                np.max(np.arccos(np.clip(np.cos(log["euler"][:, 0]) * np.cos(log["euler"][:, 1]), -1, 1)))
+            )
+        ),
         "max_wind_mps": float(np.max(np.linalg.norm(log["wind"], axis=1))),
         "max_air_angular_velocity_radps": float(np.max(np.linalg.norm(log["air_angular_velocity"], axis=1))),
         "seed": seed,
     }
     fig = plot(log)
     # The file's keys carry their units (as the mission's log.npz, docs/mission.md "Log columns").
-    units = {"time": "t_s", "position": "position_m", "velocity": "velocity_mps", "euler": "euler_rad",
-             "wind": "wind_mps", "air_angular_velocity": "air_angular_velocity_radps"}
+    units = {
+        "time": "t_s",
+        "position": "position_m",
+        "velocity": "velocity_mps",
+        "euler": "euler_rad",
+        "wind": "wind_mps",
+        "air_angular_velocity": "air_angular_velocity_radps",
+    }
     with OutputDir(out_dir, "demo", overwrite) as d:
         with d.writing("drift.png") as p:
             fig.savefig(p, dpi=110)

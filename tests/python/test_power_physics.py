@@ -1,18 +1,25 @@
 """Physical power and the battery circuit (issue 15): the level-flight power bucket, the
 profile power the rotors pay when eq. (28) goes negative, the drawn power of known
 rotor thrusts, the equivalent circuit against a closed-form constant-current discharge."""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
 import math
-import os
 import sys
+from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 
 import urbanflight as uf
 from urbanflight import InvalidInputError, power
 
-sys.path.insert(0, os.path.dirname(__file__))
-from power_fixtures import G, ConstantVelocity  # noqa: E402
+sys.path.insert(0, str(Path(__file__).parent))
+from power_fixtures import ConstantVelocity, G
 
 
 class Decelerate:
@@ -23,7 +30,6 @@ class Decelerate:
         self.v0, self.duration = v0, duration
 
     def sample(self, t):
-        from types import SimpleNamespace
 
         u = np.atleast_1d(np.asarray(t, dtype=float)) / self.duration
         v = self.v0 * (1 - 10 * u**3 + 15 * u**4 - 6 * u**5)
@@ -33,8 +39,9 @@ class Decelerate:
 
 
 def level(speeds, model=None):
-    return np.array([uf.required_power(ConstantVelocity((s, 0, 0)), t=[0.0], model=model).power_w[0]
-                     for s in speeds])
+    return np.array(
+        [uf.required_power(ConstantVelocity((s, 0, 0)), t=[0.0], model=model).power_w[0] for s in speeds]
+    )
 
 
 def test_level_flight_power_is_a_bucket():
@@ -60,7 +67,9 @@ def test_cruise_at_10mps_counts_the_airframe_drag():
     sa = prof.sin_alpha[0]
     parasite = prof.thrust_n[0] * sa * prof.airspeed_mps[0]
     # rel 1e-3: the disc-normal fixed point stops after two refinement passes.
-    assert parasite == pytest.approx(c[0] * (10 * math.sqrt(1 - sa**2))**3 + c[2] * (10 * abs(sa))**3, rel=1e-3)
+    assert parasite == pytest.approx(
+        c[0] * (10 * math.sqrt(1 - sa**2)) ** 3 + c[2] * (10 * abs(sa)) ** 3, rel=1e-3
+    )
     assert prof.power_w[0] > 1200.0
 
 
@@ -81,7 +90,8 @@ def test_decelerating_from_15mps_draws_at_least_the_profile_power(duration):
         regen = power.PowerModel.s1000()
         regen.regeneration_efficiency = 0.6
         p_regen = uf.required_power(traj, model=regen).power_w
-        assert np.all(p_regen <= prof.power_w + 1e-9) and np.any(p_regen < prof.power_w - 1.0)
+        assert np.all(p_regen <= prof.power_w + 1e-9)
+        assert np.any(p_regen < prof.power_w - 1.0)
 
 
 def test_drawn_power_of_level_hover_thrusts_is_the_calibrated_hover():
@@ -100,9 +110,16 @@ def test_drawn_power_of_level_hover_thrusts_is_the_calibrated_hover():
 
 
 def linear_cell(**kw):
-    base = dict(cells=1, capacity_mah=5000.0, ocv_soc=[0.0, 1.0], ocv_v=[3.0, 4.2],
-                internal_resistance_ohm=0.01, rc_resistance_ohm=0.005, rc_capacitance_f=2000.0,
-                cutoff_voltage_v=3.3)
+    base = {
+        "cells": 1,
+        "capacity_mah": 5000.0,
+        "ocv_soc": [0.0, 1.0],
+        "ocv_v": [3.0, 4.2],
+        "internal_resistance_ohm": 0.01,
+        "rc_resistance_ohm": 0.005,
+        "rc_capacitance_f": 2000.0,
+        "cutoff_voltage_v": 3.3,
+    }
     base.update(kw)
     return power.Battery(**base)
 
@@ -112,32 +129,42 @@ def test_constant_current_discharge_matches_the_closed_form():
     current, q, tau = 10.0, 5.0, 10.0
     t = np.linspace(0.0, 1500.0, 301)  # to SoC 1/6, inside the table
     d = power.discharge(t, np.full_like(t, current), b, kind="current")
-    closed = 3.0 + 1.2 * (1 - current * t / (3600 * q)) - 0.01 * current - 0.005 * current * (1 - np.exp(-t / tau))
+    closed = (
+        3.0 + 1.2 * (1 - current * t / (3600 * q)) - 0.01 * current - 0.005 * current * (1 - np.exp(-t / tau))
+    )
     np.testing.assert_allclose(d.voltage_v, closed, atol=1e-9)
     np.testing.assert_allclose(d.soc, 1 - current * t / (3600 * q), atol=1e-12)
     # The cut-off: where the closed form crosses 3.3 V (scipy's root finder as the oracle).
-    from scipy.optimize import brentq
 
-    t_cut = brentq(lambda x: 3.0 + 1.2 * (1 - current * x / (3600 * q)) - 0.1 - 0.05 * (1 - math.exp(-x / tau)) - 3.3,
-                   0.0, 1500.0)
-    assert d.cutoff_reached and d.cutoff_time_s == pytest.approx(t_cut, abs=1e-3)
+    t_cut = brentq(
+        lambda x: 3.0 + 1.2 * (1 - current * x / (3600 * q)) - 0.1 - 0.05 * (1 - math.exp(-x / tau)) - 3.3,
+        0.0,
+        1500.0,
+    )
+    assert d.cutoff_reached
+    assert d.cutoff_time_s == pytest.approx(t_cut, abs=1e-3)
 
 
 def test_battery_check_of_a_profile_predicts_voltage_and_cutoff():
     prof = uf.required_power(ConstantVelocity((8.0, 0, 0), duration=120.0))
     b = power.Battery()
     v = power.battery_check(prof, b)
-    assert v.has_voltage and not v.cutoff_before_goal and v.ok
+    assert v.has_voltage
+    assert not v.cutoff_before_goal
+    assert v.ok
     assert v.energy_needed_wh == pytest.approx(prof.energy_wh, rel=1e-9)
     d = power.discharge(prof.time, prof.power_w, b)
     assert v.voltage_at_goal_v == pytest.approx(d.final_voltage_v, rel=1e-12)
     assert 6 * 3.3 < v.voltage_at_goal_v < 6 * 4.2
     # Held at the final power, the pack reaches the cut-off later than the goal.
-    assert v.cutoff_margin_s > 0 and v.time_to_cutoff_s == pytest.approx(120.0 + v.cutoff_margin_s)
+    assert v.cutoff_margin_s > 0
+    assert v.time_to_cutoff_s == pytest.approx(120.0 + v.cutoff_margin_s)
     # A nearly empty pack cuts off before the goal: not ok.
     low = power.Battery(state_of_charge=0.02)
     v_low = power.battery_check(prof, low)
-    assert v_low.cutoff_before_goal and not v_low.ok and v_low.cutoff_margin_s < 0
+    assert v_low.cutoff_before_goal
+    assert not v_low.ok
+    assert v_low.cutoff_margin_s < 0
 
 
 def test_battery_circuit_bad_input_names_the_field():
@@ -155,14 +182,12 @@ def test_battery_circuit_bad_input_names_the_field():
 
 def test_bucket_numbers_in_docs_are_the_models():
     # docs/power_bucket.csv is written by scripts/power_bucket.py: it must match the model.
-    import csv
-    import importlib.util
 
-    root = os.path.join(os.path.dirname(__file__), "..", "..")
-    spec = importlib.util.spec_from_file_location("power_bucket", os.path.join(root, "scripts", "power_bucket.py"))
+    root = Path(__file__).resolve().parents[2]
+    spec = importlib.util.spec_from_file_location("power_bucket", root / "scripts" / "power_bucket.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    with open(os.path.join(root, "docs", "power_bucket.csv")) as fh:
+    with (root / "docs" / "power_bucket.csv").open() as fh:
         rows = list(csv.DictReader(fh))
     fresh = mod.bucket([float(r["speed_mps"]) for r in rows])
     for r, f in zip(rows, fresh):
