@@ -121,8 +121,7 @@ void init_mission(py::module_& m) {
             const double t0_s = to_double(t0_obj, "t0_s");
             if (!std::isfinite(t0_s)) raise_invalid("t0_s: must be finite");
             auto ref = std::make_unique<PlannedReference>();
-            check(ref->assign(trajectory.segments.data(), static_cast<int>(trajectory.segments.size()),
-                              trajectory.duration, trajectory.disturbance));
+            check(ref->assign(trajectory.traj));
             locked(ml, [&] {
               ml.loop.set_reference(ref.get(), t0_s);
               ml.reference = std::move(ref);  // the old one is no longer referenced

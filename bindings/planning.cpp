@@ -131,12 +131,7 @@ class SlotGuard {
 
 PyTrajectory compact(const Trajectory& t) {
   PyTrajectory p;
-  p.segments.assign(&t.segment(0), &t.segment(0) + t.segment_count());
-  for (int i = 0; i < t.passed_count(); ++i) p.passed.push_back(t.passed(i));
-  for (int i = 0; i < t.skipped_count(); ++i) p.skipped.push_back(t.skipped(i));
-  p.disturbance = t.disturbance();
-  p.diagnostics = t.diagnostics();
-  p.duration = t.duration();
+  p.traj = t.compact();
   return p;
 }
 
@@ -192,7 +187,10 @@ py::dict samples_to_dict(const PyTrajectory& tr, const std::vector<double>& t) {
 py::list waypoints_list(const PyTrajectory& tr, bool skipped) {
   static const char* kinds[] = {"original", "turn_entry", "turn_exit", "start", "join"};
   py::list out;
-  for (const PassedWaypoint& w : skipped ? tr.skipped : tr.passed) {
+  const Trajectory& t = tr.traj;
+  const int n = skipped ? t.skipped_count() : t.passed_count();
+  for (int i = 0; i < n; ++i) {
+    const PassedWaypoint& w = skipped ? t.skipped(i) : t.passed(i);
     py::dict d;
     d["position"] = Vec3(w.position_m);
     d["time"] = w.time_s;
@@ -291,18 +289,19 @@ void init_planning(py::module_& m) {
       "above or below): the start plan() uses when none is given");
 
   py::class_<PyTrajectory>(pl, "CoreTrajectory", "Planned trajectory (C++ storage)")
-      .def_readonly("duration", &PyTrajectory::duration)
+      .def_property_readonly("duration", [](const PyTrajectory& t) { return t.traj.duration(); })
       .def_property_readonly("segments",
                              [](const PyTrajectory& t) {
                                py::list out;
-                               for (const Segment& s : t.segments) {
+                               for (int i = 0; i < t.traj.segment_count(); ++i) {
+                                 const Segment& s = t.traj.segment(i);
                                  py::dict d;
                                  d["kind"] = to_string(s.kind);
                                  d["t0"] = s.t0_s;
                                  d["t1"] = s.t1_s;
                                  d["start"] = Vec3(s.start_m);
                                  d["end"] = Vec3(s.end_m);
-                                 if (t.diagnostics.bindings) {
+                                 if (t.traj.diagnostics().bindings) {
                                    d["binding"] = to_string(s.binding);
                                    d["binding_use"] = s.binding_use;
                                  }
@@ -312,7 +311,7 @@ void init_planning(py::module_& m) {
                              })
       .def_property_readonly("diagnostics",
                              [](const PyTrajectory& t) {
-                               const PlannerDiagnostics& g = t.diagnostics;
+                               const PlannerDiagnostics& g = t.traj.diagnostics();
                                py::dict d;
                                d["attempts"] = g.attempts;
                                d["turn_retries"] = g.turn_retries;
@@ -323,7 +322,8 @@ void init_planning(py::module_& m) {
                                d["compute_time_s"] = g.compute_time_s;
                                if (g.bindings) {
                                  py::list b;
-                                 for (const Segment& s : t.segments) b.append(to_string(s.binding));
+                                 for (int i = 0; i < t.traj.segment_count(); ++i)
+                                   b.append(to_string(t.traj.segment(i).binding));
                                  d["bindings"] = b;
                                } else {
                                  d["bindings"] = py::none();
@@ -376,7 +376,7 @@ void init_planning(py::module_& m) {
           raise_invalid("waypoints.count = " + std::to_string(n) + ": at most " +
                         std::to_string(kMaxPythonWaypoints) + " waypoints per plan()");
         if (n > slot.planner->max_waypoints()) slot.planner = std::make_unique<Planner>(limits, options, n);
-        if (slot.scratch->segment_capacity() < 3 * n + 8)
+        if (slot.scratch->segment_capacity() < 3 * n + 8 || slot.scratch->turn_capacity() < n + 2)
           slot.scratch = std::make_unique<Trajectory>(Trajectory::for_waypoints(n));
         Trajectory* traj = slot.scratch.get();
         Planner& planner = *slot.planner;

@@ -153,8 +153,8 @@ double max_heading_rate(const TurnShape& ts) noexcept {
 
 bool turn_clear(const Segment& s, const ObstacleQuery& q, double piece_m, ClearanceReport* r) noexcept {
   const double D = s.duration();
-  const double v = s.turn.speed_mps;
-  const double accel = v * max_heading_rate(s.turn);  // |p''| = v |theta'| at constant speed
+  const double v = s.turn->speed_mps;
+  const double accel = v * max_heading_rate(*s.turn);  // |p''| = v |theta'| at constant speed
   const int n = piece_count(v * D, piece_m);
   const double h = D / n;
   const double dev = accel * h * h / 8.0 + kTurnPositionSlack_m;  // chord deviation bound

@@ -587,7 +587,8 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
       // construction and copies of the large turn shape); only its turn fields and the
       // ones set below are ever written, the rest keep their defaults.
       Segment& ts = turn_seg_;
-      TurnShape& shape = ts.turn;
+      TurnShape& shape = turn_shape_;  // push_segment copies it into the trajectory's turn pool
+      ts.turn = &shape;
       if (turn_next) {
         const Node& nd = nodes_[k + 1];
         // The turn at the largest fitting speed was designed by max_turn_speed already.
@@ -680,7 +681,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
           *which = k + 1;
           return Outcome::kRetryTurn;
         }
-        finalize_turn_positions(&ts.turn);  // sampling only (the checks skip positions)
+        finalize_turn_positions(&shape);  // sampling only (the checks skip positions)
         if (!out->push_segment(ts)) goto full;
         PassedWaypoint w;
         w.source_index = nd.source;

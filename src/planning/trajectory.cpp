@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <functional>
 #include <limits>
 
 #include "fast_math.hpp"
@@ -148,7 +150,7 @@ namespace {
 // time). One sincos of the heading; e_v = v / |v| at the constant speed v, and its
 // rate (a - e_v (e_v . a)) / v = a / v (the acceleration is normal to the velocity).
 void turn_kinematics(const Segment& seg, double t, Kinematics* k, bool with_position) noexcept {
-  const TurnShape& s = seg.turn;
+  const TurnShape& s = *seg.turn;
   const bool second = t > s.half_s;
   double x = 0.0, y = 0.0, th[4], cs[2];
   turn_half(s, second ? std::max(0.0, 2.0 * s.half_s - t) : t, with_position ? &x : nullptr, &y, th, cs);
@@ -245,8 +247,11 @@ void kinematics_impl(const Segment& s, double t, Kinematics* k, bool with_positi
       break;
     }
     case SegmentKind::kTurn:
-      turn_kinematics(s, t, k, with_position);
-      break;
+      if (s.turn != nullptr) {
+        turn_kinematics(s, t, k, with_position);
+        break;
+      }
+      [[fallthrough]];  // a turn without its shape (not planned): at rest at its start
     case SegmentKind::kHoverYaw:
       k->p = s.start_m;
       k->v.setZero();
@@ -266,7 +271,7 @@ void kinematics_impl(const Segment& s, double t, Kinematics* k, bool with_positi
     }
   }
   // A turn sets its velocity heading itself (turn_kinematics).
-  if (s.kind == SegmentKind::kTurn && s.heading == HeadingMode::kVelocity) return;
+  if (s.kind == SegmentKind::kTurn && s.turn != nullptr && s.heading == HeadingMode::kVelocity) return;
   switch (s.heading) {
     case HeadingMode::kLegDirection:
       k->ev = s.dir;
@@ -394,7 +399,7 @@ void flatness_core(const Kinematics& k, const DisturbanceEstimate& d, double tau
 }
 
 TurnFrame turn_frame(const Segment& seg, const DisturbanceEstimate& d) noexcept {
-  const TurnShape& s = seg.turn;
+  const TurnShape& s = *seg.turn;
   const Vec3 b = s.u.cross(s.w);
   auto in_frame = [&](const Vec3& x) { return Vec3(s.u.dot(x), s.w.dot(x), b.dot(x)); };
   TurnFrame f;
@@ -418,7 +423,7 @@ namespace {
 void turn_check_at(const Segment& seg, const TurnFrame& fr, const DisturbanceEstimate& d, double t,
                    bool second, const double th[4], const double cs[2], CheckState* out,
                    bool world = false) noexcept {
-  const TurnShape& s = seg.turn;
+  const TurnShape& s = *seg.turn;
   const double v = s.speed_mps, c = cs[0], sn = cs[1];
   if (world || !(v > 1e-12)) {  // not a planned turn (or degenerate): the world-frame equations
     Kinematics k;
@@ -468,7 +473,7 @@ void turn_check_at(const Segment& seg, const TurnFrame& fr, const DisturbanceEst
   out->air_rate_sq = ax * ax + ay * ay + az * az;
   out->body_rate_radps = Vec3(x.wx, x.wy, x.wz);
   out->accel_mps2 = std::abs(a_n);
-  out->jerk_mps3 = std::hypot(j_n, j_t);
+  out->jerk_mps3 = std::sqrt(j_n * j_n + j_t * j_t);  // finite, moderate: no hypot scaling needed
   out->finite = std::isfinite(out->rate_sq) && std::isfinite(out->air_rate_sq);
 }
 
@@ -477,7 +482,7 @@ void turn_check_at(const Segment& seg, const TurnFrame& fr, const DisturbanceEst
 void turn_check_state(const Segment& seg, const TurnFrame& fr, const DisturbanceEstimate& d, double t,
                       CheckState* out) noexcept {
   t = std::clamp(t, 0.0, std::max(0.0, seg.duration()));
-  const TurnShape& s = seg.turn;
+  const TurnShape& s = *seg.turn;
   const bool second = t > s.half_s;
   double th[4], cs[2];
   turn_half(s, second ? std::max(0.0, 2.0 * s.half_s - t) : t, nullptr, nullptr, th, cs);
@@ -486,7 +491,7 @@ void turn_check_state(const Segment& seg, const TurnFrame& fr, const Disturbance
 
 void turn_check_pair(const Segment& seg, const TurnFrame& fr, const DisturbanceEstimate& d, double t,
                      CheckState* first, CheckState* mirrored) noexcept {
-  const TurnShape& s = seg.turn;
+  const TurnShape& s = *seg.turn;
   t = std::clamp(t, 0.0, std::max(0.0, s.half_s));
   double th[4], cs[2];
   turn_half(s, t, nullptr, nullptr, th, cs);
@@ -519,14 +524,76 @@ void flatness(const Kinematics& k, const DisturbanceEstimate& d, double tau, Tra
   out->heading_conditioning = x.cn;
 }
 
-Trajectory::Trajectory(int max_segments, int max_passed, int max_skipped)
+Trajectory::Trajectory(int max_segments, int max_passed, int max_skipped, int max_turns)
     : segments_(static_cast<std::size_t>(std::max(1, max_segments))),
+      turns_(static_cast<std::size_t>(std::max(1, max_turns))),
       passed_(static_cast<std::size_t>(std::max(1, max_passed))),
       skipped_(static_cast<std::size_t>(std::max(1, max_skipped))) {}
 
+namespace {
+
+// The first n entries of src, then default entries up to capacity (at least 1).
+template <class T>
+void copy_prefix(const std::vector<T>& src, int n, int capacity, std::vector<T>* dst) {
+  const std::size_t used = static_cast<std::size_t>(std::max(0, n));
+  const std::size_t size = std::max<std::size_t>({1, used, static_cast<std::size_t>(std::max(0, capacity))});
+  dst->clear();
+  dst->reserve(size);
+  dst->assign(src.begin(), src.begin() + static_cast<std::ptrdiff_t>(used));
+  dst->resize(size);
+}
+
+}  // namespace
+
+void Trajectory::copy_from(const Trajectory& o, bool compact) {
+  const auto cap = [compact](int used, std::size_t capacity) {
+    return compact ? used : static_cast<int>(capacity);
+  };
+  copy_prefix(o.segments_, o.segment_count_, cap(o.segment_count_, o.segments_.size()), &segments_);
+  copy_prefix(o.turns_, o.turn_count_, cap(o.turn_count_, o.turns_.size()), &turns_);
+  copy_prefix(o.passed_, o.passed_count_, cap(o.passed_count_, o.passed_.size()), &passed_);
+  copy_prefix(o.skipped_, o.skipped_count_, cap(o.skipped_count_, o.skipped_.size()), &skipped_);
+  // The copied turn segments point into o's pool: the same slots of this one.
+  const TurnShape* first = o.turns_.data();
+  const TurnShape* last = first + o.turn_count_;
+  const std::less<const TurnShape*> before;
+  for (int i = 0; i < o.segment_count_; ++i) {
+    Segment& g = segments_[static_cast<std::size_t>(i)];
+    if (g.turn == nullptr) continue;
+    g.turn = !before(g.turn, first) && before(g.turn, last)
+                 ? &turns_[static_cast<std::size_t>(g.turn - first)]
+                 : nullptr;
+  }
+  duration_s_ = o.duration_s_;
+  segment_count_ = o.segment_count_;
+  turn_count_ = o.turn_count_;
+  passed_count_ = o.passed_count_;
+  skipped_count_ = o.skipped_count_;
+  disturbance_ = o.disturbance_;
+  diagnostics_ = o.diagnostics_;
+}
+
+Trajectory::Trajectory(const Trajectory& other) { copy_from(other, false); }
+
+Trajectory& Trajectory::operator=(const Trajectory& other) {
+  if (this != &other) copy_from(other, false);
+  return *this;
+}
+
+Trajectory Trajectory::compact() const {
+  Trajectory c(1, 1, 1, 1);
+  c.copy_from(*this, true);
+  return c;
+}
+
+std::size_t Trajectory::memory_bytes() const noexcept {
+  return sizeof(Trajectory) + segments_.size() * sizeof(Segment) + turns_.size() * sizeof(TurnShape) +
+         (passed_.size() + skipped_.size()) * sizeof(PassedWaypoint);
+}
+
 void Trajectory::clear() noexcept {
   duration_s_ = 0.0;
-  segment_count_ = passed_count_ = skipped_count_ = 0;
+  segment_count_ = passed_count_ = skipped_count_ = turn_count_ = 0;
   diagnostics_ = PlannerDiagnostics{};
 }
 
@@ -535,11 +602,28 @@ void Trajectory::truncate(int segments, int passed, int skipped) noexcept {
   passed_count_ = std::clamp(passed, 0, passed_count_);
   skipped_count_ = std::clamp(skipped, 0, skipped_count_);
   duration_s_ = segment_count_ > 0 ? segments_[segment_count_ - 1].t1_s : 0.0;  // in time order
+  // The pool keeps the shapes of the kept turns (pushed in order: up to the last kept one's).
+  turn_count_ = 0;
+  for (int i = segment_count_ - 1; i >= 0; --i) {
+    if (segments_[i].turn != nullptr) {
+      turn_count_ = static_cast<int>(segments_[i].turn - turns_.data()) + 1;
+      break;
+    }
+  }
 }
 
 bool Trajectory::push_segment(const Segment& s) noexcept {
   if (segment_count_ >= static_cast<int>(segments_.size())) return false;
-  segments_[segment_count_++] = s;
+  const TurnShape* shape = nullptr;
+  if (s.kind == SegmentKind::kTurn) {
+    if (s.turn == nullptr || turn_count_ >= static_cast<int>(turns_.size())) return false;
+    TurnShape& slot = turns_[static_cast<std::size_t>(turn_count_++)];
+    if (&slot != s.turn) slot = *s.turn;
+    shape = &slot;
+  }
+  Segment& d = segments_[segment_count_++];
+  d = s;
+  d.turn = shape;
   duration_s_ = std::max(duration_s_, s.t1_s);
   return true;
 }

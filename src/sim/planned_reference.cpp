@@ -1,6 +1,7 @@
 #include "urbanflight/sim/planned_reference.hpp"
 
 #include <cmath>
+#include <utility>
 
 namespace urbanflight {
 
@@ -10,7 +11,16 @@ Status PlannedReference::assign(const Segment* segments, int count, double durat
     return Status::make(StatusCode::kInvalidInput, "trajectory: has no segments");
   URBANFLIGHT_RETURN_IF_ERROR(require_nonnegative("trajectory.duration", duration_s));
   URBANFLIGHT_RETURN_IF_ERROR(disturbance.validate());
-  segments_.assign(segments, segments + count);
+  int turns = 0;
+  for (int i = 0; i < count; ++i) turns += segments[i].kind == SegmentKind::kTurn;
+  // Own storage, turn shapes included (the segments' shapes live in the caller's storage).
+  Trajectory copy(count, 1, 1, turns);
+  for (int i = 0; i < count; ++i) {
+    if (segments[i].kind == SegmentKind::kTurn && segments[i].turn == nullptr)
+      return Status::make(StatusCode::kInvalidInput, "trajectory.segments[%d]: a turn without its shape", i);
+    copy.push_segment(segments[i]);
+  }
+  segments_ = std::move(copy);
   duration_s_ = duration_s;
   disturbance_ = disturbance;
   return Status::ok();
@@ -24,11 +34,11 @@ Status PlannedReference::assign(const Trajectory& trajectory) {
 }
 
 void PlannedReference::sample_full(double t_s, TrajectorySample* out) const noexcept {
-  if (segments_.empty()) {
+  if (segments_.segment_count() == 0) {
     *out = TrajectorySample{};
     return;
   }
-  sample_segments(segments_.data(), static_cast<int>(segments_.size()), duration_s_, disturbance_, t_s, out);
+  sample_segments(&segments_.segment(0), segments_.segment_count(), duration_s_, disturbance_, t_s, out);
 }
 
 void PlannedReference::sample(double t_s, ReferenceSample* out) const noexcept {

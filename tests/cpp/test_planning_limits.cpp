@@ -136,7 +136,7 @@ TEST(Turns, BankReachesTheTiltLimit) {
   for (int i = 0; i < tr->segment_count(); ++i) {
     const Segment& s = tr->segment(i);
     if (s.kind != SegmentKind::kTurn) continue;
-    speed = s.turn.speed_mps;
+    speed = s.turn->speed_mps;
     // Flown tilt at the middle of the turn (the attitude, not the designed parameter).
     TrajectorySample q;
     tr->sample(0.5 * (s.t0_s + s.t1_s), &q);

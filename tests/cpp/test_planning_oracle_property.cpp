@@ -101,8 +101,8 @@ std::vector<double> centres(const Trajectory& tr, double h) {
     } else if (g.kind == SegmentKind::kTurn) {
       for (int k = 0; k <= kTurnKnots; ++k) {
         for (double side : {-3 * h, 3 * h}) {
-          ts.push_back(g.t0_s + g.turn.knot_t[k] + side);
-          ts.push_back(g.t1_s - g.turn.knot_t[k] - side);
+          ts.push_back(g.t0_s + g.turn->knot_t[k] + side);
+          ts.push_back(g.t1_s - g.turn->knot_t[k] - side);
         }
       }
     } else {

@@ -53,7 +53,7 @@ TEST(Turn, ArcRadiusEqualsSpeedSquaredOverNormalAccel) {
   const int i = find_kind(*f.traj, SegmentKind::kTurn);
   ASSERT_GE(i, 0);
   const Segment& s = f.traj->segment(i);
-  ASSERT_GT(s.turn.hold_s, 0.0);
+  ASSERT_GT(s.turn->hold_s, 0.0);
   const double tm = 0.5 * (s.t0_s + s.t1_s);
   const TrajectorySample m = f.at(tm);
   const double v = m.velocity_mps.norm();
@@ -64,13 +64,13 @@ TEST(Turn, ArcRadiusEqualsSpeedSquaredOverNormalAccel) {
   const Vec3 rel = centre - Vec3(80, 0, 10);
   EXPECT_NEAR(rel.x() + rel.y(), 0.0, 1e-6);
   for (double dt : {-0.4, -0.2, 0.2, 0.4}) {
-    const double t = tm + dt * s.turn.hold_s;
+    const double t = tm + dt * s.turn->hold_s;
     const TrajectorySample q = f.at(t);
     EXPECT_NEAR((q.position_m - centre).norm(), r, 1e-6);
     EXPECT_NEAR(q.velocity_mps.norm(), v, 1e-9);  // constant speed
     EXPECT_NEAR(q.acceleration_mps2.norm(), an, 1e-6);
   }
-  EXPECT_NEAR(an, kGravity * std::tan(s.turn.bank_rad), 1e-6);  // a_n = g tan(phi*) (ERRATA 4a)
+  EXPECT_NEAR(an, kGravity * std::tan(s.turn->bank_rad), 1e-6);  // a_n = g tan(phi*) (ERRATA 4a)
 }
 
 // The turn is mirror symmetric about the bisector, enters along h_in and
@@ -107,12 +107,12 @@ TEST(Turn, BankProfileWithinLimits) {
   Fixture f;
   ASSERT_TRUE(f.plan({{0, 0, 10}, {60, 0, 10}, {60, 60, 10}}).is_ok());
   const Segment& s = f.traj->segment(find_kind(*f.traj, SegmentKind::kTurn));
-  const BangCoastBang& b = s.turn.bank;
+  const BangCoastBang& b = s.turn->bank;
   EXPECT_LE(b.omega_p, f.limits.max_body_rate_radps);
   EXPECT_LE(b.accel, f.limits.max_roll_accel_radps2);
   double x[3];
   b.eval(b.t3, x);
-  EXPECT_NEAR(x[0], s.turn.bank_rad, 1e-12);
+  EXPECT_NEAR(x[0], s.turn->bank_rad, 1e-12);
   EXPECT_NEAR(x[1], 0.0, 1e-12);
 }
 

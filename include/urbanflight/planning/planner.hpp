@@ -127,8 +127,9 @@ class Planner {
   double start_accel_ = 0.0;
   double start_yaw_ = 0.0;
   Segment lateral_{};
-  Segment turn_seg_{};  // the turn being built (build())
-  Segment leg_seg_{};   // the straight leg being built (build())
+  Segment turn_seg_{};      // the turn being built (build())
+  TurnShape turn_shape_{};  // its shape (turn_seg_.turn points here)
+  Segment leg_seg_{};       // the straight leg being built (build())
   bool has_lateral_ = false;
   int first_src_skipped_ = -1;
   Vec3 skipped_start_ = Vec3::Zero();

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <vector>
 
 #include "urbanflight/core/disturbance.hpp"
@@ -93,7 +94,12 @@ struct Segment {
   Vec3 dir = Vec3::UnitX();  // straight: leg direction; blended: fallback heading
   Profile1D profile;         // straight: s(t)
   PolyPiece axis[3];         // lateral correction: per-axis quintic of the offset from start_m
-  TurnShape turn;            // turn
+  // kTurn: the turn's shape, in the turn pool of the Trajectory holding the segment (push_segment
+  // copies it there; the planner points it at its scratch while it builds); null on every other
+  // kind. Only turns carry a shape, so a trajectory's size scales with its turns. A Segment copied
+  // out of a Trajectory points into that Trajectory's pool: valid while it lives and is not
+  // re-planned (copy the Trajectory, or compact(), to keep one).
+  const TurnShape* turn = nullptr;
   // kYawProfile: e_v = cos(el) [cos psi, sin psi, 0] + sin(el) z, (psi, el) = (psi0, el0) + sigma (dpsi, del)
   double yaw0_rad = 0.0, dyaw_rad = 0.0, el0_rad = 0.0, del_rad = 0.0;
   BangCoastBang yaw_profile;  // of the angle max(|dpsi|, |del|); sigma = x / that angle
@@ -149,28 +155,47 @@ struct TrajectorySample {
   int segment_index = 0;
 };
 
+// Storage: segments (small headers), a pool of turn shapes (one per turn segment) and the
+// passed / skipped points, each of a capacity fixed at construction.
 // Thread safety: the const queries (sample, segment, duration, ...) may run concurrently
-// from several threads; filling a Trajectory (Planner::plan) must not overlap them.
+// from several threads; filling a Trajectory (Planner::plan) must not overlap them. Copies
+// (copy construction and assignment, compact()) get their own turn pool and are independent.
 class Trajectory {
  public:
   // Default capacities (enough for Planner's default of 100 waypoints).
   static constexpr int kDefaultMaxSegments = 512;
   static constexpr int kDefaultMaxPassed = 512;
   static constexpr int kDefaultMaxSkipped = 128;
+  static constexpr int kDefaultMaxTurns = 128;  // a turn also skips its corner point
 
   // Allocates the storage (the only allocation: filling and sampling allocate nothing).
   explicit Trajectory(int max_segments = kDefaultMaxSegments, int max_passed = kDefaultMaxPassed,
-                      int max_skipped = kDefaultMaxSkipped);
+                      int max_skipped = kDefaultMaxSkipped, int max_turns = kDefaultMaxTurns);
+  Trajectory(const Trajectory& other);
+  Trajectory& operator=(const Trajectory& other);
+  Trajectory(Trajectory&&) noexcept = default;  // the storage moves: segments keep their shapes
+  Trajectory& operator=(Trajectory&&) noexcept = default;
+  ~Trajectory() = default;
   // Capacities for a route of n waypoints planned by Planner (at most 3 segments per
-  // waypoint: hover yaw, leg, turn; the start primitive; 2 passed and 1 skipped points each).
-  static Trajectory for_waypoints(int n) { return Trajectory(3 * n + 8, 2 * n + 8, n + 8); }
+  // waypoint: hover yaw, leg, turn; the start primitive; 2 passed and 1 skipped points each;
+  // at most one turn per waypoint).
+  static Trajectory for_waypoints(int n) { return Trajectory(3 * n + 8, 2 * n + 8, n + 8, n + 2); }
+  // A copy holding exactly the used entries (allocates; what a holder of a finished
+  // trajectory keeps, e.g. the Python binding).
+  Trajectory compact() const;
   int segment_capacity() const noexcept { return static_cast<int>(segments_.size()); }
   int passed_capacity() const noexcept { return static_cast<int>(passed_.size()); }
   int skipped_capacity() const noexcept { return static_cast<int>(skipped_.size()); }
+  int turn_capacity() const noexcept { return static_cast<int>(turns_.size()); }
+  // Bytes of the object and its storage at its capacities.
+  std::size_t memory_bytes() const noexcept;
 
   double duration() const noexcept { return duration_s_; }
   int segment_count() const noexcept { return segment_count_; }
   const Segment& segment(int i) const noexcept { return segments_[i]; }
+  // Turn shapes in use, in the order of their turn segments.
+  int turn_count() const noexcept { return turn_count_; }
+  const TurnShape* turn(int i) const noexcept { return &turns_[i]; }
   int passed_count() const noexcept { return passed_count_; }
   const PassedWaypoint& passed(int i) const noexcept { return passed_[i]; }
   int skipped_count() const noexcept { return skipped_count_; }
@@ -184,7 +209,8 @@ class Trajectory {
   void sample(const double* t, int n, TrajectorySample* out) const noexcept;
 
   void clear() noexcept;
-  // Builders used by the planner; false when full.
+  // Builders used by the planner; false when full. A turn segment's shape (s.turn, not null) is
+  // copied into the turn pool and the stored segment points at the copy.
   bool push_segment(const Segment& s) noexcept;
   bool push_passed(const PassedWaypoint& w) noexcept;
   bool push_skipped(const PassedWaypoint& w) noexcept;
@@ -196,9 +222,14 @@ class Trajectory {
   Segment& segment_mut(int i) noexcept { return segments_[i]; }
 
  private:
+  // Copies o's entries and capacities (compact: capacities = the used counts, at least 1) and
+  // points the copied turn segments into this pool (allocates).
+  void copy_from(const Trajectory& o, bool compact);
+
   double duration_s_ = 0.0;
-  int segment_count_ = 0, passed_count_ = 0, skipped_count_ = 0;
+  int segment_count_ = 0, passed_count_ = 0, skipped_count_ = 0, turn_count_ = 0;
   std::vector<Segment> segments_;
+  std::vector<TurnShape> turns_;
   std::vector<PassedWaypoint> passed_, skipped_;
   DisturbanceEstimate disturbance_{};
   PlannerDiagnostics diagnostics_{};

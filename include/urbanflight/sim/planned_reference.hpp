@@ -19,7 +19,7 @@ namespace urbanflight {
 class PlannedReference final : public ReferenceTrajectory {
  public:
   PlannedReference() = default;
-  // Copies the used segments (allocates once); sample() does not allocate.
+  // Copies the used segments and their turn shapes (allocates once); sample() does not allocate.
   Status assign(const Trajectory& trajectory);
   Status assign(const Segment* segments, int count, double duration_s,
                 const DisturbanceEstimate& disturbance);
@@ -28,10 +28,10 @@ class PlannedReference final : public ReferenceTrajectory {
   void sample(double t_s, ReferenceSample* out) const noexcept override;
   // The full planned sample (attitude, thrust, ...) at t.
   void sample_full(double t_s, TrajectorySample* out) const noexcept;
-  int segment_count() const noexcept { return static_cast<int>(segments_.size()); }
+  int segment_count() const noexcept { return segments_.segment_count(); }
 
  private:
-  std::vector<Segment> segments_;
+  Trajectory segments_{1, 1, 1, 1};  // the used segments and their turn shapes
   double duration_s_ = 0.0;
   DisturbanceEstimate disturbance_{};
 };
