@@ -31,7 +31,8 @@ double limit_use(const Kinematics& k, const FlatState& s, const Checks& c) noexc
 double alpha_use(const Vec3& w0, const Vec3& w1, double dt, const Checks& c) noexcept {
   if (!(dt > 0.0)) return 0.0;
   const Vec3 al = (w1 - w0) / dt;
-  const double u = std::max(std::hypot(al.x(), al.y()) / c.roll_accel, std::abs(al.z()) / c.yaw_accel);
+  const double u =
+      std::max(std::sqrt(al.x() * al.x() + al.y() * al.y()) / c.roll_accel, std::abs(al.z()) / c.yaw_accel);
   return std::isfinite(u) ? u : 2.0;
 }
 
@@ -108,7 +109,7 @@ double turn_use(const Segment& seg, const TurnFrame& fr, const DisturbanceEstima
 // second half, from one evaluation of the first half), then a refinement around the
 // most used point (as verify_uniform).
 bool verify_turn(const Segment& seg, const DisturbanceEstimate& d, const Checks& c) noexcept {
-  const TurnShape& s = seg.turn;
+  const TurnShape& s = *seg.turn;
   const double T = seg.duration();
   const TurnFrame fr = turn_frame(seg, d);
   auto use = [&](double t) { return turn_use(seg, fr, d, c, t); };

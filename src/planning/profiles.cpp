@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace urbanflight {
 
@@ -48,7 +49,29 @@ double poly_value(const double* a, int n, double t) noexcept {
   return v;
 }
 
+// Real roots of a[0] + a[1] t + a[2] t^2 (a[2] != 0) strictly inside (0, D), ascending, in
+// closed form without cancellation: q = -(b + sign(b) sqrt(b^2 - 4 a c)) / 2, roots q / a and
+// c / q. A double root is returned once.
+int quadratic_roots_in(const double* a, double D, double* out) noexcept {
+  const double c = a[0], b = a[1], q2 = a[2];
+  const double disc = b * b - 4.0 * q2 * c;
+  if (!(disc >= 0.0)) return 0;
+  const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
+  double r[2];
+  int n = 0;
+  r[n++] = q / q2;
+  if (q != 0.0) r[n++] = c / q;
+  if (n == 2 && r[1] < r[0]) std::swap(r[0], r[1]);
+  int count = 0;
+  for (int i = 0; i < n; ++i)
+    if (r[i] > 0.0 && r[i] < D && (count == 0 || r[i] > out[count - 1])) out[count++] = r[i];
+  return count;
+}
+
 // Real roots of a[0] + a[1] t + ... + a[n] t^n (n <= 3) strictly inside (0, D), ascending.
+// Degree 1 and 2 in closed form; a cubic on each monotone bracket between the roots of its
+// derivative by Newton steps kept inside the bracket (a bisection step when one leaves it),
+// to the same 1e-15 D as a bisection (52 halvings at most), in a handful of steps.
 int roots_in(const double* a, int n, double D, double* out) noexcept {
   while (n > 0 && a[n] == 0.0) --n;
   if (n == 0) return 0;
@@ -60,6 +83,7 @@ int roots_in(const double* a, int n, double D, double* out) noexcept {
     }
     return 0;
   }
+  if (n == 2) return quadratic_roots_in(a, D, out);
   // Monotone brackets between the roots of the derivative.
   double da[3];
   for (int i = 1; i <= n; ++i) da[i - 1] = i * a[i];
@@ -79,17 +103,21 @@ int roots_in(const double* a, int n, double D, double* out) noexcept {
       continue;
     }
     if ((flo < 0.0) == (fhi < 0.0) || fhi == 0.0) continue;
+    double x = 0.5 * (lo + hi);
     for (int it = 0; it < 52 && hi - lo > 1e-15 * D; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      const double fm = poly_value(a, n, mid);
-      if ((fm < 0.0) == (flo < 0.0)) {
-        lo = mid;
-        flo = fm;
-      } else {
-        hi = mid;
-      }
+      const double fx = poly_value(a, n, x);
+      if (fx == 0.0) break;
+      if ((fx < 0.0) == (flo < 0.0))
+        lo = x;
+      else
+        hi = x;
+      double next = x - fx / poly_value(da, n - 1, x);
+      if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+      const bool converged = std::abs(next - x) <= 1e-15 * D;
+      x = next;
+      if (converged) break;
     }
-    out[count++] = 0.5 * (lo + hi);
+    out[count++] = x;
   }
   return count;
 }

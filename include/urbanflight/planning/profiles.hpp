@@ -25,10 +25,10 @@ struct PolyPiece {
 
 // Exact maximum of |d^k s / dt^k| over [0, duration_s] for k = 1, 2, 3 (speed,
 // acceleration, jerk of a piece of degree <= 5): the extremes of a polynomial on an
-// interval are at its ends or at the real roots of its derivative, which are isolated
-// by the roots of the next derivative (closed form for degree <= 2) and refined by a
-// fixed-count bisection (the value at an approximate root is second-order accurate:
-// the derivative vanishes there). Bounded work, noexcept, no allocation.
+// interval are at its ends or at the real roots of its derivative: in closed form for
+// degree <= 2; for a cubic, isolated by the roots of the next derivative and refined by
+// bracketed Newton steps (at most 52; the value at an approximate root is second-order
+// accurate: the derivative vanishes there). Bounded work, noexcept, no allocation.
 double max_abs_derivative(const PolyPiece& p, int k) noexcept;
 // The same search: the range [*lo, *hi] of d^k s / dt^k over [0, duration_s].
 void derivative_range(const PolyPiece& p, int k, double* lo, double* hi) noexcept;
