@@ -106,13 +106,13 @@ TEST(BetweenChecks, TurnIntervalBoundsCoverTheFlownTurn) {
       ++turns;
       const double T = seg.duration();
       double grid[kTurnBoundGrid];
-      const int n = turn_bound_grid(seg.turn, T, grid);
+      const int n = turn_bound_grid(*seg.turn, T, grid);
       ASSERT_GE(n, 2);
       for (int k = 0; k + 1 < n; ++k) {
         for (int sub = 0; sub < 16; ++sub) {
           const double ta = grid[k] + (grid[k + 1] - grid[k]) * sub / 16.0;
           const double tb = grid[k] + (grid[k + 1] - grid[k]) * (sub + 1) / 16.0;
-          const TurnIntervalBounds b = turn_interval_bounds(seg.turn, ta, tb, T);
+          const TurnIntervalBounds b = turn_interval_bounds(*seg.turn, ta, tb, T);
           auto state = [&](double t) {
             Kinematics kk;
             segment_kinematics_no_position(seg, t, &kk);
