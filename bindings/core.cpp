@@ -4,6 +4,7 @@
 
 #include "common.hpp"
 #include "urbanflight/core/disturbance.hpp"
+#include "urbanflight/core/drag.hpp"
 #include "urbanflight/core/rotation.hpp"
 #include "urbanflight/vehicle/vehicle_params.hpp"
 
@@ -259,6 +260,37 @@ field = property(_field, doc="The argument or field the error names ('' if none)
 
   m.attr("GRAVITY") = kGravity;
   m.attr("MAX_ROTORS") = kMaxRotors;
+
+  m.def(
+      "body_drag_accel",
+      [](py::handle coeff, py::handle wind, py::handle velocity, py::handle quaternion) -> py::object {
+        const Vec3 c = to_vec3(coeff, "coeff_over_mass_per_m");
+        if ((c.array() < 0.0).any()) raise_invalid("coeff_over_mass_per_m: must be >= 0 on every axis");
+        const Vec3 w = to_vec3(wind, "wind_mps");
+        bool single = false;
+        const py::array_t<double> v = euler_rows(velocity, "velocity_mps", &single);
+        const DoubleArray q = to_array(quaternion, "quaternion");
+        const py::ssize_t n = single ? 1 : v.shape(0);
+        const bool shape_ok = single ? (q.ndim() == 1 && q.shape(0) == 4)
+                                     : (q.ndim() == 2 && q.shape(0) == n && q.shape(1) == 4);
+        if (!shape_ok)
+          raise_invalid("quaternion: must be (4,) w, x, y, z for a (3,) velocity, (N, 4) for (N, 3); got " +
+                        short_repr(quaternion));
+        const double* qd = q.data();
+        py::array_t<double> out(single ? std::vector<py::ssize_t>{3} : std::vector<py::ssize_t>{n, 3});
+        double* o = out.mutable_data();
+        for (py::ssize_t i = 0; i < n; ++i, qd += 4, o += 3) {
+          const Quat qi(qd[0], qd[1], qd[2], qd[3]);
+          if (!std::isfinite(qi.norm()) || !(qi.norm() > 0.0))
+            raise_invalid("quaternion[" + std::to_string(i) + "]: must be finite and nonzero");
+          const Vec3 s = body_drag_accel(c, w, euler_row(v, i), qi);
+          o[0] = s.x(), o[1] = s.y(), o[2] = s.z();
+        }
+        return std::move(out);
+      },
+      py::arg("coeff_over_mass_per_m"), py::arg("wind_mps"), py::arg("velocity_mps"), py::arg("quaternion"),
+      "Quadratic body-axis drag acceleration s = R (-(c / m) o v_a |v_a|), v_a = R^T (v - w) [m/s^2, ENU] "
+      "(Section III.B): (3,) for a (3,) velocity and (4,) quaternion, (N, 3) for (N, 3) and (N, 4)");
 
   // The estimate that the estimator produces and the planner and power model consume.
   py::class_<DisturbanceEstimate> dist_cls(m, "DisturbanceEstimate",

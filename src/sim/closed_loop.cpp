@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "urbanflight/core/drag.hpp"
 #include "urbanflight/core/rotation.hpp"
 
 namespace urbanflight {
@@ -70,10 +71,8 @@ Status ControlStack::configure(const ClosedLoopConfig& config) noexcept {
 }
 
 Vec3 ControlStack::drag_model_accel(const Vec3& velocity_mps, const Quat& attitude) const noexcept {
-  const Mat3 r = attitude.normalized().toRotationMatrix();
-  const Vec3 va = r.transpose() * (velocity_mps - estimate.disturbance.wind_mps);
-  const Vec3 s_body = -(estimate.drag_coeff_hat.array() * va.array() * va.array().abs()).matrix() / mass_kg_;
-  return r * s_body;
+  return body_drag_accel(estimate.drag_coeff_hat / mass_kg_, estimate.disturbance.wind_mps, velocity_mps,
+                         attitude);
 }
 
 void ControlStack::begin_dropout(const Vec3& velocity_mps, const Quat& attitude) noexcept {

@@ -17,7 +17,7 @@ from . import planning
 from . import power
 from . import control
 from . import mission
-__all__: list[str] = ['AllocationResult', 'City', 'ControlAllocator', 'DisturbanceEstimate', 'Error', 'GRAVITY', 'InfeasibleError', 'InvalidInputError', 'MAX_ROTORS', 'Multirotor', 'MultirotorOutputs', 'MultirotorState', 'NotConvergedError', 'NumericalError', 'OccupancyMap', 'RouteSearchResult', 'VehicleParams', 'control', 'default_city', 'find_route', 'mission', 'planning', 'power', 'presets', 'rotation', 'wind']
+__all__: list[str] = ['AllocationResult', 'City', 'ControlAllocator', 'DisturbanceEstimate', 'Error', 'GRAVITY', 'InfeasibleError', 'InvalidInputError', 'MAX_ROTORS', 'Multirotor', 'MultirotorOutputs', 'MultirotorState', 'NotConvergedError', 'NumericalError', 'OccupancyMap', 'RouteSearchResult', 'VehicleParams', 'body_drag_accel', 'control', 'default_city', 'find_route', 'mission', 'planning', 'power', 'presets', 'rotation', 'wind']
 class DisturbanceEstimate:
     """
     Drag/wind estimate with first derivatives, extrapolated linearly in forward time (Remark IV.1); ENU, mass-normalised drag
@@ -453,6 +453,10 @@ def _to_double(value: typing.Any, field: str) -> float:
     ...
 def _to_int(value: typing.Any, field: str, lo: typing.SupportsInt | typing.SupportsIndex, hi: typing.SupportsInt | typing.SupportsIndex) -> int:
     ...
+def body_drag_accel(coeff_over_mass_per_m: typing.Any, wind_mps: typing.Any, velocity_mps: typing.Any, quaternion: typing.Any) -> typing.Any:
+    """
+    Quadratic body-axis drag acceleration s = R (-(c / m) o v_a |v_a|), v_a = R^T (v - w) [m/s^2, ENU] (Section III.B): (3,) for a (3,) velocity and (4,) quaternion, (N, 3) for (N, 3) and (N, 4)
+    """
 def default_city() -> City:
     """
     The deterministic ~400 m x 400 m test city (docs/wind.md)

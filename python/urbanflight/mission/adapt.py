@@ -14,10 +14,11 @@ the drag *at its own velocities* before it is flown:
     tilt(t)  = atan2(|f_xy|, f_z)
 
 with R(t) the planned attitude, w_hat the estimator's wind and c, m the vehicle's
-(nominal) drag coefficients and mass, the same model the estimator recovers the
-wind with (so at the current air velocity the prediction equals the estimate). When
-the predicted tilt exceeds ``max_tilt_with_drag_rad`` the plan is made again with a
-lower tilt limit (by the excess of tan(tilt)) and, when the worst point is
+(nominal) drag coefficients and mass: the C++ ``body_drag_accel`` (urbanflight.dynamics),
+the model the closed loop holds during a dropout and the estimator recovers the wind
+with (so at the current air velocity the prediction equals the estimate). When the
+predicted tilt exceeds ``max_tilt_with_drag_rad`` the plan is made again with a lower
+tilt limit (by the excess of tan(tilt)) and, when the worst point is
 drag-dominated (cruise), a lower cruise speed, up to ``max_iterations`` times.
 """
 
@@ -28,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._core import GRAVITY, Error
+from .._core import GRAVITY, Error, body_drag_accel
 from ..planning import plan
 
 __all__ = ["AdaptedPlan", "DragModel", "hover_tilt", "plan_adapted", "predicted_tilt"]
@@ -76,32 +77,12 @@ class AdaptedPlan:
     adapted: bool  # the limits were lowered
 
 
-def _rotations(q: np.ndarray) -> np.ndarray:
-    """(N, 3, 3) world_R_body from (N, 4) w, x, y, z quaternions."""
-    w, x, y, z = (q[:, i] for i in range(4))
-    r = np.empty((len(q), 3, 3))
-    r[:, 0, 0] = 1 - 2 * (y * y + z * z)
-    r[:, 0, 1] = 2 * (x * y - w * z)
-    r[:, 0, 2] = 2 * (x * z + w * y)
-    r[:, 1, 0] = 2 * (x * y + w * z)
-    r[:, 1, 1] = 1 - 2 * (x * x + z * z)
-    r[:, 1, 2] = 2 * (y * z - w * x)
-    r[:, 2, 0] = 2 * (x * z - w * y)
-    r[:, 2, 1] = 2 * (y * z + w * x)
-    r[:, 2, 2] = 1 - 2 * (x * x + y * y)
-    return r
-
-
 def predicted_tilt(trajectory, drag: DragModel, dt_s: float = 0.05):
     """(max tilt [rad], tilt per sample, drag-only tilt per sample, speed per sample):
     the tilt the vehicle needs to fly `trajectory` with the drag at its velocities."""
     n = max(2, int(math.ceil(trajectory.duration / dt_s)) + 1)
     smp = trajectory.sample(np.linspace(0.0, trajectory.duration, n))
-    r = _rotations(np.asarray(smp.quaternion, dtype=float))
-    va_world = np.asarray(smp.velocity, dtype=float) - drag.wind_mps
-    va_body = np.einsum("nji,nj->ni", r, va_world)  # R^T v_a
-    s_body = -drag.coeff_over_mass * va_body * np.abs(va_body)
-    s = np.einsum("nij,nj->ni", r, s_body)
+    s = body_drag_accel(drag.coeff_over_mass, drag.wind_mps, smp.velocity, smp.quaternion)
     f = np.asarray(smp.acceleration, dtype=float) - _G - s
     tilt = np.arctan2(np.linalg.norm(f[:, :2], axis=1), f[:, 2])
     f_drag = -_G - s
