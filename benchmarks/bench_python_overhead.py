@@ -7,9 +7,12 @@ with the C++ benchmarks) times with std::chrono, inside this process, the C++ wo
 urbanflight.plan(route) does (configure the planner, Planner::plan); this script times
 urbanflight.plan(route) with time.perf_counter_ns on the same route, one call of each
 alternately (same caches, same load), 21 pairs per route, over 100 seeded 10-waypoint
-routes (half street grids, half random turns), S1000 limits. Per route: overhead =
-median(Python call) - median(C++ call) - timer cost (an empty perf_counter_ns pair). Rows:
-median and p99 of the overhead over the routes; the Python call's own median and p99.
+routes (half street grids, half random turns), S1000 limits. Overhead of one call = its
+Python time - timer cost (an empty perf_counter_ns pair) - the C++ Planner::plan time of that
+same call (PlannerDiagnostics.compute_time_s, steady clock inside the call): paired per call,
+so the plan's own spread (hundreds of us on a loaded machine) does not enter the difference.
+Per route the median over its 21 calls. Rows: median and p99 of the overhead over the routes;
+the Python call's own median and p99 against the interleaved _bench_inprocess C++ call.
 Also the cost of sampling 10 000 points from Python (a reference row).
 """
 
@@ -20,34 +23,10 @@ import time
 from pathlib import Path
 
 import numpy as np
+from routes import random_turns, street_grid
 from timing import log, median_time, row
 
 import urbanflight as uf
-
-
-def street_grid(rng, n=10):
-    p = np.array([0.0, 0.0, rng.uniform(15, 40)])
-    heading, w = 0, [p.copy()]
-    dirs = [(1, 0), (0, 1), (-1, 0), (0, -1)]
-    for _ in range(n - 1):
-        heading = (heading + int(rng.integers(-1, 2))) % 4
-        p = p + rng.uniform(40, 120) * np.array([*dirs[heading], 0.0])
-        if rng.integers(0, 4) == 0:
-            p[2] = np.clip(p[2] + 5.0 * int(rng.integers(-1, 2)), 15, 40)
-        w.append(p.copy())
-    return np.array(w)
-
-
-def random_turns(rng, n=10):
-    p, psi, w = np.array([0.0, 0.0, 30.0]), 0.0, []
-    w.append(p.copy())
-    for _ in range(n - 1):
-        psi += rng.uniform(-np.radians(150), np.radians(150))
-        length = 5.0 * 40.0 ** rng.uniform()
-        p = p + np.array([length * np.cos(psi), length * np.sin(psi), 0.0])
-        p[2] = np.clip(p[2] + rng.uniform(-5, 5), 10, 60)
-        w.append(p.copy())
-    return np.array(w)
 
 
 def main():
@@ -75,19 +54,20 @@ def main():
         except uf.InfeasibleError:
             skipped += 1
             continue
-        py, cpp, core = [], [], []
+        py, cpp, over, core = [], [], [], []
         for _ in range(21):
             cpp.append(_bench_inprocess.plan_ns(route, 1)[0])
             t0 = pc()
-            uf.plan(route)
+            tr = uf.plan(route)
             py.append(pc() - t0 - timer)
+            over.append(py[-1] - tr.diagnostics["compute_time_s"] * 1e9)
             t0 = pc()
-            _core.planning.plan(
+            c = _core.planning.plan(
                 route, limits, _DEFAULT_OPTIONS, _start_state(None), _NO_DISTURBANCE, None, None
             )
-            core.append(pc() - t0 - timer)
-        overhead.append(np.median(py) - np.median(cpp))
-        core_all.append(np.median(core) - np.median(cpp))
+            core.append(pc() - t0 - timer - c.diagnostics["compute_time_s"] * 1e9)
+        overhead.append(np.median(over))
+        core_all.append(np.median(core))
         py_all.append(np.median(py))
         cpp_all.append(np.median(cpp))
     p = lambda v, q: float(np.percentile(v, q))
@@ -100,9 +80,9 @@ def main():
         p(overhead, 50),
         p99_ns=p(overhead, 99),
         goal_ns=5000.0,
-        note=f"urbanflight.plan(route) minus the same call's C++ work (configure + Planner::plan) timed with "
-        f"std::chrono in the same process, alternating calls, {len(overhead)} seeded 10-waypoint routes "
-        f"({skipped} infeasible skipped); per route median of 21 pairs; timer cost {timer:.0f} ns subtracted; "
+        note=f"urbanflight.plan(route) minus the same call's Planner::plan time (its compute_time_s, steady "
+        f"clock inside the call), {len(overhead)} seeded 10-waypoint routes ({skipped} infeasible skipped); "
+        f"per route median of 21 calls; timer cost {timer:.0f} ns subtracted; "
         f"of it the binding alone (_core.planning.plan called directly, same limits): median "
         f"{p(core_all, 50) / 1e3:.2f} us, p99 {p(core_all, 99) / 1e3:.2f} us",
     )

@@ -32,7 +32,8 @@ double limit_use(const Kinematics& k, const FlatState& s, const Checks& c) noexc
 double alpha_use(const Vec3& w0, const Vec3& w1, double dt, const Checks& c) noexcept {
   if (!(dt > 0.0)) return 0.0;
   const Vec3 al = (w1 - w0) / dt;
-  const double u = std::max(std::hypot(al.x(), al.y()) / c.roll_accel, std::abs(al.z()) / c.yaw_accel);
+  const double u =
+      std::max(std::sqrt(al.x() * al.x() + al.y() * al.y()) / c.roll_accel, std::abs(al.z()) / c.yaw_accel);
   return std::isfinite(u) ? u : 2.0;
 }
 
@@ -110,7 +111,7 @@ double turn_use(const Segment& seg, const TurnFrame& fr, const DisturbanceEstima
 // second half, from one evaluation of the first half), then a refinement around the
 // most used point (as verify_uniform).
 bool verify_turn(const Segment& seg, const DisturbanceEstimate& d, const Checks& c) noexcept {
-  const TurnShape& s = seg.turn;
+  const TurnShape& s = *seg.turn;
   const double T = seg.duration();
   const TurnFrame fr = turn_frame(seg, d);
   auto use = [&](double t) { return turn_use(seg, fr, d, c, t); };
@@ -300,13 +301,15 @@ bool between_ok(const Segment& seg, const DisturbanceEstimate& d, const Checks& 
     case SegmentKind::kTurn: {
       if (!(T > 0.0)) return true;
       double grid[kTurnBoundGrid];
-      const int n = turn_bound_grid(seg.turn, T, grid);
+      const int n = turn_bound_grid(*seg.turn, T, grid);
       // The ranges over each whole knot piece once (both halves use them).
       double knot_max[kTurnKnots][3] = {};
-      if (seg.turn.bank.t3 > 0.0)
+      if (seg.turn->bank.t3 > 0.0)
         for (int k = 0; k < kTurnKnots; ++k)
-          for (int j = 0; j < 3; ++j) knot_max[k][j] = max_abs_derivative(seg.turn.theta[k], j + 1);
-      auto bounds = [&](double ta, double tb) { return turn_interval_bounds(seg.turn, ta, tb, T, knot_max); };
+          for (int j = 0; j < 3; ++j) knot_max[k][j] = max_abs_derivative(seg.turn->theta[k], j + 1);
+      auto bounds = [&](double ta, double tb) {
+        return turn_interval_bounds(*seg.turn, ta, tb, T, knot_max);
+      };
       Vec3 fa = f_at(grid[0]);
       for (int i = 0; i + 1 < n; ++i) {
         const Vec3 fb = f_at(grid[i + 1]);
