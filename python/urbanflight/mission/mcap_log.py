@@ -221,35 +221,22 @@ def write_tracking_mcap(
         skipped = np.array(
             [w["position"] for w in getattr(trajectory, "skipped", []) if w["source_index"] > 0], dtype=float
         ).reshape(-1, 3)
+    content = {
+        "log": log,
+        "ref_position": log["reference_position"],
+        "ref_quaternion": ref_q,
+        "city": city,
+        "original": original,
+        "inserted": inserted,
+        "skipped": skipped,
+        "plans": [(0.0, trajectory)],
+        "flown": flown,
+        "predicted": {"power_w": p_pred, "energy_wh": e_pred},
+    }
     if path_or_fh is not None and hasattr(path_or_fh, "write"):
-        return _write(
-            path_or_fh,
-            log=log,
-            ref_position=log["reference_position"],
-            ref_quaternion=ref_q,
-            city=city,
-            original=original,
-            inserted=inserted,
-            skipped=skipped,
-            plans=[(0.0, trajectory)],
-            flown=flown,
-            predicted={"power_w": p_pred, "energy_wh": e_pred},
-        )
-
+        return _write(path_or_fh, **content)
     with atomic_write(path_or_fh, "wb") as fh:
-        return _write(
-            fh,
-            log=log,
-            ref_position=log["reference_position"],
-            ref_quaternion=ref_q,
-            city=city,
-            original=original,
-            inserted=inserted,
-            skipped=skipped,
-            plans=[(0.0, trajectory)],
-            flown=flown,
-            predicted={"power_w": p_pred, "energy_wh": e_pred},
-        )
+        return _write(fh, **content)
 
 
 def _write(
