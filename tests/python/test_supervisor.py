@@ -243,6 +243,14 @@ BLOCK = [30.0, 40.0, 40.0, 15.0, 8.0]  # centre (30, 40), 80 m x 30 m, 8 m high:
 # first plan reaches the failure slower, the vehicle then only just fails to hold, and its
 # landing drift of 0.09 m/s would not reach the block: these cases would land instead.)
 DOWNWIND_WIND_MPS = 16.0
+# The failure time of the downwind reference's check. The reference's start deceleration is
+# A = (k sigma0^2 + 0.7 H) / 2 (mission/downwind.py), so it exceeds the authority H alone (the check
+# is not vacuous) only when the drag at the air speed sigma0 of the failure, k sigma0^2, is above
+# 1.3 H, i.e. the vehicle flies across the 16 m/s wind at more than about 4 m/s. The drag-aware
+# first plan accelerates at only 1.0 m/s^2 (the thrust the crosswind drag at its planned air speed
+# leaves, with the 1.5x coefficient margin), so at 5 s it is at 2.8 m/s (k sigma0^2 = 5.98 <
+# 1.3 H = 6.21); at 8 s it is at 5.9 m/s (6.55 > 5.42).
+DOWNWIND_REFERENCE_FAILURE_S = 8.0
 
 
 def test_downwind_when_the_landing_drift_would_cross_a_building():
@@ -301,8 +309,9 @@ def test_downwind_reference_keeps_the_derated_limits_with_the_drag_at_its_air_ve
         duration_s=30.0,
         min_thrust_to_weight_after_failure=3.0,
     )
-    sup, r = fly(s, buildings=[BLOCK], faults=rotor_failure(5.0))
+    sup, r = fly(s, buildings=[BLOCK], faults=rotor_failure(DOWNWIND_REFERENCE_FAILURE_S))
     down = next(rec for rec in sup.plans if rec.kind == "downwind")
+    assert down.t0_s == pytest.approx(DOWNWIND_REFERENCE_FAILURE_S, abs=2e-3)
     lim = sup.planner.derated_limits([2])
     t, ref = r.log["time"], r.log["reference_position"]
     k = (t >= down.t0_s + 0.011) & (t <= down.t0_s + down.trajectory.duration)
@@ -334,8 +343,17 @@ def test_downwind_reference_keeps_the_derated_limits_with_the_drag_at_its_air_ve
     steps = np.linalg.norm(np.diff(ref[j - 5 : j + 5], axis=0), axis=1)
     v0 = float(np.linalg.norm(down.trajectory.sample(0.0).velocity[0]))
     assert np.max(steps) <= 1.05 * v0 * 0.01
-    # The ground speed never exceeds the start speed (the air speed only falls).
-    assert np.max(np.linalg.norm(v, axis=1)) <= v0 * 1.02
+    # The air speed (against the wind the reference drifts with) only falls, and so the ground
+    # speed stays within the larger of the start's and the cruise's: |sigma h + w|^2 is convex in
+    # sigma, so over [sigma_c, sigma0] its largest value is at an end. (It is not within the start
+    # speed alone: crossing a wind w at air speed sigma0, it falls while sigma > -h.w and rises
+    # below; the cruise is slower over the ground only when sigma0 + sigma_c >= -2 h.w.)
+    dw = down.trajectory
+    air = np.linalg.norm(v - dw.wind_mps, axis=1)
+    assert np.all(np.diff(air) <= 1e-3), np.max(np.diff(air))
+    assert air[-1] == pytest.approx(dw.sigma_c_mps, rel=0.01)
+    v_cruise = float(np.linalg.norm(dw.sigma_c_mps * dw.h + dw.wind_mps))
+    assert np.max(np.linalg.norm(v, axis=1)) <= max(v0, v_cruise) * 1.02
     # The commanded yaw: within the derated yaw rate.
     kk = t >= down.t0_s
     yaw = np.unwrap(r.log["euler_command"][kk, 2])
