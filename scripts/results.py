@@ -115,6 +115,11 @@ def render_results(runs: dict) -> str:
         out.append(f"| {label} | {_cell(a, key, fmt)} | {_cell(b, key, fmt)} | {_cell(p, key, fmt)} |")
     out += [
         "",
+        (
+            f"The baseline PID alone tracks {b['rms_position_error_m'] / a['rms_position_error_m']:.1f} times "
+            f'less closely (RMS) than the adaptive loop (docs/mission.md, "The RMS bound").'
+        ),
+        "",
         f"## Seeds {SEEDS[0]}-{SEEDS[-1]}, adaptive (`urbanflight fly --seed N`)",
         "",
         "The gusts differ and so, after the first replan, does the path, and with it the wind met.",

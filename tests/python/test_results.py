@@ -16,6 +16,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
+# docs/mission.md, "The RMS bound": the baseline PID alone against the adaptive loop, seed 0.
+BASELINE_RMS_RATIO = 3.0
 
 
 def _load_results_module():
@@ -60,8 +62,10 @@ def test_fresh_run_is_the_documented_mission(fresh):
     assert b["reached_goal"]
     assert a["rms_position_error_m"] < b["rms_position_error_m"]
     assert runs["seeds"][0] == a
-    # docs/mission.md, "The RMS bound": the 0.5 m bound separates the two controllers.
-    assert a["rms_position_error_m"] < 0.5 < b["rms_position_error_m"]
+    # docs/mission.md, "The RMS bound": the adaptive loop keeps the 0.5 m safety bound, and the
+    # baseline alone tracks at least BASELINE_RMS_RATIO times less closely on the same seed.
+    assert a["rms_position_error_m"] < 0.5
+    assert b["rms_position_error_m"] >= BASELINE_RMS_RATIO * a["rms_position_error_m"]
     # docs/mission.md, "Planning margins": at the paper's raw limits the mission is shorter and
     # tracks less closely than with the margins.
     p = runs["paper_limits"]
