@@ -97,6 +97,9 @@ inline Vec3 drag_heading(const Vec3& h) noexcept { return std::abs(h.z()) < 0.95
 constexpr double kDragSpeedSearchMps = 100.0;
 // Share of the rest's acceleration authority a leg keeps at its drag speed cap.
 constexpr double kDragAuthorityShare = 0.5;
+// Largest share of a leg's rate-derived jerk budget the drag model's rate may take
+// (leg_limits: beyond it the leg's acceleration limit is lowered).
+constexpr double kDragRateShare = 0.5;
 // The largest speed along h, up to v_cap, at which d's drag model at zero acceleration leaves
 // the leg kDragAuthorityShare of the acceleration authority it has at rest (accel_limit);
 // v_cap without a model (drag_speed_cap, straight.cpp; docs/planner.md "Drag at the planned

@@ -299,10 +299,21 @@ void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceE
   // The drag's rate: the estimate's, and with a model its change with the speed, |d/dt (c o u |u|)|
   // <= 2 max(c) |u| |a| at the fastest air speed (the turn of the drag with the body is left to the
   // checks).
+  // That rate grows with the acceleration, so where it would take more than kDragRateShare of the
+  // rate-derived jerk budget the leg accelerates less instead (a lower acceleration, the same
+  // speed; refusing the leg would leave the caller only a plan without the model).
   double drag_rate = disturbance.drag_accel_rate_mps3.norm();
-  if (model)
-    drag_rate += 2.0 * disturbance.drag_coeff_per_m.maxCoeff() *
-                 (v_top + disturbance.wind_at(disturbance.time_s + t0).norm()) * *a_out;
+  bool drag_rate_bound = false;
+  if (model) {
+    const double per_accel = 2.0 * disturbance.drag_coeff_per_m.maxCoeff() *
+                             (v_top + disturbance.wind_at(disturbance.time_s + t0).norm());
+    const double j_budget = 0.8 * budget * f_low - drag_rate;
+    if (j_budget > 0.0 && per_accel * *a_out > kDragRateShare * j_budget) {
+      *a_out = kDragRateShare * j_budget / per_accel;  // f_low (over the wider range) stays a bound
+      drag_rate_bound = true;
+    }
+    drag_rate += per_accel * *a_out;
+  }
   // The roll/pitch angular acceleration of a straight piece is at most
   // |s''''| / |f| + |s'''|^2 / |f|^2 (+ the drag rate's terms; straight_bounds.cpp), and
   // alpha_b = 0.9 roll_accel is given to these two (0.1: the drag rate's part). A snap-limited
@@ -325,7 +336,9 @@ void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceE
     *s_out = (alpha_b - j_use * j_use) * f_low;
   }
   if (why != nullptr) {
-    why->accel = limits.max_accel_mps2 <= 0.95 * a_lim ? Limit::kAccel : thrust_binding(dir, qs[worst_q], c);
+    why->accel = drag_rate_bound                         ? Limit::kBodyRate
+                 : limits.max_accel_mps2 <= 0.95 * a_lim ? Limit::kAccel
+                                                         : thrust_binding(dir, qs[worst_q], c);
     why->jerk = snap_bound                       ? Limit::kRollAccel
                 : limits.max_jerk_mps3 <= j_rate ? Limit::kJerk
                                                  : Limit::kBodyRate;

@@ -203,3 +203,45 @@ TEST(PlanningDrag, BadCoefficientsAreRefusedAndPlanningAllocatesNothing) {
   }
   EXPECT_EQ(n, 0u);
 }
+
+// A strong air vorticity with a large drag: the mission's first plan of Monte Carlo run 431
+// (seed 1: true drag 1.48x nominal in an 8.9 m/s wind; the planner's coefficients 1.5x the
+// S1000's, the wind re-derived around the measured drag, the vorticity at the planning cap of
+// half the body-rate limit). The drag model's rate at a leg's full acceleration,
+// 2 max(c) (v + |w|) a, is more than the jerk budget 0.8 (omega - |vorticity|) f the rate limit
+// leaves, so the legs were refused ("leaves -0.3 m/s^3 of jerk authority") and the mission flew a
+// plan without the model into the headwind (6.9 m behind). The leg now accelerates less instead:
+// it plans, holds every limit by the oracle and the tilt limit with the independent drag.
+TEST(PlanningDrag, StrongVorticityLowersTheAccelerationInsteadOfRefusingTheLeg) {
+  const PlannerLimits l = tracked_s1000();
+  const std::vector<Vec3> w = {Vec3(-190, -125, 25),     Vec3(-205.96, -65.71, 29), Vec3(-149.96, 10.29, 29),
+                               Vec3(-101.96, 42.29, 29), Vec3(34.04, 46.29, 29),    Vec3(82.04, 82.29, 37),
+                               Vec3(142.04, 122.29, 37), Vec3(190, 120, 35)};
+  DisturbanceEstimate d;
+  d.time_s = 2.0;
+  d.wind_mps = Vec3(4.739, -6.811, -0.665);
+  d.air_angular_velocity_radps = Vec3(1.087, 0.506, -0.040);
+  d.drag_coeff_per_m = 1.5 * drag_coeff_per_m(s1000(9.5));
+  d.drag_accel_mps2 = Vec3(0.900, -2.153, 0.890);
+  d.drag_model_ref_mps2 = Vec3(0.890, -2.127, 0.047);
+  ASSERT_TRUE(ok(d.validate()));
+  // The case: the drag rate at the full acceleration authority exceeds the rate-derived jerk
+  // budget (4 m/s^2 is below every leg's thrust/tilt acceleration limit here).
+  const double budget = 0.98 * l.max_body_rate_radps - d.air_angular_velocity_radps.norm();
+  const double rate_per_accel = 2.0 * d.drag_coeff_per_m.maxCoeff() * (l.max_speed_mps + d.wind_mps.norm());
+  EXPECT_GT(rate_per_accel * 4.0, 0.8 * budget * kGravity);
+  auto tr = std::make_unique<Trajectory>();
+  const Status st = test_support::plan_route(w, l, tr.get(), d);
+  ASSERT_TRUE(ok(st)) << st.message();
+  const Flown f = fly(*tr, d.drag_coeff_per_m, d.wind_mps, d.drag_accel_mps2 - d.drag_model_ref_mps2, 0.005);
+  EXPECT_LE(f.max_tilt, l.max_tilt_rad + 1e-5);
+  EXPECT_LT(f.max_thrust_err, 5e-4);
+  EXPECT_LT(f.max_axis_err, 5e-5);
+  oracle::Oracle o(*tr, l);
+  o.check_dense();
+  EXPECT_EQ(o.report().violations, 0) << o.summary();
+  EXPECT_TRUE(o.agreement_ok()) << o.summary();
+  const oracle::JunctionReport jr = o.check_junctions();
+  EXPECT_EQ(jr.jumps, 0) << jr.first;
+  std::printf("strong vorticity: %.2f s over %d segments\n", tr->duration(), tr->segment_count());
+}
