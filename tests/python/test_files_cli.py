@@ -240,11 +240,21 @@ def test_cli_bad_values_are_one_line_and_exit_2(argv, needle, tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
-def test_cli_out_is_a_file_or_the_scenario_a_directory(tmp_path, capsys, scenario_file):
+def test_cli_out_is_a_file_or_the_scenario_a_directory(tmp_path, capsys, scenario_file, monkeypatch):
     f = tmp_path / "file"
     f.write_text("x")
+
+    # Refused before any flying or planning: each command's work would fail the test if reached.
+    def _reached(*_args, **_kwargs):
+        msg = "the command reached its work before refusing --out"
+        raise AssertionError(msg)
+
+    monkeypatch.setattr(mission, "run_mission", _reached)
+    monkeypatch.setattr(uf.demo, "simulate", _reached)
+    monkeypatch.setattr(uf.planning, "plan", _reached)
+    monkeypatch.setattr(montecarlo.campaign, "_iter_local", _reached)
+    monkeypatch.setattr(montecarlo.campaign, "_iter_dask", _reached)
     for cmd in (["fly", str(scenario_file)], ["demo"], ["plan", str(scenario_file)], ["montecarlo"]):
-        t0 = time.perf_counter()
         assert (
             main(
                 [*cmd, "--out", str(f), "--quiet"]
@@ -254,7 +264,6 @@ def test_cli_out_is_a_file_or_the_scenario_a_directory(tmp_path, capsys, scenari
             == 2
         )
         assert "is not a directory" in _one_error_line(capsys, cmd[0])
-        assert time.perf_counter() - t0 < 5.0  # refused before any flying
     assert main(["fly", str(tmp_path), "--out", str(tmp_path / "o")]) == 2
     assert "is a directory" in _one_error_line(capsys, "fly")
 

@@ -557,16 +557,25 @@ def _iter_dask(specs, client, own: bool, in_flight: int = 256, record: bool = Fa
             client.close()
 
 
-def _campaign_dir(out_dir: str, key: str, seed: int, overwrite: bool) -> None:
-    """Refuse an out_dir that is not this campaign's: a file, a non-empty folder that is
-    not a campaign, or another campaign (other seed, scenario, dispersion or criteria),
-    unless overwrite (then the other campaign's files are removed). InvalidInputError."""
+def _campaign_dir_precheck(out_dir: str, overwrite: bool) -> None:
+    """The part of _campaign_dir that needs no campaign key: a file, or an unwritable parent of
+    a new or empty folder, is refused before any work (resolving the fault window flies the
+    nominal mission). InvalidInputError."""
 
     if os.path.lexists(out_dir) and not os.path.isdir(out_dir):
         msg = f"out_dir = {out_dir!r}: exists and is not a directory"
         raise InvalidInputError(msg)
     if not os.path.isdir(out_dir) or not os.listdir(out_dir):
-        check_out_dir(out_dir, "montecarlo", overwrite)  # writability of the parent
+        check_out_dir(out_dir, "montecarlo", overwrite)
+
+
+def _campaign_dir(out_dir: str, key: str, seed: int, overwrite: bool) -> None:
+    """Refuse an out_dir that is not this campaign's: a file, a non-empty folder that is
+    not a campaign, or another campaign (other seed, scenario, dispersion or criteria),
+    unless overwrite (then the other campaign's files are removed). InvalidInputError."""
+
+    _campaign_dir_precheck(out_dir, overwrite)
+    if not os.path.isdir(out_dir) or not os.listdir(out_dir):
         return
     prev = None
     p = os.path.join(out_dir, "campaign.json")
@@ -658,6 +667,7 @@ def run_campaign(
     if workers is not None:
         workers = _check_int("workers", workers, 1, MAX_WORKERS)
     out_dir = os.fspath(out_dir)
+    _campaign_dir_precheck(out_dir, overwrite)  # before the fault window's nominal flight
     s = _scenario(scenario)
     d = dispersion or Dispersion()
     c = criteria or Criteria()
