@@ -195,11 +195,17 @@ inline Vec3 thrust_with_estimate(const Context& c, const DisturbanceEstimate& d,
 
 // The airframe's drag depends on the disc normal, which depends on the thrust: a fixed
 // point from the drag-free direction, contracting by about |D| / |T| a pass, stopped when
-// the direction moves by less than 1e-4 rad (two or three passes below 12 m/s of air
+// the direction moves by less than 1e-5 rad (three or four passes below 12 m/s of air
 // speed), at most kDragPasses drag evaluations: enough for the contraction near 0.7 a pass
 // where the drag exceeds the weight (28 m/s for the S1000; test
-// PowerModel.AirframeDragFixedPointMatchesTheLevelCruiseBalanceUpToHighAirspeed).
-constexpr int kDragPasses = 24;
+// PowerModel.AirframeDragFixedPointMatchesTheLevelCruiseBalanceUpToHighAirspeed). The
+// tolerance was 1e-4 rad; it is 1e-5 rad since power_profile warm-starts the fixed point
+// (block_thrust_with_airframe_drag): a warm and a cold start then end within r^2 / (1 - r)
+// x 1e-5 rad of the fixed point (r the contraction), and a profile's energy no longer
+// depends on its sampling through where each sample's iteration stopped (test
+// PowerModel.EnergyIntegrationConvergesWithSampling fails at 1e-4 rad with the warm start).
+constexpr int kDragPasses = 32;
+constexpr double kDragTolerance2 = 1e-10;  // (1e-5 rad)^2, on the squared move
 inline Vec3 thrust_with_airframe_drag(const Context& c, const DragSample& s) noexcept {
   Vec3 e3;
   Vec3 thrust = s.inertial - airframe_drag_at(c, s, s.inertial, &e3);
@@ -209,7 +215,7 @@ inline Vec3 thrust_with_airframe_drag(const Context& c, const DragSample& s) noe
     const double moved = (e3_next - e3).squaredNorm();
     e3 = e3_next;
     thrust = s.inertial - drag;
-    if (moved < 1e-8) break;
+    if (moved < kDragTolerance2) break;
   }
   return thrust;
 }
@@ -253,30 +259,63 @@ inline PowerSample sample(const Context& c, const DisturbanceEstimate& d, double
   return finish(c, thrust, va);
 }
 
-// The thrusts of kBlock consecutive samples with the airframe's drag: the same
-// operations as thrust_with_airframe_drag, sample by sample, but pass-major, so that the
-// samples' independent square-root and division chains overlap in the CPU instead of each
-// waiting for the previous one (bit-identical to sample(); benchmarks/bench_power.cpp).
+// The thrusts of kBlock consecutive samples with the airframe's drag: the same fixed point
+// and stopping rule as thrust_with_airframe_drag, sample by sample, but pass-major, so that
+// the samples' independent square-root and division chains overlap in the CPU instead of
+// each waiting for the previous one. With drag_start null every lane starts from the
+// drag-free direction (bit-identical to sample()). Otherwise lane j starts from the drag
+// drag_start[j] (along a profile the drag of the same lane one and two blocks earlier,
+// extrapolated in time: power_profile), which on a smooth flight is already within the
+// tolerance of the fixed point, so a sample costs two drag evaluations instead of four to
+// five; a lane that has not stopped after kWarmPasses is a poor start (a jump in the
+// samples) and is redone from the drag-free direction, so that the warm start never changes
+// where the iteration ends beyond its tolerance (test
+// PowerProfile.BlockedProfileEqualsTheSampleBySampleModel). The loop ends when every lane
+// has stopped. drag_out[j] gets the drag the returned thrust balances (the next start).
 constexpr int kBlock = 8;
-inline void block_thrust_with_airframe_drag(const Context& c, const DragSample* s, int lanes,
-                                            Vec3* thrust) noexcept {
+constexpr int kWarmPasses = 4;
+inline void block_thrust_with_airframe_drag(const Context& c, const DragSample* s, const Vec3* drag_start,
+                                            int lanes, Vec3* thrust, Vec3* drag_out) noexcept {
   Vec3 e3[kBlock];
   bool done[kBlock];
   for (int j = 0; j < lanes; ++j) {
-    thrust[j] = s[j].inertial - airframe_drag_at(c, s[j], s[j].inertial, &e3[j]);
+    const Vec3 start = drag_start ? Vec3(s[j].inertial - drag_start[j]) : s[j].inertial;
+    drag_out[j] = airframe_drag_at(c, s[j], start, &e3[j]);
+    thrust[j] = s[j].inertial - drag_out[j];
     done[j] = false;
   }
-  for (int pass = 1; pass < kDragPasses; ++pass) {
+  const int passes = drag_start ? kWarmPasses : kDragPasses;
+  bool all_done = false;
+  for (int pass = 1; pass < passes && !all_done; ++pass) {
+    all_done = true;
     for (int j = 0; j < lanes; ++j) {
       if (done[j]) continue;
       Vec3 e3_next;
-      const Vec3 drag = airframe_drag_at(c, s[j], thrust[j], &e3_next);
+      drag_out[j] = airframe_drag_at(c, s[j], thrust[j], &e3_next);
       const double moved = (e3_next - e3[j]).squaredNorm();
       e3[j] = e3_next;
-      thrust[j] = s[j].inertial - drag;
-      done[j] = moved < 1e-8;
+      thrust[j] = s[j].inertial - drag_out[j];
+      done[j] = moved < kDragTolerance2;
+      all_done &= done[j];
     }
   }
+  if (all_done || !drag_start) return;
+  for (int j = 0; j < lanes; ++j) {
+    if (done[j]) continue;
+    thrust[j] = thrust_with_airframe_drag(c, s[j]);
+    drag_out[j] = s[j].inertial - thrust[j];
+  }
+}
+
+// The warm start of a lane: the drag d1 at tau1 extrapolated linearly through d2 at tau2 <
+// tau1 to tau (tau >= tau1), the slope's reach capped at one step of the history (a
+// non-uniform or jumping time axis falls back towards d1). Only a start: the fixed point
+// still runs to its tolerance from it.
+inline Vec3 drag_warm_start(const Vec3& d1, double tau1, const Vec3& d2, double tau2, double tau) noexcept {
+  const double span = tau1 - tau2;
+  if (!(span > 0.0)) return d1;
+  const double f = std::min(1.0, (tau - tau1) / span);
+  return d1 + f * (d1 - d2);
 }
 
 }  // namespace
@@ -441,6 +480,11 @@ Status power_profile(const VehicleParams& vehicle, const PowerModel& model,
   bool outputs_finite = true;
   Vec3 va[kBlock], inertial[kBlock], thrust[kBlock];
   DragSample lane[kBlock];
+  // Per lane: the drag of the same lane one (d1, at t1) and two (d2, at t2) blocks earlier,
+  // the fixed point's warm start (the first block starts drag-free).
+  Vec3 d1[kBlock], d2[kBlock], start[kBlock], drag[kBlock];
+  double t1[kBlock], t2[kBlock];
+  int blocks_done = 0;
   double lambda_prev = 0.0;
   for (int k = 0; k < n; ++k) {
     const int j = k % kBlock;
@@ -453,8 +497,19 @@ Status power_profile(const VehicleParams& vehicle, const PowerModel& model,
         for (int i = 0; i < lanes; ++i)
           thrust[i] = thrust_with_estimate(c, disturbance, tau_s[k + i], inertial[i]);
       } else {
-        for (int i = 0; i < lanes; ++i) lane[i] = drag_sample(va[i], velocity_mps[k + i], inertial[i]);
-        block_thrust_with_airframe_drag(c, lane, lanes, thrust);
+        for (int i = 0; i < lanes; ++i) {
+          lane[i] = drag_sample(va[i], velocity_mps[k + i], inertial[i]);
+          if (blocks_done > 0)
+            start[i] = blocks_done == 1 ? d1[i] : drag_warm_start(d1[i], t1[i], d2[i], t2[i], tau_s[k + i]);
+        }
+        block_thrust_with_airframe_drag(c, lane, blocks_done > 0 ? start : nullptr, lanes, thrust, drag);
+        for (int i = 0; i < lanes; ++i) {
+          d2[i] = d1[i];
+          t2[i] = t1[i];
+          d1[i] = drag[i];
+          t1[i] = tau_s[k + i];
+        }
+        ++blocks_done;
       }
     }
     // The previous sample's inflow starts the momentum root (consecutive samples are close).

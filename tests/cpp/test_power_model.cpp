@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -327,18 +328,81 @@ TEST(PowerModel, PerSampleAndProfileAllocateNothing) {
   EXPECT_GT(acc_p, 0.0);
 }
 
+// Profile against per-sample agreement. With the estimated drag both evaluate the same
+// operations (bit for bit but for the warm-started momentum root): 1e-11 relative. With the
+// airframe's drag both stop the disc-normal fixed point when the direction moves by less
+// than 1e-5 rad, the profile from the previous blocks' drag, the per-sample call from the
+// drag-free direction, so each is within r^2 / (1 - r) x 1e-5 rad (r <= 0.7 the contraction
+// up to 28 m/s of air speed) of the converged direction, not bit-identical: the direction
+// (sin alpha) within 4e-5, the thrust within 4e-5 of itself plus of the drag scale
+// c |v_a|^2, the powers within the thrust times the air speed times that angle (the
+// parasite and climb terms T . v_a) plus the thrust's tolerance times the power per newton,
+// over eta.
+struct ProfileAgreement {
+  double worst_sin_alpha = 0.0, worst_thrust = 0.0, worst_power = 0.0;  // fraction of the bound
+};
+
+void expect_profile_matches_samples(const VehicleParams& v, const PowerModel& m, const DisturbanceEstimate& d,
+                                    const std::vector<double>& t, const std::vector<Vec3>& vel,
+                                    const std::vector<Vec3>& acc, const std::string& what,
+                                    ProfileAgreement* agreement = nullptr) {
+  const int n = static_cast<int>(t.size());
+  std::vector<double> p(n), pi(n), pp(n), th(n), vi(n), va(n), sa(n);
+  std::vector<std::int8_t> reg(n);
+  PowerProfileView out{p.data(),  pi.data(), pp.data(), th.data(),
+                       vi.data(), va.data(), sa.data(), reg.data()};
+  ASSERT_TRUE(power_profile(v, m, d, t.data(), vel.data(), acc.data(), n, out, nullptr)) << what;
+  const bool exact = m.drag_source == DragSource::kEstimate;
+  const double c_max = v.drag_coeff_n_per_mps2.maxCoeff();
+  ProfileAgreement worst;
+  for (int k = 0; k < n; ++k) {
+    const PowerSample s = required_power_at(v, m, d, t[k], vel[k], acc[k]);
+    const auto near = [](double a, double b, double tol) { return std::abs(a - b) <= tol; };
+    const auto rel = [](double b) { return 1e-11 * std::max(1.0, std::abs(b)); };
+    const double angle = exact ? 0.0 : 4e-5;
+    const double tol_sa = exact ? rel(s.sin_alpha) : angle;
+    const double tol_th =
+        exact ? rel(s.thrust_n)
+              : angle * (s.thrust_n + c_max * s.airspeed_mps * s.airspeed_mps) + rel(s.thrust_n);
+    const double tol_p = [&](double b) {
+      return rel(b) + (angle * s.thrust_n * (s.airspeed_mps + 1.0) + tol_th * (s.airspeed_mps + 10.0)) /
+                          m.motor_efficiency;
+    }(s.electrical_power_w);
+    ASSERT_TRUE(near(sa[k], s.sin_alpha, tol_sa))
+        << what << " " << k << ": " << sa[k] << " vs " << s.sin_alpha;
+    ASSERT_TRUE(near(th[k], s.thrust_n, tol_th)) << what << " " << k << ": " << th[k] << " vs " << s.thrust_n;
+    ASSERT_TRUE(near(p[k], s.electrical_power_w, tol_p))
+        << what << " " << k << ": " << p[k] << " vs " << s.electrical_power_w;
+    ASSERT_TRUE(near(pi[k], s.ideal_power_w, tol_p)) << what << " " << k;
+    ASSERT_TRUE(near(pp[k], s.profile_power_w, tol_p)) << what << " " << k;
+    ASSERT_TRUE(near(vi[k], s.induced_velocity_mps, exact ? rel(s.induced_velocity_mps) : 1e-4))
+        << what << " " << k;
+    ASSERT_TRUE(near(va[k], s.airspeed_mps, rel(s.airspeed_mps))) << what << " " << k;
+    if (exact) {
+      ASSERT_EQ(reg[k], static_cast<std::int8_t>(s.regime)) << what << " " << k;
+    }
+    if (!exact) {
+      worst.worst_sin_alpha = std::max(worst.worst_sin_alpha, std::abs(sa[k] - s.sin_alpha) / tol_sa);
+      worst.worst_thrust = std::max(worst.worst_thrust, std::abs(th[k] - s.thrust_n) / tol_th);
+      worst.worst_power = std::max(worst.worst_power, std::abs(p[k] - s.electrical_power_w) / tol_p);
+    }
+  }
+  if (agreement) *agreement = worst;
+}
+
 TEST(PowerProfile, BlockedProfileEqualsTheSampleBySampleModel) {
-  // power_profile evaluates samples in blocks (pass-major drag fixed point) and starts
-  // each momentum root from the previous sample's inflow; required_power_at is the plain
-  // per-sample evaluation. They must agree sample by sample: random velocities from hover
-  // (below 1 m/s, the heading blend) to 25 m/s, steep climbs and descents (vortex ring,
-  // windmill), zero thrust (free fall), both drag sources, n not a multiple of the block.
+  // power_profile evaluates samples in blocks (pass-major drag fixed point warm-started from
+  // the previous blocks' drag) and starts each momentum root from the previous sample's
+  // inflow; required_power_at is the plain per-sample evaluation. They must agree sample by
+  // sample (to the fixed point's tolerance, expect_profile_matches_samples): random
+  // velocities from hover (below 1 m/s, the heading blend) to 25 m/s, steep climbs and
+  // descents (vortex ring, windmill), zero thrust (free fall), both drag sources, n not a
+  // multiple of the block. Random samples make every warm start a poor one.
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const VehicleParams v = s1000(9.5);
   constexpr int n = 1003;
-  std::vector<double> t(n), p(n), pi(n), pp(n), th(n), vi(n), va(n), sa(n);
-  std::vector<std::int8_t> reg(n);
+  std::vector<double> t(n);
   std::vector<Vec3> vel(n), acc(n);
   for (int trial = 0; trial < 8; ++trial) {
     PowerModel m = s1000_power_model();
@@ -355,24 +419,44 @@ TEST(PowerProfile, BlockedProfileEqualsTheSampleBySampleModel) {
       acc[k] = Vec3(5 * u(rng), 5 * u(rng), 5 * u(rng));
       if (k % 97 == 0) acc[k] = gravity_enu();  // no thrust
     }
-    PowerProfileView out{p.data(),  pi.data(), pp.data(), th.data(),
-                         vi.data(), va.data(), sa.data(), reg.data()};
-    ASSERT_TRUE(power_profile(v, m, d, t.data(), vel.data(), acc.data(), n, out, nullptr));
+    expect_profile_matches_samples(v, m, d, t, vel, acc, "trial " + std::to_string(trial));
+  }
+}
+
+TEST(PowerProfile, WarmStartedProfileOfASmoothFlightEqualsThePerSampleModelToTheTolerance) {
+  // A smooth flight, as a planned trajectory gives power_profile: a quintic rest-to-rest move
+  // of 250 m in 20 s along a diagonal (peak 23 m/s) with a 20 m climb, into a headwind that
+  // turns (peak air speed 27 m/s, where the drag approaches the weight and the fixed point
+  // contracts slowest), sampled at 2 kHz and, to exercise the extrapolation's cap, on a
+  // non-uniform time axis with repeated times. Every sample agrees with the per-sample call
+  // to the fixed point's tolerance; on the uniform axis the warm start is a good one.
+  const VehicleParams v = s1000(9.5);
+  for (int variant = 0; variant < 2; ++variant) {
+    const int n = 40001;
+    const double dur = 20.0;
+    std::vector<double> t(n);
+    std::vector<Vec3> vel(n), acc(n);
+    const Vec3 dir = Vec3(3.0, 4.0, 0.0).normalized();
     for (int k = 0; k < n; ++k) {
-      const PowerSample s = required_power_at(v, m, d, t[k], vel[k], acc[k]);
-      const auto near = [](double a, double b) {
-        return std::abs(a - b) <= 1e-11 * std::max(1.0, std::abs(b));
-      };
-      ASSERT_TRUE(near(p[k], s.electrical_power_w))
-          << trial << " " << k << ": " << p[k] << " vs " << s.electrical_power_w;
-      ASSERT_TRUE(near(pi[k], s.ideal_power_w)) << trial << " " << k;
-      ASSERT_TRUE(near(pp[k], s.profile_power_w)) << trial << " " << k;
-      ASSERT_TRUE(near(th[k], s.thrust_n)) << trial << " " << k;
-      ASSERT_TRUE(near(vi[k], s.induced_velocity_mps)) << trial << " " << k;
-      ASSERT_TRUE(near(va[k], s.airspeed_mps)) << trial << " " << k;
-      ASSERT_TRUE(near(sa[k], s.sin_alpha)) << trial << " " << k;
-      ASSERT_EQ(reg[k], static_cast<std::int8_t>(s.regime)) << trial << " " << k;
+      double tk = dur * k / (n - 1);
+      if (variant == 1) tk = dur * std::pow(static_cast<double>(k / 2) / ((n - 1) / 2), 1.5);
+      t[k] = tk;
+      const double s = tk / dur;
+      const double sv = 30 * s * s - 60 * s * s * s + 30 * s * s * s * s;  // d/ds of 10s^3-15s^4+6s^5
+      const double sa = 60 * s - 180 * s * s + 120 * s * s * s;
+      vel[k] = (250.0 * dir + Vec3(0, 0, 20.0)) * (sv / dur);
+      acc[k] = (250.0 * dir + Vec3(0, 0, 20.0)) * (sa / (dur * dur));
     }
+    PowerModel m = s1000_power_model();
+    DisturbanceEstimate d;
+    d.wind_mps = -4.0 * dir;
+    d.wind_rate_mps2 = Vec3(0.2, -0.1, 0.0);
+    ProfileAgreement worst;
+    expect_profile_matches_samples(v, m, d, t, vel, acc, "variant " + std::to_string(variant), &worst);
+    RecordProperty("worst_sin_alpha_fraction_" + std::to_string(variant),
+                   std::to_string(worst.worst_sin_alpha));
+    std::printf("variant %d: worst fraction of the bound: sin_alpha %.3g, thrust %.3g, power %.3g\n", variant,
+                worst.worst_sin_alpha, worst.worst_thrust, worst.worst_power);
   }
 }
 
