@@ -108,6 +108,7 @@ class PyObstacles final : public ObstacleQuery {
 struct PlannerSlot {
   std::unique_ptr<Planner> planner = std::make_unique<Planner>();
   std::unique_ptr<Trajectory> scratch = std::make_unique<Trajectory>();
+  std::vector<Vec3> points;  // the waypoints of the call, reused (no allocation per call)
   bool busy = false;
 };
 
@@ -129,11 +130,7 @@ class SlotGuard {
   PlannerSlot& slot_;
 };
 
-PyTrajectory compact(const Trajectory& t) {
-  PyTrajectory p;
-  p.traj = t.compact();
-  return p;
-}
+PyTrajectory compact(const Trajectory& t) { return PyTrajectory(t.compact()); }
 
 py::dict samples_to_dict(const PyTrajectory& tr, const std::vector<double>& t) {
   const py::ssize_t n = static_cast<py::ssize_t>(t.size());
@@ -356,7 +353,10 @@ void init_planning(py::module_& m) {
         if (single || w.shape(0) < 2)
           raise_invalid("waypoints.count = " + std::to_string(single ? 1 : w.shape(0)) +
                         ": at least 2 waypoints (N x 3) are needed");
-        std::vector<Vec3> pts(static_cast<size_t>(w.shape(0)));
+        thread_local PlannerSlot slot;
+        const SlotGuard guard(slot);
+        std::vector<Vec3>& pts = slot.points;
+        pts.resize(static_cast<size_t>(w.shape(0)));
         auto W = w.unchecked<2>();
         for (py::ssize_t i = 0; i < w.shape(0); ++i)
           pts[static_cast<size_t>(i)] = Vec3(W(i, 0), W(i, 1), W(i, 2));
@@ -366,8 +366,6 @@ void init_planning(py::module_& m) {
         } else {
           st = start.cast<StartState>();
         }
-        thread_local PlannerSlot slot;
-        const SlotGuard guard(slot);
         // Capacity for this route (the planner's real-time storage is sized at construction;
         // here, outside any real-time path, it grows with the longest route planned).
         const int n = static_cast<int>(pts.size());

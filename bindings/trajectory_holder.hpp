@@ -2,6 +2,8 @@
 // mission bindings).
 #pragma once
 
+#include <utility>
+
 #include "urbanflight/core/disturbance.hpp"
 #include "urbanflight/planning/trajectory.hpp"
 
@@ -11,7 +13,9 @@ namespace urbanflight::bindings {
 // points only; a planner's Trajectory has fixed capacity); planning itself runs in a
 // per-thread scratch Trajectory.
 struct PyTrajectory {
-  Trajectory traj{1, 1, 1, 1};
+  // Takes the compact copy over (a move: no storage of its own to allocate first).
+  explicit PyTrajectory(Trajectory&& t) noexcept : traj(std::move(t)) {}
+  Trajectory traj;
   void sample(double t, TrajectorySample* out) const noexcept { traj.sample(t, out); }
 };
 

@@ -8,7 +8,6 @@ Usage:
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -204,7 +203,10 @@ def plan(
     # Every default is a module-level object built once (read only: passed by const
     # reference to C++, never handed out), so the common call builds nothing in Python.
     if limits is None:
-        limits = _default_limits() if vehicle is None else PlannerLimits.from_vehicle(vehicle)
+        if vehicle is not None:
+            limits = PlannerLimits.from_vehicle(vehicle)
+        else:
+            limits = _DEFAULT_LIMITS[0] if _DEFAULT_LIMITS else _default_limits()
     elif not isinstance(limits, PlannerLimits):
         limits = _from_mapping(PlannerLimits, limits, "limits")
     if options is None:
@@ -228,10 +230,14 @@ _DEFAULT_OPTIONS = PlannerOptions()
 _NO_DISTURBANCE = DisturbanceEstimate()  # still air (as_disturbance(None)), built once
 
 
-@functools.lru_cache(maxsize=1)
-def _default_limits() -> PlannerLimits:
-    """PlannerLimits.from_vehicle(s1000()), built once rather than on every plan() without
-    vehicle and limits (building both would be most of its Python overhead). Only read (passed
-    by const reference to C++), never handed out."""
+_DEFAULT_LIMITS: list = []  # [PlannerLimits.from_vehicle(s1000())] once built
 
-    return PlannerLimits.from_vehicle(s1000())
+
+def _default_limits() -> PlannerLimits:
+    """PlannerLimits.from_vehicle(s1000()), built on the first plan() without vehicle and limits
+    and kept in _DEFAULT_LIMITS (building both on every call would be most of its Python
+    overhead; a list read costs less than an lru_cache call). Only read (passed by const
+    reference to C++), never handed out. Building it twice from two threads is harmless."""
+    if not _DEFAULT_LIMITS:
+        _DEFAULT_LIMITS.append(PlannerLimits.from_vehicle(s1000()))
+    return _DEFAULT_LIMITS[0]

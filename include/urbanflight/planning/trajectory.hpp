@@ -222,6 +222,9 @@ class Trajectory {
   Segment& segment_mut(int i) noexcept { return segments_[i]; }
 
  private:
+  // No storage at all: only for compact(), which then allocates each pool once at its size.
+  struct NoStorage {};
+  explicit Trajectory(NoStorage) noexcept {}
   // Copies o's entries and capacities (compact: capacities = the used counts, at least 1) and
   // points the copied turn segments into this pool (allocates).
   void copy_from(const Trajectory& o, bool compact);
