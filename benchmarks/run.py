@@ -172,15 +172,19 @@ def main() -> int:
     for exe in sorted(bench_dir.glob("bench_*")):
         if os.access(exe, os.X_OK) and exe.is_file():
             rows += collect([str(exe)])
-    if not (bench_dir / "bench_planner_peers").exists():
-        rows.append(
-            {
-                "name": "planner.straight_leg_vs_ruckig",
-                "command": "scripts/bench.sh",
-                "skipped": "peer not available: ruckig's C++ sources not found (set RUCKIG_SRC, or let "
-                "scripts/bench.sh fetch PyPI's ruckig sdist)",
-            }
-        )
+    for exe, name in (
+        ("bench_planner_peers", "planner.straight_leg_vs_ruckig"),
+        ("bench_planner_stopgo", "planner.route10_duration_vs_ruckig_stop_and_go"),
+    ):
+        if not (bench_dir / exe).exists():
+            rows.append(
+                {
+                    "name": name,
+                    "command": "scripts/bench.sh",
+                    "skipped": "peer not available: ruckig's C++ sources not found (set RUCKIG_SRC, or let "
+                    "scripts/bench.sh fetch PyPI's ruckig sdist)",
+                }
+            )
     for script in sorted((ROOT / "benchmarks").glob("bench_*.py")):
         rows += collect([sys.executable, str(script)])
     if os.environ.get("URBANFLIGHT_BENCH_CALLGRIND", "1") != "0":
