@@ -195,9 +195,9 @@ inline Vec3 thrust_with_estimate(const Context& c, const DisturbanceEstimate& d,
 
 // The airframe's drag depends on the disc normal, which depends on the thrust: a fixed
 // point from the drag-free direction, contracting by about |D| / |T| a pass, stopped when
-// the direction moves by less than 1e-5 rad (three or four passes below 12 m/s of air
-// speed), at most kDragPasses drag evaluations: enough for the contraction near 0.7 a pass
-// where the drag exceeds the weight (28 m/s for the S1000; test
+// the direction moves by less than 1e-5 rad (a few passes below 12 m/s of air speed), at
+// most kDragPasses drag evaluations: enough for the contraction near 0.7 a pass where the
+// drag exceeds the weight (28 m/s for the S1000; test
 // PowerModel.AirframeDragFixedPointMatchesTheLevelCruiseBalanceUpToHighAirspeed). The
 // tolerance was 1e-4 rad; it is 1e-5 rad since power_profile warm-starts the fixed point
 // (block_thrust_with_airframe_drag): a warm and a cold start then end within r^2 / (1 - r)
@@ -266,8 +266,9 @@ inline PowerSample sample(const Context& c, const DisturbanceEstimate& d, double
 // drag-free direction (bit-identical to sample()). Otherwise lane j starts from the drag
 // drag_start[j] (along a profile the drag of the same lane one and two blocks earlier,
 // extrapolated in time: power_profile), which on a smooth flight is already within the
-// tolerance of the fixed point, so a sample costs two drag evaluations instead of four to
-// five; a lane that has not stopped after kWarmPasses is a poor start (a jump in the
+// tolerance of the fixed point, so a sample costs two drag evaluations (the benchmark
+// fixture, benchmarks/bench_power.cpp: 2.00 a sample, 4.57 from the drag-free direction at
+// the former 1e-4 rad); a lane that has not stopped after kWarmPasses is a poor start (a jump in the
 // samples) and is redone from the drag-free direction, so that the warm start never changes
 // where the iteration ends beyond its tolerance (test
 // PowerProfile.BlockedProfileEqualsTheSampleBySampleModel). The loop ends when every lane
