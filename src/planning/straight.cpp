@@ -154,7 +154,8 @@ StraightFailure straight_failure(const Segment& seg, const StraightCheck& c, con
       take(Limit::kJerk, max_abs_derivative(pc, 3), c.j_cap, false, t_piece, i, false);
     t_piece += pc.duration_s;
   }
-  if (seg.heading != HeadingMode::kLegDirection) {
+  // (A drag model: the leg was checked at points, and is explained by sampling too.)
+  if (seg.heading != HeadingMode::kLegDirection || c.dist->has_drag_model()) {
     const LimitUse u = explain_segment(seg, *c.dist, sampled, KinematicCaps{c.v_max, c.a_cap, c.j_cap});
     take(u.limit, u.value, u.bound, u.limit == Limit::kThrustMin || u.limit == Limit::kConditioning, u.t, -1,
          false);
@@ -189,7 +190,9 @@ StraightFailure straight_failure(const Segment& seg, const StraightCheck& c, con
 // checks remain for the yaw-profile heading of vertical legs.
 bool verify_straight(const Segment& seg, const StraightCheck& c, int points_per_piece) noexcept {
   if (!straight_kinematics_ok(seg, c)) return false;
-  if (seg.heading == HeadingMode::kLegDirection) return bounds_ok(seg, c);
+  // The whole-piece bounds need a drag polynomial in time: with a drag model (the drag at the
+  // planned air velocity) the leg is checked at points like the yaw-profile legs.
+  if (seg.heading == HeadingMode::kLegDirection && !c.dist->has_drag_model()) return bounds_ok(seg, c);
   double t_piece = 0.0;
   FlatState s;
   Kinematics k;
@@ -258,9 +261,28 @@ bool verify_straight(const Segment& seg, const StraightCheck& c, int points_per_
 void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceEstimate& disturbance,
                 const Vec3& dir, double t0, double t1, double* a_out, double* j_out, double* s_out,
                 LegBinding* why) noexcept {
-  const Vec3 q0 = thrust_offset(disturbance, disturbance.time_s + t0);
-  const Vec3 q1 = thrust_offset(disturbance, disturbance.time_s + t1);
-  const double a_lim = std::min(accel_limit(dir, q0, c), accel_limit(dir, q1, c));
+  // The thrust offsets q = f - a the leg meets: at both ends of the window for a held drag;
+  // with a drag model also at rest, half and full speed cap along dir (the drag at those air
+  // velocities, docs/planner.md "Drag at the planned air velocity").
+  Vec3 qs[6];
+  int nq = 0;
+  const bool model = disturbance.has_drag_model();
+  const double v_top = std::min(limits.max_speed_mps, kDragSpeedSearchMps);
+  for (double t : {t0, t1}) {
+    if (!model) {
+      qs[nq++] = thrust_offset(disturbance, disturbance.time_s + t);
+      continue;
+    }
+    for (double share : {0.0, 0.5, 1.0})
+      qs[nq++] =
+          thrust_offset_at(disturbance, disturbance.time_s + t, share * v_top * dir, drag_heading(dir));
+  }
+  double a_lim = kInf;
+  int worst_q = 0;
+  for (int i = 0; i < nq; ++i) {
+    const double a = accel_limit(dir, qs[i], c);
+    if (a < a_lim) a_lim = a, worst_q = i;
+  }
   const double vort = std::max(disturbance.air_angular_velocity_at(disturbance.time_s + t0).norm(),
                                disturbance.air_angular_velocity_at(disturbance.time_s + t1).norm());
   const double budget = c.rate - vort;
@@ -271,7 +293,27 @@ void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceE
     const double a = std::clamp(-dir.dot(q), -*a_out, *a_out);
     return (q + a * dir).norm();
   };
-  const double f_low = std::max(c.f_min, std::min(min_thrust(q0), min_thrust(q1)));
+  double f_low = kInf;
+  for (int i = 0; i < nq; ++i) f_low = std::min(f_low, min_thrust(qs[i]));
+  f_low = std::max(c.f_min, f_low);
+  // The drag's rate: the estimate's, and with a model its change with the speed, |d/dt (c o u |u|)|
+  // <= 2 max(c) |u| |a| at the fastest air speed (the turn of the drag with the body is left to the
+  // checks).
+  // That rate grows with the acceleration, so where it would take more than kDragRateShare of the
+  // rate-derived jerk budget the leg accelerates less instead (a lower acceleration, the same
+  // speed; refusing the leg would leave the caller only a plan without the model).
+  double drag_rate = disturbance.drag_accel_rate_mps3.norm();
+  bool drag_rate_bound = false;
+  if (model) {
+    const double per_accel = 2.0 * disturbance.drag_coeff_per_m.maxCoeff() *
+                             (v_top + disturbance.wind_at(disturbance.time_s + t0).norm());
+    const double j_budget = 0.8 * budget * f_low - drag_rate;
+    if (j_budget > 0.0 && per_accel * *a_out > kDragRateShare * j_budget) {
+      *a_out = kDragRateShare * j_budget / per_accel;  // f_low (over the wider range) stays a bound
+      drag_rate_bound = true;
+    }
+    drag_rate += per_accel * *a_out;
+  }
   // The roll/pitch angular acceleration of a straight piece is at most
   // |s''''| / |f| + |s'''|^2 / |f|^2 (+ the drag rate's terms; straight_bounds.cpp), and
   // alpha_b = 0.9 roll_accel is given to these two (0.1: the drag rate's part). A snap-limited
@@ -280,11 +322,10 @@ void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceE
   // set to that: it is never reached beyond it), else S = (alpha_b - J^2 / f^2) f under the
   // capped J (docs/planner.md, "Snap-limited straight legs").
   const double alpha_b = 0.9 * c.roll_accel;
-  const double j_caps =
-      std::min(0.8 * budget * f_low - disturbance.drag_accel_rate_mps3.norm(), limits.max_jerk_mps3);
+  const double j_caps = std::min(0.8 * budget * f_low - drag_rate, limits.max_jerk_mps3);
   const double s1 = alpha_b * f_low * f_low / (f_low + *a_out);
   const double j_needed = std::sqrt(*a_out * s1);
-  const double j_rate = 0.8 * budget * f_low - disturbance.drag_accel_rate_mps3.norm();
+  const double j_rate = 0.8 * budget * f_low - drag_rate;
   const bool snap_bound = j_caps >= j_needed;
   if (snap_bound) {
     *j_out = j_needed;
@@ -295,13 +336,33 @@ void leg_limits(const PlannerLimits& limits, const Checks& c, const DisturbanceE
     *s_out = (alpha_b - j_use * j_use) * f_low;
   }
   if (why != nullptr) {
-    why->accel = limits.max_accel_mps2 <= 0.95 * a_lim
-                     ? Limit::kAccel
-                     : std::min(thrust_binding(dir, q0, c), thrust_binding(dir, q1, c));
+    why->accel = drag_rate_bound                         ? Limit::kBodyRate
+                 : limits.max_accel_mps2 <= 0.95 * a_lim ? Limit::kAccel
+                                                         : thrust_binding(dir, qs[worst_q], c);
     why->jerk = snap_bound                       ? Limit::kRollAccel
                 : limits.max_jerk_mps3 <= j_rate ? Limit::kJerk
                                                  : Limit::kBodyRate;
   }
+}
+
+double drag_speed_cap(const Checks& c, const DisturbanceEstimate& d, const Vec3& h, double v_cap) noexcept {
+  if (!d.has_drag_model()) return v_cap;
+  const Vec3 ev = drag_heading(h);
+  const double a_rest = accel_limit(h, thrust_offset_at(d, d.time_s, Vec3::Zero(), ev), c);
+  auto keeps = [&](double v) {
+    return accel_limit(h, thrust_offset_at(d, d.time_s, v * h, ev), c) >= kDragAuthorityShare * a_rest;
+  };
+  double hi = std::min(v_cap, kDragSpeedSearchMps);
+  if (keeps(hi)) return v_cap;
+  double lo = 0.0;
+  for (int i = 0; i < 30; ++i) {  // bisection to 1e-9 of the range
+    const double mid = 0.5 * (lo + hi);
+    if (keeps(mid))
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return std::min(v_cap, std::max(lo, 0.1));  // never a standstill: the checks refuse what cannot fly
 }
 
 Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& options_, const Vec3& start,
@@ -356,17 +417,39 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
                                : "snap");
   }
 
+  // An accelerating start: under the jerk cap its speed rises by at least a0^2 / (2 j) before
+  // it can fall (snap_accel_settle). From a start within the speed cap that the rise would take
+  // beyond it, no profile exists: refused naming the cap. (A start above the cap, e.g. a brake to
+  // a lower cap, may rise by what its settle forces: the S-curve candidate below.)
+  if (a0 > 0.0 && v0 >= 0.0 && v0 <= limits_.max_speed_mps) {
+    const double v_rise = v0 + a0 * a0 / (2.0 * limits_.max_jerk_mps3);
+    if (v_rise > limits_.max_speed_mps * (1.0 + 1e-9))
+      return Status::make(StatusCode::kInfeasible,
+                          "max_speed_mps: %s needs %.6g m/s > %.6g m/s (max_speed_mps = %.4g): its start "
+                          "(%.4g m/s, accelerating at %.4g m/s^2) rises by a0^2 / (2 max_jerk_mps3) = %.4g "
+                          "m/s before it can slow down",
+                          what, v_rise, limits_.max_speed_mps, limits_.max_speed_mps, v0, a0, v_rise - v0);
+  }
   double best_T = kInf;
   Segment cand = *out;
   // Candidate 1: snap-limited accelerate / cruise / decelerate (beyond the paper): zero
   // acceleration and jerk at both ends, so the leg joins its neighbours C3 (snap_profile.hpp).
-  if (options_.use_scurve && std::abs(a0) < 1e-9 && v0 >= 0.0 && vf >= 0.0) {
+  // For a start with acceleration a_start (the last resort below) the acceleration is first
+  // brought to zero under the jerk and snap limits (snap_scurve_profile_from); its speed may
+  // then rise above the start's to the settle's end speed.
+  const double v_max_base = sc.v_max;
+  auto scurve_search = [&](double a_start) {
     auto scurve_ok = [&](double k) {
-      if (!snap_scurve_profile(d, v0, vf, limits_.max_speed_mps, k * a_lim, k * j_lim, k * s_lim,
-                               &cand.profile))
+      if (!snap_scurve_profile_from(d, v0, a_start, vf, limits_.max_speed_mps, k * a_lim, k * j_lim,
+                                    k * s_lim, &cand.profile))
         return false;
+      // The speed the settle forces (beyond the cap only from a start already above it).
+      const double v_settle = v0 + snap_accel_settle(a_start, k * j_lim, k * s_lim).speed_change();
+      sc.v_max = v0 > limits_.max_speed_mps ? std::max(v_max_base, v_settle) : v_max_base;
       cand.t1_s = t0 + cand.profile.duration();
-      return verify_straight(cand, sc, 6);
+      const bool ok = verify_straight(cand, sc, 6);
+      sc.v_max = v_max_base;
+      return ok;
     };
     // The limits above are conservative bounds: try them widened by 20 % first
     // (never beyond the user caps), then as computed, then lower.
@@ -378,7 +461,9 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
       best_T = cand.profile.duration();
       out->profile = cand.profile;  // the only field a candidate changes (with t1_s, set below)
     }
-  }
+  };
+  const bool scurve_start = options_.use_scurve && v0 >= 0.0 && vf >= 0.0;
+  if (scurve_start && std::abs(a0) < 1e-9) scurve_search(0.0);
   // Candidate 2: the min-jerk quintic (eqs. 6-7) with the smallest feasible T.
   // The bisection screens with 16 points; the chosen T is then confirmed with 32.
   // A kinematic pre-screen rejects clearly infeasible T before the flatness checks:
@@ -386,9 +471,12 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
   // leg (loose: no margin), the jerk cannot exceed (rate + vorticity) f_max + |d/dt s_v|.
   int quintic_points = 16;
   const Checks loose = make_checks(limits_, 0.0);
+  // (With a drag model the drag can also help, e.g. braking into a headwind: no screen on a.)
   const double a_screen =
-      std::max(accel_limit(dir, thrust_offset(disturbance, disturbance.time_s + t0), loose),
-               accel_limit(dir, thrust_offset(disturbance, disturbance.time_s + t_est), loose));
+      disturbance.has_drag_model()
+          ? kInf
+          : std::max(accel_limit(dir, thrust_offset(disturbance, disturbance.time_s + t0), loose),
+                     accel_limit(dir, thrust_offset(disturbance, disturbance.time_s + t_est), loose));
   const double j_screen = (limits_.max_body_rate_radps + disturbance.air_angular_velocity_radps.norm()) *
                               limits_.max_thrust_mps2 +
                           disturbance.drag_accel_rate_mps3.norm();
@@ -454,6 +542,10 @@ Status solve_straight(const PlannerLimits& limits_, const PlannerOptions& option
       out->profile = cand.profile;  // the only field a candidate changes (with t1_s, set below)
     }
   }
+  // An accelerating (or decelerating) start that no quintic could fly, e.g. a brake to a lower
+  // speed cap while still accelerating (the quintic overshoots the start speed): the settle of
+  // its acceleration, then the S-curve. (Last: the quintic keeps the replans it already flew.)
+  if (!std::isfinite(best_T) && scurve_start && std::abs(a0) >= 1e-9) scurve_search(a0);
   if (!std::isfinite(best_T)) {
     // Explained by the checks that refused the quintics (straight_failure: the exact
     // extremes and the whole-piece bounds' own values, not a re-sampling, which can miss what

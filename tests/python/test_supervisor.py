@@ -133,9 +133,11 @@ def _numerical_derivatives(t, p):
 
 def test_safe_hold_brakes_along_a_planned_stop_within_the_planner_limits():
     # Seven rotors give ~1.4x the weight; asking for 3x makes the supervisor leave the route at
-    # once, at cruise, in a wind it can hold against: SAFE_HOLD with a planned brake.
+    # once, at cruise, in a wind it can hold against: SAFE_HOLD with a planned brake. (At 7 s:
+    # the drag-aware first plan is still accelerating at 5 s, and the speed of a brake from an
+    # accelerating start rises by a0^2 / (2 j) first; tests/cpp/test_planning_accel_start.cpp.)
     s = scenario(wind=(0.0, 5.0, 0.0), min_thrust_to_weight_after_failure=3.0)
-    sup, r = fly(s, faults=rotor_failure(5.0))
+    sup, r = fly(s, faults=rotor_failure(7.0))
     assert pairs(sup)[-2:] == [(S.DERATED, S.SAFE_HOLD), (S.SAFE_HOLD, S.ENDED)]
     assert sup.end_reason == "safe hold"
     assert sup.hold_brake == "planned"
@@ -145,7 +147,7 @@ def test_safe_hold_brakes_along_a_planned_stop_within_the_planner_limits():
     assert not sm["reached_goal"]
     brake = sup.plans[-1]
     assert brake.kind == "brake"
-    assert brake.t0_s == pytest.approx(5.0, abs=2e-3)
+    assert brake.t0_s == pytest.approx(7.0, abs=2e-3)
     lim = sup.planner.derated_limits([2])
     # The flown reference (logged at 100 Hz) over the brake, differentiated numerically.
     t, ref = r.log["time"], r.log["reference_position"]
@@ -236,13 +238,31 @@ def test_land_decision_follows_the_derated_authority_against_the_wind(wind_mps, 
 
 
 BLOCK = [30.0, 40.0, 40.0, 15.0, 8.0]  # centre (30, 40), 80 m x 30 m, 8 m high: just downwind of the failure
+# The downwind cases' wind: strong enough that the derated vehicle (11 kg, a rotor failed at 5 s)
+# cannot hold against it and would drift into the block on a landing. (At 15 m/s the drag-aware
+# first plan reaches the failure slower, the vehicle then only just fails to hold, and its
+# landing drift of 0.09 m/s would not reach the block: these cases would land instead.)
+DOWNWIND_WIND_MPS = 16.0
+# The failure time of the downwind reference's check. The reference's start deceleration is
+# A = (k sigma0^2 + 0.7 H) / 2 (mission/downwind.py), so it exceeds the authority H alone (the check
+# is not vacuous) only when the drag at the air speed sigma0 of the failure, k sigma0^2, is above
+# 1.3 H, i.e. the vehicle flies across the 16 m/s wind at more than about 4 m/s. The drag-aware
+# first plan accelerates at only 1.0 m/s^2 (the thrust the crosswind drag at its planned air speed
+# leaves, with the 1.5x coefficient margin), so at 5 s it is at 2.8 m/s (k sigma0^2 = 5.98 <
+# 1.3 H = 6.21); at 8 s it is at 5.9 m/s (6.55 > 5.42).
+DOWNWIND_REFERENCE_FAILURE_S = 8.0
 
 
 def test_downwind_when_the_landing_drift_would_cross_a_building():
-    # As the 15 m/s case above, with a low building just downwind (north) of the failure
+    # As the 15 m/s case above (at DOWNWIND_WIND_MPS), with a low building just downwind (north) of the failure
     # point: landing there would drift into it, so the vehicle flies with the wind over it at
     # altitude and lands clear of it (DOWNWIND -> LANDING).
-    s = scenario(wind=(0.0, 15.0, 0.0), mass_kg=11.0, duration_s=90.0, min_thrust_to_weight_after_failure=3.0)
+    s = scenario(
+        wind=(0.0, DOWNWIND_WIND_MPS, 0.0),
+        mass_kg=11.0,
+        duration_s=90.0,
+        min_thrust_to_weight_after_failure=3.0,
+    )
     sup, r = fly(s, buildings=[BLOCK], faults=rotor_failure(5.0))
     p = pairs(sup)
     assert (S.DERATED, S.DOWNWIND) in p, p
@@ -283,9 +303,15 @@ def test_downwind_reference_keeps_the_derated_limits_with_the_drag_at_its_air_ve
     # the per-axis model only, 0..45 deg covers it): thrust and tilt within the derated limits
     # (2 % for the wind estimate's error), no position or velocity step at the switch, the
     # commanded yaw within the derated yaw rate.
-    s = scenario(wind=(0.0, 15.0, 0.0), mass_kg=11.0, duration_s=30.0, min_thrust_to_weight_after_failure=3.0)
-    sup, r = fly(s, buildings=[BLOCK], faults=rotor_failure(5.0))
+    s = scenario(
+        wind=(0.0, DOWNWIND_WIND_MPS, 0.0),
+        mass_kg=11.0,
+        duration_s=30.0,
+        min_thrust_to_weight_after_failure=3.0,
+    )
+    sup, r = fly(s, buildings=[BLOCK], faults=rotor_failure(DOWNWIND_REFERENCE_FAILURE_S))
     down = next(rec for rec in sup.plans if rec.kind == "downwind")
+    assert down.t0_s == pytest.approx(DOWNWIND_REFERENCE_FAILURE_S, abs=2e-3)
     lim = sup.planner.derated_limits([2])
     t, ref = r.log["time"], r.log["reference_position"]
     k = (t >= down.t0_s + 0.011) & (t <= down.t0_s + down.trajectory.duration)
@@ -294,7 +320,7 @@ def test_downwind_reference_keeps_the_derated_limits_with_the_drag_at_its_air_ve
     v, a = v[2:-2], a[2:-2]
     veh = uf.vehicles.s1000(11.0)
     cm = np.asarray(veh.drag_coeff_n_per_mps2) / veh.mass_kg
-    v_air = v - np.array([0.0, 15.0, 0.0])
+    v_air = v - np.array([0.0, DOWNWIND_WIND_MPS, 0.0])
     worst_f, worst_tilt = 0.0, 0.0
     for yaw in np.radians(np.arange(0.0, 46.0, 5.0)):
         c, sn = math.cos(yaw), math.sin(yaw)
@@ -317,8 +343,17 @@ def test_downwind_reference_keeps_the_derated_limits_with_the_drag_at_its_air_ve
     steps = np.linalg.norm(np.diff(ref[j - 5 : j + 5], axis=0), axis=1)
     v0 = float(np.linalg.norm(down.trajectory.sample(0.0).velocity[0]))
     assert np.max(steps) <= 1.05 * v0 * 0.01
-    # The ground speed never exceeds the start speed (the air speed only falls).
-    assert np.max(np.linalg.norm(v, axis=1)) <= v0 * 1.02
+    # The air speed (against the wind the reference drifts with) only falls, and so the ground
+    # speed stays within the larger of the start's and the cruise's: |sigma h + w|^2 is convex in
+    # sigma, so over [sigma_c, sigma0] its largest value is at an end. (It is not within the start
+    # speed alone: crossing a wind w at air speed sigma0, it falls while sigma > -h.w and rises
+    # below; the cruise is slower over the ground only when sigma0 + sigma_c >= -2 h.w.)
+    dw = down.trajectory
+    air = np.linalg.norm(v - dw.wind_mps, axis=1)
+    assert np.all(np.diff(air) <= 1e-3), np.max(np.diff(air))
+    assert air[-1] == pytest.approx(dw.sigma_c_mps, rel=0.01)
+    v_cruise = float(np.linalg.norm(dw.sigma_c_mps * dw.h + dw.wind_mps))
+    assert np.max(np.linalg.norm(v, axis=1)) <= max(v0, v_cruise) * 1.02
     # The commanded yaw: within the derated yaw rate.
     kk = t >= down.t0_s
     yaw = np.unwrap(r.log["euler_command"][kk, 2])
@@ -421,7 +456,12 @@ def test_three_refused_replans_in_a_wind_it_can_hold_end_in_a_safe_hold():
 
 
 def test_downwind_ends_at_the_duration_limit_when_it_comes_first():
-    s = scenario(wind=(0.0, 15.0, 0.0), mass_kg=11.0, duration_s=8.0, min_thrust_to_weight_after_failure=3.0)
+    s = scenario(
+        wind=(0.0, DOWNWIND_WIND_MPS, 0.0),
+        mass_kg=11.0,
+        duration_s=8.0,
+        min_thrust_to_weight_after_failure=3.0,
+    )
     sup, r = fly(s, buildings=[BLOCK], faults=rotor_failure(5.0))
     assert pairs(sup)[-2:] == [(S.DERATED, S.DOWNWIND), (S.DOWNWIND, S.ENDED)]
     assert sup.end_reason == "duration limit"
@@ -430,7 +470,7 @@ def test_downwind_ends_at_the_duration_limit_when_it_comes_first():
 
 def test_downwind_from_failed_replans():
     # The natural path (three failed derated replans) with the building downwind: REPLANNING -> DOWNWIND.
-    s = scenario(wind=(0.0, 15.0, 0.0), mass_kg=11.0, duration_s=90.0)
+    s = scenario(wind=(0.0, DOWNWIND_WIND_MPS, 0.0), mass_kg=11.0, duration_s=90.0)
     sup, r = fly(s, buildings=[BLOCK], faults=rotor_failure(5.0))
     p = pairs(sup)
     assert (S.REPLANNING, S.DOWNWIND) in p, p
