@@ -16,9 +16,18 @@ import math
 import numpy as np
 
 from .._core import Error
-from ..planning import DisturbanceEstimate, PlannerLimits, plan, with_drag_model
+from ..planning import DisturbanceEstimate, PlannerLimits, PlannerOptions, plan, with_drag_model
 
-__all__ = ["drag_coeff_per_m", "drag_disturbance", "margin_wind", "plan_with_speed_fallback"]
+__all__ = [
+    "drag_coeff_per_m",
+    "drag_disturbance",
+    "margin_wind",
+    "plan_with_speed_fallback",
+    "start_margin_limits",
+]
+
+# The planner's check margin (PlannerOptions.limit_margin, 2 %): limits are checked that far inside.
+_LIMIT_MARGIN = float(PlannerOptions().limit_margin)
 
 
 def drag_coeff_per_m(vehicle) -> np.ndarray:
@@ -97,3 +106,21 @@ def plan_with_speed_fallback(
             lim = lim.copy()
             lim.max_speed_mps = max(min_speed_mps, 0.7 * lim.max_speed_mps)
     raise last
+
+
+def start_margin_limits(limits: PlannerLimits, refusal: Exception, vehicle_max_tilt_rad: float):
+    """`limits` with the tilt limit raised so that the planner's check bound, (1 - limit_margin)
+    x max_tilt_rad, is the given max_tilt_rad itself (not above the vehicle's own tilt limit),
+    when `refusal` is the start's own check: "max_tilt_rad: hover under the drag estimate
+    needs ..." (the drag at the start state alone needs more tilt than the check bound). The
+    plan then never asks for more tilt than the configured limit; only the planner's 2 %
+    check margin is spent. None for any other refusal, or when nothing can be raised."""
+    msg = str(refusal)
+    if not msg.startswith("max_tilt_rad: hover under the drag estimate"):
+        return None
+    tilt = min(limits.max_tilt_rad / (1.0 - _LIMIT_MARGIN), float(vehicle_max_tilt_rad))
+    if not tilt > limits.max_tilt_rad:
+        return None
+    lim = limits.copy()
+    lim.max_tilt_rad = tilt
+    return lim

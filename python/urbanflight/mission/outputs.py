@@ -153,6 +153,7 @@ def write_outputs(
                 {
                     "t0_s": rec.t0_s,
                     "kind": rec.kind,
+                    "fallback": rec.fallback,
                     "duration_s": rec.trajectory.duration,
                     "flown_until_s": rec.t_end_flown_s,
                     "waypoint_indices": [int(i) for i in rec.waypoint_indices],

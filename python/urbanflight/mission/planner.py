@@ -16,7 +16,7 @@ import numpy as np
 
 from .._core import GRAVITY, ControlAllocator, Error, OccupancyMap, find_route
 from ..planning import DisturbanceEstimate, PlannerLimits, StartState, Trajectory, plan
-from .adapt import drag_coeff_per_m, drag_disturbance, plan_with_speed_fallback
+from .adapt import drag_coeff_per_m, drag_disturbance, plan_with_speed_fallback, start_margin_limits
 from .scenario import Scenario
 
 __all__ = [
@@ -153,6 +153,10 @@ class MissionPlanner:
         self.occupancy = occupancy
         self.base_limits = base_limits
         self.last_error: Exception | None = None  # why the last brake() found no line
+        # How the last plan() got its plan (docs/mission.md "When a plan is refused"): "" as
+        # designed (or slower), "start_margin", "nominal_drag_coeff" (both with the drag
+        # model), "drag_blind" (the last resort: the drag at rest held, no model).
+        self.last_fallback = ""
 
     # ----- the route -----------------------------------------------------------------
     def disturbance(self, est, t_s: float) -> DisturbanceEstimate:
@@ -165,29 +169,69 @@ class MissionPlanner:
         """One plan with `limits`. With planner.adapt_to_wind the planner models the drag at
         its own planned air velocity (mission/adapt.py: the vehicle's coefficients times
         planner.drag_coeff_margin, the wind that explains the drag measured at velocity_mps,
-        the vehicle's velocity when the estimate was taken; None: the start's), and a
-        refused plan is made again slower (plan_with_speed_fallback)."""
+        the vehicle's velocity when the estimate was taken; None: the start's). A refused
+        plan degrades in this order, keeping the drag model as long as any plan exists with
+        it (docs/mission.md "When a plan is refused"; last_fallback says which one planned):
+        slower (plan_with_speed_fallback); when the start's own drag needs more tilt than
+        the check bound, the planner's 2 % check margin on the tilt spent (start_margin);
+        the nominal coefficient instead of the margin (nominal_drag_coeff); only then the
+        drag at rest held without the model (drag_blind)."""
         p = self.s.planner
         occ = self.occupancy
+        self.last_fallback = ""
         if not p.adapt_to_wind:
             return plan(waypoints, limits=limits, obstacles=occ, start=start, disturbance=dist)
         if not p.use_disturbance:
             dist = DisturbanceEstimate(time_s=dist.time_s)
         min_speed = min(p.min_speed_mps, limits.max_speed_mps)
-        modelled = drag_disturbance(
-            dist, self.vehicle, start, velocity_mps, p.drag_coeff_margin if p.use_disturbance else 1.0
-        )
+        k = p.drag_coeff_margin if p.use_disturbance else 1.0
+        modelled = drag_disturbance(dist, self.vehicle, start, velocity_mps, k)
+
+        def attempt(lim, disturbance):
+            return plan_with_speed_fallback(waypoints, lim, occ, start, disturbance, min_speed_mps=min_speed)
+
         try:
-            return plan_with_speed_fallback(waypoints, limits, occ, start, modelled, min_speed_mps=min_speed)
+            return attempt(limits, modelled)
         except Error as exc:
             if not p.use_disturbance or _blocked(exc):
                 raise
-            # The estimate at the vehicle's current (fast) air velocity is beyond the limits
-            # (after a rotor failure the derated thrust cannot hold the drag at cruise): plan
-            # once more holding the drag the vehicle meets at rest in the estimated wind
-            # (the nominal model at v = 0, the vertical drag as estimated), without the model.
-            rest = disturbance_at_rest(dist, drag_coeff_per_m(self.vehicle), est.wind_mps)
-            return plan_with_speed_fallback(waypoints, limits, occ, start, rest, min_speed_mps=min_speed)
+            refusal = exc
+        # The drag at the start state itself needs more tilt than the check bound (a gust's
+        # drag estimate while flying into it): no speed helps, the start is where it is. The
+        # planner checks the tilt 2 % inside max_tilt_rad; spend that margin (the plan's tilt
+        # stays within max_tilt_rad, the tracking reserve of from_vehicle is kept). The next
+        # replan, a second later (supervisor), restores the margin.
+        lim = start_margin_limits(limits, refusal, self.vehicle.max_tilt_rad)
+        if lim is not None:
+            try:
+                traj = attempt(lim, modelled)
+                self.last_fallback = "start_margin"
+                return traj
+            except Error as exc:
+                if _blocked(exc):
+                    raise
+                refusal = exc
+        else:
+            lim = limits
+        if k > 1.0:
+            # The nominal coefficient (k = 1): the model still holds the drag measured at the
+            # start, it no longer over-predicts it on faster headwind legs.
+            nominal = drag_disturbance(dist, self.vehicle, start, velocity_mps, 1.0)
+            try:
+                traj = attempt(lim, nominal)
+                self.last_fallback = "nominal_drag_coeff"
+                return traj
+            except Error as exc:
+                if _blocked(exc):
+                    raise
+        # Last resort (after a rotor failure the derated thrust cannot hold the modelled drag
+        # at cruise): plan holding the drag the vehicle meets at rest in the estimated wind
+        # (the nominal model at v = 0, the vertical drag as estimated), without the model.
+        # Flagged: plans.json "fallback", summary["drag_blind_plans"].
+        rest = disturbance_at_rest(dist, drag_coeff_per_m(self.vehicle), est.wind_mps)
+        traj = attempt(limits, rest)
+        self.last_fallback = "drag_blind"
+        return traj
 
     def reroute(self, start, goal) -> np.ndarray:
         """A* waypoints from `start` to `goal` (the scenario's search parameters)."""

@@ -570,6 +570,8 @@ def _assemble(
         "battery_cutoff_margin_s": float(verdict.cutoff_margin_s),
         "replans": len(route_plans) - 1,
         "failed_replans": len(failed),
+        # Plans made without the drag model (the last resort when no drag-aware plan exists).
+        "drag_blind_plans": sum(r.fallback == "drag_blind" for r in route_plans),
         "max_replan_time_us": float(max(replan_us)) if replan_us else 0.0,
         "first_plan_time_us": float(plans[0].replan_time_us),
         "max_wind_mps": float(np.max(np.linalg.norm(log["wind_true"], axis=1))),

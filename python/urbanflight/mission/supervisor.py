@@ -101,6 +101,9 @@ class PlanRecord:
     weight_error_ratio: float = 0.0  # the estimator's m_model / m_true - 1 when it was made
     failed_rotors: list = field(default_factory=list)  # rotors known failed when it was made
     kind: str = "route"
+    # How the planner got it when the drag-aware plan was refused (MissionPlanner.last_fallback):
+    # "", "start_margin", "nominal_drag_coeff" or "drag_blind" (docs/mission.md).
+    fallback: str = ""
 
 
 class _MissionProgress:
@@ -258,6 +261,7 @@ class MissionSupervisor:
                 weight_error_ratio=float(self.loop.weight_error_ratio),
                 failed_rotors=list(self.known_failed),
                 kind=kind,
+                fallback=getattr(self.planner, "last_fallback", "") if kind == "route" else "",
             )
         )
         if isinstance(traj, DownwindTrajectory):
@@ -325,7 +329,13 @@ class MissionSupervisor:
         first_us = (time.perf_counter_ns() - t0_wall) / 1e3
         self.plans.append(
             PlanRecord(
-                t_first, traj, first_idx, dist0, first_us, weight_error_ratio=float(loop.weight_error_ratio)
+                t_first,
+                traj,
+                first_idx,
+                dist0,
+                first_us,
+                weight_error_ratio=float(loop.weight_error_ratio),
+                fallback=getattr(self.planner, "last_fallback", ""),
             )
         )
         loop.set_reference(traj._core, t_first)
@@ -478,6 +488,10 @@ class MissionSupervisor:
         us = (time.perf_counter_ns() - w0) / 1e3
         if ok:
             self._record(new, t, idx, dist, us, "route")
+            if self.plans[-1].fallback == "start_margin":
+                # Planned in the tilt check margin for the start's drag: replan again soon, with the
+                # margin, once the start transient is flown.
+                self.next_replan = min(self.next_replan, t + 1.0)
             if self.bar is not None:
                 self.bar.replanned(t + new.duration)
         self._enter(
