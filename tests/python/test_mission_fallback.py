@@ -10,14 +10,16 @@ urbanflight.dynamics.body_drag_accel at the planned velocity and attitude."""
 from __future__ import annotations
 
 import copy
+import json
 import math
 
 import numpy as np
 import pytest
 
-from urbanflight import montecarlo
+from urbanflight import mission, montecarlo
 from urbanflight._core import Error
 from urbanflight.dynamics import body_drag_accel
+from urbanflight.mission import planner as mission_planner
 from urbanflight.mission.adapt import drag_coeff_per_m, drag_disturbance
 from urbanflight.mission.planner import disturbance_at_rest, start_state
 from urbanflight.mission.run import build_supervisor
@@ -152,3 +154,33 @@ def test_run19_flies_with_the_drag_model_and_tracks(run19):
     assert rec["status"] == "passed", rec["criteria"]
     assert rec["summary"]["drag_blind_plans"] == 0
     assert rec["summary"]["rms_position_error_m"] < 0.5
+
+
+def test_a_drag_blind_plan_is_flagged_in_the_plan_record_the_summary_and_plans_json(monkeypatch, tmp_path):
+    """When no drag-aware plan exists (here: the planner made to refuse every plan with a drag
+    model), the mission flies the drag-blind plan and says so: the plan record's fallback,
+    summary["drag_blind_plans"] and plans.json."""
+    real = mission_planner.plan_with_speed_fallback
+
+    def refuse_the_model(waypoints, limits, obstacles, start, disturbance, **kw):
+        if np.any(np.asarray(disturbance.drag_coeff_per_m) > 0.0):
+            msg = "max_tilt_rad: refused here"
+            raise Error(msg)
+        return real(waypoints, limits, obstacles, start, disturbance, **kw)
+
+    monkeypatch.setattr(mission_planner, "plan_with_speed_fallback", refuse_the_model)
+    s = mission.default_scenario()
+    s.wind.urban = False
+    s.wind.gusts = False
+    s.wind.constant_mps = [3.0, 0.0, 0.0]
+    s.route.waypoints_m = [[0.0, 0.0, 20.0], [40.0, 0.0, 20.0]]
+    s.mission.duration_limit_s = 20.0
+    s.validate()
+    result = mission.run_mission(s, seed=0)
+    route = [p for p in result.plans if p.kind == "route"]
+    assert route
+    assert all(p.fallback == "drag_blind" for p in route)
+    assert result.summary["drag_blind_plans"] == len(route)
+    mission.write_outputs(result, tmp_path / "out", figures=False, mcap=False, html=False)
+    doc = json.loads((tmp_path / "out" / "plans.json").read_text())
+    assert [p["fallback"] for p in doc["plans"] if p["kind"] == "route"] == ["drag_blind"] * len(route)
