@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <random>
 #include <string_view>
@@ -88,12 +89,41 @@ double time_plan_ns(Planner& planner, const std::vector<Vec3>& w, Trajectory* tr
 
 int main(int argc, char** argv) {
   // `bench_planner_routes --once`: plan each route once (for callgrind instruction counts).
-  const bool once = argc > 1 && std::string_view(argv[1]) == "--once";
+  bool once = argc > 1 && std::string_view(argv[1]) == "--once";
+  // `bench_planner_routes --durations`: each distribution route's duration and a checksum of
+  // its sampled positions (to compare two builds: a speed-up must not move them).
+  const bool durations = argc > 1 && std::string_view(argv[1]) == "--durations";
   const PlannerLimits lim = PlannerLimits::from_vehicle(s1000());
+  // `bench_planner_routes --scaling N`: plan one street grid and one random-turn route of N
+  // waypoints once each with the 10 000-waypoint planner (callgrind instructions per waypoint).
+  if (argc > 2 && std::string_view(argv[1]) == "--scaling") {
+    const int n = std::max(2, std::atoi(argv[2]));
+    const int reps = argc > 3 ? std::max(0, std::atoi(argv[3])) : 0;  // timed plans per route
+    auto p = std::make_unique<Planner>(lim, PlannerOptions{}, 10000);
+    auto tr = std::make_unique<Trajectory>(Trajectory::for_waypoints(10000));
+    std::mt19937_64 g(23);
+    int bad = 0;
+    for (int i = 0; i < 2; ++i) {
+      const std::vector<Vec3> w = i == 0 ? street_grid(g, n) : random_turns(g, n);
+      Status s;
+      const double ns = time_plan_ns(*p, w, tr.get(), reps, &s);
+      bad += s.is_ok() ? 0 : 1;
+      const PlannerDiagnostics& d = tr->diagnostics();
+      std::printf(
+          "%s route of %d waypoints: %s, %d attempts, %d corner designs, %d leg solves, %d corner "
+          "speeds, %.17g s",
+          i == 0 ? "street grid" : "random-turn", n, s.is_ok() ? "planned" : s.message(), d.attempts,
+          d.corners_designed, d.legs_solved, d.speed_updates, tr->duration());
+      if (reps > 0) std::printf(", median %.2f us per waypoint", ns / 1e3 / (n - 1));
+      std::printf("\n");
+    }
+    return bad;
+  }
   auto planner = std::make_unique<Planner>(lim);
   auto traj = std::make_unique<Trajectory>();
   std::mt19937_64 rng(11);
   const int routes = once ? 20 : 200;
+  if (durations) once = true;
   std::vector<double> per_route, grid_t, turns_t;
   int failed = 0;
   char first_failure[160] = "";
@@ -106,6 +136,15 @@ int main(int argc, char** argv) {
     if (!s.is_ok()) {
       if (failed++ == 0) std::snprintf(first_failure, sizeof first_failure, "%.150s", s.message());
       continue;
+    }
+    if (durations) {
+      double sum = 0.0;
+      TrajectorySample smp;
+      for (int j = 0; j <= 200; ++j) {
+        traj->sample(traj->duration() * j / 200.0, &smp);
+        sum += smp.position_m.sum() + smp.body_rate_radps.sum();
+      }
+      std::printf("route %d: %.17g s, checksum %.17g\n", i, traj->duration(), sum);
     }
     if (once) continue;
     flight_s += traj->duration();

@@ -320,6 +320,7 @@ void init_planning(py::module_& m) {
                                d["clearance_retries"] = g.clearance_retries;
                                d["corners_designed"] = g.corners_designed;
                                d["legs_solved"] = g.legs_solved;
+                               d["speed_updates"] = g.speed_updates;
                                d["compute_time_s"] = g.compute_time_s;
                                if (g.bindings) {
                                  py::list b;

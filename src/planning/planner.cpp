@@ -29,8 +29,10 @@ Planner::Planner(const PlannerLimits& limits, const PlannerOptions& options, int
   merged_leg_.assign(n, 0);
   merged_s_.assign(n, 0.0);
   resume_.resize(n + 1);
-  prev_speed_.assign(n + 1, 0.0);
+  back_speed_.assign(n + 1, 0.0);
   node_dirty_.assign(n + 1, 0);
+  dirty_nodes_.assign(n + 1, 0);
+  dirty_legs_.assign(n + 1, 0);
 }
 
 Status PlannerOptions::validate() const noexcept {
@@ -262,6 +264,7 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
     }
     diag.corners_designed = corners_designed_;
     diag.legs_solved = legs_solved_;
+    diag.speed_updates = speed_updates_;
     diag.compute_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     out->set_diagnostics(diag);
     return s;
@@ -270,8 +273,25 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
   // each failing leg at most 6 times (7 for a steep leg that falls back to the fixed yaw):
   // bounded by 6 attempts per node.
   const int max_attempts = 6 * node_count_ + 10;
+  // What a retry changed, for the next build (at most two entries per attempt; the lists are
+  // emptied by every build, so they never fill: a full list would only mean a full build).
+  auto mark_node = [&](int k) {
+    if (node_dirty_[k]) return;
+    if (dirty_node_count_ >= static_cast<int>(dirty_nodes_.size())) {
+      full_build_ = true;
+      return;
+    }
+    node_dirty_[k] = 1;
+    dirty_nodes_[dirty_node_count_++] = k;
+  };
+  auto mark_leg = [&](int k) {
+    if (dirty_leg_count_ >= static_cast<int>(dirty_legs_.size()))
+      full_build_ = true;
+    else
+      dirty_legs_[dirty_leg_count_++] = k;
+  };
   full_build_ = true;
-  corners_designed_ = legs_solved_ = 0;
+  corners_designed_ = legs_solved_ = speed_updates_ = 0;
   for (int attempt = 0; attempt < max_attempts; ++attempt) {
     int which = -1;
     ++diag.attempts;
@@ -289,7 +309,7 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
       if (corner < 0) return finish(status);
       nodes_[corner].forced_stop = true;
       ++diag.clearance_retries;
-      node_dirty_[corner] = 1;
+      mark_node(corner);
       dirty_leg_ = std::min(dirty_leg_, corner - 1);
       continue;
       // ---- end of the clearance hook ----
@@ -302,7 +322,7 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
         nd.bank_scale *= 0.7;
       else
         nd.forced_stop = true;
-      node_dirty_[which] = 1;
+      mark_node(which);
       dirty_leg_ = std::min(dirty_leg_, which - 1);
     } else {
       ++diag.leg_retries;
@@ -314,12 +334,13 @@ Status Planner::plan(const Vec3* waypoints, int n, const StartState& start,
       // Both its corners become stops (designed again), and the route from the corner before.
       if (!lg.vertical && std::abs(lg.h.z()) > kSteepLegCos) {
         lg.vertical = true;
-        node_dirty_[which] = 1;
-        node_dirty_[which + 1] = 1;
+        mark_node(which);
+        mark_node(which + 1);
         dirty_leg_ = std::min(dirty_leg_, std::max(0, which - 1));
       } else {
         lg.accel_scale *= 0.6;
         if (lg.accel_scale < 0.05) return finish(status);
+        mark_leg(which);
         dirty_leg_ = std::min(dirty_leg_, which);
       }
     }
@@ -423,9 +444,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
   };
 
   // Corners: coordinated turn or stop (reversals, vertical legs, no room).
-  for (int k = 1; k + 1 < K; ++k) {
-    if (!full_build_ && !node_dirty_[k]) continue;  // designed by an earlier attempt, unchanged
-    node_dirty_[k] = 0;
+  auto design_corner = [&](int k) {
     ++corners_designed_;
     Node& nd = nodes_[k];
     const Vec3& u = legs_[k - 1].h;
@@ -436,7 +455,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
               legs_[k].vertical;
     const Vec3 wv = hn - cosd * u;
     if (wv.norm() < 1e-12) nd.stop = true;
-    if (nd.stop) continue;
+    if (nd.stop) return;
     nd.w = wv.normalized();
     // The heading sweeps the arc u -> hn; keep it out of the vertical cone.
     const double th_star = std::atan2(nd.w.z(), u.z());
@@ -447,7 +466,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
     if (th_neg >= 0.0 && th_neg <= nd.turn_angle) zmin = -amp;
     if (std::max(zmax, -zmin) > std::cos(options_.vertical_cone_rad)) {
       nd.stop = true;
-      continue;
+      return;
     }
     double l_max = options_.corner_fraction * std::min(legs_[k - 1].d, legs_[k].d);
     if (obstacles_ != nullptr) {
@@ -458,7 +477,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
       }
       if (shrinks == 10) {
         nd.stop = true;
-        continue;
+        return;
       }
     }
     nd.l_max = l_max;
@@ -472,7 +491,7 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
     const TurnLimits tl = corner_limits(nd);
     if (!(tl.bank_cap > 1e-3) || !(tl.rate_budget > 0.05 * c.rate)) {
       nd.stop = true;
-      continue;
+      return;
     }
     // Street grids repeat corners: a previous corner with the same turn angle, room and
     // bank scale (hence the same turn limits) has the same fastest fitting turn.
@@ -491,16 +510,28 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
       nd.v_turn_max = max_turn_speed(nd.turn_angle, l_max, corner_cap(k) * (1.0 - m), tl, &nd.shape);
     }
     if (nd.v_turn_max < 0.1) nd.stop = true;
+  };
+  if (full_build_) {
+    for (int i = 0; i < dirty_node_count_; ++i) node_dirty_[dirty_nodes_[i]] = 0;
+    dirty_node_count_ = dirty_leg_count_ = 0;
+    for (int k = 1; k + 1 < K; ++k) design_corner(k);
+  } else {
+    // Only the corners a retry changed (ascending: a corner's design may reuse an earlier one's).
+    std::sort(dirty_nodes_.begin(), dirty_nodes_.begin() + dirty_node_count_);
+    for (int i = 0; i < dirty_node_count_; ++i) {
+      const int k = dirty_nodes_[i];
+      if (k >= 1 && k + 1 < K) design_corner(k);
+    }
   }
 
-  // Corner speeds: forward and backward passes so that no straight part needs a
-  // velocity reversal (ERRATA 7, with the jerk-limited stopping distance).
-  for (int k = 0; k + 1 < K; ++k) {
+  // Leg limits: they depend on the leg's direction, the limits and the disturbance only, so
+  // they are computed once per plan() (at the full build) and scaled by the leg's accel_scale;
+  // a leg retry rescales its one leg.
+  auto scale_leg = [&](int k) {
     Leg& lg = legs_[k];
-    leg_limits(leg_lims(k), c, dist, lg.h, 0.0, 0.0, &lg.a_lim, &lg.j_lim, &lg.s_lim);
-    lg.a_lim *= lg.accel_scale;
-    lg.j_lim *= lg.accel_scale;
-    lg.s_lim *= lg.accel_scale;
+    lg.a_lim = lg.a_raw * lg.accel_scale;
+    lg.j_lim = lg.j_raw * lg.accel_scale;
+    lg.s_lim = lg.s_raw * lg.accel_scale;
     if (!(lg.a_lim > 1e-3) || !(lg.j_lim > 1e-3)) {
       LegBinding why;
       double a_raw, j_raw, s_raw;
@@ -513,9 +544,28 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
                              "limits and the disturbance estimate",
                              limit_field(accel ? why.accel : why.jerk), name, accel ? lg.a_lim : lg.j_lim,
                              accel ? "m/s^2" : "m/s^3", accel ? "acceleration" : "jerk");
-      return Outcome::kFail;
+      return false;
     }
+    return true;
+  };
+  if (full_build_) {
+    for (int k = 0; k + 1 < K; ++k) {
+      Leg& lg = legs_[k];
+      leg_limits(leg_lims(k), c, dist, lg.h, 0.0, 0.0, &lg.a_raw, &lg.j_raw, &lg.s_raw);
+      if (!scale_leg(k)) return Outcome::kFail;
+    }
+  } else {
+    for (int i = 0; i < dirty_leg_count_; ++i)
+      if (dirty_legs_[i] + 1 < K && !scale_leg(dirty_legs_[i])) return Outcome::kFail;
   }
+
+  // Corner speeds: backward and forward passes so that no straight part needs a velocity
+  // reversal (ERRATA 7, with the jerk-limited stopping distance):
+  //   back[K-1] = cap[K-1], back[k] = min(cap[k], reach(back[k+1], leg k)), k = K-2 .. 1,
+  //   speed[1] = min(back[1], reach(max(0, v_start), leg 0)),
+  //   speed[k] = min(back[k], reach(speed[k-1], leg k-1)), k = 2 .. K-1.
+  // A retry recomputes them from the corners and legs it changed only, as long as a value
+  // changes: the same numbers as full passes, at a cost independent of the route's length.
   auto turn_at = [&](int k) { return k > 0 && k + 1 < K && !nodes_[k].stop; };
   auto straight_len = [&](int k) {
     double len = legs_[k].d;
@@ -524,26 +574,59 @@ Planner::Outcome Planner::build(Trajectory* out, Status* status, int* which) noe
     return std::max(0.0, len);
   };
   const double start_speed = speed_[0];
-  for (int k = 1; k < K; ++k) speed_[k] = turn_at(k) ? std::min(nodes_[k].v_turn_max, corner_cap(k)) : 0.0;
-  for (int k = K - 2; k >= 1; --k)
-    speed_[k] = std::min(speed_[k], snap_reach_speed(speed_[k + 1], straight_len(k), legs_[k].a_lim,
-                                                     legs_[k].j_lim, legs_[k].s_lim));
-  for (int k = 0; k + 1 < K; ++k) {
-    const double v_from = k == 0 ? std::max(0.0, start_speed) : speed_[k];
-    speed_[k + 1] = std::min(speed_[k + 1], snap_reach_speed(v_from, straight_len(k), legs_[k].a_lim,
-                                                             legs_[k].j_lim, legs_[k].s_lim));
-  }
-  speed_[0] = start_speed;
+  auto back_at = [&](int k) {  // k in [1, K)
+    ++speed_updates_;
+    const double cap = turn_at(k) ? std::min(nodes_[k].v_turn_max, corner_cap(k)) : 0.0;
+    if (k + 1 >= K) return cap;
+    return std::min(cap, snap_reach_speed(back_speed_[k + 1], straight_len(k), legs_[k].a_lim, legs_[k].j_lim,
+                                          legs_[k].s_lim));
+  };
+  auto forward_at = [&](int k) {  // k in [1, K)
+    ++speed_updates_;
+    const double v_from = k == 1 ? std::max(0.0, start_speed) : speed_[k - 1];
+    return std::min(back_speed_[k], snap_reach_speed(v_from, straight_len(k - 1), legs_[k - 1].a_lim,
+                                                     legs_[k - 1].j_lim, legs_[k - 1].s_lim));
+  };
   // The first leg to emit: every leg before it has the inputs of the last build (its entry
   // and exit speeds, its limits, the turn after it), so it would come out the same.
   int k0 = 0;
-  if (!full_build_) {
-    k0 = std::min(std::max(0, dirty_leg_), emitted_legs_);
-    for (int k = 1; k < K && k - 1 < k0; ++k)
-      if (speed_[k] != prev_speed_[k]) k0 = std::min(k0, k - 1);
-    k0 = std::max(0, k0);
+  if (full_build_) {
+    for (int k = K - 1; k >= 1; --k) back_speed_[k] = back_at(k);
+    for (int k = 1; k < K; ++k) speed_[k] = forward_at(k);
+  } else {
+    // Corner j changes cap[j] and the straight lengths of legs j-1 and j; leg j its limits.
+    int b_lo = K, b_hi = 0, f_lo = K, f_hi = 0;
+    for (int i = 0; i < dirty_node_count_; ++i) {
+      const int j = dirty_nodes_[i];
+      b_lo = std::min(b_lo, j - 1), b_hi = std::max(b_hi, j);
+      f_lo = std::min(f_lo, j), f_hi = std::max(f_hi, j + 1);
+    }
+    for (int i = 0; i < dirty_leg_count_; ++i) {
+      const int j = dirty_legs_[i];
+      b_lo = std::min(b_lo, j), b_hi = std::max(b_hi, j);
+      f_lo = std::min(f_lo, j + 1), f_hi = std::max(f_hi, j + 1);
+    }
+    b_lo = std::max(b_lo, 1), b_hi = std::min(b_hi, K - 1);
+    for (int k = b_hi; k >= 1; --k) {
+      const double v = back_at(k);
+      const bool changed = v != back_speed_[k];
+      back_speed_[k] = v;
+      if (changed) f_lo = std::min(f_lo, k);
+      if (k <= b_lo && !changed) break;  // below: inputs and the value they start from unchanged
+    }
+    f_lo = std::max(f_lo, 1), f_hi = std::min(std::max(f_hi, b_hi), K - 1);
+    int first_changed = K;
+    for (int k = f_lo; k < K; ++k) {
+      const double v = forward_at(k);
+      const bool changed = v != speed_[k];
+      speed_[k] = v;
+      if (changed) first_changed = std::min(first_changed, k);
+      if (k >= f_hi && !changed) break;  // above: likewise
+    }
+    k0 = std::max(0, std::min({std::max(0, dirty_leg_), emitted_legs_, first_changed - 1}));
   }
-  for (int k = 0; k < K; ++k) prev_speed_[k] = speed_[k];
+  for (int i = 0; i < dirty_node_count_; ++i) node_dirty_[dirty_nodes_[i]] = 0;
+  dirty_node_count_ = dirty_leg_count_ = 0;
   full_build_ = false;
   dirty_leg_ = K;
 

@@ -44,6 +44,26 @@ std::vector<Vec3> street_grid(std::mt19937_64& rng, int n) {
   return w;
 }
 
+// Random turns: headings change by up to +-150 deg, legs log-uniform over 5-200 m, climbs of
+// up to +-5 m per leg (benchmarks/bench_planner_routes.cpp): many of its corners and legs are
+// retried (lower bank, stop, lower acceleration), unlike the street grid's.
+std::vector<Vec3> random_turns(std::mt19937_64& rng, int n) {
+  std::uniform_real_distribution<double> dpsi(-150.0 * kPi / 180.0, 150.0 * kPi / 180.0), u(0.0, 1.0),
+      dz(-5.0, 5.0);
+  std::vector<Vec3> w;
+  Vec3 p(0.0, 0.0, 30.0);
+  double psi = 0.0;
+  w.push_back(p);
+  for (int i = 1; i < n; ++i) {
+    psi += dpsi(rng);
+    const double L = 5.0 * std::pow(40.0, u(rng));
+    p += Vec3(L * std::cos(psi), L * std::sin(psi), 0.0);
+    p.z() = std::clamp(p.z() + dz(rng), 10.0, 60.0);
+    w.push_back(p);
+  }
+  return w;
+}
+
 struct PlanRun {
   Status status;
   PlannerDiagnostics diag;
@@ -140,4 +160,40 @@ TEST(PlannerScaling, RoutesBeyondTheCapacityAreRefusedByName) {
   auto fit = std::make_unique<Trajectory>(Trajectory::for_waypoints(200));
   EXPECT_TRUE(ok(
       big.plan(w2.data(), 200, StartState::at_rest(w2[0], 0.0), DisturbanceEstimate{}, nullptr, fit.get())));
+}
+
+// Each retry of a long route changes one corner or leg. The corner speeds (the backward and
+// forward passes of snap_reach_speed, the arithmetic between the retry and the re-emission)
+// are recomputed from there only as far as they change: a full pass per attempt made the
+// cost per waypoint grow with N (946 attempts x 2 x 10 000 corner speeds on this kind of
+// route, 8x the instructions per waypoint of a 10-waypoint route). Counted, not timed: the
+// corner speeds computed per waypoint on 10 000 retried waypoints stay within 1.5x of the
+// short routes'.
+TEST(PlannerScaling, RetriesOfALongRouteRecomputeOnlyTheCornerSpeedsTheyChange) {
+  constexpr int kN = 10000;
+  auto planner = std::make_unique<Planner>(test_support::s1000_limits(), PlannerOptions{}, kN);
+  auto tr = std::make_unique<Trajectory>(Trajectory::for_waypoints(kN));
+  std::mt19937_64 rng(9);
+  const std::vector<Vec3> big = random_turns(rng, kN);
+  const PlanRun r = plan_route(*planner, tr.get(), big);
+  ASSERT_TRUE(ok(r.status));
+  // The route exercises retries (else the count below proves nothing).
+  ASSERT_GT(r.diag.turn_retries + r.diag.leg_retries, 200) << r.diag.attempts << " attempts";
+  EXPECT_GT(r.diag.speed_updates, 0);
+  long short_updates = 0, short_legs = 0;
+  for (int i = 0; i < 100; ++i) {
+    const std::vector<Vec3> w = random_turns(rng, 10);
+    const PlanRun q = plan_route(*planner, tr.get(), w);
+    if (!q.status.is_ok()) continue;
+    short_updates += q.diag.speed_updates;
+    short_legs += 9;
+  }
+  ASSERT_GT(short_legs, 800);
+  const double per_wp_short = static_cast<double>(short_updates) / static_cast<double>(short_legs);
+  const double per_wp_long = static_cast<double>(r.diag.speed_updates) / (kN - 1);
+  EXPECT_LE(per_wp_long, 1.5 * per_wp_short)
+      << r.diag.speed_updates << " corner speeds over " << r.diag.attempts << " attempts on " << kN
+      << " waypoints; " << short_updates << " over " << short_legs << " legs of short routes";
+  // Full passes computed 2 (K - 1) corner speeds per attempt: far above this.
+  EXPECT_LT(r.diag.speed_updates, 4L * kN);
 }

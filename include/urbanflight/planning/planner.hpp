@@ -90,6 +90,7 @@ class Planner {
     bool vertical = false;
     double accel_scale = 1.0;
     double a_lim = 0.0, j_lim = 0.0, s_lim = 0.0;  // s_lim: snap (snap_profile.hpp)
+    double a_raw = 0.0, j_raw = 0.0, s_raw = 0.0;  // the same before accel_scale (once per plan())
     double v_cap = 0.0;  // speed cap: max_speed_mps, lowered by a drag model (drag_speed_cap)
   };
   enum class Outcome { kOk, kFail, kRetryTurn, kRetryLeg };
@@ -116,13 +117,21 @@ class Planner {
     double t = 0.0, v_entry = 0.0, a_entry = 0.0, entry_offset = 0.0;
     Vec3 entry = Vec3::Zero(), prev_ev = Vec3::UnitX();
   };
-  std::vector<Resume> resume_;      // at the start of each leg's emission (last build)
-  std::vector<double> prev_speed_;  // corner speeds of the last build
-  std::vector<char> node_dirty_;    // corners to design again
+  std::vector<Resume> resume_;  // at the start of each leg's emission (last build)
+  // Corner speeds: speed_ is the forward pass over back_speed_, the backward pass. A retry
+  // changes one corner or leg, so both passes are updated from the changed corners and legs
+  // only, as far as a value changes (the corners and legs listed below, at most a few per
+  // attempt): a full pass per attempt would make the route's cost grow with N^2.
+  std::vector<double> back_speed_;
+  std::vector<char> node_dirty_;  // corners to design again
+  std::vector<int> dirty_nodes_;  // the same as a list (capacity max_waypoints_ + 1)
+  std::vector<int> dirty_legs_;   // legs whose accel_scale changed since the last build
+  int dirty_node_count_ = 0, dirty_leg_count_ = 0;
   bool full_build_ = true;
   int dirty_leg_ = 0;                           // first leg whose own limits or turn changed
   int emitted_legs_ = 0;                        // legs whose Resume entry is valid
   int corners_designed_ = 0, legs_solved_ = 0;  // PlannerDiagnostics of the current plan()
+  int speed_updates_ = 0;                       // corner speeds computed (PlannerDiagnostics)
   StartState start_{};
   bool start_moving_ = false;
   double start_accel_ = 0.0;

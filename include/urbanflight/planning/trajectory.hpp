@@ -136,6 +136,7 @@ struct PlannerDiagnostics {
   // and the route is re-emitted from the first changed leg), so these stay ~ the route's size.
   int corners_designed = 0;     // corner designs (max_turn_speed searches or cache hits)
   int legs_solved = 0;          // straight-leg minimum-time solves
+  int speed_updates = 0;        // corner speeds computed by the backward and forward passes
   double compute_time_s = 0.0;  // wall time of plan() (steady clock)
   bool bindings = false;        // Segment::binding filled (PlannerOptions::explain_bindings)
 };
