@@ -105,19 +105,46 @@ double turn_use(const Segment& seg, const TurnFrame& fr, const DisturbanceEstima
   return std::max(limit_use_of(m, c), alpha_use(a.body_rate_radps, b.body_rate_radps, tb - ta, c));
 }
 
+// turn_use at t and at its mirror image T - t: the mirror's states at T - t -+ delta and
+// T - t are the mirror images of those at t +- delta and t, so each pair of states comes from
+// one evaluation of the first half's heading (turn_check_pair). For t + delta within the first
+// half; else the two uses separately.
+void turn_use_pair(const Segment& seg, const TurnFrame& fr, const DisturbanceEstimate& d, const Checks& c,
+                   double t, double* use_t, double* use_mirror) noexcept {
+  const double T = seg.duration();
+  const double ta = std::max(0.0, t - kAlphaStepS), tb = t + kAlphaStepS;
+  if (!(t >= 0.0 && tb <= seg.turn->half_s)) {
+    *use_t = turn_use(seg, fr, d, c, t);
+    *use_mirror = turn_use(seg, fr, d, c, T - t);
+    return;
+  }
+  CheckState a, a_m, b, b_m, m, m_m;  // *_m: at T - ta, T - tb, T - t
+  turn_check_pair(seg, fr, d, ta, &a, &a_m);
+  turn_check_pair(seg, fr, d, tb, &b, &b_m);
+  turn_check_pair(seg, fr, d, t, &m, &m_m);
+  *use_t = std::max(limit_use_of(m, c), alpha_use(a.body_rate_radps, b.body_rate_radps, tb - ta, c));
+  *use_mirror =
+      std::max(limit_use_of(m_m, c), alpha_use(b_m.body_rate_radps, a_m.body_rate_radps, tb - ta, c));
+}
+
 }  // namespace
 
 // A turn at its bank switch times and uniform points (each with its mirror image in the
-// second half, from one evaluation of the first half), then a refinement around the
-// most used point (as verify_uniform).
+// second half, from one evaluation of the first half: turn_use_pair), then a refinement
+// around the most used point (as verify_uniform).
 bool verify_turn(const Segment& seg, const DisturbanceEstimate& d, const Checks& c) noexcept {
   const TurnShape& s = *seg.turn;
   const double T = seg.duration();
   const TurnFrame fr = turn_frame(seg, d);
   auto use = [&](double t) { return turn_use(seg, fr, d, c, t); };
+  auto pair_over = [&](double t) {  // t or its mirror image over the limits
+    double u, u_m;
+    turn_use_pair(seg, fr, d, c, t, &u, &u_m);
+    return u > 1.0 || u_m > 1.0;
+  };
   // The bank switch times (where the roll acceleration jumps) and their mirror images.
   for (double t : {s.bank.t1, s.bank.t2, s.bank.t3, s.half_s}) {
-    if (use(t) > 1.0 || use(T - t) > 1.0) return false;
+    if (pair_over(t)) return false;
   }
   // Both sides of every knot of the bank-in (the heading's third derivative, hence the
   // angular acceleration, jumps there, and the switches t1, t2 are knots): the angular
@@ -126,18 +153,20 @@ bool verify_turn(const Segment& seg, const DisturbanceEstimate& d, const Checks&
     for (double side : {-2.0 * kAlphaStepS, 2.0 * kAlphaStepS}) {
       const double t = s.knot_t[k] + side;
       if (t < 0.0 || t > s.half_s) continue;
-      if (use(t) > 1.0 || use(T - t) > 1.0) return false;
+      if (pair_over(t)) return false;
     }
   }
-  // Uniform points t_n = n T / 31, n = 0..31.
+  // Uniform points t_n = n T / 31, n = 0..31: t_31-n is the mirror image of t_n.
   constexpr int kPoints = 32;
+  double uses[kPoints];
   double worst = -1.0, worst_t = 0.0;
   const double step = T / (kPoints - 1);
+  for (int n = 0; n < kPoints / 2; ++n) {
+    turn_use_pair(seg, fr, d, c, step * n, &uses[n], &uses[kPoints - 1 - n]);
+    if (uses[n] > 1.0 || uses[kPoints - 1 - n] > 1.0) return false;
+  }
   for (int n = 0; n < kPoints; ++n) {
-    const double t = step * n;
-    const double u = use(t);
-    if (u > 1.0) return false;
-    if (u > worst) worst = u, worst_t = t;
+    if (uses[n] > worst) worst = uses[n], worst_t = step * n;
   }
   if (!(T > 0.0)) return true;
   return refine_peak(use, std::max(0.0, worst_t - step), std::min(T, worst_t + step), 12) <= 1.0 &&
@@ -181,6 +210,27 @@ TurnIntervalBounds turn_interval_bounds(const TurnShape& s, double ta, double tb
       const double lo = s.knot_t[k], hi = s.knot_t[k + 1];
       const double oa = std::max(a, lo), ob = std::min(b, hi);
       if (ob < oa) continue;
+      if (ob == oa) {  // a single point (an interval's end at a knot): the derivatives there,
+        // with the arithmetic of shift_piece and derivative_range on [oa, oa] (no root search)
+        const double* c = s.theta[k].c;
+        const double x = oa - lo;
+        static constexpr double kBinom[6][6] = {{1, 0, 0, 0, 0, 0}, {1, 1, 0, 0, 0, 0}, {1, 2, 1, 0, 0, 0},
+                                                {1, 3, 3, 1, 0, 0}, {1, 4, 6, 4, 1, 0}, {1, 5, 10, 10, 5, 1}};
+        double dv[3];
+        for (int j = 1; j <= 3; ++j) {
+          double sum = 0.0, pw = 1.0;
+          for (int m = j; m < 6; ++m) {
+            sum += kBinom[m][j] * c[m] * pw;
+            pw *= x;
+          }
+          const double f = j == 1 ? 1.0 : j == 2 ? 2.0 : 6.0;
+          dv[j - 1] = std::abs(f * sum);
+        }
+        m1 = std::max(m1, dv[0]);
+        m2 = std::max(m2, dv[1]);
+        m3 = std::max(m3, dv[2]);
+        continue;
+      }
       if (knot_max != nullptr && oa == lo && ob == hi) {  // the whole knot piece: its ranges
         m1 = std::max(m1, knot_max[k][0]);
         m2 = std::max(m2, knot_max[k][1]);
@@ -307,12 +357,22 @@ bool between_ok(const Segment& seg, const DisturbanceEstimate& d, const Checks& 
       if (seg.turn->bank.t3 > 0.0)
         for (int k = 0; k < kTurnKnots; ++k)
           for (int j = 0; j < 3; ++j) knot_max[k][j] = max_abs_derivative(seg.turn->theta[k], j + 1);
+      // A whole grid interval of the second half is the mirror image of a first-half one,
+      // whose ends are the first half's grid points exactly (grid[n - 1 - j] mirrors grid[j]):
+      // bounded there, a bank-in knot piece is recognised as whole (its precomputed ranges)
+      // instead of as the rounded image T - (T - knot) (Taylor shift and three derivative
+      // ranges each). The sub-intervals of a halving keep the general mirroring.
+      int cur = 0;
       auto bounds = [&](double ta, double tb) {
+        const int mirror = n - 2 - cur;
+        if (cur > mirror && ta == grid[cur] && tb == grid[cur + 1])
+          return turn_interval_bounds(*seg.turn, grid[mirror], grid[mirror + 1], T, knot_max);
         return turn_interval_bounds(*seg.turn, ta, tb, T, knot_max);
       };
       Vec3 fa = f_at(grid[0]);
       for (int i = 0; i + 1 < n; ++i) {
         const Vec3 fb = f_at(grid[i + 1]);
+        cur = i;
         if (grid[i + 1] > grid[i] && !interval_ok(bounds, grid[i], grid[i + 1], fa, fb)) return false;
         fa = fb;
       }
