@@ -31,8 +31,10 @@ PolyPiece shift_piece(const PolyPiece& p, double a, double b) noexcept {
 namespace {
 
 // Bounds of one interval [0, D] of the (shifted) piece with the disturbance at its start.
+// with_tilt: also the largest tilt of a control point (an angle: atan2 and hypot per point), which
+// only explanations read (the acceptance uses the cone test).
 bool bound_interval(const PolyPiece& pc, const Vec3& h, const PieceDisturbance& d, const PieceLimits& lim,
-                    PieceBounds* o) noexcept {
+                    bool with_tilt, PieceBounds* o) noexcept {
   const double D = std::max(0.0, pc.duration_s);
   // s''(t) = A0 + A1 t + A2 t^2 + A3 t^3; f(t) = s''(t) h + q0 - r t (eq. 17).
   const double A[4] = {2.0 * pc.c[2], 6.0 * pc.c[3], 12.0 * pc.c[4], 20.0 * pc.c[5]};
@@ -70,7 +72,7 @@ bool bound_interval(const PolyPiece& pc, const Vec3& h, const PieceDisturbance& 
     const double n = x.norm();
     b_max = std::max(b_max, n);
     cone = cone && x.z() >= n * cos_req;
-    tilt_hi = std::max(tilt_hi, std::atan2(std::hypot(x.x(), x.y()), x.z()));
+    if (with_tilt) tilt_hi = std::max(tilt_hi, std::atan2(std::hypot(x.x(), x.y()), x.z()));
   }
   f_hi = std::min(f_hi, b_max);
   o->f_lo = f_lo;
@@ -157,7 +159,7 @@ bool bound_rec(const PolyPiece& p, double ta, double tb, const Vec3& h, const Pi
   ds.wc0 = d.wc0 + wa * (d.wc1 - d.wc0);
   ds.wc1 = d.wc0 + wb * (d.wc1 - d.wc0);
   PieceBounds b;
-  if (bound_interval(shift_piece(p, ta, tb), h, ds, lim, &b)) {
+  if (bound_interval(shift_piece(p, ta, tb), h, ds, lim, complete, &b)) {
     merge(b, o);
     return true;
   }

@@ -31,8 +31,8 @@ struct PieceDisturbance {
 struct PieceBounds {
   double f_lo = 0.0, f_hi = 0.0;  // thrust range (f_hi: also max |Bezier control point|)
   bool in_tilt_cone = false;      // every Bezier control point of f inside the tilt cone
-  double tilt_hi = 0.0;           // largest tilt of a Bezier control point (>= the tilt over the piece)
-  double conditioning_lo = 0.0;   // min |e3 x h|
+  double tilt_hi = 0.0;  // largest tilt of a Bezier control point (>= the tilt over the piece; with out only)
+  double conditioning_lo = 0.0;                       // min |e3 x h|
   double rate = 0.0, air_rate = 0.0, yaw_rate = 0.0;  // |omega|, |omega - R^T omega_c|, |omega_z|
   double roll_accel = 0.0, yaw_accel = 0.0;           // |(alpha_x, alpha_y)|, |alpha_z|
 };
