@@ -82,13 +82,24 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     check(pe[k] >= m.avionics_power_w - 1e-9, "electrical power below the avionics draw", msg);
     check(pp[k] >= 0.0, "negative profile power", msg);
     const PowerSample one = required_power_at(v, m, d, tau[k], vel[k], acc[k]);
-    // power_profile warm-starts the momentum root from the previous sample and runs the drag
-    // fixed point over blocks of samples (src/power/power_model.cpp), so it agrees with the
-    // one-sample path to rounding, not bit for bit: 1e-9 relative (docs/fuzzing.md).
+    // power_profile warm-starts the momentum root from the previous sample, so with the
+    // estimated drag it agrees with the one-sample path to rounding: 1e-9 relative. With the
+    // airframe's drag both stop the disc-normal fixed point at its tolerance from different
+    // starts (the profile from the previous blocks' drag, src/power/power_model.cpp), so they
+    // agree to that tolerance: the direction within 4e-5 rad, the power within the thrust times
+    // the air speed times that angle plus the thrust's share, over the motor efficiency (the
+    // bound of tests/cpp/test_power_model.cpp expect_profile_matches_samples; docs/fuzzing.md).
+    const double angle = m.drag_source == DragSource::kEstimate ? 0.0 : 4e-5;
+    const double c_max = v.drag_coeff_n_per_mps2.maxCoeff();
+    const double tol_th = angle * (one.thrust_n + c_max * one.airspeed_mps * one.airspeed_mps);
+    const double tol_p =
+        1e-9 * std::max(1.0, std::abs(pe[k])) +
+        (angle * one.thrust_n * (one.airspeed_mps + 1.0) + tol_th * (one.airspeed_mps + 10.0)) /
+            m.motor_efficiency;
     std::snprintf(msg, sizeof msg, "sample %d: profile P %.17g, required_power_at P %.17g (T %g va %g)", k,
                   pe[k], one.electrical_power_w, th[k], va[k]);
-    check(std::abs(one.electrical_power_w - pe[k]) <= 1e-9 * std::max(1.0, std::abs(pe[k])),
-          "required_power_at differs from power_profile", msg);
+    check(std::abs(one.electrical_power_w - pe[k]) <= tol_p, "required_power_at differs from power_profile",
+          msg);
     peak = std::max(peak, pe[k]);
   }
   check(std::isfinite(sum.energy_wh) && std::isfinite(sum.peak_power_w) &&
