@@ -8,6 +8,26 @@
 #include <limits>
 
 namespace urbanflight {
+namespace {
+
+// The SVDs of the rank checks and of the 3-axis pseudo-inverse, of the (rows x n) allocation
+// matrix padded with zeros to a square kMaxRotors x kMaxRotors matrix: the padding adds zero
+// singular values (sorted last) and leaves the pseudo-inverse's top-left n x rows block equal to
+// that of the unpadded matrix, and a square matrix needs no QR preconditioner. The two
+// JacobiSVDs of dynamic shapes this replaces instantiated Eigen's column-pivoting QR
+// preconditioners, most of this unit's compile time before (scripts/tu_times.sh, docs/build.md
+// "Build time"); both uses now share one fixed-size instantiation, which never allocates.
+using PaddedMatrix = Eigen::Matrix<double, kMaxRotors, kMaxRotors>;
+using PaddedSvd = Eigen::JacobiSVD<PaddedMatrix, Eigen::NoQRPreconditioner>;
+
+template <class Block>
+PaddedMatrix padded(const Block& b) noexcept {
+  PaddedMatrix s = PaddedMatrix::Zero();
+  s.topLeftCorner(b.rows(), b.cols()) = b;
+  return s;
+}
+
+}  // namespace
 
 Status ControlAllocator::configure(const VehicleParams& vehicle) noexcept {
   configured_ = false;
@@ -53,7 +73,7 @@ void ControlAllocator::rebuild() noexcept {
   for (int i = 0; i < n; ++i)
     if (failed_[i]) ba.col(i).setZero();
   // Rank check on the active columns: drop yaw first if four axes are not available.
-  Eigen::JacobiSVD<AllocationMatrix> svd(ba);
+  const PaddedSvd svd(padded(ba));
   const auto sv = svd.singularValues();
   yaw_controllable_ = sv(3) > 1e-9 * sv(0);
   roll_pitch_controllable_ = true;
@@ -66,12 +86,11 @@ void ControlAllocator::rebuild() noexcept {
     // independent (e.g. two rotors left): the Gram matrix is singular and its inverse
     // would give NaN thrusts. The SVD's minimum-norm least-squares solve is the
     // pseudo-inverse for any rank (0 when no rotor is left).
-    const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRotors> b3 = ba.topRows<3>();
-    Eigen::JacobiSVD<Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRotors>> svd3(
-        b3, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    PaddedSvd svd3(padded(ba.topRows<3>()), Eigen::ComputeFullU | Eigen::ComputeFullV);
     svd3.setThreshold(1e-9);
     roll_pitch_controllable_ = svd3.rank() == 3;
-    pinv_.leftCols<3>() = svd3.solve(Eigen::Matrix3d::Identity());
+    const Eigen::Matrix<double, kMaxRotors, 3> unit = PaddedMatrix::Identity().leftCols<3>();
+    pinv_.leftCols<3>() = svd3.solve(unit).topRows(n);
   }
 }
 

@@ -8,6 +8,23 @@
 #include <limits>
 
 namespace urbanflight {
+namespace {
+
+// The four singular values of the 4 x n allocation matrix, largest first (0 for the missing
+// ones when n < 4). Padded with zeros to a square kMaxRotors x kMaxRotors matrix, B keeps its
+// singular values (the padding adds zeros, sorted last), and a square matrix needs no QR
+// preconditioner. JacobiSVD<AllocationMatrix> itself (dynamic columns) instantiates Eigen's
+// column-pivoting QR preconditioners, most of this unit's compile time before (scripts/tu_times.sh,
+// docs/build.md "Build time").
+Eigen::Vector4d allocation_singular_values(const AllocationMatrix& b) noexcept {
+  using Square = Eigen::Matrix<double, kMaxRotors, kMaxRotors>;
+  Square s = Square::Zero();
+  s.topLeftCorner(4, b.cols()) = b;
+  const Eigen::JacobiSVD<Square, Eigen::NoQRPreconditioner> svd(s);
+  return svd.singularValues().head<4>();
+}
+
+}  // namespace
 
 Status VehicleParams::validate() const noexcept {
   URBANFLIGHT_RETURN_IF_ERROR(require_positive("mass_kg", mass_kg));
@@ -84,10 +101,9 @@ Status VehicleParams::validate() const noexcept {
 
   // The layout must command thrust, roll, pitch and yaw independently.
   const AllocationMatrix b = allocation_matrix(*this);
-  Eigen::JacobiSVD<AllocationMatrix> svd(b);
-  const auto sv = svd.singularValues();
+  const Eigen::Vector4d sv = allocation_singular_values(b);
   const double tol = 1e-9 * sv(0);
-  if (sv.size() < 4 || sv(3) <= tol) {
+  if (sv(3) <= tol) {
     const bool no_yaw =
         b.row(3).cwiseAbs().maxCoeff() < 1e-12 || std::abs(b.row(3).sum()) == b.row(3).cwiseAbs().sum();
     if (no_yaw)

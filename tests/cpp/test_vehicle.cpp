@@ -118,6 +118,21 @@ TEST(VehicleValidate, RejectsCollinearLayoutWithoutRollTorque) {
   expect_invalid(p, "rank");
 }
 
+// Three rotors span at most three of the four axes (thrust, roll, pitch, yaw): the rank check
+// rejects them and reports the missing fourth singular value as exactly 0.
+TEST(VehicleValidate, RejectsThreeRotorsWithRankBelowFour) {
+  VehicleParams p = quadrotor();
+  p.rotor_count = 3;
+  int spin_sum = 0;
+  for (int i = 0; i < 3; ++i) spin_sum += p.rotors[i].spin;
+  ASSERT_NE(std::abs(spin_sum), 3) << "mixed spins expected, so the yaw message does not apply";
+  const Status s = p.validate();
+  ASSERT_EQ(s.code(), StatusCode::kInvalidInput);
+  const std::string msg = s.message();
+  EXPECT_NE(msg.find("rank < 4"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("singular value 0)"), std::string::npos) << msg;
+}
+
 TEST(VehicleValidate, RejectsBadRotorFields) {
   VehicleParams p = s1000();
   p.rotors[2].spin = 0;
