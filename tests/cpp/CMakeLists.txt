@@ -8,8 +8,14 @@ add_executable(urbanflight_tests ${URBANFLIGHT_TEST_SOURCES})
 target_link_libraries(urbanflight_tests PRIVATE urbanflight GTest::gtest)
 target_compile_options(urbanflight_tests PRIVATE ${URBANFLIGHT_WARNINGS})
 if(URBANFLIGHT_EIGEN_MALLOC_GUARD)
-  target_compile_options(urbanflight_tests PRIVATE ${URBANFLIGHT_EIGEN_GUARD_FLAGS})
+  if(NOT URBANFLIGHT_PCH)  # else the guard is the precompiled header's first header
+    target_compile_options(urbanflight_tests PRIVATE ${URBANFLIGHT_EIGEN_GUARD_FLAGS})
+  endif()
   target_compile_definitions(urbanflight_tests PRIVATE URBANFLIGHT_EIGEN_MALLOC_GUARD)
+endif()
+if(URBANFLIGHT_PCH)
+  # GoogleTest's and Eigen's headers, parsed once for the suite's units (CMakeLists.txt).
+  target_precompile_headers(urbanflight_tests PRIVATE ${URBANFLIGHT_PCH_EIGEN} <gtest/gtest.h> <string>)
 endif()
 # Malloc-level allocation counter (alloc_counter.cpp): every malloc-family call made by
 # an object of this binary, the static library included, goes through a counting wrapper.
