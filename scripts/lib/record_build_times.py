@@ -25,8 +25,8 @@ OUT = ROOT / "docs" / "build_times.md"
 HEAD = """# Build times (generated)
 
 Written by the build scripts themselves (`scripts/cross.sh`, `scripts/install_check.sh`,
-`scripts/cold_build_times.sh`, each with `--record`) from their own step timings; do not edit by
-hand. Wall times are on the machine named in each section, under the load stated there: on a
+`scripts/cold_build_times.sh`, `scripts/tu_times.sh`, each with `--record`) from their own
+timings; do not edit by hand. Wall times are on the machine named in each section, under the load stated there: on a
 shared machine they vary several-fold, so compare steps within one section rather than across
 sections. Where a section also gives CPU time (user+sys of the step's processes), that one moves
 much less with the load than the wall time (though shared caches and cores still move it some),
@@ -77,15 +77,7 @@ def main(argv) -> int:
                 total += int(m.group(2))
                 cpu_total += cpu or 0
     with_cpu = any(cpu is not None for _, _, cpu in rows)
-    load = " / ".join(f"{x:.1f}" for x in os.getloadavg())
-    body = [
-        f"<!-- {section}:begin -->",
-        f"## {title}",
-        "",
-        f"- when: {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC",
-        f"- machine: {_cpu()}, {os.cpu_count()} cores, load average (1/5/15 min) at the end {load}",
-        f"- host compiler: {_cxx()}",
-    ]
+    body = [f"<!-- {section}:begin -->", *header_lines(title)]
     if note:
         body.append(f"- {note}")
     body += results
@@ -97,6 +89,26 @@ def main(argv) -> int:
         body += ["", "| step | wall [s] |", "|---|---|"]
         body += [f"| {name} | {sec} |" for name, sec, _ in rows]
         body += [f"| total | {total} |", f"<!-- {section}:end -->"]
+    write_section(section, body)
+    return 0
+
+
+def header_lines(title: str) -> list[str]:
+    """The section's heading, the time, the machine with its load and the compiler."""
+    load = " / ".join(f"{x:.1f}" for x in os.getloadavg())
+    return [
+        f"## {title}",
+        "",
+        f"- when: {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC",
+        f"- machine: {_cpu()}, {os.cpu_count()} cores, load average (1/5/15 min) at the end {load}",
+        f"- host compiler: {_cxx()}",
+    ]
+
+
+def write_section(section: str, body: list[str]) -> None:
+    """Replaces (or appends) the section between its begin and end markers in docs/build_times.md."""
+    if body[0] != f"<!-- {section}:begin -->":
+        body = [f"<!-- {section}:begin -->", *body, f"<!-- {section}:end -->"]
     block = "\n".join(body)
     text = OUT.read_text() if OUT.exists() else HEAD
     if "<!--" in text:  # the heading is the script's: keep it in step with HEAD
@@ -108,7 +120,6 @@ def main(argv) -> int:
         text = text.rstrip("\n") + "\n\n" + block + "\n"
     OUT.write_text(text)
     print(f"recorded {section} in {OUT.relative_to(ROOT)}")
-    return 0
 
 
 if __name__ == "__main__":
