@@ -4,7 +4,7 @@
 #   scripts/tu_times.sh [--record] python   the library and the extension, as `pip install .` builds them
 #   scripts/tu_times.sh [--record] tests    the library and the GoogleTest suite, as scripts/test.sh does
 # For each of UF_TU_BASE (default b6a59cc, the last commit before the precompiled headers and
-# the padded SVDs) and HEAD it compiles a snapshot of the commit (git archive) in a clean folder,
+# the padded SVDs) and UF_TU_HEAD (default HEAD) it compiles a snapshot of the commit (git archive) in a clean folder,
 # without ccache, each unit through scripts/lib/tu_cpu_launcher.sh, which records user+sys of the
 # compiler: CPU time, which moves much less with a shared machine's load than wall time. A commit
 # already measured (build/tu_times/<what>-<commit>/wall) is not built again; remove the folder to
@@ -61,7 +61,7 @@ measure() {  # measure COMMIT: compiles it in build/tu_times/<what>-<commit>, wr
 }
 
 base=$(git rev-parse --short "${UF_TU_BASE:-b6a59cc}")
-head=$(git rev-parse --short HEAD)
+head=$(git rev-parse --short "${UF_TU_HEAD:-HEAD}")
 measure "$base"
 measure "$head"
 for c in "$base" "$head"; do
