@@ -21,6 +21,9 @@ Eigen::Vector4d allocation_singular_values(const AllocationMatrix& b) noexcept {
   Square s = Square::Zero();
   s.topLeftCorner(4, b.cols()) = b;
   const Eigen::JacobiSVD<Square, Eigen::NoQRPreconditioner> svd(s);
+  // compute() leaves the singular values unset for a non-finite matrix (validate() has checked
+  // every entry before); returning zeros then also keeps GCC from warning of their use.
+  if (svd.info() != Eigen::Success) return Eigen::Vector4d::Zero();
   return svd.singularValues().head<4>();
 }
 
