@@ -119,7 +119,8 @@ TEST(VehicleValidate, RejectsCollinearLayoutWithoutRollTorque) {
 }
 
 // Three rotors span at most three of the four axes (thrust, roll, pitch, yaw): the rank check
-// rejects them and reports the missing fourth singular value as exactly 0.
+// rejects them and reports the fourth singular value, which is zero up to rounding (the
+// quadrotor's largest is of order 1).
 TEST(VehicleValidate, RejectsThreeRotorsWithRankBelowFour) {
   VehicleParams p = quadrotor();
   p.rotor_count = 3;
@@ -130,7 +131,11 @@ TEST(VehicleValidate, RejectsThreeRotorsWithRankBelowFour) {
   ASSERT_EQ(s.code(), StatusCode::kInvalidInput);
   const std::string msg = s.message();
   EXPECT_NE(msg.find("rank < 4"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("singular value 0)"), std::string::npos) << msg;
+  const std::size_t at = msg.find("singular value ");
+  ASSERT_NE(at, std::string::npos) << msg;
+  const double sv3 = std::stod(msg.substr(at + 15));
+  EXPECT_TRUE(std::isfinite(sv3)) << msg;
+  EXPECT_LE(std::abs(sv3), 1e-12) << msg;
 }
 
 TEST(VehicleValidate, RejectsBadRotorFields) {
