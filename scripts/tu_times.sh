@@ -46,13 +46,15 @@ measure() {  # measure COMMIT: compiles it in build/tu_times/<what>-<commit>, wr
       || { tail -n 30 "$out/build.log" >&2; exit 1; }
     echo $((SECONDS - t0)) >"$out/wall"
   fi
-  # Units by source path below the target folder, a precompiled header as pch:<target>; CMake's
-  # own compiler checks (cmTC_*) are not units of the project.
+  # Units by source path below the target folder (@<target> for a repeat), a precompiled header
+  # as pch:<target>; CMake's own compiler checks (cmTC_*) are not units of the project.
   awk -v wall="$(cat "$out/wall")" -v commit="$commit" '
     $3 ~ /CMakeFiles\/cmTC_/ { next }
-    { cpu = $1 + $2; obj = $3
-      if (obj ~ /cmake_pch\.hxx\.gch$/) { sub(/^.*CMakeFiles\//, "", obj); sub(/\.dir\/.*$/, "", obj); obj = "pch:" obj }
+    { cpu = $1 + $2; obj = $3; tgt = $3
+      sub(/^.*CMakeFiles\//, "", tgt); sub(/\.dir\/.*$/, "", tgt)
+      if (obj ~ /cmake_pch\.hxx\.gch$/) obj = "pch:" tgt
       else { sub(/^.*\.dir\//, "", obj); sub(/\.o$/, "", obj) }
+      if (obj in t) obj = obj "@" tgt   # the same source in several targets (tests/fuzz replay_main.cpp)
       t[obj] = cpu; s += cpu; n++ }
     END {
       printf "# %d units, compiler cpu user+sys %.0f s, wall %d s (commit %s)\n", n, s, wall, commit
