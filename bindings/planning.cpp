@@ -5,6 +5,7 @@
 
 #include "common.hpp"
 #include "urbanflight/core/disturbance.hpp"
+#include "urbanflight/planning/drag_model.hpp"
 #include "urbanflight/planning/planner.hpp"
 #include "urbanflight/sim/occupancy_obstacles.hpp"
 #include "trajectory_holder.hpp"
@@ -108,6 +109,7 @@ class PyObstacles final : public ObstacleQuery {
 struct PlannerSlot {
   std::unique_ptr<Planner> planner = std::make_unique<Planner>();
   std::unique_ptr<Trajectory> scratch = std::make_unique<Trajectory>();
+  std::vector<Vec3> points;  // the waypoints of the call, reused (no allocation per call)
   bool busy = false;
 };
 
@@ -129,11 +131,7 @@ class SlotGuard {
   PlannerSlot& slot_;
 };
 
-PyTrajectory compact(const Trajectory& t) {
-  PyTrajectory p;
-  p.traj = t.compact();
-  return p;
-}
+PyTrajectory compact(const Trajectory& t) { return PyTrajectory(t.compact()); }
 
 py::dict samples_to_dict(const PyTrajectory& tr, const std::vector<double>& t) {
   const py::ssize_t n = static_cast<py::ssize_t>(t.size());
@@ -347,6 +345,21 @@ void init_planning(py::module_& m) {
       });
 
   pl.def(
+      "with_drag_model",
+      [](const DisturbanceEstimate& d, py::handle coeff, py::handle v, py::handle a, py::handle yaw) {
+        DisturbanceEstimate out =
+            with_drag_model(d, to_vec3(coeff, "drag_coeff_per_m"), to_vec3(v, "velocity_mps"),
+                            to_vec3(a, "acceleration_mps2"), to_double(yaw, "yaw_rad"));
+        check(out.validate());
+        return out;
+      },
+      py::arg("disturbance"), py::arg("drag_coeff_per_m"), py::arg("velocity_mps"),
+      py::arg("acceleration_mps2"), py::arg("yaw_rad"),
+      "The disturbance with the drag model c = drag_coeff_per_m (c_D / m per body axis, 1/m) and its "
+      "reference at the state it was estimated at (velocity, acceleration, yaw): the planner's drag "
+      "there is the estimate's (docs/planner.md, \"Drag at the planned air velocity\")");
+
+  pl.def(
       "plan",
       [](const py::handle& waypoints, const PlannerLimits& limits, const PlannerOptions& options,
          const py::object& start, const DisturbanceEstimate& disturbance, py::object triangle_free,
@@ -356,7 +369,10 @@ void init_planning(py::module_& m) {
         if (single || w.shape(0) < 2)
           raise_invalid("waypoints.count = " + std::to_string(single ? 1 : w.shape(0)) +
                         ": at least 2 waypoints (N x 3) are needed");
-        std::vector<Vec3> pts(static_cast<size_t>(w.shape(0)));
+        thread_local PlannerSlot slot;
+        const SlotGuard guard(slot);
+        std::vector<Vec3>& pts = slot.points;
+        pts.resize(static_cast<size_t>(w.shape(0)));
         auto W = w.unchecked<2>();
         for (py::ssize_t i = 0; i < w.shape(0); ++i)
           pts[static_cast<size_t>(i)] = Vec3(W(i, 0), W(i, 1), W(i, 2));
@@ -366,8 +382,6 @@ void init_planning(py::module_& m) {
         } else {
           st = start.cast<StartState>();
         }
-        thread_local PlannerSlot slot;
-        const SlotGuard guard(slot);
         // Capacity for this route (the planner's real-time storage is sized at construction;
         // here, outside any real-time path, it grows with the longest route planned).
         const int n = static_cast<int>(pts.size());

@@ -245,19 +245,59 @@ bool chord_rec(const F& f_at, const B& bounds, double ta, double tb, const Vec3&
 
 constexpr int kBetweenDepth = 4;  // at most 16 sub-intervals per grid interval
 
+// With a drag model (the drag at the planned air velocity) the thrust vector is no longer the
+// acceleration plus an offset affine in time, so the chord bound's eps = S h^2 / 8 (S the bound
+// of the snap; f'' = snap for a held drag) does not hold: f'' = snap - s'', s'' the second
+// derivative of the drag along the attitude and the air velocity. Such segments (turns, hover
+// yaw, lateral corrections) fall back to dense checks: the thrust range and tilt at every point
+// of the finest grid the bound would reach (each interval in 2^kBetweenDepth parts); a turn's
+// acceleration and jerk keep their proven kinematic bounds (they do not depend on the drag).
+// Sampled, not proven (docs/planner.md, "Drag at the planned air velocity").
+template <class F>
+bool dense_ok(const F& f_at, double ta, double tb, const Checks& c) noexcept {
+  constexpr int kParts = 1 << kBetweenDepth;
+  for (int i = 1; i < kParts; ++i) {
+    const Vec3 f = f_at(ta + (tb - ta) * i / kParts);
+    if (!thrust_chord_ok(f, f, 0.0, c)) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 bool between_ok(const Segment& seg, const DisturbanceEstimate& d, const Checks& c) noexcept {
   const double T = seg.duration();
+  const bool model = d.has_drag_model();
   auto f_at = [&](double t) {
     Kinematics k;
     segment_kinematics_no_position(seg, t, &k);
-    return Vec3(k.a + thrust_offset(d, d.time_s + seg.t0_s + t));
+    const double tau = d.time_s + seg.t0_s + t;
+    if (model) return thrust_vector_at(d, tau, k.v, k.a, k.ev);
+    return Vec3(k.a + thrust_offset(d, tau));
+  };
+  // One interval [ta, tb] with the thrust vectors fa, fb at its ends.
+  auto interval_ok = [&](const auto& bounds, double ta, double tb, const Vec3& fa, const Vec3& fb) {
+    if (!model) return chord_rec(f_at, bounds, ta, tb, fa, fb, c, kBetweenDepth);
+    const TurnIntervalBounds b = bounds(ta, tb);
+    return b.accel <= c.accel && b.jerk <= c.jerk && thrust_chord_ok(fa, fa, 0.0, c) &&
+           thrust_chord_ok(fb, fb, 0.0, c) && dense_ok(f_at, ta, tb, c);
   };
   switch (seg.kind) {
-    case SegmentKind::kHoverYaw:
-      // a = 0: f = q(t) is affine in time (eps = 0), the ends bound the whole hover.
-      return thrust_chord_ok(f_at(0.0), f_at(std::max(0.0, T)), 0.0, c);
+    case SegmentKind::kHoverYaw: {
+      // a = 0: f = q(t) is affine in time for a held drag (eps = 0), the ends bound the whole
+      // hover; with a drag model the drag turns with the heading (dense checks).
+      if (!model) return thrust_chord_ok(f_at(0.0), f_at(std::max(0.0, T)), 0.0, c);
+      auto none = [](double, double) { return TurnIntervalBounds{}; };
+      constexpr int kIntervals = 16;
+      Vec3 fa = f_at(0.0);
+      for (int i = 0; i < kIntervals; ++i) {
+        const double ta = T * i / kIntervals, tb = T * (i + 1) / kIntervals;
+        const Vec3 fb = f_at(std::max(0.0, tb));
+        if (!interval_ok(none, ta, tb, fa, fb)) return false;
+        fa = fb;
+      }
+      return true;
+    }
     case SegmentKind::kTurn: {
       if (!(T > 0.0)) return true;
       double grid[kTurnBoundGrid];
@@ -273,8 +313,7 @@ bool between_ok(const Segment& seg, const DisturbanceEstimate& d, const Checks& 
       Vec3 fa = f_at(grid[0]);
       for (int i = 0; i + 1 < n; ++i) {
         const Vec3 fb = f_at(grid[i + 1]);
-        if (grid[i + 1] > grid[i] && !chord_rec(f_at, bounds, grid[i], grid[i + 1], fa, fb, c, kBetweenDepth))
-          return false;
+        if (grid[i + 1] > grid[i] && !interval_ok(bounds, grid[i], grid[i + 1], fa, fb)) return false;
         fa = fb;
       }
       return true;
@@ -298,13 +337,13 @@ bool between_ok(const Segment& seg, const DisturbanceEstimate& d, const Checks& 
       for (int i = 0; i < kIntervals; ++i) {
         const double ta = T * i / kIntervals, tb = T * (i + 1) / kIntervals;
         const Vec3 fb = f_at(tb);
-        if (!chord_rec(f_at, bounds, ta, tb, fa, fb, c, kBetweenDepth)) return false;
+        if (!interval_ok(bounds, ta, tb, fa, fb)) return false;
         fa = fb;
       }
       return true;
     }
     default:
-      return true;  // straight legs: whole-piece bounds (straight_bounds) or sampled (vertical)
+      return true;  // straight legs: whole-piece bounds (straight_bounds) or sampled (vertical, drag model)
   }
 }
 
