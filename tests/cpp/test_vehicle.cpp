@@ -118,6 +118,26 @@ TEST(VehicleValidate, RejectsCollinearLayoutWithoutRollTorque) {
   expect_invalid(p, "rank");
 }
 
+// Three rotors span at most three of the four axes (thrust, roll, pitch, yaw): the rank check
+// rejects them and reports the fourth singular value, which is zero up to rounding (the
+// quadrotor's largest is of order 1).
+TEST(VehicleValidate, RejectsThreeRotorsWithRankBelowFour) {
+  VehicleParams p = quadrotor();
+  p.rotor_count = 3;
+  int spin_sum = 0;
+  for (int i = 0; i < 3; ++i) spin_sum += p.rotors[i].spin;
+  ASSERT_NE(std::abs(spin_sum), 3) << "mixed spins expected, so the yaw message does not apply";
+  const Status s = p.validate();
+  ASSERT_EQ(s.code(), StatusCode::kInvalidInput);
+  const std::string msg = s.message();
+  EXPECT_NE(msg.find("rank < 4"), std::string::npos) << msg;
+  const std::size_t at = msg.find("singular value ");
+  ASSERT_NE(at, std::string::npos) << msg;
+  const double sv3 = std::stod(msg.substr(at + 15));
+  EXPECT_TRUE(std::isfinite(sv3)) << msg;
+  EXPECT_LE(std::abs(sv3), 1e-12) << msg;
+}
+
 TEST(VehicleValidate, RejectsBadRotorFields) {
   VehicleParams p = s1000();
   p.rotors[2].spin = 0;
