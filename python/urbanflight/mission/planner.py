@@ -153,6 +153,13 @@ class MissionPlanner:
         self.occupancy = occupancy
         self.base_limits = base_limits
         self.last_error: Exception | None = None  # why the last brake() found no line
+        # The drag-coefficient scale k (per model mass) the mission has estimated (its
+        # supervisor sets it, mission/drag_scale.py): the drag model's coefficient is
+        # planner.drag_coeff_margin x max(1, k) x nominal (a k above 1 raises the margin;
+        # one below 1 does not lower it: the estimate scatters by about 15 % on a nominal
+        # vehicle, and a lower margin would risk feasibility, not only energy). 1: not
+        # estimated or not observable yet.
+        self.drag_scale = 1.0
 
     # ----- the route -----------------------------------------------------------------
     def disturbance(self, est, t_s: float) -> DisturbanceEstimate:
@@ -164,7 +171,8 @@ class MissionPlanner:
     def plan(self, waypoints, limits, start, dist, est, velocity_mps=None) -> Trajectory:
         """One plan with `limits`. With planner.adapt_to_wind the planner models the drag at
         its own planned air velocity (mission/adapt.py: the vehicle's coefficients times
-        planner.drag_coeff_margin, the wind that explains the drag measured at velocity_mps,
+        planner.drag_coeff_margin times max(1, k), k the estimated drag scale, the
+        wind that explains the drag measured at velocity_mps,
         the vehicle's velocity when the estimate was taken; None: the start's), and a
         refused plan is made again slower (plan_with_speed_fallback)."""
         p = self.s.planner
@@ -175,7 +183,11 @@ class MissionPlanner:
             dist = DisturbanceEstimate(time_s=dist.time_s)
         min_speed = min(p.min_speed_mps, limits.max_speed_mps)
         modelled = drag_disturbance(
-            dist, self.vehicle, start, velocity_mps, p.drag_coeff_margin if p.use_disturbance else 1.0
+            dist,
+            self.vehicle,
+            start,
+            velocity_mps,
+            p.drag_coeff_margin * max(1.0, self.drag_scale) if p.use_disturbance else 1.0,
         )
         try:
             return plan_with_speed_fallback(waypoints, limits, occ, start, modelled, min_speed_mps=min_speed)

@@ -14,6 +14,7 @@ the loop and the mission planner of mission/planner.py) decides what it follows.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 import os
 from dataclasses import dataclass, field
@@ -31,6 +32,7 @@ from .._core import (
 )
 from ..io import city_from_geojson, city_from_osm, read_waypoints
 from ..planning import PlannerLimits
+from .adapt import margin_wind
 from .gains import gain_summary
 from .planner import MissionPlanner, balanced_thrust_n, disturbance_at_rest
 from .scenario import Scenario, default_scenario
@@ -339,6 +341,12 @@ def mission_result(setup: MissionSetup) -> MissionResult:
     sm["fault_events"] = sup.n_fault_events
     sm.update(_failure_summary(log, sup.t_rotor_failure, sup.known_failed, sup.hold))
     sm.update(gain_summary(log))
+    # The drag-coefficient scale k (per model mass) estimated with the wind (docs/power.md
+    # section 6): the last one, its one-sigma, and whether any window determined it.
+    ds = sup.drag_scale
+    sm["drag_scale"] = float(ds.scale)
+    sm["drag_scale_std"] = float(ds.current.scale_std)
+    sm["drag_scale_observable"] = bool(any(f.observable for f in ds.history))
     # Ground contact (docs/mission.md "Ground contact") and the flown clearance: success
     # needs the goal, no impact and the inflation kept along the flown path.
     st = loop.state
@@ -407,11 +415,45 @@ def mission_power_model(s: Scenario) -> power.PowerModel:  # noqa: ARG001 - a bu
 def _prediction_vehicle(vehicle, rec: PlanRecord, use_estimate: bool):
     """The vehicle a plan's power is predicted for: the estimated true mass
     m / (1 + eps_hat) when the planner uses the estimate (all its rotors; after a failure
-    _plan_power splits the thrust over them as the allocator does)."""
+    _plan_power splits the thrust over them as the allocator does), with the drag
+    coefficients k c / (1 + eps_hat): the estimated scale k is per model mass (the
+    estimated force is m s_hat), so the true-mass vehicle's force coefficient is
+    k / (1 + eps_hat) times nominal (docs/power.md section 6)."""
     v = copy.deepcopy(vehicle)
     if use_estimate:
         v.mass_kg = vehicle.mass_kg / (1.0 + rec.weight_error_ratio)
+        k = float(getattr(rec, "drag_scale", 1.0))
+        if k != 1.0:
+            v.drag_coeff_n_per_mps2 = np.asarray(vehicle.drag_coeff_n_per_mps2, dtype=float) * (
+                k / (1.0 + rec.weight_error_ratio)
+            )
     return v
+
+
+def _prediction_record(rec: PlanRecord, use_estimate: bool) -> PlanRecord:
+    """rec with the wind of its prediction: the estimator inverted the measured drag with
+    the nominal coefficients at the velocity v0 of the estimate; with the estimated scale
+    k the wind that explains the same drag is v0 - (v0 - w_hat) / sqrt(k)
+    (adapt.margin_wind). rec itself is unchanged (its disturbance is the planner's record)."""
+    k = float(getattr(rec, "drag_scale", 1.0))
+    v0 = getattr(rec, "estimate_velocity_mps", None)
+    if not use_estimate or k == 1.0 or v0 is None or rec.disturbance is None:
+        return rec
+    src = rec.disturbance
+    d = DisturbanceEstimate()
+    for name in (
+        "time_s",
+        "drag_accel_mps2",
+        "drag_accel_rate_mps3",
+        "wind_rate_mps2",
+        "air_angular_velocity_radps",
+        "air_angular_velocity_rate_radps2",
+        "drag_coeff_per_m",
+        "drag_model_ref_mps2",
+    ):
+        setattr(d, name, getattr(src, name))
+    d.wind_mps = margin_wind(np.asarray(src.wind_mps, dtype=float), v0, k)
+    return dataclasses.replace(rec, disturbance=d)
 
 
 def rotor_thrust_shares(vehicle, failed_rotors) -> np.ndarray:
@@ -475,9 +517,11 @@ def _hold_record(s, log, plans, hold_in_place) -> PlanRecord | None:
     t_log = log["time"]
     dist = DisturbanceEstimate()
     dist.time_s = float(t_h)
+    v0 = None
     if s.planner.use_disturbance:
         k = min(int(np.searchsorted(t_log, t_h)), len(t_log) - 1)
         dist.wind_mps = np.asarray(log["wind_hat"][k], dtype=float)
+        v0 = np.asarray(log["velocity"][k], dtype=float)
     return PlanRecord(
         t0_s=float(t_h),
         trajectory=_AtRest(max(0.0, float(t_log[-1]) - t_h)),
@@ -487,6 +531,8 @@ def _hold_record(s, log, plans, hold_in_place) -> PlanRecord | None:
         weight_error_ratio=plans[-1].weight_error_ratio,
         failed_rotors=list(known_failed),
         kind="hold",
+        drag_scale=plans[-1].drag_scale,
+        estimate_velocity_mps=v0,
     )
 
 
@@ -500,12 +546,13 @@ def _assemble(
     p_w = np.zeros_like(t_log)
     hold = _hold_record(s, log, plans, hold_in_place)
     flown_refs = [*plans, hold] if hold is not None else plans
-    for k, rec in enumerate(flown_refs):
-        v_pred = _prediction_vehicle(vehicle, rec, s.planner.use_disturbance)
+    for k, plan_rec in enumerate(flown_refs):
+        v_pred = _prediction_vehicle(vehicle, plan_rec, s.planner.use_disturbance)
+        rec = _prediction_record(plan_rec, s.planner.use_disturbance)
         n_full = max(201, int(math.ceil(rec.trajectory.duration / power.DEFAULT_SAMPLE_PERIOD_S)) + 1)
         t_full = np.linspace(0.0, rec.trajectory.duration, n_full)
         p_full = _plan_power(rec, v_pred, t_full, model)
-        rec.energy_to_go_wh = float(np.sum(0.5 * (p_full[1:] + p_full[:-1]) * np.diff(t_full))) / 3600.0
+        plan_rec.energy_to_go_wh = float(np.sum(0.5 * (p_full[1:] + p_full[:-1]) * np.diff(t_full))) / 3600.0
         lo = rec.t0_s if k > 0 else -math.inf  # the initial hover: the first plan at its start (at rest)
         hi = flown_refs[k + 1].t0_s if k + 1 < len(flown_refs) else math.inf
         mask = (t_log >= lo - 1e-9) & (t_log < hi - 1e-9)

@@ -119,6 +119,11 @@ class PlannerSpec:
     # the drag at the current velocity is the measured one: the estimator identifies c only
     # in still air, the true c can be 1.5x nominal.
     drag_coeff_margin: float = 1.5
+    # Estimate the drag-coefficient scale k jointly with the wind at each plan from the logged
+    # drag force at several air velocities (mission/drag_scale.py; docs/power.md section 6):
+    # the planner's coefficient becomes drag_coeff_margin x k x nominal and the power
+    # prediction uses k. k stays 1 (reported unobservable) until the velocity has varied.
+    estimate_drag_scale: bool = True
 
 
 @dataclass
@@ -331,6 +336,7 @@ def _validate(s: Scenario) -> None:
         p.rate_fraction = _number("planner.rate_fraction", p.rate_fraction, 0.1, 1.0)
     p.use_disturbance = _bool("planner.use_disturbance", p.use_disturbance)
     p.adapt_to_wind = _bool("planner.adapt_to_wind", p.adapt_to_wind)
+    p.estimate_drag_scale = _bool("planner.estimate_drag_scale", p.estimate_drag_scale)
     # The speed floor against the limits planned with (the scenario's or the default margins').
     from .run import build_vehicle, planner_limits
 

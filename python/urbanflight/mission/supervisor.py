@@ -29,6 +29,7 @@ import numpy as np
 from .._core import Error, InvalidInputError
 from ..planning import DisturbanceEstimate, StartState, Trajectory
 from .downwind import DownwindTrajectory
+from .drag_scale import DragScaleEstimator
 from .planner import MissionPlanner, _blocked, start_state
 
 __all__ = [
@@ -101,6 +102,11 @@ class PlanRecord:
     weight_error_ratio: float = 0.0  # the estimator's m_model / m_true - 1 when it was made
     failed_rotors: list = field(default_factory=list)  # rotors known failed when it was made
     kind: str = "route"
+    # The drag-coefficient scale k (per model mass) when it was made (mission/drag_scale.py)
+    # and the velocity the disturbance estimate was taken at (the power prediction re-derives
+    # the wind with k there; None: not known).
+    drag_scale: float = 1.0
+    estimate_velocity_mps: np.ndarray | None = None
 
 
 class _MissionProgress:
@@ -205,6 +211,16 @@ class MissionSupervisor:
         self._t_end_s = math.inf  # end of the current hold / landing
         self._downwind = None  # (limits, the landing's disturbance, drift velocity) of a DOWNWIND
         self._tol = 0.51 * self.m.dt_s  # run_until stops at the nearest step
+        # The drag-coefficient scale k, fitted with the wind at each plan (docs/power.md section 6).
+        self.drag_scale = DragScaleEstimator(planner.vehicle.drag_coeff_n_per_mps2)
+
+    def _update_drag_scale(self) -> None:
+        """Refit k on the log so far and hand it to the planner (planner.estimate_drag_scale
+        with use_disturbance; else k stays 1)."""
+        p = self.s.planner
+        if p.estimate_drag_scale and p.use_disturbance:
+            self.drag_scale.update(self.loop, float(self.loop.time_s))
+            self.planner.drag_scale = self.drag_scale.scale
 
     # ----- transitions ---------------------------------------------------------------
     def _enter(self, target: MissionState, reason: str = "") -> None:
@@ -258,6 +274,8 @@ class MissionSupervisor:
                 weight_error_ratio=float(self.loop.weight_error_ratio),
                 failed_rotors=list(self.known_failed),
                 kind=kind,
+                drag_scale=float(self.planner.drag_scale),
+                estimate_velocity_mps=np.asarray(self.loop.state["velocity"], dtype=float).copy(),
             )
         )
         if isinstance(traj, DownwindTrajectory):
@@ -304,6 +322,7 @@ class MissionSupervisor:
             else:
                 first_start = start_state(st["position"], st["velocity"], st["euler"][2])
             dist0 = self.planner.disturbance(loop.estimate, t_first)
+            self._update_drag_scale()
         t0_wall = time.perf_counter_ns()
         first_idx = list(range(len(wp)))
         try:
@@ -325,7 +344,14 @@ class MissionSupervisor:
         first_us = (time.perf_counter_ns() - t0_wall) / 1e3
         self.plans.append(
             PlanRecord(
-                t_first, traj, first_idx, dist0, first_us, weight_error_ratio=float(loop.weight_error_ratio)
+                t_first,
+                traj,
+                first_idx,
+                dist0,
+                first_us,
+                weight_error_ratio=float(loop.weight_error_ratio),
+                drag_scale=float(self.planner.drag_scale),
+                estimate_velocity_mps=np.asarray(loop.state["velocity"], dtype=float).copy(),
             )
         )
         loop.set_reference(traj._core, t_first)
@@ -444,6 +470,7 @@ class MissionSupervisor:
         ref = cur.trajectory.sample(t_local)
         start = self._start_from(st, ref)
         dist = self.planner.disturbance(loop.estimate, t)
+        self._update_drag_scale()
         w0 = time.perf_counter_ns()
         try:
             new = self.planner.plan(
@@ -514,6 +541,7 @@ class MissionSupervisor:
         ref = cur.trajectory.sample(min(t - cur.t0_s, cur.trajectory.duration))
         start = self._start_from(st, ref)
         dist = self.planner.disturbance(est, t)
+        self._update_drag_scale()
         auth = self.authority = self.planner.hold_authority(self.known_failed, est)
         lim = self.planner.derated_limits(self.known_failed) if self.known_failed else self.limits
         if auth.can_hold:
@@ -612,6 +640,7 @@ class MissionSupervisor:
                 s_end = ref_traj.sample(ref_traj.duration)
                 start = self._start_from(st, s_end)
                 lim, dist, drift = self._downwind
+                self._update_drag_scale()
                 try:
                     traj = self.planner.landing(start, lim, dist, drift)
                 except Error as exc:
