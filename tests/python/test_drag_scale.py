@@ -58,6 +58,19 @@ def test_recovers_k_and_the_wind_from_forces_at_varying_velocity(k, wind):
     assert fit.scale_std < 1e-3  # no noise: the fit is exact and says so
 
 
+def test_a_vertical_wind_seen_through_the_tilt_is_fitted_when_not_given():
+    # The pitch varies, so the vertical wind shows in the body x force: fitted with k.
+    t, v, R, _ = _manoeuvre()
+    w = np.array([4.0, -1.0, 1.5])
+    F = _force(v, R, w, 1.2)
+    fit = fit_drag_scale(t, v, R, F, C, prior_std=1e6)
+    assert fit.raw_scale == pytest.approx(1.2, rel=1e-9)
+    assert np.allclose(fit.wind_mps, w, atol=1e-7)
+    # Given a wrong vertical wind instead, k is off: the option matters.
+    off = fit_drag_scale(t, v, R, F, C, vertical_wind_mps=0.0, prior_std=1e6)
+    assert abs(off.raw_scale - 1.2) > 1e-3
+
+
 def test_a_wind_that_changes_between_blocks_is_followed_with_one_k():
     # A different wind in each 4 s block (a slowly varying wind, piecewise constant), the
     # velocity varying within every block: k exact, the last block's wind recovered.

@@ -42,8 +42,8 @@ class DragScaleFit:
     the last observable fit's); scale_std: its one-sigma uncertainty (inf when never
     observed); observable: this window determined k (sigma of sqrt(k) at most max_std);
     raw_scale: the window's least-squares k before the prior (nan when unobservable or
-    not positive); wind_mps: the fitted horizontal wind of the window's last block (ENU,
-    the vertical part as given; nan when not fitted); samples: samples used; time_s: the
+    not positive); wind_mps: the fitted horizontal wind of the window's last block (ENU;
+    the vertical part as given or fitted; nan when not fitted); samples: samples used; time_s: the
     window's end; reason: why it is unobservable ('' when observable)."""
 
     scale: float = 1.0
@@ -83,8 +83,8 @@ def fit_drag_scale(
     """Fit k (and the wind) to the drag force F (ENU, N) measured at velocities v (ENU,
     m/s) and attitudes R (N x 3 x 3, world_R_body) at times t (s), for the model's body
     coefficients c (N/(m/s)^2; only x, y are used: the body-z force also carries a weight
-    error). The vertical wind is not fitted (it enters the body x, y forces only through
-    the tilt): vertical_wind_mps is used for it.
+    error). The vertical wind enters the body x, y forces only through the tilt: it is
+    vertical_wind_mps when given, else one more unknown shared by the whole window.
 
     Least squares in sqrt space (module docstring), one wind per block of block_s
     seconds; each residual weighted by |F| / (|F| + force_floor_n) (the square root is
@@ -93,8 +93,9 @@ def fit_drag_scale(
     The one-sigma uncertainty of a = sqrt(k) is s sqrt(n_c / I_a), s the residual RMS, I_a
     the information on a after eliminating the winds (Schur complement), n_c the samples
     per correlation_time_s (the residuals are the wind's gusts and its variation along the
-    path, correlated over seconds). Observable when that sigma is at most max_std; then the posterior with the
-    prior a ~ N(sqrt(prior_scale), prior_std^2) gives k, clipped to [0.25, 4]. Raises
+    path, correlated over seconds). Observable when that sigma is at most max_std; then
+    the posterior with the prior a ~ N(sqrt(prior_scale), prior_std^2) gives k, clipped
+    to [0.25, 4]. Raises
     InvalidInputError for inconsistent shapes, a non-positive coefficient or a bad parameter."""
     t = np.asarray(time_s, dtype=float).reshape(-1)
     n = t.size
@@ -243,7 +244,8 @@ class DragScaleEstimator:
 
     def update_from_log(self, log: dict, t_s: float) -> DragScaleFit:
         """Fit on the log's samples in [max(settle_s, t_s - window_s), t_s]; the vertical
-        wind is the window's mean estimated one."""
+        wind is the window's mean estimated one (vertical_wind 'estimate'), zero ('zero')
+        or fitted ('fit')."""
         t = np.asarray(log["time"], dtype=float)
         lo = max(self.settle_s, t_s - self.window_s)
         k = (t >= lo) & (t <= t_s + 1e-9)
