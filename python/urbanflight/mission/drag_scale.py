@@ -140,18 +140,34 @@ def fit_drag_scale(
     nb = max(1, int(math.ceil((t[-1] - t[0]) / block_s - 1e-9)))
     blk = np.minimum(((t - t[0]) / block_s).astype(int), nb - 1)
     fit_z = vertical_wind_mps is None
-    nz = 1 if fit_z else 0
-    A = np.zeros((n, 2, 1 + nz + 2 * nb))
-    A[:, :, 0] = vB
-    if fit_z:
-        A[:, :, 1] = -RT[:, :2, 2]  # one vertical wind over the window, seen through the tilt
-    rows = np.arange(n)
-    for j in range(2):
-        A[rows, :, 1 + nz + 2 * blk + j] = -RT[:, :2, j]
-    A = (A * wgt[:, :, None]).reshape(2 * n, -1)
-    yy = (y * wgt).reshape(-1)
-    H = A.T @ A
-    g = A.T @ yy
+    # The normal equations accumulated per block (the wind columns of one block are zero
+    # outside it, so H is an arrowhead matrix): the same as forming the 2N x (1 + nz + 2 nb)
+    # design matrix, without it. Weighted per row: alpha (the a column), zeta (the vertical
+    # wind, seen through the tilt), beta_j (block wind j = x, y), Y (the data).
+    alpha = wgt * vB
+    beta = [wgt * -RT[:, :2, j] for j in range(2)]
+    zeta = wgt * -RT[:, :2, 2]
+    Y = wgt * y
+    cols = [alpha, zeta] if fit_z else [alpha]  # the shared columns
+    m = len(cols) + 2 * nb
+
+    def bsum(q):  # per-block sums of a per-row product (N x 2) -> (nb,)
+        return np.bincount(blk, weights=q.sum(axis=1), minlength=nb)
+
+    H = np.zeros((m, m))
+    g = np.zeros(m)
+    for i_, ci in enumerate(cols):
+        g[i_] = float(np.sum(ci * Y))
+        for j_, cj in enumerate(cols):
+            H[i_, j_] = float(np.sum(ci * cj))
+        for j in range(2):
+            H[i_, len(cols) + j :: 2] = bsum(ci * beta[j])
+            H[len(cols) + j :: 2, i_] = H[i_, len(cols) + j :: 2]
+    idx = len(cols) + 2 * np.arange(nb)
+    for i in range(2):
+        g[len(cols) + i :: 2] = bsum(beta[i] * Y)
+        for j in range(2):
+            H[idx + i, idx + j] = bsum(beta[i] * beta[j])
     scale_h = np.sqrt(np.maximum(np.diag(H), 1e-300))
     try:
         Hn = H / np.outer(scale_h, scale_h)  # equilibrated: the winds' blocks are well scaled
@@ -162,8 +178,11 @@ def fit_drag_scale(
     except np.linalg.LinAlgError:
         prior.reason = "singular normal equations"
         return prior
-    res = yy - A @ x
-    dof = max(1, yy.size - x.size)
+    fitted = x[0] * alpha + (x[1] * zeta if fit_z else 0.0)
+    bx, by = x[len(cols) :: 2], x[len(cols) + 1 :: 2]
+    fitted = fitted + bx[blk][:, None] * beta[0] + by[blk][:, None] * beta[1]
+    res = (Y - fitted).reshape(-1)
+    dof = max(1, res.size - x.size)
     s2 = float(res @ res) / dof
     rate = (n - 1) / max(t[-1] - t[0], 1e-9)
     n_c = max(1.0, rate * correlation_time_s)
