@@ -158,6 +158,7 @@ def write_outputs(
                     "waypoint_indices": [int(i) for i in rec.waypoint_indices],
                     "plan_time_us": rec.replan_time_us,
                     "energy_to_go_wh": rec.energy_to_go_wh,
+                    "drag_scale": float(getattr(rec, "drag_scale", 1.0)),
                     "disturbance": {
                         "drag_accel_mps2": list(map(float, rec.disturbance.drag_accel_mps2)),
                         "wind_mps": list(map(float, rec.disturbance.wind_mps)),
