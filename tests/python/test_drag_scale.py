@@ -177,6 +177,24 @@ def test_the_estimator_holds_the_last_observable_value_through_a_hover():
     assert est.scale == k20
 
 
+def test_the_estimated_force_of_a_mass_error_is_divided_back_to_the_true_force():
+    # The estimator reports m_model s_hat = (1 + eps) F_true: with eps given, k is the
+    # force's (c_true / c), not k (1 + eps).
+    t, v, _, e = _manoeuvre()
+    R = np.asarray(rotation.rotation_from_euler(e)).reshape(-1, 3, 3)
+    eps = 1.0 / 0.8 - 1.0  # a vehicle 0.8x the model's mass
+    F = (1.0 + eps) * _force(v, R, np.array([3.0, 1.0, 0.0]), 1.5)
+    log = _log(t, v, e, F, np.zeros((t.size, 3)))
+    kw = {"settle_s": 0.0, "vertical_wind": "zero", "prior_std": 1e6}
+    assert DragScaleEstimator(C, **kw).update_from_log(log, t[-1], eps).raw_scale == pytest.approx(
+        1.5, rel=1e-9
+    )
+    undivided = DragScaleEstimator(C, **kw).update_from_log(log, t[-1]).raw_scale
+    assert undivided == pytest.approx(1.5 * (1.0 + eps), rel=1e-9)
+    with pytest.raises(uf.InvalidInputError, match="weight_error_ratio"):
+        DragScaleEstimator(C).update_from_log(log, t[-1], -1.0)
+
+
 def test_a_mission_with_a_high_drag_learns_it_and_plans_with_it():
     # The short mission with the true drag 1.4x the model's: the first plan (after the
     # initial hover) has k = 1 (unobservable), a later one a k near 1.4; the planner's

@@ -224,9 +224,11 @@ class DragScaleEstimator:
     the closed loop's log at each plan, the last observable fit held while a window is not
     informative (a hover: the coefficient does not change, the data just says nothing).
 
-    The scale is per model mass (the estimated force is m_model s_hat, so a mass error
-    scales it by m_model / m_true): what the planner's per-mass drag model needs; the power
-    model's force coefficient for the true-mass vehicle is scale / (1 + eps_hat).
+    The scale is the force's, k = c_true / c: the estimated force m_model s_hat is
+    m_model / m_true = 1 + eps times the true one, so it is divided by 1 + eps_hat (the
+    estimator's weight error at the fit) before the fit; the estimator's wind inversion
+    already uses the true-mass estimate, so the wind that explains the measured drag with
+    k c is v0 - (v0 - w_hat) / sqrt(k).
 
     Thread safety: not safe to share across threads (one per mission, updated by its
     supervisor)."""
@@ -261,10 +263,14 @@ class DragScaleEstimator:
     def scale(self) -> float:
         return float(self.current.scale)
 
-    def update_from_log(self, log: dict, t_s: float) -> DragScaleFit:
-        """Fit on the log's samples in [max(settle_s, t_s - window_s), t_s]; the vertical
+    def update_from_log(self, log: dict, t_s: float, weight_error_ratio: float = 0.0) -> DragScaleFit:
+        """Fit on the log's samples in [max(settle_s, t_s - window_s), t_s], the force
+        divided by 1 + weight_error_ratio (eps_hat = m_model / m_true - 1); the vertical
         wind is the window's mean estimated one (vertical_wind 'estimate'), zero ('zero')
         or fitted ('fit')."""
+        if not (math.isfinite(weight_error_ratio) and weight_error_ratio > -1.0):
+            msg = f"weight_error_ratio = {weight_error_ratio!r}: must be finite and > -1"
+            raise InvalidInputError(msg)
         t = np.asarray(log["time"], dtype=float)
         lo = max(self.settle_s, t_s - self.window_s)
         k = (t >= lo) & (t <= t_s + 1e-9)
@@ -284,7 +290,7 @@ class DragScaleEstimator:
                 t[k],
                 np.asarray(log["velocity"], dtype=float)[k],
                 R,
-                np.asarray(log["drag_force_hat_n"], dtype=float)[k],
+                np.asarray(log["drag_force_hat_n"], dtype=float)[k] / (1.0 + weight_error_ratio),
                 self.coeff,
                 vertical_wind_mps=wz,
                 **self.fit_kwargs,
@@ -297,5 +303,5 @@ class DragScaleEstimator:
         return fit
 
     def update(self, loop, t_s: float) -> DragScaleFit:
-        """update_from_log with the loop's log so far."""
-        return self.update_from_log(loop.log(), t_s)
+        """update_from_log with the loop's log so far and its current weight error."""
+        return self.update_from_log(loop.log(), t_s, float(loop.weight_error_ratio))

@@ -153,7 +153,7 @@ class MissionPlanner:
         self.occupancy = occupancy
         self.base_limits = base_limits
         self.last_error: Exception | None = None  # why the last brake() found no line
-        # The drag-coefficient scale k (per model mass) the mission has estimated (its
+        # The drag-coefficient scale k = c_true / c the mission has estimated (its
         # supervisor sets it, mission/drag_scale.py): the drag model's coefficient is
         # planner.drag_coeff_margin x max(1, k) x nominal (a k above 1 raises the margin;
         # one below 1 does not lower it: the estimate scatters by about 15 % on a nominal

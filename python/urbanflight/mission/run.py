@@ -341,7 +341,7 @@ def mission_result(setup: MissionSetup) -> MissionResult:
     sm["fault_events"] = sup.n_fault_events
     sm.update(_failure_summary(log, sup.t_rotor_failure, sup.known_failed, sup.hold))
     sm.update(gain_summary(log))
-    # The drag-coefficient scale k (per model mass) estimated with the wind (docs/power.md
+    # The drag-coefficient scale k = c_true / c estimated with the wind (docs/power.md
     # section 6): the last one, its one-sigma, and whether any window determined it.
     ds = sup.drag_scale
     sm["drag_scale"] = float(ds.scale)
@@ -416,23 +416,20 @@ def _prediction_vehicle(vehicle, rec: PlanRecord, use_estimate: bool):
     """The vehicle a plan's power is predicted for: the estimated true mass
     m / (1 + eps_hat) when the planner uses the estimate (all its rotors; after a failure
     _plan_power splits the thrust over them as the allocator does), with the drag
-    coefficients k c / (1 + eps_hat): the estimated scale k is per model mass (the
-    estimated force is m s_hat), so the true-mass vehicle's force coefficient is
-    k / (1 + eps_hat) times nominal (docs/power.md section 6)."""
+    coefficients k c, k the estimated drag scale of the plan (docs/power.md section 6)."""
     v = copy.deepcopy(vehicle)
     if use_estimate:
         v.mass_kg = vehicle.mass_kg / (1.0 + rec.weight_error_ratio)
         k = float(getattr(rec, "drag_scale", 1.0))
         if k != 1.0:
-            v.drag_coeff_n_per_mps2 = np.asarray(vehicle.drag_coeff_n_per_mps2, dtype=float) * (
-                k / (1.0 + rec.weight_error_ratio)
-            )
+            v.drag_coeff_n_per_mps2 = np.asarray(vehicle.drag_coeff_n_per_mps2, dtype=float) * k
     return v
 
 
 def _prediction_record(rec: PlanRecord, use_estimate: bool) -> PlanRecord:
     """rec with the wind of its prediction: the estimator inverted the measured drag with
-    the nominal coefficients at the velocity v0 of the estimate; with the estimated scale
+    the nominal coefficients (and the true-mass estimate) at the velocity v0 of the
+    estimate; with the estimated scale
     k the wind that explains the same drag is v0 - (v0 - w_hat) / sqrt(k)
     (adapt.margin_wind). rec itself is unchanged (its disturbance is the planner's record)."""
     k = float(getattr(rec, "drag_scale", 1.0))

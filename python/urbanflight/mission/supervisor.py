@@ -102,7 +102,7 @@ class PlanRecord:
     weight_error_ratio: float = 0.0  # the estimator's m_model / m_true - 1 when it was made
     failed_rotors: list = field(default_factory=list)  # rotors known failed when it was made
     kind: str = "route"
-    # The drag-coefficient scale k (per model mass) when it was made (mission/drag_scale.py)
+    # The drag-coefficient scale k = c_true / c when it was made (mission/drag_scale.py)
     # and the velocity the disturbance estimate was taken at (the power prediction re-derives
     # the wind with k there; None: not known).
     drag_scale: float = 1.0
