@@ -14,6 +14,7 @@ from mission_fixtures import short_scenario
 
 import urbanflight as uf
 from urbanflight import mission, rotation
+from urbanflight import montecarlo as mc
 from urbanflight.mission.drag_scale import DragScaleEstimator, fit_drag_scale
 from urbanflight.mission.run import build_vehicle
 
@@ -209,8 +210,13 @@ def test_a_mission_with_a_high_drag_learns_it_and_plans_with_it():
     assert all(abs(math.log(k / 1.4)) < 0.25 for k in later), later
     assert r.summary["drag_scale_observable"]
     assert abs(math.log(r.summary["drag_scale"] / 1.4)) < 0.25
+    assert 0.0 < r.summary["drag_scale_std"] < 0.5
     # Off: k stays 1 everywhere.
     s.planner.estimate_drag_scale = False
     r0 = mission.run_mission(s, seed=2, truth_vehicle=truth)
     assert all(p.drag_scale == 1.0 for p in r0.plans)
     assert not r0.summary["drag_scale_observable"]
+    # Never observed: no uncertainty number, and the summary stays all-finite for the
+    # campaign's criterion.
+    assert r0.summary["drag_scale_std"] is None
+    assert mc.Criteria().evaluate(r0.summary)["finite"]

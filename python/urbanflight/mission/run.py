@@ -342,10 +342,12 @@ def mission_result(setup: MissionSetup) -> MissionResult:
     sm.update(_failure_summary(log, sup.t_rotor_failure, sup.known_failed, sup.hold))
     sm.update(gain_summary(log))
     # The drag-coefficient scale k = c_true / c estimated with the wind (docs/power.md
-    # section 6): the last one, its one-sigma, and whether any window determined it.
+    # section 6): the last one, its one-sigma (None while never observed: no number, so that
+    # the campaign's finite-summary criterion holds), and whether any window determined it.
     ds = sup.drag_scale
     sm["drag_scale"] = float(ds.scale)
-    sm["drag_scale_std"] = float(ds.current.scale_std)
+    std = float(ds.current.scale_std)
+    sm["drag_scale_std"] = std if math.isfinite(std) else None
     sm["drag_scale_observable"] = bool(any(f.observable for f in ds.history))
     # Ground contact (docs/mission.md "Ground contact") and the flown clearance: success
     # needs the goal, no impact and the inflation kept along the flown path.
