@@ -156,7 +156,7 @@ class MissionPlanner:
         # The drag-coefficient scale k = c_true / c the mission has estimated (its
         # supervisor sets it, mission/drag_scale.py): the drag model's coefficient is
         # planner.drag_coeff_margin x max(1, k) x nominal (a k above 1 raises the margin;
-        # one below 1 does not lower it: the estimate scatters by about 15 % on a nominal
+        # one below 1 does not lower it: the estimate scatters on a nominal
         # vehicle, and a lower margin would risk feasibility, not only energy). 1: not
         # estimated or not observable yet.
         self.drag_scale = 1.0
