@@ -107,6 +107,9 @@ class PlanRecord:
     # the wind with k there; None: not known).
     drag_scale: float = 1.0
     estimate_velocity_mps: np.ndarray | None = None
+    # How the planner got it when the drag-aware plan was refused (MissionPlanner.last_fallback):
+    # "", "start_margin", "nominal_drag_coeff" or "drag_blind" (docs/mission.md).
+    fallback: str = ""
 
 
 class _MissionProgress:
@@ -276,6 +279,7 @@ class MissionSupervisor:
                 kind=kind,
                 drag_scale=float(self.planner.drag_scale),
                 estimate_velocity_mps=np.asarray(self.loop.state["velocity"], dtype=float).copy(),
+                fallback=getattr(self.planner, "last_fallback", "") if kind == "route" else "",
             )
         )
         if isinstance(traj, DownwindTrajectory):
@@ -352,6 +356,7 @@ class MissionSupervisor:
                 weight_error_ratio=float(loop.weight_error_ratio),
                 drag_scale=float(self.planner.drag_scale),
                 estimate_velocity_mps=np.asarray(loop.state["velocity"], dtype=float).copy(),
+                fallback=getattr(self.planner, "last_fallback", ""),
             )
         )
         loop.set_reference(traj._core, t_first)
@@ -505,6 +510,10 @@ class MissionSupervisor:
         us = (time.perf_counter_ns() - w0) / 1e3
         if ok:
             self._record(new, t, idx, dist, us, "route")
+            if self.plans[-1].fallback == "start_margin":
+                # Planned in the tilt check margin for the start's drag: replan again soon, with the
+                # margin, once the start transient is flown.
+                self.next_replan = min(self.next_replan, t + 1.0)
             if self.bar is not None:
                 self.bar.replanned(t + new.duration)
         self._enter(
