@@ -199,7 +199,7 @@ def test_the_estimated_force_of_a_mass_error_is_divided_back_to_the_true_force()
 def test_a_mission_with_a_high_drag_learns_it_and_plans_with_it():
     # The short mission with the true drag 1.4x the model's: the first plan (after the
     # initial hover) has k = 1 (unobservable), a later one a k near 1.4; the planner's
-    # coefficient is the margin times max(1, k).
+    # coefficient is max(margin, k) times nominal.
     s = short_scenario(duration_limit_s=25.0)
     truth = build_vehicle(s)
     truth.drag_coeff_n_per_mps2 = np.asarray(truth.drag_coeff_n_per_mps2) * 1.4

@@ -155,10 +155,11 @@ class MissionPlanner:
         self.last_error: Exception | None = None  # why the last brake() found no line
         # The drag-coefficient scale k = c_true / c the mission has estimated (its
         # supervisor sets it, mission/drag_scale.py): the drag model's coefficient is
-        # planner.drag_coeff_margin x max(1, k) x nominal (a k above 1 raises the margin;
-        # one below 1 does not lower it: the estimate scatters on a nominal
-        # vehicle, and a lower margin would risk feasibility, not only energy). 1: not
-        # estimated or not observable yet.
+        # max(planner.drag_coeff_margin, k) x nominal: the margin already covers a true
+        # scale up to itself, a k beyond it raises the coefficient to k; a k inside the
+        # margin changes nothing (the estimate scatters by about 25 %, and planning a heavier
+        # drag than the margin made plans fail their body-rate checks, docs/mission.md).
+        # 1: not estimated or not observable yet.
         self.drag_scale = 1.0
         # How the last plan() got its plan (docs/mission.md "When a plan is refused"): "" as
         # designed (or slower), "start_margin", "nominal_drag_coeff" (both with the drag
@@ -175,7 +176,7 @@ class MissionPlanner:
     def plan(self, waypoints, limits, start, dist, est, velocity_mps=None) -> Trajectory:
         """One plan with `limits`. With planner.adapt_to_wind the planner models the drag at
         its own planned air velocity (mission/adapt.py: the vehicle's coefficients times
-        planner.drag_coeff_margin times max(1, k), k the estimated drag scale, the wind that
+        max(planner.drag_coeff_margin, k), k the estimated drag scale, the wind that
         explains the drag measured at velocity_mps,
         the vehicle's velocity when the estimate was taken; None: the start's). A refused
         plan degrades in this order, keeping the drag model as long as any plan exists with
@@ -192,7 +193,7 @@ class MissionPlanner:
         if not p.use_disturbance:
             dist = DisturbanceEstimate(time_s=dist.time_s)
         min_speed = min(p.min_speed_mps, limits.max_speed_mps)
-        k = p.drag_coeff_margin * max(1.0, self.drag_scale) if p.use_disturbance else 1.0
+        k = max(p.drag_coeff_margin, self.drag_scale) if p.use_disturbance else 1.0
         modelled = drag_disturbance(dist, self.vehicle, start, velocity_mps, k)
 
         def attempt(lim, disturbance):
