@@ -41,6 +41,20 @@ inline double percentile(std::vector<double> v, double q) {
 
 inline Stats stats_of(const std::vector<double>& v) { return {percentile(v, 0.5), percentile(v, 0.99)}; }
 
+// Median wall time in ns of f() over reps calls, after one warm-up call.
+template <class F>
+double median_of(F&& f, int reps) {
+  std::vector<double> t;
+  f();  // warm-up
+  for (int r = 0; r < reps; ++r) {
+    const auto a = std::chrono::steady_clock::now();
+    f();
+    const auto b = std::chrono::steady_clock::now();
+    t.push_back(std::chrono::duration<double, std::nano>(b - a).count());
+  }
+  return percentile(t, 0.5);
+}
+
 // Like median_ns, but returns the median and p99 over the samples (each sample is the
 // mean of `batch` calls, so p99 is the spread between batches, not of single calls).
 template <class F>

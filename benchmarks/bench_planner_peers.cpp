@@ -25,22 +25,8 @@
 #include "urbanflight/vehicle/presets.hpp"
 
 using namespace urbanflight;
-using namespace urbanflight;
 
 namespace {
-
-template <class F>
-double median_of(F&& f, int reps) {
-  std::vector<double> t;
-  f();  // warm-up
-  for (int r = 0; r < reps; ++r) {
-    const auto a = std::chrono::steady_clock::now();
-    f();
-    const auto b = std::chrono::steady_clock::now();
-    t.push_back(std::chrono::duration<double, std::nano>(b - a).count());
-  }
-  return bench::percentile(t, 0.5);
-}
 
 void run_set(const char* tag, const PlannerLimits& lim, double v, double a, double j, int moves) {
   Planner planner(lim);
@@ -76,15 +62,15 @@ void run_set(const char* tag, const PlannerLimits& lim, double v, double a, doub
     in1.max_acceleration[0] = a;
     in1.max_jerk[0] = j;
     Status st;
-    const double t_ours =
-        median_of([&] { st = planner.plan_straight(Vec3::Zero(), dir, L, 0, 0, 0, 0, none, &seg); }, 5);
+    const double t_ours = bench::median_of(
+        [&] { st = planner.plan_straight(Vec3::Zero(), dir, L, 0, 0, 0, 0, none, &seg); }, 5);
     if (!st.is_ok()) {
       if (failed++ == 0) std::snprintf(failure, sizeof failure, "%.150s", st.message());
       continue;
     }
     ruckig::Result r3 = ruckig::Result::Working, r1 = ruckig::Result::Working;
-    const double t3 = median_of([&] { r3 = otg3.calculate(in3, tr3); }, 5);
-    const double t1 = median_of([&] { r1 = otg1.calculate(in1, tr1); }, 5);
+    const double t3 = bench::median_of([&] { r3 = otg3.calculate(in3, tr3); }, 5);
+    const double t1 = bench::median_of([&] { r1 = otg1.calculate(in1, tr1); }, 5);
     if (r3 != ruckig::Result::Working || r1 != ruckig::Result::Working) {
       ++peer_failed;
       continue;

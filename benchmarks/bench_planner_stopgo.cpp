@@ -42,19 +42,6 @@ using namespace urbanflight;
 
 namespace {
 
-template <class F>
-double median_of(F&& f, int reps) {
-  std::vector<double> t;
-  f();  // warm-up
-  for (int r = 0; r < reps; ++r) {
-    const auto a = std::chrono::steady_clock::now();
-    f();
-    const auto b = std::chrono::steady_clock::now();
-    t.push_back(std::chrono::duration<double, std::nano>(b - a).count());
-  }
-  return bench::percentile(t, 0.5);
-}
-
 struct StopAndGo {
   double duration_s = 0.0;
   double worst_leg_mismatch = 0.0;  // |Ruckig<3> - Ruckig<1>| / Ruckig<1> duration, worst leg
@@ -156,7 +143,7 @@ int main(int argc, char** argv) {
     const std::vector<Vec3> w = grid ? bench::street_grid(rng, 10) : bench::random_turns(rng, 10);
     const StartState st = StartState::at_rest(w[0], std::atan2(w[1].y() - w[0].y(), w[1].x() - w[0].x()));
     Status s;
-    const double t_ours = median_of(
+    const double t_ours = bench::median_of(
         [&] { s = planner->plan(w.data(), static_cast<int>(w.size()), st, none, nullptr, traj.get()); }, 5);
     if (!s.is_ok()) {
       if (failed++ == 0) std::snprintf(first_failure, sizeof first_failure, "%.150s", s.message());
@@ -168,7 +155,8 @@ int main(int argc, char** argv) {
       continue;
     }
     double timed_s = 0.0;
-    const double t_peer = median_of([&] { timed_s = stop_and_go_duration(w, v, a, j, &otg, &in, &tr); }, 5);
+    const double t_peer =
+        bench::median_of([&] { timed_s = stop_and_go_duration(w, v, a, j, &otg, &in, &tr); }, 5);
     if (timed_s != sg.duration_s) {
       std::fprintf(stderr, "stop-and-go: timed run %.9g s differs from the checked one %.9g s\n", timed_s,
                    sg.duration_s);
