@@ -61,6 +61,20 @@ Flown fly(const Trajectory& tr, const Vec3& c, const Vec3& wind, const Vec3& bas
 
 PlannerLimits tracked_s1000() { return PlannerLimits::from_vehicle(s1000(9.5)); }
 
+// The drag flown through the plan holds the tilt, thrust and axis within tolerance, and the
+// oracle finds no violated limit and no junction jump.
+void expect_flown_within_limits(const Trajectory& tr, const PlannerLimits& l, const Flown& f) {
+  EXPECT_LE(f.max_tilt, l.max_tilt_rad + 1e-5);
+  EXPECT_LT(f.max_thrust_err, 5e-4);
+  EXPECT_LT(f.max_axis_err, 5e-5);
+  oracle::Oracle o(tr, l);
+  o.check_dense();
+  EXPECT_EQ(o.report().violations, 0) << o.summary();
+  EXPECT_TRUE(o.agreement_ok()) << o.summary();
+  const oracle::JunctionReport jr = o.check_junctions();
+  EXPECT_EQ(jr.jumps, 0) << jr.first;
+}
+
 }  // namespace
 
 // The headwind case of issue 11: hover in a 10 m/s wind from the north, then 150 m north
@@ -68,6 +82,7 @@ PlannerLimits tracked_s1000() { return PlannerLimits::from_vehicle(s1000(9.5)); 
 // speed, where the air speed is 19 m/s and the drag 3.6 times the held one: flown, it needs
 // far more than the 35 deg tilt limit. With the drag modelled at its planned air velocity
 // the plan stays within the limit (the drag and tilt computed independently here).
+
 TEST(PlanningDrag, HeadwindAccelerationStaysWithinTheTiltLimitOnlyWithTheModel) {
   const VehicleParams veh = s1000(9.5);
   const PlannerLimits l = tracked_s1000();
@@ -120,15 +135,7 @@ TEST(PlanningDrag, RouteWithTurnsMatchesTheIndependentDragAndTheOracle) {
   auto tr = std::make_unique<Trajectory>();
   ASSERT_TRUE(ok(test_support::plan_route(w, l, tr.get(), d)));
   const Flown f = fly(*tr, d.drag_coeff_per_m, d.wind_mps, d.drag_accel_mps2, 0.005);
-  EXPECT_LE(f.max_tilt, l.max_tilt_rad + 1e-5);
-  EXPECT_LT(f.max_thrust_err, 5e-4);
-  EXPECT_LT(f.max_axis_err, 5e-5);
-  oracle::Oracle o(*tr, l);
-  o.check_dense();
-  EXPECT_EQ(o.report().violations, 0) << o.summary();
-  EXPECT_TRUE(o.agreement_ok()) << o.summary();
-  const oracle::JunctionReport jr = o.check_junctions();
-  EXPECT_EQ(jr.jumps, 0) << jr.first;
+  expect_flown_within_limits(*tr, l, f);
 }
 
 // with_drag_model: at the state the estimate was made at, the planned drag is the estimate
@@ -234,14 +241,6 @@ TEST(PlanningDrag, StrongVorticityLowersTheAccelerationInsteadOfRefusingTheLeg) 
   const Status st = test_support::plan_route(w, l, tr.get(), d);
   ASSERT_TRUE(ok(st)) << st.message();
   const Flown f = fly(*tr, d.drag_coeff_per_m, d.wind_mps, d.drag_accel_mps2 - d.drag_model_ref_mps2, 0.005);
-  EXPECT_LE(f.max_tilt, l.max_tilt_rad + 1e-5);
-  EXPECT_LT(f.max_thrust_err, 5e-4);
-  EXPECT_LT(f.max_axis_err, 5e-5);
-  oracle::Oracle o(*tr, l);
-  o.check_dense();
-  EXPECT_EQ(o.report().violations, 0) << o.summary();
-  EXPECT_TRUE(o.agreement_ok()) << o.summary();
-  const oracle::JunctionReport jr = o.check_junctions();
-  EXPECT_EQ(jr.jumps, 0) << jr.first;
+  expect_flown_within_limits(*tr, l, f);
   std::printf("strong vorticity: %.2f s over %d segments\n", tr->duration(), tr->segment_count());
 }
